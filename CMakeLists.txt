@@ -1,0 +1,37 @@
+cmake_minimum_required(VERSION 3.18)
+project(blobcast C)
+
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+
+option(BLOBCAST_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(BLOBCAST_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+option(BLOBCAST_NATIVE "Tune for this CPU (-march=native); off for valgrind" ON)
+
+add_compile_definitions(_GNU_SOURCE)
+add_compile_options(-Wall -Wextra -pedantic -Wno-unused-parameter)
+if(BLOBCAST_NATIVE AND NOT BLOBCAST_SANITIZE)
+  add_compile_options(-march=native)
+endif()
+if(BLOBCAST_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+find_package(PkgConfig REQUIRED)
+find_package(Threads REQUIRED)
+find_package(ZLIB REQUIRED)
+
+enable_testing()
+
+add_subdirectory(common)
+add_subdirectory(sim)
+add_subdirectory(render)
+add_subdirectory(tests)
+add_subdirectory(bench)

@@ -1,0 +1,90 @@
+/* dump.h: recordings of frame streams, append-only, crash-safe, indexed.
+ *
+ * File layout (all integers little-endian):
+ *   "BCDUMP" 0x00 DUMP_VERSION            8-byte magic with version byte
+ *   records: <u8 type><u64 length><payload: length bytes><u32 crc32(type, length, payload)>
+ *     DUMP_REC_HEADER  (exactly one, first)  a dump_meta: format, ABI, scene parameters
+ *     DUMP_REC_FRAME   (one per frame)       a frame wire form (frame.h)
+ *     DUMP_REC_INDEX   (last, optional)      u64 count, then per frame {u64 seq, f64 time,
+ *                                           u64 offset of its record}
+ *   trailer after the index: u64 offset of the index record, "BCDUMPIX" (16 bytes)
+ * A writer appends records as they come and writes the index and trailer on close, so a
+ * crash loses at most the frame being written. A reader uses the index when the trailer
+ * and the index's CRC are valid, otherwise it scans forward from the start and stops at the
+ * first truncated or corrupt record, keeping every complete frame before it.
+ *
+ * Errors: 0 or a negative code; dump_reader_error() gives a message naming the offset.
+ */
+#ifndef BLOBCAST_DUMP_H
+#define BLOBCAST_DUMP_H
+
+#include "frame.h"
+
+#include <stddef.h>
+#include <stdint.h>
+
+#define DUMP_VERSION 1
+
+enum dump_record_type {
+    DUMP_REC_HEADER = 1,
+    DUMP_REC_FRAME = 2,
+    DUMP_REC_INDEX = 3,
+};
+
+/* Scene parameters carried by the header record. Strings are NUL-terminated. */
+typedef struct dump_meta {
+    uint32_t frame_version; /* FRAME_VERSION of the frames inside */
+    uint32_t ring_abi;      /* RING_ABI_MAJOR of the producer that recorded it */
+    char producer[64];      /* e.g. "blobcast-sim 0.1", "blobcast-ring record" */
+    char scene[64];         /* scene name */
+    float threshold;        /* scene iso threshold T */
+    float radius;           /* scene support radius R */
+    char params[1024];      /* free-form "key=value" lines: physics, publish rate, seed */
+} dump_meta;
+
+enum dump_error {
+    DUMP_E_IO = -2001,      /* read or write failed (errno kept in the message) */
+    DUMP_E_MAGIC = -2002,   /* not a blobcast dump */
+    DUMP_E_VERSION = -2003, /* another dump version */
+    DUMP_E_CORRUPT = -2004, /* a record with a bad CRC, type or length */
+    DUMP_E_TRUNC = -2005,   /* the file ends inside a record */
+    DUMP_E_RANGE = -2006,   /* frame index out of range */
+    DUMP_E_FRAME = -2007,   /* a frame record whose payload fails frame validation */
+};
+
+typedef struct dump_writer dump_writer;
+
+/* Creates (truncates) path and writes the magic and the header record. */
+int dump_writer_open(dump_writer **out, const char *path, const dump_meta *meta);
+/* Appends one frame record (len bytes of frame wire form) and flushes it to the OS, so a
+ * crash of this process loses nothing already appended. */
+int dump_writer_append(dump_writer *w, const void *wire, size_t len, uint64_t seq, double time);
+int dump_writer_append_frame(dump_writer *w, const frame *f);
+uint64_t dump_writer_count(const dump_writer *w);
+/* Writes the index and trailer, closes the file and frees w. Returns the first error seen
+ * over the writer's life. NULL is a no-op returning 0. */
+int dump_writer_close(dump_writer *w);
+
+typedef struct dump_reader dump_reader;
+
+/* Opens a dump from a file, or from memory (the buffer must outlive the reader). A dump cut
+ * short or corrupt part-way opens successfully with the frames before the damage;
+ * dump_reader_error() then describes the damage. Only a file with no valid header fails. */
+int dump_reader_open(dump_reader **out, const char *path);
+int dump_reader_open_mem(dump_reader **out, const void *buf, size_t len);
+const dump_meta *dump_reader_meta(const dump_reader *r);
+uint64_t dump_reader_count(const dump_reader *r);
+/* 1 when the index footer was present and valid. */
+int dump_reader_indexed(const dump_reader *r);
+/* Reads frame k (0-based, in file order) into dst (validated). */
+int dump_reader_frame(dump_reader *r, uint64_t k, frame *dst);
+/* Sequence number and time of frame k without reading it. */
+int dump_reader_frame_info(const dump_reader *r, uint64_t k, uint64_t *seq, double *time);
+/* A message about damage found while opening ("" when none), or about the last failed call;
+ * it names the byte offset. Valid until the next call on r. */
+const char *dump_reader_error(const dump_reader *r);
+void dump_reader_destroy(dump_reader *r);
+
+const char *dump_strerror(int err);
+
+#endif

@@ -1,0 +1,103 @@
+/* ring.h: a named POSIX shared-memory ring of frames, one producer, any number of readers.
+ *
+ * Overwrite-oldest; the producer never waits for a reader, a reader that falls behind skips
+ * to the newest frame. Segments are named "/blobcast.NAME" (NAME matches
+ * [A-Za-z0-9._-]{1,64}). The protocol (seqlock per slot, futex wake-ups, liveness through
+ * an OS-held lock, epoch change on producer restart) is described in ring.c.
+ *
+ * Payloads are opaque bytes to the ring; blobcast puts frame wire forms in them (frame.h).
+ *
+ * Errors: functions return 0 or a negative errno (-EINVAL bad name or argument, -EEXIST a
+ * live producer already holds the name, -ENOENT no segment, -EPROTO a segment whose header
+ * fails validation, -EMSGSIZE payload larger than the slots, -ENOBUFS reader buffer too
+ * small). ring_strerror() turns any of them into text. Nothing here prints or exits.
+ *
+ * Threads: a ring_writer or ring_reader is used by one thread at a time.
+ */
+#ifndef BLOBCAST_RING_H
+#define BLOBCAST_RING_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include <sys/types.h>
+
+#define RING_ABI_MAJOR 1
+#define RING_ABI_MINOR 0
+#define RING_NAME_MAX 64
+
+typedef struct ring_writer ring_writer;
+typedef struct ring_reader ring_reader;
+
+/* 1 when name matches [A-Za-z0-9._-]{1,64}, else 0. */
+int ring_name_valid(const char *name);
+const char *ring_strerror(int err);
+
+typedef struct ring_writer_opts {
+    uint32_t slots;     /* power of two >= 4; 0 = default (8) */
+    size_t max_payload; /* bytes per slot; 0 = default (enough for 100 k nodes with attr) */
+    mode_t mode;        /* 0 = 0600 */
+} ring_writer_opts;
+
+/* Creates the segment for name and becomes its producer. A segment left by a dead producer
+ * is replaced (readers notice the new epoch and reattach); a live producer's is -EEXIST. */
+int ring_writer_create(ring_writer **out, const char *name, const ring_writer_opts *opts);
+/* Publishes len bytes as the next frame; returns 0 and stores its sequence number (from 0). */
+int ring_writer_publish(ring_writer *w, const void *data, size_t len, uint64_t *seq);
+/* Zero-copy publish: begin returns a pointer to max_payload writable bytes in the next slot,
+ * valid until commit; commit publishes the first len of them. */
+int ring_writer_begin(ring_writer *w, void **payload, size_t *cap);
+int ring_writer_commit(ring_writer *w, size_t len, uint64_t *seq);
+size_t ring_writer_max_payload(const ring_writer *w);
+/* Marks the ring cleanly closed, wakes readers, unmaps and unlinks. NULL is a no-op. */
+void ring_writer_destroy(ring_writer *w);
+
+/* What a reader sees of its producer. */
+typedef enum ring_state {
+    RING_ABSENT = 0, /* no segment yet (or it went away): waiting for a producer */
+    RING_LIVE = 1,   /* a producer holds the ring */
+    RING_DEAD = 2,   /* the producer died (its lock is gone) without closing */
+    RING_CLOSED = 3, /* the producer closed the ring cleanly */
+} ring_state;
+
+/* Opens a reader on name. Succeeds whether or not a producer exists yet; the reader attaches
+ * when one appears and reattaches by itself when a new producer takes the name. */
+int ring_reader_open(ring_reader **out, const char *name);
+/* Waits up to timeout_ms (0 = poll, < 0 = forever) for a frame newer than the last one this
+ * reader returned, copies it into buf and returns 0 with its length and sequence number.
+ * If the reader fell behind, it returns the newest frame and *skipped says how many it
+ * missed. Returns -EAGAIN on timeout (check ring_reader_state for why), -ENOBUFS when cap is
+ * too small (*len then holds the size needed), -EPROTO for a segment whose header is bad.
+ * The copy is consistent (never torn) but its content is the producer's: validate it. */
+int ring_reader_next(ring_reader *r, void *buf, size_t cap, size_t *len, uint64_t *seq,
+                     uint64_t *skipped, int timeout_ms);
+/* The producer's state as last observed (updated by ring_reader_next and ring_reader_poll). */
+ring_state ring_reader_state(const ring_reader *r);
+/* Refreshes the state without waiting for a frame (reattaches if a new producer appeared). */
+ring_state ring_reader_poll(ring_reader *r);
+/* The epoch of the producer run the reader is attached to (0 if none). */
+uint64_t ring_reader_epoch(const ring_reader *r);
+/* Largest payload the current segment can carry (0 if none attached). */
+size_t ring_reader_max_payload(const ring_reader *r);
+void ring_reader_destroy(ring_reader *r);
+
+/* A snapshot of a ring for `blobcast-ring info` and `ls`. */
+typedef struct ring_info {
+    char name[RING_NAME_MAX + 1];
+    ring_state state;
+    uint32_t abi_major, abi_minor;
+    uint64_t epoch;
+    int32_t producer_pid;
+    uint64_t producer_start_ns; /* CLOCK_REALTIME at creation */
+    uint64_t frames_published;  /* head + 1, or 0 */
+    uint64_t heartbeat_age_ns;  /* since the producer's last heartbeat */
+    uint32_t slots;
+    size_t max_payload;
+    size_t last_frame_size;
+    size_t segment_size;
+} ring_info;
+
+int ring_info_get(const char *name, ring_info *out);
+/* Calls fn for every ring segment present (by name); stops early when fn returns non-zero. */
+int ring_list(int (*fn)(const char *name, void *ctx), void *ctx);
+
+#endif
