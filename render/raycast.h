@@ -1,0 +1,74 @@
+/* raycast.h: the GL ray caster of node-based implicits (the poster's method, made exact).
+ *
+ * Needs a current GL context (glctx.h). Renders a scene with a camera into its own
+ * offscreen target of the camera's size: colour (RGBA8), depth t along the view ray (float,
+ * world units, 0 = no hit), normal (3 floats) and a hit mask, all readable back top row
+ * first (camera.h conventions), and can present the colour to the default framebuffer.
+ */
+#ifndef BLOBCAST_RAYCAST_H
+#define BLOBCAST_RAYCAST_H
+
+#include "camera.h"
+#include "scene.h"
+
+#include <stdint.h>
+
+typedef enum rc_solver {
+    RC_SOLVER_NEWTON = 0, /* the poster: Newton from the entry into the central node's ball */
+    RC_SOLVER_SAFE = 1,   /* bracketed: never misses the first root of the segment */
+} rc_solver;
+
+typedef enum rc_sum {
+    RC_SUM_EXACT = 0,   /* every node whose support reaches the ball */
+    RC_SUM_KNN = 1,     /* k nearest plus the ambient grid for the rest */
+    RC_SUM_AMBIENT = 2, /* the ambient grid only */
+    RC_SUM_BRUTE = 3,   /* baseline: full-screen pass summing every node at every pixel */
+} rc_sum;
+
+typedef enum rc_shading {
+    RC_SHADE_WATER = 0, /* Blinn-Phong, water-like preset */
+    RC_SHADE_FLAT = 1,  /* flat colour with simple diffuse */
+    RC_SHADE_ATTR = 2,  /* colour by the per-node attribute */
+    RC_SHADE_NORMAL = 3,/* normals as colours (debugging) */
+} rc_shading;
+
+typedef struct rc_opts {
+    rc_solver solver;
+    rc_sum sum;
+    int iters;        /* Newton iterations (1..64); for safe, the refinement budget */
+    int knn_k;        /* K for RC_SUM_KNN (1..64) */
+    int ambient_res;  /* ambient grid resolution per axis (8..512) */
+    int cull_interior;/* skip boxes of nodes whose whole ball lies inside the surface */
+    int show_boxes;   /* debug: draw box outlines */
+    rc_shading shading;
+} rc_opts;
+
+/* Defaults: safe solver, exact sum, iters 8, k 16, ambient 64, culling on, water shading. */
+rc_opts rc_opts_default(void);
+
+typedef struct rc_stats {
+    double ms_gpu;        /* GL time of the frame (timer query), ms; 0 if unavailable */
+    double ms_cpu;        /* CPU time spent preparing the frame (sort, lists, uploads), ms */
+    uint64_t boxes_drawn;
+    uint64_t boxes_culled;
+    uint64_t fragments;   /* fragments shaded (samples-passed query) where available */
+    double mean_iters;    /* mean solver iterations over resolved fragments, if measured */
+} rc_stats;
+
+typedef struct rc_renderer rc_renderer;
+
+/* Compiles the shaders for the current context. Returns 0 or a negative code with a
+ * one-line message (the GLSL log's first error) in err. */
+int rc_renderer_create(rc_renderer **out, char *err, size_t errlen);
+void rc_renderer_destroy(rc_renderer *r); /* NULL is a no-op; the context must be current */
+/* Renders scene with cam and opts into the offscreen target (resized to cam's size). The
+ * scene is uploaded on every call unless it is the same pointer with the same generation. */
+int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const rc_opts *opts,
+              rc_stats *stats);
+/* Read back the last render, top row first. Any pointer may be NULL. rgba: 4 bytes per
+ * pixel; depth: t per pixel (0 = no hit); normal: 3 floats per pixel; mask: 255 hit, 0 not. */
+int rc_read(rc_renderer *r, uint8_t *rgba, float *depth, float *normal, uint8_t *mask);
+/* Copies the colour of the last render to the default framebuffer (window presentation). */
+void rc_present(rc_renderer *r, int fb_width, int fb_height);
+
+#endif

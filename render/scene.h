@@ -1,0 +1,62 @@
+/* scene.h: what the renderers draw: nodes with centre, support radius, strength and an
+ * attribute, one iso threshold, one field kind. Built from a frame (frame.h) or a node file.
+ *
+ * The kernel (same as POV-Ray's blob component), for r = |x - p_i|:
+ *   K_i(x) = s_i (1 - r^2/R_i^2)^2  for r < R_i, else 0
+ * Classic field S = sum K_i; bounded field (the poster's) S^ = sum K_i^2 / sum K_i.
+ * The surface is {field = T}; inside is field > T. A lone node's iso-radius is
+ * rho_i = R_i sqrt(1 - sqrt(T / s_i)).
+ */
+#ifndef BLOBCAST_SCENE_H
+#define BLOBCAST_SCENE_H
+
+#include "frame.h"
+
+#include <stddef.h>
+#include <stdint.h>
+
+typedef enum rc_field {
+    RC_FIELD_BOUNDED = 0, /* S^ = sum K^2 / sum K */
+    RC_FIELD_CLASSIC = 1, /* S = sum K */
+} rc_field;
+
+/* One node as the GPU sees it: two vec4s, (x, y, z, R) and (s, attr, 0, 0). 32 bytes. */
+typedef struct rc_node {
+    float x, y, z, r;
+    float s, attr, pad0, pad1;
+} rc_node;
+
+typedef struct rc_scene {
+    rc_node *nodes; /* owned */
+    uint32_t count;
+    uint32_t capacity;
+    float threshold;   /* T */
+    rc_field field;
+    float attr_min, attr_max; /* range of attr over the nodes, for colouring */
+    float bounds_min[3], bounds_max[3]; /* extent of the support balls */
+} rc_scene;
+
+rc_scene *rc_scene_create(void);
+void rc_scene_destroy(rc_scene *s); /* NULL is a no-op */
+/* Replaces the contents with a validated frame's nodes (strength from the frame header). */
+void rc_scene_from_frame(rc_scene *s, const frame *f);
+/* Appends one node (grows as needed) and keeps bounds and attr range up to date. */
+void rc_scene_add(rc_scene *s, float x, float y, float z, float r, float strength, float attr);
+void rc_scene_clear(rc_scene *s);
+/* Recomputes bounds and attribute range from the nodes. */
+void rc_scene_update_bounds(rc_scene *s);
+
+/* Loads a node file: CSV lines "x,y,z[,radius[,strength]]", '#' comments, blank lines
+ * ignored; an optional header line "# threshold=T radius=R [strength=S] [field=bounded|classic]"
+ * sets defaults; a missing radius or strength takes the default (radius 1, strength 1 unless
+ * the header or the caller's defaults say otherwise). threshold/radius < 0 mean "not given by
+ * the caller". Returns 0, or -EINVAL with a message "FILE:LINE: what" in err. */
+int rc_scene_load_nodes(rc_scene *s, const char *path, float threshold, float radius,
+                        char *err, size_t errlen);
+
+/* Iso radius of a lone node: R sqrt(1 - sqrt(T/s)); 0 when T >= s. */
+double rc_iso_radius(double R, double s, double T);
+/* Radius of the ball a node's box must cover for this field: rho for bounded, R for classic. */
+double rc_node_ball_radius(const rc_scene *s, const rc_node *n);
+
+#endif
