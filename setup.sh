@@ -1,0 +1,78 @@
+#!/usr/bin/env bash
+# setup.sh: the README's first command. Installs the Debian packages blobcast needs (from
+# .ci/debian-packages.txt, the one list CI uses too), builds into build/, then runs the main
+# job: the simulator on the default scene (dam break) publishing into the ring "default",
+# and a viewer on that ring: a window when there is a display, otherwise headless frames
+# written as PNG into out/.
+#
+#   ./setup.sh              install what is missing, build, run the main job
+#   ./setup.sh --no-run     install and build only (what CI does)
+#   ./setup.sh --no-install build (and run) without touching packages
+#   ./setup.sh --frames N   headless: how many PNG frames to write (default 60)
+set -euo pipefail
+
+here=$(cd "$(dirname "$0")" && pwd)
+cd "$here"
+
+run=1
+install=1
+frames=60
+while [ $# -gt 0 ]; do
+    case "$1" in
+    --no-run) run=0 ;;
+    --no-install) install=0 ;;
+    --frames) frames=${2:?--frames needs a number}; shift ;;
+    -h | --help) sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    *) echo "setup.sh: unknown option '$1' (try --help)" >&2; exit 2 ;;
+    esac
+    shift
+done
+
+say() { printf '\033[1m==> %s\033[0m\n' "$*" >&2; }
+
+if [ "$install" = 1 ]; then
+    pkgs=$(grep -vE '^\s*(#|$)' .ci/debian-packages.txt | tr '\n' ' ')
+    missing=""
+    for p in $pkgs; do
+        if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+            missing="$missing $p"
+        fi
+    done
+    if [ -n "$missing" ]; then
+        say "installing Debian packages:$missing"
+        sudo=""
+        [ "$(id -u)" = 0 ] || sudo=sudo
+        export DEBIAN_FRONTEND=noninteractive
+        $sudo apt-get update -qq
+        # shellcheck disable=SC2086
+        $sudo apt-get install -y -qq --no-install-recommends $missing
+    else
+        say "Debian packages: all present"
+    fi
+fi
+
+say "building into build/"
+cmake -S . -B build -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
+cmake --build build -j"$(nproc)"
+
+[ "$run" = 1 ] || exit 0
+
+bin=build/bin
+if [ ! -x "$bin/blobcast-sim" ] || [ ! -x "$bin/blobcast-view" ]; then
+    echo "setup.sh: blobcast-sim or blobcast-view was not built" >&2
+    exit 1
+fi
+
+say "starting the simulator: dam break into ring 'default'"
+"$bin/blobcast-sim" --scene dambreak --ring default &
+sim=$!
+trap 'kill -INT $sim 2>/dev/null || true; wait $sim 2>/dev/null || true' EXIT
+
+if [ -n "${DISPLAY:-}${WAYLAND_DISPLAY:-}" ]; then
+    say "opening a viewer window (close it or press Q to stop)"
+    "$bin/blobcast-view" --ring default
+else
+    say "no display: writing $frames headless frames to out/"
+    "$bin/blobcast-view" --ring default --backend egl --frames "$frames" --out out
+    say "done: $(ls out/*.png 2>/dev/null | wc -l) PNG frames in out/"
+fi
