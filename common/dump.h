@@ -57,7 +57,9 @@ typedef struct dump_writer dump_writer;
 /* Creates (truncates) path and writes the magic and the header record. */
 int dump_writer_open(dump_writer **out, const char *path, const dump_meta *meta);
 /* Appends one frame record (len bytes of frame wire form) and flushes it to the OS, so a
- * crash of this process loses nothing already appended. */
+ * crash of this process loses nothing already appended. The frame is validated first
+ * (DUMP_E_FRAME when it fails); seq and time must be the frame's own header values (-EINVAL
+ * otherwise), so that the index and a scan agree. */
 int dump_writer_append(dump_writer *w, const void *wire, size_t len, uint64_t seq, double time);
 int dump_writer_append_frame(dump_writer *w, const frame *f);
 uint64_t dump_writer_count(const dump_writer *w);
@@ -80,6 +82,14 @@ int dump_reader_indexed(const dump_reader *r);
 int dump_reader_frame(dump_reader *r, uint64_t k, frame *dst);
 /* Sequence number and time of frame k without reading it. */
 int dump_reader_frame_info(const dump_reader *r, uint64_t k, uint64_t *seq, double *time);
+/* The wire form of frame k, its record's CRC checked and the frame validated, without
+ * decoding it: *wire stays valid until the next call on r (it may point into the buffer given
+ * to dump_reader_open_mem). */
+int dump_reader_frame_raw(dump_reader *r, uint64_t k, const void **wire, size_t *len);
+/* Wire size of frame k (from the table built at open), without reading it. */
+int dump_reader_frame_size(const dump_reader *r, uint64_t k, size_t *len);
+/* File offset of frame k's record (0 when k is out of range), for messages. */
+uint64_t dump_reader_frame_offset(const dump_reader *r, uint64_t k);
 /* A message about damage found while opening ("" when none), or about the last failed call;
  * it names the byte offset. Valid until the next call on r. */
 const char *dump_reader_error(const dump_reader *r);

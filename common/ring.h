@@ -38,7 +38,11 @@ typedef struct ring_writer_opts {
     mode_t mode;        /* 0 = 0600 */
 } ring_writer_opts;
 
-/* Creates the segment for name and becomes its producer. A segment left by a dead producer
+/* Creates the segment for name and becomes its producer. The segment is built under a
+ * private name and put in place complete, so readers never see it half made. The mode is
+ * applied with fchmod (the umask does not narrow it). Producer liveness is an OFD lock on
+ * the segment's open file: a child forked without exec shares it and keeps the ring LIVE
+ * until it exits too. A segment left by a dead producer
  * is replaced (readers notice the new epoch and reattach); a live producer's is -EEXIST. */
 int ring_writer_create(ring_writer **out, const char *name, const ring_writer_opts *opts);
 /* Publishes len bytes as the next frame; returns 0 and stores its sequence number (from 0). */
@@ -48,10 +52,26 @@ int ring_writer_publish(ring_writer *w, const void *data, size_t len, uint64_t *
 int ring_writer_begin(ring_writer *w, void **payload, size_t *cap);
 int ring_writer_commit(ring_writer *w, size_t len, uint64_t *seq);
 size_t ring_writer_max_payload(const ring_writer *w);
+/* Refreshes the heartbeat ring_info_get reports, for a producer with nothing to publish for a
+ * while (every publish beats too). Liveness does not depend on it. NULL is a no-op. */
+void ring_writer_heartbeat(ring_writer *w);
 /* Marks the ring cleanly closed, wakes readers, unmaps and unlinks. NULL is a no-op. */
 void ring_writer_destroy(ring_writer *w);
 
-/* What a reader sees of its producer. */
+/* What a reader sees of its producer. The state describes the segment the reader holds:
+ *
+ *   ABSENT --(a valid segment appears under the name)--> LIVE
+ *   LIVE   --(the producer's lock is gone, no clean close)--> DEAD     (noticed within ~50 ms
+ *                                                                       while waiting)
+ *   LIVE   --(ring_writer_destroy)--> CLOSED                          (at once: it wakes readers)
+ *   DEAD or CLOSED --(a new producer takes the name: new epoch)--> LIVE (reattached by itself;
+ *                                                                       sequence numbers
+ *                                                                       restart at 0)
+ *   any    --(the segment under the name fails validation)--> ABSENT, and calls return -EPROTO
+ *
+ * A reader keeps the segment it holds after the producer died or closed (and the name went
+ * away), so the state stays DEAD or CLOSED rather than going back to ABSENT, and the newest
+ * complete frame stays readable (a reader that opens on a dead ring gets it once). */
 typedef enum ring_state {
     RING_ABSENT = 0, /* no segment yet (or it went away): waiting for a producer */
     RING_LIVE = 1,   /* a producer holds the ring */
@@ -67,9 +87,26 @@ int ring_reader_open(ring_reader **out, const char *name);
  * If the reader fell behind, it returns the newest frame and *skipped says how many it
  * missed. Returns -EAGAIN on timeout (check ring_reader_state for why), -ENOBUFS when cap is
  * too small (*len then holds the size needed), -EPROTO for a segment whose header is bad.
- * The copy is consistent (never torn) but its content is the producer's: validate it. */
+ * The copy is consistent (never torn) but its content is the producer's: validate it.
+ *
+ * Which frame: the newest one there, if its sequence number is at least the next one this
+ * reader wants (the last returned + 1; after attaching to a producer run, the newest frame
+ * at attach time counts as new, so a reader that attaches gets a picture at once).
+ * *skipped = returned seq - wanted seq: frames of this run published after the reader
+ * attached that it never got (0 when it keeps up). Frames that were already there when it
+ * attached are not counted. Any of len, seq, skipped may be NULL.
+ * Returns: 0 a frame; -EAGAIN nothing new within timeout_ms (ring_reader_state says whether
+ * the producer is LIVE, DEAD, CLOSED or ABSENT); -ENOBUFS buf too small (*len = needed; the
+ * frame is not consumed); -EPROTO the segment header (reader detached, state ABSENT) or the
+ * newest frame's length (reader stays attached) is corrupt; -EINVAL bad arguments.
+ * Waiting sleeps on a futex in ticks of at most 50 ms and checks liveness between ticks;
+ * a reader that can only read the segment (its mode denies writing) sleeps 5 ms ticks. */
 int ring_reader_next(ring_reader *r, void *buf, size_t cap, size_t *len, uint64_t *seq,
                      uint64_t *skipped, int timeout_ms);
+/* Waits like ring_reader_next for a frame newer than the last one returned, without copying
+ * it: 0 when one is there (the next ring_reader_next with timeout 0 gets it or a newer one),
+ * -EAGAIN on timeout, -EPROTO for a bad segment. For event loops and benchmarks. */
+int ring_reader_wait(ring_reader *r, int timeout_ms);
 /* The producer's state as last observed (updated by ring_reader_next and ring_reader_poll). */
 ring_state ring_reader_state(const ring_reader *r);
 /* Refreshes the state without waiting for a frame (reattaches if a new producer appeared). */
@@ -78,6 +115,9 @@ ring_state ring_reader_poll(ring_reader *r);
 uint64_t ring_reader_epoch(const ring_reader *r);
 /* Largest payload the current segment can carry (0 if none attached). */
 size_t ring_reader_max_payload(const ring_reader *r);
+/* How many copies this reader threw away because the producer overwrote the slot while it
+ * copied (or had just done so): the seqlock at work. For tests and statistics. */
+uint64_t ring_reader_retries(const ring_reader *r);
 void ring_reader_destroy(ring_reader *r);
 
 /* A snapshot of a ring for `blobcast-ring info` and `ls`. */

@@ -29,9 +29,9 @@ typedef struct glctx_opts {
 /* Input events from a window backend, for the viewer's camera and keys. */
 typedef struct glctx_input {
     double mouse_x, mouse_y;
-    int buttons;      /* bit 0 left, 1 right, 2 middle */
-    double scroll_y;  /* accumulated since last poll */
-    int keys[16];     /* key codes pressed since last poll (GLFW key codes), 0-terminated */
+    int buttons;       /* bit 0 left, 1 right, 2 middle */
+    double scroll_y;   /* accumulated since last poll */
+    int keys[16];      /* key codes pressed since last poll (GLFW key codes), 0-terminated */
     int width, height; /* current framebuffer size */
     int should_close;
 } glctx_input;
@@ -49,5 +49,22 @@ void glctx_poll(glctx *c, glctx_input *in);
 void glctx_swap(glctx *c);
 /* "GL_RENDERER / GL_VERSION" of the current context. */
 const char *glctx_describe(glctx *c);
+
+/* Added with the backends. */
+/* Makes c current on the calling thread. 0 or -EIO. */
+int glctx_make_current(glctx *c);
+/* Current size of the default target (window framebuffer or offscreen target). */
+void glctx_size(const glctx *c, int *width, int *height);
+/* The framebuffer object standing in for the default framebuffer: 0 with a window, the
+ * offscreen target's name headless (surfaceless EGL and OSMesa have no usable FBO 0).
+ * Bind it where a window would bind 0. */
+unsigned glctx_framebuffer(const glctx *c);
+/* Reads the default target (the back buffer of a window: call before glctx_swap) as RGBA8,
+ * top row first, into rgba (4 * width * height bytes of glctx_size). 0 or -EIO. */
+int glctx_read_pixels(glctx *c, unsigned char *rgba);
+/* 1 when this build can create contexts of backend b (GLCTX_AUTO: any), else 0. */
+int glctx_backend_built(glctx_backend b);
+/* Major and minor GL version of the current context (parsed from GL_VERSION). */
+void glctx_gl_version(int *major, int *minor);
 
 #endif

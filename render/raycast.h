@@ -68,7 +68,14 @@ int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const
 /* Read back the last render, top row first. Any pointer may be NULL. rgba: 4 bytes per
  * pixel; depth: t per pixel (0 = no hit); normal: 3 floats per pixel; mask: 255 hit, 0 not. */
 int rc_read(rc_renderer *r, uint8_t *rgba, float *depth, float *normal, uint8_t *mask);
-/* Copies the colour of the last render to the default framebuffer (window presentation). */
+/* Copies the colour of the last render to the default framebuffer (window presentation):
+ * to the framebuffer bound as GL_DRAW_FRAMEBUFFER when called (0 with a window; headless,
+ * bind glctx_framebuffer() first), scaled to fb_width x fb_height. */
 void rc_present(rc_renderer *r, int fb_width, int fb_height);
+
+/* Added with the implementation. Turns the software early-out (sorted boxes + r32ui
+ * nearest-resolved image) on or off (on by default); for measurements, the image is the
+ * same either way. */
+void rc_set_early_out(rc_renderer *r, int on);
 
 #endif

@@ -1,4 +1,4 @@
-/* check.h: the tiny test harness every tests/*.c uses.
+/* check.h: the tiny test harness every test source uses.
  *
  * CHECK(cond, fmt, ...) prints what was expected and what was got, and counts a failure.
  * CHECK_NEAR(a, b, tol) compares doubles. TEST_MAIN ends with the plain summary line and

@@ -1,0 +1,164 @@
+/* bench_raycast.c: ms per frame of the GL ray caster, every mode in one process, on the
+ * poster's 100-node cluster (512^2) and on 10k and 100k node fluid-like lattice blocks
+ * (640x480, 1280x720). Medians of --frames timed frames after one warm-up frame (which
+ * also compiles the shader variant and builds the lists). Writes CSV (--out, default
+ * stdout). Not a test: numbers depend on the machine; run with LP_NUM_THREADS set.
+ */
+#include "../tests/rc_test_util.h"
+#include "gl.h"
+
+#include <time.h>
+
+typedef struct mode {
+    const char *name;
+    rc_sum sum;
+    rc_solver solver;
+    int early_out;
+} mode;
+
+static const mode modes[] = {
+    {"exact-safe", RC_SUM_EXACT, RC_SOLVER_SAFE, 1},
+    {"exact-safe-noearly", RC_SUM_EXACT, RC_SOLVER_SAFE, 0},
+    {"exact-newton", RC_SUM_EXACT, RC_SOLVER_NEWTON, 1},
+    {"knn16-newton", RC_SUM_KNN, RC_SOLVER_NEWTON, 1},
+    {"ambient-newton", RC_SUM_AMBIENT, RC_SOLVER_NEWTON, 1},
+    {"brute-safe", RC_SUM_BRUTE, RC_SOLVER_SAFE, 1},
+};
+
+static double now_ms(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
+static int cmp_d(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+static void usage(FILE *f)
+{
+    fprintf(f, "usage: blobcast-bench-raycast [--out FILE] [--frames N] [--quick] "
+               "[--brute-max NODES] [--noearly-max NODES]\n"
+               "  --quick      poster and 10k at 640x480 only\n"
+               "  --brute-max  skip the brute-force pass above this many nodes (default 1000)\n");
+}
+
+int main(int argc, char **argv)
+{
+    const char *out = NULL;
+    int frames = 5, quick = 0;
+    unsigned brute_max = 1000, noearly_max = 20000;
+    for (int i = 1; i < argc; i++) {
+        if (!strcmp(argv[i], "--help")) {
+            usage(stdout);
+            return 0;
+        } else if (!strcmp(argv[i], "--out") && i + 1 < argc) {
+            out = argv[++i];
+        } else if (!strcmp(argv[i], "--frames") && i + 1 < argc) {
+            frames = atoi(argv[++i]);
+        } else if (!strcmp(argv[i], "--brute-max") && i + 1 < argc) {
+            brute_max = (unsigned)atoi(argv[++i]);
+        } else if (!strcmp(argv[i], "--noearly-max") && i + 1 < argc) {
+            noearly_max = (unsigned)atoi(argv[++i]);
+        } else if (!strcmp(argv[i], "--quick")) {
+            quick = 1;
+        } else {
+            fprintf(stderr, "blobcast-bench-raycast: bad argument '%s' (see --help)\n", argv[i]);
+            return 2;
+        }
+    }
+    if (frames < 1 || frames > 1000) {
+        fprintf(stderr, "blobcast-bench-raycast: --frames must be 1..1000\n");
+        return 2;
+    }
+    FILE *f = out ? fopen(out, "w") : stdout;
+    if (!f) {
+        fprintf(stderr, "blobcast-bench-raycast: cannot write %s\n", out);
+        return 1;
+    }
+    glctx *ctx = NULL;
+    char err[256];
+    if (rct_context(&ctx, 64, 64, err, sizeof err) != 0) {
+        fprintf(stderr, "blobcast-bench-raycast: no GL context: %s\n", err);
+        return 1;
+    }
+    rc_renderer *r = NULL;
+    if (rc_renderer_create(&r, err, sizeof err) != 0) {
+        fprintf(stderr, "blobcast-bench-raycast: %s\n", err);
+        return 1;
+    }
+    const char *lp = getenv("LP_NUM_THREADS");
+    fprintf(f, "# %s, LP_NUM_THREADS=%s\n", glctx_describe(ctx), lp ? lp : "(unset)");
+    fprintf(f, "scene,nodes,width,height,mode,median_ms,fps,min_ms,gpu_ms,cpu_ms,boxes_drawn,"
+               "boxes_culled,fragments,mean_iters,prepare_ms\n");
+    struct {
+        const char *name;
+        int nx, ny, nz, w, h;
+    } cases[] = {
+        {"poster100", 0, 0, 0, 512, 512},       {"block10k", 25, 16, 25, 640, 480},
+        {"block10k", 25, 16, 25, 1280, 720},    {"block100k", 50, 40, 50, 640, 480},
+        {"block100k", 50, 40, 50, 1280, 720},
+    };
+    int ncases = quick ? 2 : (int)(sizeof cases / sizeof cases[0]);
+    rc_scene *s = rc_scene_create();
+    double *ms = malloc(sizeof(double) * (size_t)frames);
+    for (int ci = 0; ci < ncases; ci++) {
+        if (cases[ci].nx)
+            rct_block(s, cases[ci].nx, cases[ci].ny, cases[ci].nz, 0.05, 99);
+        else
+            rct_poster(s, 100, 12345);
+        rc_camera c;
+        rct_camera(&c, s, cases[ci].w, cases[ci].h);
+        for (size_t mi = 0; mi < sizeof modes / sizeof modes[0]; mi++) {
+            const mode *m = &modes[mi];
+            if (m->sum == RC_SUM_BRUTE && s->count > brute_max)
+                continue;
+            if (!m->early_out && s->count > noearly_max)
+                continue;
+            rc_opts o = rc_opts_default();
+            o.sum = m->sum;
+            o.solver = m->solver;
+            rc_set_early_out(r, m->early_out);
+            rc_stats st;
+            double t0 = now_ms();
+            if (rc_render(r, s, &c, &o, &st) != 0) {
+                fprintf(stderr, "blobcast-bench-raycast: render failed (%s %s)\n",
+                        cases[ci].name, m->name);
+                return 1;
+            }
+            glFinish();
+            double prep = now_ms() - t0;
+            double gpu = 0, cpu = 0;
+            for (int k = 0; k < frames; k++) {
+                t0 = now_ms();
+                rc_render(r, s, &c, &o, &st);
+                glFinish();
+                ms[k] = now_ms() - t0;
+                gpu += st.ms_gpu;
+                cpu += st.ms_cpu;
+            }
+            double mn = ms[0];
+            for (int k = 1; k < frames; k++)
+                mn = ms[k] < mn ? ms[k] : mn;
+            qsort(ms, (size_t)frames, sizeof *ms, cmp_d);
+            double med = ms[frames / 2];
+            fprintf(f, "%s,%u,%d,%d,%s,%.2f,%.2f,%.2f,%.2f,%.2f,%lu,%lu,%lu,%.2f,%.1f\n",
+                    cases[ci].name, s->count, c.width, c.height, m->name, med, 1000.0 / med, mn,
+                    gpu / frames, cpu / frames, (unsigned long)st.boxes_drawn,
+                    (unsigned long)st.boxes_culled, (unsigned long)st.fragments, st.mean_iters,
+                    prep);
+            fflush(f);
+        }
+    }
+    rc_set_early_out(r, 1);
+    free(ms);
+    rc_scene_destroy(s);
+    rc_renderer_destroy(r);
+    glctx_destroy(ctx);
+    if (out)
+        fclose(f);
+    return 0;
+}

@@ -1,0 +1,126 @@
+/* sweep_configs.c: the configuration list of the sweep.
+ *
+ * A full cross product of every axis (field x solver x iterations x sum x K x grid x culling)
+ * would be thousands of rows; the sweep varies one axis at a time around the two solvers
+ * instead, which is what the chart needs to show where each knob sits:
+ *   - solver: Newton with 1, 2, 4, 8, 16 iterations, safe with 4, 8 (default), 16;
+ *   - sum: exact; knn with K = 4, 8, 16, 32, 64 (ambient grid 64^3); knn 16 with the ambient
+ *     grid at 16^3 .. 256^3; ambient only at 16^3 .. 256^3; each for safe and Newton 8;
+ *   - interior culling off (safe and Newton 8; on everywhere else, as by default);
+ *   - baseline 1: the brute-force full-screen pass (RC_SUM_BRUTE, safe solver);
+ *   - baseline 2: marching cubes on 32^3 .. 512^3 (capped at mc_max).
+ * The bounded field gets every axis, the classic field the solver axis, culling, one knn, one
+ * ambient, brute force and marching cubes. Names are unique within a field.
+ */
+#include "sweep.h"
+
+#include "xalloc.h"
+
+#include <stdio.h>
+#include <string.h>
+
+typedef struct sw_list {
+    sw_config *v;
+    int n, cap;
+} sw_list;
+
+static sw_config *push(sw_list *l, rc_field field, sw_method method)
+{
+    if (l->n == l->cap) {
+        l->cap = l->cap ? 2 * l->cap : 64;
+        l->v = xrealloc_array(l->v, (size_t)l->cap, sizeof *l->v);
+    }
+    sw_config *c = &l->v[l->n++];
+    memset(c, 0, sizeof *c);
+    c->field = field;
+    c->method = method;
+    c->opts = rc_opts_default();
+    c->opts.shading = RC_SHADE_FLAT;
+    return c;
+}
+
+/* Names: "<solver><iters>-<sum>[-a<res>][-nocull]". */
+static void rc_cfg(sw_list *l, rc_field field, rc_solver solver, int iters, rc_sum sum, int k,
+                   int amb, int cull)
+{
+    sw_config *c = push(l, field, SW_RAYCAST);
+    c->opts.solver = solver;
+    c->opts.iters = iters;
+    c->opts.sum = sum;
+    c->opts.knn_k = k;
+    c->opts.ambient_res = amb;
+    c->opts.cull_interior = cull;
+    char sum_s[24];
+    switch (sum) {
+    case RC_SUM_EXACT:
+        snprintf(sum_s, sizeof sum_s, "exact");
+        break;
+    case RC_SUM_KNN:
+        snprintf(sum_s, sizeof sum_s, "knn%d-a%d", k, amb);
+        break;
+    case RC_SUM_AMBIENT:
+        snprintf(sum_s, sizeof sum_s, "ambient-a%d", amb);
+        break;
+    case RC_SUM_BRUTE:
+        snprintf(sum_s, sizeof sum_s, "brute");
+        break;
+    }
+    snprintf(c->name, sizeof c->name, "%s%d-%s%s", solver == RC_SOLVER_SAFE ? "safe" : "newton",
+             iters, sum_s, cull ? "" : "-nocull");
+    rc_opts d = rc_opts_default();
+    c->is_default = solver == d.solver && iters == d.iters && sum == d.sum &&
+                    cull == d.cull_interior && field == RC_FIELD_BOUNDED;
+}
+
+static void mc_cfg(sw_list *l, rc_field field, int n)
+{
+    sw_config *c = push(l, field, SW_MCUBES);
+    c->mc_n = n;
+    snprintf(c->name, sizeof c->name, "mcubes%d", n);
+}
+
+int sw_configs_build(sw_config **out, int mc_max)
+{
+    sw_list l = {0};
+    const rc_opts d = rc_opts_default();
+    static const int newton_iters[] = {1, 2, 4, 8, 16};
+    static const int safe_iters[] = {4, 8, 16};
+    static const int ks[] = {4, 8, 16, 32, 64};
+    static const int ambs[] = {16, 32, 64, 128, 256};
+    static const int mcs_b[] = {32, 48, 64, 96, 128, 192, 256, 384, 512};
+    static const int mcs_c[] = {32, 64, 128, 256, 512};
+    for (int f = 0; f < 2; f++) {
+        rc_field field = f ? RC_FIELD_CLASSIC : RC_FIELD_BOUNDED;
+        for (size_t i = 0; i < sizeof safe_iters / sizeof *safe_iters; i++)
+            rc_cfg(&l, field, RC_SOLVER_SAFE, safe_iters[i], RC_SUM_EXACT, d.knn_k,
+                   d.ambient_res, 1);
+        for (size_t i = 0; i < sizeof newton_iters / sizeof *newton_iters; i++)
+            rc_cfg(&l, field, RC_SOLVER_NEWTON, newton_iters[i], RC_SUM_EXACT, d.knn_k,
+                   d.ambient_res, 1);
+        rc_cfg(&l, field, RC_SOLVER_SAFE, d.iters, RC_SUM_EXACT, d.knn_k, d.ambient_res, 0);
+        rc_cfg(&l, field, RC_SOLVER_NEWTON, 8, RC_SUM_EXACT, d.knn_k, d.ambient_res, 0);
+        if (field == RC_FIELD_BOUNDED) {
+            for (int s = 0; s < 2; s++) {
+                rc_solver sv = s ? RC_SOLVER_NEWTON : RC_SOLVER_SAFE;
+                for (size_t i = 0; i < sizeof ks / sizeof *ks; i++)
+                    rc_cfg(&l, field, sv, 8, RC_SUM_KNN, ks[i], 64, 1);
+                for (size_t i = 0; i < sizeof ambs / sizeof *ambs; i++)
+                    if (ambs[i] != 64)
+                        rc_cfg(&l, field, sv, 8, RC_SUM_KNN, 16, ambs[i], 1);
+                for (size_t i = 0; i < sizeof ambs / sizeof *ambs; i++)
+                    rc_cfg(&l, field, sv, 8, RC_SUM_AMBIENT, d.knn_k, ambs[i], 1);
+            }
+        } else {
+            rc_cfg(&l, field, RC_SOLVER_SAFE, 8, RC_SUM_KNN, 16, 64, 1);
+            rc_cfg(&l, field, RC_SOLVER_SAFE, 8, RC_SUM_AMBIENT, d.knn_k, 64, 1);
+        }
+        rc_cfg(&l, field, RC_SOLVER_SAFE, d.iters, RC_SUM_BRUTE, d.knn_k, d.ambient_res, 1);
+        const int *mcs = f ? mcs_c : mcs_b;
+        size_t nmc = f ? sizeof mcs_c / sizeof *mcs_c : sizeof mcs_b / sizeof *mcs_b;
+        for (size_t i = 0; i < nmc; i++)
+            if (mcs[i] <= mc_max)
+                mc_cfg(&l, field, mcs[i]);
+    }
+    *out = l.v;
+    return l.n;
+}

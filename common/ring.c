@@ -1,0 +1,535 @@
+/* ring.c: one producer, many readers, overwrite-oldest, over a named shared-memory segment.
+ *
+ * The idea. Frames go round n slots (n a power of two): frame k lives in slot k mod n.
+ * Each slot is a seqlock. The producer never waits for anyone: it overwrites the oldest
+ * slot whether or not somebody is reading it, and a reader finds out afterwards that its
+ * copy was overwritten and tries again with the newest frame. Nothing readers do can slow
+ * the producer down beyond one wake-up call per round of sleeping readers.
+ *
+ * Producer, frame k (ring_writer_begin / ring_writer_commit):
+ *   slot.seq = 2k+1            relaxed, then a release fence (odd: being written)
+ *   payload, slot.len          plain / relaxed stores
+ *   slot.seq = 2k+2            release (even: frame k complete)
+ *   head = k                   release
+ *   futex word = new even value (exchange); if it had the sleeper bit: FUTEX_WAKE(all)
+ * Reader (ring_reader_next):
+ *   h = head                   acquire; nothing new if h < the next seq it wants
+ *   s1 = slot(h).seq           acquire; must be 2h+2, else reload head and retry
+ *   len = slot.len             validated against the max_payload of the reader's own copy
+ *   copy len bytes out
+ *   acquire fence; s2 = slot.seq; s2 != s1 means the copy may be torn: retry from newest
+ * The fences make the classic seqlock argument work (Boehm, "Can seqlocks get along with
+ * programming language memory models?", MSPC 2012): if the copy read any byte of a later
+ * frame, the writer's release fence after its odd store synchronises with the reader's
+ * acquire fence, so s2 sees at least the odd store and the copy is thrown away. As in the
+ * Linux kernel's seqlocks the payload itself is copied with plain memcpy; the copy is only
+ * ever used after the recheck says it is consistent. So a returned frame is never torn.
+ *
+ * Invariants. head is the newest complete frame (RING_HEAD_NONE before the first); the slot
+ * of head is never the one being written (n >= 2), so a producer killed mid-write leaves
+ * the newest complete frame readable. Sequence numbers count from 0 per producer run; a new
+ * run is a new segment with a new random epoch. A reader uses only its validated copy of
+ * the geometry (ring_shm.c); from the live segment it loads just head, a slot's seq and
+ * len, the state word and the futex word, and checks len before it uses it. Nothing readers
+ * write (only the futex word) can do more to the producer than cost it a wake-up call.
+ *
+ * Waiting. A reader with nothing to read sleeps in FUTEX_WAIT on the futex word (a shared,
+ * inter-process futex) for at most 50 ms, then checks liveness (ring_shm.c: the producer's
+ * OFD lock) and whether the name now names another segment (a restarted producer), and
+ * reattaches by itself. The futex word sits on the readers' page (page 1), the only part
+ * of the segment readers map writable, because a sleeper announces itself in it: it loads
+ * the word, checks head once more, sets bit 0 with a compare-and-swap (which fails if the
+ * producer published in between) and sleeps on the value with the bit. The producer, after
+ * storing head, exchanges the word for a fresh even value and makes the FUTEX_WAKE call only
+ * when the old value had the bit: one wake per round of sleepers, none when nobody sleeps,
+ * and never a wait. Both sides use sequentially consistent operations (each stores one
+ * location and then reads another: a Dekker handshake), so either the sleeper sees the new
+ * frame or the producer sees the bit. A reader that may only read the segment cannot set
+ * the bit; it sleeps 5 ms at a time instead.
+ */
+#include "ring.h"
+
+#include "ring_layout.h"
+#include "xalloc.h"
+
+#include <errno.h>
+#include <limits.h>
+#include <linux/futex.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/mman.h>
+#include <sys/random.h>
+#include <sys/syscall.h>
+#include <time.h>
+#include <unistd.h>
+
+#define RING_DEFAULT_SLOTS 8u
+#define RING_DEFAULT_PAYLOAD                                                                       \
+    ((((size_t)80 + (size_t)100000 * 20) + RING_PAGE - 1) / RING_PAGE * RING_PAGE)
+#define RING_TICK_MS 50    /* a registered sleeper checks liveness this often */
+#define RING_TICK_RO_MS 5  /* a sleeper the producer cannot see polls this often */
+#define RING_COPY_TRIES 64 /* torn copies in a row before waiting for the next frame */
+
+static uint64_t now_coarse_ns(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC_COARSE, &ts);
+    return (uint64_t)ts.tv_sec * 1000000000u + (uint64_t)ts.tv_nsec;
+}
+
+static long futex_call(ring_au32 *word, int op, uint32_t val, const struct timespec *ts)
+{
+    return syscall(SYS_futex, (uint32_t *)word, op, val, ts, NULL, 0);
+}
+
+const char *ring_strerror(int err)
+{
+    switch (err) {
+    case 0:
+        return "ok";
+    case -EINVAL:
+        return "invalid ring name or argument";
+    case -EEXIST:
+        return "a live producer already holds this ring name";
+    case -ENOENT:
+        return "no such ring segment";
+    case -EPROTO:
+        return "ring segment header fails validation (corrupt or foreign)";
+    case -EMSGSIZE:
+        return "payload larger than the ring's slots";
+    case -ENOBUFS:
+        return "reader buffer too small for the frame";
+    case -EAGAIN:
+        return "no new frame yet";
+    default:
+        return err < 0 ? strerror(-err) : "unknown ring error";
+    }
+}
+
+/* ---------------------------------------------------------------- producer */
+
+struct ring_writer {
+    char name[RING_NAME_MAX + 1];
+    ring_shm_created seg;
+    struct ring_shm_header *hdr;
+    struct ring_shm_readers *readers;
+    uint8_t *slots;
+    uint32_t mask;
+    uint64_t stride, max_payload;
+    uint64_t next; /* sequence number of the next frame */
+    int open;      /* ring_writer_begin called, commit pending */
+};
+
+int ring_writer_create(ring_writer **out, const char *name, const ring_writer_opts *opts)
+{
+    if (!out)
+        return -EINVAL;
+    *out = NULL;
+    if (!ring_name_valid(name))
+        return -EINVAL;
+    ring_writer_opts o = opts ? *opts : (ring_writer_opts){0};
+    if (o.slots == 0)
+        o.slots = RING_DEFAULT_SLOTS;
+    if (o.max_payload == 0)
+        o.max_payload = RING_DEFAULT_PAYLOAD;
+    if (o.mode == 0)
+        o.mode = 0600;
+    if (o.slots < 4 || o.slots > RING_SLOTS_MAX || (o.slots & (o.slots - 1)) ||
+        o.max_payload > RING_PAYLOAD_LIMIT || (o.mode & ~(mode_t)0777))
+        return -EINVAL;
+
+    struct ring_shm_ident id = {
+        .magic = RING_MAGIC,
+        .byte_order = RING_BYTE_ORDER,
+        .header_size = sizeof(struct ring_shm_header),
+        .slot_header_size = sizeof(struct ring_shm_slot),
+        .slots = o.slots,
+        .max_payload = o.max_payload,
+        .producer_pid = (int32_t)getpid(),
+    };
+    id.slot_stride = (sizeof(struct ring_shm_slot) + o.max_payload + RING_CACHE_LINE - 1) /
+                     RING_CACHE_LINE * RING_CACHE_LINE;
+    id.total_size = RING_SLOTS_OFFSET + (uint64_t)o.slots * id.slot_stride;
+    while (id.epoch == 0)
+        if (getrandom(&id.epoch, sizeof id.epoch, 0) != (ssize_t)sizeof id.epoch)
+            id.epoch = ring_now_mono_ns() ^ ((uint64_t)getpid() << 32);
+    struct timespec ts;
+    clock_gettime(CLOCK_REALTIME, &ts);
+    id.start_ns = (uint64_t)ts.tv_sec * 1000000000u + (uint64_t)ts.tv_nsec;
+
+    ring_writer *w = xcalloc(1, sizeof *w);
+    int rc = ring_shm_create(&w->seg, name, &id, o.mode);
+    if (rc) {
+        free(w);
+        return rc;
+    }
+    snprintf(w->name, sizeof w->name, "%s", name);
+    w->hdr = (struct ring_shm_header *)w->seg.base;
+    w->readers = (struct ring_shm_readers *)(w->seg.base + RING_READERS_OFFSET);
+    w->slots = w->seg.base + RING_SLOTS_OFFSET;
+    w->mask = o.slots - 1;
+    w->stride = id.slot_stride;
+    w->max_payload = o.max_payload;
+    *out = w;
+    return 0;
+}
+
+static struct ring_shm_slot *writer_slot(const ring_writer *w, uint64_t seq)
+{
+    return (struct ring_shm_slot *)(w->slots + (size_t)(seq & w->mask) * w->stride);
+}
+
+int ring_writer_begin(ring_writer *w, void **payload, size_t *cap)
+{
+    if (!w || !payload)
+        return -EINVAL;
+    struct ring_shm_slot *s = writer_slot(w, w->next);
+    if (!w->open) {
+        /* pairs with the reader's reload of sh_seq after its acquire fence */
+        ring_store_relaxed64(&s->sh_seq, 2 * w->next + 1);
+        /* pairs with the reader's acquire fence: odd seq visible before any payload byte */
+        ring_fence_release();
+        w->open = 1;
+    }
+    *payload = (uint8_t *)s + sizeof *s;
+    if (cap)
+        *cap = (size_t)w->max_payload;
+    return 0;
+}
+
+int ring_writer_commit(ring_writer *w, size_t len, uint64_t *seq)
+{
+    if (!w || !w->open)
+        return -EINVAL;
+    if (len > w->max_payload)
+        return -EMSGSIZE;
+    uint64_t k = w->next;
+    struct ring_shm_slot *s = writer_slot(w, k);
+    /* ordered before the even seq by the release store below; read relaxed after it */
+    ring_store_relaxed64(&s->sh_len, len);
+    /* pairs with the reader's acquire load of sh_seq: payload and len complete */
+    ring_store_release64(&s->sh_seq, 2 * k + 2);
+    /* pairs with the reader's acquire load of sh_head */
+    ring_store_release64(&w->hdr->sh_head, k);
+    /* informational (ring_info_get): atomicity only; the coarse clock costs ~nothing */
+    ring_store_relaxed64(&w->hdr->sh_heartbeat_ns, now_coarse_ns());
+    /* pairs with the sleeper's seq_cst load and compare-and-swap of sh_futex: either it sees
+     * this new value (and then the new head), or we see its sleeper bit and wake it */
+    uint32_t old = ring_exchange_seqcst32(&w->readers->sh_futex, (uint32_t)(k + 1) << 1);
+    if (old & RING_FUTEX_SLEEPER)
+        futex_call(&w->readers->sh_futex, FUTEX_WAKE, INT_MAX, NULL);
+    w->open = 0;
+    w->next = k + 1;
+    if (seq)
+        *seq = k;
+    return 0;
+}
+
+int ring_writer_publish(ring_writer *w, const void *data, size_t len, uint64_t *seq)
+{
+    if (!w || (!data && len))
+        return -EINVAL;
+    if (len > w->max_payload)
+        return -EMSGSIZE;
+    void *p;
+    int rc = ring_writer_begin(w, &p, NULL);
+    if (rc)
+        return rc;
+    if (len)
+        memcpy(p, data, len);
+    return ring_writer_commit(w, len, seq);
+}
+
+size_t ring_writer_max_payload(const ring_writer *w)
+{
+    return w ? (size_t)w->max_payload : 0;
+}
+
+void ring_writer_heartbeat(ring_writer *w)
+{
+    if (w) /* informational (ring_info_get): atomicity only */
+        ring_store_relaxed64(&w->hdr->sh_heartbeat_ns, now_coarse_ns());
+}
+
+void ring_writer_destroy(ring_writer *w)
+{
+    if (!w)
+        return;
+    /* pairs with the reader's acquire load of sh_state */
+    ring_store_release32(&w->hdr->sh_state, RING_SHM_CLOSED);
+    /* pairs with the sleeper's load and compare-and-swap of sh_futex, as in commit; the wake
+     * goes out whatever the old value, for sleepers that cannot set the bit */
+    ring_exchange_seqcst32(&w->readers->sh_futex, (uint32_t)(w->next + 1) << 1);
+    futex_call(&w->readers->sh_futex, FUTEX_WAKE, INT_MAX, NULL);
+    /* Unlink while the lock is still held, and only if the name is still ours. */
+    char path[sizeof RING_SHM_DIR + sizeof RING_SHM_PREFIX + RING_NAME_MAX + 2];
+    if (ring_shm_path(path, sizeof path, w->name) == 0 &&
+        ring_shm_same_file(w->name, w->seg.dev, w->seg.ino) == 1)
+        unlink(path);
+    munmap(w->seg.base, w->seg.size);
+    close(w->seg.fd);
+    free(w);
+}
+
+/* ---------------------------------------------------------------- reader */
+
+struct ring_reader {
+    char name[RING_NAME_MAX + 1];
+    ring_segment seg; /* fd < 0: attached to nothing */
+    ring_state state;
+    uint64_t want;    /* lowest sequence number not yet returned from this run */
+    uint64_t retries; /* torn or overwritten copies thrown away */
+};
+
+static int reader_attached(const ring_reader *r)
+{
+    return r->seg.fd >= 0;
+}
+
+/* The state of the segment held, from its state word and its producer lock. */
+static ring_state held_state(const ring_segment *s)
+{
+    /* pairs with the release store of sh_state in ring_writer_destroy */
+    if (ring_load_acquire32(&ring_seg_header(s)->sh_state) == RING_SHM_CLOSED)
+        return RING_CLOSED;
+    int held = ring_shm_lock_held(s->fd);
+    return held == 0 ? RING_DEAD : RING_LIVE; /* an error to ask is not proof of death */
+}
+
+static void reader_take(ring_reader *r, ring_segment *s)
+{
+    ring_shm_detach(&r->seg);
+    r->seg = *s;
+    /* pairs with the release store of sh_head in ring_writer_commit */
+    uint64_t head = ring_load_acquire64(&ring_seg_header(&r->seg)->sh_head);
+    /* The newest frame at attach time counts as new: a viewer wants a picture at once. */
+    r->want = head == RING_HEAD_NONE ? 0 : head;
+    r->state = held_state(&r->seg);
+}
+
+/* Looks at the name again: attaches, reattaches to a new producer's segment, or refreshes
+ * the state of the one held. Returns 0 or -EPROTO (then nothing is held). */
+static int reader_refresh(ring_reader *r)
+{
+    ring_segment s;
+    if (reader_attached(r)) {
+        int same = ring_shm_same_file(r->name, r->seg.dev, r->seg.ino);
+        if (same != 0) { /* ours, or the name is gone (closed, removed): keep what we hold */
+            r->state = held_state(&r->seg);
+            return 0;
+        }
+    }
+    int rc = ring_shm_attach(&s, r->name);
+    if (rc == 0) {
+        reader_take(r, &s);
+        return 0;
+    }
+    if (rc == -EPROTO) {
+        ring_shm_detach(&r->seg);
+        r->state = RING_ABSENT;
+        return rc;
+    }
+    /* -ENOENT (or it vanished in between): keep the old segment if any */
+    if (reader_attached(r))
+        r->state = held_state(&r->seg);
+    else
+        r->state = RING_ABSENT;
+    return 0;
+}
+
+/* One attempt at the newest frame not yet returned: 0, -EAGAIN (none), -ENOBUFS, -EPROTO. */
+static int reader_copy(ring_reader *r, void *buf, size_t cap, size_t *len, uint64_t *seq,
+                       uint64_t *skipped)
+{
+    const struct ring_shm_header *h = ring_seg_header(&r->seg);
+    /* pairs with the release store of sh_head in ring_writer_commit */
+    uint64_t head = ring_load_acquire64(&h->sh_head);
+    for (int t = 0; t < RING_COPY_TRIES; t++) {
+        if (head == RING_HEAD_NONE || head < r->want)
+            return -EAGAIN;
+        const struct ring_shm_slot *s = ring_seg_slot(&r->seg, head);
+        /* pairs with the release store of the even sh_seq in ring_writer_commit */
+        uint64_t s1 = ring_load_acquire64(&s->sh_seq);
+        int rc = 0;
+        uint64_t n = 0;
+        if (s1 == 2 * head + 2) {
+            n = ring_load_relaxed64(&s->sh_len); /* ordered by the acquire load of sh_seq */
+            if (n > r->seg.g.max_payload)
+                rc = -EPROTO;
+            else if (n > cap)
+                rc = -ENOBUFS;
+            else if (n)
+                memcpy(buf, (const uint8_t *)s + r->seg.g.slot_header_size, (size_t)n);
+            /* pairs with the producer's release fence after its odd store in begin */
+            ring_fence_acquire();
+            /* the recheck: ordered after the copy by the fence above */
+            if (ring_load_relaxed64(&s->sh_seq) == s1) {
+                if (rc == -ENOBUFS && len)
+                    *len = (size_t)n;
+                if (rc)
+                    return rc;
+                if (len)
+                    *len = (size_t)n;
+                if (seq)
+                    *seq = head;
+                if (skipped)
+                    *skipped = head - r->want;
+                r->want = head + 1;
+                return 0;
+            }
+        }
+        r->retries++;
+        /* pairs with the release store of sh_head in ring_writer_commit */
+        head = ring_load_acquire64(&h->sh_head);
+    }
+    return -EAGAIN; /* lapped again and again (or a producer gone mad): wait for the next */
+}
+
+/* 1 when a frame newer than the last one returned is there (no copy), else 0. */
+static int reader_peek(const ring_reader *r)
+{
+    /* pairs with the release store of sh_head in ring_writer_commit */
+    uint64_t head = ring_load_acquire64(&ring_seg_header(&r->seg)->sh_head);
+    return head != RING_HEAD_NONE && head >= r->want;
+}
+
+/* Sleeps until the producer publishes (or closes), or ms pass. */
+static void reader_sleep(ring_reader *r, int ms)
+{
+    struct ring_shm_readers *rw = r->seg.readers;
+    if (!rw && ms > RING_TICK_RO_MS)
+        ms = RING_TICK_RO_MS;
+    struct timespec ts = {ms / 1000, (long)(ms % 1000) * 1000000L};
+    ring_au32 *word = rw ? &rw->sh_futex : (ring_au32 *)&r->seg.readers_ro->sh_futex;
+    /* pairs with the producer's seq_cst exchange of sh_futex after its head store */
+    uint32_t v = ring_load_seqcst32(word);
+    /* pairs with the release store of sh_head: a frame that came meanwhile needs no sleep */
+    if (reader_peek(r))
+        return;
+    if (rw && !(v & RING_FUTEX_SLEEPER)) {
+        /* pairs with the producer's exchange: fails if a frame came since the load above */
+        if (!ring_cas_seqcst32(word, v, v | RING_FUTEX_SLEEPER))
+            return;
+        v |= RING_FUTEX_SLEEPER;
+    }
+    futex_call(word, FUTEX_WAIT, v, &ts);
+}
+
+/* The reader's loop: try, wait a tick, check liveness and the name, until a frame comes or
+ * the time is up. With peek set it only waits for a frame, copying nothing (ring_reader_wait). */
+static int reader_loop(ring_reader *r, int peek, void *buf, size_t cap, size_t *len, uint64_t *seq,
+                       uint64_t *skipped, int timeout_ms)
+{
+    uint64_t start = ring_now_mono_ns();
+    uint64_t deadline = timeout_ms < 0 ? UINT64_MAX : start + (uint64_t)timeout_ms * 1000000u;
+    for (;;) {
+        if (!reader_attached(r)) {
+            int rc = reader_refresh(r);
+            if (rc)
+                return rc;
+        }
+        if (reader_attached(r)) {
+            if (peek && reader_peek(r))
+                return 0;
+            if (!peek) {
+                int rc = reader_copy(r, buf, cap, len, seq, skipped);
+                if (rc != -EAGAIN)
+                    return rc;
+            }
+            /* pairs with the release store of sh_state in ring_writer_destroy */
+            if (ring_load_acquire32(&ring_seg_header(&r->seg)->sh_state) == RING_SHM_CLOSED)
+                r->state = RING_CLOSED;
+        }
+        uint64_t now = ring_now_mono_ns();
+        if (now >= deadline) {
+            /* Out of time: make the state current before saying why nothing came. */
+            int rc = reader_refresh(r);
+            return rc ? rc : -EAGAIN;
+        }
+        uint64_t left_ms = (deadline - now + 999999u) / 1000000u;
+        int ms = left_ms < RING_TICK_MS ? (int)left_ms : RING_TICK_MS;
+        uint64_t before = now;
+        if (reader_attached(r) && r->state == RING_LIVE) {
+            reader_sleep(r, ms);
+        } else {
+            /* Nobody will wake us: a dead, closed or absent producer. Look again soon. */
+            struct timespec ts = {ms / 1000, (long)(ms % 1000) * 1000000L};
+            nanosleep(&ts, NULL);
+        }
+        /* A sleep that ran its course is the cue to check liveness and the name. */
+        if (reader_attached(r) &&
+            (ring_now_mono_ns() - before >= (uint64_t)ms * 1000000u || r->state != RING_LIVE)) {
+            int rc = reader_refresh(r);
+            if (rc)
+                return rc;
+        }
+    }
+}
+
+int ring_reader_open(ring_reader **out, const char *name)
+{
+    if (!out)
+        return -EINVAL;
+    *out = NULL;
+    if (!ring_name_valid(name))
+        return -EINVAL;
+    ring_reader *r = xcalloc(1, sizeof *r);
+    snprintf(r->name, sizeof r->name, "%s", name);
+    r->seg.fd = -1;
+    r->state = RING_ABSENT;
+    reader_refresh(r); /* a bad segment now is reported by ring_reader_next */
+    *out = r;
+    return 0;
+}
+
+int ring_reader_next(ring_reader *r, void *buf, size_t cap, size_t *len, uint64_t *seq,
+                     uint64_t *skipped, int timeout_ms)
+{
+    if (!r || (!buf && cap))
+        return -EINVAL;
+    return reader_loop(r, 0, buf, cap, len, seq, skipped, timeout_ms);
+}
+
+int ring_reader_wait(ring_reader *r, int timeout_ms)
+{
+    if (!r)
+        return -EINVAL;
+    return reader_loop(r, 1, NULL, 0, NULL, NULL, NULL, timeout_ms);
+}
+
+ring_state ring_reader_state(const ring_reader *r)
+{
+    return r ? r->state : RING_ABSENT;
+}
+
+ring_state ring_reader_poll(ring_reader *r)
+{
+    if (!r)
+        return RING_ABSENT;
+    reader_refresh(r);
+    return r->state;
+}
+
+uint64_t ring_reader_epoch(const ring_reader *r)
+{
+    return r && reader_attached(r) ? r->seg.g.epoch : 0;
+}
+
+size_t ring_reader_max_payload(const ring_reader *r)
+{
+    return r && reader_attached(r) ? (size_t)r->seg.g.max_payload : 0;
+}
+
+uint64_t ring_reader_retries(const ring_reader *r)
+{
+    return r ? r->retries : 0;
+}
+
+void ring_reader_destroy(ring_reader *r)
+{
+    if (!r)
+        return;
+    ring_shm_detach(&r->seg);
+    free(r);
+}

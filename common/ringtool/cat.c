@@ -1,0 +1,114 @@
+/* cat.c: `blobcast-ring cat NAME`: one line per frame received, for eyes and for tests.
+ *
+ * Lines on stdout, flushed one by one:
+ *   seq S time T nodes N [skipped K]     a valid frame (S, T, N from the frame itself)
+ *   invalid ring_seq S: REASON           a frame that fails validation
+ *   # EVENT                              the producer appeared, died, closed or restarted
+ * It keeps waiting through a producer's death and restart.
+ */
+#include "tool.h"
+
+#include "frame.h"
+#include "ring.h"
+#include "xalloc.h"
+
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+
+static const char cat_help[] =
+    "usage: blobcast-ring cat NAME [--frames K] [--timeout S]\n"
+    "Reads the ring /blobcast.NAME and prints one line per frame received:\n"
+    "  seq S time T nodes N [skipped K]   (K frames were missed before this one)\n"
+    "  invalid ring_seq S: REASON          (a frame that fails validation)\n"
+    "  # EVENT                             (producer live, died, closed, restarted)\n"
+    "Waits for a producer if there is none and keeps waiting through its death and\n"
+    "restart. --frames: exit 0 after K frames. --timeout: exit 1 when S seconds pass\n"
+    "without a frame. Ends on SIGINT/SIGTERM with status 0.\n";
+
+int tool_cat(int argc, char **argv)
+{
+    static const struct option opts[] = {{"help", no_argument, NULL, 'h'},
+                                         {"frames", required_argument, NULL, 'k'},
+                                         {"timeout", required_argument, NULL, 't'},
+                                         {NULL, 0, NULL, 0}};
+    uint64_t frames = 0;
+    double timeout = 0;
+    int c;
+    while ((c = tool_getopt("cat", argc, argv, ":h", opts)) != -1) {
+        switch (c) {
+        case 'h':
+            fputs(cat_help, stdout);
+            return TOOL_EXIT_OK;
+        case 'k':
+            if (tool_parse_u64(optarg, 1, UINT64_MAX, &frames))
+                return tool_usage_error("cat", "--frames wants a count >= 1, got '%s'", optarg);
+            break;
+        case 't':
+            if (tool_parse_double(optarg, 0.001, 1e9, &timeout))
+                return tool_usage_error("cat", "--timeout wants seconds > 0, got '%s'", optarg);
+            break;
+        default:
+            return TOOL_EXIT_USAGE;
+        }
+    }
+    if (optind != argc - 1)
+        return tool_usage_error("cat", "expected one ring NAME");
+    const char *name = argv[optind];
+    if (!ring_name_valid(name))
+        return tool_usage_error("cat", "bad ring name '%s' (want [A-Za-z0-9._-]{1,64})", name);
+    ring_reader *r = NULL;
+    int rc = ring_reader_open(&r, name);
+    if (rc)
+        return tool_fail("cat", "cannot read ring '%s': %s", name, ring_strerror(rc));
+    tool_catch_signals();
+    size_t cap = 1 << 16;
+    unsigned char *buf = xmalloc(cap);
+    frame *f = frame_create(1024);
+    tool_watch watch;
+    tool_watch_init(&watch);
+    uint64_t got = 0;
+    uint64_t last_frame_ns = tool_now_ns();
+    int status = TOOL_EXIT_OK;
+    char msg[128];
+    while (!tool_stop && (frames == 0 || got < frames)) {
+        size_t len;
+        uint64_t seq = 0, skipped = 0;
+        rc = tool_reader_next(r, &buf, &cap, &len, &seq, &skipped, 100);
+        const char *ev = tool_watch_update(&watch, r, msg, sizeof msg);
+        if (ev) {
+            printf("# %s\n", ev);
+            fflush(stdout);
+        }
+        if (rc == -EAGAIN || rc == -EINTR || rc == -EPROTO) {
+            if (timeout > 0 && (double)(tool_now_ns() - last_frame_ns) * 1e-9 > timeout) {
+                status = tool_fail("cat", "no frame for %g s on ring '%s'", timeout, name);
+                break;
+            }
+            continue;
+        }
+        if (rc) {
+            status = tool_fail("cat", "reading ring '%s': %s", name, ring_strerror(rc));
+            break;
+        }
+        last_frame_ns = tool_now_ns();
+        got++;
+        int fr = frame_decode(f, buf, len);
+        if (fr)
+            printf("invalid ring_seq %llu: %s\n", (unsigned long long)seq, frame_strerror(fr));
+        else if (skipped)
+            printf("seq %llu time %.6f nodes %u skipped %llu\n", (unsigned long long)f->hdr.seq,
+                   f->hdr.time, f->hdr.node_count, (unsigned long long)skipped);
+        else
+            printf("seq %llu time %.6f nodes %u\n", (unsigned long long)f->hdr.seq, f->hdr.time,
+                   f->hdr.node_count);
+        if (fflush(stdout) != 0) {
+            status = tool_fail("cat", "cannot write to stdout");
+            break;
+        }
+    }
+    ring_reader_destroy(r);
+    frame_destroy(f);
+    free(buf);
+    return status;
+}

@@ -1,0 +1,114 @@
+/* info.c: `blobcast-ring info NAME` and `blobcast-ring ls`: snapshots of rings through
+ * ring_info_get / ring_list (ring.h). Read-only: neither attaches as a reader. */
+#include "tool.h"
+
+#include "ring.h"
+
+#include <errno.h>
+#include <inttypes.h>
+#include <stdio.h>
+#include <string.h>
+#include <time.h>
+
+static const char *tool_state_name(ring_state s)
+{
+    switch (s) {
+    case RING_ABSENT:
+        return "absent";
+    case RING_LIVE:
+        return "live";
+    case RING_DEAD:
+        return "dead";
+    case RING_CLOSED:
+        return "closed";
+    }
+    return "unknown";
+}
+
+static const char info_help[] =
+    "usage: blobcast-ring info NAME\n"
+    "Prints what the ring /blobcast.NAME says of itself: state (live: a producer holds it;\n"
+    "dead: its producer died without closing; closed: closed cleanly), producer pid and\n"
+    "start time, epoch (random per producer run), ABI, frames published, slots, the\n"
+    "largest and the last frame size, segment size and the age of the producer's heartbeat.\n"
+    "Exit status 1 when there is no such ring.\n";
+
+int tool_info(int argc, char **argv)
+{
+    static const struct option opts[] = {{"help", no_argument, NULL, 'h'}, {NULL, 0, NULL, 0}};
+    int c;
+    while ((c = tool_getopt("info", argc, argv, ":h", opts)) != -1) {
+        if (c == 'h') {
+            fputs(info_help, stdout);
+            return TOOL_EXIT_OK;
+        }
+        return TOOL_EXIT_USAGE;
+    }
+    if (optind != argc - 1)
+        return tool_usage_error("info", "expected one ring NAME");
+    const char *name = argv[optind];
+    if (!ring_name_valid(name))
+        return tool_usage_error("info", "bad ring name '%s' (want [A-Za-z0-9._-]{1,64})", name);
+    ring_info inf;
+    int rc = ring_info_get(name, &inf);
+    if (rc == -ENOENT)
+        return tool_fail("info", "no ring named '%s'", name);
+    if (rc)
+        return tool_fail("info", "ring '%s': %s", name, ring_strerror(rc));
+    char started[64] = "?";
+    time_t t = (time_t)(inf.producer_start_ns / 1000000000ull);
+    struct tm tm;
+    if (gmtime_r(&t, &tm))
+        strftime(started, sizeof started, "%Y-%m-%dT%H:%M:%SZ", &tm);
+    printf("name       %s\n", name);
+    printf("state      %s\n", tool_state_name(inf.state));
+    printf("producer   %s, pid %" PRId32 ", started %s\n",
+           inf.state == RING_LIVE ? "alive" : "not alive", inf.producer_pid, started);
+    printf("epoch      %016" PRIx64 "\n", inf.epoch);
+    printf("abi        %" PRIu32 ".%" PRIu32 "\n", inf.abi_major, inf.abi_minor);
+    printf("frames     %" PRIu64 " published\n", inf.frames_published);
+    printf("slots      %" PRIu32 "\n", inf.slots);
+    printf("frame size %zu bytes max, %zu bytes last\n", inf.max_payload, inf.last_frame_size);
+    printf("segment    %zu bytes\n", inf.segment_size);
+    printf("heartbeat  %.3f s ago\n", (double)inf.heartbeat_age_ns * 1e-9);
+    return TOOL_EXIT_OK;
+}
+
+static int tool_ls_one(const char *name, void *ctx)
+{
+    int *n = ctx;
+    ring_info inf;
+    int rc = ring_info_get(name, &inf);
+    if (rc)
+        printf("%s\tunreadable (%s)\n", name, ring_strerror(rc));
+    else
+        printf("%s\t%s\t%" PRIu64 " frames\tpid %" PRId32 "\n", name, tool_state_name(inf.state),
+               inf.frames_published, inf.producer_pid);
+    (*n)++;
+    return 0;
+}
+
+static const char ls_help[] =
+    "usage: blobcast-ring ls\n"
+    "Lists the rings present, one per line: NAME, state (live, dead, closed), frames\n"
+    "published and producer pid, tab-separated. Prints nothing when there are none.\n";
+
+int tool_ls(int argc, char **argv)
+{
+    static const struct option opts[] = {{"help", no_argument, NULL, 'h'}, {NULL, 0, NULL, 0}};
+    int c;
+    while ((c = tool_getopt("ls", argc, argv, ":h", opts)) != -1) {
+        if (c == 'h') {
+            fputs(ls_help, stdout);
+            return TOOL_EXIT_OK;
+        }
+        return TOOL_EXIT_USAGE;
+    }
+    if (optind != argc)
+        return tool_usage_error("ls", "takes no arguments");
+    int n = 0;
+    int rc = ring_list(tool_ls_one, &n);
+    if (rc)
+        return tool_fail("ls", "cannot list rings: %s", ring_strerror(rc));
+    return TOOL_EXIT_OK;
+}

@@ -1,0 +1,157 @@
+/* record.c: `blobcast-ring record NAME -o FILE`: a ring reader that writes a dump.
+ *
+ * Every frame received is validated (frame_decode) before it is appended; invalid frames
+ * are reported and left out. Frames the reader missed because it fell behind are counted
+ * and reported. The reader survives the producer's death and restart (the dump then holds
+ * several runs, seq restarting). The dump is opened at the first valid frame so that its
+ * header carries that frame's T and R; SIGINT/SIGTERM, or --frames K, close it with its
+ * index (a record interrupted before any frame leaves an empty, valid dump).
+ */
+#include "tool.h"
+
+#include "dump.h"
+#include "frame.h"
+#include "ring.h"
+#include "xalloc.h"
+
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+static const char record_help[] =
+    "usage: blobcast-ring record NAME -o FILE [--frames K]\n"
+    "Reads the ring /blobcast.NAME and writes every frame received into the dump FILE,\n"
+    "validating each frame first. Waits for a producer if there is none, and keeps waiting\n"
+    "through the producer's death or restart. Reports frames it had to skip (it fell\n"
+    "behind) and invalid frames on stderr. Ends on SIGINT/SIGTERM, or after K frames with\n"
+    "--frames, with the dump closed and indexed.\n";
+
+static int record_open(dump_writer **w, const char *path, const char *name, const frame *f)
+{
+    dump_meta m;
+    memset(&m, 0, sizeof m);
+    m.frame_version = FRAME_VERSION;
+    m.ring_abi = RING_ABI_MAJOR;
+    snprintf(m.producer, sizeof m.producer, "blobcast-ring record");
+    snprintf(m.scene, sizeof m.scene, "%s", name);
+    m.threshold = f ? f->hdr.threshold : 0;
+    m.radius = f ? f->hdr.radius : 0;
+    snprintf(m.params, sizeof m.params, "ring=%s\nrecorder_pid=%ld\n", name, (long)getpid());
+    return dump_writer_open(w, path, &m);
+}
+
+int tool_record(int argc, char **argv)
+{
+    static const struct option opts[] = {{"help", no_argument, NULL, 'h'},
+                                         {"output", required_argument, NULL, 'o'},
+                                         {"frames", required_argument, NULL, 'k'},
+                                         {NULL, 0, NULL, 0}};
+    const char *out = NULL;
+    uint64_t frames = 0;
+    int c;
+    while ((c = tool_getopt("record", argc, argv, ":ho:", opts)) != -1) {
+        switch (c) {
+        case 'h':
+            fputs(record_help, stdout);
+            return TOOL_EXIT_OK;
+        case 'o':
+            out = optarg;
+            break;
+        case 'k':
+            if (tool_parse_u64(optarg, 1, UINT64_MAX, &frames))
+                return tool_usage_error("record", "--frames wants a count >= 1, got '%s'", optarg);
+            break;
+        default:
+            return TOOL_EXIT_USAGE;
+        }
+    }
+    if (optind != argc - 1)
+        return tool_usage_error("record", "expected one ring NAME");
+    if (!out)
+        return tool_usage_error("record", "missing -o FILE");
+    const char *name = argv[optind];
+    if (!ring_name_valid(name))
+        return tool_usage_error("record", "bad ring name '%s' (want [A-Za-z0-9._-]{1,64})", name);
+    /* Fail early on an unwritable path rather than after the first frame. */
+    dump_writer *w = NULL;
+    int rc = record_open(&w, out, name, NULL);
+    if (rc)
+        return tool_fail("record", "cannot write '%s': %s", out, dump_strerror(rc));
+    dump_writer_close(w);
+    w = NULL;
+
+    ring_reader *r = NULL;
+    rc = ring_reader_open(&r, name);
+    if (rc)
+        return tool_fail("record", "cannot read ring '%s': %s", name, ring_strerror(rc));
+    tool_catch_signals();
+    size_t cap = 1 << 16;
+    unsigned char *buf = xmalloc(cap);
+    frame *f = frame_create(1024);
+    tool_watch watch;
+    tool_watch_init(&watch);
+    uint64_t written = 0, skipped_total = 0, invalid = 0;
+    int status = TOOL_EXIT_OK;
+    char msg[128];
+    while (!tool_stop && (frames == 0 || written < frames)) {
+        size_t len = 0;
+        uint64_t seq = 0, skipped = 0;
+        rc = tool_reader_next(r, &buf, &cap, &len, &seq, &skipped, 100);
+        const char *ev = tool_watch_update(&watch, r, msg, sizeof msg);
+        if (ev)
+            tool_note("record", "%s", ev);
+        if (rc == -EAGAIN || rc == -EINTR)
+            continue;
+        if (rc == -EPROTO) {
+            tool_note("record", "ring '%s' has a bad header (%s); waiting", name,
+                      ring_strerror(rc));
+            tool_sleep_until(tool_now_ns() + 100000000ull);
+            continue;
+        }
+        if (rc) {
+            status = tool_fail("record", "reading ring '%s': %s", name, ring_strerror(rc));
+            break;
+        }
+        if (skipped) {
+            skipped_total += skipped;
+            tool_note("record", "fell behind: skipped %llu frame(s) before ring seq %llu",
+                      (unsigned long long)skipped, (unsigned long long)seq);
+        }
+        int fr = frame_decode(f, buf, len);
+        if (fr) {
+            invalid++;
+            tool_note("record", "invalid frame at ring seq %llu left out: %s",
+                      (unsigned long long)seq, frame_strerror(fr));
+            continue;
+        }
+        if (!w) {
+            rc = record_open(&w, out, name, f);
+            if (rc) {
+                status = tool_fail("record", "cannot write '%s': %s", out, dump_strerror(rc));
+                break;
+            }
+        }
+        rc = dump_writer_append(w, buf, len, f->hdr.seq, f->hdr.time);
+        if (rc) {
+            status = tool_fail("record", "writing '%s': %s", out, dump_strerror(rc));
+            break;
+        }
+        written++;
+    }
+    if (!w && status == TOOL_EXIT_OK && record_open(&w, out, name, NULL))
+        status = tool_fail("record", "cannot write '%s'", out);
+    rc = dump_writer_close(w);
+    if (rc && status == TOOL_EXIT_OK)
+        status = tool_fail("record", "closing '%s': %s", out, dump_strerror(rc));
+    fprintf(stderr,
+            "blobcast-ring record: %llu frames written to %s, %llu skipped (fell behind), %llu "
+            "invalid\n",
+            (unsigned long long)written, out, (unsigned long long)skipped_total,
+            (unsigned long long)invalid);
+    ring_reader_destroy(r);
+    frame_destroy(f);
+    free(buf);
+    return status;
+}

@@ -1,0 +1,78 @@
+/* tool.h: what the blobcast-ring subcommands share: exit codes, one-line error reports,
+ * argument parsing, signals, clocks and progress lines. Each subcommand lives in its own
+ * file and has the signature of tool_cmd_fn; main.c only dispatches. */
+#ifndef BLOBCAST_RINGTOOL_TOOL_H
+#define BLOBCAST_RINGTOOL_TOOL_H
+
+#include <getopt.h>
+#include <signal.h>
+#include <stddef.h>
+#include <stdint.h>
+
+enum {
+    TOOL_EXIT_OK = 0,
+    TOOL_EXIT_FAIL = 1,  /* the work failed (bad input file, ring error, I/O) */
+    TOOL_EXIT_USAGE = 2, /* bad arguments */
+};
+
+/* argv[0] is the subcommand's name; returns the exit status. */
+typedef int (*tool_cmd_fn)(int argc, char **argv);
+int tool_info(int argc, char **argv);
+int tool_ls(int argc, char **argv);
+int tool_synth(int argc, char **argv);
+int tool_record(int argc, char **argv);
+int tool_replay(int argc, char **argv);
+int tool_export(int argc, char **argv);
+int tool_cat(int argc, char **argv);
+
+/* "blobcast-ring CMD: message" on stderr; they return TOOL_EXIT_USAGE / TOOL_EXIT_FAIL. */
+int tool_usage_error(const char *cmd, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+int tool_fail(const char *cmd, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+/* A line on stderr that is not fatal ("blobcast-ring CMD: message"). */
+void tool_note(const char *cmd, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+
+/* getopt_long over argv with opterr off; returns the option, or -1 at the end. On an unknown
+ * option or a missing value it prints the usage error and returns '?', and the caller
+ * returns TOOL_EXIT_USAGE. The optstring must start with ':'. */
+int tool_getopt(const char *cmd, int argc, char **argv, const char *optstring,
+                const struct option *longopts);
+
+/* Strict number parsing (whole string, range checked); 0 or -EINVAL. */
+int tool_parse_u64(const char *s, uint64_t lo, uint64_t hi, uint64_t *out);
+int tool_parse_double(const char *s, double lo, double hi, double *out);
+
+/* Set by SIGINT / SIGTERM once tool_catch_signals() ran; long loops poll it. The handlers
+ * are installed without SA_RESTART so that sleeps return early. */
+extern volatile sig_atomic_t tool_stop;
+void tool_catch_signals(void);
+
+uint64_t tool_now_ns(void); /* CLOCK_MONOTONIC */
+/* Sleeps until the monotonic time t_ns, or until a signal sets tool_stop. */
+void tool_sleep_until(uint64_t t_ns);
+
+/* 1 at most once a second: callers print a progress line when it says so. */
+typedef struct tool_progress {
+    uint64_t next_ns;
+} tool_progress;
+int tool_progress_due(tool_progress *p);
+
+/* Shortest of %.6g / %.9g (float) or %.15g / %.17g (double) that reads back exactly. */
+const char *tool_fmt_float(char *buf, size_t cap, float v);
+const char *tool_fmt_double(char *buf, size_t cap, double v);
+
+/* Follows a reader's producer across death and restart: tool_watch_update() compares the
+ * reader's state and epoch with the last ones seen and returns a one-line description of
+ * the change ("producer died", "producer restarted (epoch ...)") or NULL when none. */
+struct ring_reader;
+typedef struct tool_watch {
+    int state; /* ring_state, or -1 before the first look */
+    uint64_t epoch;
+} tool_watch;
+void tool_watch_init(tool_watch *w);
+/* ring_reader_next into a growing buffer: on -ENOBUFS it grows *buf (up to the largest frame
+ * wire size) and tries again. Other results as ring_reader_next. */
+int tool_reader_next(struct ring_reader *r, unsigned char **buf, size_t *cap, size_t *len,
+                     uint64_t *seq, uint64_t *skipped, int timeout_ms);
+const char *tool_watch_update(tool_watch *w, struct ring_reader *r, char *buf, size_t cap);
+
+#endif

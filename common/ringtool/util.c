@@ -1,0 +1,153 @@
+/* util.c: the helpers every blobcast-ring subcommand uses (see tool.h). */
+#include "tool.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+volatile sig_atomic_t tool_stop;
+
+static void tool_vline(const char *cmd, const char *fmt, va_list ap)
+{
+    char msg[512];
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    fprintf(stderr, "blobcast-ring %s: %s\n", cmd, msg);
+}
+
+int tool_usage_error(const char *cmd, const char *fmt, ...)
+{
+    char msg[512];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    fprintf(stderr, "blobcast-ring %s: %s (see blobcast-ring %s --help)\n", cmd, msg, cmd);
+    return TOOL_EXIT_USAGE;
+}
+
+int tool_fail(const char *cmd, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    tool_vline(cmd, fmt, ap);
+    va_end(ap);
+    return TOOL_EXIT_FAIL;
+}
+
+void tool_note(const char *cmd, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    tool_vline(cmd, fmt, ap);
+    va_end(ap);
+}
+
+int tool_getopt(const char *cmd, int argc, char **argv, const char *optstring,
+                const struct option *longopts)
+{
+    opterr = 0;
+    int c = getopt_long(argc, argv, optstring, longopts, NULL);
+    if (c == '?') {
+        if (optopt)
+            tool_usage_error(cmd, "unknown option -%c", optopt);
+        else
+            tool_usage_error(cmd, "unknown option %s", argv[optind - 1]);
+        return '?';
+    }
+    if (c == ':') {
+        tool_usage_error(cmd, "option %s needs a value", argv[optind - 1]);
+        return '?';
+    }
+    return c;
+}
+
+int tool_parse_u64(const char *s, uint64_t lo, uint64_t hi, uint64_t *out)
+{
+    if (!s || !*s || *s == '-' || *s == '+')
+        return -EINVAL;
+    char *end;
+    errno = 0;
+    unsigned long long v = strtoull(s, &end, 10);
+    if (errno || *end || v < lo || v > hi)
+        return -EINVAL;
+    *out = v;
+    return 0;
+}
+
+int tool_parse_double(const char *s, double lo, double hi, double *out)
+{
+    if (!s || !*s)
+        return -EINVAL;
+    char *end;
+    errno = 0;
+    double v = strtod(s, &end);
+    if (errno || *end || !isfinite(v) || v < lo || v > hi)
+        return -EINVAL;
+    *out = v;
+    return 0;
+}
+
+static void tool_on_signal(int sig)
+{
+    (void)sig;
+    tool_stop = 1;
+}
+
+void tool_catch_signals(void)
+{
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = tool_on_signal;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = 0; /* no SA_RESTART: blocking calls return EINTR and the loop sees the flag */
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+    signal(SIGPIPE, SIG_IGN); /* a closed pipe is a write error, reported, not a death */
+}
+
+uint64_t tool_now_ns(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (uint64_t)ts.tv_sec * 1000000000ull + (uint64_t)ts.tv_nsec;
+}
+
+void tool_sleep_until(uint64_t t_ns)
+{
+    struct timespec ts = {(time_t)(t_ns / 1000000000ull), (long)(t_ns % 1000000000ull)};
+    while (!tool_stop && clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, NULL) == EINTR) {
+    }
+}
+
+int tool_progress_due(tool_progress *p)
+{
+    uint64_t now = tool_now_ns();
+    if (p->next_ns == 0) {
+        p->next_ns = now + 1000000000ull;
+        return 0;
+    }
+    if (now < p->next_ns)
+        return 0;
+    p->next_ns = now + 1000000000ull;
+    return 1;
+}
+
+const char *tool_fmt_float(char *buf, size_t cap, float v)
+{
+    snprintf(buf, cap, "%.6g", (double)v);
+    if (strtof(buf, NULL) != v)
+        snprintf(buf, cap, "%.9g", (double)v);
+    return buf;
+}
+
+const char *tool_fmt_double(char *buf, size_t cap, double v)
+{
+    snprintf(buf, cap, "%.15g", v);
+    if (strtod(buf, NULL) != v)
+        snprintf(buf, cap, "%.17g", v);
+    return buf;
+}

@@ -1,0 +1,624 @@
+/* cpuref.c: the exact CPU reference ray caster (cpuref.h).
+ *
+ * The idea. Along a ray o + t d (|d| = 1) node i contributes, with tc = d.(p_i - o) and m^2
+ * the squared distance of p_i from the ray line, K_i(t) = s (1 - ((t-tc)^2 + m^2)/R^2)^2 on
+ * its support interval, so a ray holds a short list of quartic terms and f(t), df/dt are
+ * exact sums over them: every term that is nonzero anywhere on the ray is in the list (full
+ * sum), and terms are visited in order of their support start so the marching keeps an
+ * "active" list, a superset of the nonzero terms at the current t.
+ *
+ * Where roots can be. The bounded field is a K-weighted mean of the K_i, so S^ <= max K_i and
+ * S^ >= T only inside some iso-ball B(p_i, rho_i); the classic field is zero outside the
+ * support balls. The ray is sampled only on the union of those balls' segments, which are
+ * also exactly the GL side's boxes' segments.
+ *
+ * Why h = R_min/64 is enough. A root missed by sampling needs f to rise above 0 and fall
+ * back between two samples. With samples of f and df/dt, a single local maximum between two
+ * samples shows as df/dt going from > 0 to <= 0 and is located by bisection on df/dt, so
+ * what escapes needs df/dt to change sign at least twice within h, i.e. d2f/dt2 to change
+ * sign within h: a feature of the surface narrower than R_min/64 along the ray. The kernel's
+ * own features have scale R (its inflection sits at r = R/sqrt(3)); such slivers arise only
+ * where two tangencies nearly coincide, and those rays are flagged ambiguous by the near-miss
+ * and tangent tests anyway. h is per ray (the smallest R among its terms), so mixed radii stay
+ * covered.
+ *
+ * Precision: the bracket shrinks to bisect_tol * R_min (1e-9 R) by bisection; t carries
+ * double rounding (~1e-16 t) beyond that. The normal is -grad/|grad| of the 3D field at the
+ * hit, from the ray's term list (the same terms as the full sum there).
+ *
+ * The image path bins every node's support ball into 8x8 pixel tiles through a conservative
+ * projection (the ball's camera-space box, whose x/z and y/z extremes lie at its corners), so
+ * a ray's term list is built from its tile's nodes instead of all of them; any ball a pixel
+ * centre's ray meets projects onto that pixel, so no term is lost.
+ */
+#include "cpuref.h"
+
+#include "xalloc.h"
+
+#include <errno.h>
+#include <math.h>
+#include <pthread.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define TILE 8
+
+rc_cpuref_opts rc_cpuref_opts_default(void)
+{
+    return (rc_cpuref_opts){
+        .threads = 2, .samples_per_r = 64.0, .bisect_tol = 1e-9, .amb_eps = 1e-6, .amb_len = 1e-3};
+}
+
+static int opts_ok(const rc_cpuref_opts *o)
+{
+    return o->threads >= 1 && o->threads <= 64 && o->samples_per_r >= 1.0 &&
+           o->samples_per_r <= 1e6 && o->bisect_tol > 0.0 && o->bisect_tol < 1.0 &&
+           o->amb_eps >= 0.0 && o->amb_len >= 0.0 && isfinite(o->amb_eps) && isfinite(o->amb_len);
+}
+
+/* One term of a ray. 56 bytes. */
+typedef struct ray_term {
+    double tc, m2, ir2, s; /* centre along the ray, squared distance off it, 1/R^2, strength */
+    double lo, hi;         /* support interval */
+    uint32_t node;
+} ray_term;
+
+typedef struct ray_scratch {
+    ray_term *terms;
+    double *seg; /* pairs: candidate segments */
+    double *nm;  /* closest approaches to iso-balls the ray just misses (near-miss tests) */
+    uint32_t nnm;
+    uint32_t *act;
+    uint32_t cap;
+} ray_scratch;
+
+static void scratch_reserve(ray_scratch *sc, uint32_t n)
+{
+    if (n <= sc->cap)
+        return;
+    uint32_t cap = sc->cap ? sc->cap : 256;
+    while (cap < n)
+        cap *= 2;
+    sc->terms = xrealloc_array(sc->terms, cap, sizeof *sc->terms);
+    sc->seg = xrealloc_array(sc->seg, cap, 2 * sizeof *sc->seg);
+    sc->nm = xrealloc_array(sc->nm, cap, sizeof *sc->nm);
+    sc->act = xrealloc_array(sc->act, cap, sizeof *sc->act);
+    sc->cap = cap;
+}
+
+static void scratch_free(ray_scratch *sc)
+{
+    free(sc->terms);
+    free(sc->seg);
+    free(sc->nm);
+    free(sc->act);
+}
+
+static int term_cmp(const void *a, const void *b)
+{
+    const ray_term *x = a, *y = b;
+    return (x->lo > y->lo) - (x->lo < y->lo);
+}
+
+static int seg_cmp(const void *a, const void *b)
+{
+    const double *x = a, *y = b;
+    return (x[0] > y[0]) - (x[0] < y[0]);
+}
+
+typedef struct ray_ctx {
+    const ray_term *terms;
+    const uint32_t *act;
+    uint32_t nact;
+    rc_field kind;
+    double T;
+} ray_ctx;
+
+/* f(t) = field - T and df/dt over the active terms (a superset of the nonzero ones). */
+static double ray_eval(const ray_ctx *rc, double t, double *df)
+{
+    double B = 0.0, A = 0.0, dB = 0.0, dA = 0.0;
+    for (uint32_t j = 0; j < rc->nact; j++) {
+        const ray_term *e = &rc->terms[rc->act[j]];
+        double u = t - e->tc;
+        double q = (u * u + e->m2) * e->ir2;
+        if (q < 1.0) {
+            double g = 1.0 - q;
+            double k = e->s * g * g;
+            double dk = -4.0 * e->s * g * u * e->ir2;
+            B += k;
+            A += k * k;
+            dB += dk;
+            dA += 2.0 * k * dk;
+        }
+    }
+    if (rc->kind == RC_FIELD_CLASSIC) {
+        *df = dB;
+        return B - rc->T;
+    }
+    if (!(B > 0.0)) {
+        *df = 0.0;
+        return -rc->T;
+    }
+    double shat = A / B;
+    *df = (dA - shat * dB) / B;
+    return shat - rc->T;
+}
+
+/* Bisection of [ta, tb] with f(ta) < 0 <= f(tb) down to width tol. */
+static double ray_bisect(const ray_ctx *rc, double ta, double tb, double tol, uint32_t *samples)
+{
+    double df;
+    for (int it = 0; it < 200 && tb - ta > tol; it++) {
+        double tm = 0.5 * (ta + tb);
+        if (tm <= ta || tm >= tb)
+            break;
+        (*samples)++;
+        if (ray_eval(rc, tm, &df) >= 0.0)
+            tb = tm;
+        else
+            ta = tm;
+    }
+    return 0.5 * (ta + tb);
+}
+
+/* The ray core: terms already built from the candidate nodes. */
+static void ray_solve(const rc_scene *s, const double o[3], const double d[3], ray_scratch *sc,
+                      uint32_t nterms, uint32_t nseg, const rc_cpuref_opts *op, rc_cpuref_hit *hit)
+{
+    memset(hit, 0, sizeof *hit);
+    hit->terms = nterms;
+    if (nseg == 0 && sc->nnm == 0)
+        return;
+    ray_term *terms = sc->terms;
+    qsort(terms, nterms, sizeof *terms, term_cmp);
+    qsort(sc->seg, nseg, 2 * sizeof *sc->seg, seg_cmp);
+    double rmin = INFINITY;
+    for (uint32_t i = 0; i < nterms; i++) {
+        double R = 1.0 / sqrt(terms[i].ir2);
+        rmin = R < rmin ? R : rmin;
+    }
+    const double h = rmin / op->samples_per_r;
+    const double tol = op->bisect_tol * rmin;
+    ray_ctx rc = {.terms = terms, .act = sc->act, .nact = 0, .kind = s->field, .T = s->threshold};
+    uint32_t next = 0, samples = 0;
+    int inside = 0, near_miss = 0, graze = 0, found = 0;
+    double thit = 0.0;
+
+    /* Merge the sorted segments on the fly. */
+    uint32_t si = 0;
+    int first_seg = 1;
+    while (si < nseg && !found) {
+        double a = sc->seg[2 * si], b = sc->seg[2 * si + 1];
+        si++;
+        while (si < nseg && sc->seg[2 * si] <= b) {
+            if (sc->seg[2 * si + 1] > b)
+                b = sc->seg[2 * si + 1];
+            si++;
+        }
+        if (b <= 0.0)
+            continue;
+        int starts_at_eye = a <= 0.0;
+        if (a < 0.0)
+            a = 0.0;
+        double t = a, tp = a, fp = 0.0, dfp = 0.0;
+        int have_prev = 0;
+        inside = 0;
+        for (;;) {
+            while (next < nterms && terms[next].lo <= t)
+                sc->act[rc.nact++] = next++;
+            double df;
+            double f = ray_eval(&rc, t, &df);
+            samples++;
+            if (!have_prev) {
+                if (starts_at_eye && first_seg && t == 0.0) {
+                    inside = f >= 0.0;
+                    hit->eye_inside = inside;
+                } else if (f >= 0.0) {
+                    /* Entering the union already inside: the root is the segment's start
+                     * (f <= 0 there in exact arithmetic, = 0 where one node alone shapes
+                     * the surface: a lone node's sphere entry), up to rounding. */
+                    found = 1;
+                    thit = t;
+                    break;
+                }
+            } else if (inside) {
+                if (f < 0.0)
+                    inside = 0;
+            } else if (f >= 0.0) {
+                thit = ray_bisect(&rc, tp, t, tol, &samples);
+                found = 1;
+                break;
+            } else if (dfp > 0.0 && df <= 0.0) {
+                /* A local maximum in (tp, t): find it by bisection on df/dt, keeping the
+                 * highest point seen. */
+                double ma = tp, mb = t, fm = fp, tm_best = tp;
+                if (f > fm) {
+                    fm = f;
+                    tm_best = t;
+                }
+                for (int it = 0; it < 64 && mb - ma > tol; it++) {
+                    double tm = 0.5 * (ma + mb), dm;
+                    double fmid = ray_eval(&rc, tm, &dm);
+                    samples++;
+                    if (fmid > fm) {
+                        fm = fmid;
+                        tm_best = tm;
+                    }
+                    if (dm > 0.0)
+                        ma = tm;
+                    else
+                        mb = tm;
+                }
+                if (fm >= 0.0) {
+                    thit = ray_bisect(&rc, tp, tm_best, tol, &samples);
+                    found = 1;
+                    /* A sliver that barely pokes through is a graze. */
+                    graze = fm < op->amb_eps;
+                    break;
+                }
+                if (fm > -op->amb_eps)
+                    near_miss = 1;
+            }
+            have_prev = 1;
+            /* Drop the terms whose support ended before t: they are zero from here on. */
+            uint32_t k = 0;
+            for (uint32_t j = 0; j < rc.nact; j++)
+                if (terms[sc->act[j]].hi >= t)
+                    sc->act[k++] = sc->act[j];
+            rc.nact = k;
+            if (t >= b)
+                break;
+            tp = t;
+            fp = f;
+            dfp = df;
+            t = t + h < b ? t + h : b;
+        }
+        first_seg = 0;
+    }
+    /* Rays passing just outside an iso-ball are never sampled there (no segment): test f at
+     * the closest approach, in front of the hit, with every term of the ray. */
+    for (uint32_t q = 0; q < sc->nnm && !near_miss; q++) {
+        double t = sc->nm[q];
+        if (found && t >= thit)
+            continue;
+        double B = 0.0, A = 0.0;
+        for (uint32_t j = 0; j < nterms; j++) {
+            double u = t - terms[j].tc, qq = (u * u + terms[j].m2) * terms[j].ir2;
+            if (qq < 1.0) {
+                double g = 1.0 - qq, k = terms[j].s * g * g;
+                B += k;
+                A += k * k;
+            }
+        }
+        double v = s->field == RC_FIELD_CLASSIC ? B : (B > 0.0 ? A / B : 0.0);
+        near_miss = v - s->threshold > -op->amb_eps;
+        samples++;
+    }
+    if (!found) {
+        hit->samples = samples;
+        hit->ambiguous = near_miss;
+        return;
+    }
+    /* Terms active anywhere up to thit are still in the list (removal ran after each sample
+     * at tp <= thit, dropping only terms that ended before tp). */
+    double df;
+    ray_eval(&rc, thit, &df);
+    hit->hit = 1;
+    hit->t = thit;
+    hit->slope = df;
+    double x[3] = {o[0] + thit * d[0], o[1] + thit * d[1], o[2] + thit * d[2]};
+    double B = 0, A = 0, gB[3] = {0, 0, 0}, gA[3] = {0, 0, 0};
+    for (uint32_t j = 0; j < rc.nact; j++) {
+        const rc_node *n = &s->nodes[terms[sc->act[j]].node];
+        double dx = x[0] - n->x, dy = x[1] - n->y, dz = x[2] - n->z;
+        double ir2 = terms[sc->act[j]].ir2;
+        double q = (dx * dx + dy * dy + dz * dz) * ir2;
+        if (!(q < 1.0))
+            continue;
+        double g = 1.0 - q, k = n->s * g * g, c = -4.0 * n->s * g * ir2;
+        double gr[3] = {c * dx, c * dy, c * dz};
+        B += k;
+        A += k * k;
+        for (int i = 0; i < 3; i++) {
+            gB[i] += gr[i];
+            gA[i] += 2.0 * k * gr[i];
+        }
+    }
+    double grad[3];
+    for (int i = 0; i < 3; i++)
+        grad[i] = s->field == RC_FIELD_CLASSIC ? gB[i] : (B > 0 ? (gA[i] - A / B * gB[i]) / B : 0);
+    double gl = sqrt(grad[0] * grad[0] + grad[1] * grad[1] + grad[2] * grad[2]);
+    int zero_grad = !(gl > 0.0);
+    for (int i = 0; i < 3; i++)
+        hit->normal[i] = zero_grad ? -d[i] : -grad[i] / gl;
+    int tangent = fabs(df) * op->amb_len * rmin < op->amb_eps;
+    hit->ambiguous = near_miss || graze || tangent || zero_grad;
+    hit->samples = samples;
+}
+
+/* Adds node i's term (and candidate segment) to the scratch when its support meets the ray
+ * at t > 0. */
+static void ray_add_node(const rc_scene *s, const double o[3], const double d[3], uint32_t i,
+                         double amb_len, ray_scratch *sc, uint32_t *nterms, uint32_t *nseg)
+{
+    const rc_node *n = &s->nodes[i];
+    double R = n->r;
+    if (!(R > 0.0))
+        return;
+    double pm[3] = {n->x - o[0], n->y - o[1], n->z - o[2]};
+    double tc = pm[0] * d[0] + pm[1] * d[1] + pm[2] * d[2];
+    double cx = pm[1] * d[2] - pm[2] * d[1], cy = pm[2] * d[0] - pm[0] * d[2],
+           cz = pm[0] * d[1] - pm[1] * d[0];
+    double m2 = cx * cx + cy * cy + cz * cz;
+    double R2 = R * R;
+    if (!(m2 < R2))
+        return;
+    double w = sqrt(R2 - m2);
+    if (tc + w <= 0.0)
+        return;
+    ray_term *e = &sc->terms[(*nterms)++];
+    *e = (ray_term){
+        .tc = tc, .m2 = m2, .ir2 = 1.0 / R2, .s = n->s, .lo = tc - w, .hi = tc + w, .node = i};
+    double rho = rc_node_ball_radius(s, n);
+    if (m2 < rho * rho) {
+        double wr = sqrt(rho * rho - m2);
+        if (tc + wr > 0.0) {
+            sc->seg[2 * *nseg] = tc - wr;
+            sc->seg[2 * *nseg + 1] = tc + wr;
+            (*nseg)++;
+        }
+    } else if (s->field == RC_FIELD_BOUNDED && sqrt(m2) < rho + amb_len * R && tc > 0.0) {
+        sc->nm[sc->nnm++] = tc;
+    }
+}
+
+int rc_cpuref_ray(const rc_scene *s, const rc_cpuref_opts *opts, const double o[3],
+                  const double d[3], rc_cpuref_hit *hit)
+{
+    rc_cpuref_opts op = opts ? *opts : rc_cpuref_opts_default();
+    memset(hit, 0, sizeof *hit);
+    double l = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    if (!opts_ok(&op) || !(l > 0.0) || !isfinite(l) || !isfinite(o[0] + o[1] + o[2]))
+        return -EINVAL;
+    double du[3] = {d[0] / l, d[1] / l, d[2] / l};
+    ray_scratch sc = {0};
+    scratch_reserve(&sc, s->count + 1);
+    uint32_t nt = 0, ns = 0;
+    sc.nnm = 0;
+    for (uint32_t i = 0; i < s->count; i++)
+        ray_add_node(s, o, du, i, op.amb_len, &sc, &nt, &ns);
+    ray_solve(s, o, du, &sc, nt, ns, &op, hit);
+    scratch_free(&sc);
+    return 0;
+}
+
+/* ---- images ---- */
+
+rc_cpuref_image *rc_cpuref_image_create(void)
+{
+    return xcalloc(1, sizeof(rc_cpuref_image));
+}
+
+void rc_cpuref_image_destroy(rc_cpuref_image *img)
+{
+    if (!img)
+        return;
+    free(img->mask);
+    free(img->ambiguous);
+    free(img->depth);
+    free(img->normal);
+    free(img);
+}
+
+typedef struct tile_bins {
+    int tw, th;         /* tiles across, down */
+    uint32_t *start;    /* tw*th + 1 */
+    uint32_t *items;    /* node indices */
+    uint32_t max_count; /* largest list */
+} tile_bins;
+
+/* Conservative pixel rectangle of a ball; returns 0 when it is wholly behind the eye, 1 with
+ * a rectangle, 2 when it straddles the eye plane (every tile). */
+static int ball_rect(const rc_camera *c, const double f[3], const double r[3], const double u[3],
+                     const rc_node *n, int rect[4])
+{
+    double p[3] = {n->x - c->eye[0], n->y - c->eye[1], n->z - c->eye[2]};
+    double R = n->r;
+    double x = p[0] * r[0] + p[1] * r[1] + p[2] * r[2];
+    double y = p[0] * u[0] + p[1] * u[1] + p[2] * u[2];
+    double z = p[0] * f[0] + p[1] * f[1] + p[2] * f[2];
+    if (z + R <= 0.0)
+        return 0;
+    double z0 = z - R, z1 = z + R;
+    if (z0 <= 1e-9 * (fabs(z) + R))
+        return 2;
+    double ty = tan(c->fov_deg * M_PI / 360.0), tx = ty * c->width / c->height;
+    double xs[4] = {(x - R) / z0, (x - R) / z1, (x + R) / z0, (x + R) / z1};
+    double ys[4] = {(y - R) / z0, (y - R) / z1, (y + R) / z0, (y + R) / z1};
+    double x0 = xs[0], x1 = xs[0], y0 = ys[0], y1 = ys[0];
+    for (int k = 1; k < 4; k++) {
+        x0 = xs[k] < x0 ? xs[k] : x0;
+        x1 = xs[k] > x1 ? xs[k] : x1;
+        y0 = ys[k] < y0 ? ys[k] : y0;
+        y1 = ys[k] > y1 ? ys[k] : y1;
+    }
+    /* pixel x = (X/tx + 1) w/2, pixel y = (1 - Y/ty) h/2; one pixel of margin */
+    double px0 = (x0 / tx + 1.0) * 0.5 * c->width - 1.0,
+           px1 = (x1 / tx + 1.0) * 0.5 * c->width + 1.0;
+    double py0 = (1.0 - y1 / ty) * 0.5 * c->height - 1.0,
+           py1 = (1.0 - y0 / ty) * 0.5 * c->height + 1.0;
+    if (px1 < 0.0 || py1 < 0.0 || px0 > c->width || py0 > c->height)
+        return 0;
+    rect[0] = px0 < 0.0 ? 0 : (int)px0;
+    rect[1] = py0 < 0.0 ? 0 : (int)py0;
+    rect[2] = px1 >= c->width ? c->width - 1 : (int)px1;
+    rect[3] = py1 >= c->height ? c->height - 1 : (int)py1;
+    return 1;
+}
+
+static void bins_build(const rc_scene *s, const rc_camera *c, tile_bins *tb)
+{
+    double f[3], r[3], u[3];
+    rc_camera_basis(c, f, r, u);
+    tb->tw = (c->width + TILE - 1) / TILE;
+    tb->th = (c->height + TILE - 1) / TILE;
+    size_t nt = (size_t)tb->tw * tb->th;
+    tb->start = xcalloc(nt + 1, sizeof *tb->start);
+    int *rects = xmalloc_array(s->count ? s->count : 1, 4 * sizeof *rects);
+    /* pass 1: count, pass 2: fill */
+    for (int pass = 0; pass < 2; pass++) {
+        uint32_t *fill = NULL;
+        if (pass == 1) {
+            for (size_t k = 0; k < nt; k++)
+                tb->start[k + 1] += tb->start[k];
+            tb->items = xmalloc_array(tb->start[nt] ? tb->start[nt] : 1, sizeof *tb->items);
+            fill = xmalloc_array(nt, sizeof *fill);
+            memcpy(fill, tb->start, nt * sizeof *fill);
+        }
+        for (uint32_t i = 0; i < s->count; i++) {
+            int *rc = rects + 4 * (size_t)i;
+            if (pass == 0) {
+                int k = ball_rect(c, f, r, u, &s->nodes[i], rc);
+                if (k == 0) {
+                    rc[0] = 1;
+                    rc[2] = 0; /* empty */
+                    continue;
+                }
+                if (k == 2) {
+                    rc[0] = rc[1] = 0;
+                    rc[2] = c->width - 1;
+                    rc[3] = c->height - 1;
+                }
+            }
+            if (rc[0] > rc[2])
+                continue;
+            for (int ty = rc[1] / TILE; ty <= rc[3] / TILE; ty++)
+                for (int tx = rc[0] / TILE; tx <= rc[2] / TILE; tx++) {
+                    size_t k = (size_t)ty * tb->tw + tx;
+                    if (pass == 0)
+                        tb->start[k + 1]++;
+                    else
+                        tb->items[fill[k]++] = i;
+                }
+        }
+        free(fill);
+    }
+    free(rects);
+    tb->max_count = 0;
+    for (size_t k = 0; k < nt; k++)
+        if (tb->start[k + 1] - tb->start[k] > tb->max_count)
+            tb->max_count = tb->start[k + 1] - tb->start[k];
+}
+
+typedef struct render_job {
+    const rc_scene *s;
+    const rc_camera *c;
+    const rc_cpuref_opts *op;
+    const tile_bins *tb;
+    rc_cpuref_image *img;
+    int thread, nthreads;
+    uint64_t samples, hits, amb;
+} render_job;
+
+static void *render_rows(void *arg)
+{
+    render_job *job = arg;
+    const rc_camera *c = job->c;
+    ray_scratch sc = {0};
+    scratch_reserve(&sc, job->tb->max_count + 1);
+    for (int j = job->thread; j < c->height; j += job->nthreads) {
+        for (int i = 0; i < c->width; i++) {
+            double o[3], d[3];
+            rc_camera_ray(c, i + 0.5, j + 0.5, o, d);
+            size_t k = (size_t)(j / TILE) * job->tb->tw + (size_t)(i / TILE);
+            uint32_t nt = 0, ns = 0;
+            sc.nnm = 0;
+            for (uint32_t q = job->tb->start[k]; q < job->tb->start[k + 1]; q++)
+                ray_add_node(job->s, o, d, job->tb->items[q], job->op->amb_len, &sc, &nt, &ns);
+            rc_cpuref_hit hit;
+            ray_solve(job->s, o, d, &sc, nt, ns, job->op, &hit);
+            size_t p = (size_t)j * c->width + i;
+            rc_cpuref_image *img = job->img;
+            img->mask[p] = hit.hit ? 255 : 0;
+            img->ambiguous[p] = (uint8_t)(hit.ambiguous != 0);
+            img->depth[p] = hit.hit ? hit.t : 0.0;
+            for (int q = 0; q < 3; q++)
+                img->normal[3 * p + q] = hit.hit ? hit.normal[q] : 0.0;
+            job->samples += hit.samples;
+            job->hits += hit.hit != 0;
+            job->amb += hit.ambiguous != 0;
+        }
+    }
+    scratch_free(&sc);
+    return NULL;
+}
+
+int rc_cpuref_render(const rc_scene *s, const rc_camera *c, const rc_cpuref_opts *opts,
+                     rc_cpuref_image *img)
+{
+    rc_cpuref_opts op = opts ? *opts : rc_cpuref_opts_default();
+    if (!opts_ok(&op) || c->width <= 0 || c->height <= 0 || c->width > 16384 || c->height > 16384 ||
+        !(c->fov_deg > 0.0 && c->fov_deg < 180.0))
+        return -EINVAL;
+    size_t n = (size_t)c->width * c->height;
+    if (img->width != c->width || img->height != c->height || !img->mask) {
+        free(img->mask);
+        free(img->ambiguous);
+        free(img->depth);
+        free(img->normal);
+        img->mask = xmalloc(n);
+        img->ambiguous = xmalloc(n);
+        img->depth = xmalloc_array(n, sizeof *img->depth);
+        img->normal = xmalloc_array(n, 3 * sizeof *img->normal);
+        img->width = c->width;
+        img->height = c->height;
+    }
+    img->r_min = 0.0;
+    for (uint32_t i = 0; i < s->count; i++)
+        if (i == 0 || s->nodes[i].r < img->r_min)
+            img->r_min = s->nodes[i].r;
+    tile_bins tb = {0};
+    bins_build(s, c, &tb);
+    int nth = op.threads < c->height ? op.threads : c->height;
+    render_job jobs[64];
+    pthread_t tid[64];
+    int started[64] = {0};
+    for (int k = 0; k < nth; k++) {
+        jobs[k] = (render_job){
+            .s = s, .c = c, .op = &op, .tb = &tb, .img = img, .thread = k, .nthreads = nth};
+        if (k > 0)
+            started[k] = pthread_create(&tid[k], NULL, render_rows, &jobs[k]) == 0;
+    }
+    render_rows(&jobs[0]);
+    /* A thread that could not start: do its rows here. */
+    for (int k = 1; k < nth; k++) {
+        if (started[k])
+            pthread_join(tid[k], NULL);
+        else
+            render_rows(&jobs[k]);
+    }
+    img->samples = img->hits = img->ambiguous_count = 0;
+    for (int k = 0; k < nth; k++) {
+        img->samples += jobs[k].samples;
+        img->hits += jobs[k].hits;
+        img->ambiguous_count += jobs[k].amb;
+    }
+    free(tb.start);
+    free(tb.items);
+    return 0;
+}
+
+void rc_cpuref_depth_float(const rc_cpuref_image *img, float *depth)
+{
+    size_t n = (size_t)img->width * img->height;
+    for (size_t i = 0; i < n; i++)
+        depth[i] = (float)img->depth[i];
+}
+
+void rc_cpuref_normal_float(const rc_cpuref_image *img, float *normal)
+{
+    size_t n = (size_t)img->width * img->height * 3;
+    for (size_t i = 0; i < n; i++)
+        normal[i] = (float)img->normal[i];
+}

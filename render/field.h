@@ -1,0 +1,73 @@
+/* field.h: the node field in double precision, for every C consumer (CPU reference, marching
+ * cubes, tests, the GL side's CPU checks).
+ *
+ * Kernel K_i(x) = s_i (1 - r^2/R_i^2)^2 for r < R_i, else 0 (scene.h). With B = sum K_i,
+ * A = sum K_i^2: classic S = B, bounded S^ = A / B (0 where B = 0), and
+ *   grad S = sum grad K_i,   grad S^ = (2 B sum K_i grad K_i - A sum grad K_i) / B^2.
+ * An rc_field_acc accumulates (B, A, grad B, grad A) term by term, so a neighbour-limited
+ * sum (or an ambient-grid one) can add its own terms and share the final formulas.
+ *
+ * rc_grid is a uniform cell list over the node centres with cell size >= the largest R, so
+ * the nodes whose support reaches a point lie in the 27 cells around it: its sums hold
+ * exactly the nonzero terms of the full sum (the same terms, in another order).
+ * Thread safety: a built grid is read-only; any number of threads may query it.
+ */
+#ifndef BLOBCAST_FIELD_H
+#define BLOBCAST_FIELD_H
+
+#include "scene.h"
+
+#include <stdint.h>
+
+typedef struct rc_field_acc {
+    double b, a;  /* sum K, sum K^2 */
+    double gb[3]; /* sum grad K */
+    double ga[3]; /* sum K grad K (grad A = 2 ga) */
+} rc_field_acc;
+
+/* K of one node at squared distance r2 (0 outside the support). */
+double rc_kernel(double r2, double R, double s);
+/* K and grad K of node n at x; returns K (grad zero outside the support). */
+double rc_kernel_grad(const rc_node *n, const double x[3], double grad[3]);
+
+void rc_field_acc_init(rc_field_acc *acc);
+/* Adds node n's term at x (nothing when x lies outside n's support). With_grad 0 skips the
+ * gradient sums. Returns 1 when the term was nonzero. */
+int rc_field_acc_add(rc_field_acc *acc, const rc_node *n, const double x[3], int with_grad);
+/* The field value from the sums (classic B, bounded A/B or 0). */
+double rc_field_acc_value(const rc_field_acc *acc, rc_field kind);
+/* The field gradient from the sums (zero where B = 0). */
+void rc_field_acc_gradient(const rc_field_acc *acc, rc_field kind, double grad[3]);
+
+/* Full sum over n nodes: value at x, and its gradient when grad is not NULL. */
+double rc_field_eval(const rc_node *nodes, uint32_t n, rc_field kind, const double x[3],
+                     double grad[3]);
+
+/* ---- the cell list ---- */
+typedef struct rc_grid {
+    const rc_node *nodes; /* borrowed: must outlive the grid and not change */
+    uint32_t count;
+    double lo[3]; /* corner of cell (0,0,0) */
+    double cell;  /* cell edge, >= max R */
+    int dim[3];
+    uint32_t *start; /* dim product + 1 offsets into index */
+    uint32_t *index; /* node indices grouped by cell */
+    double rmax;     /* largest R */
+} rc_grid;
+
+/* Builds a grid over nodes (borrowed). cell <= 0 picks max R; a cell smaller than max R is
+ * raised to max R; the cell grows further if the grid would exceed ~8M cells. */
+rc_grid *rc_grid_create(const rc_node *nodes, uint32_t n, double cell);
+void rc_grid_destroy(rc_grid *g); /* NULL is a no-op */
+/* Accumulates every node whose support contains x (the exact nonzero terms). Returns the
+ * number of nonzero terms. */
+int rc_grid_accumulate(const rc_grid *g, const double x[3], int with_grad, rc_field_acc *acc);
+/* Value (and gradient when grad is not NULL) at x: equals rc_field_eval over all nodes. */
+double rc_grid_eval(const rc_grid *g, rc_field kind, const double x[3], double grad[3]);
+/* Calls fn(i, ctx) for every node whose centre lies in a cell overlapping the box [lo, hi]
+ * grown by max R, i.e. a superset of the nodes whose support meets the box; stops early and
+ * returns fn's value when fn returns nonzero. */
+int rc_grid_visit_box(const rc_grid *g, const double lo[3], const double hi[3],
+                      int (*fn)(uint32_t i, void *ctx), void *ctx);
+
+#endif

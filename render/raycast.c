@@ -1,0 +1,745 @@
+/* raycast.c: the GL ray caster of node-based implicit surfaces (raycast.h), after the
+ * poster "GPU-Accelerated Ray Casting of Node-Based Implicits", made exact.
+ *
+ * Idea. The surface {field = T} of the bounded field S^ = sum K^2 / sum K lies inside the
+ * union of the nodes' iso-balls B(p_i, rho_i) (S^ is a K-weighted mean of the K_i, so it
+ * cannot exceed max K_i); that of the classic field S = sum K inside the union of the
+ * support balls. Each node draws the axis-aligned box of its ball (instanced, back faces
+ * only, so that a camera inside a box still gets fragments). A fragment takes the view
+ * ray's segment through the ball, [t_in, t_out] clipped to t >= 0, and looks for the
+ * first crossing of field - T from < 0 to >= 0 on it (render/cpuref.h's hit: with the eye
+ * inside the fluid, the first re-entry), using the node's exact term list (every node whose
+ * support reaches the ball). It writes the root's t as linear depth and the depth test
+ * keeps the nearest.
+ *
+ * Invariants. (1) Exactness: the ray's first root lies in some ball j and is the first root
+ * of j's segment, so the image is exact iff every fragment finds the first root of its own
+ * segment (a segment that starts inside the surface first has to leave it; what it reports
+ * then is never nearer than the ray's true first crossing). The safe solver
+ * (shaders/rc_cast.frag) proves each rejected piece of the segment root-free with an
+ * interval upper bound of g = A - T B and refines the first bracket with Newton-bisection
+ * to 1e-6 R; the poster's Newton is kept as an option and its misses are measured.
+ * (2) The software early-out (DESIGN.md 7) never changes a pixel: an r32ui image holds the
+ * nearest t resolved so far per pixel (only real hits or inside points are written, with
+ * imageAtomicMin), and a fragment whose clipped entry t0 is not nearer is discarded, since
+ * its result could only be >= t0. Sorting the boxes front to back (llvmpipe shades a tile's
+ * primitives in submission order) is what makes the early-out effective; order never
+ * affects the result. (3) Interior culling never changes a pixel (proof in rc_cull.c).
+ * (4) Depth is t / tscale with tscale the farthest bounds corner: linear, so that depth
+ * ties and the r32ui image (float bits of t compare as uints for t >= 0) agree.
+ *
+ * Node data lives in SSBOs (DESIGN.md 7 measured a UBO ~15% faster, but a UBO holds at most
+ * 64 KiB = 2k nodes and the frames here reach 100k). Shader variants (field, solver, term
+ * source, iteration count) are compiled on first use and cached, so every loop bound the
+ * solver knows is a compile-time constant.
+ *
+ * References: J. F. Blinn 1982, "A generalization of algebraic surface drawing"; the
+ * poster (shared/seed); DESIGN.md sections 2 and 7.
+ */
+#include "raycast.h"
+
+#include "gl.h"
+#include "rc_internal.h"
+#include "xalloc.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+const char *rc_shader_source(const char *name); /* generated: rc_shaders.c */
+
+#define RC_MAX_PROGRAMS 24
+#define RC_MAXT 64
+
+typedef struct rc_program {
+    int key; /* packed variant, -1 unused */
+    GLuint prog;
+    GLint u_viewproj, u_eye, u_d0, u_dx, u_dy, u_height, u_threshold, u_inv_tscale,
+        u_shading, u_attr_range, u_brute_range, u_bmin, u_bmax, u_rmin, u_amb_lo, u_amb_inv,
+        u_early_out;
+} rc_program;
+
+struct rc_renderer {
+    rc_program progs[RC_MAX_PROGRAMS];
+    GLuint vao, fbo, tex_colour, tex_t, tex_normal, tex_depth, tex_resolved, tex_ambient;
+    GLuint buf_nodes, buf_ranges, buf_indices, buf_boxes, buf_counters;
+    GLuint q_time;
+    int width, height;
+    /* scene cache */
+    const rc_scene *scene_ptr;
+    uint64_t scene_hash;
+    uint32_t scene_count;
+    int lists_kind; /* 0 exact, 1 knn (with knn_k) */
+    int lists_k;
+    int ambient_res;
+    int have_ambient;
+    float amb_lo[3], amb_inv[3];
+    uint32_t brute_off;
+    float *ball;
+    uint8_t *inside;
+    uint32_t inside_count;
+    rc_lists exact, knn;
+    uint32_t *boxes;
+    uint32_t *keys;
+    uint32_t *tmp;
+    uint32_t boxes_cap;
+    int early_out; /* 1 by default; rc_set_early_out */
+};
+
+static double now_ms(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
+rc_opts rc_opts_default(void)
+{
+    rc_opts o;
+    memset(&o, 0, sizeof o);
+    o.solver = RC_SOLVER_SAFE;
+    o.sum = RC_SUM_EXACT;
+    o.iters = 8;
+    o.knn_k = 16;
+    o.ambient_res = 64;
+    o.cull_interior = 1;
+    o.show_boxes = 0;
+    o.shading = RC_SHADE_WATER;
+    return o;
+}
+
+static void set_err(char *err, size_t errlen, const char *what, const char *log)
+{
+    if (!err || !errlen)
+        return;
+    /* the GLSL log's first error line */
+    char line[256] = "";
+    if (log) {
+        const char *e = strstr(log, "error");
+        const char *s = e ? e : log;
+        size_t n = strcspn(s, "\n");
+        if (n >= sizeof line)
+            n = sizeof line - 1;
+        memcpy(line, s, n);
+        line[n] = 0;
+    }
+    snprintf(err, errlen, "%s%s%s", what, line[0] ? ": " : "", line);
+}
+
+static GLuint compile(GLenum type, const char *defines, const char *file, char *err,
+                      size_t errlen)
+{
+    const char *body = rc_shader_source(file);
+    if (!body) {
+        set_err(err, errlen, "raycast: shader not embedded", file);
+        return 0;
+    }
+    const char *src[3] = {"#version 450 core\n", defines, body};
+    GLuint sh = glCreateShader(type);
+    glShaderSource(sh, 3, src, NULL);
+    glCompileShader(sh);
+    GLint ok = 0;
+    glGetShaderiv(sh, GL_COMPILE_STATUS, &ok);
+    if (!ok) {
+        char log[4096] = "";
+        glGetShaderInfoLog(sh, sizeof log, NULL, log);
+        char what[128];
+        snprintf(what, sizeof what, "raycast: %s does not compile", file);
+        set_err(err, errlen, what, log);
+        glDeleteShader(sh);
+        return 0;
+    }
+    return sh;
+}
+
+static GLuint link_program(const char *vs, const char *fs, const char *defines, char *err,
+                           size_t errlen)
+{
+    GLuint v = compile(GL_VERTEX_SHADER, defines, vs, err, errlen);
+    if (!v)
+        return 0;
+    GLuint f = compile(GL_FRAGMENT_SHADER, defines, fs, err, errlen);
+    if (!f) {
+        glDeleteShader(v);
+        return 0;
+    }
+    GLuint p = glCreateProgram();
+    glAttachShader(p, v);
+    glAttachShader(p, f);
+    glLinkProgram(p);
+    glDeleteShader(v);
+    glDeleteShader(f);
+    GLint ok = 0;
+    glGetProgramiv(p, GL_LINK_STATUS, &ok);
+    if (!ok) {
+        char log[4096] = "";
+        glGetProgramInfoLog(p, sizeof log, NULL, log);
+        set_err(err, errlen, "raycast: program does not link", log);
+        glDeleteProgram(p);
+        return 0;
+    }
+    return p;
+}
+
+/* Variant key: brute(1) classic(1) solver(1) ambient(2) iters(7). */
+static int variant_key(int brute, int classic, int solver, int ambient, int iters)
+{
+    return brute | classic << 1 | solver << 2 | ambient << 3 | iters << 5;
+}
+
+static rc_program *get_program(rc_renderer *r, int key, char *err, size_t errlen)
+{
+    int slot = -1;
+    for (int i = 0; i < RC_MAX_PROGRAMS; i++) {
+        if (r->progs[i].key == key)
+            return &r->progs[i];
+        if (slot < 0 && r->progs[i].key < 0)
+            slot = i;
+    }
+    if (slot < 0) { /* full: evict the last one */
+        slot = RC_MAX_PROGRAMS - 1;
+        glDeleteProgram(r->progs[slot].prog);
+        r->progs[slot].key = -1;
+    }
+    int brute = key & 1, classic = key >> 1 & 1, solver = key >> 2 & 1, ambient = key >> 3 & 3,
+        iters = key >> 5;
+    char defs[256];
+    snprintf(defs, sizeof defs,
+             "#define RC_BRUTE %d\n#define RC_CLASSIC %d\n#define RC_SOLVER %d\n"
+             "#define RC_AMBIENT %d\n#define RC_ITERS %d\n#define RC_MAXT %d\n",
+             brute, classic, solver, ambient, iters, RC_MAXT);
+    GLuint p = link_program(brute ? "rc_full.vert" : "rc_box.vert", "rc_cast.frag", defs, err,
+                            errlen);
+    if (!p)
+        return NULL;
+    rc_program *g = &r->progs[slot];
+    g->key = key;
+    g->prog = p;
+#define LOC(n) g->n = glGetUniformLocation(p, #n)
+    LOC(u_viewproj);
+    LOC(u_eye);
+    LOC(u_d0);
+    LOC(u_dx);
+    LOC(u_dy);
+    LOC(u_height);
+    LOC(u_threshold);
+    LOC(u_inv_tscale);
+    LOC(u_shading);
+    LOC(u_attr_range);
+    LOC(u_brute_range);
+    LOC(u_bmin);
+    LOC(u_bmax);
+    LOC(u_rmin);
+    LOC(u_amb_lo);
+    LOC(u_amb_inv);
+    LOC(u_early_out);
+#undef LOC
+    return g;
+}
+
+int rc_renderer_create(rc_renderer **out, char *err, size_t errlen)
+{
+    *out = NULL;
+    if (err && errlen)
+        err[0] = 0;
+    rc_renderer *r = xcalloc(1, sizeof *r);
+    for (int i = 0; i < RC_MAX_PROGRAMS; i++)
+        r->progs[i].key = -1;
+    r->early_out = 1;
+    /* Compile the default variant now so that a broken driver fails here. */
+    if (!get_program(r, variant_key(0, 0, 1, 0, 8), err, errlen)) {
+        free(r);
+        return -EIO;
+    }
+    glGenVertexArrays(1, &r->vao);
+    GLuint bufs[5];
+    glGenBuffers(5, bufs);
+    r->buf_nodes = bufs[0];
+    r->buf_ranges = bufs[1];
+    r->buf_indices = bufs[2];
+    r->buf_boxes = bufs[3];
+    r->buf_counters = bufs[4];
+    glGenQueries(1, &r->q_time);
+    glGenFramebuffers(1, &r->fbo);
+    *out = r;
+    return 0;
+}
+
+static void free_targets(rc_renderer *r)
+{
+    GLuint t[5] = {r->tex_colour, r->tex_t, r->tex_normal, r->tex_depth, r->tex_resolved};
+    glDeleteTextures(5, t);
+    r->tex_colour = r->tex_t = r->tex_normal = r->tex_depth = r->tex_resolved = 0;
+    r->width = r->height = 0;
+}
+
+void rc_renderer_destroy(rc_renderer *r)
+{
+    if (!r)
+        return;
+    for (int i = 0; i < RC_MAX_PROGRAMS; i++)
+        if (r->progs[i].key >= 0)
+            glDeleteProgram(r->progs[i].prog);
+    free_targets(r);
+    glDeleteTextures(1, &r->tex_ambient);
+    GLuint bufs[5] = {r->buf_nodes, r->buf_ranges, r->buf_indices, r->buf_boxes,
+                      r->buf_counters};
+    glDeleteBuffers(5, bufs);
+    glDeleteQueries(1, &r->q_time);
+    glDeleteFramebuffers(1, &r->fbo);
+    glDeleteVertexArrays(1, &r->vao);
+    rc_lists_free(&r->exact);
+    rc_lists_free(&r->knn);
+    free(r->ball);
+    free(r->inside);
+    free(r->boxes);
+    free(r->keys);
+    free(r->tmp);
+    free(r);
+}
+
+void rc_set_early_out(rc_renderer *r, int on)
+{
+    r->early_out = on != 0;
+}
+
+static GLuint make_tex(GLenum ifmt, int w, int h)
+{
+    GLuint t;
+    glGenTextures(1, &t);
+    glBindTexture(GL_TEXTURE_2D, t);
+    glTexStorage2D(GL_TEXTURE_2D, 1, ifmt, w, h);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    return t;
+}
+
+static int ensure_targets(rc_renderer *r, int w, int h)
+{
+    if (r->width == w && r->height == h && r->tex_colour)
+        return 0;
+    free_targets(r);
+    r->tex_colour = make_tex(GL_RGBA8, w, h);
+    r->tex_t = make_tex(GL_R32F, w, h);
+    r->tex_normal = make_tex(GL_RGBA32F, w, h);
+    r->tex_depth = make_tex(GL_DEPTH_COMPONENT32F, w, h);
+    r->tex_resolved = make_tex(GL_R32UI, w, h);
+    glBindFramebuffer(GL_FRAMEBUFFER, r->fbo);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, r->tex_colour, 0);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_TEXTURE_2D, r->tex_t, 0);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT2, GL_TEXTURE_2D, r->tex_normal, 0);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, r->tex_depth, 0);
+    const GLenum bufs[3] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
+    glDrawBuffers(3, bufs);
+    GLenum st = glCheckFramebufferStatus(GL_FRAMEBUFFER);
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    if (st != GL_FRAMEBUFFER_COMPLETE) {
+        free_targets(r);
+        return -EIO;
+    }
+    r->width = w;
+    r->height = h;
+    return 0;
+}
+
+/* FNV-1a over the node bytes: detects a changed scene behind the same pointer. */
+static uint64_t scene_hash(const rc_scene *s)
+{
+    uint64_t h = 1469598103934665603ull;
+    const unsigned char *p = (const unsigned char *)s->nodes;
+    size_t n = (size_t)s->count * sizeof *s->nodes;
+    for (size_t i = 0; i < n; i += 4) {
+        uint32_t v;
+        memcpy(&v, p + i, 4);
+        h = (h ^ v) * 1099511628211ull;
+    }
+    uint32_t tb;
+    memcpy(&tb, &s->threshold, 4);
+    h = (h ^ tb) * 1099511628211ull;
+    return (h ^ (uint64_t)s->field) * 1099511628211ull;
+}
+
+static void upload(GLuint buf, const void *data, size_t bytes)
+{
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, buf);
+    /* never empty: binding a zero-sized buffer is an error */
+    static const uint32_t zero[4] = {0, 0, 0, 0};
+    glBufferData(GL_SHADER_STORAGE_BUFFER, bytes ? (GLsizeiptr)bytes : 16, bytes ? data : zero,
+                 GL_DYNAMIC_DRAW);
+}
+
+static void upload_lists(rc_renderer *r, const rc_lists *l)
+{
+    upload(r->buf_ranges, l->range, (size_t)l->nodes * 2 * sizeof(uint32_t));
+    upload(r->buf_indices, l->index, l->index_count * sizeof(uint32_t));
+}
+
+/* Rebuilds what depends on the scene only: node buffer, ball radii, exact lists (with the
+ * identity list for brute force appended), interior flags; the knn lists and the ambient
+ * grid when the options ask for them. */
+static void prepare_scene(rc_renderer *r, const rc_scene *s, const rc_opts *o)
+{
+    uint64_t h = scene_hash(s);
+    int same = r->scene_ptr == s && r->scene_hash == h && r->scene_count == s->count;
+    uint32_t n = s->count;
+    if (!same) {
+        r->ball = xrealloc_array(r->ball, n ? n : 1, sizeof *r->ball);
+        r->inside = xrealloc_array(r->inside, n ? n : 1, 1);
+        rc_ball_radii(s, r->ball);
+        rc_node *g = xmalloc_array(n ? n : 1, sizeof *g);
+        for (uint32_t i = 0; i < n; i++) {
+            g[i] = s->nodes[i];
+            g[i].pad0 = r->ball[i];
+            g[i].pad1 = 0.0f;
+        }
+        upload(r->buf_nodes, g, (size_t)n * sizeof *g);
+        rc_lists_build(&r->exact, g, r->ball, n);
+        r->inside_count =
+            rc_cull_interior(g, r->ball, &r->exact, s->threshold, s->field, r->inside);
+        r->brute_off = rc_lists_append_all(&r->exact, n);
+        free(g);
+        r->scene_ptr = s;
+        r->scene_hash = h;
+        r->scene_count = n;
+        r->lists_kind = -1;
+        r->have_ambient = 0;
+    }
+    int kind = o->sum == RC_SUM_KNN ? 1 : 0;
+    if (kind != r->lists_kind || (kind == 1 && r->lists_k != o->knn_k)) {
+        if (kind == 1) {
+            rc_lists_knn(&r->knn, &r->exact, s->nodes, o->knn_k);
+            upload_lists(r, &r->knn);
+        } else {
+            /* the exact lists plus the identity entry (brute force) */
+            upload(r->buf_ranges, r->exact.range, (size_t)n * 2 * sizeof(uint32_t));
+            upload(r->buf_indices, r->exact.index, r->exact.index_count * sizeof(uint32_t));
+        }
+        r->lists_kind = kind;
+        r->lists_k = o->knn_k;
+    }
+    int need_amb = o->sum == RC_SUM_KNN || o->sum == RC_SUM_AMBIENT;
+    if (need_amb && (!r->have_ambient || r->ambient_res != o->ambient_res)) {
+        int res[3];
+        float lo[3], hi[3];
+        float *grid =
+            rc_ambient_build(s->nodes, n, s->bounds_min, s->bounds_max, o->ambient_res, res,
+                             lo, hi);
+        if (!r->tex_ambient)
+            glGenTextures(1, &r->tex_ambient);
+        glBindTexture(GL_TEXTURE_3D, r->tex_ambient);
+        glTexImage3D(GL_TEXTURE_3D, 0, GL_RG32F, res[0], res[1], res[2], 0, GL_RG, GL_FLOAT,
+                     grid);
+        glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+        glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+        glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+        glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+        glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_WRAP_R, GL_CLAMP_TO_EDGE);
+        free(grid);
+        for (int k = 0; k < 3; k++) {
+            r->amb_lo[k] = lo[k];
+            r->amb_inv[k] = 1.0f / (hi[k] - lo[k]);
+        }
+        r->have_ambient = 1;
+        r->ambient_res = o->ambient_res;
+    }
+}
+
+/* Front-to-back order of the drawn boxes: key = distance from the eye to the ball's
+ * nearest point, quantised to 16 bits, two-pass LSD radix sort (stable, O(n)). The order
+ * only decides speed, never the image. Returns the number of boxes. */
+static uint32_t order_boxes(rc_renderer *r, const rc_scene *s, const double eye[3], int cull)
+{
+    uint32_t n = s->count;
+    if (r->boxes_cap < n) {
+        r->boxes_cap = n;
+        r->boxes = xrealloc_array(r->boxes, n, sizeof *r->boxes);
+        r->keys = xrealloc_array(r->keys, n, sizeof *r->keys);
+        r->tmp = xrealloc_array(r->tmp, n, sizeof *r->tmp);
+    }
+    float *dist = (float *)r->tmp;
+    uint32_t m = 0;
+    float dmin = INFINITY, dmax = -INFINITY;
+    for (uint32_t i = 0; i < n; i++) {
+        const rc_node *a = &s->nodes[i];
+        double ex = a->x - eye[0], ey = a->y - eye[1], ez = a->z - eye[2];
+        double d = sqrt(ex * ex + ey * ey + ez * ez) - r->ball[i];
+        if (!(r->ball[i] > 0.0f))
+            continue; /* an empty ball (T >= s) has no surface */
+        if (cull && r->inside[i])
+            continue;
+        float df = (float)(d > 0 ? d : 0);
+        dist[m] = df;
+        r->boxes[m++] = i;
+        dmin = df < dmin ? df : dmin;
+        dmax = df > dmax ? df : dmax;
+    }
+    float scale = dmax > dmin ? 65535.0f / (dmax - dmin) : 0.0f;
+    for (uint32_t k = 0; k < m; k++)
+        r->keys[k] = (uint32_t)((dist[k] - dmin) * scale);
+    /* two 8-bit passes (the key has 16 bits); tmp is free again after the keys */
+    uint32_t *src = r->boxes, *dst = r->tmp;
+    uint32_t *ksrc = r->keys;
+    uint32_t *kdst = xmalloc_array(m ? m : 1, sizeof *kdst);
+    for (int pass = 0; pass < 2; pass++) {
+        uint32_t cnt[257] = {0};
+        int sh = pass * 8;
+        for (uint32_t k = 0; k < m; k++)
+            cnt[((ksrc[k] >> sh) & 255) + 1]++;
+        for (int b = 0; b < 256; b++)
+            cnt[b + 1] += cnt[b];
+        for (uint32_t k = 0; k < m; k++) {
+            uint32_t pos = cnt[(ksrc[k] >> sh) & 255]++;
+            dst[pos] = src[k];
+            kdst[pos] = ksrc[k];
+        }
+        uint32_t *t = src;
+        src = dst;
+        dst = t;
+        t = ksrc;
+        ksrc = kdst;
+        kdst = t;
+    }
+    /* after two passes the result is back in r->boxes and r->keys */
+    free(kdst == r->keys ? ksrc : kdst);
+    return m;
+}
+
+static void set_common_uniforms(const rc_program *g, const rc_scene *s, const rc_camera *cam,
+                                const rc_opts *o, const float vp[16], const float d0[3],
+                                const float dx[3], const float dy[3], float tscale,
+                                int early_out)
+{
+    glUniformMatrix4fv(g->u_viewproj, 1, GL_FALSE, vp);
+    glUniform3f(g->u_eye, (float)cam->eye[0], (float)cam->eye[1], (float)cam->eye[2]);
+    glUniform3fv(g->u_d0, 1, d0);
+    glUniform3fv(g->u_dx, 1, dx);
+    glUniform3fv(g->u_dy, 1, dy);
+    glUniform1f(g->u_height, (float)cam->height);
+    glUniform1f(g->u_threshold, s->threshold);
+    glUniform1f(g->u_inv_tscale, 1.0f / tscale);
+    glUniform1i(g->u_shading, (int)o->shading);
+    glUniform2f(g->u_attr_range, s->attr_min, s->attr_max);
+    glUniform3fv(g->u_bmin, 1, s->bounds_min);
+    glUniform3fv(g->u_bmax, 1, s->bounds_max);
+    glUniform1i(g->u_early_out, early_out);
+}
+
+static int valid_opts(const rc_opts *o)
+{
+    return (o->solver == RC_SOLVER_NEWTON || o->solver == RC_SOLVER_SAFE) &&
+           (o->sum >= RC_SUM_EXACT && o->sum <= RC_SUM_BRUTE) && o->iters >= 1 &&
+           o->iters <= 64 && o->knn_k >= 1 && o->knn_k <= 64 && o->ambient_res >= 8 &&
+           o->ambient_res <= 512 && o->shading >= RC_SHADE_WATER &&
+           o->shading <= RC_SHADE_NORMAL;
+}
+
+int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const rc_opts *opts,
+              rc_stats *stats)
+{
+    rc_opts o = opts ? *opts : rc_opts_default();
+    if (!r || !scene || !cam || !valid_opts(&o) || cam->width <= 0 || cam->height <= 0 ||
+        cam->width > 16384 || cam->height > 16384 || !(scene->threshold > 0.0f) ||
+        (scene->count && !scene->nodes))
+        return -EINVAL;
+    for (int k = 0; k < 3; k++)
+        if (!isfinite(cam->eye[k]) || !isfinite(cam->at[k]) || !isfinite(cam->up[k]))
+            return -EINVAL;
+    double t_cpu0 = now_ms();
+    if (ensure_targets(r, cam->width, cam->height) < 0)
+        return -EIO;
+    prepare_scene(r, scene, &o);
+
+    /* The ray: D(px, py) = D0 + px Dx + py Dy with D . forward = 1 (pinhole: linear). */
+    double f[3], ru[3], uu[3], o0[3], a[3], b[3], c[3];
+    rc_camera_basis(cam, f, ru, uu);
+    rc_camera_ray(cam, 0, 0, o0, a);
+    rc_camera_ray(cam, 1, 0, o0, b);
+    rc_camera_ray(cam, 0, 1, o0, c);
+    double fa = a[0] * f[0] + a[1] * f[1] + a[2] * f[2];
+    double fb = b[0] * f[0] + b[1] * f[1] + b[2] * f[2];
+    double fc = c[0] * f[0] + c[1] * f[1] + c[2] * f[2];
+    float d0[3], dx[3], dy[3];
+    for (int k = 0; k < 3; k++) {
+        d0[k] = (float)(a[k] / fa);
+        dx[k] = (float)(b[k] / fb - a[k] / fa);
+        dy[k] = (float)(c[k] / fc - a[k] / fa);
+    }
+    /* depth scale: farthest bounds corner from the eye (never below a small floor) */
+    double tscale = 1e-6;
+    for (int m = 0; m < 8; m++) {
+        double l2 = 0.0;
+        for (int k = 0; k < 3; k++) {
+            double v = ((m >> k) & 1 ? scene->bounds_max[k] : scene->bounds_min[k]) - cam->eye[k];
+            l2 += v * v;
+        }
+        tscale = fmax(tscale, sqrt(l2) * 1.01);
+    }
+    float view[16], proj[16], vp[16];
+    rc_camera_matrices(cam, view, proj);
+    for (int i = 0; i < 4; i++)
+        for (int j = 0; j < 4; j++) {
+            double sum = 0.0;
+            for (int k = 0; k < 4; k++)
+                sum += (double)proj[k * 4 + j] * view[i * 4 + k];
+            vp[i * 4 + j] = (float)sum;
+        }
+
+    int brute = o.sum == RC_SUM_BRUTE;
+    int cull = o.cull_interior && o.sum == RC_SUM_EXACT;
+    uint32_t nbox = 0;
+    if (!brute && scene->count) {
+        nbox = order_boxes(r, scene, cam->eye, cull);
+        upload(r->buf_boxes, r->boxes, (size_t)nbox * sizeof(uint32_t));
+    }
+    double t_cpu1 = now_ms();
+
+    int ambient = o.sum == RC_SUM_AMBIENT ? 1 : (o.sum == RC_SUM_KNN ? 2 : 0);
+    char err[256];
+    rc_program *g = get_program(r,
+                                variant_key(brute, scene->field == RC_FIELD_CLASSIC,
+                                            o.solver == RC_SOLVER_SAFE, ambient, o.iters),
+                                err, sizeof err);
+    if (!g)
+        return -EIO;
+
+    GLint prev_fbo = 0, prev_vp[4];
+    glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &prev_fbo);
+    glGetIntegerv(GL_VIEWPORT, prev_vp);
+    glBindFramebuffer(GL_FRAMEBUFFER, r->fbo);
+    glViewport(0, 0, cam->width, cam->height);
+    const float bg[4] = {0, 0, 0, 0}, zero4[4] = {0, 0, 0, 0};
+    glClearBufferfv(GL_COLOR, 0, bg);
+    glClearBufferfv(GL_COLOR, 1, zero4);
+    glClearBufferfv(GL_COLOR, 2, zero4);
+    const float one = 1.0f;
+    glClearBufferfv(GL_DEPTH, 0, &one);
+    const uint32_t far_bits = 0xFFFFFFFFu;
+    glClearTexImage(r->tex_resolved, 0, GL_RED_INTEGER, GL_UNSIGNED_INT, &far_bits);
+    const uint32_t zeros[4] = {0, 0, 0, 0};
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->buf_counters);
+    glBufferData(GL_SHADER_STORAGE_BUFFER, sizeof zeros, zeros, GL_DYNAMIC_READ);
+
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_LESS);
+    glDepthMask(GL_TRUE);
+    glEnable(GL_DEPTH_CLAMP);
+    glDisable(GL_BLEND);
+    if (brute) {
+        glDisable(GL_CULL_FACE);
+    } else {
+        glEnable(GL_CULL_FACE);
+        glCullFace(GL_FRONT);
+        glFrontFace(GL_CCW);
+    }
+    glUseProgram(g->prog);
+    set_common_uniforms(g, scene, cam, &o, vp, d0, dx, dy, (float)tscale, r->early_out);
+    double rmin = INFINITY;
+    for (uint32_t i = 0; i < scene->count; i++)
+        rmin = fmin(rmin, scene->nodes[i].r);
+    glUniform1f(g->u_rmin, (float)(scene->count ? rmin : 1.0));
+    glUniform2ui(g->u_brute_range, r->brute_off, scene->count);
+    glUniform3fv(g->u_amb_lo, 1, r->amb_lo);
+    glUniform3fv(g->u_amb_inv, 1, r->amb_inv);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, r->buf_nodes);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, r->buf_ranges);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, r->buf_indices);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, r->buf_boxes);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, r->buf_counters);
+    glBindImageTexture(0, r->tex_resolved, 0, GL_FALSE, 0, GL_READ_WRITE, GL_R32UI);
+    glActiveTexture(GL_TEXTURE1);
+    glBindTexture(GL_TEXTURE_3D, r->tex_ambient);
+    glActiveTexture(GL_TEXTURE0);
+    glBindVertexArray(r->vao);
+
+    glBeginQuery(GL_TIME_ELAPSED, r->q_time);
+    if (brute) {
+        if (scene->count)
+            glDrawArrays(GL_TRIANGLES, 0, 3);
+    } else if (nbox) {
+        glDrawArraysInstanced(GL_TRIANGLES, 0, 36, (GLsizei)nbox);
+    }
+    glEndQuery(GL_TIME_ELAPSED);
+
+    glBindVertexArray(0);
+    glUseProgram(0);
+    glDisable(GL_DEPTH_CLAMP);
+    glDisable(GL_CULL_FACE);
+    glDisable(GL_DEPTH_TEST);
+    glBindFramebuffer(GL_FRAMEBUFFER, (GLuint)prev_fbo);
+    glViewport(prev_vp[0], prev_vp[1], prev_vp[2], prev_vp[3]);
+
+    if (stats) {
+        memset(stats, 0, sizeof *stats);
+        GLuint64 ns = 0;
+        glGetQueryObjectui64v(r->q_time, GL_QUERY_RESULT, &ns);
+        stats->ms_gpu = ns * 1e-6;
+        stats->ms_cpu = t_cpu1 - t_cpu0;
+        stats->boxes_drawn = brute ? 0 : nbox;
+        stats->boxes_culled = cull ? scene->count - nbox : 0;
+        uint32_t cnt[4] = {0, 0, 0, 0};
+        glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+        glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->buf_counters);
+        glGetBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, sizeof cnt, cnt);
+        stats->fragments = cnt[0];
+        stats->mean_iters = cnt[0] ? (double)cnt[1] / cnt[0] : 0.0;
+    }
+    return glGetError() == GL_NO_ERROR ? 0 : -EIO;
+}
+
+static void read_tex(GLuint tex, GLenum fmt, GLenum type, int w, int h, size_t px_bytes,
+                     void *dst)
+{
+    size_t row = (size_t)w * px_bytes;
+    unsigned char *tmp = xmalloc_array((size_t)h, row);
+    glBindTexture(GL_TEXTURE_2D, tex);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glGetTexImage(GL_TEXTURE_2D, 0, fmt, type, tmp);
+    unsigned char *d = dst;
+    for (int y = 0; y < h; y++) /* GL rows are bottom first */
+        memcpy(d + (size_t)y * row, tmp + (size_t)(h - 1 - y) * row, row);
+    free(tmp);
+}
+
+int rc_read(rc_renderer *r, uint8_t *rgba, float *depth, float *normal, uint8_t *mask)
+{
+    if (!r || !r->tex_colour)
+        return -EINVAL;
+    int w = r->width, h = r->height;
+    size_t np = (size_t)w * h;
+    if (rgba)
+        read_tex(r->tex_colour, GL_RGBA, GL_UNSIGNED_BYTE, w, h, 4, rgba);
+    float *t = depth ? depth : (mask ? xmalloc_array(np, sizeof *t) : NULL);
+    if (t)
+        read_tex(r->tex_t, GL_RED, GL_FLOAT, w, h, 4, t);
+    if (mask)
+        for (size_t i = 0; i < np; i++)
+            mask[i] = t[i] > 0.0f ? 255 : 0;
+    if (t && t != depth)
+        free(t);
+    if (normal) {
+        float *n4 = xmalloc_array(np, 4 * sizeof *n4);
+        read_tex(r->tex_normal, GL_RGBA, GL_FLOAT, w, h, 16, n4);
+        for (size_t i = 0; i < np; i++)
+            for (int k = 0; k < 3; k++)
+                normal[i * 3 + k] = n4[i * 4 + k];
+        free(n4);
+    }
+    glBindTexture(GL_TEXTURE_2D, 0);
+    return glGetError() == GL_NO_ERROR ? 0 : -EIO;
+}
+
+void rc_present(rc_renderer *r, int fb_width, int fb_height)
+{
+    if (!r || !r->tex_colour)
+        return;
+    /* into whatever is bound as the draw framebuffer: 0 with a window, the glctx offscreen
+     * target headless (glctx_framebuffer) */
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, r->fbo);
+    glReadBuffer(GL_COLOR_ATTACHMENT0);
+    glBlitFramebuffer(0, 0, r->width, r->height, 0, 0, fb_width, fb_height, GL_COLOR_BUFFER_BIT,
+                      GL_LINEAR);
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
+}

@@ -1,0 +1,145 @@
+/* view.h: the pieces of the viewer program blobcast-view (render/view_*.c), shared
+ * between its files. Not a library API: these functions may print (they are the program).
+ *
+ *   view_args.c    command line -> view_config
+ *   view_source.c  frames from a ring, a dump or a node file, copied and validated
+ *   view_orbit.c   the interactive camera (orbit, pan, zoom) and clip planes
+ *   view_output.c  headless files: PNG, PFM, mask, stats CSV
+ *   view_run.c     the render loop, window and headless
+ *   view_mesh.c    --mesh-out through marching cubes
+ *   view_main.c    main(): parse, pick the executable for the backend, run
+ */
+#ifndef BLOBCAST_VIEW_H
+#define BLOBCAST_VIEW_H
+
+#include "camera.h"
+#include "frame.h"
+#include "glctx.h"
+#include "raycast.h"
+#include "scene.h"
+
+#include <signal.h>
+#include <stdint.h>
+#include <stdio.h>
+
+enum view_input { VIEW_IN_NONE = 0, VIEW_IN_RING, VIEW_IN_REPLAY, VIEW_IN_NODES };
+
+enum view_write { VIEW_WRITE_DEPTH = 1, VIEW_WRITE_NORMAL = 2, VIEW_WRITE_MASK = 4 };
+
+typedef struct view_config {
+    int input; /* view_input */
+    const char *ring, *replay, *nodes;
+    int loop;
+    uint64_t from;
+    float threshold, radius; /* for --nodes; < 0 = not given */
+    int field_set;           /* --field given (overrides a node file's header) */
+    rc_field field;
+    rc_opts rc;
+    /* camera: *_set say which were given */
+    double eye[3], at[3], up[3], fov;
+    int eye_set, at_set, up_set, fov_set;
+    int width, height;
+    glctx_backend backend;
+    /* headless */
+    long frames; /* -1 = the source's natural count, 0 = until interrupted */
+    const char *out_dir;
+    int write; /* view_write bits */
+    const char *stats_path;
+    double timeout_s;
+    const char *mesh_out;
+    int mc_res;
+    int debug;
+    int quiet;
+} view_config;
+
+/* Parses argv into cfg. Returns 0 to run, 1 when --help was printed (exit 0), -1 after
+ * printing one error line (exit 2). */
+int view_args_parse(view_config *cfg, int argc, char **argv);
+void view_usage(FILE *f, const char *argv0);
+
+/* ---- frame sources ---- */
+
+typedef struct view_source view_source;
+
+enum view_next {
+    VIEW_NEXT_NONE = 0,  /* nothing new (timeout, paused) */
+    VIEW_NEXT_FRAME = 1, /* a new validated frame is in the caller's frame */
+    VIEW_NEXT_END = 2,   /* the source has no more frames (dump without --loop) */
+};
+
+typedef struct view_frame_info {
+    uint64_t seq;
+    uint64_t behind; /* frames the producer published that this viewer skipped */
+    uint64_t index;  /* replay: frame index in the dump */
+    uint64_t bad;    /* frames rejected by validation so far */
+} view_frame_info;
+
+/* Opens the input named by cfg. Returns 0 or -1 after printing one line. */
+int view_source_open(view_source **out, const view_config *cfg);
+void view_source_destroy(view_source *s);
+/* The next frame, validated, into scene (node files give one frame, then END), waiting up
+ * to timeout_ms for a ring. Frames failing validation are skipped with a rate-limited
+ * message. scene->field is left as the caller set it, except that a node file's header may
+ * set it. Returns view_next, or -1 on a fatal error (printed). */
+int view_source_next(view_source *s, rc_scene *scene, view_frame_info *info, int timeout_ms);
+/* Window replays are paced by the frames' simulation times (else as fast as asked). */
+void view_source_set_paced(view_source *s, int paced);
+/* Replay control: step by delta frames (wraps with --loop), pause. */
+void view_source_step(view_source *s, int delta);
+void view_source_set_paused(view_source *s, int paused);
+int view_source_paused(const view_source *s);
+int view_source_is_live(const view_source *s);
+/* Frames the source gives before END: 1 for a node file, the frames from --from on for a
+ * replay without --loop, 0 (unbounded) for a ring or a looping replay. */
+uint64_t view_source_count(const view_source *s);
+/* One line saying what the source is ("ring NAME", "replay FILE (N frames)"). */
+const char *view_source_describe(const view_source *s);
+
+/* ---- camera ---- */
+
+typedef struct view_orbit {
+    double at[3];
+    double e1[3], e2[3], up[3]; /* orthonormal: yaw 0 is along e1, up is the pole */
+    double dist, yaw, pitch;    /* radians */
+} view_orbit;
+
+void view_orbit_from_camera(view_orbit *o, const rc_camera *c);
+void view_orbit_to_camera(const view_orbit *o, rc_camera *c);
+void view_orbit_rotate(view_orbit *o, double dx_px, double dy_px);
+void view_orbit_pan(view_orbit *o, double dx_px, double dy_px, const rc_camera *c);
+void view_orbit_zoom(view_orbit *o, double steps);
+/* Sets znear/zfar of c to enclose the box [lo, hi] seen from c's eye. */
+void view_camera_clip(rc_camera *c, const float lo[3], const float hi[3]);
+
+/* ---- headless output ---- */
+
+typedef struct view_output view_output;
+
+/* Creates cfg->out_dir (if given) and opens cfg->stats_path (if given). 0 or -1 (printed). */
+int view_output_open(view_output **out, const view_config *cfg);
+/* Writes the files of frame number k from the renderer's last render. 0 or -1 (printed). */
+int view_output_frame(view_output *o, rc_renderer *r, int width, int height, long k, uint64_t seq,
+                      uint32_t nodes, const rc_stats *st);
+/* Closes the stats file; returns -1 if anything failed to write (printed). */
+int view_output_close(view_output *o);
+
+/* ---- run ---- */
+
+extern volatile sig_atomic_t view_stop;
+void view_install_signals(void);
+
+int view_run(const view_config *cfg);
+
+/* Rate-limited warnings: at most one line per second per limiter, counting the rest. */
+typedef struct view_ratelimit {
+    double last;
+    unsigned long suppressed;
+} view_ratelimit;
+void view_warn(view_ratelimit *rl, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+double view_now(void); /* CLOCK_MONOTONIC seconds */
+
+/* --mesh-out: writes the surface of the source's first frame as a mesh (marching cubes,
+ * no GL). Returns the exit status. */
+int view_mesh_run(const view_config *cfg);
+
+#endif

@@ -1,0 +1,424 @@
+/* view_args.c: the command line of blobcast-view.
+ *
+ * Every option is checked here, before any GL or shared memory is touched, so that a bad
+ * command line costs nothing and prints exactly one line naming the option. Numbers are
+ * parsed in full (trailing garbage is an error) and range-checked.
+ */
+#include "view.h"
+
+#include "ring.h"
+
+#include <errno.h>
+#include <getopt.h>
+#include <limits.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdlib.h>
+#include <string.h>
+
+void view_usage(FILE *f, const char *argv0)
+{
+    fprintf(f,
+            "usage: %s (--ring NAME | --replay FILE | --nodes FILE) [options]\n"
+            "Ray casts the implicit surface of node frames (GL). Windowed when a display is\n"
+            "available, else headless (EGL); headless runs write files with --out.\n"
+            "\n"
+            "input:\n"
+            "  --ring NAME          live frames from the shared-memory ring NAME\n"
+            "  --replay FILE        frames from a dump (--loop, --from K)\n"
+            "  --loop               replay: start again after the last frame\n"
+            "  --from K             replay: start at frame index K (default 0)\n"
+            "  --nodes FILE         a static node file (CSV x,y,z[,R[,s]])\n"
+            "  --threshold T        node file: iso threshold (default: file header, else 0.5)\n"
+            "  --radius R           node file: support radius (default: file header, else 1)\n"
+            "ray caster:\n"
+            "  --field bounded|classic      field (default bounded)\n"
+            "  --solver newton|safe         root finder (default safe)\n"
+            "  --iters N                    iterations 1..64 (default 8)\n"
+            "  --sum exact|knn|ambient|brute  terms summed (default exact)\n"
+            "  --k N                        neighbours for knn, 1..64 (default 16)\n"
+            "  --ambient RES                ambient grid per axis, 8..512 (default 64)\n"
+            "  --cull | --no-cull           skip boxes inside the surface (default on)\n"
+            "  --shading water|flat|attr|normal   (default water)\n"
+            "  --boxes                      draw box outlines\n"
+            "camera:\n"
+            "  --eye X,Y,Z --at X,Y,Z --up X,Y,Z --fov DEG   (default: frame the bounds)\n"
+            "  --size WxH           image or window size (default 640x480)\n"
+            "context:\n"
+            "  --backend auto|glfw|egl|osmesa   (default auto: a window when DISPLAY or\n"
+            "                       WAYLAND_DISPLAY is set and GLFW works, else egl)\n"
+            "  --debug              GL debug context, messages on stderr\n"
+            "headless:\n"
+            "  --frames N           frames to render (0 = until interrupted; default: 1 for\n"
+            "                       --nodes, all for --replay, 0 for --ring)\n"
+            "  --out DIR            write DIR/frame_00000.png ... (DIR is created)\n"
+            "  --write LIST         also depth,normal,mask: depth_K.pfm (t, 0 = no hit),\n"
+            "                       normal_K.pfm (3 channels), mask_K.png (255 = hit)\n"
+            "  --stats FILE         per-frame CSV: frame,seq,nodes,ms_gpu,ms_cpu,fragments,\n"
+            "                       boxes_drawn,boxes_culled,mean_iters\n"
+            "  --timeout S          ring: give up after S s without a new frame (default 30)\n"
+            "  --mesh-out FILE      write the first frame's surface (.ply or .obj) by\n"
+            "                       marching cubes, then exit; --mc-res N (default 128)\n"
+            "  --quiet              no progress line\n"
+            "  --help               this text\n"
+            "\n"
+            "window keys: drag left = orbit, right/middle = pan, scroll = zoom; F field,\n"
+            "S solver, M sum mode, C culling, N shading, B boxes, R reset camera, space pause,\n"
+            "left/right step (replay), Q or Esc quit.\n",
+            argv0);
+}
+
+static int fail(const char *argv0, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+
+static int fail(const char *argv0, const char *fmt, ...)
+{
+    fprintf(stderr, "%s: ", argv0);
+    va_list ap;
+    va_start(ap, fmt);
+    vfprintf(stderr, fmt, ap);
+    va_end(ap);
+    fputc('\n', stderr);
+    return -1;
+}
+
+static int parse_long(const char *s, long lo, long hi, long *out)
+{
+    char *end;
+    errno = 0;
+    long v = strtol(s, &end, 10);
+    if (errno || end == s || *end || v < lo || v > hi)
+        return -EINVAL;
+    *out = v;
+    return 0;
+}
+
+static int parse_double(const char *s, double lo, double hi, double *out)
+{
+    char *end;
+    errno = 0;
+    double v = strtod(s, &end);
+    if (errno || end == s || *end || !isfinite(v) || v < lo || v > hi)
+        return -EINVAL;
+    *out = v;
+    return 0;
+}
+
+static int parse_size(const char *s, int *w, int *h)
+{
+    char buf[64];
+    if (strlen(s) >= sizeof buf)
+        return -EINVAL;
+    strcpy(buf, s);
+    char *x = strchr(buf, 'x');
+    if (!x)
+        return -EINVAL;
+    *x = '\0';
+    long a, b;
+    if (parse_long(buf, 1, 16384, &a) || parse_long(x + 1, 1, 16384, &b))
+        return -EINVAL;
+    *w = (int)a;
+    *h = (int)b;
+    return 0;
+}
+
+/* Looks s up in names[0..n); returns the index or -1. */
+static int pick(const char *s, const char *const *names, int n)
+{
+    for (int i = 0; i < n; i++)
+        if (strcmp(s, names[i]) == 0)
+            return i;
+    return -1;
+}
+
+static int parse_write(const char *s, int *bits)
+{
+    char buf[128];
+    if (strlen(s) >= sizeof buf || !*s)
+        return -EINVAL;
+    strcpy(buf, s);
+    *bits = 0;
+    for (char *save = NULL, *t = strtok_r(buf, ",", &save); t; t = strtok_r(NULL, ",", &save)) {
+        if (strcmp(t, "depth") == 0)
+            *bits |= VIEW_WRITE_DEPTH;
+        else if (strcmp(t, "normal") == 0)
+            *bits |= VIEW_WRITE_NORMAL;
+        else if (strcmp(t, "mask") == 0)
+            *bits |= VIEW_WRITE_MASK;
+        else
+            return -EINVAL;
+    }
+    return 0;
+}
+
+enum {
+    O_RING = 256,
+    O_REPLAY,
+    O_LOOP,
+    O_FROM,
+    O_NODES,
+    O_THRESHOLD,
+    O_RADIUS,
+    O_FIELD,
+    O_SOLVER,
+    O_ITERS,
+    O_SUM,
+    O_K,
+    O_AMBIENT,
+    O_CULL,
+    O_NOCULL,
+    O_SHADING,
+    O_BOXES,
+    O_EYE,
+    O_AT,
+    O_UP,
+    O_FOV,
+    O_SIZE,
+    O_BACKEND,
+    O_DEBUG,
+    O_FRAMES,
+    O_OUT,
+    O_WRITE,
+    O_STATS,
+    O_TIMEOUT,
+    O_MESH,
+    O_MCRES,
+    O_QUIET,
+    O_HELP
+};
+
+int view_args_parse(view_config *cfg, int argc, char **argv)
+{
+    static const struct option longopts[] = {
+        {"ring", required_argument, 0, O_RING},
+        {"replay", required_argument, 0, O_REPLAY},
+        {"loop", no_argument, 0, O_LOOP},
+        {"from", required_argument, 0, O_FROM},
+        {"nodes", required_argument, 0, O_NODES},
+        {"threshold", required_argument, 0, O_THRESHOLD},
+        {"radius", required_argument, 0, O_RADIUS},
+        {"field", required_argument, 0, O_FIELD},
+        {"solver", required_argument, 0, O_SOLVER},
+        {"iters", required_argument, 0, O_ITERS},
+        {"sum", required_argument, 0, O_SUM},
+        {"k", required_argument, 0, O_K},
+        {"ambient", required_argument, 0, O_AMBIENT},
+        {"cull", no_argument, 0, O_CULL},
+        {"no-cull", no_argument, 0, O_NOCULL},
+        {"shading", required_argument, 0, O_SHADING},
+        {"boxes", no_argument, 0, O_BOXES},
+        {"eye", required_argument, 0, O_EYE},
+        {"at", required_argument, 0, O_AT},
+        {"up", required_argument, 0, O_UP},
+        {"fov", required_argument, 0, O_FOV},
+        {"size", required_argument, 0, O_SIZE},
+        {"backend", required_argument, 0, O_BACKEND},
+        {"debug", no_argument, 0, O_DEBUG},
+        {"frames", required_argument, 0, O_FRAMES},
+        {"out", required_argument, 0, O_OUT},
+        {"write", required_argument, 0, O_WRITE},
+        {"stats", required_argument, 0, O_STATS},
+        {"timeout", required_argument, 0, O_TIMEOUT},
+        {"mesh-out", required_argument, 0, O_MESH},
+        {"mc-res", required_argument, 0, O_MCRES},
+        {"quiet", no_argument, 0, O_QUIET},
+        {"help", no_argument, 0, O_HELP},
+        {0, 0, 0, 0},
+    };
+    static const char *const fields[] = {"bounded", "classic"};
+    static const char *const solvers[] = {"newton", "safe"};
+    static const char *const sums[] = {"exact", "knn", "ambient", "brute"};
+    static const char *const shadings[] = {"water", "flat", "attr", "normal"};
+    const char *argv0 = "blobcast-view";
+
+    memset(cfg, 0, sizeof *cfg);
+    cfg->rc = rc_opts_default();
+    cfg->field = RC_FIELD_BOUNDED;
+    cfg->threshold = -1.0f;
+    cfg->radius = -1.0f;
+    cfg->width = 640;
+    cfg->height = 480;
+    cfg->backend = GLCTX_AUTO;
+    cfg->frames = -1;
+    cfg->timeout_s = 30.0;
+    cfg->mc_res = 128;
+    cfg->up[1] = 1.0;
+
+    opterr = 0;
+    optind = 1;
+    int c, inputs = 0;
+    long l;
+    double d;
+    while ((c = getopt_long(argc, argv, ":", longopts, NULL)) != -1) {
+        const char *a = optarg;
+        int i;
+        switch (c) {
+        case O_RING:
+            if (!ring_name_valid(a))
+                return fail(argv0, "--ring: bad name '%s' (want [A-Za-z0-9._-]{1,64})", a);
+            cfg->ring = a;
+            cfg->input = VIEW_IN_RING;
+            inputs++;
+            break;
+        case O_REPLAY:
+            cfg->replay = a;
+            cfg->input = VIEW_IN_REPLAY;
+            inputs++;
+            break;
+        case O_NODES:
+            cfg->nodes = a;
+            cfg->input = VIEW_IN_NODES;
+            inputs++;
+            break;
+        case O_LOOP:
+            cfg->loop = 1;
+            break;
+        case O_FROM:
+            if (parse_long(a, 0, LONG_MAX, &l))
+                return fail(argv0, "--from: expected a frame index >= 0, got '%s'", a);
+            cfg->from = (uint64_t)l;
+            break;
+        case O_THRESHOLD:
+            if (parse_double(a, 1e-9, 1e9, &d))
+                return fail(argv0, "--threshold: expected a number > 0, got '%s'", a);
+            cfg->threshold = (float)d;
+            break;
+        case O_RADIUS:
+            if (parse_double(a, 1e-9, 1e9, &d))
+                return fail(argv0, "--radius: expected a number > 0, got '%s'", a);
+            cfg->radius = (float)d;
+            break;
+        case O_FIELD:
+            if ((i = pick(a, fields, 2)) < 0)
+                return fail(argv0, "--field: expected bounded or classic, got '%s'", a);
+            cfg->field = (rc_field)i;
+            cfg->field_set = 1;
+            break;
+        case O_SOLVER:
+            if ((i = pick(a, solvers, 2)) < 0)
+                return fail(argv0, "--solver: expected newton or safe, got '%s'", a);
+            cfg->rc.solver = (rc_solver)i;
+            break;
+        case O_SUM:
+            if ((i = pick(a, sums, 4)) < 0)
+                return fail(argv0, "--sum: expected exact, knn, ambient or brute, got '%s'", a);
+            cfg->rc.sum = (rc_sum)i;
+            break;
+        case O_SHADING:
+            if ((i = pick(a, shadings, 4)) < 0)
+                return fail(argv0, "--shading: expected water, flat, attr or normal, got '%s'", a);
+            cfg->rc.shading = (rc_shading)i;
+            break;
+        case O_ITERS:
+            if (parse_long(a, 1, 64, &l))
+                return fail(argv0, "--iters: expected 1..64, got '%s'", a);
+            cfg->rc.iters = (int)l;
+            break;
+        case O_K:
+            if (parse_long(a, 1, 64, &l))
+                return fail(argv0, "--k: expected 1..64, got '%s'", a);
+            cfg->rc.knn_k = (int)l;
+            break;
+        case O_AMBIENT:
+            if (parse_long(a, 8, 512, &l))
+                return fail(argv0, "--ambient: expected 8..512, got '%s'", a);
+            cfg->rc.ambient_res = (int)l;
+            break;
+        case O_CULL:
+            cfg->rc.cull_interior = 1;
+            break;
+        case O_NOCULL:
+            cfg->rc.cull_interior = 0;
+            break;
+        case O_BOXES:
+            cfg->rc.show_boxes = 1;
+            break;
+        case O_EYE:
+        case O_AT:
+        case O_UP: {
+            double *v = c == O_EYE ? cfg->eye : c == O_AT ? cfg->at : cfg->up;
+            if (rc_parse_vec3(a, v))
+                return fail(argv0, "--%s: expected X,Y,Z, got '%s'",
+                            c == O_EYE  ? "eye"
+                            : c == O_AT ? "at"
+                                        : "up",
+                            a);
+            *(c == O_EYE ? &cfg->eye_set : c == O_AT ? &cfg->at_set : &cfg->up_set) = 1;
+            break;
+        }
+        case O_FOV:
+            if (parse_double(a, 1.0, 170.0, &d))
+                return fail(argv0, "--fov: expected degrees in 1..170, got '%s'", a);
+            cfg->fov = d;
+            cfg->fov_set = 1;
+            break;
+        case O_SIZE:
+            if (parse_size(a, &cfg->width, &cfg->height))
+                return fail(argv0, "--size: expected WxH (1..16384 each), got '%s'", a);
+            break;
+        case O_BACKEND:
+            if (glctx_parse_backend(a, &cfg->backend))
+                return fail(argv0, "--backend: expected auto, glfw, egl or osmesa, got '%s'", a);
+            break;
+        case O_DEBUG:
+            cfg->debug = 1;
+            break;
+        case O_FRAMES:
+            if (parse_long(a, 0, LONG_MAX, &l))
+                return fail(argv0, "--frames: expected a count >= 0, got '%s'", a);
+            cfg->frames = l;
+            break;
+        case O_OUT:
+            cfg->out_dir = a;
+            break;
+        case O_WRITE:
+            if (parse_write(a, &cfg->write))
+                return fail(argv0, "--write: expected a list of depth,normal,mask, got '%s'", a);
+            break;
+        case O_STATS:
+            cfg->stats_path = a;
+            break;
+        case O_TIMEOUT:
+            if (parse_double(a, 0.001, 1e7, &d))
+                return fail(argv0, "--timeout: expected seconds > 0, got '%s'", a);
+            cfg->timeout_s = d;
+            break;
+        case O_MESH: {
+            size_t n = strlen(a);
+            if (n < 5 || (strcmp(a + n - 4, ".ply") && strcmp(a + n - 4, ".obj")))
+                return fail(argv0, "--mesh-out: expected a FILE.ply or FILE.obj, got '%s'", a);
+            cfg->mesh_out = a;
+            break;
+        }
+        case O_MCRES:
+            if (parse_long(a, 4, 1024, &l))
+                return fail(argv0, "--mc-res: expected 4..1024, got '%s'", a);
+            cfg->mc_res = (int)l;
+            break;
+        case O_QUIET:
+            cfg->quiet = 1;
+            break;
+        case O_HELP:
+            view_usage(stdout, argv0);
+            return 1;
+        case ':':
+            return fail(argv0, "option %s needs an argument (see --help)", argv[optind - 1]);
+        default:
+            return fail(argv0, "unknown option '%s' (see --help)", argv[optind - 1]);
+        }
+    }
+    if (optind < argc)
+        return fail(argv0, "unexpected argument '%s' (see --help)", argv[optind]);
+    if (inputs != 1)
+        return fail(argv0, "%s",
+                    inputs ? "give only one of --ring, --replay, --nodes"
+                           : "no input: give --ring NAME, --replay FILE or --nodes FILE");
+    if ((cfg->loop || cfg->from) && cfg->input != VIEW_IN_REPLAY)
+        return fail(argv0, "--loop and --from need --replay");
+    if ((cfg->threshold > 0 || cfg->radius > 0) && cfg->input != VIEW_IN_NODES)
+        return fail(argv0, "--threshold and --radius apply to --nodes (frames carry their own)");
+    if (cfg->write && !cfg->out_dir)
+        return fail(argv0, "--write needs --out DIR");
+    if (cfg->up_set && !(fabs(cfg->up[0]) + fabs(cfg->up[1]) + fabs(cfg->up[2]) > 0))
+        return fail(argv0, "--up: the zero vector has no direction");
+    return 0;
+}

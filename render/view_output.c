@@ -1,0 +1,167 @@
+/* view_output.c: the files a headless viewer run writes.
+ *
+ * For frame number k (the count of frames rendered in this run, from 0, not the producer's
+ * sequence number, so a run's files are dense): DIR/frame_K.png (the shaded colour),
+ * and with --write: depth_K.pfm (one float per pixel, t along the view ray in world units,
+ * 0 where the ray misses), normal_K.pfm (three floats per pixel), mask_K.png (8-bit, 255
+ * where the ray hits). K has five digits. Images are top row first in memory and written
+ * by image.h (PFM bottom row first, as the format demands).
+ *
+ * --stats writes one CSV line per rendered frame, flushed as it goes so that a run that is
+ * interrupted keeps its lines.
+ */
+#include "view.h"
+
+#include "image.h"
+#include "xalloc.h"
+
+#include <errno.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+struct view_output {
+    const char *dir;
+    int write;
+    FILE *stats;
+    int failed;
+    uint8_t *rgba, *mask;
+    float *depth, *normal;
+    size_t pixels;
+};
+
+/* mkdir -p: creates path and its missing parents. */
+static int make_dirs(const char *path)
+{
+    char *p = xstrdup(path);
+    int rc = 0;
+    for (char *s = p + 1;; s++) {
+        if (*s == '/' || *s == '\0') {
+            char c = *s;
+            *s = '\0';
+            if (mkdir(p, 0777) != 0 && errno != EEXIST) {
+                rc = -errno;
+                break;
+            }
+            *s = c;
+            if (c == '\0')
+                break;
+        }
+    }
+    free(p);
+    if (rc == 0) {
+        struct stat st;
+        if (stat(path, &st) != 0)
+            rc = -errno;
+        else if (!S_ISDIR(st.st_mode))
+            rc = -ENOTDIR;
+    }
+    return rc;
+}
+
+int view_output_open(view_output **out, const view_config *cfg)
+{
+    view_output *o = xcalloc(1, sizeof *o);
+    o->dir = cfg->out_dir;
+    o->write = cfg->write;
+    if (o->dir) {
+        int rc = make_dirs(o->dir);
+        if (rc) {
+            fprintf(stderr, "blobcast-view: --out %s: %s\n", o->dir, strerror(-rc));
+            free(o);
+            return -1;
+        }
+    }
+    if (cfg->stats_path) {
+        o->stats = fopen(cfg->stats_path, "w");
+        if (!o->stats) {
+            fprintf(stderr, "blobcast-view: --stats %s: %s\n", cfg->stats_path, strerror(errno));
+            free(o);
+            return -1;
+        }
+        fprintf(o->stats,
+                "frame,seq,nodes,ms_gpu,ms_cpu,fragments,boxes_drawn,boxes_culled,mean_iters\n");
+        fflush(o->stats);
+    }
+    *out = o;
+    return 0;
+}
+
+static void grow(view_output *o, size_t pixels)
+{
+    if (pixels <= o->pixels)
+        return;
+    free(o->rgba), free(o->mask), free(o->depth), free(o->normal);
+    o->rgba = xmalloc_array(pixels, 4);
+    o->mask = xmalloc(pixels);
+    o->depth = xmalloc_array(pixels, sizeof(float));
+    o->normal = xmalloc_array(pixels, 3 * sizeof(float));
+    o->pixels = pixels;
+}
+
+static int check_write(const char *path, int rc)
+{
+    if (rc)
+        fprintf(stderr, "blobcast-view: cannot write %s: %s\n", path, strerror(-rc));
+    return rc ? -1 : 0;
+}
+
+int view_output_frame(view_output *o, rc_renderer *r, int width, int height, long k, uint64_t seq,
+                      uint32_t nodes, const rc_stats *st)
+{
+    if (o->stats) {
+        fprintf(o->stats, "%ld,%llu,%u,%.4f,%.4f,%llu,%llu,%llu,%.3f\n", k, (unsigned long long)seq,
+                nodes, st->ms_gpu, st->ms_cpu, (unsigned long long)st->fragments,
+                (unsigned long long)st->boxes_drawn, (unsigned long long)st->boxes_culled,
+                st->mean_iters);
+        if (fflush(o->stats) != 0)
+            o->failed = 1;
+    }
+    if (!o->dir)
+        return 0;
+    grow(o, (size_t)width * (size_t)height);
+    int w = o->write;
+    int rc =
+        rc_read(r, o->rgba, (w & VIEW_WRITE_DEPTH) ? o->depth : NULL,
+                (w & VIEW_WRITE_NORMAL) ? o->normal : NULL, (w & VIEW_WRITE_MASK) ? o->mask : NULL);
+    if (rc) {
+        fprintf(stderr, "blobcast-view: reading the image back failed (%d)\n", rc);
+        o->failed = 1;
+        return -1;
+    }
+    size_t n = strlen(o->dir) + 32;
+    char *path = xmalloc(n);
+    int bad = 0;
+    snprintf(path, n, "%s/frame_%05ld.png", o->dir, k);
+    bad |= check_write(path, rc_img_write_png_rgba(path, o->rgba, width, height));
+    if (w & VIEW_WRITE_DEPTH) {
+        snprintf(path, n, "%s/depth_%05ld.pfm", o->dir, k);
+        bad |= check_write(path, rc_img_write_pfm(path, o->depth, width, height, 1));
+    }
+    if (w & VIEW_WRITE_NORMAL) {
+        snprintf(path, n, "%s/normal_%05ld.pfm", o->dir, k);
+        bad |= check_write(path, rc_img_write_pfm(path, o->normal, width, height, 3));
+    }
+    if (w & VIEW_WRITE_MASK) {
+        snprintf(path, n, "%s/mask_%05ld.png", o->dir, k);
+        bad |= check_write(path, rc_img_write_png_gray(path, o->mask, width, height));
+    }
+    free(path);
+    if (bad)
+        o->failed = 1;
+    return bad ? -1 : 0;
+}
+
+int view_output_close(view_output *o)
+{
+    if (!o)
+        return 0;
+    int failed = o->failed;
+    if (o->stats && fclose(o->stats) != 0)
+        failed = 1;
+    if (failed)
+        fprintf(stderr, "blobcast-view: some output could not be written\n");
+    free(o->rgba), free(o->mask), free(o->depth), free(o->normal);
+    free(o);
+    return failed ? -1 : 0;
+}

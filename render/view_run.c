@@ -1,0 +1,437 @@
+/* view_run.c: the viewer's render loop, one loop for a window and for headless runs.
+ *
+ * Each turn: poll the window (camera drags, keys), ask the source for a newer frame (a
+ * ring waits a few milliseconds at most, so input stays responsive; the producer is never
+ * waited on), render when something changed (a new frame, the camera, an option, the
+ * window size), then present (window) or write the run's files (headless). A window keeps
+ * the last good frame on screen whatever the source does.
+ *
+ * Headless runs count rendered frames: --frames N stops after N (a ring waits for N
+ * distinct frames, giving up after --timeout seconds without a new one), 0 runs until
+ * SIGINT/SIGTERM. A static node file with --frames N renders the same scene N times (a
+ * benchmark). Signals only set a flag; the loop finishes the frame in hand, closes its
+ * files and destroys the GL objects before returning.
+ *
+ * The camera: default framing of the first frame's bounds (rc_camera_frame_bounds), any
+ * of --eye/--at/--up/--fov overriding its parts; the clip planes follow the scene's bounds.
+ */
+#include "view.h"
+
+#include "gl.h"
+#include "xalloc.h"
+
+#include <errno.h>
+#include <math.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+volatile sig_atomic_t view_stop;
+
+static void on_signal(int sig)
+{
+    (void)sig;
+    view_stop = 1;
+}
+
+void view_install_signals(void)
+{
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+    signal(SIGPIPE, SIG_IGN);
+}
+
+/* GLFW key codes (glctx_input.keys), without including GLFW here. */
+enum {
+    KEY_SPACE = 32,
+    KEY_B = 'B',
+    KEY_C = 'C',
+    KEY_F = 'F',
+    KEY_M = 'M',
+    KEY_N = 'N',
+    KEY_Q = 'Q',
+    KEY_R = 'R',
+    KEY_S = 'S',
+    KEY_ESCAPE = 256,
+    KEY_RIGHT = 262,
+    KEY_LEFT = 263,
+};
+
+static const char *field_name(rc_field f)
+{
+    return f == RC_FIELD_CLASSIC ? "classic" : "bounded";
+}
+
+static const char *solver_name(rc_solver s)
+{
+    return s == RC_SOLVER_NEWTON ? "newton" : "safe";
+}
+
+static const char *sum_name(rc_sum s)
+{
+    static const char *const n[] = {"exact", "knn", "ambient", "brute"};
+    return (unsigned)s < 4 ? n[s] : "?";
+}
+
+static void sleep_ms(int ms)
+{
+    struct timespec ts = {ms / 1000, (long)(ms % 1000) * 1000000L};
+    nanosleep(&ts, NULL);
+}
+
+typedef struct view_state {
+    const view_config *cfg;
+    glctx *ctx;
+    rc_renderer *r;
+    view_source *src;
+    view_output *out;
+    rc_scene *scene;
+    rc_opts opts;
+    rc_field field;
+    rc_camera cam, home;
+    view_orbit orbit;
+    int have_scene, have_camera, dirty;
+    int framed_empty; /* the camera was framed on an empty frame: frame the next full one */
+    view_frame_info info;
+    /* window */
+    double last_x, last_y;
+    int last_buttons;
+    double fps_t0, last_ms;
+    int fps_frames;
+    double fps;
+    double title_t;
+} view_state;
+
+/* The camera from the options and the first frame's bounds. 0 or -1 (printed). */
+static int setup_camera(view_state *s, int width, int height)
+{
+    const view_config *cfg = s->cfg;
+    rc_camera c;
+    memset(&c, 0, sizeof c);
+    c.width = width;
+    c.height = height;
+    c.fov_deg = cfg->fov_set ? cfg->fov : 40.0;
+    rc_camera_frame_bounds(&c, s->scene->bounds_min, s->scene->bounds_max);
+    double offset[3];
+    for (int k = 0; k < 3; k++)
+        offset[k] = c.eye[k] - c.at[k];
+    if (cfg->at_set)
+        for (int k = 0; k < 3; k++) {
+            c.at[k] = cfg->at[k];
+            c.eye[k] = cfg->at[k] + offset[k];
+        }
+    if (cfg->eye_set)
+        for (int k = 0; k < 3; k++)
+            c.eye[k] = cfg->eye[k];
+    if (cfg->up_set)
+        for (int k = 0; k < 3; k++)
+            c.up[k] = cfg->up[k];
+    double d[3] = {c.at[0] - c.eye[0], c.at[1] - c.eye[1], c.at[2] - c.eye[2]};
+    double dl = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    if (!(dl > 0)) {
+        fprintf(stderr, "blobcast-view: --eye and --at are the same point\n");
+        return -1;
+    }
+    double cr[3] = {d[1] * c.up[2] - d[2] * c.up[1], d[2] * c.up[0] - d[0] * c.up[2],
+                    d[0] * c.up[1] - d[1] * c.up[0]};
+    double ul = sqrt(c.up[0] * c.up[0] + c.up[1] * c.up[1] + c.up[2] * c.up[2]);
+    if (!(sqrt(cr[0] * cr[0] + cr[1] * cr[1] + cr[2] * cr[2]) > 1e-9 * dl * ul)) {
+        fprintf(stderr, "blobcast-view: --up is parallel to the view direction\n");
+        return -1;
+    }
+    view_camera_clip(&c, s->scene->bounds_min, s->scene->bounds_max);
+    s->cam = s->home = c;
+    view_orbit_from_camera(&s->orbit, &s->cam);
+    s->have_camera = 1;
+    s->framed_empty = s->scene->count == 0;
+    return 0;
+}
+
+static void handle_input(view_state *s, const glctx_input *in)
+{
+    if (in->width > 0 && in->height > 0 &&
+        (in->width != s->cam.width || in->height != s->cam.height)) {
+        s->cam.width = s->home.width = in->width;
+        s->cam.height = s->home.height = in->height;
+        s->dirty = 1;
+    }
+    double dx = in->mouse_x - s->last_x, dy = in->mouse_y - s->last_y;
+    if (s->have_camera && (in->buttons & s->last_buttons) && (dx != 0 || dy != 0)) {
+        if (in->buttons & 1)
+            view_orbit_rotate(&s->orbit, dx, dy);
+        else
+            view_orbit_pan(&s->orbit, dx, dy, &s->cam);
+        s->dirty = 1;
+    }
+    s->last_x = in->mouse_x;
+    s->last_y = in->mouse_y;
+    s->last_buttons = in->buttons;
+    if (s->have_camera && in->scroll_y != 0) {
+        view_orbit_zoom(&s->orbit, in->scroll_y);
+        s->dirty = 1;
+    }
+    for (int i = 0; i < 16 && in->keys[i]; i++) {
+        switch (in->keys[i]) {
+        case KEY_Q:
+        case KEY_ESCAPE:
+            view_stop = 1;
+            break;
+        case KEY_F:
+            s->field = s->field == RC_FIELD_BOUNDED ? RC_FIELD_CLASSIC : RC_FIELD_BOUNDED;
+            s->scene->field = s->field;
+            s->dirty = 1;
+            break;
+        case KEY_S:
+            s->opts.solver = s->opts.solver == RC_SOLVER_SAFE ? RC_SOLVER_NEWTON : RC_SOLVER_SAFE;
+            s->dirty = 1;
+            break;
+        case KEY_M:
+            s->opts.sum = (rc_sum)((s->opts.sum + 1) % 4);
+            s->dirty = 1;
+            break;
+        case KEY_C:
+            s->opts.cull_interior = !s->opts.cull_interior;
+            s->dirty = 1;
+            break;
+        case KEY_N:
+            s->opts.shading = (rc_shading)((s->opts.shading + 1) % 4);
+            s->dirty = 1;
+            break;
+        case KEY_B:
+            s->opts.show_boxes = !s->opts.show_boxes;
+            s->dirty = 1;
+            break;
+        case KEY_R:
+            if (s->have_camera) {
+                s->cam = s->home;
+                view_orbit_from_camera(&s->orbit, &s->cam);
+                s->dirty = 1;
+            }
+            break;
+        case KEY_SPACE:
+            view_source_set_paused(s->src, !view_source_paused(s->src));
+            break;
+        case KEY_RIGHT:
+            view_source_step(s->src, 1);
+            break;
+        case KEY_LEFT:
+            view_source_step(s->src, -1);
+            break;
+        default:
+            break;
+        }
+    }
+    if (in->should_close)
+        view_stop = 1;
+}
+
+static void update_title(view_state *s, double now)
+{
+    if (now - s->fps_t0 >= 0.5) {
+        s->fps = s->fps_frames / (now - s->fps_t0);
+        s->fps_frames = 0;
+        s->fps_t0 = now;
+    }
+    if (now - s->title_t < 0.25)
+        return;
+    s->title_t = now;
+    char t[256];
+    snprintf(t, sizeof t,
+             "blobcast-view | %.1f FPS %.1f ms | %u nodes | %llu behind | %s %s %s%s%s", s->fps,
+             s->last_ms, s->have_scene ? s->scene->count : 0u, (unsigned long long)s->info.behind,
+             field_name(s->field), solver_name(s->opts.solver), sum_name(s->opts.sum),
+             s->opts.cull_interior ? "" : " nocull", view_source_paused(s->src) ? " | paused" : "");
+    glctx_set_title(s->ctx, t);
+}
+
+static int render(view_state *s, rc_stats *st)
+{
+    s->scene->field = s->field;
+    view_orbit_to_camera(&s->orbit, &s->cam);
+    view_camera_clip(&s->cam, s->scene->bounds_min, s->scene->bounds_max);
+    memset(st, 0, sizeof *st);
+    double t0 = view_now();
+    int rc = rc_render(s->r, s->scene, &s->cam, &s->opts, st);
+    if (rc) {
+        fprintf(stderr, "blobcast-view: rendering failed (%d)\n", rc);
+        return -1;
+    }
+    if (st->ms_gpu > 0)
+        s->last_ms = st->ms_gpu;
+    else {
+        glFinish();
+        s->last_ms = 1e3 * (view_now() - t0);
+    }
+    s->dirty = 0;
+    s->fps_frames++;
+    return 0;
+}
+
+static void progress(view_state *s, long k, long target, int final)
+{
+    static double last;
+    static long last_k = -1;
+    if (s->cfg->quiet || (final && k == last_k && !isatty(2)))
+        return;
+    double now = view_now();
+    int tty = isatty(2);
+    if (!final && now - last < (tty ? 0.1 : 1.0))
+        return;
+    last = now;
+    last_k = k;
+    char tgt[32] = "";
+    if (target > 0)
+        snprintf(tgt, sizeof tgt, "/%ld", target);
+    fprintf(stderr, "%sframe %ld%s seq %llu nodes %u %.1f ms behind %llu rejected %llu%s",
+            tty ? "\r" : "", k, tgt, (unsigned long long)s->info.seq,
+            s->have_scene ? s->scene->count : 0u, s->last_ms, (unsigned long long)s->info.behind,
+            (unsigned long long)s->info.bad, tty && !final ? "   " : "\n");
+}
+
+int view_run(const view_config *cfg)
+{
+    view_state st0, *s = &st0;
+    memset(s, 0, sizeof *s);
+    s->cfg = cfg;
+    s->opts = cfg->rc;
+    s->field = cfg->field;
+    int status = 1;
+    char err[512];
+
+    if (view_source_open(&s->src, cfg))
+        return 1;
+    s->scene = rc_scene_create();
+
+    glctx_opts go = {.backend = cfg->backend,
+                     .width = cfg->width,
+                     .height = cfg->height,
+                     .title = "blobcast-view",
+                     .debug = cfg->debug};
+    int rc = glctx_create(&s->ctx, &go, err, sizeof err);
+    if (rc) {
+        fprintf(stderr, "blobcast-view: no GL context: %s\n", err);
+        goto done;
+    }
+    int window = glctx_has_window(s->ctx);
+    rc = rc_renderer_create(&s->r, err, sizeof err);
+    if (rc) {
+        fprintf(stderr, "blobcast-view: ray caster: %s\n", err);
+        goto done;
+    }
+    if (!window && view_output_open(&s->out, cfg))
+        goto done;
+    view_source_set_paced(s->src, window);
+    if (!cfg->quiet)
+        fprintf(stderr, "blobcast-view: %s, %s, %s\n", view_source_describe(s->src),
+                glctx_backend_name(glctx_kind(s->ctx)), glctx_describe(s->ctx));
+
+    long target = cfg->frames >= 0 ? cfg->frames : (long)view_source_count(s->src);
+    long k = 0;
+    int ended = 0;
+    double last_frame_t = view_now();
+    s->fps_t0 = last_frame_t;
+    while (!view_stop) {
+        glctx_input in;
+        memset(&in, 0, sizeof in);
+        if (window) {
+            glctx_poll(s->ctx, &in);
+            handle_input(s, &in);
+            if (view_stop)
+                break;
+        }
+        int timeout = window ? (s->have_scene ? 2 : 20) : 50;
+        int got = ended ? VIEW_NEXT_END : view_source_next(s->src, s->scene, &s->info, timeout);
+        if (got < 0)
+            goto done;
+        double now = view_now();
+        int fresh = 0;
+        if (got == VIEW_NEXT_FRAME) {
+            fresh = 1;
+            last_frame_t = now;
+            if (!s->have_scene && cfg->input == VIEW_IN_NODES && !cfg->field_set)
+                s->field = s->scene->field; /* a node file's header may choose the field */
+            s->have_scene = 1;
+            if (!s->have_camera || (s->framed_empty && s->scene->count > 0)) {
+                int w = window ? in.width : cfg->width, h = window ? in.height : cfg->height;
+                if (setup_camera(s, w > 0 ? w : cfg->width, h > 0 ? h : cfg->height))
+                    goto done;
+            }
+        } else if (got == VIEW_NEXT_END) {
+            ended = 1;
+        }
+
+        if (window) {
+            /* with --frames N a window renders every turn (N frames, then quits) */
+            if (s->have_scene && (fresh || s->dirty || cfg->frames > 0)) {
+                rc_stats rs;
+                if (render(s, &rs))
+                    goto done;
+                glBindFramebuffer(GL_DRAW_FRAMEBUFFER, glctx_framebuffer(s->ctx));
+                rc_present(s->r, s->cam.width, s->cam.height);
+                glctx_swap(s->ctx);
+                k++;
+                if (target > 0 && k >= target && cfg->frames > 0)
+                    break;
+            } else if (!s->have_scene) {
+                glBindFramebuffer(GL_FRAMEBUFFER, 0);
+                glClearColor(0.1f, 0.1f, 0.12f, 1.0f);
+                glClear(GL_COLOR_BUFFER_BIT);
+                glctx_swap(s->ctx);
+            } else if (got != VIEW_NEXT_FRAME) {
+                sleep_ms(view_source_is_live(s->src) ? 0 : 8);
+            }
+            update_title(s, now);
+            continue;
+        }
+
+        /* headless */
+        int again =
+            ended && cfg->input == VIEW_IN_NODES && s->have_scene && (target == 0 || k < target);
+        if (s->have_scene && (fresh || again)) {
+            rc_stats rs;
+            if (render(s, &rs))
+                goto done;
+            if (view_output_frame(s->out, s->r, s->cam.width, s->cam.height, k, s->info.seq,
+                                  s->scene->count, &rs))
+                goto done;
+            k++;
+            progress(s, k, target, 0);
+            if (target > 0 && k >= target)
+                break;
+            continue;
+        }
+        if (ended) {
+            if (cfg->frames > 0 && k < target) {
+                fprintf(stderr, "blobcast-view: the source ended after %ld of %ld frames\n", k,
+                        target);
+                goto done;
+            }
+            break;
+        }
+        if (target > 0 && now - last_frame_t > cfg->timeout_s) {
+            fprintf(stderr, "blobcast-view: timed out: no new frame for %.1f s (got %ld of %ld)\n",
+                    cfg->timeout_s, k, target);
+            goto done;
+        }
+    }
+    if (!window)
+        progress(s, k, target, 1);
+    status = 0;
+    if (view_stop && !window && !cfg->quiet)
+        fprintf(stderr, "blobcast-view: interrupted after %ld frames\n", k);
+done:
+    if (view_output_close(s->out))
+        status = 1;
+    if (s->ctx) {
+        glctx_make_current(s->ctx);
+        rc_renderer_destroy(s->r);
+    }
+    glctx_destroy(s->ctx);
+    rc_scene_destroy(s->scene);
+    view_source_destroy(s->src);
+    return status;
+}

@@ -1,0 +1,327 @@
+/* view_source.c: where the viewer's frames come from: a live ring, a dump, a node file.
+ *
+ * Whatever the source, a frame reaches the renderer only after it was copied into the
+ * viewer's own memory and validated by frame_decode (ring payloads and dump records are
+ * someone else's bytes). A frame that fails is skipped with a rate-limited message and
+ * counted; the viewer keeps the last good frame on screen.
+ *
+ * Ring: the reader never blocks the producer (ring.h); ring_reader_next waits a short time
+ * so the render loop stays responsive, returns the newest frame (frames skipped while the
+ * viewer was busy are reported as "behind"), and reattaches by itself when a producer
+ * appears, dies or restarts. The copy buffer grows on -ENOBUFS.
+ *
+ * Replay: frames by index from a dump reader (index footer or forward scan); a damaged
+ * dump plays the frames before the damage, with a warning. In a window the replay is paced
+ * by the frames' simulation times (clamped to 0..100 ms per frame), may pause and step.
+ */
+#include "view.h"
+
+#include "dump.h"
+#include "ring.h"
+#include "xalloc.h"
+
+#include <errno.h>
+#include <stdarg.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+struct view_source {
+    int kind;
+    const view_config *cfg;
+    char desc[512];
+    frame *f;
+    view_ratelimit bad_rl, err_rl;
+    uint64_t bad;
+    /* ring */
+    ring_reader *rr;
+    unsigned char *buf;
+    size_t cap;
+    /* replay */
+    dump_reader *dr;
+    uint64_t count, next, shown;
+    int paused, step_pending, paced, ended;
+    double due, last_time;
+    /* nodes */
+    rc_scene *nodes;
+    int nodes_given;
+};
+
+double view_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+void view_warn(view_ratelimit *rl, const char *fmt, ...)
+{
+    double now = view_now();
+    if (rl->last != 0.0 && now - rl->last < 1.0) {
+        rl->suppressed++;
+        return;
+    }
+    rl->last = now;
+    fprintf(stderr, "blobcast-view: ");
+    va_list ap;
+    va_start(ap, fmt);
+    vfprintf(stderr, fmt, ap);
+    va_end(ap);
+    if (rl->suppressed)
+        fprintf(stderr, " (%lu more like it suppressed)", rl->suppressed);
+    fputc('\n', stderr);
+    rl->suppressed = 0;
+}
+
+int view_source_open(view_source **out, const view_config *cfg)
+{
+    view_source *s = xcalloc(1, sizeof *s);
+    s->kind = cfg->input;
+    s->cfg = cfg;
+    s->f = frame_create(1024);
+    int rc;
+    switch (cfg->input) {
+    case VIEW_IN_RING:
+        rc = ring_reader_open(&s->rr, cfg->ring);
+        if (rc) {
+            fprintf(stderr, "blobcast-view: ring %s: %s\n", cfg->ring, ring_strerror(rc));
+            view_source_destroy(s);
+            return -1;
+        }
+        s->cap = 1u << 20;
+        s->buf = xmalloc(s->cap);
+        snprintf(s->desc, sizeof s->desc, "ring %s", cfg->ring);
+        break;
+    case VIEW_IN_REPLAY:
+        rc = dump_reader_open(&s->dr, cfg->replay);
+        if (rc) {
+            fprintf(stderr, "blobcast-view: %s: %s\n", cfg->replay,
+                    s->dr ? dump_reader_error(s->dr) : dump_strerror(rc));
+            view_source_destroy(s);
+            return -1;
+        }
+        s->count = dump_reader_count(s->dr);
+        if (dump_reader_error(s->dr)[0])
+            fprintf(stderr, "blobcast-view: %s: warning: %s (playing the %llu frames before it)\n",
+                    cfg->replay, dump_reader_error(s->dr), (unsigned long long)s->count);
+        if (s->count == 0) {
+            fprintf(stderr, "blobcast-view: %s: the dump holds no frames\n", cfg->replay);
+            view_source_destroy(s);
+            return -1;
+        }
+        if (cfg->from >= s->count) {
+            fprintf(stderr, "blobcast-view: --from %llu: the dump has frames 0..%llu\n",
+                    (unsigned long long)cfg->from, (unsigned long long)(s->count - 1));
+            view_source_destroy(s);
+            return -1;
+        }
+        s->next = cfg->from;
+        snprintf(s->desc, sizeof s->desc, "replay %s (%llu frames)", cfg->replay,
+                 (unsigned long long)s->count);
+        break;
+    case VIEW_IN_NODES: {
+        char err[512];
+        s->nodes = rc_scene_create();
+        rc =
+            rc_scene_load_nodes(s->nodes, cfg->nodes, cfg->threshold, cfg->radius, err, sizeof err);
+        if (rc) {
+            fprintf(stderr, "blobcast-view: %s\n", err);
+            view_source_destroy(s);
+            return -1;
+        }
+        if (s->nodes->count == 0) {
+            fprintf(stderr, "blobcast-view: %s: no nodes\n", cfg->nodes);
+            view_source_destroy(s);
+            return -1;
+        }
+        snprintf(s->desc, sizeof s->desc, "nodes %s (%u nodes)", cfg->nodes, s->nodes->count);
+        break;
+    }
+    default:
+        fprintf(stderr, "blobcast-view: no input\n");
+        view_source_destroy(s);
+        return -1;
+    }
+    *out = s;
+    return 0;
+}
+
+void view_source_destroy(view_source *s)
+{
+    if (!s)
+        return;
+    ring_reader_destroy(s->rr);
+    dump_reader_destroy(s->dr);
+    rc_scene_destroy(s->nodes);
+    frame_destroy(s->f);
+    free(s->buf);
+    free(s);
+}
+
+static void reject(view_source *s, int rc, const char *where, uint64_t seq)
+{
+    s->bad++;
+    view_warn(&s->bad_rl, "%s: frame %llu rejected: %s", where, (unsigned long long)seq,
+              frame_strerror(rc));
+}
+
+static int next_ring(view_source *s, rc_scene *scene, view_frame_info *info, int timeout_ms)
+{
+    size_t len = 0;
+    uint64_t seq = 0, skipped = 0;
+    int rc = ring_reader_next(s->rr, s->buf, s->cap, &len, &seq, &skipped, timeout_ms);
+    if (rc == -ENOBUFS && len > s->cap && len <= (size_t)1 << 31) {
+        s->cap = len;
+        s->buf = xrealloc(s->buf, s->cap);
+        rc = ring_reader_next(s->rr, s->buf, s->cap, &len, &seq, &skipped, 0);
+    }
+    if (rc == -EAGAIN)
+        return VIEW_NEXT_NONE;
+    if (rc) {
+        view_warn(&s->err_rl, "ring %s: %s", s->cfg->ring, ring_strerror(rc));
+        return VIEW_NEXT_NONE;
+    }
+    rc = frame_decode(s->f, s->buf, len);
+    if (rc) {
+        reject(s, rc, s->desc, seq);
+        return VIEW_NEXT_NONE;
+    }
+    rc_scene_from_frame(scene, s->f);
+    info->seq = seq;
+    info->behind = skipped;
+    info->index = 0;
+    return VIEW_NEXT_FRAME;
+}
+
+static int next_replay(view_source *s, rc_scene *scene, view_frame_info *info)
+{
+    if (s->ended && !s->step_pending)
+        return VIEW_NEXT_END;
+    if (s->paused && !s->step_pending)
+        return VIEW_NEXT_NONE;
+    double now = view_now();
+    if (s->paced && !s->step_pending && now < s->due)
+        return VIEW_NEXT_NONE;
+    s->step_pending = 0;
+    for (uint64_t tries = 0; tries < s->count; tries++) {
+        uint64_t k = s->next;
+        int rc = dump_reader_frame(s->dr, k, s->f);
+        if (s->next + 1 < s->count)
+            s->next++;
+        else if (s->cfg->loop)
+            s->next = 0;
+        else
+            s->ended = 1;
+        if (rc == 0) {
+            double t = s->f->hdr.time, dt = t - s->last_time;
+            if (!(dt >= 0.0 && dt <= 0.1))
+                dt = dt > 0.1 ? 0.1 : 1.0 / 30.0;
+            s->last_time = t;
+            s->due = now + dt;
+            rc_scene_from_frame(scene, s->f);
+            info->seq = s->f->hdr.seq;
+            info->behind = 0;
+            info->index = k;
+            s->shown = k;
+            return VIEW_NEXT_FRAME;
+        }
+        if (rc == DUMP_E_FRAME)
+            reject(s, FRAME_E_PARAM, s->desc, k);
+        else
+            view_warn(&s->err_rl, "%s: frame %llu: %s", s->cfg->replay, (unsigned long long)k,
+                      dump_reader_error(s->dr));
+        if (s->ended)
+            return VIEW_NEXT_END;
+    }
+    fprintf(stderr, "blobcast-view: %s: no frame of the dump is readable\n", s->cfg->replay);
+    return -1;
+}
+
+int view_source_next(view_source *s, rc_scene *scene, view_frame_info *info, int timeout_ms)
+{
+    view_frame_info dummy;
+    if (!info)
+        info = &dummy;
+    int rc;
+    switch (s->kind) {
+    case VIEW_IN_RING:
+        rc = next_ring(s, scene, info, timeout_ms);
+        break;
+    case VIEW_IN_REPLAY:
+        rc = next_replay(s, scene, info);
+        break;
+    default:
+        if (s->nodes_given)
+            return VIEW_NEXT_END;
+        s->nodes_given = 1;
+        rc_scene_clear(scene);
+        for (uint32_t i = 0; i < s->nodes->count; i++) {
+            const rc_node *n = &s->nodes->nodes[i];
+            rc_scene_add(scene, n->x, n->y, n->z, n->r, n->s, n->attr);
+        }
+        scene->threshold = s->nodes->threshold;
+        scene->field = s->nodes->field;
+        rc_scene_update_bounds(scene);
+        info->seq = 0;
+        info->behind = 0;
+        info->index = 0;
+        rc = VIEW_NEXT_FRAME;
+        break;
+    }
+    info->bad = s->bad;
+    return rc;
+}
+
+void view_source_set_paced(view_source *s, int paced)
+{
+    s->paced = paced;
+}
+
+void view_source_step(view_source *s, int delta)
+{
+    if (s->kind != VIEW_IN_REPLAY)
+        return;
+    int64_t k = (int64_t)s->shown + delta;
+    int64_t n = (int64_t)s->count;
+    if (s->cfg->loop)
+        k = ((k % n) + n) % n;
+    else if (k < 0)
+        k = 0;
+    else if (k >= n)
+        k = n - 1;
+    s->next = (uint64_t)k;
+    s->ended = 0;
+    s->step_pending = 1;
+}
+
+void view_source_set_paused(view_source *s, int paused)
+{
+    s->paused = paused;
+}
+
+int view_source_paused(const view_source *s)
+{
+    return s->paused;
+}
+
+int view_source_is_live(const view_source *s)
+{
+    return s->kind == VIEW_IN_RING;
+}
+
+uint64_t view_source_count(const view_source *s)
+{
+    switch (s->kind) {
+    case VIEW_IN_NODES:
+        return 1;
+    case VIEW_IN_REPLAY:
+        return s->cfg->loop ? 0 : s->count - s->cfg->from;
+    default:
+        return 0;
+    }
+}
+
+const char *view_source_describe(const view_source *s)
+{
+    return s->desc;
+}

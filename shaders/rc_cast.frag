@@ -1,0 +1,536 @@
+// rc_cast.frag: the ray-surface intersection of one node's box fragment (or, with
+// RC_BRUTE, of a full-screen pixel against every node). See render/raycast.c for the essay.
+//
+// Compile-time switches, prepended by raycast.c after the #version line:
+//   RC_BRUTE    0: box fragment of node v_node; 1: full-screen baseline over all nodes
+//   RC_CLASSIC  0: bounded field S^ = sum K^2 / sum K; 1: classic S = sum K
+//   RC_SOLVER   0: Newton from the segment entry (the poster); 1: bracketed (safe)
+//   RC_ITERS    Newton iterations / refinement budget
+//   RC_AMBIENT  0: terms only; 1: ambient grid only; 2: k nearest plus the ambient grid
+//   RC_MAXT     size of the per-fragment compacted term arrays
+//
+// The ray is o + t d (|d| = 1). Along it every term is a 1-D quartic: with c the t of the
+// closest approach to p and b its distance, K(t) = s (alpha - (t - c)^2 / R^2)^2, alpha =
+// 1 - b^2 / R^2, while |t - c| < R sqrt(alpha). Terms are taken relative to t_ref (the
+// segment start) so that c stays small and float keeps its precision.
+struct rc_node_gpu {
+    vec4 pr; // centre, support radius R
+    vec4 sa; // strength s, attribute, ball radius, 0
+};
+layout(std430, binding = 0) readonly buffer rc_nodes_buf { rc_node_gpu nodes[]; };
+layout(std430, binding = 1) readonly buffer rc_range_buf { uvec2 ranges[]; };
+layout(std430, binding = 2) readonly buffer rc_index_buf { uint indices[]; };
+layout(std430, binding = 4) buffer rc_count_buf { uint counters[]; };
+layout(r32ui, binding = 0) uniform coherent uimage2D u_resolved;
+layout(binding = 1) uniform sampler3D u_ambient;
+
+uniform vec3 u_eye;
+uniform vec3 u_d0, u_dx, u_dy; // unnormalised ray direction D0 + px Dx + py Dy, D . forward = 1
+uniform float u_height;
+uniform float u_threshold;
+uniform float u_inv_tscale;    // gl_FragDepth = t / tscale (linear depth)
+uniform int u_shading;
+uniform vec2 u_attr_range;
+uniform uvec2 u_brute_range;   // RC_BRUTE: the identity list over all nodes
+uniform vec3 u_bmin, u_bmax;   // RC_BRUTE: scene bounds
+uniform float u_rmin;          // RC_BRUTE: smallest support radius
+uniform vec3 u_amb_lo, u_amb_inv; // ambient grid: texture coordinate = (x - lo) * inv
+uniform int u_early_out;
+
+flat in uint v_node;
+layout(location = 0) out vec4 o_colour;
+layout(location = 1) out float o_t;
+layout(location = 2) out vec4 o_normal;
+
+// Compacted terms of this ray: (c, alpha, 1/R^2, s), one vec4 so that one dynamic index
+// fetches a term.
+vec4 terms[RC_MAXT];
+int nterm;
+bool overflow;
+uint list_off, list_cnt;
+vec3 ray_o, ray_d; // ray_o is the point at t_ref
+float T;
+
+void term_geometry(uint j, out float c, out float alpha, out float ir2, out float s)
+{
+    vec4 pr = nodes[j].pr;
+    vec3 op = pr.xyz - ray_o;
+    c = dot(op, ray_d);
+    vec3 perp = op - c * ray_d;
+    ir2 = 1.0 / (pr.w * pr.w);
+    alpha = 1.0 - dot(perp, perp) * ir2;
+    s = nodes[j].sa.x;
+}
+
+// Term k of the ray, from the compacted arrays or (when they overflowed) straight from
+// the list; alpha <= 0 means the ray misses that support.
+void term_get(int k, out float c, out float alpha, out float ir2, out float s)
+{
+    if (!overflow) {
+        vec4 t = terms[k];
+        c = t.x;
+        alpha = t.y;
+        ir2 = t.z;
+        s = t.w;
+    } else {
+        term_geometry(indices[list_off + uint(k)], c, alpha, ir2, s);
+    }
+}
+
+void terms_gather(float u0, float u1)
+{
+    nterm = 0;
+    overflow = false;
+    for (uint k = 0u; k < list_cnt; k++) {
+        float c, alpha, ir2, s;
+        term_geometry(indices[list_off + k], c, alpha, ir2, s);
+        if (alpha <= 0.0)
+            continue;
+        float half_len = sqrt(alpha / ir2);
+        if (c + half_len < u0 || c - half_len > u1)
+            continue;
+        if (nterm == RC_MAXT) {
+            overflow = true;
+            break;
+        }
+        terms[nterm] = vec4(c, alpha, ir2, s);
+        nterm++;
+    }
+    if (overflow)
+        nterm = int(list_cnt);
+}
+
+#if RC_AMBIENT != 0
+vec2 ambient_at(float u)
+{
+    vec3 x = ray_o + u * ray_d;
+    return texture(u_ambient, (x - u_amb_lo) * u_amb_inv).rg; // (sum K, sum K^2)
+}
+#endif
+
+// Sums along the ray at u: B = sum K, A = sum K^2, and their u-derivatives.
+void sums(float u, out float B, out float A, out float dB, out float dA)
+{
+    B = 0.0;
+    A = 0.0;
+    dB = 0.0;
+    dA = 0.0;
+#if RC_AMBIENT != 1
+    for (int k = 0; k < nterm; k++) {
+        float c, alpha, ir2, s;
+        term_get(k, c, alpha, ir2, s);
+        float w = u - c;
+        float q = alpha - w * w * ir2;
+        if (q > 0.0) {
+            float K = s * q * q;
+            float dK = -4.0 * s * q * w * ir2;
+            B += K;
+            A += K * K;
+            dB += dK;
+            dA += 2.0 * K * dK;
+        }
+    }
+#endif
+#if RC_AMBIENT != 0
+    // Ambient: the grid's totals, differentiated along the ray by a central difference of
+    // the trilinear interpolant. With k nearest terms (RC_AMBIENT 2) the near sum and the
+    // grid are combined as max(near, grid) per sum: where the near nodes dominate the grid's
+    // smoothed total is below their exact sum and they win; far from them the grid carries
+    // the remaining nodes; no node is counted twice in either branch.
+    float h = 0.01 / max(u_amb_inv.x, max(u_amb_inv.y, u_amb_inv.z));
+    vec2 a0 = ambient_at(u), ap = ambient_at(u + h), am = ambient_at(u - h);
+    vec2 da = (ap - am) / (2.0 * h);
+#if RC_AMBIENT == 1
+    B = a0.x;
+    A = a0.y;
+    dB = da.x;
+    dA = da.y;
+#else
+    if (a0.x > B) {
+        B = a0.x;
+        dB = da.x;
+    }
+    if (a0.y > A) {
+        A = a0.y;
+        dA = da.y;
+    }
+#endif
+#endif
+}
+
+// g has the sign of field - T: bounded: A - T B (= B (S^ - T), B > 0 inside any ball);
+// classic: B - T.
+float g_at(float u, out float dg)
+{
+    float B, A, dB, dA;
+    sums(u, B, A, dB, dA);
+#if RC_CLASSIC
+    dg = dB;
+    return B - T;
+#else
+    if (B <= 0.0) { // no term: S^ = 0, outside (A - T B would read 0 = "on the surface")
+        dg = 0.0;
+        return -T;
+    }
+    dg = dA - T * dB;
+    return A - T * B;
+#endif
+}
+
+// The field minus T and its derivative (Newton works on this, as in the poster).
+float f_at(float u, out float df)
+{
+    float B, A, dB, dA;
+    sums(u, B, A, dB, dA);
+#if RC_CLASSIC
+    df = dB;
+    return B - T;
+#else
+    if (B <= 0.0) {
+        df = 0.0;
+        return -T;
+    }
+    df = (dA * B - A * dB) / (B * B);
+    return A / B - T;
+#endif
+}
+
+// An upper bound of g over [ua, ub]: per term, K ranges over [Kmin, Kmax] (q is a concave
+// parabola in u: largest at the clamped vertex, smallest at the farther end), and
+// h(K) = K^2 - T K is convex, so its maximum over that range is at an end.
+float g_upper(float ua, float ub)
+{
+    float sum = 0.0;
+    bool any = false;
+    for (int k = 0; k < nterm; k++) {
+        float c, alpha, ir2, s;
+        term_get(k, c, alpha, ir2, s);
+        float wn = clamp(c, ua, ub) - c;
+        float wf = max(abs(ua - c), abs(ub - c));
+        float qmax = max(alpha - wn * wn * ir2, 0.0);
+        float qmin = max(alpha - wf * wf * ir2, 0.0);
+        float kmax = s * qmax * qmax, kmin = s * qmin * qmin;
+#if RC_CLASSIC
+        sum += kmax;
+#else
+        sum += max(kmax * (kmax - T), kmin * (kmin - T));
+        any = any || kmax > 0.0;
+#endif
+    }
+#if RC_CLASSIC
+    return sum - T;
+#else
+    return any ? sum : -T; // no term reaches the piece: B = 0 there, outside
+#endif
+}
+
+int iters_used;
+
+// Safeguarded Newton on g in a bracket [a, b] with g(a) < 0 <= g(b).
+float refine(float a, float b, float tol)
+{
+    float x = 0.5 * (a + b);
+    for (int i = 0; i < 40; i++) {
+        iters_used++;
+        float dg;
+        float g = g_at(x, dg);
+        if (g < 0.0)
+            a = x;
+        else
+            b = x;
+        if (b - a <= tol)
+            break;
+        float xn = x - g / dg;
+        if (!(xn > a && xn < b))
+            xn = 0.5 * (a + b); // Newton left the bracket (or dg = 0): bisect
+        x = xn;
+    }
+    return 0.5 * (a + b);
+}
+
+// A lower bound of g over [ua, ub]: h is convex, its minimum over [Kmin, Kmax] is at the
+// clamped K = T/2.
+float g_lower(float ua, float ub)
+{
+    float sum = 0.0;
+    for (int k = 0; k < nterm; k++) {
+        float c, alpha, ir2, s;
+        term_get(k, c, alpha, ir2, s);
+        float wn = clamp(c, ua, ub) - c;
+        float wf = max(abs(ua - c), abs(ub - c));
+        float qmax = max(alpha - wn * wn * ir2, 0.0);
+        float qmin = max(alpha - wf * wf * ir2, 0.0);
+        float kmax = s * qmax * qmax, kmin = s * qmin * qmin;
+#if RC_CLASSIC
+        sum += kmin;
+#else
+        float kk = clamp(0.5 * T, kmin, kmax);
+        sum += kk * (kk - T);
+#endif
+    }
+#if RC_CLASSIC
+    return sum - T;
+#else
+    return sum;
+#endif
+}
+
+// The hit of this segment: its first crossing of g from < 0 to >= 0 (render/cpuref.h's
+// definition). A segment that starts inside (g(0) >= 0: the eye is inside the fluid, or the
+// ray entered the surface in another ball before this one) first has to leave it; such a
+// fragment can only report a crossing at or after the ray's true first crossing, which
+// another ball's fragment reports, so the depth test still keeps the exact hit.
+//
+// Search, left to right, relative to t_ref: invariant "no crossing in [0, a], and g < 0 at
+// a" (or, while leaving, "g >= 0 on [0, a]"). A piece [a, a + w] is skipped when an
+// interval bound proves g < 0 (g >= 0 while leaving) on all of it, then w doubles; otherwise
+// it is halved down to w_leaf, where a sign change at its end brackets the crossing to
+// within that piece and Newton-bisection refines it to tol. A piece of width w_min that is
+// neither proven nor shows a sign change is a tangency thinner than w_min: stepped over.
+float solve_safe(float len, float R, bool clipped)
+{
+    float dg;
+    // The state at the start: a ball's entry point is often on the surface itself (a lone
+    // node's iso-ball is its surface), so look just before it too: outside there and inside
+    // at the entry is a crossing at the entry. Points within 1e-5 R outside the ball see the
+    // same list up to terms of order 1e-10.
+    float g0 = g_at(0.0, dg);
+    if (g0 >= 0.0 && !clipped && g_at(-1e-5 * R, dg) < 0.0)
+        return 0.0;
+    bool leaving = g0 >= 0.0;
+    float w_leaf = 0.02 * R, w_min = 2e-5 * R, tol = 1e-6 * R;
+    float a = 0.0, w = len;
+    for (int step = 0; step < 400; step++) {
+        iters_used++;
+        if (a >= len)
+            return -1.0;
+        w = min(w, len - a);
+        float b = a + w;
+        bool proven = leaving ? g_lower(a, b) > 0.0 : g_upper(a, b) < 0.0;
+        if (proven) {
+            a = b;
+            w *= 2.0;
+            continue;
+        }
+        if (w <= w_leaf) {
+            float gb = g_at(b, dg);
+            if (leaving && gb < 0.0) {
+                leaving = false; // left the surface inside [a, b]; search on from b
+                a = b;
+                continue;
+            }
+            if (!leaving && gb >= 0.0)
+                return refine(a, b, tol);
+            if (w <= w_min) {
+                a = b;
+                continue;
+            }
+        }
+        w *= 0.5;
+    }
+    return -1.0; // budget exhausted (counted as a miss)
+}
+
+// The poster's solver: Newton on f from the segment entry, accepted when it converged
+// inside the segment.
+float solve_newton(float len, float R)
+{
+    float u = 0.0;
+    for (int i = 0; i < RC_ITERS; i++) {
+        iters_used++;
+        float df;
+        float f = f_at(u, df);
+        if (df == 0.0)
+            break;
+        float step = f / df;
+        u -= step;
+        if (abs(step) < 1e-6 * R)
+            break;
+    }
+    float df;
+    float f = f_at(u, df);
+    if (!(u >= -1e-4 * R && u <= len + 1e-4 * R) || abs(f) > 1e-3 * T)
+        return -1.0;
+    return max(u, 0.0);
+}
+
+#if RC_AMBIENT != 0
+// The grid has no interval bound: step the segment in 32 pieces for a sign change, then
+// refine (not bracket-safe below the step: measured, not proven).
+float solve_stepped(float len, float R)
+{
+    float dg;
+    bool leaving = g_at(0.0, dg) >= 0.0;
+    float a = 0.0, h = len / 32.0;
+    for (int i = 0; i < 32; i++) {
+        iters_used++;
+        float b = a + h;
+        float gb = g_at(b, dg);
+        if (leaving && gb < 0.0)
+            leaving = false;
+        else if (!leaving && gb >= 0.0)
+            return refine(a, b, 1e-6 * R);
+        a = b;
+    }
+    return -1.0;
+}
+#endif
+
+void shade(vec3 x, float t)
+{
+    // Analytic gradient over the full list (3-D): grad S^ = (2 B sum K grad K - A sum grad K)
+    // / B^2, grad K = -4 s q (x - p) / R^2. The outward normal is -grad / |grad|.
+    float A = 0.0, B = 0.0, wattr = 0.0;
+    vec3 gK = vec3(0.0), gKK = vec3(0.0);
+    for (uint k = 0u; k < list_cnt; k++) {
+        uint j = indices[list_off + k];
+        vec4 pr = nodes[j].pr;
+        vec3 r = x - pr.xyz;
+        float ir2 = 1.0 / (pr.w * pr.w);
+        float q = 1.0 - dot(r, r) * ir2;
+        if (q <= 0.0)
+            continue;
+        float s = nodes[j].sa.x;
+        float K = s * q * q;
+        vec3 gk = (-4.0 * s * q * ir2) * r;
+        B += K;
+        A += K * K;
+        gK += gk;
+        gKK += K * gk;
+        wattr += K * nodes[j].sa.y;
+    }
+#if RC_AMBIENT != 0
+    if (list_cnt == 0u || B <= 0.0) {
+        // ambient only: differentiate the grid
+        vec3 hh = 0.5 / u_amb_inv;
+        vec3 tcd = (x - u_amb_lo) * u_amb_inv;
+        vec2 a0 = texture(u_ambient, tcd).rg;
+        B = a0.x;
+        A = a0.y;
+        vec3 gB, gA;
+        for (int ax = 0; ax < 3; ax++) {
+            vec3 e = vec3(0.0);
+            e[ax] = 0.5;
+            vec2 dp = texture(u_ambient, tcd + e * u_amb_inv * (2.0 * hh[ax])).rg;
+            vec2 dm = texture(u_ambient, tcd - e * u_amb_inv * (2.0 * hh[ax])).rg;
+            gB[ax] = (dp.x - dm.x) / (2.0 * hh[ax]);
+            gA[ax] = (dp.y - dm.y) / (2.0 * hh[ax]);
+        }
+        gK = gB;
+        gKK = 0.5 * gA;
+    }
+#endif
+#if RC_CLASSIC
+    vec3 grad = gK;
+#else
+    vec3 grad = B > 0.0 ? (2.0 * B * gKK - A * gK) / (B * B) : vec3(0.0);
+#endif
+    float gl = length(grad);
+    vec3 n = gl > 0.0 ? -grad / gl : -ray_d;
+    o_normal = vec4(n, 0.0);
+    o_t = t;
+
+    vec3 v = -ray_d;
+    vec3 l = normalize(vec3(0.35, 0.8, 0.5));
+    vec3 hv = normalize(l + v);
+    float ndl = max(dot(n, l), 0.0);
+    vec3 col;
+    if (u_shading == 3) {
+        col = n * 0.5 + 0.5;
+    } else if (u_shading == 1) {
+        col = vec3(0.8) * (0.25 + 0.75 * ndl);
+    } else {
+        vec3 base = vec3(0.10, 0.38, 0.75);
+        if (u_shading == 2) {
+            float a = B > 0.0 ? wattr / B : 0.0;
+            float span = u_attr_range.y - u_attr_range.x;
+            float z = span > 0.0 ? clamp((a - u_attr_range.x) / span, 0.0, 1.0) : 0.5;
+            base = mix(vec3(0.10, 0.25, 0.85), vec3(0.95, 0.30, 0.10), z);
+        }
+        float spec = pow(max(dot(n, hv), 0.0), 64.0);
+        float fres = pow(1.0 - max(dot(n, v), 0.0), 5.0);
+        col = base * (0.2 + 0.8 * ndl) + vec3(0.9) * spec + vec3(0.25, 0.35, 0.45) * fres;
+    }
+    o_colour = vec4(clamp(col, 0.0, 1.0), 1.0);
+}
+
+void main()
+{
+    T = u_threshold;
+    vec2 pix = vec2(gl_FragCoord.x, u_height - gl_FragCoord.y);
+    vec3 D = u_d0 + pix.x * u_dx + pix.y * u_dy;
+    float dlen = length(D);
+    vec3 d = D / dlen;
+    float tnear = 0.0; // cpuref.h: no near clip; the boxes are drawn with depth clamp
+    float t0, t1, R;
+#if RC_BRUTE
+    // The segment through the scene's bounds (slab test).
+    vec3 inv = 1.0 / d;
+    vec3 ta0 = (u_bmin - u_eye) * inv, ta1 = (u_bmax - u_eye) * inv;
+    vec3 tmn = min(ta0, ta1), tmx = max(ta0, ta1);
+    t0 = max(max(tmn.x, tmn.y), max(tmn.z, tnear));
+    t1 = min(min(tmx.x, tmx.y), tmx.z);
+    if (!(t1 > t0))
+        discard;
+    list_off = u_brute_range.x;
+    list_cnt = u_brute_range.y;
+    R = u_rmin;
+#else
+    uint n = v_node;
+    vec4 pr = nodes[n].pr;
+    float rho = nodes[n].sa.z;
+    R = pr.w;
+    vec3 op = pr.xyz - u_eye;
+    float c = dot(op, d);
+    vec3 perp = op - c * d;
+    float disc = rho * rho - dot(perp, perp);
+    if (disc <= 0.0)
+        discard;
+    float hw = sqrt(disc);
+    t0 = max(c - hw, tnear);
+    t1 = c + hw;
+    if (!(t1 > t0))
+        discard;
+    // Software early-out: a hit of this fragment lies at or behind t0; if a nearer hit is
+    // already resolved at this pixel, this fragment cannot win.
+    uint best = 0xFFFFFFFFu;
+    if (u_early_out != 0) {
+        best = imageLoad(u_resolved, ivec2(gl_FragCoord.xy)).r;
+        if (floatBitsToUint(t0) >= best)
+            discard;
+        if (best != 0xFFFFFFFFu)
+            t1 = min(t1, uintBitsToFloat(best));
+    }
+    uvec2 rg = ranges[n];
+    list_off = rg.x;
+    list_cnt = rg.y;
+#endif
+    ray_d = d;
+    ray_o = u_eye + t0 * d;
+    float len = t1 - t0;
+    iters_used = 0;
+#if RC_AMBIENT == 1
+    nterm = 0;
+    overflow = false;
+#else
+    terms_gather(0.0, len);
+#endif
+#if RC_AMBIENT != 0 && RC_SOLVER == 1
+    float u = solve_stepped(len, R);
+#elif RC_SOLVER == 1
+    float u = nterm == 0 ? -1.0 : solve_safe(len, R, t0 <= tnear);
+#else
+    float u = solve_newton(len, R);
+#endif
+    atomicAdd(counters[0], 1u);
+    atomicAdd(counters[1], uint(iters_used));
+    if (u < 0.0)
+        discard;
+    float t = t0 + u;
+#if !RC_BRUTE
+    if (u_early_out != 0)
+        imageAtomicMin(u_resolved, ivec2(gl_FragCoord.xy), floatBitsToUint(t));
+#endif
+    gl_FragDepth = clamp(t * u_inv_tscale, 0.0, 1.0);
+    shade(u_eye + t * d, t);
+}

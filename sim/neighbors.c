@@ -1,0 +1,154 @@
+/* neighbors.c: the backend-independent half of the neighbour search (contract in
+ * neighbors.h).
+ *
+ * Each pool thread queries its own contiguous range of particles into its own growable
+ * buffer, recording per-particle counts in the shared start[] (each thread writes only its
+ * own entries). A serial pass then turns counts into offsets and concatenates the buffers in
+ * thread order, so the result is the same for any thread count. */
+#include "neighbors.h"
+
+#include "xalloc.h"
+
+#include <errno.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define NB_MAX_THREADS 64
+
+struct sph_nsearch {
+    sph_nb_kind kind;
+    const sph_nb_backend *be;
+    void *impl;
+    sph_nb_vec bufs[NB_MAX_THREADS];
+};
+
+void sph_nb_vec_grow(sph_nb_vec *vec)
+{
+    vec->cap = vec->cap ? vec->cap * 2 : 1024;
+    vec->v = xrealloc_array(vec->v, vec->cap, sizeof *vec->v);
+}
+
+void sph_nlist_free(sph_nlist *l)
+{
+    free(l->start);
+    free(l->idx);
+    memset(l, 0, sizeof *l);
+}
+
+const char *sph_nb_name(sph_nb_kind kind)
+{
+    return kind == SPH_NB_GRID ? "grid" : "flann";
+}
+
+int sph_nb_parse(const char *s, sph_nb_kind *kind)
+{
+    if (!strcmp(s, "flann"))
+        *kind = SPH_NB_FLANN;
+    else if (!strcmp(s, "grid"))
+        *kind = SPH_NB_GRID;
+    else
+        return -EINVAL;
+    return 0;
+}
+
+int sph_nsearch_create(sph_nsearch **out, sph_nb_kind kind)
+{
+    *out = NULL;
+    if (kind != SPH_NB_FLANN && kind != SPH_NB_GRID)
+        return -EINVAL;
+    sph_nsearch *s = xcalloc(1, sizeof *s);
+    s->kind = kind;
+    s->be = kind == SPH_NB_FLANN ? &sph_nb_flann_backend : &sph_nb_grid_backend;
+    s->impl = s->be->create();
+    *out = s;
+    return 0;
+}
+
+void sph_nsearch_destroy(sph_nsearch *s)
+{
+    if (!s)
+        return;
+    s->be->destroy(s->impl);
+    for (int t = 0; t < NB_MAX_THREADS; t++)
+        free(s->bufs[t].v);
+    free(s);
+}
+
+sph_nb_kind sph_nsearch_kind(const sph_nsearch *s)
+{
+    return s->kind;
+}
+
+uint64_t sph_nsearch_regrows(const sph_nsearch *s)
+{
+    return s->be->regrows(s->impl);
+}
+
+typedef struct build_job {
+    sph_nsearch *s;
+    uint32_t n;
+    uint32_t *counts; /* start + 1 */
+    int err[NB_MAX_THREADS];
+} build_job;
+
+static void build_range(void *ctx, int t, int nthreads)
+{
+    build_job *job = ctx;
+    unsigned lo, hi;
+    sph_pool_range(job->n, t, nthreads, &lo, &hi);
+    sph_nb_vec *vec = &job->s->bufs[t];
+    vec->n = 0;
+    for (unsigned i = lo; i < hi; i++) {
+        size_t before = vec->n;
+        int rc = job->s->be->query(job->s->impl, t, i, vec);
+        if (rc) {
+            job->err[t] = rc;
+            return;
+        }
+        job->counts[i] = (uint32_t)(vec->n - before);
+    }
+}
+
+int sph_nsearch_build(sph_nsearch *s, sph_pool *pool, const float *pos, uint32_t n, float radius,
+                      sph_nlist *out)
+{
+    if (!(radius > 0.0f) || n == 0)
+        return -EINVAL;
+    int nthreads = sph_pool_threads(pool);
+    if (nthreads > NB_MAX_THREADS)
+        return -EINVAL;
+    int rc = s->be->prepare(s->impl, pos, n, radius, nthreads);
+    if (rc)
+        return rc;
+    if (out->start_cap < (size_t)n + 1) {
+        out->start_cap = (size_t)n + 1;
+        out->start = xrealloc_array(out->start, out->start_cap, sizeof *out->start);
+    }
+    build_job job = {.s = s, .n = n, .counts = out->start + 1};
+    sph_pool_run(pool, build_range, &job);
+    s->be->finish(s->impl);
+    for (int t = 0; t < nthreads; t++)
+        if (job.err[t])
+            return job.err[t];
+    size_t total = 0;
+    for (int t = 0; t < nthreads; t++)
+        total += s->bufs[t].n;
+    if (total > UINT32_MAX)
+        return -E2BIG;
+    if (out->cap < total) {
+        out->cap = total + total / 4;
+        out->idx = xrealloc_array(out->idx, out->cap, sizeof *out->idx);
+    }
+    out->start[0] = 0;
+    for (uint32_t i = 0; i < n; i++)
+        out->start[i + 1] += out->start[i];
+    size_t off = 0;
+    for (int t = 0; t < nthreads; t++) {
+        if (s->bufs[t].n)
+            memcpy(out->idx + off, s->bufs[t].v, s->bufs[t].n * sizeof *out->idx);
+        off += s->bufs[t].n;
+    }
+    out->n = n;
+    out->radius = radius;
+    return 0;
+}

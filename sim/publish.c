@@ -1,0 +1,108 @@
+/* publish.c: validated frames to the ring and the dump (contract in publish.h).
+ *
+ * Order matters: fill, validate, encode, then publish. The ring gets the wire bytes through
+ * ring_writer_publish (a copy into the slot); the dump appends the same bytes. Nothing that
+ * failed frame_validate ever leaves this file, so a NaN state cannot reach a viewer. */
+#include "publish.h"
+
+#include "frame_fill.h"
+#include "xalloc.h"
+
+#include <errno.h>
+#include <stdlib.h>
+#include <string.h>
+
+struct sph_publisher {
+    ring_writer *ring;
+    dump_writer *dump;
+    frame *f;
+    unsigned char *buf;
+    size_t cap;
+    uint64_t seq;
+    uint64_t rejected;
+};
+
+int sph_publisher_create(sph_publisher **out, const char *ring_name, const char *record_path,
+                         const dump_meta *meta, uint32_t max_nodes)
+{
+    *out = NULL;
+    sph_publisher *p = xcalloc(1, sizeof *p);
+    p->f = frame_create(max_nodes);
+    p->cap = frame_wire_size(max_nodes, 1);
+    p->buf = xmalloc(p->cap);
+    int rc = 0;
+    if (ring_name) {
+        ring_writer_opts opts = {0};
+        opts.max_payload = p->cap;
+        rc = ring_writer_create(&p->ring, ring_name, &opts);
+    }
+    if (!rc && record_path)
+        rc = dump_writer_open(&p->dump, record_path, meta);
+    if (rc) {
+        sph_publisher_close(p);
+        return rc;
+    }
+    *out = p;
+    return 0;
+}
+
+int sph_publisher_publish(sph_publisher *p, const sph_world *w, uint32_t *bad_node)
+{
+    int rc = sph_frame_fill(p->f, w, p->seq, bad_node);
+    if (rc) {
+        p->rejected++;
+        return rc;
+    }
+    size_t need = frame_wire_size(w->n, 1);
+    if (need > p->cap) {
+        p->cap = need;
+        p->buf = xrealloc(p->buf, need);
+    }
+    long len = frame_encode(p->f, p->buf, p->cap);
+    if (len < 0)
+        return (int)len;
+    if (p->ring) {
+        uint64_t seq;
+        rc = ring_writer_publish(p->ring, p->buf, (size_t)len, &seq);
+        if (rc)
+            return rc;
+    }
+    if (p->dump) {
+        rc = dump_writer_append(p->dump, p->buf, (size_t)len, p->seq, w->time);
+        if (rc)
+            return rc;
+    }
+    p->seq++;
+    return 0;
+}
+
+uint64_t sph_publisher_published(const sph_publisher *p)
+{
+    return p->seq;
+}
+
+uint64_t sph_publisher_rejected(const sph_publisher *p)
+{
+    return p->rejected;
+}
+
+int sph_publisher_close(sph_publisher *p)
+{
+    if (!p)
+        return 0;
+    int rc = dump_writer_close(p->dump);
+    ring_writer_destroy(p->ring);
+    frame_destroy(p->f);
+    free(p->buf);
+    free(p);
+    return rc;
+}
+
+const char *sph_publisher_strerror(int err)
+{
+    if (err <= -1001 && err >= -1099)
+        return frame_strerror(err);
+    if (err <= -2001 && err >= -2099)
+        return dump_strerror(err);
+    return ring_strerror(err);
+}

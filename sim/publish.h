@@ -1,0 +1,34 @@
+/* publish.h: frames from the simulator to a ring and/or a dump.
+ *
+ * A publisher owns an optional ring writer (common/ring.h), an optional dump writer
+ * (common/dump.h) and one frame buffer. sph_publisher_publish fills the frame from the world,
+ * validates it (frame_validate) and only then encodes it once and hands the bytes to both;
+ * a frame that fails validation is counted as rejected and published nowhere.
+ *
+ * Errors: 0 or a negative code from frame, ring or dump (sph_publisher_strerror names the
+ * source). Threads: one caller.
+ */
+#ifndef BLOBCAST_SIM_PUBLISH_H
+#define BLOBCAST_SIM_PUBLISH_H
+
+#include "sph.h"
+
+#include <dump.h>
+#include <ring.h>
+
+typedef struct sph_publisher sph_publisher;
+
+/* ring_name NULL: no ring; record_path NULL: no dump. meta describes the run for the dump. */
+int sph_publisher_create(sph_publisher **out, const char *ring_name, const char *record_path,
+                         const dump_meta *meta, uint32_t max_nodes);
+/* Returns 0, or a FRAME_E_* code (frame invalid: *bad_node names the node; nothing was
+ * published), or a ring / dump error. */
+int sph_publisher_publish(sph_publisher *p, const sph_world *w, uint32_t *bad_node);
+uint64_t sph_publisher_published(const sph_publisher *p);
+uint64_t sph_publisher_rejected(const sph_publisher *p);
+/* Closes the dump (writing its index) and destroys the ring. Returns the dump's close status.
+ * NULL is a no-op returning 0. */
+int sph_publisher_close(sph_publisher *p);
+const char *sph_publisher_strerror(int err);
+
+#endif

@@ -1,0 +1,639 @@
+/* scene.c: scene files (JSON via cJSON) and the particle lattice built from them.
+ *
+ * Format (every key optional except tank and fluid; unknown keys are errors):
+ *   { "name": "dambreak", "description": "...", "particles": 8000,
+ *     "tank": {"min": [x,y,z], "max": [x,y,z]},
+ *     "fluid": [ {"box": {"min": [..], "max": [..]}, "velocity": [..]},
+ *                {"sphere": {"center": [..], "radius": r}} ],
+ *     "obstacles": [ {"box": {...}} | {"sphere": {...}} ],
+ *     "physics": { "rest_density", "eos": "ideal"|"tait", "sound_speed" (0 = auto),
+ *                  "sound_speed_factor", "viscosity" (< 0 = auto), "viscosity_alpha",
+ *                  "surface_tension", "gravity": [..], "restitution", "friction",
+ *                  "smoothing" (h / s), "skin" (delta / h), "dt_max" },
+ *     "publish": {"hz": F} | {"every": K} }
+ * Errors name the key by its path ("fluid[1].box.min") and the line of that key, which is
+ * found in the raw text by scene_locate.c since cJSON keeps no positions; a syntax error
+ * names the line of the byte where cJSON stopped.
+ *
+ * The lattice: spacing s = cbrt(V / N) for the total fluid volume V and the wanted particle
+ * count N; boxes are filled with points min + (i + 1/2) s, spheres with centre + i s inside
+ * the radius; a point inside an obstacle, outside the tank or inside an earlier block is
+ * dropped. Each point is jittered by up to 1 % of s (splitmix64 of the seed), which breaks
+ * the lattice's symmetry and makes the seed matter while keeping the start at rest density.
+ */
+#include "scene.h"
+
+#include "xalloc.h"
+
+#include <cJSON.h>
+#include <errno.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define MAX_DEPTH 8
+
+typedef struct pctx {
+    const char *text;
+    size_t len;
+    const char *source;
+    char *err;
+    size_t errlen;
+    const char *path[MAX_DEPTH];
+    char index_buf[MAX_DEPTH][16];
+    int depth;
+} pctx;
+
+static void push(pctx *c, const char *key)
+{
+    if (c->depth < MAX_DEPTH)
+        c->path[c->depth] = key;
+    c->depth++;
+}
+
+static void push_index(pctx *c, int k)
+{
+    if (c->depth < MAX_DEPTH) {
+        snprintf(c->index_buf[c->depth], sizeof c->index_buf[0], "[%d]", k);
+        c->path[c->depth] = c->index_buf[c->depth];
+    }
+    c->depth++;
+}
+
+static void pop(pctx *c)
+{
+    c->depth--;
+}
+
+static int fail(pctx *c, const char *fmt, ...)
+{
+    int depth = c->depth < MAX_DEPTH ? c->depth : MAX_DEPTH;
+    char key[256] = "";
+    size_t kl = 0;
+    for (int d = 0; d < depth && kl < sizeof key - 1; d++) {
+        const char *part = c->path[d];
+        int n = snprintf(key + kl, sizeof key - kl, "%s%s", (d && part[0] != '[') ? "." : "", part);
+        if (n < 0)
+            break;
+        kl += (size_t)n;
+        if (kl >= sizeof key)
+            kl = sizeof key - 1;
+    }
+    long off = sph_json_locate(c->text, c->len, c->path, depth);
+    int line = off >= 0 ? sph_text_line(c->text, c->len, (size_t)off) : 1;
+    char msg[256];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    if (c->err && c->errlen)
+        snprintf(c->err, c->errlen, "%s:%d: key \"%s\": %s", c->source, line,
+                 depth ? key : "(top level)", msg);
+    return -EINVAL;
+}
+
+static int check_keys(pctx *c, const cJSON *obj, const char *const *allowed)
+{
+    if (!cJSON_IsObject(obj))
+        return fail(c, "expected an object");
+    for (const cJSON *it = obj->child; it; it = it->next) {
+        int ok = 0;
+        for (const char *const *a = allowed; *a; a++)
+            if (!strcmp(it->string, *a))
+                ok = 1;
+        if (!ok) {
+            push(c, it->string);
+            int rc = fail(c, "unknown key");
+            pop(c);
+            return rc;
+        }
+    }
+    return 0;
+}
+
+/* Reads obj[key] as a number in [lo, hi] into *out if present (required: must be). */
+static int get_number(pctx *c, const cJSON *obj, const char *key, double lo, double hi,
+                      int required, float *out)
+{
+    const cJSON *it = cJSON_GetObjectItemCaseSensitive(obj, key);
+    push(c, key);
+    int rc = 0;
+    if (!it) {
+        if (required) {
+            pop(c);
+            return fail(c, "missing required key \"%s\"", key);
+        }
+    } else if (!cJSON_IsNumber(it) || !isfinite(it->valuedouble)) {
+        rc = fail(c, "expected a number");
+    } else if (it->valuedouble < lo || it->valuedouble > hi) {
+        rc = fail(c, "%g out of range [%g, %g]", it->valuedouble, lo, hi);
+    } else {
+        *out = (float)it->valuedouble;
+    }
+    pop(c);
+    return rc;
+}
+
+static int get_vec3(pctx *c, const cJSON *obj, const char *key, int required, float out[3])
+{
+    const cJSON *it = cJSON_GetObjectItemCaseSensitive(obj, key);
+    push(c, key);
+    int rc = 0;
+    if (!it) {
+        pop(c);
+        return required ? fail(c, "missing required key \"%s\"", key) : 0;
+    }
+    if (!cJSON_IsArray(it) || cJSON_GetArraySize(it) != 3) {
+        rc = fail(c, "expected an array of 3 numbers");
+    } else {
+        for (int k = 0; k < 3 && !rc; k++) {
+            const cJSON *e = cJSON_GetArrayItem(it, k);
+            if (!cJSON_IsNumber(e) || !isfinite(e->valuedouble) || fabs(e->valuedouble) > 1e6)
+                rc = fail(c, "element %d is not a finite number of modest size", k);
+            else
+                out[k] = (float)e->valuedouble;
+        }
+    }
+    pop(c);
+    return rc;
+}
+
+static int parse_box(pctx *c, const cJSON *obj, sph_box *b)
+{
+    static const char *const keys[] = {"min", "max", NULL};
+    int rc = check_keys(c, obj, keys);
+    if (!rc)
+        rc = get_vec3(c, obj, "min", 1, b->min);
+    if (!rc)
+        rc = get_vec3(c, obj, "max", 1, b->max);
+    for (int a = 0; a < 3 && !rc; a++)
+        if (!(b->min[a] < b->max[a])) {
+            push(c, "max");
+            rc = fail(c, "max must exceed min on every axis (axis %d)", a);
+            pop(c);
+        }
+    return rc;
+}
+
+static int parse_sphere(pctx *c, const cJSON *obj, float center[3], float *radius)
+{
+    static const char *const keys[] = {"center", "radius", NULL};
+    int rc = check_keys(c, obj, keys);
+    if (!rc)
+        rc = get_vec3(c, obj, "center", 1, center);
+    if (!rc)
+        rc = get_number(c, obj, "radius", 1e-6, 1e6, 1, radius);
+    return rc;
+}
+
+/* {"box": {...}} or {"sphere": {...}}, plus extra allowed keys handled by the caller. */
+static int parse_shape(pctx *c, const cJSON *obj, const char *const *keys, int *is_sphere,
+                       sph_box *box, float center[3], float *radius)
+{
+    int rc = check_keys(c, obj, keys);
+    if (rc)
+        return rc;
+    const cJSON *b = cJSON_GetObjectItemCaseSensitive(obj, "box");
+    const cJSON *s = cJSON_GetObjectItemCaseSensitive(obj, "sphere");
+    if (!!b == !!s)
+        return fail(c, "needs exactly one of \"box\" or \"sphere\"");
+    *is_sphere = s != NULL;
+    push(c, s ? "sphere" : "box");
+    rc = s ? parse_sphere(c, s, center, radius) : parse_box(c, b, box);
+    pop(c);
+    return rc;
+}
+
+static int parse_physics(pctx *c, const cJSON *obj, sph_scene *sc)
+{
+    static const char *const keys[] = {"rest_density",    "eos",
+                                       "sound_speed",     "sound_speed_factor",
+                                       "viscosity",       "viscosity_alpha",
+                                       "surface_tension", "gravity",
+                                       "restitution",     "friction",
+                                       "smoothing",       "skin",
+                                       "dt_max",          NULL};
+    int rc = check_keys(c, obj, keys);
+    if (rc)
+        return rc;
+    const cJSON *eos = cJSON_GetObjectItemCaseSensitive(obj, "eos");
+    if (eos) {
+        push(c, "eos");
+        if (!cJSON_IsString(eos) || sph_eos_parse(eos->valuestring, &sc->eos))
+            rc = fail(c, "expected \"ideal\" or \"tait\"");
+        pop(c);
+        if (rc)
+            return rc;
+    }
+    if ((rc = get_number(c, obj, "rest_density", 1, 1e5, 0, &sc->rest_density)) ||
+        (rc = get_number(c, obj, "sound_speed", 0, 1e4, 0, &sc->sound_speed)) ||
+        (rc = get_number(c, obj, "sound_speed_factor", 1, 1000, 0, &sc->sound_speed_factor)) ||
+        (rc = get_number(c, obj, "viscosity", -1, 1e6, 0, &sc->viscosity)) ||
+        (rc = get_number(c, obj, "viscosity_alpha", 0, 10, 0, &sc->viscosity_alpha)) ||
+        (rc = get_number(c, obj, "surface_tension", 0, 100, 0, &sc->surface_tension)) ||
+        (rc = get_vec3(c, obj, "gravity", 0, sc->gravity)) ||
+        (rc = get_number(c, obj, "restitution", 0, 1, 0, &sc->restitution)) ||
+        (rc = get_number(c, obj, "friction", 0, 1, 0, &sc->friction)) ||
+        (rc = get_number(c, obj, "smoothing", 1.2, 4, 0, &sc->smoothing)) ||
+        (rc = get_number(c, obj, "skin", 0, 1, 0, &sc->skin)) ||
+        (rc = get_number(c, obj, "dt_max", 0, 1, 0, &sc->dt_max)))
+        return rc;
+    return 0;
+}
+
+static int parse_root(pctx *c, const cJSON *root, sph_scene *sc)
+{
+    static const char *const keys[] = {"name",      "description", "particles", "tank", "fluid",
+                                       "obstacles", "physics",     "publish",   NULL};
+    int rc = check_keys(c, root, keys);
+    if (rc)
+        return rc;
+    const cJSON *name = cJSON_GetObjectItemCaseSensitive(root, "name");
+    if (name) {
+        push(c, "name");
+        if (!cJSON_IsString(name) || strlen(name->valuestring) >= sizeof sc->name ||
+            !name->valuestring[0])
+            rc = fail(c, "expected a string of 1 to %zu characters", sizeof sc->name - 1);
+        else
+            snprintf(sc->name, sizeof sc->name, "%s", name->valuestring);
+        pop(c);
+        if (rc)
+            return rc;
+    }
+    const cJSON *desc = cJSON_GetObjectItemCaseSensitive(root, "description");
+    if (desc && !cJSON_IsString(desc)) {
+        push(c, "description");
+        rc = fail(c, "expected a string");
+        pop(c);
+        return rc;
+    }
+    float particles = (float)sc->particles;
+    if ((rc = get_number(c, root, "particles", 1, 4e6, 0, &particles)))
+        return rc;
+    sc->particles = (uint32_t)particles;
+
+    const cJSON *tank = cJSON_GetObjectItemCaseSensitive(root, "tank");
+    if (!tank)
+        return fail(c, "missing required key \"tank\"");
+    push(c, "tank");
+    rc = parse_box(c, tank, &sc->tank);
+    pop(c);
+    if (rc)
+        return rc;
+
+    const cJSON *fluid = cJSON_GetObjectItemCaseSensitive(root, "fluid");
+    if (!fluid)
+        return fail(c, "missing required key \"fluid\"");
+    push(c, "fluid");
+    int nf = cJSON_IsArray(fluid) ? cJSON_GetArraySize(fluid) : -1;
+    if (nf < 1 || nf > SPH_SCENE_MAX_ITEMS) {
+        rc = fail(c, "expected an array of 1 to %d fluid blocks", SPH_SCENE_MAX_ITEMS);
+        pop(c);
+        return rc;
+    }
+    static const char *const fkeys[] = {"box", "sphere", "velocity", NULL};
+    for (int k = 0; k < nf && !rc; k++) {
+        const cJSON *it = cJSON_GetArrayItem(fluid, k);
+        sph_fluid_block *b = &sc->blocks[k];
+        memset(b, 0, sizeof *b);
+        int sphere = 0;
+        push_index(c, k);
+        rc = parse_shape(c, it, fkeys, &sphere, &b->box, b->center, &b->radius);
+        b->kind = sphere ? SPH_BLOCK_SPHERE : SPH_BLOCK_BOX;
+        if (!rc)
+            rc = get_vec3(c, it, "velocity", 0, b->velocity);
+        pop(c);
+    }
+    pop(c);
+    if (rc)
+        return rc;
+    sc->block_count = (uint32_t)nf;
+
+    const cJSON *obs = cJSON_GetObjectItemCaseSensitive(root, "obstacles");
+    if (obs) {
+        push(c, "obstacles");
+        int no = cJSON_IsArray(obs) ? cJSON_GetArraySize(obs) : -1;
+        if (no < 0 || no > SPH_SCENE_MAX_ITEMS) {
+            rc = fail(c, "expected an array of at most %d obstacles", SPH_SCENE_MAX_ITEMS);
+            pop(c);
+            return rc;
+        }
+        static const char *const okeys[] = {"box", "sphere", NULL};
+        for (int k = 0; k < no && !rc; k++) {
+            sph_obstacle *o = &sc->obstacles[k];
+            memset(o, 0, sizeof *o);
+            int sphere = 0;
+            push_index(c, k);
+            rc = parse_shape(c, cJSON_GetArrayItem(obs, k), okeys, &sphere, &o->box, o->center,
+                             &o->radius);
+            o->kind = sphere ? SPH_OBSTACLE_SPHERE : SPH_OBSTACLE_BOX;
+            pop(c);
+        }
+        pop(c);
+        if (rc)
+            return rc;
+        sc->obstacle_count = (uint32_t)no;
+    }
+
+    const cJSON *phys = cJSON_GetObjectItemCaseSensitive(root, "physics");
+    if (phys) {
+        push(c, "physics");
+        rc = parse_physics(c, phys, sc);
+        pop(c);
+        if (rc)
+            return rc;
+    }
+
+    const cJSON *pub = cJSON_GetObjectItemCaseSensitive(root, "publish");
+    if (pub) {
+        static const char *const pkeys[] = {"hz", "every", NULL};
+        push(c, "publish");
+        rc = check_keys(c, pub, pkeys);
+        float hz = 0.0f, every = 0.0f;
+        if (!rc)
+            rc = get_number(c, pub, "hz", 0.01, 1e5, 0, &hz);
+        if (!rc)
+            rc = get_number(c, pub, "every", 1, 1e6, 0, &every);
+        if (!rc && (hz > 0.0f) == (every > 0.0f))
+            rc = fail(c, "needs exactly one of \"hz\" or \"every\"");
+        pop(c);
+        if (rc)
+            return rc;
+        sc->publish_hz = hz;
+        sc->publish_every = (uint32_t)every;
+    }
+    return 0;
+}
+
+static void scene_defaults(sph_scene *sc)
+{
+    memset(sc, 0, sizeof *sc);
+    snprintf(sc->name, sizeof sc->name, "unnamed");
+    sc->particles = 8000;
+    sc->rest_density = 1000.0f;
+    sc->eos = SPH_EOS_IDEAL;
+    sc->sound_speed = 0.0f;
+    sc->sound_speed_factor = 10.0f;
+    sc->viscosity = -1.0f;
+    sc->viscosity_alpha = 0.08f;
+    sc->surface_tension = 0.0728f;
+    sc->gravity[1] = -9.81f;
+    sc->restitution = 0.1f;
+    sc->friction = 0.1f;
+    sc->smoothing = 2.0f;
+    sc->skin = 0.2f;
+    sc->publish_hz = 60.0f;
+}
+
+int sph_scene_parse(sph_scene *sc, const char *text, size_t len, const char *source, char *err,
+                    size_t errlen)
+{
+    scene_defaults(sc);
+    if (err && errlen)
+        err[0] = 0;
+    pctx c = {.text = text, .len = len, .source = source, .err = err, .errlen = errlen};
+    const char *end = NULL;
+    cJSON *root = cJSON_ParseWithLengthOpts(text, len, &end, 0);
+    if (!root) {
+        size_t off = end && end >= text ? (size_t)(end - text) : 0;
+        const char *ep = cJSON_GetErrorPtr();
+        if (!end && ep && ep >= text && ep <= text + len)
+            off = (size_t)(ep - text);
+        if (err && errlen)
+            snprintf(err, errlen, "%s:%d: JSON syntax error near byte %zu", source,
+                     sph_text_line(text, len, off), off);
+        return -EINVAL;
+    }
+    int rc = parse_root(&c, root, sc);
+    cJSON_Delete(root);
+    return rc;
+}
+
+int sph_scene_load(sph_scene *sc, const char *name_or_path, char *err, size_t errlen)
+{
+    for (const sph_scene_embedded *e = sph_scene_builtins; e->name; e++)
+        if (!strcmp(e->name, name_or_path))
+            return sph_scene_parse(sc, e->text, e->len, e->name, err, errlen);
+    FILE *f = fopen(name_or_path, "rb");
+    if (!f) {
+        int e = errno;
+        snprintf(err, errlen, "%s: not a built-in scene, and cannot open it as a file: %s",
+                 name_or_path, strerror(e));
+        return -(e ? e : ENOENT);
+    }
+    size_t cap = 4096, len = 0;
+    char *buf = xmalloc(cap);
+    for (;;) {
+        if (len == cap) {
+            if (cap > (64u << 20)) {
+                fclose(f);
+                free(buf);
+                snprintf(err, errlen, "%s: scene file larger than 64 MiB", name_or_path);
+                return -EINVAL;
+            }
+            cap *= 2;
+            buf = xrealloc(buf, cap);
+        }
+        size_t got = fread(buf + len, 1, cap - len, f);
+        len += got;
+        if (got == 0)
+            break;
+    }
+    int io = ferror(f);
+    fclose(f);
+    if (io) {
+        free(buf);
+        snprintf(err, errlen, "%s: read error", name_or_path);
+        return -EIO;
+    }
+    int rc = sph_scene_parse(sc, buf, len, name_or_path, err, errlen);
+    free(buf);
+    return rc;
+}
+
+/* ---- building the world ---- */
+
+static uint64_t splitmix64(uint64_t *s)
+{
+    uint64_t z = (*s += 0x9e3779b97f4a7c15ull);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    return z ^ (z >> 31);
+}
+
+static float uniform_pm1(uint64_t *s)
+{
+    return (float)((double)(splitmix64(s) >> 11) * (2.0 / 9007199254740992.0) - 1.0);
+}
+
+static int in_block(const sph_fluid_block *b, const float p[3])
+{
+    if (b->kind == SPH_BLOCK_BOX) {
+        for (int a = 0; a < 3; a++)
+            if (!(p[a] >= b->box.min[a] && p[a] < b->box.max[a]))
+                return 0;
+        return 1;
+    }
+    float d2 = 0;
+    for (int a = 0; a < 3; a++)
+        d2 += (p[a] - b->center[a]) * (p[a] - b->center[a]);
+    return d2 < b->radius * b->radius;
+}
+
+typedef struct pbuf {
+    float *x, *v;
+    size_t n, cap;
+} pbuf;
+
+static void pbuf_push(pbuf *b, const float x[3], const float v[3])
+{
+    if (b->n == b->cap) {
+        b->cap = b->cap ? 2 * b->cap : 4096;
+        b->x = xrealloc_array(b->x, 3 * b->cap, sizeof(float));
+        b->v = xrealloc_array(b->v, 3 * b->cap, sizeof(float));
+    }
+    memcpy(b->x + 3 * b->n, x, 3 * sizeof(float));
+    memcpy(b->v + 3 * b->n, v, 3 * sizeof(float));
+    b->n++;
+}
+
+static int point_free(const sph_scene *sc, uint32_t block, const float p[3])
+{
+    for (int a = 0; a < 3; a++)
+        if (!(p[a] >= sc->tank.min[a] && p[a] <= sc->tank.max[a]))
+            return 0;
+    for (uint32_t k = 0; k < sc->obstacle_count; k++)
+        if (sph_point_in_obstacle(&sc->obstacles[k], p))
+            return 0;
+    for (uint32_t k = 0; k < block; k++)
+        if (in_block(&sc->blocks[k], p))
+            return 0;
+    return 1;
+}
+
+int sph_scene_build(const sph_scene *sc, uint32_t particles, uint64_t seed, sph_world_def *def,
+                    float **positions, float **velocities, char *err, size_t errlen)
+{
+    *positions = *velocities = NULL;
+    uint32_t want = particles ? particles : sc->particles;
+    double volume = 0.0;
+    for (uint32_t k = 0; k < sc->block_count; k++) {
+        const sph_fluid_block *b = &sc->blocks[k];
+        if (b->kind == SPH_BLOCK_BOX)
+            volume += (double)(b->box.max[0] - b->box.min[0]) * (b->box.max[1] - b->box.min[1]) *
+                      (b->box.max[2] - b->box.min[2]);
+        else
+            volume += 4.0 / 3.0 * 3.14159265358979 * pow(b->radius, 3.0);
+    }
+    float s = (float)cbrt(volume / (double)want);
+    pbuf pb = {0};
+    uint64_t rng = seed ^ 0x6a09e667f3bcc908ull;
+    const size_t limit = (size_t)want * 4 + 1000;
+    for (uint32_t k = 0; k < sc->block_count; k++) {
+        const sph_fluid_block *b = &sc->blocks[k];
+        float lo[3], cnt[3];
+        for (int a = 0; a < 3; a++) {
+            if (b->kind == SPH_BLOCK_BOX) {
+                lo[a] = b->box.min[a] + 0.5f * s;
+                cnt[a] = floorf((b->box.max[a] - b->box.min[a]) / s + 0.5f);
+            } else {
+                float m = floorf(b->radius / s);
+                lo[a] = b->center[a] - m * s;
+                cnt[a] = 2.0f * m + 1.0f;
+            }
+            if (cnt[a] < 1.0f)
+                cnt[a] = 1.0f;
+        }
+        for (int iz = 0; iz < (int)cnt[2]; iz++)
+            for (int iy = 0; iy < (int)cnt[1]; iy++)
+                for (int ix = 0; ix < (int)cnt[0]; ix++) {
+                    float p[3] = {lo[0] + (float)ix * s, lo[1] + (float)iy * s,
+                                  lo[2] + (float)iz * s};
+                    if (b->kind == SPH_BLOCK_SPHERE && !in_block(b, p))
+                        continue;
+                    if (!point_free(sc, k, p))
+                        continue;
+                    for (int a = 0; a < 3; a++) {
+                        p[a] += 0.01f * s * uniform_pm1(&rng);
+                        p[a] = fminf(fmaxf(p[a], sc->tank.min[a]), sc->tank.max[a]);
+                    }
+                    if (pb.n >= limit) {
+                        free(pb.x);
+                        free(pb.v);
+                        snprintf(err, errlen, "scene %s: lattice would exceed %zu particles",
+                                 sc->name, limit);
+                        return -EINVAL;
+                    }
+                    pbuf_push(&pb, p, b->velocity);
+                }
+    }
+    if (pb.n == 0) {
+        snprintf(err, errlen, "scene %s: no fluid particle lies in the free part of the tank",
+                 sc->name);
+        return -EINVAL;
+    }
+    sph_params *pp = &def->params;
+    sph_params_default(pp, s);
+    pp->h = sc->smoothing * s;
+    pp->skin = sc->skin * pp->h;
+    pp->surface_threshold = 0.25f / pp->h;
+    pp->rest_density = sc->rest_density;
+    pp->eos = sc->eos;
+    memcpy(pp->gravity, sc->gravity, sizeof pp->gravity);
+    pp->restitution = sc->restitution;
+    pp->friction = sc->friction;
+    pp->surface_tension = sc->surface_tension;
+    pp->dt_max = sc->dt_max;
+    if (sc->sound_speed > 0.0f) {
+        pp->sound_speed = sc->sound_speed;
+    } else {
+        /* c = factor * sqrt(2 |g| H), the speed of a fall from the highest fluid point, so
+         * that density varies by about 1 / factor^2 (1 % for factor 10). */
+        float g = sqrtf(sc->gravity[0] * sc->gravity[0] + sc->gravity[1] * sc->gravity[1] +
+                        sc->gravity[2] * sc->gravity[2]);
+        float vref = 1.0f;
+        if (g > 0.0f) {
+            float gd[3] = {sc->gravity[0] / g, sc->gravity[1] / g, sc->gravity[2] / g};
+            float floor_h = INFINITY, top = -INFINITY;
+            for (int corner = 0; corner < 8; corner++) {
+                float q[3];
+                for (int a = 0; a < 3; a++)
+                    q[a] = (corner >> a) & 1 ? sc->tank.max[a] : sc->tank.min[a];
+                floor_h = fminf(floor_h, -(q[0] * gd[0] + q[1] * gd[1] + q[2] * gd[2]));
+            }
+            for (size_t i = 0; i < pb.n; i++) {
+                const float *q = pb.x + 3 * i;
+                top = fmaxf(top, -(q[0] * gd[0] + q[1] * gd[1] + q[2] * gd[2]));
+            }
+            vref = sqrtf(2.0f * g * fmaxf(top - floor_h, s));
+        }
+        for (size_t i = 0; i < pb.n; i++) {
+            const float *v = pb.v + 3 * i;
+            vref = fmaxf(vref, sqrtf(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]));
+        }
+        pp->sound_speed = sc->sound_speed_factor * vref;
+    }
+    pp->viscosity = sc->viscosity >= 0.0f
+                        ? sc->viscosity
+                        : sph_params_viscosity_from_alpha(pp, sc->viscosity_alpha);
+    def->tank = sc->tank;
+    def->obstacles = sc->obstacles;
+    def->obstacle_count = sc->obstacle_count;
+    def->positions = pb.x;
+    def->velocities = pb.v;
+    def->count = (uint32_t)pb.n;
+    if (def->threads < 1)
+        def->threads = 1;
+    *positions = pb.x;
+    *velocities = pb.v;
+    if (sph_params_check(pp)) {
+        free(pb.x);
+        free(pb.v);
+        *positions = *velocities = NULL;
+        snprintf(err, errlen, "scene %s: derived physics parameters out of range", sc->name);
+        return -EINVAL;
+    }
+    return 0;
+}

@@ -1,0 +1,188 @@
+/* sph.h: the SPH fluid world and its time step (Müller, Charypar, Gross 2003).
+ *
+ * A world owns n particles of equal mass (positions, velocities, accelerations, densities,
+ * pressures; 3 floats per particle for vectors, interleaved x y z), a box tank, static
+ * obstacles, a neighbour search, a worker pool and the parameters. sph_world_step advances
+ * it by one CFL-limited step. The method and its invariants are described in sph.c.
+ *
+ * Ownership: sph_world_create copies everything from the def. The arrays in sph_world are
+ * the world's; callers read them between steps (a test may also write them, e.g. to inject
+ * a NaN). Pointers stay valid until sph_world_destroy.
+ *
+ * Errors: 0 or a negative code; sph_strerror names it. A blow-up is SPH_E_BLOWUP with the
+ * details in a sph_blowup. Threads: one caller at a time; the world uses its own pool.
+ */
+#ifndef BLOBCAST_SIM_SPH_H
+#define BLOBCAST_SIM_SPH_H
+
+#include "kernels.h"
+#include "neighbors.h"
+#include "pool.h"
+
+#include <stdint.h>
+
+typedef enum sph_eos {
+    SPH_EOS_IDEAL = 0, /* p = k (rho - rho0), k = c^2 (Müller's ideal gas) */
+    SPH_EOS_TAIT = 1,  /* p = B ((rho/rho0)^gamma - 1), B = rho0 c^2 / gamma */
+} sph_eos;
+
+const char *sph_eos_name(sph_eos e);
+int sph_eos_parse(const char *s, sph_eos *e); /* "ideal" | "tait"; 0 or -EINVAL */
+
+/* The pressure acceleration's symmetric form. Both conserve momentum. Müller's average
+ * (p_i + p_j) / 2 approximates only half the pressure gradient in the fluid's interior (the
+ * p_i half sums to p_i grad 1 = 0), so a column at rest settles with twice the hydrostatic
+ * density excess; Monaghan's p_i / rho_i^2 + p_j / rho_j^2 is consistent (default). */
+typedef enum sph_pressure_form {
+    SPH_PRESSURE_MONAGHAN = 0, /* -sum_j m (p_i / rho_i^2 + p_j / rho_j^2) grad W */
+    SPH_PRESSURE_MULLER = 1,   /* -sum_j m (p_i + p_j) / (2 rho_i rho_j) grad W */
+} sph_pressure_form;
+
+typedef struct sph_box {
+    float min[3], max[3];
+} sph_box;
+
+typedef enum sph_obstacle_kind {
+    SPH_OBSTACLE_BOX = 0,
+    SPH_OBSTACLE_SPHERE = 1,
+} sph_obstacle_kind;
+
+typedef struct sph_obstacle {
+    sph_obstacle_kind kind;
+    sph_box box;     /* SPH_OBSTACLE_BOX */
+    float center[3]; /* SPH_OBSTACLE_SPHERE */
+    float radius;
+} sph_obstacle;
+
+typedef struct sph_params {
+    float spacing;      /* initial particle spacing s (m) */
+    float h;            /* support radius (m) */
+    float rest_density; /* rho0 (kg/m^3) */
+    float mass;         /* particle mass (kg); 0 = calibrated so a full lattice has rho0 */
+    sph_eos eos;
+    float sound_speed;  /* c (m/s): stiffness of either EOS */
+    float tait_gamma;   /* 7 for water */
+    int clamp_negative; /* 1: p = max(p, 0) (no tensile clumping) */
+    sph_pressure_form pressure_form;
+    float viscosity;         /* mu (Pa s) */
+    float surface_tension;   /* sigma (N/m) */
+    float surface_threshold; /* |grad c| above which surface tension acts (1/m) */
+    float gravity[3];        /* m/s^2 */
+    float restitution;       /* 0..1, normal velocity kept on a bounce */
+    float friction;          /* 0..1, Coulomb-style tangential loss per bounce */
+    float skin;              /* neighbour list skin delta (m); 0 = rebuild every step */
+    float cfl_sound;         /* dt <= cfl_sound h / (c + vmax) */
+    float cfl_force;         /* dt <= cfl_force sqrt(h / amax) */
+    float cfl_visc;          /* dt <= cfl_visc h^2 rho0 / mu */
+    float dt_max;            /* user cap on the step (s); 0 = none */
+    float density_limit;     /* blow-up when rho > density_limit * rho0 */
+    float damping;           /* velocity relaxation rate (1/s), for settling; 0 = none */
+} sph_params;
+
+/* Defaults for spacing s: h = 2 s, water (rho0 1000, Tait gamma 7), ideal EOS, c = 20 m/s,
+ * clamp on, viscosity from alpha = 0.08 (mu = rho0 alpha h c / 8), sigma 0.0728,
+ * g = (0, -9.81, 0), restitution 0.1, friction 0.1, skin 0.2 h, CFL 0.4 / 0.25 / 0.125. */
+void sph_params_default(sph_params *p, float spacing);
+/* The viscosity for a dimensionless alpha: rho0 alpha h c / 8. */
+float sph_params_viscosity_from_alpha(const sph_params *p, float alpha);
+/* 0, or -EINVAL naming nothing: every field finite and in range. */
+int sph_params_check(const sph_params *p);
+
+typedef struct sph_world_def {
+    sph_params params;
+    sph_box tank;
+    const sph_obstacle *obstacles;
+    uint32_t obstacle_count;
+    const float *positions;  /* 3 n floats */
+    const float *velocities; /* 3 n floats, or NULL for rest */
+    uint32_t count;
+    int threads; /* >= 1 */
+    sph_nb_kind neighbors;
+} sph_world_def;
+
+typedef enum sph_blowup_kind {
+    SPH_BLOWUP_NONE = 0,
+    SPH_BLOWUP_NONFINITE = 1, /* NaN or Inf in a position or velocity */
+    SPH_BLOWUP_OUTSIDE = 2,   /* a particle outside the tank */
+    SPH_BLOWUP_DENSITY = 3,   /* density beyond density_limit * rho0 */
+} sph_blowup_kind;
+
+typedef struct sph_blowup {
+    sph_blowup_kind kind;
+    uint64_t step;     /* the step that found it */
+    uint32_t particle; /* the lowest index affected */
+    float value;       /* the offending value (density, coordinate) */
+    float pos[3];
+} sph_blowup;
+
+const char *sph_blowup_name(sph_blowup_kind k);
+
+/* Seconds spent per phase, summed over steps: wall clock, and the CPU time of the calling
+ * thread (which does its 1/T share of every phase), immune to being descheduled on a
+ * loaded machine. */
+typedef struct sph_timing {
+    double neighbors, density, forces, integrate;
+    double cpu_neighbors, cpu_density, cpu_forces, cpu_integrate;
+    uint64_t rebuilds;
+} sph_timing;
+
+enum sph_error {
+    SPH_E_BLOWUP = -3001, /* the state blew up: see the sph_blowup */
+    SPH_E_PARAM = -3002,  /* a parameter or the def is invalid */
+};
+const char *sph_strerror(int err);
+
+typedef struct sph_world {
+    uint32_t n;
+    float *x, *v, *a; /* 3 n each */
+    float *rho, *p;   /* n each */
+    sph_params params;
+    sph_kernels kern;
+    sph_box tank;
+    sph_obstacle *obstacles;
+    uint32_t obstacle_count;
+    uint64_t step;
+    double time;
+    float last_dt;       /* the step just taken */
+    float last_dt_cfl;   /* the CFL bound it was checked against */
+    uint64_t dt_clamped; /* steps where dt_max exceeded the CFL bound */
+    sph_timing timing;
+    float grad_correction; /* the spiky gradient's lattice renormalisation (sph.c) */
+    /* private */
+    sph_pool *pool;
+    sph_nsearch *search;
+    sph_nlist nlist;
+    float *x_build; /* positions at the last list build */
+    int need_rebuild;
+    void *scratch;
+} sph_world;
+
+int sph_world_create(sph_world **out, const sph_world_def *def);
+void sph_world_destroy(sph_world *w); /* NULL is a no-op */
+
+/* One step. Returns 0, or SPH_E_BLOWUP with *bu filled (bu may be NULL); after a blow-up the
+ * state is not meaningful and the caller stops (or repairs it). */
+int sph_world_step(sph_world *w, sph_blowup *bu);
+/* Checks the state as it is (finite, inside the tank) without stepping. */
+int sph_world_check(const sph_world *w, sph_blowup *bu);
+/* Forces a neighbour-list rebuild at the next step (after the caller moved particles). */
+void sph_world_invalidate(sph_world *w);
+/* Recomputes densities and pressures for the current positions (builds lists). */
+int sph_world_update_density(sph_world *w);
+
+/* Mass-weighted sums, for tests and stats. */
+void sph_world_momentum(const sph_world *w, double out[3]);
+double sph_world_kinetic_energy(const sph_world *w);
+float sph_world_max_speed(const sph_world *w);
+
+/* Collision of one particle with the tank and the obstacles (collide.c): moves x inside the
+ * free space and reflects v with restitution and friction. The tank is applied last, so the
+ * result always lies inside the tank (for finite x). */
+void sph_collide(const sph_box *tank, const sph_obstacle *obs, uint32_t nobs, float restitution,
+                 float friction, float x[3], float v[3]);
+int sph_point_in_obstacle(const sph_obstacle *o, const float x[3]);
+
+/* The CFL step bound (timestep.c). */
+float sph_dt_cfl(const sph_params *p, float vmax, float amax);
+
+#endif

@@ -1,0 +1,148 @@
+/* test_core_camera: the camera convention (camera.h): rays through pixel centres, an
+ * orthonormal basis, matrices that project the look-at point to the image centre and bring
+ * eye + t d for pixel (i, j) back to pixel (i, j), and the default framing. */
+#include "camera.h"
+#include "check.h"
+
+#include <math.h>
+#include <string.h>
+
+static void mat_apply(const float m[16], const double p[4], double o[4])
+{
+    for (int r = 0; r < 4; r++)
+        o[r] =
+            m[0 * 4 + r] * p[0] + m[1 * 4 + r] * p[1] + m[2 * 4 + r] * p[2] + m[3 * 4 + r] * p[3];
+}
+
+/* World point to pixel coordinates via proj * view (NDC y up, row 0 at the top). */
+static void project(const rc_camera *c, const double x[3], double *px, double *py)
+{
+    float view[16], proj[16];
+    rc_camera_matrices(c, view, proj);
+    double p[4] = {x[0], x[1], x[2], 1.0}, v[4], q[4];
+    mat_apply(view, p, v);
+    mat_apply(proj, v, q);
+    *px = (q[0] / q[3] + 1.0) * 0.5 * c->width;
+    *py = (1.0 - q[1] / q[3]) * 0.5 * c->height;
+}
+
+static double dot(const double a[3], const double b[3])
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+static void check_camera(const rc_camera *c)
+{
+    double f[3], r[3], u[3];
+    rc_camera_basis(c, f, r, u);
+    CHECK_NEAR(dot(f, f), 1.0, 1e-12);
+    CHECK_NEAR(dot(r, r), 1.0, 1e-12);
+    CHECK_NEAR(dot(u, u), 1.0, 1e-12);
+    CHECK_NEAR(dot(f, r), 0.0, 1e-12);
+    CHECK_NEAR(dot(f, u), 0.0, 1e-12);
+    CHECK_NEAR(dot(r, u), 0.0, 1e-12);
+    /* right-handed: r x u = -f (OpenGL: camera looks down -z) */
+    double cx = r[1] * u[2] - r[2] * u[1], cy = r[2] * u[0] - r[0] * u[2],
+           cz = r[0] * u[1] - r[1] * u[0];
+    CHECK_NEAR(cx, -f[0], 1e-12);
+    CHECK_NEAR(cy, -f[1], 1e-12);
+    CHECK_NEAR(cz, -f[2], 1e-12);
+
+    double px, py;
+    project(c, c->at, &px, &py);
+    CHECK_NEAR(px, 0.5 * c->width, 1e-3);
+    CHECK_NEAR(py, 0.5 * c->height, 1e-3);
+
+    /* the centre ray (image centre) is the forward axis */
+    double o[3], d[3];
+    rc_camera_ray(c, 0.5 * c->width, 0.5 * c->height, o, d);
+    CHECK_NEAR(dot(d, f), 1.0, 1e-12);
+
+    /* every pixel's centre ray comes back to that pixel through the matrices, and the
+     * vertical angle between the top and bottom edge rays is the fov */
+    int step = c->width / 7 > 0 ? c->width / 7 : 1;
+    for (int j = 0; j < c->height; j += step)
+        for (int i = 0; i < c->width; i += step) {
+            rc_camera_ray(c, i + 0.5, j + 0.5, o, d);
+            CHECK_NEAR(dot(d, d), 1.0, 1e-12);
+            CHECK(o[0] == c->eye[0] && o[1] == c->eye[1] && o[2] == c->eye[2], "origin at eye");
+            for (double t = 0.5; t < 10.0; t *= 3.0) {
+                double x[3] = {o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2]};
+                project(c, x, &px, &py);
+                CHECK(fabs(px - (i + 0.5)) < 1e-3 && fabs(py - (j + 0.5)) < 1e-3,
+                      "pixel (%d,%d) t=%g projects to (%g,%g)", i, j, t, px, py);
+            }
+        }
+    double o2[3], d2[3];
+    rc_camera_ray(c, 0.5 * c->width, 0.0, o, d);
+    rc_camera_ray(c, 0.5 * c->width, c->height, o2, d2);
+    CHECK_NEAR(acos(dot(d, d2)) * 180.0 / M_PI, c->fov_deg, 1e-9);
+    /* row 0 is at the top: its ray points more along up than the bottom row's */
+    CHECK(dot(d, u) > dot(d2, u), "top row looks up: %g vs %g", dot(d, u), dot(d2, u));
+    rc_camera_ray(c, 0.0, 0.5 * c->height, o, d);
+    CHECK(dot(d, r) < 0.0, "column 0 is on the left: d.r = %g", dot(d, r));
+}
+
+int main(int argc, char **argv)
+{
+    if (argc > 1 && strcmp(argv[1], "--help") == 0) {
+        printf("usage: test_core_camera\n");
+        return 0;
+    }
+    rc_camera c = {.eye = {0.3, 0.8, 3.2},
+                   .at = {0.1, -0.2, 0.0},
+                   .up = {0, 1, 0},
+                   .fov_deg = 40.0,
+                   .width = 320,
+                   .height = 200,
+                   .znear = 0.1,
+                   .zfar = 20.0};
+    check_camera(&c);
+    rc_camera c2 = {.eye = {-4, 2, -1},
+                    .at = {1, 1, 1},
+                    .up = {0.2, 0.1, 1},
+                    .fov_deg = 65.0,
+                    .width = 97,
+                    .height = 161,
+                    .znear = 0.5,
+                    .zfar = 50.0};
+    check_camera(&c2);
+    /* up parallel to the view direction still gives a valid basis */
+    rc_camera c3 = {.eye = {0, 5, 0},
+                    .at = {0, 0, 0},
+                    .up = {0, 1, 0},
+                    .fov_deg = 30.0,
+                    .width = 64,
+                    .height = 64,
+                    .znear = 0.1,
+                    .zfar = 20.0};
+    check_camera(&c3);
+
+    /* default framing: the bounds' sphere lies inside the view and inside [znear, zfar] */
+    rc_camera fr = {.width = 256, .height = 128};
+    float lo[3] = {-1.0f, -0.5f, 2.0f}, hi[3] = {3.0f, 1.5f, 2.5f};
+    rc_camera_frame_bounds(&fr, lo, hi);
+    CHECK_NEAR(fr.fov_deg, 40.0, 0.0);
+    check_camera(&fr);
+    double cen[3] = {1.0, 0.5, 2.25}, rad = sqrt(4.0 + 1.0 + 0.0625);
+    for (int k = 0; k < 3; k++)
+        CHECK_NEAR(fr.at[k], cen[k], 1e-6);
+    double f[3], r[3], u[3];
+    rc_camera_basis(&fr, f, r, u);
+    double ec[3] = {cen[0] - fr.eye[0], cen[1] - fr.eye[1], cen[2] - fr.eye[2]};
+    double dist = sqrt(dot(ec, ec));
+    CHECK(dist * sin(20.0 * M_PI / 180.0) >= rad, "sphere fits the vertical fov: %g", dist);
+    CHECK(fr.znear > 0.0 && fr.znear <= dist - rad, "znear %g before the sphere %g", fr.znear,
+          dist - rad);
+    CHECK(fr.zfar >= dist + rad, "zfar %g behind the sphere %g", fr.zfar, dist + rad);
+    CHECK(fr.eye[1] > cen[1], "eye above the centre");
+
+    double v[3];
+    CHECK(rc_parse_vec3("1,-2.5,3e1", v) == 0 && v[0] == 1.0 && v[1] == -2.5 && v[2] == 30.0,
+          "parse 1,-2.5,3e1");
+    CHECK(rc_parse_vec3("1,2", v) != 0, "two numbers rejected");
+    CHECK(rc_parse_vec3("1,2,3,4", v) != 0, "four numbers rejected");
+    CHECK(rc_parse_vec3("1,x,3", v) != 0, "non-number rejected");
+    CHECK(rc_parse_vec3("1,nan,3", v) != 0, "nan rejected");
+    return test_finish("test_core_camera");
+}

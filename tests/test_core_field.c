@@ -1,0 +1,163 @@
+/* test_core_field: the double-precision field (field.h): kernel values, gradients against
+ * central differences, two nodes' closed-form values, the cell list giving the full sum, and
+ * the containment property {S^ >= T} ⊂ ∪ B(p_i, rho_i) on random scenes. */
+#include "check.h"
+#include "field.h"
+#include "scene.h"
+
+#include <math.h>
+#include <stdint.h>
+#include <string.h>
+
+static uint64_t rng = 0x9E3779B97F4A7C15ull;
+static double urand(void) /* [0, 1) */
+{
+    rng ^= rng << 13;
+    rng ^= rng >> 7;
+    rng ^= rng << 17;
+    return (double)(rng >> 11) * (1.0 / 9007199254740992.0);
+}
+
+static void random_scene(rc_scene *s, int n, double spread, int vary)
+{
+    rc_scene_clear(s);
+    for (int i = 0; i < n; i++) {
+        double R = vary ? 0.2 + 0.6 * urand() : 0.45;
+        double st = vary ? 0.5 + 1.5 * urand() : 1.0;
+        rc_scene_add(s, (float)(spread * (2 * urand() - 1)), (float)(spread * (2 * urand() - 1)),
+                     (float)(spread * (2 * urand() - 1)), (float)R, (float)st, 0.0f);
+    }
+}
+
+int main(int argc, char **argv)
+{
+    if (argc > 1 && strcmp(argv[1], "--help") == 0) {
+        printf("usage: test_core_field\n");
+        return 0;
+    }
+    /* kernel */
+    CHECK_NEAR(rc_kernel(0.0, 2.0, 1.5), 1.5, 0.0);
+    CHECK_NEAR(rc_kernel(1.0, 2.0, 1.0), 0.5625, 1e-15); /* (1 - 1/4)^2 */
+    CHECK_NEAR(rc_kernel(4.0, 2.0, 1.0), 0.0, 0.0);
+    CHECK_NEAR(rc_kernel(5.0, 2.0, 1.0), 0.0, 0.0);
+    CHECK_NEAR(rc_iso_radius(1.0, 1.0, 0.25), sqrt(0.5), 1e-15);
+    CHECK_NEAR(rc_iso_radius(1.0, 1.0, 1.0), 0.0, 0.0);
+
+    /* two nodes on the x axis at -a and +a, R = 1, s = 1: closed forms on the axis and on the
+     * perpendicular bisector */
+    rc_scene *s = rc_scene_create();
+    double a = 0.25; /* exact in float, as the nodes store it */
+    rc_scene_add(s, (float)-a, 0, 0, 1.0f, 1.0f, 0);
+    rc_scene_add(s, (float)a, 0, 0, 1.0f, 1.0f, 0);
+    for (double x = -1.4; x <= 1.4; x += 0.01) {
+        double k1 = fabs(x + a) < 1 ? pow(1 - (x + a) * (x + a), 2) : 0;
+        double k2 = fabs(x - a) < 1 ? pow(1 - (x - a) * (x - a), 2) : 0;
+        double p[3] = {x, 0, 0};
+        double cl = rc_field_eval(s->nodes, 2, RC_FIELD_CLASSIC, p, NULL);
+        double bo = rc_field_eval(s->nodes, 2, RC_FIELD_BOUNDED, p, NULL);
+        CHECK_NEAR(cl, k1 + k2, 1e-14);
+        CHECK_NEAR(bo, k1 + k2 > 0 ? (k1 * k1 + k2 * k2) / (k1 + k2) : 0.0, 1e-14);
+    }
+    for (double y = 0; y < 1.0; y += 0.05) {
+        /* on the bisector K1 = K2 = k: bounded S^ = k (a lone node's value), classic 2k */
+        double k = pow(1 - (a * a + y * y), 2);
+        double p[3] = {0, y, 0};
+        CHECK_NEAR(rc_field_eval(s->nodes, 2, RC_FIELD_BOUNDED, p, NULL), k, 1e-14);
+        CHECK_NEAR(rc_field_eval(s->nodes, 2, RC_FIELD_CLASSIC, p, NULL), 2 * k, 1e-14);
+    }
+
+    /* gradients against central differences; the cell list against the full sum */
+    int grad_bad = 0, grid_bad = 0, checked = 0;
+    double worst_grad = 0, worst_grid = 0;
+    for (int sc = 0; sc < 40; sc++) {
+        random_scene(s, 30, 1.0, 1);
+        rc_grid *g = rc_grid_create(s->nodes, s->count, 0.0);
+        for (int q = 0; q < 500; q++) {
+            double p[3] = {1.6 * (2 * urand() - 1), 1.6 * (2 * urand() - 1),
+                           1.6 * (2 * urand() - 1)};
+            for (int kind = 0; kind < 2; kind++) {
+                double gr[3], gg[3];
+                double v = rc_field_eval(s->nodes, s->count, (rc_field)kind, p, gr);
+                double vg = rc_grid_eval(g, (rc_field)kind, p, gg);
+                double e = fabs(v - vg);
+                for (int k = 0; k < 3; k++)
+                    e = fmax(e, fabs(gr[k] - gg[k]));
+                worst_grid = fmax(worst_grid, e);
+                grid_bad += e > 1e-12;
+                if (v <= 0.0)
+                    continue;
+                const double hstep = 1e-6;
+                for (int k = 0; k < 3; k++) {
+                    double pp[3] = {p[0], p[1], p[2]}, pm[3] = {p[0], p[1], p[2]};
+                    pp[k] += hstep;
+                    pm[k] -= hstep;
+                    double fd = (rc_field_eval(s->nodes, s->count, (rc_field)kind, pp, NULL) -
+                                 rc_field_eval(s->nodes, s->count, (rc_field)kind, pm, NULL)) /
+                                (2 * hstep);
+                    /* central difference error ~ h^2 f''' + eps/h: 1e-7 relative is ample
+                     * (kernels are C1 at the support edge, so allow that region more) */
+                    double err = fabs(fd - gr[k]) / (1.0 + fabs(gr[k]));
+                    worst_grad = fmax(worst_grad, err);
+                    grad_bad += err > 1e-5;
+                    checked++;
+                }
+            }
+        }
+        rc_grid_destroy(g);
+    }
+    CHECK(grid_bad == 0, "cell list equals the full sum: %d of %d points off, worst %g", grid_bad,
+          40 * 500 * 2, worst_grid);
+    CHECK(grad_bad == 0, "analytic gradient = central difference: %d of %d off, worst %g", grad_bad,
+          checked, worst_grad);
+    /* a grid with one node and a point far outside: zero */
+    {
+        rc_scene_clear(s);
+        rc_scene_add(s, 0, 0, 0, 1, 1, 0);
+        rc_grid *g = rc_grid_create(s->nodes, s->count, 0.0);
+        double far[3] = {5, 0, 0}, gg[3];
+        CHECK_NEAR(rc_grid_eval(g, RC_FIELD_CLASSIC, far, gg), 0.0, 0.0);
+        double nanp[3] = {NAN, 0, 0};
+        CHECK(rc_grid_eval(g, RC_FIELD_BOUNDED, nanp, NULL) == 0.0 ||
+                  isnan(rc_grid_eval(g, RC_FIELD_BOUNDED, nanp, NULL)),
+              "NaN point does not crash");
+        rc_grid_destroy(g);
+    }
+
+    /* containment: every point with S^ >= T lies inside some iso-ball. Points are drawn near
+     * nodes (where S^ >= T happens); scenes vary R, s, T and density. */
+    long inside_pts = 0, violations = 0, tried = 0;
+    for (int sc = 0; sc < 400; sc++) {
+        int n = 2 + (int)(urand() * 24);
+        random_scene(s, n, 0.2 + 0.8 * urand(), 1);
+        s->threshold = (float)(0.05 + 0.9 * urand() * 0.5);
+        for (int q = 0; q < 3000; q++) {
+            const rc_node *c = &s->nodes[(int)(urand() * n)];
+            double p[3] = {c->x + c->r * (2 * urand() - 1), c->y + c->r * (2 * urand() - 1),
+                           c->z + c->r * (2 * urand() - 1)};
+            tried++;
+            double v = rc_field_eval(s->nodes, s->count, RC_FIELD_BOUNDED, p, NULL);
+            if (v < s->threshold)
+                continue;
+            inside_pts++;
+            int in = 0;
+            for (uint32_t i = 0; i < s->count && !in; i++) {
+                const rc_node *m = &s->nodes[i];
+                double rho = rc_iso_radius(m->r, m->s, s->threshold);
+                double dx = p[0] - m->x, dy = p[1] - m->y, dz = p[2] - m->z;
+                in = dx * dx + dy * dy + dz * dz <= rho * rho;
+            }
+            if (!in) {
+                if (violations < 5)
+                    fprintf(stderr, "point (%g,%g,%g) S^=%g >= T=%g outside every iso-ball\n", p[0],
+                            p[1], p[2], v, s->threshold);
+                violations++;
+            }
+        }
+    }
+    printf("containment: %ld of %ld points had S^ >= T, %ld outside all iso-balls\n", inside_pts,
+           tried, violations);
+    CHECK(inside_pts > 100000, "enough points with S^ >= T tested: %ld", inside_pts);
+    CHECK(violations == 0, "containment holds: %ld violations", violations);
+    rc_scene_destroy(s);
+    return test_finish("test_core_field");
+}

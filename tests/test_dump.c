@@ -1,0 +1,444 @@
+/* test_dump: dumps round-trip; a dump cut at every byte offset yields exactly the complete
+ * frames before the cut; a flipped byte anywhere is detected and never yields a frame whose
+ * bytes differ from what was written; the index is used when valid, a corrupt index falls
+ * back to scanning, and messages name the offset of the damage. */
+#include "check.h"
+#include "dump.h"
+
+#include <errno.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#define NF 5
+
+static unsigned char *wire[NF];
+static size_t wire_len[NF];
+static char dir[256];
+
+static void make_frames(void)
+{
+    for (int k = 0; k < NF; k++) {
+        uint32_t n = 2 + (uint32_t)k % 3;
+        frame *f = frame_create(n);
+        f->hdr.seq = 100 + 2 * (uint64_t)k; /* gaps, as a recorder that skipped would write */
+        f->hdr.step = 10 * (uint64_t)k;
+        f->hdr.time = 0.01 * k;
+        f->hdr.node_count = n;
+        f->hdr.threshold = 0.3f;
+        f->hdr.radius = 0.25f;
+        if (k != 3) { /* one frame without the attribute */
+            f->hdr.flags = FRAME_FLAG_ATTR;
+            f->hdr.attr_kind = FRAME_ATTR_SPEED;
+        }
+        for (uint32_t i = 0; i < n; i++) {
+            f->nodes[i] = (frame_node){(float)k + 0.1f * (float)i, 0.5f, -0.25f * (float)i, 0.25f};
+            f->attr[i] = (float)(k * 10 + (int)i);
+        }
+        frame_compute_bounds(f);
+        wire_len[k] = frame_wire_size(n, f->hdr.flags & FRAME_FLAG_ATTR);
+        wire[k] = malloc(wire_len[k]);
+        CHECK(frame_encode(f, wire[k], wire_len[k]) == (long)wire_len[k], "encode frame %d", k);
+        frame_destroy(f);
+    }
+}
+
+static void fill_meta(dump_meta *m)
+{
+    memset(m, 0, sizeof *m);
+    m->frame_version = FRAME_VERSION;
+    m->ring_abi = 1;
+    snprintf(m->producer, sizeof m->producer, "test_dump");
+    snprintf(m->scene, sizeof m->scene, "five-frames");
+    m->threshold = 0.3f;
+    m->radius = 0.25f;
+    snprintf(m->params, sizeof m->params, "rate=60\nseed=7\n");
+}
+
+static unsigned char *slurp(const char *path, size_t *len)
+{
+    FILE *fp = fopen(path, "rb");
+    if (!fp)
+        return NULL;
+    fseek(fp, 0, SEEK_END);
+    long n = ftell(fp);
+    fseek(fp, 0, SEEK_SET);
+    unsigned char *b = malloc(n > 0 ? (size_t)n : 1);
+    size_t got = fread(b, 1, (size_t)n, fp);
+    fclose(fp);
+    *len = got;
+    return b;
+}
+
+static void spit(const char *path, const void *b, size_t len)
+{
+    FILE *fp = fopen(path, "wb");
+    CHECK(fp && fwrite(b, 1, len, fp) == len, "cannot write %s", path);
+    if (fp)
+        fclose(fp);
+}
+
+/* Frame k of r must be exactly wire[k], through both the raw and the decoding call. Returns
+ * 0 when it was, 1 when the reader refused it (with a message naming an offset); a frame
+ * returned with other bytes is a failure. */
+static int frame_matches(dump_reader *r, uint64_t k, const char *ctx)
+{
+    const void *raw;
+    size_t len;
+    int rc = dump_reader_frame_raw(r, k, &raw, &len);
+    if (rc) {
+        CHECK(strstr(dump_reader_error(r), "offset") != NULL,
+              "%s: frame %llu refused (%s) but the message names no offset: '%s'", ctx,
+              (unsigned long long)k, dump_strerror(rc), dump_reader_error(r));
+        return 1;
+    }
+    CHECK(len == wire_len[k] && memcmp(raw, wire[k], len) == 0,
+          "%s: frame %llu returned with bytes that differ from what was written", ctx,
+          (unsigned long long)k);
+    frame *f = frame_create(1);
+    rc = dump_reader_frame(r, k, f);
+    CHECK(rc == 0, "%s: raw frame %llu readable but decode failed: %s", ctx, (unsigned long long)k,
+          dump_strerror(rc));
+    if (!rc) {
+        unsigned char buf[1024];
+        long n = frame_encode(f, buf, sizeof buf);
+        CHECK(n == (long)wire_len[k] && memcmp(buf, wire[k], wire_len[k]) == 0,
+              "%s: decoded frame %llu differs from what was written", ctx, (unsigned long long)k);
+    }
+    frame_destroy(f);
+    return 0;
+}
+
+static void write_dump(const char *path, int close_it)
+{
+    dump_meta m;
+    fill_meta(&m);
+    dump_writer *w = NULL;
+    int rc = dump_writer_open(&w, path, &m);
+    CHECK(rc == 0, "dump_writer_open %s: %s", path, dump_strerror(rc));
+    if (rc)
+        return;
+    for (int k = 0; k < NF; k++) {
+        frame_header h;
+        frame_decode_header(&h, wire[k], wire_len[k]);
+        rc = dump_writer_append(w, wire[k], wire_len[k], h.seq, h.time);
+        CHECK(rc == 0, "append frame %d: %s", k, dump_strerror(rc));
+    }
+    CHECK(dump_writer_count(w) == NF, "writer count: expected %d, got %llu", NF,
+          (unsigned long long)dump_writer_count(w));
+    if (close_it) {
+        rc = dump_writer_close(w);
+        CHECK(rc == 0, "dump_writer_close: %s", dump_strerror(rc));
+    } else {
+        /* A crashed writer: the frames must be there already (no user-space buffer). */
+        dump_reader *r = NULL;
+        rc = dump_reader_open(&r, path);
+        CHECK(rc == 0 && dump_reader_count(r) == NF && !dump_reader_indexed(r),
+              "dump of a live writer: expected %d frames, no index; got rc %d, %llu frames", NF, rc,
+              r ? (unsigned long long)dump_reader_count(r) : 0ull);
+        dump_reader_destroy(r);
+        dump_writer_close(w);
+    }
+}
+
+static uint64_t frame_end[NF]; /* offset just past frame k's record */
+static uint64_t first_frame, index_off;
+
+static void test_round_trip(const char *path)
+{
+    write_dump(path, 0);
+    write_dump(path, 1);
+    dump_reader *r = NULL;
+    int rc = dump_reader_open(&r, path);
+    CHECK(rc == 0, "open clean dump: %s", dump_strerror(rc));
+    if (rc)
+        return;
+    CHECK(dump_reader_count(r) == NF, "count: expected %d, got %llu", NF,
+          (unsigned long long)dump_reader_count(r));
+    CHECK(dump_reader_indexed(r) == 1, "clean dump not opened through its index");
+    CHECK(dump_reader_error(r)[0] == 0, "clean dump reports damage: '%s'", dump_reader_error(r));
+    const dump_meta *m = dump_reader_meta(r);
+    dump_meta want;
+    fill_meta(&want);
+    CHECK(m->frame_version == FRAME_VERSION && m->ring_abi == 1 &&
+              strcmp(m->producer, want.producer) == 0 && strcmp(m->scene, want.scene) == 0 &&
+              m->threshold == want.threshold && m->radius == want.radius &&
+              strcmp(m->params, want.params) == 0,
+          "meta differs after round trip (producer '%s', scene '%s', params '%s')", m->producer,
+          m->scene, m->params);
+    for (uint64_t k = 0; k < NF; k++) {
+        CHECK(frame_matches(r, k, "clean") == 0, "clean frame %llu refused: %s",
+              (unsigned long long)k, dump_reader_error(r));
+        uint64_t seq;
+        double t;
+        size_t sz;
+        CHECK(dump_reader_frame_info(r, k, &seq, &t) == 0 && seq == 100 + 2 * k &&
+                  t == 0.01 * (double)k,
+              "frame_info %llu: expected seq %llu time %g", (unsigned long long)k,
+              (unsigned long long)(100 + 2 * k), 0.01 * (double)k);
+        CHECK(dump_reader_frame_size(r, k, &sz) == 0 && sz == wire_len[k],
+              "frame_size %llu: expected %zu", (unsigned long long)k, wire_len[k]);
+        uint64_t off = dump_reader_frame_offset(r, k);
+        frame_end[k] = off + 13 + wire_len[k];
+        if (k == 0)
+            first_frame = off;
+        else
+            CHECK(off == frame_end[k - 1], "frame %llu at %llu, expected right after the last",
+                  (unsigned long long)k, (unsigned long long)off);
+    }
+    index_off = frame_end[NF - 1];
+    CHECK(first_frame == 8 + 13 + 1168, "first frame at %llu, expected after the header record",
+          (unsigned long long)first_frame);
+    frame *f = frame_create(1);
+    CHECK(dump_reader_frame(r, NF, f) == DUMP_E_RANGE, "frame %d beyond the end not RANGE", NF);
+    CHECK(strstr(dump_reader_error(r), "range") != NULL, "range error message: '%s'",
+          dump_reader_error(r));
+    CHECK(dump_reader_frame_info(r, NF, NULL, NULL) == DUMP_E_RANGE, "frame_info beyond end");
+    frame_destroy(f);
+    dump_reader_destroy(r);
+}
+
+static void test_writer_rejects(const char *path)
+{
+    dump_meta m;
+    fill_meta(&m);
+    dump_writer *w = NULL;
+    CHECK(dump_writer_open(&w, path, &m) == 0, "open writer");
+    if (!w)
+        return;
+    frame_header h;
+    frame_decode_header(&h, wire[0], wire_len[0]);
+    unsigned char bad[1024];
+    memcpy(bad, wire[0], wire_len[0]);
+    float nan = NAN;
+    memcpy(bad + FRAME_HEADER_SIZE, &nan, 4);
+    int rc = dump_writer_append(w, bad, wire_len[0], h.seq, h.time);
+    CHECK(rc == DUMP_E_FRAME, "append of a frame with NaN: expected DUMP_E_FRAME, got %d", rc);
+    rc = dump_writer_append(w, wire[0], wire_len[0] - 1, h.seq, h.time);
+    CHECK(rc == DUMP_E_FRAME, "append of a short frame: expected DUMP_E_FRAME, got %d", rc);
+    rc = dump_writer_append(w, wire[0], wire_len[0], h.seq + 1, h.time);
+    CHECK(rc == -EINVAL, "append with a seq not the frame's: expected -EINVAL, got %d", rc);
+    CHECK(dump_writer_count(w) == 0, "rejected appends counted: %llu",
+          (unsigned long long)dump_writer_count(w));
+    frame *f = frame_create(4);
+    f->hdr.node_count = 1;
+    f->nodes[0] = (frame_node){0, 0, 0, 1};
+    f->hdr.seq = 9;
+    CHECK(dump_writer_append_frame(w, f) == 0, "append_frame of a valid frame");
+    f->nodes[0].r = -1;
+    CHECK(dump_writer_append_frame(w, f) == DUMP_E_FRAME, "append_frame of a negative radius");
+    frame_destroy(f);
+    CHECK(dump_writer_close(w) == 0, "close after rejected appends");
+    dump_reader *r = NULL;
+    CHECK(dump_reader_open(&r, path) == 0 && dump_reader_count(r) == 1 && dump_reader_indexed(r),
+          "dump after rejected appends: expected 1 indexed frame");
+    dump_reader_destroy(r);
+    CHECK(dump_writer_close(NULL) == 0, "close(NULL) not a no-op");
+
+    /* An empty dump is a valid, indexed dump with no frames. */
+    CHECK(dump_writer_open(&w, path, &m) == 0 && dump_writer_close(w) == 0, "empty dump");
+    CHECK(dump_reader_open(&r, path) == 0 && dump_reader_count(r) == 0 && dump_reader_indexed(r),
+          "empty dump: expected 0 indexed frames");
+    dump_reader_destroy(r);
+    CHECK(dump_writer_open(&w, "/nonexistent-dir/x.bcd", &m) == -ENOENT && w == NULL,
+          "writer on a missing directory: expected -ENOENT");
+    CHECK(dump_reader_open(&r, "/nonexistent-dir/x.bcd") == -ENOENT && r == NULL,
+          "reader on a missing file: expected -ENOENT");
+}
+
+/* Opens the first len bytes of buf, from memory or through a file. */
+static int open_cut(dump_reader **r, const unsigned char *buf, size_t len, int via_file)
+{
+    if (!via_file)
+        return dump_reader_open_mem(r, buf, len);
+    char p[300];
+    snprintf(p, sizeof p, "%s/cut.bcd", dir);
+    /* A fresh file each time: truncating and rewriting one makes ext4 flush it on close. */
+    unlink(p);
+    spit(p, buf, len);
+    return dump_reader_open(r, p);
+}
+
+static void test_truncation(const unsigned char *buf, size_t size, int via_file)
+{
+    const char *ctx = via_file ? "file cut" : "memory cut";
+    int bad = 0;
+    for (size_t c = 0; c <= size && bad < 5; c++) {
+        dump_reader *r = NULL;
+        int rc = open_cut(&r, buf, c, via_file);
+        if (c < first_frame) {
+            if (rc == 0)
+                bad++;
+            CHECK(rc != 0, "%s at %zu (inside the header) opened", ctx, c);
+            dump_reader_destroy(r);
+            continue;
+        }
+        if (rc != 0) {
+            bad++;
+            CHECK(rc == 0, "%s at %zu: open failed: %s", ctx, c, dump_strerror(rc));
+            continue;
+        }
+        uint64_t want = 0;
+        while (want < NF && frame_end[want] <= c)
+            want++;
+        uint64_t got = dump_reader_count(r);
+        if (got != want)
+            bad++;
+        CHECK(got == want, "%s at %zu: expected %llu complete frames, got %llu", ctx, c,
+              (unsigned long long)want, (unsigned long long)got);
+        int boundary = c == first_frame || c == size;
+        for (int k = 0; k < NF; k++)
+            boundary |= c == frame_end[k];
+        if (!boundary)
+            CHECK(strstr(dump_reader_error(r), "offset") != NULL,
+                  "%s at %zu: damage not reported with an offset: '%s'", ctx, c,
+                  dump_reader_error(r));
+        CHECK(dump_reader_indexed(r) == (c == size), "%s at %zu: indexed %d", ctx, c,
+              dump_reader_indexed(r));
+        for (uint64_t k = 0; k < got && k < NF; k++)
+            if (frame_matches(r, k, ctx)) {
+                bad++;
+                CHECK(0, "%s at %zu: complete frame %llu refused: %s", ctx, c,
+                      (unsigned long long)k, dump_reader_error(r));
+            }
+        dump_reader_destroy(r);
+    }
+}
+
+static void test_flips(const unsigned char *buf, size_t size)
+{
+    static const unsigned char masks[3] = {0x01, 0x80, 0xff};
+    unsigned char *w = malloc(size);
+    int undetected = 0;
+    for (size_t i = 0; i < size; i++)
+        for (int mi = 0; mi < 3; mi++) {
+            memcpy(w, buf, size);
+            w[i] ^= masks[mi];
+            dump_reader *r = NULL;
+            int rc = dump_reader_open_mem(&r, w, size);
+            if (rc) {
+                CHECK(i < first_frame,
+                      "flip at %zu (mask %02x) after the header made open fail: %s", i, masks[mi],
+                      dump_strerror(rc));
+                continue;
+            }
+            CHECK(i >= first_frame, "flip at %zu inside the header not detected", i);
+            uint64_t got = dump_reader_count(r);
+            CHECK(got <= NF, "flip at %zu: %llu frames, more than written", i,
+                  (unsigned long long)got);
+            int detected = got < NF || strstr(dump_reader_error(r), "offset") != NULL;
+            for (uint64_t k = 0; k < got && k < NF; k++)
+                detected |= frame_matches(r, k, "flip");
+            if (!detected && undetected++ < 5)
+                CHECK(detected, "flip at %zu (mask %02x) not detected: %llu frames, all intact", i,
+                      masks[mi], (unsigned long long)got);
+            dump_reader_destroy(r);
+        }
+    CHECK(undetected == 0, "%d undetected flips", undetected);
+    free(w);
+}
+
+static void test_index_use(const unsigned char *buf, size_t size)
+{
+    unsigned char *w = malloc(size);
+    char want[64];
+    dump_reader *r = NULL;
+
+    /* A bad CRC inside frame 2's payload. With the index all five frames are listed (a scan
+     * would stop at frame 2), and reading frame 2 fails naming its offset. */
+    uint64_t f2 = frame_end[1];
+    memcpy(w, buf, size);
+    w[f2 + 13 + 40] ^= 0x04;
+    CHECK(dump_reader_open_mem(&r, w, size) == 0, "open with a damaged frame payload");
+    if (r) {
+        CHECK(dump_reader_indexed(r) && dump_reader_count(r) == NF,
+              "index not used: indexed %d, %llu frames (a scan would give 2)",
+              dump_reader_indexed(r), (unsigned long long)dump_reader_count(r));
+        frame *f = frame_create(1);
+        int rc = dump_reader_frame(r, 2, f);
+        snprintf(want, sizeof want, "offset %llu", (unsigned long long)f2);
+        CHECK(rc == DUMP_E_CORRUPT && strstr(dump_reader_error(r), want),
+              "damaged frame 2: expected CORRUPT naming '%s', got %d '%s'", want, rc,
+              dump_reader_error(r));
+        CHECK(dump_reader_frame(r, 3, f) == 0, "frame 3 after a damaged frame 2 unreadable");
+        frame_destroy(f);
+        dump_reader_destroy(r);
+    }
+
+    /* The same damage with the index cut off: the scan stops at frame 2 and says where. */
+    CHECK(dump_reader_open_mem(&r, w, index_off) == 0, "open unindexed damaged dump");
+    if (r) {
+        snprintf(want, sizeof want, "offset %llu", (unsigned long long)f2);
+        CHECK(!dump_reader_indexed(r) && dump_reader_count(r) == 2 &&
+                  strstr(dump_reader_error(r), want) && strstr(dump_reader_error(r), "corrupt"),
+              "scan over a damaged frame 2: expected 2 frames and a message naming '%s', got "
+              "%llu '%s'",
+              want, (unsigned long long)dump_reader_count(r), dump_reader_error(r));
+        dump_reader_destroy(r);
+    }
+
+    /* A corrupt index (an entry's offset changed): fall back to scanning, all frames. */
+    memcpy(w, buf, size);
+    w[index_off + 13 + 8 + 16] ^= 0x01;
+    CHECK(dump_reader_open_mem(&r, w, size) == 0, "open with a corrupt index");
+    if (r) {
+        snprintf(want, sizeof want, "offset %llu", (unsigned long long)index_off);
+        CHECK(!dump_reader_indexed(r) && dump_reader_count(r) == NF &&
+                  strstr(dump_reader_error(r), want),
+              "corrupt index: expected a scan of %d frames and a message naming '%s', got "
+              "indexed %d, %llu frames, '%s'",
+              NF, want, dump_reader_indexed(r), (unsigned long long)dump_reader_count(r),
+              dump_reader_error(r));
+        for (uint64_t k = 0; k < dump_reader_count(r) && k < NF; k++)
+            CHECK(frame_matches(r, k, "corrupt index") == 0, "frame %llu after fallback",
+                  (unsigned long long)k);
+        dump_reader_destroy(r);
+    }
+
+    /* Not a dump; another version. */
+    memcpy(w, buf, size);
+    w[0] = 'X';
+    CHECK(dump_reader_open_mem(&r, w, size) == DUMP_E_MAGIC, "bad magic not DUMP_E_MAGIC");
+    memcpy(w, buf, size);
+    w[7] = DUMP_VERSION + 1;
+    CHECK(dump_reader_open_mem(&r, w, size) == DUMP_E_VERSION, "bad version not DUMP_E_VERSION");
+    CHECK(dump_reader_open_mem(&r, w, 0) == DUMP_E_MAGIC, "empty buffer not DUMP_E_MAGIC");
+    free(w);
+}
+
+int main(void)
+{
+    const char *tmp = getenv("TMPDIR");
+    snprintf(dir, sizeof dir, "%s/test_dump.XXXXXX", tmp && *tmp ? tmp : "/tmp");
+    if (!mkdtemp(dir)) {
+        fprintf(stderr, "cannot create a temporary directory under %s\n", dir);
+        return 1;
+    }
+    char path[300];
+    snprintf(path, sizeof path, "%s/five.bcd", dir);
+    make_frames();
+    test_writer_rejects(path);
+    test_round_trip(path);
+    size_t size = 0;
+    unsigned char *buf = slurp(path, &size);
+    CHECK(buf && size == index_off + 13 + 8 + 24 * NF + 16,
+          "dump size %zu, expected frames + index + trailer = %llu", size,
+          (unsigned long long)(index_off + 13 + 8 + 24 * NF + 16));
+    if (buf && check_failures == 0) {
+        test_truncation(buf, size, 0);
+        test_truncation(buf, size, 1);
+        test_flips(buf, size);
+        test_index_use(buf, size);
+    }
+    free(buf);
+    char p[300];
+    snprintf(p, sizeof p, "%s/cut.bcd", dir);
+    unlink(p);
+    unlink(path);
+    rmdir(dir);
+    for (int k = 0; k < NF; k++)
+        free(wire[k]);
+    return test_finish("test_dump");
+}

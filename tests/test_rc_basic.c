@@ -1,0 +1,200 @@
+/* test_rc_basic.c: the GL ray caster on cases with a closed form, and bad input.
+ *
+ * A lone node renders as the sphere of radius rho = R sqrt(1 - sqrt(T/s)) (bounded field)
+ * or with the classic field the same sphere (S = K there too): the depth of every pixel
+ * matches the analytic ray-sphere distance to 1e-4 R, with either solver, and coverage
+ * matches except for pixels whose ray passes within 1e-3 R of the silhouette. Bad input
+ * (no nodes, coincident nodes, radii from 1e-4 to 1e3, the camera inside the fluid) gives
+ * no error, no crash and no NaN. Skips only where no GL context can be made.
+ */
+#include "check.h"
+#include "rc_test_util.h"
+
+#include <errno.h>
+
+#define W 128
+#define H 128
+
+static void check_sphere(rc_renderer *r, rc_field field, rc_solver solver, double R)
+{
+    rc_scene *s = rc_scene_create();
+    s->threshold = 0.3f;
+    s->field = field;
+    rc_scene_add(s, 0.1f * (float)R, -0.05f * (float)R, 0.0f, (float)R, 1.0f, 0.0f);
+    double rho = rc_iso_radius(R, 1.0, 0.3);
+    rc_camera c;
+    rct_camera(&c, s, W, H);
+    rc_opts o = rc_opts_default();
+    o.solver = solver;
+    float *depth, *normal;
+    uint8_t *mask;
+    rc_stats st;
+    int rc = rct_render_read(r, s, &c, &o, &st, &depth, &normal, &mask);
+    CHECK(rc == 0, "render: expected 0, got %d", rc);
+    long hits = 0, bad_cov = 0, bad_depth = 0, bad_normal = 0;
+    double emax = 0.0;
+    for (int j = 0; j < H; j++)
+        for (int i = 0; i < W; i++) {
+            double o3[3], d[3];
+            rc_camera_ray(&c, i + 0.5, j + 0.5, o3, d);
+            double p[3] = {s->nodes[0].x, s->nodes[0].y, s->nodes[0].z}, op[3];
+            for (int k = 0; k < 3; k++)
+                op[k] = p[k] - o3[k];
+            double tc = op[0] * d[0] + op[1] * d[1] + op[2] * d[2];
+            double b2 = op[0] * op[0] + op[1] * op[1] + op[2] * op[2] - tc * tc;
+            size_t px = (size_t)j * W + i;
+            int expect = b2 < rho * rho;
+            double miss = fabs(sqrt(b2) - rho);
+            if (expect != (mask[px] != 0)) {
+                if (miss > 1e-3 * R)
+                    bad_cov++;
+                continue;
+            }
+            if (!expect)
+                continue;
+            hits++;
+            double t = tc - sqrt(rho * rho - b2);
+            double e = fabs(depth[px] - t) / R;
+            emax = e > emax ? e : emax;
+            if (e > 1e-4)
+                bad_depth++;
+            double x[3], n[3], l = 0.0, dot = 0.0;
+            for (int k = 0; k < 3; k++) {
+                x[k] = o3[k] + t * d[k];
+                n[k] = (x[k] - p[k]) / rho;
+            }
+            for (int k = 0; k < 3; k++) {
+                dot += n[k] * normal[3 * px + k];
+                l += normal[3 * px + k] * normal[3 * px + k];
+            }
+            if (!(l > 0) || dot / sqrt(l) < cos(0.1 * M_PI / 180))
+                bad_normal++;
+        }
+    printf("sphere R=%g field=%d solver=%d: %ld hits, max depth error %.3g R, %lu frags\n", R,
+           field, solver, hits, emax, (unsigned long)st.fragments);
+    CHECK(hits > W * H / 50, "sphere covers too few pixels: %ld", hits);
+    CHECK(bad_cov == 0, "coverage: expected 0 mismatches away from the silhouette, got %ld",
+          bad_cov);
+    CHECK(bad_depth == 0, "depth: expected |t - t_sphere| <= 1e-4 R, %ld pixels beyond (max %g)",
+          bad_depth, emax);
+    CHECK(bad_normal == 0, "normal: expected within 0.1 deg of radial, %ld pixels beyond",
+          bad_normal);
+    free(depth);
+    free(normal);
+    free(mask);
+    rc_scene_destroy(s);
+}
+
+static long count_nan(const float *v, size_t n)
+{
+    long k = 0;
+    for (size_t i = 0; i < n; i++)
+        k += isnan(v[i]) || isinf(v[i]);
+    return k;
+}
+
+static void check_sane(rc_renderer *r, const rc_scene *s, const rc_camera *c, const char *what,
+                       long *hits)
+{
+    rc_sum sums[2] = {RC_SUM_EXACT, RC_SUM_BRUTE};
+    rc_solver solvers[2] = {RC_SOLVER_SAFE, RC_SOLVER_NEWTON};
+    for (int a = 0; a < 2; a++)
+        for (int b = 0; b < 2; b++) {
+            rc_opts o = rc_opts_default();
+            o.sum = sums[a];
+            o.solver = solvers[b];
+            float *depth, *normal;
+            uint8_t *mask;
+            int rc = rct_render_read(r, s, c, &o, NULL, &depth, &normal, &mask);
+            CHECK(rc == 0, "%s (sum %d solver %d): render expected 0, got %d", what, a, b, rc);
+            size_t np = (size_t)c->width * c->height;
+            long nan = count_nan(depth, np) + count_nan(normal, np * 3), h = 0;
+            for (size_t i = 0; i < np; i++)
+                h += mask[i] != 0;
+            CHECK(nan == 0, "%s (sum %d solver %d): expected no NaN/Inf, got %ld", what, a, b,
+                  nan);
+            if (a == 0 && b == 0 && hits)
+                *hits = h;
+            free(depth);
+            free(normal);
+            free(mask);
+        }
+}
+
+static void check_bad_input(rc_renderer *r)
+{
+    rc_scene *s = rc_scene_create();
+    rc_camera c;
+    memset(&c, 0, sizeof c);
+    c.width = 64;
+    c.height = 48;
+    c.fov_deg = 40;
+    c.eye[2] = 5;
+    c.up[1] = 1;
+    c.znear = 0.1;
+    c.zfar = 100;
+    long hits = -1;
+    check_sane(r, s, &c, "zero nodes", &hits);
+    CHECK(hits == 0, "zero nodes: expected no hit, got %ld", hits);
+
+    rc_scene_add(s, 0, 0, 0, 1.0f, 1.0f, 0);
+    check_sane(r, s, &c, "one node", &hits);
+    CHECK(hits > 0, "one node: expected hits");
+    for (int i = 0; i < 5; i++)
+        rc_scene_add(s, 0, 0, 0, 1.0f, 1.0f, 0);
+    check_sane(r, s, &c, "coincident nodes", &hits);
+    CHECK(hits > 0, "coincident nodes: expected hits");
+
+    rc_scene_clear(s);
+    const float radii[] = {1e-4f, 1e-3f, 1e-2f, 0.1f, 1.0f, 10.0f, 100.0f, 1000.0f};
+    for (int i = 0; i < 8; i++)
+        rc_scene_add(s, (float)(i - 4), 0.0f, 0.0f, radii[i], 1.0f, 0);
+    rct_camera(&c, s, 64, 48);
+    check_sane(r, s, &c, "radii 1e-4..1e3", &hits);
+    CHECK(hits > 0, "radii 1e-4..1e3: expected hits");
+
+    /* camera inside a fluid block */
+    rct_block(s, 8, 8, 8, 0.1, 7);
+    memset(&c, 0, sizeof c);
+    c.width = 64;
+    c.height = 48;
+    c.fov_deg = 60;
+    c.at[2] = -1;
+    c.up[1] = 1;
+    c.znear = 0.01;
+    c.zfar = 10;
+    check_sane(r, s, &c, "camera inside the fluid", NULL);
+
+    /* invalid arguments are refused */
+    rc_opts o = rc_opts_default();
+    o.iters = 0;
+    CHECK(rc_render(r, s, &c, &o, NULL) == -EINVAL, "iters 0 should be -EINVAL");
+    c.width = 0;
+    CHECK(rc_render(r, s, &c, NULL, NULL) == -EINVAL, "width 0 should be -EINVAL");
+    rc_scene_destroy(s);
+}
+
+int main(void)
+{
+    glctx *ctx = NULL;
+    char err[256];
+    if (rct_context(&ctx, W, H, err, sizeof err) != 0) {
+        char why[400];
+        snprintf(why, sizeof why, "no GL context can be made here: %s", err);
+        test_skip(why);
+    }
+    rc_renderer *r = NULL;
+    int rc = rc_renderer_create(&r, err, sizeof err);
+    CHECK(rc == 0, "rc_renderer_create: expected 0, got %d (%s)", rc, err);
+    if (rc)
+        return test_finish("test_rc_basic");
+    check_sphere(r, RC_FIELD_BOUNDED, RC_SOLVER_SAFE, 1.0);
+    check_sphere(r, RC_FIELD_BOUNDED, RC_SOLVER_NEWTON, 1.0);
+    check_sphere(r, RC_FIELD_CLASSIC, RC_SOLVER_SAFE, 1.0);
+    check_sphere(r, RC_FIELD_BOUNDED, RC_SOLVER_SAFE, 1e-3);
+    check_sphere(r, RC_FIELD_BOUNDED, RC_SOLVER_SAFE, 500.0);
+    check_bad_input(r);
+    rc_renderer_destroy(r);
+    glctx_destroy(ctx);
+    return test_finish("test_rc_basic");
+}

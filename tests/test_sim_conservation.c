@@ -1,0 +1,75 @@
+/* test_sim_conservation.c: mass and momentum.
+ *
+ *  - Momentum: a cube of fluid with random velocities, no gravity, no surface tension (the
+ *    colour-field force is not pairwise antisymmetric, so it is off here), in a tank far too
+ *    large to be touched. Pressure and viscosity forces are equal and opposite pair by pair,
+ *    so sum m v changes only by float rounding: the two halves of a pair are rounded
+ *    separately and v += a dt rounds each velocity to ~6e-8 of itself, a random walk of
+ *    ~2e-9 of sum m |v| per step for 1000 particles, ~3e-8 over 200 steps. The bound, 1e-6
+ *    of sum m |v|, is that rounding with a margin of 30; a one-sided force breaks it by
+ *    orders of magnitude.
+ *  - Mass: every particle of a violent run (a drop into a pool) is still there, inside the
+ *    tank and finite; the total mass n m is unchanged. */
+#include "check.h"
+#include "test_sim_util.h"
+
+static const char *cube_json =
+    "{\"tank\": {\"min\": [-10,-10,-10], \"max\": [10,10,10]},\n"
+    " \"fluid\": [{\"box\": {\"min\": [0,0,0], \"max\": [0.1, 0.1, 0.1]}}],\n"
+    " \"physics\": {\"gravity\": [0,0,0], \"surface_tension\": 0, \"sound_speed\": 10}}\n";
+
+static float *random_v;
+static void set_velocities(sph_world_def *def, void *ctx)
+{
+    uint64_t s = 12345;
+    random_v = malloc(3 * def->count * sizeof(float));
+    for (uint32_t i = 0; i < 3 * def->count; i++) {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        random_v[i] = (float)((double)(s >> 11) / 9007199254740992.0 - 0.5);
+    }
+    def->velocities = random_v;
+}
+
+int main(void)
+{
+    sph_world *w = sim_world_from_json(cube_json, 1000, 1, 2, SPH_NB_FLANN, set_velocities, NULL);
+    double p0[3], p1[3], scale = 0.0;
+    sph_world_momentum(w, p0);
+    for (uint32_t i = 0; i < w->n; i++) {
+        const float *v = w->v + 3 * i;
+        scale += w->params.mass * sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    }
+    double e0 = sph_world_kinetic_energy(w);
+    CHECK(sim_run(w, 200) == 0, "free cube run");
+    sph_world_momentum(w, p1);
+    double e1 = sph_world_kinetic_energy(w);
+    for (int a = 0; a < 3; a++)
+        CHECK(fabs(p1[a] - p0[a]) <= 1e-6 * scale,
+              "momentum axis %d: expected %.9g, got %.9g (sum m|v| = %.6g)", a, p0[a], p1[a],
+              scale);
+    printf("momentum drift / sum m|v|: %.3g %.3g %.3g over %llu steps; kinetic energy %.4g -> "
+           "%.4g J (viscosity dissipates)\n",
+           fabs(p1[0] - p0[0]) / scale, fabs(p1[1] - p0[1]) / scale, fabs(p1[2] - p0[2]) / scale,
+           (unsigned long long)w->step, e0, e1);
+    CHECK(e1 < e0, "viscosity must dissipate: kinetic energy %g -> %g", e0, e1);
+    sph_world_destroy(w);
+
+    static const char *drop_json =
+        "{\"tank\": {\"min\": [0,0,0], \"max\": [0.2, 0.3, 0.1]},\n"
+        " \"fluid\": [{\"box\": {\"min\": [0,0,0], \"max\": [0.2, 0.04, 0.1]}},\n"
+        "            {\"sphere\": {\"center\": [0.1, 0.2, 0.05], \"radius\": 0.03},\n"
+        "             \"velocity\": [0, -2, 0]}]}\n";
+    w = sim_world_from_json(drop_json, 1200, 3, 2, SPH_NB_GRID, NULL, NULL);
+    uint32_t n0 = w->n;
+    double m0 = (double)w->n * w->params.mass;
+    CHECK(sim_run(w, 300) == 0, "drop run");
+    CHECK(w->n == n0, "particle count %u -> %u", n0, w->n);
+    CHECK((double)w->n * w->params.mass == m0, "total mass changed");
+    CHECK(sph_world_check(w, NULL) == 0, "a particle is outside the tank or not finite");
+    printf("drop: %u particles, t = %.3f s, all inside the tank\n", w->n, w->time);
+    sph_world_destroy(w);
+    free(random_v);
+    return test_finish("test_sim_conservation");
+}

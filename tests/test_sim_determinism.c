@@ -1,0 +1,35 @@
+/* test_sim_determinism.c: the same seed gives the same state, bit for bit, whatever the
+ * thread count; another seed gives another state. Hash of positions and velocities after
+ * 150 steps of a small dam break, for both neighbour backends. */
+#include "check.h"
+#include "test_sim_util.h"
+
+static const char *scene_json =
+    "{\"tank\": {\"min\": [0,0,0], \"max\": [0.4, 0.3, 0.1]},\n"
+    " \"fluid\": [{\"box\": {\"min\": [0,0,0], \"max\": [0.1, 0.2, 0.1]}}],\n"
+    " \"obstacles\": [{\"sphere\": {\"center\": [0.2, 0, 0.05], \"radius\": 0.04}}]}\n";
+
+static uint64_t run(uint64_t seed, int threads, sph_nb_kind nb)
+{
+    sph_world *w = sim_world_from_json(scene_json, 800, seed, threads, nb, NULL, NULL);
+    int rc = sim_run(w, 150);
+    CHECK(rc == 0, "run seed %llu threads %d: %d", (unsigned long long)seed, threads, rc);
+    uint64_t h = sim_state_hash(w);
+    printf("seed %llu, %d threads, %s: t = %.4f s, hash %016llx\n", (unsigned long long)seed,
+           threads, sph_nb_name(nb), w->time, (unsigned long long)h);
+    sph_world_destroy(w);
+    return h;
+}
+
+int main(void)
+{
+    for (int b = 0; b < 2; b++) {
+        sph_nb_kind nb = b ? SPH_NB_GRID : SPH_NB_FLANN;
+        uint64_t a = run(7, 1, nb), a2 = run(7, 2, nb), a3 = run(7, 2, nb), c = run(8, 2, nb);
+        CHECK(a == a2, "%s: 1 and 2 threads differ: %016llx vs %016llx", sph_nb_name(nb),
+              (unsigned long long)a, (unsigned long long)a2);
+        CHECK(a2 == a3, "%s: two runs with 2 threads differ", sph_nb_name(nb));
+        CHECK(a != c, "%s: seeds 7 and 8 gave the same state", sph_nb_name(nb));
+    }
+    return test_finish("test_sim_determinism");
+}

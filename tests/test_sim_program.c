@@ -1,0 +1,153 @@
+/* test_sim_program.c: blobcast-sim as a program.
+ *
+ *  - --help exits 0; a bad scene file exits 1 with one line naming the key and its line;
+ *  - --dt-max far above the CFL bound runs, warns once and says it clamps;
+ *  - a run with a ring and a recording, ended by SIGTERM, exits 0 with the dump indexed
+ *    (dump_writer_close ran); a ring reader attached meanwhile receives a valid frame with
+ *    the documented R and T and the speed attribute. */
+#include "check.h"
+
+#include <dump.h>
+#include <frame.h>
+#include <ring.h>
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+extern char **environ;
+
+static char sim[4096];
+
+/* Runs sim with args, stderr into errfile; returns the exit status (or -1). */
+static int run(char *const *args, const char *errfile, pid_t *async)
+{
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, 2, errfile, O_WRONLY | O_CREAT | O_TRUNC, 0600);
+    posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
+    pid_t pid;
+    int rc = posix_spawn(&pid, sim, &fa, NULL, args, environ);
+    posix_spawn_file_actions_destroy(&fa);
+    if (rc)
+        return -1;
+    if (async) {
+        *async = pid;
+        return 0;
+    }
+    int st;
+    if (waitpid(pid, &st, 0) != pid)
+        return -1;
+    return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+}
+
+static char *slurp(const char *path)
+{
+    static char buf[8192];
+    FILE *f = fopen(path, "r");
+    size_t n = f ? fread(buf, 1, sizeof buf - 1, f) : 0;
+    if (f)
+        fclose(f);
+    buf[n] = 0;
+    return buf;
+}
+
+int main(void)
+{
+    const char *bin = getenv("BLOBCAST_BIN");
+    if (!bin)
+        test_skip("BLOBCAST_BIN not set (run through ctest)");
+    snprintf(sim, sizeof sim, "%s/blobcast-sim", bin);
+    if (access(sim, X_OK))
+        test_skip("blobcast-sim not built");
+    char dir[] = "/tmp/test_sim_program_XXXXXX";
+    CHECK(mkdtemp(dir) != NULL, "mkdtemp");
+    char errfile[256], scene[256], dumpf[256];
+    snprintf(errfile, sizeof errfile, "%s/stderr", dir);
+    snprintf(scene, sizeof scene, "%s/bad.json", dir);
+    snprintf(dumpf, sizeof dumpf, "%s/run.dump", dir);
+
+    char *help[] = {sim, "--help", NULL};
+    CHECK(run(help, errfile, NULL) == 0, "--help: expected exit 0");
+
+    FILE *f = fopen(scene, "w");
+    fprintf(f, "{\n  \"tank\": {\"min\": [0,0,0], \"max\": [1,1,1]},\n"
+               "  \"fluid\": [{\"box\": {\"min\": [0,0,0], \"max\": [0.5,0.5,0.5]}}],\n"
+               "  \"physics\": {\"gravty\": [0,-9.81,0]}\n}\n");
+    fclose(f);
+    char *bad[] = {sim, "--scene", scene, "--no-ring", "--steps", "1", NULL};
+    int rc = run(bad, errfile, NULL);
+    const char *msg = slurp(errfile);
+    CHECK(rc == 1, "bad scene: expected exit 1, got %d", rc);
+    CHECK(strstr(msg, ":4: key \"physics.gravty\"") != NULL,
+          "bad scene: expected line 4 and the key physics.gravty, got: %s", msg);
+
+    char *big[] = {sim,  "--scene",  "poster", "--no-ring", "--steps",
+                   "60", "--dt-max", "1",      "--quiet",   NULL};
+    rc = run(big, errfile, NULL);
+    msg = slurp(errfile);
+    CHECK(rc == 0, "--dt-max 1: expected a clean run, got exit %d: %s", rc, msg);
+    CHECK(strstr(msg, "warning") && strstr(msg, "clamped"),
+          "--dt-max 1: expected a warning that the step is clamped, got: %s", msg);
+
+    char ring_name[64];
+    snprintf(ring_name, sizeof ring_name, "test-sim-%d", (int)getpid());
+    ring_reader *rr = NULL;
+    CHECK(ring_reader_open(&rr, ring_name) == 0, "ring reader");
+    char *live[] = {sim,   "--scene",         "poster", "--ring",     ring_name, "--record",
+                    dumpf, "--publish-every", "5",      "--realtime", "--quiet", NULL};
+    pid_t pid = 0;
+    CHECK(run(live, errfile, &pid) == 0, "spawn");
+    size_t cap = frame_wire_size(100000, 1), len = 0;
+    void *buf = malloc(cap);
+    uint64_t seq = 0, skipped = 0;
+    rc = -1;
+    for (int tries = 0; tries < 60 && rc != 0; tries++)
+        rc = ring_reader_next(rr, buf, cap, &len, &seq, &skipped, 100);
+    CHECK(rc == 0, "expected a frame from the ring within 6 s, got %d (%s)", rc, ring_strerror(rc));
+    if (rc == 0) {
+        frame *fr = frame_create(16);
+        int drc = frame_decode(fr, buf, len);
+        CHECK(drc == 0, "ring frame decodes: %s", frame_strerror(drc));
+        if (!drc) {
+            CHECK(fr->hdr.node_count > 50 && fr->hdr.node_count < 200,
+                  "poster: expected about 100 nodes, got %u", fr->hdr.node_count);
+            CHECK_NEAR(fr->hdr.threshold, 0.8, 1e-6);
+            CHECK(fr->hdr.attr_kind == FRAME_ATTR_SPEED && (fr->hdr.flags & FRAME_FLAG_ATTR),
+                  "expected the speed attribute");
+            CHECK(fr->hdr.radius > 0.03f && fr->hdr.radius < 0.08f,
+                  "R = 2 s for s ~ 0.027 m: got %g", (double)fr->hdr.radius);
+        }
+        frame_destroy(fr);
+    }
+    struct timespec ts = {0, 300 * 1000 * 1000};
+    nanosleep(&ts, NULL);
+    kill(pid, SIGTERM);
+    int st = 0;
+    waitpid(pid, &st, 0);
+    CHECK(WIFEXITED(st) && WEXITSTATUS(st) == 0, "SIGTERM: expected exit 0, got status %d", st);
+    dump_reader *dr = NULL;
+    rc = dump_reader_open(&dr, dumpf);
+    CHECK(rc == 0, "dump opens: %d", rc);
+    if (dr) {
+        CHECK(dump_reader_indexed(dr), "dump not indexed after SIGTERM: %s", dump_reader_error(dr));
+        CHECK(dump_reader_count(dr) >= 1, "expected frames in the dump, got %llu",
+              (unsigned long long)dump_reader_count(dr));
+        CHECK(!strcmp(dump_reader_meta(dr)->scene, "poster"), "dump scene: %s",
+              dump_reader_meta(dr)->scene);
+        dump_reader_destroy(dr);
+    }
+    ring_reader_destroy(rr);
+    free(buf);
+    unlink(errfile);
+    unlink(scene);
+    unlink(dumpf);
+    rmdir(dir);
+    return test_finish("test_sim_program");
+}

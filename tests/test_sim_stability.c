@@ -1,0 +1,135 @@
+/* test_sim_stability.c: a step cap 100x too large, and blow-ups caught before publishing.
+ *
+ *  - dt_max = 100 x the CFL step: the run stays finite and every step is clamped to the
+ *    CFL bound (and counted, so the program can warn);
+ *  - a NaN injected into a velocity is reported by the next step with its step and particle;
+ *  - a NaN injected into a position is refused by the publisher (frame_validate) with the
+ *    node's index, and the dump holds only the good frame;
+ *  - a particle pushed outside the tank, and a pile-up far beyond the rest density, are
+ *    reported with their kind and particle. */
+#include "check.h"
+#include "publish.h"
+#include "test_sim_util.h"
+
+#include <dump.h>
+#include <unistd.h>
+
+static const char *scene_json =
+    "{\"tank\": {\"min\": [0,0,0], \"max\": [0.4, 0.3, 0.1]},\n"
+    " \"fluid\": [{\"box\": {\"min\": [0,0,0], \"max\": [0.1, 0.2, 0.1]}}]}\n";
+
+static float dt_cap;
+static void set_cap(sph_world_def *def, void *ctx)
+{
+    def->params.dt_max = dt_cap;
+}
+
+int main(void)
+{
+    /* The CFL step of this scene at rest. */
+    sph_world *w = sim_world_from_json(scene_json, 800, 1, 2, SPH_NB_GRID, NULL, NULL);
+    CHECK(sim_run(w, 1) == 0, "first step");
+    float dt_cfl = w->last_dt_cfl;
+    sph_world_destroy(w);
+
+    dt_cap = 100.0f * dt_cfl;
+    w = sim_world_from_json(scene_json, 800, 1, 2, SPH_NB_GRID, set_cap, NULL);
+    int rc = sim_run(w, 400);
+    CHECK(rc == 0, "dt_max 100x too large: expected a stable run, got %d", rc);
+    CHECK(w->dt_clamped == w->step, "expected all %llu steps clamped, got %llu",
+          (unsigned long long)w->step, (unsigned long long)w->dt_clamped);
+    CHECK(w->last_dt <= w->last_dt_cfl, "step %g above the CFL bound %g", (double)w->last_dt,
+          (double)w->last_dt_cfl);
+    CHECK(sph_world_check(w, NULL) == 0, "state not finite or outside the tank after the run");
+    float vmax = sph_world_max_speed(w);
+    /* Energy bound: nothing can move faster than a free fall from the top of the tank. */
+    CHECK(vmax < sqrtf(2.0f * 9.81f * 0.3f) * 1.5f, "max speed %g m/s, free fall gives %g",
+          (double)vmax, (double)sqrtf(2.0f * 9.81f * 0.3f));
+    printf("dt_max = %g s (100 x CFL %g s): %llu steps, t = %.3f s, dt %g, max speed %.3f m/s\n",
+           (double)dt_cap, (double)dt_cfl, (unsigned long long)w->step, w->time, (double)w->last_dt,
+           (double)vmax);
+
+    /* A dump to record into. */
+    char path[] = "/tmp/test_sim_stability_XXXXXX";
+    int fd = mkstemp(path);
+    CHECK(fd >= 0, "mkstemp");
+    close(fd);
+    dump_meta meta = {0};
+    meta.frame_version = FRAME_VERSION;
+    meta.threshold = 0.8f;
+    meta.radius = 1.0f;
+    snprintf(meta.producer, sizeof meta.producer, "test_sim_stability");
+    sph_publisher *pub = NULL;
+    rc = sph_publisher_create(&pub, NULL, path, &meta, w->n);
+    CHECK(rc == 0, "publisher: %d (%s)", rc, rc ? sph_publisher_strerror(rc) : "");
+    if (pub) {
+        uint32_t bad = 0;
+        rc = sph_publisher_publish(pub, w, &bad);
+        CHECK(rc == 0, "a good frame: expected to publish, got %d", rc);
+    }
+
+    /* NaN in a velocity: the next step reports it with its particle and step. */
+    const uint32_t k = 137;
+    w->v[3 * k + 1] = NAN;
+    sph_blowup bu;
+    uint64_t step = w->step;
+    rc = sph_world_step(w, &bu);
+    CHECK(rc == SPH_E_BLOWUP, "NaN velocity: expected SPH_E_BLOWUP, got %d", rc);
+    CHECK(bu.kind == SPH_BLOWUP_NONFINITE && bu.particle == k && bu.step == step,
+          "expected NONFINITE at particle %u step %llu, got kind %d particle %u step %llu", k,
+          (unsigned long long)step, bu.kind, bu.particle, (unsigned long long)bu.step);
+    w->v[3 * k + 1] = 0.0f;
+
+    /* NaN in a position: the publisher refuses the frame and names the node. */
+    w->x[3 * k + 2] = NAN;
+    if (pub) {
+        uint32_t bad = 0;
+        rc = sph_publisher_publish(pub, w, &bad);
+        CHECK(rc == FRAME_E_NONFINITE, "NaN position: expected FRAME_E_NONFINITE, got %d", rc);
+        CHECK(bad == k, "expected the bad node %u, got %u", k, bad);
+        CHECK(sph_publisher_published(pub) == 1 && sph_publisher_rejected(pub) == 1,
+              "expected 1 published and 1 rejected, got %llu and %llu",
+              (unsigned long long)sph_publisher_published(pub),
+              (unsigned long long)sph_publisher_rejected(pub));
+        CHECK(sph_publisher_close(pub) == 0, "closing the dump");
+        dump_reader *r = NULL;
+        rc = dump_reader_open(&r, path);
+        CHECK(rc == 0, "reopening the dump: %d", rc);
+        if (r) {
+            CHECK(dump_reader_count(r) == 1, "expected 1 frame in the dump, got %llu",
+                  (unsigned long long)dump_reader_count(r));
+            frame *f = frame_create(16);
+            CHECK(dump_reader_frame(r, 0, f) == 0, "the recorded frame reads back valid");
+            frame_destroy(f);
+            dump_reader_destroy(r);
+        }
+    }
+    unlink(path);
+    rc = sph_world_step(w, &bu);
+    CHECK(rc == SPH_E_BLOWUP && bu.kind == SPH_BLOWUP_NONFINITE && bu.particle == k,
+          "NaN position: expected the step to refuse it at particle %u, got %d / %u", k, rc,
+          bu.particle);
+    w->x[3 * k + 2] = 0.05f;
+
+    /* Outside the tank. */
+    w->x[3 * 9] = w->tank.max[0] + 1.0f;
+    rc = sph_world_step(w, &bu);
+    CHECK(rc == SPH_E_BLOWUP && bu.kind == SPH_BLOWUP_OUTSIDE && bu.particle == 9,
+          "outside: expected OUTSIDE at particle 9, got %d kind %d particle %u", rc, bu.kind,
+          bu.particle);
+    w->x[3 * 9] = 0.05f;
+
+    /* A pile-up: 40 particles on one point is ~40 x the self density. */
+    for (uint32_t i = 200; i < 240; i++) {
+        w->x[3 * i] = 0.2f;
+        w->x[3 * i + 1] = 0.15f;
+        w->x[3 * i + 2] = 0.05f;
+    }
+    sph_world_invalidate(w);
+    rc = sph_world_step(w, &bu);
+    CHECK(rc == SPH_E_BLOWUP && bu.kind == SPH_BLOWUP_DENSITY && bu.particle == 200,
+          "pile-up: expected DENSITY at particle 200, got %d kind %d particle %u (rho %g)", rc,
+          bu.kind, bu.particle, (double)bu.value);
+    sph_world_destroy(w);
+    return test_finish("test_sim_stability");
+}

@@ -1,0 +1,76 @@
+/* test_sim_util.h: helpers shared by the simulator tests (tests/test_sim_*.c). */
+#ifndef BLOBCAST_TESTS_SIM_UTIL_H
+#define BLOBCAST_TESTS_SIM_UTIL_H
+
+#include "scene.h"
+#include "sph.h"
+
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* Parses json, builds it with the given count, seed, threads and backend; tweak (may be NULL)
+ * edits the def before the world is made. Exits 1 with a message on failure: a test that
+ * cannot build its scene has failed. */
+static inline sph_world *sim_world_from_json(const char *json, uint32_t particles, uint64_t seed,
+                                             int threads, sph_nb_kind nb,
+                                             void (*tweak)(sph_world_def *, void *), void *ctx)
+{
+    static sph_scene sc; /* the def points into it until the world is made */
+    char err[512];
+    if (sph_scene_parse(&sc, json, strlen(json), "test", err, sizeof err)) {
+        fprintf(stderr, "FAIL: scene: %s\n", err);
+        exit(1);
+    }
+    sph_world_def def = {0};
+    def.threads = threads;
+    def.neighbors = nb;
+    float *x, *v;
+    if (sph_scene_build(&sc, particles, seed, &def, &x, &v, err, sizeof err)) {
+        fprintf(stderr, "FAIL: build: %s\n", err);
+        exit(1);
+    }
+    if (tweak)
+        tweak(&def, ctx);
+    sph_world *w = NULL;
+    int rc = sph_world_create(&w, &def);
+    free(x);
+    free(v);
+    if (rc) {
+        fprintf(stderr, "FAIL: world: %s\n", sph_strerror(rc));
+        exit(1);
+    }
+    return w;
+}
+
+/* FNV-1a over the bytes of the positions and velocities. */
+static inline uint64_t sim_state_hash(const sph_world *w)
+{
+    uint64_t h = 1469598103934665603ull;
+    const unsigned char *p = (const unsigned char *)w->x;
+    for (size_t i = 0; i < 3 * (size_t)w->n * sizeof(float); i++)
+        h = (h ^ p[i]) * 1099511628211ull;
+    p = (const unsigned char *)w->v;
+    for (size_t i = 0; i < 3 * (size_t)w->n * sizeof(float); i++)
+        h = (h ^ p[i]) * 1099511628211ull;
+    return h;
+}
+
+/* Steps n times; a blow-up is a test failure (reported, returns the error). */
+static inline int sim_run(sph_world *w, int n)
+{
+    for (int k = 0; k < n; k++) {
+        sph_blowup bu;
+        int rc = sph_world_step(w, &bu);
+        if (rc) {
+            fprintf(stderr, "step %llu: %s: particle %u (%s, value %g)\n",
+                    (unsigned long long)w->step, sph_strerror(rc), bu.particle,
+                    sph_blowup_name(bu.kind), (double)bu.value);
+            return rc;
+        }
+    }
+    return 0;
+}
+
+#endif

@@ -1,0 +1,357 @@
+/* test_view_cli.c: blobcast-view's command line and its headless output.
+ *
+ * --help exits 0 and prints the usage on stdout; every bad command line exits non-zero
+ * with exactly one line on stderr, before any GL is touched. Then, headless on EGL, a
+ * one-node file is rendered with a camera straight at the node: the mask has a hit at the
+ * centre and none in the corners, the depth at the centre is the distance to the node's
+ * iso-sphere (eye distance minus rho = R sqrt(1 - sqrt(T/s))), the colour PNG and the
+ * stats CSV exist. The GL part skips (77) only when no GL context can be made.
+ */
+#include "check.h"
+#include "dump.h"
+#include "glctx.h"
+#include "image.h"
+#include "view_test_util.h"
+
+#include <math.h>
+#include <stdint.h>
+#include <zlib.h>
+
+static char tmpdir[256];
+static char view[512];
+
+static void expect_one_line_error(const char *what, char **argv)
+{
+    char *out = NULL;
+    int st = vt_run(argv, 20, &out, tmpdir);
+    CHECK(st > 0 && st < 128, "%s: expected a non-zero exit, got %d", what, st);
+    CHECK(vt_count_lines(out) == 1, "%s: expected one line of output, got %d:\n%s", what,
+          vt_count_lines(out), out);
+    CHECK(strstr(out, "blobcast-view") != NULL, "%s: expected the program name in '%s'", what, out);
+    free(out);
+}
+
+static void test_help(void)
+{
+    char *argv[] = {view, "--help", NULL};
+    char *out = NULL;
+    int st = vt_run(argv, 20, &out, tmpdir);
+    CHECK(st == 0, "--help: expected exit 0, got %d", st);
+    CHECK(strstr(out, "usage:") && strstr(out, "--ring") && strstr(out, "--backend"),
+          "--help: expected a usage text, got:\n%s", out);
+    free(out);
+}
+
+static void test_bad_options(char *nodes)
+{
+    char missing[300];
+    snprintf(missing, sizeof missing, "%s/missing.csv", tmpdir);
+    char *cases[][8] = {
+        {view, NULL},
+        {view, "--bogus", NULL},
+        {view, "--nodes", nodes, "--iters", NULL},
+        {view, "--nodes", nodes, "--iters", "0", NULL},
+        {view, "--nodes", nodes, "--iters", "8x", NULL},
+        {view, "--nodes", nodes, "--size", "64", NULL},
+        {view, "--nodes", nodes, "--field", "nope", NULL},
+        {view, "--nodes", nodes, "--sum", "all", NULL},
+        {view, "--nodes", nodes, "--backend", "x11", NULL},
+        {view, "--nodes", nodes, "--eye", "1,2", NULL},
+        {view, "--nodes", nodes, "--write", "depth,colour", "--out", tmpdir, NULL},
+        {view, "--nodes", nodes, "--write", "depth", NULL},
+        {view, "--nodes", nodes, "--ring", "r", NULL},
+        {view, "--ring", "bad/name", NULL},
+        {view, "--nodes", nodes, "--loop", NULL},
+        {view, "--nodes", nodes, "--mesh-out", "x.stl", NULL},
+        {view, "--nodes", nodes, "stray", NULL},
+        {view, "--nodes", missing, "--backend", "egl", NULL},
+        {view, "--replay", missing, "--backend", "egl", NULL},
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        char what[256] = "";
+        for (int j = 1; cases[i][j]; j++) {
+            strncat(what, " ", sizeof what - strlen(what) - 1);
+            strncat(what, cases[i][j], sizeof what - strlen(what) - 1);
+        }
+        expect_one_line_error(what[0] ? what : "(no arguments)", cases[i]);
+    }
+}
+
+static void test_render_one_node(const char *nodes)
+{
+    glctx *c = NULL;
+    char err[256];
+    glctx_opts o = {.backend = GLCTX_EGL, .width = 16, .height = 16};
+    if (glctx_create(&c, &o, err, sizeof err) != 0) {
+        char why[400];
+        snprintf(why, sizeof why, "no GL context can be made here (%s)", err);
+        printf("test_view_cli: %d checks, %d failed before the GL part\n", check_count,
+               check_failures);
+        if (check_failures)
+            exit(1);
+        test_skip(why);
+    }
+    glctx_destroy(c);
+
+    char out_dir[300], stats[300];
+    snprintf(out_dir, sizeof out_dir, "%s/out/sub", tmpdir);
+    snprintf(stats, sizeof stats, "%s/stats.csv", tmpdir);
+    /* node at (0.3,-0.2,0.1), R = 1, T = 0.5 (file header), eye 4 away along +z */
+    char *argv[] = {
+        view,    "--nodes",      (char *)nodes, "--backend",    "egl",      "--size",  "128x128",
+        "--eye", "0.3,-0.2,4.1", "--at",        "0.3,-0.2,0.1", "--frames", "1",       "--out",
+        out_dir, "--write",      "depth,mask",  "--stats",      stats,      "--quiet", NULL};
+    char *log = NULL;
+    int st = vt_run(argv, 60, &log, tmpdir);
+    CHECK(st == 0, "render: expected exit 0, got %d:\n%s", st, log);
+    free(log);
+
+    char path[400];
+    uint8_t *mask = NULL;
+    int w = 0, h = 0;
+    snprintf(path, sizeof path, "%s/mask_00000.png", out_dir);
+    int rc = rc_img_read_png_gray(path, &mask, &w, &h);
+    CHECK(rc == 0 && w == 128 && h == 128, "%s: expected a 128x128 PNG, got rc %d %dx%d", path, rc,
+          w, h);
+    if (rc == 0 && w == 128 && h == 128) {
+        CHECK(mask[64 * 128 + 64] == 255, "mask centre: expected 255, got %u", mask[64 * 128 + 64]);
+        CHECK(mask[0] == 0 && mask[127] == 0 && mask[127 * 128] == 0 && mask[128 * 128 - 1] == 0,
+              "mask corners: expected 0, got %u %u %u %u", mask[0], mask[127], mask[127 * 128],
+              mask[128 * 128 - 1]);
+    }
+    free(mask);
+
+    float *depth = NULL;
+    int ch = 0;
+    snprintf(path, sizeof path, "%s/depth_00000.pfm", out_dir);
+    rc = rc_img_read_pfm(path, &depth, &w, &h, &ch);
+    CHECK(rc == 0 && w == 128 && h == 128 && ch == 1,
+          "%s: expected a 128x128 1-channel PFM, got rc %d %dx%dx%d", path, rc, w, h, ch);
+    if (rc == 0 && w == 128 && h == 128 && ch == 1) {
+        /* pixel (64,64) is half a pixel off the axis: t differs from 4 - rho by < 1e-5 */
+        double rho = sqrt(1.0 - sqrt(0.5));
+        CHECK_NEAR(depth[64 * 128 + 64], 4.0 - rho, 1e-3);
+        CHECK(depth[0] == 0.0f, "depth corner: expected 0 (no hit), got %g", depth[0]);
+    }
+    free(depth);
+
+    /* --backend osmesa runs blobcast-view-osmesa (where built): the same image */
+    char osm[300], osm_bin[512];
+    snprintf(osm, sizeof osm, "%s/osmesa", tmpdir);
+    vt_bin("blobcast-view-osmesa", osm_bin, sizeof osm_bin);
+    if (access(osm_bin, X_OK) == 0) {
+        char *oargv[] = {view,           "--nodes", (char *)nodes, "--backend",    "osmesa",
+                         "--size",       "128x128", "--eye",       "0.3,-0.2,4.1", "--at",
+                         "0.3,-0.2,0.1", "--out",   osm,           "--write",      "depth,mask",
+                         "--quiet",      NULL};
+        st = vt_run(oargv, 60, &log, tmpdir);
+        CHECK(st == 0, "--backend osmesa: expected exit 0, got %d:\n%s", st, log);
+        free(log);
+        uint8_t *m1 = NULL, *m2 = NULL;
+        int w1 = 0, h1 = 0, w2 = 0, h2 = 0;
+        snprintf(path, sizeof path, "%s/mask_00000.png", out_dir);
+        int r1 = rc_img_read_png_gray(path, &m1, &w1, &h1);
+        snprintf(path, sizeof path, "%s/mask_00000.png", osm);
+        int r2 = rc_img_read_png_gray(path, &m2, &w2, &h2);
+        CHECK(r1 == 0 && r2 == 0 && w1 == w2 && h1 == h2 && memcmp(m1, m2, (size_t)w1 * h1) == 0,
+              "osmesa mask: expected the EGL mask (rc %d %d, %dx%d vs %dx%d)", r1, r2, w1, h1, w2,
+              h2);
+        free(m1);
+        free(m2);
+    } else {
+        printf("note: %s not built, osmesa not tested\n", osm_bin);
+    }
+
+    struct stat sb;
+    snprintf(path, sizeof path, "%s/frame_00000.png", out_dir);
+    CHECK(stat(path, &sb) == 0 && sb.st_size > 0, "%s: expected a colour image", path);
+    snprintf(path, sizeof path, "%s/normal_00000.pfm", out_dir);
+    CHECK(stat(path, &sb) != 0, "%s: written though --write did not ask for it", path);
+    char *csv = vt_slurp(stats);
+    CHECK(csv && vt_count_lines(csv) == 2 && strncmp(csv, "frame,seq,nodes,", 16) == 0,
+          "stats: expected a header and one line, got:\n%s", csv ? csv : "(none)");
+    CHECK(csv && strstr(csv, "\n0,0,1,") != NULL, "stats: expected frame 0, seq 0, 1 node:\n%s",
+          csv ? csv : "");
+    free(csv);
+}
+
+/* Seq column of a stats CSV as "a b c" (frames in order). */
+static void stats_seqs(const char *path, char *buf, size_t n)
+{
+    buf[0] = '\0';
+    char *s = vt_slurp(path);
+    for (char *line = s ? strchr(s, '\n') : NULL; line && line[1]; line = strchr(line + 1, '\n')) {
+        long k;
+        unsigned long long seq;
+        if (sscanf(line + 1, "%ld,%llu,", &k, &seq) == 2) {
+            char t[32];
+            snprintf(t, sizeof t, "%s%llu", buf[0] ? " " : "", seq);
+            strncat(buf, t, n - strlen(buf) - 1);
+        }
+    }
+    free(s);
+}
+
+/* A dump of frames with seq 10, 11, 12, 13 where 12's payload fails validation: replays
+ * skip it; --from, --loop and --frames pick the frames they say. */
+static void test_replay(void)
+{
+    char dump[300], stats[300], out_dir[300];
+    snprintf(dump, sizeof dump, "%s/four.bcd", tmpdir);
+    snprintf(stats, sizeof stats, "%s/replay.csv", tmpdir);
+    snprintf(out_dir, sizeof out_dir, "%s/replay", tmpdir);
+    dump_meta meta;
+    memset(&meta, 0, sizeof meta);
+    meta.frame_version = FRAME_VERSION;
+    snprintf(meta.producer, sizeof meta.producer, "test_view_cli");
+    dump_writer *w = NULL;
+    int rc = dump_writer_open(&w, dump, &meta);
+    CHECK(rc == 0, "dump_writer_open: %d", rc);
+    if (rc)
+        return;
+    frame *f = frame_create(4);
+    static unsigned char wire[4096];
+    for (int i = 0; i < 4; i++) {
+        f->hdr.seq = 10 + i;
+        f->hdr.time = 0.1 * i;
+        f->hdr.node_count = 2;
+        f->hdr.threshold = 0.4f;
+        f->nodes[0] = (frame_node){0, 0, 0, 1};
+        f->nodes[1] = (frame_node){0.6f + 0.1f * i, 0, 0, 1};
+        frame_compute_bounds(f);
+        if (i == 2)
+            f->nodes[1].x = 1234.5f; /* a marker, made NaN in the file below */
+        long len = frame_encode(f, wire, sizeof wire);
+        rc = dump_writer_append(w, wire, (size_t)len, f->hdr.seq, f->hdr.time);
+        CHECK(rc == 0, "dump_writer_append %d: %d", i, rc);
+    }
+    frame_destroy(f);
+    CHECK(dump_writer_close(w) == 0, "dump_writer_close failed");
+    /* The writer validates frames, so the bad one is made in the file: the marker becomes a
+     * NaN and the record's CRC is recomputed, so only frame validation can catch it. */
+    char *bytes = NULL;
+    size_t len = 0;
+    {
+        FILE *fp = fopen(dump, "rb");
+        fseek(fp, 0, SEEK_END);
+        len = (size_t)ftell(fp);
+        rewind(fp);
+        bytes = malloc(len);
+        CHECK(fread(bytes, 1, len, fp) == len, "reading %s back", dump);
+        fclose(fp);
+    }
+    float marker = 1234.5f, nan_f = NAN;
+    size_t at = 0, fr = 0;
+    for (size_t i = 0; i + 4 <= len; i++)
+        if (memcmp(bytes + i, &marker, 4) == 0)
+            at = i;
+    for (size_t i = at; at && i > 9; i--)
+        if (memcmp(bytes + i, "BCFR", 4) == 0) {
+            fr = i;
+            break;
+        }
+    CHECK(at && fr, "the marker frame is not in the dump (at %zu, frame %zu)", at, fr);
+    if (at && fr) {
+        uint64_t plen;
+        memcpy(&plen, bytes + fr - 8, 8);
+        memcpy(bytes + at, &nan_f, 4);
+        uint32_t crc =
+            (uint32_t)crc32(crc32(0L, Z_NULL, 0), (const Bytef *)bytes + fr - 9, (uInt)(9 + plen));
+        memcpy(bytes + fr + plen, &crc, 4);
+        FILE *fp = fopen(dump, "wb");
+        fwrite(bytes, 1, len, fp);
+        fclose(fp);
+    }
+    free(bytes);
+
+    struct {
+        const char *args[6];
+        const char *want;
+    } cases[] = {
+        {{NULL}, "10 11 13"},
+        {{"--from", "1", NULL}, "11 13"},
+        {{"--from", "3", "--loop", "--frames", "4", NULL}, "13 10 11 13"},
+        {{"--frames", "2", NULL}, "10 11"},
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        char *argv[24] = {view,    "--replay", dump,      "--backend", "egl",   "--size",
+                          "32x24", "--quiet",  "--stats", stats,       "--out", out_dir};
+        int n = 12;
+        for (int j = 0; cases[i].args[j]; j++)
+            argv[n++] = (char *)cases[i].args[j];
+        argv[n] = NULL;
+        char *log = NULL;
+        int st = vt_run(argv, 60, &log, tmpdir);
+        char seqs[256];
+        stats_seqs(stats, seqs, sizeof seqs);
+        CHECK(st == 0, "replay case %zu: expected exit 0, got %d:\n%s", i, st, log);
+        CHECK(strcmp(seqs, cases[i].want) == 0, "replay case %zu: expected frames '%s', got '%s'",
+              i, cases[i].want, seqs);
+        if (i == 0)
+            CHECK(strstr(log, "rejected") != NULL, "replay: expected a 'rejected' line:\n%s", log);
+        free(log);
+    }
+    char p[400];
+    struct stat sb;
+    snprintf(p, sizeof p, "%s/frame_00001.png", out_dir);
+    CHECK(stat(p, &sb) == 0, "replay: expected %s", p);
+    char *argv[] = {view, "--replay", dump, "--from", "4", NULL};
+    expect_one_line_error("--replay with --from beyond the end", argv);
+}
+
+/* --mesh-out of the one-node file: an OBJ whose vertices lie on the iso-sphere, radius rho
+ * about the node, within half a grid cell. */
+static void test_mesh(char *nodes)
+{
+    char obj[300];
+    snprintf(obj, sizeof obj, "%s/one.obj", tmpdir);
+    char *argv[] = {view, "--nodes", nodes, "--mesh-out", obj, "--mc-res", "32", NULL};
+    char *log = NULL;
+    int st = vt_run(argv, 60, &log, tmpdir);
+    if (strstr(log, "not built")) {
+        printf("note: --mesh-out not built, mesh test not run\n");
+        CHECK(st != 0, "--mesh-out not built: expected a non-zero exit");
+        free(log);
+        return;
+    }
+    CHECK(st == 0, "--mesh-out: expected exit 0, got %d:\n%s", st, log);
+    free(log);
+    char *text = vt_slurp(obj);
+    CHECK(text != NULL, "--mesh-out: %s not written", obj);
+    double rho = sqrt(1.0 - sqrt(0.5)), worst = 0;
+    int nv = 0;
+    for (char *line = text; line && *line;
+         line = strchr(line, '\n'), line = line ? line + 1 : NULL) {
+        double x, y, z;
+        if (line[0] == 'v' && line[1] == ' ' && sscanf(line + 2, "%lf %lf %lf", &x, &y, &z) == 3) {
+            double r = sqrt((x - 0.3) * (x - 0.3) + (y + 0.2) * (y + 0.2) + (z - 0.1) * (z - 0.1));
+            if (fabs(r - rho) > worst)
+                worst = fabs(r - rho);
+            nv++;
+        }
+    }
+    free(text);
+    CHECK(nv > 100, "--mesh-out: expected > 100 vertices, got %d", nv);
+    CHECK(worst < 0.5 * 2.0 / 32, "--mesh-out: vertices off the sphere by up to %g (rho %g)", worst,
+          rho);
+}
+
+int main(void)
+{
+    snprintf(tmpdir, sizeof tmpdir, "/tmp/test_view_cli.%d", (int)getpid());
+    mkdir(tmpdir, 0700);
+    vt_bin("blobcast-view", view, sizeof view);
+    char nodes[300];
+    snprintf(nodes, sizeof nodes, "%s/one.csv", tmpdir);
+    FILE *f = fopen(nodes, "w");
+    fprintf(f, "# threshold=0.5 radius=1\n0.3,-0.2,0.1\n");
+    fclose(f);
+
+    test_help();
+    test_bad_options(nodes);
+    test_render_one_node(nodes);
+    test_replay();
+    test_mesh(nodes);
+    vt_rmdir(tmpdir);
+    return test_finish("test_view_cli");
+}

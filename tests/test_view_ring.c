@@ -1,0 +1,256 @@
+/* test_view_ring.c: several headless viewers on one live ring.
+ *
+ * An in-test producer (ring_writer_*) publishes small frames at about 25 Hz; every fifth
+ * one carries a negative radius and must be rejected by every viewer (never drawn: no stats
+ * line has its sequence number). Three viewers attach before the producer exists and all
+ * receive frames; one is killed with SIGKILL and the producer (its publishes keep
+ * succeeding) and the other two carry on; the producer closes and a new one takes the
+ * name, and the survivors receive its frames too; so they do after a producer process is
+ * killed with SIGKILL and another one starts; SIGTERM ends them with exit 0. A fourth
+ * viewer with --frames 3 writes three PNGs and exits 0; a fifth with --frames 2
+ * --timeout 1 on a ring with no producer exits non-zero. Skips (77) only when no GL
+ * context can be made.
+ */
+#include "check.h"
+#include "frame.h"
+#include "glctx.h"
+#include "ring.h"
+#include "view_test_util.h"
+
+#include <math.h>
+
+static char tmpdir[256], view[512], name[64];
+static uint8_t wire[1 << 16];
+
+/* Publishes frame seq (bad: a negative radius) and returns publish's code. */
+static int publish(ring_writer *w, frame *f, uint64_t seq, int bad)
+{
+    f->hdr.seq = seq;
+    f->hdr.step = seq;
+    f->hdr.time = seq / 25.0;
+    f->hdr.node_count = 6;
+    f->hdr.threshold = 0.3f;
+    f->hdr.radius = 0.5f;
+    for (uint32_t i = 0; i < 6; i++) {
+        double a = 2 * M_PI * i / 6 + 0.05 * (double)seq;
+        f->nodes[i] = (frame_node){(float)(0.35 * cos(a)), (float)(0.35 * sin(a)),
+                                   (float)(0.1 * sin(3 * a)), 0.5f};
+    }
+    frame_compute_bounds(f);
+    if (bad)
+        f->nodes[2].r = -0.5f;
+    long len = frame_encode(f, wire, sizeof wire);
+    if (len <= 0)
+        return (int)len;
+    uint64_t got = 0;
+    int rc = ring_writer_publish(w, wire, (size_t)len, &got);
+    if (rc == 0 && got != seq)
+        return -ERANGE;
+    return rc;
+}
+
+static int stats_lines(int i)
+{
+    char p[300];
+    snprintf(p, sizeof p, "%s/stats%d.csv", tmpdir, i);
+    char *s = vt_slurp(p);
+    int n = s ? vt_count_lines(s) - 1 : 0;
+    free(s);
+    return n < 0 ? 0 : n;
+}
+
+/* 1 when one of the first max_lines data lines of stats file i is for a sequence number
+ * that was a bad frame (of the first producer run, where seq % 5 == 4 were bad). */
+static int stats_has_bad_seq(int i, int max_lines)
+{
+    char p[300];
+    snprintf(p, sizeof p, "%s/stats%d.csv", tmpdir, i);
+    char *s = vt_slurp(p);
+    int found = 0, n = 0;
+    for (char *line = s ? strchr(s, '\n') : NULL; line && line[1] && n < max_lines;
+         line = strchr(line + 1, '\n'), n++) {
+        long k;
+        unsigned long long seq;
+        if (sscanf(line + 1, "%ld,%llu,", &k, &seq) == 2 && seq % 5 == 4)
+            found = 1;
+    }
+    free(s);
+    return found;
+}
+
+static pid_t start_viewer(int i, const char *extra1, const char *extra2, const char *extra3,
+                          const char *extra4)
+{
+    char stats[300], log[300];
+    snprintf(stats, sizeof stats, "%s/stats%d.csv", tmpdir, i);
+    snprintf(log, sizeof log, "%s/log%d.txt", tmpdir, i);
+    char *argv[] = {view,           "--ring",       name,           "--backend",    "egl",
+                    "--size",       "48x48",        "--quiet",      "--stats",      stats,
+                    (char *)extra1, (char *)extra2, (char *)extra3, (char *)extra4, NULL};
+    return vt_spawn(argv, log);
+}
+
+/* Publishes for secs seconds from *seq on; returns the number of failed publishes. */
+static int produce(ring_writer *w, frame *f, uint64_t *seq, double secs, int with_bad)
+{
+    int failed = 0;
+    for (int i = 0; i < (int)(secs * 25); i++) {
+        int bad = with_bad && *seq % 5 == 4;
+        if (publish(w, f, *seq, bad) != 0)
+            failed++;
+        (*seq)++;
+        vt_sleep(0.04);
+    }
+    return failed;
+}
+
+int main(void)
+{
+    glctx *c = NULL;
+    char err[256];
+    glctx_opts o = {.backend = GLCTX_EGL, .width = 16, .height = 16};
+    if (glctx_create(&c, &o, err, sizeof err) != 0) {
+        char why[400];
+        snprintf(why, sizeof why, "no GL context can be made here (%s)", err);
+        test_skip(why);
+    }
+    glctx_destroy(c);
+    setenv("LP_NUM_THREADS", "1", 1);
+
+    snprintf(tmpdir, sizeof tmpdir, "/tmp/test_view_ring.%d", (int)getpid());
+    mkdir(tmpdir, 0700);
+    snprintf(name, sizeof name, "test_view_ring.%d", (int)getpid());
+    vt_bin("blobcast-view", view, sizeof view);
+    char out3[300];
+    snprintf(out3, sizeof out3, "%s/out3", tmpdir);
+
+    /* viewers 0..2 before the producer exists; 3 wants exactly three frames */
+    pid_t v[4];
+    for (int i = 0; i < 3; i++)
+        v[i] = start_viewer(i, "--frames", "0", NULL, NULL);
+    v[3] = start_viewer(3, "--frames", "3", "--out", out3);
+    vt_sleep(0.5);
+
+    ring_writer *w = NULL;
+    int rc = ring_writer_create(&w, name, NULL);
+    CHECK(rc == 0, "ring_writer_create: expected 0, got %d (%s)", rc, ring_strerror(rc));
+    if (rc != 0) {
+        for (int i = 0; i < 4; i++)
+            kill(v[i], SIGKILL), vt_wait(v[i], 5);
+        return test_finish("test_view_ring");
+    }
+    frame *f = frame_create(16);
+    uint64_t seq = 0;
+    int failed = 0;
+    /* publish until every viewer has drawn 3 frames (at most 20 s: llvmpipe start-up) */
+    for (int t = 0; t < 20; t++) {
+        failed += produce(w, f, &seq, 1.0, 1);
+        if (stats_lines(0) >= 3 && stats_lines(1) >= 3 && stats_lines(2) >= 3)
+            break;
+    }
+    for (int i = 0; i < 3; i++)
+        CHECK(stats_lines(i) >= 3, "viewer %d: expected >= 3 frames drawn, got %d", i,
+              stats_lines(i));
+    /* SIGKILL one; the producer and the others do not notice */
+    kill(v[0], SIGKILL);
+    int st0 = vt_wait(v[0], 5);
+    CHECK(st0 == 128 + SIGKILL, "viewer 0: expected killed by SIGKILL, got %d", st0);
+    int before1 = stats_lines(1), before2 = stats_lines(2);
+    for (int t = 0; t < 10; t++) { /* at least 2 s, at most 10 s */
+        failed += produce(w, f, &seq, 1.0, 1);
+        if (t >= 1 && stats_lines(1) > before1 + 2 && stats_lines(2) > before2 + 2)
+            break;
+    }
+    CHECK(stats_lines(1) > before1 && stats_lines(2) > before2,
+          "after the kill: expected viewers 1, 2 to draw more than %d, %d frames, got %d, %d",
+          before1, before2, stats_lines(1), stats_lines(2));
+    int run1_lines[3] = {0, stats_lines(1), stats_lines(2)};
+
+    /* the producer closes and a new one takes the name: the survivors follow */
+    ring_writer_destroy(w);
+    vt_sleep(0.3);
+    w = NULL;
+    rc = ring_writer_create(&w, name, NULL);
+    CHECK(rc == 0, "second producer: expected 0, got %d (%s)", rc, ring_strerror(rc));
+    before1 = stats_lines(1), before2 = stats_lines(2);
+    if (rc == 0) {
+        uint64_t seq2 = 0;
+        for (int t = 0; t < 10; t++) {
+            failed += produce(w, f, &seq2, 1.0, 0);
+            if (stats_lines(1) > before1 + 2 && stats_lines(2) > before2 + 2)
+                break;
+        }
+    }
+    CHECK(stats_lines(1) > before1 && stats_lines(2) > before2,
+          "new producer: expected viewers 1, 2 to draw more than %d, %d frames, got %d, %d",
+          before1, before2, stats_lines(1), stats_lines(2));
+    CHECK(failed == 0, "producer: expected every publish to succeed, %d failed", failed);
+
+    ring_writer_destroy(w);
+    w = NULL;
+
+    /* a producer that dies (SIGKILL, no clean close) and one that replaces it */
+    for (int run = 0; run < 2; run++) {
+        before1 = stats_lines(1), before2 = stats_lines(2);
+        pid_t prod = fork();
+        if (prod == 0) {
+            ring_writer *cw = NULL;
+            if (ring_writer_create(&cw, name, NULL) != 0)
+                _exit(3);
+            uint64_t cs = 0;
+            for (;;)
+                produce(cw, f, &cs, 1.0, 0);
+        }
+        for (int t = 0; t < 100; t++) {
+            vt_sleep(0.1);
+            if (stats_lines(1) > before1 + 2 && stats_lines(2) > before2 + 2)
+                break;
+        }
+        CHECK(stats_lines(1) > before1 && stats_lines(2) > before2,
+              "producer process %d: expected viewers 1, 2 to draw more than %d, %d frames, got "
+              "%d, %d",
+              run, before1, before2, stats_lines(1), stats_lines(2));
+        kill(prod, SIGKILL);
+        int pst = vt_wait(prod, 5);
+        CHECK(pst == 128 + SIGKILL, "producer process %d: expected to die by SIGKILL, got %d", run,
+              pst);
+    }
+
+    for (int i = 1; i < 3; i++) {
+        kill(v[i], SIGTERM);
+        int st = vt_wait(v[i], 10);
+        CHECK(st == 0, "viewer %d: expected exit 0 on SIGTERM, got %d", i, st);
+        CHECK(!stats_has_bad_seq(i, run1_lines[i]), "viewer %d drew a frame that fails validation",
+              i);
+        char p[300];
+        snprintf(p, sizeof p, "%s/log%d.txt", tmpdir, i);
+        char *log = vt_slurp(p);
+        CHECK(log && strstr(log, "rejected"), "viewer %d: expected a 'rejected' message, log:\n%s",
+              i, log ? log : "(none)");
+        free(log);
+    }
+    int st3 = vt_wait(v[3], 10);
+    CHECK(st3 == 0, "viewer 3 (--frames 3): expected exit 0, got %d", st3);
+    for (int k = 0; k < 3; k++) {
+        char p[400];
+        struct stat sb;
+        snprintf(p, sizeof p, "%s/frame_%05d.png", out3, k);
+        CHECK(stat(p, &sb) == 0 && sb.st_size > 0, "viewer 3: expected %s", p);
+    }
+
+    /* no producer: --frames 2 --timeout 1 gives up with an error */
+    pid_t v4 = start_viewer(4, "--frames", "2", "--timeout", "1");
+    int st4 = vt_wait(v4, 20);
+    CHECK(st4 > 0 && st4 < 128,
+          "viewer 4 (no producer, --timeout 1): expected a non-zero exit, got %d", st4);
+    char p[300];
+    snprintf(p, sizeof p, "%s/log4.txt", tmpdir);
+    char *log = vt_slurp(p);
+    CHECK(log && strstr(log, "timed out"), "viewer 4: expected 'timed out', log:\n%s",
+          log ? log : "(none)");
+    free(log);
+    frame_destroy(f);
+    if (!check_failures)
+        vt_rmdir(tmpdir);
+    return test_finish("test_view_ring");
+}

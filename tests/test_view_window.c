@@ -1,0 +1,141 @@
+/* test_view_window.c: the GLFW window backend, under Xvfb.
+ *
+ * Opens a 4.5 core window through glctx (GLFW), ray casts one node with the ray caster,
+ * presents it to the window's back buffer and reads the back buffer before the swap (after
+ * it the content is undefined; Xvfb's front buffer reads zeros). The presented pixels must
+ * be the ray caster's own image (rc_read) and not black at the centre, where the node is;
+ * input polling reports the framebuffer size. Without DISPLAY the test runs itself again
+ * under `xvfb-run -a`; an alarm ends it if anything hangs. Registered only where xvfb-run
+ * exists; skips (77) when no window can be opened at all.
+ */
+#include "check.h"
+#include "gl.h"
+#include "glctx.h"
+#include "raycast.h"
+#include "view_test_util.h"
+
+#include <signal.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+/* LeakSanitizer hook (an unused function without sanitizers): at exit GLFW and GLX unload the X and
+ * driver libraries, and what they still held shows up as leaks from an unknown module that no
+ * suppression can name. Leaks of the viewer's own code are checked in the EGL tests (test_view_cli,
+ * test_view_ring). */
+const char *__lsan_default_options(void);
+const char *__lsan_default_options(void)
+{
+    return "detect_leaks=0";
+}
+
+#define W 96
+#define H 80
+
+int main(int argc, char **argv)
+{
+    const char *d = getenv("DISPLAY");
+    if ((!d || !*d) && !(argc > 1 && strcmp(argv[1], "--under-xvfb") == 0)) {
+        char self[4096];
+        ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
+        if (n > 0) {
+            self[n] = '\0';
+            char *xargv[] = {"xvfb-run", "-a",           "-s", "-screen 0 320x240x24",
+                             self,       "--under-xvfb", NULL};
+            execvp("xvfb-run", xargv);
+        }
+        test_skip("no DISPLAY and xvfb-run cannot be run");
+    }
+    alarm(60); /* never hang ctest */
+    glctx *c = NULL;
+    char err[256];
+    glctx_opts o = {.backend = GLCTX_GLFW, .width = W, .height = H, .title = "test_view_window"};
+    int rc = glctx_create(&c, &o, err, sizeof err);
+    if (rc != 0) {
+        char why[400];
+        snprintf(why, sizeof why, "no GLFW window can be opened here: %s", err);
+        test_skip(why);
+    }
+    printf("glfw: %s\n", glctx_describe(c));
+    CHECK(glctx_kind(c) == GLCTX_GLFW && glctx_has_window(c), "expected a GLFW window");
+    int major = 0, minor = 0;
+    glctx_gl_version(&major, &minor);
+    CHECK(major * 10 + minor >= 43, "GL version: expected >= 4.3, got %d.%d", major, minor);
+    GLint mask = 0;
+    glGetIntegerv(GL_CONTEXT_PROFILE_MASK, &mask);
+    CHECK(mask & GL_CONTEXT_CORE_PROFILE_BIT, "expected a core profile, mask 0x%x", (unsigned)mask);
+    glctx_input in;
+    glctx_poll(c, &in);
+    CHECK(in.width == W && in.height == H && !in.should_close,
+          "poll: expected %dx%d open, got %dx%d close %d", W, H, in.width, in.height,
+          in.should_close);
+    glctx_set_title(c, "test_view_window: rendering");
+
+    rc_renderer *r = NULL;
+    rc = rc_renderer_create(&r, err, sizeof err);
+    CHECK(rc == 0, "rc_renderer_create: %d (%s)", rc, err);
+    if (rc == 0) {
+        rc_scene *s = rc_scene_create();
+        rc_scene_add(s, 0, 0, 0, 1.0f, 1.0f, 0.0f);
+        s->threshold = 0.5f;
+        rc_camera cam = {.eye = {0, 0, 4},
+                         .at = {0, 0, 0},
+                         .up = {0, 1, 0},
+                         .fov_deg = 40,
+                         .width = W,
+                         .height = H,
+                         .znear = 1,
+                         .zfar = 10};
+        rc_opts ro = rc_opts_default();
+        rc_stats st;
+        rc = rc_render(r, s, &cam, &ro, &st);
+        CHECK(rc == 0, "rc_render: %d", rc);
+        uint8_t *want = calloc(W * H, 4), *got = calloc(W * H, 4);
+        CHECK(rc_read(r, want, NULL, NULL, NULL) == 0, "rc_read failed");
+        glBindFramebuffer(GL_DRAW_FRAMEBUFFER, glctx_framebuffer(c));
+        glViewport(0, 0, W, H);
+        glClearColor(0, 0, 0, 1);
+        glClear(GL_COLOR_BUFFER_BIT);
+        rc_present(r, W, H);
+        CHECK(glctx_read_pixels(c, got) == 0, "reading the back buffer failed");
+        const uint8_t *px = got + ((H / 2) * W + W / 2) * 4;
+        CHECK(px[0] + px[1] + px[2] > 0, "centre of the window: expected not black, got %u,%u,%u",
+              px[0], px[1], px[2]);
+        int differ = 0;
+        for (int i = 0; i < W * H; i++)
+            for (int k = 0; k < 3; k++)
+                differ += abs(got[i * 4 + k] - want[i * 4 + k]) > 2;
+        CHECK(differ == 0, "window vs ray caster image: expected equal, %d channels differ",
+              differ);
+        glctx_swap(c);
+        free(want);
+        free(got);
+        rc_renderer_destroy(r);
+        rc_scene_destroy(s);
+    }
+    glctx_destroy(c);
+
+    /* The viewer itself in a window: renders two frames of a node file and exits 0. */
+    char nodes[128], view[512];
+    snprintf(nodes, sizeof nodes, "/tmp/test_view_window.%d.csv", (int)getpid());
+    FILE *f = fopen(nodes, "w");
+    fprintf(f, "# threshold=0.5 radius=1\n0,0,0\n0.7,0.2,0\n");
+    fclose(f);
+    vt_bin("blobcast-view", view, sizeof view);
+    setenv("LSAN_OPTIONS", "detect_leaks=0", 1); /* the same driver unloading as above */
+    char *vargv[] = {view,     "--nodes", nodes,      "--backend", "glfw",
+                     "--size", "96x80",   "--frames", "2",         NULL};
+    char log[160];
+    snprintf(log, sizeof log, "/tmp/test_view_window.%d.log", (int)getpid());
+    int st = vt_wait(vt_spawn(vargv, log), 40);
+    char *out = vt_slurp(log);
+    CHECK(st == 0, "blobcast-view --backend glfw --frames 2: expected exit 0, got %d:\n%s", st,
+          out ? out : "");
+    CHECK(out && strstr(out, "glfw"), "viewer: expected it to report the glfw backend:\n%s",
+          out ? out : "");
+    free(out);
+    unlink(log);
+    unlink(nodes);
+    return test_finish("test_view_window");
+}

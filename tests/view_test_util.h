@@ -1,0 +1,120 @@
+/* view_test_util.h: what the viewer tests share: running blobcast-view (found through
+ * BLOBCAST_BIN) in the foreground with its output captured, or in the background, and
+ * small file helpers. */
+#ifndef BLOBCAST_TESTS_VIEW_TEST_UTIL_H
+#define BLOBCAST_TESTS_VIEW_TEST_UTIL_H
+
+#include <errno.h>
+#include <fcntl.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+/* Path of a program in BLOBCAST_BIN (static buffer per call site is fine for tests). */
+static inline const char *vt_bin(const char *prog, char *buf, size_t n)
+{
+    const char *dir = getenv("BLOBCAST_BIN");
+    snprintf(buf, n, "%s/%s", dir && *dir ? dir : ".", prog);
+    return buf;
+}
+
+/* Starts argv (argv[0] a path) with stdout and stderr appended to log (NULL: /dev/null). */
+static inline pid_t vt_spawn(char *const argv[], const char *log)
+{
+    pid_t pid = fork();
+    if (pid == 0) {
+        int fd = open(log ? log : "/dev/null", O_WRONLY | O_CREAT | O_APPEND, 0644);
+        if (fd >= 0) {
+            dup2(fd, 1);
+            dup2(fd, 2);
+            close(fd);
+        }
+        execv(argv[0], argv);
+        _exit(127);
+    }
+    return pid;
+}
+
+/* Waits for pid up to timeout_s; kills it (SIGKILL) past that. Returns the exit status,
+ * 128 + signal for a signalled child, -1 on timeout. */
+static inline int vt_wait(pid_t pid, double timeout_s)
+{
+    struct timespec t0, t;
+    clock_gettime(CLOCK_MONOTONIC, &t0);
+    for (;;) {
+        int st;
+        pid_t w = waitpid(pid, &st, WNOHANG);
+        if (w == pid)
+            return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+        clock_gettime(CLOCK_MONOTONIC, &t);
+        if ((t.tv_sec - t0.tv_sec) + 1e-9 * (t.tv_nsec - t0.tv_nsec) > timeout_s) {
+            kill(pid, SIGKILL);
+            waitpid(pid, &st, 0);
+            return -1;
+        }
+        usleep(10000);
+    }
+}
+
+/* Reads a whole file into a NUL-terminated malloc'd buffer (NULL if it cannot). */
+static inline char *vt_slurp(const char *path)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return NULL;
+    size_t cap = 4096, n = 0;
+    char *b = malloc(cap);
+    size_t got;
+    while ((got = fread(b + n, 1, cap - n - 1, f)) > 0) {
+        n += got;
+        if (n + 1 >= cap)
+            b = realloc(b, cap *= 2);
+    }
+    b[n] = '\0';
+    fclose(f);
+    return b;
+}
+
+static inline int vt_count_lines(const char *s)
+{
+    int n = 0;
+    for (; s && *s; s++)
+        n += *s == '\n';
+    return n;
+}
+
+/* Runs argv to completion with output captured into *out (malloc'd); returns vt_wait's
+ * status. */
+static inline int vt_run(char *const argv[], double timeout_s, char **out, const char *tmpdir)
+{
+    char log[512];
+    snprintf(log, sizeof log, "%s/run.log", tmpdir);
+    unlink(log);
+    int st = vt_wait(vt_spawn(argv, log), timeout_s);
+    *out = vt_slurp(log);
+    if (!*out)
+        *out = calloc(1, 1);
+    return st;
+}
+
+static inline void vt_sleep(double s)
+{
+    struct timespec ts = {(time_t)s, (long)((s - (double)(time_t)s) * 1e9)};
+    nanosleep(&ts, NULL);
+}
+
+/* rm -r of a test's own scratch directory (one level of files). */
+static inline void vt_rmdir(const char *dir)
+{
+    char cmd[600];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+    if (system(cmd) != 0)
+        fprintf(stderr, "warning: could not remove %s\n", dir);
+}
+
+#endif
