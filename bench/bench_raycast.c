@@ -41,16 +41,18 @@ static int cmp_d(const void *a, const void *b)
 static void usage(FILE *f)
 {
     fprintf(f, "usage: blobcast-bench-raycast [--out FILE] [--frames N] [--quick] "
-               "[--brute-max NODES] [--noearly-max NODES]\n"
+               "[--brute-max NODES] [--noearly-max NODES] [--approx-max NODES]\n"
                "  --quick      poster and 10k at 640x480 only\n"
-               "  --brute-max  skip the brute-force pass above this many nodes (default 1000)\n");
+               "  --brute-max  skip the brute-force pass above this many nodes (default 1000)\n"
+               "  --noearly-max, --approx-max  the same for the early-out-off run and for\n"
+               "               knn/ambient (default 20000 each)\n");
 }
 
 int main(int argc, char **argv)
 {
     const char *out = NULL;
     int frames = 5, quick = 0;
-    unsigned brute_max = 1000, noearly_max = 20000;
+    unsigned brute_max = 1000, noearly_max = 20000, approx_max = 20000;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--help")) {
             usage(stdout);
@@ -61,6 +63,8 @@ int main(int argc, char **argv)
             frames = atoi(argv[++i]);
         } else if (!strcmp(argv[i], "--brute-max") && i + 1 < argc) {
             brute_max = (unsigned)atoi(argv[++i]);
+        } else if (!strcmp(argv[i], "--approx-max") && i + 1 < argc) {
+            approx_max = (unsigned)atoi(argv[++i]);
         } else if (!strcmp(argv[i], "--noearly-max") && i + 1 < argc) {
             noearly_max = (unsigned)atoi(argv[++i]);
         } else if (!strcmp(argv[i], "--quick")) {
@@ -98,8 +102,8 @@ int main(int argc, char **argv)
         const char *name;
         int nx, ny, nz, w, h;
     } cases[] = {
-        {"poster100", 0, 0, 0, 512, 512},       {"block10k", 25, 16, 25, 640, 480},
-        {"block10k", 25, 16, 25, 1280, 720},    {"block100k", 50, 40, 50, 640, 480},
+        {"poster100", 0, 0, 0, 512, 512},     {"block10k", 25, 16, 25, 640, 480},
+        {"block10k", 25, 16, 25, 1280, 720},  {"block100k", 50, 40, 50, 640, 480},
         {"block100k", 50, 40, 50, 1280, 720},
     };
     int ncases = quick ? 2 : (int)(sizeof cases / sizeof cases[0]);
@@ -118,6 +122,8 @@ int main(int argc, char **argv)
                 continue;
             if (!m->early_out && s->count > noearly_max)
                 continue;
+            if ((m->sum == RC_SUM_KNN || m->sum == RC_SUM_AMBIENT) && s->count > approx_max)
+                continue;
             rc_opts o = rc_opts_default();
             o.sum = m->sum;
             o.solver = m->solver;
@@ -125,8 +131,8 @@ int main(int argc, char **argv)
             rc_stats st;
             double t0 = now_ms();
             if (rc_render(r, s, &c, &o, &st) != 0) {
-                fprintf(stderr, "blobcast-bench-raycast: render failed (%s %s)\n",
-                        cases[ci].name, m->name);
+                fprintf(stderr, "blobcast-bench-raycast: render failed (%s %s)\n", cases[ci].name,
+                        m->name);
                 return 1;
             }
             glFinish();

@@ -13,9 +13,13 @@
  * is the time of a ring_reader_next call made when a frame is known to be there (after
  * ring_reader_wait), i.e. the seqlock check plus the copy out (busy readers only).
  * producer_cost_pct compares publish_ns with readers against a run without readers made
- * right before it. Each run measures memcpy, the bare ring and the configuration back to
- * back and takes its ratios within the run; the figures are medians over --reps runs. The
- * CSV holds one row per (size, mode, readers).
+ * right before it. The *_cpu_* columns do the same with the producer thread's CPU time
+ * (CLOCK_THREAD_CPUTIME_ID) instead of wall time: on 2 shared cores the wall figures mostly
+ * say how often the producer was descheduled in favour of readers (and anyone else), the
+ * CPU figures what the readers cost it in work (wake-up calls, cache lines they pull away). Each
+ * run measures memcpy, the bare ring and the configuration back to back and takes its ratios within
+ * the run; the figures are medians over --reps runs. The CSV holds one row per (size, mode,
+ * readers).
  */
 #include "frame.h"
 #include "ring.h"
@@ -52,6 +56,14 @@ static uint64_t now_ns(void)
 {
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (uint64_t)ts.tv_sec * 1000000000u + (uint64_t)ts.tv_nsec;
+}
+
+/* CPU time of this thread: what the producer itself spent, whoever else ran meanwhile. */
+static uint64_t cpu_ns(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
     return (uint64_t)ts.tv_sec * 1000000000u + (uint64_t)ts.tv_nsec;
 }
 
@@ -115,22 +127,23 @@ static void reader_main(const char *name, enum mode mode, struct rstat *st, size
 }
 
 /* Runs fn-like loops for about secs seconds, checking the clock every `batch` iterations. */
-static double time_memcpy(uint8_t **dst, const uint8_t *src, size_t n, double secs)
+static double time_memcpy(uint8_t **dst, const uint8_t *src, size_t n, double secs, double *cpu_per)
 {
     size_t batch = n < 65536 ? 256 : 4;
     for (int i = 0; i < 16; i++) /* warm: every buffer written before timing */
         memcpy(dst[i & 7], src, n);
-    uint64_t t0 = now_ns(), count = 0, limit = (uint64_t)(secs * 1e9);
+    uint64_t c0 = cpu_ns(), t0 = now_ns(), count = 0, limit = (uint64_t)(secs * 1e9);
     while (now_ns() - t0 < limit)
         for (size_t i = 0; i < batch; i++, count++) {
             memcpy(dst[count & 7], src, n);
             __asm__ volatile("" ::: "memory"); /* keep every copy */
         }
+    *cpu_per = (double)(cpu_ns() - c0) / (double)count;
     return (double)(now_ns() - t0) / (double)count;
 }
 
 struct result {
-    double publish_ns, read_ns, reader_fps, producer_fps;
+    double publish_ns, publish_cpu_ns, read_ns, reader_fps, producer_fps;
     uint64_t reader_frames;
 };
 
@@ -163,11 +176,11 @@ static int run_once(const char *name, size_t n, const uint8_t *src, enum mode mo
         }
     }
     size_t batch = n < 65536 ? 64 : 4;
-    uint64_t t0 = now_ns(), count = 0, limit = (uint64_t)(secs * 1e9);
+    uint64_t c0 = cpu_ns(), t0 = now_ns(), count = 0, limit = (uint64_t)(secs * 1e9);
     while (now_ns() - t0 < limit)
         for (size_t i = 0; i < batch; i++, count++)
             ring_writer_publish(w, src, n, NULL);
-    uint64_t el = now_ns() - t0;
+    uint64_t el = now_ns() - t0, cel = cpu_ns() - c0;
 
     if (mode == MODE_FROZEN)
         for (int i = 0; i < readers; i++)
@@ -177,6 +190,7 @@ static int run_once(const char *name, size_t n, const uint8_t *src, enum mode mo
         waitpid(kids[i], NULL, 0);
 
     res->publish_ns = (double)el / (double)count;
+    res->publish_cpu_ns = (double)cel / (double)count;
     res->producer_fps = (double)count / ((double)el / 1e9);
     double rd[MAX_READERS], fps[MAX_READERS];
     int nr = 0, nf = 0;
@@ -268,16 +282,20 @@ int main(int argc, char **argv)
     printf("# machine: nproc=%ld, cpu=%s, loadavg at start %s; %d runs of %.2f s, medians\n", ncpu,
            cpu, load, reps, secs);
     if (out) {
+        /* No commas in the comment line: CSV readers differ in how they skip '#' lines. */
         fprintf(out,
-                "# blobcast-bench-ring: machine nproc=%ld, cpu=%s; %d runs of %.2f s each, "
-                "medians\n",
-                ncpu, cpu, reps, secs);
+                "# blobcast-bench-ring: nproc=%ld; cpu=%s; loadavg at start %s; %d runs of %.2f s "
+                "each; medians\n",
+                ncpu, cpu, load, reps, secs);
         fprintf(out, "nodes,bytes,mode,readers,memcpy_ns,publish_ns,publish_vs_memcpy,"
-                     "producer_cost_pct,read_ns,read_vs_memcpy,producer_fps,reader_fps\n");
+                     "producer_cost_pct,memcpy_cpu_ns,publish_cpu_ns,publish_vs_memcpy_cpu,"
+                     "producer_cost_cpu_pct,read_ns,read_vs_memcpy,producer_fps,reader_fps\n");
     }
-    printf("%7s %8s %6s %3s %10s %10s %7s %8s %10s %7s %10s %10s\n", "nodes", "bytes", "mode", "rd",
-           "memcpy_ns", "publish_ns", "pub/mc", "prod_cost", "read_ns", "rd/mc", "prod_fps",
-           "reader_fps");
+    printf("%6s %7s %6s %2s | %8s %8s %5s %7s | %8s %8s %5s %7s | %8s %5s | %9s %7s\n", "nodes",
+           "bytes", "mode", "rd", "memcpy", "publish", "p/m", "cost", "memcpy", "publish", "p/m",
+           "cost", "read", "r/m", "prod_fps", "rd_fps");
+    printf("%6s %7s %6s %2s | %-32s | %-32s | %-14s |\n", "", "", "", "", "wall ns per frame",
+           "producer CPU ns per frame", "reader wall ns");
 
     struct shared *sh =
         mmap(NULL, sizeof *sh, PROT_READ | PROT_WRITE, MAP_SHARED | MAP_ANONYMOUS, -1, 0);
@@ -304,9 +322,10 @@ int main(int argc, char **argv)
                  * its speed drifts from one second to the next. */
                 double mc[MAX_REPS], pub[MAX_REPS], rd[MAX_REPS], pfps[MAX_REPS], rfps[MAX_REPS];
                 double pm[MAX_REPS], rm[MAX_REPS], cost[MAX_REPS];
+                double mcc[MAX_REPS], pubc[MAX_REPS], pmc[MAX_REPS], costc[MAX_REPS];
                 int nrd = 0;
                 for (int rep = 0; rep < reps; rep++) {
-                    mc[rep] = time_memcpy(dst, src, n, secs / 2);
+                    mc[rep] = time_memcpy(dst, src, n, secs / 2, &mcc[rep]);
                     struct result base, res;
                     int rc = run_once(name, n, src, MODE_NONE, 0, secs, sh, &base);
                     if (!rc && mi != MODE_NONE)
@@ -320,6 +339,9 @@ int main(int argc, char **argv)
                     pub[rep] = res.publish_ns;
                     pm[rep] = res.publish_ns / mc[rep];
                     cost[rep] = 100.0 * (res.publish_ns / base.publish_ns - 1.0);
+                    pubc[rep] = res.publish_cpu_ns;
+                    pmc[rep] = res.publish_cpu_ns / mcc[rep];
+                    costc[rep] = 100.0 * (res.publish_cpu_ns / base.publish_cpu_ns - 1.0);
                     if (mi == MODE_BUSY && res.read_ns > 0) {
                         rd[nrd] = res.read_ns;
                         rm[nrd++] = res.read_ns / mc[rep];
@@ -331,12 +353,19 @@ int main(int argc, char **argv)
                 double c = mi == MODE_NONE ? 0 : median(cost, reps);
                 double r = nrd ? median(rd, nrd) : 0, rr = nrd ? median(rm, nrd) : 0;
                 double pf = median(pfps, reps), rf = median(rfps, reps);
-                printf("%7u %8zu %6s %3d %10.0f %10.0f %7.2f %7.1f%% %10.0f %7.2f %10.0f %10.0f\n",
-                       nodes[si], n, mode_name[mi], readers, m, p, pr, c, r, rr, pf, rf);
+                double mcm = median(mcc, reps), pc = median(pubc, reps), pcr = median(pmc, reps);
+                double cc = mi == MODE_NONE ? 0 : median(costc, reps);
+                printf("%6u %7zu %6s %2d | %8.0f %8.0f %5.2f %6.1f%% | %8.0f %8.0f %5.2f %6.1f%% | "
+                       "%8.0f %5.2f | %9.0f %7.0f\n",
+                       nodes[si], n, mode_name[mi], readers, m, p, pr, c, mcm, pc, pcr, cc, r, rr,
+                       pf, rf);
                 fflush(stdout);
                 if (out)
-                    fprintf(out, "%u,%zu,%s,%d,%.1f,%.1f,%.3f,%.2f,%.1f,%.3f,%.0f,%.0f\n",
-                            nodes[si], n, mode_name[mi], readers, m, p, pr, c, r, rr, pf, rf);
+                    fprintf(out,
+                            "%u,%zu,%s,%d,%.1f,%.1f,%.3f,%.2f,%.1f,%.1f,%.3f,%.2f,%.1f,%.3f,%.0f,"
+                            "%.0f\n",
+                            nodes[si], n, mode_name[mi], readers, m, p, pr, c, mcm, pc, pcr, cc, r,
+                            rr, pf, rf);
             }
         }
         free(src);

@@ -38,6 +38,7 @@
  */
 #include "raycast.h"
 
+#include "field.h"
 #include "gl.h"
 #include "rc_internal.h"
 #include "xalloc.h"
@@ -52,14 +53,14 @@
 const char *rc_shader_source(const char *name); /* generated: rc_shaders.c */
 
 #define RC_MAX_PROGRAMS 24
-#define RC_MAXT 64
+#define RC_MAXT 128
 
 typedef struct rc_program {
     int key; /* packed variant, -1 unused */
     GLuint prog;
-    GLint u_viewproj, u_eye, u_d0, u_dx, u_dy, u_height, u_threshold, u_inv_tscale,
-        u_shading, u_attr_range, u_brute_range, u_bmin, u_bmax, u_rmin, u_amb_lo, u_amb_inv,
-        u_early_out;
+    GLint u_viewproj, u_eye, u_d0, u_dx, u_dy, u_height, u_threshold, u_inv_tscale, u_shading,
+        u_attr_range, u_brute_range, u_bmin, u_bmax, u_rmin, u_amb_lo, u_amb_inv, u_amb_res,
+        u_early_out, u_eye_outside;
 } rc_program;
 
 struct rc_renderer {
@@ -76,7 +77,7 @@ struct rc_renderer {
     int lists_k;
     int ambient_res;
     int have_ambient;
-    float amb_lo[3], amb_inv[3];
+    float amb_lo[3], amb_inv[3], amb_res[3];
     uint32_t brute_off;
     float *ball;
     uint8_t *inside;
@@ -129,8 +130,7 @@ static void set_err(char *err, size_t errlen, const char *what, const char *log)
     snprintf(err, errlen, "%s%s%s", what, line[0] ? ": " : "", line);
 }
 
-static GLuint compile(GLenum type, const char *defines, const char *file, char *err,
-                      size_t errlen)
+static GLuint compile(GLenum type, const char *defines, const char *file, char *err, size_t errlen)
 {
     const char *body = rc_shader_source(file);
     if (!body) {
@@ -211,8 +211,8 @@ static rc_program *get_program(rc_renderer *r, int key, char *err, size_t errlen
              "#define RC_BRUTE %d\n#define RC_CLASSIC %d\n#define RC_SOLVER %d\n"
              "#define RC_AMBIENT %d\n#define RC_ITERS %d\n#define RC_MAXT %d\n",
              brute, classic, solver, ambient, iters, RC_MAXT);
-    GLuint p = link_program(brute ? "rc_full.vert" : "rc_box.vert", "rc_cast.frag", defs, err,
-                            errlen);
+    GLuint p =
+        link_program(brute ? "rc_full.vert" : "rc_box.vert", "rc_cast.frag", defs, err, errlen);
     if (!p)
         return NULL;
     rc_program *g = &r->progs[slot];
@@ -235,7 +235,9 @@ static rc_program *get_program(rc_renderer *r, int key, char *err, size_t errlen
     LOC(u_rmin);
     LOC(u_amb_lo);
     LOC(u_amb_inv);
+    LOC(u_amb_res);
     LOC(u_early_out);
+    LOC(u_eye_outside);
 #undef LOC
     return g;
 }
@@ -285,8 +287,7 @@ void rc_renderer_destroy(rc_renderer *r)
             glDeleteProgram(r->progs[i].prog);
     free_targets(r);
     glDeleteTextures(1, &r->tex_ambient);
-    GLuint bufs[5] = {r->buf_nodes, r->buf_ranges, r->buf_indices, r->buf_boxes,
-                      r->buf_counters};
+    GLuint bufs[5] = {r->buf_nodes, r->buf_ranges, r->buf_indices, r->buf_boxes, r->buf_counters};
     glDeleteBuffers(5, bufs);
     glDeleteQueries(1, &r->q_time);
     glDeleteFramebuffers(1, &r->fbo);
@@ -424,14 +425,12 @@ static void prepare_scene(rc_renderer *r, const rc_scene *s, const rc_opts *o)
     if (need_amb && (!r->have_ambient || r->ambient_res != o->ambient_res)) {
         int res[3];
         float lo[3], hi[3];
-        float *grid =
-            rc_ambient_build(s->nodes, n, s->bounds_min, s->bounds_max, o->ambient_res, res,
-                             lo, hi);
+        float *grid = rc_ambient_build(s->nodes, n, s->bounds_min, s->bounds_max, o->ambient_res,
+                                       res, lo, hi);
         if (!r->tex_ambient)
             glGenTextures(1, &r->tex_ambient);
         glBindTexture(GL_TEXTURE_3D, r->tex_ambient);
-        glTexImage3D(GL_TEXTURE_3D, 0, GL_RG32F, res[0], res[1], res[2], 0, GL_RG, GL_FLOAT,
-                     grid);
+        glTexImage3D(GL_TEXTURE_3D, 0, GL_RG32F, res[0], res[1], res[2], 0, GL_RG, GL_FLOAT, grid);
         glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
         glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
         glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
@@ -441,6 +440,7 @@ static void prepare_scene(rc_renderer *r, const rc_scene *s, const rc_opts *o)
         for (int k = 0; k < 3; k++) {
             r->amb_lo[k] = lo[k];
             r->amb_inv[k] = 1.0f / (hi[k] - lo[k]);
+            r->amb_res[k] = (float)res[k];
         }
         r->have_ambient = 1;
         r->ambient_res = o->ambient_res;
@@ -509,8 +509,7 @@ static uint32_t order_boxes(rc_renderer *r, const rc_scene *s, const double eye[
 
 static void set_common_uniforms(const rc_program *g, const rc_scene *s, const rc_camera *cam,
                                 const rc_opts *o, const float vp[16], const float d0[3],
-                                const float dx[3], const float dy[3], float tscale,
-                                int early_out)
+                                const float dx[3], const float dy[3], float tscale, int early_out)
 {
     glUniformMatrix4fv(g->u_viewproj, 1, GL_FALSE, vp);
     glUniform3f(g->u_eye, (float)cam->eye[0], (float)cam->eye[1], (float)cam->eye[2]);
@@ -525,15 +524,18 @@ static void set_common_uniforms(const rc_program *g, const rc_scene *s, const rc
     glUniform3fv(g->u_bmin, 1, s->bounds_min);
     glUniform3fv(g->u_bmax, 1, s->bounds_max);
     glUniform1i(g->u_early_out, early_out);
+    /* The eye is outside when the exact field there is below T with a margin far above the
+     * shader's float error; in doubt it counts as inside, which only costs speed. */
+    double v = rc_field_eval(s->nodes, s->count, s->field, cam->eye, NULL);
+    glUniform1i(g->u_eye_outside, v < s->threshold * (1.0 - 1e-3));
 }
 
 static int valid_opts(const rc_opts *o)
 {
     return (o->solver == RC_SOLVER_NEWTON || o->solver == RC_SOLVER_SAFE) &&
-           (o->sum >= RC_SUM_EXACT && o->sum <= RC_SUM_BRUTE) && o->iters >= 1 &&
-           o->iters <= 64 && o->knn_k >= 1 && o->knn_k <= 64 && o->ambient_res >= 8 &&
-           o->ambient_res <= 512 && o->shading >= RC_SHADE_WATER &&
-           o->shading <= RC_SHADE_NORMAL;
+           (o->sum >= RC_SUM_EXACT && o->sum <= RC_SUM_BRUTE) && o->iters >= 1 && o->iters <= 64 &&
+           o->knn_k >= 1 && o->knn_k <= 64 && o->ambient_res >= 8 && o->ambient_res <= 512 &&
+           o->shading >= RC_SHADE_WATER && o->shading <= RC_SHADE_NORMAL;
 }
 
 int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const rc_opts *opts,
@@ -643,6 +645,7 @@ int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const
     glUniform2ui(g->u_brute_range, r->brute_off, scene->count);
     glUniform3fv(g->u_amb_lo, 1, r->amb_lo);
     glUniform3fv(g->u_amb_inv, 1, r->amb_inv);
+    glUniform3fv(g->u_amb_res, 1, r->amb_res);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, r->buf_nodes);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, r->buf_ranges);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, r->buf_indices);
@@ -689,8 +692,7 @@ int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const
     return glGetError() == GL_NO_ERROR ? 0 : -EIO;
 }
 
-static void read_tex(GLuint tex, GLenum fmt, GLenum type, int w, int h, size_t px_bytes,
-                     void *dst)
+static void read_tex(GLuint tex, GLenum fmt, GLenum type, int w, int h, size_t px_bytes, void *dst)
 {
     size_t row = (size_t)w * px_bytes;
     unsigned char *tmp = xmalloc_array((size_t)h, row);

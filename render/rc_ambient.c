@@ -11,8 +11,8 @@
 #include <math.h>
 #include <string.h>
 
-float *rc_ambient_build(const rc_node *nodes, uint32_t n, const float bmin[3],
-                        const float bmax[3], int res_max, int res[3], float lo[3], float hi[3])
+float *rc_ambient_build(const rc_node *nodes, uint32_t n, const float bmin[3], const float bmax[3],
+                        int res_max, int res[3], float lo[3], float hi[3])
 {
     double ext = 0.0;
     for (int k = 0; k < 3; k++)

@@ -75,6 +75,8 @@ void rc_scene_update_bounds(rc_scene *s)
     s->attr_min = s->attr_max = 0.0f;
     for (uint32_t i = 0; i < s->count; i++)
         scene_grow_bounds(s, &s->nodes[i], i == 0);
+    memcpy(s->domain_min, s->bounds_min, sizeof s->domain_min);
+    memcpy(s->domain_max, s->bounds_max, sizeof s->domain_max);
 }
 
 void rc_scene_add(rc_scene *s, float x, float y, float z, float r, float strength, float attr)
@@ -84,6 +86,8 @@ void rc_scene_add(rc_scene *s, float x, float y, float z, float r, float strengt
     *n = (rc_node){.x = x, .y = y, .z = z, .r = r, .s = strength, .attr = attr};
     scene_grow_bounds(s, n, s->count == 0);
     s->count++;
+    memcpy(s->domain_min, s->bounds_min, sizeof s->domain_min);
+    memcpy(s->domain_max, s->bounds_max, sizeof s->domain_max);
 }
 
 void rc_scene_from_frame(rc_scene *s, const frame *f)
@@ -103,6 +107,15 @@ void rc_scene_from_frame(rc_scene *s, const frame *f)
     s->count = n;
     s->threshold = f->hdr.threshold;
     rc_scene_update_bounds(s);
+    int has_domain = 0;
+    for (int k = 0; k < 3; k++)
+        if (f->hdr.bounds_max[k] > f->hdr.bounds_min[k])
+            has_domain = 1;
+    if (has_domain)
+        for (int k = 0; k < 3; k++) {
+            s->domain_min[k] = f->hdr.bounds_min[k];
+            s->domain_max[k] = f->hdr.bounds_max[k];
+        }
 }
 
 double rc_iso_radius(double R, double s, double T)

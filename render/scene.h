@@ -34,6 +34,10 @@ typedef struct rc_scene {
     rc_field field;
     float attr_min, attr_max; /* range of attr over the nodes, for colouring */
     float bounds_min[3], bounds_max[3]; /* extent of the support balls */
+    /* The domain the nodes live in (a frame's header bounds: the simulator's tank), for
+     * framing a camera that should not lose the fluid as it moves. Equal to the bounds for
+     * scenes built node by node, or when a frame's header bounds are empty. */
+    float domain_min[3], domain_max[3];
 } rc_scene;
 
 rc_scene *rc_scene_create(void);

@@ -115,7 +115,14 @@ static int setup_camera(view_state *s, int width, int height)
     c.width = width;
     c.height = height;
     c.fov_deg = cfg->fov_set ? cfg->fov : 40.0;
-    rc_camera_frame_bounds(&c, s->scene->bounds_min, s->scene->bounds_max);
+    /* Frame the domain (a simulator's tank) and the nodes both, so a moving fluid stays in
+     * view after the first frame. */
+    float lo[3], hi[3];
+    for (int k = 0; k < 3; k++) {
+        lo[k] = fminf(s->scene->bounds_min[k], s->scene->domain_min[k]);
+        hi[k] = fmaxf(s->scene->bounds_max[k], s->scene->domain_max[k]);
+    }
+    rc_camera_frame_bounds(&c, lo, hi);
     double offset[3];
     for (int k = 0; k < 3; k++)
         offset[k] = c.eye[k] - c.at[k];

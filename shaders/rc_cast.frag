@@ -35,7 +35,9 @@ uniform uvec2 u_brute_range;   // RC_BRUTE: the identity list over all nodes
 uniform vec3 u_bmin, u_bmax;   // RC_BRUTE: scene bounds
 uniform float u_rmin;          // RC_BRUTE: smallest support radius
 uniform vec3 u_amb_lo, u_amb_inv; // ambient grid: texture coordinate = (x - lo) * inv
+uniform vec3 u_amb_res;           // voxels per axis
 uniform int u_early_out;
+uniform int u_eye_outside;     // field(eye) < T, decided on the CPU in double
 
 flat in uint v_node;
 layout(location = 0) out vec4 o_colour;
@@ -131,30 +133,46 @@ void sums(float u, out float B, out float A, out float dB, out float dA)
         }
     }
 #endif
-#if RC_AMBIENT != 0
-    // Ambient: the grid's totals, differentiated along the ray by a central difference of
-    // the trilinear interpolant. With k nearest terms (RC_AMBIENT 2) the near sum and the
-    // grid are combined as max(near, grid) per sum: where the near nodes dominate the grid's
-    // smoothed total is below their exact sum and they win; far from them the grid carries
-    // the remaining nodes; no node is counted twice in either branch.
+#if RC_AMBIENT == 1
+    // Ambient only: the grid's totals, differentiated along the ray by a central difference
+    // of the trilinear interpolant.
     float h = 0.01 / max(u_amb_inv.x, max(u_amb_inv.y, u_amb_inv.z));
     vec2 a0 = ambient_at(u), ap = ambient_at(u + h), am = ambient_at(u - h);
     vec2 da = (ap - am) / (2.0 * h);
-#if RC_AMBIENT == 1
     B = a0.x;
     A = a0.y;
     dB = da.x;
     dA = da.y;
-#else
-    if (a0.x > B) {
-        B = a0.x;
-        dB = da.x;
+#elif RC_AMBIENT == 2
+    // k nearest exact plus the ambient grid for the rest, without counting the near nodes
+    // twice: the grid holds every node's samples at the voxel centres, so grid(x) minus the
+    // trilinear interpolant of the k near nodes' own samples at the same 8 centres is the
+    // interpolant of the far nodes alone (exactly 0 where the k nodes are all that reach
+    // x). Total = exact near sum + that far part. The far part is slowly varying: Newton
+    // uses the near derivative only.
+    vec3 x = ray_o + u * ray_d;
+    vec3 vox = (x - u_amb_lo) * u_amb_inv * u_amb_res - 0.5;
+    vec3 i0 = floor(vox), fr = vox - i0;
+    vec3 vh = 1.0 / (u_amb_inv * u_amb_res); // voxel size
+    vec2 near_i = vec2(0.0);
+    for (int cidx = 0; cidx < 8; cidx++) {
+        vec3 o = vec3(float(cidx & 1), float((cidx >> 1) & 1), float((cidx >> 2) & 1));
+        vec3 wv = mix(1.0 - fr, fr, o);
+        float wgt = wv.x * wv.y * wv.z;
+        vec3 pc = u_amb_lo + (i0 + o + 0.5) * vh;
+        for (uint k = 0u; k < list_cnt; k++) {
+            vec4 pr = nodes[indices[list_off + k]].pr;
+            vec3 r = pc - pr.xyz;
+            float q = 1.0 - dot(r, r) / (pr.w * pr.w);
+            if (q > 0.0) {
+                float K = nodes[indices[list_off + k]].sa.x * q * q;
+                near_i += wgt * vec2(K, K * K);
+            }
+        }
     }
-    if (a0.y > A) {
-        A = a0.y;
-        dA = da.y;
-    }
-#endif
+    vec2 far = max(ambient_at(u) - near_i, vec2(0.0));
+    B += far.x;
+    A += far.y;
 #endif
 }
 
@@ -241,8 +259,11 @@ float refine(float a, float b, float tol)
         if (b - a <= tol)
             break;
         float xn = x - g / dg;
-        if (!(xn > a && xn < b))
+        if (!(xn > a && xn < b)) {
             xn = 0.5 * (a + b); // Newton left the bracket (or dg = 0): bisect
+        } else if (abs(xn - x) <= 0.5 * tol) {
+            return xn; // converged inside the bracket
+        }
         x = xn;
     }
     return 0.5 * (a + b);
@@ -297,9 +318,36 @@ float solve_safe(float len, float R, bool clipped)
     float g0 = g_at(0.0, dg);
     if (g0 >= 0.0 && !clipped && g_at(-1e-5 * R, dg) < 0.0)
         return 0.0;
+    // With the eye outside the surface, a segment that starts inside has a crossing before
+    // its start, in another ball: nothing here can win. Its start is an upper bound of the
+    // pixel's hit, which the early-out may keep (main).
+    if (g0 >= 0.0 && u_eye_outside != 0)
+        return -2.0;
     bool leaving = g0 >= 0.0;
     float w_leaf = 0.02 * R, w_min = 2e-5 * R, tol = 1e-6 * R;
     float a = 0.0, w = len;
+    if (!leaving) {
+        // Predictor (trusted for nothing but speed): two Newton steps from the entry. If
+        // [0, u_p - w_leaf / 2] is proven root-free the search starts just before u_p,
+        // skipping the halvings from the whole segment down to a leaf.
+        float u_p = 0.0;
+        for (int i = 0; i < 2; i++) {
+            float df;
+            float f = f_at(u_p, df);
+            iters_used++;
+            u_p = df > 0.0 ? u_p - f / df : len;
+        }
+        float m = u_p - 0.5 * w_leaf;
+        if (m > 0.0 && m < len) {
+            iters_used++;
+            if (g_upper(0.0, m) < 0.0) {
+                a = m;
+                w = w_leaf;
+            } else {
+                w = 0.5 * m; // the bound is loose near the root: start below it
+            }
+        }
+    }
     for (int step = 0; step < 400; step++) {
         iters_used++;
         if (a >= len)
@@ -357,10 +405,13 @@ float solve_newton(float len, float R)
 #if RC_AMBIENT != 0
 // The grid has no interval bound: step the segment in 32 pieces for a sign change, then
 // refine (not bracket-safe below the step: measured, not proven).
-float solve_stepped(float len, float R)
+float solve_stepped(float len, float R, bool clipped)
 {
     float dg;
-    bool leaving = g_at(0.0, dg) >= 0.0;
+    float g0 = g_at(0.0, dg);
+    if (g0 >= 0.0 && !clipped && g_at(-1e-5 * R, dg) < 0.0)
+        return 0.0; // a crossing at the entry (see solve_safe)
+    bool leaving = g0 >= 0.0;
     float a = 0.0, h = len / 32.0;
     for (int i = 0; i < 32; i++) {
         iters_used++;
@@ -516,7 +567,7 @@ void main()
     terms_gather(0.0, len);
 #endif
 #if RC_AMBIENT != 0 && RC_SOLVER == 1
-    float u = solve_stepped(len, R);
+    float u = solve_stepped(len, R, t0 <= tnear);
 #elif RC_SOLVER == 1
     float u = nterm == 0 ? -1.0 : solve_safe(len, R, t0 <= tnear);
 #else
@@ -524,6 +575,10 @@ void main()
 #endif
     atomicAdd(counters[0], 1u);
     atomicAdd(counters[1], uint(iters_used));
+#if !RC_BRUTE
+    if (u == -2.0 && u_early_out != 0)
+        imageAtomicMin(u_resolved, ivec2(gl_FragCoord.xy), floatBitsToUint(t0));
+#endif
     if (u < 0.0)
         discard;
     float t = t0 + u;

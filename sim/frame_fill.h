@@ -6,9 +6,14 @@
  *   R = 2 s   (s = the initial particle spacing): a neighbour at distance s contributes
  *             K = (1 - 1/4)^2 = 0.56, so neighbours blend; R equals the SPH support h at
  *             the default smoothing h = 2 s;
- *   T = 0.8   gives rho = 2 s sqrt(1 - sqrt(0.8)) = 0.650 s: a lone droplet shows as a
- *             ball of about its own volume-equivalent radius (0.62 s for volume s^3), and
- *             the midpoint between two neighbours (K = 0.88 > T) lies inside.
+ *   T = 0.4   for the bounded field S^ = sum K^2 / sum K the viewers draw by default. S^ is
+ *             a K-weighted mean of the K_i, so inside a lattice of spacing s it is only
+ *             0.467..0.493 (measured at every point of a cell; the classic sum is 7.6..7.9
+ *             there): T must sit below that or the fluid's interior reads as outside (an
+ *             earlier T = 0.8, chosen from a lone node's radius, drew nothing at all). At
+ *             T = 0.4 the free surface of a lattice lies 0.80..0.91 s above its top layer,
+ *             the interior keeps a margin of 0.067 against compression noise, and a lone
+ *             droplet shows with rho = 2 s sqrt(1 - sqrt(0.4)) = 1.21 s.
  * bounds = the tank; attr = speed |v| (FRAME_ATTR_SPEED).
  */
 #ifndef BLOBCAST_SIM_FRAME_FILL_H
@@ -19,7 +24,7 @@
 #include <frame.h>
 
 #define SPH_FRAME_RADIUS_FACTOR 2.0f
-#define SPH_FRAME_THRESHOLD 0.8f
+#define SPH_FRAME_THRESHOLD 0.4f
 
 /* R and T for a world whose particles started at spacing s. */
 void sph_frame_params(float spacing, float *radius, float *threshold);

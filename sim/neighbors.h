@@ -3,9 +3,9 @@
  *   SPH_NB_FLANN  FLANN's exact single kd-tree (FLANN_INDEX_KDTREE_SINGLE), C API, -lflann
  *   SPH_NB_GRID   a uniform grid with cell = radius, 27 cells per query
  *
- * A build returns, for every particle i, the indices j != i with |x_i - x_j| < radius, in a
- * deterministic order that depends only on the positions (not on thread count or timing):
- * FLANN's traversal order, or cell order then index for the grid. The simulator asks for
+ * A build returns, for every particle i, the indices j != i with |x_i - x_j| < radius, sorted
+ * by index (both backends: the order depends only on the set, never on thread count or
+ * timing, and the later loops walk the particle arrays forwards). The simulator asks for
  * radius h + skin and reuses a list until some particle has moved skin/2 (sph.c).
  *
  * Errors: 0 or -errno (-EINVAL bad argument, -ENOMEM FLANN failed to build its index).

@@ -2,7 +2,8 @@
  *
  * Prepare bins the particles into cells over their bounding box with a stable counting
  * sort (so within a cell particles are in index order); a query scans the 3 x 3 x 3 block
- * of cells around the particle in z, y, x order and keeps |x_i - x_j|^2 < r^2. Every pair
+ * of cells around the particle in z, y, x order, keeps |x_i - x_j|^2 < r^2 and sorts the
+ * result by index (insertion sort: the runs per cell row are already sorted). Every pair
  * within r lies in that block because the cell edge is >= r. When the box would need more
  * than GRID_MAX_CELLS cells (a few particles flung far apart) the cell edge grows, which
  * stays exact and only costs time. O(n) to build, O(neighbours) per query. */
@@ -122,6 +123,7 @@ static int grid_prepare(void *impl, const float *pos, uint32_t n, float radius, 
 static int grid_query(void *impl, int t, uint32_t i, sph_nb_vec *out)
 {
     const grid_impl *g = impl;
+    size_t first = out->n;
     const float *p = g->pos + 3 * (size_t)i;
     int c[3] = {grid_coord(g, p[0], 0), grid_coord(g, p[1], 1), grid_coord(g, p[2], 2)};
     int z0 = c[2] > 0 ? c[2] - 1 : 0, z1 = c[2] + 1 < g->dim[2] ? c[2] + 1 : g->dim[2] - 1;
@@ -140,6 +142,19 @@ static int grid_query(void *impl, int t, uint32_t i, sph_nb_vec *out)
                     sph_nb_vec_push(out, j);
             }
         }
+    /* Index order, as for FLANN: the density and force loops then walk the particle arrays
+     * forwards (measured: about half their time when lists are reused with a skin). */
+    uint32_t *v = out->v + first;
+    size_t m = out->n - first;
+    for (size_t a = 1; a < m; a++) {
+        uint32_t key = v[a];
+        size_t b = a;
+        while (b > 0 && v[b - 1] > key) {
+            v[b] = v[b - 1];
+            b--;
+        }
+        v[b] = key;
+    }
     return 0;
 }
 

@@ -77,9 +77,9 @@ static inline int rct_context(glctx **c, int w, int h, char *err, size_t errlen)
 }
 
 typedef struct rct_metrics {
-    double coverage_pct;      /* pixels hit in one image only, % of all pixels */
-    double coverage_pct_unamb; /* the same, ambiguous reference pixels excluded */
-    double depth_rms, depth_max; /* over pixels both hit, units of R_min */
+    double coverage_pct;            /* pixels hit in one image only, % of all pixels */
+    double coverage_pct_unamb;      /* the same, ambiguous reference pixels excluded */
+    double depth_rms, depth_max;    /* over pixels both hit, units of R_min */
     double normal_mean, normal_max; /* degrees */
     long both, mismatch, mismatch_unamb, nan;
 } rct_metrics;
@@ -128,8 +128,8 @@ static inline rct_metrics rct_compare(const rc_cpuref_image *ref, const float *d
 
 /* Renders with the GL ray caster and reads all buffers (xmalloc'd into the out pointers). */
 static inline int rct_render_read(rc_renderer *r, const rc_scene *s, const rc_camera *c,
-                                  const rc_opts *o, rc_stats *st, float **depth,
-                                  float **normal, uint8_t **mask)
+                                  const rc_opts *o, rc_stats *st, float **depth, float **normal,
+                                  uint8_t **mask)
 {
     size_t np = (size_t)c->width * c->height;
     *depth = xmalloc_array(np, sizeof **depth);

@@ -8,6 +8,7 @@
  * no error, no crash and no NaN. Skips only where no GL context can be made.
  */
 #include "check.h"
+#include "gl.h"
 #include "rc_test_util.h"
 
 #include <errno.h>
@@ -111,8 +112,7 @@ static void check_sane(rc_renderer *r, const rc_scene *s, const rc_camera *c, co
             long nan = count_nan(depth, np) + count_nan(normal, np * 3), h = 0;
             for (size_t i = 0; i < np; i++)
                 h += mask[i] != 0;
-            CHECK(nan == 0, "%s (sum %d solver %d): expected no NaN/Inf, got %ld", what, a, b,
-                  nan);
+            CHECK(nan == 0, "%s (sum %d solver %d): expected no NaN/Inf, got %ld", what, a, b, nan);
             if (a == 0 && b == 0 && hits)
                 *hits = h;
             free(depth);
@@ -174,6 +174,36 @@ static void check_bad_input(rc_renderer *r)
     rc_scene_destroy(s);
 }
 
+/* rc_present copies the colour into the bound draw framebuffer: the context's offscreen
+ * target must then read back exactly what rc_read returns. */
+static void check_present(rc_renderer *r, glctx *ctx)
+{
+    rc_scene *s = rc_scene_create();
+    rct_poster(s, 30, 3);
+    rc_camera c;
+    rct_camera(&c, s, W, H);
+    int rc = rc_render(r, s, &c, NULL, NULL);
+    CHECK(rc == 0, "present: render expected 0, got %d", rc);
+    uint8_t *a = xmalloc_array((size_t)W * H, 4), *b = xmalloc_array((size_t)W * H, 4);
+    rc_read(r, a, NULL, NULL, NULL);
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, glctx_framebuffer(ctx));
+    rc_present(r, W, H);
+    glFinish();
+    rc = glctx_read_pixels(ctx, b);
+    CHECK(rc == 0, "present: read_pixels expected 0, got %d", rc);
+    long diff = 0, lit = 0;
+    for (size_t i = 0; i < (size_t)W * H * 4; i++) {
+        diff += a[i] != b[i];
+        lit += a[i] != 0;
+    }
+    CHECK(lit > 0, "present: the render should not be blank");
+    CHECK(diff == 0, "present: expected the presented colour to equal rc_read's, %ld bytes differ",
+          diff);
+    free(a);
+    free(b);
+    rc_scene_destroy(s);
+}
+
 int main(void)
 {
     glctx *ctx = NULL;
@@ -193,6 +223,7 @@ int main(void)
     check_sphere(r, RC_FIELD_CLASSIC, RC_SOLVER_SAFE, 1.0);
     check_sphere(r, RC_FIELD_BOUNDED, RC_SOLVER_SAFE, 1e-3);
     check_sphere(r, RC_FIELD_BOUNDED, RC_SOLVER_SAFE, 500.0);
+    check_present(r, ctx);
     check_bad_input(r);
     rc_renderer_destroy(r);
     glctx_destroy(ctx);

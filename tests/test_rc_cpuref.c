@@ -34,8 +34,7 @@ static void compare(rc_renderer *r, const rc_scene *s, const rc_camera *c,
     if (assert_exact) {
         CHECK(m.coverage_pct <= 0.05, "%s: coverage mismatch expected <= 0.05 %%, got %.4f %%",
               name, m.coverage_pct);
-        CHECK(m.depth_rms <= 1e-3, "%s: depth RMS expected <= 1e-3 R, got %.3g", name,
-              m.depth_rms);
+        CHECK(m.depth_rms <= 1e-3, "%s: depth RMS expected <= 1e-3 R, got %.3g", name, m.depth_rms);
         CHECK(m.normal_mean <= 0.5, "%s: mean normal error expected <= 0.5 deg, got %.3f", name,
               m.normal_mean);
     }
@@ -56,11 +55,16 @@ static void run_scene(rc_renderer *r, rc_scene *s, rc_camera *c, const char *nam
     compare(r, s, c, ref, RC_SUM_EXACT, RC_SOLVER_NEWTON, name, 0);
     if (brute)
         compare(r, s, c, ref, RC_SUM_BRUTE, RC_SOLVER_SAFE, name, 1);
+    if (s->count >= 100) { /* the poster's approximations: measured, not asserted */
+        compare(r, s, c, ref, RC_SUM_KNN, RC_SOLVER_NEWTON, name, 0);
+        compare(r, s, c, ref, RC_SUM_KNN, RC_SOLVER_SAFE, name, 0);
+        compare(r, s, c, ref, RC_SUM_AMBIENT, RC_SOLVER_NEWTON, name, 0);
+    }
     rc_cpuref_image_destroy(ref);
 }
 
-static void check_culling(rc_renderer *r, const rc_scene *s, const rc_camera *c,
-                          const char *name, int expect_culled)
+static void check_culling(rc_renderer *r, const rc_scene *s, const rc_camera *c, const char *name,
+                          int expect_culled)
 {
     float *d[2], *n[2];
     uint8_t *m[2];
@@ -81,15 +85,14 @@ static void check_culling(rc_renderer *r, const rc_scene *s, const rc_camera *c,
     }
     printf("culling %s: %lu of %u boxes culled (%lu drawn), mask diffs %ld, depth diffs %ld, "
            "normal diffs %ld\n",
-           name, (unsigned long)st[1].boxes_culled, s->count, (unsigned long)st[1].boxes_drawn,
-           dm, dd, dn);
+           name, (unsigned long)st[1].boxes_culled, s->count, (unsigned long)st[1].boxes_drawn, dm,
+           dd, dn);
     if (expect_culled)
         CHECK(st[1].boxes_culled > 0, "%s: culling should save boxes", name);
     CHECK(st[0].boxes_culled == 0, "no culling: expected 0 culled, got %lu",
           (unsigned long)st[0].boxes_culled);
     CHECK(dm == 0 && dd == 0 && dn == 0,
-          "culling must change no pixel: %ld mask, %ld depth, %ld normal differences", dm, dd,
-          dn);
+          "culling must change no pixel: %ld mask, %ld depth, %ld normal differences", dm, dd, dn);
     for (int k = 0; k < 2; k++) {
         free(d[k]);
         free(n[k]);

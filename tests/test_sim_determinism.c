@@ -1,6 +1,6 @@
 /* test_sim_determinism.c: the same seed gives the same state, bit for bit, whatever the
- * thread count; another seed gives another state. Hash of positions and velocities after
- * 150 steps of a small dam break, for both neighbour backends. */
+ * thread count; another seed gives another state; FLANN and the grid give the same run.
+ * Hash of positions and velocities after 150 steps of a small dam break. */
 #include "check.h"
 #include "test_sim_util.h"
 
@@ -23,6 +23,7 @@ static uint64_t run(uint64_t seed, int threads, sph_nb_kind nb)
 
 int main(void)
 {
+    uint64_t first[2] = {0, 0};
     for (int b = 0; b < 2; b++) {
         sph_nb_kind nb = b ? SPH_NB_GRID : SPH_NB_FLANN;
         uint64_t a = run(7, 1, nb), a2 = run(7, 2, nb), a3 = run(7, 2, nb), c = run(8, 2, nb);
@@ -30,6 +31,12 @@ int main(void)
               (unsigned long long)a, (unsigned long long)a2);
         CHECK(a2 == a3, "%s: two runs with 2 threads differ", sph_nb_name(nb));
         CHECK(a != c, "%s: seeds 7 and 8 gave the same state", sph_nb_name(nb));
+        first[b] = a;
     }
+    /* Both backends return the same sets sorted by index, and a pair missing from one list
+     * only at the skin's edge (|r| ~ h + skin) cannot come closer than h before the next
+     * build: so the two runs are the same bit for bit. */
+    CHECK(first[0] == first[1], "flann and grid runs differ: %016llx vs %016llx",
+          (unsigned long long)first[0], (unsigned long long)first[1]);
     return test_finish("test_sim_determinism");
 }

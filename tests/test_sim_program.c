@@ -118,7 +118,7 @@ int main(void)
         if (!drc) {
             CHECK(fr->hdr.node_count > 50 && fr->hdr.node_count < 200,
                   "poster: expected about 100 nodes, got %u", fr->hdr.node_count);
-            CHECK_NEAR(fr->hdr.threshold, 0.8, 1e-6);
+            CHECK_NEAR(fr->hdr.threshold, 0.4, 1e-6);
             CHECK(fr->hdr.attr_kind == FRAME_ATTR_SPEED && (fr->hdr.flags & FRAME_FLAG_ATTR),
                   "expected the speed attribute");
             CHECK(fr->hdr.radius > 0.03f && fr->hdr.radius < 0.08f,

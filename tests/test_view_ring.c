@@ -18,6 +18,7 @@
 #include "view_test_util.h"
 
 #include <math.h>
+#include <sys/mman.h>
 
 static char tmpdir[256], view[512], name[64];
 static uint8_t wire[1 << 16];
@@ -214,6 +215,13 @@ int main(void)
         int pst = vt_wait(prod, 5);
         CHECK(pst == 128 + SIGKILL, "producer process %d: expected to die by SIGKILL, got %d", run,
               pst);
+    }
+    {
+        /* The last producer died without closing: remove its segment so runs leave nothing
+         * behind in /dev/shm. */
+        char shm[RING_NAME_MAX + 16];
+        snprintf(shm, sizeof shm, "/blobcast.%s", name);
+        shm_unlink(shm);
     }
 
     for (int i = 1; i < 3; i++) {
