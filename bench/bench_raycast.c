@@ -42,6 +42,9 @@ static void usage(FILE *f)
 {
     fprintf(f, "usage: blobcast-bench-raycast [--out FILE] [--frames N] [--quick] "
                "[--brute-max NODES] [--noearly-max NODES] [--approx-max NODES]\n"
+               "       [--scene-file FILE]... [--no-builtin]\n"
+               "  --scene-file a node file (scene.h format), run at 640x480 and 1280x720\n"
+               "  --no-builtin only the --scene-file scenes\n"
                "  --quick      poster and 10k at 640x480 only\n"
                "  --brute-max  skip the brute-force pass above this many nodes (default 1000)\n"
                "  --noearly-max, --approx-max  the same for the early-out-off run and for\n"
@@ -53,6 +56,8 @@ int main(int argc, char **argv)
     const char *out = NULL;
     int frames = 5, quick = 0;
     unsigned brute_max = 1000, noearly_max = 20000, approx_max = 20000;
+    const char *files[8];
+    int nfiles = 0, no_builtin = 0;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--help")) {
             usage(stdout);
@@ -67,6 +72,10 @@ int main(int argc, char **argv)
             approx_max = (unsigned)atoi(argv[++i]);
         } else if (!strcmp(argv[i], "--noearly-max") && i + 1 < argc) {
             noearly_max = (unsigned)atoi(argv[++i]);
+        } else if (!strcmp(argv[i], "--scene-file") && i + 1 < argc && nfiles < 8) {
+            files[nfiles++] = argv[++i];
+        } else if (!strcmp(argv[i], "--no-builtin")) {
+            no_builtin = 1;
         } else if (!strcmp(argv[i], "--quick")) {
             quick = 1;
         } else {
@@ -106,16 +115,36 @@ int main(int argc, char **argv)
         {"block10k", 25, 16, 25, 1280, 720},  {"block100k", 50, 40, 50, 640, 480},
         {"block100k", 50, 40, 50, 1280, 720},
     };
-    int ncases = quick ? 2 : (int)(sizeof cases / sizeof cases[0]);
+    int nbuiltin = no_builtin ? 0 : (quick ? 2 : (int)(sizeof cases / sizeof cases[0]));
+    int ncases = nbuiltin + 2 * nfiles;
     rc_scene *s = rc_scene_create();
     double *ms = malloc(sizeof(double) * (size_t)frames);
     for (int ci = 0; ci < ncases; ci++) {
-        if (cases[ci].nx)
-            rct_block(s, cases[ci].nx, cases[ci].ny, cases[ci].nz, 0.05, 99);
-        else
-            rct_poster(s, 100, 12345);
+        const char *name;
+        int cw, ch;
+        if (ci < nbuiltin) {
+            name = cases[ci].name;
+            cw = cases[ci].w;
+            ch = cases[ci].h;
+            if (cases[ci].nx)
+                rct_block(s, cases[ci].nx, cases[ci].ny, cases[ci].nz, 0.05, 99);
+            else
+                rct_poster(s, 100, 12345);
+        } else {
+            /* node files (e.g. bench/scenes/dambreak10k.csv), each at 640x480 and 1280x720 */
+            int fi = (ci - nbuiltin) / 2, big = (ci - nbuiltin) % 2;
+            name = files[fi];
+            cw = big ? 1280 : 640;
+            ch = big ? 720 : 480;
+            if (rc_scene_load_nodes(s, files[fi], -1.0f, -1.0f, err, sizeof err) != 0) {
+                fprintf(stderr, "blobcast-bench-raycast: %s\n", err);
+                return 1;
+            }
+            const char *slash = strrchr(name, '/');
+            name = slash ? slash + 1 : name;
+        }
         rc_camera c;
-        rct_camera(&c, s, cases[ci].w, cases[ci].h);
+        rct_camera(&c, s, cw, ch);
         for (size_t mi = 0; mi < sizeof modes / sizeof modes[0]; mi++) {
             const mode *m = &modes[mi];
             if (m->sum == RC_SUM_BRUTE && s->count > brute_max)
@@ -131,8 +160,7 @@ int main(int argc, char **argv)
             rc_stats st;
             double t0 = now_ms();
             if (rc_render(r, s, &c, &o, &st) != 0) {
-                fprintf(stderr, "blobcast-bench-raycast: render failed (%s %s)\n", cases[ci].name,
-                        m->name);
+                fprintf(stderr, "blobcast-bench-raycast: render failed (%s %s)\n", name, m->name);
                 return 1;
             }
             glFinish();
@@ -151,11 +179,10 @@ int main(int argc, char **argv)
                 mn = ms[k] < mn ? ms[k] : mn;
             qsort(ms, (size_t)frames, sizeof *ms, cmp_d);
             double med = ms[frames / 2];
-            fprintf(f, "%s,%u,%d,%d,%s,%.2f,%.2f,%.2f,%.2f,%.2f,%lu,%lu,%lu,%.2f,%.1f\n",
-                    cases[ci].name, s->count, c.width, c.height, m->name, med, 1000.0 / med, mn,
-                    gpu / frames, cpu / frames, (unsigned long)st.boxes_drawn,
-                    (unsigned long)st.boxes_culled, (unsigned long)st.fragments, st.mean_iters,
-                    prep);
+            fprintf(f, "%s,%u,%d,%d,%s,%.2f,%.2f,%.2f,%.2f,%.2f,%lu,%lu,%lu,%.2f,%.1f\n", name,
+                    s->count, c.width, c.height, m->name, med, 1000.0 / med, mn, gpu / frames,
+                    cpu / frames, (unsigned long)st.boxes_drawn, (unsigned long)st.boxes_culled,
+                    (unsigned long)st.fragments, st.mean_iters, prep);
             fflush(f);
         }
     }

@@ -30,29 +30,30 @@ typedef struct sw_config {
     char name[48]; /* unique within a field, e.g. "safe-exact-i8", "newton4-knn16-a64" */
     rc_field field;
     sw_method method;
-    rc_opts opts;  /* SW_RAYCAST */
-    int mc_n;      /* SW_MCUBES: cells along the longest axis */
+    rc_opts opts;   /* SW_RAYCAST */
+    int mc_n;       /* SW_MCUBES: cells along the longest axis */
     int is_default; /* rc_opts_default() with this field */
+    int core;       /* in the subset run on scenes above --full-max nodes */
 } sw_config;
 
-/* The configuration list: full (every axis of the issue) or quick (the same list: the smoke
- * run checks that every row of the full list's shape is present, only sizes shrink; the
- * marching-cubes grids stop at mc_max). Returns the count; *out is xmalloc'd. */
-int sw_configs_build(sw_config **out, int mc_max);
+/* The configuration list (every axis of the issue, sweep_configs.c); marching-cubes grids
+ * stop at mc_max, ambient grids at amb_max (the quick run shrinks both). Returns the count;
+ * *out is xmalloc'd. */
+int sw_configs_build(sw_config **out, int mc_max, int amb_max);
 
 /* What one configuration measured on one scene. */
 typedef struct sw_result {
     const sw_config *cfg;
-    int status;          /* 0 ok, 1 skipped (reason), -1 failed (reason) */
+    int status; /* 0 ok, 1 skipped (reason), -1 failed (reason) */
     char reason[96];
-    double ms_frame;     /* median wall ms per frame, the same scene rendered again */
-    double ms_new;       /* median wall ms per frame when every frame is a new scene (lists,
-                          * culling, ambient grid rebuilt; marching cubes: always) */
-    double ms_gpu;       /* median GL timer-query ms (raycast) */
-    double ms_prep;      /* median CPU ms of rc_render's preparation (new scene) */
-    double ms_extract;   /* marching cubes: median extraction ms */
-    double ms_raster;    /* marching cubes: median rasterisation ms */
-    int frames;          /* timed frames (same-scene + new-scene) */
+    double ms_frame;   /* median wall ms per frame, the same scene rendered again */
+    double ms_new;     /* median wall ms per frame when every frame is a new scene (lists,
+                        * culling, ambient grid rebuilt; marching cubes: always) */
+    double ms_gpu;     /* median GL timer-query ms (raycast) */
+    double ms_prep;    /* median CPU ms of rc_render's preparation (new scene) */
+    double ms_extract; /* marching cubes: median extraction ms */
+    double ms_raster;  /* marching cubes: median rasterisation ms */
+    int frames;        /* timed frames (same-scene + new-scene) */
     rc_metrics m;
     rc_stats st;
     uint32_t mc_tris;
@@ -67,17 +68,22 @@ typedef struct sw_scene {
 } sw_scene;
 
 typedef struct sw_timing {
-    int repeat;        /* timed frames per measurement (median) */
-    double budget_ms;  /* stop repeating once one measurement has used this much */
+    int repeat;         /* timed frames per measurement (median) */
+    double budget_ms;   /* stop repeating once one measurement has used this much */
     uint32_t brute_max; /* skip the brute-force pass above this many nodes */
 } sw_timing;
 
-/* Measures one ray caster configuration (needs a current GL context and renderer). scene
- * and twin hold the same nodes at different addresses (alternating them makes every frame a
- * new scene for the renderer's cache). */
-void sw_measure_raycast(rc_renderer *r, const rc_scene *scene, const rc_scene *twin,
-                        const rc_camera *cam, const rc_cpuref_image *ref,
-                        const sw_timing *tm, sw_result *res);
+/* The GL side: a renderer (current context) and which of the two scene copies its cache
+ * holds (NULL: unknown). */
+typedef struct sw_gl {
+    rc_renderer *r;
+    const rc_scene *cached;
+} sw_gl;
+
+/* Measures one ray caster configuration. s0 and s1 hold the same nodes at different
+ * addresses: alternating them makes every frame a new scene for the renderer's cache. */
+void sw_measure_raycast(sw_gl *g, const rc_scene *s0, const rc_scene *s1, const rc_camera *cam,
+                        const rc_cpuref_image *ref, const sw_timing *tm, sw_result *res);
 /* Measures one marching-cubes configuration (CPU only). */
 void sw_measure_mcubes(const rc_scene *scene, const rc_camera *cam, const rc_cpuref_image *ref,
                        const sw_timing *tm, sw_result *res);

@@ -9,6 +9,10 @@
  *   - interior culling off (safe and Newton 8; on everywhere else, as by default);
  *   - baseline 1: the brute-force full-screen pass (RC_SUM_BRUTE, safe solver);
  *   - baseline 2: marching cubes on 32^3 .. 512^3 (capped at mc_max).
+ * The core subset (scenes too large for every row: the default, culling off, Newton 4 and 8,
+ * knn 16 and ambient 64 with either solver, brute force, every marching-cubes grid) keeps
+ * one point of each family.
+ * Ambient grids stop at amb_max (the quick run: 64^3; a 256^3 grid takes seconds to build).
  * The bounded field gets every axis, the classic field the solver axis, culling, one knn, one
  * ambient, brute force and marching cubes. Names are unique within a field.
  */
@@ -70,16 +74,22 @@ static void rc_cfg(sw_list *l, rc_field field, rc_solver solver, int iters, rc_s
     rc_opts d = rc_opts_default();
     c->is_default = solver == d.solver && iters == d.iters && sum == d.sum &&
                     cull == d.cull_interior && field == RC_FIELD_BOUNDED;
+    int it_core = solver == RC_SOLVER_SAFE ? iters == d.iters : (iters == 4 || iters == 8);
+    int sum_core = sum == RC_SUM_EXACT || sum == RC_SUM_BRUTE ||
+                   (sum == RC_SUM_KNN && k == 16 && amb == 64) ||
+                   (sum == RC_SUM_AMBIENT && amb == 64);
+    c->core = it_core && sum_core && (cull || (sum == RC_SUM_EXACT && iters == 8));
 }
 
 static void mc_cfg(sw_list *l, rc_field field, int n)
 {
     sw_config *c = push(l, field, SW_MCUBES);
     c->mc_n = n;
+    c->core = 1;
     snprintf(c->name, sizeof c->name, "mcubes%d", n);
 }
 
-int sw_configs_build(sw_config **out, int mc_max)
+int sw_configs_build(sw_config **out, int mc_max, int amb_max)
 {
     sw_list l = {0};
     const rc_opts d = rc_opts_default();
@@ -92,8 +102,8 @@ int sw_configs_build(sw_config **out, int mc_max)
     for (int f = 0; f < 2; f++) {
         rc_field field = f ? RC_FIELD_CLASSIC : RC_FIELD_BOUNDED;
         for (size_t i = 0; i < sizeof safe_iters / sizeof *safe_iters; i++)
-            rc_cfg(&l, field, RC_SOLVER_SAFE, safe_iters[i], RC_SUM_EXACT, d.knn_k,
-                   d.ambient_res, 1);
+            rc_cfg(&l, field, RC_SOLVER_SAFE, safe_iters[i], RC_SUM_EXACT, d.knn_k, d.ambient_res,
+                   1);
         for (size_t i = 0; i < sizeof newton_iters / sizeof *newton_iters; i++)
             rc_cfg(&l, field, RC_SOLVER_NEWTON, newton_iters[i], RC_SUM_EXACT, d.knn_k,
                    d.ambient_res, 1);
@@ -105,10 +115,11 @@ int sw_configs_build(sw_config **out, int mc_max)
                 for (size_t i = 0; i < sizeof ks / sizeof *ks; i++)
                     rc_cfg(&l, field, sv, 8, RC_SUM_KNN, ks[i], 64, 1);
                 for (size_t i = 0; i < sizeof ambs / sizeof *ambs; i++)
-                    if (ambs[i] != 64)
+                    if (ambs[i] != 64 && ambs[i] <= amb_max)
                         rc_cfg(&l, field, sv, 8, RC_SUM_KNN, 16, ambs[i], 1);
                 for (size_t i = 0; i < sizeof ambs / sizeof *ambs; i++)
-                    rc_cfg(&l, field, sv, 8, RC_SUM_AMBIENT, d.knn_k, ambs[i], 1);
+                    if (ambs[i] <= amb_max)
+                        rc_cfg(&l, field, sv, 8, RC_SUM_AMBIENT, d.knn_k, ambs[i], 1);
             }
         } else {
             rc_cfg(&l, field, RC_SOLVER_SAFE, 8, RC_SUM_KNN, 16, 64, 1);

@@ -32,13 +32,18 @@ static void usage(FILE *f)
             "                    optionally NAME@WxH (default poster100@512x512,\n"
             "                    dambreak10k@384x288,dambreak100k@256x192)\n"
             "  --size WxH        image size of every scene (overrides @WxH)\n"
-            "  --repeat N        timed frames per measurement, median (default 5; quick 1)\n"
-            "  --budget-ms MS    stop repeating once a measurement used MS (default 1500)\n"
+            "  --repeat N        timed frames per measurement, median (default 3; quick 1)\n"
+            "  --budget-ms MS    stop repeating once a measurement used MS (default 600)\n"
             "  --brute-max N     skip the brute-force pass above N nodes (default 2000)\n"
             "  --mc-max N        largest marching-cubes grid (default 512; quick 128)\n"
+            "  --full-max N      above N nodes, run only the core configurations (default\n"
+            "                    20000; the others get rows marked skipped)\n"
+            "  --amb-max N       largest ambient grid (default 256; quick 64)\n"
+            "  --classic-max N   skip the classic field above N nodes (default 5000; quick\n"
+            "                    2000): its interior culling costs ~11 s per new 10k frame\n"
             "  --out DIR         output directory (default .), created if missing\n"
-            "  --quick           smoke run: poster100 and dambreak10k at 96x72, repeat 1\n"
-            "  --list            print the configuration names (field,config) and exit\n"
+            "  --quick           smoke run: poster100@64x64 and dambreak1k@64x48, repeat 1\n"
+            "  --list            print the rows the run would write (scene,field,config)\n"
             "  --no-plot         do not run gnuplot\n"
             "  --help            this text\n"
             "Run with LP_NUM_THREADS set (llvmpipe's threads); the CSV notes it.\n",
@@ -202,7 +207,7 @@ int main(int argc, char **argv)
 {
     const char *scenes_arg = NULL, *out_dir = ".";
     int size_w = 0, size_h = 0, repeat = -1, quick = 0, list = 0, plot = 1, mc_max = -1;
-    int budget = 1500, brute_max = 2000;
+    int budget = 600, brute_max = 2000, classic_max = -1, amb_max = -1, full_max = 20000;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         const char *v = i + 1 < argc ? argv[i + 1] : NULL;
@@ -231,6 +236,12 @@ int main(int argc, char **argv)
             bad = parse_int(argv[++i], 0, 600000, &budget);
         } else if (!strcmp(a, "--brute-max")) {
             bad = parse_int(argv[++i], 0, 100000000, &brute_max);
+        } else if (!strcmp(a, "--full-max")) {
+            bad = parse_int(argv[++i], 0, 100000000, &full_max);
+        } else if (!strcmp(a, "--amb-max")) {
+            bad = parse_int(argv[++i], 8, 512, &amb_max);
+        } else if (!strcmp(a, "--classic-max")) {
+            bad = parse_int(argv[++i], 0, 100000000, &classic_max);
         } else if (!strcmp(a, "--mc-max")) {
             bad = parse_int(argv[++i], 4, 1024, &mc_max);
         } else {
@@ -243,22 +254,19 @@ int main(int argc, char **argv)
         }
     }
     if (repeat < 0)
-        repeat = quick ? 1 : 5;
+        repeat = quick ? 1 : 3;
     if (mc_max < 0)
         mc_max = quick ? 128 : 512;
+    if (amb_max < 0)
+        amb_max = quick ? 64 : 256;
+    if (classic_max < 0)
+        classic_max = quick ? 2000 : 5000;
     if (quick)
         budget = budget < 200 ? budget : 200;
     sw_config *cfgs = NULL;
-    int ncfg = sw_configs_build(&cfgs, mc_max);
-    if (list) {
-        for (int i = 0; i < ncfg; i++)
-            printf("%s,%s\n", cfgs[i].field == RC_FIELD_CLASSIC ? "classic" : "bounded",
-                   cfgs[i].name);
-        free(cfgs);
-        return 0;
-    }
+    int ncfg = sw_configs_build(&cfgs, mc_max, amb_max);
     if (!scenes_arg)
-        scenes_arg = quick ? "poster100@96x96,dambreak10k@96x72"
+        scenes_arg = quick ? "poster100@64x64,dambreak1k@64x48"
                            : "poster100@512x512,dambreak10k@384x288,dambreak100k@256x192";
     sw_scene *scenes = NULL;
     int nsc = 0;
@@ -269,6 +277,15 @@ int main(int argc, char **argv)
             scenes[s].width = size_w;
             scenes[s].height = size_h;
         }
+    if (list) {
+        for (int s = 0; s < nsc; s++)
+            for (int i = 0; i < ncfg; i++)
+                printf("%s,%s,%s\n", scenes[s].name,
+                       cfgs[i].field == RC_FIELD_CLASSIC ? "classic" : "bounded", cfgs[i].name);
+        free(cfgs);
+        free(scenes);
+        return 0;
+    }
     if (mkdir(out_dir, 0777) != 0 && errno != EEXIST) {
         fprintf(stderr, "blobcast-bench: cannot create %s: %s\n", out_dir, strerror(errno));
         return 1;
@@ -297,10 +314,12 @@ int main(int argc, char **argv)
         return 1;
     }
     rc_renderer *rr = NULL;
+    sw_gl gl = {0};
     if (rc_renderer_create(&rr, err, sizeof err) != 0) {
         fprintf(stderr, "blobcast-bench: ray caster: %s\n", err);
         return 1;
     }
+    gl.r = rr;
     char machine[512];
     machine_line(machine, sizeof machine, ctx);
 
@@ -315,15 +334,17 @@ int main(int argc, char **argv)
     char date[64];
     strftime(date, sizeof date, "%Y-%m-%d %H:%M UTC", gmtime(&now));
     fprintf(csv, "# blobcast-bench sweep, %s\n# machine: %s\n", date, machine);
-    fprintf(csv, "# repeat %d, budget %d ms, brute-max %d, mc-max %d%s; ms_new: a new scene "
-                 "every frame; marching cubes rasterised on the CPU (rc_mesh_raster, 1 thread)\n",
-            repeat, budget, brute_max, mc_max, quick ? ", quick" : "");
+    fprintf(csv,
+            "# repeat %d, budget %d ms, full-max %d, brute-max %d, classic-max %d, amb-max %d, "
+            "mc-max %d%s; ms_new: a new scene "
+            "every frame; marching cubes rasterised on the CPU (rc_mesh_raster, 1 thread)\n",
+            repeat, budget, full_max, brute_max, classic_max, amb_max, mc_max,
+            quick ? ", quick" : "");
     sw_csv_header(csv);
     fflush(csv);
 
     sw_timing tm = {.repeat = repeat, .budget_ms = budget, .brute_max = (uint32_t)brute_max};
-    sw_progress pg = {.total = nsc * (ncfg + 2), .tty = isatty(2), .last_pct = -1,
-                      .t0 = now_s()};
+    sw_progress pg = {.total = nsc * (ncfg + 2), .tty = isatty(2), .last_pct = -1, .t0 = now_s()};
     sw_result **rows = xcalloc((size_t)nsc, sizeof *rows);
     int *nrows = xcalloc((size_t)nsc, sizeof *nrows);
     rc_scene *scene = rc_scene_create(), *twin = rc_scene_create();
@@ -333,8 +354,22 @@ int main(int argc, char **argv)
         nrows[s] = ncfg;
         for (int fi = 0; fi < 2; fi++) {
             rc_field field = fi ? RC_FIELD_CLASSIC : RC_FIELD_BOUNDED;
+            if (field == RC_FIELD_CLASSIC && sc[s]->count > (uint32_t)classic_max) {
+                for (int i = 0; i < ncfg; i++) {
+                    if (cfgs[i].field != field)
+                        continue;
+                    rows[s][i].cfg = &cfgs[i];
+                    rows[s][i].status = 1;
+                    snprintf(rows[s][i].reason, sizeof rows[s][i].reason,
+                             "classic field skipped above %d nodes (--classic-max)", classic_max);
+                    pg.done++;
+                }
+                pg.done++;
+                continue;
+            }
             scene_copy(scene, sc[s], field);
             scene_copy(twin, sc[s], field);
+            gl.cached = NULL;
             rc_camera cam;
             memset(&cam, 0, sizeof cam);
             cam.width = scenes[s].width;
@@ -361,11 +396,19 @@ int main(int argc, char **argv)
                     continue;
                 sw_result *r = &rows[s][i];
                 r->cfg = &cfgs[i];
-                snprintf(what, sizeof what, "%s %s %s", scenes[s].name,
-                         fi ? "classic" : "bounded", cfgs[i].name);
+                if (!cfgs[i].core && sc[s]->count > (uint32_t)full_max) {
+                    r->status = 1;
+                    snprintf(r->reason, sizeof r->reason,
+                             "not a core configuration; scene above %d nodes (--full-max)",
+                             full_max);
+                    pg.done++;
+                    continue;
+                }
+                snprintf(what, sizeof what, "%s %s %s", scenes[s].name, fi ? "classic" : "bounded",
+                         cfgs[i].name);
                 progress(&pg, what);
                 if (cfgs[i].method == SW_RAYCAST)
-                    sw_measure_raycast(rr, scene, twin, &cam, ref, &tm, r);
+                    sw_measure_raycast(&gl, scene, twin, &cam, ref, &tm, r);
                 else
                     sw_measure_mcubes(scene, &cam, ref, &tm, r);
                 failed += r->status < 0;

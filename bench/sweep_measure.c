@@ -8,8 +8,10 @@
  * upload, the term lists, the culling flags and the ambient grid are rebuilt as they are for
  * every frame of a running simulation: "ms_new". Each frame is timed on the wall clock from
  * rc_render to the return of glFinish (llvmpipe: the GL work runs on the CPU, so wall time is
- * what a viewer pays). The error is measured on the last frame's read-back (the image is the
- * same in both series: the cache never changes a pixel).
+ * what a viewer pays). Each measurement starts on the copy the renderer's cache holds, so that a
+ * scene whose preparation is slow costs one rebuild per configuration, not three. The error is
+ * measured on the last frame's read-back (the image is the same in both series: the cache never
+ * changes a pixel).
  *
  * Marching cubes. Every frame is a new scene: extraction (rc_mcubes_extract) then the CPU
  * rasteriser (rc_mesh_raster, single thread) with the same camera; ms_frame = ms_new = the
@@ -75,8 +77,8 @@ static void fail(sw_result *res, int status, const char *why)
 }
 
 /* One timed frame of the ray caster; returns wall ms, or NAN on failure. */
-static double rc_frame(rc_renderer *r, const rc_scene *s, const rc_camera *cam,
-                       const rc_opts *o, rc_stats *st)
+static double rc_frame(rc_renderer *r, const rc_scene *s, const rc_camera *cam, const rc_opts *o,
+                       rc_stats *st)
 {
     double t0 = now_ms();
     if (rc_render(r, s, cam, o, st) != 0)
@@ -85,10 +87,12 @@ static double rc_frame(rc_renderer *r, const rc_scene *s, const rc_camera *cam,
     return now_ms() - t0;
 }
 
-void sw_measure_raycast(rc_renderer *r, const rc_scene *scene, const rc_scene *twin,
-                        const rc_camera *cam, const rc_cpuref_image *ref, const sw_timing *tm,
-                        sw_result *res)
+void sw_measure_raycast(sw_gl *g, const rc_scene *s0, const rc_scene *s1, const rc_camera *cam,
+                        const rc_cpuref_image *ref, const sw_timing *tm, sw_result *res)
 {
+    rc_renderer *r = g->r;
+    /* start on the copy the cache holds, so the warm-up rebuilds nothing it need not */
+    const rc_scene *scene = g->cached == s1 ? s1 : s0, *twin = scene == s0 ? s1 : s0;
     const rc_opts *o = &res->cfg->opts;
     if (o->sum == RC_SUM_BRUTE && scene->count > tm->brute_max) {
         char why[96];
@@ -103,6 +107,7 @@ void sw_measure_raycast(rc_renderer *r, const rc_scene *scene, const rc_scene *t
     double *gpu = xmalloc_array((size_t)n, sizeof *gpu);
     double *prep = xmalloc_array((size_t)n, sizeof *prep);
     rc_stats st;
+    g->cached = scene;
     if (!isfinite(rc_frame(r, scene, cam, o, &st))) {
         fail(res, -1, "rc_render failed");
         goto out;
@@ -123,7 +128,8 @@ void sw_measure_raycast(rc_renderer *r, const rc_scene *scene, const rc_scene *t
     res->st = st;
     k = 0;
     for (double used = 0.0; k < n && (k == 0 || used < tm->budget_ms); k++) {
-        wall[k] = rc_frame(r, k % 2 ? scene : twin, cam, o, &st);
+        g->cached = k % 2 ? scene : twin;
+        wall[k] = rc_frame(r, g->cached, cam, o, &st);
         if (!isfinite(wall[k])) {
             fail(res, -1, "rc_render failed");
             goto out;

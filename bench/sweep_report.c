@@ -9,8 +9,9 @@
  * the chart shows both. Marching cubes is drawn beside the front, not on it.
  *
  * Equal error. For each marching-cubes grid, the fastest ray caster row of the same field
- * whose depth RMS and coverage mismatch are both no larger than the mesh's gives the speed
- * ratio (ms_new against extraction + rasterisation).
+ * whose depth RMS is no larger than the mesh's gives the speed ratio (ms_new against
+ * extraction + rasterisation), the goal's "at equal depth error"; the two coverage
+ * mismatches are printed beside it.
  */
 #include "sweep.h"
 
@@ -82,8 +83,7 @@ void sw_csv_row(FILE *f, const sw_scene *sc, uint32_t nodes, const sw_result *r)
             rc ? (c->opts.sum == RC_SUM_BRUTE ? "brute" : "raycast") : "mcubes", c->name);
     if (rc)
         fprintf(f, "%s,%d,%s,%d,%d,%d,,", solver_name(c->opts.solver), c->opts.iters,
-                sum_name(c->opts.sum), c->opts.knn_k, c->opts.ambient_res,
-                c->opts.cull_interior);
+                sum_name(c->opts.sum), c->opts.knn_k, c->opts.ambient_res, c->opts.cull_interior);
     else
         fprintf(f, ",,,,,,%d,", c->mc_n);
     const char *st = r->status == 0 ? "ok" : (r->status > 0 ? "skipped" : "failed");
@@ -93,13 +93,12 @@ void sw_csv_row(FILE *f, const sw_scene *sc, uint32_t nodes, const sw_result *r)
         return;
     }
     const rc_metrics *m = &r->m;
-    fprintf(f, "%d,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,", r->frames, r->ms_frame, r->ms_new,
-            r->ms_gpu, r->ms_prep, r->ms_extract, r->ms_raster);
+    fprintf(f, "%d,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,", r->frames, r->ms_frame, r->ms_new, r->ms_gpu,
+            r->ms_prep, r->ms_extract, r->ms_raster);
     fprintf(f, "%.6g,%.6g,%llu,%llu,%llu,%.6g,%.6g,%.6g,%.6g,%llu,", m->mismatch_pct,
-            m->mismatch_unamb_pct, (unsigned long long)m->missed,
-            (unsigned long long)m->extra, (unsigned long long)m->ambiguous, m->depth_rms,
-            m->depth_max, m->normal_mean_deg, m->normal_max_deg,
-            (unsigned long long)m->nan_pixels);
+            m->mismatch_unamb_pct, (unsigned long long)m->missed, (unsigned long long)m->extra,
+            (unsigned long long)m->ambiguous, m->depth_rms, m->depth_max, m->normal_mean_deg,
+            m->normal_max_deg, (unsigned long long)m->nan_pixels);
     if (rc)
         fprintf(f, "%llu,%llu,%llu,%.3f,,", (unsigned long long)r->st.boxes_drawn,
                 (unsigned long long)r->st.boxes_culled, (unsigned long long)r->st.fragments,
@@ -131,8 +130,9 @@ void sw_summary(FILE *f, const sw_scene *scenes, int nscenes, sw_result *const *
                 const int *nrows)
 {
     rc_opts d = rc_opts_default();
-    fprintf(f, "# default configuration: solver %s, iters %d, sum %s, culling %s "
-               "(rc_opts_default)\n",
+    fprintf(f,
+            "# default configuration: solver %s, iters %d, sum %s, culling %s "
+            "(rc_opts_default)\n",
             solver_name(d.solver), d.iters, sum_name(d.sum), d.cull_interior ? "on" : "off");
     for (int s = 0; s < nscenes; s++) {
         for (int fi = 0; fi < 2; fi++) {
@@ -141,8 +141,7 @@ void sw_summary(FILE *f, const sw_scene *scenes, int nscenes, sw_result *const *
             const sw_result *def = find_default(rows[s], nrows[s], field);
             if (!def)
                 continue;
-            fprintf(f, "%s %s %dx%d:\n", scenes[s].name, fname, scenes[s].width,
-                    scenes[s].height);
+            fprintf(f, "%s %s %dx%d:\n", scenes[s].name, fname, scenes[s].width, scenes[s].height);
             if (def->status != 0) {
                 fprintf(f, "  default (%s): %s\n", def->cfg->name, def->reason);
                 continue;
@@ -166,12 +165,13 @@ void sw_summary(FILE *f, const sw_scene *scenes, int nscenes, sw_result *const *
                         continue;
                     if (q->ms_new <= def->ms_new && q->m.depth_rms <= m->depth_rms &&
                         q->m.mismatch_pct <= m->mismatch_pct)
-                        fprintf(f, "    dominated by %s: %.2f ms, mismatch %.4f %%, depth rms "
-                                   "%.2e R\n",
+                        fprintf(f,
+                                "    dominated by %s: %.2f ms, mismatch %.4f %%, depth rms "
+                                "%.2e R\n",
                                 q->cfg->name, q->ms_new, q->m.mismatch_pct, q->m.depth_rms);
                 }
             }
-            double worst = INFINITY;
+            double worst = INFINITY, best_ratio = 0.0;
             int compared = 0;
             for (int i = 0; i < nrows[s]; i++) {
                 const sw_result *mc = &rows[s][i];
@@ -182,30 +182,37 @@ void sw_summary(FILE *f, const sw_scene *scenes, int nscenes, sw_result *const *
                     const sw_result *q = &rows[s][j];
                     if (q->status || q->cfg->method != SW_RAYCAST || q->cfg->field != field)
                         continue;
-                    if (q->m.depth_rms <= mc->m.depth_rms &&
-                        q->m.mismatch_pct <= mc->m.mismatch_pct &&
-                        (!best || q->ms_new < best->ms_new))
+                    if (q->m.depth_rms <= mc->m.depth_rms && (!best || q->ms_new < best->ms_new))
                         best = q;
                 }
                 if (!best) {
-                    fprintf(f, "  %s: %.1f ms (extract %.1f), mismatch %.4f %%, depth rms %.2e "
-                               "R: no ray caster row as accurate\n",
+                    fprintf(f,
+                            "  %s: %.1f ms (extract %.1f), mismatch %.4f %%, depth rms %.2e "
+                            "R: no ray caster row with a depth rms that small\n",
                             mc->cfg->name, mc->ms_new, mc->ms_extract, mc->m.mismatch_pct,
                             mc->m.depth_rms);
                     continue;
                 }
                 double ratio = mc->ms_new / best->ms_new;
                 worst = fmin(worst, ratio);
+                best_ratio = fmax(best_ratio, ratio);
                 compared++;
-                fprintf(f, "  %s: %.1f ms (extract %.1f), mismatch %.4f %%, depth rms %.2e R; "
-                           "fastest ray caster as accurate: %s %.2f ms -> %.1fx\n",
+                fprintf(f,
+                        "  %s: %.1f ms (extract %.1f), mismatch %.4f %%, depth rms %.2e R; "
+                        "fastest ray caster at <= that depth rms: %s %.2f ms (mismatch %.4f "
+                        "%%) -> %.1fx\n",
                         mc->cfg->name, mc->ms_new, mc->ms_extract, mc->m.mismatch_pct,
-                        mc->m.depth_rms, best->cfg->name, best->ms_new, ratio);
+                        mc->m.depth_rms, best->cfg->name, best->ms_new, best->m.mismatch_pct,
+                        ratio);
             }
             if (compared)
-                fprintf(f, "  ray casting vs marching cubes at equal error: at least %.1fx "
-                           "(goal >= 10x: %s)\n",
-                        worst, verdict(worst >= 10.0));
+                fprintf(f,
+                        "  ray casting vs marching cubes at equal depth error: %.1fx .. %.1fx "
+                        "over the grids (goal >= 10x: %s)\n",
+                        worst, best_ratio,
+                        worst >= 10.0        ? "met on every grid"
+                        : best_ratio >= 10.0 ? "met on some grids only"
+                                             : "NOT met");
         }
     }
 }

@@ -82,6 +82,7 @@ struct rc_renderer {
     float *ball;
     uint8_t *inside;
     uint32_t inside_count;
+    int have_inside;
     rc_lists exact, knn;
     uint32_t *boxes;
     uint32_t *keys;
@@ -398,8 +399,7 @@ static void prepare_scene(rc_renderer *r, const rc_scene *s, const rc_opts *o)
         }
         upload(r->buf_nodes, g, (size_t)n * sizeof *g);
         rc_lists_build(&r->exact, g, r->ball, n);
-        r->inside_count =
-            rc_cull_interior(g, r->ball, &r->exact, s->threshold, s->field, r->inside);
+        r->have_inside = 0;
         r->brute_off = rc_lists_append_all(&r->exact, n);
         free(g);
         r->scene_ptr = s;
@@ -407,6 +407,12 @@ static void prepare_scene(rc_renderer *r, const rc_scene *s, const rc_opts *o)
         r->scene_count = n;
         r->lists_kind = -1;
         r->have_ambient = 0;
+    }
+    if (o->cull_interior && o->sum == RC_SUM_EXACT && !r->have_inside) {
+        /* only when asked for: the test costs more than the lists on dense frames */
+        r->inside_count =
+            rc_cull_interior(s->nodes, r->ball, &r->exact, s->threshold, s->field, r->inside);
+        r->have_inside = 1;
     }
     int kind = o->sum == RC_SUM_KNN ? 1 : 0;
     if (kind != r->lists_kind || (kind == 1 && r->lists_k != o->knn_k)) {

@@ -1,7 +1,7 @@
 # render/raycast.cmake: blobcast_raycast, the GL ray caster of node-based implicits
 # (raycast.h), with the GLSL of shaders/ embedded at build time into a generated C file.
 set(RC_SHADER_DIR ${CMAKE_SOURCE_DIR}/shaders)
-set(RC_SHADER_FILES rc_box.vert rc_full.vert rc_cast.frag rc_present.frag)
+set(RC_SHADER_FILES rc_box.vert rc_full.vert rc_cast.frag)
 set(RC_SHADER_DEPS "")
 foreach(f ${RC_SHADER_FILES})
   list(APPEND RC_SHADER_DEPS ${RC_SHADER_DIR}/${f})

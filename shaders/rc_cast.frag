@@ -245,9 +245,9 @@ float g_upper(float ua, float ub)
 int iters_used;
 
 // Safeguarded Newton on g in a bracket [a, b] with g(a) < 0 <= g(b).
-float refine(float a, float b, float tol)
+float refine(float a, float b, float tol, float guess)
 {
-    float x = 0.5 * (a + b);
+    float x = guess > a && guess < b ? guess : 0.5 * (a + b);
     for (int i = 0; i < 40; i++) {
         iters_used++;
         float dg;
@@ -325,12 +325,13 @@ float solve_safe(float len, float R, bool clipped)
         return -2.0;
     bool leaving = g0 >= 0.0;
     float w_leaf = 0.02 * R, w_min = 2e-5 * R, tol = 1e-6 * R;
-    float a = 0.0, w = len;
+    float a = 0.0, w = len, u_p = -1.0;
+    bool at_guess = false; // [a, a + w] is the leaf the predictor points into
     if (!leaving) {
         // Predictor (trusted for nothing but speed): two Newton steps from the entry. If
         // [0, u_p - w_leaf / 2] is proven root-free the search starts just before u_p,
         // skipping the halvings from the whole segment down to a leaf.
-        float u_p = 0.0;
+        u_p = 0.0;
         for (int i = 0; i < 2; i++) {
             float df;
             float f = f_at(u_p, df);
@@ -343,6 +344,7 @@ float solve_safe(float len, float R, bool clipped)
             if (g_upper(0.0, m) < 0.0) {
                 a = m;
                 w = w_leaf;
+                at_guess = true;
             } else {
                 w = 0.5 * m; // the bound is loose near the root: start below it
             }
@@ -354,7 +356,10 @@ float solve_safe(float len, float R, bool clipped)
             return -1.0;
         w = min(w, len - a);
         float b = a + w;
-        bool proven = leaving ? g_lower(a, b) > 0.0 : g_upper(a, b) < 0.0;
+        // The predicted leaf most likely holds the root: its bound would not prove it, so go
+        // straight to the sign test (same logic as an unproven leaf).
+        bool proven = at_guess ? false : (leaving ? g_lower(a, b) > 0.0 : g_upper(a, b) < 0.0);
+        at_guess = false;
         if (proven) {
             a = b;
             w *= 2.0;
@@ -368,7 +373,7 @@ float solve_safe(float len, float R, bool clipped)
                 continue;
             }
             if (!leaving && gb >= 0.0)
-                return refine(a, b, tol);
+                return refine(a, b, tol, u_p);
             if (w <= w_min) {
                 a = b;
                 continue;
@@ -420,7 +425,7 @@ float solve_stepped(float len, float R, bool clipped)
         if (leaving && gb < 0.0)
             leaving = false;
         else if (!leaving && gb >= 0.0)
-            return refine(a, b, 1e-6 * R);
+            return refine(a, b, 1e-6 * R, -1.0);
         a = b;
     }
     return -1.0;
@@ -450,25 +455,24 @@ void shade(vec3 x, float t)
         gKK += K * gk;
         wattr += K * nodes[j].sa.y;
     }
-#if RC_AMBIENT != 0
-    if (list_cnt == 0u || B <= 0.0) {
-        // ambient only: differentiate the grid
-        vec3 hh = 0.5 / u_amb_inv;
-        vec3 tcd = (x - u_amb_lo) * u_amb_inv;
-        vec2 a0 = texture(u_ambient, tcd).rg;
+#if RC_AMBIENT == 1
+    // Ambient only: the grid's own gradient (central differences, half a voxel each side).
+    {
+        vec3 hh = 0.5 / (u_amb_inv * u_amb_res);
+        vec2 a0 = texture(u_ambient, (x - u_amb_lo) * u_amb_inv).rg;
         B = a0.x;
         A = a0.y;
         vec3 gB, gA;
         for (int ax = 0; ax < 3; ax++) {
             vec3 e = vec3(0.0);
-            e[ax] = 0.5;
-            vec2 dp = texture(u_ambient, tcd + e * u_amb_inv * (2.0 * hh[ax])).rg;
-            vec2 dm = texture(u_ambient, tcd - e * u_amb_inv * (2.0 * hh[ax])).rg;
+            e[ax] = hh[ax];
+            vec2 dp = texture(u_ambient, (x + e - u_amb_lo) * u_amb_inv).rg;
+            vec2 dm = texture(u_ambient, (x - e - u_amb_lo) * u_amb_inv).rg;
             gB[ax] = (dp.x - dm.x) / (2.0 * hh[ax]);
             gA[ax] = (dp.y - dm.y) / (2.0 * hh[ax]);
         }
         gK = gB;
-        gKK = 0.5 * gA;
+        gKK = 0.5 * gA; // grad A = 2 sum K grad K
     }
 #endif
 #if RC_CLASSIC

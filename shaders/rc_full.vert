@@ -1,5 +1,4 @@
-// rc_full.vert: one triangle covering the viewport (the brute-force baseline and the
-// presentation blit).
+// rc_full.vert: one triangle covering the viewport (the brute-force baseline).
 flat out uint v_node;
 void main()
 {

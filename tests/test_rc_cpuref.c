@@ -138,6 +138,17 @@ int main(void)
     run_scene(r, s, &c, "fluid block 960", 0);
     check_culling(r, s, &c, "fluid block", 0);
 
+    /* A simulator frame (dam break, ~1k particles), where the tree has it. */
+    const char *src = getenv("BLOBCAST_SRC");
+    char path[1024];
+    snprintf(path, sizeof path, "%s/bench/scenes/dambreak1k.csv", src ? src : ".");
+    if (rc_scene_load_nodes(s, path, -1.0f, -1.0f, err, sizeof err) == 0) {
+        rct_camera(&c, s, 160, 120);
+        run_scene(r, s, &c, "dambreak 1k", 0);
+    } else {
+        printf("dambreak 1k: not run (%s)\n", err);
+    }
+
     /* Small nodes deep inside a large one: their balls are provably interior. */
     rc_scene_clear(s);
     s->threshold = 0.3f;

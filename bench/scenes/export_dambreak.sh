@@ -1,23 +1,27 @@
 #!/usr/bin/env bash
 # export_dambreak.sh: writes dambreak10k.csv and dambreak100k.csv, the fluid frames of the
-# benchmark sweep, from the simulator's dam break (sim/scenes/dambreak.json) at t = 0.4 s
-# (the collapsing column has reached the far wall). Deterministic: default seed, one thread.
-#   bench/scenes/export_dambreak.sh BUILD_BIN_DIR [PARTICLES...]   (default 10000 100000)
+# benchmark sweep, from the simulator's dam break (sim/scenes/dambreak.json): 10k particles
+# at t = 0.4 s (the collapsing column has reached the far wall), 100k at t = 0.2 s (the column
+# mid-collapse; later times cost too much simulation on a 2-core machine). Default seed.
+#   bench/scenes/export_dambreak.sh BUILD_BIN_DIR [PARTICLES...]   (default 1000 10000 100000;
+#   1000 is the quick smoke run's fluid frame, at t = 0.4 s like 10000)
 # Needs blobcast-sim and blobcast-ring in BUILD_BIN_DIR. The node CSV (scene.h's format) keeps
 # the frame's threshold, radius and strength in its header line.
 set -euo pipefail
 bin=${1:?usage: export_dambreak.sh BUILD_BIN_DIR [PARTICLES...]}
 shift
 sizes=("$@")
-[ ${#sizes[@]} -gt 0 ] || sizes=(10000 100000)
+[ ${#sizes[@]} -gt 0 ] || sizes=(1000 10000 100000)
 here=$(cd "$(dirname "$0")" && pwd)
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 for n in "${sizes[@]}"; do
     name=dambreak$((n / 1000))k
+    frame=4 # frames are published every 0.1 s from t = 0: frame K is at t = K / 10
+    [ "$n" -le 20000 ] || frame=2
     "$bin/blobcast-sim" --scene dambreak --particles "$n" --no-ring --record "$tmp/$name.dump" \
-        --until 0.4 --publish-hz 10 --threads 1 --quiet
-    "$bin/blobcast-ring" export "$tmp/$name.dump" --ply --frame 4 -o "$tmp/$name.ply"
+        --until "0.$frame" --publish-hz 10 --threads 2 --quiet
+    "$bin/blobcast-ring" export "$tmp/$name.dump" --ply --frame "$frame" -o "$tmp/$name.ply"
     awk -v name="$name" -v n="$n" '
         /^comment blobcast frame/ { t = $8 }
         /^comment threshold/ { T = $3; R = $5; S = $7 }
