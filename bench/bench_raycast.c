@@ -1,4 +1,5 @@
-/* bench_raycast.c: ms per frame of the GL ray caster, every mode in one process, on the
+/* bench_raycast.c: ms per frame of the GL ray caster, every mode in one process (exact+safe
+ * also without interior culling, `exact-safe-nocull`; --modes picks a subset), on the
  * poster's 100-node cluster (512^2) and on 10k and 100k node fluid-like lattice blocks
  * (640x480, 1280x720). Medians of --frames timed frames after one warm-up frame (which
  * also compiles the shader variant and builds the lists). Writes CSV (--out, default
@@ -14,15 +15,17 @@ typedef struct mode {
     rc_sum sum;
     rc_solver solver;
     int early_out;
+    int cull; /* interior culling (rc_opts.cull_interior) */
 } mode;
 
 static const mode modes[] = {
-    {"exact-safe", RC_SUM_EXACT, RC_SOLVER_SAFE, 1},
-    {"exact-safe-noearly", RC_SUM_EXACT, RC_SOLVER_SAFE, 0},
-    {"exact-newton", RC_SUM_EXACT, RC_SOLVER_NEWTON, 1},
-    {"knn16-newton", RC_SUM_KNN, RC_SOLVER_NEWTON, 1},
-    {"ambient-newton", RC_SUM_AMBIENT, RC_SOLVER_NEWTON, 1},
-    {"brute-safe", RC_SUM_BRUTE, RC_SOLVER_SAFE, 1},
+    {"exact-safe", RC_SUM_EXACT, RC_SOLVER_SAFE, 1, 1},
+    {"exact-safe-nocull", RC_SUM_EXACT, RC_SOLVER_SAFE, 1, 0},
+    {"exact-safe-noearly", RC_SUM_EXACT, RC_SOLVER_SAFE, 0, 1},
+    {"exact-newton", RC_SUM_EXACT, RC_SOLVER_NEWTON, 1, 1},
+    {"knn16-newton", RC_SUM_KNN, RC_SOLVER_NEWTON, 1, 1},
+    {"ambient-newton", RC_SUM_AMBIENT, RC_SOLVER_NEWTON, 1, 1},
+    {"brute-safe", RC_SUM_BRUTE, RC_SOLVER_SAFE, 1, 1},
 };
 
 static double now_ms(void)
@@ -38,13 +41,30 @@ static int cmp_d(const void *a, const void *b)
     return x < y ? -1 : x > y;
 }
 
+/* Whether name is one of the comma-separated names in list. */
+static int mode_listed(const char *list, const char *name)
+{
+    size_t n = strlen(name);
+    for (const char *p = list; *p;) {
+        size_t len = strcspn(p, ",");
+        if (len == n && !strncmp(p, name, n))
+            return 1;
+        p += len;
+        if (*p == ',')
+            p++;
+    }
+    return 0;
+}
+
 static void usage(FILE *f)
 {
     fprintf(f, "usage: blobcast-bench-raycast [--out FILE] [--frames N] [--quick] "
                "[--brute-max NODES] [--noearly-max NODES] [--approx-max NODES]\n"
-               "       [--scene-file FILE]... [--no-builtin]\n"
+               "       [--scene-file FILE]... [--no-builtin] [--modes LIST]\n"
                "  --scene-file a node file (scene.h format), run at 640x480 and 1280x720\n"
                "  --no-builtin only the --scene-file scenes\n"
+               "  --modes LIST only these modes (comma-separated names, e.g. "
+               "exact-safe,exact-safe-nocull)\n"
                "  --quick      poster and 10k at 640x480 only\n"
                "  --brute-max  skip the brute-force pass above this many nodes (default 1000)\n"
                "  --noearly-max, --approx-max  the same for the early-out-off run and for\n"
@@ -58,6 +78,7 @@ int main(int argc, char **argv)
     unsigned brute_max = 1000, noearly_max = 20000, approx_max = 20000;
     const char *files[8];
     int nfiles = 0, no_builtin = 0;
+    const char *only = NULL; /* --modes: comma-separated mode names */
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--help")) {
             usage(stdout);
@@ -74,6 +95,8 @@ int main(int argc, char **argv)
             noearly_max = (unsigned)atoi(argv[++i]);
         } else if (!strcmp(argv[i], "--scene-file") && i + 1 < argc && nfiles < 8) {
             files[nfiles++] = argv[++i];
+        } else if (!strcmp(argv[i], "--modes") && i + 1 < argc) {
+            only = argv[++i];
         } else if (!strcmp(argv[i], "--no-builtin")) {
             no_builtin = 1;
         } else if (!strcmp(argv[i], "--quick")) {
@@ -147,6 +170,8 @@ int main(int argc, char **argv)
         rct_camera(&c, s, cw, ch);
         for (size_t mi = 0; mi < sizeof modes / sizeof modes[0]; mi++) {
             const mode *m = &modes[mi];
+            if (only && !mode_listed(only, m->name))
+                continue;
             if (m->sum == RC_SUM_BRUTE && s->count > brute_max)
                 continue;
             if (!m->early_out && s->count > noearly_max)
@@ -156,6 +181,7 @@ int main(int argc, char **argv)
             rc_opts o = rc_opts_default();
             o.sum = m->sum;
             o.solver = m->solver;
+            o.cull_interior = m->cull;
             rc_set_early_out(r, m->early_out);
             rc_stats st;
             double t0 = now_ms();

@@ -58,6 +58,7 @@ typedef struct sw_result {
     rc_stats st;
     uint32_t mc_tris;
     int pareto_depth, pareto_cov; /* on the front of (ms_new, error) among ray caster rows */
+    int same_depth, same_cov;     /* the same with ms_frame (the scene rendered again) */
 } sw_result;
 
 /* A scene of the sweep: a file under bench/scenes, a name, and the image size used. */
@@ -88,7 +89,8 @@ void sw_measure_raycast(sw_gl *g, const rc_scene *s0, const rc_scene *s1, const 
 void sw_measure_mcubes(const rc_scene *scene, const rc_camera *cam, const rc_cpuref_image *ref,
                        const sw_timing *tm, sw_result *res);
 
-/* Marks pareto_depth / pareto_cov over the ok ray caster rows of one scene and field. */
+/* Marks pareto_depth / pareto_cov (ms_new) and same_depth / same_cov (ms_frame) over the ok
+ * ray caster rows of one scene, per field. */
 void sw_pareto_mark(sw_result *rows, int n);
 
 /* CSV: one header line, one row per result. meta lines start with '#'. */

@@ -20,6 +20,11 @@
 #define SW_SCENE_DIR "bench/scenes"
 #endif
 
+/* Options that take a value, for the error message of one given without it. */
+#define SW_VALUED_OPTS                                                                             \
+    "--scenes --out --size --repeat --budget-ms --brute-max --full-max --amb-max "                 \
+    "--classic-max --mc-max "
+
 static void usage(FILE *f)
 {
     fprintf(f,
@@ -37,10 +42,11 @@ static void usage(FILE *f)
             "  --brute-max N     skip the brute-force pass above N nodes (default 2000)\n"
             "  --mc-max N        largest marching-cubes grid (default 512; quick 128)\n"
             "  --full-max N      above N nodes, run only the core configurations (default\n"
-            "                    20000; the others get rows marked skipped)\n"
+            "                    5000; the others get rows marked skipped)\n"
             "  --amb-max N       largest ambient grid (default 256; quick 64)\n"
-            "  --classic-max N   skip the classic field above N nodes (default 5000; quick\n"
-            "                    2000): its interior culling costs ~11 s per new 10k frame\n"
+            "  --classic-max N   skip the classic field above N nodes (default 20000; quick\n"
+            "                    2000): its preparation (interior culling) costs seconds per\n"
+            "                    new 10k-node frame\n"
             "  --out DIR         output directory (default .), created if missing\n"
             "  --quick           smoke run: poster100@64x64 and dambreak1k@64x48, repeat 1\n"
             "  --list            print the rows the run would write (scene,field,config)\n"
@@ -207,7 +213,7 @@ int main(int argc, char **argv)
 {
     const char *scenes_arg = NULL, *out_dir = ".";
     int size_w = 0, size_h = 0, repeat = -1, quick = 0, list = 0, plot = 1, mc_max = -1;
-    int budget = 600, brute_max = 2000, classic_max = -1, amb_max = -1, full_max = 20000;
+    int budget = 600, brute_max = 2000, classic_max = -1, amb_max = -1, full_max = 5000;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         const char *v = i + 1 < argc ? argv[i + 1] : NULL;
@@ -222,7 +228,12 @@ int main(int argc, char **argv)
         } else if (!strcmp(a, "--no-plot")) {
             plot = 0;
         } else if (!v) {
-            fprintf(stderr, "blobcast-bench: '%s' needs a value or is unknown (see --help)\n", a);
+            char tok[64];
+            snprintf(tok, sizeof tok, "%s ", a);
+            fprintf(stderr, "blobcast-bench: %s '%s' (see --help)\n",
+                    strncmp(a, "--", 2) || !strstr(SW_VALUED_OPTS, tok) ? "unknown option"
+                                                                        : "missing value for",
+                    a);
             return 2;
         } else if (!strcmp(a, "--scenes")) {
             scenes_arg = argv[++i];
@@ -260,7 +271,7 @@ int main(int argc, char **argv)
     if (amb_max < 0)
         amb_max = quick ? 64 : 256;
     if (classic_max < 0)
-        classic_max = quick ? 2000 : 5000;
+        classic_max = quick ? 2000 : 20000;
     if (quick)
         budget = budget < 200 ? budget : 200;
     sw_config *cfgs = NULL;

@@ -18,30 +18,36 @@
 #include <math.h>
 #include <string.h>
 
+/* Is row i dominated in (time, error)? which: 0 depth RMS, 1 coverage; same: ms_frame. */
+static int dominated(const sw_result *rows, int n, int i, int which, int same)
+{
+    const sw_result *p = &rows[i];
+    double pt = same ? p->ms_frame : p->ms_new;
+    double pe = which ? p->m.mismatch_pct : p->m.depth_rms;
+    for (int j = 0; j < n; j++) {
+        const sw_result *q = &rows[j];
+        if (j == i || q->status != 0 || q->cfg->method != SW_RAYCAST ||
+            q->cfg->field != p->cfg->field)
+            continue;
+        double qt = same ? q->ms_frame : q->ms_new;
+        double qe = which ? q->m.mismatch_pct : q->m.depth_rms;
+        if (qt <= pt && qe <= pe && (qt < pt || qe < pe))
+            return 1;
+    }
+    return 0;
+}
+
 void sw_pareto_mark(sw_result *rows, int n)
 {
     for (int i = 0; i < n; i++) {
         sw_result *p = &rows[i];
-        p->pareto_depth = p->pareto_cov = 0;
+        p->pareto_depth = p->pareto_cov = p->same_depth = p->same_cov = 0;
         if (p->status != 0 || p->cfg->method != SW_RAYCAST)
             continue;
-        int dom_d = 0, dom_c = 0;
-        for (int j = 0; j < n; j++) {
-            const sw_result *q = &rows[j];
-            if (j == i || q->status != 0 || q->cfg->method != SW_RAYCAST ||
-                q->cfg->field != p->cfg->field)
-                continue;
-            if (q->ms_new <= p->ms_new) {
-                double qd = q->m.depth_rms, pd = p->m.depth_rms;
-                double qc = q->m.mismatch_pct, pc = p->m.mismatch_pct;
-                if (qd <= pd && (q->ms_new < p->ms_new || qd < pd))
-                    dom_d = 1;
-                if (qc <= pc && (q->ms_new < p->ms_new || qc < pc))
-                    dom_c = 1;
-            }
-        }
-        p->pareto_depth = !dom_d;
-        p->pareto_cov = !dom_c;
+        p->pareto_depth = !dominated(rows, n, i, 0, 0);
+        p->pareto_cov = !dominated(rows, n, i, 1, 0);
+        p->same_depth = !dominated(rows, n, i, 0, 1);
+        p->same_cov = !dominated(rows, n, i, 1, 1);
     }
 }
 
@@ -71,7 +77,8 @@ void sw_csv_header(FILE *f)
                "cull,mc_n,default,status,reason,frames,ms_frame,ms_new,ms_gpu,ms_prep,"
                "ms_extract,ms_raster,mismatch_pct,mismatch_unamb_pct,missed,extra,ambiguous,"
                "depth_rms_R,depth_max_R,normal_mean_deg,normal_max_deg,nan_pixels,boxes_drawn,"
-               "boxes_culled,fragments,mean_iters,mc_tris,pareto_depth,pareto_cov\n");
+               "boxes_culled,fragments,mean_iters,mc_tris,pareto_depth,pareto_cov,same_depth,"
+               "same_cov\n");
 }
 
 void sw_csv_row(FILE *f, const sw_scene *sc, uint32_t nodes, const sw_result *r)
@@ -89,7 +96,7 @@ void sw_csv_row(FILE *f, const sw_scene *sc, uint32_t nodes, const sw_result *r)
     const char *st = r->status == 0 ? "ok" : (r->status > 0 ? "skipped" : "failed");
     fprintf(f, "%d,%s,%s,", c->is_default, st, r->reason);
     if (r->status != 0) {
-        fprintf(f, "%s\n", ",,,,,,,,,,,,,,,,,,,,,,,");
+        fprintf(f, "%s\n", ",,,,,,,,,,,,,,,,,,,,,,,,,");
         return;
     }
     const rc_metrics *m = &r->m;
@@ -105,7 +112,7 @@ void sw_csv_row(FILE *f, const sw_scene *sc, uint32_t nodes, const sw_result *r)
                 r->st.mean_iters);
     else
         fprintf(f, ",,,,%u,", r->mc_tris);
-    fprintf(f, "%d,%d\n", r->pareto_depth, r->pareto_cov);
+    fprintf(f, "%d,%d,%d,%d\n", r->pareto_depth, r->pareto_cov, r->same_depth, r->same_cov);
 }
 
 static const sw_result *find_default(const sw_result *rows, int n, rc_field field)
@@ -155,8 +162,11 @@ void sw_summary(FILE *f, const sw_scene *scenes, int nscenes, sw_result *const *
                     verdict(m->mismatch_pct <= 0.01), m->mismatch_unamb_pct, m->depth_rms,
                     verdict(m->depth_rms <= 1e-4), m->normal_mean_deg,
                     verdict(m->normal_mean_deg <= 0.1), (unsigned long long)m->nan_pixels);
-            fprintf(f, "  default on the depth-RMS front: %s; on the coverage front: %s\n",
-                    def->pareto_depth ? "yes" : "NO", def->pareto_cov ? "yes" : "NO");
+            fprintf(f,
+                    "  default on the front, new scene every frame: depth RMS %s, coverage %s; "
+                    "same scene again: depth RMS %s, coverage %s\n",
+                    def->pareto_depth ? "yes" : "NO", def->pareto_cov ? "yes" : "NO",
+                    def->same_depth ? "yes" : "NO", def->same_cov ? "yes" : "NO");
             if (!def->pareto_cov || !def->pareto_depth) {
                 for (int i = 0; i < nrows[s]; i++) {
                     const sw_result *q = &rows[s][i];
@@ -165,10 +175,16 @@ void sw_summary(FILE *f, const sw_scene *scenes, int nscenes, sw_result *const *
                         continue;
                     if (q->ms_new <= def->ms_new && q->m.depth_rms <= m->depth_rms &&
                         q->m.mismatch_pct <= m->mismatch_pct)
-                        fprintf(f,
-                                "    dominated by %s: %.2f ms, mismatch %.4f %%, depth rms "
-                                "%.2e R\n",
-                                q->cfg->name, q->ms_new, q->m.mismatch_pct, q->m.depth_rms);
+                        fprintf(
+                            f,
+                            "    dominated by %s: %.2f ms (%.2f same scene), mismatch "
+                            "%.4f %%, depth rms %.2e R%s\n",
+                            q->cfg->name, q->ms_new, q->ms_frame, q->m.mismatch_pct, q->m.depth_rms,
+                            q->m.mismatch == m->mismatch &&
+                                    fabs(q->m.depth_rms - m->depth_rms) <= 1e-3 * m->depth_rms &&
+                                    q->ms_new > 0.95 * def->ms_new
+                                ? " (errors equal within 0.1 %, < 5 % faster: timing noise)"
+                                : "");
                 }
             }
             double worst = INFINITY, best_ratio = 0.0;

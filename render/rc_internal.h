@@ -31,7 +31,8 @@ uint32_t rc_lists_append_all(rc_lists *l, uint32_t n);
 void rc_lists_free(rc_lists *l);
 
 /* Marks inside[i] = 1 for every node whose whole ball provably lies strictly inside the
- * surface (field > T everywhere in it), using its exact list. Returns how many. */
+ * surface (field > T everywhere in it), using its exact list. Returns how many. Runs on
+ * two threads (pthreads) for large scenes; its cost is bounded (rc_cull.c). */
 uint32_t rc_cull_interior(const rc_node *nodes, const float *ball, const rc_lists *exact,
                           float threshold, rc_field field, uint8_t *inside);
 

@@ -5,11 +5,15 @@
  * same solver): coverage mismatch <= 0.05 % of pixels, depth RMS <= 1e-3 R, mean normal
  * error <= 0.5 deg (the stretch targets 0.01 %, 1e-4 R, 0.1 deg are printed, not asserted).
  * Interior culling changes no pixel: masks equal bit for bit, depths and normals equal up
- * to float rounding (1e-5), and it must save boxes on the fluid block. Newton's misses
- * against the safe solver are counted and printed (the poster's method is not exact; only
+ * to float rounding (1e-5; bitwise depth differences are printed), and it must save boxes on
+ * the fluid block, bounded and classic (the centred-form test of rc_cull.c; the culled share
+ * is printed); in every culled ball the exact field exceeds T at 48 sample points. Newton's
+ * misses against the safe solver are counted and printed (the poster's method is not exact; only
  * its sanity is asserted: no NaN). Skips only where no GL context can be made.
  */
 #include "check.h"
+#include "field.h"
+#include "rc_internal.h"
 #include "rc_test_util.h"
 
 static void compare(rc_renderer *r, const rc_scene *s, const rc_camera *c,
@@ -76,17 +80,24 @@ static void check_culling(rc_renderer *r, const rc_scene *s, const rc_camera *c,
         CHECK(rc == 0, "culling %d: render expected 0, got %d", k, rc);
     }
     size_t np = (size_t)c->width * c->height;
-    long dm = 0, dd = 0, dn = 0;
+    long dm = 0, dd = 0, dn = 0, dbits = 0, hits = 0;
     for (size_t i = 0; i < np; i++) {
+        hits += m[0][i] != 0;
         dm += m[0][i] != m[1][i];
+        dbits += memcmp(&d[0][i], &d[1][i], sizeof d[0][i]) != 0;
         dd += fabsf(d[0][i] - d[1][i]) > 1e-5f * fmaxf(1.0f, d[0][i]);
         for (int k = 0; k < 3; k++)
             dn += fabsf(n[0][3 * i + k] - n[1][3 * i + k]) > 1e-5f;
     }
-    printf("culling %s: %lu of %u boxes culled (%lu drawn), mask diffs %ld, depth diffs %ld, "
-           "normal diffs %ld\n",
-           name, (unsigned long)st[1].boxes_culled, s->count, (unsigned long)st[1].boxes_drawn, dm,
-           dd, dn);
+    printf("culling %s: %lu of %u boxes culled (%.1f %%, %lu drawn), %ld hit pixels, mask diffs "
+           "%ld, depth diffs %ld (bitwise %ld), normal diffs %ld\n",
+           name, (unsigned long)st[1].boxes_culled, s->count,
+           100.0 * (double)st[1].boxes_culled / (s->count ? s->count : 1),
+           (unsigned long)st[1].boxes_drawn, hits, dm, dd, dbits, dn);
+    CHECK(hits > 0,
+          "%s: the unculled render should hit (a comparison of empty images proves "
+          "nothing), got 0 pixels",
+          name);
     if (expect_culled)
         CHECK(st[1].boxes_culled > 0, "%s: culling should save boxes", name);
     CHECK(st[0].boxes_culled == 0, "no culling: expected 0 culled, got %lu",
@@ -98,6 +109,63 @@ static void check_culling(rc_renderer *r, const rc_scene *s, const rc_camera *c,
         free(n[k]);
         free(m[k]);
     }
+}
+
+/* The cull test's claim checked directly on the CPU, independent of what the image shows
+ * (a wrongly culled deep ball is hidden behind others): in every ball it marks inside, the
+ * exact field exceeds T at 48 points (centre, 14 on the sphere, the rest random inside).
+ * Returns the number culled. */
+static uint32_t check_culled_inside(const rc_scene *s, const char *name)
+{
+    uint32_t n = s->count;
+    float *ball = xmalloc_array(n, sizeof *ball);
+    uint8_t *inside = xmalloc_array(n, 1);
+    rc_ball_radii(s, ball);
+    rc_lists l;
+    memset(&l, 0, sizeof l);
+    rc_lists_build(&l, s->nodes, ball, n);
+    uint32_t culled = rc_cull_interior(s->nodes, ball, &l, s->threshold, s->field, inside);
+    long bad = 0, tested = 0;
+    double worst = INFINITY;
+    rct_state = 77;
+    for (uint32_t i = 0; i < n; i++) {
+        if (!inside[i])
+            continue;
+        for (int k = 0; k < 48; k++) {
+            double d[3] = {0.0, 0.0, 0.0}, len = 1.0;
+            if (k > 0 && k <= 14) { /* axes and diagonals, on the sphere */
+                int a = k - 1;
+                if (a < 6) {
+                    d[a / 2] = a % 2 ? -1.0 : 1.0;
+                } else {
+                    for (int q = 0; q < 3; q++)
+                        d[q] = ((a - 6) >> q) & 1 ? -1.0 : 1.0;
+                    len = sqrt(3.0);
+                }
+            } else if (k > 14) { /* uniform in the ball by rejection */
+                do {
+                    for (int q = 0; q < 3; q++)
+                        d[q] = 2.0 * rct_rand() - 1.0;
+                } while (d[0] * d[0] + d[1] * d[1] + d[2] * d[2] > 1.0);
+            }
+            const double p[3] = {s->nodes[i].x + ball[i] * d[0] / len,
+                                 s->nodes[i].y + ball[i] * d[1] / len,
+                                 s->nodes[i].z + ball[i] * d[2] / len};
+            double v = rc_field_eval(s->nodes, n, s->field, p, NULL);
+            worst = fmin(worst, v - s->threshold);
+            bad += !(v > s->threshold);
+            tested++;
+        }
+    }
+    printf("culled balls %s: %u of %u, %ld points tested, %ld with field <= T, least field - T "
+           "%.4g\n",
+           name, culled, n, tested, bad, culled ? worst : 0.0);
+    CHECK(bad == 0, "%s: every point of a culled ball must be inside, got %ld of %ld outside", name,
+          bad, tested);
+    rc_lists_free(&l);
+    free(ball);
+    free(inside);
+    return culled;
 }
 
 int main(void)
@@ -136,7 +204,15 @@ int main(void)
     rct_block(s, 12, 8, 10, 0.05, 99);
     rct_camera(&c, s, 160, 120);
     run_scene(r, s, &c, "fluid block 960", 0);
-    check_culling(r, s, &c, "fluid block", 0);
+    /* a fluid-like lattice: the centred-form test must prove a real share of the balls */
+    check_culling(r, s, &c, "fluid block", 1);
+    check_culled_inside(s, "fluid block");
+
+    /* The same block with the classic field (support balls, sum K - T): its own bound. */
+    s->field = RC_FIELD_CLASSIC;
+    s->threshold = 2.0f;
+    check_culling(r, s, &c, "fluid block classic", 1);
+    check_culled_inside(s, "fluid block classic");
 
     /* A simulator frame (dam break, ~1k particles), where the tree has it. */
     const char *src = getenv("BLOBCAST_SRC");
@@ -145,6 +221,7 @@ int main(void)
     if (rc_scene_load_nodes(s, path, -1.0f, -1.0f, err, sizeof err) == 0) {
         rct_camera(&c, s, 160, 120);
         run_scene(r, s, &c, "dambreak 1k", 0);
+        check_culling(r, s, &c, "dambreak 1k", 0);
     } else {
         printf("dambreak 1k: not run (%s)\n", err);
     }
@@ -160,6 +237,7 @@ int main(void)
     rct_camera(&c, s, 128, 128);
     run_scene(r, s, &c, "big node with 40 inner", 0);
     check_culling(r, s, &c, "big node with 40 inner", 1);
+    check_culled_inside(s, "big node with 40 inner");
 
     rc_scene_destroy(s);
     rc_renderer_destroy(r);

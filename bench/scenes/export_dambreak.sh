@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
-# export_dambreak.sh: writes dambreak10k.csv and dambreak100k.csv, the fluid frames of the
-# benchmark sweep, from the simulator's dam break (sim/scenes/dambreak.json): 10k particles
-# at t = 0.4 s (the collapsing column has reached the far wall), 100k at t = 0.2 s (the column
-# mid-collapse; later times cost too much simulation on a 2-core machine). Default seed.
+# export_dambreak.sh: writes dambreak1k.csv, dambreak10k.csv and dambreak100k.csv, the fluid
+# frames of the benchmark sweep, from the simulator's dam break (sim/scenes/dambreak.json):
+# 1k and 10k particles at t = 0.4 s (the collapsing column has reached the far wall), 100k at
+# t = 0.2 s (mid-collapse; later times cost too much simulation on 2 cores). Default seed.
 #   bench/scenes/export_dambreak.sh BUILD_BIN_DIR [PARTICLES...]   (default 1000 10000 100000;
 #   1000 is the quick smoke run's fluid frame, at t = 0.4 s like 10000)
 # Needs blobcast-sim and blobcast-ring in BUILD_BIN_DIR. The node CSV (scene.h's format) keeps
