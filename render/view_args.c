@@ -38,7 +38,8 @@ void view_usage(FILE *f, const char *argv0)
             "  --sum exact|knn|ambient|brute  terms summed (default exact)\n"
             "  --k N                        neighbours for knn, 1..64 (default 16)\n"
             "  --ambient RES                ambient grid per axis, 8..512 (default 64)\n"
-            "  --cull | --no-cull           skip boxes inside the surface (default on)\n"
+            "  --cull | --no-cull           skip boxes inside the surface (default: on for --nodes,\n"
+            "                               off for --ring and --replay: new scene each frame)\n"
             "  --shading water|flat|attr|normal   (default water)\n"
             "  --boxes                      draw box outlines\n"
             "camera:\n"
@@ -245,7 +246,7 @@ int view_args_parse(view_config *cfg, int argc, char **argv)
 
     opterr = 0;
     optind = 1;
-    int c, inputs = 0;
+    int c, inputs = 0, cull_set = 0;
     long l;
     double d;
     while ((c = getopt_long(argc, argv, ":", longopts, NULL)) != -1) {
@@ -325,9 +326,11 @@ int view_args_parse(view_config *cfg, int argc, char **argv)
             break;
         case O_CULL:
             cfg->rc.cull_interior = 1;
+            cull_set = 1;
             break;
         case O_NOCULL:
             cfg->rc.cull_interior = 0;
+            cull_set = 1;
             break;
         case O_BOXES:
             cfg->rc.show_boxes = 1;
@@ -420,5 +423,10 @@ int view_args_parse(view_config *cfg, int argc, char **argv)
         return fail(argv0, "--write needs --out DIR");
     if (cfg->up_set && !(fabs(cfg->up[0]) + fabs(cfg->up[1]) + fabs(cfg->up[2]) > 0))
         return fail(argv0, "--up: the zero vector has no direction");
+    /* Interior culling is proven once per scene and cached; it pays for a static node file
+     * rendered many times, but a ring or a dump brings a new scene every frame, where the
+     * sweep measured culling off 7-13 % faster on simulator frames (bench/results). */
+    if (!cull_set)
+        cfg->rc.cull_interior = cfg->input == VIEW_IN_NODES;
     return 0;
 }
