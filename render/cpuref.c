@@ -16,7 +16,9 @@
  * back between two samples. With samples of f and df/dt, a single local maximum between two
  * samples shows as df/dt going from > 0 to <= 0 and is located by bisection on df/dt, so
  * what escapes needs df/dt to change sign at least twice within h, i.e. d2f/dt2 to change
- * sign within h: a feature of the surface narrower than R_min/64 along the ray. The kernel's
+ * sign within h: a feature of the surface narrower than R_min/64 along the ray. The same holds
+ * for a ray that starts inside: a thin exit (f dipping below 0 and back within one step) is a
+ * local minimum, df/dt going from < 0 to >= 0, located the same way. The kernel's
  * own features have scale R (its inflection sits at r = R/sqrt(3)); such slivers arise only
  * where two tangencies nearly coincide, and those rays are flagged ambiguous by the near-miss
  * and tangent tests anyway. h is per ray (the smallest R among its terms), so mixed radii stay
@@ -223,8 +225,41 @@ static void ray_solve(const rc_scene *s, const double o[3], const double d[3], r
                     break;
                 }
             } else if (inside) {
-                if (f < 0.0)
+                if (f < 0.0) {
                     inside = 0;
+                } else if (dfp < 0.0 && df >= 0.0) {
+                    /* The mirror of the local maximum below: a local minimum in (tp, t) of a
+                     * ray that started inside, found by bisection on df/dt keeping the lowest
+                     * point seen. Dipping below 0 there is a thin exit, and f(t) >= 0 makes
+                     * the way back in the hit. */
+                    double ma = tp, mb = t, fm = fp, tm_best = tp;
+                    if (f < fm) {
+                        fm = f;
+                        tm_best = t;
+                    }
+                    for (int it = 0; it < 64 && mb - ma > tol; it++) {
+                        double tm = 0.5 * (ma + mb), dm;
+                        double fmid = ray_eval(&rc, tm, &dm);
+                        samples++;
+                        if (fmid < fm) {
+                            fm = fmid;
+                            tm_best = tm;
+                        }
+                        if (dm < 0.0)
+                            ma = tm;
+                        else
+                            mb = tm;
+                    }
+                    if (fm < 0.0) {
+                        thit = ray_bisect(&rc, tm_best, t, tol, &samples);
+                        found = 1;
+                        /* An exit that barely dips below 0 is a graze. */
+                        graze = fm > -op->amb_eps;
+                        break;
+                    }
+                    if (fm < op->amb_eps)
+                        near_miss = 1;
+                }
             } else if (f >= 0.0) {
                 thit = ray_bisect(&rc, tp, t, tol, &samples);
                 found = 1;

@@ -16,7 +16,10 @@
  * among the ray's terms), a sign change is refined by bisection to bisect_tol * R_min, and a
  * local maximum between two samples (df/dt going from > 0 to <= 0) is located by bisection
  * on df/dt, so that a thin penetration (f rising above 0 and falling back within one step)
- * is found too. What can still be missed: a penetration whose df/dt changes sign twice
+ * is found too; on a ray that starts inside, a local minimum (df/dt from < 0 to >= 0) is
+ * located the same way, so a thin exit and the re-entry after it are found (an exit whose f
+ * dips below 0 by less than amb_eps, or a minimum within amb_eps above 0, is ambiguous).
+ * What can still be missed: a penetration (or exit) whose df/dt changes sign twice
  * within one step, i.e. a feature thinner than h (1/64 R by default: finer than any pixel of
  * the benchmark images), see the essay in cpuref.c.
  *
@@ -28,6 +31,8 @@
  *  - a tangent hit: |df/dt| * amb_len * R_min < amb_eps at the root, i.e. |f| stays within
  *    amb_eps of 0 over +-amb_len R_min around the hit (to first order);
  *  - a hit through a sliver whose f peaks below amb_eps;
+ *  - eye inside: a local minimum of f with 0 <= f < amb_eps (a near exit), or a hit after an
+ *    exit whose f dips below 0 by less than amb_eps;
  *  - a zero gradient at the hit (no normal).
  *
  * Thread safety: rc_cpuref_render uses opts.threads threads internally; separate calls on

@@ -296,18 +296,117 @@ float g_lower(float ua, float ub)
 #endif
 }
 
+// The leaf pass: g at ub (as g_at) and, in the same walk over the terms, bounds of g' over
+// [ua, ub] by interval products: per term K' = -4 s q w / R^2 with q in [qmin, qmax] (>= 0)
+// and w = u - c in [ua - c, ub - c]; bounded field: g' = sum (2K - T) K'. Returns g(ub);
+// gc is g(ub) continuous across support ends (bounded: A - T B, 0 where no term reaches,
+// where g reads -T), d = (min, max) of g'.
+float g_leaf(float ua, float ub, out float gc, out vec2 d)
+{
+    float B = 0.0, A = 0.0;
+    d = vec2(0.0);
+    for (int k = 0; k < nterm; k++) {
+        float c, alpha, ir2, s;
+        term_get(k, c, alpha, ir2, s);
+        float wa = ua - c, wb = ub - c;
+        float wn = clamp(c, ua, ub) - c;
+        float wf = max(abs(wa), abs(wb));
+        float qmax = max(alpha - wn * wn * ir2, 0.0);
+        float qmin = max(alpha - wf * wf * ir2, 0.0);
+        float qb = max(alpha - wb * wb * ir2, 0.0);
+        float K = s * qb * qb;
+        B += K;
+        A += K * K;
+        // q w over [qmin, qmax] x [wa, wb], q >= 0; K' = f q w with f < 0
+        float f = -4.0 * s * ir2;
+        float dmin = f * (wb > 0.0 ? qmax * wb : qmin * wb);
+        float dmax = f * (wa < 0.0 ? qmax * wa : qmin * wa);
+#if RC_CLASSIC
+        d += vec2(dmin, dmax);
+#else
+        float h0 = 2.0 * s * qmin * qmin - T, h1 = 2.0 * s * qmax * qmax - T;
+        vec4 pr = vec4(h0 * dmin, h0 * dmax, h1 * dmin, h1 * dmax);
+        d += vec2(min(min(pr.x, pr.y), min(pr.z, pr.w)), max(max(pr.x, pr.y), max(pr.z, pr.w)));
+#endif
+    }
+#if RC_CLASSIC
+    gc = B - T;
+    return gc;
+#else
+    gc = A - T * B;
+    return B > 0.0 ? gc : -T;
+#endif
+}
+
+// The piece search of solve_safe (below) from the state (a, w, leaving): u >= 0 a root, -1
+// none (or the budget spent).
+float search_pieces(float len, float R, float a, float w, bool leaving, bool at_guess,
+                    float u_p)
+{
+    float w_leaf = 0.02 * R, w_min = 2e-5 * R, tol = 1e-6 * R;
+    for (int step = 0; step < 400; step++) {
+        iters_used++;
+        if (a >= len)
+            return -1.0;
+        w = min(w, len - a);
+        float b = a + w;
+        // The predicted leaf most likely holds the root: its bound would not prove it, so go
+        // straight to the sign test (same logic as an unproven leaf).
+        bool proven = at_guess ? false : (leaving ? g_lower(a, b) > 0.0 : g_upper(a, b) < 0.0);
+        at_guess = false;
+        if (proven) {
+            a = b;
+            w *= 2.0;
+            continue;
+        }
+        if (w <= w_leaf) {
+            float gc;
+            vec2 d;
+            float gb = g_leaf(a, b, gc, d);
+            if (leaving && gb < 0.0) {
+                leaving = false; // left the surface inside [a, b]; search on from b
+                a = b;
+                continue;
+            }
+            if (!leaving && gb >= 0.0)
+                return refine(a, b, tol, u_p);
+            // No sign change at the end: the piece is one-signed if the line from g(b) with
+            // the steepest slope g' allows stays on the side of g(b): g(x) <= g(b) + max(-g'min,
+            // 0) (b - x) outside, g(x) >= g(b) - max(g'max, 0) (b - x) while leaving. Near a
+            // root, or where g stays a hair from 0, g_upper / g_lower prove nothing even at
+            // w_min, and this proves pieces of a width set by g'' instead of |g|.
+            bool mono = leaving ? gc - max(d.y, 0.0) * w > 0.0 : gc + max(-d.x, 0.0) * w < 0.0;
+            if (mono) {
+                a = b;
+                w *= 2.0;
+                continue;
+            }
+            if (w <= w_min) {
+                a = b; // a tangency thinner than w_min: stepped over
+                continue;
+            }
+        }
+        w *= 0.5;
+    }
+    return -1.0; // budget exhausted (counted as a miss)
+}
+
 // The hit of this segment: its first crossing of g from < 0 to >= 0 (render/cpuref.h's
 // definition). A segment that starts inside (g(0) >= 0: the eye is inside the fluid, or the
 // ray entered the surface in another ball before this one) first has to leave it; such a
 // fragment can only report a crossing at or after the ray's true first crossing, which
-// another ball's fragment reports, so the depth test still keeps the exact hit.
+// another ball's fragment reports, so the depth test still keeps the exact hit. After
+// leaving, the same search goes on over the rest of the segment for the upward crossing.
 //
 // Search, left to right, relative to t_ref: invariant "no crossing in [0, a], and g < 0 at
 // a" (or, while leaving, "g >= 0 on [0, a]"). A piece [a, a + w] is skipped when an
 // interval bound proves g < 0 (g >= 0 while leaving) on all of it, then w doubles; otherwise
 // it is halved down to w_leaf, where a sign change at its end brackets the crossing to
-// within that piece and Newton-bisection refines it to tol. A piece of width w_min that is
-// neither proven nor shows a sign change is a tangency thinner than w_min: stepped over.
+// within that piece and Newton-bisection refines it to tol. A leaf without a sign change is
+// skipped if g(b) and a bound on g' over it prove it one-signed (search_pieces), else halved
+// further, so an exit and re-entry inside one leaf is resolved as the halving's samples see
+// the exit; a piece of width w_min that is neither proven nor shows a sign change is a
+// tangency thinner than w_min: stepped over.
 float solve_safe(float len, float R, bool clipped)
 {
     float dg;
@@ -324,7 +423,7 @@ float solve_safe(float len, float R, bool clipped)
     if (g0 >= 0.0 && u_eye_outside != 0)
         return -2.0;
     bool leaving = g0 >= 0.0;
-    float w_leaf = 0.02 * R, w_min = 2e-5 * R, tol = 1e-6 * R;
+    float w_leaf = 0.02 * R;
     float a = 0.0, w = len, u_p = -1.0;
     bool at_guess = false; // [a, a + w] is the leaf the predictor points into
     if (!leaving) {
@@ -350,38 +449,7 @@ float solve_safe(float len, float R, bool clipped)
             }
         }
     }
-    for (int step = 0; step < 400; step++) {
-        iters_used++;
-        if (a >= len)
-            return -1.0;
-        w = min(w, len - a);
-        float b = a + w;
-        // The predicted leaf most likely holds the root: its bound would not prove it, so go
-        // straight to the sign test (same logic as an unproven leaf).
-        bool proven = at_guess ? false : (leaving ? g_lower(a, b) > 0.0 : g_upper(a, b) < 0.0);
-        at_guess = false;
-        if (proven) {
-            a = b;
-            w *= 2.0;
-            continue;
-        }
-        if (w <= w_leaf) {
-            float gb = g_at(b, dg);
-            if (leaving && gb < 0.0) {
-                leaving = false; // left the surface inside [a, b]; search on from b
-                a = b;
-                continue;
-            }
-            if (!leaving && gb >= 0.0)
-                return refine(a, b, tol, u_p);
-            if (w <= w_min) {
-                a = b;
-                continue;
-            }
-        }
-        w *= 0.5;
-    }
-    return -1.0; // budget exhausted (counted as a miss)
+    return search_pieces(len, R, a, w, leaving, at_guess, u_p);
 }
 
 // The poster's solver: Newton on f from the segment entry, accepted when it converged
