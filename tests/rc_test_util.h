@@ -76,6 +76,23 @@ static inline int rct_context(glctx **c, int w, int h, char *err, size_t errlen)
     return glctx_create(c, &o, err, errlen);
 }
 
+/* The start of every ray-caster test: a headless context and a renderer. Skips (77), saying
+ * why, only when no GL context can be made at all; returns NULL, with the failure counted,
+ * when the renderer cannot be created. Needs check.h included first. */
+static inline rc_renderer *rct_setup(glctx **ctx, int w, int h)
+{
+    char err[256];
+    if (rct_context(ctx, w, h, err, sizeof err) != 0) {
+        char why[400];
+        snprintf(why, sizeof why, "no GL context can be made here: %s", err);
+        test_skip(why);
+    }
+    rc_renderer *r = NULL;
+    int rc = rc_renderer_create(&r, err, sizeof err);
+    CHECK(rc == 0, "rc_renderer_create: expected 0, got %d (%s)", rc, err);
+    return rc ? NULL : r;
+}
+
 typedef struct rct_metrics {
     double coverage_pct;            /* pixels hit in one image only, % of all pixels */
     double coverage_pct_unamb;      /* the same, ambiguous reference pixels excluded */

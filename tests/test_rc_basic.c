@@ -207,16 +207,8 @@ static void check_present(rc_renderer *r, glctx *ctx)
 int main(void)
 {
     glctx *ctx = NULL;
-    char err[256];
-    if (rct_context(&ctx, W, H, err, sizeof err) != 0) {
-        char why[400];
-        snprintf(why, sizeof why, "no GL context can be made here: %s", err);
-        test_skip(why);
-    }
-    rc_renderer *r = NULL;
-    int rc = rc_renderer_create(&r, err, sizeof err);
-    CHECK(rc == 0, "rc_renderer_create: expected 0, got %d (%s)", rc, err);
-    if (rc)
+    rc_renderer *r = rct_setup(&ctx, W, H);
+    if (!r)
         return test_finish("test_rc_basic");
     check_sphere(r, RC_FIELD_BOUNDED, RC_SOLVER_SAFE, 1.0);
     check_sphere(r, RC_FIELD_BOUNDED, RC_SOLVER_NEWTON, 1.0);

@@ -171,16 +171,8 @@ static uint32_t check_culled_inside(const rc_scene *s, const char *name)
 int main(void)
 {
     glctx *ctx = NULL;
-    char err[256];
-    if (rct_context(&ctx, 64, 64, err, sizeof err) != 0) {
-        char why[400];
-        snprintf(why, sizeof why, "no GL context can be made here: %s", err);
-        test_skip(why);
-    }
-    rc_renderer *r = NULL;
-    int rc = rc_renderer_create(&r, err, sizeof err);
-    CHECK(rc == 0, "rc_renderer_create: expected 0, got %d (%s)", rc, err);
-    if (rc)
+    rc_renderer *r = rct_setup(&ctx, 64, 64);
+    if (!r)
         return test_finish("test_rc_cpuref");
     rc_scene *s = rc_scene_create();
     rc_camera c;
@@ -216,6 +208,7 @@ int main(void)
 
     /* A simulator frame (dam break, ~1k particles), where the tree has it. */
     const char *src = getenv("BLOBCAST_SRC");
+    char err[256];
     char path[1024];
     snprintf(path, sizeof path, "%s/bench/scenes/dambreak1k.csv", src ? src : ".");
     if (rc_scene_load_nodes(s, path, -1.0f, -1.0f, err, sizeof err) == 0) {

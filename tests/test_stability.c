@@ -384,16 +384,8 @@ static int build_cases(st_case *cs)
 int main(void)
 {
     glctx *ctx = NULL;
-    char err[256];
-    if (rct_context(&ctx, 64, 64, err, sizeof err) != 0) {
-        char why[400];
-        snprintf(why, sizeof why, "no GL context can be made here: %s", err);
-        test_skip(why);
-    }
-    rc_renderer *r = NULL;
-    int rc = rc_renderer_create(&r, err, sizeof err);
-    CHECK(rc == 0, "rc_renderer_create: expected 0, got %d (%s)", rc, err);
-    if (rc)
+    rc_renderer *r = rct_setup(&ctx, 64, 64);
+    if (!r)
         return test_finish("test_stability");
     st_case cases[64];
     int n = build_cases(cases);
