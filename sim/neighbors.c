@@ -28,6 +28,21 @@ void sph_nb_vec_grow(sph_nb_vec *vec)
     vec->v = xrealloc_array(vec->v, vec->cap, sizeof *vec->v);
 }
 
+void sph_nb_vec_sort_tail(sph_nb_vec *vec, size_t first)
+{
+    uint32_t *v = vec->v + first;
+    size_t m = vec->n - first;
+    for (size_t a = 1; a < m; a++) {
+        uint32_t key = v[a];
+        size_t b = a;
+        while (b > 0 && v[b - 1] > key) {
+            v[b] = v[b - 1];
+            b--;
+        }
+        v[b] = key;
+    }
+}
+
 void sph_nlist_free(sph_nlist *l)
 {
     free(l->start);

@@ -78,6 +78,11 @@ extern const sph_nb_backend sph_nb_flann_backend;
 extern const sph_nb_backend sph_nb_grid_backend;
 
 void sph_nb_vec_grow(sph_nb_vec *vec);
+/* Sorts vec->v[first..n) by index (insertion sort: lists hold ~40-70 items; deterministic).
+ * Both backends end a query with it: the tree's or the grid's visiting order scatters the
+ * later loads, while index order walks the (spatially coherent) particle arrays forwards
+ * (measured: about half the density and force loops' time when lists are reused). */
+void sph_nb_vec_sort_tail(sph_nb_vec *vec, size_t first);
 
 static inline void sph_nb_vec_push(sph_nb_vec *vec, uint32_t j)
 {

@@ -129,20 +129,7 @@ static int fl_query(void *impl, int t, uint32_t i, sph_nb_vec *out)
         if ((uint32_t)j != i)
             sph_nb_vec_push(out, (uint32_t)j);
     }
-    /* Index order: the tree's traversal order scatters the later loads over memory; sorted,
-     * they walk the (spatially coherent) particle arrays forwards. Insertion sort: ~40-70
-     * items, and it is deterministic. */
-    uint32_t *v = out->v + first;
-    size_t m = out->n - first;
-    for (size_t a = 1; a < m; a++) {
-        uint32_t key = v[a];
-        size_t b = a;
-        while (b > 0 && v[b - 1] > key) {
-            v[b] = v[b - 1];
-            b--;
-        }
-        v[b] = key;
-    }
+    sph_nb_vec_sort_tail(out, first);
     return 0;
 }
 

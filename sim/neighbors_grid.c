@@ -142,19 +142,7 @@ static int grid_query(void *impl, int t, uint32_t i, sph_nb_vec *out)
                     sph_nb_vec_push(out, j);
             }
         }
-    /* Index order, as for FLANN: the density and force loops then walk the particle arrays
-     * forwards (measured: about half their time when lists are reused with a skin). */
-    uint32_t *v = out->v + first;
-    size_t m = out->n - first;
-    for (size_t a = 1; a < m; a++) {
-        uint32_t key = v[a];
-        size_t b = a;
-        while (b > 0 && v[b - 1] > key) {
-            v[b] = v[b - 1];
-            b--;
-        }
-        v[b] = key;
-    }
+    sph_nb_vec_sort_tail(out, first);
     return 0;
 }
 

@@ -76,9 +76,10 @@ static inline int rct_context(glctx **c, int w, int h, char *err, size_t errlen)
     return glctx_create(c, &o, err, errlen);
 }
 
+#ifdef BLOBCAST_TESTS_CHECK_H /* tests only: the benchmarks include this file without check.h */
 /* The start of every ray-caster test: a headless context and a renderer. Skips (77), saying
  * why, only when no GL context can be made at all; returns NULL, with the failure counted,
- * when the renderer cannot be created. Needs check.h included first. */
+ * when the renderer cannot be created. */
 static inline rc_renderer *rct_setup(glctx **ctx, int w, int h)
 {
     char err[256];
@@ -92,6 +93,7 @@ static inline rc_renderer *rct_setup(glctx **ctx, int w, int h)
     CHECK(rc == 0, "rc_renderer_create: expected 0, got %d (%s)", rc, err);
     return rc ? NULL : r;
 }
+#endif
 
 typedef struct rct_metrics {
     double coverage_pct;            /* pixels hit in one image only, % of all pixels */
