@@ -3,6 +3,7 @@
  * then writes DIR/sweep-data.csv, DIR/sweep-summary.txt and DIR/sweep-chart.png. */
 #include "sweep.h"
 
+#include "cli.h"
 #include "cpuref.h"
 #include "glctx.h"
 #include "xalloc.h"
@@ -55,27 +56,10 @@ static void usage(FILE *f)
             SW_SCENE_DIR);
 }
 
-static int parse_size(const char *s, int *w, int *h)
-{
-    char *end;
-    long a = strtol(s, &end, 10);
-    if (end == s || (*end != 'x' && *end != 'X'))
-        return -EINVAL;
-    const char *t = end + 1;
-    long b = strtol(t, &end, 10);
-    if (end == t || *end || a < 8 || b < 8 || a > 4096 || b > 4096)
-        return -EINVAL;
-    *w = (int)a;
-    *h = (int)b;
-    return 0;
-}
-
 static int parse_int(const char *s, long lo, long hi, int *out)
 {
-    char *end;
-    errno = 0;
-    long v = strtol(s, &end, 10);
-    if (errno || end == s || *end || v < lo || v > hi)
+    long v;
+    if (cli_parse_long(s, lo, hi, &v))
         return -EINVAL;
     *out = (int)v;
     return 0;
@@ -100,7 +84,7 @@ static int parse_scenes(const char *list, sw_scene **out, int *n)
         char *at = strchr(tok, '@');
         if (at) {
             *at = 0;
-            if (parse_size(at + 1, &sc->width, &sc->height) != 0) {
+            if (cli_parse_size(at + 1, 8, 4096, &sc->width, &sc->height) != 0) {
                 fprintf(stderr, "blobcast-bench: bad size '%s' in --scenes (want WxH)\n", at + 1);
                 free(copy);
                 free(v);
@@ -239,7 +223,7 @@ int main(int argc, char **argv)
         } else if (!strcmp(a, "--out")) {
             out_dir = argv[++i];
         } else if (!strcmp(a, "--size")) {
-            bad = parse_size(argv[++i], &size_w, &size_h);
+            bad = cli_parse_size(argv[++i], 8, 4096, &size_w, &size_h);
         } else if (!strcmp(a, "--repeat")) {
             bad = parse_int(argv[++i], 1, 1000, &repeat);
         } else if (!strcmp(a, "--budget-ms")) {

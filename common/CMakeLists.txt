@@ -2,6 +2,7 @@
 add_library(blobcast_common STATIC
   xalloc.c
   frame.c
+  cli.c
 )
 target_include_directories(blobcast_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(blobcast_common PUBLIC ZLIB::ZLIB Threads::Threads m)

@@ -15,16 +15,26 @@
 const char *frame_strerror(int err)
 {
     switch (err) {
-    case FRAME_OK: return "ok";
-    case FRAME_E_SHORT: return "frame truncated: fewer bytes than its counts need";
-    case FRAME_E_MAGIC: return "not a blobcast frame (bad magic)";
-    case FRAME_E_VERSION: return "unsupported frame format version";
-    case FRAME_E_COUNT: return "node count beyond capacity";
-    case FRAME_E_NONFINITE: return "NaN or Inf in frame";
-    case FRAME_E_RADIUS: return "node radius not positive";
-    case FRAME_E_PARAM: return "frame parameter out of range (threshold, strength, bounds or flags)";
-    case FRAME_E_LONG: return "frame has trailing bytes beyond its counts";
-    default: return "unknown frame error";
+    case FRAME_OK:
+        return "ok";
+    case FRAME_E_SHORT:
+        return "frame truncated: fewer bytes than its counts need";
+    case FRAME_E_MAGIC:
+        return "not a blobcast frame (bad magic)";
+    case FRAME_E_VERSION:
+        return "unsupported frame format version";
+    case FRAME_E_COUNT:
+        return "node count beyond capacity";
+    case FRAME_E_NONFINITE:
+        return "NaN or Inf in frame";
+    case FRAME_E_RADIUS:
+        return "node radius not positive";
+    case FRAME_E_PARAM:
+        return "frame parameter out of range (threshold, strength, bounds or flags)";
+    case FRAME_E_LONG:
+        return "frame has trailing bytes beyond its counts";
+    default:
+        return "unknown frame error";
     }
 }
 

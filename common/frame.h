@@ -82,14 +82,14 @@ typedef struct frame {
 /* Errors: 0 or a negative code, frame_strerror() names it. */
 enum frame_error {
     FRAME_OK = 0,
-    FRAME_E_SHORT = -1001,    /* fewer bytes than the header or the counts need */
-    FRAME_E_MAGIC = -1002,    /* not a frame */
-    FRAME_E_VERSION = -1003,  /* another frame format version */
-    FRAME_E_COUNT = -1004,    /* node count beyond FRAME_MAX_NODES or the capacity */
-    FRAME_E_NONFINITE = -1005,/* NaN or Inf in a header field or a node */
-    FRAME_E_RADIUS = -1006,   /* a radius <= 0 */
-    FRAME_E_PARAM = -1007,    /* threshold, strength, bounds or flags out of range */
-    FRAME_E_LONG = -1008,     /* more bytes than the counts say */
+    FRAME_E_SHORT = -1001,     /* fewer bytes than the header or the counts need */
+    FRAME_E_MAGIC = -1002,     /* not a frame */
+    FRAME_E_VERSION = -1003,   /* another frame format version */
+    FRAME_E_COUNT = -1004,     /* node count beyond FRAME_MAX_NODES or the capacity */
+    FRAME_E_NONFINITE = -1005, /* NaN or Inf in a header field or a node */
+    FRAME_E_RADIUS = -1006,    /* a radius <= 0 */
+    FRAME_E_PARAM = -1007,     /* threshold, strength, bounds or flags out of range */
+    FRAME_E_LONG = -1008,      /* more bytes than the counts say */
 };
 
 const char *frame_strerror(int err);

@@ -26,20 +26,20 @@ typedef enum rc_sum {
 } rc_sum;
 
 typedef enum rc_shading {
-    RC_SHADE_WATER = 0, /* Blinn-Phong, water-like preset */
-    RC_SHADE_FLAT = 1,  /* flat colour with simple diffuse */
-    RC_SHADE_ATTR = 2,  /* colour by the per-node attribute */
-    RC_SHADE_NORMAL = 3,/* normals as colours (debugging) */
+    RC_SHADE_WATER = 0,  /* Blinn-Phong, water-like preset */
+    RC_SHADE_FLAT = 1,   /* flat colour with simple diffuse */
+    RC_SHADE_ATTR = 2,   /* colour by the per-node attribute */
+    RC_SHADE_NORMAL = 3, /* normals as colours (debugging) */
 } rc_shading;
 
 typedef struct rc_opts {
     rc_solver solver;
     rc_sum sum;
-    int iters;        /* Newton iterations (1..64); for safe, the refinement budget */
-    int knn_k;        /* K for RC_SUM_KNN (1..64) */
-    int ambient_res;  /* ambient grid resolution per axis (8..512) */
-    int cull_interior;/* skip boxes of nodes whose whole ball lies inside the surface */
-    int show_boxes;   /* debug: draw box outlines */
+    int iters;         /* Newton iterations (1..64); for safe, the refinement budget */
+    int knn_k;         /* K for RC_SUM_KNN (1..64) */
+    int ambient_res;   /* ambient grid resolution per axis (8..512) */
+    int cull_interior; /* skip boxes of nodes whose whole ball lies inside the surface */
+    int show_boxes;    /* debug: draw box outlines */
     rc_shading shading;
 } rc_opts;
 
@@ -47,12 +47,12 @@ typedef struct rc_opts {
 rc_opts rc_opts_default(void);
 
 typedef struct rc_stats {
-    double ms_gpu;        /* GL time of the frame (timer query), ms; 0 if unavailable */
-    double ms_cpu;        /* CPU time spent preparing the frame (sort, lists, uploads), ms */
+    double ms_gpu; /* GL time of the frame (timer query), ms; 0 if unavailable */
+    double ms_cpu; /* CPU time spent preparing the frame (sort, lists, uploads), ms */
     uint64_t boxes_drawn;
     uint64_t boxes_culled;
-    uint64_t fragments;   /* fragments shaded (samples-passed query) where available */
-    double mean_iters;    /* mean solver iterations over resolved fragments, if measured */
+    uint64_t fragments; /* fragments shaded (samples-passed query) where available */
+    double mean_iters;  /* mean solver iterations over resolved fragments, if measured */
 } rc_stats;
 
 typedef struct rc_renderer rc_renderer;

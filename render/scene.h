@@ -30,9 +30,9 @@ typedef struct rc_scene {
     rc_node *nodes; /* owned */
     uint32_t count;
     uint32_t capacity;
-    float threshold;   /* T */
+    float threshold; /* T */
     rc_field field;
-    float attr_min, attr_max; /* range of attr over the nodes, for colouring */
+    float attr_min, attr_max;           /* range of attr over the nodes, for colouring */
     float bounds_min[3], bounds_max[3]; /* extent of the support balls */
     /* The domain the nodes live in (a frame's header bounds: the simulator's tank), for
      * framing a camera that should not lose the fluid as it moves. Equal to the bounds for
@@ -55,8 +55,8 @@ void rc_scene_update_bounds(rc_scene *s);
  * sets defaults; a missing radius or strength takes the default (radius 1, strength 1 unless
  * the header or the caller's defaults say otherwise). threshold/radius < 0 mean "not given by
  * the caller". Returns 0, or -EINVAL with a message "FILE:LINE: what" in err. */
-int rc_scene_load_nodes(rc_scene *s, const char *path, float threshold, float radius,
-                        char *err, size_t errlen);
+int rc_scene_load_nodes(rc_scene *s, const char *path, float threshold, float radius, char *err,
+                        size_t errlen);
 
 /* Iso radius of a lone node: R sqrt(1 - sqrt(T/s)); 0 when T >= s. */
 double rc_iso_radius(double R, double s, double T);

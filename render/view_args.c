@@ -6,6 +6,8 @@
  */
 #include "view.h"
 
+#include "cli.h"
+
 #include "ring.h"
 
 #include <errno.h>
@@ -18,55 +20,56 @@
 
 void view_usage(FILE *f, const char *argv0)
 {
-    fprintf(f,
-            "usage: %s (--ring NAME | --replay FILE | --nodes FILE) [options]\n"
-            "Ray casts the implicit surface of node frames (GL). Windowed when a display is\n"
-            "available, else headless (EGL); headless runs write files with --out.\n"
-            "\n"
-            "input:\n"
-            "  --ring NAME          live frames from the shared-memory ring NAME\n"
-            "  --replay FILE        frames from a dump (--loop, --from K)\n"
-            "  --loop               replay: start again after the last frame\n"
-            "  --from K             replay: start at frame index K (default 0)\n"
-            "  --nodes FILE         a static node file (CSV x,y,z[,R[,s]])\n"
-            "  --threshold T        node file: iso threshold (default: file header, else 0.5)\n"
-            "  --radius R           node file: support radius (default: file header, else 1)\n"
-            "ray caster:\n"
-            "  --field bounded|classic      field (default bounded)\n"
-            "  --solver newton|safe         root finder (default safe)\n"
-            "  --iters N                    iterations 1..64 (default 8)\n"
-            "  --sum exact|knn|ambient|brute  terms summed (default exact)\n"
-            "  --k N                        neighbours for knn, 1..64 (default 16)\n"
-            "  --ambient RES                ambient grid per axis, 8..512 (default 64)\n"
-            "  --cull | --no-cull           skip boxes inside the surface (default: on for --nodes,\n"
-            "                               off for --ring and --replay: new scene each frame)\n"
-            "  --shading water|flat|attr|normal   (default water)\n"
-            "  --boxes                      draw box outlines\n"
-            "camera:\n"
-            "  --eye X,Y,Z --at X,Y,Z --up X,Y,Z --fov DEG   (default: frame the bounds)\n"
-            "  --size WxH           image or window size (default 640x480)\n"
-            "context:\n"
-            "  --backend auto|glfw|egl|osmesa   (default auto: a window when DISPLAY or\n"
-            "                       WAYLAND_DISPLAY is set and GLFW works, else egl)\n"
-            "  --debug              GL debug context, messages on stderr\n"
-            "headless:\n"
-            "  --frames N           frames to render (0 = until interrupted; default: 1 for\n"
-            "                       --nodes, all for --replay, 0 for --ring)\n"
-            "  --out DIR            write DIR/frame_00000.png ... (DIR is created)\n"
-            "  --write LIST         also depth,normal,mask: depth_K.pfm (t, 0 = no hit),\n"
-            "                       normal_K.pfm (3 channels), mask_K.png (255 = hit)\n"
-            "  --stats FILE         per-frame CSV: frame,seq,nodes,ms_gpu,ms_cpu,fragments,\n"
-            "                       boxes_drawn,boxes_culled,mean_iters\n"
-            "  --timeout S          ring: give up after S s without a new frame (default 30)\n"
-            "  --mesh-out FILE      write the first frame's surface (.ply or .obj) by\n"
-            "                       marching cubes, then exit; --mc-res N (default 128)\n"
-            "  --quiet              no progress line\n"
-            "  --help               this text\n"
-            "\n"
-            "window keys: drag left = orbit, right/middle = pan, scroll = zoom; F field,\n"
-            "S solver, M sum mode, C culling, N shading, B boxes, R reset camera, space pause,\n"
-            "left/right step (replay), Q or Esc quit.\n",
-            argv0);
+    fprintf(
+        f,
+        "usage: %s (--ring NAME | --replay FILE | --nodes FILE) [options]\n"
+        "Ray casts the implicit surface of node frames (GL). Windowed when a display is\n"
+        "available, else headless (EGL); headless runs write files with --out.\n"
+        "\n"
+        "input:\n"
+        "  --ring NAME          live frames from the shared-memory ring NAME\n"
+        "  --replay FILE        frames from a dump (--loop, --from K)\n"
+        "  --loop               replay: start again after the last frame\n"
+        "  --from K             replay: start at frame index K (default 0)\n"
+        "  --nodes FILE         a static node file (CSV x,y,z[,R[,s]])\n"
+        "  --threshold T        node file: iso threshold (default: file header, else 0.5)\n"
+        "  --radius R           node file: support radius (default: file header, else 1)\n"
+        "ray caster:\n"
+        "  --field bounded|classic      field (default bounded)\n"
+        "  --solver newton|safe         root finder (default safe)\n"
+        "  --iters N                    iterations 1..64 (default 8)\n"
+        "  --sum exact|knn|ambient|brute  terms summed (default exact)\n"
+        "  --k N                        neighbours for knn, 1..64 (default 16)\n"
+        "  --ambient RES                ambient grid per axis, 8..512 (default 64)\n"
+        "  --cull | --no-cull           skip boxes inside the surface (default: on for --nodes,\n"
+        "                               off for --ring and --replay: new scene each frame)\n"
+        "  --shading water|flat|attr|normal   (default water)\n"
+        "  --boxes                      draw box outlines\n"
+        "camera:\n"
+        "  --eye X,Y,Z --at X,Y,Z --up X,Y,Z --fov DEG   (default: frame the bounds)\n"
+        "  --size WxH           image or window size (default 640x480)\n"
+        "context:\n"
+        "  --backend auto|glfw|egl|osmesa   (default auto: a window when DISPLAY or\n"
+        "                       WAYLAND_DISPLAY is set and GLFW works, else egl)\n"
+        "  --debug              GL debug context, messages on stderr\n"
+        "headless:\n"
+        "  --frames N           frames to render (0 = until interrupted; default: 1 for\n"
+        "                       --nodes, all for --replay, 0 for --ring)\n"
+        "  --out DIR            write DIR/frame_00000.png ... (DIR is created)\n"
+        "  --write LIST         also depth,normal,mask: depth_K.pfm (t, 0 = no hit),\n"
+        "                       normal_K.pfm (3 channels), mask_K.png (255 = hit)\n"
+        "  --stats FILE         per-frame CSV: frame,seq,nodes,ms_gpu,ms_cpu,fragments,\n"
+        "                       boxes_drawn,boxes_culled,mean_iters\n"
+        "  --timeout S          ring: give up after S s without a new frame (default 30)\n"
+        "  --mesh-out FILE      write the first frame's surface (.ply or .obj) by\n"
+        "                       marching cubes, then exit; --mc-res N (default 128)\n"
+        "  --quiet              no progress line\n"
+        "  --help               this text\n"
+        "\n"
+        "window keys: drag left = orbit, right/middle = pan, scroll = zoom; F field,\n"
+        "S solver, M sum mode, C culling, N shading, B boxes, R reset camera, space pause,\n"
+        "left/right step (replay), Q or Esc quit.\n",
+        argv0);
 }
 
 static int fail(const char *argv0, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
@@ -80,46 +83,6 @@ static int fail(const char *argv0, const char *fmt, ...)
     va_end(ap);
     fputc('\n', stderr);
     return -1;
-}
-
-static int parse_long(const char *s, long lo, long hi, long *out)
-{
-    char *end;
-    errno = 0;
-    long v = strtol(s, &end, 10);
-    if (errno || end == s || *end || v < lo || v > hi)
-        return -EINVAL;
-    *out = v;
-    return 0;
-}
-
-static int parse_double(const char *s, double lo, double hi, double *out)
-{
-    char *end;
-    errno = 0;
-    double v = strtod(s, &end);
-    if (errno || end == s || *end || !isfinite(v) || v < lo || v > hi)
-        return -EINVAL;
-    *out = v;
-    return 0;
-}
-
-static int parse_size(const char *s, int *w, int *h)
-{
-    char buf[64];
-    if (strlen(s) >= sizeof buf)
-        return -EINVAL;
-    strcpy(buf, s);
-    char *x = strchr(buf, 'x');
-    if (!x)
-        return -EINVAL;
-    *x = '\0';
-    long a, b;
-    if (parse_long(buf, 1, 16384, &a) || parse_long(x + 1, 1, 16384, &b))
-        return -EINVAL;
-    *w = (int)a;
-    *h = (int)b;
-    return 0;
 }
 
 /* Looks s up in names[0..n); returns the index or -1. */
@@ -274,17 +237,17 @@ int view_args_parse(view_config *cfg, int argc, char **argv)
             cfg->loop = 1;
             break;
         case O_FROM:
-            if (parse_long(a, 0, LONG_MAX, &l))
+            if (cli_parse_long(a, 0, LONG_MAX, &l))
                 return fail(argv0, "--from: expected a frame index >= 0, got '%s'", a);
             cfg->from = (uint64_t)l;
             break;
         case O_THRESHOLD:
-            if (parse_double(a, 1e-9, 1e9, &d))
+            if (cli_parse_double(a, 1e-9, 1e9, &d))
                 return fail(argv0, "--threshold: expected a number > 0, got '%s'", a);
             cfg->threshold = (float)d;
             break;
         case O_RADIUS:
-            if (parse_double(a, 1e-9, 1e9, &d))
+            if (cli_parse_double(a, 1e-9, 1e9, &d))
                 return fail(argv0, "--radius: expected a number > 0, got '%s'", a);
             cfg->radius = (float)d;
             break;
@@ -310,17 +273,17 @@ int view_args_parse(view_config *cfg, int argc, char **argv)
             cfg->rc.shading = (rc_shading)i;
             break;
         case O_ITERS:
-            if (parse_long(a, 1, 64, &l))
+            if (cli_parse_long(a, 1, 64, &l))
                 return fail(argv0, "--iters: expected 1..64, got '%s'", a);
             cfg->rc.iters = (int)l;
             break;
         case O_K:
-            if (parse_long(a, 1, 64, &l))
+            if (cli_parse_long(a, 1, 64, &l))
                 return fail(argv0, "--k: expected 1..64, got '%s'", a);
             cfg->rc.knn_k = (int)l;
             break;
         case O_AMBIENT:
-            if (parse_long(a, 8, 512, &l))
+            if (cli_parse_long(a, 8, 512, &l))
                 return fail(argv0, "--ambient: expected 8..512, got '%s'", a);
             cfg->rc.ambient_res = (int)l;
             break;
@@ -349,13 +312,13 @@ int view_args_parse(view_config *cfg, int argc, char **argv)
             break;
         }
         case O_FOV:
-            if (parse_double(a, 1.0, 170.0, &d))
+            if (cli_parse_double(a, 1.0, 170.0, &d))
                 return fail(argv0, "--fov: expected degrees in 1..170, got '%s'", a);
             cfg->fov = d;
             cfg->fov_set = 1;
             break;
         case O_SIZE:
-            if (parse_size(a, &cfg->width, &cfg->height))
+            if (cli_parse_size(a, 1, 16384, &cfg->width, &cfg->height))
                 return fail(argv0, "--size: expected WxH (1..16384 each), got '%s'", a);
             break;
         case O_BACKEND:
@@ -366,7 +329,7 @@ int view_args_parse(view_config *cfg, int argc, char **argv)
             cfg->debug = 1;
             break;
         case O_FRAMES:
-            if (parse_long(a, 0, LONG_MAX, &l))
+            if (cli_parse_long(a, 0, LONG_MAX, &l))
                 return fail(argv0, "--frames: expected a count >= 0, got '%s'", a);
             cfg->frames = l;
             break;
@@ -381,7 +344,7 @@ int view_args_parse(view_config *cfg, int argc, char **argv)
             cfg->stats_path = a;
             break;
         case O_TIMEOUT:
-            if (parse_double(a, 0.001, 1e7, &d))
+            if (cli_parse_double(a, 0.001, 1e7, &d))
                 return fail(argv0, "--timeout: expected seconds > 0, got '%s'", a);
             cfg->timeout_s = d;
             break;
@@ -393,7 +356,7 @@ int view_args_parse(view_config *cfg, int argc, char **argv)
             break;
         }
         case O_MCRES:
-            if (parse_long(a, 4, 1024, &l))
+            if (cli_parse_long(a, 4, 1024, &l))
                 return fail(argv0, "--mc-res: expected 4..1024, got '%s'", a);
             cfg->mc_res = (int)l;
             break;

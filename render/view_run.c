@@ -17,6 +17,8 @@
  */
 #include "view.h"
 
+#include "cli.h"
+
 #include "gl.h"
 #include "xalloc.h"
 
@@ -28,21 +30,9 @@
 
 volatile sig_atomic_t view_stop;
 
-static void on_signal(int sig)
-{
-    (void)sig;
-    view_stop = 1;
-}
-
 void view_install_signals(void)
 {
-    struct sigaction sa;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal;
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, NULL);
-    sigaction(SIGTERM, &sa, NULL);
-    signal(SIGPIPE, SIG_IGN);
+    cli_catch_stop(&view_stop);
 }
 
 /* GLFW key codes (glctx_input.keys), without including GLFW here. */

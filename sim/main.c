@@ -5,6 +5,8 @@
 #include "scene.h"
 #include "sph.h"
 
+#include <cli.h>
+
 #include <errno.h>
 #include <math.h>
 #include <signal.h>
@@ -15,12 +17,6 @@
 #include <unistd.h>
 
 static volatile sig_atomic_t stop_requested;
-
-static void on_signal(int sig)
-{
-    (void)sig;
-    stop_requested = 1;
-}
 
 static void usage(FILE *out)
 {
@@ -282,12 +278,7 @@ int main(int argc, char **argv)
                        "kinetic_energy,rebuilds\n");
     }
 
-    struct sigaction sa;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal;
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, NULL);
-    sigaction(SIGTERM, &sa, NULL);
+    cli_catch_stop(&stop_requested);
 
     if (!o.quiet)
         fprintf(stderr,

@@ -13,22 +13,22 @@
 static int check_failures;
 static int check_count;
 
-#define CHECK(cond, ...)                                                                       \
-    do {                                                                                       \
-        check_count++;                                                                         \
-        if (!(cond)) {                                                                         \
-            check_failures++;                                                                  \
-            fprintf(stderr, "%s:%d: FAIL: %s: ", __FILE__, __LINE__, #cond);                   \
-            fprintf(stderr, __VA_ARGS__);                                                      \
-            fputc('\n', stderr);                                                               \
-        }                                                                                      \
+#define CHECK(cond, ...)                                                                           \
+    do {                                                                                           \
+        check_count++;                                                                             \
+        if (!(cond)) {                                                                             \
+            check_failures++;                                                                      \
+            fprintf(stderr, "%s:%d: FAIL: %s: ", __FILE__, __LINE__, #cond);                       \
+            fprintf(stderr, __VA_ARGS__);                                                          \
+            fputc('\n', stderr);                                                                   \
+        }                                                                                          \
     } while (0)
 
-#define CHECK_NEAR(a, b, tol)                                                                  \
-    do {                                                                                       \
-        double check_a_ = (a), check_b_ = (b);                                                 \
-        CHECK(fabs(check_a_ - check_b_) <= (tol), "expected %s = %.9g, got %.9g (tol %g)", #a,  \
-              check_b_, check_a_, (double)(tol));                                              \
+#define CHECK_NEAR(a, b, tol)                                                                      \
+    do {                                                                                           \
+        double check_a_ = (a), check_b_ = (b);                                                     \
+        CHECK(fabs(check_a_ - check_b_) <= (tol), "expected %s = %.9g, got %.9g (tol %g)", #a,     \
+              check_b_, check_a_, (double)(tol));                                                  \
     } while (0)
 
 static inline void test_skip(const char *why)

@@ -1,6 +1,8 @@
 /* util.c: the helpers every blobcast-ring subcommand uses (see tool.h). */
 #include "tool.h"
 
+#include "cli.h"
+
 #include <errno.h>
 #include <math.h>
 #include <stdarg.h>
@@ -67,46 +69,17 @@ int tool_getopt(const char *cmd, int argc, char **argv, const char *optstring,
 
 int tool_parse_u64(const char *s, uint64_t lo, uint64_t hi, uint64_t *out)
 {
-    if (!s || !*s || *s == '-' || *s == '+')
-        return -EINVAL;
-    char *end;
-    errno = 0;
-    unsigned long long v = strtoull(s, &end, 10);
-    if (errno || *end || v < lo || v > hi)
-        return -EINVAL;
-    *out = v;
-    return 0;
+    return cli_parse_u64(s, lo, hi, out);
 }
 
 int tool_parse_double(const char *s, double lo, double hi, double *out)
 {
-    if (!s || !*s)
-        return -EINVAL;
-    char *end;
-    errno = 0;
-    double v = strtod(s, &end);
-    if (errno || *end || !isfinite(v) || v < lo || v > hi)
-        return -EINVAL;
-    *out = v;
-    return 0;
-}
-
-static void tool_on_signal(int sig)
-{
-    (void)sig;
-    tool_stop = 1;
+    return cli_parse_double(s, lo, hi, out);
 }
 
 void tool_catch_signals(void)
 {
-    struct sigaction sa;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = tool_on_signal;
-    sigemptyset(&sa.sa_mask);
-    sa.sa_flags = 0; /* no SA_RESTART: blocking calls return EINTR and the loop sees the flag */
-    sigaction(SIGINT, &sa, NULL);
-    sigaction(SIGTERM, &sa, NULL);
-    signal(SIGPIPE, SIG_IGN); /* a closed pipe is a write error, reported, not a death */
+    cli_catch_stop(&tool_stop);
 }
 
 uint64_t tool_now_ns(void)

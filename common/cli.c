@@ -1,0 +1,88 @@
+#include "cli.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+int cli_parse_long(const char *s, long lo, long hi, long *out)
+{
+    if (!s)
+        return -EINVAL;
+    char *end;
+    errno = 0;
+    long v = strtol(s, &end, 10);
+    if (errno || end == s || *end || v < lo || v > hi)
+        return -EINVAL;
+    *out = v;
+    return 0;
+}
+
+int cli_parse_u64(const char *s, uint64_t lo, uint64_t hi, uint64_t *out)
+{
+    if (!s || !*s || *s == '-' || *s == '+')
+        return -EINVAL;
+    char *end;
+    errno = 0;
+    unsigned long long v = strtoull(s, &end, 10);
+    if (errno || *end || v < lo || v > hi)
+        return -EINVAL;
+    *out = v;
+    return 0;
+}
+
+int cli_parse_double(const char *s, double lo, double hi, double *out)
+{
+    if (!s)
+        return -EINVAL;
+    char *end;
+    errno = 0;
+    double v = strtod(s, &end);
+    if (errno || end == s || *end || !isfinite(v) || v < lo || v > hi)
+        return -EINVAL;
+    *out = v;
+    return 0;
+}
+
+int cli_parse_size(const char *s, int lo, int hi, int *w, int *h)
+{
+    if (!s)
+        return -EINVAL;
+    const char *x = strpbrk(s, "xX");
+    if (!x || x == s)
+        return -EINVAL;
+    char wbuf[32];
+    size_t n = (size_t)(x - s);
+    if (n >= sizeof wbuf)
+        return -EINVAL;
+    memcpy(wbuf, s, n);
+    wbuf[n] = '\0';
+    long a, b;
+    if (cli_parse_long(wbuf, lo, hi, &a) || cli_parse_long(x + 1, lo, hi, &b))
+        return -EINVAL;
+    *w = (int)a;
+    *h = (int)b;
+    return 0;
+}
+
+static volatile sig_atomic_t *cli_stop_flag;
+
+static void cli_on_stop(int sig)
+{
+    (void)sig;
+    if (cli_stop_flag)
+        *cli_stop_flag = 1;
+}
+
+void cli_catch_stop(volatile sig_atomic_t *flag)
+{
+    cli_stop_flag = flag;
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = cli_on_stop;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = 0;
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+    signal(SIGPIPE, SIG_IGN);
+}

@@ -1,0 +1,21 @@
+/* cli.h: what every blobcast program's main() needs from its command line: strict number
+ * parsing (the whole string, in range, finite) and a stop flag set by SIGINT/SIGTERM.
+ * Each parser returns 0, or -EINVAL leaving *out untouched. */
+#ifndef BLOBCAST_CLI_H
+#define BLOBCAST_CLI_H
+
+#include <signal.h>
+#include <stdint.h>
+
+int cli_parse_long(const char *s, long lo, long hi, long *out);
+int cli_parse_u64(const char *s, uint64_t lo, uint64_t hi, uint64_t *out);
+int cli_parse_double(const char *s, double lo, double hi, double *out);
+/* "WxH" (or "WXH"), each side in [lo, hi]. */
+int cli_parse_size(const char *s, int lo, int hi, int *w, int *h);
+
+/* SIGINT and SIGTERM set *flag to 1 (without SA_RESTART, so blocking calls return EINTR and
+ * the caller's loop sees the flag); SIGPIPE is ignored, so a closed pipe is a write error
+ * the caller reports, not a death. One flag per process: a later call replaces it. */
+void cli_catch_stop(volatile sig_atomic_t *flag);
+
+#endif
