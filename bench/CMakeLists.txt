@@ -1,6 +1,26 @@
-# bench: see the .cmake fragments beside this file.
-file(GLOB fragments CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cmake)
-list(SORT fragments)
-foreach(f ${fragments})
-  include(${f})
-endforeach()
+# bench/: benchmarks, not tests; each writes CSV (and charts) for bench/results/.
+# blobcast-bench-ring: ring publish/read cost against memcpy.
+add_executable(blobcast-bench-ring bench_ring.c)
+target_link_libraries(blobcast-bench-ring PRIVATE blobcast_common)
+
+# blobcast-bench-sim: simulator speed (FLANN against grid, skin, phases), EOS comparison.
+add_executable(blobcast-bench-sim bench_sim.c)
+target_link_libraries(blobcast-bench-sim PRIVATE blobcast_sim)
+
+# blobcast-bench-raycast: ms per frame of every ray caster mode.
+add_executable(blobcast-bench-raycast bench_raycast.c)
+target_include_directories(blobcast-bench-raycast PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(blobcast-bench-raycast PRIVATE blobcast_raycast)
+
+# blobcast-bench: the speed-against-accuracy sweep (sweep.h): every ray caster configuration
+# and the marching-cubes baseline against the CPU reference.
+add_executable(blobcast-bench
+  sweep_main.c
+  sweep_configs.c
+  sweep_measure.c
+  sweep_report.c
+  sweep_plot.c
+)
+target_compile_definitions(blobcast-bench PRIVATE
+  SW_SCENE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scenes")
+target_link_libraries(blobcast-bench PRIVATE blobcast_raycast blobcast_render_mesh)

@@ -61,7 +61,7 @@ static void usage(FILE *f)
     fprintf(f, "usage: blobcast-bench-raycast [--out FILE] [--frames N] [--quick] "
                "[--brute-max NODES] [--noearly-max NODES] [--approx-max NODES]\n"
                "       [--scene-file FILE]... [--no-builtin] [--modes LIST]\n"
-               "  --scene-file a node file (scene.h format), run at 640x480 and 1280x720\n"
+               "  --scene-file a node file (nodeset.h format), run at 640x480 and 1280x720\n"
                "  --no-builtin only the --scene-file scenes\n"
                "  --modes LIST only these modes (comma-separated names, e.g. "
                "exact-safe,exact-safe-nocull)\n"

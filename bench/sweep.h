@@ -15,7 +15,7 @@
 #include "cpuref.h"
 #include "metrics.h"
 #include "raycast.h"
-#include "scene.h"
+#include "nodeset.h"
 
 #include <stdint.h>
 #include <stdio.h>

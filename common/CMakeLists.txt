@@ -1,15 +1,30 @@
-# common/: the frame contract, the ring, dumps, and the ring tool.
+# common/: the frame contract, the shared-memory ring, dumps, the command-line helpers, and
+# the ring tool blobcast-ring (ringtool/: main.c dispatches, one file per subcommand).
 add_library(blobcast_common STATIC
   xalloc.c
   frame.c
   cli.c
+  ring.c       # the ring protocol (ring.h)
+  ring_shm.c   # its POSIX shared-memory segments
+  dump.c       # dumps (recordings); CRC-32 from zlib
 )
 target_include_directories(blobcast_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(blobcast_common PUBLIC ZLIB::ZLIB Threads::Threads m)
+# shm_open lives in libc since glibc 2.34; librt stays for older systems.
+find_library(BLOBCAST_LIBRT rt)
+if(BLOBCAST_LIBRT)
+  target_link_libraries(blobcast_common PUBLIC ${BLOBCAST_LIBRT})
+endif()
 
-# Further pieces (ring, dump, tool) add themselves in common/*.cmake fragments.
-file(GLOB fragments CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cmake)
-list(SORT fragments)
-foreach(f ${fragments})
-  include(${f})
-endforeach()
+add_executable(blobcast-ring
+  ringtool/main.c
+  ringtool/util.c
+  ringtool/watch.c
+  ringtool/info.c
+  ringtool/synth.c
+  ringtool/record.c
+  ringtool/replay.c
+  ringtool/export.c
+  ringtool/cat.c
+)
+target_link_libraries(blobcast-ring PRIVATE blobcast_common)

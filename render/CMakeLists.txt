@@ -1,6 +1,12 @@
-# render: see the .cmake fragments beside this file.
-file(GLOB fragments CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cmake)
-list(SORT fragments)
-foreach(f ${fragments})
-  include(${f})
-endforeach()
+# render/: the renderers, one folder per layer, each building one library:
+#   core/     blobcast_render_core  nodes, camera, field, CPU reference, images, metrics (no GL)
+#   mesh/     blobcast_render_mesh  marching cubes, meshes and their rasterizer (no GL)
+#   gl/       blobcast_gl           GL loader header and the EGL/GLFW/OSMesa contexts
+#   raycast/  blobcast_raycast      the GL ray caster, its lists, culling and ambient grid
+#   view/     blobcast_view         the viewer program blobcast-view (main apart)
+# Listed in dependency order.
+add_subdirectory(core)
+add_subdirectory(mesh)
+add_subdirectory(gl)
+add_subdirectory(raycast)
+add_subdirectory(view)

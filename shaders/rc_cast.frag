@@ -1,5 +1,5 @@
 // rc_cast.frag: the ray-surface intersection of one node's box fragment (or, with
-// RC_BRUTE, of a full-screen pixel against every node). See render/raycast.c for the essay.
+// RC_BRUTE, of a full-screen pixel against every node). See render/raycast/raycast.c for the essay.
 //
 // Compile-time switches, prepended by raycast.c after the #version line:
 //   RC_BRUTE    0: box fragment of node v_node; 1: full-screen baseline over all nodes
@@ -391,7 +391,7 @@ float search_pieces(float len, float R, float a, float w, bool leaving, bool at_
     return -1.0; // budget exhausted (counted as a miss)
 }
 
-// The hit of this segment: its first crossing of g from < 0 to >= 0 (render/cpuref.h's
+// The hit of this segment: its first crossing of g from < 0 to >= 0 (render/core/cpuref.h's
 // definition). A segment that starts inside (g(0) >= 0: the eye is inside the fluid, or the
 // ray entered the surface in another ball before this one) first has to leave it; such a
 // fragment can only report a crossing at or after the ray's true first crossing, which

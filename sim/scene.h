@@ -1,7 +1,7 @@
 /* scene.h: scenes for the simulator, from JSON (cJSON), built-in or from a file.
  *
  * The built-in scenes are the files sim/scenes/NAME.json, embedded at build time
- * (sim.cmake), so the files are the only source of truth. The format is documented in
+ * (sim/CMakeLists.txt), so the files are the only source of truth. The format is documented in
  * docs-sim.md and in scene.c; every key is checked, unknown keys are errors, and an error
  * message names the key (as a path, e.g. "physics.eos") and its line in the text.
  *

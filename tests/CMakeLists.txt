@@ -1,4 +1,4 @@
-# Each area registers its tests in its own fragment, tests/<area>.cmake.
+# tests/: one executable per area, registered with ctest.
 # blobcast_test(NAME SOURCES... LIBS ...) builds tests/NAME and registers it with ctest;
 # exit 0 pass, 1 fail, 77 skip.
 function(blobcast_test name)
@@ -15,8 +15,93 @@ function(blobcast_test name)
     ENVIRONMENT "BLOBCAST_BIN=${CMAKE_BINARY_DIR}/bin;BLOBCAST_SRC=${CMAKE_SOURCE_DIR}")
 endfunction()
 
-file(GLOB area_fragments CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cmake)
-list(SORT area_fragments)
-foreach(f ${area_fragments})
-  include(${f})
+
+# Frames, dumps and the blobcast-ring tool.
+blobcast_test(test_frame SOURCES test_frame.c LIBS blobcast_common TIMEOUT 60)
+blobcast_test(test_dump SOURCES test_dump.c LIBS blobcast_common TIMEOUT 120)
+blobcast_test(test_ringtool SOURCES test_ringtool.c LIBS blobcast_common TIMEOUT 120)
+add_dependencies(test_ringtool blobcast-ring)
+
+# The shared-memory ring: one executable per feature (ring.h, ring_layout.h).
+foreach(t names torn kill stopped_reader corrupt)
+  blobcast_test(test_ring_${t} SOURCES test_ring_${t}.c LIBS blobcast_common TIMEOUT 60)
 endforeach()
+
+# The simulator (sim/): each small enough to run in seconds on two cores.
+blobcast_test(test_sim_kernels SOURCES test_sim_kernels.c LIBS blobcast_sim TIMEOUT 60)
+blobcast_test(test_sim_neighbors SOURCES test_sim_neighbors.c LIBS blobcast_sim TIMEOUT 60)
+blobcast_test(test_sim_scene SOURCES test_sim_scene.c LIBS blobcast_sim TIMEOUT 60)
+blobcast_test(test_sim_hydrostatic SOURCES test_sim_hydrostatic.c LIBS blobcast_sim TIMEOUT 120)
+blobcast_test(test_sim_dambreak SOURCES test_sim_dambreak.c LIBS blobcast_sim TIMEOUT 120)
+blobcast_test(test_sim_determinism SOURCES test_sim_determinism.c LIBS blobcast_sim TIMEOUT 120)
+blobcast_test(test_sim_conservation SOURCES test_sim_conservation.c LIBS blobcast_sim
+  TIMEOUT 120)
+# Records into a dump through the program's publisher.
+blobcast_test(test_sim_stability SOURCES test_sim_stability.c ${PROJECT_SOURCE_DIR}/sim/publish.c
+  LIBS blobcast_sim blobcast_common TIMEOUT 120)
+blobcast_test(test_sim_program SOURCES test_sim_program.c LIBS blobcast_common TIMEOUT 60)
+add_dependencies(test_sim_program blobcast-sim)
+
+# The non-GL render core and marching cubes.
+blobcast_test(test_core_camera SOURCES test_core_camera.c LIBS blobcast_render_core TIMEOUT 30)
+blobcast_test(test_core_field SOURCES test_core_field.c LIBS blobcast_render_core TIMEOUT 60)
+blobcast_test(test_core_cpuref SOURCES test_core_cpuref.c LIBS blobcast_render_core TIMEOUT 60)
+blobcast_test(test_core_image SOURCES test_core_image.c LIBS blobcast_render_core TIMEOUT 30)
+blobcast_test(test_core_scene SOURCES test_core_scene.c LIBS blobcast_render_core TIMEOUT 30)
+blobcast_test(test_core_mcubes SOURCES test_core_mcubes.c LIBS blobcast_render_mesh TIMEOUT 60)
+
+# The GL ray caster, headless EGL, and where the methods fail (hard cases rendered by every
+# solver against the CPU reference).
+blobcast_test(test_rc_basic SOURCES test_rc_basic.c LIBS blobcast_raycast TIMEOUT 60)
+blobcast_test(test_rc_cpuref SOURCES test_rc_cpuref.c LIBS blobcast_raycast TIMEOUT 120)
+blobcast_test(test_stability SOURCES test_stability.c LIBS blobcast_raycast TIMEOUT 120)
+
+# The GL context backends and the viewer.
+blobcast_test(test_glctx SOURCES test_glctx.c LIBS blobcast_gl TIMEOUT 60)
+blobcast_test(test_glctx_osmesa SOURCES test_glctx.c LIBS blobcast_gl_osmesa TIMEOUT 60)
+blobcast_test(test_view_cli SOURCES test_view_cli.c
+  LIBS blobcast_gl blobcast_render_core blobcast_common TIMEOUT 120)
+blobcast_test(test_view_ring SOURCES test_view_ring.c LIBS blobcast_gl blobcast_common
+  TIMEOUT 120)
+add_dependencies(test_view_cli blobcast-view)
+add_dependencies(test_view_ring blobcast-view)
+find_program(BC_XVFB_RUN xvfb-run REQUIRED)
+blobcast_test(test_view_window SOURCES test_view_window.c
+  LIBS blobcast_raycast blobcast_gl blobcast_render_core TIMEOUT 90)
+
+# libFuzzer targets (clang only), built when BLOBCAST_FUZZ=ON:
+#   CC=clang cmake -S . -B build-fuzz -DBLOBCAST_FUZZ=ON -DBLOBCAST_NATIVE=OFF
+#   cmake --build build-fuzz --target fuzz_dump fuzz_frame
+#   mkdir -p /tmp/corpus && build-fuzz/bin/fuzz_dump -max_total_time=60 /tmp/corpus tests/fuzz_corpus/dump
+# (new inputs go into the first directory; the committed seeds come from fuzz_seed).
+# The code under test is compiled into each target (not linked from blobcast_common) so
+# that libFuzzer's coverage instrumentation reaches it.
+if(BLOBCAST_FUZZ)
+  if(NOT CMAKE_C_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "BLOBCAST_FUZZ needs clang: configure with CC=clang")
+  endif()
+  set(fuzz_common ${CMAKE_SOURCE_DIR}/common/xalloc.c ${CMAKE_SOURCE_DIR}/common/frame.c)
+  foreach(t fuzz_frame fuzz_dump)
+    set(srcs ${CMAKE_CURRENT_SOURCE_DIR}/${t}.c ${fuzz_common})
+    if(t STREQUAL "fuzz_dump")
+      list(APPEND srcs ${CMAKE_SOURCE_DIR}/common/dump.c)
+    endif()
+    add_executable(${t} ${srcs})
+    target_include_directories(${t} PRIVATE ${CMAKE_SOURCE_DIR}/common)
+    target_compile_options(${t} PRIVATE -fsanitize=fuzzer,address,undefined -g -O1)
+    target_link_options(${t} PRIVATE -fsanitize=fuzzer,address,undefined)
+    target_link_libraries(${t} PRIVATE ZLIB::ZLIB m)
+  endforeach()
+  # The same reader with CRC checks compiled out (DUMP_FUZZ_IGNORE_CRC), so that mutated
+  # lengths, offsets and index entries reach the parsing behind the CRC.
+  add_executable(fuzz_dump_nocrc ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_dump.c ${fuzz_common}
+    ${CMAKE_SOURCE_DIR}/common/dump.c)
+  target_compile_definitions(fuzz_dump_nocrc PRIVATE DUMP_FUZZ_IGNORE_CRC)
+  target_include_directories(fuzz_dump_nocrc PRIVATE ${CMAKE_SOURCE_DIR}/common)
+  target_compile_options(fuzz_dump_nocrc PRIVATE -fsanitize=fuzzer,address,undefined -g -O1)
+  target_link_options(fuzz_dump_nocrc PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(fuzz_dump_nocrc PRIVATE ZLIB::ZLIB m)
+  # Writes the seed corpus (tests/fuzz_corpus/{dump,frame}/); its output is committed.
+  add_executable(fuzz_seed ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seed.c)
+  target_link_libraries(fuzz_seed PRIVATE blobcast_common)
+endif()

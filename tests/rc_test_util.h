@@ -8,7 +8,7 @@
 #include "cpuref.h"
 #include "glctx.h"
 #include "raycast.h"
-#include "scene.h"
+#include "nodeset.h"
 #include "xalloc.h"
 
 #include <math.h>

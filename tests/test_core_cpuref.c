@@ -7,7 +7,7 @@
 #include "check.h"
 #include "cpuref.h"
 #include "field.h"
-#include "scene.h"
+#include "nodeset.h"
 
 #include <math.h>
 #include <stdint.h>

@@ -3,7 +3,7 @@
  * the containment property {S^ >= T} ⊂ ∪ B(p_i, rho_i) on random scenes. */
 #include "check.h"
 #include "field.h"
-#include "scene.h"
+#include "nodeset.h"
 
 #include <math.h>
 #include <stdint.h>

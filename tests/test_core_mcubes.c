@@ -7,7 +7,7 @@
 #include "cpuref.h"
 #include "mcubes.h"
 #include "metrics.h"
-#include "scene.h"
+#include "nodeset.h"
 #include "xalloc.h"
 
 #include <errno.h>

@@ -1,10 +1,10 @@
-/* test_core_scene: the scene (scene.h): adding nodes keeps bounds and the attribute range;
+/* test_core_scene: the scene (nodeset.h): adding nodes keeps bounds and the attribute range;
  * from a frame; the node-file loader (good file, header line, defaults for missing fields,
  * caller overrides, bad lines reported as FILE:LINE, a failed load leaves the scene empty);
  * the committed benchmark scene bench/scenes/poster100.csv loads as documented. */
 #include "check.h"
 #include "frame.h"
-#include "scene.h"
+#include "nodeset.h"
 
 #include <errno.h>
 #include <math.h>

@@ -7,7 +7,7 @@
  * support balls. Each node draws the axis-aligned box of its ball (instanced, back faces
  * only, so that a camera inside a box still gets fragments). A fragment takes the view
  * ray's segment through the ball, [t_in, t_out] clipped to t >= 0, and looks for the
- * first crossing of field - T from < 0 to >= 0 on it (render/cpuref.h's hit: with the eye
+ * first crossing of field - T from < 0 to >= 0 on it (render/core/cpuref.h's hit: with the eye
  * inside the fluid, the first re-entry), using the node's exact term list (every node whose
  * support reaches the ball). It writes the root's t as linear depth and the depth test
  * keeps the nearest.

@@ -1,4 +1,4 @@
-/* scene.c: the scene the renderers draw (scene.h), built from a frame or a node file.
+/* nodeset.c: the node set the renderers draw (nodeset.h), built from a frame or a node file.
  *
  * Invariants kept by every mutator: count <= capacity, bounds_min/max enclose every node's
  * support ball B(p_i, R_i) (all zero for an empty scene) and attr_min/max bracket every
@@ -7,7 +7,7 @@
  * error that names FILE:LINE, and a failed load leaves the scene empty (never half-loaded
  * with wrong defaults).
  */
-#include "scene.h"
+#include "nodeset.h"
 
 #include "xalloc.h"
 

@@ -1,7 +1,7 @@
 /* gl.h: the only GL include of render/. GL entry points come from libepoxy, which serves
  * GLFW and EGL contexts.
  *
- * The OSMesa build (BLOBCAST_GL_OSMESA defined, see render/gl.cmake and glctx_osmesa.c)
+ * The OSMesa build (BLOBCAST_GL_OSMESA defined, see render/gl/CMakeLists.txt and glctx_osmesa.c)
  * cannot use libepoxy: epoxy aborts when the current context is neither GLX nor EGL. It
  * compiles the same GL code against the Khronos core header, and every gl* name is a macro
  * for a function pointer that glctx_osmesa.c loads with OSMesaGetProcAddress (libOSMesa

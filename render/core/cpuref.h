@@ -42,7 +42,7 @@
 #define BLOBCAST_CPUREF_H
 
 #include "camera.h"
-#include "scene.h"
+#include "nodeset.h"
 
 #include <stdint.h>
 

@@ -3,24 +3,16 @@
  * Marching cubes (the baseline of blobcast_render_core, mcubes.h) over the frame's bounds
  * at --mc-res cells along the longest axis, the field chosen by --field (or a node file's
  * header) and the frame's threshold; PLY or OBJ by the file's extension. Needs no GL: a
- * ring source waits for its first frame up to --timeout. Where mcubes.h is not part of
- * the build, the option fails saying so.
+ * ring source waits for its first frame up to --timeout.
  */
 #include "view.h"
 
-#ifdef BLOBCAST_HAVE_MCUBES
 #include "mcubes.h"
 
 #include <string.h>
-#endif
 
 int view_mesh_run(const view_config *cfg)
 {
-#ifndef BLOBCAST_HAVE_MCUBES
-    fprintf(stderr, "blobcast-view: --mesh-out %s: not built (no marching cubes module)\n",
-            cfg->mesh_out);
-    return 1;
-#else
     view_source *src = NULL;
     if (view_source_open(&src, cfg))
         return 1;
@@ -75,5 +67,4 @@ done:
     rc_scene_destroy(scene);
     view_source_destroy(src);
     return status;
-#endif
 }

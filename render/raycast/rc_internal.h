@@ -4,7 +4,7 @@
 #ifndef BLOBCAST_RC_INTERNAL_H
 #define BLOBCAST_RC_INTERNAL_H
 
-#include "scene.h"
+#include "nodeset.h"
 
 #include <stddef.h>
 #include <stdint.h>

@@ -21,7 +21,7 @@
 #define BLOBCAST_MCUBES_H
 
 #include "camera.h"
-#include "scene.h"
+#include "nodeset.h"
 
 #include <stdint.h>
 

@@ -1,4 +1,4 @@
-/* scene.h: what the renderers draw: nodes with centre, support radius, strength and an
+/* nodeset.h: what the renderers draw: nodes with centre, support radius, strength and an
  * attribute, one iso threshold, one field kind. Built from a frame (frame.h) or a node file.
  *
  * The kernel (same as POV-Ray's blob component), for r = |x - p_i|:
@@ -7,8 +7,8 @@
  * The surface is {field = T}; inside is field > T. A lone node's iso-radius is
  * rho_i = R_i sqrt(1 - sqrt(T / s_i)).
  */
-#ifndef BLOBCAST_SCENE_H
-#define BLOBCAST_SCENE_H
+#ifndef BLOBCAST_NODESET_H
+#define BLOBCAST_NODESET_H
 
 #include "frame.h"
 

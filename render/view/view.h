@@ -16,7 +16,7 @@
 #include "frame.h"
 #include "glctx.h"
 #include "raycast.h"
-#include "scene.h"
+#include "nodeset.h"
 
 #include <signal.h>
 #include <stdint.h>

@@ -9,7 +9,7 @@
 #define BLOBCAST_RAYCAST_H
 
 #include "camera.h"
-#include "scene.h"
+#include "nodeset.h"
 
 #include <stdint.h>
 

@@ -1,0 +1,31 @@
+# render/raycast: blobcast_raycast, the GL ray caster of node-based implicits (raycast.h),
+# with the GLSL of shaders/ embedded at build time into a generated C file; and its OSMesa
+# twin blobcast_raycast_osmesa, the same sources against blobcast_gl_osmesa.
+set(RC_SHADER_DIR ${PROJECT_SOURCE_DIR}/shaders)
+set(RC_SHADER_FILES rc_box.vert rc_full.vert rc_cast.frag)
+set(RC_SHADER_DEPS "")
+foreach(f ${RC_SHADER_FILES})
+  list(APPEND RC_SHADER_DEPS ${RC_SHADER_DIR}/${f})
+endforeach()
+set(RC_SHADER_C ${CMAKE_BINARY_DIR}/generated/rc_shaders.c)
+string(REPLACE ";" "," RC_SHADER_FILES_ARG "${RC_SHADER_FILES}")
+add_custom_command(OUTPUT ${RC_SHADER_C}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/generated
+  COMMAND ${CMAKE_COMMAND} -DOUT=${RC_SHADER_C} -DSRC_DIR=${RC_SHADER_DIR}
+          "-DFILES=${RC_SHADER_FILES_ARG}" -P ${RC_SHADER_DIR}/embed_shaders.cmake
+  DEPENDS ${RC_SHADER_DEPS} ${RC_SHADER_DIR}/embed_shaders.cmake
+  COMMENT "Embedding ray caster shaders"
+  VERBATIM)
+add_custom_target(blobcast_rc_shaders DEPENDS ${RC_SHADER_C})
+
+set(RC_SOURCES raycast.c rc_lists.c rc_cull.c rc_ambient.c ${RC_SHADER_C})
+
+add_library(blobcast_raycast STATIC ${RC_SOURCES})
+target_include_directories(blobcast_raycast PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(blobcast_raycast PUBLIC blobcast_render_core blobcast_gl m)
+add_dependencies(blobcast_raycast blobcast_rc_shaders)
+
+add_library(blobcast_raycast_osmesa STATIC ${RC_SOURCES})
+target_include_directories(blobcast_raycast_osmesa PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(blobcast_raycast_osmesa PUBLIC blobcast_render_core blobcast_gl_osmesa m)
+add_dependencies(blobcast_raycast_osmesa blobcast_rc_shaders)
