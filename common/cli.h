@@ -7,6 +7,15 @@
 #include <signal.h>
 #include <stdint.h>
 
+/* The exit status of every blobcast program: 0 success, 1 an error at run time (a file that
+ * can't be read, a ring that can't be opened, a full disk), 2 a bad command line (unknown
+ * option, a value out of range). Nothing else, so scripts can tell the two apart. */
+enum {
+    CLI_EXIT_OK = 0,
+    CLI_EXIT_RUNTIME = 1,
+    CLI_EXIT_USAGE = 2,
+};
+
 int cli_parse_long(const char *s, long lo, long hi, long *out);
 int cli_parse_u64(const char *s, uint64_t lo, uint64_t hi, uint64_t *out);
 int cli_parse_double(const char *s, double lo, double hi, double *out);
