@@ -35,6 +35,9 @@
  */
 #include "cpuref.h"
 
+#include "field.h"
+#include "field_spec.h"
+
 #include "xalloc.h"
 
 #include <errno.h>
@@ -116,35 +119,36 @@ typedef struct ray_ctx {
     double T;
 } ray_ctx;
 
-/* f(t) = field - T and df/dt over the active terms (a superset of the nonzero ones). */
-static double ray_eval(const ray_ctx *rc, double t, double *df)
+/* f(t) = field - T from the sums over terms idx[0..n) (all of terms[0..n) when idx is NULL),
+ * and df/dt when df is not NULL. */
+static double ray_sum(const ray_ctx *rc, const uint32_t *idx, uint32_t n, double t, double *df)
 {
     double B = 0.0, A = 0.0, dB = 0.0, dA = 0.0;
-    for (uint32_t j = 0; j < rc->nact; j++) {
-        const ray_term *e = &rc->terms[rc->act[j]];
+    for (uint32_t j = 0; j < n; j++) {
+        const ray_term *e = &rc->terms[idx ? idx[j] : j];
         double u = t - e->tc;
         double q = (u * u + e->m2) * e->ir2;
         if (q < 1.0) {
-            double g = 1.0 - q;
-            double k = e->s * g * g;
-            double dk = -4.0 * e->s * g * u * e->ir2;
+            double k = fs_kernel(q, e->s);
             B += k;
             A += k * k;
-            dB += dk;
-            dA += 2.0 * k * dk;
+            if (df) {
+                double dk = fs_kernel_slope(q, e->s) * 2.0 * u * e->ir2;
+                dB += dk;
+                dA += 2.0 * k * dk;
+            }
         }
     }
-    if (rc->kind == RC_FIELD_CLASSIC) {
-        *df = dB;
-        return B - rc->T;
-    }
-    if (!(B > 0.0)) {
-        *df = 0.0;
-        return -rc->T;
-    }
-    double shat = A / B;
-    *df = (dA - shat * dB) / B;
-    return shat - rc->T;
+    int classic = rc->kind == RC_FIELD_CLASSIC;
+    if (df)
+        *df = fs_slope(classic, A, B, dA, dB);
+    return fs_value(classic, A, B) - rc->T;
+}
+
+/* f(t) and df/dt over the active terms (a superset of the nonzero ones). */
+static double ray_eval(const ray_ctx *rc, double t, double *df)
+{
+    return ray_sum(rc, rc->act, rc->nact, t, df);
 }
 
 /* Bisection of [ta, tb] with f(ta) < 0 <= f(tb) down to width tol. */
@@ -164,6 +168,178 @@ static double ray_bisect(const ray_ctx *rc, double ta, double tb, double tol, ui
     return 0.5 * (ta + tb);
 }
 
+/* The extremum of f in [ta, tb] where df/dt changes sign between the two samples: dir = +1
+ * a local maximum (df/dt from > 0 to <= 0), dir = -1 a local minimum. Bisection on df/dt,
+ * keeping the most extreme point seen; returns f there and its t in *tbest. */
+static double ray_extremum(const ray_ctx *rc, double dir, double ta, double fa, double tb,
+                           double fb, double tol, uint32_t *samples, double *tbest)
+{
+    double fm = fa;
+    *tbest = ta;
+    if (dir * fb > dir * fm) {
+        fm = fb;
+        *tbest = tb;
+    }
+    for (int it = 0; it < 64 && tb - ta > tol; it++) {
+        double tm = 0.5 * (ta + tb), dm;
+        double fmid = ray_eval(rc, tm, &dm);
+        (*samples)++;
+        if (dir * fmid > dir * fm) {
+            fm = fmid;
+            *tbest = tm;
+        }
+        if (dir * dm > 0.0)
+            ta = tm;
+        else
+            tb = tm;
+    }
+    return fm;
+}
+
+/* One ray's march over its merged candidate segments. */
+typedef struct ray_march {
+    ray_ctx rc;
+    ray_scratch *sc;
+    uint32_t nterms, next, samples;
+    double h, tol, eps; /* step, bisection width, ambiguity margin (amb_eps) */
+    int near_miss, graze, found, eye_inside;
+    double thit;
+} ray_march;
+
+/* Activates the terms whose support starts at or before t. */
+static void march_activate(ray_march *m, double t)
+{
+    while (m->next < m->nterms && m->rc.terms[m->next].lo <= t)
+        m->sc->act[m->rc.nact++] = m->next++;
+}
+
+/* Drops the terms whose support ended before t: they are zero from here on. */
+static void march_retire(ray_march *m, double t)
+{
+    uint32_t k = 0;
+    for (uint32_t j = 0; j < m->rc.nact; j++)
+        if (m->rc.terms[m->sc->act[j]].hi >= t)
+            m->sc->act[k++] = m->sc->act[j];
+    m->rc.nact = k;
+}
+
+/* Between the samples (tp, fp) and (t, f) of a ray that was inside at tp: a local minimum
+ * (df/dt from < 0 to >= 0) that dips below 0 is a thin exit, and f(t) >= 0 makes the way
+ * back in the hit. Returns 1 with the hit set. */
+static int march_thin_exit(ray_march *m, double tp, double fp, double t, double f)
+{
+    double tm;
+    double fm = ray_extremum(&m->rc, -1.0, tp, fp, t, f, m->tol, &m->samples, &tm);
+    if (fm < 0.0) {
+        m->thit = ray_bisect(&m->rc, tm, t, m->tol, &m->samples);
+        m->graze = fm > -m->eps; /* an exit that barely dips below 0 is a graze */
+        return 1;
+    }
+    if (fm < m->eps)
+        m->near_miss = 1;
+    return 0;
+}
+
+/* Between the samples (tp, fp) and (t, f) of a ray outside: a local maximum (df/dt from > 0
+ * to <= 0) that reaches 0 holds the first root before it. Returns 1 with the hit set. */
+static int march_sliver(ray_march *m, double tp, double fp, double t, double f)
+{
+    double tm;
+    double fm = ray_extremum(&m->rc, 1.0, tp, fp, t, f, m->tol, &m->samples, &tm);
+    if (fm >= 0.0) {
+        m->thit = ray_bisect(&m->rc, tp, tm, m->tol, &m->samples);
+        m->graze = fm < m->eps; /* a sliver that barely pokes through is a graze */
+        return 1;
+    }
+    if (fm > -m->eps)
+        m->near_miss = 1;
+    return 0;
+}
+
+/* Samples the merged segment [a, b] every h from a; at_eye: the segment holds the eye (t = 0)
+ * and is the ray's first, so f(0) says whether the eye is inside. Returns 1 at the first
+ * root, with m->thit set. */
+static int march_segment(ray_march *m, double a, double b, int at_eye)
+{
+    double t = a, tp = a, fp = 0.0, dfp = 0.0;
+    int have_prev = 0, inside = 0;
+    for (;;) {
+        march_activate(m, t);
+        double df;
+        double f = ray_eval(&m->rc, t, &df);
+        m->samples++;
+        if (!have_prev) {
+            if (at_eye && t == 0.0) {
+                inside = f >= 0.0;
+                m->eye_inside = inside;
+            } else if (f >= 0.0) {
+                /* Entering the union already inside: the root is the segment's start (f <= 0
+                 * there in exact arithmetic, = 0 where one node alone shapes the surface: a
+                 * lone node's sphere entry), up to rounding. */
+                m->thit = t;
+                return 1;
+            }
+        } else if (inside) {
+            if (f < 0.0)
+                inside = 0;
+            else if (dfp < 0.0 && df >= 0.0 && march_thin_exit(m, tp, fp, t, f))
+                return 1;
+        } else if (f >= 0.0) {
+            m->thit = ray_bisect(&m->rc, tp, t, m->tol, &m->samples);
+            return 1;
+        } else if (dfp > 0.0 && df <= 0.0 && march_sliver(m, tp, fp, t, f)) {
+            return 1;
+        }
+        have_prev = 1;
+        march_retire(m, t);
+        if (t >= b)
+            return 0;
+        tp = t;
+        fp = f;
+        dfp = df;
+        t = t + m->h < b ? t + m->h : b;
+    }
+}
+
+/* Rays passing just outside an iso-ball are never sampled there (no segment): tests f at
+ * each closest approach in front of the hit, with every term of the ray. */
+static void ray_near_misses(ray_march *m)
+{
+    for (uint32_t q = 0; q < m->sc->nnm && !m->near_miss; q++) {
+        double t = m->sc->nm[q];
+        if (m->found && t >= m->thit)
+            continue;
+        m->near_miss = ray_sum(&m->rc, NULL, m->nterms, t, NULL) > -m->eps;
+        m->samples++;
+    }
+}
+
+/* Depth, slope, normal and the ambiguity flags of a found hit. Terms active anywhere up to
+ * thit are still in the active list (removal ran after each sample at tp <= thit, dropping
+ * only terms that ended before tp), so the 3D sums there are the full sums. */
+static void ray_hit(const rc_scene *s, const double o[3], const double d[3], ray_march *m,
+                    double rmin, double amb_len, rc_cpuref_hit *hit)
+{
+    double df;
+    ray_eval(&m->rc, m->thit, &df);
+    hit->hit = 1;
+    hit->t = m->thit;
+    hit->slope = df;
+    double x[3] = {o[0] + m->thit * d[0], o[1] + m->thit * d[1], o[2] + m->thit * d[2]};
+    rc_field_acc acc;
+    rc_field_acc_init(&acc);
+    for (uint32_t j = 0; j < m->rc.nact; j++)
+        rc_field_acc_add(&acc, &s->nodes[m->rc.terms[m->sc->act[j]].node], x, 1);
+    double grad[3];
+    rc_field_acc_gradient(&acc, s->field, grad);
+    double gl = sqrt(grad[0] * grad[0] + grad[1] * grad[1] + grad[2] * grad[2]);
+    int zero_grad = !(gl > 0.0);
+    for (int i = 0; i < 3; i++)
+        hit->normal[i] = zero_grad ? -d[i] : -grad[i] / gl;
+    int tangent = fabs(df) * amb_len * rmin < m->eps;
+    hit->ambiguous = m->near_miss || m->graze || tangent || zero_grad;
+}
+
 /* The ray core: terms already built from the candidate nodes. */
 static void ray_solve(const rc_scene *s, const double o[3], const double d[3], ray_scratch *sc,
                       uint32_t nterms, uint32_t nseg, const rc_cpuref_opts *op, rc_cpuref_hit *hit)
@@ -172,25 +348,25 @@ static void ray_solve(const rc_scene *s, const double o[3], const double d[3], r
     hit->terms = nterms;
     if (nseg == 0 && sc->nnm == 0)
         return;
-    ray_term *terms = sc->terms;
-    qsort(terms, nterms, sizeof *terms, term_cmp);
+    qsort(sc->terms, nterms, sizeof *sc->terms, term_cmp);
     qsort(sc->seg, nseg, 2 * sizeof *sc->seg, seg_cmp);
     double rmin = INFINITY;
     for (uint32_t i = 0; i < nterms; i++) {
-        double R = 1.0 / sqrt(terms[i].ir2);
+        double R = 1.0 / sqrt(sc->terms[i].ir2);
         rmin = R < rmin ? R : rmin;
     }
-    const double h = rmin / op->samples_per_r;
-    const double tol = op->bisect_tol * rmin;
-    ray_ctx rc = {.terms = terms, .act = sc->act, .nact = 0, .kind = s->field, .T = s->threshold};
-    uint32_t next = 0, samples = 0;
-    int inside = 0, near_miss = 0, graze = 0, found = 0;
-    double thit = 0.0;
-
+    ray_march m = {
+        .rc = {.terms = sc->terms, .act = sc->act, .kind = s->field, .T = s->threshold},
+        .sc = sc,
+        .nterms = nterms,
+        .h = rmin / op->samples_per_r,
+        .tol = op->bisect_tol * rmin,
+        .eps = op->amb_eps,
+    };
     /* Merge the sorted segments on the fly. */
     uint32_t si = 0;
     int first_seg = 1;
-    while (si < nseg && !found) {
+    while (si < nseg && !m.found) {
         double a = sc->seg[2 * si], b = sc->seg[2 * si + 1];
         si++;
         while (si < nseg && sc->seg[2 * si] <= b) {
@@ -200,176 +376,17 @@ static void ray_solve(const rc_scene *s, const double o[3], const double d[3], r
         }
         if (b <= 0.0)
             continue;
-        int starts_at_eye = a <= 0.0;
-        if (a < 0.0)
-            a = 0.0;
-        double t = a, tp = a, fp = 0.0, dfp = 0.0;
-        int have_prev = 0;
-        inside = 0;
-        for (;;) {
-            while (next < nterms && terms[next].lo <= t)
-                sc->act[rc.nact++] = next++;
-            double df;
-            double f = ray_eval(&rc, t, &df);
-            samples++;
-            if (!have_prev) {
-                if (starts_at_eye && first_seg && t == 0.0) {
-                    inside = f >= 0.0;
-                    hit->eye_inside = inside;
-                } else if (f >= 0.0) {
-                    /* Entering the union already inside: the root is the segment's start
-                     * (f <= 0 there in exact arithmetic, = 0 where one node alone shapes
-                     * the surface: a lone node's sphere entry), up to rounding. */
-                    found = 1;
-                    thit = t;
-                    break;
-                }
-            } else if (inside) {
-                if (f < 0.0) {
-                    inside = 0;
-                } else if (dfp < 0.0 && df >= 0.0) {
-                    /* The mirror of the local maximum below: a local minimum in (tp, t) of a
-                     * ray that started inside, found by bisection on df/dt keeping the lowest
-                     * point seen. Dipping below 0 there is a thin exit, and f(t) >= 0 makes
-                     * the way back in the hit. */
-                    double ma = tp, mb = t, fm = fp, tm_best = tp;
-                    if (f < fm) {
-                        fm = f;
-                        tm_best = t;
-                    }
-                    for (int it = 0; it < 64 && mb - ma > tol; it++) {
-                        double tm = 0.5 * (ma + mb), dm;
-                        double fmid = ray_eval(&rc, tm, &dm);
-                        samples++;
-                        if (fmid < fm) {
-                            fm = fmid;
-                            tm_best = tm;
-                        }
-                        if (dm < 0.0)
-                            ma = tm;
-                        else
-                            mb = tm;
-                    }
-                    if (fm < 0.0) {
-                        thit = ray_bisect(&rc, tm_best, t, tol, &samples);
-                        found = 1;
-                        /* An exit that barely dips below 0 is a graze. */
-                        graze = fm > -op->amb_eps;
-                        break;
-                    }
-                    if (fm < op->amb_eps)
-                        near_miss = 1;
-                }
-            } else if (f >= 0.0) {
-                thit = ray_bisect(&rc, tp, t, tol, &samples);
-                found = 1;
-                break;
-            } else if (dfp > 0.0 && df <= 0.0) {
-                /* A local maximum in (tp, t): find it by bisection on df/dt, keeping the
-                 * highest point seen. */
-                double ma = tp, mb = t, fm = fp, tm_best = tp;
-                if (f > fm) {
-                    fm = f;
-                    tm_best = t;
-                }
-                for (int it = 0; it < 64 && mb - ma > tol; it++) {
-                    double tm = 0.5 * (ma + mb), dm;
-                    double fmid = ray_eval(&rc, tm, &dm);
-                    samples++;
-                    if (fmid > fm) {
-                        fm = fmid;
-                        tm_best = tm;
-                    }
-                    if (dm > 0.0)
-                        ma = tm;
-                    else
-                        mb = tm;
-                }
-                if (fm >= 0.0) {
-                    thit = ray_bisect(&rc, tp, tm_best, tol, &samples);
-                    found = 1;
-                    /* A sliver that barely pokes through is a graze. */
-                    graze = fm < op->amb_eps;
-                    break;
-                }
-                if (fm > -op->amb_eps)
-                    near_miss = 1;
-            }
-            have_prev = 1;
-            /* Drop the terms whose support ended before t: they are zero from here on. */
-            uint32_t k = 0;
-            for (uint32_t j = 0; j < rc.nact; j++)
-                if (terms[sc->act[j]].hi >= t)
-                    sc->act[k++] = sc->act[j];
-            rc.nact = k;
-            if (t >= b)
-                break;
-            tp = t;
-            fp = f;
-            dfp = df;
-            t = t + h < b ? t + h : b;
-        }
+        int at_eye = first_seg && a <= 0.0;
+        m.found = march_segment(&m, a < 0.0 ? 0.0 : a, b, at_eye);
         first_seg = 0;
     }
-    /* Rays passing just outside an iso-ball are never sampled there (no segment): test f at
-     * the closest approach, in front of the hit, with every term of the ray. */
-    for (uint32_t q = 0; q < sc->nnm && !near_miss; q++) {
-        double t = sc->nm[q];
-        if (found && t >= thit)
-            continue;
-        double B = 0.0, A = 0.0;
-        for (uint32_t j = 0; j < nterms; j++) {
-            double u = t - terms[j].tc, qq = (u * u + terms[j].m2) * terms[j].ir2;
-            if (qq < 1.0) {
-                double g = 1.0 - qq, k = terms[j].s * g * g;
-                B += k;
-                A += k * k;
-            }
-        }
-        double v = s->field == RC_FIELD_CLASSIC ? B : (B > 0.0 ? A / B : 0.0);
-        near_miss = v - s->threshold > -op->amb_eps;
-        samples++;
-    }
-    if (!found) {
-        hit->samples = samples;
-        hit->ambiguous = near_miss;
-        return;
-    }
-    /* Terms active anywhere up to thit are still in the list (removal ran after each sample
-     * at tp <= thit, dropping only terms that ended before tp). */
-    double df;
-    ray_eval(&rc, thit, &df);
-    hit->hit = 1;
-    hit->t = thit;
-    hit->slope = df;
-    double x[3] = {o[0] + thit * d[0], o[1] + thit * d[1], o[2] + thit * d[2]};
-    double B = 0, A = 0, gB[3] = {0, 0, 0}, gA[3] = {0, 0, 0};
-    for (uint32_t j = 0; j < rc.nact; j++) {
-        const rc_node *n = &s->nodes[terms[sc->act[j]].node];
-        double dx = x[0] - n->x, dy = x[1] - n->y, dz = x[2] - n->z;
-        double ir2 = terms[sc->act[j]].ir2;
-        double q = (dx * dx + dy * dy + dz * dz) * ir2;
-        if (!(q < 1.0))
-            continue;
-        double g = 1.0 - q, k = n->s * g * g, c = -4.0 * n->s * g * ir2;
-        double gr[3] = {c * dx, c * dy, c * dz};
-        B += k;
-        A += k * k;
-        for (int i = 0; i < 3; i++) {
-            gB[i] += gr[i];
-            gA[i] += 2.0 * k * gr[i];
-        }
-    }
-    double grad[3];
-    for (int i = 0; i < 3; i++)
-        grad[i] = s->field == RC_FIELD_CLASSIC ? gB[i] : (B > 0 ? (gA[i] - A / B * gB[i]) / B : 0);
-    double gl = sqrt(grad[0] * grad[0] + grad[1] * grad[1] + grad[2] * grad[2]);
-    int zero_grad = !(gl > 0.0);
-    for (int i = 0; i < 3; i++)
-        hit->normal[i] = zero_grad ? -d[i] : -grad[i] / gl;
-    int tangent = fabs(df) * op->amb_len * rmin < op->amb_eps;
-    hit->ambiguous = near_miss || graze || tangent || zero_grad;
-    hit->samples = samples;
+    hit->eye_inside = m.eye_inside;
+    ray_near_misses(&m);
+    if (m.found)
+        ray_hit(s, o, d, &m, rmin, op->amb_len, hit);
+    else
+        hit->ambiguous = m.near_miss;
+    hit->samples = m.samples;
 }
 
 /* Adds node i's term (and candidate segment) to the scratch when its support meets the ray

@@ -1,14 +1,13 @@
-/* field.c: double-precision kernel sums and the uniform cell list (field.h).
- *
- * The bounded field's gradient: S^ = A/B, grad S^ = (grad A B - A grad B)/B^2 with
- * grad A = 2 sum K_i grad K_i. Near the edge of the supports B is tiny but the quotient stays
- * bounded (each |2 K_i - S^| <= 2 B), so no special case is needed beyond B = 0.
+/* field.c: double-precision kernel sums and the uniform cell list (field.h); the formulas
+ * themselves are field_spec.h's.
  *
  * The grid sorts node indices by cell (counting sort) so a query walks 27 contiguous runs.
  * Cell size >= max R guarantees completeness; points outside the grid clamp their cell range
  * and find only the nodes that can reach them.
  */
 #include "field.h"
+
+#include "field_spec.h"
 
 #include "xalloc.h"
 
@@ -17,28 +16,35 @@
 
 double rc_kernel(double r2, double R, double s)
 {
-    double q = r2 / (R * R);
-    if (!(q < 1.0))
+    return fs_kernel(r2 / (R * R), s);
+}
+
+/* Node n's term at x: K, and grad K into grad when grad is not NULL. Returns 0 (grad
+ * untouched) outside the support. */
+static double node_term(const rc_node *n, const double x[3], double grad[3], int *inside)
+{
+    double dx = x[0] - n->x, dy = x[1] - n->y, dz = x[2] - n->z;
+    double ir2 = 1.0 / ((double)n->r * n->r);
+    double u = (dx * dx + dy * dy + dz * dz) * ir2;
+    *inside = u < 1.0;
+    if (!*inside)
         return 0.0;
-    double g = 1.0 - q;
-    return s * g * g;
+    if (grad) {
+        double c = 2.0 * fs_kernel_slope(u, n->s) * ir2;
+        grad[0] = c * dx;
+        grad[1] = c * dy;
+        grad[2] = c * dz;
+    }
+    return fs_kernel(u, n->s);
 }
 
 double rc_kernel_grad(const rc_node *n, const double x[3], double grad[3])
 {
-    double dx = x[0] - n->x, dy = x[1] - n->y, dz = x[2] - n->z;
-    double R2 = (double)n->r * n->r;
-    double q = (dx * dx + dy * dy + dz * dz) / R2;
-    if (!(q < 1.0)) {
+    int inside;
+    double k = node_term(n, x, grad, &inside);
+    if (!inside)
         grad[0] = grad[1] = grad[2] = 0.0;
-        return 0.0;
-    }
-    double g = 1.0 - q;
-    double c = -4.0 * n->s * g / R2;
-    grad[0] = c * dx;
-    grad[1] = c * dy;
-    grad[2] = c * dz;
-    return n->s * g * g;
+    return k;
 }
 
 void rc_field_acc_init(rc_field_acc *acc)
@@ -48,50 +54,30 @@ void rc_field_acc_init(rc_field_acc *acc)
 
 int rc_field_acc_add(rc_field_acc *acc, const rc_node *n, const double x[3], int with_grad)
 {
-    double dx = x[0] - n->x, dy = x[1] - n->y, dz = x[2] - n->z;
-    double R2 = (double)n->r * n->r;
-    double q = (dx * dx + dy * dy + dz * dz) / R2;
-    if (!(q < 1.0))
+    int inside;
+    double g[3];
+    double k = node_term(n, x, with_grad ? g : NULL, &inside);
+    if (!inside)
         return 0;
-    double g = 1.0 - q;
-    double k = n->s * g * g;
     acc->b += k;
     acc->a += k * k;
-    if (with_grad) {
-        double c = -4.0 * n->s * g / R2;
-        double gx = c * dx, gy = c * dy, gz = c * dz;
-        acc->gb[0] += gx;
-        acc->gb[1] += gy;
-        acc->gb[2] += gz;
-        acc->ga[0] += k * gx;
-        acc->ga[1] += k * gy;
-        acc->ga[2] += k * gz;
-    }
+    if (with_grad)
+        for (int i = 0; i < 3; i++) {
+            acc->gb[i] += g[i];
+            acc->ga[i] += k * g[i];
+        }
     return 1;
 }
 
 double rc_field_acc_value(const rc_field_acc *acc, rc_field kind)
 {
-    if (kind == RC_FIELD_CLASSIC)
-        return acc->b;
-    return acc->b > 0.0 ? acc->a / acc->b : 0.0;
+    return fs_value(kind == RC_FIELD_CLASSIC, acc->a, acc->b);
 }
 
 void rc_field_acc_gradient(const rc_field_acc *acc, rc_field kind, double grad[3])
 {
-    if (kind == RC_FIELD_CLASSIC) {
-        for (int k = 0; k < 3; k++)
-            grad[k] = acc->gb[k];
-        return;
-    }
-    if (!(acc->b > 0.0)) {
-        grad[0] = grad[1] = grad[2] = 0.0;
-        return;
-    }
-    double ib = 1.0 / acc->b;
-    double shat = acc->a * ib;
-    for (int k = 0; k < 3; k++)
-        grad[k] = (2.0 * acc->ga[k] - shat * acc->gb[k]) * ib;
+    for (int i = 0; i < 3; i++)
+        grad[i] = fs_slope(kind == RC_FIELD_CLASSIC, acc->a, acc->b, 2.0 * acc->ga[i], acc->gb[i]);
 }
 
 double rc_field_eval(const rc_node *nodes, uint32_t n, rc_field kind, const double x[3],

@@ -1,9 +1,8 @@
 /* field.h: the node field in double precision, for every C consumer (CPU reference, marching
  * cubes, tests, the GL side's CPU checks).
  *
- * Kernel K_i(x) = s_i (1 - r^2/R_i^2)^2 for r < R_i, else 0 (nodeset.h). With B = sum K_i,
- * A = sum K_i^2: classic S = B, bounded S^ = A / B (0 where B = 0), and
- *   grad S = sum grad K_i,   grad S^ = (2 B sum K_i grad K_i - A sum grad K_i) / B^2.
+ * The kernel K_i, the classic field S = B = sum K_i, the bounded field S^ = A / B with
+ * A = sum K_i^2, and their gradients are defined once, in field_spec.h.
  * An rc_field_acc accumulates (B, A, grad B, grad A) term by term, so a neighbour-limited
  * sum (or an ambient-grid one) can add its own terms and share the final formulas.
  *

@@ -9,6 +9,8 @@
  */
 #include "nodeset.h"
 
+#include "field_spec.h"
+
 #include "xalloc.h"
 
 #include <ctype.h>
@@ -120,11 +122,7 @@ void rc_scene_from_frame(rc_scene *s, const frame *f)
 
 double rc_iso_radius(double R, double s, double T)
 {
-    if (!(T < s) || !(R > 0.0))
-        return 0.0;
-    if (T <= 0.0)
-        return R;
-    return R * sqrt(1.0 - sqrt(T / s));
+    return fs_iso_radius(R, s, T);
 }
 
 double rc_node_ball_radius(const rc_scene *s, const rc_node *n)

@@ -1,11 +1,10 @@
 /* nodeset.h: what the renderers draw: nodes with centre, support radius, strength and an
  * attribute, one iso threshold, one field kind. Built from a frame (frame.h) or a node file.
  *
- * The kernel (same as POV-Ray's blob component), for r = |x - p_i|:
- *   K_i(x) = s_i (1 - r^2/R_i^2)^2  for r < R_i, else 0
- * Classic field S = sum K_i; bounded field (the poster's) S^ = sum K_i^2 / sum K_i.
- * The surface is {field = T}; inside is field > T. A lone node's iso-radius is
- * rho_i = R_i sqrt(1 - sqrt(T / s_i)).
+ * Each node carries a compact polynomial kernel K_i (POV-Ray's blob component); the classic
+ * field sums them, the bounded field (the poster's) is their K-weighted mean. The surface is
+ * {field = T}; inside is field > T. The formulas, and a lone node's iso-radius rho_i, are
+ * defined once in field_spec.h.
  */
 #ifndef BLOBCAST_NODESET_H
 #define BLOBCAST_NODESET_H
