@@ -21,6 +21,7 @@
 #include "mcubes.h"
 
 #include "field.h"
+#include "field_spec.h"
 #include "xalloc.h"
 
 #include <errno.h>
@@ -297,7 +298,7 @@ static uint64_t mc_layer(const mc_ctx *c, int k, const mc_node_span *act, uint32
                 double qq = (dx * dx + dy * dy + dz * dz) * ir2;
                 if (!(qq < 1.0))
                     continue;
-                double g = 1.0 - qq, kk = n->s * g * g;
+                double kk = fs_kernel(qq, n->s);
                 size_t p = (size_t)j * px + i;
                 B[p] += kk;
                 A[p] += kk * kk;
@@ -306,8 +307,7 @@ static uint64_t mc_layer(const mc_ctx *c, int k, const mc_node_span *act, uint32
         }
     }
     for (size_t p = 0; p < np; p++) {
-        double v = c->s->field == RC_FIELD_CLASSIC ? B[p] : (B[p] > 0.0 ? A[p] / B[p] : 0.0);
-        val[p] = v - c->T;
+        val[p] = fs_value(c->s->field == RC_FIELD_CLASSIC, A[p], B[p]) - c->T;
     }
     return evals;
 }

@@ -6,6 +6,7 @@
  */
 #include "rc_internal.h"
 
+#include "field_spec.h"
 #include "xalloc.h"
 
 #include <math.h>
@@ -47,10 +48,10 @@ float *rc_ambient_build(const rc_node *nodes, uint32_t n, const float bmin[3], c
                 double dy = lo[1] + (y + 0.5) * h - p[1];
                 for (int x = i0[0]; x <= i1[0]; x++) {
                     double dx = lo[0] + (x + 0.5) * h - p[0];
-                    double q = 1.0 - (dx * dx + dy * dy + dz * dz) * ir2;
-                    if (q <= 0.0)
+                    double u = (dx * dx + dy * dy + dz * dz) * ir2;
+                    if (!(u < 1.0))
                         continue;
-                    double K = a->s * q * q;
+                    double K = fs_kernel(u, a->s);
                     size_t v = ((size_t)z * res[1] + y) * res[0] + x;
                     g[2 * v] += (float)K;
                     g[2 * v + 1] += (float)(K * K);

@@ -67,6 +67,7 @@
  */
 #include "rc_internal.h"
 
+#include "field_spec.h"
 #include "xalloc.h"
 
 #include <math.h>
@@ -166,11 +167,10 @@ static int prove_part(cull_ctx *x, const uint32_t *idx, uint32_t cnt, const doub
         kept[nk++] = idx[m];
         const double iR2 = b[4], s = b[5];
         double umin = dmin2 * iR2, umax = lo_of(dmax2 * iR2, 1.0), uc = rc2 * iR2;
-        double qmax = 1.0 - umin, qmin = 1.0 - umax, qc = uc < 1.0 ? 1.0 - uc : 0.0;
-        double kmax = s * qmax * qmax, kmin = s * qmin * qmin, kc = s * qc * qc;
-        /* grad K at c = -4 s q (x - p) / R^2; eigenvalue range of Hess K over the box */
-        double gk = -4.0 * s * qc * iR2, lam_lo = -4.0 * s * qmax * iR2,
-               lam_hi = 4.0 * s * (3.0 * umax - 1.0) * iR2;
+        double kmax = fs_kernel(umin, s), kmin = fs_kernel(umax, s), kc = fs_kernel(uc, s);
+        /* grad K at c = gk (c - p); eigenvalue range of Hess K over the box */
+        double gk = 2.0 * fs_kernel_slope(uc, s) * iR2, lam_lo, lam_hi;
+        fs_kernel_hessian_range(umin, umax, s, iR2, &lam_lo, &lam_hi);
         if (x->classic) {
             g += kc;
             gi += kmin;
@@ -233,10 +233,8 @@ static double g_at(const cull_ctx *x, const uint32_t *idx, uint32_t cnt, const d
         const double *b = x->terms + 8 * (size_t)idx[m];
         double d0 = y[0] - b[0], d1 = y[1] - b[1], d2 = y[2] - b[2];
         double u = (d0 * d0 + d1 * d1 + d2 * d2) * b[4];
-        if (u < 1.0) {
-            double k = b[5] * (1.0 - u) * (1.0 - u);
-            g += x->classic ? k : k * (k - x->T);
-        }
+        if (u < 1.0)
+            g += fs_excess_term(x->classic, fs_kernel(u, b[5]), x->T);
     }
     return g;
 }
