@@ -43,6 +43,10 @@ blobcast_test(test_sim_program SOURCES test_sim_program.c LIBS blobcast_common T
 add_dependencies(test_sim_program blobcast-sim)
 
 # The non-GL render core and marching cubes.
+# render/core and render/mesh stay free of GL: no source there includes a GL header.
+add_test(NAME check_core_no_gl COMMAND ${CMAKE_COMMAND}
+  "-DDIRS=${PROJECT_SOURCE_DIR}/render/core;${PROJECT_SOURCE_DIR}/render/mesh"
+  -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_gl.cmake)
 blobcast_test(test_core_camera SOURCES test_core_camera.c LIBS blobcast_render_core TIMEOUT 30)
 blobcast_test(test_core_field SOURCES test_core_field.c LIBS blobcast_render_core TIMEOUT 60)
 blobcast_test(test_core_cpuref SOURCES test_core_cpuref.c LIBS blobcast_render_core TIMEOUT 60)
