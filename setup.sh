@@ -52,7 +52,16 @@ if [ "$install" = 1 ]; then
 fi
 
 say "building into build/"
-cmake -S . -B build -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
+# The configure output is noise when it works and the diagnosis when it does not: keep it in
+# a log and show it only on failure.
+log=$(mktemp "${TMPDIR:-/tmp}/blobcast-configure.XXXXXX")
+if ! cmake -S . -B build -DCMAKE_BUILD_TYPE=RelWithDebInfo >"$log" 2>&1; then
+    cat "$log" >&2
+    rm -f "$log"
+    echo "setup.sh: cmake configure failed (output above)" >&2
+    exit 1
+fi
+rm -f "$log"
 cmake --build build -j"$(nproc)"
 
 [ "$run" = 1 ] || exit 0
