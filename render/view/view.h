@@ -128,6 +128,8 @@ int view_output_close(view_output *o);
 extern volatile sig_atomic_t view_stop;
 void view_install_signals(void);
 
+/* Runs the viewer; returns the exit status (CLI_EXIT_OK, or CLI_EXIT_RUNTIME after one line
+ * on stderr saying what failed). */
 int view_run(const view_config *cfg);
 
 /* Rate-limited warnings: at most one line per second per limiter, counting the rest. */
@@ -139,7 +141,7 @@ void view_warn(view_ratelimit *rl, const char *fmt, ...) __attribute__((format(p
 double view_now(void); /* CLOCK_MONOTONIC seconds */
 
 /* --mesh-out: writes the surface of the source's first frame as a mesh (marching cubes,
- * no GL). Returns the exit status. */
+ * no GL). Returns the exit status (CLI_EXIT_OK or CLI_EXIT_RUNTIME). */
 int view_mesh_run(const view_config *cfg);
 
 #endif

@@ -7,6 +7,7 @@
  */
 #include "view.h"
 
+#include "cli.h"
 #include "mcubes.h"
 
 #include <string.h>
@@ -15,10 +16,10 @@ int view_mesh_run(const view_config *cfg)
 {
     view_source *src = NULL;
     if (view_source_open(&src, cfg))
-        return 1;
+        return CLI_EXIT_RUNTIME;
     rc_scene *scene = rc_scene_create();
     scene->field = cfg->field;
-    int status = 1, got = VIEW_NEXT_NONE;
+    int status = CLI_EXIT_RUNTIME, got = VIEW_NEXT_NONE;
     double t0 = view_now();
     while (!view_stop && got == VIEW_NEXT_NONE) {
         got = view_source_next(src, scene, NULL, 50);
@@ -53,7 +54,7 @@ int view_mesh_run(const view_config *cfg)
     if (rc) {
         fprintf(stderr, "blobcast-view: cannot write %s: %s\n", cfg->mesh_out, strerror(-rc));
     } else {
-        status = 0;
+        status = CLI_EXIT_OK;
         if (!cfg->quiet)
             fprintf(stderr,
                     "blobcast-view: %s: %u vertices, %u triangles (%u nodes, %s field, grid "

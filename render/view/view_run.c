@@ -296,11 +296,11 @@ int view_run(const view_config *cfg)
     s->cfg = cfg;
     s->opts = cfg->rc;
     s->field = cfg->field;
-    int status = 1;
+    int status = CLI_EXIT_RUNTIME;
     char err[512];
 
     if (view_source_open(&s->src, cfg))
-        return 1;
+        return CLI_EXIT_RUNTIME;
     s->scene = rc_scene_create();
 
     glctx_opts go = {.backend = cfg->backend,
@@ -417,12 +417,12 @@ int view_run(const view_config *cfg)
     }
     if (!window)
         progress(s, k, target, 1);
-    status = 0;
+    status = CLI_EXIT_OK;
     if (view_stop && !window && !cfg->quiet)
         fprintf(stderr, "blobcast-view: interrupted after %ld frames\n", k);
 done:
     if (view_output_close(s->out))
-        status = 1;
+        status = CLI_EXIT_RUNTIME;
     if (s->ctx) {
         glctx_make_current(s->ctx);
         rc_renderer_destroy(s->r);
