@@ -112,7 +112,7 @@ int main(int argc, char **argv)
     }
     FILE *f = out ? fopen(out, "w") : stdout;
     if (!f) {
-        fprintf(stderr, "blobcast-bench-raycast: cannot write %s\n", out);
+        fprintf(stderr, "blobcast-bench-raycast: cannot write %s: %s\n", out, strerror(errno));
         return 1;
     }
     glctx *ctx = NULL;

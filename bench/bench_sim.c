@@ -18,9 +18,11 @@
  * step) is the rate the step would run at if no thread ever waited for a core: labelled an
  * estimate ("unloaded_steps_per_s_est"), it is what the 100 steps/s goal is compared with,
  * beside the wall rate actually seen. */
+#include "cli.h"
 #include "scene.h"
 #include "sph.h"
 
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -172,16 +174,16 @@ int main(int argc, char **argv)
             printf("usage: blobcast-bench-sim [--out FILE] [--quick]\n"
                    "  Steps/s and the per-phase split for 1k/10k/50k particles, FLANN vs grid,\n"
                    "  with and without the skin; 1 vs 2 threads; ideal vs Tait EOS.\n");
-            return 0;
+            return CLI_EXIT_OK;
         } else {
-            fprintf(stderr, "blobcast-bench-sim: unknown argument %s (see --help)\n", argv[i]);
-            return 1;
+            fprintf(stderr, "blobcast-bench-sim: unknown argument '%s' (see --help)\n", argv[i]);
+            return CLI_EXIT_USAGE;
         }
     }
     FILE *csv = fopen(out, "w");
     if (!csv) {
-        fprintf(stderr, "blobcast-bench-sim: cannot write %s\n", out);
-        return 1;
+        fprintf(stderr, "blobcast-bench-sim: cannot write %s: %s\n", out, strerror(errno));
+        return CLI_EXIT_RUNTIME;
     }
     fprintf(csv, "kind,particles,neighbors,skin,threads,eos,steps,steps_per_s,ms_per_step,"
                  "cpu_ms_per_step,unloaded_steps_per_s_est,nb_cpu_ms,density_cpu_ms,"
