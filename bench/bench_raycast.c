@@ -8,6 +8,8 @@
 #include "../tests/rc_test_util.h"
 #include "gl.h"
 
+#include <errno.h>
+#include <string.h>
 #include <time.h>
 
 typedef struct mode {
