@@ -1,4 +1,4 @@
-/* sweep.h: blobcast-bench, the speed-against-accuracy sweep (DESIGN.md sections 3 and 4).
+/* sweep.h: blobcast-bench, the speed-against-accuracy sweep (docs/benchmarks.md).
  *
  * One run loads each scene, renders the CPU reference once per field (bounded, classic), then
  * renders the same camera in every configuration of the list (sweep_configs.c) and measures

@@ -2,7 +2,7 @@
  *
  * The renderer's surface: nodes at the particle centres, one support radius R and the iso
  * threshold T for all of them (the field and the lone-node iso-radius rho = R sqrt(1 -
- * sqrt(T)) are in DESIGN.md section 2):
+ * sqrt(T)) are in docs/design.md section 4):
  *   R = 2 s   (s = the initial particle spacing): a neighbour at distance s contributes
  *             K = (1 - 1/4)^2 = 0.56, so neighbours blend; R equals the SPH support h at
  *             the default smoothing h = 2 s;

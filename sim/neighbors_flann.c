@@ -1,6 +1,6 @@
 /* neighbors_flann.c: neighbour lists from FLANN's exact single kd-tree.
  *
- * Facts this relies on (measured, DESIGN.md section 7): only FLANN_INDEX_KDTREE_SINGLE is
+ * Facts this relies on (measured, docs/design.md section 6): only FLANN_INDEX_KDTREE_SINGLE is
  * exact in 3D; flann_radius_search takes the SQUARED radius; max_nn silently truncates the
  * result, so a query that returns exactly max_nn hits is redone with a buffer twice as large
  * (counted in regrows); cores = 1 from our own threads beats FLANN's OpenMP (cores = 0);

@@ -2,7 +2,7 @@
  *
  * The built-in scenes are the files sim/scenes/NAME.json, embedded at build time
  * (sim/CMakeLists.txt), so the files are the only source of truth. The format is documented in
- * docs-sim.md and in scene.c; every key is checked, unknown keys are errors, and an error
+ * docs/simulator.md and in scene.c; every key is checked, unknown keys are errors, and an error
  * message names the key (as a path, e.g. "physics.eos") and its line in the text.
  *
  * A scene describes geometry in metres: the tank, static obstacles and fluid blocks (boxes

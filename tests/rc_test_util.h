@@ -1,6 +1,6 @@
 /* rc_test_util.h: shared by the ray caster's tests and its benchmark: deterministic scenes
  * (the poster's 100-node cluster, a jittered fluid-like lattice block), a headless context,
- * and the comparison of a GL image against the CPU reference (DESIGN.md 3's metrics). */
+ * and the comparison of a GL image against the CPU reference (render/core/metrics.h). */
 #ifndef BLOBCAST_RC_TEST_UTIL_H
 #define BLOBCAST_RC_TEST_UTIL_H
 
@@ -26,7 +26,8 @@ static inline double rct_rand(void) /* xorshift64, uniform in [0, 1) */
     return (double)(rct_state >> 11) * (1.0 / 9007199254740992.0);
 }
 
-/* The poster's cluster (DESIGN.md 7): n nodes uniform in the unit ball, R 0.45, T 0.3. */
+/* The poster's cluster (docs/design.md section 6): n nodes uniform in the unit ball, R 0.45, T 0.3.
+ */
 static inline void rct_poster(rc_scene *s, uint32_t n, uint64_t seed)
 {
     rct_state = seed ? seed : 1;

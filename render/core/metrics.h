@@ -1,5 +1,5 @@
 /* metrics.h: how far a candidate image (GL ray caster, marching cubes, ...) is from the CPU
- * reference (DESIGN.md section 3), on the same scene and camera.
+ * reference (render/core/cpuref.h; docs/design.md section 5), on the same scene and camera.
  *
  * Coverage mismatch: pixels hit in exactly one of the two images, % of all pixels, counted
  * over all pixels and over the reference's unambiguous pixels (cpuref.h). Depth error:

@@ -3,7 +3,7 @@
  * eglGetPlatformDisplayEXT(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY) needs no X,
  * no Wayland and no GBM device; with EGL_KHR_no_config_context and
  * EGL_KHR_surfaceless_context the context is made current with no config and no surface
- * (measured here, see DESIGN.md section 7); without no-config contexts any desktop-GL
+ * (measured here, see docs/design.md section 6); without no-config contexts any desktop-GL
  * config is taken (the context still draws only into framebuffer objects). There is then no usable
  * framebuffer 0, so the backend creates an offscreen target of the requested size
  * (glctx_framebuffer names it).

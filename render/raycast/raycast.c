@@ -19,8 +19,8 @@
  * (shaders/rc_cast.frag) proves each rejected piece of the segment root-free with an
  * interval upper bound of g = A - T B and refines the first bracket with Newton-bisection
  * to 1e-6 R; the poster's Newton is kept as an option and its misses are measured.
- * (2) The software early-out (DESIGN.md 7) never changes a pixel: an r32ui image holds the
- * nearest t resolved so far per pixel (only real hits or inside points are written, with
+ * (2) The software early-out (docs/design.md section 6) never changes a pixel: an r32ui image holds
+ * the nearest t resolved so far per pixel (only real hits or inside points are written, with
  * imageAtomicMin), and a fragment whose clipped entry t0 is not nearer is discarded, since
  * its result could only be >= t0. Sorting the boxes front to back (llvmpipe shades a tile's
  * primitives in submission order) is what makes the early-out effective; order never
@@ -28,13 +28,14 @@
  * (4) Depth is t / tscale with tscale the farthest bounds corner: linear, so that depth
  * ties and the r32ui image (float bits of t compare as uints for t >= 0) agree.
  *
- * Node data lives in SSBOs (DESIGN.md 7 measured a UBO ~15% faster, but a UBO holds at most
- * 64 KiB = 2k nodes and the frames here reach 100k). Shader variants (field, solver, term
+ * Node data lives in SSBOs (docs/design.md section 6: a UBO measured ~15% faster, but a UBO holds
+ * at most 64 KiB = 2k nodes and the frames here reach 100k). Shader variants (field, solver, term
  * source, iteration count) are compiled on first use and cached, so every loop bound the
  * solver knows is a compile-time constant.
  *
  * References: J. F. Blinn 1982, "A generalization of algebraic surface drawing"; the
- * poster (shared/seed); DESIGN.md sections 2 and 7.
+ * poster "GPU-Accelerated Ray Casting of Node-Based Implicits"; docs/design.md sections 4-6
+ * and docs/raycast.md.
  */
 #include "raycast.h"
 

@@ -47,12 +47,14 @@ typedef struct rc_opts {
 rc_opts rc_opts_default(void);
 
 typedef struct rc_stats {
-    double ms_gpu; /* GL time of the frame (timer query), ms; 0 if unavailable */
+    double ms_gpu; /* GL timer query, ms; 0 if unavailable. Not a frame time on llvmpipe: time
+                    * rc_render to glFinish on the wall clock for that */
     double ms_cpu; /* CPU time spent preparing the frame (sort, lists, uploads), ms */
     uint64_t boxes_drawn;
     uint64_t boxes_culled;
-    uint64_t fragments; /* fragments shaded (samples-passed query) where available */
-    double mean_iters;  /* mean solver iterations over resolved fragments, if measured */
+    uint64_t fragments; /* fragments that passed the early-out and ran the solver (a counter
+                         * the shader increments atomically) */
+    double mean_iters;  /* mean solver steps per such fragment */
 } rc_stats;
 
 typedef struct rc_renderer rc_renderer;
@@ -61,8 +63,11 @@ typedef struct rc_renderer rc_renderer;
  * one-line message (the GLSL log's first error) in err. */
 int rc_renderer_create(rc_renderer **out, char *err, size_t errlen);
 void rc_renderer_destroy(rc_renderer *r); /* NULL is a no-op; the context must be current */
-/* Renders scene with cam and opts into the offscreen target (resized to cam's size). The
- * scene is uploaded on every call unless it is the same pointer with the same generation. */
+/* Renders scene with cam and opts into the offscreen target (resized to cam's size). What
+ * depends on the scene alone (node buffer, lists, culling, ambient grid) is rebuilt only
+ * when the pointer, the node count or a hash of the nodes, threshold and field differ from
+ * the previous call's. Returns 0, -EINVAL (bad options, camera or scene) or -EIO (a GL
+ * error, or a shader variant that failed to compile). */
 int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const rc_opts *opts,
               rc_stats *stats);
 /* Read back the last render, top row first. Any pointer may be NULL. rgba: 4 bytes per
@@ -73,9 +78,8 @@ int rc_read(rc_renderer *r, uint8_t *rgba, float *depth, float *normal, uint8_t 
  * bind glctx_framebuffer() first), scaled to fb_width x fb_height. */
 void rc_present(rc_renderer *r, int fb_width, int fb_height);
 
-/* Added with the implementation. Turns the software early-out (sorted boxes + r32ui
- * nearest-resolved image) on or off (on by default); for measurements, the image is the
- * same either way. */
+/* Turns the software early-out (sorted boxes + r32ui nearest-resolved image) on or off (on
+ * by default); for measurements, the image is the same either way. */
 void rc_set_early_out(rc_renderer *r, int on);
 
 #endif

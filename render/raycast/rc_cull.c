@@ -62,7 +62,7 @@
  *
  * Measured (2 cores): fluid lattice blocks (T 0.3): 50 % of 960, 74 % of 10k, 88 % of 100k
  * boxes culled, ~0.2 ms per node; dam-break frames (T 0.4): ~0.1-0.3 %, ~0.003-0.02 ms per node
- * (gives up). See docs-raycast.md. raycast.c caches the result with the lists (per scene
+ * (gives up). See docs/raycast.md. raycast.c caches the result with the lists (per scene
  * hash), so it is paid once per scene, not per frame.
  */
 #include "rc_internal.h"

@@ -3,7 +3,7 @@
  * The exact sum at a point of node i's ball B(p_i, b_i) needs every node j whose support
  * reaches that ball: |p_j - p_i| < b_i + R_j. With h = max b + max R every such pair lies in
  * the same or adjacent cells of a uniform grid of cell h, so a counting sort of the nodes
- * into cells and a scan of the 27 cells around each node find all of them (DESIGN.md 7: a
+ * into cells and a scan of the 27 cells around each node find all of them (docs/design.md 6: a
  * grid is ~5x cheaper than FLANN's exact kd-tree for these radius queries in 3-D, so no
  * FLANN here; the k-nearest lists are a truncation of the exact ones, which for k below the
  * list length are the k nearest whose supports touch the ball, the only ones that matter).
