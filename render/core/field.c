@@ -174,20 +174,29 @@ void rc_grid_destroy(rc_grid *g)
     free(g);
 }
 
-int rc_grid_visit_box(const rc_grid *g, const double lo[3], const double hi[3],
-                      int (*fn)(uint32_t i, void *ctx), void *ctx)
+/* The cells [c0, c1] holding every node whose support can reach the box [lo, hi]. Returns 0
+ * when none can: an empty grid, or the box outside the grid by more than rmax on an axis. */
+static int grid_cells(const rc_grid *g, const double lo[3], const double hi[3], int c0[3],
+                      int c1[3])
 {
     if (g->count == 0)
         return 0;
-    int c0[3], c1[3];
     for (int k = 0; k < 3; k++) {
-        /* Outside the grid by more than rmax along an axis: nothing can reach the box. */
         double top = g->lo[k] + g->dim[k] * g->cell;
         if (hi[k] + g->rmax < g->lo[k] || lo[k] - g->rmax > top)
             return 0;
         c0[k] = grid_coord(g, lo[k] - g->rmax, k);
         c1[k] = grid_coord(g, hi[k] + g->rmax, k);
     }
+    return 1;
+}
+
+int rc_grid_visit_box(const rc_grid *g, const double lo[3], const double hi[3],
+                      int (*fn)(uint32_t i, void *ctx), void *ctx)
+{
+    int c0[3], c1[3];
+    if (!grid_cells(g, lo, hi, c0, c1))
+        return 0;
     for (int z = c0[2]; z <= c1[2]; z++)
         for (int y = c0[1]; y <= c1[1]; y++) {
             size_t row = ((size_t)z * g->dim[1] + y) * g->dim[0];
@@ -202,16 +211,9 @@ int rc_grid_visit_box(const rc_grid *g, const double lo[3], const double hi[3],
 
 int rc_grid_accumulate(const rc_grid *g, const double x[3], int with_grad, rc_field_acc *acc)
 {
-    if (g->count == 0)
-        return 0;
     int c0[3], c1[3];
-    for (int k = 0; k < 3; k++) {
-        double top = g->lo[k] + g->dim[k] * g->cell;
-        if (x[k] + g->rmax < g->lo[k] || x[k] - g->rmax > top)
-            return 0;
-        c0[k] = grid_coord(g, x[k] - g->rmax, k);
-        c1[k] = grid_coord(g, x[k] + g->rmax, k);
-    }
+    if (!grid_cells(g, x, x, c0, c1))
+        return 0;
     int terms = 0;
     for (int z = c0[2]; z <= c1[2]; z++)
         for (int y = c0[1]; y <= c1[1]; y++) {
