@@ -1,8 +1,11 @@
-/* test_core_field: the double-precision field (field.h): kernel values, gradients against
- * central differences, two nodes' closed-form values, the cell list giving the full sum, and
- * the containment property {S^ >= T} ⊂ ∪ B(p_i, rho_i) on random scenes. */
+/* test_core_field: the double-precision field (field.h, field_spec.h): kernel values,
+ * gradients against central differences, two nodes' closed-form values, the cell list giving
+ * the full sum, the containment property {S^ >= T} ⊂ ∪ B(p_i, rho_i) on random scenes, and
+ * field_spec.h's culling helpers (the Hessian range against a numerical Hessian, the sign
+ * of the excess sum against S^ - T, K at the iso radius). */
 #include "check.h"
 #include "field.h"
+#include "field_spec.h"
 #include "nodeset.h"
 
 #include <math.h>
@@ -27,6 +30,111 @@ static void random_scene(rc_scene *s, int n, double spread, int vary)
         rc_scene_add(s, (float)(spread * (2 * urand() - 1)), (float)(spread * (2 * urand() - 1)),
                      (float)(spread * (2 * urand() - 1)), (float)R, (float)st, 0.0f);
     }
+}
+
+/* field_spec.h's helpers that culling relies on, against independent computations. */
+static void check_spec_helpers(rc_scene *s)
+{
+    /* Hess K at a point, by central differences of the analytic gradient: v^T H v for unit v
+     * must lie in fs_kernel_hessian_range(u, u), and the range must be attained (radial and
+     * a perpendicular direction), so it is neither wrong nor merely loose. */
+    int hess_bad = 0, tight_bad = 0, pts = 0;
+    double worst = 0.0;
+    for (int q = 0; q < 2000; q++) {
+        double R = 0.1 + 2.0 * urand(), st = 0.3 + 2.0 * urand();
+        rc_node n = {.x = (float)urand(),
+                     .y = (float)urand(),
+                     .z = (float)urand(),
+                     .r = (float)R,
+                     .s = (float)st};
+        R = n.r;
+        st = n.s;
+        double dir[3] = {2 * urand() - 1, 2 * urand() - 1, 2 * urand() - 1};
+        double dl = sqrt(dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]);
+        double r = R * (0.05 + 0.9 * urand());
+        double x[3] = {n.x + r * dir[0] / dl, n.y + r * dir[1] / dl, n.z + r * dir[2] / dl};
+        double y[3] = {x[0] - n.x, x[1] - n.y, x[2] - n.z};
+        double u = (y[0] * y[0] + y[1] * y[1] + y[2] * y[2]) / (R * R);
+        double H[3][3], h = 1e-5 * R;
+        for (int j = 0; j < 3; j++) {
+            double xp[3] = {x[0], x[1], x[2]}, xm[3] = {x[0], x[1], x[2]}, gp[3], gm[3];
+            xp[j] += h;
+            xm[j] -= h;
+            rc_kernel_grad(&n, xp, gp);
+            rc_kernel_grad(&n, xm, gm);
+            for (int i = 0; i < 3; i++)
+                H[i][j] = (gp[i] - gm[i]) / (2 * h);
+        }
+        double lo, hi;
+        fs_kernel_hessian_range(u, u, st, 1.0 / (R * R), &lo, &hi);
+        double scale = 4.0 * st / (R * R), tol = 1e-5 * scale;
+        for (int t = 0; t < 8; t++) {
+            double v[3] = {2 * urand() - 1, 2 * urand() - 1, 2 * urand() - 1};
+            double vl2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2], q2 = 0.0;
+            for (int i = 0; i < 3; i++)
+                for (int j = 0; j < 3; j++)
+                    q2 += v[i] * H[i][j] * v[j];
+            q2 /= vl2;
+            double out = fmax(lo - q2, q2 - hi);
+            worst = fmax(worst, out / scale);
+            hess_bad += out > tol;
+        }
+        /* radial direction y: eigenvalue 4 s (3u - 1) / R^2; a perpendicular one: -4 s (1-u)/R^2 */
+        double yl = sqrt(u) * R, rad = 0.0, per = 0.0;
+        double p[3] = {-y[1], y[0], 0.0};
+        double pl = sqrt(p[0] * p[0] + p[1] * p[1]);
+        for (int i = 0; i < 3; i++)
+            for (int j = 0; j < 3; j++) {
+                rad += y[i] * H[i][j] * y[j] / (yl * yl);
+                per += pl > 0 ? p[i] * H[i][j] * p[j] / (pl * pl) : lo;
+            }
+        tight_bad += fabs(rad - hi) > tol || fabs(per - lo) > tol;
+        pts++;
+    }
+    CHECK(hess_bad == 0, "v^T Hess K v inside fs_kernel_hessian_range: %d of %d off, worst %g",
+          hess_bad, pts * 8, worst);
+    CHECK(tight_bad == 0, "Hessian range attained along and across x - p: %d of %d off", tight_bad,
+          pts);
+
+    /* sum fs_excess_term has the sign of S^ - T (bounded) and equals S - T (classic) */
+    int sign_bad = 0, classic_bad = 0, signs = 0;
+    for (int sc = 0; sc < 50; sc++) {
+        int n = 2 + (int)(urand() * 20);
+        random_scene(s, n, 0.3 + 0.5 * urand(), 1);
+        double T = 0.05 + 0.5 * urand();
+        for (int q = 0; q < 400; q++) {
+            const rc_node *c = &s->nodes[(int)(urand() * n)];
+            double p[3] = {c->x + c->r * (2 * urand() - 1), c->y + c->r * (2 * urand() - 1),
+                           c->z + c->r * (2 * urand() - 1)};
+            double gb = 0.0, gc = -T, b = 0.0;
+            for (uint32_t i = 0; i < s->count; i++) {
+                const rc_node *m = &s->nodes[i];
+                double dx = p[0] - m->x, dy = p[1] - m->y, dz = p[2] - m->z;
+                double k = fs_kernel((dx * dx + dy * dy + dz * dz) / ((double)m->r * m->r), m->s);
+                gb += fs_excess_term(0, k, T);
+                gc += fs_excess_term(1, k, T);
+                b += k;
+            }
+            double vb = rc_field_eval(s->nodes, s->count, RC_FIELD_BOUNDED, p, NULL) - T;
+            double vc = rc_field_eval(s->nodes, s->count, RC_FIELD_CLASSIC, p, NULL) - T;
+            classic_bad += fabs(gc - vc) > 1e-12 * (1 + fabs(vc));
+            if (b > 0 && fabs(vb) > 1e-9) {
+                signs++;
+                sign_bad += (gb > 0) != (vb > 0);
+            }
+        }
+    }
+    CHECK(sign_bad == 0, "sign of sum K(K - T) = sign of S^ - T: %d of %d off", sign_bad, signs);
+    CHECK(classic_bad == 0, "classic excess sum = S - T: %d off", classic_bad);
+
+    /* K at the iso radius is T */
+    int iso_bad = 0;
+    for (int q = 0; q < 1000; q++) {
+        double R = 1e-3 + 10 * urand(), st = 0.1 + 3 * urand(), T = st * (0.01 + 0.98 * urand());
+        double rho = fs_iso_radius(R, st, T);
+        iso_bad += fabs(fs_kernel(rho * rho / (R * R), st) - T) > 1e-12 * st;
+    }
+    CHECK(iso_bad == 0, "K(rho) = T: %d of 1000 off", iso_bad);
 }
 
 int main(int argc, char **argv)
@@ -158,6 +266,7 @@ int main(int argc, char **argv)
            tried, violations);
     CHECK(inside_pts > 100000, "enough points with S^ >= T tested: %ld", inside_pts);
     CHECK(violations == 0, "containment holds: %ld violations", violations);
+    check_spec_helpers(s);
     rc_scene_destroy(s);
     return test_finish("test_core_field");
 }
