@@ -682,7 +682,13 @@ int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const
     glViewport(prev_vp[0], prev_vp[1], prev_vp[2], prev_vp[3]);
 
     if (stats) {
+        /* the frame's time is wall clock until its pixels are complete (the timer query
+         * below is not that on llvmpipe) */
+        glFinish();
+        double t_end = now_ms();
         memset(stats, 0, sizeof *stats);
+        stats->ms_wall = t_end - t_cpu0;
+        stats->ms_gl = t_end - t_cpu1;
         GLuint64 ns = 0;
         glGetQueryObjectui64v(r->q_time, GL_QUERY_RESULT, &ns);
         stats->ms_gpu = ns * 1e-6;

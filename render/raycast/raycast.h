@@ -47,8 +47,14 @@ typedef struct rc_opts {
 rc_opts rc_opts_default(void);
 
 typedef struct rc_stats {
-    double ms_gpu; /* GL time of the frame (timer query), ms; 0 if unavailable */
-    double ms_cpu; /* CPU time spent preparing the frame (sort, lists, uploads), ms */
+    /* Wall clock, ms. With stats asked for, rc_render waits until the frame's pixels are
+     * complete (glFinish), so ms_wall is the frame's whole cost: ms_cpu + ms_gl. */
+    double ms_wall; /* from rc_render's start until the pixels are complete */
+    double ms_cpu;  /* CPU preparation (lists, culling, sort, uploads), wall ms */
+    double ms_gl;   /* from the end of preparation until the pixels are complete, wall ms */
+    /* The GL timer query (GL_TIME_ELAPSED), 0 if unavailable. Not the frame's time on
+     * llvmpipe (it measures a fraction of the work there): never report it as frame time. */
+    double ms_gpu;
     uint64_t boxes_drawn;
     uint64_t boxes_culled;
     uint64_t fragments; /* fragments shaded (samples-passed query) where available */
@@ -62,7 +68,9 @@ typedef struct rc_renderer rc_renderer;
 int rc_renderer_create(rc_renderer **out, char *err, size_t errlen);
 void rc_renderer_destroy(rc_renderer *r); /* NULL is a no-op; the context must be current */
 /* Renders scene with cam and opts into the offscreen target (resized to cam's size). The
- * scene is uploaded on every call unless it is the same pointer with the same generation. */
+ * scene is uploaded on every call unless it is the same pointer with the same generation.
+ * With stats non-NULL the call returns only once the frame's pixels are complete (glFinish)
+ * and fills stats; with NULL it only queues the GL work. */
 int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const rc_opts *opts,
               rc_stats *stats);
 /* Read back the last render, top row first. Any pointer may be NULL. rgba: 4 bytes per

@@ -80,7 +80,8 @@ int view_output_open(view_output **out, const view_config *cfg)
             return -1;
         }
         fprintf(o->stats,
-                "frame,seq,nodes,ms_gpu,ms_cpu,fragments,boxes_drawn,boxes_culled,mean_iters\n");
+                "frame,seq,nodes,ms_wall,ms_prep,ms_gl,fragments,boxes_drawn,boxes_culled,"
+                "mean_iters\n");
         fflush(o->stats);
     }
     *out = o;
@@ -110,10 +111,11 @@ int view_output_frame(view_output *o, rc_renderer *r, int width, int height, lon
                       uint32_t nodes, const rc_stats *st)
 {
     if (o->stats) {
-        fprintf(o->stats, "%ld,%llu,%u,%.4f,%.4f,%llu,%llu,%llu,%.3f\n", k, (unsigned long long)seq,
-                nodes, st->ms_gpu, st->ms_cpu, (unsigned long long)st->fragments,
-                (unsigned long long)st->boxes_drawn, (unsigned long long)st->boxes_culled,
-                st->mean_iters);
+        /* wall clock until the pixels are complete, split into CPU preparation and GL */
+        fprintf(o->stats, "%ld,%llu,%u,%.4f,%.4f,%.4f,%llu,%llu,%llu,%.3f\n", k,
+                (unsigned long long)seq, nodes, st->ms_wall, st->ms_cpu, st->ms_gl,
+                (unsigned long long)st->fragments, (unsigned long long)st->boxes_drawn,
+                (unsigned long long)st->boxes_culled, st->mean_iters);
         if (fflush(o->stats) != 0)
             o->failed = 1;
     }

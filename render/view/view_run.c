@@ -90,7 +90,9 @@ typedef struct view_state {
     /* window */
     double last_x, last_y;
     int last_buttons;
-    double fps_t0, last_ms;
+    double fps_t0, last_ms; /* last_ms: the last frame's wall ms until its pixels were done */
+    double last_prep_ms, last_gl_ms;
+    int last_new; /* the last frame was a new scene (streamed inputs: every frame) */
     int fps_frames;
     double fps;
     double title_t;
@@ -245,8 +247,10 @@ static void update_title(view_state *s, double now)
     glctx_set_title(s->ctx, t);
 }
 
-static int render(view_state *s, rc_stats *st)
+/* fresh: the scene is new since the last render (a streamed frame), for the progress line */
+static int render(view_state *s, rc_stats *st, int fresh)
 {
+    s->last_new = fresh;
     s->scene->field = s->field;
     view_orbit_to_camera(&s->orbit, &s->cam);
     view_camera_clip(&s->cam, s->scene->bounds_min, s->scene->bounds_max);
@@ -257,35 +261,52 @@ static int render(view_state *s, rc_stats *st)
         fprintf(stderr, "blobcast-view: rendering failed (%d)\n", rc);
         return -1;
     }
-    if (st->ms_gpu > 0)
-        s->last_ms = st->ms_gpu;
-    else {
-        glFinish();
-        s->last_ms = 1e3 * (view_now() - t0);
-    }
+    /* rc_render with stats returns once the pixels are complete: wall clock, never the
+     * GL timer query (it is not the frame's time on llvmpipe) */
+    s->last_ms = st->ms_wall > 0 ? st->ms_wall : 1e3 * (view_now() - t0);
+    s->last_prep_ms = st->ms_cpu;
+    s->last_gl_ms = st->ms_gl;
     s->dirty = 0;
     s->fps_frames++;
     return 0;
 }
 
+/* The headless progress line: frames per second over the frames since the last line (wall
+ * clock, new scene or not said beside it) and the last frame's wall ms, split into CPU
+ * preparation and GL work. */
 static void progress(view_state *s, long k, long target, int final)
 {
-    static double last;
-    static long last_k = -1;
+    static double last = -1.0, rate_t0 = -1.0;
+    static long last_k = -1, rate_k0 = 0;
+    static double fps;
     if (s->cfg->quiet || (final && k == last_k && !isatty(2)))
         return;
     double now = view_now();
     int tty = isatty(2);
-    if (!final && now - last < (tty ? 0.1 : 1.0))
+    if (rate_t0 < 0) {
+        rate_t0 = now;
+        rate_k0 = k;
+    }
+    if (!final && last >= 0 && now - last < (tty ? 0.1 : 1.0))
         return;
+    if (now - rate_t0 >= 0.5 && k > rate_k0) {
+        fps = (k - rate_k0) / (now - rate_t0);
+        rate_t0 = now;
+        rate_k0 = k;
+    }
+    if (fps <= 0 && s->last_ms > 0)
+        fps = 1e3 / s->last_ms; /* until a rate over 0.5 s is known */
     last = now;
     last_k = k;
     char tgt[32] = "";
     if (target > 0)
         snprintf(tgt, sizeof tgt, "/%ld", target);
-    fprintf(stderr, "%sframe %ld%s seq %llu nodes %u %.1f ms behind %llu rejected %llu%s",
+    fprintf(stderr,
+            "%sframe %ld%s seq %llu nodes %u | %.1f FPS, %.1f ms wall (prep %.1f + GL %.1f), %s | "
+            "behind %llu rejected %llu%s",
             tty ? "\r" : "", k, tgt, (unsigned long long)s->info.seq,
-            s->have_scene ? s->scene->count : 0u, s->last_ms, (unsigned long long)s->info.behind,
+            s->have_scene ? s->scene->count : 0u, fps, s->last_ms, s->last_prep_ms, s->last_gl_ms,
+            s->last_new ? "new scene" : "same scene", (unsigned long long)s->info.behind,
             (unsigned long long)s->info.bad, tty && !final ? "   " : "\n");
 }
 
@@ -365,7 +386,7 @@ int view_run(const view_config *cfg)
             /* with --frames N a window renders every turn (N frames, then quits) */
             if (s->have_scene && (fresh || s->dirty || cfg->frames > 0)) {
                 rc_stats rs;
-                if (render(s, &rs))
+                if (render(s, &rs, fresh))
                     goto done;
                 glBindFramebuffer(GL_DRAW_FRAMEBUFFER, glctx_framebuffer(s->ctx));
                 rc_present(s->r, s->cam.width, s->cam.height);
@@ -390,7 +411,7 @@ int view_run(const view_config *cfg)
             ended && cfg->input == VIEW_IN_NODES && s->have_scene && (target == 0 || k < target);
         if (s->have_scene && (fresh || again)) {
             rc_stats rs;
-            if (render(s, &rs))
+            if (render(s, &rs, fresh))
                 goto done;
             if (view_output_frame(s->out, s->r, s->cam.width, s->cam.height, k, s->info.seq,
                                   s->scene->count, &rs))
