@@ -2,7 +2,12 @@
  *
  * CHECK(cond, fmt, ...) prints what was expected and what was got, and counts a failure.
  * CHECK_NEAR(a, b, tol) compares doubles. TEST_MAIN ends with the plain summary line and
- * the exit status ctest reads: 0 pass, 1 fail, 77 skip (test_skip()). */
+ * the exit status ctest reads: 0 pass, 1 fail, 77 skip (test_skip()).
+ *
+ * test_gl_unavailable(why): a GL test that cannot make a context. Making the context is
+ * itself code under test (glctx.c), so this is a failure (exit 1) unless the environment
+ * says no GL is expected here (BLOBCAST_ALLOW_GL_SKIP=1), when it is a skip. CI never sets
+ * it; docs/testing.md has the skip policy. */
 #ifndef BLOBCAST_TESTS_CHECK_H
 #define BLOBCAST_TESTS_CHECK_H
 
@@ -35,6 +40,18 @@ static inline void test_skip(const char *why)
 {
     printf("SKIP: %s\n", why);
     exit(77);
+}
+
+static inline void test_gl_unavailable(const char *why)
+{
+    const char *allow = getenv("BLOBCAST_ALLOW_GL_SKIP");
+    if (allow && allow[0] == '1' && allow[1] == '\0')
+        test_skip(why);
+    fprintf(stderr,
+            "FAIL: %s\n(a GL context must be made here; set BLOBCAST_ALLOW_GL_SKIP=1 to skip "
+            "GL tests where no GL is expected)\n",
+            why);
+    exit(1);
 }
 
 static inline int test_finish(const char *name)

@@ -77,16 +77,16 @@ static inline int rct_context(glctx **c, int w, int h, char *err, size_t errlen)
 }
 
 #ifdef BLOBCAST_TESTS_CHECK_H /* tests only: the benchmarks include this file without check.h */
-/* The start of every ray-caster test: a headless context and a renderer. Skips (77), saying
- * why, only when no GL context can be made at all; returns NULL, with the failure counted,
- * when the renderer cannot be created. */
+/* The start of every ray-caster test: a headless context and a renderer. No GL context
+ * is a failure, saying why (a skip only with BLOBCAST_ALLOW_GL_SKIP=1, check.h); returns NULL, with
+ * the failure counted, when the renderer cannot be created. */
 static inline rc_renderer *rct_setup(glctx **ctx, int w, int h)
 {
     char err[256];
     if (rct_context(ctx, w, h, err, sizeof err) != 0) {
         char why[400];
         snprintf(why, sizeof why, "no GL context can be made here: %s", err);
-        test_skip(why);
+        test_gl_unavailable(why);
     }
     rc_renderer *r = NULL;
     int rc = rc_renderer_create(&r, err, sizeof err);

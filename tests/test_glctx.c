@@ -4,9 +4,9 @@
  * size, reports GL >= 4.3 core, has no window, and its offscreen default target is
  * complete: a clear colour is read back exactly, top row first (a scissored clear of the
  * top half checks the row order). Two contexts live at once and each renders its own
- * colour. Backend names parse both ways. Skips (77) only when no GL context can be made at
- * all, and says why. Built twice: once with libepoxy (EGL), once against libOSMesa
- * (BLOBCAST_GL_OSMESA defined), where the OSMesa backend is tested the same way.
+ * colour. Backend names parse both ways. No context is a failure, saying why
+ * (a skip only with BLOBCAST_ALLOW_GL_SKIP=1, check.h). Built twice: once with libepoxy (EGL), once
+ * against libOSMesa (BLOBCAST_GL_OSMESA defined), where the OSMesa backend is tested the same way.
  */
 #include "check.h"
 #include "gl.h"
@@ -99,7 +99,7 @@ int main(void)
         char why[400];
         snprintf(why, sizeof why, "no %s GL context can be made here: %s",
                  glctx_backend_name(BACKEND), err);
-        test_skip(why);
+        test_gl_unavailable(why);
     }
     printf("%s: %s\n", glctx_backend_name(glctx_kind(c)), glctx_describe(c));
     CHECK(glctx_kind(c) == BACKEND, "kind: expected %s, got %s", glctx_backend_name(BACKEND),

@@ -5,7 +5,7 @@
  * matches the analytic ray-sphere distance to 1e-4 R, with either solver, and coverage
  * matches except for pixels whose ray passes within 1e-3 R of the silhouette. Bad input
  * (no nodes, coincident nodes, radii from 1e-4 to 1e3, the camera inside the fluid) gives
- * no error, no crash and no NaN. Skips only where no GL context can be made.
+ * no error, no crash and no NaN. No GL context is a failure.
  */
 #include "check.h"
 #include "gl.h"

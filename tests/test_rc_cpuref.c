@@ -9,7 +9,7 @@
  * the fluid block, bounded and classic (the centred-form test of rc_cull.c; the culled share
  * is printed); in every culled ball the exact field exceeds T at 48 sample points. Newton's
  * misses against the safe solver are counted and printed (the poster's method is not exact; only
- * its sanity is asserted: no NaN). Skips only where no GL context can be made.
+ * its sanity is asserted: no NaN). No GL context is a failure.
  */
 #include "check.h"
 #include "field.h"

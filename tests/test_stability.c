@@ -22,7 +22,7 @@
  *    GL side: 1e-4 R_min + 4e-6 t (about 60 float32 ulps of t).
  * Newton's misses are measured and printed in the table (missed/extra unambiguous pixels),
  * never asserted: the poster's method is not exact and the table says where.
- * Skips (77) only when no GL context can be made at all.
+ * No GL context is a failure (a skip only with BLOBCAST_ALLOW_GL_SKIP=1).
  */
 #include "check.h"
 #include "rc_test_util.h"

@@ -5,7 +5,8 @@
  * one-node file is rendered with a camera straight at the node: the mask has a hit at the
  * centre and none in the corners, the depth at the centre is the distance to the node's
  * iso-sphere (eye distance minus rho = R sqrt(1 - sqrt(T/s))), the colour PNG and the
- * stats CSV exist. The GL part skips (77) only when no GL context can be made.
+ * stats CSV exist. No GL context is a failure (a skip only with
+ * BLOBCAST_ALLOW_GL_SKIP=1, check.h).
  */
 #include "check.h"
 #include "dump.h"
@@ -89,7 +90,7 @@ static void test_render_one_node(const char *nodes)
                check_failures);
         if (check_failures)
             exit(1);
-        test_skip(why);
+        test_gl_unavailable(why);
     }
     glctx_destroy(c);
 

@@ -8,8 +8,8 @@
  * name, and the survivors receive its frames too; so they do after a producer process is
  * killed with SIGKILL and another one starts; SIGTERM ends them with exit 0. A fourth
  * viewer with --frames 3 writes three PNGs and exits 0; a fifth with --frames 2
- * --timeout 1 on a ring with no producer exits non-zero. Skips (77) only when no GL
- * context can be made.
+ * --timeout 1 on a ring with no producer exits non-zero. No GL context is a failure (a
+ * skip only with BLOBCAST_ALLOW_GL_SKIP=1, check.h).
  */
 #include "check.h"
 #include "frame.h"
@@ -113,7 +113,7 @@ int main(void)
     if (glctx_create(&c, &o, err, sizeof err) != 0) {
         char why[400];
         snprintf(why, sizeof why, "no GL context can be made here (%s)", err);
-        test_skip(why);
+        test_gl_unavailable(why);
     }
     glctx_destroy(c);
     setenv("LP_NUM_THREADS", "1", 1);

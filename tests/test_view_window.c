@@ -6,7 +6,8 @@
  * be the ray caster's own image (rc_read) and not black at the centre, where the node is;
  * input polling reports the framebuffer size. Without DISPLAY the test runs itself again
  * under `xvfb-run -a`; an alarm ends it if anything hangs. Registered only where xvfb-run
- * exists; skips (77) when no window can be opened at all.
+ * exists; no window is a failure (a skip only with BLOBCAST_ALLOW_GL_SKIP=1,
+ * check.h).
  */
 #include "check.h"
 #include "gl.h"
@@ -45,7 +46,7 @@ int main(int argc, char **argv)
                              self,       "--under-xvfb", NULL};
             execvp("xvfb-run", xargv);
         }
-        test_skip("no DISPLAY and xvfb-run cannot be run");
+        test_gl_unavailable("no DISPLAY and xvfb-run cannot be run");
     }
     alarm(60); /* never hang ctest */
     glctx *c = NULL;
@@ -55,7 +56,7 @@ int main(int argc, char **argv)
     if (rc != 0) {
         char why[400];
         snprintf(why, sizeof why, "no GLFW window can be opened here: %s", err);
-        test_skip(why);
+        test_gl_unavailable(why);
     }
     printf("glfw: %s\n", glctx_describe(c));
     CHECK(glctx_kind(c) == GLCTX_GLFW && glctx_has_window(c), "expected a GLFW window");
