@@ -9,8 +9,12 @@
  * touch only at their support boundary, extreme radii (1e-4, 1e3, mixed 1e-2..1) and
  * thresholds near 0 and near the strength s.
  *
- * Solvers: Newton with 4, 8, 16 iterations, safe (8), each on the exact sum; the brute-force
- * pass (safe solver over every node at every pixel).
+ * Two larger bounded scenes (the poster's 100-node cluster, a 150-node lattice block) make the
+ * approximate sums differ from the exact one.
+ *
+ * Methods: Newton with 4, 8, 16 iterations, safe (8), each on the exact sum; the brute-force
+ * pass (safe solver over every node at every pixel); k nearest + ambient grid, and the ambient
+ * grid alone, both with the safe solver.
  *
  * Asserted, for every case:
  *  - the safe solver and the brute-force pass miss no pixel and add none beyond the
@@ -20,8 +24,10 @@
  *    in the union of the candidate balls (iso-balls rho_i for the bounded field, support balls
  *    R_i for the classic field), the only place a root can be, up to float rounding of the
  *    GL side: 1e-4 R_min + 4e-6 t (about 60 float32 ulps of t).
- * Newton's misses are measured and printed in the table (missed/extra unambiguous pixels),
- * never asserted: the poster's method is not exact and the table says where.
+ *  - every method's error stays within its bound for the case (stability_bounds.h: missed +
+ *    extra unambiguous pixels, depth RMS, mean normal error; margins below), so that a
+ *    regression of Newton, knn or the ambient grid fails, not only one of the exact methods;
+ *  - the exact methods' largest depth error is <= EXACT_DEPTH_MAX.
  * No GL context is a failure (a skip only with BLOBCAST_ALLOW_GL_SKIP=1).
  */
 #include "check.h"
@@ -30,9 +36,59 @@
 #include "field.h"
 #include "metrics.h"
 
-#define NSOLVER 5
-static const char *const solver_label[NSOLVER] = {"newton4", "newton8", "newton16", "safe",
-                                                  "brute"};
+#define STR_(x) #x
+#define XSTR(x) STR_(x)
+
+/* The methods measured on every case: the poster's Newton at 4, 8 and 16 iterations and the
+ * safe solver on the exact sum, the brute-force pass, and the two approximate sums (k nearest
+ * plus the ambient grid, the ambient grid alone; defaults k 16, grid 64^3) with the safe
+ * solver, so that their error is the sum's own. */
+typedef struct st_method {
+    const char *label;
+    rc_sum sum;
+    rc_solver solver;
+    int iters;
+    int exact; /* asserted exact: no unambiguous mismatch, depth and normal at rounding level */
+} st_method;
+static const st_method methods[] = {
+    {"newton4", RC_SUM_EXACT, RC_SOLVER_NEWTON, 4, 0},
+    {"newton8", RC_SUM_EXACT, RC_SOLVER_NEWTON, 8, 0},
+    {"newton16", RC_SUM_EXACT, RC_SOLVER_NEWTON, 16, 0},
+    {"safe", RC_SUM_EXACT, RC_SOLVER_SAFE, 8, 1},
+    {"brute", RC_SUM_BRUTE, RC_SOLVER_SAFE, 8, 1},
+    {"knn", RC_SUM_KNN, RC_SOLVER_SAFE, 8, 0},
+    {"ambient", RC_SUM_AMBIENT, RC_SOLVER_SAFE, 8, 0},
+};
+#define NSOLVER ((int)(sizeof methods / sizeof methods[0]))
+
+/* Every method's error on every case is bounded a little above what it achieves: the table
+ * in stability_bounds.h, written by this test (BLOBCAST_STABILITY_OUT=DIR writes
+ * DIR/stability_bounds.h with the margins below applied to the errors just measured, and
+ * DIR/stability-table.md, the table docs/testing.md shows). Margins: mismatched pixels
+ * 1.2x + 2 (0 for the exact methods); depth RMS and mean normal error 1.5x, rounded up to two
+ * digits, never below 2e-6 R and 1e-3 deg (a few float32 roundings of the GL side: the safe
+ * solver refines to 1e-6 R and achieves 2e-7..5e-7 R RMS, 1e-5..1e-4 deg mean on most cases).
+ * So an error that doubles fails, unless it stays under those floors or is a pixel count of
+ * at most 2. On top, the exact methods (safe, brute) miss and add no unambiguous pixel and
+ * their largest depth error stays under EXACT_DEPTH_MAX (achieved: 4.2e-4 R on the 1e-2..1
+ * radii case, measured in units of its 0.01 node, <= 3.4e-5 R elsewhere). */
+#define MARGIN_PX_MUL 1.2
+#define MARGIN_PX_ADD 2
+#define MARGIN_ERR_MUL 1.5
+#define FLOOR_DEPTH 2e-6
+#define FLOOR_NORMAL 1e-3
+#define EXACT_DEPTH_MAX 1e-3
+
+typedef struct st_bound {
+    const char *case_name, *method;
+    long mismatch;      /* unambiguous mismatched pixels */
+    double depth_rms;   /* over pixels both hit, ambiguous ones excluded, units of R_min */
+    double normal_mean; /* degrees, ambiguous pixels excluded */
+} st_bound;
+
+static const st_bound bounds[] = {
+#include "stability_bounds.h"
+};
 
 typedef struct st_case {
     const char *name;
@@ -110,9 +166,17 @@ static long outside_segments(const rc_scene *s, const rc_camera *c, const uint8_
 
 typedef struct st_row {
     uint64_t ref_hits, amb;
-    long missed[NSOLVER], extra[NSOLVER], nan[NSOLVER], outside[NSOLVER];
-    double depth_max[NSOLVER];
+    long missed[NSOLVER], extra[NSOLVER];
+    double depth_rms[NSOLVER], depth_max[NSOLVER], normal_mean[NSOLVER];
 } st_row;
+
+static const st_bound *find_bound(const char *case_name, const char *method)
+{
+    for (size_t i = 0; i < sizeof bounds / sizeof bounds[0]; i++)
+        if (!strcmp(bounds[i].case_name, case_name) && !strcmp(bounds[i].method, method))
+            return &bounds[i];
+    return NULL;
+}
 
 /* What a failing case needs for a bug report: the first few unambiguous mismatches. */
 static void print_mismatches(const st_case *k, const rc_cpuref_image *ref, const uint8_t *mask,
@@ -146,24 +210,24 @@ static void run_case(rc_renderer *r, st_case *k, st_row *row)
     CHECK(rc == 0, "%s: cpuref expected 0, got %d", k->name, rc);
     row->ref_hits = ref->hits;
     row->amb = ref->ambiguous_count;
-    size_t np = (size_t)k->c.width * k->c.height;
     for (int v = 0; v < NSOLVER; v++) {
+        const st_method *me = &methods[v];
         rc_opts o = rc_opts_default();
-        o.sum = v == 4 ? RC_SUM_BRUTE : RC_SUM_EXACT;
-        o.solver = v >= 3 ? RC_SOLVER_SAFE : RC_SOLVER_NEWTON;
-        o.iters = v == 0 ? 4 : (v == 2 ? 16 : 8);
+        o.sum = me->sum;
+        o.solver = me->solver;
+        o.iters = me->iters;
         float *depth, *normal;
         uint8_t *mask;
         rc_stats st;
         rc = rct_render_read(r, k->s, &k->c, &o, &st, &depth, &normal, &mask);
-        CHECK(rc == 0, "%s %s: render expected 0, got %d", k->name, solver_label[v], rc);
+        CHECK(rc == 0, "%s %s: render expected 0, got %d", k->name, me->label, rc);
         rc_metrics m;
         memset(&m, 0, sizeof m);
         if (rc == 0)
             rc = rc_metrics_compare(ref, mask, depth, normal, ref->r_min, &m);
-        CHECK(rc == 0, "%s %s: metrics expected 0, got %d", k->name, solver_label[v], rc);
+        CHECK(rc == 0, "%s %s: metrics expected 0, got %d", k->name, me->label, rc);
         long miss_u = 0, extra_u = 0;
-        for (size_t p = 0; p < np; p++) {
+        for (size_t p = 0; p < m.pixels; p++) {
             if (ref->ambiguous[p] || (ref->mask[p] != 0) == (mask[p] != 0))
                 continue;
             if (ref->mask[p])
@@ -175,24 +239,47 @@ static void run_case(rc_renderer *r, st_case *k, st_row *row)
         long out = outside_segments(k->s, &k->c, mask, depth, &worst);
         row->missed[v] = miss_u;
         row->extra[v] = extra_u;
-        row->nan[v] = (long)m.nan_pixels;
-        row->outside[v] = out;
+        row->depth_rms[v] = m.depth_rms_unamb;
         row->depth_max[v] = m.depth_max_unamb;
+        row->normal_mean[v] = m.normal_mean_unamb_deg;
         CHECK(m.nan_pixels == 0, "%s %s: expected no NaN/Inf hit pixels, got %llu", k->name,
-              solver_label[v], (unsigned long long)m.nan_pixels);
+              me->label, (unsigned long long)m.nan_pixels);
         CHECK(out == 0,
               "%s %s: expected every hit inside its segment (a candidate ball), got %ld pixels "
               "outside (worst %.3g R_min beyond the ball)",
-              k->name, solver_label[v], out, worst);
-        if (v >= 3 && m.mismatch_unamb)
-            print_mismatches(k, ref, mask, depth, solver_label[v]);
-        if (v >= 3)
+              k->name, me->label, out, worst);
+        if (me->exact) {
+            if (m.mismatch_unamb)
+                print_mismatches(k, ref, mask, depth, me->label);
             CHECK(m.mismatch_unamb == 0,
                   "%s %s: expected no coverage mismatch beyond the %llu ambiguous pixels, got "
                   "%llu (%ld missed, %ld extra; ref hits %llu)",
-                  k->name, solver_label[v], (unsigned long long)m.ambiguous,
+                  k->name, me->label, (unsigned long long)m.ambiguous,
                   (unsigned long long)m.mismatch_unamb, miss_u, extra_u,
                   (unsigned long long)ref->hits);
+            CHECK(m.depth_max_unamb <= EXACT_DEPTH_MAX,
+                  "%s %s: max depth error expected <= %g R, got %.3g R", k->name, me->label,
+                  EXACT_DEPTH_MAX, m.depth_max_unamb);
+        }
+        {
+            const st_bound *b = find_bound(k->name, me->label);
+            CHECK(b != NULL,
+                  "%s %s: no bound in stability_bounds.h (regenerate it: see the file's "
+                  "header)",
+                  k->name, me->label);
+            if (b) {
+                CHECK(miss_u + extra_u <= b->mismatch,
+                      "%s %s: unambiguous mismatched pixels expected <= %ld, got %ld (%ld "
+                      "missed, %ld extra)",
+                      k->name, me->label, b->mismatch, miss_u + extra_u, miss_u, extra_u);
+                CHECK(m.depth_rms_unamb <= b->depth_rms,
+                      "%s %s: depth RMS expected <= %.3g R, got %.3g R", k->name, me->label,
+                      b->depth_rms, m.depth_rms_unamb);
+                CHECK(m.normal_mean_unamb_deg <= b->normal_mean,
+                      "%s %s: mean normal error expected <= %.3g deg, got %.3g deg", k->name,
+                      me->label, b->normal_mean, m.normal_mean_unamb_deg);
+            }
+        }
         free(depth);
         free(normal);
         free(mask);
@@ -378,7 +465,104 @@ static int build_cases(st_case *cs)
         snprintf(name, 64, "threshold 0.999%s", fs);
         k->name = name;
     }
+    /* Scenes large enough that k nearest (16) is not every node, so that knn's and the
+     * ambient grid's approximation shows: the poster's 100-node cluster and a 150-node
+     * jittered lattice block (rc_test_util.h), bounded field. */
+    st_case *k = &cs[n++];
+    k->s = rc_scene_create();
+    rct_poster(k->s, 100, 12345);
+    rct_camera(&k->c, k->s, 96, 96);
+    k->name = strdup("poster cluster 100");
+    k = &cs[n++];
+    k->s = rc_scene_create();
+    rct_block(k->s, 6, 5, 5, 0.05, 99);
+    rct_camera(&k->c, k->s, 96, 96);
+    k->name = strdup("lattice block 150");
     return n;
+}
+
+/* x * mul rounded up to two significant digits, at least lo. */
+static double bound_up(double x, double mul, double lo)
+{
+    double v = x * mul;
+    if (!(v > lo))
+        return lo;
+    double e = pow(10.0, floor(log10(v)) - 1);
+    return ceil(v / e - 1e-9) * e;
+}
+
+/* BLOBCAST_STABILITY_OUT=DIR: the errors just measured as the markdown table of
+ * docs/testing.md (each cell: achieved, then the bound asserted) and as a fresh
+ * stability_bounds.h with the margins applied, to review and commit when a change of the
+ * ray caster moves an error honestly. */
+static void write_outputs(const char *dir, const st_case *cs, const st_row *rows, int n)
+{
+    char path[1024];
+    snprintf(path, sizeof path, "%s/stability_bounds.h", dir);
+    FILE *h = fopen(path, "w");
+    snprintf(path, sizeof path, "%s/stability-table.md", dir);
+    FILE *md = fopen(path, "w");
+    CHECK(h && md, "BLOBCAST_STABILITY_OUT: cannot write into %s", dir);
+    if (!h || !md) {
+        if (h)
+            fclose(h);
+        if (md)
+            fclose(md);
+        return;
+    }
+    fprintf(h,
+            "/* stability_bounds.h: the per-case, per-method error bounds that test_stability.c\n"
+            " * asserts for every method. Written by `BLOBCAST_STABILITY_OUT=DIR test_stability`\n"
+            " * from the errors it measured, with test_stability.c's margins applied (pixels\n"
+            " * %.1fx + %d, 0 for safe and brute; depth RMS and mean normal error %.1fx, floors\n"
+            " * %g R and %g deg); reviewed, then committed. Fields: case, method, unambiguous\n"
+            " * mismatched pixels, depth RMS (units of R_min), mean normal error (deg). */\n",
+            MARGIN_PX_MUL, MARGIN_PX_ADD, MARGIN_ERR_MUL, FLOOR_DEPTH, FLOOR_NORMAL);
+    for (int i = 0; i < n; i++)
+        for (int v = 0; v < NSOLVER; v++) {
+            long px = rows[i].missed[v] + rows[i].extra[v];
+            long pxb = methods[v].exact ? 0 : (long)floor(px * MARGIN_PX_MUL) + MARGIN_PX_ADD;
+            fprintf(h, "{\"%s\", \"%s\", %ld, %.2g, %.2g},\n", cs[i].name, methods[v].label, pxb,
+                    bound_up(rows[i].depth_rms[v], MARGIN_ERR_MUL, FLOOR_DEPTH),
+                    bound_up(rows[i].normal_mean[v], MARGIN_ERR_MUL, FLOOR_NORMAL));
+        }
+    static const char *const what[3] = {"Unambiguous mismatched pixels (missed + extra)",
+                                        "Depth RMS, units of the smallest R",
+                                        "Mean normal error, degrees"};
+    fprintf(md, "<!-- written by BLOBCAST_STABILITY_OUT=DIR build/bin/test_stability; do not edit "
+                "by hand -->\n");
+    for (int t = 0; t < 3; t++) {
+        fprintf(md, "\n%s. Each cell: measured (bound asserted).%s\n\n| case | ref hits |", what[t],
+                t == 1 ? " Safe and brute: also max depth error <= " XSTR(EXACT_DEPTH_MAX) " R."
+                       : "");
+        for (int v = 0; v < NSOLVER; v++)
+            fprintf(md, " %s |", methods[v].label);
+        fprintf(md, "\n|---|---|");
+        for (int v = 0; v < NSOLVER; v++)
+            fprintf(md, "---|");
+        fprintf(md, "\n");
+        for (int i = 0; i < n; i++) {
+            fprintf(md, "| %s | %llu |", cs[i].name, (unsigned long long)rows[i].ref_hits);
+            for (int v = 0; v < NSOLVER; v++) {
+                const st_bound *b = find_bound(cs[i].name, methods[v].label);
+                if (t == 0) {
+                    fprintf(md, " %ld", rows[i].missed[v] + rows[i].extra[v]);
+                    if (b)
+                        fprintf(md, " (%ld)", b->mismatch);
+                } else {
+                    double x = t == 1 ? rows[i].depth_rms[v] : rows[i].normal_mean[v];
+                    fprintf(md, " %.2g", x);
+                    if (b)
+                        fprintf(md, " (%.2g)", t == 1 ? b->depth_rms : b->normal_mean);
+                }
+                fprintf(md, " |");
+            }
+            fprintf(md, "\n");
+        }
+    }
+    fclose(h);
+    fclose(md);
+    printf("wrote %s/stability_bounds.h and %s/stability-table.md\n", dir, dir);
 }
 
 int main(void)
@@ -388,35 +572,31 @@ int main(void)
     if (!r)
         return test_finish("test_stability");
     st_case cases[64];
+    st_row rows[64];
     int n = build_cases(cases);
     printf("| case | ref hits | ambiguous |");
     for (int v = 0; v < NSOLVER; v++)
-        printf(" %s |", solver_label[v]);
+        printf(" %s |", methods[v].label);
     printf(" safe depth max (R) |\n|---|---|---|");
     for (int v = 0; v < NSOLVER; v++)
         printf("---|");
     printf("---|\n");
-    long newton_total[3] = {0, 0, 0};
     for (int i = 0; i < n; i++) {
-        st_row row;
-        run_case(r, &cases[i], &row);
-        printf("| %s | %llu | %llu |", cases[i].name, (unsigned long long)row.ref_hits,
-               (unsigned long long)row.amb);
-        for (int v = 0; v < NSOLVER; v++) {
-            printf(" %ld/%ld", row.missed[v], row.extra[v]);
-            if (row.nan[v] || row.outside[v])
-                printf(" (nan %ld, outside %ld)", row.nan[v], row.outside[v]);
-            printf(" |");
-            if (v < 3)
-                newton_total[v] += row.missed[v] + row.extra[v];
-        }
-        printf(" %.2e |\n", row.depth_max[3]);
+        st_row *row = &rows[i];
+        run_case(r, &cases[i], row);
+        printf("| %s | %llu | %llu |", cases[i].name, (unsigned long long)row->ref_hits,
+               (unsigned long long)row->amb);
+        for (int v = 0; v < NSOLVER; v++)
+            printf(" %ld/%ld %.2g %.2g |", row->missed[v], row->extra[v], row->depth_rms[v],
+                   row->normal_mean[v]);
+        printf(" %.2e |\n", row->depth_max[3]);
         fflush(stdout);
     }
-    printf("\ncells: missed/extra pixels outside the reference's ambiguous set; images 96^2 "
-           "(97^2 tangent).\nNewton mismatched pixels over all cases: 4 iters %ld, 8 iters %ld, "
-           "16 iters %ld\n",
-           newton_total[0], newton_total[1], newton_total[2]);
+    printf("\ncells: missed/extra pixels outside the reference's ambiguous set, depth RMS (R_min), "
+           "mean normal error (deg); images 96^2 (97^2 tangent).\n");
+    const char *out = getenv("BLOBCAST_STABILITY_OUT");
+    if (out && *out)
+        write_outputs(out, cases, rows, n);
     for (int i = 0; i < n; i++) {
         rc_scene_destroy(cases[i].s);
         free((char *)cases[i].name);
