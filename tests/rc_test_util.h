@@ -1,6 +1,7 @@
 /* rc_test_util.h: shared by the ray caster's tests and its benchmark: deterministic scenes
  * (the poster's 100-node cluster, a jittered fluid-like lattice block), a headless context,
- * and the comparison of a GL image against the CPU reference (DESIGN.md 3's metrics). */
+ * and a render-and-read helper. Images are compared with the CPU reference by
+ * render/core/metrics.h, the one metrics implementation of tests and benchmarks. */
 #ifndef BLOBCAST_RC_TEST_UTIL_H
 #define BLOBCAST_RC_TEST_UTIL_H
 
@@ -94,56 +95,6 @@ static inline rc_renderer *rct_setup(glctx **ctx, int w, int h)
     return rc ? NULL : r;
 }
 #endif
-
-typedef struct rct_metrics {
-    double coverage_pct;            /* pixels hit in one image only, % of all pixels */
-    double coverage_pct_unamb;      /* the same, ambiguous reference pixels excluded */
-    double depth_rms, depth_max;    /* over pixels both hit, units of R_min */
-    double normal_mean, normal_max; /* degrees */
-    long both, mismatch, mismatch_unamb, nan;
-} rct_metrics;
-
-static inline rct_metrics rct_compare(const rc_cpuref_image *ref, const float *depth,
-                                      const float *normal, const uint8_t *mask)
-{
-    rct_metrics m;
-    memset(&m, 0, sizeof m);
-    size_t np = (size_t)ref->width * ref->height;
-    double se = 0.0, ne = 0.0;
-    for (size_t i = 0; i < np; i++) {
-        if (isnan(depth[i]) || isnan(normal[3 * i]) || isnan(normal[3 * i + 1]) ||
-            isnan(normal[3 * i + 2]))
-            m.nan++;
-        int a = ref->mask[i] != 0, b = mask[i] != 0;
-        if (a != b) {
-            m.mismatch++;
-            if (!ref->ambiguous[i])
-                m.mismatch_unamb++;
-            continue;
-        }
-        if (!a)
-            continue;
-        m.both++;
-        double e = fabs(depth[i] - ref->depth[i]) / ref->r_min;
-        se += e * e;
-        m.depth_max = e > m.depth_max ? e : m.depth_max;
-        double dot = 0.0, l = 0.0;
-        for (int k = 0; k < 3; k++) {
-            dot += normal[3 * i + k] * ref->normal[3 * i + k];
-            l += normal[3 * i + k] * normal[3 * i + k];
-        }
-        double c = l > 0 ? dot / sqrt(l) : -1.0;
-        c = c > 1 ? 1 : (c < -1 ? -1 : c);
-        double ang = acos(c) * 180.0 / M_PI;
-        ne += ang;
-        m.normal_max = ang > m.normal_max ? ang : m.normal_max;
-    }
-    m.coverage_pct = 100.0 * m.mismatch / (double)np;
-    m.coverage_pct_unamb = 100.0 * m.mismatch_unamb / (double)np;
-    m.depth_rms = m.both ? sqrt(se / m.both) : 0.0;
-    m.normal_mean = m.both ? ne / m.both : 0.0;
-    return m;
-}
 
 /* Renders with the GL ray caster and reads all buffers (xmalloc'd into the out pointers). */
 static inline int rct_render_read(rc_renderer *r, const rc_scene *s, const rc_camera *c,

@@ -188,8 +188,8 @@ static void metrics(void)
     mask[0] = 0;
     mask[1 * w + 0] = 0;
     mask[9 * w + 0] = 0;
-    mask[7] = 255, depth[7] = 3.0f;
-    mask[8] = 255, depth[8] = 3.0f;
+    mask[7] = 255, depth[7] = 3.0f, normal[3 * 7 + 2] = 1.0f;
+    mask[8] = 255, depth[8] = 3.0f, normal[3 * 8 + 2] = 1.0f;
     /* depth errors: two pixels off by 0.1 and 0.3 (R = 0.5: 0.2 R and 0.6 R) */
     depth[2 * w + 1] = 2.1f;
     depth[2 * w + 2] = 2.3f;
@@ -227,6 +227,13 @@ static void metrics(void)
     /* the 3 masked-off pixels still hold depth 2: hits without a mask; plus the 2 extras */
     CHECK(m.cand_hits == 60 + 2, "no-mask hits %llu", (unsigned long long)m.cand_hits);
     CHECK(m.nan_pixels == 1, "no-mask nan %llu (depth only)", (unsigned long long)m.nan_pixels);
+    /* a NaN or Inf on a pixel only the candidate hit is a defect too (counted, not hidden
+     * in the coverage mismatch) */
+    depth[7] = INFINITY;
+    normal[3 * 8] = NAN;
+    CHECK(rc_metrics_compare(&ref, mask, depth, normal, 0.5, &m) == 0, "compare, bad extras");
+    CHECK(m.nan_pixels == 4 && m.extra == 2, "bad extras: nan %llu (want 4) extra %llu (want 2)",
+          (unsigned long long)m.nan_pixels, (unsigned long long)m.extra);
     CHECK(rc_metrics_compare(&ref, mask, depth, normal, 0.0, &m) == -EINVAL, "R = 0 rejected");
     free(ref.mask);
     free(ref.ambiguous);

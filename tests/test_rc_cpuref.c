@@ -2,19 +2,33 @@
  *
  * Scenes: two and three blending nodes, the poster's 100-node cluster, a fluid-like jittered
  * lattice block. For `--sum exact --solver safe` (and the brute-force pass, which uses the
- * same solver): coverage mismatch <= 0.05 % of pixels, depth RMS <= 1e-3 R, mean normal
- * error <= 0.5 deg (the stretch targets 0.01 %, 1e-4 R, 0.1 deg are printed, not asserted).
+ * same solver): unambiguous coverage mismatch <= 0.01 % of pixels, depth RMS <= 5e-6 R and
+ * max <= 1e-4 R, normal error mean <= 5e-4 deg and max <= 0.01 deg (EXACT_* below: each a
+ * margin of about 2x over the worst scene today).
  * Interior culling changes no pixel: masks equal bit for bit, depths and normals equal up
  * to float rounding (1e-5; bitwise depth differences are printed), and it must save boxes on
  * the fluid block, bounded and classic (the centred-form test of rc_cull.c; the culled share
- * is printed); in every culled ball the exact field exceeds T at 48 sample points. Newton's
- * misses against the safe solver are counted and printed (the poster's method is not exact; only
- * its sanity is asserted: no NaN). No GL context is a failure.
+ * is printed); in every culled ball the exact field exceeds T at 48 sample points. Newton's,
+ * knn's and the ambient grid's errors are printed and asserted here only for NaN; their
+ * per-case bounds are test_stability.c's (stability_bounds.h). No GL context is a failure.
  */
 #include "check.h"
 #include "field.h"
+#include "metrics.h"
 #include "rc_internal.h"
 #include "rc_test_util.h"
+
+/* Exact (`--sum exact --solver safe`, and brute force) against the reference, bounded a
+ * little above what the worst scene here achieves (metrics.h's definitions): unambiguous
+ * coverage mismatch 0.0052 % (1 pixel of the fluid block, 0 elsewhere), depth RMS 2.7e-6 R
+ * (dambreak 1k), max 4.5e-5 R (fluid block), normal error mean 2.4e-4 deg and max 0.005 deg
+ * (dambreak 1k). Margins: coverage 1.9x (a second pixel fails), depth RMS 1.9x, max 2.2x,
+ * normal mean 2.1x, max 2x. */
+#define EXACT_COVERAGE_PCT 0.01
+#define EXACT_DEPTH_RMS 5e-6
+#define EXACT_DEPTH_MAX 1e-4
+#define EXACT_NORMAL_MEAN 5e-4
+#define EXACT_NORMAL_MAX 0.01
 
 static void compare(rc_renderer *r, const rc_scene *s, const rc_camera *c,
                     const rc_cpuref_image *ref, rc_sum sum, rc_solver solver, const char *name,
@@ -28,19 +42,32 @@ static void compare(rc_renderer *r, const rc_scene *s, const rc_camera *c,
     rc_stats st;
     int rc = rct_render_read(r, s, c, &o, &st, &depth, &normal, &mask);
     CHECK(rc == 0, "%s: render expected 0, got %d", name, rc);
-    rct_metrics m = rct_compare(ref, depth, normal, mask);
-    printf("%-28s sum=%d solver=%d: coverage %.4f %% (%ld px, %.4f %% unambiguous), depth rms "
-           "%.2e max %.2e R, normal mean %.4f max %.3f deg, %lu frags, %.1f iters, %.1f ms\n",
-           name, sum, solver, m.coverage_pct, m.mismatch, m.coverage_pct_unamb, m.depth_rms,
-           m.depth_max, m.normal_mean, m.normal_max, (unsigned long)st.fragments, st.mean_iters,
-           st.ms_gpu);
-    CHECK(m.nan == 0, "%s: expected no NaN, got %ld", name, m.nan);
+    rc_metrics m;
+    memset(&m, 0, sizeof m);
+    if (rc == 0)
+        rc = rc_metrics_compare(ref, mask, depth, normal, ref->r_min, &m);
+    CHECK(rc == 0, "%s: metrics expected 0, got %d", name, rc);
+    printf("%-28s sum=%d solver=%d: coverage %.4f %% (%llu px, %.4f %% unambiguous), depth rms "
+           "%.2e max %.2e R, normal mean %.2e max %.3f deg, %lu frags, %.1f iters\n",
+           name, sum, solver, m.mismatch_pct, (unsigned long long)m.mismatch, m.mismatch_unamb_pct,
+           m.depth_rms, m.depth_max, m.normal_mean_deg, m.normal_max_deg,
+           (unsigned long)st.fragments, st.mean_iters);
+    CHECK(m.nan_pixels == 0, "%s: expected no NaN/Inf hit pixels, got %llu", name,
+          (unsigned long long)m.nan_pixels);
     if (assert_exact) {
-        CHECK(m.coverage_pct <= 0.05, "%s: coverage mismatch expected <= 0.05 %%, got %.4f %%",
-              name, m.coverage_pct);
-        CHECK(m.depth_rms <= 1e-3, "%s: depth RMS expected <= 1e-3 R, got %.3g", name, m.depth_rms);
-        CHECK(m.normal_mean <= 0.5, "%s: mean normal error expected <= 0.5 deg, got %.3f", name,
-              m.normal_mean);
+        CHECK(m.mismatch_unamb_pct <= EXACT_COVERAGE_PCT,
+              "%s: unambiguous coverage mismatch expected <= %g %%, got %.4f %% (%llu px)", name,
+              EXACT_COVERAGE_PCT, m.mismatch_unamb_pct, (unsigned long long)m.mismatch_unamb);
+        CHECK(m.depth_rms <= EXACT_DEPTH_RMS, "%s: depth RMS expected <= %g R, got %.3g R", name,
+              EXACT_DEPTH_RMS, m.depth_rms);
+        CHECK(m.depth_max <= EXACT_DEPTH_MAX, "%s: max depth error expected <= %g R, got %.3g R",
+              name, EXACT_DEPTH_MAX, m.depth_max);
+        CHECK(m.normal_mean_deg <= EXACT_NORMAL_MEAN,
+              "%s: mean normal error expected <= %g deg, got %.3g deg", name, EXACT_NORMAL_MEAN,
+              m.normal_mean_deg);
+        CHECK(m.normal_max_deg <= EXACT_NORMAL_MAX,
+              "%s: max normal error expected <= %g deg, got %.3g deg", name, EXACT_NORMAL_MAX,
+              m.normal_max_deg);
     }
     free(depth);
     free(normal);

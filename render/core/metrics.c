@@ -55,6 +55,16 @@ int rc_metrics_compare(const rc_cpuref_image *ref, const uint8_t *mask, const fl
         m->ref_hits += rh;
         m->cand_hits += ch;
         m->ambiguous += amb;
+        const float *cn = normal ? normal + 3 * p : NULL;
+        int bad = 0;
+        if (ch) {
+            bad = !isfinite(depth[p]);
+            if (cn) {
+                bad |= !isfinite(cn[0]) || !isfinite(cn[1]) || !isfinite(cn[2]);
+                bad |= !bad && cn[0] == 0.0f && cn[1] == 0.0f && cn[2] == 0.0f;
+            }
+            m->nan_pixels += bad; /* wherever the candidate hit, extra pixels included */
+        }
         if (rh != ch) {
             m->mismatch++;
             m->mismatch_unamb += !amb;
@@ -62,18 +72,8 @@ int rc_metrics_compare(const rc_cpuref_image *ref, const uint8_t *mask, const fl
             m->extra += ch;
             continue;
         }
-        if (!rh)
+        if (!rh || bad)
             continue;
-        const float *cn = normal ? normal + 3 * p : NULL;
-        int bad = !isfinite(depth[p]);
-        if (cn) {
-            bad |= !isfinite(cn[0]) || !isfinite(cn[1]) || !isfinite(cn[2]);
-            bad |= !bad && cn[0] == 0.0f && cn[1] == 0.0f && cn[2] == 0.0f;
-        }
-        if (bad) {
-            m->nan_pixels++;
-            continue;
-        }
         double e = fabs((double)depth[p] - ref->depth[p]) / R;
         acc_add(&dep, e);
         if (!amb)

@@ -1,13 +1,24 @@
 /* metrics.h: how far a candidate image (GL ray caster, marching cubes, ...) is from the CPU
- * reference (DESIGN.md section 3), on the same scene and camera.
+ * reference (DESIGN.md section 3), on the same scene and camera. The one implementation of
+ * these numbers: tests, benchmarks and the docs' tables all come from rc_metrics_compare.
  *
- * Coverage mismatch: pixels hit in exactly one of the two images, % of all pixels, counted
- * over all pixels and over the reference's unambiguous pixels (cpuref.h). Depth error:
- * |t - t_ref| over pixels hit in both, RMS and max, in units of R (the caller's). Normal
- * error: angle between the candidate's normal (normalised here) and the reference's, mean and
- * max, degrees. A candidate pixel hit with NaN/Inf in its depth or normal (or a zero normal)
- * counts in nan_pixels and is left out of the depth and normal statistics, never silently:
- * callers print nan_pixels beside the errors.
+ * Definitions (a pixel is "hit" in the candidate where its mask is nonzero):
+ *  - Coverage mismatch: pixels hit in exactly one image (missed: reference only; extra:
+ *    candidate only). mismatch_pct = 100 * mismatch / all pixels. The unambiguous count
+ *    leaves out the pixels the reference flags ambiguous (cpuref.h: a ray that grazes the
+ *    surface within its tolerance), and mismatch_unamb_pct divides by the unambiguous
+ *    pixels only (pixels - ambiguous), so 100 % means every unambiguous pixel is wrong.
+ *  - Non-finite values: a candidate hit whose depth or normal holds a NaN or an Inf, or
+ *    whose normal is zero, counts in nan_pixels, whether or not the reference hit there.
+ *    Such a pixel still counts in coverage by its mask but is left out of the depth and
+ *    normal statistics, so one NaN neither poisons an average nor disappears: callers
+ *    assert nan_pixels == 0 or print it beside the errors.
+ *  - Depth error: |t - t_ref| / R over pixels hit in both (with finite values), RMS and max;
+ *    R is the caller's unit (the scene's smallest support radius, usually).
+ *  - Normal error: the angle between the candidate's normal and the reference's, both
+ *    normalised here, as atan2(|a x b|, a . b) in degrees: accurate at small angles, where
+ *    acos of a rounded dot product has a floor of ~0.003 deg for float normals. Mean and max.
+ *  - The *_unamb statistics leave out the ambiguous reference pixels as well.
  */
 #ifndef BLOBCAST_METRICS_H
 #define BLOBCAST_METRICS_H
