@@ -1,6 +1,7 @@
 /* test_core_camera: the camera convention (camera.h): rays through pixel centres, an
  * orthonormal basis, matrices that project the look-at point to the image centre and bring
- * eye + t d for pixel (i, j) back to pixel (i, j), and the default framing. */
+ * eye + t d for pixel (i, j) back to pixel (i, j), the aspect ratio against a projection
+ * worked out by hand, and the default framing. */
 #include "camera.h"
 #include "check.h"
 
@@ -83,6 +84,48 @@ static void check_camera(const rc_camera *c)
     CHECK(dot(d, r) < 0.0, "column 0 is on the left: d.r = %g", dot(d, r));
 }
 
+/* The aspect ratio against numbers worked out by hand, independent of camera.c: a ray and a
+ * projection that share an inverted aspect still agree with each other, so check_camera's
+ * round trip cannot see it. Eye (0,0,5) looking at the origin, fov 90 deg (tan 45 = 1),
+ * 200 x 100 pixels (aspect 2): the plane z = 0 is 5 away, so the image spans x in [-10, 10]
+ * and y in [-5, 5] there. */
+static void check_aspect_by_hand(void)
+{
+    rc_camera c = {.eye = {0, 0, 5},
+                   .at = {0, 0, 0},
+                   .up = {0, 1, 0},
+                   .fov_deg = 90.0,
+                   .width = 200,
+                   .height = 100,
+                   .znear = 1.0,
+                   .zfar = 10.0};
+    double px, py;
+    double right[3] = {5, 0, 0}; /* half way to the right edge: pixel column 150 */
+    project(&c, right, &px, &py);
+    CHECK(fabs(px - 150.0) < 1e-4 && fabs(py - 50.0) < 1e-4,
+          "aspect 2: (5,0,0) expected at pixel (150, 50), got (%g, %g)", px, py);
+    double up[3] = {0, 2.5, 0}; /* half way to the top edge: pixel row 25 */
+    project(&c, up, &px, &py);
+    CHECK(fabs(px - 100.0) < 1e-4 && fabs(py - 25.0) < 1e-4,
+          "aspect 2: (0,2.5,0) expected at pixel (100, 25), got (%g, %g)", px, py);
+    float view[16], proj[16];
+    rc_camera_matrices(&c, view, proj);
+    CHECK(fabs(proj[0] - 0.5) < 1e-7 && fabs(proj[5] - 1.0) < 1e-7,
+          "aspect 2, fov 90: expected proj[0] = 1/(tan 45 * 2) = 0.5 and proj[5] = 1, got %g, %g",
+          proj[0], proj[5]);
+    /* the ray through pixel (150, 50) is (1, 0, -1)/sqrt 2: it meets z = 0 at x = 5 */
+    double o[3], d[3];
+    rc_camera_ray(&c, 150.0, 50.0, o, d);
+    CHECK(fabs(d[0] - M_SQRT1_2) < 1e-12 && fabs(d[1]) < 1e-12 && fabs(d[2] + M_SQRT1_2) < 1e-12,
+          "pixel (150,50): expected direction (0.7071, 0, -0.7071), got (%g, %g, %g)", d[0], d[1],
+          d[2]);
+    /* the left and right edge rays span 2 atan(2) = 126.87 deg horizontally */
+    double o2[3], d2[3];
+    rc_camera_ray(&c, 0.0, 50.0, o, d);
+    rc_camera_ray(&c, 200.0, 50.0, o2, d2);
+    CHECK_NEAR(acos(dot(d, d2)) * 180.0 / M_PI, 2.0 * atan(2.0) * 180.0 / M_PI, 1e-9);
+}
+
 int main(int argc, char **argv)
 {
     if (argc > 1 && strcmp(argv[1], "--help") == 0) {
@@ -136,6 +179,8 @@ int main(int argc, char **argv)
           dist - rad);
     CHECK(fr.zfar >= dist + rad, "zfar %g behind the sphere %g", fr.zfar, dist + rad);
     CHECK(fr.eye[1] > cen[1], "eye above the centre");
+
+    check_aspect_by_hand();
 
     double v[3];
     CHECK(rc_parse_vec3("1,-2.5,3e1", v) == 0 && v[0] == 1.0 && v[1] == -2.5 && v[2] == 30.0,
