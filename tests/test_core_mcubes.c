@@ -204,6 +204,11 @@ static void convergence(void)
                "%s\n",
                sizes[q], m->ntris, (unsigned long long)rc_mesh_open_edges(m), t1 - t0, t2 - t1,
                line);
+        uint64_t open = rc_mesh_open_edges(m);
+        CHECK(open == 0,
+              "poster100 n=%d: expected a closed mesh (every edge shared by exactly 2 "
+              "triangles), got %llu open edges",
+              sizes[q], (unsigned long long)open);
         CHECK(mt.both > 1000 && mt.nan_pixels == 0, "n=%d: compared %llu pixels, nan %llu",
               sizes[q], (unsigned long long)mt.both, (unsigned long long)mt.nan_pixels);
         CHECK(mt.depth_rms < prev_rms, "n=%d: depth rms %g shrinks (was %g)", sizes[q],
@@ -219,8 +224,11 @@ static void convergence(void)
         rc_mesh *m = rc_mesh_create();
         rc_mcubes_opts op = {.n = 64, .refine_steps = refine};
         double t0 = now_ms();
-        rc_mcubes_extract(s, &op, m, NULL);
+        CHECK(rc_mcubes_extract(s, &op, m, NULL) == 0, "extract refine=%d", refine);
         double t1 = now_ms();
+        uint64_t open = rc_mesh_open_edges(m);
+        CHECK(open == 0, "poster100 n=64 refine=%d: expected a closed mesh, got %llu open edges",
+              refine, (unsigned long long)open);
         rc_mesh_raster(m, &cam, mask, depth, nrm);
         rc_metrics mt;
         rc_metrics_compare(ref, mask, depth, nrm, 0.45, &mt);
