@@ -1,8 +1,9 @@
 /* test_ring_torn: one producer and four reader processes at full speed; frames of varying
  * size, each carrying its own CRC, go round a deliberately small ring (4 slots) so that the
  * producer laps readers in the middle of their copies. No reader may accept a torn or
- * corrupt frame, and every reader must actually receive many frames. The readers open
- * before the producer exists and wait for it. */
+ * corrupt frame, every reader must actually receive many frames, and the readers together
+ * must have caught (and retried) torn copies, or the torn path was never exercised. The readers
+ * open before the producer exists and wait for it. */
 #include "check.h"
 #include "ring.h"
 #include "ring_test_util.h"
@@ -147,7 +148,7 @@ int main(int argc, char **argv)
     }
     CHECK(published == FRAMES, "published %llu of %d", (unsigned long long)published, FRAMES);
     printf("published %llu frames in %.2f s\n", (unsigned long long)published, secs);
-    uint64_t total = 0;
+    uint64_t total = 0, retries = 0;
     for (int i = 0; i < READERS; i++) {
         struct reader_result *r = &sh->r[i];
         printf("reader %d: got %llu, skipped %llu, torn copies retried %llu, bad %llu\n", i,
@@ -174,7 +175,16 @@ int main(int argc, char **argv)
               (unsigned long long)r->first, (unsigned long long)r->last);
         CHECK(r->saw_closed, "reader %d: expected to see RING_CLOSED, last rc %d", i, r->last_rc);
         total += r->got;
+        retries += r->retries;
     }
-    printf("readers accepted %llu frames in total, 0 torn allowed\n", (unsigned long long)total);
+    printf("readers accepted %llu frames in total, 0 torn allowed; %llu torn copies caught\n",
+           (unsigned long long)total, (unsigned long long)retries);
+    /* The test is only worth something if the producer did lap readers mid-copy: the readers
+     * must have thrown torn copies away (46..91 in all over 4 readers on a loaded 2-core
+     * machine; none would mean the torn path was never reached). */
+    CHECK(retries > 0,
+          "expected the readers to catch and retry torn copies (the producer lapping them "
+          "mid-copy), got 0 retries over %d readers",
+          READERS);
     return test_finish("test_ring_torn");
 }
