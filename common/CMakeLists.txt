@@ -6,6 +6,7 @@ add_library(blobcast_common STATIC
   cli.c
   ring.c       # the ring protocol (ring.h)
   ring_shm.c   # its POSIX shared-memory segments
+  ring_guard.c # SIGBUS from a shrunk segment becomes a flag
   dump.c       # dumps (recordings); CRC-32 from zlib
 )
 target_include_directories(blobcast_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

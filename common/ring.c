@@ -49,6 +49,7 @@
  */
 #include "ring.h"
 
+#include "bc_assert.h"
 #include "ring_layout.h"
 #include "xalloc.h"
 
@@ -85,41 +86,88 @@ static long futex_call(ring_au32 *word, int op, uint32_t val, const struct times
 
 const char *ring_strerror(int err)
 {
+#define RING_ERROR_CASE(name, value, msg)                                                          \
+    case name:                                                                                     \
+        return msg;
     switch (err) {
-    case 0:
-        return "ok";
-    case -EINVAL:
-        return "invalid ring name or argument";
-    case -EEXIST:
-        return "a live producer already holds this ring name";
-    case -ENOENT:
-        return "no such ring segment";
-    case -EPROTO:
-        return "ring segment header fails validation (corrupt or foreign)";
-    case -EMSGSIZE:
-        return "payload larger than the ring's slots";
-    case -ENOBUFS:
-        return "reader buffer too small for the frame";
-    case -EAGAIN:
-        return "no new frame yet";
+        RING_ERRORS(RING_ERROR_CASE)
     default:
         return err < 0 ? strerror(-err) : "unknown ring error";
     }
+#undef RING_ERROR_CASE
 }
 
 /* ---------------------------------------------------------------- producer */
 
 struct ring_writer {
     char name[RING_NAME_MAX + 1];
-    ring_shm_created seg;
+    ring_shm_created seg; /* seg.base NULL: lost and not yet replaced */
+    struct ring_shm_ident id; /* geometry of every segment this writer makes */
+    mode_t mode;
     struct ring_shm_header *hdr;
     struct ring_shm_readers *readers;
     uint8_t *slots;
     uint32_t mask;
     uint64_t stride, max_payload;
-    uint64_t next; /* sequence number of the next frame */
-    int open;      /* ring_writer_begin called, commit pending */
+    uint64_t next;       /* sequence number of the next frame */
+    int open;            /* ring_writer_begin called, commit pending */
+    uint64_t recoveries; /* segments found truncated and replaced */
 };
+
+/* Makes a fresh segment (new epoch, sequence numbers from 0) and puts it under the name. */
+static int writer_make_segment(ring_writer *w)
+{
+    w->id.epoch = 0;
+    while (w->id.epoch == 0)
+        if (getrandom(&w->id.epoch, sizeof w->id.epoch, 0) != (ssize_t)sizeof w->id.epoch)
+            w->id.epoch = ring_now_mono_ns() ^ ((uint64_t)getpid() << 32);
+    struct timespec ts;
+    clock_gettime(CLOCK_REALTIME, &ts);
+    w->id.start_ns = (uint64_t)ts.tv_sec * 1000000000u + (uint64_t)ts.tv_nsec;
+    w->id.producer_pid = (int32_t)getpid();
+    int rc = ring_shm_create(&w->seg, w->name, &w->id, w->mode);
+    if (rc) {
+        w->seg = (ring_shm_created){.fd = -1, .guard = -1};
+        return rc;
+    }
+    w->hdr = (struct ring_shm_header *)w->seg.base;
+    w->readers = (struct ring_shm_readers *)(w->seg.base + RING_READERS_OFFSET);
+    w->slots = w->seg.base + RING_SLOTS_OFFSET;
+    w->next = 0;
+    w->open = 0;
+    return 0;
+}
+
+/* Lets go of the current segment: off the name (if it is still ours), unmapped, closed. */
+static void writer_drop_segment(ring_writer *w)
+{
+    if (!w->seg.base)
+        return;
+    char path[sizeof RING_SHM_DIR + sizeof RING_SHM_PREFIX + RING_NAME_MAX + 2];
+    /* Unlink while the lock is still held, and only if the name is still ours. */
+    if (ring_shm_path(path, sizeof path, w->name) == 0 &&
+        ring_shm_same_file(w->name, w->seg.dev, w->seg.ino) == 1)
+        unlink(path);
+    ring_guard_remove(w->seg.guard);
+    munmap(w->seg.base, w->seg.size);
+    close(w->seg.fd);
+    w->seg = (ring_shm_created){.fd = -1, .guard = -1};
+}
+
+/* The segment is gone or was truncated under us (ring_guard.c): replace it. */
+static int writer_recover(ring_writer *w)
+{
+    writer_drop_segment(w);
+    int rc = writer_make_segment(w);
+    if (rc == 0)
+        w->recoveries++;
+    return rc;
+}
+
+static int writer_lost(const ring_writer *w)
+{
+    return !w->seg.base || ring_guard_lost(w->seg.guard);
+}
 
 int ring_writer_create(ring_writer **out, const char *name, const ring_writer_opts *opts)
 {
@@ -136,47 +184,40 @@ int ring_writer_create(ring_writer **out, const char *name, const ring_writer_op
     if (o.mode == 0)
         o.mode = 0600;
     if (o.slots < 4 || o.slots > RING_SLOTS_MAX || (o.slots & (o.slots - 1)) ||
-        o.max_payload > RING_PAYLOAD_LIMIT || (o.mode & ~(mode_t)0777))
+        o.max_payload > RING_PAYLOAD_LIMIT || (o.mode & ~(mode_t)RING_MODE_MAX) ||
+        (o.mode & 0600) != 0600)
         return -EINVAL;
 
-    struct ring_shm_ident id = {
+    ring_writer *w = xcalloc(1, sizeof *w);
+    w->id = (struct ring_shm_ident){
         .magic = RING_MAGIC,
         .byte_order = RING_BYTE_ORDER,
         .header_size = sizeof(struct ring_shm_header),
         .slot_header_size = sizeof(struct ring_shm_slot),
         .slots = o.slots,
         .max_payload = o.max_payload,
-        .producer_pid = (int32_t)getpid(),
     };
-    id.slot_stride = (sizeof(struct ring_shm_slot) + o.max_payload + RING_CACHE_LINE - 1) /
-                     RING_CACHE_LINE * RING_CACHE_LINE;
-    id.total_size = RING_SLOTS_OFFSET + (uint64_t)o.slots * id.slot_stride;
-    while (id.epoch == 0)
-        if (getrandom(&id.epoch, sizeof id.epoch, 0) != (ssize_t)sizeof id.epoch)
-            id.epoch = ring_now_mono_ns() ^ ((uint64_t)getpid() << 32);
-    struct timespec ts;
-    clock_gettime(CLOCK_REALTIME, &ts);
-    id.start_ns = (uint64_t)ts.tv_sec * 1000000000u + (uint64_t)ts.tv_nsec;
-
-    ring_writer *w = xcalloc(1, sizeof *w);
-    int rc = ring_shm_create(&w->seg, name, &id, o.mode);
+    w->id.slot_stride = (sizeof(struct ring_shm_slot) + o.max_payload + RING_CACHE_LINE - 1) /
+                        RING_CACHE_LINE * RING_CACHE_LINE;
+    w->id.total_size = RING_SLOTS_OFFSET + (uint64_t)o.slots * w->id.slot_stride;
+    w->mode = o.mode;
+    snprintf(w->name, sizeof w->name, "%s", name);
+    w->mask = o.slots - 1;
+    w->stride = w->id.slot_stride;
+    w->max_payload = o.max_payload;
+    int rc = writer_make_segment(w);
     if (rc) {
         free(w);
         return rc;
     }
-    snprintf(w->name, sizeof w->name, "%s", name);
-    w->hdr = (struct ring_shm_header *)w->seg.base;
-    w->readers = (struct ring_shm_readers *)(w->seg.base + RING_READERS_OFFSET);
-    w->slots = w->seg.base + RING_SLOTS_OFFSET;
-    w->mask = o.slots - 1;
-    w->stride = id.slot_stride;
-    w->max_payload = o.max_payload;
     *out = w;
     return 0;
 }
 
 static struct ring_shm_slot *writer_slot(const ring_writer *w, uint64_t seq)
 {
+    BC_ASSERT(w->seg.base && (size_t)(seq & w->mask) * w->stride + w->stride <=
+                                 w->seg.size - RING_SLOTS_OFFSET);
     return (struct ring_shm_slot *)(w->slots + (size_t)(seq & w->mask) * w->stride);
 }
 
@@ -184,12 +225,26 @@ int ring_writer_begin(ring_writer *w, void **payload, size_t *cap)
 {
     if (!w || !payload)
         return -EINVAL;
+    if (!w->seg.base) { /* a replacement failed before: try again */
+        int rc = writer_recover(w);
+        if (rc)
+            return rc;
+    }
     struct ring_shm_slot *s = writer_slot(w, w->next);
     if (!w->open) {
         /* pairs with the reader's reload of sh_seq after its acquire fence */
         ring_store_relaxed64(&s->sh_seq, 2 * w->next + 1);
         /* pairs with the reader's acquire fence: odd seq visible before any payload byte */
         ring_fence_release();
+        if (writer_lost(w)) { /* truncated since the last frame: a new segment first */
+            int rc = writer_recover(w);
+            if (rc)
+                return rc;
+            s = writer_slot(w, w->next);
+            /* pairs as above, in the new segment */
+            ring_store_relaxed64(&s->sh_seq, 2 * w->next + 1);
+            ring_fence_release(); /* same */
+        }
         w->open = 1;
     }
     *payload = (uint8_t *)s + sizeof *s;
@@ -200,7 +255,7 @@ int ring_writer_begin(ring_writer *w, void **payload, size_t *cap)
 
 int ring_writer_commit(ring_writer *w, size_t len, uint64_t *seq)
 {
-    if (!w || !w->open)
+    if (!w || !w->open || !w->seg.base)
         return -EINVAL;
     if (len > w->max_payload)
         return -EMSGSIZE;
@@ -220,6 +275,10 @@ int ring_writer_commit(ring_writer *w, size_t len, uint64_t *seq)
     if (old & RING_FUTEX_SLEEPER)
         futex_call(&w->readers->sh_futex, FUTEX_WAKE, INT_MAX, NULL);
     w->open = 0;
+    if (writer_lost(w)) { /* truncated while the frame was written: its bytes are gone */
+        int rc = writer_recover(w);
+        return rc ? rc : RING_E_FRAME_LOST;
+    }
     w->next = k + 1;
     if (seq)
         *seq = k;
@@ -232,13 +291,18 @@ int ring_writer_publish(ring_writer *w, const void *data, size_t len, uint64_t *
         return -EINVAL;
     if (len > w->max_payload)
         return -EMSGSIZE;
-    void *p;
-    int rc = ring_writer_begin(w, &p, NULL);
-    if (rc)
-        return rc;
-    if (len)
-        memcpy(p, data, len);
-    return ring_writer_commit(w, len, seq);
+    int rc = RING_E_FRAME_LOST;
+    /* A second try when the segment was truncated under the first (commit replaced it). */
+    for (int attempt = 0; attempt < 2 && rc == RING_E_FRAME_LOST; attempt++) {
+        void *p;
+        rc = ring_writer_begin(w, &p, NULL);
+        if (rc)
+            return rc;
+        if (len)
+            memcpy(p, data, len);
+        rc = ring_writer_commit(w, len, seq);
+    }
+    return rc;
 }
 
 size_t ring_writer_max_payload(const ring_writer *w)
@@ -246,29 +310,39 @@ size_t ring_writer_max_payload(const ring_writer *w)
     return w ? (size_t)w->max_payload : 0;
 }
 
+uint64_t ring_writer_recoveries(const ring_writer *w)
+{
+    return w ? w->recoveries : 0;
+}
+
+uint64_t ring_writer_epoch(const ring_writer *w)
+{
+    return w && w->seg.base ? w->id.epoch : 0;
+}
+
 void ring_writer_heartbeat(ring_writer *w)
 {
-    if (w) /* informational (ring_info_get): atomicity only */
+    if (!w || w->open)
+        return;
+    if (w->seg.base) /* informational (ring_info_get): atomicity only */
         ring_store_relaxed64(&w->hdr->sh_heartbeat_ns, now_coarse_ns());
+    if (writer_lost(w))
+        writer_recover(w); /* on failure the next begin tries again and reports it */
 }
 
 void ring_writer_destroy(ring_writer *w)
 {
     if (!w)
         return;
-    /* pairs with the reader's acquire load of sh_state */
-    ring_store_release32(&w->hdr->sh_state, RING_SHM_CLOSED);
-    /* pairs with the sleeper's load and compare-and-swap of sh_futex, as in commit; the wake
-     * goes out whatever the old value, for sleepers that cannot set the bit */
-    ring_exchange_seqcst32(&w->readers->sh_futex, (uint32_t)(w->next + 1) << 1);
-    futex_call(&w->readers->sh_futex, FUTEX_WAKE, INT_MAX, NULL);
-    /* Unlink while the lock is still held, and only if the name is still ours. */
-    char path[sizeof RING_SHM_DIR + sizeof RING_SHM_PREFIX + RING_NAME_MAX + 2];
-    if (ring_shm_path(path, sizeof path, w->name) == 0 &&
-        ring_shm_same_file(w->name, w->seg.dev, w->seg.ino) == 1)
-        unlink(path);
-    munmap(w->seg.base, w->seg.size);
-    close(w->seg.fd);
+    if (w->seg.base && !writer_lost(w)) {
+        /* pairs with the reader's acquire load of sh_state */
+        ring_store_release32(&w->hdr->sh_state, RING_SHM_CLOSED);
+        /* pairs with the sleeper's load and compare-and-swap of sh_futex, as in commit; the
+         * wake goes out whatever the old value, for sleepers that cannot set the bit */
+        ring_exchange_seqcst32(&w->readers->sh_futex, (uint32_t)(w->next + 1) << 1);
+        futex_call(&w->readers->sh_futex, FUTEX_WAKE, INT_MAX, NULL);
+    }
+    writer_drop_segment(w);
     free(w);
 }
 
@@ -277,10 +351,22 @@ void ring_writer_destroy(ring_writer *w)
 struct ring_reader {
     char name[RING_NAME_MAX + 1];
     ring_segment seg; /* fd < 0: attached to nothing */
+    ring_policy pol;
     ring_state state;
     uint64_t want;    /* lowest sequence number not yet returned from this run */
     uint64_t retries; /* torn or overwritten copies thrown away */
+    uid_t owner;      /* of the segment last found under the name */
+    mode_t mode;
+    int owner_seen;
 };
+
+/* Lets go of a segment that was truncated under the reader (ring_guard.c). */
+static int reader_lost(ring_reader *r)
+{
+    ring_shm_detach(&r->seg);
+    r->state = RING_ABSENT;
+    return RING_E_SHRUNK;
+}
 
 static int reader_attached(const ring_reader *r)
 {
@@ -309,7 +395,8 @@ static void reader_take(ring_reader *r, ring_segment *s)
 }
 
 /* Looks at the name again: attaches, reattaches to a new producer's segment, or refreshes
- * the state of the one held. Returns 0 or -EPROTO (then nothing is held). */
+ * the state of the one held. Returns 0, or -EPROTO or a refusal (-EACCES, -EPERM,
+ * RING_E_OWNER, RING_E_MODE): then nothing is held. */
 static int reader_refresh(ring_reader *r)
 {
     ring_segment s;
@@ -320,12 +407,23 @@ static int reader_refresh(ring_reader *r)
             return 0;
         }
     }
-    int rc = ring_shm_attach(&s, r->name);
+    uid_t uid = (uid_t)-1;
+    mode_t mode = 0;
+    int rc = ring_shm_attach(&s, r->name, &r->pol, &uid, &mode);
+    if (uid == (uid_t)-1 && rc != -ENOENT) /* not opened (-EACCES): ask the directory */
+        ring_name_owner(r->name, &uid, &mode);
+    if (uid != (uid_t)-1) {
+        r->owner = uid;
+        r->mode = mode;
+        r->owner_seen = 1;
+    }
     if (rc == 0) {
         reader_take(r, &s);
         return 0;
     }
-    if (rc == -EPROTO) {
+    if (rc == -EPROTO || rc == -EACCES || rc == -EPERM || rc == RING_E_OWNER ||
+        rc == RING_E_MODE) {
+        /* Refused: whatever was held, the name now holds something we will not read. */
         ring_shm_detach(&r->seg);
         r->state = RING_ABSENT;
         return rc;
@@ -345,6 +443,8 @@ static int reader_copy(ring_reader *r, void *buf, size_t cap, size_t *len, uint6
     const struct ring_shm_header *h = ring_seg_header(&r->seg);
     /* pairs with the release store of sh_head in ring_writer_commit */
     uint64_t head = ring_load_acquire64(&h->sh_head);
+    uint64_t head0 = head;
+    int disagree = 0; /* tries where head stayed put but its slot held another frame */
     for (int t = 0; t < RING_COPY_TRIES; t++) {
         if (head == RING_HEAD_NONE || head < r->want)
             return -EAGAIN;
@@ -382,7 +482,13 @@ static int reader_copy(ring_reader *r, void *buf, size_t cap, size_t *len, uint6
         r->retries++;
         /* pairs with the release store of sh_head in ring_writer_commit */
         head = ring_load_acquire64(&h->sh_head);
+        if (head == head0 && s1 != 2 * head + 2)
+            disagree++;
     }
+    /* The slot of head is never the one being written (n >= 2), so a head that stays put
+     * while its slot holds another frame is not a race: the counter is corrupt. */
+    if (disagree == RING_COPY_TRIES)
+        return -EPROTO;
     return -EAGAIN; /* lapped again and again (or a producer gone mad): wait for the next */
 }
 
@@ -417,32 +523,43 @@ static void reader_sleep(ring_reader *r, int ms)
 }
 
 /* The reader's loop: try, wait a tick, check liveness and the name, until a frame comes or
- * the time is up. With peek set it only waits for a frame, copying nothing (ring_reader_wait). */
+ * the time is up. With peek set it only waits for a frame, copying nothing (ring_reader_wait).
+ * A corrupt segment (-EPROTO) does not end the wait early: it is looked at again every tick
+ * and reported at the deadline, so that callers that loop on this cannot spin. */
 static int reader_loop(ring_reader *r, int peek, void *buf, size_t cap, size_t *len, uint64_t *seq,
                        uint64_t *skipped, int timeout_ms)
 {
     uint64_t start = ring_now_mono_ns();
     uint64_t deadline = timeout_ms < 0 ? UINT64_MAX : start + (uint64_t)timeout_ms * 1000000u;
     for (;;) {
+        int bad = 0; /* -EPROTO this turn */
         if (!reader_attached(r)) {
             int rc = reader_refresh(r);
-            if (rc)
+            if (rc == -EPROTO)
+                bad = rc;
+            else if (rc)
                 return rc;
         }
         if (reader_attached(r)) {
-            if (peek && reader_peek(r))
-                return 0;
-            if (!peek) {
-                int rc = reader_copy(r, buf, cap, len, seq, skipped);
-                if (rc != -EAGAIN)
-                    return rc;
-            }
+            int rc = -EAGAIN;
+            if (peek)
+                rc = reader_peek(r) ? 0 : -EAGAIN;
+            else
+                rc = reader_copy(r, buf, cap, len, seq, skipped);
+            if (ring_shm_lost(&r->seg))
+                return reader_lost(r); /* the copy may hold the guard's zeros: dropped */
+            if (rc == -EPROTO)
+                bad = rc;
+            else if (rc != -EAGAIN)
+                return rc;
             /* pairs with the release store of sh_state in ring_writer_destroy */
             if (ring_load_acquire32(&ring_seg_header(&r->seg)->sh_state) == RING_SHM_CLOSED)
                 r->state = RING_CLOSED;
         }
         uint64_t now = ring_now_mono_ns();
         if (now >= deadline) {
+            if (bad)
+                return bad;
             /* Out of time: make the state current before saying why nothing came. */
             int rc = reader_refresh(r);
             return rc ? rc : -EAGAIN;
@@ -450,24 +567,32 @@ static int reader_loop(ring_reader *r, int peek, void *buf, size_t cap, size_t *
         uint64_t left_ms = (deadline - now + 999999u) / 1000000u;
         int ms = left_ms < RING_TICK_MS ? (int)left_ms : RING_TICK_MS;
         uint64_t before = now;
-        if (reader_attached(r) && r->state == RING_LIVE) {
+        if (!bad && reader_attached(r) && r->state == RING_LIVE) {
             reader_sleep(r, ms);
         } else {
-            /* Nobody will wake us: a dead, closed or absent producer. Look again soon. */
+            /* Nobody will wake us: a dead, closed, absent or corrupt producer. Look again
+             * soon. */
             struct timespec ts = {ms / 1000, (long)(ms % 1000) * 1000000L};
             nanosleep(&ts, NULL);
         }
+        if (reader_attached(r) && ring_shm_lost(&r->seg))
+            return reader_lost(r);
         /* A sleep that ran its course is the cue to check liveness and the name. */
         if (reader_attached(r) &&
             (ring_now_mono_ns() - before >= (uint64_t)ms * 1000000u || r->state != RING_LIVE)) {
             int rc = reader_refresh(r);
-            if (rc)
+            if (rc && rc != -EPROTO)
                 return rc;
         }
     }
 }
 
 int ring_reader_open(ring_reader **out, const char *name)
+{
+    return ring_reader_open_opts(out, name, NULL);
+}
+
+int ring_reader_open_opts(ring_reader **out, const char *name, const ring_reader_opts *opts)
 {
     if (!out)
         return -EINVAL;
@@ -476,9 +601,10 @@ int ring_reader_open(ring_reader **out, const char *name)
         return -EINVAL;
     ring_reader *r = xcalloc(1, sizeof *r);
     snprintf(r->name, sizeof r->name, "%s", name);
-    r->seg.fd = -1;
+    r->seg = (ring_segment){.fd = -1, .guard = -1, .guard_rw = -1};
+    r->pol.allow_owner = opts && opts->allow_owner;
     r->state = RING_ABSENT;
-    reader_refresh(r); /* a bad segment now is reported by ring_reader_next */
+    reader_refresh(r); /* a bad or refused segment now is reported by ring_reader_next */
     *out = r;
     return 0;
 }
@@ -524,6 +650,29 @@ size_t ring_reader_max_payload(const ring_reader *r)
 uint64_t ring_reader_retries(const ring_reader *r)
 {
     return r ? r->retries : 0;
+}
+
+int ring_reader_owner(const ring_reader *r, uid_t *uid, mode_t *mode)
+{
+    if (!r || !r->owner_seen)
+        return -ENOENT;
+    if (uid)
+        *uid = r->owner;
+    if (mode)
+        *mode = r->mode;
+    return 0;
+}
+
+uint64_t ring_reader_heartbeat_age(const ring_reader *r)
+{
+    if (!r || !reader_attached(r))
+        return 0;
+    /* informational: atomicity only, as the producer stores it */
+    uint64_t hb = ring_load_relaxed64(&ring_seg_header(&r->seg)->sh_heartbeat_ns);
+    uint64_t now = ring_now_mono_ns();
+    if (ring_shm_lost(&r->seg))
+        return 0;
+    return now > hb ? now - hb : 0;
 }
 
 void ring_reader_destroy(ring_reader *r)

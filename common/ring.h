@@ -7,16 +7,18 @@
  *
  * Payloads are opaque bytes to the ring; blobcast puts frame wire forms in them (frame.h).
  *
- * Errors: functions return 0 or a negative errno (-EINVAL bad name or argument, -EEXIST a
- * live producer already holds the name, -ENOENT no segment, -EPROTO a segment whose header
- * fails validation, -EMSGSIZE payload larger than the slots, -ENOBUFS reader buffer too
- * small). ring_strerror() turns any of them into text. Nothing here prints or exits.
+ * Errors: functions return 0 or a negative code from RING_ERRORS below. The ring's own
+ * conditions that have a fitting errno keep it (-EPROTO for a segment that fails
+ * validation, and so on); those that have none get codes of their own (-3001...); any other
+ * negative value is a system error, -errno (-EACCES: the segment's mode denies us).
+ * ring_strerror() turns any of them into text. Nothing here prints or exits.
  *
  * Threads: a ring_writer or ring_reader is used by one thread at a time.
  */
 #ifndef BLOBCAST_RING_H
 #define BLOBCAST_RING_H
 
+#include <errno.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <sys/types.h>
@@ -24,6 +26,30 @@
 #define RING_ABI_MAJOR 1
 #define RING_ABI_MINOR 0
 #define RING_NAME_MAX 64
+
+/* The ring's error table: X(name, value, message). */
+#define RING_ERRORS(X)                                                                             \
+    X(RING_OK, 0, "ok")                                                                            \
+    X(RING_E_INVAL, -EINVAL, "invalid ring name or argument")                                      \
+    X(RING_E_EXIST, -EEXIST, "a live producer already holds this ring name")                       \
+    X(RING_E_NOENT, -ENOENT, "no such ring segment")                                               \
+    X(RING_E_CORRUPT, -EPROTO, "ring segment fails validation (corrupt or foreign)")               \
+    X(RING_E_MSGSIZE, -EMSGSIZE, "payload larger than the ring's slots")                           \
+    X(RING_E_NOBUFS, -ENOBUFS, "reader buffer too small for the frame")                            \
+    X(RING_E_AGAIN, -EAGAIN, "no new frame yet")                                                   \
+    X(RING_E_OWNER, -3001, "ring segment is owned by another user")                                \
+    X(RING_E_MODE, -3002, "ring segment may be written by other users (mode too wide)")            \
+    X(RING_E_SHRUNK, -3003, "ring segment was truncated (shrunk) by another process")              \
+    X(RING_E_FRAME_LOST, -3004, "ring segment was truncated during this frame; it was dropped")
+
+#define RING_ERROR_ENUM(name, value, msg) name = value,
+enum ring_error { RING_ERRORS(RING_ERROR_ENUM) };
+#undef RING_ERROR_ENUM
+
+/* The widest mode a producer may give a segment and a reader accepts by default: owner and
+ * group read and write, others at most read. Anyone who may write a segment can forge its
+ * frames (or shrink it), so writing by the world is never allowed. */
+#define RING_MODE_MAX 0664
 
 typedef struct ring_writer ring_writer;
 typedef struct ring_reader ring_reader;
@@ -35,7 +61,7 @@ const char *ring_strerror(int err);
 typedef struct ring_writer_opts {
     uint32_t slots;     /* power of two >= 4; 0 = default (8) */
     size_t max_payload; /* bytes per slot; 0 = default (enough for 100 k nodes with attr) */
-    mode_t mode;        /* 0 = 0600 */
+    mode_t mode;        /* 0 = 0600; must include 0600 and stay within RING_MODE_MAX */
 } ring_writer_opts;
 
 /* Creates the segment for name and becomes its producer. The segment is built under a
@@ -43,7 +69,14 @@ typedef struct ring_writer_opts {
  * applied with fchmod (the umask does not narrow it). Producer liveness is an OFD lock on
  * the segment's open file: a child forked without exec shares it and keeps the ring LIVE
  * until it exits too. A segment left by a dead producer
- * is replaced (readers notice the new epoch and reattach); a live producer's is -EEXIST. */
+ * is replaced (readers notice the new epoch and reattach); a live producer's is -EEXIST. A
+ * dead segment this user may not replace is -EACCES or -EPERM (ring_name_owner says whose).
+ *
+ * Shrinking: if another process truncates the segment, the producer does not die (SIGBUS is
+ * caught, ring_guard.c); the next begin, publish or heartbeat puts a new segment with a new
+ * epoch in its place (readers reattach) and ring_writer_recoveries() counts it. A frame
+ * being written into the shrunk segment through begin/commit is lost: commit returns
+ * RING_E_FRAME_LOST; publish writes it again into the new segment and returns 0. */
 int ring_writer_create(ring_writer **out, const char *name, const ring_writer_opts *opts);
 /* Publishes len bytes as the next frame; returns 0 and stores its sequence number (from 0). */
 int ring_writer_publish(ring_writer *w, const void *data, size_t len, uint64_t *seq);
@@ -52,6 +85,13 @@ int ring_writer_publish(ring_writer *w, const void *data, size_t len, uint64_t *
 int ring_writer_begin(ring_writer *w, void **payload, size_t *cap);
 int ring_writer_commit(ring_writer *w, size_t len, uint64_t *seq);
 size_t ring_writer_max_payload(const ring_writer *w);
+/* How many times the segment was found truncated and replaced (see above). */
+uint64_t ring_writer_recoveries(const ring_writer *w);
+/* The epoch of the writer's current segment. */
+uint64_t ring_writer_epoch(const ring_writer *w);
+/* Owner and mode of whatever file holds the ring name now: 0, or -ENOENT / -EINVAL. For
+ * messages ("a dead segment owned by uid N holds the name"). */
+int ring_name_owner(const char *name, uid_t *uid, mode_t *mode);
 /* Refreshes the heartbeat ring_info_get reports, for a producer with nothing to publish for a
  * while (every publish beats too). Liveness does not depend on it. NULL is a no-op. */
 void ring_writer_heartbeat(ring_writer *w);
@@ -79,9 +119,18 @@ typedef enum ring_state {
     RING_CLOSED = 3, /* the producer closed the ring cleanly */
 } ring_state;
 
+/* Which segments a reader trusts. By default only one owned by this process's effective uid
+ * or by root, with a mode within RING_MODE_MAX: otherwise another user could take the name
+ * first, or write into the segment, and serve forged frames. */
+typedef struct ring_reader_opts {
+    int allow_owner; /* 1: accept any owner and any mode (--allow-owner) */
+} ring_reader_opts;
+
 /* Opens a reader on name. Succeeds whether or not a producer exists yet; the reader attaches
- * when one appears and reattaches by itself when a new producer takes the name. */
+ * when one appears and reattaches by itself when a new producer takes the name. opts NULL
+ * means the defaults. */
 int ring_reader_open(ring_reader **out, const char *name);
+int ring_reader_open_opts(ring_reader **out, const char *name, const ring_reader_opts *opts);
 /* Waits up to timeout_ms (0 = poll, < 0 = forever) for a frame newer than the last one this
  * reader returned, copies it into buf and returns 0 with its length and sequence number.
  * If the reader fell behind, it returns the newest frame and *skipped says how many it
@@ -99,6 +148,14 @@ int ring_reader_open(ring_reader **out, const char *name);
  * the producer is LIVE, DEAD, CLOSED or ABSENT); -ENOBUFS buf too small (*len = needed; the
  * frame is not consumed); -EPROTO the segment header (reader detached, state ABSENT) or the
  * newest frame's length (reader stays attached) is corrupt; -EINVAL bad arguments.
+ * Refusals, returned at once (the reader holds nothing; the name is looked at again on the
+ * next call): -EACCES (the segment's mode denies this user), RING_E_OWNER and RING_E_MODE
+ * (ring_reader_opts; ring_reader_owner says who and what mode). RING_E_SHRUNK: the segment
+ * held was truncated by someone; the copy was thrown away, the reader let go of it and
+ * reattaches on the next call.
+ * A segment that fails validation is not a reason to spin: the reader keeps looking at the
+ * name in 50 ms ticks until timeout_ms has passed and then returns -EPROTO (at once with
+ * timeout 0). A head counter that disagrees with its slot counts as corrupt (-EPROTO).
  * Waiting sleeps on a futex in ticks of at most 50 ms and checks liveness between ticks;
  * a reader that can only read the segment (its mode denies writing) sleeps 5 ms ticks. */
 int ring_reader_next(ring_reader *r, void *buf, size_t cap, size_t *len, uint64_t *seq,
@@ -118,6 +175,14 @@ size_t ring_reader_max_payload(const ring_reader *r);
 /* How many copies this reader threw away because the producer overwrote the slot while it
  * copied (or had just done so): the seqlock at work. For tests and statistics. */
 uint64_t ring_reader_retries(const ring_reader *r);
+/* Owner and mode of the segment last found under the name (held or refused): 0, or -ENOENT
+ * when none was seen yet. */
+int ring_reader_owner(const ring_reader *r, uid_t *uid, mode_t *mode);
+/* Nanoseconds since the producer of the held segment last published or beat (0 when none
+ * is held). A LIVE producer whose heartbeat is older than RING_STALL_NS is stalled (stopped
+ * by SIGSTOP, or hung): its lock is held but nothing comes. */
+uint64_t ring_reader_heartbeat_age(const ring_reader *r);
+#define RING_STALL_NS 2000000000ull
 void ring_reader_destroy(ring_reader *r);
 
 /* A snapshot of a ring for `blobcast-ring info` and `ls`. */
@@ -134,9 +199,14 @@ typedef struct ring_info {
     size_t max_payload;
     size_t last_frame_size;
     size_t segment_size;
+    uid_t owner_uid; /* of the segment file */
+    mode_t mode;     /* its permission bits */
 } ring_info;
 
+/* Fills *out for the segment under name. RING_E_OWNER / RING_E_MODE under the default policy
+ * (opts NULL) as for readers; then only out->name, owner_uid and mode are filled. */
 int ring_info_get(const char *name, ring_info *out);
+int ring_info_get_opts(const char *name, ring_info *out, const ring_reader_opts *opts);
 /* Calls fn for every ring segment present (by name); stops early when fn returns non-zero. */
 int ring_list(int (*fn)(const char *name, void *ctx), void *ctx);
 

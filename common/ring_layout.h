@@ -112,16 +112,27 @@ typedef struct ring_segment {
     ring_geom g;
     dev_t dev;
     ino_t ino;
+    int guard, guard_rw; /* ring_guard slots of base and readers, -1 when none */
 } ring_segment;
+
+/* Which segments a reader accepts (ring.h: ring_reader_opts). st_uid and st_mode of the
+ * segment are checked right after fstat, before anything is mapped. */
+typedef struct ring_policy {
+    int allow_owner; /* accept any owner and any mode */
+} ring_policy;
 
 /* Writes RING_SHM_DIR "/" RING_SHM_PREFIX name into buf. -EINVAL for a bad name. */
 int ring_shm_path(char *buf, size_t cap, const char *name);
 /* Checks a copied ident against the ABI word and the file size; fills g. -EPROTO if bad. */
 int ring_shm_validate(const struct ring_shm_ident *id, uint32_t abi, uint64_t file_size,
                       ring_geom *g);
-/* Opens, maps and validates the segment that name points to now. -ENOENT, -EPROTO, ... */
-int ring_shm_attach(ring_segment *s, const char *name);
+/* Opens, maps and validates the segment that name points to now. -ENOENT, -EPROTO, -EACCES,
+ * RING_E_OWNER, RING_E_MODE (the segment's uid and mode are then in *uid, *mode) ... */
+int ring_shm_attach(ring_segment *s, const char *name, const ring_policy *pol, uid_t *uid,
+                    mode_t *mode);
 void ring_shm_detach(ring_segment *s);
+/* 1 when a page of the segment's mappings faulted (it was truncated): see ring_guard.c. */
+int ring_shm_lost(const ring_segment *s);
 /* 1 when some process holds the producer lock on fd, 0 when none does, or -errno. */
 int ring_shm_lock_held(int fd);
 /* 1 when name still names the file (dev, ino), 0 when it names another or none, -errno. */
@@ -134,6 +145,7 @@ typedef struct ring_shm_created {
     size_t size;
     dev_t dev;
     ino_t ino;
+    int guard; /* ring_guard slot of base */
 } ring_shm_created;
 int ring_shm_create(ring_shm_created *c, const char *name, const struct ring_shm_ident *id,
                     mode_t mode);
@@ -150,5 +162,13 @@ static inline const struct ring_shm_slot *ring_seg_slot(const ring_segment *s, u
 }
 
 uint64_t ring_now_mono_ns(void);
+
+/* ring_guard.c: SIGBUS from a segment shrunk under its mappings becomes a flag. add
+ * registers [p, p + len) and returns its slot (or -ENOSPC: then a fault there kills, as
+ * before); lost says whether a fault hit the range since it was added (the faulting pages
+ * now read as zeros); remove before munmap. */
+int ring_guard_add(const void *p, size_t len);
+int ring_guard_lost(int slot);
+void ring_guard_remove(int slot);
 
 #endif

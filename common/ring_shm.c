@@ -24,9 +24,10 @@
  * segment over the name while holding the old lock. A contender that finds the lock taken
  * answers -EEXIST: someone live holds, or is about to hold, the name.
  *
- * Readers never trust the segment: the ident block is copied out after an acquire load of
- * the ABI word and validated against the file size from fstat; everything after that uses
- * the copy. Readers map the segment read-only; only page 1 (the futex word) is mapped
+ * Readers never trust the segment: first its owner and mode are checked (another user's
+ * segment, or one others may write, could carry forged frames), then the header is copied
+ * out with pread and validated against the file size from fstat; everything after that
+ * uses the copy. Readers map the segment read-only; only page 1 (the futex word) is mapped
  * writable, and only when the reader may open the file read-write.
  */
 #include "ring_layout.h"
@@ -125,19 +126,34 @@ int ring_shm_validate(const struct ring_shm_ident *id, uint32_t abi, uint64_t fi
 
 void ring_shm_detach(ring_segment *s)
 {
+    ring_guard_remove(s->guard_rw);
+    ring_guard_remove(s->guard);
     if (s->readers)
         munmap(s->readers, RING_PAGE);
     if (s->base)
         munmap((void *)s->base, s->map_size);
     if (s->fd >= 0)
         close(s->fd);
-    *s = (ring_segment){.fd = -1};
+    *s = (ring_segment){.fd = -1, .guard = -1, .guard_rw = -1};
 }
 
-int ring_shm_attach(ring_segment *s, const char *name)
+/* The owner and mode test of ring_policy: 0, RING_E_OWNER or RING_E_MODE. */
+static int policy_check(const ring_policy *pol, const struct stat *st)
+{
+    if (pol && pol->allow_owner)
+        return 0;
+    if (st->st_uid != geteuid() && st->st_uid != 0)
+        return RING_E_OWNER;
+    if ((st->st_mode & 07777) & ~(mode_t)RING_MODE_MAX)
+        return RING_E_MODE;
+    return 0;
+}
+
+int ring_shm_attach(ring_segment *s, const char *name, const ring_policy *pol, uid_t *uid,
+                    mode_t *mode)
 {
     char nm[RING_NAME_MAX + 16];
-    *s = (ring_segment){.fd = -1};
+    *s = (ring_segment){.fd = -1, .guard = -1, .guard_rw = -1};
     int rc = shm_name(nm, sizeof nm, name);
     if (rc)
         return rc;
@@ -155,6 +171,14 @@ int ring_shm_attach(ring_segment *s, const char *name)
         rc = -errno;
         goto fail;
     }
+    if (uid)
+        *uid = st.st_uid;
+    if (mode)
+        *mode = st.st_mode & 07777;
+    /* Whose it is decides before anything is mapped or read. */
+    rc = policy_check(pol, &st);
+    if (rc)
+        goto fail;
     if (!S_ISREG(st.st_mode) || st.st_size < (off_t)RING_SLOTS_OFFSET) {
         rc = -EPROTO;
         goto fail;
@@ -162,19 +186,18 @@ int ring_shm_attach(ring_segment *s, const char *name)
     s->dev = st.st_dev;
     s->ino = st.st_ino;
 
-    /* The header page alone first: the geometry says how much more to map. */
-    void *hp = mmap(NULL, RING_PAGE, PROT_READ, MAP_SHARED, fd, 0);
-    if (hp == MAP_FAILED) {
-        rc = -errno;
+    /* The header by pread, not through a mapping: a file shrunk since fstat gives a short
+     * read here, not SIGBUS. No ordering is needed: a segment is put under its name only
+     * once complete (ring_shm_create), so the ABI word and the ident are final. */
+    struct ring_shm_header h;
+    ssize_t got = pread(fd, &h, sizeof h, 0);
+    if (got != (ssize_t)sizeof h) {
+        rc = got < 0 ? -errno : -EPROTO;
         goto fail;
     }
-    const struct ring_shm_header *h = hp;
-    /* pairs with the producer's release store of sh_abi after it wrote the ident */
-    uint32_t abi = ring_load_acquire32(&h->sh_abi);
-    struct ring_shm_ident id;
-    memcpy(&id, &h->id, sizeof id);
-    munmap(hp, RING_PAGE);
-    rc = ring_shm_validate(&id, abi, (uint64_t)st.st_size, &s->g);
+    uint32_t abi;
+    memcpy(&abi, &h.sh_abi, sizeof abi);
+    rc = ring_shm_validate(&h.id, abi, (uint64_t)st.st_size, &s->g);
     if (rc)
         goto fail;
 
@@ -186,17 +209,41 @@ int ring_shm_attach(ring_segment *s, const char *name)
     }
     s->base = base;
     s->map_size = (size_t)s->g.total_size;
+    s->guard = ring_guard_add(s->base, s->map_size);
     s->readers_ro = (const struct ring_shm_readers *)(s->base + RING_READERS_OFFSET);
     if (writable && sysconf(_SC_PAGESIZE) == RING_PAGE) {
         void *rp =
             mmap(NULL, RING_PAGE, PROT_READ | PROT_WRITE, MAP_SHARED, fd, RING_READERS_OFFSET);
-        if (rp != MAP_FAILED)
+        if (rp != MAP_FAILED) {
             s->readers = rp;
+            s->guard_rw = ring_guard_add(rp, RING_PAGE);
+        }
     }
     return 0;
 fail:
     ring_shm_detach(s);
     return rc;
+}
+
+int ring_shm_lost(const ring_segment *s)
+{
+    return ring_guard_lost(s->guard) || ring_guard_lost(s->guard_rw);
+}
+
+int ring_name_owner(const char *name, uid_t *uid, mode_t *mode)
+{
+    char path[sizeof RING_SHM_DIR + sizeof RING_SHM_PREFIX + RING_NAME_MAX + 2];
+    int rc = ring_shm_path(path, sizeof path, name);
+    if (rc)
+        return rc;
+    struct stat st;
+    if (lstat(path, &st) < 0)
+        return -errno;
+    if (uid)
+        *uid = st.st_uid;
+    if (mode)
+        *mode = st.st_mode & 07777;
+    return 0;
 }
 
 static int lock_ofd(int fd, int cmd, struct flock *fl)
@@ -344,8 +391,12 @@ int ring_shm_create(ring_shm_created *c, const char *name, const struct ring_shm
     if (rc)
         goto fail;
     unlink(tmp_path); /* after link(2) the private name is just an extra one */
-    *c = (ring_shm_created){
-        .fd = fd, .base = base, .size = (size_t)id->total_size, .dev = st.st_dev, .ino = st.st_ino};
+    *c = (ring_shm_created){.fd = fd,
+                            .base = base,
+                            .size = (size_t)id->total_size,
+                            .dev = st.st_dev,
+                            .ino = st.st_ino,
+                            .guard = ring_guard_add(base, (size_t)id->total_size)};
     return 0;
 fail:
     if (base != MAP_FAILED)
@@ -376,14 +427,26 @@ int ring_list(int (*fn)(const char *name, void *ctx), void *ctx)
 
 int ring_info_get(const char *name, ring_info *out)
 {
+    return ring_info_get_opts(name, out, NULL);
+}
+
+int ring_info_get_opts(const char *name, ring_info *out, const ring_reader_opts *opts)
+{
     if (!out || !ring_name_valid(name))
         return -EINVAL;
     ring_segment s;
-    int rc = ring_shm_attach(&s, name);
+    ring_policy pol = {.allow_owner = opts && opts->allow_owner};
+    uid_t uid = 0;
+    mode_t mode = 0;
+    int rc = ring_shm_attach(&s, name, &pol, &uid, &mode);
+    if (rc == RING_E_OWNER || rc == RING_E_MODE) {
+        *out = (ring_info){.owner_uid = uid, .mode = mode};
+        snprintf(out->name, sizeof out->name, "%s", name);
+    }
     if (rc)
         return rc;
     const struct ring_shm_header *h = ring_seg_header(&s);
-    ring_info in = {0};
+    ring_info in = {.owner_uid = uid, .mode = mode};
     snprintf(in.name, sizeof in.name, "%s", name);
     /* pairs with the release store of sh_state in ring_writer_destroy */
     if (ring_load_acquire32(&h->sh_state) == RING_SHM_CLOSED)
@@ -417,6 +480,8 @@ int ring_info_get(const char *name, ring_info *out)
                 in.last_frame_size = (size_t)len;
         }
     }
+    if (rc == 0 && ring_shm_lost(&s))
+        rc = RING_E_SHRUNK; /* what was read may be zeros from the guard's pages */
     ring_shm_detach(&s);
     if (rc == 0)
         *out = in;

@@ -165,12 +165,13 @@ static void frame_fields(ring_writer *w)
     CHECK(rc == 0 && len == 1000 && !tp_check(buf, len, seq), "repaired length reads: %d", rc);
 
     /* A head that points at a slot holding another frame, or far away: nothing to read, no
-     * crash, and the reader gives up after its bounded retries. */
+     * crash; the reader gives up after its bounded retries and calls the counter corrupt (a
+     * head whose slot holds another frame cannot be a race), so callers back off. */
     uint64_t heads[] = {head + 12345, UINT64_MAX - 1, head + 4};
     for (size_t i = 0; i < sizeof heads / sizeof *heads; i++) {
         ring_store_relaxed64(&hdr()->sh_head, heads[i]);
         rc = ring_reader_next(r, buf, sizeof buf, &len, &seq, &skipped, 0);
-        CHECK(rc == -EAGAIN, "head %llu with no such frame: expected -EAGAIN, got %d",
+        CHECK(rc == -EPROTO, "head %llu with no such frame: expected -EPROTO, got %d",
               (unsigned long long)heads[i], rc);
     }
     /* A slot that claims the frame head is but holds garbage of the claimed length: the ring
