@@ -57,30 +57,17 @@ static const unsigned char dump_ix_magic[8] = {'B', 'C', 'D', 'U', 'M', 'P', 'I'
 
 const char *dump_strerror(int err)
 {
+#define DUMP_ERROR_CASE(name, value, msg)                                                          \
+    case name:                                                                                     \
+        return msg;
     switch (err) {
-    case 0:
-        return "ok";
-    case DUMP_E_IO:
-        return "dump read or write failed";
-    case DUMP_E_MAGIC:
-        return "not a blobcast dump (bad magic)";
-    case DUMP_E_VERSION:
-        return "unsupported dump version";
-    case DUMP_E_CORRUPT:
-        return "corrupt dump record";
-    case DUMP_E_TRUNC:
-        return "dump truncated inside a record";
-    case DUMP_E_RANGE:
-        return "frame index out of range";
-    case DUMP_E_FRAME:
-        return "frame record fails frame validation";
-    case -EINVAL:
-        return "invalid argument";
+        DUMP_ERRORS(DUMP_ERROR_CASE)
     default:
         if (err <= -1000)
             return frame_strerror(err);
         return err < 0 ? strerror(-err) : "unknown dump error";
     }
+#undef DUMP_ERROR_CASE
 }
 
 static uint32_t dump_crc(uint8_t type, uint64_t len, const void *payload)
@@ -228,12 +215,25 @@ static void dump_meta_unpack(dump_meta *m, const unsigned char *b)
 
 int dump_writer_open(dump_writer **out, const char *path, const dump_meta *meta)
 {
+    return dump_writer_open_mode(out, path, meta, 0600);
+}
+
+int dump_writer_open_mode(dump_writer **out, const char *path, const dump_meta *meta, mode_t mode)
+{
     *out = NULL;
-    if (!path || !meta)
+    if (!path || !meta || (mode & ~(mode_t)0664) || (mode & 0600) != 0600)
         return -EINVAL;
-    int fd = open(path, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    int fd = open(path, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
     if (fd < 0)
         return -errno;
+    /* fchmod, not the open mode: an existing file keeps its old bits otherwise, and the umask
+     * must not narrow an explicit mode. A file of another owner we may write keeps its own. */
+    struct stat st;
+    if (fstat(fd, &st) == 0 && st.st_uid == geteuid() && fchmod(fd, mode) < 0) {
+        int e = -errno;
+        close(fd);
+        return e;
+    }
     dump_writer *w = xcalloc(1, sizeof *w);
     w->fd = fd;
     unsigned char magic[DUMP_MAGIC_SIZE];
@@ -344,6 +344,7 @@ struct dump_reader {
     unsigned char *buf; /* payload buffer for file reads */
     size_t buf_cap;
     char open_msg[256]; /* damage found while opening */
+    char note[256];     /* dump_reader_note() */
     char err[256];      /* what dump_reader_error() returns */
 };
 
@@ -590,6 +591,11 @@ static int dump_reader_init(dump_reader *r)
     if (!r->indexed)
         dump_scan(r, first);
     memcpy(r->err, r->open_msg, sizeof r->err);
+    /* No valid index: its writer never closed it, or it was cut (perhaps exactly between
+     * two records, which a scan alone cannot tell from a complete dump). */
+    if (!r->indexed)
+        dump_msg(r->note, "not closed cleanly; %llu frames recovered",
+                 (unsigned long long)r->count);
     return 0;
 }
 
@@ -728,6 +734,11 @@ int dump_reader_frame_size(const dump_reader *r, uint64_t k, size_t *len)
 uint64_t dump_reader_frame_offset(const dump_reader *r, uint64_t k)
 {
     return k < r->count ? r->ix[k].offset : 0;
+}
+
+const char *dump_reader_note(const dump_reader *r)
+{
+    return r->note;
 }
 
 const char *dump_reader_error(const dump_reader *r)

@@ -20,8 +20,10 @@
 
 #include "frame.h"
 
+#include <errno.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <sys/types.h>
 
 #define DUMP_VERSION 1
 
@@ -42,20 +44,30 @@ typedef struct dump_meta {
     char params[1024];      /* free-form "key=value" lines: physics, publish rate, seed */
 } dump_meta;
 
-enum dump_error {
-    DUMP_E_IO = -2001,      /* read or write failed (errno kept in the message) */
-    DUMP_E_MAGIC = -2002,   /* not a blobcast dump */
-    DUMP_E_VERSION = -2003, /* another dump version */
-    DUMP_E_CORRUPT = -2004, /* a record with a bad CRC, type or length */
-    DUMP_E_TRUNC = -2005,   /* the file ends inside a record */
-    DUMP_E_RANGE = -2006,   /* frame index out of range */
-    DUMP_E_FRAME = -2007,   /* a frame record whose payload fails frame validation */
-};
+/* The dump's error table: X(name, value, message). Codes below -2000 are the dump's own;
+ * FRAME_E_* (-1001...) pass through from frame.h, anything else negative is -errno. */
+#define DUMP_ERRORS(X)                                                                             \
+    X(DUMP_OK, 0, "ok")                                                                            \
+    X(DUMP_E_IO, -2001, "dump read or write failed")                                               \
+    X(DUMP_E_MAGIC, -2002, "not a blobcast dump (bad magic)")                                      \
+    X(DUMP_E_VERSION, -2003, "unsupported dump version")                                           \
+    X(DUMP_E_CORRUPT, -2004, "corrupt dump record")                                                \
+    X(DUMP_E_TRUNC, -2005, "dump truncated inside a record")                                       \
+    X(DUMP_E_RANGE, -2006, "frame index out of range")                                             \
+    X(DUMP_E_FRAME, -2007, "frame record fails frame validation")                                  \
+    X(DUMP_E_INVAL, -EINVAL, "invalid argument")
+
+#define DUMP_ERROR_ENUM(name, value, msg) name = value,
+enum dump_error { DUMP_ERRORS(DUMP_ERROR_ENUM) };
+#undef DUMP_ERROR_ENUM
 
 typedef struct dump_writer dump_writer;
 
-/* Creates (truncates) path and writes the magic and the header record. */
+/* Creates (truncates) path and writes the magic and the header record. The file is private
+ * (0600) unless dump_writer_open_mode names other bits (applied with fchmod, so the umask does
+ * not narrow them; within 0664, as for rings). */
 int dump_writer_open(dump_writer **out, const char *path, const dump_meta *meta);
+int dump_writer_open_mode(dump_writer **out, const char *path, const dump_meta *meta, mode_t mode);
 /* Appends one frame record (len bytes of frame wire form) and flushes it to the OS, so a
  * crash of this process loses nothing already appended. The frame is validated first
  * (DUMP_E_FRAME when it fails); seq and time must be the frame's own header values (-EINVAL
@@ -93,6 +105,10 @@ uint64_t dump_reader_frame_offset(const dump_reader *r, uint64_t k);
 /* A message about damage found while opening ("" when none), or about the last failed call;
  * it names the byte offset. Valid until the next call on r. */
 const char *dump_reader_error(const dump_reader *r);
+/* Not damage, but worth a line: "not closed cleanly; N frames recovered" when the dump has no
+ * valid index (its writer died, or it was cut, possibly exactly on a record boundary), ""
+ * for a dump closed cleanly. */
+const char *dump_reader_note(const dump_reader *r);
 void dump_reader_destroy(dump_reader *r);
 
 const char *dump_strerror(int err);

@@ -101,7 +101,7 @@ const char *ring_strerror(int err)
 
 struct ring_writer {
     char name[RING_NAME_MAX + 1];
-    ring_shm_created seg; /* seg.base NULL: lost and not yet replaced */
+    ring_shm_created seg;     /* seg.base NULL: lost and not yet replaced */
     struct ring_shm_ident id; /* geometry of every segment this writer makes */
     mode_t mode;
     struct ring_shm_header *hdr;
@@ -216,8 +216,8 @@ int ring_writer_create(ring_writer **out, const char *name, const ring_writer_op
 
 static struct ring_shm_slot *writer_slot(const ring_writer *w, uint64_t seq)
 {
-    BC_ASSERT(w->seg.base && (size_t)(seq & w->mask) * w->stride + w->stride <=
-                                 w->seg.size - RING_SLOTS_OFFSET);
+    BC_ASSERT(w->seg.base &&
+              (size_t)(seq & w->mask) * w->stride + w->stride <= w->seg.size - RING_SLOTS_OFFSET);
     return (struct ring_shm_slot *)(w->slots + (size_t)(seq & w->mask) * w->stride);
 }
 
@@ -421,8 +421,7 @@ static int reader_refresh(ring_reader *r)
         reader_take(r, &s);
         return 0;
     }
-    if (rc == -EPROTO || rc == -EACCES || rc == -EPERM || rc == RING_E_OWNER ||
-        rc == RING_E_MODE) {
+    if (rc == -EPROTO || rc == -EACCES || rc == -EPERM || rc == RING_E_OWNER || rc == RING_E_MODE) {
         /* Refused: whatever was held, the name now holds something we will not read. */
         ring_shm_detach(&r->seg);
         r->state = RING_ABSENT;
@@ -640,6 +639,11 @@ ring_state ring_reader_poll(ring_reader *r)
 uint64_t ring_reader_epoch(const ring_reader *r)
 {
     return r && reader_attached(r) ? r->seg.g.epoch : 0;
+}
+
+int32_t ring_reader_producer_pid(const ring_reader *r)
+{
+    return r && reader_attached(r) ? r->seg.g.pid : 0;
 }
 
 size_t ring_reader_max_payload(const ring_reader *r)

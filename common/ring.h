@@ -170,6 +170,8 @@ ring_state ring_reader_state(const ring_reader *r);
 ring_state ring_reader_poll(ring_reader *r);
 /* The epoch of the producer run the reader is attached to (0 if none). */
 uint64_t ring_reader_epoch(const ring_reader *r);
+/* The pid its producer recorded (0 if none; for messages only: pids are reused). */
+int32_t ring_reader_producer_pid(const ring_reader *r);
 /* Largest payload the current segment can carry (0 if none attached). */
 size_t ring_reader_max_payload(const ring_reader *r);
 /* How many copies this reader threw away because the producer overwrote the slot while it

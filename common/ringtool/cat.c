@@ -17,21 +17,26 @@
 #include <stdlib.h>
 
 static const char cat_help[] =
-    "usage: blobcast-ring cat NAME [--frames K] [--timeout S]\n"
+    "usage: blobcast-ring cat NAME [--frames K] [--timeout S] [--allow-owner]\n"
     "Reads the ring /blobcast.NAME and prints one line per frame received:\n"
     "  seq S time T nodes N [skipped K]   (K frames were missed before this one)\n"
     "  invalid ring_seq S: REASON          (a frame that fails validation)\n"
     "  # EVENT                             (producer live, died, closed, restarted)\n"
     "Waits for a producer if there is none and keeps waiting through its death and\n"
     "restart. --frames: exit 0 after K frames. --timeout: exit 1 when S seconds pass\n"
-    "without a frame. Ends on SIGINT/SIGTERM with status 0.\n";
+    "without a frame. Ends on SIGINT/SIGTERM with status 0.\n"
+    "A ring owned by another user (not root), or one others may write, is refused unless\n"
+    "--allow-owner is given; a ring this user may not open (Permission denied) ends with\n"
+    "status 1. A corrupt ring is reported once a second while waiting.\n";
 
 int tool_cat(int argc, char **argv)
 {
     static const struct option opts[] = {{"help", no_argument, NULL, 'h'},
                                          {"frames", required_argument, NULL, 'k'},
                                          {"timeout", required_argument, NULL, 't'},
+                                         {"allow-owner", no_argument, NULL, 'A'},
                                          {NULL, 0, NULL, 0}};
+    ring_reader_opts ropts = {0};
     uint64_t frames = 0;
     double timeout = 0;
     int c;
@@ -41,8 +46,11 @@ int tool_cat(int argc, char **argv)
             fputs(cat_help, stdout);
             return TOOL_EXIT_OK;
         case 'k':
-            if (tool_parse_u64(optarg, 1, UINT64_MAX, &frames))
-                return tool_usage_error("cat", "--frames wants a count >= 1, got '%s'", optarg);
+            if (tool_opt_frames("cat", optarg, &frames))
+                return TOOL_EXIT_USAGE;
+            break;
+        case 'A':
+            ropts.allow_owner = 1;
             break;
         case 't':
             if (tool_parse_double(optarg, 0.001, 1e9, &timeout))
@@ -55,10 +63,10 @@ int tool_cat(int argc, char **argv)
     if (optind != argc - 1)
         return tool_usage_error("cat", "expected one ring NAME");
     const char *name = argv[optind];
-    if (!ring_name_valid(name))
-        return tool_usage_error("cat", "bad ring name '%s' (want [A-Za-z0-9._-]{1,64})", name);
+    if (tool_opt_ring_name("cat", name))
+        return TOOL_EXIT_USAGE;
     ring_reader *r = NULL;
-    int rc = ring_reader_open(&r, name);
+    int rc = ring_reader_open_opts(&r, name, &ropts);
     if (rc)
         return tool_fail("cat", "cannot read ring '%s': %s", name, ring_strerror(rc));
     tool_catch_signals();
@@ -71,6 +79,7 @@ int tool_cat(int argc, char **argv)
     uint64_t last_frame_ns = tool_now_ns();
     int status = TOOL_EXIT_OK;
     char msg[128];
+    tool_progress problem_rl = {0};
     while (!tool_stop && (frames == 0 || got < frames)) {
         size_t len;
         uint64_t seq = 0, skipped = 0;
@@ -80,16 +89,17 @@ int tool_cat(int argc, char **argv)
             printf("# %s\n", ev);
             fflush(stdout);
         }
-        if (rc == -EAGAIN || rc == -EINTR || rc == -EPROTO) {
+        if (rc && rc != -EAGAIN && rc != -EINTR) {
+            status = tool_reader_problem("cat", name, r, rc, &problem_rl);
+            if (status)
+                break;
+        }
+        if (rc) {
             if (timeout > 0 && (double)(tool_now_ns() - last_frame_ns) * 1e-9 > timeout) {
                 status = tool_fail("cat", "no frame for %g s on ring '%s'", timeout, name);
                 break;
             }
             continue;
-        }
-        if (rc) {
-            status = tool_fail("cat", "reading ring '%s': %s", name, ring_strerror(rc));
-            break;
         }
         last_frame_ns = tool_now_ns();
         got++;

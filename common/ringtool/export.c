@@ -112,6 +112,8 @@ int tool_export(int argc, char **argv)
     if (dump_reader_error(d)[0]) {
         tool_note("export", "%s: %s", path, dump_reader_error(d));
         status = TOOL_EXIT_FAIL; /* export what is there, but say it was not all */
+    } else if (dump_reader_note(d)[0]) {
+        tool_note("export", "%s: %s", path, dump_reader_note(d));
     }
     if ((one || ply) && which >= n) {
         dump_reader_destroy(d);

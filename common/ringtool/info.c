@@ -26,33 +26,51 @@ static const char *tool_state_name(ring_state s)
 }
 
 static const char info_help[] =
-    "usage: blobcast-ring info NAME\n"
+    "usage: blobcast-ring info NAME [--allow-owner]\n"
     "Prints what the ring /blobcast.NAME says of itself: state (live: a producer holds it;\n"
     "dead: its producer died without closing; closed: closed cleanly), producer pid and\n"
     "start time, epoch (random per producer run), ABI, frames published, slots, the\n"
     "largest and the last frame size, segment size and the age of the producer's heartbeat.\n"
-    "Exit status 1 when there is no such ring.\n";
+    "A live producer whose heartbeat is older than 2 s is shown as stalled (stopped or\n"
+    "hung). A ring owned by another user (not root), or one others may write, is refused\n"
+    "unless --allow-owner is given. Exit status 1 when there is no such ring.\n";
 
 int tool_info(int argc, char **argv)
 {
-    static const struct option opts[] = {{"help", no_argument, NULL, 'h'}, {NULL, 0, NULL, 0}};
+    static const struct option opts[] = {{"help", no_argument, NULL, 'h'},
+                                         {"allow-owner", no_argument, NULL, 'A'},
+                                         {NULL, 0, NULL, 0}};
+    ring_reader_opts ropts = {0};
     int c;
     while ((c = tool_getopt("info", argc, argv, ":h", opts)) != -1) {
         if (c == 'h') {
             fputs(info_help, stdout);
             return TOOL_EXIT_OK;
         }
+        if (c == 'A') {
+            ropts.allow_owner = 1;
+            continue;
+        }
         return TOOL_EXIT_USAGE;
     }
     if (optind != argc - 1)
         return tool_usage_error("info", "expected one ring NAME");
     const char *name = argv[optind];
-    if (!ring_name_valid(name))
-        return tool_usage_error("info", "bad ring name '%s' (want [A-Za-z0-9._-]{1,64})", name);
+    if (tool_opt_ring_name("info", name))
+        return TOOL_EXIT_USAGE;
     ring_info inf;
-    int rc = ring_info_get(name, &inf);
+    int rc = ring_info_get_opts(name, &inf, &ropts);
     if (rc == -ENOENT)
         return tool_fail("info", "no ring named '%s'", name);
+    if (rc == RING_E_OWNER)
+        return tool_fail("info",
+                         "ring '%s' is owned by uid %ld; refusing (--allow-owner to override)",
+                         name, (long)inf.owner_uid);
+    if (rc == RING_E_MODE)
+        return tool_fail("info",
+                         "ring '%s' has mode %04o: other users may write it; refusing "
+                         "(--allow-owner to override)",
+                         name, (unsigned)inf.mode);
     if (rc)
         return tool_fail("info", "ring '%s': %s", name, ring_strerror(rc));
     char started[64] = "?";
@@ -61,9 +79,18 @@ int tool_info(int argc, char **argv)
     if (gmtime_r(&t, &tm))
         strftime(started, sizeof started, "%Y-%m-%dT%H:%M:%SZ", &tm);
     printf("name       %s\n", name);
-    printf("state      %s\n", tool_state_name(inf.state));
+    int stalled = inf.state == RING_LIVE && inf.heartbeat_age_ns > RING_STALL_NS;
+    if (stalled)
+        printf("state      %s, stalled %.0f s\n", tool_state_name(inf.state),
+               (double)inf.heartbeat_age_ns * 1e-9);
+    else
+        printf("state      %s\n", tool_state_name(inf.state));
     printf("producer   %s, pid %" PRId32 ", started %s\n",
-           inf.state == RING_LIVE ? "alive" : "not alive", inf.producer_pid, started);
+           stalled                  ? "stalled (stopped or hung: no heartbeat)"
+           : inf.state == RING_LIVE ? "alive"
+                                    : "not alive",
+           inf.producer_pid, started);
+    printf("owner      uid %ld, mode %04o\n", (long)inf.owner_uid, (unsigned)inf.mode);
     printf("epoch      %016" PRIx64 "\n", inf.epoch);
     printf("abi        %" PRIu32 ".%" PRIu32 "\n", inf.abi_major, inf.abi_minor);
     printf("frames     %" PRIu64 " published\n", inf.frames_published);
@@ -79,10 +106,15 @@ static int tool_ls_one(const char *name, void *ctx)
     int *n = ctx;
     ring_info inf;
     int rc = ring_info_get(name, &inf);
-    if (rc)
+    if (rc == RING_E_OWNER)
+        printf("%s\trefused (owned by uid %ld)\n", name, (long)inf.owner_uid);
+    else if (rc == RING_E_MODE)
+        printf("%s\trefused (mode %04o: others may write it)\n", name, (unsigned)inf.mode);
+    else if (rc)
         printf("%s\tunreadable (%s)\n", name, ring_strerror(rc));
     else
-        printf("%s\t%s\t%" PRIu64 " frames\tpid %" PRId32 "\n", name, tool_state_name(inf.state),
+        printf("%s\t%s%s\t%" PRIu64 " frames\tpid %" PRId32 "\n", name, tool_state_name(inf.state),
+               inf.state == RING_LIVE && inf.heartbeat_age_ns > RING_STALL_NS ? " (stalled)" : "",
                inf.frames_published, inf.producer_pid);
     (*n)++;
     return 0;

@@ -21,14 +21,18 @@
 #include <unistd.h>
 
 static const char record_help[] =
-    "usage: blobcast-ring record NAME -o FILE [--frames K]\n"
+    "usage: blobcast-ring record NAME -o FILE [--frames K] [--mode MODE] [--allow-owner]\n"
     "Reads the ring /blobcast.NAME and writes every frame received into the dump FILE,\n"
     "validating each frame first. Waits for a producer if there is none, and keeps waiting\n"
     "through the producer's death or restart. Reports frames it had to skip (it fell\n"
     "behind) and invalid frames on stderr. Ends on SIGINT/SIGTERM, or after K frames with\n"
-    "--frames, with the dump closed and indexed.\n";
+    "--frames, with the dump closed and indexed.\n"
+    "--mode: the dump's permission bits (octal, default 0600; up to 0664).\n"
+    "A ring owned by another user (not root), or one others may write, is refused unless\n"
+    "--allow-owner is given; a ring this user may not open ends it with status 1.\n";
 
-static int record_open(dump_writer **w, const char *path, const char *name, const frame *f)
+static int record_open(dump_writer **w, const char *path, const char *name, const frame *f,
+                       unsigned mode)
 {
     dump_meta m;
     memset(&m, 0, sizeof m);
@@ -39,15 +43,17 @@ static int record_open(dump_writer **w, const char *path, const char *name, cons
     m.threshold = f ? f->hdr.threshold : 0;
     m.radius = f ? f->hdr.radius : 0;
     snprintf(m.params, sizeof m.params, "ring=%s\nrecorder_pid=%ld\n", name, (long)getpid());
-    return dump_writer_open(w, path, &m);
+    return dump_writer_open_mode(w, path, &m, (mode_t)mode);
 }
 
 int tool_record(int argc, char **argv)
 {
-    static const struct option opts[] = {{"help", no_argument, NULL, 'h'},
-                                         {"output", required_argument, NULL, 'o'},
-                                         {"frames", required_argument, NULL, 'k'},
-                                         {NULL, 0, NULL, 0}};
+    static const struct option opts[] = {
+        {"help", no_argument, NULL, 'h'},         {"output", required_argument, NULL, 'o'},
+        {"frames", required_argument, NULL, 'k'}, {"mode", required_argument, NULL, 'm'},
+        {"allow-owner", no_argument, NULL, 'A'},  {NULL, 0, NULL, 0}};
+    ring_reader_opts ropts = {0};
+    unsigned mode = 0600;
     const char *out = NULL;
     uint64_t frames = 0;
     int c;
@@ -60,8 +66,15 @@ int tool_record(int argc, char **argv)
             out = optarg;
             break;
         case 'k':
-            if (tool_parse_u64(optarg, 1, UINT64_MAX, &frames))
-                return tool_usage_error("record", "--frames wants a count >= 1, got '%s'", optarg);
+            if (tool_opt_frames("record", optarg, &frames))
+                return TOOL_EXIT_USAGE;
+            break;
+        case 'm':
+            if (tool_opt_mode("record", optarg, &mode))
+                return TOOL_EXIT_USAGE;
+            break;
+        case 'A':
+            ropts.allow_owner = 1;
             break;
         default:
             return TOOL_EXIT_USAGE;
@@ -72,18 +85,18 @@ int tool_record(int argc, char **argv)
     if (!out)
         return tool_usage_error("record", "missing -o FILE");
     const char *name = argv[optind];
-    if (!ring_name_valid(name))
-        return tool_usage_error("record", "bad ring name '%s' (want [A-Za-z0-9._-]{1,64})", name);
+    if (tool_opt_ring_name("record", name))
+        return TOOL_EXIT_USAGE;
     /* Fail early on an unwritable path rather than after the first frame. */
     dump_writer *w = NULL;
-    int rc = record_open(&w, out, name, NULL);
+    int rc = record_open(&w, out, name, NULL, mode);
     if (rc)
         return tool_fail("record", "cannot write '%s': %s", out, dump_strerror(rc));
     dump_writer_close(w);
     w = NULL;
 
     ring_reader *r = NULL;
-    rc = ring_reader_open(&r, name);
+    rc = ring_reader_open_opts(&r, name, &ropts);
     if (rc)
         return tool_fail("record", "cannot read ring '%s': %s", name, ring_strerror(rc));
     tool_catch_signals();
@@ -95,6 +108,7 @@ int tool_record(int argc, char **argv)
     uint64_t written = 0, skipped_total = 0, invalid = 0;
     int status = TOOL_EXIT_OK;
     char msg[128];
+    tool_progress problem_rl = {0};
     while (!tool_stop && (frames == 0 || written < frames)) {
         size_t len = 0;
         uint64_t seq = 0, skipped = 0;
@@ -104,15 +118,11 @@ int tool_record(int argc, char **argv)
             tool_note("record", "%s", ev);
         if (rc == -EAGAIN || rc == -EINTR)
             continue;
-        if (rc == -EPROTO) {
-            tool_note("record", "ring '%s' has a bad header (%s); waiting", name,
-                      ring_strerror(rc));
-            tool_sleep_until(tool_now_ns() + 100000000ull);
-            continue;
-        }
         if (rc) {
-            status = tool_fail("record", "reading ring '%s': %s", name, ring_strerror(rc));
-            break;
+            status = tool_reader_problem("record", name, r, rc, &problem_rl);
+            if (status)
+                break;
+            continue;
         }
         if (skipped) {
             skipped_total += skipped;
@@ -127,7 +137,7 @@ int tool_record(int argc, char **argv)
             continue;
         }
         if (!w) {
-            rc = record_open(&w, out, name, f);
+            rc = record_open(&w, out, name, f, mode);
             if (rc) {
                 status = tool_fail("record", "cannot write '%s': %s", out, dump_strerror(rc));
                 break;
@@ -140,7 +150,7 @@ int tool_record(int argc, char **argv)
         }
         written++;
     }
-    if (!w && status == TOOL_EXIT_OK && record_open(&w, out, name, NULL))
+    if (!w && status == TOOL_EXIT_OK && record_open(&w, out, name, NULL, mode))
         status = tool_fail("record", "cannot write '%s'", out);
     rc = dump_writer_close(w);
     if (rc && status == TOOL_EXIT_OK)

@@ -18,19 +18,24 @@
 #include <stdlib.h>
 
 static const char replay_help[] =
-    "usage: blobcast-ring replay FILE --ring NAME [--loop] [--rate X] [--slots S]\n"
+    "usage: blobcast-ring replay FILE --ring NAME [--loop] [--rate X] [--slots S] [--mode M]\n"
     "Publishes the frames of the dump FILE into the ring /blobcast.NAME as its producer,\n"
     "paced by their recorded sim times. --rate: speed multiplier (default 1; 2 = twice as\n"
     "fast; 0 = as fast as possible). --loop: repeat forever, seq and time renumbered to keep\n"
-    "increasing. --slots: ring slots (power of two >= 4). Ends at the end of the dump (or on\n"
+    "increasing. --slots: ring slots (power of two >= 4). --mode: the segment's permission\n"
+    "bits (octal, default 0600; up to 0664). Ends at the end of the dump (or on\n"
     "SIGINT/SIGTERM) by closing the ring. Progress on stderr every second.\n";
 
 int tool_replay(int argc, char **argv)
 {
-    static const struct option opts[] = {
-        {"help", no_argument, NULL, 'h'},        {"ring", required_argument, NULL, 'R'},
-        {"loop", no_argument, NULL, 'l'},        {"rate", required_argument, NULL, 'r'},
-        {"slots", required_argument, NULL, 's'}, {NULL, 0, NULL, 0}};
+    static const struct option opts[] = {{"help", no_argument, NULL, 'h'},
+                                         {"ring", required_argument, NULL, 'R'},
+                                         {"loop", no_argument, NULL, 'l'},
+                                         {"rate", required_argument, NULL, 'r'},
+                                         {"slots", required_argument, NULL, 's'},
+                                         {"mode", required_argument, NULL, 'm'},
+                                         {NULL, 0, NULL, 0}};
+    unsigned mode = 0600;
     const char *name = NULL;
     int loop = 0;
     double rate = 1;
@@ -53,9 +58,12 @@ int tool_replay(int argc, char **argv)
                                         optarg);
             break;
         case 's':
-            if (tool_parse_u64(optarg, 4, 1u << 20, &slots) || (slots & (slots - 1)))
-                return tool_usage_error("replay", "--slots wants a power of two >= 4, got '%s'",
-                                        optarg);
+            if (tool_opt_slots("replay", optarg, &slots))
+                return TOOL_EXIT_USAGE;
+            break;
+        case 'm':
+            if (tool_opt_mode("replay", optarg, &mode))
+                return TOOL_EXIT_USAGE;
             break;
         default:
             return TOOL_EXIT_USAGE;
@@ -65,8 +73,8 @@ int tool_replay(int argc, char **argv)
         return tool_usage_error("replay", "expected one dump FILE");
     if (!name)
         return tool_usage_error("replay", "missing --ring NAME");
-    if (!ring_name_valid(name))
-        return tool_usage_error("replay", "bad ring name '%s' (want [A-Za-z0-9._-]{1,64})", name);
+    if (tool_opt_ring_name("replay", name))
+        return TOOL_EXIT_USAGE;
     const char *path = argv[optind];
     dump_reader *d = NULL;
     int rc = dump_reader_open(&d, path);
@@ -74,6 +82,8 @@ int tool_replay(int argc, char **argv)
         return tool_fail("replay", "cannot read dump '%s': %s", path, dump_strerror(rc));
     if (dump_reader_error(d)[0])
         tool_note("replay", "%s: %s", path, dump_reader_error(d));
+    else if (dump_reader_note(d)[0])
+        tool_note("replay", "%s: %s", path, dump_reader_note(d));
     uint64_t n = dump_reader_count(d);
     if (n == 0) {
         dump_reader_destroy(d);
@@ -95,18 +105,18 @@ int tool_replay(int argc, char **argv)
     if (n == 1)
         period = 1.0 / 60;
 
-    ring_writer_opts ro = {(uint32_t)slots, max, 0};
+    ring_writer_opts ro = {(uint32_t)slots, max, (mode_t)mode};
     ring_writer *w = NULL;
     rc = ring_writer_create(&w, name, &ro);
     if (rc) {
         dump_reader_destroy(d);
-        return tool_fail("replay", "cannot create ring '%s': %s", name, ring_strerror(rc));
+        return tool_create_failed("replay", name, rc);
     }
     tool_catch_signals();
     frame *f = frame_create(1024);
     unsigned char *buf = xmalloc(max);
     tool_progress prog = {0};
-    uint64_t start = tool_now_ns(), published = 0, bad = 0;
+    uint64_t start = tool_now_ns(), published = 0, bad = 0, recovered = 0;
     int status = TOOL_EXIT_OK;
     for (uint64_t pass = 0; !tool_stop && (pass == 0 || loop); pass++) {
         uint64_t ok_this_pass = 0;
@@ -136,6 +146,7 @@ int tool_replay(int argc, char **argv)
             long len = frame_encode(f, buf, max);
             uint64_t seq;
             rc = len < 0 ? (int)len : ring_writer_publish(w, buf, (size_t)len, &seq);
+            tool_writer_note("replay", name, w, &recovered);
             if (rc) {
                 status = tool_fail("replay", "publish frame %llu: %s", (unsigned long long)k,
                                    len < 0 ? frame_strerror(rc) : ring_strerror(rc));

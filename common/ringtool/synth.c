@@ -23,12 +23,15 @@
 
 static const char synth_help[] =
     "usage: blobcast-ring synth NAME [--nodes N] [--rate HZ] [--frames K] [--slots S]\n"
+    "                           [--mode MODE]\n"
     "Publishes moving blobs into the ring /blobcast.NAME as its producer: N nodes (default\n"
     "64) circling and bobbing inside the box [-0.5,0.5]^3, R = 2.2 x grid spacing,\n"
     "T = 0.3, attribute = speed. --rate: frames per second of wall time (default 60; 0 =\n"
     "as fast as possible); sim time advances 1/rate per frame (1/60 when unpaced).\n"
     "--frames: stop after K frames (default: run until SIGINT/SIGTERM). --slots: ring\n"
-    "slots (power of two >= 4; default the ring's). Ends by closing the ring cleanly.\n";
+    "slots (power of two >= 4; default the ring's). --mode: the segment's permission bits\n"
+    "(octal, default 0600; up to 0664: others may never write). If someone truncates the\n"
+    "segment, a new one is made and this is noted. Ends by closing the ring cleanly.\n";
 
 /* A hash of the node index in [0, 1): phases and speeds without a random generator. */
 static double synth_hash(uint32_t i, uint32_t salt)
@@ -71,10 +74,14 @@ static void synth_fill(frame *f, uint32_t n_nodes, double t)
 
 int tool_synth(int argc, char **argv)
 {
-    static const struct option opts[] = {
-        {"help", no_argument, NULL, 'h'},        {"nodes", required_argument, NULL, 'n'},
-        {"rate", required_argument, NULL, 'r'},  {"frames", required_argument, NULL, 'k'},
-        {"slots", required_argument, NULL, 's'}, {NULL, 0, NULL, 0}};
+    static const struct option opts[] = {{"help", no_argument, NULL, 'h'},
+                                         {"nodes", required_argument, NULL, 'n'},
+                                         {"rate", required_argument, NULL, 'r'},
+                                         {"frames", required_argument, NULL, 'k'},
+                                         {"slots", required_argument, NULL, 's'},
+                                         {"mode", required_argument, NULL, 'm'},
+                                         {NULL, 0, NULL, 0}};
+    unsigned mode = 0600;
     uint64_t nodes = 64, frames = 0, slots = 0;
     double rate = 60;
     int c;
@@ -93,13 +100,16 @@ int tool_synth(int argc, char **argv)
                 return tool_usage_error("synth", "--rate wants 0..1e6 Hz, got '%s'", optarg);
             break;
         case 'k':
-            if (tool_parse_u64(optarg, 1, UINT64_MAX, &frames))
-                return tool_usage_error("synth", "--frames wants a count >= 1, got '%s'", optarg);
+            if (tool_opt_frames("synth", optarg, &frames))
+                return TOOL_EXIT_USAGE;
             break;
         case 's':
-            if (tool_parse_u64(optarg, 4, 1u << 20, &slots) || (slots & (slots - 1)))
-                return tool_usage_error("synth", "--slots wants a power of two >= 4, got '%s'",
-                                        optarg);
+            if (tool_opt_slots("synth", optarg, &slots))
+                return TOOL_EXIT_USAGE;
+            break;
+        case 'm':
+            if (tool_opt_mode("synth", optarg, &mode))
+                return TOOL_EXIT_USAGE;
             break;
         default:
             return TOOL_EXIT_USAGE;
@@ -108,20 +118,20 @@ int tool_synth(int argc, char **argv)
     if (optind != argc - 1)
         return tool_usage_error("synth", "expected one ring NAME");
     const char *name = argv[optind];
-    if (!ring_name_valid(name))
-        return tool_usage_error("synth", "bad ring name '%s' (want [A-Za-z0-9._-]{1,64})", name);
+    if (tool_opt_ring_name("synth", name))
+        return TOOL_EXIT_USAGE;
 
     size_t size = frame_wire_size((uint32_t)nodes, 1);
-    ring_writer_opts ro = {(uint32_t)slots, size, 0};
+    ring_writer_opts ro = {(uint32_t)slots, size, (mode_t)mode};
     ring_writer *w = NULL;
     int rc = ring_writer_create(&w, name, &ro);
     if (rc)
-        return tool_fail("synth", "cannot create ring '%s': %s", name, ring_strerror(rc));
+        return tool_create_failed("synth", name, rc);
     tool_catch_signals();
     frame *f = frame_create((uint32_t)nodes);
     unsigned char *buf = xmalloc(size);
     double dt = rate > 0 ? 1.0 / rate : 1.0 / 60;
-    uint64_t t0 = tool_now_ns(), k = 0;
+    uint64_t t0 = tool_now_ns(), k = 0, recovered = 0;
     int status = TOOL_EXIT_OK;
     for (; !tool_stop && (frames == 0 || k < frames); k++) {
         if (rate > 0)
@@ -135,6 +145,7 @@ int tool_synth(int argc, char **argv)
         long len = frame_encode(f, buf, size);
         uint64_t seq;
         rc = len < 0 ? (int)len : ring_writer_publish(w, buf, (size_t)len, &seq);
+        tool_writer_note("synth", name, w, &recovered);
         if (rc) {
             status = tool_fail("synth", "publish frame %llu: %s", (unsigned long long)k,
                                len < 0 ? frame_strerror(rc) : ring_strerror(rc));

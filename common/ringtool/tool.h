@@ -37,6 +37,16 @@ void tool_note(const char *cmd, const char *fmt, ...) __attribute__((format(prin
 int tool_getopt(const char *cmd, int argc, char **argv, const char *optstring,
                 const struct option *longopts);
 
+/* The options several subcommands share. Each returns 0, or prints the usage error and
+ * returns TOOL_EXIT_USAGE. */
+int tool_opt_frames(const char *cmd, const char *arg, uint64_t *out); /* --frames K, K >= 1 */
+int tool_opt_slots(const char *cmd, const char *arg, uint64_t *out);  /* --slots S, 2^k >= 4 */
+/* --mode MODE: octal permission bits that include 0600 and stay within 0664 (RING_MODE_MAX):
+ * rings and dumps are private by default, and may be shared with the group or read by all,
+ * never written by others. */
+int tool_opt_mode(const char *cmd, const char *arg, unsigned *out);
+int tool_opt_ring_name(const char *cmd, const char *name); /* [A-Za-z0-9._-]{1,64} */
+
 /* Strict number parsing (whole string, range checked); 0 or -EINVAL. */
 int tool_parse_u64(const char *s, uint64_t lo, uint64_t hi, uint64_t *out);
 int tool_parse_double(const char *s, double lo, double hi, double *out);
@@ -67,6 +77,7 @@ struct ring_reader;
 typedef struct tool_watch {
     int state; /* ring_state, or -1 before the first look */
     uint64_t epoch;
+    int stalled; /* the stall was reported, and not yet the resumption */
 } tool_watch;
 void tool_watch_init(tool_watch *w);
 /* ring_reader_next into a growing buffer: on -ENOBUFS it grows *buf (up to the largest frame
@@ -74,5 +85,18 @@ void tool_watch_init(tool_watch *w);
 int tool_reader_next(struct ring_reader *r, unsigned char **buf, size_t *cap, size_t *len,
                      uint64_t *seq, uint64_t *skipped, int timeout_ms);
 const char *tool_watch_update(tool_watch *w, struct ring_reader *r, char *buf, size_t cap);
+
+/* What a reading subcommand does with a ring_reader_next result other than a frame, -EAGAIN
+ * or -EINTR: returns 0 to go on waiting (a corrupt segment, noted at most once a second
+ * through rl; a truncated one, noted), or prints why it cannot read the ring (another owner,
+ * a mode too wide, Permission denied, ...) and returns TOOL_EXIT_FAIL. */
+int tool_reader_problem(const char *cmd, const char *name, struct ring_reader *r, int rc,
+                        tool_progress *rl);
+/* The one-line reason ring_writer_create failed, naming the owner of a segment it may not
+ * replace; returns TOOL_EXIT_FAIL. */
+int tool_create_failed(const char *cmd, const char *name, int rc);
+/* After a publish: notes (once per event) that the segment was truncated and replaced. */
+struct ring_writer;
+void tool_writer_note(const char *cmd, const char *name, struct ring_writer *w, uint64_t *seen);
 
 #endif

@@ -2,6 +2,7 @@
 #include "tool.h"
 
 #include "cli.h"
+#include "ring.h"
 
 #include <errno.h>
 #include <math.h>
@@ -65,6 +66,42 @@ int tool_getopt(const char *cmd, int argc, char **argv, const char *optstring,
         return '?';
     }
     return c;
+}
+
+int tool_opt_frames(const char *cmd, const char *arg, uint64_t *out)
+{
+    if (tool_parse_u64(arg, 1, UINT64_MAX, out))
+        return tool_usage_error(cmd, "--frames wants a count >= 1, got '%s'", arg);
+    return 0;
+}
+
+int tool_opt_slots(const char *cmd, const char *arg, uint64_t *out)
+{
+    if (tool_parse_u64(arg, 4, 1u << 16, out) || (*out & (*out - 1)))
+        return tool_usage_error(cmd, "--slots wants a power of two 4..65536, got '%s'", arg);
+    return 0;
+}
+
+int tool_opt_mode(const char *cmd, const char *arg, unsigned *out)
+{
+    char *end = NULL;
+    errno = 0;
+    unsigned long m = strtoul(arg, &end, 8);
+    if (errno || !end || end == arg || *end || (m & ~(unsigned long)RING_MODE_MAX) ||
+        (m & 0600) != 0600)
+        return tool_usage_error(cmd,
+                                "--mode wants octal bits within %04o that include 0600 (others may "
+                                "never write), got '%s'",
+                                (unsigned)RING_MODE_MAX, arg);
+    *out = (unsigned)m;
+    return 0;
+}
+
+int tool_opt_ring_name(const char *cmd, const char *name)
+{
+    if (!ring_name_valid(name))
+        return tool_usage_error(cmd, "bad ring name '%s' (want [A-Za-z0-9._-]{1,64})", name);
+    return 0;
 }
 
 int tool_parse_u64(const char *s, uint64_t lo, uint64_t hi, uint64_t *out)

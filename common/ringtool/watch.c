@@ -17,6 +17,7 @@ void tool_watch_init(tool_watch *w)
 {
     w->state = -1;
     w->epoch = 0;
+    w->stalled = 0;
 }
 
 const char *tool_watch_update(tool_watch *w, struct ring_reader *r, char *buf, size_t cap)
@@ -47,6 +48,19 @@ const char *tool_watch_update(tool_watch *w, struct ring_reader *r, char *buf, s
         if (state == RING_ABSENT && w->state != -1)
             msg = "ring gone; waiting for a producer";
     }
+    /* A producer stopped (SIGSTOP) or hung still holds its lock: only its heartbeat says. */
+    uint64_t age = state == RING_LIVE ? ring_reader_heartbeat_age(r) : 0;
+    if (!msg && state == RING_LIVE && age > RING_STALL_NS && !w->stalled) {
+        snprintf(buf, cap,
+                 "producer stalled %.0f s (no heartbeat; pid %" PRId32 " stopped or hung?)",
+                 (double)age * 1e-9, ring_reader_producer_pid(r));
+        msg = buf;
+        w->stalled = 1;
+    } else if (!msg && w->stalled && (state != RING_LIVE || age <= RING_STALL_NS)) {
+        if (state == RING_LIVE)
+            msg = "producer resumed";
+        w->stalled = 0;
+    }
     w->state = state;
     if (epoch)
         w->epoch = epoch;
@@ -69,4 +83,64 @@ int tool_reader_next(struct ring_reader *r, unsigned char **buf, size_t *cap, si
         *cap = need;
         *buf = xmalloc(need);
     }
+}
+
+int tool_reader_problem(const char *cmd, const char *name, struct ring_reader *r, int rc,
+                        tool_progress *rl)
+{
+    uid_t uid = 0;
+    mode_t mode = 0;
+    int known = ring_reader_owner(r, &uid, &mode) == 0;
+    switch (rc) {
+    case -EPROTO:
+        /* The reader already waited its tick; say so at most once a second. */
+        if (rl->next_ns == 0 || tool_progress_due(rl)) {
+            rl->next_ns = tool_now_ns() + 1000000000ull;
+            tool_note(cmd, "ring '%s': %s; waiting", name, ring_strerror(rc));
+        }
+        return 0;
+    case RING_E_SHRUNK:
+        tool_note(cmd, "ring '%s' was truncated by another process; reattaching", name);
+        return 0;
+    case RING_E_OWNER:
+        return tool_fail(cmd, "ring '%s' is owned by uid %ld; refusing (--allow-owner to override)",
+                         name, known ? (long)uid : -1L);
+    case RING_E_MODE:
+        return tool_fail(cmd,
+                         "ring '%s' has mode %04o: other users may write it; refusing "
+                         "(--allow-owner to override)",
+                         name, known ? (unsigned)mode : 0u);
+    case -EACCES:
+    case -EPERM:
+        if (known)
+            return tool_fail(cmd, "cannot read ring '%s': %s (owned by uid %ld, mode %04o)", name,
+                             ring_strerror(rc), (long)uid, (unsigned)mode);
+        return tool_fail(cmd, "cannot read ring '%s': %s", name, ring_strerror(rc));
+    default:
+        return tool_fail(cmd, "reading ring '%s': %s", name, ring_strerror(rc));
+    }
+}
+
+int tool_create_failed(const char *cmd, const char *name, int rc)
+{
+    uid_t uid;
+    mode_t mode;
+    if ((rc == -EACCES || rc == -EPERM) && ring_name_owner(name, &uid, &mode) == 0)
+        return tool_fail(cmd,
+                         "cannot create ring '%s': the segment there is owned by uid %ld (mode "
+                         "%04o) and this user may not replace it (%s)",
+                         name, (long)uid, (unsigned)mode, ring_strerror(rc));
+    return tool_fail(cmd, "cannot create ring '%s': %s", name, ring_strerror(rc));
+}
+
+void tool_writer_note(const char *cmd, const char *name, struct ring_writer *w, uint64_t *seen)
+{
+    uint64_t n = ring_writer_recoveries(w);
+    if (n == *seen)
+        return;
+    *seen = n;
+    tool_note(cmd,
+              "ring '%s' was truncated by another process; made a new segment (epoch %016" PRIx64
+              ")",
+              name, ring_writer_epoch(w));
 }

@@ -29,6 +29,7 @@ enum view_write { VIEW_WRITE_DEPTH = 1, VIEW_WRITE_NORMAL = 2, VIEW_WRITE_MASK =
 typedef struct view_config {
     int input; /* view_input */
     const char *ring, *replay, *nodes;
+    int ring_allow_owner; /* --allow-owner: read a ring of another user, or a world-writable one */
     int loop;
     uint64_t from;
     float threshold, radius; /* for --nodes; < 0 = not given */

@@ -28,6 +28,8 @@ void view_usage(FILE *f, const char *argv0)
         "\n"
         "input:\n"
         "  --ring NAME          live frames from the shared-memory ring NAME\n"
+        "  --allow-owner        ring: accept a ring owned by another user (not root) or one\n"
+        "                       others may write (refused by default: forged frames)\n"
         "  --replay FILE        frames from a dump (--loop, --from K)\n"
         "  --loop               replay: start again after the last frame\n"
         "  --from K             replay: start at frame index K (default 0)\n"
@@ -147,6 +149,7 @@ enum {
     O_MESH,
     O_MCRES,
     O_QUIET,
+    O_ALLOW_OWNER,
     O_HELP
 };
 
@@ -185,6 +188,7 @@ int view_args_parse(view_config *cfg, int argc, char **argv)
         {"mesh-out", required_argument, 0, O_MESH},
         {"mc-res", required_argument, 0, O_MCRES},
         {"quiet", no_argument, 0, O_QUIET},
+        {"allow-owner", no_argument, 0, O_ALLOW_OWNER},
         {"help", no_argument, 0, O_HELP},
         {0, 0, 0, 0},
     };
@@ -235,6 +239,9 @@ int view_args_parse(view_config *cfg, int argc, char **argv)
             break;
         case O_LOOP:
             cfg->loop = 1;
+            break;
+        case O_ALLOW_OWNER:
+            cfg->ring_allow_owner = 1;
             break;
         case O_FROM:
             if (cli_parse_long(a, 0, LONG_MAX, &l))

@@ -32,6 +32,7 @@ struct view_source {
     char desc[512];
     frame *f;
     view_ratelimit bad_rl, err_rl;
+    int stalled; /* a stall of the ring's producer was reported */
     uint64_t bad;
     /* ring */
     ring_reader *rr;
@@ -82,7 +83,8 @@ int view_source_open(view_source **out, const view_config *cfg)
     int rc;
     switch (cfg->input) {
     case VIEW_IN_RING:
-        rc = ring_reader_open(&s->rr, cfg->ring);
+        rc = ring_reader_open_opts(&s->rr, cfg->ring,
+                                   &(ring_reader_opts){.allow_owner = cfg->ring_allow_owner});
         if (rc) {
             fprintf(stderr, "blobcast-view: ring %s: %s\n", cfg->ring, ring_strerror(rc));
             view_source_destroy(s);
@@ -104,6 +106,8 @@ int view_source_open(view_source **out, const view_config *cfg)
         if (dump_reader_error(s->dr)[0])
             fprintf(stderr, "blobcast-view: %s: warning: %s (playing the %llu frames before it)\n",
                     cfg->replay, dump_reader_error(s->dr), (unsigned long long)s->count);
+        else if (dump_reader_note(s->dr)[0] && !cfg->quiet)
+            fprintf(stderr, "blobcast-view: %s: %s\n", cfg->replay, dump_reader_note(s->dr));
         if (s->count == 0) {
             fprintf(stderr, "blobcast-view: %s: the dump holds no frames\n", cfg->replay);
             view_source_destroy(s);
@@ -165,6 +169,45 @@ static void reject(view_source *s, int rc, const char *where, uint64_t seq)
               frame_strerror(rc));
 }
 
+/* Why the ring cannot be read, in one line (the viewer then exits 1). */
+static void ring_refusal(const view_source *s, int rc)
+{
+    uid_t uid = 0;
+    mode_t mode = 0;
+    int known = ring_reader_owner(s->rr, &uid, &mode) == 0;
+    const char *name = s->cfg->ring;
+    if (rc == RING_E_OWNER)
+        fprintf(stderr,
+                "blobcast-view: ring '%s' is owned by uid %ld; refusing (--allow-owner to "
+                "override)\n",
+                name, (long)uid);
+    else if (rc == RING_E_MODE)
+        fprintf(stderr,
+                "blobcast-view: ring '%s' has mode %04o: other users may write it; refusing "
+                "(--allow-owner to override)\n",
+                name, (unsigned)mode);
+    else if (known)
+        fprintf(stderr, "blobcast-view: cannot read ring '%s': %s (owned by uid %ld, mode %04o)\n",
+                name, ring_strerror(rc), (long)uid, (unsigned)mode);
+    else
+        fprintf(stderr, "blobcast-view: cannot read ring '%s': %s\n", name, ring_strerror(rc));
+}
+
+/* A producer that holds the ring but stopped beating (SIGSTOP, a hang): say so once. */
+static void ring_stall_note(view_source *s)
+{
+    uint64_t age = ring_reader_state(s->rr) == RING_LIVE ? ring_reader_heartbeat_age(s->rr) : 0;
+    if (age > RING_STALL_NS && !s->stalled) {
+        fprintf(stderr, "blobcast-view: ring %s: producer stalled %.0f s (no heartbeat)\n",
+                s->cfg->ring, (double)age * 1e-9);
+        s->stalled = 1;
+    } else if (age <= RING_STALL_NS && s->stalled) {
+        if (ring_reader_state(s->rr) == RING_LIVE)
+            fprintf(stderr, "blobcast-view: ring %s: producer resumed\n", s->cfg->ring);
+        s->stalled = 0;
+    }
+}
+
 static int next_ring(view_source *s, rc_scene *scene, view_frame_info *info, int timeout_ms)
 {
     size_t len = 0;
@@ -175,8 +218,18 @@ static int next_ring(view_source *s, rc_scene *scene, view_frame_info *info, int
         s->buf = xrealloc(s->buf, s->cap);
         rc = ring_reader_next(s->rr, s->buf, s->cap, &len, &seq, &skipped, 0);
     }
+    ring_stall_note(s);
     if (rc == -EAGAIN)
         return VIEW_NEXT_NONE;
+    if (rc == -EACCES || rc == -EPERM || rc == RING_E_OWNER || rc == RING_E_MODE) {
+        ring_refusal(s, rc);
+        return -1;
+    }
+    if (rc == RING_E_SHRUNK) {
+        view_warn(&s->err_rl, "ring %s was truncated by another process; reattaching",
+                  s->cfg->ring);
+        return VIEW_NEXT_NONE;
+    }
     if (rc) {
         view_warn(&s->err_rl, "ring %s: %s", s->cfg->ring, ring_strerror(rc));
         return VIEW_NEXT_NONE;
