@@ -110,12 +110,15 @@ int main(int argc, char **argv)
     CHECK(s->threshold == 0.4f && s->nodes[0].r == 2.0f && s->nodes[2].r == 0.75f,
           "caller T %g R %g, line radius kept %g", s->threshold, s->nodes[0].r, s->nodes[2].r);
     unlink(p);
-    /* no header, no caller values: radius 1, strength 1, threshold unchanged */
+    /* no header, no caller values: radius 2x the median spacing (the two nodes are sqrt 3
+     * apart), strength 1, threshold unchanged */
     s->threshold = 0.35f;
     p = write_file("plain.csv", "1,1,1\n2,2,2\n");
     CHECK(rc_scene_load_nodes(s, p, -1, -1, err, sizeof err) == 0, "plain file");
-    CHECK(s->count == 2 && s->nodes[0].r == 1.0f && s->nodes[0].s == 1.0f && s->threshold == 0.35f,
-          "built-in defaults r %g s %g T %g", s->nodes[0].r, s->nodes[0].s, s->threshold);
+    CHECK(s->count == 2 && s->nodes[0].r == (float)(2.0 * sqrt(3.0)) && s->nodes[0].s == 1.0f &&
+              s->threshold == 0.35f,
+          "defaults r %g (want %g) s %g T %g", s->nodes[0].r, 2.0 * sqrt(3.0), s->nodes[0].s,
+          s->threshold);
     unlink(p);
 
     bad(s, "b1.csv", "0,0,0\n1,2\n", 2, "at least x,y,z");

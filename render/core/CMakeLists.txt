@@ -5,6 +5,7 @@ pkg_check_modules(RC_CORE_PNG REQUIRED IMPORTED_TARGET libpng)
 
 add_library(blobcast_render_core STATIC
   nodeset.c
+  nodeset_file.c
   camera.c
   field.c
   cpuref.c

@@ -42,19 +42,23 @@ typedef struct rc_scene {
 
 rc_scene *rc_scene_create(void);
 void rc_scene_destroy(rc_scene *s); /* NULL is a no-op */
-/* Replaces the contents with a validated frame's nodes (strength from the frame header). */
-void rc_scene_from_frame(rc_scene *s, const frame *f);
-/* Appends one node (grows as needed) and keeps bounds and attr range up to date. */
-void rc_scene_add(rc_scene *s, float x, float y, float z, float r, float strength, float attr);
+/* 1 when a node may enter a scene: finite, |x|, |y|, |z|, R, s <= NF_VALUE_MAX (nodefile.h),
+ * R >= NF_RADIUS_MIN, s > 0. */
+int rc_node_valid(float x, float y, float z, float r, float strength, float attr);
+/* Replaces the contents with a validated frame's nodes (strength from the frame header).
+ * Returns 0, or -EINVAL (scene unchanged) when a node fails rc_node_valid or T <= 0. */
+int rc_scene_from_frame(rc_scene *s, const frame *f);
+/* Appends one node (grows as needed) and keeps bounds and attr range up to date. Returns 0,
+ * or -EINVAL (nothing added) when the node fails rc_node_valid. */
+int rc_scene_add(rc_scene *s, float x, float y, float z, float r, float strength, float attr);
 void rc_scene_clear(rc_scene *s);
 /* Recomputes bounds and attribute range from the nodes. */
 void rc_scene_update_bounds(rc_scene *s);
 
-/* Loads a node file: CSV lines "x,y,z[,radius[,strength]]", '#' comments, blank lines
- * ignored; an optional header line "# threshold=T radius=R [strength=S] [field=bounded|classic]"
- * sets defaults; a missing radius or strength takes the default (radius 1, strength 1 unless
- * the header or the caller's defaults say otherwise). threshold/radius < 0 mean "not given by
- * the caller". Returns 0, or -EINVAL with a message "FILE:LINE: what" in err. */
+/* Loads a node file (any format of common/nodefile.h; nodeset_file.h has the options): a
+ * missing radius takes the caller's, else the file header's, else 2x the median spacing;
+ * strength 1 unless the header says otherwise. threshold/radius < 0 mean "not given by the
+ * caller". Returns 0, or -EINVAL with a message "FILE:LINE: what" in err. */
 int rc_scene_load_nodes(rc_scene *s, const char *path, float threshold, float radius, char *err,
                         size_t errlen);
 

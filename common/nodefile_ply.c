@@ -1,0 +1,339 @@
+/* nodefile_ply.c: PLY node files (nodefile.h), as blobcast-ring export writes them and as
+ * point-cloud tools do: ASCII, binary_little_endian or binary_big_endian 1.0.
+ *
+ * The vertex element's x, y, z (required) and radius, strength, attr (optional) become
+ * nodes; other properties are read past. Elements before the vertex element are skipped
+ * (in binary only when their size is fixed: a list there is an error, since its length is
+ * known only by reading it); elements after it are ignored. Comments "threshold T radius R
+ * strength S" and "... time t" (the exporter's) give the frame's parameters.
+ */
+#include "nodefile_internal.h"
+
+#include "xalloc.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define PLY_MAX_PROPS 64
+#define PLY_MAX_ELEMS 16
+
+enum { PLY_ASCII, PLY_LE, PLY_BE };
+enum { PR_OTHER = 0, PR_X, PR_Y, PR_Z, PR_R, PR_S, PR_ATTR };
+
+typedef struct ply_prop {
+    int type;      /* nf_scalar */
+    int list_type; /* count type of a list property, NF_T_NONE otherwise */
+    int role;
+} ply_prop;
+
+typedef struct ply_elem {
+    char name[32];
+    uint64_t count;
+    int nprops;
+    ply_prop props[PLY_MAX_PROPS];
+} ply_elem;
+
+static int ply_type(const char *s)
+{
+    static const struct {
+        const char *name;
+        int type;
+    } t[] = {{"char", NF_T_I8},     {"int8", NF_T_I8},     {"uchar", NF_T_U8},
+             {"uint8", NF_T_U8},    {"short", NF_T_I16},   {"int16", NF_T_I16},
+             {"ushort", NF_T_U16},  {"uint16", NF_T_U16},  {"int", NF_T_I32},
+             {"int32", NF_T_I32},   {"uint", NF_T_U32},    {"uint32", NF_T_U32},
+             {"float", NF_T_F32},   {"float32", NF_T_F32}, {"double", NF_T_F64},
+             {"float64", NF_T_F64}};
+    for (size_t i = 0; i < sizeof t / sizeof t[0]; i++)
+        if (strcmp(s, t[i].name) == 0)
+            return t[i].type;
+    return NF_T_NONE;
+}
+
+static int ply_role(const char *s)
+{
+    return strcmp(s, "x") == 0          ? PR_X
+           : strcmp(s, "y") == 0        ? PR_Y
+           : strcmp(s, "z") == 0        ? PR_Z
+           : strcmp(s, "radius") == 0   ? PR_R
+           : strcmp(s, "strength") == 0 ? PR_S
+           : strcmp(s, "attr") == 0     ? PR_ATTR
+                                        : PR_OTHER;
+}
+
+/* Next header line (without its end of line) into line; 0 or -1 at the end of input. */
+static int header_line(const unsigned char **p, const unsigned char *end, char *line, size_t cap)
+{
+    if (*p >= end)
+        return -1;
+    const unsigned char *nl = memchr(*p, '\n', (size_t)(end - *p));
+    if (!nl)
+        return -1;
+    size_t n = (size_t)(nl - *p);
+    if (n >= cap)
+        n = cap - 1;
+    memcpy(line, *p, n);
+    if (n && line[n - 1] == '\r')
+        n--;
+    line[n] = '\0';
+    *p = nl + 1;
+    return 0;
+}
+
+static int ply_node(nf_data *d, const nf_ctx *c, const ply_elem *v, const double *vals,
+                    uint64_t i, long line)
+{
+    char what[192];
+    float p[3] = {0, 0, 0}, r = -1.0f, s = -1.0f, a = 0.0f;
+    static const char *labels[] = {"", "x", "y", "z", "radius", "strength", "attr"};
+    static const int kinds[] = {0, NF_COORD, NF_COORD, NF_COORD, NF_RADIUS, NF_STRENGTH, NF_ATTR};
+    for (int k = 0; k < v->nprops; k++) {
+        int role = v->props[k].role;
+        if (role == PR_OTHER)
+            continue;
+        float f;
+        if (nf_check_value(kinds[role], labels[role], vals[k], &f, what, sizeof what) != 0)
+            return line > 0 ? nf_fail(c, line, "%s", what)
+                            : nf_fail(c, 0, "vertex %llu: %s", (unsigned long long)i, what);
+        if (role <= PR_Z)
+            p[role - PR_X] = f;
+        else if (role == PR_R)
+            r = f;
+        else if (role == PR_S)
+            s = f;
+        else
+            a = f;
+    }
+    if (nf_push(d, c, p, r, s, a) != 0)
+        return nf_fail(c, 0, "more than %u nodes", c->max_nodes);
+    return 0;
+}
+
+int nf_parse_ply(nf_data *d, const nf_ctx *c, const unsigned char *buf, size_t len)
+{
+    const unsigned char *p = buf, *end = buf + len;
+    char line[1024];
+    long ln = 0;
+    int format = -1;
+    ply_elem *el = xcalloc(PLY_MAX_ELEMS, sizeof *el);
+    int nel = 0, rc = 0;
+    for (;;) {
+        if (header_line(&p, end, line, sizeof line) != 0) {
+            rc = nf_fail(c, 0, "the PLY header has no end_header");
+            goto out;
+        }
+        ln++;
+        char *save = NULL, *w = strtok_r(line, " \t", &save);
+        if (ln == 1) {
+            if (!w || strcmp(w, "ply") != 0) {
+                rc = nf_fail(c, 1, "not a PLY file");
+                goto out;
+            }
+            continue;
+        }
+        if (!w)
+            continue;
+        if (strcmp(w, "end_header") == 0)
+            break;
+        if (strcmp(w, "comment") == 0 || strcmp(w, "obj_info") == 0) {
+            const char *rest = save ? save : "";
+            nf_scan_keywords(d, rest, strlen(rest));
+            continue;
+        }
+        char *a1 = strtok_r(NULL, " \t", &save), *a2 = strtok_r(NULL, " \t", &save);
+        if (strcmp(w, "format") == 0) {
+            if (!a1 || !a2 || strcmp(a2, "1.0") != 0) {
+                rc = nf_fail(c, ln, "unsupported PLY format line");
+                goto out;
+            }
+            format = strcmp(a1, "ascii") == 0                  ? PLY_ASCII
+                     : strcmp(a1, "binary_little_endian") == 0 ? PLY_LE
+                     : strcmp(a1, "binary_big_endian") == 0    ? PLY_BE
+                                                               : -1;
+            if (format < 0) {
+                rc = nf_fail(c, ln, "unknown PLY format '%s'", a1);
+                goto out;
+            }
+        } else if (strcmp(w, "element") == 0) {
+            double n;
+            if (!a1 || !a2 || nf_parse_number(a2, &n) != 0 || !(n >= 0 && n < 1e15) ||
+                nel == PLY_MAX_ELEMS) {
+                rc = nf_fail(c, ln, "bad element line");
+                goto out;
+            }
+            snprintf(el[nel].name, sizeof el[nel].name, "%s", a1);
+            el[nel].count = (uint64_t)n;
+            nel++;
+        } else if (strcmp(w, "property") == 0) {
+            if (nel == 0 || !a1 || !a2 || el[nel - 1].nprops == PLY_MAX_PROPS) {
+                rc = nf_fail(c, ln, "bad property line");
+                goto out;
+            }
+            ply_prop pr = {0};
+            if (strcmp(a1, "list") == 0) {
+                char *a3 = strtok_r(NULL, " \t", &save), *a4 = strtok_r(NULL, " \t", &save);
+                pr.list_type = ply_type(a2);
+                pr.type = a3 ? ply_type(a3) : NF_T_NONE;
+                if (!pr.list_type || !pr.type || !a4 || pr.list_type == NF_T_F32 ||
+                    pr.list_type == NF_T_F64) {
+                    rc = nf_fail(c, ln, "bad list property");
+                    goto out;
+                }
+            } else {
+                pr.type = ply_type(a1);
+                if (!pr.type) {
+                    rc = nf_fail(c, ln, "unknown property type '%s'", a1);
+                    goto out;
+                }
+                pr.role = ply_role(a2);
+            }
+            el[nel - 1].props[el[nel - 1].nprops++] = pr;
+        } else {
+            rc = nf_fail(c, ln, "unknown PLY header keyword '%s'", w);
+            goto out;
+        }
+    }
+    if (format < 0) {
+        rc = nf_fail(c, 0, "the PLY header has no format line");
+        goto out;
+    }
+    int vi = -1;
+    for (int i = 0; i < nel && vi < 0; i++)
+        if (strcmp(el[i].name, "vertex") == 0)
+            vi = i;
+    if (vi < 0) {
+        rc = nf_fail(c, 0, "no vertex element");
+        goto out;
+    }
+    ply_elem *v = &el[vi];
+    int seen[PR_ATTR + 1] = {0};
+    for (int k = 0; k < v->nprops; k++) {
+        if (v->props[k].list_type && v->props[k].role == PR_OTHER)
+            continue;
+        if (v->props[k].role && seen[v->props[k].role]++) {
+            rc = nf_fail(c, 0, "a vertex property appears twice");
+            goto out;
+        }
+    }
+    if (!seen[PR_X] || !seen[PR_Y] || !seen[PR_Z]) {
+        rc = nf_fail(c, 0, "the vertex element lacks x, y or z");
+        goto out;
+    }
+    if (v->count > c->max_nodes) {
+        rc = nf_fail(c, 0, "%llu vertices: more than %u nodes", (unsigned long long)v->count,
+                     c->max_nodes);
+        goto out;
+    }
+    d->has_radius = seen[PR_R] > 0;
+    d->has_strength = seen[PR_S] > 0;
+    d->has_attr = seen[PR_ATTR] > 0;
+    double vals[PLY_MAX_PROPS];
+    if (format == PLY_ASCII) {
+        /* skip the lines of earlier elements, then one line per vertex */
+        uint64_t skip = 0;
+        for (int i = 0; i < vi; i++)
+            skip += el[i].count;
+        char *row = xmalloc(65536);
+        for (uint64_t i = 0; i < skip + v->count && !rc; i++) {
+            const unsigned char *nl = p < end ? memchr(p, '\n', (size_t)(end - p)) : NULL;
+            const unsigned char *e = nl ? nl : end;
+            ln++;
+            if (p >= end) {
+                rc = nf_fail(c, 0, "the file ends after %llu of %llu vertices",
+                             (unsigned long long)(i < skip ? 0 : i - skip),
+                             (unsigned long long)v->count);
+                break;
+            }
+            size_t n = (size_t)(e - p);
+            if (n >= 65536) {
+                rc = nf_fail(c, ln, "line longer than 65535 bytes");
+                break;
+            }
+            memcpy(row, p, n);
+            row[n] = '\0';
+            p = nl ? nl + 1 : end;
+            if (i < skip)
+                continue;
+            char *save = NULL, *tok = strtok_r(row, " \t\r", &save);
+            for (int k = 0; k < v->nprops && !rc; k++) {
+                int count = 1;
+                if (v->props[k].list_type) {
+                    double cnt;
+                    if (!tok || nf_parse_number(tok, &cnt) != 0 || !(cnt >= 0 && cnt <= 1e6)) {
+                        rc = nf_fail(c, ln, "bad list count");
+                        break;
+                    }
+                    count = (int)cnt;
+                    tok = strtok_r(NULL, " \t\r", &save);
+                }
+                for (int m = 0; m < count; m++) {
+                    if (!tok || nf_parse_number(tok, &vals[k]) != 0) {
+                        rc = nf_fail(c, ln, "expected %d value%s per vertex", v->nprops,
+                                     v->nprops == 1 ? "" : "s");
+                        break;
+                    }
+                    tok = strtok_r(NULL, " \t\r", &save);
+                }
+            }
+            if (!rc && tok)
+                rc = nf_fail(c, ln, "more values than the vertex element's properties");
+            if (!rc)
+                rc = ply_node(d, c, v, vals, i - skip, ln);
+        }
+        free(row);
+        goto out;
+    }
+    int be = format == PLY_BE;
+    for (int i = 0; i < vi; i++) {
+        size_t stride = 0;
+        for (int k = 0; k < el[i].nprops; k++) {
+            if (el[i].props[k].list_type) {
+                rc = nf_fail(c, 0, "element '%s' before the vertices has a list property",
+                             el[i].name);
+                goto out;
+            }
+            stride += (size_t)nf_scalar_size(el[i].props[k].type);
+        }
+        if (stride && el[i].count > (uint64_t)(end - p) / stride) {
+            rc = nf_fail(c, 0, "the file ends inside element '%s'", el[i].name);
+            goto out;
+        }
+        p += stride * el[i].count;
+    }
+    for (uint64_t i = 0; i < v->count; i++) {
+        for (int k = 0; k < v->nprops; k++) {
+            const ply_prop *pr = &v->props[k];
+            uint64_t count = 1;
+            if (pr->list_type) {
+                int ls = nf_scalar_size(pr->list_type);
+                if ((size_t)(end - p) < (size_t)ls) {
+                    rc = nf_fail(c, 0, "the file ends after %llu of %llu vertices",
+                                 (unsigned long long)i, (unsigned long long)v->count);
+                    goto out;
+                }
+                double cnt = nf_read_scalar(p, pr->list_type, be);
+                p += ls;
+                if (!(cnt >= 0))
+                    cnt = 0;
+                count = (uint64_t)cnt;
+            }
+            size_t sz = (size_t)nf_scalar_size(pr->type);
+            if (count > (uint64_t)(end - p) / sz) {
+                rc = nf_fail(c, 0, "the file ends after %llu of %llu vertices",
+                             (unsigned long long)i, (unsigned long long)v->count);
+                goto out;
+            }
+            if (!pr->list_type)
+                vals[k] = nf_read_scalar(p, pr->type, be);
+            p += sz * count;
+        }
+        if ((rc = ply_node(d, c, v, vals, i, 0)) != 0)
+            goto out;
+    }
+out:
+    free(el);
+    if (!rc)
+        d->frames = 1;
+    return rc;
+}

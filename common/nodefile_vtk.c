@@ -1,0 +1,417 @@
+/* nodefile_vtk.c: legacy VTK node files (nodefile.h), ASCII or BINARY, as DualSPHysics'
+ * PartVTK (POLYDATA with VERTICES), SPlisHSPlasH (UNSTRUCTURED_GRID with CELLS) and
+ * blobcast-ring export --vtk write them.
+ *
+ * Layout: "# vtk DataFile Version V", a title line, ASCII or BINARY, "DATASET POLYDATA" or
+ * "DATASET UNSTRUCTURED_GRID", then sections. POINTS n float|double are the node centres;
+ * POINT_DATA arrays named radius, strength or attr (SCALARS with one component, or a FIELD
+ * array with one component) give those per node; every other section (cells, cell data,
+ * other arrays, VTK 5's OFFSETS/CONNECTIVITY, METADATA) is read past by its declared size.
+ * Binary data is big-endian and follows its keyword line's newline. A dataset-level FIELD
+ * array named TIME gives the frame's time; a title "blobcast ... threshold T radius R
+ * strength S" the frame's parameters.
+ */
+#include "nodefile_internal.h"
+
+#include "xalloc.h"
+
+#include <ctype.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+
+typedef struct vtk_in {
+    const unsigned char *p, *end;
+    int binary;
+} vtk_in;
+
+/* The next blank-separated word into w (cap bytes); 0, or -1 at the end. */
+static int word(vtk_in *in, char *w, size_t cap)
+{
+    while (in->p < in->end && isspace(*in->p))
+        in->p++;
+    if (in->p >= in->end)
+        return -1;
+    size_t n = 0;
+    while (in->p < in->end && !isspace(*in->p)) {
+        if (n + 1 < cap)
+            w[n++] = (char)*in->p;
+        in->p++;
+    }
+    w[n] = '\0';
+    return 0;
+}
+
+/* Binary data starts after the newline that ends its keyword line. */
+static void to_next_line(vtk_in *in)
+{
+    while (in->p < in->end && *in->p != '\n')
+        in->p++;
+    if (in->p < in->end)
+        in->p++;
+}
+
+/* VTK 9's METADATA block (after an array or a section): up to its first empty line. */
+static void skip_metadata(vtk_in *in)
+{
+    to_next_line(in);
+    while (in->p < in->end) {
+        const unsigned char *ls = in->p;
+        to_next_line(in);
+        int blank = 1;
+        for (const unsigned char *q = ls; q < in->p; q++)
+            blank &= isspace(*q) != 0;
+        if (blank)
+            break;
+    }
+}
+
+static int vtk_type(const char *s)
+{
+    static const struct {
+        const char *name;
+        int type;
+    } t[] = {{"char", NF_T_I8},          {"unsigned_char", NF_T_U8},
+             {"short", NF_T_I16},        {"unsigned_short", NF_T_U16},
+             {"int", NF_T_I32},          {"unsigned_int", NF_T_U32},
+             {"long", NF_T_I64},         {"unsigned_long", NF_T_U64},
+             {"vtktypeint64", NF_T_I64}, {"vtktypeuint64", NF_T_U64},
+             {"vtkidtype", NF_T_I64},    {"float", NF_T_F32},
+             {"double", NF_T_F64}};
+    for (size_t i = 0; i < sizeof t / sizeof t[0]; i++)
+        if (strcasecmp(s, t[i].name) == 0)
+            return t[i].type;
+    return NF_T_NONE;
+}
+
+/* Reads n values of type into out (NULL: read past them). 0, or -1 when the input ends or an
+ * ASCII value is not a number. */
+static int values(vtk_in *in, int type, uint64_t n, double *out)
+{
+    if (in->binary) {
+        size_t sz = (size_t)nf_scalar_size(type);
+        to_next_line(in);
+        if (n > (uint64_t)(in->end - in->p) / sz)
+            return -1;
+        if (out)
+            for (uint64_t i = 0; i < n; i++)
+                out[i] = nf_read_scalar(in->p + i * sz, type, 1);
+        in->p += n * sz;
+        return 0;
+    }
+    char w[80];
+    for (uint64_t i = 0; i < n; i++) {
+        double v;
+        if (word(in, w, sizeof w) != 0 || nf_parse_number(w, &v) != 0)
+            return -1;
+        if (out)
+            out[i] = v;
+    }
+    return 0;
+}
+
+static int count_word(vtk_in *in, uint64_t *n, uint64_t max)
+{
+    char w[80];
+    double v;
+    if (word(in, w, sizeof w) != 0 || nf_parse_number(w, &v) != 0 || !(v >= 0) || v > (double)max ||
+        v != floor(v))
+        return -1;
+    *n = (uint64_t)v;
+    return 0;
+}
+
+#define VTK_MAX_COUNT 1e12
+
+/* What a POINT_DATA array named name becomes. */
+static int array_role(const char *name)
+{
+    if (strcasecmp(name, "radius") == 0)
+        return NF_RADIUS;
+    if (strcasecmp(name, "strength") == 0)
+        return NF_STRENGTH;
+    if (strcasecmp(name, "attr") == 0)
+        return NF_ATTR;
+    return -1;
+}
+
+/* Stores one per-node array (n values) into d's radius, strength or attr. */
+static int take_array(nf_data *d, const nf_ctx *c, int role, const double *v, const char *name)
+{
+    char what[192];
+    float *dst = role == NF_RADIUS ? d->r : role == NF_STRENGTH ? d->s : d->attr;
+    for (uint32_t i = 0; i < d->count; i++) {
+        float f;
+        if (nf_check_value(role, name, v[i], &f, what, sizeof what) != 0)
+            return nf_fail(c, 0, "node %u: %s", i, what);
+        dst[i] = f;
+    }
+    if (role == NF_RADIUS)
+        d->has_radius = 1;
+    else if (role == NF_STRENGTH)
+        d->has_strength = 1;
+    else
+        d->has_attr = 1;
+    return 0;
+}
+
+/* A FIELD block: narrays of "name ncomp ntuples type" + data. point_n > 0 inside POINT_DATA. */
+static int field_block(vtk_in *in, nf_data *d, const nf_ctx *c, uint64_t point_n)
+{
+    char w[256];
+    uint64_t narr;
+    if (word(in, w, sizeof w) != 0 || count_word(in, &narr, 4096) != 0)
+        return nf_fail(c, 0, "bad FIELD line");
+    for (uint64_t a = 0; a < narr; a++) {
+        char name[256], tname[64];
+        uint64_t ncomp, ntup;
+        if (word(in, name, sizeof name) != 0 || count_word(in, &ncomp, 64) != 0 ||
+            count_word(in, &ntup, (uint64_t)VTK_MAX_COUNT) != 0 ||
+            word(in, tname, sizeof tname) != 0)
+            return nf_fail(c, 0, "bad FIELD array header");
+        int type = vtk_type(tname);
+        if (!type)
+            return nf_fail(c, 0, "FIELD array '%s': unknown type '%s'", name, tname);
+        int role = point_n ? array_role(name) : -1;
+        int is_time = !point_n && strcasecmp(name, "TIME") == 0 && ncomp == 1 && ntup >= 1;
+        double *buf = NULL;
+        if (role >= 0 && ncomp == 1 && ntup == point_n)
+            buf = xmalloc_array(ntup, sizeof *buf);
+        else if (is_time)
+            buf = xmalloc_array(ntup, sizeof *buf);
+        if (ncomp * ntup > (uint64_t)VTK_MAX_COUNT ||
+            values(in, type, ncomp * ntup, buf) != 0) {
+            free(buf);
+            return nf_fail(c, 0, "FIELD array '%s': the file ends inside its data", name);
+        }
+        int rc = 0;
+        if (buf && is_time) {
+            if (isfinite(buf[0])) {
+                d->time = buf[0];
+                d->has_time = 1;
+            }
+        } else if (buf) {
+            rc = take_array(d, c, role, buf, name);
+        }
+        free(buf);
+        if (rc)
+            return rc;
+        /* VTK 9 may follow an array with a METADATA block */
+        vtk_in save = *in;
+        if (word(in, w, sizeof w) == 0 && strcmp(w, "METADATA") == 0) {
+            skip_metadata(in);
+        } else {
+            *in = save;
+        }
+    }
+    return 0;
+}
+
+/* Cells of polydata or an unstructured grid: "KEY n size" + size ints, or (version 5)
+ * "KEY n m" + OFFSETS type + n values + CONNECTIVITY type + m values. */
+static int cells(vtk_in *in, const nf_ctx *c, const char *key)
+{
+    uint64_t n, size;
+    char w[64];
+    if (count_word(in, &n, (uint64_t)VTK_MAX_COUNT) != 0 ||
+        count_word(in, &size, (uint64_t)VTK_MAX_COUNT) != 0)
+        return nf_fail(c, 0, "bad %s line", key);
+    vtk_in save = *in;
+    if (word(in, w, sizeof w) == 0 && strcmp(w, "OFFSETS") == 0) {
+        if (word(in, w, sizeof w) != 0 || !vtk_type(w) || values(in, vtk_type(w), n, NULL) != 0)
+            return nf_fail(c, 0, "%s: bad OFFSETS", key);
+        if (word(in, w, sizeof w) != 0 || strcmp(w, "CONNECTIVITY") != 0 ||
+            word(in, w, sizeof w) != 0 || !vtk_type(w) || values(in, vtk_type(w), size, NULL) != 0)
+            return nf_fail(c, 0, "%s: bad CONNECTIVITY", key);
+        return 0;
+    }
+    *in = save;
+    if (values(in, NF_T_I32, size, NULL) != 0)
+        return nf_fail(c, 0, "%s: the file ends inside its data", key);
+    return 0;
+}
+
+int nf_parse_vtk(nf_data *d, const nf_ctx *c, const unsigned char *buf, size_t len)
+{
+    vtk_in in = {buf, buf + len, 0};
+    char line[512], w[256];
+    /* three header lines */
+    const unsigned char *lines[3];
+    for (int i = 0; i < 3; i++) {
+        lines[i] = in.p;
+        if (in.p >= in.end)
+            return nf_fail(c, i + 1, "the VTK header is cut short");
+        to_next_line(&in);
+    }
+    size_t n0 = (size_t)(lines[1] - lines[0]);
+    snprintf(line, sizeof line, "%.*s", (int)(n0 < sizeof line ? n0 : sizeof line - 1),
+             (const char *)lines[0]);
+    if (strncmp(line, "# vtk DataFile Version", 22) != 0)
+        return nf_fail(c, 1, "not a legacy VTK file");
+    size_t n1 = (size_t)(lines[2] - lines[1]);
+    if (n1 >= 9 && memcmp(lines[1], "blobcast ", 9) == 0)
+        nf_scan_keywords(d, (const char *)lines[1], n1);
+    vtk_in h = {lines[2], in.end, 0};
+    if (word(&h, w, sizeof w) != 0)
+        return nf_fail(c, 3, "expected ASCII or BINARY");
+    if (strcasecmp(w, "BINARY") == 0)
+        in.binary = 1;
+    else if (strcasecmp(w, "ASCII") != 0)
+        return nf_fail(c, 3, "expected ASCII or BINARY, got '%s'", w);
+    if (word(&in, w, sizeof w) != 0 || strcmp(w, "DATASET") != 0 || word(&in, w, sizeof w) != 0)
+        return nf_fail(c, 4, "expected DATASET POLYDATA or DATASET UNSTRUCTURED_GRID");
+    if (strcmp(w, "POLYDATA") != 0 && strcmp(w, "UNSTRUCTURED_GRID") != 0)
+        return nf_fail(c, 4, "DATASET %s: only POLYDATA and UNSTRUCTURED_GRID hold particles", w);
+    int have_points = 0;
+    while (word(&in, w, sizeof w) == 0) {
+        if (strcmp(w, "POINTS") == 0) {
+            uint64_t n;
+            char t[64];
+            if (have_points || count_word(&in, &n, c->max_nodes) != 0 || word(&in, t, sizeof t) != 0)
+                return nf_fail(c, 0, have_points ? "a second POINTS section"
+                                                 : "bad POINTS line (or more than the node limit)");
+            int type = vtk_type(t);
+            if (type != NF_T_F32 && type != NF_T_F64)
+                return nf_fail(c, 0, "POINTS %s: expected float or double", t);
+            double *v = xmalloc_array(n ? 3 * n : 1, sizeof *v);
+            if (values(&in, type, 3 * n, v) != 0) {
+                free(v);
+                return nf_fail(c, 0, "the file ends inside POINTS (%llu points)",
+                               (unsigned long long)n);
+            }
+            char what[192];
+            static const char *labels[] = {"x", "y", "z"};
+            for (uint64_t i = 0; i < n; i++) {
+                float p[3];
+                for (int k = 0; k < 3; k++)
+                    if (nf_check_value(NF_COORD, labels[k], v[3 * i + k], &p[k], what,
+                                       sizeof what) != 0) {
+                        free(v);
+                        return nf_fail(c, 0, "point %llu: %s", (unsigned long long)i, what);
+                    }
+                nf_push(d, c, p, -1.0f, -1.0f, 0.0f);
+            }
+            free(v);
+            have_points = 1;
+        } else if (strcmp(w, "VERTICES") == 0 || strcmp(w, "LINES") == 0 ||
+                   strcmp(w, "POLYGONS") == 0 || strcmp(w, "TRIANGLE_STRIPS") == 0 ||
+                   strcmp(w, "CELLS") == 0) {
+            int rc = cells(&in, c, w);
+            if (rc)
+                return rc;
+        } else if (strcmp(w, "CELL_TYPES") == 0) {
+            uint64_t n;
+            if (count_word(&in, &n, (uint64_t)VTK_MAX_COUNT) != 0 ||
+                values(&in, NF_T_I32, n, NULL) != 0)
+                return nf_fail(c, 0, "bad CELL_TYPES");
+        } else if (strcmp(w, "POINT_DATA") == 0 || strcmp(w, "CELL_DATA") == 0) {
+            uint64_t n;
+            if (count_word(&in, &n, (uint64_t)VTK_MAX_COUNT) != 0)
+                return nf_fail(c, 0, "bad %s line", w);
+            int points = strcmp(w, "POINT_DATA") == 0;
+            if (points && (!have_points || n != d->count))
+                return nf_fail(c, 0, "POINT_DATA %llu does not match POINTS %u",
+                               (unsigned long long)n, d->count);
+            uint64_t block_n = n; /* CELL_DATA arrays are read past with their own count */
+            /* arrays of this block until the next block keyword */
+            for (;;) {
+                vtk_in save = in;
+                char k[64];
+                if (word(&in, k, sizeof k) != 0)
+                    break;
+                if (strcmp(k, "SCALARS") == 0) {
+                    char name[256], t[64], lut[256];
+                    if (word(&in, name, sizeof name) != 0 || word(&in, t, sizeof t) != 0)
+                        return nf_fail(c, 0, "bad SCALARS line");
+                    uint64_t ncomp = 1;
+                    vtk_in s2 = in;
+                    char maybe[64];
+                    if (word(&in, maybe, sizeof maybe) == 0 && strcmp(maybe, "LOOKUP_TABLE") != 0) {
+                        double v;
+                        if (nf_parse_number(maybe, &v) != 0 || !(v >= 1 && v <= 4))
+                            return nf_fail(c, 0, "SCALARS %s: bad component count", name);
+                        ncomp = (uint64_t)v;
+                        s2 = in;
+                        if (word(&in, maybe, sizeof maybe) != 0)
+                            return nf_fail(c, 0, "SCALARS %s: no LOOKUP_TABLE", name);
+                    }
+                    if (strcmp(maybe, "LOOKUP_TABLE") != 0) {
+                        /* LOOKUP_TABLE is optional in some writers' output */
+                        in = s2;
+                    } else if (word(&in, lut, sizeof lut) != 0) {
+                        return nf_fail(c, 0, "SCALARS %s: bad LOOKUP_TABLE", name);
+                    }
+                    int type = vtk_type(t);
+                    if (!type)
+                        return nf_fail(c, 0, "SCALARS %s: unknown type '%s'", name, t);
+                    int role = points ? array_role(name) : -1;
+                    double *v = role >= 0 && ncomp == 1 ? xmalloc_array(block_n ? block_n : 1,
+                                                                        sizeof *v)
+                                                        : NULL;
+                    if (ncomp * block_n > (uint64_t)VTK_MAX_COUNT ||
+                        values(&in, type, ncomp * block_n, v) != 0) {
+                        free(v);
+                        return nf_fail(c, 0, "SCALARS %s: the file ends inside its data", name);
+                    }
+                    int rc = v ? take_array(d, c, role, v, name) : 0;
+                    free(v);
+                    if (rc)
+                        return rc;
+                } else if (strcmp(k, "VECTORS") == 0 || strcmp(k, "NORMALS") == 0 ||
+                           strcmp(k, "TENSORS") == 0) {
+                    char name[256], t[64];
+                    if (word(&in, name, sizeof name) != 0 || word(&in, t, sizeof t) != 0 ||
+                        !vtk_type(t))
+                        return nf_fail(c, 0, "bad %s line", k);
+                    uint64_t m = (k[0] == 'T' ? 9 : 3) * block_n;
+                    if (values(&in, vtk_type(t), m, NULL) != 0)
+                        return nf_fail(c, 0, "%s %s: the file ends inside its data", k, name);
+                } else if (strcmp(k, "TEXTURE_COORDINATES") == 0) {
+                    char name[256], t[64];
+                    uint64_t dim;
+                    if (word(&in, name, sizeof name) != 0 || count_word(&in, &dim, 3) != 0 ||
+                        word(&in, t, sizeof t) != 0 || !vtk_type(t) ||
+                        values(&in, vtk_type(t), dim * block_n, NULL) != 0)
+                        return nf_fail(c, 0, "bad TEXTURE_COORDINATES");
+                } else if (strcmp(k, "COLOR_SCALARS") == 0) {
+                    char name[256];
+                    uint64_t m;
+                    if (word(&in, name, sizeof name) != 0 || count_word(&in, &m, 4) != 0 ||
+                        values(&in, in.binary ? NF_T_U8 : NF_T_F32, m * block_n, NULL) != 0)
+                        return nf_fail(c, 0, "bad COLOR_SCALARS");
+                } else if (strcmp(k, "LOOKUP_TABLE") == 0) {
+                    char name[256];
+                    uint64_t m;
+                    if (word(&in, name, sizeof name) != 0 ||
+                        count_word(&in, &m, (uint64_t)VTK_MAX_COUNT) != 0 ||
+                        values(&in, in.binary ? NF_T_U8 : NF_T_F32, 4 * m, NULL) != 0)
+                        return nf_fail(c, 0, "bad LOOKUP_TABLE");
+                } else if (strcmp(k, "FIELD") == 0) {
+                    int rc = field_block(&in, d, c, points ? block_n : 0);
+                    if (rc)
+                        return rc;
+                } else if (strcmp(k, "METADATA") == 0) {
+                    in = save;
+                    break;
+                } else {
+                    in = save; /* the next block */
+                    break;
+                }
+            }
+        } else if (strcmp(w, "FIELD") == 0) {
+            int rc = field_block(&in, d, c, 0);
+            if (rc)
+                return rc;
+        } else if (strcmp(w, "METADATA") == 0) {
+            skip_metadata(&in);
+        } else {
+            return nf_fail(c, 0, "unknown VTK section '%.40s'", w);
+        }
+    }
+    if (!have_points)
+        return nf_fail(c, 0, "no POINTS section");
+    d->frames = 1;
+    return 0;
+}

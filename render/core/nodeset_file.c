@@ -1,0 +1,127 @@
+/* nodeset_file.c: node files into node sets (nodeset_file.h). The parsing and every
+ * per-number check live in common/nodefile.c; this file applies the defaults in the order a
+ * user expects (the command line, then the node's own value, then the file's header, then
+ * an estimate from the data) and measures the spacing that the radius is judged against.
+ */
+#include "nodeset_file.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+rc_load_opts rc_load_opts_default(void)
+{
+    return (rc_load_opts){.threshold = -1.0f, .radius = -1.0f, .frame = -1,
+                          .format = NF_FORMAT_AUTO};
+}
+
+static int cmp_float(const void *a, const void *b)
+{
+    float x = *(const float *)a, y = *(const float *)b;
+    return (x > y) - (x < y);
+}
+
+int rc_scene_from_nodefile(rc_scene *s, const nf_data *d, const char *name, const rc_load_opts *o,
+                           rc_load_info *info, char *err, size_t errlen)
+{
+    rc_load_opts op = o ? *o : rc_load_opts_default();
+    rc_load_info li = {.format = d->format,
+                       .frame = d->frame,
+                       .frame_lo = d->frame_lo,
+                       .frame_hi = d->frame_hi,
+                       .frames = d->frames,
+                       .time = d->time,
+                       .has_time = d->has_time};
+    rc_scene_clear(s);
+    li.spacing = nf_median_spacing(d->p, d->count);
+    int all_have_r = d->has_radius;
+    for (uint32_t i = 0; i < d->count && all_have_r; i++)
+        all_have_r = d->r[i] > 0.0f;
+    double R;
+    if (op.radius > 0.0f) {
+        R = op.radius;
+        li.radius_source = RC_RADIUS_CALLER;
+    } else if (all_have_r && d->count > 0) {
+        R = d->r[0];
+        li.radius_source = RC_RADIUS_NODES;
+    } else if (d->radius > 0.0) {
+        R = d->radius;
+        li.radius_source = RC_RADIUS_HEADER;
+    } else if (li.spacing > 0.0) {
+        R = RC_RADIUS_FROM_SPACING * li.spacing;
+        li.radius_source = RC_RADIUS_SPACING;
+    } else {
+        R = 1.0;
+        li.radius_source = RC_RADIUS_BUILTIN;
+    }
+    li.radius = R;
+    double S = d->strength > 0.0 ? d->strength : 1.0;
+    if (op.threshold > 0.0f)
+        s->threshold = op.threshold;
+    else if (d->threshold > 0.0)
+        s->threshold = (float)d->threshold;
+    if (d->field >= 0)
+        s->field = (rc_field)d->field;
+    for (uint32_t i = 0; i < d->count; i++) {
+        const float *p = d->p + 3 * (size_t)i;
+        /* The caller's radius overrides the header's, never a node's own. */
+        float r = d->r[i] > 0.0f ? d->r[i] : (float)R;
+        float st = d->s[i] > 0.0f ? d->s[i] : (float)S;
+        if (rc_scene_add(s, p[0], p[1], p[2], r, st, d->attr[i]) != 0) {
+            rc_scene_clear(s);
+            snprintf(err, errlen, "%s: node %u: radius %g or strength %g out of range", name, i,
+                     (double)r, (double)st);
+            return -EINVAL;
+        }
+    }
+    if (!(s->threshold > 0.0f) || !isfinite(s->threshold)) {
+        rc_scene_clear(s);
+        snprintf(err, errlen, "%s: threshold must be > 0, got %g", name, (double)s->threshold);
+        return -EINVAL;
+    }
+    if (s->count) {
+        float *rs = malloc((size_t)s->count * sizeof *rs);
+        if (rs) {
+            for (uint32_t i = 0; i < s->count; i++)
+                rs[i] = s->nodes[i].r;
+            qsort(rs, s->count, sizeof *rs, cmp_float);
+            li.radius_median = rs[s->count / 2];
+            free(rs);
+        }
+    }
+    rc_scene_update_bounds(s);
+    if (info)
+        *info = li;
+    return 0;
+}
+
+int rc_scene_load_file(rc_scene *s, const char *path, const rc_load_opts *o, rc_load_info *info,
+                       char *err, size_t errlen)
+{
+    nf_data d;
+    nf_data_init(&d);
+    nf_opts no = nf_opts_default();
+    if (o) {
+        no.frame = o->frame;
+        no.format = o->format;
+    }
+    int rc = nf_load(&d, path, &no, err, errlen);
+    if (rc) {
+        rc_scene_clear(s);
+        return rc;
+    }
+    rc = rc_scene_from_nodefile(s, &d, path, o, info, err, errlen);
+    nf_data_free(&d);
+    return rc;
+}
+
+int rc_scene_load_nodes(rc_scene *s, const char *path, float threshold, float radius, char *err,
+                        size_t errlen)
+{
+    rc_load_opts o = rc_load_opts_default();
+    o.threshold = threshold;
+    o.radius = radius;
+    return rc_scene_load_file(s, path, &o, NULL, err, errlen);
+}
