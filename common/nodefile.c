@@ -84,8 +84,7 @@ int nf_check_value(int kind, const char *label, double v, float *out, char *what
         return -1;
     }
     if ((kind == NF_RADIUS || kind == NF_STRENGTH) && !(f > 0.0f)) {
-        snprintf(what, n, "%s must be > 0, got %g%s", label, v,
-                 v > 0.0 ? " (0 as a float)" : "");
+        snprintf(what, n, "%s must be > 0, got %g%s", label, v, v > 0.0 ? " (0 as a float)" : "");
         return -1;
     }
     if (kind == NF_RADIUS && f < NF_RADIUS_MIN) {
@@ -265,13 +264,11 @@ static int csv_column(const char *name)
         const char *name;
         int col;
     } names[] = {
-        {"x", COL_X},           {"y", COL_Y},           {"z", COL_Z},
-        {"points:0", COL_X},    {"points:1", COL_Y},    {"points:2", COL_Z},
-        {"pos.x", COL_X},       {"pos.y", COL_Y},       {"pos.z", COL_Z},
-        {"pos_x", COL_X},       {"pos_y", COL_Y},       {"pos_z", COL_Z},
-        {"radius", COL_R},      {"r", COL_R},           {"strength", COL_S},
-        {"s", COL_S},           {"attr", COL_ATTR},     {"frame", COL_FRAME},
-        {"time", COL_TIME},     {"t", COL_TIME},
+        {"x", COL_X},        {"y", COL_Y},         {"z", COL_Z},        {"points:0", COL_X},
+        {"points:1", COL_Y}, {"points:2", COL_Z},  {"pos.x", COL_X},    {"pos.y", COL_Y},
+        {"pos.z", COL_Z},    {"pos_x", COL_X},     {"pos_y", COL_Y},    {"pos_z", COL_Z},
+        {"radius", COL_R},   {"r", COL_R},         {"strength", COL_S}, {"s", COL_S},
+        {"attr", COL_ATTR},  {"frame", COL_FRAME}, {"time", COL_TIME},  {"t", COL_TIME},
     };
     for (size_t i = 0; i < sizeof names / sizeof names[0]; i++)
         if (strcmp(n, names[i].name) == 0)
@@ -326,11 +323,10 @@ static int csv_key_header(const char *line, nf_data *d, char *what, size_t whatl
         double v;
         float f;
         char why[128];
-        if (nf_parse_number(val, &v) != 0 ||
-            nf_check_value(dst == &d->threshold ? NF_STRENGTH
-                           : dst == &d->radius  ? NF_RADIUS
-                                                : NF_STRENGTH,
-                           key, v, &f, why, sizeof why) != 0) {
+        if (nf_parse_number(val, &v) != 0 || nf_check_value(dst == &d->threshold ? NF_STRENGTH
+                                                            : dst == &d->radius  ? NF_RADIUS
+                                                                                 : NF_STRENGTH,
+                                                            key, v, &f, why, sizeof why) != 0) {
             snprintf(what, whatlen, "%s must be a positive number, got '%s'", key, val);
             return -1;
         }
@@ -342,7 +338,7 @@ static int csv_key_header(const char *line, nf_data *d, char *what, size_t whatl
 typedef struct csv_state {
     int ncols;
     int col[CSV_MAX_FIELDS];
-    int named;  /* a header row named the columns */
+    int named; /* a header row named the columns */
     char sep;
     int have_x, have_y, have_z;
 } csv_state;
@@ -395,13 +391,12 @@ static int csv_row_plain(nf_data *d, const nf_ctx *c, long ln, char **f, int n)
 
 /* One data row of a file with a header row. *skip is set when the row belongs to another
  * frame than the one loaded. */
-static int csv_row_named(nf_data *d, const nf_ctx *c, const csv_state *st, long ln, char **f,
-                         int n, int64_t *cur_frame)
+static int csv_row_named(nf_data *d, const nf_ctx *c, const csv_state *st, long ln, char **f, int n,
+                         int64_t *cur_frame)
 {
     char what[192];
     if (n != st->ncols)
-        return nf_fail(c, ln, "%d field%s, the header row has %d", n, n == 1 ? "" : "s",
-                       st->ncols);
+        return nf_fail(c, ln, "%d field%s, the header row has %d", n, n == 1 ? "" : "s", st->ncols);
     /* The frame column first: rows of other frames are counted and skipped unparsed. */
     for (int i = 0; i < n; i++) {
         if (st->col[i] != COL_FRAME)
@@ -446,8 +441,8 @@ static int csv_row_named(nf_data *d, const nf_ctx *c, const csv_state *st, long 
             }
             continue;
         }
-        static const int kinds[] = {0, NF_COORD, NF_COORD, NF_COORD, NF_RADIUS, NF_STRENGTH,
-                                    NF_ATTR};
+        static const int kinds[] = {0,         NF_COORD,    NF_COORD, NF_COORD,
+                                    NF_RADIUS, NF_STRENGTH, NF_ATTR};
         float fv;
         if (nf_check_value(kinds[col], labels[col], v, &fv, what, sizeof what) != 0)
             return nf_fail(c, ln, "%s", what);
@@ -507,8 +502,9 @@ int nf_parse_csv(nf_data *d, const nf_ctx *c, const char *buf, size_t len)
                 break;
             }
             if (h > 0 && (seen_key_header || started)) {
-                rc = nf_fail(c, ln, seen_key_header ? "second header line"
-                                                    : "header line after the first node");
+                rc = nf_fail(c, ln,
+                             seen_key_header ? "second header line"
+                                             : "header line after the first node");
                 break;
             }
             seen_key_header |= h;
@@ -571,8 +567,7 @@ int nf_parse_csv(nf_data *d, const nf_ctx *c, const char *buf, size_t len)
         return rc;
     if (st.named && d->frame >= 0 && c->want_frame >= 0 && d->count == 0)
         return nf_fail(c, 0, "no frame %lld (the frame column holds %lld..%lld)",
-                       (long long)c->want_frame, (long long)d->frame_lo,
-                       (long long)d->frame_hi);
+                       (long long)c->want_frame, (long long)d->frame_lo, (long long)d->frame_hi);
     if (c->want_frame > 0 && d->frame < 0)
         return nf_fail(c, 0, "--frame %lld: the file has no frame column (one frame)",
                        (long long)c->want_frame);
@@ -763,15 +758,15 @@ static nf_format detect(const char *name, const unsigned char *buf, size_t len)
     return NF_FORMAT_CSV;
 }
 
-int nf_parse(nf_data *d, const char *name, const void *buf, size_t len, const nf_opts *o,
-             char *err, size_t errlen)
+int nf_parse(nf_data *d, const char *name, const void *buf, size_t len, const nf_opts *o, char *err,
+             size_t errlen)
 {
     nf_opts op = o ? *o : nf_opts_default();
     nf_ctx c = {.name = name,
                 .err = err,
                 .errlen = errlen,
-                .max_nodes = op.max_nodes && op.max_nodes < FRAME_MAX_NODES ? op.max_nodes
-                                                                            : FRAME_MAX_NODES,
+                .max_nodes =
+                    op.max_nodes && op.max_nodes < FRAME_MAX_NODES ? op.max_nodes : FRAME_MAX_NODES,
                 .want_frame = op.frame};
     nf_data_free(d);
     if (err && errlen)

@@ -25,7 +25,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#define NF_VALUE_MAX 1e18  /* |x|, |y|, |z|, R, s: differences and squares stay finite */
+#define NF_VALUE_MAX 1e18   /* |x|, |y|, |z|, R, s: differences and squares stay finite */
 #define NF_RADIUS_MIN 1e-18 /* R^2 stays a normal float */
 
 typedef enum nf_format {
@@ -57,9 +57,9 @@ typedef struct nf_data {
     int field; /* 0 bounded, 1 classic, -1 not given */
     double time;
     int has_time;
-    int64_t frame;        /* the frame loaded (its frame value), -1 for single-frame files */
+    int64_t frame;              /* the frame loaded (its frame value), -1 for single-frame files */
     int64_t frame_lo, frame_hi; /* range of frame values seen (multi-frame files) */
-    uint64_t frames;      /* frames in the file (1 for single-frame formats) */
+    uint64_t frames;            /* frames in the file (1 for single-frame formats) */
     nf_format format;
 } nf_data;
 
@@ -69,8 +69,8 @@ void nf_data_free(nf_data *d); /* frees the arrays, leaves d empty and reusable 
 /* Reads path. Returns 0, -EINVAL (bad content, message in err), or -errno (open/read). */
 int nf_load(nf_data *d, const char *path, const nf_opts *o, char *err, size_t errlen);
 /* The same from memory: buf[0..len) is the file's content, name is used in messages. */
-int nf_parse(nf_data *d, const char *name, const void *buf, size_t len, const nf_opts *o,
-             char *err, size_t errlen);
+int nf_parse(nf_data *d, const char *name, const void *buf, size_t len, const nf_opts *o, char *err,
+             size_t errlen);
 
 /* Median over the nodes of the distance to the nearest other node (exact, through a
  * uniform grid); 0 when fewer than two nodes or all coincide. */

@@ -39,12 +39,11 @@ static int ply_type(const char *s)
     static const struct {
         const char *name;
         int type;
-    } t[] = {{"char", NF_T_I8},     {"int8", NF_T_I8},     {"uchar", NF_T_U8},
-             {"uint8", NF_T_U8},    {"short", NF_T_I16},   {"int16", NF_T_I16},
-             {"ushort", NF_T_U16},  {"uint16", NF_T_U16},  {"int", NF_T_I32},
-             {"int32", NF_T_I32},   {"uint", NF_T_U32},    {"uint32", NF_T_U32},
-             {"float", NF_T_F32},   {"float32", NF_T_F32}, {"double", NF_T_F64},
-             {"float64", NF_T_F64}};
+    } t[] = {
+        {"char", NF_T_I8},   {"int8", NF_T_I8},     {"uchar", NF_T_U8},   {"uint8", NF_T_U8},
+        {"short", NF_T_I16}, {"int16", NF_T_I16},   {"ushort", NF_T_U16}, {"uint16", NF_T_U16},
+        {"int", NF_T_I32},   {"int32", NF_T_I32},   {"uint", NF_T_U32},   {"uint32", NF_T_U32},
+        {"float", NF_T_F32}, {"float32", NF_T_F32}, {"double", NF_T_F64}, {"float64", NF_T_F64}};
     for (size_t i = 0; i < sizeof t / sizeof t[0]; i++)
         if (strcmp(s, t[i].name) == 0)
             return t[i].type;
@@ -81,8 +80,8 @@ static int header_line(const unsigned char **p, const unsigned char *end, char *
     return 0;
 }
 
-static int ply_node(nf_data *d, const nf_ctx *c, const ply_elem *v, const double *vals,
-                    uint64_t i, long line)
+static int ply_node(nf_data *d, const nf_ctx *c, const ply_elem *v, const double *vals, uint64_t i,
+                    long line)
 {
     char what[192];
     float p[3] = {0, 0, 0}, r = -1.0f, s = -1.0f, a = 0.0f;

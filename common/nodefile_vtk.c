@@ -181,8 +181,7 @@ static int field_block(vtk_in *in, nf_data *d, const nf_ctx *c, uint64_t point_n
             buf = xmalloc_array(ntup, sizeof *buf);
         else if (is_time)
             buf = xmalloc_array(ntup, sizeof *buf);
-        if (ncomp * ntup > (uint64_t)VTK_MAX_COUNT ||
-            values(in, type, ncomp * ntup, buf) != 0) {
+        if (ncomp * ntup > (uint64_t)VTK_MAX_COUNT || values(in, type, ncomp * ntup, buf) != 0) {
             free(buf);
             return nf_fail(c, 0, "FIELD array '%s': the file ends inside its data", name);
         }
@@ -269,9 +268,11 @@ int nf_parse_vtk(nf_data *d, const nf_ctx *c, const unsigned char *buf, size_t l
         if (strcmp(w, "POINTS") == 0) {
             uint64_t n;
             char t[64];
-            if (have_points || count_word(&in, &n, c->max_nodes) != 0 || word(&in, t, sizeof t) != 0)
-                return nf_fail(c, 0, have_points ? "a second POINTS section"
-                                                 : "bad POINTS line (or more than the node limit)");
+            if (have_points || count_word(&in, &n, c->max_nodes) != 0 ||
+                word(&in, t, sizeof t) != 0)
+                return nf_fail(c, 0,
+                               have_points ? "a second POINTS section"
+                                           : "bad POINTS line (or more than the node limit)");
             int type = vtk_type(t);
             if (type != NF_T_F32 && type != NF_T_F64)
                 return nf_fail(c, 0, "POINTS %s: expected float or double", t);
@@ -347,9 +348,9 @@ int nf_parse_vtk(nf_data *d, const nf_ctx *c, const unsigned char *buf, size_t l
                     if (!type)
                         return nf_fail(c, 0, "SCALARS %s: unknown type '%s'", name, t);
                     int role = points ? array_role(name) : -1;
-                    double *v = role >= 0 && ncomp == 1 ? xmalloc_array(block_n ? block_n : 1,
-                                                                        sizeof *v)
-                                                        : NULL;
+                    double *v = role >= 0 && ncomp == 1
+                                    ? xmalloc_array(block_n ? block_n : 1, sizeof *v)
+                                    : NULL;
                     if (ncomp * block_n > (uint64_t)VTK_MAX_COUNT ||
                         values(&in, type, ncomp * block_n, v) != 0) {
                         free(v);

@@ -13,8 +13,8 @@
 
 rc_load_opts rc_load_opts_default(void)
 {
-    return (rc_load_opts){.threshold = -1.0f, .radius = -1.0f, .frame = -1,
-                          .format = NF_FORMAT_AUTO};
+    return (rc_load_opts){
+        .threshold = -1.0f, .radius = -1.0f, .frame = -1, .format = NF_FORMAT_AUTO};
 }
 
 static int cmp_float(const void *a, const void *b)

@@ -34,11 +34,11 @@ enum rc_radius_source {
 
 typedef struct rc_load_info {
     nf_format format;
-    int radius_source; /* rc_radius_source of the default radius */
-    double radius;     /* the default radius given to nodes without one */
-    double spacing;    /* median nearest-neighbour spacing (0: fewer than 2 distinct nodes) */
+    int radius_source;    /* rc_radius_source of the default radius */
+    double radius;        /* the default radius given to nodes without one */
+    double spacing;       /* median nearest-neighbour spacing (0: fewer than 2 distinct nodes) */
     double radius_median; /* median radius of the nodes as loaded */
-    int64_t frame;     /* the frame loaded, -1 for a single-frame file */
+    int64_t frame;        /* the frame loaded, -1 for a single-frame file */
     int64_t frame_lo, frame_hi;
     uint64_t frames;
     double time;

@@ -10,6 +10,7 @@ set(BC_VIEW_SOURCES
   view_output.c
   view_run.c
   view_mesh.c
+  view_video.c
 )
 
 add_library(blobcast_view STATIC ${BC_VIEW_SOURCES})

@@ -32,6 +32,8 @@ typedef struct view_config {
     int loop;
     uint64_t from;
     float threshold, radius; /* for --nodes; < 0 = not given */
+    int64_t node_frame;      /* --frame K of a multi-frame node file; -1 = its first */
+    double max_mem_gib;      /* --max-memory: refuse frames estimated above it */
     int field_set;           /* --field given (overrides a node file's header) */
     rc_field field;
     rc_opts rc;
@@ -43,7 +45,10 @@ typedef struct view_config {
     /* headless */
     long frames; /* -1 = the source's natural count, 0 = until interrupted */
     const char *out_dir;
-    int write; /* view_write bits */
+    int number_source; /* --number source: files named by the source's frame number */
+    const char *video; /* --video FILE: frames piped to ffmpeg */
+    double fps;        /* --fps for --video; 0 = the source's simulation frame rate */
+    int write;         /* view_write bits */
     const char *stats_path;
     double timeout_s;
     const char *mesh_out;
@@ -56,6 +61,8 @@ typedef struct view_config {
  * printing one error line (exit 2). */
 int view_args_parse(view_config *cfg, int argc, char **argv);
 void view_usage(FILE *f, const char *argv0);
+/* 1 when s holds one printf integer conversion (%d, %05d, %u), 0 when none, -1 otherwise. */
+int view_name_is_pattern(const char *s);
 
 /* ---- frame sources ---- */
 
@@ -72,6 +79,8 @@ typedef struct view_frame_info {
     uint64_t behind; /* frames the producer published that this viewer skipped */
     uint64_t index;  /* replay: frame index in the dump */
     uint64_t bad;    /* frames rejected by validation so far */
+    double time;     /* simulation time of the frame (0 for a node file without one) */
+    int has_time;
 } view_frame_info;
 
 /* Opens the input named by cfg. Returns 0 or -1 after printing one line. */
@@ -117,11 +126,24 @@ typedef struct view_output view_output;
 
 /* Creates cfg->out_dir (if given) and opens cfg->stats_path (if given). 0 or -1 (printed). */
 int view_output_open(view_output **out, const view_config *cfg);
-/* Writes the files of frame number k from the renderer's last render. 0 or -1 (printed). */
-int view_output_frame(view_output *o, rc_renderer *r, int width, int height, long k, uint64_t seq,
-                      uint32_t nodes, const rc_stats *st);
+/* Writes the files of the k-th rendered frame (info: the source's frame) from the renderer's
+ * last render: named by k, or by the source's frame number with --number source; --video
+ * gets the colour image. 0 or -1 (printed). */
+int view_output_frame(view_output *o, rc_renderer *r, int width, int height, long k,
+                      const view_frame_info *info, uint32_t nodes, const rc_stats *st);
 /* Closes the stats file; returns -1 if anything failed to write (printed). */
 int view_output_close(view_output *o);
+
+/* ---- --video ---- */
+
+typedef struct view_video view_video;
+
+/* Checks that ffmpeg is on PATH; starts it with the second frame (view_video.c). 0 or -1. */
+int view_video_open(view_video **out, const char *path, double fps, int quiet);
+/* One RGBA frame, top row first; time is its simulation time. 0 or -1 (printed). */
+int view_video_frame(view_video *v, const uint8_t *rgba, int w, int h, double time, int has_time);
+/* Flushes, waits for ffmpeg and checks its status. NULL is a no-op. 0 or -1 (printed). */
+int view_video_close(view_video *v);
 
 /* ---- run ---- */
 
@@ -138,8 +160,12 @@ typedef struct view_ratelimit {
 void view_warn(view_ratelimit *rl, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 double view_now(void); /* CLOCK_MONOTONIC seconds */
 
-/* --mesh-out: writes the surface of the source's first frame as a mesh (marching cubes,
- * no GL). Returns the exit status. */
+/* Bytes the ray caster is estimated to need for a frame of n nodes (view_source.c). */
+double view_memory_estimate(uint32_t n);
+
+/* --mesh-out: writes the surface of each of the source's frames as a mesh (marching cubes,
+ * no GL), one file per frame when the name holds a %d-style number. Returns the exit
+ * status. */
 int view_mesh_run(const view_config *cfg);
 
 #endif

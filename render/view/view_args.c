@@ -31,9 +31,13 @@ void view_usage(FILE *f, const char *argv0)
         "  --replay FILE        frames from a dump (--loop, --from K)\n"
         "  --loop               replay: start again after the last frame\n"
         "  --from K             replay: start at frame index K (default 0)\n"
-        "  --nodes FILE         a static node file (CSV x,y,z[,R[,s]])\n"
+        "  --nodes FILE         a node file: CSV (a header row naming x,y,z[,radius,...], or\n"
+        "                       x,y,z[,R[,s]]), PLY, legacy VTK or XYZ (docs/formats.md)\n"
+        "  --frame K            node file with a frame column: load frame K (default first)\n"
         "  --threshold T        node file: iso threshold (default: file header, else 0.5)\n"
-        "  --radius R           node file: support radius (default: file header, else 1)\n"
+        "  --radius R           node file: support radius (default: the file's, else 2x the\n"
+        "                       median nearest-neighbour spacing, printed)\n"
+        "  --max-memory GIB     refuse frames estimated to need more (default 4)\n"
         "ray caster:\n"
         "  --field bounded|classic      field (default bounded)\n"
         "  --solver newton|safe         root finder (default safe)\n"
@@ -56,13 +60,19 @@ void view_usage(FILE *f, const char *argv0)
         "  --frames N           frames to render (0 = until interrupted; default: 1 for\n"
         "                       --nodes, all for --replay, 0 for --ring)\n"
         "  --out DIR            write DIR/frame_00000.png ... (DIR is created)\n"
+        "  --number count|source  file numbers: frames rendered in this run, or the source's\n"
+        "                       frame (dump index, ring seq); default source for --replay\n"
+        "  --video FILE         pipe the frames to ffmpeg (FILE.mp4, .mkv, .webm ...) at the\n"
+        "                       source's simulation frame rate, or --fps N\n"
         "  --write LIST         also depth,normal,mask: depth_K.pfm (t, 0 = no hit),\n"
         "                       normal_K.pfm (3 channels), mask_K.png (255 = hit)\n"
         "  --stats FILE         per-frame CSV: frame,seq,nodes,ms_gpu,ms_cpu,fragments,\n"
         "                       boxes_drawn,boxes_culled,mean_iters\n"
         "  --timeout S          ring: give up after S s without a new frame (default 30)\n"
-        "  --mesh-out FILE      write the first frame's surface (.ply or .obj) by\n"
-        "                       marching cubes, then exit; --mc-res N (default 128)\n"
+        "  --mesh-out FILE      write each frame's surface (.ply or .obj) by marching cubes,\n"
+        "                       clipped to the frame's domain (the tank): FILE with %%05d\n"
+        "                       gets one file per frame, else the first frame only;\n"
+        "                       --mc-res N (default 128); --frames N limits the count\n"
         "  --quiet              no progress line\n"
         "  --help               this text\n"
         "\n"
@@ -147,8 +157,35 @@ enum {
     O_MESH,
     O_MCRES,
     O_QUIET,
+    O_FRAME,
+    O_MAXMEM,
+    O_NUMBER,
+    O_VIDEO,
+    O_FPS,
     O_HELP
 };
+
+/* 1 when s holds exactly one printf conversion for an integer ("%d", "%05d", "%5u"), and
+ * no other '%' but "%%" (a --mesh-out name). */
+int view_name_is_pattern(const char *s)
+{
+    int convs = 0;
+    for (const char *p = s; *p; p++) {
+        if (*p != '%')
+            continue;
+        if (p[1] == '%') {
+            p++;
+            continue;
+        }
+        p++;
+        while (*p >= '0' && *p <= '9')
+            p++;
+        if (*p != 'd' && *p != 'u' && *p != 'i')
+            return -1;
+        convs++;
+    }
+    return convs == 1 ? 1 : convs == 0 ? 0 : -1;
+}
 
 int view_args_parse(view_config *cfg, int argc, char **argv)
 {
@@ -185,6 +222,11 @@ int view_args_parse(view_config *cfg, int argc, char **argv)
         {"mesh-out", required_argument, 0, O_MESH},
         {"mc-res", required_argument, 0, O_MCRES},
         {"quiet", no_argument, 0, O_QUIET},
+        {"frame", required_argument, 0, O_FRAME},
+        {"max-memory", required_argument, 0, O_MAXMEM},
+        {"number", required_argument, 0, O_NUMBER},
+        {"video", required_argument, 0, O_VIDEO},
+        {"fps", required_argument, 0, O_FPS},
         {"help", no_argument, 0, O_HELP},
         {0, 0, 0, 0},
     };
@@ -199,6 +241,9 @@ int view_args_parse(view_config *cfg, int argc, char **argv)
     cfg->field = RC_FIELD_BOUNDED;
     cfg->threshold = -1.0f;
     cfg->radius = -1.0f;
+    cfg->node_frame = -1;
+    cfg->max_mem_gib = 4.0;
+    cfg->number_source = -1;
     cfg->width = 640;
     cfg->height = 480;
     cfg->backend = GLCTX_AUTO;
@@ -352,9 +397,37 @@ int view_args_parse(view_config *cfg, int argc, char **argv)
             size_t n = strlen(a);
             if (n < 5 || (strcmp(a + n - 4, ".ply") && strcmp(a + n - 4, ".obj")))
                 return fail(argv0, "--mesh-out: expected a FILE.ply or FILE.obj, got '%s'", a);
+            if (view_name_is_pattern(a) < 0)
+                return fail(argv0, "--mesh-out: '%s': at most one %%d-style number, no other %%",
+                            a);
             cfg->mesh_out = a;
             break;
         }
+        case O_FRAME:
+            if (cli_parse_long(a, 0, LONG_MAX, &l))
+                return fail(argv0, "--frame: expected a frame number >= 0, got '%s'", a);
+            cfg->node_frame = l;
+            break;
+        case O_MAXMEM:
+            if (cli_parse_double(a, 0.01, 1e6, &d))
+                return fail(argv0, "--max-memory: expected GiB in 0.01..1e6, got '%s'", a);
+            cfg->max_mem_gib = d;
+            break;
+        case O_NUMBER:
+            if (strcmp(a, "count") && strcmp(a, "source"))
+                return fail(argv0, "--number: expected count or source, got '%s'", a);
+            cfg->number_source = strcmp(a, "source") == 0;
+            break;
+        case O_VIDEO:
+            if (!*a)
+                return fail(argv0, "--video: expected a file name");
+            cfg->video = a;
+            break;
+        case O_FPS:
+            if (cli_parse_double(a, 0.01, 1000.0, &d))
+                return fail(argv0, "--fps: expected frames per second in 0.01..1000, got '%s'", a);
+            cfg->fps = d;
+            break;
         case O_MCRES:
             if (cli_parse_long(a, 4, 1024, &l))
                 return fail(argv0, "--mc-res: expected 4..1024, got '%s'", a);
@@ -384,6 +457,14 @@ int view_args_parse(view_config *cfg, int argc, char **argv)
         return fail(argv0, "--threshold and --radius apply to --nodes (frames carry their own)");
     if (cfg->write && !cfg->out_dir)
         return fail(argv0, "--write needs --out DIR");
+    if (cfg->node_frame >= 0 && cfg->input != VIEW_IN_NODES)
+        return fail(argv0, "--frame applies to --nodes (for a dump use --from)");
+    if (cfg->fps > 0 && !cfg->video)
+        return fail(argv0, "--fps needs --video FILE");
+    if (cfg->video && cfg->mesh_out)
+        return fail(argv0, "--video and --mesh-out do not go together");
+    if (cfg->number_source < 0)
+        cfg->number_source = cfg->input == VIEW_IN_REPLAY;
     if (cfg->up_set && !(fabs(cfg->up[0]) + fabs(cfg->up[1]) + fabs(cfg->up[2]) > 0))
         return fail(argv0, "--up: the zero vector has no direction");
     /* Interior culling is proven once per scene and cached; it pays for a static node file

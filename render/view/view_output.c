@@ -1,11 +1,15 @@
 /* view_output.c: the files a headless viewer run writes.
  *
- * For frame number k (the count of frames rendered in this run, from 0, not the producer's
- * sequence number, so a run's files are dense): DIR/frame_K.png (the shaded colour),
+ * For frame number K (with --number count, the default for a ring or a node file: the count
+ * of frames rendered in this run, so a run's files are dense; with --number source, the
+ * default for --replay: the dump's frame index, or a ring frame's sequence number, so that
+ * `--from 58` writes frame_00058.png): DIR/frame_K.png (the shaded colour),
  * and with --write: depth_K.pfm (one float per pixel, t along the view ray in world units,
  * 0 where the ray misses), normal_K.pfm (three floats per pixel), mask_K.png (8-bit, 255
  * where the ray hits). K has five digits. Images are top row first in memory and written
  * by image.h (PFM bottom row first, as the format demands).
+ *
+ * --video hands the same colour image to view_video.c.
  *
  * --stats writes one CSV line per rendered frame, flushed as it goes so that a run that is
  * interrupted keeps its lines.
@@ -23,6 +27,8 @@
 struct view_output {
     const char *dir;
     int write;
+    int number_source, input;
+    view_video *video;
     FILE *stats;
     int failed;
     uint8_t *rgba, *mask;
@@ -64,10 +70,17 @@ int view_output_open(view_output **out, const view_config *cfg)
     view_output *o = xcalloc(1, sizeof *o);
     o->dir = cfg->out_dir;
     o->write = cfg->write;
+    o->number_source = cfg->number_source;
+    o->input = cfg->input;
+    if (cfg->video && view_video_open(&o->video, cfg->video, cfg->fps, cfg->quiet)) {
+        free(o);
+        return -1;
+    }
     if (o->dir) {
         int rc = make_dirs(o->dir);
         if (rc) {
             fprintf(stderr, "blobcast-view: --out %s: %s\n", o->dir, strerror(-rc));
+            view_video_close(o->video);
             free(o);
             return -1;
         }
@@ -76,6 +89,7 @@ int view_output_open(view_output **out, const view_config *cfg)
         o->stats = fopen(cfg->stats_path, "w");
         if (!o->stats) {
             fprintf(stderr, "blobcast-view: --stats %s: %s\n", cfg->stats_path, strerror(errno));
+            view_video_close(o->video);
             free(o);
             return -1;
         }
@@ -106,9 +120,10 @@ static int check_write(const char *path, int rc)
     return rc ? -1 : 0;
 }
 
-int view_output_frame(view_output *o, rc_renderer *r, int width, int height, long k, uint64_t seq,
-                      uint32_t nodes, const rc_stats *st)
+int view_output_frame(view_output *o, rc_renderer *r, int width, int height, long k,
+                      const view_frame_info *info, uint32_t nodes, const rc_stats *st)
 {
+    uint64_t seq = info->seq;
     if (o->stats) {
         fprintf(o->stats, "%ld,%llu,%u,%.4f,%.4f,%llu,%llu,%llu,%.3f\n", k, (unsigned long long)seq,
                 nodes, st->ms_gpu, st->ms_cpu, (unsigned long long)st->fragments,
@@ -117,10 +132,10 @@ int view_output_frame(view_output *o, rc_renderer *r, int width, int height, lon
         if (fflush(o->stats) != 0)
             o->failed = 1;
     }
-    if (!o->dir)
+    if (!o->dir && !o->video)
         return 0;
     grow(o, (size_t)width * (size_t)height);
-    int w = o->write;
+    int w = o->dir ? o->write : 0;
     int rc =
         rc_read(r, o->rgba, (w & VIEW_WRITE_DEPTH) ? o->depth : NULL,
                 (w & VIEW_WRITE_NORMAL) ? o->normal : NULL, (w & VIEW_WRITE_MASK) ? o->mask : NULL);
@@ -129,7 +144,18 @@ int view_output_frame(view_output *o, rc_renderer *r, int width, int height, lon
         o->failed = 1;
         return -1;
     }
-    size_t n = strlen(o->dir) + 32;
+    if (o->video &&
+        view_video_frame(o->video, o->rgba, width, height, info->time, info->has_time) != 0) {
+        o->failed = 1;
+        return -1;
+    }
+    if (!o->dir)
+        return 0;
+    if (o->number_source && o->input == VIEW_IN_REPLAY)
+        k = (long)info->index;
+    else if (o->number_source && o->input == VIEW_IN_RING)
+        k = (long)info->seq;
+    size_t n = strlen(o->dir) + 40;
     char *path = xmalloc(n);
     int bad = 0;
     snprintf(path, n, "%s/frame_%05ld.png", o->dir, k);
@@ -157,6 +183,8 @@ int view_output_close(view_output *o)
     if (!o)
         return 0;
     int failed = o->failed;
+    if (view_video_close(o->video) != 0)
+        failed = 1;
     if (o->stats && fclose(o->stats) != 0)
         failed = 1;
     if (failed)

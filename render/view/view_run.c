@@ -392,7 +392,7 @@ int view_run(const view_config *cfg)
             rc_stats rs;
             if (render(s, &rs))
                 goto done;
-            if (view_output_frame(s->out, s->r, s->cam.width, s->cam.height, k, s->info.seq,
+            if (view_output_frame(s->out, s->r, s->cam.width, s->cam.height, k, &s->info,
                                   s->scene->count, &rs))
                 goto done;
             k++;

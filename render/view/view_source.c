@@ -17,6 +17,7 @@
 #include "view.h"
 
 #include "dump.h"
+#include "nodeset_file.h"
 #include "ring.h"
 #include "xalloc.h"
 
@@ -45,7 +46,31 @@ struct view_source {
     /* nodes */
     rc_scene *nodes;
     int nodes_given;
+    double node_time;
+    int node_has_time;
 };
+
+/* Peak memory of blobcast-view rendering dam-break frames, measured (/usr/bin/time, 320x240):
+ * 115 MiB at 10 k nodes, 355 MiB at 100 k, 6.7 GB at 2 M: about 3.4 KiB per node over a
+ * fixed ~100 MiB, most of it the ray caster's per-node lists. Denser frames (a larger
+ * radius for the spacing) need more, which the radius warning covers. */
+double view_memory_estimate(uint32_t n)
+{
+    return 100.0 * 1048576.0 + 3500.0 * (double)n;
+}
+
+/* 0 when a frame of n nodes fits --max-memory, else -1 with the message in msg. */
+static int over_memory(const view_config *cfg, uint32_t n, char *msg, size_t len)
+{
+    double need = view_memory_estimate(n), cap = cfg->max_mem_gib * 1073741824.0;
+    if (need <= cap)
+        return 0;
+    snprintf(msg, len,
+             "%u nodes need about %.1f GiB to render, more than --max-memory %g GiB (raise it "
+             "to render anyway)",
+             n, need / 1073741824.0, cfg->max_mem_gib);
+    return -1;
+}
 
 double view_now(void)
 {
@@ -120,10 +145,14 @@ int view_source_open(view_source **out, const view_config *cfg)
                  (unsigned long long)s->count);
         break;
     case VIEW_IN_NODES: {
-        char err[512];
+        char err[512], msg[256];
         s->nodes = rc_scene_create();
-        rc =
-            rc_scene_load_nodes(s->nodes, cfg->nodes, cfg->threshold, cfg->radius, err, sizeof err);
+        rc_load_opts lo = rc_load_opts_default();
+        lo.threshold = cfg->threshold;
+        lo.radius = cfg->radius;
+        lo.frame = cfg->node_frame;
+        rc_load_info li;
+        rc = rc_scene_load_file(s->nodes, cfg->nodes, &lo, &li, err, sizeof err);
         if (rc) {
             fprintf(stderr, "blobcast-view: %s\n", err);
             view_source_destroy(s);
@@ -134,7 +163,35 @@ int view_source_open(view_source **out, const view_config *cfg)
             view_source_destroy(s);
             return -1;
         }
-        snprintf(s->desc, sizeof s->desc, "nodes %s (%u nodes)", cfg->nodes, s->nodes->count);
+        if (over_memory(cfg, s->nodes->count, msg, sizeof msg) && !cfg->mesh_out) {
+            fprintf(stderr, "blobcast-view: %s: %s\n", cfg->nodes, msg);
+            view_source_destroy(s);
+            return -1;
+        }
+        s->node_time = li.time;
+        s->node_has_time = li.has_time;
+        char fr[96] = "";
+        if (li.frame >= 0)
+            snprintf(fr, sizeof fr, ", frame %lld of %lld..%lld", (long long)li.frame,
+                     (long long)li.frame_lo, (long long)li.frame_hi);
+        if (li.radius_source == RC_RADIUS_SPACING)
+            fprintf(stderr,
+                    "blobcast-view: %s: no radius in the file: using R = %g (%g x the median "
+                    "nearest-neighbour spacing %g); --radius R to choose\n",
+                    cfg->nodes, li.radius, RC_RADIUS_FROM_SPACING, li.spacing);
+        else if (li.radius_source == RC_RADIUS_BUILTIN)
+            fprintf(stderr,
+                    "blobcast-view: %s: no radius in the file and no spacing to "
+                    "estimate one from: using R = 1\n",
+                    cfg->nodes);
+        if (li.spacing > 0.0 && li.radius_median > RC_RADIUS_WARN_SPACINGS * li.spacing)
+            fprintf(stderr,
+                    "blobcast-view: %s: warning: radius %g is %.0f x the median spacing %g: "
+                    "each node's support holds thousands of others and a frame may take "
+                    "minutes (--radius to change it)\n",
+                    cfg->nodes, li.radius_median, li.radius_median / li.spacing, li.spacing);
+        snprintf(s->desc, sizeof s->desc, "nodes %s (%s, %u nodes%s)", cfg->nodes,
+                 nf_format_name(li.format), s->nodes->count, fr);
         break;
     }
     default:
@@ -165,6 +222,23 @@ static void reject(view_source *s, int rc, const char *where, uint64_t seq)
               frame_strerror(rc));
 }
 
+/* The decoded frame s->f into scene, unless it is beyond --max-memory or a node fails
+ * the scene's own checks (rc_node_valid); then the frame is rejected and counted. */
+static int take_frame(view_source *s, rc_scene *scene, uint64_t seq)
+{
+    char msg[256];
+    if (over_memory(s->cfg, s->f->hdr.node_count, msg, sizeof msg)) {
+        s->bad++;
+        view_warn(&s->bad_rl, "%s: frame %llu rejected: %s", s->desc, (unsigned long long)seq, msg);
+        return -1;
+    }
+    if (rc_scene_from_frame(scene, s->f) != 0) {
+        reject(s, FRAME_E_PARAM, s->desc, seq);
+        return -1;
+    }
+    return 0;
+}
+
 static int next_ring(view_source *s, rc_scene *scene, view_frame_info *info, int timeout_ms)
 {
     size_t len = 0;
@@ -186,7 +260,10 @@ static int next_ring(view_source *s, rc_scene *scene, view_frame_info *info, int
         reject(s, rc, s->desc, seq);
         return VIEW_NEXT_NONE;
     }
-    rc_scene_from_frame(scene, s->f);
+    if (take_frame(s, scene, seq) != 0)
+        return VIEW_NEXT_NONE;
+    info->time = s->f->hdr.time;
+    info->has_time = 1;
     info->seq = seq;
     info->behind = skipped;
     info->index = 0;
@@ -218,7 +295,13 @@ static int next_replay(view_source *s, rc_scene *scene, view_frame_info *info)
                 dt = dt > 0.1 ? 0.1 : 1.0 / 30.0;
             s->last_time = t;
             s->due = now + dt;
-            rc_scene_from_frame(scene, s->f);
+            if (take_frame(s, scene, k) != 0) {
+                if (s->ended)
+                    return VIEW_NEXT_END;
+                continue;
+            }
+            info->time = t;
+            info->has_time = 1;
             info->seq = s->f->hdr.seq;
             info->behind = 0;
             info->index = k;
@@ -262,6 +345,8 @@ int view_source_next(view_source *s, rc_scene *scene, view_frame_info *info, int
         scene->threshold = s->nodes->threshold;
         scene->field = s->nodes->field;
         rc_scene_update_bounds(scene);
+        info->time = s->node_time;
+        info->has_time = s->node_has_time;
         info->seq = 0;
         info->behind = 0;
         info->index = 0;
