@@ -842,6 +842,80 @@ int nf_load(nf_data *d, const char *path, const nf_opts *o, char *err, size_t er
     return rc;
 }
 
+/* ---- file-sequence names ---- */
+
+/* Parses the conversion at p (just after '%'): flags '0', a width, then d/u/i. Returns the
+ * length after the '%' or 0 when it is not one. */
+static size_t conversion(const char *p, int *zero, int *width)
+{
+    size_t i = 0;
+    *zero = 0;
+    *width = 0;
+    if (p[i] == '0') {
+        *zero = 1;
+        i++;
+    }
+    while (p[i] >= '0' && p[i] <= '9' && *width < 100)
+        *width = *width * 10 + (p[i++] - '0');
+    if (*width >= 100)
+        return 0;
+    return p[i] == 'd' || p[i] == 'u' || p[i] == 'i' ? i + 1 : 0;
+}
+
+int nf_name_pattern(const char *name)
+{
+    int convs = 0, zero, width;
+    for (const char *p = name; *p; p++) {
+        if (*p != '%')
+            continue;
+        if (p[1] == '%') {
+            p++;
+            continue;
+        }
+        size_t n = conversion(p + 1, &zero, &width);
+        if (!n)
+            return -1;
+        p += n;
+        convs++;
+    }
+    return convs == 1 ? 1 : convs == 0 ? 0 : -1;
+}
+
+int nf_name_expand(const char *pattern, uint64_t k, char *buf, size_t cap)
+{
+    size_t o = 0;
+    int zero, width;
+    for (const char *p = pattern; *p; p++) {
+        char num[128];
+        const char *src = p;
+        size_t len = 1;
+        if (*p == '%' && p[1] == '%') {
+            p++;
+        } else if (*p == '%') {
+            size_t n = conversion(p + 1, &zero, &width);
+            if (!n)
+                return -1;
+            int d = snprintf(num, sizeof num, "%llu", (unsigned long long)k);
+            size_t pad = width > d ? (size_t)(width - d) : 0;
+            if (o + pad + (size_t)d >= cap)
+                return -1;
+            memset(buf + o, zero ? '0' : ' ', pad);
+            o += pad;
+            src = num;
+            len = (size_t)d;
+            p += n;
+        }
+        if (o + len >= cap)
+            return -1;
+        memcpy(buf + o, src, len);
+        o += len;
+    }
+    if (o >= cap)
+        return -1;
+    buf[o] = '\0';
+    return 0;
+}
+
 /* ---- spacing ---- */
 
 static int cmp_double(const void *a, const void *b)

@@ -72,6 +72,14 @@ int nf_load(nf_data *d, const char *path, const nf_opts *o, char *err, size_t er
 int nf_parse(nf_data *d, const char *name, const void *buf, size_t len, const nf_opts *o, char *err,
              size_t errlen);
 
+/* File-sequence names ("part_%04d.vtk"): 1 when name holds exactly one integer conversion
+ * (%d, %u or %i with an optional zero flag and width) and no other '%' than "%%", 0 when it
+ * holds none, -1 when it is malformed. */
+int nf_name_pattern(const char *name);
+/* Expands a pattern (nf_name_pattern() == 1) with k into buf; "%%" becomes '%'. Returns 0,
+ * or -1 when buf is too small. */
+int nf_name_expand(const char *pattern, uint64_t k, char *buf, size_t cap);
+
 /* Median over the nodes of the distance to the nearest other node (exact, through a
  * uniform grid); 0 when fewer than two nodes or all coincide. */
 double nf_median_spacing(const float *p, uint32_t n);

@@ -1,29 +1,54 @@
-/* export.c: `blobcast-ring export FILE --csv|--ply`: a dump's frames as text for other tools.
+/* export.c: `blobcast-ring export FILE --csv|--ply|--vtk|--xyz`: a dump's frames as files
+ * other tools read (and `blobcast-view --nodes`, `blobcast-ring import` read back).
  *
  * CSV: a header row "frame,time,x,y,z,radius,attr", then one row per node of every frame
  * (or of frame K): frame is the 0-based index in the dump (the K of --frame), time the
- * frame's sim time; attr is empty when the frame has no attribute. PLY: ASCII, one frame's
- * nodes as vertices with float properties x y z radius attr (attr 0 when absent) and the
- * frame's seq, time, T and R in comments. Numbers are printed in the shortest form that
- * reads back to the same float or double.
+ * frame's sim time; attr is empty when the frame has no attribute. PLY: one frame's nodes as
+ * vertices with float properties x y z radius attr (attr 0 when absent), ASCII or with
+ * --binary little-endian, the frame's seq, time, T, R and s in comments. VTK: legacy
+ * POLYDATA (version 3.0, what ParaView, VisIt and VTK's own reader open), POINTS float, one
+ * vertex cell per point, POINT_DATA radius (and attr), the time as a TIME field, T, R and s in
+ * the title; ASCII or --binary (big-endian, as the format demands). XYZ: "x y z" lines.
+ * PLY, VTK and XYZ hold one frame per file: an OUT with a %d-style number (frame_%05d.vtk)
+ * gets every frame, numbered by its index in the dump. Text numbers are printed in the
+ * shortest form that reads back to the same float or double.
+ *
+ * A damaged record (bad CRC, a frame failing validation) is named and skipped, as the
+ * viewer skips it; the rest is exported, and the exit status is 1 when anything was skipped.
  */
 #include "tool.h"
 
 #include "dump.h"
 #include "frame.h"
+#include "nodefile.h"
 
 #include <errno.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 static const char export_help[] =
-    "usage: blobcast-ring export FILE --csv|--ply [--frame K] [-o OUT]\n"
-    "Writes the frames of the dump FILE as text, to OUT or stdout.\n"
-    "  --csv   header row frame,time,x,y,z,radius,attr then one row per node; every frame\n"
-    "          unless --frame K (frame = 0-based index in the dump; attr empty if none)\n"
-    "  --ply   ASCII PLY of one frame (--frame K, default 0): vertices x y z radius attr\n"
-    "A damaged dump exports the frames before the damage, reports it and exits 1.\n"
-    "Progress on stderr every second.\n";
+    "usage: blobcast-ring export FILE --csv|--ply|--vtk|--xyz [--binary] [--frame K] [-o OUT]\n"
+    "Writes the frames of the dump FILE for other tools, to OUT or stdout.\n"
+    "  --csv     header row frame,time,x,y,z,radius,attr then one row per node; every frame\n"
+    "            unless --frame K (frame = 0-based index in the dump; attr empty if none)\n"
+    "  --ply     PLY of one frame: vertices x y z radius attr (ASCII, or --binary)\n"
+    "  --vtk     legacy VTK polydata of one frame, for ParaView: POINTS, vertex cells,\n"
+    "            POINT_DATA radius and attr, the time as a TIME field (ASCII, or --binary)\n"
+    "  --xyz     x y z per line of one frame\n"
+    "  --binary  PLY binary little-endian, VTK binary big-endian\n"
+    "  --frame K the frame to export (default: every frame for --csv, frame 0 otherwise)\n"
+    "  -o OUT    output file; for --ply, --vtk and --xyz an OUT with a %d-style number\n"
+    "            (frames/f_%05d.vtk) writes every frame (or frame K), named by its index\n"
+    "Damaged frames are named on stderr and skipped; the exit status is then 1, after\n"
+    "everything intact was written. Progress on stderr every second.\n";
+
+enum { EX_CSV, EX_PLY, EX_VTK, EX_XYZ };
+
+typedef struct export_out {
+    FILE *o;
+    int binary;
+} export_out;
 
 static int export_csv_frame(FILE *o, uint64_t k, const frame *f)
 {
@@ -41,37 +66,165 @@ static int export_csv_frame(FILE *o, uint64_t k, const frame *f)
     return 0;
 }
 
-static int export_ply(FILE *o, uint64_t k, const frame *f)
+static int put_f32(FILE *o, float v, int big_endian)
+{
+    unsigned char b[4], r[4];
+    memcpy(b, &v, 4); /* the host is little-endian, as frame.h's wire form assumes */
+    for (int i = 0; i < 4; i++)
+        r[i] = big_endian ? b[3 - i] : b[i];
+    return fwrite(r, 1, 4, o) == 4 ? 0 : -EIO;
+}
+
+static int put_i32_be(FILE *o, int32_t v)
+{
+    unsigned char r[4] = {(unsigned char)((uint32_t)v >> 24), (unsigned char)((uint32_t)v >> 16),
+                          (unsigned char)((uint32_t)v >> 8), (unsigned char)v};
+    return fwrite(r, 1, 4, o) == 4 ? 0 : -EIO;
+}
+
+static int export_ply(FILE *o, uint64_t k, const frame *f, int binary)
 {
     char t[32], a[5][32];
     int has_attr = (f->hdr.flags & FRAME_FLAG_ATTR) != 0;
     fprintf(o,
-            "ply\nformat ascii 1.0\ncomment blobcast frame %llu seq %llu time %s\n"
+            "ply\nformat %s 1.0\ncomment blobcast frame %llu seq %llu time %s\n"
             "comment threshold %s radius %s strength %s attr_kind %u\n"
             "element vertex %u\nproperty float x\nproperty float y\nproperty float z\n"
             "property float radius\nproperty float attr\nend_header\n",
+            binary ? "binary_little_endian" : "ascii", (unsigned long long)k,
+            (unsigned long long)f->hdr.seq, tool_fmt_double(t, sizeof t, f->hdr.time),
+            tool_fmt_float(a[0], 32, f->hdr.threshold), tool_fmt_float(a[1], 32, f->hdr.radius),
+            tool_fmt_float(a[2], 32, f->hdr.strength), has_attr ? f->hdr.attr_kind : 0,
+            f->hdr.node_count);
+    for (uint32_t i = 0; i < f->hdr.node_count; i++) {
+        const frame_node *n = &f->nodes[i];
+        float at = has_attr ? f->attr[i] : 0.0f;
+        if (binary) {
+            const float v[5] = {n->x, n->y, n->z, n->r, at};
+            for (int q = 0; q < 5; q++)
+                if (put_f32(o, v[q], 0))
+                    return -EIO;
+        } else if (fprintf(o, "%s %s %s %s %s\n", tool_fmt_float(a[0], 32, n->x),
+                           tool_fmt_float(a[1], 32, n->y), tool_fmt_float(a[2], 32, n->z),
+                           tool_fmt_float(a[3], 32, n->r), tool_fmt_float(a[4], 32, at)) < 0) {
+            return -EIO;
+        }
+    }
+    return ferror(o) ? -EIO : 0;
+}
+
+/* One per-point float array: ASCII numbers, or big-endian floats after the keyword line. */
+static int vtk_floats(FILE *o, const float *v, size_t n, size_t stride, int binary)
+{
+    char a[32];
+    for (size_t i = 0; i < n; i++) {
+        if (binary) {
+            if (put_f32(o, v[i * stride], 1))
+                return -EIO;
+        } else if (fprintf(o, "%s\n", tool_fmt_float(a, sizeof a, v[i * stride])) < 0) {
+            return -EIO;
+        }
+    }
+    if (binary)
+        fputc('\n', o);
+    return 0;
+}
+
+static int export_vtk(FILE *o, uint64_t k, const frame *f, int binary)
+{
+    char t[32], a[4][32];
+    uint32_t n = f->hdr.node_count;
+    int has_attr = (f->hdr.flags & FRAME_FLAG_ATTR) != 0;
+    fprintf(o,
+            "# vtk DataFile Version 3.0\nblobcast frame %llu seq %llu time %s threshold %s "
+            "radius %s strength %s\n%s\nDATASET POLYDATA\nFIELD FieldData 1\nTIME 1 1 double\n",
             (unsigned long long)k, (unsigned long long)f->hdr.seq,
             tool_fmt_double(t, sizeof t, f->hdr.time), tool_fmt_float(a[0], 32, f->hdr.threshold),
             tool_fmt_float(a[1], 32, f->hdr.radius), tool_fmt_float(a[2], 32, f->hdr.strength),
-            has_attr ? f->hdr.attr_kind : 0, f->hdr.node_count);
+            binary ? "BINARY" : "ASCII");
+    if (binary) {
+        unsigned char b[8], r[8];
+        memcpy(b, &f->hdr.time, 8);
+        for (int i = 0; i < 8; i++)
+            r[i] = b[7 - i];
+        fwrite(r, 1, 8, o);
+        fputc('\n', o);
+    } else {
+        fprintf(o, "%s\n", t);
+    }
+    fprintf(o, "POINTS %u float\n", n);
+    for (uint32_t i = 0; i < n; i++) {
+        const frame_node *p = &f->nodes[i];
+        if (binary) {
+            if (put_f32(o, p->x, 1) || put_f32(o, p->y, 1) || put_f32(o, p->z, 1))
+                return -EIO;
+        } else if (fprintf(o, "%s %s %s\n", tool_fmt_float(a[0], 32, p->x),
+                           tool_fmt_float(a[1], 32, p->y), tool_fmt_float(a[2], 32, p->z)) < 0) {
+            return -EIO;
+        }
+    }
+    if (binary)
+        fputc('\n', o);
+    fprintf(o, "VERTICES %u %llu\n", n, 2ull * n);
+    for (uint32_t i = 0; i < n; i++) {
+        if (binary) {
+            if (put_i32_be(o, 1) || put_i32_be(o, (int32_t)i))
+                return -EIO;
+        } else if (fprintf(o, "1 %u\n", i) < 0) {
+            return -EIO;
+        }
+    }
+    if (binary)
+        fputc('\n', o);
+    fprintf(o, "POINT_DATA %u\nSCALARS radius float 1\nLOOKUP_TABLE default\n", n);
+    if (vtk_floats(o, &f->nodes[0].r, n, 4, binary))
+        return -EIO;
+    if (has_attr) {
+        fprintf(o, "SCALARS attr float 1\nLOOKUP_TABLE default\n");
+        if (vtk_floats(o, f->attr, n, 1, binary))
+            return -EIO;
+    }
+    return ferror(o) ? -EIO : 0;
+}
+
+static int export_xyz(FILE *o, const frame *f)
+{
+    char a[3][32];
     for (uint32_t i = 0; i < f->hdr.node_count; i++) {
-        const frame_node *n = &f->nodes[i];
-        if (fprintf(o, "%s %s %s %s %s\n", tool_fmt_float(a[0], 32, n->x),
-                    tool_fmt_float(a[1], 32, n->y), tool_fmt_float(a[2], 32, n->z),
-                    tool_fmt_float(a[3], 32, n->r),
-                    tool_fmt_float(a[4], 32, has_attr ? f->attr[i] : 0.0f)) < 0)
+        const frame_node *p = &f->nodes[i];
+        if (fprintf(o, "%s %s %s\n", tool_fmt_float(a[0], 32, p->x), tool_fmt_float(a[1], 32, p->y),
+                    tool_fmt_float(a[2], 32, p->z)) < 0)
             return -EIO;
     }
     return 0;
 }
 
+static int export_one(FILE *o, int kind, uint64_t k, const frame *f, int binary)
+{
+    switch (kind) {
+    case EX_CSV:
+        return export_csv_frame(o, k, f);
+    case EX_PLY:
+        return export_ply(o, k, f, binary);
+    case EX_VTK:
+        return export_vtk(o, k, f, binary);
+    default:
+        return export_xyz(o, f);
+    }
+}
+
 int tool_export(int argc, char **argv)
 {
-    static const struct option opts[] = {
-        {"help", no_argument, NULL, 'h'},         {"csv", no_argument, NULL, 'c'},
-        {"ply", no_argument, NULL, 'p'},          {"frame", required_argument, NULL, 'k'},
-        {"output", required_argument, NULL, 'o'}, {NULL, 0, NULL, 0}};
-    int csv = 0, ply = 0, one = 0;
+    static const struct option opts[] = {{"help", no_argument, NULL, 'h'},
+                                         {"csv", no_argument, NULL, 'c'},
+                                         {"ply", no_argument, NULL, 'p'},
+                                         {"vtk", no_argument, NULL, 'v'},
+                                         {"xyz", no_argument, NULL, 'x'},
+                                         {"binary", no_argument, NULL, 'b'},
+                                         {"frame", required_argument, NULL, 'k'},
+                                         {"output", required_argument, NULL, 'o'},
+                                         {NULL, 0, NULL, 0}};
+    int kinds = 0, kind = EX_CSV, one = 0, binary = 0;
     uint64_t which = 0;
     const char *out = NULL;
     int c;
@@ -81,10 +234,14 @@ int tool_export(int argc, char **argv)
             fputs(export_help, stdout);
             return TOOL_EXIT_OK;
         case 'c':
-            csv = 1;
-            break;
         case 'p':
-            ply = 1;
+        case 'v':
+        case 'x':
+            kind = c == 'c' ? EX_CSV : c == 'p' ? EX_PLY : c == 'v' ? EX_VTK : EX_XYZ;
+            kinds++;
+            break;
+        case 'b':
+            binary = 1;
             break;
         case 'o':
             out = optarg;
@@ -100,8 +257,19 @@ int tool_export(int argc, char **argv)
     }
     if (optind != argc - 1)
         return tool_usage_error("export", "expected one dump FILE");
-    if (csv + ply != 1)
-        return tool_usage_error("export", "give exactly one of --csv and --ply");
+    if (kinds != 1)
+        return tool_usage_error("export", "give exactly one of --csv, --ply, --vtk and --xyz");
+    if (binary && kind != EX_PLY && kind != EX_VTK)
+        return tool_usage_error("export", "--binary applies to --ply and --vtk");
+    int pattern = out ? nf_name_pattern(out) : 0;
+    if (pattern < 0)
+        return tool_usage_error("export", "-o '%s': at most one %%d-style number, no other %%",
+                                out);
+    if (pattern && kind == EX_CSV)
+        return tool_usage_error("export", "--csv writes one file (its frame column holds "
+                                          "every frame): -o without a %%d number");
+    if (binary && !out)
+        return tool_usage_error("export", "--binary needs -o OUT (not a terminal)");
     const char *path = argv[optind];
     dump_reader *d = NULL;
     int rc = dump_reader_open(&d, path);
@@ -113,34 +281,67 @@ int tool_export(int argc, char **argv)
         tool_note("export", "%s: %s", path, dump_reader_error(d));
         status = TOOL_EXIT_FAIL; /* export what is there, but say it was not all */
     }
-    if ((one || ply) && which >= n) {
+    int single = kind != EX_CSV && !pattern; /* one frame into one file */
+    if ((one || single) && which >= n) {
         dump_reader_destroy(d);
         return tool_fail("export", "dump '%s' has %llu frames; no frame %llu", path,
                          (unsigned long long)n, (unsigned long long)which);
     }
-    FILE *o = out ? fopen(out, "w") : stdout;
-    if (!o) {
-        int e = errno;
-        dump_reader_destroy(d);
-        return tool_fail("export", "cannot write '%s': %s", out, strerror(e));
+    FILE *o = NULL;
+    if (!pattern) {
+        o = out ? fopen(out, "wb") : stdout;
+        if (!o) {
+            int e = errno;
+            dump_reader_destroy(d);
+            return tool_fail("export", "cannot write '%s': %s", out, strerror(e));
+        }
     }
     frame *f = frame_create(1024);
     tool_progress prog = {0};
-    uint64_t lo = one || ply ? which : 0, hi = one || ply ? which + 1 : n;
-    if (csv && fputs("frame,time,x,y,z,radius,attr\n", o) < 0)
+    uint64_t lo = one || single ? which : 0, hi = one || single ? which + 1 : n;
+    uint64_t skipped = 0, written = 0;
+    if (kind == EX_CSV && fputs("frame,time,x,y,z,radius,attr\n", o) < 0)
         rc = -EIO;
+    char name[4096];
     for (uint64_t k = lo; k < hi && !rc; k++) {
         if (dump_reader_frame(d, k, f)) {
-            status = tool_fail("export", "%s: %s", path, dump_reader_error(d));
-            break;
+            tool_note("export", "%s: frame %llu skipped: %s", path, (unsigned long long)k,
+                      dump_reader_error(d));
+            skipped++;
+            continue;
         }
-        rc = csv ? export_csv_frame(o, k, f) : export_ply(o, k, f);
+        if (pattern) {
+            if (nf_name_expand(out, k, name, sizeof name) != 0) {
+                status = tool_fail("export", "-o '%s': the name is too long", out);
+                break;
+            }
+            FILE *fo = fopen(name, "wb");
+            if (!fo) {
+                status = tool_fail("export", "cannot write '%s': %s", name, strerror(errno));
+                break;
+            }
+            rc = export_one(fo, kind, k, f, binary);
+            if (fclose(fo) != 0 || rc) {
+                status = tool_fail("export", "write error on %s", name);
+                rc = 0;
+                break;
+            }
+        } else {
+            rc = export_one(o, kind, k, f, binary);
+        }
+        written++;
         if (tool_progress_due(&prog))
             tool_note("export", "frame %llu/%llu", (unsigned long long)k + 1,
                       (unsigned long long)n);
     }
-    if ((o != stdout ? fclose(o) : fflush(o)) != 0 || rc)
+    if (o && ((o != stdout ? fclose(o) : fflush(o)) != 0 || rc))
         status = tool_fail("export", "write error on %s", out ? out : "stdout");
+    if (skipped) {
+        tool_note("export", "%s: %llu damaged frame%s skipped, %llu written", path,
+                  (unsigned long long)skipped, skipped == 1 ? "" : "s",
+                  (unsigned long long)written);
+        status = TOOL_EXIT_FAIL;
+    }
     frame_destroy(f);
     dump_reader_destroy(d);
     return status;

@@ -61,8 +61,6 @@ typedef struct view_config {
  * printing one error line (exit 2). */
 int view_args_parse(view_config *cfg, int argc, char **argv);
 void view_usage(FILE *f, const char *argv0);
-/* 1 when s holds one printf integer conversion (%d, %05d, %u), 0 when none, -1 otherwise. */
-int view_name_is_pattern(const char *s);
 
 /* ---- frame sources ---- */
 

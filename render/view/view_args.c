@@ -8,6 +8,7 @@
 
 #include "cli.h"
 
+#include "nodefile.h"
 #include "ring.h"
 
 #include <errno.h>
@@ -164,28 +165,6 @@ enum {
     O_FPS,
     O_HELP
 };
-
-/* 1 when s holds exactly one printf conversion for an integer ("%d", "%05d", "%5u"), and
- * no other '%' but "%%" (a --mesh-out name). */
-int view_name_is_pattern(const char *s)
-{
-    int convs = 0;
-    for (const char *p = s; *p; p++) {
-        if (*p != '%')
-            continue;
-        if (p[1] == '%') {
-            p++;
-            continue;
-        }
-        p++;
-        while (*p >= '0' && *p <= '9')
-            p++;
-        if (*p != 'd' && *p != 'u' && *p != 'i')
-            return -1;
-        convs++;
-    }
-    return convs == 1 ? 1 : convs == 0 ? 0 : -1;
-}
 
 int view_args_parse(view_config *cfg, int argc, char **argv)
 {
@@ -397,7 +376,7 @@ int view_args_parse(view_config *cfg, int argc, char **argv)
             size_t n = strlen(a);
             if (n < 5 || (strcmp(a + n - 4, ".ply") && strcmp(a + n - 4, ".obj")))
                 return fail(argv0, "--mesh-out: expected a FILE.ply or FILE.obj, got '%s'", a);
-            if (view_name_is_pattern(a) < 0)
+            if (nf_name_pattern(a) < 0)
                 return fail(argv0, "--mesh-out: '%s': at most one %%d-style number, no other %%",
                             a);
             cfg->mesh_out = a;
