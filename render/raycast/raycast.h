@@ -47,9 +47,14 @@ typedef struct rc_opts {
 rc_opts rc_opts_default(void);
 
 typedef struct rc_stats {
-    double ms_gpu; /* GL timer query, ms; 0 if unavailable. Not a frame time on llvmpipe: time
-                    * rc_render to glFinish on the wall clock for that */
-    double ms_cpu; /* CPU time spent preparing the frame (sort, lists, uploads), ms */
+    /* Wall clock, ms. With stats asked for, rc_render waits until the frame's pixels are
+     * complete (glFinish), so ms_wall is the frame's whole cost: ms_cpu + ms_gl. */
+    double ms_wall; /* from rc_render's start until the pixels are complete */
+    double ms_cpu;  /* CPU preparation (lists, culling, sort, uploads), wall ms */
+    double ms_gl;   /* from the end of preparation until the pixels are complete, wall ms */
+    /* The GL timer query (GL_TIME_ELAPSED), 0 if unavailable. Not the frame's time on
+     * llvmpipe (it measures a fraction of the work there): never report it as frame time. */
+    double ms_gpu;
     uint64_t boxes_drawn;
     uint64_t boxes_culled;
     uint64_t fragments; /* fragments that passed the early-out and ran the solver (a counter
@@ -66,8 +71,10 @@ void rc_renderer_destroy(rc_renderer *r); /* NULL is a no-op; the context must b
 /* Renders scene with cam and opts into the offscreen target (resized to cam's size). What
  * depends on the scene alone (node buffer, lists, culling, ambient grid) is rebuilt only
  * when the pointer, the node count or a hash of the nodes, threshold and field differ from
- * the previous call's. Returns 0, -EINVAL (bad options, camera or scene) or -EIO (a GL
- * error, or a shader variant that failed to compile). */
+ * the previous call's. With stats non-NULL the call returns only once the frame's pixels are
+ * complete (glFinish) and fills stats; with NULL it only queues the GL work. Returns 0,
+ * -EINVAL (bad options, camera or scene) or -EIO (a GL error, or a shader variant that
+ * failed to compile). */
 int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const rc_opts *opts,
               rc_stats *stats);
 /* Read back the last render, top row first. Any pointer may be NULL. rgba: 4 bytes per
