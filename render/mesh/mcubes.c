@@ -370,6 +370,137 @@ static void mc_emit(mc_ctx *c, const uint32_t v[3])
         mesh_push_tri(c->m, v[0], v[1], v[2]);
 }
 
+/* The grid: cell h = the longest extent of the bounds / n, one padding cell each side. */
+static int mc_grid_setup(mc_ctx *c, const rc_scene *s, int n)
+{
+    double ext = 0.0;
+    for (int k = 0; k < 3; k++) {
+        double e = (double)s->bounds_max[k] - s->bounds_min[k];
+        ext = e > ext ? e : ext;
+    }
+    if (!(ext > 0.0) || !isfinite(ext))
+        return -EINVAL;
+    c->h = ext / n;
+    int dims[3];
+    for (int k = 0; k < 3; k++) {
+        double e = (double)s->bounds_max[k] - s->bounds_min[k];
+        dims[k] = (int)ceil(e / c->h - 1e-9) + 2;
+        if (dims[k] < 2)
+            dims[k] = 2;
+        c->lo[k] = s->bounds_min[k] - c->h;
+    }
+    c->nx = dims[0];
+    c->ny = dims[1];
+    c->nz = dims[2];
+    return 0;
+}
+
+/* The layers [k0, k1] each node's support reaches, sorted by k0; returns how many nodes
+ * reach any layer. */
+static uint32_t mc_spans(const mc_ctx *c, mc_node_span *spans)
+{
+    uint32_t nspan = 0;
+    for (uint32_t i = 0; i < c->s->count; i++) {
+        const rc_node *n = &c->s->nodes[i];
+        int k0 = (int)ceil((n->z - n->r - c->lo[2]) / c->h),
+            k1 = (int)floor((n->z + n->r - c->lo[2]) / c->h);
+        k0 = k0 < 0 ? 0 : k0;
+        k1 = k1 > c->nz ? c->nz : k1;
+        if (k0 <= k1 && n->r > 0.0f)
+            spans[nspan++] = (mc_node_span){i, k0, k1};
+    }
+    qsort(spans, nspan, sizeof *spans, span_cmp);
+    return nspan;
+}
+
+/* Two layers of field values and their x/y edge vertices (0: layer k-1, 1: layer k), the z
+ * edge vertices between them, and the sums of the layer being built. */
+typedef struct mc_layers {
+    size_t px, np; /* points per row, per layer */
+    double *B, *A, *v0, *v1;
+    uint32_t *ex0, *ex1, *ey0, *ey1, *ez;
+} mc_layers;
+
+static void mc_layers_alloc(mc_layers *L, const mc_ctx *c)
+{
+    L->px = (size_t)c->nx + 1;
+    size_t py = (size_t)c->ny + 1;
+    L->np = L->px * py;
+    L->B = xmalloc_array(L->np, sizeof *L->B);
+    L->A = xmalloc_array(L->np, sizeof *L->A);
+    L->v0 = xmalloc_array(L->np, sizeof *L->v0);
+    L->v1 = xmalloc_array(L->np, sizeof *L->v1);
+    L->ex0 = xmalloc_array((size_t)c->nx * py, sizeof *L->ex0);
+    L->ex1 = xmalloc_array((size_t)c->nx * py, sizeof *L->ex1);
+    L->ey0 = xmalloc_array(L->px * c->ny, sizeof *L->ey0);
+    L->ey1 = xmalloc_array(L->px * c->ny, sizeof *L->ey1);
+    L->ez = xmalloc_array(L->np, sizeof *L->ez);
+}
+
+static void mc_layers_free(mc_layers *L)
+{
+    free(L->B);
+    free(L->A);
+    free(L->v0);
+    free(L->v1);
+    free(L->ex0);
+    free(L->ex1);
+    free(L->ey0);
+    free(L->ey1);
+    free(L->ez);
+}
+
+/* Layer k becomes layer k-1 of the next step. */
+static void mc_layers_advance(mc_layers *L)
+{
+    double *tv = L->v0;
+    L->v0 = L->v1;
+    L->v1 = tv;
+    uint32_t *te = L->ex0;
+    L->ex0 = L->ex1;
+    L->ex1 = te;
+    te = L->ey0;
+    L->ey0 = L->ey1;
+    L->ey1 = te;
+}
+
+/* The z edges between layer k-1 (v0) and k (v1), then the cubes of slab k-1. */
+static void mc_slab(mc_ctx *c, int k, mc_layers *L)
+{
+    const size_t px = L->px;
+    double pa[3], pb[3];
+    for (size_t p = 0; p < L->np; p++) {
+        L->ez[p] = UINT32_MAX;
+        if ((L->v0[p] >= 0.0) != (L->v1[p] >= 0.0)) {
+            int i = (int)(p % px), j = (int)(p / px);
+            grid_point(c, i, j, k - 1, pa);
+            grid_point(c, i, j, k, pb);
+            L->ez[p] = mc_vertex(c, pa, pb, L->v0[p], L->v1[p]);
+        }
+    }
+    const double *v0 = L->v0, *v1 = L->v1;
+    for (int j = 0; j < c->ny; j++)
+        for (int i = 0; i < c->nx; i++) {
+            size_t p = (size_t)j * px + i;
+            double cv[8] = {v0[p], v0[p + 1], v0[p + px], v0[p + px + 1],
+                            v1[p], v1[p + 1], v1[p + px], v1[p + px + 1]};
+            int cfg = 0;
+            for (int q = 0; q < 8; q++)
+                cfg |= (cv[q] >= 0.0) << q;
+            if (cfg == 0 || cfg == 255)
+                continue;
+            size_t xi = (size_t)j * c->nx + i, yi = (size_t)j * px + i;
+            uint32_t ev[12] = {L->ex0[xi], L->ex0[xi + c->nx], L->ex1[xi],    L->ex1[xi + c->nx],
+                               L->ey0[yi], L->ey0[yi + 1],     L->ey1[yi],    L->ey1[yi + 1],
+                               L->ez[p],   L->ez[p + 1],       L->ez[p + px], L->ez[p + px + 1]};
+            const int8_t *t = mc_table[cfg];
+            for (int q = 0; t[q] >= 0; q += 3) {
+                uint32_t tv[3] = {ev[t[q]], ev[t[q + 1]], ev[t[q + 2]]};
+                mc_emit(c, tv);
+            }
+        }
+}
+
 int rc_mcubes_extract(const rc_scene *s, const rc_mcubes_opts *opts, rc_mesh *out,
                       rc_mcubes_stats *stats)
 {
@@ -383,53 +514,18 @@ int rc_mcubes_extract(const rc_scene *s, const rc_mcubes_opts *opts, rc_mesh *ou
     if (s->count == 0)
         return 0;
     mc_ctx c = {.s = s, .m = out, .T = s->threshold, .refine = op.refine_steps};
-    double ext = 0.0;
-    for (int k = 0; k < 3; k++) {
-        double e = (double)s->bounds_max[k] - s->bounds_min[k];
-        ext = e > ext ? e : ext;
-    }
-    if (!(ext > 0.0) || !isfinite(ext))
+    if (mc_grid_setup(&c, s, op.n) != 0)
         return -EINVAL;
-    c.h = ext / op.n;
-    int dims[3];
-    for (int k = 0; k < 3; k++) {
-        double e = (double)s->bounds_max[k] - s->bounds_min[k];
-        dims[k] = (int)ceil(e / c.h - 1e-9) + 2; /* one padding cell each side */
-        if (dims[k] < 2)
-            dims[k] = 2;
-        c.lo[k] = s->bounds_min[k] - c.h;
-    }
-    c.nx = dims[0];
-    c.ny = dims[1];
-    c.nz = dims[2];
     rc_grid *grid = rc_grid_create(s->nodes, s->count, 0.0);
     c.grid = grid;
-
     mc_node_span *spans = xmalloc_array(s->count, sizeof *spans);
-    uint32_t nspan = 0;
-    for (uint32_t i = 0; i < s->count; i++) {
-        const rc_node *n = &s->nodes[i];
-        int k0 = (int)ceil((n->z - n->r - c.lo[2]) / c.h),
-            k1 = (int)floor((n->z + n->r - c.lo[2]) / c.h);
-        k0 = k0 < 0 ? 0 : k0;
-        k1 = k1 > c.nz ? c.nz : k1;
-        if (k0 <= k1 && n->r > 0.0f)
-            spans[nspan++] = (mc_node_span){i, k0, k1};
-    }
-    qsort(spans, nspan, sizeof *spans, span_cmp);
+    uint32_t nspan = mc_spans(&c, spans);
     mc_node_span *act = xmalloc_array(nspan ? nspan : 1, sizeof *act);
     uint32_t nact = 0, next = 0;
-
-    const size_t px = (size_t)c.nx + 1, py = (size_t)c.ny + 1, np = px * py;
-    double *B = xmalloc_array(np, sizeof *B), *A = xmalloc_array(np, sizeof *A);
-    double *v0 = xmalloc_array(np, sizeof *v0), *v1 = xmalloc_array(np, sizeof *v1);
-    uint32_t *ex0 = xmalloc_array((size_t)c.nx * py, sizeof *ex0);
-    uint32_t *ex1 = xmalloc_array((size_t)c.nx * py, sizeof *ex1);
-    uint32_t *ey0 = xmalloc_array(px * c.ny, sizeof *ey0);
-    uint32_t *ey1 = xmalloc_array(px * c.ny, sizeof *ey1);
-    uint32_t *ez = xmalloc_array(np, sizeof *ez);
+    mc_layers L;
+    mc_layers_alloc(&L, &c);
     uint64_t evals = 0;
-
+    /* Layer by layer in z: the nodes whose support reaches layer k are the active spans. */
     for (int k = 0; k <= c.nz && !c.overflow; k++) {
         while (next < nspan && spans[next].k0 <= k)
             act[nact++] = spans[next++];
@@ -438,60 +534,13 @@ int rc_mcubes_extract(const rc_scene *s, const rc_mcubes_opts *opts, rc_mesh *ou
             if (act[q].k1 >= k)
                 act[w++] = act[q];
         nact = w;
-        evals += mc_layer(&c, k, act, nact, B, A, v1);
-        mc_layer_edges(&c, k, v1, ex1, ey1);
-        if (k > 0) {
-            /* z edges between layer k-1 (v0) and k (v1), then the cubes of slab k-1 */
-            double pa[3], pb[3];
-            for (size_t p = 0; p < np; p++) {
-                ez[p] = UINT32_MAX;
-                if ((v0[p] >= 0.0) != (v1[p] >= 0.0)) {
-                    int i = (int)(p % px), j = (int)(p / px);
-                    grid_point(&c, i, j, k - 1, pa);
-                    grid_point(&c, i, j, k, pb);
-                    ez[p] = mc_vertex(&c, pa, pb, v0[p], v1[p]);
-                }
-            }
-            for (int j = 0; j < c.ny; j++)
-                for (int i = 0; i < c.nx; i++) {
-                    size_t p = (size_t)j * px + i;
-                    double cv[8] = {v0[p], v0[p + 1], v0[p + px], v0[p + px + 1],
-                                    v1[p], v1[p + 1], v1[p + px], v1[p + px + 1]};
-                    int cfg = 0;
-                    for (int q = 0; q < 8; q++)
-                        cfg |= (cv[q] >= 0.0) << q;
-                    if (cfg == 0 || cfg == 255)
-                        continue;
-                    size_t xi = (size_t)j * c.nx + i, yi = (size_t)j * px + i;
-                    uint32_t ev[12] = {ex0[xi], ex0[xi + c.nx], ex1[xi],    ex1[xi + c.nx],
-                                       ey0[yi], ey0[yi + 1],    ey1[yi],    ey1[yi + 1],
-                                       ez[p],   ez[p + 1],      ez[p + px], ez[p + px + 1]};
-                    const int8_t *t = mc_table[cfg];
-                    for (int q = 0; t[q] >= 0; q += 3) {
-                        uint32_t tv[3] = {ev[t[q]], ev[t[q + 1]], ev[t[q + 2]]};
-                        mc_emit(&c, tv);
-                    }
-                }
-        }
-        double *tv = v0;
-        v0 = v1;
-        v1 = tv;
-        uint32_t *te = ex0;
-        ex0 = ex1;
-        ex1 = te;
-        te = ey0;
-        ey0 = ey1;
-        ey1 = te;
+        evals += mc_layer(&c, k, act, nact, L.B, L.A, L.v1);
+        mc_layer_edges(&c, k, L.v1, L.ex1, L.ey1);
+        if (k > 0)
+            mc_slab(&c, k, &L);
+        mc_layers_advance(&L);
     }
-    free(B);
-    free(A);
-    free(v0);
-    free(v1);
-    free(ex0);
-    free(ex1);
-    free(ey0);
-    free(ey1);
-    free(ez);
+    mc_layers_free(&L);
     free(act);
     free(spans);
     rc_grid_destroy(grid);
