@@ -44,6 +44,9 @@ add_dependencies(test_sim_program blobcast-sim)
 
 # The non-GL render core and marching cubes.
 # render/core and render/mesh stay free of GL: no source there includes a GL header.
+# No file cites a design document the repository does not hold.
+add_test(NAME check_doc_refs COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR}
+  -P ${CMAKE_CURRENT_SOURCE_DIR}/check_doc_refs.cmake)
 add_test(NAME check_core_no_gl COMMAND ${CMAKE_COMMAND}
   "-DDIRS=${PROJECT_SOURCE_DIR}/render/core;${PROJECT_SOURCE_DIR}/render/mesh"
   -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_gl.cmake)
