@@ -7,7 +7,7 @@
  * for a function pointer that glctx_osmesa.c loads with OSMesaGetProcAddress (libOSMesa
  * exports only part of the 4.5 core entry points; ~750 of the header's, the 4.5 DSA calls
  * among them, are missing). The pointers and macros are generated at configure time from
- * <GL/glcorearb.h> (render/gl_osmesa_gen.cmake). No epoxy_* helpers there: test extensions
+ * <GL/glcorearb.h> (render/gl/gl_osmesa_gen.cmake). No epoxy_* helpers there: test extensions
  * with glGetStringi(GL_EXTENSIONS, i). A file that also includes <GL/osmesa.h> (hence
  * <GL/gl.h>) must include it before this header.
  */

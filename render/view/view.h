@@ -1,4 +1,4 @@
-/* view.h: the pieces of the viewer program blobcast-view (render/view_*.c), shared
+/* view.h: the pieces of the viewer program blobcast-view (render/view/view_*.c), shared
  * between its files. Not a library API: these functions may print (they are the program).
  *
  *   view_args.c    command line -> view_config
