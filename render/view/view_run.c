@@ -310,6 +310,114 @@ static void progress(view_state *s, long k, long target, int final)
             (unsigned long long)s->info.bad, tty && !final ? "   " : "\n");
 }
 
+/* Opens the GL context, the ray caster and (headless) the outputs; sets *window. Returns 0,
+ * or -1 after one line on stderr. */
+static int view_open(view_state *s, int *window)
+{
+    const view_config *cfg = s->cfg;
+    char err[512];
+    glctx_opts go = {.backend = cfg->backend,
+                     .width = cfg->width,
+                     .height = cfg->height,
+                     .title = "blobcast-view",
+                     .debug = cfg->debug};
+    if (glctx_create(&s->ctx, &go, err, sizeof err)) {
+        fprintf(stderr, "blobcast-view: no GL context: %s\n", err);
+        return -1;
+    }
+    *window = glctx_has_window(s->ctx);
+    if (rc_renderer_create(&s->r, err, sizeof err)) {
+        fprintf(stderr, "blobcast-view: ray caster: %s\n", err);
+        return -1;
+    }
+    if (!*window && view_output_open(&s->out, cfg))
+        return -1;
+    view_source_set_paced(s->src, *window);
+    if (!cfg->quiet)
+        fprintf(stderr, "blobcast-view: %s, %s, %s\n", view_source_describe(s->src),
+                glctx_backend_name(glctx_kind(s->ctx)), glctx_describe(s->ctx));
+    return 0;
+}
+
+/* A new frame is in s->scene: a node file's header may choose the field; the camera is
+ * framed on the first frame (again once a frame that was empty has nodes). 0 or -1. */
+static int view_on_frame(view_state *s, const glctx_input *in, int window)
+{
+    const view_config *cfg = s->cfg;
+    if (!s->have_scene && cfg->input == VIEW_IN_NODES && !cfg->field_set)
+        s->field = s->scene->field;
+    s->have_scene = 1;
+    if (!s->have_camera || (s->framed_empty && s->scene->count > 0)) {
+        int w = window ? in->width : cfg->width, h = window ? in->height : cfg->height;
+        if (setup_camera(s, w > 0 ? w : cfg->width, h > 0 ? h : cfg->height))
+            return -1;
+    }
+    return 0;
+}
+
+/* What a turn of the loop decided. */
+enum { TURN_ON, TURN_DONE, TURN_FAIL };
+
+/* One turn with a window: render when something changed (every turn with --frames N, which
+ * then quits after N frames), present, update the title. */
+static int window_turn(view_state *s, int got, int fresh, long *k, long target, double now)
+{
+    if (s->have_scene && (fresh || s->dirty || s->cfg->frames > 0)) {
+        rc_stats rs;
+        if (render(s, &rs, fresh))
+            return TURN_FAIL;
+        glBindFramebuffer(GL_DRAW_FRAMEBUFFER, glctx_framebuffer(s->ctx));
+        rc_present(s->r, s->cam.width, s->cam.height);
+        glctx_swap(s->ctx);
+        ++*k;
+        if (target > 0 && *k >= target && s->cfg->frames > 0)
+            return TURN_DONE;
+    } else if (!s->have_scene) {
+        glBindFramebuffer(GL_FRAMEBUFFER, 0);
+        glClearColor(0.1f, 0.1f, 0.12f, 1.0f);
+        glClear(GL_COLOR_BUFFER_BIT);
+        glctx_swap(s->ctx);
+    } else if (got != VIEW_NEXT_FRAME) {
+        sleep_ms(view_source_is_live(s->src) ? 0 : 8);
+    }
+    update_title(s, now);
+    return TURN_ON;
+}
+
+/* One turn headless: render and write each new frame (a node file again until --frames N);
+ * stop at the target, at the end of the source, or after --timeout without a frame. */
+static int headless_turn(view_state *s, int fresh, int ended, long *k, long target, double idle)
+{
+    const view_config *cfg = s->cfg;
+    int again =
+        ended && cfg->input == VIEW_IN_NODES && s->have_scene && (target == 0 || *k < target);
+    if (s->have_scene && (fresh || again)) {
+        rc_stats rs;
+        if (render(s, &rs, fresh))
+            return TURN_FAIL;
+        if (view_output_frame(s->out, s->r, s->cam.width, s->cam.height, *k, &s->info,
+                              s->scene->count, &rs))
+            return TURN_FAIL;
+        ++*k;
+        progress(s, *k, target, 0);
+        return target > 0 && *k >= target ? TURN_DONE : TURN_ON;
+    }
+    if (ended) {
+        if (cfg->frames > 0 && *k < target) {
+            fprintf(stderr, "blobcast-view: the source ended after %ld of %ld frames\n", *k,
+                    target);
+            return TURN_FAIL;
+        }
+        return TURN_DONE;
+    }
+    if (target > 0 && idle > cfg->timeout_s) {
+        fprintf(stderr, "blobcast-view: timed out: no new frame for %.1f s (got %ld of %ld)\n",
+                cfg->timeout_s, *k, target);
+        return TURN_FAIL;
+    }
+    return TURN_ON;
+}
+
 int view_run(const view_config *cfg)
 {
     view_state st0, *s = &st0;
@@ -317,42 +425,20 @@ int view_run(const view_config *cfg)
     s->cfg = cfg;
     s->opts = cfg->rc;
     s->field = cfg->field;
-    int status = CLI_EXIT_RUNTIME;
-    char err[512];
+    int status = CLI_EXIT_RUNTIME, window = 0;
 
     if (view_source_open(&s->src, cfg))
         return CLI_EXIT_RUNTIME;
     s->scene = rc_scene_create();
-
-    glctx_opts go = {.backend = cfg->backend,
-                     .width = cfg->width,
-                     .height = cfg->height,
-                     .title = "blobcast-view",
-                     .debug = cfg->debug};
-    int rc = glctx_create(&s->ctx, &go, err, sizeof err);
-    if (rc) {
-        fprintf(stderr, "blobcast-view: no GL context: %s\n", err);
+    if (view_open(s, &window))
         goto done;
-    }
-    int window = glctx_has_window(s->ctx);
-    rc = rc_renderer_create(&s->r, err, sizeof err);
-    if (rc) {
-        fprintf(stderr, "blobcast-view: ray caster: %s\n", err);
-        goto done;
-    }
-    if (!window && view_output_open(&s->out, cfg))
-        goto done;
-    view_source_set_paced(s->src, window);
-    if (!cfg->quiet)
-        fprintf(stderr, "blobcast-view: %s, %s, %s\n", view_source_describe(s->src),
-                glctx_backend_name(glctx_kind(s->ctx)), glctx_describe(s->ctx));
 
     long target = cfg->frames >= 0 ? cfg->frames : (long)view_source_count(s->src);
     long k = 0;
-    int ended = 0;
+    int ended = 0, turn = TURN_ON;
     double last_frame_t = view_now();
     s->fps_t0 = last_frame_t;
-    while (!view_stop) {
+    while (!view_stop && turn == TURN_ON) {
         glctx_input in;
         memset(&in, 0, sizeof in);
         if (window) {
@@ -366,76 +452,19 @@ int view_run(const view_config *cfg)
         if (got < 0)
             goto done;
         double now = view_now();
-        int fresh = 0;
-        if (got == VIEW_NEXT_FRAME) {
-            fresh = 1;
+        int fresh = got == VIEW_NEXT_FRAME;
+        if (fresh) {
             last_frame_t = now;
-            if (!s->have_scene && cfg->input == VIEW_IN_NODES && !cfg->field_set)
-                s->field = s->scene->field; /* a node file's header may choose the field */
-            s->have_scene = 1;
-            if (!s->have_camera || (s->framed_empty && s->scene->count > 0)) {
-                int w = window ? in.width : cfg->width, h = window ? in.height : cfg->height;
-                if (setup_camera(s, w > 0 ? w : cfg->width, h > 0 ? h : cfg->height))
-                    goto done;
-            }
+            if (view_on_frame(s, &in, window))
+                goto done;
         } else if (got == VIEW_NEXT_END) {
             ended = 1;
         }
-
-        if (window) {
-            /* with --frames N a window renders every turn (N frames, then quits) */
-            if (s->have_scene && (fresh || s->dirty || cfg->frames > 0)) {
-                rc_stats rs;
-                if (render(s, &rs, fresh))
-                    goto done;
-                glBindFramebuffer(GL_DRAW_FRAMEBUFFER, glctx_framebuffer(s->ctx));
-                rc_present(s->r, s->cam.width, s->cam.height);
-                glctx_swap(s->ctx);
-                k++;
-                if (target > 0 && k >= target && cfg->frames > 0)
-                    break;
-            } else if (!s->have_scene) {
-                glBindFramebuffer(GL_FRAMEBUFFER, 0);
-                glClearColor(0.1f, 0.1f, 0.12f, 1.0f);
-                glClear(GL_COLOR_BUFFER_BIT);
-                glctx_swap(s->ctx);
-            } else if (got != VIEW_NEXT_FRAME) {
-                sleep_ms(view_source_is_live(s->src) ? 0 : 8);
-            }
-            update_title(s, now);
-            continue;
-        }
-
-        /* headless */
-        int again =
-            ended && cfg->input == VIEW_IN_NODES && s->have_scene && (target == 0 || k < target);
-        if (s->have_scene && (fresh || again)) {
-            rc_stats rs;
-            if (render(s, &rs, fresh))
-                goto done;
-            if (view_output_frame(s->out, s->r, s->cam.width, s->cam.height, k, &s->info,
-                                  s->scene->count, &rs))
-                goto done;
-            k++;
-            progress(s, k, target, 0);
-            if (target > 0 && k >= target)
-                break;
-            continue;
-        }
-        if (ended) {
-            if (cfg->frames > 0 && k < target) {
-                fprintf(stderr, "blobcast-view: the source ended after %ld of %ld frames\n", k,
-                        target);
-                goto done;
-            }
-            break;
-        }
-        if (target > 0 && now - last_frame_t > cfg->timeout_s) {
-            fprintf(stderr, "blobcast-view: timed out: no new frame for %.1f s (got %ld of %ld)\n",
-                    cfg->timeout_s, k, target);
-            goto done;
-        }
+        turn = window ? window_turn(s, got, fresh, &k, target, now)
+                      : headless_turn(s, fresh, ended, &k, target, now - last_frame_t);
     }
+    if (turn == TURN_FAIL)
+        goto done;
     if (!window)
         progress(s, k, target, 1);
     status = CLI_EXIT_OK;
