@@ -3,6 +3,7 @@
 add_library(blobcast_common STATIC
   xalloc.c
   frame.c
+  geom.c       # the scene geometry record (geom.h)
   cli.c
   ring.c       # the ring protocol (ring.h)
   ring_shm.c   # its POSIX shared-memory segments

@@ -28,6 +28,7 @@
  */
 #include "dump.h"
 
+#include "geom.h"
 #include "xalloc.h"
 
 #include <errno.h>
@@ -150,6 +151,7 @@ struct dump_writer {
     uint64_t offset; /* bytes written so far */
     dump_ix_entry *ix;
     uint64_t count, cap;
+    int scene_set;
 };
 
 static int dump_write_all(int fd, struct iovec *iov, int n)
@@ -238,7 +240,7 @@ int dump_writer_open(dump_writer **out, const char *path, const dump_meta *meta)
     w->fd = fd;
     unsigned char magic[DUMP_MAGIC_SIZE];
     memcpy(magic, dump_magic, 6);
-    magic[6] = 0;
+    magic[6] = DUMP_VERSION_MINOR;
     magic[7] = DUMP_VERSION;
     struct iovec iov = {magic, sizeof magic};
     int rc = dump_write_all(fd, &iov, 1);
@@ -257,6 +259,8 @@ int dump_writer_open(dump_writer **out, const char *path, const dump_meta *meta)
     return 0;
 }
 
+static int dump_writer_ensure_scene(dump_writer *w);
+
 int dump_writer_append(dump_writer *w, const void *wire, size_t len, uint64_t seq, double time)
 {
     if (!w || !wire)
@@ -273,8 +277,11 @@ int dump_writer_append(dump_writer *w, const void *wire, size_t len, uint64_t se
         w->cap = w->cap ? w->cap * 2 : 256;
         w->ix = xrealloc_array(w->ix, w->cap, sizeof *w->ix);
     }
+    int rc = dump_writer_ensure_scene(w);
+    if (rc)
+        return rc;
     uint64_t off = w->offset;
-    int rc = dump_write_record(w, DUMP_REC_FRAME, wire, len);
+    rc = dump_write_record(w, DUMP_REC_FRAME, wire, len);
     if (rc)
         return rc;
     w->ix[w->count++] = (dump_ix_entry){seq, time, off, len};
@@ -293,6 +300,40 @@ int dump_writer_append_frame(dump_writer *w, const frame *f)
     return rc;
 }
 
+/* Minor 1 dumps always carry a scene record after the header: an empty one when the caller
+ * set none before the first frame (or before closing). */
+static int dump_writer_ensure_scene(dump_writer *w)
+{
+    if (w->scene_set)
+        return 0;
+    geom_scene g;
+    geom_scene_init(&g);
+    unsigned char buf[GEOM_HEADER_SIZE];
+    long len = geom_encode(&g, buf, sizeof buf);
+    int rc = len < 0 ? (int)len : dump_write_record(w, DUMP_REC_SCENE, buf, (size_t)len);
+    if (!rc)
+        w->scene_set = 1;
+    return rc;
+}
+
+int dump_writer_set_scene(dump_writer *w, const void *wire, size_t len)
+{
+    if (!w || !wire)
+        return -EINVAL;
+    if (w->err)
+        return w->err;
+    if (w->scene_set || w->count)
+        return -EBUSY;
+    geom_scene g;
+    int rc = geom_decode(&g, wire, len);
+    if (rc)
+        return rc;
+    rc = dump_write_record(w, DUMP_REC_SCENE, wire, len);
+    if (!rc)
+        w->scene_set = 1;
+    return rc;
+}
+
 uint64_t dump_writer_count(const dump_writer *w)
 {
     return w ? w->count : 0;
@@ -302,6 +343,7 @@ int dump_writer_close(dump_writer *w)
 {
     if (!w)
         return 0;
+    dump_writer_ensure_scene(w); /* a dump closed with no frame still has its scene record */
     if (!w->err) {
         size_t len = 8 + (size_t)w->count * DUMP_INDEX_ENTRY;
         unsigned char *b = xmalloc(len);
@@ -341,6 +383,8 @@ struct dump_reader {
     dump_ix_entry *ix;
     uint64_t count;
     int indexed;
+    unsigned char scene[GEOM_WIRE_MAX]; /* the validated scene record */
+    size_t scene_len;                   /* 0: none */
     unsigned char *buf; /* payload buffer for file reads */
     size_t buf_cap;
     char open_msg[256]; /* damage found while opening */
@@ -407,6 +451,8 @@ static uint64_t dump_max_payload(uint8_t type, uint64_t size)
         return frame_wire_size(FRAME_MAX_NODES, 1);
     case DUMP_REC_INDEX:
         return size; /* bounded by the file itself */
+    case DUMP_REC_SCENE:
+        return GEOM_WIRE_MAX;
     default:
         return 0;
     }
@@ -420,7 +466,7 @@ static int dump_read_record(dump_reader *r, uint64_t off, uint8_t *type, uint64_
     int rc = dump_read_head(r, off, type, len);
     if (rc)
         return rc;
-    if (*type < DUMP_REC_HEADER || *type > DUMP_REC_INDEX ||
+    if (*type < DUMP_REC_HEADER || *type > DUMP_REC_SCENE ||
         *len > dump_max_payload(*type, r->size))
         return DUMP_E_CORRUPT;
     if (*len + DUMP_REC_OVERHEAD > r->size - off)
@@ -573,10 +619,11 @@ static void dump_scan(dump_reader *r, uint64_t first)
 static int dump_reader_init(dump_reader *r)
 {
     const unsigned char *p;
-    if (dump_read_at(r, 0, DUMP_MAGIC_SIZE, &p) || memcmp(p, dump_magic, 6) != 0 || p[6] != 0)
+    if (dump_read_at(r, 0, DUMP_MAGIC_SIZE, &p) || memcmp(p, dump_magic, 6) != 0)
         return DUMP_E_MAGIC;
-    if (p[7] != DUMP_VERSION)
+    if (p[7] != DUMP_VERSION || p[6] > DUMP_VERSION_MINOR)
         return DUMP_E_VERSION;
+    unsigned minor = p[6];
     uint8_t type;
     uint64_t len;
     int rc = dump_read_record(r, DUMP_MAGIC_SIZE, &type, &len, &p);
@@ -586,6 +633,23 @@ static int dump_reader_init(dump_reader *r)
         return DUMP_E_CORRUPT;
     dump_meta_unpack(&r->meta, p);
     uint64_t first = DUMP_MAGIC_SIZE + DUMP_REC_OVERHEAD + DUMP_META_SIZE;
+    /* Minor 1: the scene record (maybe empty) always follows the header, and is part of it:
+     * a dump whose scene record is missing, cut or corrupt does not open, like one with a
+     * bad header. A minor-0 dump never has one, so one there means a damaged minor byte. */
+    rc = first < r->size ? dump_read_head(r, first, &type, &len) : DUMP_E_TRUNC;
+    if (minor >= 1 || (!rc && type == DUMP_REC_SCENE)) {
+        if (minor < 1)
+            return DUMP_E_CORRUPT;
+        rc = dump_read_record(r, first, &type, &len, &p);
+        if (rc)
+            return rc;
+        geom_scene g;
+        if (type != DUMP_REC_SCENE || geom_decode(&g, p, (size_t)len) != 0)
+            return DUMP_E_CORRUPT;
+        memcpy(r->scene, p, (size_t)len);
+        r->scene_len = (size_t)len;
+        first += DUMP_REC_OVERHEAD + len;
+    }
     r->indexed = dump_load_index(r, first);
     if (!r->indexed)
         dump_scan(r, first);
@@ -639,6 +703,12 @@ int dump_reader_open_mem(dump_reader **out, const void *buf, size_t len)
 const dump_meta *dump_reader_meta(const dump_reader *r)
 {
     return &r->meta;
+}
+
+void dump_reader_scene(const dump_reader *r, const void **wire, size_t *len)
+{
+    *wire = r->scene;
+    *len = r->scene_len;
 }
 
 uint64_t dump_reader_count(const dump_reader *r)

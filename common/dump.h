@@ -1,9 +1,12 @@
 /* dump.h: recordings of frame streams, append-only, crash-safe, indexed.
  *
  * File layout (all integers little-endian):
- *   "BCDUMP" 0x00 DUMP_VERSION            8-byte magic with version byte
+ *   "BCDUMP" minor DUMP_VERSION           8-byte magic with minor and version bytes (minor 0:
+ *                                         no scene record; 1: an optional one, below)
  *   records: <u8 type><u64 length><payload: length bytes><u32 crc32(type, length, payload)>
  *     DUMP_REC_HEADER  (exactly one, first)  a dump_meta: format, ABI, scene parameters
+ *     DUMP_REC_SCENE   (minor >= 1: at most one, right after the header) the producer's
+ *                                           static scene, a geom.h record
  *     DUMP_REC_FRAME   (one per frame)       a frame wire form (frame.h)
  *     DUMP_REC_INDEX   (last, optional)      u64 count, then per frame {u64 seq, f64 time,
  *                                           u64 offset of its record}
@@ -24,11 +27,13 @@
 #include <stdint.h>
 
 #define DUMP_VERSION 1
+#define DUMP_VERSION_MINOR 1 /* readers accept 0 (older dumps) and 1 */
 
 enum dump_record_type {
     DUMP_REC_HEADER = 1,
     DUMP_REC_FRAME = 2,
     DUMP_REC_INDEX = 3,
+    DUMP_REC_SCENE = 4,
 };
 
 /* Scene parameters carried by the header record. Strings are NUL-terminated. */
@@ -62,6 +67,9 @@ int dump_writer_open(dump_writer **out, const char *path, const dump_meta *meta)
  * otherwise), so that the index and a scan agree. */
 int dump_writer_append(dump_writer *w, const void *wire, size_t len, uint64_t seq, double time);
 int dump_writer_append_frame(dump_writer *w, const frame *f);
+/* Writes the scene record (len bytes of a geom.h wire form, validated first: a GEOM_E_* code
+ * when it fails). Only before the first frame, once: -EBUSY otherwise. */
+int dump_writer_set_scene(dump_writer *w, const void *wire, size_t len);
 uint64_t dump_writer_count(const dump_writer *w);
 /* Writes the index and trailer, closes the file and frees w. Returns the first error seen
  * over the writer's life. NULL is a no-op returning 0. */
@@ -75,6 +83,9 @@ typedef struct dump_reader dump_reader;
 int dump_reader_open(dump_reader **out, const char *path);
 int dump_reader_open_mem(dump_reader **out, const void *buf, size_t len);
 const dump_meta *dump_reader_meta(const dump_reader *r);
+/* The dump's scene record, validated at open: *wire (valid as long as r) and *len, or
+ * *len = 0 when the dump has none (older dumps, minor 0). */
+void dump_reader_scene(const dump_reader *r, const void **wire, size_t *len);
 uint64_t dump_reader_count(const dump_reader *r);
 /* 1 when the index footer was present and valid. */
 int dump_reader_indexed(const dump_reader *r);

@@ -110,7 +110,7 @@ static int frame_header_check(const frame_header *h)
         return FRAME_E_RADIUS;
     if (!(h->strength > 0.0f) || !(h->threshold > 0.0f) || !(h->threshold < h->strength))
         return FRAME_E_PARAM;
-    if (h->attr_kind > FRAME_ATTR_DENSITY)
+    if (h->attr_kind > FRAME_ATTR_PRESSURE)
         return FRAME_E_PARAM;
     for (int a = 0; a < 3; a++)
         if (h->bounds_min[a] > h->bounds_max[a])
@@ -227,4 +227,25 @@ int frame_decode(frame *dst, const void *buf, size_t len)
                (size_t)h.node_count * 4);
     dst->hdr = h;
     return frame_validate(dst, NULL);
+}
+
+static const char *const attr_names[] = {"none", "speed", "density", "pressure"};
+static const char *const attr_units[] = {"", "m/s", "kg/m^3", "Pa"};
+
+const char *frame_attr_name(uint32_t kind)
+{
+    return kind <= FRAME_ATTR_PRESSURE ? attr_names[kind] : "?";
+}
+
+const char *frame_attr_unit(uint32_t kind)
+{
+    return kind <= FRAME_ATTR_PRESSURE ? attr_units[kind] : "";
+}
+
+int frame_attr_parse(const char *name)
+{
+    for (int k = 0; k <= FRAME_ATTR_PRESSURE; k++)
+        if (name && !strcmp(name, attr_names[k]))
+            return k;
+    return -1;
 }

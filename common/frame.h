@@ -47,7 +47,15 @@ enum frame_attr_kind {
     FRAME_ATTR_NONE = 0,
     FRAME_ATTR_SPEED = 1,   /* |v| in m/s */
     FRAME_ATTR_DENSITY = 2, /* rho in kg/m^3 */
+    FRAME_ATTR_PRESSURE = 3, /* p in Pa (gauge: 0 at rest density) */
 };
+
+/* The quantity an attribute kind holds ("speed", "density", "pressure"; "none") and its SI
+ * unit ("m/s", "kg/m^3", "Pa"; ""), for legends. Unknown kinds give "?" and "". */
+const char *frame_attr_name(uint32_t kind);
+const char *frame_attr_unit(uint32_t kind);
+/* The kind named name (as frame_attr_name gives it), or -1. */
+int frame_attr_parse(const char *name);
 
 /* One node: centre and support radius. 16 bytes, the GPU-friendly vec4. */
 typedef struct frame_node {

@@ -533,3 +533,46 @@ void ring_reader_destroy(ring_reader *r)
     ring_shm_detach(&r->seg);
     free(r);
 }
+
+/* The scene record: written once per run into the header page's free half. The bytes go
+ * first, then the length with a release store; a reader that acquires a non-zero length
+ * sees complete bytes, and they never change afterwards (a new run is a new segment). */
+_Static_assert(RING_SCENE_BYTES == RING_SCENE_MAX, "ring.h and ring_layout.h agree");
+
+int ring_writer_set_scene(ring_writer *w, const void *data, size_t len)
+{
+    if (!w || (!data && len) || len == 0)
+        return -EINVAL;
+    if (len > RING_SCENE_MAX)
+        return -EMSGSIZE;
+    ring_au32 *slen = (ring_au32 *)((uint8_t *)w->hdr + RING_SCENE_OFFSET);
+    if (ring_load_relaxed32(slen) != 0)
+        return -EBUSY;
+    memcpy((uint8_t *)w->hdr + RING_SCENE_DATA_OFFSET, data, len);
+    /* pairs with the acquire load in ring_reader_scene: bytes complete before the length */
+    ring_store_release32(slen, (uint32_t)len);
+    return 0;
+}
+
+int ring_reader_scene(const ring_reader *r, void *buf, size_t cap, size_t *len)
+{
+    if (!r || !len || (!buf && cap))
+        return -EINVAL;
+    *len = 0;
+    if (!reader_attached(r))
+        return -ENOENT;
+    if (r->seg.g.abi_minor < 1)
+        return 0;
+    const ring_au32 *slen = (const ring_au32 *)(r->seg.base + RING_SCENE_OFFSET);
+    /* pairs with the release store in ring_writer_set_scene */
+    uint32_t n = ring_load_acquire32(slen);
+    if (n > RING_SCENE_MAX)
+        return -EPROTO;
+    if (n > cap) {
+        *len = n;
+        return -ENOBUFS;
+    }
+    memcpy(buf, r->seg.base + RING_SCENE_DATA_OFFSET, n);
+    *len = n;
+    return 0;
+}

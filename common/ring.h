@@ -22,7 +22,7 @@
 #include <sys/types.h>
 
 #define RING_ABI_MAJOR 1
-#define RING_ABI_MINOR 0
+#define RING_ABI_MINOR 1 /* 1: the scene record (ring_writer_set_scene) */
 #define RING_NAME_MAX 64
 
 typedef struct ring_writer ring_writer;
@@ -55,6 +55,11 @@ size_t ring_writer_max_payload(const ring_writer *w);
 /* Refreshes the heartbeat ring_info_get reports, for a producer with nothing to publish for a
  * while (every publish beats too). Liveness does not depend on it. NULL is a no-op. */
 void ring_writer_heartbeat(ring_writer *w);
+/* Publishes the producer's static scene (opaque bytes; blobcast puts a geom.h record there),
+ * at most RING_SCENE_BYTES, once per producer run: readers attached now or later see it with
+ * ring_reader_scene. -EMSGSIZE too long, -EBUSY already set, -EINVAL bad arguments. */
+#define RING_SCENE_BYTES 1984
+int ring_writer_set_scene(ring_writer *w, const void *data, size_t len);
 /* Marks the ring cleanly closed, wakes readers, unmaps and unlinks. NULL is a no-op. */
 void ring_writer_destroy(ring_writer *w);
 
@@ -113,6 +118,11 @@ ring_state ring_reader_state(const ring_reader *r);
 ring_state ring_reader_poll(ring_reader *r);
 /* The epoch of the producer run the reader is attached to (0 if none). */
 uint64_t ring_reader_epoch(const ring_reader *r);
+/* Copies the scene bytes of the producer run the reader is attached to into buf (cap bytes)
+ * and stores their length in *len: 0 when the producer published none (yet), or its segment
+ * predates ABI minor 1. -ENOBUFS cap too small (*len = needed), -EPROTO a length beyond
+ * RING_SCENE_BYTES, -ENOENT not attached. The copy is the producer's: validate it. */
+int ring_reader_scene(const ring_reader *r, void *buf, size_t cap, size_t *len);
 /* Largest payload the current segment can carry (0 if none attached). */
 size_t ring_reader_max_payload(const ring_reader *r);
 /* How many copies this reader threw away because the producer overwrote the slot while it

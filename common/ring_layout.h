@@ -4,7 +4,10 @@
  * offsets. Applications use ring.h only.
  *
  *   offset            size           what
- *   0                 4096           struct ring_shm_header (producer-written page)
+ *   0                 4096           struct ring_shm_header (producer-written page); from
+ *                                    ABI minor 1, bytes 2048.. hold the scene record:
+ *                                    RING_SCENE_OFFSET u32 length (0 = none yet), its data
+ *                                    from RING_SCENE_DATA_OFFSET
  *   4096              4096           struct ring_shm_readers (the futex word: readers write it)
  *   8192 + i*stride   stride         slot i: struct ring_shm_slot, then max_payload bytes
  *
@@ -35,6 +38,9 @@
 #define RING_SLOTS_MIN 2u         /* readers accept >= 2; the writer asks for >= 4 */
 #define RING_SLOTS_MAX (1u << 16)
 #define RING_PAYLOAD_LIMIT (1ull << 30) /* 1 GiB per slot: anything larger is corrupt */
+#define RING_SCENE_OFFSET 2048u       /* ring_au32: scene bytes, published last (release) */
+#define RING_SCENE_DATA_OFFSET 2112u  /* the scene bytes, written once before their length */
+#define RING_SCENE_MAX (RING_PAGE - RING_SCENE_DATA_OFFSET) /* 1984 bytes */
 #define RING_SHM_DIR "/dev/shm"         /* where Linux shm_open puts its names */
 #define RING_SHM_PREFIX "blobcast."
 
@@ -89,6 +95,7 @@ _Static_assert(offsetof(struct ring_shm_header, sh_head) == 128, "head on its ow
 _Static_assert(offsetof(struct ring_shm_header, sh_heartbeat_ns) == 192, "heartbeat line");
 _Static_assert(offsetof(struct ring_shm_header, sh_state) == 256, "state on its own line");
 _Static_assert(sizeof(struct ring_shm_header) <= RING_PAGE, "header fits its page");
+_Static_assert(sizeof(struct ring_shm_header) <= RING_SCENE_OFFSET, "scene area after header");
 _Static_assert(sizeof(struct ring_shm_slot) == 64, "slot header is one line");
 
 #define RING_ABI_WORD ((uint32_t)RING_ABI_MAJOR << 16 | (uint32_t)RING_ABI_MINOR)

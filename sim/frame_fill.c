@@ -11,7 +11,8 @@ void sph_frame_params(float spacing, float *radius, float *threshold)
     *threshold = SPH_FRAME_THRESHOLD;
 }
 
-int sph_frame_fill(frame *f, const sph_world *w, uint64_t seq, uint32_t *bad_node)
+int sph_frame_fill(frame *f, const sph_world *w, uint64_t seq, uint32_t attr_kind,
+                   uint32_t *bad_node)
 {
     frame_reserve(f, w->n);
     float radius, threshold;
@@ -23,7 +24,9 @@ int sph_frame_fill(frame *f, const sph_world *w, uint64_t seq, uint32_t *bad_nod
     h->step = w->step;
     h->time = w->time;
     h->node_count = w->n;
-    h->attr_kind = FRAME_ATTR_SPEED;
+    if (attr_kind != FRAME_ATTR_DENSITY && attr_kind != FRAME_ATTR_PRESSURE)
+        attr_kind = FRAME_ATTR_SPEED;
+    h->attr_kind = attr_kind;
     h->threshold = threshold;
     h->radius = radius;
     h->strength = 1.0f;
@@ -34,7 +37,12 @@ int sph_frame_fill(frame *f, const sph_world *w, uint64_t seq, uint32_t *bad_nod
     for (uint32_t i = 0; i < w->n; i++) {
         const float *x = w->x + 3 * (size_t)i, *v = w->v + 3 * (size_t)i;
         f->nodes[i] = (frame_node){x[0], x[1], x[2], radius};
-        f->attr[i] = sqrtf(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+        if (attr_kind == FRAME_ATTR_DENSITY)
+            f->attr[i] = w->rho[i];
+        else if (attr_kind == FRAME_ATTR_PRESSURE)
+            f->attr[i] = w->p[i];
+        else
+            f->attr[i] = sqrtf(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
     }
     return frame_validate(f, bad_node);
 }

@@ -14,7 +14,8 @@
  *             T = 0.4 the free surface of a lattice lies 0.80..0.91 s above its top layer,
  *             the interior keeps a margin of 0.067 against compression noise, and a lone
  *             droplet shows with rho = 2 s sqrt(1 - sqrt(0.4)) = 1.21 s.
- * bounds = the tank; attr = speed |v| (FRAME_ATTR_SPEED).
+ * bounds = the tank; attr = the kind asked for: speed |v| (FRAME_ATTR_SPEED, the default),
+ * density rho (FRAME_ATTR_DENSITY) or pressure p (FRAME_ATTR_PRESSURE).
  */
 #ifndef BLOBCAST_SIM_FRAME_FILL_H
 #define BLOBCAST_SIM_FRAME_FILL_H
@@ -28,9 +29,11 @@
 
 /* R and T for a world whose particles started at spacing s. */
 void sph_frame_params(float spacing, float *radius, float *threshold);
-/* Fills f (grown as needed) from w with sequence number seq and validates it. Returns 0 or
+/* Fills f (grown as needed) from w with sequence number seq and attribute attr_kind
+ * (FRAME_ATTR_SPEED, _DENSITY or _PRESSURE) and validates it. Returns 0 or
  * the FRAME_E_* code of frame_validate (then *bad_node, if not NULL, is the first bad node):
  * a frame that fails is never to be published. */
-int sph_frame_fill(frame *f, const sph_world *w, uint64_t seq, uint32_t *bad_node);
+int sph_frame_fill(frame *f, const sph_world *w, uint64_t seq, uint32_t attr_kind,
+                   uint32_t *bad_node);
 
 #endif

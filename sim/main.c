@@ -35,6 +35,7 @@ static void usage(FILE *out)
         "  --publish-hz F        publish F frames per simulated second (default: the scene's)\n"
         "  --publish-every K     publish every K-th step instead\n"
         "  --realtime            pace the simulation to the wall clock\n"
+        "  --attr speed|density|pressure  the per-node attribute frames carry (default speed)\n"
         "  --seed S              seed of the initial jitter (default 1)\n"
         "  --neighbors flann|grid  neighbour search (default flann)\n"
         "  --stats FILE          write a CSV line of statistics per published frame\n"
@@ -77,6 +78,7 @@ typedef struct options {
     unsigned long long steps, particles, seed, publish_every, threads;
     double until, publish_hz, dt_max;
     int realtime, quiet, have_eos;
+    int attr; /* FRAME_ATTR_* */
     sph_eos eos;
     sph_nb_kind neighbors;
 } options;
@@ -93,6 +95,7 @@ static int parse_args(int argc, char **argv, options *o)
     o->scene = "dambreak";
     o->ring = "default";
     o->seed = 1;
+    o->attr = FRAME_ATTR_SPEED;
     long cpus = sysconf(_SC_NPROCESSORS_ONLN);
     o->threads = cpus > 0 ? (unsigned long long)cpus : 1;
     for (int i = 1; i < argc; i++) {
@@ -142,6 +145,11 @@ static int parse_args(int argc, char **argv, options *o)
         } else if (!strcmp(a, "--publish-every")) {
             NEED_VALUE();
             if (parse_u64(v, &o->publish_every) || o->publish_every == 0)
+                return bad_arg(a, v);
+        } else if (!strcmp(a, "--attr")) {
+            NEED_VALUE();
+            o->attr = frame_attr_parse(v);
+            if (o->attr <= FRAME_ATTR_NONE)
                 return bad_arg(a, v);
         } else if (!strcmp(a, "--realtime")) {
             o->realtime = 1;
@@ -264,6 +272,7 @@ int main(int argc, char **argv)
             sph_world_destroy(w);
             return 2;
         }
+        sph_publisher_set_attr(pub, (uint32_t)o.attr);
     }
     FILE *stats = NULL;
     if (o.stats) {

@@ -2,11 +2,17 @@
  *
  * Order matters: fill, validate, encode, then publish. The ring gets the wire bytes through
  * ring_writer_publish (a copy into the slot); the dump appends the same bytes. Nothing that
- * failed frame_validate ever leaves this file, so a NaN state cannot reach a viewer. */
+ * failed frame_validate ever leaves this file, so a NaN state cannot reach a viewer.
+ *
+ * Before the first frame the static scene (the tank and the obstacles, common/geom.h) goes
+ * once into the ring's header page and into the dump's scene record, so viewers can draw
+ * it around the fluid. */
 #include "publish.h"
 
 #include "frame_fill.h"
 #include "xalloc.h"
+
+#include <geom.h>
 
 #include <errno.h>
 #include <stdlib.h>
@@ -20,6 +26,8 @@ struct sph_publisher {
     size_t cap;
     uint64_t seq;
     uint64_t rejected;
+    uint32_t attr_kind;
+    int scene_done;
 };
 
 int sph_publisher_create(sph_publisher **out, const char *ring_name, const char *record_path,
@@ -46,9 +54,43 @@ int sph_publisher_create(sph_publisher **out, const char *ring_name, const char 
     return 0;
 }
 
+void sph_publisher_set_attr(sph_publisher *p, uint32_t attr_kind)
+{
+    p->attr_kind = attr_kind;
+}
+
+int sph_publisher_publish_scene(sph_publisher *p, const sph_world *w)
+{
+    geom_scene g;
+    geom_scene_init(&g);
+    geom_set_tank(&g, w->tank.min, w->tank.max);
+    for (uint32_t i = 0; i < w->obstacle_count && i < GEOM_MAX_SHAPES; i++) {
+        const sph_obstacle *o = &w->obstacles[i];
+        if (o->kind == SPH_OBSTACLE_SPHERE)
+            geom_add_sphere(&g, o->center, o->radius);
+        else
+            geom_add_box(&g, o->box.min, o->box.max);
+    }
+    unsigned char buf[GEOM_WIRE_MAX];
+    long len = geom_encode(&g, buf, sizeof buf);
+    if (len < 0)
+        return (int)len;
+    int rc = p->ring ? ring_writer_set_scene(p->ring, buf, (size_t)len) : 0;
+    if (!rc && p->dump)
+        rc = dump_writer_set_scene(p->dump, buf, (size_t)len);
+    if (!rc)
+        p->scene_done = 1;
+    return rc;
+}
+
 int sph_publisher_publish(sph_publisher *p, const sph_world *w, uint32_t *bad_node)
 {
-    int rc = sph_frame_fill(p->f, w, p->seq, bad_node);
+    if (!p->scene_done) {
+        int src = sph_publisher_publish_scene(p, w);
+        if (src)
+            return src;
+    }
+    int rc = sph_frame_fill(p->f, w, p->seq, p->attr_kind, bad_node);
     if (rc) {
         p->rejected++;
         return rc;
@@ -104,5 +146,7 @@ const char *sph_publisher_strerror(int err)
         return frame_strerror(err);
     if (err <= -2001 && err >= -2099)
         return dump_strerror(err);
+    if (err <= -4001 && err >= -4099)
+        return geom_strerror(err);
     return ring_strerror(err);
 }

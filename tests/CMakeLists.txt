@@ -105,3 +105,7 @@ if(BLOBCAST_FUZZ)
   add_executable(fuzz_seed ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seed.c)
   target_link_libraries(fuzz_seed PRIVATE blobcast_common)
 endif()
+
+# The scene geometry record through the ring, dumps and the simulator's publisher.
+blobcast_test(test_geom SOURCES test_geom.c ${PROJECT_SOURCE_DIR}/sim/publish.c
+  LIBS blobcast_sim blobcast_common TIMEOUT 60)

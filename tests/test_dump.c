@@ -4,6 +4,7 @@
  * back to scanning, and messages name the offset of the damage. */
 #include "check.h"
 #include "dump.h"
+#include "geom.h"
 
 #include <errno.h>
 #include <stdint.h>
@@ -189,7 +190,9 @@ static void test_round_trip(const char *path)
                   (unsigned long long)k, (unsigned long long)off);
     }
     index_off = frame_end[NF - 1];
-    CHECK(first_frame == 8 + 13 + 1168, "first frame at %llu, expected after the header record",
+    /* the header record, then the (empty) scene record every minor-1 dump carries */
+    CHECK(first_frame == 8 + 13 + 1168 + 13 + GEOM_HEADER_SIZE,
+          "first frame at %llu, expected after the header and scene records",
           (unsigned long long)first_frame);
     frame *f = frame_create(1);
     CHECK(dump_reader_frame(r, NF, f) == DUMP_E_RANGE, "frame %d beyond the end not RANGE", NF);

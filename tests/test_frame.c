@@ -282,7 +282,7 @@ static void test_params(void)
     memcpy(w + 6, &flags, 2);
     expect_decode(w, len, FRAME_E_PARAM, "unknown flag bit");
     memcpy(w, buf, len);
-    put_u32(w, 36, FRAME_ATTR_DENSITY + 1);
+    put_u32(w, 36, FRAME_ATTR_PRESSURE + 1);
     expect_decode(w, len, FRAME_E_PARAM, "unknown attr kind");
     /* Magic and version. */
     for (int i = 0; i < 4; i++) {
