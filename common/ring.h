@@ -24,7 +24,7 @@
 #include <sys/types.h>
 
 #define RING_ABI_MAJOR 1
-#define RING_ABI_MINOR 0
+#define RING_ABI_MINOR 1 /* 1: the scene record (ring_writer_set_scene) */
 #define RING_NAME_MAX 64
 
 /* The ring's error table: X(name, value, message). */
@@ -95,6 +95,11 @@ int ring_name_owner(const char *name, uid_t *uid, mode_t *mode);
 /* Refreshes the heartbeat ring_info_get reports, for a producer with nothing to publish for a
  * while (every publish beats too). Liveness does not depend on it. NULL is a no-op. */
 void ring_writer_heartbeat(ring_writer *w);
+/* Publishes the producer's static scene (opaque bytes; blobcast puts a geom.h record there),
+ * at most RING_SCENE_BYTES, once per producer run: readers attached now or later see it with
+ * ring_reader_scene. -EMSGSIZE too long, -EBUSY already set, -EINVAL bad arguments. */
+#define RING_SCENE_BYTES 1984
+int ring_writer_set_scene(ring_writer *w, const void *data, size_t len);
 /* Marks the ring cleanly closed, wakes readers, unmaps and unlinks. NULL is a no-op. */
 void ring_writer_destroy(ring_writer *w);
 
@@ -172,6 +177,11 @@ ring_state ring_reader_poll(ring_reader *r);
 uint64_t ring_reader_epoch(const ring_reader *r);
 /* The pid its producer recorded (0 if none; for messages only: pids are reused). */
 int32_t ring_reader_producer_pid(const ring_reader *r);
+/* Copies the scene bytes of the producer run the reader is attached to into buf (cap bytes)
+ * and stores their length in *len: 0 when the producer published none (yet), or its segment
+ * predates ABI minor 1. -ENOBUFS cap too small (*len = needed), -EPROTO a length beyond
+ * RING_SCENE_BYTES, -ENOENT not attached. The copy is the producer's: validate it. */
+int ring_reader_scene(const ring_reader *r, void *buf, size_t cap, size_t *len);
 /* Largest payload the current segment can carry (0 if none attached). */
 size_t ring_reader_max_payload(const ring_reader *r);
 /* How many copies this reader threw away because the producer overwrote the slot while it
