@@ -66,9 +66,7 @@ void frame_reserve(frame *f, uint32_t n)
 {
     if (n <= f->capacity)
         return;
-    uint32_t cap = f->capacity ? f->capacity : 16;
-    while (cap < n)
-        cap = cap > UINT32_MAX / 2 ? n : cap * 2;
+    uint32_t cap = xgrow_capacity(f->capacity, n, 16);
     f->nodes = xrealloc_array(f->nodes, cap, sizeof *f->nodes);
     f->attr = xrealloc_array(f->attr, cap, sizeof *f->attr);
     f->capacity = cap;

@@ -81,9 +81,7 @@ static void scratch_reserve(ray_scratch *sc, uint32_t n)
 {
     if (n <= sc->cap)
         return;
-    uint32_t cap = sc->cap ? sc->cap : 256;
-    while (cap < n)
-        cap *= 2;
+    uint32_t cap = xgrow_capacity(sc->cap, n, 256);
     sc->terms = xrealloc_array(sc->terms, cap, sizeof *sc->terms);
     sc->seg = xrealloc_array(sc->seg, cap, 2 * sizeof *sc->seg);
     sc->nm = xrealloc_array(sc->nm, cap, sizeof *sc->nm);

@@ -45,9 +45,7 @@ static void scene_reserve(rc_scene *s, uint32_t n)
 {
     if (n <= s->capacity)
         return;
-    uint32_t cap = s->capacity ? s->capacity : 64;
-    while (cap < n)
-        cap = cap > UINT32_MAX / 2 ? UINT32_MAX : cap * 2;
+    uint32_t cap = xgrow_capacity(s->capacity, n, 64);
     s->nodes = xrealloc_array(s->nodes, cap, sizeof *s->nodes);
     s->capacity = cap;
 }
