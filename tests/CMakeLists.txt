@@ -61,7 +61,7 @@ blobcast_test(test_glctx SOURCES test_glctx.c LIBS blobcast_gl TIMEOUT 60)
 blobcast_test(test_glctx_osmesa SOURCES test_glctx.c LIBS blobcast_gl_osmesa TIMEOUT 60)
 blobcast_test(test_view_cli SOURCES test_view_cli.c
   LIBS blobcast_gl blobcast_render_core blobcast_common TIMEOUT 120)
-blobcast_test(test_view_ring SOURCES test_view_ring.c LIBS blobcast_gl blobcast_common
+blobcast_test(test_view_ring SOURCES test_view_ring.c LIBS blobcast_gl blobcast_render_core blobcast_common
   TIMEOUT 120)
 add_dependencies(test_view_cli blobcast-view)
 add_dependencies(test_view_ring blobcast-view)

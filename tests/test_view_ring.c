@@ -7,13 +7,18 @@
  * succeeding) and the other two carry on; the producer closes and a new one takes the
  * name, and the survivors receive its frames too; so they do after a producer process is
  * killed with SIGKILL and another one starts; SIGTERM ends them with exit 0. A fourth
- * viewer with --frames 3 writes three PNGs and exits 0; a fifth with --frames 2
+ * viewer with --frames 3 writes three PNGs and exits 0, and its mask and depth match the CPU
+ * reference of the frames it says it drew (check_drawn); a fifth with --frames 2
  * --timeout 1 on a ring with no producer exits non-zero. No GL context is a failure (a
  * skip only with BLOBCAST_ALLOW_GL_SKIP=1, check.h).
  */
 #include "check.h"
 #include "frame.h"
+#include "cpuref.h"
 #include "glctx.h"
+#include "image.h"
+#include "metrics.h"
+#include "nodeset.h"
 #include "ring.h"
 #include "view_test_util.h"
 
@@ -23,8 +28,8 @@
 static char tmpdir[256], view[512], name[64];
 static uint8_t wire[1 << 16];
 
-/* Publishes frame seq (bad: a negative radius) and returns publish's code. */
-static int publish(ring_writer *w, frame *f, uint64_t seq, int bad)
+/* Fills f with frame seq: six nodes on a slowly turning ring (bad: a negative radius). */
+static void fill_frame(frame *f, uint64_t seq, int bad)
 {
     f->hdr.seq = seq;
     f->hdr.step = seq;
@@ -40,6 +45,12 @@ static int publish(ring_writer *w, frame *f, uint64_t seq, int bad)
     frame_compute_bounds(f);
     if (bad)
         f->nodes[2].r = -0.5f;
+}
+
+/* Publishes frame seq (bad: a negative radius) and returns publish's code. */
+static int publish(ring_writer *w, frame *f, uint64_t seq, int bad)
+{
+    fill_frame(f, seq, bad);
     long len = frame_encode(f, wire, sizeof wire);
     if (len <= 0)
         return (int)len;
@@ -79,6 +90,72 @@ static int stats_has_bad_seq(int i, int max_lines)
     return found;
 }
 
+/* What viewer 3 drew (its --write depth,mask files) against the CPU reference of the same
+ * frame: the frame is rebuilt from its sequence number (stats3.csv), made a scene here (strength 1,
+ * the frame's threshold, bounded field: the viewer's defaults) and ray cast by cpuref with the
+ * viewer's camera (VIEW3_*). Coverage must agree outside the reference's ambiguous pixels and the
+ * depth within 1e-4 R (the exact solver achieves ~5e-6 R); the reference must hit (about 930 of
+ * 2304 pixels). */
+#define VIEW3_SIZE 48
+static void check_drawn(const char *out3, int k, uint64_t seq)
+{
+    frame *f = frame_create(16);
+    fill_frame(f, seq, 0);
+    rc_scene *s = rc_scene_create(); /* built here, not by the viewer's rc_scene_from_frame */
+    for (uint32_t i = 0; i < f->hdr.node_count; i++)
+        rc_scene_add(s, f->nodes[i].x, f->nodes[i].y, f->nodes[i].z, f->nodes[i].r, 1.0f, 0.0f);
+    s->threshold = f->hdr.threshold;
+    s->field = RC_FIELD_BOUNDED;
+    rc_camera c = {.eye = {0.1, 0.2, 2.5},
+                   .at = {0, 0, 0},
+                   .up = {0, 1, 0},
+                   .fov_deg = 40,
+                   .width = VIEW3_SIZE,
+                   .height = VIEW3_SIZE};
+    rc_cpuref_image *ref = rc_cpuref_image_create();
+    int rc = rc_cpuref_render(s, &c, NULL, ref);
+    CHECK(rc == 0, "frame %d: cpuref expected 0, got %d", k, rc);
+    char p[400];
+    uint8_t *mask = NULL;
+    float *depth = NULL;
+    int w = 0, h = 0, ch = 0;
+    snprintf(p, sizeof p, "%s/mask_%05d.png", out3, k);
+    int r1 = rc_img_read_png_gray(p, &mask, &w, &h);
+    CHECK(r1 == 0 && w == VIEW3_SIZE && h == VIEW3_SIZE,
+          "%s: expected a %dx%d mask, got rc %d %dx%d", p, VIEW3_SIZE, VIEW3_SIZE, r1, w, h);
+    snprintf(p, sizeof p, "%s/depth_%05d.pfm", out3, k);
+    int r2 = rc_img_read_pfm(p, &depth, &w, &h, &ch);
+    CHECK(r2 == 0 && w == VIEW3_SIZE && h == VIEW3_SIZE && ch == 1,
+          "%s: expected a %dx%d depth PFM, got rc %d %dx%dx%d", p, VIEW3_SIZE, VIEW3_SIZE, r2, w, h,
+          ch);
+    if (rc == 0 && r1 == 0 && r2 == 0 && w == VIEW3_SIZE && h == VIEW3_SIZE && ch == 1) {
+        rc_metrics m;
+        rc = rc_metrics_compare(ref, mask, depth, NULL, ref->r_min, &m);
+        printf("viewer 3 frame %d (seq %llu) against cpuref: ref hits %llu, drawn %llu, "
+               "mismatch %llu (unambiguous %llu), depth max %.3g R\n",
+               k, (unsigned long long)seq, (unsigned long long)m.ref_hits,
+               (unsigned long long)m.cand_hits, (unsigned long long)m.mismatch,
+               (unsigned long long)m.mismatch_unamb, m.depth_max);
+        CHECK(rc == 0 && m.ref_hits >= 100,
+              "frame %d: expected the reference to hit >= 100 pixels (a comparison of empty "
+              "images proves nothing), got %llu",
+              k, (unsigned long long)m.ref_hits);
+        CHECK(m.mismatch_unamb == 0 && m.nan_pixels == 0,
+              "frame %d (seq %llu): expected the drawn mask to match the reference, got %llu "
+              "unambiguous mismatches (%llu missed, %llu extra), %llu NaN",
+              k, (unsigned long long)seq, (unsigned long long)m.mismatch_unamb,
+              (unsigned long long)m.missed, (unsigned long long)m.extra,
+              (unsigned long long)m.nan_pixels);
+        CHECK(m.depth_max <= 1e-4, "frame %d: depth expected within 1e-4 R, got %.3g R", k,
+              m.depth_max);
+    }
+    free(mask);
+    free(depth);
+    rc_cpuref_image_destroy(ref);
+    rc_scene_destroy(s);
+    frame_destroy(f);
+}
+
 static pid_t start_viewer(int i, const char *extra1, const char *extra2, const char *extra3,
                           const char *extra4)
 {
@@ -87,7 +164,16 @@ static pid_t start_viewer(int i, const char *extra1, const char *extra2, const c
     snprintf(log, sizeof log, "%s/log%d.txt", tmpdir, i);
     char *argv[] = {view,           "--ring",       name,           "--backend",    "egl",
                     "--size",       "48x48",        "--quiet",      "--stats",      stats,
-                    (char *)extra1, (char *)extra2, (char *)extra3, (char *)extra4, NULL};
+                    (char *)extra1, (char *)extra2, (char *)extra3, (char *)extra4, NULL,
+                    NULL,           NULL,           NULL,           NULL,           NULL,
+                    NULL,           NULL,           NULL,           NULL,           NULL};
+    if (extra4 && extra3 && !strcmp(extra3, "--out")) {
+        /* a viewer that writes files: the camera check_drawn uses, and depth and mask */
+        static char *const cam[] = {"--eye", "0.1,0.2,2.5", "--at", "0,0,0",   "--up",
+                                    "0,1,0", "--fov",       "40",   "--write", "depth,mask"};
+        for (size_t q = 0; q < sizeof cam / sizeof cam[0]; q++)
+            argv[14 + q] = cam[q];
+    }
     return vt_spawn(argv, log);
 }
 
@@ -244,6 +330,21 @@ int main(void)
         struct stat sb;
         snprintf(p, sizeof p, "%s/frame_%05d.png", out3, k);
         CHECK(stat(p, &sb) == 0 && sb.st_size > 0, "viewer 3: expected %s", p);
+    }
+    {
+        char p[300];
+        snprintf(p, sizeof p, "%s/stats3.csv", tmpdir);
+        char *csv = vt_slurp(p);
+        int k = 0;
+        for (char *line = csv ? strchr(csv, '\n') : NULL; line && line[1] && k < 3;
+             line = strchr(line + 1, '\n')) {
+            long idx;
+            unsigned long long sq;
+            if (sscanf(line + 1, "%ld,%llu,", &idx, &sq) == 2 && idx == k)
+                check_drawn(out3, k++, sq);
+        }
+        CHECK(k == 3, "viewer 3: expected 3 stats lines to check against the reference, got %d", k);
+        free(csv);
     }
 
     /* no producer: --frames 2 --timeout 1 gives up with an error */
