@@ -15,20 +15,33 @@
 #include "raycast.h"
 #include "view_test_util.h"
 
+#include <dlfcn.h>
 #include <signal.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 
-/* LeakSanitizer hook (an unused function without sanitizers): at exit GLFW and GLX unload the X and
- * driver libraries, and what they still held shows up as leaks from an unknown module that no
- * suppression can name. Leaks of the viewer's own code are checked in the EGL tests (test_view_cli,
- * test_view_ring). */
-const char *__lsan_default_options(void);
-const char *__lsan_default_options(void)
+/* Runs under LeakSanitizer like every other test (CI's ASan stage). At exit GLFW and GLX
+ * dlclose the driver libraries, and what those still held would then be reported as leaks
+ * from an "unknown module" that no suppression can name. So, once the window exists, every
+ * shared library mapped into the process is pinned (dlopen RTLD_NOLOAD | RTLD_NODELETE):
+ * the leak reports keep their library names, and .ci/lsan.supp's driver entries apply to
+ * them while leaks of our own code still fail the test. */
+static void pin_loaded_libraries(void)
 {
-    return "detect_leaks=0";
+    FILE *f = fopen("/proc/self/maps", "r");
+    if (!f)
+        return;
+    char line[4096];
+    while (fgets(line, sizeof line, f)) {
+        char *path = strchr(line, '/');
+        if (!path || !strstr(path, ".so"))
+            continue;
+        path[strcspn(path, "\n")] = '\0';
+        dlopen(path, RTLD_LAZY | RTLD_NOLOAD | RTLD_NODELETE);
+    }
+    fclose(f);
 }
 
 #define W 96
@@ -115,6 +128,7 @@ int main(int argc, char **argv)
         rc_renderer_destroy(r);
         rc_scene_destroy(s);
     }
+    pin_loaded_libraries(); /* before GLFW tears the driver down (see above) */
     glctx_destroy(c);
 
     /* The viewer itself in a window: renders two frames of a node file and exits 0. */
