@@ -8,6 +8,8 @@
 #include "../tests/rc_test_util.h"
 #include "gl.h"
 
+#include <errno.h>
+#include <string.h>
 #include <time.h>
 
 typedef struct mode {
@@ -112,7 +114,7 @@ int main(int argc, char **argv)
     }
     FILE *f = out ? fopen(out, "w") : stdout;
     if (!f) {
-        fprintf(stderr, "blobcast-bench-raycast: cannot write %s\n", out);
+        fprintf(stderr, "blobcast-bench-raycast: cannot write %s: %s\n", out, strerror(errno));
         return 1;
     }
     glctx *ctx = NULL;

@@ -1,6 +1,7 @@
 /* metrics.h: how far a candidate image (GL ray caster, marching cubes, ...) is from the CPU
- * reference (DESIGN.md section 3), on the same scene and camera. The one implementation of
- * these numbers: tests, benchmarks and the docs' tables all come from rc_metrics_compare.
+ * reference (render/core/cpuref.h; docs/design.md section 5), on the same scene and camera.
+ * The one implementation of these numbers: tests, benchmarks and the docs' tables all come
+ * from rc_metrics_compare.
  *
  * Definitions (a pixel is "hit" in the candidate where its mask is nonzero):
  *  - Coverage mismatch: pixels hit in exactly one image (missed: reference only; extra:
