@@ -79,6 +79,10 @@ struct rc_renderer {
     int have_ambient;
     float amb_lo[3], amb_inv[3], amb_res[3];
     uint32_t brute_off;
+    int have_brute;     /* the identity list is appended to the exact lists */
+    size_t buf_cap[4];  /* bytes allocated in buf_nodes, buf_ranges, buf_indices, buf_boxes */
+    rc_node *gpu_nodes; /* the nodes as uploaded (ball radius in pad0), kept between frames */
+    uint32_t gpu_nodes_cap;
     float *ball;
     uint8_t *inside;
     uint32_t inside_count;
@@ -87,8 +91,10 @@ struct rc_renderer {
     uint32_t *boxes;
     uint32_t *keys;
     uint32_t *tmp;
+    uint32_t *keys2; /* the radix sort's second key array */
     uint32_t boxes_cap;
-    int early_out; /* 1 by default; rc_set_early_out */
+    int early_out;            /* 1 by default; rc_set_early_out */
+    double ms_lists, ms_cull; /* this frame's preparation: lists, culling (0: not rebuilt) */
 };
 
 static double now_ms(void)
@@ -296,10 +302,12 @@ void rc_renderer_destroy(rc_renderer *r)
     rc_lists_free(&r->exact);
     rc_lists_free(&r->knn);
     free(r->ball);
+    free(r->gpu_nodes);
     free(r->inside);
     free(r->boxes);
     free(r->keys);
     free(r->tmp);
+    free(r->keys2);
     free(r);
 }
 
@@ -364,67 +372,95 @@ static uint64_t scene_hash(const rc_scene *s)
     return (h ^ (uint64_t)s->field) * 1099511628211ull;
 }
 
-static void upload(GLuint buf, const void *data, size_t bytes)
+/* Uploads bytes into one of the four node/list/box buffers (slot: 0 nodes, 1 ranges,
+ * 2 indices, 3 boxes). The buffer's storage is kept while it is large enough, so that a new
+ * frame of the same size only copies (glBufferSubData): a fresh glBufferData of the 100k
+ * frame's ~40 MiB of lists page-faults its way through new memory every frame. The caller
+ * has waited for the previous frame (rc_render with stats ends with glFinish; without, GL
+ * orders the update after the draws that read the old contents). */
+static void upload_slot(rc_renderer *r, int slot, const void *data, size_t bytes)
 {
-    glBindBuffer(GL_SHADER_STORAGE_BUFFER, buf);
+    const GLuint ids[4] = {r->buf_nodes, r->buf_ranges, r->buf_indices, r->buf_boxes};
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, ids[slot]);
     /* never empty: binding a zero-sized buffer is an error */
     static const uint32_t zero[4] = {0, 0, 0, 0};
-    glBufferData(GL_SHADER_STORAGE_BUFFER, bytes ? (GLsizeiptr)bytes : 16, bytes ? data : zero,
-                 GL_DYNAMIC_DRAW);
+    if (!bytes) {
+        bytes = sizeof zero;
+        data = zero;
+    }
+    if (bytes > r->buf_cap[slot]) {
+        size_t cap = bytes + bytes / 4; /* room to grow without reallocating every frame */
+        glBufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)cap, NULL, GL_DYNAMIC_DRAW);
+        r->buf_cap[slot] = cap;
+    }
+    glBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, (GLsizeiptr)bytes, data);
 }
 
 static void upload_lists(rc_renderer *r, const rc_lists *l)
 {
-    upload(r->buf_ranges, l->range, (size_t)l->nodes * 2 * sizeof(uint32_t));
-    upload(r->buf_indices, l->index, l->index_count * sizeof(uint32_t));
+    upload_slot(r, 1, l->range, (size_t)l->nodes * 2 * sizeof(uint32_t));
+    upload_slot(r, 2, l->index, l->index_count * sizeof(uint32_t));
 }
 
-/* Rebuilds what depends on the scene only: node buffer, ball radii, exact lists (with the
- * identity list for brute force appended), interior flags; the knn lists and the ambient
- * grid when the options ask for them. */
+/* Rebuilds what depends on the scene only: node buffer, ball radii, exact lists, interior
+ * flags; the identity list (brute force), the knn lists and the ambient grid only when the
+ * options ask for them. Nothing here allocates once the buffers have reached the scene's
+ * size. */
 static void prepare_scene(rc_renderer *r, const rc_scene *s, const rc_opts *o)
 {
+    r->ms_lists = r->ms_cull = 0.0;
     uint64_t h = scene_hash(s);
     int same = r->scene_ptr == s && r->scene_hash == h && r->scene_count == s->count;
     uint32_t n = s->count;
     if (!same) {
-        r->ball = xrealloc_array(r->ball, n ? n : 1, sizeof *r->ball);
-        r->inside = xrealloc_array(r->inside, n ? n : 1, 1);
+        double t0 = now_ms();
+        if (r->gpu_nodes_cap < n || !r->gpu_nodes) {
+            r->gpu_nodes_cap = n ? n : 1;
+            r->ball = xrealloc_array(r->ball, r->gpu_nodes_cap, sizeof *r->ball);
+            r->inside = xrealloc_array(r->inside, r->gpu_nodes_cap, 1);
+            r->gpu_nodes = xrealloc_array(r->gpu_nodes, r->gpu_nodes_cap, sizeof *r->gpu_nodes);
+        }
         rc_ball_radii(s, r->ball);
-        rc_node *g = xmalloc_array(n ? n : 1, sizeof *g);
+        rc_node *g = r->gpu_nodes;
         for (uint32_t i = 0; i < n; i++) {
             g[i] = s->nodes[i];
             g[i].pad0 = r->ball[i];
             g[i].pad1 = 0.0f;
         }
-        upload(r->buf_nodes, g, (size_t)n * sizeof *g);
+        upload_slot(r, 0, g, (size_t)n * sizeof *g);
         rc_lists_build(&r->exact, g, r->ball, n);
+        r->ms_lists = now_ms() - t0;
         r->have_inside = 0;
-        r->brute_off = rc_lists_append_all(&r->exact, n);
-        free(g);
+        r->have_brute = 0;
+        r->brute_off = 0;
         r->scene_ptr = s;
         r->scene_hash = h;
         r->scene_count = n;
         r->lists_kind = -1;
         r->have_ambient = 0;
     }
+    if (o->sum == RC_SUM_BRUTE && !r->have_brute) {
+        r->brute_off = rc_lists_append_all(&r->exact, n);
+        r->have_brute = 1;
+        r->lists_kind = -1;
+    }
+    double t1 = now_ms();
     if (o->cull_interior && o->sum == RC_SUM_EXACT && !r->have_inside) {
         /* only when asked for, once per scene: the test (rc_cull.c) costs ~0.2 ms per
          * node on fluid blocks where it proves most balls, little where it gives up */
         r->inside_count =
             rc_cull_interior(s->nodes, r->ball, &r->exact, s->threshold, s->field, r->inside);
         r->have_inside = 1;
+        r->ms_cull = now_ms() - t1;
     }
     int kind = o->sum == RC_SUM_KNN ? 1 : 0;
     if (kind != r->lists_kind || (kind == 1 && r->lists_k != o->knn_k)) {
-        if (kind == 1) {
+        if (kind == 1)
             rc_lists_knn(&r->knn, &r->exact, s->nodes, o->knn_k);
-            upload_lists(r, &r->knn);
-        } else {
-            /* the exact lists plus the identity entry (brute force) */
-            upload(r->buf_ranges, r->exact.range, (size_t)n * 2 * sizeof(uint32_t));
-            upload(r->buf_indices, r->exact.index, r->exact.index_count * sizeof(uint32_t));
-        }
+        /* the exact lists (with the identity entry when brute force asked for it) */
+        double t2 = now_ms();
+        upload_lists(r, kind == 1 ? &r->knn : &r->exact);
+        r->ms_lists += now_ms() - t2;
         r->lists_kind = kind;
         r->lists_k = o->knn_k;
     }
@@ -465,6 +501,7 @@ static uint32_t order_boxes(rc_renderer *r, const rc_scene *s, const double eye[
         r->boxes = xrealloc_array(r->boxes, n, sizeof *r->boxes);
         r->keys = xrealloc_array(r->keys, n, sizeof *r->keys);
         r->tmp = xrealloc_array(r->tmp, n, sizeof *r->tmp);
+        r->keys2 = xrealloc_array(r->keys2, n, sizeof *r->keys2);
     }
     float *dist = (float *)r->tmp;
     uint32_t m = 0;
@@ -489,7 +526,7 @@ static uint32_t order_boxes(rc_renderer *r, const rc_scene *s, const double eye[
     /* two 8-bit passes (the key has 16 bits); tmp is free again after the keys */
     uint32_t *src = r->boxes, *dst = r->tmp;
     uint32_t *ksrc = r->keys;
-    uint32_t *kdst = xmalloc_array(m ? m : 1, sizeof *kdst);
+    uint32_t *kdst = r->keys2;
     for (int pass = 0; pass < 2; pass++) {
         uint32_t cnt[257] = {0};
         int sh = pass * 8;
@@ -510,7 +547,6 @@ static uint32_t order_boxes(rc_renderer *r, const rc_scene *s, const double eye[
         kdst = t;
     }
     /* after two passes the result is back in r->boxes and r->keys */
-    free(kdst == r->keys ? ksrc : kdst);
     return m;
 }
 
@@ -601,7 +637,7 @@ int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const
     uint32_t nbox = 0;
     if (!brute && scene->count) {
         nbox = order_boxes(r, scene, cam->eye, cull);
-        upload(r->buf_boxes, r->boxes, (size_t)nbox * sizeof(uint32_t));
+        upload_slot(r, 3, r->boxes, (size_t)nbox * sizeof(uint32_t));
     }
     double t_cpu1 = now_ms();
 
@@ -693,6 +729,8 @@ int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const
         glGetQueryObjectui64v(r->q_time, GL_QUERY_RESULT, &ns);
         stats->ms_gpu = ns * 1e-6;
         stats->ms_cpu = t_cpu1 - t_cpu0;
+        stats->ms_lists = r->ms_lists;
+        stats->ms_cull = r->ms_cull;
         stats->boxes_drawn = brute ? 0 : nbox;
         stats->boxes_culled = cull ? scene->count - nbox : 0;
         uint32_t cnt[4] = {0, 0, 0, 0};

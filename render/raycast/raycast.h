@@ -52,6 +52,9 @@ typedef struct rc_stats {
     double ms_wall; /* from rc_render's start until the pixels are complete */
     double ms_cpu;  /* CPU preparation (lists, culling, sort, uploads), wall ms */
     double ms_gl;   /* from the end of preparation until the pixels are complete, wall ms */
+    /* parts of ms_cpu, 0 when this frame did not rebuild them (the same scene again): the
+     * node upload and exact term lists, and the interior culling test */
+    double ms_lists, ms_cull;
     /* The GL timer query (GL_TIME_ELAPSED), 0 if unavailable. Not the frame's time on
      * llvmpipe (it measures a fraction of the work there): never report it as frame time. */
     double ms_gpu;

@@ -9,19 +9,35 @@
 #include <stddef.h>
 #include <stdint.h>
 
-/* Per-node term lists: node i's terms are index[range[2i] .. range[2i] + range[2i+1]). */
+/* Workspace of one list-building thread, kept between builds (no per-frame allocation). */
+typedef struct rc_lists_part {
+    uint32_t *index; /* this thread's entries (thread 0 writes rc_lists.index itself) */
+    size_t count, cap;
+} rc_lists_part;
+
+/* Per-node term lists: node i's terms are index[range[2i] .. range[2i] + range[2i+1]).
+ * The other fields are the builder's workspace, reused from build to build. */
 typedef struct rc_lists {
     uint32_t *range; /* 2 per node: offset, count */
     uint32_t *index;
     size_t index_count, index_cap;
     uint32_t nodes;
     uint32_t max_count;
+    /* workspace (rc_lists.c) */
+    size_t range_cap, node_cap, cell_cap;
+    uint32_t *cell_start; /* counting sort of the nodes into grid cells */
+    uint32_t *sorted;     /* node indices in cell order */
+    float *pos;           /* in cell order: node_cap x, then y, z and R */
+    uint32_t *cell_of;
+    rc_lists_part part; /* the second thread's entries */
 } rc_lists;
 
 /* Ball radius of every node for the scene's field (rho_i bounded, R_i classic) into ball. */
 void rc_ball_radii(const rc_scene *s, float *ball);
 /* Exact lists: every node j whose support reaches ball i, |p_j - p_i| < ball_i + R_j
- * (i itself included), found with a uniform grid of cell max(ball) + max(R). */
+ * (i itself included; a few j just beyond that reach may be included too, which only adds
+ * terms that are 0 on the ball), found with a uniform grid on two threads. Non-finite
+ * input never makes it loop or fail, only slow (rc_lists.c). */
 void rc_lists_build(rc_lists *l, const rc_node *nodes, const float *ball, uint32_t n);
 /* The k nearest (by centre distance) of each exact list, nearest first. */
 void rc_lists_knn(rc_lists *dst, const rc_lists *exact, const rc_node *nodes, int k);

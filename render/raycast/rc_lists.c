@@ -1,22 +1,45 @@
 /* rc_lists.c: the terms each box fragment sums (rc_internal.h).
  *
  * The exact sum at a point of node i's ball B(p_i, b_i) needs every node j whose support
- * reaches that ball: |p_j - p_i| < b_i + R_j. With h = max b + max R every such pair lies in
- * the same or adjacent cells of a uniform grid of cell h, so a counting sort of the nodes
- * into cells and a scan of the 27 cells around each node find all of them (DESIGN.md 7: a
- * grid is ~5x cheaper than FLANN's exact kd-tree for these radius queries in 3-D, so no
- * FLANN here; the k-nearest lists are a truncation of the exact ones, which for k below the
- * list length are the k nearest whose supports touch the ball, the only ones that matter).
- * The grid has at most ~2n cells (a coarser cell only adds candidates, never loses one),
- * so radii from 1e-4 to 1e3 in one scene degrade to more candidates, not to failure.
+ * reaches that ball: |p_j - p_i| < b_i + R_j. A counting sort puts the nodes into a uniform
+ * grid; node i scans the cells within b_i + max R of p_i, and since the cells of one grid row
+ * are consecutive in the sorted order, each row of the scan is one contiguous run of nodes
+ * (positions copied in that order, so the run is read sequentially). The cell side is
+ * (max b + max R) / 2: finer cells waste less of the scanned volume on candidates that miss
+ * (scanned box ~2.5 reach wide per axis against 3 reach for a cell of the full reach), and a
+ * row costs only its two ends. The distance test is in float with a relative slack of 1e-5,
+ * so it may keep a j a hair beyond the reach, whose term is 0 on the ball: the list is a
+ * superset of the exact one, never a subset. DESIGN notes (docs/benchmarks.md): a grid is
+ * ~5x cheaper than FLANN's exact kd-tree for these radius queries in 3-D, so no FLANN here;
+ * the k-nearest lists are a truncation of the exact ones, which for k below the list length
+ * are the k nearest whose supports touch the ball, the only ones that matter.
+ *
+ * Bounded work for any input. The grid has at most ~2n + 8 cells: the side grows (a bounded
+ * number of times) until it fits, and a side that cannot make it fit (non-finite extents or
+ * radii, e.g. one node at 1e38 or inf) gives a single cell, so such a frame degrades to more
+ * candidates, never to a loop without end. Cell coordinates are clamped (NaN to 0), which
+ * keeps every pair of true neighbours within the scanned cells (clamping is monotone).
+ *
+ * Threads: the nodes in cell order are split in two halves; the first thread writes the
+ * entries of its half into index, the second into its own workspace, appended after the
+ * first's (one copy of half the entries). All buffers are kept from build to build.
  */
 #include "rc_internal.h"
 
 #include "xalloc.h"
 
 #include <math.h>
+#include <pthread.h>
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
 #include <stdlib.h>
 #include <string.h>
+
+/* Builds with fewer nodes run on one thread (a thread costs more than it saves). */
+#define RC_LISTS_PAR_MIN 4096
+/* At most this many grid cells per axis. */
+#define RC_LISTS_DIM_MAX 1024
 
 void rc_ball_radii(const rc_scene *s, float *ball)
 {
@@ -24,21 +47,223 @@ void rc_ball_radii(const rc_scene *s, float *ball)
         ball[i] = (float)rc_node_ball_radius(s, &s->nodes[i]);
 }
 
+/* Grows *p (elements of size sz, capacity *cap) to hold at least need; keeps the contents. */
+static void grow(void **p, size_t *cap, size_t need, size_t sz)
+{
+    if (need <= *cap)
+        return;
+    size_t c = *cap ? *cap : 1024;
+    while (c < need)
+        c *= 2;
+    *p = xrealloc_array(*p, c, sz);
+    *cap = c;
+}
+
 static void lists_push(rc_lists *l, uint32_t v)
 {
-    if (l->index_count == l->index_cap) {
-        l->index_cap = l->index_cap ? l->index_cap * 2 : 1024;
-        l->index = xrealloc_array(l->index, l->index_cap, sizeof *l->index);
-    }
+    grow((void **)&l->index, &l->index_cap, l->index_count + 1, sizeof *l->index);
     l->index[l->index_count++] = v;
 }
 
 static void lists_reset(rc_lists *l, uint32_t n)
 {
-    l->range = xrealloc_array(l->range, (size_t)n * 2 + 2, sizeof *l->range);
+    grow((void **)&l->range, &l->range_cap, (size_t)n * 2 + 2, sizeof *l->range);
     l->index_count = 0;
     l->nodes = n;
     l->max_count = 0;
+}
+
+/* The grid: cell side, origin and cells per axis. */
+typedef struct lists_grid {
+    double lo[3], side;
+    int dim[3];
+} lists_grid;
+
+/* Cell coordinate of q (in cells from the origin), clamped to [0, dim - 1]; NaN gives 0. */
+static inline int cell_coord(double q, int dim)
+{
+    if (!(q >= 0.0))
+        return 0;
+    return q >= dim ? dim - 1 : (int)q;
+}
+
+/* Chooses the grid for n nodes within [lo, hi] and a reach h: side h / 2, grown until the
+ * cells number at most 2n + 8 (bounded: 48 growths, then one cell). */
+static void grid_choose(lists_grid *g, const double lo[3], const double hi[3], double h, uint32_t n)
+{
+    double side = 0.5 * h, limit = 2.0 * n + 8.0;
+    for (int k = 0; k < 3; k++)
+        g->lo[k] = isfinite(lo[k]) ? lo[k] : 0.0;
+    for (int it = 0;; it++) {
+        double cells = 1.0;
+        for (int k = 0; k < 3; k++) {
+            double q = side > 0.0 ? (hi[k] - g->lo[k]) / side : 0.0;
+            /* !(q < max) also catches NaN and inf extents */
+            g->dim[k] = !(q < RC_LISTS_DIM_MAX - 1) ? RC_LISTS_DIM_MAX : (q > 0.0 ? (int)q + 1 : 1);
+            cells *= g->dim[k];
+        }
+        if (cells <= limit)
+            break;
+        if (it == 48 || !(side > 0.0) || !isfinite(side)) {
+            g->dim[0] = g->dim[1] = g->dim[2] = 1;
+            break;
+        }
+        side *= it < 8 ? 1.26 : 2.0;
+    }
+    g->side = side > 0.0 && isfinite(side) ? side : 1.0;
+}
+
+/* Distance from v to the slab of cell c along axis k, 0 inside it; the first and last cells
+ * reach to infinity (they hold the clamped nodes beyond the grid). NaN gives 0. */
+static inline double slab_dist(const lists_grid *g, int k, int c, double v)
+{
+    double a = g->lo[k] + c * g->side, b = a + g->side;
+    if (c > 0 && v < a)
+        return a - v;
+    if (c < g->dim[k] - 1 && v > b)
+        return v - b;
+    return 0.0;
+}
+
+/* Appends to o (from cnt, room for s1 - s0 + 16 more) the nodes sorted[s0 .. s1) other than the
+ * m-th whose support reaches the ball (centre a, radius bi); returns the new count. The
+ * test is d^2 < ((bi + R_j) (1 + 1e-5))^2 in float: the slack keeps every j of the exact
+ * list despite rounding. AVX-512 compresses 16 candidates per step where the compiler
+ * targets it; the scalar loop is the same test. */
+static inline size_t run_scan(const rc_lists *l, const float a[3], float bi, uint32_t m,
+                              uint32_t s0, uint32_t s1, uint32_t *o, size_t cnt)
+{
+    const float *px = l->pos, *py = px + l->node_cap, *pz = py + l->node_cap,
+                *pr = pz + l->node_cap;
+    uint32_t q = s0;
+#if defined(__AVX512F__)
+    const __m512 ax = _mm512_set1_ps(a[0]), ay = _mm512_set1_ps(a[1]), az = _mm512_set1_ps(a[2]),
+                 vb = _mm512_set1_ps(bi), slack = _mm512_set1_ps(1.00001f);
+    for (; q < s1; q += 16) {
+        __mmask16 live = s1 - q >= 16 ? (__mmask16)0xFFFF : (__mmask16)((1u << (s1 - q)) - 1u);
+        __m512 ex = _mm512_sub_ps(_mm512_maskz_loadu_ps(live, px + q), ax);
+        __m512 ey = _mm512_sub_ps(_mm512_maskz_loadu_ps(live, py + q), ay);
+        __m512 ez = _mm512_sub_ps(_mm512_maskz_loadu_ps(live, pz + q), az);
+        __m512 d2 = _mm512_mul_ps(ex, ex);
+        d2 = _mm512_fmadd_ps(ey, ey, d2);
+        d2 = _mm512_fmadd_ps(ez, ez, d2);
+        __m512 r = _mm512_mul_ps(_mm512_add_ps(vb, _mm512_maskz_loadu_ps(live, pr + q)), slack);
+        __mmask16 k = _mm512_mask_cmp_ps_mask(live, d2, _mm512_mul_ps(r, r), _CMP_LT_OQ);
+        if (m >= q && m - q < 16)
+            k &= (__mmask16) ~(1u << (m - q)); /* i itself is already first in the list */
+        /* compress in a register, then store all 16 lanes (room: see the caller); a
+         * compress straight to memory is microcoded and slow on AMD Zen 4 */
+        __m512i idx = _mm512_maskz_loadu_epi32(live, l->sorted + q);
+        _mm512_storeu_si512((void *)(o + cnt), _mm512_maskz_compress_epi32(k, idx));
+        cnt += (size_t)__builtin_popcount((unsigned)k);
+    }
+#endif
+    for (; q < s1; q++) {
+        float ex = px[q] - a[0], ey = py[q] - a[1], ez = pz[q] - a[2];
+        float r = (bi + pr[q]) * 1.00001f;
+        o[cnt] = l->sorted[q];
+        /* branch-free compaction; i itself was written first */
+        cnt += (ex * ex + ey * ey + ez * ez < r * r) & (q != m);
+    }
+    return cnt;
+}
+
+typedef struct lists_job {
+    const rc_lists *l;
+    const float *ball;
+    const lists_grid *g;
+    float rmax;
+    uint32_t first, last; /* positions in the sorted order */
+    uint32_t **out;       /* the entries: *out grown as needed, *count, *cap */
+    size_t *count, *cap;
+    uint32_t max_count;
+} lists_job;
+
+/* The lists of the nodes sorted[first .. last), appended to the job's output; ranges hold
+ * offsets into that output. */
+static void *lists_fill(void *arg)
+{
+    lists_job *j = arg;
+    const rc_lists *l = j->l;
+    const lists_grid *g = j->g;
+    const float *pos = l->pos;
+    uint32_t *range = l->range;
+    size_t cnt = *j->count;
+    uint32_t maxc = 0;
+    for (uint32_t m = j->first; m < j->last; m++) {
+        uint32_t i = l->sorted[m];
+        const float a[3] = {pos[m], pos[l->node_cap + m], pos[2 * l->node_cap + m]};
+        /* every j that may reach ball i lies within ball_i + max R (a hair more: the
+         * float test below has a slack) */
+        double reach = ((double)j->ball[i] + j->rmax) * (1.0 + 1e-4);
+        int c0[3], c1[3];
+        for (int k = 0; k < 3; k++) {
+            c0[k] = cell_coord(((double)a[k] - reach - g->lo[k]) / g->side, g->dim[k]);
+            c1[k] = cell_coord(((double)a[k] + reach - g->lo[k]) / g->side, g->dim[k]);
+        }
+        size_t off = cnt;
+        /* i first: always in its own list */
+        grow((void **)j->out, j->cap, cnt + 1, sizeof **j->out);
+        (*j->out)[cnt++] = i;
+        const float bi = j->ball[i];
+        const double r2 = reach * reach;
+        for (int z = c0[2]; z <= c1[2]; z++) {
+            double dz = slab_dist(g, 2, z, a[2]), rz = r2 - dz * dz;
+            for (int y = c0[1]; y <= c1[1]; y++) {
+                double dy = slab_dist(g, 1, y, a[1]), rem = rz - dy * dy;
+                if (!(rem >= 0.0))
+                    continue; /* the row's cells all lie beyond the reach */
+                /* only the cells of the row that the sphere's slice over it reaches */
+                double w = sqrt(rem);
+                int x0 = cell_coord(((double)a[0] - w - g->lo[0]) / g->side, g->dim[0]);
+                int x1 = cell_coord(((double)a[0] + w - g->lo[0]) / g->side, g->dim[0]);
+                size_t row = ((size_t)z * g->dim[1] + y) * g->dim[0];
+                uint32_t s0 = l->cell_start[row + x0], s1 = l->cell_start[row + x1 + 1];
+                /* + 16: the vector path stores whole 16-lane blocks */
+                grow((void **)j->out, j->cap, cnt + (s1 - s0) + 16, sizeof **j->out);
+                cnt = run_scan(l, a, bi, m, s0, s1, *j->out, cnt);
+            }
+        }
+        uint32_t c = (uint32_t)(cnt - off);
+        range[2 * i] = (uint32_t)off;
+        range[2 * i + 1] = c;
+        maxc = c > maxc ? c : maxc;
+    }
+    *j->count = cnt;
+    j->max_count = maxc;
+    return NULL;
+}
+
+/* Counting sort of the nodes into the grid's cells: cell_start, sorted, pos. */
+static void lists_sort(rc_lists *l, const rc_node *nodes, uint32_t n, const lists_grid *g)
+{
+    size_t ncell = (size_t)g->dim[0] * g->dim[1] * g->dim[2];
+    grow((void **)&l->cell_start, &l->cell_cap, ncell + 1, sizeof *l->cell_start);
+    memset(l->cell_start, 0, (ncell + 1) * sizeof *l->cell_start);
+    for (uint32_t i = 0; i < n; i++) {
+        size_t c = 0;
+        for (int k = 2; k >= 0; k--)
+            c = c * g->dim[k] +
+                cell_coord(((double)(&nodes[i].x)[k] - g->lo[k]) / g->side, g->dim[k]);
+        l->cell_of[i] = (uint32_t)c;
+        l->cell_start[c + 1]++;
+    }
+    for (size_t c = 0; c < ncell; c++)
+        l->cell_start[c + 1] += l->cell_start[c];
+    /* cell_start[c] is the start of cell c; placing advances it to the start of c + 1, so
+     * after the loop the array is shifted one left */
+    for (uint32_t i = 0; i < n; i++) {
+        uint32_t m = l->cell_start[l->cell_of[i]]++;
+        l->sorted[m] = i;
+        float *p = l->pos + m;
+        size_t st = l->node_cap;
+        p[0] = nodes[i].x;
+        p[st] = nodes[i].y;
+        p[2 * st] = nodes[i].z;
+        p[3 * st] = nodes[i].r;
+    }
+    memmove(l->cell_start + 1, l->cell_start, ncell * sizeof *l->cell_start);
+    l->cell_start[0] = 0;
 }
 
 void rc_lists_build(rc_lists *l, const rc_node *nodes, const float *ball, uint32_t n)
@@ -46,92 +271,52 @@ void rc_lists_build(rc_lists *l, const rc_node *nodes, const float *ball, uint32
     lists_reset(l, n);
     if (n == 0)
         return;
-    float lo[3], hi[3], bmax = 0.0f, rmax = 0.0f;
+    double lo[3], hi[3];
+    float bmax = 0.0f, rmax = 0.0f;
     for (int k = 0; k < 3; k++)
         lo[k] = hi[k] = (&nodes[0].x)[k];
     for (uint32_t i = 0; i < n; i++) {
         for (int k = 0; k < 3; k++) {
-            float v = (&nodes[i].x)[k];
+            double v = (&nodes[i].x)[k];
             lo[k] = v < lo[k] ? v : lo[k];
             hi[k] = v > hi[k] ? v : hi[k];
         }
         bmax = ball[i] > bmax ? ball[i] : bmax;
         rmax = nodes[i].r > rmax ? nodes[i].r : rmax;
     }
-    double h = (double)bmax + rmax;
-    int dim[3];
-    for (;;) {
-        double cells = 1.0;
-        for (int k = 0; k < 3; k++) {
-            double e = (double)hi[k] - lo[k];
-            dim[k] = h > 0 ? (int)fmin(floor(e / h) + 1.0, 1024.0) : 1;
-            cells *= dim[k];
-        }
-        if (cells <= 2.0 * n + 8.0)
-            break;
-        h *= 1.26;
+    lists_grid g;
+    grid_choose(&g, lo, hi, (double)bmax + rmax, n);
+    if (l->node_cap < n) {
+        l->node_cap = n;
+        l->sorted = xrealloc_array(l->sorted, n, sizeof *l->sorted);
+        l->cell_of = xrealloc_array(l->cell_of, n, sizeof *l->cell_of);
+        l->pos = xrealloc_array(l->pos, (size_t)n * 4, sizeof *l->pos);
     }
-    size_t ncell = (size_t)dim[0] * dim[1] * dim[2];
-    uint32_t *start = xcalloc(ncell + 1, sizeof *start);
-    uint32_t *cell_of = xmalloc_array(n, sizeof *cell_of);
-    uint32_t *sorted = xmalloc_array(n, sizeof *sorted);
-    int *cc = xmalloc_array((size_t)n * 3, sizeof *cc);
-    for (uint32_t i = 0; i < n; i++) {
-        size_t c = 0;
-        for (int k = 2; k >= 0; k--) {
-            int v = h > 0 ? (int)(((&nodes[i].x)[k] - lo[k]) / h) : 0;
-            v = v < 0 ? 0 : (v >= dim[k] ? dim[k] - 1 : v);
-            cc[i * 3 + k] = v;
-            c = c * dim[k] + v;
-        }
-        cell_of[i] = (uint32_t)c;
-        start[c + 1]++;
-    }
-    for (size_t c = 0; c < ncell; c++)
-        start[c + 1] += start[c];
-    uint32_t *fill = xmalloc_array(ncell, sizeof *fill);
-    memcpy(fill, start, ncell * sizeof *fill);
-    for (uint32_t i = 0; i < n; i++)
-        sorted[fill[cell_of[i]]++] = i;
-    free(fill);
+    lists_sort(l, nodes, n, &g);
 
-    for (uint32_t i = 0; i < n; i++) {
-        const rc_node *a = &nodes[i];
-        uint32_t off = (uint32_t)l->index_count;
-        for (int dz = -1; dz <= 1; dz++) {
-            int z = cc[i * 3 + 2] + dz;
-            if (z < 0 || z >= dim[2])
-                continue;
-            for (int dy = -1; dy <= 1; dy++) {
-                int y = cc[i * 3 + 1] + dy;
-                if (y < 0 || y >= dim[1])
-                    continue;
-                for (int dx = -1; dx <= 1; dx++) {
-                    int x = cc[i * 3] + dx;
-                    if (x < 0 || x >= dim[0])
-                        continue;
-                    size_t c = ((size_t)z * dim[1] + y) * dim[0] + x;
-                    for (uint32_t m = start[c]; m < start[c + 1]; m++) {
-                        uint32_t j = sorted[m];
-                        const rc_node *b = &nodes[j];
-                        double ex = (double)b->x - a->x, ey = (double)b->y - a->y,
-                               ez = (double)b->z - a->z;
-                        double reach = (double)ball[i] + b->r;
-                        if (j == i || ex * ex + ey * ey + ez * ez < reach * reach)
-                            lists_push(l, j);
-                    }
-                }
-            }
-        }
-        uint32_t cnt = (uint32_t)l->index_count - off;
-        l->range[2 * i] = off;
-        l->range[2 * i + 1] = cnt;
-        l->max_count = cnt > l->max_count ? cnt : l->max_count;
+    uint32_t half = n >= RC_LISTS_PAR_MIN ? n / 2 : n;
+    l->part.count = 0;
+    lists_job jobs[2] = {
+        {l, ball, &g, rmax, 0, half, &l->index, &l->index_count, &l->index_cap, 0},
+        {l, ball, &g, rmax, half, n, &l->part.index, &l->part.count, &l->part.cap, 0},
+    };
+    pthread_t th;
+    int two = half < n && pthread_create(&th, NULL, lists_fill, &jobs[1]) == 0;
+    lists_fill(&jobs[0]);
+    if (two)
+        pthread_join(th, NULL);
+    else if (half < n)
+        lists_fill(&jobs[1]);
+    /* the second half's entries go after the first's */
+    size_t base = l->index_count;
+    if (l->part.count) {
+        grow((void **)&l->index, &l->index_cap, base + l->part.count, sizeof *l->index);
+        memcpy(l->index + base, l->part.index, l->part.count * sizeof *l->index);
+        l->index_count = base + l->part.count;
+        for (uint32_t m = half; m < n; m++)
+            l->range[2 * l->sorted[m]] += (uint32_t)base;
     }
-    free(cc);
-    free(sorted);
-    free(cell_of);
-    free(start);
+    l->max_count = jobs[0].max_count > jobs[1].max_count ? jobs[0].max_count : jobs[1].max_count;
 }
 
 typedef struct knn_item {
@@ -182,5 +367,10 @@ void rc_lists_free(rc_lists *l)
 {
     free(l->range);
     free(l->index);
+    free(l->cell_start);
+    free(l->sorted);
+    free(l->pos);
+    free(l->cell_of);
+    free(l->part.index);
     memset(l, 0, sizeof *l);
 }

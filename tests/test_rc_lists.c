@@ -1,0 +1,164 @@
+/* test_rc_lists.c: the exact term lists (rc_lists.c) against a brute-force pair test.
+ *
+ * For every node i, the list must hold every j whose support reaches i's ball,
+ * |p_j - p_i| < b_i + R_j (in double), and i itself; it may hold a j slightly beyond that
+ * reach (the builder's float test has a relative slack of 1e-5), never one beyond
+ * (b_i + R_j) (1 + 1e-4); no j twice. Scenes: the poster's cluster, a fluid-like block large
+ * enough for the two-thread path, mixed radii from 1e-2 to 1, coincident nodes, and
+ * degenerate frames (nodes at +-1e38 and +-inf, a NaN node first, radii of 1e38 and inf) that must
+ * finish (ctest's timeout catches a loop without end) with exact lists for the finite nodes. A
+ * second build into the same lists (workspace reused) must give the same lists.
+ */
+#include "check.h"
+#include "rc_test_util.h"
+
+#include "rc_internal.h"
+
+static int finite_node(const rc_node *a, float ball)
+{
+    return isfinite(a->x) && isfinite(a->y) && isfinite(a->z) && isfinite(a->r) && isfinite(ball);
+}
+
+/* Checks l against the brute-force lists of s; returns the number of bad lists. */
+static long check_lists(const rc_scene *s, const float *ball, const rc_lists *l, const char *name)
+{
+    uint32_t n = s->count;
+    uint8_t *seen = xcalloc(n ? n : 1, 1);
+    long bad = 0, missing = 0, extra = 0, dup = 0, total = 0;
+    uint32_t maxc = 0;
+    CHECK(l->nodes == n, "%s: lists for %u nodes expected, got %u", name, n, l->nodes);
+    for (uint32_t i = 0; i < n; i++) {
+        uint32_t off = l->range[2 * i], cnt = l->range[2 * i + 1];
+        maxc = cnt > maxc ? cnt : maxc;
+        if ((size_t)off + cnt > l->index_count) {
+            bad++;
+            continue;
+        }
+        const rc_node *a = &s->nodes[i];
+        int fin = finite_node(a, ball[i]);
+        long b0 = missing + extra + dup;
+        for (uint32_t m = 0; m < cnt; m++) {
+            uint32_t j = l->index[off + m];
+            if (j >= n) {
+                extra++;
+                continue;
+            }
+            dup += seen[j]++ != 0;
+            const rc_node *b = &s->nodes[j];
+            double ex = (double)b->x - a->x, ey = (double)b->y - a->y, ez = (double)b->z - a->z;
+            double reach = ((double)ball[i] + b->r) * (1.0 + 1e-4);
+            if (fin && j != i && finite_node(b, ball[j]) &&
+                !(ex * ex + ey * ey + ez * ez < reach * reach))
+                extra++;
+        }
+        if (fin) {
+            missing += !seen[i];
+            for (uint32_t j = 0; j < n; j++) {
+                const rc_node *b = &s->nodes[j];
+                if (j == i || !finite_node(b, ball[j]))
+                    continue;
+                double ex = (double)b->x - a->x, ey = (double)b->y - a->y, ez = (double)b->z - a->z,
+                       reach = (double)ball[i] + b->r;
+                if (ex * ex + ey * ey + ez * ez < reach * reach && !seen[j])
+                    missing++;
+            }
+        }
+        for (uint32_t m = 0; m < cnt; m++)
+            if (l->index[off + m] < n)
+                seen[l->index[off + m]] = 0;
+        bad += missing + extra + dup != b0;
+        total += cnt;
+    }
+    printf("%s: %u nodes, %ld entries (%.1f per node, max %u), missing %ld, beyond reach %ld, "
+           "duplicates %ld\n",
+           name, n, total, n ? (double)total / n : 0.0, maxc, missing, extra, dup);
+    CHECK(missing == 0, "%s: every node whose support reaches the ball, got %ld missing", name,
+          missing);
+    CHECK(extra == 0, "%s: no entry beyond the reach (1e-4 slack), got %ld", name, extra);
+    CHECK(dup == 0, "%s: no node twice in a list, got %ld", name, dup);
+    CHECK(maxc == l->max_count, "%s: max_count expected %u, got %u", name, maxc, l->max_count);
+    free(seen);
+    return bad;
+}
+
+static void run(rc_scene *s, const char *name)
+{
+    uint32_t n = s->count;
+    float *ball = xmalloc_array(n ? n : 1, sizeof *ball);
+    rc_ball_radii(s, ball);
+    rc_lists l, again;
+    memset(&l, 0, sizeof l);
+    memset(&again, 0, sizeof again);
+    rc_lists_build(&l, s->nodes, ball, n);
+    check_lists(s, ball, &l, name);
+    /* the same lists from a reused workspace (built over another scene first) */
+    rc_scene *other = rc_scene_create();
+    rct_poster(other, 50, 3);
+    float ob[50];
+    rc_ball_radii(other, ob);
+    rc_lists_build(&again, other->nodes, ob, other->count);
+    rc_lists_build(&again, s->nodes, ball, n);
+    int same = again.index_count == l.index_count &&
+               !memcmp(again.range, l.range, (size_t)n * 2 * sizeof *l.range) &&
+               !memcmp(again.index, l.index, l.index_count * sizeof *l.index);
+    CHECK(same, "%s: a rebuild into a reused workspace should give the same lists", name);
+    rc_scene_destroy(other);
+    rc_lists_free(&again);
+    rc_lists_free(&l);
+    free(ball);
+}
+
+int main(void)
+{
+    rc_scene *s = rc_scene_create();
+
+    rct_poster(s, 100, 12345);
+    run(s, "poster100");
+
+    rct_block(s, 18, 16, 16, 0.05, 7); /* 4608 nodes: the two-thread path */
+    run(s, "block4608");
+
+    rct_state = 5;
+    rc_scene_clear(s);
+    s->threshold = 0.3f;
+    for (int i = 0; i < 3000; i++) { /* mixed radii, clustered towards the origin */
+        double u = rct_rand();
+        double x = (rct_rand() - 0.5) * u * 4, y = (rct_rand() - 0.5) * u * 4,
+               z = (rct_rand() - 0.5) * u * 4;
+        rc_scene_add(s, (float)x, (float)y, (float)z, (float)pow(10.0, -2.0 * rct_rand()), 1.0f,
+                     0.0f);
+    }
+    for (int i = 0; i < 20; i++) /* coincident nodes */
+        rc_scene_add(s, 0.25f, 0.25f, 0.25f, 0.3f, 1.0f, 0.0f);
+    run(s, "mixed3020");
+
+    /* degenerate frames: they must finish, with exact lists for the finite nodes. Two far
+     * nodes on opposite corners make every axis's extent 2e38 or inf - (-inf) = NaN; a NaN
+     * node first makes the bounds start at NaN. */
+    const float big = 1e38f, inf = INFINITY;
+    const struct {
+        const char *name;
+        float a[4], b[4];
+        int two, first;
+    } deg[] = {
+        {"nodes at +-1e38", {big, big, big, 0.05f}, {-big, -big, -big, 0.05f}, 1, 0},
+        {"nodes at +-inf", {inf, inf, inf, 0.05f}, {-inf, -inf, -inf, 0.05f}, 1, 0},
+        {"NaN node first", {NAN, NAN, NAN, 0.05f}, {0, 0, 0, 0}, 0, 1},
+        {"radius 1e38", {0, 0, 0, big}, {0, 0, 0, 0}, 0, 0},
+        {"radius inf", {0, 0, 0, inf}, {0, 0, 0, 0}, 0, 1},
+    };
+    for (size_t k = 0; k < sizeof deg / sizeof deg[0]; k++) {
+        rct_block(s, 12, 10, 10, 0.05, 11);
+        rc_scene_add(s, deg[k].a[0], deg[k].a[1], deg[k].a[2], deg[k].a[3], 1.0f, 0.0f);
+        if (deg[k].two)
+            rc_scene_add(s, deg[k].b[0], deg[k].b[1], deg[k].b[2], deg[k].b[3], 1.0f, 0.0f);
+        if (deg[k].first) { /* the special node becomes node 0 */
+            rc_node t = s->nodes[0];
+            s->nodes[0] = s->nodes[s->count - 1];
+            s->nodes[s->count - 1] = t;
+        }
+        run(s, deg[k].name);
+    }
+    rc_scene_destroy(s);
+    return test_finish("test_rc_lists");
+}
