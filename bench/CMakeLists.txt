@@ -21,6 +21,6 @@ add_executable(blobcast-bench
   sweep_report.c
   sweep_plot.c
 )
-target_compile_definitions(blobcast-bench PRIVATE
-  SW_SCENE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scenes")
+# Scene names are looked up at run time (--scene-dir, BLOBCAST_SRC, or bench/scenes two
+# levels above the executable): no absolute path is compiled in.
 target_link_libraries(blobcast-bench PRIVATE blobcast_raycast blobcast_render_mesh)

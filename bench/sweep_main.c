@@ -17,13 +17,9 @@
 #include <time.h>
 #include <unistd.h>
 
-#ifndef SW_SCENE_DIR
-#define SW_SCENE_DIR "bench/scenes"
-#endif
-
 /* Options that take a value, for the error message of one given without it. */
 #define SW_VALUED_OPTS                                                                             \
-    "--scenes --out --size --repeat --budget-ms --brute-max --full-max --amb-max "                 \
+    "--scenes --scene-dir --out --size --repeat --budget-ms --brute-max --full-max --amb-max "     \
     "--classic-max --mc-max "
 
 static void usage(FILE *f)
@@ -34,9 +30,13 @@ static void usage(FILE *f)
             "caster and of the marching-cubes baseline, and measures ms per frame and the error\n"
             "against the exact CPU reference. Writes DIR/sweep-data.csv, DIR/sweep-summary.txt\n"
             "and DIR/sweep-chart.png (gnuplot); a progress bar on stderr.\n"
-            "  --scenes A,B,...  scene names (files %s/NAME.csv) or node CSV paths, each\n"
-            "                    optionally NAME@WxH (default poster100@512x512,\n"
+            "  --scenes A,B,...  scene names (files DIR/NAME.csv, --scene-dir) or node CSV\n"
+            "                    paths, each"
+            " optionally NAME@WxH (default poster100@512x512,\n"
             "                    dambreak10k@384x288,dambreak100k@256x192)\n"
+            "  --scene-dir DIR   where scene names are looked up (default: $BLOBCAST_SRC/\n"
+            "                    bench/scenes, else bench/scenes beside the build's bin/\n"
+            "                    folder, i.e. EXE/../../bench/scenes, else ./bench/scenes)\n"
             "  --size WxH        image size of every scene (overrides @WxH)\n"
             "  --repeat N        timed frames per measurement, median (default 3; quick 1)\n"
             "  --budget-ms MS    stop repeating once a measurement used MS (default 600)\n"
@@ -52,8 +52,7 @@ static void usage(FILE *f)
             "  --list            print the rows the run would write (scene,field,config)\n"
             "  --no-plot         do not run gnuplot\n"
             "  --help            this text\n"
-            "Run with LP_NUM_THREADS set (llvmpipe's threads); the CSV notes it.\n",
-            SW_SCENE_DIR);
+            "Run with LP_NUM_THREADS set (llvmpipe's threads); the CSV notes it.\n");
 }
 
 static int parse_int(const char *s, long lo, long hi, int *out)
@@ -65,8 +64,35 @@ static int parse_int(const char *s, long lo, long hi, int *out)
     return 0;
 }
 
-/* Splits "a,b@WxH,c" into scenes; a name without '/' or ".csv" is looked up in the scene dir. */
-static int parse_scenes(const char *list, sw_scene **out, int *n)
+/* The folder scene names are looked up in when --scene-dir is not given: the source tree's
+ * bench/scenes named by BLOBCAST_SRC, else the one two levels above the executable (the
+ * build's bin/ folder sits in the source tree: build/bin/blobcast-bench), else the working
+ * directory's bench/scenes. Nothing absolute is compiled in. */
+static void default_scene_dir(char *dir, size_t len)
+{
+    const char *src = getenv("BLOBCAST_SRC");
+    struct stat st;
+    if (src && *src) {
+        snprintf(dir, len, "%s/bench/scenes", src);
+        return;
+    }
+    char exe[400];
+    ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
+    if (n > 0) {
+        exe[n] = 0;
+        char *slash = strrchr(exe, '/');
+        if (slash) {
+            *slash = 0;
+            snprintf(dir, len, "%s/../../bench/scenes", exe);
+            if (stat(dir, &st) == 0 && S_ISDIR(st.st_mode))
+                return;
+        }
+    }
+    snprintf(dir, len, "bench/scenes");
+}
+
+/* Splits "a,b@WxH,c" into scenes; a name without '/' or ".csv" is looked up in scene_dir. */
+static int parse_scenes(const char *list, const char *scene_dir, sw_scene **out, int *n)
 {
     char *copy = xstrdup(list);
     int cap = 8, cnt = 0;
@@ -105,8 +131,13 @@ static int parse_scenes(const char *list, sw_scene **out, int *n)
             *dot = 0;
         if (strchr(tok, '/') || strstr(tok, ".csv"))
             snprintf(sc->path, sizeof sc->path, "%s", tok);
-        else
-            snprintf(sc->path, sizeof sc->path, "%s/%s.csv", SW_SCENE_DIR, tok);
+        else if (snprintf(sc->path, sizeof sc->path, "%s/%s.csv", scene_dir, tok) >=
+                 (int)sizeof sc->path) {
+            fprintf(stderr, "blobcast-bench: scene path %s/%s.csv is too long\n", scene_dir, tok);
+            free(copy);
+            free(v);
+            return -EINVAL;
+        }
         cnt++;
     }
     free(copy);
@@ -192,237 +223,240 @@ static void machine_line(char *buf, size_t len, glctx *ctx)
              sysconf(_SC_NPROCESSORS_ONLN), sys, glctx_describe(ctx), lp ? lp : "(unset)");
 }
 
-int main(int argc, char **argv)
+/* The command line. */
+typedef struct sw_args {
+    const char *scenes_arg, *out_dir, *scene_dir;
+    int size_w, size_h, repeat, quick, list, plot, mc_max;
+    int budget, brute_max, classic_max, amb_max, full_max;
+} sw_args;
+
+/* Parses the options into a (flat switch). Returns 0, 1 after --help, 2 on a bad command
+ * line (message printed). */
+static int parse_args(int argc, char **argv, sw_args *a)
 {
-    const char *scenes_arg = NULL, *out_dir = ".";
-    int size_w = 0, size_h = 0, repeat = -1, quick = 0, list = 0, plot = 1, mc_max = -1;
-    int budget = 600, brute_max = 2000, classic_max = -1, amb_max = -1, full_max = 5000;
+    *a = (sw_args){.out_dir = ".",
+                   .repeat = -1,
+                   .plot = 1,
+                   .mc_max = -1,
+                   .budget = 600,
+                   .brute_max = 2000,
+                   .classic_max = -1,
+                   .amb_max = -1,
+                   .full_max = 5000};
     for (int i = 1; i < argc; i++) {
-        const char *a = argv[i];
+        const char *o = argv[i];
         const char *v = i + 1 < argc ? argv[i + 1] : NULL;
         int bad = 0;
-        if (!strcmp(a, "--help")) {
+        if (!strcmp(o, "--help")) {
             usage(stdout);
-            return 0;
-        } else if (!strcmp(a, "--quick")) {
-            quick = 1;
-        } else if (!strcmp(a, "--list")) {
-            list = 1;
-        } else if (!strcmp(a, "--no-plot")) {
-            plot = 0;
+            return 1;
+        } else if (!strcmp(o, "--quick")) {
+            a->quick = 1;
+        } else if (!strcmp(o, "--list")) {
+            a->list = 1;
+        } else if (!strcmp(o, "--no-plot")) {
+            a->plot = 0;
         } else if (!v) {
             char tok[64];
-            snprintf(tok, sizeof tok, "%s ", a);
+            snprintf(tok, sizeof tok, "%s ", o);
             fprintf(stderr, "blobcast-bench: %s '%s' (see --help)\n",
-                    strncmp(a, "--", 2) || !strstr(SW_VALUED_OPTS, tok) ? "unknown option"
+                    strncmp(o, "--", 2) || !strstr(SW_VALUED_OPTS, tok) ? "unknown option"
                                                                         : "missing value for",
-                    a);
+                    o);
             return 2;
-        } else if (!strcmp(a, "--scenes")) {
-            scenes_arg = argv[++i];
-        } else if (!strcmp(a, "--out")) {
-            out_dir = argv[++i];
-        } else if (!strcmp(a, "--size")) {
-            bad = cli_parse_size(argv[++i], 8, 4096, &size_w, &size_h);
-        } else if (!strcmp(a, "--repeat")) {
-            bad = parse_int(argv[++i], 1, 1000, &repeat);
-        } else if (!strcmp(a, "--budget-ms")) {
-            bad = parse_int(argv[++i], 0, 600000, &budget);
-        } else if (!strcmp(a, "--brute-max")) {
-            bad = parse_int(argv[++i], 0, 100000000, &brute_max);
-        } else if (!strcmp(a, "--full-max")) {
-            bad = parse_int(argv[++i], 0, 100000000, &full_max);
-        } else if (!strcmp(a, "--amb-max")) {
-            bad = parse_int(argv[++i], 8, 512, &amb_max);
-        } else if (!strcmp(a, "--classic-max")) {
-            bad = parse_int(argv[++i], 0, 100000000, &classic_max);
-        } else if (!strcmp(a, "--mc-max")) {
-            bad = parse_int(argv[++i], 4, 1024, &mc_max);
+        } else if (!strcmp(o, "--scenes")) {
+            a->scenes_arg = argv[++i];
+        } else if (!strcmp(o, "--scene-dir")) {
+            a->scene_dir = argv[++i];
+        } else if (!strcmp(o, "--out")) {
+            a->out_dir = argv[++i];
+        } else if (!strcmp(o, "--size")) {
+            bad = cli_parse_size(argv[++i], 8, 4096, &a->size_w, &a->size_h);
+        } else if (!strcmp(o, "--repeat")) {
+            bad = parse_int(argv[++i], 1, 1000, &a->repeat);
+        } else if (!strcmp(o, "--budget-ms")) {
+            bad = parse_int(argv[++i], 0, 600000, &a->budget);
+        } else if (!strcmp(o, "--brute-max")) {
+            bad = parse_int(argv[++i], 0, 100000000, &a->brute_max);
+        } else if (!strcmp(o, "--full-max")) {
+            bad = parse_int(argv[++i], 0, 100000000, &a->full_max);
+        } else if (!strcmp(o, "--amb-max")) {
+            bad = parse_int(argv[++i], 8, 512, &a->amb_max);
+        } else if (!strcmp(o, "--classic-max")) {
+            bad = parse_int(argv[++i], 0, 100000000, &a->classic_max);
+        } else if (!strcmp(o, "--mc-max")) {
+            bad = parse_int(argv[++i], 4, 1024, &a->mc_max);
         } else {
-            fprintf(stderr, "blobcast-bench: unknown option '%s' (see --help)\n", a);
+            fprintf(stderr, "blobcast-bench: unknown option '%s' (see --help)\n", o);
             return 2;
         }
         if (bad) {
-            fprintf(stderr, "blobcast-bench: bad value '%s' for %s (see --help)\n", argv[i], a);
+            fprintf(stderr, "blobcast-bench: bad value '%s' for %s (see --help)\n", argv[i], o);
             return 2;
         }
     }
-    if (repeat < 0)
-        repeat = quick ? 1 : 3;
-    if (mc_max < 0)
-        mc_max = quick ? 128 : 512;
-    if (amb_max < 0)
-        amb_max = quick ? 64 : 256;
-    if (classic_max < 0)
-        classic_max = quick ? 2000 : 20000;
-    if (quick)
-        budget = budget < 200 ? budget : 200;
-    sw_config *cfgs = NULL;
-    int ncfg = sw_configs_build(&cfgs, mc_max, amb_max);
-    if (!scenes_arg)
-        scenes_arg = quick ? "poster100@64x64,dambreak1k@64x48"
-                           : "poster100@512x512,dambreak10k@384x288,dambreak100k@256x192";
-    sw_scene *scenes = NULL;
-    int nsc = 0;
-    if (parse_scenes(scenes_arg, &scenes, &nsc) != 0)
-        return 2;
-    for (int s = 0; s < nsc; s++)
-        if (size_w) {
-            scenes[s].width = size_w;
-            scenes[s].height = size_h;
-        }
-    if (list) {
-        for (int s = 0; s < nsc; s++)
-            for (int i = 0; i < ncfg; i++)
-                printf("%s,%s,%s\n", scenes[s].name,
-                       cfgs[i].field == RC_FIELD_CLASSIC ? "classic" : "bounded", cfgs[i].name);
-        free(cfgs);
-        free(scenes);
-        return 0;
-    }
-    if (mkdir(out_dir, 0777) != 0 && errno != EEXIST) {
-        fprintf(stderr, "blobcast-bench: cannot create %s: %s\n", out_dir, strerror(errno));
-        return 1;
-    }
+    if (a->repeat < 0)
+        a->repeat = a->quick ? 1 : 3;
+    if (a->mc_max < 0)
+        a->mc_max = a->quick ? 128 : 512;
+    if (a->amb_max < 0)
+        a->amb_max = a->quick ? 64 : 256;
+    if (a->classic_max < 0)
+        a->classic_max = a->quick ? 2000 : 20000;
+    if (a->quick)
+        a->budget = a->budget < 200 ? a->budget : 200;
+    if (!a->scenes_arg)
+        a->scenes_arg = a->quick ? "poster100@64x64,dambreak1k@64x48"
+                                 : "poster100@512x512,dambreak10k@384x288,dambreak100k@256x192";
+    return 0;
+}
 
-    /* load everything first: a bad file fails before minutes of work */
+/* Loads every scene before any work (a bad file fails before minutes of work). Returns the
+ * scenes, or NULL after printing why. */
+static rc_scene **load_scenes(const sw_scene *scenes, int nsc, const char *scene_dir)
+{
     rc_scene **sc = xcalloc((size_t)nsc, sizeof *sc);
     for (int s = 0; s < nsc; s++) {
         char err[512];
         sc[s] = rc_scene_create();
+        struct stat st;
+        if (stat(scenes[s].path, &st) != 0) {
+            fprintf(stderr,
+                    "blobcast-bench: scene '%s': no file %s (scene names are looked up in %s: "
+                    "give --scene-dir DIR or set BLOBCAST_SRC to the source tree)\n",
+                    scenes[s].name, scenes[s].path, scene_dir);
+            return NULL;
+        }
         if (rc_scene_load_nodes(sc[s], scenes[s].path, -1.0f, -1.0f, err, sizeof err) != 0) {
             fprintf(stderr, "blobcast-bench: %s\n", err);
-            return 1;
+            return NULL;
         }
         if (!sc[s]->count) {
             fprintf(stderr, "blobcast-bench: %s: no nodes\n", scenes[s].path);
-            return 1;
+            return NULL;
         }
     }
+    return sc;
+}
 
-    glctx *ctx = NULL;
-    char err[512];
-    glctx_opts go = {.backend = GLCTX_EGL, .width = 64, .height = 64, .title = "blobcast-bench"};
-    if (glctx_create(&ctx, &go, err, sizeof err) != 0) {
-        fprintf(stderr, "blobcast-bench: no GL context: %s\n", err);
-        return 1;
-    }
-    rc_renderer *rr = NULL;
-    sw_gl gl = {0};
-    if (rc_renderer_create(&rr, err, sizeof err) != 0) {
-        fprintf(stderr, "blobcast-bench: ray caster: %s\n", err);
-        return 1;
-    }
-    gl.r = rr;
-    char machine[512];
-    machine_line(machine, sizeof machine, ctx);
+/* What one run shares across scenes and fields. */
+typedef struct sw_run {
+    const sw_args *args;
+    const sw_config *cfgs;
+    int ncfg;
+    sw_timing tm;
+    sw_progress pg;
+    sw_gl gl;
+    rc_scene *scene, *twin; /* the same nodes at two addresses (sw_measure_raycast) */
+    int failed;
+} sw_run;
 
-    char path[700];
-    snprintf(path, sizeof path, "%s/sweep-data.csv", out_dir);
+/* Marks the rows of one field skipped with a reason. */
+static void skip_field(sw_run *run, sw_result *rows, rc_field field, const char *why)
+{
+    for (int i = 0; i < run->ncfg; i++) {
+        if (run->cfgs[i].field != field)
+            continue;
+        rows[i].cfg = &run->cfgs[i];
+        rows[i].status = 1;
+        snprintf(rows[i].reason, sizeof rows[i].reason, "%s", why);
+        run->pg.done++;
+    }
+    run->pg.done++;
+}
+
+/* One scene with one field: the CPU reference, then every configuration of that field into
+ * rows. Returns 0, or -1 when the reference fails (printed). */
+static int run_field(sw_run *run, const sw_scene *scn, const rc_scene *src, rc_field field,
+                     sw_result *rows)
+{
+    const sw_args *a = run->args;
+    const char *fname = field == RC_FIELD_CLASSIC ? "classic" : "bounded";
+    if (field == RC_FIELD_CLASSIC && src->count > (uint32_t)a->classic_max) {
+        char why[96];
+        snprintf(why, sizeof why, "classic field skipped above %d nodes (--classic-max)",
+                 a->classic_max);
+        skip_field(run, rows, field, why);
+        return 0;
+    }
+    scene_copy(run->scene, src, field);
+    scene_copy(run->twin, src, field);
+    run->gl.cached = NULL;
+    rc_camera cam;
+    memset(&cam, 0, sizeof cam);
+    cam.width = scn->width;
+    cam.height = scn->height;
+    cam.fov_deg = 40;
+    cam.up[1] = 1;
+    /* one camera per scene for both fields: framed on the bounded field's bounds */
+    rc_camera_frame_bounds(&cam, src->bounds_min, src->bounds_max);
+    char what[128];
+    snprintf(what, sizeof what, "%s %s reference", scn->name, fname);
+    progress(&run->pg, what);
+    rc_cpuref_image *ref = rc_cpuref_image_create();
+    rc_cpuref_opts ro = rc_cpuref_opts_default();
+    int rc = rc_cpuref_render(run->scene, &cam, &ro, ref);
+    run->pg.done++;
+    if (rc != 0) {
+        fprintf(stderr, "\nblobcast-bench: %s: reference failed (%d)\n", scn->name, rc);
+        rc_cpuref_image_destroy(ref);
+        return -1;
+    }
+    for (int i = 0; i < run->ncfg; i++) {
+        const sw_config *cfg = &run->cfgs[i];
+        if (cfg->field != field)
+            continue;
+        sw_result *r = &rows[i];
+        r->cfg = cfg;
+        if (!cfg->core && src->count > (uint32_t)a->full_max) {
+            r->status = 1;
+            snprintf(r->reason, sizeof r->reason,
+                     "not a core configuration; scene above %d nodes (--full-max)", a->full_max);
+            run->pg.done++;
+            continue;
+        }
+        snprintf(what, sizeof what, "%s %s %s", scn->name, fname, cfg->name);
+        progress(&run->pg, what);
+        if (cfg->method == SW_RAYCAST)
+            sw_measure_raycast(&run->gl, run->scene, run->twin, &cam, ref, &run->tm, r);
+        else
+            sw_measure_mcubes(run->scene, &cam, ref, &run->tm, r);
+        run->failed += r->status < 0;
+        run->pg.done++;
+    }
+    rc_cpuref_image_destroy(ref);
+    return 0;
+}
+
+/* Opens DIR/sweep-data.csv and writes its header lines; NULL after printing why. */
+static FILE *open_csv(const sw_args *a, const char *date, const char *machine, char *path,
+                      size_t len)
+{
+    snprintf(path, len, "%s/sweep-data.csv", a->out_dir);
     FILE *csv = fopen(path, "w");
     if (!csv) {
         fprintf(stderr, "blobcast-bench: cannot write %s: %s\n", path, strerror(errno));
-        return 1;
+        return NULL;
     }
-    time_t now = time(NULL);
-    char date[64];
-    strftime(date, sizeof date, "%Y-%m-%d %H:%M UTC", gmtime(&now));
     fprintf(csv, "# blobcast-bench sweep, %s\n# machine: %s\n", date, machine);
     fprintf(csv,
             "# repeat %d, budget %d ms, full-max %d, brute-max %d, classic-max %d, amb-max %d, "
-            "mc-max %d%s; ms_new: a new scene "
-            "every frame; marching cubes rasterised on the CPU (rc_mesh_raster, 1 thread)\n",
-            repeat, budget, full_max, brute_max, classic_max, amb_max, mc_max,
-            quick ? ", quick" : "");
+            "mc-max %d%s; ms_frame: the same scene again, ms_new: a new scene every frame "
+            "(the headline); wall clock until glFinish; ms_gpu: the GL timer query, not frame "
+            "time on llvmpipe; marching cubes rasterised on the CPU (rc_mesh_raster, 1 thread)\n",
+            a->repeat, a->budget, a->full_max, a->brute_max, a->classic_max, a->amb_max, a->mc_max,
+            a->quick ? ", quick" : "");
     sw_csv_header(csv);
     fflush(csv);
+    return csv;
+}
 
-    sw_timing tm = {.repeat = repeat, .budget_ms = budget, .brute_max = (uint32_t)brute_max};
-    sw_progress pg = {.total = nsc * (ncfg + 2), .tty = isatty(2), .last_pct = -1, .t0 = now_s()};
-    sw_result **rows = xcalloc((size_t)nsc, sizeof *rows);
-    int *nrows = xcalloc((size_t)nsc, sizeof *nrows);
-    rc_scene *scene = rc_scene_create(), *twin = rc_scene_create();
-    int failed = 0;
-    for (int s = 0; s < nsc; s++) {
-        rows[s] = xcalloc((size_t)ncfg, sizeof **rows);
-        nrows[s] = ncfg;
-        for (int fi = 0; fi < 2; fi++) {
-            rc_field field = fi ? RC_FIELD_CLASSIC : RC_FIELD_BOUNDED;
-            if (field == RC_FIELD_CLASSIC && sc[s]->count > (uint32_t)classic_max) {
-                for (int i = 0; i < ncfg; i++) {
-                    if (cfgs[i].field != field)
-                        continue;
-                    rows[s][i].cfg = &cfgs[i];
-                    rows[s][i].status = 1;
-                    snprintf(rows[s][i].reason, sizeof rows[s][i].reason,
-                             "classic field skipped above %d nodes (--classic-max)", classic_max);
-                    pg.done++;
-                }
-                pg.done++;
-                continue;
-            }
-            scene_copy(scene, sc[s], field);
-            scene_copy(twin, sc[s], field);
-            gl.cached = NULL;
-            rc_camera cam;
-            memset(&cam, 0, sizeof cam);
-            cam.width = scenes[s].width;
-            cam.height = scenes[s].height;
-            cam.fov_deg = 40;
-            cam.up[1] = 1;
-            /* one camera per scene for both fields: framed on the bounded field's bounds */
-            rc_camera_frame_bounds(&cam, sc[s]->bounds_min, sc[s]->bounds_max);
-            char what[128];
-            snprintf(what, sizeof what, "%s %s reference", scenes[s].name,
-                     fi ? "classic" : "bounded");
-            progress(&pg, what);
-            rc_cpuref_image *ref = rc_cpuref_image_create();
-            rc_cpuref_opts ro = rc_cpuref_opts_default();
-            int rc = rc_cpuref_render(scene, &cam, &ro, ref);
-            pg.done++;
-            if (rc != 0) {
-                fprintf(stderr, "\nblobcast-bench: %s: reference failed (%d)\n", scenes[s].name,
-                        rc);
-                return 1;
-            }
-            for (int i = 0; i < ncfg; i++) {
-                if (cfgs[i].field != field)
-                    continue;
-                sw_result *r = &rows[s][i];
-                r->cfg = &cfgs[i];
-                if (!cfgs[i].core && sc[s]->count > (uint32_t)full_max) {
-                    r->status = 1;
-                    snprintf(r->reason, sizeof r->reason,
-                             "not a core configuration; scene above %d nodes (--full-max)",
-                             full_max);
-                    pg.done++;
-                    continue;
-                }
-                snprintf(what, sizeof what, "%s %s %s", scenes[s].name, fi ? "classic" : "bounded",
-                         cfgs[i].name);
-                progress(&pg, what);
-                if (cfgs[i].method == SW_RAYCAST)
-                    sw_measure_raycast(&gl, scene, twin, &cam, ref, &tm, r);
-                else
-                    sw_measure_mcubes(scene, &cam, ref, &tm, r);
-                failed += r->status < 0;
-                pg.done++;
-            }
-            rc_cpuref_image_destroy(ref);
-        }
-        sw_pareto_mark(rows[s], nrows[s]);
-        for (int i = 0; i < ncfg; i++)
-            sw_csv_row(csv, &scenes[s], sc[s]->count, &rows[s][i]);
-        fflush(csv);
-    }
-    pg.done = pg.total;
-    progress(&pg, "done");
-    if (fclose(csv) != 0) {
-        fprintf(stderr, "blobcast-bench: cannot write %s\n", path);
-        return 1;
-    }
-
-    snprintf(path, sizeof path, "%s/sweep-summary.txt", out_dir);
+/* DIR/sweep-summary.txt, the summary on stdout and the chart. Returns 0 or 1 (printed). */
+static int write_reports(const sw_args *a, const sw_scene *scenes, int nsc, sw_result *const *rows,
+                         const int *nrows, const char *date, const char *machine)
+{
+    char path[700], err[512];
+    snprintf(path, sizeof path, "%s/sweep-summary.txt", a->out_dir);
     FILE *sum = fopen(path, "w");
     if (!sum) {
         fprintf(stderr, "blobcast-bench: cannot write %s: %s\n", path, strerror(errno));
@@ -432,21 +466,109 @@ int main(int argc, char **argv)
     sw_summary(sum, scenes, nsc, rows, nrows);
     fclose(sum);
     sw_summary(stdout, scenes, nsc, rows, nrows);
+    if (!a->plot)
+        return 0;
+    char title[700];
+    snprintf(title, sizeof title, "blobcast: error against ms per frame (%s)", machine);
+    for (char *c = title; *c; c++)
+        if (*c == '"' || *c == '\\')
+            *c = '\'';
+    if (sw_plot(a->out_dir, scenes, nsc, rows, nrows, title, err, sizeof err) != 0) {
+        fprintf(stderr, "blobcast-bench: chart: %s\n", err);
+        return 1;
+    }
+    return 0;
+}
 
-    int status = failed ? 1 : 0;
-    if (failed)
-        fprintf(stderr, "blobcast-bench: %d configuration(s) failed (see the CSV's reason)\n",
-                failed);
-    if (plot) {
-        char title[700];
-        snprintf(title, sizeof title, "blobcast: error against ms per frame (%s)", machine);
-        for (char *c = title; *c; c++)
-            if (*c == '"' || *c == '\\')
-                *c = '\'';
-        if (sw_plot(out_dir, scenes, nsc, rows, nrows, title, err, sizeof err) != 0) {
-            fprintf(stderr, "blobcast-bench: chart: %s\n", err);
-            status = 1;
+int main(int argc, char **argv)
+{
+    sw_args a;
+    int prc = parse_args(argc, argv, &a);
+    if (prc)
+        return prc == 1 ? 0 : 2;
+    char scene_dir[512];
+    if (a.scene_dir)
+        snprintf(scene_dir, sizeof scene_dir, "%s", a.scene_dir);
+    else
+        default_scene_dir(scene_dir, sizeof scene_dir);
+    sw_config *cfgs = NULL;
+    int ncfg = sw_configs_build(&cfgs, a.mc_max, a.amb_max);
+    sw_scene *scenes = NULL;
+    int nsc = 0;
+    if (parse_scenes(a.scenes_arg, scene_dir, &scenes, &nsc) != 0)
+        return 2;
+    for (int s = 0; s < nsc; s++)
+        if (a.size_w) {
+            scenes[s].width = a.size_w;
+            scenes[s].height = a.size_h;
         }
+    if (a.list) {
+        for (int s = 0; s < nsc; s++)
+            for (int i = 0; i < ncfg; i++)
+                printf("%s,%s,%s\n", scenes[s].name,
+                       cfgs[i].field == RC_FIELD_CLASSIC ? "classic" : "bounded", cfgs[i].name);
+        free(cfgs);
+        free(scenes);
+        return 0;
+    }
+    if (mkdir(a.out_dir, 0777) != 0 && errno != EEXIST) {
+        fprintf(stderr, "blobcast-bench: cannot create %s: %s\n", a.out_dir, strerror(errno));
+        return 1;
+    }
+    rc_scene **sc = load_scenes(scenes, nsc, scene_dir);
+    if (!sc)
+        return 1;
+
+    glctx *ctx = NULL;
+    char err[512];
+    glctx_opts go = {.backend = GLCTX_EGL, .width = 64, .height = 64, .title = "blobcast-bench"};
+    if (glctx_create(&ctx, &go, err, sizeof err) != 0) {
+        fprintf(stderr, "blobcast-bench: no GL context: %s\n", err);
+        return 1;
+    }
+    sw_run run = {.args = &a, .cfgs = cfgs, .ncfg = ncfg};
+    if (rc_renderer_create(&run.gl.r, err, sizeof err) != 0) {
+        fprintf(stderr, "blobcast-bench: ray caster: %s\n", err);
+        return 1;
+    }
+    char machine[512], path[700], date[64];
+    machine_line(machine, sizeof machine, ctx);
+    time_t now = time(NULL);
+    strftime(date, sizeof date, "%Y-%m-%d %H:%M UTC", gmtime(&now));
+    FILE *csv = open_csv(&a, date, machine, path, sizeof path);
+    if (!csv)
+        return 1;
+
+    run.tm = (sw_timing){.repeat = a.repeat, .budget_ms = a.budget, .brute_max = a.brute_max};
+    run.pg =
+        (sw_progress){.total = nsc * (ncfg + 2), .tty = isatty(2), .last_pct = -1, .t0 = now_s()};
+    run.scene = rc_scene_create();
+    run.twin = rc_scene_create();
+    sw_result **rows = xcalloc((size_t)nsc, sizeof *rows);
+    int *nrows = xcalloc((size_t)nsc, sizeof *nrows);
+    for (int s = 0; s < nsc; s++) {
+        rows[s] = xcalloc((size_t)ncfg, sizeof **rows);
+        nrows[s] = ncfg;
+        for (int fi = 0; fi < 2; fi++)
+            if (run_field(&run, &scenes[s], sc[s], fi ? RC_FIELD_CLASSIC : RC_FIELD_BOUNDED,
+                          rows[s]) != 0)
+                return 1;
+        sw_pareto_mark(rows[s], nrows[s]);
+        for (int i = 0; i < ncfg; i++)
+            sw_csv_row(csv, &scenes[s], sc[s]->count, &rows[s][i]);
+        fflush(csv);
+    }
+    run.pg.done = run.pg.total;
+    progress(&run.pg, "done");
+    if (fclose(csv) != 0) {
+        fprintf(stderr, "blobcast-bench: cannot write %s\n", path);
+        return 1;
+    }
+    int status = write_reports(&a, scenes, nsc, rows, nrows, date, machine);
+    if (run.failed) {
+        fprintf(stderr, "blobcast-bench: %d configuration(s) failed (see the CSV's reason)\n",
+                run.failed);
+        status = 1;
     }
     for (int s = 0; s < nsc; s++) {
         free(rows[s]);
@@ -455,11 +577,11 @@ int main(int argc, char **argv)
     free(rows);
     free(nrows);
     free(sc);
-    rc_scene_destroy(scene);
-    rc_scene_destroy(twin);
+    rc_scene_destroy(run.scene);
+    rc_scene_destroy(run.twin);
     free(scenes);
     free(cfgs);
-    rc_renderer_destroy(rr);
+    rc_renderer_destroy(run.gl.r);
     glctx_destroy(ctx);
     return status;
 }
