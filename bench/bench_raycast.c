@@ -1,14 +1,22 @@
-/* bench_raycast.c: ms per frame of the GL ray caster, every mode in one process (exact+safe
- * also without interior culling, `exact-safe-nocull`; --modes picks a subset), on the
- * poster's 100-node cluster (512^2) and on 10k and 100k node fluid-like lattice blocks
- * (640x480, 1280x720). Medians of --frames timed frames after one warm-up frame (which
- * also compiles the shader variant and builds the lists). Writes CSV (--out, default
- * stdout). Not a test: numbers depend on the machine; run with LP_NUM_THREADS set.
+/* bench_raycast.c: wall-clock ms per frame of the GL ray caster, every mode in one process
+ * (--modes picks a subset), on the poster's 100-node cluster (512^2), on 10k and 100k node
+ * fluid-like lattice blocks, and on node files (--scene-file, e.g. the dam-break frames).
+ *
+ * What a frame costs. Each timed frame runs from rc_render's start until its pixels are
+ * complete (rc_render with stats ends with glFinish), split into CPU preparation (lists,
+ * culling, sort, uploads) and GL work. The headline is "new": every frame is a new scene,
+ * the nodes moved by a few float ulps (x += 1e-4 R, then back), so the renderer rebuilds
+ * everything it would for a streamed frame; "same" renders the same scene again (only the
+ * sort and the GL work). The GL timer query is printed as timer_query_ms only to show that it
+ * is not the frame's time on llvmpipe. us_per_solved is GL ms over the fragments that ran
+ * the solver (it includes rasterisation and rejected fragments: an upper bound).
+ * Medians of --frames frames after one warm-up frame (which compiles the shader variant).
+ * Writes CSV (--out, default stdout). Not a test: numbers depend on the machine; run with
+ * LP_NUM_THREADS set.
  */
 #include "../tests/rc_test_util.h"
+#include "cli.h"
 #include "gl.h"
-
-#include <time.h>
 
 typedef struct mode {
     const char *name;
@@ -28,17 +36,31 @@ static const mode modes[] = {
     {"brute-safe", RC_SUM_BRUTE, RC_SOLVER_SAFE, 1, 1},
 };
 
-static double now_ms(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
+typedef struct bench_args {
+    const char *out;
+    int frames, quick, no_builtin, poster, nfiles;
+    long brute_max, noearly_max, approx_max;
+    const char *files[8];
+    const char *only; /* --modes: comma-separated mode names */
+    int sizes[2][2];  /* image sizes of the node files */
+} bench_args;
+
+/* Medians of one mode on one scene. */
+typedef struct bench_row {
+    double new_ms, new_prep, new_gl, lists, cull, same_ms, timer;
+    rc_stats st;
+} bench_row;
 
 static int cmp_d(const void *a, const void *b)
 {
     double x = *(const double *)a, y = *(const double *)b;
     return x < y ? -1 : x > y;
+}
+
+static double median(double *v, int n)
+{
+    qsort(v, (size_t)n, sizeof *v, cmp_d);
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 /* Whether name is one of the comma-separated names in list. */
@@ -60,9 +82,16 @@ static void usage(FILE *f)
 {
     fprintf(f, "usage: blobcast-bench-raycast [--out FILE] [--frames N] [--quick] "
                "[--brute-max NODES] [--noearly-max NODES] [--approx-max NODES]\n"
-               "       [--scene-file FILE]... [--no-builtin] [--modes LIST]\n"
-               "  --scene-file a node file (nodeset.h format), run at 640x480 and 1280x720\n"
+               "       [--scene-file FILE]... [--file-sizes WxH,WxH] [--no-builtin | --poster] "
+               "[--modes LIST]\n"
+               "Wall-clock ms per frame until the pixels are complete, split into CPU\n"
+               "preparation and GL; new_* columns: a new scene every frame (the headline),\n"
+               "same_ms: the same scene again. CSV on stdout or --out.\n"
+               "  --frames N   timed frames per series, median (default 5)\n"
+               "  --scene-file a node file (nodeset.h format), run at each --file-sizes size\n"
+               "  --file-sizes two image sizes for the node files (default 640x480,1280x720)\n"
                "  --no-builtin only the --scene-file scenes\n"
+               "  --poster     of the built-in scenes only the poster's (512x512)\n"
                "  --modes LIST only these modes (comma-separated names, e.g. "
                "exact-safe,exact-safe-nocull)\n"
                "  --quick      poster and 10k at 640x480 only\n"
@@ -71,66 +100,146 @@ static void usage(FILE *f)
                "               knn/ambient (default 20000 each)\n");
 }
 
-int main(int argc, char **argv)
+/* Flat option switch. Returns 0, 1 after --help, 2 on a bad command line (printed). */
+static int parse_args(int argc, char **argv, bench_args *a)
 {
-    const char *out = NULL;
-    int frames = 5, quick = 0;
-    unsigned brute_max = 1000, noearly_max = 20000, approx_max = 20000;
-    const char *files[8];
-    int nfiles = 0, no_builtin = 0;
-    const char *only = NULL; /* --modes: comma-separated mode names */
+    *a = (bench_args){.frames = 5,
+                      .brute_max = 1000,
+                      .noearly_max = 20000,
+                      .approx_max = 20000,
+                      .sizes = {{640, 480}, {1280, 720}}};
     for (int i = 1; i < argc; i++) {
-        if (!strcmp(argv[i], "--help")) {
+        const char *o = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
+        long n = 0;
+        int bad = 0;
+        if (!strcmp(o, "--help")) {
             usage(stdout);
-            return 0;
-        } else if (!strcmp(argv[i], "--out") && i + 1 < argc) {
-            out = argv[++i];
-        } else if (!strcmp(argv[i], "--frames") && i + 1 < argc) {
-            frames = atoi(argv[++i]);
-        } else if (!strcmp(argv[i], "--brute-max") && i + 1 < argc) {
-            brute_max = (unsigned)atoi(argv[++i]);
-        } else if (!strcmp(argv[i], "--approx-max") && i + 1 < argc) {
-            approx_max = (unsigned)atoi(argv[++i]);
-        } else if (!strcmp(argv[i], "--noearly-max") && i + 1 < argc) {
-            noearly_max = (unsigned)atoi(argv[++i]);
-        } else if (!strcmp(argv[i], "--scene-file") && i + 1 < argc && nfiles < 8) {
-            files[nfiles++] = argv[++i];
-        } else if (!strcmp(argv[i], "--modes") && i + 1 < argc) {
-            only = argv[++i];
-        } else if (!strcmp(argv[i], "--no-builtin")) {
-            no_builtin = 1;
-        } else if (!strcmp(argv[i], "--quick")) {
-            quick = 1;
+            return 1;
+        } else if (!strcmp(o, "--no-builtin")) {
+            a->no_builtin = 1;
+        } else if (!strcmp(o, "--quick")) {
+            a->quick = 1;
+        } else if (!strcmp(o, "--poster")) {
+            a->poster = 1;
+        } else if (!v) {
+            bad = 1;
+        } else if (!strcmp(o, "--out")) {
+            a->out = argv[++i];
+        } else if (!strcmp(o, "--frames")) {
+            bad = cli_parse_long(argv[++i], 1, 1000, &n);
+            a->frames = (int)n;
+        } else if (!strcmp(o, "--brute-max")) {
+            bad = cli_parse_long(argv[++i], 0, 100000000, &a->brute_max);
+        } else if (!strcmp(o, "--approx-max")) {
+            bad = cli_parse_long(argv[++i], 0, 100000000, &a->approx_max);
+        } else if (!strcmp(o, "--noearly-max")) {
+            bad = cli_parse_long(argv[++i], 0, 100000000, &a->noearly_max);
+        } else if (!strcmp(o, "--scene-file") && a->nfiles < 8) {
+            a->files[a->nfiles++] = argv[++i];
+        } else if (!strcmp(o, "--file-sizes")) {
+            char w0[32];
+            const char *c = strchr(argv[++i], ',');
+            bad = !c || (size_t)(c - argv[i]) >= sizeof w0;
+            if (!bad) {
+                memcpy(w0, argv[i], (size_t)(c - argv[i]));
+                w0[c - argv[i]] = 0;
+                bad = cli_parse_size(w0, 8, 8192, &a->sizes[0][0], &a->sizes[0][1]) ||
+                      cli_parse_size(c + 1, 8, 8192, &a->sizes[1][0], &a->sizes[1][1]);
+            }
+        } else if (!strcmp(o, "--modes")) {
+            a->only = argv[++i];
         } else {
-            fprintf(stderr, "blobcast-bench-raycast: bad argument '%s' (see --help)\n", argv[i]);
+            bad = 1;
+        }
+        if (bad) {
+            fprintf(stderr, "blobcast-bench-raycast: bad argument '%s' (see --help)\n", o);
             return 2;
         }
     }
-    if (frames < 1 || frames > 1000) {
-        fprintf(stderr, "blobcast-bench-raycast: --frames must be 1..1000\n");
-        return 2;
+    return 0;
+}
+
+/* Moves every node by +-1e-4 R along x (a few float ulps): a new scene for the renderer. */
+static void perturb(rc_scene *s, int k)
+{
+    for (uint32_t i = 0; i < s->count; i++)
+        s->nodes[i].x += (k % 2 ? -1e-4f : 1e-4f) * s->nodes[i].r;
+}
+
+/* Times one mode on s: a warm-up frame, `frames` new scenes, `frames` same-scene frames.
+ * Returns 0 or the rc_render error. */
+static int bench_mode(rc_renderer *r, rc_scene *s, const rc_camera *c, const mode *m, int frames,
+                      bench_row *row)
+{
+    rc_opts o = rc_opts_default();
+    o.sum = m->sum;
+    o.solver = m->solver;
+    o.cull_interior = m->cull;
+    rc_set_early_out(r, m->early_out);
+    double *v = xmalloc_array((size_t)frames * 6, sizeof *v);
+    double *wall = v, *prep = v + frames, *gl = v + 2 * frames, *lists = v + 3 * frames,
+           *cull = v + 4 * frames, *timer = v + 5 * frames;
+    rc_stats st;
+    int rc = rc_render(r, s, c, &o, &st);
+    for (int k = 0; k < frames && !rc; k++) {
+        perturb(s, k);
+        rc = rc_render(r, s, c, &o, &st);
+        wall[k] = st.ms_wall;
+        prep[k] = st.ms_cpu;
+        gl[k] = st.ms_gl;
+        lists[k] = st.ms_lists;
+        cull[k] = st.ms_cull;
     }
-    FILE *f = out ? fopen(out, "w") : stdout;
-    if (!f) {
-        fprintf(stderr, "blobcast-bench-raycast: cannot write %s\n", out);
-        return 1;
+    if (frames % 2)
+        perturb(s, frames); /* back where it started */
+    row->new_ms = median(wall, frames);
+    row->new_prep = median(prep, frames);
+    row->new_gl = median(gl, frames);
+    row->lists = median(lists, frames);
+    row->cull = median(cull, frames);
+    row->st = st;
+    for (int k = 0; k < frames && !rc; k++) {
+        rc = rc_render(r, s, c, &o, &st);
+        wall[k] = st.ms_wall;
+        timer[k] = st.ms_gpu;
     }
-    glctx *ctx = NULL;
-    char err[256];
-    if (rct_context(&ctx, 64, 64, err, sizeof err) != 0) {
-        fprintf(stderr, "blobcast-bench-raycast: no GL context: %s\n", err);
-        return 1;
-    }
-    rc_renderer *r = NULL;
-    if (rc_renderer_create(&r, err, sizeof err) != 0) {
-        fprintf(stderr, "blobcast-bench-raycast: %s\n", err);
-        return 1;
-    }
+    row->same_ms = median(wall, frames);
+    row->timer = median(timer, frames);
+    free(v);
+    return rc;
+}
+
+static void write_header(FILE *f, glctx *ctx, int frames)
+{
     const char *lp = getenv("LP_NUM_THREADS");
-    fprintf(f, "# %s, LP_NUM_THREADS=%s\n", glctx_describe(ctx), lp ? lp : "(unset)");
-    fprintf(f, "scene,nodes,width,height,mode,median_ms,fps,min_ms,gpu_ms,cpu_ms,boxes_drawn,"
-               "boxes_culled,fragments,mean_iters,prepare_ms\n");
-    struct {
+    fprintf(f, "# blobcast-bench-raycast, %s, LP_NUM_THREADS=%s, median of %d frames\n",
+            glctx_describe(ctx), lp ? lp : "(unset)", frames);
+    fprintf(f, "# ms: wall clock until the pixels are complete; new_*: a new scene every frame "
+               "(prep = CPU, gl = the rest); timer_query_ms is NOT frame time on llvmpipe\n");
+    fprintf(f, "scene,nodes,width,height,mode,new_ms,new_fps,new_prep_ms,new_gl_ms,lists_ms,"
+               "cull_ms,same_ms,timer_query_ms,boxes_drawn,boxes_culled,fragments_solved,"
+               "mean_iters,us_per_solved\n");
+}
+
+static void write_row(FILE *f, const char *name, const rc_scene *s, const rc_camera *c,
+                      const mode *m, const bench_row *b)
+{
+    const rc_stats *st = &b->st;
+    fprintf(f, "%s,%u,%d,%d,%s,%.2f,%.2f,%.2f,%.2f,%.2f,%.2f,%.2f,%.2f,%lu,%lu,%lu,%.2f,%.3f\n",
+            name, s->count, c->width, c->height, m->name, b->new_ms, 1000.0 / b->new_ms,
+            b->new_prep, b->new_gl, b->lists, b->cull, b->same_ms, b->timer,
+            (unsigned long)st->boxes_drawn, (unsigned long)st->boxes_culled,
+            (unsigned long)st->fragments, st->mean_iters,
+            st->fragments ? 1e3 * b->new_gl / (double)st->fragments : 0.0);
+    fflush(f);
+}
+
+/* Loads case ci (a built-in scene or a node file at one of two sizes) into s; fills the
+ * name and the image size. Returns 0 or -1 (printed). */
+static int load_case(const bench_args *a, int ci, int nbuiltin, rc_scene *s, const char **name,
+                     int *w, int *h)
+{
+    static const struct {
         const char *name;
         int nx, ny, nz, w, h;
     } cases[] = {
@@ -138,86 +247,92 @@ int main(int argc, char **argv)
         {"block10k", 25, 16, 25, 1280, 720},  {"block100k", 50, 40, 50, 640, 480},
         {"block100k", 50, 40, 50, 1280, 720},
     };
-    int nbuiltin = no_builtin ? 0 : (quick ? 2 : (int)(sizeof cases / sizeof cases[0]));
-    int ncases = nbuiltin + 2 * nfiles;
+    if (ci < nbuiltin) {
+        *name = cases[ci].name;
+        *w = cases[ci].w;
+        *h = cases[ci].h;
+        if (cases[ci].nx)
+            rct_block(s, cases[ci].nx, cases[ci].ny, cases[ci].nz, 0.05, 99);
+        else
+            rct_poster(s, 100, 12345);
+        return 0;
+    }
+    int fi = (ci - nbuiltin) / 2, big = (ci - nbuiltin) % 2;
+    char err[256];
+    if (rc_scene_load_nodes(s, a->files[fi], -1.0f, -1.0f, err, sizeof err) != 0) {
+        fprintf(stderr, "blobcast-bench-raycast: %s\n", err);
+        return -1;
+    }
+    const char *slash = strrchr(a->files[fi], '/');
+    *name = slash ? slash + 1 : a->files[fi];
+    *w = a->sizes[big][0];
+    *h = a->sizes[big][1];
+    return 0;
+}
+
+/* Whether mode m runs on a scene of n nodes under the options. */
+static int mode_runs(const bench_args *a, const mode *m, uint32_t n)
+{
+    if (a->only && !mode_listed(a->only, m->name))
+        return 0;
+    if (m->sum == RC_SUM_BRUTE && n > a->brute_max)
+        return 0;
+    if (!m->early_out && n > a->noearly_max)
+        return 0;
+    return !((m->sum == RC_SUM_KNN || m->sum == RC_SUM_AMBIENT) && n > a->approx_max);
+}
+
+int main(int argc, char **argv)
+{
+    bench_args a;
+    int prc = parse_args(argc, argv, &a);
+    if (prc)
+        return prc == 1 ? CLI_EXIT_OK : CLI_EXIT_USAGE;
+    FILE *f = a.out ? fopen(a.out, "w") : stdout;
+    if (!f) {
+        fprintf(stderr, "blobcast-bench-raycast: cannot write %s\n", a.out);
+        return CLI_EXIT_RUNTIME;
+    }
+    glctx *ctx = NULL;
+    rc_renderer *r = NULL;
+    char err[256];
+    if (rct_context(&ctx, 64, 64, err, sizeof err) != 0 ||
+        rc_renderer_create(&r, err, sizeof err) != 0) {
+        fprintf(stderr, "blobcast-bench-raycast: no GL ray caster: %s\n", err);
+        return CLI_EXIT_RUNTIME;
+    }
+    write_header(f, ctx, a.frames);
+    int nbuiltin = a.no_builtin ? 0 : (a.poster ? 1 : (a.quick ? 2 : 5));
+    int ncases = nbuiltin + 2 * a.nfiles, status = CLI_EXIT_OK;
     rc_scene *s = rc_scene_create();
-    double *ms = malloc(sizeof(double) * (size_t)frames);
-    for (int ci = 0; ci < ncases; ci++) {
+    for (int ci = 0; ci < ncases && status == CLI_EXIT_OK; ci++) {
         const char *name;
-        int cw, ch;
-        if (ci < nbuiltin) {
-            name = cases[ci].name;
-            cw = cases[ci].w;
-            ch = cases[ci].h;
-            if (cases[ci].nx)
-                rct_block(s, cases[ci].nx, cases[ci].ny, cases[ci].nz, 0.05, 99);
-            else
-                rct_poster(s, 100, 12345);
-        } else {
-            /* node files (e.g. bench/scenes/dambreak10k.csv), each at 640x480 and 1280x720 */
-            int fi = (ci - nbuiltin) / 2, big = (ci - nbuiltin) % 2;
-            name = files[fi];
-            cw = big ? 1280 : 640;
-            ch = big ? 720 : 480;
-            if (rc_scene_load_nodes(s, files[fi], -1.0f, -1.0f, err, sizeof err) != 0) {
-                fprintf(stderr, "blobcast-bench-raycast: %s\n", err);
-                return 1;
-            }
-            const char *slash = strrchr(name, '/');
-            name = slash ? slash + 1 : name;
+        int w, h;
+        if (load_case(&a, ci, nbuiltin, s, &name, &w, &h) != 0) {
+            status = CLI_EXIT_RUNTIME;
+            break;
         }
         rc_camera c;
-        rct_camera(&c, s, cw, ch);
+        rct_camera(&c, s, w, h);
         for (size_t mi = 0; mi < sizeof modes / sizeof modes[0]; mi++) {
-            const mode *m = &modes[mi];
-            if (only && !mode_listed(only, m->name))
+            if (!mode_runs(&a, &modes[mi], s->count))
                 continue;
-            if (m->sum == RC_SUM_BRUTE && s->count > brute_max)
-                continue;
-            if (!m->early_out && s->count > noearly_max)
-                continue;
-            if ((m->sum == RC_SUM_KNN || m->sum == RC_SUM_AMBIENT) && s->count > approx_max)
-                continue;
-            rc_opts o = rc_opts_default();
-            o.sum = m->sum;
-            o.solver = m->solver;
-            o.cull_interior = m->cull;
-            rc_set_early_out(r, m->early_out);
-            rc_stats st;
-            double t0 = now_ms();
-            if (rc_render(r, s, &c, &o, &st) != 0) {
-                fprintf(stderr, "blobcast-bench-raycast: render failed (%s %s)\n", name, m->name);
-                return 1;
+            bench_row row;
+            fprintf(stderr, "blobcast-bench-raycast: %s %dx%d %s\n", name, w, h, modes[mi].name);
+            if (bench_mode(r, s, &c, &modes[mi], a.frames, &row) != 0) {
+                fprintf(stderr, "blobcast-bench-raycast: render failed (%s %s)\n", name,
+                        modes[mi].name);
+                status = CLI_EXIT_RUNTIME;
+                break;
             }
-            glFinish();
-            double prep = now_ms() - t0;
-            double gpu = 0, cpu = 0;
-            for (int k = 0; k < frames; k++) {
-                t0 = now_ms();
-                rc_render(r, s, &c, &o, &st);
-                glFinish();
-                ms[k] = now_ms() - t0;
-                gpu += st.ms_gpu;
-                cpu += st.ms_cpu;
-            }
-            double mn = ms[0];
-            for (int k = 1; k < frames; k++)
-                mn = ms[k] < mn ? ms[k] : mn;
-            qsort(ms, (size_t)frames, sizeof *ms, cmp_d);
-            double med = ms[frames / 2];
-            fprintf(f, "%s,%u,%d,%d,%s,%.2f,%.2f,%.2f,%.2f,%.2f,%lu,%lu,%lu,%.2f,%.1f\n", name,
-                    s->count, c.width, c.height, m->name, med, 1000.0 / med, mn, gpu / frames,
-                    cpu / frames, (unsigned long)st.boxes_drawn, (unsigned long)st.boxes_culled,
-                    (unsigned long)st.fragments, st.mean_iters, prep);
-            fflush(f);
+            write_row(f, name, s, &c, &modes[mi], &row);
         }
     }
     rc_set_early_out(r, 1);
-    free(ms);
     rc_scene_destroy(s);
     rc_renderer_destroy(r);
     glctx_destroy(ctx);
-    if (out)
-        fclose(f);
-    return 0;
+    if (a.out && fclose(f) != 0)
+        status = CLI_EXIT_RUNTIME;
+    return status;
 }
