@@ -18,6 +18,9 @@
 #include "cli.h"
 #include "gl.h"
 
+#include <errno.h>
+#include <string.h>
+
 typedef struct mode {
     const char *name;
     rc_sum sum;
@@ -290,7 +293,7 @@ int main(int argc, char **argv)
         return prc == 1 ? CLI_EXIT_OK : CLI_EXIT_USAGE;
     FILE *f = a.out ? fopen(a.out, "w") : stdout;
     if (!f) {
-        fprintf(stderr, "blobcast-bench-raycast: cannot write %s\n", a.out);
+        fprintf(stderr, "blobcast-bench-raycast: cannot write %s: %s\n", a.out, strerror(errno));
         return CLI_EXIT_RUNTIME;
     }
     glctx *ctx = NULL;

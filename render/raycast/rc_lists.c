@@ -9,7 +9,7 @@
  * (scanned box ~2.5 reach wide per axis against 3 reach for a cell of the full reach), and a
  * row costs only its two ends. The distance test is in float with a relative slack of 1e-5,
  * so it may keep a j a hair beyond the reach, whose term is 0 on the ball: the list is a
- * superset of the exact one, never a subset. DESIGN notes (docs/benchmarks.md): a grid is
+ * superset of the exact one, never a subset. docs/design.md 6: a grid is
  * ~5x cheaper than FLANN's exact kd-tree for these radius queries in 3-D, so no FLANN here;
  * the k-nearest lists are a truncation of the exact ones, which for k below the list length
  * are the k nearest whose supports touch the ball, the only ones that matter.
