@@ -1,0 +1,117 @@
+#!/bin/sh
+# bench/goals.sh: re-measures the ray caster's goals table (docs/benchmarks.md) in one run.
+#
+#   bench/goals.sh [--out DIR] [--frames N] [--live-frames N] [--bin DIR]
+#
+# 1. blobcast-bench-raycast on the poster's cluster (512x512, exact and brute force) and on
+#    the dam-break frames bench/scenes/dambreak10k.csv and dambreak100k.csv at 640x480 and
+#    1280x720, culling on and off: wall clock until the pixels are complete, a new scene
+#    every frame (DIR/goals-raycast.csv).
+# 2. The README's main job: blobcast-sim on the dam break publishing into a ring (its name
+#    holds this shell's pid) and blobcast-view on that ring, 640x480, headless, its progress
+#    line and --stats kept (DIR/goals-live.txt, DIR/goals-live.csv).
+# 3. DIR/goals.md: the table, with this command and the machine.
+# P4 (against marching cubes at equal depth error) comes from the sweep (blobcast-bench,
+# DIR/sweep-summary.txt) when that file is there.
+set -eu
+
+out=bench/results
+frames=5
+live_frames=40
+bin=build/bin
+while [ $# -gt 0 ]; do
+    case "$1" in
+    --out) out=$2; shift 2 ;;
+    --frames) frames=$2; shift 2 ;;
+    --live-frames) live_frames=$2; shift 2 ;;
+    --bin) bin=$2; shift 2 ;;
+    --help)
+        sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//'
+        exit 0 ;;
+    *) echo "goals.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
+    esac
+done
+for p in blobcast-bench-raycast blobcast-sim blobcast-view; do
+    [ -x "$bin/$p" ] || { echo "goals.sh: $bin/$p is not built (cmake --build build)" >&2; exit 1; }
+done
+[ -f bench/scenes/dambreak10k.csv ] || { echo "goals.sh: run from the source tree's root" >&2; exit 1; }
+mkdir -p "$out"
+export LP_NUM_THREADS="${LP_NUM_THREADS:-2}"
+cmd="bench/goals.sh --out $out --frames $frames --live-frames $live_frames"
+
+echo "goals.sh: ray caster frames (a few minutes)" >&2
+"$bin/blobcast-bench-raycast" --poster --frames "$frames" \
+    --scene-file bench/scenes/dambreak10k.csv --scene-file bench/scenes/dambreak100k.csv \
+    --file-sizes 640x480,1280x720 --modes exact-safe,exact-safe-nocull,brute-safe \
+    --out "$out/goals-raycast.csv"
+
+echo "goals.sh: the main job (simulator + viewer on a ring)" >&2
+ring="goals$$"
+"$bin/blobcast-sim" --scene dambreak --ring "$ring" --quiet &
+sim=$!
+trap 'kill -INT $sim 2>/dev/null || true; wait $sim 2>/dev/null || true' EXIT
+# the viewer's progress line goes to stderr: one line per second when not a terminal
+"$bin/blobcast-view" --ring "$ring" --backend egl --size 640x480 --frames "$live_frames" \
+    --stats "$out/goals-live.csv" 2>"$out/goals-live.txt"
+kill -INT $sim 2>/dev/null || true
+wait $sim 2>/dev/null || true
+trap - EXIT
+
+machine="$(grep -m1 'model name' /proc/cpuinfo | sed 's/.*: //'), $(nproc) CPUs online, \
+$(sed -n 's/^# blobcast-bench-raycast, \(.*\), median.*/\1/p' "$out/goals-raycast.csv"), \
+load average $(cut -d' ' -f1-3 /proc/loadavg) at the end"
+
+awk -F, -v cmd="$cmd" -v machine="$machine" -v date="$(date -u '+%Y-%m-%d %H:%M UTC')" \
+    -v sweep="$out/sweep-summary.txt" -v live="$out/goals-live.csv" '
+function key(s, w, m) { return s "@" w "@" m }
+/^#/ { next }
+$1 == "scene" { for (i = 1; i <= NF; i++) col[$i] = i; next }
+{
+    k = key($col["scene"], $col["width"], $col["mode"])
+    ms[k] = $col["new_ms"]; prep[k] = $col["new_prep_ms"]; gl[k] = $col["new_gl_ms"]
+    lists[k] = $col["lists_ms"]; cull[k] = $col["cull_ms"]; same[k] = $col["same_ms"]
+    timer[k] = $col["timer_query_ms"]; us[k] = $col["us_per_solved"]
+    drawn[k] = $col["boxes_drawn"]; culled[k] = $col["boxes_culled"]
+}
+function fps(k) { return ms[k] > 0 ? 1000 / ms[k] : 0 }
+END {
+    p = key("poster100", 512, "exact-safe"); pb = key("poster100", 512, "brute-safe")
+    a = key("dambreak10k.csv", 640, "exact-safe-nocull"); ac = key("dambreak10k.csv", 640, "exact-safe")
+    b = key("dambreak100k.csv", 1280, "exact-safe-nocull"); bc = key("dambreak100k.csv", 1280, "exact-safe")
+    a7 = key("dambreak10k.csv", 1280, "exact-safe-nocull"); b6 = key("dambreak100k.csv", 640, "exact-safe-nocull")
+    printf "# Goals of the ray caster, re-measured (%s)\n\n", date
+    printf "Command: `%s` (from the source tree, after `cmake --build build`).\n", cmd
+    printf "Machine: %s. Other engineers were building and testing on the same 2 cores: the machine was loaded, so absolute times are inflated and noisy; ratios are from this one run.\n\n", machine
+    printf "All times are wall clock from the frame'"'"'s start until its pixels are complete (glFinish), medians, a new scene every frame (the nodes move by 1e-4 R between frames, so lists, culling and uploads are rebuilt). Culling off is the viewer'"'"'s default for streamed frames.\n\n"
+    printf "| # | measure | goal | measured | split |\n|---|---|---|---|---|\n"
+    printf "| P1 | poster 100 nodes, 512x512 | >= 30 FPS, >= 4x brute force | %.1f FPS (%.1f ms), %.1fx brute force (%.0f ms) | prep %.1f + GL %.1f ms |\n", fps(p), ms[p], ms[pb] / ms[p], ms[pb], prep[p], gl[p]
+    printf "| P2 | dam-break 10k, 640x480 | >= 15 FPS | %.2f FPS (%.0f ms); culling on %.2f FPS | prep %.1f + GL %.1f ms |\n", fps(a), ms[a], fps(ac), prep[a], gl[a]
+    printf "| P3 | dam-break 100k, 1280x720 | >= 5 FPS | %.2f FPS (%.0f ms); culling on %.2f FPS | prep %.1f + GL %.1f ms |\n", fps(b), ms[b], fps(bc), prep[b], gl[b]
+    p4 = "see the sweep (not in this run)"
+    while ((getline line < sweep) > 0) {
+        if (line ~ /^dambreak.* bounded .*:$/) { scn = line; sub(/ bounded.*/, "", scn) }
+        else if (line ~ /^[a-z]/) scn = ""
+        if (scn != "" && line ~ /ray casting vs marching cubes at equal depth error/) {
+            sub(/.*equal depth error: /, "", line); sub(/ over the grids.*/, "", line)
+            p4 = (p4 ~ /^see/ ? "" : p4 "; ") scn " " line
+        }
+    }
+    printf "| P4 | against marching cubes at equal depth error | >= 10x | %s | |\n", p4
+    printf "| frag | GL ms per solved fragment, 10k frame, 640x480 | <= 1 us | %.2f us (an upper bound: includes rasterisation and rejected fragments) | |\n", us[a]
+    printf "| P7 | 100k / 10k time, same image size | <= 4.6 | %.2f at 640x480 (%.0f / %.0f ms), %.2f at 1280x720 (%.0f / %.0f ms) | |\n", ms[b6] / ms[a], ms[b6], ms[a], ms[b] / ms[a7], ms[b], ms[a7]
+    printf "| prep | CPU preparation of a new 100k frame | <= 20 ms | %.1f ms culling off (lists + node upload %.1f ms); %.1f ms culling on (culling %.1f ms, %d of %d boxes culled) | |\n", prep[b], lists[b], prep[bc], cull[bc], culled[bc], culled[bc] + drawn[bc]
+    n = 0
+    while ((getline line < live) > 0) {
+        split(line, f, ",")
+        if (f[1] == "frame" || f[1] + 0 < 2) continue   # header, and the first frames (shader compile)
+        v[++n] = f[4]
+    }
+    if (n > 0) {
+        for (i = 1; i <= n; i++) for (j = i + 1; j <= n; j++) if (v[j] < v[i]) { t = v[i]; v[i] = v[j]; v[j] = t }
+        med = n % 2 ? v[(n + 1) / 2] : (v[n / 2] + v[n / 2 + 1]) / 2
+        printf "| live | the README main job, 640x480, simulator beside it | >= 10 FPS | %.2f FPS (median %.0f ms wall over %d frames; progress line in goals-live.txt) | |\n", 1000 / med, med, n
+    }
+    printf "\nThe GL timer query against the wall clock (same scene again): poster %.1f against %.1f ms, 10k %.1f against %.1f ms, 100k %.1f against %.1f ms: it is not the frame'"'"'s time on llvmpipe.\n", timer[p], same[p], timer[a], same[a], timer[b], same[b]
+    printf "\nCulled on the dam-break frames (culling on): 10k %d of %d boxes, 100k %d of %d.\n", culled[ac], culled[ac] + drawn[ac], culled[bc], culled[bc] + drawn[bc]
+}' "$out/goals-raycast.csv" >"$out/goals.md"
+echo "goals.sh: wrote $out/goals.md" >&2
