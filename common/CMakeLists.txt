@@ -28,6 +28,7 @@ add_executable(blobcast-ring
   ringtool/record.c
   ringtool/replay.c
   ringtool/export.c
+  ringtool/import.c
   ringtool/cat.c
 )
 target_link_libraries(blobcast-ring PRIVATE blobcast_common)

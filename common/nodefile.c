@@ -130,6 +130,26 @@ int nf_parse_number(const char *tok, double *v)
     return 0;
 }
 
+int nf_parse_domain(const char *s, float b[6])
+{
+    char buf[256];
+    snprintf(buf, sizeof buf, "%s", s);
+    char *save = NULL, *t = strtok_r(buf, ",", &save);
+    for (int k = 0; k < 6; k++, t = strtok_r(NULL, ",", &save)) {
+        double v;
+        char what[128];
+        if (!t || nf_parse_number(t, &v) != 0 ||
+            nf_check_value(NF_COORD, "domain", v, &b[k], what, sizeof what) != 0)
+            return -1;
+    }
+    if (t)
+        return -1;
+    for (int k = 0; k < 3; k++)
+        if (!(b[k] <= b[k + 3]))
+            return -1;
+    return 0;
+}
+
 void nf_scan_keywords(nf_data *d, const char *text, size_t len)
 {
     char buf[512];
@@ -148,10 +168,18 @@ void nf_scan_keywords(nf_data *d, const char *text, size_t len)
                     d->radius = v;
                 else if (strcmp(prev, "strength") == 0 && d->strength <= 0.0 && v > 0.0)
                     d->strength = v;
+                else if (strcmp(prev, "attr_kind") == 0 && v >= 0 && v <= FRAME_ATTR_DENSITY &&
+                         v == floor(v))
+                    d->attr_kind = (int)v;
                 else if (strcmp(prev, "time") == 0 && !d->has_time) {
                     d->time = v;
                     d->has_time = 1;
                 }
+            }
+            float b[6];
+            if (strcmp(prev, "domain") == 0 && !d->has_domain && nf_parse_domain(w, b) == 0) {
+                memcpy(d->domain, b, sizeof b);
+                d->has_domain = 1;
             }
         }
         prev = w;

@@ -57,7 +57,10 @@ typedef struct nf_data {
     int field; /* 0 bounded, 1 classic, -1 not given */
     double time;
     int has_time;
-    int64_t frame;              /* the frame loaded (its frame value), -1 for single-frame files */
+    float domain[6]; /* "domain x0,y0,z0,x1,y1,z1" in a comment or title: the tank */
+    int has_domain;
+    int attr_kind; /* "attr_kind K" in a comment or title (frame.h's FRAME_ATTR_*), else 0 */
+    int64_t frame; /* the frame loaded (its frame value), -1 for single-frame files */
     int64_t frame_lo, frame_hi; /* range of frame values seen (multi-frame files) */
     uint64_t frames;            /* frames in the file (1 for single-frame formats) */
     nf_format format;
@@ -71,6 +74,10 @@ int nf_load(nf_data *d, const char *path, const nf_opts *o, char *err, size_t er
 /* The same from memory: buf[0..len) is the file's content, name is used in messages. */
 int nf_parse(nf_data *d, const char *name, const void *buf, size_t len, const nf_opts *o, char *err,
              size_t errlen);
+
+/* "x0,y0,z0,x1,y1,z1" (a domain box, min <= max on every axis, coordinates as nodefile.h
+ * checks them) into b. 0 or -1. */
+int nf_parse_domain(const char *s, float b[6]);
 
 /* File-sequence names ("part_%04d.vtk"): 1 when name holds exactly one integer conversion
  * (%d, %u or %i with an optional zero flag and width) and no other '%' than "%%", 0 when it

@@ -5,11 +5,11 @@
  * (or of frame K): frame is the 0-based index in the dump (the K of --frame), time the
  * frame's sim time; attr is empty when the frame has no attribute. PLY: one frame's nodes as
  * vertices with float properties x y z radius attr (attr 0 when absent), ASCII or with
- * --binary little-endian, the frame's seq, time, T, R and s in comments. VTK: legacy
+ * --binary little-endian, the frame's seq, time, T, R, s and domain in comments. VTK: legacy
  * POLYDATA (version 3.0, what ParaView, VisIt and VTK's own reader open), POINTS float, one
- * vertex cell per point, POINT_DATA radius (and attr), the time as a TIME field, T, R and s in
- * the title; ASCII or --binary (big-endian, as the format demands). XYZ: "x y z" lines.
- * PLY, VTK and XYZ hold one frame per file: an OUT with a %d-style number (frame_%05d.vtk)
+ * vertex cell per point, POINT_DATA radius (and attr), the time as a TIME field, T, R, s and
+ * the domain in the title; ASCII or --binary (big-endian, as the format demands). XYZ: "x y z"
+ * lines. PLY, VTK and XYZ hold one frame per file: an OUT with a %d-style number (frame_%05d.vtk)
  * gets every frame, numbered by its index in the dump. Text numbers are printed in the
  * shortest form that reads back to the same float or double.
  *
@@ -82,20 +82,32 @@ static int put_i32_be(FILE *o, int32_t v)
     return fwrite(r, 1, 4, o) == 4 ? 0 : -EIO;
 }
 
+/* "x0,y0,z0,x1,y1,z1": the frame's domain (the tank), for comments and titles. */
+static const char *fmt_domain(char *buf, size_t cap, const frame *f)
+{
+    char a[6][32];
+    for (int k = 0; k < 3; k++) {
+        tool_fmt_float(a[k], 32, f->hdr.bounds_min[k]);
+        tool_fmt_float(a[k + 3], 32, f->hdr.bounds_max[k]);
+    }
+    snprintf(buf, cap, "%s,%s,%s,%s,%s,%s", a[0], a[1], a[2], a[3], a[4], a[5]);
+    return buf;
+}
+
 static int export_ply(FILE *o, uint64_t k, const frame *f, int binary)
 {
-    char t[32], a[5][32];
+    char t[32], a[5][32], dom[200];
     int has_attr = (f->hdr.flags & FRAME_FLAG_ATTR) != 0;
     fprintf(o,
             "ply\nformat %s 1.0\ncomment blobcast frame %llu seq %llu time %s\n"
-            "comment threshold %s radius %s strength %s attr_kind %u\n"
+            "comment threshold %s radius %s strength %s attr_kind %u\ncomment domain %s\n"
             "element vertex %u\nproperty float x\nproperty float y\nproperty float z\n"
             "property float radius\nproperty float attr\nend_header\n",
             binary ? "binary_little_endian" : "ascii", (unsigned long long)k,
             (unsigned long long)f->hdr.seq, tool_fmt_double(t, sizeof t, f->hdr.time),
             tool_fmt_float(a[0], 32, f->hdr.threshold), tool_fmt_float(a[1], 32, f->hdr.radius),
             tool_fmt_float(a[2], 32, f->hdr.strength), has_attr ? f->hdr.attr_kind : 0,
-            f->hdr.node_count);
+            fmt_domain(dom, sizeof dom, f), f->hdr.node_count);
     for (uint32_t i = 0; i < f->hdr.node_count; i++) {
         const frame_node *n = &f->nodes[i];
         float at = has_attr ? f->attr[i] : 0.0f;
@@ -132,16 +144,19 @@ static int vtk_floats(FILE *o, const float *v, size_t n, size_t stride, int bina
 
 static int export_vtk(FILE *o, uint64_t k, const frame *f, int binary)
 {
-    char t[32], a[4][32];
+    char t[32], a[4][32], dom[200];
     uint32_t n = f->hdr.node_count;
     int has_attr = (f->hdr.flags & FRAME_FLAG_ATTR) != 0;
-    fprintf(o,
-            "# vtk DataFile Version 3.0\nblobcast frame %llu seq %llu time %s threshold %s "
-            "radius %s strength %s\n%s\nDATASET POLYDATA\nFIELD FieldData 1\nTIME 1 1 double\n",
-            (unsigned long long)k, (unsigned long long)f->hdr.seq,
-            tool_fmt_double(t, sizeof t, f->hdr.time), tool_fmt_float(a[0], 32, f->hdr.threshold),
-            tool_fmt_float(a[1], 32, f->hdr.radius), tool_fmt_float(a[2], 32, f->hdr.strength),
-            binary ? "BINARY" : "ASCII");
+    fprintf(
+        o,
+        "# vtk DataFile Version 3.0\nblobcast frame %llu seq %llu time %s threshold %s "
+        "radius %s strength %s attr_kind %u domain %s\n%s\nDATASET POLYDATA\nFIELD FieldData 1\n"
+        "TIME 1 1 double\n",
+        (unsigned long long)k, (unsigned long long)f->hdr.seq,
+        tool_fmt_double(t, sizeof t, f->hdr.time), tool_fmt_float(a[0], 32, f->hdr.threshold),
+        tool_fmt_float(a[1], 32, f->hdr.radius), tool_fmt_float(a[2], 32, f->hdr.strength),
+        has_attr ? f->hdr.attr_kind : 0, fmt_domain(dom, sizeof dom, f),
+        binary ? "BINARY" : "ASCII");
     if (binary) {
         unsigned char b[8], r[8];
         memcpy(b, &f->hdr.time, 8);

@@ -15,7 +15,8 @@ static const struct {
     {"synth", tool_synth, "NAME: publish synthetic moving blobs (a test producer)"},
     {"record", tool_record, "NAME -o FILE: record a ring into a dump"},
     {"replay", tool_replay, "FILE --ring NAME: publish a dump as a producer"},
-    {"export", tool_export, "FILE --csv|--ply: a dump's frames as CSV or PLY"},
+    {"export", tool_export, "FILE --csv|--ply|--vtk|--xyz: a dump's frames for other tools"},
+    {"import", tool_import, "PATTERN -o DUMP: node files (CSV, PLY, VTK, XYZ) into a dump"},
     {"cat", tool_cat, "NAME: one line per frame received"},
 };
 

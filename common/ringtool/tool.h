@@ -23,6 +23,7 @@ int tool_synth(int argc, char **argv);
 int tool_record(int argc, char **argv);
 int tool_replay(int argc, char **argv);
 int tool_export(int argc, char **argv);
+int tool_import(int argc, char **argv);
 int tool_cat(int argc, char **argv);
 
 /* "blobcast-ring CMD: message" on stderr; they return TOOL_EXIT_USAGE / TOOL_EXIT_FAIL. */

@@ -1,0 +1,348 @@
+/* import.c: `blobcast-ring import PATTERN -o DUMP`: a numbered sequence of node files (the
+ * output of another simulator: DualSPHysics' PartVTK, SPlisHSPlasH, a pandas script, or
+ * blobcast-ring export) into a dump, which then replays into any number of viewers.
+ *
+ * PATTERN is a name with a %d-style number (PartFluid_%04d.vtk: files from --first N, by
+ * default the first of 0 and 1 that exists, up to the first missing number), a shell glob
+ * ("out/part_*.ply", in natural order: part_2 before part_10), or one file; a CSV with a frame
+ * column gives one dump frame per frame value. Every file is read by common/nodefile.c, so
+ * every number is checked as it is for blobcast-view --nodes.
+ *
+ * Frame parameters, each from the option, else the file, else a default: radius (a node's
+ * own; --radius; the file's header; else 2x the median nearest-neighbour spacing of the first
+ * frame, printed, and kept for every frame so the surface does not breathe), threshold
+ * (--threshold, file, 0.5), strength (file, 1), time (the file's, else frame index x --dt,
+ * default 1/30 s), domain (--domain, the file's, else the frame's own bounds).
+ */
+#include "tool.h"
+
+#include "dump.h"
+#include "frame.h"
+#include "nodefile.h"
+#include "ring.h"
+#include "xalloc.h"
+
+#include <errno.h>
+#include <glob.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+static const char import_help[] =
+    "usage: blobcast-ring import PATTERN -o DUMP [options]\n"
+    "Turns a numbered sequence of node files (CSV, PLY, legacy VTK, XYZ: docs/formats.md)\n"
+    "into a dump for blobcast-view --replay and blobcast-ring replay.\n"
+    "  PATTERN          part_%04d.vtk (from --first up to the first missing number), a\n"
+    "                   quoted glob 'out/*.ply' (natural order), or one file (a CSV with a\n"
+    "                   frame column gives one frame per frame value)\n"
+    "  -o, --output DUMP  the dump to write (replaced)\n"
+    "  --first N        first number of a %d pattern (default: 0, or 1 when 0 is missing)\n"
+    "  --radius R       support radius of nodes without one (default: the file's, else 2x\n"
+    "                   the median nearest-neighbour spacing of the first frame)\n"
+    "  --threshold T    iso threshold (default: the file's, else 0.5)\n"
+    "  --dt S           seconds between frames whose file has no time (default 1/30)\n"
+    "  --domain X0,Y0,Z0,X1,Y1,Z1  the tank, for framing and --mesh-out clipping (default:\n"
+    "                   the file's, else each frame's bounds)\n"
+    "Progress on stderr every second; exit 1 at the first file that fails, naming it.\n";
+
+typedef struct import_opts {
+    double radius, threshold, dt;
+    float domain[6];
+    int has_domain;
+} import_opts;
+
+typedef struct import_state {
+    const import_opts *o;
+    dump_writer *w;
+    frame *f;
+    double radius; /* the default radius, fixed at the first frame */
+    uint64_t frames, nodes;
+} import_state;
+
+/* One parsed frame into the dump. 0 or TOOL_EXIT_FAIL (printed). */
+static int import_frame(import_state *st, const char *name, const nf_data *d)
+{
+    const import_opts *o = st->o;
+    if (st->radius <= 0.0) {
+        double sp = 0.0;
+        if (o->radius > 0.0)
+            st->radius = o->radius;
+        else if (d->radius > 0.0)
+            st->radius = d->radius;
+        else if (d->has_radius && d->count > 0 && d->r[0] > 0.0f)
+            st->radius = d->r[0]; /* every node has its own: the header's R is for show */
+        else if (!d->has_radius && (sp = nf_median_spacing(d->p, d->count)) > 0.0) {
+            st->radius = 2.0 * sp;
+            tool_note("import",
+                      "%s: no radius in the file: using R = %g (2 x the median "
+                      "nearest-neighbour spacing %g); --radius R to choose",
+                      name, st->radius, sp);
+        } else {
+            st->radius = 1.0;
+        }
+    }
+    double strength = d->strength > 0.0 ? d->strength : 1.0;
+    for (uint32_t i = 0; i < d->count && d->has_strength; i++)
+        if (d->s[i] > 0.0f && d->s[i] != (float)strength) {
+            if (i == 0 && d->strength <= 0.0) {
+                strength = d->s[0];
+                continue;
+            }
+            return tool_fail("import",
+                             "%s: node %u: strength %g differs from %g: a frame has "
+                             "one strength for all nodes",
+                             name, i, (double)d->s[i], strength);
+        }
+    double T = o->threshold > 0.0 ? o->threshold : d->threshold > 0.0 ? d->threshold : 0.5;
+    frame *f = st->f;
+    frame_reserve(f, d->count);
+    f->hdr.version = FRAME_VERSION;
+    f->hdr.flags = d->has_attr ? FRAME_FLAG_ATTR : 0;
+    f->hdr.attr_kind = d->has_attr ? (uint32_t)d->attr_kind : FRAME_ATTR_NONE;
+    f->hdr.seq = st->frames;
+    f->hdr.step = st->frames;
+    f->hdr.time = d->has_time ? d->time : (double)st->frames * o->dt;
+    f->hdr.node_count = d->count;
+    f->hdr.threshold = (float)T;
+    f->hdr.radius = (float)st->radius;
+    f->hdr.strength = (float)strength;
+    for (uint32_t i = 0; i < d->count; i++) {
+        const float *p = d->p + 3 * (size_t)i;
+        f->nodes[i] = (frame_node){p[0], p[1], p[2], d->r[i] > 0.0f ? d->r[i] : f->hdr.radius};
+        if (d->has_attr)
+            f->attr[i] = d->attr[i];
+    }
+    const float *dom = o->has_domain ? o->domain : d->has_domain ? d->domain : NULL;
+    if (dom) {
+        memcpy(f->hdr.bounds_min, dom, 3 * sizeof *dom);
+        memcpy(f->hdr.bounds_max, dom + 3, 3 * sizeof *dom);
+    } else {
+        frame_compute_bounds(f);
+    }
+    uint32_t bad;
+    int rc = frame_validate(f, &bad);
+    if (rc) {
+        if (bad != UINT32_MAX)
+            return tool_fail("import", "%s: node %u: %s", name, bad, frame_strerror(rc));
+        return tool_fail("import",
+                         "%s: %s (threshold %g, strength %g: the threshold must be "
+                         "below the strength)",
+                         name, frame_strerror(rc), T, strength);
+    }
+    rc = dump_writer_append_frame(st->w, f);
+    if (rc)
+        return tool_fail("import", "writing frame %llu: %s", (unsigned long long)st->frames,
+                         dump_strerror(rc));
+    st->frames++;
+    st->nodes += d->count;
+    return 0;
+}
+
+/* Every frame of one file (one, or each frame value of a CSV's frame column). */
+static int import_file(import_state *st, const char *path, tool_progress *prog)
+{
+    nf_data d;
+    nf_data_init(&d);
+    char err[512];
+    nf_opts no = nf_opts_default();
+    int rc = nf_load(&d, path, &no, err, sizeof err);
+    if (rc) {
+        nf_data_free(&d);
+        return tool_fail("import", "%s", err);
+    }
+    int64_t lo = d.frame_lo, hi = d.frame_hi;
+    rc = import_frame(st, path, &d);
+    /* A multi-frame CSV: the other frame values, each a parse of the file (rows of other
+     * frames cost only their frame field). */
+    for (int64_t k = lo + 1; !rc && lo >= 0 && k <= hi && !tool_stop; k++) {
+        no.frame = k;
+        if (nf_load(&d, path, &no, err, sizeof err) != 0) {
+            if (d.count == 0 && strstr(err, "no frame"))
+                continue; /* a gap in the frame values */
+            rc = tool_fail("import", "%s", err);
+            break;
+        }
+        rc = import_frame(st, path, &d);
+        if (tool_progress_due(prog))
+            tool_note("import", "%s: frame %lld of %lld..%lld", path, (long long)k, (long long)lo,
+                      (long long)hi);
+    }
+    nf_data_free(&d);
+    return rc;
+}
+
+static int file_exists(const char *p)
+{
+    struct stat sb;
+    return stat(p, &sb) == 0;
+}
+
+/* Natural order: runs of digits compare as numbers. */
+static int natural_cmp(const void *a, const void *b)
+{
+    const char *x = *(const char *const *)a, *y = *(const char *const *)b;
+    while (*x && *y) {
+        if (*x >= '0' && *x <= '9' && *y >= '0' && *y <= '9') {
+            char *ex, *ey;
+            unsigned long long u = strtoull(x, &ex, 10), v = strtoull(y, &ey, 10);
+            if (u != v)
+                return u < v ? -1 : 1;
+            x = ex;
+            y = ey;
+            continue;
+        }
+        if (*x != *y)
+            return (unsigned char)*x - (unsigned char)*y;
+        x++;
+        y++;
+    }
+    return (unsigned char)*x - (unsigned char)*y;
+}
+
+int tool_import(int argc, char **argv)
+{
+    static const struct option opts[] = {{"help", no_argument, NULL, 'h'},
+                                         {"output", required_argument, NULL, 'o'},
+                                         {"first", required_argument, NULL, 'f'},
+                                         {"radius", required_argument, NULL, 'r'},
+                                         {"threshold", required_argument, NULL, 't'},
+                                         {"dt", required_argument, NULL, 'd'},
+                                         {"domain", required_argument, NULL, 'D'},
+                                         {NULL, 0, NULL, 0}};
+    import_opts o = {.radius = -1.0, .threshold = -1.0, .dt = 1.0 / 30.0};
+    const char *out = NULL;
+    uint64_t first = 0;
+    int first_set = 0, c;
+    while ((c = tool_getopt("import", argc, argv, ":ho:", opts)) != -1) {
+        switch (c) {
+        case 'h':
+            fputs(import_help, stdout);
+            return TOOL_EXIT_OK;
+        case 'o':
+            out = optarg;
+            break;
+        case 'f':
+            if (tool_parse_u64(optarg, 0, (uint64_t)1 << 53, &first))
+                return tool_usage_error("import", "--first wants a number >= 0, got '%s'", optarg);
+            first_set = 1;
+            break;
+        case 'r':
+            if (tool_parse_double(optarg, NF_RADIUS_MIN, NF_VALUE_MAX, &o.radius))
+                return tool_usage_error("import", "--radius wants a number > 0, got '%s'", optarg);
+            break;
+        case 't':
+            if (tool_parse_double(optarg, 1e-9, 1e9, &o.threshold))
+                return tool_usage_error("import", "--threshold wants a number > 0, got '%s'",
+                                        optarg);
+            break;
+        case 'd':
+            if (tool_parse_double(optarg, 1e-9, 1e9, &o.dt))
+                return tool_usage_error("import", "--dt wants seconds > 0, got '%s'", optarg);
+            break;
+        case 'D':
+            if (nf_parse_domain(optarg, o.domain) != 0)
+                return tool_usage_error("import",
+                                        "--domain wants X0,Y0,Z0,X1,Y1,Z1 with min <= max, got "
+                                        "'%s'",
+                                        optarg);
+            o.has_domain = 1;
+            break;
+        default:
+            return TOOL_EXIT_USAGE;
+        }
+    }
+    if (optind != argc - 1)
+        return tool_usage_error("import", "expected one PATTERN");
+    if (!out)
+        return tool_usage_error("import", "-o DUMP is required");
+    const char *pat = argv[optind];
+    int numbered = nf_name_pattern(pat);
+    if (numbered < 0)
+        return tool_usage_error("import", "'%s': at most one %%d-style number, no other %%", pat);
+    int globbed = !numbered && strpbrk(pat, "*?[") != NULL;
+    if (first_set && !numbered)
+        return tool_usage_error("import", "--first applies to a PATTERN with a %%d number");
+
+    /* the list of files */
+    char **files = NULL;
+    size_t nfiles = 0;
+    glob_t g;
+    memset(&g, 0, sizeof g);
+    char name[4096];
+    if (numbered) {
+        uint64_t k = first;
+        if (!first_set && nf_name_expand(pat, 0, name, sizeof name) == 0 && !file_exists(name))
+            k = 1;
+        for (;; k++) {
+            if (nf_name_expand(pat, k, name, sizeof name) != 0)
+                return tool_usage_error("import", "'%s': the name is too long", pat);
+            if (!file_exists(name))
+                break;
+            files = xrealloc_array(files, nfiles + 1, sizeof *files);
+            files[nfiles++] = xstrdup(name);
+        }
+        if (!nfiles) {
+            nf_name_expand(pat, k, name, sizeof name);
+            return tool_fail("import", "no file %s", name);
+        }
+    } else if (globbed) {
+        int grc = glob(pat, 0, NULL, &g);
+        if (grc != 0 || g.gl_pathc == 0) {
+            globfree(&g);
+            return tool_fail("import", "no file matches '%s'", pat);
+        }
+        qsort(g.gl_pathv, g.gl_pathc, sizeof *g.gl_pathv, natural_cmp);
+        files = xmalloc_array(g.gl_pathc, sizeof *files);
+        for (size_t i = 0; i < g.gl_pathc; i++)
+            files[nfiles++] = xstrdup(g.gl_pathv[i]);
+        globfree(&g);
+    } else {
+        files = xmalloc(sizeof *files);
+        files[nfiles++] = xstrdup(pat);
+    }
+
+    dump_meta m;
+    memset(&m, 0, sizeof m);
+    m.frame_version = FRAME_VERSION;
+    m.ring_abi = RING_ABI_MAJOR;
+    snprintf(m.producer, sizeof m.producer, "blobcast-ring import");
+    const char *base = strrchr(pat, '/');
+    snprintf(m.scene, sizeof m.scene, "%s", base ? base + 1 : pat);
+    m.threshold = o.threshold > 0 ? (float)o.threshold : 0.5f;
+    m.radius = o.radius > 0 ? (float)o.radius : 0.0f;
+    snprintf(m.params, sizeof m.params, "source=%s\nfiles=%zu\n", pat, nfiles);
+    import_state st = {.o = &o};
+    int rc = dump_writer_open(&st.w, out, &m);
+    int status = TOOL_EXIT_OK;
+    if (rc) {
+        status = tool_fail("import", "cannot write dump '%s': %s", out, dump_strerror(rc));
+        goto done;
+    }
+    st.f = frame_create(1024);
+    tool_catch_signals();
+    tool_progress prog = {0};
+    for (size_t i = 0; i < nfiles && status == TOOL_EXIT_OK && !tool_stop; i++) {
+        status = import_file(&st, files[i], &prog) ? TOOL_EXIT_FAIL : TOOL_EXIT_OK;
+        if (tool_progress_due(&prog))
+            tool_note("import", "file %zu/%zu, %llu frames", i + 1, nfiles,
+                      (unsigned long long)st.frames);
+    }
+    if (tool_stop && status == TOOL_EXIT_OK)
+        status = tool_fail("import", "interrupted after %llu frames (the dump keeps them)",
+                           (unsigned long long)st.frames);
+    rc = dump_writer_close(st.w);
+    if (rc && status == TOOL_EXIT_OK)
+        status = tool_fail("import", "writing '%s': %s", out, dump_strerror(rc));
+    frame_destroy(st.f);
+    if (status == TOOL_EXIT_OK)
+        tool_note("import", "%s: %llu frames, %llu nodes from %zu file%s (R = %g)", out,
+                  (unsigned long long)st.frames, (unsigned long long)st.nodes, nfiles,
+                  nfiles == 1 ? "" : "s", st.radius);
+done:
+    for (size_t i = 0; i < nfiles; i++)
+        free(files[i]);
+    free(files);
+    return status;
+}
