@@ -19,6 +19,7 @@ endfunction()
 # Frames, dumps and the blobcast-ring tool.
 blobcast_test(test_frame SOURCES test_frame.c LIBS blobcast_common TIMEOUT 60)
 blobcast_test(test_dump SOURCES test_dump.c LIBS blobcast_common TIMEOUT 120)
+blobcast_test(test_nodefile SOURCES test_nodefile.c LIBS blobcast_common TIMEOUT 60)
 blobcast_test(test_ringtool SOURCES test_ringtool.c LIBS blobcast_common TIMEOUT 120)
 add_dependencies(test_ringtool blobcast-ring)
 

@@ -1,0 +1,317 @@
+/* test_nodefile.c: the node-file parsers (common/nodefile.h) from memory.
+ *
+ * Each format as the programs that write it do: CSV with a header row in any order (the
+ * exporter's, pandas' with its unnamed index, ParaView's quoted "Points:0", DualSPHysics'
+ * ';' with units), PLY ASCII and binary in both byte orders with a face element after the
+ * vertices, legacy VTK ASCII polydata (DualSPHysics' PartVTK layout) and binary unstructured
+ * grid (SPlisHSPlasH's: big-endian, CELLS, FIELD arrays), XYZ plain and the chemists' form.
+ * Then the hostile values: every one must fail with the file and line (or node) named, among
+ * them those finite as doubles but not as floats (1e39, radius 1e-50). Then multi-frame
+ * selection, the spacing estimate on a lattice, and the %d names.
+ */
+#include "check.h"
+#include "nodefile.h"
+
+#include <errno.h>
+#include <stdint.h>
+#include <string.h>
+
+static int parse(nf_data *d, const char *name, const void *buf, size_t len, int64_t frame,
+                 char *err)
+{
+    nf_opts o = nf_opts_default();
+    o.frame = frame;
+    return nf_parse(d, name, buf, len, &o, err, 512);
+}
+
+static int parse_text(nf_data *d, const char *name, const char *text, int64_t frame, char *err)
+{
+    return parse(d, name, text, strlen(text), frame, err);
+}
+
+/* The three nodes every format below holds: (1,2,3) R 0.5 attr 7; (-1,0.25,4) R 0.75 attr 8;
+ * (0,0,1e-3) R 1 attr 9. */
+static const float want_p[3][3] = {{1, 2, 3}, {-1, 0.25f, 4}, {0, 0, 1e-3f}};
+static const float want_r[3] = {0.5f, 0.75f, 1.0f};
+static const float want_a[3] = {7, 8, 9};
+
+static void expect_three(const char *what, const nf_data *d, int with_r, int with_a)
+{
+    CHECK(d->count == 3, "%s: expected 3 nodes, got %u", what, d->count);
+    if (d->count != 3)
+        return;
+    int bad = 0;
+    for (int i = 0; i < 3; i++) {
+        for (int k = 0; k < 3; k++)
+            bad += d->p[3 * i + k] != want_p[i][k];
+        bad += with_r ? d->r[i] != want_r[i] : d->r[i] != -1.0f;
+        bad += with_a ? d->attr[i] != want_a[i] : 0;
+    }
+    CHECK(bad == 0, "%s: %d values differ (node 1: %g %g %g r %g attr %g)", what, bad, d->p[3],
+          d->p[4], d->p[5], d->r[1], d->attr[1]);
+    CHECK(d->has_radius == with_r && d->has_attr == with_a, "%s: has_radius %d has_attr %d", what,
+          d->has_radius, d->has_attr);
+}
+
+static void test_csv(void)
+{
+    nf_data d;
+    nf_data_init(&d);
+    char err[512];
+    CHECK(parse_text(&d, "exp.csv",
+                     "frame,time,x,y,z,radius,attr\n0,0.5,1,2,3,0.5,7\n0,0.5,-1,0.25,4,0.75,8\n"
+                     "0,0.5,0,0,1e-3,1,9\n",
+                     -1, err) == 0,
+          "exporter CSV: %s", err);
+    expect_three("exporter CSV", &d, 1, 1);
+    CHECK(d.has_time && d.time == 0.5 && d.frame == 0, "exporter CSV: time %g frame %lld", d.time,
+          (long long)d.frame);
+    CHECK(parse_text(&d, "pandas.csv", ",z,y,x\n0,3,2,1\n1,4,0.25,-1\n2,1e-3,0,0\n", -1, err) == 0,
+          "pandas CSV: %s", err);
+    expect_three("pandas CSV (index column, z,y,x order)", &d, 0, 0);
+    CHECK(parse_text(&d, "pv.csv",
+                     "\"attr\",\"Points:0\",\"Points:1\",\"Points:2\",\"radius\"\r\n"
+                     "7,1,2,3,0.5\r\n8,-1,0.25,4,0.75\r\n9,0,0,1e-3,1\r\n",
+                     -1, err) == 0,
+          "ParaView CSV: %s", err);
+    expect_three("ParaView CSV (quoted names, CRLF)", &d, 1, 1);
+    CHECK(parse_text(&d, "dsph.csv",
+                     "Pos.x [m];Pos.y [m];Pos.z [m];Idp\n1;2;3;0\n-1;0.25;4;1\n0;0;1e-3;2\n", -1,
+                     err) == 0,
+          "DualSPHysics CSV: %s", err);
+    expect_three("DualSPHysics CSV (';', units, extra column)", &d, 0, 0);
+    CHECK(parse_text(&d, "blank.txt", "1 2 3\n-1 0.25 4\n0 0 1e-3\n", -1, err) == 0,
+          "blank-separated: %s", err);
+    expect_three("blank-separated headerless", &d, 0, 0);
+
+    /* errors name the line */
+    static const struct {
+        const char *text, *want;
+    } bad[] = {
+        {"x,y\n1,2\n", "bad.csv:1: the header row names no 'z' column"},
+        {"x,y,z,x\n1,2,3,4\n", "bad.csv:1: column 'x' appears twice"},
+        {"x,y,z\n1,2,3\n1,2\n", "bad.csv:3: 2 fields, the header row has 3"},
+        {"x,y,z\n1,2,3\n1,,3\n", "bad.csv:3: y is empty"},
+        {"x,y,z\n1,2,abc\n", "bad.csv:2: z 'abc' is not a number"},
+        {"x,y,z,radius\n1,2,3,-1\n", "bad.csv:2: radius must be > 0"},
+        {"1e39,0,0\n", "bad.csv:1: field 1: x = 1e+39 is beyond float range"},
+        {"x,y,z\n0,0,0\n0,-1e39,0\n", "bad.csv:3: y = -1e+39 is beyond float range"},
+        {"x,y,z\n0,0,3e38\n", "bad.csv:2: z = 3e+38 is larger than 1e+18"},
+        {"0,0,0,1e39\n", "bad.csv:1: field 4: radius = 1e+39 is beyond float range"},
+        {"0,0,0,1e-50\n", "bad.csv:1: field 4: radius must be > 0, got 1e-50 (0 as a float)"},
+        {"x,y,z,radius\n0,0,0,1e-30\n", "bad.csv:2: radius = 1e-30 is smaller than 1e-18"},
+        {"x,y,z,attr\n0,0,0,inf\n", "bad.csv:2: attr is not a finite number"},
+        {"x,y,z,strength\n0,0,0,0\n", "bad.csv:2: strength must be > 0"},
+        {"# radius=1e39\n0,0,0\n", "bad.csv:1: radius must be a positive number"},
+        {"x,y,z,frame\n0,0,0,1.5\n", "bad.csv:2: frame '1.5' is not a whole number"},
+    };
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        int rc = parse_text(&d, "bad.csv", bad[i].text, -1, err);
+        CHECK(rc == -EINVAL && strncmp(err, bad[i].want, strlen(bad[i].want)) == 0,
+              "case %zu: expected -EINVAL '%s...', got %d '%s'", i, bad[i].want, rc, err);
+        CHECK(d.count == 0, "case %zu: a failed parse leaves no nodes (%u)", i, d.count);
+    }
+    nf_data_free(&d);
+}
+
+static void test_frames(void)
+{
+    nf_data d;
+    nf_data_init(&d);
+    char err[512];
+    const char *t = "frame,time,x,y,z\n3,0.1,0,0,0\n3,0.1,1,0,0\n4,0.2,5,5,5\n7,0.4,9,9,9\n"
+                    "7,0.4,8,8,8\n7,0.4,7,7,7\n";
+    CHECK(parse_text(&d, "m.csv", t, -1, err) == 0 && d.count == 2 && d.frame == 3 &&
+              d.frames == 3 && d.frame_lo == 3 && d.frame_hi == 7 && d.time == 0.1,
+          "first frame: %s count %u frame %lld frames %llu", err, d.count, (long long)d.frame,
+          (unsigned long long)d.frames);
+    CHECK(parse_text(&d, "m.csv", t, 7, err) == 0 && d.count == 3 && d.p[0] == 9 && d.time == 0.4,
+          "frame 7: %s count %u x %g t %g", err, d.count, d.count ? d.p[0] : -1, d.time);
+    CHECK(parse_text(&d, "m.csv", t, 5, err) == -EINVAL && strstr(err, "no frame 5") &&
+              strstr(err, "3..7"),
+          "frame 5: expected 'no frame 5 ... 3..7', got '%s'", err);
+    CHECK(parse_text(&d, "one.csv", "x,y,z\n0,0,0\n", 2, err) == -EINVAL &&
+              strstr(err, "no frame column"),
+          "--frame on a one-frame file: '%s'", err);
+    const char *x = "2\nframe a time 0.5\nH 1 2 3\nO 4 5 6\n1\nsecond\nC 7 8 9\n";
+    CHECK(parse_text(&d, "t.xyz", x, -1, err) == 0 && d.count == 2 && d.frames == 2 &&
+              d.p[5] == 6 && d.has_time && d.time == 0.5,
+          "chem XYZ frame 0: %s count %u", err, d.count);
+    CHECK(parse_text(&d, "t.xyz", x, 1, err) == 0 && d.count == 1 && d.p[0] == 7,
+          "chem XYZ frame 1: %s count %u", err, d.count);
+    CHECK(parse_text(&d, "t.xyz", "3\nc\nH 1 2 3\n", -1, err) == -EINVAL &&
+              strstr(err, "ends inside frame 0"),
+          "chem XYZ cut short: '%s'", err);
+    CHECK(parse_text(&d, "p.xyz", "1 2 3 255 0 0\n-1 0.25 4 0 255 0\n0 0 1e-3 1 1 1\n", -1, err) ==
+              0,
+          "plain XYZ with colours: %s", err);
+    expect_three("plain XYZ (extra columns ignored)", &d, 0, 0);
+    nf_data_free(&d);
+}
+
+static size_t put(unsigned char *b, size_t o, const void *v, size_t n, int be)
+{
+    for (size_t i = 0; i < n; i++)
+        b[o + i] = be ? ((const unsigned char *)v)[n - 1 - i] : ((const unsigned char *)v)[i];
+    return o + n;
+}
+
+static void test_ply(void)
+{
+    nf_data d;
+    nf_data_init(&d);
+    char err[512];
+    const char *ascii = "ply\nformat ascii 1.0\ncomment threshold 0.3 radius 2 strength 1\n"
+                        "element vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                        "property float radius\nproperty uchar red\nproperty float attr\n"
+                        "element face 1\nproperty list uchar int vertex_indices\nend_header\n"
+                        "1 2 3 0.5 255 7\n-1 0.25 4 0.75 0 8\n0 0 1e-3 1 9 9\n3 0 1 2\n";
+    CHECK(parse_text(&d, "a.ply", ascii, -1, err) == 0, "ASCII PLY: %s", err);
+    expect_three("ASCII PLY", &d, 1, 1);
+    CHECK(d.threshold == 0.3 && d.radius == 2.0, "ASCII PLY comments: T %g R %g", d.threshold,
+          d.radius);
+    for (int be = 0; be < 2; be++) {
+        unsigned char b[2048];
+        /* an element before the vertices (fixed size: skipped), a double x, a short */
+        int n = snprintf((char *)b, sizeof b,
+                         "ply\r\nformat %s 1.0\r\nelement camera 1\r\nproperty float view\r\n"
+                         "element vertex 3\r\nproperty double x\r\nproperty float y\r\n"
+                         "property float z\r\nproperty short junk\r\nproperty float radius\r\n"
+                         "property float attr\r\nend_header\r\n",
+                         be ? "binary_big_endian" : "binary_little_endian");
+        size_t o = (size_t)n;
+        float view = 1.0f;
+        o = put(b, o, &view, 4, be);
+        for (int i = 0; i < 3; i++) {
+            double x = want_p[i][0];
+            int16_t junk = -5;
+            o = put(b, o, &x, 8, be);
+            o = put(b, o, &want_p[i][1], 4, be);
+            o = put(b, o, &want_p[i][2], 4, be);
+            o = put(b, o, &junk, 2, be);
+            o = put(b, o, &want_r[i], 4, be);
+            o = put(b, o, &want_a[i], 4, be);
+        }
+        CHECK(parse(&d, "b.ply", b, o, -1, err) == 0, "binary PLY (be %d): %s", be, err);
+        expect_three(be ? "binary big-endian PLY" : "binary little-endian PLY", &d, 1, 1);
+        CHECK(parse(&d, "b.ply", b, o - 3, -1, err) == -EINVAL && strstr(err, "ends after 2 of 3"),
+              "cut PLY (be %d): '%s'", be, err);
+        /* a value beyond float range as a double property */
+        double huge = 1e39;
+        put(b, (size_t)n + 4 + 26, &huge, 8, be); /* vertex 1: 26 bytes on */
+        CHECK(parse(&d, "b.ply", b, o, -1, err) == -EINVAL &&
+                  strstr(err, "b.ply: vertex 1: x = 1e+39 is beyond float range"),
+              "PLY x 1e39 (be %d): '%s'", be, err);
+    }
+    CHECK(parse_text(&d, "c.ply",
+                     "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n"
+                     "property float y\nend_header\n1 2\n",
+                     -1, err) == -EINVAL &&
+              strstr(err, "lacks x, y or z"),
+          "PLY without z: '%s'", err);
+    nf_data_free(&d);
+}
+
+static void test_vtk(void)
+{
+    nf_data d;
+    nf_data_init(&d);
+    char err[512];
+    /* PartVTK's layout: polydata, vertex cells, point arrays (scalars and vectors) */
+    const char *ascii = "# vtk DataFile Version 3.0\nPartFluid\nASCII\nDATASET POLYDATA\n"
+                        "POINTS 3 float\n1 2 3 -1 0.25 4\n0 0 1e-3\nVERTICES 3 6\n1 0 1 1 1 2\n"
+                        "POINT_DATA 3\nSCALARS Idp unsigned_int\nLOOKUP_TABLE default\n0 1 2\n"
+                        "VECTORS Vel float\n0 0 0 1 1 1 2 2 2\nSCALARS radius float 1\n"
+                        "LOOKUP_TABLE default\n0.5 0.75 1\nSCALARS attr double\n"
+                        "LOOKUP_TABLE default\n7 8 9\n";
+    CHECK(parse_text(&d, "a.vtk", ascii, -1, err) == 0, "ASCII VTK: %s", err);
+    expect_three("ASCII VTK polydata", &d, 1, 1);
+    /* SPlisHSPlasH's layout: binary unstructured grid, cells, FIELD arrays, big-endian */
+    unsigned char b[4096];
+    size_t o = (size_t)snprintf((char *)b, sizeof b,
+                                "# vtk DataFile Version 4.1\nSPlisHSPlasH particle data\nBINARY\n"
+                                "DATASET UNSTRUCTURED_GRID\nPOINTS 3 double\n");
+    for (int i = 0; i < 3; i++)
+        for (int k = 0; k < 3; k++) {
+            double v = want_p[i][k];
+            o = put(b, o, &v, 8, 1);
+        }
+    o += (size_t)snprintf((char *)b + o, sizeof b - o, "\nCELLS 3 6\n");
+    for (int i = 0; i < 3; i++) {
+        int32_t one = 1, id = i;
+        o = put(b, o, &one, 4, 1);
+        o = put(b, o, &id, 4, 1);
+    }
+    o += (size_t)snprintf((char *)b + o, sizeof b - o, "\nCELL_TYPES 3\n");
+    for (int i = 0; i < 3; i++) {
+        int32_t one = 1;
+        o = put(b, o, &one, 4, 1);
+    }
+    o += (size_t)snprintf((char *)b + o, sizeof b - o,
+                          "\nPOINT_DATA 3\nFIELD FieldData 3\nid 1 3 unsigned_int\n");
+    for (int i = 0; i < 3; i++) {
+        uint32_t id = (uint32_t)i;
+        o = put(b, o, &id, 4, 1);
+    }
+    o += (size_t)snprintf((char *)b + o, sizeof b - o, "\nvelocity 3 3 float\n");
+    for (int i = 0; i < 9; i++) {
+        float v = (float)i;
+        o = put(b, o, &v, 4, 1);
+    }
+    o += (size_t)snprintf((char *)b + o, sizeof b - o, "\nradius 1 3 float\n");
+    for (int i = 0; i < 3; i++)
+        o = put(b, o, &want_r[i], 4, 1);
+    b[o++] = '\n';
+    CHECK(parse(&d, "b.vtk", b, o, -1, err) == 0, "binary VTK: %s", err);
+    expect_three("binary VTK unstructured grid", &d, 1, 0);
+    CHECK(parse(&d, "b.vtk", b, 150, -1, err) == -EINVAL && strstr(err, "ends inside POINTS"),
+          "cut VTK: '%s'", err);
+    const char *huge = "# vtk DataFile Version 3.0\nx\nASCII\nDATASET POLYDATA\n"
+                       "POINTS 2 double\n0 0 0 1 1e39 1\n";
+    CHECK(parse_text(&d, "h.vtk", huge, -1, err) == -EINVAL &&
+              strstr(err, "h.vtk: point 1: y = 1e+39 is beyond float range"),
+          "VTK y 1e39: '%s'", err);
+    const char *tiny = "# vtk DataFile Version 3.0\nx\nASCII\nDATASET POLYDATA\n"
+                       "POINTS 1 float\n0 0 0\nPOINT_DATA 1\nSCALARS radius double\n"
+                       "LOOKUP_TABLE default\n1e-50\n";
+    CHECK(parse_text(&d, "t.vtk", tiny, -1, err) == -EINVAL && strstr(err, "radius must be > 0"),
+          "VTK radius 1e-50: '%s'", err);
+    nf_data_free(&d);
+}
+
+static void test_spacing_and_names(void)
+{
+    /* a 10x10x10 lattice 0.1 apart: every nearest neighbour is 0.1 away */
+    float *p = malloc(3000 * sizeof *p);
+    for (int i = 0; i < 1000; i++) {
+        p[3 * i] = 0.1f * (float)(i % 10);
+        p[3 * i + 1] = 0.1f * (float)(i / 10 % 10);
+        p[3 * i + 2] = 0.1f * (float)(i / 100);
+    }
+    CHECK_NEAR(nf_median_spacing(p, 1000), 0.1, 1e-6);
+    /* a lone far outlier does not move the median */
+    p[0] = 50.0f;
+    CHECK_NEAR(nf_median_spacing(p, 1000), 0.1, 1e-6);
+    CHECK(nf_median_spacing(p, 1) == 0.0, "one node: no spacing");
+    free(p);
+    char buf[64];
+    CHECK(nf_name_pattern("f_%05d.ply") == 1 && nf_name_pattern("a.ply") == 0 &&
+              nf_name_pattern("%d_%d") == -1 && nf_name_pattern("%s") == -1 &&
+              nf_name_pattern("100%%_%d") == 1,
+          "patterns");
+    CHECK(nf_name_expand("f_%05d.ply", 42, buf, sizeof buf) == 0 && strcmp(buf, "f_00042.ply") == 0,
+          "expand: '%s'", buf);
+    CHECK(nf_name_expand("100%%_%u", 7, buf, sizeof buf) == 0 && strcmp(buf, "100%_7") == 0,
+          "expand %%%%: '%s'", buf);
+    CHECK(nf_name_expand("%040d", 7, buf, 20) == -1, "too long");
+}
+
+int main(void)
+{
+    test_csv();
+    test_frames();
+    test_ply();
+    test_vtk();
+    test_spacing_and_names();
+    return test_finish("test_nodefile");
+}
