@@ -66,6 +66,13 @@ blobcast_test(test_view_ring SOURCES test_view_ring.c LIBS blobcast_gl blobcast_
   TIMEOUT 120)
 add_dependencies(test_view_cli blobcast-view)
 add_dependencies(test_view_ring blobcast-view)
+# Files of other programs through blobcast-ring export/import and blobcast-view; VTK files
+# are also opened by VTK's own reader, through Debian's python3 (python3-vtk9).
+blobcast_test(test_files SOURCES test_files.c
+  LIBS blobcast_gl blobcast_render_core blobcast_common TIMEOUT 180)
+add_dependencies(test_files blobcast-view blobcast-ring)
+find_program(BC_DEBIAN_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
+set_property(TEST test_files APPEND PROPERTY ENVIRONMENT "BLOBCAST_VTK_PYTHON=${BC_DEBIAN_PYTHON}")
 find_program(BC_XVFB_RUN xvfb-run REQUIRED)
 blobcast_test(test_view_window SOURCES test_view_window.c
   LIBS blobcast_raycast blobcast_gl blobcast_render_core TIMEOUT 90)

@@ -143,19 +143,23 @@ rc_grid *rc_grid_create(const rc_node *nodes, uint32_t n, double cell)
         cell = rmax;
     if (!(cell > 0.0))
         cell = 1.0;
-    for (;;) {
+    /* Grow the cell until the grid fits. Bounded: 400 steps of 1.25 span 1e38, so only
+     * extents that are not finite (inf - inf is NaN, and NaN fits no bound) leave the loop
+     * unsatisfied; they get a single cell rather than a loop that never ends. */
+    int fits = 0;
+    for (int step = 0; step < 400 && !fits; step++) {
         double cells = 1.0;
         for (int k = 0; k < 3; k++)
             cells *= floor((hi[k] - lo[k]) / cell) + 1.0;
-        if (cells <= GRID_MAX_CELLS)
-            break;
-        cell *= 1.25;
+        fits = cells <= GRID_MAX_CELLS;
+        if (!fits)
+            cell *= 1.25;
     }
     g->cell = cell;
     size_t total = 1;
     for (int k = 0; k < 3; k++) {
-        g->lo[k] = lo[k];
-        g->dim[k] = (int)floor((hi[k] - lo[k]) / cell) + 1;
+        g->lo[k] = fits ? lo[k] : 0.0;
+        g->dim[k] = fits ? (int)floor((hi[k] - lo[k]) / cell) + 1 : 1;
         total *= (size_t)g->dim[k];
     }
     g->start = xcalloc(total + 1, sizeof *g->start);

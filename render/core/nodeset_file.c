@@ -92,6 +92,10 @@ int rc_scene_from_nodefile(rc_scene *s, const nf_data *d, const char *name, cons
         }
     }
     rc_scene_update_bounds(s);
+    if (d->has_domain) { /* the file says where the tank is (blobcast-ring export does) */
+        memcpy(s->domain_min, d->domain, sizeof s->domain_min);
+        memcpy(s->domain_max, d->domain + 3, sizeof s->domain_max);
+    }
     if (info)
         *info = li;
     return 0;

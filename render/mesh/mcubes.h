@@ -68,6 +68,12 @@ int rc_mcubes_write_obj(const rc_mesh *m, const char *path);
 int rc_mesh_raster(const rc_mesh *m, const rc_camera *c, uint8_t *mask, float *depth,
                    float *normal);
 
+/* Clips the mesh to the box [lo, hi] (a simulator's tank) by moving every vertex outside it
+ * onto the box, its normal then the wall's outward normal. The surface's part beyond a wall
+ * (a fluid's support balls reach past the floor) becomes a flat cap on the wall: the
+ * topology is unchanged, so a closed mesh stays closed. Returns the vertices moved. */
+uint32_t rc_mesh_clamp_box(rc_mesh *m, const float lo[3], const float hi[3]);
+
 /* Counts edges used by other than exactly two triangles (0 for a closed manifold mesh). */
 uint64_t rc_mesh_open_edges(const rc_mesh *m);
 

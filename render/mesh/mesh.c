@@ -105,6 +105,31 @@ int rc_mcubes_write_obj(const rc_mesh *m, const char *path)
     return bad ? -EIO : 0;
 }
 
+uint32_t rc_mesh_clamp_box(rc_mesh *m, const float lo[3], const float hi[3])
+{
+    uint32_t moved = 0;
+    for (uint32_t v = 0; v < m->nverts; v++) {
+        float *p = m->pos + 3 * (size_t)v, *n = m->nrm + 3 * (size_t)v;
+        int wall = -1;
+        for (int k = 0; k < 3; k++) {
+            if (p[k] < lo[k]) {
+                p[k] = lo[k];
+                wall = 2 * k;
+            } else if (p[k] > hi[k]) {
+                p[k] = hi[k];
+                wall = 2 * k + 1;
+            }
+        }
+        if (wall >= 0) {
+            /* on the wall: the wall's outward normal (the last one crossed at an edge) */
+            n[0] = n[1] = n[2] = 0.0f;
+            n[wall / 2] = (wall & 1) ? 1.0f : -1.0f;
+            moved++;
+        }
+    }
+    return moved;
+}
+
 static int u64_cmp(const void *a, const void *b)
 {
     uint64_t x = *(const uint64_t *)a, y = *(const uint64_t *)b;

@@ -1,40 +1,28 @@
-/* view_mesh.c: --mesh-out, the surface of the first frame as a triangle mesh.
+/* view_mesh.c: --mesh-out, the surface of every frame as a triangle mesh (for Blender,
+ * Houdini, ParaView).
  *
- * Marching cubes (the baseline of blobcast_render_core, mcubes.h) over the frame's bounds
+ * Marching cubes (the baseline of blobcast_render_mesh, mcubes.h) over each frame's bounds
  * at --mc-res cells along the longest axis, the field chosen by --field (or a node file's
- * header) and the frame's threshold; PLY or OBJ by the file's extension. Needs no GL: a
- * ring source waits for its first frame up to --timeout.
+ * header) and the frame's threshold; PLY or OBJ by the file's extension. The mesh is clipped
+ * to the frame's domain (a simulator's tank, the frame header's bounds): the support balls
+ * of particles at the floor and walls reach past them by up to R, and so did the surface;
+ * rc_mesh_clamp_box flattens that part onto the wall, which keeps the mesh closed.
+ *
+ * A name with a %d-style number (mesh_%05d.ply) gets one file per frame, numbered by the
+ * source's frame (a dump's index, a ring's sequence number, 0 for a node file), until the
+ * source ends, --frames N files are written, or SIGINT/SIGTERM; a plain name gets the first
+ * frame only. Needs no GL: a ring source waits up to --timeout for each frame.
  */
 #include "view.h"
 
 #include "mcubes.h"
+#include "nodefile.h"
 
 #include <string.h>
 
-int view_mesh_run(const view_config *cfg)
+/* One frame's mesh into path. 0 or -1 (printed). */
+static int mesh_frame(const view_config *cfg, const rc_scene *scene, const char *path)
 {
-    view_source *src = NULL;
-    if (view_source_open(&src, cfg))
-        return 1;
-    rc_scene *scene = rc_scene_create();
-    scene->field = cfg->field;
-    int status = 1, got = VIEW_NEXT_NONE;
-    double t0 = view_now();
-    while (!view_stop && got == VIEW_NEXT_NONE) {
-        got = view_source_next(src, scene, NULL, 50);
-        if (got == VIEW_NEXT_NONE && view_now() - t0 > cfg->timeout_s) {
-            fprintf(stderr, "blobcast-view: --mesh-out: timed out: no frame in %.1f s\n",
-                    cfg->timeout_s);
-            goto done;
-        }
-    }
-    if (got != VIEW_NEXT_FRAME) {
-        if (got == VIEW_NEXT_END)
-            fprintf(stderr, "blobcast-view: --mesh-out: the source has no frame\n");
-        goto done;
-    }
-    if (cfg->field_set || cfg->input != VIEW_IN_NODES)
-        scene->field = cfg->field;
     rc_mcubes_opts mo = rc_mcubes_opts_default();
     mo.n = cfg->mc_res;
     rc_mesh *m = rc_mesh_create();
@@ -45,24 +33,81 @@ int view_mesh_run(const view_config *cfg)
     if (rc) {
         fprintf(stderr, "blobcast-view: --mesh-out: marching cubes failed: %s\n", strerror(-rc));
         rc_mesh_destroy(m);
-        goto done;
+        return -1;
     }
-    size_t n = strlen(cfg->mesh_out);
-    rc = strcmp(cfg->mesh_out + n - 4, ".obj") == 0 ? rc_mcubes_write_obj(m, cfg->mesh_out)
-                                                    : rc_mcubes_write_ply(m, cfg->mesh_out);
+    uint32_t clipped = rc_mesh_clamp_box(m, scene->domain_min, scene->domain_max);
+    size_t n = strlen(path);
+    rc = n > 4 && strcmp(path + n - 4, ".obj") == 0 ? rc_mcubes_write_obj(m, path)
+                                                    : rc_mcubes_write_ply(m, path);
     if (rc) {
-        fprintf(stderr, "blobcast-view: cannot write %s: %s\n", cfg->mesh_out, strerror(-rc));
-    } else {
-        status = 0;
-        if (!cfg->quiet)
-            fprintf(stderr,
-                    "blobcast-view: %s: %u vertices, %u triangles (%u nodes, %s field, grid "
-                    "%dx%dx%d, %.1f ms)\n",
-                    cfg->mesh_out, m->nverts, m->ntris, scene->count,
-                    scene->field == RC_FIELD_CLASSIC ? "classic" : "bounded", ms.dims[0],
-                    ms.dims[1], ms.dims[2], 1e3 * (t2 - t1));
+        fprintf(stderr, "blobcast-view: cannot write %s: %s\n", path, strerror(-rc));
+    } else if (!cfg->quiet) {
+        fprintf(stderr,
+                "blobcast-view: %s: %u vertices (%u on the domain walls), %u triangles (%u "
+                "nodes, %s field, grid %dx%dx%d, %.1f ms)\n",
+                path, m->nverts, clipped, m->ntris, scene->count,
+                scene->field == RC_FIELD_CLASSIC ? "classic" : "bounded", ms.dims[0], ms.dims[1],
+                ms.dims[2], 1e3 * (t2 - t1));
     }
     rc_mesh_destroy(m);
+    return rc ? -1 : 0;
+}
+
+int view_mesh_run(const view_config *cfg)
+{
+    view_source *src = NULL;
+    if (view_source_open(&src, cfg))
+        return 1;
+    rc_scene *scene = rc_scene_create();
+    scene->field = cfg->field;
+    int many = nf_name_pattern(cfg->mesh_out) == 1;
+    long limit = many ? cfg->frames : 1; /* -1: until the source ends; 0: until interrupted */
+    if (limit < 0 && view_source_count(src) == 0 && !view_source_is_live(src))
+        limit = 0;
+    int status = 1;
+    long written = 0;
+    double t0 = view_now();
+    char path[4096];
+    while (!view_stop && (limit <= 0 || written < limit)) {
+        view_frame_info info;
+        memset(&info, 0, sizeof info);
+        int got = view_source_next(src, scene, &info, 50);
+        if (got < 0)
+            goto done;
+        if (got == VIEW_NEXT_END)
+            break;
+        if (got == VIEW_NEXT_NONE) {
+            if (view_now() - t0 > cfg->timeout_s) {
+                fprintf(stderr, "blobcast-view: --mesh-out: timed out: no frame in %.1f s\n",
+                        cfg->timeout_s);
+                goto done;
+            }
+            continue;
+        }
+        t0 = view_now();
+        if (cfg->field_set || cfg->input != VIEW_IN_NODES)
+            scene->field = cfg->field;
+        uint64_t num = cfg->input == VIEW_IN_REPLAY ? info.index
+                       : cfg->input == VIEW_IN_RING ? info.seq
+                                                    : 0;
+        if (!many)
+            snprintf(path, sizeof path, "%s", cfg->mesh_out);
+        else if (nf_name_expand(cfg->mesh_out, num, path, sizeof path) != 0) {
+            fprintf(stderr, "blobcast-view: --mesh-out: the name is too long\n");
+            goto done;
+        }
+        if (mesh_frame(cfg, scene, path) != 0)
+            goto done;
+        written++;
+    }
+    if (written == 0) {
+        fprintf(stderr, "blobcast-view: --mesh-out: the source has no frame\n");
+        goto done;
+    }
+    status = 0;
+    if (many && !cfg->quiet)
+        fprintf(stderr, "blobcast-view: --mesh-out: %ld mesh%s written%s\n", written,
+                written == 1 ? "" : "es", view_stop ? " (interrupted)" : "");
 done:
     rc_scene_destroy(scene);
     view_source_destroy(src);
