@@ -50,6 +50,7 @@ blobcast_test(test_core_cpuref SOURCES test_core_cpuref.c LIBS blobcast_render_c
 blobcast_test(test_core_image SOURCES test_core_image.c LIBS blobcast_render_core TIMEOUT 30)
 blobcast_test(test_core_scene SOURCES test_core_scene.c LIBS blobcast_render_core TIMEOUT 30)
 blobcast_test(test_core_mcubes SOURCES test_core_mcubes.c LIBS blobcast_render_mesh TIMEOUT 60)
+blobcast_test(test_core_limits SOURCES test_core_limits.c LIBS blobcast_render_mesh TIMEOUT 60)
 
 # The GL ray caster, headless EGL, and where the methods fail (hard cases rendered by every
 # solver against the CPU reference).
@@ -79,7 +80,7 @@ blobcast_test(test_view_window SOURCES test_view_window.c
 
 # libFuzzer targets (clang only), built when BLOBCAST_FUZZ=ON:
 #   CC=clang cmake -S . -B build-fuzz -DBLOBCAST_FUZZ=ON -DBLOBCAST_NATIVE=OFF
-#   cmake --build build-fuzz --target fuzz_dump fuzz_frame
+#   cmake --build build-fuzz --target fuzz_dump fuzz_frame fuzz_nodes
 #   mkdir -p /tmp/corpus && build-fuzz/bin/fuzz_dump -max_total_time=60 /tmp/corpus tests/fuzz_corpus/dump
 # (new inputs go into the first directory; the committed seeds come from fuzz_seed).
 # The code under test is compiled into each target (not linked from blobcast_common) so
@@ -109,6 +110,15 @@ if(BLOBCAST_FUZZ)
   target_compile_options(fuzz_dump_nocrc PRIVATE -fsanitize=fuzzer,address,undefined -g -O1)
   target_link_options(fuzz_dump_nocrc PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_libraries(fuzz_dump_nocrc PRIVATE ZLIB::ZLIB m)
+  # The node-file parsers; its seeds (tests/fuzz_corpus/nodes/) are small files of each
+  # format, committed as they are.
+  add_executable(fuzz_nodes ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_nodes.c ${fuzz_common}
+    ${CMAKE_SOURCE_DIR}/common/nodefile.c ${CMAKE_SOURCE_DIR}/common/nodefile_ply.c
+    ${CMAKE_SOURCE_DIR}/common/nodefile_vtk.c)
+  target_include_directories(fuzz_nodes PRIVATE ${CMAKE_SOURCE_DIR}/common)
+  target_compile_options(fuzz_nodes PRIVATE -fsanitize=fuzzer,address,undefined -g -O1)
+  target_link_options(fuzz_nodes PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(fuzz_nodes PRIVATE m)
   # Writes the seed corpus (tests/fuzz_corpus/{dump,frame}/); its output is committed.
   add_executable(fuzz_seed ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seed.c)
   target_link_libraries(fuzz_seed PRIVATE blobcast_common)
