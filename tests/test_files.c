@@ -515,6 +515,45 @@ static void test_view_video_mesh(const char *dump)
     nf_data_free(&d);
 }
 
+/* The exit statuses of cli.h in both programs: 2 for a bad command line, 1 at run time. */
+static void test_exit_codes(const char *dump)
+{
+    char missing[300], csv[300], out[300];
+    path_in(missing, sizeof missing, "missing.csv");
+    path_in(csv, sizeof csv, "all.csv");
+    path_in(out, sizeof out, "x.bcd");
+    struct {
+        char *argv[12];
+        int want;
+    } cases[] = {
+        {{view, "--bogus", NULL}, 2},
+        {{view, "--nodes", csv, "--fps", "10", NULL}, 2},
+        {{view, "--replay", (char *)dump, "--frame", "1", NULL}, 2},
+        {{view, "--nodes", csv, "--mesh-out", "m_%d_%d.ply", NULL}, 2},
+        {{view, "--nodes", csv, "--max-memory", "0", NULL}, 2},
+        {{view, "--nodes", missing, "--backend", "egl", NULL}, 1},
+        {{view, "--nodes", csv, "--frame", "9", "--backend", "egl", NULL}, 1},
+        {{view, "--nodes", missing, "--mesh-out", "m.ply", NULL}, 1},
+        {{ringtool, "export", (char *)dump, NULL}, 2},
+        {{ringtool, "export", (char *)dump, "--csv", "-o", "a_%d.csv", NULL}, 2},
+        {{ringtool, "export", (char *)dump, "--xyz", "--binary", "-o", out, NULL}, 2},
+        {{ringtool, "export", missing, "--csv", NULL}, 1},
+        {{ringtool, "export", (char *)dump, "--vtk", "--frame", "9", "-o", out, NULL}, 1},
+        {{ringtool, "import", csv, NULL}, 2},
+        {{ringtool, "import", csv, "-o", out, "--domain", "1,1,1,0,0,0", NULL}, 2},
+        {{ringtool, "import", missing, "-o", out, NULL}, 1},
+        {{ringtool, "import", csv, "-o", "/nonexistent/x.bcd", NULL}, 1},
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        char *log = NULL;
+        int st = run(cases[i].argv, &log);
+        CHECK(st == cases[i].want && vt_count_lines(log) >= 1,
+              "exit case %zu (%s %s): expected %d with a message, got %d:\n%s", i, cases[i].argv[1],
+              cases[i].argv[2] ? cases[i].argv[2] : "", cases[i].want, st, log);
+        free(log);
+    }
+}
+
 int main(void)
 {
     snprintf(tmpdir, sizeof tmpdir, "/tmp/test_files.%d", (int)getpid());
@@ -527,6 +566,7 @@ int main(void)
     test_round_trips(dump);
     test_vtk_reader();
     test_damaged_export(dump);
+    test_exit_codes(dump);
 
     glctx *c = NULL;
     char err[256];

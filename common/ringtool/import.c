@@ -284,7 +284,11 @@ int tool_import(int argc, char **argv)
             files[nfiles++] = xstrdup(name);
         }
         if (!nfiles) {
+            char zero[4096];
             nf_name_expand(pat, k, name, sizeof name);
+            nf_name_expand(pat, 0, zero, sizeof zero);
+            if (!first_set && k == 1)
+                return tool_fail("import", "no file %s (nor %s)", zero, name);
             return tool_fail("import", "no file %s", name);
         }
     } else if (globbed) {

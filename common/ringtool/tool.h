@@ -4,15 +4,18 @@
 #ifndef BLOBCAST_RINGTOOL_TOOL_H
 #define BLOBCAST_RINGTOOL_TOOL_H
 
+#include "cli.h"
+
 #include <getopt.h>
 #include <signal.h>
 #include <stddef.h>
 #include <stdint.h>
 
+/* The exit statuses of cli.h, under the names the subcommands use. */
 enum {
-    TOOL_EXIT_OK = 0,
-    TOOL_EXIT_FAIL = 1,  /* the work failed (bad input file, ring error, I/O) */
-    TOOL_EXIT_USAGE = 2, /* bad arguments */
+    TOOL_EXIT_OK = CLI_EXIT_OK,
+    TOOL_EXIT_FAIL = CLI_EXIT_RUNTIME, /* the work failed (bad input file, ring error, I/O) */
+    TOOL_EXIT_USAGE = CLI_EXIT_USAGE,  /* bad arguments */
 };
 
 /* argv[0] is the subcommand's name; returns the exit status. */

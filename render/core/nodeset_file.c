@@ -71,8 +71,9 @@ int rc_scene_from_nodefile(rc_scene *s, const nf_data *d, const char *name, cons
         float st = d->s[i] > 0.0f ? d->s[i] : (float)S;
         if (rc_scene_add(s, p[0], p[1], p[2], r, st, d->attr[i]) != 0) {
             rc_scene_clear(s);
-            snprintf(err, errlen, "%s: node %u: radius %g or strength %g out of range", name, i,
-                     (double)r, (double)st);
+            snprintf(err, errlen,
+                     "%s: node %u (%g, %g, %g, radius %g, strength %g) is out of range", name, i,
+                     (double)p[0], (double)p[1], (double)p[2], (double)r, (double)st);
             return -EINVAL;
         }
     }

@@ -3,6 +3,8 @@
  * executable beside this one, and runs the viewer. See view.h for the pieces. */
 #include "view.h"
 
+#include "cli.h"
+
 #include <errno.h>
 #include <limits.h>
 #include <stdlib.h>
@@ -29,7 +31,7 @@ static int exec_osmesa(char **argv)
     ssize_t n = readlink("/proc/self/exe", self, sizeof self - 32);
     if (n <= 0) {
         fprintf(stderr, "blobcast-view: cannot find my own executable: %s\n", strerror(errno));
-        return 1;
+        return CLI_EXIT_RUNTIME;
     }
     self[n] = '\0';
     char *slash = strrchr(self, '/');
@@ -37,12 +39,12 @@ static int exec_osmesa(char **argv)
     if (access(self, X_OK) != 0) {
         fprintf(stderr, "blobcast-view: --backend osmesa: %s is not built (needs libOSMesa)\n",
                 self);
-        return 1;
+        return CLI_EXIT_RUNTIME;
     }
     argv[0] = self;
     execv(self, argv);
     fprintf(stderr, "blobcast-view: cannot run %s: %s\n", self, strerror(errno));
-    return 1;
+    return CLI_EXIT_RUNTIME;
 }
 #endif
 
@@ -51,15 +53,15 @@ int main(int argc, char **argv)
     view_config cfg;
     int rc = view_args_parse(&cfg, argc, argv);
     if (rc > 0)
-        return 0;
+        return CLI_EXIT_OK;
     if (rc < 0)
-        return 2;
+        return CLI_EXIT_USAGE;
 #ifndef BLOBCAST_GL_OSMESA
     if (cfg.backend == GLCTX_OSMESA)
         return exec_osmesa(argv);
 #endif
     view_install_signals();
-    if (cfg.mesh_out)
-        return view_mesh_run(&cfg);
-    return view_run(&cfg);
+    /* Every failure past the command line is a run-time error: 1, whatever the piece said. */
+    int st = cfg.mesh_out ? view_mesh_run(&cfg) : view_run(&cfg);
+    return st == 0 ? CLI_EXIT_OK : CLI_EXIT_RUNTIME;
 }
