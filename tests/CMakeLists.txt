@@ -19,6 +19,7 @@ endfunction()
 # Frames, dumps and the blobcast-ring tool.
 blobcast_test(test_frame SOURCES test_frame.c LIBS blobcast_common TIMEOUT 60)
 blobcast_test(test_dump SOURCES test_dump.c LIBS blobcast_common TIMEOUT 120)
+blobcast_test(test_nodefile SOURCES test_nodefile.c LIBS blobcast_common TIMEOUT 60)
 blobcast_test(test_ringtool SOURCES test_ringtool.c LIBS blobcast_common TIMEOUT 120)
 add_dependencies(test_ringtool blobcast-ring)
 
@@ -56,6 +57,7 @@ blobcast_test(test_core_cpuref SOURCES test_core_cpuref.c LIBS blobcast_render_c
 blobcast_test(test_core_image SOURCES test_core_image.c LIBS blobcast_render_core TIMEOUT 30)
 blobcast_test(test_core_scene SOURCES test_core_scene.c LIBS blobcast_render_core TIMEOUT 30)
 blobcast_test(test_core_mcubes SOURCES test_core_mcubes.c LIBS blobcast_render_mesh TIMEOUT 60)
+blobcast_test(test_core_limits SOURCES test_core_limits.c LIBS blobcast_render_mesh TIMEOUT 60)
 
 # The GL ray caster, headless EGL, and where the methods fail (hard cases rendered by every
 # solver against the CPU reference).
@@ -73,13 +75,20 @@ blobcast_test(test_view_ring SOURCES test_view_ring.c LIBS blobcast_gl blobcast_
   TIMEOUT 120)
 add_dependencies(test_view_cli blobcast-view)
 add_dependencies(test_view_ring blobcast-view)
+# Files of other programs through blobcast-ring export/import and blobcast-view; VTK files
+# are also opened by VTK's own reader, through Debian's python3 (python3-vtk9).
+blobcast_test(test_files SOURCES test_files.c
+  LIBS blobcast_gl blobcast_render_core blobcast_common TIMEOUT 180)
+add_dependencies(test_files blobcast-view blobcast-ring)
+find_program(BC_DEBIAN_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
+set_property(TEST test_files APPEND PROPERTY ENVIRONMENT "BLOBCAST_VTK_PYTHON=${BC_DEBIAN_PYTHON}")
 find_program(BC_XVFB_RUN xvfb-run REQUIRED)
 blobcast_test(test_view_window SOURCES test_view_window.c
   LIBS blobcast_raycast blobcast_gl blobcast_render_core TIMEOUT 90)
 
 # libFuzzer targets (clang only), built when BLOBCAST_FUZZ=ON:
 #   CC=clang cmake -S . -B build-fuzz -DBLOBCAST_FUZZ=ON -DBLOBCAST_NATIVE=OFF
-#   cmake --build build-fuzz --target fuzz_dump fuzz_frame
+#   cmake --build build-fuzz --target fuzz_dump fuzz_frame fuzz_nodes
 #   mkdir -p /tmp/corpus && build-fuzz/bin/fuzz_dump -max_total_time=60 /tmp/corpus tests/fuzz_corpus/dump
 # (new inputs go into the first directory; the committed seeds come from fuzz_seed).
 # The code under test is compiled into each target (not linked from blobcast_common) so
@@ -109,6 +118,15 @@ if(BLOBCAST_FUZZ)
   target_compile_options(fuzz_dump_nocrc PRIVATE -fsanitize=fuzzer,address,undefined -g -O1)
   target_link_options(fuzz_dump_nocrc PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_libraries(fuzz_dump_nocrc PRIVATE ZLIB::ZLIB m)
+  # The node-file parsers; its seeds (tests/fuzz_corpus/nodes/) are small files of each
+  # format, committed as they are.
+  add_executable(fuzz_nodes ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_nodes.c ${fuzz_common}
+    ${CMAKE_SOURCE_DIR}/common/nodefile.c ${CMAKE_SOURCE_DIR}/common/nodefile_ply.c
+    ${CMAKE_SOURCE_DIR}/common/nodefile_vtk.c)
+  target_include_directories(fuzz_nodes PRIVATE ${CMAKE_SOURCE_DIR}/common)
+  target_compile_options(fuzz_nodes PRIVATE -fsanitize=fuzzer,address,undefined -g -O1)
+  target_link_options(fuzz_nodes PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(fuzz_nodes PRIVATE m)
   # Writes the seed corpus (tests/fuzz_corpus/{dump,frame}/); its output is committed.
   add_executable(fuzz_seed ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seed.c)
   target_link_libraries(fuzz_seed PRIVATE blobcast_common)

@@ -61,7 +61,7 @@ int main(int argc, char **argv)
         return exec_osmesa(argv);
 #endif
     view_install_signals();
-    if (cfg.mesh_out)
-        return view_mesh_run(&cfg);
-    return view_run(&cfg);
+    /* Every failure past the command line is a run-time error: 1, whatever the piece said. */
+    int st = cfg.mesh_out ? view_mesh_run(&cfg) : view_run(&cfg);
+    return st == 0 ? CLI_EXIT_OK : CLI_EXIT_RUNTIME;
 }
