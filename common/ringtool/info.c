@@ -81,8 +81,8 @@ int tool_info(int argc, char **argv)
     printf("name       %s\n", name);
     int stalled = inf.state == RING_LIVE && inf.heartbeat_age_ns > RING_STALL_NS;
     if (stalled)
-        printf("state      %s, stalled %.0f s\n", tool_state_name(inf.state),
-               (double)inf.heartbeat_age_ns * 1e-9);
+        printf("state      %s, stalled %llu s\n", tool_state_name(inf.state),
+               (unsigned long long)(inf.heartbeat_age_ns / 1000000000u));
     else
         printf("state      %s\n", tool_state_name(inf.state));
     printf("producer   %s, pid %" PRId32 ", started %s\n",

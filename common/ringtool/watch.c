@@ -52,8 +52,8 @@ const char *tool_watch_update(tool_watch *w, struct ring_reader *r, char *buf, s
     uint64_t age = state == RING_LIVE ? ring_reader_heartbeat_age(r) : 0;
     if (!msg && state == RING_LIVE && age > RING_STALL_NS && !w->stalled) {
         snprintf(buf, cap,
-                 "producer stalled %.0f s (no heartbeat; pid %" PRId32 " stopped or hung?)",
-                 (double)age * 1e-9, ring_reader_producer_pid(r));
+                 "producer stalled %llu s (no heartbeat; pid %" PRId32 " stopped or hung?)",
+                 (unsigned long long)(age / 1000000000u), ring_reader_producer_pid(r));
         msg = buf;
         w->stalled = 1;
     } else if (!msg && w->stalled && (state != RING_LIVE || age <= RING_STALL_NS)) {

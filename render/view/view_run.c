@@ -130,7 +130,18 @@ static int setup_camera(view_state *s, int width, int height)
     double d[3] = {c.at[0] - c.eye[0], c.at[1] - c.eye[1], c.at[2] - c.eye[2]};
     double dl = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
     if (!(dl > 0)) {
-        fprintf(stderr, "blobcast-view: --eye and --at are the same point\n");
+        /* Name what made them meet: the options, or a scene the default framing cannot
+         * place (tiny next to its distance from the origin, in double precision). */
+        if (cfg->eye_set && cfg->at_set)
+            fprintf(stderr, "blobcast-view: --eye and --at are the same point\n");
+        else if (cfg->eye_set)
+            fprintf(stderr, "blobcast-view: --eye is the point the camera looks at (the centre "
+                            "of the scene's bounds); give --at as well\n");
+        else
+            fprintf(stderr,
+                    "blobcast-view: cannot frame the scene: its bounds (centre %g,%g,%g) are too "
+                    "small for their distance from the origin; give --eye and --at\n",
+                    c.at[0], c.at[1], c.at[2]);
         return -1;
     }
     double cr[3] = {d[1] * c.up[2] - d[2] * c.up[1], d[2] * c.up[0] - d[0] * c.up[2],

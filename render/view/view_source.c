@@ -198,8 +198,8 @@ static void ring_stall_note(view_source *s)
 {
     uint64_t age = ring_reader_state(s->rr) == RING_LIVE ? ring_reader_heartbeat_age(s->rr) : 0;
     if (age > RING_STALL_NS && !s->stalled) {
-        fprintf(stderr, "blobcast-view: ring %s: producer stalled %.0f s (no heartbeat)\n",
-                s->cfg->ring, (double)age * 1e-9);
+        fprintf(stderr, "blobcast-view: ring %s: producer stalled %llu s (no heartbeat)\n",
+                s->cfg->ring, (unsigned long long)(age / 1000000000u));
         s->stalled = 1;
     } else if (age <= RING_STALL_NS && s->stalled) {
         if (ring_reader_state(s->rr) == RING_LIVE)
