@@ -28,6 +28,7 @@
  */
 #include "dump.h"
 
+#include "bc_assert.h"
 #include "xalloc.h"
 
 #include <errno.h>
@@ -690,6 +691,8 @@ int dump_reader_frame_raw(dump_reader *r, uint64_t k, const void **wire, size_t 
                                       : frame_strerror(rc));
         return rc == DUMP_E_CORRUPT ? rc : DUMP_E_FRAME;
     }
+    /* dump_wire_check passed: the record is exactly one frame of the counts it declares */
+    BC_ASSERT(n == frame_wire_size(h.node_count, (h.flags & FRAME_FLAG_ATTR) != 0));
     *wire = p;
     *len = (size_t)n;
     r->err[0] = 0;

@@ -259,6 +259,7 @@ int ring_writer_commit(ring_writer *w, size_t len, uint64_t *seq)
         return -EINVAL;
     if (len > w->max_payload)
         return -EMSGSIZE;
+    BC_ASSERT(sizeof(struct ring_shm_slot) + len <= w->stride); /* the frame fits its slot */
     uint64_t k = w->next;
     struct ring_shm_slot *s = writer_slot(w, k);
     /* ordered before the even seq by the release store below; read relaxed after it */
@@ -458,8 +459,11 @@ static int reader_copy(ring_reader *r, void *buf, size_t cap, size_t *len, uint6
                 rc = -EPROTO;
             else if (n > cap)
                 rc = -ENOBUFS;
-            else if (n)
+            else if (n) {
+                /* both bounds were just checked: a frame never overruns its slot or buf */
+                BC_ASSERT(n <= cap && r->seg.g.slot_header_size + n <= r->seg.g.stride);
                 memcpy(buf, (const uint8_t *)s + r->seg.g.slot_header_size, (size_t)n);
+            }
             /* pairs with the producer's release fence after its odd store in begin */
             ring_fence_acquire();
             /* the recheck: ordered after the copy by the fence above */

@@ -17,6 +17,7 @@
 #ifndef BLOBCAST_RING_LAYOUT_H
 #define BLOBCAST_RING_LAYOUT_H
 
+#include "bc_assert.h"
 #include "ring.h"
 #include "ring_atomic.h"
 
@@ -157,6 +158,8 @@ static inline const struct ring_shm_header *ring_seg_header(const ring_segment *
 
 static inline const struct ring_shm_slot *ring_seg_slot(const ring_segment *s, uint64_t seq)
 {
+    /* the validated geometry keeps every slot inside the mapping */
+    BC_ASSERT(RING_SLOTS_OFFSET + ((seq & s->g.mask) + 1) * s->g.stride <= s->map_size);
     return (const struct ring_shm_slot *)(s->base + RING_SLOTS_OFFSET +
                                           (size_t)(seq & s->g.mask) * s->g.stride);
 }

@@ -82,10 +82,12 @@ static int wait_for(pid_t pid, double secs, struct rusage *ru)
     return -1;
 }
 
+/* 1 while pid runs; does not reap it, so that its status can still be read. */
 static int alive(pid_t pid)
 {
-    int st;
-    return waitpid(pid, &st, WNOHANG) == 0;
+    siginfo_t si;
+    memset(&si, 0, sizeof si);
+    return waitid(P_PID, (id_t)pid, &si, WEXITED | WNOHANG | WNOWAIT) == 0 && si.si_pid == 0;
 }
 
 /* Ends a child with SIGTERM; returns its wait status (-1 if it had to be killed). */
