@@ -70,7 +70,7 @@ add_executable(test_ring_hostile test_ring_hostile.c)
 target_link_libraries(test_ring_hostile PRIVATE blobcast_common)
 target_include_directories(test_ring_hostile PRIVATE ${CMAKE_SOURCE_DIR}/tests)
 add_dependencies(test_ring_hostile blobcast-ring blobcast-view)
-foreach(part shrink owner denied corrupt stall dump eye)
+foreach(part shrink api owner denied corrupt stall dump eye)
   add_test(NAME test_ring_hostile_${part} COMMAND test_ring_hostile
     $<TARGET_FILE:blobcast-ring> $<TARGET_FILE:blobcast-view> ${part})
   set_tests_properties(test_ring_hostile_${part} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)

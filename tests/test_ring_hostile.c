@@ -3,6 +3,8 @@
  *
  *   shrink   a live segment ftruncate'd to 0 and to 8192 under synth, cat, record and a
  *            headless viewer: nobody dies by a signal, cat gets frames again afterwards
+ *   api      the same in this process: a reader gets RING_E_SHRUNK, a zero-copy frame is
+ *            dropped (RING_E_FRAME_LOST), publish rewrites it; new epoch, reader reattaches
  *   owner    a ring created by another uid (nobody) is refused by cat, info and the viewer,
  *            naming the uid; --allow-owner reads it; a world-writable ring is refused
  *   denied   a 0600 ring of another user: cat, record and the viewer say "Permission
@@ -228,6 +230,63 @@ static void test_shrink(void)
     CHECK(exited(st_c, 0), "cat ends normally with 0 on SIGTERM");
     CHECK(exited(st_r, 0), "record ends normally with 0 on SIGTERM");
     CHECK(exited(st_v, 0), "viewer ends normally with 0 on SIGTERM (stderr: %s)", slurp(verr));
+}
+
+/* The same through the library, in this process: the zero-copy producer, publish, and a
+ * reader that meets the shrunk segment first. */
+static void test_api(void)
+{
+    char name[64];
+    ring_name(name, sizeof name, "api");
+    ring_writer *w = NULL;
+    ring_writer_opts o = {4, 3 * 4096, 0};
+    CHECK(ring_writer_create(&w, name, &o) == 0, "create");
+    static unsigned char data[3 * 4096];
+    memset(data, 7, sizeof data);
+    CHECK(ring_writer_publish(w, data, sizeof data, NULL) == 0, "publish");
+    ring_reader *r = NULL;
+    CHECK(ring_reader_open(&r, name) == 0, "reader");
+    static unsigned char buf[3 * 4096];
+    size_t len = 0;
+    CHECK(ring_reader_next(r, buf, sizeof buf, &len, NULL, NULL, 1000) == 0, "first frame");
+    uint64_t e0 = ring_writer_epoch(w);
+
+    /* The reader meets it while waiting: RING_E_SHRUNK, not SIGBUS. */
+    CHECK(shrink(name, 0) == 0, "shrink to 0");
+    int rc = ring_reader_next(r, buf, sizeof buf, &len, NULL, NULL, 300);
+    CHECK(rc == RING_E_SHRUNK, "reader on a shrunk segment: expected RING_E_SHRUNK, got %d (%s)",
+          rc, ring_strerror(rc));
+
+    /* The zero-copy producer, shrunk in the middle of a frame: the frame is dropped and a new
+     * segment made. */
+    void *p = NULL;
+    size_t cap = 0;
+    CHECK(ring_writer_begin(w, &p, &cap) == 0 && cap >= sizeof data, "begin");
+    CHECK(ring_writer_recoveries(w) == 1, "begin replaced the shrunk segment: %llu",
+          (unsigned long long)ring_writer_recoveries(w));
+    CHECK(shrink(name, 8192) == 0, "shrink to 8192");
+    memcpy(p, data, sizeof data); /* faults on the lost pages: the guard answers */
+    rc = ring_writer_commit(w, sizeof data, NULL);
+    CHECK(rc == RING_E_FRAME_LOST,
+          "commit into a shrunk segment: expected RING_E_FRAME_LOST, got %d", rc);
+    CHECK(ring_writer_recoveries(w) == 2 && ring_writer_epoch(w) != e0,
+          "a new segment with a new epoch: %llu recoveries",
+          (unsigned long long)ring_writer_recoveries(w));
+
+    /* publish writes again into the new segment: nothing lost, the reader reattaches. */
+    CHECK(shrink(name, 4096) == 0, "shrink to 4096");
+    memset(data, 9, sizeof data);
+    CHECK(ring_writer_publish(w, data, sizeof data, NULL) == 0, "publish after the shrink");
+    CHECK(ring_writer_recoveries(w) == 3, "publish replaced it: %llu",
+          (unsigned long long)ring_writer_recoveries(w));
+    rc = ring_reader_next(r, buf, sizeof buf, &len, NULL, NULL, 2000);
+    CHECK(rc == 0 && len == sizeof data && buf[0] == 9 && buf[sizeof buf - 1] == 9,
+          "the reader reattached and reads the new frame intact: rc %d len %zu", rc, len);
+    ring_info in;
+    CHECK(ring_info_get(name, &in) == 0 && in.epoch == ring_writer_epoch(w),
+          "info sees the new one");
+    ring_reader_destroy(r);
+    ring_writer_destroy(w);
 }
 
 /* ------------------------------------------------------------------ owner */
@@ -505,7 +564,7 @@ int main(int argc, char **argv)
 {
     if (argc != 4) {
         fprintf(stderr, "usage: test_ring_hostile BLOBCAST-RING BLOBCAST-VIEW "
-                        "shrink|owner|denied|corrupt|stall|dump|eye\n");
+                        "shrink|api|owner|denied|corrupt|stall|dump|eye\n");
         return 2;
     }
     tool = argv[1];
@@ -524,6 +583,8 @@ int main(int argc, char **argv)
         chmod(tmpdir, 0777);
     if (!strcmp(part, "shrink"))
         test_shrink();
+    else if (!strcmp(part, "api"))
+        test_api();
     else if (!strcmp(part, "owner"))
         test_owner();
     else if (!strcmp(part, "denied"))
