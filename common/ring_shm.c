@@ -230,15 +230,22 @@ int ring_shm_lost(const ring_segment *s)
     return ring_guard_lost(s->guard) || ring_guard_lost(s->guard_rw);
 }
 
-int ring_name_owner(const char *name, uid_t *uid, mode_t *mode)
+/* lstat of the file under the name (the name itself, not what a link would point to). */
+static int name_stat(const char *name, struct stat *st)
 {
     char path[sizeof RING_SHM_DIR + sizeof RING_SHM_PREFIX + RING_NAME_MAX + 2];
     int rc = ring_shm_path(path, sizeof path, name);
     if (rc)
         return rc;
+    return lstat(path, st) < 0 ? -errno : 0;
+}
+
+int ring_name_owner(const char *name, uid_t *uid, mode_t *mode)
+{
     struct stat st;
-    if (lstat(path, &st) < 0)
-        return -errno;
+    int rc = name_stat(name, &st);
+    if (rc)
+        return rc;
     if (uid)
         *uid = st.st_uid;
     if (mode)
@@ -262,13 +269,10 @@ int ring_shm_lock_held(int fd)
 
 int ring_shm_same_file(const char *name, dev_t dev, ino_t ino)
 {
-    char path[sizeof RING_SHM_DIR + sizeof RING_SHM_PREFIX + RING_NAME_MAX + 2];
-    int rc = ring_shm_path(path, sizeof path, name);
+    struct stat st;
+    int rc = name_stat(name, &st);
     if (rc)
         return rc;
-    struct stat st;
-    if (lstat(path, &st) < 0)
-        return -errno;
     return st.st_dev == dev && st.st_ino == ino;
 }
 

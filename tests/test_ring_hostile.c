@@ -147,6 +147,16 @@ static int shrink(const char *name, off_t size)
     return rc;
 }
 
+/* A valid frame of one node at the origin (radius 1). */
+static frame *one_node_frame(void)
+{
+    frame *f = frame_create(4);
+    f->hdr.node_count = 1;
+    f->nodes[0] = (frame_node){0, 0, 0, 1};
+    frame_compute_bounds(f);
+    return f;
+}
+
 static void ring_name(char *buf, size_t cap, const char *what)
 {
     snprintf(buf, cap, "hostile-%s-%ld", what, (long)getpid());
@@ -430,10 +440,7 @@ static void test_corrupt(void)
     ring_writer *w = NULL;
     ring_writer_opts o = {4, 4096, 0};
     CHECK(ring_writer_create(&w, name, &o) == 0, "create ring %s", name);
-    frame *f = frame_create(4);
-    f->hdr.node_count = 1;
-    f->nodes[0] = (frame_node){0, 0, 0, 1};
-    frame_compute_bounds(f);
+    frame *f = one_node_frame();
     unsigned char buf[4096];
     long len = frame_encode(f, buf, sizeof buf);
     CHECK(len > 0 && ring_writer_publish(w, buf, (size_t)len, NULL) == 0, "publish");
@@ -514,9 +521,7 @@ static void test_dump(void)
     meta.frame_version = FRAME_VERSION;
     dump_writer *w = NULL;
     CHECK(dump_writer_open(&w, d1, &meta) == 0, "open dump");
-    frame *f = frame_create(4);
-    f->hdr.node_count = 1;
-    f->nodes[0] = (frame_node){0, 0, 0, 1};
+    frame *f = one_node_frame();
     for (int k = 0; k < 3; k++) {
         f->hdr.seq = (uint64_t)k;
         frame_compute_bounds(f);
