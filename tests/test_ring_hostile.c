@@ -553,7 +553,7 @@ static void test_eye(void)
     path_in(vout, sizeof vout, "eye-view");
     FILE *f = fopen(csv, "w");
     CHECK(f != NULL, "write %s", csv);
-    fputs("1e30,1e30,1e30,1\n", f); /* too small for its distance: eye and at coincide */
+    fputs("1e17,1e17,1e17,1\n", f); /* too small for its distance: eye and at coincide */
     fclose(f);
     char *view[] = {(char *)viewer, "--nodes", csv,     "--backend", "egl", "--frames", "1",
                     "--size",       "64x48",   "--out", vout,        NULL};
