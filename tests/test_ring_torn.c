@@ -17,6 +17,7 @@
 
 #define READERS 4
 #define FRAMES 50000
+#define MAX_ROUNDS 4
 #define MAX_PAYLOAD (96u << 10)
 
 struct reader_result {
@@ -25,6 +26,7 @@ struct reader_result {
     int saw_closed;
     int last_rc;
     uint64_t got, bad, nonmono, badskip, skipped, retries, first, last, first_skipped;
+    atomic_ullong live_retries; /* ring_reader_retries so far, for the producer to watch */
     char why[96];
 };
 
@@ -67,6 +69,7 @@ static void reader_main(const char *name, struct reader_result *res)
                 res->skipped += skipped;
             }
             res->got++;
+            atomic_store(&res->live_retries, ring_reader_retries(r));
             prev = seq;
             res->last = seq;
             continue;
@@ -125,7 +128,17 @@ int main(int argc, char **argv)
     CHECK(rc == 0, "create: got %d (%s)", rc, ring_strerror(rc));
     uint64_t published = 0, salt = tp_mix((uint64_t)getpid()), x = salt;
     uint64_t t0 = tp_now_ns();
-    for (uint64_t k = 0; w && k < FRAMES; k++) {
+    /* FRAMES at least; then on, up to MAX_ROUNDS times as many, until some reader has caught
+     * a torn copy (on a loaded machine a run of FRAMES sometimes has none) */
+    uint64_t target = FRAMES;
+    for (uint64_t k = 0; w && k < target; k++) {
+        if (k + 1 == target && target < (uint64_t)MAX_ROUNDS * FRAMES) {
+            uint64_t seen = 0;
+            for (int i = 0; i < READERS; i++)
+                seen += atomic_load(&sh->r[i].live_retries);
+            if (seen == 0)
+                target += FRAMES;
+        }
         x = tp_mix(x + k);
         /* Mostly large frames (long copies, many laps), some tiny, every size class. */
         size_t len = TP_MIN + (size_t)(x % 8 == 0 ? x % 64 : x % (MAX_PAYLOAD - TP_MIN + 1));
@@ -146,7 +159,8 @@ int main(int argc, char **argv)
         waitpid(kids[i], &status, 0);
         CHECK(WIFEXITED(status) && WEXITSTATUS(status) == 0, "reader %d exit status %d", i, status);
     }
-    CHECK(published == FRAMES, "published %llu of %d", (unsigned long long)published, FRAMES);
+    CHECK(published == target, "published %llu of %llu", (unsigned long long)published,
+          (unsigned long long)target);
     printf("published %llu frames in %.2f s\n", (unsigned long long)published, secs);
     uint64_t total = 0, retries = 0;
     for (int i = 0; i < READERS; i++) {
@@ -163,8 +177,9 @@ int main(int argc, char **argv)
               (unsigned long long)r->badskip);
         CHECK(r->got >= 200, "reader %d: expected >= 200 frames, got %llu", i,
               (unsigned long long)r->got);
-        CHECK(r->last == FRAMES - 1, "reader %d: expected to end on the newest frame %d, got %llu",
-              i, FRAMES - 1, (unsigned long long)r->last);
+        CHECK(r->last == target - 1,
+              "reader %d: expected to end on the newest frame %llu, got %llu", i,
+              (unsigned long long)(target - 1), (unsigned long long)r->last);
         /* Frames already there when the reader attached are not "skipped"; every later one
          * is either returned or counted. */
         CHECK(r->first_skipped <= r->first, "reader %d: first frame %llu skipped %llu", i,
@@ -180,8 +195,9 @@ int main(int argc, char **argv)
     printf("readers accepted %llu frames in total, 0 torn allowed; %llu torn copies caught\n",
            (unsigned long long)total, (unsigned long long)retries);
     /* The test is only worth something if the producer did lap readers mid-copy: the readers
-     * must have thrown torn copies away (46..91 in all over 4 readers on a loaded 2-core
-     * machine; none would mean the torn path was never reached). */
+     * must have thrown torn copies away (1..91 in all over 4 readers per 50000 frames on a
+     * loaded 2-core machine; the producer goes on for up to 4 x 50000 frames until one is
+     * seen; none would mean the torn path was never reached). */
     CHECK(retries > 0,
           "expected the readers to catch and retry torn copies (the producer lapping them "
           "mid-copy), got 0 retries over %d readers",
