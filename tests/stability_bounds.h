@@ -4,6 +4,7 @@
  * 1.2x + 2, 0 for safe and brute; depth RMS and mean normal error 1.5x, floors
  * 2e-06 R and 0.001 deg); reviewed, then committed. Fields: case, method, unambiguous
  * mismatched pixels, depth RMS (units of R_min), mean normal error (deg). */
+/* clang-format off */
 {"grazing silhouette", "newton4", 28, 0.00023, 0.0018},
 {"grazing silhouette", "newton8", 26, 2e-06, 0.001},
 {"grazing silhouette", "newton16", 28, 2e-06, 0.001},

@@ -516,7 +516,8 @@ static void write_outputs(const char *dir, const st_case *cs, const st_row *rows
             " * from the errors it measured, with test_stability.c's margins applied (pixels\n"
             " * %.1fx + %d, 0 for safe and brute; depth RMS and mean normal error %.1fx, floors\n"
             " * %g R and %g deg); reviewed, then committed. Fields: case, method, unambiguous\n"
-            " * mismatched pixels, depth RMS (units of R_min), mean normal error (deg). */\n",
+            " * mismatched pixels, depth RMS (units of R_min), mean normal error (deg). */\n"
+            "/* clang-format off */\n",
             MARGIN_PX_MUL, MARGIN_PX_ADD, MARGIN_ERR_MUL, FLOOR_DEPTH, FLOOR_NORMAL);
     for (int i = 0; i < n; i++)
         for (int v = 0; v < NSOLVER; v++) {
