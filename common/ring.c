@@ -109,10 +109,14 @@ struct ring_writer {
     uint8_t *slots;
     uint32_t mask;
     uint64_t stride, max_payload;
-    uint64_t next;       /* sequence number of the next frame */
-    int open;            /* ring_writer_begin called, commit pending */
-    uint64_t recoveries; /* segments found truncated and replaced */
+    uint64_t next;        /* sequence number of the next frame */
+    int open;             /* ring_writer_begin called, commit pending */
+    uint64_t recoveries;  /* segments found truncated and replaced */
+    unsigned char *scene; /* ring_writer_set_scene's bytes, written again into a new segment */
+    size_t scene_len;
 };
+
+static void writer_put_scene(ring_writer *w);
 
 /* Makes a fresh segment (new epoch, sequence numbers from 0) and puts it under the name. */
 static int writer_make_segment(ring_writer *w)
@@ -135,6 +139,7 @@ static int writer_make_segment(ring_writer *w)
     w->slots = w->seg.base + RING_SLOTS_OFFSET;
     w->next = 0;
     w->open = 0;
+    writer_put_scene(w);
     return 0;
 }
 
@@ -344,6 +349,7 @@ void ring_writer_destroy(ring_writer *w)
         futex_call(&w->readers->sh_futex, FUTEX_WAKE, INT_MAX, NULL);
     }
     writer_drop_segment(w);
+    free(w->scene);
     free(w);
 }
 
@@ -490,8 +496,11 @@ static int reader_copy(ring_reader *r, void *buf, size_t cap, size_t *len, uint6
     }
     /* The slot of head is never the one being written (n >= 2), so a head that stays put
      * while its slot holds another frame is not a race: the counter is corrupt. */
-    if (disagree == RING_COPY_TRIES)
+    if (disagree == RING_COPY_TRIES) { /* the segment is not to be trusted: let go of it */
+        ring_shm_detach(&r->seg);
+        r->state = RING_ABSENT;
         return -EPROTO;
+    }
     return -EAGAIN; /* lapped again and again (or a producer gone mad): wait for the next */
 }
 
@@ -556,7 +565,8 @@ static int reader_loop(ring_reader *r, int peek, void *buf, size_t cap, size_t *
             else if (rc != -EAGAIN)
                 return rc;
             /* pairs with the release store of sh_state in ring_writer_destroy */
-            if (ring_load_acquire32(&ring_seg_header(&r->seg)->sh_state) == RING_SHM_CLOSED)
+            if (reader_attached(r) &&
+                ring_load_acquire32(&ring_seg_header(&r->seg)->sh_state) == RING_SHM_CLOSED)
                 r->state = RING_CLOSED;
         }
         uint64_t now = ring_now_mono_ns();
@@ -689,4 +699,60 @@ void ring_reader_destroy(ring_reader *r)
         return;
     ring_shm_detach(&r->seg);
     free(r);
+}
+
+/* The scene record: written once per run into the header page's free half. The bytes go
+ * first, then the length with a release store; a reader that acquires a non-zero length
+ * sees complete bytes, and they never change afterwards (a new run is a new segment). */
+_Static_assert(RING_SCENE_BYTES == RING_SCENE_MAX, "ring.h and ring_layout.h agree");
+
+/* Writes the kept scene record into the current segment (a new one after a shrink). */
+static void writer_put_scene(ring_writer *w)
+{
+    if (!w->scene || !w->seg.base)
+        return;
+    ring_au32 *slen = (ring_au32 *)((uint8_t *)w->hdr + RING_SCENE_OFFSET);
+    memcpy((uint8_t *)w->hdr + RING_SCENE_DATA_OFFSET, w->scene, w->scene_len);
+    /* pairs with the acquire load in ring_reader_scene: bytes complete before the length */
+    ring_store_release32(slen, (uint32_t)w->scene_len);
+}
+
+int ring_writer_set_scene(ring_writer *w, const void *data, size_t len)
+{
+    if (!w || (!data && len) || len == 0)
+        return -EINVAL;
+    if (len > RING_SCENE_MAX)
+        return -EMSGSIZE;
+    if (w->scene)
+        return -EBUSY;
+    w->scene = xmalloc(len);
+    memcpy(w->scene, data, len);
+    w->scene_len = len;
+    writer_put_scene(w); /* a shrunk segment: the next begin replaces it, scene included */
+    return 0;
+}
+
+int ring_reader_scene(const ring_reader *r, void *buf, size_t cap, size_t *len)
+{
+    if (!r || !len || (!buf && cap))
+        return -EINVAL;
+    *len = 0;
+    if (!reader_attached(r))
+        return -ENOENT;
+    if (r->seg.g.abi_minor < 1)
+        return 0;
+    const ring_au32 *slen = (const ring_au32 *)(r->seg.base + RING_SCENE_OFFSET);
+    /* pairs with the release store in ring_writer_set_scene */
+    uint32_t n = ring_load_acquire32(slen);
+    if (n > RING_SCENE_MAX)
+        return -EPROTO;
+    if (n > cap) {
+        *len = n;
+        return -ENOBUFS;
+    }
+    memcpy(buf, r->seg.base + RING_SCENE_DATA_OFFSET, n);
+    if (ring_guard_lost(r->seg.guard))
+        return -EPROTO; /* shrunk under us: the copy may hold the guard's zeros */
+    *len = n;
+    return 0;
 }

@@ -254,6 +254,7 @@ static void test_api(void)
     static unsigned char data[3 * 4096];
     memset(data, 7, sizeof data);
     CHECK(ring_writer_publish(w, data, sizeof data, NULL) == 0, "publish");
+    CHECK(ring_writer_set_scene(w, "scene!", 6) == 0, "set scene");
     ring_reader *r = NULL;
     CHECK(ring_reader_open(&r, name) == 0, "reader");
     static unsigned char buf[3 * 4096];
@@ -292,6 +293,11 @@ static void test_api(void)
     rc = ring_reader_next(r, buf, sizeof buf, &len, NULL, NULL, 2000);
     CHECK(rc == 0 && len == sizeof data && buf[0] == 9 && buf[sizeof buf - 1] == 9,
           "the reader reattached and reads the new frame intact: rc %d len %zu", rc, len);
+    char scene[16] = "";
+    size_t slen = 0;
+    CHECK(ring_reader_scene(r, scene, sizeof scene, &slen) == 0 && slen == 6 &&
+              memcmp(scene, "scene!", 6) == 0,
+          "the new segment carries the scene record again: %zu bytes", slen);
     ring_info in;
     CHECK(ring_info_get(name, &in) == 0 && in.epoch == ring_writer_epoch(w),
           "info sees the new one");
@@ -553,7 +559,7 @@ static void test_eye(void)
     path_in(vout, sizeof vout, "eye-view");
     FILE *f = fopen(csv, "w");
     CHECK(f != NULL, "write %s", csv);
-    fputs("1e30,1e30,1e30,1\n", f); /* too small for its distance: eye and at coincide */
+    fputs("1e17,1e17,1e17,1\n", f); /* too small for its distance: eye and at coincide */
     fclose(f);
     char *view[] = {(char *)viewer, "--nodes", csv,     "--backend", "egl", "--frames", "1",
                     "--size",       "64x48",   "--out", vout,        NULL};
