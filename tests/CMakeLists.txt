@@ -69,16 +69,14 @@ blobcast_test(test_view_ring SOURCES test_view_ring.c LIBS blobcast_gl blobcast_
   TIMEOUT 120)
 add_dependencies(test_view_cli blobcast-view)
 add_dependencies(test_view_ring blobcast-view)
-# Hostile inputs and other users, through the programs: one ctest per part.
+# Hostile inputs and other users, through the programs (all parts; one part by name by hand).
 add_executable(test_ring_hostile test_ring_hostile.c)
 target_link_libraries(test_ring_hostile PRIVATE blobcast_common)
 target_include_directories(test_ring_hostile PRIVATE ${CMAKE_SOURCE_DIR}/tests)
 add_dependencies(test_ring_hostile blobcast-ring blobcast-view)
-foreach(part shrink api owner denied corrupt stall dump eye)
-  add_test(NAME test_ring_hostile_${part} COMMAND test_ring_hostile
-    $<TARGET_FILE:blobcast-ring> $<TARGET_FILE:blobcast-view> ${part})
-  set_tests_properties(test_ring_hostile_${part} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
-endforeach()
+add_test(NAME test_ring_hostile COMMAND test_ring_hostile
+  $<TARGET_FILE:blobcast-ring> $<TARGET_FILE:blobcast-view> all)
+set_tests_properties(test_ring_hostile PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 find_program(BC_XVFB_RUN xvfb-run REQUIRED)
 blobcast_test(test_view_window SOURCES test_view_window.c
   LIBS blobcast_raycast blobcast_gl blobcast_render_core TIMEOUT 90)

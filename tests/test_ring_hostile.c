@@ -17,7 +17,8 @@
  *            cleanly; N frames recovered"
  *   eye      the viewer does not blame --eye/--at when neither was given
  *
- * Another uid needs root (CI runs as root): owner and denied exit 77 when not root.
+ * Usage: test_ring_hostile BLOBCAST-RING BLOBCAST-VIEW all|PART. Another uid needs root
+ * (CI runs as root): owner and denied are skipped when not root (alone: exit 77).
  */
 #include "check.h"
 
@@ -573,18 +574,39 @@ static void test_eye(void)
 
 int main(int argc, char **argv)
 {
+    if (argc == 2 && !strcmp(argv[1], "--help")) {
+        puts("usage: test_ring_hostile BLOBCAST-RING BLOBCAST-VIEW "
+             "all|shrink|api|owner|denied|corrupt|stall|dump|eye\n"
+             "Rings and dumps against careless users and local attackers (see the source).");
+        return 0;
+    }
     if (argc != 4) {
         fprintf(stderr, "usage: test_ring_hostile BLOBCAST-RING BLOBCAST-VIEW "
-                        "shrink|api|owner|denied|corrupt|stall|dump|eye\n");
+                        "all|shrink|api|owner|denied|corrupt|stall|dump|eye\n");
         return 2;
     }
     tool = argv[1];
     viewer = argv[2];
     const char *part = argv[3];
-    if ((!strcmp(part, "owner") || !strcmp(part, "denied")) && geteuid() != 0) {
-        printf("test_ring_hostile %s: skipped: another uid needs root\n", part);
-        return 77;
+    static const struct {
+        const char *name;
+        void (*fn)(void);
+        int needs_root;
+    } parts[] = {{"shrink", test_shrink, 0}, {"api", test_api, 0},         {"owner", test_owner, 1},
+                 {"denied", test_denied, 1}, {"corrupt", test_corrupt, 0}, {"stall", test_stall, 0},
+                 {"dump", test_dump, 0},     {"eye", test_eye, 0}};
+    const size_t nparts = sizeof parts / sizeof parts[0];
+    int all = !strcmp(part, "all"), found = all;
+    for (size_t i = 0; i < nparts; i++)
+        found |= !strcmp(part, parts[i].name);
+    if (!found) {
+        fprintf(stderr, "test_ring_hostile: unknown part '%s'\n", part);
+        return 2;
     }
+    if (!all && geteuid() != 0)
+        for (size_t i = 0; i < nparts; i++)
+            if (!strcmp(part, parts[i].name) && parts[i].needs_root)
+                test_skip("another uid needs root");
     snprintf(tmpdir, sizeof tmpdir, "/tmp/bc-hostile-XXXXXX");
     if (!mkdtemp(tmpdir)) {
         perror("mkdtemp");
@@ -592,25 +614,17 @@ int main(int argc, char **argv)
     }
     if (chown(tmpdir, NOBODY, NOBODY) == 0) /* so that nobody may write its files there */
         chmod(tmpdir, 0777);
-    if (!strcmp(part, "shrink"))
-        test_shrink();
-    else if (!strcmp(part, "api"))
-        test_api();
-    else if (!strcmp(part, "owner"))
-        test_owner();
-    else if (!strcmp(part, "denied"))
-        test_denied();
-    else if (!strcmp(part, "corrupt"))
-        test_corrupt();
-    else if (!strcmp(part, "stall"))
-        test_stall();
-    else if (!strcmp(part, "dump"))
-        test_dump();
-    else if (!strcmp(part, "eye"))
-        test_eye();
-    else {
-        fprintf(stderr, "test_ring_hostile: unknown part '%s'\n", part);
-        return 2;
+    for (size_t i = 0; i < nparts; i++) {
+        if (!all && strcmp(part, parts[i].name))
+            continue;
+        if (parts[i].needs_root && geteuid() != 0) {
+            printf("part %s: skipped: another uid needs root\n", parts[i].name);
+            continue;
+        }
+        int before = check_failures;
+        parts[i].fn();
+        printf("part %s: %s\n", parts[i].name, check_failures == before ? "ok" : "FAILED");
+        fflush(stdout);
     }
     char cmd[128];
     snprintf(cmd, sizeof cmd, "rm -rf %s", tmpdir);
