@@ -46,6 +46,14 @@
  * location and then reads another: a Dekker handshake), so either the sleeper sees the new
  * frame or the producer sees the bit. A reader that may only read the segment cannot set
  * the bit; it sleeps 5 ms at a time instead.
+ *
+ * Hostile segments. A segment that fails validation, or whose head disagrees with its slot,
+ * is looked at again once per tick and reported only at the caller's deadline, so that a
+ * caller looping on ring_reader_next sleeps instead of spinning. Whose a segment is and its
+ * mode are checked before it is mapped (ring_shm.c). A segment truncated under its mappings
+ * turns SIGBUS into a flag (ring_guard.c): every access that matters is followed by a look
+ * at the flag, a reader then drops what it read and lets go, and the producer puts a fresh
+ * segment (new epoch, the scene record written again) in place, as if it had restarted.
  */
 #include "ring.h"
 
