@@ -71,8 +71,9 @@ int rc_scene_from_nodefile(rc_scene *s, const nf_data *d, const char *name, cons
         float st = d->s[i] > 0.0f ? d->s[i] : (float)S;
         if (rc_scene_add(s, p[0], p[1], p[2], r, st, d->attr[i]) != 0) {
             rc_scene_clear(s);
-            snprintf(err, errlen, "%s: node %u: radius %g or strength %g out of range", name, i,
-                     (double)r, (double)st);
+            snprintf(err, errlen,
+                     "%s: node %u (%g, %g, %g, radius %g, strength %g) is out of range", name, i,
+                     (double)p[0], (double)p[1], (double)p[2], (double)r, (double)st);
             return -EINVAL;
         }
     }
@@ -92,6 +93,10 @@ int rc_scene_from_nodefile(rc_scene *s, const nf_data *d, const char *name, cons
         }
     }
     rc_scene_update_bounds(s);
+    if (d->has_domain) { /* the file says where the tank is (blobcast-ring export does) */
+        memcpy(s->domain_min, d->domain, sizeof s->domain_min);
+        memcpy(s->domain_max, d->domain + 3, sizeof s->domain_max);
+    }
     if (info)
         *info = li;
     return 0;
