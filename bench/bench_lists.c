@@ -1,0 +1,96 @@
+/* bench_lists.c: blobcast-bench-lists, the cost of building the exact term lists of a
+ * frame (rc_lists_build, rc_lists.c), the largest part of a new frame's CPU preparation.
+ *
+ *   blobcast-bench-lists [--frames N] FILE...
+ *
+ * Per node file: N builds into the same lists (the workspace is kept, as in the renderer),
+ * each timed on the wall clock and in process CPU time (both threads together), and the
+ * median and minimum of each. On a loaded machine the wall time mostly measures waiting for
+ * a core; the CPU time is what the build itself costs, and min CPU / 2 is what it takes on
+ * two free cores. Not a test: numbers depend on the machine.
+ */
+#include "cli.h"
+#include "nodeset.h"
+#include "rc_internal.h"
+#include "xalloc.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+static double clock_ms(clockid_t id)
+{
+    struct timespec ts;
+    clock_gettime(id, &ts);
+    return (double)ts.tv_sec * 1e3 + (double)ts.tv_nsec * 1e-6;
+}
+
+static int cmp_d(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+static void usage(FILE *f)
+{
+    fprintf(f, "usage: blobcast-bench-lists [--frames N] FILE...\n"
+               "Times rc_lists_build (the exact term lists of a frame) on node files: wall and\n"
+               "process CPU ms (both threads), median and minimum of N builds (default 15).\n"
+               "CSV on stdout.\n");
+}
+
+int main(int argc, char **argv)
+{
+    long frames = 15;
+    int first = 1;
+    for (; first < argc && !strncmp(argv[first], "--", 2); first++) {
+        if (!strcmp(argv[first], "--help")) {
+            usage(stdout);
+            return CLI_EXIT_OK;
+        } else if (!strcmp(argv[first], "--frames") && first + 1 < argc &&
+                   cli_parse_long(argv[first + 1], 1, 10000, &frames) == 0) {
+            first++;
+        } else {
+            fprintf(stderr, "blobcast-bench-lists: bad argument '%s' (see --help)\n", argv[first]);
+            return CLI_EXIT_USAGE;
+        }
+    }
+    if (first == argc) {
+        fprintf(stderr, "blobcast-bench-lists: no node file given (see --help)\n");
+        return CLI_EXIT_USAGE;
+    }
+    printf("file,nodes,entries,per_node,wall_median_ms,wall_min_ms,cpu_median_ms,cpu_min_ms\n");
+    double *w = xmalloc_array((size_t)frames * 2, sizeof *w), *c = w + frames;
+    for (int fi = first; fi < argc; fi++) {
+        rc_scene *s = rc_scene_create();
+        char err[512];
+        if (rc_scene_load_nodes(s, argv[fi], -1.0f, -1.0f, err, sizeof err) != 0) {
+            fprintf(stderr, "blobcast-bench-lists: %s\n", err);
+            return CLI_EXIT_RUNTIME;
+        }
+        float *ball = xmalloc_array(s->count ? s->count : 1, sizeof *ball);
+        rc_ball_radii(s, ball);
+        rc_lists l;
+        memset(&l, 0, sizeof l);
+        rc_lists_build(&l, s->nodes, ball, s->count); /* warm-up: the workspace grows */
+        for (long k = 0; k < frames; k++) {
+            double w0 = clock_ms(CLOCK_MONOTONIC), c0 = clock_ms(CLOCK_PROCESS_CPUTIME_ID);
+            rc_lists_build(&l, s->nodes, ball, s->count);
+            c[k] = clock_ms(CLOCK_PROCESS_CPUTIME_ID) - c0;
+            w[k] = clock_ms(CLOCK_MONOTONIC) - w0;
+        }
+        qsort(w, (size_t)frames, sizeof *w, cmp_d);
+        qsort(c, (size_t)frames, sizeof *c, cmp_d);
+        const char *slash = strrchr(argv[fi], '/');
+        printf("%s,%u,%zu,%.1f,%.2f,%.2f,%.2f,%.2f\n", slash ? slash + 1 : argv[fi], s->count,
+               l.index_count, s->count ? (double)l.index_count / s->count : 0.0, w[frames / 2],
+               w[0], c[frames / 2], c[0]);
+        fflush(stdout);
+        rc_lists_free(&l);
+        free(ball);
+        rc_scene_destroy(s);
+    }
+    free(w);
+    return CLI_EXIT_OK;
+}
