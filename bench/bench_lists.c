@@ -9,6 +9,7 @@
  * a core; the CPU time is what the build itself costs, and min CPU / 2 is what it takes on
  * two free cores. Not a test: numbers depend on the machine.
  */
+#include "bench_stats.h"
 #include "cli.h"
 #include "nodeset.h"
 #include "rc_internal.h"
@@ -18,19 +19,6 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
-
-static double clock_ms(clockid_t id)
-{
-    struct timespec ts;
-    clock_gettime(id, &ts);
-    return (double)ts.tv_sec * 1e3 + (double)ts.tv_nsec * 1e-6;
-}
-
-static int cmp_d(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
 
 static void usage(FILE *f)
 {
@@ -75,13 +63,14 @@ int main(int argc, char **argv)
         memset(&l, 0, sizeof l);
         rc_lists_build(&l, s->nodes, ball, s->count); /* warm-up: the workspace grows */
         for (long k = 0; k < frames; k++) {
-            double w0 = clock_ms(CLOCK_MONOTONIC), c0 = clock_ms(CLOCK_PROCESS_CPUTIME_ID);
+            double w0 = bench_clock_ms(CLOCK_MONOTONIC),
+                   c0 = bench_clock_ms(CLOCK_PROCESS_CPUTIME_ID);
             rc_lists_build(&l, s->nodes, ball, s->count);
-            c[k] = clock_ms(CLOCK_PROCESS_CPUTIME_ID) - c0;
-            w[k] = clock_ms(CLOCK_MONOTONIC) - w0;
+            c[k] = bench_clock_ms(CLOCK_PROCESS_CPUTIME_ID) - c0;
+            w[k] = bench_clock_ms(CLOCK_MONOTONIC) - w0;
         }
-        qsort(w, (size_t)frames, sizeof *w, cmp_d);
-        qsort(c, (size_t)frames, sizeof *c, cmp_d);
+        qsort(w, (size_t)frames, sizeof *w, bench_cmp_double);
+        qsort(c, (size_t)frames, sizeof *c, bench_cmp_double);
         const char *slash = strrchr(argv[fi], '/');
         printf("%s,%u,%zu,%.1f,%.2f,%.2f,%.2f,%.2f\n", slash ? slash + 1 : argv[fi], s->count,
                l.index_count, s->count ? (double)l.index_count / s->count : 0.0, w[frames / 2],

@@ -15,6 +15,7 @@
  * LP_NUM_THREADS set.
  */
 #include "../tests/rc_test_util.h"
+#include "bench_stats.h"
 #include "cli.h"
 #include "gl.h"
 
@@ -53,18 +54,6 @@ typedef struct bench_row {
     double new_ms, new_prep, new_gl, lists, cull, same_ms, timer;
     rc_stats st;
 } bench_row;
-
-static int cmp_d(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
-
-static double median(double *v, int n)
-{
-    qsort(v, (size_t)n, sizeof *v, cmp_d);
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 /* Whether name is one of the comma-separated names in list. */
 static int mode_listed(const char *list, const char *name)
@@ -195,19 +184,19 @@ static int bench_mode(rc_renderer *r, rc_scene *s, const rc_camera *c, const mod
     }
     if (frames % 2)
         perturb(s, frames); /* back where it started */
-    row->new_ms = median(wall, frames);
-    row->new_prep = median(prep, frames);
-    row->new_gl = median(gl, frames);
-    row->lists = median(lists, frames);
-    row->cull = median(cull, frames);
+    row->new_ms = bench_median(wall, frames);
+    row->new_prep = bench_median(prep, frames);
+    row->new_gl = bench_median(gl, frames);
+    row->lists = bench_median(lists, frames);
+    row->cull = bench_median(cull, frames);
     row->st = st;
     for (int k = 0; k < frames && !rc; k++) {
         rc = rc_render(r, s, c, &o, &st);
         wall[k] = st.ms_wall;
         timer[k] = st.ms_gpu;
     }
-    row->same_ms = median(wall, frames);
-    row->timer = median(timer, frames);
+    row->same_ms = bench_median(wall, frames);
+    row->timer = bench_median(timer, frames);
     free(v);
     return rc;
 }

@@ -19,6 +19,8 @@
  */
 #include "sweep.h"
 
+#include "bench_stats.h"
+
 #include "gl.h"
 #include "mcubes.h"
 #include "xalloc.h"
@@ -28,27 +30,6 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
-
-static double now_ms(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec * 1e3 + (double)ts.tv_nsec * 1e-6;
-}
-
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
-
-static double median(double *v, int n)
-{
-    if (n <= 0)
-        return NAN;
-    qsort(v, (size_t)n, sizeof *v, cmp_double);
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 typedef struct sw_bufs {
     uint8_t *mask;
@@ -80,11 +61,11 @@ static void fail(sw_result *res, int status, const char *why)
 static double rc_frame(rc_renderer *r, const rc_scene *s, const rc_camera *cam, const rc_opts *o,
                        rc_stats *st)
 {
-    double t0 = now_ms();
+    double t0 = bench_clock_ms(CLOCK_MONOTONIC);
     if (rc_render(r, s, cam, o, st) != 0)
         return NAN;
     glFinish();
-    return now_ms() - t0;
+    return bench_clock_ms(CLOCK_MONOTONIC) - t0;
 }
 
 void sw_measure_raycast(sw_gl *g, const rc_scene *s0, const rc_scene *s1, const rc_camera *cam,
@@ -123,8 +104,8 @@ void sw_measure_raycast(sw_gl *g, const rc_scene *s0, const rc_scene *s1, const 
         used += wall[k];
     }
     res->frames = k;
-    res->ms_frame = median(wall, k);
-    res->ms_gpu = median(gpu, k);
+    res->ms_frame = bench_median(wall, k);
+    res->ms_gpu = bench_median(gpu, k);
     res->st = st;
     k = 0;
     for (double used = 0.0; k < n && (k == 0 || used < tm->budget_ms); k++) {
@@ -138,8 +119,8 @@ void sw_measure_raycast(sw_gl *g, const rc_scene *s0, const rc_scene *s1, const 
         used += wall[k];
     }
     res->frames += k;
-    res->ms_new = median(wall, k);
-    res->ms_prep = median(prep, k);
+    res->ms_new = bench_median(wall, k);
+    res->ms_prep = bench_median(prep, k);
     sw_bufs b;
     bufs_alloc(&b, cam);
     if (rc_read(r, NULL, b.depth, b.normal, b.mask) != 0)
@@ -167,12 +148,12 @@ void sw_measure_mcubes(const rc_scene *scene, const rc_camera *cam, const rc_cpu
     bufs_alloc(&b, cam);
     int k = 0;
     for (double used = 0.0; k < n && (k == 0 || used < tm->budget_ms); k++) {
-        double t0 = now_ms();
+        double t0 = bench_clock_ms(CLOCK_MONOTONIC);
         int rc = rc_mcubes_extract(scene, &mo, mesh, NULL);
-        double t1 = now_ms();
+        double t1 = bench_clock_ms(CLOCK_MONOTONIC);
         if (rc == 0)
             rc = rc_mesh_raster(mesh, cam, b.mask, b.depth, b.normal);
-        double t2 = now_ms();
+        double t2 = bench_clock_ms(CLOCK_MONOTONIC);
         if (rc != 0) {
             fail(res, -1, rc == -E2BIG ? "mesh too large" : "marching cubes failed");
             goto out;
@@ -183,9 +164,9 @@ void sw_measure_mcubes(const rc_scene *scene, const rc_camera *cam, const rc_cpu
         used += tot[k];
     }
     res->frames = k;
-    res->ms_frame = res->ms_new = median(tot, k);
-    res->ms_extract = median(ext, k);
-    res->ms_raster = median(ras, k);
+    res->ms_frame = res->ms_new = bench_median(tot, k);
+    res->ms_extract = bench_median(ext, k);
+    res->ms_raster = bench_median(ras, k);
     res->mc_tris = mesh->ntris;
     if (rc_metrics_compare(ref, b.mask, b.depth, b.normal, ref->r_min, &res->m) != 0)
         fail(res, -1, "rc_metrics_compare failed");
