@@ -49,7 +49,7 @@ typedef struct sw_result {
     double ms_frame;   /* median wall ms per frame, the same scene rendered again */
     double ms_new;     /* median wall ms per frame when every frame is a new scene (lists,
                         * culling, ambient grid rebuilt; marching cubes: always) */
-    double ms_gpu;     /* median GL timer-query ms (raycast) */
+    double ms_gpu;     /* median GL timer-query ms (raycast): not frame time on llvmpipe */
     double ms_prep;    /* median CPU ms of rc_render's preparation (new scene) */
     double ms_extract; /* marching cubes: median extraction ms */
     double ms_raster;  /* marching cubes: median rasterisation ms */

@@ -442,7 +442,8 @@ static FILE *open_csv(const sw_args *a, const char *date, const char *machine, c
     fprintf(csv,
             "# repeat %d, budget %d ms, full-max %d, brute-max %d, classic-max %d, amb-max %d, "
             "mc-max %d%s; ms_frame: the same scene again, ms_new: a new scene every frame "
-            "(the headline); wall clock until glFinish; ms_gpu: the GL timer query, not frame "
+            "(the headline); wall clock until glFinish, ms_gl = ms_new - ms_prep; ms_timer_query: "
+            "the GL timer query, not frame "
             "time on llvmpipe; marching cubes rasterised on the CPU (rc_mesh_raster, 1 thread)\n",
             a->repeat, a->budget, a->full_max, a->brute_max, a->classic_max, a->amb_max, a->mc_max,
             a->quick ? ", quick" : "");

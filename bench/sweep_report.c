@@ -73,12 +73,13 @@ static const char *sum_name(rc_sum s)
 
 void sw_csv_header(FILE *f)
 {
-    fprintf(f, "scene,nodes,width,height,field,method,config,solver,iters,sum,knn_k,ambient_res,"
-               "cull,mc_n,default,status,reason,frames,ms_frame,ms_new,ms_gpu,ms_prep,"
-               "ms_extract,ms_raster,mismatch_pct,mismatch_unamb_pct,missed,extra,ambiguous,"
-               "depth_rms_R,depth_max_R,normal_mean_deg,normal_max_deg,nan_pixels,boxes_drawn,"
-               "boxes_culled,fragments,mean_iters,mc_tris,pareto_depth,pareto_cov,same_depth,"
-               "same_cov\n");
+    fprintf(f,
+            "scene,nodes,width,height,field,method,config,solver,iters,sum,knn_k,ambient_res,"
+            "cull,mc_n,default,status,reason,frames,ms_frame,ms_new,ms_timer_query,ms_prep,ms_gl,"
+            "ms_extract,ms_raster,mismatch_pct,mismatch_unamb_pct,missed,extra,ambiguous,"
+            "depth_rms_R,depth_max_R,normal_mean_deg,normal_max_deg,nan_pixels,boxes_drawn,"
+            "boxes_culled,fragments,mean_iters,mc_tris,pareto_depth,pareto_cov,same_depth,"
+            "same_cov\n");
 }
 
 void sw_csv_row(FILE *f, const sw_scene *sc, uint32_t nodes, const sw_result *r)
@@ -96,12 +97,13 @@ void sw_csv_row(FILE *f, const sw_scene *sc, uint32_t nodes, const sw_result *r)
     const char *st = r->status == 0 ? "ok" : (r->status > 0 ? "skipped" : "failed");
     fprintf(f, "%d,%s,%s,", c->is_default, st, r->reason);
     if (r->status != 0) {
-        fprintf(f, "%s\n", ",,,,,,,,,,,,,,,,,,,,,,,,,");
+        fprintf(f, "%s\n", ",,,,,,,,,,,,,,,,,,,,,,,,,,");
         return;
     }
     const rc_metrics *m = &r->m;
-    fprintf(f, "%d,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,", r->frames, r->ms_frame, r->ms_new, r->ms_gpu,
-            r->ms_prep, r->ms_extract, r->ms_raster);
+    /* ms_gl: the new frame's wall time after its CPU preparation (ms_new - ms_prep) */
+    fprintf(f, "%d,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,", r->frames, r->ms_frame, r->ms_new,
+            r->ms_gpu, r->ms_prep, rc ? r->ms_new - r->ms_prep : 0.0, r->ms_extract, r->ms_raster);
     fprintf(f, "%.6g,%.6g,%llu,%llu,%llu,%.6g,%.6g,%.6g,%.6g,%llu,", m->mismatch_pct,
             m->mismatch_unamb_pct, (unsigned long long)m->missed, (unsigned long long)m->extra,
             (unsigned long long)m->ambiguous, m->depth_rms, m->depth_max, m->normal_mean_deg,
