@@ -1,32 +1,41 @@
 #!/bin/sh
 # bench/goals.sh: re-measures the ray caster's goals table (docs/benchmarks.md) in one run.
 #
-#   bench/goals.sh [--out DIR] [--frames N] [--live-frames N] [--bin DIR]
+#   bench/goals.sh [--out DIR] [--frames N] [--big-frames N] [--live-frames N] [--bin DIR]
+#                  [--report-only]
 #
 # 1. blobcast-bench-raycast on the poster's cluster (512x512, exact and brute force) and on
 #    the dam-break frames bench/scenes/dambreak10k.csv and dambreak100k.csv at 640x480 and
 #    1280x720, culling on and off: wall clock until the pixels are complete, a new scene
-#    every frame (DIR/goals-raycast.csv).
+#    every frame (DIR/goals-raycast.csv; the 100k frame in a second process beside it,
+#    --big-frames frames, DIR/goals-raycast-100k.csv, appended).
 # 2. The README's main job: blobcast-sim on the dam break publishing into a ring (its name
 #    holds this shell's pid) and blobcast-view on that ring, 640x480, headless, its progress
 #    line and --stats kept (DIR/goals-live.txt, DIR/goals-live.csv).
-# 3. DIR/goals.md: the table, with this command and the machine.
+#    The three run at the same time (a loaded 2-core machine gives each process a share, so
+#    running them side by side shortens the run; each is still timed on the wall clock).
+# 3. DIR/goals.md: the table, with this command and the machine (--report-only: only this,
+#    from the CSVs already there).
 # P4 (against marching cubes at equal depth error) comes from the sweep (blobcast-bench,
 # DIR/sweep-summary.txt) when that file is there.
 set -eu
 
 out=bench/results
 frames=5
+big_frames=3
 live_frames=40
+report_only=0
 bin=build/bin
 while [ $# -gt 0 ]; do
     case "$1" in
     --out) out=$2; shift 2 ;;
     --frames) frames=$2; shift 2 ;;
+    --big-frames) big_frames=$2; shift 2 ;;
+    --report-only) report_only=1; shift ;;
     --live-frames) live_frames=$2; shift 2 ;;
     --bin) bin=$2; shift 2 ;;
     --help)
-        sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//'
+        sed -n '2,22p' "$0" | sed 's/^# \{0,1\}//'
         exit 0 ;;
     *) echo "goals.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
     esac
@@ -37,25 +46,31 @@ done
 [ -f bench/scenes/dambreak10k.csv ] || { echo "goals.sh: run from the source tree's root" >&2; exit 1; }
 mkdir -p "$out"
 export LP_NUM_THREADS="${LP_NUM_THREADS:-2}"
-cmd="bench/goals.sh --out $out --frames $frames --live-frames $live_frames"
+cmd="bench/goals.sh --out $out --frames $frames --big-frames $big_frames --live-frames $live_frames"
 
-echo "goals.sh: ray caster frames (a few minutes)" >&2
-"$bin/blobcast-bench-raycast" --poster --frames "$frames" \
-    --scene-file bench/scenes/dambreak10k.csv --scene-file bench/scenes/dambreak100k.csv \
-    --file-sizes 640x480,1280x720 --modes exact-safe,exact-safe-nocull,brute-safe \
-    --out "$out/goals-raycast.csv"
-
-echo "goals.sh: the main job (simulator + viewer on a ring)" >&2
-ring="goals$$"
-"$bin/blobcast-sim" --scene dambreak --ring "$ring" --quiet &
-sim=$!
-trap 'kill -INT $sim 2>/dev/null || true; wait $sim 2>/dev/null || true' EXIT
-# the viewer's progress line goes to stderr: one line per second when not a terminal
-"$bin/blobcast-view" --ring "$ring" --backend egl --size 640x480 --frames "$live_frames" \
-    --stats "$out/goals-live.csv" 2>"$out/goals-live.txt"
-kill -INT $sim 2>/dev/null || true
-wait $sim 2>/dev/null || true
-trap - EXIT
+if [ "$report_only" = 0 ]; then
+    echo "goals.sh: ray caster frames and the main job, side by side (minutes)" >&2
+    "$bin/blobcast-bench-raycast" --poster --frames "$frames" \
+        --scene-file bench/scenes/dambreak10k.csv --file-sizes 640x480,1280x720 \
+        --modes exact-safe,exact-safe-nocull,brute-safe --out "$out/goals-raycast.csv" &
+    small=$!
+    "$bin/blobcast-bench-raycast" --no-builtin --frames "$big_frames" \
+        --scene-file bench/scenes/dambreak100k.csv --file-sizes 640x480,1280x720 \
+        --modes exact-safe,exact-safe-nocull --out "$out/goals-raycast-100k.csv" &
+    big=$!
+    ring="goals$$"
+    "$bin/blobcast-sim" --scene dambreak --ring "$ring" --quiet &
+    sim=$!
+    trap 'kill -INT $sim 2>/dev/null || true; wait $sim 2>/dev/null || true' EXIT
+    # the viewer's progress line goes to stderr: one line per second when not a terminal
+    "$bin/blobcast-view" --ring "$ring" --backend egl --size 640x480 --frames "$live_frames" \
+        --stats "$out/goals-live.csv" 2>"$out/goals-live.txt"
+    kill -INT $sim 2>/dev/null || true
+    wait $sim 2>/dev/null || true
+    trap - EXIT
+    wait $small
+    wait $big
+fi
 
 machine="$(grep -m1 'model name' /proc/cpuinfo | sed 's/.*: //'), $(nproc) CPUs online, \
 $(sed -n 's/^# blobcast-bench-raycast, \(.*\), median.*/\1/p' "$out/goals-raycast.csv"), \
@@ -113,5 +128,5 @@ END {
     }
     printf "\nThe GL timer query against the wall clock (same scene again): poster %.1f against %.1f ms, 10k %.1f against %.1f ms, 100k %.1f against %.1f ms: it is not the frame'"'"'s time on llvmpipe.\n", timer[p], same[p], timer[a], same[a], timer[b], same[b]
     printf "\nCulled on the dam-break frames (culling on): 10k %d of %d boxes, 100k %d of %d.\n", culled[ac], culled[ac] + drawn[ac], culled[bc], culled[bc] + drawn[bc]
-}' "$out/goals-raycast.csv" >"$out/goals.md"
+}' "$out/goals-raycast.csv" "$out/goals-raycast-100k.csv" >"$out/goals.md"
 echo "goals.sh: wrote $out/goals.md" >&2

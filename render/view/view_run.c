@@ -302,7 +302,7 @@ static void progress(view_state *s, long k, long target, int final)
     if (target > 0)
         snprintf(tgt, sizeof tgt, "/%ld", target);
     fprintf(stderr,
-            "%sframe %ld%s seq %llu nodes %u | %.1f FPS, %.1f ms wall (prep %.1f + GL %.1f), %s | "
+            "%sframe %ld%s seq %llu nodes %u | %.3g FPS, %.1f ms wall (prep %.1f + GL %.1f), %s | "
             "behind %llu rejected %llu%s",
             tty ? "\r" : "", k, tgt, (unsigned long long)s->info.seq,
             s->have_scene ? s->scene->count : 0u, fps, s->last_ms, s->last_prep_ms, s->last_gl_ms,
