@@ -3,10 +3,7 @@
 // the bounded field, support ball for the classic one). Triangles wind counter-clockwise
 // seen from outside, so culling front faces keeps the back faces: every ray that meets the
 // box in front of the eye leaves it through a back face, camera inside the box included.
-struct rc_node_gpu {
-    vec4 pr; // centre, support radius R
-    vec4 sa; // strength s, attribute, ball radius, 0
-};
+#include "field.glsl"
 layout(std430, binding = 0) readonly buffer rc_nodes_buf { rc_node_gpu nodes[]; };
 layout(std430, binding = 3) readonly buffer rc_boxes_buf { uint boxes[]; };
 

@@ -60,13 +60,17 @@ typedef struct rc_program {
     GLuint prog;
     GLint u_viewproj, u_eye, u_d0, u_dx, u_dy, u_height, u_threshold, u_inv_tscale, u_shading,
         u_attr_range, u_brute_range, u_bmin, u_bmax, u_rmin, u_amb_lo, u_amb_inv, u_amb_res,
-        u_early_out, u_eye_outside;
+        u_early_out, u_eye_outside, u_cand_cap, u_pix_count;
 } rc_program;
 
 struct rc_renderer {
     rc_program progs[RC_MAX_PROGRAMS];
     GLuint vao, fbo, tex_colour, tex_t, tex_normal, tex_depth, tex_resolved, tex_ambient;
+    GLuint tex_head; /* per-pixel lists: the newest candidate of each pixel */
     GLuint buf_nodes, buf_ranges, buf_indices, buf_boxes, buf_counters;
+    GLuint buf_cand, buf_cand_t, buf_pix; /* per-pixel lists: (node, next), t0, pixels */
+    uint32_t cand_cap;                    /* candidates buf_cand holds */
+    char err[1024];                       /* the last error's message (rc_renderer_error) */
     GLuint q_time;
     int width, height;
     /* scene cache */
@@ -110,85 +114,17 @@ rc_opts rc_opts_default(void)
     o.cull_interior = 1;
     o.show_boxes = 0;
     o.shading = RC_SHADE_WATER;
+    o.pixel_lists = 1;
     return o;
 }
 
-static void set_err(char *err, size_t errlen, const char *what, const char *log)
-{
-    if (!err || !errlen)
-        return;
-    /* the GLSL log's first error line */
-    char line[256] = "";
-    if (log) {
-        const char *e = strstr(log, "error");
-        const char *s = e ? e : log;
-        size_t n = strcspn(s, "\n");
-        if (n >= sizeof line)
-            n = sizeof line - 1;
-        memcpy(line, s, n);
-        line[n] = 0;
-    }
-    snprintf(err, errlen, "%s%s%s", what, line[0] ? ": " : "", line);
-}
+/* The passes a program serves (rc_render). */
+enum { RC_PASS_BOXES = 0, RC_PASS_CAND = 1, RC_PASS_PIXELS = 2 };
 
-static GLuint compile(GLenum type, const char *defines, const char *file, char *err, size_t errlen)
+/* Variant key: brute(1) classic(1) solver(1) ambient(2) iters(7) pass(2). */
+static int variant_key(int brute, int classic, int solver, int ambient, int iters, int pass)
 {
-    const char *body = rc_shader_source(file);
-    if (!body) {
-        set_err(err, errlen, "raycast: shader not embedded", file);
-        return 0;
-    }
-    const char *src[3] = {"#version 450 core\n", defines, body};
-    GLuint sh = glCreateShader(type);
-    glShaderSource(sh, 3, src, NULL);
-    glCompileShader(sh);
-    GLint ok = 0;
-    glGetShaderiv(sh, GL_COMPILE_STATUS, &ok);
-    if (!ok) {
-        char log[4096] = "";
-        glGetShaderInfoLog(sh, sizeof log, NULL, log);
-        char what[128];
-        snprintf(what, sizeof what, "raycast: %s does not compile", file);
-        set_err(err, errlen, what, log);
-        glDeleteShader(sh);
-        return 0;
-    }
-    return sh;
-}
-
-static GLuint link_program(const char *vs, const char *fs, const char *defines, char *err,
-                           size_t errlen)
-{
-    GLuint v = compile(GL_VERTEX_SHADER, defines, vs, err, errlen);
-    if (!v)
-        return 0;
-    GLuint f = compile(GL_FRAGMENT_SHADER, defines, fs, err, errlen);
-    if (!f) {
-        glDeleteShader(v);
-        return 0;
-    }
-    GLuint p = glCreateProgram();
-    glAttachShader(p, v);
-    glAttachShader(p, f);
-    glLinkProgram(p);
-    glDeleteShader(v);
-    glDeleteShader(f);
-    GLint ok = 0;
-    glGetProgramiv(p, GL_LINK_STATUS, &ok);
-    if (!ok) {
-        char log[4096] = "";
-        glGetProgramInfoLog(p, sizeof log, NULL, log);
-        set_err(err, errlen, "raycast: program does not link", log);
-        glDeleteProgram(p);
-        return 0;
-    }
-    return p;
-}
-
-/* Variant key: brute(1) classic(1) solver(1) ambient(2) iters(7). */
-static int variant_key(int brute, int classic, int solver, int ambient, int iters)
-{
-    return brute | classic << 1 | solver << 2 | ambient << 3 | iters << 5;
+    return brute | classic << 1 | solver << 2 | ambient << 3 | iters << 5 | pass << 12;
 }
 
 static rc_program *get_program(rc_renderer *r, int key, char *err, size_t errlen)
@@ -206,14 +142,17 @@ static rc_program *get_program(rc_renderer *r, int key, char *err, size_t errlen
         r->progs[slot].key = -1;
     }
     int brute = key & 1, classic = key >> 1 & 1, solver = key >> 2 & 1, ambient = key >> 3 & 3,
-        iters = key >> 5;
+        iters = key >> 5 & 127, pass = key >> 12;
     char defs[256];
     snprintf(defs, sizeof defs,
              "#define RC_BRUTE %d\n#define RC_CLASSIC %d\n#define RC_SOLVER %d\n"
              "#define RC_AMBIENT %d\n#define RC_ITERS %d\n#define RC_MAXT %d\n",
              brute, classic, solver, ambient, iters, RC_MAXT);
-    GLuint p =
-        link_program(brute ? "rc_full.vert" : "rc_box.vert", "rc_cast.frag", defs, err, errlen);
+    const char *vs = brute ? "rc_full.vert" : "rc_box.vert";
+    GLuint p = pass == RC_PASS_PIXELS
+                   ? rc_shader_program(NULL, NULL, "rc_pixel.comp", defs, err, errlen)
+                   : rc_shader_program(vs, pass == RC_PASS_CAND ? "rc_cand.frag" : "rc_cast.frag",
+                                       NULL, defs, err, errlen);
     if (!p)
         return NULL;
     rc_program *g = &r->progs[slot];
@@ -239,6 +178,8 @@ static rc_program *get_program(rc_renderer *r, int key, char *err, size_t errlen
     LOC(u_amb_res);
     LOC(u_early_out);
     LOC(u_eye_outside);
+    LOC(u_cand_cap);
+    LOC(u_pix_count);
 #undef LOC
     return g;
 }
@@ -253,18 +194,21 @@ int rc_renderer_create(rc_renderer **out, char *err, size_t errlen)
         r->progs[i].key = -1;
     r->early_out = 1;
     /* Compile the default variant now so that a broken driver fails here. */
-    if (!get_program(r, variant_key(0, 0, 1, 0, 8), err, errlen)) {
+    if (!get_program(r, variant_key(0, 0, 1, 0, 8, RC_PASS_BOXES), err, errlen)) {
         free(r);
         return -EIO;
     }
     glGenVertexArrays(1, &r->vao);
-    GLuint bufs[5];
-    glGenBuffers(5, bufs);
+    GLuint bufs[8];
+    glGenBuffers(8, bufs);
     r->buf_nodes = bufs[0];
     r->buf_ranges = bufs[1];
     r->buf_indices = bufs[2];
     r->buf_boxes = bufs[3];
     r->buf_counters = bufs[4];
+    r->buf_cand = bufs[5];
+    r->buf_cand_t = bufs[6];
+    r->buf_pix = bufs[7];
     glGenQueries(1, &r->q_time);
     glGenFramebuffers(1, &r->fbo);
     *out = r;
@@ -273,9 +217,10 @@ int rc_renderer_create(rc_renderer **out, char *err, size_t errlen)
 
 static void free_targets(rc_renderer *r)
 {
-    GLuint t[5] = {r->tex_colour, r->tex_t, r->tex_normal, r->tex_depth, r->tex_resolved};
-    glDeleteTextures(5, t);
-    r->tex_colour = r->tex_t = r->tex_normal = r->tex_depth = r->tex_resolved = 0;
+    GLuint t[6] = {r->tex_colour, r->tex_t,        r->tex_normal,
+                   r->tex_depth,  r->tex_resolved, r->tex_head};
+    glDeleteTextures(6, t);
+    r->tex_colour = r->tex_t = r->tex_normal = r->tex_depth = r->tex_resolved = r->tex_head = 0;
     r->width = r->height = 0;
 }
 
@@ -288,8 +233,9 @@ void rc_renderer_destroy(rc_renderer *r)
             glDeleteProgram(r->progs[i].prog);
     free_targets(r);
     glDeleteTextures(1, &r->tex_ambient);
-    GLuint bufs[5] = {r->buf_nodes, r->buf_ranges, r->buf_indices, r->buf_boxes, r->buf_counters};
-    glDeleteBuffers(5, bufs);
+    GLuint bufs[8] = {r->buf_nodes,    r->buf_ranges, r->buf_indices, r->buf_boxes,
+                      r->buf_counters, r->buf_cand,   r->buf_cand_t,  r->buf_pix};
+    glDeleteBuffers(8, bufs);
     glDeleteQueries(1, &r->q_time);
     glDeleteFramebuffers(1, &r->fbo);
     glDeleteVertexArrays(1, &r->vao);
@@ -329,6 +275,7 @@ static int ensure_targets(rc_renderer *r, int w, int h)
     r->tex_normal = make_tex(GL_RGBA32F, w, h);
     r->tex_depth = make_tex(GL_DEPTH_COMPONENT32F, w, h);
     r->tex_resolved = make_tex(GL_R32UI, w, h);
+    r->tex_head = make_tex(GL_R32UI, w, h);
     glBindFramebuffer(GL_FRAMEBUFFER, r->fbo);
     glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, r->tex_colour, 0);
     glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_TEXTURE_2D, r->tex_t, 0);
@@ -344,6 +291,10 @@ static int ensure_targets(rc_renderer *r, int w, int h)
     }
     r->width = w;
     r->height = h;
+    /* the per-pixel lists' pixel list: at most one entry per pixel */
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->buf_pix);
+    glBufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)w * h * sizeof(uint32_t), NULL,
+                 GL_DYNAMIC_COPY);
     return 0;
 }
 
@@ -514,29 +465,6 @@ static uint32_t order_boxes(rc_renderer *r, const rc_scene *s, const double eye[
     return m;
 }
 
-static void set_common_uniforms(const rc_program *g, const rc_scene *s, const rc_camera *cam,
-                                const rc_opts *o, const float vp[16], const float d0[3],
-                                const float dx[3], const float dy[3], float tscale, int early_out)
-{
-    glUniformMatrix4fv(g->u_viewproj, 1, GL_FALSE, vp);
-    glUniform3f(g->u_eye, (float)cam->eye[0], (float)cam->eye[1], (float)cam->eye[2]);
-    glUniform3fv(g->u_d0, 1, d0);
-    glUniform3fv(g->u_dx, 1, dx);
-    glUniform3fv(g->u_dy, 1, dy);
-    glUniform1f(g->u_height, (float)cam->height);
-    glUniform1f(g->u_threshold, s->threshold);
-    glUniform1f(g->u_inv_tscale, 1.0f / tscale);
-    glUniform1i(g->u_shading, (int)o->shading);
-    glUniform2f(g->u_attr_range, s->attr_min, s->attr_max);
-    glUniform3fv(g->u_bmin, 1, s->bounds_min);
-    glUniform3fv(g->u_bmax, 1, s->bounds_max);
-    glUniform1i(g->u_early_out, early_out);
-    /* The eye is outside when the exact field there is below T with a margin far above the
-     * shader's float error; in doubt it counts as inside, which only costs speed. */
-    double v = rc_field_eval(s->nodes, s->count, s->field, cam->eye, NULL);
-    glUniform1i(g->u_eye_outside, v < s->threshold * (1.0 - 1e-3));
-}
-
 static int valid_opts(const rc_opts *o)
 {
     return (o->solver == RC_SOLVER_NEWTON || o->solver == RC_SOLVER_SAFE) &&
@@ -545,23 +473,17 @@ static int valid_opts(const rc_opts *o)
            o->shading >= RC_SHADE_WATER && o->shading <= RC_SHADE_NORMAL;
 }
 
-int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const rc_opts *opts,
-              rc_stats *stats)
-{
-    rc_opts o = opts ? *opts : rc_opts_default();
-    if (!r || !scene || !cam || !valid_opts(&o) || cam->width <= 0 || cam->height <= 0 ||
-        cam->width > 16384 || cam->height > 16384 || !(scene->threshold > 0.0f) ||
-        (scene->count && !scene->nodes))
-        return -EINVAL;
-    for (int k = 0; k < 3; k++)
-        if (!isfinite(cam->eye[k]) || !isfinite(cam->at[k]) || !isfinite(cam->up[k]))
-            return -EINVAL;
-    double t_cpu0 = now_ms();
-    if (ensure_targets(r, cam->width, cam->height) < 0)
-        return -EIO;
-    prepare_scene(r, scene, &o);
+/* The frame's view: the ray D(px, py) = D0 + px Dx + py Dy with D . forward = 1 (pinhole:
+ * linear), the depth scale (farthest bounds corner from the eye, never below a small floor)
+ * and the view-projection matrix. */
+typedef struct rc_view {
+    float d0[3], dx[3], dy[3];
+    float tscale;
+    float vp[16];
+} rc_view;
 
-    /* The ray: D(px, py) = D0 + px Dx + py Dy with D . forward = 1 (pinhole: linear). */
+static void view_setup(const rc_scene *scene, const rc_camera *cam, rc_view *v)
+{
     double f[3], ru[3], uu[3], o0[3], a[3], b[3], c[3];
     rc_camera_basis(cam, f, ru, uu);
     rc_camera_ray(cam, 0, 0, o0, a);
@@ -570,70 +492,105 @@ int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const
     double fa = a[0] * f[0] + a[1] * f[1] + a[2] * f[2];
     double fb = b[0] * f[0] + b[1] * f[1] + b[2] * f[2];
     double fc = c[0] * f[0] + c[1] * f[1] + c[2] * f[2];
-    float d0[3], dx[3], dy[3];
     for (int k = 0; k < 3; k++) {
-        d0[k] = (float)(a[k] / fa);
-        dx[k] = (float)(b[k] / fb - a[k] / fa);
-        dy[k] = (float)(c[k] / fc - a[k] / fa);
+        v->d0[k] = (float)(a[k] / fa);
+        v->dx[k] = (float)(b[k] / fb - a[k] / fa);
+        v->dy[k] = (float)(c[k] / fc - a[k] / fa);
     }
-    /* depth scale: farthest bounds corner from the eye (never below a small floor) */
     double tscale = 1e-6;
     for (int m = 0; m < 8; m++) {
         double l2 = 0.0;
         for (int k = 0; k < 3; k++) {
-            double v = ((m >> k) & 1 ? scene->bounds_max[k] : scene->bounds_min[k]) - cam->eye[k];
-            l2 += v * v;
+            double e = ((m >> k) & 1 ? scene->bounds_max[k] : scene->bounds_min[k]) - cam->eye[k];
+            l2 += e * e;
         }
         tscale = fmax(tscale, sqrt(l2) * 1.01);
     }
-    float view[16], proj[16], vp[16];
+    v->tscale = (float)tscale;
+    float view[16], proj[16];
     rc_camera_matrices(cam, view, proj);
     for (int i = 0; i < 4; i++)
         for (int j = 0; j < 4; j++) {
             double sum = 0.0;
             for (int k = 0; k < 4; k++)
                 sum += (double)proj[k * 4 + j] * view[i * 4 + k];
-            vp[i * 4 + j] = (float)sum;
+            v->vp[i * 4 + j] = (float)sum;
         }
+}
 
-    int brute = o.sum == RC_SUM_BRUTE;
-    int cull = o.cull_interior && o.sum == RC_SUM_EXACT;
-    uint32_t nbox = 0;
-    if (!brute && scene->count) {
-        nbox = order_boxes(r, scene, cam->eye, cull);
-        upload(r->buf_boxes, r->boxes, (size_t)nbox * sizeof(uint32_t));
-    }
-    double t_cpu1 = now_ms();
+/* Uniforms and bindings every pass of the frame reads (unused ones are -1 and ignored). */
+static void bind_frame(rc_renderer *r, const rc_program *g, const rc_scene *s, const rc_camera *cam,
+                       const rc_opts *o, const rc_view *v)
+{
+    glUseProgram(g->prog);
+    glUniformMatrix4fv(g->u_viewproj, 1, GL_FALSE, v->vp);
+    glUniform3f(g->u_eye, (float)cam->eye[0], (float)cam->eye[1], (float)cam->eye[2]);
+    glUniform3fv(g->u_d0, 1, v->d0);
+    glUniform3fv(g->u_dx, 1, v->dx);
+    glUniform3fv(g->u_dy, 1, v->dy);
+    glUniform1f(g->u_height, (float)cam->height);
+    glUniform1f(g->u_threshold, s->threshold);
+    glUniform1f(g->u_inv_tscale, 1.0f / v->tscale);
+    glUniform1i(g->u_shading, (int)o->shading);
+    glUniform2f(g->u_attr_range, s->attr_min, s->attr_max);
+    glUniform3fv(g->u_bmin, 1, s->bounds_min);
+    glUniform3fv(g->u_bmax, 1, s->bounds_max);
+    glUniform1i(g->u_early_out, r->early_out);
+    /* The eye is outside when the exact field there is below T with a margin far above the
+     * shader's float error; in doubt it counts as inside, which only costs speed. */
+    double fe = rc_field_eval(s->nodes, s->count, s->field, cam->eye, NULL);
+    glUniform1i(g->u_eye_outside, fe < s->threshold * (1.0 - 1e-3));
+    double rmin = INFINITY;
+    for (uint32_t i = 0; i < s->count; i++)
+        rmin = fmin(rmin, s->nodes[i].r);
+    glUniform1f(g->u_rmin, (float)(s->count ? rmin : 1.0));
+    glUniform2ui(g->u_brute_range, r->brute_off, s->count);
+    glUniform3fv(g->u_amb_lo, 1, r->amb_lo);
+    glUniform3fv(g->u_amb_inv, 1, r->amb_inv);
+    glUniform3fv(g->u_amb_res, 1, r->amb_res);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, r->buf_nodes);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, r->buf_ranges);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, r->buf_indices);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, r->buf_boxes);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, r->buf_counters);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, r->buf_cand);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, r->buf_cand_t);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 7, r->buf_pix);
+    glBindImageTexture(0, r->tex_resolved, 0, GL_FALSE, 0, GL_READ_WRITE, GL_R32UI);
+    glBindImageTexture(1, r->tex_head, 0, GL_FALSE, 0, GL_READ_WRITE, GL_R32UI);
+    glActiveTexture(GL_TEXTURE1);
+    glBindTexture(GL_TEXTURE_3D, r->tex_ambient);
+    glActiveTexture(GL_TEXTURE0);
+}
 
-    int ambient = o.sum == RC_SUM_AMBIENT ? 1 : (o.sum == RC_SUM_KNN ? 2 : 0);
-    char err[256];
-    rc_program *g = get_program(r,
-                                variant_key(brute, scene->field == RC_FIELD_CLASSIC,
-                                            o.solver == RC_SOLVER_SAFE, ambient, o.iters),
-                                err, sizeof err);
-    if (!g)
-        return -EIO;
+static void clear_counters(rc_renderer *r)
+{
+    const uint32_t zeros[8] = {0};
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->buf_counters);
+    glBufferData(GL_SHADER_STORAGE_BUFFER, sizeof zeros, zeros, GL_DYNAMIC_READ);
+}
 
-    GLint prev_fbo = 0, prev_vp[4];
-    glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &prev_fbo);
-    glGetIntegerv(GL_VIEWPORT, prev_vp);
+static void read_counters(rc_renderer *r, uint32_t cnt[8])
+{
+    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->buf_counters);
+    glGetBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, 8 * sizeof(uint32_t), cnt);
+}
+
+/* Clears the targets and sets the raster state of the box passes (back faces of the boxes,
+ * depth clamp); the brute-force triangle needs no culling. */
+static void begin_raster(rc_renderer *r, const rc_camera *cam, int brute)
+{
     glBindFramebuffer(GL_FRAMEBUFFER, r->fbo);
     glViewport(0, 0, cam->width, cam->height);
-    const float bg[4] = {0, 0, 0, 0}, zero4[4] = {0, 0, 0, 0};
-    glClearBufferfv(GL_COLOR, 0, bg);
+    const float zero4[4] = {0, 0, 0, 0}, one = 1.0f;
+    glClearBufferfv(GL_COLOR, 0, zero4);
     glClearBufferfv(GL_COLOR, 1, zero4);
     glClearBufferfv(GL_COLOR, 2, zero4);
-    const float one = 1.0f;
     glClearBufferfv(GL_DEPTH, 0, &one);
     const uint32_t far_bits = 0xFFFFFFFFu;
     glClearTexImage(r->tex_resolved, 0, GL_RED_INTEGER, GL_UNSIGNED_INT, &far_bits);
-    const uint32_t zeros[4] = {0, 0, 0, 0};
-    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->buf_counters);
-    glBufferData(GL_SHADER_STORAGE_BUFFER, sizeof zeros, zeros, GL_DYNAMIC_READ);
-
-    glEnable(GL_DEPTH_TEST);
-    glDepthFunc(GL_LESS);
-    glDepthMask(GL_TRUE);
+    clear_counters(r);
     glEnable(GL_DEPTH_CLAMP);
     glDisable(GL_BLEND);
     if (brute) {
@@ -643,43 +600,156 @@ int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const
         glCullFace(GL_FRONT);
         glFrontFace(GL_CCW);
     }
-    glUseProgram(g->prog);
-    set_common_uniforms(g, scene, cam, &o, vp, d0, dx, dy, (float)tscale, r->early_out);
-    double rmin = INFINITY;
-    for (uint32_t i = 0; i < scene->count; i++)
-        rmin = fmin(rmin, scene->nodes[i].r);
-    glUniform1f(g->u_rmin, (float)(scene->count ? rmin : 1.0));
-    glUniform2ui(g->u_brute_range, r->brute_off, scene->count);
-    glUniform3fv(g->u_amb_lo, 1, r->amb_lo);
-    glUniform3fv(g->u_amb_inv, 1, r->amb_inv);
-    glUniform3fv(g->u_amb_res, 1, r->amb_res);
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, r->buf_nodes);
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, r->buf_ranges);
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, r->buf_indices);
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, r->buf_boxes);
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, r->buf_counters);
-    glBindImageTexture(0, r->tex_resolved, 0, GL_FALSE, 0, GL_READ_WRITE, GL_R32UI);
-    glActiveTexture(GL_TEXTURE1);
-    glBindTexture(GL_TEXTURE_3D, r->tex_ambient);
-    glActiveTexture(GL_TEXTURE0);
     glBindVertexArray(r->vao);
+}
 
+/* The poster's path: every box fragment solves its segment and writes gl_FragDepth; the
+ * depth test keeps the nearest (with the software early-out of the essay). */
+static void draw_boxes(rc_renderer *r, int brute, uint32_t nbox)
+{
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_LESS);
+    glDepthMask(GL_TRUE);
     glBeginQuery(GL_TIME_ELAPSED, r->q_time);
-    if (brute) {
-        if (scene->count)
-            glDrawArrays(GL_TRIANGLES, 0, 3);
-    } else if (nbox) {
+    if (brute)
+        glDrawArrays(GL_TRIANGLES, 0, 3);
+    else if (nbox)
         glDrawArraysInstanced(GL_TRIANGLES, 0, 36, (GLsizei)nbox);
-    }
     glEndQuery(GL_TIME_ELAPSED);
+}
 
+/* The per-pixel lists (essay): a raster pass appends every box fragment whose ray meets
+ * the ball to its pixel's list, then one compute invocation per covered pixel walks the
+ * list in entry order. Candidate storage grows when a frame needs more (the pass is redone
+ * then: nothing is ever dropped). */
+static void draw_pixel_lists(rc_renderer *r, const rc_program *cand, const rc_program *pix,
+                             uint32_t nbox, uint32_t counts[8])
+{
+    glDisable(GL_DEPTH_TEST);
+    glDepthMask(GL_FALSE);
+    glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE); /* the pass writes only its lists */
+    glBeginQuery(GL_TIME_ELAPSED, r->q_time);
+    for (;;) {
+        const uint32_t end = 0xFFFFFFFFu;
+        glClearTexImage(r->tex_head, 0, GL_RED_INTEGER, GL_UNSIGNED_INT, &end);
+        clear_counters(r);
+        glUseProgram(cand->prog);
+        glUniform1ui(cand->u_cand_cap, r->cand_cap);
+        glDrawArraysInstanced(GL_TRIANGLES, 0, 36, (GLsizei)nbox);
+        read_counters(r, counts);
+        if (counts[2] <= r->cand_cap)
+            break;
+        r->cand_cap = counts[2] + counts[2] / 4;
+        glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->buf_cand);
+        glBufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)r->cand_cap * 8, NULL, GL_DYNAMIC_COPY);
+        glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->buf_cand_t);
+        glBufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)r->cand_cap * 4, NULL, GL_DYNAMIC_COPY);
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, r->buf_cand);
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, r->buf_cand_t);
+    }
+    uint32_t npix = counts[3];
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
+    glUseProgram(pix->prog);
+    glUniform1ui(pix->u_pix_count, npix);
+    glBindImageTexture(2, r->tex_colour, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA8);
+    glBindImageTexture(3, r->tex_t, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_R32F);
+    glBindImageTexture(4, r->tex_normal, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA32F);
+    if (npix)
+        glDispatchCompute((npix + 63) / 64, 1, 1);
+    glMemoryBarrier(GL_ALL_BARRIER_BITS);
+    glEndQuery(GL_TIME_ELAPSED);
+}
+
+static void end_raster(GLint prev_fbo, const GLint prev_vp[4])
+{
     glBindVertexArray(0);
     glUseProgram(0);
     glDisable(GL_DEPTH_CLAMP);
     glDisable(GL_CULL_FACE);
     glDisable(GL_DEPTH_TEST);
+    glDepthMask(GL_TRUE);
+    glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
     glBindFramebuffer(GL_FRAMEBUFFER, (GLuint)prev_fbo);
     glViewport(prev_vp[0], prev_vp[1], prev_vp[2], prev_vp[3]);
+}
+
+static int check_render_args(const rc_renderer *r, const rc_scene *scene, const rc_camera *cam,
+                             const rc_opts *o)
+{
+    if (!r || !scene || !cam || !valid_opts(o) || cam->width <= 0 || cam->height <= 0 ||
+        cam->width > 16384 || cam->height > 16384 || !(scene->threshold > 0.0f) ||
+        (scene->count && !scene->nodes))
+        return -EINVAL;
+    for (int k = 0; k < 3; k++)
+        if (!isfinite(cam->eye[k]) || !isfinite(cam->at[k]) || !isfinite(cam->up[k]))
+            return -EINVAL;
+    return 0;
+}
+
+/* The programs of the frame's passes: prog[0] the box or brute pass, or with per-pixel
+ * lists prog[0] the candidate pass and prog[1] the compute pass. */
+static int frame_programs(rc_renderer *r, const rc_scene *scene, const rc_opts *o, int lists,
+                          rc_program *prog[2])
+{
+    int brute = o->sum == RC_SUM_BRUTE;
+    int ambient = o->sum == RC_SUM_AMBIENT ? 1 : (o->sum == RC_SUM_KNN ? 2 : 0);
+    int classic = scene->field == RC_FIELD_CLASSIC, safe = o->solver == RC_SOLVER_SAFE;
+    int pass0 = lists ? RC_PASS_CAND : RC_PASS_BOXES;
+    prog[0] = get_program(r, variant_key(brute, classic, safe, ambient, o->iters, pass0), r->err,
+                          sizeof r->err);
+    prog[1] = NULL;
+    if (prog[0] && lists)
+        prog[1] = get_program(r, variant_key(0, classic, safe, ambient, o->iters, RC_PASS_PIXELS),
+                              r->err, sizeof r->err);
+    return prog[0] && (!lists || prog[1]) ? 0 : -EIO;
+}
+
+int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const rc_opts *opts,
+              rc_stats *stats)
+{
+    rc_opts o = opts ? *opts : rc_opts_default();
+    int rc = check_render_args(r, scene, cam, &o);
+    if (rc)
+        return rc;
+    double t_cpu0 = now_ms();
+    if (ensure_targets(r, cam->width, cam->height) < 0) {
+        snprintf(r->err, sizeof r->err, "raycast: render target %dx%d incomplete", cam->width,
+                 cam->height);
+        return -EIO;
+    }
+    prepare_scene(r, scene, &o);
+    rc_view v;
+    view_setup(scene, cam, &v);
+    int brute = o.sum == RC_SUM_BRUTE;
+    int cull = o.cull_interior && o.sum == RC_SUM_EXACT;
+    /* per-pixel lists need the early-out's logic (rc_pixel.comp applies it per pixel) */
+    int lists = !brute && o.pixel_lists && r->early_out;
+    uint32_t nbox = 0;
+    if (!brute && scene->count) {
+        nbox = order_boxes(r, scene, cam->eye, cull);
+        upload(r->buf_boxes, r->boxes, (size_t)nbox * sizeof(uint32_t));
+    }
+    double t_cpu1 = now_ms();
+    rc_program *prog[2];
+    if (frame_programs(r, scene, &o, lists, prog) < 0)
+        return -EIO;
+
+    GLint prev_fbo = 0, prev_vp[4];
+    glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &prev_fbo);
+    glGetIntegerv(GL_VIEWPORT, prev_vp);
+    begin_raster(r, cam, brute);
+    uint32_t cnt[8] = {0};
+    if (lists) {
+        bind_frame(r, prog[1], scene, cam, &o, &v);
+        bind_frame(r, prog[0], scene, cam, &o, &v);
+        if (nbox)
+            draw_pixel_lists(r, prog[0], prog[1], nbox, cnt);
+    } else {
+        bind_frame(r, prog[0], scene, cam, &o, &v);
+        if (brute ? scene->count > 0 : nbox > 0)
+            draw_boxes(r, brute, nbox);
+    }
+    end_raster(prev_fbo, prev_vp);
 
     if (stats) {
         /* the frame's time is wall clock until its pixels are complete (the timer query
@@ -695,14 +765,22 @@ int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const
         stats->ms_cpu = t_cpu1 - t_cpu0;
         stats->boxes_drawn = brute ? 0 : nbox;
         stats->boxes_culled = cull ? scene->count - nbox : 0;
-        uint32_t cnt[4] = {0, 0, 0, 0};
-        glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
-        glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->buf_counters);
-        glGetBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, sizeof cnt, cnt);
+        read_counters(r, cnt);
         stats->fragments = cnt[0];
         stats->mean_iters = cnt[0] ? (double)cnt[1] / cnt[0] : 0.0;
+        stats->candidates = cnt[2];
+        stats->pixels_listed = cnt[3];
     }
-    return glGetError() == GL_NO_ERROR ? 0 : -EIO;
+    if (glGetError() != GL_NO_ERROR) {
+        snprintf(r->err, sizeof r->err, "raycast: GL error in rc_render");
+        return -EIO;
+    }
+    return 0;
+}
+
+const char *rc_renderer_error(const rc_renderer *r)
+{
+    return r && r->err[0] ? r->err : "";
 }
 
 static void read_tex(GLuint tex, GLenum fmt, GLenum type, int w, int h, size_t px_bytes, void *dst)

@@ -41,6 +41,10 @@ typedef struct rc_opts {
     int cull_interior; /* skip boxes of nodes whose whole ball lies inside the surface */
     int show_boxes;    /* debug: draw box outlines */
     rc_shading shading;
+    /* 1 (default): per-pixel candidate lists solved by a compute pass, nearest entry first;
+     * 0: the poster's path, every box fragment solving its own segment. Same image; the
+     * brute-force pass and the early-out switched off (rc_set_early_out) use box fragments. */
+    int pixel_lists;
 } rc_opts;
 
 /* Defaults: safe solver, exact sum, iters 8, k 16, ambient 64, culling on, water shading. */
@@ -57,8 +61,10 @@ typedef struct rc_stats {
     double ms_gpu;
     uint64_t boxes_drawn;
     uint64_t boxes_culled;
-    uint64_t fragments; /* fragments shaded (samples-passed query) where available */
-    double mean_iters;  /* mean solver iterations over resolved fragments, if measured */
+    uint64_t fragments;     /* fragments shaded (samples-passed query) where available */
+    double mean_iters;      /* mean solver iterations over solved segments */
+    uint64_t candidates;    /* per-pixel lists: box fragments whose ray meets the ball */
+    uint64_t pixels_listed; /* per-pixel lists: pixels with at least one candidate */
 } rc_stats;
 
 typedef struct rc_renderer rc_renderer;
@@ -85,5 +91,9 @@ void rc_present(rc_renderer *r, int fb_width, int fb_height);
  * nearest-resolved image) on or off (on by default); for measurements, the image is the
  * same either way. */
 void rc_set_early_out(rc_renderer *r, int on);
+
+/* The message of the last failure of rc_renderer's calls (a shader's compile log, say), ""
+ * when there is none; valid until the next call on r. */
+const char *rc_renderer_error(const rc_renderer *r);
 
 #endif

@@ -43,4 +43,10 @@ uint32_t rc_cull_interior(const rc_node *nodes, const float *ball, const rc_list
 float *rc_ambient_build(const rc_node *nodes, uint32_t n, const float bmin[3], const float bmax[3],
                         int res_max, int res[3], float lo[3], float hi[3]);
 
+/* A GL program from the embedded shaders (rc_shader.c): vs + fs, or cs alone (NULL for the
+ * stages not used); defines go right after the #version line. Needs a current context.
+ * Returns the program, or 0 with "what failed (sources: ...):" and the driver's log in err. */
+unsigned rc_shader_program(const char *vs, const char *fs, const char *cs, const char *defines,
+                           char *err, size_t errlen);
+
 #endif

@@ -1,0 +1,590 @@
+// rc_solve.glsl: the ray-segment solvers and the shading of the ray caster, shared by the
+// box-fragment pass (rc_cast.frag) and the per-pixel list pass (rc_pixel.comp). See
+// render/raycast/raycast.c for the essay. Expects field.glsl before it and, from the stage,
+// the outputs o_colour, o_t, o_normal.
+//
+// Compile-time switches, prepended by raycast.c after the #version line:
+//   RC_BRUTE    0: box fragment of node v_node; 1: full-screen baseline over all nodes
+//   RC_CLASSIC  0: bounded field S^ = sum K^2 / sum K; 1: classic S = sum K
+//   RC_SOLVER   0: Newton from the segment entry (the poster); 1: bracketed (safe)
+//   RC_ITERS    Newton iterations / refinement budget
+//   RC_AMBIENT  0: terms only; 1: ambient grid only; 2: k nearest plus the ambient grid
+//   RC_MAXT     size of the per-fragment compacted term arrays
+//
+// The ray is o + t d (|d| = 1). Along it every term is a 1-D quartic: with c the t of the
+// closest approach to p and b its distance, K(t) = s (alpha - (t - c)^2 / R^2)^2, alpha =
+// 1 - b^2 / R^2, while |t - c| < R sqrt(alpha). Terms are taken relative to t_ref (the
+// segment start) so that c stays small and float keeps its precision.
+layout(std430, binding = 1) readonly buffer rc_range_buf { uvec2 ranges[]; };
+layout(std430, binding = 2) readonly buffer rc_index_buf { uint indices[]; };
+layout(std430, binding = 4) buffer rc_count_buf { uint counters[]; };
+layout(r32ui, binding = 0) uniform coherent uimage2D u_resolved;
+layout(binding = 1) uniform sampler3D u_ambient;
+
+uniform float u_threshold;
+uniform float u_inv_tscale;    // gl_FragDepth = t / tscale (linear depth)
+uniform int u_shading;
+uniform vec2 u_attr_range;
+uniform uvec2 u_brute_range;   // RC_BRUTE: the identity list over all nodes
+uniform vec3 u_bmin, u_bmax;   // RC_BRUTE: scene bounds
+uniform float u_rmin;          // RC_BRUTE: smallest support radius
+uniform vec3 u_amb_lo, u_amb_inv; // ambient grid: texture coordinate = (x - lo) * inv
+uniform vec3 u_amb_res;           // voxels per axis
+uniform int u_early_out;
+uniform int u_eye_outside;     // field(eye) < T, decided on the CPU in double
+
+// Compacted terms of this ray: (c, alpha, 1/R^2, s), one vec4 so that one dynamic index
+// fetches a term.
+vec4 terms[RC_MAXT];
+int nterm;
+bool overflow;
+uint list_off, list_cnt;
+vec3 ray_o, ray_d; // ray_o is the point at t_ref
+float T;
+
+void term_geometry(uint j, out float c, out float alpha, out float ir2, out float s)
+{
+    vec4 pr = nodes[j].pr;
+    vec3 op = pr.xyz - ray_o;
+    c = dot(op, ray_d);
+    vec3 perp = op - c * ray_d;
+    ir2 = 1.0 / (pr.w * pr.w);
+    alpha = 1.0 - dot(perp, perp) * ir2;
+    s = nodes[j].sa.x;
+}
+
+// Term k of the ray, from the compacted arrays or (when they overflowed) straight from
+// the list; alpha <= 0 means the ray misses that support.
+void term_get(int k, out float c, out float alpha, out float ir2, out float s)
+{
+    if (!overflow) {
+        vec4 t = terms[k];
+        c = t.x;
+        alpha = t.y;
+        ir2 = t.z;
+        s = t.w;
+    } else {
+        term_geometry(indices[list_off + uint(k)], c, alpha, ir2, s);
+    }
+}
+
+void terms_gather(float u0, float u1)
+{
+    nterm = 0;
+    overflow = false;
+    for (uint k = 0u; k < list_cnt; k++) {
+        float c, alpha, ir2, s;
+        term_geometry(indices[list_off + k], c, alpha, ir2, s);
+        if (alpha <= 0.0)
+            continue;
+        float half_len = sqrt(alpha / ir2);
+        if (c + half_len < u0 || c - half_len > u1)
+            continue;
+        if (nterm == RC_MAXT) {
+            overflow = true;
+            break;
+        }
+        terms[nterm] = vec4(c, alpha, ir2, s);
+        nterm++;
+    }
+    if (overflow)
+        nterm = int(list_cnt);
+}
+
+#if RC_AMBIENT != 0
+vec2 ambient_at(float u)
+{
+    vec3 x = ray_o + u * ray_d;
+    return texture(u_ambient, (x - u_amb_lo) * u_amb_inv).rg; // (sum K, sum K^2)
+}
+#endif
+
+// Sums along the ray at u: B = sum K, A = sum K^2, and their u-derivatives.
+void sums(float u, out float B, out float A, out float dB, out float dA)
+{
+    B = 0.0;
+    A = 0.0;
+    dB = 0.0;
+    dA = 0.0;
+#if RC_AMBIENT != 1
+    for (int k = 0; k < nterm; k++) {
+        float c, alpha, ir2, s;
+        term_get(k, c, alpha, ir2, s);
+        float w = u - c;
+        float q = alpha - w * w * ir2;
+        if (q > 0.0) {
+            float K = fs_kernel_q(q, s);
+            float dK = fs_kernel_dt(q, w, ir2, s);
+            B += K;
+            A += K * K;
+            dB += dK;
+            dA += 2.0 * K * dK;
+        }
+    }
+#endif
+#if RC_AMBIENT == 1
+    // Ambient only: the grid's totals, differentiated along the ray by a central difference
+    // of the trilinear interpolant.
+    float h = 0.01 / max(u_amb_inv.x, max(u_amb_inv.y, u_amb_inv.z));
+    vec2 a0 = ambient_at(u), ap = ambient_at(u + h), am = ambient_at(u - h);
+    vec2 da = (ap - am) / (2.0 * h);
+    B = a0.x;
+    A = a0.y;
+    dB = da.x;
+    dA = da.y;
+#elif RC_AMBIENT == 2
+    // k nearest exact plus the ambient grid for the rest, without counting the near nodes
+    // twice: the grid holds every node's samples at the voxel centres, so grid(x) minus the
+    // trilinear interpolant of the k near nodes' own samples at the same 8 centres is the
+    // interpolant of the far nodes alone (exactly 0 where the k nodes are all that reach
+    // x). Total = exact near sum + that far part. The far part is slowly varying: Newton
+    // uses the near derivative only.
+    vec3 x = ray_o + u * ray_d;
+    vec3 vox = (x - u_amb_lo) * u_amb_inv * u_amb_res - 0.5;
+    vec3 i0 = floor(vox), fr = vox - i0;
+    vec3 vh = 1.0 / (u_amb_inv * u_amb_res); // voxel size
+    vec2 near_i = vec2(0.0);
+    for (int cidx = 0; cidx < 8; cidx++) {
+        vec3 o = vec3(float(cidx & 1), float((cidx >> 1) & 1), float((cidx >> 2) & 1));
+        vec3 wv = mix(1.0 - fr, fr, o);
+        float wgt = wv.x * wv.y * wv.z;
+        vec3 pc = u_amb_lo + (i0 + o + 0.5) * vh;
+        for (uint k = 0u; k < list_cnt; k++) {
+            vec4 pr = nodes[indices[list_off + k]].pr;
+            vec3 r = pc - pr.xyz;
+            float q = 1.0 - dot(r, r) / (pr.w * pr.w);
+            if (q > 0.0) {
+                float K = fs_kernel_q(q, nodes[indices[list_off + k]].sa.x);
+                near_i += wgt * vec2(K, K * K);
+            }
+        }
+    }
+    vec2 far = max(ambient_at(u) - near_i, vec2(0.0));
+    B += far.x;
+    A += far.y;
+#endif
+}
+
+// g has the sign of field - T: bounded: A - T B (= B (S^ - T), B > 0 inside any ball);
+// classic: B - T.
+float g_at(float u, out float dg)
+{
+    float B, A, dB, dA;
+    sums(u, B, A, dB, dA);
+#if RC_CLASSIC
+    dg = dB;
+    return B - T;
+#else
+    if (B <= 0.0) { // no term: S^ = 0, outside (A - T B would read 0 = "on the surface")
+        dg = 0.0;
+        return -T;
+    }
+    dg = dA - T * dB;
+    return A - T * B;
+#endif
+}
+
+// The field minus T and its derivative (Newton works on this, as in the poster).
+float f_at(float u, out float df)
+{
+    float B, A, dB, dA;
+    sums(u, B, A, dB, dA);
+#if RC_CLASSIC
+    df = dB;
+    return B - T;
+#else
+    if (B <= 0.0) {
+        df = 0.0;
+        return -T;
+    }
+    df = (dA * B - A * dB) / (B * B);
+    return A / B - T;
+#endif
+}
+
+// An upper bound of g over [ua, ub]: per term, K ranges over [Kmin, Kmax] (q is a concave
+// parabola in u: largest at the clamped vertex, smallest at the farther end), and
+// h(K) = K^2 - T K is convex, so its maximum over that range is at an end.
+float g_upper(float ua, float ub)
+{
+    float sum = 0.0;
+    bool any = false;
+    for (int k = 0; k < nterm; k++) {
+        float c, alpha, ir2, s;
+        term_get(k, c, alpha, ir2, s);
+        float wn = clamp(c, ua, ub) - c;
+        float wf = max(abs(ua - c), abs(ub - c));
+        float qmax = max(alpha - wn * wn * ir2, 0.0);
+        float qmin = max(alpha - wf * wf * ir2, 0.0);
+        float kmax = fs_kernel_q(qmax, s), kmin = fs_kernel_q(qmin, s);
+#if RC_CLASSIC
+        sum += kmax;
+#else
+        sum += max(fs_excess_term(false, kmax, T), fs_excess_term(false, kmin, T));
+        any = any || kmax > 0.0;
+#endif
+    }
+#if RC_CLASSIC
+    return sum - T;
+#else
+    return any ? sum : -T; // no term reaches the piece: B = 0 there, outside
+#endif
+}
+
+int iters_used;
+
+// Safeguarded Newton on g in a bracket [a, b] with g(a) < 0 <= g(b).
+float refine(float a, float b, float tol, float guess)
+{
+    float x = guess > a && guess < b ? guess : 0.5 * (a + b);
+    for (int i = 0; i < 40; i++) {
+        iters_used++;
+        float dg;
+        float g = g_at(x, dg);
+        if (g < 0.0)
+            a = x;
+        else
+            b = x;
+        if (b - a <= tol)
+            break;
+        float xn = x - g / dg;
+        if (!(xn > a && xn < b)) {
+            xn = 0.5 * (a + b); // Newton left the bracket (or dg = 0): bisect
+        } else if (abs(xn - x) <= 0.5 * tol) {
+            return xn; // converged inside the bracket
+        }
+        x = xn;
+    }
+    return 0.5 * (a + b);
+}
+
+// A lower bound of g over [ua, ub]: h is convex, its minimum over [Kmin, Kmax] is at the
+// clamped K = T/2.
+float g_lower(float ua, float ub)
+{
+    float sum = 0.0;
+    for (int k = 0; k < nterm; k++) {
+        float c, alpha, ir2, s;
+        term_get(k, c, alpha, ir2, s);
+        float wn = clamp(c, ua, ub) - c;
+        float wf = max(abs(ua - c), abs(ub - c));
+        float qmax = max(alpha - wn * wn * ir2, 0.0);
+        float qmin = max(alpha - wf * wf * ir2, 0.0);
+        float kmax = fs_kernel_q(qmax, s), kmin = fs_kernel_q(qmin, s);
+#if RC_CLASSIC
+        sum += kmin;
+#else
+        float kk = clamp(0.5 * T, kmin, kmax);
+        sum += fs_excess_term(false, kk, T);
+#endif
+    }
+#if RC_CLASSIC
+    return sum - T;
+#else
+    return sum;
+#endif
+}
+
+// The leaf pass: g at ub (as g_at) and, in the same walk over the terms, bounds of g' over
+// [ua, ub] by interval products: per term K' = -4 s q w / R^2 with q in [qmin, qmax] (>= 0)
+// and w = u - c in [ua - c, ub - c]; bounded field: g' = sum (2K - T) K'. Returns g(ub);
+// gc is g(ub) continuous across support ends (bounded: A - T B, 0 where no term reaches,
+// where g reads -T), d = (min, max) of g'.
+float g_leaf(float ua, float ub, out float gc, out vec2 d)
+{
+    float B = 0.0, A = 0.0;
+    d = vec2(0.0);
+    for (int k = 0; k < nterm; k++) {
+        float c, alpha, ir2, s;
+        term_get(k, c, alpha, ir2, s);
+        float wa = ua - c, wb = ub - c;
+        float wn = clamp(c, ua, ub) - c;
+        float wf = max(abs(wa), abs(wb));
+        float qmax = max(alpha - wn * wn * ir2, 0.0);
+        float qmin = max(alpha - wf * wf * ir2, 0.0);
+        float qb = max(alpha - wb * wb * ir2, 0.0);
+        float K = fs_kernel_q(qb, s);
+        B += K;
+        A += K * K;
+        // q w over [qmin, qmax] x [wa, wb], q >= 0; K' = f q w with f < 0
+        float f = -4.0 * s * ir2;
+        float dmin = f * (wb > 0.0 ? qmax * wb : qmin * wb);
+        float dmax = f * (wa < 0.0 ? qmax * wa : qmin * wa);
+#if RC_CLASSIC
+        d += vec2(dmin, dmax);
+#else
+        float h0 = 2.0 * s * qmin * qmin - T, h1 = 2.0 * s * qmax * qmax - T;
+        vec4 pr = vec4(h0 * dmin, h0 * dmax, h1 * dmin, h1 * dmax);
+        d += vec2(min(min(pr.x, pr.y), min(pr.z, pr.w)), max(max(pr.x, pr.y), max(pr.z, pr.w)));
+#endif
+    }
+#if RC_CLASSIC
+    gc = B - T;
+    return gc;
+#else
+    gc = A - T * B;
+    return B > 0.0 ? gc : -T;
+#endif
+}
+
+// The piece search of solve_safe (below) from the state (a, w, leaving): u >= 0 a root, -1
+// none (or the budget spent).
+float search_pieces(float len, float R, float a, float w, bool leaving, bool at_guess,
+                    float u_p)
+{
+    float w_leaf = 0.02 * R, w_min = 2e-5 * R, tol = 1e-6 * R;
+    for (int step = 0; step < 400; step++) {
+        iters_used++;
+        if (a >= len)
+            return -1.0;
+        w = min(w, len - a);
+        float b = a + w;
+        // The predicted leaf most likely holds the root: its bound would not prove it, so go
+        // straight to the sign test (same logic as an unproven leaf).
+        bool proven = at_guess ? false : (leaving ? g_lower(a, b) > 0.0 : g_upper(a, b) < 0.0);
+        at_guess = false;
+        if (proven) {
+            a = b;
+            w *= 2.0;
+            continue;
+        }
+        if (w <= w_leaf) {
+            float gc;
+            vec2 d;
+            float gb = g_leaf(a, b, gc, d);
+            if (leaving && gb < 0.0) {
+                leaving = false; // left the surface inside [a, b]; search on from b
+                a = b;
+                continue;
+            }
+            if (!leaving && gb >= 0.0)
+                return refine(a, b, tol, u_p);
+            // No sign change at the end: the piece is one-signed if the line from g(b) with
+            // the steepest slope g' allows stays on the side of g(b): g(x) <= g(b) + max(-g'min,
+            // 0) (b - x) outside, g(x) >= g(b) - max(g'max, 0) (b - x) while leaving. Near a
+            // root, or where g stays a hair from 0, g_upper / g_lower prove nothing even at
+            // w_min, and this proves pieces of a width set by g'' instead of |g|.
+            bool mono = leaving ? gc - max(d.y, 0.0) * w > 0.0 : gc + max(-d.x, 0.0) * w < 0.0;
+            if (mono) {
+                a = b;
+                w *= 2.0;
+                continue;
+            }
+            if (w <= w_min) {
+                a = b; // a tangency thinner than w_min: stepped over
+                continue;
+            }
+        }
+        w *= 0.5;
+    }
+    return -3.0; // budget exhausted (counted as a miss; the segment is not proven root-free)
+}
+
+// The hit of this segment: its first crossing of g from < 0 to >= 0 (render/core/cpuref.h's
+// definition). A segment that starts inside (g(0) >= 0: the eye is inside the fluid, or the
+// ray entered the surface in another ball before this one) first has to leave it; such a
+// fragment can only report a crossing at or after the ray's true first crossing, which
+// another ball's fragment reports, so the depth test still keeps the exact hit. After
+// leaving, the same search goes on over the rest of the segment for the upward crossing.
+//
+// Search, left to right, relative to t_ref: invariant "no crossing in [0, a], and g < 0 at
+// a" (or, while leaving, "g >= 0 on [0, a]"). A piece [a, a + w] is skipped when an
+// interval bound proves g < 0 (g >= 0 while leaving) on all of it, then w doubles; otherwise
+// it is halved down to w_leaf, where a sign change at its end brackets the crossing to
+// within that piece and Newton-bisection refines it to tol. A leaf without a sign change is
+// skipped if g(b) and a bound on g' over it prove it one-signed (search_pieces), else halved
+// further, so an exit and re-entry inside one leaf is resolved as the halving's samples see
+// the exit; a piece of width w_min that is neither proven nor shows a sign change is a
+// tangency thinner than w_min: stepped over.
+float solve_safe(float len, float R, bool clipped)
+{
+    float dg;
+    // The state at the start: a ball's entry point is often on the surface itself (a lone
+    // node's iso-ball is its surface), so look just before it too: outside there and inside
+    // at the entry is a crossing at the entry. Points within 1e-5 R outside the ball see the
+    // same list up to terms of order 1e-10.
+    float g0 = g_at(0.0, dg);
+    if (g0 >= 0.0 && !clipped && g_at(-1e-5 * R, dg) < 0.0)
+        return 0.0;
+    // With the eye outside the surface, a segment that starts inside has a crossing before
+    // its start, in another ball: nothing here can win. Its start is an upper bound of the
+    // pixel's hit, which the early-out may keep (main).
+    if (g0 >= 0.0 && u_eye_outside != 0)
+        return -2.0;
+    bool leaving = g0 >= 0.0;
+    float w_leaf = 0.02 * R;
+    float a = 0.0, w = len, u_p = -1.0;
+    bool at_guess = false; // [a, a + w] is the leaf the predictor points into
+    if (!leaving) {
+        // Predictor (trusted for nothing but speed): two Newton steps from the entry. If
+        // [0, u_p - w_leaf / 2] is proven root-free the search starts just before u_p,
+        // skipping the halvings from the whole segment down to a leaf.
+        u_p = 0.0;
+        for (int i = 0; i < 2; i++) {
+            float df;
+            float f = f_at(u_p, df);
+            iters_used++;
+            u_p = df > 0.0 ? u_p - f / df : len;
+        }
+        float m = u_p - 0.5 * w_leaf;
+        if (m > 0.0 && m < len) {
+            iters_used++;
+            if (g_upper(0.0, m) < 0.0) {
+                a = m;
+                w = w_leaf;
+                at_guess = true;
+            } else {
+                w = 0.5 * m; // the bound is loose near the root: start below it
+            }
+        }
+    }
+    return search_pieces(len, R, a, w, leaving, at_guess, u_p);
+}
+
+// The poster's solver: Newton on f from the segment entry, accepted when it converged
+// inside the segment.
+float solve_newton(float len, float R)
+{
+    float u = 0.0;
+    for (int i = 0; i < RC_ITERS; i++) {
+        iters_used++;
+        float df;
+        float f = f_at(u, df);
+        if (df == 0.0)
+            break;
+        float step = f / df;
+        u -= step;
+        if (abs(step) < 1e-6 * R)
+            break;
+    }
+    float df;
+    float f = f_at(u, df);
+    if (!(u >= -1e-4 * R && u <= len + 1e-4 * R) || abs(f) > 1e-3 * T)
+        return -1.0;
+    return max(u, 0.0);
+}
+
+#if RC_AMBIENT != 0
+// The grid has no interval bound: step the segment in 32 pieces for a sign change, then
+// refine (not bracket-safe below the step: measured, not proven).
+float solve_stepped(float len, float R, bool clipped)
+{
+    float dg;
+    float g0 = g_at(0.0, dg);
+    if (g0 >= 0.0 && !clipped && g_at(-1e-5 * R, dg) < 0.0)
+        return 0.0; // a crossing at the entry (see solve_safe)
+    bool leaving = g0 >= 0.0;
+    float a = 0.0, h = len / 32.0;
+    for (int i = 0; i < 32; i++) {
+        iters_used++;
+        float b = a + h;
+        float gb = g_at(b, dg);
+        if (leaving && gb < 0.0)
+            leaving = false;
+        else if (!leaving && gb >= 0.0)
+            return refine(a, b, 1e-6 * R, -1.0);
+        a = b;
+    }
+    return -1.0;
+}
+#endif
+
+void shade(vec3 x, float t)
+{
+    // Analytic gradient over the full list (3-D): grad S^ = (2 B sum K grad K - A sum grad K)
+    // / B^2, grad K = -4 s q (x - p) / R^2. The outward normal is -grad / |grad|.
+    float A = 0.0, B = 0.0, wattr = 0.0;
+    vec3 gK = vec3(0.0), gKK = vec3(0.0);
+    for (uint k = 0u; k < list_cnt; k++) {
+        uint j = indices[list_off + k];
+        vec4 pr = nodes[j].pr;
+        vec3 r = x - pr.xyz;
+        float ir2 = 1.0 / (pr.w * pr.w);
+        float q = 1.0 - dot(r, r) * ir2;
+        if (q <= 0.0)
+            continue;
+        float s = nodes[j].sa.x;
+        float K = fs_kernel_q(q, s);
+        vec3 gk = fs_kernel_grad(r, q, ir2, s);
+        B += K;
+        A += K * K;
+        gK += gk;
+        gKK += K * gk;
+        wattr += K * nodes[j].sa.y;
+    }
+#if RC_AMBIENT == 1
+    // Ambient only: the grid's own gradient (central differences, half a voxel each side).
+    {
+        vec3 hh = 0.5 / (u_amb_inv * u_amb_res);
+        vec2 a0 = texture(u_ambient, (x - u_amb_lo) * u_amb_inv).rg;
+        B = a0.x;
+        A = a0.y;
+        vec3 gB, gA;
+        for (int ax = 0; ax < 3; ax++) {
+            vec3 e = vec3(0.0);
+            e[ax] = hh[ax];
+            vec2 dp = texture(u_ambient, (x + e - u_amb_lo) * u_amb_inv).rg;
+            vec2 dm = texture(u_ambient, (x - e - u_amb_lo) * u_amb_inv).rg;
+            gB[ax] = (dp.x - dm.x) / (2.0 * hh[ax]);
+            gA[ax] = (dp.y - dm.y) / (2.0 * hh[ax]);
+        }
+        gK = gB;
+        gKK = 0.5 * gA; // grad A = 2 sum K grad K
+    }
+#endif
+    vec3 grad = fs_gradient(RC_CLASSIC != 0, A, B, gKK, gK);
+    float gl = length(grad);
+    vec3 n = gl > 0.0 ? -grad / gl : -ray_d;
+    o_normal = vec4(n, 0.0);
+    o_t = t;
+
+    vec3 v = -ray_d;
+    vec3 l = normalize(vec3(0.35, 0.8, 0.5));
+    vec3 hv = normalize(l + v);
+    float ndl = max(dot(n, l), 0.0);
+    vec3 col;
+    if (u_shading == 3) {
+        col = n * 0.5 + 0.5;
+    } else if (u_shading == 1) {
+        col = vec3(0.8) * (0.25 + 0.75 * ndl);
+    } else {
+        vec3 base = vec3(0.10, 0.38, 0.75);
+        if (u_shading == 2) {
+            float a = B > 0.0 ? wattr / B : 0.0;
+            float span = u_attr_range.y - u_attr_range.x;
+            float z = span > 0.0 ? clamp((a - u_attr_range.x) / span, 0.0, 1.0) : 0.5;
+            base = mix(vec3(0.10, 0.25, 0.85), vec3(0.95, 0.30, 0.10), z);
+        }
+        float spec = pow(max(dot(n, hv), 0.0), 64.0);
+        float fres = pow(1.0 - max(dot(n, v), 0.0), 5.0);
+        col = base * (0.2 + 0.8 * ndl) + vec3(0.9) * spec + vec3(0.25, 0.35, 0.45) * fres;
+    }
+    o_colour = vec4(clamp(col, 0.0, 1.0), 1.0);
+}
+
+
+// Solves the segment [t0, t1] of the ray u_eye + t d against the list (list_off, list_cnt)
+// with the configured solver: u >= 0 the hit at t0 + u, -1 none, -2 (safe solver, eye
+// outside) the segment starts inside, so t0 bounds the pixel's hit from above, -3 (safe
+// solver) the search's budget ran out. With the safe solver on exact terms, u >= 0 and -1
+// also prove [t0, t0 + u) and [t0, t1] free of crossings (rc_pixel.comp uses that).
+float solve_segment(vec3 d, float t0, float t1, float R)
+{
+    ray_d = d;
+    ray_o = u_eye + t0 * d;
+    float len = t1 - t0;
+    iters_used = 0;
+#if RC_AMBIENT == 1
+    nterm = 0;
+    overflow = false;
+#else
+    terms_gather(0.0, len);
+#endif
+#if RC_AMBIENT != 0 && RC_SOLVER == 1
+    return solve_stepped(len, R, t0 <= 0.0);
+#elif RC_SOLVER == 1
+    return nterm == 0 ? -1.0 : solve_safe(len, R, t0 <= 0.0);
+#else
+    return solve_newton(len, R);
+#endif
+}
