@@ -15,17 +15,20 @@ typedef struct mode {
     rc_sum sum;
     rc_solver solver;
     int early_out;
-    int cull; /* interior culling (rc_opts.cull_interior) */
+    int cull;  /* interior culling (rc_opts.cull_interior) */
+    int boxes; /* 1: the poster's box fragments (rc_opts.pixel_lists = 0) */
 } mode;
 
 static const mode modes[] = {
-    {"exact-safe", RC_SUM_EXACT, RC_SOLVER_SAFE, 1, 1},
-    {"exact-safe-nocull", RC_SUM_EXACT, RC_SOLVER_SAFE, 1, 0},
-    {"exact-safe-noearly", RC_SUM_EXACT, RC_SOLVER_SAFE, 0, 1},
-    {"exact-newton", RC_SUM_EXACT, RC_SOLVER_NEWTON, 1, 1},
-    {"knn16-newton", RC_SUM_KNN, RC_SOLVER_NEWTON, 1, 1},
-    {"ambient-newton", RC_SUM_AMBIENT, RC_SOLVER_NEWTON, 1, 1},
-    {"brute-safe", RC_SUM_BRUTE, RC_SOLVER_SAFE, 1, 1},
+    {"exact-safe", RC_SUM_EXACT, RC_SOLVER_SAFE, 1, 1, 0},
+    {"exact-safe-boxes", RC_SUM_EXACT, RC_SOLVER_SAFE, 1, 1, 1},
+    {"exact-safe-nocull", RC_SUM_EXACT, RC_SOLVER_SAFE, 1, 0, 0},
+    {"exact-safe-noearly", RC_SUM_EXACT, RC_SOLVER_SAFE, 0, 1, 1},
+    {"exact-newton", RC_SUM_EXACT, RC_SOLVER_NEWTON, 1, 1, 0},
+    {"exact-newton-boxes", RC_SUM_EXACT, RC_SOLVER_NEWTON, 1, 1, 1},
+    {"knn16-newton", RC_SUM_KNN, RC_SOLVER_NEWTON, 1, 1, 0},
+    {"ambient-newton", RC_SUM_AMBIENT, RC_SOLVER_NEWTON, 1, 1, 0},
+    {"brute-safe", RC_SUM_BRUTE, RC_SOLVER_SAFE, 1, 1, 1},
 };
 
 static double now_ms(void)
@@ -182,11 +185,13 @@ int main(int argc, char **argv)
             o.sum = m->sum;
             o.solver = m->solver;
             o.cull_interior = m->cull;
+            o.pixel_lists = !m->boxes;
             rc_set_early_out(r, m->early_out);
             rc_stats st;
             double t0 = now_ms();
             if (rc_render(r, s, &c, &o, &st) != 0) {
-                fprintf(stderr, "blobcast-bench-raycast: render failed (%s %s)\n", name, m->name);
+                fprintf(stderr, "blobcast-bench-raycast: render failed (%s %s): %s\n", name,
+                        m->name, rc_renderer_error(r));
                 return 1;
             }
             glFinish();

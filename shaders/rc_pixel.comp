@@ -86,6 +86,8 @@ void main()
             break; // this and every later candidate start behind the bound
         t1 = min(t1, bound);
 #if RC_PROVES
+        if (reach >= bound)
+            break; // every later candidate's clipped segment ends inside the proven stretch
         if (reach >= t1)
             continue; // [t0, t1] lies inside the stretch already proven free of crossings
 #endif

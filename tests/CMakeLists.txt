@@ -55,6 +55,8 @@ blobcast_test(test_core_mcubes SOURCES test_core_mcubes.c LIBS blobcast_render_m
 blobcast_test(test_rc_basic SOURCES test_rc_basic.c LIBS blobcast_raycast TIMEOUT 60)
 blobcast_test(test_rc_cpuref SOURCES test_rc_cpuref.c LIBS blobcast_raycast TIMEOUT 120)
 blobcast_test(test_stability SOURCES test_stability.c LIBS blobcast_raycast TIMEOUT 120)
+# shaders/field.glsl against the C field spec, evaluated at the same random points.
+blobcast_test(test_rc_field_glsl SOURCES test_rc_field_glsl.c LIBS blobcast_raycast TIMEOUT 60)
 
 # The GL context backends and the viewer.
 blobcast_test(test_glctx SOURCES test_glctx.c LIBS blobcast_gl TIMEOUT 60)

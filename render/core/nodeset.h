@@ -19,11 +19,15 @@ typedef enum rc_field {
     RC_FIELD_CLASSIC = 1, /* S = sum K */
 } rc_field;
 
-/* One node as the GPU sees it: two vec4s, (x, y, z, R) and (s, attr, 0, 0). 32 bytes. */
+/* One node as the GPU sees it: two vec4s, (x, y, z, R) and (s, attr, 0, 0). 32 bytes: the
+ * GLSL twin is rc_node_gpu in shaders/field.glsl (pr, sa); the ray caster writes the ball
+ * radius into pad0 (sa.z) of its uploaded copy. */
 typedef struct rc_node {
     float x, y, z, r;
     float s, attr, pad0, pad1;
 } rc_node;
+_Static_assert(sizeof(rc_node) == 32 && offsetof(rc_node, s) == 16,
+               "rc_node must match rc_node_gpu in shaders/field.glsl (two vec4s, std430)");
 
 typedef struct rc_scene {
     rc_node *nodes; /* owned */

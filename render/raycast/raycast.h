@@ -39,7 +39,7 @@ typedef struct rc_opts {
     int knn_k;         /* K for RC_SUM_KNN (1..64) */
     int ambient_res;   /* ambient grid resolution per axis (8..512) */
     int cull_interior; /* skip boxes of nodes whose whole ball lies inside the surface */
-    int show_boxes;    /* debug: draw box outlines */
+    int show_boxes;    /* reserved (the viewer toggles it; nothing draws outlines yet) */
     rc_shading shading;
     /* 1 (default): per-pixel candidate lists solved by a compute pass, nearest entry first;
      * 0: the poster's path, every box fragment solving its own segment. Same image; the
@@ -61,7 +61,7 @@ typedef struct rc_stats {
     double ms_gpu;
     uint64_t boxes_drawn;
     uint64_t boxes_culled;
-    uint64_t fragments;     /* fragments shaded (samples-passed query) where available */
+    uint64_t fragments;     /* segments solved: box fragments or list entries reaching a solver */
     double mean_iters;      /* mean solver iterations over solved segments */
     uint64_t candidates;    /* per-pixel lists: box fragments whose ray meets the ball */
     uint64_t pixels_listed; /* per-pixel lists: pixels with at least one candidate */
@@ -74,7 +74,8 @@ typedef struct rc_renderer rc_renderer;
 int rc_renderer_create(rc_renderer **out, char *err, size_t errlen);
 void rc_renderer_destroy(rc_renderer *r); /* NULL is a no-op; the context must be current */
 /* Renders scene with cam and opts into the offscreen target (resized to cam's size). The
- * scene is uploaded on every call unless it is the same pointer with the same generation.
+ * scene is uploaded again unless it is the same pointer with the same contents (a hash of
+ * the node bytes, threshold and field kind). On failure, rc_renderer_error says why.
  * With stats non-NULL the call returns only once the frame's pixels are complete (glFinish)
  * and fills stats; with NULL it only queues the GL work. */
 int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const rc_opts *opts,

@@ -1,0 +1,149 @@
+/* test_rc_field_glsl: shaders/field.glsl against render/core/field_spec.h and field.h. A
+ * compute shader (shaders/rc_field_check.comp) evaluates the GLSL field functions at random
+ * points of a random scene (strengths and radii varied); the same points go through the C
+ * functions in double precision, and the two must agree to float accuracy:
+ *   - field values: |GLSL - C| <= 1e-5 (values here are O(1): float's 6e-8 relative error
+ *     times ~30 terms, with margin);
+ *   - gradients and slopes: |GLSL - C| <= 1e-5 (|grad C| + 1 / R_min), the same relative
+ *     accuracy on a quantity of size |grad| ~ 1/R;
+ *   - the 1-D functions (kernel, its slope, excess term, iso radius): 1e-6 absolute.
+ * Points where sum K < 0.05 are left out of the gradient comparison: at the edge of the
+ * supports 1 - r^2/R^2 cancels in float and the bounded field's quotient magnifies it,
+ * an expected float effect the ray caster avoids by solving on g = A - T B instead. */
+#include "check.h"
+#include "field.h"
+#include "field_spec.h"
+#include "gl.h"
+#include "rc_internal.h"
+#include "rc_test_util.h"
+
+#define NPTS 4096
+#define NNODES 120
+
+static uint64_t rng = 0x2545F4914F6CDD1Dull;
+static double urand(void)
+{
+    rng ^= rng << 13;
+    rng ^= rng >> 7;
+    rng ^= rng << 17;
+    return (double)(rng >> 11) * (1.0 / 9007199254740992.0);
+}
+
+static double vdiff(const double *c, const float *g)
+{
+    double e = 0.0;
+    for (int k = 0; k < 3; k++)
+        e = fmax(e, fabs(c[k] - g[k]));
+    return e;
+}
+
+int main(int argc, char **argv)
+{
+    if (argc > 1 && strcmp(argv[1], "--help") == 0) {
+        printf("usage: test_rc_field_glsl\n"
+               "Compares shaders/field.glsl with the C field spec at random points.\n");
+        return 0;
+    }
+    glctx *ctx = NULL;
+    char err[2048];
+    if (rct_context(&ctx, 16, 16, err, sizeof err) != 0)
+        test_gl_unavailable(err);
+    GLuint prog = rc_shader_program(NULL, NULL, "rc_field_check.comp", "", err, sizeof err);
+    CHECK(prog != 0, "rc_field_check.comp should build: %s", err);
+    if (!prog)
+        return test_finish("test_rc_field_glsl");
+
+    rc_scene *s = rc_scene_create();
+    const float T = 0.35f;
+    double rmin = 1e9;
+    for (int i = 0; i < NNODES; i++) {
+        double R = 0.25 + 0.4 * urand(), st = 0.5 + urand();
+        rmin = fmin(rmin, R);
+        rc_scene_add(s, (float)(2 * urand() - 1), (float)(2 * urand() - 1),
+                     (float)(2 * urand() - 1), (float)R, (float)st, 0.0f);
+    }
+    float *pts = xmalloc_array(NPTS, 4 * sizeof *pts);
+    for (int i = 0; i < NPTS; i++) {
+        for (int k = 0; k < 3; k++)
+            pts[4 * i + k] = (float)(2.4 * urand() - 1.2);
+        pts[4 * i + 3] = (float)(1.2 * urand()); /* u for the 1-D functions, past 1 too */
+    }
+    const float dir[3] = {0.48f, -0.6f, 0.64f}; /* unit */
+
+    GLuint buf[3];
+    glGenBuffers(3, buf);
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, buf[0]);
+    glBufferData(GL_SHADER_STORAGE_BUFFER, NNODES * sizeof(rc_node), s->nodes, GL_STATIC_DRAW);
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, buf[1]);
+    glBufferData(GL_SHADER_STORAGE_BUFFER, NPTS * 4 * sizeof(float), pts, GL_STATIC_DRAW);
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, buf[2]);
+    glBufferData(GL_SHADER_STORAGE_BUFFER, NPTS * 20 * sizeof(float), NULL, GL_DYNAMIC_READ);
+    for (int k = 0; k < 3; k++)
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, (GLuint)k, buf[k]);
+    glUseProgram(prog);
+    glUniform1ui(glGetUniformLocation(prog, "u_count"), NPTS);
+    glUniform1ui(glGetUniformLocation(prog, "u_nodes"), NNODES);
+    glUniform1f(glGetUniformLocation(prog, "u_threshold"), T);
+    glUniform3fv(glGetUniformLocation(prog, "u_dir"), 1, dir);
+    glDispatchCompute((NPTS + 63) / 64, 1, 1);
+    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+    float *out = xmalloc_array(NPTS, 20 * sizeof *out);
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, buf[2]);
+    glGetBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, NPTS * 20 * sizeof(float), out);
+    CHECK(glGetError() == GL_NO_ERROR, "GL calls should succeed");
+
+    double ev = 0, eg = 0, es = 0, e1 = 0;
+    long compared = 0, bad_v = 0, bad_g = 0, bad_1 = 0;
+    for (int i = 0; i < NPTS; i++) {
+        const float *o = out + 20 * i;
+        double x[3] = {pts[4 * i], pts[4 * i + 1], pts[4 * i + 2]};
+        for (int classic = 0; classic < 2; classic++) {
+            double g[3];
+            rc_field kind = classic ? RC_FIELD_CLASSIC : RC_FIELD_BOUNDED;
+            double v = rc_field_eval(s->nodes, s->count, kind, x, g);
+            double dv = fabs(v - o[4 * classic]);
+            ev = fmax(ev, dv);
+            bad_v += dv > 1e-5;
+            rc_field_acc acc;
+            rc_field_acc_init(&acc);
+            for (uint32_t k = 0; k < s->count; k++)
+                rc_field_acc_add(&acc, &s->nodes[k], x, 1);
+            if (acc.b < 0.05)
+                continue;
+            double gl = sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+            double tol = 1e-5 * (gl + 1.0 / rmin);
+            double dg = vdiff(g, o + 4 * classic + 1);
+            double slope = g[0] * dir[0] + g[1] * dir[1] + g[2] * dir[2];
+            double ds = fabs(slope - o[8 + classic]);
+            eg = fmax(eg, dg / tol);
+            es = fmax(es, ds / tol);
+            bad_g += dg > tol || ds > tol;
+            compared++;
+        }
+        double u = pts[4 * i + 3];
+        const rc_node *n = &s->nodes[i % NNODES];
+        double k1 = fs_kernel(u, n->s);
+        double d1 = fmax(fmax(fabs(k1 - o[12]), fabs(fs_kernel_slope(u, n->s) - o[13])),
+                         fmax(fabs(fs_excess_term(0, k1, T) - o[14]),
+                              fabs(fs_iso_radius(n->r, n->s, T) - o[15])));
+        e1 = fmax(e1, d1);
+        bad_1 += d1 > 1e-6;
+    }
+    printf("max |GLSL - C|: value %.3g, gradient %.3g tol, slope %.3g tol, 1-D %.3g; %ld "
+           "gradients compared\n",
+           ev, eg, es, e1, compared);
+    CHECK(compared > NPTS / 4, "enough points inside the fluid: %ld", compared);
+    CHECK(bad_v == 0, "field values within 1e-5: %ld points beyond (max %.3g)", bad_v, ev);
+    CHECK(bad_g == 0, "gradients and slopes within tolerance: %ld beyond (max %.3g tol)", bad_g,
+          fmax(eg, es));
+    CHECK(bad_1 == 0, "kernel, slope, excess, iso radius within 1e-6: %ld beyond (max %.3g)", bad_1,
+          e1);
+
+    glDeleteBuffers(3, buf);
+    glDeleteProgram(prog);
+    free(out);
+    free(pts);
+    rc_scene_destroy(s);
+    glctx_destroy(ctx);
+    return test_finish("test_rc_field_glsl");
+}
