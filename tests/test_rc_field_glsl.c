@@ -53,6 +53,17 @@ int main(int argc, char **argv)
     if (!prog)
         return test_finish("test_rc_field_glsl");
 
+    /* a failing compile passes the driver's log through (the #error text), and a missing
+     * source says which */
+    GLuint bad = rc_shader_program(NULL, NULL, "rc_field_check.comp", "#error probe_4711\n", err,
+                                   sizeof err);
+    CHECK(bad == 0 && strstr(err, "rc_field_check.comp does not compile") &&
+              strstr(err, "probe_4711"),
+          "a compile error's message should carry the file and the log, got: %s", err);
+    bad = rc_shader_program(NULL, NULL, "no_such.comp", "", err, sizeof err);
+    CHECK(bad == 0 && strstr(err, "no_such.comp"), "a missing shader should be named, got: %s",
+          err);
+
     rc_scene *s = rc_scene_create();
     const float T = 0.35f;
     double rmin = 1e9;
