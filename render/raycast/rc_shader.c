@@ -26,7 +26,7 @@ const char *rc_shader_source(const char *name); /* generated: rc_shaders.c */
 typedef struct rc_src {
     char *text;
     size_t len, cap;
-    const char *names[RC_MAX_SOURCES];
+    char names[RC_MAX_SOURCES][64];
     int count;
 } rc_src;
 
@@ -59,7 +59,7 @@ static int src_expand(rc_src *s, const char *name, int depth, char *err, size_t 
         return -1;
     }
     int id = s->count;
-    s->names[s->count++] = name;
+    snprintf(s->names[s->count++], sizeof s->names[0], "%s", name);
     src_printf(s, "#line %d %d\n", 1, id);
     int line = 1;
     for (const char *p = body; *p;) {
