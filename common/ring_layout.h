@@ -4,7 +4,10 @@
  * offsets. Applications use ring.h only.
  *
  *   offset            size           what
- *   0                 4096           struct ring_shm_header (producer-written page)
+ *   0                 4096           struct ring_shm_header (producer-written page); from
+ *                                    ABI minor 1, bytes 2048.. hold the scene record:
+ *                                    RING_SCENE_OFFSET u32 length (0 = none yet), its data
+ *                                    from RING_SCENE_DATA_OFFSET
  *   4096              4096           struct ring_shm_readers (the futex word: readers write it)
  *   8192 + i*stride   stride         slot i: struct ring_shm_slot, then max_payload bytes
  *
@@ -17,6 +20,7 @@
 #ifndef BLOBCAST_RING_LAYOUT_H
 #define BLOBCAST_RING_LAYOUT_H
 
+#include "bc_assert.h"
 #include "ring.h"
 #include "ring_atomic.h"
 
@@ -35,6 +39,9 @@
 #define RING_SLOTS_MIN 2u         /* readers accept >= 2; the writer asks for >= 4 */
 #define RING_SLOTS_MAX (1u << 16)
 #define RING_PAYLOAD_LIMIT (1ull << 30) /* 1 GiB per slot: anything larger is corrupt */
+#define RING_SCENE_OFFSET 2048u       /* ring_au32: scene bytes, published last (release) */
+#define RING_SCENE_DATA_OFFSET 2112u  /* the scene bytes, written once before their length */
+#define RING_SCENE_MAX (RING_PAGE - RING_SCENE_DATA_OFFSET) /* 1984 bytes */
 #define RING_SHM_DIR "/dev/shm"         /* where Linux shm_open puts its names */
 #define RING_SHM_PREFIX "blobcast."
 
@@ -89,6 +96,7 @@ _Static_assert(offsetof(struct ring_shm_header, sh_head) == 128, "head on its ow
 _Static_assert(offsetof(struct ring_shm_header, sh_heartbeat_ns) == 192, "heartbeat line");
 _Static_assert(offsetof(struct ring_shm_header, sh_state) == 256, "state on its own line");
 _Static_assert(sizeof(struct ring_shm_header) <= RING_PAGE, "header fits its page");
+_Static_assert(sizeof(struct ring_shm_header) <= RING_SCENE_OFFSET, "scene area after header");
 _Static_assert(sizeof(struct ring_shm_slot) == 64, "slot header is one line");
 
 #define RING_ABI_WORD ((uint32_t)RING_ABI_MAJOR << 16 | (uint32_t)RING_ABI_MINOR)
@@ -112,16 +120,27 @@ typedef struct ring_segment {
     ring_geom g;
     dev_t dev;
     ino_t ino;
+    int guard, guard_rw; /* ring_guard slots of base and readers, -1 when none */
 } ring_segment;
+
+/* Which segments a reader accepts (ring.h: ring_reader_opts). st_uid and st_mode of the
+ * segment are checked right after fstat, before anything is mapped. */
+typedef struct ring_policy {
+    int allow_owner; /* accept any owner and any mode */
+} ring_policy;
 
 /* Writes RING_SHM_DIR "/" RING_SHM_PREFIX name into buf. -EINVAL for a bad name. */
 int ring_shm_path(char *buf, size_t cap, const char *name);
 /* Checks a copied ident against the ABI word and the file size; fills g. -EPROTO if bad. */
 int ring_shm_validate(const struct ring_shm_ident *id, uint32_t abi, uint64_t file_size,
                       ring_geom *g);
-/* Opens, maps and validates the segment that name points to now. -ENOENT, -EPROTO, ... */
-int ring_shm_attach(ring_segment *s, const char *name);
+/* Opens, maps and validates the segment that name points to now. -ENOENT, -EPROTO, -EACCES,
+ * RING_E_OWNER, RING_E_MODE (the segment's uid and mode are then in *uid, *mode) ... */
+int ring_shm_attach(ring_segment *s, const char *name, const ring_policy *pol, uid_t *uid,
+                    mode_t *mode);
 void ring_shm_detach(ring_segment *s);
+/* 1 when a page of the segment's mappings faulted (it was truncated): see ring_guard.c. */
+int ring_shm_lost(const ring_segment *s);
 /* 1 when some process holds the producer lock on fd, 0 when none does, or -errno. */
 int ring_shm_lock_held(int fd);
 /* 1 when name still names the file (dev, ino), 0 when it names another or none, -errno. */
@@ -134,6 +153,7 @@ typedef struct ring_shm_created {
     size_t size;
     dev_t dev;
     ino_t ino;
+    int guard; /* ring_guard slot of base */
 } ring_shm_created;
 int ring_shm_create(ring_shm_created *c, const char *name, const struct ring_shm_ident *id,
                     mode_t mode);
@@ -145,10 +165,20 @@ static inline const struct ring_shm_header *ring_seg_header(const ring_segment *
 
 static inline const struct ring_shm_slot *ring_seg_slot(const ring_segment *s, uint64_t seq)
 {
+    /* the validated geometry keeps every slot inside the mapping */
+    BC_ASSERT(RING_SLOTS_OFFSET + ((seq & s->g.mask) + 1) * s->g.stride <= s->map_size);
     return (const struct ring_shm_slot *)(s->base + RING_SLOTS_OFFSET +
                                           (size_t)(seq & s->g.mask) * s->g.stride);
 }
 
 uint64_t ring_now_mono_ns(void);
+
+/* ring_guard.c: SIGBUS from a segment shrunk under its mappings becomes a flag. add
+ * registers [p, p + len) and returns its slot (or -ENOSPC: then a fault there kills, as
+ * before); lost says whether a fault hit the range since it was added (the faulting pages
+ * now read as zeros); remove before munmap. */
+int ring_guard_add(const void *p, size_t len);
+int ring_guard_lost(int slot);
+void ring_guard_remove(int slot);
 
 #endif
