@@ -65,6 +65,8 @@ blobcast_test(test_rc_basic SOURCES test_rc_basic.c LIBS blobcast_raycast TIMEOU
 blobcast_test(test_rc_lists SOURCES test_rc_lists.c LIBS blobcast_raycast TIMEOUT 60)
 blobcast_test(test_rc_cpuref SOURCES test_rc_cpuref.c LIBS blobcast_raycast TIMEOUT 120)
 blobcast_test(test_stability SOURCES test_stability.c LIBS blobcast_raycast TIMEOUT 120)
+# shaders/field.glsl against the C field spec, evaluated at the same random points.
+blobcast_test(test_rc_field_glsl SOURCES test_rc_field_glsl.c LIBS blobcast_raycast TIMEOUT 60)
 
 # The GL context backends and the viewer.
 blobcast_test(test_glctx SOURCES test_glctx.c LIBS blobcast_gl TIMEOUT 60)
