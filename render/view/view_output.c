@@ -16,6 +16,7 @@
  */
 #include "view.h"
 
+#include "dump.h"
 #include "image.h"
 #include "xalloc.h"
 
@@ -65,6 +66,26 @@ static int make_dirs(const char *path)
     return rc;
 }
 
+/* A replay's simulation frame rate over the frames it will play (from --from to the end),
+ * from the dump's index: steadier than the first two frames' interval, since simulators
+ * publish at the step nearest each period. 0 when unknown (the video module then measures). */
+static double replay_rate(const view_config *cfg)
+{
+    dump_reader *d = NULL;
+    double fps = 0.0;
+    if (cfg->input != VIEW_IN_REPLAY || dump_reader_open(&d, cfg->replay) != 0)
+        return 0.0;
+    uint64_t n = dump_reader_count(d), seq;
+    double t0, t1;
+    if (n >= cfg->from + 2 && dump_reader_frame_info(d, cfg->from, &seq, &t0) == 0 &&
+        dump_reader_frame_info(d, n - 1, &seq, &t1) == 0 && t1 > t0) {
+        fps = (double)(n - 1 - cfg->from) / (t1 - t0);
+        fps = fps < 0.01 ? 0.01 : fps > 1000.0 ? 1000.0 : fps;
+    }
+    dump_reader_destroy(d);
+    return fps;
+}
+
 int view_output_open(view_output **out, const view_config *cfg)
 {
     view_output *o = xcalloc(1, sizeof *o);
@@ -72,7 +93,8 @@ int view_output_open(view_output **out, const view_config *cfg)
     o->write = cfg->write;
     o->number_source = cfg->number_source;
     o->input = cfg->input;
-    if (cfg->video && view_video_open(&o->video, cfg->video, cfg->fps, cfg->quiet)) {
+    if (cfg->video && view_video_open(&o->video, cfg->video,
+                                      cfg->fps > 0 ? cfg->fps : replay_rate(cfg), cfg->quiet)) {
         free(o);
         return -1;
     }

@@ -1,9 +1,10 @@
 /* view_video.c: --video FILE, the rendered frames piped to ffmpeg as raw RGBA.
  *
- * The frame rate is the source's simulation rate: 1 / (time of frame 2 - time of frame 1),
- * so the first frame is held until the second arrives (a dump recorded at 10 frames per
- * simulated second plays at 10 fps, in simulated time). --fps overrides; a source with one
- * frame or without times gets 30. ffmpeg runs as a child with the pipe as its stdin, found
+ * The frame rate is the source's simulation rate, so a dump recorded at 25 frames per
+ * simulated second plays at 25 fps, in simulated time: a replay's comes from its index
+ * (view_output.c, frames over the time they span); for a ring it is 1 / (time of frame 2 -
+ * time of frame 1), so the first frame is held until the second arrives. --fps overrides; a
+ * source with one frame or without times gets 30. ffmpeg runs as a child with the pipe as its stdin, found
  * through PATH before anything renders; it picks the codec from the file's extension and
  * gets yuv420p with even sides (what players accept). A write to a dead ffmpeg is an error
  * (SIGPIPE is ignored by cli_catch_stop), and its exit status is checked at close.
