@@ -7,9 +7,11 @@ add_library(blobcast_common STATIC
   ring.c       # the ring protocol (ring.h)
   ring_shm.c   # its POSIX shared-memory segments
   dump.c       # dumps (recordings); CRC-32 from zlib
-  nodefile.c   # particle files of other programs: CSV, XYZ (nodefile.h)
+  nodefile.c   # particle files of other programs (nodefile.h)
+  nodefile_text.c
   nodefile_ply.c
   nodefile_vtk.c
+  nodefile_spacing.c
 )
 target_include_directories(blobcast_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(blobcast_common PUBLIC ZLIB::ZLIB Threads::Threads m)

@@ -113,8 +113,8 @@ if(BLOBCAST_FUZZ)
   # The node-file parsers; its seeds (tests/fuzz_corpus/nodes/) are small files of each
   # format, committed as they are.
   add_executable(fuzz_nodes ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_nodes.c ${fuzz_common}
-    ${CMAKE_SOURCE_DIR}/common/nodefile.c ${CMAKE_SOURCE_DIR}/common/nodefile_ply.c
-    ${CMAKE_SOURCE_DIR}/common/nodefile_vtk.c)
+    ${CMAKE_SOURCE_DIR}/common/nodefile.c ${CMAKE_SOURCE_DIR}/common/nodefile_text.c
+    ${CMAKE_SOURCE_DIR}/common/nodefile_ply.c ${CMAKE_SOURCE_DIR}/common/nodefile_vtk.c)
   target_include_directories(fuzz_nodes PRIVATE ${CMAKE_SOURCE_DIR}/common)
   target_compile_options(fuzz_nodes PRIVATE -fsanitize=fuzzer,address,undefined -g -O1)
   target_link_options(fuzz_nodes PRIVATE -fsanitize=fuzzer,address,undefined)

@@ -1,0 +1,550 @@
+/* nodefile_text.c: the text node files of nodefile.h, CSV and XYZ.
+ *
+ * Strictness: a line is blank, a comment, a header, or a row with exactly the fields the
+ * header (or the first row) established; anything else is an error that names FILE:LINE.
+ * Each line is copied into a NUL-terminated buffer before any strtod, so the input need not
+ * be terminated and may hold NULs. CSV columns are found by name (csv_column); without a
+ * header row the older positional form x,y,z[,radius[,strength]] applies.
+ */
+#include "nodefile_internal.h"
+
+#include "xalloc.h"
+
+#include <ctype.h>
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* ---- lines of text ---- */
+
+typedef struct nf_lines {
+    const char *p, *end;
+    long lineno;
+    char *buf;
+    size_t cap;
+} nf_lines;
+
+/* The next line into L->buf without its end of line. 1 = a line, 0 = end of input,
+ * -1 = a line longer than the buffer. */
+static int next_line(nf_lines *L)
+{
+    if (L->p >= L->end)
+        return 0;
+    const char *nl = memchr(L->p, '\n', (size_t)(L->end - L->p));
+    const char *e = nl ? nl : L->end;
+    L->lineno++;
+    size_t n = (size_t)(e - L->p);
+    if (n >= L->cap)
+        return -1;
+    memcpy(L->buf, L->p, n);
+    if (n && L->buf[n - 1] == '\r')
+        n--;
+    L->buf[n] = '\0';
+    L->p = nl ? nl + 1 : L->end;
+    return 1;
+}
+
+/* next_line for the parsers' loops: 1 = a line, 0 = the end or an error (in *rc). */
+static int text_line(nf_lines *L, const nf_ctx *c, int *rc)
+{
+    int r = next_line(L);
+    if (r < 0)
+        *rc = nf_fail(c, L->lineno, "line longer than %zu bytes", L->cap - 1);
+    return r > 0;
+}
+
+static char *skip_blank(char *p)
+{
+    while (*p == ' ' || *p == '\t')
+        p++;
+    return p;
+}
+
+static void trim_end(char *p)
+{
+    size_t n = strlen(p);
+    while (n && (p[n - 1] == ' ' || p[n - 1] == '\t'))
+        p[--n] = '\0';
+}
+
+/* Splits line into fields at sep (' ' splits at runs of blanks), trims blanks; strips one
+ * pair of double quotes. Returns the field count, or -1 past max. */
+static int split_fields(char *line, char sep, char **f, int max)
+{
+    int n = 0;
+    char *p = skip_blank(line);
+    if (sep == ' ') {
+        while (*p) {
+            if (n == max)
+                return -1;
+            f[n++] = p;
+            while (*p && *p != ' ' && *p != '\t')
+                p++;
+            if (*p)
+                *p++ = '\0';
+            p = skip_blank(p);
+        }
+    } else {
+        for (;;) {
+            if (n == max)
+                return -1;
+            char *q = strchr(p, sep);
+            if (q)
+                *q = '\0';
+            p = skip_blank(p);
+            trim_end(p);
+            f[n++] = p;
+            if (!q)
+                break;
+            p = q + 1;
+        }
+    }
+    for (int i = 0; i < n; i++) {
+        size_t m = strlen(f[i]);
+        if (m >= 2 && f[i][0] == '"' && f[i][m - 1] == '"') {
+            f[i][m - 1] = '\0';
+            f[i]++;
+        }
+    }
+    return n;
+}
+
+/* ---- CSV ---- */
+
+enum csv_col { COL_IGNORE = 0, COL_X, COL_Y, COL_Z, COL_R, COL_S, COL_ATTR, COL_FRAME, COL_TIME };
+
+#define CSV_MAX_FIELDS 256
+
+/* Column names as the exporter, pandas, ParaView and DualSPHysics write them, compared
+ * case-insensitively after dropping a unit in brackets ("Pos.x [m]"). */
+static int csv_column(const char *name)
+{
+    char n[64];
+    size_t k = 0;
+    for (const char *p = name; *p && *p != '[' && *p != '(' && k + 1 < sizeof n; p++)
+        n[k++] = (char)tolower((unsigned char)*p);
+    while (k && (n[k - 1] == ' ' || n[k - 1] == '\t'))
+        k--;
+    n[k] = '\0';
+    static const struct {
+        const char *name;
+        int col;
+    } names[] = {
+        {"x", COL_X},        {"y", COL_Y},         {"z", COL_Z},        {"points:0", COL_X},
+        {"points:1", COL_Y}, {"points:2", COL_Z},  {"pos.x", COL_X},    {"pos.y", COL_Y},
+        {"pos.z", COL_Z},    {"pos_x", COL_X},     {"pos_y", COL_Y},    {"pos_z", COL_Z},
+        {"radius", COL_R},   {"r", COL_R},         {"strength", COL_S}, {"s", COL_S},
+        {"attr", COL_ATTR},  {"frame", COL_FRAME}, {"time", COL_TIME},  {"t", COL_TIME},
+    };
+    for (size_t i = 0; i < sizeof names / sizeof names[0]; i++)
+        if (strcmp(n, names[i].name) == 0)
+            return names[i].col;
+    return COL_IGNORE;
+}
+
+/* "# threshold=T radius=R [strength=S] [field=bounded|classic]". 1 = a header (into d),
+ * 0 = a plain comment, -1 = a bad header (what says why). */
+static int csv_key_header(const char *line, nf_data *d, char *what, size_t whatlen)
+{
+    static const char *keys[] = {"threshold=", "radius=", "strength=", "field="};
+    const char *p = line + 1;
+    while (*p == ' ' || *p == '\t')
+        p++;
+    int known = 0;
+    for (size_t k = 0; k < sizeof keys / sizeof keys[0]; k++)
+        if (strncmp(p, keys[k], strlen(keys[k])) == 0)
+            known = 1;
+    if (!known)
+        return 0;
+    char buf[512];
+    snprintf(buf, sizeof buf, "%s", p);
+    char *save = NULL;
+    for (char *tok = strtok_r(buf, " \t", &save); tok; tok = strtok_r(NULL, " \t", &save)) {
+        char *eq = strchr(tok, '=');
+        if (!eq) {
+            snprintf(what, whatlen, "header word '%s' is not key=value", tok);
+            return -1;
+        }
+        *eq = '\0';
+        const char *key = tok, *val = eq + 1;
+        if (strcmp(key, "field") == 0) {
+            if (strcmp(val, "bounded") == 0)
+                d->field = 0;
+            else if (strcmp(val, "classic") == 0)
+                d->field = 1;
+            else {
+                snprintf(what, whatlen, "field must be bounded or classic, got '%s'", val);
+                return -1;
+            }
+            continue;
+        }
+        double *dst = strcmp(key, "threshold") == 0  ? &d->threshold
+                      : strcmp(key, "radius") == 0   ? &d->radius
+                      : strcmp(key, "strength") == 0 ? &d->strength
+                                                     : NULL;
+        if (!dst) {
+            snprintf(what, whatlen, "unknown header key '%s'", key);
+            return -1;
+        }
+        double v;
+        float f;
+        char why[128];
+        if (nf_parse_number(val, &v) != 0 || nf_check_value(dst == &d->threshold ? NF_STRENGTH
+                                                            : dst == &d->radius  ? NF_RADIUS
+                                                                                 : NF_STRENGTH,
+                                                            key, v, &f, why, sizeof why) != 0) {
+            snprintf(what, whatlen, "%s must be a positive number, got '%s'", key, val);
+            return -1;
+        }
+        *dst = v;
+    }
+    return 1;
+}
+
+typedef struct csv_state {
+    int ncols;
+    int col[CSV_MAX_FIELDS];
+    int named; /* a header row named the columns */
+    char sep;
+    int have_x, have_y, have_z;
+} csv_state;
+
+static int all_numbers(char **f, int n)
+{
+    for (int i = 0; i < n; i++) {
+        double v;
+        if (f[i][0] && nf_parse_number(f[i], &v) != 0)
+            return 0;
+    }
+    return 1;
+}
+
+static char pick_sep(const char *line)
+{
+    if (strchr(line, ','))
+        return ',';
+    if (strchr(line, ';'))
+        return ';';
+    return ' ';
+}
+
+/* One data row of a headerless file: x,y,z[,radius[,strength]]. */
+static int csv_row_plain(nf_data *d, const nf_ctx *c, long ln, char **f, int n)
+{
+    char what[192];
+    if (n > 5)
+        return nf_fail(c, ln, "more than 5 fields (x,y,z,radius,strength)");
+    float v[5] = {0, 0, 0, -1.0f, -1.0f};
+    static const char *labels[] = {"x", "y", "z", "radius", "strength"};
+    static const int kinds[] = {NF_COORD, NF_COORD, NF_COORD, NF_RADIUS, NF_STRENGTH};
+    for (int i = 0; i < n; i++) {
+        double x;
+        if (nf_parse_number(f[i], &x) != 0)
+            return nf_fail(c, ln, "field %d is not a finite number ('%.40s')", i + 1, f[i]);
+        if (nf_check_value(kinds[i], labels[i], x, &v[i], what, sizeof what) != 0)
+            return nf_fail(c, ln, "field %d: %s", i + 1, what);
+    }
+    if (n < 3)
+        return nf_fail(c, ln, "need at least x,y,z (got %d field%s)", n, n == 1 ? "" : "s");
+    if (n >= 4)
+        d->has_radius = 1;
+    if (n >= 5)
+        d->has_strength = 1;
+    if (nf_push(d, c, v, v[3], v[4], 0.0f) != 0)
+        return nf_fail(c, ln, "more than %u nodes", c->max_nodes);
+    return 0;
+}
+
+/* One data row of a file with a header row. *skip is set when the row belongs to another
+ * frame than the one loaded. */
+static int csv_row_named(nf_data *d, const nf_ctx *c, const csv_state *st, long ln, char **f, int n,
+                         int64_t *cur_frame)
+{
+    char what[192];
+    if (n != st->ncols)
+        return nf_fail(c, ln, "%d field%s, the header row has %d", n, n == 1 ? "" : "s", st->ncols);
+    /* The frame column first: rows of other frames are counted and skipped unparsed. */
+    for (int i = 0; i < n; i++) {
+        if (st->col[i] != COL_FRAME)
+            continue;
+        double fv;
+        if (nf_parse_number(f[i], &fv) != 0 || !(fv >= 0.0 && fv <= 9e15) || fv != floor(fv))
+            return nf_fail(c, ln, "frame '%.40s' is not a whole number >= 0", f[i]);
+        int64_t k = (int64_t)fv;
+        if (d->frame_lo < 0 || k < d->frame_lo)
+            d->frame_lo = k;
+        if (k > d->frame_hi)
+            d->frame_hi = k;
+        if (*cur_frame != k) {
+            d->frames++;
+            *cur_frame = k;
+        }
+        if (d->frame < 0)
+            d->frame = c->want_frame >= 0 ? c->want_frame : k;
+        if (k != d->frame)
+            return 1;
+    }
+    float p[3] = {0, 0, 0}, r = -1.0f, s = -1.0f, a = 0.0f;
+    for (int i = 0; i < n; i++) {
+        int col = st->col[i];
+        if (col == COL_IGNORE || col == COL_FRAME)
+            continue;
+        static const char *labels[] = {"", "x", "y", "z", "radius", "strength", "attr", "", "time"};
+        if (!f[i][0]) {
+            if (col == COL_X || col == COL_Y || col == COL_Z)
+                return nf_fail(c, ln, "%s is empty", labels[col]);
+            continue; /* an empty radius, strength, attr or time: not given */
+        }
+        double v;
+        if (nf_parse_number(f[i], &v) != 0)
+            return nf_fail(c, ln, "%s '%.40s' is not a number", labels[col], f[i]);
+        if (col == COL_TIME) {
+            if (!isfinite(v))
+                return nf_fail(c, ln, "time is not a finite number");
+            if (!d->has_time) {
+                d->time = v;
+                d->has_time = 1;
+            }
+            continue;
+        }
+        static const int kinds[] = {0,         NF_COORD,    NF_COORD, NF_COORD,
+                                    NF_RADIUS, NF_STRENGTH, NF_ATTR};
+        float fv;
+        if (nf_check_value(kinds[col], labels[col], v, &fv, what, sizeof what) != 0)
+            return nf_fail(c, ln, "%s", what);
+        if (col <= COL_Z)
+            p[col - COL_X] = fv;
+        else if (col == COL_R)
+            r = fv, d->has_radius = 1;
+        else if (col == COL_S)
+            s = fv, d->has_strength = 1;
+        else
+            a = fv, d->has_attr = 1;
+    }
+    if (nf_push(d, c, p, r, s, a) != 0)
+        return nf_fail(c, ln, "more than %u nodes", c->max_nodes);
+    return 0;
+}
+
+static int csv_header_row(const nf_ctx *c, csv_state *st, long ln, char **f, int n)
+{
+    st->named = 1;
+    st->ncols = n;
+    int seen[COL_TIME + 1] = {0};
+    for (int i = 0; i < n; i++) {
+        int col = csv_column(f[i]);
+        if (col != COL_IGNORE && seen[col]++)
+            return nf_fail(c, ln, "column '%s' appears twice in the header row", f[i]);
+        st->col[i] = col;
+    }
+    static const char *req[] = {"x", "y", "z"};
+    for (int k = 0; k < 3; k++)
+        if (!seen[COL_X + k])
+            return nf_fail(c, ln, "the header row names no '%s' column", req[k]);
+    return 0;
+}
+
+int nf_parse_csv(nf_data *d, const nf_ctx *c, const char *buf, size_t len)
+{
+    nf_lines L = {buf, buf + len, 0, xmalloc(65536), 65536};
+    char **f = xmalloc_array(CSV_MAX_FIELDS, sizeof *f);
+    csv_state st = {0};
+    int rc = 0, started = 0, seen_key_header = 0;
+    int64_t cur_frame = -1;
+    char what[256];
+    while (text_line(&L, c, &rc)) {
+        long ln = L.lineno;
+        char *p = skip_blank(L.buf);
+        if (!*p)
+            continue;
+        if (*p == '#') {
+            int h = csv_key_header(p, d, what, sizeof what);
+            if (h < 0) {
+                rc = nf_fail(c, ln, "%s", what);
+                break;
+            }
+            if (h > 0 && (seen_key_header || started)) {
+                rc = nf_fail(c, ln,
+                             seen_key_header ? "second header line"
+                                             : "header line after the first node");
+                break;
+            }
+            seen_key_header |= h;
+            continue;
+        }
+        if (!started) {
+            st.sep = pick_sep(p);
+        } else if (st.sep != ' ') {
+            /* a row must use the separator of the first: "1 2 3" in a comma file */
+            char *q = p;
+            while (*q && *q != st.sep)
+                q++;
+            if (!*q && (strchr(p, ' ') || strchr(p, '\t')) && (st.named ? st.ncols > 1 : 1)) {
+                char *b = p;
+                while (*b && *b != ' ' && *b != '\t')
+                    b++;
+                rc = nf_fail(c, ln, "unexpected '%c' after field 1 (the separator is '%c')",
+                             *b == '\t' ? 't' : *b, st.sep);
+                break;
+            }
+        }
+        int n = split_fields(p, st.sep, f, CSV_MAX_FIELDS);
+        if (n < 0) {
+            rc = nf_fail(c, ln, "more than %d fields", CSV_MAX_FIELDS);
+            break;
+        }
+        /* A comment after the last field ("1,2,3 # note") in the headerless form. */
+        if (!st.named && n > 0) {
+            char *h = strchr(f[n - 1], '#');
+            if (h) {
+                *h = '\0';
+                trim_end(f[n - 1]);
+            }
+        }
+        if (!started) {
+            started = 1;
+            if (!all_numbers(f, n)) {
+                if (seen_key_header) {
+                    rc = nf_fail(c, ln, "field 1 is not a finite number ('%.40s')", f[0]);
+                    break;
+                }
+                if ((rc = csv_header_row(c, &st, ln, f, n)) != 0)
+                    break;
+                continue;
+            }
+        }
+        if (st.named) {
+            int k = csv_row_named(d, c, &st, ln, f, n, &cur_frame);
+            if (k < 0) {
+                rc = k;
+                break;
+            }
+        } else if ((rc = csv_row_plain(d, c, ln, f, n)) != 0) {
+            break;
+        }
+    }
+    free(f);
+    free(L.buf);
+    if (rc)
+        return rc;
+    if (st.named && d->frame >= 0 && c->want_frame >= 0 && d->count == 0)
+        return nf_fail(c, 0, "no frame %lld (the frame column holds %lld..%lld)",
+                       (long long)c->want_frame, (long long)d->frame_lo, (long long)d->frame_hi);
+    if (c->want_frame > 0 && d->frame < 0)
+        return nf_fail(c, 0, "--frame %lld: the file has no frame column (one frame)",
+                       (long long)c->want_frame);
+    if (d->frames == 0)
+        d->frames = 1;
+    return 0;
+}
+
+/* ---- XYZ ---- */
+
+/* A line holding one whole number and nothing else: the atom count of the chemists' XYZ. */
+static int count_line(const char *s, long *n)
+{
+    char *e;
+    errno = 0;
+    long v = strtol(s, &e, 10);
+    while (*e == ' ' || *e == '\t')
+        e++;
+    if (e == s || *e || errno || v < 0)
+        return 0;
+    *n = v;
+    return 1;
+}
+
+static int xyz_point(nf_data *d, const nf_ctx *c, long ln, char **f, int n, int first)
+{
+    char what[192];
+    if (n < first + 3)
+        return nf_fail(c, ln, "need x y z (got %d number%s)", n - first, n - first == 1 ? "" : "s");
+    float p[3];
+    static const char *labels[] = {"x", "y", "z"};
+    for (int k = 0; k < 3; k++) {
+        double v;
+        if (nf_parse_number(f[first + k], &v) != 0)
+            return nf_fail(c, ln, "%s '%.40s' is not a number", labels[k], f[first + k]);
+        if (nf_check_value(NF_COORD, labels[k], v, &p[k], what, sizeof what) != 0)
+            return nf_fail(c, ln, "%s", what);
+    }
+    if (nf_push(d, c, p, -1.0f, -1.0f, 0.0f) != 0)
+        return nf_fail(c, ln, "more than %u nodes", c->max_nodes);
+    return 0;
+}
+
+int nf_parse_xyz(nf_data *d, const nf_ctx *c, const char *buf, size_t len)
+{
+    nf_lines L = {buf, buf + len, 0, xmalloc(65536), 65536};
+    char **f = xmalloc_array(CSV_MAX_FIELDS, sizeof *f);
+    int rc = 0, mode = -1; /* -1 undecided, 0 plain, 1 chemists' blocks */
+    long block_left = 0, want = c->want_frame >= 0 ? c->want_frame : 0;
+    int64_t block = -1;
+    int expect_comment = 0;
+    while (text_line(&L, c, &rc)) {
+        long ln = L.lineno;
+        char *p = skip_blank(L.buf);
+        if (mode == 1 && expect_comment) {
+            expect_comment = 0;
+            if (block == want)
+                nf_scan_keywords(d, p, strlen(p));
+            continue;
+        }
+        if (!*p || (mode != 1 && *p == '#'))
+            continue;
+        long cnt;
+        if (mode == -1)
+            mode = count_line(p, &cnt) ? 1 : 0;
+        if (mode == 1 && block_left == 0) {
+            if (!count_line(p, &cnt)) {
+                rc = nf_fail(c, ln, "expected the atom count of the next frame");
+                break;
+            }
+            block++;
+            d->frames++;
+            block_left = cnt;
+            expect_comment = 1;
+            if (cnt > (long)c->max_nodes) {
+                rc = nf_fail(c, ln, "more than %u nodes", c->max_nodes);
+                break;
+            }
+            continue;
+        }
+        int n = split_fields(p, ' ', f, CSV_MAX_FIELDS);
+        if (n < 0) {
+            rc = nf_fail(c, ln, "more than %d fields", CSV_MAX_FIELDS);
+            break;
+        }
+        if (mode == 1) {
+            block_left--;
+            if (block != want)
+                continue;
+            /* "name x y z": the name is a word, not a number */
+            if ((rc = xyz_point(d, c, ln, f, n, 1)) != 0)
+                break;
+        } else if ((rc = xyz_point(d, c, ln, f, n, 0)) != 0) {
+            break;
+        }
+    }
+    free(f);
+    free(L.buf);
+    if (rc)
+        return rc;
+    if (mode == 1) {
+        if (block_left > 0 || expect_comment)
+            return nf_fail(c, L.lineno, "the file ends inside frame %lld", (long long)block);
+        if (want > block)
+            return nf_fail(c, 0, "no frame %ld (the file holds %lld)", want, (long long)block + 1);
+        d->frame = want;
+        d->frame_lo = 0;
+        d->frame_hi = block;
+    } else {
+        if (c->want_frame > 0)
+            return nf_fail(c, 0, "--frame %lld: the file holds one frame",
+                           (long long)c->want_frame);
+        d->frames = 1;
+    }
+    return 0;
+}
