@@ -3,9 +3,11 @@
 add_library(blobcast_common STATIC
   xalloc.c
   frame.c
+  geom.c       # the scene geometry record (geom.h)
   cli.c
   ring.c       # the ring protocol (ring.h)
   ring_shm.c   # its POSIX shared-memory segments
+  ring_guard.c # SIGBUS from a shrunk segment becomes a flag
   dump.c       # dumps (recordings); CRC-32 from zlib
   nodefile.c   # particle files of other programs (nodefile.h)
   nodefile_text.c

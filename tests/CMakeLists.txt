@@ -44,6 +44,13 @@ blobcast_test(test_sim_program SOURCES test_sim_program.c LIBS blobcast_common T
 add_dependencies(test_sim_program blobcast-sim)
 
 # The non-GL render core and marching cubes.
+# render/core and render/mesh stay free of GL: no source there includes a GL header.
+# No file cites a design document the repository does not hold.
+add_test(NAME check_doc_refs COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR}
+  -P ${CMAKE_CURRENT_SOURCE_DIR}/check_doc_refs.cmake)
+add_test(NAME check_core_no_gl COMMAND ${CMAKE_COMMAND}
+  "-DDIRS=${PROJECT_SOURCE_DIR}/render/core;${PROJECT_SOURCE_DIR}/render/mesh"
+  -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_gl.cmake)
 blobcast_test(test_core_camera SOURCES test_core_camera.c LIBS blobcast_render_core TIMEOUT 30)
 blobcast_test(test_core_field SOURCES test_core_field.c LIBS blobcast_render_core TIMEOUT 60)
 blobcast_test(test_core_cpuref SOURCES test_core_cpuref.c LIBS blobcast_render_core TIMEOUT 60)
@@ -55,6 +62,7 @@ blobcast_test(test_core_limits SOURCES test_core_limits.c LIBS blobcast_render_m
 # The GL ray caster, headless EGL, and where the methods fail (hard cases rendered by every
 # solver against the CPU reference).
 blobcast_test(test_rc_basic SOURCES test_rc_basic.c LIBS blobcast_raycast TIMEOUT 60)
+blobcast_test(test_rc_lists SOURCES test_rc_lists.c LIBS blobcast_raycast TIMEOUT 60)
 blobcast_test(test_rc_cpuref SOURCES test_rc_cpuref.c LIBS blobcast_raycast TIMEOUT 120)
 blobcast_test(test_stability SOURCES test_stability.c LIBS blobcast_raycast TIMEOUT 120)
 
@@ -63,7 +71,7 @@ blobcast_test(test_glctx SOURCES test_glctx.c LIBS blobcast_gl TIMEOUT 60)
 blobcast_test(test_glctx_osmesa SOURCES test_glctx.c LIBS blobcast_gl_osmesa TIMEOUT 60)
 blobcast_test(test_view_cli SOURCES test_view_cli.c
   LIBS blobcast_gl blobcast_render_core blobcast_common TIMEOUT 120)
-blobcast_test(test_view_ring SOURCES test_view_ring.c LIBS blobcast_gl blobcast_common
+blobcast_test(test_view_ring SOURCES test_view_ring.c LIBS blobcast_gl blobcast_render_core blobcast_common
   TIMEOUT 120)
 add_dependencies(test_view_cli blobcast-view)
 add_dependencies(test_view_ring blobcast-view)
@@ -74,6 +82,16 @@ blobcast_test(test_files SOURCES test_files.c
 add_dependencies(test_files blobcast-view blobcast-ring)
 find_program(BC_DEBIAN_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
 set_property(TEST test_files APPEND PROPERTY ENVIRONMENT "BLOBCAST_VTK_PYTHON=${BC_DEBIAN_PYTHON}")
+# Hostile inputs and other users, through the programs: one ctest per part.
+add_executable(test_ring_hostile test_ring_hostile.c)
+target_link_libraries(test_ring_hostile PRIVATE blobcast_common)
+target_include_directories(test_ring_hostile PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+add_dependencies(test_ring_hostile blobcast-ring blobcast-view)
+foreach(part shrink api owner denied corrupt stall dump eye)
+  add_test(NAME test_ring_hostile_${part} COMMAND test_ring_hostile
+    $<TARGET_FILE:blobcast-ring> $<TARGET_FILE:blobcast-view> ${part})
+  set_tests_properties(test_ring_hostile_${part} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
+endforeach()
 find_program(BC_XVFB_RUN xvfb-run REQUIRED)
 blobcast_test(test_view_window SOURCES test_view_window.c
   LIBS blobcast_raycast blobcast_gl blobcast_render_core TIMEOUT 90)
@@ -123,3 +141,7 @@ if(BLOBCAST_FUZZ)
   add_executable(fuzz_seed ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seed.c)
   target_link_libraries(fuzz_seed PRIVATE blobcast_common)
 endif()
+
+# The scene geometry record through the ring, dumps and the simulator's publisher.
+blobcast_test(test_geom SOURCES test_geom.c ${PROJECT_SOURCE_DIR}/sim/publish.c
+  LIBS blobcast_sim blobcast_common TIMEOUT 60)

@@ -8,6 +8,8 @@
  */
 #include "nodeset.h"
 
+#include "field_spec.h"
+
 #include "nodefile.h"
 #include "xalloc.h"
 
@@ -138,11 +140,7 @@ int rc_scene_from_frame(rc_scene *s, const frame *f)
 
 double rc_iso_radius(double R, double s, double T)
 {
-    if (!(T < s) || !(R > 0.0))
-        return 0.0;
-    if (T <= 0.0)
-        return R;
-    return R * sqrt(1.0 - sqrt(T / s));
+    return fs_iso_radius(R, s, T);
 }
 
 double rc_node_ball_radius(const rc_scene *s, const rc_node *n)

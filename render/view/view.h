@@ -1,4 +1,4 @@
-/* view.h: the pieces of the viewer program blobcast-view (render/view_*.c), shared
+/* view.h: the pieces of the viewer program blobcast-view (render/view/view_*.c), shared
  * between its files. Not a library API: these functions may print (they are the program).
  *
  *   view_args.c    command line -> view_config
@@ -29,6 +29,7 @@ enum view_write { VIEW_WRITE_DEPTH = 1, VIEW_WRITE_NORMAL = 2, VIEW_WRITE_MASK =
 typedef struct view_config {
     int input; /* view_input */
     const char *ring, *replay, *nodes;
+    int ring_allow_owner; /* --allow-owner: read a ring of another user, or a world-writable one */
     int loop;
     uint64_t from;
     float threshold, radius; /* for --nodes; < 0 = not given */
@@ -148,6 +149,8 @@ int view_video_close(view_video *v);
 extern volatile sig_atomic_t view_stop;
 void view_install_signals(void);
 
+/* Runs the viewer; returns the exit status (CLI_EXIT_OK, or CLI_EXIT_RUNTIME after one line
+ * on stderr saying what failed). */
 int view_run(const view_config *cfg);
 
 /* Rate-limited warnings: at most one line per second per limiter, counting the rest. */
@@ -163,7 +166,7 @@ double view_memory_estimate(uint32_t n);
 
 /* --mesh-out: writes the surface of each of the source's frames as a mesh (marching cubes,
  * no GL), one file per frame when the name holds a %d-style number. Returns the exit
- * status. */
+ * status (CLI_EXIT_OK or CLI_EXIT_RUNTIME). */
 int view_mesh_run(const view_config *cfg);
 
 #endif

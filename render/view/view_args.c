@@ -29,6 +29,8 @@ void view_usage(FILE *f, const char *argv0)
         "\n"
         "input:\n"
         "  --ring NAME          live frames from the shared-memory ring NAME\n"
+        "  --allow-owner        ring: accept a ring owned by another user (not root) or one\n"
+        "                       others may write (refused by default: forged frames)\n"
         "  --replay FILE        frames from a dump (--loop, --from K)\n"
         "  --loop               replay: start again after the last frame\n"
         "  --from K             replay: start at frame index K (default 0)\n"
@@ -67,8 +69,9 @@ void view_usage(FILE *f, const char *argv0)
         "                       source's simulation frame rate, or --fps N\n"
         "  --write LIST         also depth,normal,mask: depth_K.pfm (t, 0 = no hit),\n"
         "                       normal_K.pfm (3 channels), mask_K.png (255 = hit)\n"
-        "  --stats FILE         per-frame CSV: frame,seq,nodes,ms_gpu,ms_cpu,fragments,\n"
-        "                       boxes_drawn,boxes_culled,mean_iters\n"
+        "  --stats FILE         per-frame CSV: frame,seq,nodes,ms_wall,ms_prep,ms_gl,fragments,\n"
+        "                       boxes_drawn,boxes_culled,mean_iters (ms: wall clock until the\n"
+        "                       frame's pixels are complete; prep = CPU, gl = the rest)\n"
         "  --timeout S          ring: give up after S s without a new frame (default 30)\n"
         "  --mesh-out FILE      write each frame's surface (.ply or .obj) by marching cubes,\n"
         "                       clipped to the frame's domain (the tank): FILE with %%05d\n"
@@ -158,6 +161,7 @@ enum {
     O_MESH,
     O_MCRES,
     O_QUIET,
+    O_ALLOW_OWNER,
     O_FRAME,
     O_MAXMEM,
     O_NUMBER,
@@ -201,6 +205,7 @@ int view_args_parse(view_config *cfg, int argc, char **argv)
         {"mesh-out", required_argument, 0, O_MESH},
         {"mc-res", required_argument, 0, O_MCRES},
         {"quiet", no_argument, 0, O_QUIET},
+        {"allow-owner", no_argument, 0, O_ALLOW_OWNER},
         {"frame", required_argument, 0, O_FRAME},
         {"max-memory", required_argument, 0, O_MAXMEM},
         {"number", required_argument, 0, O_NUMBER},
@@ -259,6 +264,9 @@ int view_args_parse(view_config *cfg, int argc, char **argv)
             break;
         case O_LOOP:
             cfg->loop = 1;
+            break;
+        case O_ALLOW_OWNER:
+            cfg->ring_allow_owner = 1;
             break;
         case O_FROM:
             if (cli_parse_long(a, 0, LONG_MAX, &l))

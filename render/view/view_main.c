@@ -24,7 +24,7 @@ const char *__lsan_default_suppressions(void)
 
 #ifndef BLOBCAST_GL_OSMESA
 /* The OSMesa build lives in its own executable (libepoxy aborts on OSMesa contexts):
- * replace this process with it, same arguments. Returns only on failure. */
+ * replace this process with it, same arguments. Returns (CLI_EXIT_RUNTIME) only on failure. */
 static int exec_osmesa(char **argv)
 {
     char self[PATH_MAX];
@@ -53,7 +53,7 @@ int main(int argc, char **argv)
     view_config cfg;
     int rc = view_args_parse(&cfg, argc, argv);
     if (rc > 0)
-        return CLI_EXIT_OK;
+        return CLI_EXIT_OK; /* --help, --version */
     if (rc < 0)
         return CLI_EXIT_USAGE;
 #ifndef BLOBCAST_GL_OSMESA

@@ -15,6 +15,7 @@
  */
 #include "view.h"
 
+#include "cli.h"
 #include "mcubes.h"
 #include "nodefile.h"
 
@@ -57,14 +58,14 @@ int view_mesh_run(const view_config *cfg)
 {
     view_source *src = NULL;
     if (view_source_open(&src, cfg))
-        return 1;
+        return CLI_EXIT_RUNTIME;
     rc_scene *scene = rc_scene_create();
     scene->field = cfg->field;
     int many = nf_name_pattern(cfg->mesh_out) == 1;
     long limit = many ? cfg->frames : 1; /* -1: until the source ends; 0: until interrupted */
     if (limit < 0 && view_source_count(src) == 0 && !view_source_is_live(src))
         limit = 0;
-    int status = 1;
+    int status = CLI_EXIT_RUNTIME;
     long written = 0;
     double t0 = view_now();
     char path[4096];
@@ -104,7 +105,7 @@ int view_mesh_run(const view_config *cfg)
         fprintf(stderr, "blobcast-view: --mesh-out: the source has no frame\n");
         goto done;
     }
-    status = 0;
+    status = CLI_EXIT_OK;
     if (many && !cfg->quiet)
         fprintf(stderr, "blobcast-view: --mesh-out: %ld mesh%s written%s\n", written,
                 written == 1 ? "" : "es", view_stop ? " (interrupted)" : "");
