@@ -553,7 +553,9 @@ static void test_eye(void)
     path_in(vout, sizeof vout, "eye-view");
     FILE *f = fopen(csv, "w");
     CHECK(f != NULL, "write %s", csv);
-    fputs("1e30,1e30,1e30,1\n", f); /* too small for its distance: eye and at coincide */
+    /* 1e18 is the largest coordinate a node file may hold (nodefile.h); R = 1 is too small
+     * for that distance: eye and at coincide in double */
+    fputs("1e18,1e18,1e18,1\n", f);
     fclose(f);
     char *view[] = {(char *)viewer, "--nodes", csv,     "--backend", "egl", "--frames", "1",
                     "--size",       "64x48",   "--out", vout,        NULL};
