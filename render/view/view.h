@@ -6,7 +6,8 @@
  *   view_orbit.c   the interactive camera (orbit, pan, zoom) and clip planes
  *   view_output.c  headless files: PNG, PFM, mask, stats CSV
  *   view_run.c     the render loop, window and headless
- *   view_mesh.c    --mesh-out through marching cubes
+ *   view_mesh.c    --mesh-out through marching cubes, one mesh per frame
+ *   view_video.c   --video: frames piped to ffmpeg
  *   view_main.c    main(): parse, pick the executable for the backend, run
  */
 #ifndef BLOBCAST_VIEW_H
