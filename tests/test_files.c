@@ -381,6 +381,28 @@ static void test_view_defaults(void)
          *fr = strstr(log, "frame 1");
     CHECK(st == 0 && w && (!fr || w < fr), "large radius: expected a warning first:\n%s", log);
     free(log);
+    /* the default cap (4 GiB) refuses a 2 M-node file, which took 6.7 GB to render */
+    char big[300];
+    path_in(big, sizeof big, "big.ply");
+    f = fopen(big, "wb");
+    const uint32_t nbig = 2000000;
+    fprintf(f,
+            "ply\nformat binary_little_endian 1.0\nelement vertex %u\nproperty float x\n"
+            "property float y\nproperty float z\nend_header\n",
+            nbig);
+    float *pts = calloc(3 * (size_t)nbig, sizeof *pts);
+    for (uint32_t i = 0; i < nbig; i++)
+        pts[3 * i] = 0.01f * (float)(i % 1000), pts[3 * i + 1] = 0.01f * (float)(i / 1000);
+    fwrite(pts, sizeof *pts, 3 * (size_t)nbig, f);
+    fclose(f);
+    free(pts);
+    char *bg[] = {view, "--nodes", big, "--backend", "egl", "--frames", "1", "--out", out, NULL};
+    st = run(bg, &log);
+    CHECK(st == 1 && strstr(log, "2000000 nodes need about") &&
+              strstr(log, "more than --max-memory 4 GiB"),
+          "2 M nodes: expected the default cap to refuse, got %d:\n%s", st, log);
+    free(log);
+    unlink(big);
     char *c[] = {view, "--nodes", lat, "--max-memory", "0.05", "--backend", "egl", NULL};
     st = run(c, &log);
     CHECK(st == 1 && strstr(log, "more than --max-memory 0.05 GiB") && vt_count_lines(log) == 1,

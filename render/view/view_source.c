@@ -156,7 +156,21 @@ int view_source_open(view_source **out, const view_config *cfg)
         lo.radius = cfg->radius;
         lo.frame = cfg->node_frame;
         rc_load_info li;
-        rc = rc_scene_load_file(s->nodes, cfg->nodes, &lo, &li, err, sizeof err);
+        /* Parse, then check the memory the count implies before the spacing and the node
+         * set are built (a 2 M-node file is refused in about a second, not after 8). */
+        nf_data nd;
+        nf_data_init(&nd);
+        nf_opts no = nf_opts_default();
+        no.frame = lo.frame;
+        rc = nf_load(&nd, cfg->nodes, &no, err, sizeof err);
+        if (rc == 0 && nd.count > 0 && over_memory(cfg, nd.count, msg, sizeof msg) &&
+            !cfg->mesh_out) {
+            snprintf(err, sizeof err, "%s: %s", cfg->nodes, msg);
+            rc = -E2BIG;
+        }
+        if (rc == 0)
+            rc = rc_scene_from_nodefile(s->nodes, &nd, cfg->nodes, &lo, &li, err, sizeof err);
+        nf_data_free(&nd);
         if (rc) {
             fprintf(stderr, "blobcast-view: %s\n", err);
             view_source_destroy(s);
@@ -164,11 +178,6 @@ int view_source_open(view_source **out, const view_config *cfg)
         }
         if (s->nodes->count == 0) {
             fprintf(stderr, "blobcast-view: %s: no nodes\n", cfg->nodes);
-            view_source_destroy(s);
-            return -1;
-        }
-        if (over_memory(cfg, s->nodes->count, msg, sizeof msg) && !cfg->mesh_out) {
-            fprintf(stderr, "blobcast-view: %s: %s\n", cfg->nodes, msg);
             view_source_destroy(s);
             return -1;
         }
