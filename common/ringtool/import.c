@@ -82,6 +82,14 @@ static int import_frame(import_state *st, const char *name, const nf_data *d)
         } else {
             st->radius = 1.0;
         }
+        if (sp == 0.0)
+            sp = nf_median_spacing(d->p, d->count);
+        if (sp > 0.0 && st->radius > 8.0 * sp)
+            tool_note("import",
+                      "%s: warning: radius %g is %.0f x the median spacing %g: each "
+                      "node's support holds thousands of others and frames will "
+                      "render slowly (--radius to change it)",
+                      name, st->radius, st->radius / sp, sp);
     }
     double strength = d->strength > 0.0 ? d->strength : 1.0;
     for (uint32_t i = 0; i < d->count && d->has_strength; i++)
