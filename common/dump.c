@@ -385,7 +385,7 @@ struct dump_reader {
     int indexed;
     unsigned char scene[GEOM_WIRE_MAX]; /* the validated scene record */
     size_t scene_len;                   /* 0: none */
-    unsigned char *buf; /* payload buffer for file reads */
+    unsigned char *buf;                 /* payload buffer for file reads */
     size_t buf_cap;
     char open_msg[256]; /* damage found while opening */
     char err[256];      /* what dump_reader_error() returns */

@@ -45,8 +45,8 @@ enum frame_flags {
 
 enum frame_attr_kind {
     FRAME_ATTR_NONE = 0,
-    FRAME_ATTR_SPEED = 1,   /* |v| in m/s */
-    FRAME_ATTR_DENSITY = 2, /* rho in kg/m^3 */
+    FRAME_ATTR_SPEED = 1,    /* |v| in m/s */
+    FRAME_ATTR_DENSITY = 2,  /* rho in kg/m^3 */
     FRAME_ATTR_PRESSURE = 3, /* p in Pa (gauge: 0 at rest density) */
 };
 

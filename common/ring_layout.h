@@ -38,10 +38,10 @@
 #define RING_SLOTS_MIN 2u         /* readers accept >= 2; the writer asks for >= 4 */
 #define RING_SLOTS_MAX (1u << 16)
 #define RING_PAYLOAD_LIMIT (1ull << 30) /* 1 GiB per slot: anything larger is corrupt */
-#define RING_SCENE_OFFSET 2048u       /* ring_au32: scene bytes, published last (release) */
-#define RING_SCENE_DATA_OFFSET 2112u  /* the scene bytes, written once before their length */
+#define RING_SCENE_OFFSET 2048u         /* ring_au32: scene bytes, published last (release) */
+#define RING_SCENE_DATA_OFFSET 2112u    /* the scene bytes, written once before their length */
 #define RING_SCENE_MAX (RING_PAGE - RING_SCENE_DATA_OFFSET) /* 1984 bytes */
-#define RING_SHM_DIR "/dev/shm"         /* where Linux shm_open puts its names */
+#define RING_SHM_DIR "/dev/shm" /* where Linux shm_open puts its names */
 #define RING_SHM_PREFIX "blobcast."
 
 /* sh_state values. */

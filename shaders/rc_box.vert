@@ -11,6 +11,7 @@ layout(std430, binding = 0) readonly buffer rc_nodes_buf { rc_node_gpu nodes[]; 
 layout(std430, binding = 3) readonly buffer rc_boxes_buf { uint boxes[]; };
 
 uniform mat4 u_viewproj;
+uniform uint u_box_base; // first box of this draw (the caster draws long frames in chunks)
 flat out uint v_node;
 
 const int cube_corner[36] = int[36](0, 4, 6, 0, 6, 2,  // -x
@@ -22,7 +23,7 @@ const int cube_corner[36] = int[36](0, 4, 6, 0, 6, 2,  // -x
 
 void main()
 {
-    uint n = boxes[gl_InstanceID];
+    uint n = boxes[u_box_base + uint(gl_InstanceID)];
     v_node = n;
     int c = cube_corner[gl_VertexID];
     vec3 corner = vec3(float(c & 1), float((c >> 1) & 1), float((c >> 2) & 1)) * 2.0 - 1.0;

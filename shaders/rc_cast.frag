@@ -8,6 +8,8 @@
 //   RC_ITERS    Newton iterations / refinement budget
 //   RC_AMBIENT  0: terms only; 1: ambient grid only; 2: k nearest plus the ambient grid
 //   RC_MAXT     size of the per-fragment compacted term arrays
+//   RC_REVERSE  0: the first crossing into the fluid; 1: the exit cast of the water preset,
+//               each segment searched from its far end back (the last crossing out)
 //
 // The ray is o + t d (|d| = 1). Along it every term is a 1-D quartic: with c the t of the
 // closest approach to p and b its distance, K(t) = s (alpha - (t - c)^2 / R^2)^2, alpha =
@@ -550,7 +552,7 @@ void shade(vec3 x, float t)
 #endif
     float gl = length(grad);
     vec3 n = gl > 0.0 ? -grad / gl : -ray_d;
-    o_normal = vec4(n, 0.0);
+    o_normal = vec4(n, B > 0.0 ? wattr / B : 0.0); // w: the attribute, for the compositing
     o_t = t;
 
     vec3 v = -ray_d;
@@ -628,8 +630,16 @@ void main()
     list_off = rg.x;
     list_cnt = rg.y;
 #endif
+#if RC_REVERSE
+    // The segment walked backwards: its far end is outside whatever lies beyond it (the
+    // fluid is bounded), so the search for an upward crossing from there finds the last
+    // point where the forward ray leaves the fluid.
+    ray_d = -d;
+    ray_o = u_eye + t1 * d;
+#else
     ray_d = d;
     ray_o = u_eye + t0 * d;
+#endif
     float len = t1 - t0;
     iters_used = 0;
 #if RC_AMBIENT == 1
@@ -638,10 +648,15 @@ void main()
 #else
     terms_gather(0.0, len);
 #endif
+#if RC_REVERSE
+    bool clipped = false; // the reversed segment starts at its far end, never at the eye
+#else
+    bool clipped = t0 <= tnear;
+#endif
 #if RC_AMBIENT != 0 && RC_SOLVER == 1
-    float u = solve_stepped(len, R, t0 <= tnear);
+    float u = solve_stepped(len, R, clipped);
 #elif RC_SOLVER == 1
-    float u = nterm == 0 ? -1.0 : solve_safe(len, R, t0 <= tnear);
+    float u = nterm == 0 ? -1.0 : solve_safe(len, R, clipped);
 #else
     float u = solve_newton(len, R);
 #endif
@@ -653,6 +668,13 @@ void main()
 #endif
     if (u < 0.0)
         discard;
+#if RC_REVERSE
+    float t = t1 - u;
+    gl_FragDepth = clamp(t * u_inv_tscale, 0.0, 1.0);
+    o_t = t;
+    o_colour = vec4(0.0);
+    o_normal = vec4(0.0);
+#else
     float t = t0 + u;
 #if !RC_BRUTE
     if (u_early_out != 0)
@@ -660,4 +682,5 @@ void main()
 #endif
     gl_FragDepth = clamp(t * u_inv_tscale, 0.0, 1.0);
     shade(u_eye + t * d, t);
+#endif
 }

@@ -334,8 +334,8 @@ static void test_publisher(void)
         uint64_t seq;
         rc = ring_reader_next(rd, fb, sizeof fb, &fl, &seq, NULL, 1000);
         frame *f = frame_create(1);
-        CHECK(rc == 0 && frame_decode(f, fb, fl) == 0 &&
-                  f->hdr.attr_kind == FRAME_ATTR_PRESSURE && f->attr[0] == w->p[0],
+        CHECK(rc == 0 && frame_decode(f, fb, fl) == 0 && f->hdr.attr_kind == FRAME_ATTR_PRESSURE &&
+                  f->attr[0] == w->p[0],
               "the frame carries pressure (kind %u)", f->hdr.attr_kind);
         frame_destroy(f);
         sph_publisher_close(p);

@@ -10,6 +10,8 @@ add_library(blobcast_render_core STATIC
   cpuref.c
   image.c
   metrics.c
+  font.c       # the 5x7 label font
+  colormap.c   # attribute colour maps and the legend image
 )
 target_include_directories(blobcast_render_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(blobcast_render_core PUBLIC blobcast_common PkgConfig::RC_CORE_PNG m

@@ -2,7 +2,7 @@
 # with the GLSL of shaders/ embedded at build time into a generated C file; and its OSMesa
 # twin blobcast_raycast_osmesa, the same sources against blobcast_gl_osmesa.
 set(RC_SHADER_DIR ${PROJECT_SOURCE_DIR}/shaders)
-set(RC_SHADER_FILES rc_box.vert rc_full.vert rc_cast.frag)
+set(RC_SHADER_FILES rc_box.vert rc_full.vert rc_cast.frag rc_compose.frag)
 set(RC_SHADER_DEPS "")
 foreach(f ${RC_SHADER_FILES})
   list(APPEND RC_SHADER_DEPS ${RC_SHADER_DIR}/${f})
@@ -18,7 +18,7 @@ add_custom_command(OUTPUT ${RC_SHADER_C}
   VERBATIM)
 add_custom_target(blobcast_rc_shaders DEPENDS ${RC_SHADER_C})
 
-set(RC_SOURCES raycast.c rc_lists.c rc_cull.c rc_ambient.c ${RC_SHADER_C})
+set(RC_SOURCES raycast.c rc_compose.c rc_lists.c rc_cull.c rc_ambient.c ${RC_SHADER_C})
 
 add_library(blobcast_raycast STATIC ${RC_SOURCES})
 target_include_directories(blobcast_raycast PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -60,7 +60,7 @@ typedef struct rc_program {
     GLuint prog;
     GLint u_viewproj, u_eye, u_d0, u_dx, u_dy, u_height, u_threshold, u_inv_tscale, u_shading,
         u_attr_range, u_brute_range, u_bmin, u_bmax, u_rmin, u_amb_lo, u_amb_inv, u_amb_res,
-        u_early_out, u_eye_outside;
+        u_early_out, u_eye_outside, u_box_base;
 } rc_program;
 
 struct rc_renderer {
@@ -89,6 +89,13 @@ struct rc_renderer {
     uint32_t *tmp;
     uint32_t boxes_cap;
     int early_out; /* 1 by default; rc_set_early_out */
+    /* the picture (rc_compose.c) and the exit cast of the water preset */
+    GLuint fbo_exit, tex_exit, tex_depth_exit;
+    rc_compose *compose;
+    rc_look look;
+    int (*poll)(void *ctx);
+    void *poll_ctx;
+    double chunk_ms;
 };
 
 static double now_ms(void)
@@ -108,8 +115,7 @@ rc_opts rc_opts_default(void)
     o.knn_k = 16;
     o.ambient_res = 64;
     o.cull_interior = 1;
-    o.show_boxes = 0;
-    o.shading = RC_SHADE_WATER;
+    o.shading = RC_SHADE_GLOSSY;
     return o;
 }
 
@@ -185,11 +191,12 @@ static GLuint link_program(const char *vs, const char *fs, const char *defines, 
     return p;
 }
 
-/* Variant key: brute(1) classic(1) solver(1) ambient(2) iters(7). */
+/* Variant key: brute(1) classic(1) solver(1) ambient(2) iters(7) reverse(1). */
 static int variant_key(int brute, int classic, int solver, int ambient, int iters)
 {
     return brute | classic << 1 | solver << 2 | ambient << 3 | iters << 5;
 }
+#define RC_KEY_REVERSE (1 << 12) /* the exit cast: last crossing out of the fluid */
 
 static rc_program *get_program(rc_renderer *r, int key, char *err, size_t errlen)
 {
@@ -206,12 +213,13 @@ static rc_program *get_program(rc_renderer *r, int key, char *err, size_t errlen
         r->progs[slot].key = -1;
     }
     int brute = key & 1, classic = key >> 1 & 1, solver = key >> 2 & 1, ambient = key >> 3 & 3,
-        iters = key >> 5;
+        iters = key >> 5 & 127, reverse = (key & RC_KEY_REVERSE) != 0;
     char defs[256];
     snprintf(defs, sizeof defs,
              "#define RC_BRUTE %d\n#define RC_CLASSIC %d\n#define RC_SOLVER %d\n"
-             "#define RC_AMBIENT %d\n#define RC_ITERS %d\n#define RC_MAXT %d\n",
-             brute, classic, solver, ambient, iters, RC_MAXT);
+             "#define RC_AMBIENT %d\n#define RC_ITERS %d\n#define RC_MAXT %d\n"
+             "#define RC_REVERSE %d\n",
+             brute, classic, solver, ambient, iters, RC_MAXT, reverse);
     GLuint p =
         link_program(brute ? "rc_full.vert" : "rc_box.vert", "rc_cast.frag", defs, err, errlen);
     if (!p)
@@ -239,6 +247,7 @@ static rc_program *get_program(rc_renderer *r, int key, char *err, size_t errlen
     LOC(u_amb_res);
     LOC(u_early_out);
     LOC(u_eye_outside);
+    LOC(u_box_base);
 #undef LOC
     return g;
 }
@@ -267,15 +276,24 @@ int rc_renderer_create(rc_renderer **out, char *err, size_t errlen)
     r->buf_counters = bufs[4];
     glGenQueries(1, &r->q_time);
     glGenFramebuffers(1, &r->fbo);
+    glGenFramebuffers(1, &r->fbo_exit);
+    rc_look_default(&r->look);
+    int rc = rc_compose_create(&r->compose, err, errlen);
+    if (rc) {
+        rc_renderer_destroy(r);
+        return rc;
+    }
     *out = r;
     return 0;
 }
 
 static void free_targets(rc_renderer *r)
 {
-    GLuint t[5] = {r->tex_colour, r->tex_t, r->tex_normal, r->tex_depth, r->tex_resolved};
-    glDeleteTextures(5, t);
+    GLuint t[7] = {r->tex_colour,   r->tex_t,    r->tex_normal,    r->tex_depth,
+                   r->tex_resolved, r->tex_exit, r->tex_depth_exit};
+    glDeleteTextures(7, t);
     r->tex_colour = r->tex_t = r->tex_normal = r->tex_depth = r->tex_resolved = 0;
+    r->tex_exit = r->tex_depth_exit = 0;
     r->width = r->height = 0;
 }
 
@@ -292,6 +310,8 @@ void rc_renderer_destroy(rc_renderer *r)
     glDeleteBuffers(5, bufs);
     glDeleteQueries(1, &r->q_time);
     glDeleteFramebuffers(1, &r->fbo);
+    glDeleteFramebuffers(1, &r->fbo_exit);
+    rc_compose_destroy(r->compose);
     glDeleteVertexArrays(1, &r->vao);
     rc_lists_free(&r->exact);
     rc_lists_free(&r->knn);
@@ -337,8 +357,18 @@ static int ensure_targets(rc_renderer *r, int w, int h)
     const GLenum bufs[3] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
     glDrawBuffers(3, bufs);
     GLenum st = glCheckFramebufferStatus(GL_FRAMEBUFFER);
+    /* the exit cast: its t into location 1, its own depth (kept with GL_GREATER) */
+    r->tex_exit = make_tex(GL_R32F, w, h);
+    r->tex_depth_exit = make_tex(GL_DEPTH_COMPONENT32F, w, h);
+    glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_exit);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_TEXTURE_2D, r->tex_exit, 0);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, r->tex_depth_exit,
+                           0);
+    const GLenum ebufs[3] = {GL_NONE, GL_COLOR_ATTACHMENT1, GL_NONE};
+    glDrawBuffers(3, ebufs);
+    GLenum st_exit = glCheckFramebufferStatus(GL_FRAMEBUFFER);
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
-    if (st != GL_FRAMEBUFFER_COMPLETE) {
+    if (st != GL_FRAMEBUFFER_COMPLETE || st_exit != GL_FRAMEBUFFER_COMPLETE) {
         free_targets(r);
         return -EIO;
     }
@@ -537,12 +567,74 @@ static void set_common_uniforms(const rc_program *g, const rc_scene *s, const rc
     glUniform1i(g->u_eye_outside, v < s->threshold * (1.0 - 1e-3));
 }
 
+/* Draws the cast: the boxes (or the brute-force triangle) in one call, or, with a poll
+ * function, in chunks of about chunk_ms each (instances from u_box_base on; bands of rows
+ * by scissor for the brute-force pass), finished and polled in between. Chunks keep the
+ * sorted order and the depth and early-out state carry over, so the image is the same.
+ * Returns 0, or -ECANCELED when poll asked to stop. */
+static int draw_cast(rc_renderer *r, const rc_program *g, int brute, int any, uint32_t nbox,
+                     int height)
+{
+    glUniform1ui(g->u_box_base, 0u);
+    if (!r->poll) {
+        if (brute && any)
+            glDrawArrays(GL_TRIANGLES, 0, 3);
+        else if (!brute && nbox)
+            glDrawArraysInstanced(GL_TRIANGLES, 0, 36, (GLsizei)nbox);
+        return 0;
+    }
+    uint32_t total = brute ? (any ? (uint32_t)height : 0u) : nbox;
+    uint32_t chunk = brute ? 16u : 256u, done = 0;
+    GLint vp[4];
+    glGetIntegerv(GL_VIEWPORT, vp);
+    if (brute)
+        glEnable(GL_SCISSOR_TEST);
+    int rc = 0;
+    while (done < total) {
+        uint32_t n = total - done < chunk ? total - done : chunk;
+        double t0 = now_ms();
+        if (brute) {
+            glScissor(vp[0], vp[1] + (GLint)done, vp[2], (GLsizei)n);
+            glDrawArrays(GL_TRIANGLES, 0, 3);
+        } else {
+            glUniform1ui(g->u_box_base, done);
+            glDrawArraysInstanced(GL_TRIANGLES, 0, 36, (GLsizei)n);
+        }
+        glFinish();
+        done += n;
+        double dt = now_ms() - t0;
+        /* the next chunk aims at chunk_ms, growing at most 4x at a time */
+        double f = dt > 0.01 ? r->chunk_ms / dt : 4.0;
+        f = f > 4.0 ? 4.0 : (f < 0.25 ? 0.25 : f);
+        chunk = (uint32_t)fmax(brute ? 1.0 : 64.0, chunk * f);
+        if (done < total && r->poll(r->poll_ctx)) {
+            rc = -ECANCELED;
+            break;
+        }
+    }
+    if (brute)
+        glDisable(GL_SCISSOR_TEST);
+    return rc;
+}
+
+void rc_set_poll(rc_renderer *r, int (*fn)(void *ctx), void *ctx, double chunk_ms)
+{
+    r->poll = fn;
+    r->poll_ctx = ctx;
+    r->chunk_ms = chunk_ms > 1.0 ? chunk_ms : 1.0;
+}
+
+void rc_set_look(rc_renderer *r, const rc_look *l)
+{
+    r->look = *l;
+}
+
 static int valid_opts(const rc_opts *o)
 {
     return (o->solver == RC_SOLVER_NEWTON || o->solver == RC_SOLVER_SAFE) &&
            (o->sum >= RC_SUM_EXACT && o->sum <= RC_SUM_BRUTE) && o->iters >= 1 && o->iters <= 64 &&
            o->knn_k >= 1 && o->knn_k <= 64 && o->ambient_res >= 8 && o->ambient_res <= 512 &&
-           o->shading >= RC_SHADE_WATER && o->shading <= RC_SHADE_NORMAL;
+           (unsigned)o->shading < RC_SHADE_COUNT;
 }
 
 int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const rc_opts *opts,
@@ -665,12 +757,7 @@ int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const
     glBindVertexArray(r->vao);
 
     glBeginQuery(GL_TIME_ELAPSED, r->q_time);
-    if (brute) {
-        if (scene->count)
-            glDrawArrays(GL_TRIANGLES, 0, 3);
-    } else if (nbox) {
-        glDrawArraysInstanced(GL_TRIANGLES, 0, 36, (GLsizei)nbox);
-    }
+    int cancelled = draw_cast(r, g, brute, scene->count > 0, nbox, cam->height);
     glEndQuery(GL_TIME_ELAPSED);
 
     glBindVertexArray(0);
@@ -696,6 +783,74 @@ int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const
         stats->fragments = cnt[0];
         stats->mean_iters = cnt[0] ? (double)cnt[1] / cnt[0] : 0.0;
     }
+    if (cancelled)
+        return cancelled;
+    if (o.shading == RC_SHADE_WATER) {
+        /* The exit cast: the same solver on every segment reversed, from its far end back
+         * to its near end, finds the segment's last crossing out of the fluid; the depth
+         * test keeps the farthest over all segments, which is the ray's last exit (it lies
+         * in some ball, and is that ball's last exit). No early-out: it is nearest-first. */
+        rc_program *ge = get_program(r,
+                                     variant_key(brute, scene->field == RC_FIELD_CLASSIC,
+                                                 o.solver == RC_SOLVER_SAFE, ambient, o.iters) |
+                                         RC_KEY_REVERSE,
+                                     err, sizeof err);
+        if (!ge)
+            return -EIO;
+        glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_exit);
+        glViewport(0, 0, cam->width, cam->height);
+        const float zero1[4] = {0, 0, 0, 0};
+        glClearBufferfv(GL_COLOR, 1, zero1);
+        const float zero_depth = 0.0f;
+        glClearBufferfv(GL_DEPTH, 0, &zero_depth);
+        glEnable(GL_DEPTH_TEST);
+        glDepthFunc(GL_GREATER);
+        glEnable(GL_DEPTH_CLAMP);
+        if (!brute) {
+            glEnable(GL_CULL_FACE);
+            glCullFace(GL_FRONT);
+        }
+        glUseProgram(ge->prog);
+        set_common_uniforms(ge, scene, cam, &o, vp, d0, dx, dy, (float)tscale, 0);
+        glUniform1i(ge->u_eye_outside, 1); /* the reversed rays start beyond the fluid */
+        glUniform1f(ge->u_rmin, (float)(scene->count ? rmin : 1.0));
+        glUniform2ui(ge->u_brute_range, r->brute_off, scene->count);
+        glUniform3fv(ge->u_amb_lo, 1, r->amb_lo);
+        glUniform3fv(ge->u_amb_inv, 1, r->amb_inv);
+        glUniform3fv(ge->u_amb_res, 1, r->amb_res);
+        glBindVertexArray(r->vao);
+        cancelled = draw_cast(r, ge, brute, scene->count > 0, nbox, cam->height);
+        glBindVertexArray(0);
+        glUseProgram(0);
+        glDepthFunc(GL_LESS);
+        glDisable(GL_DEPTH_CLAMP);
+        glDisable(GL_CULL_FACE);
+        glDisable(GL_DEPTH_TEST);
+        glBindFramebuffer(GL_FRAMEBUFFER, (GLuint)prev_fbo);
+        glViewport(prev_vp[0], prev_vp[1], prev_vp[2], prev_vp[3]);
+        if (cancelled)
+            return cancelled;
+    }
+    rc_compose_frame cf = {
+        .fbo = r->fbo,
+        .tex_t = r->tex_t,
+        .tex_normal = r->tex_normal,
+        .tex_exit = r->tex_exit,
+        .width = cam->width,
+        .height = cam->height,
+        .shading = (int)o.shading,
+        .scene = scene,
+        .look = &r->look,
+    };
+    for (int k = 0; k < 3; k++) {
+        cf.eye[k] = (float)cam->eye[k];
+        cf.d0[k] = d0[k];
+        cf.dx[k] = dx[k];
+        cf.dy[k] = dy[k];
+    }
+    rc_compose_draw(r->compose, &cf);
+    glBindFramebuffer(GL_FRAMEBUFFER, (GLuint)prev_fbo);
+    glViewport(prev_vp[0], prev_vp[1], prev_vp[2], prev_vp[3]);
     return glGetError() == GL_NO_ERROR ? 0 : -EIO;
 }
 
@@ -751,4 +906,9 @@ void rc_present(rc_renderer *r, int fb_width, int fb_height)
     glBlitFramebuffer(0, 0, r->width, r->height, 0, 0, fb_width, fb_height, GL_COLOR_BUFFER_BIT,
                       GL_LINEAR);
     glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
+}
+
+unsigned rc_gl_link(const char *vs, const char *fs, const char *defines, char *err, size_t errlen)
+{
+    return link_program(vs, fs, defines, err, errlen);
 }

@@ -9,6 +9,8 @@
 #define BLOBCAST_RAYCAST_H
 
 #include "camera.h"
+#include "colormap.h"
+#include "geom.h"
 #include "nodeset.h"
 
 #include <stdint.h>
@@ -26,11 +28,15 @@ typedef enum rc_sum {
 } rc_sum;
 
 typedef enum rc_shading {
-    RC_SHADE_WATER = 0,  /* Blinn-Phong, water-like preset */
+    RC_SHADE_GLOSSY = 0, /* opaque Blinn-Phong blue (the first "water" look) */
     RC_SHADE_FLAT = 1,   /* flat colour with simple diffuse */
-    RC_SHADE_ATTR = 2,   /* colour by the per-node attribute */
+    RC_SHADE_ATTR = 2,   /* colour by the per-node attribute through the colour map */
     RC_SHADE_NORMAL = 3, /* normals as colours (debugging) */
+    RC_SHADE_WATER = 4,  /* translucent: Beer-Lambert absorption over the thickness found by
+                            a second cast for where the ray last leaves the fluid, plus a
+                            Fresnel-weighted reflection of sky and floor (about 2x the cost) */
 } rc_shading;
+#define RC_SHADE_COUNT 5
 
 typedef struct rc_opts {
     rc_solver solver;
@@ -39,11 +45,10 @@ typedef struct rc_opts {
     int knn_k;         /* K for RC_SUM_KNN (1..64) */
     int ambient_res;   /* ambient grid resolution per axis (8..512) */
     int cull_interior; /* skip boxes of nodes whose whole ball lies inside the surface */
-    int show_boxes;    /* debug: draw box outlines */
     rc_shading shading;
 } rc_opts;
 
-/* Defaults: safe solver, exact sum, iters 8, k 16, ambient 64, culling on, water shading. */
+/* Defaults: safe solver, exact sum, iters 8, k 16, ambient 64, culling on, glossy shading. */
 rc_opts rc_opts_default(void);
 
 typedef struct rc_stats {
@@ -72,6 +77,27 @@ int rc_read(rc_renderer *r, uint8_t *rgba, float *depth, float *normal, uint8_t 
  * to the framebuffer bound as GL_DRAW_FRAMEBUFFER when called (0 with a window; headless,
  * bind glctx_framebuffer() first), scaled to fb_width x fb_height. */
 void rc_present(rc_renderer *r, int fb_width, int fb_height);
+
+/* The picture around the cast (rc_compose.c): the static scene drawn with the fluid, the
+ * colour map and the legend. Applied by every rc_render after it is set. */
+typedef struct rc_look {
+    int scene;              /* draw floor (with grid), tank walls and edges, obstacles */
+    geom_scene geom;        /* the producer's geometry (empty: a floor under the fluid only) */
+    rc_cmap cmap;           /* for RC_SHADE_ATTR */
+    float attr_lo, attr_hi; /* colour range; lo >= hi: the scene's own attr_min..attr_max */
+    int legend;             /* draw the colour bar with its caption (RC_SHADE_ATTR only) */
+    char caption[64];       /* e.g. "speed [m/s]" */
+} rc_look;
+/* No scene, viridis, the scene's range, no legend. */
+void rc_look_default(rc_look *l);
+void rc_set_look(rc_renderer *r, const rc_look *l); /* copied */
+
+/* Long frames in pieces: with a poll function set, rc_render draws the boxes in chunks
+ * (the brute-force pass in bands of rows) sized to about chunk_ms each, waits for each
+ * (glFinish) and calls poll(ctx) in between; a non-zero return abandons the frame and
+ * rc_render returns -ECANCELED (the targets then hold a partial image). The image of a
+ * completed frame is the same as without chunks. fn NULL: one piece. */
+void rc_set_poll(rc_renderer *r, int (*fn)(void *ctx), void *ctx, double chunk_ms);
 
 /* Added with the implementation. Turns the software early-out (sorted boxes + r32ui
  * nearest-resolved image) on or off (on by default); for measurements, the image is the

@@ -43,4 +43,24 @@ uint32_t rc_cull_interior(const rc_node *nodes, const float *ball, const rc_list
 float *rc_ambient_build(const rc_node *nodes, uint32_t n, const float bmin[3], const float bmax[3],
                         int res_max, int res[3], float lo[3], float hi[3]);
 
+/* The compositing pass (rc_compose.c): GL objects behind an opaque pointer so this header
+ * stays free of GL types (names are GLuint values). */
+typedef struct rc_compose rc_compose;
+struct rc_look;
+typedef struct rc_compose_frame {
+    unsigned fbo;                         /* draws into its colour attachment 0 */
+    unsigned tex_t, tex_normal, tex_exit; /* the cast's targets */
+    int width, height;
+    int shading;                       /* rc_shading */
+    float eye[3], d0[3], dx[3], dy[3]; /* the cast's ray */
+    const rc_scene *scene;
+    const struct rc_look *look;
+} rc_compose_frame;
+int rc_compose_create(rc_compose **out, char *err, size_t errlen);
+void rc_compose_destroy(rc_compose *c); /* NULL is a no-op */
+void rc_compose_draw(rc_compose *c, const rc_compose_frame *f);
+/* Links a program from two embedded shader files with defines after the #version line
+ * (raycast.c). Returns the GL name, or 0 with the GLSL log's first error in err. */
+unsigned rc_gl_link(const char *vs, const char *fs, const char *defines, char *err, size_t errlen);
+
 #endif

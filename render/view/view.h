@@ -14,6 +14,7 @@
 
 #include "camera.h"
 #include "frame.h"
+#include "geom.h"
 #include "glctx.h"
 #include "raycast.h"
 #include "nodeset.h"
@@ -46,6 +47,11 @@ typedef struct view_config {
     int write; /* view_write bits */
     const char *stats_path;
     double timeout_s;
+    int timeout_set; /* --timeout given (a window then gives up waiting too) */
+    /* picture */
+    int no_scene, legend, cmap; /* cmap: rc_cmap */
+    int attr_range_set;
+    float attr_lo, attr_hi;
     const char *mesh_out;
     int mc_res;
     int debug;
@@ -69,9 +75,13 @@ enum view_next {
 
 typedef struct view_frame_info {
     uint64_t seq;
-    uint64_t behind; /* frames the producer published that this viewer skipped */
-    uint64_t index;  /* replay: frame index in the dump */
-    uint64_t bad;    /* frames rejected by validation so far */
+    uint64_t behind;    /* frames the producer published that this viewer skipped */
+    uint64_t index;     /* replay: frame index in the dump */
+    uint64_t bad;       /* frames rejected by validation so far */
+    uint32_t attr_kind; /* FRAME_ATTR_* of the frame's attribute (0: none) */
+    double time;        /* simulation time of the frame (s) */
+    uint64_t step;
+    uint64_t epoch; /* the producer run (ring epoch; 1 for dumps and node files) */
 } view_frame_info;
 
 /* Opens the input named by cfg. Returns 0 or -1 after printing one line. */
@@ -82,6 +92,12 @@ void view_source_destroy(view_source *s);
  * message. scene->field is left as the caller set it, except that a node file's header may
  * set it. Returns view_next, or -1 on a fatal error (printed). */
 int view_source_next(view_source *s, rc_scene *scene, view_frame_info *info, int timeout_ms);
+/* The producer's static scene (empty when it sent none); *gen changes when it does. */
+const geom_scene *view_source_geom(const view_source *s, uint64_t *gen);
+/* The producer's state in words, for the title and the progress line: "live", "waiting for
+ * producer", "producer stopped or dead since HH:MM:SS", "closed at HH:MM:SS, waiting for
+ * producer", "reattached" (for 5 s after a new producer run); "replay" or "node file". */
+const char *view_source_state(view_source *s, char *buf, size_t cap);
 /* Window replays are paced by the frames' simulation times (else as fast as asked). */
 void view_source_set_paced(view_source *s, int paced);
 /* Replay control: step by delta frames (wraps with --loop), pause. */

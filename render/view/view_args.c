@@ -43,8 +43,13 @@ void view_usage(FILE *f, const char *argv0)
         "  --ambient RES                ambient grid per axis, 8..512 (default 64)\n"
         "  --cull | --no-cull           skip boxes inside the surface (default: on for --nodes,\n"
         "                               off for --ring and --replay: new scene each frame)\n"
-        "  --shading water|flat|attr|normal   (default water)\n"
-        "  --boxes                      draw box outlines\n"
+        "picture:\n"
+        "  --shading water|glossy|flat|attr|normal   (default water: translucent, absorbs\n"
+        "                       with thickness, reflects sky and floor; about 2x the cost)\n"
+        "  --cmap viridis|diverging     colour map of --shading attr (default viridis)\n"
+        "  --attr-range LO,HI   fixed colour range (default: running range over the frames)\n"
+        "  --legend             draw the colour bar with quantity and unit (--shading attr)\n"
+        "  --no-scene           do not draw floor, tank and obstacles around the fluid\n"
         "camera:\n"
         "  --eye X,Y,Z --at X,Y,Z --up X,Y,Z --fov DEG   (default: frame the bounds)\n"
         "  --size WxH           image or window size (default 640x480)\n"
@@ -60,14 +65,16 @@ void view_usage(FILE *f, const char *argv0)
         "                       normal_K.pfm (3 channels), mask_K.png (255 = hit)\n"
         "  --stats FILE         per-frame CSV: frame,seq,nodes,ms_gpu,ms_cpu,fragments,\n"
         "                       boxes_drawn,boxes_culled,mean_iters\n"
-        "  --timeout S          ring: give up after S s without a new frame (default 30)\n"
+        "  --timeout S          ring: give up after S s without a new frame, the first one\n"
+        "                       included (default 30 headless; a window waits unless given)\n"
         "  --mesh-out FILE      write the first frame's surface (.ply or .obj) by\n"
         "                       marching cubes, then exit; --mc-res N (default 128)\n"
         "  --quiet              no progress line\n"
         "  --help               this text\n"
         "\n"
         "window keys: drag left = orbit, right/middle = pan, scroll = zoom; F field,\n"
-        "S solver, M sum mode, C culling, N shading, B boxes, R reset camera, space pause,\n"
+        "S solver, M sum mode, C culling, N shading, G scene on/off, L legend, R reset camera,\n"
+        "space pause,\n"
         "left/right step (replay), Q or Esc quit.\n",
         argv0);
 }
@@ -131,7 +138,10 @@ enum {
     O_CULL,
     O_NOCULL,
     O_SHADING,
-    O_BOXES,
+    O_CMAP,
+    O_ATTR_RANGE,
+    O_LEGEND,
+    O_NO_SCENE,
     O_EYE,
     O_AT,
     O_UP,
@@ -169,7 +179,10 @@ int view_args_parse(view_config *cfg, int argc, char **argv)
         {"cull", no_argument, 0, O_CULL},
         {"no-cull", no_argument, 0, O_NOCULL},
         {"shading", required_argument, 0, O_SHADING},
-        {"boxes", no_argument, 0, O_BOXES},
+        {"cmap", required_argument, 0, O_CMAP},
+        {"attr-range", required_argument, 0, O_ATTR_RANGE},
+        {"legend", no_argument, 0, O_LEGEND},
+        {"no-scene", no_argument, 0, O_NO_SCENE},
         {"eye", required_argument, 0, O_EYE},
         {"at", required_argument, 0, O_AT},
         {"up", required_argument, 0, O_UP},
@@ -191,7 +204,7 @@ int view_args_parse(view_config *cfg, int argc, char **argv)
     static const char *const fields[] = {"bounded", "classic"};
     static const char *const solvers[] = {"newton", "safe"};
     static const char *const sums[] = {"exact", "knn", "ambient", "brute"};
-    static const char *const shadings[] = {"water", "flat", "attr", "normal"};
+    static const char *const shadings[] = {"glossy", "flat", "attr", "normal", "water"};
     const char *argv0 = "blobcast-view";
 
     memset(cfg, 0, sizeof *cfg);
@@ -204,6 +217,7 @@ int view_args_parse(view_config *cfg, int argc, char **argv)
     cfg->backend = GLCTX_AUTO;
     cfg->frames = -1;
     cfg->timeout_s = 30.0;
+    cfg->rc.shading = RC_SHADE_WATER;
     cfg->mc_res = 128;
     cfg->up[1] = 1.0;
 
@@ -268,8 +282,9 @@ int view_args_parse(view_config *cfg, int argc, char **argv)
             cfg->rc.sum = (rc_sum)i;
             break;
         case O_SHADING:
-            if ((i = pick(a, shadings, 4)) < 0)
-                return fail(argv0, "--shading: expected water, flat, attr or normal, got '%s'", a);
+            if ((i = pick(a, shadings, RC_SHADE_COUNT)) < 0)
+                return fail(argv0,
+                            "--shading: expected water, glossy, flat, attr or normal, got '%s'", a);
             cfg->rc.shading = (rc_shading)i;
             break;
         case O_ITERS:
@@ -295,8 +310,33 @@ int view_args_parse(view_config *cfg, int argc, char **argv)
             cfg->rc.cull_interior = 0;
             cull_set = 1;
             break;
-        case O_BOXES:
-            cfg->rc.show_boxes = 1;
+        case O_CMAP:
+            if ((i = rc_cmap_parse(a)) < 0)
+                return fail(argv0, "--cmap: expected viridis or diverging, got '%s'", a);
+            cfg->cmap = i;
+            break;
+        case O_ATTR_RANGE: {
+            char *comma = strchr(a, ',');
+            char lo_s[64];
+            size_t n = comma ? (size_t)(comma - a) : 0;
+            if (!comma || n >= sizeof lo_s)
+                return fail(argv0, "--attr-range: expected LO,HI with LO < HI, got '%s'", a);
+            memcpy(lo_s, a, n);
+            lo_s[n] = 0;
+            double lo, hi;
+            if (cli_parse_double(lo_s, -1e30, 1e30, &lo) ||
+                cli_parse_double(comma + 1, -1e30, 1e30, &hi) || !(lo < hi))
+                return fail(argv0, "--attr-range: expected LO,HI with LO < HI, got '%s'", a);
+            cfg->attr_lo = (float)lo;
+            cfg->attr_hi = (float)hi;
+            cfg->attr_range_set = 1;
+            break;
+        }
+        case O_LEGEND:
+            cfg->legend = 1;
+            break;
+        case O_NO_SCENE:
+            cfg->no_scene = 1;
             break;
         case O_EYE:
         case O_AT:
@@ -347,6 +387,7 @@ int view_args_parse(view_config *cfg, int argc, char **argv)
             if (cli_parse_double(a, 0.001, 1e7, &d))
                 return fail(argv0, "--timeout: expected seconds > 0, got '%s'", a);
             cfg->timeout_s = d;
+            cfg->timeout_set = 1;
             break;
         case O_MESH: {
             size_t n = strlen(a);

@@ -38,9 +38,10 @@ void view_install_signals(void)
 /* GLFW key codes (glctx_input.keys), without including GLFW here. */
 enum {
     KEY_SPACE = 32,
-    KEY_B = 'B',
     KEY_C = 'C',
     KEY_F = 'F',
+    KEY_G = 'G',
+    KEY_L = 'L',
     KEY_M = 'M',
     KEY_N = 'N',
     KEY_Q = 'Q',
@@ -65,6 +66,12 @@ static const char *sum_name(rc_sum s)
 {
     static const char *const n[] = {"exact", "knn", "ambient", "brute"};
     return (unsigned)s < 4 ? n[s] : "?";
+}
+
+static const char *shading_name(rc_shading s)
+{
+    static const char *const n[RC_SHADE_COUNT] = {"glossy", "flat", "attr", "normal", "water"};
+    return (unsigned)s < RC_SHADE_COUNT ? n[s] : "?";
 }
 
 static void sleep_ms(int ms)
@@ -94,6 +101,16 @@ typedef struct view_state {
     int fps_frames;
     double fps;
     double title_t;
+    /* picture: the look handed to the ray caster, the running attribute range (grows only,
+     * restarts with a new producer run, so colours stay put from frame to frame) */
+    rc_look look;
+    int show_scene, show_legend;
+    float run_lo, run_hi;
+    int run_set;
+    uint64_t run_epoch, geom_gen;
+    long frames_drawn;
+    char state[128];
+    int in_render; /* inside rc_render: input may only change the camera and stop */
 } view_state;
 
 /* The camera from the options and the first frame's bounds. 0 or -1 (printed). */
@@ -105,13 +122,21 @@ static int setup_camera(view_state *s, int width, int height)
     c.width = width;
     c.height = height;
     c.fov_deg = cfg->fov_set ? cfg->fov : 40.0;
-    /* Frame the domain (a simulator's tank) and the nodes both, so a moving fluid stays in
-     * view after the first frame. */
+    /* Frame what there is to see: the fluid and the obstacles, not the empty tank. */
     float lo[3], hi[3];
     for (int k = 0; k < 3; k++) {
-        lo[k] = fminf(s->scene->bounds_min[k], s->scene->domain_min[k]);
-        hi[k] = fmaxf(s->scene->bounds_max[k], s->scene->domain_max[k]);
+        lo[k] = s->scene->bounds_min[k];
+        hi[k] = s->scene->bounds_max[k];
     }
+    const geom_scene *g = view_source_geom(s->src, NULL);
+    for (uint32_t i = 0; i < g->count; i++)
+        for (int k = 0; k < 3; k++) {
+            const geom_shape *sh = &g->shapes[i];
+            float a = sh->kind == GEOM_SPHERE ? sh->a[k] - sh->b[0] : sh->a[k];
+            float b = sh->kind == GEOM_SPHERE ? sh->a[k] + sh->b[0] : sh->b[k];
+            lo[k] = fminf(lo[k], a);
+            hi[k] = fmaxf(hi[k], b);
+        }
     rc_camera_frame_bounds(&c, lo, hi);
     double offset[3];
     for (int k = 0; k < 3; k++)
@@ -195,11 +220,15 @@ static void handle_input(view_state *s, const glctx_input *in)
             s->dirty = 1;
             break;
         case KEY_N:
-            s->opts.shading = (rc_shading)((s->opts.shading + 1) % 4);
+            s->opts.shading = (rc_shading)((s->opts.shading + 1) % RC_SHADE_COUNT);
             s->dirty = 1;
             break;
-        case KEY_B:
-            s->opts.show_boxes = !s->opts.show_boxes;
+        case KEY_G:
+            s->show_scene = !s->show_scene;
+            s->dirty = 1;
+            break;
+        case KEY_L:
+            s->show_legend = !s->show_legend;
             s->dirty = 1;
             break;
         case KEY_R:
@@ -236,23 +265,103 @@ static void update_title(view_state *s, double now)
     if (now - s->title_t < 0.25)
         return;
     s->title_t = now;
-    char t[256];
-    snprintf(t, sizeof t,
-             "blobcast-view | %.1f FPS %.1f ms | %u nodes | %llu behind | %s %s %s%s%s", s->fps,
-             s->last_ms, s->have_scene ? s->scene->count : 0u, (unsigned long long)s->info.behind,
-             field_name(s->field), solver_name(s->opts.solver), sum_name(s->opts.sum),
-             s->opts.cull_interior ? "" : " nocull", view_source_paused(s->src) ? " | paused" : "");
+    char t[384], st[128];
+    view_source_state(s->src, st, sizeof st);
+    if (!s->have_scene) {
+        snprintf(t, sizeof t, "blobcast-view | %s | %s", view_source_describe(s->src), st);
+    } else {
+        snprintf(
+            t, sizeof t,
+            "blobcast-view | frame %llu t=%.3f s | %s | %s | %.1f FPS %.1f ms | %u nodes | "
+            "%llu behind | %s %s %s%s%s",
+            (unsigned long long)(s->cfg->input == VIEW_IN_REPLAY ? s->info.index : s->info.seq),
+            s->info.time, shading_name(s->opts.shading), st, s->fps, s->last_ms, s->scene->count,
+            (unsigned long long)s->info.behind, field_name(s->field), solver_name(s->opts.solver),
+            sum_name(s->opts.sum), s->opts.cull_interior ? "" : " nocull",
+            view_source_paused(s->src) ? " | paused" : "");
+    }
     glctx_set_title(s->ctx, t);
 }
 
+/* The look of the next render: scene, colour map, range (fixed, else the running one)
+ * and the legend's caption from the frame's attribute kind. */
+static void update_look(view_state *s)
+{
+    rc_look *l = &s->look;
+    l->scene = s->show_scene;
+    l->geom = *view_source_geom(s->src, NULL);
+    l->cmap = (rc_cmap)s->cfg->cmap;
+    if (s->cfg->attr_range_set) {
+        l->attr_lo = s->cfg->attr_lo;
+        l->attr_hi = s->cfg->attr_hi;
+    } else {
+        l->attr_lo = s->run_lo;
+        l->attr_hi = s->run_hi;
+    }
+    l->legend = s->show_legend;
+    uint32_t kind = s->info.attr_kind;
+    if (kind == FRAME_ATTR_NONE)
+        snprintf(l->caption, sizeof l->caption, "attribute");
+    else
+        snprintf(l->caption, sizeof l->caption, "%s [%s]", frame_attr_name(kind),
+                 frame_attr_unit(kind));
+    rc_set_look(s->r, l);
+}
+
+/* A new frame: the running range takes it in (a new producer run starts it afresh). */
+static void track_range(view_state *s)
+{
+    if (s->run_set && s->info.epoch != s->run_epoch)
+        s->run_set = 0;
+    float lo = s->scene->attr_min, hi = s->scene->attr_max;
+    if (!(lo <= hi))
+        return;
+    if (!s->run_set) {
+        s->run_lo = lo;
+        s->run_hi = hi;
+        s->run_set = 1;
+        s->run_epoch = s->info.epoch;
+    } else {
+        s->run_lo = fminf(s->run_lo, lo);
+        s->run_hi = fmaxf(s->run_hi, hi);
+    }
+}
+
+/* Between chunks of a long frame (rc_set_poll): stop requests, and in a window the input,
+ * at least every 100 ms. A camera move abandons the frame so the next one shows it. */
+static int poll_during_render(void *ctx)
+{
+    view_state *s = ctx;
+    if (view_stop)
+        return 1;
+    if (s->ctx && glctx_has_window(s->ctx)) {
+        glctx_input in;
+        memset(&in, 0, sizeof in);
+        glctx_poll(s->ctx, &in);
+        handle_input(s, &in);
+        double now = view_now();
+        if (now - s->title_t >= 0.25) {
+            s->title_t = now - 0.25; /* let update_title run */
+            update_title(s, now);
+        }
+        return view_stop || s->dirty;
+    }
+    return 0;
+}
+
+/* 0 rendered, 1 abandoned (stop or input; nothing to show), -1 failed (printed). */
 static int render(view_state *s, rc_stats *st)
 {
     s->scene->field = s->field;
     view_orbit_to_camera(&s->orbit, &s->cam);
     view_camera_clip(&s->cam, s->scene->bounds_min, s->scene->bounds_max);
     memset(st, 0, sizeof *st);
+    update_look(s);
+    s->dirty = 0;
     double t0 = view_now();
     int rc = rc_render(s->r, s->scene, &s->cam, &s->opts, st);
+    if (rc == -ECANCELED)
+        return 1;
     if (rc) {
         fprintf(stderr, "blobcast-view: rendering failed (%d)\n", rc);
         return -1;
@@ -274,6 +383,7 @@ static void progress(view_state *s, long k, long target, int final)
     static long last_k = -1;
     if (s->cfg->quiet || (final && k == last_k && !isatty(2)))
         return;
+    char stbuf[128];
     double now = view_now();
     int tty = isatty(2);
     if (!final && now - last < (tty ? 0.1 : 1.0))
@@ -283,10 +393,25 @@ static void progress(view_state *s, long k, long target, int final)
     char tgt[32] = "";
     if (target > 0)
         snprintf(tgt, sizeof tgt, "/%ld", target);
-    fprintf(stderr, "%sframe %ld%s seq %llu nodes %u %.1f ms behind %llu rejected %llu%s",
-            tty ? "\r" : "", k, tgt, (unsigned long long)s->info.seq,
+    fprintf(stderr,
+            "%sframe %ld%s seq %llu t=%.3f s nodes %u %.1f ms behind %llu rejected %llu | %s%s",
+            tty ? "\r" : "", k, tgt, (unsigned long long)s->info.seq, s->info.time,
             s->have_scene ? s->scene->count : 0u, s->last_ms, (unsigned long long)s->info.behind,
-            (unsigned long long)s->info.bad, tty && !final ? "   " : "\n");
+            (unsigned long long)s->info.bad, view_source_state(s->src, stbuf, sizeof stbuf),
+            tty && !final ? "   " : "\n");
+}
+
+/* Headless, before the first frame: say what we wait for, once a second. */
+static void progress_wait(view_state *s, double now)
+{
+    static double last;
+    if (s->cfg->quiet || now - last < 1.0)
+        return;
+    last = now;
+    char st[128];
+    fprintf(stderr, "%sblobcast-view: %s: %s%s", isatty(2) ? "\r" : "",
+            view_source_describe(s->src), view_source_state(s->src, st, sizeof st),
+            isatty(2) ? "   " : "\n");
 }
 
 int view_run(const view_config *cfg)
@@ -296,6 +421,9 @@ int view_run(const view_config *cfg)
     s->cfg = cfg;
     s->opts = cfg->rc;
     s->field = cfg->field;
+    s->show_scene = !cfg->no_scene;
+    s->show_legend = cfg->legend;
+    rc_look_default(&s->look);
     int status = 1;
     char err[512];
 
@@ -321,6 +449,8 @@ int view_run(const view_config *cfg)
     }
     if (!window && view_output_open(&s->out, cfg))
         goto done;
+    /* long frames in chunks of ~40 ms: a stop or a key never waits for a whole frame */
+    rc_set_poll(s->r, poll_during_render, s, 40.0);
     view_source_set_paced(s->src, window);
     if (!cfg->quiet)
         fprintf(stderr, "blobcast-view: %s, %s, %s\n", view_source_describe(s->src),
@@ -349,6 +479,7 @@ int view_run(const view_config *cfg)
         if (got == VIEW_NEXT_FRAME) {
             fresh = 1;
             last_frame_t = now;
+            track_range(s);
             if (!s->have_scene && cfg->input == VIEW_IN_NODES && !cfg->field_set)
                 s->field = s->scene->field; /* a node file's header may choose the field */
             s->have_scene = 1;
@@ -365,8 +496,13 @@ int view_run(const view_config *cfg)
             /* with --frames N a window renders every turn (N frames, then quits) */
             if (s->have_scene && (fresh || s->dirty || cfg->frames > 0)) {
                 rc_stats rs;
-                if (render(s, &rs))
+                int rr = render(s, &rs);
+                if (rr < 0)
                     goto done;
+                if (rr > 0) {
+                    s->dirty = 1; /* abandoned for input: draw again with it */
+                    continue;
+                }
                 glBindFramebuffer(GL_DRAW_FRAMEBUFFER, glctx_framebuffer(s->ctx));
                 rc_present(s->r, s->cam.width, s->cam.height);
                 glctx_swap(s->ctx);
@@ -382,6 +518,11 @@ int view_run(const view_config *cfg)
                 sleep_ms(view_source_is_live(s->src) ? 0 : 8);
             }
             update_title(s, now);
+            if (cfg->timeout_set && !s->have_scene && now - last_frame_t > cfg->timeout_s) {
+                fprintf(stderr, "blobcast-view: timed out: no frame for %.1f s (%s)\n",
+                        cfg->timeout_s, view_source_state(s->src, s->state, sizeof s->state));
+                goto done;
+            }
             continue;
         }
 
@@ -390,8 +531,11 @@ int view_run(const view_config *cfg)
             ended && cfg->input == VIEW_IN_NODES && s->have_scene && (target == 0 || k < target);
         if (s->have_scene && (fresh || again)) {
             rc_stats rs;
-            if (render(s, &rs))
+            int rr = render(s, &rs);
+            if (rr < 0)
                 goto done;
+            if (rr > 0)
+                continue; /* abandoned: the loop sees view_stop */
             if (view_output_frame(s->out, s->r, s->cam.width, s->cam.height, k, s->info.seq,
                                   s->scene->count, &rs))
                 goto done;
@@ -409,11 +553,16 @@ int view_run(const view_config *cfg)
             }
             break;
         }
-        if (target > 0 && now - last_frame_t > cfg->timeout_s) {
-            fprintf(stderr, "blobcast-view: timed out: no new frame for %.1f s (got %ld of %ld)\n",
-                    cfg->timeout_s, k, target);
+        if ((target > 0 || k == 0) && now - last_frame_t > cfg->timeout_s) {
+            fprintf(stderr, "blobcast-view: timed out: no new frame for %.1f s (got %ld",
+                    cfg->timeout_s, k);
+            if (target > 0)
+                fprintf(stderr, " of %ld", target);
+            fprintf(stderr, "; %s)\n", view_source_state(s->src, s->state, sizeof s->state));
             goto done;
         }
+        if (k == 0 && !s->have_scene)
+            progress_wait(s, now);
     }
     if (!window)
         progress(s, k, target, 1);

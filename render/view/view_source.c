@@ -22,6 +22,7 @@
 
 #include <errno.h>
 #include <stdarg.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -45,6 +46,12 @@ struct view_source {
     /* nodes */
     rc_scene *nodes;
     int nodes_given;
+    /* the producer's static scene (geom.h), and what the ring said of its producer */
+    geom_scene geom;
+    uint64_t geom_gen, epoch;
+    ring_state last_state;
+    double state_since, reattached_at;
+    int ever_live;
 };
 
 double view_now(void)
@@ -101,6 +108,12 @@ int view_source_open(view_source **out, const view_config *cfg)
             return -1;
         }
         s->count = dump_reader_count(s->dr);
+        const void *gw;
+        size_t gl;
+        dump_reader_scene(s->dr, &gw, &gl);
+        if (gl > 0 && geom_decode(&s->geom, gw, gl) != 0) /* validated at open: cannot fail */
+            geom_scene_init(&s->geom);
+        s->geom_gen = 1;
         if (dump_reader_error(s->dr)[0])
             fprintf(stderr, "blobcast-view: %s: warning: %s (playing the %llu frames before it)\n",
                     cfg->replay, dump_reader_error(s->dr), (unsigned long long)s->count);
@@ -186,10 +199,30 @@ static int next_ring(view_source *s, rc_scene *scene, view_frame_info *info, int
         reject(s, rc, s->desc, seq);
         return VIEW_NEXT_NONE;
     }
+    uint64_t epoch = ring_reader_epoch(s->rr);
+    if (epoch != s->epoch) {
+        /* a new producer run: its scene, copied out and validated (absent: none) */
+        unsigned char gb[RING_SCENE_BYTES];
+        size_t glen = 0;
+        geom_scene g;
+        geom_scene_init(&g);
+        int grc = ring_reader_scene(s->rr, gb, sizeof gb, &glen);
+        if (grc == 0 && glen > 0 && (grc = geom_decode(&g, gb, glen)) != 0) {
+            view_warn(&s->err_rl, "ring %s: scene geometry ignored: %s", s->cfg->ring,
+                      geom_strerror(grc));
+            geom_scene_init(&g);
+        }
+        s->geom = g;
+        s->geom_gen++;
+        if (s->epoch != 0)
+            s->reattached_at = view_now();
+        s->epoch = epoch;
+    }
     rc_scene_from_frame(scene, s->f);
     info->seq = seq;
     info->behind = skipped;
     info->index = 0;
+    info->epoch = epoch;
     return VIEW_NEXT_FRAME;
 }
 
@@ -222,6 +255,7 @@ static int next_replay(view_source *s, rc_scene *scene, view_frame_info *info)
             info->seq = s->f->hdr.seq;
             info->behind = 0;
             info->index = k;
+            info->epoch = 1;
             s->shown = k;
             return VIEW_NEXT_FRAME;
         }
@@ -269,7 +303,59 @@ int view_source_next(view_source *s, rc_scene *scene, view_frame_info *info, int
         break;
     }
     info->bad = s->bad;
+    if (rc == VIEW_NEXT_FRAME && s->kind != VIEW_IN_NODES) {
+        info->attr_kind = (s->f->hdr.flags & FRAME_FLAG_ATTR) ? s->f->hdr.attr_kind : 0;
+        info->time = s->f->hdr.time;
+        info->step = s->f->hdr.step;
+    } else if (rc == VIEW_NEXT_FRAME) {
+        info->attr_kind = 0;
+        info->time = 0.0;
+        info->step = 0;
+        info->epoch = 1;
+    }
     return rc;
+}
+
+const geom_scene *view_source_geom(const view_source *s, uint64_t *gen)
+{
+    if (gen)
+        *gen = s->geom_gen;
+    return &s->geom;
+}
+
+const char *view_source_state(view_source *s, char *buf, size_t cap)
+{
+    if (s->kind != VIEW_IN_RING) {
+        snprintf(buf, cap, "%s", s->kind == VIEW_IN_REPLAY ? "replay" : "node file");
+        return buf;
+    }
+    ring_state st = ring_reader_state(s->rr);
+    double now = view_now();
+    if (st != s->last_state || s->state_since == 0.0) {
+        s->last_state = st;
+        s->state_since = now;
+    }
+    if (st == RING_LIVE)
+        s->ever_live = 1;
+    if (st == RING_LIVE && s->reattached_at > 0.0 && now - s->reattached_at < 5.0) {
+        snprintf(buf, cap, "reattached");
+    } else if (st == RING_LIVE) {
+        snprintf(buf, cap, "live");
+    } else if (st == RING_DEAD || st == RING_CLOSED) {
+        /* wall-clock time of the change, as a person reads it */
+        time_t t = time(NULL) - (time_t)(now - s->state_since);
+        struct tm tmv;
+        localtime_r(&t, &tmv);
+        char hms[16];
+        strftime(hms, sizeof hms, "%H:%M:%S", &tmv);
+        if (st == RING_CLOSED)
+            snprintf(buf, cap, "closed at %s, waiting for producer", hms);
+        else
+            snprintf(buf, cap, "producer stopped or dead since %s", hms);
+    } else {
+        snprintf(buf, cap, "waiting for producer");
+    }
+    return buf;
 }
 
 void view_source_set_paced(view_source *s, int paced)

@@ -1,0 +1,224 @@
+/* rc_compose.c: the picture around the cast, one full-screen pass (shaders/rc_compose.frag).
+ *
+ * Deferred compositing. The cast (rc_cast.frag) leaves per pixel the hit t along the
+ * normalised view ray, the normal, the attribute (in the normal's w) and, for the water
+ * preset, the t of the ray's last exit from the fluid. This pass recomputes the same ray
+ * per pixel and intersects it analytically with the producer's static scene: a floor plane
+ * (with a grid) under the tank or the fluid, the tank box (drawn as faint glass with dark
+ * edges, back walls behind the fluid and front walls over it) and the obstacle boxes and
+ * spheres (opaque). Every depth is a t on that one ray, so the fluid hides the obstacles
+ * behind it and they hide the fluid behind them exactly per pixel, with no depth buffer
+ * shared between passes. Then it shades the fluid (the presets, the colour map through a
+ * 256-texel lookup texture made from colormap.c, Beer-Lambert absorption e^(-sigma L) over
+ * the thickness L = t_exit - t_hit clipped at the nearest solid, Schlick's Fresnel term
+ * with F0 = 0.02 for water against air weighting a mirror image of the sky and the floor)
+ * and overlays the legend image. The exactness tests read t, normal and mask, which this
+ * pass does not touch; it writes only the colour.
+ *
+ * References: C. Schlick 1994, "An inexpensive BRDF model for physically-based
+ * rendering" (the Fresnel approximation); the Beer-Lambert law for absorption.
+ */
+#include "gl.h"
+#include "raycast.h"
+#include "rc_internal.h"
+
+#include "colormap.h"
+#include "xalloc.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+struct rc_compose {
+    GLuint prog, fbo_vao, tex_cmap, tex_legend;
+    int cmap_loaded; /* which map is in tex_cmap, -1 none */
+    /* the legend image in tex_legend and what it shows */
+    int legend_w, legend_h, legend_scale;
+    rc_cmap legend_map;
+    float legend_lo, legend_hi;
+    char legend_caption[64];
+    GLint u_eye, u_d0, u_dx, u_dy, u_height, u_pix, u_shading, u_attr_range, u_scene, u_tank,
+        u_tmin, u_tmax, u_nshape, u_sa, u_sb, u_floor, u_floor_y, u_floor_rect, u_grid, u_absorb,
+        u_legend_on, u_legend_rect;
+};
+
+void rc_look_default(rc_look *l)
+{
+    memset(l, 0, sizeof *l);
+    geom_scene_init(&l->geom);
+    l->cmap = RC_CMAP_VIRIDIS;
+}
+
+int rc_compose_create(rc_compose **out, char *err, size_t errlen)
+{
+    *out = NULL;
+    GLuint p = rc_gl_link("rc_full.vert", "rc_compose.frag", "", err, errlen);
+    if (!p)
+        return -EIO;
+    rc_compose *c = xcalloc(1, sizeof *c);
+    c->prog = p;
+    c->cmap_loaded = -1;
+    glGenVertexArrays(1, &c->fbo_vao);
+    GLuint t[2];
+    glGenTextures(2, t);
+    c->tex_cmap = t[0];
+    c->tex_legend = t[1];
+#define LOC(n) c->n = glGetUniformLocation(p, #n)
+    LOC(u_eye);
+    LOC(u_d0);
+    LOC(u_dx);
+    LOC(u_dy);
+    LOC(u_height);
+    LOC(u_pix);
+    LOC(u_shading);
+    LOC(u_attr_range);
+    LOC(u_scene);
+    LOC(u_tank);
+    LOC(u_tmin);
+    LOC(u_tmax);
+    LOC(u_nshape);
+    LOC(u_sa);
+    LOC(u_sb);
+    LOC(u_floor);
+    LOC(u_floor_y);
+    LOC(u_floor_rect);
+    LOC(u_grid);
+    LOC(u_absorb);
+    LOC(u_legend_on);
+    LOC(u_legend_rect);
+#undef LOC
+    *out = c;
+    return 0;
+}
+
+void rc_compose_destroy(rc_compose *c)
+{
+    if (!c)
+        return;
+    glDeleteProgram(c->prog);
+    glDeleteVertexArrays(1, &c->fbo_vao);
+    GLuint t[2] = {c->tex_cmap, c->tex_legend};
+    glDeleteTextures(2, t);
+    free(c);
+}
+
+static void tex_rgba(GLuint tex, int w, int h, const void *px)
+{
+    glBindTexture(GL_TEXTURE_2D, tex);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, w, h, 0, GL_RGBA, GL_UNSIGNED_BYTE, px);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+}
+
+/* A grid step of 1, 2 or 5 times a power of ten, about a tenth of the extent. */
+static float grid_step(float extent)
+{
+    double raw = extent > 0 ? extent / 10.0 : 0.1;
+    double p = pow(10.0, floor(log10(raw)));
+    double m = raw / p;
+    return (float)(p * (m < 1.5 ? 1 : (m < 3.5 ? 2 : (m < 7.5 ? 5 : 10))));
+}
+
+void rc_compose_draw(rc_compose *c, const rc_compose_frame *f)
+{
+    const rc_look *l = f->look;
+    const rc_scene *s = f->scene;
+    float lo = l->attr_lo, hi = l->attr_hi;
+    if (!(lo < hi)) {
+        lo = s->attr_min;
+        hi = s->attr_max;
+    }
+    if ((int)l->cmap != c->cmap_loaded) {
+        uint8_t tab[RC_CMAP_TEXELS * 4];
+        rc_cmap_table(l->cmap, tab);
+        tex_rgba(c->tex_cmap, RC_CMAP_TEXELS, 1, tab);
+        c->cmap_loaded = (int)l->cmap;
+    }
+    int legend = l->legend && f->shading == RC_SHADE_ATTR;
+    int scale = f->height >= 900 ? 3 : (f->height >= 420 ? 2 : 1);
+    if (legend &&
+        (c->legend_w == 0 || c->legend_map != l->cmap || c->legend_lo != lo || c->legend_hi != hi ||
+         c->legend_scale != scale || strcmp(c->legend_caption, l->caption))) {
+        int w, h;
+        uint8_t *img = rc_legend_build(l->cmap, lo, hi, l->caption, scale, &w, &h);
+        tex_rgba(c->tex_legend, w, h, img);
+        free(img);
+        c->legend_w = w;
+        c->legend_h = h;
+        c->legend_scale = scale;
+        c->legend_map = l->cmap;
+        c->legend_lo = lo;
+        c->legend_hi = hi;
+        memcpy(c->legend_caption, l->caption, sizeof c->legend_caption);
+    }
+
+    glBindFramebuffer(GL_FRAMEBUFFER, f->fbo);
+    const GLenum bufs[3] = {GL_COLOR_ATTACHMENT0, GL_NONE, GL_NONE};
+    glDrawBuffers(3, bufs);
+    glViewport(0, 0, f->width, f->height);
+    glDisable(GL_DEPTH_TEST);
+    glDisable(GL_CULL_FACE);
+    glDisable(GL_BLEND);
+    glUseProgram(c->prog);
+    glUniform3fv(c->u_eye, 1, f->eye);
+    glUniform3fv(c->u_d0, 1, f->d0);
+    glUniform3fv(c->u_dx, 1, f->dx);
+    glUniform3fv(c->u_dy, 1, f->dy);
+    glUniform1f(c->u_height, (float)f->height);
+    glUniform1f(c->u_pix, sqrtf(f->dx[0] * f->dx[0] + f->dx[1] * f->dx[1] + f->dx[2] * f->dx[2]));
+    glUniform1i(c->u_shading, f->shading);
+    glUniform2f(c->u_attr_range, lo, hi);
+    const geom_scene *g = &l->geom;
+    int tank = (g->flags & GEOM_FLAG_TANK) != 0;
+    glUniform1i(c->u_scene, l->scene != 0);
+    glUniform1i(c->u_tank, tank);
+    glUniform3fv(c->u_tmin, 1, g->tank_min);
+    glUniform3fv(c->u_tmax, 1, g->tank_max);
+    float sa[GEOM_MAX_SHAPES * 4], sb[GEOM_MAX_SHAPES * 4];
+    for (uint32_t i = 0; i < g->count; i++) {
+        memcpy(sa + 4 * i, g->shapes[i].a, 12);
+        sa[4 * i + 3] = g->shapes[i].kind == GEOM_SPHERE ? 1.0f : 0.0f;
+        memcpy(sb + 4 * i, g->shapes[i].b, 12);
+        sb[4 * i + 3] = 0.0f;
+    }
+    glUniform1i(c->u_nshape, (GLint)g->count);
+    if (g->count) {
+        glUniform4fv(c->u_sa, (GLsizei)g->count, sa);
+        glUniform4fv(c->u_sb, (GLsizei)g->count, sb);
+    }
+    /* the floor: the tank's bottom grown by a quarter each way, else under the fluid */
+    const float *flo = tank ? g->tank_min : s->bounds_min,
+                *fhi = tank ? g->tank_max : s->bounds_max;
+    float ex = fhi[0] - flo[0], ez = fhi[2] - flo[2], ext = fmaxf(ex, ez);
+    float grow = tank ? 0.25f * ext : 0.75f * ext;
+    glUniform1i(c->u_floor, s->count > 0 || tank);
+    glUniform1f(c->u_floor_y, flo[1]);
+    glUniform4f(c->u_floor_rect, flo[0] - grow, flo[2] - grow, fhi[0] + grow, fhi[2] + grow);
+    glUniform1f(c->u_grid, grid_step(ext));
+    /* absorption scaled to the fluid: across its largest extent L, the red keeps e^-5 */
+    float L = 0.0f;
+    for (int k = 0; k < 3; k++)
+        L = fmaxf(L, s->bounds_max[k] - s->bounds_min[k]);
+    L = L > 0.0f ? L : 1.0f;
+    glUniform3f(c->u_absorb, 5.0f / L, 1.6f / L, 0.9f / L);
+    glUniform1i(c->u_legend_on, legend);
+    int margin = 8 * scale;
+    glUniform4i(c->u_legend_rect, margin, f->height - margin - c->legend_h, c->legend_w,
+                c->legend_h);
+    GLuint tex[5] = {f->tex_t, f->tex_normal, f->tex_exit, c->tex_cmap, c->tex_legend};
+    for (int i = 0; i < 5; i++) {
+        glActiveTexture(GL_TEXTURE0 + (GLenum)i);
+        glBindTexture(GL_TEXTURE_2D, tex[i]);
+    }
+    glActiveTexture(GL_TEXTURE0);
+    glBindVertexArray(c->fbo_vao);
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+    glBindVertexArray(0);
+    glUseProgram(0);
+    const GLenum all[3] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
+    glDrawBuffers(3, all);
+}
