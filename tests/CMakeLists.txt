@@ -54,6 +54,7 @@ blobcast_test(test_core_mcubes SOURCES test_core_mcubes.c LIBS blobcast_render_m
 # solver against the CPU reference).
 blobcast_test(test_rc_basic SOURCES test_rc_basic.c LIBS blobcast_raycast TIMEOUT 60)
 blobcast_test(test_rc_cpuref SOURCES test_rc_cpuref.c LIBS blobcast_raycast TIMEOUT 120)
+blobcast_test(test_rc_picture SOURCES test_rc_picture.c LIBS blobcast_raycast TIMEOUT 120)
 blobcast_test(test_stability SOURCES test_stability.c LIBS blobcast_raycast TIMEOUT 120)
 
 # The GL context backends and the viewer.

@@ -895,6 +895,15 @@ int rc_read(rc_renderer *r, uint8_t *rgba, float *depth, float *normal, uint8_t 
     return glGetError() == GL_NO_ERROR ? 0 : -EIO;
 }
 
+int rc_read_exit(rc_renderer *r, float *t_exit)
+{
+    if (!r || !r->tex_exit || !t_exit)
+        return -EINVAL;
+    read_tex(r->tex_exit, GL_RED, GL_FLOAT, r->width, r->height, 4, t_exit);
+    glBindTexture(GL_TEXTURE_2D, 0);
+    return glGetError() == GL_NO_ERROR ? 0 : -EIO;
+}
+
 void rc_present(rc_renderer *r, int fb_width, int fb_height)
 {
     if (!r || !r->tex_colour)

@@ -73,6 +73,10 @@ int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const
 /* Read back the last render, top row first. Any pointer may be NULL. rgba: 4 bytes per
  * pixel; depth: t per pixel (0 = no hit); normal: 3 floats per pixel; mask: 255 hit, 0 not. */
 int rc_read(rc_renderer *r, uint8_t *rgba, float *depth, float *normal, uint8_t *mask);
+/* The water preset's exit cast of the last render: per pixel the t where the view ray last
+ * leaves the fluid (0 = no exit found), top row first. Meaningful after an RC_SHADE_WATER
+ * render only. */
+int rc_read_exit(rc_renderer *r, float *t_exit);
 /* Copies the colour of the last render to the default framebuffer (window presentation):
  * to the framebuffer bound as GL_DRAW_FRAMEBUFFER when called (0 with a window; headless,
  * bind glctx_framebuffer() first), scaled to fb_width x fb_height. */

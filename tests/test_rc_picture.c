@@ -1,0 +1,217 @@
+/* test_rc_picture.c: the picture around the cast (rc_compose.c) and the chunked cast.
+ *
+ * - A frame drawn in chunks with a poll function between them has bit for bit the depth
+ *   and normals of the same frame drawn in one piece (boxes and the brute-force bands);
+ *   a poll that asks to stop abandons the frame with -ECANCELED.
+ * - The water preset's exit cast finds where each ray leaves a lone node's sphere: the far
+ *   root of the ray-sphere equation, to 1e-4 R.
+ * - Depth against the scene: an obstacle sphere in front of the fluid covers it at the
+ *   centre pixel, the same sphere behind the fluid does not.
+ * - The legend changes the image only in its corner; --no-scene leaves the background
+ *   transparent, the scene makes it opaque.
+ */
+#include "check.h"
+#include "gl.h"
+#include "rc_test_util.h"
+
+#include <errno.h>
+
+#define W 96
+#define H 96
+
+typedef struct poll_count {
+    int calls, stop_after;
+} poll_count;
+
+static int count_poll(void *ctx)
+{
+    poll_count *p = ctx;
+    p->calls++;
+    return p->stop_after > 0 && p->calls >= p->stop_after;
+}
+
+static void check_chunks(rc_renderer *r, rc_sum sum)
+{
+    rc_scene *s = rc_scene_create();
+    rct_block(s, 10, 8, 8, 0.1, 7);
+    rc_camera c;
+    rct_camera(&c, s, W, H);
+    rc_opts o = rc_opts_default();
+    o.sum = sum;
+    o.cull_interior = 0;
+    float *d0, *n0, *d1, *n1;
+    uint8_t *m0, *m1;
+    rc_stats st;
+    rc_set_poll(r, NULL, NULL, 0);
+    int rc0 = rct_render_read(r, s, &c, &o, &st, &d0, &n0, &m0);
+    poll_count pc = {0, 0};
+    rc_set_poll(r, count_poll, &pc, 0.001); /* as small as it goes: many chunks */
+    int rc1 = rct_render_read(r, s, &c, &o, &st, &d1, &n1, &m1);
+    CHECK(rc0 == 0 && rc1 == 0, "renders: %d %d", rc0, rc1);
+    CHECK(pc.calls >= 2, "%s: expected several chunks, poll called %d times",
+          sum == RC_SUM_BRUTE ? "brute" : "boxes", pc.calls);
+    long diff = 0, hits = 0;
+    for (int i = 0; i < W * H; i++) {
+        hits += m0[i] != 0;
+        if (memcmp(&d0[i], &d1[i], 4) || memcmp(&n0[3 * i], &n1[3 * i], 12))
+            diff++;
+    }
+    CHECK(hits > W * H / 10, "the block covers %ld pixels only", hits);
+    CHECK(diff == 0, "%s: %ld pixels differ between one piece and chunks",
+          sum == RC_SUM_BRUTE ? "brute" : "boxes", diff);
+    pc = (poll_count){0, 1};
+    int rc = rc_render(r, s, &c, &o, &st);
+    CHECK(rc == -ECANCELED, "a poll asking to stop: expected -ECANCELED, got %d", rc);
+    rc_set_poll(r, NULL, NULL, 0);
+    free(d0), free(n0), free(m0), free(d1), free(n1), free(m1);
+    rc_scene_destroy(s);
+}
+
+static void check_exit(rc_renderer *r)
+{
+    const double R = 1.0;
+    rc_scene *s = rc_scene_create();
+    s->threshold = 0.3f;
+    rc_scene_add(s, 0.1f, -0.05f, 0.0f, (float)R, 1.0f, 0.0f);
+    double rho = rc_iso_radius(R, 1.0, 0.3);
+    rc_camera c;
+    rct_camera(&c, s, W, H);
+    rc_opts o = rc_opts_default();
+    o.shading = RC_SHADE_WATER;
+    float *depth, *normal;
+    uint8_t *mask;
+    rc_stats st;
+    int rc = rct_render_read(r, s, &c, &o, &st, &depth, &normal, &mask);
+    float *ex = xmalloc_array(W * H, sizeof *ex);
+    CHECK(rc == 0 && rc_read_exit(r, ex) == 0, "water render and exit read");
+    long hits = 0, bad = 0;
+    double emax = 0.0;
+    for (int j = 0; j < H; j++)
+        for (int i = 0; i < W; i++) {
+            double o3[3], d[3];
+            rc_camera_ray(&c, i + 0.5, j + 0.5, o3, d);
+            double op[3] = {s->nodes[0].x - o3[0], s->nodes[0].y - o3[1], s->nodes[0].z - o3[2]};
+            double tc = op[0] * d[0] + op[1] * d[1] + op[2] * d[2];
+            double b2 = op[0] * op[0] + op[1] * op[1] + op[2] * op[2] - tc * tc;
+            /* well inside the silhouette, where both roots are well conditioned */
+            if (b2 > 0.9 * rho * rho)
+                continue;
+            size_t px = (size_t)j * W + i;
+            hits++;
+            double want = tc + sqrt(rho * rho - b2);
+            double e = fabs(ex[px] - want) / R;
+            emax = e > emax ? e : emax;
+            if (e > 1e-4)
+                bad++;
+        }
+    CHECK(hits > 100, "sphere covers %ld pixels", hits);
+    CHECK(bad == 0, "exit t off by more than 1e-4 R at %ld of %ld pixels (max %.3g R)", bad, hits,
+          emax);
+    free(ex), free(depth), free(normal), free(mask);
+    rc_scene_destroy(s);
+}
+
+/* Colour of the centre pixel with an obstacle sphere at z (the camera looks along -z or +z:
+ * rct_camera frames the bounds; we place the obstacle on the eye-to-centre line). */
+static void centre_rgba(rc_renderer *r, const rc_scene *s, const rc_camera *c, const rc_look *l,
+                        rc_shading sh, uint8_t out[4], uint8_t *full)
+{
+    rc_set_look(r, l);
+    rc_opts o = rc_opts_default();
+    o.shading = sh;
+    rc_stats st;
+    int rc = rc_render(r, s, c, &o, &st);
+    CHECK(rc == 0, "render with look: %d", rc);
+    uint8_t *rgba = xmalloc_array(W * H, 4);
+    rc_read(r, rgba, NULL, NULL, NULL);
+    memcpy(out, rgba + ((size_t)(H / 2) * W + W / 2) * 4, 4);
+    if (full)
+        memcpy(full, rgba, (size_t)W * H * 4);
+    free(rgba);
+}
+
+static void check_scene(rc_renderer *r)
+{
+    rc_scene *s = rc_scene_create();
+    s->threshold = 0.3f;
+    rc_scene_add(s, 0.0f, 0.0f, 0.0f, 1.0f, 1.0f, 0.0f);
+    rc_camera c;
+    rct_camera(&c, s, W, H);
+    double dir[3] = {c.eye[0] - c.at[0], c.eye[1] - c.at[1], c.eye[2] - c.at[2]};
+    double dl = sqrt(dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]);
+    rc_look l;
+    rc_look_default(&l);
+    l.scene = 1;
+    uint8_t none[4], front[4], behind[4];
+    centre_rgba(r, s, &c, &l, RC_SHADE_GLOSSY, none, NULL);
+    /* a small sphere halfway between the eye and the fluid, then one behind the fluid */
+    float fc[3], bc[3];
+    for (int k = 0; k < 3; k++) {
+        fc[k] = (float)(c.at[k] + dir[k] / dl * 0.5 * dl);
+        bc[k] = (float)(c.at[k] - dir[k] / dl * 1.5);
+    }
+    geom_add_sphere(&l.geom, fc, 0.1f);
+    centre_rgba(r, s, &c, &l, RC_SHADE_GLOSSY, front, NULL);
+    geom_scene_init(&l.geom);
+    geom_add_sphere(&l.geom, bc, 0.3f);
+    centre_rgba(r, s, &c, &l, RC_SHADE_GLOSSY, behind, NULL);
+    /* the fluid's glossy blue has b > r; the obstacles are terracotta, r > b */
+    CHECK(none[2] > none[0], "no obstacle: centre should be the blue fluid, got %d,%d,%d",
+          none[0], none[1], none[2]);
+    CHECK(front[0] > front[2] + 40, "obstacle in front: centre should be terracotta, got %d,%d,%d",
+          front[0], front[1], front[2]);
+    CHECK(!memcmp(behind, none, 4), "obstacle behind the fluid changed the centre: %d,%d,%d",
+          behind[0], behind[1], behind[2]);
+
+    /* legend: only its corner changes; background alpha follows the scene switch */
+    uint8_t *a = xmalloc_array(W * H, 4), *b = xmalloc_array(W * H, 4), px[4];
+    geom_scene_init(&l.geom);
+    snprintf(l.caption, sizeof l.caption, "speed [m/s]");
+    l.attr_lo = 0.0f;
+    l.attr_hi = 1.0f;
+    l.legend = 0;
+    centre_rgba(r, s, &c, &l, RC_SHADE_ATTR, px, a);
+    l.legend = 1;
+    centre_rgba(r, s, &c, &l, RC_SHADE_ATTR, px, b);
+    int lw, lh; /* the legend's size, to know its rectangle: 8 px from the bottom-left */
+    free(rc_legend_build(RC_CMAP_VIRIDIS, 0.0, 1.0, l.caption, 1, &lw, &lh));
+    long in_corner = 0, outside = 0;
+    for (int j = 0; j < H; j++)
+        for (int i = 0; i < W; i++) {
+            size_t q = ((size_t)j * W + i) * 4;
+            if (!memcmp(a + q, b + q, 4))
+                continue;
+            if (i >= 8 && i < 8 + lw && j >= H - 8 - lh && j < H - 8)
+                in_corner++;
+            else
+                outside++;
+        }
+    CHECK(in_corner > 100 && outside == 0, "legend: %ld pixels changed in its corner, %ld outside",
+          in_corner, outside);
+    l.legend = 0;
+    l.scene = 0;
+    centre_rgba(r, s, &c, &l, RC_SHADE_GLOSSY, px, a);
+    CHECK(a[3] == 0, "no scene: corner alpha should be 0, got %d", a[3]);
+    l.scene = 1;
+    centre_rgba(r, s, &c, &l, RC_SHADE_GLOSSY, px, a);
+    CHECK(a[3] == 255, "scene: corner alpha should be 255, got %d", a[3]);
+    free(a), free(b);
+    rc_look_default(&l);
+    rc_set_look(r, &l);
+    rc_scene_destroy(s);
+}
+
+int main(void)
+{
+    glctx *ctx = NULL;
+    rc_renderer *r = rct_setup(&ctx, W, H);
+    if (r) {
+        check_chunks(r, RC_SUM_EXACT);
+        check_chunks(r, RC_SUM_BRUTE);
+        check_exit(r);
+        check_scene(r);
+        rc_renderer_destroy(r);
+    }
+    glctx_destroy(ctx);
+    return test_finish("test_rc_picture");
+}
