@@ -1,6 +1,7 @@
 /* bench_raycast.c: ms per frame of the GL ray caster, every mode in one process (exact+safe
- * also without interior culling, `exact-safe-nocull`; --modes picks a subset), on the
- * poster's 100-node cluster (512^2) and on 10k and 100k node fluid-like lattice blocks
+ * also without interior culling, `exact-safe-nocull`; with the scene drawn around the fluid,
+ * `exact-safe-scene`, and with the water preset, `exact-safe-water`; --modes picks a subset), on
+ * the poster's 100-node cluster (512^2) and on 10k and 100k node fluid-like lattice blocks
  * (640x480, 1280x720). Medians of --frames timed frames after one warm-up frame (which
  * also compiles the shader variant and builds the lists). Writes CSV (--out, default
  * stdout). Not a test: numbers depend on the machine; run with LP_NUM_THREADS set.
@@ -15,17 +16,23 @@ typedef struct mode {
     rc_sum sum;
     rc_solver solver;
     int early_out;
-    int cull; /* interior culling (rc_opts.cull_interior) */
+    int cull;           /* interior culling (rc_opts.cull_interior) */
+    rc_shading shading; /* 0 = glossy, the opaque default */
+    int scene;          /* draw a tank (the bounds) and the floor around the fluid */
 } mode;
 
 static const mode modes[] = {
-    {"exact-safe", RC_SUM_EXACT, RC_SOLVER_SAFE, 1, 1},
-    {"exact-safe-nocull", RC_SUM_EXACT, RC_SOLVER_SAFE, 1, 0},
-    {"exact-safe-noearly", RC_SUM_EXACT, RC_SOLVER_SAFE, 0, 1},
-    {"exact-newton", RC_SUM_EXACT, RC_SOLVER_NEWTON, 1, 1},
-    {"knn16-newton", RC_SUM_KNN, RC_SOLVER_NEWTON, 1, 1},
-    {"ambient-newton", RC_SUM_AMBIENT, RC_SOLVER_NEWTON, 1, 1},
-    {"brute-safe", RC_SUM_BRUTE, RC_SOLVER_SAFE, 1, 1},
+    {"exact-safe", RC_SUM_EXACT, RC_SOLVER_SAFE, 1, 1, RC_SHADE_GLOSSY, 0},
+    {"exact-safe-nocull", RC_SUM_EXACT, RC_SOLVER_SAFE, 1, 0, RC_SHADE_GLOSSY, 0},
+    {"exact-safe-noearly", RC_SUM_EXACT, RC_SOLVER_SAFE, 0, 1, RC_SHADE_GLOSSY, 0},
+    {"exact-newton", RC_SUM_EXACT, RC_SOLVER_NEWTON, 1, 1, RC_SHADE_GLOSSY, 0},
+    {"knn16-newton", RC_SUM_KNN, RC_SOLVER_NEWTON, 1, 1, RC_SHADE_GLOSSY, 0},
+    {"ambient-newton", RC_SUM_AMBIENT, RC_SOLVER_NEWTON, 1, 1, RC_SHADE_GLOSSY, 0},
+    {"brute-safe", RC_SUM_BRUTE, RC_SOLVER_SAFE, 1, 1, RC_SHADE_GLOSSY, 0},
+    /* the picture: scene drawing (compositing pass only) and the water preset (its exit
+     * cast, a second solve per box fragment without the early-out, plus compositing) */
+    {"exact-safe-scene", RC_SUM_EXACT, RC_SOLVER_SAFE, 1, 1, RC_SHADE_GLOSSY, 1},
+    {"exact-safe-water", RC_SUM_EXACT, RC_SOLVER_SAFE, 1, 1, RC_SHADE_WATER, 1},
 };
 
 static double now_ms(void)
@@ -182,6 +189,13 @@ int main(int argc, char **argv)
             o.sum = m->sum;
             o.solver = m->solver;
             o.cull_interior = m->cull;
+            o.shading = m->shading;
+            rc_look look;
+            rc_look_default(&look);
+            look.scene = m->scene;
+            if (m->scene)
+                geom_set_tank(&look.geom, s->bounds_min, s->bounds_max);
+            rc_set_look(r, &look);
             rc_set_early_out(r, m->early_out);
             rc_stats st;
             double t0 = now_ms();
