@@ -6,8 +6,15 @@
  * with a poll between them (rc_set_poll), so the stop flag is seen within a chunk. If the
  * frame finished before the signal the test cannot tell and fails, saying so. Likewise for
  * SIGINT.
+ *
+ * The producer's state is said: a headless viewer on a ring with no producer and
+ * --timeout 2 (no --frames) gives up within a few seconds with exit status 1, having
+ * said "waiting for producer"; one whose producer publishes a frame and dies says
+ * "producer stopped or dead since".
  */
 #include "check.h"
+#include "frame.h"
+#include "ring.h"
 #include "view_test_util.h"
 
 #include <signal.h>
@@ -61,6 +68,61 @@ static void stop_mid_frame(const char *nodes, int sig, const char *tmp)
     free(l);
 }
 
+static void check_states(const char *tmp)
+{
+    char bin[512], log[600], name[64];
+    vt_bin("blobcast-view", bin, sizeof bin);
+    snprintf(name, sizeof name, "test-view-stop-%d", (int)getpid());
+    snprintf(log, sizeof log, "%s/log_wait.txt", tmp);
+    char *argv[] = {bin, "--ring", name, "--timeout", "2", "--backend", "egl", NULL};
+    double t0 = now_s();
+    int st = vt_wait(vt_spawn(argv, log), 30.0);
+    double dt = now_s() - t0;
+    char *l = vt_slurp(log);
+    CHECK(st == 1, "no producer, --timeout 2: expected exit 1, got %d; log: %s", st, l ? l : "");
+    CHECK(dt < 15.0, "no producer, --timeout 2: took %.1f s", dt);
+    CHECK(l && strstr(l, "waiting for producer"), "no 'waiting for producer'; log: %s",
+          l ? l : "");
+    free(l);
+
+    /* a producer that publishes one frame and dies without closing */
+    snprintf(log, sizeof log, "%s/log_dead.txt", tmp);
+    char *argv2[] = {bin, "--ring", name, "--frames", "0", "--backend", "egl", NULL};
+    pid_t v = vt_spawn(argv2, log);
+    pid_t p = fork();
+    if (p == 0) {
+        ring_writer *w = NULL;
+        if (ring_writer_create(&w, name, NULL))
+            _exit(2);
+        frame *f = frame_create(1);
+        f->hdr.node_count = 1;
+        f->nodes[0] = (frame_node){0, 0, 0, 1};
+        frame_compute_bounds(f);
+        unsigned char buf[256];
+        long n = frame_encode(f, buf, sizeof buf);
+        uint64_t seq;
+        ring_writer_publish(w, buf, (size_t)n, &seq);
+        vt_sleep(2.0);
+        _exit(0); /* dies holding the ring: no clean close */
+    }
+    int said = 0;
+    for (double t = now_s(); now_s() - t < 30.0 && !said; vt_sleep(0.1)) {
+        l = vt_slurp(log);
+        said = l && strstr(l, "producer stopped or dead since") != NULL;
+        free(l);
+    }
+    l = vt_slurp(log);
+    CHECK(said, "the producer died: no 'producer stopped or dead since'; log: %s", l ? l : "");
+    free(l);
+    kill(v, SIGTERM);
+    vt_wait(v, 10.0);
+    int ps;
+    waitpid(p, &ps, 0);
+    char path[128];
+    snprintf(path, sizeof path, "/dev/shm/blobcast.%s", name);
+    unlink(path);
+}
+
 int main(void)
 {
     char tmp[128];
@@ -80,6 +142,7 @@ int main(void)
     fclose(f);
     stop_mid_frame(nodes, SIGTERM, tmp);
     stop_mid_frame(nodes, SIGINT, tmp);
+    check_states(tmp);
     vt_rmdir(tmp);
     return test_finish("test_view_stop");
 }

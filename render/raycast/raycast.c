@@ -584,7 +584,7 @@ static int draw_cast(rc_renderer *r, const rc_program *g, int brute, int any, ui
         return 0;
     }
     uint32_t total = brute ? (any ? (uint32_t)height : 0u) : nbox;
-    uint32_t chunk = brute ? 16u : 256u, done = 0;
+    uint32_t chunk = brute ? 2u : 64u, done = 0;
     GLint vp[4];
     glGetIntegerv(GL_VIEWPORT, vp);
     if (brute)
@@ -603,10 +603,12 @@ static int draw_cast(rc_renderer *r, const rc_program *g, int brute, int any, ui
         glFinish();
         done += n;
         double dt = now_ms() - t0;
-        /* the next chunk aims at chunk_ms, growing at most 4x at a time */
-        double f = dt > 0.01 ? r->chunk_ms / dt : 4.0;
-        f = f > 4.0 ? 4.0 : (f < 0.25 ? 0.25 : f);
-        chunk = (uint32_t)fmax(brute ? 1.0 : 64.0, chunk * f);
+        /* The next chunk aims at chunk_ms: it shrinks at once after a slow one but grows
+         * at most 2x at a time, since the cost per box or per row varies a lot across a
+         * frame (empty rows, then rows through the fluid). */
+        double f = dt > 0.01 ? r->chunk_ms / dt : 2.0;
+        f = f > 2.0 ? 2.0 : f;
+        chunk = (uint32_t)fmax(brute ? 1.0 : 16.0, floor(chunk * f));
         if (done < total && r->poll(r->poll_ctx)) {
             rc = -ECANCELED;
             break;

@@ -414,6 +414,22 @@ static void progress_wait(view_state *s, double now)
             isatty(2) ? "   " : "\n");
 }
 
+/* Headless, between frames: a line whenever the producer's state changes (stopped, dead,
+ * closed, reattached), so a run that stops getting frames says why. */
+static void progress_state(view_state *s)
+{
+    char st[128];
+    view_source_state(s->src, st, sizeof st);
+    if (!strcmp(st, s->state))
+        return;
+    int first = s->state[0] == 0;
+    snprintf(s->state, sizeof s->state, "%s", st);
+    if (first || s->cfg->quiet || !strcmp(st, "live"))
+        return;
+    fprintf(stderr, "%sblobcast-view: %s: %s\n", isatty(2) ? "\n" : "",
+            view_source_describe(s->src), st);
+}
+
 int view_run(const view_config *cfg)
 {
     view_state st0, *s = &st0;
@@ -563,6 +579,8 @@ int view_run(const view_config *cfg)
         }
         if (k == 0 && !s->have_scene)
             progress_wait(s, now);
+        else
+            progress_state(s);
     }
     if (!window)
         progress(s, k, target, 1);

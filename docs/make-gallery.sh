@@ -1,0 +1,54 @@
+#!/bin/sh
+# make-gallery.sh: re-creates every image of docs/gallery.md from scratch.
+# Run from the repository root after building (build/bin); takes a few minutes on two cores.
+#   sh docs/make-gallery.sh            # all images into docs/images/
+# Needs xvfb-run and ffmpeg (x11grab) for the two window screenshots.
+set -eu
+BIN=${BIN:-build/bin}
+# GALLERY_WORK=DIR keeps the dumps (and reuses those already there) instead of a temp dir.
+D=${GALLERY_WORK:-${TMPDIR:-/tmp}/blobcast-gallery.$$}
+IMG=docs/images
+mkdir -p "$D" "$IMG"
+[ -n "${GALLERY_WORK:-}" ] || trap 'rm -rf "$D"' EXIT
+
+# 1. Simulate each built-in scene for 0.4 s with 4000 particles, recorded to a dump.
+for s in dambreak poster double-dambreak drop; do
+    [ -f "$D/$s.bcd" ] || "$BIN/blobcast-sim" --scene "$s" --no-ring --record "$D/$s.bcd" \
+        --until 0.4 --particles 4000 --quiet
+done
+[ -f "$D/dambreak-pressure.bcd" ] || "$BIN/blobcast-sim" --scene dambreak --no-ring \
+    --record "$D/dambreak-pressure.bcd" --until 0.4 --particles 4000 --attr pressure --quiet
+
+# 2. Headless (EGL) stills of frame 10 (t = 0.33 s), 480x360.
+shot() { # shot NAME DUMP [viewer options...]
+    name=$1; dump=$2; shift 2
+    "$BIN/blobcast-view" --replay "$D/$dump.bcd" --from 10 --frames 1 --size 480x360 \
+        --backend egl --out "$D/$name" --quiet "$@"
+    cp "$D/$name/frame_00000.png" "$IMG/$name.png"
+}
+shot dambreak-water dambreak
+shot poster-water poster
+shot double-dambreak-water double-dambreak
+shot drop-water drop
+shot dambreak-glossy dambreak --shading glossy
+shot dambreak-flat dambreak --shading flat
+shot dambreak-normal dambreak --shading normal
+shot dambreak-speed-legend dambreak --shading attr --legend
+shot dambreak-pressure-diverging dambreak-pressure --shading attr --cmap diverging --legend
+shot poster-speed-fixed-range poster --shading attr --attr-range 0,2 --legend
+shot poster-no-scene poster --no-scene
+
+# 3. The window (GLFW under Xvfb), grabbed from the X screen with ffmpeg after it has drawn.
+window() { # window NAME DUMP [viewer options...]
+    name=$1; dump=$2; shift 2
+    # the replay runs from frame 10 to its last frame (t = 0.4 s) and stays on it
+    xvfb-run -a -s "-screen 0 480x360x24" sh -c '
+        bin=$0; dump=$1; png=$2; shift 2
+        "$bin" --replay "$dump" --from 10 --size 480x360 --backend glfw --quiet "$@" &
+        v=$!; sleep 40
+        ffmpeg -loglevel error -f x11grab -video_size 480x360 -i "$DISPLAY" -frames:v 1 -y "$png"
+        kill $v; wait $v || true' \
+        "$BIN/blobcast-view" "$D/$dump.bcd" "$IMG/$name.png" "$@"
+}
+window window-double-dambreak-water double-dambreak
+window window-poster-speed-legend poster --shading attr --legend
