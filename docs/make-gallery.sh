@@ -34,7 +34,8 @@ shot dambreak-glossy dambreak --shading glossy
 shot dambreak-flat dambreak --shading flat
 shot dambreak-normal dambreak --shading normal
 shot dambreak-speed-legend dambreak --shading attr --legend
-shot dambreak-pressure-diverging dambreak-pressure --shading attr --cmap diverging --legend
+shot dambreak-pressure-diverging dambreak-pressure --shading attr --cmap diverging \
+    --attr-range -6000,6000 --legend
 shot poster-speed-fixed-range poster --shading attr --attr-range 0,2 --legend
 shot poster-no-scene poster --no-scene
 
@@ -45,7 +46,7 @@ window() { # window NAME DUMP [viewer options...]
     xvfb-run -a -s "-screen 0 480x360x24" sh -c '
         bin=$0; dump=$1; png=$2; shift 2
         "$bin" --replay "$dump" --from 10 --size 480x360 --backend glfw --quiet "$@" &
-        v=$!; sleep 40
+        v=$!; sleep 90
         ffmpeg -loglevel error -f x11grab -video_size 480x360 -i "$DISPLAY" -frames:v 1 -y "$png"
         kill $v; wait $v || true' \
         "$BIN/blobcast-view" "$D/$dump.bcd" "$IMG/$name.png" "$@"
