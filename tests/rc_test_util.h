@@ -69,6 +69,18 @@ static inline void rct_camera(rc_camera *c, const rc_scene *s, int w, int h)
     rc_camera_frame_bounds(c, s->bounds_min, s->bounds_max);
 }
 
+/* The ray through pixel (i, j)'s centre against the sphere around node n: tc = t of the
+ * closest approach to its centre, b2 = squared distance there (roots tc -+ sqrt(rho^2 - b2)). */
+static inline void rct_ray_sphere(const rc_camera *c, int i, int j, const rc_node *n, double *tc,
+                                  double *b2)
+{
+    double o3[3], d[3];
+    rc_camera_ray(c, i + 0.5, j + 0.5, o3, d);
+    double op[3] = {n->x - o3[0], n->y - o3[1], n->z - o3[2]};
+    *tc = op[0] * d[0] + op[1] * d[1] + op[2] * d[2];
+    *b2 = op[0] * op[0] + op[1] * op[1] + op[2] * op[2] - *tc * *tc;
+}
+
 /* Creates a headless EGL context; 0 or the glctx error (message in err). */
 static inline int rct_context(glctx **c, int w, int h, char *err, size_t errlen)
 {

@@ -3,6 +3,7 @@
  * bytes differ from what was written; the index is used when valid, a corrupt index falls
  * back to scanning, and messages name the offset of the damage. */
 #include "check.h"
+#include "file_util.h"
 #include "dump.h"
 #include "geom.h"
 
@@ -56,21 +57,6 @@ static void fill_meta(dump_meta *m)
     m->threshold = 0.3f;
     m->radius = 0.25f;
     snprintf(m->params, sizeof m->params, "rate=60\nseed=7\n");
-}
-
-static unsigned char *slurp(const char *path, size_t *len)
-{
-    FILE *fp = fopen(path, "rb");
-    if (!fp)
-        return NULL;
-    fseek(fp, 0, SEEK_END);
-    long n = ftell(fp);
-    fseek(fp, 0, SEEK_SET);
-    unsigned char *b = malloc(n > 0 ? (size_t)n : 1);
-    size_t got = fread(b, 1, (size_t)n, fp);
-    fclose(fp);
-    *len = got;
-    return b;
 }
 
 static void spit(const char *path, const void *b, size_t len)
@@ -425,7 +411,7 @@ int main(void)
     test_writer_rejects(path);
     test_round_trip(path);
     size_t size = 0;
-    unsigned char *buf = slurp(path, &size);
+    unsigned char *buf = tf_slurp(path, &size);
     CHECK(buf && size == index_off + 13 + 8 + 24 * NF + 16,
           "dump size %zu, expected frames + index + trailer = %llu", size,
           (unsigned long long)(index_off + 13 + 8 + 24 * NF + 16));

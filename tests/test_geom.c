@@ -2,6 +2,7 @@
  * simulator's publisher; a damaged record is refused; dumps older than the record (minor 0)
  * still replay, indexed or not. */
 #include "check.h"
+#include "file_util.h"
 #include "dump.h"
 #include "geom.h"
 #include "publish.h"
@@ -149,20 +150,6 @@ static void test_ring(void)
     }
 }
 
-static unsigned char *slurp(const char *path, size_t *len)
-{
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return NULL;
-    fseek(f, 0, SEEK_END);
-    long n = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    unsigned char *b = malloc((size_t)n + 1);
-    *len = fread(b, 1, (size_t)n, f);
-    fclose(f);
-    return b;
-}
-
 static void make_frame(frame *f, uint64_t seq)
 {
     frame_reserve(f, 3);
@@ -247,7 +234,7 @@ static void test_dump(void)
 
     /* an older dump (minor 0, no scene record) still replays, with and without its index */
     size_t len = 0;
-    unsigned char *b = slurp(path, &len);
+    unsigned char *b = tf_slurp(path, &len);
     size_t scene_off = 8 + 13 + 1168, scene_rec = 13 + (size_t)n;
     CHECK(b && b[6] == DUMP_VERSION_MINOR && b[scene_off] == DUMP_REC_SCENE,
           "the scene record is not where expected");

@@ -88,11 +88,8 @@ static void check_exit(rc_renderer *r)
     double emax = 0.0;
     for (int j = 0; j < H; j++)
         for (int i = 0; i < W; i++) {
-            double o3[3], d[3];
-            rc_camera_ray(&c, i + 0.5, j + 0.5, o3, d);
-            double op[3] = {s->nodes[0].x - o3[0], s->nodes[0].y - o3[1], s->nodes[0].z - o3[2]};
-            double tc = op[0] * d[0] + op[1] * d[1] + op[2] * d[2];
-            double b2 = op[0] * op[0] + op[1] * op[1] + op[2] * op[2] - tc * tc;
+            double tc, b2;
+            rct_ray_sphere(&c, i, j, &s->nodes[0], &tc, &b2);
             /* well inside the silhouette, where both roots are well conditioned */
             if (b2 > 0.9 * rho * rho)
                 continue;
@@ -156,8 +153,8 @@ static void check_scene(rc_renderer *r)
     geom_add_sphere(&l.geom, bc, 0.3f);
     centre_rgba(r, s, &c, &l, RC_SHADE_GLOSSY, behind, NULL);
     /* the fluid's glossy blue has b > r; the obstacles are terracotta, r > b */
-    CHECK(none[2] > none[0], "no obstacle: centre should be the blue fluid, got %d,%d,%d",
-          none[0], none[1], none[2]);
+    CHECK(none[2] > none[0], "no obstacle: centre should be the blue fluid, got %d,%d,%d", none[0],
+          none[1], none[2]);
     CHECK(front[0] > front[2] + 40, "obstacle in front: centre should be terracotta, got %d,%d,%d",
           front[0], front[1], front[2]);
     CHECK(!memcmp(behind, none, 4), "obstacle behind the fluid changed the centre: %d,%d,%d",

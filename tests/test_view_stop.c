@@ -36,9 +36,8 @@ static void stop_mid_frame(const char *nodes, int sig, const char *tmp)
     snprintf(out, sizeof out, "%s/out_%d", tmp, sig);
     snprintf(log, sizeof log, "%s/log_%d.txt", tmp, sig);
     snprintf(png, sizeof png, "%s/frame_00000.png", out);
-    char *argv[] = {bin,   "--nodes",  (char *)nodes, "--sum", "brute", "--frames", "3",
-                    "--out", out,     "--size",      "320x240", "--backend", "egl",
-                    NULL};
+    char *argv[] = {bin,     "--nodes", (char *)nodes, "--sum",   "brute",     "--frames", "3",
+                    "--out", out,       "--size",      "320x240", "--backend", "egl",      NULL};
     pid_t pid = vt_spawn(argv, log);
     /* wait for the start line (context and ray caster made: the first frame starts) */
     double t0 = now_s();
@@ -81,8 +80,7 @@ static void check_states(const char *tmp)
     char *l = vt_slurp(log);
     CHECK(st == 1, "no producer, --timeout 2: expected exit 1, got %d; log: %s", st, l ? l : "");
     CHECK(dt < 15.0, "no producer, --timeout 2: took %.1f s", dt);
-    CHECK(l && strstr(l, "waiting for producer"), "no 'waiting for producer'; log: %s",
-          l ? l : "");
+    CHECK(l && strstr(l, "waiting for producer"), "no 'waiting for producer'; log: %s", l ? l : "");
     free(l);
 
     /* a producer that publishes one frame and dies without closing */
