@@ -19,6 +19,7 @@ endfunction()
 # Frames, dumps and the blobcast-ring tool.
 blobcast_test(test_frame SOURCES test_frame.c LIBS blobcast_common TIMEOUT 60)
 blobcast_test(test_dump SOURCES test_dump.c LIBS blobcast_common TIMEOUT 120)
+blobcast_test(test_nodefile SOURCES test_nodefile.c LIBS blobcast_common TIMEOUT 60)
 blobcast_test(test_ringtool SOURCES test_ringtool.c LIBS blobcast_common TIMEOUT 120)
 add_dependencies(test_ringtool blobcast-ring)
 
@@ -43,16 +44,25 @@ blobcast_test(test_sim_program SOURCES test_sim_program.c LIBS blobcast_common T
 add_dependencies(test_sim_program blobcast-sim)
 
 # The non-GL render core and marching cubes.
+# render/core and render/mesh stay free of GL: no source there includes a GL header.
+# No file cites a design document the repository does not hold.
+add_test(NAME check_doc_refs COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR}
+  -P ${CMAKE_CURRENT_SOURCE_DIR}/check_doc_refs.cmake)
+add_test(NAME check_core_no_gl COMMAND ${CMAKE_COMMAND}
+  "-DDIRS=${PROJECT_SOURCE_DIR}/render/core;${PROJECT_SOURCE_DIR}/render/mesh"
+  -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_gl.cmake)
 blobcast_test(test_core_camera SOURCES test_core_camera.c LIBS blobcast_render_core TIMEOUT 30)
 blobcast_test(test_core_field SOURCES test_core_field.c LIBS blobcast_render_core TIMEOUT 60)
 blobcast_test(test_core_cpuref SOURCES test_core_cpuref.c LIBS blobcast_render_core TIMEOUT 60)
 blobcast_test(test_core_image SOURCES test_core_image.c LIBS blobcast_render_core TIMEOUT 30)
 blobcast_test(test_core_scene SOURCES test_core_scene.c LIBS blobcast_render_core TIMEOUT 30)
 blobcast_test(test_core_mcubes SOURCES test_core_mcubes.c LIBS blobcast_render_mesh TIMEOUT 60)
+blobcast_test(test_core_limits SOURCES test_core_limits.c LIBS blobcast_render_mesh TIMEOUT 60)
 
 # The GL ray caster, headless EGL, and where the methods fail (hard cases rendered by every
 # solver against the CPU reference).
 blobcast_test(test_rc_basic SOURCES test_rc_basic.c LIBS blobcast_raycast TIMEOUT 60)
+blobcast_test(test_rc_lists SOURCES test_rc_lists.c LIBS blobcast_raycast TIMEOUT 60)
 blobcast_test(test_rc_cpuref SOURCES test_rc_cpuref.c LIBS blobcast_raycast TIMEOUT 120)
 blobcast_test(test_rc_picture SOURCES test_rc_picture.c LIBS blobcast_raycast TIMEOUT 120)
 blobcast_test(test_stability SOURCES test_stability.c LIBS blobcast_raycast TIMEOUT 120)
@@ -62,19 +72,36 @@ blobcast_test(test_glctx SOURCES test_glctx.c LIBS blobcast_gl TIMEOUT 60)
 blobcast_test(test_glctx_osmesa SOURCES test_glctx.c LIBS blobcast_gl_osmesa TIMEOUT 60)
 blobcast_test(test_view_cli SOURCES test_view_cli.c
   LIBS blobcast_gl blobcast_render_core blobcast_common TIMEOUT 120)
-blobcast_test(test_view_ring SOURCES test_view_ring.c LIBS blobcast_gl blobcast_common
+blobcast_test(test_view_ring SOURCES test_view_ring.c LIBS blobcast_gl blobcast_render_core blobcast_common
   TIMEOUT 120)
 blobcast_test(test_view_stop SOURCES test_view_stop.c LIBS blobcast_common TIMEOUT 120)
 add_dependencies(test_view_stop blobcast-view)
 add_dependencies(test_view_cli blobcast-view)
 add_dependencies(test_view_ring blobcast-view)
+# Files of other programs through blobcast-ring export/import and blobcast-view; VTK files
+# are also opened by VTK's own reader, through Debian's python3 (python3-vtk9).
+blobcast_test(test_files SOURCES test_files.c
+  LIBS blobcast_gl blobcast_render_core blobcast_common TIMEOUT 180)
+add_dependencies(test_files blobcast-view blobcast-ring)
+find_program(BC_DEBIAN_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
+set_property(TEST test_files APPEND PROPERTY ENVIRONMENT "BLOBCAST_VTK_PYTHON=${BC_DEBIAN_PYTHON}")
+# Hostile inputs and other users, through the programs: one ctest per part.
+add_executable(test_ring_hostile test_ring_hostile.c)
+target_link_libraries(test_ring_hostile PRIVATE blobcast_common)
+target_include_directories(test_ring_hostile PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+add_dependencies(test_ring_hostile blobcast-ring blobcast-view)
+foreach(part shrink api owner denied corrupt stall dump eye)
+  add_test(NAME test_ring_hostile_${part} COMMAND test_ring_hostile
+    $<TARGET_FILE:blobcast-ring> $<TARGET_FILE:blobcast-view> ${part})
+  set_tests_properties(test_ring_hostile_${part} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
+endforeach()
 find_program(BC_XVFB_RUN xvfb-run REQUIRED)
 blobcast_test(test_view_window SOURCES test_view_window.c
   LIBS blobcast_raycast blobcast_gl blobcast_render_core TIMEOUT 90)
 
 # libFuzzer targets (clang only), built when BLOBCAST_FUZZ=ON:
 #   CC=clang cmake -S . -B build-fuzz -DBLOBCAST_FUZZ=ON -DBLOBCAST_NATIVE=OFF
-#   cmake --build build-fuzz --target fuzz_dump fuzz_frame
+#   cmake --build build-fuzz --target fuzz_dump fuzz_frame fuzz_nodes
 #   mkdir -p /tmp/corpus && build-fuzz/bin/fuzz_dump -max_total_time=60 /tmp/corpus tests/fuzz_corpus/dump
 # (new inputs go into the first directory; the committed seeds come from fuzz_seed).
 # The code under test is compiled into each target (not linked from blobcast_common) so
@@ -104,6 +131,15 @@ if(BLOBCAST_FUZZ)
   target_compile_options(fuzz_dump_nocrc PRIVATE -fsanitize=fuzzer,address,undefined -g -O1)
   target_link_options(fuzz_dump_nocrc PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_libraries(fuzz_dump_nocrc PRIVATE ZLIB::ZLIB m)
+  # The node-file parsers; its seeds (tests/fuzz_corpus/nodes/) are small files of each
+  # format, committed as they are.
+  add_executable(fuzz_nodes ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_nodes.c ${fuzz_common}
+    ${CMAKE_SOURCE_DIR}/common/nodefile.c ${CMAKE_SOURCE_DIR}/common/nodefile_ply.c
+    ${CMAKE_SOURCE_DIR}/common/nodefile_vtk.c)
+  target_include_directories(fuzz_nodes PRIVATE ${CMAKE_SOURCE_DIR}/common)
+  target_compile_options(fuzz_nodes PRIVATE -fsanitize=fuzzer,address,undefined -g -O1)
+  target_link_options(fuzz_nodes PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(fuzz_nodes PRIVATE m)
   # Writes the seed corpus (tests/fuzz_corpus/{dump,frame}/); its output is committed.
   add_executable(fuzz_seed ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seed.c)
   target_link_libraries(fuzz_seed PRIVATE blobcast_common)

@@ -6,7 +6,8 @@
  * be the ray caster's own image (rc_read) and not black at the centre, where the node is;
  * input polling reports the framebuffer size. Without DISPLAY the test runs itself again
  * under `xvfb-run -a`; an alarm ends it if anything hangs. Registered only where xvfb-run
- * exists; skips (77) when no window can be opened at all.
+ * exists; no window is a failure (a skip only with BLOBCAST_ALLOW_GL_SKIP=1,
+ * check.h).
  */
 #include "check.h"
 #include "gl.h"
@@ -14,20 +15,33 @@
 #include "raycast.h"
 #include "view_test_util.h"
 
+#include <dlfcn.h>
 #include <signal.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 
-/* LeakSanitizer hook (an unused function without sanitizers): at exit GLFW and GLX unload the X and
- * driver libraries, and what they still held shows up as leaks from an unknown module that no
- * suppression can name. Leaks of the viewer's own code are checked in the EGL tests (test_view_cli,
- * test_view_ring). */
-const char *__lsan_default_options(void);
-const char *__lsan_default_options(void)
+/* Runs under LeakSanitizer like every other test (CI's ASan stage). At exit GLFW and GLX
+ * dlclose the driver libraries, and what those still held would then be reported as leaks
+ * from an "unknown module" that no suppression can name. So, once the window exists, every
+ * shared library mapped into the process is pinned (dlopen RTLD_NOLOAD | RTLD_NODELETE):
+ * the leak reports keep their library names, and .ci/lsan.supp's driver entries apply to
+ * them while leaks of our own code still fail the test. */
+static void pin_loaded_libraries(void)
 {
-    return "detect_leaks=0";
+    FILE *f = fopen("/proc/self/maps", "r");
+    if (!f)
+        return;
+    char line[4096];
+    while (fgets(line, sizeof line, f)) {
+        char *path = strchr(line, '/');
+        if (!path || !strstr(path, ".so"))
+            continue;
+        path[strcspn(path, "\n")] = '\0';
+        dlopen(path, RTLD_LAZY | RTLD_NOLOAD | RTLD_NODELETE);
+    }
+    fclose(f);
 }
 
 #define W 96
@@ -45,7 +59,7 @@ int main(int argc, char **argv)
                              self,       "--under-xvfb", NULL};
             execvp("xvfb-run", xargv);
         }
-        test_skip("no DISPLAY and xvfb-run cannot be run");
+        test_gl_unavailable("no DISPLAY and xvfb-run cannot be run");
     }
     alarm(60); /* never hang ctest */
     glctx *c = NULL;
@@ -55,7 +69,7 @@ int main(int argc, char **argv)
     if (rc != 0) {
         char why[400];
         snprintf(why, sizeof why, "no GLFW window can be opened here: %s", err);
-        test_skip(why);
+        test_gl_unavailable(why);
     }
     printf("glfw: %s\n", glctx_describe(c));
     CHECK(glctx_kind(c) == GLCTX_GLFW && glctx_has_window(c), "expected a GLFW window");
@@ -114,6 +128,7 @@ int main(int argc, char **argv)
         rc_renderer_destroy(r);
         rc_scene_destroy(s);
     }
+    pin_loaded_libraries(); /* before GLFW tears the driver down (see above) */
     glctx_destroy(c);
 
     /* The viewer itself in a window: renders two frames of a node file and exits 0. */

@@ -15,7 +15,8 @@ static const struct {
     {"synth", tool_synth, "NAME: publish synthetic moving blobs (a test producer)"},
     {"record", tool_record, "NAME -o FILE: record a ring into a dump"},
     {"replay", tool_replay, "FILE --ring NAME: publish a dump as a producer"},
-    {"export", tool_export, "FILE --csv|--ply: a dump's frames as CSV or PLY"},
+    {"export", tool_export, "FILE --csv|--ply|--vtk|--xyz: a dump's frames for other tools"},
+    {"import", tool_import, "PATTERN -o DUMP: node files (CSV, PLY, VTK, XYZ) into a dump"},
     {"cat", tool_cat, "NAME: one line per frame received"},
 };
 
@@ -25,7 +26,7 @@ static void tool_usage(FILE *to)
 {
     fprintf(to, "usage: blobcast-ring COMMAND [ARGS...]   (blobcast-ring COMMAND --help for more)\n"
                 "\nRings are POSIX shared-memory segments /blobcast.NAME; dumps are recordings of\n"
-                "frames (see README). Commands:\n");
+                "frames (docs/ring.md, docs/formats.md). Commands:\n");
     for (size_t i = 0; i < TOOL_NCMDS; i++)
         fprintf(to, "  %-7s %s\n", tool_cmds[i].name, tool_cmds[i].summary);
     fprintf(to, "\nExit status: 0 success, 1 failure, 2 bad arguments.\n");
