@@ -22,9 +22,10 @@ done
 # 2. Headless (EGL) stills of frame 10 (t = 0.33 s), 480x360.
 shot() { # shot NAME DUMP [viewer options...]
     name=$1; dump=$2; shift 2
+    rm -rf "$D/$name"
     "$BIN/blobcast-view" --replay "$D/$dump.bcd" --from 10 --frames 1 --size 480x360 \
         --backend egl --out "$D/$name" --quiet "$@"
-    cp "$D/$name/frame_00000.png" "$IMG/$name.png"
+    cp "$D/$name"/frame_*.png "$IMG/$name.png" # one file, named by its frame index
 }
 shot dambreak-water dambreak
 shot poster-water poster

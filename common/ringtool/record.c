@@ -142,6 +142,12 @@ int tool_record(int argc, char **argv)
                 status = tool_fail("record", "cannot write '%s': %s", out, dump_strerror(rc));
                 break;
             }
+            /* the producer's static scene goes with its frames (a bad one is left out) */
+            unsigned char gb[RING_SCENE_BYTES];
+            size_t glen = 0;
+            if (ring_reader_scene(r, gb, sizeof gb, &glen) == 0 && glen > 0 &&
+                (rc = dump_writer_set_scene(w, gb, glen)) != 0)
+                tool_note("record", "scene geometry left out: %s", dump_strerror(rc));
         }
         rc = dump_writer_append(w, buf, len, f->hdr.seq, f->hdr.time);
         if (rc) {

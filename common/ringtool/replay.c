@@ -112,6 +112,11 @@ int tool_replay(int argc, char **argv)
         dump_reader_destroy(d);
         return tool_create_failed("replay", name, rc);
     }
+    const void *scene;
+    size_t scene_len;
+    dump_reader_scene(d, &scene, &scene_len); /* the dump's static scene, for the viewers */
+    if (scene_len > 0 && (rc = ring_writer_set_scene(w, scene, scene_len)) != 0)
+        tool_note("replay", "scene geometry left out: %s", ring_strerror(rc));
     tool_catch_signals();
     frame *f = frame_create(1024);
     unsigned char *buf = xmalloc(max);
