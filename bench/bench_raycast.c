@@ -1,6 +1,7 @@
 /* bench_raycast.c: wall-clock ms per frame of the GL ray caster, every mode in one process
- * (--modes picks a subset), on the poster's 100-node cluster (512^2), on 10k and 100k node
- * fluid-like lattice blocks, and on node files (--scene-file, e.g. the dam-break frames).
+ * (--modes picks a subset; exact-safe-scene and exact-safe-water price the scene drawn
+ * around the fluid and the water preset), on the poster's 100-node cluster (512^2), on 10k and 100k
+ * node fluid-like lattice blocks, and on node files (--scene-file, e.g. the dam-break frames).
  *
  * What a frame costs. Each timed frame runs from rc_render's start until its pixels are
  * complete (rc_render with stats ends with glFinish), split into CPU preparation (lists,
@@ -27,20 +28,26 @@ typedef struct mode {
     rc_sum sum;
     rc_solver solver;
     int early_out;
-    int cull;  /* interior culling (rc_opts.cull_interior) */
-    int boxes; /* 1: the poster's box fragments (rc_opts.pixel_lists = 0) */
+    int cull;           /* interior culling (rc_opts.cull_interior) */
+    int boxes;          /* 1: the poster's box fragments (rc_opts.pixel_lists = 0) */
+    rc_shading shading; /* 0 = glossy, the opaque default */
+    int scene;          /* draw a tank (the bounds) and the floor around the fluid */
 } mode;
 
 static const mode modes[] = {
-    {"exact-safe", RC_SUM_EXACT, RC_SOLVER_SAFE, 1, 1, 0},
-    {"exact-safe-boxes", RC_SUM_EXACT, RC_SOLVER_SAFE, 1, 1, 1},
-    {"exact-safe-nocull", RC_SUM_EXACT, RC_SOLVER_SAFE, 1, 0, 0},
-    {"exact-safe-noearly", RC_SUM_EXACT, RC_SOLVER_SAFE, 0, 1, 1},
-    {"exact-newton", RC_SUM_EXACT, RC_SOLVER_NEWTON, 1, 1, 0},
-    {"exact-newton-boxes", RC_SUM_EXACT, RC_SOLVER_NEWTON, 1, 1, 1},
-    {"knn16-newton", RC_SUM_KNN, RC_SOLVER_NEWTON, 1, 1, 0},
-    {"ambient-newton", RC_SUM_AMBIENT, RC_SOLVER_NEWTON, 1, 1, 0},
-    {"brute-safe", RC_SUM_BRUTE, RC_SOLVER_SAFE, 1, 1, 1},
+    {"exact-safe", RC_SUM_EXACT, RC_SOLVER_SAFE, 1, 1, 0, RC_SHADE_GLOSSY, 0},
+    {"exact-safe-boxes", RC_SUM_EXACT, RC_SOLVER_SAFE, 1, 1, 1, RC_SHADE_GLOSSY, 0},
+    {"exact-safe-nocull", RC_SUM_EXACT, RC_SOLVER_SAFE, 1, 0, 0, RC_SHADE_GLOSSY, 0},
+    {"exact-safe-noearly", RC_SUM_EXACT, RC_SOLVER_SAFE, 0, 1, 1, RC_SHADE_GLOSSY, 0},
+    {"exact-newton", RC_SUM_EXACT, RC_SOLVER_NEWTON, 1, 1, 0, RC_SHADE_GLOSSY, 0},
+    {"exact-newton-boxes", RC_SUM_EXACT, RC_SOLVER_NEWTON, 1, 1, 1, RC_SHADE_GLOSSY, 0},
+    {"knn16-newton", RC_SUM_KNN, RC_SOLVER_NEWTON, 1, 1, 0, RC_SHADE_GLOSSY, 0},
+    {"ambient-newton", RC_SUM_AMBIENT, RC_SOLVER_NEWTON, 1, 1, 0, RC_SHADE_GLOSSY, 0},
+    {"brute-safe", RC_SUM_BRUTE, RC_SOLVER_SAFE, 1, 1, 1, RC_SHADE_GLOSSY, 0},
+    /* the picture: scene drawing (compositing pass only) and the water preset (its exit
+     * cast, a second solve per box fragment without the early-out, plus compositing) */
+    {"exact-safe-scene", RC_SUM_EXACT, RC_SOLVER_SAFE, 1, 1, 0, RC_SHADE_GLOSSY, 1},
+    {"exact-safe-water", RC_SUM_EXACT, RC_SOLVER_SAFE, 1, 1, 0, RC_SHADE_WATER, 1},
 };
 
 typedef struct bench_args {
@@ -171,6 +178,13 @@ static int bench_mode(rc_renderer *r, rc_scene *s, const rc_camera *c, const mod
     o.solver = m->solver;
     o.cull_interior = m->cull;
     o.pixel_lists = !m->boxes;
+    o.shading = m->shading;
+    rc_look look;
+    rc_look_default(&look);
+    look.scene = m->scene;
+    if (m->scene)
+        geom_set_tank(&look.geom, s->bounds_min, s->bounds_max);
+    rc_set_look(r, &look);
     rc_set_early_out(r, m->early_out);
     double *v = xmalloc_array((size_t)frames * 6, sizeof *v);
     double *wall = v, *prep = v + frames, *gl = v + 2 * frames, *lists = v + 3 * frames,

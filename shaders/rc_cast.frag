@@ -57,6 +57,14 @@ void main()
 #endif
     if (u < 0.0)
         discard;
+#if RC_REVERSE
+    // the exit cast (solve_segment walked the segment from t1 back): the last crossing out
+    float t = t1 - u;
+    gl_FragDepth = clamp(t * u_inv_tscale, 0.0, 1.0);
+    o_t = t;
+    o_colour = vec4(0.0);
+    o_normal = vec4(0.0);
+#else
     float t = t0 + u;
 #if !RC_BRUTE
     if (u_early_out != 0)
@@ -64,4 +72,5 @@ void main()
 #endif
     gl_FragDepth = clamp(t * u_inv_tscale, 0.0, 1.0);
     shade(u_eye + t * d, t);
+#endif
 }

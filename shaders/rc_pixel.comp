@@ -25,7 +25,8 @@ layout(r32ui, binding = 1) uniform readonly uimage2D u_head;
 layout(rgba8, binding = 2) uniform writeonly image2D u_out_colour;
 layout(r32f, binding = 3) uniform writeonly image2D u_out_t;
 layout(rgba32f, binding = 4) uniform writeonly image2D u_out_normal;
-uniform uint u_pix_count;
+uniform uint u_pix_base;  // first entry of this dispatch (long frames go in chunks)
+uniform uint u_pix_count; // end of this dispatch's entries
 
 const uint END = 0xFFFFFFFFu;
 
@@ -52,7 +53,7 @@ uint next_candidate(uint head, float last_t, uint last_i)
 
 void main()
 {
-    uint gid = gl_GlobalInvocationID.x;
+    uint gid = u_pix_base + gl_GlobalInvocationID.x;
     if (gid >= u_pix_count)
         return;
     T = u_threshold;

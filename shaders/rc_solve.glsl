@@ -10,11 +10,16 @@
 //   RC_ITERS    Newton iterations / refinement budget
 //   RC_AMBIENT  0: terms only; 1: ambient grid only; 2: k nearest plus the ambient grid
 //   RC_MAXT     size of the per-fragment compacted term arrays
+//   RC_REVERSE  0: the first crossing into the fluid; 1: the exit cast of the water preset,
+//               each segment searched from its far end back (the last crossing out)
 //
 // The ray is o + t d (|d| = 1). Along it every term is a 1-D quartic: with c the t of the
 // closest approach to p and b its distance, K(t) = s (alpha - (t - c)^2 / R^2)^2, alpha =
 // 1 - b^2 / R^2, while |t - c| < R sqrt(alpha). Terms are taken relative to t_ref (the
 // segment start) so that c stays small and float keeps its precision.
+#ifndef RC_REVERSE
+#define RC_REVERSE 0
+#endif
 layout(std430, binding = 1) readonly buffer rc_range_buf { uvec2 ranges[]; };
 layout(std430, binding = 2) readonly buffer rc_index_buf { uint indices[]; };
 layout(std430, binding = 4) buffer rc_count_buf { uint counters[]; };
@@ -535,7 +540,7 @@ void shade(vec3 x, float t)
     vec3 grad = fs_gradient(RC_CLASSIC != 0, A, B, gKK, gK);
     float gl = length(grad);
     vec3 n = gl > 0.0 ? -grad / gl : -ray_d;
-    o_normal = vec4(n, 0.0);
+    o_normal = vec4(n, B > 0.0 ? wattr / B : 0.0); // w: the attribute, for the compositing
     o_t = t;
 
     vec3 v = -ray_d;
@@ -568,10 +573,22 @@ void shade(vec3 x, float t)
 // outside) the segment starts inside, so t0 bounds the pixel's hit from above, -3 (safe
 // solver) the search's budget ran out. With the safe solver on exact terms, u >= 0 and -1
 // also prove [t0, t0 + u) and [t0, t1] free of crossings (rc_pixel.comp uses that).
+//
+// With RC_REVERSE the segment is walked backwards, u measured from t1 towards t0: its far
+// end is outside whatever lies beyond it (the fluid is bounded), so the search for an
+// upward crossing from there finds the last point where the forward ray leaves the fluid
+// (the hit is at t1 - u); such a segment never starts at the eye.
 float solve_segment(vec3 d, float t0, float t1, float R)
 {
+#if RC_REVERSE
+    ray_d = -d;
+    ray_o = u_eye + t1 * d;
+    bool clipped = false;
+#else
     ray_d = d;
     ray_o = u_eye + t0 * d;
+    bool clipped = t0 <= 0.0;
+#endif
     float len = t1 - t0;
     iters_used = 0;
 #if RC_AMBIENT == 1
@@ -581,9 +598,9 @@ float solve_segment(vec3 d, float t0, float t1, float R)
     terms_gather(0.0, len);
 #endif
 #if RC_AMBIENT != 0 && RC_SOLVER == 1
-    return solve_stepped(len, R, t0 <= 0.0);
+    return solve_stepped(len, R, clipped);
 #elif RC_SOLVER == 1
-    return nterm == 0 ? -1.0 : solve_safe(len, R, t0 <= 0.0);
+    return nterm == 0 ? -1.0 : solve_safe(len, R, clipped);
 #else
     return solve_newton(len, R);
 #endif

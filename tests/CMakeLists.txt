@@ -64,6 +64,7 @@ blobcast_test(test_core_limits SOURCES test_core_limits.c LIBS blobcast_render_m
 blobcast_test(test_rc_basic SOURCES test_rc_basic.c LIBS blobcast_raycast TIMEOUT 60)
 blobcast_test(test_rc_lists SOURCES test_rc_lists.c LIBS blobcast_raycast TIMEOUT 60)
 blobcast_test(test_rc_cpuref SOURCES test_rc_cpuref.c LIBS blobcast_raycast TIMEOUT 120)
+blobcast_test(test_rc_picture SOURCES test_rc_picture.c LIBS blobcast_raycast TIMEOUT 120)
 blobcast_test(test_stability SOURCES test_stability.c LIBS blobcast_raycast TIMEOUT 120)
 # shaders/field.glsl against the C field spec, evaluated at the same random points.
 blobcast_test(test_rc_field_glsl SOURCES test_rc_field_glsl.c LIBS blobcast_raycast TIMEOUT 60)
@@ -75,6 +76,8 @@ blobcast_test(test_view_cli SOURCES test_view_cli.c
   LIBS blobcast_gl blobcast_render_core blobcast_common TIMEOUT 120)
 blobcast_test(test_view_ring SOURCES test_view_ring.c LIBS blobcast_gl blobcast_render_core blobcast_common
   TIMEOUT 120)
+blobcast_test(test_view_stop SOURCES test_view_stop.c LIBS blobcast_common TIMEOUT 120)
+add_dependencies(test_view_stop blobcast-view)
 add_dependencies(test_view_cli blobcast-view)
 add_dependencies(test_view_ring blobcast-view)
 # Files of other programs through blobcast-ring export/import and blobcast-view; VTK files

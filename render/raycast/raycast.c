@@ -61,7 +61,7 @@ typedef struct rc_program {
     GLuint prog;
     GLint u_viewproj, u_eye, u_d0, u_dx, u_dy, u_height, u_threshold, u_inv_tscale, u_shading,
         u_attr_range, u_brute_range, u_bmin, u_bmax, u_rmin, u_amb_lo, u_amb_inv, u_amb_res,
-        u_early_out, u_eye_outside, u_cand_cap, u_pix_count;
+        u_early_out, u_eye_outside, u_cand_cap, u_pix_count, u_pix_base, u_box_base;
 } rc_program;
 
 struct rc_renderer {
@@ -100,6 +100,13 @@ struct rc_renderer {
     uint32_t boxes_cap;
     int early_out;            /* 1 by default; rc_set_early_out */
     double ms_lists, ms_cull; /* this frame's preparation: lists, culling (0: not rebuilt) */
+    /* the picture (rc_compose.c) and the exit cast of the water preset */
+    GLuint fbo_exit, tex_exit, tex_depth_exit;
+    rc_compose *compose;
+    rc_look look;
+    int (*poll)(void *ctx);
+    void *poll_ctx;
+    double chunk_ms;
 };
 
 static double now_ms(void)
@@ -119,8 +126,7 @@ rc_opts rc_opts_default(void)
     o.knn_k = 16;
     o.ambient_res = 64;
     o.cull_interior = 1;
-    o.show_boxes = 0;
-    o.shading = RC_SHADE_WATER;
+    o.shading = RC_SHADE_GLOSSY;
     o.pixel_lists = 1;
     return o;
 }
@@ -128,11 +134,12 @@ rc_opts rc_opts_default(void)
 /* The passes a program serves (rc_render). */
 enum { RC_PASS_BOXES = 0, RC_PASS_CAND = 1, RC_PASS_PIXELS = 2 };
 
-/* Variant key: brute(1) classic(1) solver(1) ambient(2) iters(7) pass(2). */
+/* Variant key: brute(1) classic(1) solver(1) ambient(2) iters(7) pass(2) reverse(1). */
 static int variant_key(int brute, int classic, int solver, int ambient, int iters, int pass)
 {
     return brute | classic << 1 | solver << 2 | ambient << 3 | iters << 5 | pass << 12;
 }
+#define RC_KEY_REVERSE (1 << 14) /* the exit cast: last crossing out of the fluid */
 
 static rc_program *get_program(rc_renderer *r, int key, char *err, size_t errlen)
 {
@@ -149,12 +156,13 @@ static rc_program *get_program(rc_renderer *r, int key, char *err, size_t errlen
         r->progs[slot].key = -1;
     }
     int brute = key & 1, classic = key >> 1 & 1, solver = key >> 2 & 1, ambient = key >> 3 & 3,
-        iters = key >> 5 & 127, pass = key >> 12;
+        iters = key >> 5 & 127, pass = key >> 12 & 3, reverse = (key & RC_KEY_REVERSE) != 0;
     char defs[256];
     snprintf(defs, sizeof defs,
              "#define RC_BRUTE %d\n#define RC_CLASSIC %d\n#define RC_SOLVER %d\n"
-             "#define RC_AMBIENT %d\n#define RC_ITERS %d\n#define RC_MAXT %d\n",
-             brute, classic, solver, ambient, iters, RC_MAXT);
+             "#define RC_AMBIENT %d\n#define RC_ITERS %d\n#define RC_MAXT %d\n"
+             "#define RC_REVERSE %d\n",
+             brute, classic, solver, ambient, iters, RC_MAXT, reverse);
     const char *vs = brute ? "rc_full.vert" : "rc_box.vert";
     GLuint p = pass == RC_PASS_PIXELS
                    ? rc_shader_program(NULL, NULL, "rc_pixel.comp", defs, err, errlen)
@@ -187,6 +195,8 @@ static rc_program *get_program(rc_renderer *r, int key, char *err, size_t errlen
     LOC(u_eye_outside);
     LOC(u_cand_cap);
     LOC(u_pix_count);
+    LOC(u_pix_base);
+    LOC(u_box_base);
 #undef LOC
     return g;
 }
@@ -218,16 +228,24 @@ int rc_renderer_create(rc_renderer **out, char *err, size_t errlen)
     r->buf_pix = bufs[7];
     glGenQueries(1, &r->q_time);
     glGenFramebuffers(1, &r->fbo);
+    glGenFramebuffers(1, &r->fbo_exit);
+    rc_look_default(&r->look);
+    int rc = rc_compose_create(&r->compose, err, errlen);
+    if (rc) {
+        rc_renderer_destroy(r);
+        return rc;
+    }
     *out = r;
     return 0;
 }
 
 static void free_targets(rc_renderer *r)
 {
-    GLuint t[6] = {r->tex_colour, r->tex_t,        r->tex_normal,
-                   r->tex_depth,  r->tex_resolved, r->tex_head};
-    glDeleteTextures(6, t);
+    GLuint t[8] = {r->tex_colour,   r->tex_t,    r->tex_normal, r->tex_depth,
+                   r->tex_resolved, r->tex_head, r->tex_exit,   r->tex_depth_exit};
+    glDeleteTextures(8, t);
     r->tex_colour = r->tex_t = r->tex_normal = r->tex_depth = r->tex_resolved = r->tex_head = 0;
+    r->tex_exit = r->tex_depth_exit = 0;
     r->width = r->height = 0;
 }
 
@@ -245,6 +263,8 @@ void rc_renderer_destroy(rc_renderer *r)
     glDeleteBuffers(8, bufs);
     glDeleteQueries(1, &r->q_time);
     glDeleteFramebuffers(1, &r->fbo);
+    glDeleteFramebuffers(1, &r->fbo_exit);
+    rc_compose_destroy(r->compose);
     glDeleteVertexArrays(1, &r->vao);
     rc_lists_free(&r->exact);
     rc_lists_free(&r->knn);
@@ -293,8 +313,18 @@ static int ensure_targets(rc_renderer *r, int w, int h)
     const GLenum bufs[3] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
     glDrawBuffers(3, bufs);
     GLenum st = glCheckFramebufferStatus(GL_FRAMEBUFFER);
+    /* the exit cast: its t into location 1, its own depth (kept with GL_GREATER) */
+    r->tex_exit = make_tex(GL_R32F, w, h);
+    r->tex_depth_exit = make_tex(GL_DEPTH_COMPONENT32F, w, h);
+    glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_exit);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_TEXTURE_2D, r->tex_exit, 0);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, r->tex_depth_exit,
+                           0);
+    const GLenum ebufs[3] = {GL_NONE, GL_COLOR_ATTACHMENT1, GL_NONE};
+    glDrawBuffers(3, ebufs);
+    GLenum st_exit = glCheckFramebufferStatus(GL_FRAMEBUFFER);
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
-    if (st != GL_FRAMEBUFFER_COMPLETE) {
+    if (st != GL_FRAMEBUFFER_COMPLETE || st_exit != GL_FRAMEBUFFER_COMPLETE) {
         free_targets(r);
         return -EIO;
     }
@@ -502,12 +532,101 @@ static uint32_t order_boxes(rc_renderer *r, const rc_scene *s, const double eye[
     return m;
 }
 
+/* Long frames in pieces (rc_set_poll): run_pieces calls piece(ctx, base, n) over
+ * [0, total) in order, in one piece without a poll function; with one, in pieces of about
+ * chunk_ms each (first `first` items, never fewer than `least`), each finished (glFinish)
+ * and followed by poll(). Pieces keep the order and every state carries over, so the image
+ * is the same. Returns 0, or -ECANCELED when poll asked to stop. */
+typedef void (*rc_piece_fn)(void *ctx, uint32_t base, uint32_t n);
+
+static int run_pieces(rc_renderer *r, uint32_t total, uint32_t first, uint32_t least,
+                      rc_piece_fn piece, void *ctx)
+{
+    if (!r->poll) {
+        if (total)
+            piece(ctx, 0, total);
+        return 0;
+    }
+    uint32_t chunk = first, done = 0;
+    while (done < total) {
+        uint32_t n = total - done < chunk ? total - done : chunk;
+        double t0 = now_ms();
+        piece(ctx, done, n);
+        glFinish();
+        done += n;
+        double dt = now_ms() - t0;
+        /* The next piece aims at chunk_ms: it shrinks at once after a slow one but grows
+         * at most 2x at a time, since the cost per item varies a lot across a frame (empty
+         * rows, then rows through the fluid). */
+        double f = dt > 0.01 ? r->chunk_ms / dt : 2.0;
+        f = f > 2.0 ? 2.0 : f;
+        chunk = (uint32_t)fmax((double)least, floor(chunk * f));
+        if (done < total && r->poll(r->poll_ctx))
+            return -ECANCELED;
+    }
+    return 0;
+}
+
+typedef struct rc_piece_ctx {
+    const rc_program *g;
+    GLint vp[4];
+} rc_piece_ctx;
+
+static void piece_boxes(void *ctx, uint32_t base, uint32_t n)
+{
+    const rc_piece_ctx *c = ctx;
+    glUniform1ui(c->g->u_box_base, base);
+    glDrawArraysInstanced(GL_TRIANGLES, 0, 36, (GLsizei)n);
+}
+
+static void piece_rows(void *ctx, uint32_t base, uint32_t n)
+{
+    const rc_piece_ctx *c = ctx;
+    glScissor(c->vp[0], c->vp[1] + (GLint)base, c->vp[2], (GLsizei)n);
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+}
+
+static void piece_pixels(void *ctx, uint32_t base, uint32_t n)
+{
+    const rc_piece_ctx *c = ctx;
+    glUniform1ui(c->g->u_pix_base, base);
+    glUniform1ui(c->g->u_pix_count, base + n);
+    glDispatchCompute((n + 63) / 64, 1, 1);
+}
+
+/* Draws a box-fragment cast with program g (bound): the boxes, or the brute-force
+ * triangle in bands of rows by scissor. */
+static int draw_cast(rc_renderer *r, const rc_program *g, int brute, uint32_t nbox, int height)
+{
+    rc_piece_ctx c = {.g = g};
+    glUniform1ui(g->u_box_base, 0u);
+    if (!brute)
+        return run_pieces(r, nbox, 64, 16, piece_boxes, &c);
+    glGetIntegerv(GL_VIEWPORT, c.vp);
+    glEnable(GL_SCISSOR_TEST);
+    int rc = run_pieces(r, (uint32_t)height, 2, 1, piece_rows, &c);
+    glDisable(GL_SCISSOR_TEST);
+    return rc;
+}
+
+void rc_set_poll(rc_renderer *r, int (*fn)(void *ctx), void *ctx, double chunk_ms)
+{
+    r->poll = fn;
+    r->poll_ctx = ctx;
+    r->chunk_ms = chunk_ms > 1.0 ? chunk_ms : 1.0;
+}
+
+void rc_set_look(rc_renderer *r, const rc_look *l)
+{
+    r->look = *l;
+}
+
 static int valid_opts(const rc_opts *o)
 {
     return (o->solver == RC_SOLVER_NEWTON || o->solver == RC_SOLVER_SAFE) &&
            (o->sum >= RC_SUM_EXACT && o->sum <= RC_SUM_BRUTE) && o->iters >= 1 && o->iters <= 64 &&
            o->knn_k >= 1 && o->knn_k <= 64 && o->ambient_res >= 8 && o->ambient_res <= 512 &&
-           o->shading >= RC_SHADE_WATER && o->shading <= RC_SHADE_NORMAL;
+           (unsigned)o->shading < RC_SHADE_COUNT;
 }
 
 /* The frame's view: the ray D(px, py) = D0 + px Dx + py Dy with D . forward = 1 (pinhole:
@@ -645,38 +764,44 @@ static void begin_raster(rc_renderer *r, const rc_camera *cam, int brute)
 }
 
 /* The poster's path: every box fragment solves its segment and writes gl_FragDepth; the
- * depth test keeps the nearest (with the software early-out of the essay). */
-static void draw_boxes(rc_renderer *r, int brute, uint32_t nbox)
+ * depth test keeps the nearest (with the software early-out of the essay). Returns 0 or
+ * -ECANCELED (rc_set_poll). */
+static int draw_boxes(rc_renderer *r, const rc_program *g, int brute, uint32_t nbox, int height)
 {
     glEnable(GL_DEPTH_TEST);
     glDepthFunc(GL_LESS);
     glDepthMask(GL_TRUE);
     glBeginQuery(GL_TIME_ELAPSED, r->q_time);
-    if (brute)
-        glDrawArrays(GL_TRIANGLES, 0, 3);
-    else if (nbox)
-        glDrawArraysInstanced(GL_TRIANGLES, 0, 36, (GLsizei)nbox);
+    int rc = draw_cast(r, g, brute, nbox, height);
     glEndQuery(GL_TIME_ELAPSED);
+    return rc;
 }
 
 /* The per-pixel lists (essay): a raster pass appends every box fragment whose ray meets
  * the ball to its pixel's list, then one compute invocation per covered pixel walks the
  * list in entry order. Candidate storage grows when a frame needs more (the pass is redone
- * then: nothing is ever dropped). */
-static void draw_pixel_lists(rc_renderer *r, const rc_program *cand, const rc_program *pix,
-                             uint32_t nbox, uint32_t counts[8])
+ * then: nothing is ever dropped). With a poll function both passes go in pieces (boxes,
+ * then ranges of listed pixels; every pixel is solved on its own, so the image is the
+ * same). Returns 0 or -ECANCELED. */
+static int draw_pixel_lists(rc_renderer *r, const rc_program *cand, const rc_program *pix,
+                            uint32_t nbox, uint32_t counts[8])
 {
     glDisable(GL_DEPTH_TEST);
     glDepthMask(GL_FALSE);
     glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE); /* the pass writes only its lists */
     glBeginQuery(GL_TIME_ELAPSED, r->q_time);
+    int rc = 0;
     for (;;) {
         const uint32_t end = 0xFFFFFFFFu;
         glClearTexImage(r->tex_head, 0, GL_RED_INTEGER, GL_UNSIGNED_INT, &end);
         clear_counters(r);
         glUseProgram(cand->prog);
         glUniform1ui(cand->u_cand_cap, r->cand_cap);
-        glDrawArraysInstanced(GL_TRIANGLES, 0, 36, (GLsizei)nbox);
+        rc_piece_ctx pc = {.g = cand};
+        glUniform1ui(cand->u_box_base, 0u);
+        rc = run_pieces(r, nbox, 64, 16, piece_boxes, &pc);
+        if (rc)
+            break;
         read_counters(r, counts);
         if (counts[2] <= r->cand_cap)
             break;
@@ -688,17 +813,64 @@ static void draw_pixel_lists(rc_renderer *r, const rc_program *cand, const rc_pr
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, r->buf_cand);
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, r->buf_cand_t);
     }
-    uint32_t npix = counts[3];
-    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
-    glUseProgram(pix->prog);
-    glUniform1ui(pix->u_pix_count, npix);
-    glBindImageTexture(2, r->tex_colour, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA8);
-    glBindImageTexture(3, r->tex_t, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_R32F);
-    glBindImageTexture(4, r->tex_normal, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA32F);
-    if (npix)
-        glDispatchCompute((npix + 63) / 64, 1, 1);
-    glMemoryBarrier(GL_ALL_BARRIER_BITS);
+    if (!rc) {
+        uint32_t npix = counts[3];
+        glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
+        glUseProgram(pix->prog);
+        glBindImageTexture(2, r->tex_colour, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA8);
+        glBindImageTexture(3, r->tex_t, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_R32F);
+        glBindImageTexture(4, r->tex_normal, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA32F);
+        rc_piece_ctx pc = {.g = pix};
+        rc = run_pieces(r, npix, 1024, 64, piece_pixels, &pc);
+        glMemoryBarrier(GL_ALL_BARRIER_BITS);
+    }
     glEndQuery(GL_TIME_ELAPSED);
+    return rc;
+}
+
+/* The water preset's exit cast into fbo_exit: the same solver on every segment reversed,
+ * from its far end back to its near end, finds the segment's last crossing out of the
+ * fluid; the depth test keeps the farthest over all segments, which is the ray's last exit
+ * (it lies in some ball, and is that ball's last exit). Box fragments on either path: the
+ * per-pixel lists' nearest-first walk does not apply (farthest wins), nor does the
+ * early-out. Returns 0, -ECANCELED or -EIO. */
+static int draw_exit(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const rc_opts *o,
+                     const rc_view *v, uint32_t nbox)
+{
+    int brute = o->sum == RC_SUM_BRUTE;
+    int ambient = o->sum == RC_SUM_AMBIENT ? 1 : (o->sum == RC_SUM_KNN ? 2 : 0);
+    rc_program *ge =
+        get_program(r,
+                    variant_key(brute, scene->field == RC_FIELD_CLASSIC,
+                                o->solver == RC_SOLVER_SAFE, ambient, o->iters, RC_PASS_BOXES) |
+                        RC_KEY_REVERSE,
+                    r->err, sizeof r->err);
+    if (!ge)
+        return -EIO;
+    glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_exit);
+    glViewport(0, 0, cam->width, cam->height);
+    const float zero1[4] = {0, 0, 0, 0};
+    glClearBufferfv(GL_COLOR, 1, zero1);
+    const float zero_depth = 0.0f;
+    glClearBufferfv(GL_DEPTH, 0, &zero_depth);
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_GREATER);
+    glDepthMask(GL_TRUE);
+    glEnable(GL_DEPTH_CLAMP);
+    if (!brute) {
+        glEnable(GL_CULL_FACE);
+        glCullFace(GL_FRONT);
+        glFrontFace(GL_CCW);
+    }
+    bind_frame(r, ge, scene, cam, o, v);
+    glUniform1i(ge->u_early_out, 0);
+    glUniform1i(ge->u_eye_outside, 1); /* the reversed rays start beyond the fluid */
+    glBindVertexArray(r->vao);
+    int rc = 0;
+    if (brute ? scene->count > 0 : nbox > 0)
+        rc = draw_cast(r, ge, brute, nbox, cam->height);
+    glDepthFunc(GL_LESS);
+    return rc;
 }
 
 static void end_raster(GLint prev_fbo, const GLint prev_vp[4])
@@ -780,15 +952,16 @@ int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const
     glGetIntegerv(GL_VIEWPORT, prev_vp);
     begin_raster(r, cam, brute);
     uint32_t cnt[8] = {0};
+    int cancelled = 0;
     if (lists) {
         bind_frame(r, prog[1], scene, cam, &o, &v);
         bind_frame(r, prog[0], scene, cam, &o, &v);
         if (nbox)
-            draw_pixel_lists(r, prog[0], prog[1], nbox, cnt);
+            cancelled = draw_pixel_lists(r, prog[0], prog[1], nbox, cnt);
     } else {
         bind_frame(r, prog[0], scene, cam, &o, &v);
         if (brute ? scene->count > 0 : nbox > 0)
-            draw_boxes(r, brute, nbox);
+            cancelled = draw_boxes(r, prog[0], brute, nbox, cam->height);
     }
     end_raster(prev_fbo, prev_vp);
 
@@ -813,6 +986,40 @@ int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const
         stats->mean_iters = cnt[0] ? (double)cnt[1] / cnt[0] : 0.0;
         stats->candidates = cnt[2];
         stats->pixels_listed = cnt[3];
+    }
+    if (cancelled)
+        return cancelled;
+    if (o.shading == RC_SHADE_WATER) {
+        cancelled = draw_exit(r, scene, cam, &o, &v, nbox);
+        end_raster(prev_fbo, prev_vp);
+        if (cancelled)
+            return cancelled;
+    }
+    rc_compose_frame cf = {
+        .fbo = r->fbo,
+        .tex_t = r->tex_t,
+        .tex_normal = r->tex_normal,
+        .tex_exit = r->tex_exit,
+        .width = cam->width,
+        .height = cam->height,
+        .shading = (int)o.shading,
+        .scene = scene,
+        .look = &r->look,
+    };
+    for (int k = 0; k < 3; k++) {
+        cf.eye[k] = (float)cam->eye[k];
+        cf.d0[k] = v.d0[k];
+        cf.dx[k] = v.dx[k];
+        cf.dy[k] = v.dy[k];
+    }
+    rc_compose_draw(r->compose, &cf);
+    glBindFramebuffer(GL_FRAMEBUFFER, (GLuint)prev_fbo);
+    glViewport(prev_vp[0], prev_vp[1], prev_vp[2], prev_vp[3]);
+    if (stats) { /* the pixels are complete only now: exit cast and compositing included */
+        glFinish();
+        double t_end = now_ms();
+        stats->ms_wall = t_end - t_cpu0;
+        stats->ms_gl = t_end - t_cpu1;
     }
     if (glGetError() != GL_NO_ERROR) {
         snprintf(r->err, sizeof r->err, "raycast: GL error in rc_render");
@@ -863,6 +1070,15 @@ int rc_read(rc_renderer *r, uint8_t *rgba, float *depth, float *normal, uint8_t 
                 normal[i * 3 + k] = n4[i * 4 + k];
         free(n4);
     }
+    glBindTexture(GL_TEXTURE_2D, 0);
+    return glGetError() == GL_NO_ERROR ? 0 : -EIO;
+}
+
+int rc_read_exit(rc_renderer *r, float *t_exit)
+{
+    if (!r || !r->tex_exit || !t_exit)
+        return -EINVAL;
+    read_tex(r->tex_exit, GL_RED, GL_FLOAT, r->width, r->height, 4, t_exit);
     glBindTexture(GL_TEXTURE_2D, 0);
     return glGetError() == GL_NO_ERROR ? 0 : -EIO;
 }
