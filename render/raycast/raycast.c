@@ -57,7 +57,8 @@ const char *rc_shader_source(const char *name); /* generated: rc_shaders.c */
 #define RC_MAXT 128
 
 typedef struct rc_program {
-    int key; /* packed variant, -1 unused */
+    int key;            /* packed variant, -1 unused */
+    unsigned long used; /* the renderer's use clock at its last use (least recent goes) */
     GLuint prog;
     GLint u_viewproj, u_eye, u_d0, u_dx, u_dy, u_height, u_threshold, u_inv_tscale, u_shading,
         u_attr_range, u_brute_range, u_bmin, u_bmax, u_rmin, u_amb_lo, u_amb_inv, u_amb_res,
@@ -72,6 +73,7 @@ struct rc_renderer {
     GLuint buf_cand, buf_cand_t, buf_pix; /* per-pixel lists: (node, next), t0, pixels */
     uint32_t cand_cap;                    /* candidates buf_cand holds */
     char err[1024];                       /* the last error's message (rc_renderer_error) */
+    unsigned long use_clock;              /* program cache: uses so far */
     GLuint q_time;
     int width, height;
     /* scene cache */
@@ -138,13 +140,20 @@ static rc_program *get_program(rc_renderer *r, int key, char *err, size_t errlen
 {
     int slot = -1;
     for (int i = 0; i < RC_MAX_PROGRAMS; i++) {
-        if (r->progs[i].key == key)
+        if (r->progs[i].key == key) {
+            r->progs[i].used = ++r->use_clock;
             return &r->progs[i];
+        }
         if (slot < 0 && r->progs[i].key < 0)
             slot = i;
     }
-    if (slot < 0) { /* full: evict the last one */
-        slot = RC_MAX_PROGRAMS - 1;
+    if (slot < 0) {
+        /* full: evict the least recently used, never the one a frame fetched just before
+         * (a per-pixel-lists frame holds two programs) */
+        slot = 0;
+        for (int i = 1; i < RC_MAX_PROGRAMS; i++)
+            if (r->progs[i].used < r->progs[slot].used)
+                slot = i;
         glDeleteProgram(r->progs[slot].prog);
         r->progs[slot].key = -1;
     }
@@ -165,6 +174,7 @@ static rc_program *get_program(rc_renderer *r, int key, char *err, size_t errlen
     rc_program *g = &r->progs[slot];
     g->key = key;
     g->prog = p;
+    g->used = ++r->use_clock;
 #define LOC(n) g->n = glGetUniformLocation(p, #n)
     LOC(u_viewproj);
     LOC(u_eye);
