@@ -189,17 +189,8 @@ float f_at(float u, out float df)
 {
     float B, A, dB, dA;
     sums(u, B, A, dB, dA);
-#if RC_CLASSIC
-    df = dB;
-    return B - T;
-#else
-    if (B <= 0.0) {
-        df = 0.0;
-        return -T;
-    }
-    df = (dA * B - A * dB) / (B * B);
-    return A / B - T;
-#endif
+    df = fs_slope(RC_CLASSIC != 0, A, B, dA, dB);
+    return fs_value(RC_CLASSIC != 0, A, B) - T;
 }
 
 // An upper bound of g over [ua, ub]: per term, K ranges over [Kmin, Kmax] (q is a concave
