@@ -28,8 +28,8 @@
  */
 #include "dump.h"
 
-#include "geom.h"
 #include "bc_assert.h"
+#include "geom.h"
 #include "xalloc.h"
 
 #include <errno.h>

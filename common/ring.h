@@ -160,7 +160,8 @@ int ring_reader_open_opts(ring_reader **out, const char *name, const ring_reader
  * reattaches on the next call.
  * A segment that fails validation is not a reason to spin: the reader keeps looking at the
  * name in 50 ms ticks until timeout_ms has passed and then returns -EPROTO (at once with
- * timeout 0). A head counter that disagrees with its slot counts as corrupt (-EPROTO).
+ * timeout 0). A head counter that disagrees with its slot makes the whole segment suspect:
+ * -EPROTO, the reader lets go of it (ABSENT) and attaches again on the next call.
  * Waiting sleeps on a futex in ticks of at most 50 ms and checks liveness between ticks;
  * a reader that can only read the segment (its mode denies writing) sleeps 5 ms ticks. */
 int ring_reader_next(ring_reader *r, void *buf, size_t cap, size_t *len, uint64_t *seq,

@@ -17,7 +17,8 @@
  *            cleanly; N frames recovered"
  *   eye      the viewer does not blame --eye/--at when neither was given
  *
- * Another uid needs root (CI runs as root): owner and denied exit 77 when not root.
+ * Usage: test_ring_hostile BLOBCAST-RING BLOBCAST-VIEW all|PART. Another uid needs root
+ * (CI runs as root): owner and denied are skipped when not root (alone: exit 77).
  */
 #include "check.h"
 
@@ -254,6 +255,7 @@ static void test_api(void)
     static unsigned char data[3 * 4096];
     memset(data, 7, sizeof data);
     CHECK(ring_writer_publish(w, data, sizeof data, NULL) == 0, "publish");
+    CHECK(ring_writer_set_scene(w, "scene!", 6) == 0, "set scene");
     ring_reader *r = NULL;
     CHECK(ring_reader_open(&r, name) == 0, "reader");
     static unsigned char buf[3 * 4096];
@@ -292,6 +294,11 @@ static void test_api(void)
     rc = ring_reader_next(r, buf, sizeof buf, &len, NULL, NULL, 2000);
     CHECK(rc == 0 && len == sizeof data && buf[0] == 9 && buf[sizeof buf - 1] == 9,
           "the reader reattached and reads the new frame intact: rc %d len %zu", rc, len);
+    char scene[16] = "";
+    size_t slen = 0;
+    CHECK(ring_reader_scene(r, scene, sizeof scene, &slen) == 0 && slen == 6 &&
+              memcmp(scene, "scene!", 6) == 0,
+          "the new segment carries the scene record again: %zu bytes", slen);
     ring_info in;
     CHECK(ring_info_get(name, &in) == 0 && in.epoch == ring_writer_epoch(w),
           "info sees the new one");
@@ -553,7 +560,9 @@ static void test_eye(void)
     path_in(vout, sizeof vout, "eye-view");
     FILE *f = fopen(csv, "w");
     CHECK(f != NULL, "write %s", csv);
-    fputs("1e30,1e30,1e30,1\n", f); /* too small for its distance: eye and at coincide */
+    /* 1e18 is the largest coordinate a node file may hold (nodefile.h); R = 1 is too small
+     * for that distance: eye and at coincide in double */
+    fputs("1e18,1e18,1e18,1\n", f);
     fclose(f);
     char *view[] = {(char *)viewer, "--nodes", csv,     "--backend", "egl", "--frames", "1",
                     "--size",       "64x48",   "--out", vout,        NULL};
@@ -567,18 +576,39 @@ static void test_eye(void)
 
 int main(int argc, char **argv)
 {
+    if (argc == 2 && !strcmp(argv[1], "--help")) {
+        puts("usage: test_ring_hostile BLOBCAST-RING BLOBCAST-VIEW "
+             "all|shrink|api|owner|denied|corrupt|stall|dump|eye\n"
+             "Rings and dumps against careless users and local attackers (see the source).");
+        return 0;
+    }
     if (argc != 4) {
         fprintf(stderr, "usage: test_ring_hostile BLOBCAST-RING BLOBCAST-VIEW "
-                        "shrink|api|owner|denied|corrupt|stall|dump|eye\n");
+                        "all|shrink|api|owner|denied|corrupt|stall|dump|eye\n");
         return 2;
     }
     tool = argv[1];
     viewer = argv[2];
     const char *part = argv[3];
-    if ((!strcmp(part, "owner") || !strcmp(part, "denied")) && geteuid() != 0) {
-        printf("test_ring_hostile %s: skipped: another uid needs root\n", part);
-        return 77;
+    static const struct {
+        const char *name;
+        void (*fn)(void);
+        int needs_root;
+    } parts[] = {{"shrink", test_shrink, 0}, {"api", test_api, 0},         {"owner", test_owner, 1},
+                 {"denied", test_denied, 1}, {"corrupt", test_corrupt, 0}, {"stall", test_stall, 0},
+                 {"dump", test_dump, 0},     {"eye", test_eye, 0}};
+    const size_t nparts = sizeof parts / sizeof parts[0];
+    int all = !strcmp(part, "all"), found = all;
+    for (size_t i = 0; i < nparts; i++)
+        found |= !strcmp(part, parts[i].name);
+    if (!found) {
+        fprintf(stderr, "test_ring_hostile: unknown part '%s'\n", part);
+        return 2;
     }
+    if (!all && geteuid() != 0)
+        for (size_t i = 0; i < nparts; i++)
+            if (!strcmp(part, parts[i].name) && parts[i].needs_root)
+                test_skip("another uid needs root");
     snprintf(tmpdir, sizeof tmpdir, "/tmp/bc-hostile-XXXXXX");
     if (!mkdtemp(tmpdir)) {
         perror("mkdtemp");
@@ -586,25 +616,17 @@ int main(int argc, char **argv)
     }
     if (chown(tmpdir, NOBODY, NOBODY) == 0) /* so that nobody may write its files there */
         chmod(tmpdir, 0777);
-    if (!strcmp(part, "shrink"))
-        test_shrink();
-    else if (!strcmp(part, "api"))
-        test_api();
-    else if (!strcmp(part, "owner"))
-        test_owner();
-    else if (!strcmp(part, "denied"))
-        test_denied();
-    else if (!strcmp(part, "corrupt"))
-        test_corrupt();
-    else if (!strcmp(part, "stall"))
-        test_stall();
-    else if (!strcmp(part, "dump"))
-        test_dump();
-    else if (!strcmp(part, "eye"))
-        test_eye();
-    else {
-        fprintf(stderr, "test_ring_hostile: unknown part '%s'\n", part);
-        return 2;
+    for (size_t i = 0; i < nparts; i++) {
+        if (!all && strcmp(part, parts[i].name))
+            continue;
+        if (parts[i].needs_root && geteuid() != 0) {
+            printf("part %s: skipped: another uid needs root\n", parts[i].name);
+            continue;
+        }
+        int before = check_failures;
+        parts[i].fn();
+        printf("part %s: %s\n", parts[i].name, check_failures == before ? "ok" : "FAILED");
+        fflush(stdout);
     }
     char cmd[128];
     snprintf(cmd, sizeof cmd, "rm -rf %s", tmpdir);
