@@ -32,11 +32,12 @@
 
 static void compare(rc_renderer *r, const rc_scene *s, const rc_camera *c,
                     const rc_cpuref_image *ref, rc_sum sum, rc_solver solver, const char *name,
-                    int assert_exact)
+                    int assert_exact, int boxes)
 {
     rc_opts o = rc_opts_default();
     o.sum = sum;
     o.solver = solver;
+    o.pixel_lists = !boxes; /* 1: the poster's box fragments, held to the same bounds */
     float *depth, *normal;
     uint8_t *mask;
     rc_stats st;
@@ -47,10 +48,10 @@ static void compare(rc_renderer *r, const rc_scene *s, const rc_camera *c,
     if (rc == 0)
         rc = rc_metrics_compare(ref, mask, depth, normal, ref->r_min, &m);
     CHECK(rc == 0, "%s: metrics expected 0, got %d", name, rc);
-    printf("%-28s sum=%d solver=%d: coverage %.4f %% (%llu px, %.4f %% unambiguous), depth rms "
+    printf("%-28s sum=%d solver=%d%s: coverage %.4f %% (%llu px, %.4f %% unambiguous), depth rms "
            "%.2e max %.2e R, normal mean %.2e max %.3f deg, %lu frags, %.1f iters\n",
-           name, sum, solver, m.mismatch_pct, (unsigned long long)m.mismatch, m.mismatch_unamb_pct,
-           m.depth_rms, m.depth_max, m.normal_mean_deg, m.normal_max_deg,
+           name, sum, solver, boxes ? " boxes" : "", m.mismatch_pct, (unsigned long long)m.mismatch,
+           m.mismatch_unamb_pct, m.depth_rms, m.depth_max, m.normal_mean_deg, m.normal_max_deg,
            (unsigned long)st.fragments, st.mean_iters);
     CHECK(m.nan_pixels == 0, "%s: expected no NaN/Inf hit pixels, got %llu", name,
           (unsigned long long)m.nan_pixels);
@@ -82,14 +83,15 @@ static void run_scene(rc_renderer *r, rc_scene *s, rc_camera *c, const char *nam
     printf("%s: %u nodes, %dx%d, reference hits %lu, ambiguous %lu\n", name, s->count, c->width,
            c->height, (unsigned long)ref->hits, (unsigned long)ref->ambiguous_count);
     CHECK(ref->hits > 0, "%s: the reference should hit", name);
-    compare(r, s, c, ref, RC_SUM_EXACT, RC_SOLVER_SAFE, name, 1);
-    compare(r, s, c, ref, RC_SUM_EXACT, RC_SOLVER_NEWTON, name, 0);
+    compare(r, s, c, ref, RC_SUM_EXACT, RC_SOLVER_SAFE, name, 1, 0);
+    compare(r, s, c, ref, RC_SUM_EXACT, RC_SOLVER_SAFE, name, 1, 1);
+    compare(r, s, c, ref, RC_SUM_EXACT, RC_SOLVER_NEWTON, name, 0, 0);
     if (brute)
-        compare(r, s, c, ref, RC_SUM_BRUTE, RC_SOLVER_SAFE, name, 1);
+        compare(r, s, c, ref, RC_SUM_BRUTE, RC_SOLVER_SAFE, name, 1, 1);
     if (s->count >= 100) { /* the poster's approximations: measured, not asserted */
-        compare(r, s, c, ref, RC_SUM_KNN, RC_SOLVER_NEWTON, name, 0);
-        compare(r, s, c, ref, RC_SUM_KNN, RC_SOLVER_SAFE, name, 0);
-        compare(r, s, c, ref, RC_SUM_AMBIENT, RC_SOLVER_NEWTON, name, 0);
+        compare(r, s, c, ref, RC_SUM_KNN, RC_SOLVER_NEWTON, name, 0, 0);
+        compare(r, s, c, ref, RC_SUM_KNN, RC_SOLVER_SAFE, name, 0, 0);
+        compare(r, s, c, ref, RC_SUM_AMBIENT, RC_SOLVER_NEWTON, name, 0, 0);
     }
     rc_cpuref_image_destroy(ref);
 }
