@@ -7,7 +7,9 @@
  * each timed on the wall clock and in process CPU time (both threads together), and the
  * median and minimum of each. On a loaded machine the wall time mostly measures waiting for
  * a core; the CPU time is what the build itself costs, and min CPU / 2 is what it takes on
- * two free cores. Not a test: numbers depend on the machine.
+ * two free cores. Then one interior-culling test of the frame (rc_cull_interior, the
+ * frame's own threshold and field: what `--cull` costs a new frame) with the number of
+ * boxes it culls. Not a test: numbers depend on the machine.
  */
 #include "bench_stats.h"
 #include "cli.h"
@@ -24,7 +26,8 @@ static void usage(FILE *f)
 {
     fprintf(f, "usage: blobcast-bench-lists [--frames N] FILE...\n"
                "Times rc_lists_build (the exact term lists of a frame) on node files: wall and\n"
-               "process CPU ms (both threads), median and minimum of N builds (default 15).\n"
+               "process CPU ms (both threads), median and minimum of N builds (default 15),\n"
+               "then one interior-culling test (boxes culled, wall and CPU ms).\n"
                "CSV on stdout.\n");
 }
 
@@ -48,7 +51,8 @@ int main(int argc, char **argv)
         fprintf(stderr, "blobcast-bench-lists: no node file given (see --help)\n");
         return CLI_EXIT_USAGE;
     }
-    printf("file,nodes,entries,per_node,wall_median_ms,wall_min_ms,cpu_median_ms,cpu_min_ms\n");
+    printf("file,nodes,entries,per_node,wall_median_ms,wall_min_ms,cpu_median_ms,cpu_min_ms,"
+           "culled,cull_wall_ms,cull_cpu_ms\n");
     double *w = xmalloc_array((size_t)frames * 2, sizeof *w), *c = w + frames;
     for (int fi = first; fi < argc; fi++) {
         rc_scene *s = rc_scene_create();
@@ -69,12 +73,18 @@ int main(int argc, char **argv)
             c[k] = bench_clock_ms(CLOCK_PROCESS_CPUTIME_ID) - c0;
             w[k] = bench_clock_ms(CLOCK_MONOTONIC) - w0;
         }
+        uint8_t *inside = xmalloc_array(s->count ? s->count : 1, 1);
+        double w0 = bench_clock_ms(CLOCK_MONOTONIC), c0 = bench_clock_ms(CLOCK_PROCESS_CPUTIME_ID);
+        uint32_t culled = rc_cull_interior(s->nodes, ball, &l, s->threshold, s->field, inside);
+        double cull_c = bench_clock_ms(CLOCK_PROCESS_CPUTIME_ID) - c0;
+        double cull_w = bench_clock_ms(CLOCK_MONOTONIC) - w0;
+        free(inside);
         qsort(w, (size_t)frames, sizeof *w, bench_cmp_double);
         qsort(c, (size_t)frames, sizeof *c, bench_cmp_double);
         const char *slash = strrchr(argv[fi], '/');
-        printf("%s,%u,%zu,%.1f,%.2f,%.2f,%.2f,%.2f\n", slash ? slash + 1 : argv[fi], s->count,
-               l.index_count, s->count ? (double)l.index_count / s->count : 0.0, w[frames / 2],
-               w[0], c[frames / 2], c[0]);
+        printf("%s,%u,%zu,%.1f,%.2f,%.2f,%.2f,%.2f,%u,%.1f,%.1f\n", slash ? slash + 1 : argv[fi],
+               s->count, l.index_count, s->count ? (double)l.index_count / s->count : 0.0,
+               w[frames / 2], w[0], c[frames / 2], c[0], culled, cull_w, cull_c);
         fflush(stdout);
         rc_lists_free(&l);
         free(ball);
