@@ -2,7 +2,7 @@
 # bench/goals.sh: re-measures the ray caster's goals table (docs/benchmarks.md) in one run.
 #
 #   bench/goals.sh [--out DIR] [--frames N] [--big-frames N] [--live-frames N] [--bin DIR]
-#                  [--report-only]
+#                  [--report-only] [--sweep SUMMARY]
 #
 # 1. blobcast-bench-raycast on the poster's cluster (512x512, exact and brute force) and on
 #    the dam-break frames bench/scenes/dambreak10k.csv and dambreak100k.csv at 640x480 and
@@ -16,8 +16,8 @@
 #    running them side by side shortens the run; each is still timed on the wall clock).
 # 3. DIR/goals.md: the table, with this command and the machine (--report-only: only this,
 #    from the CSVs already there).
-# P4 (against marching cubes at equal depth error) comes from the sweep (blobcast-bench,
-# DIR/sweep-summary.txt) when that file is there.
+# P4 (against marching cubes at equal depth error) comes from a sweep's summary
+# (blobcast-bench; --sweep FILE, default DIR/sweep-summary.txt) when that file is there.
 set -eu
 
 out=bench/results
@@ -25,6 +25,7 @@ frames=5
 big_frames=3
 live_frames=40
 report_only=0
+sweep=
 bin=build/bin
 while [ $# -gt 0 ]; do
     case "$1" in
@@ -32,10 +33,11 @@ while [ $# -gt 0 ]; do
     --frames) frames=$2; shift 2 ;;
     --big-frames) big_frames=$2; shift 2 ;;
     --report-only) report_only=1; shift ;;
+    --sweep) sweep=$2; shift 2 ;;
     --live-frames) live_frames=$2; shift 2 ;;
     --bin) bin=$2; shift 2 ;;
     --help)
-        sed -n '2,22p' "$0" | sed 's/^# \{0,1\}//'
+        sed -n '2,20p' "$0" | sed 's/^# \{0,1\}//'
         exit 0 ;;
     *) echo "goals.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
     esac
@@ -45,6 +47,7 @@ for p in blobcast-bench-raycast blobcast-sim blobcast-view; do
 done
 [ -f bench/scenes/dambreak10k.csv ] || { echo "goals.sh: run from the source tree's root" >&2; exit 1; }
 mkdir -p "$out"
+[ -n "$sweep" ] || sweep="$out/sweep-summary.txt"
 export LP_NUM_THREADS="${LP_NUM_THREADS:-2}"
 cmd="bench/goals.sh --out $out --frames $frames --big-frames $big_frames --live-frames $live_frames"
 
@@ -77,7 +80,7 @@ $(sed -n 's/^# blobcast-bench-raycast, \(.*\), median.*/\1/p' "$out/goals-raycas
 load average $(cut -d' ' -f1-3 /proc/loadavg) at the end"
 
 awk -F, -v cmd="$cmd" -v machine="$machine" -v date="$(date -u '+%Y-%m-%d %H:%M UTC')" \
-    -v sweep="$out/sweep-summary.txt" -v live="$out/goals-live.csv" '
+    -v sweep="$sweep" -v live="$out/goals-live.csv" '
 function key(s, w, m) { return s "@" w "@" m }
 /^#/ { next }
 $1 == "scene" { for (i = 1; i <= NF; i++) col[$i] = i; next }
@@ -100,8 +103,8 @@ END {
     printf "All times are wall clock from the frame'"'"'s start until its pixels are complete (glFinish), medians, a new scene every frame (the nodes move by 1e-4 R between frames, so lists, culling and uploads are rebuilt). Culling off is the viewer'"'"'s default for streamed frames.\n\n"
     printf "| # | measure | goal | measured | split |\n|---|---|---|---|---|\n"
     printf "| P1 | poster 100 nodes, 512x512 | >= 30 FPS, >= 4x brute force | %.1f FPS (%.1f ms), %.1fx brute force (%.0f ms) | prep %.1f + GL %.1f ms |\n", fps(p), ms[p], ms[pb] / ms[p], ms[pb], prep[p], gl[p]
-    printf "| P2 | dam-break 10k, 640x480 | >= 15 FPS | %.2f FPS (%.0f ms); culling on %.2f FPS | prep %.1f + GL %.1f ms |\n", fps(a), ms[a], fps(ac), prep[a], gl[a]
-    printf "| P3 | dam-break 100k, 1280x720 | >= 5 FPS | %.2f FPS (%.0f ms); culling on %.2f FPS | prep %.1f + GL %.1f ms |\n", fps(b), ms[b], fps(bc), prep[b], gl[b]
+    printf "| P2 | dam-break 10k, 640x480 | >= 15 FPS | %.3f FPS (%.0f ms); culling on %.3f FPS | prep %.1f + GL %.1f ms |\n", fps(a), ms[a], fps(ac), prep[a], gl[a]
+    printf "| P3 | dam-break 100k, 1280x720 | >= 5 FPS | %.3f FPS (%.0f ms)%s | prep %.1f + GL %.1f ms |\n", fps(b), ms[b], ms[bc] ? sprintf("; culling on %.3f FPS", fps(bc)) : "", prep[b], gl[b]
     p4 = "see the sweep (not in this run)"
     while ((getline line < sweep) > 0) {
         if (line ~ /^dambreak.* bounded .*:$/) { scn = line; sub(/ bounded.*/, "", scn) }
@@ -111,10 +114,10 @@ END {
             p4 = (p4 ~ /^see/ ? "" : p4 "; ") scn " " line
         }
     }
-    printf "| P4 | against marching cubes at equal depth error | >= 10x | %s | |\n", p4
+    printf "| P4 | against marching cubes at equal depth error | >= 10x | %s (from %s) | |\n", p4, sweep
     printf "| frag | GL ms per solved fragment, 10k frame, 640x480 | <= 1 us | %.2f us (an upper bound: includes rasterisation and rejected fragments) | |\n", us[a]
     printf "| P7 | 100k / 10k time, same image size | <= 4.6 | %.2f at 640x480 (%.0f / %.0f ms), %.2f at 1280x720 (%.0f / %.0f ms) | |\n", ms[b6] / ms[a], ms[b6], ms[a], ms[b] / ms[a7], ms[b], ms[a7]
-    printf "| prep | CPU preparation of a new 100k frame | <= 20 ms | %.1f ms culling off (lists + node upload %.1f ms); %.1f ms culling on (culling %.1f ms, %d of %d boxes culled) | |\n", prep[b], lists[b], prep[bc], cull[bc], culled[bc], culled[bc] + drawn[bc]
+    printf "| prep | CPU preparation of a new 100k frame | <= 20 ms | %.1f ms wall culling off (lists, built and uploaded with the nodes: %.1f ms)%s; CPU time of the lists: lists-llvmpipe-2core.csv | |\n", prep[b], lists[b], ms[bc] ? sprintf("; %.1f ms culling on (culling %.1f ms, %d of %d boxes culled)", prep[bc], cull[bc], culled[bc], culled[bc] + drawn[bc]) : ""
     n = 0
     while ((getline line < live) > 0) {
         split(line, f, ",")
@@ -124,9 +127,9 @@ END {
     if (n > 0) {
         for (i = 1; i <= n; i++) for (j = i + 1; j <= n; j++) if (v[j] < v[i]) { t = v[i]; v[i] = v[j]; v[j] = t }
         med = n % 2 ? v[(n + 1) / 2] : (v[n / 2] + v[n / 2 + 1]) / 2
-        printf "| live | the README main job, 640x480, simulator beside it | >= 10 FPS | %.2f FPS (median %.0f ms wall over %d frames; progress line in goals-live.txt) | |\n", 1000 / med, med, n
+        printf "| live | the README main job, 640x480, simulator beside it | >= 10 FPS | %.3f FPS (median %.0f ms wall over %d frames; progress line in goals-live.txt) | |\n", 1000 / med, med, n
     }
-    printf "\nThe GL timer query against the wall clock (same scene again): poster %.1f against %.1f ms, 10k %.1f against %.1f ms, 100k %.1f against %.1f ms: it is not the frame'"'"'s time on llvmpipe.\n", timer[p], same[p], timer[a], same[a], timer[b], same[b]
-    printf "\nCulled on the dam-break frames (culling on): 10k %d of %d boxes, 100k %d of %d.\n", culled[ac], culled[ac] + drawn[ac], culled[bc], culled[bc] + drawn[bc]
+    printf "\nThe GL timer query against the wall clock (same scene again): brute force on the poster %.1f against %.1f ms; the box passes poster %.1f against %.1f ms, 10k %.1f against %.1f ms, 100k %.1f against %.1f ms. It agrees with the wall clock on some passes and not on others, so it is never reported as frame time.\n", timer[pb], same[pb], timer[p], same[p], timer[a], same[a], timer[b], same[b]
+    printf "\nCulled on the dam-break frames (culling on): 10k %d of %d boxes%s.\n", culled[ac], culled[ac] + drawn[ac], ms[bc] ? sprintf(", 100k %d of %d", culled[bc], culled[bc] + drawn[bc]) : " (100k: see lists-llvmpipe-2core.csv)"
 }' "$out/goals-raycast.csv" "$out/goals-raycast-100k.csv" >"$out/goals.md"
 echo "goals.sh: wrote $out/goals.md" >&2
