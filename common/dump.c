@@ -28,13 +28,8 @@
  */
 #include "dump.h"
 
-<<<<<<< HEAD
 #include "bc_assert.h"
 #include "geom.h"
-=======
-#include "geom.h"
-#include "bc_assert.h"
->>>>>>> main
 #include "xalloc.h"
 
 #include <errno.h>
