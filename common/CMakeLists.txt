@@ -9,9 +9,11 @@ add_library(blobcast_common STATIC
   ring_shm.c   # its POSIX shared-memory segments
   ring_guard.c # SIGBUS from a shrunk segment becomes a flag
   dump.c       # dumps (recordings); CRC-32 from zlib
-  nodefile.c   # particle files of other programs: CSV, XYZ (nodefile.h)
+  nodefile.c   # particle files of other programs (nodefile.h)
+  nodefile_text.c
   nodefile_ply.c
   nodefile_vtk.c
+  nodefile_spacing.c
 )
 target_include_directories(blobcast_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(blobcast_common PUBLIC ZLIB::ZLIB Threads::Threads m)

@@ -65,6 +65,8 @@ blobcast_test(test_rc_basic SOURCES test_rc_basic.c LIBS blobcast_raycast TIMEOU
 blobcast_test(test_rc_lists SOURCES test_rc_lists.c LIBS blobcast_raycast TIMEOUT 60)
 blobcast_test(test_rc_cpuref SOURCES test_rc_cpuref.c LIBS blobcast_raycast TIMEOUT 120)
 blobcast_test(test_stability SOURCES test_stability.c LIBS blobcast_raycast TIMEOUT 120)
+# shaders/field.glsl against the C field spec, evaluated at the same random points.
+blobcast_test(test_rc_field_glsl SOURCES test_rc_field_glsl.c LIBS blobcast_raycast TIMEOUT 60)
 
 # The GL context backends and the viewer.
 blobcast_test(test_glctx SOURCES test_glctx.c LIBS blobcast_gl TIMEOUT 60)
@@ -129,8 +131,8 @@ if(BLOBCAST_FUZZ)
   # The node-file parsers; its seeds (tests/fuzz_corpus/nodes/) are small files of each
   # format, committed as they are.
   add_executable(fuzz_nodes ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_nodes.c ${fuzz_common}
-    ${CMAKE_SOURCE_DIR}/common/nodefile.c ${CMAKE_SOURCE_DIR}/common/nodefile_ply.c
-    ${CMAKE_SOURCE_DIR}/common/nodefile_vtk.c)
+    ${CMAKE_SOURCE_DIR}/common/nodefile.c ${CMAKE_SOURCE_DIR}/common/nodefile_text.c
+    ${CMAKE_SOURCE_DIR}/common/nodefile_ply.c ${CMAKE_SOURCE_DIR}/common/nodefile_vtk.c)
   target_include_directories(fuzz_nodes PRIVATE ${CMAKE_SOURCE_DIR}/common)
   target_compile_options(fuzz_nodes PRIVATE -fsanitize=fuzzer,address,undefined -g -O1)
   target_link_options(fuzz_nodes PRIVATE -fsanitize=fuzzer,address,undefined)
