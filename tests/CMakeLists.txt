@@ -11,6 +11,11 @@ function(blobcast_test name)
   if(T_TIMEOUT)
     set(tmo ${T_TIMEOUT})
   endif()
+  # ASan+UBSan at -O0 runs the simulator tests 4-6x slower (more on a loaded machine): the
+  # timeouts guard against hangs, not speed.
+  if(BLOBCAST_SANITIZE)
+    math(EXPR tmo "${tmo} * 4")
+  endif()
   set_tests_properties(${name} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT ${tmo}
     ENVIRONMENT "BLOBCAST_BIN=${CMAKE_BINARY_DIR}/bin;BLOBCAST_SRC=${CMAKE_SOURCE_DIR}")
 endfunction()
@@ -84,7 +89,8 @@ if(BLOBCAST_FUZZ)
   if(NOT CMAKE_C_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "BLOBCAST_FUZZ needs clang: configure with CC=clang")
   endif()
-  set(fuzz_common ${CMAKE_SOURCE_DIR}/common/xalloc.c ${CMAKE_SOURCE_DIR}/common/frame.c)
+  set(fuzz_common ${CMAKE_SOURCE_DIR}/common/xalloc.c ${CMAKE_SOURCE_DIR}/common/frame.c
+    ${CMAKE_SOURCE_DIR}/common/geom.c)
   foreach(t fuzz_frame fuzz_dump)
     set(srcs ${CMAKE_CURRENT_SOURCE_DIR}/${t}.c ${fuzz_common})
     if(t STREQUAL "fuzz_dump")
