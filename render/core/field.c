@@ -129,19 +129,23 @@ rc_grid *rc_grid_create(const rc_node *nodes, uint32_t n, double cell)
         cell = rmax;
     if (!(cell > 0.0))
         cell = 1.0;
-    for (;;) {
+    /* Grow the cell until the grid fits. Bounded: 400 steps of 1.25 span 1e38, so only
+     * extents that are not finite (inf - inf is NaN, and NaN fits no bound) leave the loop
+     * unsatisfied; they get a single cell rather than a loop that never ends. */
+    int fits = 0;
+    for (int step = 0; step < 400 && !fits; step++) {
         double cells = 1.0;
         for (int k = 0; k < 3; k++)
             cells *= floor((hi[k] - lo[k]) / cell) + 1.0;
-        if (cells <= GRID_MAX_CELLS)
-            break;
-        cell *= 1.25;
+        fits = cells <= GRID_MAX_CELLS;
+        if (!fits)
+            cell *= 1.25;
     }
     g->cell = cell;
     size_t total = 1;
     for (int k = 0; k < 3; k++) {
-        g->lo[k] = lo[k];
-        g->dim[k] = (int)floor((hi[k] - lo[k]) / cell) + 1;
+        g->lo[k] = fits ? lo[k] : 0.0;
+        g->dim[k] = fits ? (int)floor((hi[k] - lo[k]) / cell) + 1 : 1;
         total *= (size_t)g->dim[k];
     }
     g->start = xcalloc(total + 1, sizeof *g->start);
@@ -174,20 +178,29 @@ void rc_grid_destroy(rc_grid *g)
     free(g);
 }
 
-int rc_grid_visit_box(const rc_grid *g, const double lo[3], const double hi[3],
-                      int (*fn)(uint32_t i, void *ctx), void *ctx)
+/* The cells [c0, c1] holding every node whose support can reach the box [lo, hi]. Returns 0
+ * when none can: an empty grid, or the box outside the grid by more than rmax on an axis. */
+static int grid_cells(const rc_grid *g, const double lo[3], const double hi[3], int c0[3],
+                      int c1[3])
 {
     if (g->count == 0)
         return 0;
-    int c0[3], c1[3];
     for (int k = 0; k < 3; k++) {
-        /* Outside the grid by more than rmax along an axis: nothing can reach the box. */
         double top = g->lo[k] + g->dim[k] * g->cell;
         if (hi[k] + g->rmax < g->lo[k] || lo[k] - g->rmax > top)
             return 0;
         c0[k] = grid_coord(g, lo[k] - g->rmax, k);
         c1[k] = grid_coord(g, hi[k] + g->rmax, k);
     }
+    return 1;
+}
+
+int rc_grid_visit_box(const rc_grid *g, const double lo[3], const double hi[3],
+                      int (*fn)(uint32_t i, void *ctx), void *ctx)
+{
+    int c0[3], c1[3];
+    if (!grid_cells(g, lo, hi, c0, c1))
+        return 0;
     for (int z = c0[2]; z <= c1[2]; z++)
         for (int y = c0[1]; y <= c1[1]; y++) {
             size_t row = ((size_t)z * g->dim[1] + y) * g->dim[0];
@@ -202,16 +215,9 @@ int rc_grid_visit_box(const rc_grid *g, const double lo[3], const double hi[3],
 
 int rc_grid_accumulate(const rc_grid *g, const double x[3], int with_grad, rc_field_acc *acc)
 {
-    if (g->count == 0)
-        return 0;
     int c0[3], c1[3];
-    for (int k = 0; k < 3; k++) {
-        double top = g->lo[k] + g->dim[k] * g->cell;
-        if (x[k] + g->rmax < g->lo[k] || x[k] - g->rmax > top)
-            return 0;
-        c0[k] = grid_coord(g, x[k] - g->rmax, k);
-        c1[k] = grid_coord(g, x[k] + g->rmax, k);
-    }
+    if (!grid_cells(g, x, x, c0, c1))
+        return 0;
     int terms = 0;
     for (int z = c0[2]; z <= c1[2]; z++)
         for (int y = c0[1]; y <= c1[1]; y++) {

@@ -39,8 +39,12 @@ typedef struct rc_opts {
     int knn_k;         /* K for RC_SUM_KNN (1..64) */
     int ambient_res;   /* ambient grid resolution per axis (8..512) */
     int cull_interior; /* skip boxes of nodes whose whole ball lies inside the surface */
-    int show_boxes;    /* debug: draw box outlines */
+    int show_boxes;    /* reserved (the viewer toggles it; nothing draws outlines yet) */
     rc_shading shading;
+    /* 1 (default): per-pixel candidate lists solved by a compute pass, nearest entry first;
+     * 0: the poster's path, every box fragment solving its own segment. Same image; the
+     * brute-force pass and the early-out switched off (rc_set_early_out) use box fragments. */
+    int pixel_lists;
 } rc_opts;
 
 /* Defaults: safe solver, exact sum, iters 8, k 16, ambient 64, culling on, water shading. */
@@ -52,14 +56,19 @@ typedef struct rc_stats {
     double ms_wall; /* from rc_render's start until the pixels are complete */
     double ms_cpu;  /* CPU preparation (lists, culling, sort, uploads), wall ms */
     double ms_gl;   /* from the end of preparation until the pixels are complete, wall ms */
+    /* parts of ms_cpu, 0 when this frame did not rebuild them (the same scene again): the
+     * node upload and exact term lists, and the interior culling test */
+    double ms_lists, ms_cull;
     /* The GL timer query (GL_TIME_ELAPSED), 0 if unavailable. Not the frame's time on
      * llvmpipe (it measures a fraction of the work there): never report it as frame time. */
     double ms_gpu;
     uint64_t boxes_drawn;
     uint64_t boxes_culled;
-    uint64_t fragments; /* fragments that passed the early-out and ran the solver (a counter
-                         * the shader increments atomically) */
-    double mean_iters;  /* mean solver steps per such fragment */
+    uint64_t fragments;     /* segments solved: box fragments or list entries that passed the
+                             * early-out and ran the solver (counted atomically in the shader) */
+    double mean_iters;      /* mean solver steps per solved segment */
+    uint64_t candidates;    /* per-pixel lists: box fragments whose ray meets the ball */
+    uint64_t pixels_listed; /* per-pixel lists: pixels with at least one candidate */
 } rc_stats;
 
 typedef struct rc_renderer rc_renderer;
@@ -74,7 +83,7 @@ void rc_renderer_destroy(rc_renderer *r); /* NULL is a no-op; the context must b
  * the previous call's. With stats non-NULL the call returns only once the frame's pixels are
  * complete (glFinish) and fills stats; with NULL it only queues the GL work. Returns 0,
  * -EINVAL (bad options, camera or scene) or -EIO (a GL error, or a shader variant that
- * failed to compile). */
+ * failed to compile; rc_renderer_error then says which, with the compile log). */
 int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const rc_opts *opts,
               rc_stats *stats);
 /* Read back the last render, top row first. Any pointer may be NULL. rgba: 4 bytes per
@@ -88,5 +97,9 @@ void rc_present(rc_renderer *r, int fb_width, int fb_height);
 /* Turns the software early-out (sorted boxes + r32ui nearest-resolved image) on or off (on
  * by default); for measurements, the image is the same either way. */
 void rc_set_early_out(rc_renderer *r, int on);
+
+/* The message of the last failure of rc_renderer's calls (a shader's compile log, say), ""
+ * when there is none; valid until the next call on r. */
+const char *rc_renderer_error(const rc_renderer *r);
 
 #endif
