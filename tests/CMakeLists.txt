@@ -11,6 +11,11 @@ function(blobcast_test name)
   if(T_TIMEOUT)
     set(tmo ${T_TIMEOUT})
   endif()
+  # ASan+UBSan at -O0 runs the simulator tests 4-6x slower (more on a loaded machine): the
+  # timeouts guard against hangs, not speed.
+  if(BLOBCAST_SANITIZE)
+    math(EXPR tmo "${tmo} * 4")
+  endif()
   set_tests_properties(${name} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT ${tmo}
     ENVIRONMENT "BLOBCAST_BIN=${CMAKE_BINARY_DIR}/bin;BLOBCAST_SRC=${CMAKE_SOURCE_DIR}")
 endfunction()
