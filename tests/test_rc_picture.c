@@ -30,7 +30,34 @@ static int count_poll(void *ctx)
     return p->stop_after > 0 && p->calls >= p->stop_after;
 }
 
-static void check_chunks(rc_renderer *r, rc_sum sum)
+/* A poll that reads the t target mid-frame and counts the polls that saw some but not all
+ * of the frame's hits solved: the solving itself goes in pieces with polls between them
+ * (for the per-pixel lists, pieces of the compute pass: the candidate pass writes no t). */
+typedef struct poll_peek {
+    rc_renderer *r;
+    uint8_t *mask;
+    long hits; /* the completed frame's */
+    int polls, partial;
+} poll_peek;
+
+static int peek_poll(void *ctx)
+{
+    poll_peek *p = ctx;
+    rc_read(p->r, NULL, NULL, NULL, p->mask);
+    long n = 0;
+    for (int i = 0; i < W * H; i++)
+        n += p->mask[i] != 0;
+    p->polls++;
+    p->partial += n > 0 && n < p->hits;
+    return 0;
+}
+
+static const char *path_name(rc_sum sum, int lists)
+{
+    return sum == RC_SUM_BRUTE ? "brute" : (lists ? "pixel lists" : "boxes");
+}
+
+static void check_chunks(rc_renderer *r, rc_sum sum, int lists)
 {
     rc_scene *s = rc_scene_create();
     rct_block(s, 10, 8, 8, 0.1, 7);
@@ -39,6 +66,7 @@ static void check_chunks(rc_renderer *r, rc_sum sum)
     rc_opts o = rc_opts_default();
     o.sum = sum;
     o.cull_interior = 0;
+    o.pixel_lists = lists;
     float *d0, *n0, *d1, *n1;
     uint8_t *m0, *m1;
     rc_stats st;
@@ -48,8 +76,8 @@ static void check_chunks(rc_renderer *r, rc_sum sum)
     rc_set_poll(r, count_poll, &pc, 0.001); /* as small as it goes: many chunks */
     int rc1 = rct_render_read(r, s, &c, &o, &st, &d1, &n1, &m1);
     CHECK(rc0 == 0 && rc1 == 0, "renders: %d %d", rc0, rc1);
-    CHECK(pc.calls >= 2, "%s: expected several chunks, poll called %d times",
-          sum == RC_SUM_BRUTE ? "brute" : "boxes", pc.calls);
+    CHECK(pc.calls >= 2, "%s: expected several chunks, poll called %d times", path_name(sum, lists),
+          pc.calls);
     long diff = 0, hits = 0;
     for (int i = 0; i < W * H; i++) {
         hits += m0[i] != 0;
@@ -57,11 +85,19 @@ static void check_chunks(rc_renderer *r, rc_sum sum)
             diff++;
     }
     CHECK(hits > W * H / 10, "the block covers %ld pixels only", hits);
-    CHECK(diff == 0, "%s: %ld pixels differ between one piece and chunks",
-          sum == RC_SUM_BRUTE ? "brute" : "boxes", diff);
+    CHECK(diff == 0, "%s: %ld pixels differ between one piece and chunks", path_name(sum, lists),
+          diff);
     pc = (poll_count){0, 1};
     int rc = rc_render(r, s, &c, &o, &st);
     CHECK(rc == -ECANCELED, "a poll asking to stop: expected -ECANCELED, got %d", rc);
+    poll_peek pk = {r, xmalloc_array((size_t)W * H, 1), hits, 0, 0};
+    rc_set_poll(r, peek_poll, &pk, 0.001);
+    CHECK(rc_render(r, s, &c, &o, &st) == 0, "render with a peeking poll");
+    CHECK(pk.partial > 0,
+          "%s: no poll of %d fell between pieces that solve pixels (none or all "
+          "of the %ld solved at every poll)",
+          path_name(sum, lists), pk.polls, hits);
+    free(pk.mask);
     rc_set_poll(r, NULL, NULL, 0);
     free(d0), free(n0), free(m0), free(d1), free(n1), free(m1);
     rc_scene_destroy(s);
@@ -203,8 +239,9 @@ int main(void)
     glctx *ctx = NULL;
     rc_renderer *r = rct_setup(&ctx, W, H);
     if (r) {
-        check_chunks(r, RC_SUM_EXACT);
-        check_chunks(r, RC_SUM_BRUTE);
+        check_chunks(r, RC_SUM_EXACT, 1);
+        check_chunks(r, RC_SUM_EXACT, 0);
+        check_chunks(r, RC_SUM_BRUTE, 0);
         check_exit(r);
         check_scene(r);
         rc_renderer_destroy(r);
