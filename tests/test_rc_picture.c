@@ -234,6 +234,44 @@ static void check_scene(rc_renderer *r)
     rc_scene_destroy(s);
 }
 
+/* The attribute reaches the compositing pass through the normal target's fourth channel,
+ * from the compute pass of the per-pixel lists as from the box fragments: a block whose
+ * attribute runs with x must show both ends of viridis (blue above green at the low end,
+ * green far above blue at the high end) with RC_SHADE_ATTR. */
+static void check_attr(rc_renderer *r, int lists)
+{
+    rc_scene *s = rc_scene_create();
+    rct_block(s, 10, 8, 8, 0.1, 7);
+    for (uint32_t i = 0; i < s->count; i++)
+        s->nodes[i].attr = s->nodes[i].x;
+    rc_scene_update_bounds(s);
+    rc_camera c;
+    rct_camera(&c, s, W, H);
+    rc_look l;
+    rc_look_default(&l);
+    rc_set_look(r, &l);
+    rc_opts o = rc_opts_default();
+    o.shading = RC_SHADE_ATTR;
+    o.pixel_lists = lists;
+    rc_stats st;
+    CHECK(rc_render(r, s, &c, &o, &st) == 0, "attr render");
+    uint8_t *rgba = xmalloc_array(W * H, 4), *mask = xmalloc_array(W * H, 1);
+    rc_read(r, rgba, NULL, NULL, mask);
+    long low = 0, high = 0;
+    for (int i = 0; i < W * H; i++) {
+        const uint8_t *p = rgba + 4 * i;
+        if (!mask[i])
+            continue;
+        low += p[2] > p[1] + 20;
+        high += p[1] > p[2] + 80;
+    }
+    CHECK(low > 20 && high > 20,
+          "%s: attribute colours: %ld pixels at the low end, %ld at the high end",
+          lists ? "pixel lists" : "boxes", low, high);
+    free(rgba), free(mask);
+    rc_scene_destroy(s);
+}
+
 int main(void)
 {
     glctx *ctx = NULL;
@@ -242,6 +280,8 @@ int main(void)
         check_chunks(r, RC_SUM_EXACT, 1);
         check_chunks(r, RC_SUM_EXACT, 0);
         check_chunks(r, RC_SUM_BRUTE, 0);
+        check_attr(r, 1);
+        check_attr(r, 0);
         check_exit(r);
         check_scene(r);
         rc_renderer_destroy(r);
