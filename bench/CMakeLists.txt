@@ -7,6 +7,11 @@ target_link_libraries(blobcast-bench-ring PRIVATE blobcast_common)
 add_executable(blobcast-bench-sim bench_sim.c)
 target_link_libraries(blobcast-bench-sim PRIVATE blobcast_sim)
 
+# blobcast-bench-validate: the simulator against the dam-break experiments, the rest tank,
+# speed, FLANN/grid identity and the kernel support (docs/simulator.md).
+add_executable(blobcast-bench-validate bench_validate.c)
+target_link_libraries(blobcast-bench-validate PRIVATE blobcast_sim blobcast_common)
+
 # blobcast-bench-raycast: ms per frame of every ray caster mode.
 add_executable(blobcast-bench-raycast bench_raycast.c)
 target_include_directories(blobcast-bench-raycast PRIVATE ${PROJECT_SOURCE_DIR}/tests)

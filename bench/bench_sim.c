@@ -34,6 +34,12 @@ static double now_s(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
+static void no_skin(sph_world_def *def, void *ctx)
+{
+    (void)ctx;
+    def->params.skin = 0.0f;
+}
+
 static sph_world *make(uint32_t particles, sph_nb_kind nb, int skin, int threads, sph_eos eos)
 {
     static sph_scene sc;
@@ -43,22 +49,14 @@ static sph_world *make(uint32_t particles, sph_nb_kind nb, int skin, int threads
         exit(1);
     }
     sc.eos = eos;
-    sph_world_def def = {0};
-    def.threads = threads;
-    def.neighbors = nb;
-    float *x, *v;
-    if (sph_scene_build(&sc, particles, 1, &def, &x, &v, err, sizeof err)) {
-        fprintf(stderr, "bench: %s\n", err);
-        exit(1);
-    }
-    if (!skin)
-        def.params.skin = 0.0f;
+    sph_scene_opts o = {.particles = particles,
+                        .seed = 1,
+                        .threads = threads,
+                        .neighbors = nb,
+                        .tweak = skin ? NULL : no_skin};
     sph_world *w;
-    int rc = sph_world_create(&w, &def);
-    free(x);
-    free(v);
-    if (rc) {
-        fprintf(stderr, "bench: world: %s\n", sph_strerror(rc));
+    if (sph_scene_world(&sc, &o, &w, err, sizeof err)) {
+        fprintf(stderr, "bench: %s\n", err);
         exit(1);
     }
     return w;

@@ -42,11 +42,14 @@ add_library(blobcast_sim STATIC
   neighbors_flann.c
   neighbors_grid.c
   sph.c
+  wcsph.c
+  boundary.c
   collide.c
   timestep.c
   scene.c
   scene_locate.c
   frame_fill.c
+  validate.c
   ${scene_c_path}
 )
 target_include_directories(blobcast_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}

@@ -40,6 +40,7 @@ static void usage(FILE *out)
         "  --stats FILE          write a CSV line of statistics per published frame\n"
         "  --threads N           worker threads (default: online CPUs)\n"
         "  --eos ideal|tait      equation of state (default: the scene's)\n"
+        "  --model wcsph|muller  SPH model (default: the scene's, wcsph in the built-in ones)\n"
         "  --dt-max DT           cap on the time step in seconds (the CFL bound still rules)\n"
         "  --quiet               no progress line\n"
         "  --help                this text\n");
@@ -76,8 +77,9 @@ typedef struct options {
     const char *scene, *ring, *record, *stats;
     unsigned long long steps, particles, seed, publish_every, threads;
     double until, publish_hz, dt_max;
-    int realtime, quiet, have_eos;
+    int realtime, quiet, have_eos, have_model;
     sph_eos eos;
+    sph_model model;
     sph_nb_kind neighbors;
 } options;
 
@@ -164,6 +166,11 @@ static int parse_args(int argc, char **argv, options *o)
             if (sph_eos_parse(v, &o->eos))
                 return bad_arg(a, v);
             o->have_eos = 1;
+        } else if (!strcmp(a, "--model")) {
+            NEED_VALUE();
+            if (sph_model_parse(v, &o->model))
+                return bad_arg(a, v);
+            o->have_model = 1;
         } else if (!strcmp(a, "--dt-max")) {
             NEED_VALUE();
             if (parse_pos_double(v, &o->dt_max))
@@ -214,20 +221,19 @@ int main(int argc, char **argv)
         scene.eos = o.eos;
     if (o.dt_max > 0.0)
         scene.dt_max = (float)o.dt_max;
+    if (o.have_model)
+        scene.model = o.model;
     sph_world_def def = {0};
     def.threads = (int)o.threads;
     def.neighbors = o.neighbors;
-    float *pos = NULL, *vel = NULL;
-    if (sph_scene_build(&scene, (uint32_t)o.particles, o.seed, &def, &pos, &vel, err, sizeof err)) {
-        fprintf(stderr, "blobcast-sim: %s\n", err);
-        return 1;
-    }
+    sph_scene_opts so = {.particles = (uint32_t)o.particles,
+                         .seed = o.seed,
+                         .threads = (int)o.threads,
+                         .neighbors = o.neighbors};
     sph_world *w = NULL;
-    int rc = sph_world_create(&w, &def);
-    free(pos);
-    free(vel);
+    int rc = sph_scene_world(&scene, &so, &w, err, sizeof err);
     if (rc) {
-        fprintf(stderr, "blobcast-sim: cannot create the world: %s\n", sph_strerror(rc));
+        fprintf(stderr, "blobcast-sim: %s\n", err);
         return 1;
     }
 

@@ -127,7 +127,13 @@ static void build_range(void *ctx, int t, int nthreads)
 int sph_nsearch_build(sph_nsearch *s, sph_pool *pool, const float *pos, uint32_t n, float radius,
                       sph_nlist *out)
 {
-    if (!(radius > 0.0f) || n == 0)
+    return sph_nsearch_build_first(s, pool, pos, n, n, radius, out);
+}
+
+int sph_nsearch_build_first(sph_nsearch *s, sph_pool *pool, const float *pos, uint32_t n,
+                            uint32_t nquery, float radius, sph_nlist *out)
+{
+    if (!(radius > 0.0f) || n == 0 || nquery == 0 || nquery > n)
         return -EINVAL;
     int nthreads = sph_pool_threads(pool);
     if (nthreads > NB_MAX_THREADS)
@@ -135,11 +141,11 @@ int sph_nsearch_build(sph_nsearch *s, sph_pool *pool, const float *pos, uint32_t
     int rc = s->be->prepare(s->impl, pos, n, radius, nthreads);
     if (rc)
         return rc;
-    if (out->start_cap < (size_t)n + 1) {
-        out->start_cap = (size_t)n + 1;
+    if (out->start_cap < (size_t)nquery + 1) {
+        out->start_cap = (size_t)nquery + 1;
         out->start = xrealloc_array(out->start, out->start_cap, sizeof *out->start);
     }
-    build_job job = {.s = s, .n = n, .counts = out->start + 1};
+    build_job job = {.s = s, .n = nquery, .counts = out->start + 1};
     sph_pool_run(pool, build_range, &job);
     s->be->finish(s->impl);
     for (int t = 0; t < nthreads; t++)
@@ -155,7 +161,7 @@ int sph_nsearch_build(sph_nsearch *s, sph_pool *pool, const float *pos, uint32_t
         out->idx = xrealloc_array(out->idx, out->cap, sizeof *out->idx);
     }
     out->start[0] = 0;
-    for (uint32_t i = 0; i < n; i++)
+    for (uint32_t i = 0; i < nquery; i++)
         out->start[i + 1] += out->start[i];
     size_t off = 0;
     for (int t = 0; t < nthreads; t++) {
@@ -163,7 +169,7 @@ int sph_nsearch_build(sph_nsearch *s, sph_pool *pool, const float *pos, uint32_t
             memcpy(out->idx + off, s->bufs[t].v, s->bufs[t].n * sizeof *out->idx);
         off += s->bufs[t].n;
     }
-    out->n = n;
+    out->n = nquery;
     out->radius = radius;
     return 0;
 }

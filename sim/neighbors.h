@@ -48,6 +48,10 @@ sph_nb_kind sph_nsearch_kind(const sph_nsearch *s);
 /* Builds out from pos (3 floats per particle, all finite), using the pool's threads. */
 int sph_nsearch_build(sph_nsearch *s, sph_pool *pool, const float *pos, uint32_t n, float radius,
                       sph_nlist *out);
+/* The same over all n points, with lists only for the first nquery (the fluid; the rest are
+ * static boundary particles that need no list of their own). out->n = nquery. */
+int sph_nsearch_build_first(sph_nsearch *s, sph_pool *pool, const float *pos, uint32_t n,
+                            uint32_t nquery, float radius, sph_nlist *out);
 /* FLANN only: how many queries were truncated by max_nn and redone with a larger buffer
  * since creation (0 for the grid). */
 uint64_t sph_nsearch_regrows(const sph_nsearch *s);

@@ -41,18 +41,21 @@ typedef struct sph_scene {
     sph_fluid_block blocks[SPH_SCENE_MAX_ITEMS];
     uint32_t block_count;
     uint32_t particles; /* default particle count */
-    /* physics: absolute values, or factors the build turns into sph_params */
+    /* physics: absolute values, or factors the build turns into sph_params. NAN marks a value
+     * the scene left to the model's default (sph_params_default). */
+    sph_model model;
     float rest_density;
     sph_eos eos;
     float sound_speed;        /* m/s; 0 = sound_speed_factor * sqrt(2 |g| H) */
     float sound_speed_factor; /* H = height of the highest fluid above the floor */
-    float viscosity;          /* Pa s; < 0 = from viscosity_alpha */
-    float viscosity_alpha;
-    float surface_tension;
+    float viscosity;          /* Müller: Pa s; < 0 = from viscosity_alpha */
+    float viscosity_alpha;    /* Müller */
+    float surface_tension;    /* Müller */
     float gravity[3];
-    float restitution, friction;
-    float smoothing; /* h / s */
-    float skin;      /* skin / h */
+    float restitution, friction; /* Müller: the wall clamp's bounce */
+    float alpha, delta;          /* WCSPH: artificial viscosity, density diffusion */
+    float smoothing;             /* h / s */
+    float skin;                  /* skin / h */
     float dt_max;
     /* publishing: at most one of the two is non-zero */
     float publish_hz;       /* frames per simulated second */
@@ -75,10 +78,29 @@ int sph_scene_parse(sph_scene *sc, const char *text, size_t len, const char *sou
 int sph_scene_load(sph_scene *sc, const char *name_or_path, char *err, size_t errlen);
 
 /* Builds the world definition: parameters, and the particle lattice (jittered by up to 1 %
- * of the spacing with the seed) in *positions (xmalloc'd, 3 per particle; the caller frees).
- * particles = 0 takes the scene's count. Returns 0 or -EINVAL (message in err). */
+ * of the spacing with the seed) in *positions, *velocities and (WCSPH: the hydrostatic
+ * density of each particle's depth in its block) *densities, each xmalloc'd (the caller frees
+ * all three; densities may come back NULL). particles = 0 takes the scene's count. Returns 0
+ * or -EINVAL (message in err). */
 int sph_scene_build(const sph_scene *sc, uint32_t particles, uint64_t seed, sph_world_def *def,
-                    float **positions, float **velocities, char *err, size_t errlen);
+                    float **positions, float **velocities, float **densities, char *err,
+                    size_t errlen);
+/* The names of the built-in scenes, comma separated, into buf. */
+void sph_scene_builtin_names(char *buf, size_t len);
+
+/* Builds the world of a scene in one call (the program, the benchmark and the tests all use
+ * this): sph_scene_build, then tweak (may be NULL) may edit the def, then sph_world_create.
+ * Returns 0, -EINVAL (message in err) or the world's error (sph_strerror, also in err). */
+typedef struct sph_scene_opts {
+    uint32_t particles; /* 0 = the scene's count */
+    uint64_t seed;
+    int threads; /* >= 1 */
+    sph_nb_kind neighbors;
+    void (*tweak)(sph_world_def *def, void *ctx);
+    void *tweak_ctx;
+} sph_scene_opts;
+int sph_scene_world(const sph_scene *sc, const sph_scene_opts *o, sph_world **out, char *err,
+                    size_t errlen);
 
 /* The line (from 1) of byte offset off in text. */
 int sph_text_line(const char *text, size_t len, size_t off);

@@ -1,7 +1,9 @@
-/* sph.c: the SPH step (Müller, Charypar, Gross, "Particle-Based Fluid Simulation for
- * Interactive Applications", SCA 2003), weakly compressible, explicit.
+/* sph.c: the SPH world (lifetime, lists, the step's driver) and the seed's model, Müller,
+ * Charypar, Gross, "Particle-Based Fluid Simulation for Interactive Applications", SCA 2003,
+ * weakly compressible, explicit. The default model's physics is in wcsph.c; both share the
+ * step's driver here (lists, CFL step, blow-up checks, timing).
  *
- * Per step:
+ * Müller model, per step:
  *   1. check the state (finite, inside the tank); rebuild the neighbour lists with radius
  *      h + skin if some particle moved more than skin/2 since the last build (Verlet lists:
  *      then no pair closer than h can be missing from the lists);
@@ -29,7 +31,7 @@
  * max() (order-free) or per-thread values combined in thread order. So a run is the same
  * bit for bit for a given initial state whatever the thread count. No atomics on floats.
  */
-#include "sph.h"
+#include "sph_internal.h"
 
 #include "xalloc.h"
 
@@ -39,19 +41,8 @@
 #include <string.h>
 #include <time.h>
 
-#define SPH_MAX_THREADS 64
-
-typedef struct thread_out {
-    float vmax2, amax2, disp2;
-    sph_blowup bu; /* kind NONE when this thread found nothing */
-    char pad[64];
-} thread_out;
-
-typedef struct step_ctx {
-    sph_world *w;
-    float dt;
-    thread_out out[SPH_MAX_THREADS];
-} step_ctx;
+typedef sph_thread_out thread_out;
+typedef sph_step_ctx step_ctx;
 
 static double now_s(void)
 {
@@ -78,6 +69,22 @@ int sph_eos_parse(const char *s, sph_eos *e)
         *e = SPH_EOS_IDEAL;
     else if (!strcmp(s, "tait"))
         *e = SPH_EOS_TAIT;
+    else
+        return -EINVAL;
+    return 0;
+}
+
+const char *sph_model_name(sph_model m)
+{
+    return m == SPH_MODEL_MULLER ? "muller" : "wcsph";
+}
+
+int sph_model_parse(const char *s, sph_model *m)
+{
+    if (!strcmp(s, "wcsph"))
+        *m = SPH_MODEL_WCSPH;
+    else if (!strcmp(s, "muller"))
+        *m = SPH_MODEL_MULLER;
     else
         return -EINVAL;
     return 0;
@@ -117,9 +124,10 @@ float sph_params_viscosity_from_alpha(const sph_params *p, float alpha)
     return p->rest_density * alpha * p->h * p->sound_speed / 8.0f;
 }
 
-void sph_params_default(sph_params *p, float spacing)
+void sph_params_default(sph_params *p, float spacing, sph_model model)
 {
     memset(p, 0, sizeof *p);
+    p->model = model;
     p->spacing = spacing;
     p->h = 2.0f * spacing;
     p->rest_density = 1000.0f;
@@ -143,6 +151,19 @@ void sph_params_default(sph_params *p, float spacing)
     p->damping = 0.0f;
     /* |grad c| is ~0 inside the fluid and ~1/h at a free surface: act above 0.25/h. */
     p->surface_threshold = 0.25f / p->h;
+    p->alpha = 0.02f;
+    p->delta = 0.1f;
+    if (model == SPH_MODEL_WCSPH) {
+        p->h = 2.6f * spacing;
+        p->clamp_negative = 0;
+        p->viscosity = 0.0f;
+        p->surface_tension = 0.0f;
+        p->restitution = 0.0f;
+        p->friction = 0.0f;
+        p->skin = 0.15f * p->h;
+        p->cfl_sound = 0.15f;
+        p->surface_threshold = 0.25f / p->h;
+    }
 }
 
 static int finite_pos(float x)
@@ -165,6 +186,9 @@ int sph_params_check(const sph_params *p)
         !(isfinite(p->dt_max) && p->dt_max >= 0.0f) || !(p->density_limit > 1.0f) ||
         !(isfinite(p->damping) && p->damping >= 0.0f) ||
         (p->eos != SPH_EOS_IDEAL && p->eos != SPH_EOS_TAIT) ||
+        (p->model != SPH_MODEL_WCSPH && p->model != SPH_MODEL_MULLER) ||
+        !(isfinite(p->alpha) && p->alpha >= 0.0f && p->alpha <= 10.0f) ||
+        !(isfinite(p->delta) && p->delta >= 0.0f && p->delta <= 1.0f) ||
         (p->pressure_form != SPH_PRESSURE_MONAGHAN && p->pressure_form != SPH_PRESSURE_MULLER))
         return SPH_E_PARAM;
     for (int a = 0; a < 3; a++)
@@ -187,12 +211,13 @@ static float lattice_mass(const sph_kernels *k, float s, float rho0)
     return (float)(rho0 / sum);
 }
 
-/* The first moment of the spiky gradient over a full cubic lattice of spacing s,
- * -sum_j V (x_i - x_j)_x (grad W_ij)_x with V = m / rho0: 1 in the continuum, 0.947 at
- * h = 2 s. Dividing the gradient by it makes the pressure gradient of a linear pressure field
+/* The first moment of the pressure kernel's gradient (spiky or Wendland) over a full cubic lattice
+ * of spacing s, -sum_j V (x_i - x_j)_x (grad W_ij)_x with V = m / rho0: 1 in the continuum, 0.947
+ * at h = 2 s. Dividing the gradient by it makes the pressure gradient of a linear pressure field
  * exact on the reference lattice (a scalar version of Bonet & Lok's kernel gradient
  * correction); without it the fluid settles with a 5 % too steep pressure profile. */
-static float lattice_grad_moment(const sph_kernels *k, float s, float mass, float rho0)
+static float lattice_grad_moment(const sph_kernels *k, sph_model model, float s, float mass,
+                                 float rho0)
 {
     int m = (int)ceilf(k->h / s) + 1;
     double sum = 0.0, vol = mass / rho0;
@@ -201,9 +226,52 @@ static float lattice_grad_moment(const sph_kernels *k, float s, float mass, floa
             for (int l = -m; l <= m; l++) {
                 float dx = s * (float)i;
                 float r = s * sqrtf((float)(i * i + j * j + l * l));
-                sum -= vol * sph_spiky_grad_factor(k, r) * dx * dx;
+                float g = model == SPH_MODEL_WCSPH ? sph_wendland_grad_factor(k, r)
+                                                   : sph_spiky_grad_factor(k, r);
+                if (i == 0 && j == 0 && l == 0)
+                    g = 0.0f;
+                sum -= vol * g * dx * dx;
             }
     return (float)sum;
+}
+
+/* The WCSPH model's boundary particles, initial densities and pressures. */
+static int wcsph_setup(sph_world *w, const sph_world_def *def)
+{
+    const sph_params *pp = &w->params;
+    float *xb = NULL, vol = 0.0f;
+    int layers = (int)ceilf(pp->h / pp->spacing);
+    /* The shell's size before building it: a tank far larger than the fluid (a test's
+     * "unbounded" box) would need more wall particles than memory holds. */
+    double cells[3], shell = 0.0;
+    for (int a = 0; a < 3; a++)
+        cells[a] = (w->tank.max[a] - w->tank.min[a]) / pp->spacing + 2.0 * layers;
+    shell = cells[0] * cells[1] * cells[2];
+    if (shell - (cells[0] - 2 * layers) * (cells[1] - 2 * layers) * (cells[2] - 2 * layers) >
+        (double)(1u << 25))
+        return SPH_E_PARAM;
+    w->nb = sph_boundary_build(&w->tank, w->obstacles, w->obstacle_count, pp->spacing, layers, &xb,
+                               &vol);
+    w->mass_b = pp->rest_density * vol;
+    size_t nt = (size_t)w->n + w->nb;
+    w->x = xrealloc_array(w->x, 3 * nt, sizeof(float));
+    w->v = xrealloc_array(w->v, 3 * nt, sizeof(float));
+    w->rho = xrealloc_array(w->rho, nt, sizeof(float));
+    w->p = xrealloc_array(w->p, nt, sizeof(float));
+    if (w->nb)
+        memcpy(w->x + 3 * (size_t)w->n, xb, 3 * (size_t)w->nb * sizeof(float));
+    memset(w->v + 3 * (size_t)w->n, 0, 3 * (size_t)w->nb * sizeof(float));
+    free(xb);
+    w->p_rho2 = xmalloc_array(nt, sizeof(float));
+    w->inv_rho = xmalloc_array(nt, sizeof(float));
+    for (size_t i = 0; i < nt; i++) {
+        w->rho[i] = i < w->n && def->densities ? def->densities[i] : pp->rest_density;
+        w->p[i] = sph_eos_pressure(pp, w->rho[i]);
+        w->inv_rho[i] = 1.0f / w->rho[i];
+        w->p_rho2[i] = w->p[i] * w->inv_rho[i] * w->inv_rho[i];
+    }
+    w->drho = xcalloc(w->n, sizeof(float));
+    return 0;
 }
 
 int sph_world_create(sph_world **out, const sph_world_def *def)
@@ -219,16 +287,25 @@ int sph_world_create(sph_world **out, const sph_world_def *def)
         if (!(def->tank.min[a] < def->tank.max[a]) || !isfinite(def->tank.min[a]) ||
             !isfinite(def->tank.max[a]))
             return SPH_E_PARAM;
+    if (def->densities)
+        for (uint32_t i = 0; i < def->count; i++)
+            if (!(def->densities[i] > 0.0f) || !isfinite(def->densities[i]))
+                return SPH_E_PARAM;
     sph_world *w = xcalloc(1, sizeof *w);
     w->n = def->count;
     w->params = def->params;
     w->tank = def->tank;
+    const int wcsph = w->params.model == SPH_MODEL_WCSPH;
     sph_kernels_init(&w->kern, w->params.h);
-    if (w->params.mass == 0.0f)
-        w->params.mass = lattice_mass(&w->kern, w->params.spacing, w->params.rest_density);
-    w->grad_correction = 1.0f / lattice_grad_moment(&w->kern, w->params.spacing, w->params.mass,
-                                                    w->params.rest_density);
+    if (w->params.mass == 0.0f) {
+        float s = w->params.spacing;
+        w->params.mass = wcsph ? w->params.rest_density * s * s * s
+                               : lattice_mass(&w->kern, s, w->params.rest_density);
+    }
+    w->grad_correction = 1.0f / lattice_grad_moment(&w->kern, w->params.model, w->params.spacing,
+                                                    w->params.mass, w->params.rest_density);
     w->kern.spiky_grad *= w->grad_correction;
+    w->kern.wendland_grad *= w->grad_correction;
     size_t n3 = 3 * (size_t)w->n;
     w->x = xmalloc_array(n3, sizeof(float));
     w->v = xcalloc(n3, sizeof(float));
@@ -244,7 +321,11 @@ int sph_world_create(sph_world **out, const sph_world_def *def)
         memcpy(w->obstacles, def->obstacles, def->obstacle_count * sizeof *w->obstacles);
         w->obstacle_count = def->obstacle_count;
     }
-    w->scratch = xcalloc(1, sizeof(step_ctx));
+    w->scratch = xcalloc(1, sizeof(sph_world_priv));
+    if (wcsph && (rc = wcsph_setup(w, def))) {
+        sph_world_destroy(w);
+        return rc;
+    }
     w->need_rebuild = 1;
     rc = sph_pool_create(&w->pool, def->threads);
     if (!rc)
@@ -270,7 +351,15 @@ void sph_world_destroy(sph_world *w)
     free(w->x_build);
     free(w->rho);
     free(w->p);
+    free(w->drho);
+    free(w->p_rho2);
+    free(w->inv_rho);
     free(w->obstacles);
+    sph_world_priv *pv = w->scratch;
+    if (pv) {
+        free(pv->bstart);
+        free(pv->bidx);
+    }
     free(w->scratch);
     free(w);
 }
@@ -280,8 +369,8 @@ void sph_world_invalidate(sph_world *w)
     w->need_rebuild = 1;
 }
 
-static void blowup_set(sph_blowup *bu, sph_blowup_kind kind, uint64_t step, uint32_t i, float value,
-                       const float *x)
+void sph_blowup_set(sph_blowup *bu, sph_blowup_kind kind, uint64_t step, uint32_t i, float value,
+                    const float *x)
 {
     bu->kind = kind;
     bu->step = step;
@@ -290,17 +379,17 @@ static void blowup_set(sph_blowup *bu, sph_blowup_kind kind, uint64_t step, uint
     memcpy(bu->pos, x, sizeof bu->pos);
 }
 
-static int particle_check(const sph_world *w, uint32_t i, sph_blowup *bu)
+int sph_particle_check(const sph_world *w, uint32_t i, sph_blowup *bu)
 {
     const float *x = w->x + 3 * (size_t)i, *v = w->v + 3 * (size_t)i;
     for (int a = 0; a < 3; a++)
         if (!isfinite(x[a]) || !isfinite(v[a])) {
-            blowup_set(bu, SPH_BLOWUP_NONFINITE, w->step, i, isfinite(x[a]) ? v[a] : x[a], x);
+            sph_blowup_set(bu, SPH_BLOWUP_NONFINITE, w->step, i, isfinite(x[a]) ? v[a] : x[a], x);
             return 1;
         }
     for (int a = 0; a < 3; a++)
         if (x[a] < w->tank.min[a] || x[a] > w->tank.max[a]) {
-            blowup_set(bu, SPH_BLOWUP_OUTSIDE, w->step, i, x[a], x);
+            sph_blowup_set(bu, SPH_BLOWUP_OUTSIDE, w->step, i, x[a], x);
             return 1;
         }
     return 0;
@@ -313,12 +402,21 @@ int sph_world_check(const sph_world *w, sph_blowup *bu)
         bu = &local;
     memset(bu, 0, sizeof *bu);
     for (uint32_t i = 0; i < w->n; i++)
-        if (particle_check(w, i, bu))
+        if (sph_particle_check(w, i, bu))
             return SPH_E_BLOWUP;
     return 0;
 }
 
-static inline float eos_pressure(const sph_params *p, float rho)
+float sph_eos_density(const sph_params *p, float pr)
+{
+    if (p->eos == SPH_EOS_TAIT) {
+        float b = p->rest_density * p->sound_speed * p->sound_speed / p->tait_gamma;
+        return p->rest_density * powf(1.0f + pr / b, 1.0f / p->tait_gamma);
+    }
+    return p->rest_density + pr / (p->sound_speed * p->sound_speed);
+}
+
+float sph_eos_pressure(const sph_params *p, float rho)
 {
     float pr;
     if (p->eos == SPH_EOS_TAIT) {
@@ -354,9 +452,9 @@ static void phase_density(void *vctx, int t, int nthreads)
         }
         float rho = m * sum;
         w->rho[i] = rho;
-        w->p[i] = eos_pressure(&w->params, rho);
+        w->p[i] = sph_eos_pressure(&w->params, rho);
         if (!(rho <= limit) && o->bu.kind == SPH_BLOWUP_NONE)
-            blowup_set(&o->bu, SPH_BLOWUP_DENSITY, w->step, i, rho, xi);
+            sph_blowup_set(&o->bu, SPH_BLOWUP_DENSITY, w->step, i, rho, xi);
     }
 }
 
@@ -449,7 +547,7 @@ static void phase_integrate(void *vctx, int t, int nthreads)
         if (d2 > disp2)
             disp2 = d2;
         if (o->bu.kind == SPH_BLOWUP_NONE)
-            particle_check(w, i, &o->bu);
+            sph_particle_check(w, i, &o->bu);
     }
     o->disp2 = disp2;
 }
@@ -465,12 +563,43 @@ static int collect_blowup(step_ctx *ctx, int nthreads, sph_blowup *bu)
     return 0;
 }
 
+/* Boundary particle b's fluid neighbours, from the fluid's lists (the relation is symmetric):
+ * a counting sort by b over the fluid in index order, so each list is sorted by index. */
+static void invert_wall_lists(sph_world *w)
+{
+    sph_world_priv *pv = w->scratch;
+    const uint32_t n = w->n, *start = w->nlist.start, *idx = w->nlist.idx;
+    pv->bstart = xrealloc_array(pv->bstart, (size_t)w->nb + 1, sizeof *pv->bstart);
+    memset(pv->bstart, 0, ((size_t)w->nb + 1) * sizeof *pv->bstart);
+    size_t total = 0;
+    for (uint32_t q = 0; q < start[n]; q++)
+        if (idx[q] >= n) {
+            pv->bstart[idx[q] - n + 1]++;
+            total++;
+        }
+    for (uint32_t b = 0; b < w->nb; b++)
+        pv->bstart[b + 1] += pv->bstart[b];
+    if (pv->bcap < total + 1) {
+        pv->bcap = total + total / 4 + 1;
+        pv->bidx = xrealloc_array(pv->bidx, pv->bcap, sizeof *pv->bidx);
+    }
+    uint32_t *fill = xmalloc_array((size_t)w->nb + 1, sizeof *fill);
+    memcpy(fill, pv->bstart, ((size_t)w->nb + 1) * sizeof *fill);
+    for (uint32_t i = 0; i < n; i++)
+        for (uint32_t q = start[i]; q < start[i + 1]; q++)
+            if (idx[q] >= n)
+                pv->bidx[fill[idx[q] - n]++] = i;
+    free(fill);
+}
+
 static int rebuild_lists(sph_world *w)
 {
-    int rc =
-        sph_nsearch_build(w->search, w->pool, w->x, w->n, w->params.h + w->params.skin, &w->nlist);
+    int rc = sph_nsearch_build_first(w->search, w->pool, w->x, w->n + w->nb, w->n,
+                                     w->params.h + w->params.skin, &w->nlist);
     if (rc)
         return rc;
+    if (w->nb)
+        invert_wall_lists(w);
     memcpy(w->x_build, w->x, 3 * (size_t)w->n * sizeof(float));
     w->need_rebuild = 0;
     w->timing.rebuilds++;
@@ -485,10 +614,149 @@ int sph_world_update_density(sph_world *w)
     rc = rebuild_lists(w);
     if (rc)
         return rc;
-    step_ctx *ctx = w->scratch;
+    step_ctx *ctx = &((sph_world_priv *)w->scratch)->ctx;
     ctx->w = w;
-    sph_pool_run(w->pool, phase_density, ctx);
+    if (w->params.model == SPH_MODEL_WCSPH) {
+        /* The density is state (continuity): only the walls follow the fluid. */
+        for (uint32_t i = 0; i < w->n; i++) {
+            w->p[i] = sph_eos_pressure(&w->params, w->rho[i]);
+            w->inv_rho[i] = 1.0f / w->rho[i];
+            w->p_rho2[i] = w->p[i] * w->inv_rho[i] * w->inv_rho[i];
+        }
+        if (w->nb)
+            sph_pool_run(w->pool, sph_wcsph_walls, ctx);
+    } else {
+        sph_pool_run(w->pool, phase_density, ctx);
+    }
     return 0;
+}
+
+/* dt from the CFL bound, capped by dt_max (counted when the cap was above the bound); a
+ * non-finite bound (a non-finite acceleration) is a blow-up naming the first such particle. */
+static int choose_dt(sph_world *w, float vmax2, float amax2, float *dt_out, sph_blowup *bu)
+{
+    float dt = sph_dt_cfl(&w->params, sqrtf(vmax2), sqrtf(amax2));
+    w->last_dt_cfl = dt;
+    if (w->params.dt_max > 0.0f) {
+        if (w->params.dt_max < dt)
+            dt = w->params.dt_max;
+        else if (w->params.dt_max > dt)
+            w->dt_clamped++;
+    }
+    if (!(dt > 0.0f) || !isfinite(dt)) {
+        for (uint32_t i = 0; i < w->n; i++) {
+            const float *a = w->a + 3 * (size_t)i;
+            if (!isfinite(a[0]) || !isfinite(a[1]) || !isfinite(a[2])) {
+                sph_blowup_set(bu, SPH_BLOWUP_NONFINITE, w->step, i, a[0], w->x + 3 * (size_t)i);
+                return SPH_E_BLOWUP;
+            }
+        }
+        sph_blowup_set(bu, SPH_BLOWUP_NONFINITE, w->step, 0, dt, w->x);
+        return SPH_E_BLOWUP;
+    }
+    *dt_out = dt;
+    return 0;
+}
+
+/* After the integration: time, the thread reductions, and whether the lists must be rebuilt. */
+static int finish_step(sph_world *w, step_ctx *ctx, int nthreads, float dt, sph_blowup *bu)
+{
+    w->last_dt = dt;
+    w->time += dt;
+    w->step++;
+    float disp2 = 0.0f, vmax2 = 0.0f;
+    w->guard_last = 0;
+    for (int t = 0; t < nthreads; t++) {
+        disp2 = fmaxf(disp2, ctx->out[t].disp2);
+        vmax2 = fmaxf(vmax2, ctx->out[t].vmax2);
+        w->guard_last += ctx->out[t].guard;
+    }
+    w->guard_hits += w->guard_last;
+    w->vmax2_last = vmax2;
+    float half = 0.5f * w->params.skin;
+    if (!(disp2 < half * half))
+        w->need_rebuild = 1;
+    return collect_blowup(ctx, nthreads, bu);
+}
+
+static float max_amax2(const step_ctx *ctx, int nthreads)
+{
+    float amax2 = 0.0f;
+    for (int t = 0; t < nthreads; t++)
+        amax2 = fmaxf(amax2, ctx->out[t].amax2);
+    return amax2;
+}
+
+/* Müller: density (summation), forces, then dt from this step's speeds and accelerations. */
+static int step_muller(sph_world *w, step_ctx *ctx, int nthreads, sph_blowup *bu)
+{
+    double t1 = now_s(), c1 = cpu_s();
+    sph_pool_run(w->pool, phase_density, ctx);
+    double t2 = now_s(), c2 = cpu_s();
+    w->timing.density += t2 - t1;
+    w->timing.cpu_density += c2 - c1;
+    int rc = collect_blowup(ctx, nthreads, bu);
+    if (rc)
+        return rc;
+    sph_pool_run(w->pool, phase_forces, ctx);
+    double t3 = now_s(), c3 = cpu_s();
+    w->timing.forces += t3 - t2;
+    w->timing.cpu_forces += c3 - c2;
+    float vmax2 = 0.0f;
+    for (int t = 0; t < nthreads; t++)
+        vmax2 = fmaxf(vmax2, ctx->out[t].vmax2);
+    float dt;
+    rc = choose_dt(w, vmax2, max_amax2(ctx, nthreads), &dt, bu);
+    if (rc)
+        return rc;
+    ctx->dt = dt;
+    sph_pool_run(w->pool, phase_integrate, ctx);
+    w->timing.integrate += now_s() - t3;
+    w->timing.cpu_integrate += cpu_s() - c3;
+    return finish_step(w, ctx, nthreads, dt, bu);
+}
+
+/* WCSPH: dt from the state at the start of the step (the speeds now, the accelerations of the
+ * last step), the density first (continuity with the current velocities), then the walls
+ * and the forces from the new pressure, then velocity and position. Updating rho before the
+ * pressure force that uses it makes the acoustic part symplectic Euler; rho and v updated from
+ * the same old state would be forward Euler, which grows every sound wave a little each step
+ * (measured: a resting tank blew up within 300 steps). */
+static int step_wcsph(sph_world *w, step_ctx *ctx, int nthreads, sph_blowup *bu)
+{
+    float dt;
+    float g2 = w->params.gravity[0] * w->params.gravity[0] +
+               w->params.gravity[1] * w->params.gravity[1] +
+               w->params.gravity[2] * w->params.gravity[2];
+    int rc = choose_dt(w, w->step ? w->vmax2_last : sph_world_max_speed(w) * sph_world_max_speed(w),
+                       w->step ? w->amax2_last : g2, &dt, bu);
+    if (rc)
+        return rc;
+    ctx->dt = dt;
+    double t1 = now_s(), c1 = cpu_s();
+    sph_pool_run(w->pool, sph_wcsph_continuity, ctx);
+    sph_pool_run(w->pool, sph_wcsph_density_update, ctx);
+    rc = collect_blowup(ctx, nthreads, bu);
+    if (rc)
+        return rc;
+    if (w->nb)
+        sph_pool_run(w->pool, sph_wcsph_walls, ctx);
+    double t2 = now_s(), c2 = cpu_s();
+    w->timing.density += t2 - t1;
+    w->timing.cpu_density += c2 - c1;
+    sph_pool_run(w->pool, sph_wcsph_forces, ctx);
+    double t3 = now_s(), c3 = cpu_s();
+    w->timing.forces += t3 - t2;
+    w->timing.cpu_forces += c3 - c2;
+    w->amax2_last = max_amax2(ctx, nthreads);
+    if (!isfinite(w->amax2_last)) {
+        float dummy;
+        return choose_dt(w, 0.0f, w->amax2_last, &dummy, bu);
+    }
+    sph_pool_run(w->pool, sph_wcsph_integrate, ctx);
+    w->timing.integrate += now_s() - t3;
+    w->timing.cpu_integrate += cpu_s() - c3;
+    return finish_step(w, ctx, nthreads, dt, bu);
 }
 
 int sph_world_step(sph_world *w, sph_blowup *bu)
@@ -499,71 +767,20 @@ int sph_world_step(sph_world *w, sph_blowup *bu)
     int rc = sph_world_check(w, bu);
     if (rc)
         return rc;
-    step_ctx *ctx = w->scratch;
+    step_ctx *ctx = &((sph_world_priv *)w->scratch)->ctx;
     ctx->w = w;
     int nthreads = sph_pool_threads(w->pool);
-
     double t0 = now_s(), c0 = cpu_s();
     if (w->need_rebuild) {
         rc = rebuild_lists(w);
         if (rc)
             return rc;
     }
-    double t1 = now_s(), c1 = cpu_s();
-    sph_pool_run(w->pool, phase_density, ctx);
-    double t2 = now_s(), c2 = cpu_s();
-    w->timing.neighbors += t1 - t0;
-    w->timing.density += t2 - t1;
-    w->timing.cpu_neighbors += c1 - c0;
-    w->timing.cpu_density += c2 - c1;
-    rc = collect_blowup(ctx, nthreads, bu);
-    if (rc)
-        return rc;
-
-    sph_pool_run(w->pool, phase_forces, ctx);
-    double t3 = now_s(), c3 = cpu_s();
-    w->timing.forces += t3 - t2;
-    w->timing.cpu_forces += c3 - c2;
-    float vmax2 = 0.0f, amax2 = 0.0f;
-    for (int t = 0; t < nthreads; t++) {
-        vmax2 = fmaxf(vmax2, ctx->out[t].vmax2);
-        amax2 = fmaxf(amax2, ctx->out[t].amax2);
-    }
-    float dt = sph_dt_cfl(&w->params, sqrtf(vmax2), sqrtf(amax2));
-    w->last_dt_cfl = dt;
-    if (w->params.dt_max > 0.0f) {
-        if (w->params.dt_max < dt)
-            dt = w->params.dt_max;
-        else if (w->params.dt_max > dt)
-            w->dt_clamped++;
-    }
-    if (!(dt > 0.0f) || !isfinite(dt)) {
-        /* Only reachable with a non-finite acceleration: report the first such particle. */
-        for (uint32_t i = 0; i < w->n; i++) {
-            const float *a = w->a + 3 * (size_t)i;
-            if (!isfinite(a[0]) || !isfinite(a[1]) || !isfinite(a[2])) {
-                blowup_set(bu, SPH_BLOWUP_NONFINITE, w->step, i, a[0], w->x + 3 * (size_t)i);
-                return SPH_E_BLOWUP;
-            }
-        }
-        blowup_set(bu, SPH_BLOWUP_NONFINITE, w->step, 0, dt, w->x);
-        return SPH_E_BLOWUP;
-    }
-    ctx->dt = dt;
-    sph_pool_run(w->pool, phase_integrate, ctx);
-    double t4 = now_s(), c4 = cpu_s();
-    w->timing.integrate += t4 - t3;
-    w->timing.cpu_integrate += c4 - c3;
-    w->last_dt = dt;
-    w->time += dt;
-    w->step++;
-    float disp2 = 0.0f;
-    for (int t = 0; t < nthreads; t++)
-        disp2 = fmaxf(disp2, ctx->out[t].disp2);
-    float half = 0.5f * w->params.skin;
-    if (!(disp2 < half * half))
-        w->need_rebuild = 1;
-    return collect_blowup(ctx, nthreads, bu);
+    w->timing.neighbors += now_s() - t0;
+    w->timing.cpu_neighbors += cpu_s() - c0;
+    if (w->params.model == SPH_MODEL_WCSPH)
+        return step_wcsph(w, ctx, nthreads, bu);
+    return step_muller(w, ctx, nthreads, bu);
 }
 
 void sph_world_momentum(const sph_world *w, double out[3])
@@ -572,6 +789,42 @@ void sph_world_momentum(const sph_world *w, double out[3])
     for (uint32_t i = 0; i < w->n; i++)
         for (int a = 0; a < 3; a++)
             out[a] += (double)w->params.mass * w->v[3 * (size_t)i + a];
+}
+
+double sph_world_potential_energy(const sph_world *w)
+{
+    double e = 0.0;
+    const float *g = w->params.gravity;
+    for (uint32_t i = 0; i < w->n; i++) {
+        const float *x = w->x + 3 * (size_t)i;
+        e -= (double)w->params.mass *
+             ((double)g[0] * x[0] + (double)g[1] * x[1] + (double)g[2] * x[2]);
+    }
+    return e;
+}
+
+double sph_world_elastic_energy(const sph_world *w)
+{
+    const sph_params *pp = &w->params;
+    const double r0 = pp->rest_density, c2 = (double)pp->sound_speed * pp->sound_speed;
+    double e = 0.0;
+    for (uint32_t i = 0; i < w->n; i++) {
+        double r = w->rho[i];
+        if (pp->eos == SPH_EOS_TAIT) {
+            double gm = pp->tait_gamma, b = r0 * c2 / gm;
+            e += b * ((pow(r, gm - 1.0) - pow(r0, gm - 1.0)) / ((gm - 1.0) * pow(r0, gm)) +
+                      1.0 / r - 1.0 / r0);
+        } else {
+            e += c2 * (log(r / r0) + r0 / r - 1.0);
+        }
+    }
+    return e * pp->mass;
+}
+
+double sph_world_energy(const sph_world *w)
+{
+    double e = sph_world_kinetic_energy(w) + sph_world_potential_energy(w);
+    return w->params.model == SPH_MODEL_WCSPH ? e + sph_world_elastic_energy(w) : e;
 }
 
 double sph_world_kinetic_energy(const sph_world *w)

@@ -1,9 +1,19 @@
-/* sph.h: the SPH fluid world and its time step (Müller, Charypar, Gross 2003).
+/* sph.h: the SPH fluid world and its time step, with two models:
  *
- * A world owns n particles of equal mass (positions, velocities, accelerations, densities,
- * pressures; 3 floats per particle for vectors, interleaved x y z), a box tank, static
- * obstacles, a neighbour search, a worker pool and the parameters. sph_world_step advances
- * it by one CFL-limited step. The method and its invariants are described in sph.c.
+ *   SPH_MODEL_WCSPH   (default) weakly compressible SPH: Wendland C2 kernel, continuity
+ *                     equation with delta-SPH density diffusion, Monaghan artificial
+ *                     viscosity, walls and obstacles of boundary particles whose pressure is
+ *                     extrapolated from the fluid (Adami, Hu & Adams 2012). wcsph.c.
+ *   SPH_MODEL_MULLER  the seed's model, Müller, Charypar, Gross 2003: poly6 density summation,
+ *                     spiky pressure, Laplacian viscosity, colour-field surface tension,
+ *                     walls as a position clamp with restitution and friction. sph.c.
+ *
+ * A world owns n fluid particles of equal mass (positions, velocities, accelerations,
+ * densities, pressures; 3 floats per particle for vectors, interleaved x y z), a box tank,
+ * static obstacles, a neighbour search, a worker pool and the parameters. In the WCSPH model
+ * it also owns nb static boundary particles, stored after the fluid in x, v, rho and p
+ * (indices n .. n + nb - 1); everything that reads "the particles" (frames, tests, stats)
+ * reads the first n, the fluid. sph_world_step advances it by one CFL-limited step.
  *
  * Ownership: sph_world_create copies everything from the def. The arrays in sph_world are
  * the world's; callers read them between steps (a test may also write them, e.g. to inject
@@ -38,6 +48,14 @@ typedef enum sph_pressure_form {
     SPH_PRESSURE_MULLER = 1,   /* -sum_j m (p_i + p_j) / (2 rho_i rho_j) grad W */
 } sph_pressure_form;
 
+typedef enum sph_model {
+    SPH_MODEL_WCSPH = 0,  /* the validated default (wcsph.c) */
+    SPH_MODEL_MULLER = 1, /* the seed's Müller 2003 model */
+} sph_model;
+
+const char *sph_model_name(sph_model m);
+int sph_model_parse(const char *s, sph_model *m); /* "wcsph" | "muller"; 0 or -EINVAL */
+
 typedef struct sph_box {
     float min[3], max[3];
 } sph_box;
@@ -55,6 +73,7 @@ typedef struct sph_obstacle {
 } sph_obstacle;
 
 typedef struct sph_params {
+    sph_model model;
     float spacing;      /* initial particle spacing s (m) */
     float h;            /* support radius (m) */
     float rest_density; /* rho0 (kg/m^3) */
@@ -77,16 +96,28 @@ typedef struct sph_params {
     float dt_max;            /* user cap on the step (s); 0 = none */
     float density_limit;     /* blow-up when rho > density_limit * rho0 */
     float damping;           /* velocity relaxation rate (1/s), for settling; 0 = none */
+    /* WCSPH only */
+    float alpha; /* Monaghan's artificial viscosity coefficient */
+    float delta; /* delta-SPH density diffusion coefficient (Molteni & Colagrossi 2009) */
 } sph_params;
 
-/* Defaults for spacing s: h = 2 s, water (rho0 1000, Tait gamma 7), ideal EOS, c = 20 m/s,
- * clamp on, viscosity from alpha = 0.08 (mu = rho0 alpha h c / 8), sigma 0.0728,
- * g = (0, -9.81, 0), restitution 0.1, friction 0.1, skin 0.2 h, CFL 0.4 / 0.25 / 0.125. */
-void sph_params_default(sph_params *p, float spacing);
+/* Defaults for spacing s and a model. Both: water (rho0 1000, Tait gamma 7), ideal EOS,
+ * c = 20 m/s, g = (0, -9.81, 0), CFL force 0.25.
+ *   WCSPH:  h = 2.6 s (Wendland support), alpha 0.02, delta 0.1, no viscosity mu, no
+ *           surface tension, negative pressure allowed, guard restitution and friction 0,
+ *           skin 0.15 h, CFL sound 0.15.
+ *   Müller: h = 2 s, clamp on, mu from alpha = 0.08 (mu = rho0 alpha h c / 8), sigma 0.0728,
+ *           restitution 0.1, friction 0.1, skin 0.2 h, CFL 0.4 / 0.125 (sound / viscosity). */
+void sph_params_default(sph_params *p, float spacing, sph_model model);
 /* The viscosity for a dimensionless alpha: rho0 alpha h c / 8. */
 float sph_params_viscosity_from_alpha(const sph_params *p, float alpha);
 /* 0, or -EINVAL naming nothing: every field finite and in range. */
 int sph_params_check(const sph_params *p);
+
+/* The EOS (negative pressure clamped when clamp_negative) and its inverse (for walls and the
+ * hydrostatic start). */
+float sph_eos_pressure(const sph_params *p, float rho);
+float sph_eos_density(const sph_params *p, float pressure);
 
 typedef struct sph_world_def {
     sph_params params;
@@ -95,6 +126,7 @@ typedef struct sph_world_def {
     uint32_t obstacle_count;
     const float *positions;  /* 3 n floats */
     const float *velocities; /* 3 n floats, or NULL for rest */
+    const float *densities;  /* n floats (WCSPH's initial density), or NULL for rho0 */
     uint32_t count;
     int threads; /* >= 1 */
     sph_nb_kind neighbors;
@@ -133,9 +165,17 @@ enum sph_error {
 const char *sph_strerror(int err);
 
 typedef struct sph_world {
-    uint32_t n;
-    float *x, *v, *a; /* 3 n each */
-    float *rho, *p;   /* n each */
+    uint32_t n;                   /* fluid particles */
+    uint32_t nb;                  /* boundary particles (WCSPH), stored after the fluid */
+    float *x, *v;                 /* 3 (n + nb) each */
+    float *a;                     /* 3 n */
+    float *rho, *p;               /* n + nb each */
+    float *drho;                  /* n: the density's rate (WCSPH) */
+    float *p_rho2, *inv_rho;      /* n + nb: p / rho^2 and 1 / rho, kept with rho (WCSPH) */
+    float mass_b;                 /* a boundary particle's mass */
+    uint64_t guard_hits;          /* WCSPH: times the position clamp had to act (a last resort) */
+    uint32_t guard_last;          /* ... in the last step */
+    float vmax2_last, amax2_last; /* the last step's largest speed^2 and acceleration^2 */
     sph_params params;
     sph_kernels kern;
     sph_box tank;
@@ -170,9 +210,16 @@ void sph_world_invalidate(sph_world *w);
 /* Recomputes densities and pressures for the current positions (builds lists). */
 int sph_world_update_density(sph_world *w);
 
-/* Mass-weighted sums, for tests and stats. */
+/* Mass-weighted sums over the fluid, for tests and stats. */
 void sph_world_momentum(const sph_world *w, double out[3]);
 double sph_world_kinetic_energy(const sph_world *w);
+/* Gravitational potential energy -sum m g . x (relative to the origin). */
+double sph_world_potential_energy(const sph_world *w);
+/* The compression energy sum m int_rho0^rho p / rho^2 drho of the EOS (no clamp). */
+double sph_world_elastic_energy(const sph_world *w);
+/* The total: kinetic + gravitational + (WCSPH, where rho is state) elastic. Without forcing
+ * it can only fall (viscosity); a rise means the scheme made energy. */
+double sph_world_energy(const sph_world *w);
 float sph_world_max_speed(const sph_world *w);
 
 /* Collision of one particle with the tank and the obstacles (collide.c): moves x inside the
@@ -181,6 +228,13 @@ float sph_world_max_speed(const sph_world *w);
 void sph_collide(const sph_box *tank, const sph_obstacle *obs, uint32_t nobs, float restitution,
                  float friction, float x[3], float v[3]);
 int sph_point_in_obstacle(const sph_obstacle *o, const float x[3]);
+
+/* Boundary particles (boundary.c): the tank's walls and floor (open top) as `layers` layers
+ * of a lattice of about spacing s outside the tank, and each obstacle's surface as `layers`
+ * layers inside it, clipped to the tank. Returns the count; *out is xmalloc'd (3 floats
+ * each), *volume the volume per particle (s_x s_y s_z of the tank's lattice). */
+uint32_t sph_boundary_build(const sph_box *tank, const sph_obstacle *obs, uint32_t nobs, float s,
+                            int layers, float **out, float *volume);
 
 /* The CFL step bound (timestep.c). */
 float sph_dt_cfl(const sph_params *p, float vmax, float amax);

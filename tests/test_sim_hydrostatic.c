@@ -1,130 +1,85 @@
-/* test_sim_hydrostatic.c: a tank at rest holds the hydrostatic pressure profile.
+/* test_sim_hydrostatic.c: a tank at rest keeps its water, its density and its pressure,
+ * walls included (the default WCSPH model with boundary particles).
  *
- * A column 0.24 m deep (10 x 24 x 10 particles) settles under gravity (with a velocity
- * relaxation that only speeds up reaching rest; the rest state does not depend on it). At
- * rest dp/dy = -rho g, and with the ideal-gas EOS the density excess at depth d is
- * rho0 g d / k, k = c^2. The sound speed is chosen low (c = 7 m/s) so that excess is about
- * 5 % at the bottom, well above the lattice's density noise. The pressure is fitted linearly
- * in depth over the interior (2 h clear of the floor, the free surface and the side walls,
- * where the kernel is cut off) and its slope must be within 5 % of rho g, rho the mean
- * density over the fitted particles; and the profile must be linear: the mean pressure of
- * every layer of height h lies within 5 % of the pressure span from the fitted line.
- *
- * With --muller the same run with Müller's (p_i + p_j) / 2 pressure form is printed for
- * reference: it reaches about twice the slope (see sph.h). The Tait EOS is compared too: at equal
- * sound speed (equal cost) the bottom density excess is printed for both. */
+ * A column 0.12 m deep in a tank 0.1 x 0.2 x 0.05 m (about 1500 particles) starts from the
+ * hydrostatic state and runs 0.6 s undamped (about 3000 steps). Checked (validate.h measures them):
+ *  - height (99 % quantile of y + s/2) within 1 % of the start: the seed's clamp walls lost
+ *    20-30 % here; one lattice layer is 6 %, so a shrinking or a surface layer lost fails;
+ *  - |rho / rho0 - 1| <= 1 % everywhere and in the first layer at the walls and floor (the
+ *    bottom's hydrostatic excess is 0.5 % with c = 10 sqrt(2 g H); the seed had 0.81 rho0
+ *    at the walls);
+ *  - |p - rho0 g d| <= 2 % of rho0 g H for every particle and for those at the walls;
+ *  - the wall particles under the column carry the pressure of their depth (Adami's
+ *    extrapolation): the first floor layer within 5 % of rho0 g (H + s/2) on average;
+ *  - the position guard acted on fewer than 1 % of the particles;
+ *  - the total energy (kinetic + gravitational + elastic) never rises by more than 1e-4 of
+ *    m g H above an earlier value: nothing feeds the tank, and the symplectic integrator's
+ *    energy only wobbles by O(dt), measured 1e-5 of m g H; a scheme that makes energy (an
+ *    anti-dissipative viscosity, a wrong wall pressure) shows far more. */
 #include "check.h"
 #include "test_sim_util.h"
+#include "validate.h"
 
 static const char *scene_json =
-    "{\"tank\": {\"min\": [0,0,0], \"max\": [0.1, 0.5, 0.1]},\n"
-    " \"fluid\": [{\"box\": {\"min\": [0,0,0], \"max\": [0.1, 0.24, 0.1]}}],\n"
-    " \"physics\": {\"sound_speed\": 7, \"surface_tension\": 0, \"restitution\": 0,\n"
-    "              \"friction\": 0, \"eos\": \"ideal\"}}\n";
+    "{\"tank\": {\"min\": [0,0,0], \"max\": [0.1, 0.2, 0.05]},\n"
+    " \"fluid\": [{\"box\": {\"min\": [0,0,0], \"max\": [0.1, 0.12, 0.05]}}]}\n";
 
-typedef struct setup {
-    sph_pressure_form form;
-    sph_eos eos;
-} setup;
-
-static void tweak(sph_world_def *def, void *ctx)
+int main(void)
 {
-    const setup *s = ctx;
-    def->params.damping = 6.0f;
-    def->params.pressure_form = s->form;
-    def->params.eos = s->eos;
-}
+    const float H = 0.12f, g = 9.81f;
+    sph_world *w = sim_world_from_json(scene_json, 1500, 1, 2, SPH_NB_GRID, NULL, NULL);
+    const float s = w->params.spacing, rho0 = w->params.rest_density;
+    double mgh = (double)w->n * w->params.mass * g * H;
+    double e_min = sph_world_energy(w), rise = 0.0;
+    int ok = 1;
+    while (ok && w->time < 0.6) {
+        ok = sim_run(w, 50) == 0;
+        double e = sph_world_energy(w);
+        if (e - e_min > rise)
+            rise = e - e_min;
+        if (e < e_min)
+            e_min = e;
+    }
+    CHECK(ok, "the rest tank blew up at t = %.3f s", w->time);
+    sph_rest_stats st;
+    sph_rest_measure(w, H, &st);
+    printf("%u fluid + %u boundary particles, t = %.3f s, %llu steps: height %.4f of the "
+           "start, max |rho/rho0-1| %.4f (walls %.4f, %u particles), max |p - rho0 g d| / "
+           "(rho0 g H) %.4f (walls %.4f), guard %llu, energy rise %.2g of m g H\n",
+           w->n, w->nb, w->time, (unsigned long long)w->step, st.height_ratio, st.rho_err,
+           st.rho_err_wall, st.wall_particles, st.p_err, st.p_err_wall,
+           (unsigned long long)w->guard_hits, rise / mgh);
+    CHECK(fabs(st.height_ratio - 1.0) <= 0.01, "height %.4f of the start, expected within 1 %%",
+          st.height_ratio);
+    CHECK(st.rho_err <= 0.01, "density off rho0 by %.4f somewhere, expected <= 0.01", st.rho_err);
+    CHECK(st.wall_particles > w->n / 4, "only %u particles at the walls", st.wall_particles);
+    CHECK(st.rho_err_wall <= 0.01, "density at the walls off by %.4f, expected <= 0.01",
+          st.rho_err_wall);
+    CHECK(st.p_err <= 0.02, "pressure off rho0 g d by %.4f of rho0 g H, expected <= 0.02",
+          st.p_err);
+    CHECK(st.p_err_wall <= 0.02, "pressure at the walls off by %.4f of rho0 g H", st.p_err_wall);
+    CHECK(w->guard_hits < w->n / 100, "the guard acted %llu times (%u particles)",
+          (unsigned long long)w->guard_hits, w->n);
+    CHECK(rise <= 1e-4 * mgh, "total energy rose by %.3g of m g H", rise / mgh);
 
-/* Settles and fits; returns slope / (rho g) and stores the bottom density excess. */
-static double settle_and_fit(setup s, double *excess_bottom, double *residual, int *ok)
-{
-    sph_world *w = sim_world_from_json(scene_json, 2400, 1, 2, SPH_NB_GRID, tweak, &s);
-    *ok = 1;
-    double t_end = 1.0;
-    while (w->time < t_end)
-        if (sim_run(w, 1)) {
-            *ok = 0;
-            sph_world_destroy(w);
-            return 0.0;
+    /* The floor's first layer (y = -s/2) under the column's interior. */
+    double sum = 0.0;
+    int cnt = 0;
+    for (uint32_t b = w->n; b < w->n + w->nb; b++) {
+        const float *x = w->x + 3 * (size_t)b;
+        if (fabsf(x[1] + 0.5f * s) < 0.25f * s && x[0] > 2 * s && x[0] < 0.1f - 2 * s &&
+            x[2] > 2 * s && x[2] < 0.05f - 2 * s) {
+            sum += w->p[b];
+            cnt++;
         }
-    sph_world_update_density(w);
-    const float h = w->params.h, g = 9.81f;
-    float top = 0.0f;
-    for (uint32_t i = 0; i < w->n; i++)
-        top = fmaxf(top, w->x[3 * i + 1]);
-    double sy = 0, sp = 0, syy = 0, syp = 0, srho = 0, bottom_rho = 0;
-    int cnt = 0, nb = 0;
-    for (uint32_t i = 0; i < w->n; i++) {
-        const float *x = w->x + 3 * i;
-        if (x[0] < h || x[0] > 0.1f - h || x[2] < h || x[2] > 0.1f - h)
-            continue;
-        if (x[1] < 2 * h + 0.5f * w->params.spacing && x[1] > h) {
-            bottom_rho += w->rho[i];
-            nb++;
-        }
-        if (x[1] < 2 * h || x[1] > top - 2 * h)
-            continue;
-        double y = x[1], p = w->p[i];
-        sy += y, sp += p, syy += y * y, syp += y * p, srho += w->rho[i];
-        cnt++;
     }
-    double slope = (cnt * syp - sy * sp) / (cnt * syy - sy * sy);
-    double rho = srho / cnt;
-    /* Linear in depth: particle pressures scatter (density noise of a few 0.1 %), so compare
-     * layer means: bins of height h, the mean pressure of each against the fitted line at
-     * the bin's mean height, the worst deviation relative to the pressure span. */
-    double icpt = (sp - slope * sy) / cnt, bin_y[16] = {0}, bin_p[16] = {0};
-    int bin_n[16] = {0};
-    for (uint32_t i = 0; i < w->n; i++) {
-        const float *x = w->x + 3 * i;
-        if (x[0] < h || x[0] > 0.1f - h || x[2] < h || x[2] > 0.1f - h || x[1] < 2 * h ||
-            x[1] > top - 2 * h)
-            continue;
-        int b = (int)((x[1] - 2 * h) / h);
-        if (b < 0 || b > 15)
-            continue;
-        bin_y[b] += x[1], bin_p[b] += w->p[i], bin_n[b]++;
-    }
-    double worst = 0.0, span = fabs(slope) * (top - 4 * h);
-    for (int b = 0; b < 16; b++) {
-        if (bin_n[b] < 20)
-            continue;
-        double y = bin_y[b] / bin_n[b], pm = bin_p[b] / bin_n[b];
-        worst = fmax(worst, fabs(pm - (icpt + slope * y)) / span);
-    }
-    *residual = worst;
-    *excess_bottom = (nb ? bottom_rho / nb : 0) / w->params.rest_density - 1.0;
-    printf("  %d particles fitted, mean rho %.2f, dp/dy %.1f Pa/m, -rho g %.1f, ke %.3g J; "
-           "worst layer-mean deviation %.4f of the span\n",
-           cnt, rho, slope, -rho * g, sph_world_kinetic_energy(w), *residual);
+    double want = rho0 * g * (H + 0.5 * s), got = cnt ? sum / cnt : 0.0;
+    printf("floor's first wall layer: %d particles, mean pressure %.1f Pa, rho0 g (H + s/2) = "
+           "%.1f Pa\n",
+           cnt, got, want);
+    CHECK(cnt > 10, "found only %d floor particles", cnt);
+    CHECK(fabs(got / want - 1.0) <= 0.05, "floor pressure %.1f Pa, expected %.1f within 5 %%", got,
+          want);
     sph_world_destroy(w);
-    return -slope / (rho * g);
-}
-
-int main(int argc, char **argv)
-{
-    int ok;
-    double ex_ideal, ex_tait, ex_m, res;
-    printf("Monaghan form, ideal EOS:\n");
-    double r = settle_and_fit((setup){SPH_PRESSURE_MONAGHAN, SPH_EOS_IDEAL}, &ex_ideal, &res, &ok);
-    CHECK(ok, "the hydrostatic run blew up");
-    CHECK_NEAR(r, 1.0, 0.05);
-    CHECK(res < 0.05, "profile not linear: a layer deviates by %.4f of the span (expected < 0.05)",
-          res);
-    printf("  slope / (rho g) = %.4f; density excess 2h above the floor %.4f\n", r, ex_ideal);
-
-    if (argc > 1 && !strcmp(argv[1], "--muller")) {
-        printf("Müller's (p_i + p_j)/2 form, ideal EOS (reference, not asserted):\n");
-        double rm = settle_and_fit((setup){SPH_PRESSURE_MULLER, SPH_EOS_IDEAL}, &ex_m, &res, &ok);
-        printf("  slope / (rho g) = %.4f; density excess %.4f\n", rm, ex_m);
-    }
-
-    printf("Monaghan form, Tait EOS at the same sound speed:\n");
-    double rt = settle_and_fit((setup){SPH_PRESSURE_MONAGHAN, SPH_EOS_TAIT}, &ex_tait, &res, &ok);
-    CHECK(ok, "the Tait hydrostatic run blew up");
-    CHECK_NEAR(rt, 1.0, 0.05);
-    CHECK(res < 0.05, "profile not linear: a layer deviates by %.4f of the span (expected < 0.05)",
-          res);
-    printf("  slope / (rho g) = %.4f; density excess %.4f (ideal: %.4f)\n", rt, ex_tait, ex_ideal);
     return test_finish("test_sim_hydrostatic");
 }

@@ -39,8 +39,8 @@ int main(void)
         CHECK(!strcmp(sc.name, names[k]), "built-in %s: name inside is %s", names[k], sc.name);
         sph_world_def def = {0};
         def.threads = 1;
-        float *x = NULL, *v = NULL;
-        rc = sph_scene_build(&sc, 0, 1, &def, &x, &v, err, sizeof err);
+        float *x = NULL, *v = NULL, *rho = NULL;
+        rc = sph_scene_build(&sc, 0, 1, &def, &x, &v, &rho, err, sizeof err);
         CHECK(rc == 0, "built-in %s: expected to build, got %d: %s", names[k], rc, err);
         if (!rc) {
             /* The lattice count is near the scene's wish (within lattice rounding). */
@@ -55,6 +55,7 @@ int main(void)
         }
         free(x);
         free(v);
+        free(rho);
         /* The file on disk is the same scene (it is what was embedded). */
         if (src) {
             char path[4096];
@@ -83,6 +84,16 @@ int main(void)
                  "\"fluid\": [{\"box\": {\"min\": [0,0,0], \"max\": [0.5,0.5,0.5]}}],\n"
                  "\"physics\": {\"eos\": \"stiff\"}}\n",
                  "physics.eos", 3);
+    expect_error("duplicate key",
+                 "{\"tank\": {\"min\": [0,0,0], \"max\": [1,1,1]},\n"
+                 "\"fluid\": [{\"box\": {\"min\": [0,0,0], \"max\": [0.5,0.5,0.5]}}],\n"
+                 "\"physics\": {\"eos\": \"tait\",\n \"eos\": \"ideal\"}}\n",
+                 "physics.eos", 3);
+    expect_error("model's knob on the other model",
+                 "{\"tank\": {\"min\": [0,0,0], \"max\": [1,1,1]},\n"
+                 "\"fluid\": [{\"box\": {\"min\": [0,0,0], \"max\": [0.5,0.5,0.5]}}],\n"
+                 "\"physics\": {\"model\": \"sph\"}}\n",
+                 "physics.model", 3);
     expect_error("min above max",
                  "{\n\"tank\": {\n\"min\": [0,0,0],\n\"max\": [1,-1,1]},\n"
                  "\"fluid\": [{\"box\": {\"min\": [0,0,0], \"max\": [0.5,0.5,0.5]}}]}\n",

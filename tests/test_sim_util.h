@@ -23,22 +23,15 @@ static inline sph_world *sim_world_from_json(const char *json, uint32_t particle
         fprintf(stderr, "FAIL: scene: %s\n", err);
         exit(1);
     }
-    sph_world_def def = {0};
-    def.threads = threads;
-    def.neighbors = nb;
-    float *x, *v;
-    if (sph_scene_build(&sc, particles, seed, &def, &x, &v, err, sizeof err)) {
-        fprintf(stderr, "FAIL: build: %s\n", err);
-        exit(1);
-    }
-    if (tweak)
-        tweak(&def, ctx);
+    sph_scene_opts o = {.particles = particles,
+                        .seed = seed,
+                        .threads = threads,
+                        .neighbors = nb,
+                        .tweak = tweak,
+                        .tweak_ctx = ctx};
     sph_world *w = NULL;
-    int rc = sph_world_create(&w, &def);
-    free(x);
-    free(v);
-    if (rc) {
-        fprintf(stderr, "FAIL: world: %s\n", sph_strerror(rc));
+    if (sph_scene_world(&sc, &o, &w, err, sizeof err)) {
+        fprintf(stderr, "FAIL: %s\n", err);
         exit(1);
     }
     return w;

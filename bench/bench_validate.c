@@ -1,0 +1,447 @@
+/* bench_validate.c: blobcast-bench-validate, the simulator against experiments and its own
+ * promises (docs/simulator.md, "Validation"). Sections, each optional with --only:
+ *
+ *   dambreak  the n^2 = 2 dam break of the built-in "dambreak" scene (a = 0.25 m) at three
+ *             resolutions: the surge front Z(T) against Martin & Moyce 1952 and Koshizuka &
+ *             Oka 1996 (bench/dambreak_front_experiments.dat), mean error for T <= 3, the
+ *             front's largest speed over Ritter's 2 sqrt(2 g a), and the largest rise of the
+ *             mechanical energy. Also the seed's Müller model at the middle resolution.
+ *   rest      a 0.2 m column at rest for 3 s: height, density (all and at the walls),
+ *             pressure against rho0 g d, guard hits, energy rise.
+ *   speed     steps/s of the 10 k dam break, WCSPH against the Müller model in the same run,
+ *             grid and FLANN, with the count of boundary particles.
+ *   identical FLANN and grid runs of 200 steps hash the same.
+ *   kernel    the support h/s (2.2, 2.6, 3.0) at 8 k: front error against CPU cost per step.
+ *
+ * Writes DIR/validate-*.csv, DIR/validate-summary.txt and gnuplot PNGs (DIR from --out,
+ * default bench/results). Timings are CPU time of the process per step (2 threads), which a
+ * loaded machine inflates far less than wall time; both are printed. */
+#include "scene.h"
+#include "sph.h"
+#include "validate.h"
+
+#include <cli.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+static const char *out_dir = "bench/results";
+static const char *data_path = "bench/dambreak_front_experiments.dat";
+static FILE *summary;
+static sph_expdata expdata;
+
+static void say(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+#include <stdarg.h>
+static void say(const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    vprintf(fmt, ap);
+    va_end(ap);
+    va_start(ap, fmt);
+    vfprintf(summary, fmt, ap);
+    va_end(ap);
+    fflush(stdout);
+    fflush(summary);
+}
+
+static double cpu_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static double wall_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+typedef struct knobs {
+    float smoothing; /* 0 = the model's */
+    int skin_off;
+} knobs;
+
+static void apply_knobs(sph_world_def *def, void *ctx)
+{
+    const knobs *k = ctx;
+    if (k->smoothing > 0.0f) {
+        float ratio = def->params.skin / def->params.h;
+        def->params.h = k->smoothing * def->params.spacing;
+        def->params.skin = ratio * def->params.h;
+    }
+    if (k->skin_off)
+        def->params.skin = 0.0f;
+}
+
+static sph_world *make_world(const char *scene_or_json, int is_json, sph_model model,
+                             uint32_t particles, sph_nb_kind nb, knobs *k)
+{
+    static sph_scene sc;
+    char err[512];
+    int rc = is_json ? sph_scene_parse(&sc, scene_or_json, strlen(scene_or_json), "rest", err,
+                                       sizeof err)
+                     : sph_scene_load(&sc, scene_or_json, err, sizeof err);
+    if (rc) {
+        fprintf(stderr, "blobcast-bench-validate: %s\n", err);
+        exit(CLI_EXIT_RUNTIME);
+    }
+    sc.model = model;
+    sph_scene_opts o = {.particles = particles,
+                        .seed = 1,
+                        .threads = 2,
+                        .neighbors = nb,
+                        .tweak = apply_knobs,
+                        .tweak_ctx = k};
+    sph_world *w;
+    if (sph_scene_world(&sc, &o, &w, err, sizeof err)) {
+        fprintf(stderr, "blobcast-bench-validate: %s\n", err);
+        exit(CLI_EXIT_RUNTIME);
+    }
+    return w;
+}
+
+static void die_blowup(const sph_blowup *bu)
+{
+    fprintf(stderr, "blobcast-bench-validate: blow-up at step %llu, particle %u: %s\n",
+            (unsigned long long)bu->step, bu->particle, sph_blowup_name(bu->kind));
+    exit(CLI_EXIT_RUNTIME);
+}
+
+static void gnuplot(const char *script)
+{
+    FILE *g = popen("gnuplot", "w");
+    if (!g) {
+        fprintf(stderr, "blobcast-bench-validate: cannot run gnuplot\n");
+        return;
+    }
+    fputs(script, g);
+    if (pclose(g) != 0)
+        fprintf(stderr, "blobcast-bench-validate: gnuplot failed\n");
+}
+
+typedef struct db_result {
+    double err_mm, abs_mm, err_ko, abs_ko, speed, energy, cpu_per_step;
+    uint32_t n, nb;
+} db_result;
+
+/* One dam break; appends its track to csv. */
+static db_result dambreak_one(FILE *csv, const char *label, sph_model model, uint32_t particles,
+                              float smoothing)
+{
+    knobs k = {.smoothing = smoothing};
+    sph_world *w = make_world("dambreak", 0, model, particles, SPH_NB_GRID, &k);
+    sph_dambreak_track tr;
+    sph_blowup bu;
+    double c0 = cpu_now(), t0 = wall_now();
+    if (sph_dambreak_run(w, 0.25f, 0.0f, 3.0, 0.05, &tr, &bu))
+        die_blowup(&bu);
+    double cpu = cpu_now() - c0, wall = wall_now() - t0;
+    db_result r = {.n = w->n,
+                   .nb = w->nb,
+                   .speed = tr.max_speed_ratio,
+                   .energy = tr.max_energy_rise,
+                   .cpu_per_step = cpu / (double)tr.steps};
+    sph_dambreak_compare(&tr, &expdata, "mm225", 3.0, &r.err_mm, &r.abs_mm);
+    sph_dambreak_compare(&tr, &expdata, "ko", 3.0, &r.err_ko, &r.abs_ko);
+    for (int q = 0; q < tr.count; q++)
+        fprintf(csv, "%s,%s,%u,%.3f,%.4f,%.4f,%.6f\n", label, sph_model_name(model), w->n,
+                (double)(w->params.h / w->params.spacing), tr.T[q], tr.Z[q], tr.energy[q]);
+    fprintf(csv, "\n\n");
+    say("dambreak %-14s %6u fluid + %6u boundary, h/s %.1f: vs Martin&Moyce mean %+6.1f %% "
+        "(|e| %5.1f %%), vs Koshizuka&Oka mean %+6.1f %% (|e| %5.1f %%); front speed max "
+        "%.2f of Ritter; energy rise %.2g of m g 2a; %llu steps, %.1f ms CPU/step, %.0f s "
+        "wall\n",
+        label, w->n, w->nb, (double)(w->params.h / w->params.spacing), 100 * r.err_mm,
+        100 * r.abs_mm, 100 * r.err_ko, 100 * r.abs_ko, r.speed, r.energy,
+        (unsigned long long)tr.steps, 1e3 * r.cpu_per_step, wall);
+    sph_world_destroy(w);
+    return r;
+}
+
+static void section_dambreak(int quick)
+{
+    char path[1024];
+    snprintf(path, sizeof path, "%s/validate-dambreak.csv", out_dir);
+    FILE *csv = fopen(path, "w");
+    if (!csv) {
+        perror(path);
+        exit(CLI_EXIT_RUNTIME);
+    }
+    fprintf(csv, "# label,model,particles,h_over_s,T,Z,energy_J (one block per run)\n");
+    const uint32_t counts[3] = {2000, 8000, quick ? 8000 : 30000};
+    const char *labels[3] = {"wcsph-2k", "wcsph-8k", "wcsph-30k"};
+    db_result r[3];
+    for (int k = 0; k < (quick ? 2 : 3); k++)
+        r[k] = dambreak_one(csv, labels[k], SPH_MODEL_WCSPH, counts[k], 0.0f);
+    dambreak_one(csv, "muller-8k", SPH_MODEL_MULLER, 8000, 0.0f);
+    fclose(csv);
+    int nres = quick ? 2 : 3;
+    say("dambreak: |error| vs Martin&Moyce by resolution:");
+    for (int k = 0; k < nres; k++)
+        say(" %u: %.1f %%", r[k].n, 100 * r[k].abs_mm);
+    say("\n");
+    char script[4096];
+    snprintf(script, sizeof script,
+             "set terminal pngcairo size 900,600\n"
+             "set output '%s/validate-dambreak.png'\n"
+             "set title 'Dam break n^2 = 2: surge front'\n"
+             "set xlabel 'T = t sqrt(2g/a)'\nset ylabel 'Z = x / a'\n"
+             "set key left top\nset grid\nset xrange [0:3.2]\nset yrange [1:4]\n"
+             "set datafile separator ','\n"
+             "plot '%s' index 0 using 5:6 with lines lw 2 title 'WCSPH 2k', "
+             "'' index 1 using 5:6 with lines lw 2 title 'WCSPH 8k', "
+             "'' index %d using 5:6 with lines lw 2 title 'WCSPH %s', "
+             "'' index %d using 5:6 with lines dt 2 title 'Müller (seed) 8k', "
+             "'< grep ^mm225 %s | tr \" \" ,' using 2:3 with points pt 7 ps 1.5 title 'Martin & "
+             "Moyce 1952 "
+             "(a = 2.25 in)', "
+             "'< grep ^mm1125 %s | tr \" \" ,' using 2:3 with points pt 5 title 'Martin & Moyce "
+             "1952 (a = "
+             "1.125 in)', "
+             "'< grep ^ko %s | tr \" \" ,' using 2:3 with points pt 9 ps 1.5 title 'Koshizuka & "
+             "Oka 1996', "
+             "1 + 2 * x dt 3 lc 'gray' title 'Ritter: front speed 2 sqrt(2ga)'\n",
+             out_dir, path, quick ? 1 : 2, quick ? "8k" : "30k", quick ? 2 : 3, data_path,
+             data_path, data_path);
+    gnuplot(script);
+}
+
+static const char *rest_json =
+    "{\"name\": \"rest\", \"tank\": {\"min\": [0,0,0], \"max\": [0.2, 0.3, 0.1]},\n"
+    " \"fluid\": [{\"box\": {\"min\": [0,0,0], \"max\": [0.2, 0.2, 0.1]}}]}\n";
+
+static void section_rest(void)
+{
+    char path[1024];
+    snprintf(path, sizeof path, "%s/validate-rest.csv", out_dir);
+    FILE *csv = fopen(path, "w");
+    if (!csv) {
+        perror(path);
+        exit(CLI_EXIT_RUNTIME);
+    }
+    fprintf(csv, "model,t,height_ratio,rho_err,rho_err_wall,p_err,p_err_wall,guard_hits,energy\n");
+    for (int m = 0; m < 2; m++) {
+        sph_model model = m ? SPH_MODEL_MULLER : SPH_MODEL_WCSPH;
+        knobs k = {0};
+        sph_world *w = make_world(rest_json, 1, model, 8000, SPH_NB_GRID, &k);
+        double e0 = sph_world_energy(w), emin = e0;
+        double rise = 0.0;
+        sph_rest_stats st;
+        for (int q = 0; q <= 30; q++) {
+            sph_blowup bu;
+            while (w->time < 0.1 * q)
+                if (sph_world_step(w, &bu))
+                    die_blowup(&bu);
+            sph_rest_measure(w, 0.2f, &st);
+            double e = sph_world_energy(w);
+            if (e - emin > rise)
+                rise = e - emin;
+            if (e < emin)
+                emin = e;
+            fprintf(csv, "%s,%.3f,%.5f,%.5f,%.5f,%.5f,%.5f,%llu,%.6g\n", sph_model_name(model),
+                    w->time, st.height_ratio, st.rho_err, st.rho_err_wall, st.p_err, st.p_err_wall,
+                    (unsigned long long)w->guard_hits, e);
+        }
+        double scale = (double)w->n * w->params.mass * 9.81 * 0.2;
+        say("rest %-6s %u fluid + %u boundary, t = %.2f s (%llu steps): height %.4f of start, "
+            "max |rho/rho0 - 1| %.4f (walls %.4f, %u particles within s of a wall), max "
+            "|p - rho0 g d| / (rho0 g H) %.4f (walls %.4f), guard hits %llu (%.3f %% of the "
+            "particles at most), energy rise %.2g of m g H\n",
+            sph_model_name(model), w->n, w->nb, w->time, (unsigned long long)w->step,
+            st.height_ratio, st.rho_err, st.rho_err_wall, st.wall_particles, st.p_err,
+            st.p_err_wall, (unsigned long long)w->guard_hits, 100.0 * (double)w->guard_hits / w->n,
+            rise / scale);
+        sph_world_destroy(w);
+        fprintf(csv, "\n\n");
+    }
+    fclose(csv);
+    char script[2048];
+    snprintf(script, sizeof script,
+             "set terminal pngcairo size 900,600\n"
+             "set output '%s/validate-rest.png'\n"
+             "set title 'Tank at rest, 0.2 m deep, 8k particles'\n"
+             "set xlabel 't (s)'\nset ylabel 'column height / start'\nset grid\n"
+             "set datafile separator ','\nset key right center\n"
+             "plot '%s' index 0 using 2:3 with lines lw 2 title 'WCSPH (default)', "
+             "'' index 1 using 2:3 with lines lw 2 title 'Müller (seed)', "
+             "0.99 dt 2 lc 'gray' title '-1 %%'\n",
+             out_dir, path);
+    gnuplot(script);
+}
+
+/* CPU and wall time per step of the 10 k dam break from the same warm state. */
+static void speed_row(sph_model model, sph_nb_kind nb, int steps)
+{
+    knobs k = {0};
+    sph_world *w = make_world("dambreak", 0, model, 10000, nb, &k);
+    sph_blowup bu;
+    while (w->time < 0.05)
+        if (sph_world_step(w, &bu))
+            die_blowup(&bu);
+    double c0 = cpu_now(), t0 = wall_now();
+    for (int q = 0; q < steps; q++)
+        if (sph_world_step(w, &bu))
+            die_blowup(&bu);
+    double cpu = (cpu_now() - c0) / steps, wall = (wall_now() - t0) / steps;
+    say("speed %-6s %-5s %u fluid + %u boundary: %.2f ms CPU/step (2 threads: %.0f steps/s if "
+        "both cores were free), %.0f steps/s wall on this loaded machine; dt %.3g s, %.1f "
+        "list pairs per particle\n",
+        sph_model_name(model), sph_nb_name(nb), w->n, w->nb, 1e3 * cpu, 2.0 / cpu, 1.0 / wall,
+        (double)w->last_dt, (double)w->nlist.start[w->n] / w->n);
+    sph_world_destroy(w);
+}
+
+static void section_speed(void)
+{
+    for (int rep = 0; rep < 2; rep++) {
+        speed_row(SPH_MODEL_WCSPH, SPH_NB_GRID, 200);
+        speed_row(SPH_MODEL_MULLER, SPH_NB_GRID, 200);
+    }
+    speed_row(SPH_MODEL_WCSPH, SPH_NB_FLANN, 200);
+    speed_row(SPH_MODEL_MULLER, SPH_NB_FLANN, 200);
+}
+
+static uint64_t hash_state(const sph_world *w)
+{
+    uint64_t h = 1469598103934665603ull;
+    const unsigned char *p = (const unsigned char *)w->x;
+    for (size_t i = 0; i < 3 * (size_t)w->n * sizeof(float); i++)
+        h = (h ^ p[i]) * 1099511628211ull;
+    p = (const unsigned char *)w->rho;
+    for (size_t i = 0; i < (size_t)w->n * sizeof(float); i++)
+        h = (h ^ p[i]) * 1099511628211ull;
+    return h;
+}
+
+static void section_identical(void)
+{
+    uint64_t hs[2];
+    for (int b = 0; b < 2; b++) {
+        knobs k = {0};
+        sph_world *w =
+            make_world("dambreak", 0, SPH_MODEL_WCSPH, 4000, b ? SPH_NB_FLANN : SPH_NB_GRID, &k);
+        sph_blowup bu;
+        for (int q = 0; q < 200; q++)
+            if (sph_world_step(w, &bu))
+                die_blowup(&bu);
+        hs[b] = hash_state(w);
+        sph_world_destroy(w);
+    }
+    say("identical: 200 steps of the 4k dam break, grid %016llx, FLANN %016llx: %s\n",
+        (unsigned long long)hs[0], (unsigned long long)hs[1],
+        hs[0] == hs[1] ? "bit-identical" : "DIFFERENT");
+}
+
+static void section_kernel(void)
+{
+    char path[1024];
+    snprintf(path, sizeof path, "%s/validate-kernel.csv", out_dir);
+    FILE *csv = fopen(path, "w");
+    if (!csv) {
+        perror(path);
+        exit(CLI_EXIT_RUNTIME);
+    }
+    FILE *sink = fopen("/dev/null", "w");
+    fprintf(csv, "h_over_s,abs_err_mm,abs_err_ko,cpu_ms_per_step,boundary\n");
+    const float sm[3] = {2.2f, 2.6f, 3.0f};
+    for (int k = 0; k < 3; k++) {
+        char label[32];
+        snprintf(label, sizeof label, "h/s=%.1f", (double)sm[k]);
+        db_result r = dambreak_one(sink, label, SPH_MODEL_WCSPH, 8000, sm[k]);
+        fprintf(csv, "%.1f,%.4f,%.4f,%.3f,%u\n", (double)sm[k], r.abs_mm, r.abs_ko,
+                1e3 * r.cpu_per_step, r.nb);
+    }
+    fclose(sink);
+    fclose(csv);
+    char script[2048];
+    snprintf(script, sizeof script,
+             "set terminal pngcairo size 900,600\n"
+             "set output '%s/validate-kernel.png'\n"
+             "set title 'Kernel support h/s at 8k particles: accuracy against cost'\n"
+             "set xlabel 'CPU ms per step (2 threads)'\n"
+             "set ylabel 'mean |front error| for T <= 3 (%%)'\nset grid\n"
+             "set datafile separator ','\nset key top right\n"
+             "plot '%s' every ::1 using 4:($2*100):(sprintf('h/s %%.1f', $1)) with labels "
+             "offset 2,1 notitle, '' every ::1 using 4:($2*100) with linespoints pt 7 ps 1.5 "
+             "title 'vs Martin & Moyce', '' every ::1 using 4:($3*100) with linespoints pt 5 "
+             "title 'vs Koshizuka & Oka'\n",
+             out_dir, path);
+    gnuplot(script);
+}
+
+static void usage(FILE *f)
+{
+    fprintf(f, "usage: blobcast-bench-validate [--only SECTION] [--quick] [--out DIR] "
+               "[--data FILE]\n"
+               "  sections: dambreak rest speed identical kernel (default: all)\n"
+               "  --quick   dam break at 2k and 8k only (no 30k)\n"
+               "  --out DIR where the CSV, PNG and summary go (default bench/results)\n"
+               "  --data FILE  the experiments (default bench/dambreak_front_experiments.dat)\n"
+               "Run from the repository root. Takes about 15 to 30 minutes on 2 loaded cores.\n");
+}
+
+int main(int argc, char **argv)
+{
+    const char *only = NULL;
+    int quick = 0;
+    for (int i = 1; i < argc; i++) {
+        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+            usage(stdout);
+            return CLI_EXIT_OK;
+        } else if (!strcmp(argv[i], "--quick")) {
+            quick = 1;
+        } else if (i + 1 < argc && !strcmp(argv[i], "--only")) {
+            only = argv[++i];
+        } else if (i + 1 < argc && !strcmp(argv[i], "--out")) {
+            out_dir = argv[++i];
+        } else if (i + 1 < argc && !strcmp(argv[i], "--data")) {
+            data_path = argv[++i];
+        } else {
+            fprintf(stderr,
+                    "blobcast-bench-validate: unknown or incomplete option %s (see "
+                    "--help)\n",
+                    argv[i]);
+            return CLI_EXIT_USAGE;
+        }
+    }
+    const char *sections[] = {"dambreak", "rest", "speed", "identical", "kernel"};
+    int known = !only;
+    for (int k = 0; k < 5 && !known; k++)
+        known = !strcmp(only, sections[k]);
+    if (!known) {
+        fprintf(stderr, "blobcast-bench-validate: unknown section %s (see --help)\n", only);
+        return CLI_EXIT_USAGE;
+    }
+    char err[512], path[1024];
+    if (sph_expdata_load(data_path, &expdata, err, sizeof err)) {
+        fprintf(stderr, "blobcast-bench-validate: %s\n", err);
+        return CLI_EXIT_RUNTIME;
+    }
+    snprintf(path, sizeof path, "%s/validate-summary%s%s.txt", out_dir, only ? "-" : "",
+             only ? only : "");
+    summary = fopen(path, "w");
+    if (!summary) {
+        perror(path);
+        return CLI_EXIT_RUNTIME;
+    }
+    fprintf(summary, "# blobcast-bench-validate%s%s%s\n", only ? " --only " : "", only ? only : "",
+            quick ? " --quick" : "");
+    if (!only || !strcmp(only, "rest"))
+        section_rest();
+    if (!only || !strcmp(only, "identical"))
+        section_identical();
+    if (!only || !strcmp(only, "speed"))
+        section_speed();
+    if (!only || !strcmp(only, "dambreak"))
+        section_dambreak(quick);
+    if (!only || !strcmp(only, "kernel"))
+        section_kernel();
+    fclose(summary);
+    return CLI_EXIT_OK;
+}

@@ -1,0 +1,42 @@
+/* sph_internal.h: what sph.c (the world and the Müller model) and wcsph.c (the default
+ * model) share: the per-step context handed to the pool's phases, and small helpers. Not part
+ * of the library's interface. */
+#ifndef BLOBCAST_SIM_SPH_INTERNAL_H
+#define BLOBCAST_SIM_SPH_INTERNAL_H
+
+#include "sph.h"
+
+#define SPH_MAX_THREADS 64
+
+typedef struct sph_thread_out {
+    float vmax2, amax2, disp2;
+    uint32_t guard; /* particles the position guard moved in this step */
+    sph_blowup bu;  /* kind NONE when this thread found nothing */
+    char pad[64];
+} sph_thread_out;
+
+typedef struct sph_step_ctx {
+    sph_world *w;
+    float dt;
+    sph_thread_out out[SPH_MAX_THREADS];
+} sph_step_ctx;
+
+/* The private half of a world (sph_world.priv). */
+typedef struct sph_world_priv {
+    sph_step_ctx ctx;
+    uint32_t *bstart, *bidx; /* boundary particle b's fluid neighbours: bidx[bstart[b]..) */
+    size_t bcap;
+} sph_world_priv;
+
+void sph_blowup_set(sph_blowup *bu, sph_blowup_kind kind, uint64_t step, uint32_t i, float value,
+                    const float *x);
+int sph_particle_check(const sph_world *w, uint32_t i, sph_blowup *bu);
+
+/* WCSPH phases (wcsph.c), run on the pool with a sph_step_ctx. */
+void sph_wcsph_continuity(void *ctx, int t, int nthreads);
+void sph_wcsph_density_update(void *ctx, int t, int nthreads);
+void sph_wcsph_walls(void *ctx, int t, int nthreads);
+void sph_wcsph_forces(void *ctx, int t, int nthreads);
+void sph_wcsph_integrate(void *ctx, int t, int nthreads);
+
+#endif

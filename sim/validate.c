@@ -1,0 +1,157 @@
+/* validate.c: dam-break front and rest-tank measurements (validate.h). The front uses a high
+ * quantile rather than the largest x so one droplet thrown ahead does not count as the
+ * front; 99.5 % of 2 k particles leaves 10 behind, about one row of the front's face. */
+#include "validate.h"
+
+#include "xalloc.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+int sph_expdata_load(const char *path, sph_expdata *d, char *err, size_t errlen)
+{
+    memset(d, 0, sizeof *d);
+    FILE *f = fopen(path, "r");
+    if (!f) {
+        int e = errno;
+        snprintf(err, errlen, "%s: %s", path, strerror(e));
+        return -e;
+    }
+    char line[512];
+    int ln = 0;
+    while (fgets(line, sizeof line, f)) {
+        ln++;
+        char *p = line;
+        while (*p == ' ' || *p == '\t')
+            p++;
+        if (*p == '#' || *p == '\n' || !*p)
+            continue;
+        char name[16];
+        double T, Z;
+        if (d->count >= SPH_EXP_MAX || sscanf(p, "%15s %lf %lf", name, &T, &Z) != 3 ||
+            !isfinite(T) || !isfinite(Z)) {
+            snprintf(err, errlen, "%s:%d: expected \"series T Z\"", path, ln);
+            fclose(f);
+            return -EINVAL;
+        }
+        snprintf(d->series[d->count], sizeof d->series[0], "%s", name);
+        d->T[d->count] = T;
+        d->Z[d->count] = Z;
+        d->count++;
+    }
+    fclose(f);
+    return 0;
+}
+
+static int cmp_float(const void *a, const void *b)
+{
+    float x = *(const float *)a, y = *(const float *)b;
+    return (x > y) - (x < y);
+}
+
+float sph_world_quantile(const sph_world *w, int axis, double q)
+{
+    float *c = xmalloc_array(w->n, sizeof(float));
+    for (uint32_t i = 0; i < w->n; i++)
+        c[i] = w->x[3 * (size_t)i + axis];
+    qsort(c, w->n, sizeof(float), cmp_float);
+    size_t k = (size_t)floor(q * (double)(w->n - 1) + 0.5);
+    float v = c[k];
+    free(c);
+    return v;
+}
+
+int sph_dambreak_run(sph_world *w, float a, float x0, double T_end, double dT,
+                     sph_dambreak_track *tr, sph_blowup *bu)
+{
+    memset(tr, 0, sizeof *tr);
+    const float *gv = w->params.gravity;
+    double g = sqrt((double)gv[0] * gv[0] + (double)gv[1] * gv[1] + (double)gv[2] * gv[2]);
+    double tscale = sqrt(2.0 * g / a), ritter = 2.0 * sqrt(g * 2.0 * a);
+    double e_min = INFINITY, half = 0.5 * w->params.spacing;
+    uint64_t step0 = w->step;
+    for (int k = 0; k < 512; k++) {
+        double T = k * dT;
+        if (T > T_end + 1e-9)
+            break;
+        while (w->time * tscale < T) {
+            int rc = sph_world_step(w, bu);
+            if (rc)
+                return rc;
+        }
+        tr->T[k] = w->time * tscale;
+        tr->Z[k] = (sph_world_quantile(w, 0, 0.995) + half - x0) / a;
+        tr->energy[k] = sph_world_energy(w);
+        if (k) {
+            double v = (tr->Z[k] - tr->Z[k - 1]) * a / ((tr->T[k] - tr->T[k - 1]) / tscale);
+            if (v / ritter > tr->max_speed_ratio)
+                tr->max_speed_ratio = v / ritter;
+        }
+        if (tr->energy[k] - e_min > tr->max_energy_rise)
+            tr->max_energy_rise = tr->energy[k] - e_min;
+        if (tr->energy[k] < e_min)
+            e_min = tr->energy[k];
+        tr->count = k + 1;
+    }
+    tr->max_energy_rise /= (double)w->n * w->params.mass * g * 2.0 * a;
+    tr->steps = w->step - step0;
+    return 0;
+}
+
+int sph_dambreak_compare(const sph_dambreak_track *tr, const sph_expdata *d, const char *series,
+                         double T_max, double *mean_err, double *mean_abs_err)
+{
+    int m = 0;
+    double se = 0.0, sa = 0.0;
+    for (int k = 0; k < d->count; k++) {
+        if (strcmp(d->series[k], series) || d->T[k] > T_max)
+            continue;
+        double T = d->T[k];
+        for (int q = 1; q < tr->count; q++) {
+            if (tr->T[q] < T)
+                continue;
+            double u = (T - tr->T[q - 1]) / (tr->T[q] - tr->T[q - 1]);
+            double Z = tr->Z[q - 1] + u * (tr->Z[q] - tr->Z[q - 1]);
+            double e = (Z - d->Z[k]) / d->Z[k];
+            se += e;
+            sa += fabs(e);
+            m++;
+            break;
+        }
+    }
+    *mean_err = m ? se / m : NAN;
+    *mean_abs_err = m ? sa / m : NAN;
+    return m;
+}
+
+void sph_rest_measure(const sph_world *w, float H, sph_rest_stats *st)
+{
+    memset(st, 0, sizeof *st);
+    const float s = w->params.spacing, rho0 = w->params.rest_density;
+    const float *gv = w->params.gravity;
+    float g = sqrtf(gv[0] * gv[0] + gv[1] * gv[1] + gv[2] * gv[2]);
+    st->height_ratio = (sph_world_quantile(w, 1, 0.99) + 0.5f * s - w->tank.min[1]) / H;
+    for (uint32_t i = 0; i < w->n; i++) {
+        const float *x = w->x + 3 * (size_t)i;
+        int wall = x[1] - w->tank.min[1] < s;
+        for (int a = 0; a < 3; a += 2)
+            wall |= x[a] - w->tank.min[a] < s || w->tank.max[a] - x[a] < s;
+        double re = fabs(w->rho[i] / rho0 - 1.0);
+        double d = H - (x[1] - w->tank.min[1]);
+        double pe = fabs(w->p[i] - rho0 * g * d) / (rho0 * g * H);
+        if (re > st->rho_err)
+            st->rho_err = re;
+        if (pe > st->p_err)
+            st->p_err = pe;
+        if (wall) {
+            st->wall_particles++;
+            if (re > st->rho_err_wall)
+                st->rho_err_wall = re;
+            if (pe > st->p_err_wall)
+                st->p_err_wall = pe;
+        }
+    }
+}

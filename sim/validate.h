@@ -1,0 +1,61 @@
+/* validate.h: the measurements shared by the validation bench (bench/bench_validate.c) and
+ * the simulator's tests: the dam-break surge front against tabulated experiments, and the
+ * state of a tank at rest.
+ *
+ * Errors: 0 or -errno (-ENOENT, -EINVAL with a message in err). Nothing prints.
+ */
+#ifndef BLOBCAST_SIM_VALIDATE_H
+#define BLOBCAST_SIM_VALIDATE_H
+
+#include "sph.h"
+
+#include <stddef.h>
+
+#define SPH_EXP_MAX 256
+
+/* Rows "series T Z" of a data file such as bench/dambreak_front_experiments.dat. */
+typedef struct sph_expdata {
+    int count;
+    char series[SPH_EXP_MAX][16];
+    double T[SPH_EXP_MAX], Z[SPH_EXP_MAX];
+} sph_expdata;
+
+int sph_expdata_load(const char *path, sph_expdata *d, char *err, size_t errlen);
+
+/* The q-quantile (0..1) of the fluid's coordinate on axis. */
+float sph_world_quantile(const sph_world *w, int axis, double q);
+
+/* A dam break of a column a wide (its face at x = x0 + a, the wall at x0) sampled every dT
+ * in T = t sqrt(2 g / a) up to T_end: the front Z = (x_front - x0) / a with x_front the
+ * 99.5 % quantile of x plus s/2 (the surface lies half a spacing beyond the last centres),
+ * and the total energy (sph_world_energy). */
+typedef struct sph_dambreak_track {
+    int count;
+    double T[512], Z[512], energy[512];
+    double max_speed_ratio; /* the front's largest speed over Ritter's 2 sqrt(g 2a) */
+    double max_energy_rise; /* largest rise of the energy above an earlier value / (m g 2a) */
+    uint64_t steps;
+} sph_dambreak_track;
+
+int sph_dambreak_run(sph_world *w, float a, float x0, double T_end, double dT,
+                     sph_dambreak_track *tr, sph_blowup *bu);
+
+/* Mean of (Z_sim - Z_exp) / Z_exp and of its absolute value over the experiment's points of
+ * one series with T <= T_max (Z_sim linearly interpolated); returns the number of points. */
+int sph_dambreak_compare(const sph_dambreak_track *tr, const sph_expdata *d, const char *series,
+                         double T_max, double *mean_err, double *mean_abs_err);
+
+/* A column at rest, depth H: the height (99 % quantile of y + s/2) relative to H; the
+ * largest |rho / rho0 - 1| over all fluid and over the particles within one spacing of a wall
+ * or the floor; the largest |p - rho0 g d| / (rho0 g H), d = H - y, over all the particles
+ * and over those at the walls. */
+typedef struct sph_rest_stats {
+    double height_ratio;
+    double rho_err, rho_err_wall;
+    double p_err, p_err_wall;
+    uint32_t wall_particles;
+} sph_rest_stats;
+
+void sph_rest_measure(const sph_world *w, float H, sph_rest_stats *st);
+
+#endif

@@ -1,0 +1,268 @@
+/* wcsph.c: the default model, weakly compressible SPH with boundary particles.
+ *
+ * The scheme (the references give each term; the forms below are the ones coded):
+ *   kernel       Wendland C2 with support h (kernels.h), about 70 neighbours at h = 2.6 s.
+ *                Its gradient vanishes smoothly at r = 0, so it does not pair particles
+ *                (Dehnen & Aly 2012), and a close pair repels with a force that grows with
+ *                its distance.
+ *   density      continuity, d rho_i/dt = sum_j m_j (v_i - v_j) . grad W_ij, over fluid and
+ *                wall neighbours (a wall's velocity is 0), plus delta-SPH diffusion between
+ *                fluid particles (Molteni & Colagrossi 2009), with the hydrostatic part of the
+ *                density difference taken out so a column at rest does not diffuse toward a
+ *                uniform density (Fourtakas et al. 2019):
+ *                  + delta (h/2) c sum_j V_j 2 (rho_j - rho_i - rho0 g.(x_j - x_i) / c^2)
+ *                                                          (x_i - x_j) . grad W_ij / r^2
+ *                A particle's density therefore stays at rho0 at a free surface and at a
+ *                wall whatever its neighbour count, which a summation would not give.
+ *   pressure     the EOS (ideal p = c^2 (rho - rho0), or Tait), negative pressure allowed.
+ *   momentum     a_i = -sum_j m_j (p_i / rho_i^2 + p_j / rho_j^2 + Pi_ij) grad W_ij + g,
+ *                with Monaghan's (1992) artificial viscosity on approaching pairs:
+ *                  Pi_ij = -alpha c mu_ij / rho_ij,  mu_ij = (h/2) v_ij . x_ij /
+ *                  (r^2 + 0.01 (h/2)^2) when v_ij . x_ij < 0, else 0,
+ *                (h/2 is the Wendland smoothing length) whose kinematic viscosity in 3D is
+ *                nu = alpha (h/2) c / 10; alpha 0.02 keeps it small (the seed's was ~40 x
+ *                larger). The same term against the walls (velocity 0) is the wall friction.
+ *   walls        boundary particles (boundary.c). Before the forces, each takes the pressure
+ *                the fluid around it implies (Adami, Hu & Adams 2012, static walls):
+ *                  p_b = (sum_f p_f W_bf + g . sum_f rho_f (x_b - x_f) W_bf) / sum_f W_bf,
+ *                clamped at 0 (walls push, never pull), and the density of that pressure
+ *                through the inverse EOS. A wall with no fluid near it is at rest (p = 0).
+ *   time         symplectic Euler on v, x and rho with the CFL step (timestep.c).
+ *   guard        a particle that still ends outside the tank or inside an obstacle is put
+ *                back by the Müller model's clamp (collide.c) without restitution or
+ *                friction, and counted (sph_world.guard_hits): with the walls above this
+ *                should stay a rare last resort, and --stats reports it.
+ * Coincident particles: when two particles lie closer than 1e-5 h, the pair is given a tiny
+ * fixed separation vector (+e for the lower index, -e for the higher, so the pair terms stay
+ * antisymmetric and the run deterministic); the repulsion above then separates them.
+ *
+ * Threads: as in sph.c, thread t owns a contiguous range of fluid (or wall) particles and
+ * writes only their entries; sums run in list order; so runs are bit-identical for any thread
+ * count and for either neighbour backend (both return index-sorted lists).
+ */
+#include "sph_internal.h"
+
+#include <math.h>
+#include <string.h>
+
+/* The wall's pressure and density from the fluid neighbours (list bstart/bidx). */
+void sph_wcsph_walls(void *vctx, int t, int nthreads)
+{
+    sph_step_ctx *ctx = vctx;
+    sph_world *w = ctx->w;
+    const sph_world_priv *pv = w->scratch;
+    const sph_kernels *k = &w->kern;
+    const sph_params *pp = &w->params;
+    unsigned lo, hi;
+    sph_pool_range(w->nb, t, nthreads, &lo, &hi);
+    for (unsigned b = lo; b < hi; b++) {
+        uint32_t ib = w->n + b;
+        const float *xb = w->x + 3 * (size_t)ib;
+        double sw = 0.0, sp = 0.0, sg = 0.0;
+        for (uint32_t q = pv->bstart[b]; q < pv->bstart[b + 1]; q++) {
+            uint32_t f = pv->bidx[q];
+            const float *xf = w->x + 3 * (size_t)f;
+            float d[3] = {xb[0] - xf[0], xb[1] - xf[1], xb[2] - xf[2]};
+            float r = sqrtf(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+            float wk = sph_w_wendland(k, r);
+            if (wk == 0.0f)
+                continue;
+            float gd = pp->gravity[0] * d[0] + pp->gravity[1] * d[1] + pp->gravity[2] * d[2];
+            sw += wk;
+            sp += w->p[f] * wk;
+            sg += w->rho[f] * gd * wk;
+        }
+        float pb = sw > 0.0 ? (float)((sp + sg) / sw) : 0.0f;
+        if (!(pb > 0.0f))
+            pb = 0.0f;
+        float rb = sph_eos_density(pp, pb);
+        w->p[ib] = pb;
+        w->rho[ib] = rb;
+        w->inv_rho[ib] = 1.0f / rb;
+        w->p_rho2[ib] = pb / (rb * rb);
+    }
+}
+
+/* The pair geometry shared by both loops: d = x_i - x_j (or the fixed separation of a
+ * coincident pair), r, and the kernel gradient factor. Returns 0 past the support. */
+static inline int pair_geometry(const sph_world *w, uint32_t i, uint32_t j, float d[3], float *r2,
+                                float *g)
+{
+    const sph_kernels *k = &w->kern;
+    const float *xi = w->x + 3 * (size_t)i, *xj = w->x + 3 * (size_t)j;
+    d[0] = xi[0] - xj[0], d[1] = xi[1] - xj[1], d[2] = xi[2] - xj[2];
+    float q2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    if (q2 >= k->h2)
+        return 0; /* in the skin only */
+    if (q2 < 1e-10f * k->h2) {
+        float sep = (i < j ? 1e-4f : -1e-4f) * w->params.spacing;
+        d[0] = 0.6f * sep, d[1] = 0.8f * sep, d[2] = 0.0f;
+        q2 = sep * sep;
+    }
+    *r2 = q2;
+    *g = sph_wendland_grad_factor(k, sqrtf(q2));
+    return 1;
+}
+
+static inline void pair_velocity(const sph_world *w, uint32_t i, uint32_t j, float vij[3])
+{
+    const float *vi = w->v + 3 * (size_t)i;
+    if (j >= w->n) {
+        vij[0] = vi[0], vij[1] = vi[1], vij[2] = vi[2]; /* walls are at rest */
+        return;
+    }
+    const float *vj = w->v + 3 * (size_t)j;
+    vij[0] = vi[0] - vj[0], vij[1] = vi[1] - vj[1], vij[2] = vi[2] - vj[2];
+}
+
+/* The density's rate: continuity plus delta-SPH diffusion. */
+void sph_wcsph_continuity(void *vctx, int t, int nthreads)
+{
+    sph_step_ctx *ctx = vctx;
+    sph_world *w = ctx->w;
+    const sph_params *pp = &w->params;
+    const uint32_t n = w->n;
+    const float m = pp->mass, mb = w->mass_b, c = pp->sound_speed;
+    const float dc = pp->delta * 0.5f * pp->h * c * 2.0f; /* delta (h/2) c 2 */
+    const float hyd = pp->rest_density / (c * c);
+    const uint32_t *start = w->nlist.start, *idx = w->nlist.idx;
+    unsigned lo, hi;
+    sph_pool_range(n, t, nthreads, &lo, &hi);
+    for (unsigned i = lo; i < hi; i++) {
+        const float rhoi = w->rho[i];
+        float drho = 0.0f;
+        for (uint32_t q = start[i]; q < start[i + 1]; q++) {
+            uint32_t j = idx[q];
+            float d[3], r2, g, vij[3];
+            if (!pair_geometry(w, i, j, d, &r2, &g))
+                continue;
+            pair_velocity(w, i, j, vij);
+            float vr = vij[0] * d[0] + vij[1] * d[1] + vij[2] * d[2];
+            if (j >= n) {
+                drho += mb * g * vr;
+                continue;
+            }
+            float rhoj = w->rho[j];
+            float gd = pp->gravity[0] * d[0] + pp->gravity[1] * d[1] + pp->gravity[2] * d[2];
+            /* rho_j - rho_i minus its hydrostatic part rho0 g.(x_j - x_i) / c^2 */
+            float diff = rhoj - rhoi + hyd * gd;
+            drho += m * g * vr - dc * m * w->inv_rho[j] * diff * g;
+        }
+        w->drho[i] = drho;
+    }
+}
+
+/* rho += drho dt, the pressure from the EOS, and the density blow-up check. */
+void sph_wcsph_density_update(void *vctx, int t, int nthreads)
+{
+    sph_step_ctx *ctx = vctx;
+    sph_world *w = ctx->w;
+    sph_thread_out *o = &ctx->out[t];
+    const sph_params *pp = &w->params;
+    const float dt = ctx->dt, hi_lim = pp->density_limit * pp->rest_density,
+                lo_lim = pp->rest_density / pp->density_limit;
+    unsigned lo, hi;
+    sph_pool_range(w->n, t, nthreads, &lo, &hi);
+    o->bu.kind = SPH_BLOWUP_NONE;
+    for (unsigned i = lo; i < hi; i++) {
+        float rho = w->rho[i] + w->drho[i] * dt;
+        float pr = sph_eos_pressure(pp, rho);
+        w->rho[i] = rho;
+        w->p[i] = pr;
+        w->inv_rho[i] = 1.0f / rho;
+        w->p_rho2[i] = pr / (rho * rho);
+        if (!(rho <= hi_lim && rho >= lo_lim) && o->bu.kind == SPH_BLOWUP_NONE)
+            sph_blowup_set(&o->bu, SPH_BLOWUP_DENSITY, w->step, i, rho, w->x + 3 * (size_t)i);
+    }
+}
+
+/* Accelerations: pressure, artificial viscosity (fluid and walls), gravity. */
+void sph_wcsph_forces(void *vctx, int t, int nthreads)
+{
+    sph_step_ctx *ctx = vctx;
+    sph_world *w = ctx->w;
+    sph_thread_out *o = &ctx->out[t];
+    const sph_params *pp = &w->params;
+    const uint32_t n = w->n;
+    const float m = pp->mass, mb = w->mass_b;
+    const float hs = 0.5f * pp->h, eta2 = 0.01f * hs * hs;
+    const float av = pp->alpha * pp->sound_speed * hs; /* Pi = -av (v.x / (r^2 + eta2)) / rho */
+    const uint32_t *start = w->nlist.start, *idx = w->nlist.idx;
+    unsigned lo, hi;
+    sph_pool_range(n, t, nthreads, &lo, &hi);
+    float amax2 = 0.0f;
+    for (unsigned i = lo; i < hi; i++) {
+        const float rhoi = w->rho[i], pi_rho2 = w->p_rho2[i];
+        float acc[3] = {0, 0, 0};
+        for (uint32_t q = start[i]; q < start[i + 1]; q++) {
+            uint32_t j = idx[q];
+            float d[3], r2, g, vij[3];
+            if (!pair_geometry(w, i, j, d, &r2, &g))
+                continue;
+            pair_velocity(w, i, j, vij);
+            float vr = vij[0] * d[0] + vij[1] * d[1] + vij[2] * d[2];
+            float pij = pi_rho2 + w->p_rho2[j];
+            if (vr < 0.0f) /* 1 / mean density */
+                pij -= 2.0f * av * vr / ((r2 + eta2) * (rhoi + w->rho[j]));
+            float cf = -(j >= n ? mb : m) * pij * g;
+            acc[0] += cf * d[0], acc[1] += cf * d[1], acc[2] += cf * d[2];
+        }
+        float *ai = w->a + 3 * (size_t)i;
+        for (int a = 0; a < 3; a++)
+            ai[a] = acc[a] + pp->gravity[a];
+        float a2 = ai[0] * ai[0] + ai[1] * ai[1] + ai[2] * ai[2];
+        if (a2 > amax2)
+            amax2 = a2;
+    }
+    o->amax2 = amax2;
+}
+
+static int outside_free_space(const sph_world *w, const float x[3])
+{
+    for (int a = 0; a < 3; a++)
+        if (!(x[a] >= w->tank.min[a] && x[a] <= w->tank.max[a]))
+            return 1;
+    for (uint32_t k = 0; k < w->obstacle_count; k++)
+        if (sph_point_in_obstacle(&w->obstacles[k], x))
+            return 1;
+    return 0;
+}
+
+void sph_wcsph_integrate(void *vctx, int t, int nthreads)
+{
+    sph_step_ctx *ctx = vctx;
+    sph_world *w = ctx->w;
+    sph_thread_out *o = &ctx->out[t];
+    const sph_params *pp = &w->params;
+    const float dt = ctx->dt;
+    const float damp = pp->damping > 0.0f ? 1.0f / (1.0f + pp->damping * dt) : 1.0f;
+    unsigned lo, hi;
+    sph_pool_range(w->n, t, nthreads, &lo, &hi);
+    float disp2 = 0.0f, vmax2 = 0.0f;
+    uint32_t guard = 0;
+    o->bu.kind = SPH_BLOWUP_NONE;
+    for (unsigned i = lo; i < hi; i++) {
+        float *x = w->x + 3 * (size_t)i, *v = w->v + 3 * (size_t)i;
+        const float *a = w->a + 3 * (size_t)i, *xb = w->x_build + 3 * (size_t)i;
+        for (int c = 0; c < 3; c++) {
+            v[c] = (v[c] + a[c] * dt) * damp;
+            x[c] += v[c] * dt;
+        }
+        if (outside_free_space(w, x)) {
+            sph_collide(&w->tank, w->obstacles, w->obstacle_count, 0.0f, 0.0f, x, v);
+            guard++;
+        }
+        float d[3] = {x[0] - xb[0], x[1] - xb[1], x[2] - xb[2]};
+        float d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+        if (d2 > disp2)
+            disp2 = d2;
+        float v2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
+        if (v2 > vmax2)
+            vmax2 = v2;
+        if (o->bu.kind == SPH_BLOWUP_NONE)
+            sph_particle_check(w, i, &o->bu);
+    }
+    o->disp2 = disp2;
+    o->vmax2 = vmax2;
+    o->guard = guard;
+}
