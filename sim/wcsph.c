@@ -95,7 +95,7 @@ static inline int pair_geometry(const sph_world *w, uint32_t i, uint32_t j, floa
     if (q2 >= k->h2)
         return 0; /* in the skin only */
     if (q2 < 1e-10f * k->h2) {
-        float sep = (i < j ? 1e-4f : -1e-4f) * w->params.spacing;
+        float sep = (i < j ? 1e-3f : -1e-3f) * w->params.spacing;
         d[0] = 0.6f * sep, d[1] = 0.8f * sep, d[2] = 0.0f;
         q2 = sep * sep;
     }

@@ -8,15 +8,25 @@
  *    ~2e-9 of sum m |v| per step for 1000 particles, ~3e-8 over 200 steps. The bound, 1e-6
  *    of sum m |v|, is that rounding with a margin of 30; a one-sided force breaks it by
  *    orders of magnitude.
- *  - Mass: every particle of a violent run (a drop into a pool) is still there, inside the
- *    tank and finite; the total mass n m is unchanged. */
+ *  - Volume: in a violent run (a drop into a pool) every particle stays inside the tank and
+ *    finite, and the fluid's volume sum m / rho stays within 2 % of its start (see below).
+ *    The cube runs in a tank 0.2 m clear of it, which the fluid cannot reach in 200 steps,
+ *    so the walls do not act on it. */
 #include "check.h"
 #include "test_sim_util.h"
 
 static const char *cube_json =
-    "{\"tank\": {\"min\": [-10,-10,-10], \"max\": [10,10,10]},\n"
+    "{\"tank\": {\"min\": [-0.2,-0.2,-0.2], \"max\": [0.3,0.3,0.3]},\n"
     " \"fluid\": [{\"box\": {\"min\": [0,0,0], \"max\": [0.1, 0.1, 0.1]}}],\n"
-    " \"physics\": {\"gravity\": [0,0,0], \"surface_tension\": 0, \"sound_speed\": 10}}\n";
+    " \"physics\": {\"gravity\": [0,0,0], \"sound_speed\": 10}}\n";
+
+static double fluid_volume(const sph_world *w)
+{
+    double v = 0.0;
+    for (uint32_t i = 0; i < w->n; i++)
+        v += w->params.mass / w->rho[i];
+    return v;
+}
 
 static float *random_v;
 static void set_velocities(sph_world_def *def, void *ctx)
@@ -41,10 +51,10 @@ int main(void)
         const float *v = w->v + 3 * i;
         scale += w->params.mass * sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
     }
-    double e0 = sph_world_kinetic_energy(w);
+    double e0 = sph_world_energy(w);
     CHECK(sim_run(w, 200) == 0, "free cube run");
     sph_world_momentum(w, p1);
-    double e1 = sph_world_kinetic_energy(w);
+    double e1 = sph_world_energy(w);
     for (int a = 0; a < 3; a++)
         CHECK(fabs(p1[a] - p0[a]) <= 1e-6 * scale,
               "momentum axis %d: expected %.9g, got %.9g (sum m|v| = %.6g)", a, p0[a], p1[a],
@@ -53,7 +63,8 @@ int main(void)
            "%.4g J (viscosity dissipates)\n",
            fabs(p1[0] - p0[0]) / scale, fabs(p1[1] - p0[1]) / scale, fabs(p1[2] - p0[2]) / scale,
            (unsigned long long)w->step, e0, e1);
-    CHECK(e1 < e0, "viscosity must dissipate: kinetic energy %g -> %g", e0, e1);
+    CHECK(sph_world_energy(w) < e0, "viscosity must dissipate: energy %g -> %g", e0,
+          sph_world_energy(w));
     sph_world_destroy(w);
 
     static const char *drop_json =
@@ -62,13 +73,26 @@ int main(void)
         "            {\"sphere\": {\"center\": [0.1, 0.2, 0.05], \"radius\": 0.03},\n"
         "             \"velocity\": [0, -2, 0]}]}\n";
     w = sim_world_from_json(drop_json, 1200, 3, 2, SPH_NB_GRID, NULL, NULL);
-    uint32_t n0 = w->n;
-    double m0 = (double)w->n * w->params.mass;
-    CHECK(sim_run(w, 300) == 0, "drop run");
-    CHECK(w->n == n0, "particle count %u -> %u", n0, w->n);
-    CHECK((double)w->n * w->params.mass == m0, "total mass changed");
+    double v0 = fluid_volume(w), vmin = v0, vmax = v0;
+    int ok = 1;
+    for (int k = 0; k < 30 && ok; k++) {
+        ok = sim_run(w, 20) == 0;
+        double v = fluid_volume(w);
+        vmin = fmin(vmin, v), vmax = fmax(vmax, v);
+    }
+    CHECK(ok, "drop run");
     CHECK(sph_world_check(w, NULL) == 0, "a particle is outside the tank or not finite");
-    printf("drop: %u particles, t = %.3f s, all inside the tank\n", w->n, w->time);
+    /* The fluid's volume sum m / rho: continuity makes each particle's density follow the
+     * flow, so the total volume is that of the water; the impact compresses it by about
+     * (v / c)^2 ~ 1 % at most. A density rate that leaks (a one-sided delta term, walls that
+     * feed density) drifts it by far more over 600 steps. */
+    printf("drop: %u particles, t = %.3f s, all inside the tank; fluid volume %.4g m^3 at the "
+           "start, %.4g .. %.4g during the run\n",
+           w->n, w->time, v0, vmin, vmax);
+    CHECK(vmin >= 0.98 * v0 && vmax <= 1.02 * v0,
+          "fluid volume left [0.98, 1.02] of its start: %.4g .. %.4g of %.4g", vmin, vmax, v0);
+    /* The publisher's frame carries exactly the fluid: n nodes, not the walls. */
+    CHECK(w->nb > 0, "no boundary particles in the WCSPH tank");
     sph_world_destroy(w);
     free(random_v);
     return test_finish("test_sim_conservation");

@@ -1,72 +1,62 @@
-/* test_sim_dambreak.c: the surge front of a dam break.
+/* test_sim_dambreak.c: the surge front of the n^2 = 2 dam break against the experiments.
  *
- * A column of width a = 0.1 m and height 2a (10 x 20 x 5 particles, a thin slab with
- * frictionless side walls) collapses into a dry tank 5a long. The front (the largest x of
- * any particle) must advance monotonically until it nears the far wall, and its speed over
- * every 10 ms interval must not exceed the Ritter front speed 2 sqrt(g H), H = 2a, of the
- * ideal (inviscid, frictionless, no surface tension) shallow-water dam break, the upper
- * bound for a real fluid. Surface tension is off, as in that ideal: with it the column's
- * corner particles are pulled inwards by ~1 % of the spacing before the surge starts.
- * Also reported: the front position against Martin & Moyce's scaling, x / a at
- * T = t sqrt(2 g / a). */
+ * The built-in "dambreak" scene (column a = 0.25 m wide, 2a high, tank 4a long) at about
+ * 2000 particles, the coarsest of the validation's three resolutions, runs to T = 3
+ * (T = t sqrt(2 g / a)). The front Z = x / a (validate.h) is compared with Martin & Moyce
+ * 1952 (a = 2.25 in) and Koshizuka & Oka 1996 from bench/dambreak_front_experiments.dat.
+ *  - mean |error| <= 10 % against each: this run measured 6.9 % and 5.7 %
+ *    (bench/results/validate-summary-dambreak.txt); the bound leaves room for the seed's
+ *    jitter but not for a scheme that drowns the flow: the seed's Müller model with its
+ *    viscosity is 22 % behind at this resolution (issue 9) and 11 % behind at 8 k;
+ *  - the front is never faster than Ritter's ideal 2 sqrt(g 2a), over any 0.05 of T;
+ *  - Z grows monotonically (the surge never runs backwards);
+ *  - the total energy never rises by more than 1e-3 of m g 2a (a violent flow: dissipation
+ *    only; the integrator's wobble is O(dt)). */
 #include "check.h"
 #include "test_sim_util.h"
-
-static const char *scene_json =
-    "{\"tank\": {\"min\": [0,0,0], \"max\": [0.5, 0.3, 0.05]},\n"
-    " \"fluid\": [{\"box\": {\"min\": [0,0,0], \"max\": [0.1, 0.2, 0.05]}}],\n"
-    " \"physics\": {\"friction\": 0, \"restitution\": 0.0, \"eos\": \"ideal\",\n"
-    "              \"surface_tension\": 0}}\n";
+#include "validate.h"
 
 int main(void)
 {
-    sph_world *w = sim_world_from_json(scene_json, 1000, 1, 2, SPH_NB_FLANN, NULL, NULL);
-    const double a = 0.1, g = 9.81, ritter = 2.0 * sqrt(g * 2.0 * a);
-    const double interval = 0.01, stop_at = 0.5 - 0.05;
-    double last_x = 0.0, last_t = 0.0, max_speed = 0.0;
-    int samples = 0, backwards = 0, too_fast = 0, ok = 1;
-    for (uint32_t i = 0; i < w->n; i++)
-        last_x = fmax(last_x, w->x[3 * i]);
-    double next = interval;
-    while (w->time < 0.5) {
-        if (sim_run(w, 1)) {
-            ok = 0;
-            break;
-        }
-        if (w->time < next)
-            continue;
-        next += interval;
-        double x = 0.0;
-        for (uint32_t i = 0; i < w->n; i++)
-            x = fmax(x, w->x[3 * i]);
-        double speed = (x - last_x) / (w->time - last_t);
-        samples++;
-        if (x < last_x) {
-            backwards++;
-            fprintf(stderr, "front went back at t = %.3f: %.4f -> %.4f\n", w->time, last_x, x);
-        }
-        if (speed > ritter) {
-            too_fast++;
-            fprintf(stderr, "front at t = %.3f: speed %.3f m/s above Ritter's %.3f\n", w->time,
-                    speed, ritter);
-        }
-        max_speed = fmax(max_speed, speed);
-        if (samples % 5 == 0)
-            printf("t = %.3f s  T = %.2f  front x/a = %.3f  speed %.3f m/s\n", w->time,
-                   w->time * sqrt(2 * g / a), x / a, speed);
-        last_x = x;
-        last_t = w->time;
-        if (x >= stop_at)
-            break;
+    const char *src = getenv("BLOBCAST_SRC");
+    char path[4096], err[512];
+    snprintf(path, sizeof path, "%s/bench/dambreak_front_experiments.dat", src ? src : ".");
+    sph_expdata d;
+    if (sph_expdata_load(path, &d, err, sizeof err)) {
+        fprintf(stderr, "FAIL: %s\n", err);
+        return 1;
     }
-    CHECK(ok, "the dam break blew up at step %llu", (unsigned long long)w->step);
-    CHECK(last_x >= stop_at, "expected the front to reach x = %.2f within 0.5 s, got %.3f", stop_at,
-          last_x);
-    CHECK(backwards == 0, "expected a monotonic front, it went back %d times", backwards);
-    CHECK(too_fast == 0, "expected speed <= Ritter %.3f m/s, exceeded %d times (max %.3f)", ritter,
-          too_fast, max_speed);
-    printf("max front speed %.3f m/s = %.2f of Ritter's %.3f m/s, %d samples\n", max_speed,
-           max_speed / ritter, ritter, samples);
+    static sph_scene sc;
+    CHECK(sph_scene_load(&sc, "dambreak", err, sizeof err) == 0, "%s", err);
+    sph_scene_opts o = {.particles = 2000, .seed = 1, .threads = 2, .neighbors = SPH_NB_GRID};
+    sph_world *w = NULL;
+    if (sph_scene_world(&sc, &o, &w, err, sizeof err)) {
+        fprintf(stderr, "FAIL: %s\n", err);
+        return 1;
+    }
+    static sph_dambreak_track tr;
+    sph_blowup bu;
+    int rc = sph_dambreak_run(w, 0.25f, 0.0f, 3.0, 0.05, &tr, &bu);
+    CHECK(rc == 0, "blow-up at step %llu: %s", (unsigned long long)bu.step,
+          sph_blowup_name(bu.kind));
+    double e_mm, a_mm, e_ko, a_ko;
+    int n_mm = sph_dambreak_compare(&tr, &d, "mm225", 3.0, &e_mm, &a_mm);
+    int n_ko = sph_dambreak_compare(&tr, &d, "ko", 3.0, &e_ko, &a_ko);
+    int backwards = 0;
+    for (int k = 1; k < tr.count; k++)
+        backwards += tr.Z[k] < tr.Z[k - 1] - 1e-6;
+    printf("%u particles, %llu steps to T = %.2f: Z = %.3f; vs Martin & Moyce (%d points) mean "
+           "%+.1f %% |e| %.1f %%; vs Koshizuka & Oka (%d points) mean %+.1f %% |e| %.1f %%; "
+           "front speed max %.2f of Ritter; energy rise %.2g of m g 2a\n",
+           w->n, (unsigned long long)tr.steps, tr.T[tr.count - 1], tr.Z[tr.count - 1], n_mm,
+           100 * e_mm, 100 * a_mm, n_ko, 100 * e_ko, 100 * a_ko, tr.max_speed_ratio,
+           tr.max_energy_rise);
+    CHECK(n_mm >= 4 && n_ko >= 7, "too few experimental points compared: %d, %d", n_mm, n_ko);
+    CHECK(a_mm <= 0.10, "mean |error| vs Martin & Moyce %.1f %%, expected <= 10 %%", 100 * a_mm);
+    CHECK(a_ko <= 0.10, "mean |error| vs Koshizuka & Oka %.1f %%, expected <= 10 %%", 100 * a_ko);
+    CHECK(tr.max_speed_ratio <= 1.0, "front ran at %.2f of Ritter's speed", tr.max_speed_ratio);
+    CHECK(backwards == 0, "the front ran backwards %d times", backwards);
+    CHECK(tr.max_energy_rise <= 1e-3, "energy rose by %.2g of m g 2a", tr.max_energy_rise);
     sph_world_destroy(w);
     return test_finish("test_sim_dambreak");
 }

@@ -1,12 +1,13 @@
 /* test_sim_stability.c: a step cap 100x too large, and blow-ups caught before publishing.
  *
- *  - dt_max = 100 x the CFL step: the run stays finite and every step is clamped to the
- *    CFL bound (and counted, so the program can warn);
+ *  - dt_max = 100 x the CFL step: the run stays finite, no step exceeds the sound-speed
+ *    bound computed here from the state before it, and the clamp is counted (so the program
+ *    can warn);
  *  - a NaN injected into a velocity is reported by the next step with its step and particle;
  *  - a NaN injected into a position is refused by the publisher (frame_validate) with the
  *    node's index, and the dump holds only the good frame;
- *  - a particle pushed outside the tank, and a pile-up far beyond the rest density, are
- *    reported with their kind and particle. */
+ *  - a particle pushed outside the tank, a WCSPH density far beyond the limit, and (Müller
+ *    model) a pile-up far beyond the rest density are reported with their kind and particle. */
 #include "check.h"
 #include "publish.h"
 #include "test_sim_util.h"
@@ -17,6 +18,11 @@
 static const char *scene_json =
     "{\"tank\": {\"min\": [0,0,0], \"max\": [0.4, 0.3, 0.1]},\n"
     " \"fluid\": [{\"box\": {\"min\": [0,0,0], \"max\": [0.1, 0.2, 0.1]}}]}\n";
+
+static const char *muller_json =
+    "{\"tank\": {\"min\": [0,0,0], \"max\": [0.4, 0.3, 0.1]},\n"
+    " \"fluid\": [{\"box\": {\"min\": [0,0,0], \"max\": [0.1, 0.2, 0.1]}}],\n"
+    " \"physics\": {\"model\": \"muller\"}}\n";
 
 static float dt_cap;
 static void set_cap(sph_world_def *def, void *ctx)
@@ -34,12 +40,21 @@ int main(void)
 
     dt_cap = 100.0f * dt_cfl;
     w = sim_world_from_json(scene_json, 800, 1, 2, SPH_NB_GRID, set_cap, NULL);
-    int rc = sim_run(w, 400);
+    /* Each step against the sound bound computed here from the state before it (not from
+     * the world's own bookkeeping): dt <= C_s h / (c + v_max). */
+    int rc = 0, over = 0;
+    double worst = 0.0;
+    for (int k = 0; k < 400 && !rc; k++) {
+        double vmax = sph_world_max_speed(w);
+        double bound = w->params.cfl_sound * w->params.h / (w->params.sound_speed + vmax);
+        rc = sim_run(w, 1);
+        worst = fmax(worst, w->last_dt / bound);
+        over += w->last_dt > bound * (1.0 + 1e-6);
+    }
     CHECK(rc == 0, "dt_max 100x too large: expected a stable run, got %d", rc);
-    CHECK(w->dt_clamped == w->step, "expected all %llu steps clamped, got %llu",
-          (unsigned long long)w->step, (unsigned long long)w->dt_clamped);
-    CHECK(w->last_dt <= w->last_dt_cfl, "step %g above the CFL bound %g", (double)w->last_dt,
-          (double)w->last_dt_cfl);
+    CHECK(over == 0, "%d of %llu steps exceeded the sound CFL bound (worst %.3g x)", over,
+          (unsigned long long)w->step, worst);
+    CHECK(w->dt_clamped > 0, "the clamp was never counted, so the program cannot warn");
     CHECK(sph_world_check(w, NULL) == 0, "state not finite or outside the tank after the run");
     float vmax = sph_world_max_speed(w);
     /* Energy bound: nothing can move faster than a free fall from the top of the tank. */
@@ -119,7 +134,17 @@ int main(void)
           bu.particle);
     w->x[3 * 9] = 0.05f;
 
-    /* A pile-up: 40 particles on one point is ~40 x the self density. */
+    /* WCSPH's density is state: one far beyond the limit is reported by the next step. */
+    w->rho[200] = 3.0f * w->params.rest_density;
+    rc = sph_world_step(w, &bu);
+    CHECK(rc == SPH_E_BLOWUP && bu.kind == SPH_BLOWUP_DENSITY && bu.particle == 200,
+          "WCSPH density: expected DENSITY at particle 200, got %d kind %d particle %u (rho %g)",
+          rc, bu.kind, bu.particle, (double)bu.value);
+    sph_world_destroy(w);
+
+    /* The Müller model sums the density: a pile-up, 40 particles on one point, is ~40 x the
+     * self density at once. */
+    w = sim_world_from_json(muller_json, 800, 1, 2, SPH_NB_GRID, NULL, NULL);
     for (uint32_t i = 200; i < 240; i++) {
         w->x[3 * i] = 0.2f;
         w->x[3 * i + 1] = 0.15f;

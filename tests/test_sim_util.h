@@ -37,7 +37,8 @@ static inline sph_world *sim_world_from_json(const char *json, uint32_t particle
     return w;
 }
 
-/* FNV-1a over the bytes of the positions and velocities. */
+/* FNV-1a over the bytes of the fluid's positions and velocities and of every density and
+ * pressure, the walls' included (their pressure follows the fluid each step). */
 static inline uint64_t sim_state_hash(const sph_world *w)
 {
     uint64_t h = 1469598103934665603ull;
@@ -46,6 +47,13 @@ static inline uint64_t sim_state_hash(const sph_world *w)
         h = (h ^ p[i]) * 1099511628211ull;
     p = (const unsigned char *)w->v;
     for (size_t i = 0; i < 3 * (size_t)w->n * sizeof(float); i++)
+        h = (h ^ p[i]) * 1099511628211ull;
+    size_t all = (size_t)w->n + w->nb;
+    p = (const unsigned char *)w->rho;
+    for (size_t i = 0; i < all * sizeof(float); i++)
+        h = (h ^ p[i]) * 1099511628211ull;
+    p = (const unsigned char *)w->p;
+    for (size_t i = 0; i < all * sizeof(float); i++)
         h = (h ^ p[i]) * 1099511628211ull;
     return h;
 }
