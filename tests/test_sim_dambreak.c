@@ -8,6 +8,10 @@
  *    (bench/results/validate-summary-dambreak.txt); the bound leaves room for the seed's
  *    jitter but not for a scheme that drowns the flow: the seed's Müller model with its
  *    viscosity is 22 % behind at this resolution (issue 9) and 11 % behind at 8 k;
+ *  - a scheme that drowns the flow fails: the front at T = 3 must reach 0.95 of the slower
+ *    experiment there (Koshizuka & Oka, Z = 3.47; this run 3.79). Measured: alpha = 0.3
+ *    instead of 0.02 still has a mean |error| of 6.6 % (its lag cancels part of the lead)
+ *    but ends at Z = 2.99, and fails here;
  *  - the front is never faster than Ritter's ideal 2 sqrt(g 2a), over any 0.05 of T;
  *  - Z grows monotonically (the surge never runs backwards);
  *  - the total energy never rises by more than 1e-3 of m g 2a (a violent flow: dissipation
@@ -15,6 +19,8 @@
 #include "check.h"
 #include "test_sim_util.h"
 #include "validate.h"
+
+#include <string.h>
 
 int main(void)
 {
@@ -54,6 +60,17 @@ int main(void)
     CHECK(n_mm >= 4 && n_ko >= 7, "too few experimental points compared: %d, %d", n_mm, n_ko);
     CHECK(a_mm <= 0.10, "mean |error| vs Martin & Moyce %.1f %%, expected <= 10 %%", 100 * a_mm);
     CHECK(a_ko <= 0.10, "mean |error| vs Koshizuka & Oka %.1f %%, expected <= 10 %%", 100 * a_ko);
+    /* The experiments' front at T = 3 (linear between their points) against the run's. */
+    double zexp = INFINITY;
+    for (int q = 1; q < d.count; q++)
+        if (!strcmp(d.series[q], d.series[q - 1]) && d.T[q - 1] <= 3.0 && d.T[q] >= 3.0)
+            zexp = fmin(zexp, d.Z[q - 1] + (3.0 - d.T[q - 1]) / (d.T[q] - d.T[q - 1]) *
+                                               (d.Z[q] - d.Z[q - 1]));
+    double zend = tr.Z[tr.count - 1];
+    printf("front at T = 3: %.3f; the slower experiment there %.3f\n", zend, zexp);
+    CHECK(zend >= 0.95 * zexp, "front at T = 3 is %.3f, expected >= 0.95 x %.3f (the slower "
+          "experiment): the flow is held back",
+          zend, zexp);
     CHECK(tr.max_speed_ratio <= 1.0, "front ran at %.2f of Ritter's speed", tr.max_speed_ratio);
     CHECK(backwards == 0, "the front ran backwards %d times", backwards);
     CHECK(tr.max_energy_rise <= 1e-3, "energy rose by %.2g of m g 2a", tr.max_energy_rise);
