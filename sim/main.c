@@ -108,7 +108,7 @@ static int parse_args(int argc, char **argv, options *o)
     } while (0)
         if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
             usage(stdout);
-            exit(0);
+            exit(CLI_EXIT_OK);
         } else if (!strcmp(a, "--scene")) {
             NEED_VALUE();
             o->scene = v;
@@ -201,16 +201,18 @@ static void stats_row(FILE *f, const sph_world *w, double wall, double sps)
         if (w->rho[i] > rho_max)
             rho_max = w->rho[i];
     }
-    fprintf(f, "%llu,%.6f,%.6g,%.3f,%.1f,%.4f,%.3f,%.3f,%.6g,%llu\n", (unsigned long long)w->step,
-            w->time, (double)w->last_dt, wall, sps, (double)sph_world_max_speed(w), rho_sum / w->n,
-            (double)rho_max, sph_world_kinetic_energy(w), (unsigned long long)w->timing.rebuilds);
+    fprintf(f, "%llu,%.6f,%.6g,%.3f,%.1f,%.4f,%.3f,%.3f,%.6g,%llu,%.6g,%llu,%u\n",
+            (unsigned long long)w->step, w->time, (double)w->last_dt, wall, sps,
+            (double)sph_world_max_speed(w), rho_sum / w->n, (double)rho_max,
+            sph_world_kinetic_energy(w), (unsigned long long)w->timing.rebuilds,
+            sph_world_energy(w), (unsigned long long)w->guard_hits, w->nb);
 }
 
 int main(int argc, char **argv)
 {
     options o;
     if (parse_args(argc, argv, &o))
-        return 1;
+        return CLI_EXIT_USAGE;
     char err[512];
     static sph_scene scene;
     if (sph_scene_load(&scene, o.scene, err, sizeof err)) {
@@ -268,7 +270,7 @@ int main(int argc, char **argv)
                     o.record && !o.ring ? "recording" : "ring",
                     o.record && !o.ring ? o.record : o.ring, sph_publisher_strerror(rc));
             sph_world_destroy(w);
-            return 2;
+            return CLI_EXIT_RUNTIME;
         }
     }
     FILE *stats = NULL;
@@ -278,20 +280,20 @@ int main(int argc, char **argv)
             fprintf(stderr, "blobcast-sim: cannot write %s: %s\n", o.stats, strerror(errno));
             sph_publisher_close(pub);
             sph_world_destroy(w);
-            return 2;
+            return CLI_EXIT_RUNTIME;
         }
         fprintf(stats, "step,time,dt,wall_s,steps_per_s,max_speed,mean_density,max_density,"
-                       "kinetic_energy,rebuilds\n");
+                       "kinetic_energy,rebuilds,total_energy,guard_hits,boundary_particles\n");
     }
 
     cli_catch_stop(&stop_requested);
 
     if (!o.quiet)
         fprintf(stderr,
-                "blobcast-sim: scene %s, %u particles, spacing %.4g m, h %.4g m, c %.3g "
-                "m/s, %s EOS, %s neighbours, %d threads\n",
-                scene.name, w->n, (double)w->params.spacing, (double)w->params.h,
-                (double)w->params.sound_speed, sph_eos_name(w->params.eos),
+                "blobcast-sim: scene %s, %s model, %u particles (+ %u wall), spacing %.4g m, "
+                "h %.4g m, c %.3g m/s, %s EOS, %s neighbours, %d threads\n",
+                scene.name, sph_model_name(w->params.model), w->n, w->nb, (double)w->params.spacing,
+                (double)w->params.h, (double)w->params.sound_speed, sph_eos_name(w->params.eos),
                 sph_nb_name(o.neighbors), def.threads);
 
     int status = 0;
@@ -299,7 +301,7 @@ int main(int argc, char **argv)
     uint64_t steps_at_progress = 0;
     double sps = 0.0;
     double next_pub = 0.0;
-    int warned_dt = 0;
+    int warned_dt = 0, warned_slow = 0;
     int tty = isatty(2);
     for (int first = 1;; first = 0) {
         int due = 0;
@@ -319,7 +321,7 @@ int main(int argc, char **argv)
                 uint32_t bad = 0;
                 rc = sph_publisher_publish(pub, w, &bad);
                 if (rc) {
-                    if (rc <= -1001 && rc >= -1099)
+                    if (sph_publisher_frame_error(rc))
                         fprintf(stderr,
                                 "\nblobcast-sim: frame at step %llu not published: %s "
                                 "(node %u)\n",
@@ -327,7 +329,7 @@ int main(int argc, char **argv)
                     else
                         fprintf(stderr, "\nblobcast-sim: publishing failed at step %llu: %s\n",
                                 (unsigned long long)w->step, sph_publisher_strerror(rc));
-                    status = 3;
+                    status = CLI_EXIT_RUNTIME;
                     break;
                 }
             }
@@ -355,12 +357,12 @@ int main(int argc, char **argv)
                     "(value %g, at %g %g %g); stopping\n",
                     (unsigned long long)bu.step, w->time, bu.particle, sph_blowup_name(bu.kind),
                     (double)bu.value, (double)bu.pos[0], (double)bu.pos[1], (double)bu.pos[2]);
-            status = 3;
+            status = CLI_EXIT_RUNTIME;
             break;
         } else if (rc) {
             fprintf(stderr, "\nblobcast-sim: step %llu failed: %s\n", (unsigned long long)w->step,
                     sph_strerror(rc));
-            status = 2;
+            status = CLI_EXIT_RUNTIME;
             break;
         }
         if (w->dt_clamped && !warned_dt) {
@@ -375,19 +377,36 @@ int main(int argc, char **argv)
             sps = (double)(w->step - steps_at_progress) / (now - last_progress);
             steps_at_progress = w->step;
             last_progress = now;
+            double frac = o.steps   ? (double)w->step / (double)o.steps
+                          : o.until ? w->time / o.until
+                                    : -1.0;
+            char eta[64] = "";
+            if (frac > 0.0 && frac < 1.0)
+                snprintf(eta, sizeof eta, "  %.0f %% done, ETA %.0f s", 100.0 * frac,
+                         (now - wall0) * (1.0 - frac) / frac);
             if (!o.quiet && !o.realtime)
-                fprintf(stderr, "%sstep %llu  t = %.4f s  %.1f steps/s  %u particles%s",
-                        tty ? "\r" : "", (unsigned long long)w->step, w->time, sps, w->n,
+                fprintf(stderr, "%sstep %llu  t = %.4f s  %.1f steps/s  %u particles%s%s",
+                        tty ? "\r" : "", (unsigned long long)w->step, w->time, sps, w->n, eta,
                         tty ? "   " : "\n");
+            /* --realtime cannot keep up when the simulated clock falls behind the wall's. */
+            double ratio = w->time / (now - wall0);
+            if (o.realtime && now - wall0 > 2.0 && ratio < 0.9 && !warned_slow) {
+                warned_slow = 1;
+                fprintf(stderr,
+                        "blobcast-sim: warning: --realtime cannot keep up: simulating %.2f s per "
+                        "wall-clock second (try fewer --particles)\n",
+                        ratio);
+            }
         }
     }
     double wall = wall_now() - wall0;
     if (!o.quiet)
-        fprintf(stderr, "%sblobcast-sim: %llu steps, t = %.4f s, %.1f steps/s, %llu frames%s\n",
+        fprintf(stderr,
+                "%sblobcast-sim: %llu steps, t = %.4f s, %.1f steps/s, %llu frames, guard %llu%s\n",
                 tty ? "\n" : "", (unsigned long long)w->step, w->time,
                 wall > 0 ? (double)w->step / wall : 0.0,
                 (unsigned long long)(pub ? sph_publisher_published(pub) : 0),
-                stop_requested ? " (interrupted)" : "");
+                (unsigned long long)w->guard_hits, stop_requested ? " (interrupted)" : "");
     if (stats)
         fclose(stats);
     rc = sph_publisher_close(pub);
@@ -395,7 +414,7 @@ int main(int argc, char **argv)
         fprintf(stderr, "blobcast-sim: closing the recording failed: %s\n",
                 sph_publisher_strerror(rc));
         if (!status)
-            status = 2;
+            status = CLI_EXIT_RUNTIME;
     }
     sph_world_destroy(w);
     return status;

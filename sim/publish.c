@@ -22,6 +22,13 @@ struct sph_publisher {
     uint64_t rejected;
 };
 
+/* The dump reports a failed write as DUMP_E_IO; the cause (ENOSPC on a full disk, EIO...)
+ * is still in errno right after the call, and it is what a user needs to read. */
+static int dump_cause(int rc, int err)
+{
+    return rc == DUMP_E_IO && err > 0 ? -err : rc;
+}
+
 int sph_publisher_create(sph_publisher **out, const char *ring_name, const char *record_path,
                          const dump_meta *meta, uint32_t max_nodes)
 {
@@ -36,8 +43,11 @@ int sph_publisher_create(sph_publisher **out, const char *ring_name, const char 
         opts.max_payload = p->cap;
         rc = ring_writer_create(&p->ring, ring_name, &opts);
     }
-    if (!rc && record_path)
+    if (!rc && record_path) {
+        errno = 0;
         rc = dump_writer_open(&p->dump, record_path, meta);
+        rc = dump_cause(rc, errno);
+    }
     if (rc) {
         sph_publisher_close(p);
         return rc;
@@ -68,9 +78,10 @@ int sph_publisher_publish(sph_publisher *p, const sph_world *w, uint32_t *bad_no
             return rc;
     }
     if (p->dump) {
+        errno = 0;
         rc = dump_writer_append(p->dump, p->buf, (size_t)len, p->seq, w->time);
         if (rc)
-            return rc;
+            return dump_cause(rc, errno);
     }
     p->seq++;
     return 0;
@@ -90,7 +101,8 @@ int sph_publisher_close(sph_publisher *p)
 {
     if (!p)
         return 0;
-    int rc = dump_writer_close(p->dump);
+    errno = 0;
+    int rc = dump_cause(dump_writer_close(p->dump), errno);
     ring_writer_destroy(p->ring);
     frame_destroy(p->f);
     free(p->buf);
@@ -98,9 +110,16 @@ int sph_publisher_close(sph_publisher *p)
     return rc;
 }
 
+int sph_publisher_frame_error(int err)
+{
+    return err <= -1001 && err >= -1099; /* the FRAME_E_* range (common/frame.h) */
+}
+
 const char *sph_publisher_strerror(int err)
 {
-    if (err <= -1001 && err >= -1099)
+    if (err < 0 && err > -1000)
+        return strerror(-err);
+    if (sph_publisher_frame_error(err))
         return frame_strerror(err);
     if (err <= -2001 && err >= -2099)
         return dump_strerror(err);

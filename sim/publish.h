@@ -5,8 +5,8 @@
  * validates it (frame_validate) and only then encodes it once and hands the bytes to both;
  * a frame that fails validation is counted as rejected and published nowhere.
  *
- * Errors: 0 or a negative code from frame, ring or dump (sph_publisher_strerror names the
- * source). Threads: one caller.
+ * Errors: 0, -errno (a dump write that failed, e.g. -ENOSPC), or a negative code from
+ * frame, ring or dump (sph_publisher_strerror names each). Threads: one caller.
  */
 #ifndef BLOBCAST_SIM_PUBLISH_H
 #define BLOBCAST_SIM_PUBLISH_H
@@ -30,5 +30,7 @@ uint64_t sph_publisher_rejected(const sph_publisher *p);
  * NULL is a no-op returning 0. */
 int sph_publisher_close(sph_publisher *p);
 const char *sph_publisher_strerror(int err);
+/* Whether err is a frame validation error (the frame was refused, nothing published). */
+int sph_publisher_frame_error(int err);
 
 #endif

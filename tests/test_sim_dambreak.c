@@ -68,7 +68,8 @@ int main(void)
                                                (d.Z[q] - d.Z[q - 1]));
     double zend = tr.Z[tr.count - 1];
     printf("front at T = 3: %.3f; the slower experiment there %.3f\n", zend, zexp);
-    CHECK(zend >= 0.95 * zexp, "front at T = 3 is %.3f, expected >= 0.95 x %.3f (the slower "
+    CHECK(zend >= 0.95 * zexp,
+          "front at T = 3 is %.3f, expected >= 0.95 x %.3f (the slower "
           "experiment): the flow is held back",
           zend, zexp);
     CHECK(tr.max_speed_ratio <= 1.0, "front ran at %.2f of Ritter's speed", tr.max_speed_ratio);

@@ -88,6 +88,24 @@ int main(void)
     CHECK(strstr(msg, ":4: key \"physics.gravty\"") != NULL,
           "bad scene: expected line 4 and the key physics.gravty, got: %s", msg);
 
+    /* A full disk: the run-time status and the cause, not a generic I/O failure. */
+    char *full[] = {sim,         "--scene", "poster", "--no-ring", "--record",
+                    "/dev/full", "--steps", "5",      "--quiet",   NULL};
+    rc = run(full, errfile, NULL);
+    msg = slurp(errfile);
+    CHECK(rc == 1, "--record /dev/full: expected exit 1, got %d: %s", rc, msg);
+    CHECK(strstr(msg, "No space left on device") != NULL,
+          "--record /dev/full: expected \"No space left on device\", got: %s", msg);
+    /* A bad command line is exit 2; a wrong scene name lists the built-in ones. */
+    char *badopt[] = {sim, "--bogus", NULL};
+    rc = run(badopt, errfile, NULL);
+    CHECK(rc == 2, "unknown option: expected exit 2, got %d", rc);
+    char *noscene[] = {sim, "--scene", "nosuch", "--no-ring", "--steps", "1", NULL};
+    rc = run(noscene, errfile, NULL);
+    msg = slurp(errfile);
+    CHECK(rc == 1 && strstr(msg, "dambreak") && strstr(msg, "poster"),
+          "wrong scene name: expected exit 1 and the built-in names, got %d: %s", rc, msg);
+
     char *big[] = {sim,  "--scene",  "poster", "--no-ring", "--steps",
                    "60", "--dt-max", "1",      "--quiet",   NULL};
     rc = run(big, errfile, NULL);
