@@ -522,6 +522,20 @@ static void phase_forces(void *vctx, int t, int nthreads)
     o->amax2 = amax2;
 }
 
+/* v += a dt, x += v dt for both models, then the walls: the Müller model's clamp with its
+ * restitution and friction on every particle, or WCSPH's guard (collide.c without either),
+ * counted, only for a particle that ended outside the free space. */
+static int outside_free_space(const sph_world *w, const float x[3])
+{
+    for (int a = 0; a < 3; a++)
+        if (!(x[a] >= w->tank.min[a] && x[a] <= w->tank.max[a]))
+            return 1;
+    for (uint32_t k = 0; k < w->obstacle_count; k++)
+        if (sph_point_in_obstacle(&w->obstacles[k], x))
+            return 1;
+    return 0;
+}
+
 static void phase_integrate(void *vctx, int t, int nthreads)
 {
     step_ctx *ctx = vctx;
@@ -530,9 +544,11 @@ static void phase_integrate(void *vctx, int t, int nthreads)
     const sph_params *pp = &w->params;
     const float dt = ctx->dt;
     const float damp = pp->damping > 0.0f ? 1.0f / (1.0f + pp->damping * dt) : 1.0f;
+    const int guard_only = pp->model == SPH_MODEL_WCSPH;
     unsigned lo, hi;
     sph_pool_range(w->n, t, nthreads, &lo, &hi);
-    float disp2 = 0.0f;
+    float disp2 = 0.0f, vmax2 = 0.0f;
+    uint32_t guard = 0;
     o->bu.kind = SPH_BLOWUP_NONE;
     for (unsigned i = lo; i < hi; i++) {
         float *x = w->x + 3 * (size_t)i, *v = w->v + 3 * (size_t)i;
@@ -541,15 +557,27 @@ static void phase_integrate(void *vctx, int t, int nthreads)
             v[c] = (v[c] + a[c] * dt) * damp;
             x[c] += v[c] * dt;
         }
-        sph_collide(&w->tank, w->obstacles, w->obstacle_count, pp->restitution, pp->friction, x, v);
+        if (!guard_only) {
+            sph_collide(&w->tank, w->obstacles, w->obstacle_count, pp->restitution, pp->friction, x,
+                        v);
+        } else if (outside_free_space(w, x)) {
+            sph_collide(&w->tank, w->obstacles, w->obstacle_count, 0.0f, 0.0f, x, v);
+            guard++;
+        }
         float d[3] = {x[0] - xb[0], x[1] - xb[1], x[2] - xb[2]};
         float d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
         if (d2 > disp2)
             disp2 = d2;
+        float v2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
+        if (v2 > vmax2)
+            vmax2 = v2;
         if (o->bu.kind == SPH_BLOWUP_NONE)
             sph_particle_check(w, i, &o->bu);
     }
     o->disp2 = disp2;
+    o->guard = guard;
+    if (guard_only)
+        o->vmax2 = vmax2; /* the Müller step took its own before the forces */
 }
 
 /* The blow-up with the lowest particle index over the threads, if any. */
@@ -753,7 +781,7 @@ static int step_wcsph(sph_world *w, step_ctx *ctx, int nthreads, sph_blowup *bu)
         float dummy;
         return choose_dt(w, 0.0f, w->amax2_last, &dummy, bu);
     }
-    sph_pool_run(w->pool, sph_wcsph_integrate, ctx);
+    sph_pool_run(w->pool, phase_integrate, ctx);
     w->timing.integrate += now_s() - t3;
     w->timing.cpu_integrate += cpu_s() - c3;
     return finish_step(w, ctx, nthreads, dt, bu);

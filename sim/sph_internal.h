@@ -37,6 +37,5 @@ void sph_wcsph_continuity(void *ctx, int t, int nthreads);
 void sph_wcsph_density_update(void *ctx, int t, int nthreads);
 void sph_wcsph_walls(void *ctx, int t, int nthreads);
 void sph_wcsph_forces(void *ctx, int t, int nthreads);
-void sph_wcsph_integrate(void *ctx, int t, int nthreads);
 
 #endif

@@ -27,14 +27,16 @@
  *                  p_b = (sum_f p_f W_bf + g . sum_f rho_f (x_b - x_f) W_bf) / sum_f W_bf,
  *                clamped at 0 (walls push, never pull), and the density of that pressure
  *                through the inverse EOS. A wall with no fluid near it is at rest (p = 0).
- *   time         symplectic Euler on v, x and rho with the CFL step (timestep.c).
+ *   time         the CFL step (timestep.c) from the state at the step's start; rho first
+ *                (continuity with the current v), then walls and forces from the new p,
+ *                then v and x (sph.c, step_wcsph: symplectic Euler for the sound waves).
  *   guard        a particle that still ends outside the tank or inside an obstacle is put
- *                back by the Müller model's clamp (collide.c) without restitution or
- *                friction, and counted (sph_world.guard_hits): with the walls above this
- *                should stay a rare last resort, and --stats reports it.
- * Coincident particles: when two particles lie closer than 1e-5 h, the pair is given a tiny
- * fixed separation vector (+e for the lower index, -e for the higher, so the pair terms stay
- * antisymmetric and the run deterministic); the repulsion above then separates them.
+ *                back by the Müller model's clamp (collide.c, from sph.c's integration)
+ *                without restitution or friction, and counted (sph_world.guard_hits): with the
+ * walls above this should stay a rare last resort, and --stats reports it. Coincident particles:
+ * when two particles lie closer than 1e-5 h, the pair is given a tiny fixed separation vector (+e
+ * for the lower index, -e for the higher, so the pair terms stay antisymmetric and the run
+ * deterministic); the repulsion above then separates them.
  *
  * Threads: as in sph.c, thread t owns a contiguous range of fluid (or wall) particles and
  * writes only their entries; sums run in list order; so runs are bit-identical for any thread
@@ -215,54 +217,4 @@ void sph_wcsph_forces(void *vctx, int t, int nthreads)
             amax2 = a2;
     }
     o->amax2 = amax2;
-}
-
-static int outside_free_space(const sph_world *w, const float x[3])
-{
-    for (int a = 0; a < 3; a++)
-        if (!(x[a] >= w->tank.min[a] && x[a] <= w->tank.max[a]))
-            return 1;
-    for (uint32_t k = 0; k < w->obstacle_count; k++)
-        if (sph_point_in_obstacle(&w->obstacles[k], x))
-            return 1;
-    return 0;
-}
-
-void sph_wcsph_integrate(void *vctx, int t, int nthreads)
-{
-    sph_step_ctx *ctx = vctx;
-    sph_world *w = ctx->w;
-    sph_thread_out *o = &ctx->out[t];
-    const sph_params *pp = &w->params;
-    const float dt = ctx->dt;
-    const float damp = pp->damping > 0.0f ? 1.0f / (1.0f + pp->damping * dt) : 1.0f;
-    unsigned lo, hi;
-    sph_pool_range(w->n, t, nthreads, &lo, &hi);
-    float disp2 = 0.0f, vmax2 = 0.0f;
-    uint32_t guard = 0;
-    o->bu.kind = SPH_BLOWUP_NONE;
-    for (unsigned i = lo; i < hi; i++) {
-        float *x = w->x + 3 * (size_t)i, *v = w->v + 3 * (size_t)i;
-        const float *a = w->a + 3 * (size_t)i, *xb = w->x_build + 3 * (size_t)i;
-        for (int c = 0; c < 3; c++) {
-            v[c] = (v[c] + a[c] * dt) * damp;
-            x[c] += v[c] * dt;
-        }
-        if (outside_free_space(w, x)) {
-            sph_collide(&w->tank, w->obstacles, w->obstacle_count, 0.0f, 0.0f, x, v);
-            guard++;
-        }
-        float d[3] = {x[0] - xb[0], x[1] - xb[1], x[2] - xb[2]};
-        float d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-        if (d2 > disp2)
-            disp2 = d2;
-        float v2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
-        if (v2 > vmax2)
-            vmax2 = v2;
-        if (o->bu.kind == SPH_BLOWUP_NONE)
-            sph_particle_check(w, i, &o->bu);
-    }
-    o->disp2 = disp2;
-    o->vmax2 = vmax2;
-    o->guard = guard;
 }
