@@ -3,10 +3,17 @@
 add_library(blobcast_common STATIC
   xalloc.c
   frame.c
+  geom.c       # the scene geometry record (geom.h)
   cli.c
   ring.c       # the ring protocol (ring.h)
   ring_shm.c   # its POSIX shared-memory segments
+  ring_guard.c # SIGBUS from a shrunk segment becomes a flag
   dump.c       # dumps (recordings); CRC-32 from zlib
+  nodefile.c   # particle files of other programs (nodefile.h)
+  nodefile_text.c
+  nodefile_ply.c
+  nodefile_vtk.c
+  nodefile_spacing.c
 )
 target_include_directories(blobcast_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(blobcast_common PUBLIC ZLIB::ZLIB Threads::Threads m)
@@ -25,6 +32,7 @@ add_executable(blobcast-ring
   ringtool/record.c
   ringtool/replay.c
   ringtool/export.c
+  ringtool/import.c
   ringtool/cat.c
 )
 target_link_libraries(blobcast-ring PRIVATE blobcast_common)

@@ -4,15 +4,18 @@
 #ifndef BLOBCAST_RINGTOOL_TOOL_H
 #define BLOBCAST_RINGTOOL_TOOL_H
 
+#include "cli.h"
+
 #include <getopt.h>
 #include <signal.h>
 #include <stddef.h>
 #include <stdint.h>
 
+/* The exit statuses of cli.h, under the names the subcommands use. */
 enum {
-    TOOL_EXIT_OK = 0,
-    TOOL_EXIT_FAIL = 1,  /* the work failed (bad input file, ring error, I/O) */
-    TOOL_EXIT_USAGE = 2, /* bad arguments */
+    TOOL_EXIT_OK = CLI_EXIT_OK,
+    TOOL_EXIT_FAIL = CLI_EXIT_RUNTIME, /* the work failed (bad input file, ring error, I/O) */
+    TOOL_EXIT_USAGE = CLI_EXIT_USAGE,  /* bad arguments */
 };
 
 /* argv[0] is the subcommand's name; returns the exit status. */
@@ -23,6 +26,7 @@ int tool_synth(int argc, char **argv);
 int tool_record(int argc, char **argv);
 int tool_replay(int argc, char **argv);
 int tool_export(int argc, char **argv);
+int tool_import(int argc, char **argv);
 int tool_cat(int argc, char **argv);
 
 /* "blobcast-ring CMD: message" on stderr; they return TOOL_EXIT_USAGE / TOOL_EXIT_FAIL. */
@@ -36,6 +40,16 @@ void tool_note(const char *cmd, const char *fmt, ...) __attribute__((format(prin
  * returns TOOL_EXIT_USAGE. The optstring must start with ':'. */
 int tool_getopt(const char *cmd, int argc, char **argv, const char *optstring,
                 const struct option *longopts);
+
+/* The options several subcommands share. Each returns 0, or prints the usage error and
+ * returns TOOL_EXIT_USAGE. */
+int tool_opt_frames(const char *cmd, const char *arg, uint64_t *out); /* --frames K, K >= 1 */
+int tool_opt_slots(const char *cmd, const char *arg, uint64_t *out);  /* --slots S, 2^k >= 4 */
+/* --mode MODE: octal permission bits that include 0600 and stay within 0664 (RING_MODE_MAX):
+ * rings and dumps are private by default, and may be shared with the group or read by all,
+ * never written by others. */
+int tool_opt_mode(const char *cmd, const char *arg, unsigned *out);
+int tool_opt_ring_name(const char *cmd, const char *name); /* [A-Za-z0-9._-]{1,64} */
 
 /* Strict number parsing (whole string, range checked); 0 or -EINVAL. */
 int tool_parse_u64(const char *s, uint64_t lo, uint64_t hi, uint64_t *out);
@@ -67,6 +81,7 @@ struct ring_reader;
 typedef struct tool_watch {
     int state; /* ring_state, or -1 before the first look */
     uint64_t epoch;
+    int stalled; /* the stall was reported, and not yet the resumption */
 } tool_watch;
 void tool_watch_init(tool_watch *w);
 /* ring_reader_next into a growing buffer: on -ENOBUFS it grows *buf (up to the largest frame
@@ -74,5 +89,18 @@ void tool_watch_init(tool_watch *w);
 int tool_reader_next(struct ring_reader *r, unsigned char **buf, size_t *cap, size_t *len,
                      uint64_t *seq, uint64_t *skipped, int timeout_ms);
 const char *tool_watch_update(tool_watch *w, struct ring_reader *r, char *buf, size_t cap);
+
+/* What a reading subcommand does with a ring_reader_next result other than a frame, -EAGAIN
+ * or -EINTR: returns 0 to go on waiting (a corrupt segment, noted at most once a second
+ * through rl; a truncated one, noted), or prints why it cannot read the ring (another owner,
+ * a mode too wide, Permission denied, ...) and returns TOOL_EXIT_FAIL. */
+int tool_reader_problem(const char *cmd, const char *name, struct ring_reader *r, int rc,
+                        tool_progress *rl);
+/* The one-line reason ring_writer_create failed, naming the owner of a segment it may not
+ * replace; returns TOOL_EXIT_FAIL. */
+int tool_create_failed(const char *cmd, const char *name, int rc);
+/* After a publish: notes (once per event) that the segment was truncated and replaced. */
+struct ring_writer;
+void tool_writer_note(const char *cmd, const char *name, struct ring_writer *w, uint64_t *seen);
 
 #endif

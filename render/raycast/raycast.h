@@ -39,20 +39,36 @@ typedef struct rc_opts {
     int knn_k;         /* K for RC_SUM_KNN (1..64) */
     int ambient_res;   /* ambient grid resolution per axis (8..512) */
     int cull_interior; /* skip boxes of nodes whose whole ball lies inside the surface */
-    int show_boxes;    /* debug: draw box outlines */
+    int show_boxes;    /* reserved (the viewer toggles it; nothing draws outlines yet) */
     rc_shading shading;
+    /* 1 (default): per-pixel candidate lists solved by a compute pass, nearest entry first;
+     * 0: the poster's path, every box fragment solving its own segment. Same image; the
+     * brute-force pass and the early-out switched off (rc_set_early_out) use box fragments. */
+    int pixel_lists;
 } rc_opts;
 
 /* Defaults: safe solver, exact sum, iters 8, k 16, ambient 64, culling on, water shading. */
 rc_opts rc_opts_default(void);
 
 typedef struct rc_stats {
-    double ms_gpu; /* GL time of the frame (timer query), ms; 0 if unavailable */
-    double ms_cpu; /* CPU time spent preparing the frame (sort, lists, uploads), ms */
+    /* Wall clock, ms. With stats asked for, rc_render waits until the frame's pixels are
+     * complete (glFinish), so ms_wall is the frame's whole cost: ms_cpu + ms_gl. */
+    double ms_wall; /* from rc_render's start until the pixels are complete */
+    double ms_cpu;  /* CPU preparation (lists, culling, sort, uploads), wall ms */
+    double ms_gl;   /* from the end of preparation until the pixels are complete, wall ms */
+    /* parts of ms_cpu, 0 when this frame did not rebuild them (the same scene again): the
+     * node upload and exact term lists, and the interior culling test */
+    double ms_lists, ms_cull;
+    /* The GL timer query (GL_TIME_ELAPSED), 0 if unavailable. Not the frame's time on
+     * llvmpipe (it measures a fraction of the work there): never report it as frame time. */
+    double ms_gpu;
     uint64_t boxes_drawn;
     uint64_t boxes_culled;
-    uint64_t fragments; /* fragments shaded (samples-passed query) where available */
-    double mean_iters;  /* mean solver iterations over resolved fragments, if measured */
+    uint64_t fragments;     /* segments solved: box fragments or list entries that passed the
+                             * early-out and ran the solver (counted atomically in the shader) */
+    double mean_iters;      /* mean solver steps per solved segment */
+    uint64_t candidates;    /* per-pixel lists: box fragments whose ray meets the ball */
+    uint64_t pixels_listed; /* per-pixel lists: pixels with at least one candidate */
 } rc_stats;
 
 typedef struct rc_renderer rc_renderer;
@@ -61,8 +77,13 @@ typedef struct rc_renderer rc_renderer;
  * one-line message (the GLSL log's first error) in err. */
 int rc_renderer_create(rc_renderer **out, char *err, size_t errlen);
 void rc_renderer_destroy(rc_renderer *r); /* NULL is a no-op; the context must be current */
-/* Renders scene with cam and opts into the offscreen target (resized to cam's size). The
- * scene is uploaded on every call unless it is the same pointer with the same generation. */
+/* Renders scene with cam and opts into the offscreen target (resized to cam's size). What
+ * depends on the scene alone (node buffer, lists, culling, ambient grid) is rebuilt only
+ * when the pointer, the node count or a hash of the nodes, threshold and field differ from
+ * the previous call's. With stats non-NULL the call returns only once the frame's pixels are
+ * complete (glFinish) and fills stats; with NULL it only queues the GL work. Returns 0,
+ * -EINVAL (bad options, camera or scene) or -EIO (a GL error, or a shader variant that
+ * failed to compile; rc_renderer_error then says which, with the compile log). */
 int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const rc_opts *opts,
               rc_stats *stats);
 /* Read back the last render, top row first. Any pointer may be NULL. rgba: 4 bytes per
@@ -73,9 +94,12 @@ int rc_read(rc_renderer *r, uint8_t *rgba, float *depth, float *normal, uint8_t 
  * bind glctx_framebuffer() first), scaled to fb_width x fb_height. */
 void rc_present(rc_renderer *r, int fb_width, int fb_height);
 
-/* Added with the implementation. Turns the software early-out (sorted boxes + r32ui
- * nearest-resolved image) on or off (on by default); for measurements, the image is the
- * same either way. */
+/* Turns the software early-out (sorted boxes + r32ui nearest-resolved image) on or off (on
+ * by default); for measurements, the image is the same either way. */
 void rc_set_early_out(rc_renderer *r, int on);
+
+/* The message of the last failure of rc_renderer's calls (a shader's compile log, say), ""
+ * when there is none; valid until the next call on r. */
+const char *rc_renderer_error(const rc_renderer *r);
 
 #endif

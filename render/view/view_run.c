@@ -90,7 +90,9 @@ typedef struct view_state {
     /* window */
     double last_x, last_y;
     int last_buttons;
-    double fps_t0, last_ms;
+    double fps_t0, last_ms; /* last_ms: the last frame's wall ms until its pixels were done */
+    double last_prep_ms, last_gl_ms;
+    int last_new; /* the last frame was a new scene (streamed inputs: every frame) */
     int fps_frames;
     double fps;
     double title_t;
@@ -130,7 +132,18 @@ static int setup_camera(view_state *s, int width, int height)
     double d[3] = {c.at[0] - c.eye[0], c.at[1] - c.eye[1], c.at[2] - c.eye[2]};
     double dl = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
     if (!(dl > 0)) {
-        fprintf(stderr, "blobcast-view: --eye and --at are the same point\n");
+        /* Name what made them meet: the options, or a scene the default framing cannot
+         * place (tiny next to its distance from the origin, in double precision). */
+        if (cfg->eye_set && cfg->at_set)
+            fprintf(stderr, "blobcast-view: --eye and --at are the same point\n");
+        else if (cfg->eye_set)
+            fprintf(stderr, "blobcast-view: --eye is the point the camera looks at (the centre "
+                            "of the scene's bounds); give --at as well\n");
+        else
+            fprintf(stderr,
+                    "blobcast-view: cannot frame the scene: its bounds (centre %g,%g,%g) are too "
+                    "small for their distance from the origin; give --eye and --at\n",
+                    c.at[0], c.at[1], c.at[2]);
         return -1;
     }
     double cr[3] = {d[1] * c.up[2] - d[2] * c.up[1], d[2] * c.up[0] - d[0] * c.up[2],
@@ -245,8 +258,10 @@ static void update_title(view_state *s, double now)
     glctx_set_title(s->ctx, t);
 }
 
-static int render(view_state *s, rc_stats *st)
+/* fresh: the scene is new since the last render (a streamed frame), for the progress line */
+static int render(view_state *s, rc_stats *st, int fresh)
 {
+    s->last_new = fresh;
     s->scene->field = s->field;
     view_orbit_to_camera(&s->orbit, &s->cam);
     view_camera_clip(&s->cam, s->scene->bounds_min, s->scene->bounds_max);
@@ -257,36 +272,161 @@ static int render(view_state *s, rc_stats *st)
         fprintf(stderr, "blobcast-view: rendering failed (%d)\n", rc);
         return -1;
     }
-    if (st->ms_gpu > 0)
-        s->last_ms = st->ms_gpu;
-    else {
-        glFinish();
-        s->last_ms = 1e3 * (view_now() - t0);
-    }
+    /* rc_render with stats returns once the pixels are complete: wall clock, never the
+     * GL timer query (it is not the frame's time on llvmpipe) */
+    s->last_ms = st->ms_wall > 0 ? st->ms_wall : 1e3 * (view_now() - t0);
+    s->last_prep_ms = st->ms_cpu;
+    s->last_gl_ms = st->ms_gl;
     s->dirty = 0;
     s->fps_frames++;
     return 0;
 }
 
+/* The headless progress line: frames per second over the frames since the last line (wall
+ * clock, new scene or not said beside it) and the last frame's wall ms, split into CPU
+ * preparation and GL work. */
 static void progress(view_state *s, long k, long target, int final)
 {
-    static double last;
-    static long last_k = -1;
+    static double last = -1.0, rate_t0 = -1.0;
+    static long last_k = -1, rate_k0 = 0;
+    static double fps;
     if (s->cfg->quiet || (final && k == last_k && !isatty(2)))
         return;
     double now = view_now();
     int tty = isatty(2);
-    if (!final && now - last < (tty ? 0.1 : 1.0))
+    if (rate_t0 < 0) {
+        rate_t0 = now;
+        rate_k0 = k;
+    }
+    if (!final && last >= 0 && now - last < (tty ? 0.1 : 1.0))
         return;
+    if (now - rate_t0 >= 0.5 && k > rate_k0) {
+        fps = (k - rate_k0) / (now - rate_t0);
+        rate_t0 = now;
+        rate_k0 = k;
+    }
+    if (fps <= 0 && s->last_ms > 0)
+        fps = 1e3 / s->last_ms; /* until a rate over 0.5 s is known */
     last = now;
     last_k = k;
     char tgt[32] = "";
     if (target > 0)
         snprintf(tgt, sizeof tgt, "/%ld", target);
-    fprintf(stderr, "%sframe %ld%s seq %llu nodes %u %.1f ms behind %llu rejected %llu%s",
+    fprintf(stderr,
+            "%sframe %ld%s seq %llu nodes %u | %.3g FPS, %.1f ms wall (prep %.1f + GL %.1f), %s | "
+            "behind %llu rejected %llu%s",
             tty ? "\r" : "", k, tgt, (unsigned long long)s->info.seq,
-            s->have_scene ? s->scene->count : 0u, s->last_ms, (unsigned long long)s->info.behind,
+            s->have_scene ? s->scene->count : 0u, fps, s->last_ms, s->last_prep_ms, s->last_gl_ms,
+            s->last_new ? "new scene" : "same scene", (unsigned long long)s->info.behind,
             (unsigned long long)s->info.bad, tty && !final ? "   " : "\n");
+}
+
+/* Opens the GL context, the ray caster and (headless) the outputs; sets *window. Returns 0,
+ * or -1 after one line on stderr. */
+static int view_open(view_state *s, int *window)
+{
+    const view_config *cfg = s->cfg;
+    char err[512];
+    glctx_opts go = {.backend = cfg->backend,
+                     .width = cfg->width,
+                     .height = cfg->height,
+                     .title = "blobcast-view",
+                     .debug = cfg->debug};
+    if (glctx_create(&s->ctx, &go, err, sizeof err)) {
+        fprintf(stderr, "blobcast-view: no GL context: %s\n", err);
+        return -1;
+    }
+    *window = glctx_has_window(s->ctx);
+    if (rc_renderer_create(&s->r, err, sizeof err)) {
+        fprintf(stderr, "blobcast-view: ray caster: %s\n", err);
+        return -1;
+    }
+    if (!*window && view_output_open(&s->out, cfg))
+        return -1;
+    view_source_set_paced(s->src, *window);
+    if (!cfg->quiet)
+        fprintf(stderr, "blobcast-view: %s, %s, %s\n", view_source_describe(s->src),
+                glctx_backend_name(glctx_kind(s->ctx)), glctx_describe(s->ctx));
+    return 0;
+}
+
+/* A new frame is in s->scene: a node file's header may choose the field; the camera is
+ * framed on the first frame (again once a frame that was empty has nodes). 0 or -1. */
+static int view_on_frame(view_state *s, const glctx_input *in, int window)
+{
+    const view_config *cfg = s->cfg;
+    if (!s->have_scene && cfg->input == VIEW_IN_NODES && !cfg->field_set)
+        s->field = s->scene->field;
+    s->have_scene = 1;
+    if (!s->have_camera || (s->framed_empty && s->scene->count > 0)) {
+        int w = window ? in->width : cfg->width, h = window ? in->height : cfg->height;
+        if (setup_camera(s, w > 0 ? w : cfg->width, h > 0 ? h : cfg->height))
+            return -1;
+    }
+    return 0;
+}
+
+/* What a turn of the loop decided. */
+enum { TURN_ON, TURN_DONE, TURN_FAIL };
+
+/* One turn with a window: render when something changed (every turn with --frames N, which
+ * then quits after N frames), present, update the title. */
+static int window_turn(view_state *s, int got, int fresh, long *k, long target, double now)
+{
+    if (s->have_scene && (fresh || s->dirty || s->cfg->frames > 0)) {
+        rc_stats rs;
+        if (render(s, &rs, fresh))
+            return TURN_FAIL;
+        glBindFramebuffer(GL_DRAW_FRAMEBUFFER, glctx_framebuffer(s->ctx));
+        rc_present(s->r, s->cam.width, s->cam.height);
+        glctx_swap(s->ctx);
+        ++*k;
+        if (target > 0 && *k >= target && s->cfg->frames > 0)
+            return TURN_DONE;
+    } else if (!s->have_scene) {
+        glBindFramebuffer(GL_FRAMEBUFFER, 0);
+        glClearColor(0.1f, 0.1f, 0.12f, 1.0f);
+        glClear(GL_COLOR_BUFFER_BIT);
+        glctx_swap(s->ctx);
+    } else if (got != VIEW_NEXT_FRAME) {
+        sleep_ms(view_source_is_live(s->src) ? 0 : 8);
+    }
+    update_title(s, now);
+    return TURN_ON;
+}
+
+/* One turn headless: render and write each new frame (a node file again until --frames N);
+ * stop at the target, at the end of the source, or after --timeout without a frame. */
+static int headless_turn(view_state *s, int fresh, int ended, long *k, long target, double idle)
+{
+    const view_config *cfg = s->cfg;
+    int again =
+        ended && cfg->input == VIEW_IN_NODES && s->have_scene && (target == 0 || *k < target);
+    if (s->have_scene && (fresh || again)) {
+        rc_stats rs;
+        if (render(s, &rs, fresh))
+            return TURN_FAIL;
+        if (view_output_frame(s->out, s->r, s->cam.width, s->cam.height, *k, &s->info,
+                              s->scene->count, &rs))
+            return TURN_FAIL;
+        ++*k;
+        progress(s, *k, target, 0);
+        return target > 0 && *k >= target ? TURN_DONE : TURN_ON;
+    }
+    if (ended) {
+        if (cfg->frames > 0 && *k < target) {
+            fprintf(stderr, "blobcast-view: the source ended after %ld of %ld frames\n", *k,
+                    target);
+            return TURN_FAIL;
+        }
+        return TURN_DONE;
+    }
+    if (target > 0 && idle > cfg->timeout_s) {
+        fprintf(stderr, "blobcast-view: timed out: no new frame for %.1f s (got %ld of %ld)\n",
+                cfg->timeout_s, *k, target);
+        return TURN_FAIL;
+    }
+    return TURN_ON;
 }
 
 int view_run(const view_config *cfg)
@@ -296,42 +436,20 @@ int view_run(const view_config *cfg)
     s->cfg = cfg;
     s->opts = cfg->rc;
     s->field = cfg->field;
-    int status = 1;
-    char err[512];
+    int status = CLI_EXIT_RUNTIME, window = 0;
 
     if (view_source_open(&s->src, cfg))
-        return 1;
+        return CLI_EXIT_RUNTIME;
     s->scene = rc_scene_create();
-
-    glctx_opts go = {.backend = cfg->backend,
-                     .width = cfg->width,
-                     .height = cfg->height,
-                     .title = "blobcast-view",
-                     .debug = cfg->debug};
-    int rc = glctx_create(&s->ctx, &go, err, sizeof err);
-    if (rc) {
-        fprintf(stderr, "blobcast-view: no GL context: %s\n", err);
+    if (view_open(s, &window))
         goto done;
-    }
-    int window = glctx_has_window(s->ctx);
-    rc = rc_renderer_create(&s->r, err, sizeof err);
-    if (rc) {
-        fprintf(stderr, "blobcast-view: ray caster: %s\n", err);
-        goto done;
-    }
-    if (!window && view_output_open(&s->out, cfg))
-        goto done;
-    view_source_set_paced(s->src, window);
-    if (!cfg->quiet)
-        fprintf(stderr, "blobcast-view: %s, %s, %s\n", view_source_describe(s->src),
-                glctx_backend_name(glctx_kind(s->ctx)), glctx_describe(s->ctx));
 
     long target = cfg->frames >= 0 ? cfg->frames : (long)view_source_count(s->src);
     long k = 0;
-    int ended = 0;
+    int ended = 0, turn = TURN_ON;
     double last_frame_t = view_now();
     s->fps_t0 = last_frame_t;
-    while (!view_stop) {
+    while (!view_stop && turn == TURN_ON) {
         glctx_input in;
         memset(&in, 0, sizeof in);
         if (window) {
@@ -345,84 +463,27 @@ int view_run(const view_config *cfg)
         if (got < 0)
             goto done;
         double now = view_now();
-        int fresh = 0;
-        if (got == VIEW_NEXT_FRAME) {
-            fresh = 1;
+        int fresh = got == VIEW_NEXT_FRAME;
+        if (fresh) {
             last_frame_t = now;
-            if (!s->have_scene && cfg->input == VIEW_IN_NODES && !cfg->field_set)
-                s->field = s->scene->field; /* a node file's header may choose the field */
-            s->have_scene = 1;
-            if (!s->have_camera || (s->framed_empty && s->scene->count > 0)) {
-                int w = window ? in.width : cfg->width, h = window ? in.height : cfg->height;
-                if (setup_camera(s, w > 0 ? w : cfg->width, h > 0 ? h : cfg->height))
-                    goto done;
-            }
+            if (view_on_frame(s, &in, window))
+                goto done;
         } else if (got == VIEW_NEXT_END) {
             ended = 1;
         }
-
-        if (window) {
-            /* with --frames N a window renders every turn (N frames, then quits) */
-            if (s->have_scene && (fresh || s->dirty || cfg->frames > 0)) {
-                rc_stats rs;
-                if (render(s, &rs))
-                    goto done;
-                glBindFramebuffer(GL_DRAW_FRAMEBUFFER, glctx_framebuffer(s->ctx));
-                rc_present(s->r, s->cam.width, s->cam.height);
-                glctx_swap(s->ctx);
-                k++;
-                if (target > 0 && k >= target && cfg->frames > 0)
-                    break;
-            } else if (!s->have_scene) {
-                glBindFramebuffer(GL_FRAMEBUFFER, 0);
-                glClearColor(0.1f, 0.1f, 0.12f, 1.0f);
-                glClear(GL_COLOR_BUFFER_BIT);
-                glctx_swap(s->ctx);
-            } else if (got != VIEW_NEXT_FRAME) {
-                sleep_ms(view_source_is_live(s->src) ? 0 : 8);
-            }
-            update_title(s, now);
-            continue;
-        }
-
-        /* headless */
-        int again =
-            ended && cfg->input == VIEW_IN_NODES && s->have_scene && (target == 0 || k < target);
-        if (s->have_scene && (fresh || again)) {
-            rc_stats rs;
-            if (render(s, &rs))
-                goto done;
-            if (view_output_frame(s->out, s->r, s->cam.width, s->cam.height, k, s->info.seq,
-                                  s->scene->count, &rs))
-                goto done;
-            k++;
-            progress(s, k, target, 0);
-            if (target > 0 && k >= target)
-                break;
-            continue;
-        }
-        if (ended) {
-            if (cfg->frames > 0 && k < target) {
-                fprintf(stderr, "blobcast-view: the source ended after %ld of %ld frames\n", k,
-                        target);
-                goto done;
-            }
-            break;
-        }
-        if (target > 0 && now - last_frame_t > cfg->timeout_s) {
-            fprintf(stderr, "blobcast-view: timed out: no new frame for %.1f s (got %ld of %ld)\n",
-                    cfg->timeout_s, k, target);
-            goto done;
-        }
+        turn = window ? window_turn(s, got, fresh, &k, target, now)
+                      : headless_turn(s, fresh, ended, &k, target, now - last_frame_t);
     }
+    if (turn == TURN_FAIL)
+        goto done;
     if (!window)
         progress(s, k, target, 1);
-    status = 0;
+    status = CLI_EXIT_OK;
     if (view_stop && !window && !cfg->quiet)
         fprintf(stderr, "blobcast-view: interrupted after %ld frames\n", k);
 done:
     if (view_output_close(s->out))
-        status = 1;
+        status = CLI_EXIT_RUNTIME;
     if (s->ctx) {
         glctx_make_current(s->ctx);
         rc_renderer_destroy(s->r);

@@ -1,0 +1,412 @@
+/* nodefile.c: the node-file reader's front (nodefile.h): format detection, reading the
+ * file, the checks every number passes, the node table, byte order, file-sequence names.
+ * CSV and XYZ are in nodefile_text.c, PLY in nodefile_ply.c, legacy VTK in nodefile_vtk.c,
+ * the spacing estimate in nodefile_spacing.c.
+ *
+ * A number is checked after it is rounded to the float it becomes: strtod's double may be
+ * finite where the float is inf (1e39) or 0 (1e-50), and either would reach the renderer's
+ * loops as inf or a zero radius.
+ */
+#include "nodefile_internal.h"
+
+#include "frame.h"
+#include "xalloc.h"
+
+#include <ctype.h>
+#include <errno.h>
+#include <float.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+const char *nf_format_name(nf_format f)
+{
+    static const char *const n[] = {"auto", "CSV", "PLY", "VTK", "XYZ"};
+    return (unsigned)f < sizeof n / sizeof n[0] ? n[f] : "?";
+}
+
+nf_opts nf_opts_default(void)
+{
+    return (nf_opts){.format = NF_FORMAT_AUTO, .frame = -1, .max_nodes = 0};
+}
+
+void nf_data_init(nf_data *d)
+{
+    memset(d, 0, sizeof *d);
+    d->threshold = d->radius = d->strength = -1.0;
+    d->field = -1;
+    d->frame = d->frame_lo = d->frame_hi = -1;
+}
+
+void nf_data_free(nf_data *d)
+{
+    free(d->p);
+    free(d->r);
+    free(d->s);
+    free(d->attr);
+    nf_data_init(d);
+}
+
+int nf_fail(const nf_ctx *c, long line, const char *fmt, ...)
+{
+    if (c->err && c->errlen) {
+        int k = line > 0 ? snprintf(c->err, c->errlen, "%s:%ld: ", c->name, line)
+                         : snprintf(c->err, c->errlen, "%s: ", c->name);
+        if (k >= 0 && (size_t)k < c->errlen) {
+            va_list ap;
+            va_start(ap, fmt);
+            vsnprintf(c->err + k, c->errlen - (size_t)k, fmt, ap);
+            va_end(ap);
+        }
+    }
+    return -EINVAL;
+}
+
+int nf_check_value(int kind, const char *label, double v, float *out, char *what, size_t n)
+{
+    if (!isfinite(v)) {
+        snprintf(what, n, "%s is not a finite number", label);
+        return -1;
+    }
+    if (fabs(v) > FLT_MAX) {
+        snprintf(what, n, "%s = %g is beyond float range", label, v);
+        return -1;
+    }
+    float f = (float)v;
+    double lim = kind == NF_ATTR ? FLT_MAX : NF_VALUE_MAX;
+    if (fabs((double)f) > lim) {
+        snprintf(what, n, "%s = %g is larger than %g in magnitude", label, v, lim);
+        return -1;
+    }
+    if ((kind == NF_RADIUS || kind == NF_STRENGTH) && !(f > 0.0f)) {
+        snprintf(what, n, "%s must be > 0, got %g%s", label, v, v > 0.0 ? " (0 as a float)" : "");
+        return -1;
+    }
+    if (kind == NF_RADIUS && f < NF_RADIUS_MIN) {
+        snprintf(what, n, "%s = %g is smaller than %g", label, v, NF_RADIUS_MIN);
+        return -1;
+    }
+    *out = f;
+    return 0;
+}
+
+int nf_push(nf_data *d, const nf_ctx *c, const float p[3], float r, float s, float attr)
+{
+    if (d->count >= c->max_nodes)
+        return -E2BIG;
+    if (d->count == d->cap) {
+        uint32_t cap = d->cap ? (d->cap > UINT32_MAX / 2 ? UINT32_MAX : d->cap * 2) : 1024;
+        d->p = xrealloc_array(d->p, cap, 3 * sizeof *d->p);
+        d->r = xrealloc_array(d->r, cap, sizeof *d->r);
+        d->s = xrealloc_array(d->s, cap, sizeof *d->s);
+        d->attr = xrealloc_array(d->attr, cap, sizeof *d->attr);
+        d->cap = cap;
+    }
+    uint32_t i = d->count++;
+    memcpy(d->p + 3 * (size_t)i, p, 3 * sizeof *p);
+    d->r[i] = r;
+    d->s[i] = s;
+    d->attr[i] = attr;
+    return 0;
+}
+
+int nf_parse_number(const char *tok, double *v)
+{
+    if (!*tok)
+        return -1;
+    char *e;
+    errno = 0;
+    double x = strtod(tok, &e);
+    if (e == tok || *e != '\0')
+        return -1;
+    /* ERANGE: overflow gives +-HUGE_VAL (rejected later as not finite); underflow gives a
+     * tiny or zero value that the checks after conversion handle. */
+    *v = x;
+    return 0;
+}
+
+int nf_parse_domain(const char *s, float b[6])
+{
+    char buf[256];
+    snprintf(buf, sizeof buf, "%s", s);
+    char *save = NULL, *t = strtok_r(buf, ",", &save);
+    for (int k = 0; k < 6; k++, t = strtok_r(NULL, ",", &save)) {
+        double v;
+        char what[128];
+        if (!t || nf_parse_number(t, &v) != 0 ||
+            nf_check_value(NF_COORD, "domain", v, &b[k], what, sizeof what) != 0)
+            return -1;
+    }
+    if (t)
+        return -1;
+    for (int k = 0; k < 3; k++)
+        if (!(b[k] <= b[k + 3]))
+            return -1;
+    return 0;
+}
+
+void nf_scan_keywords(nf_data *d, const char *text, size_t len)
+{
+    char buf[512];
+    if (len >= sizeof buf)
+        len = sizeof buf - 1;
+    memcpy(buf, text, len);
+    buf[len] = '\0';
+    char *save = NULL, *prev = NULL;
+    for (char *w = strtok_r(buf, " \t\r\n", &save); w; w = strtok_r(NULL, " \t\r\n", &save)) {
+        if (prev) {
+            double v;
+            if (nf_parse_number(w, &v) == 0 && isfinite(v)) {
+                if (strcmp(prev, "threshold") == 0 && d->threshold <= 0.0 && v > 0.0)
+                    d->threshold = v;
+                else if (strcmp(prev, "radius") == 0 && d->radius <= 0.0 && v > 0.0)
+                    d->radius = v;
+                else if (strcmp(prev, "strength") == 0 && d->strength <= 0.0 && v > 0.0)
+                    d->strength = v;
+                else if (strcmp(prev, "attr_kind") == 0 && v >= 0 && v <= FRAME_ATTR_DENSITY &&
+                         v == floor(v))
+                    d->attr_kind = (int)v;
+                else if (strcmp(prev, "time") == 0 && !d->has_time) {
+                    d->time = v;
+                    d->has_time = 1;
+                }
+            }
+            float b[6];
+            if (strcmp(prev, "domain") == 0 && !d->has_domain && nf_parse_domain(w, b) == 0) {
+                memcpy(d->domain, b, sizeof b);
+                d->has_domain = 1;
+            }
+        }
+        prev = w;
+    }
+}
+
+/* ---- binary helpers ---- */
+
+int nf_scalar_size(int type)
+{
+    static const int sz[] = {0, 1, 1, 2, 2, 4, 4, 8, 8, 4, 8};
+    return (unsigned)type < sizeof sz / sizeof sz[0] ? sz[type] : 0;
+}
+
+double nf_read_scalar(const unsigned char *p, int type, int big_endian)
+{
+    unsigned char b[8];
+    int n = nf_scalar_size(type);
+    for (int i = 0; i < n; i++)
+        b[i] = big_endian ? p[n - 1 - i] : p[i];
+    union {
+        int8_t i8;
+        uint8_t u8;
+        int16_t i16;
+        uint16_t u16;
+        int32_t i32;
+        uint32_t u32;
+        int64_t i64;
+        uint64_t u64;
+        float f32;
+        double f64;
+        unsigned char raw[8];
+    } u;
+    memset(&u, 0, sizeof u);
+    memcpy(u.raw, b, (size_t)n); /* the host is little-endian (frame.h's wire form too) */
+    switch (type) {
+    case NF_T_I8:
+        return u.i8;
+    case NF_T_U8:
+        return u.u8;
+    case NF_T_I16:
+        return u.i16;
+    case NF_T_U16:
+        return u.u16;
+    case NF_T_I32:
+        return u.i32;
+    case NF_T_U32:
+        return u.u32;
+    case NF_T_I64:
+        return (double)u.i64;
+    case NF_T_U64:
+        return (double)u.u64;
+    case NF_T_F32:
+        return u.f32;
+    case NF_T_F64:
+        return u.f64;
+    default:
+        return NAN;
+    }
+}
+
+/* ---- the front ---- */
+
+static nf_format detect(const char *name, const unsigned char *buf, size_t len)
+{
+    if (len >= 4 && memcmp(buf, "ply", 3) == 0 && (buf[3] == '\n' || buf[3] == '\r'))
+        return NF_FORMAT_PLY;
+    if (len >= 5 && memcmp(buf, "# vtk", 5) == 0)
+        return NF_FORMAT_VTK;
+    size_t n = strlen(name);
+    if (n >= 4 && (strcmp(name + n - 4, ".xyz") == 0 || strcmp(name + n - 4, ".XYZ") == 0))
+        return NF_FORMAT_XYZ;
+    return NF_FORMAT_CSV;
+}
+
+int nf_parse(nf_data *d, const char *name, const void *buf, size_t len, const nf_opts *o, char *err,
+             size_t errlen)
+{
+    nf_opts op = o ? *o : nf_opts_default();
+    nf_ctx c = {.name = name,
+                .err = err,
+                .errlen = errlen,
+                .max_nodes =
+                    op.max_nodes && op.max_nodes < FRAME_MAX_NODES ? op.max_nodes : FRAME_MAX_NODES,
+                .want_frame = op.frame};
+    nf_data_free(d);
+    if (err && errlen)
+        err[0] = '\0';
+    nf_format fmt = op.format != NF_FORMAT_AUTO ? op.format : detect(name, buf, len);
+    d->format = fmt;
+    int rc;
+    switch (fmt) {
+    case NF_FORMAT_PLY:
+        rc = nf_parse_ply(d, &c, buf, len);
+        break;
+    case NF_FORMAT_VTK:
+        rc = nf_parse_vtk(d, &c, buf, len);
+        break;
+    case NF_FORMAT_XYZ:
+        rc = nf_parse_xyz(d, &c, buf, len);
+        break;
+    default:
+        rc = nf_parse_csv(d, &c, buf, len);
+        break;
+    }
+    if (rc) {
+        nf_data_free(d);
+        d->format = fmt;
+    }
+    return rc;
+}
+
+int nf_load(nf_data *d, const char *path, const nf_opts *o, char *err, size_t errlen)
+{
+    nf_ctx c = {.name = path, .err = err, .errlen = errlen};
+    FILE *fp = fopen(path, "rb");
+    if (!fp) {
+        int e = errno;
+        nf_fail(&c, 0, "%s", strerror(e));
+        return e ? -e : -EIO;
+    }
+    struct stat st;
+    if (fstat(fileno(fp), &st) != 0 || !S_ISREG(st.st_mode)) {
+        fclose(fp);
+        nf_fail(&c, 0, "not a regular file");
+        return -EINVAL;
+    }
+    /* Read what is there rather than trusting st_size (a file may grow or shrink). */
+    size_t cap = st.st_size > 0 ? (size_t)st.st_size + 1 : 4096, n = 0;
+    unsigned char *buf = xmalloc(cap);
+    for (;;) {
+        if (n + 1 >= cap) {
+            if (cap > ((size_t)1 << 33)) {
+                free(buf);
+                fclose(fp);
+                nf_fail(&c, 0, "larger than 8 GiB");
+                return -EFBIG;
+            }
+            cap *= 2;
+            buf = xrealloc(buf, cap);
+        }
+        size_t got = fread(buf + n, 1, cap - n - 1, fp);
+        n += got;
+        if (got == 0)
+            break;
+    }
+    int bad = ferror(fp);
+    fclose(fp);
+    if (bad) {
+        free(buf);
+        nf_fail(&c, 0, "read error");
+        return -EIO;
+    }
+    buf[n] = '\0';
+    int rc = nf_parse(d, path, buf, n, o, err, errlen);
+    free(buf);
+    return rc;
+}
+
+/* ---- file-sequence names ---- */
+
+/* Parses the conversion at p (just after '%'): flags '0', a width, then d/u/i. Returns the
+ * length after the '%' or 0 when it is not one. */
+static size_t conversion(const char *p, int *zero, int *width)
+{
+    size_t i = 0;
+    *zero = 0;
+    *width = 0;
+    if (p[i] == '0') {
+        *zero = 1;
+        i++;
+    }
+    while (p[i] >= '0' && p[i] <= '9' && *width < 100)
+        *width = *width * 10 + (p[i++] - '0');
+    if (*width >= 100)
+        return 0;
+    return p[i] == 'd' || p[i] == 'u' || p[i] == 'i' ? i + 1 : 0;
+}
+
+int nf_name_pattern(const char *name)
+{
+    int convs = 0, zero, width;
+    for (const char *p = name; *p; p++) {
+        if (*p != '%')
+            continue;
+        if (p[1] == '%') {
+            p++;
+            continue;
+        }
+        size_t n = conversion(p + 1, &zero, &width);
+        if (!n)
+            return -1;
+        p += n;
+        convs++;
+    }
+    return convs == 1 ? 1 : convs == 0 ? 0 : -1;
+}
+
+int nf_name_expand(const char *pattern, uint64_t k, char *buf, size_t cap)
+{
+    size_t o = 0;
+    int zero, width;
+    for (const char *p = pattern; *p; p++) {
+        char num[128];
+        const char *src = p;
+        size_t len = 1;
+        if (*p == '%' && p[1] == '%') {
+            p++;
+        } else if (*p == '%') {
+            size_t n = conversion(p + 1, &zero, &width);
+            if (!n)
+                return -1;
+            int d = snprintf(num, sizeof num, "%llu", (unsigned long long)k);
+            size_t pad = width > d ? (size_t)(width - d) : 0;
+            if (o + pad + (size_t)d >= cap)
+                return -1;
+            memset(buf + o, zero ? '0' : ' ', pad);
+            o += pad;
+            src = num;
+            len = (size_t)d;
+            p += n;
+        }
+        if (o + len >= cap)
+            return -1;
+        memcpy(buf + o, src, len);
+        o += len;
+    }
+    if (o >= cap)
+        return -1;
+    buf[o] = '\0';
+    return 0;
+}
