@@ -281,15 +281,9 @@ static void test_publisher(void)
     CHECK(rc == 0, "poster scene: %s", err);
     if (rc)
         return;
-    sph_world_def def = {0};
-    def.threads = 1;
-    def.neighbors = SPH_NB_GRID;
-    float *x, *v;
-    CHECK(sph_scene_build(&sc, 300, 1, &def, &x, &v, err, sizeof err) == 0, "build: %s", err);
+    sph_scene_opts so = {.particles = 300, .seed = 1, .threads = 1, .neighbors = SPH_NB_GRID};
     sph_world *w = NULL;
-    CHECK(sph_world_create(&w, &def) == 0, "world");
-    free(x);
-    free(v);
+    CHECK(sph_scene_world(&sc, &so, &w, err, sizeof err) == 0, "world: %s", err);
     if (!w)
         return;
     char name[64], path[128];

@@ -23,28 +23,22 @@ static inline sph_world *sim_world_from_json(const char *json, uint32_t particle
         fprintf(stderr, "FAIL: scene: %s\n", err);
         exit(1);
     }
-    sph_world_def def = {0};
-    def.threads = threads;
-    def.neighbors = nb;
-    float *x, *v;
-    if (sph_scene_build(&sc, particles, seed, &def, &x, &v, err, sizeof err)) {
-        fprintf(stderr, "FAIL: build: %s\n", err);
-        exit(1);
-    }
-    if (tweak)
-        tweak(&def, ctx);
+    sph_scene_opts o = {.particles = particles,
+                        .seed = seed,
+                        .threads = threads,
+                        .neighbors = nb,
+                        .tweak = tweak,
+                        .tweak_ctx = ctx};
     sph_world *w = NULL;
-    int rc = sph_world_create(&w, &def);
-    free(x);
-    free(v);
-    if (rc) {
-        fprintf(stderr, "FAIL: world: %s\n", sph_strerror(rc));
+    if (sph_scene_world(&sc, &o, &w, err, sizeof err)) {
+        fprintf(stderr, "FAIL: %s\n", err);
         exit(1);
     }
     return w;
 }
 
-/* FNV-1a over the bytes of the positions and velocities. */
+/* FNV-1a over the bytes of the fluid's positions and velocities and of every density and
+ * pressure, the walls' included (their pressure follows the fluid each step). */
 static inline uint64_t sim_state_hash(const sph_world *w)
 {
     uint64_t h = 1469598103934665603ull;
@@ -53,6 +47,13 @@ static inline uint64_t sim_state_hash(const sph_world *w)
         h = (h ^ p[i]) * 1099511628211ull;
     p = (const unsigned char *)w->v;
     for (size_t i = 0; i < 3 * (size_t)w->n * sizeof(float); i++)
+        h = (h ^ p[i]) * 1099511628211ull;
+    size_t all = (size_t)w->n + w->nb;
+    p = (const unsigned char *)w->rho;
+    for (size_t i = 0; i < all * sizeof(float); i++)
+        h = (h ^ p[i]) * 1099511628211ull;
+    p = (const unsigned char *)w->p;
+    for (size_t i = 0; i < all * sizeof(float); i++)
         h = (h ^ p[i]) * 1099511628211ull;
     return h;
 }
