@@ -117,9 +117,11 @@ typedef struct rc_look {
 void rc_look_default(rc_look *l);
 void rc_set_look(rc_renderer *r, const rc_look *l); /* copied */
 
-/* Long frames in pieces: with a poll function set, rc_render draws the boxes in chunks
- * (the brute-force pass in bands of rows) sized to about chunk_ms each, waits for each
- * (glFinish) and calls poll(ctx) in between; a non-zero return abandons the frame and
+/* Long frames in pieces: with a poll function set, rc_render draws every pass in chunks
+ * sized to about chunk_ms each (per-pixel lists: the candidate pass by ranges of boxes, the
+ * compute pass by ranges of listed pixels; box fragments and the water preset's exit cast
+ * by ranges of boxes; the brute-force pass in bands of rows), waits for each (glFinish) and
+ * calls poll(ctx) in between; a non-zero return abandons the frame and
  * rc_render returns -ECANCELED (the targets then hold a partial image). The image of a
  * completed frame is the same as without chunks. fn NULL: one piece. */
 void rc_set_poll(rc_renderer *r, int (*fn)(void *ctx), void *ctx, double chunk_ms);
