@@ -58,5 +58,5 @@ target_include_directories(blobcast_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
 target_link_libraries(blobcast_sim PUBLIC blobcast_common ${BLOBCAST_FLANN_LIB}
   ${BLOBCAST_CJSON_LINK_LIBRARIES} Threads::Threads m)
 
-add_executable(blobcast-sim main.c publish.c)
+add_executable(blobcast-sim main.c run.c publish.c)
 target_link_libraries(blobcast-sim PRIVATE blobcast_sim blobcast_common)
