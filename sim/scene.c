@@ -271,6 +271,66 @@ static int parse_physics(pctx *c, const cJSON *obj, sph_scene *sc)
     return 0;
 }
 
+/* The "fluid" array: 1 to SPH_SCENE_MAX_ITEMS boxes or spheres, each with a velocity. */
+static int parse_fluid(pctx *c, const cJSON *fluid, sph_scene *sc)
+{
+    int rc = 0;
+    push(c, "fluid");
+    int nf = cJSON_IsArray(fluid) ? cJSON_GetArraySize(fluid) : -1;
+    if (nf < 1 || nf > SPH_SCENE_MAX_ITEMS) {
+        rc = fail(c, "expected an array of 1 to %d fluid blocks", SPH_SCENE_MAX_ITEMS);
+        pop(c);
+        return rc;
+    }
+    static const char *const fkeys[] = {"box", "sphere", "velocity", NULL};
+    for (int k = 0; k < nf && !rc; k++) {
+        const cJSON *it = cJSON_GetArrayItem(fluid, k);
+        sph_fluid_block *b = &sc->blocks[k];
+        memset(b, 0, sizeof *b);
+        int sphere = 0;
+        push_index(c, k);
+        rc = parse_shape(c, it, fkeys, &sphere, &b->box, b->center, &b->radius);
+        b->kind = sphere ? SPH_BLOCK_SPHERE : SPH_BLOCK_BOX;
+        if (!rc)
+            rc = get_vec3(c, it, "velocity", 0, b->velocity);
+        pop(c);
+    }
+    pop(c);
+    if (rc)
+        return rc;
+    sc->block_count = (uint32_t)nf;
+    return 0;
+}
+
+/* The optional "obstacles" array: at most SPH_SCENE_MAX_ITEMS boxes or spheres. */
+static int parse_obstacles(pctx *c, const cJSON *obs, sph_scene *sc)
+{
+    int rc = 0;
+    push(c, "obstacles");
+    int no = cJSON_IsArray(obs) ? cJSON_GetArraySize(obs) : -1;
+    if (no < 0 || no > SPH_SCENE_MAX_ITEMS) {
+        rc = fail(c, "expected an array of at most %d obstacles", SPH_SCENE_MAX_ITEMS);
+        pop(c);
+        return rc;
+    }
+    static const char *const okeys[] = {"box", "sphere", NULL};
+    for (int k = 0; k < no && !rc; k++) {
+        sph_obstacle *o = &sc->obstacles[k];
+        memset(o, 0, sizeof *o);
+        int sphere = 0;
+        push_index(c, k);
+        rc = parse_shape(c, cJSON_GetArrayItem(obs, k), okeys, &sphere, &o->box, o->center,
+                         &o->radius);
+        o->kind = sphere ? SPH_OBSTACLE_SPHERE : SPH_OBSTACLE_BOX;
+        pop(c);
+    }
+    pop(c);
+    if (rc)
+        return rc;
+    sc->obstacle_count = (uint32_t)no;
+    return 0;
+}
+
 static int parse_root(pctx *c, const cJSON *root, sph_scene *sc)
 {
     static const char *const keys[] = {"name",      "description", "particles", "tank", "fluid",
@@ -314,56 +374,12 @@ static int parse_root(pctx *c, const cJSON *root, sph_scene *sc)
     const cJSON *fluid = cJSON_GetObjectItemCaseSensitive(root, "fluid");
     if (!fluid)
         return fail(c, "missing required key \"fluid\"");
-    push(c, "fluid");
-    int nf = cJSON_IsArray(fluid) ? cJSON_GetArraySize(fluid) : -1;
-    if (nf < 1 || nf > SPH_SCENE_MAX_ITEMS) {
-        rc = fail(c, "expected an array of 1 to %d fluid blocks", SPH_SCENE_MAX_ITEMS);
-        pop(c);
+    if ((rc = parse_fluid(c, fluid, sc)))
         return rc;
-    }
-    static const char *const fkeys[] = {"box", "sphere", "velocity", NULL};
-    for (int k = 0; k < nf && !rc; k++) {
-        const cJSON *it = cJSON_GetArrayItem(fluid, k);
-        sph_fluid_block *b = &sc->blocks[k];
-        memset(b, 0, sizeof *b);
-        int sphere = 0;
-        push_index(c, k);
-        rc = parse_shape(c, it, fkeys, &sphere, &b->box, b->center, &b->radius);
-        b->kind = sphere ? SPH_BLOCK_SPHERE : SPH_BLOCK_BOX;
-        if (!rc)
-            rc = get_vec3(c, it, "velocity", 0, b->velocity);
-        pop(c);
-    }
-    pop(c);
-    if (rc)
-        return rc;
-    sc->block_count = (uint32_t)nf;
 
     const cJSON *obs = cJSON_GetObjectItemCaseSensitive(root, "obstacles");
-    if (obs) {
-        push(c, "obstacles");
-        int no = cJSON_IsArray(obs) ? cJSON_GetArraySize(obs) : -1;
-        if (no < 0 || no > SPH_SCENE_MAX_ITEMS) {
-            rc = fail(c, "expected an array of at most %d obstacles", SPH_SCENE_MAX_ITEMS);
-            pop(c);
-            return rc;
-        }
-        static const char *const okeys[] = {"box", "sphere", NULL};
-        for (int k = 0; k < no && !rc; k++) {
-            sph_obstacle *o = &sc->obstacles[k];
-            memset(o, 0, sizeof *o);
-            int sphere = 0;
-            push_index(c, k);
-            rc = parse_shape(c, cJSON_GetArrayItem(obs, k), okeys, &sphere, &o->box, o->center,
-                             &o->radius);
-            o->kind = sphere ? SPH_OBSTACLE_SPHERE : SPH_OBSTACLE_BOX;
-            pop(c);
-        }
-        pop(c);
-        if (rc)
-            return rc;
-        sc->obstacle_count = (uint32_t)no;
-    }
+    if (obs && (rc = parse_obstacles(c, obs, sc)))
+        return rc;
 
     const cJSON *phys = cJSON_GetObjectItemCaseSensitive(root, "physics");
     if (phys) {

@@ -2,6 +2,7 @@
  *
  *  - --help exits 0; a bad scene file exits 1 with one line naming the key and its line;
  *  - --dt-max far above the CFL bound runs, warns once and says it clamps;
+ *  - --publish-every K records the first state and every K-th step after it;
  *  - a run with a ring and a recording, ended by SIGTERM, exits 0 with the dump indexed
  *    (dump_writer_close ran); a ring reader attached meanwhile receives a valid frame with
  *    the documented R and T and the speed attribute. */
@@ -113,6 +114,28 @@ int main(void)
     CHECK(rc == 0, "--dt-max 1: expected a clean run, got exit %d: %s", rc, msg);
     CHECK(strstr(msg, "warning") && strstr(msg, "clamped"),
           "--dt-max 1: expected a warning that the step is clamped, got: %s", msg);
+
+    /* The publish schedule: the first state, then every K-th step: steps 0, 5, ..., 20 of 22. */
+    {
+        const unsigned long long steps = 22, every = 5;
+        char steps_s[32], every_s[32];
+        snprintf(steps_s, sizeof steps_s, "%llu", steps);
+        snprintf(every_s, sizeof every_s, "%llu", every);
+        char *sched[] = {sim,       "--scene", "poster",  "--no-ring",       "--record", dumpf,
+                         "--steps", steps_s,   "--quiet", "--publish-every", every_s,    NULL};
+        rc = run(sched, errfile, NULL);
+        CHECK(rc == 0, "--steps %llu --publish-every %llu: exit %d: %s", steps, every, rc,
+              slurp(errfile));
+        dump_reader *sr = NULL;
+        CHECK(dump_reader_open(&sr, dumpf) == 0, "schedule dump opens");
+        if (sr) {
+            CHECK(dump_reader_count(sr) == 1 + steps / every,
+                  "--steps %llu --publish-every %llu: expected %llu frames, got %llu", steps, every,
+                  1 + steps / every, (unsigned long long)dump_reader_count(sr));
+            dump_reader_destroy(sr);
+        }
+        unlink(dumpf);
+    }
 
     char ring_name[64];
     snprintf(ring_name, sizeof ring_name, "test-sim-%d", (int)getpid());
