@@ -198,13 +198,13 @@ static void section_dambreak(int quick)
              "'' index 1 using 5:6 with lines lw 2 title 'WCSPH 8k', "
              "'' index %d using 5:6 with lines lw 2 title 'WCSPH %s', "
              "'' index %d using 5:6 with lines dt 2 title 'Müller (seed) 8k', "
-             "'< grep ^mm225 %s | tr \" \" ,' using 2:3 with points pt 7 ps 1.5 title 'Martin & "
+             "'< grep ^mm225 %s | tr \" \" ,' using 2:3 with points pt 7 ps 1.5 title 'Martin and "
              "Moyce 1952 "
              "(a = 2.25 in)', "
-             "'< grep ^mm1125 %s | tr \" \" ,' using 2:3 with points pt 5 title 'Martin & Moyce "
+             "'< grep ^mm1125 %s | tr \" \" ,' using 2:3 with points pt 5 title 'Martin and Moyce "
              "1952 (a = "
              "1.125 in)', "
-             "'< grep ^ko %s | tr \" \" ,' using 2:3 with points pt 9 ps 1.5 title 'Koshizuka & "
+             "'< grep ^ko %s | tr \" \" ,' using 2:3 with points pt 9 ps 1.5 title 'Koshizuka and "
              "Oka 1996', "
              "1 + 2 * x dt 3 lc 'gray' title 'Ritter: front speed 2 sqrt(2ga)'\n",
              out_dir, path, quick ? 1 : 2, quick ? "8k" : "30k", quick ? 2 : 3, data_path,
@@ -369,8 +369,8 @@ static void section_kernel(void)
              "set datafile separator ','\nset key top right\n"
              "plot '%s' every ::1 using 4:($2*100):(sprintf('h/s %%.1f', $1)) with labels "
              "offset 2,1 notitle, '' every ::1 using 4:($2*100) with linespoints pt 7 ps 1.5 "
-             "title 'vs Martin & Moyce', '' every ::1 using 4:($3*100) with linespoints pt 5 "
-             "title 'vs Koshizuka & Oka'\n",
+             "title 'vs Martin and Moyce', '' every ::1 using 4:($3*100) with linespoints pt 5 "
+             "title 'vs Koshizuka and Oka'\n",
              out_dir, path);
     gnuplot(script);
 }
