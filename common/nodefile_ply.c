@@ -109,26 +109,79 @@ static int ply_node(nf_data *d, const nf_ctx *c, const ply_elem *v, const double
     return 0;
 }
 
-int nf_parse_ply(nf_data *d, const nf_ctx *c, const unsigned char *buf, size_t len)
+/* The header as read: the elements in order, the body's format, and the header's line count
+ * (an ASCII body's error lines count on from it). */
+typedef struct ply_header {
+    ply_elem *el;
+    int nel;
+    int format;
+    long ln;
+} ply_header;
+
+static int ply_format_line(const nf_ctx *c, ply_header *h, const char *a1, const char *a2)
 {
-    const unsigned char *p = buf, *end = buf + len;
+    if (!a1 || !a2 || strcmp(a2, "1.0") != 0)
+        return nf_fail(c, h->ln, "unsupported PLY format line");
+    h->format = strcmp(a1, "ascii") == 0                  ? PLY_ASCII
+                : strcmp(a1, "binary_little_endian") == 0 ? PLY_LE
+                : strcmp(a1, "binary_big_endian") == 0    ? PLY_BE
+                                                          : -1;
+    if (h->format < 0)
+        return nf_fail(c, h->ln, "unknown PLY format '%s'", a1);
+    return 0;
+}
+
+static int ply_element_line(const nf_ctx *c, ply_header *h, const char *a1, const char *a2)
+{
+    double n;
+    if (!a1 || !a2 || nf_parse_number(a2, &n) != 0 || !(n >= 0 && n < 1e15) ||
+        h->nel == PLY_MAX_ELEMS)
+        return nf_fail(c, h->ln, "bad element line");
+    snprintf(h->el[h->nel].name, sizeof h->el[h->nel].name, "%s", a1);
+    h->el[h->nel].count = (uint64_t)n;
+    h->nel++;
+    return 0;
+}
+
+/* A property of the latest element; a list's item type and name follow in *save. */
+static int ply_property_line(const nf_ctx *c, ply_header *h, const char *a1, const char *a2,
+                             char **save)
+{
+    if (h->nel == 0 || !a1 || !a2 || h->el[h->nel - 1].nprops == PLY_MAX_PROPS)
+        return nf_fail(c, h->ln, "bad property line");
+    ply_elem *e = &h->el[h->nel - 1];
+    ply_prop pr = {0};
+    if (strcmp(a1, "list") == 0) {
+        char *a3 = strtok_r(NULL, " \t", save), *a4 = strtok_r(NULL, " \t", save);
+        pr.list_type = ply_type(a2);
+        pr.type = a3 ? ply_type(a3) : NF_T_NONE;
+        /* a float count cannot say how many items follow */
+        if (!pr.list_type || !pr.type || !a4 || pr.list_type == NF_T_F32 ||
+            pr.list_type == NF_T_F64)
+            return nf_fail(c, h->ln, "bad list property");
+    } else {
+        pr.type = ply_type(a1);
+        if (!pr.type)
+            return nf_fail(c, h->ln, "unknown property type '%s'", a1);
+        pr.role = ply_role(a2);
+    }
+    e->props[e->nprops++] = pr;
+    return 0;
+}
+
+/* Reads the header through end_header, leaving *p at the body. */
+static int ply_read_header(nf_data *d, const nf_ctx *c, const unsigned char **p,
+                           const unsigned char *end, ply_header *h)
+{
     char line[1024];
-    long ln = 0;
-    int format = -1;
-    ply_elem *el = xcalloc(PLY_MAX_ELEMS, sizeof *el);
-    int nel = 0, rc = 0;
     for (;;) {
-        if (header_line(&p, end, line, sizeof line) != 0) {
-            rc = nf_fail(c, 0, "the PLY header has no end_header");
-            goto out;
-        }
-        ln++;
+        if (header_line(p, end, line, sizeof line) != 0)
+            return nf_fail(c, 0, "the PLY header has no end_header");
+        h->ln++;
         char *save = NULL, *w = strtok_r(line, " \t", &save);
-        if (ln == 1) {
-            if (!w || strcmp(w, "ply") != 0) {
-                rc = nf_fail(c, 1, "not a PLY file");
-                goto out;
-            }
+        if (h->ln == 1) {
+            if (!w || strcmp(w, "ply") != 0)
+                return nf_fail(c, 1, "not a PLY file");
             continue;
         }
         if (!w)
@@ -141,197 +194,193 @@ int nf_parse_ply(nf_data *d, const nf_ctx *c, const unsigned char *buf, size_t l
             continue;
         }
         char *a1 = strtok_r(NULL, " \t", &save), *a2 = strtok_r(NULL, " \t", &save);
-        if (strcmp(w, "format") == 0) {
-            if (!a1 || !a2 || strcmp(a2, "1.0") != 0) {
-                rc = nf_fail(c, ln, "unsupported PLY format line");
-                goto out;
-            }
-            format = strcmp(a1, "ascii") == 0                  ? PLY_ASCII
-                     : strcmp(a1, "binary_little_endian") == 0 ? PLY_LE
-                     : strcmp(a1, "binary_big_endian") == 0    ? PLY_BE
-                                                               : -1;
-            if (format < 0) {
-                rc = nf_fail(c, ln, "unknown PLY format '%s'", a1);
-                goto out;
-            }
-        } else if (strcmp(w, "element") == 0) {
-            double n;
-            if (!a1 || !a2 || nf_parse_number(a2, &n) != 0 || !(n >= 0 && n < 1e15) ||
-                nel == PLY_MAX_ELEMS) {
-                rc = nf_fail(c, ln, "bad element line");
-                goto out;
-            }
-            snprintf(el[nel].name, sizeof el[nel].name, "%s", a1);
-            el[nel].count = (uint64_t)n;
-            nel++;
-        } else if (strcmp(w, "property") == 0) {
-            if (nel == 0 || !a1 || !a2 || el[nel - 1].nprops == PLY_MAX_PROPS) {
-                rc = nf_fail(c, ln, "bad property line");
-                goto out;
-            }
-            ply_prop pr = {0};
-            if (strcmp(a1, "list") == 0) {
-                char *a3 = strtok_r(NULL, " \t", &save), *a4 = strtok_r(NULL, " \t", &save);
-                pr.list_type = ply_type(a2);
-                pr.type = a3 ? ply_type(a3) : NF_T_NONE;
-                if (!pr.list_type || !pr.type || !a4 || pr.list_type == NF_T_F32 ||
-                    pr.list_type == NF_T_F64) {
-                    rc = nf_fail(c, ln, "bad list property");
-                    goto out;
-                }
-            } else {
-                pr.type = ply_type(a1);
-                if (!pr.type) {
-                    rc = nf_fail(c, ln, "unknown property type '%s'", a1);
-                    goto out;
-                }
-                pr.role = ply_role(a2);
-            }
-            el[nel - 1].props[el[nel - 1].nprops++] = pr;
-        } else {
-            rc = nf_fail(c, ln, "unknown PLY header keyword '%s'", w);
-            goto out;
-        }
+        int rc;
+        if (strcmp(w, "format") == 0)
+            rc = ply_format_line(c, h, a1, a2);
+        else if (strcmp(w, "element") == 0)
+            rc = ply_element_line(c, h, a1, a2);
+        else if (strcmp(w, "property") == 0)
+            rc = ply_property_line(c, h, a1, a2, &save);
+        else
+            rc = nf_fail(c, h->ln, "unknown PLY header keyword '%s'", w);
+        if (rc)
+            return rc;
     }
-    if (format < 0) {
-        rc = nf_fail(c, 0, "the PLY header has no format line");
-        goto out;
-    }
-    int vi = -1;
-    for (int i = 0; i < nel && vi < 0; i++)
-        if (strcmp(el[i].name, "vertex") == 0)
-            vi = i;
-    if (vi < 0) {
-        rc = nf_fail(c, 0, "no vertex element");
-        goto out;
-    }
-    ply_elem *v = &el[vi];
+    if (h->format < 0)
+        return nf_fail(c, 0, "the PLY header has no format line");
+    return 0;
+}
+
+/* Finds the vertex element (*vi) and checks its properties and size; sets d's has_* flags. */
+static int ply_vertex_element(nf_data *d, const nf_ctx *c, const ply_header *h, int *vi)
+{
+    *vi = -1;
+    for (int i = 0; i < h->nel && *vi < 0; i++)
+        if (strcmp(h->el[i].name, "vertex") == 0)
+            *vi = i;
+    if (*vi < 0)
+        return nf_fail(c, 0, "no vertex element");
+    const ply_elem *v = &h->el[*vi];
     int seen[PR_ATTR + 1] = {0};
     for (int k = 0; k < v->nprops; k++) {
         if (v->props[k].list_type && v->props[k].role == PR_OTHER)
             continue;
-        if (v->props[k].role && seen[v->props[k].role]++) {
-            rc = nf_fail(c, 0, "a vertex property appears twice");
-            goto out;
-        }
+        if (v->props[k].role && seen[v->props[k].role]++)
+            return nf_fail(c, 0, "a vertex property appears twice");
     }
-    if (!seen[PR_X] || !seen[PR_Y] || !seen[PR_Z]) {
-        rc = nf_fail(c, 0, "the vertex element lacks x, y or z");
-        goto out;
-    }
-    if (v->count > c->max_nodes) {
-        rc = nf_fail(c, 0, "%llu vertices: more than %u nodes", (unsigned long long)v->count,
-                     c->max_nodes);
-        goto out;
-    }
+    if (!seen[PR_X] || !seen[PR_Y] || !seen[PR_Z])
+        return nf_fail(c, 0, "the vertex element lacks x, y or z");
+    if (v->count > c->max_nodes)
+        return nf_fail(c, 0, "%llu vertices: more than %u nodes", (unsigned long long)v->count,
+                       c->max_nodes);
     d->has_radius = seen[PR_R] > 0;
     d->has_strength = seen[PR_S] > 0;
     d->has_attr = seen[PR_ATTR] > 0;
+    return 0;
+}
+
+/* One ASCII vertex line (row, file line ln) into vals; a list keeps only its last item. */
+static int ply_ascii_row(const nf_ctx *c, const ply_elem *v, char *row, long ln, double *vals)
+{
+    char *save = NULL, *tok = strtok_r(row, " \t\r", &save);
+    for (int k = 0; k < v->nprops; k++) {
+        int count = 1;
+        if (v->props[k].list_type) {
+            double cnt;
+            if (!tok || nf_parse_number(tok, &cnt) != 0 || !(cnt >= 0 && cnt <= 1e6))
+                return nf_fail(c, ln, "bad list count");
+            count = (int)cnt;
+            tok = strtok_r(NULL, " \t\r", &save);
+        }
+        for (int m = 0; m < count; m++) {
+            if (!tok || nf_parse_number(tok, &vals[k]) != 0)
+                return nf_fail(c, ln, "expected %d value%s per vertex", v->nprops,
+                               v->nprops == 1 ? "" : "s");
+            tok = strtok_r(NULL, " \t\r", &save);
+        }
+    }
+    if (tok)
+        return nf_fail(c, ln, "more values than the vertex element's properties");
+    return 0;
+}
+
+/* ASCII body from p: the lines of earlier elements are skipped, then one line per vertex. */
+static int ply_read_ascii(nf_data *d, const nf_ctx *c, const ply_header *h, int vi,
+                          const unsigned char *p, const unsigned char *end)
+{
+    const ply_elem *v = &h->el[vi];
     double vals[PLY_MAX_PROPS];
-    if (format == PLY_ASCII) {
-        /* skip the lines of earlier elements, then one line per vertex */
-        uint64_t skip = 0;
-        for (int i = 0; i < vi; i++)
-            skip += el[i].count;
-        char *row = xmalloc(65536);
-        for (uint64_t i = 0; i < skip + v->count && !rc; i++) {
-            const unsigned char *nl = p < end ? memchr(p, '\n', (size_t)(end - p)) : NULL;
-            const unsigned char *e = nl ? nl : end;
-            ln++;
-            if (p >= end) {
-                rc = nf_fail(c, 0, "the file ends after %llu of %llu vertices",
-                             (unsigned long long)(i < skip ? 0 : i - skip),
-                             (unsigned long long)v->count);
-                break;
-            }
-            size_t n = (size_t)(e - p);
-            if (n >= 65536) {
-                rc = nf_fail(c, ln, "line longer than 65535 bytes");
-                break;
-            }
-            memcpy(row, p, n);
-            row[n] = '\0';
-            p = nl ? nl + 1 : end;
-            if (i < skip)
-                continue;
-            char *save = NULL, *tok = strtok_r(row, " \t\r", &save);
-            for (int k = 0; k < v->nprops && !rc; k++) {
-                int count = 1;
-                if (v->props[k].list_type) {
-                    double cnt;
-                    if (!tok || nf_parse_number(tok, &cnt) != 0 || !(cnt >= 0 && cnt <= 1e6)) {
-                        rc = nf_fail(c, ln, "bad list count");
-                        break;
-                    }
-                    count = (int)cnt;
-                    tok = strtok_r(NULL, " \t\r", &save);
-                }
-                for (int m = 0; m < count; m++) {
-                    if (!tok || nf_parse_number(tok, &vals[k]) != 0) {
-                        rc = nf_fail(c, ln, "expected %d value%s per vertex", v->nprops,
-                                     v->nprops == 1 ? "" : "s");
-                        break;
-                    }
-                    tok = strtok_r(NULL, " \t\r", &save);
-                }
-            }
-            if (!rc && tok)
-                rc = nf_fail(c, ln, "more values than the vertex element's properties");
-            if (!rc)
-                rc = ply_node(d, c, v, vals, i - skip, ln);
+    long ln = h->ln;
+    uint64_t skip = 0;
+    for (int i = 0; i < vi; i++)
+        skip += h->el[i].count;
+    char *row = xmalloc(65536);
+    int rc = 0;
+    for (uint64_t i = 0; i < skip + v->count && !rc; i++) {
+        const unsigned char *nl = p < end ? memchr(p, '\n', (size_t)(end - p)) : NULL;
+        const unsigned char *e = nl ? nl : end;
+        ln++;
+        if (p >= end) {
+            rc = nf_fail(c, 0, "the file ends after %llu of %llu vertices",
+                         (unsigned long long)(i < skip ? 0 : i - skip),
+                         (unsigned long long)v->count);
+            break;
         }
-        free(row);
-        goto out;
+        size_t n = (size_t)(e - p);
+        if (n >= 65536) {
+            rc = nf_fail(c, ln, "line longer than 65535 bytes");
+            break;
+        }
+        memcpy(row, p, n);
+        row[n] = '\0';
+        p = nl ? nl + 1 : end;
+        if (i < skip)
+            continue;
+        rc = ply_ascii_row(c, v, row, ln, vals);
+        if (!rc)
+            rc = ply_node(d, c, v, vals, i - skip, ln);
     }
-    int be = format == PLY_BE;
+    free(row);
+    return rc;
+}
+
+/* Steps *p past the binary elements before the vertex element (vi), whose rows must have a
+ * fixed size. */
+static int ply_skip_binary(const nf_ctx *c, const ply_header *h, int vi, const unsigned char **p,
+                           const unsigned char *end)
+{
     for (int i = 0; i < vi; i++) {
+        const ply_elem *e = &h->el[i];
         size_t stride = 0;
-        for (int k = 0; k < el[i].nprops; k++) {
-            if (el[i].props[k].list_type) {
-                rc = nf_fail(c, 0, "element '%s' before the vertices has a list property",
-                             el[i].name);
-                goto out;
-            }
-            stride += (size_t)nf_scalar_size(el[i].props[k].type);
+        for (int k = 0; k < e->nprops; k++) {
+            if (e->props[k].list_type)
+                return nf_fail(c, 0, "element '%s' before the vertices has a list property",
+                               e->name);
+            stride += (size_t)nf_scalar_size(e->props[k].type);
         }
-        if (stride && el[i].count > (uint64_t)(end - p) / stride) {
-            rc = nf_fail(c, 0, "the file ends inside element '%s'", el[i].name);
-            goto out;
-        }
-        p += stride * el[i].count;
+        if (stride && e->count > (uint64_t)(end - *p) / stride)
+            return nf_fail(c, 0, "the file ends inside element '%s'", e->name);
+        *p += stride * e->count;
     }
-    for (uint64_t i = 0; i < v->count; i++) {
-        for (int k = 0; k < v->nprops; k++) {
-            const ply_prop *pr = &v->props[k];
-            uint64_t count = 1;
-            if (pr->list_type) {
-                int ls = nf_scalar_size(pr->list_type);
-                if ((size_t)(end - p) < (size_t)ls) {
-                    rc = nf_fail(c, 0, "the file ends after %llu of %llu vertices",
-                                 (unsigned long long)i, (unsigned long long)v->count);
-                    goto out;
-                }
-                double cnt = nf_read_scalar(p, pr->list_type, be);
-                p += ls;
-                if (!(cnt >= 0))
-                    cnt = 0;
-                count = (uint64_t)cnt;
-            }
-            size_t sz = (size_t)nf_scalar_size(pr->type);
-            if (count > (uint64_t)(end - p) / sz) {
-                rc = nf_fail(c, 0, "the file ends after %llu of %llu vertices",
-                             (unsigned long long)i, (unsigned long long)v->count);
-                goto out;
-            }
-            if (!pr->list_type)
-                vals[k] = nf_read_scalar(p, pr->type, be);
-            p += sz * count;
+    return 0;
+}
+
+/* Binary vertex i at *p into vals, *p moved past it; list properties are read past. */
+static int ply_binary_vertex(const nf_ctx *c, const ply_elem *v, int be, uint64_t i,
+                             const unsigned char **p, const unsigned char *end, double *vals)
+{
+    for (int k = 0; k < v->nprops; k++) {
+        const ply_prop *pr = &v->props[k];
+        uint64_t count = 1;
+        if (pr->list_type) {
+            int ls = nf_scalar_size(pr->list_type);
+            if ((size_t)(end - *p) < (size_t)ls)
+                return nf_fail(c, 0, "the file ends after %llu of %llu vertices",
+                               (unsigned long long)i, (unsigned long long)v->count);
+            double cnt = nf_read_scalar(*p, pr->list_type, be);
+            *p += ls;
+            if (!(cnt >= 0))
+                cnt = 0;
+            count = (uint64_t)cnt;
         }
-        if ((rc = ply_node(d, c, v, vals, i, 0)) != 0)
-            goto out;
+        size_t sz = (size_t)nf_scalar_size(pr->type);
+        if (count > (uint64_t)(end - *p) / sz)
+            return nf_fail(c, 0, "the file ends after %llu of %llu vertices", (unsigned long long)i,
+                           (unsigned long long)v->count);
+        if (!pr->list_type)
+            vals[k] = nf_read_scalar(*p, pr->type, be);
+        *p += sz * count;
     }
-out:
-    free(el);
+    return 0;
+}
+
+static int ply_read_binary(nf_data *d, const nf_ctx *c, const ply_header *h, int vi,
+                           const unsigned char *p, const unsigned char *end)
+{
+    const ply_elem *v = &h->el[vi];
+    int be = h->format == PLY_BE;
+    double vals[PLY_MAX_PROPS];
+    int rc = ply_skip_binary(c, h, vi, &p, end);
+    for (uint64_t i = 0; i < v->count && !rc; i++) {
+        rc = ply_binary_vertex(c, v, be, i, &p, end, vals);
+        if (!rc)
+            rc = ply_node(d, c, v, vals, i, 0);
+    }
+    return rc;
+}
+
+int nf_parse_ply(nf_data *d, const nf_ctx *c, const unsigned char *buf, size_t len)
+{
+    const unsigned char *p = buf, *end = buf + len;
+    ply_header h = {xcalloc(PLY_MAX_ELEMS, sizeof *h.el), 0, -1, 0};
+    int vi = -1;
+    int rc = ply_read_header(d, c, &p, end, &h);
+    if (!rc)
+        rc = ply_vertex_element(d, c, &h, &vi);
+    if (!rc)
+        rc = h.format == PLY_ASCII ? ply_read_ascii(d, c, &h, vi, p, end)
+                                   : ply_read_binary(d, c, &h, vi, p, end);
+    free(h.el);
     if (!rc)
         d->frames = 1;
     return rc;

@@ -232,17 +232,17 @@ static int cells(vtk_in *in, const nf_ctx *c, const char *key)
     return 0;
 }
 
-int nf_parse_vtk(nf_data *d, const nf_ctx *c, const unsigned char *buf, size_t len)
+/* The three header lines and the DATASET line; sets in->binary and leaves in at the first
+ * section. */
+static int vtk_header(vtk_in *in, nf_data *d, const nf_ctx *c)
 {
-    vtk_in in = {buf, buf + len, 0};
     char line[512], w[256];
-    /* three header lines */
     const unsigned char *lines[3];
     for (int i = 0; i < 3; i++) {
-        lines[i] = in.p;
-        if (in.p >= in.end)
+        lines[i] = in->p;
+        if (in->p >= in->end)
             return nf_fail(c, i + 1, "the VTK header is cut short");
-        to_next_line(&in);
+        to_next_line(in);
     }
     size_t n0 = (size_t)(lines[1] - lines[0]);
     snprintf(line, sizeof line, "%.*s", (int)(n0 < sizeof line ? n0 : sizeof line - 1),
@@ -252,164 +252,186 @@ int nf_parse_vtk(nf_data *d, const nf_ctx *c, const unsigned char *buf, size_t l
     size_t n1 = (size_t)(lines[2] - lines[1]);
     if (n1 >= 9 && memcmp(lines[1], "blobcast ", 9) == 0)
         nf_scan_keywords(d, (const char *)lines[1], n1);
-    vtk_in h = {lines[2], in.end, 0};
+    vtk_in h = {lines[2], in->end, 0};
     if (word(&h, w, sizeof w) != 0)
         return nf_fail(c, 3, "expected ASCII or BINARY");
     if (strcasecmp(w, "BINARY") == 0)
-        in.binary = 1;
+        in->binary = 1;
     else if (strcasecmp(w, "ASCII") != 0)
         return nf_fail(c, 3, "expected ASCII or BINARY, got '%s'", w);
-    if (word(&in, w, sizeof w) != 0 || strcmp(w, "DATASET") != 0 || word(&in, w, sizeof w) != 0)
+    if (word(in, w, sizeof w) != 0 || strcmp(w, "DATASET") != 0 || word(in, w, sizeof w) != 0)
         return nf_fail(c, 4, "expected DATASET POLYDATA or DATASET UNSTRUCTURED_GRID");
     if (strcmp(w, "POLYDATA") != 0 && strcmp(w, "UNSTRUCTURED_GRID") != 0)
         return nf_fail(c, 4, "DATASET %s: only POLYDATA and UNSTRUCTURED_GRID hold particles", w);
+    return 0;
+}
+
+/* "POINTS n float|double" + 3n coordinates: the nodes (only one such section). */
+static int points_section(vtk_in *in, nf_data *d, const nf_ctx *c, int *have_points)
+{
+    uint64_t n;
+    char t[64];
+    if (*have_points || count_word(in, &n, c->max_nodes) != 0 || word(in, t, sizeof t) != 0)
+        return nf_fail(c, 0,
+                       *have_points ? "a second POINTS section"
+                                    : "bad POINTS line (or more than the node limit)");
+    int type = vtk_type(t);
+    if (type != NF_T_F32 && type != NF_T_F64)
+        return nf_fail(c, 0, "POINTS %s: expected float or double", t);
+    double *v = xmalloc_array(n ? 3 * n : 1, sizeof *v);
+    if (values(in, type, 3 * n, v) != 0) {
+        free(v);
+        return nf_fail(c, 0, "the file ends inside POINTS (%llu points)", (unsigned long long)n);
+    }
+    char what[192];
+    static const char *labels[] = {"x", "y", "z"};
+    for (uint64_t i = 0; i < n; i++) {
+        float p[3];
+        for (int k = 0; k < 3; k++)
+            if (nf_check_value(NF_COORD, labels[k], v[3 * i + k], &p[k], what, sizeof what) != 0) {
+                free(v);
+                return nf_fail(c, 0, "point %llu: %s", (unsigned long long)i, what);
+            }
+        /* cannot fail: n is at most the node limit and there is one POINTS section */
+        nf_push(d, c, p, -1.0f, -1.0f, 0.0f);
+    }
+    free(v);
+    *have_points = 1;
+    return 0;
+}
+
+/* "SCALARS name type [ncomp] [LOOKUP_TABLE lut]" + block_n tuples; a one-component array
+ * named radius, strength or attr is kept when points (inside POINT_DATA). */
+static int scalars_array(vtk_in *in, nf_data *d, const nf_ctx *c, int points, uint64_t block_n)
+{
+    char name[256], t[64], lut[256];
+    if (word(in, name, sizeof name) != 0 || word(in, t, sizeof t) != 0)
+        return nf_fail(c, 0, "bad SCALARS line");
+    uint64_t ncomp = 1;
+    vtk_in s2 = *in;
+    char maybe[64];
+    if (word(in, maybe, sizeof maybe) == 0 && strcmp(maybe, "LOOKUP_TABLE") != 0) {
+        double v;
+        if (nf_parse_number(maybe, &v) != 0 || !(v >= 1 && v <= 4))
+            return nf_fail(c, 0, "SCALARS %s: bad component count", name);
+        ncomp = (uint64_t)v;
+        s2 = *in;
+        if (word(in, maybe, sizeof maybe) != 0)
+            return nf_fail(c, 0, "SCALARS %s: no LOOKUP_TABLE", name);
+    }
+    if (strcmp(maybe, "LOOKUP_TABLE") != 0) {
+        /* LOOKUP_TABLE is optional in some writers' output */
+        *in = s2;
+    } else if (word(in, lut, sizeof lut) != 0) {
+        return nf_fail(c, 0, "SCALARS %s: bad LOOKUP_TABLE", name);
+    }
+    int type = vtk_type(t);
+    if (!type)
+        return nf_fail(c, 0, "SCALARS %s: unknown type '%s'", name, t);
+    int role = points ? array_role(name) : -1;
+    double *v = role >= 0 && ncomp == 1 ? xmalloc_array(block_n ? block_n : 1, sizeof *v) : NULL;
+    if (ncomp * block_n > (uint64_t)VTK_MAX_COUNT || values(in, type, ncomp * block_n, v) != 0) {
+        free(v);
+        return nf_fail(c, 0, "SCALARS %s: the file ends inside its data", name);
+    }
+    int rc = v ? take_array(d, c, role, v, name) : 0;
+    free(v);
+    return rc;
+}
+
+/* The data arrays that are read past by their declared size (key k, block_n tuples);
+ * 1 when k is none of them. */
+static int skipped_array(vtk_in *in, const nf_ctx *c, const char *k, uint64_t block_n)
+{
+    char name[256], t[64];
+    uint64_t m;
+    if (strcmp(k, "VECTORS") == 0 || strcmp(k, "NORMALS") == 0 || strcmp(k, "TENSORS") == 0) {
+        if (word(in, name, sizeof name) != 0 || word(in, t, sizeof t) != 0 || !vtk_type(t))
+            return nf_fail(c, 0, "bad %s line", k);
+        m = (k[0] == 'T' ? 9 : 3) * block_n;
+        if (values(in, vtk_type(t), m, NULL) != 0)
+            return nf_fail(c, 0, "%s %s: the file ends inside its data", k, name);
+    } else if (strcmp(k, "TEXTURE_COORDINATES") == 0) {
+        if (word(in, name, sizeof name) != 0 || count_word(in, &m, 3) != 0 ||
+            word(in, t, sizeof t) != 0 || !vtk_type(t) ||
+            values(in, vtk_type(t), m * block_n, NULL) != 0)
+            return nf_fail(c, 0, "bad TEXTURE_COORDINATES");
+    } else if (strcmp(k, "COLOR_SCALARS") == 0) {
+        if (word(in, name, sizeof name) != 0 || count_word(in, &m, 4) != 0 ||
+            values(in, in->binary ? NF_T_U8 : NF_T_F32, m * block_n, NULL) != 0)
+            return nf_fail(c, 0, "bad COLOR_SCALARS");
+    } else if (strcmp(k, "LOOKUP_TABLE") == 0) {
+        if (word(in, name, sizeof name) != 0 || count_word(in, &m, (uint64_t)VTK_MAX_COUNT) != 0 ||
+            values(in, in->binary ? NF_T_U8 : NF_T_F32, 4 * m, NULL) != 0)
+            return nf_fail(c, 0, "bad LOOKUP_TABLE");
+    } else {
+        return 1;
+    }
+    return 0;
+}
+
+/* "POINT_DATA n" or "CELL_DATA n" (key) and its arrays, up to the next section keyword. */
+static int data_block(vtk_in *in, nf_data *d, const nf_ctx *c, const char *key, int have_points)
+{
+    uint64_t n;
+    if (count_word(in, &n, (uint64_t)VTK_MAX_COUNT) != 0)
+        return nf_fail(c, 0, "bad %s line", key);
+    int points = strcmp(key, "POINT_DATA") == 0;
+    if (points && (!have_points || n != d->count))
+        return nf_fail(c, 0, "POINT_DATA %llu does not match POINTS %u", (unsigned long long)n,
+                       d->count);
+    uint64_t block_n = n; /* CELL_DATA arrays are read past with their own count */
+    for (;;) {
+        vtk_in save = *in;
+        char k[64];
+        if (word(in, k, sizeof k) != 0)
+            break;
+        int rc;
+        if (strcmp(k, "SCALARS") == 0)
+            rc = scalars_array(in, d, c, points, block_n);
+        else if (strcmp(k, "FIELD") == 0)
+            rc = field_block(in, d, c, points ? block_n : 0);
+        else if ((rc = skipped_array(in, c, k, block_n)) > 0) {
+            *in = save; /* METADATA or the next section: the caller reads it */
+            break;
+        }
+        if (rc)
+            return rc;
+    }
+    return 0;
+}
+
+int nf_parse_vtk(nf_data *d, const nf_ctx *c, const unsigned char *buf, size_t len)
+{
+    vtk_in in = {buf, buf + len, 0};
+    char w[256];
+    int rc = vtk_header(&in, d, c);
+    if (rc)
+        return rc;
     int have_points = 0;
     while (word(&in, w, sizeof w) == 0) {
         if (strcmp(w, "POINTS") == 0) {
-            uint64_t n;
-            char t[64];
-            if (have_points || count_word(&in, &n, c->max_nodes) != 0 ||
-                word(&in, t, sizeof t) != 0)
-                return nf_fail(c, 0,
-                               have_points ? "a second POINTS section"
-                                           : "bad POINTS line (or more than the node limit)");
-            int type = vtk_type(t);
-            if (type != NF_T_F32 && type != NF_T_F64)
-                return nf_fail(c, 0, "POINTS %s: expected float or double", t);
-            double *v = xmalloc_array(n ? 3 * n : 1, sizeof *v);
-            if (values(&in, type, 3 * n, v) != 0) {
-                free(v);
-                return nf_fail(c, 0, "the file ends inside POINTS (%llu points)",
-                               (unsigned long long)n);
-            }
-            char what[192];
-            static const char *labels[] = {"x", "y", "z"};
-            for (uint64_t i = 0; i < n; i++) {
-                float p[3];
-                for (int k = 0; k < 3; k++)
-                    if (nf_check_value(NF_COORD, labels[k], v[3 * i + k], &p[k], what,
-                                       sizeof what) != 0) {
-                        free(v);
-                        return nf_fail(c, 0, "point %llu: %s", (unsigned long long)i, what);
-                    }
-                nf_push(d, c, p, -1.0f, -1.0f, 0.0f);
-            }
-            free(v);
-            have_points = 1;
+            rc = points_section(&in, d, c, &have_points);
         } else if (strcmp(w, "VERTICES") == 0 || strcmp(w, "LINES") == 0 ||
                    strcmp(w, "POLYGONS") == 0 || strcmp(w, "TRIANGLE_STRIPS") == 0 ||
                    strcmp(w, "CELLS") == 0) {
-            int rc = cells(&in, c, w);
-            if (rc)
-                return rc;
+            rc = cells(&in, c, w);
         } else if (strcmp(w, "CELL_TYPES") == 0) {
             uint64_t n;
             if (count_word(&in, &n, (uint64_t)VTK_MAX_COUNT) != 0 ||
                 values(&in, NF_T_I32, n, NULL) != 0)
-                return nf_fail(c, 0, "bad CELL_TYPES");
+                rc = nf_fail(c, 0, "bad CELL_TYPES");
         } else if (strcmp(w, "POINT_DATA") == 0 || strcmp(w, "CELL_DATA") == 0) {
-            uint64_t n;
-            if (count_word(&in, &n, (uint64_t)VTK_MAX_COUNT) != 0)
-                return nf_fail(c, 0, "bad %s line", w);
-            int points = strcmp(w, "POINT_DATA") == 0;
-            if (points && (!have_points || n != d->count))
-                return nf_fail(c, 0, "POINT_DATA %llu does not match POINTS %u",
-                               (unsigned long long)n, d->count);
-            uint64_t block_n = n; /* CELL_DATA arrays are read past with their own count */
-            /* arrays of this block until the next block keyword */
-            for (;;) {
-                vtk_in save = in;
-                char k[64];
-                if (word(&in, k, sizeof k) != 0)
-                    break;
-                if (strcmp(k, "SCALARS") == 0) {
-                    char name[256], t[64], lut[256];
-                    if (word(&in, name, sizeof name) != 0 || word(&in, t, sizeof t) != 0)
-                        return nf_fail(c, 0, "bad SCALARS line");
-                    uint64_t ncomp = 1;
-                    vtk_in s2 = in;
-                    char maybe[64];
-                    if (word(&in, maybe, sizeof maybe) == 0 && strcmp(maybe, "LOOKUP_TABLE") != 0) {
-                        double v;
-                        if (nf_parse_number(maybe, &v) != 0 || !(v >= 1 && v <= 4))
-                            return nf_fail(c, 0, "SCALARS %s: bad component count", name);
-                        ncomp = (uint64_t)v;
-                        s2 = in;
-                        if (word(&in, maybe, sizeof maybe) != 0)
-                            return nf_fail(c, 0, "SCALARS %s: no LOOKUP_TABLE", name);
-                    }
-                    if (strcmp(maybe, "LOOKUP_TABLE") != 0) {
-                        /* LOOKUP_TABLE is optional in some writers' output */
-                        in = s2;
-                    } else if (word(&in, lut, sizeof lut) != 0) {
-                        return nf_fail(c, 0, "SCALARS %s: bad LOOKUP_TABLE", name);
-                    }
-                    int type = vtk_type(t);
-                    if (!type)
-                        return nf_fail(c, 0, "SCALARS %s: unknown type '%s'", name, t);
-                    int role = points ? array_role(name) : -1;
-                    double *v = role >= 0 && ncomp == 1
-                                    ? xmalloc_array(block_n ? block_n : 1, sizeof *v)
-                                    : NULL;
-                    if (ncomp * block_n > (uint64_t)VTK_MAX_COUNT ||
-                        values(&in, type, ncomp * block_n, v) != 0) {
-                        free(v);
-                        return nf_fail(c, 0, "SCALARS %s: the file ends inside its data", name);
-                    }
-                    int rc = v ? take_array(d, c, role, v, name) : 0;
-                    free(v);
-                    if (rc)
-                        return rc;
-                } else if (strcmp(k, "VECTORS") == 0 || strcmp(k, "NORMALS") == 0 ||
-                           strcmp(k, "TENSORS") == 0) {
-                    char name[256], t[64];
-                    if (word(&in, name, sizeof name) != 0 || word(&in, t, sizeof t) != 0 ||
-                        !vtk_type(t))
-                        return nf_fail(c, 0, "bad %s line", k);
-                    uint64_t m = (k[0] == 'T' ? 9 : 3) * block_n;
-                    if (values(&in, vtk_type(t), m, NULL) != 0)
-                        return nf_fail(c, 0, "%s %s: the file ends inside its data", k, name);
-                } else if (strcmp(k, "TEXTURE_COORDINATES") == 0) {
-                    char name[256], t[64];
-                    uint64_t dim;
-                    if (word(&in, name, sizeof name) != 0 || count_word(&in, &dim, 3) != 0 ||
-                        word(&in, t, sizeof t) != 0 || !vtk_type(t) ||
-                        values(&in, vtk_type(t), dim * block_n, NULL) != 0)
-                        return nf_fail(c, 0, "bad TEXTURE_COORDINATES");
-                } else if (strcmp(k, "COLOR_SCALARS") == 0) {
-                    char name[256];
-                    uint64_t m;
-                    if (word(&in, name, sizeof name) != 0 || count_word(&in, &m, 4) != 0 ||
-                        values(&in, in.binary ? NF_T_U8 : NF_T_F32, m * block_n, NULL) != 0)
-                        return nf_fail(c, 0, "bad COLOR_SCALARS");
-                } else if (strcmp(k, "LOOKUP_TABLE") == 0) {
-                    char name[256];
-                    uint64_t m;
-                    if (word(&in, name, sizeof name) != 0 ||
-                        count_word(&in, &m, (uint64_t)VTK_MAX_COUNT) != 0 ||
-                        values(&in, in.binary ? NF_T_U8 : NF_T_F32, 4 * m, NULL) != 0)
-                        return nf_fail(c, 0, "bad LOOKUP_TABLE");
-                } else if (strcmp(k, "FIELD") == 0) {
-                    int rc = field_block(&in, d, c, points ? block_n : 0);
-                    if (rc)
-                        return rc;
-                } else if (strcmp(k, "METADATA") == 0) {
-                    in = save;
-                    break;
-                } else {
-                    in = save; /* the next block */
-                    break;
-                }
-            }
+            rc = data_block(&in, d, c, w, have_points);
         } else if (strcmp(w, "FIELD") == 0) {
-            int rc = field_block(&in, d, c, 0);
-            if (rc)
-                return rc;
+            rc = field_block(&in, d, c, 0);
         } else if (strcmp(w, "METADATA") == 0) {
             skip_metadata(&in);
         } else {
-            return nf_fail(c, 0, "unknown VTK section '%.40s'", w);
+            rc = nf_fail(c, 0, "unknown VTK section '%.40s'", w);
         }
+        if (rc)
+            return rc;
     }
     if (!have_points)
         return nf_fail(c, 0, "no POINTS section");
