@@ -53,65 +53,7 @@
 
 const char *rc_shader_source(const char *name); /* generated: rc_shaders.c */
 
-#define RC_MAX_PROGRAMS 24
-#define RC_MAXT 128
-
-typedef struct rc_program {
-    int key;            /* packed variant, -1 unused */
-    unsigned long used; /* the renderer's use clock at its last use (least recent goes) */
-    GLuint prog;
-    GLint u_viewproj, u_eye, u_d0, u_dx, u_dy, u_height, u_threshold, u_inv_tscale, u_shading,
-        u_attr_range, u_brute_range, u_bmin, u_bmax, u_rmin, u_amb_lo, u_amb_inv, u_amb_res,
-        u_early_out, u_eye_outside, u_cand_cap, u_pix_count, u_pix_base, u_box_base;
-} rc_program;
-
-struct rc_renderer {
-    rc_program progs[RC_MAX_PROGRAMS];
-    GLuint vao, fbo, tex_colour, tex_t, tex_normal, tex_depth, tex_resolved, tex_ambient;
-    GLuint tex_head; /* per-pixel lists: the newest candidate of each pixel */
-    GLuint buf_nodes, buf_ranges, buf_indices, buf_boxes, buf_counters;
-    GLuint buf_cand, buf_cand_t, buf_pix; /* per-pixel lists: (node, next), t0, pixels */
-    uint32_t cand_cap;                    /* candidates buf_cand holds */
-    char err[1024];                       /* the last error's message (rc_renderer_error) */
-    unsigned long use_clock;              /* program cache: uses so far */
-    GLuint q_time;
-    int width, height;
-    /* scene cache */
-    const rc_scene *scene_ptr;
-    uint64_t scene_hash;
-    uint32_t scene_count;
-    int lists_kind; /* 0 exact, 1 knn (with knn_k) */
-    int lists_k;
-    int ambient_res;
-    int have_ambient;
-    float amb_lo[3], amb_inv[3], amb_res[3];
-    uint32_t brute_off;
-    int have_brute;     /* the identity list is appended to the exact lists */
-    size_t buf_cap[4];  /* bytes allocated in buf_nodes, buf_ranges, buf_indices, buf_boxes */
-    rc_node *gpu_nodes; /* the nodes as uploaded (ball radius in pad0), kept between frames */
-    uint32_t gpu_nodes_cap;
-    float *ball;
-    uint8_t *inside;
-    uint32_t inside_count;
-    int have_inside;
-    rc_lists exact, knn;
-    uint32_t *boxes;
-    uint32_t *keys;
-    uint32_t *tmp;
-    uint32_t *keys2; /* the radix sort's second key array */
-    uint32_t boxes_cap;
-    int early_out;            /* 1 by default; rc_set_early_out */
-    double ms_lists, ms_cull; /* this frame's preparation: lists, culling (0: not rebuilt) */
-    /* the picture (rc_compose.c) and the exit cast of the water preset */
-    GLuint fbo_exit, tex_exit, tex_depth_exit;
-    rc_compose *compose;
-    rc_look look;
-    int (*poll)(void *ctx);
-    void *poll_ctx;
-    double chunk_ms;
-};
-
-static double now_ms(void)
+double rc_now_ms(void)
 {
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
@@ -133,17 +75,7 @@ rc_opts rc_opts_default(void)
     return o;
 }
 
-/* The passes a program serves (rc_render). */
-enum { RC_PASS_BOXES = 0, RC_PASS_CAND = 1, RC_PASS_PIXELS = 2 };
-
-/* Variant key: brute(1) classic(1) solver(1) ambient(2) iters(7) pass(2) reverse(1). */
-static int variant_key(int brute, int classic, int solver, int ambient, int iters, int pass)
-{
-    return brute | classic << 1 | solver << 2 | ambient << 3 | iters << 5 | pass << 12;
-}
-#define RC_KEY_REVERSE (1 << 14) /* the exit cast: last crossing out of the fluid */
-
-static rc_program *get_program(rc_renderer *r, int key, char *err, size_t errlen)
+rc_program *rc_get_program(rc_renderer *r, int key, char *err, size_t errlen)
 {
     int slot = -1;
     for (int i = 0; i < RC_MAX_PROGRAMS; i++) {
@@ -221,7 +153,7 @@ int rc_renderer_create(rc_renderer **out, char *err, size_t errlen)
         r->progs[i].key = -1;
     r->early_out = 1;
     /* Compile the default variant now so that a broken driver fails here. */
-    if (!get_program(r, variant_key(0, 0, 1, 0, 8, RC_PASS_BOXES), err, errlen)) {
+    if (!rc_get_program(r, rc_variant_key(0, 0, 1, 0, 8, RC_PASS_BOXES), err, errlen)) {
         free(r);
         return -EIO;
     }
@@ -249,16 +181,6 @@ int rc_renderer_create(rc_renderer **out, char *err, size_t errlen)
     return 0;
 }
 
-static void free_targets(rc_renderer *r)
-{
-    GLuint t[8] = {r->tex_colour,   r->tex_t,    r->tex_normal, r->tex_depth,
-                   r->tex_resolved, r->tex_head, r->tex_exit,   r->tex_depth_exit};
-    glDeleteTextures(8, t);
-    r->tex_colour = r->tex_t = r->tex_normal = r->tex_depth = r->tex_resolved = r->tex_head = 0;
-    r->tex_exit = r->tex_depth_exit = 0;
-    r->width = r->height = 0;
-}
-
 void rc_renderer_destroy(rc_renderer *r)
 {
     if (!r)
@@ -266,7 +188,7 @@ void rc_renderer_destroy(rc_renderer *r)
     for (int i = 0; i < RC_MAX_PROGRAMS; i++)
         if (r->progs[i].key >= 0)
             glDeleteProgram(r->progs[i].prog);
-    free_targets(r);
+    rc_free_targets(r);
     glDeleteTextures(1, &r->tex_ambient);
     GLuint bufs[8] = {r->buf_nodes,    r->buf_ranges, r->buf_indices, r->buf_boxes,
                       r->buf_counters, r->buf_cand,   r->buf_cand_t,  r->buf_pix};
@@ -291,60 +213,6 @@ void rc_renderer_destroy(rc_renderer *r)
 void rc_set_early_out(rc_renderer *r, int on)
 {
     r->early_out = on != 0;
-}
-
-static GLuint make_tex(GLenum ifmt, int w, int h)
-{
-    GLuint t;
-    glGenTextures(1, &t);
-    glBindTexture(GL_TEXTURE_2D, t);
-    glTexStorage2D(GL_TEXTURE_2D, 1, ifmt, w, h);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-    return t;
-}
-
-static int ensure_targets(rc_renderer *r, int w, int h)
-{
-    if (r->width == w && r->height == h && r->tex_colour)
-        return 0;
-    free_targets(r);
-    r->tex_colour = make_tex(GL_RGBA8, w, h);
-    r->tex_t = make_tex(GL_R32F, w, h);
-    r->tex_normal = make_tex(GL_RGBA32F, w, h);
-    r->tex_depth = make_tex(GL_DEPTH_COMPONENT32F, w, h);
-    r->tex_resolved = make_tex(GL_R32UI, w, h);
-    r->tex_head = make_tex(GL_R32UI, w, h);
-    glBindFramebuffer(GL_FRAMEBUFFER, r->fbo);
-    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, r->tex_colour, 0);
-    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_TEXTURE_2D, r->tex_t, 0);
-    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT2, GL_TEXTURE_2D, r->tex_normal, 0);
-    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, r->tex_depth, 0);
-    const GLenum bufs[3] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
-    glDrawBuffers(3, bufs);
-    GLenum st = glCheckFramebufferStatus(GL_FRAMEBUFFER);
-    /* the exit cast: its t into location 1, its own depth (kept with GL_GREATER) */
-    r->tex_exit = make_tex(GL_R32F, w, h);
-    r->tex_depth_exit = make_tex(GL_DEPTH_COMPONENT32F, w, h);
-    glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_exit);
-    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_TEXTURE_2D, r->tex_exit, 0);
-    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, r->tex_depth_exit,
-                           0);
-    const GLenum ebufs[3] = {GL_NONE, GL_COLOR_ATTACHMENT1, GL_NONE};
-    glDrawBuffers(3, ebufs);
-    GLenum st_exit = glCheckFramebufferStatus(GL_FRAMEBUFFER);
-    glBindFramebuffer(GL_FRAMEBUFFER, 0);
-    if (st != GL_FRAMEBUFFER_COMPLETE || st_exit != GL_FRAMEBUFFER_COMPLETE) {
-        free_targets(r);
-        return -EIO;
-    }
-    r->width = w;
-    r->height = h;
-    /* the per-pixel lists' pixel list: at most one entry per pixel */
-    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->buf_pix);
-    glBufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)w * h * sizeof(uint32_t), NULL,
-                 GL_DYNAMIC_COPY);
-    return 0;
 }
 
 /* FNV-1a over the node bytes: detects a changed scene behind the same pointer. */
@@ -405,7 +273,7 @@ static void prepare_scene(rc_renderer *r, const rc_scene *s, const rc_opts *o)
     int same = r->scene_ptr == s && r->scene_hash == h && r->scene_count == s->count;
     uint32_t n = s->count;
     if (!same) {
-        double t0 = now_ms();
+        double t0 = rc_now_ms();
         if (r->gpu_nodes_cap < n || !r->gpu_nodes) {
             r->gpu_nodes_cap = n ? n : 1;
             r->ball = xrealloc_array(r->ball, r->gpu_nodes_cap, sizeof *r->ball);
@@ -421,7 +289,7 @@ static void prepare_scene(rc_renderer *r, const rc_scene *s, const rc_opts *o)
         }
         upload_slot(r, 0, g, (size_t)n * sizeof *g);
         rc_lists_build(&r->exact, g, r->ball, n);
-        r->ms_lists = now_ms() - t0;
+        r->ms_lists = rc_now_ms() - t0;
         r->have_inside = 0;
         r->have_brute = 0;
         r->brute_off = 0;
@@ -436,23 +304,23 @@ static void prepare_scene(rc_renderer *r, const rc_scene *s, const rc_opts *o)
         r->have_brute = 1;
         r->lists_kind = -1;
     }
-    double t1 = now_ms();
+    double t1 = rc_now_ms();
     if (o->cull_interior && o->sum == RC_SUM_EXACT && !r->have_inside) {
         /* only when asked for, once per scene: the test (rc_cull.c) costs ~0.2 ms per
          * node on fluid blocks where it proves most balls, little where it gives up */
         r->inside_count =
             rc_cull_interior(s->nodes, r->ball, &r->exact, s->threshold, s->field, r->inside);
         r->have_inside = 1;
-        r->ms_cull = now_ms() - t1;
+        r->ms_cull = rc_now_ms() - t1;
     }
     int kind = o->sum == RC_SUM_KNN ? 1 : 0;
     if (kind != r->lists_kind || (kind == 1 && r->lists_k != o->knn_k)) {
         if (kind == 1)
             rc_lists_knn(&r->knn, &r->exact, s->nodes, o->knn_k);
         /* the exact lists (with the identity entry when brute force asked for it) */
-        double t2 = now_ms();
+        double t2 = rc_now_ms();
         upload_lists(r, kind == 1 ? &r->knn : &r->exact);
-        r->ms_lists += now_ms() - t2;
+        r->ms_lists += rc_now_ms() - t2;
         r->lists_kind = kind;
         r->lists_k = o->knn_k;
     }
@@ -542,83 +410,6 @@ static uint32_t order_boxes(rc_renderer *r, const rc_scene *s, const double eye[
     return m;
 }
 
-/* Long frames in pieces (rc_set_poll): run_pieces calls piece(ctx, base, n) over
- * [0, total) in order, in one piece without a poll function; with one, in pieces of about
- * chunk_ms each (first `first` items, never fewer than `least`), each finished (glFinish)
- * and followed by poll(). Pieces keep the order and every state carries over, so the image
- * is the same. Returns 0, or -ECANCELED when poll asked to stop. */
-typedef void (*rc_piece_fn)(void *ctx, uint32_t base, uint32_t n);
-
-static int run_pieces(rc_renderer *r, uint32_t total, uint32_t first, uint32_t least,
-                      rc_piece_fn piece, void *ctx)
-{
-    if (!r->poll) {
-        if (total)
-            piece(ctx, 0, total);
-        return 0;
-    }
-    uint32_t chunk = first, done = 0;
-    while (done < total) {
-        uint32_t n = total - done < chunk ? total - done : chunk;
-        double t0 = now_ms();
-        piece(ctx, done, n);
-        glFinish();
-        done += n;
-        double dt = now_ms() - t0;
-        /* The next piece aims at chunk_ms: it shrinks at once after a slow one but grows
-         * at most 2x at a time, since the cost per item varies a lot across a frame (empty
-         * rows, then rows through the fluid). */
-        double f = dt > 0.01 ? r->chunk_ms / dt : 2.0;
-        f = f > 2.0 ? 2.0 : f;
-        chunk = (uint32_t)fmax((double)least, floor(chunk * f));
-        if (done < total && r->poll(r->poll_ctx))
-            return -ECANCELED;
-    }
-    return 0;
-}
-
-typedef struct rc_piece_ctx {
-    const rc_program *g;
-    GLint vp[4];
-} rc_piece_ctx;
-
-static void piece_boxes(void *ctx, uint32_t base, uint32_t n)
-{
-    const rc_piece_ctx *c = ctx;
-    glUniform1ui(c->g->u_box_base, base);
-    glDrawArraysInstanced(GL_TRIANGLES, 0, 36, (GLsizei)n);
-}
-
-static void piece_rows(void *ctx, uint32_t base, uint32_t n)
-{
-    const rc_piece_ctx *c = ctx;
-    glScissor(c->vp[0], c->vp[1] + (GLint)base, c->vp[2], (GLsizei)n);
-    glDrawArrays(GL_TRIANGLES, 0, 3);
-}
-
-static void piece_pixels(void *ctx, uint32_t base, uint32_t n)
-{
-    const rc_piece_ctx *c = ctx;
-    glUniform1ui(c->g->u_pix_base, base);
-    glUniform1ui(c->g->u_pix_count, base + n);
-    glDispatchCompute((n + 63) / 64, 1, 1);
-}
-
-/* Draws a box-fragment cast with program g (bound): the boxes, or the brute-force
- * triangle in bands of rows by scissor. */
-static int draw_cast(rc_renderer *r, const rc_program *g, int brute, uint32_t nbox, int height)
-{
-    rc_piece_ctx c = {.g = g};
-    glUniform1ui(g->u_box_base, 0u);
-    if (!brute)
-        return run_pieces(r, nbox, 64, 16, piece_boxes, &c);
-    glGetIntegerv(GL_VIEWPORT, c.vp);
-    glEnable(GL_SCISSOR_TEST);
-    int rc = run_pieces(r, (uint32_t)height, 2, 1, piece_rows, &c);
-    glDisable(GL_SCISSOR_TEST);
-    return rc;
-}
-
 void rc_set_poll(rc_renderer *r, int (*fn)(void *ctx), void *ctx, double chunk_ms)
 {
     r->poll = fn;
@@ -637,263 +428,6 @@ static int valid_opts(const rc_opts *o)
            (o->sum >= RC_SUM_EXACT && o->sum <= RC_SUM_BRUTE) && o->iters >= 1 && o->iters <= 64 &&
            o->knn_k >= 1 && o->knn_k <= 64 && o->ambient_res >= 8 && o->ambient_res <= 512 &&
            (unsigned)o->shading < RC_SHADE_COUNT;
-}
-
-/* The frame's view: the ray D(px, py) = D0 + px Dx + py Dy with D . forward = 1 (pinhole:
- * linear), the depth scale (farthest bounds corner from the eye, never below a small floor)
- * and the view-projection matrix. */
-typedef struct rc_view {
-    float d0[3], dx[3], dy[3];
-    float tscale;
-    float vp[16];
-    int eye_outside; /* field(eye) < T with a margin, in double */
-    float rmin;      /* smallest support radius (the brute-force pass's step scale) */
-} rc_view;
-
-static void view_setup(const rc_scene *scene, const rc_camera *cam, rc_view *v)
-{
-    double f[3], ru[3], uu[3], o0[3], a[3], b[3], c[3];
-    rc_camera_basis(cam, f, ru, uu);
-    rc_camera_ray(cam, 0, 0, o0, a);
-    rc_camera_ray(cam, 1, 0, o0, b);
-    rc_camera_ray(cam, 0, 1, o0, c);
-    double fa = a[0] * f[0] + a[1] * f[1] + a[2] * f[2];
-    double fb = b[0] * f[0] + b[1] * f[1] + b[2] * f[2];
-    double fc = c[0] * f[0] + c[1] * f[1] + c[2] * f[2];
-    for (int k = 0; k < 3; k++) {
-        v->d0[k] = (float)(a[k] / fa);
-        v->dx[k] = (float)(b[k] / fb - a[k] / fa);
-        v->dy[k] = (float)(c[k] / fc - a[k] / fa);
-    }
-    double tscale = 1e-6;
-    for (int m = 0; m < 8; m++) {
-        double l2 = 0.0;
-        for (int k = 0; k < 3; k++) {
-            double e = ((m >> k) & 1 ? scene->bounds_max[k] : scene->bounds_min[k]) - cam->eye[k];
-            l2 += e * e;
-        }
-        tscale = fmax(tscale, sqrt(l2) * 1.01);
-    }
-    v->tscale = (float)tscale;
-    /* The eye is outside when the exact field there is below T with a margin far above the
-     * shader's float error; in doubt it counts as inside, which only costs speed. */
-    double fe = rc_field_eval(scene->nodes, scene->count, scene->field, cam->eye, NULL);
-    v->eye_outside = fe < scene->threshold * (1.0 - 1e-3);
-    double rmin = INFINITY;
-    for (uint32_t i = 0; i < scene->count; i++)
-        rmin = fmin(rmin, scene->nodes[i].r);
-    v->rmin = (float)(scene->count ? rmin : 1.0);
-    float view[16], proj[16];
-    rc_camera_matrices(cam, view, proj);
-    for (int i = 0; i < 4; i++)
-        for (int j = 0; j < 4; j++) {
-            double sum = 0.0;
-            for (int k = 0; k < 4; k++)
-                sum += (double)proj[k * 4 + j] * view[i * 4 + k];
-            v->vp[i * 4 + j] = (float)sum;
-        }
-}
-
-/* Uniforms and bindings every pass of the frame reads (unused ones are -1 and ignored). */
-static void bind_frame(rc_renderer *r, const rc_program *g, const rc_scene *s, const rc_camera *cam,
-                       const rc_opts *o, const rc_view *v)
-{
-    glUseProgram(g->prog);
-    glUniformMatrix4fv(g->u_viewproj, 1, GL_FALSE, v->vp);
-    glUniform3f(g->u_eye, (float)cam->eye[0], (float)cam->eye[1], (float)cam->eye[2]);
-    glUniform3fv(g->u_d0, 1, v->d0);
-    glUniform3fv(g->u_dx, 1, v->dx);
-    glUniform3fv(g->u_dy, 1, v->dy);
-    glUniform1f(g->u_height, (float)cam->height);
-    glUniform1f(g->u_threshold, s->threshold);
-    glUniform1f(g->u_inv_tscale, 1.0f / v->tscale);
-    glUniform1i(g->u_shading, (int)o->shading);
-    glUniform2f(g->u_attr_range, s->attr_min, s->attr_max);
-    glUniform3fv(g->u_bmin, 1, s->bounds_min);
-    glUniform3fv(g->u_bmax, 1, s->bounds_max);
-    glUniform1i(g->u_early_out, r->early_out);
-    glUniform1i(g->u_eye_outside, v->eye_outside);
-    glUniform1f(g->u_rmin, v->rmin);
-    glUniform2ui(g->u_brute_range, r->brute_off, s->count);
-    glUniform3fv(g->u_amb_lo, 1, r->amb_lo);
-    glUniform3fv(g->u_amb_inv, 1, r->amb_inv);
-    glUniform3fv(g->u_amb_res, 1, r->amb_res);
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, r->buf_nodes);
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, r->buf_ranges);
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, r->buf_indices);
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, r->buf_boxes);
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, r->buf_counters);
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, r->buf_cand);
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, r->buf_cand_t);
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 7, r->buf_pix);
-    glBindImageTexture(0, r->tex_resolved, 0, GL_FALSE, 0, GL_READ_WRITE, GL_R32UI);
-    glBindImageTexture(1, r->tex_head, 0, GL_FALSE, 0, GL_READ_WRITE, GL_R32UI);
-    glActiveTexture(GL_TEXTURE1);
-    glBindTexture(GL_TEXTURE_3D, r->tex_ambient);
-    glActiveTexture(GL_TEXTURE0);
-}
-
-static void clear_counters(rc_renderer *r)
-{
-    const uint32_t zeros[8] = {0};
-    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->buf_counters);
-    glBufferData(GL_SHADER_STORAGE_BUFFER, sizeof zeros, zeros, GL_DYNAMIC_READ);
-}
-
-static void read_counters(rc_renderer *r, uint32_t cnt[8])
-{
-    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
-    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->buf_counters);
-    glGetBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, 8 * sizeof(uint32_t), cnt);
-}
-
-/* Clears the targets and sets the raster state of the box passes (back faces of the boxes,
- * depth clamp); the brute-force triangle needs no culling. */
-static void begin_raster(rc_renderer *r, const rc_camera *cam, int brute)
-{
-    glBindFramebuffer(GL_FRAMEBUFFER, r->fbo);
-    glViewport(0, 0, cam->width, cam->height);
-    const float zero4[4] = {0, 0, 0, 0}, one = 1.0f;
-    glClearBufferfv(GL_COLOR, 0, zero4);
-    glClearBufferfv(GL_COLOR, 1, zero4);
-    glClearBufferfv(GL_COLOR, 2, zero4);
-    glClearBufferfv(GL_DEPTH, 0, &one);
-    const uint32_t far_bits = 0xFFFFFFFFu;
-    glClearTexImage(r->tex_resolved, 0, GL_RED_INTEGER, GL_UNSIGNED_INT, &far_bits);
-    clear_counters(r);
-    glEnable(GL_DEPTH_CLAMP);
-    glDisable(GL_BLEND);
-    if (brute) {
-        glDisable(GL_CULL_FACE);
-    } else {
-        glEnable(GL_CULL_FACE);
-        glCullFace(GL_FRONT);
-        glFrontFace(GL_CCW);
-    }
-    glBindVertexArray(r->vao);
-}
-
-/* The poster's path: every box fragment solves its segment and writes gl_FragDepth; the
- * depth test keeps the nearest (with the software early-out of the essay). Returns 0 or
- * -ECANCELED (rc_set_poll). */
-static int draw_boxes(rc_renderer *r, const rc_program *g, int brute, uint32_t nbox, int height)
-{
-    glEnable(GL_DEPTH_TEST);
-    glDepthFunc(GL_LESS);
-    glDepthMask(GL_TRUE);
-    glBeginQuery(GL_TIME_ELAPSED, r->q_time);
-    int rc = draw_cast(r, g, brute, nbox, height);
-    glEndQuery(GL_TIME_ELAPSED);
-    return rc;
-}
-
-/* The per-pixel lists (essay): a raster pass appends every box fragment whose ray meets
- * the ball to its pixel's list, then one compute invocation per covered pixel walks the
- * list in entry order. Candidate storage grows when a frame needs more (the pass is redone
- * then: nothing is ever dropped). With a poll function both passes go in pieces (boxes,
- * then ranges of listed pixels; every pixel is solved on its own, so the image is the
- * same). Returns 0 or -ECANCELED. */
-static int draw_pixel_lists(rc_renderer *r, const rc_program *cand, const rc_program *pix,
-                            uint32_t nbox, uint32_t counts[8])
-{
-    glDisable(GL_DEPTH_TEST);
-    glDepthMask(GL_FALSE);
-    glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE); /* the pass writes only its lists */
-    glBeginQuery(GL_TIME_ELAPSED, r->q_time);
-    int rc = 0;
-    for (;;) {
-        const uint32_t end = 0xFFFFFFFFu;
-        glClearTexImage(r->tex_head, 0, GL_RED_INTEGER, GL_UNSIGNED_INT, &end);
-        clear_counters(r);
-        glUseProgram(cand->prog);
-        glUniform1ui(cand->u_cand_cap, r->cand_cap);
-        rc_piece_ctx pc = {.g = cand};
-        glUniform1ui(cand->u_box_base, 0u);
-        rc = run_pieces(r, nbox, 64, 16, piece_boxes, &pc);
-        if (rc)
-            break;
-        read_counters(r, counts);
-        if (counts[2] <= r->cand_cap)
-            break;
-        r->cand_cap = counts[2] + counts[2] / 4;
-        glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->buf_cand);
-        glBufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)r->cand_cap * 8, NULL, GL_DYNAMIC_COPY);
-        glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->buf_cand_t);
-        glBufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)r->cand_cap * 4, NULL, GL_DYNAMIC_COPY);
-        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, r->buf_cand);
-        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, r->buf_cand_t);
-    }
-    if (!rc) {
-        uint32_t npix = counts[3];
-        glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
-        glUseProgram(pix->prog);
-        glBindImageTexture(2, r->tex_colour, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA8);
-        glBindImageTexture(3, r->tex_t, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_R32F);
-        glBindImageTexture(4, r->tex_normal, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA32F);
-        rc_piece_ctx pc = {.g = pix};
-        rc = run_pieces(r, npix, 1024, 64, piece_pixels, &pc);
-        glMemoryBarrier(GL_ALL_BARRIER_BITS);
-    }
-    glEndQuery(GL_TIME_ELAPSED);
-    return rc;
-}
-
-/* The water preset's exit cast into fbo_exit: the same solver on every segment reversed,
- * from its far end back to its near end, finds the segment's last crossing out of the
- * fluid; the depth test keeps the farthest over all segments, which is the ray's last exit
- * (it lies in some ball, and is that ball's last exit). Box fragments on either path: the
- * per-pixel lists' nearest-first walk does not apply (farthest wins), nor does the
- * early-out. Returns 0, -ECANCELED or -EIO. */
-static int draw_exit(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const rc_opts *o,
-                     const rc_view *v, uint32_t nbox)
-{
-    int brute = o->sum == RC_SUM_BRUTE;
-    int ambient = o->sum == RC_SUM_AMBIENT ? 1 : (o->sum == RC_SUM_KNN ? 2 : 0);
-    rc_program *ge =
-        get_program(r,
-                    variant_key(brute, scene->field == RC_FIELD_CLASSIC,
-                                o->solver == RC_SOLVER_SAFE, ambient, o->iters, RC_PASS_BOXES) |
-                        RC_KEY_REVERSE,
-                    r->err, sizeof r->err);
-    if (!ge)
-        return -EIO;
-    glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_exit);
-    glViewport(0, 0, cam->width, cam->height);
-    const float zero1[4] = {0, 0, 0, 0};
-    glClearBufferfv(GL_COLOR, 1, zero1);
-    const float zero_depth = 0.0f;
-    glClearBufferfv(GL_DEPTH, 0, &zero_depth);
-    glEnable(GL_DEPTH_TEST);
-    glDepthFunc(GL_GREATER);
-    glDepthMask(GL_TRUE);
-    glEnable(GL_DEPTH_CLAMP);
-    if (!brute) {
-        glEnable(GL_CULL_FACE);
-        glCullFace(GL_FRONT);
-        glFrontFace(GL_CCW);
-    }
-    bind_frame(r, ge, scene, cam, o, v);
-    glUniform1i(ge->u_early_out, 0);
-    glUniform1i(ge->u_eye_outside, 1); /* the reversed rays start beyond the fluid */
-    glBindVertexArray(r->vao);
-    int rc = 0;
-    if (brute ? scene->count > 0 : nbox > 0)
-        rc = draw_cast(r, ge, brute, nbox, cam->height);
-    glDepthFunc(GL_LESS);
-    return rc;
-}
-
-static void end_raster(GLint prev_fbo, const GLint prev_vp[4])
-{
-    glBindVertexArray(0);
-    glUseProgram(0);
-    glDisable(GL_DEPTH_CLAMP);
-    glDisable(GL_CULL_FACE);
-    glDisable(GL_DEPTH_TEST);
-    glDepthMask(GL_TRUE);
-    glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
-    glBindFramebuffer(GL_FRAMEBUFFER, (GLuint)prev_fbo);
-    glViewport(prev_vp[0], prev_vp[1], prev_vp[2], prev_vp[3]);
 }
 
 static int check_render_args(const rc_renderer *r, const rc_scene *scene, const rc_camera *cam,
@@ -918,12 +452,13 @@ static int frame_programs(rc_renderer *r, const rc_scene *scene, const rc_opts *
     int ambient = o->sum == RC_SUM_AMBIENT ? 1 : (o->sum == RC_SUM_KNN ? 2 : 0);
     int classic = scene->field == RC_FIELD_CLASSIC, safe = o->solver == RC_SOLVER_SAFE;
     int pass0 = lists ? RC_PASS_CAND : RC_PASS_BOXES;
-    prog[0] = get_program(r, variant_key(brute, classic, safe, ambient, o->iters, pass0), r->err,
-                          sizeof r->err);
+    prog[0] = rc_get_program(r, rc_variant_key(brute, classic, safe, ambient, o->iters, pass0),
+                             r->err, sizeof r->err);
     prog[1] = NULL;
     if (prog[0] && lists)
-        prog[1] = get_program(r, variant_key(0, classic, safe, ambient, o->iters, RC_PASS_PIXELS),
-                              r->err, sizeof r->err);
+        prog[1] =
+            rc_get_program(r, rc_variant_key(0, classic, safe, ambient, o->iters, RC_PASS_PIXELS),
+                           r->err, sizeof r->err);
     return prog[0] && (!lists || prog[1]) ? 0 : -EIO;
 }
 
@@ -934,15 +469,15 @@ int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const
     int rc = check_render_args(r, scene, cam, &o);
     if (rc)
         return rc;
-    double t_cpu0 = now_ms();
-    if (ensure_targets(r, cam->width, cam->height) < 0) {
+    double t_cpu0 = rc_now_ms();
+    if (rc_ensure_targets(r, cam->width, cam->height) < 0) {
         snprintf(r->err, sizeof r->err, "raycast: render target %dx%d incomplete", cam->width,
                  cam->height);
         return -EIO;
     }
     prepare_scene(r, scene, &o);
     rc_view v;
-    view_setup(scene, cam, &v);
+    rc_view_setup(scene, cam, &v);
     int brute = o.sum == RC_SUM_BRUTE;
     int cull = o.cull_interior && o.sum == RC_SUM_EXACT;
     /* per-pixel lists need the early-out's logic (rc_pixel.comp applies it per pixel) */
@@ -952,7 +487,7 @@ int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const
         nbox = order_boxes(r, scene, cam->eye, cull);
         upload_slot(r, 3, r->boxes, (size_t)nbox * sizeof(uint32_t));
     }
-    double t_cpu1 = now_ms();
+    double t_cpu1 = rc_now_ms();
     rc_program *prog[2];
     if (frame_programs(r, scene, &o, lists, prog) < 0)
         return -EIO;
@@ -960,26 +495,26 @@ int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const
     GLint prev_fbo = 0, prev_vp[4];
     glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &prev_fbo);
     glGetIntegerv(GL_VIEWPORT, prev_vp);
-    begin_raster(r, cam, brute);
+    rc_begin_raster(r, cam, brute);
     uint32_t cnt[8] = {0};
     int cancelled = 0;
     if (lists) {
-        bind_frame(r, prog[1], scene, cam, &o, &v);
-        bind_frame(r, prog[0], scene, cam, &o, &v);
+        rc_bind_frame(r, prog[1], scene, cam, &o, &v);
+        rc_bind_frame(r, prog[0], scene, cam, &o, &v);
         if (nbox)
-            cancelled = draw_pixel_lists(r, prog[0], prog[1], nbox, cnt);
+            cancelled = rc_draw_pixel_lists(r, prog[0], prog[1], nbox, cnt);
     } else {
-        bind_frame(r, prog[0], scene, cam, &o, &v);
+        rc_bind_frame(r, prog[0], scene, cam, &o, &v);
         if (brute ? scene->count > 0 : nbox > 0)
-            cancelled = draw_boxes(r, prog[0], brute, nbox, cam->height);
+            cancelled = rc_draw_boxes(r, prog[0], brute, nbox, cam->height);
     }
-    end_raster(prev_fbo, prev_vp);
+    rc_end_raster(prev_fbo, prev_vp);
 
     if (stats) {
         /* the frame's time is wall clock until its pixels are complete (the timer query
          * below is not that on llvmpipe) */
         glFinish();
-        double t_end = now_ms();
+        double t_end = rc_now_ms();
         memset(stats, 0, sizeof *stats);
         stats->ms_wall = t_end - t_cpu0;
         stats->ms_gl = t_end - t_cpu1;
@@ -991,7 +526,7 @@ int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const
         stats->ms_cull = r->ms_cull;
         stats->boxes_drawn = brute ? 0 : nbox;
         stats->boxes_culled = cull ? scene->count - nbox : 0;
-        read_counters(r, cnt);
+        rc_read_counters(r, cnt);
         stats->fragments = cnt[0];
         stats->mean_iters = cnt[0] ? (double)cnt[1] / cnt[0] : 0.0;
         stats->candidates = cnt[2];
@@ -1000,8 +535,8 @@ int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const
     if (cancelled)
         return cancelled;
     if (o.shading == RC_SHADE_WATER) {
-        cancelled = draw_exit(r, scene, cam, &o, &v, nbox);
-        end_raster(prev_fbo, prev_vp);
+        cancelled = rc_draw_exit(r, scene, cam, &o, &v, nbox);
+        rc_end_raster(prev_fbo, prev_vp);
         if (cancelled)
             return cancelled;
     }
@@ -1027,7 +562,7 @@ int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const
     glViewport(prev_vp[0], prev_vp[1], prev_vp[2], prev_vp[3]);
     if (stats) { /* the pixels are complete only now: exit cast and compositing included */
         glFinish();
-        double t_end = now_ms();
+        double t_end = rc_now_ms();
         stats->ms_wall = t_end - t_cpu0;
         stats->ms_gl = t_end - t_cpu1;
     }
@@ -1043,19 +578,6 @@ const char *rc_renderer_error(const rc_renderer *r)
     return r && r->err[0] ? r->err : "";
 }
 
-static void read_tex(GLuint tex, GLenum fmt, GLenum type, int w, int h, size_t px_bytes, void *dst)
-{
-    size_t row = (size_t)w * px_bytes;
-    unsigned char *tmp = xmalloc_array((size_t)h, row);
-    glBindTexture(GL_TEXTURE_2D, tex);
-    glPixelStorei(GL_PACK_ALIGNMENT, 1);
-    glGetTexImage(GL_TEXTURE_2D, 0, fmt, type, tmp);
-    unsigned char *d = dst;
-    for (int y = 0; y < h; y++) /* GL rows are bottom first */
-        memcpy(d + (size_t)y * row, tmp + (size_t)(h - 1 - y) * row, row);
-    free(tmp);
-}
-
 int rc_read(rc_renderer *r, uint8_t *rgba, float *depth, float *normal, uint8_t *mask)
 {
     if (!r || !r->tex_colour)
@@ -1063,10 +585,10 @@ int rc_read(rc_renderer *r, uint8_t *rgba, float *depth, float *normal, uint8_t 
     int w = r->width, h = r->height;
     size_t np = (size_t)w * h;
     if (rgba)
-        read_tex(r->tex_colour, GL_RGBA, GL_UNSIGNED_BYTE, w, h, 4, rgba);
+        rc_read_tex(r->tex_colour, GL_RGBA, GL_UNSIGNED_BYTE, w, h, 4, rgba);
     float *t = depth ? depth : (mask ? xmalloc_array(np, sizeof *t) : NULL);
     if (t)
-        read_tex(r->tex_t, GL_RED, GL_FLOAT, w, h, 4, t);
+        rc_read_tex(r->tex_t, GL_RED, GL_FLOAT, w, h, 4, t);
     if (mask)
         for (size_t i = 0; i < np; i++)
             mask[i] = t[i] > 0.0f ? 255 : 0;
@@ -1074,7 +596,7 @@ int rc_read(rc_renderer *r, uint8_t *rgba, float *depth, float *normal, uint8_t 
         free(t);
     if (normal) {
         float *n4 = xmalloc_array(np, 4 * sizeof *n4);
-        read_tex(r->tex_normal, GL_RGBA, GL_FLOAT, w, h, 16, n4);
+        rc_read_tex(r->tex_normal, GL_RGBA, GL_FLOAT, w, h, 16, n4);
         for (size_t i = 0; i < np; i++)
             for (int k = 0; k < 3; k++)
                 normal[i * 3 + k] = n4[i * 4 + k];
@@ -1088,7 +610,7 @@ int rc_read_exit(rc_renderer *r, float *t_exit)
 {
     if (!r || !r->tex_exit || !t_exit)
         return -EINVAL;
-    read_tex(r->tex_exit, GL_RED, GL_FLOAT, r->width, r->height, 4, t_exit);
+    rc_read_tex(r->tex_exit, GL_RED, GL_FLOAT, r->width, r->height, 4, t_exit);
     glBindTexture(GL_TEXTURE_2D, 0);
     return glGetError() == GL_NO_ERROR ? 0 : -EIO;
 }

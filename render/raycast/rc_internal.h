@@ -5,6 +5,7 @@
 #define BLOBCAST_RC_INTERNAL_H
 
 #include "nodeset.h"
+#include "raycast.h"
 
 #include <stddef.h>
 #include <stdint.h>
@@ -81,5 +82,116 @@ typedef struct rc_compose_frame {
 int rc_compose_create(rc_compose **out, char *err, size_t errlen);
 void rc_compose_destroy(rc_compose *c); /* NULL is a no-op */
 void rc_compose_draw(rc_compose *c, const rc_compose_frame *f);
+
+/* The GL renderer behind rc_renderer (raycast.h), shared by raycast.c (lifecycle, program
+ * cache, per-frame preparation, rc_render and readback), rc_targets.c (render targets) and
+ * rc_passes.c (the frame's uniforms and draw passes, chunked by rc_set_poll). GL names are
+ * plain unsigned/int here (GLuint/GLint) so that this header stays free of GL types. */
+#define RC_MAX_PROGRAMS 24
+#define RC_MAXT 128
+
+typedef struct rc_program {
+    int key;            /* packed variant, -1 unused */
+    unsigned long used; /* the renderer's use clock at its last use (least recent goes) */
+    unsigned prog;
+    int u_viewproj, u_eye, u_d0, u_dx, u_dy, u_height, u_threshold, u_inv_tscale, u_shading,
+        u_attr_range, u_brute_range, u_bmin, u_bmax, u_rmin, u_amb_lo, u_amb_inv, u_amb_res,
+        u_early_out, u_eye_outside, u_cand_cap, u_pix_count, u_pix_base, u_box_base;
+} rc_program;
+
+struct rc_renderer {
+    rc_program progs[RC_MAX_PROGRAMS];
+    unsigned vao, fbo, tex_colour, tex_t, tex_normal, tex_depth, tex_resolved, tex_ambient;
+    unsigned tex_head; /* per-pixel lists: the newest candidate of each pixel */
+    unsigned buf_nodes, buf_ranges, buf_indices, buf_boxes, buf_counters;
+    unsigned buf_cand, buf_cand_t, buf_pix; /* per-pixel lists: (node, next), t0, pixels */
+    uint32_t cand_cap;                      /* candidates buf_cand holds */
+    char err[1024];                         /* the last error's message (rc_renderer_error) */
+    unsigned long use_clock;                /* program cache: uses so far */
+    unsigned q_time;
+    int width, height;
+    /* scene cache */
+    const rc_scene *scene_ptr;
+    uint64_t scene_hash;
+    uint32_t scene_count;
+    int lists_kind; /* 0 exact, 1 knn (with knn_k) */
+    int lists_k;
+    int ambient_res;
+    int have_ambient;
+    float amb_lo[3], amb_inv[3], amb_res[3];
+    uint32_t brute_off;
+    int have_brute;     /* the identity list is appended to the exact lists */
+    size_t buf_cap[4];  /* bytes allocated in buf_nodes, buf_ranges, buf_indices, buf_boxes */
+    rc_node *gpu_nodes; /* the nodes as uploaded (ball radius in pad0), kept between frames */
+    uint32_t gpu_nodes_cap;
+    float *ball;
+    uint8_t *inside;
+    uint32_t inside_count;
+    int have_inside;
+    rc_lists exact, knn;
+    uint32_t *boxes;
+    uint32_t *keys;
+    uint32_t *tmp;
+    uint32_t *keys2; /* the radix sort's second key array */
+    uint32_t boxes_cap;
+    int early_out;            /* 1 by default; rc_set_early_out */
+    double ms_lists, ms_cull; /* this frame's preparation: lists, culling (0: not rebuilt) */
+    /* the picture (rc_compose.c) and the exit cast of the water preset */
+    unsigned fbo_exit, tex_exit, tex_depth_exit;
+    rc_compose *compose;
+    rc_look look;
+    int (*poll)(void *ctx);
+    void *poll_ctx;
+    double chunk_ms;
+};
+
+/* The passes a program serves (rc_render). */
+enum { RC_PASS_BOXES = 0, RC_PASS_CAND = 1, RC_PASS_PIXELS = 2 };
+
+/* Variant key: brute(1) classic(1) solver(1) ambient(2) iters(7) pass(2) reverse(1). */
+static inline int rc_variant_key(int brute, int classic, int solver, int ambient, int iters,
+                                 int pass)
+{
+    return brute | classic << 1 | solver << 2 | ambient << 3 | iters << 5 | pass << 12;
+}
+#define RC_KEY_REVERSE (1 << 14) /* the exit cast: last crossing out of the fluid */
+
+/* The frame's view: the ray D(px, py) = D0 + px Dx + py Dy with D . forward = 1 (pinhole:
+ * linear), the depth scale (farthest bounds corner from the eye, never below a small floor)
+ * and the view-projection matrix. */
+typedef struct rc_view {
+    float d0[3], dx[3], dy[3];
+    float tscale;
+    float vp[16];
+    int eye_outside; /* field(eye) < T with a margin, in double */
+    float rmin;      /* smallest support radius (the brute-force pass's step scale) */
+} rc_view;
+
+/* raycast.c */
+double rc_now_ms(void); /* CLOCK_MONOTONIC in ms */
+/* The cached program of a variant key (rc_variant_key), built on first use; NULL with the
+ * reason in err when it fails to build. */
+rc_program *rc_get_program(rc_renderer *r, int key, char *err, size_t errlen);
+
+/* rc_targets.c: the frame's textures and FBOs (cast, exit cast), resized on demand. */
+void rc_free_targets(rc_renderer *r);
+/* Returns 0, or -1 when a framebuffer is incomplete (the targets are freed then). */
+int rc_ensure_targets(rc_renderer *r, int w, int h);
+/* Reads texture tex (w x h, px_bytes per pixel) into dst, top row first. */
+void rc_read_tex(unsigned tex, unsigned fmt, unsigned type, int w, int h, size_t px_bytes,
+                 void *dst);
+
+/* rc_passes.c */
+void rc_view_setup(const rc_scene *scene, const rc_camera *cam, rc_view *v);
+void rc_bind_frame(rc_renderer *r, const rc_program *g, const rc_scene *s, const rc_camera *cam,
+                   const rc_opts *o, const rc_view *v);
+void rc_read_counters(rc_renderer *r, uint32_t cnt[8]);
+void rc_begin_raster(rc_renderer *r, const rc_camera *cam, int brute);
+int rc_draw_boxes(rc_renderer *r, const rc_program *g, int brute, uint32_t nbox, int height);
+int rc_draw_pixel_lists(rc_renderer *r, const rc_program *cand, const rc_program *pix,
+                        uint32_t nbox, uint32_t counts[8]);
+int rc_draw_exit(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const rc_opts *o,
+                 const rc_view *v, uint32_t nbox);
+void rc_end_raster(int prev_fbo, const int prev_vp[4]);
 
 #endif

@@ -1,0 +1,337 @@
+/* rc_passes.c: the draw passes of one ray-cast frame (rc_render in raycast.c): the view's
+ * ray and matrices, the uniforms every pass reads, the raster state, the box-fragment cast,
+ * the per-pixel lists (candidate pass, then one compute invocation per pixel), the water
+ * preset's exit cast, and run_pieces, which draws a long pass in chunks with a poll between
+ * them (rc_set_poll). */
+#include "field.h"
+#include "gl.h"
+#include "rc_internal.h"
+#include "xalloc.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdint.h>
+#include <string.h>
+
+/* Long frames in pieces (rc_set_poll): run_pieces calls piece(ctx, base, n) over
+ * [0, total) in order, in one piece without a poll function; with one, in pieces of about
+ * chunk_ms each (first `first` items, never fewer than `least`), each finished (glFinish)
+ * and followed by poll(). Pieces keep the order and every state carries over, so the image
+ * is the same. Returns 0, or -ECANCELED when poll asked to stop. */
+typedef void (*rc_piece_fn)(void *ctx, uint32_t base, uint32_t n);
+
+static int run_pieces(rc_renderer *r, uint32_t total, uint32_t first, uint32_t least,
+                      rc_piece_fn piece, void *ctx)
+{
+    if (!r->poll) {
+        if (total)
+            piece(ctx, 0, total);
+        return 0;
+    }
+    uint32_t chunk = first, done = 0;
+    while (done < total) {
+        uint32_t n = total - done < chunk ? total - done : chunk;
+        double t0 = rc_now_ms();
+        piece(ctx, done, n);
+        glFinish();
+        done += n;
+        double dt = rc_now_ms() - t0;
+        /* The next piece aims at chunk_ms: it shrinks at once after a slow one but grows
+         * at most 2x at a time, since the cost per item varies a lot across a frame (empty
+         * rows, then rows through the fluid). */
+        double f = dt > 0.01 ? r->chunk_ms / dt : 2.0;
+        f = f > 2.0 ? 2.0 : f;
+        chunk = (uint32_t)fmax((double)least, floor(chunk * f));
+        if (done < total && r->poll(r->poll_ctx))
+            return -ECANCELED;
+    }
+    return 0;
+}
+
+typedef struct rc_piece_ctx {
+    const rc_program *g;
+    GLint vp[4];
+} rc_piece_ctx;
+
+static void piece_boxes(void *ctx, uint32_t base, uint32_t n)
+{
+    const rc_piece_ctx *c = ctx;
+    glUniform1ui(c->g->u_box_base, base);
+    glDrawArraysInstanced(GL_TRIANGLES, 0, 36, (GLsizei)n);
+}
+
+static void piece_rows(void *ctx, uint32_t base, uint32_t n)
+{
+    const rc_piece_ctx *c = ctx;
+    glScissor(c->vp[0], c->vp[1] + (GLint)base, c->vp[2], (GLsizei)n);
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+}
+
+static void piece_pixels(void *ctx, uint32_t base, uint32_t n)
+{
+    const rc_piece_ctx *c = ctx;
+    glUniform1ui(c->g->u_pix_base, base);
+    glUniform1ui(c->g->u_pix_count, base + n);
+    glDispatchCompute((n + 63) / 64, 1, 1);
+}
+
+/* Draws a box-fragment cast with program g (bound): the boxes, or the brute-force
+ * triangle in bands of rows by scissor. */
+static int draw_cast(rc_renderer *r, const rc_program *g, int brute, uint32_t nbox, int height)
+{
+    rc_piece_ctx c = {.g = g};
+    glUniform1ui(g->u_box_base, 0u);
+    if (!brute)
+        return run_pieces(r, nbox, 64, 16, piece_boxes, &c);
+    glGetIntegerv(GL_VIEWPORT, c.vp);
+    glEnable(GL_SCISSOR_TEST);
+    int rc = run_pieces(r, (uint32_t)height, 2, 1, piece_rows, &c);
+    glDisable(GL_SCISSOR_TEST);
+    return rc;
+}
+
+void rc_view_setup(const rc_scene *scene, const rc_camera *cam, rc_view *v)
+{
+    double f[3], ru[3], uu[3], o0[3], a[3], b[3], c[3];
+    rc_camera_basis(cam, f, ru, uu);
+    rc_camera_ray(cam, 0, 0, o0, a);
+    rc_camera_ray(cam, 1, 0, o0, b);
+    rc_camera_ray(cam, 0, 1, o0, c);
+    double fa = a[0] * f[0] + a[1] * f[1] + a[2] * f[2];
+    double fb = b[0] * f[0] + b[1] * f[1] + b[2] * f[2];
+    double fc = c[0] * f[0] + c[1] * f[1] + c[2] * f[2];
+    for (int k = 0; k < 3; k++) {
+        v->d0[k] = (float)(a[k] / fa);
+        v->dx[k] = (float)(b[k] / fb - a[k] / fa);
+        v->dy[k] = (float)(c[k] / fc - a[k] / fa);
+    }
+    double tscale = 1e-6;
+    for (int m = 0; m < 8; m++) {
+        double l2 = 0.0;
+        for (int k = 0; k < 3; k++) {
+            double e = ((m >> k) & 1 ? scene->bounds_max[k] : scene->bounds_min[k]) - cam->eye[k];
+            l2 += e * e;
+        }
+        tscale = fmax(tscale, sqrt(l2) * 1.01);
+    }
+    v->tscale = (float)tscale;
+    /* The eye is outside when the exact field there is below T with a margin far above the
+     * shader's float error; in doubt it counts as inside, which only costs speed. */
+    double fe = rc_field_eval(scene->nodes, scene->count, scene->field, cam->eye, NULL);
+    v->eye_outside = fe < scene->threshold * (1.0 - 1e-3);
+    double rmin = INFINITY;
+    for (uint32_t i = 0; i < scene->count; i++)
+        rmin = fmin(rmin, scene->nodes[i].r);
+    v->rmin = (float)(scene->count ? rmin : 1.0);
+    float view[16], proj[16];
+    rc_camera_matrices(cam, view, proj);
+    for (int i = 0; i < 4; i++)
+        for (int j = 0; j < 4; j++) {
+            double sum = 0.0;
+            for (int k = 0; k < 4; k++)
+                sum += (double)proj[k * 4 + j] * view[i * 4 + k];
+            v->vp[i * 4 + j] = (float)sum;
+        }
+}
+
+/* Uniforms and bindings every pass of the frame reads (unused ones are -1 and ignored). */
+void rc_bind_frame(rc_renderer *r, const rc_program *g, const rc_scene *s, const rc_camera *cam,
+                   const rc_opts *o, const rc_view *v)
+{
+    glUseProgram(g->prog);
+    glUniformMatrix4fv(g->u_viewproj, 1, GL_FALSE, v->vp);
+    glUniform3f(g->u_eye, (float)cam->eye[0], (float)cam->eye[1], (float)cam->eye[2]);
+    glUniform3fv(g->u_d0, 1, v->d0);
+    glUniform3fv(g->u_dx, 1, v->dx);
+    glUniform3fv(g->u_dy, 1, v->dy);
+    glUniform1f(g->u_height, (float)cam->height);
+    glUniform1f(g->u_threshold, s->threshold);
+    glUniform1f(g->u_inv_tscale, 1.0f / v->tscale);
+    glUniform1i(g->u_shading, (int)o->shading);
+    glUniform2f(g->u_attr_range, s->attr_min, s->attr_max);
+    glUniform3fv(g->u_bmin, 1, s->bounds_min);
+    glUniform3fv(g->u_bmax, 1, s->bounds_max);
+    glUniform1i(g->u_early_out, r->early_out);
+    glUniform1i(g->u_eye_outside, v->eye_outside);
+    glUniform1f(g->u_rmin, v->rmin);
+    glUniform2ui(g->u_brute_range, r->brute_off, s->count);
+    glUniform3fv(g->u_amb_lo, 1, r->amb_lo);
+    glUniform3fv(g->u_amb_inv, 1, r->amb_inv);
+    glUniform3fv(g->u_amb_res, 1, r->amb_res);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, r->buf_nodes);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, r->buf_ranges);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, r->buf_indices);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, r->buf_boxes);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, r->buf_counters);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, r->buf_cand);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, r->buf_cand_t);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 7, r->buf_pix);
+    glBindImageTexture(0, r->tex_resolved, 0, GL_FALSE, 0, GL_READ_WRITE, GL_R32UI);
+    glBindImageTexture(1, r->tex_head, 0, GL_FALSE, 0, GL_READ_WRITE, GL_R32UI);
+    glActiveTexture(GL_TEXTURE1);
+    glBindTexture(GL_TEXTURE_3D, r->tex_ambient);
+    glActiveTexture(GL_TEXTURE0);
+}
+
+static void clear_counters(rc_renderer *r)
+{
+    const uint32_t zeros[8] = {0};
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->buf_counters);
+    glBufferData(GL_SHADER_STORAGE_BUFFER, sizeof zeros, zeros, GL_DYNAMIC_READ);
+}
+
+void rc_read_counters(rc_renderer *r, uint32_t cnt[8])
+{
+    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->buf_counters);
+    glGetBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, 8 * sizeof(uint32_t), cnt);
+}
+
+/* Clears the targets and sets the raster state of the box passes (back faces of the boxes,
+ * depth clamp); the brute-force triangle needs no culling. */
+void rc_begin_raster(rc_renderer *r, const rc_camera *cam, int brute)
+{
+    glBindFramebuffer(GL_FRAMEBUFFER, r->fbo);
+    glViewport(0, 0, cam->width, cam->height);
+    const float zero4[4] = {0, 0, 0, 0}, one = 1.0f;
+    glClearBufferfv(GL_COLOR, 0, zero4);
+    glClearBufferfv(GL_COLOR, 1, zero4);
+    glClearBufferfv(GL_COLOR, 2, zero4);
+    glClearBufferfv(GL_DEPTH, 0, &one);
+    const uint32_t far_bits = 0xFFFFFFFFu;
+    glClearTexImage(r->tex_resolved, 0, GL_RED_INTEGER, GL_UNSIGNED_INT, &far_bits);
+    clear_counters(r);
+    glEnable(GL_DEPTH_CLAMP);
+    glDisable(GL_BLEND);
+    if (brute) {
+        glDisable(GL_CULL_FACE);
+    } else {
+        glEnable(GL_CULL_FACE);
+        glCullFace(GL_FRONT);
+        glFrontFace(GL_CCW);
+    }
+    glBindVertexArray(r->vao);
+}
+
+/* The poster's path: every box fragment solves its segment and writes gl_FragDepth; the
+ * depth test keeps the nearest (with the software early-out of the essay). Returns 0 or
+ * -ECANCELED (rc_set_poll). */
+int rc_draw_boxes(rc_renderer *r, const rc_program *g, int brute, uint32_t nbox, int height)
+{
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_LESS);
+    glDepthMask(GL_TRUE);
+    glBeginQuery(GL_TIME_ELAPSED, r->q_time);
+    int rc = draw_cast(r, g, brute, nbox, height);
+    glEndQuery(GL_TIME_ELAPSED);
+    return rc;
+}
+
+/* The per-pixel lists (essay): a raster pass appends every box fragment whose ray meets
+ * the ball to its pixel's list, then one compute invocation per covered pixel walks the
+ * list in entry order. Candidate storage grows when a frame needs more (the pass is redone
+ * then: nothing is ever dropped). With a poll function both passes go in pieces (boxes,
+ * then ranges of listed pixels; every pixel is solved on its own, so the image is the
+ * same). Returns 0 or -ECANCELED. */
+int rc_draw_pixel_lists(rc_renderer *r, const rc_program *cand, const rc_program *pix,
+                        uint32_t nbox, uint32_t counts[8])
+{
+    glDisable(GL_DEPTH_TEST);
+    glDepthMask(GL_FALSE);
+    glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE); /* the pass writes only its lists */
+    glBeginQuery(GL_TIME_ELAPSED, r->q_time);
+    int rc = 0;
+    for (;;) {
+        const uint32_t end = 0xFFFFFFFFu;
+        glClearTexImage(r->tex_head, 0, GL_RED_INTEGER, GL_UNSIGNED_INT, &end);
+        clear_counters(r);
+        glUseProgram(cand->prog);
+        glUniform1ui(cand->u_cand_cap, r->cand_cap);
+        rc_piece_ctx pc = {.g = cand};
+        glUniform1ui(cand->u_box_base, 0u);
+        rc = run_pieces(r, nbox, 64, 16, piece_boxes, &pc);
+        if (rc)
+            break;
+        rc_read_counters(r, counts);
+        if (counts[2] <= r->cand_cap)
+            break;
+        r->cand_cap = counts[2] + counts[2] / 4;
+        glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->buf_cand);
+        glBufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)r->cand_cap * 8, NULL, GL_DYNAMIC_COPY);
+        glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->buf_cand_t);
+        glBufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)r->cand_cap * 4, NULL, GL_DYNAMIC_COPY);
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, r->buf_cand);
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, r->buf_cand_t);
+    }
+    if (!rc) {
+        uint32_t npix = counts[3];
+        glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
+        glUseProgram(pix->prog);
+        glBindImageTexture(2, r->tex_colour, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA8);
+        glBindImageTexture(3, r->tex_t, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_R32F);
+        glBindImageTexture(4, r->tex_normal, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA32F);
+        rc_piece_ctx pc = {.g = pix};
+        rc = run_pieces(r, npix, 1024, 64, piece_pixels, &pc);
+        glMemoryBarrier(GL_ALL_BARRIER_BITS);
+    }
+    glEndQuery(GL_TIME_ELAPSED);
+    return rc;
+}
+
+/* The water preset's exit cast into fbo_exit: the same solver on every segment reversed,
+ * from its far end back to its near end, finds the segment's last crossing out of the
+ * fluid; the depth test keeps the farthest over all segments, which is the ray's last exit
+ * (it lies in some ball, and is that ball's last exit). Box fragments on either path: the
+ * per-pixel lists' nearest-first walk does not apply (farthest wins), nor does the
+ * early-out. Returns 0, -ECANCELED or -EIO. */
+int rc_draw_exit(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const rc_opts *o,
+                 const rc_view *v, uint32_t nbox)
+{
+    int brute = o->sum == RC_SUM_BRUTE;
+    int ambient = o->sum == RC_SUM_AMBIENT ? 1 : (o->sum == RC_SUM_KNN ? 2 : 0);
+    rc_program *ge = rc_get_program(r,
+                                    rc_variant_key(brute, scene->field == RC_FIELD_CLASSIC,
+                                                   o->solver == RC_SOLVER_SAFE, ambient, o->iters,
+                                                   RC_PASS_BOXES) |
+                                        RC_KEY_REVERSE,
+                                    r->err, sizeof r->err);
+    if (!ge)
+        return -EIO;
+    glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_exit);
+    glViewport(0, 0, cam->width, cam->height);
+    const float zero1[4] = {0, 0, 0, 0};
+    glClearBufferfv(GL_COLOR, 1, zero1);
+    const float zero_depth = 0.0f;
+    glClearBufferfv(GL_DEPTH, 0, &zero_depth);
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_GREATER);
+    glDepthMask(GL_TRUE);
+    glEnable(GL_DEPTH_CLAMP);
+    if (!brute) {
+        glEnable(GL_CULL_FACE);
+        glCullFace(GL_FRONT);
+        glFrontFace(GL_CCW);
+    }
+    rc_bind_frame(r, ge, scene, cam, o, v);
+    glUniform1i(ge->u_early_out, 0);
+    glUniform1i(ge->u_eye_outside, 1); /* the reversed rays start beyond the fluid */
+    glBindVertexArray(r->vao);
+    int rc = 0;
+    if (brute ? scene->count > 0 : nbox > 0)
+        rc = draw_cast(r, ge, brute, nbox, cam->height);
+    glDepthFunc(GL_LESS);
+    return rc;
+}
+
+void rc_end_raster(GLint prev_fbo, const GLint prev_vp[4])
+{
+    glBindVertexArray(0);
+    glUseProgram(0);
+    glDisable(GL_DEPTH_CLAMP);
+    glDisable(GL_CULL_FACE);
+    glDisable(GL_DEPTH_TEST);
+    glDepthMask(GL_TRUE);
+    glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+    glBindFramebuffer(GL_FRAMEBUFFER, (GLuint)prev_fbo);
+    glViewport(prev_vp[0], prev_vp[1], prev_vp[2], prev_vp[3]);
+}
