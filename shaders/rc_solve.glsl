@@ -198,6 +198,20 @@ float f_at(float u, out float df)
     return fs_value(RC_CLASSIC != 0, A, B) - T;
 }
 
+// The range [kmin, kmax] of term k's kernel K over [ua, ub]: q is a concave parabola in u,
+// largest at the clamped vertex, smallest at the farther end (g_upper, g_lower).
+void term_k_range(int k, float ua, float ub, out float kmin, out float kmax)
+{
+    float c, alpha, ir2, s;
+    term_get(k, c, alpha, ir2, s);
+    float wn = clamp(c, ua, ub) - c;
+    float wf = max(abs(ua - c), abs(ub - c));
+    float qmax = max(alpha - wn * wn * ir2, 0.0);
+    float qmin = max(alpha - wf * wf * ir2, 0.0);
+    kmax = fs_kernel_q(qmax, s);
+    kmin = fs_kernel_q(qmin, s);
+}
+
 // An upper bound of g over [ua, ub]: per term, K ranges over [Kmin, Kmax] (q is a concave
 // parabola in u: largest at the clamped vertex, smallest at the farther end), and
 // h(K) = K^2 - T K is convex, so its maximum over that range is at an end.
@@ -206,13 +220,8 @@ float g_upper(float ua, float ub)
     float sum = 0.0;
     bool any = false;
     for (int k = 0; k < nterm; k++) {
-        float c, alpha, ir2, s;
-        term_get(k, c, alpha, ir2, s);
-        float wn = clamp(c, ua, ub) - c;
-        float wf = max(abs(ua - c), abs(ub - c));
-        float qmax = max(alpha - wn * wn * ir2, 0.0);
-        float qmin = max(alpha - wf * wf * ir2, 0.0);
-        float kmax = fs_kernel_q(qmax, s), kmin = fs_kernel_q(qmin, s);
+        float kmin, kmax;
+        term_k_range(k, ua, ub, kmin, kmax);
 #if RC_CLASSIC
         sum += kmax;
 #else
@@ -260,13 +269,8 @@ float g_lower(float ua, float ub)
 {
     float sum = 0.0;
     for (int k = 0; k < nterm; k++) {
-        float c, alpha, ir2, s;
-        term_get(k, c, alpha, ir2, s);
-        float wn = clamp(c, ua, ub) - c;
-        float wf = max(abs(ua - c), abs(ub - c));
-        float qmax = max(alpha - wn * wn * ir2, 0.0);
-        float qmin = max(alpha - wf * wf * ir2, 0.0);
-        float kmax = fs_kernel_q(qmax, s), kmin = fs_kernel_q(qmin, s);
+        float kmin, kmax;
+        term_k_range(k, ua, ub, kmin, kmax);
 #if RC_CLASSIC
         sum += kmin;
 #else
