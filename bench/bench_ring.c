@@ -235,7 +235,9 @@ static void usage(FILE *f)
           f);
 }
 
-int main(int argc, char **argv)
+/* Parses the command line into *csv, *reps and *secs; returns -1 to go on, else the exit
+ * status. */
+static int parse_args(int argc, char **argv, const char **csv_, int *reps_, double *secs_)
 {
     const char *csv = NULL;
     int reps = 5;
@@ -263,14 +265,18 @@ int main(int argc, char **argv)
                 MAX_REPS);
         return 2;
     }
-    FILE *out = NULL;
-    if (csv && !(out = fopen(csv, "w"))) {
-        fprintf(stderr, "blobcast-bench-ring: cannot write %s: %s\n", csv, strerror(errno));
-        return 1;
-    }
-    char cpu[256], name[64];
+    *csv_ = csv;
+    *reps_ = reps;
+    *secs_ = secs;
+    return -1;
+}
+
+/* The machine line on stdout and in the CSV (with the CSV's column names), then the
+ * table's column heads. */
+static void print_header(FILE *out, int reps, double secs)
+{
+    char cpu[256];
     cpu_model(cpu, sizeof cpu);
-    snprintf(name, sizeof name, "bench-%ld", (long)getpid());
     long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
     char load[64] = "?";
     FILE *lf = fopen("/proc/loadavg", "r");
@@ -296,6 +302,80 @@ int main(int argc, char **argv)
            "cost", "read", "r/m", "prod_fps", "rd_fps");
     printf("%6s %7s %6s %2s | %-32s | %-32s | %-14s |\n", "", "", "", "", "wall ns per frame",
            "producer CPU ns per frame", "reader wall ns");
+}
+
+/* One configuration (frame size n, reader mode mi, readers): reps runs, their medians
+ * printed as a table row and a CSV row. Returns 0, or 1 when the ring fails. */
+static int bench_config(const char *name, struct shared *sh, FILE *out, uint32_t nodes, size_t n,
+                        const uint8_t *src, uint8_t **dst, int mi, int readers, int reps,
+                        double secs)
+{
+    /* Each run times memcpy, the ring without readers and the configuration back
+     * to back, and the ratios are taken within the run: the machine is shared and
+     * its speed drifts from one second to the next. */
+    double mc[MAX_REPS], pub[MAX_REPS], rd[MAX_REPS], pfps[MAX_REPS], rfps[MAX_REPS];
+    double pm[MAX_REPS], rm[MAX_REPS], cost[MAX_REPS];
+    double mcc[MAX_REPS], pubc[MAX_REPS], pmc[MAX_REPS], costc[MAX_REPS];
+    int nrd = 0;
+    for (int rep = 0; rep < reps; rep++) {
+        mc[rep] = time_memcpy(dst, src, n, secs / 2, &mcc[rep]);
+        struct result base, res;
+        int rc = run_once(name, n, src, MODE_NONE, 0, secs, sh, &base);
+        if (!rc && mi != MODE_NONE)
+            rc = run_once(name, n, src, (enum mode)mi, readers, secs, sh, &res);
+        else
+            res = base;
+        if (rc) {
+            fprintf(stderr, "blobcast-bench-ring: ring: %s\n", ring_strerror(rc));
+            return 1;
+        }
+        pub[rep] = res.publish_ns;
+        pm[rep] = res.publish_ns / mc[rep];
+        cost[rep] = 100.0 * (res.publish_ns / base.publish_ns - 1.0);
+        pubc[rep] = res.publish_cpu_ns;
+        pmc[rep] = res.publish_cpu_ns / mcc[rep];
+        costc[rep] = 100.0 * (res.publish_cpu_ns / base.publish_cpu_ns - 1.0);
+        if (mi == MODE_BUSY && res.read_ns > 0) {
+            rd[nrd] = res.read_ns;
+            rm[nrd++] = res.read_ns / mc[rep];
+        }
+        pfps[rep] = res.producer_fps;
+        rfps[rep] = res.reader_fps;
+    }
+    double m = median(mc, reps), p = median(pub, reps), pr = median(pm, reps);
+    double c = mi == MODE_NONE ? 0 : median(cost, reps);
+    double r = nrd ? median(rd, nrd) : 0, rr = nrd ? median(rm, nrd) : 0;
+    double pf = median(pfps, reps), rf = median(rfps, reps);
+    double mcm = median(mcc, reps), pc = median(pubc, reps), pcr = median(pmc, reps);
+    double cc = mi == MODE_NONE ? 0 : median(costc, reps);
+    printf("%6u %7zu %6s %2d | %8.0f %8.0f %5.2f %6.1f%% | %8.0f %8.0f %5.2f %6.1f%% | "
+           "%8.0f %5.2f | %9.0f %7.0f\n",
+           nodes, n, mode_name[mi], readers, m, p, pr, c, mcm, pc, pcr, cc, r, rr, pf, rf);
+    fflush(stdout);
+    if (out)
+        fprintf(out,
+                "%u,%zu,%s,%d,%.1f,%.1f,%.3f,%.2f,%.1f,%.1f,%.3f,%.2f,%.1f,%.3f,%.0f,"
+                "%.0f\n",
+                nodes, n, mode_name[mi], readers, m, p, pr, c, mcm, pc, pcr, cc, r, rr, pf, rf);
+    return 0;
+}
+
+int main(int argc, char **argv)
+{
+    const char *csv;
+    int reps;
+    double secs;
+    int prc = parse_args(argc, argv, &csv, &reps, &secs);
+    if (prc >= 0)
+        return prc;
+    FILE *out = NULL;
+    if (csv && !(out = fopen(csv, "w"))) {
+        fprintf(stderr, "blobcast-bench-ring: cannot write %s: %s\n", csv, strerror(errno));
+        return 1;
+    }
+    char name[64];
+    snprintf(name, sizeof name, "bench-%ld", (long)getpid());
+    print_header(out, reps, secs);
 
     struct shared *sh =
         mmap(NULL, sizeof *sh, PROT_READ | PROT_WRITE, MAP_SHARED | MAP_ANONYMOUS, -1, 0);
@@ -317,55 +397,8 @@ int main(int argc, char **argv)
         for (int mi = MODE_NONE; mi <= MODE_IDLE; mi++) {
             for (int ri = 0; ri < (mi == MODE_NONE ? 1 : 3); ri++) {
                 int readers = mi == MODE_NONE ? 0 : nreaders[ri];
-                /* Each run times memcpy, the ring without readers and the configuration back
-                 * to back, and the ratios are taken within the run: the machine is shared and
-                 * its speed drifts from one second to the next. */
-                double mc[MAX_REPS], pub[MAX_REPS], rd[MAX_REPS], pfps[MAX_REPS], rfps[MAX_REPS];
-                double pm[MAX_REPS], rm[MAX_REPS], cost[MAX_REPS];
-                double mcc[MAX_REPS], pubc[MAX_REPS], pmc[MAX_REPS], costc[MAX_REPS];
-                int nrd = 0;
-                for (int rep = 0; rep < reps; rep++) {
-                    mc[rep] = time_memcpy(dst, src, n, secs / 2, &mcc[rep]);
-                    struct result base, res;
-                    int rc = run_once(name, n, src, MODE_NONE, 0, secs, sh, &base);
-                    if (!rc && mi != MODE_NONE)
-                        rc = run_once(name, n, src, (enum mode)mi, readers, secs, sh, &res);
-                    else
-                        res = base;
-                    if (rc) {
-                        fprintf(stderr, "blobcast-bench-ring: ring: %s\n", ring_strerror(rc));
-                        return 1;
-                    }
-                    pub[rep] = res.publish_ns;
-                    pm[rep] = res.publish_ns / mc[rep];
-                    cost[rep] = 100.0 * (res.publish_ns / base.publish_ns - 1.0);
-                    pubc[rep] = res.publish_cpu_ns;
-                    pmc[rep] = res.publish_cpu_ns / mcc[rep];
-                    costc[rep] = 100.0 * (res.publish_cpu_ns / base.publish_cpu_ns - 1.0);
-                    if (mi == MODE_BUSY && res.read_ns > 0) {
-                        rd[nrd] = res.read_ns;
-                        rm[nrd++] = res.read_ns / mc[rep];
-                    }
-                    pfps[rep] = res.producer_fps;
-                    rfps[rep] = res.reader_fps;
-                }
-                double m = median(mc, reps), p = median(pub, reps), pr = median(pm, reps);
-                double c = mi == MODE_NONE ? 0 : median(cost, reps);
-                double r = nrd ? median(rd, nrd) : 0, rr = nrd ? median(rm, nrd) : 0;
-                double pf = median(pfps, reps), rf = median(rfps, reps);
-                double mcm = median(mcc, reps), pc = median(pubc, reps), pcr = median(pmc, reps);
-                double cc = mi == MODE_NONE ? 0 : median(costc, reps);
-                printf("%6u %7zu %6s %2d | %8.0f %8.0f %5.2f %6.1f%% | %8.0f %8.0f %5.2f %6.1f%% | "
-                       "%8.0f %5.2f | %9.0f %7.0f\n",
-                       nodes[si], n, mode_name[mi], readers, m, p, pr, c, mcm, pc, pcr, cc, r, rr,
-                       pf, rf);
-                fflush(stdout);
-                if (out)
-                    fprintf(out,
-                            "%u,%zu,%s,%d,%.1f,%.1f,%.3f,%.2f,%.1f,%.1f,%.3f,%.2f,%.1f,%.3f,%.0f,"
-                            "%.0f\n",
-                            nodes[si], n, mode_name[mi], readers, m, p, pr, c, mcm, pc, pcr, cc, r,
-                            rr, pf, rf);
+                if (bench_config(name, sh, out, nodes[si], n, src, dst, mi, readers, reps, secs))
+                    return 1;
             }
         }
         free(src);

@@ -228,7 +228,15 @@ static int export_one(FILE *o, int kind, uint64_t k, const frame *f, int binary)
     }
 }
 
-int tool_export(int argc, char **argv)
+typedef struct {
+    int kind, one, binary, pattern;
+    uint64_t which;
+    const char *out;
+    const char *path;
+} export_cli;
+
+/* Parses the command line into x; returns -1 to go on, else the exit status. */
+static int export_parse(int argc, char **argv, export_cli *x)
 {
     static const struct option opts[] = {{"help", no_argument, NULL, 'h'},
                                          {"csv", no_argument, NULL, 'c'},
@@ -242,6 +250,7 @@ int tool_export(int argc, char **argv)
     int kinds = 0, kind = EX_CSV, one = 0, binary = 0;
     uint64_t which = 0;
     const char *out = NULL;
+    memset(x, 0, sizeof *x);
     int c;
     while ((c = tool_getopt("export", argc, argv, ":ho:", opts)) != -1) {
         switch (c) {
@@ -285,40 +294,28 @@ int tool_export(int argc, char **argv)
                                           "every frame): -o without a %%d number");
     if (binary && !out)
         return tool_usage_error("export", "--binary needs -o OUT (not a terminal)");
-    const char *path = argv[optind];
-    dump_reader *d = NULL;
-    int rc = dump_reader_open(&d, path);
-    if (rc)
-        return tool_fail("export", "cannot read dump '%s': %s", path, dump_strerror(rc));
-    int status = TOOL_EXIT_OK;
-    uint64_t n = dump_reader_count(d);
-    if (dump_reader_error(d)[0]) {
-        tool_note("export", "%s: %s", path, dump_reader_error(d));
-        status = TOOL_EXIT_FAIL; /* export what is there, but say it was not all */
-    } else if (dump_reader_note(d)[0]) {
-        tool_note("export", "%s: %s", path, dump_reader_note(d));
-    }
-    int single = kind != EX_CSV && !pattern; /* one frame into one file */
-    if ((one || single) && which >= n) {
-        dump_reader_destroy(d);
-        return tool_fail("export", "dump '%s' has %llu frames; no frame %llu", path,
-                         (unsigned long long)n, (unsigned long long)which);
-    }
-    FILE *o = NULL;
-    if (!pattern) {
-        o = out ? fopen(out, "wb") : stdout;
-        if (!o) {
-            int e = errno;
-            dump_reader_destroy(d);
-            return tool_fail("export", "cannot write '%s': %s", out, strerror(e));
-        }
-    }
+    x->kind = kind;
+    x->one = one;
+    x->binary = binary;
+    x->pattern = pattern;
+    x->which = which;
+    x->out = out;
+    x->path = argv[optind];
+    return -1;
+}
+
+/* Writes frames lo..hi-1 of d: into o, or each into its own file named by the -o pattern.
+ * Updates *rc (a write error on o), *status, *skipped and *written. */
+static void export_frames(const export_cli *x, dump_reader *d, FILE *o, uint64_t lo, uint64_t hi,
+                          int *rc_, int *status_, uint64_t *skipped_, uint64_t *written_)
+{
+    const char *out = x->out, *path = x->path;
+    const int kind = x->kind, binary = x->binary, pattern = x->pattern;
+    const uint64_t n = dump_reader_count(d);
+    int rc = *rc_, status = *status_;
+    uint64_t skipped = *skipped_, written = *written_;
     frame *f = frame_create(1024);
     tool_progress prog = {0};
-    uint64_t lo = one || single ? which : 0, hi = one || single ? which + 1 : n;
-    uint64_t skipped = 0, written = 0;
-    if (kind == EX_CSV && fputs("frame,time,x,y,z,radius,attr\n", o) < 0)
-        rc = -EIO;
     char name[4096];
     for (uint64_t k = lo; k < hi && !rc; k++) {
         if (dump_reader_frame(d, k, f)) {
@@ -351,6 +348,54 @@ int tool_export(int argc, char **argv)
             tool_note("export", "frame %llu/%llu", (unsigned long long)k + 1,
                       (unsigned long long)n);
     }
+    frame_destroy(f);
+    *rc_ = rc;
+    *status_ = status;
+    *skipped_ = skipped;
+    *written_ = written;
+}
+
+int tool_export(int argc, char **argv)
+{
+    export_cli x;
+    int prc = export_parse(argc, argv, &x);
+    if (prc >= 0)
+        return prc;
+    const char *path = x.path, *out = x.out;
+    const int kind = x.kind, pattern = x.pattern, one = x.one;
+    const uint64_t which = x.which;
+    dump_reader *d = NULL;
+    int rc = dump_reader_open(&d, path);
+    if (rc)
+        return tool_fail("export", "cannot read dump '%s': %s", path, dump_strerror(rc));
+    int status = TOOL_EXIT_OK;
+    uint64_t n = dump_reader_count(d);
+    if (dump_reader_error(d)[0]) {
+        tool_note("export", "%s: %s", path, dump_reader_error(d));
+        status = TOOL_EXIT_FAIL; /* export what is there, but say it was not all */
+    } else if (dump_reader_note(d)[0]) {
+        tool_note("export", "%s: %s", path, dump_reader_note(d));
+    }
+    int single = kind != EX_CSV && !pattern; /* one frame into one file */
+    if ((one || single) && which >= n) {
+        dump_reader_destroy(d);
+        return tool_fail("export", "dump '%s' has %llu frames; no frame %llu", path,
+                         (unsigned long long)n, (unsigned long long)which);
+    }
+    FILE *o = NULL;
+    if (!pattern) {
+        o = out ? fopen(out, "wb") : stdout;
+        if (!o) {
+            int e = errno;
+            dump_reader_destroy(d);
+            return tool_fail("export", "cannot write '%s': %s", out, strerror(e));
+        }
+    }
+    uint64_t lo = one || single ? which : 0, hi = one || single ? which + 1 : n;
+    uint64_t skipped = 0, written = 0;
+    if (kind == EX_CSV && fputs("frame,time,x,y,z,radius,attr\n", o) < 0)
+        rc = -EIO;
+    export_frames(&x, d, o, lo, hi, &rc, &status, &skipped, &written);
     if (o && ((o != stdout ? fclose(o) : fflush(o)) != 0 || rc))
         status = tool_fail("export", "write error on %s", out ? out : "stdout");
     if (skipped) {
@@ -359,7 +404,6 @@ int tool_export(int argc, char **argv)
                   (unsigned long long)written);
         status = TOOL_EXIT_FAIL;
     }
-    frame_destroy(f);
     dump_reader_destroy(d);
     return status;
 }

@@ -209,7 +209,16 @@ static int natural_cmp(const void *a, const void *b)
     return (unsigned char)*x - (unsigned char)*y;
 }
 
-int tool_import(int argc, char **argv)
+typedef struct {
+    const char *out;
+    const char *pat;
+    uint64_t first;
+    int first_set, numbered, globbed;
+} import_cli;
+
+/* Parses the command line into o (the frame options) and x; returns -1 to go on, else
+ * the exit status. */
+static int import_parse(int argc, char **argv, import_opts *po, import_cli *x)
 {
     static const struct option opts[] = {{"help", no_argument, NULL, 'h'},
                                          {"output", required_argument, NULL, 'o'},
@@ -220,6 +229,7 @@ int tool_import(int argc, char **argv)
                                          {"domain", required_argument, NULL, 'D'},
                                          {NULL, 0, NULL, 0}};
     import_opts o = {.radius = -1.0, .threshold = -1.0, .dt = 1.0 / 30.0};
+    memset(x, 0, sizeof *x);
     const char *out = NULL;
     uint64_t first = 0;
     int first_set = 0, c;
@@ -272,8 +282,23 @@ int tool_import(int argc, char **argv)
     int globbed = !numbered && strpbrk(pat, "*?[") != NULL;
     if (first_set && !numbered)
         return tool_usage_error("import", "--first applies to a PATTERN with a %%d number");
+    *po = o;
+    x->out = out;
+    x->pat = pat;
+    x->first = first;
+    x->first_set = first_set;
+    x->numbered = numbered;
+    x->globbed = globbed;
+    return -1;
+}
 
-    /* the list of files */
+/* The input files of x's PATTERN (a %d sequence, a glob, or one file) into *files;
+ * returns -1 to go on, else the exit status. */
+static int import_list(const import_cli *x, char ***files_, size_t *nfiles_)
+{
+    const char *pat = x->pat;
+    const uint64_t first = x->first;
+    const int first_set = x->first_set, numbered = x->numbered, globbed = x->globbed;
     char **files = NULL;
     size_t nfiles = 0;
     glob_t g;
@@ -314,6 +339,24 @@ int tool_import(int argc, char **argv)
         files = xmalloc(sizeof *files);
         files[nfiles++] = xstrdup(pat);
     }
+    *files_ = files;
+    *nfiles_ = nfiles;
+    return -1;
+}
+
+int tool_import(int argc, char **argv)
+{
+    import_opts o;
+    import_cli x;
+    int prc = import_parse(argc, argv, &o, &x);
+    if (prc >= 0)
+        return prc;
+    const char *out = x.out, *pat = x.pat;
+    char **files = NULL;
+    size_t nfiles = 0;
+    prc = import_list(&x, &files, &nfiles);
+    if (prc >= 0)
+        return prc;
 
     dump_meta m;
     memset(&m, 0, sizeof m);

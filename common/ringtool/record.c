@@ -46,16 +46,23 @@ static int record_open(dump_writer **w, const char *path, const char *name, cons
     return dump_writer_open_mode(w, path, &m, (mode_t)mode);
 }
 
-int tool_record(int argc, char **argv)
+typedef struct {
+    ring_reader_opts ropts;
+    unsigned mode;
+    const char *out;
+    const char *name;
+    uint64_t frames;
+} record_opts;
+
+/* Parses the command line into o; returns -1 to go on, else the exit status. */
+static int record_parse(int argc, char **argv, record_opts *o)
 {
     static const struct option opts[] = {
         {"help", no_argument, NULL, 'h'},         {"output", required_argument, NULL, 'o'},
         {"frames", required_argument, NULL, 'k'}, {"mode", required_argument, NULL, 'm'},
         {"allow-owner", no_argument, NULL, 'A'},  {NULL, 0, NULL, 0}};
-    ring_reader_opts ropts = {0};
-    unsigned mode = 0600;
-    const char *out = NULL;
-    uint64_t frames = 0;
+    memset(o, 0, sizeof *o);
+    o->mode = 0600;
     int c;
     while ((c = tool_getopt("record", argc, argv, ":ho:", opts)) != -1) {
         switch (c) {
@@ -63,18 +70,18 @@ int tool_record(int argc, char **argv)
             fputs(record_help, stdout);
             return TOOL_EXIT_OK;
         case 'o':
-            out = optarg;
+            o->out = optarg;
             break;
         case 'k':
-            if (tool_opt_frames("record", optarg, &frames))
+            if (tool_opt_frames("record", optarg, &o->frames))
                 return TOOL_EXIT_USAGE;
             break;
         case 'm':
-            if (tool_opt_mode("record", optarg, &mode))
+            if (tool_opt_mode("record", optarg, &o->mode))
                 return TOOL_EXIT_USAGE;
             break;
         case 'A':
-            ropts.allow_owner = 1;
+            o->ropts.allow_owner = 1;
             break;
         default:
             return TOOL_EXIT_USAGE;
@@ -82,11 +89,38 @@ int tool_record(int argc, char **argv)
     }
     if (optind != argc - 1)
         return tool_usage_error("record", "expected one ring NAME");
-    if (!out)
+    if (!o->out)
         return tool_usage_error("record", "missing -o FILE");
-    const char *name = argv[optind];
-    if (tool_opt_ring_name("record", name))
+    o->name = argv[optind];
+    if (tool_opt_ring_name("record", o->name))
         return TOOL_EXIT_USAGE;
+    return -1;
+}
+
+/* Opens the dump at the first valid frame f and stores the producer's scene with it. */
+static int record_first(dump_writer **w, const record_opts *o, ring_reader *r, const frame *f)
+{
+    int rc = record_open(w, o->out, o->name, f, o->mode);
+    if (rc)
+        return tool_fail("record", "cannot write '%s': %s", o->out, dump_strerror(rc));
+    /* the producer's static scene goes with its frames (a bad one is left out) */
+    unsigned char gb[RING_SCENE_BYTES];
+    size_t glen = 0;
+    if (ring_reader_scene(r, gb, sizeof gb, &glen) == 0 && glen > 0 &&
+        (rc = dump_writer_set_scene(*w, gb, glen)) != 0)
+        tool_note("record", "scene geometry left out: %s", dump_strerror(rc));
+    return TOOL_EXIT_OK;
+}
+
+int tool_record(int argc, char **argv)
+{
+    record_opts o;
+    int prc = record_parse(argc, argv, &o);
+    if (prc >= 0)
+        return prc;
+    const char *out = o.out, *name = o.name;
+    const unsigned mode = o.mode;
+    const uint64_t frames = o.frames;
     /* Fail early on an unwritable path rather than after the first frame. */
     dump_writer *w = NULL;
     int rc = record_open(&w, out, name, NULL, mode);
@@ -96,7 +130,7 @@ int tool_record(int argc, char **argv)
     w = NULL;
 
     ring_reader *r = NULL;
-    rc = ring_reader_open_opts(&r, name, &ropts);
+    rc = ring_reader_open_opts(&r, name, &o.ropts);
     if (rc)
         return tool_fail("record", "cannot read ring '%s': %s", name, ring_strerror(rc));
     tool_catch_signals();
@@ -136,19 +170,8 @@ int tool_record(int argc, char **argv)
                       (unsigned long long)seq, frame_strerror(fr));
             continue;
         }
-        if (!w) {
-            rc = record_open(&w, out, name, f, mode);
-            if (rc) {
-                status = tool_fail("record", "cannot write '%s': %s", out, dump_strerror(rc));
-                break;
-            }
-            /* the producer's static scene goes with its frames (a bad one is left out) */
-            unsigned char gb[RING_SCENE_BYTES];
-            size_t glen = 0;
-            if (ring_reader_scene(r, gb, sizeof gb, &glen) == 0 && glen > 0 &&
-                (rc = dump_writer_set_scene(w, gb, glen)) != 0)
-                tool_note("record", "scene geometry left out: %s", dump_strerror(rc));
-        }
+        if (!w && (status = record_first(&w, &o, r, f)) != TOOL_EXIT_OK)
+            break;
         rc = dump_writer_append(w, buf, len, f->hdr.seq, f->hdr.time);
         if (rc) {
             status = tool_fail("record", "writing '%s': %s", out, dump_strerror(rc));
