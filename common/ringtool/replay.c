@@ -138,6 +138,22 @@ static int replay_publish(ring_writer *w, const char *name, const frame *f, unsi
     return TOOL_EXIT_OK;
 }
 
+/* Creates the ring for frames of up to max bytes, with the dump's static scene (for the
+ * viewers); returns the exit status. */
+static int replay_ring_open(ring_writer **w, const replay_opts *o, dump_reader *d, size_t max)
+{
+    ring_writer_opts ro = {(uint32_t)o->slots, max, (mode_t)o->mode};
+    int rc = ring_writer_create(w, o->name, &ro);
+    if (rc)
+        return tool_create_failed("replay", o->name, rc);
+    const void *scene;
+    size_t scene_len;
+    dump_reader_scene(d, &scene, &scene_len);
+    if (scene_len > 0 && (rc = ring_writer_set_scene(*w, scene, scene_len)) != 0)
+        tool_note("replay", "scene geometry left out: %s", ring_strerror(rc));
+    return TOOL_EXIT_OK;
+}
+
 int tool_replay(int argc, char **argv)
 {
     replay_opts o;
@@ -162,18 +178,12 @@ int tool_replay(int argc, char **argv)
     double t0, period;
     size_t max = replay_scan(d, n, &t0, &seq_span, &period);
 
-    ring_writer_opts ro = {(uint32_t)o.slots, max, (mode_t)o.mode};
     ring_writer *w = NULL;
-    rc = ring_writer_create(&w, name, &ro);
+    rc = replay_ring_open(&w, &o, d, max);
     if (rc) {
         dump_reader_destroy(d);
-        return tool_create_failed("replay", name, rc);
+        return rc;
     }
-    const void *scene;
-    size_t scene_len;
-    dump_reader_scene(d, &scene, &scene_len); /* the dump's static scene, for the viewers */
-    if (scene_len > 0 && (rc = ring_writer_set_scene(w, scene, scene_len)) != 0)
-        tool_note("replay", "scene geometry left out: %s", ring_strerror(rc));
     tool_catch_signals();
     frame *f = frame_create(1024);
     unsigned char *buf = xmalloc(max);
