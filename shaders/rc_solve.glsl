@@ -25,6 +25,11 @@ layout(std430, binding = 2) readonly buffer rc_index_buf { uint indices[]; };
 layout(std430, binding = 4) buffer rc_count_buf { uint counters[]; };
 layout(r32ui, binding = 0) uniform coherent uimage2D u_resolved;
 layout(binding = 1) uniform sampler3D u_ambient;
+// rc_nodes_buf again, as a buffer texture of RGBA32F texels (node j: pr at 2j, sa at 2j + 1),
+// bound by rc_passes.c: the gather's node reads. On llvmpipe an SSBO load runs a loop over
+// the SIMD lanes with a branch per lane and per component; a texel fetch is one gather of
+// the whole texel (docs/raycast.md, "The cost of one segment").
+layout(binding = 2) uniform samplerBuffer u_node_tex;
 
 uniform float u_threshold;
 uniform float u_inv_tscale;    // gl_FragDepth = t / tscale (linear depth)
@@ -73,23 +78,35 @@ void term_get(int k, out float c, out float alpha, out float ir2, out float s)
     }
 }
 
+// Compacts the node's list to the terms whose support the stretch [u0, u1] of the ray
+// crosses. Support j meets it where R^2 - b^2 - w^2 > 0 (b the ray's distance from p_j, w
+// the distance from the closest approach c to [u0, u1]): squared distances, so a rejected
+// entry costs no division and no root, and its strength is never read. The test keeps a
+// margin of 1e-5 R^2, far above the rounding of either side, so every term that a pass can
+// see positive (q = alpha - (u - c)^2 / R^2 > 0 at some u of the stretch) is kept; a term
+// kept without one adds exactly 0 to every sum and bound (they test q > 0). The kept terms'
+// values are term_geometry's, bit for bit.
 void terms_gather(float u0, float u1)
 {
     nterm = 0;
     overflow = false;
     for (uint k = 0u; k < list_cnt; k++) {
-        float c, alpha, ir2, s;
-        term_geometry(indices[list_off + k], c, alpha, ir2, s);
-        if (alpha <= 0.0)
-            continue;
-        float half_len = sqrt(alpha / ir2);
-        if (c + half_len < u0 || c - half_len > u1)
+        uint j = indices[list_off + k];
+        vec4 pr = texelFetch(u_node_tex, int(2u * j));
+        vec3 op = pr.xyz - ray_o;
+        float c = dot(op, ray_d);
+        vec3 perp = op - c * ray_d;
+        float r2 = pr.w * pr.w, b2 = dot(perp, perp);
+        float w = clamp(c, u0, u1) - c;
+        if (!(r2 - b2 - w * w > -1e-5 * r2))
             continue;
         if (nterm == RC_MAXT) {
             overflow = true;
             break;
         }
-        terms[nterm] = vec4(c, alpha, ir2, s);
+        float ir2 = 1.0 / r2;
+        float s = texelFetch(u_node_tex, int(2u * j + 1u)).x;
+        terms[nterm] = vec4(c, 1.0 - b2 * ir2, ir2, s);
         nterm++;
     }
     if (overflow)

@@ -179,6 +179,8 @@ int rc_renderer_create(rc_renderer **out, char *err, size_t errlen)
     r->buf_cand = bufs[5];
     r->buf_cand_t = bufs[6];
     r->buf_pix = bufs[7];
+    glGenTextures(1, &r->tex_nodes);
+    glGetIntegerv(GL_MAX_TEXTURE_BUFFER_SIZE, &r->max_texels);
     glGenQueries(1, &r->q_time);
     glGenFramebuffers(1, &r->fbo);
     glGenFramebuffers(1, &r->fbo_exit);
@@ -201,6 +203,7 @@ void rc_renderer_destroy(rc_renderer *r)
             glDeleteProgram(r->progs[i].prog);
     rc_free_targets(r);
     glDeleteTextures(1, &r->tex_ambient);
+    glDeleteTextures(1, &r->tex_nodes);
     GLuint bufs[8] = {r->buf_nodes,    r->buf_ranges, r->buf_indices, r->buf_boxes,
                       r->buf_counters, r->buf_cand,   r->buf_cand_t,  r->buf_pix};
     glDeleteBuffers(8, bufs);
@@ -543,6 +546,12 @@ int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const
     int rc = check_render_args(r, scene, cam, &o);
     if (rc)
         return rc;
+    if (2 * (uint64_t)scene->count > (uint64_t)(r->max_texels > 0 ? r->max_texels : 0)) {
+        snprintf(r->err, sizeof r->err,
+                 "raycast: %u nodes exceed the GL texture buffer (%d texels, 2 per node)",
+                 scene->count, r->max_texels);
+        return -E2BIG;
+    }
     double t_cpu0 = rc_now_ms();
     if (rc_ensure_targets(r, cam->width, cam->height) < 0) {
         snprintf(r->err, sizeof r->err, "raycast: render target %dx%d incomplete", cam->width,
