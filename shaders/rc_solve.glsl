@@ -54,13 +54,13 @@ float T;
 
 void term_geometry(uint j, out float c, out float alpha, out float ir2, out float s)
 {
-    vec4 pr = nodes[j].pr;
+    vec4 pr = texelFetch(u_node_tex, int(2u * j));
     vec3 op = pr.xyz - ray_o;
     c = dot(op, ray_d);
     vec3 perp = op - c * ray_d;
     ir2 = 1.0 / (pr.w * pr.w);
     alpha = 1.0 - dot(perp, perp) * ir2;
-    s = nodes[j].sa.x;
+    s = texelFetch(u_node_tex, int(2u * j + 1u)).x;
 }
 
 // Term k of the ray, from the compacted arrays or (when they overflowed) straight from
@@ -699,20 +699,20 @@ void shade(vec3 x, float t)
     vec3 gK = vec3(0.0), gKK = vec3(0.0);
     for (uint k = 0u; k < list_cnt; k++) {
         uint j = indices[list_off + k];
-        vec4 pr = nodes[j].pr;
+        vec4 pr = texelFetch(u_node_tex, int(2u * j));
         vec3 r = x - pr.xyz;
         float ir2 = 1.0 / (pr.w * pr.w);
         float q = 1.0 - dot(r, r) * ir2;
         if (q <= 0.0)
             continue;
-        float s = nodes[j].sa.x;
-        float K = fs_kernel_q(q, s);
-        vec3 gk = fs_kernel_grad(r, q, ir2, s);
+        vec2 sa = texelFetch(u_node_tex, int(2u * j + 1u)).xy; // strength, attribute
+        float K = fs_kernel_q(q, sa.x);
+        vec3 gk = fs_kernel_grad(r, q, ir2, sa.x);
         B += K;
         A += K * K;
         gK += gk;
         gKK += K * gk;
-        wattr += K * nodes[j].sa.y;
+        wattr += K * sa.y;
     }
 #if RC_AMBIENT == 1
     // Ambient only: the grid's own gradient (central differences, half a voxel each side).
