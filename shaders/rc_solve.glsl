@@ -12,6 +12,8 @@
 //   RC_MAXT     size of the per-fragment compacted term arrays
 //   RC_REVERSE  0: the first crossing into the fluid; 1: the exit cast of the water preset,
 //               each segment searched from its far end back (the last crossing out)
+//   RC_NODE_TEX 1 (the compute pass): the gather and the shading read the nodes through
+//               u_node_tex; 0 (the box and brute-force fragments): from rc_nodes_buf
 //
 // The ray is o + t d (|d| = 1). Along it every term is a 1-D quartic: with c the t of the
 // closest approach to p and b its distance, K(t) = s (alpha - (t - c)^2 / R^2)^2, alpha =
@@ -25,11 +27,23 @@ layout(std430, binding = 2) readonly buffer rc_index_buf { uint indices[]; };
 layout(std430, binding = 4) buffer rc_count_buf { uint counters[]; };
 layout(r32ui, binding = 0) uniform coherent uimage2D u_resolved;
 layout(binding = 1) uniform sampler3D u_ambient;
+#ifndef RC_NODE_TEX
+#define RC_NODE_TEX 0
+#endif
 // rc_nodes_buf again, as a buffer texture of RGBA32F texels (node j: pr at 2j, sa at 2j + 1),
-// bound by rc_passes.c: the gather's node reads. On llvmpipe an SSBO load runs a loop over
-// the SIMD lanes with a branch per lane and per component; a texel fetch is one gather of
-// the whole texel (docs/raycast.md, "The cost of one segment").
+// bound by rc_passes.c: the node reads of the gather and of shade() in the compute pass. On
+// llvmpipe an SSBO load runs a loop over the SIMD lanes with a branch per lane and per
+// component; a texel fetch is one gather of the whole texel (docs/raycast.md, "The cost of
+// one segment"). The fragment passes keep the SSBO: there the fetches gave normals that
+// depended on the scissor bands of the brute-force pass (test_rc_picture), not understood.
 layout(binding = 2) uniform samplerBuffer u_node_tex;
+#if RC_NODE_TEX
+#define NODE_PR(j) texelFetch(u_node_tex, int(2u * (j)))
+#define NODE_SA(j) texelFetch(u_node_tex, int(2u * (j) + 1u))
+#else
+#define NODE_PR(j) nodes[j].pr
+#define NODE_SA(j) nodes[j].sa
+#endif
 
 uniform float u_threshold;
 uniform float u_inv_tscale;    // gl_FragDepth = t / tscale (linear depth)
@@ -54,13 +68,13 @@ float T;
 
 void term_geometry(uint j, out float c, out float alpha, out float ir2, out float s)
 {
-    vec4 pr = texelFetch(u_node_tex, int(2u * j));
+    vec4 pr = nodes[j].pr;
     vec3 op = pr.xyz - ray_o;
     c = dot(op, ray_d);
     vec3 perp = op - c * ray_d;
     ir2 = 1.0 / (pr.w * pr.w);
     alpha = 1.0 - dot(perp, perp) * ir2;
-    s = texelFetch(u_node_tex, int(2u * j + 1u)).x;
+    s = nodes[j].sa.x;
 }
 
 // Term k of the ray, from the compacted arrays or (when they overflowed) straight from
@@ -92,7 +106,7 @@ void terms_gather(float u0, float u1)
     overflow = false;
     for (uint k = 0u; k < list_cnt; k++) {
         uint j = indices[list_off + k];
-        vec4 pr = texelFetch(u_node_tex, int(2u * j));
+        vec4 pr = NODE_PR(j);
         vec3 op = pr.xyz - ray_o;
         float c = dot(op, ray_d);
         vec3 perp = op - c * ray_d;
@@ -105,7 +119,7 @@ void terms_gather(float u0, float u1)
             break;
         }
         float ir2 = 1.0 / r2;
-        float s = texelFetch(u_node_tex, int(2u * j + 1u)).x;
+        float s = NODE_SA(j).x;
         terms[nterm] = vec4(c, 1.0 - b2 * ir2, ir2, s);
         nterm++;
     }
@@ -699,13 +713,13 @@ void shade(vec3 x, float t)
     vec3 gK = vec3(0.0), gKK = vec3(0.0);
     for (uint k = 0u; k < list_cnt; k++) {
         uint j = indices[list_off + k];
-        vec4 pr = texelFetch(u_node_tex, int(2u * j));
+        vec4 pr = NODE_PR(j);
         vec3 r = x - pr.xyz;
         float ir2 = 1.0 / (pr.w * pr.w);
         float q = 1.0 - dot(r, r) * ir2;
         if (q <= 0.0)
             continue;
-        vec2 sa = texelFetch(u_node_tex, int(2u * j + 1u)).xy; // strength, attribute
+        vec2 sa = NODE_SA(j).xy; // strength, attribute
         float K = fs_kernel_q(q, sa.x);
         vec3 gk = fs_kernel_grad(r, q, ir2, sa.x);
         B += K;

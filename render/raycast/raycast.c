@@ -105,8 +105,8 @@ rc_program *rc_get_program(rc_renderer *r, int key, char *err, size_t errlen)
     snprintf(defs, sizeof defs,
              "#define RC_BRUTE %d\n#define RC_CLASSIC %d\n#define RC_SOLVER %d\n"
              "#define RC_AMBIENT %d\n#define RC_ITERS %d\n#define RC_MAXT %d\n"
-             "#define RC_REVERSE %d\n",
-             brute, classic, solver, ambient, iters, RC_MAXT, reverse);
+             "#define RC_REVERSE %d\n#define RC_NODE_TEX %d\n",
+             brute, classic, solver, ambient, iters, RC_MAXT, reverse, pass == RC_PASS_PIXELS);
     const char *vs = brute                        ? "rc_full.vert"
                      : pass == RC_PASS_CAND_QUADS ? "rc_quad.vert"
                                                   : "rc_box.vert";
