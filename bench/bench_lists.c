@@ -1,7 +1,7 @@
 /* bench_lists.c: blobcast-bench-lists, the cost of building the exact term lists of a
  * frame (rc_lists_build, rc_lists.c), the largest part of a new frame's CPU preparation.
  *
- *   blobcast-bench-lists [--frames N] FILE...
+ *   blobcast-bench-lists [--frames N] [--no-cull] FILE...
  *
  * Per node file: N builds into the same lists (the workspace is kept, as in the renderer),
  * each timed on the wall clock and in process CPU time (both threads together), and the
@@ -24,21 +24,24 @@
 
 static void usage(FILE *f)
 {
-    fprintf(f, "usage: blobcast-bench-lists [--frames N] FILE...\n"
+    fprintf(f, "usage: blobcast-bench-lists [--frames N] [--no-cull] FILE...\n"
                "Times rc_lists_build (the exact term lists of a frame) on node files: wall and\n"
                "process CPU ms (both threads), median and minimum of N builds (default 15),\n"
-               "then one interior-culling test (boxes culled, wall and CPU ms).\n"
+               "then one interior-culling test (boxes culled, wall and CPU ms; --no-cull: none,\n"
+               "its columns 0).\n"
                "CSV on stdout.\n");
 }
 
 int main(int argc, char **argv)
 {
     long frames = 15;
-    int first = 1;
+    int first = 1, cull = 1;
     for (; first < argc && !strncmp(argv[first], "--", 2); first++) {
         if (!strcmp(argv[first], "--help")) {
             usage(stdout);
             return CLI_EXIT_OK;
+        } else if (!strcmp(argv[first], "--no-cull")) {
+            cull = 0;
         } else if (!strcmp(argv[first], "--frames") && first + 1 < argc &&
                    cli_parse_long(argv[first + 1], 1, 10000, &frames) == 0) {
             first++;
@@ -73,12 +76,17 @@ int main(int argc, char **argv)
             c[k] = bench_clock_ms(CLOCK_PROCESS_CPUTIME_ID) - c0;
             w[k] = bench_clock_ms(CLOCK_MONOTONIC) - w0;
         }
-        uint8_t *inside = xmalloc_array(s->count ? s->count : 1, 1);
-        double w0 = bench_clock_ms(CLOCK_MONOTONIC), c0 = bench_clock_ms(CLOCK_PROCESS_CPUTIME_ID);
-        uint32_t culled = rc_cull_interior(s->nodes, ball, &l, s->threshold, s->field, inside);
-        double cull_c = bench_clock_ms(CLOCK_PROCESS_CPUTIME_ID) - c0;
-        double cull_w = bench_clock_ms(CLOCK_MONOTONIC) - w0;
-        free(inside);
+        uint32_t culled = 0;
+        double cull_c = 0.0, cull_w = 0.0;
+        if (cull) {
+            uint8_t *inside = xmalloc_array(s->count ? s->count : 1, 1);
+            double w0 = bench_clock_ms(CLOCK_MONOTONIC),
+                   c0 = bench_clock_ms(CLOCK_PROCESS_CPUTIME_ID);
+            culled = rc_cull_interior(s->nodes, ball, &l, s->threshold, s->field, inside);
+            cull_c = bench_clock_ms(CLOCK_PROCESS_CPUTIME_ID) - c0;
+            cull_w = bench_clock_ms(CLOCK_MONOTONIC) - w0;
+            free(inside);
+        }
         qsort(w, (size_t)frames, sizeof *w, bench_cmp_double);
         qsort(c, (size_t)frames, sizeof *c, bench_cmp_double);
         const char *slash = strrchr(argv[fi], '/');

@@ -70,6 +70,8 @@ typedef struct bench_row {
     double new_ms, new_prep, new_gl, lists, cull, same_ms, timer;
     /* --breakdown: wall and process CPU ms per part (rc_part), and CPU ms per new frame */
     double part[RC_PART_COUNT], part_cpu[RC_PART_COUNT], cpu;
+    /* --breakdown: the new frames' CPU preparation by piece (rc_prep), wall and CPU ms */
+    double prep_part[RC_PREP_COUNT], prep_cpu[RC_PREP_COUNT];
     rc_stats st;
 } bench_row;
 
@@ -109,7 +111,9 @@ static void usage(FILE *f)
                "               setup_ms, cand_ms, walk_ms, exit_ms, compose_ms; cand_ms is the\n"
                "               box cast on the box path), and cpu_ms, the process's CPU time per\n"
                "               new-scene frame (the work: less sensitive to load than wall ms),\n"
-               "               and the parts' CPU ms (setup_cpu .. compose_cpu)\n"
+               "               and the parts' CPU ms (setup_cpu .. compose_cpu); then the\n"
+               "               CPU preparation by piece (rc_prep), wall then CPU ms:\n"
+               "               prep_hash_ms .. prep_other_ms, prep_hash_cpu .. prep_other_cpu\n"
                "  --brute-max  skip the brute-force pass above this many nodes (default 1000)\n"
                "  --noearly-max, --approx-max  the same for the early-out-off run and for\n"
                "               knn/ambient (default 20000 each)\n");
@@ -210,10 +214,11 @@ static int bench_mode(rc_renderer *r, rc_scene *s, const rc_camera *c, const mod
         geom_set_tank(&look.geom, s->bounds_min, s->bounds_max);
     rc_set_look(r, &look);
     rc_set_early_out(r, m->early_out);
-    double *v = xmalloc_array((size_t)frames * (7 + 2 * RC_PART_COUNT), sizeof *v);
+    double *v =
+        xmalloc_array((size_t)frames * (7 + 2 * RC_PART_COUNT + 2 * RC_PREP_COUNT), sizeof *v);
     double *wall = v, *prep = v + frames, *gl = v + 2 * frames, *lists = v + 3 * frames,
            *cull = v + 4 * frames, *timer = v + 5 * frames, *cpu = v + 6 * frames,
-           *part = v + 7 * frames;
+           *part = v + 7 * frames, *pp = part + 2 * RC_PART_COUNT * frames;
     rc_stats st;
     int rc = rc_render(r, s, c, &o, &st);
     for (int k = 0; k < frames && !rc; k++) {
@@ -230,6 +235,10 @@ static int bench_mode(rc_renderer *r, rc_scene *s, const rc_camera *c, const mod
             part[p * frames + k] = st.part_ms[p];
             part[(RC_PART_COUNT + p) * frames + k] = st.part_cpu_ms[p];
         }
+        for (int p = 0; p < RC_PREP_COUNT; p++) {
+            pp[p * frames + k] = st.prep_ms[p];
+            pp[(RC_PREP_COUNT + p) * frames + k] = st.prep_cpu_ms[p];
+        }
     }
     if (frames % 2)
         perturb(s, frames); /* back where it started */
@@ -241,6 +250,10 @@ static int bench_mode(rc_renderer *r, rc_scene *s, const rc_camera *c, const mod
     for (int p = 0; p < RC_PART_COUNT; p++) {
         row->part[p] = bench_median(part + p * frames, frames);
         row->part_cpu[p] = bench_median(part + (RC_PART_COUNT + p) * frames, frames);
+    }
+    for (int p = 0; p < RC_PREP_COUNT; p++) {
+        row->prep_part[p] = bench_median(pp + p * frames, frames);
+        row->prep_cpu[p] = bench_median(pp + (RC_PREP_COUNT + p) * frames, frames);
     }
     row->cpu = bench_median(cpu, frames);
     row->st = st;
@@ -267,7 +280,11 @@ static void write_header(FILE *f, glctx *ctx, int frames, int breakdown)
             "cull_ms,same_ms,timer_query_ms,boxes_drawn,boxes_culled,fragments_solved,"
             "mean_iters,us_per_solved%s\n",
             breakdown ? ",setup_ms,cand_ms,walk_ms,exit_ms,compose_ms,cpu_ms,setup_cpu,cand_cpu,"
-                        "walk_cpu,exit_cpu,compose_cpu"
+                        "walk_cpu,exit_cpu,compose_cpu,"
+                        "prep_hash_ms,prep_nodes_ms,prep_grid_ms,prep_fill_ms,prep_merge_ms,"
+                        "prep_upload_ms,prep_cull_ms,prep_sort_ms,prep_boxes_ms,prep_other_ms,"
+                        "prep_hash_cpu,prep_nodes_cpu,prep_grid_cpu,prep_fill_cpu,prep_merge_cpu,"
+                        "prep_upload_cpu,prep_cull_cpu,prep_sort_cpu,prep_boxes_cpu,prep_other_cpu"
                       : "");
 }
 
@@ -286,6 +303,10 @@ static void write_row(FILE *f, const char *name, const rc_scene *s, const rc_cam
         fprintf(f, ",%.2f", b->cpu);
         for (int p = 0; p < RC_PART_COUNT; p++)
             fprintf(f, ",%.2f", b->part_cpu[p]);
+        for (int p = 0; p < RC_PREP_COUNT; p++)
+            fprintf(f, ",%.2f", b->prep_part[p]);
+        for (int p = 0; p < RC_PREP_COUNT; p++)
+            fprintf(f, ",%.2f", b->prep_cpu[p]);
     }
     fputc('\n', f);
     fflush(f);

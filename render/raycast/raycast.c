@@ -231,7 +231,7 @@ void rc_set_pass_timing(rc_renderer *r, int on)
     r->pass_timing = on != 0;
 }
 
-static double process_cpu_ms(void)
+double rc_cpu_ms(void)
 {
     struct timespec ts;
     clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
@@ -246,7 +246,7 @@ void rc_part_start(rc_renderer *r)
     memset(r->part_cpu, 0, sizeof r->part_cpu);
     glFinish();
     r->mark_ms = rc_now_ms();
-    r->mark_cpu = process_cpu_ms();
+    r->mark_cpu = rc_cpu_ms();
 }
 
 void rc_part_mark(rc_renderer *r, rc_part p)
@@ -254,11 +254,21 @@ void rc_part_mark(rc_renderer *r, rc_part p)
     if (!r->pass_timing)
         return;
     glFinish();
-    double now = rc_now_ms(), cpu = process_cpu_ms();
+    double now = rc_now_ms(), cpu = rc_cpu_ms();
     r->part_ms[p] += now - r->mark_ms;
     r->part_cpu[p] += cpu - r->mark_cpu;
     r->mark_ms = now;
     r->mark_cpu = cpu;
+}
+
+/* Adds the time since (*w, *c) to prep piece p and moves the mark to now. */
+static void prep_mark(rc_renderer *r, rc_prep p, double *w, double *c)
+{
+    double w1 = rc_now_ms(), c1 = rc_cpu_ms();
+    r->prep_ms[p] += w1 - *w;
+    r->prep_cpu[p] += c1 - *c;
+    *w = w1;
+    *c = c1;
 }
 
 /* FNV-1a over the node bytes: detects a changed scene behind the same pointer. */
@@ -315,11 +325,13 @@ static void upload_lists(rc_renderer *r, const rc_lists *l)
 static void prepare_scene(rc_renderer *r, const rc_scene *s, const rc_opts *o)
 {
     r->ms_lists = r->ms_cull = 0.0;
+    double mw = rc_now_ms(), mc = rc_cpu_ms();
     uint64_t h = scene_hash(s);
+    prep_mark(r, RC_PREP_HASH, &mw, &mc);
     int same = r->scene_ptr == s && r->scene_hash == h && r->scene_count == s->count;
     uint32_t n = s->count;
     if (!same) {
-        double t0 = rc_now_ms();
+        double t0 = mw;
         if (r->gpu_nodes_cap < n || !r->gpu_nodes) {
             r->gpu_nodes_cap = n ? n : 1;
             r->ball = xrealloc_array(r->ball, r->gpu_nodes_cap, sizeof *r->ball);
@@ -334,8 +346,15 @@ static void prepare_scene(rc_renderer *r, const rc_scene *s, const rc_opts *o)
             g[i].pad1 = 0.0f;
         }
         upload_slot(r, 0, g, (size_t)n * sizeof *g);
+        prep_mark(r, RC_PREP_NODES, &mw, &mc);
         rc_lists_build(&r->exact, g, r->ball, n);
-        r->ms_lists = rc_now_ms() - t0;
+        for (int k = 0; k < 3; k++) {
+            r->prep_ms[RC_PREP_GRID + k] += r->exact.ms[k];
+            r->prep_cpu[RC_PREP_GRID + k] += r->exact.cpu[k];
+        }
+        mw = rc_now_ms();
+        mc = rc_cpu_ms();
+        r->ms_lists = mw - t0;
         r->have_inside = 0;
         r->have_brute = 0;
         r->brute_off = 0;
@@ -350,7 +369,8 @@ static void prepare_scene(rc_renderer *r, const rc_scene *s, const rc_opts *o)
         r->have_brute = 1;
         r->lists_kind = -1;
     }
-    double t1 = rc_now_ms();
+    prep_mark(r, RC_PREP_OTHER, &mw, &mc);
+    double t1 = mw;
     if (o->cull_interior && o->sum == RC_SUM_EXACT && !r->have_inside) {
         /* only when asked for, once per scene: the test (rc_cull.c) costs ~0.2 ms of CPU
          * per node on the dam-break frames, where it proves 47-82 % of the balls */
@@ -358,15 +378,18 @@ static void prepare_scene(rc_renderer *r, const rc_scene *s, const rc_opts *o)
             rc_cull_interior(s->nodes, r->ball, &r->exact, s->threshold, s->field, r->inside);
         r->have_inside = 1;
         r->ms_cull = rc_now_ms() - t1;
+        prep_mark(r, RC_PREP_CULL, &mw, &mc);
     }
     int kind = o->sum == RC_SUM_KNN ? 1 : 0;
     if (kind != r->lists_kind || (kind == 1 && r->lists_k != o->knn_k)) {
         if (kind == 1)
             rc_lists_knn(&r->knn, &r->exact, s->nodes, o->knn_k);
+        prep_mark(r, RC_PREP_OTHER, &mw, &mc);
         /* the exact lists (with the identity entry when brute force asked for it) */
-        double t2 = rc_now_ms();
+        double t2 = mw;
         upload_lists(r, kind == 1 ? &r->knn : &r->exact);
-        r->ms_lists += rc_now_ms() - t2;
+        prep_mark(r, RC_PREP_UPLOAD, &mw, &mc);
+        r->ms_lists += mw - t2;
         r->lists_kind = kind;
         r->lists_k = o->knn_k;
     }
@@ -543,7 +566,9 @@ int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const
     int rc = check_render_args(r, scene, cam, &o);
     if (rc)
         return rc;
-    double t_cpu0 = rc_now_ms();
+    double t_cpu0 = rc_now_ms(), c_cpu0 = rc_cpu_ms();
+    memset(r->prep_ms, 0, sizeof r->prep_ms);
+    memset(r->prep_cpu, 0, sizeof r->prep_cpu);
     if (rc_ensure_targets(r, cam->width, cam->height) < 0) {
         snprintf(r->err, sizeof r->err, "raycast: render target %dx%d incomplete", cam->width,
                  cam->height);
@@ -558,11 +583,24 @@ int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const
     int lists = !brute && o.pixel_lists && r->early_out;
     uint32_t nbox = 0;
     if (!brute && scene->count) {
+        double mw = rc_now_ms(), mc = rc_cpu_ms();
         nbox = order_boxes(r, scene, cam->eye, cull);
         r->nquad = lists ? partition_quads(r, scene, cam, nbox) : 0;
+        prep_mark(r, RC_PREP_SORT, &mw, &mc);
         upload_slot(r, 3, r->boxes, (size_t)nbox * sizeof(uint32_t));
+        prep_mark(r, RC_PREP_BOXES, &mw, &mc);
     }
-    double t_cpu1 = rc_now_ms();
+    double t_cpu1 = rc_now_ms(), c_cpu1 = rc_cpu_ms();
+    {
+        /* what no piece saw (targets, view set-up) is "other" */
+        double sw = 0.0, sc = 0.0;
+        for (int k = 0; k < RC_PREP_COUNT; k++) {
+            sw += r->prep_ms[k];
+            sc += r->prep_cpu[k];
+        }
+        r->prep_ms[RC_PREP_OTHER] += (t_cpu1 - t_cpu0) - sw;
+        r->prep_cpu[RC_PREP_OTHER] += (c_cpu1 - c_cpu0) - sc;
+    }
     rc_program *prog[3];
     if (frame_programs(r, scene, &o, lists, prog) < 0)
         return -EIO;
@@ -604,6 +642,8 @@ int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const
         stats->ms_cpu = t_cpu1 - t_cpu0;
         stats->ms_lists = r->ms_lists;
         stats->ms_cull = r->ms_cull;
+        memcpy(stats->prep_ms, r->prep_ms, sizeof r->prep_ms);
+        memcpy(stats->prep_cpu_ms, r->prep_cpu, sizeof r->prep_cpu);
         stats->boxes_drawn = brute ? 0 : nbox;
         stats->boxes_culled = cull ? scene->count - nbox : 0;
         rc_read_counters(r, cnt);

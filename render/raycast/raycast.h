@@ -67,6 +67,21 @@ typedef enum rc_part {
     RC_PART_COUNT = 5
 } rc_part;
 
+/* The pieces of a frame's CPU preparation (rc_stats.prep_ms). */
+typedef enum rc_prep {
+    RC_PREP_HASH = 0,   /* the scene hash that decides whether the scene is new */
+    RC_PREP_NODES = 1,  /* ball radii, the node copy and its upload */
+    RC_PREP_GRID = 2,   /* lists: bounds, grid and the counting sort of the nodes into it */
+    RC_PREP_FILL = 3,   /* lists: the per-node term lists, both threads */
+    RC_PREP_MERGE = 4,  /* lists: joining the threads' parts (copy, offsets) */
+    RC_PREP_UPLOAD = 5, /* lists: ranges and index buffer to GL */
+    RC_PREP_CULL = 6,   /* interior culling (only with rc_opts.cull_interior) */
+    RC_PREP_SORT = 7,   /* front-to-back order of the boxes and the quad/box split */
+    RC_PREP_BOXES = 8,  /* upload of the box order */
+    RC_PREP_OTHER = 9,  /* the rest of ms_cpu (targets, knn, ambient, view set-up) */
+    RC_PREP_COUNT = 10
+} rc_prep;
+
 typedef struct rc_stats {
     /* Wall clock, ms. With stats asked for, rc_render waits until the frame's pixels are
      * complete (glFinish), so ms_wall is the frame's whole cost: ms_cpu + ms_gl. */
@@ -76,6 +91,9 @@ typedef struct rc_stats {
     /* parts of ms_cpu, 0 when this frame did not rebuild them (the same scene again): the
      * node upload and exact term lists, and the interior culling test */
     double ms_lists, ms_cull;
+    /* ms_cpu by piece (rc_prep): wall ms and the process's CPU ms (both list threads
+     * together); the wall pieces add up to ms_cpu. Pieces a frame did not run are 0. */
+    double prep_ms[RC_PREP_COUNT], prep_cpu_ms[RC_PREP_COUNT];
     /* The GL timer query (GL_TIME_ELAPSED), 0 if unavailable. Not the frame's time on
      * llvmpipe (it measures a fraction of the work there): never report it as frame time. */
     double ms_gpu;

@@ -31,6 +31,9 @@ typedef struct rc_lists {
     float *pos;           /* in cell order: node_cap x, then y, z and R */
     uint32_t *cell_of;
     rc_lists_part part; /* the second thread's entries */
+    /* the last build's pieces: grid (bounds and counting sort), fill, merge; wall and
+     * process CPU ms */
+    double ms[3], cpu[3];
 } rc_lists;
 
 /* Ball radius of every node for the scene's field (rho_i bounded, R_i classic) into ball. */
@@ -147,6 +150,7 @@ struct rc_renderer {
     double mark_ms, mark_cpu; /* the last rc_part_mark: wall and process CPU ms */
     double part_ms[RC_PART_COUNT], part_cpu[RC_PART_COUNT]; /* this frame's, so far */
     double ms_lists, ms_cull; /* this frame's preparation: lists, culling (0: not rebuilt) */
+    double prep_ms[RC_PREP_COUNT], prep_cpu[RC_PREP_COUNT]; /* this frame's, by piece */
     /* the picture (rc_compose.c) and the exit cast of the water preset */
     unsigned fbo_exit, tex_exit, tex_depth_exit;
     rc_compose *compose;
@@ -180,6 +184,7 @@ typedef struct rc_view {
 
 /* raycast.c */
 double rc_now_ms(void); /* CLOCK_MONOTONIC in ms */
+double rc_cpu_ms(void); /* CLOCK_PROCESS_CPUTIME_ID in ms: every thread of the process */
 /* With pass timing on (rc_set_pass_timing): rc_part_start clears the frame's parts and
  * starts the clock (after glFinish); rc_part_mark waits for the GL work queued so far and
  * adds the time since the previous mark to part p. No-ops with it off. */

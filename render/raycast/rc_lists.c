@@ -268,6 +268,9 @@ static void lists_sort(rc_lists *l, const rc_node *nodes, uint32_t n, const list
 
 void rc_lists_build(rc_lists *l, const rc_node *nodes, const float *ball, uint32_t n)
 {
+    double w0 = rc_now_ms(), c0 = rc_cpu_ms();
+    memset(l->ms, 0, sizeof l->ms);
+    memset(l->cpu, 0, sizeof l->cpu);
     lists_reset(l, n);
     if (n == 0)
         return;
@@ -293,6 +296,7 @@ void rc_lists_build(rc_lists *l, const rc_node *nodes, const float *ball, uint32
         l->pos = xrealloc_array(l->pos, (size_t)n * 4, sizeof *l->pos);
     }
     lists_sort(l, nodes, n, &g);
+    double w1 = rc_now_ms(), c1 = rc_cpu_ms();
 
     uint32_t half = n >= RC_LISTS_PAR_MIN ? n / 2 : n;
     l->part.count = 0;
@@ -307,6 +311,7 @@ void rc_lists_build(rc_lists *l, const rc_node *nodes, const float *ball, uint32
         pthread_join(th, NULL);
     else if (half < n)
         lists_fill(&jobs[1]);
+    double w2 = rc_now_ms(), c2 = rc_cpu_ms();
     /* the second half's entries go after the first's */
     size_t base = l->index_count;
     if (l->part.count) {
@@ -317,6 +322,13 @@ void rc_lists_build(rc_lists *l, const rc_node *nodes, const float *ball, uint32
             l->range[2 * l->sorted[m]] += (uint32_t)base;
     }
     l->max_count = jobs[0].max_count > jobs[1].max_count ? jobs[0].max_count : jobs[1].max_count;
+    double w3 = rc_now_ms(), c3 = rc_cpu_ms();
+    l->ms[0] = w1 - w0;
+    l->ms[1] = w2 - w1;
+    l->ms[2] = w3 - w2;
+    l->cpu[0] = c1 - c0;
+    l->cpu[1] = c2 - c1;
+    l->cpu[2] = c3 - c2;
 }
 
 typedef struct knn_item {
