@@ -91,8 +91,8 @@ int main(int argc, char **argv)
         qsort(c, (size_t)frames, sizeof *c, bench_cmp_double);
         const char *slash = strrchr(argv[fi], '/');
         printf("%s,%u,%zu,%.1f,%.2f,%.2f,%.2f,%.2f,%u,%.1f,%.1f\n", slash ? slash + 1 : argv[fi],
-               s->count, l.index_count, s->count ? (double)l.index_count / s->count : 0.0,
-               w[frames / 2], w[0], c[frames / 2], c[0], culled, cull_w, cull_c);
+               s->count, l.entries, s->count ? (double)l.entries / s->count : 0.0, w[frames / 2],
+               w[0], c[frames / 2], c[0], culled, cull_w, cull_c);
         fflush(stdout);
         rc_lists_free(&l);
         free(ball);

@@ -98,9 +98,15 @@ static void run(rc_scene *s, const char *name)
     rc_ball_radii(other, ob);
     rc_lists_build(&again, other->nodes, ob, other->count);
     rc_lists_build(&again, s->nodes, ball, n);
-    int same = again.index_count == l.index_count &&
-               !memcmp(again.range, l.range, (size_t)n * 2 * sizeof *l.range) &&
-               !memcmp(again.index, l.index, l.index_count * sizeof *l.index);
+    /* list by list: where a list lies in index may differ (the split between the threads'
+     * parts follows the previous build), its entries may not */
+    int same = again.entries == l.entries && again.max_count == l.max_count;
+    for (uint32_t i = 0; i < n && same; i++) {
+        uint32_t c = l.range[2 * i + 1];
+        same = again.range[2 * i + 1] == c &&
+               !memcmp(again.index + again.range[2 * i], l.index + l.range[2 * i],
+                       (size_t)c * sizeof *l.index);
+    }
     CHECK(same, "%s: a rebuild into a reused workspace should give the same lists", name);
     rc_scene_destroy(other);
     rc_lists_free(&again);

@@ -55,6 +55,7 @@
 #include <time.h>
 
 const char *rc_shader_source(const char *name); /* generated: rc_shaders.c */
+static int can_map_buffers(void);
 
 double rc_now_ms(void)
 {
@@ -163,6 +164,7 @@ int rc_renderer_create(rc_renderer **out, char *err, size_t errlen)
     for (int i = 0; i < RC_MAX_PROGRAMS; i++)
         r->progs[i].key = -1;
     r->early_out = 1;
+    r->can_map = can_map_buffers();
     /* Compile the default variant now so that a broken driver fails here. */
     if (!rc_get_program(r, rc_variant_key(0, 0, 1, 0, 8, RC_PASS_BOXES), err, errlen)) {
         free(r);
@@ -201,6 +203,10 @@ void rc_renderer_destroy(rc_renderer *r)
             glDeleteProgram(r->progs[i].prog);
     rc_free_targets(r);
     glDeleteTextures(1, &r->tex_ambient);
+    if (r->map_index) {
+        glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->buf_indices);
+        glUnmapBuffer(GL_SHADER_STORAGE_BUFFER);
+    }
     GLuint bufs[8] = {r->buf_nodes,    r->buf_ranges, r->buf_indices, r->buf_boxes,
                       r->buf_counters, r->buf_cand,   r->buf_cand_t,  r->buf_pix};
     glDeleteBuffers(8, bufs);
@@ -312,9 +318,91 @@ static void upload_slot(rc_renderer *r, int slot, const void *data, size_t bytes
     glBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, (GLsizeiptr)bytes, data);
 }
 
-static void upload_lists(rc_renderer *r, const rc_lists *l)
+/* Whether buffer storage (GL 4.4, persistent mappings) is there: a 4.5 context, and in the
+ * OSMesa build the entry points loaded. */
+static int can_map_buffers(void)
+{
+    GLint major = 0, minor = 0;
+    glGetIntegerv(GL_MAJOR_VERSION, &major);
+    glGetIntegerv(GL_MINOR_VERSION, &minor);
+    int ok = major > 4 || (major == 4 && minor >= 4);
+#ifdef BLOBCAST_GL_OSMESA
+    ok = ok && glBufferStorage && glMapBufferRange && glUnmapBuffer;
+#endif
+    return ok;
+}
+
+/* Makes buf_indices a persistently mapped buffer of at least `entries` entries (a new one
+ * when it is smaller: the exact lists must not point into it then, rc_lists_own). Mapped
+ * for reading too, since culling and the knn lists read the exact lists back. Returns 0, or
+ * -1 when the mapping failed (can_map is 0 from then on and the buffer is a plain one). */
+static int index_map_ensure(rc_renderer *r, size_t entries)
+{
+    if (r->map_index && r->map_cap >= entries)
+        return 0;
+    size_t cap = entries + entries / 8;
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->buf_indices);
+    if (r->map_index)
+        glUnmapBuffer(GL_SHADER_STORAGE_BUFFER);
+    r->map_index = NULL;
+    r->map_cap = 0;
+    /* immutable storage cannot grow: a new buffer name (rc_bind_frame binds it by name) */
+    glDeleteBuffers(1, &r->buf_indices);
+    glGenBuffers(1, &r->buf_indices);
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->buf_indices);
+    GLbitfield f = GL_MAP_WRITE_BIT | GL_MAP_READ_BIT | GL_MAP_PERSISTENT_BIT | GL_MAP_COHERENT_BIT;
+    GLsizeiptr bytes = (GLsizeiptr)(cap * sizeof(uint32_t));
+    glBufferStorage(GL_SHADER_STORAGE_BUFFER, bytes, NULL, f);
+    r->map_index = glMapBufferRange(GL_SHADER_STORAGE_BUFFER, 0, bytes, f);
+    if (!r->map_index || glGetError() != GL_NO_ERROR) {
+        if (r->map_index)
+            glUnmapBuffer(GL_SHADER_STORAGE_BUFFER);
+        glDeleteBuffers(1, &r->buf_indices);
+        glGenBuffers(1, &r->buf_indices);
+        r->map_index = NULL;
+        r->can_map = 0;
+        r->buf_cap[2] = 0;
+        return -1;
+    }
+    r->map_cap = cap;
+    return 0;
+}
+
+/* Builds the exact lists straight into the mapped index buffer: both list threads write
+ * where the shaders read, no copy of half the entries and no glBufferSubData of the whole
+ * (~50 MiB at 100k nodes). The GL work queued before (the previous frame's passes read
+ * this buffer) is waited for first: what glBufferSubData would have done too. Returns 0,
+ * or -1 when there is no mapping (then build into the lists' own storage and upload). */
+static int build_lists_mapped(rc_renderer *r, const rc_node *g, uint32_t n)
+{
+    if (!r->can_map)
+        return -1;
+    glFinish();
+    size_t want = rc_lists_room(&r->exact, n);
+    for (;;) {
+        if (index_map_ensure(r, want) < 0)
+            return -1;
+        if (rc_lists_build_into(&r->exact, g, r->ball, n, r->map_index, r->map_cap) == 0)
+            return 0;
+        r->exact.index = NULL; /* void lists; the buffer is replaced next */
+        want = r->map_cap * 2;
+    }
+}
+
+static void upload_lists(rc_renderer *r, rc_lists *l)
 {
     upload_slot(r, 1, l->range, (size_t)l->nodes * 2 * sizeof(uint32_t));
+    if (r->map_index && l->index == r->map_index)
+        return; /* built in place */
+    if (r->can_map) {
+        if (l != &r->exact)
+            rc_lists_own(&r->exact); /* the knn lists overwrite the buffer */
+        glFinish();
+        if (index_map_ensure(r, l->index_count + 1) == 0) {
+            memcpy(r->map_index, l->index, l->index_count * sizeof(uint32_t));
+            return;
+        }
+    }
     upload_slot(r, 2, l->index, l->index_count * sizeof(uint32_t));
 }
 
@@ -347,7 +435,8 @@ static void prepare_scene(rc_renderer *r, const rc_scene *s, const rc_opts *o)
         }
         upload_slot(r, 0, g, (size_t)n * sizeof *g);
         prep_mark(r, RC_PREP_NODES, &mw, &mc);
-        rc_lists_build(&r->exact, g, r->ball, n);
+        if (o->sum != RC_SUM_EXACT || build_lists_mapped(r, g, n) < 0)
+            rc_lists_build(&r->exact, g, r->ball, n);
         for (int k = 0; k < 3; k++) {
             r->prep_ms[RC_PREP_GRID + k] += r->exact.ms[k];
             r->prep_cpu[RC_PREP_GRID + k] += r->exact.cpu[k];

@@ -10,27 +10,26 @@
 #include <stddef.h>
 #include <stdint.h>
 
-/* Workspace of one list-building thread, kept between builds (no per-frame allocation). */
-typedef struct rc_lists_part {
-    uint32_t *index; /* this thread's entries (thread 0 writes rc_lists.index itself) */
-    size_t count, cap;
-} rc_lists_part;
-
 /* Per-node term lists: node i's terms are index[range[2i] .. range[2i] + range[2i+1]).
- * The other fields are the builder's workspace, reused from build to build. */
+ * index is the lists' own storage (own) or, after rc_lists_build_into, the caller's buffer
+ * (a mapped GL buffer: the lists are written where the shader reads them). The entries lie
+ * in index[0 .. index_count), possibly with an unreferenced gap between the two threads'
+ * parts. The other fields are the builder's workspace, reused from build to build. */
 typedef struct rc_lists {
     uint32_t *range; /* 2 per node: offset, count */
     uint32_t *index;
-    size_t index_count, index_cap;
+    size_t index_count; /* extent of index in use (gap included) */
+    size_t entries;     /* entries of all lists (index_count less the gap) */
     uint32_t nodes;
     uint32_t max_count;
     /* workspace (rc_lists.c) */
-    size_t range_cap, node_cap, cell_cap;
+    uint32_t *own;
+    size_t own_cap, range_cap, node_cap, cell_cap;
     uint32_t *cell_start; /* counting sort of the nodes into grid cells */
     uint32_t *sorted;     /* node indices in cell order */
     float *pos;           /* in cell order: node_cap x, then y, z and R */
     uint32_t *cell_of;
-    rc_lists_part part; /* the second thread's entries */
+    double share0; /* thread 0's share of the last build's entries (where thread 1 starts) */
     /* the last build's pieces: grid (bounds and counting sort), fill, merge; wall and
      * process CPU ms */
     double ms[3], cpu[3];
@@ -43,8 +42,19 @@ void rc_ball_radii(const rc_scene *s, float *ball);
  * terms that are 0 on the ball), found with a uniform grid on two threads. Non-finite
  * input never makes it loop or fail, only slow (rc_lists.c). */
 void rc_lists_build(rc_lists *l, const rc_node *nodes, const float *ball, uint32_t n);
+/* The same lists written straight into dst (cap entries; no copy: both threads write their
+ * parts into it). Returns 0, or -ENOSPC when dst is too small (the lists are void then; grow
+ * dst, e.g. to twice cap, and build again). index then points into dst. */
+int rc_lists_build_into(rc_lists *l, const rc_node *nodes, const float *ball, uint32_t n,
+                        uint32_t *dst, size_t cap);
+/* Entries a destination for the next build of n nodes should hold: the last build's with a
+ * quarter more (64 per node before any build). */
+size_t rc_lists_room(const rc_lists *l, uint32_t n);
 /* The k nearest (by centre distance) of each exact list, nearest first. */
 void rc_lists_knn(rc_lists *dst, const rc_lists *exact, const rc_node *nodes, int k);
+/* Moves the entries into the lists' own storage (a copy) if they lie in a caller's buffer:
+ * before that buffer is overwritten or freed. */
+void rc_lists_own(rc_lists *l);
 /* The identity list 0..n-1 appended as one extra entry (for the brute-force pass); returns
  * its offset in index. */
 uint32_t rc_lists_append_all(rc_lists *l, uint32_t n);
@@ -130,8 +140,13 @@ struct rc_renderer {
     int have_ambient;
     float amb_lo[3], amb_inv[3], amb_res[3];
     uint32_t brute_off;
-    int have_brute;     /* the identity list is appended to the exact lists */
-    size_t buf_cap[4];  /* bytes allocated in buf_nodes, buf_ranges, buf_indices, buf_boxes */
+    int have_brute;    /* the identity list is appended to the exact lists */
+    size_t buf_cap[4]; /* bytes allocated in buf_nodes, buf_ranges, buf_indices, buf_boxes */
+    /* buf_indices persistently mapped (GL 4.4 buffer storage; can_map 0 without it): the
+     * exact lists are built straight into it (raycast.c, index_map_ensure) */
+    int can_map;
+    uint32_t *map_index;
+    size_t map_cap;     /* entries */
     rc_node *gpu_nodes; /* the nodes as uploaded (ball radius in pad0), kept between frames */
     uint32_t gpu_nodes_cap;
     float *ball;

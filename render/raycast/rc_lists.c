@@ -26,8 +26,10 @@
  */
 #include "rc_internal.h"
 
+#include "bc_assert.h"
 #include "xalloc.h"
 
+#include <errno.h>
 #include <math.h>
 #include <pthread.h>
 #if defined(__AVX512F__)
@@ -38,6 +40,8 @@
 
 /* Builds with fewer nodes run on one thread (a thread costs more than it saves). */
 #define RC_LISTS_PAR_MIN 4096
+/* Room past a run's candidates that run_scan may write (whole 16-lane blocks). */
+#define RC_LISTS_ROOM 16
 /* At most this many grid cells per axis. */
 #define RC_LISTS_DIM_MAX 1024
 
@@ -59,16 +63,22 @@ static void grow(void **p, size_t *cap, size_t need, size_t sz)
     *cap = c;
 }
 
+/* Appends v to the lists' own storage (index must be own: knn lists, brute-force entry). */
 static void lists_push(rc_lists *l, uint32_t v)
 {
-    grow((void **)&l->index, &l->index_cap, l->index_count + 1, sizeof *l->index);
+    BC_ASSERT(l->index == l->own || !l->index);
+    grow((void **)&l->own, &l->own_cap, l->index_count + 1, sizeof *l->own);
+    l->index = l->own;
     l->index[l->index_count++] = v;
+    l->entries++;
 }
 
 static void lists_reset(rc_lists *l, uint32_t n)
 {
     grow((void **)&l->range, &l->range_cap, (size_t)n * 2 + 2, sizeof *l->range);
+    l->index = l->own;
     l->index_count = 0;
+    l->entries = 0;
     l->nodes = n;
     l->max_count = 0;
 }
@@ -125,8 +135,8 @@ static inline double slab_dist(const lists_grid *g, int k, int c, double v)
     return 0.0;
 }
 
-/* Appends to o (from cnt, room for s1 - s0 + 16 more) the nodes sorted[s0 .. s1) other than the
- * m-th whose support reaches the ball (centre a, radius bi); returns the new count. The
+/* Appends to o (from cnt, room for s1 - s0 + RC_LISTS_ROOM more) the nodes sorted[s0 .. s1) other
+ * than the m-th whose support reaches the ball (centre a, radius bi); returns the new count. The
  * test is d^2 < ((bi + R_j) (1 + 1e-5))^2 in float: the slack keeps every j of the exact
  * list despite rounding. AVX-512 compresses 16 candidates per step where the compiler
  * targets it; the scalar loop is the same test. */
@@ -174,22 +184,25 @@ typedef struct lists_job {
     const lists_grid *g;
     float rmax;
     uint32_t first, last; /* positions in the sorted order */
-    uint32_t **out;       /* the entries: *out grown as needed, *count, *cap */
-    size_t *count, *cap;
+    uint32_t *out;        /* the destination; this job writes out[begin .. limit) */
+    size_t begin, limit;
+    size_t end; /* out: where its entries end (begin when it ran out of room) */
+    int full;   /* out: 1 when out[begin .. limit) was too small (the lists are void then) */
     uint32_t max_count;
 } lists_job;
 
-/* The lists of the nodes sorted[first .. last), appended to the job's output; ranges hold
- * offsets into that output. */
+/* The lists of the nodes sorted[first .. last), written from out[begin] on; ranges hold
+ * offsets into out. Stops with full = 1 when a list would pass limit. */
 static void *lists_fill(void *arg)
 {
     lists_job *j = arg;
     const rc_lists *l = j->l;
     const lists_grid *g = j->g;
     const float *pos = l->pos;
-    uint32_t *range = l->range;
-    size_t cnt = *j->count;
+    uint32_t *range = l->range, *out = j->out;
+    size_t cnt = j->begin, limit = j->limit;
     uint32_t maxc = 0;
+    j->full = 0;
     for (uint32_t m = j->first; m < j->last; m++) {
         uint32_t i = l->sorted[m];
         const float a[3] = {pos[m], pos[l->node_cap + m], pos[2 * l->node_cap + m]};
@@ -202,9 +215,10 @@ static void *lists_fill(void *arg)
             c1[k] = cell_coord(((double)a[k] + reach - g->lo[k]) / g->side, g->dim[k]);
         }
         size_t off = cnt;
+        if (cnt + 1 > limit)
+            goto full;
         /* i first: always in its own list */
-        grow((void **)j->out, j->cap, cnt + 1, sizeof **j->out);
-        (*j->out)[cnt++] = i;
+        out[cnt++] = i;
         const float bi = j->ball[i];
         const double r2 = reach * reach;
         for (int z = c0[2]; z <= c1[2]; z++) {
@@ -219,9 +233,9 @@ static void *lists_fill(void *arg)
                 int x1 = cell_coord(((double)a[0] + w - g->lo[0]) / g->side, g->dim[0]);
                 size_t row = ((size_t)z * g->dim[1] + y) * g->dim[0];
                 uint32_t s0 = l->cell_start[row + x0], s1 = l->cell_start[row + x1 + 1];
-                /* + 16: the vector path stores whole 16-lane blocks */
-                grow((void **)j->out, j->cap, cnt + (s1 - s0) + 16, sizeof **j->out);
-                cnt = run_scan(l, a, bi, m, s0, s1, *j->out, cnt);
+                if (cnt + (s1 - s0) + RC_LISTS_ROOM > limit)
+                    goto full;
+                cnt = run_scan(l, a, bi, m, s0, s1, out, cnt);
             }
         }
         uint32_t c = (uint32_t)(cnt - off);
@@ -229,8 +243,12 @@ static void *lists_fill(void *arg)
         range[2 * i + 1] = c;
         maxc = c > maxc ? c : maxc;
     }
-    *j->count = cnt;
+    j->end = cnt;
     j->max_count = maxc;
+    return NULL;
+full:
+    j->full = 1;
+    j->end = j->begin;
     return NULL;
 }
 
@@ -266,14 +284,16 @@ static void lists_sort(rc_lists *l, const rc_node *nodes, uint32_t n, const list
     l->cell_start[0] = 0;
 }
 
-void rc_lists_build(rc_lists *l, const rc_node *nodes, const float *ball, uint32_t n)
+int rc_lists_build_into(rc_lists *l, const rc_node *nodes, const float *ball, uint32_t n,
+                        uint32_t *dst, size_t cap)
 {
     double w0 = rc_now_ms(), c0 = rc_cpu_ms();
     memset(l->ms, 0, sizeof l->ms);
     memset(l->cpu, 0, sizeof l->cpu);
     lists_reset(l, n);
+    l->index = dst;
     if (n == 0)
-        return;
+        return 0;
     double lo[3], hi[3];
     float bmax = 0.0f, rmax = 0.0f;
     for (int k = 0; k < 3; k++)
@@ -298,11 +318,15 @@ void rc_lists_build(rc_lists *l, const rc_node *nodes, const float *ball, uint32
     lists_sort(l, nodes, n, &g);
     double w1 = rc_now_ms(), c1 = rc_cpu_ms();
 
+    /* Thread 0 writes dst[0 .. split), thread 1 dst[split .. cap): split by the share of
+     * the entries thread 0 wrote last time, so that both parts have the same slack (on a
+     * first build, or after a part ran out of room, half and half). */
     uint32_t half = n >= RC_LISTS_PAR_MIN ? n / 2 : n;
-    l->part.count = 0;
+    double share = l->share0 > 0.05 && l->share0 < 0.95 ? l->share0 : 0.5;
+    size_t split = half < n ? (size_t)(share * (double)cap) : cap;
     lists_job jobs[2] = {
-        {l, ball, &g, rmax, 0, half, &l->index, &l->index_count, &l->index_cap, 0},
-        {l, ball, &g, rmax, half, n, &l->part.index, &l->part.count, &l->part.cap, 0},
+        {l, ball, &g, rmax, 0, half, dst, 0, split, 0, 0, 0},
+        {l, ball, &g, rmax, half, n, dst, split, cap, split, 0, 0},
     };
     pthread_t th;
     int two = half < n && pthread_create(&th, NULL, lists_fill, &jobs[1]) == 0;
@@ -312,16 +336,20 @@ void rc_lists_build(rc_lists *l, const rc_node *nodes, const float *ball, uint32
     else if (half < n)
         lists_fill(&jobs[1]);
     double w2 = rc_now_ms(), c2 = rc_cpu_ms();
-    /* the second half's entries go after the first's */
-    size_t base = l->index_count;
-    if (l->part.count) {
-        grow((void **)&l->index, &l->index_cap, base + l->part.count, sizeof *l->index);
-        memcpy(l->index + base, l->part.index, l->part.count * sizeof *l->index);
-        l->index_count = base + l->part.count;
-        for (uint32_t m = half; m < n; m++)
-            l->range[2 * l->sorted[m]] += (uint32_t)base;
+    size_t e0 = jobs[0].end, e1 = jobs[1].end - split;
+    int full = jobs[0].full || jobs[1].full;
+    if (full) {
+        l->share0 = 0.5; /* the next try starts from an even split */
+        l->index_count = 0;
+    } else {
+        if (half < n)
+            l->share0 = e0 + e1 ? (double)e0 / (double)(e0 + e1) : 0.5;
+        /* entries in [0, e0) and [split, split + e1): the gap between is never referenced */
+        l->index_count = e1 ? split + e1 : e0;
+        l->entries = e0 + e1;
+        l->max_count =
+            jobs[0].max_count > jobs[1].max_count ? jobs[0].max_count : jobs[1].max_count;
     }
-    l->max_count = jobs[0].max_count > jobs[1].max_count ? jobs[0].max_count : jobs[1].max_count;
     double w3 = rc_now_ms(), c3 = rc_cpu_ms();
     l->ms[0] = w1 - w0;
     l->ms[1] = w2 - w1;
@@ -329,6 +357,22 @@ void rc_lists_build(rc_lists *l, const rc_node *nodes, const float *ball, uint32
     l->cpu[0] = c1 - c0;
     l->cpu[1] = c2 - c1;
     l->cpu[2] = c3 - c2;
+    return full ? -ENOSPC : 0;
+}
+
+size_t rc_lists_room(const rc_lists *l, uint32_t n)
+{
+    /* what the last build needed, with room for either part to grow by a quarter */
+    size_t need = l->entries + l->entries / 4 + 2 * RC_LISTS_ROOM;
+    size_t guess = (size_t)n * 64 + 2 * RC_LISTS_ROOM; /* before any build: 64 per node */
+    return need > guess ? need : guess;
+}
+
+void rc_lists_build(rc_lists *l, const rc_node *nodes, const float *ball, uint32_t n)
+{
+    grow((void **)&l->own, &l->own_cap, rc_lists_room(l, n), sizeof *l->own);
+    while (rc_lists_build_into(l, nodes, ball, n, l->own, l->own_cap) == -ENOSPC)
+        grow((void **)&l->own, &l->own_cap, l->own_cap * 2, sizeof *l->own);
 }
 
 typedef struct knn_item {
@@ -367,8 +411,19 @@ void rc_lists_knn(rc_lists *dst, const rc_lists *exact, const rc_node *nodes, in
     free(tmp);
 }
 
+void rc_lists_own(rc_lists *l)
+{
+    if (l->index == l->own || !l->index)
+        return;
+    grow((void **)&l->own, &l->own_cap, l->index_count + 1, sizeof *l->own);
+    if (l->index_count)
+        memcpy(l->own, l->index, l->index_count * sizeof *l->own);
+    l->index = l->own;
+}
+
 uint32_t rc_lists_append_all(rc_lists *l, uint32_t n)
 {
+    rc_lists_own(l);
     uint32_t off = (uint32_t)l->index_count;
     for (uint32_t i = 0; i < n; i++)
         lists_push(l, i);
@@ -378,11 +433,10 @@ uint32_t rc_lists_append_all(rc_lists *l, uint32_t n)
 void rc_lists_free(rc_lists *l)
 {
     free(l->range);
-    free(l->index);
+    free(l->own);
     free(l->cell_start);
     free(l->sorted);
     free(l->pos);
     free(l->cell_of);
-    free(l->part.index);
     memset(l, 0, sizeof *l);
 }
