@@ -10,6 +10,13 @@
 #include <stddef.h>
 #include <stdint.h>
 
+/* Workspace of one list-building thread, kept between builds (no per-frame allocation). */
+typedef struct rc_lists_scratch {
+    uint32_t *runs;  /* the scanned runs of a group of nodes: (start, end) pairs */
+    uint32_t *lists; /* the group's lists before they are copied out */
+    size_t runs_cap, lists_cap;
+} rc_lists_scratch;
+
 /* Per-node term lists: node i's terms are index[range[2i] .. range[2i] + range[2i+1]).
  * index is the lists' own storage (own) or, after rc_lists_build_into, the caller's buffer
  * (a mapped GL buffer: the lists are written where the shader reads them). The entries lie
@@ -29,6 +36,7 @@ typedef struct rc_lists {
     uint32_t *sorted;     /* node indices in cell order */
     float *pos;           /* in cell order: node_cap x, then y, z and R */
     uint32_t *cell_of;
+    rc_lists_scratch ws[2];
     double share0; /* thread 0's share of the last build's entries (where thread 1 starts) */
     /* the last build's pieces: grid (bounds and counting sort), fill, merge; wall and
      * process CPU ms */

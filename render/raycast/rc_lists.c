@@ -42,6 +42,8 @@
 #define RC_LISTS_PAR_MIN 4096
 /* Room past a run's candidates that run_scan may write (whole 16-lane blocks). */
 #define RC_LISTS_ROOM 16
+/* Nodes of one cell whose lists are built together (lists_fill). */
+#define RC_LISTS_GROUP 8
 /* At most this many grid cells per axis. */
 #define RC_LISTS_DIM_MAX 1024
 
@@ -123,59 +125,78 @@ static void grid_choose(lists_grid *g, const double lo[3], const double hi[3], d
     g->side = side > 0.0 && isfinite(side) ? side : 1.0;
 }
 
-/* Distance from v to the slab of cell c along axis k, 0 inside it; the first and last cells
- * reach to infinity (they hold the clamped nodes beyond the grid). NaN gives 0. */
-static inline double slab_dist(const lists_grid *g, int k, int c, double v)
+/* Distance from the interval [vlo, vhi] to the slab of cell c along axis k, 0 where they
+ * meet; the first and last cells reach to infinity (they hold the clamped nodes beyond the
+ * grid). NaN gives 0. */
+static inline double slab_gap(const lists_grid *g, int k, int c, double vlo, double vhi)
 {
     double a = g->lo[k] + c * g->side, b = a + g->side;
-    if (c > 0 && v < a)
-        return a - v;
-    if (c < g->dim[k] - 1 && v > b)
-        return v - b;
+    if (c > 0 && vhi < a)
+        return a - vhi;
+    if (c < g->dim[k] - 1 && vlo > b)
+        return vlo - b;
     return 0.0;
 }
 
-/* Appends to o (from cnt, room for s1 - s0 + RC_LISTS_ROOM more) the nodes sorted[s0 .. s1) other
- * than the m-th whose support reaches the ball (centre a, radius bi); returns the new count. The
- * test is d^2 < ((bi + R_j) (1 + 1e-5))^2 in float: the slack keeps every j of the exact
- * list despite rounding. AVX-512 compresses 16 candidates per step where the compiler
- * targets it; the scalar loop is the same test. */
-static inline size_t run_scan(const rc_lists *l, const float a[3], float bi, uint32_t m,
-                              uint32_t s0, uint32_t s1, uint32_t *o, size_t cnt)
+/* One group of up to RC_LISTS_GROUP nodes of one cell, sorted positions m .. m + k: their
+ * centres and ball radii. */
+typedef struct lists_group {
+    uint32_t m, k;
+    float a[RC_LISTS_GROUP][3], b[RC_LISTS_GROUP];
+} lists_group;
+
+/* The candidates sorted[s0 .. s1) of every run against every node t of the group: node t's
+ * hits are appended to o + t * stride (cnt[t] so far; stride leaves RC_LISTS_ROOM past the
+ * candidates), itself left out. The test is d^2 < ((b_t + R_j) (1 + 1e-5))^2 in float: the
+ * slack keeps every j of the exact list despite rounding. AVX-512 loads 16 candidates once
+ * and tests them against each node of the group (compressed in a register, then all 16
+ * lanes stored: a compress straight to memory is microcoded and slow on AMD Zen 4); the
+ * scalar loop is the same test. */
+static void group_scan(const rc_lists *l, const lists_group *gr, const uint32_t *runs, size_t nruns,
+                       uint32_t *o, size_t stride, uint32_t *cnt)
 {
     const float *px = l->pos, *py = px + l->node_cap, *pz = py + l->node_cap,
                 *pr = pz + l->node_cap;
-    uint32_t q = s0;
+    const uint32_t k = gr->k;
+    for (size_t r = 0; r < nruns; r++) {
+        uint32_t q = runs[2 * r], s1 = runs[2 * r + 1];
 #if defined(__AVX512F__)
-    const __m512 ax = _mm512_set1_ps(a[0]), ay = _mm512_set1_ps(a[1]), az = _mm512_set1_ps(a[2]),
-                 vb = _mm512_set1_ps(bi), slack = _mm512_set1_ps(1.00001f);
-    for (; q < s1; q += 16) {
-        __mmask16 live = s1 - q >= 16 ? (__mmask16)0xFFFF : (__mmask16)((1u << (s1 - q)) - 1u);
-        __m512 ex = _mm512_sub_ps(_mm512_maskz_loadu_ps(live, px + q), ax);
-        __m512 ey = _mm512_sub_ps(_mm512_maskz_loadu_ps(live, py + q), ay);
-        __m512 ez = _mm512_sub_ps(_mm512_maskz_loadu_ps(live, pz + q), az);
-        __m512 d2 = _mm512_mul_ps(ex, ex);
-        d2 = _mm512_fmadd_ps(ey, ey, d2);
-        d2 = _mm512_fmadd_ps(ez, ez, d2);
-        __m512 r = _mm512_mul_ps(_mm512_add_ps(vb, _mm512_maskz_loadu_ps(live, pr + q)), slack);
-        __mmask16 k = _mm512_mask_cmp_ps_mask(live, d2, _mm512_mul_ps(r, r), _CMP_LT_OQ);
-        if (m >= q && m - q < 16)
-            k &= (__mmask16) ~(1u << (m - q)); /* i itself is already first in the list */
-        /* compress in a register, then store all 16 lanes (room: see the caller); a
-         * compress straight to memory is microcoded and slow on AMD Zen 4 */
-        __m512i idx = _mm512_maskz_loadu_epi32(live, l->sorted + q);
-        _mm512_storeu_si512((void *)(o + cnt), _mm512_maskz_compress_epi32(k, idx));
-        cnt += (size_t)__builtin_popcount((unsigned)k);
-    }
+        const __m512 slack = _mm512_set1_ps(1.00001f);
+        for (; q < s1; q += 16) {
+            __mmask16 live = s1 - q >= 16 ? (__mmask16)0xFFFF : (__mmask16)((1u << (s1 - q)) - 1u);
+            const __m512 x = _mm512_maskz_loadu_ps(live, px + q),
+                         y = _mm512_maskz_loadu_ps(live, py + q),
+                         z = _mm512_maskz_loadu_ps(live, pz + q),
+                         rj = _mm512_maskz_loadu_ps(live, pr + q);
+            const __m512i idx = _mm512_maskz_loadu_epi32(live, l->sorted + q);
+            for (uint32_t t = 0; t < k; t++) {
+                __m512 ex = _mm512_sub_ps(x, _mm512_set1_ps(gr->a[t][0]));
+                __m512 ey = _mm512_sub_ps(y, _mm512_set1_ps(gr->a[t][1]));
+                __m512 ez = _mm512_sub_ps(z, _mm512_set1_ps(gr->a[t][2]));
+                __m512 d2 = _mm512_mul_ps(ex, ex);
+                d2 = _mm512_fmadd_ps(ey, ey, d2);
+                d2 = _mm512_fmadd_ps(ez, ez, d2);
+                __m512 rr = _mm512_mul_ps(_mm512_add_ps(_mm512_set1_ps(gr->b[t]), rj), slack);
+                uint32_t self = gr->m + t - q; /* wraps when the node lies before q */
+                __mmask16 keep = live & (__mmask16) ~(self < 16 ? 1u << self : 0u);
+                __mmask16 hit =
+                    _mm512_mask_cmp_ps_mask(keep, d2, _mm512_mul_ps(rr, rr), _CMP_LT_OQ);
+                uint32_t *dst = o + t * stride + cnt[t];
+                _mm512_storeu_si512((void *)dst, _mm512_maskz_compress_epi32(hit, idx));
+                cnt[t] += (uint32_t)__builtin_popcount((unsigned)hit);
+            }
+        }
 #endif
-    for (; q < s1; q++) {
-        float ex = px[q] - a[0], ey = py[q] - a[1], ez = pz[q] - a[2];
-        float r = (bi + pr[q]) * 1.00001f;
-        o[cnt] = l->sorted[q];
-        /* branch-free compaction; i itself was written first */
-        cnt += (ex * ex + ey * ey + ez * ez < r * r) & (q != m);
+        for (; q < s1; q++) {
+            for (uint32_t t = 0; t < k; t++) {
+                float ex = px[q] - gr->a[t][0], ey = py[q] - gr->a[t][1], ez = pz[q] - gr->a[t][2];
+                float rr = (gr->b[t] + pr[q]) * 1.00001f;
+                o[t * stride + cnt[t]] = l->sorted[q];
+                /* branch-free compaction; the node itself is written first by the caller */
+                cnt[t] += (ex * ex + ey * ey + ez * ez < rr * rr) & (q != gr->m + t);
+            }
+        }
     }
-    return cnt;
 }
 
 typedef struct lists_job {
@@ -189,10 +210,24 @@ typedef struct lists_job {
     size_t end; /* out: where its entries end (begin when it ran out of room) */
     int full;   /* out: 1 when out[begin .. limit) was too small (the lists are void then) */
     uint32_t max_count;
+    rc_lists_scratch *ws; /* this thread's workspace (runs, the group's lists) */
 } lists_job;
 
+static int pos_finite(const rc_lists *l, uint32_t m)
+{
+    return isfinite(l->pos[m]) && isfinite(l->pos[l->node_cap + m]) &&
+           isfinite(l->pos[2 * l->node_cap + m]);
+}
+
 /* The lists of the nodes sorted[first .. last), written from out[begin] on; ranges hold
- * offsets into out. Stops with full = 1 when a list would pass limit. */
+ * offsets into out. Stops with full = 1 when a list would pass limit.
+ *
+ * Nodes go in groups of up to RC_LISTS_GROUP of one cell: the rows of cells within the
+ * largest reach of the group's bounding box are found once, and each 16-candidate block of
+ * them is loaded once for the whole group. The scan window of a group is a little wider
+ * than a single node's (the box, not the point), so a node tests somewhat more candidates,
+ * but the row geometry and the loads are shared. A node with a non-finite coordinate goes
+ * alone (its box is the point, as in a per-node scan). */
 static void *lists_fill(void *arg)
 {
     lists_job *j = arg;
@@ -202,46 +237,80 @@ static void *lists_fill(void *arg)
     uint32_t *range = l->range, *out = j->out;
     size_t cnt = j->begin, limit = j->limit;
     uint32_t maxc = 0;
+    rc_lists_scratch *ws = j->ws;
     j->full = 0;
-    for (uint32_t m = j->first; m < j->last; m++) {
-        uint32_t i = l->sorted[m];
-        const float a[3] = {pos[m], pos[l->node_cap + m], pos[2 * l->node_cap + m]};
-        /* every j that may reach ball i lies within ball_i + max R (a hair more: the
-         * float test below has a slack) */
-        double reach = ((double)j->ball[i] + j->rmax) * (1.0 + 1e-4);
+    for (uint32_t m = j->first; m < j->last;) {
+        lists_group gr;
+        gr.m = m;
+        gr.k = 1;
+        if (pos_finite(l, m)) {
+            uint32_t cell = l->cell_of[l->sorted[m]];
+            while (gr.k < RC_LISTS_GROUP && m + gr.k < j->last &&
+                   l->cell_of[l->sorted[m + gr.k]] == cell && pos_finite(l, m + gr.k))
+                gr.k++;
+        }
+        double blo[3], bhi[3], reach = 0.0;
+        for (uint32_t t = 0; t < gr.k; t++) {
+            uint32_t i = l->sorted[m + t];
+            for (int k = 0; k < 3; k++) {
+                double v = pos[(size_t)k * l->node_cap + m + t];
+                gr.a[t][k] = (float)v;
+                blo[k] = t == 0 || v < blo[k] ? v : blo[k];
+                bhi[k] = t == 0 || v > bhi[k] ? v : bhi[k];
+            }
+            gr.b[t] = j->ball[i];
+            /* every j that may reach ball i lies within ball_i + max R (a hair more: the
+             * float test has a slack); NaN radii are skipped here (their test fails) */
+            double ri = ((double)j->ball[i] + j->rmax) * (1.0 + 1e-4);
+            reach = ri > reach ? ri : reach;
+        }
         int c0[3], c1[3];
         for (int k = 0; k < 3; k++) {
-            c0[k] = cell_coord(((double)a[k] - reach - g->lo[k]) / g->side, g->dim[k]);
-            c1[k] = cell_coord(((double)a[k] + reach - g->lo[k]) / g->side, g->dim[k]);
+            c0[k] = cell_coord((blo[k] - reach - g->lo[k]) / g->side, g->dim[k]);
+            c1[k] = cell_coord((bhi[k] + reach - g->lo[k]) / g->side, g->dim[k]);
         }
-        size_t off = cnt;
-        if (cnt + 1 > limit)
-            goto full;
-        /* i first: always in its own list */
-        out[cnt++] = i;
-        const float bi = j->ball[i];
         const double r2 = reach * reach;
+        size_t nruns = 0, total = 0;
         for (int z = c0[2]; z <= c1[2]; z++) {
-            double dz = slab_dist(g, 2, z, a[2]), rz = r2 - dz * dz;
+            double dz = slab_gap(g, 2, z, blo[2], bhi[2]), rz = r2 - dz * dz;
+            if (!(rz >= 0.0))
+                continue;
             for (int y = c0[1]; y <= c1[1]; y++) {
-                double dy = slab_dist(g, 1, y, a[1]), rem = rz - dy * dy;
+                double dy = slab_gap(g, 1, y, blo[1], bhi[1]), rem = rz - dy * dy;
                 if (!(rem >= 0.0))
                     continue; /* the row's cells all lie beyond the reach */
-                /* only the cells of the row that the sphere's slice over it reaches */
+                /* only the cells of the row that the slices over it reach */
                 double w = sqrt(rem);
-                int x0 = cell_coord(((double)a[0] - w - g->lo[0]) / g->side, g->dim[0]);
-                int x1 = cell_coord(((double)a[0] + w - g->lo[0]) / g->side, g->dim[0]);
+                int x0 = cell_coord((blo[0] - w - g->lo[0]) / g->side, g->dim[0]);
+                int x1 = cell_coord((bhi[0] + w - g->lo[0]) / g->side, g->dim[0]);
                 size_t row = ((size_t)z * g->dim[1] + y) * g->dim[0];
                 uint32_t s0 = l->cell_start[row + x0], s1 = l->cell_start[row + x1 + 1];
-                if (cnt + (s1 - s0) + RC_LISTS_ROOM > limit)
-                    goto full;
-                cnt = run_scan(l, a, bi, m, s0, s1, out, cnt);
+                if (s1 <= s0)
+                    continue;
+                grow((void **)&ws->runs, &ws->runs_cap, 2 * nruns + 2, sizeof *ws->runs);
+                ws->runs[2 * nruns] = s0;
+                ws->runs[2 * nruns + 1] = s1;
+                nruns++;
+                total += s1 - s0;
             }
         }
-        uint32_t c = (uint32_t)(cnt - off);
-        range[2 * i] = (uint32_t)off;
-        range[2 * i + 1] = c;
-        maxc = c > maxc ? c : maxc;
+        size_t stride = total + RC_LISTS_ROOM;
+        grow((void **)&ws->lists, &ws->lists_cap, gr.k * stride, sizeof *ws->lists);
+        uint32_t hits[RC_LISTS_GROUP] = {0};
+        group_scan(l, &gr, ws->runs, nruns, ws->lists, stride, hits);
+        for (uint32_t t = 0; t < gr.k; t++) {
+            uint32_t i = l->sorted[m + t], c = hits[t] + 1;
+            if (cnt + c > limit)
+                goto full;
+            /* i first: always in its own list */
+            out[cnt] = i;
+            memcpy(out + cnt + 1, ws->lists + t * stride, hits[t] * sizeof *out);
+            range[2 * i] = (uint32_t)cnt;
+            range[2 * i + 1] = c;
+            cnt += c;
+            maxc = c > maxc ? c : maxc;
+        }
+        m += gr.k;
     }
     j->end = cnt;
     j->max_count = maxc;
@@ -325,8 +394,8 @@ int rc_lists_build_into(rc_lists *l, const rc_node *nodes, const float *ball, ui
     double share = l->share0 > 0.05 && l->share0 < 0.95 ? l->share0 : 0.5;
     size_t split = half < n ? (size_t)(share * (double)cap) : cap;
     lists_job jobs[2] = {
-        {l, ball, &g, rmax, 0, half, dst, 0, split, 0, 0, 0},
-        {l, ball, &g, rmax, half, n, dst, split, cap, split, 0, 0},
+        {l, ball, &g, rmax, 0, half, dst, 0, split, 0, 0, 0, &l->ws[0]},
+        {l, ball, &g, rmax, half, n, dst, split, cap, split, 0, 0, &l->ws[1]},
     };
     pthread_t th;
     int two = half < n && pthread_create(&th, NULL, lists_fill, &jobs[1]) == 0;
@@ -438,5 +507,9 @@ void rc_lists_free(rc_lists *l)
     free(l->sorted);
     free(l->pos);
     free(l->cell_of);
+    for (int t = 0; t < 2; t++) {
+        free(l->ws[t].runs);
+        free(l->ws[t].lists);
+    }
     memset(l, 0, sizeof *l);
 }
