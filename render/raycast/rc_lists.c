@@ -152,8 +152,9 @@ typedef struct lists_group {
  * and tests them against each node of the group (compressed in a register, then all 16
  * lanes stored: a compress straight to memory is microcoded and slow on AMD Zen 4); the
  * scalar loop is the same test. */
-static void group_scan(const rc_lists *l, const lists_group *gr, const uint32_t *runs, size_t nruns,
-                       uint32_t *o, size_t stride, uint32_t *cnt)
+static inline __attribute__((always_inline)) void
+group_scan_impl(const rc_lists *l, const lists_group *gr, const uint32_t *runs, size_t nruns,
+                uint32_t *o, size_t stride, uint32_t *cnt, int uniform, float rr_uniform)
 {
     const float *px = l->pos, *py = px + l->node_cap, *pz = py + l->node_cap,
                 *pr = pz + l->node_cap;
@@ -161,7 +162,8 @@ static void group_scan(const rc_lists *l, const lists_group *gr, const uint32_t 
     for (size_t r = 0; r < nruns; r++) {
         uint32_t q = runs[2 * r], s1 = runs[2 * r + 1];
 #if defined(__AVX512F__)
-        const __m512 slack = _mm512_set1_ps(1.00001f);
+        const __m512 slack = _mm512_set1_ps(1.00001f),
+                     rr2_uniform = _mm512_set1_ps(rr_uniform * rr_uniform);
         for (; q < s1; q += 16) {
             __mmask16 live = s1 - q >= 16 ? (__mmask16)0xFFFF : (__mmask16)((1u << (s1 - q)) - 1u);
             const __m512 x = _mm512_maskz_loadu_ps(live, px + q),
@@ -176,11 +178,15 @@ static void group_scan(const rc_lists *l, const lists_group *gr, const uint32_t 
                 __m512 d2 = _mm512_mul_ps(ex, ex);
                 d2 = _mm512_fmadd_ps(ey, ey, d2);
                 d2 = _mm512_fmadd_ps(ez, ez, d2);
-                __m512 rr = _mm512_mul_ps(_mm512_add_ps(_mm512_set1_ps(gr->b[t]), rj), slack);
+                /* one ball radius and one R for all: the same float ((b + R) 1.00001)^2 */
+                __m512 rr2 = rr2_uniform;
+                if (!uniform) {
+                    __m512 rr = _mm512_mul_ps(_mm512_add_ps(_mm512_set1_ps(gr->b[t]), rj), slack);
+                    rr2 = _mm512_mul_ps(rr, rr);
+                }
                 uint32_t self = gr->m + t - q; /* wraps when the node lies before q */
                 __mmask16 keep = live & (__mmask16) ~(self < 16 ? 1u << self : 0u);
-                __mmask16 hit =
-                    _mm512_mask_cmp_ps_mask(keep, d2, _mm512_mul_ps(rr, rr), _CMP_LT_OQ);
+                __mmask16 hit = _mm512_mask_cmp_ps_mask(keep, d2, rr2, _CMP_LT_OQ);
                 uint32_t *dst = o + t * stride + cnt[t];
                 _mm512_storeu_si512((void *)dst, _mm512_maskz_compress_epi32(hit, idx));
                 cnt[t] += (uint32_t)__builtin_popcount((unsigned)hit);
@@ -197,6 +203,20 @@ static void group_scan(const rc_lists *l, const lists_group *gr, const uint32_t 
             }
         }
     }
+    (void)uniform;
+    (void)rr_uniform;
+}
+
+/* group_scan_impl compiled twice: every node with the same ball radius and R (rr_uniform =
+ * (b + R) 1.00001 > 0, what the test computes for every pair then: no R to load) and the
+ * general case. */
+static void group_scan(const rc_lists *l, const lists_group *gr, const uint32_t *runs, size_t nruns,
+                       uint32_t *o, size_t stride, uint32_t *cnt, float rr_uniform)
+{
+    if (rr_uniform > 0.0f)
+        group_scan_impl(l, gr, runs, nruns, o, stride, cnt, 1, rr_uniform);
+    else
+        group_scan_impl(l, gr, runs, nruns, o, stride, cnt, 0, 0.0f);
 }
 
 typedef struct lists_job {
@@ -211,6 +231,7 @@ typedef struct lists_job {
     int full;   /* out: 1 when out[begin .. limit) was too small (the lists are void then) */
     uint32_t max_count;
     rc_lists_scratch *ws; /* this thread's workspace (runs, the group's lists) */
+    float rr_uniform;     /* > 0: every node has this (ball + R) 1.00001 (group_scan) */
 } lists_job;
 
 static int pos_finite(const rc_lists *l, uint32_t m)
@@ -297,7 +318,7 @@ static void *lists_fill(void *arg)
         size_t stride = total + RC_LISTS_ROOM;
         grow((void **)&ws->lists, &ws->lists_cap, gr.k * stride, sizeof *ws->lists);
         uint32_t hits[RC_LISTS_GROUP] = {0};
-        group_scan(l, &gr, ws->runs, nruns, ws->lists, stride, hits);
+        group_scan(l, &gr, ws->runs, nruns, ws->lists, stride, hits, j->rr_uniform);
         for (uint32_t t = 0; t < gr.k; t++) {
             uint32_t i = l->sorted[m + t], c = hits[t] + 1;
             if (cnt + c > limit)
@@ -365,6 +386,7 @@ int rc_lists_build_into(rc_lists *l, const rc_node *nodes, const float *ball, ui
         return 0;
     double lo[3], hi[3];
     float bmax = 0.0f, rmax = 0.0f;
+    int uniform = 1;
     for (int k = 0; k < 3; k++)
         lo[k] = hi[k] = (&nodes[0].x)[k];
     for (uint32_t i = 0; i < n; i++) {
@@ -375,7 +397,10 @@ int rc_lists_build_into(rc_lists *l, const rc_node *nodes, const float *ball, ui
         }
         bmax = ball[i] > bmax ? ball[i] : bmax;
         rmax = nodes[i].r > rmax ? nodes[i].r : rmax;
+        uniform &= ball[i] == ball[0] && nodes[i].r == nodes[0].r;
     }
+    float rr = (ball[0] + nodes[0].r) * 1.00001f;
+    float rr_uniform = uniform && isfinite(rr * rr) && rr > 0.0f ? rr : 0.0f;
     lists_grid g;
     grid_choose(&g, lo, hi, (double)bmax + rmax, n);
     if (l->node_cap < n) {
@@ -394,8 +419,8 @@ int rc_lists_build_into(rc_lists *l, const rc_node *nodes, const float *ball, ui
     double share = l->share0 > 0.05 && l->share0 < 0.95 ? l->share0 : 0.5;
     size_t split = half < n ? (size_t)(share * (double)cap) : cap;
     lists_job jobs[2] = {
-        {l, ball, &g, rmax, 0, half, dst, 0, split, 0, 0, 0, &l->ws[0]},
-        {l, ball, &g, rmax, half, n, dst, split, cap, split, 0, 0, &l->ws[1]},
+        {l, ball, &g, rmax, 0, half, dst, 0, split, 0, 0, 0, &l->ws[0], rr_uniform},
+        {l, ball, &g, rmax, half, n, dst, split, cap, split, 0, 0, &l->ws[1], rr_uniform},
     };
     pthread_t th;
     int two = half < n && pthread_create(&th, NULL, lists_fill, &jobs[1]) == 0;
