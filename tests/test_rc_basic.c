@@ -12,6 +12,8 @@
 #include "rc_test_util.h"
 
 #include <errno.h>
+#include <math.h>
+#include <string.h>
 
 #define W 128
 #define H 128
@@ -204,6 +206,68 @@ static void check_present(rc_renderer *r, glctx *ctx)
     rc_scene_destroy(s);
 }
 
+/* A scene changed behind the same pointer (the front node moved along y, then its radius grown)
+ * is drawn as the changed scene: the renderer's cache (a hash of the nodes) notices, and the
+ * lists rebuilt into the buffer the previous frame read (queued, not waited for: no stats)
+ * give the image a fresh scene pointer gives. */
+static void check_changed_scene(rc_renderer *r)
+{
+    rc_scene *s = rc_scene_create(), *fresh = rc_scene_create();
+    rct_poster(s, 40, 9);
+    rc_camera c;
+    rct_camera(&c, s, W, H);
+    size_t np = (size_t)W * H;
+    float *before = xmalloc_array(np, sizeof *before), *got = xmalloc_array(np, sizeof *got),
+          *want = xmalloc_array(np, sizeof *want);
+    uint32_t near = 0; /* the node nearest the eye: its ball shows */
+    double dmin = INFINITY;
+    for (uint32_t i = 0; i < s->count; i++) {
+        double dx = s->nodes[i].x - c.eye[0], dy = s->nodes[i].y - c.eye[1],
+               dz = s->nodes[i].z - c.eye[2], d = dx * dx + dy * dy + dz * dz;
+        near = d < dmin ? i : near;
+        dmin = d < dmin ? d : dmin;
+    }
+    CHECK(rc_render(r, s, &c, NULL, NULL) == 0, "changed scene: first render failed");
+    rc_read(r, NULL, before, NULL, NULL);
+    for (int step = 0; step < 2; step++) {
+        if (step == 0)
+            s->nodes[near].y += 0.5f * s->nodes[near].r;
+        else
+            s->nodes[near].r *= 1.2f;
+        int rc = rc_render(r, s, &c, NULL, NULL);
+        CHECK(rc == 0, "changed scene %d: render expected 0, got %d", step, rc);
+        rc_read(r, NULL, got, NULL, NULL);
+        rc_scene_clear(fresh);
+        fresh->threshold = s->threshold;
+        fresh->field = s->field;
+        for (uint32_t i = 0; i < s->count; i++) {
+            const rc_node *a = &s->nodes[i];
+            rc_scene_add(fresh, a->x, a->y, a->z, a->r, a->s, a->attr);
+        }
+        rc = rc_render(r, fresh, &c, NULL, NULL);
+        CHECK(rc == 0, "changed scene %d: fresh render expected 0, got %d", step, rc);
+        rc_read(r, NULL, want, NULL, NULL);
+        long moved = 0, diff = 0;
+        for (size_t i = 0; i < np; i++) {
+            moved += memcmp(&want[i], &before[i], sizeof want[i]) != 0;
+            diff += memcmp(&want[i], &got[i], sizeof want[i]) != 0;
+        }
+        CHECK(moved > 0, "changed scene %d: the change should move some pixels", step);
+        CHECK(diff == 0,
+              "changed scene %d: expected the image of the changed scene, %ld of %zu "
+              "pixels differ",
+              step, diff, np);
+        memcpy(before, want, np * sizeof *want);
+        /* back to s for the next step: its cache is fresh's now */
+        CHECK(rc_render(r, s, &c, NULL, NULL) == 0, "changed scene %d: render failed", step);
+    }
+    free(before);
+    free(got);
+    free(want);
+    rc_scene_destroy(fresh);
+    rc_scene_destroy(s);
+}
+
 int main(void)
 {
     glctx *ctx = NULL;
@@ -216,6 +280,7 @@ int main(void)
     check_sphere(r, RC_FIELD_BOUNDED, RC_SOLVER_SAFE, 1e-3);
     check_sphere(r, RC_FIELD_BOUNDED, RC_SOLVER_SAFE, 500.0);
     check_present(r, ctx);
+    check_changed_scene(r);
     check_bad_input(r);
     rc_renderer_destroy(r);
     glctx_destroy(ctx);

@@ -277,17 +277,24 @@ static void prep_mark(rc_renderer *r, rc_prep p, double *w, double *c)
     *c = c1;
 }
 
-/* FNV-1a over the node bytes: detects a changed scene behind the same pointer. */
+/* FNV-1a over the node bytes: detects a changed scene behind the same pointer. Four
+ * independent chains over interleaved words (one multiply chain is latency-bound: ~1 ms at
+ * 100k nodes), folded into one at the end. */
 static uint64_t scene_hash(const rc_scene *s)
 {
-    uint64_t h = 1469598103934665603ull;
+    uint64_t c[4] = {1469598103934665603ull, 1469598103934665603ull ^ 1, 1469598103934665603ull ^ 2,
+                     1469598103934665603ull ^ 3};
     const unsigned char *p = (const unsigned char *)s->nodes;
-    size_t n = (size_t)s->count * sizeof *s->nodes;
-    for (size_t i = 0; i < n; i += 4) {
-        uint32_t v;
-        memcpy(&v, p + i, 4);
-        h = (h ^ v) * 1099511628211ull;
+    size_t n = (size_t)s->count * sizeof *s->nodes; /* a multiple of 16 (rc_node: 8 floats) */
+    for (size_t i = 0; i + 16 <= n; i += 16) {
+        uint32_t v[4];
+        memcpy(v, p + i, 16);
+        for (int k = 0; k < 4; k++)
+            c[k] = (c[k] ^ v[k]) * 1099511628211ull;
     }
+    uint64_t h = c[0];
+    for (int k = 1; k < 4; k++)
+        h = (h ^ c[k]) * 1099511628211ull;
     uint32_t tb;
     memcpy(&tb, &s->threshold, 4);
     h = (h ^ tb) * 1099511628211ull;
