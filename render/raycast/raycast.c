@@ -304,7 +304,8 @@ static uint64_t scene_hash(const rc_scene *s)
 /* Uploads bytes into one of the four node/list/box buffers (slot: 0 nodes, 1 ranges,
  * 2 indices, 3 boxes). The buffer's storage is kept while it is large enough, so that a new
  * frame of the same size only copies (glBufferSubData): a fresh glBufferData of the 100k
- * frame's ~50 MiB of lists page-faults its way through new memory every frame. The caller
+ * frame's ~50 MiB of lists page-faults its way through new memory every frame. (The exact
+ * lists skip this: they are built into the mapped index buffer, build_lists_mapped.) The caller
  * has waited for the previous frame (rc_render with stats ends with glFinish; without, GL
  * orders the update after the draws that read the old contents). */
 static void upload_slot(rc_renderer *r, int slot, const void *data, size_t bytes)

@@ -2,27 +2,34 @@
  *
  * The exact sum at a point of node i's ball B(p_i, b_i) needs every node j whose support
  * reaches that ball: |p_j - p_i| < b_i + R_j. A counting sort puts the nodes into a uniform
- * grid; node i scans the cells within b_i + max R of p_i, and since the cells of one grid row
- * are consecutive in the sorted order, each row of the scan is one contiguous run of nodes
- * (positions copied in that order, so the run is read sequentially). The cell side is
- * (max b + max R) / 2: finer cells waste less of the scanned volume on candidates that miss
- * (scanned box ~2.5 reach wide per axis against 3 reach for a cell of the full reach), and a
- * row costs only its two ends. The distance test is in float with a relative slack of 1e-5,
- * so it may keep a j a hair beyond the reach, whose term is 0 on the ball: the list is a
- * superset of the exact one, never a subset. docs/design.md 6: a grid is
- * ~5x cheaper than FLANN's exact kd-tree for these radius queries in 3-D, so no FLANN here;
- * the k-nearest lists are a truncation of the exact ones, which for k below the list length
- * are the k nearest whose supports touch the ball, the only ones that matter.
+ * grid; since the cells of one grid row are consecutive in the sorted order, every row of a
+ * scan is one contiguous run of nodes (positions copied in that order, so the run is read
+ * sequentially). The cell side is (max b + max R) / 2. The nodes are taken in groups of up
+ * to RC_LISTS_GROUP of one cell: the rows within the group's largest reach of the group's
+ * bounding box are found once (each row cut to the part the slices over it reach), and each
+ * block of 16 candidates is loaded once and tested against every node of the group. That is
+ * ~2x cheaper than a scan per node (the row geometry and the loads were half of it), though
+ * a group's window is a little wider than one node's. The distance test is in float with a
+ * relative slack of 1e-5, so it may keep a j a hair beyond the reach, whose term is 0 on the
+ * ball: the list is a superset of the exact one, never a subset. docs/design.md 6: a grid
+ * is ~5x cheaper than FLANN's exact kd-tree for these radius queries in 3-D, so no FLANN
+ * here; the k-nearest lists are a truncation of the exact ones, which for k below the list
+ * length are the k nearest whose supports touch the ball, the only ones that matter.
  *
  * Bounded work for any input. The grid has at most ~2n + 8 cells: the side grows (a bounded
  * number of times) until it fits, and a side that cannot make it fit (non-finite extents or
  * radii, e.g. one node at 1e38 or inf) gives a single cell, so such a frame degrades to more
  * candidates, never to a loop without end. Cell coordinates are clamped (NaN to 0), which
- * keeps every pair of true neighbours within the scanned cells (clamping is monotone).
+ * keeps every pair of true neighbours within the scanned cells (clamping is monotone). A
+ * node with a non-finite coordinate forms a group of its own.
  *
- * Threads: the nodes in cell order are split in two halves; the first thread writes the
- * entries of its half into index, the second into its own workspace, appended after the
- * first's (one copy of half the entries). All buffers are kept from build to build.
+ * Threads and memory: the nodes in cell order are split in two halves, and both threads
+ * write their lists straight into one destination (rc_lists_build_into: the renderer passes
+ * its persistently mapped index buffer, so the lists are written where the shader reads
+ * them, with no copy and no upload), thread 0 from its start, thread 1 from a split placed
+ * by thread 0's share of the previous build. The gap between the two parts is never
+ * referenced. A part that runs out of room voids the build (-ENOSPC) and the caller grows
+ * the destination. All workspaces are kept from build to build (no per-frame allocation).
  */
 #include "rc_internal.h"
 
