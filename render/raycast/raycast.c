@@ -326,14 +326,20 @@ static void upload_slot(rc_renderer *r, int slot, const void *data, size_t bytes
     glBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, (GLsizeiptr)bytes, data);
 }
 
-/* Whether buffer storage (GL 4.4, persistent mappings) is there: a 4.5 context, and in the
- * OSMesa build the entry points loaded. */
+/* Whether to build the lists into a persistently mapped buffer: buffer storage (GL 4.4)
+ * there (and in the OSMesa build its entry points loaded), and a CPU rasteriser (Mesa's
+ * llvmpipe or softpipe), whose buffers live in the memory the shaders read, so the mapping
+ * saves a copy. A discrete GPU may keep a persistently mapped buffer in host memory, and
+ * then every gather of the walk would cross the bus: there the lists are uploaded
+ * (glBufferSubData copies them into the GPU's memory). */
 static int can_map_buffers(void)
 {
     GLint major = 0, minor = 0;
     glGetIntegerv(GL_MAJOR_VERSION, &major);
     glGetIntegerv(GL_MINOR_VERSION, &minor);
-    int ok = major > 4 || (major == 4 && minor >= 4);
+    const char *renderer = (const char *)glGetString(GL_RENDERER);
+    int cpu = renderer && (strstr(renderer, "llvmpipe") || strstr(renderer, "softpipe"));
+    int ok = cpu && (major > 4 || (major == 4 && minor >= 4));
 #ifdef BLOBCAST_GL_OSMESA
     ok = ok && glBufferStorage && glMapBufferRange && glUnmapBuffer;
 #endif
