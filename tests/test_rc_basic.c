@@ -9,6 +9,7 @@
  */
 #include "check.h"
 #include "gl.h"
+#include "rc_internal.h"
 #include "rc_test_util.h"
 
 #include <errno.h>
@@ -268,6 +269,42 @@ static void check_changed_scene(rc_renderer *r)
     rc_scene_destroy(s);
 }
 
+/* The lists built into the mapped index buffer (llvmpipe's default) and built apart, then
+ * uploaded (a discrete GPU's path) give the same image, bit for bit; on a scene large enough
+ * for the two list threads (their parts with a gap between them in the mapped buffer). */
+static void check_list_mapping(rc_renderer *r)
+{
+    rc_scene *s = rc_scene_create();
+    rct_block(s, 18, 16, 16, 0.05, 21); /* 4608 nodes: two list threads */
+    rc_camera c;
+    rct_camera(&c, s, W, H);
+    size_t np = (size_t)W * H;
+    float *a = xmalloc_array(np, sizeof *a), *b = xmalloc_array(np, sizeof *b);
+    float *na = xmalloc_array(np * 3, sizeof *na), *nb = xmalloc_array(np * 3, sizeof *nb);
+    CHECK(rc_render(r, s, &c, NULL, NULL) == 0, "list mapping: mapped render failed");
+    rc_read(r, NULL, a, na, NULL);
+    rc_set_list_mapping(r, 0);
+    CHECK(rc_render(r, s, &c, NULL, NULL) == 0, "list mapping: uploaded render failed");
+    rc_read(r, NULL, b, nb, NULL);
+    rc_set_list_mapping(r, 1);
+    long hits = 0, diff = 0;
+    for (size_t i = 0; i < np; i++) {
+        hits += a[i] > 0.0f;
+        diff += memcmp(&a[i], &b[i], sizeof a[i]) != 0 ||
+                memcmp(&na[3 * i], &nb[3 * i], 3 * sizeof *nb) != 0;
+    }
+    CHECK(hits > 0, "list mapping: the block should cover some pixels");
+    CHECK(diff == 0,
+          "list mapping: expected the same depth and normals either way, %ld of %zu "
+          "pixels differ",
+          diff, np);
+    free(a);
+    free(b);
+    free(na);
+    free(nb);
+    rc_scene_destroy(s);
+}
+
 int main(void)
 {
     glctx *ctx = NULL;
@@ -281,6 +318,7 @@ int main(void)
     check_sphere(r, RC_FIELD_BOUNDED, RC_SOLVER_SAFE, 500.0);
     check_present(r, ctx);
     check_changed_scene(r);
+    check_list_mapping(r);
     check_bad_input(r);
     rc_renderer_destroy(r);
     glctx_destroy(ctx);

@@ -382,6 +382,22 @@ static int index_map_ensure(rc_renderer *r, size_t entries)
     return 0;
 }
 
+void rc_set_list_mapping(rc_renderer *r, int on)
+{
+    rc_lists_own(&r->exact);
+    if (r->map_index) {
+        glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->buf_indices);
+        glUnmapBuffer(GL_SHADER_STORAGE_BUFFER);
+        glDeleteBuffers(1, &r->buf_indices);
+        glGenBuffers(1, &r->buf_indices);
+        r->map_index = NULL;
+        r->map_cap = 0;
+        r->buf_cap[2] = 0;
+    }
+    r->can_map = on && can_map_buffers();
+    r->scene_ptr = NULL; /* the next frame rebuilds and uploads */
+}
+
 /* Builds the exact lists straight into the mapped index buffer: both list threads write
  * where the shaders read, no copy of half the entries and no glBufferSubData of the whole
  * (~50 MiB at 100k nodes). The GL work queued before (the previous frame's passes read

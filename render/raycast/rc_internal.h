@@ -217,6 +217,11 @@ void rc_part_mark(rc_renderer *r, rc_part p);
  * reason in err when it fails to build. */
 rc_program *rc_get_program(rc_renderer *r, int key, char *err, size_t errlen);
 
+/* On (the default where can_map_buffers allows it): the exact lists are built into the
+ * persistently mapped index buffer; off: into their own memory, then uploaded (the path of
+ * a discrete GPU). For tests that compare the two; the next frame rebuilds. */
+void rc_set_list_mapping(rc_renderer *r, int on);
+
 /* rc_targets.c: the frame's textures and FBOs (cast, exit cast), resized on demand. */
 void rc_free_targets(rc_renderer *r);
 /* Returns 0, or -1 when a framebuffer is incomplete (the targets are freed then). */
