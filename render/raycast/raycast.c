@@ -346,6 +346,20 @@ static int can_map_buffers(void)
     return ok;
 }
 
+/* Replaces buf_indices by a new, empty buffer name (unmapping the old one): immutable
+ * storage cannot grow or go back to plain storage (rc_bind_frame binds it by name). */
+static void index_buffer_renew(rc_renderer *r)
+{
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->buf_indices);
+    if (r->map_index)
+        glUnmapBuffer(GL_SHADER_STORAGE_BUFFER);
+    glDeleteBuffers(1, &r->buf_indices);
+    glGenBuffers(1, &r->buf_indices);
+    r->map_index = NULL;
+    r->map_cap = 0;
+    r->buf_cap[2] = 0;
+}
+
 /* Makes buf_indices a persistently mapped buffer of at least `entries` entries (a new one
  * when it is smaller: the exact lists must not point into it then, rc_lists_own). Mapped
  * for reading too, since culling and the knn lists read the exact lists back. Returns 0, or
@@ -355,27 +369,15 @@ static int index_map_ensure(rc_renderer *r, size_t entries)
     if (r->map_index && r->map_cap >= entries)
         return 0;
     size_t cap = entries + entries / 8;
-    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->buf_indices);
-    if (r->map_index)
-        glUnmapBuffer(GL_SHADER_STORAGE_BUFFER);
-    r->map_index = NULL;
-    r->map_cap = 0;
-    /* immutable storage cannot grow: a new buffer name (rc_bind_frame binds it by name) */
-    glDeleteBuffers(1, &r->buf_indices);
-    glGenBuffers(1, &r->buf_indices);
+    index_buffer_renew(r);
     glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->buf_indices);
     GLbitfield f = GL_MAP_WRITE_BIT | GL_MAP_READ_BIT | GL_MAP_PERSISTENT_BIT | GL_MAP_COHERENT_BIT;
     GLsizeiptr bytes = (GLsizeiptr)(cap * sizeof(uint32_t));
     glBufferStorage(GL_SHADER_STORAGE_BUFFER, bytes, NULL, f);
     r->map_index = glMapBufferRange(GL_SHADER_STORAGE_BUFFER, 0, bytes, f);
     if (!r->map_index || glGetError() != GL_NO_ERROR) {
-        if (r->map_index)
-            glUnmapBuffer(GL_SHADER_STORAGE_BUFFER);
-        glDeleteBuffers(1, &r->buf_indices);
-        glGenBuffers(1, &r->buf_indices);
-        r->map_index = NULL;
+        index_buffer_renew(r);
         r->can_map = 0;
-        r->buf_cap[2] = 0;
         return -1;
     }
     r->map_cap = cap;
@@ -385,15 +387,8 @@ static int index_map_ensure(rc_renderer *r, size_t entries)
 void rc_set_list_mapping(rc_renderer *r, int on)
 {
     rc_lists_own(&r->exact);
-    if (r->map_index) {
-        glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->buf_indices);
-        glUnmapBuffer(GL_SHADER_STORAGE_BUFFER);
-        glDeleteBuffers(1, &r->buf_indices);
-        glGenBuffers(1, &r->buf_indices);
-        r->map_index = NULL;
-        r->map_cap = 0;
-        r->buf_cap[2] = 0;
-    }
+    if (r->map_index)
+        index_buffer_renew(r);
     r->can_map = on && can_map_buffers();
     r->scene_ptr = NULL; /* the next frame rebuilds and uploads */
 }
