@@ -56,8 +56,22 @@
 
 void rc_ball_radii(const rc_scene *s, float *ball)
 {
-    for (uint32_t i = 0; i < s->count; i++)
-        ball[i] = (float)rc_node_ball_radius(s, &s->nodes[i]);
+    /* the radius depends on the node's R and strength only (and the scene's T and field):
+     * a run of nodes with the same bits (one R and one strength per frame, the simulator's
+     * case) takes the previous node's, skipping two square roots in double per node */
+    uint32_t last[2] = {0, 0};
+    float b = 0.0f;
+    for (uint32_t i = 0; i < s->count; i++) {
+        uint32_t key[2];
+        memcpy(&key[0], &s->nodes[i].r, 4);
+        memcpy(&key[1], &s->nodes[i].s, 4);
+        if (i == 0 || key[0] != last[0] || key[1] != last[1]) {
+            b = (float)rc_node_ball_radius(s, &s->nodes[i]);
+            last[0] = key[0];
+            last[1] = key[1];
+        }
+        ball[i] = b;
+    }
 }
 
 /* Grows *p (elements of size sz, capacity *cap) to hold at least need; keeps the contents. */
