@@ -78,6 +78,50 @@ static void test_bad_options(char *nodes)
     }
 }
 
+/* The timing columns of a stats CSV's first line add up: the frame's period holds its fetch,
+ * render and files (wait is the rest, never negative), render holds prep + GL, and with
+ * --breakdown the GL parts add up to ms_gl. */
+static void check_stats_timing(const char *csv)
+{
+    static const char *const want[] = {"ms_wall", "ms_prep",   "ms_gl",     "ms_fetch", "ms_out",
+                                       "ms_wait", "ms_period", "cpu_ms",    "ms_setup", "ms_cast",
+                                       "ms_walk", "ms_exit",   "ms_compose"};
+    enum { NW = sizeof want / sizeof want[0] };
+    double v[NW];
+    int col[NW];
+    const char *nl = strchr(csv, '\n');
+    for (int i = 0; i < NW; i++) {
+        col[i] = -1;
+        int c = 0;
+        for (const char *p = csv; p && p < nl; c++) {
+            size_t n = strcspn(p, ",\n");
+            if (n == strlen(want[i]) && !strncmp(p, want[i], n))
+                col[i] = c;
+            p = p[n] == ',' ? p + n + 1 : NULL;
+        }
+        CHECK(col[i] >= 0, "stats: no column %s in the header", want[i]);
+        if (col[i] < 0)
+            return;
+        const char *p = nl + 1;
+        for (int k = 0; k < col[i] && p; k++)
+            p = strchr(p, ',') ? strchr(p, ',') + 1 : NULL;
+        v[i] = p ? atof(p) : -1.0;
+    }
+    double wall = v[0], prep = v[1], gl = v[2], fetch = v[3], out = v[4], wait = v[5],
+           period = v[6], cpu = v[7], parts = v[8] + v[9] + v[10] + v[11] + v[12];
+    CHECK(wall > 0 && fabs(wall - prep - gl) < 0.01 * wall + 0.01,
+          "stats: ms_wall %.4f should be ms_prep %.4f + ms_gl %.4f", wall, prep, gl);
+    CHECK(fetch >= 0 && out > 0 && wait >= 0 && cpu > 0,
+          "stats: fetch %.4f, out %.4f, wait %.4f, cpu %.4f: expected fetch, wait >= 0 and "
+          "out, cpu > 0 (a PNG was written)",
+          fetch, out, wait, cpu);
+    CHECK(period >= fetch + wall + out - 0.01 && fabs(period - fetch - wall - out - wait) < 1.0,
+          "stats: period %.4f should hold fetch %.4f + render %.4f + out %.4f + wait %.4f", period,
+          fetch, wall, out, wait);
+    CHECK(fabs(parts - gl) < 0.02 * gl + 0.05,
+          "stats: --breakdown parts add up to %.4f ms, ms_gl is %.4f", parts, gl);
+}
+
 static void test_render_one_node(const char *nodes)
 {
     glctx *c = NULL;
@@ -98,10 +142,10 @@ static void test_render_one_node(const char *nodes)
     snprintf(out_dir, sizeof out_dir, "%s/out/sub", tmpdir);
     snprintf(stats, sizeof stats, "%s/stats.csv", tmpdir);
     /* node at (0.3,-0.2,0.1), R = 1, T = 0.5 (file header), eye 4 away along +z */
-    char *argv[] = {
-        view,    "--nodes",      (char *)nodes, "--backend",    "egl",      "--size",  "128x128",
-        "--eye", "0.3,-0.2,4.1", "--at",        "0.3,-0.2,0.1", "--frames", "1",       "--out",
-        out_dir, "--write",      "depth,mask",  "--stats",      stats,      "--quiet", NULL};
+    char *argv[] = {view,      "--nodes", (char *)nodes,  "--backend", "egl",          "--size",
+                    "128x128", "--eye",   "0.3,-0.2,4.1", "--at",      "0.3,-0.2,0.1", "--frames",
+                    "1",       "--out",   out_dir,        "--write",   "depth,mask",   "--stats",
+                    stats,     "--quiet", "--breakdown",  NULL};
     char *log = NULL;
     int st = vt_run(argv, 60, &log, tmpdir);
     CHECK(st == 0, "render: expected exit 0, got %d:\n%s", st, log);
@@ -173,6 +217,8 @@ static void test_render_one_node(const char *nodes)
           "stats: expected a header and one line, got:\n%s", csv ? csv : "(none)");
     CHECK(csv && strstr(csv, "\n0,0,1,") != NULL, "stats: expected frame 0, seq 0, 1 node:\n%s",
           csv ? csv : "");
+    if (csv)
+        check_stats_timing(csv);
     free(csv);
 }
 

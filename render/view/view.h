@@ -64,6 +64,7 @@ typedef struct view_config {
     int mc_res;
     int debug;
     int quiet;
+    int breakdown; /* --breakdown: rc_set_pass_timing on, the GL parts in the stats CSV */
 } view_config;
 
 /* Parses argv into cfg. Returns 0 to run, 1 when --help was printed (exit 0), -1 after
@@ -90,7 +91,9 @@ typedef struct view_frame_info {
     int has_time;
     uint32_t attr_kind; /* FRAME_ATTR_* of the frame's attribute (0: none) */
     uint64_t step;
-    uint64_t epoch; /* the producer run (ring epoch; 1 for dumps and node files) */
+    uint64_t epoch;  /* the producer run (ring epoch; 1 for dumps and node files) */
+    double ms_fetch; /* wall ms to copy the frame out, validate it and make it a scene (a
+                      * ring: from the moment the reader returned it, the wait excluded) */
 } view_frame_info;
 
 /* Opens the input named by cfg. Returns 0 or -1 after printing one line. */
@@ -146,7 +149,21 @@ int view_output_open(view_output **out, const view_config *cfg);
  * last render: named by k, or by the source's frame number with --number source; --video
  * gets the colour image. 0 or -1 (printed). */
 int view_output_frame(view_output *o, rc_renderer *r, int width, int height, long k,
-                      const view_frame_info *info, uint32_t nodes, const rc_stats *st);
+                      const view_frame_info *info);
+
+/* Where one headless frame's wall time went, ms (view_run.c measures it). period runs from
+ * the end of the previous frame's output to the end of this one's, so 1000 / period is the
+ * frame rate the run achieved; wait is what is left of period after fetch, render and out:
+ * mostly waiting for the producer's next frame. cpu is the viewer process's CPU time over the
+ * period, every thread (llvmpipe's included). */
+typedef struct view_timing {
+    double fetch, render, out, wait, period, cpu;
+} view_timing;
+
+/* Appends the k-th frame's line to the --stats CSV (no-op without --stats): the source's
+ * frame, the ray caster's stats and the timing. 0 or -1 (printed). */
+int view_output_stats(view_output *o, long k, const view_frame_info *info, uint32_t nodes,
+                      const rc_stats *st, const view_timing *tm);
 /* Closes the stats file; returns -1 if anything failed to write (printed). */
 int view_output_close(view_output *o);
 

@@ -80,7 +80,13 @@ void view_usage(FILE *f, const char *argv0)
           "                       normal_K.pfm (3 channels), mask_K.png (255 = hit)\n"
           "  --stats FILE         per-frame CSV: frame,seq,nodes,ms_wall,ms_prep,ms_gl,fragments,\n"
           "                       boxes_drawn,boxes_culled,mean_iters (ms: wall clock until the\n"
-          "                       frame's pixels are complete; prep = CPU, gl = the rest)\n"
+          "                       frame's pixels are complete; prep = CPU, gl = the rest), then\n"
+          "                       ms_fetch,ms_out,ms_wait,ms_period (the frame's whole period:\n"
+          "                       fetch + render + files + waiting for the producer), cpu_ms\n"
+          "                       (the viewer's CPU over the period) and the GL parts\n"
+          "                       ms_setup..ms_compose, cpu_setup..cpu_compose (--breakdown)\n"
+          "  --breakdown          time every GL pass on its own (a glFinish after each: a\n"
+          "                       little slower) for the parts in --stats\n"
           "  --timeout S          ring: give up after S s without a new frame, the first one\n"
           "                       included (default 30 headless; a window waits unless given)\n"
           "  --mesh-out FILE      write each frame's surface (.ply or .obj) by marching cubes,\n"
@@ -175,6 +181,7 @@ enum {
     O_MESH,
     O_MCRES,
     O_QUIET,
+    O_BREAKDOWN,
     O_ALLOW_OWNER,
     O_FRAME,
     O_MAXMEM,
@@ -272,6 +279,7 @@ int view_args_parse(view_config *cfg, int argc, char **argv)
         {"mesh-out", required_argument, 0, O_MESH},
         {"mc-res", required_argument, 0, O_MCRES},
         {"quiet", no_argument, 0, O_QUIET},
+        {"breakdown", no_argument, 0, O_BREAKDOWN},
         {"allow-owner", no_argument, 0, O_ALLOW_OWNER},
         {"frame", required_argument, 0, O_FRAME},
         {"max-memory", required_argument, 0, O_MAXMEM},
@@ -499,6 +507,9 @@ int view_args_parse(view_config *cfg, int argc, char **argv)
             if (cli_parse_long(a, 4, 1024, &l))
                 return fail(argv0, "--mc-res: expected 4..1024, got '%s'", a);
             cfg->mc_res = (int)l;
+            break;
+        case O_BREAKDOWN:
+            cfg->breakdown = 1;
             break;
         case O_QUIET:
             cfg->quiet = 1;

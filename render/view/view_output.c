@@ -117,7 +117,8 @@ int view_output_open(view_output **out, const view_config *cfg)
         }
         fprintf(o->stats,
                 "frame,seq,nodes,ms_wall,ms_prep,ms_gl,fragments,boxes_drawn,boxes_culled,"
-                "mean_iters\n");
+                "mean_iters,ms_fetch,ms_out,ms_wait,ms_period,cpu_ms,ms_setup,ms_cast,ms_walk,"
+                "ms_exit,ms_compose,cpu_setup,cpu_cast,cpu_walk,cpu_exit,cpu_compose\n");
         fflush(o->stats);
     }
     *out = o;
@@ -143,19 +144,31 @@ static int check_write(const char *path, int rc)
     return rc ? -1 : 0;
 }
 
-int view_output_frame(view_output *o, rc_renderer *r, int width, int height, long k,
-                      const view_frame_info *info, uint32_t nodes, const rc_stats *st)
+int view_output_stats(view_output *o, long k, const view_frame_info *info, uint32_t nodes,
+                      const rc_stats *st, const view_timing *tm)
 {
-    uint64_t seq = info->seq;
-    if (o->stats) {
-        /* wall clock until the pixels are complete, split into CPU preparation and GL */
-        fprintf(o->stats, "%ld,%llu,%u,%.4f,%.4f,%.4f,%llu,%llu,%llu,%.3f\n", k,
-                (unsigned long long)seq, nodes, st->ms_wall, st->ms_cpu, st->ms_gl,
-                (unsigned long long)st->fragments, (unsigned long long)st->boxes_drawn,
-                (unsigned long long)st->boxes_culled, st->mean_iters);
-        if (fflush(o->stats) != 0)
-            o->failed = 1;
-    }
+    if (!o->stats)
+        return 0;
+    /* wall clock until the pixels are complete, split into CPU preparation and GL; then
+     * the rest of the frame's period; the GL parts only with --breakdown (else 0) */
+    fprintf(o->stats, "%ld,%llu,%u,%.4f,%.4f,%.4f,%llu,%llu,%llu,%.3f,%.4f,%.4f,%.4f,%.4f,%.4f", k,
+            (unsigned long long)info->seq, nodes, st->ms_wall, st->ms_cpu, st->ms_gl,
+            (unsigned long long)st->fragments, (unsigned long long)st->boxes_drawn,
+            (unsigned long long)st->boxes_culled, st->mean_iters, tm->fetch, tm->out, tm->wait,
+            tm->period, tm->cpu);
+    for (int i = 0; i < RC_PART_COUNT; i++)
+        fprintf(o->stats, ",%.4f", st->part_ms[i]);
+    for (int i = 0; i < RC_PART_COUNT; i++)
+        fprintf(o->stats, ",%.4f", st->part_cpu_ms[i]);
+    fputc('\n', o->stats);
+    if (fflush(o->stats) != 0)
+        o->failed = 1; /* said once, by view_output_close */
+    return 0;
+}
+
+int view_output_frame(view_output *o, rc_renderer *r, int width, int height, long k,
+                      const view_frame_info *info)
+{
     if (!o->dir && !o->video)
         return 0;
     grow(o, (size_t)width * (size_t)height);

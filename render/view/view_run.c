@@ -74,6 +74,14 @@ static const char *shading_name(rc_shading s)
     return (unsigned)s < RC_SHADE_COUNT ? n[s] : "?";
 }
 
+/* The process's CPU time, every thread (llvmpipe's included), in seconds. */
+static double cpu_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
 static void sleep_ms(int ms)
 {
     struct timespec ts = {ms / 1000, (long)(ms % 1000) * 1000000L};
@@ -100,6 +108,9 @@ typedef struct view_state {
     double fps_t0, last_ms; /* last_ms: the last frame's wall ms until its pixels were done */
     double last_prep_ms, last_gl_ms;
     int last_new; /* the last frame was a new scene (streamed inputs: every frame) */
+    /* headless: where the last frame's period went, and when the previous frame ended */
+    view_timing tm;
+    double frame_end_t, frame_end_cpu;
     int fps_frames;
     double fps;
     double title_t;
@@ -390,8 +401,10 @@ static int render(view_state *s, rc_stats *st, int fresh)
 }
 
 /* The headless progress line: frames per second over the frames since the last line (wall
- * clock, new scene or not said beside it) and the last frame's wall ms, split into CPU
- * preparation and GL work. */
+ * clock from one frame's files written to the next's, new scene or not said beside it),
+ * then where the last frame's period went: the ray caster's wall ms until the pixels were
+ * complete (CPU preparation + GL), the files, the fetch from the source and the rest,
+ * which is mostly waiting for the producer. */
 static void progress(view_state *s, long k, long target, int final)
 {
     static double last = -1.0, rate_t0 = -1.0;
@@ -419,14 +432,16 @@ static void progress(view_state *s, long k, long target, int final)
     char tgt[32] = "", stbuf[128];
     if (target > 0)
         snprintf(tgt, sizeof tgt, "/%ld", target);
+    const view_timing *tm = &s->tm;
     fprintf(stderr,
-            "%sframe %ld%s seq %llu t=%.3f s nodes %u | %.3g FPS, %.1f ms wall (prep %.1f + GL "
-            "%.1f), %s | behind %llu rejected %llu | %s%s",
+            "%sframe %ld%s seq %llu t=%.3f s nodes %u | %.3g FPS wall clock, %s each frame | "
+            "frame %.0f ms = render %.1f (prep %.1f + GL %.1f) + write %.1f + fetch %.1f + "
+            "wait %.1f | behind %llu rejected %llu | %s%s",
             tty ? "\r" : "", k, tgt, (unsigned long long)s->info.seq, s->info.time,
-            s->have_scene ? s->scene->count : 0u, fps, s->last_ms, s->last_prep_ms, s->last_gl_ms,
-            s->last_new ? "new scene" : "same scene", (unsigned long long)s->info.behind,
-            (unsigned long long)s->info.bad, view_source_state(s->src, stbuf, sizeof stbuf),
-            tty && !final ? "   " : "\n");
+            s->have_scene ? s->scene->count : 0u, fps, s->last_new ? "new scene" : "same scene",
+            tm->period, s->last_ms, s->last_prep_ms, s->last_gl_ms, tm->out, tm->fetch, tm->wait,
+            (unsigned long long)s->info.behind, (unsigned long long)s->info.bad,
+            view_source_state(s->src, stbuf, sizeof stbuf), tty && !final ? "   " : "\n");
 }
 /* Headless, before the first frame: say what we wait for, once a second. */
 static void progress_wait(view_state *s, double now)
@@ -481,6 +496,7 @@ static int view_open(view_state *s, int *window)
         return -1;
     /* long frames in chunks of ~40 ms: a stop or a key never waits for a whole frame */
     rc_set_poll(s->r, poll_during_render, s, 40.0);
+    rc_set_pass_timing(s->r, cfg->breakdown);
     view_source_set_paced(s->src, *window);
     if (!cfg->quiet)
         fprintf(stderr, "blobcast-view: %s, %s, %s\n", view_source_describe(s->src),
@@ -558,13 +574,26 @@ static int headless_turn(view_state *s, int fresh, int ended, long *k, long targ
         ended && cfg->input == VIEW_IN_NODES && s->have_scene && (target == 0 || *k < target);
     if (s->have_scene && (fresh || again)) {
         rc_stats rs;
+        double t_render = view_now();
         int rr = render(s, &rs, fresh);
         if (rr < 0)
             return TURN_FAIL;
         if (rr > 0)
             return TURN_ON; /* abandoned: the loop sees view_stop */
-        if (view_output_frame(s->out, s->r, s->cam.width, s->cam.height, *k, &s->info,
-                              s->scene->count, &rs))
+        double t_out = view_now();
+        if (view_output_frame(s->out, s->r, s->cam.width, s->cam.height, *k, &s->info))
+            return TURN_FAIL;
+        double t_end = view_now(), cpu_end = cpu_now();
+        view_timing *tm = &s->tm;
+        tm->fetch = fresh ? s->info.ms_fetch : 0.0;
+        tm->render = 1e3 * (t_out - t_render);
+        tm->out = 1e3 * (t_end - t_out);
+        tm->period = 1e3 * (t_end - s->frame_end_t);
+        tm->wait = fmax(0.0, tm->period - tm->fetch - tm->render - tm->out);
+        tm->cpu = 1e3 * (cpu_end - s->frame_end_cpu);
+        s->frame_end_t = t_end;
+        s->frame_end_cpu = cpu_end;
+        if (view_output_stats(s->out, *k, &s->info, s->scene->count, &rs, tm))
             return TURN_FAIL;
         ++*k;
         progress(s, *k, target, 0);
@@ -622,6 +651,8 @@ int view_run(const view_config *cfg)
     int ended = 0, turn = TURN_ON;
     double last_frame_t = view_now();
     s->fps_t0 = last_frame_t;
+    s->frame_end_t = last_frame_t;
+    s->frame_end_cpu = cpu_now();
     while (!view_stop && turn == TURN_ON) {
         glctx_input in;
         memset(&in, 0, sizeof in);

@@ -54,6 +54,7 @@ struct view_source {
     uint64_t geom_gen, epoch;
     ring_state last_state;
     double state_since, reattached_at;
+    double t_got; /* view_now() when the ring reader returned (the end of the wait) */
     int ever_live;
     double node_time;
     int node_has_time;
@@ -324,6 +325,7 @@ static int next_ring(view_source *s, rc_scene *scene, view_frame_info *info, int
     size_t len = 0;
     uint64_t seq = 0, skipped = 0;
     int rc = ring_reader_next(s->rr, s->buf, s->cap, &len, &seq, &skipped, timeout_ms);
+    s->t_got = view_now(); /* the wait ends here: what follows is the frame's fetch */
     if (rc == -ENOBUFS && len > s->cap && len <= (size_t)1 << 31) {
         s->cap = len;
         s->buf = xrealloc(s->buf, s->cap);
@@ -437,6 +439,8 @@ int view_source_next(view_source *s, rc_scene *scene, view_frame_info *info, int
     if (!info)
         info = &dummy;
     int rc;
+    double t0 = view_now();
+    s->t_got = t0;
     switch (s->kind) {
     case VIEW_IN_RING:
         rc = next_ring(s, scene, info, timeout_ms);
@@ -465,6 +469,8 @@ int view_source_next(view_source *s, rc_scene *scene, view_frame_info *info, int
         break;
     }
     info->bad = s->bad;
+    if (rc == VIEW_NEXT_FRAME)
+        info->ms_fetch = 1e3 * (view_now() - s->t_got);
     if (rc == VIEW_NEXT_FRAME && s->kind != VIEW_IN_NODES) {
         info->attr_kind = (s->f->hdr.flags & FRAME_FLAG_ATTR) ? s->f->hdr.attr_kind : 0;
         info->step = s->f->hdr.step;
