@@ -5,6 +5,16 @@
 // obstacle boxes and spheres) analytically, and composes back to front with every depth
 // compared along that one ray: the fluid's t from the cast and the solids' t from here are
 // the same parameter, so occlusion is exact per pixel in both directions.
+//
+// One program per look (rc_compose.c compiles each on first use): SHADING (rc_shading),
+// SCENE (0 none, 1 floor and obstacles, 2 with the tank too) and LEGEND (0 or 1) are
+// compile-time constants, so a program holds only the code its look runs. llvmpipe runs a
+// fragment shader on blocks of pixels under a mask and, measured, pays for the code behind
+// a uniform branch it does not take; with one program for every look each pixel paid for
+// all of them. The arithmetic that runs is the same, in the same order, so the pixels are.
+#ifndef SHADING
+#error "SHADING, SCENE and LEGEND come from rc_compose.c"
+#endif
 layout(binding = 0) uniform sampler2D u_t;
 layout(binding = 1) uniform sampler2D u_nrm;
 layout(binding = 2) uniform sampler2D u_exit;
@@ -15,10 +25,7 @@ uniform vec3 u_eye;
 uniform vec3 u_d0, u_dx, u_dy; // the cast's ray: D0 + px Dx + py Dy
 uniform float u_height;
 uniform float u_pix;           // world size of one pixel at t = 1
-uniform int u_shading;         // rc_shading
 uniform vec2 u_attr_range;
-uniform int u_scene;           // draw the static scene
-uniform int u_tank;
 uniform vec3 u_tmin, u_tmax;
 uniform int u_nshape;
 uniform vec4 u_sa[64];         // box min / sphere centre, w = kind (0 box, 1 sphere)
@@ -28,7 +35,6 @@ uniform float u_floor_y;
 uniform vec4 u_floor_rect;     // xz extent: (x0, z0, x1, z1)
 uniform float u_grid;          // grid step (world units)
 uniform vec3 u_absorb;         // Beer-Lambert coefficients per unit length (water)
-uniform int u_legend_on;
 uniform ivec4 u_legend_rect;   // x, y (top-left, pixels), w, h
 
 layout(location = 0) out vec4 o_colour;
@@ -131,7 +137,7 @@ vec3 cmap(float z)
 // What a reflected ray sees: the floor if it goes down onto it, else the sky.
 vec3 environment(vec3 p, vec3 r)
 {
-    if (u_scene != 0 && u_floor != 0 && r.y < 0.0 && p.y > u_floor_y) {
+    if (SCENE != 0 && u_floor != 0 && r.y < 0.0 && p.y > u_floor_y) {
         float t = (u_floor_y - p.y) / r.y;
         vec3 q = p + t * r;
         if (q.x >= u_floor_rect.x && q.x <= u_floor_rect.z && q.z >= u_floor_rect.y &&
@@ -148,11 +154,11 @@ vec3 fluid(vec3 p, vec3 d, vec3 n, float a, float thick, vec3 behind)
     vec3 hv = normalize(LIGHT + v);
     float ndl = max(dot(n, LIGHT), 0.0);
     float spec = pow(max(dot(n, hv), 0.0), 64.0);
-    if (u_shading == 3)
+    if (SHADING == 3)
         return n * 0.5 + 0.5;
-    if (u_shading == 1)
+    if (SHADING == 1)
         return vec3(0.8) * (0.25 + 0.75 * ndl);
-    if (u_shading == 4) {
+    if (SHADING == 4) {
         // Water: Beer-Lambert absorption over the path inside, Schlick's Fresnel (F0 = 0.02,
         // water against air) weighting a mirror image of the sky and the floor.
         vec3 trans = exp(-u_absorb * thick);
@@ -164,7 +170,7 @@ vec3 fluid(vec3 p, vec3 d, vec3 n, float a, float thick, vec3 behind)
         return mix(through, refl, F) + vec3(0.9) * spec;
     }
     vec3 base = vec3(0.10, 0.38, 0.75);
-    if (u_shading == 2) {
+    if (SHADING == 2) {
         float span = u_attr_range.y - u_attr_range.x;
         float z = span > 0.0 ? (a - u_attr_range.x) / span : 0.5;
         base = cmap(z);
@@ -186,9 +192,9 @@ void main()
     vec4 na = texelFetch(u_nrm, ip, 0);
 
     vec3 col = sky(d);
-    float alpha = u_scene != 0 ? 1.0 : 0.0;
+    float alpha = SCENE != 0 ? 1.0 : 0.0;
     float t_op = INF;
-    if (u_scene != 0) {
+    if (SCENE != 0) {
         vec3 sc;
         t_op = solids(o, d, sc);
         if (t_op < INF)
@@ -197,7 +203,7 @@ void main()
     float px = u_pix / dlen; // world size of a pixel per unit t along the normalised ray
     int an = 0, af = 0;
     vec2 th = vec2(INF, -INF);
-    if (u_scene != 0 && u_tank != 0) {
+    if (SCENE == 2) {
         th = box_hit(o, d, u_tmin, u_tmax, an, af);
         if (th.y >= max(th.x, 0.0) && th.y < t_op) { // far wall, in front of what is behind it
             vec3 p = o + th.y * d;
@@ -209,22 +215,22 @@ void main()
     if (t_fl > 0.0 && t_fl < t_op) {
         vec3 p = o + t_fl * d;
         float thick = 0.0;
-        if (u_shading == 4) {
+        if (SHADING == 4) {
             float t_ex = texelFetch(u_exit, ip, 0).r;
             thick = clamp(min(t_ex, t_op) - t_fl, 0.0, 1e6);
         }
-        vec3 behind = u_scene != 0 ? col : sky(d);
+        vec3 behind = SCENE != 0 ? col : sky(d);
         col = fluid(p, d, normalize(na.xyz), na.w, thick, behind);
         alpha = 1.0;
         t_op = t_fl;
     }
-    if (u_scene != 0 && u_tank != 0 && th.x > 0.0 && th.y >= th.x && th.x < t_op) {
+    if (SCENE == 2 && th.x > 0.0 && th.y >= th.x && th.x < t_op) {
         vec3 p = o + th.x * d; // near wall, seen from outside: faint glass with its edges
         float e = edge(p, u_tmin, u_tmax, an, 1.5 * px * th.x);
         col = mix(col, vec3(0.85, 0.92, 1.0), 0.06);
         col = mix(col, vec3(0.15, 0.17, 0.20), 0.75 * e);
     }
-    if (u_legend_on != 0) {
+    if (LEGEND != 0) {
         ivec2 q = ivec2(int(pix.x) - u_legend_rect.x, int(pix.y) - u_legend_rect.y);
         if (q.x >= 0 && q.y >= 0 && q.x < u_legend_rect.z && q.y < u_legend_rect.w) {
             vec4 lg = texelFetch(u_legend, q, 0);

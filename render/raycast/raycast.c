@@ -639,9 +639,11 @@ int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const
         cf.dx[k] = v.dx[k];
         cf.dy[k] = v.dy[k];
     }
-    rc_compose_draw(r->compose, &cf);
+    int crc = rc_compose_draw(r->compose, &cf, r->err, sizeof r->err);
     glBindFramebuffer(GL_FRAMEBUFFER, (GLuint)prev_fbo);
     glViewport(prev_vp[0], prev_vp[1], prev_vp[2], prev_vp[3]);
+    if (crc)
+        return crc;
     if (stats) { /* the pixels are complete only now: exit cast and compositing included */
         glFinish();
         rc_part_mark(r, RC_PART_COMPOSE);

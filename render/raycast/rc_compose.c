@@ -15,6 +15,11 @@
  * and overlays the legend image. The exactness tests read t, normal and mask, which this
  * pass does not touch; it writes only the colour.
  *
+ * The look (preset, scene with or without the tank, legend) picks one of 18 programs (the legend
+ * only with attr), each compiled on first use with the look as constants (rc_compose.frag says
+ * why): a pixel runs only the code of its look. The glossy program without a scene, the library's
+ * default, is compiled at creation so that a broken shader fails there.
+ *
  * References: C. Schlick 1994, "An inexpensive BRDF model for physically-based
  * rendering" (the Fresnel approximation); the Beer-Lambert law for absorption.
  */
@@ -27,20 +32,29 @@
 
 #include <errno.h>
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+/* One specialised program and its uniforms. */
+typedef struct rc_compose_prog {
+    GLuint prog; /* 0: not compiled yet */
+    GLint u_eye, u_d0, u_dx, u_dy, u_height, u_pix, u_attr_range, u_tmin, u_tmax, u_nshape, u_sa,
+        u_sb, u_floor, u_floor_y, u_floor_rect, u_grid, u_absorb, u_legend_rect;
+} rc_compose_prog;
+
+/* scene kinds of the programs: none, floor and obstacles, and the tank as well */
+enum { COMPOSE_SCENES = 3 };
+
 struct rc_compose {
-    GLuint prog, fbo_vao, tex_cmap, tex_legend;
+    rc_compose_prog progs[RC_SHADE_COUNT][COMPOSE_SCENES][2]; /* [shading][scene][legend] */
+    GLuint fbo_vao, tex_cmap, tex_legend;
     int cmap_loaded; /* which map is in tex_cmap, -1 none */
     /* the legend image in tex_legend and what it shows */
     int legend_w, legend_h, legend_scale;
     rc_cmap legend_map;
     float legend_lo, legend_hi;
     char legend_caption[64];
-    GLint u_eye, u_d0, u_dx, u_dy, u_height, u_pix, u_shading, u_attr_range, u_scene, u_tank,
-        u_tmin, u_tmax, u_nshape, u_sa, u_sb, u_floor, u_floor_y, u_floor_rect, u_grid, u_absorb,
-        u_legend_on, u_legend_rect;
 };
 
 void rc_look_default(rc_look *l)
@@ -50,31 +64,28 @@ void rc_look_default(rc_look *l)
     l->cmap = RC_CMAP_VIRIDIS;
 }
 
-int rc_compose_create(rc_compose **out, char *err, size_t errlen)
+/* The program of one look, compiled on first use. NULL with the compile log in err. */
+static rc_compose_prog *compose_prog(rc_compose *c, int shading, int scene, int legend, char *err,
+                                     size_t errlen)
 {
-    *out = NULL;
-    GLuint p = rc_shader_program("rc_full.vert", "rc_compose.frag", NULL, "", err, errlen);
+    rc_compose_prog *cp = &c->progs[shading][scene][legend];
+    if (cp->prog)
+        return cp;
+    char defs[96];
+    snprintf(defs, sizeof defs, "#define SHADING %d\n#define SCENE %d\n#define LEGEND %d\n",
+             shading, scene, legend);
+    GLuint p = rc_shader_program("rc_full.vert", "rc_compose.frag", NULL, defs, err, errlen);
     if (!p)
-        return -EIO;
-    rc_compose *c = xcalloc(1, sizeof *c);
-    c->prog = p;
-    c->cmap_loaded = -1;
-    glGenVertexArrays(1, &c->fbo_vao);
-    GLuint t[2];
-    glGenTextures(2, t);
-    c->tex_cmap = t[0];
-    c->tex_legend = t[1];
-#define LOC(n) c->n = glGetUniformLocation(p, #n)
+        return NULL;
+    cp->prog = p;
+#define LOC(n) cp->n = glGetUniformLocation(p, #n)
     LOC(u_eye);
     LOC(u_d0);
     LOC(u_dx);
     LOC(u_dy);
     LOC(u_height);
     LOC(u_pix);
-    LOC(u_shading);
     LOC(u_attr_range);
-    LOC(u_scene);
-    LOC(u_tank);
     LOC(u_tmin);
     LOC(u_tmax);
     LOC(u_nshape);
@@ -85,9 +96,25 @@ int rc_compose_create(rc_compose **out, char *err, size_t errlen)
     LOC(u_floor_rect);
     LOC(u_grid);
     LOC(u_absorb);
-    LOC(u_legend_on);
     LOC(u_legend_rect);
 #undef LOC
+    return cp;
+}
+
+int rc_compose_create(rc_compose **out, char *err, size_t errlen)
+{
+    *out = NULL;
+    rc_compose *c = xcalloc(1, sizeof *c);
+    if (!compose_prog(c, RC_SHADE_GLOSSY, 0, 0, err, errlen)) {
+        free(c);
+        return -EIO;
+    }
+    c->cmap_loaded = -1;
+    glGenVertexArrays(1, &c->fbo_vao);
+    GLuint t[2];
+    glGenTextures(2, t);
+    c->tex_cmap = t[0];
+    c->tex_legend = t[1];
     *out = c;
     return 0;
 }
@@ -96,7 +123,11 @@ void rc_compose_destroy(rc_compose *c)
 {
     if (!c)
         return;
-    glDeleteProgram(c->prog);
+    for (int i = 0; i < RC_SHADE_COUNT; i++)
+        for (int j = 0; j < COMPOSE_SCENES; j++)
+            for (int k = 0; k < 2; k++)
+                if (c->progs[i][j][k].prog)
+                    glDeleteProgram(c->progs[i][j][k].prog);
     glDeleteVertexArrays(1, &c->fbo_vao);
     GLuint t[2] = {c->tex_cmap, c->tex_legend};
     glDeleteTextures(2, t);
@@ -123,10 +154,21 @@ static float grid_step(float extent)
     return (float)(p * (m < 1.5 ? 1 : (m < 3.5 ? 2 : (m < 7.5 ? 5 : 10))));
 }
 
-void rc_compose_draw(rc_compose *c, const rc_compose_frame *f)
+int rc_compose_draw(rc_compose *c, const rc_compose_frame *f, char *err, size_t errlen)
 {
     const rc_look *l = f->look;
     const rc_scene *s = f->scene;
+    const geom_scene *g = &l->geom;
+    int tank = (g->flags & GEOM_FLAG_TANK) != 0;
+    int legend = l->legend && f->shading == RC_SHADE_ATTR;
+    if ((unsigned)f->shading >= RC_SHADE_COUNT) {
+        snprintf(err, errlen, "raycast: compositing: shading %d out of range", f->shading);
+        return -EINVAL;
+    }
+    rc_compose_prog *cp =
+        compose_prog(c, f->shading, l->scene ? (tank ? 2 : 1) : 0, legend, err, errlen);
+    if (!cp)
+        return -EIO;
     float lo = l->attr_lo, hi = l->attr_hi;
     if (!(lo < hi)) {
         lo = s->attr_min;
@@ -138,7 +180,6 @@ void rc_compose_draw(rc_compose *c, const rc_compose_frame *f)
         tex_rgba(c->tex_cmap, RC_CMAP_TEXELS, 1, tab);
         c->cmap_loaded = (int)l->cmap;
     }
-    int legend = l->legend && f->shading == RC_SHADE_ATTR;
     int scale = f->height >= 900 ? 3 : (f->height >= 420 ? 2 : 1);
     if (legend &&
         (c->legend_w == 0 || c->legend_map != l->cmap || c->legend_lo != lo || c->legend_hi != hi ||
@@ -163,21 +204,16 @@ void rc_compose_draw(rc_compose *c, const rc_compose_frame *f)
     glDisable(GL_DEPTH_TEST);
     glDisable(GL_CULL_FACE);
     glDisable(GL_BLEND);
-    glUseProgram(c->prog);
-    glUniform3fv(c->u_eye, 1, f->eye);
-    glUniform3fv(c->u_d0, 1, f->d0);
-    glUniform3fv(c->u_dx, 1, f->dx);
-    glUniform3fv(c->u_dy, 1, f->dy);
-    glUniform1f(c->u_height, (float)f->height);
-    glUniform1f(c->u_pix, sqrtf(f->dx[0] * f->dx[0] + f->dx[1] * f->dx[1] + f->dx[2] * f->dx[2]));
-    glUniform1i(c->u_shading, f->shading);
-    glUniform2f(c->u_attr_range, lo, hi);
-    const geom_scene *g = &l->geom;
-    int tank = (g->flags & GEOM_FLAG_TANK) != 0;
-    glUniform1i(c->u_scene, l->scene != 0);
-    glUniform1i(c->u_tank, tank);
-    glUniform3fv(c->u_tmin, 1, g->tank_min);
-    glUniform3fv(c->u_tmax, 1, g->tank_max);
+    glUseProgram(cp->prog);
+    glUniform3fv(cp->u_eye, 1, f->eye);
+    glUniform3fv(cp->u_d0, 1, f->d0);
+    glUniform3fv(cp->u_dx, 1, f->dx);
+    glUniform3fv(cp->u_dy, 1, f->dy);
+    glUniform1f(cp->u_height, (float)f->height);
+    glUniform1f(cp->u_pix, sqrtf(f->dx[0] * f->dx[0] + f->dx[1] * f->dx[1] + f->dx[2] * f->dx[2]));
+    glUniform2f(cp->u_attr_range, lo, hi);
+    glUniform3fv(cp->u_tmin, 1, g->tank_min);
+    glUniform3fv(cp->u_tmax, 1, g->tank_max);
     float sa[GEOM_MAX_SHAPES * 4], sb[GEOM_MAX_SHAPES * 4];
     for (uint32_t i = 0; i < g->count; i++) {
         memcpy(sa + 4 * i, g->shapes[i].a, 12);
@@ -185,29 +221,28 @@ void rc_compose_draw(rc_compose *c, const rc_compose_frame *f)
         memcpy(sb + 4 * i, g->shapes[i].b, 12);
         sb[4 * i + 3] = 0.0f;
     }
-    glUniform1i(c->u_nshape, (GLint)g->count);
+    glUniform1i(cp->u_nshape, (GLint)g->count);
     if (g->count) {
-        glUniform4fv(c->u_sa, (GLsizei)g->count, sa);
-        glUniform4fv(c->u_sb, (GLsizei)g->count, sb);
+        glUniform4fv(cp->u_sa, (GLsizei)g->count, sa);
+        glUniform4fv(cp->u_sb, (GLsizei)g->count, sb);
     }
     /* the floor: the tank's bottom grown by a quarter each way, else under the fluid */
     const float *flo = tank ? g->tank_min : s->bounds_min,
                 *fhi = tank ? g->tank_max : s->bounds_max;
     float ex = fhi[0] - flo[0], ez = fhi[2] - flo[2], ext = fmaxf(ex, ez);
     float grow = tank ? 0.25f * ext : 0.75f * ext;
-    glUniform1i(c->u_floor, s->count > 0 || tank);
-    glUniform1f(c->u_floor_y, flo[1]);
-    glUniform4f(c->u_floor_rect, flo[0] - grow, flo[2] - grow, fhi[0] + grow, fhi[2] + grow);
-    glUniform1f(c->u_grid, grid_step(ext));
+    glUniform1i(cp->u_floor, s->count > 0 || tank);
+    glUniform1f(cp->u_floor_y, flo[1]);
+    glUniform4f(cp->u_floor_rect, flo[0] - grow, flo[2] - grow, fhi[0] + grow, fhi[2] + grow);
+    glUniform1f(cp->u_grid, grid_step(ext));
     /* absorption scaled to the fluid: across its largest extent L, the red keeps e^-5 */
     float L = 0.0f;
     for (int k = 0; k < 3; k++)
         L = fmaxf(L, s->bounds_max[k] - s->bounds_min[k]);
     L = L > 0.0f ? L : 1.0f;
-    glUniform3f(c->u_absorb, 5.0f / L, 1.6f / L, 0.9f / L);
-    glUniform1i(c->u_legend_on, legend);
+    glUniform3f(cp->u_absorb, 5.0f / L, 1.6f / L, 0.9f / L);
     int margin = 8 * scale;
-    glUniform4i(c->u_legend_rect, margin, f->height - margin - c->legend_h, c->legend_w,
+    glUniform4i(cp->u_legend_rect, margin, f->height - margin - c->legend_h, c->legend_w,
                 c->legend_h);
     GLuint tex[5] = {f->tex_t, f->tex_normal, f->tex_exit, c->tex_cmap, c->tex_legend};
     for (int i = 0; i < 5; i++) {
@@ -221,4 +256,5 @@ void rc_compose_draw(rc_compose *c, const rc_compose_frame *f)
     glUseProgram(0);
     const GLenum all[3] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
     glDrawBuffers(3, all);
+    return 0;
 }

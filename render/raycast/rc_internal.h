@@ -86,7 +86,9 @@ typedef struct rc_compose_frame {
 } rc_compose_frame;
 int rc_compose_create(rc_compose **out, char *err, size_t errlen);
 void rc_compose_destroy(rc_compose *c); /* NULL is a no-op */
-void rc_compose_draw(rc_compose *c, const rc_compose_frame *f);
+/* Draws the picture; the look's program is compiled on first use: 0, or -EIO / -EINVAL with
+ * the reason in err. */
+int rc_compose_draw(rc_compose *c, const rc_compose_frame *f, char *err, size_t errlen);
 
 /* The GL renderer behind rc_renderer (raycast.h), shared by raycast.c (lifecycle, program
  * cache, per-frame preparation, rc_render and readback), rc_targets.c (render targets) and
