@@ -3,12 +3,16 @@
 # .ci/debian-packages.txt, the one list CI uses too), builds into build/, then runs the main
 # job: the simulator on the default scene (dam break) publishing into the ring "default",
 # and a viewer on that ring: a window when there is a display, otherwise headless frames
-# written as PNG into out/.
+# written as PNG into out/. The simulator publishes a frame every 5 steps, so the viewer
+# always finds a new frame when it is ready for one; the viewer shows the whole tank,
+# glossy (docs/viewer.md: the main job, live).
 #
 #   ./setup.sh              install what is missing, build, run the main job
 #   ./setup.sh --no-run     install and build only (what CI does)
 #   ./setup.sh --no-install build (and run) without touching packages
 #   ./setup.sh --frames N   headless: how many PNG frames to write (default 60)
+#   ./setup.sh --shading P  the viewer's preset: glossy (default), water (translucent,
+#                           about twice the cost per frame), flat, attr, normal
 set -euo pipefail
 
 here=$(cd "$(dirname "$0")" && pwd)
@@ -17,16 +21,22 @@ cd "$here"
 run=1
 install=1
 frames=60
+shading=glossy
 while [ $# -gt 0 ]; do
     case "$1" in
     --no-run) run=0 ;;
     --no-install) install=0 ;;
     --frames) frames=${2:?--frames needs a number}; shift ;;
-    -h | --help) sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    --shading) shading=${2:?--shading needs a preset}; shift ;;
+    -h | --help) sed -n '2,/^[^#]/p' "$0" | grep '^#' | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "setup.sh: unknown option '$1' (try --help)" >&2; exit 2 ;;
     esac
     shift
 done
+case "$frames" in '' | *[!0-9]*) echo "setup.sh: --frames wants a whole number, got '$frames'" >&2; exit 2 ;; esac
+case "$shading" in glossy | water | flat | attr | normal) ;;
+*) echo "setup.sh: --shading: unknown preset '$shading' (glossy, water, flat, attr, normal)" >&2; exit 2 ;;
+esac
 
 say() { printf '\033[1m==> %s\033[0m\n' "$*" >&2; }
 
@@ -72,16 +82,18 @@ if [ ! -x "$bin/blobcast-sim" ] || [ ! -x "$bin/blobcast-view" ]; then
     exit 1
 fi
 
-say "starting the simulator: dam break into ring 'default'"
-"$bin/blobcast-sim" --scene dambreak --ring default &
+say "starting the simulator: dam break into ring 'default' (a frame every 5 steps)"
+"$bin/blobcast-sim" --scene dambreak --ring default --publish-every 5 &
 sim=$!
+# the whole tank in view: the water runs from the column at x = 0 to the far wall at x = 1
+view=(--ring default --shading "$shading" --at 0.5,0.2,0.125 --eye 1.15,0.8,1.55)
 trap 'kill -INT $sim 2>/dev/null || true; wait $sim 2>/dev/null || true' EXIT
 
 if [ -n "${DISPLAY:-}${WAYLAND_DISPLAY:-}" ]; then
     say "opening a viewer window (close it or press Q to stop)"
-    "$bin/blobcast-view" --ring default
+    "$bin/blobcast-view" "${view[@]}"
 else
     say "no display: writing $frames headless frames to out/"
-    "$bin/blobcast-view" --ring default --backend egl --frames "$frames" --out out
+    "$bin/blobcast-view" "${view[@]}" --backend egl --frames "$frames" --out out
     say "done: $(ls out/*.png 2>/dev/null | wc -l) PNG frames in out/"
 fi

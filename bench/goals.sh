@@ -10,8 +10,9 @@
 #    every frame (DIR/goals-raycast.csv; the 100k frame in a second process beside it,
 #    --big-frames frames, DIR/goals-raycast-100k.csv, appended).
 # 2. The README's main job: blobcast-sim on the dam break publishing into a ring (its name
-#    holds this shell's pid) and blobcast-view on that ring, 640x480, headless, its progress
-#    line and --stats kept (DIR/goals-live.txt, DIR/goals-live.csv).
+#    holds this shell's pid) every 5 steps and blobcast-view on that ring, 640x480, glossy,
+#    the whole tank in view (as setup.sh runs them), headless, its progress line and --stats
+#    kept (DIR/goals-live.txt, DIR/goals-live.csv); the FPS is from the frame's period.
 #    The three run one after the other, so that each has the machine to itself.
 # 3. DIR/goals.md: the table, with this command and the machine (--report-only: only this,
 #    from the CSVs already there).
@@ -66,11 +67,13 @@ if [ "$report_only" = 0 ]; then
         --scene-file bench/scenes/dambreak10k.csv --file-sizes 640x480,1280x720 \
         --modes exact-safe,exact-newton --out "$out/goals-breakdown.csv"
     ring="goals$$"
-    "$bin/blobcast-sim" --scene dambreak --ring "$ring" --quiet &
+    # as setup.sh runs it: a frame every 5 steps, glossy, the whole tank in view
+    "$bin/blobcast-sim" --scene dambreak --ring "$ring" --quiet --publish-every 5 &
     sim=$!
     trap 'kill -INT $sim 2>/dev/null || true; wait $sim 2>/dev/null || true' EXIT
     # the viewer's progress line goes to stderr: one line per second when not a terminal
     "$bin/blobcast-view" --ring "$ring" --backend egl --size 640x480 --frames "$live_frames" \
+        --shading glossy --at 0.5,0.2,0.125 --eye 1.15,0.8,1.55 \
         --stats "$out/goals-live.csv" 2>"$out/goals-live.txt"
     kill -INT $sim 2>/dev/null || true
     wait $sim 2>/dev/null || true
@@ -133,16 +136,17 @@ END {
         printf "| frag | GL ms per solved fragment, 10k frame, 640x480 | <= 1 us | %.2f us (an upper bound: includes rasterisation and rejected fragments) | |\n", us[a]
     printf "| P7 | 100k / 10k time, same image size | <= 4.6 | %.2f at 640x480 (%.0f / %.0f ms), %.2f at 1280x720 (%.0f / %.0f ms) | |\n", ms[b6] / ms[a], ms[b6], ms[a], ms[b] / ms[a7], ms[b], ms[a7]
     printf "| prep | CPU preparation of a new 100k frame | <= 20 ms | %.1f ms wall culling off (lists, built and uploaded with the nodes: %.1f ms)%s; CPU time of the lists: lists-llvmpipe-2core.csv | |\n", prep[b], lists[b], ms[bc] ? sprintf("; %.1f ms culling on (culling %.1f ms, %d of %d boxes culled)", prep[bc], cull[bc], culled[bc], culled[bc] + drawn[bc]) : ""
-    n = 0
+    n = 0; pc = 4   # the frame period (as the progress line), or ms_wall in older CSVs
     while ((getline line < live) > 0) {
-        split(line, f, ",")
-        if (f[1] == "frame" || f[1] + 0 < 2) continue   # header, and the first frames (shader compile)
-        v[++n] = f[4]
+        nf = split(line, f, ",")
+        if (f[1] == "frame") { for (i = 1; i <= nf; i++) if (f[i] == "ms_period") pc = i; continue }
+        if (f[1] + 0 < 2) continue   # the first frames (shader compile)
+        v[++n] = f[pc]
     }
     if (n > 0) {
         for (i = 1; i <= n; i++) for (j = i + 1; j <= n; j++) if (v[j] < v[i]) { t = v[i]; v[i] = v[j]; v[j] = t }
         med = n % 2 ? v[(n + 1) / 2] : (v[n / 2] + v[n / 2 + 1]) / 2
-        printf "| live | the README main job, 640x480, simulator beside it | >= 10 FPS | %.3f FPS (median %.0f ms wall over %d frames; progress line in goals-live.txt) | |\n", 1000 / med, med, n
+        printf "| live | the README main job, 640x480, simulator beside it | >= 10 FPS | %.3f FPS (median %.0f ms wall %s over %d frames; progress line in goals-live.txt) | |\n", 1000 / med, med, pc == 4 ? "per render" : "per frame period", n
     }
     printf "\nThe GL timer query against the wall clock (same scene again): brute force on the poster %.1f against %.1f ms; the default passes (the per-pixel lists) poster %.1f against %.1f ms, 10k %.1f against %.1f ms, 100k %.1f against %.1f ms. It agrees with the wall clock on some passes and not on others, so it is never reported as frame time.\n", timer[pb], same[pb], timer[p], same[p], timer[a], same[a], timer[b], same[b]
     if (nb) printf "\nWhere the 10k frame'"'"'s time goes at 640x480 (goals-breakdown.csv: a glFinish after every pass, so each part is its own wall time; medians): %s; %s.\n", bline["exact-safe"], bline["exact-newton"]

@@ -36,23 +36,32 @@ done
 case "$frames" in '' | *[!0-9]*) echo "live.sh: --frames wants a whole number" >&2; exit 2 ;; esac
 [ "$frames" -ge 3 ] || { echo "live.sh: --frames wants at least 3" >&2; exit 2; }
 
-# name|what it is|the simulator's command prefix and options|the viewer's options
-variants='readme|setup.sh before this change: water preset, the sim at its defaults (60 Hz, 2 threads)||
-glossy|glossy preset, the sim at its defaults||--shading glossy
-nice|glossy, the sim at nice 19 and 2 threads||--shading glossy
-nice-pub|glossy, the sim at nice 19, publishing every 10 steps||--shading glossy
-'
-# (the sim's part of each variant, kept apart so that the table above reads as prose)
+# name|what it is|the viewer's options (the simulator's are in sim_args below). tank: the
+# camera setup.sh's main job uses, the whole tank in view (the default frames the first
+# frame's fluid, a column that fills half the picture and leaves the tank's far end out)
+tank="--at 0.5,0.2,0.125 --eye 1.15,0.8,1.55"
+variants="readme|setup.sh before: water preset, camera on the fluid, the sim at its defaults (60 Hz, 2 threads)|
+glossy|glossy preset, camera on the fluid, the sim at its defaults|--shading glossy
+tank|glossy, the whole tank in view, the sim at its defaults|--shading glossy $tank
+pub10|glossy, tank, the sim publishing every 10 steps|--shading glossy $tank
+nice-pub10|glossy, tank, the sim at nice 10 publishing every 10 steps|--shading glossy $tank
+t1-pub10|glossy, tank, the sim on 1 thread publishing every 10 steps|--shading glossy $tank
+pub5|glossy, tank, the sim publishing every 5 steps (setup.sh now)|--shading glossy $tank
+nice-pub5|glossy, tank, the sim at nice 10 publishing every 5 steps|--shading glossy $tank
+"
 sim_args() {
     case "$1" in
-    nice) echo "nice -n 19 $bin/blobcast-sim --scene dambreak" ;;
-    nice-pub) echo "nice -n 19 $bin/blobcast-sim --scene dambreak --publish-every 10" ;;
+    pub10) echo "$bin/blobcast-sim --scene dambreak --publish-every 10" ;;
+    nice-pub10) echo "nice -n 10 $bin/blobcast-sim --scene dambreak --publish-every 10" ;;
+    t1-pub10) echo "$bin/blobcast-sim --scene dambreak --threads 1 --publish-every 10" ;;
+    pub5) echo "$bin/blobcast-sim --scene dambreak --publish-every 5" ;;
+    nice-pub5) echo "nice -n 10 $bin/blobcast-sim --scene dambreak --publish-every 5" ;;
     *) echo "$bin/blobcast-sim --scene dambreak" ;;
     esac
 }
 
 if [ "$list" = 1 ]; then
-    printf '%s' "$variants" | while IFS='|' read -r name what _ vargs; do
+    printf '%s' "$variants" | while IFS='|' read -r name what vargs; do
         printf '%-10s %s\n           sim: %s\n           view: %s\n' "$name" "$what" \
             "$(sim_args "$name")" "${vargs:-(defaults)}"
     done
@@ -89,7 +98,7 @@ hz=$(getconf CLK_TCK)
     echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
 } >"$summary"
 
-printf '%s' "$variants" | while IFS='|' read -r name what _ vargs; do
+printf '%s' "$variants" | while IFS='|' read -r name what vargs; do
     [ -n "$name" ] || continue
     case ",$only," in ",," | *",$name,"*) ;; *) continue ;; esac
     echo "live.sh: $name: $what" >&2
