@@ -46,6 +46,14 @@ static void images(void)
     CHECK(rc_img_read_png_rgba(p, &back, &bw, &bh) == 0 && bw == w && bh == h, "read rgba");
     CHECK(back && memcmp(back, rgba, (size_t)w * h * 4) == 0, "rgba png pixels round trip");
     free(back);
+    /* the fast writer (the viewer's frames): other bytes in the file, the same pixels */
+    path_of(p, sizeof p, "f.png");
+    CHECK(rc_img_write_png_rgba_fast(p, rgba, w, h) == 0, "write rgba png, fast");
+    back = NULL;
+    CHECK(rc_img_read_png_rgba(p, &back, &bw, &bh) == 0 && bw == w && bh == h, "read fast rgba");
+    CHECK(back && memcmp(back, rgba, (size_t)w * h * 4) == 0, "fast rgba png pixels round trip");
+    free(back);
+    CHECK(rc_img_write_png_rgba_fast(p, rgba, w, 0) == -EINVAL, "fast: zero height rejected");
     /* an rgba file read as gray: a pure grey pixel stays its value */
     for (int i = 0; i < w * h; i++)
         rgba[4 * i] = rgba[4 * i + 1] = rgba[4 * i + 2] = gray[i], rgba[4 * i + 3] = 255;

@@ -22,7 +22,10 @@ static int img_dims_ok(int w, int h)
     return w > 0 && h > 0 && w <= IMG_MAX_SIDE && h <= IMG_MAX_SIDE;
 }
 
-static int png_write(const char *path, const uint8_t *px, int w, int h, png_uint_32 format)
+/* flags: 0, or PNG_IMAGE_FLAG_FAST (libpng's faster filter and compression choice: the same
+ * pixels, a file a little larger). */
+static int png_write(const char *path, const uint8_t *px, int w, int h, png_uint_32 format,
+                     png_uint_32 flags)
 {
     if (!path || !px || !img_dims_ok(w, h))
         return -EINVAL;
@@ -32,6 +35,7 @@ static int png_write(const char *path, const uint8_t *px, int w, int h, png_uint
     img.width = (png_uint_32)w;
     img.height = (png_uint_32)h;
     img.format = format;
+    img.flags = flags;
     FILE *fp = fopen(path, "wb");
     if (!fp)
         return errno ? -errno : -EIO;
@@ -45,12 +49,17 @@ static int png_write(const char *path, const uint8_t *px, int w, int h, png_uint
 
 int rc_img_write_png_rgba(const char *path, const uint8_t *rgba, int width, int height)
 {
-    return png_write(path, rgba, width, height, PNG_FORMAT_RGBA);
+    return png_write(path, rgba, width, height, PNG_FORMAT_RGBA, 0);
+}
+
+int rc_img_write_png_rgba_fast(const char *path, const uint8_t *rgba, int width, int height)
+{
+    return png_write(path, rgba, width, height, PNG_FORMAT_RGBA, PNG_IMAGE_FLAG_FAST);
 }
 
 int rc_img_write_png_gray(const char *path, const uint8_t *gray, int width, int height)
 {
-    return png_write(path, gray, width, height, PNG_FORMAT_GRAY);
+    return png_write(path, gray, width, height, PNG_FORMAT_GRAY, 0);
 }
 
 static int png_read(const char *path, uint8_t **out, int *w, int *h, png_uint_32 format)

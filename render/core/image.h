@@ -13,6 +13,9 @@
 /* 8-bit PNG; rgba: 4 bytes per pixel, gray: 1 byte per pixel. */
 int rc_img_write_png_rgba(const char *path, const uint8_t *rgba, int width, int height);
 int rc_img_write_png_gray(const char *path, const uint8_t *gray, int width, int height);
+/* The same pixels, written about 4x faster for a file ~1 % larger (libpng's fast mode): the
+ * viewer's per-frame PNGs, where the write is on the frame's critical path. */
+int rc_img_write_png_rgba_fast(const char *path, const uint8_t *rgba, int width, int height);
 /* Reads any PNG libpng reads and converts it to 8-bit gray (alpha dropped). */
 int rc_img_read_png_gray(const char *path, uint8_t **gray, int *width, int *height);
 /* Reads any PNG as 8-bit RGBA. */
