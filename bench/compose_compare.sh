@@ -9,9 +9,11 @@
 # break frames (the tank) and on poster frames (the tank and an obstacle sphere), plus the
 # legend at two sizes and the water preset at 640x480. The dumps come from blobcast-sim in
 # DIR (default build/bin), written to a temporary folder. Exit 0 when every image is the
-# same, 1 when one differs or is missing (named on stderr).
+# same, 1 when one differs or is missing (named on stderr). Viewers built before the
+# viewer's frames used libpng's fast mode (rc_img_write_png_rgba_fast) write other bytes for
+# the same pixels: compare two builds from the same side of that change.
 set -eu
-[ $# -ge 2 ] || { sed -n '2,12p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
+[ $# -ge 2 ] || { sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
 old=$1 new=$2
 shift 2
 bin=build/bin
