@@ -13,7 +13,8 @@
 # viewer's frames used libpng's fast mode (rc_img_write_png_rgba_fast) write other bytes for
 # the same pixels: compare two builds from the same side of that change.
 set -eu
-[ $# -ge 2 ] || { sed -n '2,15p' "$0" | sed 's/^# \{0,1\}//'; exit 2; }
+case "${1:-}" in -h | --help) sed -n '2,/^[^#]/p' "$0" | grep '^#' | sed 's/^# \{0,1\}//'; exit 0 ;; esac
+[ $# -ge 2 ] || { sed -n '2,/^[^#]/p' "$0" | grep '^#' | sed 's/^# \{0,1\}//'; exit 2; }
 old=$1 new=$2
 shift 2
 bin=build/bin

@@ -29,7 +29,7 @@ while [ $# -gt 0 ]; do
     --bin) bin=${2:?--bin needs a folder}; shift 2 ;;
     --only) only=${2:?--only needs names}; shift 2 ;;
     --list) list=1; shift ;;
-    -h | --help) sed -n '2,20p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h | --help) sed -n '2,/^[^#]/p' "$0" | grep '^#' | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "live.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
     esac
 done
