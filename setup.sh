@@ -82,14 +82,20 @@ if [ ! -x "$bin/blobcast-sim" ] || [ ! -x "$bin/blobcast-view" ]; then
     exit 1
 fi
 
+window=0
+[ -z "${DISPLAY:-}${WAYLAND_DISPLAY:-}" ] || window=1
+# headless, the viewer's progress line says what matters (frame, simulated time, FPS and
+# where each frame's time went); the simulator's own line would interleave with it
+quiet=()
+[ "$window" = 1 ] || quiet=(--quiet)
 say "starting the simulator: dam break into ring 'default' (a frame every 5 steps)"
-"$bin/blobcast-sim" --scene dambreak --ring default --publish-every 5 &
+"$bin/blobcast-sim" --scene dambreak --ring default --publish-every 5 "${quiet[@]}" &
 sim=$!
 # the whole tank in view: the water runs from the column at x = 0 to the far wall at x = 1
 view=(--ring default --shading "$shading" --at 0.5,0.2,0.125 --eye 1.15,0.8,1.55)
 trap 'kill -INT $sim 2>/dev/null || true; wait $sim 2>/dev/null || true' EXIT
 
-if [ -n "${DISPLAY:-}${WAYLAND_DISPLAY:-}" ]; then
+if [ "$window" = 1 ]; then
     say "opening a viewer window (close it or press Q to stop)"
     "$bin/blobcast-view" "${view[@]}"
 else
