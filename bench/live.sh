@@ -139,4 +139,14 @@ printf '%s' "$variants" | while IFS='|' read -r name what vargs; do
         printf "| %s | %.2f | %.0f | %.0f | %.1f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.0f | %.1f | %s | %s | %s |\n", name, 1000 / p, p, med("ms_wall"), med("ms_prep"), med("ms_gl"), med("ms_out"), med("ms_wait"), med("cpu_ms"), med("cpu_cast"), med("cpu_walk"), med("cpu_exit"), med("cpu_compose"), share, rate, load
     }' "$out/live-$name.csv" >>"$summary"
 done
+{
+    echo
+    echo "Variants:"
+    echo
+    printf '%s' "$variants" | while IFS='|' read -r name what vargs; do
+        [ -n "$name" ] || continue
+        case ",$only," in ",," | *",$name,"*) ;; *) continue ;; esac
+        echo "- \`$name\`: $what; \`$(sim_args "$name" | sed "s|$bin/||")\`, viewer options \`${vargs:-(none)}\`"
+    done
+} >>"$summary"
 echo "live.sh: wrote $summary" >&2
