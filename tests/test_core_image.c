@@ -40,20 +40,21 @@ static void images(void)
     CHECK(bw == w && bh == h, "gray size %dx%d, expected %dx%d", bw, bh, w, h);
     CHECK(back && memcmp(back, gray, (size_t)w * h) == 0, "gray png pixels round trip");
     free(back);
-    path_of(p, sizeof p, "c.png");
-    CHECK(rc_img_write_png_rgba(p, rgba, w, h) == 0, "write rgba png");
-    back = NULL;
-    CHECK(rc_img_read_png_rgba(p, &back, &bw, &bh) == 0 && bw == w && bh == h, "read rgba");
-    CHECK(back && memcmp(back, rgba, (size_t)w * h * 4) == 0, "rgba png pixels round trip");
-    free(back);
-    /* the fast writer (the viewer's frames): other bytes in the file, the same pixels */
-    path_of(p, sizeof p, "f.png");
-    CHECK(rc_img_write_png_rgba_fast(p, rgba, w, h) == 0, "write rgba png, fast");
-    back = NULL;
-    CHECK(rc_img_read_png_rgba(p, &back, &bw, &bh) == 0 && bw == w && bh == h, "read fast rgba");
-    CHECK(back && memcmp(back, rgba, (size_t)w * h * 4) == 0, "fast rgba png pixels round trip");
-    free(back);
-    CHECK(rc_img_write_png_rgba_fast(p, rgba, w, 0) == -EINVAL, "fast: zero height rejected");
+    /* both rgba writers; the fast one (the viewer's frames) writes other bytes, the same pixels */
+    int (*const writers[2])(const char *, const uint8_t *, int, int) = {rc_img_write_png_rgba,
+                                                                        rc_img_write_png_rgba_fast};
+    for (int k = 0; k < 2; k++) {
+        const char *name = k ? "fast" : "default";
+        path_of(p, sizeof p, k ? "f.png" : "c.png");
+        CHECK(writers[k](p, rgba, w, h) == 0, "%s: write rgba png", name);
+        back = NULL;
+        CHECK(rc_img_read_png_rgba(p, &back, &bw, &bh) == 0 && bw == w && bh == h, "%s: read rgba",
+              name);
+        CHECK(back && memcmp(back, rgba, (size_t)w * h * 4) == 0, "%s: rgba png pixels round trip",
+              name);
+        free(back);
+        CHECK(writers[k](p, rgba, w, 0) == -EINVAL, "%s: zero height rejected", name);
+    }
     /* an rgba file read as gray: a pure grey pixel stays its value */
     for (int i = 0; i < w * h; i++)
         rgba[4 * i] = rgba[4 * i + 1] = rgba[4 * i + 2] = gray[i], rgba[4 * i + 3] = 255;
