@@ -133,7 +133,8 @@ struct rc_renderer {
     unsigned vao, fbo, tex_colour, tex_t, tex_normal, tex_depth, tex_resolved, tex_ambient;
     unsigned tex_head; /* per-pixel lists: the newest candidate of each pixel */
     unsigned buf_nodes, buf_ranges, buf_indices, buf_boxes, buf_counters;
-    unsigned tex_nodes; /* buffer texture over buf_nodes: the term gather's reads (rc_solve.glsl) */
+    unsigned tex_nodes; /* buffer texture over buf_nodes: the compute pass's node reads
+                           (rc_solve.glsl) */
     int max_texels;     /* GL_MAX_TEXTURE_BUFFER_SIZE: tex_nodes holds 2 texels per node */
     unsigned buf_cand, buf_cand_t, buf_pix; /* per-pixel lists: (node, next), t0, pixels */
     uint32_t cand_cap;                      /* candidates buf_cand holds */

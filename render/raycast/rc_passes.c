@@ -172,7 +172,7 @@ void rc_bind_frame(rc_renderer *r, const rc_program *g, const rc_scene *s, const
     glBindImageTexture(1, r->tex_head, 0, GL_FALSE, 0, GL_READ_WRITE, GL_R32UI);
     glActiveTexture(GL_TEXTURE1);
     glBindTexture(GL_TEXTURE_3D, r->tex_ambient);
-    /* the term gather's view of the nodes (rc_solve.glsl); attached again every pass since
+    /* the compute pass's view of the nodes (rc_solve.glsl, RC_NODE_TEX); attached every pass since
      * the upload may have given buf_nodes a new data store */
     glActiveTexture(GL_TEXTURE2);
     glBindTexture(GL_TEXTURE_BUFFER, r->tex_nodes);
