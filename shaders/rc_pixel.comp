@@ -13,7 +13,19 @@
 // candidate whose t1 is not beyond that cannot hold a farther exit, nor can any after it.
 // The last exit lies in some ball whose far end is outside (nothing beyond the last exit is
 // fluid), so that ball's reversed search finds it. Only the t target is written.
+//
+// With RC_TILES = S (the default path, render/raycast/rc_tiles.c) there are no per-pixel
+// lists: one workgroup of S x S invocations per non-empty screen tile, one per pixel, and
+// every pixel walks its tile's list, which the CPU built in front-to-back order of a lower
+// bound `key` of each ball's entry t0 (and of every later entry's). See main_tiles below.
+#ifndef RC_TILES
+#define RC_TILES 0
+#endif
+#if RC_TILES
+layout(local_size_x = RC_TILES, local_size_y = RC_TILES) in;
+#else
 layout(local_size_x = 64) in;
+#endif
 
 #include "field.glsl"
 #include "rc_ray.glsl"
@@ -25,10 +37,18 @@ vec4 o_normal;
 
 #include "rc_solve.glsl"
 
+#if RC_TILES
+layout(std430, binding = 5) readonly buffer rc_tile_entry_buf { uvec2 tile_entry[]; };
+layout(std430, binding = 6) readonly buffer rc_tile_off_buf { uint tile_off[]; };
+layout(std430, binding = 7) readonly buffer rc_tile_list_buf { uint tile_list[]; };
+layout(std430, binding = 8) readonly buffer rc_tile_exit_buf { float tile_exit[]; };
+uniform float u_width;
+#else
 layout(std430, binding = 5) readonly buffer rc_cand_buf { uvec2 cand[]; };
 layout(std430, binding = 6) readonly buffer rc_cand_t_buf { float cand_t[]; };
 layout(std430, binding = 7) readonly buffer rc_pix_buf { uint pix_list[]; };
 layout(r32ui, binding = 1) uniform readonly uimage2D u_head;
+#endif
 layout(rgba8, binding = 2) uniform writeonly image2D u_out_colour;
 layout(r32f, binding = 3) uniform writeonly image2D u_out_t;
 layout(rgba32f, binding = 4) uniform writeonly image2D u_out_normal;
@@ -40,6 +60,166 @@ const uint END = 0xFFFFFFFFu;
 // Whether a solver result proves stretches free of crossings: the safe solver on exact
 // terms (Newton and the ambient grid's stepped search prove nothing).
 #define RC_PROVES (RC_SOLVER == 1 && RC_AMBIENT == 0)
+
+#if RC_TILES
+// This pixel of this workgroup's tile: its window position, or false outside the image
+// (tiles at the right and bottom edges). Tiles count rows from the top (rc_tiles.c).
+bool tile_pixel(out uint tile, out ivec2 px)
+{
+    tile = tile_list[u_pix_base + gl_WorkGroupID.x];
+    uint w = uint(u_width), h = uint(u_height);
+    uint nx = (w + uint(RC_TILES) - 1u) / uint(RC_TILES);
+    uint col = (tile % nx) * uint(RC_TILES) + gl_LocalInvocationID.x;
+    uint row = (tile / nx) * uint(RC_TILES) + gl_LocalInvocationID.y;
+    px = ivec2(int(col), int(h) - 1 - int(row));
+    return col < w && row < h;
+}
+
+#if RC_REVERSE
+// The exit cast: the tile's list walked from its end. tile_exit[e] bounds the exit t1 of
+// entry e and of every entry before it, so once it is not beyond the farthest exit found,
+// no remaining ball can hold a farther one.
+void main()
+{
+    uint tile;
+    ivec2 px;
+    if (!tile_pixel(tile, px))
+        return;
+    T = u_threshold;
+    vec3 d = pixel_ray(vec2(px) + 0.5);
+    uint e0 = tile_off[tile], e = tile_off[tile + 1u];
+    float best = 0.0; // the farthest exit so far (0: none, as the cleared target)
+    uint solved = 0u, iters = 0u;
+    while (e > e0) {
+        e--;
+        if (!(tile_exit[e] > best))
+            break;
+        uint n = tile_entry[e].x;
+        float t0, t1;
+        if (!ball_segment(n, d, t0, t1) || !(t1 > best))
+            continue;
+        float a = max(t0, best);
+        uvec2 rg = ranges[n];
+        list_off = rg.x;
+        list_cnt = rg.y;
+        float u = solve_segment(d, a, t1, nodes[n].pr.w);
+        solved++;
+        iters += uint(iters_used);
+        if (u >= 0.0)
+            best = max(best, t1 - u);
+    }
+    if (solved > 0u) {
+        atomicAdd(counters[0], solved);
+        atomicAdd(counters[1], iters);
+    }
+    if (best > 0.0)
+        imageStore(u_out_t, px, vec4(best));
+}
+#else
+// The first crossing. Entries come in increasing key, key <= t0 of that ball and of every
+// later one, so at key >= bound (the nearest crossing or inside point found) the walk ends.
+//
+// The proven stretch. The safe solver on exact terms proves what it searched free of
+// crossings: [t0, t0 + u) when it finds a root, the whole clipped [t0, t1] when it finds
+// none. Key order is not this pixel's t0 order, so the walk keeps one interval [plo, phi)
+// that is a union of such stretches: a new stretch that overlaps or touches it is merged,
+// a disjoint one replaces it only when it reaches the bound (the stretch of the nearest hit
+// ends there). Every root found is >= bound, so below the bound the whole interval is
+// crossing-free. A candidate whose clipped segment [t0, min(t1, bound)] lies inside it
+// cannot hold the pixel's first crossing (anything it finds there is the crossing at the
+// bound again) and is skipped; once plo <= key and phi >= bound every later candidate's
+// clipped segment lies inside (t0 >= key >= plo, end <= bound <= phi), so the walk ends.
+//
+// Why the image is the same as the linked lists' and the boxes'. The ray's first crossing
+// t* lies in some ball j and is the first crossing of j's segment, and every bound the walk
+// holds is >= t* (a crossing found, or an inside point t0 with a crossing at or before it).
+// Ball j is in this tile's list (rc_tiles.c's footprint). If the walk ended by key before
+// reaching j, bound <= key_j <= t0_j <= t*, so bound = t*; if j or the rest was skipped by
+// the proven interval, t* < bound would put t* inside a crossing-free stretch, so again
+// bound = t*; otherwise j is solved and its solve finds t* (clipped at the bound >= t*).
+void main()
+{
+    uint tile;
+    ivec2 px;
+    if (!tile_pixel(tile, px))
+        return;
+    T = u_threshold;
+    vec3 d = pixel_ray(vec2(px) + 0.5);
+    uint e0 = tile_off[tile], e1 = tile_off[tile + 1u];
+    float bound = uintBitsToFloat(0x7F800000u); // +inf: nothing resolved yet
+    float hit_t = -1.0;
+    uint hit_node = 0u;
+    uint solved = 0u, iters = 0u, met = 0u;
+    float plo = 0.0, phi = -1.0; // the proven interval, empty while phi < plo
+    for (uint e = e0; e < e1; e++) {
+        uvec2 en = tile_entry[e];
+        float key = uintBitsToFloat(en.y);
+        if (!(key < bound))
+            break; // this and every later ball start at or behind the bound
+#if RC_PROVES
+        if (plo <= key && phi >= bound)
+            break; // every later ball's clipped segment lies in the proven interval
+#endif
+        uint n = en.x;
+        float t0, t1;
+        if (!ball_segment(n, d, t0, t1))
+            continue;
+        met++;
+        if (!(t0 < bound))
+            continue;
+        t1 = min(t1, bound);
+#if RC_PROVES
+        if (plo <= t0 && t1 <= phi)
+            continue; // [t0, t1] lies in the interval proven free of crossings
+#endif
+        uvec2 rg = ranges[n];
+        list_off = rg.x;
+        list_cnt = rg.y;
+        float u = solve_segment(d, t0, t1, nodes[n].pr.w);
+        solved++;
+        iters += uint(iters_used);
+        if (u == -2.0) {
+            bound = min(bound, t0);
+        } else if (u >= 0.0) {
+            float t = t0 + u;
+            bound = min(bound, t);
+            if (hit_t < 0.0 || t < hit_t) {
+                hit_t = t;
+                hit_node = n;
+            }
+        }
+#if RC_PROVES
+        if (u >= 0.0 || u == -1.0) {
+            float r = u >= 0.0 ? t0 + u : t1; // [t0, r) proven
+            if (phi < plo || (r >= bound && (t0 > phi || r < plo))) {
+                plo = t0; // empty, or disjoint and reaching the bound: replace
+                phi = r;
+            } else if (t0 <= phi && r >= plo) {
+                plo = min(plo, t0);
+                phi = max(phi, r);
+            }
+        }
+#endif
+    }
+    if (met > 0u) {
+        atomicAdd(counters[0], solved);
+        atomicAdd(counters[1], iters);
+        atomicAdd(counters[2], met);
+        atomicAdd(counters[3], 1u);
+    }
+    if (hit_t < 0.0)
+        return;
+    uvec2 rg = ranges[hit_node];
+    list_off = rg.x;
+    list_cnt = rg.y;
+    ray_d = d;
+    shade(u_eye + hit_t * d, hit_t);
+    imageStore(u_out_colour, px, o_colour);
+    imageStore(u_out_t, px, vec4(o_t));
+    imageStore(u_out_normal, px, o_normal);
+}
+#endif
+#else
 
 // The candidate after (last_t, last_i) in (t0, index) order, or END.
 uint next_candidate(uint head, float last_t, uint last_i)
@@ -194,3 +374,4 @@ void main()
     imageStore(u_out_normal, px, o_normal);
 }
 #endif
+#endif // RC_TILES

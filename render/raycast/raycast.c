@@ -74,7 +74,8 @@ rc_opts rc_opts_default(void)
     o.ambient_res = 64;
     o.cull_interior = 0; /* seconds of CPU on a fluid frame; pays only on a scene drawn again */
     o.shading = RC_SHADE_GLOSSY;
-    o.pixel_lists = 1;
+    o.pixel_lists = RC_PATH_TILES;
+    o.tile_size = 0; /* 8 */
     return o;
 }
 
@@ -101,12 +102,13 @@ rc_program *rc_get_program(rc_renderer *r, int key, char *err, size_t errlen)
     }
     int brute = key & 1, classic = key >> 1 & 1, solver = key >> 2 & 1, ambient = key >> 3 & 3,
         iters = key >> 5 & 127, pass = key >> 12 & 3, reverse = (key & RC_KEY_REVERSE) != 0;
-    char defs[256];
+    int tiles = key & RC_KEY_TILES16 ? 16 : (key & RC_KEY_TILES8 ? 8 : 0);
+    char defs[288];
     snprintf(defs, sizeof defs,
              "#define RC_BRUTE %d\n#define RC_CLASSIC %d\n#define RC_SOLVER %d\n"
              "#define RC_AMBIENT %d\n#define RC_ITERS %d\n#define RC_MAXT %d\n"
-             "#define RC_REVERSE %d\n",
-             brute, classic, solver, ambient, iters, RC_MAXT, reverse);
+             "#define RC_REVERSE %d\n#define RC_TILES %d\n",
+             brute, classic, solver, ambient, iters, RC_MAXT, reverse, tiles);
     const char *vs = brute                        ? "rc_full.vert"
                      : pass == RC_PASS_CAND_QUADS ? "rc_quad.vert"
                                                   : "rc_box.vert";
@@ -204,6 +206,10 @@ void rc_renderer_destroy(rc_renderer *r)
     GLuint bufs[8] = {r->buf_nodes,    r->buf_ranges, r->buf_indices, r->buf_boxes,
                       r->buf_counters, r->buf_cand,   r->buf_cand_t,  r->buf_pix};
     glDeleteBuffers(8, bufs);
+    for (int k = 0; k < 4; k++)
+        if (r->buf_tile[k])
+            glDeleteBuffers(1, &r->buf_tile[k]);
+    rc_tiles_free(&r->tiles);
     glDeleteQueries(1, &r->q_time);
     glDeleteFramebuffers(1, &r->fbo);
     glDeleteFramebuffers(1, &r->fbo_exit);
@@ -496,7 +502,9 @@ static int valid_opts(const rc_opts *o)
     return (o->solver == RC_SOLVER_NEWTON || o->solver == RC_SOLVER_SAFE) &&
            (o->sum >= RC_SUM_EXACT && o->sum <= RC_SUM_BRUTE) && o->iters >= 1 && o->iters <= 64 &&
            o->knn_k >= 1 && o->knn_k <= 64 && o->ambient_res >= 8 && o->ambient_res <= 512 &&
-           (unsigned)o->shading < RC_SHADE_COUNT;
+           (unsigned)o->shading < RC_SHADE_COUNT && o->pixel_lists >= RC_PATH_BOXES &&
+           o->pixel_lists <= RC_PATH_LINKED &&
+           (o->tile_size == 0 || o->tile_size == 8 || o->tile_size == 16);
 }
 
 static int check_render_args(const rc_renderer *r, const rc_scene *scene, const rc_camera *cam,
@@ -512,12 +520,21 @@ static int check_render_args(const rc_renderer *r, const rc_scene *scene, const 
     return 0;
 }
 
-/* The programs of the frame's passes: prog[0] the box or brute pass, or with per-pixel
- * lists prog[0] the candidate pass on boxes, prog[1] the compute pass and prog[2] the
- * candidate pass on screen quads. */
+/* The programs of the frame's passes: prog[0] the box or brute pass; with linked lists
+ * prog[0] the candidate pass on boxes, prog[1] the compute pass and prog[2] the candidate
+ * pass on screen quads; with screen tiles (tiles: the tile size) prog[1] alone. */
 static int frame_programs(rc_renderer *r, const rc_scene *scene, const rc_opts *o, int lists,
-                          rc_program *prog[3])
+                          int tiles, rc_program *prog[3])
 {
+    if (tiles) {
+        int key = rc_variant_key(0, scene->field == RC_FIELD_CLASSIC, o->solver == RC_SOLVER_SAFE,
+                                 o->sum == RC_SUM_AMBIENT ? 1 : (o->sum == RC_SUM_KNN ? 2 : 0),
+                                 o->iters, RC_PASS_PIXELS);
+        prog[0] = prog[2] = NULL;
+        prog[1] = rc_get_program(r, key | (tiles == 16 ? RC_KEY_TILES16 : RC_KEY_TILES8), r->err,
+                                 sizeof r->err);
+        return prog[1] ? 0 : -EIO;
+    }
     int brute = o->sum == RC_SUM_BRUTE;
     int ambient = o->sum == RC_SUM_AMBIENT ? 1 : (o->sum == RC_SUM_KNN ? 2 : 0);
     int classic = scene->field == RC_FIELD_CLASSIC, safe = o->solver == RC_SOLVER_SAFE;
@@ -554,17 +571,31 @@ int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const
     rc_view_setup(scene, cam, &v);
     int brute = o.sum == RC_SUM_BRUTE;
     int cull = o.cull_interior && o.sum == RC_SUM_EXACT;
-    /* per-pixel lists need the early-out's logic (rc_pixel.comp applies it per pixel) */
-    int lists = !brute && o.pixel_lists && r->early_out;
+    /* the list paths need the early-out's logic (rc_pixel.comp applies it per pixel) */
+    int path = !brute && r->early_out ? o.pixel_lists : RC_PATH_BOXES;
+    int lists = path == RC_PATH_LINKED;
+    int tiles = path == RC_PATH_TILES ? (o.tile_size ? o.tile_size : 8) : 0;
     uint32_t nbox = 0;
+    double ms_bin = 0.0;
+    r->tiles_built = 0;
     if (!brute && scene->count) {
         nbox = order_boxes(r, scene, cam->eye, cull);
         r->nquad = lists ? partition_quads(r, scene, cam, nbox) : 0;
-        upload_slot(r, 3, r->boxes, (size_t)nbox * sizeof(uint32_t));
+        if (tiles) {
+            double tb = rc_now_ms();
+            int exit_keys = o.shading == RC_SHADE_WATER;
+            rc_tiles_build(&r->tiles, scene->nodes, r->ball, r->boxes, nbox, cam->eye, &v,
+                           cam->width, cam->height, tiles, exit_keys);
+            rc_upload_tiles(r, exit_keys);
+            r->tiles_built = 1 + exit_keys;
+            ms_bin = rc_now_ms() - tb;
+        } else {
+            upload_slot(r, 3, r->boxes, (size_t)nbox * sizeof(uint32_t));
+        }
     }
     double t_cpu1 = rc_now_ms();
     rc_program *prog[3];
-    if (frame_programs(r, scene, &o, lists, prog) < 0)
+    if (frame_programs(r, scene, &o, lists, tiles, prog) < 0)
         return -EIO;
 
     GLint prev_fbo = 0, prev_vp[4];
@@ -575,7 +606,11 @@ int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const
     rc_begin_raster(r, cam, brute);
     uint32_t cnt[8] = {0};
     int cancelled = 0;
-    if (lists) {
+    if (tiles) {
+        rc_bind_frame(r, prog[1], scene, cam, &o, &v);
+        if (nbox)
+            cancelled = rc_draw_tiles(r, prog[1], cnt);
+    } else if (lists) {
         rc_bind_frame(r, prog[1], scene, cam, &o, &v);
         rc_bind_frame(r, prog[2], scene, cam, &o, &v);
         rc_bind_frame(r, prog[0], scene, cam, &o, &v);
@@ -604,6 +639,8 @@ int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const
         stats->ms_cpu = t_cpu1 - t_cpu0;
         stats->ms_lists = r->ms_lists;
         stats->ms_cull = r->ms_cull;
+        stats->ms_bin = ms_bin;
+        stats->tile_entries = tiles ? r->tiles.entries : 0;
         stats->boxes_drawn = brute ? 0 : nbox;
         stats->boxes_culled = cull ? scene->count - nbox : 0;
         rc_read_counters(r, cnt);
@@ -616,7 +653,7 @@ int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const
         return cancelled;
     rc_part_mark(r, RC_PART_SETUP);
     if (o.shading == RC_SHADE_WATER) {
-        cancelled = rc_draw_exit(r, scene, cam, &o, &v, nbox, lists);
+        cancelled = rc_draw_exit(r, scene, cam, &o, &v, nbox, path);
         rc_end_raster(prev_fbo, prev_vp);
         if (cancelled)
             return cancelled;

@@ -48,13 +48,24 @@ typedef struct rc_opts {
     int ambient_res;   /* ambient grid resolution per axis (8..512) */
     int cull_interior; /* skip boxes of nodes whose whole ball lies inside the surface */
     rc_shading shading;
-    /* 1 (default): per-pixel candidate lists solved by a compute pass, nearest entry first;
-     * 0: the poster's path, every box fragment solving its own segment. Same image; the
-     * brute-force pass and the early-out switched off (rc_set_early_out) use box fragments. */
+    /* The path (rc_path): RC_PATH_TILES (default), RC_PATH_LINKED or RC_PATH_BOXES. Same
+     * image; the brute-force pass and the early-out switched off (rc_set_early_out) use box
+     * fragments whatever this says. */
     int pixel_lists;
+    int tile_size; /* RC_PATH_TILES: tile edge in pixels, 8 or 16; 0: the default (8) */
 } rc_opts;
 
-/* Defaults: safe solver, exact sum, iters 8, k 16, ambient 64, culling off, glossy shading. */
+/* rc_opts.pixel_lists (docs/raycast.md "Two paths to the same image", "Screen tiles"). */
+typedef enum rc_path {
+    RC_PATH_BOXES = 0,  /* the poster's: every box fragment solves its own segment */
+    RC_PATH_TILES = 1,  /* screen tiles binned on the CPU, each pixel walking its tile's
+                           front-to-back list in a compute pass (the default) */
+    RC_PATH_LINKED = 2, /* per-pixel linked lists filled by a raster pass (rc_cand.frag),
+                           walked in entry order by a compute pass */
+} rc_path;
+
+/* Defaults: safe solver, exact sum, iters 8, k 16, ambient 64, culling off, glossy shading,
+ * screen tiles of 8 pixels. */
 rc_opts rc_opts_default(void);
 
 /* The parts of a frame's GL work (rc_stats.part_ms). */
@@ -76,6 +87,7 @@ typedef struct rc_stats {
     /* parts of ms_cpu, 0 when this frame did not rebuild them (the same scene again): the
      * node upload and exact term lists, and the interior culling test */
     double ms_lists, ms_cull;
+    double ms_bin; /* part of ms_cpu: the screen-tile binning (RC_PATH_TILES), wall ms */
     /* The GL timer query (GL_TIME_ELAPSED), 0 if unavailable. Not the frame's time on
      * llvmpipe (it measures a fraction of the work there): never report it as frame time. */
     double ms_gpu;
@@ -84,8 +96,10 @@ typedef struct rc_stats {
     uint64_t fragments;     /* segments solved: box fragments or list entries that passed the
                              * early-out and ran the solver (counted atomically in the shader) */
     double mean_iters;      /* mean solver steps per solved segment */
-    uint64_t candidates;    /* per-pixel lists: box fragments whose ray meets the ball */
-    uint64_t pixels_listed; /* per-pixel lists: pixels with at least one candidate */
+    uint64_t candidates;    /* linked lists: box fragments whose ray meets the ball; tiles:
+                             * the (pixel, ball) pairs the walk tested and found met */
+    uint64_t pixels_listed; /* pixels whose ray meets at least one ball (both list paths) */
+    uint64_t tile_entries;  /* tiles: (tile, ball) entries binned */
     /* Only with rc_set_pass_timing on (else 0): ms_gl split by part (rc_part), wall ms and
      * the process's CPU ms (every thread, the driver's included: the work, where wall time
      * on a loaded machine also holds the waits for a core). The parts add up to ms_gl. */
@@ -134,9 +148,10 @@ void rc_look_default(rc_look *l);
 void rc_set_look(rc_renderer *r, const rc_look *l); /* copied */
 
 /* Long frames in pieces: with a poll function set, rc_render draws every pass in chunks
- * sized to about chunk_ms each (per-pixel lists: the candidate pass by ranges of boxes, the
- * compute pass by ranges of listed pixels; box fragments and the water preset's exit cast
- * by ranges of boxes; the brute-force pass in bands of rows), waits for each (glFinish) and
+ * sized to about chunk_ms each (screen tiles: the walks by ranges of the non-empty tiles;
+ * linked lists: the candidate pass by ranges of boxes, the compute pass by ranges of listed
+ * pixels; box fragments and their exit cast by ranges of boxes; the brute-force pass in
+ * bands of rows), waits for each (glFinish) and
  * calls poll(ctx) in between; a non-zero return abandons the frame and
  * rc_render returns -ECANCELED (the targets then hold a partial image). The image of a
  * completed frame is the same as without chunks. fn NULL: one piece. */

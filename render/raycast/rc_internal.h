@@ -65,6 +65,32 @@ double rc_cull_third_bound(int classic, double umin, double umax, double s, doub
 float *rc_ambient_build(const rc_node *nodes, uint32_t n, const float bmin[3], const float bmax[3],
                         int res_max, int res[3], float lo[3], float hi[3]);
 
+/* Screen-tile candidate lists (rc_tiles.c): tile j = ty * nx + tx (rows from the top) lists
+ * entry[2 off[j] .. 2 off[j + 1]): pairs (node, float bits of a lower bound of the entry t of
+ * that and every later entry of the list), in the box sort's order; exit_key[] (only when
+ * built with exit_keys) holds per entry an upper bound of the exit t of that and every
+ * earlier entry. list[0, nonempty) are the tiles with an entry. Buffers are kept and grown. */
+typedef struct rc_view rc_view;
+typedef struct rc_tiles {
+    int size, nx, ny; /* tile edge in pixels; tiles across, down */
+    uint32_t nonempty, entries;
+    uint32_t *off;   /* nx * ny + 1 */
+    uint32_t *entry; /* 2 per entry */
+    float *exit_key; /* 1 per entry */
+    uint32_t *list;  /* the non-empty tiles, in row order */
+    /* workspace: per drawn ball its tile rectangle and keys, the fill cursors */
+    uint32_t *rect, *fill;
+    float *kin, *kout;
+    size_t off_cap, entry_cap, exit_cap, list_cap, rect_cap, fill_cap, kin_cap, kout_cap;
+} rc_tiles;
+/* Bins the m drawn balls order[0, m) (nodes' centres, radii ball[]) seen from eye with view
+ * v into tiles of size x size pixels of a width x height image (docs/raycast.md "Screen
+ * tiles"): every pixel whose ray meets a ball lies in a tile listing it. */
+void rc_tiles_build(rc_tiles *t, const rc_node *nodes, const float *ball, const uint32_t *order,
+                    uint32_t m, const double eye[3], const rc_view *v, int width, int height,
+                    int size, int exit_keys);
+void rc_tiles_free(rc_tiles *t);
+
 /* A GL program from the embedded shaders (rc_shader.c): vs + fs, or cs alone (NULL for the
  * stages not used); defines go right after the #version line. Needs a current context.
  * Returns the program, or 0 with "what failed (sources: ...):" and the driver's log in err. */
@@ -112,6 +138,11 @@ struct rc_renderer {
     unsigned buf_nodes, buf_ranges, buf_indices, buf_boxes, buf_counters;
     unsigned buf_cand, buf_cand_t, buf_pix; /* per-pixel lists: (node, next), t0, pixels */
     uint32_t cand_cap;                      /* candidates buf_cand holds */
+    /* screen tiles (rc_tiles.c): entries, offsets, non-empty tiles, exit keys */
+    unsigned buf_tile[4];
+    size_t tile_cap[4]; /* bytes allocated in buf_tile[] */
+    rc_tiles tiles;
+    int tiles_built;         /* this frame binned its tiles (exit keys too: 2) */
     uint32_t npix;           /* pixels in buf_pix after this frame's candidate pass */
     char err[1024];          /* the last error's message (rc_renderer_error) */
     unsigned long use_clock; /* program cache: uses so far */
@@ -158,6 +189,8 @@ struct rc_renderer {
 
 /* The passes a program serves (rc_render). */
 enum { RC_PASS_BOXES = 0, RC_PASS_CAND = 1, RC_PASS_PIXELS = 2, RC_PASS_CAND_QUADS = 3 };
+/* Key bits beyond rc_variant_key: the exit cast, and the compute pass walking screen tiles
+ * of 8 or 16 pixels (rc_pixel.comp with RC_TILES) instead of the linked lists. */
 
 /* Variant key: brute(1) classic(1) solver(1) ambient(2) iters(7) pass(2) reverse(1). */
 static inline int rc_variant_key(int brute, int classic, int solver, int ambient, int iters,
@@ -166,17 +199,19 @@ static inline int rc_variant_key(int brute, int classic, int solver, int ambient
     return brute | classic << 1 | solver << 2 | ambient << 3 | iters << 5 | pass << 12;
 }
 #define RC_KEY_REVERSE (1 << 14) /* the exit cast: last crossing out of the fluid */
+#define RC_KEY_TILES8 (1 << 15)
+#define RC_KEY_TILES16 (1 << 16)
 
 /* The frame's view: the ray D(px, py) = D0 + px Dx + py Dy with D . forward = 1 (pinhole:
  * linear), the depth scale (farthest bounds corner from the eye, never below a small floor)
  * and the view-projection matrix. */
-typedef struct rc_view {
+struct rc_view {
     float d0[3], dx[3], dy[3];
     float tscale;
     float vp[16];
     int eye_outside; /* field(eye) < T with a margin, in double */
     float rmin;      /* smallest support radius (the brute-force pass's step scale) */
-} rc_view;
+};
 
 /* raycast.c */
 double rc_now_ms(void); /* CLOCK_MONOTONIC in ms */
@@ -206,6 +241,10 @@ void rc_begin_raster(rc_renderer *r, const rc_camera *cam, int brute);
 int rc_draw_boxes(rc_renderer *r, const rc_program *g, int brute, uint32_t nbox, int height);
 int rc_draw_pixel_lists(rc_renderer *r, const rc_program *cand_quads, const rc_program *cand,
                         const rc_program *pix, uint32_t nbox, uint32_t counts[8]);
+/* Screen tiles: uploads r->tiles (with its exit keys when exit_keys), then the walk. */
+void rc_upload_tiles(rc_renderer *r, int exit_keys);
+int rc_draw_tiles(rc_renderer *r, const rc_program *pix, uint32_t counts[8]);
+/* lists: an rc_path; the exit cast walks the same structure as the frame's cast. */
 int rc_draw_exit(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const rc_opts *o,
                  const rc_view *v, uint32_t nbox, int lists);
 void rc_end_raster(int prev_fbo, const int prev_vp[4]);

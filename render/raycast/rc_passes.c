@@ -1,6 +1,7 @@
 /* rc_passes.c: the draw passes of one ray-cast frame (rc_render in raycast.c): the view's
  * ray and matrices, the uniforms every pass reads, the raster state, the box-fragment cast,
- * the per-pixel lists (candidate pass, then one compute invocation per pixel), the water
+ * the screen tiles' walk (rc_tiles.c; one compute workgroup per tile), the per-pixel linked
+ * lists (candidate pass, then one compute invocation per pixel), the water
  * preset's exit cast, and run_pieces, which draws a long pass in chunks with a poll between
  * them (rc_set_poll). */
 #include "field.h"
@@ -306,9 +307,78 @@ int rc_draw_pixel_lists(rc_renderer *r, const rc_program *cand_quads, const rc_p
     return rc;
 }
 
-/* The exit cast on the per-pixel lists of this frame's candidate pass (still in place): one
- * compute invocation per listed pixel walks its candidates by decreasing exit t1
- * (rc_pixel.comp with RC_REVERSE) and writes the farthest exit into tex_exit. */
+/* Screen tiles (rc_tiles.c): each of the four arrays into its SSBO, whose storage is kept
+ * while it is large enough (a new frame of the same size only copies). */
+void rc_upload_tiles(rc_renderer *r, int exit_keys)
+{
+    const rc_tiles *t = &r->tiles;
+    const void *data[4] = {t->entry, t->off, t->list, t->exit_key};
+    size_t bytes[4] = {(size_t)t->entries * 8, ((size_t)t->nx * t->ny + 1) * 4,
+                       (size_t)t->nonempty * 4, exit_keys ? (size_t)t->entries * 4 : 0};
+    static const uint32_t zero[4] = {0, 0, 0, 0};
+    for (int k = 0; k < 4; k++) {
+        if (!r->buf_tile[k])
+            glGenBuffers(1, &r->buf_tile[k]);
+        glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->buf_tile[k]);
+        if (!bytes[k] || !data[k]) { /* never empty: binding a zero-sized buffer is an error */
+            if (!r->tile_cap[k]) {
+                glBufferData(GL_SHADER_STORAGE_BUFFER, sizeof zero, zero, GL_DYNAMIC_DRAW);
+                r->tile_cap[k] = sizeof zero;
+            }
+            continue;
+        }
+        if (bytes[k] > r->tile_cap[k]) {
+            size_t cap = bytes[k] + bytes[k] / 4;
+            glBufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)cap, NULL, GL_DYNAMIC_DRAW);
+            r->tile_cap[k] = cap;
+        }
+        glBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, (GLsizeiptr)bytes[k], data[k]);
+    }
+}
+
+/* One workgroup per tile of list[base, base + n) (rc_pixel.comp with RC_TILES). */
+static void piece_tiles(void *ctx, uint32_t base, uint32_t n)
+{
+    const rc_piece_ctx *c = ctx;
+    glUniform1ui(c->g->u_pix_base, base);
+    glDispatchCompute(n, 1, 1);
+}
+
+/* The tiles' walk with program pix (bound by rc_bind_frame, reverse or not): the tile
+ * buffers at 5-8, then the non-empty tiles in pieces (rc_set_poll). */
+static int walk_tiles(rc_renderer *r, const rc_program *pix)
+{
+    for (int k = 0; k < 4; k++)
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, (GLuint)(5 + k), r->buf_tile[k]);
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
+    rc_piece_ctx pc = {.g = pix};
+    int rc = run_pieces(r, r->tiles.nonempty, 16, 4, piece_tiles, &pc);
+    glMemoryBarrier(GL_ALL_BARRIER_BITS);
+    return rc;
+}
+
+/* The default path: the tiles binned and uploaded by rc_render, walked by one compute
+ * workgroup per non-empty tile, one invocation per pixel. Returns 0 or -ECANCELED. */
+int rc_draw_tiles(rc_renderer *r, const rc_program *pix, uint32_t counts[8])
+{
+    (void)counts;
+    glDisable(GL_DEPTH_TEST);
+    glBeginQuery(GL_TIME_ELAPSED, r->q_time);
+    glUseProgram(pix->prog);
+    glBindImageTexture(2, r->tex_colour, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA8);
+    glBindImageTexture(3, r->tex_t, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_R32F);
+    glBindImageTexture(4, r->tex_normal, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA32F);
+    rc_part_mark(r, RC_PART_SETUP);
+    int rc = walk_tiles(r, pix);
+    rc_part_mark(r, RC_PART_WALK);
+    glEndQuery(GL_TIME_ELAPSED);
+    return rc;
+}
+
+/* The exit cast on the lists of this frame's cast (still in place): one compute invocation
+ * per listed pixel (linked lists) or per pixel of a non-empty tile walks its candidates by
+ * decreasing exit t1 (rc_pixel.comp with RC_REVERSE) and writes the farthest exit into
+ * tex_exit. */
 static int walk_exit(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const rc_opts *o,
                      const rc_view *v, rc_program *gp)
 {
@@ -319,6 +389,8 @@ static int walk_exit(rc_renderer *r, const rc_scene *scene, const rc_camera *cam
     rc_bind_frame(r, gp, scene, cam, o, v);
     glUniform1i(gp->u_eye_outside, 1); /* the reversed rays start beyond the fluid */
     glBindImageTexture(3, r->tex_exit, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_R32F);
+    if (r->tiles_built)
+        return walk_tiles(r, gp);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
     rc_piece_ctx pc = {.g = gp};
     int rc = run_pieces(r, r->npix, 1024, 64, piece_pixels, &pc);
@@ -329,17 +401,19 @@ static int walk_exit(rc_renderer *r, const rc_scene *scene, const rc_camera *cam
 /* The water preset's exit cast into tex_exit: the same solver on every segment reversed,
  * from its far end back to its near end, finds the segment's last crossing out of the
  * fluid; the farthest over all segments is the ray's last exit (it lies in some ball, and
- * is that ball's last exit). With per-pixel lists (lists != 0) their walk by decreasing
- * exit (walk_exit); on the box path box fragments, the depth test keeping the farthest
+ * is that ball's last exit). On the screen tiles or the linked lists their walk by
+ * decreasing exit (walk_exit); on the box path box fragments, the depth test keeping the farthest
  * (the nearest-first early-out does not apply). Returns 0, -ECANCELED or -EIO. */
 int rc_draw_exit(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const rc_opts *o,
                  const rc_view *v, uint32_t nbox, int lists)
 {
     int brute = o->sum == RC_SUM_BRUTE;
     int ambient = o->sum == RC_SUM_AMBIENT ? 1 : (o->sum == RC_SUM_KNN ? 2 : 0);
-    int walk = lists && !brute;
+    int walk = lists != RC_PATH_BOXES && !brute;
     int key = rc_variant_key(brute, scene->field == RC_FIELD_CLASSIC, o->solver == RC_SOLVER_SAFE,
                              ambient, o->iters, walk ? RC_PASS_PIXELS : RC_PASS_BOXES);
+    if (walk && r->tiles_built)
+        key |= r->tiles.size == 16 ? RC_KEY_TILES16 : RC_KEY_TILES8;
     rc_program *ge = rc_get_program(r, key | RC_KEY_REVERSE, r->err, sizeof r->err);
     if (walk)
         return walk_exit(r, scene, cam, o, v, ge);

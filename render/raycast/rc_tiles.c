@@ -1,0 +1,193 @@
+/* rc_tiles.c: screen-tile candidate lists for the ray caster's default path (rc_opts.pixel_lists
+ * = RC_PATH_TILES; the walk is shaders/rc_pixel.comp with RC_TILES, docs/raycast.md "Screen
+ * tiles").
+ *
+ * Idea. Instead of rasterising every ball's footprint into per-pixel linked lists (atomics,
+ * then an O(n) selection per candidate taken), the CPU bins the drawn balls into tiles of
+ * size x size pixels, each tile's list in front-to-back order of a lower bound of the ray's
+ * entry into the ball; a compute workgroup per tile then walks that list per pixel and stops
+ * as soon as the bound passes the nearest crossing found. So the balls behind the surface,
+ * nearly all of a fluid frame's, are never touched.
+ *
+ * The two bounds. A pixel's ray is eye + t d with d a unit vector (rc_ray.glsl's pixel_ray
+ * normalises D), so t is the distance from the eye, and ball_segment's entry t0 is either 0
+ * (eye inside) or the distance to a point on the ball's sphere: t0 >= |p - eye| - rho for
+ * every pixel, and likewise its exit t1 <= |p - eye| + rho. The keys are those two numbers
+ * widened by 1e-5 (|p - eye| + rho), far above the float error of the shader's t0 and t1
+ * near the centre ray (elsewhere t0 exceeds the bound by much more than that).
+ *
+ * Order. The balls come in the order of raycast.c's box sort (by a quantised distance, so
+ * not exactly by key). Each entry carries the smallest entry key of every ball from it to the
+ * end of that order (a suffix minimum): non-decreasing along every tile's list and a lower
+ * bound of every later entry's t0, which is what the walk's stop needs. For the water
+ * preset's exit cast, walked from the back, each entry carries the largest exit key of every
+ * ball up to it (a prefix maximum): an upper bound of every earlier entry's t1. With one
+ * radius per frame (the simulator's) and the sort's order the two are nearly the keys
+ * themselves, so one binning serves both casts.
+ *
+ * Footprint. A ball lying wholly in front of the eye plane (c = (p - eye) . f > 1.001 rho)
+ * covers the pixel rectangle of rc_quad.vert's tangent construction, padded by a pixel; any
+ * other ball that reaches in front of the eye covers the whole view, and one wholly behind
+ * it none. Every pixel whose ray meets the ball therefore lies in a tile that lists it.
+ *
+ * Cost: a count pass, a prefix sum and a fill over the drawn balls' tile rectangles, on one
+ * thread; the buffers are kept and grown, never freed between frames. */
+#include "bc_assert.h"
+#include "rc_internal.h"
+#include "xalloc.h"
+
+#include <math.h>
+#include <string.h>
+
+/* Grows *p to at least n elements of size sz (never shrinks). */
+static void grow(void **p, size_t *cap, size_t n, size_t sz)
+{
+    if (*cap >= n)
+        return;
+    size_t c = n + n / 4 + 16;
+    *p = xrealloc_array(*p, c, sz);
+    *cap = c;
+}
+
+/* The pixel range [lo, hi] (inclusive, may be empty: lo > hi) along one screen axis e (the
+ * view's dx or dy, n pixels) of the ball at V from the eye, radius rho, seen along unit f,
+ * as rc_quad.vert computes it, padded by a pixel. Returns 0, or -1 when the tangents do not
+ * exist (the ball reaches the eye plane) or are not finite. */
+static int axis_range(const double V[3], double rho, const double f[3], const float e[3],
+                      const float d0[3], int n, int *lo, int *hi)
+{
+    double el = sqrt((double)e[0] * e[0] + (double)e[1] * e[1] + (double)e[2] * e[2]);
+    double a = (V[0] * e[0] + V[1] * e[1] + V[2] * e[2]) / el;
+    double c = V[0] * f[0] + V[1] * f[1] + V[2] * f[2];
+    double den = c * c - rho * rho;
+    if (!(c > 1.001 * rho) || !(den > 0.0) || !(el > 0.0))
+        return -1;
+    double L = sqrt(a * a + den);
+    double off = ((double)d0[0] * e[0] + (double)d0[1] * e[1] + (double)d0[2] * e[2]) / (el * el);
+    double x0 = (a * c - rho * L) / den / el - off - 1.0;
+    double x1 = (a * c + rho * L) / den / el - off + 1.0;
+    if (!isfinite(x0) || !isfinite(x1))
+        return -1;
+    /* pixel i's centre is at i + 0.5: the pixels with a centre in [x0, x1] */
+    double i0 = ceil(x0 - 0.5), i1 = floor(x1 - 0.5);
+    *lo = i0 < 0.0 ? 0 : (i0 > n ? n : (int)i0);
+    *hi = i1 > n - 1.0 ? n - 1 : (i1 < -1.0 ? -1 : (int)i1);
+    return 0;
+}
+
+void rc_tiles_build(rc_tiles *t, const rc_node *nodes, const float *ball, const uint32_t *order,
+                    uint32_t m, const double eye[3], const rc_view *v, int width, int height,
+                    int size, int exit_keys)
+{
+    BC_ASSERT(size > 0 && width > 0 && height > 0);
+    t->size = size;
+    t->nx = (width + size - 1) / size;
+    t->ny = (height + size - 1) / size;
+    size_t ntile = (size_t)t->nx * t->ny;
+    grow((void **)&t->off, &t->off_cap, ntile + 1, sizeof *t->off);
+    grow((void **)&t->rect, &t->rect_cap, (size_t)m * 4 + 4, sizeof *t->rect);
+    grow((void **)&t->kin, &t->kin_cap, (size_t)m + 1, sizeof *t->kin);
+    grow((void **)&t->kout, &t->kout_cap, (size_t)m + 1, sizeof *t->kout);
+
+    /* the view direction as rc_quad.vert derives it: normalise(Dx x Dy), towards D0 */
+    double f[3] = {(double)v->dx[1] * v->dy[2] - (double)v->dx[2] * v->dy[1],
+                   (double)v->dx[2] * v->dy[0] - (double)v->dx[0] * v->dy[2],
+                   (double)v->dx[0] * v->dy[1] - (double)v->dx[1] * v->dy[0]};
+    double fl = sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
+    double sgn = f[0] * v->d0[0] + f[1] * v->d0[1] + f[2] * v->d0[2] < 0.0 ? -1.0 : 1.0;
+    for (int k = 0; k < 3; k++)
+        f[k] *= sgn / fl;
+
+    /* keys and tile rectangles in the sort's order; rect x1 < x0: in no tile */
+    memset(t->off, 0, (ntile + 1) * sizeof *t->off);
+    uint32_t *cnt = t->off + 1;
+    for (uint32_t k = 0; k < m; k++) {
+        uint32_t i = order[k];
+        double V[3] = {nodes[i].x - eye[0], nodes[i].y - eye[1], nodes[i].z - eye[2]};
+        double rho = ball[i];
+        double dist = sqrt(V[0] * V[0] + V[1] * V[1] + V[2] * V[2]);
+        double slack = 1e-5 * (dist + rho);
+        double kin = dist - rho - slack;
+        t->kin[k] = (float)(kin > 0.0 ? kin : 0.0);
+        t->kout[k] = (float)(dist + rho + slack);
+        uint32_t *rc = t->rect + 4 * (size_t)k;
+        int x0, x1, y0, y1;
+        double c = V[0] * f[0] + V[1] * f[1] + V[2] * f[2];
+        if (!(c + 1.001 * rho > 0.0) && isfinite(c)) {
+            x0 = y0 = 0; /* wholly behind the eye plane: seen by no pixel */
+            x1 = y1 = -1;
+        } else if (axis_range(V, rho, f, v->dx, v->d0, width, &x0, &x1) < 0 ||
+                   axis_range(V, rho, f, v->dy, v->d0, height, &y0, &y1) < 0) {
+            x0 = y0 = 0; /* reaches the eye plane: the whole view */
+            x1 = width - 1;
+            y1 = height - 1;
+        }
+        if (x1 < x0 || y1 < y0) {
+            rc[0] = 1;
+            rc[2] = 0;
+            continue;
+        }
+        rc[0] = (uint32_t)(x0 / size);
+        rc[1] = (uint32_t)(y0 / size);
+        rc[2] = (uint32_t)(x1 / size);
+        rc[3] = (uint32_t)(y1 / size);
+        for (uint32_t ty = rc[1]; ty <= rc[3]; ty++)
+            for (uint32_t tx = rc[0]; tx <= rc[2]; tx++)
+                cnt[ty * (uint32_t)t->nx + tx]++;
+    }
+    /* the suffix minimum of the entry keys, the prefix maximum of the exit keys */
+    for (uint32_t k = m; k-- > 1;)
+        t->kin[k - 1] = t->kin[k - 1] < t->kin[k] ? t->kin[k - 1] : t->kin[k];
+    for (uint32_t k = 1; k < m; k++)
+        t->kout[k] = t->kout[k] > t->kout[k - 1] ? t->kout[k] : t->kout[k - 1];
+
+    /* offsets (exclusive prefix sum) and the non-empty tiles */
+    size_t total = 0;
+    grow((void **)&t->list, &t->list_cap, ntile, sizeof *t->list);
+    t->nonempty = 0;
+    for (size_t j = 0; j < ntile; j++) {
+        size_t c = cnt[j];
+        t->off[j] = (uint32_t)total;
+        if (c)
+            t->list[t->nonempty++] = (uint32_t)j;
+        total += c;
+        BC_ASSERT(total < 0xFFFFFFFFu);
+    }
+    t->off[ntile] = (uint32_t)total;
+    t->entries = (uint32_t)total;
+    grow((void **)&t->entry, &t->entry_cap, 2 * total + 2, sizeof *t->entry);
+    if (exit_keys)
+        grow((void **)&t->exit_key, &t->exit_cap, total + 1, sizeof *t->exit_key);
+    grow((void **)&t->fill, &t->fill_cap, ntile, sizeof *t->fill);
+    memcpy(t->fill, t->off, ntile * sizeof *t->fill);
+
+    /* fill in the sort's order, so that every tile's list keeps it */
+    for (uint32_t k = 0; k < m; k++) {
+        const uint32_t *rc = t->rect + 4 * (size_t)k;
+        if (rc[2] < rc[0])
+            continue;
+        uint32_t kbits;
+        memcpy(&kbits, &t->kin[k], 4);
+        for (uint32_t ty = rc[1]; ty <= rc[3]; ty++)
+            for (uint32_t tx = rc[0]; tx <= rc[2]; tx++) {
+                uint32_t p = t->fill[ty * (uint32_t)t->nx + tx]++;
+                t->entry[2 * (size_t)p] = order[k];
+                t->entry[2 * (size_t)p + 1] = kbits;
+                if (exit_keys)
+                    t->exit_key[p] = t->kout[k];
+            }
+    }
+}
+
+void rc_tiles_free(rc_tiles *t)
+{
+    free(t->off);
+    free(t->entry);
+    free(t->exit_key);
+    free(t->list);
+    free(t->rect);
+    free(t->kin);
+    free(t->kout);
+    free(t->fill);
+    memset(t, 0, sizeof *t);
+}
