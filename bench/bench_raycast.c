@@ -33,28 +33,39 @@ typedef struct mode {
     rc_solver solver;
     int early_out;
     int cull;           /* interior culling (rc_opts.cull_interior) */
-    int boxes;          /* 1: the poster's box fragments (rc_opts.pixel_lists = 0) */
+    int path;           /* rc_opts.pixel_lists: RC_PATH_TILES (default), _LINKED, _BOXES */
     rc_shading shading; /* 0 = glossy, the opaque default */
     int scene;          /* draw a tank (the bounds) and the floor around the fluid */
+    int tile;           /* rc_opts.tile_size (0: the default, 8) */
 } mode;
 
+#define TILES RC_PATH_TILES
+#define LINKED RC_PATH_LINKED
+#define BOXES RC_PATH_BOXES
 static const mode modes[] = {
-    {"exact-safe", RC_SUM_EXACT, RC_SOLVER_SAFE, 1, 0, 0, RC_SHADE_GLOSSY, 0},
-    {"exact-safe-boxes", RC_SUM_EXACT, RC_SOLVER_SAFE, 1, 0, 1, RC_SHADE_GLOSSY, 0},
+    {"exact-safe", RC_SUM_EXACT, RC_SOLVER_SAFE, 1, 0, TILES, RC_SHADE_GLOSSY, 0, 0},
+    {"exact-safe-tiles16", RC_SUM_EXACT, RC_SOLVER_SAFE, 1, 0, TILES, RC_SHADE_GLOSSY, 0, 16},
+    {"exact-safe-linked", RC_SUM_EXACT, RC_SOLVER_SAFE, 1, 0, LINKED, RC_SHADE_GLOSSY, 0, 0},
+    {"exact-safe-boxes", RC_SUM_EXACT, RC_SOLVER_SAFE, 1, 0, BOXES, RC_SHADE_GLOSSY, 0, 0},
     /* interior culling: seconds of CPU per new fluid frame (docs/benchmarks.md), off in the
      * default and in every other mode */
-    {"exact-safe-cull", RC_SUM_EXACT, RC_SOLVER_SAFE, 1, 1, 0, RC_SHADE_GLOSSY, 0},
-    {"exact-safe-noearly", RC_SUM_EXACT, RC_SOLVER_SAFE, 0, 0, 1, RC_SHADE_GLOSSY, 0},
-    {"exact-newton", RC_SUM_EXACT, RC_SOLVER_NEWTON, 1, 0, 0, RC_SHADE_GLOSSY, 0},
-    {"exact-newton-boxes", RC_SUM_EXACT, RC_SOLVER_NEWTON, 1, 0, 1, RC_SHADE_GLOSSY, 0},
-    {"knn16-newton", RC_SUM_KNN, RC_SOLVER_NEWTON, 1, 0, 0, RC_SHADE_GLOSSY, 0},
-    {"ambient-newton", RC_SUM_AMBIENT, RC_SOLVER_NEWTON, 1, 0, 0, RC_SHADE_GLOSSY, 0},
-    {"brute-safe", RC_SUM_BRUTE, RC_SOLVER_SAFE, 1, 0, 1, RC_SHADE_GLOSSY, 0},
+    {"exact-safe-cull", RC_SUM_EXACT, RC_SOLVER_SAFE, 1, 1, TILES, RC_SHADE_GLOSSY, 0, 0},
+    {"exact-safe-noearly", RC_SUM_EXACT, RC_SOLVER_SAFE, 0, 0, BOXES, RC_SHADE_GLOSSY, 0, 0},
+    {"exact-newton", RC_SUM_EXACT, RC_SOLVER_NEWTON, 1, 0, TILES, RC_SHADE_GLOSSY, 0, 0},
+    {"exact-newton-linked", RC_SUM_EXACT, RC_SOLVER_NEWTON, 1, 0, LINKED, RC_SHADE_GLOSSY, 0, 0},
+    {"exact-newton-boxes", RC_SUM_EXACT, RC_SOLVER_NEWTON, 1, 0, BOXES, RC_SHADE_GLOSSY, 0, 0},
+    {"knn16-newton", RC_SUM_KNN, RC_SOLVER_NEWTON, 1, 0, TILES, RC_SHADE_GLOSSY, 0, 0},
+    {"ambient-newton", RC_SUM_AMBIENT, RC_SOLVER_NEWTON, 1, 0, TILES, RC_SHADE_GLOSSY, 0, 0},
+    {"brute-safe", RC_SUM_BRUTE, RC_SOLVER_SAFE, 1, 0, BOXES, RC_SHADE_GLOSSY, 0, 0},
     /* the picture: scene drawing (compositing pass only) and the water preset (its exit
-     * cast, a second walk of the per-pixel lists by decreasing exit, plus compositing) */
-    {"exact-safe-scene", RC_SUM_EXACT, RC_SOLVER_SAFE, 1, 0, 0, RC_SHADE_GLOSSY, 1},
-    {"exact-safe-water", RC_SUM_EXACT, RC_SOLVER_SAFE, 1, 0, 0, RC_SHADE_WATER, 1},
+     * cast, a second walk of the tiles or lists by decreasing exit, plus compositing) */
+    {"exact-safe-scene", RC_SUM_EXACT, RC_SOLVER_SAFE, 1, 0, TILES, RC_SHADE_GLOSSY, 1, 0},
+    {"exact-safe-water", RC_SUM_EXACT, RC_SOLVER_SAFE, 1, 0, TILES, RC_SHADE_WATER, 1, 0},
+    {"exact-safe-water-linked", RC_SUM_EXACT, RC_SOLVER_SAFE, 1, 0, LINKED, RC_SHADE_WATER, 1, 0},
 };
+#undef TILES
+#undef LINKED
+#undef BOXES
 
 typedef struct bench_args {
     const char *out;
@@ -70,6 +81,7 @@ typedef struct bench_row {
     double new_ms, new_prep, new_gl, lists, cull, same_ms, timer;
     /* --breakdown: wall and process CPU ms per part (rc_part), and CPU ms per new frame */
     double part[RC_PART_COUNT], part_cpu[RC_PART_COUNT], cpu;
+    double bin; /* the screen-tile binning, part of new_prep */
     rc_stats st;
 } bench_row;
 
@@ -109,7 +121,8 @@ static void usage(FILE *f)
                "               setup_ms, cand_ms, walk_ms, exit_ms, compose_ms; cand_ms is the\n"
                "               box cast on the box path), and cpu_ms, the process's CPU time per\n"
                "               new-scene frame (the work: less sensitive to load than wall ms),\n"
-               "               and the parts' CPU ms (setup_cpu .. compose_cpu)\n"
+               "               and the parts' CPU ms (setup_cpu .. compose_cpu); bin_ms, the\n"
+               "               screen tiles' binning (part of new_prep_ms), tile_entries\n"
                "  --brute-max  skip the brute-force pass above this many nodes (default 1000)\n"
                "  --noearly-max, --approx-max  the same for the early-out-off run and for\n"
                "               knn/ambient (default 20000 each)\n");
@@ -201,7 +214,8 @@ static int bench_mode(rc_renderer *r, rc_scene *s, const rc_camera *c, const mod
     o.sum = m->sum;
     o.solver = m->solver;
     o.cull_interior = m->cull;
-    o.pixel_lists = !m->boxes;
+    o.pixel_lists = m->path;
+    o.tile_size = m->tile;
     o.shading = m->shading;
     rc_look look;
     rc_look_default(&look);
@@ -210,10 +224,10 @@ static int bench_mode(rc_renderer *r, rc_scene *s, const rc_camera *c, const mod
         geom_set_tank(&look.geom, s->bounds_min, s->bounds_max);
     rc_set_look(r, &look);
     rc_set_early_out(r, m->early_out);
-    double *v = xmalloc_array((size_t)frames * (7 + 2 * RC_PART_COUNT), sizeof *v);
+    double *v = xmalloc_array((size_t)frames * (8 + 2 * RC_PART_COUNT), sizeof *v);
     double *wall = v, *prep = v + frames, *gl = v + 2 * frames, *lists = v + 3 * frames,
            *cull = v + 4 * frames, *timer = v + 5 * frames, *cpu = v + 6 * frames,
-           *part = v + 7 * frames;
+           *part = v + 7 * frames, *bin = v + (7 + 2 * RC_PART_COUNT) * frames;
     rc_stats st;
     int rc = rc_render(r, s, c, &o, &st);
     for (int k = 0; k < frames && !rc; k++) {
@@ -226,6 +240,7 @@ static int bench_mode(rc_renderer *r, rc_scene *s, const rc_camera *c, const mod
         gl[k] = st.ms_gl;
         lists[k] = st.ms_lists;
         cull[k] = st.ms_cull;
+        bin[k] = st.ms_bin;
         for (int p = 0; p < RC_PART_COUNT; p++) {
             part[p * frames + k] = st.part_ms[p];
             part[(RC_PART_COUNT + p) * frames + k] = st.part_cpu_ms[p];
@@ -243,6 +258,7 @@ static int bench_mode(rc_renderer *r, rc_scene *s, const rc_camera *c, const mod
         row->part_cpu[p] = bench_median(part + (RC_PART_COUNT + p) * frames, frames);
     }
     row->cpu = bench_median(cpu, frames);
+    row->bin = bench_median(bin, frames);
     row->st = st;
     for (int k = 0; k < frames && !rc; k++) {
         rc = rc_render(r, s, c, &o, &st);
@@ -267,7 +283,7 @@ static void write_header(FILE *f, glctx *ctx, int frames, int breakdown)
             "cull_ms,same_ms,timer_query_ms,boxes_drawn,boxes_culled,fragments_solved,"
             "mean_iters,us_per_solved%s\n",
             breakdown ? ",setup_ms,cand_ms,walk_ms,exit_ms,compose_ms,cpu_ms,setup_cpu,cand_cpu,"
-                        "walk_cpu,exit_cpu,compose_cpu"
+                        "walk_cpu,exit_cpu,compose_cpu,bin_ms,tile_entries"
                       : "");
 }
 
@@ -286,6 +302,7 @@ static void write_row(FILE *f, const char *name, const rc_scene *s, const rc_cam
         fprintf(f, ",%.2f", b->cpu);
         for (int p = 0; p < RC_PART_COUNT; p++)
             fprintf(f, ",%.2f", b->part_cpu[p]);
+        fprintf(f, ",%.2f,%lu", b->bin, (unsigned long)st->tile_entries);
     }
     fputc('\n', f);
     fflush(f);

@@ -119,24 +119,103 @@ void main()
 // The first crossing. Entries come in increasing key, key <= t0 of that ball and of every
 // later one, so at key >= bound (the nearest crossing or inside point found) the walk ends.
 //
+// Order. Key order is not this pixel's t0 order (a ball met near its rim enters late), and
+// solving in t0 order is what lets the proven stretch skip the rest. So the met balls wait
+// in a buffer of four (registers, no private array) until the key passes their t0: nothing
+// later can enter before them then, and they are taken nearest first. That is exact t0
+// order unless the buffer overflows, when the nearest waiting ball is taken early (still
+// exact, only maybe more solves).
+//
 // The proven stretch. The safe solver on exact terms proves what it searched free of
 // crossings: [t0, t0 + u) when it finds a root, the whole clipped [t0, t1] when it finds
-// none. Key order is not this pixel's t0 order, so the walk keeps one interval [plo, phi)
-// that is a union of such stretches: a new stretch that overlaps or touches it is merged,
-// a disjoint one replaces it only when it reaches the bound (the stretch of the nearest hit
-// ends there). Every root found is >= bound, so below the bound the whole interval is
-// crossing-free. A candidate whose clipped segment [t0, min(t1, bound)] lies inside it
-// cannot hold the pixel's first crossing (anything it finds there is the crossing at the
-// bound again) and is skipped; once plo <= key and phi >= bound every later candidate's
-// clipped segment lies inside (t0 >= key >= plo, end <= bound <= phi), so the walk ends.
+// none. The walk keeps one interval [plo, phi) that is a union of such stretches: a new
+// stretch that overlaps or touches it is merged, a disjoint one replaces it only when it
+// reaches the bound (the stretch of the nearest hit ends there). Every root found is
+// >= bound, so below the bound the whole interval is crossing-free. A candidate whose
+// clipped segment [t0, min(t1, bound)] lies inside it cannot hold the pixel's first
+// crossing (anything it finds there is the crossing at the bound again) and is skipped;
+// once plo <= key and phi >= bound every later candidate's clipped segment lies inside
+// (t0 >= key >= plo, end <= bound <= phi), so the walk ends, as it does at key >= bound.
 //
 // Why the image is the same as the linked lists' and the boxes'. The ray's first crossing
 // t* lies in some ball j and is the first crossing of j's segment, and every bound the walk
 // holds is >= t* (a crossing found, or an inside point t0 with a crossing at or before it).
 // Ball j is in this tile's list (rc_tiles.c's footprint). If the walk ended by key before
-// reaching j, bound <= key_j <= t0_j <= t*, so bound = t*; if j or the rest was skipped by
+// taking j, bound <= key_j <= t0_j <= t*, so bound = t*; if j or the rest was skipped by
 // the proven interval, t* < bound would put t* inside a crossing-free stretch, so again
 // bound = t*; otherwise j is solved and its solve finds t* (clipped at the bound >= t*).
+
+float w_bound, w_hit_t, w_plo, w_phi; // the walk of this invocation's pixel
+uint w_hit_node, w_solved, w_iters;
+
+// Solves ball n's segment [t0, t1] unless the bound or the proven interval rules it out.
+void take(vec3 d, uint n, float t0, float t1)
+{
+    if (!(t0 < w_bound))
+        return;
+    t1 = min(t1, w_bound);
+#if RC_PROVES
+    if (w_plo <= t0 && t1 <= w_phi)
+        return; // [t0, t1] lies in the interval proven free of crossings
+#endif
+    uvec2 rg = ranges[n];
+    list_off = rg.x;
+    list_cnt = rg.y;
+    float u = solve_segment(d, t0, t1, nodes[n].pr.w);
+    w_solved++;
+    w_iters += uint(iters_used);
+    if (u == -2.0) {
+        w_bound = min(w_bound, t0);
+    } else if (u >= 0.0) {
+        float t = t0 + u;
+        w_bound = min(w_bound, t);
+        if (w_hit_t < 0.0 || t < w_hit_t) {
+            w_hit_t = t;
+            w_hit_node = n;
+        }
+    }
+#if RC_PROVES
+    if (u >= 0.0 || u == -1.0) {
+        float r = u >= 0.0 ? t0 + u : t1; // [t0, r) proven
+        if (w_phi < w_plo || (r >= w_bound && (t0 > w_phi || r < w_plo))) {
+            w_plo = t0; // empty, or disjoint and reaching the bound: replace
+            w_phi = r;
+        } else if (t0 <= w_phi && r >= w_plo) {
+            w_plo = min(w_plo, t0);
+            w_phi = max(w_phi, r);
+        }
+    }
+#endif
+}
+
+// The waiting balls: entry t0 (+inf: a free slot), exit t1, node.
+vec4 q_t0, q_t1;
+uvec4 q_n;
+
+float q_min()
+{
+    return min(min(q_t0.x, q_t0.y), min(q_t0.z, q_t0.w));
+}
+
+// The first slot holding v (v is one of q_t0's), as a one-hot mask: selects, not an index
+// (a dynamically indexed vector goes through memory on llvmpipe).
+bvec4 q_slot(float v)
+{
+    bool x = q_t0.x == v, y = !x && q_t0.y == v, z = !x && !y && q_t0.z == v;
+    return bvec4(x, y, z, !x && !y && !z);
+}
+
+// Takes the waiting ball of smallest t0 and frees its slot.
+void q_take(vec3 d)
+{
+    bvec4 k = q_slot(q_min());
+    uint n = k.x ? q_n.x : (k.y ? q_n.y : (k.z ? q_n.z : q_n.w));
+    float t0 = k.x ? q_t0.x : (k.y ? q_t0.y : (k.z ? q_t0.z : q_t0.w));
+    float t1 = k.x ? q_t1.x : (k.y ? q_t1.y : (k.z ? q_t1.z : q_t1.w));
+    q_t0 = mix(q_t0, vec4(uintBitsToFloat(0x7F800000u)), k);
+    take(d, n, t0, t1);
+}
+
 void main()
 {
     uint tile;
@@ -146,74 +225,69 @@ void main()
     T = u_threshold;
     vec3 d = pixel_ray(vec2(px) + 0.5);
     uint e0 = tile_off[tile], e1 = tile_off[tile + 1u];
-    float bound = uintBitsToFloat(0x7F800000u); // +inf: nothing resolved yet
-    float hit_t = -1.0;
-    uint hit_node = 0u;
-    uint solved = 0u, iters = 0u, met = 0u;
-    float plo = 0.0, phi = -1.0; // the proven interval, empty while phi < plo
-    for (uint e = e0; e < e1; e++) {
-        uvec2 en = tile_entry[e];
-        float key = uintBitsToFloat(en.y);
-        if (!(key < bound))
-            break; // this and every later ball start at or behind the bound
+    const float INF = uintBitsToFloat(0x7F800000u);
+    w_bound = INF; // nothing resolved yet
+    w_hit_t = -1.0;
+    w_hit_node = 0u;
+    w_solved = 0u;
+    w_iters = 0u;
+    w_plo = 0.0; // the proven interval, empty while phi < plo
+    w_phi = -1.0;
+    q_t0 = vec4(INF);
+    q_t1 = vec4(0.0);
+    q_n = uvec4(0u);
+    uint met = 0u, scanned = 0u;
+    // Two loops: the outer takes one ball per turn (the solver is inlined where it is
+    // called, and a loop that holds it costs ~20x per turn on llvmpipe, measured), the
+    // inner one only scans entries until a waiting ball is due (no later ball can enter
+    // before it), the buffer is full, or the walk is over.
+    uint e = e0;
+    for (;;) {
+        bool over = false;
+        for (; e < e1; e++) {
+            uvec2 en = tile_entry[e];
+            float key = uintBitsToFloat(en.y);
+            if (q_min() <= key)
+                break; // the nearest waiting ball is due
+            over = !(key < w_bound); // this and every later ball start behind the bound
 #if RC_PROVES
-        if (plo <= key && phi >= bound)
-            break; // every later ball's clipped segment lies in the proven interval
+            // every later ball's clipped segment lies in the proven interval
+            over = over || (w_plo <= key && w_phi >= w_bound);
 #endif
-        uint n = en.x;
-        float t0, t1;
-        if (!ball_segment(n, d, t0, t1))
-            continue;
-        met++;
-        if (!(t0 < bound))
-            continue;
-        t1 = min(t1, bound);
-#if RC_PROVES
-        if (plo <= t0 && t1 <= phi)
-            continue; // [t0, t1] lies in the interval proven free of crossings
-#endif
-        uvec2 rg = ranges[n];
-        list_off = rg.x;
-        list_cnt = rg.y;
-        float u = solve_segment(d, t0, t1, nodes[n].pr.w);
-        solved++;
-        iters += uint(iters_used);
-        if (u == -2.0) {
-            bound = min(bound, t0);
-        } else if (u >= 0.0) {
-            float t = t0 + u;
-            bound = min(bound, t);
-            if (hit_t < 0.0 || t < hit_t) {
-                hit_t = t;
-                hit_node = n;
-            }
+            if (over)
+                break; // the waiting balls too: their t0 > key
+            scanned++;
+            float t0, t1;
+            if (!ball_segment(en.x, d, t0, t1) || !(t0 < w_bound))
+                continue;
+            float qmax = max(max(q_t0.x, q_t0.y), max(q_t0.z, q_t0.w));
+            if (qmax < INF)
+                break; // full: the nearest waiting ball goes first, then this one again
+            met++;
+            bvec4 k = q_slot(qmax); // a free slot
+            q_t0 = mix(q_t0, vec4(t0), k);
+            q_t1 = mix(q_t1, vec4(t1), k);
+            q_n = mix(q_n, uvec4(en.x), k);
         }
-#if RC_PROVES
-        if (u >= 0.0 || u == -1.0) {
-            float r = u >= 0.0 ? t0 + u : t1; // [t0, r) proven
-            if (phi < plo || (r >= bound && (t0 > phi || r < plo))) {
-                plo = t0; // empty, or disjoint and reaching the bound: replace
-                phi = r;
-            } else if (t0 <= phi && r >= plo) {
-                plo = min(plo, t0);
-                phi = max(phi, r);
-            }
-        }
-#endif
+        if (over || !(q_min() < INF))
+            break;
+        q_take(d);
     }
+    atomicAdd(counters[4], scanned); // DEBUG
+    atomicAdd(counters[5], 1u); // DEBUG
     if (met > 0u) {
-        atomicAdd(counters[0], solved);
-        atomicAdd(counters[1], iters);
+        atomicAdd(counters[0], w_solved);
+        atomicAdd(counters[1], w_iters);
         atomicAdd(counters[2], met);
         atomicAdd(counters[3], 1u);
     }
-    if (hit_t < 0.0)
+    if (w_hit_t < 0.0)
         return;
-    uvec2 rg = ranges[hit_node];
+    uvec2 rg = ranges[w_hit_node];
     list_off = rg.x;
     list_cnt = rg.y;
     ray_d = d;
-    shade(u_eye + hit_t * d, hit_t);
+    shade(u_eye + w_hit_t * d, w_hit_t);
     imageStore(u_out_colour, px, o_colour);
     imageStore(u_out_t, px, vec4(o_t));
     imageStore(u_out_normal, px, o_normal);
