@@ -90,14 +90,22 @@ void main()
     uint e0 = tile_off[tile], e = tile_off[tile + 1u];
     float best = 0.0; // the farthest exit so far (0: none, as the cleared target)
     uint solved = 0u, iters = 0u;
-    while (e > e0) {
-        e--;
-        if (!(tile_exit[e] > best))
+    for (;;) {
+        // scan to the next ball to solve; the solve stays out of this loop (see below)
+        bool found = false;
+        uint n = 0u;
+        float t0 = 0.0, t1 = 0.0;
+        while (e > e0 && !found) {
+            e--;
+            if (!(tile_exit[e] > best)) {
+                e = e0;
+                break;
+            }
+            n = tile_entry[e].x;
+            found = ball_segment(n, d, t0, t1) && t1 > best;
+        }
+        if (!found)
             break;
-        uint n = tile_entry[e].x;
-        float t0, t1;
-        if (!ball_segment(n, d, t0, t1) || !(t1 > best))
-            continue;
         float a = max(t0, best);
         uvec2 rg = ranges[n];
         list_off = rg.x;
@@ -236,7 +244,7 @@ void main()
     q_t0 = vec4(INF);
     q_t1 = vec4(0.0);
     q_n = uvec4(0u);
-    uint met = 0u, scanned = 0u;
+    uint met = 0u;
     // Two loops: the outer takes one ball per turn (the solver is inlined where it is
     // called, and a loop that holds it costs ~20x per turn on llvmpipe, measured), the
     // inner one only scans entries until a waiting ball is due (no later ball can enter
@@ -256,7 +264,6 @@ void main()
 #endif
             if (over)
                 break; // the waiting balls too: their t0 > key
-            scanned++;
             float t0, t1;
             if (!ball_segment(en.x, d, t0, t1) || !(t0 < w_bound))
                 continue;
@@ -273,8 +280,6 @@ void main()
             break;
         q_take(d);
     }
-    atomicAdd(counters[4], scanned); // DEBUG
-    atomicAdd(counters[5], 1u); // DEBUG
     if (met > 0u) {
         atomicAdd(counters[0], w_solved);
         atomicAdd(counters[1], w_iters);

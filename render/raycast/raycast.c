@@ -648,9 +648,6 @@ int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const
         stats->mean_iters = cnt[0] ? (double)cnt[1] / cnt[0] : 0.0;
         stats->candidates = cnt[2];
         stats->pixels_listed = cnt[3];
-        if (getenv("RC_DEBUG_TILES")) /* DEBUG */
-            fprintf(stderr, "tiles: nonempty %u entries %u scanned %u invoked %u listed %u met %u\n",
-                    r->tiles.nonempty, r->tiles.entries, cnt[4], cnt[5], cnt[3], cnt[2]);
     }
     if (cancelled)
         return cancelled;

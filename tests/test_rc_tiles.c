@@ -1,0 +1,188 @@
+/* test_rc_tiles.c: the three paths of the GL ray caster give the same image.
+ *
+ * The screen tiles (the default: rc_tiles.c binning, rc_pixel.comp walking each tile's list
+ * front to back), the per-pixel linked lists and the poster's box fragments all solve the
+ * same segments with the same solver, so with the safe solver their hit masks must agree
+ * pixel for pixel and their depths to float rounding. Compared pairwise (tiles against
+ * linked lists, tiles against boxes), tiles of 8 and of 16 pixels, on views chosen for
+ * where the binning could lose a ball:
+ * - the framed block (many tile borders inside the fluid's silhouette);
+ * - an image of exactly one tile (8x8) and one smaller than a tile (5x7), and an odd size
+ *   (37x29) whose last tiles are cut by the image's edges;
+ * - the block half off-screen (balls whose footprint leaves the image);
+ * - the eye close to the block's face, inside some balls (balls reaching the eye plane,
+ *   which cover the whole view) and the eye inside the fluid;
+ * - the water preset's exit t (the reverse walk of the same tiles), against the linked
+ *   lists' and the boxes'.
+ * Tolerance: 2e-4 R on depth (a different ball's segment can end on the same crossing with
+ * another float rounding; docs/raycast.md measured 1.2e-4 R between lists and boxes), no
+ * mask difference at all. */
+#include "check.h"
+#include "field.h"
+#include "gl.h"
+#include "rc_test_util.h"
+
+#define DEPTH_TOL 2e-4
+
+typedef struct view_case {
+    const char *name;
+    int w, h;
+    double shift[3];  /* added to eye and at */
+    double eye_to[3]; /* when set (x != 0 or y != 0 or z != 0): the eye, at stays framed */
+    int own;          /* eye_to, at_to and up_to make the camera (its fov stays) */
+    double at_to[3], up_to[3];
+} view_case;
+
+static const char *path_name(int path, int tile)
+{
+    if (path == RC_PATH_BOXES)
+        return "boxes";
+    if (path == RC_PATH_LINKED)
+        return "linked lists";
+    return tile == 16 ? "tiles 16" : "tiles 8";
+}
+
+/* Renders s from c with one path; depth (or the exit t with water) into *t. */
+static int render_path(rc_renderer *r, const rc_scene *s, const rc_camera *c, int path, int tile,
+                       int water, float **t, uint8_t **mask)
+{
+    rc_opts o = rc_opts_default();
+    o.pixel_lists = path;
+    o.tile_size = tile;
+    o.shading = water ? RC_SHADE_WATER : RC_SHADE_GLOSSY;
+    float *normal;
+    rc_stats st;
+    int rc = rct_render_read(r, s, c, &o, &st, t, &normal, mask);
+    free(normal);
+    if (!rc && water)
+        rc = rc_read_exit(r, *t);
+    return rc;
+}
+
+/* Compares two paths' images of the same view: every mask pixel equal, depths within tol. */
+static void compare(const char *view, int water, const char *a, const char *b, const float *ta,
+                    const uint8_t *ma, const float *tb, const uint8_t *mb, size_t np, double R,
+                    long *hits_out)
+{
+    long mask_diff = 0, depth_bad = 0, hits = 0;
+    double emax = 0.0;
+    for (size_t i = 0; i < np; i++) {
+        int ha = water ? ta[i] > 0.0f : ma[i] != 0, hb = water ? tb[i] > 0.0f : mb[i] != 0;
+        if (ha != hb) {
+            mask_diff++;
+            continue;
+        }
+        if (!ha)
+            continue;
+        hits++;
+        double e = fabs((double)ta[i] - tb[i]) / R;
+        emax = e > emax ? e : emax;
+        depth_bad += e > DEPTH_TOL;
+    }
+    CHECK(mask_diff == 0 && depth_bad == 0,
+          "%s%s: %s against %s: expected equal masks and depths within %g R, got %ld mask "
+          "differences, %ld depths beyond (max %.3g R) over %ld hits",
+          view, water ? " (exit t)" : "", a, b, DEPTH_TOL, mask_diff, depth_bad, emax, hits);
+    *hits_out = hits;
+}
+
+/* min_hits[water]: the hits each comparison must see (a view that shows nothing would
+ * compare nothing). */
+static void check_view(rc_renderer *r, const rc_scene *s, const view_case *v, double R,
+                       const long min_hits[2])
+{
+    rc_camera c;
+    rct_camera(&c, s, v->w, v->h);
+    for (int k = 0; k < 3; k++) {
+        c.eye[k] += v->shift[k];
+        c.at[k] += v->shift[k];
+    }
+    if (v->eye_to[0] != 0.0 || v->eye_to[1] != 0.0 || v->eye_to[2] != 0.0)
+        for (int k = 0; k < 3; k++)
+            c.eye[k] = v->eye_to[k];
+    if (v->own)
+        for (int k = 0; k < 3; k++) {
+            c.at[k] = v->at_to[k];
+            c.up[k] = v->up_to[k];
+        }
+    size_t np = (size_t)v->w * v->h;
+    for (int water = 0; water <= 1; water++) {
+        float *tl, *tx, *tb;
+        uint8_t *ml, *mx, *mb;
+        int rl = render_path(r, s, &c, RC_PATH_LINKED, 0, water, &tl, &ml);
+        int rb = render_path(r, s, &c, RC_PATH_BOXES, 0, water, &tb, &mb);
+        CHECK(rl == 0 && rb == 0, "%s: linked lists and boxes render: %d %d", v->name, rl, rb);
+        for (int tile = 8; tile <= 16; tile += 8) {
+            int rt = render_path(r, s, &c, RC_PATH_TILES, tile, water, &tx, &mx);
+            CHECK(rt == 0, "%s: tiles %d render: %d", v->name, tile, rt);
+            long hits = 0;
+            compare(v->name, water, path_name(RC_PATH_TILES, tile), "linked lists", tx, mx, tl, ml,
+                    np, R, &hits);
+            compare(v->name, water, path_name(RC_PATH_TILES, tile), "boxes", tx, mx, tb, mb, np, R,
+                    &hits);
+            CHECK(hits >= min_hits[water], "%s%s: expected at least %ld hit pixels, got %ld",
+                  v->name, water ? " (exit t)" : "", min_hits[water], hits);
+            free(tx), free(mx);
+        }
+        free(tl), free(ml), free(tb), free(mb);
+    }
+}
+
+int main(void)
+{
+    glctx *ctx = NULL;
+    rc_renderer *r = rct_setup(&ctx, 96, 96);
+    if (r) {
+        rc_scene *s = rc_scene_create();
+        rct_block(s, 10, 8, 8, 0.1, 7); /* R = 0.2, the block spans about 1.0 x 0.8 x 0.8 */
+        const double R = 0.2;
+        const view_case views[] = {
+            {.name = "framed 96x96", .w = 96, .h = 96, .shift = {0, 0, 0}},
+            {.name = "one tile 8x8", .w = 8, .h = 8, .shift = {0, 0, 0}},
+            {.name = "below one tile 5x7", .w = 5, .h = 7, .shift = {0, 0, 0}},
+            {.name = "odd size 37x29", .w = 37, .h = 29, .shift = {0, 0, 0}},
+            {.name = "half off-screen", .w = 80, .h = 60, .shift = {0.55, 0.3, 0}},
+        };
+        for (size_t k = 0; k < sizeof views / sizeof views[0]; k++) {
+            long least = views[k].w * views[k].h / 8;
+            check_view(r, s, &views[k], R, (long[2]){least, least});
+        }
+        /* The eye just above the block's top face (z up here), above its centre, looking
+         * along x, parallel to the face: the balls of the face's nodes beside it reach its
+         * eye plane (the binning's whole-view case), and the lower half of the image looks
+         * down on the face. And the eye inside the fluid, where no ray re-enters (no hit)
+         * but every ray has an exit. */
+        view_case close = {
+            .name = "eye at the face", .w = 64, .h = 48, .own = 1, .up_to = {0, 0, 1}};
+        double fe = 1.0;
+        for (double z = 0.3; z < 0.8 && !(fe < 0.95 * s->threshold); z += 0.002) {
+            double e3[3] = {0.0, 0.0, z};
+            memcpy(close.eye_to, e3, sizeof e3);
+            fe = rc_field_eval(s->nodes, s->count, s->field, e3, NULL);
+        }
+        memcpy(close.at_to, close.eye_to, sizeof close.at_to);
+        close.at_to[0] += 1.0;
+        close.at_to[2] -= 0.3; /* a little downwards */
+        double rho = rc_iso_radius(R, 1.0, s->threshold);
+        double fw[3] = {1.0 / sqrt(1.09), 0.0, -0.3 / sqrt(1.09)};
+        int plane = 0; /* balls reaching the eye plane */
+        for (uint32_t i = 0; i < s->count; i++) {
+            const rc_node *n = &s->nodes[i];
+            double cz = (n->x - close.eye_to[0]) * fw[0] + (n->y - close.eye_to[1]) * fw[1] +
+                        (n->z - close.eye_to[2]) * fw[2];
+            plane += fabs(cz) < rho;
+        }
+        CHECK(fe < s->threshold && plane > 0,
+              "the face view's eye lies outside the fluid (field %g, T %g) with balls reaching "
+              "its eye plane (%d)",
+              fe, s->threshold, plane);
+        check_view(r, s, &close, R, (long[2]){64 * 48 / 8, 64 * 48 / 8});
+        view_case inside = {
+            .name = "eye inside the fluid", .w = 64, .h = 48, .eye_to = {0.02, 0.03, 0.01}};
+        check_view(r, s, &inside, R, (long[2]){0, 64 * 48 / 2});
+        rc_scene_destroy(s);
+        rc_renderer_destroy(r);
+    }
+    glctx_destroy(ctx);
+    return test_finish("test_rc_tiles");
+}
