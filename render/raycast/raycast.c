@@ -7,9 +7,11 @@
  * support balls. The view ray's first crossing of field - T from < 0 to >= 0
  * (render/core/cpuref.h's hit: with the eye inside the fluid, the first re-entry) therefore
  * lies on the segment [t_in, t_out] of some ball, and each segment is solved with its
- * node's exact term list (every node whose support reaches the ball). Two paths (docs/
- * raycast.md): the default rasterises a screen quad per ball (rc_quad.vert; a box for a
- * ball that reaches the eye plane) into per-pixel candidate lists (rc_cand.frag) and walks
+ * node's exact term list (every node whose support reaches the ball). Three paths (docs/
+ * raycast.md): the default bins the balls into screen tiles on the CPU, front to back
+ * (rc_tiles.c), and walks each pixel's tile list in a compute pass (rc_pixel.comp with
+ * RC_TILES); the linked lists rasterise a screen quad per ball (rc_quad.vert; a box for a
+ * ball that reaches the eye plane) into per-pixel candidate lists (rc_cand.frag) and walk
  * each pixel's list in entry order in a compute pass (rc_pixel.comp); the poster's path
  * draws each ball's box (back faces, so a camera inside a box still gets fragments) and
  * solves the segment per fragment (rc_cast.frag), the depth test keeping the nearest.

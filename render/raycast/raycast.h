@@ -34,7 +34,7 @@ typedef enum rc_shading {
     RC_SHADE_NORMAL = 3, /* normals as colours (debugging) */
     RC_SHADE_WATER = 4,  /* translucent: Beer-Lambert absorption over the thickness found by
                             a second cast for where the ray last leaves the fluid (a second
-                            walk of the per-pixel lists), plus a Fresnel-weighted reflection
+                            walk of the tiles or lists), plus a Fresnel-weighted reflection
                             of sky and floor (about 3x the opaque frame's CPU on the 10k
                             fluid frame, docs/raycast.md) */
 } rc_shading;
