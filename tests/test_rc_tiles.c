@@ -14,12 +14,18 @@
  *   which cover the whole view) and the eye inside the fluid;
  * - the water preset's exit t (the reverse walk of the same tiles), against the linked
  *   lists' and the boxes'.
+ * And the binning itself (rc_tiles.c), on a block of 40 960 nodes so that it runs on two
+ * threads: every tile's list in the given order with non-decreasing entry keys and
+ * non-decreasing exit keys, the non-empty tile list exact, and for pixels on a grid every
+ * ball the pixel's ray meets (ray against sphere in double) listed in the pixel's tile with
+ * an entry key <= its t0 and an exit key >= its t1.
  * Tolerance: 2e-4 R on depth (a different ball's segment can end on the same crossing with
  * another float rounding; docs/raycast.md measured 1.2e-4 R between lists and boxes), no
  * mask difference at all. */
 #include "check.h"
 #include "field.h"
 #include "gl.h"
+#include "rc_internal.h"
 #include "rc_test_util.h"
 
 #define DEPTH_TOL 2e-4
@@ -128,6 +134,91 @@ static void check_view(rc_renderer *r, const rc_scene *s, const view_case *v, do
     }
 }
 
+static double *bin_dist; /* check_binning's sort key per node */
+
+static int by_dist(const void *a, const void *b)
+{
+    double da = bin_dist[*(const uint32_t *)a], db = bin_dist[*(const uint32_t *)b];
+    return da < db ? -1 : da > db;
+}
+
+/* The binning's invariants (see the file's comment) for s seen by c, tiles of size. */
+static void check_binning(const rc_scene *s, const rc_camera *c, int size)
+{
+    uint32_t n = s->count;
+    float *ball = xmalloc_array(n, sizeof *ball);
+    uint32_t *order = xmalloc_array(n, sizeof *order);
+    rc_ball_radii(s, ball);
+    /* front to back by the distance to the ball, as the box sort orders them, so that the
+     * keys are tight: pos[i] is ball i's place in that order */
+    uint32_t *pos = xmalloc_array(n, sizeof *pos);
+    bin_dist = xmalloc_array(n, sizeof *bin_dist);
+    for (uint32_t i = 0; i < n; i++) {
+        const rc_node *a = &s->nodes[i];
+        double ex = a->x - c->eye[0], ey = a->y - c->eye[1], ez = a->z - c->eye[2];
+        bin_dist[i] = sqrt(ex * ex + ey * ey + ez * ez) - ball[i];
+        order[i] = i;
+    }
+    qsort(order, n, sizeof *order, by_dist);
+    for (uint32_t k = 0; k < n; k++)
+        pos[order[k]] = k;
+    rc_view v;
+    rc_view_setup(s, c, &v);
+    rc_tiles t = {0};
+    rc_tiles_build(&t, s->nodes, ball, order, n, c->eye, &v, c->width, c->height, size, 1);
+    long order_bad = 0, key_bad = 0, list_bad = 0, missing = 0, bound_bad = 0, pairs = 0;
+    uint32_t ne = 0;
+    for (int j = 0; j < t.nx * t.ny; j++) {
+        uint32_t a = t.off[j], b = t.off[j + 1];
+        if (a < b)
+            list_bad += ne >= t.nonempty || t.list[ne++] != (uint32_t)j;
+        for (uint32_t e = a + 1; e < b; e++) {
+            float k0, k1;
+            memcpy(&k0, &t.entry[2 * (e - 1) + 1], 4);
+            memcpy(&k1, &t.entry[2 * e + 1], 4);
+            order_bad += pos[t.entry[2 * e]] <= pos[t.entry[2 * (e - 1)]];
+            key_bad += k1 < k0 || t.exit_key[e] < t.exit_key[e - 1];
+        }
+    }
+    list_bad += ne != t.nonempty;
+    for (int py = 0; py < c->height; py += 3)
+        for (int px = 0; px < c->width; px += 3) {
+            int j = (py / size) * t.nx + px / size;
+            for (uint32_t i = 0; i < n; i++) {
+                double tc, b2, rho = ball[i];
+                rct_ray_sphere(c, px, py, &s->nodes[i], &tc, &b2);
+                if (!(b2 < rho * rho) || !(tc + sqrt(rho * rho - b2) > 0.0))
+                    continue;
+                double t0 = fmax(tc - sqrt(rho * rho - b2), 0.0), t1 = tc + sqrt(rho * rho - b2);
+                pairs++;
+                uint32_t e = t.off[j];
+                while (e < t.off[j + 1] && t.entry[2 * e] != i)
+                    e++;
+                if (e == t.off[j + 1]) {
+                    missing++;
+                    continue;
+                }
+                float key;
+                memcpy(&key, &t.entry[2 * e + 1], 4);
+                bound_bad += key > t0 || t.exit_key[e] < t1;
+            }
+        }
+    CHECK(order_bad == 0 && key_bad == 0 && list_bad == 0,
+          "tiles %d: expected every list in the given order with non-decreasing keys and the "
+          "non-empty tiles listed, got %ld out of order, %ld keys decreasing, %ld list errors "
+          "(%u entries, %u tiles)",
+          size, order_bad, key_bad, list_bad, t.entries, t.nonempty);
+    CHECK(pairs > 1000 && missing == 0 && bound_bad == 0,
+          "tiles %d: expected every met (pixel, ball) listed with key <= t0 and exit key >= t1 "
+          "over %ld pairs, got %ld missing and %ld bounds wrong",
+          size, pairs, missing, bound_bad);
+    rc_tiles_free(&t);
+    free(ball);
+    free(order);
+    free(pos);
+    free(bin_dist);
+}
+
 int main(void)
 {
     glctx *ctx = NULL;
@@ -180,6 +271,12 @@ int main(void)
         view_case inside = {
             .name = "eye inside the fluid", .w = 64, .h = 48, .eye_to = {0.02, 0.03, 0.01}};
         check_view(r, s, &inside, R, (long[2]){0, 64 * 48 / 2});
+        /* the binning on two threads: 40 960 balls, above RC_TILES_PAR_MIN */
+        rct_block(s, 40, 32, 32, 0.025, 11);
+        rc_camera cb;
+        rct_camera(&cb, s, 90, 70);
+        check_binning(s, &cb, 8);
+        check_binning(s, &cb, 16);
         rc_scene_destroy(s);
         rc_renderer_destroy(r);
     }

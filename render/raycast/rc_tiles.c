@@ -30,14 +30,22 @@
  * other ball that reaches in front of the eye covers the whole view, and one wholly behind
  * it none. Every pixel whose ray meets the ball therefore lies in a tile that lists it.
  *
- * Cost: a count pass, a prefix sum and a fill over the drawn balls' tile rectangles, on one
- * thread; the buffers are kept and grown, never freed between frames. */
+ * Cost: a count pass, a prefix sum and a fill over the drawn balls' tile rectangles, the two
+ * passes split over two threads by halves of the sort's order (each half counts into its
+ * own array; the first half's entries of a tile go before the second's); the buffers are
+ * kept and grown, never freed between frames. */
 #include "bc_assert.h"
 #include "rc_internal.h"
 #include "xalloc.h"
 
 #include <math.h>
+#include <pthread.h>
 #include <string.h>
+
+/* Below this many drawn balls the binning runs on one thread: on the 10k frame two were
+ * slower (best of 150: 0.79 against 0.71 ms), on the 100k frame faster (6.3 against 8.9 ms
+ * at 1280x720, 6.5 against 7.7 at 640x480; loaded machine, docs/raycast.md). */
+#define RC_TILES_PAR_MIN 32768u
 
 /* Grows *p to at least n elements of size sz (never shrinks). */
 static void grow(void **p, size_t *cap, size_t n, size_t sz)
@@ -75,6 +83,100 @@ static int axis_range(const double V[3], double rho, const double f[3], const fl
     return 0;
 }
 
+/* One thread's share of the binning: the drawn balls order[k0, k1). */
+typedef struct bin_job {
+    rc_tiles *t;
+    const rc_node *nodes;
+    const float *ball;
+    const uint32_t *order;
+    const double *eye, *f;
+    const rc_view *v;
+    int width, height, exit_keys;
+    uint32_t k0, k1;
+    uint32_t *cnt; /* ntile counts, then this share's fill cursors */
+} bin_job;
+
+/* Keys and tile rectangles of the share's balls, counted into job->cnt (zeroed here). */
+static void *bin_count(void *arg)
+{
+    bin_job *j = arg;
+    rc_tiles *t = j->t;
+    const int size = t->size;
+    memset(j->cnt, 0, (size_t)t->nx * t->ny * sizeof *j->cnt);
+    for (uint32_t k = j->k0; k < j->k1; k++) {
+        uint32_t i = j->order[k];
+        const double *eye = j->eye, *f = j->f;
+        double V[3] = {j->nodes[i].x - eye[0], j->nodes[i].y - eye[1], j->nodes[i].z - eye[2]};
+        double rho = j->ball[i];
+        double dist = sqrt(V[0] * V[0] + V[1] * V[1] + V[2] * V[2]);
+        double slack = 1e-5 * (dist + rho);
+        double kin = dist - rho - slack;
+        t->kin[k] = (float)(kin > 0.0 ? kin : 0.0);
+        t->kout[k] = (float)(dist + rho + slack);
+        uint32_t *rc = t->rect + 4 * (size_t)k;
+        int x0, x1, y0, y1;
+        double c = V[0] * f[0] + V[1] * f[1] + V[2] * f[2];
+        if (!(c + 1.001 * rho > 0.0) && isfinite(c)) {
+            x0 = y0 = 0; /* wholly behind the eye plane: seen by no pixel */
+            x1 = y1 = -1;
+        } else if (axis_range(V, rho, f, j->v->dx, j->v->d0, j->width, &x0, &x1) < 0 ||
+                   axis_range(V, rho, f, j->v->dy, j->v->d0, j->height, &y0, &y1) < 0) {
+            x0 = y0 = 0; /* reaches the eye plane: the whole view */
+            x1 = j->width - 1;
+            y1 = j->height - 1;
+        }
+        if (x1 < x0 || y1 < y0) { /* rect x1 < x0: in no tile */
+            rc[0] = 1;
+            rc[2] = 0;
+            continue;
+        }
+        rc[0] = (uint32_t)(x0 / size);
+        rc[1] = (uint32_t)(y0 / size);
+        rc[2] = (uint32_t)(x1 / size);
+        rc[3] = (uint32_t)(y1 / size);
+        for (uint32_t ty = rc[1]; ty <= rc[3]; ty++)
+            for (uint32_t tx = rc[0]; tx <= rc[2]; tx++)
+                j->cnt[ty * (uint32_t)t->nx + tx]++;
+    }
+    return NULL;
+}
+
+/* Fills the share's entries from its cursors, in the sort's order. */
+static void *bin_fill(void *arg)
+{
+    bin_job *j = arg;
+    rc_tiles *t = j->t;
+    for (uint32_t k = j->k0; k < j->k1; k++) {
+        const uint32_t *rc = t->rect + 4 * (size_t)k;
+        if (rc[2] < rc[0])
+            continue;
+        uint32_t kbits;
+        memcpy(&kbits, &t->kin[k], 4);
+        for (uint32_t ty = rc[1]; ty <= rc[3]; ty++)
+            for (uint32_t tx = rc[0]; tx <= rc[2]; tx++) {
+                uint32_t p = j->cnt[ty * (uint32_t)t->nx + tx]++;
+                t->entry[2 * (size_t)p] = j->order[k];
+                t->entry[2 * (size_t)p + 1] = kbits;
+                if (j->exit_keys)
+                    t->exit_key[p] = t->kout[k];
+            }
+    }
+    return NULL;
+}
+
+/* Runs fn on both jobs, the second on its own thread when two; one thread if it cannot
+ * start (the result is the same). */
+static void run_two(void *(*fn)(void *), bin_job jobs[2], int two)
+{
+    pthread_t th;
+    int started = two && pthread_create(&th, NULL, fn, &jobs[1]) == 0;
+    fn(&jobs[0]);
+    if (started)
+        pthread_join(th, NULL);
+    else if (two)
+        fn(&jobs[1]);
+}
+
 void rc_tiles_build(rc_tiles *t, const rc_node *nodes, const float *ball, const uint32_t *order,
                     uint32_t m, const double eye[3], const rc_view *v, int width, int height,
                     int size, int exit_keys)
@@ -85,6 +187,7 @@ void rc_tiles_build(rc_tiles *t, const rc_node *nodes, const float *ball, const 
     t->ny = (height + size - 1) / size;
     size_t ntile = (size_t)t->nx * t->ny;
     grow((void **)&t->off, &t->off_cap, ntile + 1, sizeof *t->off);
+    grow((void **)&t->fill, &t->fill_cap, 2 * ntile, sizeof *t->fill);
     grow((void **)&t->rect, &t->rect_cap, (size_t)m * 4 + 4, sizeof *t->rect);
     grow((void **)&t->kin, &t->kin_cap, (size_t)m + 1, sizeof *t->kin);
     grow((void **)&t->kout, &t->kout_cap, (size_t)m + 1, sizeof *t->kout);
@@ -98,59 +201,46 @@ void rc_tiles_build(rc_tiles *t, const rc_node *nodes, const float *ball, const 
     for (int k = 0; k < 3; k++)
         f[k] *= sgn / fl;
 
-    /* keys and tile rectangles in the sort's order; rect x1 < x0: in no tile */
-    memset(t->off, 0, (ntile + 1) * sizeof *t->off);
-    uint32_t *cnt = t->off + 1;
-    for (uint32_t k = 0; k < m; k++) {
-        uint32_t i = order[k];
-        double V[3] = {nodes[i].x - eye[0], nodes[i].y - eye[1], nodes[i].z - eye[2]};
-        double rho = ball[i];
-        double dist = sqrt(V[0] * V[0] + V[1] * V[1] + V[2] * V[2]);
-        double slack = 1e-5 * (dist + rho);
-        double kin = dist - rho - slack;
-        t->kin[k] = (float)(kin > 0.0 ? kin : 0.0);
-        t->kout[k] = (float)(dist + rho + slack);
-        uint32_t *rc = t->rect + 4 * (size_t)k;
-        int x0, x1, y0, y1;
-        double c = V[0] * f[0] + V[1] * f[1] + V[2] * f[2];
-        if (!(c + 1.001 * rho > 0.0) && isfinite(c)) {
-            x0 = y0 = 0; /* wholly behind the eye plane: seen by no pixel */
-            x1 = y1 = -1;
-        } else if (axis_range(V, rho, f, v->dx, v->d0, width, &x0, &x1) < 0 ||
-                   axis_range(V, rho, f, v->dy, v->d0, height, &y0, &y1) < 0) {
-            x0 = y0 = 0; /* reaches the eye plane: the whole view */
-            x1 = width - 1;
-            y1 = height - 1;
-        }
-        if (x1 < x0 || y1 < y0) {
-            rc[0] = 1;
-            rc[2] = 0;
-            continue;
-        }
-        rc[0] = (uint32_t)(x0 / size);
-        rc[1] = (uint32_t)(y0 / size);
-        rc[2] = (uint32_t)(x1 / size);
-        rc[3] = (uint32_t)(y1 / size);
-        for (uint32_t ty = rc[1]; ty <= rc[3]; ty++)
-            for (uint32_t tx = rc[0]; tx <= rc[2]; tx++)
-                cnt[ty * (uint32_t)t->nx + tx]++;
-    }
+    /* two shares of the sort's order when it pays */
+    int two = m >= RC_TILES_PAR_MIN;
+    uint32_t half = two ? m / 2 : m;
+    bin_job jobs[2];
+    for (int q = 0; q < 2; q++)
+        jobs[q] = (bin_job){.t = t,
+                            .nodes = nodes,
+                            .ball = ball,
+                            .order = order,
+                            .eye = eye,
+                            .f = f,
+                            .v = v,
+                            .width = width,
+                            .height = height,
+                            .exit_keys = exit_keys,
+                            .k0 = q ? half : 0,
+                            .k1 = q ? m : half,
+                            .cnt = t->fill + q * ntile};
+    run_two(bin_count, jobs, two);
+
     /* the suffix minimum of the entry keys, the prefix maximum of the exit keys */
     for (uint32_t k = m; k-- > 1;)
         t->kin[k - 1] = t->kin[k - 1] < t->kin[k] ? t->kin[k - 1] : t->kin[k];
     for (uint32_t k = 1; k < m; k++)
         t->kout[k] = t->kout[k] > t->kout[k - 1] ? t->kout[k] : t->kout[k - 1];
 
-    /* offsets (exclusive prefix sum) and the non-empty tiles */
+    /* offsets (exclusive prefix sum), the non-empty tiles, and each share's cursors: the
+     * first share's entries of a tile before the second's, so the tile keeps the order */
     size_t total = 0;
+    uint32_t *c0 = jobs[0].cnt, *c1 = jobs[1].cnt;
     grow((void **)&t->list, &t->list_cap, ntile, sizeof *t->list);
     t->nonempty = 0;
     for (size_t j = 0; j < ntile; j++) {
-        size_t c = cnt[j];
+        size_t n0 = c0[j], n1 = two ? c1[j] : 0;
         t->off[j] = (uint32_t)total;
-        if (c)
+        if (n0 + n1)
             t->list[t->nonempty++] = (uint32_t)j;
-        total += c;
+        c0[j] = (uint32_t)total;
+        c1[j] = (uint32_t)(total + n0);
+        total += n0 + n1;
         BC_ASSERT(total < 0xFFFFFFFFu);
     }
     t->off[ntile] = (uint32_t)total;
@@ -158,25 +248,7 @@ void rc_tiles_build(rc_tiles *t, const rc_node *nodes, const float *ball, const 
     grow((void **)&t->entry, &t->entry_cap, 2 * total + 2, sizeof *t->entry);
     if (exit_keys)
         grow((void **)&t->exit_key, &t->exit_cap, total + 1, sizeof *t->exit_key);
-    grow((void **)&t->fill, &t->fill_cap, ntile, sizeof *t->fill);
-    memcpy(t->fill, t->off, ntile * sizeof *t->fill);
-
-    /* fill in the sort's order, so that every tile's list keeps it */
-    for (uint32_t k = 0; k < m; k++) {
-        const uint32_t *rc = t->rect + 4 * (size_t)k;
-        if (rc[2] < rc[0])
-            continue;
-        uint32_t kbits;
-        memcpy(&kbits, &t->kin[k], 4);
-        for (uint32_t ty = rc[1]; ty <= rc[3]; ty++)
-            for (uint32_t tx = rc[0]; tx <= rc[2]; tx++) {
-                uint32_t p = t->fill[ty * (uint32_t)t->nx + tx]++;
-                t->entry[2 * (size_t)p] = order[k];
-                t->entry[2 * (size_t)p + 1] = kbits;
-                if (exit_keys)
-                    t->exit_key[p] = t->kout[k];
-            }
-    }
+    run_two(bin_fill, jobs, two);
 }
 
 void rc_tiles_free(rc_tiles *t)
