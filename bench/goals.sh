@@ -144,7 +144,7 @@ END {
         med = n % 2 ? v[(n + 1) / 2] : (v[n / 2] + v[n / 2 + 1]) / 2
         printf "| live | the README main job, 640x480, simulator beside it | >= 10 FPS | %.3f FPS (median %.0f ms wall over %d frames; progress line in goals-live.txt) | |\n", 1000 / med, med, n
     }
-    printf "\nThe GL timer query against the wall clock (same scene again): brute force on the poster %.1f against %.1f ms; the default passes (the per-pixel lists) poster %.1f against %.1f ms, 10k %.1f against %.1f ms, 100k %.1f against %.1f ms. It agrees with the wall clock on some passes and not on others, so it is never reported as frame time.\n", timer[pb], same[pb], timer[p], same[p], timer[a], same[a], timer[b], same[b]
+    printf "\nThe GL timer query against the wall clock (same scene again): brute force on the poster %.1f against %.1f ms; the default passes (the screen tiles) poster %.1f against %.1f ms, 10k %.1f against %.1f ms, 100k %.1f against %.1f ms. It agrees with the wall clock on some passes and not on others, so it is never reported as frame time.\n", timer[pb], same[pb], timer[p], same[p], timer[a], same[a], timer[b], same[b]
     if (nb) printf "\nWhere the 10k frame'"'"'s time goes at 640x480 (goals-breakdown.csv: a glFinish after every pass, so each part is its own wall time; medians): %s; %s.\n", bline["exact-safe"], bline["exact-newton"]
     printf "\nCulled on the dam-break frames (culling on): 10k %d of %d boxes%s.\n", culled[ac], culled[ac] + drawn[ac], ms[bc] ? sprintf(", 100k %d of %d", culled[bc], culled[bc] + drawn[bc]) : " (100k: see lists-llvmpipe-2core.csv)"
 }' "$out/goals-raycast.csv" "$out/goals-raycast-100k.csv" >"$out/goals.md"
