@@ -57,6 +57,7 @@
 #include <time.h>
 
 const char *rc_shader_source(const char *name); /* generated: rc_shaders.c */
+static int can_map_buffers(void);
 
 double rc_now_ms(void)
 {
@@ -167,6 +168,7 @@ int rc_renderer_create(rc_renderer **out, char *err, size_t errlen)
     for (int i = 0; i < RC_MAX_PROGRAMS; i++)
         r->progs[i].key = -1;
     r->early_out = 1;
+    r->can_map = can_map_buffers();
     /* Compile the default variant now so that a broken driver fails here. */
     if (!rc_get_program(r, rc_variant_key(0, 0, 1, 0, 8, RC_PASS_BOXES), err, errlen)) {
         free(r);
@@ -205,6 +207,10 @@ void rc_renderer_destroy(rc_renderer *r)
             glDeleteProgram(r->progs[i].prog);
     rc_free_targets(r);
     glDeleteTextures(1, &r->tex_ambient);
+    if (r->map_index) {
+        glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->buf_indices);
+        glUnmapBuffer(GL_SHADER_STORAGE_BUFFER);
+    }
     GLuint bufs[8] = {r->buf_nodes,    r->buf_ranges, r->buf_indices, r->buf_boxes,
                       r->buf_counters, r->buf_cand,   r->buf_cand_t,  r->buf_pix};
     glDeleteBuffers(8, bufs);
@@ -239,7 +245,7 @@ void rc_set_pass_timing(rc_renderer *r, int on)
     r->pass_timing = on != 0;
 }
 
-static double process_cpu_ms(void)
+double rc_cpu_ms(void)
 {
     struct timespec ts;
     clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
@@ -254,7 +260,7 @@ void rc_part_start(rc_renderer *r)
     memset(r->part_cpu, 0, sizeof r->part_cpu);
     glFinish();
     r->mark_ms = rc_now_ms();
-    r->mark_cpu = process_cpu_ms();
+    r->mark_cpu = rc_cpu_ms();
 }
 
 void rc_part_mark(rc_renderer *r, rc_part p)
@@ -262,24 +268,41 @@ void rc_part_mark(rc_renderer *r, rc_part p)
     if (!r->pass_timing)
         return;
     glFinish();
-    double now = rc_now_ms(), cpu = process_cpu_ms();
+    double now = rc_now_ms(), cpu = rc_cpu_ms();
     r->part_ms[p] += now - r->mark_ms;
     r->part_cpu[p] += cpu - r->mark_cpu;
     r->mark_ms = now;
     r->mark_cpu = cpu;
 }
 
-/* FNV-1a over the node bytes: detects a changed scene behind the same pointer. */
+/* Adds the time since (*w, *c) to prep piece p and moves the mark to now. */
+static void prep_mark(rc_renderer *r, rc_prep p, double *w, double *c)
+{
+    double w1 = rc_now_ms(), c1 = rc_cpu_ms();
+    r->prep_ms[p] += w1 - *w;
+    r->prep_cpu[p] += c1 - *c;
+    *w = w1;
+    *c = c1;
+}
+
+/* FNV-1a over the node bytes: detects a changed scene behind the same pointer. Four
+ * independent chains over interleaved words (one multiply chain is latency-bound: ~1 ms at
+ * 100k nodes), folded into one at the end. */
 static uint64_t scene_hash(const rc_scene *s)
 {
-    uint64_t h = 1469598103934665603ull;
+    uint64_t c[4] = {1469598103934665603ull, 1469598103934665603ull ^ 1, 1469598103934665603ull ^ 2,
+                     1469598103934665603ull ^ 3};
     const unsigned char *p = (const unsigned char *)s->nodes;
-    size_t n = (size_t)s->count * sizeof *s->nodes;
-    for (size_t i = 0; i < n; i += 4) {
-        uint32_t v;
-        memcpy(&v, p + i, 4);
-        h = (h ^ v) * 1099511628211ull;
+    size_t n = (size_t)s->count * sizeof *s->nodes; /* a multiple of 16 (rc_node: 8 floats) */
+    for (size_t i = 0; i + 16 <= n; i += 16) {
+        uint32_t v[4];
+        memcpy(v, p + i, 16);
+        for (int k = 0; k < 4; k++)
+            c[k] = (c[k] ^ v[k]) * 1099511628211ull;
     }
+    uint64_t h = c[0];
+    for (int k = 1; k < 4; k++)
+        h = (h ^ c[k]) * 1099511628211ull;
     uint32_t tb;
     memcpy(&tb, &s->threshold, 4);
     h = (h ^ tb) * 1099511628211ull;
@@ -289,7 +312,8 @@ static uint64_t scene_hash(const rc_scene *s)
 /* Uploads bytes into one of the four node/list/box buffers (slot: 0 nodes, 1 ranges,
  * 2 indices, 3 boxes). The buffer's storage is kept while it is large enough, so that a new
  * frame of the same size only copies (glBufferSubData): a fresh glBufferData of the 100k
- * frame's ~50 MiB of lists page-faults its way through new memory every frame. The caller
+ * frame's ~50 MiB of lists page-faults its way through new memory every frame. (The exact
+ * lists skip this: they are built into the mapped index buffer, build_lists_mapped.) The caller
  * has waited for the previous frame (rc_render with stats ends with glFinish; without, GL
  * orders the update after the draws that read the old contents). */
 static void upload_slot(rc_renderer *r, int slot, const void *data, size_t bytes)
@@ -310,9 +334,108 @@ static void upload_slot(rc_renderer *r, int slot, const void *data, size_t bytes
     glBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, (GLsizeiptr)bytes, data);
 }
 
-static void upload_lists(rc_renderer *r, const rc_lists *l)
+/* Whether to build the lists into a persistently mapped buffer: buffer storage (GL 4.4)
+ * there (and in the OSMesa build its entry points loaded), and a CPU rasteriser (Mesa's
+ * llvmpipe or softpipe), whose buffers live in the memory the shaders read, so the mapping
+ * saves a copy. A discrete GPU may keep a persistently mapped buffer in host memory, and
+ * then every gather of the walk would cross the bus: there the lists are uploaded
+ * (glBufferSubData copies them into the GPU's memory). */
+static int can_map_buffers(void)
+{
+    GLint major = 0, minor = 0;
+    glGetIntegerv(GL_MAJOR_VERSION, &major);
+    glGetIntegerv(GL_MINOR_VERSION, &minor);
+    const char *renderer = (const char *)glGetString(GL_RENDERER);
+    int cpu = renderer && (strstr(renderer, "llvmpipe") || strstr(renderer, "softpipe"));
+    int ok = cpu && (major > 4 || (major == 4 && minor >= 4));
+#ifdef BLOBCAST_GL_OSMESA
+    ok = ok && glBufferStorage && glMapBufferRange && glUnmapBuffer;
+#endif
+    return ok;
+}
+
+/* Replaces buf_indices by a new, empty buffer name (unmapping the old one): immutable
+ * storage cannot grow or go back to plain storage (rc_bind_frame binds it by name). */
+static void index_buffer_renew(rc_renderer *r)
+{
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->buf_indices);
+    if (r->map_index)
+        glUnmapBuffer(GL_SHADER_STORAGE_BUFFER);
+    glDeleteBuffers(1, &r->buf_indices);
+    glGenBuffers(1, &r->buf_indices);
+    r->map_index = NULL;
+    r->map_cap = 0;
+    r->buf_cap[2] = 0;
+}
+
+/* Makes buf_indices a persistently mapped buffer of at least `entries` entries (a new one
+ * when it is smaller: the exact lists must not point into it then, rc_lists_own). Mapped
+ * for reading too, since culling and the knn lists read the exact lists back. Returns 0, or
+ * -1 when the mapping failed (can_map is 0 from then on and the buffer is a plain one). */
+static int index_map_ensure(rc_renderer *r, size_t entries)
+{
+    if (r->map_index && r->map_cap >= entries)
+        return 0;
+    size_t cap = entries + entries / 8;
+    index_buffer_renew(r);
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->buf_indices);
+    GLbitfield f = GL_MAP_WRITE_BIT | GL_MAP_READ_BIT | GL_MAP_PERSISTENT_BIT | GL_MAP_COHERENT_BIT;
+    GLsizeiptr bytes = (GLsizeiptr)(cap * sizeof(uint32_t));
+    glBufferStorage(GL_SHADER_STORAGE_BUFFER, bytes, NULL, f);
+    r->map_index = glMapBufferRange(GL_SHADER_STORAGE_BUFFER, 0, bytes, f);
+    if (!r->map_index || glGetError() != GL_NO_ERROR) {
+        index_buffer_renew(r);
+        r->can_map = 0;
+        return -1;
+    }
+    r->map_cap = cap;
+    return 0;
+}
+
+void rc_set_list_mapping(rc_renderer *r, int on)
+{
+    rc_lists_own(&r->exact);
+    if (r->map_index)
+        index_buffer_renew(r);
+    r->can_map = on && can_map_buffers();
+    r->scene_ptr = NULL; /* the next frame rebuilds and uploads */
+}
+
+/* Builds the exact lists straight into the mapped index buffer: both list threads write
+ * where the shaders read, no copy of half the entries and no glBufferSubData of the whole
+ * (~50 MiB at 100k nodes). The GL work queued before (the previous frame's passes read
+ * this buffer) is waited for first: what glBufferSubData would have done too. Returns 0,
+ * or -1 when there is no mapping (then build into the lists' own storage and upload). */
+static int build_lists_mapped(rc_renderer *r, const rc_node *g, uint32_t n)
+{
+    if (!r->can_map)
+        return -1;
+    glFinish();
+    size_t want = rc_lists_room(&r->exact, n);
+    for (;;) {
+        if (index_map_ensure(r, want) < 0)
+            return -1;
+        if (rc_lists_build_into(&r->exact, g, r->ball, n, r->map_index, r->map_cap) == 0)
+            return 0;
+        r->exact.index = NULL; /* void lists; the buffer is replaced next */
+        want = r->map_cap * 2;
+    }
+}
+
+static void upload_lists(rc_renderer *r, rc_lists *l)
 {
     upload_slot(r, 1, l->range, (size_t)l->nodes * 2 * sizeof(uint32_t));
+    if (r->map_index && l->index == r->map_index)
+        return; /* built in place */
+    if (r->can_map) {
+        if (l != &r->exact)
+            rc_lists_own(&r->exact); /* the knn lists overwrite the buffer */
+        glFinish();
+        if (index_map_ensure(r, l->index_count + 1) == 0) {
+            memcpy(r->map_index, l->index, l->index_count * sizeof(uint32_t));
+            return;
+        }
+    }
     upload_slot(r, 2, l->index, l->index_count * sizeof(uint32_t));
 }
 
@@ -323,11 +446,13 @@ static void upload_lists(rc_renderer *r, const rc_lists *l)
 static void prepare_scene(rc_renderer *r, const rc_scene *s, const rc_opts *o)
 {
     r->ms_lists = r->ms_cull = 0.0;
+    double mw = rc_now_ms(), mc = rc_cpu_ms();
     uint64_t h = scene_hash(s);
+    prep_mark(r, RC_PREP_HASH, &mw, &mc);
     int same = r->scene_ptr == s && r->scene_hash == h && r->scene_count == s->count;
     uint32_t n = s->count;
     if (!same) {
-        double t0 = rc_now_ms();
+        double t0 = mw;
         if (r->gpu_nodes_cap < n || !r->gpu_nodes) {
             r->gpu_nodes_cap = n ? n : 1;
             r->ball = xrealloc_array(r->ball, r->gpu_nodes_cap, sizeof *r->ball);
@@ -342,8 +467,16 @@ static void prepare_scene(rc_renderer *r, const rc_scene *s, const rc_opts *o)
             g[i].pad1 = 0.0f;
         }
         upload_slot(r, 0, g, (size_t)n * sizeof *g);
-        rc_lists_build(&r->exact, g, r->ball, n);
-        r->ms_lists = rc_now_ms() - t0;
+        prep_mark(r, RC_PREP_NODES, &mw, &mc);
+        if (o->sum != RC_SUM_EXACT || build_lists_mapped(r, g, n) < 0)
+            rc_lists_build(&r->exact, g, r->ball, n);
+        for (int k = 0; k < 3; k++) {
+            r->prep_ms[RC_PREP_GRID + k] += r->exact.ms[k];
+            r->prep_cpu[RC_PREP_GRID + k] += r->exact.cpu[k];
+        }
+        mw = rc_now_ms();
+        mc = rc_cpu_ms();
+        r->ms_lists = mw - t0;
         r->have_inside = 0;
         r->have_brute = 0;
         r->brute_off = 0;
@@ -358,7 +491,8 @@ static void prepare_scene(rc_renderer *r, const rc_scene *s, const rc_opts *o)
         r->have_brute = 1;
         r->lists_kind = -1;
     }
-    double t1 = rc_now_ms();
+    prep_mark(r, RC_PREP_OTHER, &mw, &mc);
+    double t1 = mw;
     if (o->cull_interior && o->sum == RC_SUM_EXACT && !r->have_inside) {
         /* only when asked for, once per scene: the test (rc_cull.c) costs ~0.2 ms of CPU
          * per node on the dam-break frames, where it proves 47-82 % of the balls */
@@ -366,15 +500,18 @@ static void prepare_scene(rc_renderer *r, const rc_scene *s, const rc_opts *o)
             rc_cull_interior(s->nodes, r->ball, &r->exact, s->threshold, s->field, r->inside);
         r->have_inside = 1;
         r->ms_cull = rc_now_ms() - t1;
+        prep_mark(r, RC_PREP_CULL, &mw, &mc);
     }
     int kind = o->sum == RC_SUM_KNN ? 1 : 0;
     if (kind != r->lists_kind || (kind == 1 && r->lists_k != o->knn_k)) {
         if (kind == 1)
             rc_lists_knn(&r->knn, &r->exact, s->nodes, o->knn_k);
+        prep_mark(r, RC_PREP_OTHER, &mw, &mc);
         /* the exact lists (with the identity entry when brute force asked for it) */
-        double t2 = rc_now_ms();
+        double t2 = mw;
         upload_lists(r, kind == 1 ? &r->knn : &r->exact);
-        r->ms_lists += rc_now_ms() - t2;
+        prep_mark(r, RC_PREP_UPLOAD, &mw, &mc);
+        r->ms_lists += mw - t2;
         r->lists_kind = kind;
         r->lists_k = o->knn_k;
     }
@@ -562,7 +699,9 @@ int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const
     int rc = check_render_args(r, scene, cam, &o);
     if (rc)
         return rc;
-    double t_cpu0 = rc_now_ms();
+    double t_cpu0 = rc_now_ms(), c_cpu0 = rc_cpu_ms();
+    memset(r->prep_ms, 0, sizeof r->prep_ms);
+    memset(r->prep_cpu, 0, sizeof r->prep_cpu);
     if (rc_ensure_targets(r, cam->width, cam->height) < 0) {
         snprintf(r->err, sizeof r->err, "raycast: render target %dx%d incomplete", cam->width,
                  cam->height);
@@ -581,8 +720,10 @@ int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const
     double ms_bin = 0.0;
     r->tiles_built = 0;
     if (!brute && scene->count) {
+        double mw = rc_now_ms(), mc = rc_cpu_ms();
         nbox = order_boxes(r, scene, cam->eye, cull);
         r->nquad = lists ? partition_quads(r, scene, cam, nbox) : 0;
+        prep_mark(r, RC_PREP_SORT, &mw, &mc);
         if (tiles) {
             double tb = rc_now_ms();
             int exit_keys = o.shading == RC_SHADE_WATER;
@@ -594,8 +735,19 @@ int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const
         } else {
             upload_slot(r, 3, r->boxes, (size_t)nbox * sizeof(uint32_t));
         }
+        prep_mark(r, RC_PREP_BOXES, &mw, &mc);
     }
-    double t_cpu1 = rc_now_ms();
+    double t_cpu1 = rc_now_ms(), c_cpu1 = rc_cpu_ms();
+    {
+        /* what no piece saw (targets, view set-up) is "other" */
+        double sw = 0.0, sc = 0.0;
+        for (int k = 0; k < RC_PREP_COUNT; k++) {
+            sw += r->prep_ms[k];
+            sc += r->prep_cpu[k];
+        }
+        r->prep_ms[RC_PREP_OTHER] += (t_cpu1 - t_cpu0) - sw;
+        r->prep_cpu[RC_PREP_OTHER] += (c_cpu1 - c_cpu0) - sc;
+    }
     rc_program *prog[3];
     if (frame_programs(r, scene, &o, lists, tiles, prog) < 0)
         return -EIO;
@@ -643,6 +795,8 @@ int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const
         stats->ms_cull = r->ms_cull;
         stats->ms_bin = ms_bin;
         stats->tile_entries = tiles ? r->tiles.entries : 0;
+        memcpy(stats->prep_ms, r->prep_ms, sizeof r->prep_ms);
+        memcpy(stats->prep_cpu_ms, r->prep_cpu, sizeof r->prep_cpu);
         stats->boxes_drawn = brute ? 0 : nbox;
         stats->boxes_culled = cull ? scene->count - nbox : 0;
         rc_read_counters(r, cnt);
@@ -678,9 +832,11 @@ int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const
         cf.dx[k] = v.dx[k];
         cf.dy[k] = v.dy[k];
     }
-    rc_compose_draw(r->compose, &cf);
+    int crc = rc_compose_draw(r->compose, &cf, r->err, sizeof r->err);
     glBindFramebuffer(GL_FRAMEBUFFER, (GLuint)prev_fbo);
     glViewport(prev_vp[0], prev_vp[1], prev_vp[2], prev_vp[3]);
+    if (crc)
+        return crc;
     if (stats) { /* the pixels are complete only now: exit cast and compositing included */
         glFinish();
         rc_part_mark(r, RC_PART_COMPOSE);

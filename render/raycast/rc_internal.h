@@ -11,26 +11,36 @@
 #include <stdint.h>
 
 /* Workspace of one list-building thread, kept between builds (no per-frame allocation). */
-typedef struct rc_lists_part {
-    uint32_t *index; /* this thread's entries (thread 0 writes rc_lists.index itself) */
-    size_t count, cap;
-} rc_lists_part;
+typedef struct rc_lists_scratch {
+    uint32_t *runs;  /* the scanned runs of a group of nodes: (start, end) pairs */
+    uint32_t *lists; /* the group's lists before they are copied out */
+    size_t runs_cap, lists_cap;
+} rc_lists_scratch;
 
 /* Per-node term lists: node i's terms are index[range[2i] .. range[2i] + range[2i+1]).
- * The other fields are the builder's workspace, reused from build to build. */
+ * index is the lists' own storage (own) or, after rc_lists_build_into, the caller's buffer
+ * (a mapped GL buffer: the lists are written where the shader reads them). The entries lie
+ * in index[0 .. index_count), possibly with an unreferenced gap between the two threads'
+ * parts. The other fields are the builder's workspace, reused from build to build. */
 typedef struct rc_lists {
     uint32_t *range; /* 2 per node: offset, count */
     uint32_t *index;
-    size_t index_count, index_cap;
+    size_t index_count; /* extent of index in use (gap included) */
+    size_t entries;     /* entries of all lists (index_count less the gap) */
     uint32_t nodes;
     uint32_t max_count;
     /* workspace (rc_lists.c) */
-    size_t range_cap, node_cap, cell_cap;
+    uint32_t *own;
+    size_t own_cap, range_cap, node_cap, cell_cap;
     uint32_t *cell_start; /* counting sort of the nodes into grid cells */
     uint32_t *sorted;     /* node indices in cell order */
     float *pos;           /* in cell order: node_cap x, then y, z and R */
     uint32_t *cell_of;
-    rc_lists_part part; /* the second thread's entries */
+    rc_lists_scratch ws[2];
+    double share0; /* thread 0's share of the last build's entries (where thread 1 starts) */
+    /* the last build's pieces: grid (bounds and counting sort), fill, merge; wall and
+     * process CPU ms */
+    double ms[3], cpu[3];
 } rc_lists;
 
 /* Ball radius of every node for the scene's field (rho_i bounded, R_i classic) into ball. */
@@ -40,8 +50,19 @@ void rc_ball_radii(const rc_scene *s, float *ball);
  * terms that are 0 on the ball), found with a uniform grid on two threads. Non-finite
  * input never makes it loop or fail, only slow (rc_lists.c). */
 void rc_lists_build(rc_lists *l, const rc_node *nodes, const float *ball, uint32_t n);
+/* The same lists written straight into dst (cap entries; no copy: both threads write their
+ * parts into it). Returns 0, or -ENOSPC when dst is too small (the lists are void then; grow
+ * dst, e.g. to twice cap, and build again). index then points into dst. */
+int rc_lists_build_into(rc_lists *l, const rc_node *nodes, const float *ball, uint32_t n,
+                        uint32_t *dst, size_t cap);
+/* Entries a destination for the next build of n nodes should hold: the last build's with a
+ * quarter more (64 per node before any build). */
+size_t rc_lists_room(const rc_lists *l, uint32_t n);
 /* The k nearest (by centre distance) of each exact list, nearest first. */
 void rc_lists_knn(rc_lists *dst, const rc_lists *exact, const rc_node *nodes, int k);
+/* Moves the entries into the lists' own storage (a copy) if they lie in a caller's buffer:
+ * before that buffer is overwritten or freed. */
+void rc_lists_own(rc_lists *l);
 /* The identity list 0..n-1 appended as one extra entry (for the brute-force pass); returns
  * its offset in index. */
 uint32_t rc_lists_append_all(rc_lists *l, uint32_t n);
@@ -112,7 +133,9 @@ typedef struct rc_compose_frame {
 } rc_compose_frame;
 int rc_compose_create(rc_compose **out, char *err, size_t errlen);
 void rc_compose_destroy(rc_compose *c); /* NULL is a no-op */
-void rc_compose_draw(rc_compose *c, const rc_compose_frame *f);
+/* Draws the picture; the look's program is compiled on first use: 0, or -EIO / -EINVAL with
+ * the reason in err. */
+int rc_compose_draw(rc_compose *c, const rc_compose_frame *f, char *err, size_t errlen);
 
 /* The GL renderer behind rc_renderer (raycast.h), shared by raycast.c (lifecycle, program
  * cache, per-frame preparation, rc_render and readback), rc_targets.c (render targets) and
@@ -158,8 +181,13 @@ struct rc_renderer {
     int have_ambient;
     float amb_lo[3], amb_inv[3], amb_res[3];
     uint32_t brute_off;
-    int have_brute;     /* the identity list is appended to the exact lists */
-    size_t buf_cap[4];  /* bytes allocated in buf_nodes, buf_ranges, buf_indices, buf_boxes */
+    int have_brute;    /* the identity list is appended to the exact lists */
+    size_t buf_cap[4]; /* bytes allocated in buf_nodes, buf_ranges, buf_indices, buf_boxes */
+    /* buf_indices persistently mapped (GL 4.4 buffer storage; can_map 0 without it): the
+     * exact lists are built straight into it (raycast.c, index_map_ensure) */
+    int can_map;
+    uint32_t *map_index;
+    size_t map_cap;     /* entries */
     rc_node *gpu_nodes; /* the nodes as uploaded (ball radius in pad0), kept between frames */
     uint32_t gpu_nodes_cap;
     float *ball;
@@ -178,6 +206,7 @@ struct rc_renderer {
     double mark_ms, mark_cpu; /* the last rc_part_mark: wall and process CPU ms */
     double part_ms[RC_PART_COUNT], part_cpu[RC_PART_COUNT]; /* this frame's, so far */
     double ms_lists, ms_cull; /* this frame's preparation: lists, culling (0: not rebuilt) */
+    double prep_ms[RC_PREP_COUNT], prep_cpu[RC_PREP_COUNT]; /* this frame's, by piece */
     /* the picture (rc_compose.c) and the exit cast of the water preset */
     unsigned fbo_exit, tex_exit, tex_depth_exit;
     rc_compose *compose;
@@ -215,6 +244,7 @@ struct rc_view {
 
 /* raycast.c */
 double rc_now_ms(void); /* CLOCK_MONOTONIC in ms */
+double rc_cpu_ms(void); /* CLOCK_PROCESS_CPUTIME_ID in ms: every thread of the process */
 /* With pass timing on (rc_set_pass_timing): rc_part_start clears the frame's parts and
  * starts the clock (after glFinish); rc_part_mark waits for the GL work queued so far and
  * adds the time since the previous mark to part p. No-ops with it off. */
@@ -223,6 +253,11 @@ void rc_part_mark(rc_renderer *r, rc_part p);
 /* The cached program of a variant key (rc_variant_key), built on first use; NULL with the
  * reason in err when it fails to build. */
 rc_program *rc_get_program(rc_renderer *r, int key, char *err, size_t errlen);
+
+/* On (the default where can_map_buffers allows it): the exact lists are built into the
+ * persistently mapped index buffer; off: into their own memory, then uploaded (the path of
+ * a discrete GPU). For tests that compare the two; the next frame rebuilds. */
+void rc_set_list_mapping(rc_renderer *r, int on);
 
 /* rc_targets.c: the frame's textures and FBOs (cast, exit cast), resized on demand. */
 void rc_free_targets(rc_renderer *r);

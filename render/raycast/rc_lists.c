@@ -2,32 +2,41 @@
  *
  * The exact sum at a point of node i's ball B(p_i, b_i) needs every node j whose support
  * reaches that ball: |p_j - p_i| < b_i + R_j. A counting sort puts the nodes into a uniform
- * grid; node i scans the cells within b_i + max R of p_i, and since the cells of one grid row
- * are consecutive in the sorted order, each row of the scan is one contiguous run of nodes
- * (positions copied in that order, so the run is read sequentially). The cell side is
- * (max b + max R) / 2: finer cells waste less of the scanned volume on candidates that miss
- * (scanned box ~2.5 reach wide per axis against 3 reach for a cell of the full reach), and a
- * row costs only its two ends. The distance test is in float with a relative slack of 1e-5,
- * so it may keep a j a hair beyond the reach, whose term is 0 on the ball: the list is a
- * superset of the exact one, never a subset. docs/design.md 6: a grid is
- * ~5x cheaper than FLANN's exact kd-tree for these radius queries in 3-D, so no FLANN here;
- * the k-nearest lists are a truncation of the exact ones, which for k below the list length
- * are the k nearest whose supports touch the ball, the only ones that matter.
+ * grid; since the cells of one grid row are consecutive in the sorted order, every row of a
+ * scan is one contiguous run of nodes (positions copied in that order, so the run is read
+ * sequentially). The cell side is (max b + max R) / 2. The nodes are taken in groups of up
+ * to RC_LISTS_GROUP of one cell: the rows within the group's largest reach of the group's
+ * bounding box are found once (each row cut to the part the slices over it reach), and each
+ * block of 16 candidates is loaded once and tested against every node of the group. That is
+ * ~2x cheaper than a scan per node (the row geometry and the loads were half of it), though
+ * a group's window is a little wider than one node's. The distance test is in float with a
+ * relative slack of 1e-5, so it may keep a j a hair beyond the reach, whose term is 0 on the
+ * ball: the list is a superset of the exact one, never a subset. docs/design.md 6: a grid
+ * is ~5x cheaper than FLANN's exact kd-tree for these radius queries in 3-D, so no FLANN
+ * here; the k-nearest lists are a truncation of the exact ones, which for k below the list
+ * length are the k nearest whose supports touch the ball, the only ones that matter.
  *
  * Bounded work for any input. The grid has at most ~2n + 8 cells: the side grows (a bounded
  * number of times) until it fits, and a side that cannot make it fit (non-finite extents or
  * radii, e.g. one node at 1e38 or inf) gives a single cell, so such a frame degrades to more
  * candidates, never to a loop without end. Cell coordinates are clamped (NaN to 0), which
- * keeps every pair of true neighbours within the scanned cells (clamping is monotone).
+ * keeps every pair of true neighbours within the scanned cells (clamping is monotone). A
+ * node with a non-finite coordinate forms a group of its own.
  *
- * Threads: the nodes in cell order are split in two halves; the first thread writes the
- * entries of its half into index, the second into its own workspace, appended after the
- * first's (one copy of half the entries). All buffers are kept from build to build.
+ * Threads and memory: the nodes in cell order are split in two halves, and both threads
+ * write their lists straight into one destination (rc_lists_build_into: the renderer passes
+ * its persistently mapped index buffer, so the lists are written where the shader reads
+ * them, with no copy and no upload), thread 0 from its start, thread 1 from a split placed
+ * by thread 0's share of the previous build. The gap between the two parts is never
+ * referenced. A part that runs out of room voids the build (-ENOSPC) and the caller grows
+ * the destination. All workspaces are kept from build to build (no per-frame allocation).
  */
 #include "rc_internal.h"
 
+#include "bc_assert.h"
 #include "xalloc.h"
 
+#include <errno.h>
 #include <math.h>
 #include <pthread.h>
 #if defined(__AVX512F__)
@@ -38,13 +47,31 @@
 
 /* Builds with fewer nodes run on one thread (a thread costs more than it saves). */
 #define RC_LISTS_PAR_MIN 4096
+/* Room past a run's candidates that run_scan may write (whole 16-lane blocks). */
+#define RC_LISTS_ROOM 16
+/* Nodes of one cell whose lists are built together (lists_fill). */
+#define RC_LISTS_GROUP 8
 /* At most this many grid cells per axis. */
 #define RC_LISTS_DIM_MAX 1024
 
 void rc_ball_radii(const rc_scene *s, float *ball)
 {
-    for (uint32_t i = 0; i < s->count; i++)
-        ball[i] = (float)rc_node_ball_radius(s, &s->nodes[i]);
+    /* the radius depends on the node's R and strength only (and the scene's T and field):
+     * a run of nodes with the same bits (one R and one strength per frame, the simulator's
+     * case) takes the previous node's, skipping two square roots in double per node */
+    uint32_t last[2] = {0, 0};
+    float b = 0.0f;
+    for (uint32_t i = 0; i < s->count; i++) {
+        uint32_t key[2];
+        memcpy(&key[0], &s->nodes[i].r, 4);
+        memcpy(&key[1], &s->nodes[i].s, 4);
+        if (i == 0 || key[0] != last[0] || key[1] != last[1]) {
+            b = (float)rc_node_ball_radius(s, &s->nodes[i]);
+            last[0] = key[0];
+            last[1] = key[1];
+        }
+        ball[i] = b;
+    }
 }
 
 /* Grows *p (elements of size sz, capacity *cap) to hold at least need; keeps the contents. */
@@ -59,16 +86,22 @@ static void grow(void **p, size_t *cap, size_t need, size_t sz)
     *cap = c;
 }
 
+/* Appends v to the lists' own storage (index must be own: knn lists, brute-force entry). */
 static void lists_push(rc_lists *l, uint32_t v)
 {
-    grow((void **)&l->index, &l->index_cap, l->index_count + 1, sizeof *l->index);
+    BC_ASSERT(l->index == l->own || !l->index);
+    grow((void **)&l->own, &l->own_cap, l->index_count + 1, sizeof *l->own);
+    l->index = l->own;
     l->index[l->index_count++] = v;
+    l->entries++;
 }
 
 static void lists_reset(rc_lists *l, uint32_t n)
 {
     grow((void **)&l->range, &l->range_cap, (size_t)n * 2 + 2, sizeof *l->range);
+    l->index = l->own;
     l->index_count = 0;
+    l->entries = 0;
     l->nodes = n;
     l->max_count = 0;
 }
@@ -113,59 +146,98 @@ static void grid_choose(lists_grid *g, const double lo[3], const double hi[3], d
     g->side = side > 0.0 && isfinite(side) ? side : 1.0;
 }
 
-/* Distance from v to the slab of cell c along axis k, 0 inside it; the first and last cells
- * reach to infinity (they hold the clamped nodes beyond the grid). NaN gives 0. */
-static inline double slab_dist(const lists_grid *g, int k, int c, double v)
+/* Distance from the interval [vlo, vhi] to the slab of cell c along axis k, 0 where they
+ * meet; the first and last cells reach to infinity (they hold the clamped nodes beyond the
+ * grid). NaN gives 0. */
+static inline double slab_gap(const lists_grid *g, int k, int c, double vlo, double vhi)
 {
     double a = g->lo[k] + c * g->side, b = a + g->side;
-    if (c > 0 && v < a)
-        return a - v;
-    if (c < g->dim[k] - 1 && v > b)
-        return v - b;
+    if (c > 0 && vhi < a)
+        return a - vhi;
+    if (c < g->dim[k] - 1 && vlo > b)
+        return vlo - b;
     return 0.0;
 }
 
-/* Appends to o (from cnt, room for s1 - s0 + 16 more) the nodes sorted[s0 .. s1) other than the
- * m-th whose support reaches the ball (centre a, radius bi); returns the new count. The
- * test is d^2 < ((bi + R_j) (1 + 1e-5))^2 in float: the slack keeps every j of the exact
- * list despite rounding. AVX-512 compresses 16 candidates per step where the compiler
- * targets it; the scalar loop is the same test. */
-static inline size_t run_scan(const rc_lists *l, const float a[3], float bi, uint32_t m,
-                              uint32_t s0, uint32_t s1, uint32_t *o, size_t cnt)
+/* One group of up to RC_LISTS_GROUP nodes of one cell, sorted positions m .. m + k: their
+ * centres and ball radii. */
+typedef struct lists_group {
+    uint32_t m, k;
+    float a[RC_LISTS_GROUP][3], b[RC_LISTS_GROUP];
+} lists_group;
+
+/* The candidates sorted[s0 .. s1) of every run against every node t of the group: node t's
+ * hits are appended to o + t * stride (cnt[t] so far; stride leaves RC_LISTS_ROOM past the
+ * candidates), itself left out. The test is d^2 < ((b_t + R_j) (1 + 1e-5))^2 in float: the
+ * slack keeps every j of the exact list despite rounding. AVX-512 loads 16 candidates once
+ * and tests them against each node of the group (compressed in a register, then all 16
+ * lanes stored: a compress straight to memory is microcoded and slow on AMD Zen 4); the
+ * scalar loop is the same test. */
+static inline __attribute__((always_inline)) void
+group_scan_impl(const rc_lists *l, const lists_group *gr, const uint32_t *runs, size_t nruns,
+                uint32_t *o, size_t stride, uint32_t *cnt, int uniform, float rr_uniform)
 {
     const float *px = l->pos, *py = px + l->node_cap, *pz = py + l->node_cap,
                 *pr = pz + l->node_cap;
-    uint32_t q = s0;
+    const uint32_t k = gr->k;
+    for (size_t r = 0; r < nruns; r++) {
+        uint32_t q = runs[2 * r], s1 = runs[2 * r + 1];
 #if defined(__AVX512F__)
-    const __m512 ax = _mm512_set1_ps(a[0]), ay = _mm512_set1_ps(a[1]), az = _mm512_set1_ps(a[2]),
-                 vb = _mm512_set1_ps(bi), slack = _mm512_set1_ps(1.00001f);
-    for (; q < s1; q += 16) {
-        __mmask16 live = s1 - q >= 16 ? (__mmask16)0xFFFF : (__mmask16)((1u << (s1 - q)) - 1u);
-        __m512 ex = _mm512_sub_ps(_mm512_maskz_loadu_ps(live, px + q), ax);
-        __m512 ey = _mm512_sub_ps(_mm512_maskz_loadu_ps(live, py + q), ay);
-        __m512 ez = _mm512_sub_ps(_mm512_maskz_loadu_ps(live, pz + q), az);
-        __m512 d2 = _mm512_mul_ps(ex, ex);
-        d2 = _mm512_fmadd_ps(ey, ey, d2);
-        d2 = _mm512_fmadd_ps(ez, ez, d2);
-        __m512 r = _mm512_mul_ps(_mm512_add_ps(vb, _mm512_maskz_loadu_ps(live, pr + q)), slack);
-        __mmask16 k = _mm512_mask_cmp_ps_mask(live, d2, _mm512_mul_ps(r, r), _CMP_LT_OQ);
-        if (m >= q && m - q < 16)
-            k &= (__mmask16) ~(1u << (m - q)); /* i itself is already first in the list */
-        /* compress in a register, then store all 16 lanes (room: see the caller); a
-         * compress straight to memory is microcoded and slow on AMD Zen 4 */
-        __m512i idx = _mm512_maskz_loadu_epi32(live, l->sorted + q);
-        _mm512_storeu_si512((void *)(o + cnt), _mm512_maskz_compress_epi32(k, idx));
-        cnt += (size_t)__builtin_popcount((unsigned)k);
-    }
+        const __m512 slack = _mm512_set1_ps(1.00001f),
+                     rr2_uniform = _mm512_set1_ps(rr_uniform * rr_uniform);
+        for (; q < s1; q += 16) {
+            __mmask16 live = s1 - q >= 16 ? (__mmask16)0xFFFF : (__mmask16)((1u << (s1 - q)) - 1u);
+            const __m512 x = _mm512_maskz_loadu_ps(live, px + q),
+                         y = _mm512_maskz_loadu_ps(live, py + q),
+                         z = _mm512_maskz_loadu_ps(live, pz + q),
+                         rj = _mm512_maskz_loadu_ps(live, pr + q);
+            const __m512i idx = _mm512_maskz_loadu_epi32(live, l->sorted + q);
+            for (uint32_t t = 0; t < k; t++) {
+                __m512 ex = _mm512_sub_ps(x, _mm512_set1_ps(gr->a[t][0]));
+                __m512 ey = _mm512_sub_ps(y, _mm512_set1_ps(gr->a[t][1]));
+                __m512 ez = _mm512_sub_ps(z, _mm512_set1_ps(gr->a[t][2]));
+                __m512 d2 = _mm512_mul_ps(ex, ex);
+                d2 = _mm512_fmadd_ps(ey, ey, d2);
+                d2 = _mm512_fmadd_ps(ez, ez, d2);
+                /* one ball radius and one R for all: the same float ((b + R) 1.00001)^2 */
+                __m512 rr2 = rr2_uniform;
+                if (!uniform) {
+                    __m512 rr = _mm512_mul_ps(_mm512_add_ps(_mm512_set1_ps(gr->b[t]), rj), slack);
+                    rr2 = _mm512_mul_ps(rr, rr);
+                }
+                uint32_t self = gr->m + t - q; /* wraps when the node lies before q */
+                __mmask16 keep = live & (__mmask16) ~(self < 16 ? 1u << self : 0u);
+                __mmask16 hit = _mm512_mask_cmp_ps_mask(keep, d2, rr2, _CMP_LT_OQ);
+                uint32_t *dst = o + t * stride + cnt[t];
+                _mm512_storeu_si512((void *)dst, _mm512_maskz_compress_epi32(hit, idx));
+                cnt[t] += (uint32_t)__builtin_popcount((unsigned)hit);
+            }
+        }
 #endif
-    for (; q < s1; q++) {
-        float ex = px[q] - a[0], ey = py[q] - a[1], ez = pz[q] - a[2];
-        float r = (bi + pr[q]) * 1.00001f;
-        o[cnt] = l->sorted[q];
-        /* branch-free compaction; i itself was written first */
-        cnt += (ex * ex + ey * ey + ez * ez < r * r) & (q != m);
+        for (; q < s1; q++) {
+            for (uint32_t t = 0; t < k; t++) {
+                float ex = px[q] - gr->a[t][0], ey = py[q] - gr->a[t][1], ez = pz[q] - gr->a[t][2];
+                float rr = (gr->b[t] + pr[q]) * 1.00001f;
+                o[t * stride + cnt[t]] = l->sorted[q];
+                /* branch-free compaction; the node itself is written first by the caller */
+                cnt[t] += (ex * ex + ey * ey + ez * ez < rr * rr) & (q != gr->m + t);
+            }
+        }
     }
-    return cnt;
+    (void)uniform;
+    (void)rr_uniform;
+}
+
+/* group_scan_impl compiled twice: every node with the same ball radius and R (rr_uniform =
+ * (b + R) 1.00001 > 0, what the test computes for every pair then: no R to load) and the
+ * general case. */
+static void group_scan(const rc_lists *l, const lists_group *gr, const uint32_t *runs, size_t nruns,
+                       uint32_t *o, size_t stride, uint32_t *cnt, float rr_uniform)
+{
+    if (rr_uniform > 0.0f)
+        group_scan_impl(l, gr, runs, nruns, o, stride, cnt, 1, rr_uniform);
+    else
+        group_scan_impl(l, gr, runs, nruns, o, stride, cnt, 0, 0.0f);
 }
 
 typedef struct lists_job {
@@ -174,63 +246,120 @@ typedef struct lists_job {
     const lists_grid *g;
     float rmax;
     uint32_t first, last; /* positions in the sorted order */
-    uint32_t **out;       /* the entries: *out grown as needed, *count, *cap */
-    size_t *count, *cap;
+    uint32_t *out;        /* the destination; this job writes out[begin .. limit) */
+    size_t begin, limit;
+    size_t end; /* out: where its entries end (begin when it ran out of room) */
+    int full;   /* out: 1 when out[begin .. limit) was too small (the lists are void then) */
     uint32_t max_count;
+    rc_lists_scratch *ws; /* this thread's workspace (runs, the group's lists) */
+    float rr_uniform;     /* > 0: every node has this (ball + R) 1.00001 (group_scan) */
 } lists_job;
 
-/* The lists of the nodes sorted[first .. last), appended to the job's output; ranges hold
- * offsets into that output. */
+static int pos_finite(const rc_lists *l, uint32_t m)
+{
+    return isfinite(l->pos[m]) && isfinite(l->pos[l->node_cap + m]) &&
+           isfinite(l->pos[2 * l->node_cap + m]);
+}
+
+/* The lists of the nodes sorted[first .. last), written from out[begin] on; ranges hold
+ * offsets into out. Stops with full = 1 when a list would pass limit.
+ *
+ * Nodes go in groups of up to RC_LISTS_GROUP of one cell: the rows of cells within the
+ * largest reach of the group's bounding box are found once, and each 16-candidate block of
+ * them is loaded once for the whole group. The scan window of a group is a little wider
+ * than a single node's (the box, not the point), so a node tests somewhat more candidates,
+ * but the row geometry and the loads are shared. A node with a non-finite coordinate goes
+ * alone (its box is the point, as in a per-node scan). */
 static void *lists_fill(void *arg)
 {
     lists_job *j = arg;
     const rc_lists *l = j->l;
     const lists_grid *g = j->g;
     const float *pos = l->pos;
-    uint32_t *range = l->range;
-    size_t cnt = *j->count;
+    uint32_t *range = l->range, *out = j->out;
+    size_t cnt = j->begin, limit = j->limit;
     uint32_t maxc = 0;
-    for (uint32_t m = j->first; m < j->last; m++) {
-        uint32_t i = l->sorted[m];
-        const float a[3] = {pos[m], pos[l->node_cap + m], pos[2 * l->node_cap + m]};
-        /* every j that may reach ball i lies within ball_i + max R (a hair more: the
-         * float test below has a slack) */
-        double reach = ((double)j->ball[i] + j->rmax) * (1.0 + 1e-4);
+    rc_lists_scratch *ws = j->ws;
+    j->full = 0;
+    for (uint32_t m = j->first; m < j->last;) {
+        lists_group gr;
+        gr.m = m;
+        gr.k = 1;
+        if (pos_finite(l, m)) {
+            uint32_t cell = l->cell_of[l->sorted[m]];
+            while (gr.k < RC_LISTS_GROUP && m + gr.k < j->last &&
+                   l->cell_of[l->sorted[m + gr.k]] == cell && pos_finite(l, m + gr.k))
+                gr.k++;
+        }
+        double blo[3], bhi[3], reach = 0.0;
+        for (uint32_t t = 0; t < gr.k; t++) {
+            uint32_t i = l->sorted[m + t];
+            for (int k = 0; k < 3; k++) {
+                double v = pos[(size_t)k * l->node_cap + m + t];
+                gr.a[t][k] = (float)v;
+                blo[k] = t == 0 || v < blo[k] ? v : blo[k];
+                bhi[k] = t == 0 || v > bhi[k] ? v : bhi[k];
+            }
+            gr.b[t] = j->ball[i];
+            /* every j that may reach ball i lies within ball_i + max R (a hair more: the
+             * float test has a slack); NaN radii are skipped here (their test fails) */
+            double ri = ((double)j->ball[i] + j->rmax) * (1.0 + 1e-4);
+            reach = ri > reach ? ri : reach;
+        }
         int c0[3], c1[3];
         for (int k = 0; k < 3; k++) {
-            c0[k] = cell_coord(((double)a[k] - reach - g->lo[k]) / g->side, g->dim[k]);
-            c1[k] = cell_coord(((double)a[k] + reach - g->lo[k]) / g->side, g->dim[k]);
+            c0[k] = cell_coord((blo[k] - reach - g->lo[k]) / g->side, g->dim[k]);
+            c1[k] = cell_coord((bhi[k] + reach - g->lo[k]) / g->side, g->dim[k]);
         }
-        size_t off = cnt;
-        /* i first: always in its own list */
-        grow((void **)j->out, j->cap, cnt + 1, sizeof **j->out);
-        (*j->out)[cnt++] = i;
-        const float bi = j->ball[i];
         const double r2 = reach * reach;
+        size_t nruns = 0, total = 0;
         for (int z = c0[2]; z <= c1[2]; z++) {
-            double dz = slab_dist(g, 2, z, a[2]), rz = r2 - dz * dz;
+            double dz = slab_gap(g, 2, z, blo[2], bhi[2]), rz = r2 - dz * dz;
+            if (!(rz >= 0.0))
+                continue;
             for (int y = c0[1]; y <= c1[1]; y++) {
-                double dy = slab_dist(g, 1, y, a[1]), rem = rz - dy * dy;
+                double dy = slab_gap(g, 1, y, blo[1], bhi[1]), rem = rz - dy * dy;
                 if (!(rem >= 0.0))
                     continue; /* the row's cells all lie beyond the reach */
-                /* only the cells of the row that the sphere's slice over it reaches */
+                /* only the cells of the row that the slices over it reach */
                 double w = sqrt(rem);
-                int x0 = cell_coord(((double)a[0] - w - g->lo[0]) / g->side, g->dim[0]);
-                int x1 = cell_coord(((double)a[0] + w - g->lo[0]) / g->side, g->dim[0]);
+                int x0 = cell_coord((blo[0] - w - g->lo[0]) / g->side, g->dim[0]);
+                int x1 = cell_coord((bhi[0] + w - g->lo[0]) / g->side, g->dim[0]);
                 size_t row = ((size_t)z * g->dim[1] + y) * g->dim[0];
                 uint32_t s0 = l->cell_start[row + x0], s1 = l->cell_start[row + x1 + 1];
-                /* + 16: the vector path stores whole 16-lane blocks */
-                grow((void **)j->out, j->cap, cnt + (s1 - s0) + 16, sizeof **j->out);
-                cnt = run_scan(l, a, bi, m, s0, s1, *j->out, cnt);
+                if (s1 <= s0)
+                    continue;
+                grow((void **)&ws->runs, &ws->runs_cap, 2 * nruns + 2, sizeof *ws->runs);
+                ws->runs[2 * nruns] = s0;
+                ws->runs[2 * nruns + 1] = s1;
+                nruns++;
+                total += s1 - s0;
             }
         }
-        uint32_t c = (uint32_t)(cnt - off);
-        range[2 * i] = (uint32_t)off;
-        range[2 * i + 1] = c;
-        maxc = c > maxc ? c : maxc;
+        size_t stride = total + RC_LISTS_ROOM;
+        grow((void **)&ws->lists, &ws->lists_cap, gr.k * stride, sizeof *ws->lists);
+        uint32_t hits[RC_LISTS_GROUP] = {0};
+        group_scan(l, &gr, ws->runs, nruns, ws->lists, stride, hits, j->rr_uniform);
+        for (uint32_t t = 0; t < gr.k; t++) {
+            uint32_t i = l->sorted[m + t], c = hits[t] + 1;
+            if (cnt + c > limit)
+                goto full;
+            /* i first: always in its own list */
+            out[cnt] = i;
+            memcpy(out + cnt + 1, ws->lists + t * stride, hits[t] * sizeof *out);
+            range[2 * i] = (uint32_t)cnt;
+            range[2 * i + 1] = c;
+            cnt += c;
+            maxc = c > maxc ? c : maxc;
+        }
+        m += gr.k;
     }
-    *j->count = cnt;
+    j->end = cnt;
     j->max_count = maxc;
+    return NULL;
+full:
+    j->full = 1;
+    j->end = j->begin;
     return NULL;
 }
 
@@ -266,13 +395,19 @@ static void lists_sort(rc_lists *l, const rc_node *nodes, uint32_t n, const list
     l->cell_start[0] = 0;
 }
 
-void rc_lists_build(rc_lists *l, const rc_node *nodes, const float *ball, uint32_t n)
+int rc_lists_build_into(rc_lists *l, const rc_node *nodes, const float *ball, uint32_t n,
+                        uint32_t *dst, size_t cap)
 {
+    double w0 = rc_now_ms(), c0 = rc_cpu_ms();
+    memset(l->ms, 0, sizeof l->ms);
+    memset(l->cpu, 0, sizeof l->cpu);
     lists_reset(l, n);
+    l->index = dst;
     if (n == 0)
-        return;
+        return 0;
     double lo[3], hi[3];
     float bmax = 0.0f, rmax = 0.0f;
+    int uniform = 1;
     for (int k = 0; k < 3; k++)
         lo[k] = hi[k] = (&nodes[0].x)[k];
     for (uint32_t i = 0; i < n; i++) {
@@ -283,7 +418,10 @@ void rc_lists_build(rc_lists *l, const rc_node *nodes, const float *ball, uint32
         }
         bmax = ball[i] > bmax ? ball[i] : bmax;
         rmax = nodes[i].r > rmax ? nodes[i].r : rmax;
+        uniform &= ball[i] == ball[0] && nodes[i].r == nodes[0].r;
     }
+    float rr = (ball[0] + nodes[0].r) * 1.00001f;
+    float rr_uniform = uniform && isfinite(rr * rr) && rr > 0.0f ? rr : 0.0f;
     lists_grid g;
     grid_choose(&g, lo, hi, (double)bmax + rmax, n);
     if (l->node_cap < n) {
@@ -293,12 +431,17 @@ void rc_lists_build(rc_lists *l, const rc_node *nodes, const float *ball, uint32
         l->pos = xrealloc_array(l->pos, (size_t)n * 4, sizeof *l->pos);
     }
     lists_sort(l, nodes, n, &g);
+    double w1 = rc_now_ms(), c1 = rc_cpu_ms();
 
+    /* Thread 0 writes dst[0 .. split), thread 1 dst[split .. cap): split by the share of
+     * the entries thread 0 wrote last time, so that both parts have the same slack (on a
+     * first build, or after a part ran out of room, half and half). */
     uint32_t half = n >= RC_LISTS_PAR_MIN ? n / 2 : n;
-    l->part.count = 0;
+    double share = l->share0 > 0.05 && l->share0 < 0.95 ? l->share0 : 0.5;
+    size_t split = half < n ? (size_t)(share * (double)cap) : cap;
     lists_job jobs[2] = {
-        {l, ball, &g, rmax, 0, half, &l->index, &l->index_count, &l->index_cap, 0},
-        {l, ball, &g, rmax, half, n, &l->part.index, &l->part.count, &l->part.cap, 0},
+        {l, ball, &g, rmax, 0, half, dst, 0, split, 0, 0, 0, &l->ws[0], rr_uniform},
+        {l, ball, &g, rmax, half, n, dst, split, cap, split, 0, 0, &l->ws[1], rr_uniform},
     };
     pthread_t th;
     int two = half < n && pthread_create(&th, NULL, lists_fill, &jobs[1]) == 0;
@@ -307,16 +450,44 @@ void rc_lists_build(rc_lists *l, const rc_node *nodes, const float *ball, uint32
         pthread_join(th, NULL);
     else if (half < n)
         lists_fill(&jobs[1]);
-    /* the second half's entries go after the first's */
-    size_t base = l->index_count;
-    if (l->part.count) {
-        grow((void **)&l->index, &l->index_cap, base + l->part.count, sizeof *l->index);
-        memcpy(l->index + base, l->part.index, l->part.count * sizeof *l->index);
-        l->index_count = base + l->part.count;
-        for (uint32_t m = half; m < n; m++)
-            l->range[2 * l->sorted[m]] += (uint32_t)base;
+    double w2 = rc_now_ms(), c2 = rc_cpu_ms();
+    size_t e0 = jobs[0].end, e1 = jobs[1].end - split;
+    int full = jobs[0].full || jobs[1].full;
+    if (full) {
+        l->share0 = 0.5; /* the next try starts from an even split */
+        l->index_count = 0;
+    } else {
+        if (half < n)
+            l->share0 = e0 + e1 ? (double)e0 / (double)(e0 + e1) : 0.5;
+        /* entries in [0, e0) and [split, split + e1): the gap between is never referenced */
+        l->index_count = e1 ? split + e1 : e0;
+        l->entries = e0 + e1;
+        l->max_count =
+            jobs[0].max_count > jobs[1].max_count ? jobs[0].max_count : jobs[1].max_count;
     }
-    l->max_count = jobs[0].max_count > jobs[1].max_count ? jobs[0].max_count : jobs[1].max_count;
+    double w3 = rc_now_ms(), c3 = rc_cpu_ms();
+    l->ms[0] = w1 - w0;
+    l->ms[1] = w2 - w1;
+    l->ms[2] = w3 - w2;
+    l->cpu[0] = c1 - c0;
+    l->cpu[1] = c2 - c1;
+    l->cpu[2] = c3 - c2;
+    return full ? -ENOSPC : 0;
+}
+
+size_t rc_lists_room(const rc_lists *l, uint32_t n)
+{
+    /* what the last build needed, with room for either part to grow by a quarter */
+    size_t need = l->entries + l->entries / 4 + 2 * RC_LISTS_ROOM;
+    size_t guess = (size_t)n * 64 + 2 * RC_LISTS_ROOM; /* before any build: 64 per node */
+    return need > guess ? need : guess;
+}
+
+void rc_lists_build(rc_lists *l, const rc_node *nodes, const float *ball, uint32_t n)
+{
+    grow((void **)&l->own, &l->own_cap, rc_lists_room(l, n), sizeof *l->own);
+    while (rc_lists_build_into(l, nodes, ball, n, l->own, l->own_cap) == -ENOSPC)
+        grow((void **)&l->own, &l->own_cap, l->own_cap * 2, sizeof *l->own);
 }
 
 typedef struct knn_item {
@@ -355,8 +526,19 @@ void rc_lists_knn(rc_lists *dst, const rc_lists *exact, const rc_node *nodes, in
     free(tmp);
 }
 
+void rc_lists_own(rc_lists *l)
+{
+    if (l->index == l->own || !l->index)
+        return;
+    grow((void **)&l->own, &l->own_cap, l->index_count + 1, sizeof *l->own);
+    if (l->index_count)
+        memcpy(l->own, l->index, l->index_count * sizeof *l->own);
+    l->index = l->own;
+}
+
 uint32_t rc_lists_append_all(rc_lists *l, uint32_t n)
 {
+    rc_lists_own(l);
     uint32_t off = (uint32_t)l->index_count;
     for (uint32_t i = 0; i < n; i++)
         lists_push(l, i);
@@ -366,11 +548,14 @@ uint32_t rc_lists_append_all(rc_lists *l, uint32_t n)
 void rc_lists_free(rc_lists *l)
 {
     free(l->range);
-    free(l->index);
+    free(l->own);
     free(l->cell_start);
     free(l->sorted);
     free(l->pos);
     free(l->cell_of);
-    free(l->part.index);
+    for (int t = 0; t < 2; t++) {
+        free(l->ws[t].runs);
+        free(l->ws[t].lists);
+    }
     memset(l, 0, sizeof *l);
 }
