@@ -57,27 +57,42 @@ static void grow(void **p, size_t *cap, size_t n, size_t sz)
     *cap = c;
 }
 
-/* The pixel range [lo, hi] (inclusive, may be empty: lo > hi) along one screen axis e (the
- * view's dx or dy, n pixels) of the ball at V from the eye, radius rho, seen along unit f,
- * as rc_quad.vert computes it, padded by a pixel. Returns 0, or -1 when the tangents do not
- * exist (the ball reaches the eye plane) or are not finite. */
-static int axis_range(const double V[3], double rho, const double f[3], const float e[3],
-                      const float d0[3], int n, int *lo, int *hi)
+/* One screen axis of the view (dx or dy, n pixels): unit direction, pixels per unit of
+ * x / z, and the offset of pixel 0 (rc_quad.vert's el, e / el and off). */
+typedef struct bin_axis {
+    double u[3], el, off;
+    int n;
+} bin_axis;
+
+static bin_axis axis_of(const float e[3], const float d0[3], int n)
 {
-    double el = sqrt((double)e[0] * e[0] + (double)e[1] * e[1] + (double)e[2] * e[2]);
-    double a = (V[0] * e[0] + V[1] * e[1] + V[2] * e[2]) / el;
-    double c = V[0] * f[0] + V[1] * f[1] + V[2] * f[2];
+    bin_axis x;
+    x.el = sqrt((double)e[0] * e[0] + (double)e[1] * e[1] + (double)e[2] * e[2]);
+    for (int k = 0; k < 3; k++)
+        x.u[k] = e[k] / x.el;
+    x.off = ((double)d0[0] * e[0] + (double)d0[1] * e[1] + (double)d0[2] * e[2]) / (x.el * x.el);
+    x.n = n;
+    return x;
+}
+
+/* The pixel range [lo, hi] (inclusive, may be empty: lo > hi) along axis x of the ball at V
+ * from the eye, radius rho, depth c = V . f (f the unit view direction), as rc_quad.vert
+ * computes it, padded by a pixel. Returns 0, or -1 when the tangents do not exist (the ball
+ * reaches the eye plane) or are not finite. */
+static int axis_range(const double V[3], double rho, double c, const bin_axis *x, int *lo, int *hi)
+{
+    double a = V[0] * x->u[0] + V[1] * x->u[1] + V[2] * x->u[2];
     double den = c * c - rho * rho;
-    if (!(c > 1.001 * rho) || !(den > 0.0) || !(el > 0.0))
+    if (!(c > 1.001 * rho) || !(den > 0.0) || !(x->el > 0.0))
         return -1;
-    double L = sqrt(a * a + den);
-    double off = ((double)d0[0] * e[0] + (double)d0[1] * e[1] + (double)d0[2] * e[2]) / (el * el);
-    double x0 = (a * c - rho * L) / den / el - off - 1.0;
-    double x1 = (a * c + rho * L) / den / el - off + 1.0;
+    double L = sqrt(a * a + den), inv = 1.0 / (den * x->el);
+    double x0 = (a * c - rho * L) * inv - x->off - 1.0;
+    double x1 = (a * c + rho * L) * inv - x->off + 1.0;
     if (!isfinite(x0) || !isfinite(x1))
         return -1;
     /* pixel i's centre is at i + 0.5: the pixels with a centre in [x0, x1] */
     double i0 = ceil(x0 - 0.5), i1 = floor(x1 - 0.5);
+    int n = x->n;
     *lo = i0 < 0.0 ? 0 : (i0 > n ? n : (int)i0);
     *hi = i1 > n - 1.0 ? n - 1 : (i1 < -1.0 ? -1 : (int)i1);
     return 0;
@@ -90,7 +105,7 @@ typedef struct bin_job {
     const float *ball;
     const uint32_t *order;
     const double *eye, *f;
-    const rc_view *v;
+    bin_axis ax, ay;
     int width, height, exit_keys;
     uint32_t k0, k1;
     uint32_t *cnt; /* ntile counts, then this share's fill cursors */
@@ -119,8 +134,8 @@ static void *bin_count(void *arg)
         if (!(c + 1.001 * rho > 0.0) && isfinite(c)) {
             x0 = y0 = 0; /* wholly behind the eye plane: seen by no pixel */
             x1 = y1 = -1;
-        } else if (axis_range(V, rho, f, j->v->dx, j->v->d0, j->width, &x0, &x1) < 0 ||
-                   axis_range(V, rho, f, j->v->dy, j->v->d0, j->height, &y0, &y1) < 0) {
+        } else if (axis_range(V, rho, c, &j->ax, &x0, &x1) < 0 ||
+                   axis_range(V, rho, c, &j->ay, &y0, &y1) < 0) {
             x0 = y0 = 0; /* reaches the eye plane: the whole view */
             x1 = j->width - 1;
             y1 = j->height - 1;
@@ -212,7 +227,8 @@ void rc_tiles_build(rc_tiles *t, const rc_node *nodes, const float *ball, const 
                             .order = order,
                             .eye = eye,
                             .f = f,
-                            .v = v,
+                            .ax = axis_of(v->dx, v->d0, width),
+                            .ay = axis_of(v->dy, v->d0, height),
                             .width = width,
                             .height = height,
                             .exit_keys = exit_keys,
