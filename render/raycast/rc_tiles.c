@@ -1,0 +1,281 @@
+/* rc_tiles.c: screen-tile candidate lists for the ray caster's default path (rc_opts.pixel_lists
+ * = RC_PATH_TILES; the walk is shaders/rc_pixel.comp with RC_TILES, docs/raycast.md "Screen
+ * tiles").
+ *
+ * Idea. Instead of rasterising every ball's footprint into per-pixel linked lists (atomics,
+ * then an O(n) selection per candidate taken), the CPU bins the drawn balls into tiles of
+ * size x size pixels, each tile's list in front-to-back order of a lower bound of the ray's
+ * entry into the ball; a compute workgroup per tile then walks that list per pixel and stops
+ * as soon as the bound passes the nearest crossing found. So the balls behind the surface,
+ * nearly all of a fluid frame's, are never touched.
+ *
+ * The two bounds. A pixel's ray is eye + t d with d a unit vector (rc_ray.glsl's pixel_ray
+ * normalises D), so t is the distance from the eye, and ball_segment's entry t0 is either 0
+ * (eye inside) or the distance to a point on the ball's sphere: t0 >= |p - eye| - rho for
+ * every pixel, and likewise its exit t1 <= |p - eye| + rho. The keys are those two numbers
+ * widened by 1e-5 (|p - eye| + rho), far above the float error of the shader's t0 and t1
+ * near the centre ray (elsewhere t0 exceeds the bound by much more than that).
+ *
+ * Order. The balls come in the order of raycast.c's box sort (by a quantised distance, so
+ * not exactly by key). Each entry carries the smallest entry key of every ball from it to the
+ * end of that order (a suffix minimum): non-decreasing along every tile's list and a lower
+ * bound of every later entry's t0, which is what the walk's stop needs. For the water
+ * preset's exit cast, walked from the back, each entry carries the largest exit key of every
+ * ball up to it (a prefix maximum): an upper bound of every earlier entry's t1. With one
+ * radius per frame (the simulator's) and the sort's order the two are nearly the keys
+ * themselves, so one binning serves both casts.
+ *
+ * Footprint. A ball lying wholly in front of the eye plane (c = (p - eye) . f > 1.001 rho)
+ * covers the pixel rectangle of rc_quad.vert's tangent construction, padded by a pixel; any
+ * other ball that reaches in front of the eye covers the whole view, and one wholly behind
+ * it none. Every pixel whose ray meets the ball therefore lies in a tile that lists it.
+ *
+ * Cost: a count pass, a prefix sum and a fill over the drawn balls' tile rectangles, the two
+ * passes split over two threads by halves of the sort's order (each half counts into its
+ * own array; the first half's entries of a tile go before the second's); the buffers are
+ * kept and grown, never freed between frames. */
+#include "bc_assert.h"
+#include "rc_internal.h"
+#include "xalloc.h"
+
+#include <math.h>
+#include <pthread.h>
+#include <string.h>
+
+/* Below this many drawn balls the binning runs on one thread: on the 10k frame two were
+ * slower (best of 150: 0.79 against 0.71 ms), on the 100k frame faster (6.3 against 8.9 ms
+ * at 1280x720, 6.5 against 7.7 at 640x480; loaded machine, docs/raycast.md). */
+#define RC_TILES_PAR_MIN 32768u
+
+/* Grows *p to at least n elements of size sz (never shrinks). */
+static void grow(void **p, size_t *cap, size_t n, size_t sz)
+{
+    if (*cap >= n)
+        return;
+    size_t c = n + n / 4 + 16;
+    *p = xrealloc_array(*p, c, sz);
+    *cap = c;
+}
+
+/* One screen axis of the view (dx or dy, n pixels): unit direction, pixels per unit of
+ * x / z, and the offset of pixel 0 (rc_quad.vert's el, e / el and off). */
+typedef struct bin_axis {
+    double u[3], el, off;
+    int n;
+} bin_axis;
+
+static bin_axis axis_of(const float e[3], const float d0[3], int n)
+{
+    bin_axis x;
+    x.el = sqrt((double)e[0] * e[0] + (double)e[1] * e[1] + (double)e[2] * e[2]);
+    for (int k = 0; k < 3; k++)
+        x.u[k] = e[k] / x.el;
+    x.off = ((double)d0[0] * e[0] + (double)d0[1] * e[1] + (double)d0[2] * e[2]) / (x.el * x.el);
+    x.n = n;
+    return x;
+}
+
+/* The pixel range [lo, hi] (inclusive, may be empty: lo > hi) along axis x of the ball at V
+ * from the eye, radius rho, depth c = V . f (f the unit view direction), as rc_quad.vert
+ * computes it, padded by a pixel. Returns 0, or -1 when the tangents do not exist (the ball
+ * reaches the eye plane) or are not finite. */
+static int axis_range(const double V[3], double rho, double c, const bin_axis *x, int *lo, int *hi)
+{
+    double a = V[0] * x->u[0] + V[1] * x->u[1] + V[2] * x->u[2];
+    double den = c * c - rho * rho;
+    if (!(c > 1.001 * rho) || !(den > 0.0) || !(x->el > 0.0))
+        return -1;
+    double L = sqrt(a * a + den), inv = 1.0 / (den * x->el);
+    double x0 = (a * c - rho * L) * inv - x->off - 1.0;
+    double x1 = (a * c + rho * L) * inv - x->off + 1.0;
+    if (!isfinite(x0) || !isfinite(x1))
+        return -1;
+    /* pixel i's centre is at i + 0.5: the pixels with a centre in [x0, x1] */
+    double i0 = ceil(x0 - 0.5), i1 = floor(x1 - 0.5);
+    int n = x->n;
+    *lo = i0 < 0.0 ? 0 : (i0 > n ? n : (int)i0);
+    *hi = i1 > n - 1.0 ? n - 1 : (i1 < -1.0 ? -1 : (int)i1);
+    return 0;
+}
+
+/* One thread's share of the binning: the drawn balls order[k0, k1). */
+typedef struct bin_job {
+    rc_tiles *t;
+    const rc_node *nodes;
+    const float *ball;
+    const uint32_t *order;
+    const double *eye, *f;
+    bin_axis ax, ay;
+    int width, height, exit_keys;
+    uint32_t k0, k1;
+    uint32_t *cnt; /* ntile counts, then this share's fill cursors */
+} bin_job;
+
+/* Keys and tile rectangles of the share's balls, counted into job->cnt (zeroed here). */
+static void *bin_count(void *arg)
+{
+    bin_job *j = arg;
+    rc_tiles *t = j->t;
+    const int size = t->size;
+    memset(j->cnt, 0, (size_t)t->nx * t->ny * sizeof *j->cnt);
+    for (uint32_t k = j->k0; k < j->k1; k++) {
+        uint32_t i = j->order[k];
+        const double *eye = j->eye, *f = j->f;
+        double V[3] = {j->nodes[i].x - eye[0], j->nodes[i].y - eye[1], j->nodes[i].z - eye[2]};
+        double rho = j->ball[i];
+        double dist = sqrt(V[0] * V[0] + V[1] * V[1] + V[2] * V[2]);
+        double slack = 1e-5 * (dist + rho);
+        double kin = dist - rho - slack;
+        t->kin[k] = (float)(kin > 0.0 ? kin : 0.0);
+        t->kout[k] = (float)(dist + rho + slack);
+        uint32_t *rc = t->rect + 4 * (size_t)k;
+        int x0, x1, y0, y1;
+        double c = V[0] * f[0] + V[1] * f[1] + V[2] * f[2];
+        if (!(c + 1.001 * rho > 0.0) && isfinite(c)) {
+            x0 = y0 = 0; /* wholly behind the eye plane: seen by no pixel */
+            x1 = y1 = -1;
+        } else if (axis_range(V, rho, c, &j->ax, &x0, &x1) < 0 ||
+                   axis_range(V, rho, c, &j->ay, &y0, &y1) < 0) {
+            x0 = y0 = 0; /* reaches the eye plane: the whole view */
+            x1 = j->width - 1;
+            y1 = j->height - 1;
+        }
+        if (x1 < x0 || y1 < y0) { /* rect x1 < x0: in no tile */
+            rc[0] = 1;
+            rc[2] = 0;
+            continue;
+        }
+        rc[0] = (uint32_t)(x0 / size);
+        rc[1] = (uint32_t)(y0 / size);
+        rc[2] = (uint32_t)(x1 / size);
+        rc[3] = (uint32_t)(y1 / size);
+        for (uint32_t ty = rc[1]; ty <= rc[3]; ty++)
+            for (uint32_t tx = rc[0]; tx <= rc[2]; tx++)
+                j->cnt[ty * (uint32_t)t->nx + tx]++;
+    }
+    return NULL;
+}
+
+/* Fills the share's entries from its cursors, in the sort's order. */
+static void *bin_fill(void *arg)
+{
+    bin_job *j = arg;
+    rc_tiles *t = j->t;
+    for (uint32_t k = j->k0; k < j->k1; k++) {
+        const uint32_t *rc = t->rect + 4 * (size_t)k;
+        if (rc[2] < rc[0])
+            continue;
+        uint32_t kbits;
+        memcpy(&kbits, &t->kin[k], 4);
+        for (uint32_t ty = rc[1]; ty <= rc[3]; ty++)
+            for (uint32_t tx = rc[0]; tx <= rc[2]; tx++) {
+                uint32_t p = j->cnt[ty * (uint32_t)t->nx + tx]++;
+                t->entry[2 * (size_t)p] = j->order[k];
+                t->entry[2 * (size_t)p + 1] = kbits;
+                if (j->exit_keys)
+                    t->exit_key[p] = t->kout[k];
+            }
+    }
+    return NULL;
+}
+
+/* Runs fn on both jobs, the second on its own thread when two; one thread if it cannot
+ * start (the result is the same). */
+static void run_two(void *(*fn)(void *), bin_job jobs[2], int two)
+{
+    pthread_t th;
+    int started = two && pthread_create(&th, NULL, fn, &jobs[1]) == 0;
+    fn(&jobs[0]);
+    if (started)
+        pthread_join(th, NULL);
+    else if (two)
+        fn(&jobs[1]);
+}
+
+void rc_tiles_build(rc_tiles *t, const rc_node *nodes, const float *ball, const uint32_t *order,
+                    uint32_t m, const double eye[3], const rc_view *v, int width, int height,
+                    int size, int exit_keys)
+{
+    BC_ASSERT(size > 0 && width > 0 && height > 0);
+    t->size = size;
+    t->nx = (width + size - 1) / size;
+    t->ny = (height + size - 1) / size;
+    size_t ntile = (size_t)t->nx * t->ny;
+    grow((void **)&t->off, &t->off_cap, ntile + 1, sizeof *t->off);
+    grow((void **)&t->fill, &t->fill_cap, 2 * ntile, sizeof *t->fill);
+    grow((void **)&t->rect, &t->rect_cap, (size_t)m * 4 + 4, sizeof *t->rect);
+    grow((void **)&t->kin, &t->kin_cap, (size_t)m + 1, sizeof *t->kin);
+    grow((void **)&t->kout, &t->kout_cap, (size_t)m + 1, sizeof *t->kout);
+
+    /* the view direction as rc_quad.vert derives it: normalise(Dx x Dy), towards D0 */
+    double f[3] = {(double)v->dx[1] * v->dy[2] - (double)v->dx[2] * v->dy[1],
+                   (double)v->dx[2] * v->dy[0] - (double)v->dx[0] * v->dy[2],
+                   (double)v->dx[0] * v->dy[1] - (double)v->dx[1] * v->dy[0]};
+    double fl = sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
+    double sgn = f[0] * v->d0[0] + f[1] * v->d0[1] + f[2] * v->d0[2] < 0.0 ? -1.0 : 1.0;
+    for (int k = 0; k < 3; k++)
+        f[k] *= sgn / fl;
+
+    /* two shares of the sort's order when it pays */
+    int two = m >= RC_TILES_PAR_MIN;
+    uint32_t half = two ? m / 2 : m;
+    bin_job jobs[2];
+    for (int q = 0; q < 2; q++)
+        jobs[q] = (bin_job){.t = t,
+                            .nodes = nodes,
+                            .ball = ball,
+                            .order = order,
+                            .eye = eye,
+                            .f = f,
+                            .ax = axis_of(v->dx, v->d0, width),
+                            .ay = axis_of(v->dy, v->d0, height),
+                            .width = width,
+                            .height = height,
+                            .exit_keys = exit_keys,
+                            .k0 = q ? half : 0,
+                            .k1 = q ? m : half,
+                            .cnt = t->fill + q * ntile};
+    run_two(bin_count, jobs, two);
+
+    /* the suffix minimum of the entry keys, the prefix maximum of the exit keys */
+    for (uint32_t k = m; k-- > 1;)
+        t->kin[k - 1] = t->kin[k - 1] < t->kin[k] ? t->kin[k - 1] : t->kin[k];
+    for (uint32_t k = 1; k < m; k++)
+        t->kout[k] = t->kout[k] > t->kout[k - 1] ? t->kout[k] : t->kout[k - 1];
+
+    /* offsets (exclusive prefix sum), the non-empty tiles, and each share's cursors: the
+     * first share's entries of a tile before the second's, so the tile keeps the order */
+    size_t total = 0;
+    uint32_t *c0 = jobs[0].cnt, *c1 = jobs[1].cnt;
+    grow((void **)&t->list, &t->list_cap, ntile, sizeof *t->list);
+    t->nonempty = 0;
+    for (size_t j = 0; j < ntile; j++) {
+        size_t n0 = c0[j], n1 = two ? c1[j] : 0;
+        t->off[j] = (uint32_t)total;
+        if (n0 + n1)
+            t->list[t->nonempty++] = (uint32_t)j;
+        c0[j] = (uint32_t)total;
+        c1[j] = (uint32_t)(total + n0);
+        total += n0 + n1;
+        BC_ASSERT(total < 0xFFFFFFFFu);
+    }
+    t->off[ntile] = (uint32_t)total;
+    t->entries = (uint32_t)total;
+    grow((void **)&t->entry, &t->entry_cap, 2 * total + 2, sizeof *t->entry);
+    if (exit_keys)
+        grow((void **)&t->exit_key, &t->exit_cap, total + 1, sizeof *t->exit_key);
+    run_two(bin_fill, jobs, two);
+}
+
+void rc_tiles_free(rc_tiles *t)
+{
+    free(t->off);
+    free(t->entry);
+    free(t->exit_key);
+    free(t->list);
+    free(t->rect);
+    free(t->kin);
+    free(t->kout);
+    free(t->fill);
+    memset(t, 0, sizeof *t);
+}
