@@ -153,6 +153,19 @@ void main()
 // the proven interval, t* < bound would put t* inside a crossing-free stretch, so again
 // bound = t*; otherwise j is solved and its solve finds t* (clipped at the bound >= t*).
 
+// The scan's reads. On llvmpipe an SSBO load with per-lane addresses runs a loop over the
+// SIMD lanes, a texel fetch is one gather (rc_solve.glsl, RC_NODE_TEX), and once the lanes
+// of a tile have gone their own ways down the list every entry and node read has per-lane
+// addresses. So the scan reads the entries through u_tile_tex (RG32UI texels over
+// rc_tile_entry_buf, bound by rc_passes.c) and the balls through u_node_tex: the same
+// words, so the same segments bit for bit (docs/raycast.md, "The scan's reads").
+layout(binding = 3) uniform usamplerBuffer u_tile_tex;
+
+bool tile_ball_segment(uint n, vec3 d, out float t0, out float t1)
+{
+    return ball_segment_of(NODE_PR(n), NODE_SA(n).z, d, t0, t1);
+}
+
 float w_bound, w_hit_t, w_plo, w_phi; // the walk of this invocation's pixel
 uint w_hit_node, w_solved, w_iters;
 
@@ -169,7 +182,7 @@ void take(vec3 d, uint n, float t0, float t1)
     uvec2 rg = ranges[n];
     list_off = rg.x;
     list_cnt = rg.y;
-    float u = solve_segment(d, t0, t1, nodes[n].pr.w);
+    float u = solve_segment(d, t0, t1, NODE_PR(n).w);
     w_solved++;
     w_iters += uint(iters_used);
     if (u == -2.0) {
@@ -253,7 +266,7 @@ void main()
     for (;;) {
         bool over = false;
         for (; e < e1; e++) {
-            uvec2 en = tile_entry[e];
+            uvec2 en = texelFetch(u_tile_tex, int(e)).xy;
             float key = uintBitsToFloat(en.y);
             if (q_min() <= key)
                 break; // the nearest waiting ball is due
@@ -265,7 +278,7 @@ void main()
             if (over)
                 break; // the waiting balls too: their t0 > key
             float t0, t1;
-            if (!ball_segment(en.x, d, t0, t1) || !(t0 < w_bound))
+            if (!tile_ball_segment(en.x, d, t0, t1) || !(t0 < w_bound))
                 continue;
             float qmax = max(max(q_t0.x, q_t0.y), max(q_t0.z, q_t0.w));
             if (qmax < INF)

@@ -17,13 +17,11 @@ vec3 pixel_ray(vec2 fc)
     return D / dlen;
 }
 
-// The segment [t0, t1] of the ray u_eye + t d through node n's ball (radius sa.z), clipped
-// to t >= 0 (camera.h: no near clip; the boxes are drawn with depth clamp). False when the
-// ray misses the ball or the ball lies behind the eye.
-bool ball_segment(uint n, vec3 d, out float t0, out float t1)
+// The segment [t0, t1] of the ray u_eye + t d through the ball of centre pr.xyz and radius
+// rho, clipped to t >= 0 (camera.h: no near clip; the boxes are drawn with depth clamp).
+// False when the ray misses the ball or the ball lies behind the eye.
+bool ball_segment_of(vec4 pr, float rho, vec3 d, out float t0, out float t1)
 {
-    vec4 pr = nodes[n].pr;
-    float rho = nodes[n].sa.z;
     vec3 op = pr.xyz - u_eye;
     float c = dot(op, d);
     vec3 perp = op - c * d;
@@ -36,4 +34,10 @@ bool ball_segment(uint n, vec3 d, out float t0, out float t1)
     t0 = max(c - hw, 0.0);
     t1 = c + hw;
     return t1 > t0;
+}
+
+// The same for node n's ball (radius sa.z), read from rc_nodes_buf.
+bool ball_segment(uint n, vec3 d, out float t0, out float t1)
+{
+    return ball_segment_of(nodes[n].pr, nodes[n].sa.z, d, t0, t1);
 }

@@ -187,6 +187,7 @@ int rc_renderer_create(rc_renderer **out, char *err, size_t errlen)
     r->buf_cand_t = bufs[6];
     r->buf_pix = bufs[7];
     glGenTextures(1, &r->tex_nodes);
+    glGenTextures(1, &r->tex_tile);
     glGetIntegerv(GL_MAX_TEXTURE_BUFFER_SIZE, &r->max_texels);
     glGenQueries(1, &r->q_time);
     glGenFramebuffers(1, &r->fbo);
@@ -211,6 +212,7 @@ void rc_renderer_destroy(rc_renderer *r)
     rc_free_targets(r);
     glDeleteTextures(1, &r->tex_ambient);
     glDeleteTextures(1, &r->tex_nodes);
+    glDeleteTextures(1, &r->tex_tile);
     if (r->map_index) {
         glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->buf_indices);
         glUnmapBuffer(GL_SHADER_STORAGE_BUFFER);

@@ -161,11 +161,13 @@ struct rc_renderer {
     unsigned buf_nodes, buf_ranges, buf_indices, buf_boxes, buf_counters;
     unsigned tex_nodes; /* buffer texture over buf_nodes: the compute pass's node reads
                            (rc_solve.glsl) */
-    int max_texels;     /* GL_MAX_TEXTURE_BUFFER_SIZE: tex_nodes holds 2 texels per node */
+    int max_texels;     /* GL_MAX_TEXTURE_BUFFER_SIZE: tex_nodes holds 2 texels per node,
+                           tex_tile one per tile entry */
     unsigned buf_cand, buf_cand_t, buf_pix; /* per-pixel lists: (node, next), t0, pixels */
     uint32_t cand_cap;                      /* candidates buf_cand holds */
     /* screen tiles (rc_tiles.c): entries, offsets, non-empty tiles, exit keys */
     unsigned buf_tile[4];
+    unsigned tex_tile;  /* buffer texture over buf_tile[0]: the walk's entry reads */
     size_t tile_cap[4]; /* bytes allocated in buf_tile[] */
     rc_tiles tiles;
     int tiles_built;         /* this frame binned its tiles (exit keys too: 2) */

@@ -12,6 +12,7 @@
 #include <errno.h>
 #include <math.h>
 #include <stdint.h>
+#include <stdio.h>
 #include <string.h>
 
 /* Long frames in pieces (rc_set_poll): run_pieces calls piece(ctx, base, n) over
@@ -355,6 +356,13 @@ static int walk_tiles(rc_renderer *r, const rc_program *pix)
 {
     for (int k = 0; k < 4; k++)
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, (GLuint)(5 + k), r->buf_tile[k]);
+    /* the first-crossing walk reads the entries as RG32UI texels (rc_pixel.comp,
+     * u_tile_tex); attached every walk since the upload may have given the buffer a new
+     * data store */
+    glActiveTexture(GL_TEXTURE3);
+    glBindTexture(GL_TEXTURE_BUFFER, r->tex_tile);
+    glTexBuffer(GL_TEXTURE_BUFFER, GL_RG32UI, r->buf_tile[0]);
+    glActiveTexture(GL_TEXTURE0);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
     rc_piece_ctx pc = {.g = pix};
     int rc = run_pieces(r, r->tiles.nonempty, 16, 4, piece_tiles, &pc);
@@ -367,6 +375,12 @@ static int walk_tiles(rc_renderer *r, const rc_program *pix)
 int rc_draw_tiles(rc_renderer *r, const rc_program *pix, uint32_t counts[8])
 {
     (void)counts;
+    if ((int64_t)r->tiles.entries > (int64_t)r->max_texels) {
+        snprintf(r->err, sizeof r->err,
+                 "raycast: %u tile entries exceed the GL texture buffer (%d texels)",
+                 r->tiles.entries, r->max_texels);
+        return -E2BIG;
+    }
     glDisable(GL_DEPTH_TEST);
     glBeginQuery(GL_TIME_ELAPSED, r->q_time);
     glUseProgram(pix->prog);
