@@ -219,6 +219,63 @@ static void check_binning(const rc_scene *s, const rc_camera *c, int size)
     free(bin_dist);
 }
 
+/* rc_tiles_build_into's room: a buffer of the caller's (the renderer's mapped one) or none. */
+typedef struct room_ctx {
+    uint32_t *buf;
+    size_t asked;
+    int calls;
+} room_ctx;
+
+static uint32_t *test_room(void *ctx, size_t entries)
+{
+    room_ctx *c = ctx;
+    c->calls++;
+    c->asked = entries;
+    if (!c->buf)
+        return NULL;
+    c->buf = xrealloc_array(c->buf, 2 * entries + 2, sizeof *c->buf);
+    return c->buf;
+}
+
+/* The entries written into a room are those rc_tiles_build writes into its own memory, and
+ * a room that declines (NULL) leaves them there. */
+static void check_room(const rc_scene *s, const rc_camera *c, int size)
+{
+    uint32_t n = s->count;
+    float *ball = xmalloc_array(n, sizeof *ball);
+    uint32_t *order = xmalloc_array(n, sizeof *order);
+    rc_ball_radii(s, ball);
+    for (uint32_t i = 0; i < n; i++)
+        order[i] = n - 1 - i;
+    rc_view v;
+    rc_view_setup(s, c, &v);
+    rc_tiles own = {0}, into = {0};
+    rc_tiles_build(&own, s->nodes, ball, order, n, c->eye, &v, c->width, c->height, size, 1);
+    room_ctx rc = {.buf = xmalloc_array(1, sizeof(uint32_t))};
+    rc_tiles_build_into(&into, s->nodes, ball, order, n, c->eye, &v, c->width, c->height, size, 1,
+                        test_room, &rc);
+    size_t bytes = (size_t)own.entries * 2 * sizeof(uint32_t);
+    int same = into.entries == own.entries && rc.asked == own.entries && into.dst == rc.buf &&
+               own.dst == own.entry && memcmp(rc.buf, own.entry, bytes) == 0;
+    CHECK(same && own.entries > 0,
+          "tiles %d room: expected the %u entries in the room (%d call asking for them), got "
+          "%u entries, %zu asked in %d calls, written %s",
+          size, own.entries, 1, into.entries, rc.asked, rc.calls,
+          into.dst == rc.buf ? "there" : "elsewhere");
+    room_ctx none = {.buf = NULL};
+    rc_tiles_build_into(&into, s->nodes, ball, order, n, c->eye, &v, c->width, c->height, size, 1,
+                        test_room, &none);
+    CHECK(none.calls == 1 && into.dst == into.entry && memcmp(into.entry, own.entry, bytes) == 0,
+          "tiles %d declined room: expected the entries in the tiles' own memory, got %d calls, "
+          "written %s",
+          size, none.calls, into.dst == into.entry ? "there but different" : "elsewhere");
+    rc_tiles_free(&own);
+    rc_tiles_free(&into);
+    free(rc.buf);
+    free(ball);
+    free(order);
+}
+
 int main(void)
 {
     glctx *ctx = NULL;
@@ -277,6 +334,7 @@ int main(void)
         rct_camera(&cb, s, 90, 70);
         check_binning(s, &cb, 8);
         check_binning(s, &cb, 16);
+        check_room(s, &cb, 8);
         rc_scene_destroy(s);
         rc_renderer_destroy(r);
     }

@@ -358,16 +358,39 @@ static int can_map_buffers(void)
     return ok;
 }
 
-/* Replaces buf_indices by a new, empty buffer name (unmapping the old one): immutable
- * storage cannot grow or go back to plain storage (rc_bind_frame binds it by name). */
+/* Replaces *buf by a new, empty buffer name, unmapping the old one: immutable storage
+ * cannot grow or go back to plain storage (the passes bind these buffers by name). */
+static void buffer_renew(unsigned *buf, uint32_t **map)
+{
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, *buf);
+    if (*map)
+        glUnmapBuffer(GL_SHADER_STORAGE_BUFFER);
+    glDeleteBuffers(1, buf);
+    glGenBuffers(1, buf);
+    *map = NULL;
+}
+
+/* Gives *buf new immutable storage of `bytes`, persistently and coherently mapped for
+ * writing and reading, and returns the mapping (also in *map); NULL when that failed (then
+ * *buf is a new, empty buffer). */
+static uint32_t *buffer_map(unsigned *buf, uint32_t **map, size_t bytes)
+{
+    buffer_renew(buf, map);
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, *buf);
+    GLbitfield f = GL_MAP_WRITE_BIT | GL_MAP_READ_BIT | GL_MAP_PERSISTENT_BIT | GL_MAP_COHERENT_BIT;
+    glBufferStorage(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)bytes, NULL, f);
+    *map = glMapBufferRange(GL_SHADER_STORAGE_BUFFER, 0, (GLsizeiptr)bytes, f);
+    if (!*map || glGetError() != GL_NO_ERROR) {
+        buffer_renew(buf, map);
+        return NULL;
+    }
+    return *map;
+}
+
+/* Replaces buf_indices by a new, empty buffer (buffer_renew). */
 static void index_buffer_renew(rc_renderer *r)
 {
-    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->buf_indices);
-    if (r->map_index)
-        glUnmapBuffer(GL_SHADER_STORAGE_BUFFER);
-    glDeleteBuffers(1, &r->buf_indices);
-    glGenBuffers(1, &r->buf_indices);
-    r->map_index = NULL;
+    buffer_renew(&r->buf_indices, &r->map_index);
     r->map_cap = 0;
     r->buf_cap[2] = 0;
 }
@@ -381,19 +404,45 @@ static int index_map_ensure(rc_renderer *r, size_t entries)
     if (r->map_index && r->map_cap >= entries)
         return 0;
     size_t cap = entries + entries / 8;
-    index_buffer_renew(r);
-    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->buf_indices);
-    GLbitfield f = GL_MAP_WRITE_BIT | GL_MAP_READ_BIT | GL_MAP_PERSISTENT_BIT | GL_MAP_COHERENT_BIT;
-    GLsizeiptr bytes = (GLsizeiptr)(cap * sizeof(uint32_t));
-    glBufferStorage(GL_SHADER_STORAGE_BUFFER, bytes, NULL, f);
-    r->map_index = glMapBufferRange(GL_SHADER_STORAGE_BUFFER, 0, bytes, f);
-    if (!r->map_index || glGetError() != GL_NO_ERROR) {
+    if (!buffer_map(&r->buf_indices, &r->map_index, cap * sizeof(uint32_t))) {
         index_buffer_renew(r);
         r->can_map = 0;
         return -1;
     }
+    r->buf_cap[2] = 0;
     r->map_cap = cap;
     return 0;
+}
+
+/* rc_tiles_build_into's room: the tile entries go straight into buf_tile[0], persistently
+ * mapped where the lists are (can_map), so that neither a copy nor a glBufferSubData of the
+ * ~7 MB of the 100k frame's entries is needed. The previous frame's walk reads that buffer,
+ * so queued GL work is waited for first (glBufferSubData would have waited too). NULL:
+ * build into rc_tiles' own memory and upload (rc_upload_tiles). */
+static uint32_t *tile_entry_room(void *ctx, size_t entries)
+{
+    rc_renderer *r = ctx;
+    size_t bytes = (entries + 1) * 2 * sizeof(uint32_t);
+    if (!r->can_map || r->tile_no_map) {
+        if (r->map_tile) { /* back to plain storage for the upload */
+            buffer_renew(&r->buf_tile[0], &r->map_tile);
+            r->tile_cap[0] = 0;
+        }
+        return NULL;
+    }
+    glFinish();
+    if (!r->map_tile || r->tile_cap[0] < bytes) {
+        size_t cap = bytes + bytes / 4;
+        if (!r->buf_tile[0])
+            glGenBuffers(1, &r->buf_tile[0]);
+        r->tile_cap[0] = 0;
+        if (!buffer_map(&r->buf_tile[0], &r->map_tile, cap)) {
+            r->tile_no_map = 1;
+            return NULL;
+        }
+        r->tile_cap[0] = cap;
+    }
+    return r->map_tile;
 }
 
 void rc_set_list_mapping(rc_renderer *r, int on)
@@ -737,8 +786,8 @@ int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const
         if (tiles) {
             double tb = rc_now_ms();
             int exit_keys = o.shading == RC_SHADE_WATER;
-            rc_tiles_build(&r->tiles, scene->nodes, r->ball, r->boxes, nbox, cam->eye, &v,
-                           cam->width, cam->height, tiles, exit_keys);
+            rc_tiles_build_into(&r->tiles, scene->nodes, r->ball, r->boxes, nbox, cam->eye, &v,
+                                cam->width, cam->height, tiles, exit_keys, tile_entry_room, r);
             rc_upload_tiles(r, exit_keys);
             r->tiles_built = 1 + exit_keys;
             ms_bin = rc_now_ms() - tb;

@@ -97,6 +97,7 @@ typedef struct rc_tiles {
     uint32_t nonempty, entries;
     uint32_t *off;   /* nx * ny + 1 */
     uint32_t *entry; /* 2 per entry */
+    uint32_t *dst;   /* where the last build wrote its entries: entry, or the caller's room */
     float *exit_key; /* 1 per entry */
     uint32_t *list;  /* the non-empty tiles, in row order */
     /* workspace: per drawn ball its tile rectangle and keys, the fill cursors */
@@ -110,6 +111,13 @@ typedef struct rc_tiles {
 void rc_tiles_build(rc_tiles *t, const rc_node *nodes, const float *ball, const uint32_t *order,
                     uint32_t m, const double eye[3], const rc_view *v, int width, int height,
                     int size, int exit_keys);
+/* rc_tiles_build, writing the entries (2 total uint32 each) to room(ctx, total) instead of
+ * t->entry when room returns non-NULL (a persistently mapped GL buffer); t->dst says where
+ * they went. */
+void rc_tiles_build_into(rc_tiles *t, const rc_node *nodes, const float *ball,
+                         const uint32_t *order, uint32_t m, const double eye[3], const rc_view *v,
+                         int width, int height, int size, int exit_keys,
+                         uint32_t *(*room)(void *ctx, size_t entries), void *ctx);
 void rc_tiles_free(rc_tiles *t);
 
 /* A GL program from the embedded shaders (rc_shader.c): vs + fs, or cs alone (NULL for the
@@ -167,6 +175,8 @@ struct rc_renderer {
     /* screen tiles (rc_tiles.c): entries, offsets, non-empty tiles, exit keys */
     unsigned buf_tile[4];
     size_t tile_cap[4]; /* bytes allocated in buf_tile[] */
+    uint32_t *map_tile; /* buf_tile[0] persistently mapped (the entries), or NULL */
+    int tile_no_map;    /* mapping buf_tile[0] failed once: upload from then on */
     rc_tiles tiles;
     int tiles_built;         /* this frame binned its tiles (exit keys too: 2) */
     uint32_t npix;           /* pixels in buf_pix after this frame's candidate pass */

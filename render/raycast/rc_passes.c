@@ -317,7 +317,9 @@ int rc_draw_pixel_lists(rc_renderer *r, const rc_program *cand_quads, const rc_p
 void rc_upload_tiles(rc_renderer *r, int exit_keys)
 {
     const rc_tiles *t = &r->tiles;
-    const void *data[4] = {t->entry, t->off, t->list, t->exit_key};
+    /* the entries need no upload when they were built into the mapped buffer */
+    const void *data[4] = {r->map_tile && t->dst == r->map_tile ? NULL : t->dst, t->off, t->list,
+                           t->exit_key};
     size_t bytes[4] = {(size_t)t->entries * 8, ((size_t)t->nx * t->ny + 1) * 4,
                        (size_t)t->nonempty * 4, exit_keys ? (size_t)t->entries * 4 : 0};
     static const uint32_t zero[4] = {0, 0, 0, 0};

@@ -47,6 +47,11 @@
  * at 1280x720, 6.5 against 7.7 at 640x480; loaded machine, docs/raycast.md). */
 #define RC_TILES_PAR_MIN 32768u
 
+/* The count pass reads the nodes and radii in the sort's order, i.e. scattered over memory:
+ * one cache miss each per ball, which made it latency-bound. They are prefetched this many
+ * balls ahead. */
+#define RC_TILES_AHEAD 16u
+
 /* Grows *p to at least n elements of size sz (never shrinks). */
 static void grow(void **p, size_t *cap, size_t n, size_t sz)
 {
@@ -120,6 +125,11 @@ static void *bin_count(void *arg)
     memset(j->cnt, 0, (size_t)t->nx * t->ny * sizeof *j->cnt);
     for (uint32_t k = j->k0; k < j->k1; k++) {
         uint32_t i = j->order[k];
+        if (k + RC_TILES_AHEAD < j->k1) {
+            uint32_t ia = j->order[k + RC_TILES_AHEAD];
+            __builtin_prefetch(&j->nodes[ia]);
+            __builtin_prefetch(&j->ball[ia]);
+        }
         const double *eye = j->eye, *f = j->f;
         double V[3] = {j->nodes[i].x - eye[0], j->nodes[i].y - eye[1], j->nodes[i].z - eye[2]};
         double rho = j->ball[i];
@@ -161,6 +171,7 @@ static void *bin_fill(void *arg)
 {
     bin_job *j = arg;
     rc_tiles *t = j->t;
+    uint32_t *dst = t->dst;
     for (uint32_t k = j->k0; k < j->k1; k++) {
         const uint32_t *rc = t->rect + 4 * (size_t)k;
         if (rc[2] < rc[0])
@@ -170,8 +181,8 @@ static void *bin_fill(void *arg)
         for (uint32_t ty = rc[1]; ty <= rc[3]; ty++)
             for (uint32_t tx = rc[0]; tx <= rc[2]; tx++) {
                 uint32_t p = j->cnt[ty * (uint32_t)t->nx + tx]++;
-                t->entry[2 * (size_t)p] = j->order[k];
-                t->entry[2 * (size_t)p + 1] = kbits;
+                dst[2 * (size_t)p] = j->order[k];
+                dst[2 * (size_t)p + 1] = kbits;
                 if (j->exit_keys)
                     t->exit_key[p] = t->kout[k];
             }
@@ -195,6 +206,15 @@ static void run_two(void *(*fn)(void *), bin_job jobs[2], int two)
 void rc_tiles_build(rc_tiles *t, const rc_node *nodes, const float *ball, const uint32_t *order,
                     uint32_t m, const double eye[3], const rc_view *v, int width, int height,
                     int size, int exit_keys)
+{
+    rc_tiles_build_into(t, nodes, ball, order, m, eye, v, width, height, size, exit_keys, NULL,
+                        NULL);
+}
+
+void rc_tiles_build_into(rc_tiles *t, const rc_node *nodes, const float *ball,
+                         const uint32_t *order, uint32_t m, const double eye[3], const rc_view *v,
+                         int width, int height, int size, int exit_keys,
+                         uint32_t *(*room)(void *ctx, size_t entries), void *ctx)
 {
     BC_ASSERT(size > 0 && width > 0 && height > 0);
     t->size = size;
@@ -261,7 +281,11 @@ void rc_tiles_build(rc_tiles *t, const rc_node *nodes, const float *ball, const 
     }
     t->off[ntile] = (uint32_t)total;
     t->entries = (uint32_t)total;
-    grow((void **)&t->entry, &t->entry_cap, 2 * total + 2, sizeof *t->entry);
+    t->dst = room ? room(ctx, total) : NULL;
+    if (!t->dst) {
+        grow((void **)&t->entry, &t->entry_cap, 2 * total + 2, sizeof *t->entry);
+        t->dst = t->entry;
+    }
     if (exit_keys)
         grow((void **)&t->exit_key, &t->exit_cap, total + 1, sizeof *t->exit_key);
     run_two(bin_fill, jobs, two);
