@@ -158,7 +158,7 @@ void main()
 // of a tile have gone their own ways down the list every entry and node read has per-lane
 // addresses. So the scan reads the entries through u_tile_tex (RG32UI texels over
 // rc_tile_entry_buf, bound by rc_passes.c) and the balls through u_node_tex: the same
-// words, so the same segments bit for bit (docs/raycast.md, "The scan's reads").
+// words, so the same segments bit for bit (docs/raycast.md, "Screen tiles", the walk).
 layout(binding = 3) uniform usamplerBuffer u_tile_tex;
 
 bool tile_ball_segment(uint n, vec3 d, out float t0, out float t1)
