@@ -134,6 +134,94 @@ static void check_view(rc_renderer *r, const rc_scene *s, const view_case *v, do
     }
 }
 
+/* The tiles and the boxes against the CPU reference with the eye inside the fluid: the eye 'dist'
+ * from the node nearest the default eye, towards it (the block is then seen from within, most rays
+ * leave the fluid and some re-enter it). Unambiguous reference pixels (cpuref.h) must agree in hit
+ * and, where both hit, in depth to DEPTH_TOL R; the first few differences are printed with their
+ * pixel and t. From these eyes no ray re-enters the fluid (the reference hits nothing), so what is
+ * checked is that no path invents a crossing: a false re-entry after the ray leaves the balls
+ * around the eye. Returns the unambiguous pixels compared. */
+static long check_inside_eye(rc_renderer *r, const rc_scene *s, int w, int h, int nth, int node,
+                             double dist, double R)
+{
+    rc_camera c;
+    rct_camera(&c, s, w, h);
+    /* the nth nearest node to the default eye (nth = 0: the nearest) */
+    uint32_t best[4] = {0, 0, 0, 0};
+    double bd[4] = {INFINITY, INFINITY, INFINITY, INFINITY};
+    for (uint32_t i = 0; i < s->count; i++) {
+        const rc_node *n = &s->nodes[i];
+        double dx = c.eye[0] - n->x, dy = c.eye[1] - n->y, dz = c.eye[2] - n->z;
+        double d2 = dx * dx + dy * dy + dz * dz;
+        for (int k = 0; k <= nth; k++)
+            if (d2 < bd[k]) {
+                for (int q = nth; q > k; q--)
+                    bd[q] = bd[q - 1], best[q] = best[q - 1];
+                bd[k] = d2;
+                best[k] = i;
+                break;
+            }
+    }
+    if (node >= 0)
+        best[nth] = (uint32_t)node; /* a given node instead */
+    const rc_node *n = &s->nodes[best[nth]];
+    double to[3] = {c.eye[0] - n->x, c.eye[1] - n->y, c.eye[2] - n->z};
+    double len = sqrt(to[0] * to[0] + to[1] * to[1] + to[2] * to[2]);
+    c.eye[0] = n->x + dist * to[0] / len;
+    c.eye[1] = n->y + dist * to[1] / len;
+    c.eye[2] = n->z + dist * to[2] / len;
+    char name[96];
+    snprintf(name, sizeof name, "eye %g from node %u, %dx%d", dist, best[nth], w, h);
+    double fe = rc_field_eval(s->nodes, s->count, s->field, c.eye, NULL);
+    CHECK(fe >= s->threshold, "%s: expected the eye inside the fluid (field %g >= T %g)", name, fe,
+          s->threshold);
+    rc_cpuref_image *ref = rc_cpuref_image_create();
+    int rc = rc_cpuref_render(s, &c, NULL, ref);
+    CHECK(rc == 0, "%s: cpuref expected 0, got %d", name, rc);
+    /* The linked lists are not among them: from the first of these eyes they report a
+     * crossing the reference does not have (docs/raycast.md, "A wrong pixel with the eye
+     * inside the fluid", open). */
+    static const int paths[3][2] = {{RC_PATH_TILES, 8}, {RC_PATH_TILES, 16}, {RC_PATH_BOXES, 0}};
+    for (int p = 0; p < 3 && rc == 0; p++) {
+        float *t;
+        uint8_t *m;
+        int rp = render_path(r, s, &c, paths[p][0], paths[p][1], 0, &t, &m);
+        CHECK(rp == 0, "%s: %s render: %d", name, path_name(paths[p][0], paths[p][1]), rp);
+        long mask_diff = 0, depth_bad = 0, hits = 0;
+        double emax = 0.0;
+        for (int y = 0; y < h && rp == 0; y++)
+            for (int x = 0; x < w; x++) {
+                size_t i = (size_t)y * w + x;
+                if (ref->ambiguous[i])
+                    continue;
+                int hr = ref->mask[i] != 0, hc = m[i] != 0;
+                double e = hr && hc ? fabs(t[i] - ref->depth[i]) / R : 0.0;
+                hits += hr;
+                emax = e > emax ? e : emax;
+                if (hr == hc && !(e > DEPTH_TOL))
+                    continue;
+                mask_diff += hr != hc;
+                depth_bad += hr == hc;
+                if (mask_diff + depth_bad <= 4)
+                    printf("%s: %s at pixel (%d,%d): hit %d t %.6g, reference hit %d t %.6g\n",
+                           name, path_name(paths[p][0], paths[p][1]), x, y, hc, hc ? t[i] : 0.0, hr,
+                           ref->depth[i]);
+            }
+        CHECK(mask_diff == 0 && depth_bad == 0,
+              "%s: %s against the CPU reference: expected equal masks and depths within %g R "
+              "on unambiguous pixels, got %ld mask differences, %ld depths beyond (max %.3g R) "
+              "over %ld reference hits",
+              name, path_name(paths[p][0], paths[p][1]), DEPTH_TOL, mask_diff, depth_bad, emax,
+              hits);
+        free(t), free(m);
+    }
+    long compared = (long)w * h - (long)ref->ambiguous_count;
+    printf("%s: field at the eye %.4f, reference hits %lu, ambiguous %lu\n", name, fe,
+           (unsigned long)ref->hits, (unsigned long)ref->ambiguous_count);
+    rc_cpuref_image_destroy(ref);
+    return rc == 0 ? compared : 0;
+}
+
 static double *bin_dist; /* check_binning's sort key per node */
 
 static int by_dist(const void *a, const void *b)
@@ -328,6 +416,18 @@ int main(void)
         view_case inside = {
             .name = "eye inside the fluid", .w = 64, .h = 48, .eye_to = {0.02, 0.03, 0.01}};
         check_view(r, s, &inside, R, (long[2]){0, 64 * 48 / 2});
+        /* Eyes inside the fluid just behind the block's face towards the default eye: the
+         * view of a reported wrong pixel of the linked lists (a hit at t = 1.267 at (26,19)
+         * with the eye 0.08 from the nearest node), and eyes beside it. */
+        const struct {
+            int nth, node;
+            double dist;
+        } eyes[] = {{0, 489, 0.08}, {0, -1, 0.08}, {0, -1, 0.05}, {1, -1, 0.08}};
+        for (size_t k = 0; k < sizeof eyes / sizeof eyes[0]; k++) {
+            long cmp = check_inside_eye(r, s, 64, 48, eyes[k].nth, eyes[k].node, eyes[k].dist, R);
+            CHECK(cmp >= 64 * 48 / 2,
+                  "eye inside %zu: expected at least half the pixels unambiguous, got %ld", k, cmp);
+        }
         /* the binning on two threads: 40 960 balls, above RC_TILES_PAR_MIN */
         rct_block(s, 40, 32, 32, 0.025, 11);
         rc_camera cb;
