@@ -10,7 +10,8 @@
 #   ./setup.sh              install what is missing, build, run the main job
 #   ./setup.sh --no-run     install and build only (what CI does)
 #   ./setup.sh --no-install build (and run) without touching packages
-#   ./setup.sh --frames N   headless: how many PNG frames to write (default 60)
+#   ./setup.sh --frames N   headless: how many PNG frames to write (default 600: about
+#                           2 minutes on 2 cores, the surge up the far wall)
 #   ./setup.sh --shading P  the viewer's preset: glossy (default), water (translucent,
 #                           about twice the cost per frame), flat, attr, normal
 set -euo pipefail
@@ -20,7 +21,7 @@ cd "$here"
 
 run=1
 install=1
-frames=60
+frames=600
 shading=glossy
 while [ $# -gt 0 ]; do
     case "$1" in
