@@ -39,7 +39,12 @@ case "$shading" in glossy | water | flat | attr | normal) ;;
 *) echo "setup.sh: --shading: unknown preset '$shading' (glossy, water, flat, attr, normal)" >&2; exit 2 ;;
 esac
 
-say() { printf '\033[1m==> %s\033[0m\n' "$*" >&2; }
+# bold on a terminal, plain text in a log
+if [ -t 2 ]; then
+    say() { printf '\033[1m==> %s\033[0m\n' "$*" >&2; }
+else
+    say() { printf '==> %s\n' "$*" >&2; }
+fi
 
 if [ "$install" = 1 ]; then
     pkgs=$(grep -vE '^\s*(#|$)' .ci/debian-packages.txt | tr '\n' ' ')
