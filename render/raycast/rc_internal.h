@@ -215,7 +215,7 @@ struct rc_renderer {
     uint32_t *tmp;
     uint32_t *keys2; /* the radix sort's second key array */
     uint32_t boxes_cap;
-    uint32_t nquad;  /* per-pixel lists: boxes[0, nquad) draw as screen quads (order_boxes) */
+    uint32_t nquad;  /* per-pixel lists: boxes[0, nquad) draw as screen quads (rc_partition_quads) */
     int early_out;   /* 1 by default; rc_set_early_out */
     int pass_timing; /* rc_set_pass_timing: glFinish after every pass */
     double mark_ms, mark_cpu; /* the last rc_part_mark: wall and process CPU ms */
@@ -269,7 +269,25 @@ void rc_part_mark(rc_renderer *r, rc_part p);
  * reason in err when it fails to build. */
 rc_program *rc_get_program(rc_renderer *r, int key, char *err, size_t errlen);
 
-/* On (the default where can_map_buffers allows it): the exact lists are built into the
+/* rc_prepare.c: a frame's CPU preparation, called by rc_render in this order. */
+/* Whether the lists and tile entries may go into persistently mapped buffers (llvmpipe,
+ * softpipe: buffers in the same memory; a discrete GPU uploads instead). */
+int rc_can_map_buffers(void);
+/* Hashes and uploads the nodes and builds the exact term lists when the scene changed. */
+void rc_prepare_scene(rc_renderer *r, const rc_scene *s, const rc_opts *o);
+/* The drawn nodes front to back from eye into r->boxes (culled ones left out); their count. */
+uint32_t rc_order_boxes(rc_renderer *r, const rc_scene *s, const double eye[3], int cull);
+/* Moves the first m boxes wholly in front of the eye plane to the front (drawn as quads);
+ * their count. */
+uint32_t rc_partition_quads(rc_renderer *r, const rc_scene *s, const rc_camera *cam, uint32_t m);
+/* Adds the time since (*w, *c) to prep piece p and moves the mark to now. */
+void rc_prep_mark(rc_renderer *r, rc_prep p, double *w, double *c);
+/* Uploads data into storage buffer slot, growing it when needed. */
+void rc_upload_slot(rc_renderer *r, int slot, const void *data, size_t bytes);
+/* rc_tiles_build_into's room: the mapped tile-entry buffer (ctx: the renderer), or NULL. */
+uint32_t *rc_tile_entry_room(void *ctx, size_t entries);
+
+/* On (the default where rc_can_map_buffers allows it): the exact lists are built into the
  * persistently mapped index buffer; off: into their own memory, then uploaded (the path of
  * a discrete GPU). For tests that compare the two; the next frame rebuilds. */
 void rc_set_list_mapping(rc_renderer *r, int on);

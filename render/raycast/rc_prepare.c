@@ -1,0 +1,418 @@
+/* rc_prepare.c: a frame's CPU preparation (rc_internal.h): the scene's hash and node upload,
+ * the exact term lists (rc_lists.c) built straight into a persistently mapped index buffer
+ * where that is safe (llvmpipe, softpipe) or uploaded, the front-to-back box sort, the split
+ * of the boxes into screen quads and boxes, and the room the tile binning (rc_tiles.c) writes
+ * its entries into. Each piece is timed into rc_stats.prep_ms / prep_cpu_ms (RC_PREP_*).
+ * rc_render (raycast.c) calls these in that order; docs/raycast.md and docs/benchmarks.md
+ * ("Item 7") give the design and the measurements.
+ */
+#include "raycast.h"
+
+#include "field.h"
+#include "gl.h"
+#include "rc_internal.h"
+#include "xalloc.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* Adds the time since (*w, *c) to prep piece p and moves the mark to now. */
+void rc_prep_mark(rc_renderer *r, rc_prep p, double *w, double *c)
+{
+    double w1 = rc_now_ms(), c1 = rc_cpu_ms();
+    r->prep_ms[p] += w1 - *w;
+    r->prep_cpu[p] += c1 - *c;
+    *w = w1;
+    *c = c1;
+}
+
+/* FNV-1a over the node bytes: detects a changed scene behind the same pointer. Four
+ * independent chains over interleaved words (one multiply chain is latency-bound: ~1 ms at
+ * 100k nodes), folded into one at the end. */
+static uint64_t scene_hash(const rc_scene *s)
+{
+    uint64_t c[4] = {1469598103934665603ull, 1469598103934665603ull ^ 1, 1469598103934665603ull ^ 2,
+                     1469598103934665603ull ^ 3};
+    const unsigned char *p = (const unsigned char *)s->nodes;
+    size_t n = (size_t)s->count * sizeof *s->nodes; /* a multiple of 16 (rc_node: 8 floats) */
+    for (size_t i = 0; i + 16 <= n; i += 16) {
+        uint32_t v[4];
+        memcpy(v, p + i, 16);
+        for (int k = 0; k < 4; k++)
+            c[k] = (c[k] ^ v[k]) * 1099511628211ull;
+    }
+    uint64_t h = c[0];
+    for (int k = 1; k < 4; k++)
+        h = (h ^ c[k]) * 1099511628211ull;
+    uint32_t tb;
+    memcpy(&tb, &s->threshold, 4);
+    h = (h ^ tb) * 1099511628211ull;
+    return (h ^ (uint64_t)s->field) * 1099511628211ull;
+}
+
+/* Uploads bytes into one of the four node/list/box buffers (slot: 0 nodes, 1 ranges,
+ * 2 indices, 3 boxes). The buffer's storage is kept while it is large enough, so that a new
+ * frame of the same size only copies (glBufferSubData): a fresh glBufferData of the 100k
+ * frame's ~50 MiB of lists page-faults its way through new memory every frame. (The exact
+ * lists skip this: they are built into the mapped index buffer, build_lists_mapped.) The caller
+ * has waited for the previous frame (rc_render with stats ends with glFinish; without, GL
+ * orders the update after the draws that read the old contents). */
+void rc_upload_slot(rc_renderer *r, int slot, const void *data, size_t bytes)
+{
+    const GLuint ids[4] = {r->buf_nodes, r->buf_ranges, r->buf_indices, r->buf_boxes};
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, ids[slot]);
+    /* never empty: binding a zero-sized buffer is an error */
+    static const uint32_t zero[4] = {0, 0, 0, 0};
+    if (!bytes) {
+        bytes = sizeof zero;
+        data = zero;
+    }
+    if (bytes > r->buf_cap[slot]) {
+        size_t cap = bytes + bytes / 4; /* room to grow without reallocating every frame */
+        glBufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)cap, NULL, GL_DYNAMIC_DRAW);
+        r->buf_cap[slot] = cap;
+    }
+    glBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, (GLsizeiptr)bytes, data);
+}
+
+/* Whether to build the lists into a persistently mapped buffer: buffer storage (GL 4.4)
+ * there (and in the OSMesa build its entry points loaded), and a CPU rasteriser (Mesa's
+ * llvmpipe or softpipe), whose buffers live in the memory the shaders read, so the mapping
+ * saves a copy. A discrete GPU may keep a persistently mapped buffer in host memory, and
+ * then every gather of the walk would cross the bus: there the lists are uploaded
+ * (glBufferSubData copies them into the GPU's memory). */
+int rc_can_map_buffers(void)
+{
+    GLint major = 0, minor = 0;
+    glGetIntegerv(GL_MAJOR_VERSION, &major);
+    glGetIntegerv(GL_MINOR_VERSION, &minor);
+    const char *renderer = (const char *)glGetString(GL_RENDERER);
+    int cpu = renderer && (strstr(renderer, "llvmpipe") || strstr(renderer, "softpipe"));
+    int ok = cpu && (major > 4 || (major == 4 && minor >= 4));
+#ifdef BLOBCAST_GL_OSMESA
+    ok = ok && glBufferStorage && glMapBufferRange && glUnmapBuffer;
+#endif
+    return ok;
+}
+
+/* Replaces *buf by a new, empty buffer name, unmapping the old one: immutable storage
+ * cannot grow or go back to plain storage (the passes bind these buffers by name). */
+static void buffer_renew(unsigned *buf, uint32_t **map)
+{
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, *buf);
+    if (*map)
+        glUnmapBuffer(GL_SHADER_STORAGE_BUFFER);
+    glDeleteBuffers(1, buf);
+    glGenBuffers(1, buf);
+    *map = NULL;
+}
+
+/* Gives *buf new immutable storage of `bytes`, persistently and coherently mapped for
+ * writing and reading, and returns the mapping (also in *map); NULL when that failed (then
+ * *buf is a new, empty buffer). */
+static uint32_t *buffer_map(unsigned *buf, uint32_t **map, size_t bytes)
+{
+    buffer_renew(buf, map);
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, *buf);
+    GLbitfield f = GL_MAP_WRITE_BIT | GL_MAP_READ_BIT | GL_MAP_PERSISTENT_BIT | GL_MAP_COHERENT_BIT;
+    glBufferStorage(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)bytes, NULL, f);
+    *map = glMapBufferRange(GL_SHADER_STORAGE_BUFFER, 0, (GLsizeiptr)bytes, f);
+    if (!*map || glGetError() != GL_NO_ERROR) {
+        buffer_renew(buf, map);
+        return NULL;
+    }
+    return *map;
+}
+
+/* Replaces buf_indices by a new, empty buffer (buffer_renew). */
+static void index_buffer_renew(rc_renderer *r)
+{
+    buffer_renew(&r->buf_indices, &r->map_index);
+    r->map_cap = 0;
+    r->buf_cap[2] = 0;
+}
+
+/* Makes buf_indices a persistently mapped buffer of at least `entries` entries (a new one
+ * when it is smaller: the exact lists must not point into it then, rc_lists_own). Mapped
+ * for reading too, since culling and the knn lists read the exact lists back. Returns 0, or
+ * -1 when the mapping failed (can_map is 0 from then on and the buffer is a plain one). */
+static int index_map_ensure(rc_renderer *r, size_t entries)
+{
+    if (r->map_index && r->map_cap >= entries)
+        return 0;
+    size_t cap = entries + entries / 8;
+    if (!buffer_map(&r->buf_indices, &r->map_index, cap * sizeof(uint32_t))) {
+        index_buffer_renew(r);
+        r->can_map = 0;
+        return -1;
+    }
+    r->buf_cap[2] = 0;
+    r->map_cap = cap;
+    return 0;
+}
+
+/* rc_tiles_build_into's room: the tile entries go straight into buf_tile[0], persistently
+ * mapped where the lists are (can_map), so that neither a copy nor a glBufferSubData of the
+ * ~7 MB of the 100k frame's entries is needed. The previous frame's walk reads that buffer,
+ * so queued GL work is waited for first (glBufferSubData would have waited too). NULL:
+ * build into rc_tiles' own memory and upload (rc_upload_tiles). */
+uint32_t *rc_tile_entry_room(void *ctx, size_t entries)
+{
+    rc_renderer *r = ctx;
+    size_t bytes = (entries + 1) * 2 * sizeof(uint32_t);
+    if (!r->can_map || r->tile_no_map) {
+        if (r->map_tile) { /* back to plain storage for the upload */
+            buffer_renew(&r->buf_tile[0], &r->map_tile);
+            r->tile_cap[0] = 0;
+        }
+        return NULL;
+    }
+    glFinish();
+    if (!r->map_tile || r->tile_cap[0] < bytes) {
+        size_t cap = bytes + bytes / 4;
+        if (!r->buf_tile[0])
+            glGenBuffers(1, &r->buf_tile[0]);
+        r->tile_cap[0] = 0;
+        if (!buffer_map(&r->buf_tile[0], &r->map_tile, cap)) {
+            r->tile_no_map = 1;
+            return NULL;
+        }
+        r->tile_cap[0] = cap;
+    }
+    return r->map_tile;
+}
+
+void rc_set_list_mapping(rc_renderer *r, int on)
+{
+    rc_lists_own(&r->exact);
+    if (r->map_index)
+        index_buffer_renew(r);
+    r->can_map = on && rc_can_map_buffers();
+    r->scene_ptr = NULL; /* the next frame rebuilds and uploads */
+}
+
+/* Builds the exact lists straight into the mapped index buffer: both list threads write
+ * where the shaders read, no copy of half the entries and no glBufferSubData of the whole
+ * (~50 MiB at 100k nodes). The GL work queued before (the previous frame's passes read
+ * this buffer) is waited for first: what glBufferSubData would have done too. Returns 0,
+ * or -1 when there is no mapping (then build into the lists' own storage and upload). */
+static int build_lists_mapped(rc_renderer *r, const rc_node *g, uint32_t n)
+{
+    if (!r->can_map)
+        return -1;
+    glFinish();
+    size_t want = rc_lists_room(&r->exact, n);
+    for (;;) {
+        if (index_map_ensure(r, want) < 0)
+            return -1;
+        if (rc_lists_build_into(&r->exact, g, r->ball, n, r->map_index, r->map_cap) == 0)
+            return 0;
+        r->exact.index = NULL; /* void lists; the buffer is replaced next */
+        want = r->map_cap * 2;
+    }
+}
+
+static void upload_lists(rc_renderer *r, rc_lists *l)
+{
+    rc_upload_slot(r, 1, l->range, (size_t)l->nodes * 2 * sizeof(uint32_t));
+    if (r->map_index && l->index == r->map_index)
+        return; /* built in place */
+    if (r->can_map) {
+        if (l != &r->exact)
+            rc_lists_own(&r->exact); /* the knn lists overwrite the buffer */
+        glFinish();
+        if (index_map_ensure(r, l->index_count + 1) == 0) {
+            memcpy(r->map_index, l->index, l->index_count * sizeof(uint32_t));
+            return;
+        }
+    }
+    rc_upload_slot(r, 2, l->index, l->index_count * sizeof(uint32_t));
+}
+
+/* Rebuilds what depends on the scene only: node buffer, ball radii, exact lists, interior
+ * flags; the identity list (brute force), the knn lists and the ambient grid only when the
+ * options ask for them. Nothing here allocates once the buffers have reached the scene's
+ * size. */
+void rc_prepare_scene(rc_renderer *r, const rc_scene *s, const rc_opts *o)
+{
+    r->ms_lists = r->ms_cull = 0.0;
+    double mw = rc_now_ms(), mc = rc_cpu_ms();
+    uint64_t h = scene_hash(s);
+    rc_prep_mark(r, RC_PREP_HASH, &mw, &mc);
+    int same = r->scene_ptr == s && r->scene_hash == h && r->scene_count == s->count;
+    uint32_t n = s->count;
+    if (!same) {
+        double t0 = mw;
+        if (r->gpu_nodes_cap < n || !r->gpu_nodes) {
+            r->gpu_nodes_cap = n ? n : 1;
+            r->ball = xrealloc_array(r->ball, r->gpu_nodes_cap, sizeof *r->ball);
+            r->inside = xrealloc_array(r->inside, r->gpu_nodes_cap, 1);
+            r->gpu_nodes = xrealloc_array(r->gpu_nodes, r->gpu_nodes_cap, sizeof *r->gpu_nodes);
+        }
+        rc_ball_radii(s, r->ball);
+        rc_node *g = r->gpu_nodes;
+        for (uint32_t i = 0; i < n; i++) {
+            g[i] = s->nodes[i];
+            g[i].pad0 = r->ball[i];
+            g[i].pad1 = 0.0f;
+        }
+        rc_upload_slot(r, 0, g, (size_t)n * sizeof *g);
+        rc_prep_mark(r, RC_PREP_NODES, &mw, &mc);
+        if (o->sum != RC_SUM_EXACT || build_lists_mapped(r, g, n) < 0)
+            rc_lists_build(&r->exact, g, r->ball, n);
+        for (int k = 0; k < 3; k++) {
+            r->prep_ms[RC_PREP_GRID + k] += r->exact.ms[k];
+            r->prep_cpu[RC_PREP_GRID + k] += r->exact.cpu[k];
+        }
+        mw = rc_now_ms();
+        mc = rc_cpu_ms();
+        r->ms_lists = mw - t0;
+        r->have_inside = 0;
+        r->have_brute = 0;
+        r->brute_off = 0;
+        r->scene_ptr = s;
+        r->scene_hash = h;
+        r->scene_count = n;
+        r->lists_kind = -1;
+        r->have_ambient = 0;
+    }
+    if (o->sum == RC_SUM_BRUTE && !r->have_brute) {
+        r->brute_off = rc_lists_append_all(&r->exact, n);
+        r->have_brute = 1;
+        r->lists_kind = -1;
+    }
+    rc_prep_mark(r, RC_PREP_OTHER, &mw, &mc);
+    double t1 = mw;
+    if (o->cull_interior && o->sum == RC_SUM_EXACT && !r->have_inside) {
+        /* only when asked for, once per scene: the test (rc_cull.c) costs ~0.2 ms of CPU
+         * per node on the dam-break frames, where it proves 47-82 % of the balls */
+        r->inside_count =
+            rc_cull_interior(s->nodes, r->ball, &r->exact, s->threshold, s->field, r->inside);
+        r->have_inside = 1;
+        r->ms_cull = rc_now_ms() - t1;
+        rc_prep_mark(r, RC_PREP_CULL, &mw, &mc);
+    }
+    int kind = o->sum == RC_SUM_KNN ? 1 : 0;
+    if (kind != r->lists_kind || (kind == 1 && r->lists_k != o->knn_k)) {
+        if (kind == 1)
+            rc_lists_knn(&r->knn, &r->exact, s->nodes, o->knn_k);
+        rc_prep_mark(r, RC_PREP_OTHER, &mw, &mc);
+        /* the exact lists (with the identity entry when brute force asked for it) */
+        double t2 = mw;
+        upload_lists(r, kind == 1 ? &r->knn : &r->exact);
+        rc_prep_mark(r, RC_PREP_UPLOAD, &mw, &mc);
+        r->ms_lists += mw - t2;
+        r->lists_kind = kind;
+        r->lists_k = o->knn_k;
+    }
+    int need_amb = o->sum == RC_SUM_KNN || o->sum == RC_SUM_AMBIENT;
+    if (need_amb && (!r->have_ambient || r->ambient_res != o->ambient_res)) {
+        int res[3];
+        float lo[3], hi[3];
+        float *grid = rc_ambient_build(s->nodes, n, s->bounds_min, s->bounds_max, o->ambient_res,
+                                       res, lo, hi);
+        if (!r->tex_ambient)
+            glGenTextures(1, &r->tex_ambient);
+        glBindTexture(GL_TEXTURE_3D, r->tex_ambient);
+        glTexImage3D(GL_TEXTURE_3D, 0, GL_RG32F, res[0], res[1], res[2], 0, GL_RG, GL_FLOAT, grid);
+        glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+        glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+        glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+        glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+        glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_WRAP_R, GL_CLAMP_TO_EDGE);
+        free(grid);
+        for (int k = 0; k < 3; k++) {
+            r->amb_lo[k] = lo[k];
+            r->amb_inv[k] = 1.0f / (hi[k] - lo[k]);
+            r->amb_res[k] = (float)res[k];
+        }
+        r->have_ambient = 1;
+        r->ambient_res = o->ambient_res;
+    }
+}
+
+/* For the per-pixel lists' candidate pass: moves the balls lying wholly in front of the
+ * eye plane (with a 1 % margin, so that the float test in rc_quad.vert agrees) to the front
+ * of boxes[0, m), keeping the order within either part; they draw as screen quads, the
+ * others as boxes. Returns how many moved. */
+uint32_t rc_partition_quads(rc_renderer *r, const rc_scene *s, const rc_camera *cam, uint32_t m)
+{
+    double f[3], ru[3], uu[3];
+    rc_camera_basis(cam, f, ru, uu);
+    uint32_t nq = 0, nb = 0, *rest = r->tmp;
+    for (uint32_t k = 0; k < m; k++) {
+        uint32_t i = r->boxes[k];
+        const rc_node *a = &s->nodes[i];
+        double c =
+            (a->x - cam->eye[0]) * f[0] + (a->y - cam->eye[1]) * f[1] + (a->z - cam->eye[2]) * f[2];
+        if (c > 1.01 * r->ball[i])
+            r->boxes[nq++] = i;
+        else
+            rest[nb++] = i;
+    }
+    memcpy(r->boxes + nq, rest, (size_t)nb * sizeof *rest);
+    return nq;
+}
+
+/* Front-to-back order of the drawn boxes: key = distance from the eye to the ball's
+ * nearest point, quantised to 16 bits, two-pass LSD radix sort (stable, O(n)). The order
+ * only decides speed, never the image. Returns the number of boxes. */
+uint32_t rc_order_boxes(rc_renderer *r, const rc_scene *s, const double eye[3], int cull)
+{
+    uint32_t n = s->count;
+    if (r->boxes_cap < n) {
+        r->boxes_cap = n;
+        r->boxes = xrealloc_array(r->boxes, n, sizeof *r->boxes);
+        r->keys = xrealloc_array(r->keys, n, sizeof *r->keys);
+        r->tmp = xrealloc_array(r->tmp, n, sizeof *r->tmp);
+        r->keys2 = xrealloc_array(r->keys2, n, sizeof *r->keys2);
+    }
+    float *dist = (float *)r->tmp;
+    uint32_t m = 0;
+    float dmin = INFINITY, dmax = -INFINITY;
+    for (uint32_t i = 0; i < n; i++) {
+        const rc_node *a = &s->nodes[i];
+        double ex = a->x - eye[0], ey = a->y - eye[1], ez = a->z - eye[2];
+        double d = sqrt(ex * ex + ey * ey + ez * ez) - r->ball[i];
+        if (!(r->ball[i] > 0.0f))
+            continue; /* an empty ball (T >= s) has no surface */
+        if (cull && r->inside[i])
+            continue;
+        float df = (float)(d > 0 ? d : 0);
+        dist[m] = df;
+        r->boxes[m++] = i;
+        dmin = df < dmin ? df : dmin;
+        dmax = df > dmax ? df : dmax;
+    }
+    float scale = dmax > dmin ? 65535.0f / (dmax - dmin) : 0.0f;
+    for (uint32_t k = 0; k < m; k++)
+        r->keys[k] = (uint32_t)((dist[k] - dmin) * scale);
+    /* two 8-bit passes (the key has 16 bits); tmp is free again after the keys */
+    uint32_t *src = r->boxes, *dst = r->tmp;
+    uint32_t *ksrc = r->keys;
+    uint32_t *kdst = r->keys2;
+    for (int pass = 0; pass < 2; pass++) {
+        uint32_t cnt[257] = {0};
+        int sh = pass * 8;
+        for (uint32_t k = 0; k < m; k++)
+            cnt[((ksrc[k] >> sh) & 255) + 1]++;
+        for (int b = 0; b < 256; b++)
+            cnt[b + 1] += cnt[b];
+        for (uint32_t k = 0; k < m; k++) {
+            uint32_t pos = cnt[(ksrc[k] >> sh) & 255]++;
+            dst[pos] = src[k];
+            kdst[pos] = ksrc[k];
+        }
+        uint32_t *t = src;
+        src = dst;
+        dst = t;
+        t = ksrc;
+        ksrc = kdst;
+        kdst = t;
+    }
+    /* after two passes the result is back in r->boxes and r->keys */
+    return m;
+}
