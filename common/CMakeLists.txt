@@ -1,29 +1,58 @@
-# common/: the frame contract, the shared-memory ring, dumps, the command-line helpers, and
-# the ring tool blobcast-ring (ringtool/: main.c dispatches, one file per subcommand).
-add_library(blobcast_common STATIC
-  xalloc.c
-  readall.c    # a whole stream into memory (scene and node files)
-  frame.c
-  geom.c       # the scene geometry record (geom.h)
-  cli.c
-  ring.c       # the ring protocol (ring.h)
-  ring_shm.c   # its POSIX shared-memory segments
-  ring_guard.c # SIGBUS from a shrunk segment becomes a flag
-  dump.c       # dumps (recordings): the format, the writer; CRC-32 from zlib
-  dump_read.c  # dumps: the reader (validation, index or scan, recovery)
-  nodefile.c   # particle files of other programs (nodefile.h)
-  nodefile_text.c
-  nodefile_ply.c
-  nodefile_vtk.c
-  nodefile_spacing.c
+# common/: what the simulator, the viewers and the ring tool share, in four layers. Each layer
+# is one static library and links only the layers below it (tests/check_common_layers.cmake
+# checks the includes):
+#
+#   base/   allocation, whole-stream reads, command-line helpers, assertions, clocks
+#   wire/   the bytes every process speaks: the frame (frame.h) and the scene geometry (geom.h)
+#   ring/   the shared-memory ring: protocol, segments, SIGBUS guard, layout, atomics
+#   files/  files on disk: dumps (recordings) and node files of other programs
+#
+# ringtool/ is the program blobcast-ring (main.c dispatches, one file per subcommand).
+# blobcast_common is every layer at once, for the programs that use them all.
+
+add_library(blobcast_base STATIC
+  base/xalloc.c
+  base/readall.c  # a whole stream into memory (scene and node files)
+  base/cli.c
 )
-target_include_directories(blobcast_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(blobcast_common PUBLIC ZLIB::ZLIB Threads::Threads m)
+target_include_directories(blobcast_base PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/base)
+target_link_libraries(blobcast_base PUBLIC Threads::Threads m)
+
+add_library(blobcast_wire STATIC
+  wire/frame.c
+  wire/geom.c     # the scene geometry record (geom.h)
+)
+target_include_directories(blobcast_wire PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/wire)
+target_link_libraries(blobcast_wire PUBLIC blobcast_base)
+
+add_library(blobcast_ring STATIC
+  ring/ring.c       # the ring protocol (ring.h)
+  ring/ring_shm.c   # its POSIX shared-memory segments
+  ring/ring_guard.c # SIGBUS from a shrunk segment becomes a flag
+)
+target_include_directories(blobcast_ring PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/ring)
+target_link_libraries(blobcast_ring PUBLIC blobcast_base)
 # shm_open lives in libc since glibc 2.34; librt stays for older systems.
 find_library(BLOBCAST_LIBRT rt)
 if(BLOBCAST_LIBRT)
-  target_link_libraries(blobcast_common PUBLIC ${BLOBCAST_LIBRT})
+  target_link_libraries(blobcast_ring PUBLIC ${BLOBCAST_LIBRT})
 endif()
+
+add_library(blobcast_files STATIC
+  files/dump.c       # dumps (recordings): the format, the writer; CRC-32 from zlib
+  files/dump_read.c  # dumps: the reader (validation, index or scan, recovery)
+  files/nodefile.c   # particle files of other programs (nodefile.h)
+  files/nodefile_text.c
+  files/nodefile_ply.c
+  files/nodefile_vtk.c
+  files/nodefile_spacing.c
+)
+target_include_directories(blobcast_files PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/files)
+target_link_libraries(blobcast_files PUBLIC blobcast_wire ZLIB::ZLIB)
+
+add_library(blobcast_common INTERFACE)
+target_link_libraries(blobcast_common INTERFACE blobcast_base blobcast_wire blobcast_ring
+  blobcast_files)
 
 add_executable(blobcast-ring
   ringtool/main.c

@@ -4,7 +4,7 @@
  * ring_writer_publish (a copy into the slot); the dump appends the same bytes. Nothing that
  * failed frame_validate ever leaves this file, so a NaN state cannot reach a viewer.
  *
- * Before the first frame the static scene (the tank and the obstacles, common/geom.h) goes
+ * Before the first frame the static scene (the tank and the obstacles, common/wire/geom.h) goes
  * once into the ring's header page and into the dump's scene record, so viewers can draw
  * it around the fluid. */
 #include "publish.h"
@@ -154,7 +154,7 @@ int sph_publisher_close(sph_publisher *p)
 
 int sph_publisher_frame_error(int err)
 {
-    return err <= -1001 && err >= -1099; /* the FRAME_E_* range (common/frame.h) */
+    return err <= -1001 && err >= -1099; /* the FRAME_E_* range (common/wire/frame.h) */
 }
 
 const char *sph_publisher_strerror(int err)

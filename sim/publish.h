@@ -1,7 +1,7 @@
 /* publish.h: frames from the simulator to a ring and/or a dump.
  *
- * A publisher owns an optional ring writer (common/ring.h), an optional dump writer
- * (common/dump.h) and one frame buffer. sph_publisher_publish fills the frame from the world,
+ * A publisher owns an optional ring writer (common/ring/ring.h), an optional dump writer
+ * (common/files/dump.h) and one frame buffer. sph_publisher_publish fills the frame from the world,
  * validates it (frame_validate) and only then encodes it once and hands the bytes to both;
  * a frame that fails validation is counted as rejected and published nowhere.
  *

@@ -69,6 +69,9 @@ if(NOT BLOBCAST_SANITIZE)
     -DTMP=${CMAKE_CURRENT_BINARY_DIR}/check_no_abs_path.rodata
     -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_abs_path.cmake)
 endif()
+# common/'s layers include nothing above themselves (base < wire, ring < files).
+add_test(NAME check_common_layers COMMAND ${CMAKE_COMMAND} -DCOMMON=${PROJECT_SOURCE_DIR}/common
+  -P ${CMAKE_CURRENT_SOURCE_DIR}/check_common_layers.cmake)
 add_test(NAME check_core_no_gl COMMAND ${CMAKE_COMMAND}
   "-DDIRS=${PROJECT_SOURCE_DIR}/render/core;${PROJECT_SOURCE_DIR}/render/mesh"
   -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_gl.cmake)
@@ -134,15 +137,17 @@ if(BLOBCAST_FUZZ)
   if(NOT CMAKE_C_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "BLOBCAST_FUZZ needs clang: configure with CC=clang")
   endif()
-  set(fuzz_common ${CMAKE_SOURCE_DIR}/common/xalloc.c ${CMAKE_SOURCE_DIR}/common/frame.c
-    ${CMAKE_SOURCE_DIR}/common/geom.c)
+  set(fuzz_common ${CMAKE_SOURCE_DIR}/common/base/xalloc.c ${CMAKE_SOURCE_DIR}/common/wire/frame.c
+    ${CMAKE_SOURCE_DIR}/common/wire/geom.c)
+  set(fuzz_includes ${CMAKE_SOURCE_DIR}/common/base ${CMAKE_SOURCE_DIR}/common/wire
+    ${CMAKE_SOURCE_DIR}/common/files)
   foreach(t fuzz_frame fuzz_dump)
     set(srcs ${CMAKE_CURRENT_SOURCE_DIR}/${t}.c ${fuzz_common})
     if(t STREQUAL "fuzz_dump")
-      list(APPEND srcs ${CMAKE_SOURCE_DIR}/common/dump.c ${CMAKE_SOURCE_DIR}/common/dump_read.c)
+      list(APPEND srcs ${CMAKE_SOURCE_DIR}/common/files/dump.c ${CMAKE_SOURCE_DIR}/common/files/dump_read.c)
     endif()
     add_executable(${t} ${srcs})
-    target_include_directories(${t} PRIVATE ${CMAKE_SOURCE_DIR}/common)
+    target_include_directories(${t} PRIVATE ${fuzz_includes})
     target_compile_options(${t} PRIVATE -fsanitize=fuzzer,address,undefined -g -O1)
     target_link_options(${t} PRIVATE -fsanitize=fuzzer,address,undefined)
     target_link_libraries(${t} PRIVATE ZLIB::ZLIB m)
@@ -150,19 +155,19 @@ if(BLOBCAST_FUZZ)
   # The same reader with CRC checks compiled out (DUMP_FUZZ_IGNORE_CRC), so that mutated
   # lengths, offsets and index entries reach the parsing behind the CRC.
   add_executable(fuzz_dump_nocrc ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_dump.c ${fuzz_common}
-    ${CMAKE_SOURCE_DIR}/common/dump.c ${CMAKE_SOURCE_DIR}/common/dump_read.c)
+    ${CMAKE_SOURCE_DIR}/common/files/dump.c ${CMAKE_SOURCE_DIR}/common/files/dump_read.c)
   target_compile_definitions(fuzz_dump_nocrc PRIVATE DUMP_FUZZ_IGNORE_CRC)
-  target_include_directories(fuzz_dump_nocrc PRIVATE ${CMAKE_SOURCE_DIR}/common)
+  target_include_directories(fuzz_dump_nocrc PRIVATE ${fuzz_includes})
   target_compile_options(fuzz_dump_nocrc PRIVATE -fsanitize=fuzzer,address,undefined -g -O1)
   target_link_options(fuzz_dump_nocrc PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_libraries(fuzz_dump_nocrc PRIVATE ZLIB::ZLIB m)
   # The node-file parsers; its seeds (tests/fuzz_corpus/nodes/) are small files of each
   # format, committed as they are.
   add_executable(fuzz_nodes ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_nodes.c ${fuzz_common}
-    ${CMAKE_SOURCE_DIR}/common/nodefile.c ${CMAKE_SOURCE_DIR}/common/readall.c
-    ${CMAKE_SOURCE_DIR}/common/nodefile_text.c
-    ${CMAKE_SOURCE_DIR}/common/nodefile_ply.c ${CMAKE_SOURCE_DIR}/common/nodefile_vtk.c)
-  target_include_directories(fuzz_nodes PRIVATE ${CMAKE_SOURCE_DIR}/common)
+    ${CMAKE_SOURCE_DIR}/common/files/nodefile.c ${CMAKE_SOURCE_DIR}/common/base/readall.c
+    ${CMAKE_SOURCE_DIR}/common/files/nodefile_text.c
+    ${CMAKE_SOURCE_DIR}/common/files/nodefile_ply.c ${CMAKE_SOURCE_DIR}/common/files/nodefile_vtk.c)
+  target_include_directories(fuzz_nodes PRIVATE ${fuzz_includes})
   target_compile_options(fuzz_nodes PRIVATE -fsanitize=fuzzer,address,undefined -g -O1)
   target_link_options(fuzz_nodes PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_libraries(fuzz_nodes PRIVATE m)

@@ -1,4 +1,4 @@
-/* fuzz_nodes: libFuzzer target for the node-file parsers (common/nodefile.h).
+/* fuzz_nodes: libFuzzer target for the node-file parsers (common/files/nodefile.h).
  *
  * The input is parsed as each format in turn (CSV, PLY, VTK, XYZ) and by detection, with
  * the first frame and with frame 1. Any input must parse or fail without a crash, a leak or

@@ -1,4 +1,4 @@
-/* test_geom.c: the scene geometry record (common/geom.h) survives the ring, dumps and the
+/* test_geom.c: the scene geometry record (common/wire/geom.h) survives the ring, dumps and the
  * simulator's publisher; a damaged record is refused; dumps older than the record (minor 0)
  * still replay, indexed or not. */
 #include "check.h"

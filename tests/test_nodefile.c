@@ -1,4 +1,4 @@
-/* test_nodefile.c: the node-file parsers (common/nodefile.h) from memory.
+/* test_nodefile.c: the node-file parsers (common/files/nodefile.h) from memory.
  *
  * Each format as the programs that write it do: CSV with a header row in any order (the
  * exporter's, pandas' with its unnamed index, ParaView's quoted "Points:0", DualSPHysics'

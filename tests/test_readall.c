@@ -1,4 +1,4 @@
-/* test_readall.c: bc_read_all (common/readall.h), which the scene and node-file loaders read
+/* test_readall.c: bc_read_all (common/base/readall.h), which the scene and node-file loaders read
  * their files with: every byte comes back in order with a NUL after it, whatever the size
  * hint says (none, exact, too small, far too large), around the sizes where the buffer grows,
  * and a stream of more than max bytes is refused with -EFBIG, exactly at max + 1. */

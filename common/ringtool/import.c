@@ -5,7 +5,7 @@
  * PATTERN is a name with a %d-style number (PartFluid_%04d.vtk: files from --first N, by
  * default the first of 0 and 1 that exists, up to the first missing number), a shell glob
  * ("out/part_*.ply", in natural order: part_2 before part_10), or one file; a CSV with a frame
- * column gives one dump frame per frame value. Every file is read by common/nodefile.c, so
+ * column gives one dump frame per frame value. Every file is read by common/files/nodefile.c, so
  * every number is checked as it is for blobcast-view --nodes.
  *
  * Frame parameters, each from the option, else the file, else a default: radius (a node's

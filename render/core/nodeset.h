@@ -58,7 +58,7 @@ void rc_scene_clear(rc_scene *s);
 /* Recomputes bounds and attribute range from the nodes. */
 void rc_scene_update_bounds(rc_scene *s);
 
-/* Loads a node file (any format of common/nodefile.h; nodeset_file.h has the options): a
+/* Loads a node file (any format of common/files/nodefile.h; nodeset_file.h has the options): a
  * missing radius takes the caller's, else the file header's, else 2x the median spacing;
  * strength 1 unless the header says otherwise. threshold/radius < 0 mean "not given by the
  * caller". Returns 0, or -EINVAL with a message "FILE:LINE: what" in err. */

@@ -1,5 +1,5 @@
 /* nodeset_file.c: node files into node sets (nodeset_file.h). The parsing and every
- * per-number check live in common/nodefile.c; this file applies the defaults in the order a
+ * per-number check live in common/files/nodefile.c; this file applies the defaults in the order a
  * user expects (the command line, then the node's own value, then the file's header, then
  * an estimate from the data) and measures the spacing that the radius is judged against.
  */

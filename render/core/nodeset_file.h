@@ -1,4 +1,4 @@
-/* nodeset_file.h: a node file (common/nodefile.h: CSV, PLY, legacy VTK, XYZ) as a node set,
+/* nodeset_file.h: a node file (common/files/nodefile.h: CSV, PLY, legacy VTK, XYZ) as a node set,
  * with the defaults a bare file needs: a radius from the data when the file has none, and
  * the spacing that says whether a given radius is sane. */
 #ifndef BLOBCAST_NODESET_FILE_H
