@@ -1,5 +1,5 @@
 /* bench_ring: publish and read cost of the shared-memory ring against memcpy of the same
- * bytes, for frames of 100, 10 k and 100 k nodes (frame_wire_size(n, 1) bytes), with 0, 1,
+ * bytes, for frames of 100, 10 k and 100 k nodes (frame_wire_size(n, 1, 1) bytes), with 0, 1,
  * 4 and 8 reader processes attached.
  *
  * Reader modes:
@@ -386,7 +386,7 @@ int main(int argc, char **argv)
     const uint32_t nodes[] = {100, 10000, 100000};
     const int nreaders[] = {1, 4, 8};
     for (size_t si = 0; si < 3; si++) {
-        size_t n = frame_wire_size(nodes[si], 1);
+        size_t n = frame_wire_size(nodes[si], 1, 1);
         uint8_t *src = xmalloc(n), *dst[8];
         for (size_t i = 0; i < n; i++)
             src[i] = (uint8_t)(i * 2654435761u >> 24);

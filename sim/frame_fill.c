@@ -3,7 +3,12 @@
  * if the step's own checks were bypassed (a test pokes a NaN in between). */
 #include "frame_fill.h"
 
+#include "bc_assert.h"
+
+#include <errno.h>
 #include <math.h>
+#include <stdio.h>
+#include <string.h>
 
 void sph_frame_params(float spacing, float *radius, float *threshold)
 {
@@ -11,7 +16,45 @@ void sph_frame_params(float spacing, float *radius, float *threshold)
     *threshold = SPH_FRAME_THRESHOLD;
 }
 
-int sph_frame_fill(frame *f, const sph_world *w, uint64_t seq, uint32_t attr_kind,
+static const struct {
+    const char *name;
+    uint32_t bit;
+} field_names[] = {
+    {FRAME_ARRAY_VELOCITY, SPH_FIELD_VELOCITY},
+    {FRAME_ARRAY_DENSITY, SPH_FIELD_DENSITY},
+    {FRAME_ARRAY_PRESSURE, SPH_FIELD_PRESSURE},
+};
+
+int sph_fields_parse(const char *list, uint32_t *fields, char *bad, size_t badlen)
+{
+    uint32_t m = 0;
+    const char *p = list;
+    for (;;) {
+        size_t n = strcspn(p, ",");
+        uint32_t bit = 0;
+        if (n == 4 && !strncmp(p, "none", 4))
+            bit = 0;
+        else if (n == 3 && !strncmp(p, "all", 3))
+            bit = SPH_FIELDS_DEFAULT;
+        else {
+            for (size_t k = 0; k < sizeof field_names / sizeof field_names[0]; k++)
+                if (strlen(field_names[k].name) == n && !strncmp(p, field_names[k].name, n))
+                    bit = field_names[k].bit;
+            if (!bit) {
+                snprintf(bad, badlen, "%.*s", (int)n, p);
+                return -EINVAL;
+            }
+        }
+        m |= bit;
+        if (!p[n])
+            break;
+        p += n + 1;
+    }
+    *fields = m;
+    return 0;
+}
+
+int sph_frame_fill(frame *f, const sph_world *w, uint64_t seq, uint32_t fields,
                    uint32_t *bad_node)
 {
     frame_reserve(f, w->n);
@@ -19,14 +62,10 @@ int sph_frame_fill(frame *f, const sph_world *w, uint64_t seq, uint32_t attr_kin
     sph_frame_params(w->params.spacing, &radius, &threshold);
     frame_header *h = &f->hdr;
     h->version = FRAME_VERSION;
-    h->flags = FRAME_FLAG_ATTR;
     h->seq = seq;
     h->step = w->step;
     h->time = w->time;
     h->node_count = w->n;
-    if (attr_kind != FRAME_ATTR_DENSITY && attr_kind != FRAME_ATTR_PRESSURE)
-        attr_kind = FRAME_ATTR_SPEED;
-    h->attr_kind = attr_kind;
     h->threshold = threshold;
     h->radius = radius;
     h->strength = 1.0f;
@@ -35,14 +74,28 @@ int sph_frame_fill(frame *f, const sph_world *w, uint64_t seq, uint32_t attr_kin
         h->bounds_max[a] = w->tank.max[a];
     }
     for (uint32_t i = 0; i < w->n; i++) {
-        const float *x = w->x + 3 * (size_t)i, *v = w->v + 3 * (size_t)i;
+        const float *x = w->x + 3 * (size_t)i;
         f->nodes[i] = (frame_node){x[0], x[1], x[2], radius};
-        if (attr_kind == FRAME_ATTR_DENSITY)
-            f->attr[i] = w->rho[i];
-        else if (attr_kind == FRAME_ATTR_PRESSURE)
-            f->attr[i] = w->p[i];
-        else
-            f->attr[i] = sqrtf(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
     }
+    float *vel = NULL, *rho = NULL, *p = NULL;
+    /* the names and units are fixed and allowed: frame_array_add cannot refuse them */
+    if (fields & SPH_FIELD_VELOCITY)
+        BC_ASSERT(frame_array_add(f, FRAME_ARRAY_VELOCITY, "m/s", 3, &vel) == 0);
+    else
+        frame_array_remove(f, FRAME_ARRAY_VELOCITY);
+    if (fields & SPH_FIELD_DENSITY)
+        BC_ASSERT(frame_array_add(f, FRAME_ARRAY_DENSITY, "kg/m^3", 1, &rho) == 0);
+    else
+        frame_array_remove(f, FRAME_ARRAY_DENSITY);
+    if (fields & SPH_FIELD_PRESSURE)
+        BC_ASSERT(frame_array_add(f, FRAME_ARRAY_PRESSURE, "Pa", 1, &p) == 0);
+    else
+        frame_array_remove(f, FRAME_ARRAY_PRESSURE);
+    if (vel)
+        memcpy(vel, w->v, (size_t)w->n * 3 * sizeof *vel);
+    if (rho)
+        memcpy(rho, w->rho, (size_t)w->n * sizeof *rho);
+    if (p)
+        memcpy(p, w->p, (size_t)w->n * sizeof *p);
     return frame_validate(f, bad_node);
 }

@@ -14,8 +14,8 @@
  *             T = 0.4 the free surface of a lattice lies 0.80..0.91 s above its top layer,
  *             the interior keeps a margin of 0.067 against compression noise, and a lone
  *             droplet shows with rho = 2 s sqrt(1 - sqrt(0.4)) = 1.21 s.
- * bounds = the tank; attr = the kind asked for: speed |v| (FRAME_ATTR_SPEED, the default),
- * density rho (FRAME_ATTR_DENSITY) or pressure p (FRAME_ATTR_PRESSURE).
+ * bounds = the tank; arrays = the fields asked for (sph_fields_parse): velocity (3, m/s),
+ * density (kg/m^3) and pressure (Pa), all three by default.
  */
 #ifndef BLOBCAST_SIM_FRAME_FILL_H
 #define BLOBCAST_SIM_FRAME_FILL_H
@@ -23,17 +23,35 @@
 #include "sph.h"
 
 #include <frame.h>
+#include <stddef.h>
 
 #define SPH_FRAME_RADIUS_FACTOR 2.0f
 #define SPH_FRAME_THRESHOLD 0.4f
 
+/* The per-node arrays a frame may carry (a bit set). */
+enum sph_field {
+    SPH_FIELD_VELOCITY = 1u << 0,
+    SPH_FIELD_DENSITY = 1u << 1,
+    SPH_FIELD_PRESSURE = 1u << 2,
+    SPH_FIELDS_DEFAULT = SPH_FIELD_VELOCITY | SPH_FIELD_DENSITY | SPH_FIELD_PRESSURE,
+};
+/* The most arrays and floats per node a simulator frame carries (the ring's slots are sized
+ * for them): the fields above and room for the kernel's matrix (6). */
+#define SPH_FRAME_MAX_ARRAYS 6
+#define SPH_FRAME_MAX_FLOATS 16
+
+/* Parses a comma-separated list of field names ("velocity,density,pressure"; "none" for
+ * none, "all" for all) into *fields. Returns 0, or -EINVAL with the offending name in bad
+ * (badlen bytes). */
+int sph_fields_parse(const char *list, uint32_t *fields, char *bad, size_t badlen);
+
 /* R and T for a world whose particles started at spacing s. */
 void sph_frame_params(float spacing, float *radius, float *threshold);
-/* Fills f (grown as needed) from w with sequence number seq and attribute attr_kind
- * (FRAME_ATTR_SPEED, _DENSITY or _PRESSURE) and validates it. Returns 0 or
+/* Fills f (grown as needed) from w with sequence number seq and the arrays of fields
+ * (SPH_FIELD_* bits) and validates it. Returns 0 or
  * the FRAME_E_* code of frame_validate (then *bad_node, if not NULL, is the first bad node):
  * a frame that fails is never to be published. */
-int sph_frame_fill(frame *f, const sph_world *w, uint64_t seq, uint32_t attr_kind,
+int sph_frame_fill(frame *f, const sph_world *w, uint64_t seq, uint32_t fields,
                    uint32_t *bad_node);
 
 #endif

@@ -37,7 +37,8 @@ static void usage(FILE *out)
         "  --publish-hz F        publish F frames per simulated second (default: the scene's)\n"
         "  --publish-every K     publish every K-th step instead\n"
         "  --realtime            pace the simulation to the wall clock\n"
-        "  --attr speed|density|pressure  the per-node attribute frames carry (default speed)\n"
+        "  --fields LIST        per-node arrays frames carry, comma-separated from velocity,\n"
+        "                       density, pressure; 'none' or 'all' (default all three)\n"
         "  --seed S              seed of the initial jitter (default 1)\n"
         "  --neighbors flann|grid  neighbour search (default flann)\n"
         "  --stats FILE          write a CSV line of statistics per published frame\n"
@@ -60,7 +61,7 @@ typedef struct options {
     uint64_t steps, particles, seed, publish_every, threads;
     double until, publish_hz, dt_max;
     int realtime, quiet, have_eos, have_model;
-    int attr; /* FRAME_ATTR_* */
+    uint32_t fields; /* SPH_FIELD_* bits */
     sph_eos eos;
     sph_model model;
     sph_nb_kind neighbors;
@@ -78,7 +79,7 @@ static int parse_args(int argc, char **argv, options *o)
     o->scene = "dambreak";
     o->ring = "default";
     o->seed = 1;
-    o->attr = FRAME_ATTR_SPEED;
+    o->fields = SPH_FIELDS_DEFAULT;
     long cpus = sysconf(_SC_NPROCESSORS_ONLN);
     o->threads = cpus > 0 ? (uint64_t)cpus : 1;
     for (int i = 1; i < argc; i++) {
@@ -129,11 +130,14 @@ static int parse_args(int argc, char **argv, options *o)
             NEED_VALUE();
             if (cli_parse_u64(v, 1, UINT64_MAX, &o->publish_every))
                 return bad_arg(a, v);
-        } else if (!strcmp(a, "--attr")) {
+        } else if (!strcmp(a, "--fields")) {
             NEED_VALUE();
-            o->attr = frame_attr_parse(v);
-            if (o->attr <= FRAME_ATTR_NONE)
-                return bad_arg(a, v);
+            char bad[64];
+            if (sph_fields_parse(v, &o->fields, bad, sizeof bad)) {
+                fprintf(stderr, "blobcast-sim: --fields: unknown field '%s' (known: velocity, "
+                                "density, pressure, none, all)\n", bad);
+                return 1;
+            }
         } else if (!strcmp(a, "--realtime")) {
             o->realtime = 1;
         } else if (!strcmp(a, "--quiet")) {
@@ -239,7 +243,7 @@ static int open_outputs(const options *o, const dump_meta *meta, const sph_world
                     o->record && !o->ring ? o->record : o->ring, sph_publisher_strerror(rc));
             return CLI_EXIT_RUNTIME;
         }
-        sph_publisher_set_attr(*pub, (uint32_t)o->attr);
+        sph_publisher_set_fields(*pub, o->fields);
     }
     if (o->stats) {
         *stats = fopen(o->stats, "w");

@@ -26,7 +26,7 @@ struct sph_publisher {
     size_t cap;
     uint64_t seq;
     uint64_t rejected;
-    uint32_t attr_kind;
+    uint32_t fields;
     int scene_done;
 };
 
@@ -43,7 +43,8 @@ int sph_publisher_create(sph_publisher **out, const char *ring_name, const char 
     *out = NULL;
     sph_publisher *p = xcalloc(1, sizeof *p);
     p->f = frame_create(max_nodes);
-    p->cap = frame_wire_size(max_nodes, 1);
+    p->fields = SPH_FIELDS_DEFAULT;
+    p->cap = frame_wire_size(max_nodes, SPH_FRAME_MAX_ARRAYS, SPH_FRAME_MAX_FLOATS);
     p->buf = xmalloc(p->cap);
     int rc = 0;
     if (ring_name) {
@@ -64,9 +65,9 @@ int sph_publisher_create(sph_publisher **out, const char *ring_name, const char 
     return 0;
 }
 
-void sph_publisher_set_attr(sph_publisher *p, uint32_t attr_kind)
+void sph_publisher_set_fields(sph_publisher *p, uint32_t fields)
 {
-    p->attr_kind = attr_kind;
+    p->fields = fields;
 }
 
 int sph_publisher_publish_scene(sph_publisher *p, const sph_world *w)
@@ -100,12 +101,12 @@ int sph_publisher_publish(sph_publisher *p, const sph_world *w, uint32_t *bad_no
         if (src)
             return src;
     }
-    int rc = sph_frame_fill(p->f, w, p->seq, p->attr_kind, bad_node);
+    int rc = sph_frame_fill(p->f, w, p->seq, p->fields, bad_node);
     if (rc) {
         p->rejected++;
         return rc;
     }
-    size_t need = frame_wire_size(w->n, 1);
+    size_t need = frame_encoded_size(p->f);
     if (need > p->cap) {
         p->cap = need;
         p->buf = xrealloc(p->buf, need);

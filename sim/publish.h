@@ -21,9 +21,9 @@ typedef struct sph_publisher sph_publisher;
 /* ring_name NULL: no ring; record_path NULL: no dump. meta describes the run for the dump. */
 int sph_publisher_create(sph_publisher **out, const char *ring_name, const char *record_path,
                          const dump_meta *meta, uint32_t max_nodes);
-/* The per-node attribute the frames carry (FRAME_ATTR_SPEED by default, _DENSITY,
- * _PRESSURE); call before the first publish. */
-void sph_publisher_set_attr(sph_publisher *p, uint32_t attr_kind);
+/* The per-node arrays the frames carry (SPH_FIELD_* bits of frame_fill.h; all three by
+ * default); call before the first publish. */
+void sph_publisher_set_fields(sph_publisher *p, uint32_t fields);
 /* Publishes the world's static scene (tank, obstacles) to the ring and the dump: done by
  * the first sph_publisher_publish by itself; exposed for tests. Returns 0 or an error. */
 int sph_publisher_publish_scene(sph_publisher *p, const sph_world *w);

@@ -68,40 +68,6 @@ uint32_t dump_crc(uint8_t type, uint64_t len, const void *payload)
     return (uint32_t)c;
 }
 
-/* Checks len bytes of frame wire form in place, as frame_decode would after copying. The
- * writer's bytes are its caller's own memory, so reading them in place is safe here. */
-int dump_wire_check(const void *wire, size_t len, frame_header *h)
-{
-    int rc = frame_decode_header(h, wire, len);
-    if (rc)
-        return rc;
-    int has_attr = (h->flags & FRAME_FLAG_ATTR) != 0;
-    size_t need = frame_wire_size(h->node_count, has_attr);
-    if (len < need)
-        return FRAME_E_SHORT;
-    if (len > need)
-        return FRAME_E_LONG;
-    const unsigned char *b = (const unsigned char *)wire + FRAME_HEADER_SIZE;
-    for (uint32_t i = 0; i < h->node_count; i++) {
-        frame_node n;
-        memcpy(&n, b + (size_t)i * sizeof n, sizeof n);
-        if (!isfinite(n.x) || !isfinite(n.y) || !isfinite(n.z) || !isfinite(n.r))
-            return FRAME_E_NONFINITE;
-        if (!(n.r > 0.0f))
-            return FRAME_E_RADIUS;
-    }
-    if (has_attr) {
-        const unsigned char *a = b + (size_t)h->node_count * sizeof(frame_node);
-        for (uint32_t i = 0; i < h->node_count; i++) {
-            float v;
-            memcpy(&v, a + (size_t)i * 4, 4);
-            if (!isfinite(v))
-                return FRAME_E_NONFINITE;
-        }
-    }
-    return 0;
-}
-
 /* ---- writer ---- */
 struct dump_writer {
     int fd;
@@ -239,7 +205,7 @@ int dump_writer_append(dump_writer *w, const void *wire, size_t len, uint64_t se
     if (w->err)
         return w->err;
     frame_header h;
-    if (dump_wire_check(wire, len, &h))
+    if (frame_wire_check(wire, len, &h))
         return DUMP_E_FRAME;
     /* The index must say what a scan would read from the frame itself. */
     if (h.seq != seq || memcmp(&h.time, &time, sizeof time) != 0)
@@ -263,7 +229,7 @@ int dump_writer_append_frame(dump_writer *w, const frame *f)
 {
     if (!w || !f)
         return -EINVAL;
-    size_t need = frame_wire_size(f->hdr.node_count, (f->hdr.flags & FRAME_FLAG_ATTR) != 0);
+    size_t need = frame_encoded_size(f);
     void *buf = xmalloc(need);
     long n = frame_encode(f, buf, need);
     int rc = n < 0 ? (int)n : dump_writer_append(w, buf, (size_t)n, f->hdr.seq, f->hdr.time);

@@ -32,8 +32,6 @@ typedef struct dump_ix_entry {
 
 /* CRC-32 of a record: over its type byte, its length and its payload. */
 uint32_t dump_crc(uint8_t type, uint64_t len, const void *payload);
-/* Checks len bytes of frame wire form in place (see dump.c for when that is safe). */
-int dump_wire_check(const void *wire, size_t len, frame_header *h);
 /* The header record's payload (DUMP_META_SIZE bytes) from and to a dump_meta. */
 void dump_meta_pack(unsigned char *b, const dump_meta *m);
 void dump_meta_unpack(dump_meta *m, const unsigned char *b);

@@ -102,7 +102,7 @@ static uint64_t dump_max_payload(uint8_t type, uint64_t size)
     case DUMP_REC_HEADER:
         return DUMP_META_SIZE;
     case DUMP_REC_FRAME:
-        return frame_wire_size(FRAME_MAX_NODES, 1);
+        return frame_wire_max();
     case DUMP_REC_INDEX:
         return size; /* bounded by the file itself */
     case DUMP_REC_SCENE:
@@ -250,7 +250,7 @@ static void dump_scan(dump_reader *r, uint64_t first)
                      (unsigned long long)off);
             break;
         }
-        if (dump_wire_check(p, (size_t)len, &h)) {
+        if (frame_wire_check(p, (size_t)len, &h)) {
             dump_msg(msg, "frame record at offset %llu fails frame validation",
                      (unsigned long long)off);
             break;
@@ -402,7 +402,7 @@ int dump_reader_frame_raw(dump_reader *r, uint64_t k, const void **wire, size_t 
         return rc;
     }
     frame_header h;
-    rc = dump_wire_check(p, (size_t)n, &h);
+    rc = frame_wire_check(p, (size_t)n, &h);
     if (!rc && (h.seq != e->seq || memcmp(&h.time, &e->time, sizeof h.time) != 0))
         rc = DUMP_E_CORRUPT;
     if (rc) {
@@ -412,8 +412,6 @@ int dump_reader_frame_raw(dump_reader *r, uint64_t k, const void **wire, size_t 
                                       : frame_strerror(rc));
         return rc == DUMP_E_CORRUPT ? rc : DUMP_E_FRAME;
     }
-    /* dump_wire_check passed: the record is exactly one frame of the counts it declares */
-    BC_ASSERT(n == frame_wire_size(h.node_count, (h.flags & FRAME_FLAG_ATTR) != 0));
     *wire = p;
     *len = (size_t)n;
     r->err[0] = 0;

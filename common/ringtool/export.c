@@ -18,6 +18,8 @@
  */
 #include "tool.h"
 
+#include "xalloc.h"
+
 #include "dump.h"
 #include "frame.h"
 #include "nodefile.h"
@@ -50,20 +52,45 @@ typedef struct export_out {
     int binary;
 } export_out;
 
+/* The one attribute column the formats below carry: the frame's first colourable quantity
+ * (frame_quantity_list), with its version 1 kind when it has one. Returns NULL when the
+ * frame has none; *vals is the caller's to free. */
+static const float *export_attr(const frame *f, float **vals, uint32_t *kind)
+{
+    char names[1][FRAME_NAME_MAX];
+    *vals = NULL;
+    *kind = 0;
+    if (frame_quantity_list(f, names, 1) < 1)
+        return NULL;
+    *vals = xmalloc_array(f->hdr.node_count ? f->hdr.node_count : 1, sizeof **vals);
+    if (frame_quantity(f, names[0], *vals, NULL)) {
+        free(*vals);
+        *vals = NULL;
+        return NULL;
+    }
+    int k = frame_attr_parse(names[0]);
+    *kind = k > 0 ? (uint32_t)k : 0;
+    return *vals;
+}
+
 static int export_csv_frame(FILE *o, uint64_t k, const frame *f)
 {
     char t[32], a[5][32];
     tool_fmt_double(t, sizeof t, f->hdr.time);
-    int has_attr = (f->hdr.flags & FRAME_FLAG_ATTR) != 0;
-    for (uint32_t i = 0; i < f->hdr.node_count; i++) {
+    float *tmp;
+    uint32_t kind;
+    const float *attr = export_attr(f, &tmp, &kind);
+    int rc = 0;
+    for (uint32_t i = 0; i < f->hdr.node_count && !rc; i++) {
         const frame_node *n = &f->nodes[i];
         if (fprintf(o, "%llu,%s,%s,%s,%s,%s,%s\n", (unsigned long long)k, t,
                     tool_fmt_float(a[0], 32, n->x), tool_fmt_float(a[1], 32, n->y),
                     tool_fmt_float(a[2], 32, n->z), tool_fmt_float(a[3], 32, n->r),
-                    has_attr ? tool_fmt_float(a[4], 32, f->attr[i]) : "") < 0)
-            return -EIO;
+                    attr ? tool_fmt_float(a[4], 32, attr[i]) : "") < 0)
+            rc = -EIO;
     }
-    return 0;
+    free(tmp);
+    return rc;
 }
 
 static int put_f32(FILE *o, float v, int big_endian)
@@ -97,7 +124,9 @@ static const char *fmt_domain(char *buf, size_t cap, const frame *f)
 static int export_ply(FILE *o, uint64_t k, const frame *f, int binary)
 {
     char t[32], a[5][32], dom[200];
-    int has_attr = (f->hdr.flags & FRAME_FLAG_ATTR) != 0;
+    float *tmp;
+    uint32_t kind;
+    const float *attr = export_attr(f, &tmp, &kind);
     fprintf(o,
             "ply\nformat %s 1.0\ncomment blobcast frame %llu seq %llu time %s\n"
             "comment threshold %s radius %s strength %s attr_kind %u\ncomment domain %s\n"
@@ -106,23 +135,24 @@ static int export_ply(FILE *o, uint64_t k, const frame *f, int binary)
             binary ? "binary_little_endian" : "ascii", (unsigned long long)k,
             (unsigned long long)f->hdr.seq, tool_fmt_double(t, sizeof t, f->hdr.time),
             tool_fmt_float(a[0], 32, f->hdr.threshold), tool_fmt_float(a[1], 32, f->hdr.radius),
-            tool_fmt_float(a[2], 32, f->hdr.strength), has_attr ? f->hdr.attr_kind : 0,
+            tool_fmt_float(a[2], 32, f->hdr.strength), kind,
             fmt_domain(dom, sizeof dom, f), f->hdr.node_count);
-    for (uint32_t i = 0; i < f->hdr.node_count; i++) {
+    int rc = 0;
+    for (uint32_t i = 0; i < f->hdr.node_count && !rc; i++) {
         const frame_node *n = &f->nodes[i];
-        float at = has_attr ? f->attr[i] : 0.0f;
+        float at = attr ? attr[i] : 0.0f;
         if (binary) {
             const float v[5] = {n->x, n->y, n->z, n->r, at};
-            for (int q = 0; q < 5; q++)
-                if (put_f32(o, v[q], 0))
-                    return -EIO;
+            for (int q = 0; q < 5 && !rc; q++)
+                rc = put_f32(o, v[q], 0);
         } else if (fprintf(o, "%s %s %s %s %s\n", tool_fmt_float(a[0], 32, n->x),
                            tool_fmt_float(a[1], 32, n->y), tool_fmt_float(a[2], 32, n->z),
                            tool_fmt_float(a[3], 32, n->r), tool_fmt_float(a[4], 32, at)) < 0) {
-            return -EIO;
+            rc = -EIO;
         }
     }
-    return ferror(o) ? -EIO : 0;
+    free(tmp);
+    return rc ? rc : ferror(o) ? -EIO : 0;
 }
 
 /* One per-point float array: ASCII numbers, or big-endian floats after the keyword line. */
@@ -142,11 +172,24 @@ static int vtk_floats(FILE *o, const float *v, size_t n, size_t stride, int bina
     return 0;
 }
 
+static int export_vtk_body(FILE *o, uint64_t k, const frame *f, int binary, const float *attr,
+                           uint32_t kind);
+
 static int export_vtk(FILE *o, uint64_t k, const frame *f, int binary)
+{
+    float *tmp;
+    uint32_t kind;
+    const float *attr = export_attr(f, &tmp, &kind);
+    int rc = export_vtk_body(o, k, f, binary, attr, kind);
+    free(tmp);
+    return rc;
+}
+
+static int export_vtk_body(FILE *o, uint64_t k, const frame *f, int binary, const float *attr,
+                           uint32_t kind)
 {
     char t[32], a[4][32], dom[200];
     uint32_t n = f->hdr.node_count;
-    int has_attr = (f->hdr.flags & FRAME_FLAG_ATTR) != 0;
     fprintf(
         o,
         "# vtk DataFile Version 3.0\nblobcast frame %llu seq %llu time %s threshold %s "
@@ -155,7 +198,7 @@ static int export_vtk(FILE *o, uint64_t k, const frame *f, int binary)
         (unsigned long long)k, (unsigned long long)f->hdr.seq,
         tool_fmt_double(t, sizeof t, f->hdr.time), tool_fmt_float(a[0], 32, f->hdr.threshold),
         tool_fmt_float(a[1], 32, f->hdr.radius), tool_fmt_float(a[2], 32, f->hdr.strength),
-        has_attr ? f->hdr.attr_kind : 0, fmt_domain(dom, sizeof dom, f),
+        kind, fmt_domain(dom, sizeof dom, f),
         binary ? "BINARY" : "ASCII");
     if (binary) {
         unsigned char b[8], r[8];
@@ -194,9 +237,9 @@ static int export_vtk(FILE *o, uint64_t k, const frame *f, int binary)
     fprintf(o, "POINT_DATA %u\nSCALARS radius float 1\nLOOKUP_TABLE default\n", n);
     if (vtk_floats(o, &f->nodes[0].r, n, 4, binary))
         return -EIO;
-    if (has_attr) {
+    if (attr) {
         fprintf(o, "SCALARS attr float 1\nLOOKUP_TABLE default\n");
-        if (vtk_floats(o, f->attr, n, 1, binary))
+        if (vtk_floats(o, attr, n, 1, binary))
             return -EIO;
     }
     return ferror(o) ? -EIO : 0;

@@ -107,8 +107,17 @@ static int import_frame(import_state *st, const char *name, const nf_data *d)
     frame *f = st->f;
     frame_reserve(f, d->count);
     f->hdr.version = FRAME_VERSION;
-    f->hdr.flags = d->has_attr ? FRAME_FLAG_ATTR : 0;
-    f->hdr.attr_kind = d->has_attr ? (uint32_t)d->attr_kind : FRAME_ATTR_NONE;
+    float *attr = NULL;
+    if (d->has_attr) {
+        /* one attribute column: named after the kind the file states, else "attr" */
+        int kind = d->attr_kind;
+        int arc = frame_array_add(f, kind > 0 ? frame_attr_name((uint32_t)kind) : "attr",
+                                  kind > 0 ? frame_attr_unit((uint32_t)kind) : "", 1, &attr);
+        if (arc)
+            return tool_fail("import", "%s: %s", name, frame_strerror(arc));
+    } else {
+        frame_arrays_clear(f);
+    }
     f->hdr.seq = st->frames;
     f->hdr.step = st->frames;
     f->hdr.time = d->has_time ? d->time : (double)st->frames * o->dt;
@@ -119,8 +128,8 @@ static int import_frame(import_state *st, const char *name, const nf_data *d)
     for (uint32_t i = 0; i < d->count; i++) {
         const float *p = d->p + 3 * (size_t)i;
         f->nodes[i] = (frame_node){p[0], p[1], p[2], d->r[i] > 0.0f ? d->r[i] : f->hdr.radius};
-        if (d->has_attr)
-            f->attr[i] = d->attr[i];
+        if (attr)
+            attr[i] = d->attr[i];
     }
     const float *dom = o->has_domain ? o->domain : d->has_domain ? d->domain : NULL;
     if (dom) {

@@ -7,9 +7,11 @@
  * (0.35..0.65 turns per second) that depend only on its index, so a run is reproducible.
  * Support radius R = 2.2 h and threshold T = 0.3 make neighbours blend into one moving
  * surface with ripples, the regime the renderers are built for. The attribute is the
- * node's speed |dp/dt| (FRAME_ATTR_SPEED). Frame k has seq k, step k and time k / rate.
+ * node's velocity dp/dt (the array "velocity"). Frame k has seq k, step k and time k / rate.
  */
 #include "tool.h"
+
+#include "bc_assert.h"
 
 #include "frame.h"
 #include "ring.h"
@@ -53,8 +55,9 @@ static void synth_fill(frame *f, uint32_t n_nodes, double t)
     f->hdr.radius = (float)(2.2 * h);
     f->hdr.threshold = 0.3f;
     f->hdr.strength = 1.0f;
-    f->hdr.flags = FRAME_FLAG_ATTR;
-    f->hdr.attr_kind = FRAME_ATTR_SPEED;
+    float *vel;
+    int arc = frame_array_add(f, FRAME_ARRAY_VELOCITY, "m/s", 3, &vel);
+    BC_ASSERT(arc == 0); /* a fixed, allowed name */
     for (uint32_t i = 0; i < n_nodes; i++) {
         uint32_t ix = i % n, iy = (i / n) % n, iz = i / (n * n);
         double w = 2 * SYNTH_PI * (0.35 + 0.3 * synth_hash(i, 1));
@@ -66,8 +69,9 @@ static void synth_fill(frame *f, uint32_t n_nodes, double t)
         f->nodes[i].z = (float)(-0.5 + h * (iz + 0.5) + 0.5 * a * sin(bz));
         f->nodes[i].r = f->hdr.radius;
         /* d/dt of the above: a w (-sin th, cos th, cos bz). */
-        double vz = a * w * cos(bz);
-        f->attr[i] = (float)sqrt(a * w * a * w + vz * vz);
+        vel[3 * (size_t)i] = (float)(-a * w * sin(th));
+        vel[3 * (size_t)i + 1] = (float)(a * w * cos(th));
+        vel[3 * (size_t)i + 2] = (float)(a * w * cos(bz));
     }
     frame_compute_bounds(f);
 }
@@ -119,7 +123,7 @@ int tool_synth(int argc, char **argv)
     if (!name)
         return TOOL_EXIT_USAGE;
 
-    size_t size = frame_wire_size((uint32_t)nodes, 1);
+    size_t size = frame_wire_size((uint32_t)nodes, 1, 3);
     ring_writer_opts ro = {(uint32_t)slots, size, (mode_t)mode};
     ring_writer *w = NULL;
     int rc = ring_writer_create(&w, name, &ro);

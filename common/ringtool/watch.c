@@ -72,7 +72,7 @@ const char *tool_watch_update(tool_watch *w, struct ring_reader *r, char *buf, s
 int tool_reader_next(struct ring_reader *r, unsigned char **buf, size_t *cap, size_t *len,
                      uint64_t *seq, uint64_t *skipped, int timeout_ms)
 {
-    const size_t limit = frame_wire_size(FRAME_MAX_NODES, 1);
+    const size_t limit = frame_wire_max();
     for (;;) {
         *len = 0;
         int rc = ring_reader_next(r, *buf, *cap, len, seq, skipped, timeout_ms);

@@ -32,6 +32,7 @@ void rc_scene_destroy(rc_scene *s)
     if (!s)
         return;
     free(s->nodes);
+    free(s->aniso);
     free(s);
 }
 
@@ -90,6 +91,7 @@ int rc_scene_add(rc_scene *s, float x, float y, float z, float r, float strength
     if (!rc_node_valid(x, y, z, r, strength, attr))
         return -EINVAL;
     scene_reserve(s, s->count + 1);
+    s->has_aniso = 0; /* a node added by hand has no kernel matrix: the set is isotropic */
     rc_node *n = &s->nodes[s->count];
     *n = (rc_node){.x = x, .y = y, .z = z, .r = r, .s = strength, .attr = attr};
     scene_grow_bounds(s, n, s->count == 0);
@@ -102,24 +104,47 @@ int rc_scene_add(rc_scene *s, float x, float y, float z, float r, float strength
 int rc_scene_from_frame(rc_scene *s, const frame *f)
 {
     uint32_t n = f->hdr.node_count;
-    int has_attr = (f->hdr.flags & FRAME_FLAG_ATTR) != 0;
     if (!(f->hdr.threshold > 0.0f) || !isfinite(f->hdr.threshold))
         return -EINVAL;
     for (uint32_t i = 0; i < n; i++) {
         const frame_node *fn = &f->nodes[i];
-        if (!rc_node_valid(fn->x, fn->y, fn->z, fn->r, f->hdr.strength,
-                           has_attr ? f->attr[i] : 0.0f))
+        if (!rc_node_valid(fn->x, fn->y, fn->z, fn->r, f->hdr.strength, 0.0f))
             return -EINVAL;
     }
+    /* attr: the quantity asked for, else the frame's first, else none */
+    char name[FRAME_NAME_MAX] = "", unit[FRAME_UNIT_MAX] = "";
+    if (s->colour_by[0] && frame_quantity(f, s->colour_by, NULL, NULL) == 0)
+        snprintf(name, sizeof name, "%s", s->colour_by);
+    else if (frame_quantity_list(f, &name, 1) < 1)
+        name[0] = 0;
     scene_reserve(s, n);
+    float *attr = NULL;
+    if (name[0]) {
+        attr = xmalloc_array(n ? n : 1, sizeof *attr);
+        if (frame_quantity(f, name, attr, unit)) {
+            free(attr);
+            attr = NULL;
+            name[0] = 0;
+        }
+    }
     for (uint32_t i = 0; i < n; i++) {
         const frame_node *fn = &f->nodes[i];
+        float a = attr && isfinite(attr[i]) ? attr[i] : 0.0f;
         s->nodes[i] = (rc_node){.x = fn->x,
                                 .y = fn->y,
                                 .z = fn->z,
                                 .r = fn->r,
                                 .s = f->hdr.strength,
-                                .attr = has_attr ? f->attr[i] : 0.0f};
+                                .attr = a};
+    }
+    free(attr);
+    snprintf(s->attr_name, sizeof s->attr_name, "%s", name);
+    snprintf(s->attr_unit, sizeof s->attr_unit, "%s", unit);
+    const frame_array *g = frame_array_find(f, FRAME_ARRAY_ANISO);
+    s->has_aniso = g && g->components == 6;
+    if (s->has_aniso) {
+        s->aniso = xrealloc_array(s->aniso, s->capacity, 6 * sizeof *s->aniso);
+        memcpy(s->aniso, g->data, (size_t)n * 6 * sizeof *s->aniso);
     }
     s->count = n;
     s->threshold = f->hdr.threshold;

@@ -41,6 +41,16 @@ typedef struct rc_scene {
      * framing a camera that should not lose the fluid as it moves. Equal to the bounds for
      * scenes built node by node, or when a frame's header bounds are empty. */
     float domain_min[3], domain_max[3];
+    /* What attr holds: the quantity colour_by asked for (a frame_quantity name; empty: the
+     * frame's first, frame_quantity_list), as the last rc_scene_from_frame found it, with
+     * its unit; empty when the nodes carry no quantity. */
+    char colour_by[FRAME_NAME_MAX];
+    char attr_name[FRAME_NAME_MAX], attr_unit[FRAME_UNIT_MAX];
+    /* The anisotropic kernels: 6 floats per node (frame.h's FRAME_ARRAY_ANISO: symmetric G,
+     * xx xy xz yy yz zz, support |G (x - c)| < 1), owned, capacity entries; has_aniso says
+     * whether they hold the current nodes' (else every kernel is the sphere of radius r). */
+    float *aniso;
+    int has_aniso;
 } rc_scene;
 
 rc_scene *rc_scene_create(void);
@@ -48,8 +58,10 @@ void rc_scene_destroy(rc_scene *s); /* NULL is a no-op */
 /* 1 when a node may enter a scene: finite, |x|, |y|, |z|, R, s <= NF_VALUE_MAX (nodefile.h),
  * R >= NF_RADIUS_MIN, s > 0. */
 int rc_node_valid(float x, float y, float z, float r, float strength, float attr);
-/* Replaces the contents with a validated frame's nodes (strength from the frame header).
- * Returns 0, or -EINVAL (scene unchanged) when a node fails rc_node_valid or T <= 0. */
+/* Replaces the contents with a validated frame's nodes (strength from the frame header),
+ * attr from the quantity colour_by names (or the frame's first; 0 when it has none) and
+ * the kernels from its "aniso" array when it has one. Returns 0, or -EINVAL (scene
+ * unchanged) when a node fails rc_node_valid or T <= 0. */
 int rc_scene_from_frame(rc_scene *s, const frame *f);
 /* Appends one node (grows as needed) and keeps bounds and attr range up to date. Returns 0,
  * or -EINVAL (nothing added) when the node fails rc_node_valid. */

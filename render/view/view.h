@@ -89,7 +89,6 @@ typedef struct view_frame_info {
     uint64_t bad;    /* frames rejected by validation so far */
     double time;     /* simulation time of the frame (0 for a node file without one) */
     int has_time;
-    uint32_t attr_kind; /* FRAME_ATTR_* of the frame's attribute (0: none) */
     uint64_t step;
     uint64_t epoch;  /* the producer run (ring epoch; 1 for dumps and node files) */
     double ms_fetch; /* wall ms to copy the frame out, validate it and make it a scene (a

@@ -321,12 +321,13 @@ static void update_look(view_state *s)
         l->attr_hi = s->run_hi;
     }
     l->legend = s->show_legend;
-    uint32_t kind = s->info.attr_kind;
-    if (kind == FRAME_ATTR_NONE)
+    if (!s->scene->attr_name[0])
         snprintf(l->caption, sizeof l->caption, "attribute");
+    else if (s->scene->attr_unit[0])
+        snprintf(l->caption, sizeof l->caption, "%s [%s]", s->scene->attr_name,
+                 s->scene->attr_unit);
     else
-        snprintf(l->caption, sizeof l->caption, "%s [%s]", frame_attr_name(kind),
-                 frame_attr_unit(kind));
+        snprintf(l->caption, sizeof l->caption, "%s", s->scene->attr_name);
     rc_set_look(s->r, l);
 }
 

@@ -472,10 +472,8 @@ int view_source_next(view_source *s, rc_scene *scene, view_frame_info *info, int
     if (rc == VIEW_NEXT_FRAME)
         info->ms_fetch = 1e3 * (view_now() - s->t_got);
     if (rc == VIEW_NEXT_FRAME && s->kind != VIEW_IN_NODES) {
-        info->attr_kind = (s->f->hdr.flags & FRAME_FLAG_ATTR) ? s->f->hdr.attr_kind : 0;
         info->step = s->f->hdr.step;
     } else if (rc == VIEW_NEXT_FRAME) {
-        info->attr_kind = 0;
         info->step = 0;
         info->epoch = 1;
     }
