@@ -17,7 +17,7 @@ for s in dambreak poster double-dambreak drop; do
         --until 0.4 --particles 4000 --quiet
 done
 [ -f "$D/dambreak-pressure.bcd" ] || "$BIN/blobcast-sim" --scene dambreak --no-ring \
-    --record "$D/dambreak-pressure.bcd" --until 0.4 --particles 4000 --attr pressure --quiet
+    --record "$D/dambreak-pressure.bcd" --until 0.4 --particles 4000 --fields pressure --quiet
 
 # 2. Headless (EGL) stills of frame 10 (t = 0.33 s), 480x360.
 shot() { # shot NAME DUMP [viewer options...]

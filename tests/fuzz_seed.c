@@ -16,13 +16,13 @@ static frame *seed_frame(uint32_t n, int attr, uint64_t seq)
     f->hdr.time = 0.02 * (double)seq;
     f->hdr.threshold = 0.3f;
     f->hdr.radius = 0.4f;
-    if (attr) {
-        f->hdr.flags = FRAME_FLAG_ATTR;
-        f->hdr.attr_kind = FRAME_ATTR_SPEED;
-    }
+    float *sp = NULL;
+    if (attr)
+        frame_array_add(f, "speed", "m/s", 1, &sp);
     for (uint32_t i = 0; i < n; i++) {
         f->nodes[i] = (frame_node){0.1f * (float)i, 0.2f, -0.1f * (float)i, 0.4f};
-        f->attr[i] = (float)i;
+        if (sp)
+            sp[i] = (float)i;
     }
     frame_compute_bounds(f);
     return f;

@@ -74,11 +74,12 @@ int main(int argc, char **argv)
     f->hdr.node_count = 2;
     f->hdr.threshold = 0.25f;
     f->hdr.strength = 2.0f;
-    f->hdr.flags = FRAME_FLAG_ATTR;
+    float *sp;
+    frame_array_add(f, "speed", "m/s", 1, &sp);
     f->nodes[0] = (frame_node){0, 0, 0, 1};
     f->nodes[1] = (frame_node){2, 0, 0, 0.5f};
-    f->attr[0] = 3;
-    f->attr[1] = 5;
+    sp[0] = 3;
+    sp[1] = 5;
     rc_scene_from_frame(s, f);
     CHECK(s->count == 2 && s->threshold == 0.25f && s->nodes[1].s == 2.0f &&
               s->nodes[1].attr == 5 && s->nodes[1].r == 0.5f,

@@ -34,16 +34,16 @@ static void make_frames(void)
         f->hdr.node_count = n;
         f->hdr.threshold = 0.3f;
         f->hdr.radius = 0.25f;
-        if (k != 3) { /* one frame without the attribute */
-            f->hdr.flags = FRAME_FLAG_ATTR;
-            f->hdr.attr_kind = FRAME_ATTR_SPEED;
-        }
+        float *sp = NULL;
+        if (k != 3) /* one frame without the attribute */
+            frame_array_add(f, "speed", "m/s", 1, &sp);
         for (uint32_t i = 0; i < n; i++) {
             f->nodes[i] = (frame_node){(float)k + 0.1f * (float)i, 0.5f, -0.25f * (float)i, 0.25f};
-            f->attr[i] = (float)(k * 10 + (int)i);
+            if (sp)
+                sp[i] = (float)(k * 10 + (int)i);
         }
         frame_compute_bounds(f);
-        wire_len[k] = frame_wire_size(n, f->hdr.flags & FRAME_FLAG_ATTR);
+        wire_len[k] = frame_encoded_size(f);
         wire[k] = malloc(wire_len[k]);
         CHECK(frame_encode(f, wire[k], wire_len[k]) == (long)wire_len[k], "encode frame %d", k);
         frame_destroy(f);

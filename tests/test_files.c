@@ -22,6 +22,16 @@
 
 #include <stdint.h>
 
+/* The attribute these tests give their frames: a one-component array "speed" (imported
+ * back as "attr" from formats that do not say its kind, CSV). */
+static float *speed_of(const frame *f)
+{
+    const frame_array *a = frame_array_find(f, "speed");
+    if (!a)
+        a = frame_array_find(f, "attr");
+    return a ? a->data : NULL;
+}
+
 #define NFRAMES 5
 #define NNODES 64
 
@@ -63,15 +73,15 @@ static void make_dump(const char *path)
         f->hdr.node_count = NNODES;
         f->hdr.threshold = 0.4f;
         f->hdr.radius = 0.09f;
-        f->hdr.flags = FRAME_FLAG_ATTR;
-        f->hdr.attr_kind = FRAME_ATTR_SPEED;
+        float *sp;
+        frame_array_add(f, "speed", "m/s", 1, &sp);
         for (int i = 0; i < NNODES; i++) {
             /* a 4x4x4 block 0.05 apart on the floor (y = 0), drifting along x */
             float x = 0.1f + 0.05f * (float)(i % 4) + 0.013f * (float)k;
             float y = 0.05f * (float)(i / 4 % 4);
             float z = 0.1f + 0.05f * (float)(i / 16);
             f->nodes[i] = (frame_node){x, y, z, i % 7 == 0 ? 0.1f : 0.09f};
-            f->attr[i] = 0.25f * (float)i + (float)k / 3.0f;
+            sp[i] = 0.25f * (float)i + (float)k / 3.0f;
         }
         memcpy(f->hdr.bounds_min, domain, sizeof(float) * 3);
         memcpy(f->hdr.bounds_max, domain + 3, sizeof(float) * 3);
@@ -95,7 +105,7 @@ static void expect_nodes(const char *what, const nf_data *d, int k, int flags)
         const frame_node *n = &f->nodes[i];
         bad += d->p[3 * i] != n->x || d->p[3 * i + 1] != n->y || d->p[3 * i + 2] != n->z;
         bad += (flags & CMP_R) && d->r[i] != n->r;
-        bad += (flags & CMP_ATTR) && d->attr[i] != f->attr[i];
+        bad += (flags & CMP_ATTR) && d->attr[i] != speed_of(f)[i];
     }
     CHECK(bad == 0, "%s (frame %d): %d values differ from the dump", what, k, bad);
     if (flags & CMP_META) {
@@ -224,18 +234,18 @@ static void test_round_trips(const char *dump)
                 bad += g->nodes[j].x != f->nodes[j].x || g->nodes[j].y != f->nodes[j].y ||
                        g->nodes[j].z != f->nodes[j].z;
                 bad += !xyz && g->nodes[j].r != f->nodes[j].r;
-                bad += !xyz && g->attr[j] != f->attr[j];
+                bad += !xyz && (!speed_of(g) || speed_of(g)[j] != speed_of(f)[j]);
             }
             CHECK(bad == 0, "import %s frame %d: %d nodes differ", imports[i].name, k, bad);
             CHECK(g->hdr.time == f->hdr.time && g->hdr.threshold == f->hdr.threshold &&
                       g->hdr.strength == f->hdr.strength &&
                       memcmp(g->hdr.bounds_min, f->hdr.bounds_min, 12) == 0 &&
                       memcmp(g->hdr.bounds_max, f->hdr.bounds_max, 12) == 0 &&
-                      (xyz || (g->hdr.flags & FRAME_FLAG_ATTR)),
+                      (xyz || speed_of(g)),
                   "import %s frame %d: time %g T %g domain or attr flag differ", imports[i].name, k,
                   g->hdr.time, g->hdr.threshold);
-            CHECK(!imports[i].full || g->hdr.attr_kind == FRAME_ATTR_SPEED,
-                  "import %s frame %d: attr_kind %u", imports[i].name, k, g->hdr.attr_kind);
+            CHECK(!imports[i].full || speed_of(g),
+                  "import %s frame %d: no speed array", imports[i].name, k);
         }
         frame_destroy(g);
         dump_reader_destroy(r);
@@ -268,7 +278,7 @@ static void test_vtk_reader(void)
             sscanf(log, "%d %d %lf %lf %lf %lf %lf %lf", &np, &nv, &r5, &a5, &t, &x, &y, &z);
         const frame *f = orig[3];
         CHECK(np == NNODES && nv == NNODES && (float)r5 == f->nodes[5].r &&
-                  (float)a5 == f->attr[5] && t == f->hdr.time && (float)x == f->nodes[5].x &&
+                  (float)a5 == speed_of(f)[5] && t == f->hdr.time && (float)x == f->nodes[5].x &&
                   (float)y == f->nodes[5].y && (float)z == f->nodes[5].z,
               "VTK's reader on %s: got '%s'", file, log);
         free(log);

@@ -3,11 +3,19 @@
 #include "check.h"
 #include "frame.h"
 
+#include <errno.h>
 #include <math.h>
+#include <stdio.h>
 #include <stdint.h>
 #include <string.h>
 
 #define N 7
+
+/* Where the arrays of make_frame(1) lie: velocity (3) then density (1). */
+#define VEL_DESC (FRAME_HEADER_SIZE + 16 * N)
+#define VEL_VALUES (VEL_DESC + FRAME_ARRAY_DESC_SIZE)
+#define RHO_DESC (VEL_VALUES + 12 * N)
+#define RHO_VALUES (RHO_DESC + FRAME_ARRAY_DESC_SIZE)
 
 static frame *make_frame(int with_attr)
 {
@@ -19,14 +27,20 @@ static frame *make_frame(int with_attr)
     f->hdr.threshold = 0.3f;
     f->hdr.radius = 0.2f;
     f->hdr.strength = 1.0f;
+    float *vel = NULL, *rho = NULL;
     if (with_attr) {
-        f->hdr.flags = FRAME_FLAG_ATTR;
-        f->hdr.attr_kind = FRAME_ATTR_SPEED;
+        CHECK(frame_array_add(f, "velocity", "m/s", 3, &vel) == 0, "add velocity refused");
+        CHECK(frame_array_add(f, "density", "kg/m^3", 1, &rho) == 0, "add density refused");
     }
     for (int i = 0; i < N; i++) {
         f->nodes[i] =
             (frame_node){0.1f * (float)i, -0.05f * (float)i, 0.5f, 0.2f + 0.01f * (float)i};
-        f->attr[i] = 2.0f * (float)i;
+        if (with_attr) {
+            vel[3 * i] = 3.0f * (float)i;
+            vel[3 * i + 1] = 4.0f * (float)i;
+            vel[3 * i + 2] = 0.0f;
+            rho[i] = 1000.0f + (float)i;
+        }
     }
     frame_compute_bounds(f);
     return f;
@@ -65,9 +79,10 @@ static void test_round_trip(int with_attr)
           frame_strerror(frame_validate(f, NULL)));
     unsigned char buf[2048], again[2048];
     size_t len = encode(f, buf, sizeof buf);
-    CHECK(len == frame_wire_size(N, with_attr), "expected wire size %zu, got %zu",
-          frame_wire_size(N, with_attr), len);
-    CHECK(len == (size_t)(FRAME_HEADER_SIZE + 16 * N + (with_attr ? 4 * N : 0)),
+    size_t want = with_attr ? frame_wire_size(N, 2, 4) : frame_wire_size(N, 0, 0);
+    CHECK(len == want && len == frame_encoded_size(f), "expected wire size %zu, got %zu", want,
+          len);
+    CHECK(len == (size_t)(FRAME_HEADER_SIZE + 16 * N + (with_attr ? 2 * 48 + 16 * N : 0)),
           "wire size %zu disagrees with the documented layout", len);
     CHECK(frame_encode(f, buf, len - 1) == FRAME_E_SHORT, "encode into a short buffer accepted");
 
@@ -80,10 +95,43 @@ static void test_round_trip(int with_attr)
     CHECK(d->hdr.step == 42, "step: expected 42, got %llu", (unsigned long long)d->hdr.step);
     CHECK(d->hdr.time == 1.25, "time: expected 1.25, got %g", d->hdr.time);
     CHECK(d->hdr.node_count == N, "node_count: expected %d, got %u", N, d->hdr.node_count);
-    CHECK(d->hdr.flags == f->hdr.flags, "flags: expected %u, got %u", f->hdr.flags, d->hdr.flags);
+    CHECK(d->hdr.flags == (with_attr ? FRAME_FLAG_ARRAYS : 0), "flags: expected %u, got %u",
+          with_attr ? FRAME_FLAG_ARRAYS : 0, d->hdr.flags);
     CHECK(memcmp(d->nodes, f->nodes, N * sizeof *f->nodes) == 0, "nodes differ after decode");
-    if (with_attr)
-        CHECK(memcmp(d->attr, f->attr, N * sizeof *f->attr) == 0, "attr differs after decode");
+    CHECK(d->array_count == f->array_count, "arrays: expected %u, got %u", f->array_count,
+          d->array_count);
+    for (uint32_t k = 0; k < f->array_count && k < d->array_count; k++)
+        CHECK(!strcmp(d->arrays[k].name, f->arrays[k].name) &&
+                  !strcmp(d->arrays[k].unit, f->arrays[k].unit) &&
+                  d->arrays[k].components == f->arrays[k].components &&
+                  memcmp(d->arrays[k].data, f->arrays[k].data,
+                         N * f->arrays[k].components * sizeof(float)) == 0,
+              "array %u (%s) differs after decode", k, f->arrays[k].name);
+    if (with_attr) {
+        float sp[N];
+        char unit[FRAME_UNIT_MAX];
+        CHECK(frame_quantity(d, "speed", sp, unit) == 0 && sp[2] == 10.0f && !strcmp(unit, "m/s"),
+              "speed of node 2: expected |(6,8,0)| = 10 m/s, got %g %s", (double)sp[2], unit);
+        CHECK(frame_quantity(d, "velocity[1]", sp, NULL) == 0 && sp[3] == 12.0f,
+              "velocity[1] of node 3: expected 12, got %g", (double)sp[3]);
+        CHECK(frame_quantity(d, "density", sp, NULL) == 0 && sp[4] == 1004.0f,
+              "density of node 4: expected 1004, got %g", (double)sp[4]);
+        CHECK(frame_quantity(d, "velocity[3]", sp, NULL) == -ENOENT &&
+                  frame_quantity(d, "pressure", sp, NULL) == -ENOENT &&
+                  frame_quantity(d, "velocity[", sp, NULL) == -ENOENT,
+              "quantities the frame does not have were found");
+        char names[4][FRAME_NAME_MAX];
+        int nq = frame_quantity_list(d, names, 4);
+        CHECK(nq == 2 && !strcmp(names[0], "speed") && !strcmp(names[1], "density"),
+              "quantity list: expected speed, density; got %d (%s, %s)", nq, names[0],
+              nq > 1 ? names[1] : "");
+        frame *c = frame_create(0);
+        frame_copy(c, d);
+        unsigned char cb[2048];
+        size_t lc = encode(c, cb, sizeof cb);
+        CHECK(lc == len && memcmp(cb, buf, len) == 0, "frame_copy's encoding differs");
+        frame_destroy(c);
+    }
     size_t len2 = encode(d, again, sizeof again);
     CHECK(len2 == len && memcmp(buf, again, len) == 0, "re-encoded bytes differ (%zu vs %zu)", len2,
           len);
@@ -153,19 +201,22 @@ static void test_nonfinite(void)
         frame_destroy(m);
     }
 
-    /* Every node, every field, and the attribute. */
+    /* Every node, every field, and the arrays (velocity's y, density). */
     for (int i = 0; i < N; i++)
-        for (int fld = 0; fld < 5; fld++)
+        for (int fld = 0; fld < 6; fld++)
             for (int b = 0; b < 3; b++) {
-                size_t off = fld < 4 ? FRAME_HEADER_SIZE + 16 * (size_t)i + 4 * (size_t)fld
-                                     : FRAME_HEADER_SIZE + 16 * N + 4 * (size_t)i;
+                size_t off = fld < 4    ? FRAME_HEADER_SIZE + 16 * (size_t)i + 4 * (size_t)fld
+                             : fld == 4 ? VEL_VALUES + 12 * (size_t)i + 4
+                                        : RHO_VALUES + 4 * (size_t)i;
                 memcpy(w, buf, len);
                 put_f32(w, off, bad[b]);
                 snprintf(what, sizeof what, "node %d field %d = %g", i, fld, (double)bad[b]);
                 expect_decode(w, len, FRAME_E_NONFINITE, what);
 
                 frame *m = make_frame(1);
-                float *p = fld < 4 ? &m->nodes[i].x + fld : &m->attr[i];
+                float *p = fld < 4    ? &m->nodes[i].x + fld
+                           : fld == 4 ? &m->arrays[0].data[3 * i + 1]
+                                      : &m->arrays[1].data[i];
                 *p = bad[b];
                 uint32_t bn = UINT32_MAX;
                 int rc = frame_validate(m, &bn);
@@ -174,10 +225,11 @@ static void test_nonfinite(void)
                       frame_strerror(rc), bn);
                 frame_destroy(m);
             }
-    /* An attribute is only looked at when the flag says it is there. */
-    frame *m = make_frame(0);
-    m->attr[0] = NAN;
-    CHECK(frame_validate(m, NULL) == 0, "NaN in an absent attribute array rejected");
+    /* Values beyond node_count are not the frame's. */
+    frame *m = make_frame(1);
+    m->hdr.node_count = N - 1;
+    m->arrays[1].data[N - 1] = NAN;
+    CHECK(frame_validate(m, NULL) == 0, "NaN beyond node_count rejected");
     frame_destroy(m);
     frame_destroy(f);
 }
@@ -208,12 +260,49 @@ static void test_counts(void)
     memcpy(w, buf, len);
     w[len] = 0;
     expect_decode(w, len + 1, FRAME_E_LONG, "one trailing byte");
-    expect_decode(w, len + 4, FRAME_E_LONG, "four trailing bytes (an attr array without flag)");
-    /* Dropping the attribute flag leaves the attr array as trailing bytes. */
+    expect_decode(w, len + 4, FRAME_E_LONG, "four trailing bytes");
+    /* The array counts: flag without arrays, arrays without flag, counts off by one. */
     memcpy(w, buf, len);
-    uint16_t flags = 0;
+    uint16_t flags = 0, u16;
     memcpy(w + 6, &flags, 2);
-    expect_decode(w, len, FRAME_E_LONG, "attr bytes present without FRAME_FLAG_ATTR");
+    expect_decode(w, len, FRAME_E_ARRAY, "arrays present without FRAME_FLAG_ARRAYS");
+    memcpy(w, buf, len);
+    u16 = 1;
+    memcpy(w + 36, &u16, 2);
+    expect_decode(w, len, FRAME_E_LONG, "array_count 1 where 2 arrays of 4 floats follow");
+    memcpy(w, buf, len);
+    u16 = 3;
+    memcpy(w + 38, &u16, 2);
+    expect_decode(w, len, FRAME_E_LONG, "array_floats 3 where 4 follow: lengths disagree");
+    memcpy(w, buf, len);
+    u16 = 5;
+    memcpy(w + 38, &u16, 2);
+    expect_decode(w, len, FRAME_E_SHORT, "array_floats 5 where 4 follow");
+    memcpy(w, buf, len);
+    u16 = FRAME_MAX_ARRAYS + 1;
+    memcpy(w + 36, &u16, 2);
+    expect_decode(w, len, FRAME_E_ARRAY, "array_count beyond FRAME_MAX_ARRAYS");
+    /* Descriptors: a name with a bad character, not NUL-terminated, twice; components. */
+    memcpy(w, buf, len);
+    w[RHO_DESC] = ' ';
+    expect_decode(w, len, FRAME_E_ARRAY, "array name with a space");
+    memcpy(w, buf, len);
+    memset(w + RHO_DESC, 'a', FRAME_NAME_MAX);
+    expect_decode(w, len, FRAME_E_ARRAY, "array name without its NUL");
+    memcpy(w, buf, len);
+    memcpy(w + RHO_DESC, "velocity", 9);
+    expect_decode(w, len, FRAME_E_ARRAY, "two arrays named velocity");
+    memcpy(w, buf, len);
+    u16 = 0;
+    memcpy(w + RHO_DESC + FRAME_NAME_MAX + FRAME_UNIT_MAX, &u16, 2);
+    expect_decode(w, len, FRAME_E_ARRAY, "an array of 0 components");
+    memcpy(w, buf, len);
+    u16 = 1;
+    memcpy(w + RHO_DESC + FRAME_NAME_MAX + FRAME_UNIT_MAX + 2, &u16, 2);
+    expect_decode(w, len, FRAME_E_ARRAY, "a descriptor flag this version does not know");
+    memcpy(w, buf, len);
+    w[RHO_DESC + FRAME_NAME_MAX] = '"';
+    expect_decode(w, len, FRAME_E_ARRAY, "a unit with a quote");
 
     /* In memory: a count beyond the arrays' capacity. */
     frame *m = make_frame(0);
@@ -276,14 +365,15 @@ static void test_params(void)
         snprintf(what, sizeof what, "bounds_min[%d] > bounds_max", a);
         expect_decode(w, len, FRAME_E_PARAM, what);
     }
-    /* Unknown flags and attribute kinds. */
+    /* Unknown flags. */
     memcpy(w, buf, len);
-    uint16_t flags = FRAME_FLAG_ATTR | 0x8000;
+    uint16_t flags = FRAME_FLAG_ARRAYS | 0x8000;
     memcpy(w + 6, &flags, 2);
     expect_decode(w, len, FRAME_E_PARAM, "unknown flag bit");
     memcpy(w, buf, len);
-    put_u32(w, 36, FRAME_ATTR_PRESSURE + 1);
-    expect_decode(w, len, FRAME_E_PARAM, "unknown attr kind");
+    flags = FRAME_FLAG_ARRAYS | FRAME_FLAG_V1_ATTR;
+    memcpy(w + 6, &flags, 2);
+    expect_decode(w, len, FRAME_E_PARAM, "version 1's attribute flag in a version 2 frame");
     /* Magic and version. */
     for (int i = 0; i < 4; i++) {
         memcpy(w, buf, len);
@@ -292,12 +382,101 @@ static void test_params(void)
         expect_decode(w, len, FRAME_E_MAGIC, what);
     }
     static const uint16_t vbad[3] = {0, FRAME_VERSION + 1, 0xffff};
+    _Static_assert(FRAME_VERSION == 2, "test_v1 below reads version 1 by hand");
     for (int b = 0; b < 3; b++) {
         memcpy(w, buf, len);
         memcpy(w + 4, &vbad[b], 2);
         snprintf(what, sizeof what, "version %u", vbad[b]);
         expect_decode(w, len, FRAME_E_VERSION, what);
     }
+    frame_destroy(f);
+}
+
+/* A version 1 frame (written by hand, as the old writer laid it out) decodes, its attribute
+ * an array named after its kind; a minor of version 2 this reader does not know is read. */
+static void test_v1_and_minor(void)
+{
+    unsigned char w[FRAME_HEADER_SIZE + 20 * 3];
+    memset(w, 0, sizeof w);
+    uint32_t magic = FRAME_MAGIC, n = 3, kind = FRAME_ATTR_PRESSURE;
+    uint16_t ver = 1, flags = FRAME_FLAG_V1_ATTR;
+    memcpy(w, &magic, 4);
+    memcpy(w + 4, &ver, 2);
+    memcpy(w + 6, &flags, 2);
+    memcpy(w + 32, &n, 4);
+    memcpy(w + 36, &kind, 4);
+    put_f32(w, 40, 0.3f);
+    put_f32(w, 44, 0.2f);
+    put_f32(w, 72, 1.0f);
+    for (uint32_t i = 0; i < n; i++) {
+        const float nd[4] = {(float)i, 0, 0, 0.2f};
+        memcpy(w + FRAME_HEADER_SIZE + 16 * i, nd, 16);
+        put_f32(w, FRAME_HEADER_SIZE + 16 * n + 4 * i, 100.0f * (float)i);
+    }
+    frame *d = frame_create(1);
+    int rc = frame_decode(d, w, sizeof w);
+    const frame_array *a = rc ? NULL : frame_array_find(d, "pressure");
+    CHECK(rc == 0 && d->array_count == 1 && a && a->components == 1 && !strcmp(a->unit, "Pa") &&
+              a->data[2] == 200.0f && d->nodes[1].x == 1.0f,
+          "version 1 frame with a pressure attribute: rc %s, %u arrays", frame_strerror(rc),
+          d->array_count);
+    expect_decode(w, sizeof w - 1, FRAME_E_SHORT, "version 1 frame one byte short");
+    kind = FRAME_ATTR_PRESSURE + 1;
+    memcpy(w + 36, &kind, 4);
+    expect_decode(w, sizeof w, FRAME_E_PARAM, "version 1 frame of an unknown attribute kind");
+    kind = FRAME_ATTR_NONE;
+    memcpy(w + 36, &kind, 4);
+    expect_decode(w, sizeof w, FRAME_E_PARAM, "version 1 attribute flag with kind none");
+    frame_destroy(d);
+
+    frame *f = make_frame(1);
+    unsigned char buf[2048];
+    size_t len = encode(f, buf, sizeof buf);
+    uint16_t minor = FRAME_MINOR + 7;
+    memcpy(buf + 76, &minor, 2);
+    expect_decode(buf, len, 0, "a later minor of version 2");
+    frame_destroy(f);
+}
+
+/* frame_array_add's rules: names, units, component counts, the limits; re-adding keeps. */
+static void test_array_rules(void)
+{
+    frame *f = frame_create(4);
+    float *d;
+    CHECK(frame_array_add(f, "", "", 1, &d) == FRAME_E_ARRAY, "empty name accepted");
+    CHECK(frame_array_add(f, "a b", "", 1, &d) == FRAME_E_ARRAY, "name with a space accepted");
+    CHECK(frame_array_add(f, "abcdefghijklmnopqrstuvwx", "", 1, &d) == FRAME_E_ARRAY,
+          "24-byte name accepted (23 is the most)");
+    CHECK(frame_array_add(f, "Points:0", "m", 1, &d) == 0, "ParaView-style name refused");
+    CHECK(frame_array_add(f, "x", "0123456789abcdef", 1, &d) == FRAME_E_ARRAY,
+          "16-byte unit accepted");
+    CHECK(frame_array_add(f, "x", "", 0, &d) == FRAME_E_ARRAY, "0 components accepted");
+    CHECK(frame_array_add(f, "x", "", FRAME_ARRAY_MAX_COMPONENTS + 1, &d) == FRAME_E_ARRAY,
+          "too many components accepted");
+    CHECK(frame_array_add(f, "t", "", 9, &d) == 0, "9 components refused");
+    d[5] = 42.0f;
+    float *again;
+    CHECK(frame_array_add(f, "t", "Pa", 9, &again) == 0 && again == d && again[5] == 42.0f &&
+              f->array_count == 2,
+          "re-adding an array of the same shape must keep it and its values");
+    frame_reserve(f, 1000);
+    const frame_array *t = frame_array_find(f, "t");
+    CHECK(t && t->data[5] == 42.0f && !strcmp(t->unit, "Pa"), "frame_reserve lost array values");
+    CHECK(frame_array_add(f, "u", "", 9, &d) == 0, "third array refused (floats 1+9+9 = 19)");
+    CHECK(frame_array_add(f, "v", "", 9, &d) == FRAME_E_ARRAY,
+          "floats beyond FRAME_MAX_ARRAY_FLOATS accepted");
+    frame_array_remove(f, "t");
+    CHECK(f->array_count == 2 && !frame_array_find(f, "t") && frame_array_find(f, "u"),
+          "remove: expected 2 arrays left without t");
+    frame_arrays_clear(f);
+    for (int k = 0; k < FRAME_MAX_ARRAYS; k++) {
+        char name[8];
+        snprintf(name, sizeof name, "a%d", k);
+        CHECK(frame_array_add(f, name, "", 1, &d) == 0, "array %d of %d refused", k,
+              FRAME_MAX_ARRAYS);
+    }
+    CHECK(frame_array_add(f, "one_more", "", 1, &d) == FRAME_E_ARRAY,
+          "an array beyond FRAME_MAX_ARRAYS accepted");
     frame_destroy(f);
 }
 
@@ -322,5 +501,7 @@ int main(void)
     test_counts();
     test_params();
     test_empty();
+    test_v1_and_minor();
+    test_array_rules();
     return test_finish("test_frame");
 }

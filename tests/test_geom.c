@@ -3,6 +3,7 @@
  * still replay, indexed or not. */
 #include "check.h"
 #include "file_util.h"
+#include "frame_fill.h"
 #include "dump.h"
 #include "geom.h"
 #include "publish.h"
@@ -297,7 +298,7 @@ static void test_publisher(void)
     ring_reader *rd = NULL;
     ring_reader_open(&rd, name);
     if (p) {
-        sph_publisher_set_attr(p, FRAME_ATTR_PRESSURE);
+        sph_publisher_set_fields(p, SPH_FIELD_PRESSURE);
         uint32_t badn;
         CHECK(sph_publisher_publish(p, w, &badn) == 0, "publish");
         unsigned char got[RING_SCENE_BYTES];
@@ -315,9 +316,11 @@ static void test_publisher(void)
         uint64_t seq;
         rc = ring_reader_next(rd, fb, sizeof fb, &fl, &seq, NULL, 1000);
         frame *f = frame_create(1);
-        CHECK(rc == 0 && frame_decode(f, fb, fl) == 0 && f->hdr.attr_kind == FRAME_ATTR_PRESSURE &&
-                  f->attr[0] == w->p[0],
-              "the frame carries pressure (kind %u)", f->hdr.attr_kind);
+        const frame_array *pa = NULL;
+        CHECK(rc == 0 && frame_decode(f, fb, fl) == 0 &&
+                  (pa = frame_array_find(f, FRAME_ARRAY_PRESSURE)) && f->array_count == 1 &&
+                  pa->data[0] == w->p[0],
+              "the frame carries pressure alone (%u arrays)", f->array_count);
         frame_destroy(f);
         sph_publisher_close(p);
         dump_reader *r = NULL;

@@ -223,7 +223,10 @@ static void check_csv(const char *csv, const char *dump_path, uint64_t frames, u
         CHECK(k == 0 || f->hdr.seq > prev_seq, "frame %llu: seq %llu not after %llu",
               (unsigned long long)k, (unsigned long long)f->hdr.seq, (unsigned long long)prev_seq);
         prev_seq = f->hdr.seq;
-        for (uint32_t i = 0; i < f->hdr.node_count; i++) {
+        float speed[4096];
+        CHECK(f->hdr.node_count <= 4096 && frame_quantity(f, "speed", speed, NULL) == 0,
+              "frame %llu: no speed to compare with", (unsigned long long)k);
+        for (uint32_t i = 0; i < f->hdr.node_count && i < 4096; i++) {
             line = strtok_r(NULL, "\n", &save);
             if (!line) {
                 mismatches++;
@@ -237,7 +240,7 @@ static void check_csv(const char *csv, const char *dump_path, uint64_t frames, u
                 sscanf(line, "%llu,%lf,%f,%f,%f,%f,%f", &fk, &t, &v[0], &v[1], &v[2], &v[3], &v[4]);
             const frame_node *nd = &f->nodes[i];
             if (n != 7 || fk != k || t != f->hdr.time || v[0] != nd->x || v[1] != nd->y ||
-                v[2] != nd->z || v[3] != nd->r || v[4] != f->attr[i]) {
+                v[2] != nd->z || v[3] != nd->r || v[4] != speed[i]) {
                 if (mismatches++ < 3)
                     CHECK(0, "CSV row for frame %llu node %u: got '%s'", (unsigned long long)k, i,
                           line);

@@ -5,7 +5,7 @@
  *  - --publish-every K records the first state and every K-th step after it;
  *  - a run with a ring and a recording, ended by SIGTERM, exits 0 with the dump indexed
  *    (dump_writer_close ran); a ring reader attached meanwhile receives a valid frame with
- *    the documented R and T and the speed attribute. */
+ *    the documented R and T and the default arrays. */
 #include "check.h"
 
 #include <dump.h>
@@ -145,7 +145,7 @@ int main(void)
                     dumpf, "--publish-every", "5",      "--realtime", "--quiet", NULL};
     pid_t pid = 0;
     CHECK(run(live, errfile, &pid) == 0, "spawn");
-    size_t cap = frame_wire_size(100000, 1), len = 0;
+    size_t cap = frame_wire_size(100000, FRAME_MAX_ARRAYS, FRAME_MAX_ARRAY_FLOATS), len = 0;
     void *buf = malloc(cap);
     uint64_t seq = 0, skipped = 0;
     rc = -1;
@@ -160,8 +160,11 @@ int main(void)
             CHECK(fr->hdr.node_count > 50 && fr->hdr.node_count < 200,
                   "poster: expected about 100 nodes, got %u", fr->hdr.node_count);
             CHECK_NEAR(fr->hdr.threshold, 0.4, 1e-6);
-            CHECK(fr->hdr.attr_kind == FRAME_ATTR_SPEED && (fr->hdr.flags & FRAME_FLAG_ATTR),
-                  "expected the speed attribute");
+            const frame_array *v = frame_array_find(fr, FRAME_ARRAY_VELOCITY);
+            CHECK(v && v->components == 3 && frame_array_find(fr, FRAME_ARRAY_DENSITY) &&
+                      frame_array_find(fr, FRAME_ARRAY_PRESSURE) && fr->array_count == 3,
+                  "expected velocity, density and pressure (the default --fields), got %u arrays",
+                  fr->array_count);
             CHECK(fr->hdr.radius > 0.03f && fr->hdr.radius < 0.08f,
                   "R = 2 s for s ~ 0.027 m: got %g", (double)fr->hdr.radius);
         }
