@@ -95,7 +95,11 @@ window=0
 quiet=()
 [ "$window" = 1 ] || quiet=(--quiet)
 say "starting the simulator: dam break into ring 'default' (a frame every 5 steps)"
-"$bin/blobcast-sim" --scene dambreak --ring default --publish-every 5 "${quiet[@]}" &
+# One thread and the grid neighbour search: the viewer's llvmpipe threads want the cores too,
+# and a simulator thread team hands out three jobs a step, each waiting for a thread the
+# viewer holds; the grid is ~1.8x flann's speed on the dam break (docs/viewer.md: live).
+"$bin/blobcast-sim" --scene dambreak --ring default --publish-every 5 --neighbors grid --threads 1 \
+    "${quiet[@]}" &
 sim=$!
 # the whole tank in view: the water runs from the column at x = 0 to the far wall at x = 1
 view=(--ring default --shading "$shading" --at 0.5,0.2,0.125 --eye 1.15,0.8,1.55)

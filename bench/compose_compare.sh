@@ -27,7 +27,7 @@ done
 for v in "$old" "$new" "$bin/blobcast-sim"; do
     [ -x "$v" ] || { echo "compose_compare.sh: $v is not an executable" >&2; exit 2; }
 done
-[ -f bench/scenes/dambreak10k.csv ] || { echo "compose_compare.sh: run from the source tree's root" >&2; exit 2; }
+[ -f bench/scenes/dambreak10k-sheet.csv ] || { echo "compose_compare.sh: run from the source tree's root" >&2; exit 2; }
 tmp=$(mktemp -d "${TMPDIR:-/tmp}/blobcast-compose.XXXXXX")
 trap 'rm -rf "$tmp"' EXIT
 export LP_NUM_THREADS="${LP_NUM_THREADS:-2}"
@@ -40,12 +40,12 @@ render() { # VIEW OUT
         for sc in scene noscene; do
             x=""
             [ "$sc" = noscene ] && x=--no-scene
-            "$v" --nodes bench/scenes/dambreak10k.csv --backend egl --size 200x150 --shading $sh $x --out "$o/n-$sh-$sc" --quiet
+            "$v" --nodes bench/scenes/dambreak10k-sheet.csv --backend egl --size 200x150 --shading $sh $x --out "$o/n-$sh-$sc" --quiet
             "$v" --replay "$tmp/db.bcd" --backend egl --size 200x150 --shading $sh $x --out "$o/d-$sh-$sc" --quiet
             "$v" --replay "$tmp/poster.bcd" --backend egl --size 160x160 --shading $sh $x --out "$o/p-$sh-$sc" --quiet
         done
     done
-    "$v" --nodes bench/scenes/dambreak10k.csv --backend egl --size 200x150 --shading attr --legend --out "$o/n-attr-legend" --quiet
+    "$v" --nodes bench/scenes/dambreak10k-sheet.csv --backend egl --size 200x150 --shading attr --legend --out "$o/n-attr-legend" --quiet
     "$v" --replay "$tmp/db.bcd" --backend egl --size 640x480 --shading attr --legend --out "$o/d-attr-legend" --quiet
     "$v" --replay "$tmp/db.bcd" --backend egl --size 640x480 --shading water --out "$o/d-water-big" --quiet
 }

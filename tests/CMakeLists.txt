@@ -103,6 +103,8 @@ blobcast_test(test_view_cli SOURCES test_view_cli.c
   LIBS blobcast_gl blobcast_render_core blobcast_common TIMEOUT 120)
 blobcast_test(test_view_ring SOURCES test_view_ring.c LIBS blobcast_gl blobcast_render_core blobcast_common
   TIMEOUT 120)
+# What the viewer's window allows itself (key M's sums), no GL.
+blobcast_test(test_view_live SOURCES test_view_live.c LIBS blobcast_view TIMEOUT 30)
 blobcast_test(test_view_stop SOURCES test_view_stop.c LIBS blobcast_common TIMEOUT 120)
 add_dependencies(test_view_stop blobcast-view)
 add_dependencies(test_view_cli blobcast-view)

@@ -21,6 +21,8 @@
 #include "rc_internal.h"
 #include "rc_test_util.h"
 
+#include <time.h>
+
 /* Exact (`--sum exact --solver safe`, and brute force) against the reference, bounded a
  * little above what the worst scene here achieves (metrics.h's definitions): unambiguous
  * coverage mismatch 0.0052 % (1 pixel of the fluid block, 0 elsewhere), depth RMS 2.7e-6 R
@@ -141,6 +143,66 @@ static void check_culling(rc_renderer *r, const rc_scene *s, const rc_camera *c,
         free(n[k]);
         free(m[k]);
     }
+}
+
+/* rc_set_cull_async: the proof runs beside the frames. The first frame of a scene draws every
+ * box (it did not wait for the proof); a later frame of the same scene culls, and the culled
+ * frame has the unculled one's pixels. A new scene while the proof runs
+ * must neither wait nor cull with the old scene's result. Polled with short sleeps up to
+ * ~60 s (a bound on a hang, not a timing: the proof takes ~0.2 ms of CPU per node). */
+static void check_culling_async(rc_renderer *r, rc_scene *s, const rc_camera *c, const char *name)
+{
+    rc_opts o = rc_opts_default();
+    rc_stats st0, st;
+    float *d0, *n0, *d, *n;
+    uint8_t *m0, *m;
+    o.cull_interior = 0;
+    int rc = rct_render_read(r, s, c, &o, &st0, &d0, &n0, &m0);
+    CHECK(rc == 0, "%s async: unculled render expected 0, got %d", name, rc);
+    rc_set_cull_async(r, 1);
+    o.cull_interior = 1;
+    /* a scene of its own (moved by a few ulps), so no proof of it is cached */
+    for (uint32_t i = 0; i < s->count; i++)
+        s->nodes[i].x += 1e-6f;
+    rc = rct_render_read(r, s, c, &o, &st, &d, &n, &m);
+    CHECK(rc == 0, "%s async: first render expected 0, got %d", name, rc);
+    CHECK(st.boxes_culled == 0,
+          "%s async: the first frame should not wait for the proof (0 culled), got %lu culled",
+          name, (unsigned long)st.boxes_culled);
+    free(d), free(n), free(m);
+    /* a new scene while the proof runs: drawn in full, never with the old scene's result */
+    for (uint32_t i = 0; i < s->count; i++)
+        s->nodes[i].x -= 1e-6f;
+    rc = rct_render_read(r, s, c, &o, &st, &d, &n, &m);
+    CHECK(rc == 0 && st.boxes_culled == 0,
+          "%s async: a new scene while the proof runs: expected 0 culled, got %lu (rc %d)", name,
+          (unsigned long)st.boxes_culled, rc);
+    free(d), free(n), free(m);
+    int k = 0;
+    for (; k < 1200; k++) {
+        rc = rct_render_read(r, s, c, &o, &st, &d, &n, &m);
+        if (rc || st.boxes_culled > 0)
+            break;
+        free(d), free(n), free(m);
+        struct timespec ts = {0, 50000000L};
+        nanosleep(&ts, NULL);
+    }
+    CHECK(rc == 0 && st.boxes_culled > 0,
+          "%s async: a later frame should cull once the proof is done, got %lu culled after %d "
+          "frames (rc %d)",
+          name, (unsigned long)st.boxes_culled, k, rc);
+    if (rc == 0 && st.boxes_culled > 0) {
+        size_t np = (size_t)c->width * c->height;
+        long diff = 0;
+        for (size_t i = 0; i < np; i++)
+            diff += m0[i] != m[i] || fabsf(d0[i] - d[i]) > 1e-5f * fmaxf(1.0f, d0[i]);
+        printf("culling async %s: %lu culled after %d more frames, %ld pixels differ\n", name,
+               (unsigned long)st.boxes_culled, k + 1, diff);
+        CHECK(diff == 0, "%s async: culling must change no pixel, %ld differ", name, diff);
+        free(d), free(n), free(m);
+    }
+    free(d0), free(n0), free(m0);
+    rc_set_cull_async(r, 0);
 }
 
 /* The cull test's claim checked directly on the CPU, independent of what the image shows
@@ -318,6 +380,7 @@ int main(void)
     rct_camera(&c, s, 160, 120);
     check_culling(r, s, &c, "dam-break-like lattice", 1);
     uint32_t lattice_culled = check_culled_inside(s, "dam-break-like lattice");
+    check_culling_async(r, s, &c, "dam-break-like lattice");
     CHECK(lattice_culled * 5 >= s->count,
           "dam-break-like lattice: the proof should cull at least 1 in 5 boxes at this margin, "
           "got %u of %u",

@@ -228,6 +228,7 @@ void rc_renderer_destroy(rc_renderer *r)
     glDeleteFramebuffers(1, &r->fbo_exit);
     rc_compose_destroy(r->compose);
     glDeleteVertexArrays(1, &r->vao);
+    rc_cull_job_abandon(r->cull_job); /* never waits: the thread frees it */
     rc_lists_free(&r->exact);
     rc_lists_free(&r->knn);
     free(r->ball);
@@ -248,6 +249,11 @@ void rc_set_early_out(rc_renderer *r, int on)
 void rc_set_pass_timing(rc_renderer *r, int on)
 {
     r->pass_timing = on != 0;
+}
+
+void rc_set_cull_async(rc_renderer *r, int on)
+{
+    r->cull_async = on != 0;
 }
 
 double rc_cpu_ms(void)

@@ -185,6 +185,12 @@ void rc_set_early_out(rc_renderer *r, int on);
  * stop the CPU from queueing the next pass early); the image is the same either way. */
 void rc_set_pass_timing(rc_renderer *r, int on);
 
+/* With on, interior culling (rc_opts.cull_interior) runs its proof on a thread of its own
+ * (seconds of CPU on a fluid frame) instead of inside rc_render: frames draw every box until
+ * the proof is done, then cull. Pixels are the same either way; only the first culled frame
+ * comes later. Off by default (benchmarks and one-shot renders want the culled frame now). */
+void rc_set_cull_async(rc_renderer *r, int on);
+
 /* The message of the last failure of rc_renderer's calls (a shader's compile log, say), ""
  * when there is none; valid until the next call on r. */
 const char *rc_renderer_error(const rc_renderer *r);

@@ -73,6 +73,16 @@ void rc_lists_free(rc_lists *l);
  * two threads (pthreads) for large scenes; its cost is bounded (rc_cull.c). */
 uint32_t rc_cull_interior(const rc_node *nodes, const float *ball, const rc_lists *exact,
                           float threshold, rc_field field, uint8_t *inside);
+/* The same proof on a thread of its own (rc_cull_job.c), on copies of its inputs taken here;
+ * hash names the scene. poll: 1 done (inside[0..n) and *count filled), 0 still running, -1 the
+ * job is of another scene (running or not: rc_cull_job_ended). abandon: the renderer lets go
+ * (NULL: no-op); it never waits. */
+typedef struct rc_cull_job rc_cull_job;
+rc_cull_job *rc_cull_job_start(const rc_node *nodes, const float *ball, const rc_lists *exact,
+                               float threshold, rc_field field, uint64_t hash);
+int rc_cull_job_poll(rc_cull_job *j, uint64_t hash, uint8_t *inside, uint32_t *count);
+int rc_cull_job_ended(const rc_cull_job *j); /* 1 once its proof has ended, whatever its scene */
+void rc_cull_job_abandon(rc_cull_job *j);
 /* The culling's third-order bound of one term (exposed for its test): the largest
  * |d^3/dt^3 P(x + t v)| R^3 over unit v and points whose u = |x - p|^2 / R^2 lies in
  * [umin, umax], P = K^2 - T K (bounded) or K (classic) with K = s (1 - u)^2 taken as a
@@ -209,6 +219,9 @@ struct rc_renderer {
     uint8_t *inside;
     uint32_t inside_count;
     int have_inside;
+    /* rc_set_cull_async: the proof on a thread; cull_job the running or finished one */
+    int cull_async;
+    rc_cull_job *cull_job;
     rc_lists exact, knn;
     uint32_t *boxes;
     uint32_t *keys;

@@ -286,7 +286,27 @@ void rc_prepare_scene(rc_renderer *r, const rc_scene *s, const rc_opts *o)
     }
     rc_prep_mark(r, RC_PREP_OTHER, &mw, &mc);
     double t1 = mw;
-    if (o->cull_interior && o->sum == RC_SUM_EXACT && !r->have_inside) {
+    if (o->cull_interior && o->sum == RC_SUM_EXACT && !r->have_inside && r->cull_async) {
+        /* off the frame path (rc_cull_job.c): every box draws until the job is done */
+        int got = r->cull_job ? rc_cull_job_poll(r->cull_job, h, r->inside, &r->inside_count) : -1;
+        if (got < 0) {
+            /* one proof at a time: a stream's scenes (a new one every frame) would start a
+             * thread each; a job of a scene gone is let go once it has ended */
+            if (!r->cull_job || rc_cull_job_ended(r->cull_job)) {
+                rc_cull_job_abandon(r->cull_job);
+                r->cull_job =
+                    rc_cull_job_start(s->nodes, r->ball, &r->exact, s->threshold, s->field, h);
+            }
+            memset(r->inside, 0, n);
+            r->inside_count = 0;
+        } else if (got > 0) {
+            rc_cull_job_abandon(r->cull_job);
+            r->cull_job = NULL;
+            r->have_inside = 1;
+        }
+        r->ms_cull = rc_now_ms() - t1;
+        rc_prep_mark(r, RC_PREP_CULL, &mw, &mc);
+    } else if (o->cull_interior && o->sum == RC_SUM_EXACT && !r->have_inside) {
         /* only when asked for, once per scene: the test (rc_cull.c) costs ~0.2 ms of CPU
          * per node on the dam-break frames, where it proves 47-82 % of the balls */
         r->inside_count =

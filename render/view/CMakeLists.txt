@@ -9,6 +9,7 @@ set(BC_VIEW_SOURCES
   view_orbit.c
   view_output.c
   view_run.c
+  view_live.c
   view_mesh.c
   view_video.c
 )

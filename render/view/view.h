@@ -6,6 +6,7 @@
  *   view_orbit.c   the interactive camera (orbit, pan, zoom) and clip planes
  *   view_output.c  headless files: PNG, PFM, mask, stats CSV
  *   view_run.c     the render loop, window and headless
+ *   view_live.c    what a window allows itself (the sums key M offers)
  *   view_mesh.c    --mesh-out through marching cubes, one mesh per frame
  *   view_video.c   --video: frames piped to ffmpeg
  *   view_main.c    main(): parse, pick the executable for the backend, run
@@ -185,6 +186,13 @@ void view_install_signals(void);
 /* Runs the viewer; returns the exit status (CLI_EXIT_OK, or CLI_EXIT_RUNTIME after one line
  * on stderr saying what failed). */
 int view_run(const view_config *cfg);
+
+/* view_live.c: the sum key M cycles through, skipping sums too slow for a window on `nodes`
+ * nodes (their limits below); note gets what was skipped and why ("" when nothing was). */
+#define VIEW_BRUTE_MAX_NODES 1000u
+#define VIEW_APPROX_MAX_NODES 20000u
+uint32_t view_sum_limit(rc_sum s);
+rc_sum view_sum_next(rc_sum cur, uint32_t nodes, char *note, size_t cap);
 
 /* Rate-limited warnings: at most one line per second per limiter, counting the rest. */
 typedef struct view_ratelimit {

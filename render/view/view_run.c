@@ -233,10 +233,16 @@ static void handle_input(view_state *s, const glctx_input *in)
             s->opts.solver = s->opts.solver == RC_SOLVER_SAFE ? RC_SOLVER_NEWTON : RC_SOLVER_SAFE;
             s->dirty = 1;
             break;
-        case KEY_M:
-            s->opts.sum = (rc_sum)((s->opts.sum + 1) % 4);
+        case KEY_M: {
+            /* a sum too slow for a window on this scene is skipped, and said (view_live.c) */
+            char note[256];
+            uint32_t nodes = s->have_scene ? s->scene->count : 0;
+            s->opts.sum = view_sum_next(s->opts.sum, nodes, note, sizeof note);
+            if (note[0])
+                fprintf(stderr, "blobcast-view: M: %s; --sum chooses it anyway\n", note);
             s->dirty = 1;
             break;
+        }
         case KEY_C:
             s->opts.cull_interior = !s->opts.cull_interior;
             s->dirty = 1;
@@ -498,6 +504,8 @@ static int view_open(view_state *s, int *window)
     /* long frames in chunks of ~40 ms: a stop or a key never waits for a whole frame */
     rc_set_poll(s->r, poll_during_render, s, 40.0);
     rc_set_pass_timing(s->r, cfg->breakdown);
+    /* a window never waits for the culling proof: it runs beside the frames (rc_cull_job.c) */
+    rc_set_cull_async(s->r, *window);
     view_source_set_paced(s->src, *window);
     if (!cfg->quiet)
         fprintf(stderr, "blobcast-view: %s, %s, %s\n", view_source_describe(s->src),
