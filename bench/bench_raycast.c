@@ -19,6 +19,7 @@
  * LP_NUM_THREADS set.
  */
 #include "../tests/rc_test_util.h"
+#include "bc_clock.h"
 #include "bench_stats.h"
 #include "cli.h"
 #include "gl.h"
@@ -205,9 +206,7 @@ static void perturb(rc_scene *s, int k)
  * the work a frame costs, where its wall time also holds the waits for a core. */
 static double cpu_ms(void)
 {
-    struct timespec ts;
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+    return bc_clock_ms(CLOCK_PROCESS_CPUTIME_ID);
 }
 
 /* Times one mode on s: a warm-up frame, `frames` new scenes, `frames` same-scene frames.

@@ -21,6 +21,7 @@
  * the run; the figures are medians over --reps runs. The CSV holds one row per (size, mode,
  * readers).
  */
+#include "bc_clock.h"
 #include "frame.h"
 #include "ring.h"
 #include "xalloc.h"
@@ -54,17 +55,13 @@ struct shared {
 
 static uint64_t now_ns(void)
 {
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (uint64_t)ts.tv_sec * 1000000000u + (uint64_t)ts.tv_nsec;
+    return bc_clock_ns(CLOCK_MONOTONIC);
 }
 
 /* CPU time of this thread: what the producer itself spent, whoever else ran meanwhile. */
 static uint64_t cpu_ns(void)
 {
-    struct timespec ts;
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-    return (uint64_t)ts.tv_sec * 1000000000u + (uint64_t)ts.tv_nsec;
+    return bc_clock_ns(CLOCK_THREAD_CPUTIME_ID);
 }
 
 static void sleep_ms(int ms)

@@ -3,6 +3,8 @@
 #ifndef BLOBCAST_BENCH_STATS_H
 #define BLOBCAST_BENCH_STATS_H
 
+#include "bc_clock.h"
+
 #include <math.h>
 #include <stdlib.h>
 #include <time.h>
@@ -10,9 +12,7 @@
 /* The clock id's time in ms (CLOCK_MONOTONIC: wall; CLOCK_PROCESS_CPUTIME_ID: CPU). */
 static inline double bench_clock_ms(clockid_t id)
 {
-    struct timespec ts;
-    clock_gettime(id, &ts);
-    return (double)ts.tv_sec * 1e3 + (double)ts.tv_nsec * 1e-6;
+    return bc_clock_ms(id);
 }
 
 static inline int bench_cmp_double(const void *a, const void *b)

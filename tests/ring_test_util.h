@@ -7,6 +7,8 @@
 #ifndef BLOBCAST_TESTS_RING_TEST_UTIL_H
 #define BLOBCAST_TESTS_RING_TEST_UTIL_H
 
+#include "bc_clock.h"
+
 #include <stdint.h>
 #include <stdio.h>
 #include <string.h>
@@ -20,9 +22,7 @@
 
 static inline uint64_t tp_now_ns(void)
 {
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (uint64_t)ts.tv_sec * 1000000000u + (uint64_t)ts.tv_nsec;
+    return bc_clock_ns(CLOCK_MONOTONIC);
 }
 
 static inline uint64_t tp_mix(uint64_t x)

@@ -3,6 +3,7 @@
  * thin grazing penetrations found even with coarse sampling, the eye-inside rule, the image
  * path equal to the single-ray path, and bounded vs classic sanity. Timings are printed for
  * information only. */
+#include "bc_clock.h"
 #include "camera.h"
 #include "check.h"
 #include "cpuref.h"
@@ -22,9 +23,7 @@ static double urand(void)
 
 static double now_ms(void)
 {
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+    return bc_clock_ms(CLOCK_MONOTONIC);
 }
 
 /* Analytic first intersection of the unit ray with a sphere; -1 when none (eye outside). */

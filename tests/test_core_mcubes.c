@@ -2,6 +2,7 @@
  * of the sphere of radius rho and is closed; refinement on the true field moves vertices onto
  * the sphere; PLY/OBJ files have the declared counts; the rasterised mesh converges to the
  * CPU reference as the grid is refined (32 -> 64 -> 128). */
+#include "bc_clock.h"
 #include "camera.h"
 #include "check.h"
 #include "cpuref.h"
@@ -21,9 +22,7 @@
 
 static double now_ms(void)
 {
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+    return bc_clock_ms(CLOCK_MONOTONIC);
 }
 
 /* Bound on a vertex's distance from the sphere |x - p| = rho for linear interpolation on a

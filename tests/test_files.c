@@ -12,6 +12,7 @@
  * original; --video writes every frame at the simulation rate; --mesh-out writes a mesh per
  * frame inside the tank. The GL part skips (77) only when no GL context can be made.
  */
+#include "bc_clock.h"
 #include "check.h"
 #include "dump.h"
 #include "frame.h"
@@ -31,9 +32,7 @@ static const float domain[6] = {0.0f, 0.0f, 0.0f, 0.4f, 0.3f, 0.35f};
 
 static double view_now_s(void)
 {
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+    return bc_clock_s(CLOCK_MONOTONIC);
 }
 
 static void path_in(char *dst, size_t cap, const char *name)

@@ -1,5 +1,6 @@
 /* test_ring_names: ring names, segment permissions, O_EXCL against a live producer, the
  * info/list API, argument errors, and a reader that opens before its producer exists. */
+#include "bc_clock.h"
 #include "check.h"
 #include "frame.h"
 #include "ring.h"
@@ -156,9 +157,7 @@ static void test_exclusive_and_info(void)
     ring_info in;
     rc = ring_info_get(a, &in);
     CHECK(rc == 0, "info_get: got %d", rc);
-    struct timespec now;
-    clock_gettime(CLOCK_REALTIME, &now);
-    uint64_t now_ns = (uint64_t)now.tv_sec * 1000000000u + (uint64_t)now.tv_nsec;
+    uint64_t now_ns = bc_clock_ns(CLOCK_REALTIME);
     CHECK(!strcmp(in.name, a), "info name: got %s", in.name);
     CHECK(in.state == RING_LIVE, "info state: expected LIVE, got %d", in.state);
     CHECK(in.abi_major == RING_ABI_MAJOR && in.abi_minor == RING_ABI_MINOR, "abi %u.%u",

@@ -12,6 +12,7 @@
  * said "waiting for producer"; one whose producer publishes a frame and dies says
  * "producer stopped or dead since".
  */
+#include "bc_clock.h"
 #include "check.h"
 #include "frame.h"
 #include "ring.h"
@@ -24,9 +25,7 @@
 
 static double now_s(void)
 {
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+    return bc_clock_s(CLOCK_MONOTONIC);
 }
 
 static void stop_mid_frame(const char *nodes, int sig, const char *tmp)

@@ -4,6 +4,8 @@
 #ifndef BLOBCAST_TESTS_VIEW_TEST_UTIL_H
 #define BLOBCAST_TESTS_VIEW_TEST_UTIL_H
 
+#include "bc_clock.h"
+
 #include <errno.h>
 #include <fcntl.h>
 #include <signal.h>
@@ -44,15 +46,13 @@ static inline pid_t vt_spawn(char *const argv[], const char *log)
  * 128 + signal for a signalled child, -1 on timeout. */
 static inline int vt_wait(pid_t pid, double timeout_s)
 {
-    struct timespec t0, t;
-    clock_gettime(CLOCK_MONOTONIC, &t0);
+    double t0 = bc_clock_s(CLOCK_MONOTONIC);
     for (;;) {
         int st;
         pid_t w = waitpid(pid, &st, WNOHANG);
         if (w == pid)
             return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
-        clock_gettime(CLOCK_MONOTONIC, &t);
-        if ((t.tv_sec - t0.tv_sec) + 1e-9 * (t.tv_nsec - t0.tv_nsec) > timeout_s) {
+        if (bc_clock_s(CLOCK_MONOTONIC) - t0 > timeout_s) {
             kill(pid, SIGKILL);
             waitpid(pid, &st, 0);
             return -1;

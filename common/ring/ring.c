@@ -58,6 +58,7 @@
 #include "ring.h"
 
 #include "bc_assert.h"
+#include "bc_clock.h"
 #include "ring_layout.h"
 #include "xalloc.h"
 
@@ -82,9 +83,7 @@
 
 static uint64_t now_coarse_ns(void)
 {
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC_COARSE, &ts);
-    return (uint64_t)ts.tv_sec * 1000000000u + (uint64_t)ts.tv_nsec;
+    return bc_clock_ns(CLOCK_MONOTONIC_COARSE);
 }
 
 static long futex_call(ring_au32 *word, int op, uint32_t val, const struct timespec *ts)
@@ -133,9 +132,7 @@ static int writer_make_segment(ring_writer *w)
     while (w->id.epoch == 0)
         if (getrandom(&w->id.epoch, sizeof w->id.epoch, 0) != (ssize_t)sizeof w->id.epoch)
             w->id.epoch = ring_now_mono_ns() ^ ((uint64_t)getpid() << 32);
-    struct timespec ts;
-    clock_gettime(CLOCK_REALTIME, &ts);
-    w->id.start_ns = (uint64_t)ts.tv_sec * 1000000000u + (uint64_t)ts.tv_nsec;
+    w->id.start_ns = bc_clock_ns(CLOCK_REALTIME);
     w->id.producer_pid = (int32_t)getpid();
     int rc = ring_shm_create(&w->seg, w->name, &w->id, w->mode);
     if (rc) {

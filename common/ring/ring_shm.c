@@ -30,6 +30,7 @@
  * uses the copy. Readers map the segment read-only; only page 1 (the futex word) is mapped
  * writable, and only when the reader may open the file read-write.
  */
+#include "bc_clock.h"
 #include "ring_layout.h"
 
 #include <dirent.h>
@@ -45,9 +46,7 @@
 
 uint64_t ring_now_mono_ns(void)
 {
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (uint64_t)ts.tv_sec * 1000000000u + (uint64_t)ts.tv_nsec;
+    return bc_clock_ns(CLOCK_MONOTONIC);
 }
 
 int ring_name_valid(const char *name)

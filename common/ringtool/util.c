@@ -1,4 +1,5 @@
 /* util.c: the helpers every blobcast-ring subcommand uses (see tool.h). */
+#include "bc_clock.h"
 #include "tool.h"
 
 #include "cli.h"
@@ -130,9 +131,7 @@ void tool_catch_signals(void)
 
 uint64_t tool_now_ns(void)
 {
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (uint64_t)ts.tv_sec * 1000000000ull + (uint64_t)ts.tv_nsec;
+    return bc_clock_ns(CLOCK_MONOTONIC);
 }
 
 void tool_sleep_until(uint64_t t_ns)

@@ -15,6 +15,7 @@
  * The camera: default framing of the first frame's bounds (rc_camera_frame_bounds), any
  * of --eye/--at/--up/--fov overriding its parts; the clip planes follow the scene's bounds.
  */
+#include "bc_clock.h"
 #include "view.h"
 
 #include "cli.h"
@@ -77,9 +78,7 @@ static const char *shading_name(rc_shading s)
 /* The process's CPU time, every thread (llvmpipe's included), in seconds. */
 static double cpu_now(void)
 {
-    struct timespec ts;
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+    return bc_clock_s(CLOCK_PROCESS_CPUTIME_ID);
 }
 
 static void sleep_ms(int ms)
