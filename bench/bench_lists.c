@@ -14,7 +14,8 @@
 #include "bench_stats.h"
 #include "cli.h"
 #include "nodeset.h"
-#include "rc_internal.h"
+#include "rc_cull.h"
+#include "rc_lists.h"
 #include "xalloc.h"
 
 #include <stdio.h>

@@ -9,7 +9,7 @@
  */
 #include "check.h"
 #include "gl.h"
-#include "rc_internal.h"
+#include "rc_renderer.h"
 #include "rc_test_util.h"
 
 #include <errno.h>

@@ -18,7 +18,8 @@
 #include "check.h"
 #include "field.h"
 #include "metrics.h"
-#include "rc_internal.h"
+#include "rc_cull.h"
+#include "rc_lists.h"
 #include "rc_test_util.h"
 
 /* Exact (`--sum exact --solver safe`, and brute force) against the reference, bounded a

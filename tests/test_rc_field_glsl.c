@@ -14,7 +14,7 @@
 #include "field.h"
 #include "field_spec.h"
 #include "gl.h"
-#include "rc_internal.h"
+#include "rc_shader.h"
 #include "rc_test_util.h"
 
 #define NPTS 4096
@@ -45,7 +45,7 @@ int main(int argc, char **argv)
     char err[2048];
     if (rct_context(&ctx, 16, 16, err, sizeof err) != 0)
         test_gl_unavailable(err);
-    GLuint prog = rc_shader_program(NULL, NULL, "rc_field_check.comp", "", err, sizeof err);
+    GLuint prog = rc_program_build(RC_PROGRAM_FIELD_CHECK, "", err, sizeof err);
     CHECK(prog != 0, "rc_field_check.comp should build: %s", err);
     if (!prog)
         return test_finish("test_rc_field_glsl");

@@ -12,7 +12,7 @@
 #include "check.h"
 #include "rc_test_util.h"
 
-#include "rc_internal.h"
+#include "rc_lists.h"
 
 static int finite_node(const rc_node *a, float ball)
 {

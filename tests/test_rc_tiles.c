@@ -25,7 +25,9 @@
 #include "check.h"
 #include "field.h"
 #include "gl.h"
-#include "rc_internal.h"
+#include "rc_lists.h"
+#include "rc_tiles.h"
+#include "rc_view.h"
 #include "rc_test_util.h"
 
 #define DEPTH_TOL 2e-4

@@ -44,9 +44,10 @@
  */
 #include "raycast.h"
 
+#include "bc_clock.h"
 #include "field.h"
 #include "gl.h"
-#include "rc_internal.h"
+#include "rc_renderer.h"
 #include "xalloc.h"
 
 #include <errno.h>
@@ -54,16 +55,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
-
-const char *rc_shader_source(const char *name); /* generated: rc_shaders.c */
-
-double rc_now_ms(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
 
 rc_opts rc_opts_default(void)
 {
@@ -81,96 +72,17 @@ rc_opts rc_opts_default(void)
     return o;
 }
 
-rc_program *rc_get_program(rc_renderer *r, int key, char *err, size_t errlen)
-{
-    int slot = -1;
-    for (int i = 0; i < RC_MAX_PROGRAMS; i++) {
-        if (r->progs[i].key == key) {
-            r->progs[i].used = ++r->use_clock;
-            return &r->progs[i];
-        }
-        if (slot < 0 && r->progs[i].key < 0)
-            slot = i;
-    }
-    if (slot < 0) {
-        /* full: evict the least recently used, never the one a frame fetched just before
-         * (a per-pixel-lists frame holds two programs) */
-        slot = 0;
-        for (int i = 1; i < RC_MAX_PROGRAMS; i++)
-            if (r->progs[i].used < r->progs[slot].used)
-                slot = i;
-        glDeleteProgram(r->progs[slot].prog);
-        r->progs[slot].key = -1;
-    }
-    int brute = key & 1, classic = key >> 1 & 1, solver = key >> 2 & 1, ambient = key >> 3 & 3,
-        iters = key >> 5 & 127, pass = key >> 12 & 3, reverse = (key & RC_KEY_REVERSE) != 0;
-    int tiles = key & RC_KEY_TILES16 ? 16 : (key & RC_KEY_TILES8 ? 8 : 0);
-    char defs[288];
-    snprintf(defs, sizeof defs,
-             "#define RC_BRUTE %d\n#define RC_CLASSIC %d\n#define RC_SOLVER %d\n"
-             "#define RC_AMBIENT %d\n#define RC_ITERS %d\n#define RC_MAXT %d\n"
-             "#define RC_REVERSE %d\n#define RC_TILES %d\n#define RC_NODE_TEX %d\n",
-             brute, classic, solver, ambient, iters, RC_MAXT, reverse, tiles,
-             pass == RC_PASS_PIXELS);
-    const char *vs = brute                        ? "rc_full.vert"
-                     : pass == RC_PASS_CAND_QUADS ? "rc_quad.vert"
-                                                  : "rc_box.vert";
-    int cand = pass == RC_PASS_CAND || pass == RC_PASS_CAND_QUADS;
-    GLuint p = pass == RC_PASS_PIXELS
-                   ? rc_shader_program(NULL, NULL, "rc_pixel.comp", defs, err, errlen)
-                   : rc_shader_program(vs, cand ? "rc_cand.frag" : "rc_cast.frag", NULL, defs, err,
-                                       errlen);
-    if (!p)
-        return NULL;
-    rc_program *g = &r->progs[slot];
-    g->key = key;
-    g->prog = p;
-    g->used = ++r->use_clock;
-    GLint wg[3] = {1, 1, 1};
-    if (pass == RC_PASS_PIXELS)
-        glGetProgramiv(p, GL_COMPUTE_WORK_GROUP_SIZE, wg);
-    g->wg = wg[0] > 0 ? (unsigned)wg[0] : 1u;
-#define LOC(n) g->n = glGetUniformLocation(p, #n)
-    LOC(u_viewproj);
-    LOC(u_eye);
-    LOC(u_d0);
-    LOC(u_dx);
-    LOC(u_dy);
-    LOC(u_height);
-    LOC(u_threshold);
-    LOC(u_inv_tscale);
-    LOC(u_shading);
-    LOC(u_attr_range);
-    LOC(u_brute_range);
-    LOC(u_bmin);
-    LOC(u_bmax);
-    LOC(u_rmin);
-    LOC(u_amb_lo);
-    LOC(u_amb_inv);
-    LOC(u_amb_res);
-    LOC(u_early_out);
-    LOC(u_eye_outside);
-    LOC(u_cand_cap);
-    LOC(u_pix_count);
-    LOC(u_pix_base);
-    LOC(u_box_base);
-    LOC(u_width);
-#undef LOC
-    return g;
-}
-
 int rc_renderer_create(rc_renderer **out, char *err, size_t errlen)
 {
     *out = NULL;
     if (err && errlen)
         err[0] = 0;
     rc_renderer *r = xcalloc(1, sizeof *r);
-    for (int i = 0; i < RC_MAX_PROGRAMS; i++)
-        r->progs[i].key = -1;
+    rc_program_cache_init(&r->programs);
     r->early_out = 1;
     r->can_map = rc_can_map_buffers();
     /* Compile the default variant now so that a broken driver fails here. */
-    if (!rc_get_program(r, rc_variant_key(0, 0, 1, 0, 8, RC_PASS_BOXES), err, errlen)) {
+    if (!rc_program_get(&r->programs, rc_variant_key(0, 0, 1, 0, 8, RC_PASS_BOXES), err, errlen)) {
         free(r);
         return -EIO;
     }
@@ -205,9 +117,7 @@ void rc_renderer_destroy(rc_renderer *r)
 {
     if (!r)
         return;
-    for (int i = 0; i < RC_MAX_PROGRAMS; i++)
-        if (r->progs[i].key >= 0)
-            glDeleteProgram(r->progs[i].prog);
+    rc_program_cache_clear(&r->programs);
     rc_free_targets(r);
     glDeleteTextures(1, &r->tex_ambient);
     glDeleteTextures(1, &r->tex_nodes);
@@ -248,36 +158,6 @@ void rc_set_early_out(rc_renderer *r, int on)
 void rc_set_pass_timing(rc_renderer *r, int on)
 {
     r->pass_timing = on != 0;
-}
-
-double rc_cpu_ms(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
-
-void rc_part_start(rc_renderer *r)
-{
-    if (!r->pass_timing)
-        return;
-    memset(r->part_ms, 0, sizeof r->part_ms);
-    memset(r->part_cpu, 0, sizeof r->part_cpu);
-    glFinish();
-    r->mark_ms = rc_now_ms();
-    r->mark_cpu = rc_cpu_ms();
-}
-
-void rc_part_mark(rc_renderer *r, rc_part p)
-{
-    if (!r->pass_timing)
-        return;
-    glFinish();
-    double now = rc_now_ms(), cpu = rc_cpu_ms();
-    r->part_ms[p] += now - r->mark_ms;
-    r->part_cpu[p] += cpu - r->mark_cpu;
-    r->mark_ms = now;
-    r->mark_cpu = cpu;
 }
 
 void rc_set_poll(rc_renderer *r, int (*fn)(void *ctx), void *ctx, double chunk_ms)
@@ -326,25 +206,26 @@ static int frame_programs(rc_renderer *r, const rc_scene *scene, const rc_opts *
                                  o->sum == RC_SUM_AMBIENT ? 1 : (o->sum == RC_SUM_KNN ? 2 : 0),
                                  o->iters, RC_PASS_PIXELS);
         prog[0] = prog[2] = NULL;
-        prog[1] = rc_get_program(r, key | (tiles == 16 ? RC_KEY_TILES16 : RC_KEY_TILES8), r->err,
-                                 sizeof r->err);
+        prog[1] = rc_program_get(&r->programs, key | (tiles == 16 ? RC_KEY_TILES16 : RC_KEY_TILES8),
+                                 r->err, sizeof r->err);
         return prog[1] ? 0 : -EIO;
     }
     int brute = o->sum == RC_SUM_BRUTE;
     int ambient = o->sum == RC_SUM_AMBIENT ? 1 : (o->sum == RC_SUM_KNN ? 2 : 0);
     int classic = scene->field == RC_FIELD_CLASSIC, safe = o->solver == RC_SOLVER_SAFE;
     int pass0 = lists ? RC_PASS_CAND : RC_PASS_BOXES;
-    prog[0] = rc_get_program(r, rc_variant_key(brute, classic, safe, ambient, o->iters, pass0),
-                             r->err, sizeof r->err);
+    prog[0] =
+        rc_program_get(&r->programs, rc_variant_key(brute, classic, safe, ambient, o->iters, pass0),
+                       r->err, sizeof r->err);
     prog[1] = prog[2] = NULL;
     if (prog[0] && lists)
-        prog[1] =
-            rc_get_program(r, rc_variant_key(0, classic, safe, ambient, o->iters, RC_PASS_PIXELS),
-                           r->err, sizeof r->err);
+        prog[1] = rc_program_get(
+            &r->programs, rc_variant_key(0, classic, safe, ambient, o->iters, RC_PASS_PIXELS),
+            r->err, sizeof r->err);
     if (prog[1])
-        prog[2] = rc_get_program(
-            r, rc_variant_key(0, classic, safe, ambient, o->iters, RC_PASS_CAND_QUADS), r->err,
-            sizeof r->err);
+        prog[2] = rc_program_get(
+            &r->programs, rc_variant_key(0, classic, safe, ambient, o->iters, RC_PASS_CAND_QUADS),
+            r->err, sizeof r->err);
     return prog[0] && (!lists || (prog[1] && prog[2])) ? 0 : -EIO;
 }
 
@@ -361,7 +242,7 @@ int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const
                  scene->count, r->max_texels);
         return -E2BIG;
     }
-    double t_cpu0 = rc_now_ms(), c_cpu0 = rc_cpu_ms();
+    double t_cpu0 = bc_clock_ms(CLOCK_MONOTONIC), c_cpu0 = bc_clock_ms(CLOCK_PROCESS_CPUTIME_ID);
     memset(r->prep_ms, 0, sizeof r->prep_ms);
     memset(r->prep_cpu, 0, sizeof r->prep_cpu);
     if (rc_ensure_targets(r, cam->width, cam->height) < 0) {
@@ -382,24 +263,24 @@ int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const
     double ms_bin = 0.0;
     r->tiles_built = 0;
     if (!brute && scene->count) {
-        double mw = rc_now_ms(), mc = rc_cpu_ms();
+        double mw = bc_clock_ms(CLOCK_MONOTONIC), mc = bc_clock_ms(CLOCK_PROCESS_CPUTIME_ID);
         nbox = rc_order_boxes(r, scene, cam->eye, cull);
         r->nquad = lists ? rc_partition_quads(r, scene, cam, nbox) : 0;
         rc_prep_mark(r, RC_PREP_SORT, &mw, &mc);
         if (tiles) {
-            double tb = rc_now_ms();
+            double tb = bc_clock_ms(CLOCK_MONOTONIC);
             int exit_keys = o.shading == RC_SHADE_WATER;
             rc_tiles_build_into(&r->tiles, scene->nodes, r->ball, r->boxes, nbox, cam->eye, &v,
                                 cam->width, cam->height, tiles, exit_keys, rc_tile_entry_room, r);
             rc_upload_tiles(r, exit_keys);
             r->tiles_built = 1 + exit_keys;
-            ms_bin = rc_now_ms() - tb;
+            ms_bin = bc_clock_ms(CLOCK_MONOTONIC) - tb;
         } else {
             rc_upload_slot(r, 3, r->boxes, (size_t)nbox * sizeof(uint32_t));
         }
         rc_prep_mark(r, RC_PREP_BOXES, &mw, &mc);
     }
-    double t_cpu1 = rc_now_ms(), c_cpu1 = rc_cpu_ms();
+    double t_cpu1 = bc_clock_ms(CLOCK_MONOTONIC), c_cpu1 = bc_clock_ms(CLOCK_PROCESS_CPUTIME_ID);
     {
         /* what no piece saw (targets, view set-up) is "other" */
         double sw = 0.0, sc = 0.0;
@@ -445,7 +326,7 @@ int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const
         /* the frame's time is wall clock until its pixels are complete (the timer query
          * below is not that on llvmpipe) */
         glFinish();
-        double t_end = rc_now_ms();
+        double t_end = bc_clock_ms(CLOCK_MONOTONIC);
         memset(stats, 0, sizeof *stats);
         stats->ms_wall = t_end - t_cpu0;
         stats->ms_gl = t_end - t_cpu1;
@@ -502,7 +383,7 @@ int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const
     if (stats) { /* the pixels are complete only now: exit cast and compositing included */
         glFinish();
         rc_part_mark(r, RC_PART_COMPOSE);
-        double t_end = rc_now_ms();
+        double t_end = bc_clock_ms(CLOCK_MONOTONIC);
         stats->ms_wall = t_end - t_cpu0;
         stats->ms_gl = t_end - t_cpu1;
         if (r->pass_timing) {

@@ -4,7 +4,7 @@
  * covers: O(n (2R/h)^3). The grid extends one voxel beyond the bounds on every side so that
  * the interpolant falls to zero outside the supports instead of clamping at the edge.
  */
-#include "rc_internal.h"
+#include "rc_ambient.h"
 
 #include "field_spec.h"
 #include "xalloc.h"

@@ -25,7 +25,8 @@
  */
 #include "gl.h"
 #include "raycast.h"
-#include "rc_internal.h"
+#include "rc_compose.h"
+#include "rc_shader.h"
 
 #include "colormap.h"
 #include "xalloc.h"
@@ -74,7 +75,7 @@ static rc_compose_prog *compose_prog(rc_compose *c, int shading, int scene, int 
     char defs[96];
     snprintf(defs, sizeof defs, "#define SHADING %d\n#define SCENE %d\n#define LEGEND %d\n",
              shading, scene, legend);
-    GLuint p = rc_shader_program("rc_full.vert", "rc_compose.frag", NULL, defs, err, errlen);
+    GLuint p = rc_program_build(RC_PROGRAM_COMPOSE, defs, err, errlen);
     if (!p)
         return NULL;
     cp->prog = p;

@@ -58,7 +58,7 @@
  * list, so it agrees up to the float rounding of a different summation order when two
  * boxes tie. raycast.c caches the result with the lists (per scene hash).
  */
-#include "rc_internal.h"
+#include "rc_cull.h"
 
 #include "field_spec.h"
 #include "xalloc.h"

@@ -1,4 +1,4 @@
-/* rc_lists.c: the terms each box fragment sums (rc_internal.h).
+/* rc_lists.c: the terms each box fragment sums (rc_lists.h).
  *
  * The exact sum at a point of node i's ball B(p_i, b_i) needs every node j whose support
  * reaches that ball: |p_j - p_i| < b_i + R_j. A counting sort puts the nodes into a uniform
@@ -31,9 +31,10 @@
  * referenced. A part that runs out of room voids the build (-ENOSPC) and the caller grows
  * the destination. All workspaces are kept from build to build (no per-frame allocation).
  */
-#include "rc_internal.h"
+#include "rc_lists.h"
 
 #include "bc_assert.h"
+#include "bc_clock.h"
 #include "xalloc.h"
 
 #include <errno.h>
@@ -398,7 +399,7 @@ static void lists_sort(rc_lists *l, const rc_node *nodes, uint32_t n, const list
 int rc_lists_build_into(rc_lists *l, const rc_node *nodes, const float *ball, uint32_t n,
                         uint32_t *dst, size_t cap)
 {
-    double w0 = rc_now_ms(), c0 = rc_cpu_ms();
+    double w0 = bc_clock_ms(CLOCK_MONOTONIC), c0 = bc_clock_ms(CLOCK_PROCESS_CPUTIME_ID);
     memset(l->ms, 0, sizeof l->ms);
     memset(l->cpu, 0, sizeof l->cpu);
     lists_reset(l, n);
@@ -431,7 +432,7 @@ int rc_lists_build_into(rc_lists *l, const rc_node *nodes, const float *ball, ui
         l->pos = xrealloc_array(l->pos, (size_t)n * 4, sizeof *l->pos);
     }
     lists_sort(l, nodes, n, &g);
-    double w1 = rc_now_ms(), c1 = rc_cpu_ms();
+    double w1 = bc_clock_ms(CLOCK_MONOTONIC), c1 = bc_clock_ms(CLOCK_PROCESS_CPUTIME_ID);
 
     /* Thread 0 writes dst[0 .. split), thread 1 dst[split .. cap): split by the share of
      * the entries thread 0 wrote last time, so that both parts have the same slack (on a
@@ -450,7 +451,7 @@ int rc_lists_build_into(rc_lists *l, const rc_node *nodes, const float *ball, ui
         pthread_join(th, NULL);
     else if (half < n)
         lists_fill(&jobs[1]);
-    double w2 = rc_now_ms(), c2 = rc_cpu_ms();
+    double w2 = bc_clock_ms(CLOCK_MONOTONIC), c2 = bc_clock_ms(CLOCK_PROCESS_CPUTIME_ID);
     size_t e0 = jobs[0].end, e1 = jobs[1].end - split;
     int full = jobs[0].full || jobs[1].full;
     if (full) {
@@ -465,7 +466,7 @@ int rc_lists_build_into(rc_lists *l, const rc_node *nodes, const float *ball, ui
         l->max_count =
             jobs[0].max_count > jobs[1].max_count ? jobs[0].max_count : jobs[1].max_count;
     }
-    double w3 = rc_now_ms(), c3 = rc_cpu_ms();
+    double w3 = bc_clock_ms(CLOCK_MONOTONIC), c3 = bc_clock_ms(CLOCK_PROCESS_CPUTIME_ID);
     l->ms[0] = w1 - w0;
     l->ms[1] = w2 - w1;
     l->ms[2] = w3 - w2;

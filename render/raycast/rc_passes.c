@@ -3,10 +3,11 @@
  * the screen tiles' walk (rc_tiles.c; one compute workgroup per tile), the per-pixel linked
  * lists (candidate pass, then one compute invocation per pixel), the water
  * preset's exit cast, and run_pieces, which draws a long pass in chunks with a poll between
- * them (rc_set_poll). */
+ * them (rc_set_poll), and the pass timers (rc_set_pass_timing). */
+#include "bc_clock.h"
 #include "field.h"
 #include "gl.h"
-#include "rc_internal.h"
+#include "rc_renderer.h"
 #include "xalloc.h"
 
 #include <errno.h>
@@ -14,6 +15,29 @@
 #include <stdint.h>
 #include <stdio.h>
 #include <string.h>
+
+void rc_part_start(rc_renderer *r)
+{
+    if (!r->pass_timing)
+        return;
+    memset(r->part_ms, 0, sizeof r->part_ms);
+    memset(r->part_cpu, 0, sizeof r->part_cpu);
+    glFinish();
+    r->mark_ms = bc_clock_ms(CLOCK_MONOTONIC);
+    r->mark_cpu = bc_clock_ms(CLOCK_PROCESS_CPUTIME_ID);
+}
+
+void rc_part_mark(rc_renderer *r, rc_part p)
+{
+    if (!r->pass_timing)
+        return;
+    glFinish();
+    double now = bc_clock_ms(CLOCK_MONOTONIC), cpu = bc_clock_ms(CLOCK_PROCESS_CPUTIME_ID);
+    r->part_ms[p] += now - r->mark_ms;
+    r->part_cpu[p] += cpu - r->mark_cpu;
+    r->mark_ms = now;
+    r->mark_cpu = cpu;
+}
 
 /* Long frames in pieces (rc_set_poll): run_pieces calls piece(ctx, base, n) over
  * [0, total) in order, in one piece without a poll function; with one, in pieces of about
@@ -33,11 +57,11 @@ static int run_pieces(rc_renderer *r, uint32_t total, uint32_t first, uint32_t l
     uint32_t chunk = first, done = 0;
     while (done < total) {
         uint32_t n = total - done < chunk ? total - done : chunk;
-        double t0 = rc_now_ms();
+        double t0 = bc_clock_ms(CLOCK_MONOTONIC);
         piece(ctx, done, n);
         glFinish();
         done += n;
-        double dt = rc_now_ms() - t0;
+        double dt = bc_clock_ms(CLOCK_MONOTONIC) - t0;
         /* The next piece aims at chunk_ms: it shrinks at once after a slow one but grows
          * at most 2x at a time, since the cost per item varies a lot across a frame (empty
          * rows, then rows through the fluid). */
@@ -435,7 +459,7 @@ int rc_draw_exit(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, co
                              ambient, o->iters, walk ? RC_PASS_PIXELS : RC_PASS_BOXES);
     if (walk && r->tiles_built)
         key |= r->tiles.size == 16 ? RC_KEY_TILES16 : RC_KEY_TILES8;
-    rc_program *ge = rc_get_program(r, key | RC_KEY_REVERSE, r->err, sizeof r->err);
+    rc_program *ge = rc_program_get(&r->programs, key | RC_KEY_REVERSE, r->err, sizeof r->err);
     if (walk)
         return walk_exit(r, scene, cam, o, v, ge);
     if (!ge)

@@ -1,4 +1,4 @@
-/* rc_prepare.c: a frame's CPU preparation (rc_internal.h): the scene's hash and node upload,
+/* rc_prepare.c: a frame's CPU preparation (rc_renderer.h): the scene's hash and node upload,
  * the exact term lists (rc_lists.c) built straight into a persistently mapped index buffer
  * where that is safe (llvmpipe, softpipe) or uploaded, the front-to-back box sort, the split
  * of the boxes into screen quads and boxes, and the room the tile binning (rc_tiles.c) writes
@@ -8,9 +8,12 @@
  */
 #include "raycast.h"
 
+#include "bc_clock.h"
 #include "field.h"
 #include "gl.h"
-#include "rc_internal.h"
+#include "rc_ambient.h"
+#include "rc_cull.h"
+#include "rc_renderer.h"
 #include "xalloc.h"
 
 #include <errno.h>
@@ -22,7 +25,7 @@
 /* Adds the time since (*w, *c) to prep piece p and moves the mark to now. */
 void rc_prep_mark(rc_renderer *r, rc_prep p, double *w, double *c)
 {
-    double w1 = rc_now_ms(), c1 = rc_cpu_ms();
+    double w1 = bc_clock_ms(CLOCK_MONOTONIC), c1 = bc_clock_ms(CLOCK_PROCESS_CPUTIME_ID);
     r->prep_ms[p] += w1 - *w;
     r->prep_cpu[p] += c1 - *c;
     *w = w1;
@@ -239,7 +242,7 @@ static void upload_lists(rc_renderer *r, rc_lists *l)
 void rc_prepare_scene(rc_renderer *r, const rc_scene *s, const rc_opts *o)
 {
     r->ms_lists = r->ms_cull = 0.0;
-    double mw = rc_now_ms(), mc = rc_cpu_ms();
+    double mw = bc_clock_ms(CLOCK_MONOTONIC), mc = bc_clock_ms(CLOCK_PROCESS_CPUTIME_ID);
     uint64_t h = scene_hash(s);
     rc_prep_mark(r, RC_PREP_HASH, &mw, &mc);
     int same = r->scene_ptr == s && r->scene_hash == h && r->scene_count == s->count;
@@ -267,8 +270,8 @@ void rc_prepare_scene(rc_renderer *r, const rc_scene *s, const rc_opts *o)
             r->prep_ms[RC_PREP_GRID + k] += r->exact.ms[k];
             r->prep_cpu[RC_PREP_GRID + k] += r->exact.cpu[k];
         }
-        mw = rc_now_ms();
-        mc = rc_cpu_ms();
+        mw = bc_clock_ms(CLOCK_MONOTONIC);
+        mc = bc_clock_ms(CLOCK_PROCESS_CPUTIME_ID);
         r->ms_lists = mw - t0;
         r->have_inside = 0;
         r->have_brute = 0;
@@ -292,7 +295,7 @@ void rc_prepare_scene(rc_renderer *r, const rc_scene *s, const rc_opts *o)
         r->inside_count =
             rc_cull_interior(s->nodes, r->ball, &r->exact, s->threshold, s->field, r->inside);
         r->have_inside = 1;
-        r->ms_cull = rc_now_ms() - t1;
+        r->ms_cull = bc_clock_ms(CLOCK_MONOTONIC) - t1;
         rc_prep_mark(r, RC_PREP_CULL, &mw, &mc);
     }
     int kind = o->sum == RC_SUM_KNN ? 1 : 0;

@@ -1,5 +1,6 @@
 /* rc_shader.c: the ray caster's GLSL programs from the sources embedded at build time
- * (rc_internal.h).
+ * (rc_shader.h): the table of which program is built from which shader files for which
+ * path and look, the loader that expands includes, and the cache of the cast's variants.
  *
  * Includes. A line `#include "name"` in an embedded source is replaced by that embedded
  * source (GLSL has no includes of its own), so the field math lives once, in
@@ -10,8 +11,9 @@
  * Errors. A failed compile or link returns 0 and puts the driver's whole log (as much as
  * errlen holds) behind a one-line prefix into err: the caller passes it through.
  */
-#include "rc_internal.h"
+#include "rc_shader.h"
 
+#include "bc_assert.h"
 #include "gl.h"
 #include "xalloc.h"
 
@@ -19,7 +21,50 @@
 #include <stdlib.h>
 #include <string.h>
 
-const char *rc_shader_source(const char *name); /* generated: rc_shaders.c */
+/* Which program is built from which shader files for which path and look: the one place
+ * that says it (docs/raycast.md and docs/design.md point here). Every program's stages
+ * include shaders/field.glsl (the field, shared with render/core/field_spec.h); the cast's
+ * stages also rc_ray.glsl (a ray's segment of a ball) and rc_solve.glsl (the solvers). The
+ * defines come after the #version line: the cast's from rc_program_get's variant key, the
+ * picture's from rc_compose.c's look. */
+static const rc_program_files rc_programs[RC_PROGRAM_KINDS] = {
+    [RC_PROGRAM_BOX_CAST] = {"rc_box.vert", "rc_cast.frag", NULL,
+                             "RC_SOLVER RC_CLASSIC RC_AMBIENT RC_ITERS, RC_REVERSE",
+                             "RC_PATH_BOXES (the poster's path): the back faces of each ball's "
+                             "box, a fragment solves its segment; RC_REVERSE: the exit cast of "
+                             "the water look on that path"},
+    [RC_PROGRAM_BRUTE_CAST] = {"rc_full.vert", "rc_cast.frag", NULL, "RC_BRUTE 1",
+                               "RC_SUM_BRUTE (on RC_PATH_BOXES): one full-screen triangle, "
+                               "every node at every pixel; the baseline"},
+    [RC_PROGRAM_CAND_BOXES] = {"rc_box.vert", "rc_cand.frag", NULL, "",
+                               "RC_PATH_LINKED, pass 1: a ball reaching the eye plane appends "
+                               "its candidates from its box's fragments"},
+    [RC_PROGRAM_CAND_QUADS] = {"rc_quad.vert", "rc_cand.frag", NULL, "",
+                               "RC_PATH_LINKED, pass 1: a ball wholly in front of the eye "
+                               "plane appends its candidates from a screen quad"},
+    [RC_PROGRAM_WALK] = {NULL, NULL, "rc_pixel.comp", "RC_TILES 8|16 (tiles), 0 (linked lists)",
+                         "RC_PATH_TILES (the default): one workgroup per non-empty tile walks "
+                         "its list; RC_PATH_LINKED, pass 2: one invocation per listed pixel "
+                         "walks its candidates; RC_REVERSE: the exit cast of either"},
+    [RC_PROGRAM_COMPOSE] = {"rc_full.vert", "rc_compose.frag", NULL, "SHADING SCENE LEGEND",
+                            "every path: the picture from the cast's targets, one program "
+                            "per look (shading preset, floor/tank/obstacles, legend)"},
+    [RC_PROGRAM_FIELD_CHECK] = {NULL, NULL, "rc_field_check.comp", "",
+                                "no path: tests/test_rc_field_glsl.c evaluates the GLSL field "
+                                "against render/core/field.h"},
+};
+
+const rc_program_files *rc_program_files_of(rc_program_kind k)
+{
+    BC_ASSERT((unsigned)k < RC_PROGRAM_KINDS);
+    return &rc_programs[k];
+}
+
+unsigned rc_program_build(rc_program_kind k, const char *defines, char *err, size_t errlen)
+{
+    const rc_program_files *f = rc_program_files_of(k);
+    return rc_shader_program(f->vert, f->frag, f->comp, defines, err, errlen);
+}
 
 #define RC_MAX_SOURCES 8
 
@@ -170,4 +215,104 @@ unsigned rc_shader_program(const char *vs, const char *fs, const char *cs, const
         return 0;
     }
     return p;
+}
+
+void rc_program_cache_init(rc_program_cache *c)
+{
+    memset(c, 0, sizeof *c);
+    for (int i = 0; i < RC_MAX_PROGRAMS; i++)
+        c->progs[i].key = -1;
+}
+
+void rc_program_cache_clear(rc_program_cache *c)
+{
+    for (int i = 0; i < RC_MAX_PROGRAMS; i++)
+        if (c->progs[i].key >= 0)
+            glDeleteProgram(c->progs[i].prog);
+    rc_program_cache_init(c);
+}
+
+/* The table's program of a variant key's pass. */
+static rc_program_kind variant_kind(int brute, int pass)
+{
+    if (pass == RC_PASS_PIXELS)
+        return RC_PROGRAM_WALK;
+    /* the candidate passes serve the linked lists, which brute force never takes */
+    BC_ASSERT(!brute || pass == RC_PASS_BOXES);
+    if (brute)
+        return RC_PROGRAM_BRUTE_CAST;
+    return pass == RC_PASS_CAND_QUADS ? RC_PROGRAM_CAND_QUADS
+           : pass == RC_PASS_CAND     ? RC_PROGRAM_CAND_BOXES
+                                      : RC_PROGRAM_BOX_CAST;
+}
+
+rc_program *rc_program_get(rc_program_cache *c, int key, char *err, size_t errlen)
+{
+    int slot = -1;
+    for (int i = 0; i < RC_MAX_PROGRAMS; i++) {
+        if (c->progs[i].key == key) {
+            c->progs[i].used = ++c->use_clock;
+            return &c->progs[i];
+        }
+        if (slot < 0 && c->progs[i].key < 0)
+            slot = i;
+    }
+    if (slot < 0) {
+        /* full: evict the least recently used, never the one a frame fetched just before
+         * (a per-pixel-lists frame holds three programs) */
+        slot = 0;
+        for (int i = 1; i < RC_MAX_PROGRAMS; i++)
+            if (c->progs[i].used < c->progs[slot].used)
+                slot = i;
+        glDeleteProgram(c->progs[slot].prog);
+        c->progs[slot].key = -1;
+    }
+    int brute = key & 1, classic = key >> 1 & 1, solver = key >> 2 & 1, ambient = key >> 3 & 3,
+        iters = key >> 5 & 127, pass = key >> 12 & 3, reverse = (key & RC_KEY_REVERSE) != 0;
+    int tiles = key & RC_KEY_TILES16 ? 16 : (key & RC_KEY_TILES8 ? 8 : 0);
+    char defs[288];
+    snprintf(defs, sizeof defs,
+             "#define RC_BRUTE %d\n#define RC_CLASSIC %d\n#define RC_SOLVER %d\n"
+             "#define RC_AMBIENT %d\n#define RC_ITERS %d\n#define RC_MAXT %d\n"
+             "#define RC_REVERSE %d\n#define RC_TILES %d\n#define RC_NODE_TEX %d\n",
+             brute, classic, solver, ambient, iters, RC_MAXT, reverse, tiles,
+             pass == RC_PASS_PIXELS);
+    GLuint p = rc_program_build(variant_kind(brute, pass), defs, err, errlen);
+    if (!p)
+        return NULL;
+    rc_program *g = &c->progs[slot];
+    g->key = key;
+    g->prog = p;
+    g->used = ++c->use_clock;
+    GLint wg[3] = {1, 1, 1};
+    if (pass == RC_PASS_PIXELS)
+        glGetProgramiv(p, GL_COMPUTE_WORK_GROUP_SIZE, wg);
+    g->wg = wg[0] > 0 ? (unsigned)wg[0] : 1u;
+#define LOC(n) g->n = glGetUniformLocation(p, #n)
+    LOC(u_viewproj);
+    LOC(u_eye);
+    LOC(u_d0);
+    LOC(u_dx);
+    LOC(u_dy);
+    LOC(u_height);
+    LOC(u_threshold);
+    LOC(u_inv_tscale);
+    LOC(u_shading);
+    LOC(u_attr_range);
+    LOC(u_brute_range);
+    LOC(u_bmin);
+    LOC(u_bmax);
+    LOC(u_rmin);
+    LOC(u_amb_lo);
+    LOC(u_amb_inv);
+    LOC(u_amb_res);
+    LOC(u_early_out);
+    LOC(u_eye_outside);
+    LOC(u_cand_cap);
+    LOC(u_pix_count);
+    LOC(u_pix_base);
+    LOC(u_box_base);
+    LOC(u_width);
+#undef LOC
+    return g;
 }

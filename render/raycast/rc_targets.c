@@ -2,7 +2,7 @@
  * resolved-depth and list-head textures and its FBO, the exit cast's FBO, created or
  * resized to the frame's size on demand, and the readback of one texture (rc_read). */
 #include "gl.h"
-#include "rc_internal.h"
+#include "rc_renderer.h"
 #include "xalloc.h"
 
 #include <errno.h>

@@ -35,7 +35,7 @@
  * own array; the first half's entries of a tile go before the second's); the buffers are
  * kept and grown, never freed between frames. */
 #include "bc_assert.h"
-#include "rc_internal.h"
+#include "rc_tiles.h"
 #include "xalloc.h"
 
 #include <math.h>

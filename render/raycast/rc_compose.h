@@ -1,0 +1,29 @@
+/* rc_compose.h: the compositing pass (rc_compose.c), the picture drawn from the cast's
+ * targets in one program per look. */
+#ifndef BLOBCAST_RC_COMPOSE_H
+#define BLOBCAST_RC_COMPOSE_H
+
+#include "nodeset.h"
+
+#include <stddef.h>
+
+/* The compositing pass (rc_compose.c): GL objects behind an opaque pointer so this header
+ * stays free of GL types (names are GLuint values). */
+typedef struct rc_compose rc_compose;
+struct rc_look;
+typedef struct rc_compose_frame {
+    unsigned fbo;                         /* draws into its colour attachment 0 */
+    unsigned tex_t, tex_normal, tex_exit; /* the cast's targets */
+    int width, height;
+    int shading;                       /* rc_shading */
+    float eye[3], d0[3], dx[3], dy[3]; /* the cast's ray */
+    const rc_scene *scene;
+    const struct rc_look *look;
+} rc_compose_frame;
+int rc_compose_create(rc_compose **out, char *err, size_t errlen);
+void rc_compose_destroy(rc_compose *c); /* NULL is a no-op */
+/* Draws the picture; the look's program is compiled on first use: 0, or -EIO / -EINVAL with
+ * the reason in err. */
+int rc_compose_draw(rc_compose *c, const rc_compose_frame *f, char *err, size_t errlen);
+
+#endif

@@ -1,0 +1,70 @@
+/* rc_lists.h: per-node term lists (rc_lists.c), the exact neighbour lists every segment
+ * solve sums over, and the balls they are built for. Not a public API: render/raycast and
+ * the ray caster's tests and benchmarks include it. */
+#ifndef BLOBCAST_RC_LISTS_H
+#define BLOBCAST_RC_LISTS_H
+
+#include "nodeset.h"
+
+#include <stddef.h>
+#include <stdint.h>
+
+/* Workspace of one list-building thread, kept between builds (no per-frame allocation). */
+typedef struct rc_lists_scratch {
+    uint32_t *runs;  /* the scanned runs of a group of nodes: (start, end) pairs */
+    uint32_t *lists; /* the group's lists before they are copied out */
+    size_t runs_cap, lists_cap;
+} rc_lists_scratch;
+
+/* Per-node term lists: node i's terms are index[range[2i] .. range[2i] + range[2i+1]).
+ * index is the lists' own storage (own) or, after rc_lists_build_into, the caller's buffer
+ * (a mapped GL buffer: the lists are written where the shader reads them). The entries lie
+ * in index[0 .. index_count), possibly with an unreferenced gap between the two threads'
+ * parts. The other fields are the builder's workspace, reused from build to build. */
+typedef struct rc_lists {
+    uint32_t *range; /* 2 per node: offset, count */
+    uint32_t *index;
+    size_t index_count; /* extent of index in use (gap included) */
+    size_t entries;     /* entries of all lists (index_count less the gap) */
+    uint32_t nodes;
+    uint32_t max_count;
+    /* workspace (rc_lists.c) */
+    uint32_t *own;
+    size_t own_cap, range_cap, node_cap, cell_cap;
+    uint32_t *cell_start; /* counting sort of the nodes into grid cells */
+    uint32_t *sorted;     /* node indices in cell order */
+    float *pos;           /* in cell order: node_cap x, then y, z and R */
+    uint32_t *cell_of;
+    rc_lists_scratch ws[2];
+    double share0; /* thread 0's share of the last build's entries (where thread 1 starts) */
+    /* the last build's pieces: grid (bounds and counting sort), fill, merge; wall and
+     * process CPU ms */
+    double ms[3], cpu[3];
+} rc_lists;
+
+/* Ball radius of every node for the scene's field (rho_i bounded, R_i classic) into ball. */
+void rc_ball_radii(const rc_scene *s, float *ball);
+/* Exact lists: every node j whose support reaches ball i, |p_j - p_i| < ball_i + R_j
+ * (i itself included; a few j just beyond that reach may be included too, which only adds
+ * terms that are 0 on the ball), found with a uniform grid on two threads. Non-finite
+ * input never makes it loop or fail, only slow (rc_lists.c). */
+void rc_lists_build(rc_lists *l, const rc_node *nodes, const float *ball, uint32_t n);
+/* The same lists written straight into dst (cap entries; no copy: both threads write their
+ * parts into it). Returns 0, or -ENOSPC when dst is too small (the lists are void then; grow
+ * dst, e.g. to twice cap, and build again). index then points into dst. */
+int rc_lists_build_into(rc_lists *l, const rc_node *nodes, const float *ball, uint32_t n,
+                        uint32_t *dst, size_t cap);
+/* Entries a destination for the next build of n nodes should hold: the last build's with a
+ * quarter more (64 per node before any build). */
+size_t rc_lists_room(const rc_lists *l, uint32_t n);
+/* The k nearest (by centre distance) of each exact list, nearest first. */
+void rc_lists_knn(rc_lists *dst, const rc_lists *exact, const rc_node *nodes, int k);
+/* Moves the entries into the lists' own storage (a copy) if they lie in a caller's buffer:
+ * before that buffer is overwritten or freed. */
+void rc_lists_own(rc_lists *l);
+/* The identity list 0..n-1 appended as one extra entry (for the brute-force pass); returns
+ * its offset in index. */
+uint32_t rc_lists_append_all(rc_lists *l, uint32_t n);
+void rc_lists_free(rc_lists *l);
+
+#endif

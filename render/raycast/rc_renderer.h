@@ -1,0 +1,143 @@
+/* rc_renderer.h: the GL renderer behind rc_renderer (raycast.h), shared by raycast.c
+ * (lifecycle, rc_render and readback), rc_prepare.c (a frame's CPU preparation),
+ * rc_targets.c (render targets) and rc_passes.c (the frame's uniforms and draw passes,
+ * chunked by rc_set_poll, and their timers). GL names are plain unsigned/int here
+ * (GLuint/GLint) so that this header stays free of GL types. Not a public API: render/raycast
+ * and the ray caster's tests include it. */
+#ifndef BLOBCAST_RC_RENDERER_H
+#define BLOBCAST_RC_RENDERER_H
+
+#include "nodeset.h"
+#include "raycast.h"
+#include "rc_compose.h"
+#include "rc_lists.h"
+#include "rc_shader.h"
+#include "rc_tiles.h"
+#include "rc_view.h"
+
+#include <stddef.h>
+#include <stdint.h>
+
+struct rc_renderer {
+    rc_program_cache programs; /* the cast's variants (rc_shader.c) */
+    unsigned vao, fbo, tex_colour, tex_t, tex_normal, tex_depth, tex_resolved, tex_ambient;
+    unsigned tex_head; /* per-pixel lists: the newest candidate of each pixel */
+    unsigned buf_nodes, buf_ranges, buf_indices, buf_boxes, buf_counters;
+    unsigned tex_nodes; /* buffer texture over buf_nodes: the compute pass's node reads
+                           (rc_solve.glsl) */
+    int max_texels;     /* GL_MAX_TEXTURE_BUFFER_SIZE: tex_nodes holds 2 texels per node,
+                           tex_tile one per tile entry */
+    unsigned buf_cand, buf_cand_t, buf_pix; /* per-pixel lists: (node, next), t0, pixels */
+    uint32_t cand_cap;                      /* candidates buf_cand holds */
+    /* screen tiles (rc_tiles.c): entries, offsets, non-empty tiles, exit keys */
+    unsigned buf_tile[4];
+    unsigned tex_tile;  /* buffer texture over buf_tile[0]: the walk's entry reads */
+    size_t tile_cap[4]; /* bytes allocated in buf_tile[] */
+    uint32_t *map_tile; /* buf_tile[0] persistently mapped (the entries), or NULL */
+    int tile_no_map;    /* mapping buf_tile[0] failed once: upload from then on */
+    rc_tiles tiles;
+    int tiles_built; /* this frame binned its tiles (exit keys too: 2) */
+    uint32_t npix;   /* pixels in buf_pix after this frame's candidate pass */
+    char err[1024];  /* the last error's message (rc_renderer_error) */
+    unsigned q_time;
+    int width, height;
+    /* scene cache */
+    const rc_scene *scene_ptr;
+    uint64_t scene_hash;
+    uint32_t scene_count;
+    int lists_kind; /* 0 exact, 1 knn (with knn_k) */
+    int lists_k;
+    int ambient_res;
+    int have_ambient;
+    float amb_lo[3], amb_inv[3], amb_res[3];
+    uint32_t brute_off;
+    int have_brute;    /* the identity list is appended to the exact lists */
+    size_t buf_cap[4]; /* bytes allocated in buf_nodes, buf_ranges, buf_indices, buf_boxes */
+    /* buf_indices persistently mapped (GL 4.4 buffer storage; can_map 0 without it): the
+     * exact lists are built straight into it (raycast.c, index_map_ensure) */
+    int can_map;
+    uint32_t *map_index;
+    size_t map_cap;     /* entries */
+    rc_node *gpu_nodes; /* the nodes as uploaded (ball radius in pad0), kept between frames */
+    uint32_t gpu_nodes_cap;
+    float *ball;
+    uint8_t *inside;
+    uint32_t inside_count;
+    int have_inside;
+    rc_lists exact, knn;
+    uint32_t *boxes;
+    uint32_t *keys;
+    uint32_t *tmp;
+    uint32_t *keys2; /* the radix sort's second key array */
+    uint32_t boxes_cap;
+    uint32_t nquad; /* per-pixel lists: boxes[0, nquad) draw as screen quads (rc_partition_quads) */
+    int early_out;  /* 1 by default; rc_set_early_out */
+    int pass_timing;          /* rc_set_pass_timing: glFinish after every pass */
+    double mark_ms, mark_cpu; /* the last rc_part_mark: wall and process CPU ms */
+    double part_ms[RC_PART_COUNT], part_cpu[RC_PART_COUNT]; /* this frame's, so far */
+    double ms_lists, ms_cull; /* this frame's preparation: lists, culling (0: not rebuilt) */
+    double prep_ms[RC_PREP_COUNT], prep_cpu[RC_PREP_COUNT]; /* this frame's, by piece */
+    /* the picture (rc_compose.c) and the exit cast of the water preset */
+    unsigned fbo_exit, tex_exit, tex_depth_exit;
+    rc_compose *compose;
+    rc_look look;
+    int (*poll)(void *ctx);
+    void *poll_ctx;
+    double chunk_ms;
+};
+
+/* rc_passes.c: the pass timers */
+/* With pass timing on (rc_set_pass_timing): rc_part_start clears the frame's parts and
+ * starts the clock (after glFinish); rc_part_mark waits for the GL work queued so far and
+ * adds the time since the previous mark to part p. No-ops with it off. */
+void rc_part_start(rc_renderer *r);
+void rc_part_mark(rc_renderer *r, rc_part p);
+
+/* rc_prepare.c: a frame's CPU preparation, called by rc_render in this order. */
+/* Whether the lists and tile entries may go into persistently mapped buffers (llvmpipe,
+ * softpipe: buffers in the same memory; a discrete GPU uploads instead). */
+int rc_can_map_buffers(void);
+/* Hashes and uploads the nodes and builds the exact term lists when the scene changed. */
+void rc_prepare_scene(rc_renderer *r, const rc_scene *s, const rc_opts *o);
+/* The drawn nodes front to back from eye into r->boxes (culled ones left out); their count. */
+uint32_t rc_order_boxes(rc_renderer *r, const rc_scene *s, const double eye[3], int cull);
+/* Moves the first m boxes wholly in front of the eye plane to the front (drawn as quads);
+ * their count. */
+uint32_t rc_partition_quads(rc_renderer *r, const rc_scene *s, const rc_camera *cam, uint32_t m);
+/* Adds the time since (*w, *c) to prep piece p and moves the mark to now. */
+void rc_prep_mark(rc_renderer *r, rc_prep p, double *w, double *c);
+/* Uploads data into storage buffer slot, growing it when needed. */
+void rc_upload_slot(rc_renderer *r, int slot, const void *data, size_t bytes);
+/* rc_tiles_build_into's room: the mapped tile-entry buffer (ctx: the renderer), or NULL. */
+uint32_t *rc_tile_entry_room(void *ctx, size_t entries);
+
+/* On (the default where rc_can_map_buffers allows it): the exact lists are built into the
+ * persistently mapped index buffer; off: into their own memory, then uploaded (the path of
+ * a discrete GPU). For tests that compare the two; the next frame rebuilds. */
+void rc_set_list_mapping(rc_renderer *r, int on);
+
+/* rc_targets.c: the frame's textures and FBOs (cast, exit cast), resized on demand. */
+void rc_free_targets(rc_renderer *r);
+/* Returns 0, or -1 when a framebuffer is incomplete (the targets are freed then). */
+int rc_ensure_targets(rc_renderer *r, int w, int h);
+/* Reads texture tex (w x h, px_bytes per pixel) into dst, top row first. */
+void rc_read_tex(unsigned tex, unsigned fmt, unsigned type, int w, int h, size_t px_bytes,
+                 void *dst);
+
+/* rc_passes.c */
+void rc_bind_frame(rc_renderer *r, const rc_program *g, const rc_scene *s, const rc_camera *cam,
+                   const rc_opts *o, const rc_view *v);
+void rc_read_counters(rc_renderer *r, uint32_t cnt[8]);
+void rc_begin_raster(rc_renderer *r, const rc_camera *cam, int brute);
+int rc_draw_boxes(rc_renderer *r, const rc_program *g, int brute, uint32_t nbox, int height);
+int rc_draw_pixel_lists(rc_renderer *r, const rc_program *cand_quads, const rc_program *cand,
+                        const rc_program *pix, uint32_t nbox, uint32_t counts[8]);
+/* Screen tiles: uploads r->tiles (with its exit keys when exit_keys), then the walk. */
+void rc_upload_tiles(rc_renderer *r, int exit_keys);
+int rc_draw_tiles(rc_renderer *r, const rc_program *pix, uint32_t counts[8]);
+/* lists: an rc_path; the exit cast walks the same structure as the frame's cast. */
+int rc_draw_exit(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const rc_opts *o,
+                 const rc_view *v, uint32_t nbox, int lists);
+void rc_end_raster(int prev_fbo, const int prev_vp[4]);
+
+#endif

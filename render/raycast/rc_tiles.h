@@ -1,0 +1,45 @@
+/* rc_tiles.h: the screen tiles' candidate lists (rc_tiles.c), binned on the CPU for the
+ * default path's walk (rc_pixel.comp with RC_TILES). */
+#ifndef BLOBCAST_RC_TILES_H
+#define BLOBCAST_RC_TILES_H
+
+#include "nodeset.h"
+#include "rc_view.h"
+
+#include <stddef.h>
+#include <stdint.h>
+
+/* Screen-tile candidate lists (rc_tiles.c): tile j = ty * nx + tx (rows from the top) lists
+ * entry[2 off[j] .. 2 off[j + 1]): pairs (node, float bits of a lower bound of the entry t of
+ * that and every later entry of the list), in the box sort's order; exit_key[] (only when
+ * built with exit_keys) holds per entry an upper bound of the exit t of that and every
+ * earlier entry. list[0, nonempty) are the tiles with an entry. Buffers are kept and grown. */
+typedef struct rc_tiles {
+    int size, nx, ny; /* tile edge in pixels; tiles across, down */
+    uint32_t nonempty, entries;
+    uint32_t *off;   /* nx * ny + 1 */
+    uint32_t *entry; /* 2 per entry */
+    uint32_t *dst;   /* where the last build wrote its entries: entry, or the caller's room */
+    float *exit_key; /* 1 per entry */
+    uint32_t *list;  /* the non-empty tiles, in row order */
+    /* workspace: per drawn ball its tile rectangle and keys, the fill cursors */
+    uint32_t *rect, *fill;
+    float *kin, *kout;
+    size_t off_cap, entry_cap, exit_cap, list_cap, rect_cap, fill_cap, kin_cap, kout_cap;
+} rc_tiles;
+/* Bins the m drawn balls order[0, m) (nodes' centres, radii ball[]) seen from eye with view
+ * v into tiles of size x size pixels of a width x height image (docs/raycast.md "Screen
+ * tiles"): every pixel whose ray meets a ball lies in a tile listing it. */
+void rc_tiles_build(rc_tiles *t, const rc_node *nodes, const float *ball, const uint32_t *order,
+                    uint32_t m, const double eye[3], const rc_view *v, int width, int height,
+                    int size, int exit_keys);
+/* rc_tiles_build, writing the entries (2 total uint32 each) to room(ctx, total) instead of
+ * t->entry when room returns non-NULL (a persistently mapped GL buffer); t->dst says where
+ * they went. */
+void rc_tiles_build_into(rc_tiles *t, const rc_node *nodes, const float *ball,
+                         const uint32_t *order, uint32_t m, const double eye[3], const rc_view *v,
+                         int width, int height, int size, int exit_keys,
+                         uint32_t *(*room)(void *ctx, size_t entries), void *ctx);
+void rc_tiles_free(rc_tiles *t);
+
+#endif
