@@ -16,6 +16,7 @@
 #include <limits.h>
 #include <math.h>
 #include <stdarg.h>
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -116,15 +117,6 @@ static int fail(const char *argv0, const char *fmt, ...)
     return -1;
 }
 
-/* Looks s up in names[0..n); returns the index or -1. */
-static int pick(const char *s, const char *const *names, int n)
-{
-    for (int i = 0; i < n; i++)
-        if (strcmp(s, names[i]) == 0)
-            return i;
-    return -1;
-}
-
 static int parse_write(const char *s, int *bits)
 {
     char buf[128];
@@ -144,52 +136,6 @@ static int parse_write(const char *s, int *bits)
     }
     return 0;
 }
-
-enum {
-    O_RING = 256,
-    O_REPLAY,
-    O_LOOP,
-    O_FROM,
-    O_NODES,
-    O_THRESHOLD,
-    O_RADIUS,
-    O_FIELD,
-    O_SOLVER,
-    O_ITERS,
-    O_SUM,
-    O_K,
-    O_AMBIENT,
-    O_CULL,
-    O_NOCULL,
-    O_SHADING,
-    O_CMAP,
-    O_ATTR_RANGE,
-    O_LEGEND,
-    O_NO_SCENE,
-    O_EYE,
-    O_AT,
-    O_UP,
-    O_FOV,
-    O_SIZE,
-    O_BACKEND,
-    O_DEBUG,
-    O_FRAMES,
-    O_OUT,
-    O_WRITE,
-    O_STATS,
-    O_TIMEOUT,
-    O_MESH,
-    O_MCRES,
-    O_QUIET,
-    O_BREAKDOWN,
-    O_ALLOW_OWNER,
-    O_FRAME,
-    O_MAXMEM,
-    O_NUMBER,
-    O_VIDEO,
-    O_FPS,
-    O_HELP
-};
 
 /* The defaults every option starts from. */
 static void view_config_defaults(view_config *cfg)
@@ -241,289 +187,293 @@ static int view_args_check(view_config *cfg, const char *argv0, int inputs, int 
     return 0;
 }
 
-int view_args_parse(view_config *cfg, int argc, char **argv)
+/* The parse in progress: the options beyond one field (inputs given, --cull or --no-cull). */
+typedef struct view_args {
+    view_config *cfg;
+    int inputs, cull_set;
+} view_args;
+
+/* How an option's argument is read. A number or choice that does not read fails with
+ * "--NAME: expected EXPECT, got 'ARG'"; an OPT_FN handler returns 0, -1 for that message,
+ * or -2 after printing its own. */
+typedef enum view_opt_kind {
+    OPT_FLAG,  /* no argument: the int field becomes 1 */
+    OPT_STR,   /* the argument itself (argv outlives cfg) */
+    OPT_INPUT, /* the argument, naming the input lo (view_input) */
+    OPT_INT,   /* an integer in [lo, hi] into an int or 64-bit field */
+    OPT_REAL,  /* a number in [lo, hi] into a float or double field */
+    OPT_PICK,  /* one of names[], its index into an enum field */
+    OPT_VEC3,  /* X,Y,Z into a double[3] field */
+    OPT_FN,    /* fn reads it */
+    OPT_SWITCH /* no argument: fn runs */
+} view_opt_kind;
+
+typedef struct view_opt {
+    const char *name;
+    view_opt_kind kind;
+    size_t at, size; /* the field it sets in view_config */
+    size_t set;      /* 1 + offset of an int field set to 1 as well; 0: none */
+    double lo, hi;
+    const char *expect;
+    const char *const *names;
+    int (*fn)(view_args *st, const char *a);
+} view_opt;
+
+static const char *const fields[] = {"bounded", "classic", NULL};
+static const char *const solvers[] = {"newton", "safe", NULL};
+static const char *const sums[] = {"exact", "knn", "ambient", "brute", NULL};
+static const char *const shadings[] = {"glossy", "flat", "attr", "normal", "water", NULL};
+
+static int opt_ring(view_args *st, const char *a)
 {
-    static const struct option longopts[] = {
-        {"ring", required_argument, 0, O_RING},
-        {"replay", required_argument, 0, O_REPLAY},
-        {"loop", no_argument, 0, O_LOOP},
-        {"from", required_argument, 0, O_FROM},
-        {"nodes", required_argument, 0, O_NODES},
-        {"threshold", required_argument, 0, O_THRESHOLD},
-        {"radius", required_argument, 0, O_RADIUS},
-        {"field", required_argument, 0, O_FIELD},
-        {"solver", required_argument, 0, O_SOLVER},
-        {"iters", required_argument, 0, O_ITERS},
-        {"sum", required_argument, 0, O_SUM},
-        {"k", required_argument, 0, O_K},
-        {"ambient", required_argument, 0, O_AMBIENT},
-        {"cull", no_argument, 0, O_CULL},
-        {"no-cull", no_argument, 0, O_NOCULL},
-        {"shading", required_argument, 0, O_SHADING},
-        {"cmap", required_argument, 0, O_CMAP},
-        {"attr-range", required_argument, 0, O_ATTR_RANGE},
-        {"legend", no_argument, 0, O_LEGEND},
-        {"no-scene", no_argument, 0, O_NO_SCENE},
-        {"eye", required_argument, 0, O_EYE},
-        {"at", required_argument, 0, O_AT},
-        {"up", required_argument, 0, O_UP},
-        {"fov", required_argument, 0, O_FOV},
-        {"size", required_argument, 0, O_SIZE},
-        {"backend", required_argument, 0, O_BACKEND},
-        {"debug", no_argument, 0, O_DEBUG},
-        {"frames", required_argument, 0, O_FRAMES},
-        {"out", required_argument, 0, O_OUT},
-        {"write", required_argument, 0, O_WRITE},
-        {"stats", required_argument, 0, O_STATS},
-        {"timeout", required_argument, 0, O_TIMEOUT},
-        {"mesh-out", required_argument, 0, O_MESH},
-        {"mc-res", required_argument, 0, O_MCRES},
-        {"quiet", no_argument, 0, O_QUIET},
-        {"breakdown", no_argument, 0, O_BREAKDOWN},
-        {"allow-owner", no_argument, 0, O_ALLOW_OWNER},
-        {"frame", required_argument, 0, O_FRAME},
-        {"max-memory", required_argument, 0, O_MAXMEM},
-        {"number", required_argument, 0, O_NUMBER},
-        {"video", required_argument, 0, O_VIDEO},
-        {"fps", required_argument, 0, O_FPS},
-        {"help", no_argument, 0, O_HELP},
-        {0, 0, 0, 0},
-    };
-    static const char *const fields[] = {"bounded", "classic"};
-    static const char *const solvers[] = {"newton", "safe"};
-    static const char *const sums[] = {"exact", "knn", "ambient", "brute"};
-    static const char *const shadings[] = {"glossy", "flat", "attr", "normal", "water"};
-    const char *argv0 = "blobcast-view";
+    if (!ring_name_valid(a)) {
+        fail("blobcast-view", "--ring: bad name '%s' (want [A-Za-z0-9._-]{1,64})", a);
+        return -2;
+    }
+    st->cfg->ring = a;
+    st->cfg->input = VIEW_IN_RING;
+    st->inputs++;
+    return 0;
+}
 
-    view_config_defaults(cfg);
+static int opt_cull(view_args *st, const char *a)
+{
+    (void)a;
+    st->cfg->rc.cull_interior = 1;
+    st->cull_set = 1;
+    return 0;
+}
 
-    opterr = 0;
-    optind = 1;
-    int c, inputs = 0, cull_set = 0;
+static int opt_no_cull(view_args *st, const char *a)
+{
+    (void)a;
+    st->cfg->rc.cull_interior = 0;
+    st->cull_set = 1;
+    return 0;
+}
+
+static int opt_cmap(view_args *st, const char *a)
+{
+    int i = rc_cmap_parse(a);
+    if (i < 0)
+        return -1;
+    st->cfg->cmap = i;
+    return 0;
+}
+
+static int opt_attr_range(view_args *st, const char *a)
+{
+    char *comma = strchr(a, ',');
+    char lo_s[64];
+    size_t n = comma ? (size_t)(comma - a) : 0;
+    if (!comma || n >= sizeof lo_s)
+        return -1;
+    memcpy(lo_s, a, n);
+    lo_s[n] = 0;
+    double lo, hi;
+    if (cli_parse_double(lo_s, -1e30, 1e30, &lo) || cli_parse_double(comma + 1, -1e30, 1e30, &hi) ||
+        !(lo < hi))
+        return -1;
+    st->cfg->attr_lo = (float)lo;
+    st->cfg->attr_hi = (float)hi;
+    st->cfg->attr_range_set = 1;
+    return 0;
+}
+
+static int opt_size(view_args *st, const char *a)
+{
+    return cli_parse_size(a, 1, 16384, &st->cfg->width, &st->cfg->height) ? -1 : 0;
+}
+
+static int opt_backend(view_args *st, const char *a)
+{
+    return glctx_parse_backend(a, &st->cfg->backend) ? -1 : 0;
+}
+
+static int opt_write(view_args *st, const char *a)
+{
+    return parse_write(a, &st->cfg->write) ? -1 : 0;
+}
+
+static int opt_mesh_out(view_args *st, const char *a)
+{
+    size_t n = strlen(a);
+    if (n < 5 || (strcmp(a + n - 4, ".ply") && strcmp(a + n - 4, ".obj")))
+        return -1;
+    if (nf_name_pattern(a) < 0) {
+        fail("blobcast-view", "--mesh-out: '%s': at most one %%d-style number, no other %%", a);
+        return -2;
+    }
+    st->cfg->mesh_out = a;
+    return 0;
+}
+
+static int opt_number(view_args *st, const char *a)
+{
+    if (strcmp(a, "count") && strcmp(a, "source"))
+        return -1;
+    st->cfg->number_source = strcmp(a, "source") == 0;
+    return 0;
+}
+
+static int opt_video(view_args *st, const char *a)
+{
+    if (!*a) {
+        fail("blobcast-view", "--video: expected a file name");
+        return -2;
+    }
+    st->cfg->video = a;
+    return 0;
+}
+
+#define F(f) offsetof(view_config, f), sizeof(((view_config *)0)->f)
+#define SET(f) (offsetof(view_config, f) + 1)
+#define NONE 0, 0
+
+/* Every option but --help, in the order getopt_long has always seen them (it takes a
+ * unique prefix of a name, so the set decides what an abbreviation means). */
+static const view_opt view_opts[] = {
+    {"ring", OPT_FN, NONE, 0, 0, 0, NULL, NULL, opt_ring},
+    {"replay", OPT_INPUT, F(replay), 0, VIEW_IN_REPLAY, 0, NULL, NULL, NULL},
+    {"loop", OPT_FLAG, F(loop), 0, 0, 0, NULL, NULL, NULL},
+    {"from", OPT_INT, F(from), 0, 0, LONG_MAX, "a frame index >= 0", NULL, NULL},
+    {"nodes", OPT_INPUT, F(nodes), 0, VIEW_IN_NODES, 0, NULL, NULL, NULL},
+    {"threshold", OPT_REAL, F(threshold), 0, 1e-9, 1e9, "a number > 0", NULL, NULL},
+    {"radius", OPT_REAL, F(radius), 0, 1e-9, 1e9, "a number > 0", NULL, NULL},
+    {"field", OPT_PICK, F(field), SET(field_set), 0, 0, "bounded or classic", fields, NULL},
+    {"solver", OPT_PICK, F(rc.solver), 0, 0, 0, "newton or safe", solvers, NULL},
+    {"iters", OPT_INT, F(rc.iters), 0, 1, 64, "1..64", NULL, NULL},
+    {"sum", OPT_PICK, F(rc.sum), 0, 0, 0, "exact, knn, ambient or brute", sums, NULL},
+    {"k", OPT_INT, F(rc.knn_k), 0, 1, 64, "1..64", NULL, NULL},
+    {"ambient", OPT_INT, F(rc.ambient_res), 0, 8, 512, "8..512", NULL, NULL},
+    {"cull", OPT_SWITCH, NONE, 0, 0, 0, NULL, NULL, opt_cull},
+    {"no-cull", OPT_SWITCH, NONE, 0, 0, 0, NULL, NULL, opt_no_cull},
+    {"shading", OPT_PICK, F(rc.shading), 0, 0, 0, "water, glossy, flat, attr or normal", shadings,
+     NULL},
+    {"cmap", OPT_FN, NONE, 0, 0, 0, "viridis or diverging", NULL, opt_cmap},
+    {"attr-range", OPT_FN, NONE, 0, 0, 0, "LO,HI with LO < HI", NULL, opt_attr_range},
+    {"legend", OPT_FLAG, F(legend), 0, 0, 0, NULL, NULL, NULL},
+    {"no-scene", OPT_FLAG, F(no_scene), 0, 0, 0, NULL, NULL, NULL},
+    {"eye", OPT_VEC3, F(eye), SET(eye_set), 0, 0, "X,Y,Z", NULL, NULL},
+    {"at", OPT_VEC3, F(at), SET(at_set), 0, 0, "X,Y,Z", NULL, NULL},
+    {"up", OPT_VEC3, F(up), SET(up_set), 0, 0, "X,Y,Z", NULL, NULL},
+    {"fov", OPT_REAL, F(fov), SET(fov_set), 1.0, 170.0, "degrees in 1..170", NULL, NULL},
+    {"size", OPT_FN, NONE, 0, 0, 0, "WxH (1..16384 each)", NULL, opt_size},
+    {"backend", OPT_FN, NONE, 0, 0, 0, "auto, glfw, egl or osmesa", NULL, opt_backend},
+    {"debug", OPT_FLAG, F(debug), 0, 0, 0, NULL, NULL, NULL},
+    {"frames", OPT_INT, F(frames), 0, 0, LONG_MAX, "a count >= 0", NULL, NULL},
+    {"out", OPT_STR, F(out_dir), 0, 0, 0, NULL, NULL, NULL},
+    {"write", OPT_FN, NONE, 0, 0, 0, "a list of depth,normal,mask", NULL, opt_write},
+    {"stats", OPT_STR, F(stats_path), 0, 0, 0, NULL, NULL, NULL},
+    {"timeout", OPT_REAL, F(timeout_s), SET(timeout_set), 0.001, 1e7, "seconds > 0", NULL, NULL},
+    {"mesh-out", OPT_FN, NONE, 0, 0, 0, "a FILE.ply or FILE.obj", NULL, opt_mesh_out},
+    {"mc-res", OPT_INT, F(mc_res), 0, 4, 1024, "4..1024", NULL, NULL},
+    {"quiet", OPT_FLAG, F(quiet), 0, 0, 0, NULL, NULL, NULL},
+    {"breakdown", OPT_FLAG, F(breakdown), 0, 0, 0, NULL, NULL, NULL},
+    {"allow-owner", OPT_FLAG, F(ring_allow_owner), 0, 0, 0, NULL, NULL, NULL},
+    {"frame", OPT_INT, F(node_frame), 0, 0, LONG_MAX, "a frame number >= 0", NULL, NULL},
+    {"max-memory", OPT_REAL, F(max_mem_gib), 0, 0.01, 1e6, "GiB in 0.01..1e6", NULL, NULL},
+    {"number", OPT_FN, NONE, 0, 0, 0, "count or source", NULL, opt_number},
+    {"video", OPT_FN, NONE, 0, 0, 0, NULL, NULL, opt_video},
+    {"fps", OPT_REAL, F(fps), 0, 0.01, 1000.0, "frames per second in 0.01..1000", NULL, NULL},
+};
+#define VIEW_NOPTS (sizeof view_opts / sizeof view_opts[0])
+#define O_FIRST 256 /* getopt_long's value of view_opts[0]; the others follow */
+#define O_HELP (O_FIRST + (int)VIEW_NOPTS)
+_Static_assert(sizeof(rc_field) == sizeof(int) && sizeof(rc_solver) == sizeof(int) &&
+                   sizeof(rc_sum) == sizeof(int) && sizeof(rc_shading) == sizeof(int),
+               "OPT_PICK writes an int");
+
+/* Reads option o's argument a into the parse. 0, or -1 after printing one line. */
+static int view_opt_apply(view_args *st, const view_opt *o, const char *a)
+{
+    unsigned char *field = (unsigned char *)st->cfg + o->at;
+    int rc = 0, one = 1;
     long l;
     double d;
+    switch (o->kind) {
+    case OPT_FLAG:
+        memcpy(field, &one, sizeof one);
+        break;
+    case OPT_STR:
+    case OPT_INPUT:
+        memcpy(field, &a, sizeof a);
+        if (o->kind == OPT_INPUT) {
+            st->cfg->input = (int)o->lo;
+            st->inputs++;
+        }
+        break;
+    case OPT_INT:
+        /* (long)(double)LONG_MAX would overflow */
+        if ((rc = cli_parse_long(a, (long)o->lo, o->hi >= (double)LONG_MAX ? LONG_MAX : (long)o->hi,
+                                 &l)) == 0) {
+            int i = (int)l;
+            int64_t w = l;
+            memcpy(field, o->size == sizeof i ? (void *)&i : (void *)&w, o->size);
+        }
+        break;
+    case OPT_REAL:
+        if ((rc = cli_parse_double(a, o->lo, o->hi, &d)) == 0) {
+            float f = (float)d;
+            memcpy(field, o->size == sizeof f ? (void *)&f : (void *)&d, o->size);
+        }
+        break;
+    case OPT_PICK: {
+        int i = 0;
+        while (o->names[i] && strcmp(a, o->names[i]))
+            i++;
+        if (o->names[i])
+            memcpy(field, &i, sizeof i);
+        else
+            rc = -1;
+        break;
+    }
+    case OPT_VEC3:
+        rc = rc_parse_vec3(a, (double *)(void *)field);
+        break;
+    case OPT_FN:
+    case OPT_SWITCH:
+        rc = o->fn(st, a);
+        break;
+    }
+    if (rc == 0 && o->set)
+        memcpy((unsigned char *)st->cfg + o->set - 1, &one, sizeof one);
+    if (rc && rc != -2)
+        fail("blobcast-view", "--%s: expected %s, got '%s'", o->name, o->expect, a);
+    return rc ? -1 : 0;
+}
+
+int view_args_parse(view_config *cfg, int argc, char **argv)
+{
+    struct option longopts[VIEW_NOPTS + 2];
+    for (size_t k = 0; k < VIEW_NOPTS; k++)
+        longopts[k] = (struct option){
+            view_opts[k].name,
+            view_opts[k].kind == OPT_FLAG || view_opts[k].kind == OPT_SWITCH ? no_argument
+                                                                             : required_argument,
+            0, O_FIRST + (int)k};
+    longopts[VIEW_NOPTS] = (struct option){"help", no_argument, 0, O_HELP};
+    longopts[VIEW_NOPTS + 1] = (struct option){0, 0, 0, 0};
+    const char *argv0 = "blobcast-view";
+    view_config_defaults(cfg);
+    view_args st = {.cfg = cfg};
+    opterr = 0;
+    optind = 1;
+    int c;
     while ((c = getopt_long(argc, argv, ":", longopts, NULL)) != -1) {
-        const char *a = optarg;
-        int i;
-        switch (c) {
-        case O_RING:
-            if (!ring_name_valid(a))
-                return fail(argv0, "--ring: bad name '%s' (want [A-Za-z0-9._-]{1,64})", a);
-            cfg->ring = a;
-            cfg->input = VIEW_IN_RING;
-            inputs++;
-            break;
-        case O_REPLAY:
-            cfg->replay = a;
-            cfg->input = VIEW_IN_REPLAY;
-            inputs++;
-            break;
-        case O_NODES:
-            cfg->nodes = a;
-            cfg->input = VIEW_IN_NODES;
-            inputs++;
-            break;
-        case O_LOOP:
-            cfg->loop = 1;
-            break;
-        case O_ALLOW_OWNER:
-            cfg->ring_allow_owner = 1;
-            break;
-        case O_FROM:
-            if (cli_parse_long(a, 0, LONG_MAX, &l))
-                return fail(argv0, "--from: expected a frame index >= 0, got '%s'", a);
-            cfg->from = (uint64_t)l;
-            break;
-        case O_THRESHOLD:
-            if (cli_parse_double(a, 1e-9, 1e9, &d))
-                return fail(argv0, "--threshold: expected a number > 0, got '%s'", a);
-            cfg->threshold = (float)d;
-            break;
-        case O_RADIUS:
-            if (cli_parse_double(a, 1e-9, 1e9, &d))
-                return fail(argv0, "--radius: expected a number > 0, got '%s'", a);
-            cfg->radius = (float)d;
-            break;
-        case O_FIELD:
-            if ((i = pick(a, fields, 2)) < 0)
-                return fail(argv0, "--field: expected bounded or classic, got '%s'", a);
-            cfg->field = (rc_field)i;
-            cfg->field_set = 1;
-            break;
-        case O_SOLVER:
-            if ((i = pick(a, solvers, 2)) < 0)
-                return fail(argv0, "--solver: expected newton or safe, got '%s'", a);
-            cfg->rc.solver = (rc_solver)i;
-            break;
-        case O_SUM:
-            if ((i = pick(a, sums, 4)) < 0)
-                return fail(argv0, "--sum: expected exact, knn, ambient or brute, got '%s'", a);
-            cfg->rc.sum = (rc_sum)i;
-            break;
-        case O_SHADING:
-            if ((i = pick(a, shadings, RC_SHADE_COUNT)) < 0)
-                return fail(argv0,
-                            "--shading: expected water, glossy, flat, attr or normal, got '%s'", a);
-            cfg->rc.shading = (rc_shading)i;
-            break;
-        case O_ITERS:
-            if (cli_parse_long(a, 1, 64, &l))
-                return fail(argv0, "--iters: expected 1..64, got '%s'", a);
-            cfg->rc.iters = (int)l;
-            break;
-        case O_K:
-            if (cli_parse_long(a, 1, 64, &l))
-                return fail(argv0, "--k: expected 1..64, got '%s'", a);
-            cfg->rc.knn_k = (int)l;
-            break;
-        case O_AMBIENT:
-            if (cli_parse_long(a, 8, 512, &l))
-                return fail(argv0, "--ambient: expected 8..512, got '%s'", a);
-            cfg->rc.ambient_res = (int)l;
-            break;
-        case O_CULL:
-            cfg->rc.cull_interior = 1;
-            cull_set = 1;
-            break;
-        case O_NOCULL:
-            cfg->rc.cull_interior = 0;
-            cull_set = 1;
-            break;
-        case O_CMAP:
-            if ((i = rc_cmap_parse(a)) < 0)
-                return fail(argv0, "--cmap: expected viridis or diverging, got '%s'", a);
-            cfg->cmap = i;
-            break;
-        case O_ATTR_RANGE: {
-            char *comma = strchr(a, ',');
-            char lo_s[64];
-            size_t n = comma ? (size_t)(comma - a) : 0;
-            if (!comma || n >= sizeof lo_s)
-                return fail(argv0, "--attr-range: expected LO,HI with LO < HI, got '%s'", a);
-            memcpy(lo_s, a, n);
-            lo_s[n] = 0;
-            double lo, hi;
-            if (cli_parse_double(lo_s, -1e30, 1e30, &lo) ||
-                cli_parse_double(comma + 1, -1e30, 1e30, &hi) || !(lo < hi))
-                return fail(argv0, "--attr-range: expected LO,HI with LO < HI, got '%s'", a);
-            cfg->attr_lo = (float)lo;
-            cfg->attr_hi = (float)hi;
-            cfg->attr_range_set = 1;
-            break;
-        }
-        case O_LEGEND:
-            cfg->legend = 1;
-            break;
-        case O_NO_SCENE:
-            cfg->no_scene = 1;
-            break;
-        case O_EYE:
-        case O_AT:
-        case O_UP: {
-            double *v = c == O_EYE ? cfg->eye : c == O_AT ? cfg->at : cfg->up;
-            if (rc_parse_vec3(a, v))
-                return fail(argv0, "--%s: expected X,Y,Z, got '%s'",
-                            c == O_EYE  ? "eye"
-                            : c == O_AT ? "at"
-                                        : "up",
-                            a);
-            *(c == O_EYE ? &cfg->eye_set : c == O_AT ? &cfg->at_set : &cfg->up_set) = 1;
-            break;
-        }
-        case O_FOV:
-            if (cli_parse_double(a, 1.0, 170.0, &d))
-                return fail(argv0, "--fov: expected degrees in 1..170, got '%s'", a);
-            cfg->fov = d;
-            cfg->fov_set = 1;
-            break;
-        case O_SIZE:
-            if (cli_parse_size(a, 1, 16384, &cfg->width, &cfg->height))
-                return fail(argv0, "--size: expected WxH (1..16384 each), got '%s'", a);
-            break;
-        case O_BACKEND:
-            if (glctx_parse_backend(a, &cfg->backend))
-                return fail(argv0, "--backend: expected auto, glfw, egl or osmesa, got '%s'", a);
-            break;
-        case O_DEBUG:
-            cfg->debug = 1;
-            break;
-        case O_FRAMES:
-            if (cli_parse_long(a, 0, LONG_MAX, &l))
-                return fail(argv0, "--frames: expected a count >= 0, got '%s'", a);
-            cfg->frames = l;
-            break;
-        case O_OUT:
-            cfg->out_dir = a;
-            break;
-        case O_WRITE:
-            if (parse_write(a, &cfg->write))
-                return fail(argv0, "--write: expected a list of depth,normal,mask, got '%s'", a);
-            break;
-        case O_STATS:
-            cfg->stats_path = a;
-            break;
-        case O_TIMEOUT:
-            if (cli_parse_double(a, 0.001, 1e7, &d))
-                return fail(argv0, "--timeout: expected seconds > 0, got '%s'", a);
-            cfg->timeout_s = d;
-            cfg->timeout_set = 1;
-            break;
-        case O_MESH: {
-            size_t n = strlen(a);
-            if (n < 5 || (strcmp(a + n - 4, ".ply") && strcmp(a + n - 4, ".obj")))
-                return fail(argv0, "--mesh-out: expected a FILE.ply or FILE.obj, got '%s'", a);
-            if (nf_name_pattern(a) < 0)
-                return fail(argv0, "--mesh-out: '%s': at most one %%d-style number, no other %%",
-                            a);
-            cfg->mesh_out = a;
-            break;
-        }
-        case O_FRAME:
-            if (cli_parse_long(a, 0, LONG_MAX, &l))
-                return fail(argv0, "--frame: expected a frame number >= 0, got '%s'", a);
-            cfg->node_frame = l;
-            break;
-        case O_MAXMEM:
-            if (cli_parse_double(a, 0.01, 1e6, &d))
-                return fail(argv0, "--max-memory: expected GiB in 0.01..1e6, got '%s'", a);
-            cfg->max_mem_gib = d;
-            break;
-        case O_NUMBER:
-            if (strcmp(a, "count") && strcmp(a, "source"))
-                return fail(argv0, "--number: expected count or source, got '%s'", a);
-            cfg->number_source = strcmp(a, "source") == 0;
-            break;
-        case O_VIDEO:
-            if (!*a)
-                return fail(argv0, "--video: expected a file name");
-            cfg->video = a;
-            break;
-        case O_FPS:
-            if (cli_parse_double(a, 0.01, 1000.0, &d))
-                return fail(argv0, "--fps: expected frames per second in 0.01..1000, got '%s'", a);
-            cfg->fps = d;
-            break;
-        case O_MCRES:
-            if (cli_parse_long(a, 4, 1024, &l))
-                return fail(argv0, "--mc-res: expected 4..1024, got '%s'", a);
-            cfg->mc_res = (int)l;
-            break;
-        case O_BREAKDOWN:
-            cfg->breakdown = 1;
-            break;
-        case O_QUIET:
-            cfg->quiet = 1;
-            break;
-        case O_HELP:
+        if (c >= O_FIRST && c < O_HELP) {
+            if (view_opt_apply(&st, &view_opts[c - O_FIRST], optarg) < 0)
+                return -1;
+        } else if (c == O_HELP) {
             view_usage(stdout, argv0);
             return 1;
-        case ':':
+        } else if (c == ':') {
             return fail(argv0, "option %s needs an argument (see --help)", argv[optind - 1]);
-        default:
+        } else {
             return fail(argv0, "unknown option '%s' (see --help)", argv[optind - 1]);
         }
     }
     if (optind < argc)
         return fail(argv0, "unexpected argument '%s' (see --help)", argv[optind]);
-    return view_args_check(cfg, argv0, inputs, cull_set);
+    return view_args_check(cfg, argv0, st.inputs, st.cull_set);
 }
