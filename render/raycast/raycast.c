@@ -229,11 +229,187 @@ static int frame_programs(rc_renderer *r, const rc_scene *scene, const rc_opts *
     return prog[0] && (!lists || (prog[1] && prog[2])) ? 0 : -EIO;
 }
 
+/* One frame's plan and clocks, shared by rc_render's steps. */
+typedef struct rc_frame {
+    const rc_scene *scene;
+    const rc_camera *cam;
+    rc_opts o;
+    rc_view v;
+    int brute, cull;
+    int path;  /* the rc_path drawn */
+    int lists; /* the linked lists */
+    int tiles; /* the screen tiles' size, 0 off that path */
+    uint32_t nbox;
+    double ms_bin;
+    double t0, c0, t1, c1; /* wall and CPU ms at the start and at the end of the CPU part */
+} rc_frame;
+
+/* The drawn balls front to back, then their screen tiles (uploaded) or their boxes. */
+static void frame_boxes(rc_renderer *r, rc_frame *f)
+{
+    const rc_scene *scene = f->scene;
+    const rc_camera *cam = f->cam;
+    double mw = bc_clock_ms(CLOCK_MONOTONIC), mc = bc_clock_ms(CLOCK_PROCESS_CPUTIME_ID);
+    f->nbox = rc_order_boxes(r, scene, cam->eye, f->cull);
+    r->nquad = f->lists ? rc_partition_quads(r, scene, cam, f->nbox) : 0;
+    rc_prep_mark(r, RC_PREP_SORT, &mw, &mc);
+    if (f->tiles) {
+        double tb = bc_clock_ms(CLOCK_MONOTONIC);
+        int exit_keys = f->o.shading == RC_SHADE_WATER;
+        rc_tiles_build_into(&r->tiles, scene->nodes, r->ball, r->boxes, f->nbox, cam->eye, &f->v,
+                            cam->width, cam->height, f->tiles, exit_keys, rc_tile_entry_room, r);
+        rc_upload_tiles(r, exit_keys);
+        r->tiles_built = 1 + exit_keys;
+        f->ms_bin = bc_clock_ms(CLOCK_MONOTONIC) - tb;
+    } else {
+        rc_upload_slot(r, 3, r->boxes, (size_t)f->nbox * sizeof(uint32_t));
+    }
+    rc_prep_mark(r, RC_PREP_BOXES, &mw, &mc);
+}
+
+/* The frame's CPU part: targets, the scene's preparation, the view and the drawn balls.
+ * 0, or -EIO with the reason in r->err. */
+static int frame_prepare(rc_renderer *r, rc_frame *f)
+{
+    const rc_camera *cam = f->cam;
+    f->t0 = bc_clock_ms(CLOCK_MONOTONIC);
+    f->c0 = bc_clock_ms(CLOCK_PROCESS_CPUTIME_ID);
+    memset(r->prep_ms, 0, sizeof r->prep_ms);
+    memset(r->prep_cpu, 0, sizeof r->prep_cpu);
+    if (rc_ensure_targets(r, cam->width, cam->height) < 0) {
+        snprintf(r->err, sizeof r->err, "raycast: render target %dx%d incomplete", cam->width,
+                 cam->height);
+        return -EIO;
+    }
+    rc_prepare_scene(r, f->scene, &f->o);
+    rc_view_setup(f->scene, cam, &f->v);
+    f->brute = f->o.sum == RC_SUM_BRUTE;
+    f->cull = f->o.cull_interior && f->o.sum == RC_SUM_EXACT;
+    /* the list paths need the early-out's logic (rc_pixel.comp applies it per pixel) */
+    f->path = !f->brute && r->early_out ? f->o.pixel_lists : RC_PATH_BOXES;
+    f->lists = f->path == RC_PATH_LINKED;
+    f->tiles = f->path == RC_PATH_TILES ? (f->o.tile_size ? f->o.tile_size : 8) : 0;
+    r->tiles_built = 0;
+    if (!f->brute && f->scene->count)
+        frame_boxes(r, f);
+    f->t1 = bc_clock_ms(CLOCK_MONOTONIC);
+    f->c1 = bc_clock_ms(CLOCK_PROCESS_CPUTIME_ID);
+    /* what no piece saw (targets, view set-up) is "other" */
+    double sw = 0.0, sc = 0.0;
+    for (int k = 0; k < RC_PREP_COUNT; k++) {
+        sw += r->prep_ms[k];
+        sc += r->prep_cpu[k];
+    }
+    r->prep_ms[RC_PREP_OTHER] += (f->t1 - f->t0) - sw;
+    r->prep_cpu[RC_PREP_OTHER] += (f->c1 - f->c0) - sc;
+    return 0;
+}
+
+/* The cast of the frame's path with its programs; 0 or -ECANCELED. */
+static int frame_cast(rc_renderer *r, const rc_frame *f, rc_program *prog[3], uint32_t cnt[8])
+{
+    const rc_scene *scene = f->scene;
+    const rc_camera *cam = f->cam;
+    int cancelled = 0;
+    rc_begin_raster(r, cam, f->brute);
+    if (f->tiles) {
+        rc_bind_frame(r, prog[1], scene, cam, &f->o, &f->v);
+        if (f->nbox)
+            cancelled = rc_draw_tiles(r, prog[1], cnt);
+    } else if (f->lists) {
+        rc_bind_frame(r, prog[1], scene, cam, &f->o, &f->v);
+        rc_bind_frame(r, prog[2], scene, cam, &f->o, &f->v);
+        rc_bind_frame(r, prog[0], scene, cam, &f->o, &f->v);
+        if (f->nbox)
+            cancelled = rc_draw_pixel_lists(r, prog[2], prog[0], prog[1], f->nbox, cnt);
+    } else {
+        rc_bind_frame(r, prog[0], scene, cam, &f->o, &f->v);
+        rc_part_mark(r, RC_PART_SETUP);
+        if (f->brute ? scene->count > 0 : f->nbox > 0)
+            cancelled = rc_draw_boxes(r, prog[0], f->brute, f->nbox, cam->height);
+        rc_part_mark(r, RC_PART_CAST);
+    }
+    return cancelled;
+}
+
+/* The cast's statistics, once its pixels are complete. */
+static void frame_stats(rc_renderer *r, const rc_frame *f, uint32_t cnt[8], rc_stats *stats)
+{
+    /* the frame's time is wall clock until its pixels are complete (the timer query
+     * below is not that on llvmpipe) */
+    glFinish();
+    double t_end = bc_clock_ms(CLOCK_MONOTONIC);
+    memset(stats, 0, sizeof *stats);
+    stats->ms_wall = t_end - f->t0;
+    stats->ms_gl = t_end - f->t1;
+    GLuint64 ns = 0;
+    glGetQueryObjectui64v(r->q_time, GL_QUERY_RESULT, &ns);
+    stats->ms_gpu = ns * 1e-6;
+    stats->ms_cpu = f->t1 - f->t0;
+    stats->ms_lists = r->ms_lists;
+    stats->ms_cull = r->ms_cull;
+    stats->ms_bin = f->ms_bin;
+    stats->tile_entries = f->tiles ? r->tiles.entries : 0;
+    memcpy(stats->prep_ms, r->prep_ms, sizeof r->prep_ms);
+    memcpy(stats->prep_cpu_ms, r->prep_cpu, sizeof r->prep_cpu);
+    stats->boxes_drawn = f->brute ? 0 : f->nbox;
+    stats->boxes_culled = f->cull ? f->scene->count - f->nbox : 0;
+    rc_read_counters(r, cnt);
+    stats->fragments = cnt[0];
+    stats->mean_iters = cnt[0] ? (double)cnt[1] / cnt[0] : 0.0;
+    stats->candidates = cnt[2];
+    stats->pixels_listed = cnt[3];
+}
+
+/* The picture from the cast's targets into r->fbo; 0 or the compositing's error. */
+static int frame_compose(rc_renderer *r, const rc_frame *f)
+{
+    const rc_camera *cam = f->cam;
+    rc_compose_frame cf = {
+        .fbo = r->fbo,
+        .tex_t = r->tex_t,
+        .tex_normal = r->tex_normal,
+        .tex_exit = r->tex_exit,
+        .width = cam->width,
+        .height = cam->height,
+        .shading = (int)f->o.shading,
+        .scene = f->scene,
+        .look = &r->look,
+    };
+    for (int k = 0; k < 3; k++) {
+        cf.eye[k] = (float)cam->eye[k];
+        cf.d0[k] = f->v.d0[k];
+        cf.dx[k] = f->v.dx[k];
+        cf.dy[k] = f->v.dy[k];
+    }
+    return rc_compose_draw(r->compose, &cf, r->err, sizeof r->err);
+}
+
+/* The frame's whole time, once its pixels are complete (exit cast and compositing
+ * included), and the GL parts with pass timing on. */
+static void frame_stats_end(rc_renderer *r, const rc_frame *f, rc_stats *stats)
+{
+    glFinish();
+    rc_part_mark(r, RC_PART_COMPOSE);
+    double t_end = bc_clock_ms(CLOCK_MONOTONIC);
+    stats->ms_wall = t_end - f->t0;
+    stats->ms_gl = t_end - f->t1;
+    if (r->pass_timing) {
+        /* what no mark saw (program look-up before rc_part_start) counts as set-up */
+        double sum = 0.0;
+        for (int k = 0; k < RC_PART_COUNT; k++)
+            sum += r->part_ms[k];
+        r->part_ms[RC_PART_SETUP] += stats->ms_gl - sum;
+        memcpy(stats->part_ms, r->part_ms, sizeof r->part_ms);
+        memcpy(stats->part_cpu_ms, r->part_cpu, sizeof r->part_cpu);
+    }
+}
+
 int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const rc_opts *opts,
               rc_stats *stats)
 {
-    rc_opts o = opts ? *opts : rc_opts_default();
-    int rc = check_render_args(r, scene, cam, &o);
+    rc_frame f = {.scene = scene, .cam = cam, .o = opts ? *opts : rc_opts_default()};
+    int rc = check_render_args(r, scene, cam, &f.o);
     if (rc)
         return rc;
     if (2 * (uint64_t)scene->count > (uint64_t)(r->max_texels > 0 ? r->max_texels : 0)) {
@@ -242,57 +418,10 @@ int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const
                  scene->count, r->max_texels);
         return -E2BIG;
     }
-    double t_cpu0 = bc_clock_ms(CLOCK_MONOTONIC), c_cpu0 = bc_clock_ms(CLOCK_PROCESS_CPUTIME_ID);
-    memset(r->prep_ms, 0, sizeof r->prep_ms);
-    memset(r->prep_cpu, 0, sizeof r->prep_cpu);
-    if (rc_ensure_targets(r, cam->width, cam->height) < 0) {
-        snprintf(r->err, sizeof r->err, "raycast: render target %dx%d incomplete", cam->width,
-                 cam->height);
+    if (frame_prepare(r, &f) < 0)
         return -EIO;
-    }
-    rc_prepare_scene(r, scene, &o);
-    rc_view v;
-    rc_view_setup(scene, cam, &v);
-    int brute = o.sum == RC_SUM_BRUTE;
-    int cull = o.cull_interior && o.sum == RC_SUM_EXACT;
-    /* the list paths need the early-out's logic (rc_pixel.comp applies it per pixel) */
-    int path = !brute && r->early_out ? o.pixel_lists : RC_PATH_BOXES;
-    int lists = path == RC_PATH_LINKED;
-    int tiles = path == RC_PATH_TILES ? (o.tile_size ? o.tile_size : 8) : 0;
-    uint32_t nbox = 0;
-    double ms_bin = 0.0;
-    r->tiles_built = 0;
-    if (!brute && scene->count) {
-        double mw = bc_clock_ms(CLOCK_MONOTONIC), mc = bc_clock_ms(CLOCK_PROCESS_CPUTIME_ID);
-        nbox = rc_order_boxes(r, scene, cam->eye, cull);
-        r->nquad = lists ? rc_partition_quads(r, scene, cam, nbox) : 0;
-        rc_prep_mark(r, RC_PREP_SORT, &mw, &mc);
-        if (tiles) {
-            double tb = bc_clock_ms(CLOCK_MONOTONIC);
-            int exit_keys = o.shading == RC_SHADE_WATER;
-            rc_tiles_build_into(&r->tiles, scene->nodes, r->ball, r->boxes, nbox, cam->eye, &v,
-                                cam->width, cam->height, tiles, exit_keys, rc_tile_entry_room, r);
-            rc_upload_tiles(r, exit_keys);
-            r->tiles_built = 1 + exit_keys;
-            ms_bin = bc_clock_ms(CLOCK_MONOTONIC) - tb;
-        } else {
-            rc_upload_slot(r, 3, r->boxes, (size_t)nbox * sizeof(uint32_t));
-        }
-        rc_prep_mark(r, RC_PREP_BOXES, &mw, &mc);
-    }
-    double t_cpu1 = bc_clock_ms(CLOCK_MONOTONIC), c_cpu1 = bc_clock_ms(CLOCK_PROCESS_CPUTIME_ID);
-    {
-        /* what no piece saw (targets, view set-up) is "other" */
-        double sw = 0.0, sc = 0.0;
-        for (int k = 0; k < RC_PREP_COUNT; k++) {
-            sw += r->prep_ms[k];
-            sc += r->prep_cpu[k];
-        }
-        r->prep_ms[RC_PREP_OTHER] += (t_cpu1 - t_cpu0) - sw;
-        r->prep_cpu[RC_PREP_OTHER] += (c_cpu1 - c_cpu0) - sc;
-    }
     rc_program *prog[3];
-    if (frame_programs(r, scene, &o, lists, tiles, prog) < 0)
+    if (frame_programs(r, scene, &f.o, f.lists, f.tiles, prog) < 0)
         return -EIO;
 
     GLint prev_fbo = 0, prev_vp[4];
@@ -300,102 +429,28 @@ int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const
     glGetIntegerv(GL_VIEWPORT, prev_vp);
     r->npix = 0;
     rc_part_start(r);
-    rc_begin_raster(r, cam, brute);
     uint32_t cnt[8] = {0};
-    int cancelled = 0;
-    if (tiles) {
-        rc_bind_frame(r, prog[1], scene, cam, &o, &v);
-        if (nbox)
-            cancelled = rc_draw_tiles(r, prog[1], cnt);
-    } else if (lists) {
-        rc_bind_frame(r, prog[1], scene, cam, &o, &v);
-        rc_bind_frame(r, prog[2], scene, cam, &o, &v);
-        rc_bind_frame(r, prog[0], scene, cam, &o, &v);
-        if (nbox)
-            cancelled = rc_draw_pixel_lists(r, prog[2], prog[0], prog[1], nbox, cnt);
-    } else {
-        rc_bind_frame(r, prog[0], scene, cam, &o, &v);
-        rc_part_mark(r, RC_PART_SETUP);
-        if (brute ? scene->count > 0 : nbox > 0)
-            cancelled = rc_draw_boxes(r, prog[0], brute, nbox, cam->height);
-        rc_part_mark(r, RC_PART_CAST);
-    }
+    int cancelled = frame_cast(r, &f, prog, cnt);
     rc_end_raster(prev_fbo, prev_vp);
-
-    if (stats) {
-        /* the frame's time is wall clock until its pixels are complete (the timer query
-         * below is not that on llvmpipe) */
-        glFinish();
-        double t_end = bc_clock_ms(CLOCK_MONOTONIC);
-        memset(stats, 0, sizeof *stats);
-        stats->ms_wall = t_end - t_cpu0;
-        stats->ms_gl = t_end - t_cpu1;
-        GLuint64 ns = 0;
-        glGetQueryObjectui64v(r->q_time, GL_QUERY_RESULT, &ns);
-        stats->ms_gpu = ns * 1e-6;
-        stats->ms_cpu = t_cpu1 - t_cpu0;
-        stats->ms_lists = r->ms_lists;
-        stats->ms_cull = r->ms_cull;
-        stats->ms_bin = ms_bin;
-        stats->tile_entries = tiles ? r->tiles.entries : 0;
-        memcpy(stats->prep_ms, r->prep_ms, sizeof r->prep_ms);
-        memcpy(stats->prep_cpu_ms, r->prep_cpu, sizeof r->prep_cpu);
-        stats->boxes_drawn = brute ? 0 : nbox;
-        stats->boxes_culled = cull ? scene->count - nbox : 0;
-        rc_read_counters(r, cnt);
-        stats->fragments = cnt[0];
-        stats->mean_iters = cnt[0] ? (double)cnt[1] / cnt[0] : 0.0;
-        stats->candidates = cnt[2];
-        stats->pixels_listed = cnt[3];
-    }
+    if (stats)
+        frame_stats(r, &f, cnt, stats);
     if (cancelled)
         return cancelled;
     rc_part_mark(r, RC_PART_SETUP);
-    if (o.shading == RC_SHADE_WATER) {
-        cancelled = rc_draw_exit(r, scene, cam, &o, &v, nbox, path);
+    if (f.o.shading == RC_SHADE_WATER) {
+        cancelled = rc_draw_exit(r, scene, cam, &f.o, &f.v, f.nbox, f.path);
         rc_end_raster(prev_fbo, prev_vp);
         if (cancelled)
             return cancelled;
         rc_part_mark(r, RC_PART_EXIT);
     }
-    rc_compose_frame cf = {
-        .fbo = r->fbo,
-        .tex_t = r->tex_t,
-        .tex_normal = r->tex_normal,
-        .tex_exit = r->tex_exit,
-        .width = cam->width,
-        .height = cam->height,
-        .shading = (int)o.shading,
-        .scene = scene,
-        .look = &r->look,
-    };
-    for (int k = 0; k < 3; k++) {
-        cf.eye[k] = (float)cam->eye[k];
-        cf.d0[k] = v.d0[k];
-        cf.dx[k] = v.dx[k];
-        cf.dy[k] = v.dy[k];
-    }
-    int crc = rc_compose_draw(r->compose, &cf, r->err, sizeof r->err);
+    int crc = frame_compose(r, &f);
     glBindFramebuffer(GL_FRAMEBUFFER, (GLuint)prev_fbo);
     glViewport(prev_vp[0], prev_vp[1], prev_vp[2], prev_vp[3]);
     if (crc)
         return crc;
-    if (stats) { /* the pixels are complete only now: exit cast and compositing included */
-        glFinish();
-        rc_part_mark(r, RC_PART_COMPOSE);
-        double t_end = bc_clock_ms(CLOCK_MONOTONIC);
-        stats->ms_wall = t_end - t_cpu0;
-        stats->ms_gl = t_end - t_cpu1;
-        if (r->pass_timing) {
-            /* what no mark saw (program look-up before rc_part_start) counts as set-up */
-            double sum = 0.0;
-            for (int k = 0; k < RC_PART_COUNT; k++)
-                sum += r->part_ms[k];
-            r->part_ms[RC_PART_SETUP] += stats->ms_gl - sum;
-            memcpy(stats->part_ms, r->part_ms, sizeof r->part_ms);
-            memcpy(stats->part_cpu_ms, r->part_cpu, sizeof r->part_cpu);
-        }
-    }
+    if (stats)
+        frame_stats_end(r, &f, stats);
     if (glGetError() != GL_NO_ERROR) {
         snprintf(r->err, sizeof r->err, "raycast: GL error in rc_render");
         return -EIO;
