@@ -155,18 +155,19 @@ int sph_publisher_close(sph_publisher *p)
 
 int sph_publisher_frame_error(int err)
 {
-    return err <= -1001 && err >= -1099; /* the FRAME_E_* range (common/wire/frame.h) */
+    return bc_error_module(err) == BC_ERR_FRAME;
 }
 
 const char *sph_publisher_strerror(int err)
 {
-    if (err < 0 && err > -1000)
-        return strerror(-err);
-    if (sph_publisher_frame_error(err))
+    switch (bc_error_module(err)) {
+    case BC_ERR_FRAME:
         return frame_strerror(err);
-    if (err <= -2001 && err >= -2099)
+    case BC_ERR_DUMP:
         return dump_strerror(err);
-    if (err <= -4001 && err >= -4099)
+    case BC_ERR_GEOM:
         return geom_strerror(err);
-    return ring_strerror(err);
+    default:
+        return err < 0 && err > -BC_ERRNO_MAX ? strerror(-err) : ring_strerror(err);
+    }
 }

@@ -67,15 +67,13 @@ const char *sph_blowup_name(sph_blowup_kind k)
     return "unknown";
 }
 
+#define SPH_ERROR_CHECK(name, value, msg) BC_ERROR_CHECK(BC_ERR_SPH, name, value)
+SPH_ERRORS(SPH_ERROR_CHECK)
+
 const char *sph_strerror(int err)
 {
     switch (err) {
-    case 0:
-        return "ok";
-    case SPH_E_BLOWUP:
-        return "simulation blew up";
-    case SPH_E_PARAM:
-        return "invalid simulation parameter";
+        SPH_ERRORS(BC_ERROR_CASE)
     default:
         return strerror(err < 0 ? -err : err);
     }

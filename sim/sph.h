@@ -28,6 +28,7 @@
 #ifndef BLOBCAST_SIM_SPH_H
 #define BLOBCAST_SIM_SPH_H
 
+#include "bc_error.h"
 #include "kernels.h"
 #include "neighbors.h"
 #include "pool.h"
@@ -161,10 +162,15 @@ typedef struct sph_timing {
     uint64_t rebuilds;
 } sph_timing;
 
-enum sph_error {
-    SPH_E_BLOWUP = -3001, /* the state blew up: see the sph_blowup */
-    SPH_E_PARAM = -3002,  /* a parameter or the def is invalid */
-};
+/* The world's error table X(name, value, message), in its range (common/base/bc_error.h):
+ * SPH_E_BLOWUP the state blew up (see the sph_blowup), SPH_E_PARAM a parameter or the def
+ * is invalid. Any other negative code is -errno. */
+#define SPH_ERRORS(X)                                                                              \
+    X(SPH_OK, 0, "ok")                                                                             \
+    X(SPH_E_BLOWUP, -5001, "simulation blew up")                                                   \
+    X(SPH_E_PARAM, -5002, "invalid simulation parameter")
+
+enum sph_error { SPH_ERRORS(BC_ERROR_ENUM) };
 const char *sph_strerror(int err);
 
 /* Where a particle the guard moved had gone: past one of the tank's six faces, or into an

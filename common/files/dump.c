@@ -35,19 +35,18 @@
 const unsigned char dump_magic[6] = {'B', 'C', 'D', 'U', 'M', 'P'};
 const unsigned char dump_ix_magic[8] = {'B', 'C', 'D', 'U', 'M', 'P', 'I', 'X'};
 
+#define DUMP_ERROR_CHECK(name, value, msg) BC_ERROR_CHECK(BC_ERR_DUMP, name, value)
+DUMP_ERRORS(DUMP_ERROR_CHECK)
+
 const char *dump_strerror(int err)
 {
-#define DUMP_ERROR_CASE(name, value, msg)                                                          \
-    case name:                                                                                     \
-        return msg;
     switch (err) {
-        DUMP_ERRORS(DUMP_ERROR_CASE)
+        DUMP_ERRORS(BC_ERROR_CASE)
     default:
         if (err <= -1000)
             return frame_strerror(err);
         return err < 0 ? strerror(-err) : "unknown dump error";
     }
-#undef DUMP_ERROR_CASE
 }
 
 uint32_t dump_crc(uint8_t type, uint64_t len, const void *payload)

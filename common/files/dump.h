@@ -21,6 +21,7 @@
 #ifndef BLOBCAST_DUMP_H
 #define BLOBCAST_DUMP_H
 
+#include "bc_error.h"
 #include "frame.h"
 
 #include <errno.h>
@@ -49,8 +50,9 @@ typedef struct dump_meta {
     char params[1024];      /* free-form "key=value" lines: physics, publish rate, seed */
 } dump_meta;
 
-/* The dump's error table: X(name, value, message). Codes below -2000 are the dump's own;
- * FRAME_E_* (-1001...) pass through from frame.h, anything else negative is -errno. */
+/* The dump's error table: X(name, value, message). Codes in the dump's range (-2001...,
+ * common/base/bc_error.h) are the dump's own; FRAME_E_* pass through from frame.h, anything
+ * else negative is -errno. */
 #define DUMP_ERRORS(X)                                                                             \
     X(DUMP_OK, 0, "ok")                                                                            \
     X(DUMP_E_IO, -2001, "dump read or write failed")                                               \
@@ -62,9 +64,7 @@ typedef struct dump_meta {
     X(DUMP_E_FRAME, -2007, "frame record fails frame validation")                                  \
     X(DUMP_E_INVAL, -EINVAL, "invalid argument")
 
-#define DUMP_ERROR_ENUM(name, value, msg) name = value,
-enum dump_error { DUMP_ERRORS(DUMP_ERROR_ENUM) };
-#undef DUMP_ERROR_ENUM
+enum dump_error { DUMP_ERRORS(BC_ERROR_ENUM) };
 
 typedef struct dump_writer dump_writer;
 

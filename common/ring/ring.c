@@ -91,17 +91,16 @@ static long futex_call(ring_au32 *word, int op, uint32_t val, const struct times
     return syscall(SYS_futex, (uint32_t *)word, op, val, ts, NULL, 0);
 }
 
+#define RING_ERROR_CHECK(name, value, msg) BC_ERROR_CHECK(BC_ERR_RING, name, value)
+RING_ERRORS(RING_ERROR_CHECK)
+
 const char *ring_strerror(int err)
 {
-#define RING_ERROR_CASE(name, value, msg)                                                          \
-    case name:                                                                                     \
-        return msg;
     switch (err) {
-        RING_ERRORS(RING_ERROR_CASE)
+        RING_ERRORS(BC_ERROR_CASE)
     default:
         return err < 0 ? strerror(-err) : "unknown ring error";
     }
-#undef RING_ERROR_CASE
 }
 
 /* ---------------------------------------------------------------- producer */

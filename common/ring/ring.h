@@ -18,6 +18,8 @@
 #ifndef BLOBCAST_RING_H
 #define BLOBCAST_RING_H
 
+#include "bc_error.h"
+
 #include <errno.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -42,9 +44,7 @@
     X(RING_E_SHRUNK, -3003, "ring segment was truncated (shrunk) by another process")              \
     X(RING_E_FRAME_LOST, -3004, "ring segment was truncated during this frame; it was dropped")
 
-#define RING_ERROR_ENUM(name, value, msg) name = value,
-enum ring_error { RING_ERRORS(RING_ERROR_ENUM) };
-#undef RING_ERROR_ENUM
+enum ring_error { RING_ERRORS(BC_ERROR_ENUM) };
 
 /* The widest mode a producer may give a segment and a reader accepts by default: owner and
  * group read and write, others at most read. Anyone who may write a segment can forge its

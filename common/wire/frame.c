@@ -15,29 +15,13 @@
 #include <stdlib.h>
 #include <string.h>
 
+#define FRAME_ERROR_CHECK(name, value, msg) BC_ERROR_CHECK(BC_ERR_FRAME, name, value)
+FRAME_ERRORS(FRAME_ERROR_CHECK)
+
 const char *frame_strerror(int err)
 {
     switch (err) {
-    case FRAME_OK:
-        return "ok";
-    case FRAME_E_SHORT:
-        return "frame truncated: fewer bytes than its counts need";
-    case FRAME_E_MAGIC:
-        return "not a blobcast frame (bad magic)";
-    case FRAME_E_VERSION:
-        return "unsupported frame format version";
-    case FRAME_E_COUNT:
-        return "node count beyond capacity";
-    case FRAME_E_NONFINITE:
-        return "NaN or Inf in frame";
-    case FRAME_E_RADIUS:
-        return "node radius not positive";
-    case FRAME_E_PARAM:
-        return "frame parameter out of range (threshold, strength, bounds or flags)";
-    case FRAME_E_LONG:
-        return "frame has trailing bytes beyond its counts";
-    case FRAME_E_ARRAY:
-        return "bad per-node array (name, unit, component count, or too many)";
+        FRAME_ERRORS(BC_ERROR_CASE)
     default:
         return "unknown frame error";
     }
@@ -163,8 +147,7 @@ const frame_array *frame_array_find(const frame *f, const char *name)
     return NULL;
 }
 
-int frame_array_add(frame *f, const char *name, const char *unit, uint32_t components,
-                    float **data)
+int frame_array_add(frame *f, const char *name, const char *unit, uint32_t components, float **data)
 {
     if (!unit)
         unit = "";
@@ -257,11 +240,11 @@ int frame_quantity(const frame *f, const char *name, float *out, char *unit)
 int frame_quantity_list(const frame *f, char (*names)[FRAME_NAME_MAX], int max)
 {
     int n = 0;
-#define PUSH(s)                                                                               \
-    do {                                                                                      \
-        if (n < max)                                                                          \
-            snprintf(names[n], FRAME_NAME_MAX, "%s", (s));                                    \
-        n++;                                                                                  \
+#define PUSH(s)                                                                                    \
+    do {                                                                                           \
+        if (n < max)                                                                               \
+            snprintf(names[n], FRAME_NAME_MAX, "%s", (s));                                         \
+        n++;                                                                                       \
     } while (0)
     if (frame_array_find(f, FRAME_ARRAY_VELOCITY) && !frame_array_find(f, "speed"))
         PUSH("speed");
@@ -463,7 +446,8 @@ int frame_decode_header(frame_header *h, const void *buf, size_t len)
         uint32_t kind;
         GET(36, kind);
         /* v1: an attribute is one array of one float, of a known kind */
-        if ((h->flags & FRAME_FLAG_V1_ATTR) && (kind == FRAME_ATTR_NONE || kind > FRAME_ATTR_PRESSURE))
+        if ((h->flags & FRAME_FLAG_V1_ATTR) &&
+            (kind == FRAME_ATTR_NONE || kind > FRAME_ATTR_PRESSURE))
             return FRAME_E_PARAM;
         h->array_count = h->array_floats = (h->flags & FRAME_FLAG_V1_ATTR) ? 1 : 0;
         h->minor = (uint16_t)kind; /* carried to frame_decode; not a minor in version 1 */
@@ -483,8 +467,8 @@ int frame_decode_header(frame_header *h, const void *buf, size_t len)
 /* Reads the descriptors in place and checks them against the header: names, units and
  * component counts allowed, no name twice, components adding up to array_floats and the
  * lengths to len. d receives the arrays' names, units and counts, data left NULL. */
-static int wire_arrays(const unsigned char *b, size_t len, const frame_header *h,
-                       frame_array *d, size_t *value_off)
+static int wire_arrays(const unsigned char *b, size_t len, const frame_header *h, frame_array *d,
+                       size_t *value_off)
 {
     size_t off = FRAME_HEADER_SIZE + (size_t)h->node_count * sizeof(frame_node);
     uint32_t floats = 0;

@@ -53,6 +53,8 @@
 #ifndef BLOBCAST_FRAME_H
 #define BLOBCAST_FRAME_H
 
+#include "bc_error.h"
+
 #include <stddef.h>
 #include <stdint.h>
 
@@ -62,8 +64,8 @@
 #define FRAME_HEADER_SIZE 80
 #define FRAME_MAX_NODES (1u << 22) /* 4 M nodes */
 #define FRAME_MAX_ARRAYS 16
-#define FRAME_MAX_ARRAY_FLOATS 24      /* per node, over all arrays */
-#define FRAME_ARRAY_MAX_COMPONENTS 9   /* up to a full 3x3 tensor */
+#define FRAME_MAX_ARRAY_FLOATS 24    /* per node, over all arrays */
+#define FRAME_ARRAY_MAX_COMPONENTS 9 /* up to a full 3x3 tensor */
 #define FRAME_ARRAY_DESC_SIZE 48
 #define FRAME_NAME_MAX 24 /* array name, with its NUL */
 #define FRAME_UNIT_MAX 16 /* array unit, with its NUL */
@@ -140,19 +142,21 @@ typedef struct frame {
     uint32_t capacity;
 } frame;
 
-/* Errors: 0 or a negative code, frame_strerror() names it. */
-enum frame_error {
-    FRAME_OK = 0,
-    FRAME_E_SHORT = -1001,     /* fewer bytes than the header or the counts need */
-    FRAME_E_MAGIC = -1002,     /* not a frame */
-    FRAME_E_VERSION = -1003,   /* another frame format version */
-    FRAME_E_COUNT = -1004,     /* node count beyond FRAME_MAX_NODES or the capacity */
-    FRAME_E_NONFINITE = -1005, /* NaN or Inf in a header field or a node */
-    FRAME_E_RADIUS = -1006,    /* a radius <= 0 */
-    FRAME_E_PARAM = -1007,     /* threshold, strength, bounds or flags out of range */
-    FRAME_E_LONG = -1008,      /* more bytes than the counts say */
-    FRAME_E_ARRAY = -1009,     /* an array's name, unit or component count is not allowed */
-};
+/* Errors: 0 or a negative code, frame_strerror() names it. The table X(name, value, message)
+ * makes the enum and the messages; the codes lie in the frame's range (common/base/bc_error.h). */
+#define FRAME_ERRORS(X)                                                                            \
+    X(FRAME_OK, 0, "ok")                                                                           \
+    X(FRAME_E_SHORT, -1001, "frame truncated: fewer bytes than its counts need")                   \
+    X(FRAME_E_MAGIC, -1002, "not a blobcast frame (bad magic)")                                    \
+    X(FRAME_E_VERSION, -1003, "unsupported frame format version")                                  \
+    X(FRAME_E_COUNT, -1004, "node count beyond capacity")                                          \
+    X(FRAME_E_NONFINITE, -1005, "NaN or Inf in frame")                                             \
+    X(FRAME_E_RADIUS, -1006, "node radius not positive")                                           \
+    X(FRAME_E_PARAM, -1007, "frame parameter out of range (threshold, strength, bounds or flags)") \
+    X(FRAME_E_LONG, -1008, "frame has trailing bytes beyond its counts")                           \
+    X(FRAME_E_ARRAY, -1009, "bad per-node array (name, unit, component count, or too many)")
+
+enum frame_error { FRAME_ERRORS(BC_ERROR_ENUM) };
 
 const char *frame_strerror(int err);
 

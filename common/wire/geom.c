@@ -12,23 +12,13 @@
 #include <math.h>
 #include <string.h>
 
+#define GEOM_ERROR_CHECK(name, value, msg) BC_ERROR_CHECK(BC_ERR_GEOM, name, value)
+GEOM_ERRORS(GEOM_ERROR_CHECK)
+
 const char *geom_strerror(int err)
 {
     switch (err) {
-    case 0:
-        return "ok";
-    case GEOM_E_SHORT:
-        return "scene record length does not match its shape count";
-    case GEOM_E_MAGIC:
-        return "not a scene record (bad magic)";
-    case GEOM_E_VERSION:
-        return "unsupported scene record version";
-    case GEOM_E_COUNT:
-        return "too many shapes in the scene record";
-    case GEOM_E_VALUE:
-        return "scene record holds a bad value (NaN, inverted box, radius <= 0)";
-    case GEOM_E_KIND:
-        return "scene record has unknown flags or shape kind";
+        GEOM_ERRORS(BC_ERROR_CASE)
     default:
         return err < 0 ? strerror(-err) : "unknown scene record error";
     }

@@ -21,6 +21,8 @@
 #ifndef BLOBCAST_GEOM_H
 #define BLOBCAST_GEOM_H
 
+#include "bc_error.h"
+
 #include <stddef.h>
 #include <stdint.h>
 
@@ -53,14 +55,20 @@ typedef struct geom_scene {
     geom_shape shapes[GEOM_MAX_SHAPES];
 } geom_scene;
 
-enum geom_error {
-    GEOM_E_SHORT = -4001, /* fewer or more bytes than the count needs */
-    GEOM_E_MAGIC = -4002,
-    GEOM_E_VERSION = -4003,
-    GEOM_E_COUNT = -4004, /* more than GEOM_MAX_SHAPES */
-    GEOM_E_VALUE = -4005, /* a non-finite value, an inverted box, a radius <= 0, bad padding */
-    GEOM_E_KIND = -4006,  /* unknown flags or shape kind */
-};
+/* The scene record's error table X(name, value, message), in its range (bc_error.h):
+ * GEOM_E_SHORT fewer or more bytes than the count needs; GEOM_E_COUNT more than
+ * GEOM_MAX_SHAPES; GEOM_E_VALUE a non-finite value, an inverted box, a radius <= 0, bad
+ * padding; GEOM_E_KIND unknown flags or shape kind. Any other negative code is -errno. */
+#define GEOM_ERRORS(X)                                                                             \
+    X(GEOM_OK, 0, "ok")                                                                            \
+    X(GEOM_E_SHORT, -4001, "scene record length does not match its shape count")                   \
+    X(GEOM_E_MAGIC, -4002, "not a scene record (bad magic)")                                       \
+    X(GEOM_E_VERSION, -4003, "unsupported scene record version")                                   \
+    X(GEOM_E_COUNT, -4004, "too many shapes in the scene record")                                  \
+    X(GEOM_E_VALUE, -4005, "scene record holds a bad value (NaN, inverted box, radius <= 0)")      \
+    X(GEOM_E_KIND, -4006, "scene record has unknown flags or shape kind")
+
+enum geom_error { GEOM_ERRORS(BC_ERROR_ENUM) };
 
 const char *geom_strerror(int err);
 
