@@ -2,7 +2,8 @@
 # is one static library and links only the layers below it (tests/check_common_layers.cmake
 # checks the includes):
 #
-#   base/   allocation, whole-stream reads, command-line helpers, assertions, clocks
+#   base/   allocation, whole-stream reads, command-line helpers, assertions, clocks, the
+#           registry of error-code ranges (bc_error.h)
 #   wire/   the bytes every process speaks: the frame (frame.h) and the scene geometry (geom.h)
 #   ring/   the shared-memory ring: protocol, segments, SIGBUS guard, layout, atomics
 #   files/  files on disk: dumps (recordings) and node files of other programs
