@@ -58,6 +58,7 @@ int sph_frame_fill(frame *f, const sph_world *w, uint64_t seq, uint32_t fields,
                    uint32_t *bad_node)
 {
     frame_reserve(f, w->n);
+    BC_ASSERT(f->capacity >= w->n && f->nodes);
     float radius, threshold;
     sph_frame_params(w->params.spacing, &radius, &threshold);
     frame_header *h = &f->hdr;

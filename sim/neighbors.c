@@ -7,6 +7,7 @@
  * thread order, so the result is the same for any thread count. */
 #include "neighbors.h"
 
+#include "bc_assert.h"
 #include "xalloc.h"
 
 #include <errno.h>
@@ -163,6 +164,8 @@ int sph_nsearch_build_first(sph_nsearch *s, sph_pool *pool, const float *pos, ui
     out->start[0] = 0;
     for (uint32_t i = 0; i < nquery; i++)
         out->start[i + 1] += out->start[i];
+    /* the per-particle counts and the threads' buffers describe the same lists */
+    BC_ASSERT(out->start[nquery] == total && total <= out->cap);
     size_t off = 0;
     for (int t = 0; t < nthreads; t++) {
         if (s->bufs[t].n)

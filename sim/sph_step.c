@@ -13,6 +13,7 @@
  */
 #include "sph_internal.h"
 
+#include "bc_assert.h"
 #include "bc_clock.h"
 #include "xalloc.h"
 
@@ -150,12 +151,22 @@ static void invert_wall_lists(sph_world *w)
     free(fill);
 }
 
+/* The world's arrays and counts as every phase indexes them: fluid then boundary
+ * particles in x, v, rho, p (n + nb), the fluid's accelerations (n). */
+static void world_assert(const sph_world *w)
+{
+    BC_ASSERT(w->n > 0 && (uint64_t)w->n + w->nb <= UINT32_MAX);
+    BC_ASSERT(w->x && w->v && w->a && w->rho && w->p && w->x_build && w->scratch);
+}
+
 static int rebuild_lists(sph_world *w)
 {
     int rc = sph_nsearch_build_first(w->search, w->pool, w->x, w->n + w->nb, w->n,
                                      w->params.h + w->params.skin, &w->nlist);
     if (rc)
         return rc;
+    /* the lists cover the fluid, and index the fluid and the walls only */
+    BC_ASSERT(w->nlist.n == w->n && w->nlist.start[w->n] <= w->nlist.cap);
     if (w->nb)
         invert_wall_lists(w);
     memcpy(w->x_build, w->x, 3 * (size_t)w->n * sizeof(float));
@@ -166,6 +177,7 @@ static int rebuild_lists(sph_world *w)
 
 int sph_world_update_density(sph_world *w)
 {
+    world_assert(w);
     int rc = sph_world_check(w, NULL);
     if (rc)
         return rc;
@@ -325,6 +337,7 @@ int sph_world_step(sph_world *w, sph_blowup *bu)
     sph_blowup local;
     if (!bu)
         bu = &local;
+    world_assert(w);
     int rc = sph_world_check(w, bu);
     if (rc)
         return rc;

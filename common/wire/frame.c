@@ -388,6 +388,8 @@ long frame_encode(const frame *f, void *buf, size_t cap)
     size_t need = frame_encoded_size(f);
     if (cap < need)
         return FRAME_E_SHORT;
+    /* the counts the bytes are copied by: the nodes and arrays the frame holds */
+    BC_ASSERT(h.node_count <= f->capacity && f->array_count <= FRAME_MAX_ARRAYS);
     unsigned char *b = buf;
     uint32_t magic = FRAME_MAGIC;
     uint16_t reserved = 0;

@@ -8,6 +8,7 @@
  */
 #include "raycast.h"
 
+#include "bc_assert.h"
 #include "bc_clock.h"
 #include "field.h"
 #include "gl.h"
@@ -78,6 +79,7 @@ void rc_upload_slot(rc_renderer *r, int slot, const void *data, size_t bytes)
         glBufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)cap, NULL, GL_DYNAMIC_DRAW);
         r->buf_cap[slot] = cap;
     }
+    BC_ASSERT(slot >= 0 && slot < 4 && bytes <= r->buf_cap[slot]);
     glBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, (GLsizeiptr)bytes, data);
 }
 
@@ -255,6 +257,7 @@ void rc_prepare_scene(rc_renderer *r, const rc_scene *s, const rc_opts *o)
             r->inside = xrealloc_array(r->inside, r->gpu_nodes_cap, 1);
             r->gpu_nodes = xrealloc_array(r->gpu_nodes, r->gpu_nodes_cap, sizeof *r->gpu_nodes);
         }
+        BC_ASSERT(r->gpu_nodes_cap >= n); /* ball, inside and gpu_nodes hold every node */
         rc_ball_radii(s, r->ball);
         rc_node *g = r->gpu_nodes;
         for (uint32_t i = 0; i < n; i++) {
@@ -373,6 +376,7 @@ uint32_t rc_order_boxes(rc_renderer *r, const rc_scene *s, const double eye[3], 
         r->tmp = xrealloc_array(r->tmp, n, sizeof *r->tmp);
         r->keys2 = xrealloc_array(r->keys2, n, sizeof *r->keys2);
     }
+    BC_ASSERT(r->boxes_cap >= n); /* boxes, keys, tmp and keys2 hold every node */
     float *dist = (float *)r->tmp;
     uint32_t m = 0;
     float dmin = INFINITY, dmax = -INFINITY;
