@@ -98,31 +98,33 @@ static void box_layers(bbuf *b, const sph_box *o, const sph_box *tank, float s, 
             }
 }
 
-static void sphere_layers(bbuf *b, const sph_obstacle *o, const sph_box *tank, float s, int L)
+static void sphere_layers(bbuf *b, const geom_shape *o, const sph_box *tank, float s, int L)
 {
-    int m = (int)ceilf(o->radius / s);
-    float inner = o->radius - (float)L * s;
+    int m = (int)ceilf(o->b[0] / s);
+    float inner = o->b[0] - (float)L * s;
     for (int k = -m; k <= m; k++)
         for (int j = -m; j <= m; j++)
             for (int i = -m; i <= m; i++) {
-                float p[3] = {o->center[0] + (float)i * s, o->center[1] + (float)j * s,
-                              o->center[2] + (float)k * s};
+                float p[3] = {o->a[0] + (float)i * s, o->a[1] + (float)j * s,
+                              o->a[2] + (float)k * s};
                 float r = s * sqrtf((float)(i * i + j * j + k * k));
-                if (r < o->radius && r >= inner && inside_tank(tank, p))
+                if (r < o->b[0] && r >= inner && inside_tank(tank, p))
                     bbuf_push(b, p[0], p[1], p[2]);
             }
 }
 
-uint32_t sph_boundary_build(const sph_box *tank, const sph_obstacle *obs, uint32_t nobs, float s,
+uint32_t sph_boundary_build(const sph_box *tank, const geom_shape *obs, uint32_t nobs, float s,
                             int layers, float **out, float *volume)
 {
     bbuf b = {0};
     tank_shell(&b, tank, s, layers, volume);
     for (uint32_t k = 0; k < nobs; k++) {
-        if (obs[k].kind == SPH_OBSTACLE_BOX)
-            box_layers(&b, &obs[k].box, tank, s, layers);
-        else
+        if (obs[k].kind == GEOM_BOX) {
+            sph_box box = sph_shape_box(&obs[k]);
+            box_layers(&b, &box, tank, s, layers);
+        } else {
             sphere_layers(&b, &obs[k], tank, s, layers);
+        }
     }
     *out = b.x;
     return (uint32_t)b.n;

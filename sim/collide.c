@@ -29,20 +29,20 @@ static void bounce(float v[3], const float n[3], float e, float mu)
         v[a] = keep * vt[a] - e * vn * n[a];
 }
 
-int sph_point_in_obstacle(const sph_obstacle *o, const float x[3])
+int sph_point_in_obstacle(const geom_shape *o, const float x[3])
 {
-    if (o->kind == SPH_OBSTACLE_BOX) {
+    if (o->kind == GEOM_BOX) {
         for (int a = 0; a < 3; a++)
-            if (!(x[a] > o->box.min[a] && x[a] < o->box.max[a]))
+            if (!(x[a] > o->a[a] && x[a] < o->b[a]))
                 return 0;
         return 1;
     }
     float d2 = 0.0f;
     for (int a = 0; a < 3; a++) {
-        float d = x[a] - o->center[a];
+        float d = x[a] - o->a[a];
         d2 += d * d;
     }
-    return d2 < o->radius * o->radius;
+    return d2 < o->b[0] * o->b[0];
 }
 
 static void collide_box_obstacle(const sph_box *b, float e, float mu, float x[3], float v[3])
@@ -69,30 +69,31 @@ static void collide_box_obstacle(const sph_box *b, float e, float mu, float x[3]
     bounce(v, n, e, mu);
 }
 
-static void collide_sphere_obstacle(const sph_obstacle *o, float e, float mu, float x[3],
-                                    float v[3])
+static void collide_sphere_obstacle(const geom_shape *o, float e, float mu, float x[3], float v[3])
 {
-    float d[3] = {x[0] - o->center[0], x[1] - o->center[1], x[2] - o->center[2]};
+    float d[3] = {x[0] - o->a[0], x[1] - o->a[1], x[2] - o->a[2]};
     float len = sqrtf(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
     float n[3] = {0, 1, 0}; /* at the exact centre, leave upwards */
     if (len > 0.0f)
         for (int a = 0; a < 3; a++)
             n[a] = d[a] / len;
     for (int a = 0; a < 3; a++)
-        x[a] = o->center[a] + o->radius * n[a];
+        x[a] = o->a[a] + o->b[0] * n[a];
     bounce(v, n, e, mu);
 }
 
-void sph_collide(const sph_box *tank, const sph_obstacle *obs, uint32_t nobs, float restitution,
+void sph_collide(const sph_box *tank, const geom_shape *obs, uint32_t nobs, float restitution,
                  float friction, float x[3], float v[3])
 {
     for (uint32_t k = 0; k < nobs; k++) {
         if (!sph_point_in_obstacle(&obs[k], x))
             continue;
-        if (obs[k].kind == SPH_OBSTACLE_BOX)
-            collide_box_obstacle(&obs[k].box, restitution, friction, x, v);
-        else
+        if (obs[k].kind == GEOM_BOX) {
+            sph_box b = sph_shape_box(&obs[k]);
+            collide_box_obstacle(&b, restitution, friction, x, v);
+        } else {
             collide_sphere_obstacle(&obs[k], restitution, friction, x, v);
+        }
     }
     for (int a = 0; a < 3; a++) {
         float n[3] = {0, 0, 0};

@@ -76,11 +76,11 @@ int sph_publisher_publish_scene(sph_publisher *p, const sph_world *w)
     geom_scene_init(&g);
     geom_set_tank(&g, w->tank.min, w->tank.max);
     for (uint32_t i = 0; i < w->obstacle_count && i < GEOM_MAX_SHAPES; i++) {
-        const sph_obstacle *o = &w->obstacles[i];
-        if (o->kind == SPH_OBSTACLE_SPHERE)
-            geom_add_sphere(&g, o->center, o->radius);
+        const geom_shape *o = &w->obstacles[i];
+        if (o->kind == GEOM_SPHERE)
+            geom_add_sphere(&g, o->a, o->b[0]);
         else
-            geom_add_box(&g, o->box.min, o->box.max);
+            geom_add_box(&g, o->a, o->b);
     }
     unsigned char buf[GEOM_WIRE_MAX];
     long len = geom_encode(&g, buf, sizeof buf);

@@ -311,13 +311,18 @@ static int parse_obstacles(pctx *c, const cJSON *obs, sph_scene *sc)
     }
     static const char *const okeys[] = {"box", "sphere", NULL};
     for (int k = 0; k < no && !rc; k++) {
-        sph_obstacle *o = &sc->obstacles[k];
+        geom_shape *o = &sc->obstacles[k];
         memset(o, 0, sizeof *o);
         int sphere = 0;
+        sph_box box = {{0, 0, 0}, {0, 0, 0}};
+        float center[3] = {0, 0, 0}, radius = 0.0f;
         push_index(c, k);
-        rc = parse_shape(c, cJSON_GetArrayItem(obs, k), okeys, &sphere, &o->box, o->center,
-                         &o->radius);
-        o->kind = sphere ? SPH_OBSTACLE_SPHERE : SPH_OBSTACLE_BOX;
+        rc = parse_shape(c, cJSON_GetArrayItem(obs, k), okeys, &sphere, &box, center, &radius);
+        o->kind = sphere ? GEOM_SPHERE : GEOM_BOX;
+        for (int a = 0; a < 3; a++) {
+            o->a[a] = sphere ? center[a] : box.min[a];
+            o->b[a] = sphere ? (a ? 0.0f : radius) : box.max[a];
+        }
         pop(c);
     }
     pop(c);

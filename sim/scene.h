@@ -36,7 +36,7 @@ typedef struct sph_fluid_block {
 typedef struct sph_scene {
     char name[64];
     sph_box tank;
-    sph_obstacle obstacles[SPH_SCENE_MAX_ITEMS];
+    geom_shape obstacles[SPH_SCENE_MAX_ITEMS];
     uint32_t obstacle_count;
     sph_fluid_block blocks[SPH_SCENE_MAX_ITEMS];
     uint32_t block_count;

@@ -74,10 +74,12 @@ static int point_free(const sph_scene *sc, uint32_t block, const float p[3], flo
         if (!(p[a] >= sc->tank.min[a] && p[a] <= sc->tank.max[a]))
             return 0;
     for (uint32_t k = 0; k < sc->obstacle_count; k++) {
-        sph_obstacle o = sc->obstacles[k];
-        for (int a = 0; a < 3; a++)
-            o.box.min[a] -= margin, o.box.max[a] += margin;
-        o.radius += margin;
+        geom_shape o = sc->obstacles[k];
+        if (o.kind == GEOM_BOX)
+            for (int a = 0; a < 3; a++)
+                o.a[a] -= margin, o.b[a] += margin;
+        else
+            o.b[0] += margin;
         if (sph_point_in_obstacle(&o, p))
             return 0;
     }

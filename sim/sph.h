@@ -29,6 +29,7 @@
 #define BLOBCAST_SIM_SPH_H
 
 #include "bc_error.h"
+#include "geom.h"
 #include "kernels.h"
 #include "neighbors.h"
 #include "pool.h"
@@ -64,17 +65,17 @@ typedef struct sph_box {
     float min[3], max[3];
 } sph_box;
 
-typedef enum sph_obstacle_kind {
-    SPH_OBSTACLE_BOX = 0,
-    SPH_OBSTACLE_SPHERE = 1,
-} sph_obstacle_kind;
-
-typedef struct sph_obstacle {
-    sph_obstacle_kind kind;
-    sph_box box;     /* SPH_OBSTACLE_BOX */
-    float center[3]; /* SPH_OBSTACLE_SPHERE */
-    float radius;
-} sph_obstacle;
+/* An obstacle is a geom_shape (common/wire/geom.h), the type the viewers draw it from: a
+ * GEOM_BOX from a to b, or a GEOM_SPHERE of centre a and radius b[0]. */
+static inline sph_box sph_shape_box(const geom_shape *o)
+{
+    sph_box b;
+    for (int k = 0; k < 3; k++) {
+        b.min[k] = o->a[k];
+        b.max[k] = o->b[k];
+    }
+    return b;
+}
 
 typedef struct sph_params {
     sph_model model;
@@ -126,7 +127,7 @@ float sph_eos_density(const sph_params *p, float pressure);
 typedef struct sph_world_def {
     sph_params params;
     sph_box tank;
-    const sph_obstacle *obstacles;
+    const geom_shape *obstacles;
     uint32_t obstacle_count;
     const float *positions;  /* 3 n floats */
     const float *velocities; /* 3 n floats, or NULL for rest */
@@ -206,7 +207,7 @@ typedef struct sph_world {
     sph_params params;
     sph_kernels kern;
     sph_box tank;
-    sph_obstacle *obstacles;
+    geom_shape *obstacles;
     uint32_t obstacle_count;
     uint64_t step;
     double time;
@@ -252,15 +253,15 @@ float sph_world_max_speed(const sph_world *w);
 /* Collision of one particle with the tank and the obstacles (collide.c): moves x inside the
  * free space and reflects v with restitution and friction. The tank is applied last, so the
  * result always lies inside the tank (for finite x). */
-void sph_collide(const sph_box *tank, const sph_obstacle *obs, uint32_t nobs, float restitution,
+void sph_collide(const sph_box *tank, const geom_shape *obs, uint32_t nobs, float restitution,
                  float friction, float x[3], float v[3]);
-int sph_point_in_obstacle(const sph_obstacle *o, const float x[3]);
+int sph_point_in_obstacle(const geom_shape *o, const float x[3]);
 
 /* Boundary particles (boundary.c): the tank's floor, walls and lid as `layers` layers
  * of a lattice of about spacing s outside the tank, and each obstacle's surface as `layers`
  * layers inside it, clipped to the tank. Returns the count; *out is xmalloc'd (3 floats
  * each), *volume the volume per particle (s_x s_y s_z of the tank's lattice). */
-uint32_t sph_boundary_build(const sph_box *tank, const sph_obstacle *obs, uint32_t nobs, float s,
+uint32_t sph_boundary_build(const sph_box *tank, const geom_shape *obs, uint32_t nobs, float s,
                             int layers, float **out, float *volume);
 
 /* The CFL step bound (timestep.c). */

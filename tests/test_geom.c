@@ -308,7 +308,7 @@ static void test_publisher(void)
         geom_scene d;
         CHECK(rc == 0 && geom_decode(&d, got, len) == 0, "ring scene from the publisher");
         CHECK(d.flags == GEOM_FLAG_TANK && d.count == w->obstacle_count && d.count == 1 &&
-                  d.shapes[0].kind == GEOM_SPHERE && d.shapes[0].b[0] == w->obstacles[0].radius &&
+                  d.shapes[0].kind == GEOM_SPHERE && d.shapes[0].b[0] == w->obstacles[0].b[0] &&
                   !memcmp(d.tank_max, w->tank.max, sizeof d.tank_max),
               "ring scene: %u shapes (world %u)", d.count, w->obstacle_count);
         unsigned char fb[1 << 16];
