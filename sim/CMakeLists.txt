@@ -47,6 +47,7 @@ add_library(blobcast_sim STATIC
   scene_build.c  # a scene into a world: the lattice, derived physics
   scene_locate.c
   frame_fill.c
+  publish.c      # frames and the scene record to the ring and/or a dump
   validate.c
   ${scene_c_path}
 )
@@ -56,5 +57,5 @@ target_include_directories(blobcast_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
 target_link_libraries(blobcast_sim PUBLIC blobcast_common ${BLOBCAST_FLANN_LIB}
   ${BLOBCAST_CJSON_LINK_LIBRARIES} Threads::Threads m)
 
-add_executable(blobcast-sim main.c run.c publish.c)
+add_executable(blobcast-sim main.c run.c)
 target_link_libraries(blobcast-sim PRIVATE blobcast_sim blobcast_common)

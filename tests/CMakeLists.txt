@@ -49,8 +49,8 @@ blobcast_test(test_sim_determinism SOURCES test_sim_determinism.c LIBS blobcast_
 blobcast_test(test_sim_conservation SOURCES test_sim_conservation.c LIBS blobcast_sim
   TIMEOUT 120)
 # Records into a dump through the program's publisher.
-blobcast_test(test_sim_stability SOURCES test_sim_stability.c ${PROJECT_SOURCE_DIR}/sim/publish.c
-  LIBS blobcast_sim blobcast_common TIMEOUT 120)
+blobcast_test(test_sim_stability SOURCES test_sim_stability.c LIBS blobcast_sim blobcast_common
+  TIMEOUT 120)
 blobcast_test(test_sim_program SOURCES test_sim_program.c LIBS blobcast_common TIMEOUT 60)
 add_dependencies(test_sim_program blobcast-sim)
 
@@ -80,8 +80,8 @@ blobcast_test(test_core_field SOURCES test_core_field.c LIBS blobcast_render_cor
 blobcast_test(test_core_cpuref SOURCES test_core_cpuref.c LIBS blobcast_render_core TIMEOUT 60)
 blobcast_test(test_core_image SOURCES test_core_image.c LIBS blobcast_render_core TIMEOUT 30)
 blobcast_test(test_core_scene SOURCES test_core_scene.c LIBS blobcast_render_core TIMEOUT 30)
-blobcast_test(test_core_mcubes SOURCES test_core_mcubes.c LIBS blobcast_render_mesh TIMEOUT 60)
-blobcast_test(test_core_limits SOURCES test_core_limits.c LIBS blobcast_render_mesh TIMEOUT 60)
+blobcast_test(test_mesh_mcubes SOURCES test_mesh_mcubes.c LIBS blobcast_render_mesh TIMEOUT 60)
+blobcast_test(test_mesh_limits SOURCES test_mesh_limits.c LIBS blobcast_render_mesh TIMEOUT 60)
 
 # The GL ray caster, headless EGL, and where the methods fail (hard cases rendered by every
 # solver against the CPU reference).
@@ -90,7 +90,7 @@ blobcast_test(test_rc_lists SOURCES test_rc_lists.c LIBS blobcast_raycast TIMEOU
 blobcast_test(test_rc_cpuref SOURCES test_rc_cpuref.c LIBS blobcast_raycast TIMEOUT 120)
 blobcast_test(test_rc_picture SOURCES test_rc_picture.c LIBS blobcast_raycast TIMEOUT 120)
 blobcast_test(test_rc_tiles SOURCES test_rc_tiles.c LIBS blobcast_raycast TIMEOUT 120)
-blobcast_test(test_stability SOURCES test_stability.c LIBS blobcast_raycast TIMEOUT 120)
+blobcast_test(test_rc_stability SOURCES test_rc_stability.c LIBS blobcast_raycast TIMEOUT 120)
 # The safe solver on a thin crossing in front of a deep one, on both paths.
 blobcast_test(test_rc_solver SOURCES test_rc_solver.c LIBS blobcast_raycast TIMEOUT 60)
 # shaders/field.glsl against the C field spec, evaluated at the same random points.
@@ -177,5 +177,4 @@ if(BLOBCAST_FUZZ)
 endif()
 
 # The scene geometry record through the ring, dumps and the simulator's publisher.
-blobcast_test(test_geom SOURCES test_geom.c ${PROJECT_SOURCE_DIR}/sim/publish.c
-  LIBS blobcast_sim blobcast_common TIMEOUT 60)
+blobcast_test(test_geom SOURCES test_geom.c LIBS blobcast_sim blobcast_common TIMEOUT 60)

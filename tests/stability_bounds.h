@@ -1,6 +1,6 @@
-/* stability_bounds.h: the per-case, per-method error bounds that test_stability.c
- * asserts for every method. Written by `BLOBCAST_STABILITY_OUT=DIR test_stability`
- * from the errors it measured, with test_stability.c's margins applied (pixels
+/* stability_bounds.h: the per-case, per-method error bounds that test_rc_stability.c
+ * asserts for every method. Written by `BLOBCAST_STABILITY_OUT=DIR test_rc_stability`
+ * from the errors it measured, with test_rc_stability.c's margins applied (pixels
  * 1.2x + 2, 0 for safe and brute; depth RMS and mean normal error 1.5x, floors
  * 2e-06 R and 0.001 deg); reviewed, then committed. Fields: case, method, unambiguous
  * mismatched pixels, depth RMS (units of R_min), mean normal error (deg). */

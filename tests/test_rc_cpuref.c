@@ -13,7 +13,7 @@
  * check: a wrongly culled ball is usually hidden by its ~10 overlapping neighbours), and the
  * culling's third-order term bound holds against finite differences. Newton's,
  * knn's and the ambient grid's errors are printed and asserted here only for NaN; their
- * per-case bounds are test_stability.c's (stability_bounds.h). No GL context is a failure.
+ * per-case bounds are test_rc_stability.c's (stability_bounds.h). No GL context is a failure.
  */
 #include "check.h"
 #include "field.h"

@@ -1,4 +1,4 @@
-/* test_stability.c: where the methods fail. Hard cases for a root finder on the blob field,
+/* test_rc_stability.c: where the methods fail. Hard cases for a root finder on the blob field,
  * each rendered by every solver of the GL ray caster and compared pixel by pixel with the
  * exact CPU reference (cpuref.h), on small images (96^2, 97^2 for the exact-tangent case).
  *
@@ -511,9 +511,9 @@ static void write_outputs(const char *dir, const st_case *cs, const st_row *rows
         return;
     }
     fprintf(h,
-            "/* stability_bounds.h: the per-case, per-method error bounds that test_stability.c\n"
-            " * asserts for every method. Written by `BLOBCAST_STABILITY_OUT=DIR test_stability`\n"
-            " * from the errors it measured, with test_stability.c's margins applied (pixels\n"
+            "/* stability_bounds.h: the per-case, per-method error bounds that test_rc_stability.c\n"
+            " * asserts for every method. Written by `BLOBCAST_STABILITY_OUT=DIR test_rc_stability`\n"
+            " * from the errors it measured, with test_rc_stability.c's margins applied (pixels\n"
             " * %.1fx + %d, 0 for safe and brute; depth RMS and mean normal error %.1fx, floors\n"
             " * %g R and %g deg); reviewed, then committed. Fields: case, method, unambiguous\n"
             " * mismatched pixels, depth RMS (units of R_min), mean normal error (deg). */\n"
@@ -530,7 +530,7 @@ static void write_outputs(const char *dir, const st_case *cs, const st_row *rows
     static const char *const what[3] = {"Unambiguous mismatched pixels (missed + extra)",
                                         "Depth RMS, units of the smallest R",
                                         "Mean normal error, degrees"};
-    fprintf(md, "<!-- written by BLOBCAST_STABILITY_OUT=DIR build/bin/test_stability; do not edit "
+    fprintf(md, "<!-- written by BLOBCAST_STABILITY_OUT=DIR build/bin/test_rc_stability; do not edit "
                 "by hand -->\n");
     for (int t = 0; t < 3; t++) {
         fprintf(md, "\n%s. Each cell: measured (bound asserted).%s\n\n| case | ref hits |", what[t],
@@ -571,7 +571,7 @@ int main(void)
     glctx *ctx = NULL;
     rc_renderer *r = rct_setup(&ctx, 64, 64);
     if (!r)
-        return test_finish("test_stability");
+        return test_finish("test_rc_stability");
     st_case cases[64];
     st_row rows[64];
     int n = build_cases(cases);
@@ -604,5 +604,5 @@ int main(void)
     }
     rc_renderer_destroy(r);
     glctx_destroy(ctx);
-    return test_finish("test_stability");
+    return test_finish("test_rc_stability");
 }

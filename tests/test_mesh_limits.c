@@ -1,4 +1,4 @@
-/* test_core_limits.c: the node set's limits and the loops they protect.
+/* test_mesh_limits.c: the node set's limits and the loops they protect.
  *
  * rc_scene_add and rc_scene_from_frame refuse what would reach the renderers as inf, NaN or a
  * zero radius (values finite as doubles are checked after conversion to float by the
@@ -50,7 +50,7 @@ static void test_add(void)
 static void on_alarm(int sig)
 {
     (void)sig;
-    static const char msg[] = "test_core_limits: FAIL: rc_grid_create did not return in 10 s\n";
+    static const char msg[] = "test_mesh_limits: FAIL: rc_grid_create did not return in 10 s\n";
     if (write(2, msg, sizeof msg - 1) < 0) {
     }
     _exit(1);
@@ -114,5 +114,5 @@ int main(void)
     test_add();
     test_grid_bound();
     test_clamp();
-    return test_finish("test_core_limits");
+    return test_finish("test_mesh_limits");
 }

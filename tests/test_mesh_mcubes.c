@@ -1,4 +1,4 @@
-/* test_core_mcubes: marching cubes (mcubes.h). A lone node's mesh lies within a derived bound
+/* test_mesh_mcubes: marching cubes (mcubes.h). A lone node's mesh lies within a derived bound
  * of the sphere of radius rho and is closed; refinement on the true field moves vertices onto
  * the sphere; PLY/OBJ files have the declared counts; the rasterised mesh converges to the
  * CPU reference as the grid is refined (32 -> 64 -> 128). */
@@ -114,7 +114,7 @@ static void files(void)
     rc_mesh *m = rc_mesh_create();
     rc_mcubes_opts op = {.n = 16};
     CHECK(rc_mcubes_extract(s, &op, m, NULL) == 0, "extract 16");
-    char dir[] = "/tmp/test_core_mcubes.XXXXXX";
+    char dir[] = "/tmp/test_mesh_mcubes.XXXXXX";
     if (!mkdtemp(dir))
         return;
     char p[256];
@@ -246,7 +246,7 @@ static void convergence(void)
 int main(int argc, char **argv)
 {
     if (argc > 1 && strcmp(argv[1], "--help") == 0) {
-        printf("usage: test_core_mcubes\n");
+        printf("usage: test_mesh_mcubes\n");
         return 0;
     }
     lone_sphere(32, 0);
@@ -254,5 +254,5 @@ int main(int argc, char **argv)
     lone_sphere(32, 8);
     files();
     convergence();
-    return test_finish("test_core_mcubes");
+    return test_finish("test_mesh_mcubes");
 }
