@@ -119,7 +119,8 @@ struct ring_writer {
     uint64_t stride, max_payload;
     uint64_t next;        /* sequence number of the next frame */
     int open;             /* ring_writer_begin called, commit pending */
-    uint64_t recoveries;  /* segments found truncated and replaced */
+    uint64_t recoveries;  /* segments found truncated or damaged and replaced */
+    int cause;            /* why the last one was: RING_E_SHRUNK or RING_E_CORRUPT */
     unsigned char *scene; /* ring_writer_set_scene's bytes, written again into a new segment */
     size_t scene_len;
 };
@@ -167,9 +168,11 @@ static void writer_drop_segment(ring_writer *w)
     w->seg = (ring_shm_created){.fd = -1, .guard = -1};
 }
 
-/* The segment is gone or was truncated under us (ring_guard.c): replace it. */
+/* The segment is gone, was truncated under us (ring_guard.c) or its header was damaged:
+ * replace it. */
 static int writer_recover(ring_writer *w)
 {
+    w->cause = w->seg.base && !ring_guard_lost(w->seg.guard) ? RING_E_CORRUPT : RING_E_SHRUNK;
     writer_drop_segment(w);
     int rc = writer_make_segment(w);
     if (rc == 0)
@@ -177,9 +180,21 @@ static int writer_recover(ring_writer *w)
     return rc;
 }
 
+/* 1 when the header page no longer says what this producer wrote: someone with write access
+ * scribbled on it. New readers would refuse the segment for good (they validate the ident),
+ * and a state word that says closed makes attached readers stop waiting on the futex, so
+ * the producer puts a fresh segment in place, as after a shrink. */
+static int writer_damaged(const ring_writer *w)
+{
+    /* only this producer stores these fields: relaxed loads see its own stores */
+    return memcmp(&w->hdr->id, &w->id, sizeof w->id) != 0 ||
+           ring_load_relaxed32(&w->hdr->sh_abi) != RING_ABI_WORD ||
+           ring_load_relaxed32(&w->hdr->sh_state) != RING_SHM_RUNNING; /* same */
+}
+
 static int writer_lost(const ring_writer *w)
 {
-    return !w->seg.base || ring_guard_lost(w->seg.guard);
+    return !w->seg.base || ring_guard_lost(w->seg.guard) || writer_damaged(w);
 }
 
 int ring_writer_create(ring_writer **out, const char *name, const ring_writer_opts *opts)
@@ -329,6 +344,11 @@ uint64_t ring_writer_recoveries(const ring_writer *w)
     return w ? w->recoveries : 0;
 }
 
+int ring_writer_recovery_cause(const ring_writer *w)
+{
+    return w && w->recoveries ? w->cause : 0;
+}
+
 uint64_t ring_writer_epoch(const ring_writer *w)
 {
     return w && w->seg.base ? w->id.epoch : 0;
@@ -460,7 +480,16 @@ static int reader_copy(ring_reader *r, void *buf, size_t cap, size_t *len, uint6
     uint64_t head0 = head;
     int disagree = 0; /* tries where head stayed put but its slot held another frame */
     for (int t = 0; t < RING_COPY_TRIES; t++) {
-        if (head == RING_HEAD_NONE || head < r->want)
+        if (head == RING_HEAD_NONE)
+            return -EAGAIN;
+        if (head + 1 < r->want) {
+            /* head moved back past the last frame returned: within one run it only grows,
+             * so it was forged before (a write that put head far ahead and dressed its slot
+             * to match) or is forged now. Waiting for head to catch up could take forever:
+             * take the frame it names now, as after a reattach. */
+            r->want = head;
+        }
+        if (head < r->want)
             return -EAGAIN;
         const struct ring_shm_slot *s = ring_seg_slot(&r->seg, head);
         /* pairs with the release store of the even sh_seq in ring_writer_commit */
@@ -517,7 +546,7 @@ static int reader_peek(const ring_reader *r)
 {
     /* pairs with the release store of sh_head in ring_writer_commit */
     uint64_t head = ring_load_acquire64(&ring_seg_header(&r->seg)->sh_head);
-    return head != RING_HEAD_NONE && head >= r->want;
+    return head != RING_HEAD_NONE && (head >= r->want || head + 1 < r->want); /* see copy */
 }
 
 /* Sleeps until the producer publishes (or closes), or ms pass. */

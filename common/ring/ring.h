@@ -40,7 +40,11 @@
     X(RING_E_OWNER, -3001, "ring segment is owned by another user")                                \
     X(RING_E_MODE, -3002, "ring segment may be written by other users (mode too wide)")            \
     X(RING_E_SHRUNK, -3003, "ring segment was truncated (shrunk) by another process")              \
-    X(RING_E_FRAME_LOST, -3004, "ring segment was truncated during this frame; it was dropped")
+    X(RING_E_FRAME_LOST, -3004, "ring segment was truncated during this frame; it was dropped")   \
+    X(RING_E_NOTSEG, -3005, "the ring name is held by something that is not a ring segment "        \
+                            "(a directory or a link)")                                             \
+    X(RING_E_CLAIM, -3006, "another user's file /dev/shm/.blobcast-claim.NAME blocks replacing "   \
+                           "this ring")
 
 #define RING_ERROR_ENUM(name, value, msg) name = value,
 enum ring_error { RING_ERRORS(RING_ERROR_ENUM) };
@@ -85,8 +89,11 @@ int ring_writer_publish(ring_writer *w, const void *data, size_t len, uint64_t *
 int ring_writer_begin(ring_writer *w, void **payload, size_t *cap);
 int ring_writer_commit(ring_writer *w, size_t len, uint64_t *seq);
 size_t ring_writer_max_payload(const ring_writer *w);
-/* How many times the segment was found truncated and replaced (see above). */
+/* How many times the segment was found truncated, or its header page damaged (by anyone
+ * with write access), and replaced (see above); and why the last time: RING_E_SHRUNK or
+ * RING_E_CORRUPT (0 before the first). Checked at every begin, publish and heartbeat. */
 uint64_t ring_writer_recoveries(const ring_writer *w);
+int ring_writer_recovery_cause(const ring_writer *w);
 /* The epoch of the writer's current segment. */
 uint64_t ring_writer_epoch(const ring_writer *w);
 /* Owner and mode of whatever file holds the ring name now: 0, or -ENOENT / -EINVAL. For

@@ -18,11 +18,21 @@
  * are reused, and another user's pid cannot be probed). One caveat: a producer that forks
  * without exec shares its descriptor with the child, which then keeps the ring "live".
  *
- * Replacing a dead segment: a new producer takes the write lock on the old segment (so at
- * most one contender holds it), checks that the name still names that very file (dev and
- * inode; another contender may already have replaced it and let go), and renames its own
- * segment over the name while holding the old lock. A contender that finds the lock taken
- * answers -EEXIST: someone live holds, or is about to hold, the name.
+ * Only a write lock counts. Anyone who may read the segment (others, with --mode 0644) may
+ * also put a read lock on it, and F_OFD_GETLK reports a read lock as a conflict too; a read
+ * lock is never the producer's, so "live" is "F_OFD_GETLK names a write lock", which needs
+ * a descriptor open for writing: the owner, or the group with 0664. Write and read locks
+ * cannot overlap, and the producer's covers the whole file, so a read lock found means no
+ * producer lock is there.
+ *
+ * Replacing a dead segment: contenders for one name take a claim first, a write lock on
+ * the file ".blobcast-claim.NAME" in /dev/shm, created 0600 and only accepted when it is
+ * this user's (a read lock of another user's on the old segment could otherwise block a
+ * write lock there forever). Holding the claim, a contender checks that the segment under
+ * the name has no write lock (its producer is gone) and renames its own segment over it,
+ * then unlinks the claim file and closes it. A contender that finds the claim taken, or a
+ * write lock on the segment, answers -EEXIST: someone live holds, or is about to hold, the
+ * name.
  *
  * Readers never trust the segment: first its owner and mode are checked (another user's
  * segment, or one others may write, could carry forged frames), then the header is copied
@@ -268,7 +278,8 @@ int ring_shm_lock_held(int fd)
     struct flock fl;
     if (lock_ofd(fd, F_OFD_GETLK, &fl) < 0)
         return -errno;
-    return fl.l_type != F_UNLCK;
+    /* a read lock is a reader's (anyone who may read the file may take one): not proof */
+    return fl.l_type == F_WRLCK;
 }
 
 int ring_shm_same_file(const char *name, dev_t dev, ino_t ino)
@@ -278,6 +289,45 @@ int ring_shm_same_file(const char *name, dev_t dev, ino_t ino)
     if (rc)
         return rc;
     return st.st_dev == dev && st.st_ino == ino;
+}
+
+#define RING_CLAIM_PREFIX ".blobcast-claim."
+
+/* Takes the claim on name (see the essay): a descriptor holding the write lock on this
+ * user's claim file, -EEXIST when another contender holds it, RING_E_CLAIM when the file
+ * there is not this user's regular file, or -errno. */
+static int claim_take(const char *name, char *path, size_t cap)
+{
+    if (!ring_name_valid(name))
+        return -EINVAL;
+    snprintf(path, cap, RING_SHM_DIR "/" RING_CLAIM_PREFIX "%s", name);
+    for (int attempt = 0; attempt < 16; attempt++) {
+        int fd = open(path, O_RDWR | O_CREAT | O_NOFOLLOW | O_CLOEXEC | O_NONBLOCK, 0600);
+        if (fd < 0)
+            return errno == EACCES || errno == ELOOP || errno == EPERM ? RING_E_CLAIM : -errno;
+        struct stat st;
+        struct flock fl;
+        if (fstat(fd, &st) < 0 || !S_ISREG(st.st_mode) || st.st_uid != geteuid()) {
+            close(fd);
+            return RING_E_CLAIM;
+        }
+        if (lock_ofd(fd, F_OFD_SETLK, &fl) < 0) {
+            int e = errno;
+            close(fd);
+            return e == EAGAIN || e == EACCES ? -EEXIST : -e;
+        }
+        struct stat now;
+        if (lstat(path, &now) == 0 && now.st_dev == st.st_dev && now.st_ino == st.st_ino)
+            return fd;
+        close(fd); /* its holder unlinked it after we opened it: take a fresh one */
+    }
+    return -EEXIST;
+}
+
+static void claim_drop(int fd, const char *path)
+{
+    unlink(path); /* while the lock is held: a contender that opened it sees it gone */
+    close(fd);
 }
 
 /* Puts the complete, locked segment at tmp in place under name (see the essay). */
@@ -292,27 +342,33 @@ static int put_in_place(const char *tmp_path, const char *name)
             return 0;
         if (errno != EEXIST)
             return -errno;
-        int old = shm_open(nm, O_RDWR | O_CLOEXEC | O_NOFOLLOW, 0);
-        if (old < 0) {
-            if (errno == ENOENT)
-                continue; /* it went away between link and open: try link again */
-            return -errno;
-        }
-        struct flock fl;
-        if (lock_ofd(old, F_OFD_SETLK, &fl) < 0) {
-            int e = errno;
-            close(old);
-            return e == EAGAIN || e == EACCES ? -EEXIST : -e;
-        }
         struct stat st;
-        int same = fstat(old, &st) == 0 ? ring_shm_same_file(name, st.st_dev, st.st_ino) : 0;
-        if (same != 1) {
-            close(old); /* replaced meanwhile by someone else: look again */
-            continue;
+        if (lstat(path, &st) == 0 && !S_ISREG(st.st_mode))
+            return RING_E_NOTSEG; /* a directory, a link...: nothing a producer left */
+        char claim[sizeof RING_SHM_DIR + sizeof RING_CLAIM_PREFIX + RING_NAME_MAX + 2];
+        int cfd = claim_take(name, claim, sizeof claim);
+        if (cfd < 0)
+            return cfd;
+        int old = shm_open(nm, O_RDONLY | O_CLOEXEC | O_NOFOLLOW, 0);
+        if (old < 0) {
+            int e = errno;
+            claim_drop(cfd, claim);
+            if (e == ENOENT)
+                continue; /* it went away between link and open: try link again */
+            return -e;
         }
-        int rc = rename(tmp_path, path) == 0 ? 0 : -errno;
-        close(old); /* drops the dead segment's lock only now that it is out of the name */
-        return rc;
+        int held = ring_shm_lock_held(old);
+        int same = fstat(old, &st) == 0 ? ring_shm_same_file(name, st.st_dev, st.st_ino) : 0;
+        int rc = 0;
+        if (held != 0)
+            rc = held < 0 ? held : -EEXIST; /* its producer lives */
+        else if (same == 1)
+            rc = rename(tmp_path, path) == 0 ? 0 : -errno;
+        close(old);
+        claim_drop(cfd, claim);
+        if (held != 0 || same == 1)
+            return rc;
+        /* replaced meanwhile by someone else: look again */
     }
     return -EEXIST;
 }
@@ -367,8 +423,9 @@ int ring_shm_create(ring_shm_created *c, const char *name, const struct ring_shm
     struct stat st;
     uint8_t *base = MAP_FAILED;
     /* fchmod, not the open mode: the umask must not narrow an explicit opts.mode. */
-    if (fchmod(fd, mode) < 0 || ftruncate(fd, (off_t)id->total_size) < 0 ||
-        lock_ofd(fd, F_OFD_SETLK, &fl) < 0 || fstat(fd, &st) < 0) {
+    /* The lock before the fchmod: once widened, others may open the file and lock it too. */
+    if (lock_ofd(fd, F_OFD_SETLK, &fl) < 0 || fchmod(fd, mode) < 0 ||
+        ftruncate(fd, (off_t)id->total_size) < 0 || fstat(fd, &st) < 0) {
         rc = -errno;
         goto fail;
     }

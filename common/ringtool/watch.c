@@ -141,10 +141,9 @@ void tool_writer_note(const char *cmd, const char *name, struct ring_writer *w, 
     if (n == *seen)
         return;
     *seen = n;
-    tool_note(cmd,
-              "ring '%s' was truncated by another process; made a new segment (epoch %016" PRIx64
-              ")",
-              name, ring_writer_epoch(w));
+    tool_note(cmd, "ring '%s' was %s by another process; made a new segment (epoch %016" PRIx64 ")",
+              name, ring_writer_recovery_cause(w) == RING_E_CORRUPT ? "damaged" : "truncated",
+              ring_writer_epoch(w));
 }
 
 int tool_recv_open(tool_recv *rv, const char *cmd, const char *name, const ring_reader_opts *opts,
