@@ -227,18 +227,40 @@ static void fill_meta(dump_meta *meta, const sph_scene *scene, const sph_world *
              cfg->publish_hz, (unsigned long long)cfg->publish_every);
 }
 
+/* Why the ring could not be made, naming whoever holds the name (the owner of the file
+ * there and, when it is live, its producer's pid). */
+static void report_ring_failure(const char *name, int rc)
+{
+    uid_t uid;
+    mode_t mode;
+    char who[160] = "";
+    if (ring_name_owner(name, &uid, &mode) == 0) {
+        ring_info in;
+        ring_reader_opts any = {.allow_owner = 1};
+        int n = snprintf(who, sizeof who, " (/dev/shm/blobcast.%s is owned by uid %ld, mode %04o",
+                         name, (long)uid, (unsigned)mode);
+        if (rc == -EEXIST && ring_info_get_opts(name, &in, &any) == 0 && in.state == RING_LIVE)
+            n += snprintf(who + n, sizeof who - (size_t)n, ", producer pid %ld",
+                          (long)in.producer_pid);
+        snprintf(who + n, sizeof who - (size_t)n, ")");
+    }
+    fprintf(stderr, "blobcast-sim: cannot open ring %s: %s%s\n", name, ring_strerror(rc), who);
+}
+
 /* Opens the ring and/or the recording, and the --stats file. */
 static int open_outputs(const options *o, const dump_meta *meta, const sph_world *w,
                         sph_publisher **pub, FILE **stats)
 {
     if (o->ring || o->record) {
-        int rc = sph_publisher_create(pub, o->ring, o->record, meta, w->n);
-        if (rc) {
-            fprintf(stderr, "blobcast-sim: cannot open %s %s: %s\n",
-                    o->record && !o->ring ? "recording" : "ring",
-                    o->record && !o->ring ? o->record : o->ring, sph_publisher_strerror(rc));
+        const char *what = "ring";
+        int rc = sph_publisher_open(pub, o->ring, o->record, meta, w->n, &what);
+        if (rc && !strcmp(what, "ring"))
+            report_ring_failure(o->ring, rc);
+        else if (rc)
+            fprintf(stderr, "blobcast-sim: cannot open recording %s: %s\n", o->record,
+                    sph_publisher_strerror(rc));
+        if (rc)
             return CLI_EXIT_RUNTIME;
-        }
         sph_publisher_set_attr(*pub, (uint32_t)o->attr);
     }
     if (o->stats) {

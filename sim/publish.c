@@ -40,7 +40,15 @@ static int dump_cause(int rc, int err)
 int sph_publisher_create(sph_publisher **out, const char *ring_name, const char *record_path,
                          const dump_meta *meta, uint32_t max_nodes)
 {
+    const char *what;
+    return sph_publisher_open(out, ring_name, record_path, meta, max_nodes, &what);
+}
+
+int sph_publisher_open(sph_publisher **out, const char *ring_name, const char *record_path,
+                       const dump_meta *meta, uint32_t max_nodes, const char **what)
+{
     *out = NULL;
+    *what = "ring";
     sph_publisher *p = xcalloc(1, sizeof *p);
     p->f = frame_create(max_nodes);
     p->cap = frame_wire_size(max_nodes, 1);
@@ -52,6 +60,7 @@ int sph_publisher_create(sph_publisher **out, const char *ring_name, const char 
         rc = ring_writer_create(&p->ring, ring_name, &opts);
     }
     if (!rc && record_path) {
+        *what = "recording";
         errno = 0;
         rc = dump_writer_open(&p->dump, record_path, meta);
         rc = dump_cause(rc, errno);
@@ -127,6 +136,12 @@ int sph_publisher_publish(sph_publisher *p, const sph_world *w, uint32_t *bad_no
     }
     p->seq++;
     return 0;
+}
+
+void sph_publisher_heartbeat(sph_publisher *p)
+{
+    if (p)
+        ring_writer_heartbeat(p->ring); /* NULL ring: a no-op */
 }
 
 uint64_t sph_publisher_published(const sph_publisher *p)

@@ -30,6 +30,14 @@ int sph_publisher_publish_scene(sph_publisher *p, const sph_world *w);
 /* Returns 0, or a FRAME_E_* code (frame invalid: *bad_node names the node; nothing was
  * published), or a ring / dump error. */
 int sph_publisher_publish(sph_publisher *p, const sph_world *w, uint32_t *bad_node);
+/* Tells the ring's readers the simulator is working, between frames (ring_writer_heartbeat):
+ * the run loop calls it after every step, so that a slow run (seconds between frames) is not
+ * taken for a stopped one. NULL, or no ring, is a no-op. */
+void sph_publisher_heartbeat(sph_publisher *p);
+/* As sph_publisher_create; on failure *what says which output failed ("ring" or
+ * "recording"), for the message. */
+int sph_publisher_open(sph_publisher **out, const char *ring_name, const char *record_path,
+                       const dump_meta *meta, uint32_t max_nodes, const char **what);
 uint64_t sph_publisher_published(const sph_publisher *p);
 uint64_t sph_publisher_rejected(const sph_publisher *p);
 /* Closes the dump (writing its index) and destroys the ring. Returns the dump's close status.

@@ -161,6 +161,7 @@ int sim_run(sph_world *w, sph_publisher *pub, const sim_run_config *cfg, sim_run
             break;
         if ((rc = step_once(w, cfg, &s, res)))
             break;
+        sph_publisher_heartbeat(pub); /* readers: working, even when no frame is due */
         progress(w, cfg, &s);
     }
     if (rc) {
