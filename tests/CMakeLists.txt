@@ -30,7 +30,7 @@ blobcast_test(test_ringtool SOURCES test_ringtool.c LIBS blobcast_common TIMEOUT
 add_dependencies(test_ringtool blobcast-ring)
 
 # The shared-memory ring: one executable per feature (ring.h, ring_layout.h).
-foreach(t names torn kill stopped_reader corrupt)
+foreach(t names torn kill stopped_reader corrupt liveness recover)
   blobcast_test(test_ring_${t} SOURCES test_ring_${t}.c LIBS blobcast_common TIMEOUT 60)
 endforeach()
 
