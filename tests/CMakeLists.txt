@@ -70,6 +70,9 @@ if(NOT BLOBCAST_SANITIZE)
     -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_abs_path.cmake)
 endif()
 # common/'s layers include nothing above themselves (base < wire, ring < files).
+# Every atomic access and fence of the ring has its documented order (x86 would not notice).
+add_test(NAME check_ring_atomics COMMAND ${CMAKE_COMMAND} -DRING=${PROJECT_SOURCE_DIR}/common/ring
+  -P ${CMAKE_CURRENT_SOURCE_DIR}/check_ring_atomics.cmake)
 add_test(NAME check_common_layers COMMAND ${CMAKE_COMMAND} -DCOMMON=${PROJECT_SOURCE_DIR}/common
   -P ${CMAKE_CURRENT_SOURCE_DIR}/check_common_layers.cmake)
 add_test(NAME check_core_no_gl COMMAND ${CMAKE_COMMAND}
