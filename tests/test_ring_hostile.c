@@ -18,7 +18,11 @@
  *   eye      the viewer does not blame --eye/--at when neither was given
  *
  * Usage: test_ring_hostile BLOBCAST-RING BLOBCAST-VIEW all|PART. Another uid needs root
- * (CI runs as root): owner and denied are skipped when not root (alone: exit 77).
+ * (CI runs as root): owner and denied are left out when not root, and then the test exits
+ * 77 (skipped) unless something else failed. The programs nobody runs are copies in a
+ * directory of ours under /tmp (mode 0755), because the build tree may sit in a directory
+ * nobody cannot enter (root's home, a mktemp -d); a child that could not drop to nobody
+ * exits 126, one that could not exec 127, and the checks say so.
  */
 #include "check.h"
 
@@ -45,6 +49,7 @@
 
 static const char *tool, *viewer;
 static char tmpdir[64];
+static char tool_nb[128], viewer_nb[128]; /* the copies nobody runs */
 
 static void sleep_s(double s)
 {
@@ -65,8 +70,30 @@ static pid_t spawn(char *const argv[], int uid, const char *out, const char *err
     dup2(e, 2);
     if (uid >= 0 && (setgroups(0, NULL) || setgid((gid_t)uid) || setuid((uid_t)uid)))
         _exit(126);
-    execv(argv[0], argv);
+    const char *prog = argv[0];
+    if (uid >= 0 && prog == tool)
+        prog = tool_nb;
+    else if (uid >= 0 && prog == viewer)
+        prog = viewer_nb;
+    execv(prog, argv);
     _exit(127);
+}
+
+/* Copies the program at from to to (mode 0755): 0 or -1. */
+static int copy_prog(const char *from, const char *to)
+{
+    char cmd[512];
+    snprintf(cmd, sizeof cmd, "cp '%s' '%s' && chmod 0755 '%s'", from, to, to);
+    return system(cmd) == 0 ? 0 : -1;
+}
+
+/* A child started as nobody ran the program, or the check says why not. */
+static int ran_as_nobody(int st, const char *what)
+{
+    int bad = st != -1 && WIFEXITED(st) && (WEXITSTATUS(st) == 126 || WEXITSTATUS(st) == 127);
+    CHECK(!bad, "could not exec %s as nobody (exit %d: %s)", what, WEXITSTATUS(st),
+          WEXITSTATUS(st) == 126 ? "could not drop to uid 65534" : "exec failed");
+    return !bad;
 }
 
 /* Waits up to secs for pid; returns its wait status, or -1 (then it was killed). */
@@ -317,7 +344,11 @@ static void test_owner(void)
     path_in(vout, sizeof vout, "owner-view");
     char *synth[] = {(char *)tool, "synth", name, "--rate", "50", NULL};
     pid_t ps = spawn(synth, NOBODY, NULL, NULL);
-    CHECK(wait_ring(name) == 0, "synth as nobody did not create ring %s", name);
+    if (wait_ring(name) != 0) {
+        int st = alive(ps) ? -1 : wait_for(ps, 1, NULL);
+        if (ran_as_nobody(st, tool_nb))
+            CHECK(0, "synth as nobody did not create ring %s", name);
+    }
 
     char *cat[] = {(char *)tool, "cat", name, "--frames", "1", "--timeout", "5", NULL};
     int st = wait_for(spawn(cat, -1, out, err), 10, NULL);
@@ -380,13 +411,15 @@ static void test_denied(void)
     char *cat[] = {(char *)tool, "cat", name, "--frames", "1", "--timeout", "20", NULL};
     int st = wait_for(spawn(cat, NOBODY, out, err), 5, NULL);
     const char *e = slurp(err);
-    CHECK(exited(st, 1) && strstr(e, "Permission denied"),
+    if (ran_as_nobody(st, tool_nb))
+        CHECK(exited(st, 1) && strstr(e, "Permission denied"),
           "cat as nobody on a 0600 ring: exit 1 with Permission denied within 5 s; stderr: %s", e);
 
     char *rec[] = {(char *)tool, "record", name, "-o", dump, NULL};
     st = wait_for(spawn(rec, NOBODY, NULL, err), 5, NULL);
     e = slurp(err);
-    CHECK(exited(st, 1) && strstr(e, "Permission denied"),
+    if (ran_as_nobody(st, tool_nb))
+        CHECK(exited(st, 1) && strstr(e, "Permission denied"),
           "record as nobody: exit 1 with Permission denied within 5 s (not waiting forever); "
           "stderr: %s",
           e);
@@ -395,7 +428,8 @@ static void test_denied(void)
                     "--size",       "64x48",  "--out", vout,        "--timeout", "20",       NULL};
     st = wait_for(spawn(view, NOBODY, NULL, err), 10, NULL);
     e = slurp(err);
-    CHECK(exited(st, 1) && strstr(e, "Permission denied"),
+    if (ran_as_nobody(st, viewer_nb))
+        CHECK(exited(st, 1) && strstr(e, "Permission denied"),
           "viewer as nobody: exit 1 with Permission denied within 10 s; stderr: %s", e);
     stop(ps, NULL);
 }
@@ -616,11 +650,23 @@ int main(int argc, char **argv)
     }
     if (chown(tmpdir, NOBODY, NOBODY) == 0) /* so that nobody may write its files there */
         chmod(tmpdir, 0777);
+    /* nobody's copies of the programs, where nobody can reach them (see the top) */
+    char bindir[96];
+    snprintf(bindir, sizeof bindir, "%s/bin", tmpdir);
+    snprintf(tool_nb, sizeof tool_nb, "%s/blobcast-ring", bindir);
+    snprintf(viewer_nb, sizeof viewer_nb, "%s/blobcast-view", bindir);
+    if (geteuid() == 0 && (mkdir(bindir, 0755) || chmod(bindir, 0755) ||
+                           copy_prog(tool, tool_nb) || copy_prog(viewer, viewer_nb))) {
+        fprintf(stderr, "test_ring_hostile: cannot copy the programs into %s\n", bindir);
+        return 1;
+    }
+    int left_out = 0;
     for (size_t i = 0; i < nparts; i++) {
         if (!all && strcmp(part, parts[i].name))
             continue;
         if (parts[i].needs_root && geteuid() != 0) {
-            printf("part %s: skipped: another uid needs root\n", parts[i].name);
+            printf("part %s: not run: another uid needs root\n", parts[i].name);
+            left_out++;
             continue;
         }
         int before = check_failures;
@@ -632,5 +678,8 @@ int main(int argc, char **argv)
     snprintf(cmd, sizeof cmd, "rm -rf %s", tmpdir);
     if (system(cmd) != 0)
         fprintf(stderr, "test_ring_hostile: could not remove %s\n", tmpdir);
-    return test_finish("test_ring_hostile");
+    int rc = test_finish("test_ring_hostile");
+    if (rc == 0 && left_out)
+        test_skip("parts owner and denied need root (a second uid); the others passed");
+    return rc;
 }
