@@ -549,12 +549,44 @@ static void test_dump(void)
     int st1 = wait_for(spawn(rec1, -1, NULL, err), 10, NULL);
     int st2 = wait_for(spawn(rec2, -1, NULL, err), 10, NULL);
     umask(old);
-    stop(ps, NULL);
     struct stat s1, s2;
     CHECK(exited(st1, 0) && stat(d1, &s1) == 0 && (s1.st_mode & 0777) == 0600,
           "record makes 0600 dumps: got %04o", (unsigned)(s1.st_mode & 0777));
     CHECK(exited(st2, 0) && stat(d2, &s2) == 0 && (s2.st_mode & 0777) == 0644,
           "record --mode 0644: got %04o", (unsigned)(s2.st_mode & 0777));
+
+    /* -o where it must not write: a full device says why; a symbolic link is not followed;
+     * another user's file (mode 0666) is neither written nor truncated. */
+    char lnk[128], target[128], foreign[128];
+    path_in(lnk, sizeof lnk, "link.bcd");
+    path_in(target, sizeof target, "link-target.bcd");
+    path_in(foreign, sizeof foreign, "foreign.bcd");
+    char *full[] = {(char *)tool, "record", name, "-o", "/dev/full", NULL};
+    int st = wait_for(spawn(full, -1, NULL, err), 10, NULL);
+    const char *e = slurp(err);
+    CHECK(exited(st, 1) && strstr(e, "No space left on device"),
+          "record -o /dev/full names ENOSPC: %s", e);
+    CHECK(symlink(target, lnk) == 0, "symlink");
+    char *via[] = {(char *)tool, "record", name, "-o", lnk, "--frames", "1", NULL};
+    st = wait_for(spawn(via, -1, NULL, err), 10, NULL);
+    e = slurp(err);
+    CHECK(exited(st, 1) && strstr(e, "symbolic link") && access(target, F_OK) != 0,
+          "record -o SYMLINK refuses and creates nothing: %s", e);
+    if (geteuid() == 0) {
+        int fd = open(foreign, O_WRONLY | O_CREAT | O_TRUNC, 0666);
+        CHECK(fd >= 0 && write(fd, "theirs", 6) == 6 && fchown(fd, NOBODY, NOBODY) == 0 &&
+                  fchmod(fd, 0666) == 0,
+              "nobody's file");
+        close(fd);
+        char *into[] = {(char *)tool, "record", name, "-o", foreign, "--frames", "1", NULL};
+        st = wait_for(spawn(into, -1, NULL, err), 10, NULL);
+        e = slurp(err);
+        struct stat sf;
+        CHECK(exited(st, 1) && strstr(e, "another user's file") && stat(foreign, &sf) == 0 &&
+                  sf.st_size == 6,
+              "record -o another user's 0666 file refuses and leaves it alone: %s", e);
+    }
+    stop(ps, NULL);
 
     /* A dump whose writer never closed it, cut exactly after its third record. */
     dump_meta meta;

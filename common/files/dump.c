@@ -196,14 +196,21 @@ int dump_writer_open_mode(dump_writer **out, const char *path, const dump_meta *
     *out = NULL;
     if (!path || !meta || (mode & ~(mode_t)0664) || (mode & 0600) != 0600)
         return -EINVAL;
-    int fd = open(path, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
+    /* Not through a symbolic link (-ELOOP), and never into another user's file (-EPERM):
+     * it would keep that user's mode (0666: anyone reads the frames) and owner. Truncated
+     * only once it is known to be ours; a device (/dev/null) is written as it is. */
+    int fd = open(path, O_WRONLY | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0600);
     if (fd < 0)
         return -errno;
-    /* fchmod, not the open mode: an existing file keeps its old bits otherwise, and the umask
-     * must not narrow an explicit mode. A file of another owner we may write keeps its own. */
     struct stat st;
-    if (fstat(fd, &st) == 0 && st.st_uid == geteuid() && fchmod(fd, mode) < 0) {
-        int e = -errno;
+    int e = fstat(fd, &st) < 0 ? -errno : 0;
+    if (!e && S_ISREG(st.st_mode) && st.st_uid != geteuid())
+        e = -EPERM;
+    /* fchmod, not the open mode: an existing file keeps its old bits otherwise, and the umask
+     * must not narrow an explicit mode */
+    if (!e && S_ISREG(st.st_mode) && (ftruncate(fd, 0) < 0 || fchmod(fd, mode) < 0))
+        e = -errno;
+    if (e) {
         close(fd);
         return e;
     }

@@ -16,6 +16,7 @@
 #include <errno.h>
 #include <stdio.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 static const char record_help[] =
@@ -28,6 +29,28 @@ static const char record_help[] =
     "--mode: the dump's permission bits (octal, default 0600; up to 0664).\n"
     "A ring owned by another user (not root), or one others may write, is refused unless\n"
     "--allow-owner is given; a ring this user may not open ends it with status 1.\n";
+
+/* Why a dump call failed: the system's reason for an I/O error (errno right after the
+ * call: ENOSPC on a full disk), else the dump's own message. */
+static const char *record_why(int rc, int err)
+{
+    return rc == DUMP_E_IO && err > 0 ? strerror(err) : dump_strerror(rc);
+}
+
+/* The line for a dump that could not be opened at path. */
+static int record_open_failed(const char *path, int rc, int err)
+{
+    struct stat st;
+    if (rc == -ELOOP && lstat(path, &st) == 0 && S_ISLNK(st.st_mode))
+        return tool_fail("record", "cannot write '%s': it is a symbolic link; refusing to write "
+                                   "through it", path);
+    if (rc == -EPERM && lstat(path, &st) == 0 && st.st_uid != geteuid())
+        return tool_fail("record",
+                         "cannot write '%s': it belongs to uid %ld (mode %04o); refusing to "
+                         "write into another user's file",
+                         path, (long)st.st_uid, (unsigned)(st.st_mode & 07777));
+    return tool_fail("record", "cannot write '%s': %s", path, record_why(rc, err));
+}
 
 static int record_open(dump_writer **w, const char *path, const char *name, const frame *f,
                        unsigned mode)
@@ -98,9 +121,10 @@ static int record_parse(int argc, char **argv, record_opts *o)
 /* Opens the dump at the first valid frame f and stores the producer's scene with it. */
 static int record_first(dump_writer **w, const record_opts *o, ring_reader *r, const frame *f)
 {
+    errno = 0;
     int rc = record_open(w, o->out, o->name, f, o->mode);
     if (rc)
-        return tool_fail("record", "cannot write '%s': %s", o->out, dump_strerror(rc));
+        return record_open_failed(o->out, rc, errno);
     /* the producer's static scene goes with its frames (a bad one is left out) */
     unsigned char gb[RING_SCENE_BYTES];
     size_t glen = 0;
@@ -121,9 +145,10 @@ int tool_record(int argc, char **argv)
     const uint64_t frames = o.frames;
     /* Fail early on an unwritable path rather than after the first frame. */
     dump_writer *w = NULL;
+    errno = 0;
     int rc = record_open(&w, out, name, NULL, mode);
     if (rc)
-        return tool_fail("record", "cannot write '%s': %s", out, dump_strerror(rc));
+        return record_open_failed(out, rc, errno);
     dump_writer_close(w);
     w = NULL;
 
@@ -155,18 +180,20 @@ int tool_record(int argc, char **argv)
         }
         if (!w && (status = record_first(&w, &o, rv.r, f)) != TOOL_EXIT_OK)
             break;
+        errno = 0;
         rc = dump_writer_append(w, rv.buf, rv.len, f->hdr.seq, f->hdr.time);
         if (rc) {
-            status = tool_fail("record", "writing '%s': %s", out, dump_strerror(rc));
+            status = tool_fail("record", "writing '%s': %s", out, record_why(rc, errno));
             break;
         }
         written++;
     }
     if (!w && status == TOOL_EXIT_OK && record_open(&w, out, name, NULL, mode))
         status = tool_fail("record", "cannot write '%s'", out);
+    errno = 0;
     rc = dump_writer_close(w);
     if (rc && status == TOOL_EXIT_OK)
-        status = tool_fail("record", "closing '%s': %s", out, dump_strerror(rc));
+        status = tool_fail("record", "closing '%s': %s", out, record_why(rc, errno));
     fprintf(stderr,
             "blobcast-ring record: %llu frames written to %s, %llu skipped (fell behind), %llu "
             "invalid\n",
