@@ -5,12 +5,16 @@
  *  - --publish-every K records the first state and every K-th step after it;
  *  - a run with a ring and a recording, ended by SIGTERM, exits 0 with the dump indexed
  *    (dump_writer_close ran); a ring reader attached meanwhile receives a valid frame with
- *    the documented R and T and the speed attribute. */
+ *    the documented R and T and the speed attribute;
+ *  - between frames the simulator beats: with --publish-every far beyond the steps taken,
+ *    the ring's heartbeat word moves while head stays at the first frame (a slow run must
+ *    not look stopped to readers). */
 #include "check.h"
 
 #include <dump.h>
 #include <frame.h>
 #include <ring.h>
+#include <ring_layout.h>
 
 #include <fcntl.h>
 #include <signal.h>
@@ -18,6 +22,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
@@ -185,6 +190,47 @@ int main(void)
         dump_reader_destroy(dr);
     }
     ring_reader_destroy(rr);
+
+    /* The heartbeat between frames. */
+    char *beat[] = {sim,         "--scene",    "poster",  "--ring", ring_name, "--publish-every",
+                    "100000000", "--steps",    "1000000000", "--quiet", NULL};
+    CHECK(run(beat, errfile, &pid) == 0, "spawn");
+    char shm[128];
+    snprintf(shm, sizeof shm, "/dev/shm/blobcast.%s", ring_name);
+    const struct ring_shm_header *h = NULL;
+    int moved = 0, fd = -1;
+    uint64_t hb0 = 0, head = 0;
+    for (int tries = 0; tries < 200 && !moved; tries++) { /* 10 s at most: a guard */
+        struct timespec t = {0, 50 * 1000 * 1000};
+        nanosleep(&t, NULL);
+        if (!h) {
+            fd = open(shm, O_RDONLY);
+            void *m = fd >= 0 ? mmap(NULL, RING_PAGE, PROT_READ, MAP_SHARED, fd, 0) : MAP_FAILED;
+            if (m == MAP_FAILED)
+                continue;
+            h = m;
+        }
+        /* the simulator's release store of head; the heartbeat is informational */
+        head = ring_load_acquire64(&h->sh_head);
+        uint64_t hb = ring_load_relaxed64(&h->sh_heartbeat_ns);
+        if (head != 0)
+            continue; /* the first frame is not out yet */
+        if (hb0 == 0)
+            hb0 = hb;
+        else if (hb != hb0)
+            moved = 1;
+    }
+    CHECK(moved && head == 0,
+          "the heartbeat moved between frames: moved %d, head %llu (a simulator that beats only "
+          "when it publishes leaves it still)",
+          moved, (unsigned long long)head);
+    kill(pid, SIGTERM);
+    waitpid(pid, &st, 0);
+    CHECK(WIFEXITED(st) && WEXITSTATUS(st) == 0, "SIGTERM: expected exit 0, got status %d", st);
+    if (h)
+        munmap((void *)h, RING_PAGE);
+    if (fd >= 0)
+        close(fd);
     free(buf);
     unlink(errfile);
     unlink(scene);
