@@ -562,10 +562,14 @@ static void test_dump(void)
     path_in(target, sizeof target, "link-target.bcd");
     path_in(foreign, sizeof foreign, "foreign.bcd");
     char *full[] = {(char *)tool, "record", name, "-o", "/dev/full", NULL};
-    int st = wait_for(spawn(full, -1, NULL, err), 10, NULL);
-    const char *e = slurp(err);
-    CHECK(exited(st, 1) && strstr(e, "No space left on device"),
-          "record -o /dev/full names ENOSPC: %s", e);
+    int st;
+    const char *e;
+    if (access("/dev/full", W_OK) == 0) { /* some containers make it root's alone */
+        st = wait_for(spawn(full, -1, NULL, err), 10, NULL);
+        e = slurp(err);
+        CHECK(exited(st, 1) && strstr(e, "No space left on device"),
+              "record -o /dev/full names ENOSPC: %s", e);
+    }
     CHECK(symlink(target, lnk) == 0, "symlink");
     char *via[] = {(char *)tool, "record", name, "-o", lnk, "--frames", "1", NULL};
     st = wait_for(spawn(via, -1, NULL, err), 10, NULL);

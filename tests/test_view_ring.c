@@ -9,7 +9,8 @@
  * killed with SIGKILL and another one starts; SIGTERM ends them with exit 0. A fourth
  * viewer with --frames 3 writes three PNGs and exits 0, and its mask and depth match the CPU
  * reference of the frames it says it drew (check_drawn); a fifth with --frames 2
- * --timeout 1 on a ring with no producer exits non-zero. No GL context is a failure (a
+ * --timeout 1 on a ring with no producer exits non-zero; a sixth with --frames 0 --timeout 1
+ * exits 1 when frames stop coming after the first ones. No GL context is a failure (a
  * skip only with BLOBCAST_ALLOW_GL_SKIP=1, check.h).
  */
 #include "check.h"
@@ -359,6 +360,24 @@ int main(void)
     CHECK(log && strstr(log, "timed out"), "viewer 4: expected 'timed out', log:\n%s",
           log ? log : "(none)");
     free(log);
+
+    /* --frames 0 --timeout 1: frames come, then stop (the producer lives but publishes no
+     * more): the timeout still applies after the first frame */
+    snprintf(name, sizeof name, "test_view_ring.%d.idle", (int)getpid());
+    pid_t v5 = start_viewer(5, "--frames", "0", "--timeout", "1");
+    ring_writer *w5 = NULL;
+    CHECK(ring_writer_create(&w5, name, NULL) == 0, "idle producer");
+    uint64_t seq5 = 0;
+    produce(w5, f, &seq5, 1.0, 0);
+    int st5 = vt_wait(v5, 30);
+    snprintf(p, sizeof p, "%s/log5.txt", tmpdir);
+    log = vt_slurp(p);
+    CHECK(st5 == 1 && log && strstr(log, "timed out") && !strstr(log, "(got 0"),
+          "viewer 5 (--frames 0 --timeout 1, frames then none): expected exit 1 'timed out' after "
+          "some frames, got %d, log:\n%s",
+          st5, log ? log : "(none)");
+    free(log);
+    ring_writer_destroy(w5);
     frame_destroy(f);
     if (!check_failures)
         vt_rmdir(tmpdir);

@@ -8,7 +8,7 @@
  *
  * Headless runs count rendered frames: --frames N stops after N (a ring waits for N
  * distinct frames, giving up after --timeout seconds without a new one), 0 runs until
- * SIGINT/SIGTERM. A static node file with --frames N renders the same scene N times (a
+ * SIGINT/SIGTERM, or until --timeout seconds pass without a new frame when it was given. A static node file with --frames N renders the same scene N times (a
  * benchmark). Signals only set a flag; the loop finishes the frame in hand, closes its
  * files and destroys the GL objects before returning.
  *
@@ -607,7 +607,8 @@ static int headless_turn(view_state *s, int fresh, int ended, long *k, long targ
         }
         return TURN_DONE;
     }
-    if ((target > 0 || *k == 0) && idle > cfg->timeout_s) {
+    /* --frames 0 runs until interrupted: after the first frame only a --timeout given ends it */
+    if ((target > 0 || *k == 0 || cfg->timeout_set) && idle > cfg->timeout_s) {
         fprintf(stderr, "blobcast-view: timed out: no new frame for %.1f s (got %ld",
                 cfg->timeout_s, *k);
         if (target > 0)
