@@ -8,9 +8,10 @@
  *
  * Headless runs count rendered frames: --frames N stops after N (a ring waits for N
  * distinct frames, giving up after --timeout seconds without a new one), 0 runs until
- * SIGINT/SIGTERM, or until --timeout seconds pass without a new frame when it was given. A static node file with --frames N renders the same scene N times (a
- * benchmark). Signals only set a flag; the loop finishes the frame in hand, closes its
- * files and destroys the GL objects before returning.
+ * SIGINT/SIGTERM, or until --timeout seconds pass without a new frame when it was given. A
+ * static node file with --frames N renders the same scene N times (a benchmark). Signals
+ * only set a flag; the loop finishes the frame in hand, closes its files and destroys the
+ * GL objects before returning.
  *
  * The camera: default framing of the first frame's bounds (rc_camera_frame_bounds), any
  * of --eye/--at/--up/--fov overriding its parts; the clip planes follow the scene's bounds.
