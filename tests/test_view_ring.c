@@ -62,6 +62,58 @@ static int publish(ring_writer *w, frame *f, uint64_t seq, int bad)
     return rc;
 }
 
+static int produce(ring_writer *w, frame *f, uint64_t *seq, double secs, int with_bad);
+
+/* A producer process on name: publishes for ever at 25 Hz (with_frames) or one frame, and
+ * waits to be killed. */
+static pid_t fork_producer(frame *f, int forever)
+{
+    pid_t pid = fork();
+    if (pid == 0) {
+        ring_writer *cw = NULL;
+        if (ring_writer_create(&cw, name, NULL) != 0)
+            _exit(3);
+        uint64_t cs = 0;
+        do
+            produce(cw, f, &cs, forever ? 1.0 : 0.04, 0);
+        while (forever);
+        for (;;)
+            pause();
+    }
+    return pid;
+}
+
+/* How many times the file at path holds needle. */
+static int count_in(const char *path, const char *needle)
+{
+    char *t = vt_slurp(path);
+    int n = 0;
+    for (const char *q = t; q && (q = strstr(q, needle)); q++)
+        n++;
+    free(t);
+    return n;
+}
+
+/* How many different HH:MM:SS follow "dead since " in the file at path. */
+static int death_times(const char *path)
+{
+    char *t = vt_slurp(path), seen[8][9];
+    int n = 0;
+    const char *key = "dead since ";
+    for (const char *q = t; q && (q = strstr(q, key)); q++) {
+        char hms[9] = "";
+        if (sscanf(q + strlen(key), "%8[0-9:]", hms) != 1)
+            continue;
+        int dup = 0;
+        for (int i = 0; i < n; i++)
+            dup |= !strcmp(seen[i], hms);
+        if (!dup && n < 8)
+            snprintf(seen[n++], sizeof seen[0], "%s", hms);
+    }
+    free(t);
+    return n;
+}
+
 static int stats_lines(int i)
 {
     char p[300];
@@ -378,6 +430,51 @@ int main(void)
           st5, log ? log : "(none)");
     free(log);
     ring_writer_destroy(w5);
+
+    /* Two deaths, the second of a producer run the viewer never saw live (it was stopped
+     * meanwhile): the viewer names the second death's time, not the first's. */
+    snprintf(name, sizeof name, "test_view_ring.%d.deaths", (int)getpid());
+    char log6[300];
+    snprintf(log6, sizeof log6, "%s/log6.txt", tmpdir);
+    char *argv6[] = {view,    "--ring", name, "--backend", "egl", "--size", "48x48",
+                     "--frames", "0",   NULL};
+    pid_t v6 = vt_spawn(argv6, log6);
+    pid_t pa = fork_producer(f, 1);
+    int t6 = 0;
+    for (; t6 < 100 && count_in(log6, "frame") == 0; t6++)
+        vt_sleep(0.1);
+    kill(pa, SIGKILL);
+    vt_wait(pa, 5);
+    for (t6 = 0; t6 < 100 && death_times(log6) < 1; t6++)
+        vt_sleep(0.1);
+    CHECK(death_times(log6) == 1, "viewer 6 reports the first death");
+    vt_sleep(2.1); /* so that the two deaths fall in different seconds of the clock */
+    kill(v6, SIGSTOP);
+    pid_t pb = fork_producer(f, 0);
+    for (t6 = 0; t6 < 100; t6++) { /* until B's frame is out */
+        ring_info in;
+        if (ring_info_get(name, &in) == 0 && in.state == RING_LIVE && in.frames_published == 1)
+            break;
+        vt_sleep(0.05);
+    }
+    kill(pb, SIGKILL);
+    vt_wait(pb, 5);
+    kill(v6, SIGCONT);
+    for (t6 = 0; t6 < 100 && death_times(log6) < 2; t6++)
+        vt_sleep(0.1);
+    char *l6 = vt_slurp(log6);
+    CHECK(death_times(log6) == 2,
+          "viewer 6: a second death (of a run it never saw live) is reported with its own time; "
+          "log:\n%s",
+          l6 ? l6 : "(none)");
+    free(l6);
+    kill(v6, SIGTERM);
+    vt_wait(v6, 10);
+    {
+        char shm[RING_NAME_MAX + 16];
+        snprintf(shm, sizeof shm, "/blobcast.%s", name);
+        shm_unlink(shm);
+    }
     frame_destroy(f);
     if (!check_failures)
         vt_rmdir(tmpdir);

@@ -465,7 +465,7 @@ static void progress_state(view_state *s)
     view_source_state(s->src, st, sizeof st);
     if (!strcmp(st, s->state))
         return;
-    int first = s->state[0] == 0;
+    int first = s->state[0] == 0 && !s->have_scene; /* after frames, the first change counts */
     snprintf(s->state, sizeof s->state, "%s", st);
     if (first || s->cfg->quiet || !strcmp(st, "live"))
         return;

@@ -53,7 +53,9 @@ struct view_source {
     geom_scene geom;
     uint64_t geom_gen, epoch;
     ring_state last_state;
+    uint64_t state_epoch; /* of the segment last_state was seen on */
     double state_since, reattached_at;
+    time_t state_since_wall; /* the wall clock at that change, as a person reads it */
     double t_got; /* view_now() when the ring reader returned (the end of the wait) */
     int ever_live;
     double node_time;
@@ -497,9 +499,14 @@ const char *view_source_state(view_source *s, char *buf, size_t cap)
     }
     ring_state st = ring_reader_state(s->rr);
     double now = view_now();
-    if (st != s->last_state || s->state_since == 0.0) {
+    /* A new epoch is a new producer run even when the state word stays "dead": a producer
+     * killed again after a restart the viewer never saw live died at another time. */
+    uint64_t ep = ring_reader_epoch(s->rr);
+    if (st != s->last_state || ep != s->state_epoch || s->state_since == 0.0) {
         s->last_state = st;
+        s->state_epoch = ep;
         s->state_since = now;
+        s->state_since_wall = time(NULL);
     }
     if (st == RING_LIVE)
         s->ever_live = 1;
@@ -508,8 +515,8 @@ const char *view_source_state(view_source *s, char *buf, size_t cap)
     } else if (st == RING_LIVE) {
         snprintf(buf, cap, "live");
     } else if (st == RING_DEAD || st == RING_CLOSED) {
-        /* wall-clock time of the change, as a person reads it */
-        time_t t = time(NULL) - (time_t)(now - s->state_since);
+        /* wall-clock time of the change, taken once (so the line does not wobble) */
+        time_t t = s->state_since_wall;
         struct tm tmv;
         localtime_r(&t, &tmv);
         char hms[16];
