@@ -12,7 +12,8 @@
  *   corrupt  an empty file, a foreign file and a corrupt head counter at a ring name: cat
  *            costs < 10 % of a core over 3 s (CPU time from wait4) and names the problem
  *            at most about once a second
- *   stall    a SIGSTOPped producer: info and cat say "stalled"
+ *   stall    a SIGSTOPped producer: info and cat say "stalled"; a producer that computes for
+ *            3.5 s without a heartbeat (slow, not stopped) is not called stalled
  *   dump     record makes 0600 dumps (--mode widens); a dump never closed says "not closed
  *            cleanly; N frames recovered"
  *   eye      the viewer does not blame --eye/--at when neither was given
@@ -528,6 +529,55 @@ static void test_stall(void)
     CHECK(count_lines(cat_out, "# producer stalled") == 1, "cat said the producer stalled: %s",
           slurp(cat_out));
     CHECK(count_lines(cat_out, "# producer resumed") == 1, "cat said the producer resumed");
+
+    /* Slow, not stopped: a producer busy on one long step, beating only when it is done. */
+    ring_name(name, sizeof name, "slow");
+    int pfd[2];
+    CHECK(pipe(pfd) == 0, "pipe");
+    pid_t slow = fork();
+    if (slow == 0) {
+        ring_writer *w = NULL;
+        frame *f = one_node_frame();
+        unsigned char wbuf[4096];
+        long wl = frame_encode(f, wbuf, sizeof wbuf);
+        if (ring_writer_create(&w, name, NULL) || wl < 0 ||
+            ring_writer_publish(w, wbuf, (size_t)wl, NULL))
+            _exit(3);
+        if (write(pfd[1], "y", 1) != 1)
+            _exit(4);
+        struct timespec t0, t;
+        clock_gettime(CLOCK_MONOTONIC, &t0);
+        volatile double x = 1.0;
+        do { /* the long step: CPU time spent, no heartbeat */
+            for (int i = 0; i < 100000; i++)
+                x = x * 1.0000001 + 1e-9;
+            clock_gettime(CLOCK_MONOTONIC, &t);
+        } while ((t.tv_sec - t0.tv_sec) + 1e-9 * (double)(t.tv_nsec - t0.tv_nsec) < 3.5);
+        ring_writer_publish(w, wbuf, (size_t)wl, NULL);
+        for (;;)
+            pause();
+    }
+    char y = 0;
+    CHECK(read(pfd[0], &y, 1) == 1 && y == 'y', "the slow producer made its ring");
+    close(pfd[0]);
+    close(pfd[1]);
+    cat[2] = name;
+    pc = spawn(cat, -1, cat_out, NULL);
+    sleep_s(2.8); /* the heartbeat is older than 2 s now */
+    info[2] = name;
+    st = wait_for(spawn(info, -1, out, err), 10, NULL);
+    o = slurp(out);
+    CHECK(exited(st, 0) && strstr(o, "alive") && !strstr(o, "stalled"),
+          "info on a producer computing without a heartbeat: alive, not stalled: %s", o);
+    sleep_s(1.5);
+    stop(pc, NULL);
+    kill(slow, SIGKILL);
+    waitpid(slow, NULL, 0);
+    char shm[128];
+    shm_path(shm, sizeof shm, name);
+    unlink(shm);
+    CHECK(count_lines(cat_out, "seq ") == 2 && count_lines(cat_out, "stalled") == 0,
+          "cat: both frames of the slow producer and no stall: %s", slurp(cat_out));
 }
 
 /* ------------------------------------------------------------------ dump */

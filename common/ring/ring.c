@@ -393,6 +393,9 @@ struct ring_reader {
     uid_t owner;      /* of the segment last found under the name */
     mode_t mode;
     int owner_seen;
+    uint64_t stall_t;     /* when the producer's process was last sampled (0: not since fresh) */
+    uint64_t stall_ticks; /* its CPU time then */
+    int stall_verdict;
 };
 
 /* Lets go of a segment that was truncated under the reader (ring_guard.c). */
@@ -728,6 +731,28 @@ uint64_t ring_reader_heartbeat_age(const ring_reader *r)
     if (ring_shm_lost(&r->seg))
         return 0;
     return now > hb ? now - hb : 0;
+}
+
+int ring_reader_stalled(ring_reader *r)
+{
+    if (!r || !reader_attached(r) || r->state != RING_LIVE ||
+        ring_reader_heartbeat_age(r) <= RING_STALL_NS) {
+        if (r)
+            r->stall_t = 0;
+        return 0;
+    }
+    uint64_t now = ring_now_mono_ns();
+    if (r->stall_t == 0 || now - r->stall_t >= 250000000u) {
+        uint64_t ticks = 0;
+        char st = 0;
+        int rc = ring_proc_sample(r->seg.g.pid, r->seg.g.start_ns, &ticks, &st);
+        /* the first sample alone cannot tell slow from hung, unless stopped or unseen */
+        r->stall_verdict = ring_proc_stalled(r->stall_t != 0, r->stall_ticks, rc, ticks, st) &&
+                           (r->stall_t != 0 || rc || st == 'T' || st == 't');
+        r->stall_ticks = ticks;
+        r->stall_t = now;
+    }
+    return r->stall_verdict;
 }
 
 void ring_reader_destroy(ring_reader *r)

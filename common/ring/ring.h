@@ -203,6 +203,12 @@ int ring_reader_owner(const ring_reader *r, uid_t *uid, mode_t *mode);
  * by SIGSTOP, or hung): its lock is held but nothing comes. */
 uint64_t ring_reader_heartbeat_age(const ring_reader *r);
 #define RING_STALL_NS 2000000000ull
+/* 1 when the held producer is LIVE but stalled: its heartbeat is older than RING_STALL_NS
+ * and its process is stopped (SIGSTOP) or spent no CPU time over the last 250 ms or more
+ * (hung). A producer that is merely slow (a long step, still computing) is not stalled. The
+ * process is looked at through /proc (same pid namespace, started before the segment);
+ * where it cannot be seen, the heartbeat alone decides. Call it from the reading loop. */
+int ring_reader_stalled(ring_reader *r);
 void ring_reader_destroy(ring_reader *r);
 
 /* A snapshot of a ring for `blobcast-ring info` and `ls`. */
@@ -215,6 +221,7 @@ typedef struct ring_info {
     uint64_t producer_start_ns; /* CLOCK_REALTIME at creation */
     uint64_t frames_published;  /* head + 1, or 0 */
     uint64_t heartbeat_age_ns;  /* since the producer's last heartbeat */
+    int stalled;                /* LIVE, old heartbeat, process stopped or idle (see reader) */
     uint32_t slots;
     size_t max_payload;
     size_t last_frame_size;

@@ -173,6 +173,17 @@ static inline const struct ring_shm_slot *ring_seg_slot(const ring_segment *s, u
 
 uint64_t ring_now_mono_ns(void);
 
+/* What /proc says of the producer process pid of a segment made at start_ns (CLOCK_REALTIME):
+ * its CPU time so far (user + system, in clock ticks) and its state letter ('R', 'S', 'T'
+ * stopped...). -ESRCH when there is no such process that could be the producer (none, or one
+ * started after the segment was made: another pid namespace, or the pid reused), -errno when
+ * /proc cannot be read. */
+int ring_proc_sample(int32_t pid, uint64_t start_ns, uint64_t *cpu_ticks, char *state);
+/* The stall verdict for a producer whose heartbeat is older than RING_STALL_NS, from two
+ * samples of its process taken apart: 1 stalled (stopped, or no CPU time spent between the
+ * samples, or not to be seen, when the heartbeat alone decides), 0 working slowly. */
+int ring_proc_stalled(int have_prev, uint64_t prev_ticks, int rc, uint64_t ticks, char state);
+
 /* ring_guard.c: SIGBUS from a segment shrunk under its mappings becomes a flag. add
  * registers [p, p + len) and returns its slot (or -ENOSPC: then a fault there kills, as
  * before); lost says whether a fault hit the range since it was added (the faulting pages

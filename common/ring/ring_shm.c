@@ -60,6 +60,50 @@ uint64_t ring_now_mono_ns(void)
     return (uint64_t)ts.tv_sec * 1000000000u + (uint64_t)ts.tv_nsec;
 }
 
+int ring_proc_sample(int32_t pid, uint64_t start_ns, uint64_t *cpu_ticks, char *state)
+{
+    if (pid <= 0)
+        return -ESRCH;
+    char path[64], buf[1024];
+    snprintf(path, sizeof path, "/proc/%ld/stat", (long)pid);
+    int fd = open(path, O_RDONLY | O_CLOEXEC);
+    if (fd < 0)
+        return errno == ENOENT ? -ESRCH : -errno;
+    ssize_t n = read(fd, buf, sizeof buf - 1);
+    close(fd);
+    if (n <= 0)
+        return -EIO;
+    buf[n] = 0;
+    /* "pid (comm) S ppid ...": comm may hold anything, so parse after its last ')' */
+    const char *p = strrchr(buf, ')');
+    char st = 0;
+    unsigned long long utime = 0, stime = 0, started = 0;
+    if (!p || sscanf(p + 1,
+                     " %c %*d %*d %*d %*d %*d %*u %*u %*u %*u %*u %llu %llu %*d %*d %*d %*d %*d "
+                     "%*d %llu",
+                     &st, &utime, &stime, &started) != 4)
+        return -EIO;
+    /* the process must have started before the segment was made (a tick of slack) */
+    long hz = sysconf(_SC_CLK_TCK);
+    struct timespec rt, bt;
+    clock_gettime(CLOCK_REALTIME, &rt);
+    clock_gettime(CLOCK_BOOTTIME, &bt);
+    double boot = (double)rt.tv_sec + 1e-9 * (double)rt.tv_nsec - (double)bt.tv_sec -
+                  1e-9 * (double)bt.tv_nsec;
+    if (hz > 0 && boot + (double)started / (double)hz > 1e-9 * (double)start_ns + 2.0 / (double)hz)
+        return -ESRCH;
+    *cpu_ticks = (uint64_t)utime + (uint64_t)stime;
+    *state = st;
+    return 0;
+}
+
+int ring_proc_stalled(int have_prev, uint64_t prev_ticks, int rc, uint64_t ticks, char state)
+{
+    if (rc || state == 'T' || state == 't' || state == 'Z' || state == 'X')
+        return 1;
+    return have_prev && ticks == prev_ticks;
+}
+
 int ring_name_valid(const char *name)
 {
     if (!name)
@@ -533,6 +577,19 @@ int ring_info_get_opts(const char *name, ring_info *out, const ring_reader_opts 
     uint64_t hb = ring_load_relaxed64(&h->sh_heartbeat_ns);
     uint64_t now = ring_now_mono_ns();
     in.heartbeat_age_ns = now > hb ? now - hb : 0;
+    if (in.state == RING_LIVE && in.heartbeat_age_ns > RING_STALL_NS) {
+        /* slow or stopped? two looks at the process, 300 ms apart */
+        uint64_t t0 = 0, t1 = 0;
+        char s0 = 0, s1 = 0;
+        int r0 = ring_proc_sample(s.g.pid, s.g.start_ns, &t0, &s0);
+        if (!r0 && s0 != 'T' && s0 != 't') {
+            struct timespec ts = {0, 300000000L};
+            nanosleep(&ts, NULL);
+            r0 = ring_proc_sample(s.g.pid, s.g.start_ns, &t1, &s1);
+            s0 = s1;
+        }
+        in.stalled = ring_proc_stalled(!r0, t0, r0, r0 ? t0 : t1, s0);
+    }
     if (head != RING_HEAD_NONE) {
         const struct ring_shm_slot *sl = ring_seg_slot(&s, head);
         /* pairs with the release store of the even sh_seq in ring_writer_commit */

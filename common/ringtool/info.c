@@ -77,7 +77,7 @@ int tool_info(int argc, char **argv)
     if (gmtime_r(&t, &tm))
         strftime(started, sizeof started, "%Y-%m-%dT%H:%M:%SZ", &tm);
     printf("name       %s\n", name);
-    int stalled = inf.state == RING_LIVE && inf.heartbeat_age_ns > RING_STALL_NS;
+    int stalled = inf.stalled;
     if (stalled)
         printf("state      %s, stalled %llu s\n", tool_state_name(inf.state),
                (unsigned long long)(inf.heartbeat_age_ns / 1000000000u));
@@ -112,7 +112,7 @@ static int tool_ls_one(const char *name, void *ctx)
         printf("%s\tunreadable (%s)\n", name, ring_strerror(rc));
     else
         printf("%s\t%s%s\t%" PRIu64 " frames\tpid %" PRId32 "\n", name, tool_state_name(inf.state),
-               inf.state == RING_LIVE && inf.heartbeat_age_ns > RING_STALL_NS ? " (stalled)" : "",
+               inf.stalled ? " (stalled)" : "",
                inf.frames_published, inf.producer_pid);
     (*n)++;
     return 0;

@@ -52,13 +52,14 @@ const char *tool_watch_update(tool_watch *w, struct ring_reader *r, char *buf, s
     }
     /* A producer stopped (SIGSTOP) or hung still holds its lock: only its heartbeat says. */
     uint64_t age = state == RING_LIVE ? ring_reader_heartbeat_age(r) : 0;
-    if (!msg && state == RING_LIVE && age > RING_STALL_NS && !w->stalled) {
+    int stalled = ring_reader_stalled(r); /* slow is not stalled: see ring.h */
+    if (!msg && stalled && !w->stalled) {
         snprintf(buf, cap,
                  "producer stalled %llu s (no heartbeat; pid %" PRId32 " stopped or hung?)",
                  (unsigned long long)(age / 1000000000u), ring_reader_producer_pid(r));
         msg = buf;
         w->stalled = 1;
-    } else if (!msg && w->stalled && (state != RING_LIVE || age <= RING_STALL_NS)) {
+    } else if (!msg && w->stalled && (state != RING_LIVE || !stalled)) {
         if (state == RING_LIVE)
             msg = "producer resumed";
         w->stalled = 0;

@@ -294,11 +294,12 @@ static void ring_refusal(const view_source *s, int rc)
 static void ring_stall_note(view_source *s)
 {
     uint64_t age = ring_reader_state(s->rr) == RING_LIVE ? ring_reader_heartbeat_age(s->rr) : 0;
-    if (age > RING_STALL_NS && !s->stalled) {
+    int stalled = ring_reader_stalled(s->rr); /* slow is not stalled: see ring.h */
+    if (stalled && !s->stalled) {
         fprintf(stderr, "blobcast-view: ring %s: producer stalled %llu s (no heartbeat)\n",
                 s->cfg->ring, (unsigned long long)(age / 1000000000u));
         s->stalled = 1;
-    } else if (age <= RING_STALL_NS && s->stalled) {
+    } else if (!stalled && s->stalled) {
         if (ring_reader_state(s->rr) == RING_LIVE)
             fprintf(stderr, "blobcast-view: ring %s: producer resumed\n", s->cfg->ring);
         s->stalled = 0;
