@@ -30,7 +30,7 @@ blobcast_test(test_ringtool SOURCES test_ringtool.c LIBS blobcast_common TIMEOUT
 add_dependencies(test_ringtool blobcast-ring)
 
 # The shared-memory ring: one executable per feature (ring.h, ring_layout.h).
-foreach(t names torn kill stopped_reader corrupt)
+foreach(t names torn kill stopped_reader corrupt liveness recover)
   blobcast_test(test_ring_${t} SOURCES test_ring_${t}.c LIBS blobcast_common TIMEOUT 60)
 endforeach()
 
@@ -70,6 +70,9 @@ if(NOT BLOBCAST_SANITIZE)
     -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_abs_path.cmake)
 endif()
 # common/'s layers include nothing above themselves (base < wire, ring < files).
+# Every atomic access and fence of the ring has its documented order (x86 would not notice).
+add_test(NAME check_ring_atomics COMMAND ${CMAKE_COMMAND} -DRING=${PROJECT_SOURCE_DIR}/common/ring
+  -P ${CMAKE_CURRENT_SOURCE_DIR}/check_ring_atomics.cmake)
 add_test(NAME check_common_layers COMMAND ${CMAKE_COMMAND} -DCOMMON=${PROJECT_SOURCE_DIR}/common
   -P ${CMAKE_CURRENT_SOURCE_DIR}/check_common_layers.cmake)
 add_test(NAME check_core_no_gl COMMAND ${CMAKE_COMMAND}

@@ -18,11 +18,21 @@
  * are reused, and another user's pid cannot be probed). One caveat: a producer that forks
  * without exec shares its descriptor with the child, which then keeps the ring "live".
  *
- * Replacing a dead segment: a new producer takes the write lock on the old segment (so at
- * most one contender holds it), checks that the name still names that very file (dev and
- * inode; another contender may already have replaced it and let go), and renames its own
- * segment over the name while holding the old lock. A contender that finds the lock taken
- * answers -EEXIST: someone live holds, or is about to hold, the name.
+ * Only a write lock counts. Anyone who may read the segment (others, with --mode 0644) may
+ * also put a read lock on it, and F_OFD_GETLK reports a read lock as a conflict too; a read
+ * lock is never the producer's, so "live" is "F_OFD_GETLK names a write lock", which needs
+ * a descriptor open for writing: the owner, or the group with 0664. Write and read locks
+ * cannot overlap, and the producer's covers the whole file, so a read lock found means no
+ * producer lock is there.
+ *
+ * Replacing a dead segment: contenders for one name take a claim first, a write lock on
+ * the file ".blobcast-claim.NAME" in /dev/shm, created 0600 and only accepted when it is
+ * this user's (a read lock of another user's on the old segment could otherwise block a
+ * write lock there forever). Holding the claim, a contender checks that the segment under
+ * the name has no write lock (its producer is gone) and renames its own segment over it,
+ * then unlinks the claim file and closes it. A contender that finds the claim taken, or a
+ * write lock on the segment, answers -EEXIST: someone live holds, or is about to hold, the
+ * name.
  *
  * Readers never trust the segment: first its owner and mode are checked (another user's
  * segment, or one others may write, could carry forged frames), then the header is copied
@@ -47,6 +57,50 @@
 uint64_t ring_now_mono_ns(void)
 {
     return bc_clock_ns(CLOCK_MONOTONIC);
+}
+
+int ring_proc_sample(int32_t pid, uint64_t start_ns, uint64_t *cpu_ticks, char *state)
+{
+    if (pid <= 0)
+        return -ESRCH;
+    char path[64], buf[1024];
+    snprintf(path, sizeof path, "/proc/%ld/stat", (long)pid);
+    int fd = open(path, O_RDONLY | O_CLOEXEC);
+    if (fd < 0)
+        return errno == ENOENT ? -ESRCH : -errno;
+    ssize_t n = read(fd, buf, sizeof buf - 1);
+    close(fd);
+    if (n <= 0)
+        return -EIO;
+    buf[n] = 0;
+    /* "pid (comm) S ppid ...": comm may hold anything, so parse after its last ')' */
+    const char *p = strrchr(buf, ')');
+    char st = 0;
+    unsigned long long utime = 0, stime = 0, started = 0;
+    if (!p || sscanf(p + 1,
+                     " %c %*d %*d %*d %*d %*d %*u %*u %*u %*u %*u %llu %llu %*d %*d %*d %*d %*d "
+                     "%*d %llu",
+                     &st, &utime, &stime, &started) != 4)
+        return -EIO;
+    /* the process must have started before the segment was made (a tick of slack) */
+    long hz = sysconf(_SC_CLK_TCK);
+    struct timespec rt, bt;
+    clock_gettime(CLOCK_REALTIME, &rt);
+    clock_gettime(CLOCK_BOOTTIME, &bt);
+    double boot = (double)rt.tv_sec + 1e-9 * (double)rt.tv_nsec - (double)bt.tv_sec -
+                  1e-9 * (double)bt.tv_nsec;
+    if (hz > 0 && boot + (double)started / (double)hz > 1e-9 * (double)start_ns + 2.0 / (double)hz)
+        return -ESRCH;
+    *cpu_ticks = (uint64_t)utime + (uint64_t)stime;
+    *state = st;
+    return 0;
+}
+
+int ring_proc_stalled(int have_prev, uint64_t prev_ticks, int rc, uint64_t ticks, char state)
+{
+    if (rc || state == 'T' || state == 't' || state == 'Z' || state == 'X')
+        return 1;
+    return have_prev && ticks == prev_ticks;
 }
 
 int ring_name_valid(const char *name)
@@ -267,7 +321,8 @@ int ring_shm_lock_held(int fd)
     struct flock fl;
     if (lock_ofd(fd, F_OFD_GETLK, &fl) < 0)
         return -errno;
-    return fl.l_type != F_UNLCK;
+    /* a read lock is a reader's (anyone who may read the file may take one): not proof */
+    return fl.l_type == F_WRLCK;
 }
 
 int ring_shm_same_file(const char *name, dev_t dev, ino_t ino)
@@ -277,6 +332,45 @@ int ring_shm_same_file(const char *name, dev_t dev, ino_t ino)
     if (rc)
         return rc;
     return st.st_dev == dev && st.st_ino == ino;
+}
+
+#define RING_CLAIM_PREFIX ".blobcast-claim."
+
+/* Takes the claim on name (see the essay): a descriptor holding the write lock on this
+ * user's claim file, -EEXIST when another contender holds it, RING_E_CLAIM when the file
+ * there is not this user's regular file, or -errno. */
+static int claim_take(const char *name, char *path, size_t cap)
+{
+    if (!ring_name_valid(name))
+        return -EINVAL;
+    snprintf(path, cap, RING_SHM_DIR "/" RING_CLAIM_PREFIX "%s", name);
+    for (int attempt = 0; attempt < 16; attempt++) {
+        int fd = open(path, O_RDWR | O_CREAT | O_NOFOLLOW | O_CLOEXEC | O_NONBLOCK, 0600);
+        if (fd < 0)
+            return errno == EACCES || errno == ELOOP || errno == EPERM ? RING_E_CLAIM : -errno;
+        struct stat st;
+        struct flock fl;
+        if (fstat(fd, &st) < 0 || !S_ISREG(st.st_mode) || st.st_uid != geteuid()) {
+            close(fd);
+            return RING_E_CLAIM;
+        }
+        if (lock_ofd(fd, F_OFD_SETLK, &fl) < 0) {
+            int e = errno;
+            close(fd);
+            return e == EAGAIN || e == EACCES ? -EEXIST : -e;
+        }
+        struct stat now;
+        if (lstat(path, &now) == 0 && now.st_dev == st.st_dev && now.st_ino == st.st_ino)
+            return fd;
+        close(fd); /* its holder unlinked it after we opened it: take a fresh one */
+    }
+    return -EEXIST;
+}
+
+static void claim_drop(int fd, const char *path)
+{
+    unlink(path); /* while the lock is held: a contender that opened it sees it gone */
+    close(fd);
 }
 
 /* Puts the complete, locked segment at tmp in place under name (see the essay). */
@@ -291,27 +385,33 @@ static int put_in_place(const char *tmp_path, const char *name)
             return 0;
         if (errno != EEXIST)
             return -errno;
-        int old = shm_open(nm, O_RDWR | O_CLOEXEC | O_NOFOLLOW, 0);
-        if (old < 0) {
-            if (errno == ENOENT)
-                continue; /* it went away between link and open: try link again */
-            return -errno;
-        }
-        struct flock fl;
-        if (lock_ofd(old, F_OFD_SETLK, &fl) < 0) {
-            int e = errno;
-            close(old);
-            return e == EAGAIN || e == EACCES ? -EEXIST : -e;
-        }
         struct stat st;
-        int same = fstat(old, &st) == 0 ? ring_shm_same_file(name, st.st_dev, st.st_ino) : 0;
-        if (same != 1) {
-            close(old); /* replaced meanwhile by someone else: look again */
-            continue;
+        if (lstat(path, &st) == 0 && !S_ISREG(st.st_mode))
+            return RING_E_NOTSEG; /* a directory, a link...: nothing a producer left */
+        char claim[sizeof RING_SHM_DIR + sizeof RING_CLAIM_PREFIX + RING_NAME_MAX + 2];
+        int cfd = claim_take(name, claim, sizeof claim);
+        if (cfd < 0)
+            return cfd;
+        int old = shm_open(nm, O_RDONLY | O_CLOEXEC | O_NOFOLLOW, 0);
+        if (old < 0) {
+            int e = errno;
+            claim_drop(cfd, claim);
+            if (e == ENOENT)
+                continue; /* it went away between link and open: try link again */
+            return -e;
         }
-        int rc = rename(tmp_path, path) == 0 ? 0 : -errno;
-        close(old); /* drops the dead segment's lock only now that it is out of the name */
-        return rc;
+        int held = ring_shm_lock_held(old);
+        int same = fstat(old, &st) == 0 ? ring_shm_same_file(name, st.st_dev, st.st_ino) : 0;
+        int rc = 0;
+        if (held != 0)
+            rc = held < 0 ? held : -EEXIST; /* its producer lives */
+        else if (same == 1)
+            rc = rename(tmp_path, path) == 0 ? 0 : -errno;
+        close(old);
+        claim_drop(cfd, claim);
+        if (held != 0 || same == 1)
+            return rc;
+        /* replaced meanwhile by someone else: look again */
     }
     return -EEXIST;
 }
@@ -366,8 +466,9 @@ int ring_shm_create(ring_shm_created *c, const char *name, const struct ring_shm
     struct stat st;
     uint8_t *base = MAP_FAILED;
     /* fchmod, not the open mode: the umask must not narrow an explicit opts.mode. */
-    if (fchmod(fd, mode) < 0 || ftruncate(fd, (off_t)id->total_size) < 0 ||
-        lock_ofd(fd, F_OFD_SETLK, &fl) < 0 || fstat(fd, &st) < 0) {
+    /* The lock before the fchmod: once widened, others may open the file and lock it too. */
+    if (lock_ofd(fd, F_OFD_SETLK, &fl) < 0 || fchmod(fd, mode) < 0 ||
+        ftruncate(fd, (off_t)id->total_size) < 0 || fstat(fd, &st) < 0) {
         rc = -errno;
         goto fail;
     }
@@ -475,6 +576,19 @@ int ring_info_get_opts(const char *name, ring_info *out, const ring_reader_opts 
     uint64_t hb = ring_load_relaxed64(&h->sh_heartbeat_ns);
     uint64_t now = ring_now_mono_ns();
     in.heartbeat_age_ns = now > hb ? now - hb : 0;
+    if (in.state == RING_LIVE && in.heartbeat_age_ns > RING_STALL_NS) {
+        /* slow or stopped? two looks at the process, 300 ms apart */
+        uint64_t t0 = 0, t1 = 0;
+        char s0 = 0, s1 = 0;
+        int r0 = ring_proc_sample(s.g.pid, s.g.start_ns, &t0, &s0);
+        if (!r0 && s0 != 'T' && s0 != 't') {
+            struct timespec ts = {0, 300000000L};
+            nanosleep(&ts, NULL);
+            r0 = ring_proc_sample(s.g.pid, s.g.start_ns, &t1, &s1);
+            s0 = s1;
+        }
+        in.stalled = ring_proc_stalled(!r0, t0, r0, r0 ? t0 : t1, s0);
+    }
     if (head != RING_HEAD_NONE) {
         const struct ring_shm_slot *sl = ring_seg_slot(&s, head);
         /* pairs with the release store of the even sh_seq in ring_writer_commit */
