@@ -3,7 +3,7 @@
 # current simulator and at the viewer's default look, the way users look at them.
 #
 #   bench/goals.sh [--out DIR] [--frames N] [--big-frames N] [--live-seconds N] [--bin DIR]
-#                  [--no-live] [--report-only] [--sweep SUMMARY] [--note TEXT]
+#                  [--no-live] [--no-100k] [--report-only] [--sweep SUMMARY] [--note TEXT]
 #
 # 1. blobcast-bench-raycast on the poster's cluster (512x512) and on the simulator's frames
 #    in bench/scenes/ (made by bench/scenes/make_scenes.sh: the 10k dam break as a column, a
@@ -18,7 +18,8 @@
 # 3. The main job live, as setup.sh runs it: bench/live_pace.sh --only setup, headless and,
 #    where xvfb-run is installed, in a window, --live-seconds seconds each (default 60): the
 #    simulated time reached, the time shown, and the viewer's pictures per second
-#    (DIR/live-pace-headless.md, DIR/live-pace-window.md). --no-live leaves this out.
+#    (DIR/live-pace-headless.md, DIR/live-pace-window.md). --no-live leaves this out;
+#    --no-100k leaves out every 100k-particle measure (a loaded machine, a smoke run).
 #    The parts run one after the other, so that each has the machine to itself.
 # 4. DIR/goals.md: the table, with this command and the machine (--report-only: only this,
 #    from the CSVs already there).
@@ -32,6 +33,7 @@ frames=5
 big_frames=3
 live_seconds=60
 live=1
+no100k=0
 report_only=0
 sweep=
 note=
@@ -46,9 +48,10 @@ while [ $# -gt 0 ]; do
     --note) note=$2; shift 2 ;;
     --live-seconds) live_seconds=$2; shift 2 ;;
     --no-live) live=0; shift ;;
+    --no-100k) no100k=1; shift ;;
     --bin) bin=$2; shift 2 ;;
     --help)
-        sed -n '2,29p' "$0" | sed 's/^# \{0,1\}//'
+        sed -n '2,/^set/p' "$0" | grep '^#' | sed 's/^# \{0,1\}//'
         exit 0 ;;
     *) echo "goals.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
     esac
@@ -59,6 +62,7 @@ done
 sc=bench/scenes
 small="$sc/dambreak10k-column.csv $sc/dambreak10k-sheet.csv $sc/dambreak10k-runup.csv $sc/drop10k-splash.csv"
 big="$sc/dambreak100k-column.csv $sc/dambreak100k-sheet.csv $sc/dambreak100k-runup.csv"
+[ "$no100k" = 0 ] || big=
 [ -x bench/scenes/make_scenes.sh ] || { echo "goals.sh: run from the source tree's root" >&2; exit 1; }
 missing=
 for f in $small $big; do
@@ -74,6 +78,7 @@ mkdir -p "$out"
 export LP_NUM_THREADS="${LP_NUM_THREADS:-2}"
 cmd="bench/goals.sh --out $out --frames $frames --big-frames $big_frames --live-seconds $live_seconds"
 [ "$live" = 1 ] || cmd="$cmd --no-live"
+[ "$no100k" = 0 ] || cmd="$cmd --no-100k"
 files() { for f in "$@"; do printf ' --scene-file %s' "$f"; done; }
 
 # ms per new frame of blobcast-view on a replay: the wall clock of a long run less a short
@@ -97,10 +102,14 @@ if [ "$report_only" = 0 ]; then
     "$bin/blobcast-bench-raycast" --poster --frames "$frames" $(files $small) \
         --file-sizes 640x480,1280x720 --modes exact-safe,exact-safe-water,brute-safe \
         --out "$out/goals-raycast.csv"
-    # shellcheck disable=SC2046
-    "$bin/blobcast-bench-raycast" --no-builtin --frames "$big_frames" $(files $big) \
-        --file-sizes 640x480,1280x720 --modes exact-safe,exact-safe-water \
-        --out "$out/goals-raycast-100k.csv"
+    if [ -n "$big" ]; then
+        # shellcheck disable=SC2046
+        "$bin/blobcast-bench-raycast" --no-builtin --frames "$big_frames" $(files $big) \
+            --file-sizes 640x480,1280x720 --modes exact-safe,exact-safe-water \
+            --out "$out/goals-raycast-100k.csv"
+    else
+        : >"$out/goals-raycast-100k.csv"
+    fi
     # where the 10k frame's time goes: a glFinish after every pass (so not the headline)
     "$bin/blobcast-bench-raycast" --no-builtin --frames "$frames" --breakdown \
         --scene-file "$sc/dambreak10k-sheet.csv" --file-sizes 640x480,1280x720 \
@@ -109,8 +118,9 @@ if [ "$report_only" = 0 ]; then
     trap 'rm -rf "$tmp"' EXIT
     "$bin/blobcast-sim" --scene dambreak --no-ring --particles 10000 --until 0.5 --publish-hz 50 \
         --neighbors grid --record "$tmp/db10k.dump" --quiet
-    "$bin/blobcast-sim" --scene dambreak --no-ring --particles 100000 --until 0.08 --publish-hz 100 \
-        --neighbors grid --record "$tmp/db100k.dump" --quiet
+    [ -z "$big" ] ||
+        "$bin/blobcast-sim" --scene dambreak --no-ring --particles 100000 --until 0.08 \
+            --publish-hz 100 --neighbors grid --record "$tmp/db100k.dump" --quiet
     {
         echo "# blobcast-view --replay, headless, a new frame each time; ms per new frame = (long run - short run) / (frames between), wall clock; LP_NUM_THREADS=$LP_NUM_THREADS; load $(cut -d' ' -f1-3 /proc/loadavg) at the start"
         echo "case,particles,size,options,frames,ms_per_frame"
@@ -120,7 +130,8 @@ if [ "$report_only" = 0 ]; then
             # shellcheck disable=SC2086
             echo "replay10k,10000,640x480,$o,20,$(replay_ms "$tmp/db10k.dump" 640x480 2 2 22 $opt)"
             # shellcheck disable=SC2086
-            echo "replay100k,100000,1280x720,$o,5,$(replay_ms "$tmp/db100k.dump" 1280x720 1 2 7 $opt)"
+            [ -z "$big" ] ||
+                echo "replay100k,100000,1280x720,$o,5,$(replay_ms "$tmp/db100k.dump" 1280x720 1 2 7 $opt)"
         done
     } >"$out/goals-replay.csv"
     if [ "$live" = 1 ]; then
@@ -164,8 +175,8 @@ function pace(file, label,   line, f, n) {
     while ((getline line < file) > 0) {
         if (line !~ /^\| setup \|/) continue
         n = split(line, f, "|")
-        # | setup | mode | wall s | sim t | steps/s | shown t | t=1 at | FPS | pictures | load |
-        printf "| live | main job %s (setup.sh), %s s of wall time | viewer >= 10 FPS; t = 1 s shown in <= 50 s | %s FPS; shown t = %s s at the end (simulator at %s s, %s steps/s); t = 1 s shown at %s s | load %s |\n", label, f[4] + 0, f[9] + 0, f[7] + 0, f[5] + 0, f[6] + 0, f[8], f[11]
+        # | setup | mode | wall s | sim t | steps/s | shown t | t=1 at | FPS | pictures | sim CPU | CPU ms/step | load |
+        printf "| live | main job %s (setup.sh), %s s of wall time | viewer >= 10 FPS; t = 1 s shown in <= 50 s | %s FPS; shown t = %s s at the end (simulator at %s s, %s steps/s, %s of a core); t = 1 s shown at %s s | load %s |\n", label, f[4] + 0, f[9] + 0, f[7] + 0, f[5] + 0, f[6] + 0, f[11], f[8], f[13]
     }
 }
 END {

@@ -40,7 +40,15 @@ static int dump_cause(int rc, int err)
 int sph_publisher_create(sph_publisher **out, const char *ring_name, const char *record_path,
                          const dump_meta *meta, uint32_t max_nodes)
 {
+    const char *what;
+    return sph_publisher_open(out, ring_name, record_path, meta, max_nodes, &what);
+}
+
+int sph_publisher_open(sph_publisher **out, const char *ring_name, const char *record_path,
+                       const dump_meta *meta, uint32_t max_nodes, const char **what)
+{
     *out = NULL;
+    *what = "ring";
     sph_publisher *p = xcalloc(1, sizeof *p);
     p->f = frame_create(max_nodes);
     p->fields = SPH_FIELDS_DEFAULT;
@@ -53,6 +61,7 @@ int sph_publisher_create(sph_publisher **out, const char *ring_name, const char 
         rc = ring_writer_create(&p->ring, ring_name, &opts);
     }
     if (!rc && record_path) {
+        *what = "recording";
         errno = 0;
         rc = dump_writer_open(&p->dump, record_path, meta);
         rc = dump_cause(rc, errno);
@@ -76,11 +85,11 @@ int sph_publisher_publish_scene(sph_publisher *p, const sph_world *w)
     geom_scene_init(&g);
     geom_set_tank(&g, w->tank.min, w->tank.max);
     for (uint32_t i = 0; i < w->obstacle_count && i < GEOM_MAX_SHAPES; i++) {
-        const sph_obstacle *o = &w->obstacles[i];
-        if (o->kind == SPH_OBSTACLE_SPHERE)
-            geom_add_sphere(&g, o->center, o->radius);
+        const geom_shape *o = &w->obstacles[i];
+        if (o->kind == GEOM_SPHERE)
+            geom_add_sphere(&g, o->a, o->b[0]);
         else
-            geom_add_box(&g, o->box.min, o->box.max);
+            geom_add_box(&g, o->a, o->b);
     }
     unsigned char buf[GEOM_WIRE_MAX];
     long len = geom_encode(&g, buf, sizeof buf);
@@ -130,6 +139,12 @@ int sph_publisher_publish(sph_publisher *p, const sph_world *w, uint32_t *bad_no
     return 0;
 }
 
+void sph_publisher_heartbeat(sph_publisher *p)
+{
+    if (p)
+        ring_writer_heartbeat(p->ring); /* NULL ring: a no-op */
+}
+
 uint64_t sph_publisher_published(const sph_publisher *p)
 {
     return p->seq;
@@ -155,18 +170,19 @@ int sph_publisher_close(sph_publisher *p)
 
 int sph_publisher_frame_error(int err)
 {
-    return err <= -1001 && err >= -1099; /* the FRAME_E_* range (common/wire/frame.h) */
+    return bc_error_module(err) == BC_ERR_FRAME;
 }
 
 const char *sph_publisher_strerror(int err)
 {
-    if (err < 0 && err > -1000)
-        return strerror(-err);
-    if (sph_publisher_frame_error(err))
+    switch (bc_error_module(err)) {
+    case BC_ERR_FRAME:
         return frame_strerror(err);
-    if (err <= -2001 && err >= -2099)
+    case BC_ERR_DUMP:
         return dump_strerror(err);
-    if (err <= -4001 && err >= -4099)
+    case BC_ERR_GEOM:
         return geom_strerror(err);
-    return ring_strerror(err);
+    default:
+        return err < 0 && err > -BC_ERRNO_MAX ? strerror(-err) : ring_strerror(err);
+    }
 }

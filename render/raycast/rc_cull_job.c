@@ -13,7 +13,7 @@
  * scene, the renderer's destruction) without waiting: the thread is detached, runs the proof to its
  * end and frees the job itself (the last of the two owners frees it: `owners` counts them down).
  */
-#include "rc_internal.h"
+#include "rc_cull.h"
 
 #include "xalloc.h"
 

@@ -8,13 +8,15 @@
  *
  * Headless runs count rendered frames: --frames N stops after N (a ring waits for N
  * distinct frames, giving up after --timeout seconds without a new one), 0 runs until
- * SIGINT/SIGTERM. A static node file with --frames N renders the same scene N times (a
- * benchmark). Signals only set a flag; the loop finishes the frame in hand, closes its
- * files and destroys the GL objects before returning.
+ * SIGINT/SIGTERM, or until --timeout seconds pass without a new frame when it was given. A
+ * static node file with --frames N renders the same scene N times (a benchmark). Signals
+ * only set a flag; the loop finishes the frame in hand, closes its files and destroys the
+ * GL objects before returning.
  *
  * The camera: default framing of the first frame's bounds (rc_camera_frame_bounds), any
  * of --eye/--at/--up/--fov overriding its parts; the clip planes follow the scene's bounds.
  */
+#include "bc_clock.h"
 #include "view.h"
 
 #include "cli.h"
@@ -77,9 +79,7 @@ static const char *shading_name(rc_shading s)
 /* The process's CPU time, every thread (llvmpipe's included), in seconds. */
 static double cpu_now(void)
 {
-    struct timespec ts;
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+    return bc_clock_s(CLOCK_PROCESS_CPUTIME_ID);
 }
 
 static void sleep_ms(int ms)
@@ -471,7 +471,7 @@ static void progress_state(view_state *s)
     view_source_state(s->src, st, sizeof st);
     if (!strcmp(st, s->state))
         return;
-    int first = s->state[0] == 0;
+    int first = s->state[0] == 0 && !s->have_scene; /* after frames, the first change counts */
     snprintf(s->state, sizeof s->state, "%s", st);
     if (first || s->cfg->quiet || !strcmp(st, "live"))
         return;
@@ -616,7 +616,8 @@ static int headless_turn(view_state *s, int fresh, int ended, long *k, long targ
         }
         return TURN_DONE;
     }
-    if ((target > 0 || *k == 0) && idle > cfg->timeout_s) {
+    /* --frames 0 runs until interrupted: after the first frame only a --timeout given ends it */
+    if ((target > 0 || *k == 0 || cfg->timeout_set) && idle > cfg->timeout_s) {
         fprintf(stderr, "blobcast-view: timed out: no new frame for %.1f s (got %ld",
                 cfg->timeout_s, *k);
         if (target > 0)
