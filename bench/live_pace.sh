@@ -15,7 +15,10 @@
 #   steps/s   its steps per wall second over the run
 #   shown t   simulated time of the frame the viewer showed last
 #   t=1 at    wall seconds until the viewer showed a frame of t >= 1 s (the goal: <= 50)
-#   FPS       the viewer's new pictures per wall second after its first one (goal >= 10)
+#   FPS       the median of the viewer's own pictures-per-second readings (goal >= 10)
+#   pictures  headless: the viewer's frames; window: the producer's frame number shown last
+#   sim CPU   the simulator's CPU time over the run, as a share of one core (on a loaded
+#             machine the share it got; CPU ms/step, its work per step, is load-independent)
 # The ring's name holds this shell's pid. --list prints the variants.
 set -euo pipefail
 
@@ -75,7 +78,7 @@ trap cleanup EXIT
 mode=headless
 [ "$window" = 0 ] || mode=window
 report="$out/live-pace-$mode.md"
-header="| variant | mode | wall s | sim t | steps/s | shown t | t=1 at | FPS | pictures | load |"
+header="| variant | mode | wall s | sim t | steps/s | shown t | t=1 at | FPS | pictures | sim CPU | CPU ms/step | load |"
 {
     echo "# The main job's pace ($(date -u '+%Y-%m-%d %H:%M UTC'))"
     echo
@@ -83,7 +86,7 @@ header="| variant | mode | wall s | sim t | steps/s | shown t | t=1 at | FPS | p
     echo "Machine: $(grep -m1 'model name' /proc/cpuinfo | sed 's/.*: //'), $(nproc) CPUs online, load average $(cut -d' ' -f1-3 /proc/loadavg) at the start."
     echo
     echo "$header"
-    echo "|---|---|---|---|---|---|---|---|---|---|"
+    echo "|---|---|---|---|---|---|---|---|---|---|---|---|"
 } >"$report"
 echo "$header"
 
@@ -106,14 +109,15 @@ for round in $(seq 1 "$rounds"); do
             view=$!
         else
             # shellcheck disable=SC2086
-            env $venv xvfb-run -a -s "-screen 0 800x600x24" "$bin/blobcast-view" --ring "$ring" \
+            env $venv xvfb-run -a -s "-screen 0 800x600x24 -ac" "$bin/blobcast-view" --ring "$ring" \
                 --size 640x480 $vargs >"$log-view.err" 2>&1 &
             view=$!
             : >"$log-view.txt"
             (
                 end=$(echo "$t0 + $seconds" | bc -l)
                 while [ "$(echo "$(date +%s.%N) < $end" | bc -l)" = 1 ]; do
-                    # xvfb-run picks the display; every Xvfb of this user is searched
+                    # xvfb-run picks the display; every Xvfb is searched (-ac: xwininfo
+                    # needs no cookie)
                     for d in /tmp/.X11-unix/X*; do
                         DISPLAY=:${d##*/X} xwininfo -root -tree 2>/dev/null |
                             grep -o '"blobcast-view | frame [^"]*"' | stamp >>"$log-view.txt" || true
@@ -124,6 +128,8 @@ for round in $(seq 1 "$rounds"); do
             poll=$!
         fi
         sleep "$seconds"
+        # utime + stime (fields 14, 15 of /proc/PID/stat, counted after the command's ')')
+        ticks=$(sed 's/.*) //' "/proc/$sim/stat" | awk '{ print $12 + $13 }')
         if [ "$window" = 1 ]; then
             # xvfb-run is a shell, which ignores SIGINT in the background: stop its viewer
             for c in $(ps -o pid=,comm= --ppid "$view" | awk '$2 == "blobcast-view" { print $1 }'); do
@@ -139,7 +145,7 @@ for round in $(seq 1 "$rounds"); do
         sim=
         load=$(cut -d' ' -f1-3 /proc/loadavg)
         # the simulator: last stats line within the run; the viewer: frames and their t
-        row=$(awk -v t0="$t0" -v secs="$seconds" -v name="$name" -v mode="$mode" -v load="$load" '
+        row=$(awk -v ticks="$ticks" -v hz="$(getconf CLK_TCK)" -v t0="$t0" -v secs="$seconds" -v name="$name" -v mode="$mode" -v load="$load" '
             FNR == 1 { file++ }
             file == 1 && FNR > 1 { split($0, f, ","); if (f[4] <= secs) { st = f[2]; sw = f[4]; ss = f[1] } next }
             file == 2 {
@@ -151,13 +157,19 @@ for round in $(seq 1 "$rounds"); do
                 w = $1 - t0
                 if (first_w == "") { first_w = w; first_k = k }
                 last_w = w; last_k = k; shown = t
+                # the viewer'"'"'s own rate: headless "N FPS wall clock", the title "N FPS M ms"
+                if (match($0, /[0-9.]+ FPS/)) rates[++nr] = substr($0, RSTART, RLENGTH - 4) + 0
                 if (t >= 1.0 && at1 == "") at1 = sprintf("%.0f", w)
             }
             END {
                 a1 = at1 == "" ? ("not in " secs " s") : at1
                 rate = sw > 0 ? ss / sw : 0
-                fps = (last_w > first_w && last_k > first_k) ? (last_k - first_k) / (last_w - first_w) : 0
-                printf "| %s | %s | %d | %.3f | %.1f | %.3f | %s | %.2f | %d | %s |", name, mode, secs, st, rate, shown, a1, fps, last_k, load
+                # the median of the viewer'"'"'s reported rates (a window'"'"'s frame numbers are the
+                # producer'"'"'s, so they do not count pictures)
+                for (i = 1; i <= nr; i++) for (j = i + 1; j <= nr; j++) if (rates[j] < rates[i]) { x = rates[i]; rates[i] = rates[j]; rates[j] = x }
+                fps = nr ? (nr % 2 ? rates[(nr + 1) / 2] : (rates[nr / 2] + rates[nr / 2 + 1]) / 2) : 0
+                cpu = ticks / hz
+                printf "| %s | %s | %d | %.3f | %.1f | %.3f | %s | %.2f | %d | %.0f %% | %.1f | %s |", name, mode, secs, st, rate, shown, a1, fps, last_k, 100 * cpu / secs, ss > 0 ? 1000 * cpu / ss : 0, load
             }' "$log-sim.csv" "$log-view.txt")
         echo "$row"
         echo "$row" >>"$report"

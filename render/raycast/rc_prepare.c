@@ -310,7 +310,7 @@ void rc_prepare_scene(rc_renderer *r, const rc_scene *s, const rc_opts *o)
             r->cull_job = NULL;
             r->have_inside = 1;
         }
-        r->ms_cull = rc_now_ms() - t1;
+        r->ms_cull = bc_clock_ms(CLOCK_MONOTONIC) - t1;
         rc_prep_mark(r, RC_PREP_CULL, &mw, &mc);
     } else if (o->cull_interior && o->sum == RC_SUM_EXACT && !r->have_inside) {
         /* only when asked for, once per scene: the test (rc_cull.c) costs ~0.2 ms of CPU
