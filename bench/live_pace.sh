@@ -15,7 +15,7 @@
 #   steps/s   its steps per wall second over the run
 #   shown t   simulated time of the frame the viewer showed last
 #   t=1 at    wall seconds until the viewer showed a frame of t >= 1 s (the goal: <= 50)
-#   FPS       the median of the viewer's own pictures-per-second readings (goal >= 10)
+#   FPS       the mean of the viewer's own pictures-per-second readings (goal >= 10)
 #   pictures  headless: the viewer's frames; window: the producer's frame number shown last
 #   sim CPU   the simulator's CPU time over the run, as a share of one core (on a loaded
 #             machine the share it got; CPU ms/step, its work per step, is load-independent)
@@ -164,12 +164,17 @@ for round in $(seq 1 "$rounds"); do
             END {
                 a1 = at1 == "" ? ("not in " secs " s") : at1
                 rate = sw > 0 ? ss / sw : 0
-                # the median of the viewer'"'"'s reported rates (a window'"'"'s frame numbers are the
-                # producer'"'"'s, so they do not count pictures)
-                for (i = 1; i <= nr; i++) for (j = i + 1; j <= nr; j++) if (rates[j] < rates[i]) { x = rates[i]; rates[i] = rates[j]; rates[j] = x }
-                fps = nr ? (nr % 2 ? rates[(nr + 1) / 2] : (rates[nr / 2] + rates[nr / 2 + 1]) / 2) : 0
+                # the mean of the viewer'"'"'s reported rates, each over its own half second or
+                # more: pictures over time (a window'"'"'s frame numbers are the producer'"'"'s, so
+                # they do not count pictures)
+                sum = 0
+                for (i = 1; i <= nr; i++) sum += rates[i]
+                fps = nr ? sum / nr : 0
                 cpu = ticks / hz
-                printf "| %s | %s | %d | %.3f | %.1f | %.3f | %s | %.2f | %d | %.0f %% | %.1f | %s |", name, mode, secs, st, rate, shown, a1, fps, last_k, 100 * cpu / secs, ss > 0 ? 1000 * cpu / ss : 0, load
+                per = 0
+                if (ss > 0) per = 1000 * cpu / ss
+                share = 100 * cpu / secs
+                printf "| %s | %s | %d | %.3f | %.1f | %.3f | %s | %.2f | %d | %.0f %% | %.1f | %s |", name, mode, secs, st, rate, shown, a1, fps, last_k, share, per, load
             }' "$log-sim.csv" "$log-view.txt")
         echo "$row"
         echo "$row" >>"$report"
