@@ -163,12 +163,12 @@ function fps(k) { return ms[k] > 0 ? 1000 / ms[k] : 0 }
 # one scene: "name: default look F FPS (M ms), glossy G ms (water/glossy R)"
 function one(name, w,   d, g) {
     d = key(name ".csv", w, "exact-safe-water"); g = key(name ".csv", w, "exact-safe")
-    if (!(d in ms)) return name ": not measured"
-    return sprintf("%s %.2f FPS (%.0f ms; glossy %.0f ms, water/glossy %.2f)", name, fps(d), ms[d], ms[g], ms[g] > 0 ? ms[d] / ms[g] : 0)
+    if (!(d in ms) || ms[d] <= 0) return name ": not measured"
+    return sprintf("%s %.2f FPS (%.0f ms; glossy %.0f ms, water/glossy %.2f)", name, fps(d), ms[d], ms[g], (ms[g] > 0 ? ms[d] / ms[g] : 0))
 }
 function worst(names, w,   n, a, i, d, m) {
     n = split(names, a, " "); m = 0
-    for (i = 1; i <= n; i++) { d = key(a[i] ".csv", w, "exact-safe-water"); if (ms[d] > m) m = ms[d] }
+    for (i = 1; i <= n; i++) { d = key(a[i] ".csv", w, "exact-safe-water"); if ((d in ms) && ms[d] > m) m = ms[d] }
     return m
 }
 function pace(file, label,   line, f, n) {
@@ -176,7 +176,9 @@ function pace(file, label,   line, f, n) {
         if (line !~ /^\| setup \|/) continue
         n = split(line, f, "|")
         # | setup | mode | wall s | sim t | steps/s | shown t | t=1 at | FPS | pictures | sim CPU | CPU ms/step | load |
-        printf "| live | main job %s (setup.sh), %s s of wall time | viewer >= 10 FPS; t = 1 s shown in <= 50 s | %s FPS; shown t = %s s at the end (simulator at %s s, %s steps/s, %s of a core); t = 1 s shown at %s s | load %s |\n", label, f[4] + 0, f[9] + 0, f[7] + 0, f[5] + 0, f[6] + 0, f[11], f[8], f[13]
+        at = f[8]; gsub(/^ +| +$/, "", at); if (at !~ /not/) at = at " s"
+        ld = f[13]; gsub(/^ +| +$/, "", ld); sh = f[11]; gsub(/^ +| +$/, "", sh)
+        printf "| live | main job %s (setup.sh), %s s of wall time | viewer >= 10 FPS; t = 1 s shown in <= 50 s | %s FPS; shown t = %s s at the end (simulator at %s s, %s steps/s, %s of a core); t = 1 s shown: %s | load %s |\n", label, f[4] + 0, f[9] + 0, f[7] + 0, f[5] + 0, f[6] + 0, sh, at, ld
     }
 }
 END {
@@ -188,11 +190,11 @@ END {
     printf "Machine: %s. %s Ratios are from this one run.\n\n", machine, note
     printf "Scenes: frames of the current simulator, bench/scenes/*.csv, made by bench/scenes/make_scenes.sh (the dam break at t = 0.10, 0.25 and 0.55 s, 10k and 100k particles; the 10k drop at 0.25 s). Default look: the viewer'"'"'s defaults (the water preset, tank and floor drawn), as `blobcast-view` with no options. All times are wall clock until the pixels are complete, medians, a new scene every frame (bench: the nodes move by 1e-4 R between frames; replay: the next recorded frame).\n\n"
     printf "| # | measure | goal | measured | split |\n|---|---|---|---|---|\n"
-    printf "| P1 | poster 100 nodes, 512x512 | >= 60 FPS opaque, >= 30 FPS default look | opaque %.1f FPS (%.1f ms), default look %.1f FPS (%.1f ms); %.1fx brute force (%.0f ms) | prep %.1f + GL %.1f ms |\n", fps(p), ms[p], fps(pw), ms[pw], ms[p] > 0 ? ms[pb] / ms[p] : 0, ms[pb], prep[p], gl[p]
+    printf "| P1 | poster 100 nodes, 512x512 | >= 60 FPS opaque, >= 30 FPS default look | opaque %.1f FPS (%.1f ms), default look %.1f FPS (%.1f ms); %.1fx brute force (%.0f ms) | prep %.1f + GL %.1f ms |\n", fps(p), ms[p], fps(pw), ms[pw], (ms[p] > 0 ? ms[pb] / ms[p] : 0), ms[pb], prep[p], gl[p]
     w = worst(s10, 640)
-    printf "| P2 | dam-break 10k, 640x480, default look | >= 15 FPS | slowest %.2f FPS (%.0f ms): %s; %s; %s; drop: %s | |\n", w > 0 ? 1000 / w : 0, w, one("dambreak10k-column", 640), one("dambreak10k-sheet", 640), one("dambreak10k-runup", 640), one("drop10k-splash", 640)
+    printf "| P2 | dam-break 10k, 640x480, default look | >= 15 FPS | slowest %.2f FPS (%.0f ms): %s; %s; %s; drop: %s | |\n", (w > 0 ? 1000 / w : 0), w, one("dambreak10k-column", 640), one("dambreak10k-sheet", 640), one("dambreak10k-runup", 640), one("drop10k-splash", 640)
     w = worst(s100, 1280)
-    printf "| P3 | dam-break 100k, 1280x720, default look | >= 5 FPS | slowest %.2f FPS (%.0f ms): %s; %s; %s | |\n", w > 0 ? 1000 / w : 0, w, one("dambreak100k-column", 1280), one("dambreak100k-sheet", 1280), one("dambreak100k-runup", 1280)
+    printf "| P3 | dam-break 100k, 1280x720, default look | >= 5 FPS | slowest %.2f FPS (%.0f ms): %s; %s; %s | |\n", (w > 0 ? 1000 / w : 0), w, one("dambreak100k-column", 1280), one("dambreak100k-sheet", 1280), one("dambreak100k-runup", 1280)
     while ((getline line < rp) > 0) {
         if (line ~ /^#/ || line ~ /^case,/) continue
         split(line, f, ","); r[f[1] "@" f[4]] = f[6]
@@ -200,7 +202,7 @@ END {
     for (c = 1; c <= 2; c++) {
         nm = c == 1 ? "replay10k" : "replay100k"
         d = r[nm "@default"]; g = r[nm "@glossy"]
-        printf "| %s | blobcast-view --replay, dam break %s, %s, a new frame each time | %s | default look %.2f FPS (%.0f ms per new frame); --shading glossy %.2f FPS (%.0f ms); water/glossy %.2f | goals-replay.csv |\n", c == 1 ? "P2 user" : "P3 user", c == 1 ? "10k t = 0.04-0.44 s" : "100k t = 0.01-0.07 s", c == 1 ? "640x480" : "1280x720", c == 1 ? ">= 15 FPS" : ">= 5 FPS", d > 0 ? 1000 / d : 0, d, g > 0 ? 1000 / g : 0, g, g > 0 ? d / g : 0
+        printf "| %s | blobcast-view --replay, dam break %s, %s, a new frame each time | %s | default look %.2f FPS (%.0f ms per new frame); --shading glossy %.2f FPS (%.0f ms); water/glossy %.2f | goals-replay.csv |\n", c == 1 ? "P2 user" : "P3 user", c == 1 ? "10k t = 0.04-0.44 s" : "100k t = 0.01-0.07 s", c == 1 ? "640x480" : "1280x720", c == 1 ? ">= 15 FPS" : ">= 5 FPS", (d > 0 ? 1000 / d : 0), d, (g > 0 ? 1000 / g : 0), g, (g > 0 ? d / g : 0)
     }
     p4 = "see the sweep (not in this run)"
     while ((getline line < sweep) > 0) {
@@ -227,7 +229,7 @@ END {
         printf "| seg | wall us per solved segment, 10k sheet, 640x480 | <= 1 us | %.2f us: the walk pass'"'"'s wall ms over the %d segments it solved (list walk and shading included; %.2f us with Newton); %.2f us for the whole GL part | |\n", 1000 * bwalk["exact-safe"] / bsolved["exact-safe"], bsolved["exact-safe"], (bsolved["exact-newton"] > 0 ? 1000 * bwalk["exact-newton"] / bsolved["exact-newton"] : 0), us[sh]
     b6 = key("dambreak100k-sheet.csv", 640, "exact-safe"); a7 = key("dambreak10k-sheet.csv", 1280, "exact-safe")
     b = key("dambreak100k-sheet.csv", 1280, "exact-safe")
-    printf "| P7 | 100k / 10k time, same image size, sheet, glossy | <= 4.6 | %.2f at 640x480 (%.0f / %.0f ms), %.2f at 1280x720 (%.0f / %.0f ms) | |\n", ms[sh] > 0 ? ms[b6] / ms[sh] : 0, ms[b6], ms[sh], ms[a7] > 0 ? ms[b] / ms[a7] : 0, ms[b], ms[a7]
+    printf "| P7 | 100k / 10k time, same image size, sheet, glossy | <= 4.6 | %.2f at 640x480 (%.0f / %.0f ms), %.2f at 1280x720 (%.0f / %.0f ms) | |\n", (ms[sh] > 0 ? ms[b6] / ms[sh] : 0), ms[b6], ms[sh], (ms[a7] > 0 ? ms[b] / ms[a7] : 0), ms[b], ms[a7]
     printf "| prep | CPU preparation of a new 100k frame (sheet) | <= 20 ms | %.1f ms wall (lists, built and uploaded with the nodes: %.1f ms) | |\n", prep[b], lists[b]
     pace(lh, "headless"); pace(lw, "in a window (xvfb-run)")
     printf "\nThe GL timer query against the wall clock (same scene again): brute force on the poster %.1f against %.1f ms; the poster %.1f against %.1f ms, the 10k sheet %.1f against %.1f ms, the 100k sheet %.1f against %.1f ms. It is never reported as frame time.\n", timer[pb], same[pb], timer[p], same[p], timer[sh], same[sh], timer[b], same[b]
