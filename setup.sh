@@ -4,8 +4,9 @@
 # job: the simulator on the default scene (dam break) publishing into the ring "default",
 # and a viewer on that ring: a window when there is a display, otherwise headless frames
 # written as PNG into out/. The simulator publishes a frame every 5 steps, so the viewer
-# always finds a new frame when it is ready for one; the viewer shows the whole tank,
-# glossy (docs/viewer.md: the main job, live).
+# always finds a new frame when it is ready for one, and runs on one thread with the grid
+# neighbour search, so that it and the viewer each keep a core; the viewer shows the whole
+# tank, glossy (docs/viewer.md: the main job, live; both processes on one machine).
 #
 #   ./setup.sh              install what is missing, build, run the main job
 #   ./setup.sh --no-run     install and build only (what CI does)
