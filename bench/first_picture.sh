@@ -33,7 +33,8 @@ first=
 while :; do
     now=$(date +%s.%N)
     [ "$(echo "$now - $t0 < $limit" | bc -l)" = 1 ] || break
-    [ -n "$child" ] || child=$(ps -o pid=,comm= --ppid "$xr" | awk '$2 ~ /^blobcast-view/ { print $1 }')
+    [ -n "$child" ] || child=$( (ps -o pid=,comm= --ppid "$xr" || true) |
+        awk '$2 ~ /^blobcast-view/ { print $1 }')
     for d in /tmp/.X11-unix/X*; do
         if DISPLAY=:${d##*/X} xwininfo -root -tree 2>/dev/null |
             grep -o '"blobcast-view | frame [^"]*"' | grep -q 'FPS [0-9.]*[1-9][0-9.]* ms'; then
