@@ -33,3 +33,7 @@ target_link_libraries(blobcast-bench PRIVATE blobcast_raycast blobcast_render_me
 # blobcast-bench-lists: the cost of a frame's exact term lists (rc_lists_build), wall and CPU.
 add_executable(blobcast-bench-lists bench_lists.c)
 target_link_libraries(blobcast-bench-lists PRIVATE blobcast_raycast)
+
+# blobcast-bench-dump-flips: intact frames a dump with random bit flips still gives back.
+add_executable(blobcast-bench-dump-flips bench_dump_flips.c)
+target_link_libraries(blobcast-bench-dump-flips PRIVATE blobcast_common)

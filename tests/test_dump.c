@@ -70,14 +70,14 @@ static void spit(const char *path, const void *b, size_t len)
         fclose(fp);
 }
 
-/* Frame k of r must be exactly wire[k], through both the raw and the decoding call. Returns
+/* Frame j of r must be exactly wire[k], through both the raw and the decoding call. Returns
  * 0 when it was, 1 when the reader refused it (with a message naming an offset); a frame
  * returned with other bytes is a failure. */
-static int frame_matches(dump_reader *r, uint64_t k, const char *ctx)
+static int frame_matches_as(dump_reader *r, uint64_t j, uint64_t k, const char *ctx)
 {
     const void *raw;
     size_t len;
-    int rc = dump_reader_frame_raw(r, k, &raw, &len);
+    int rc = dump_reader_frame_raw(r, j, &raw, &len);
     if (rc) {
         CHECK(strstr(dump_reader_error(r), "offset") != NULL,
               "%s: frame %llu refused (%s) but the message names no offset: '%s'", ctx,
@@ -88,7 +88,7 @@ static int frame_matches(dump_reader *r, uint64_t k, const char *ctx)
           "%s: frame %llu returned with bytes that differ from what was written", ctx,
           (unsigned long long)k);
     frame *f = frame_create(1);
-    rc = dump_reader_frame(r, k, f);
+    rc = dump_reader_frame(r, j, f);
     CHECK(rc == 0, "%s: raw frame %llu readable but decode failed: %s", ctx, (unsigned long long)k,
           dump_strerror(rc));
     if (!rc) {
@@ -99,6 +99,11 @@ static int frame_matches(dump_reader *r, uint64_t k, const char *ctx)
     }
     frame_destroy(f);
     return 0;
+}
+
+static int frame_matches(dump_reader *r, uint64_t k, const char *ctx)
+{
+    return frame_matches_as(r, k, k, ctx);
 }
 
 static void write_dump(const char *path, int close_it)
@@ -299,11 +304,33 @@ static void test_truncation(const unsigned char *buf, size_t size, int via_file)
     }
 }
 
+/* Frames of r that read back exactly as written, each matched to the frame written with its
+ * seq (a reader that skips a damaged frame shifts the numbering). */
+static int frames_intact(dump_reader *r, const char *ctx)
+{
+    int kept = 0;
+    for (uint64_t j = 0; j < dump_reader_count(r); j++) {
+        uint64_t seq = 0;
+        dump_reader_frame_info(r, j, &seq, NULL);
+        uint64_t k = (seq - 100) / 2;
+        if (seq < 100 || seq % 2 || k >= NF) {
+            CHECK(0, "%s: frame %llu has seq %llu, never written", ctx, (unsigned long long)j,
+                  (unsigned long long)seq);
+            continue;
+        }
+        kept += frame_matches_as(r, j, k, ctx) == 0;
+    }
+    return kept;
+}
+
+/* One flip anywhere: detected, never a frame with other bytes, and it costs at most the one
+ * frame whose record it hit. A flip in the header or scene record costs no frame; only the
+ * magic and version bytes (0..7) may make open fail. */
 static void test_flips(const unsigned char *buf, size_t size)
 {
     static const unsigned char masks[3] = {0x01, 0x80, 0xff};
     unsigned char *w = malloc(size);
-    int undetected = 0;
+    int undetected = 0, lost = 0;
     for (size_t i = 0; i < size; i++)
         for (int mi = 0; mi < 3; mi++) {
             memcpy(w, buf, size);
@@ -311,24 +338,30 @@ static void test_flips(const unsigned char *buf, size_t size)
             dump_reader *r = NULL;
             int rc = dump_reader_open_mem(&r, w, size);
             if (rc) {
-                CHECK(i < first_frame,
-                      "flip at %zu (mask %02x) after the header made open fail: %s", i, masks[mi],
-                      dump_strerror(rc));
+                CHECK(i < 8, "flip at %zu (mask %02x) past the magic made open fail: %s", i,
+                      masks[mi], dump_strerror(rc));
                 continue;
             }
-            CHECK(i >= first_frame, "flip at %zu inside the header not detected", i);
+            int hit = 0; /* the flip lies inside a frame's record */
+            for (int k = 0; k < NF; k++)
+                hit |= i >= (k ? frame_end[k - 1] : first_frame) && i < frame_end[k];
             uint64_t got = dump_reader_count(r);
             CHECK(got <= NF, "flip at %zu: %llu frames, more than written", i,
                   (unsigned long long)got);
-            int detected = got < NF || strstr(dump_reader_error(r), "offset") != NULL;
-            for (uint64_t k = 0; k < got && k < NF; k++)
-                detected |= frame_matches(r, k, "flip");
+            char err[256];
+            snprintf(err, sizeof err, "%s", dump_reader_error(r)); /* reads clear it */
+            int kept = frames_intact(r, "flip");
+            if (kept < NF - hit && lost++ < 5)
+                CHECK(0, "flip at %zu (mask %02x): %d of %d frames kept, expected at least %d ('%s')",
+                      i, masks[mi], kept, NF, NF - hit, err);
+            int detected = kept < NF || strstr(err, "offset") != NULL;
             if (!detected && undetected++ < 5)
                 CHECK(detected, "flip at %zu (mask %02x) not detected: %llu frames, all intact", i,
                       masks[mi], (unsigned long long)got);
             dump_reader_destroy(r);
         }
     CHECK(undetected == 0, "%d undetected flips", undetected);
+    CHECK(lost == 0, "%d flips lost frames they did not hit", lost);
     free(w);
 }
 
@@ -359,15 +392,49 @@ static void test_index_use(const unsigned char *buf, size_t size)
         dump_reader_destroy(r);
     }
 
-    /* The same damage with the index cut off: the scan stops at frame 2 and says where. */
+    /* The same damage with the index cut off: the scan skips frame 2, resynchronises at
+     * frame 3 and says where the damage was. */
     CHECK(dump_reader_open_mem(&r, w, index_off) == 0, "open unindexed damaged dump");
     if (r) {
         snprintf(want, sizeof want, "offset %llu", (unsigned long long)f2);
-        CHECK(!dump_reader_indexed(r) && dump_reader_count(r) == 2 &&
-                  strstr(dump_reader_error(r), want) && strstr(dump_reader_error(r), "corrupt"),
-              "scan over a damaged frame 2: expected 2 frames and a message naming '%s', got "
-              "%llu '%s'",
-              want, (unsigned long long)dump_reader_count(r), dump_reader_error(r));
+        CHECK(!dump_reader_indexed(r) && dump_reader_count(r) == NF - 1 &&
+                  strstr(dump_reader_error(r), want) && strstr(dump_reader_error(r), "corrupt") &&
+                  frames_intact(r, "scan past frame 2") == NF - 1,
+              "scan over a damaged frame 2: expected %d intact frames and a message naming '%s', "
+              "got %llu '%s'",
+              NF - 1, want, (unsigned long long)dump_reader_count(r), dump_reader_error(r));
+        dump_reader_destroy(r);
+    }
+
+    /* A flip in frame 2's length field with the index intact: the chain check fails, and
+     * the scan must not stop there (it used to keep frames 0 and 1 only). */
+    memcpy(w, buf, size);
+    w[f2 + 1] ^= 0x01;
+    CHECK(dump_reader_open_mem(&r, w, size) == 0, "open with a damaged frame length");
+    if (r) {
+        char err[256];
+        snprintf(err, sizeof err, "%s", dump_reader_error(r));
+        int kept = frames_intact(r, "length flip");
+        CHECK(kept == NF - 1 && strstr(err, want),
+              "frame 2's length flipped: expected %d intact frames and a message naming '%s', "
+              "got %d '%s'", NF - 1, want, kept, err);
+        dump_reader_destroy(r);
+    }
+
+    /* A flip inside the header record's payload: its parameters are lost, said with the
+     * offset, and every frame is kept (it used to fail to open). */
+    memcpy(w, buf, size);
+    w[8 + 9 + 300] ^= 0x10;
+    CHECK(dump_reader_open_mem(&r, w, size) == 0, "open with a damaged header record");
+    if (r) {
+        char err[256];
+        snprintf(err, sizeof err, "%s", dump_reader_error(r));
+        int kept = frames_intact(r, "header flip");
+        CHECK(kept == NF && strstr(err, "header record at offset 8"),
+              "header flipped: expected %d intact frames and the header named, got %d '%s'", NF,
+              kept, err);
+        CHECK(dump_reader_meta(r)->producer[0] == 0, "a damaged header's meta kept: '%s'",
+              dump_reader_meta(r)->producer);
         dump_reader_destroy(r);
     }
 

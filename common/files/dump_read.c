@@ -8,7 +8,10 @@
  *    that starts right after the header and whose every record header lies inside the
  *    file. With a valid index the chain is checked record header by record header (9 bytes
  *    each, payloads untouched) and must end exactly at the index record; otherwise the
- *    table comes from a scan that checks every CRC and stops at the first bad record;
+ *    table comes from a scan that checks every CRC and, past a bad record, resynchronises
+ *    at the next record that reads whole and valid (dump_resync), so damage costs the
+ *    records it hit and no more. A damaged header or scene record costs its contents only:
+ *    the header's place and size are fixed, and the scan resynchronises past the scene;
  *  - a frame handed out was read again, its CRC checked and its payload decoded and
  *    validated by frame_decode at that moment. So whatever happened to the file, a frame
  *    returned holds the bytes that were written, or the call fails naming the offset.
@@ -211,33 +214,96 @@ static int dump_load_index(dump_reader *r, uint64_t first)
     return 1;
 }
 
-/* Builds the table by reading every record, stopping at the first bad one. */
+/* Adds msg to the damage found while opening, keeping the earlier reasons. */
+static void dump_note_damage(dump_reader *r, const char *msg)
+{
+    if (!msg[0])
+        return;
+    if (r->open_msg[0]) {
+        char both[256];
+        snprintf(both, sizeof both, "%.120s; %.130s", r->open_msg, msg);
+        memcpy(r->open_msg, both, sizeof both);
+    } else {
+        dump_msg(r->open_msg, "%s", msg);
+    }
+}
+
+/* The next offset at or after from where a whole, valid record starts (r->size when none):
+ * a frame record (type byte, then a payload opening with the frame magic), or an index
+ * record. Candidates are found in windows of the file and each is confirmed by reading the
+ * record whole (its CRC, and frame validation for a frame): a false one needs the type byte,
+ * the frame magic and a matching CRC-32 by chance. Linear in the bytes skipped. */
+static uint64_t dump_resync(dump_reader *r, uint64_t from)
+{
+    enum { WIN = 1 << 16, KEEP = DUMP_REC_HEAD + 4 };
+    unsigned char *win = r->fd >= 0 ? xmalloc(WIN) : NULL;
+    uint64_t found = r->size;
+    const unsigned char magic[4] = {FRAME_MAGIC & 0xff, (FRAME_MAGIC >> 8) & 0xff,
+                                    (FRAME_MAGIC >> 16) & 0xff, FRAME_MAGIC >> 24};
+    for (uint64_t o = from; o + KEEP <= r->size && found == r->size; o += WIN - KEEP) {
+        uint64_t n = r->size - o < WIN ? r->size - o : WIN;
+        const unsigned char *b;
+        if (r->fd < 0) {
+            b = r->mem + o;
+        } else {
+            size_t done = 0;
+            while (done < n) {
+                ssize_t got = pread(r->fd, win + done, (size_t)n - done, (off_t)(o + done));
+                if (got < 0 && errno == EINTR)
+                    continue;
+                if (got <= 0)
+                    break;
+                done += (size_t)got;
+            }
+            n = done;
+            b = win;
+        }
+        for (uint64_t j = 0; j + KEEP <= n; j++) {
+            uint64_t len;
+            if (b[j] == DUMP_REC_FRAME) {
+                if (memcmp(b + j + DUMP_REC_HEAD, magic, 4) != 0)
+                    continue;
+            } else if (b[j] == DUMP_REC_INDEX) {
+                memcpy(&len, b + j + 1, 8);
+                if (len < 8 || (len - 8) % DUMP_INDEX_ENTRY || len > r->size - (o + j))
+                    continue;
+            } else {
+                continue;
+            }
+            uint8_t type;
+            const unsigned char *p;
+            if (dump_read_record(r, o + j, &type, &len, &p) != 0)
+                continue;
+            frame_header h;
+            if (type == DUMP_REC_FRAME && dump_wire_check(p, (size_t)len, &h) != 0)
+                continue;
+            found = o + j;
+            break;
+        }
+        if (n < WIN)
+            break;
+    }
+    free(win);
+    return found;
+}
+
+/* Builds the table by reading every record. Damage (a bad CRC, type or length, a record cut
+ * short, a frame failing validation) does not end it: the scan resynchronises at the next
+ * valid record, so one flipped bit costs at most the record it hit. The first damage found
+ * is described, with the number of damaged spans skipped. */
 static void dump_scan(dump_reader *r, uint64_t first)
 {
-    uint64_t cap = 0, off = first;
+    uint64_t cap = 0, off = first, spans = 0;
     char msg[256] = "";
     while (off < r->size) {
         uint8_t type;
         uint64_t len;
         const unsigned char *p;
         int rc = dump_read_record(r, off, &type, &len, &p);
-        if (rc == DUMP_E_TRUNC) {
-            dump_msg(msg,
-                     "dump truncated: record at offset %llu is incomplete (file ends at "
-                     "%llu)",
-                     (unsigned long long)off, (unsigned long long)r->size);
-            break;
-        }
-        if (rc) {
-            dump_msg(msg, "%s at offset %llu",
-                     rc == DUMP_E_IO ? "read error" : "corrupt record (bad CRC, type or length)",
-                     (unsigned long long)off);
-            break;
-        }
-        if (type == DUMP_REC_INDEX) {
+        if (!rc && type == DUMP_REC_INDEX) {
             /* The frames end here. The index itself is sound (its CRC held), so what failed
              * is the trailer or the chain check, which already left its reason. */
-            if (!r->open_msg[0])
+            if (!r->open_msg[0] && !msg[0])
                 dump_msg(msg,
                          "index at offset %llu not referenced by a valid trailer; frames "
                          "found by scanning",
@@ -245,28 +311,41 @@ static void dump_scan(dump_reader *r, uint64_t first)
             break;
         }
         frame_header h;
-        if (type != DUMP_REC_FRAME) {
-            dump_msg(msg, "corrupt record: unexpected type %u at offset %llu", type,
-                     (unsigned long long)off);
-            break;
+        if (!rc && type == DUMP_REC_FRAME && dump_wire_check(p, (size_t)len, &h) == 0) {
+            dump_ix_push(r, &cap, (dump_ix_entry){h.seq, h.time, off, len});
+            off += DUMP_REC_OVERHEAD + len;
+            continue;
         }
-        if (dump_wire_check(p, (size_t)len, &h)) {
-            dump_msg(msg, "frame record at offset %llu fails frame validation",
-                     (unsigned long long)off);
-            break;
+        uint64_t next = dump_resync(r, off + 1);
+        if (!msg[0]) {
+            if (rc == DUMP_E_TRUNC && next == r->size)
+                dump_msg(msg,
+                         "dump truncated: record at offset %llu is incomplete (file ends at "
+                         "%llu)",
+                         (unsigned long long)off, (unsigned long long)r->size);
+            else if (rc)
+                dump_msg(msg, "%s at offset %llu",
+                         rc == DUMP_E_IO ? "read error"
+                                         : "corrupt record (bad CRC, type or length)",
+                         (unsigned long long)off);
+            else if (type != DUMP_REC_FRAME)
+                dump_msg(msg, "corrupt record: unexpected type %u at offset %llu", type,
+                         (unsigned long long)off);
+            else
+                dump_msg(msg, "frame record at offset %llu fails frame validation",
+                         (unsigned long long)off);
         }
-        dump_ix_push(r, &cap, (dump_ix_entry){h.seq, h.time, off, len});
-        off += DUMP_REC_OVERHEAD + len;
+        if (next == r->size)
+            break;
+        spans++;
+        off = next;
     }
-    if (!msg[0])
-        return;
-    if (r->open_msg[0]) { /* keep both reasons */
-        char both[256];
-        snprintf(both, sizeof both, "%.120s; %.120s", msg, r->open_msg);
-        memcpy(r->open_msg, both, sizeof both);
-    } else {
-        memcpy(r->open_msg, msg, sizeof msg);
+    if (spans) {
+        size_t l = strlen(msg);
+        snprintf(msg + l, sizeof msg - l, "; %llu damaged span%s skipped, resynchronised at "
+                 "the next valid record", (unsigned long long)spans, spans == 1 ? "" : "s");
     }
+    dump_note_damage(r, msg);
 }
 
 static int dump_reader_init(dump_reader *r)
@@ -279,33 +358,55 @@ static int dump_reader_init(dump_reader *r)
     unsigned minor = p[6];
     uint8_t type;
     uint64_t len;
-    int rc = dump_read_record(r, DUMP_MAGIC_SIZE, &type, &len, &p);
-    if (rc)
-        return rc;
-    if (type != DUMP_REC_HEADER || len != DUMP_META_SIZE)
-        return DUMP_E_CORRUPT;
-    dump_meta_unpack(&r->meta, p);
+    /* The header record has a fixed place and size, so damage to it costs its scene
+     * parameters (zeroed, and said), not the frames after it. */
+    int head_rc = dump_read_record(r, DUMP_MAGIC_SIZE, &type, &len, &p);
+    if (!head_rc && (type != DUMP_REC_HEADER || len != DUMP_META_SIZE))
+        head_rc = DUMP_E_CORRUPT;
+    if (!head_rc) {
+        dump_meta_unpack(&r->meta, p);
+    } else {
+        memset(&r->meta, 0, sizeof r->meta);
+        dump_msg(r->open_msg, "header record at offset %d %s; its scene parameters are lost",
+                 DUMP_MAGIC_SIZE,
+                 head_rc == DUMP_E_TRUNC ? "cut short" : "corrupt (bad CRC, type or length)");
+    }
     uint64_t first = DUMP_MAGIC_SIZE + DUMP_REC_OVERHEAD + DUMP_META_SIZE;
-    /* Minor 1: the scene record (maybe empty) always follows the header, and is part of it:
-     * a dump whose scene record is missing, cut or corrupt does not open, like one with a
-     * bad header. A minor-0 dump never has one, so one there means a damaged minor byte. */
-    rc = first < r->size ? dump_read_head(r, first, &type, &len) : DUMP_E_TRUNC;
+    /* Minor 1: the scene record (maybe empty) always follows the header. A damaged one costs
+     * the static scene (said); the frames are found past it by resynchronising. A minor-0
+     * dump never has one, so one there (its CRC sound) means a damaged minor byte. */
+    int scene_rc = 0;
+    int rc = first < r->size ? dump_read_head(r, first, &type, &len) : DUMP_E_TRUNC;
     if (minor >= 1 || (!rc && type == DUMP_REC_SCENE)) {
-        if (minor < 1)
-            return DUMP_E_CORRUPT;
-        rc = dump_read_record(r, first, &type, &len, &p);
-        if (rc)
-            return rc;
         geom_scene g;
-        if (type != DUMP_REC_SCENE || geom_decode(&g, p, (size_t)len) != 0)
-            return DUMP_E_CORRUPT;
-        memcpy(r->scene, p, (size_t)len);
-        r->scene_len = (size_t)len;
-        first += DUMP_REC_OVERHEAD + len;
+        scene_rc = dump_read_record(r, first, &type, &len, &p);
+        if (!scene_rc && (type != DUMP_REC_SCENE || geom_decode(&g, p, (size_t)len) != 0))
+            scene_rc = DUMP_E_CORRUPT;
+        if (!scene_rc) {
+            memcpy(r->scene, p, (size_t)len);
+            r->scene_len = (size_t)len;
+            first += DUMP_REC_OVERHEAD + len;
+        } else if (minor >= 1) {
+            char m[256];
+            dump_msg(m, "scene record at offset %llu %s; the static scene is lost",
+                     (unsigned long long)first,
+                     scene_rc == DUMP_E_TRUNC ? "cut short" : "corrupt (bad CRC, type or length)");
+            dump_note_damage(r, m);
+            first = dump_resync(r, first + 1);
+        } else {
+            scene_rc = 0; /* minor 0: whatever is there is read as frames */
+        }
+        if (!scene_rc && minor < 1)
+            dump_msg(r->open_msg, "scene record at offset %d in a minor-0 dump: its minor byte "
+                     "(offset 6) is damaged", (int)(DUMP_MAGIC_SIZE + DUMP_REC_OVERHEAD +
+                     DUMP_META_SIZE));
     }
     r->indexed = dump_load_index(r, first);
     if (!r->indexed)
         dump_scan(r, first);
+    /* Nothing recovered past a damaged header or scene record: not a dump to open. */
+    if ((head_rc || scene_rc) && r->count == 0)
+        return head_rc ? head_rc : scene_rc;
     memcpy(r->err, r->open_msg, sizeof r->err);
     /* No valid index: its writer never closed it, or it was cut (perhaps exactly between
      * two records, which a scan alone cannot tell from a complete dump). */
