@@ -538,6 +538,73 @@ static void test_view_video_mesh(const char *dump)
 }
 
 /* The exit statuses of cli.h in both programs: 2 for a bad command line, 1 at run time. */
+/* import of a CSV with a frame column: one parse, whatever the frame values. Frames come
+ * in order of their value, each with its own rows (interleaved rows included), gaps cost
+ * nothing (frames 0 and 1e9: two frames, not a billion parses), and -o naming an input (by
+ * its name or through a symlink) is refused in one line with the input left intact. */
+static void test_import_frames(void)
+{
+    char csv[300], out[300], link[300], *log = NULL;
+    path_in(csv, sizeof csv, "frames.csv");
+    path_in(out, sizeof out, "frames.bcd");
+    write_text(csv, "frame,x,y,z,time\n"
+                    "1000000000,9,9,9,5\n"
+                    "0,0,0,0,0.5\n"
+                    "7,7,0,0,\n"
+                    "0,1,0,0,0.5\n"
+                    "7,7,1,0,\n");
+    char *a[] = {ringtool, "import", csv, "-o", out, "--radius", "0.5", NULL};
+    int st = run(a, &log);
+    CHECK(st == 0, "import of frames 0, 7 and 1e9: exit %d: %s", st, log);
+    free(log);
+    dump_reader *r = NULL;
+    CHECK(dump_reader_open(&r, out) == 0, "open the imported %s", out);
+    if (r) {
+        static const uint32_t want_n[3] = {2, 2, 1};
+        static const float want_x[3] = {0.0f, 7.0f, 9.0f}, want_y1[3] = {0.0f, 1.0f, 9.0f};
+        CHECK(dump_reader_count(r) == 3, "imported frames: expected 3, got %llu",
+              (unsigned long long)dump_reader_count(r));
+        frame *f = frame_create(4);
+        for (uint64_t k = 0; k < 3 && k < dump_reader_count(r); k++) {
+            if (dump_reader_frame(r, k, f) != 0) {
+                CHECK(0, "imported frame %llu unreadable", (unsigned long long)k);
+                continue;
+            }
+            uint32_t n = f->hdr.node_count;
+            CHECK(n == want_n[k] && f->nodes[0].x == want_x[k] &&
+                      f->nodes[n - 1].y == want_y1[k],
+                  "imported frame %llu: %u nodes, first x %g, last y %g; expected %u, %g, %g",
+                  (unsigned long long)k, n, (double)f->nodes[0].x, (double)f->nodes[n - 1].y,
+                  want_n[k], (double)want_x[k], (double)want_y1[k]);
+            CHECK(k != 0 || f->hdr.time == 0.5, "frame 0's time: expected 0.5, got %g",
+                  f->hdr.time);
+            CHECK(k != 2 || f->hdr.time == 5.0, "frame 1e9's time: expected 5, got %g",
+                  f->hdr.time);
+        }
+        frame_destroy(f);
+        dump_reader_destroy(r);
+    }
+    char *keep = vt_slurp(csv);
+    char *b[] = {ringtool, "import", csv, "-o", csv, NULL};
+    st = run(b, &log);
+    CHECK(st == 1 && vt_count_lines(log) == 1 && strstr(log, "refusing"),
+          "import -o its own input: expected exit 1 and one line refusing, got %d:\n%s", st, log);
+    free(log);
+    path_in(link, sizeof link, "frames_link.bcd");
+    unlink(link);
+    CHECK(symlink(csv, link) == 0, "symlink %s", link);
+    char *c[] = {ringtool, "import", csv, "-o", link, NULL};
+    st = run(c, &log);
+    CHECK(st == 1 && vt_count_lines(log) == 1 && strstr(log, "refusing"),
+          "import -o a symlink to its input: expected exit 1 and one line, got %d:\n%s", st, log);
+    free(log);
+    char *now = vt_slurp(csv);
+    CHECK(keep && now && strcmp(keep, now) == 0, "the input changed after a refused import");
+    free(keep);
+    free(now);
+    unlink(link);
+}
+
 static void test_exit_codes(const char *dump)
 {
     char missing[300], csv[300], out[300];
@@ -589,18 +656,22 @@ int main(void)
     test_vtk_reader();
     test_damaged_export(dump);
     test_exit_codes(dump);
+    test_import_frames();
 
     glctx *c = NULL;
     char err[256];
     glctx_opts o = {.backend = GLCTX_EGL, .width = 16, .height = 16};
     if (glctx_create(&c, &o, err, sizeof err) != 0) {
-        printf("no GL context (%s): the viewer part is skipped\n", err);
+        /* The GL rule (check.h): a failure unless BLOBCAST_ALLOW_GL_SKIP=1, and a skip then
+         * only when the parts before passed. */
         int failed = check_failures;
         test_finish("test_files");
         vt_rmdir(tmpdir);
         if (failed)
             return 1;
-        test_skip("no GL context can be made here");
+        char why[400];
+        snprintf(why, sizeof why, "no GL context (%s): the viewer part cannot run", err);
+        test_gl_unavailable(why);
     }
     glctx_destroy(c);
     test_view_hostile();

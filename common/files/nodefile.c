@@ -48,6 +48,8 @@ void nf_data_free(nf_data *d)
     free(d->r);
     free(d->s);
     free(d->attr);
+    free(d->row_frame);
+    free(d->row_time);
     nf_data_init(d);
 }
 
@@ -104,6 +106,10 @@ int nf_push(nf_data *d, const nf_ctx *c, const float p[3], float r, float s, flo
         d->r = xrealloc_array(d->r, cap, sizeof *d->r);
         d->s = xrealloc_array(d->s, cap, sizeof *d->s);
         d->attr = xrealloc_array(d->attr, cap, sizeof *d->attr);
+        if (c->all_frames) {
+            d->row_frame = xrealloc_array(d->row_frame, cap, sizeof *d->row_frame);
+            d->row_time = xrealloc_array(d->row_time, cap, sizeof *d->row_time);
+        }
         d->cap = cap;
     }
     uint32_t i = d->count++;
@@ -240,6 +246,88 @@ double nf_read_scalar(const unsigned char *p, int type, int big_endian)
     }
 }
 
+/* ---- the frames of a multi-frame load ---- */
+
+typedef struct nf_row_key {
+    int64_t frame;
+    uint32_t row;
+} nf_row_key;
+
+static int nf_row_cmp(const void *a, const void *b)
+{
+    const nf_row_key *x = a, *y = b;
+    if (x->frame != y->frame)
+        return x->frame < y->frame ? -1 : 1;
+    return x->row < y->row ? -1 : x->row > y->row;
+}
+
+int nf_each_frame(const nf_data *d, const char *name, uint32_t max_nodes,
+                  int (*fn)(void *ctx, const nf_data *frame), void *ctx, char *err, size_t errlen)
+{
+    if (!max_nodes || max_nodes > FRAME_MAX_NODES)
+        max_nodes = FRAME_MAX_NODES;
+    if (!d->row_frame || d->count == 0) {
+        if (d->count > max_nodes) {
+            nf_ctx c = {.name = name, .err = err, .errlen = errlen};
+            return nf_fail(&c, 0, "more than %u nodes", max_nodes);
+        }
+        return fn(ctx, d);
+    }
+    nf_row_key *key = xmalloc_array(d->count, sizeof *key);
+    for (uint32_t i = 0; i < d->count; i++)
+        key[i] = (nf_row_key){d->row_frame[i], i};
+    qsort(key, d->count, sizeof *key, nf_row_cmp);
+    nf_data one = *d; /* the file's header values; arrays of its own below */
+    one.row_frame = NULL;
+    one.row_time = NULL;
+    one.cap = 0;
+    one.p = NULL;
+    one.r = one.s = one.attr = NULL;
+    int rc = 0;
+    for (uint32_t a = 0, b; a < d->count && !rc; a = b) {
+        for (b = a; b < d->count && key[b].frame == key[a].frame; b++)
+            ;
+        uint32_t n = b - a;
+        if (n > max_nodes) {
+            nf_ctx c = {.name = name, .err = err, .errlen = errlen};
+            rc = nf_fail(&c, 0, "frame %lld: more than %u nodes", (long long)key[a].frame,
+                         max_nodes);
+            break;
+        }
+        if (n > one.cap) {
+            one.p = xrealloc_array(one.p, n, 3 * sizeof *one.p);
+            one.r = xrealloc_array(one.r, n, sizeof *one.r);
+            one.s = xrealloc_array(one.s, n, sizeof *one.s);
+            one.attr = xrealloc_array(one.attr, n, sizeof *one.attr);
+            one.cap = n;
+        }
+        one.count = n;
+        one.frame = key[a].frame;
+        one.has_time = 0;
+        one.has_radius = one.has_strength = 0;
+        for (uint32_t k = 0; k < n; k++) {
+            uint32_t i = key[a + k].row;
+            memcpy(one.p + 3 * (size_t)k, d->p + 3 * (size_t)i, 3 * sizeof *d->p);
+            one.r[k] = d->r[i];
+            one.s[k] = d->s[i];
+            one.attr[k] = d->attr[i];
+            one.has_radius |= d->r[i] > 0.0f;
+            one.has_strength |= d->s[i] > 0.0f;
+            if (!one.has_time && !isnan(d->row_time[i])) {
+                one.time = d->row_time[i];
+                one.has_time = 1;
+            }
+        }
+        rc = fn(ctx, &one);
+    }
+    free(one.p);
+    free(one.r);
+    free(one.s);
+    free(one.attr);
+    free(key);
+    return rc;
+}
+
 /* ---- the front ---- */
 
 static nf_format detect(const char *name, const unsigned char *buf, size_t len)
@@ -268,6 +356,13 @@ int nf_parse(nf_data *d, const char *name, const void *buf, size_t len, const nf
     if (err && errlen)
         err[0] = '\0';
     nf_format fmt = op.format != NF_FORMAT_AUTO ? op.format : detect(name, buf, len);
+    /* Every frame at once (a CSV's frame column): the limit applies per frame, in
+     * nf_each_frame. */
+    if (op.all_frames && fmt == NF_FORMAT_CSV) {
+        c.all_frames = 1;
+        c.want_frame = -1;
+        c.max_nodes = UINT32_MAX;
+    }
     d->format = fmt;
     int rc;
     switch (fmt) {

@@ -41,7 +41,9 @@ const char *nf_format_name(nf_format f);
 typedef struct nf_opts {
     nf_format format;
     int64_t frame;      /* the frame to load (CSV frame value, XYZ block); -1: the first */
-    uint32_t max_nodes; /* 0: FRAME_MAX_NODES */
+    uint32_t max_nodes; /* 0: FRAME_MAX_NODES (per frame) */
+    int all_frames;     /* a CSV frame column: load the rows of every frame in one pass, each
+                         * node's frame value in nf_data.row_frame; nf_each_frame splits them */
 } nf_opts;
 
 nf_opts nf_opts_default(void);
@@ -64,6 +66,8 @@ typedef struct nf_data {
     int64_t frame_lo, frame_hi; /* range of frame values seen (multi-frame files) */
     uint64_t frames;            /* frames in the file (1 for single-frame formats) */
     nf_format format;
+    int64_t *row_frame; /* nf_opts.all_frames with a frame column: each node's frame value */
+    double *row_time;   /* ... and its time (NaN where the row gave none); else both NULL */
 } nf_data;
 
 void nf_data_init(nf_data *d);
@@ -74,6 +78,15 @@ int nf_load(nf_data *d, const char *path, const nf_opts *o, char *err, size_t er
 /* The same from memory: buf[0..len) is the file's content, name is used in messages. */
 int nf_parse(nf_data *d, const char *name, const void *buf, size_t len, const nf_opts *o, char *err,
              size_t errlen);
+
+/* The frames of d (loaded with nf_opts.all_frames) in order of their frame value, rows of
+ * a frame in file order, each handed to fn as its own nf_data (frame, time and the
+ * has_radius/has_strength of its rows; the file's header values). A d without row_frame is
+ * one frame, handed as it is. Linear after one sort, whatever the gaps between frame values.
+ * Returns 0, fn's first non-zero return, or -EINVAL with "NAME: frame K: more than N nodes"
+ * in err when a frame holds more than max_nodes (0: FRAME_MAX_NODES). */
+int nf_each_frame(const nf_data *d, const char *name, uint32_t max_nodes,
+                  int (*fn)(void *ctx, const nf_data *frame), void *ctx, char *err, size_t errlen);
 
 /* "x0,y0,z0,x1,y1,z1" (a domain box, min <= max on every axis, coordinates as nodefile.h
  * checks them) into b. 0 or -1. */

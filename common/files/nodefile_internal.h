@@ -15,6 +15,7 @@ typedef struct nf_ctx {
     size_t errlen;
     uint32_t max_nodes;
     int64_t want_frame; /* nf_opts.frame */
+    int all_frames;     /* nf_opts.all_frames */
 } nf_ctx;
 
 /* "NAME:LINE: what" (line > 0) or "NAME: what"; returns -EINVAL. */

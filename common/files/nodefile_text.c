@@ -263,6 +263,7 @@ static int csv_row_named(nf_data *d, const nf_ctx *c, const csv_state *st, long 
                          int64_t *cur_frame)
 {
     char what[192];
+    int64_t row_frame = -1;
     if (n != st->ncols)
         return nf_fail(c, ln, "%d field%s, the header row has %d", n, n == 1 ? "" : "s", st->ncols);
     /* The frame column first: rows of other frames are counted and skipped unparsed. */
@@ -281,11 +282,16 @@ static int csv_row_named(nf_data *d, const nf_ctx *c, const csv_state *st, long 
             d->frames++;
             *cur_frame = k;
         }
+        if (c->all_frames) {
+            row_frame = k;
+            continue;
+        }
         if (d->frame < 0)
             d->frame = c->want_frame >= 0 ? c->want_frame : k;
         if (k != d->frame)
             return 1;
     }
+    double row_time = NAN;
     float p[3] = {0, 0, 0}, r = -1.0f, s = -1.0f, a = 0.0f;
     for (int i = 0; i < n; i++) {
         int col = st->col[i];
@@ -307,6 +313,7 @@ static int csv_row_named(nf_data *d, const nf_ctx *c, const csv_state *st, long 
                 d->time = v;
                 d->has_time = 1;
             }
+            row_time = v;
             continue;
         }
         static const int kinds[] = {0,         NF_COORD,    NF_COORD, NF_COORD,
@@ -325,6 +332,10 @@ static int csv_row_named(nf_data *d, const nf_ctx *c, const csv_state *st, long 
     }
     if (nf_push(d, c, p, r, s, a) != 0)
         return nf_fail(c, ln, "more than %u nodes", c->max_nodes);
+    if (d->row_frame) {
+        d->row_frame[d->count - 1] = row_frame;
+        d->row_time[d->count - 1] = row_time;
+    }
     return 0;
 }
 
@@ -429,6 +440,12 @@ int nf_parse_csv(nf_data *d, const nf_ctx *c, const char *buf, size_t len)
     free(L.buf);
     if (rc)
         return rc;
+    if (d->row_frame && d->frame_lo < 0) { /* no frame column: one frame */
+        free(d->row_frame);
+        free(d->row_time);
+        d->row_frame = NULL;
+        d->row_time = NULL;
+    }
     if (st.named && d->frame >= 0 && c->want_frame >= 0 && d->count == 0)
         return nf_fail(c, 0, "no frame %lld (the frame column holds %lld..%lld)",
                        (long long)c->want_frame, (long long)d->frame_lo, (long long)d->frame_hi);

@@ -148,27 +148,53 @@ static int import_frame(import_state *st, const char *name, const nf_data *d)
     return 0;
 }
 
-/* Every frame of one file (one, or each frame value of a CSV's frame column). */
+typedef struct import_each {
+    import_state *st;
+    const char *path;
+    tool_progress *prog;
+    int64_t lo, hi;
+} import_each;
+
+static int import_one(void *ctx, const nf_data *d)
+{
+    import_each *e = ctx;
+    if (tool_stop)
+        return 1;
+    int rc = import_frame(e->st, e->path, d);
+    if (!rc && d->frame >= 0 && tool_progress_due(e->prog))
+        tool_note("import", "%s: frame %lld of %lld..%lld", e->path, (long long)d->frame,
+                  (long long)e->lo, (long long)e->hi);
+    return rc;
+}
+
+/* Every frame of one file: one, or each frame value of a CSV's frame column (one parse of
+ * the file, its rows grouped by frame value: linear, whatever the gaps), or each block of a
+ * chemists' XYZ. */
 static int import_file(import_state *st, const char *path, tool_progress *prog)
 {
     nf_data d;
     nf_data_init(&d);
     char err[512];
     nf_opts no = nf_opts_default();
+    no.all_frames = 1;
     int rc = nf_load(&d, path, &no, err, sizeof err);
     if (rc) {
         nf_data_free(&d);
         return tool_fail("import", "%s", err);
     }
     int64_t lo = d.frame_lo, hi = d.frame_hi;
-    rc = import_frame(st, path, &d);
-    /* A multi-frame CSV: the other frame values, each a parse of the file (rows of other
-     * frames cost only their frame field). */
-    for (int64_t k = lo + 1; !rc && lo >= 0 && k <= hi && !tool_stop; k++) {
+    import_each e = {st, path, prog, lo, hi};
+    int xyz_blocks = !d.row_frame && lo >= 0;
+    rc = nf_each_frame(&d, path, 0, import_one, &e, err, sizeof err);
+    if (rc > 0 && tool_stop)
+        rc = 0; /* interrupted: tool_import says so */
+    if (rc < 0)
+        rc = tool_fail("import", "%s", err);
+    /* A multi-frame XYZ: the other blocks, each a parse of the file. */
+    no.all_frames = 0;
+    for (int64_t k = lo + 1; !rc && xyz_blocks && k <= hi && !tool_stop; k++) {
         no.frame = k;
         if (nf_load(&d, path, &no, err, sizeof err) != 0) {
-            if (d.count == 0 && strstr(err, "no frame"))
-                continue; /* a gap in the frame values */
             rc = tool_fail("import", "%s", err);
             break;
         }
@@ -178,7 +204,7 @@ static int import_file(import_state *st, const char *path, tool_progress *prog)
                       (long long)hi);
     }
     nf_data_free(&d);
-    return rc;
+    return rc ? TOOL_EXIT_FAIL : 0;
 }
 
 static int file_exists(const char *p)
@@ -349,6 +375,21 @@ int tool_import(int argc, char **argv)
     prc = import_list(&x, &files, &nfiles);
     if (prc >= 0)
         return prc;
+
+    /* The dump is truncated on open: -o naming an input (by any path) would destroy it. */
+    struct stat so;
+    if (stat(out, &so) == 0)
+        for (size_t i = 0; i < nfiles; i++) {
+            struct stat si;
+            if (stat(files[i], &si) == 0 && si.st_dev == so.st_dev && si.st_ino == so.st_ino) {
+                int st_ = tool_fail("import", "-o '%s' is the input file '%s'; refusing to "
+                                              "overwrite it", out, files[i]);
+                for (size_t j = 0; j < nfiles; j++)
+                    free(files[j]);
+                free(files);
+                return st_;
+            }
+        }
 
     dump_meta m;
     memset(&m, 0, sizeof m);
