@@ -84,6 +84,27 @@ static void test_csv(void)
           "blank-separated: %s", err);
     expect_three("blank-separated headerless", &d, 0, 0);
 
+    /* Every alias of a coordinate column, the columns in an order where a swapped alias
+     * (pos_y read as z, say) gives other nodes. */
+    static const char *scrambled[] = {
+        "pos_z,pos_x,pos_y\n3,1,2\n4,-1,0.25\n1e-3,0,0\n",
+        "Pos.y [m];Pos.z [m];Pos.x [m]\n2;3;1\n0.25;4;-1\n0;1e-3;0\n",
+        "\"Points:2\",\"Points:0\",\"Points:1\"\n3,1,2\n4,-1,0.25\n1e-3,0,0\n",
+        "Y,Z,X\n2,3,1\n0.25,4,-1\n0,1e-3,0\n",
+    };
+    for (size_t i = 0; i < sizeof scrambled / sizeof scrambled[0]; i++) {
+        CHECK(parse_text(&d, "alias.csv", scrambled[i], -1, err) == 0, "alias case %zu: %s", i,
+              err);
+        expect_three(scrambled[i], &d, 0, 0);
+    }
+
+    /* A NUL byte inside a line would cut it short unseen: an error naming the line. */
+    static const char nul[] = "x,y,z\n1,2,3\n4,5\0,6\n";
+    int nrc = parse(&d, "nul.csv", nul, sizeof nul - 1, -1, err);
+    CHECK(nrc == -EINVAL && strncmp(err, "nul.csv:3: a NUL byte", 21) == 0,
+          "NUL inside a CSV line: expected -EINVAL 'nul.csv:3: a NUL byte...', got %d '%s'", nrc,
+          err);
+
     /* errors name the line */
     static const struct {
         const char *text, *want;
@@ -203,6 +224,27 @@ static void test_ply(void)
                   strstr(err, "b.ply: vertex 1: x = 1e+39 is beyond float range"),
               "PLY x 1e39 (be %d): '%s'", be, err);
     }
+    /* An ASCII value that its declared type cannot hold is a broken file, not a value. */
+    static const struct {
+        const char *type, *value;
+    } unfit[] = {{"uchar", "300"}, {"uchar", "-1"}, {"char", "1.5"}, {"ushort", "65536"}};
+    for (size_t i = 0; i < sizeof unfit / sizeof unfit[0]; i++) {
+        char text[512], want[96];
+        snprintf(text, sizeof text,
+                 "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\n"
+                 "property float z\nproperty %s red\nend_header\n0 0 0 7\n1 1 1 %s\n",
+                 unfit[i].type, unfit[i].value);
+        snprintf(want, sizeof want, "u.ply:10: property 4: '%s' is not a %s", unfit[i].value,
+                 unfit[i].type);
+        int rc = parse_text(&d, "u.ply", text, -1, err);
+        CHECK(rc == -EINVAL && strcmp(err, want) == 0, "PLY %s %s: expected '%s', got %d '%s'",
+              unfit[i].type, unfit[i].value, want, rc, err);
+    }
+    static const char plynul[] = "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n"
+                                 "property float y\nproperty float z\nend_header\n1 2\0 3\n";
+    int prc = parse(&d, "n.ply", plynul, sizeof plynul - 1, -1, err);
+    CHECK(prc == -EINVAL && strcmp(err, "n.ply:8: a NUL byte in the line") == 0,
+          "NUL inside a PLY line: got %d '%s'", prc, err);
     CHECK(parse_text(&d, "c.ply",
                      "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n"
                      "property float y\nend_header\n1 2\n",

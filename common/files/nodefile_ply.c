@@ -11,6 +11,7 @@
 
 #include "xalloc.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -239,6 +240,34 @@ static int ply_vertex_element(nf_data *d, const nf_ctx *c, const ply_header *h, 
     return 0;
 }
 
+/* 1 when v is a value of the declared scalar type: integer types hold whole numbers in
+ * their range (a uchar of 300 or 1.5 is a broken file, not a value to convert). */
+static int ply_value_fits(int type, double v)
+{
+    static const struct {
+        int type;
+        double lo, hi;
+    } lim[] = {{NF_T_I8, -128.0, 127.0},
+               {NF_T_U8, 0.0, 255.0},
+               {NF_T_I16, -32768.0, 32767.0},
+               {NF_T_U16, 0.0, 65535.0},
+               {NF_T_I32, -2147483648.0, 2147483647.0},
+               {NF_T_U32, 0.0, 4294967295.0},
+               {NF_T_I64, -9223372036854775808.0, 9223372036854775807.0},
+               {NF_T_U64, 0.0, 18446744073709551615.0}};
+    for (size_t i = 0; i < sizeof lim / sizeof lim[0]; i++)
+        if (lim[i].type == type)
+            return v >= lim[i].lo && v <= lim[i].hi && v == floor(v);
+    return 1; /* float, double: checked as values later */
+}
+
+static const char *ply_type_name(int type)
+{
+    static const char *names[] = {"?",     "char", "uchar", "short", "ushort", "int",
+                                  "uint", "int64", "uint64", "float", "double"};
+    return type >= 0 && type <= NF_T_F64 ? names[type] : "?";
+}
+
 /* One ASCII vertex line (row, file line ln) into vals; a list keeps only its last item. */
 static int ply_ascii_row(const nf_ctx *c, const ply_elem *v, char *row, long ln, double *vals)
 {
@@ -256,6 +285,9 @@ static int ply_ascii_row(const nf_ctx *c, const ply_elem *v, char *row, long ln,
             if (!tok || nf_parse_number(tok, &vals[k]) != 0)
                 return nf_fail(c, ln, "expected %d value%s per vertex", v->nprops,
                                v->nprops == 1 ? "" : "s");
+            if (!ply_value_fits(v->props[k].type, vals[k]))
+                return nf_fail(c, ln, "property %d: '%.40s' is not a %s", k + 1, tok,
+                               ply_type_name(v->props[k].type));
             tok = strtok_r(NULL, " \t\r", &save);
         }
     }
@@ -289,6 +321,10 @@ static int ply_read_ascii(nf_data *d, const nf_ctx *c, const ply_header *h, int 
         size_t n = (size_t)(e - p);
         if (n >= 65536) {
             rc = nf_fail(c, ln, "line longer than 65535 bytes");
+            break;
+        }
+        if (memchr(p, '\0', n)) {
+            rc = nf_fail(c, ln, "a NUL byte in the line");
             break;
         }
         memcpy(row, p, n);

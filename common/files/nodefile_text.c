@@ -3,7 +3,7 @@
  * Strictness: a line is blank, a comment, a header, or a row with exactly the fields the
  * header (or the first row) established; anything else is an error that names FILE:LINE.
  * Each line is copied into a NUL-terminated buffer before any strtod, so the input need not
- * be terminated and may hold NULs. CSV columns are found by name (csv_column); without a
+ * be terminated; a NUL byte inside a line is an error (it would cut the line short). CSV columns are found by name (csv_column); without a
  * header row the older positional form x,y,z[,radius[,strength]] applies.
  */
 #include "nodefile_internal.h"
@@ -27,7 +27,8 @@ typedef struct nf_lines {
 } nf_lines;
 
 /* The next line into L->buf without its end of line. 1 = a line, 0 = end of input,
- * -1 = a line longer than the buffer. */
+ * -1 = a line longer than the buffer, -2 = a line holding a NUL byte (which would cut it
+ * short unseen). */
 static int next_line(nf_lines *L)
 {
     if (L->p >= L->end)
@@ -38,6 +39,8 @@ static int next_line(nf_lines *L)
     size_t n = (size_t)(e - L->p);
     if (n >= L->cap)
         return -1;
+    if (memchr(L->p, '\0', n))
+        return -2;
     memcpy(L->buf, L->p, n);
     if (n && L->buf[n - 1] == '\r')
         n--;
@@ -50,8 +53,10 @@ static int next_line(nf_lines *L)
 static int text_line(nf_lines *L, const nf_ctx *c, int *rc)
 {
     int r = next_line(L);
-    if (r < 0)
+    if (r == -1)
         *rc = nf_fail(c, L->lineno, "line longer than %zu bytes", L->cap - 1);
+    else if (r < 0)
+        *rc = nf_fail(c, L->lineno, "a NUL byte in the line");
     return r > 0;
 }
 
