@@ -21,11 +21,13 @@
 static char tmpdir[256];
 static char view[512];
 
-static void expect_one_line_error(const char *what, char **argv)
+/* The exact status: 2 for a command line that is wrong as written, 1 for one that fails
+ * when it runs (a missing file, a refusal); a wrong one would mislead a script. */
+static void expect_one_line_error(const char *what, char **argv, int want)
 {
     char *out = NULL;
     int st = vt_run(argv, 20, &out, tmpdir);
-    CHECK(st > 0 && st < 128, "%s: expected a non-zero exit, got %d", what, st);
+    CHECK(st == want, "%s: expected exit %d, got %d", what, want, st);
     CHECK(vt_count_lines(out) == 1, "%s: expected one line of output, got %d:\n%s", what,
           vt_count_lines(out), out);
     CHECK(strstr(out, "blobcast-view") != NULL, "%s: expected the program name in '%s'", what, out);
@@ -67,14 +69,18 @@ static void test_bad_options(char *nodes)
         {view, "--nodes", nodes, "stray", NULL},
         {view, "--nodes", missing, "--backend", "egl", NULL},
         {view, "--replay", missing, "--backend", "egl", NULL},
+        /* refused up front against --max-memory (it used to run 28.7 s and 9.5 GB) */
+        {view, "--nodes", nodes, "--backend", "egl", "--size", "16384x16384", NULL},
     };
+    enum { FIRST_RUNTIME = 17 }; /* cases from here on fail at run time: exit 1 */
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         char what[256] = "";
         for (int j = 1; cases[i][j]; j++) {
             strncat(what, " ", sizeof what - strlen(what) - 1);
             strncat(what, cases[i][j], sizeof what - strlen(what) - 1);
         }
-        expect_one_line_error(what[0] ? what : "(no arguments)", cases[i]);
+        expect_one_line_error(what[0] ? what : "(no arguments)", cases[i],
+                              i >= FIRST_RUNTIME ? 1 : 2);
     }
 }
 
@@ -343,7 +349,7 @@ static void test_replay(void)
     snprintf(p, sizeof p, "%s/frame_00001.png", out_dir);
     CHECK(stat(p, &sb) == 0, "replay: expected %s", p);
     char *argv[] = {view, "--replay", dump, "--from", "4", NULL};
-    expect_one_line_error("--replay with --from beyond the end", argv);
+    expect_one_line_error("--replay with --from beyond the end", argv, 1);
 }
 
 /* --mesh-out of the one-node file: an OBJ whose vertices lie on the iso-sphere, radius rho

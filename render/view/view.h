@@ -197,6 +197,10 @@ double view_now(void); /* CLOCK_MONOTONIC seconds */
 
 /* Bytes the ray caster is estimated to need for a frame of n nodes (view_source.c). */
 double view_memory_estimate(uint32_t n);
+/* Bytes of the render targets and images at width x height (view_source.c). */
+double view_pixel_estimate(int width, int height);
+/* 0 when --size fits --max-memory, else -1 with a one-line message in msg. */
+int view_size_over_memory(const view_config *cfg, char *msg, size_t len);
 
 /* --mesh-out: writes the surface of each of the source's frames as a mesh (marching cubes,
  * no GL), one file per frame when the name holds a %d-style number. Returns the exit

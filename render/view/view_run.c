@@ -634,6 +634,11 @@ int view_run(const view_config *cfg)
     rc_look_default(&s->look);
     int status = CLI_EXIT_RUNTIME, window = 0;
 
+    char msg[256];
+    if (view_size_over_memory(cfg, msg, sizeof msg)) {
+        fprintf(stderr, "blobcast-view: %s\n", msg);
+        return CLI_EXIT_RUNTIME;
+    }
     if (view_source_open(&s->src, cfg))
         return CLI_EXIT_RUNTIME;
     s->scene = rc_scene_create();

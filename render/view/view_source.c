@@ -69,10 +69,33 @@ double view_memory_estimate(uint32_t n)
     return 100.0 * 1048576.0 + 3500.0 * (double)n;
 }
 
+/* Bytes per pixel of the render targets and images at --size: the ray caster's targets
+ * (rc_targets.c: RGBA8, R32F t, RGBA32F normal, two DEPTH32F, two R32UI, R32F exit and the
+ * pixel list, 48 B), the composed image (4 B), the output images (view_output.c: RGBA, mask,
+ * depth, normal, 21 B) and the read-back copy of the widest (16 B). */
+double view_pixel_estimate(int width, int height)
+{
+    return (48.0 + 4.0 + 21.0 + 16.0) * (double)width * (double)height;
+}
+
+int view_size_over_memory(const view_config *cfg, char *msg, size_t len)
+{
+    double need = view_memory_estimate(0) + view_pixel_estimate(cfg->width, cfg->height);
+    double cap = cfg->max_mem_gib * 1073741824.0;
+    if (need <= cap)
+        return 0;
+    snprintf(msg, len,
+             "--size %dx%d needs about %.1f GiB of render targets and images, more than "
+             "--max-memory %g GiB (raise it to render anyway)",
+             cfg->width, cfg->height, need / 1073741824.0, cfg->max_mem_gib);
+    return -1;
+}
+
 /* 0 when a frame of n nodes fits --max-memory, else -1 with the message in msg. */
 static int over_memory(const view_config *cfg, uint32_t n, char *msg, size_t len)
 {
-    double need = view_memory_estimate(n), cap = cfg->max_mem_gib * 1073741824.0;
+    double need = view_memory_estimate(n) + view_pixel_estimate(cfg->width, cfg->height),
+           cap = cfg->max_mem_gib * 1073741824.0;
     if (need <= cap)
         return 0;
     snprintf(msg, len,
