@@ -389,6 +389,71 @@ static void test_mesh(char *nodes)
           rho);
 }
 
+/* Dense nodes: their term lists grow with the square of the density, which the node
+ * count cannot see. 5000 coincident nodes (25 M list entries) fit --max-memory 0.2 GiB by
+ * their count but not by their lists: refused in one line, exit 1, before any GL (they
+ * used to be rendered, and 50 000 of them ran past 4.8 GB). With --max-memory 1 they render.
+ * From a replay, such a frame is rejected and the frames around it are shown. */
+static void test_dense(void)
+{
+    char dense[300], dump[300], stats[300], out_dir[300];
+    snprintf(dense, sizeof dense, "%s/dense.csv", tmpdir);
+    snprintf(dump, sizeof dump, "%s/dense.bcd", tmpdir);
+    snprintf(stats, sizeof stats, "%s/dense_stats.csv", tmpdir);
+    snprintf(out_dir, sizeof out_dir, "%s/dense", tmpdir);
+    enum { N = 5000 };
+    FILE *fp = fopen(dense, "w");
+    fprintf(fp, "# threshold=0.5 radius=1\n");
+    for (int i = 0; i < N; i++)
+        fputs("0,0,0\n", fp);
+    fclose(fp);
+    char *refused[] = {view, "--nodes", dense, "--backend", "egl", "--size", "32x24",
+                       "--max-memory", "0.2", "--frames", "1", "--out", out_dir, NULL};
+    expect_one_line_error("5000 coincident nodes, --max-memory 0.2", refused, 1);
+    char *out = NULL;
+    int st = vt_run(refused, 60, &out, tmpdir);
+    CHECK(strstr(out, "term lists") != NULL, "dense refusal: expected the term lists named: %s",
+          out);
+    free(out);
+    char *fits[] = {view, "--nodes", dense, "--backend", "egl", "--size", "32x24",
+                    "--max-memory", "1", "--frames", "1", "--quiet", "--out", out_dir, NULL};
+    st = vt_run(fits, 120, &out, tmpdir);
+    CHECK(st == 0, "5000 coincident nodes, --max-memory 1: expected exit 0, got %d:\n%s", st, out);
+    free(out);
+
+    dump_meta meta;
+    memset(&meta, 0, sizeof meta);
+    meta.frame_version = FRAME_VERSION;
+    dump_writer *w = NULL;
+    CHECK(dump_writer_open(&w, dump, &meta) == 0, "dump_writer_open %s", dump);
+    if (!w)
+        return;
+    frame *f = frame_create(N);
+    for (int k = 0; k < 3; k++) {
+        uint32_t n = k == 1 ? N : 3;
+        f->hdr.seq = 20 + (uint64_t)k;
+        f->hdr.time = 0.1 * k;
+        f->hdr.node_count = n;
+        f->hdr.threshold = 0.5f;
+        f->hdr.radius = 1.0f;
+        for (uint32_t i = 0; i < n; i++)
+            f->nodes[i] = (frame_node){k == 1 ? 0.0f : 0.5f * (float)i, 0, 0, 1};
+        frame_compute_bounds(f);
+        CHECK(dump_writer_append_frame(w, f) == 0, "append frame %d", k);
+    }
+    frame_destroy(f);
+    CHECK(dump_writer_close(w) == 0, "dump_writer_close");
+    char *replay[] = {view, "--replay", dump, "--backend", "egl", "--size", "32x24",
+                      "--max-memory", "0.2", "--stats", stats, "--out", out_dir, NULL};
+    st = vt_run(replay, 60, &out, tmpdir);
+    char seqs[256];
+    stats_seqs(stats, seqs, sizeof seqs);
+    CHECK(st == 0 && strcmp(seqs, "20 22") == 0 && strstr(out, "term lists"),
+          "replay with a dense frame 21: expected exit 0, frames '20 22' and the lists named; got "
+          "%d, '%s':\n%s", st, seqs, out);
+    free(out);
+}
+
 int main(void)
 {
     snprintf(tmpdir, sizeof tmpdir, "/tmp/test_view_cli.%d", (int)getpid());
@@ -404,6 +469,7 @@ int main(void)
     test_bad_options(nodes);
     test_render_one_node(nodes);
     test_replay();
+    test_dense();
     test_mesh(nodes);
     vt_rmdir(tmpdir);
     return test_finish("test_view_cli");

@@ -6,6 +6,7 @@ pkg_check_modules(RC_CORE_PNG REQUIRED IMPORTED_TARGET libpng)
 add_library(blobcast_render_core STATIC
   nodeset.c
   nodeset_file.c
+  list_budget.c  # the exact term lists' size, before they are built
   camera.c
   field.c
   cpuref.c

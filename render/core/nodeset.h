@@ -11,6 +11,7 @@
 
 #include "frame.h"
 
+#include <signal.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -69,5 +70,14 @@ int rc_scene_load_nodes(rc_scene *s, const char *path, float threshold, float ra
 double rc_iso_radius(double R, double s, double T);
 /* Radius of the ball a node's box must cover for this field: rho for bounded, R for classic. */
 double rc_node_ball_radius(const rc_scene *s, const rc_node *n);
+
+/* Entries the ray caster's exact term lists of s would hold (i itself and every j whose
+ * support reaches i's ball, summed over i; 4 bytes each in its index buffer), found before
+ * they are built (list_budget.c): an upper bound, or the count when the bound passes limit.
+ * Returns 0 when they fit limit, 1 when they do not (*entries > limit then, found once the
+ * count passed it, at a cost of about limit distance tests), -ECANCELED when *stop became
+ * non-zero meanwhile. Linear in n when the bound fits. */
+int rc_scene_list_entries(const rc_scene *s, uint64_t limit, const volatile sig_atomic_t *stop,
+                          uint64_t *entries);
 
 #endif

@@ -287,6 +287,11 @@ void rc_set_poll(rc_renderer *r, int (*fn)(void *ctx), void *ctx, double chunk_m
     r->chunk_ms = chunk_ms > 1.0 ? chunk_ms : 1.0;
 }
 
+void rc_set_stop(rc_renderer *r, const volatile sig_atomic_t *flag)
+{
+    r->stop = flag;
+}
+
 void rc_set_look(rc_renderer *r, const rc_look *l)
 {
     r->look = *l;
@@ -369,7 +374,8 @@ int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const
                  cam->height);
         return -EIO;
     }
-    rc_prepare_scene(r, scene, &o);
+    if (rc_prepare_scene(r, scene, &o) == -ECANCELED)
+        return -ECANCELED;
     rc_view v;
     rc_view_setup(scene, cam, &v);
     int brute = o.sum == RC_SUM_BRUTE;

@@ -13,6 +13,7 @@
 #include "geom.h"
 #include "nodeset.h"
 
+#include <signal.h>
 #include <stdint.h>
 
 typedef enum rc_solver {
@@ -175,6 +176,12 @@ void rc_set_look(rc_renderer *r, const rc_look *l); /* copied */
  * rc_render returns -ECANCELED (the targets then hold a partial image). The image of a
  * completed frame is the same as without chunks. fn NULL: one piece. */
 void rc_set_poll(rc_renderer *r, int (*fn)(void *ctx), void *ctx, double chunk_ms);
+
+/* A flag (a signal handler's) that, once non-zero, stops a frame's CPU preparation between
+ * groups of nodes: the exact lists of dense nodes take seconds (quadratic in the local
+ * density), longer than a stop request should wait. rc_render returns -ECANCELED then, the
+ * scene left unprepared. NULL (the default): never. */
+void rc_set_stop(rc_renderer *r, const volatile sig_atomic_t *flag);
 
 /* Turns the software early-out (sorted boxes + r32ui nearest-resolved image) on or off (on
  * by default); for measurements, the image is the same either way. */

@@ -8,6 +8,7 @@
 #include "raycast.h"
 
 #include <stddef.h>
+#include <signal.h>
 #include <stdint.h>
 
 /* Workspace of one list-building thread, kept between builds (no per-frame allocation). */
@@ -38,6 +39,8 @@ typedef struct rc_lists {
     uint32_t *cell_of;
     rc_lists_scratch ws[2];
     double share0; /* thread 0's share of the last build's entries (where thread 1 starts) */
+    /* rc_set_stop's flag: a build that sees it non-zero stops (-ECANCELED, lists void) */
+    const volatile sig_atomic_t *stop;
     /* the last build's pieces: grid (bounds and counting sort), fill, merge; wall and
      * process CPU ms */
     double ms[3], cpu[3];
@@ -49,10 +52,11 @@ void rc_ball_radii(const rc_scene *s, float *ball);
  * (i itself included; a few j just beyond that reach may be included too, which only adds
  * terms that are 0 on the ball), found with a uniform grid on two threads. Non-finite
  * input never makes it loop or fail, only slow (rc_lists.c). */
-void rc_lists_build(rc_lists *l, const rc_node *nodes, const float *ball, uint32_t n);
+int rc_lists_build(rc_lists *l, const rc_node *nodes, const float *ball, uint32_t n);
 /* The same lists written straight into dst (cap entries; no copy: both threads write their
  * parts into it). Returns 0, or -ENOSPC when dst is too small (the lists are void then; grow
- * dst, e.g. to twice cap, and build again). index then points into dst. */
+ * dst, e.g. to twice cap, and build again), or -ECANCELED when l->stop became non-zero (void
+ * too). index then points into dst. */
 int rc_lists_build_into(rc_lists *l, const rc_node *nodes, const float *ball, uint32_t n,
                         uint32_t *dst, size_t cap);
 /* Entries a destination for the next build of n nodes should hold: the last build's with a
@@ -228,6 +232,7 @@ struct rc_renderer {
     rc_look look;
     int (*poll)(void *ctx);
     void *poll_ctx;
+    const volatile sig_atomic_t *stop; /* rc_set_stop: ends the CPU preparation early */
     double chunk_ms;
 };
 
@@ -274,7 +279,7 @@ rc_program *rc_get_program(rc_renderer *r, int key, char *err, size_t errlen);
  * softpipe: buffers in the same memory; a discrete GPU uploads instead). */
 int rc_can_map_buffers(void);
 /* Hashes and uploads the nodes and builds the exact term lists when the scene changed. */
-void rc_prepare_scene(rc_renderer *r, const rc_scene *s, const rc_opts *o);
+int rc_prepare_scene(rc_renderer *r, const rc_scene *s, const rc_opts *o);
 /* The drawn nodes front to back from eye into r->boxes (culled ones left out); their count. */
 uint32_t rc_order_boxes(rc_renderer *r, const rc_scene *s, const double eye[3], int cull);
 /* Moves the first m boxes wholly in front of the eye plane to the front (drawn as quads);

@@ -250,6 +250,7 @@ typedef struct lists_job {
     size_t begin, limit;
     size_t end; /* out: where its entries end (begin when it ran out of room) */
     int full;   /* out: 1 when out[begin .. limit) was too small (the lists are void then) */
+    int stopped; /* out: 1 when l->stop ended it (void too) */
     uint32_t max_count;
     rc_lists_scratch *ws; /* this thread's workspace (runs, the group's lists) */
     float rr_uniform;     /* > 0: every node has this (ball + R) 1.00001 (group_scan) */
@@ -281,7 +282,12 @@ static void *lists_fill(void *arg)
     uint32_t maxc = 0;
     rc_lists_scratch *ws = j->ws;
     j->full = 0;
+    j->stopped = 0;
     for (uint32_t m = j->first; m < j->last;) {
+        if (l->stop && *l->stop) { /* a group of dense nodes may take ms: stop between */
+            j->stopped = 1;
+            goto full;
+        }
         lists_group gr;
         gr.m = m;
         gr.k = 1;
@@ -440,8 +446,8 @@ int rc_lists_build_into(rc_lists *l, const rc_node *nodes, const float *ball, ui
     double share = l->share0 > 0.05 && l->share0 < 0.95 ? l->share0 : 0.5;
     size_t split = half < n ? (size_t)(share * (double)cap) : cap;
     lists_job jobs[2] = {
-        {l, ball, &g, rmax, 0, half, dst, 0, split, 0, 0, 0, &l->ws[0], rr_uniform},
-        {l, ball, &g, rmax, half, n, dst, split, cap, split, 0, 0, &l->ws[1], rr_uniform},
+        {l, ball, &g, rmax, 0, half, dst, 0, split, 0, 0, 0, 0, &l->ws[0], rr_uniform},
+        {l, ball, &g, rmax, half, n, dst, split, cap, split, 0, 0, 0, &l->ws[1], rr_uniform},
     };
     pthread_t th;
     int two = half < n && pthread_create(&th, NULL, lists_fill, &jobs[1]) == 0;
@@ -472,6 +478,8 @@ int rc_lists_build_into(rc_lists *l, const rc_node *nodes, const float *ball, ui
     l->cpu[0] = c1 - c0;
     l->cpu[1] = c2 - c1;
     l->cpu[2] = c3 - c2;
+    if (jobs[0].stopped || jobs[1].stopped)
+        return -ECANCELED;
     return full ? -ENOSPC : 0;
 }
 
@@ -483,11 +491,13 @@ size_t rc_lists_room(const rc_lists *l, uint32_t n)
     return need > guess ? need : guess;
 }
 
-void rc_lists_build(rc_lists *l, const rc_node *nodes, const float *ball, uint32_t n)
+int rc_lists_build(rc_lists *l, const rc_node *nodes, const float *ball, uint32_t n)
 {
     grow((void **)&l->own, &l->own_cap, rc_lists_room(l, n), sizeof *l->own);
-    while (rc_lists_build_into(l, nodes, ball, n, l->own, l->own_cap) == -ENOSPC)
+    int rc;
+    while ((rc = rc_lists_build_into(l, nodes, ball, n, l->own, l->own_cap)) == -ENOSPC)
         grow((void **)&l->own, &l->own_cap, l->own_cap * 2, sizeof *l->own);
+    return rc;
 }
 
 typedef struct knn_item {

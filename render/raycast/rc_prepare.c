@@ -206,10 +206,15 @@ static int build_lists_mapped(rc_renderer *r, const rc_node *g, uint32_t n)
     glFinish();
     size_t want = rc_lists_room(&r->exact, n);
     for (;;) {
+        /* each new buffer is zeroed by the driver: seconds in all for the 1.6 GB of
+         * 20 000 coincident nodes, so a stop is looked at before each */
+        if (r->stop && *r->stop)
+            return -ECANCELED;
         if (index_map_ensure(r, want) < 0)
             return -1;
-        if (rc_lists_build_into(&r->exact, g, r->ball, n, r->map_index, r->map_cap) == 0)
-            return 0;
+        int rc = rc_lists_build_into(&r->exact, g, r->ball, n, r->map_index, r->map_cap);
+        if (rc == 0 || rc == -ECANCELED)
+            return rc;
         r->exact.index = NULL; /* void lists; the buffer is replaced next */
         want = r->map_cap * 2;
     }
@@ -236,7 +241,7 @@ static void upload_lists(rc_renderer *r, rc_lists *l)
  * flags; the identity list (brute force), the knn lists and the ambient grid only when the
  * options ask for them. Nothing here allocates once the buffers have reached the scene's
  * size. */
-void rc_prepare_scene(rc_renderer *r, const rc_scene *s, const rc_opts *o)
+int rc_prepare_scene(rc_renderer *r, const rc_scene *s, const rc_opts *o)
 {
     r->ms_lists = r->ms_cull = 0.0;
     double mw = rc_now_ms(), mc = rc_cpu_ms();
@@ -261,8 +266,15 @@ void rc_prepare_scene(rc_renderer *r, const rc_scene *s, const rc_opts *o)
         }
         rc_upload_slot(r, 0, g, (size_t)n * sizeof *g);
         rc_prep_mark(r, RC_PREP_NODES, &mw, &mc);
-        if (o->sum != RC_SUM_EXACT || build_lists_mapped(r, g, n) < 0)
-            rc_lists_build(&r->exact, g, r->ball, n);
+        r->exact.stop = r->stop;
+        int lrc = o->sum == RC_SUM_EXACT ? build_lists_mapped(r, g, n) : -1;
+        if (lrc == -1)
+            lrc = rc_lists_build(&r->exact, g, r->ball, n);
+        if (lrc == -ECANCELED) { /* void lists: this scene is not prepared */
+            r->exact.index = NULL;
+            r->scene_ptr = NULL;
+            return -ECANCELED;
+        }
         for (int k = 0; k < 3; k++) {
             r->prep_ms[RC_PREP_GRID + k] += r->exact.ms[k];
             r->prep_cpu[RC_PREP_GRID + k] += r->exact.cpu[k];
@@ -332,6 +344,7 @@ void rc_prepare_scene(rc_renderer *r, const rc_scene *s, const rc_opts *o)
         r->have_ambient = 1;
         r->ambient_res = o->ambient_res;
     }
+    return 0;
 }
 
 /* For the per-pixel lists' candidate pass: moves the balls lying wholly in front of the

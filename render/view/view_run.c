@@ -496,6 +496,7 @@ static int view_open(view_state *s, int *window)
         return -1;
     /* long frames in chunks of ~40 ms: a stop or a key never waits for a whole frame */
     rc_set_poll(s->r, poll_during_render, s, 40.0);
+    rc_set_stop(s->r, &view_stop); /* the lists of dense nodes, between groups */
     rc_set_pass_timing(s->r, cfg->breakdown);
     view_source_set_paced(s->src, *window);
     if (!cfg->quiet)

@@ -49,6 +49,7 @@ struct view_source {
     /* nodes */
     rc_scene *nodes;
     int nodes_given;
+    rc_scene *check; /* a frame's scene before it is taken (take_frame) */
     /* the producer's static scene (geom.h), and what the ring said of its producer */
     geom_scene geom;
     uint64_t geom_gen, epoch;
@@ -89,6 +90,33 @@ int view_size_over_memory(const view_config *cfg, char *msg, size_t len)
              "--max-memory %g GiB (raise it to render anyway)",
              cfg->width, cfg->height, need / 1073741824.0, cfg->max_mem_gib);
     return -1;
+}
+
+/* The exact term lists' bytes per entry: 4 in the index buffer, which grows by doubling
+ * with an eighth more (rc_prepare.c), so at most 2.25 x 4. */
+#define VIEW_LIST_ENTRY_BYTES 9.0
+
+/* The exact term lists of sc against --max-memory, beside the fixed part and the pixels:
+ * 0 when they fit, 1 when not (the message in msg), -1 when a stop came while counting.
+ * Dense or coincident nodes make them grow with the square of the density, which the node
+ * count's estimate cannot see (list_budget.c). */
+static int lists_over_memory(const view_config *cfg, const rc_scene *sc, char *msg, size_t len)
+{
+    double cap = cfg->max_mem_gib * 1073741824.0;
+    double room = (cap - view_memory_estimate(0) - view_pixel_estimate(cfg->width, cfg->height)) /
+                  VIEW_LIST_ENTRY_BYTES;
+    uint64_t limit = room > 0.0 ? (uint64_t)room : 0, entries = 0;
+    int rc = rc_scene_list_entries(sc, limit, &view_stop, &entries);
+    if (rc == -ECANCELED)
+        return -1;
+    if (rc == 0)
+        return 0;
+    snprintf(msg, len,
+             "%u nodes this dense: their term lists alone need more than the %.1f GiB "
+             "(%llu entries) that --max-memory %g GiB leaves (raise it to render anyway)",
+             sc->count, (double)limit * VIEW_LIST_ENTRY_BYTES / 1073741824.0,
+             (unsigned long long)limit, cfg->max_mem_gib);
+    return 1;
 }
 
 /* 0 when a frame of n nodes fits --max-memory, else -1 with the message in msg. */
@@ -212,6 +240,17 @@ static int open_nodes(view_source *s, const view_config *cfg)
         fprintf(stderr, "blobcast-view: %s: no nodes\n", cfg->nodes);
         return -1;
     }
+    if (!cfg->mesh_out) {
+        rc_field header_field = s->nodes->field; /* the header's, unless --field */
+        if (cfg->field_set)
+            s->nodes->field = cfg->field;
+        int over = lists_over_memory(cfg, s->nodes, msg, sizeof msg);
+        s->nodes->field = header_field;
+        if (over > 0)
+            fprintf(stderr, "blobcast-view: %s: %s\n", cfg->nodes, msg);
+        if (over)
+            return -1;
+    }
     s->node_time = li.time;
     s->node_has_time = li.has_time;
     char fr[96] = "";
@@ -275,6 +314,7 @@ void view_source_destroy(view_source *s)
     ring_reader_destroy(s->rr);
     dump_reader_destroy(s->dr);
     rc_scene_destroy(s->nodes);
+    rc_scene_destroy(s->check);
     frame_destroy(s->f);
     free(s->buf);
     free(s);
@@ -336,10 +376,32 @@ static int take_frame(view_source *s, rc_scene *scene, uint64_t seq)
         view_warn(&s->bad_rl, "%s: frame %llu rejected: %s", s->desc, (unsigned long long)seq, msg);
         return -1;
     }
-    if (rc_scene_from_frame(scene, s->f) != 0) {
+    if (s->cfg->mesh_out) {
+        if (rc_scene_from_frame(scene, s->f) != 0) {
+            reject(s, FRAME_E_PARAM, s->desc, seq);
+            return -1;
+        }
+        return 0;
+    }
+    /* into a scene of our own first: a frame refused for its lists leaves the last good
+     * one in place */
+    if (!s->check)
+        s->check = rc_scene_create();
+    if (rc_scene_from_frame(s->check, s->f) != 0) {
         reject(s, FRAME_E_PARAM, s->desc, seq);
         return -1;
     }
+    s->check->field = scene->field; /* the caller's, kept */
+    int over = lists_over_memory(s->cfg, s->check, msg, sizeof msg);
+    if (over > 0) {
+        s->bad++;
+        view_warn(&s->bad_rl, "%s: frame %llu rejected: %s", s->desc, (unsigned long long)seq, msg);
+    }
+    if (over)
+        return -1;
+    rc_scene t = *scene;
+    *scene = *s->check;
+    *s->check = t;
     return 0;
 }
 
