@@ -11,8 +11,10 @@
 
 #include <errno.h>
 #include <float.h>
+#include <math.h>
 #include <signal.h>
 #include <stdint.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -65,6 +67,8 @@ typedef struct options {
     sph_model model;
     sph_nb_kind neighbors;
 } options;
+
+#define SIM_PARTICLES_MAX 4000000 /* below FRAME_MAX_NODES */
 
 static int bad_arg(const char *opt, const char *val)
 {
@@ -119,8 +123,22 @@ static int parse_args(int argc, char **argv, options *o)
                 return bad_arg(a, v);
         } else if (!strcmp(a, "--particles")) {
             NEED_VALUE();
-            if (cli_parse_u64(v, 1, 4000000, &o->particles))
-                return bad_arg(a, v);
+            /* a whole number, also written 2e5; the limit said when passed */
+            double np;
+            if (cli_parse_double(v, 1.0, 1e300, &np) != 0 || np != floor(np)) {
+                fprintf(stderr,
+                        "blobcast-sim: --particles wants a whole number in 1..%d, got '%s'\n",
+                        SIM_PARTICLES_MAX, v);
+                return 1;
+            }
+            if (np > SIM_PARTICLES_MAX) {
+                fprintf(stderr,
+                        "blobcast-sim: --particles %s: at most %d particles (a frame holds at "
+                        "most %u nodes)\n",
+                        v, SIM_PARTICLES_MAX, FRAME_MAX_NODES);
+                return 1;
+            }
+            o->particles = (uint64_t)np;
         } else if (!strcmp(a, "--publish-hz")) {
             NEED_VALUE();
             if (parse_pos_double(v, &o->publish_hz))

@@ -101,6 +101,12 @@ int main(void)
     char *badopt[] = {sim, "--bogus", NULL};
     rc = run(badopt, errfile, NULL);
     CHECK(rc == 2, "unknown option: expected exit 2, got %d", rc);
+    /* Too many particles: the limit is said (it used to be only "bad value") */
+    char *many[] = {sim, "--particles", "5e6", "--no-ring", "--steps", "1", NULL};
+    rc = run(many, errfile, NULL);
+    msg = slurp(errfile);
+    CHECK(rc == 2 && strstr(msg, "at most 4000000"),
+          "--particles 5e6: expected exit 2 and the limit, got %d: %s", rc, msg);
     char *noscene[] = {sim, "--scene", "nosuch", "--no-ring", "--steps", "1", NULL};
     rc = run(noscene, errfile, NULL);
     msg = slurp(errfile);
