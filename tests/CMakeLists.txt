@@ -128,7 +128,7 @@ blobcast_test(test_view_window SOURCES test_view_window.c
 
 # libFuzzer targets (clang only), built when BLOBCAST_FUZZ=ON:
 #   CC=clang cmake -S . -B build-fuzz -DBLOBCAST_FUZZ=ON -DBLOBCAST_NATIVE=OFF
-#   cmake --build build-fuzz --target fuzz_dump fuzz_frame fuzz_nodes
+#   cmake --build build-fuzz --target fuzz_dump fuzz_frame fuzz_nodes fuzz_import fuzz_prepare
 #   mkdir -p /tmp/corpus && build-fuzz/bin/fuzz_dump -max_total_time=60 /tmp/corpus tests/fuzz_corpus/dump
 # (new inputs go into the first directory; the committed seeds come from fuzz_seed).
 # The code under test is compiled into each target (not linked from blobcast_common) so
@@ -171,6 +171,27 @@ if(BLOBCAST_FUZZ)
   target_compile_options(fuzz_nodes PRIVATE -fsanitize=fuzzer,address,undefined -g -O1)
   target_link_options(fuzz_nodes PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_libraries(fuzz_nodes PRIVATE m)
+  # What import reads: a CSV with every frame at once, split by frame value; the seeds
+  # (tests/fuzz_corpus/import/) are small CSVs, committed as they are.
+  add_executable(fuzz_import ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_import.c ${fuzz_common}
+    ${CMAKE_SOURCE_DIR}/common/files/nodefile.c ${CMAKE_SOURCE_DIR}/common/base/readall.c
+    ${CMAKE_SOURCE_DIR}/common/files/nodefile_text.c
+    ${CMAKE_SOURCE_DIR}/common/files/nodefile_ply.c ${CMAKE_SOURCE_DIR}/common/files/nodefile_vtk.c)
+  target_include_directories(fuzz_import PRIVATE ${fuzz_includes})
+  target_compile_options(fuzz_import PRIVATE -fsanitize=fuzzer,address,undefined -g -O1)
+  target_link_options(fuzz_import PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(fuzz_import PRIVATE m)
+  # A frame's CPU preparation in the viewer (no GL): the scene, the lists' count before they
+  # are built, the exact lists; dense, coincident and huge-radius nodes from any bytes. The
+  # seeds (tests/fuzz_corpus/prepare/) are committed as they are.
+  add_executable(fuzz_prepare ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_prepare.c ${fuzz_common}
+    ${CMAKE_SOURCE_DIR}/render/core/nodeset.c ${CMAKE_SOURCE_DIR}/render/core/list_budget.c
+    ${CMAKE_SOURCE_DIR}/render/raycast/rc_lists.c)
+  target_include_directories(fuzz_prepare PRIVATE ${fuzz_includes} ${CMAKE_SOURCE_DIR}/render/core
+    ${CMAKE_SOURCE_DIR}/render/raycast)
+  target_compile_options(fuzz_prepare PRIVATE -fsanitize=fuzzer,address,undefined -g -O1)
+  target_link_options(fuzz_prepare PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(fuzz_prepare PRIVATE m Threads::Threads)
   # Writes the seed corpus (tests/fuzz_corpus/{dump,frame}/); its output is committed.
   add_executable(fuzz_seed ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seed.c)
   target_link_libraries(fuzz_seed PRIVATE blobcast_common)
