@@ -207,7 +207,29 @@ static void check_scene(rc_renderer *r)
     l.legend = 1;
     centre_rgba(r, s, &c, &l, RC_SHADE_ATTR, px, b);
     int lw, lh; /* the legend's size, to know its rectangle: 8 px from the bottom-left */
-    free(rc_legend_build(RC_CMAP_VIRIDIS, 0.0, 1.0, l.caption, 1, &lw, &lh));
+    uint8_t *want = rc_legend_build(RC_CMAP_VIRIDIS, 0.0, 1.0, l.caption, 1, &lw, &lh);
+    /* where the legend is opaque (its bar, ticks and text) the image must be the legend's
+     * own pixels: a legend drawn for another range (reversed, say) or another map differs
+     * there, though it changes the same corner */
+    long opaque = 0, wrong = 0;
+    for (int y = 0; y < lh; y++)
+        for (int x = 0; x < lw; x++) {
+            const uint8_t *e = want + ((size_t)y * lw + x) * 4;
+            int i = 8 + x, j = H - 8 - lh + y;
+            if (e[3] != 255 || i >= W || j < 0)
+                continue;
+            const uint8_t *g = b + ((size_t)j * W + i) * 4;
+            opaque++;
+            for (int k = 0; k < 3; k++)
+                if (abs((int)g[k] - (int)e[k]) > 1) {
+                    wrong++;
+                    break;
+                }
+        }
+    free(want);
+    CHECK(opaque > 500 && wrong == 0,
+          "legend: %ld of its %ld opaque pixels differ from rc_legend_build's (0..1, viridis)",
+          wrong, opaque);
     long in_corner = 0, outside = 0;
     for (int j = 0; j < H; j++)
         for (int i = 0; i < W; i++) {

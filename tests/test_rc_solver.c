@@ -137,6 +137,127 @@ static void check_bump(rc_renderer *r, double ax, double fov, long min_thin)
     rc_scene_destroy(s);
 }
 
+/* Grazing rays: one node, the view centred on its limb, so that the rays' largest field
+ * runs from just above T (a chord of nothing) to about 25 % above it. The safe solver may
+ * skip none of their crossings: a bound of the field over a piece that is a little too
+ * optimistic (10 % low, say) proves "no crossing" on exactly such rays, the ones whose peak
+ * lies within 10 % of T, a band of columns inside the limb here, and the coverage against
+ * the reference then differs there. Both fields, the lists path and the box path. */
+static void check_graze(rc_renderer *r, rc_field field)
+{
+    rc_scene *s = rc_scene_create();
+    s->field = field;
+    s->threshold = 0.5f;
+    rc_scene_add(s, 0.0f, 0.0f, 0.0f, 1.0f, 1.0f, 0.0f);
+    double lo = 0.0, hi = 1.0; /* the limb on the x axis: field = T */
+    for (int it = 0; it < 60; it++) {
+        double x[3] = {0.5 * (lo + hi), 0.0, 0.0};
+        if (rc_field_eval(s->nodes, s->count, s->field, x, NULL) >= s->threshold)
+            lo = x[0];
+        else
+            hi = x[0];
+    }
+    rc_camera c;
+    memset(&c, 0, sizeof c);
+    c.width = W;
+    c.height = H;
+    c.eye[0] = c.at[0] = lo;
+    c.eye[2] = 4.0;
+    c.up[1] = 1.0;
+    c.fov_deg = 1.5;
+    c.znear = 0.1;
+    c.zfar = 10.0;
+    rc_cpuref_image *ref = rc_cpuref_image_create();
+    CHECK(rc_cpuref_render(s, &c, NULL, ref) == 0, "graze: cpuref failed");
+    long hits = 0;
+    for (size_t p = 0; p < (size_t)W * H; p++)
+        hits += ref->mask[p] != 0;
+    CHECK(hits > W * H / 4 && hits < 3 * W * H / 4,
+          "graze: the view should be centred on the limb: %ld of %d pixels hit", hits, W * H);
+    for (int lists = 0; lists <= 1; lists++) {
+        rc_opts o = rc_opts_default();
+        o.solver = RC_SOLVER_SAFE;
+        o.pixel_lists = lists;
+        o.cull_interior = 0;
+        float *depth, *normal;
+        uint8_t *mask;
+        rc_stats st;
+        int rc = rct_render_read(r, s, &c, &o, &st, &depth, &normal, &mask);
+        CHECK(rc == 0, "graze field %d lists %d: render expected 0, got %d", field, lists, rc);
+        rc_metrics m;
+        memset(&m, 0, sizeof m);
+        if (rc == 0)
+            rc = rc_metrics_compare(ref, mask, depth, normal, 1.0, &m);
+        printf("graze field %d lists %d: %ld reference hits, %llu ambiguous, %llu missed, %llu "
+               "extra\n", field, lists, hits, (unsigned long long)m.ambiguous,
+               (unsigned long long)m.missed, (unsigned long long)m.extra);
+        CHECK(rc == 0 && m.mismatch_unamb == 0,
+              "graze field %d lists %d: expected no coverage mismatch beyond the %llu ambiguous "
+              "pixels, got %llu (%llu missed, %llu extra)",
+              field, lists, (unsigned long long)m.ambiguous, (unsigned long long)m.mismatch_unamb,
+              (unsigned long long)m.missed, (unsigned long long)m.extra);
+        CHECK(m.depth_max_unamb <= EXACT_DEPTH_MAX,
+              "graze field %d lists %d: max depth error expected <= %g R, got %.3g R", field,
+              lists, EXACT_DEPTH_MAX, m.depth_max_unamb);
+        free(depth);
+        free(normal);
+        free(mask);
+    }
+    rc_cpuref_image_destroy(ref);
+    rc_scene_destroy(s);
+}
+
+/* Rays straight into one node with a tiny threshold: the crossing lies just inside the
+ * support, where the Taylor bound of the safe solver's first step (g'' at most its value at
+ * the support's edge) is nearly exact: a bound of g'' a few per cent low lets the step
+ * jump past the crossing, and the hit comes out deeper than the reference. */
+static void check_entry(rc_renderer *r, rc_field field, float T)
+{
+    rc_scene *s = rc_scene_create();
+    s->field = field;
+    s->threshold = T;
+    rc_scene_add(s, 0.0f, 0.0f, 0.0f, 1.0f, 1.0f, 0.0f);
+    rc_camera c;
+    memset(&c, 0, sizeof c);
+    c.width = W;
+    c.height = H;
+    c.eye[2] = 4.0;
+    c.up[1] = 1.0;
+    c.fov_deg = 10.0;
+    c.znear = 0.1;
+    c.zfar = 10.0;
+    rc_cpuref_image *ref = rc_cpuref_image_create();
+    CHECK(rc_cpuref_render(s, &c, NULL, ref) == 0, "entry: cpuref failed");
+    for (int lists = 0; lists <= 1; lists++) {
+        rc_opts o = rc_opts_default();
+        o.solver = RC_SOLVER_SAFE;
+        o.pixel_lists = lists;
+        o.cull_interior = 0;
+        float *depth, *normal;
+        uint8_t *mask;
+        rc_stats st;
+        int rc = rct_render_read(r, s, &c, &o, &st, &depth, &normal, &mask);
+        rc_metrics m;
+        memset(&m, 0, sizeof m);
+        if (rc == 0)
+            rc = rc_metrics_compare(ref, mask, depth, normal, 1.0, &m);
+        printf("entry field %d T %g lists %d: %llu compared, max depth error %.3g R\n", field,
+               (double)T, lists, (unsigned long long)m.both, m.depth_max_unamb);
+        CHECK(rc == 0 && m.mismatch_unamb == 0 && m.both > W * H / 2 &&
+                  m.depth_max_unamb <= EXACT_DEPTH_MAX,
+              "entry field %d T %g lists %d: expected no coverage mismatch over > %d pixels and "
+              "depth within %g R, got %llu mismatched, %llu compared, %.3g R",
+              field, (double)T, lists, W * H / 2, EXACT_DEPTH_MAX,
+              (unsigned long long)m.mismatch_unamb, (unsigned long long)m.both,
+              m.depth_max_unamb);
+        free(depth);
+        free(normal);
+        free(mask);
+    }
+    rc_cpuref_image_destroy(ref);
+    rc_scene_destroy(s);
+}
+
 int main(void)
 {
     glctx *ctx = NULL;
@@ -145,6 +266,10 @@ int main(void)
         return test_finish("test_rc_solver");
     check_bump(r, 0.0, 5.0, 0);     /* the whole bump and the body around it */
     check_bump(r, 0.0938, 0.5, 40); /* zoomed onto the limb (x = 0.0938): the thin chords */
+    check_graze(r, RC_FIELD_CLASSIC);
+    check_graze(r, RC_FIELD_BOUNDED);
+    check_entry(r, RC_FIELD_CLASSIC, 0.001f);
+    check_entry(r, RC_FIELD_BOUNDED, 0.001f);
     rc_renderer_destroy(r);
     glctx_destroy(ctx);
     return test_finish("test_rc_solver");
