@@ -65,7 +65,11 @@ static const st_method methods[] = {
  * in stability_bounds.h, written by this test (BLOBCAST_STABILITY_OUT=DIR writes
  * DIR/stability_bounds.h with the margins below applied to the errors just measured, and
  * DIR/stability-table.md, the table docs/testing.md shows). Margins: mismatched pixels
- * 1.2x + 2 (0 for the exact methods); depth RMS and mean normal error 1.5x, rounded up to two
+ * 1.2x + 2 (0 for the exact methods), kept below the case's hits so that a method missing
+ * every pixel fails (unless it already does: then the bound is what it achieves); the pixels
+ * both hit, over which the depth and normal errors run, at least 1/1.2 of those achieved,
+ * less 2, so that statistics over a handful of pixels cannot pass for the whole image; depth
+ * RMS and mean normal error 1.5x, rounded up to two
  * digits, never below 2e-6 R and 1e-3 deg (a few float32 roundings of the GL side: the safe
  * solver refines to 1e-6 R and achieves 2e-7..5e-7 R RMS, 1e-5..1e-4 deg mean on most cases).
  * So an error that doubles fails, unless it stays under those floors or is a pixel count of
@@ -82,6 +86,8 @@ static const st_method methods[] = {
 typedef struct st_bound {
     const char *case_name, *method;
     long mismatch;      /* unambiguous mismatched pixels */
+    long compared_min;  /* at least this many unambiguous pixels hit by both (the depth and
+                         * normal statistics run over them) */
     double depth_rms;   /* over pixels both hit, ambiguous ones excluded, units of R_min */
     double normal_mean; /* degrees, ambiguous pixels excluded */
 } st_bound;
@@ -166,7 +172,7 @@ static long outside_segments(const rc_scene *s, const rc_camera *c, const uint8_
 
 typedef struct st_row {
     uint64_t ref_hits, amb;
-    long missed[NSOLVER], extra[NSOLVER];
+    long missed[NSOLVER], extra[NSOLVER], compared[NSOLVER];
     double depth_rms[NSOLVER], depth_max[NSOLVER], normal_mean[NSOLVER];
 } st_row;
 
@@ -226,8 +232,9 @@ static void run_case(rc_renderer *r, st_case *k, st_row *row)
         if (rc == 0)
             rc = rc_metrics_compare(ref, mask, depth, normal, ref->r_min, &m);
         CHECK(rc == 0, "%s %s: metrics expected 0, got %d", k->name, me->label, rc);
-        long miss_u = 0, extra_u = 0;
+        long miss_u = 0, extra_u = 0, both_u = 0;
         for (size_t p = 0; p < m.pixels; p++) {
+            both_u += !ref->ambiguous[p] && ref->mask[p] && mask[p];
             if (ref->ambiguous[p] || (ref->mask[p] != 0) == (mask[p] != 0))
                 continue;
             if (ref->mask[p])
@@ -239,6 +246,7 @@ static void run_case(rc_renderer *r, st_case *k, st_row *row)
         long out = outside_segments(k->s, &k->c, mask, depth, &worst);
         row->missed[v] = miss_u;
         row->extra[v] = extra_u;
+        row->compared[v] = both_u;
         row->depth_rms[v] = m.depth_rms_unamb;
         row->depth_max[v] = m.depth_max_unamb;
         row->normal_mean[v] = m.normal_mean_unamb_deg;
@@ -272,6 +280,10 @@ static void run_case(rc_renderer *r, st_case *k, st_row *row)
                       "%s %s: unambiguous mismatched pixels expected <= %ld, got %ld (%ld "
                       "missed, %ld extra)",
                       k->name, me->label, b->mismatch, miss_u + extra_u, miss_u, extra_u);
+                CHECK(both_u >= b->compared_min,
+                      "%s %s: expected >= %ld unambiguous pixels hit by both (the depth and "
+                      "normal errors run over them), got %ld",
+                      k->name, me->label, b->compared_min, both_u);
                 CHECK(m.depth_rms_unamb <= b->depth_rms,
                       "%s %s: depth RMS expected <= %.3g R, got %.3g R", k->name, me->label,
                       b->depth_rms, m.depth_rms_unamb);
@@ -514,16 +526,27 @@ static void write_outputs(const char *dir, const st_case *cs, const st_row *rows
             "/* stability_bounds.h: the per-case, per-method error bounds that test_stability.c\n"
             " * asserts for every method. Written by `BLOBCAST_STABILITY_OUT=DIR test_stability`\n"
             " * from the errors it measured, with test_stability.c's margins applied (pixels\n"
-            " * %.1fx + %d, 0 for safe and brute; depth RMS and mean normal error %.1fx, floors\n"
-            " * %g R and %g deg); reviewed, then committed. Fields: case, method, unambiguous\n"
-            " * mismatched pixels, depth RMS (units of R_min), mean normal error (deg). */\n"
+            " * %.1fx + %d, 0 for safe and brute, below the case's hits unless every one is\n"
+            " * missed already; pixels compared at least 1/%.1f of those achieved, less %d; depth\n"
+            " * RMS and mean normal error %.1fx, floors %g R and %g deg); reviewed, then\n"
+            " * committed. Fields: case, method, unambiguous mismatched pixels, unambiguous pixels\n"
+            " * hit by both (at least), depth RMS (units of R_min), mean normal error (deg). */\n"
             "/* clang-format off */\n",
-            MARGIN_PX_MUL, MARGIN_PX_ADD, MARGIN_ERR_MUL, FLOOR_DEPTH, FLOOR_NORMAL);
+            MARGIN_PX_MUL, MARGIN_PX_ADD, MARGIN_PX_MUL, MARGIN_PX_ADD, MARGIN_ERR_MUL, FLOOR_DEPTH,
+            FLOOR_NORMAL);
     for (int i = 0; i < n; i++)
         for (int v = 0; v < NSOLVER; v++) {
             long px = rows[i].missed[v] + rows[i].extra[v];
             long pxb = methods[v].exact ? 0 : (long)floor(px * MARGIN_PX_MUL) + MARGIN_PX_ADD;
-            fprintf(h, "{\"%s\", \"%s\", %ld, %.2g, %.2g},\n", cs[i].name, methods[v].label, pxb,
+            /* below the case's hits, so that missing every pixel fails, unless the method
+             * already does (then exactly what it achieves) */
+            long hits = (long)rows[i].ref_hits;
+            if (pxb >= hits)
+                pxb = px >= hits ? px : hits - 1;
+            long cmp = rows[i].compared[v];
+            long cmin = (long)floor(cmp / MARGIN_PX_MUL) - MARGIN_PX_ADD;
+            fprintf(h, "{\"%s\", \"%s\", %ld, %ld, %.2g, %.2g},\n", cs[i].name, methods[v].label,
+                    pxb, cmin > 0 ? cmin : 0,
                     bound_up(rows[i].depth_rms[v], MARGIN_ERR_MUL, FLOOR_DEPTH),
                     bound_up(rows[i].normal_mean[v], MARGIN_ERR_MUL, FLOOR_NORMAL));
         }
