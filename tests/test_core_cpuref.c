@@ -1,5 +1,5 @@
 /* test_core_cpuref: the CPU reference (cpuref.h) against closed forms: a lone node is a
- * sphere of radius rho (depth to 1e-6 R, normals radial), two nodes' bisector and axis roots,
+ * sphere of radius rho (depth to 2e-9 R, normals radial to 5e-6 deg), two nodes' bisector and axis roots,
  * thin grazing penetrations found even with coarse sampling, the eye-inside rule, the image
  * path equal to the single-ray path, and bounded vs classic sanity. Timings are printed for
  * information only. */
@@ -78,7 +78,7 @@ static void lone_node(rc_field kind, double R, double st, double T)
             hits++;
             double e = fabs(img->depth[p] - t) / R;
             worst_d = fmax(worst_d, e);
-            depth_bad += e > 1e-6;
+            depth_bad += e > 2e-9; /* achieved 4.7e-10 R */
             double x[3] = {o[0] + t * d[0] - cd[0], o[1] + t * d[1] - cd[1],
                            o[2] + t * d[2] - cd[2]};
             double l = sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
@@ -87,11 +87,11 @@ static void lone_node(rc_field kind, double R, double st, double T)
                 dot += x[k] / l * img->normal[3 * p + k];
             double ang = acos(fmin(1.0, dot)) * 180 / M_PI;
             worst_n = fmax(worst_n, ang);
-            norm_bad += ang > 1e-4; /* silhouette pixels: depth error 1e-9 R moves n little */
+            norm_bad += ang > 5e-6; /* achieved 1.5e-6 deg, silhouette pixels included */
         }
     CHECK(hits > 500, "lone node covers pixels: %d", hits);
     CHECK(mism == 0, "lone node mask = analytic sphere: %d mismatches", mism);
-    CHECK(depth_bad == 0, "lone node depth within 1e-6 R: %d off, worst %g R", depth_bad, worst_d);
+    CHECK(depth_bad == 0, "lone node depth within 2e-9 R: %d off, worst %g R", depth_bad, worst_d);
     CHECK(norm_bad == 0, "lone node normals radial: %d off, worst %g deg", norm_bad, worst_n);
     printf("lone node (%s, R %g, s %g, T %g): %d hits, worst depth %.3g R, worst normal %.3g "
            "deg\n",

@@ -2,7 +2,7 @@
  *
  * A lone node renders as the sphere of radius rho = R sqrt(1 - sqrt(T/s)) (bounded field)
  * or with the classic field the same sphere (S = K there too): the depth of every pixel
- * matches the analytic ray-sphere distance to 1e-4 R, with either solver, and coverage
+ * matches the analytic ray-sphere distance to 1e-5 R, with either solver, and coverage
  * matches except for pixels whose ray passes within 1e-3 R of the silhouette. Bad input
  * (no nodes, coincident nodes, radii from 1e-4 to 1e3, the camera inside the fluid) gives
  * no error, no crash and no NaN. No GL context is a failure.
@@ -18,6 +18,7 @@
 
 #define W 128
 #define H 128
+#define NORMAL_MAX_DEG 0.04 /* achieved <= 0.0122 deg */
 
 static void check_sphere(rc_renderer *r, rc_field field, rc_solver solver, double R)
 {
@@ -36,7 +37,7 @@ static void check_sphere(rc_renderer *r, rc_field field, rc_solver solver, doubl
     int rc = rct_render_read(r, s, &c, &o, &st, &depth, &normal, &mask);
     CHECK(rc == 0, "render: expected 0, got %d", rc);
     long hits = 0, bad_cov = 0, bad_depth = 0, bad_normal = 0;
-    double emax = 0.0;
+    double emax = 0.0, nmax = 0.0;
     for (int j = 0; j < H; j++)
         for (int i = 0; i < W; i++) {
             double o3[3], d[3];
@@ -60,7 +61,7 @@ static void check_sphere(rc_renderer *r, rc_field field, rc_solver solver, doubl
             double t = tc - sqrt(rho * rho - b2);
             double e = fabs(depth[px] - t) / R;
             emax = e > emax ? e : emax;
-            if (e > 1e-4)
+            if (e > 1e-5) /* achieved <= 2.7e-6 R */
                 bad_depth++;
             double x[3], n[3], l = 0.0, dot = 0.0;
             for (int k = 0; k < 3; k++) {
@@ -71,18 +72,21 @@ static void check_sphere(rc_renderer *r, rc_field field, rc_solver solver, doubl
                 dot += n[k] * normal[3 * px + k];
                 l += normal[3 * px + k] * normal[3 * px + k];
             }
-            if (!(l > 0) || dot / sqrt(l) < cos(0.1 * M_PI / 180))
+            double ang = l > 0 ? acos(fmin(1.0, dot / sqrt(l))) * 180 / M_PI : 180.0;
+            nmax = ang > nmax ? ang : nmax;
+            if (!(ang <= NORMAL_MAX_DEG))
                 bad_normal++;
         }
-    printf("sphere R=%g field=%d solver=%d: %ld hits, max depth error %.3g R, %lu frags\n", R,
-           field, solver, hits, emax, (unsigned long)st.fragments);
+    printf("sphere R=%g field=%d solver=%d: %ld hits, max depth error %.3g R, max normal error "
+           "%.3g deg, %lu frags\n",
+           R, field, solver, hits, emax, nmax, (unsigned long)st.fragments);
     CHECK(hits > W * H / 50, "sphere covers too few pixels: %ld", hits);
     CHECK(bad_cov == 0, "coverage: expected 0 mismatches away from the silhouette, got %ld",
           bad_cov);
-    CHECK(bad_depth == 0, "depth: expected |t - t_sphere| <= 1e-4 R, %ld pixels beyond (max %g)",
+    CHECK(bad_depth == 0, "depth: expected |t - t_sphere| <= 1e-5 R, %ld pixels beyond (max %g)",
           bad_depth, emax);
-    CHECK(bad_normal == 0, "normal: expected within 0.1 deg of radial, %ld pixels beyond",
-          bad_normal);
+    CHECK(bad_normal == 0, "normal: expected within %g deg of radial, %ld pixels beyond (max %g)",
+          NORMAL_MAX_DEG, bad_normal, nmax);
     free(depth);
     free(normal);
     free(mask);

@@ -2,9 +2,9 @@
  * compute shader (shaders/rc_field_check.comp) evaluates the GLSL field functions at random
  * points of a random scene (strengths and radii varied); the same points go through the C
  * functions in double precision, and the two must agree to float accuracy:
- *   - field values: |GLSL - C| <= 1e-5 (values here are O(1): float's 6e-8 relative error
+ *   - field values: |GLSL - C| <= 3e-6 (values here are O(1): float's 6e-8 relative error
  *     times ~30 terms, with margin);
- *   - gradients and slopes: |GLSL - C| <= 1e-5 (|grad C| + 1 / R_min), the same relative
+ *   - gradients and slopes: |GLSL - C| <= 2.5e-6 (|grad C| + 1 / R_min), the same relative
  *     accuracy on a quantity of size |grad| ~ 1/R;
  *   - the 1-D functions (kernel, its slope, excess term, iso radius): 1e-6 absolute.
  * Points where sum K < 0.05 are left out of the gradient comparison: at the edge of the
@@ -111,7 +111,7 @@ int main(int argc, char **argv)
             double v = rc_field_eval(s->nodes, s->count, kind, x, g);
             double dv = fabs(v - o[4 * classic]);
             ev = fmax(ev, dv);
-            bad_v += dv > 1e-5;
+            bad_v += dv > 3e-6; /* achieved 7.2e-7 */
             rc_field_acc acc;
             rc_field_acc_init(&acc);
             for (uint32_t k = 0; k < s->count; k++)
@@ -119,7 +119,7 @@ int main(int argc, char **argv)
             if (acc.b < 0.05)
                 continue;
             double gl = sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
-            double tol = 1e-5 * (gl + 1.0 / rmin);
+            double tol = 2.5e-6 * (gl + 1.0 / rmin); /* achieved 0.22 of it */
             double dg = vdiff(g, o + 4 * classic + 1);
             double slope = g[0] * dir[0] + g[1] * dir[1] + g[2] * dir[2];
             double ds = fabs(slope - o[8 + classic]);
@@ -141,7 +141,7 @@ int main(int argc, char **argv)
            "gradients compared\n",
            ev, eg, es, e1, compared);
     CHECK(compared > NPTS / 4, "enough points inside the fluid: %ld", compared);
-    CHECK(bad_v == 0, "field values within 1e-5: %ld points beyond (max %.3g)", bad_v, ev);
+    CHECK(bad_v == 0, "field values within 3e-6: %ld points beyond (max %.3g)", bad_v, ev);
     CHECK(bad_g == 0, "gradients and slopes within tolerance: %ld beyond (max %.3g tol)", bad_g,
           fmax(eg, es));
     CHECK(bad_1 == 0, "kernel, slope, excess, iso radius within 1e-6: %ld beyond (max %.3g)", bad_1,

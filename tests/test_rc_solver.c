@@ -11,7 +11,7 @@
  * error is not repaired by B's own segment: the walk takes A first (its entry is nearer),
  * and A's wrong "no crossing before the root" covers B's whole segment, which is then
  * skipped. The lists path and the box path are both compared with the CPU reference: no
- * unambiguous coverage mismatch, depth within 1e-4 R as the exactness tests. The scene is
+ * unambiguous coverage mismatch, depth within 4e-6 R (achieved under 1e-6 R). The scene is
  * checked to be what it claims: the reference hits the bump on many pixels, some of them on
  * chords shorter than 0.02 (the old solver's leaf width), and A's surface behind on others.
  */
@@ -23,7 +23,7 @@
 
 #define W 64
 #define H 64
-#define EXACT_DEPTH_MAX 1e-4
+#define EXACT_DEPTH_MAX 4e-6 /* achieved <= 9.3e-7 R over these views */
 
 static void bump_scene(rc_scene *s, rc_camera *c, double ax, double fov)
 {
@@ -119,6 +119,8 @@ static void check_bump(rc_renderer *r, double ax, double fov, long min_thin)
         if (rc == 0)
             rc = rc_metrics_compare(ref, mask, depth, normal, 1.0, &m);
         CHECK(rc == 0, "bump %.3f lists %d: metrics expected 0, got %d", ax, lists, rc);
+        printf("bump view x %.4f lists %d: max depth error %.3g R over %llu pixels\n", ax, lists,
+               m.depth_max_unamb, (unsigned long long)m.both);
         CHECK(m.mismatch_unamb == 0,
               "bump %.3f lists %d: expected no coverage mismatch beyond the %llu ambiguous "
               "pixels, got %llu (%llu missed, %llu extra)",
