@@ -13,8 +13,9 @@
  *   trailer after the index: u64 offset of the index record, "BCDUMPIX" (16 bytes)
  * A writer appends records as they come and writes the index and trailer on close, so a
  * crash loses at most the frame being written. A reader uses the index when the trailer
- * and the index's CRC are valid, otherwise it scans forward from the start and stops at the
- * first truncated or corrupt record, keeping every complete frame before it.
+ * and the index's CRC are valid, otherwise it scans forward from the start, and past a
+ * truncated or corrupt record resynchronises at the next record that reads whole and valid,
+ * so damage costs the records it hit: every intact frame is kept.
  *
  * Errors: 0 or a negative code; dump_reader_error() gives a message naming the offset.
  */
@@ -91,7 +92,9 @@ typedef struct dump_reader dump_reader;
 
 /* Opens a dump from a file, or from memory (the buffer must outlive the reader). A dump cut
  * short or corrupt part-way opens successfully with the frames before the damage;
- * dump_reader_error() then describes the damage. Only a file with no valid header fails. */
+ * dump_reader_error() then describes the damage (a damaged header record costs its
+ * dump_meta, zeroed; a damaged scene record the scene). Only a file with a bad magic or
+ * version, or one whose damaged header or scene record leaves no frame, fails. */
 int dump_reader_open(dump_reader **out, const char *path);
 int dump_reader_open_mem(dump_reader **out, const void *buf, size_t len);
 const dump_meta *dump_reader_meta(const dump_reader *r);
