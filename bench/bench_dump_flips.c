@@ -60,8 +60,9 @@ int main(int argc, char **argv)
         f->hdr.flags = FRAME_FLAG_ATTR;
         f->hdr.attr_kind = FRAME_ATTR_SPEED;
         for (uint32_t i = 0; i < n; i++) {
-            f->nodes[i] = (frame_node){(float)(next() % 1000) * 1e-3f, (float)(next() % 1000) * 1e-3f,
-                                       (float)(next() % 1000) * 1e-3f, 0.05f};
+            f->nodes[i] =
+                (frame_node){(float)(next() % 1000) * 1e-3f, (float)(next() % 1000) * 1e-3f,
+                             (float)(next() % 1000) * 1e-3f, 0.05f};
             f->attr[i] = (float)(next() % 100) * 0.01f;
         }
         frame_compute_bounds(f);

@@ -1,6 +1,6 @@
 /* test_core_cpuref: the CPU reference (cpuref.h) against closed forms: a lone node is a
- * sphere of radius rho (depth to 2e-9 R, normals radial to 5e-6 deg), two nodes' bisector and axis roots,
- * thin grazing penetrations found even with coarse sampling, the eye-inside rule, the image
+ * sphere of radius rho (depth to 2e-9 R, normals radial to 5e-6 deg), two nodes' bisector and axis
+ * roots, thin grazing penetrations found even with coarse sampling, the eye-inside rule, the image
  * path equal to the single-ray path, and bounded vs classic sanity. Timings are printed for
  * information only. */
 #include "camera.h"

@@ -352,7 +352,8 @@ static void test_flips(const unsigned char *buf, size_t size)
             snprintf(err, sizeof err, "%s", dump_reader_error(r)); /* reads clear it */
             int kept = frames_intact(r, "flip");
             if (kept < NF - hit && lost++ < 5)
-                CHECK(0, "flip at %zu (mask %02x): %d of %d frames kept, expected at least %d ('%s')",
+                CHECK(0,
+                      "flip at %zu (mask %02x): %d of %d frames kept, expected at least %d ('%s')",
                       i, masks[mi], kept, NF, NF - hit, err);
             int detected = kept < NF || strstr(err, "offset") != NULL;
             if (!detected && undetected++ < 5)
@@ -417,7 +418,8 @@ static void test_index_use(const unsigned char *buf, size_t size)
         int kept = frames_intact(r, "length flip");
         CHECK(kept == NF - 1 && strstr(err, want),
               "frame 2's length flipped: expected %d intact frames and a message naming '%s', "
-              "got %d '%s'", NF - 1, want, kept, err);
+              "got %d '%s'",
+              NF - 1, want, kept, err);
         dump_reader_destroy(r);
     }
 

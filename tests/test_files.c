@@ -571,8 +571,7 @@ static void test_import_frames(void)
                 continue;
             }
             uint32_t n = f->hdr.node_count;
-            CHECK(n == want_n[k] && f->nodes[0].x == want_x[k] &&
-                      f->nodes[n - 1].y == want_y1[k],
+            CHECK(n == want_n[k] && f->nodes[0].x == want_x[k] && f->nodes[n - 1].y == want_y1[k],
                   "imported frame %llu: %u nodes, first x %g, last y %g; expected %u, %g, %g",
                   (unsigned long long)k, n, (double)f->nodes[0].x, (double)f->nodes[n - 1].y,
                   want_n[k], (double)want_x[k], (double)want_y1[k]);

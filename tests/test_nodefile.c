@@ -13,6 +13,7 @@
 #include "nodefile.h"
 
 #include <errno.h>
+#include <signal.h>
 #include <stdint.h>
 #include <string.h>
 
@@ -348,8 +349,44 @@ static void test_spacing_and_names(void)
     CHECK(nf_name_expand("%040d", 7, buf, 20) == -1, "too long");
 }
 
+/* A stop request (nf_opts.stop, a signal handler's flag) ends a long parse within 65536
+ * lines, -ECANCELED with "NAME: interrupted", leaving no nodes; the spacing estimate gives
+ * up too (-1). A 2 M-line file used to hold a SIGTERM for 1.3 s and more. */
+static void test_stop(void)
+{
+    enum { LINES = 200000 };
+    size_t len = 0;
+    char *text = malloc((size_t)LINES * 8 + 16);
+    len += (size_t)sprintf(text, "x,y,z\n");
+    for (int i = 0; i < LINES; i++)
+        len += (size_t)sprintf(text + len, "%d,0,0\n", i % 10);
+    static volatile sig_atomic_t stop = 1;
+    nf_data d;
+    nf_data_init(&d);
+    char err[256];
+    nf_opts o = nf_opts_default();
+    o.stop = &stop;
+    int rc = nf_parse(&d, "long.csv", text, len, &o, err, sizeof err);
+    CHECK(rc == -ECANCELED && d.count == 0 && strcmp(err, "long.csv: interrupted") == 0,
+          "a parse with the stop flag set: expected -ECANCELED, no nodes and 'long.csv: "
+          "interrupted', got %d, %u nodes, '%s'",
+          rc, d.count, err);
+    o.stop = NULL;
+    rc = nf_parse(&d, "long.csv", text, len, &o, err, sizeof err);
+    CHECK(rc == 0 && d.count == LINES, "the same parse without the flag: %d, %u nodes", rc,
+          d.count);
+    double sp = nf_median_spacing_stop(d.p, d.count, &stop);
+    CHECK(sp == -1.0, "the spacing with the stop flag set: expected -1, got %g", sp);
+    CHECK(nf_median_spacing(d.p, d.count) == 0.0,
+          "the spacing of piles of coincident nodes: expected 0, got %g",
+          nf_median_spacing(d.p, d.count));
+    nf_data_free(&d);
+    free(text);
+}
+
 int main(void)
 {
+    test_stop();
     test_csv();
     test_frames();
     test_ply();

@@ -14,6 +14,9 @@
 
 #include "rc_internal.h"
 
+#include <errno.h>
+#include <signal.h>
+
 static int finite_node(const rc_node *a, float ball)
 {
     return isfinite(a->x) && isfinite(a->y) && isfinite(a->z) && isfinite(a->r) && isfinite(ball);
@@ -114,8 +117,46 @@ static void run(rc_scene *s, const char *name)
     free(ball);
 }
 
+/* The lists of dense nodes take seconds: a stop request (rc_lists.stop, the viewer's signal
+ * flag through rc_set_stop) ends a build between groups with -ECANCELED. The count before
+ * the build (rc_scene_list_entries) stops the same way, and says 1 when the lists pass its
+ * limit: n coincident nodes make n^2 entries. */
+static void check_stop(void)
+{
+    rc_scene *s = rc_scene_create();
+    s->threshold = 0.3f;
+    for (int i = 0; i < 3000; i++)
+        rc_scene_add(s, 0.0f, 0.0f, 0.0f, 1.0f, 1.0f, 0.0f);
+    float *ball = xmalloc_array(s->count, sizeof *ball);
+    rc_ball_radii(s, ball);
+    static volatile sig_atomic_t stop = 1;
+    rc_lists l;
+    memset(&l, 0, sizeof l);
+    l.stop = &stop;
+    int rc = rc_lists_build(&l, s->nodes, ball, s->count);
+    CHECK(rc == -ECANCELED, "a build with the stop flag set: expected -ECANCELED, got %d", rc);
+    l.stop = NULL;
+    rc = rc_lists_build(&l, s->nodes, ball, s->count);
+    CHECK(rc == 0 && l.entries == 3000ull * 3000ull,
+          "3000 coincident nodes: expected %llu entries, got %d, %zu", 3000ull * 3000ull, rc,
+          l.entries);
+    uint64_t e = 0;
+    rc = rc_scene_list_entries(s, UINT64_MAX, NULL, &e);
+    CHECK(rc == 0 && e >= l.entries, "the count: expected 0 and >= %zu entries, got %d, %llu",
+          l.entries, rc, (unsigned long long)e);
+    rc = rc_scene_list_entries(s, 1000000, NULL, &e);
+    CHECK(rc == 1 && e > 1000000, "the count against 1e6: expected 1, got %d (%llu)", rc,
+          (unsigned long long)e);
+    rc = rc_scene_list_entries(s, 1000000, &stop, &e);
+    CHECK(rc == -ECANCELED, "the count with the stop flag set: expected -ECANCELED, got %d", rc);
+    rc_lists_free(&l);
+    free(ball);
+    rc_scene_destroy(s);
+}
+
 int main(void)
 {
+    check_stop();
     rc_scene *s = rc_scene_create();
 
     rct_poster(s, 100, 12345);

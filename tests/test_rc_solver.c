@@ -191,16 +191,17 @@ static void check_graze(rc_renderer *r, rc_field field)
         if (rc == 0)
             rc = rc_metrics_compare(ref, mask, depth, normal, 1.0, &m);
         printf("graze field %d lists %d: %ld reference hits, %llu ambiguous, %llu missed, %llu "
-               "extra\n", field, lists, hits, (unsigned long long)m.ambiguous,
-               (unsigned long long)m.missed, (unsigned long long)m.extra);
+               "extra\n",
+               field, lists, hits, (unsigned long long)m.ambiguous, (unsigned long long)m.missed,
+               (unsigned long long)m.extra);
         CHECK(rc == 0 && m.mismatch_unamb == 0,
               "graze field %d lists %d: expected no coverage mismatch beyond the %llu ambiguous "
               "pixels, got %llu (%llu missed, %llu extra)",
               field, lists, (unsigned long long)m.ambiguous, (unsigned long long)m.mismatch_unamb,
               (unsigned long long)m.missed, (unsigned long long)m.extra);
         CHECK(m.depth_max_unamb <= EXACT_DEPTH_MAX,
-              "graze field %d lists %d: max depth error expected <= %g R, got %.3g R", field,
-              lists, EXACT_DEPTH_MAX, m.depth_max_unamb);
+              "graze field %d lists %d: max depth error expected <= %g R, got %.3g R", field, lists,
+              EXACT_DEPTH_MAX, m.depth_max_unamb);
         free(depth);
         free(normal);
         free(mask);
@@ -250,8 +251,7 @@ static void check_entry(rc_renderer *r, rc_field field, float T)
               "entry field %d T %g lists %d: expected no coverage mismatch over > %d pixels and "
               "depth within %g R, got %llu mismatched, %llu compared, %.3g R",
               field, (double)T, lists, W * H / 2, EXACT_DEPTH_MAX,
-              (unsigned long long)m.mismatch_unamb, (unsigned long long)m.both,
-              m.depth_max_unamb);
+              (unsigned long long)m.mismatch_unamb, (unsigned long long)m.both, m.depth_max_unamb);
         free(depth);
         free(normal);
         free(mask);

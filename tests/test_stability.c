@@ -522,18 +522,19 @@ static void write_outputs(const char *dir, const st_case *cs, const st_row *rows
             fclose(md);
         return;
     }
-    fprintf(h,
-            "/* stability_bounds.h: the per-case, per-method error bounds that test_stability.c\n"
-            " * asserts for every method. Written by `BLOBCAST_STABILITY_OUT=DIR test_stability`\n"
-            " * from the errors it measured, with test_stability.c's margins applied (pixels\n"
-            " * %.1fx + %d, 0 for safe and brute, below the case's hits unless every one is\n"
-            " * missed already; pixels compared at least 1/%.1f of those achieved, less %d; depth\n"
-            " * RMS and mean normal error %.1fx, floors %g R and %g deg); reviewed, then\n"
-            " * committed. Fields: case, method, unambiguous mismatched pixels, unambiguous pixels\n"
-            " * hit by both (at least), depth RMS (units of R_min), mean normal error (deg). */\n"
-            "/* clang-format off */\n",
-            MARGIN_PX_MUL, MARGIN_PX_ADD, MARGIN_PX_MUL, MARGIN_PX_ADD, MARGIN_ERR_MUL, FLOOR_DEPTH,
-            FLOOR_NORMAL);
+    fprintf(
+        h,
+        "/* stability_bounds.h: the per-case, per-method error bounds that test_stability.c\n"
+        " * asserts for every method. Written by `BLOBCAST_STABILITY_OUT=DIR test_stability`\n"
+        " * from the errors it measured, with test_stability.c's margins applied (pixels\n"
+        " * %.1fx + %d, 0 for safe and brute, below the case's hits unless every one is\n"
+        " * missed already; pixels compared at least 1/%.1f of those achieved, less %d; depth\n"
+        " * RMS and mean normal error %.1fx, floors %g R and %g deg); reviewed, then\n"
+        " * committed. Fields: case, method, unambiguous mismatched pixels, unambiguous pixels\n"
+        " * hit by both (at least), depth RMS (units of R_min), mean normal error (deg). */\n"
+        "/* clang-format off */\n",
+        MARGIN_PX_MUL, MARGIN_PX_ADD, MARGIN_PX_MUL, MARGIN_PX_ADD, MARGIN_ERR_MUL, FLOOR_DEPTH,
+        FLOOR_NORMAL);
     for (int i = 0; i < n; i++)
         for (int v = 0; v < NSOLVER; v++) {
             long px = rows[i].missed[v] + rows[i].extra[v];

@@ -407,16 +407,18 @@ static void test_dense(void)
     for (int i = 0; i < N; i++)
         fputs("0,0,0\n", fp);
     fclose(fp);
-    char *refused[] = {view, "--nodes", dense, "--backend", "egl", "--size", "32x24",
-                       "--max-memory", "0.2", "--frames", "1", "--out", out_dir, NULL};
+    char *refused[] = {view,     "--nodes", dense,          "--backend", "egl",
+                       "--size", "32x24",   "--max-memory", "0.2",       "--frames",
+                       "1",      "--out",   out_dir,        NULL};
     expect_one_line_error("5000 coincident nodes, --max-memory 0.2", refused, 1);
     char *out = NULL;
     int st = vt_run(refused, 60, &out, tmpdir);
     CHECK(strstr(out, "term lists") != NULL, "dense refusal: expected the term lists named: %s",
           out);
     free(out);
-    char *fits[] = {view, "--nodes", dense, "--backend", "egl", "--size", "32x24",
-                    "--max-memory", "1", "--frames", "1", "--quiet", "--out", out_dir, NULL};
+    char *fits[] = {view,     "--nodes", dense,          "--backend", "egl",
+                    "--size", "32x24",   "--max-memory", "1",         "--frames",
+                    "1",      "--quiet", "--out",        out_dir,     NULL};
     st = vt_run(fits, 120, &out, tmpdir);
     CHECK(st == 0, "5000 coincident nodes, --max-memory 1: expected exit 0, got %d:\n%s", st, out);
     free(out);
@@ -443,14 +445,16 @@ static void test_dense(void)
     }
     frame_destroy(f);
     CHECK(dump_writer_close(w) == 0, "dump_writer_close");
-    char *replay[] = {view, "--replay", dump, "--backend", "egl", "--size", "32x24",
-                      "--max-memory", "0.2", "--stats", stats, "--out", out_dir, NULL};
+    char *replay[] = {view,     "--replay", dump,           "--backend", "egl",
+                      "--size", "32x24",    "--max-memory", "0.2",       "--stats",
+                      stats,    "--out",    out_dir,        NULL};
     st = vt_run(replay, 60, &out, tmpdir);
     char seqs[256];
     stats_seqs(stats, seqs, sizeof seqs);
     CHECK(st == 0 && strcmp(seqs, "20 22") == 0 && strstr(out, "term lists"),
           "replay with a dense frame 21: expected exit 0, frames '20 22' and the lists named; got "
-          "%d, '%s':\n%s", st, seqs, out);
+          "%d, '%s':\n%s",
+          st, seqs, out);
     free(out);
 }
 

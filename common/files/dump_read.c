@@ -342,8 +342,10 @@ static void dump_scan(dump_reader *r, uint64_t first)
     }
     if (spans) {
         size_t l = strlen(msg);
-        snprintf(msg + l, sizeof msg - l, "; %llu damaged span%s skipped, resynchronised at "
-                 "the next valid record", (unsigned long long)spans, spans == 1 ? "" : "s");
+        snprintf(msg + l, sizeof msg - l,
+                 "; %llu damaged span%s skipped, resynchronised at "
+                 "the next valid record",
+                 (unsigned long long)spans, spans == 1 ? "" : "s");
     }
     dump_note_damage(r, msg);
 }
@@ -397,9 +399,10 @@ static int dump_reader_init(dump_reader *r)
             scene_rc = 0; /* minor 0: whatever is there is read as frames */
         }
         if (!scene_rc && minor < 1)
-            dump_msg(r->open_msg, "scene record at offset %d in a minor-0 dump: its minor byte "
-                     "(offset 6) is damaged", (int)(DUMP_MAGIC_SIZE + DUMP_REC_OVERHEAD +
-                     DUMP_META_SIZE));
+            dump_msg(r->open_msg,
+                     "scene record at offset %d in a minor-0 dump: its minor byte "
+                     "(offset 6) is damaged",
+                     (int)(DUMP_MAGIC_SIZE + DUMP_REC_OVERHEAD + DUMP_META_SIZE));
     }
     r->indexed = dump_load_index(r, first);
     if (!r->indexed)

@@ -68,6 +68,15 @@ int nf_fail(const nf_ctx *c, long line, const char *fmt, ...)
     return -EINVAL;
 }
 
+int nf_stopped(const nf_ctx *c, uint64_t k, int *rc)
+{
+    if ((k & 0xffff) != 0 || !c->stop || !*c->stop)
+        return 0;
+    nf_fail(c, 0, "interrupted");
+    *rc = -ECANCELED;
+    return 1;
+}
+
 int nf_check_value(int kind, const char *label, double v, float *out, char *what, size_t n)
 {
     if (!isfinite(v)) {
@@ -351,7 +360,8 @@ int nf_parse(nf_data *d, const char *name, const void *buf, size_t len, const nf
                 .errlen = errlen,
                 .max_nodes =
                     op.max_nodes && op.max_nodes < FRAME_MAX_NODES ? op.max_nodes : FRAME_MAX_NODES,
-                .want_frame = op.frame};
+                .want_frame = op.frame,
+                .stop = op.stop};
     nf_data_free(d);
     if (err && errlen)
         err[0] = '\0';

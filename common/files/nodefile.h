@@ -22,6 +22,7 @@
 #ifndef BLOBCAST_NODEFILE_H
 #define BLOBCAST_NODEFILE_H
 
+#include <signal.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -44,6 +45,8 @@ typedef struct nf_opts {
     uint32_t max_nodes; /* 0: FRAME_MAX_NODES (per frame) */
     int all_frames;     /* a CSV frame column: load the rows of every frame in one pass, each
                          * node's frame value in nf_data.row_frame; nf_each_frame splits them */
+    const volatile sig_atomic_t *stop; /* non-zero stops the parse (-ECANCELED) within
+                                        * 65536 lines or vertices (CSV, XYZ, PLY) */
 } nf_opts;
 
 nf_opts nf_opts_default(void);
@@ -73,7 +76,8 @@ typedef struct nf_data {
 void nf_data_init(nf_data *d);
 void nf_data_free(nf_data *d); /* frees the arrays, leaves d empty and reusable */
 
-/* Reads path. Returns 0, -EINVAL (bad content, message in err), or -errno (open/read). */
+/* Reads path. Returns 0, -EINVAL (bad content, message in err), -ECANCELED (nf_opts.stop),
+ * or -errno (open/read). */
 int nf_load(nf_data *d, const char *path, const nf_opts *o, char *err, size_t errlen);
 /* The same from memory: buf[0..len) is the file's content, name is used in messages. */
 int nf_parse(nf_data *d, const char *name, const void *buf, size_t len, const nf_opts *o, char *err,
@@ -103,5 +107,7 @@ int nf_name_expand(const char *pattern, uint64_t k, char *buf, size_t cap);
 /* Median over the nodes of the distance to the nearest other node (exact, through a
  * uniform grid); 0 when fewer than two nodes or all coincide. */
 double nf_median_spacing(const float *p, uint32_t n);
+/* The same, giving up (-1) once *stop is non-zero (looked at every 4096 nodes). */
+double nf_median_spacing_stop(const float *p, uint32_t n, const volatile sig_atomic_t *stop);
 
 #endif

@@ -6,6 +6,7 @@
 
 #include "nodefile.h"
 
+#include <signal.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -14,9 +15,14 @@ typedef struct nf_ctx {
     char *err;
     size_t errlen;
     uint32_t max_nodes;
-    int64_t want_frame; /* nf_opts.frame */
-    int all_frames;     /* nf_opts.all_frames */
+    int64_t want_frame;                /* nf_opts.frame */
+    int all_frames;                    /* nf_opts.all_frames */
+    const volatile sig_atomic_t *stop; /* nf_opts.stop */
 } nf_ctx;
+
+/* 1 (with *rc = -ECANCELED and "NAME: interrupted" in err) when nf_opts.stop is set and
+ * k is a multiple of 65536: the parsers' long loops ask it at every line or vertex. */
+int nf_stopped(const nf_ctx *c, uint64_t k, int *rc);
 
 /* "NAME:LINE: what" (line > 0) or "NAME: what"; returns -EINVAL. */
 int nf_fail(const nf_ctx *c, long line, const char *fmt, ...) __attribute__((format(printf, 3, 4)));

@@ -263,7 +263,7 @@ static int ply_value_fits(int type, double v)
 
 static const char *ply_type_name(int type)
 {
-    static const char *names[] = {"?",     "char", "uchar", "short", "ushort", "int",
+    static const char *names[] = {"?",    "char",  "uchar",  "short", "ushort", "int",
                                   "uint", "int64", "uint64", "float", "double"};
     return type >= 0 && type <= NF_T_F64 ? names[type] : "?";
 }
@@ -308,7 +308,7 @@ static int ply_read_ascii(nf_data *d, const nf_ctx *c, const ply_header *h, int 
         skip += h->el[i].count;
     char *row = xmalloc(65536);
     int rc = 0;
-    for (uint64_t i = 0; i < skip + v->count && !rc; i++) {
+    for (uint64_t i = 0; i < skip + v->count && !rc && !nf_stopped(c, i + 1, &rc); i++) {
         const unsigned char *nl = p < end ? memchr(p, '\n', (size_t)(end - p)) : NULL;
         const unsigned char *e = nl ? nl : end;
         ln++;
@@ -397,7 +397,7 @@ static int ply_read_binary(nf_data *d, const nf_ctx *c, const ply_header *h, int
     int be = h->format == PLY_BE;
     double vals[PLY_MAX_PROPS];
     int rc = ply_skip_binary(c, h, vi, &p, end);
-    for (uint64_t i = 0; i < v->count && !rc; i++) {
+    for (uint64_t i = 0; i < v->count && !rc && !nf_stopped(c, i + 1, &rc); i++) {
         rc = ply_binary_vertex(c, v, be, i, &p, end, vals);
         if (!rc)
             rc = ply_node(d, c, v, vals, i, 0);

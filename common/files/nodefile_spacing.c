@@ -21,6 +21,11 @@ static int cmp_double(const void *a, const void *b)
  * nearest face is farther than the best distance found. */
 double nf_median_spacing(const float *p, uint32_t n)
 {
+    return nf_median_spacing_stop(p, n, NULL);
+}
+
+double nf_median_spacing_stop(const float *p, uint32_t n, const volatile sig_atomic_t *stop)
+{
     if (n < 2)
         return 0.0;
     double lo[3], hi[3];
@@ -76,7 +81,12 @@ double nf_median_spacing(const float *p, uint32_t n)
     double *nn = xmalloc_array(n, sizeof *nn);
     int maxdim = dim[0] > dim[1] ? dim[0] : dim[1];
     maxdim = dim[2] > maxdim ? dim[2] : maxdim;
-    for (uint32_t i = 0; i < n; i++) {
+    int stopped = 0;
+    for (uint32_t i = 0; i < n && !stopped; i++) {
+        if ((i & 4095) == 0 && stop && *stop) {
+            stopped = 1;
+            break;
+        }
         const float *q = p + 3 * (size_t)i;
         int c0[3];
         for (int k = 0; k < 3; k++) {
@@ -85,8 +95,9 @@ double nf_median_spacing(const float *p, uint32_t n)
         }
         double best = INFINITY;
         for (int s = 0; s <= maxdim; s++) {
-            /* every cell of shell s is at least (s - 1) cells away */
-            if (s > 0 && (double)(s - 1) * cell > sqrt(best))
+            /* every cell of shell s is at least (s - 1) cells away; a coincident node
+             * ends the search (a pile of them would otherwise scan each other: n^2) */
+            if (best == 0.0 || (s > 0 && (double)(s - 1) * cell > sqrt(best)))
                 break;
             for (int dz = -s; dz <= s; dz++)
                 for (int dy = -s; dy <= s; dy++)
@@ -108,10 +119,19 @@ double nf_median_spacing(const float *p, uint32_t n)
                             double d2 = ddx * ddx + ddy * ddy + ddz * ddz;
                             if (d2 < best)
                                 best = d2;
+                            if (best == 0.0)
+                                break;
                         }
                     }
         }
         nn[i] = sqrt(best);
+    }
+    if (stopped) {
+        free(nn);
+        free(start);
+        free(idx);
+        free(cellof);
+        return -1.0;
     }
     qsort(nn, n, sizeof *nn, cmp_double);
     double med = nn[n / 2];

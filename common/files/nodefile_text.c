@@ -3,8 +3,9 @@
  * Strictness: a line is blank, a comment, a header, or a row with exactly the fields the
  * header (or the first row) established; anything else is an error that names FILE:LINE.
  * Each line is copied into a NUL-terminated buffer before any strtod, so the input need not
- * be terminated; a NUL byte inside a line is an error (it would cut the line short). CSV columns are found by name (csv_column); without a
- * header row the older positional form x,y,z[,radius[,strength]] applies.
+ * be terminated; a NUL byte inside a line is an error (it would cut the line short). CSV columns
+ * are found by name (csv_column); without a header row the older positional form
+ * x,y,z[,radius[,strength]] applies.
  */
 #include "nodefile_internal.h"
 
@@ -52,6 +53,8 @@ static int next_line(nf_lines *L)
 /* next_line for the parsers' loops: 1 = a line, 0 = the end or an error (in *rc). */
 static int text_line(nf_lines *L, const nf_ctx *c, int *rc)
 {
+    if (nf_stopped(c, (uint64_t)L->lineno + 1, rc))
+        return 0;
     int r = next_line(L);
     if (r == -1)
         *rc = nf_fail(c, L->lineno, "line longer than %zu bytes", L->cap - 1);

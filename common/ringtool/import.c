@@ -382,8 +382,10 @@ int tool_import(int argc, char **argv)
         for (size_t i = 0; i < nfiles; i++) {
             struct stat si;
             if (stat(files[i], &si) == 0 && si.st_dev == so.st_dev && si.st_ino == so.st_ino) {
-                int st_ = tool_fail("import", "-o '%s' is the input file '%s'; refusing to "
-                                              "overwrite it", out, files[i]);
+                int st_ = tool_fail("import",
+                                    "-o '%s' is the input file '%s'; refusing to "
+                                    "overwrite it",
+                                    out, files[i]);
                 for (size_t j = 0; j < nfiles; j++)
                     free(files[j]);
                 free(files);

@@ -35,7 +35,11 @@ int rc_scene_from_nodefile(rc_scene *s, const nf_data *d, const char *name, cons
                        .time = d->time,
                        .has_time = d->has_time};
     rc_scene_clear(s);
-    li.spacing = nf_median_spacing(d->p, d->count);
+    li.spacing = nf_median_spacing_stop(d->p, d->count, op.stop);
+    if (li.spacing < 0.0) {
+        snprintf(err, errlen, "%s: interrupted", name);
+        return -ECANCELED;
+    }
     int all_have_r = d->has_radius;
     for (uint32_t i = 0; i < d->count && all_have_r; i++)
         all_have_r = d->r[i] > 0.0f;

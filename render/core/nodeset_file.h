@@ -17,9 +17,10 @@
 #define RC_RADIUS_FROM_SPACING 2.0
 
 typedef struct rc_load_opts {
-    float threshold, radius; /* the caller's values; < 0 = not given */
-    int64_t frame;           /* frame of a multi-frame file; -1 = its first */
-    nf_format format;        /* NF_FORMAT_AUTO: by content, then extension */
+    float threshold, radius;           /* the caller's values; < 0 = not given */
+    int64_t frame;                     /* frame of a multi-frame file; -1 = its first */
+    nf_format format;                  /* NF_FORMAT_AUTO: by content, then extension */
+    const volatile sig_atomic_t *stop; /* non-zero: give up (-ECANCELED), e.g. a signal's */
 } rc_load_opts;
 
 rc_load_opts rc_load_opts_default(void);

@@ -248,8 +248,8 @@ typedef struct lists_job {
     uint32_t first, last; /* positions in the sorted order */
     uint32_t *out;        /* the destination; this job writes out[begin .. limit) */
     size_t begin, limit;
-    size_t end; /* out: where its entries end (begin when it ran out of room) */
-    int full;   /* out: 1 when out[begin .. limit) was too small (the lists are void then) */
+    size_t end;  /* out: where its entries end (begin when it ran out of room) */
+    int full;    /* out: 1 when out[begin .. limit) was too small (the lists are void then) */
     int stopped; /* out: 1 when l->stop ended it (void too) */
     uint32_t max_count;
     rc_lists_scratch *ws; /* this thread's workspace (runs, the group's lists) */

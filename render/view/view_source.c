@@ -217,6 +217,7 @@ static int open_nodes(view_source *s, const view_config *cfg)
     lo.threshold = cfg->threshold;
     lo.radius = cfg->radius;
     lo.frame = cfg->node_frame;
+    lo.stop = &view_stop;
     rc_load_info li;
     /* Parse, then check the memory the count implies before the spacing and the node
      * set are built (a 2 M-node file is refused in about a second, not after 8). */
@@ -224,7 +225,15 @@ static int open_nodes(view_source *s, const view_config *cfg)
     nf_data_init(&nd);
     nf_opts no = nf_opts_default();
     no.frame = lo.frame;
+    no.stop = &view_stop; /* a 2 M-line file takes seconds */
     int rc = nf_load(&nd, cfg->nodes, &no, err, sizeof err);
+    if (rc == 0 && view_stop)
+        rc = -ECANCELED;
+    if (rc == -ECANCELED) {
+        nf_data_free(&nd);
+        fprintf(stderr, "blobcast-view: interrupted while reading %s\n", cfg->nodes);
+        return -1;
+    }
     if (rc == 0 && nd.count > 0 && over_memory(cfg, nd.count, msg, sizeof msg) && !cfg->mesh_out) {
         snprintf(err, sizeof err, "%s: %s", cfg->nodes, msg);
         rc = -E2BIG;
@@ -232,6 +241,10 @@ static int open_nodes(view_source *s, const view_config *cfg)
     if (rc == 0)
         rc = rc_scene_from_nodefile(s->nodes, &nd, cfg->nodes, &lo, &li, err, sizeof err);
     nf_data_free(&nd);
+    if (rc == -ECANCELED) {
+        fprintf(stderr, "blobcast-view: interrupted while reading %s\n", cfg->nodes);
+        return -1;
+    }
     if (rc) {
         fprintf(stderr, "blobcast-view: %s\n", err);
         return -1;
