@@ -1,6 +1,6 @@
 /* blobcast-bench-dump-flips: how many intact frames a damaged dump still gives back.
  *
- * Writes a dump of 299 frames (100 to 298 nodes each, with the attribute), then, per trial,
+ * Writes a dump of 299 frames (100 to 298 nodes each, with a speed array), then, per trial,
  * flips F random bits anywhere in it (seeded, so runs repeat) and opens the damaged copy
  * from memory. A frame is intact when no flip hit its record; it is kept when the reader
  * returns it with exactly the bytes written. Prints one CSV line per flip count: trials,
@@ -57,16 +57,16 @@ int main(int argc, char **argv)
         f->hdr.node_count = n;
         f->hdr.threshold = 0.3f;
         f->hdr.radius = 0.1f;
-        f->hdr.flags = FRAME_FLAG_ATTR;
-        f->hdr.attr_kind = FRAME_ATTR_SPEED;
+        float *sp = NULL;
+        frame_array_add(f, "speed", "m/s", 1, &sp);
         for (uint32_t i = 0; i < n; i++) {
             f->nodes[i] =
                 (frame_node){(float)(next() % 1000) * 1e-3f, (float)(next() % 1000) * 1e-3f,
                              (float)(next() % 1000) * 1e-3f, 0.05f};
-            f->attr[i] = (float)(next() % 100) * 0.01f;
+            sp[i] = (float)(next() % 100) * 0.01f;
         }
         frame_compute_bounds(f);
-        wlen[k] = frame_wire_size(n, 1);
+        wlen[k] = frame_encoded_size(f);
         wire[k] = malloc(wlen[k]);
         frame_encode(f, wire[k], wlen[k]);
         dump_writer_append(w, wire[k], wlen[k], f->hdr.seq, f->hdr.time);

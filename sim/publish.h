@@ -21,15 +21,23 @@ typedef struct sph_publisher sph_publisher;
 /* ring_name NULL: no ring; record_path NULL: no dump. meta describes the run for the dump. */
 int sph_publisher_create(sph_publisher **out, const char *ring_name, const char *record_path,
                          const dump_meta *meta, uint32_t max_nodes);
-/* The per-node attribute the frames carry (FRAME_ATTR_SPEED by default, _DENSITY,
- * _PRESSURE); call before the first publish. */
-void sph_publisher_set_attr(sph_publisher *p, uint32_t attr_kind);
+/* The per-node arrays the frames carry (SPH_FIELD_* bits of frame_fill.h; all three by
+ * default); call before the first publish. */
+void sph_publisher_set_fields(sph_publisher *p, uint32_t fields);
 /* Publishes the world's static scene (tank, obstacles) to the ring and the dump: done by
  * the first sph_publisher_publish by itself; exposed for tests. Returns 0 or an error. */
 int sph_publisher_publish_scene(sph_publisher *p, const sph_world *w);
 /* Returns 0, or a FRAME_E_* code (frame invalid: *bad_node names the node; nothing was
  * published), or a ring / dump error. */
 int sph_publisher_publish(sph_publisher *p, const sph_world *w, uint32_t *bad_node);
+/* Tells the ring's readers the simulator is working, between frames (ring_writer_heartbeat):
+ * the run loop calls it after every step, so that a slow run (seconds between frames) is not
+ * taken for a stopped one. NULL, or no ring, is a no-op. */
+void sph_publisher_heartbeat(sph_publisher *p);
+/* As sph_publisher_create; on failure *what says which output failed ("ring" or
+ * "recording"), for the message. */
+int sph_publisher_open(sph_publisher **out, const char *ring_name, const char *record_path,
+                       const dump_meta *meta, uint32_t max_nodes, const char **what);
 uint64_t sph_publisher_published(const sph_publisher *p);
 uint64_t sph_publisher_rejected(const sph_publisher *p);
 /* Closes the dump (writing its index) and destroys the ring. Returns the dump's close status.

@@ -9,28 +9,14 @@
  * below the lists built (so a frame it lets through cannot need more), with a limit just
  * below them it says they do not fit; every list starts with its own node and holds every
  * node whose support reaches the node's ball. Built only with BLOBCAST_FUZZ=ON. */
-#include "rc_internal.h"
+#include "rc_lists.h"
 
 #include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
-
-/* raycast.c's clocks, which the lists time themselves with */
-double rc_now_ms(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return 1e3 * (double)t.tv_sec + 1e-6 * (double)t.tv_nsec;
-}
-
-double rc_cpu_ms(void)
-{
-    return rc_now_ms();
-}
 
 #define FP_MAX_NODES 300
 

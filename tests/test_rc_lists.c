@@ -12,7 +12,7 @@
 #include "check.h"
 #include "rc_test_util.h"
 
-#include "rc_internal.h"
+#include "rc_lists.h"
 
 #include <errno.h>
 #include <signal.h>

@@ -35,19 +35,18 @@
 const unsigned char dump_magic[6] = {'B', 'C', 'D', 'U', 'M', 'P'};
 const unsigned char dump_ix_magic[8] = {'B', 'C', 'D', 'U', 'M', 'P', 'I', 'X'};
 
+#define DUMP_ERROR_CHECK(name, value, msg) BC_ERROR_CHECK(BC_ERR_DUMP, name, value)
+DUMP_ERRORS(DUMP_ERROR_CHECK)
+
 const char *dump_strerror(int err)
 {
-#define DUMP_ERROR_CASE(name, value, msg)                                                          \
-    case name:                                                                                     \
-        return msg;
     switch (err) {
-        DUMP_ERRORS(DUMP_ERROR_CASE)
+        DUMP_ERRORS(BC_ERROR_CASE)
     default:
         if (err <= -1000)
             return frame_strerror(err);
         return err < 0 ? strerror(-err) : "unknown dump error";
     }
-#undef DUMP_ERROR_CASE
 }
 
 uint32_t dump_crc(uint8_t type, uint64_t len, const void *payload)
@@ -66,40 +65,6 @@ uint32_t dump_crc(uint8_t type, uint64_t len, const void *payload)
         len -= n;
     }
     return (uint32_t)c;
-}
-
-/* Checks len bytes of frame wire form in place, as frame_decode would after copying. The
- * writer's bytes are its caller's own memory, so reading them in place is safe here. */
-int dump_wire_check(const void *wire, size_t len, frame_header *h)
-{
-    int rc = frame_decode_header(h, wire, len);
-    if (rc)
-        return rc;
-    int has_attr = (h->flags & FRAME_FLAG_ATTR) != 0;
-    size_t need = frame_wire_size(h->node_count, has_attr);
-    if (len < need)
-        return FRAME_E_SHORT;
-    if (len > need)
-        return FRAME_E_LONG;
-    const unsigned char *b = (const unsigned char *)wire + FRAME_HEADER_SIZE;
-    for (uint32_t i = 0; i < h->node_count; i++) {
-        frame_node n;
-        memcpy(&n, b + (size_t)i * sizeof n, sizeof n);
-        if (!isfinite(n.x) || !isfinite(n.y) || !isfinite(n.z) || !isfinite(n.r))
-            return FRAME_E_NONFINITE;
-        if (!(n.r > 0.0f))
-            return FRAME_E_RADIUS;
-    }
-    if (has_attr) {
-        const unsigned char *a = b + (size_t)h->node_count * sizeof(frame_node);
-        for (uint32_t i = 0; i < h->node_count; i++) {
-            float v;
-            memcpy(&v, a + (size_t)i * 4, 4);
-            if (!isfinite(v))
-                return FRAME_E_NONFINITE;
-        }
-    }
-    return 0;
 }
 
 /* ---- writer ---- */
@@ -196,14 +161,21 @@ int dump_writer_open_mode(dump_writer **out, const char *path, const dump_meta *
     *out = NULL;
     if (!path || !meta || (mode & ~(mode_t)0664) || (mode & 0600) != 0600)
         return -EINVAL;
-    int fd = open(path, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
+    /* Not through a symbolic link (-ELOOP), and never into another user's file (-EPERM):
+     * it would keep that user's mode (0666: anyone reads the frames) and owner. Truncated
+     * only once it is known to be ours; a device (/dev/null) is written as it is. */
+    int fd = open(path, O_WRONLY | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0600);
     if (fd < 0)
         return -errno;
-    /* fchmod, not the open mode: an existing file keeps its old bits otherwise, and the umask
-     * must not narrow an explicit mode. A file of another owner we may write keeps its own. */
     struct stat st;
-    if (fstat(fd, &st) == 0 && st.st_uid == geteuid() && fchmod(fd, mode) < 0) {
-        int e = -errno;
+    int e = fstat(fd, &st) < 0 ? -errno : 0;
+    if (!e && S_ISREG(st.st_mode) && st.st_uid != geteuid())
+        e = -EPERM;
+    /* fchmod, not the open mode: an existing file keeps its old bits otherwise, and the umask
+     * must not narrow an explicit mode */
+    if (!e && S_ISREG(st.st_mode) && (ftruncate(fd, 0) < 0 || fchmod(fd, mode) < 0))
+        e = -errno;
+    if (e) {
         close(fd);
         return e;
     }
@@ -239,7 +211,7 @@ int dump_writer_append(dump_writer *w, const void *wire, size_t len, uint64_t se
     if (w->err)
         return w->err;
     frame_header h;
-    if (dump_wire_check(wire, len, &h))
+    if (frame_wire_check(wire, len, &h))
         return DUMP_E_FRAME;
     /* The index must say what a scan would read from the frame itself. */
     if (h.seq != seq || memcmp(&h.time, &time, sizeof time) != 0)
@@ -263,7 +235,7 @@ int dump_writer_append_frame(dump_writer *w, const frame *f)
 {
     if (!w || !f)
         return -EINVAL;
-    size_t need = frame_wire_size(f->hdr.node_count, (f->hdr.flags & FRAME_FLAG_ATTR) != 0);
+    size_t need = frame_encoded_size(f);
     void *buf = xmalloc(need);
     long n = frame_encode(f, buf, need);
     int rc = n < 0 ? (int)n : dump_writer_append(w, buf, (size_t)n, f->hdr.seq, f->hdr.time);

@@ -105,7 +105,7 @@ static uint64_t dump_max_payload(uint8_t type, uint64_t size)
     case DUMP_REC_HEADER:
         return DUMP_META_SIZE;
     case DUMP_REC_FRAME:
-        return frame_wire_size(FRAME_MAX_NODES, 1);
+        return frame_wire_max();
     case DUMP_REC_INDEX:
         return size; /* bounded by the file itself */
     case DUMP_REC_SCENE:
@@ -275,7 +275,7 @@ static uint64_t dump_resync(dump_reader *r, uint64_t from)
             if (dump_read_record(r, o + j, &type, &len, &p) != 0)
                 continue;
             frame_header h;
-            if (type == DUMP_REC_FRAME && dump_wire_check(p, (size_t)len, &h) != 0)
+            if (type == DUMP_REC_FRAME && frame_wire_check(p, (size_t)len, &h) != 0)
                 continue;
             found = o + j;
             break;
@@ -311,7 +311,7 @@ static void dump_scan(dump_reader *r, uint64_t first)
             break;
         }
         frame_header h;
-        if (!rc && type == DUMP_REC_FRAME && dump_wire_check(p, (size_t)len, &h) == 0) {
+        if (!rc && type == DUMP_REC_FRAME && frame_wire_check(p, (size_t)len, &h) == 0) {
             dump_ix_push(r, &cap, (dump_ix_entry){h.seq, h.time, off, len});
             off += DUMP_REC_OVERHEAD + len;
             continue;
@@ -506,7 +506,7 @@ int dump_reader_frame_raw(dump_reader *r, uint64_t k, const void **wire, size_t 
         return rc;
     }
     frame_header h;
-    rc = dump_wire_check(p, (size_t)n, &h);
+    rc = frame_wire_check(p, (size_t)n, &h);
     if (!rc && (h.seq != e->seq || memcmp(&h.time, &e->time, sizeof h.time) != 0))
         rc = DUMP_E_CORRUPT;
     if (rc) {
@@ -516,8 +516,6 @@ int dump_reader_frame_raw(dump_reader *r, uint64_t k, const void **wire, size_t 
                                       : frame_strerror(rc));
         return rc == DUMP_E_CORRUPT ? rc : DUMP_E_FRAME;
     }
-    /* dump_wire_check passed: the record is exactly one frame of the counts it declares */
-    BC_ASSERT(n == frame_wire_size(h.node_count, (h.flags & FRAME_FLAG_ATTR) != 0));
     *wire = p;
     *len = (size_t)n;
     r->err[0] = 0;
