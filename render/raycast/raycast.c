@@ -281,7 +281,10 @@ static int frame_prepare(rc_renderer *r, rc_frame *f)
     f->c0 = bc_clock_ms(CLOCK_PROCESS_CPUTIME_ID);
     memset(r->prep_ms, 0, sizeof r->prep_ms);
     memset(r->prep_cpu, 0, sizeof r->prep_cpu);
-    if (rc_ensure_targets(r, cam->width, cam->height) < 0) {
+    int trc = rc_ensure_targets(r, cam->width, cam->height);
+    if (trc == -ECANCELED)
+        return trc;
+    if (trc < 0) {
         snprintf(r->err, sizeof r->err, "raycast: render target %dx%d incomplete", cam->width,
                  cam->height);
         return -EIO;

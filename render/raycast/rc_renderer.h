@@ -120,7 +120,8 @@ void rc_set_list_mapping(rc_renderer *r, int on);
 
 /* rc_targets.c: the frame's textures and FBOs (cast, exit cast), resized on demand. */
 void rc_free_targets(rc_renderer *r);
-/* Returns 0, or -1 when a framebuffer is incomplete (the targets are freed then). */
+/* Returns 0, -ECANCELED when rc_set_stop's flag came between two textures, or -1 when a
+ * framebuffer is incomplete (the targets are freed then, as on a stop). */
 int rc_ensure_targets(rc_renderer *r, int w, int h);
 /* Reads texture tex (w x h, px_bytes per pixel) into dst, top row first. */
 void rc_read_tex(unsigned tex, unsigned fmt, unsigned type, int w, int h, size_t px_bytes,

@@ -37,12 +37,25 @@ int rc_ensure_targets(rc_renderer *r, int w, int h)
     if (r->width == w && r->height == h && r->tex_colour)
         return 0;
     rc_free_targets(r);
+    /* the driver zeroes each new texture: seconds for the RGBA32F one at 6144^2, so a stop
+     * (rc_set_stop) is looked at after each */
+#define RC_TARGET_STOP()                                                                           \
+    do {                                                                                           \
+        if (r->stop && *r->stop) {                                                                 \
+            rc_free_targets(r);                                                                    \
+            return -ECANCELED;                                                                     \
+        }                                                                                          \
+    } while (0)
     r->tex_colour = make_tex(GL_RGBA8, w, h);
     r->tex_t = make_tex(GL_R32F, w, h);
+    RC_TARGET_STOP();
     r->tex_normal = make_tex(GL_RGBA32F, w, h);
+    RC_TARGET_STOP();
     r->tex_depth = make_tex(GL_DEPTH_COMPONENT32F, w, h);
     r->tex_resolved = make_tex(GL_R32UI, w, h);
+    RC_TARGET_STOP();
     r->tex_head = make_tex(GL_R32UI, w, h);
+    RC_TARGET_STOP();
     glBindFramebuffer(GL_FRAMEBUFFER, r->fbo);
     glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, r->tex_colour, 0);
     glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_TEXTURE_2D, r->tex_t, 0);
@@ -53,7 +66,10 @@ int rc_ensure_targets(rc_renderer *r, int w, int h)
     GLenum st = glCheckFramebufferStatus(GL_FRAMEBUFFER);
     /* the exit cast: its t into location 1, its own depth (kept with GL_GREATER) */
     r->tex_exit = make_tex(GL_R32F, w, h);
+    RC_TARGET_STOP();
     r->tex_depth_exit = make_tex(GL_DEPTH_COMPONENT32F, w, h);
+    RC_TARGET_STOP();
+#undef RC_TARGET_STOP
     glBindFramebuffer(GL_FRAMEBUFFER, r->fbo_exit);
     glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_TEXTURE_2D, r->tex_exit, 0);
     glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, r->tex_depth_exit,
