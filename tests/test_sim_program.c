@@ -8,7 +8,9 @@
  *    the documented R and T and the speed attribute;
  *  - between frames the simulator beats: with --publish-every far beyond the steps taken,
  *    the ring's heartbeat word moves while head stays at the first frame (a slow run must
- *    not look stopped to readers). */
+ *    not look stopped to readers);
+ *  - a ring name held by a live producer is refused naming the file's owner and mode and
+ *    the producer's pid, not with a bare "File exists". */
 #include "check.h"
 
 #include <dump.h>
@@ -190,6 +192,21 @@ int main(void)
         dump_reader_destroy(dr);
     }
     ring_reader_destroy(rr);
+
+    /* A name held by a live producer (this process). */
+    {
+        ring_writer *held = NULL;
+        CHECK(ring_writer_create(&held, ring_name, NULL) == 0, "hold the name");
+        char *taken[] = {sim, "--scene", "poster", "--ring", ring_name, "--steps", "1", NULL};
+        int trc = run(taken, errfile, NULL);
+        char *e = slurp(errfile), want[96];
+        snprintf(want, sizeof want, "is owned by uid %ld, mode 0600, producer pid %ld",
+                 (long)geteuid(), (long)getpid());
+        CHECK(trc == 1 && strstr(e, "a live producer already holds this ring name") &&
+                  strstr(e, want),
+              "a held ring name: expected exit 1 and '%s', got %d: %s", want, trc, e);
+        ring_writer_destroy(held);
+    }
 
     /* The heartbeat between frames. */
     char *beat[] = {sim,         "--scene",    "poster",  "--ring", ring_name, "--publish-every",
