@@ -414,16 +414,17 @@ static void test_denied(void)
     const char *e = slurp(err);
     if (ran_as_nobody(st, tool_nb))
         CHECK(exited(st, 1) && strstr(e, "Permission denied"),
-          "cat as nobody on a 0600 ring: exit 1 with Permission denied within 5 s; stderr: %s", e);
+              "cat as nobody on a 0600 ring: exit 1 with Permission denied within 5 s; stderr: %s",
+              e);
 
     char *rec[] = {(char *)tool, "record", name, "-o", dump, NULL};
     st = wait_for(spawn(rec, NOBODY, NULL, err), 5, NULL);
     e = slurp(err);
     if (ran_as_nobody(st, tool_nb))
         CHECK(exited(st, 1) && strstr(e, "Permission denied"),
-          "record as nobody: exit 1 with Permission denied within 5 s (not waiting forever); "
-          "stderr: %s",
-          e);
+              "record as nobody: exit 1 with Permission denied within 5 s (not waiting forever); "
+              "stderr: %s",
+              e);
 
     char *view[] = {(char *)viewer, "--ring", name,    "--backend", "egl",       "--frames", "1",
                     "--size",       "64x48",  "--out", vout,        "--timeout", "20",       NULL};
@@ -431,7 +432,7 @@ static void test_denied(void)
     e = slurp(err);
     if (ran_as_nobody(st, viewer_nb))
         CHECK(exited(st, 1) && strstr(e, "Permission denied"),
-          "viewer as nobody: exit 1 with Permission denied within 10 s; stderr: %s", e);
+              "viewer as nobody: exit 1 with Permission denied within 10 s; stderr: %s", e);
     stop(ps, NULL);
 }
 
@@ -741,8 +742,8 @@ int main(int argc, char **argv)
     snprintf(bindir, sizeof bindir, "%s/bin", tmpdir);
     snprintf(tool_nb, sizeof tool_nb, "%s/blobcast-ring", bindir);
     snprintf(viewer_nb, sizeof viewer_nb, "%s/blobcast-view", bindir);
-    if (geteuid() == 0 && (mkdir(bindir, 0755) || chmod(bindir, 0755) ||
-                           copy_prog(tool, tool_nb) || copy_prog(viewer, viewer_nb))) {
+    if (geteuid() == 0 && (mkdir(bindir, 0755) || chmod(bindir, 0755) || copy_prog(tool, tool_nb) ||
+                           copy_prog(viewer, viewer_nb))) {
         fprintf(stderr, "test_ring_hostile: cannot copy the programs into %s\n", bindir);
         return 1;
     }

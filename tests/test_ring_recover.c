@@ -97,8 +97,9 @@ static void test_forged(void)
         ring_store_release64(&slot_at(m, forged)->sh_seq, 2 * forged + 2);
         ring_store_release64(&h->sh_head, forged);
         int rc = ring_reader_next(r, buf, sizeof buf, &len, &seq, &skipped, 1000);
-        CHECK(rc == 0 && seq == forged, "round %d: the reader takes the forged head: rc %d seq %llu",
-              round, rc, (unsigned long long)seq);
+        CHECK(rc == 0 && seq == forged,
+              "round %d: the reader takes the forged head: rc %d seq %llu", round, rc,
+              (unsigned long long)seq);
         uint64_t k = 3 + (uint64_t)round;
         CHECK(publish(w, k, 100 + (size_t)round) == 0, "publish %llu", (unsigned long long)k);
         if (round == 1) {

@@ -209,8 +209,8 @@ int main(void)
     }
 
     /* The heartbeat between frames. */
-    char *beat[] = {sim,         "--scene",    "poster",  "--ring", ring_name, "--publish-every",
-                    "100000000", "--steps",    "1000000000", "--quiet", NULL};
+    char *beat[] = {sim,         "--scene", "poster",     "--ring",  ring_name, "--publish-every",
+                    "100000000", "--steps", "1000000000", "--quiet", NULL};
     CHECK(run(beat, errfile, &pid) == 0, "spawn");
     char shm[128];
     snprintf(shm, sizeof shm, "/dev/shm/blobcast.%s", ring_name);

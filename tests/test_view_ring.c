@@ -436,8 +436,8 @@ int main(void)
     snprintf(name, sizeof name, "test_view_ring.%d.deaths", (int)getpid());
     char log6[300];
     snprintf(log6, sizeof log6, "%s/log6.txt", tmpdir);
-    char *argv6[] = {view,    "--ring", name, "--backend", "egl", "--size", "48x48",
-                     "--frames", "0",   NULL};
+    char *argv6[] = {view,     "--ring", name,       "--backend", "egl",
+                     "--size", "48x48",  "--frames", "0",         NULL};
     pid_t v6 = vt_spawn(argv6, log6);
     pid_t pa = fork_producer(f, 1);
     int t6 = 0;

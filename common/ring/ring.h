@@ -40,11 +40,13 @@
     X(RING_E_OWNER, -3001, "ring segment is owned by another user")                                \
     X(RING_E_MODE, -3002, "ring segment may be written by other users (mode too wide)")            \
     X(RING_E_SHRUNK, -3003, "ring segment was truncated (shrunk) by another process")              \
-    X(RING_E_FRAME_LOST, -3004, "ring segment was truncated during this frame; it was dropped")   \
-    X(RING_E_NOTSEG, -3005, "the ring name is held by something that is not a ring segment "        \
-                            "(a directory or a link)")                                             \
-    X(RING_E_CLAIM, -3006, "another user's file /dev/shm/.blobcast-claim.NAME blocks replacing "   \
-                           "this ring")
+    X(RING_E_FRAME_LOST, -3004, "ring segment was truncated during this frame; it was dropped")    \
+    X(RING_E_NOTSEG, -3005,                                                                        \
+      "the ring name is held by something that is not a ring segment "                             \
+      "(a directory or a link)")                                                                   \
+    X(RING_E_CLAIM, -3006,                                                                         \
+      "another user's file /dev/shm/.blobcast-claim.NAME blocks replacing "                        \
+      "this ring")
 
 #define RING_ERROR_ENUM(name, value, msg) name = value,
 enum ring_error { RING_ERRORS(RING_ERROR_ENUM) };

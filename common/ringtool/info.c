@@ -112,8 +112,7 @@ static int tool_ls_one(const char *name, void *ctx)
         printf("%s\tunreadable (%s)\n", name, ring_strerror(rc));
     else
         printf("%s\t%s%s\t%" PRIu64 " frames\tpid %" PRId32 "\n", name, tool_state_name(inf.state),
-               inf.stalled ? " (stalled)" : "",
-               inf.frames_published, inf.producer_pid);
+               inf.stalled ? " (stalled)" : "", inf.frames_published, inf.producer_pid);
     (*n)++;
     return 0;
 }

@@ -42,8 +42,10 @@ static int record_open_failed(const char *path, int rc, int err)
 {
     struct stat st;
     if (rc == -ELOOP && lstat(path, &st) == 0 && S_ISLNK(st.st_mode))
-        return tool_fail("record", "cannot write '%s': it is a symbolic link; refusing to write "
-                                   "through it", path);
+        return tool_fail("record",
+                         "cannot write '%s': it is a symbolic link; refusing to write "
+                         "through it",
+                         path);
     if (rc == -EPERM && lstat(path, &st) == 0 && st.st_uid != geteuid())
         return tool_fail("record",
                          "cannot write '%s': it belongs to uid %ld (mode %04o); refusing to "
