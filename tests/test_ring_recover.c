@@ -13,6 +13,11 @@
  *             and its load of the slot's seq: head = 3 while slot 3 holds frame 7. The reader
  *             must not return frame 7's bytes as frame 3 (it returns -EPROTO: head disagrees
  *             with its slot). Deterministic: the state is written, not raced for.
+ *   overwritten  the slot overwritten by a later frame while the reader copies it: the
+ *             reader's destination buffer is the slot's own header in our mapping, so the
+ *             copy itself stores a later even seq there, exactly between the reader's first
+ *             load of seq and its recheck. The recheck must refuse the copy, never return it
+ *             (the reader then waits: -EAGAIN).
  */
 #include "check.h"
 #include "ring.h"
@@ -218,6 +223,42 @@ static void test_lapped(void)
     ring_writer_destroy(w);
 }
 
+static void test_overwritten(void)
+{
+    char name[64];
+    snprintf(name, sizeof name, "recover-over-%ld", (long)getpid());
+    ring_writer *w = make(name);
+    if (!w)
+        return;
+    /* frame 3: 64 bytes whose first 8 are the seq of frame 7 done, 2*7+2 */
+    uint64_t later = 2 * (2 * SLOTS - 1) + 2;
+    unsigned char pay[64];
+    memset(pay, 0x11, sizeof pay);
+    memcpy(pay, &later, sizeof later);
+    for (uint64_t k = 0; k < SLOTS; k++)
+        CHECK(ring_writer_publish(w, pay, sizeof pay, NULL) == 0, "publish %llu",
+              (unsigned long long)k);
+    size_t size;
+    uint8_t *m = map_segment(name, &size);
+    CHECK(m != NULL, "map the segment");
+    if (!m)
+        return;
+    ring_reader *r = NULL;
+    CHECK(ring_reader_open(&r, name) == 0, "reader");
+    struct ring_shm_slot *sl = slot_at(m, SLOTS - 1);
+    size_t len = 0;
+    uint64_t seq = 0;
+    /* the copy of frame 3 lands on slot 3's header [0, 64), its source is [64, 128) */
+    int rc = ring_reader_next(r, sl, sizeof *sl, &len, &seq, NULL, 0);
+    CHECK(rc == -EAGAIN || rc == -EPROTO,
+          "a slot overwritten during the copy: expected no frame (-EAGAIN, -EPROTO), got %d "
+          "(%s)%s",
+          rc, ring_strerror(rc), rc == 0 ? ": the torn copy was returned" : "");
+    munmap(m, size);
+    ring_reader_destroy(r);
+    ring_writer_destroy(w);
+}
+
 int main(int argc, char **argv)
 {
     if (argc > 1 && !strcmp(argv[1], "--help")) {
@@ -228,5 +269,6 @@ int main(int argc, char **argv)
     test_forged();
     test_header();
     test_lapped();
+    test_overwritten();
     return test_finish("test_ring_recover");
 }
