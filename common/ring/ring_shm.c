@@ -79,7 +79,7 @@ int ring_proc_sample(int32_t pid, uint64_t start_ns, uint64_t *cpu_ticks, char *
     char st = 0;
     unsigned long long utime = 0, stime = 0, started = 0;
     if (!p || sscanf(p + 1,
-                     " %c %*d %*d %*d %*d %*d %*u %*u %*u %*u %*u %llu %llu %*d %*d %*d %*d %*d "
+                     " %c %*d %*d %*d %*d %*d %*u %*llu %*llu %*llu %*llu %llu %llu %*d %*d %*d %*d %*d "
                      "%*d %llu",
                      &st, &utime, &stime, &started) != 4)
         return -EIO;
