@@ -13,12 +13,13 @@
  * check: a wrongly culled ball is usually hidden by its ~10 overlapping neighbours), and the
  * culling's third-order term bound holds against finite differences. Newton's,
  * knn's and the ambient grid's errors are printed and asserted here only for NaN; their
- * per-case bounds are test_stability.c's (stability_bounds.h). No GL context is a failure.
+ * per-case bounds are test_rc_stability.c's (stability_bounds.h). No GL context is a failure.
  */
 #include "check.h"
 #include "field.h"
 #include "metrics.h"
-#include "rc_internal.h"
+#include "rc_cull.h"
+#include "rc_lists.h"
 #include "rc_test_util.h"
 
 /* Exact (`--sum exact --solver safe`, and brute force) against the reference, bounded a

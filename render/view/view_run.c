@@ -16,6 +16,7 @@
  * The camera: default framing of the first frame's bounds (rc_camera_frame_bounds), any
  * of --eye/--at/--up/--fov overriding its parts; the clip planes follow the scene's bounds.
  */
+#include "bc_clock.h"
 #include "view.h"
 
 #include "cli.h"
@@ -78,9 +79,7 @@ static const char *shading_name(rc_shading s)
 /* The process's CPU time, every thread (llvmpipe's included), in seconds. */
 static double cpu_now(void)
 {
-    struct timespec ts;
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+    return bc_clock_s(CLOCK_PROCESS_CPUTIME_ID);
 }
 
 static void sleep_ms(int ms)
@@ -322,12 +321,13 @@ static void update_look(view_state *s)
         l->attr_hi = s->run_hi;
     }
     l->legend = s->show_legend;
-    uint32_t kind = s->info.attr_kind;
-    if (kind == FRAME_ATTR_NONE)
+    if (!s->scene->attr_name[0])
         snprintf(l->caption, sizeof l->caption, "attribute");
+    else if (s->scene->attr_unit[0])
+        snprintf(l->caption, sizeof l->caption, "%s [%s]", s->scene->attr_name,
+                 s->scene->attr_unit);
     else
-        snprintf(l->caption, sizeof l->caption, "%s [%s]", frame_attr_name(kind),
-                 frame_attr_unit(kind));
+        snprintf(l->caption, sizeof l->caption, "%s", s->scene->attr_name);
     rc_set_look(s->r, l);
 }
 
