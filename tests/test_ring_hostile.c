@@ -27,6 +27,8 @@
  */
 #include "check.h"
 
+#include "bc_clock.h"
+
 #include "dump.h"
 #include "frame.h"
 #include "ring.h"
@@ -546,14 +548,12 @@ static void test_stall(void)
             _exit(3);
         if (write(pfd[1], "y", 1) != 1)
             _exit(4);
-        struct timespec t0, t;
-        clock_gettime(CLOCK_MONOTONIC, &t0);
+        double t0 = bc_clock_s(CLOCK_MONOTONIC);
         volatile double x = 1.0;
         do { /* the long step: CPU time spent, no heartbeat */
             for (int i = 0; i < 100000; i++)
                 x = x * 1.0000001 + 1e-9;
-            clock_gettime(CLOCK_MONOTONIC, &t);
-        } while ((t.tv_sec - t0.tv_sec) + 1e-9 * (double)(t.tv_nsec - t0.tv_nsec) < 3.5);
+        } while (bc_clock_s(CLOCK_MONOTONIC) - t0 < 3.5);
         ring_writer_publish(w, wbuf, (size_t)wl, NULL);
         for (;;)
             pause();

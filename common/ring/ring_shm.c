@@ -77,18 +77,14 @@ int ring_proc_sample(int32_t pid, uint64_t start_ns, uint64_t *cpu_ticks, char *
     const char *p = strrchr(buf, ')');
     char st = 0;
     unsigned long long utime = 0, stime = 0, started = 0;
-    if (!p || sscanf(p + 1,
-                     " %c %*d %*d %*d %*d %*d %*u %*llu %*llu %*llu %*llu %llu %llu %*d %*d %*d %*d %*d "
-                     "%*d %llu",
-                     &st, &utime, &stime, &started) != 4)
+    if (!p ||
+        sscanf(p + 1,
+               " %c %*s %*s %*s %*s %*s %*s %*s %*s %*s %*s %llu %llu %*s %*s %*s %*s %*s %*s %llu",
+               &st, &utime, &stime, &started) != 4)
         return -EIO;
     /* the process must have started before the segment was made (a tick of slack) */
     long hz = sysconf(_SC_CLK_TCK);
-    struct timespec rt, bt;
-    clock_gettime(CLOCK_REALTIME, &rt);
-    clock_gettime(CLOCK_BOOTTIME, &bt);
-    double boot = (double)rt.tv_sec + 1e-9 * (double)rt.tv_nsec - (double)bt.tv_sec -
-                  1e-9 * (double)bt.tv_nsec;
+    double boot = bc_clock_s(CLOCK_REALTIME) - bc_clock_s(CLOCK_BOOTTIME);
     if (hz > 0 && boot + (double)started / (double)hz > 1e-9 * (double)start_ns + 2.0 / (double)hz)
         return -ESRCH;
     *cpu_ticks = (uint64_t)utime + (uint64_t)stime;
