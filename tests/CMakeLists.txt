@@ -78,6 +78,7 @@ add_test(NAME check_core_no_gl COMMAND ${CMAKE_COMMAND}
 blobcast_test(test_core_camera SOURCES test_core_camera.c LIBS blobcast_render_core TIMEOUT 30)
 blobcast_test(test_core_field SOURCES test_core_field.c LIBS blobcast_render_core TIMEOUT 60)
 blobcast_test(test_core_cpuref SOURCES test_core_cpuref.c LIBS blobcast_render_core TIMEOUT 60)
+blobcast_test(test_core_aniso SOURCES test_core_aniso.c LIBS blobcast_render_mesh TIMEOUT 120)
 blobcast_test(test_core_image SOURCES test_core_image.c LIBS blobcast_render_core TIMEOUT 30)
 blobcast_test(test_core_scene SOURCES test_core_scene.c LIBS blobcast_render_core TIMEOUT 30)
 blobcast_test(test_core_mcubes SOURCES test_core_mcubes.c LIBS blobcast_render_mesh TIMEOUT 60)

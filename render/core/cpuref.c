@@ -28,6 +28,15 @@
  * double rounding (~1e-16 t) beyond that. The normal is -grad/|grad| of the 3D field at the
  * hit, from the ray's term list (the same terms as the full sum there).
  *
+ * Anisotropic kernels (has_aniso). With u_i = |G_i (x - p_i)|^2 the argument along the ray is
+ * still a quadratic, a (t - tc)^2 + u_min with a = |G d|^2, tc = -(G d).(G (o - p)) / a and
+ * u_min = |G (o - p) + tc G d|^2 (the distance to the ray, measured in G's metric, computed
+ * as a vector so nothing cancels). A term stores ir2 = a and m2 = u_min / a, so the sums, the
+ * support and iso intervals and everything above are the sphere's formulas; 1/sqrt(a) is the
+ * term's half-width scale along this ray, which also sets the step h (the kernel's features
+ * along the ray have that scale). The tiles bin each kernel by its bounding sphere
+ * (fs_aniso_reach), a superset of the pixels its ellipsoid covers.
+ *
  * The image path bins every node's support ball into 8x8 pixel tiles through a conservative
  * projection (the ball's camera-space box, whose x/z and y/z extremes lie at its corners), so
  * a ray's term list is built from its tile's nodes instead of all of them; any ball a pixel
@@ -326,8 +335,10 @@ static void ray_hit(const rc_scene *s, const double o[3], const double d[3], ray
     double x[3] = {o[0] + m->thit * d[0], o[1] + m->thit * d[1], o[2] + m->thit * d[2]};
     rc_field_acc acc;
     rc_field_acc_init(&acc);
-    for (uint32_t j = 0; j < m->rc.nact; j++)
-        rc_field_acc_add(&acc, &s->nodes[m->rc.terms[m->sc->act[j]].node], x, 1);
+    for (uint32_t j = 0; j < m->rc.nact; j++) {
+        uint32_t i = m->rc.terms[m->sc->act[j]].node;
+        rc_field_acc_add_g(&acc, &s->nodes[i], rc_scene_matrix(s, i), x, 1);
+    }
     double grad[3];
     rc_field_acc_gradient(&acc, s->field, grad);
     double gl = sqrt(grad[0] * grad[0] + grad[1] * grad[1] + grad[2] * grad[2]);
@@ -389,9 +400,50 @@ static void ray_solve(const rc_scene *s, const double o[3], const double d[3], r
 
 /* Adds node i's term (and candidate segment) to the scratch when its support meets the ray
  * at t > 0. */
+/* ray_add_node for a node with kernel matrix g: the same term, in G's metric. */
+static void ray_add_aniso(const rc_scene *s, const double o[3], const double d[3], uint32_t i,
+                          const float *g, double amb_len, ray_scratch *sc, uint32_t *nterms,
+                          uint32_t *nseg)
+{
+    const rc_node *n = &s->nodes[i];
+    double v[3] = {o[0] - n->x, o[1] - n->y, o[2] - n->z}, gd[3], gv[3];
+    double a = fs_aniso_u(g, d, gd);
+    fs_aniso_apply(g, v, gv);
+    if (!(a > 0.0))
+        return;
+    double tc = -(gd[0] * gv[0] + gd[1] * gv[1] + gd[2] * gv[2]) / a;
+    double w3[3] = {gv[0] + tc * gd[0], gv[1] + tc * gd[1], gv[2] + tc * gd[2]};
+    double umin = w3[0] * w3[0] + w3[1] * w3[1] + w3[2] * w3[2];
+    if (!(umin < 1.0))
+        return;
+    double w = sqrt((1.0 - umin) / a);
+    if (tc + w <= 0.0)
+        return;
+    ray_term *e = &sc->terms[(*nterms)++];
+    *e = (ray_term){
+        .tc = tc, .m2 = umin / a, .ir2 = a, .s = n->s, .lo = tc - w, .hi = tc + w, .node = i};
+    /* the iso-ellipsoid {u <= rho^2}, rho in G's units (1 for the classic field) */
+    double rho = s->field == RC_FIELD_CLASSIC ? 1.0 : fs_iso_radius(1.0, n->s, s->threshold);
+    if (umin < rho * rho) {
+        double wr = sqrt((rho * rho - umin) / a);
+        if (tc + wr > 0.0) {
+            sc->seg[2 * *nseg] = tc - wr;
+            sc->seg[2 * *nseg + 1] = tc + wr;
+            (*nseg)++;
+        }
+    } else if (s->field == RC_FIELD_BOUNDED && sqrt(umin) < rho + amb_len && tc > 0.0) {
+        sc->nm[sc->nnm++] = tc;
+    }
+}
+
 static void ray_add_node(const rc_scene *s, const double o[3], const double d[3], uint32_t i,
                          double amb_len, ray_scratch *sc, uint32_t *nterms, uint32_t *nseg)
 {
+    const float *g = rc_scene_matrix(s, i);
+    if (g) {
+        ray_add_aniso(s, o, d, i, g, amb_len, sc, nterms, nseg);
+        return;
+    }
     const rc_node *n = &s->nodes[i];
     double R = n->r;
     if (!(R > 0.0))
@@ -471,10 +523,9 @@ typedef struct tile_bins {
 /* Conservative pixel rectangle of a ball; returns 0 when it is wholly behind the eye, 1 with
  * a rectangle, 2 when it straddles the eye plane (every tile). */
 static int ball_rect(const rc_camera *c, const double f[3], const double r[3], const double u[3],
-                     const rc_node *n, int rect[4])
+                     const rc_node *n, double R, int rect[4])
 {
     double p[3] = {n->x - c->eye[0], n->y - c->eye[1], n->z - c->eye[2]};
-    double R = n->r;
     double x = p[0] * r[0] + p[1] * r[1] + p[2] * r[2];
     double y = p[0] * u[0] + p[1] * u[1] + p[2] * u[2];
     double z = p[0] * f[0] + p[1] * f[1] + p[2] * f[2];
@@ -529,7 +580,8 @@ static void bins_build(const rc_scene *s, const rc_camera *c, tile_bins *tb)
         for (uint32_t i = 0; i < s->count; i++) {
             int *rc = rects + 4 * (size_t)i;
             if (pass == 0) {
-                int k = ball_rect(c, f, r, u, &s->nodes[i], rc);
+                const rc_node *n = &s->nodes[i];
+                int k = ball_rect(c, f, r, u, n, rc_node_reach(n, rc_scene_matrix(s, i)), rc);
                 if (k == 0) {
                     rc[0] = 1;
                     rc[2] = 0; /* empty */

@@ -38,13 +38,48 @@ static double node_term(const rc_node *n, const double x[3], double grad[3], int
     return fs_kernel(u, n->s);
 }
 
+/* As node_term, for the kernel matrix g: u = |G (x - p)|^2, grad u = 2 G G (x - p). */
+static double node_term_g(const rc_node *n, const float *g, const double x[3], double grad[3],
+                          int *inside)
+{
+    const double v[3] = {x[0] - n->x, x[1] - n->y, x[2] - n->z};
+    double gv[3];
+    double u = fs_aniso_u(g, v, gv);
+    *inside = u < 1.0;
+    if (!*inside)
+        return 0.0;
+    if (grad) {
+        double ggv[3];
+        fs_aniso_apply(g, gv, ggv);
+        double c = 2.0 * fs_kernel_slope(u, n->s);
+        for (int k = 0; k < 3; k++)
+            grad[k] = c * ggv[k];
+    }
+    return fs_kernel(u, n->s);
+}
+
 double rc_kernel_grad(const rc_node *n, const double x[3], double grad[3])
 {
+    return rc_kernel_grad_g(n, NULL, x, grad);
+}
+
+double rc_kernel_grad_g(const rc_node *n, const float *g, const double x[3], double grad[3])
+{
     int inside;
-    double k = node_term(n, x, grad, &inside);
+    double k = g ? node_term_g(n, g, x, grad, &inside) : node_term(n, x, grad, &inside);
     if (!inside)
         grad[0] = grad[1] = grad[2] = 0.0;
     return k;
+}
+
+const float *rc_scene_matrix(const rc_scene *s, uint32_t i)
+{
+    return s->has_aniso && s->aniso ? s->aniso + 6 * (size_t)i : NULL;
+}
+
+double rc_node_reach(const rc_node *n, const float *g)
+{
+    return g ? fs_aniso_reach(g) : n->r;
 }
 
 void rc_field_acc_init(rc_field_acc *acc)
@@ -54,9 +89,16 @@ void rc_field_acc_init(rc_field_acc *acc)
 
 int rc_field_acc_add(rc_field_acc *acc, const rc_node *n, const double x[3], int with_grad)
 {
+    return rc_field_acc_add_g(acc, n, NULL, x, with_grad);
+}
+
+int rc_field_acc_add_g(rc_field_acc *acc, const rc_node *n, const float *gm, const double x[3],
+                       int with_grad)
+{
     int inside;
     double g[3];
-    double k = node_term(n, x, with_grad ? g : NULL, &inside);
+    double k = gm ? node_term_g(n, gm, x, with_grad ? g : NULL, &inside)
+                  : node_term(n, x, with_grad ? g : NULL, &inside);
     if (!inside)
         return 0;
     acc->b += k;
@@ -92,6 +134,17 @@ double rc_field_eval(const rc_node *nodes, uint32_t n, rc_field kind, const doub
     return rc_field_acc_value(&acc, kind);
 }
 
+double rc_field_eval_scene(const rc_scene *s, const double x[3], double grad[3])
+{
+    rc_field_acc acc;
+    rc_field_acc_init(&acc);
+    for (uint32_t i = 0; i < s->count; i++)
+        rc_field_acc_add_g(&acc, &s->nodes[i], rc_scene_matrix(s, i), x, grad != NULL);
+    if (grad)
+        rc_field_acc_gradient(&acc, s->field, grad);
+    return rc_field_acc_value(&acc, s->field);
+}
+
 /* ---- the cell list ---- */
 
 #define GRID_MAX_CELLS (8u << 20)
@@ -108,8 +161,19 @@ static int grid_coord(const rc_grid *g, double v, int axis)
 
 rc_grid *rc_grid_create(const rc_node *nodes, uint32_t n, double cell)
 {
+    return rc_grid_create_aniso(nodes, NULL, n, cell);
+}
+
+rc_grid *rc_grid_create_scene(const rc_scene *s, double cell)
+{
+    return rc_grid_create_aniso(s->nodes, rc_scene_matrix(s, 0), s->count, cell);
+}
+
+rc_grid *rc_grid_create_aniso(const rc_node *nodes, const float *aniso, uint32_t n, double cell)
+{
     rc_grid *g = xcalloc(1, sizeof *g);
     g->nodes = nodes;
+    g->aniso = aniso;
     g->count = n;
     double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
     double rmax = 0.0;
@@ -121,8 +185,9 @@ rc_grid *rc_grid_create(const rc_node *nodes, uint32_t n, double cell)
             if (i == 0 || p[k] > hi[k])
                 hi[k] = p[k];
         }
-        if (nodes[i].r > rmax)
-            rmax = nodes[i].r;
+        double reach = aniso ? fs_aniso_reach(aniso + 6 * (size_t)i) : nodes[i].r;
+        if (reach > rmax)
+            rmax = reach;
     }
     g->rmax = rmax;
     if (!(cell >= rmax))
@@ -223,8 +288,11 @@ int rc_grid_accumulate(const rc_grid *g, const double x[3], int with_grad, rc_fi
         for (int y = c0[1]; y <= c1[1]; y++) {
             size_t row = ((size_t)z * g->dim[1] + y) * g->dim[0];
             uint32_t end = g->start[row + c1[0] + 1];
-            for (uint32_t j = g->start[row + c0[0]]; j < end; j++)
-                terms += rc_field_acc_add(acc, &g->nodes[g->index[j]], x, with_grad);
+            for (uint32_t j = g->start[row + c0[0]]; j < end; j++) {
+                uint32_t i = g->index[j];
+                const float *gm = g->aniso ? g->aniso + 6 * (size_t)i : NULL;
+                terms += rc_field_acc_add_g(acc, &g->nodes[i], gm, x, with_grad);
+            }
         }
     return terms;
 }

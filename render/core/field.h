@@ -29,10 +29,23 @@ double rc_kernel(double r2, double R, double s);
 /* K and grad K of node n at x; returns K (grad zero outside the support). */
 double rc_kernel_grad(const rc_node *n, const double x[3], double grad[3]);
 
+/* The kernel matrix of node i of s (6 floats, field_spec.h's layout), or NULL when the
+ * scene's kernels are spheres (has_aniso 0). Valid while s's nodes are unchanged. */
+const float *rc_scene_matrix(const rc_scene *s, uint32_t i);
+/* Radius of the centred sphere that holds node n's support: R for a sphere (g NULL), else
+ * 1/sigma_min(G) (fs_aniso_reach, never too small). */
+double rc_node_reach(const rc_node *n, const float *g);
+/* K and grad K of node n with matrix g (NULL: its sphere) at x; as rc_kernel_grad. */
+double rc_kernel_grad_g(const rc_node *n, const float *g, const double x[3], double grad[3]);
+
 void rc_field_acc_init(rc_field_acc *acc);
 /* Adds node n's term at x (nothing when x lies outside n's support). With_grad 0 skips the
  * gradient sums. Returns 1 when the term was nonzero. */
 int rc_field_acc_add(rc_field_acc *acc, const rc_node *n, const double x[3], int with_grad);
+/* As rc_field_acc_add, for node n with kernel matrix g (NULL: its sphere, bit for bit
+ * rc_field_acc_add). */
+int rc_field_acc_add_g(rc_field_acc *acc, const rc_node *n, const float *g, const double x[3],
+                       int with_grad);
 /* The field value from the sums (classic B, bounded A/B or 0). */
 double rc_field_acc_value(const rc_field_acc *acc, rc_field kind);
 /* The field gradient from the sums (zero where B = 0). */
@@ -41,22 +54,30 @@ void rc_field_acc_gradient(const rc_field_acc *acc, rc_field kind, double grad[3
 /* Full sum over n nodes: value at x, and its gradient when grad is not NULL. */
 double rc_field_eval(const rc_node *nodes, uint32_t n, rc_field kind, const double x[3],
                      double grad[3]);
+/* Full sum over a scene's nodes with its kernels (anisotropic when has_aniso) and field. */
+double rc_field_eval_scene(const rc_scene *s, const double x[3], double grad[3]);
 
 /* ---- the cell list ---- */
 typedef struct rc_grid {
     const rc_node *nodes; /* borrowed: must outlive the grid and not change */
+    const float *aniso;   /* borrowed likewise: 6 per node, or NULL (spheres) */
     uint32_t count;
     double lo[3]; /* corner of cell (0,0,0) */
-    double cell;  /* cell edge, >= max R */
+    double cell;  /* cell edge, >= max R (max reach with aniso) */
     int dim[3];
     uint32_t *start; /* dim product + 1 offsets into index */
     uint32_t *index; /* node indices grouped by cell */
-    double rmax;     /* largest R */
+    double rmax;     /* largest R (largest rc_node_reach with aniso) */
 } rc_grid;
 
 /* Builds a grid over nodes (borrowed). cell <= 0 picks max R; a cell smaller than max R is
  * raised to max R; the cell grows further if the grid would exceed ~8M cells. */
 rc_grid *rc_grid_create(const rc_node *nodes, uint32_t n, double cell);
+/* As rc_grid_create, for nodes with kernel matrices aniso (6 per node, borrowed; NULL:
+ * spheres, the same grid as rc_grid_create): R becomes each node's rc_node_reach. */
+rc_grid *rc_grid_create_aniso(const rc_node *nodes, const float *aniso, uint32_t n, double cell);
+/* The grid of a scene's nodes and kernels (borrowed). */
+rc_grid *rc_grid_create_scene(const rc_scene *s, double cell);
 void rc_grid_destroy(rc_grid *g); /* NULL is a no-op */
 /* Accumulates every node whose support contains x (the exact nonzero terms). Returns the
  * number of nonzero terms. */

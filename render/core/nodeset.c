@@ -51,11 +51,12 @@ static void scene_reserve(rc_scene *s, uint32_t n)
     s->capacity = cap;
 }
 
-static void scene_grow_bounds(rc_scene *s, const rc_node *n, int first)
+/* Grows the bounds by node n's support, the sphere of radius reach. */
+static void scene_grow_bounds(rc_scene *s, const rc_node *n, float reach, int first)
 {
     const float p[3] = {n->x, n->y, n->z};
     for (int k = 0; k < 3; k++) {
-        float lo = p[k] - n->r, hi = p[k] + n->r;
+        float lo = p[k] - reach, hi = p[k] + reach;
         if (first || lo < s->bounds_min[k])
             s->bounds_min[k] = lo;
         if (first || hi > s->bounds_max[k])
@@ -72,8 +73,13 @@ void rc_scene_update_bounds(rc_scene *s)
     for (int k = 0; k < 3; k++)
         s->bounds_min[k] = s->bounds_max[k] = 0.0f;
     s->attr_min = s->attr_max = 0.0f;
-    for (uint32_t i = 0; i < s->count; i++)
-        scene_grow_bounds(s, &s->nodes[i], i == 0);
+    for (uint32_t i = 0; i < s->count; i++) {
+        /* an anisotropic support lies in the sphere of fs_aniso_reach, rounded up to float */
+        float reach = s->nodes[i].r;
+        if (s->has_aniso && s->aniso)
+            reach = nextafterf((float)fs_aniso_reach(s->aniso + 6 * (size_t)i), INFINITY);
+        scene_grow_bounds(s, &s->nodes[i], reach, i == 0);
+    }
     memcpy(s->domain_min, s->bounds_min, sizeof s->domain_min);
     memcpy(s->domain_max, s->bounds_max, sizeof s->domain_max);
 }
@@ -94,7 +100,7 @@ int rc_scene_add(rc_scene *s, float x, float y, float z, float r, float strength
     s->has_aniso = 0; /* a node added by hand has no kernel matrix: the set is isotropic */
     rc_node *n = &s->nodes[s->count];
     *n = (rc_node){.x = x, .y = y, .z = z, .r = r, .s = strength, .attr = attr};
-    scene_grow_bounds(s, n, s->count == 0);
+    scene_grow_bounds(s, n, n->r, s->count == 0);
     s->count++;
     memcpy(s->domain_min, s->bounds_min, sizeof s->domain_min);
     memcpy(s->domain_max, s->bounds_max, sizeof s->domain_max);
@@ -168,7 +174,10 @@ double rc_iso_radius(double R, double s, double T)
 
 double rc_node_ball_radius(const rc_scene *s, const rc_node *n)
 {
+    double R = n->r;
+    if (s->has_aniso && s->aniso && n >= s->nodes && n < s->nodes + s->count)
+        R = fs_aniso_reach(s->aniso + 6 * (size_t)(n - s->nodes));
     if (s->field == RC_FIELD_CLASSIC)
-        return n->r;
-    return rc_iso_radius(n->r, n->s, s->threshold);
+        return R;
+    return rc_iso_radius(R, n->s, s->threshold);
 }

@@ -35,8 +35,10 @@ typedef struct rc_scene {
     uint32_t capacity;
     float threshold; /* T */
     rc_field field;
-    float attr_min, attr_max;           /* range of attr over the nodes, for colouring */
-    float bounds_min[3], bounds_max[3]; /* extent of the support balls */
+    float attr_min, attr_max; /* range of attr over the nodes, for colouring */
+    /* extent of the support balls (with has_aniso: of each kernel's bounding sphere, as
+     * rc_scene_update_bounds last found it) */
+    float bounds_min[3], bounds_max[3];
     /* The domain the nodes live in (a frame's header bounds: the simulator's tank), for
      * framing a camera that should not lose the fluid as it moves. Equal to the bounds for
      * scenes built node by node, or when a frame's header bounds are empty. */
@@ -79,7 +81,9 @@ int rc_scene_load_nodes(rc_scene *s, const char *path, float threshold, float ra
 
 /* Iso radius of a lone node: R sqrt(1 - sqrt(T/s)); 0 when T >= s. */
 double rc_iso_radius(double R, double s, double T);
-/* Radius of the ball a node's box must cover for this field: rho for bounded, R for classic. */
+/* Radius of the ball a node's box must cover for this field: rho for bounded, R for classic;
+ * with has_aniso (n one of s's nodes) the sphere around the node's iso-ellipsoid (bounded) or
+ * support (classic), from fs_aniso_reach. */
 double rc_node_ball_radius(const rc_scene *s, const rc_node *n);
 
 #endif

@@ -253,7 +253,8 @@ static uint32_t mc_vertex(mc_ctx *c, const double pa[3], const double pb[3], dou
 
 typedef struct mc_node_span {
     uint32_t node;
-    int k0, k1; /* first and last layer the support reaches */
+    int k0, k1;   /* first and last layer the support reaches */
+    double reach; /* radius of the sphere holding the support (rc_node_reach) */
 } mc_node_span;
 
 static int span_cmp(const void *a, const void *b)
@@ -274,7 +275,8 @@ static uint64_t mc_layer(const mc_ctx *c, int k, const mc_node_span *act, uint32
     uint64_t evals = 0;
     for (uint32_t q = 0; q < nact; q++) {
         const rc_node *n = &c->s->nodes[act[q].node];
-        double R2 = (double)n->r * n->r, dz = z - n->z;
+        const float *g = rc_scene_matrix(c->s, act[q].node);
+        double R2 = g ? act[q].reach * act[q].reach : (double)n->r * n->r, dz = z - n->z;
         double rz2 = R2 - dz * dz;
         if (!(rz2 > 0.0))
             continue;
@@ -296,6 +298,11 @@ static uint64_t mc_layer(const mc_ctx *c, int k, const mc_node_span *act, uint32
             for (int j = j0; j <= j1; j++) {
                 double dy = c->lo[1] + j * c->h - n->y;
                 double qq = (dx * dx + dy * dy + dz * dz) * ir2;
+                if (g) { /* the support ellipsoid inside the sphere just walked */
+                    const double v[3] = {dx, dy, dz};
+                    double gv[3];
+                    qq = fs_aniso_u(g, v, gv);
+                }
                 if (!(qq < 1.0))
                     continue;
                 double kk = fs_kernel(qq, n->s);
@@ -402,12 +409,13 @@ static uint32_t mc_spans(const mc_ctx *c, mc_node_span *spans)
     uint32_t nspan = 0;
     for (uint32_t i = 0; i < c->s->count; i++) {
         const rc_node *n = &c->s->nodes[i];
-        int k0 = (int)ceil((n->z - n->r - c->lo[2]) / c->h),
-            k1 = (int)floor((n->z + n->r - c->lo[2]) / c->h);
+        double reach = rc_node_reach(n, rc_scene_matrix(c->s, i));
+        int k0 = (int)ceil((n->z - reach - c->lo[2]) / c->h),
+            k1 = (int)floor((n->z + reach - c->lo[2]) / c->h);
         k0 = k0 < 0 ? 0 : k0;
         k1 = k1 > c->nz ? c->nz : k1;
-        if (k0 <= k1 && n->r > 0.0f)
-            spans[nspan++] = (mc_node_span){i, k0, k1};
+        if (k0 <= k1 && reach > 0.0 && isfinite(reach))
+            spans[nspan++] = (mc_node_span){i, k0, k1, reach};
     }
     qsort(spans, nspan, sizeof *spans, span_cmp);
     return nspan;
@@ -516,7 +524,7 @@ int rc_mcubes_extract(const rc_scene *s, const rc_mcubes_opts *opts, rc_mesh *ou
     mc_ctx c = {.s = s, .m = out, .T = s->threshold, .refine = op.refine_steps};
     if (mc_grid_setup(&c, s, op.n) != 0)
         return -EINVAL;
-    rc_grid *grid = rc_grid_create(s->nodes, s->count, 0.0);
+    rc_grid *grid = rc_grid_create_scene(s, 0.0);
     c.grid = grid;
     mc_node_span *spans = xmalloc_array(s->count, sizeof *spans);
     uint32_t nspan = mc_spans(&c, spans);

@@ -120,7 +120,7 @@ void rc_view_setup(const rc_scene *scene, const rc_camera *cam, rc_view *v)
     v->tscale = (float)tscale;
     /* The eye is outside when the exact field there is below T with a margin far above the
      * shader's float error; in doubt it counts as inside, which only costs speed. */
-    double fe = rc_field_eval(scene->nodes, scene->count, scene->field, cam->eye, NULL);
+    double fe = rc_field_eval_scene(scene, cam->eye, NULL);
     v->eye_outside = fe < scene->threshold * (1.0 - 1e-3);
     double rmin = INFINITY;
     for (uint32_t i = 0; i < scene->count; i++)
