@@ -94,3 +94,34 @@ float fs_iso_radius(float R, float s, float T)
         return R;
     return R * sqrt(1.0 - sqrt(T / s));
 }
+
+// ---- anisotropic kernels (field_spec.h's fs_aniso_*) ----
+// A node with matrix G (symmetric, units 1/m) has u = |G (x - p)|^2 in place of r^2 / R^2;
+// the sphere is G = I/R. The ray caster stores G as two vec4s, g0 = (xx, xy, xz, yy) and
+// g1 = (yz, zz, rho^2, R_solve) (rho^2: the iso-ellipsoid's u, R_solve: the solver's length
+// scale, the radius of the sphere around the support, as R is the sphere's).
+
+// G v.
+vec3 fs_aniso_apply(vec4 g0, vec4 g1, vec3 v)
+{
+    return vec3(dot(g0.xyz, v), dot(vec3(g0.y, g0.w, g1.x), v), dot(vec3(g0.z, g1.x, g1.y), v));
+}
+
+// grad K at x from gv = G (x - p) and q = 1 - |gv|^2 > 0: dK/du grad u = -2 s q 2 G gv.
+vec3 fs_kernel_grad_aniso(vec4 g0, vec4 g1, vec3 gv, float q, float s)
+{
+    return (-4.0 * s * q) * fs_aniso_apply(g0, g1, gv);
+}
+
+// The term's quadratic along o + t d (|d| = 1), op = p - o: u(t) = umin + a (t - c)^2 with
+// a = |G d|^2, c = (G d).(G op) / a and umin = |G op - c G d|^2 (the vector form: nothing
+// cancels in the subtraction of two squares). The sphere's (c, alpha = 1 - umin, 1/R^2)
+// is (c, 1 - umin, a).
+void fs_aniso_ray(vec4 g0, vec4 g1, vec3 op, vec3 d, out float c, out float umin, out float a)
+{
+    vec3 gd = fs_aniso_apply(g0, g1, d), gv = fs_aniso_apply(g0, g1, op);
+    a = dot(gd, gd);
+    c = dot(gd, gv) / a;
+    vec3 w = gv - c * gd;
+    umin = dot(w, w);
+}

@@ -33,7 +33,11 @@ void main()
     uint n = v_node;
     if (!ball_segment(n, d, t0, t1))
         discard;
+#if RC_ANISO
+    R = NODE_G1(n).w;
+#else
     R = nodes[n].pr.w;
+#endif
     // Software early-out: a hit of this fragment lies at or behind t0; if a nearer hit is
     // already resolved at this pixel, this fragment cannot win.
     uint best = 0xFFFFFFFFu;

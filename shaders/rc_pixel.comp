@@ -110,7 +110,11 @@ void main()
         uvec2 rg = ranges[n];
         list_off = rg.x;
         list_cnt = rg.y;
+#if RC_ANISO
+        float u = solve_segment(d, a, t1, NODE_G1(n).w);
+#else
         float u = solve_segment(d, a, t1, nodes[n].pr.w);
+#endif
         solved++;
         iters += uint(iters_used);
         if (u >= 0.0)
@@ -163,7 +167,11 @@ layout(binding = 3) uniform usamplerBuffer u_tile_tex;
 
 bool tile_ball_segment(uint n, vec3 d, out float t0, out float t1)
 {
+#if RC_ANISO
+    return ellipsoid_segment_of(NODE_PR(n), NODE_G0(n), NODE_G1(n), d, t0, t1);
+#else
     return ball_segment_of(NODE_PR(n), NODE_SA(n).z, d, t0, t1);
+#endif
 }
 
 float w_bound, w_hit_t, w_plo, w_phi; // the walk of this invocation's pixel
@@ -182,7 +190,11 @@ void take(vec3 d, uint n, float t0, float t1)
     uvec2 rg = ranges[n];
     list_off = rg.x;
     list_cnt = rg.y;
+#if RC_ANISO
+    float u = solve_segment(d, t0, t1, NODE_G1(n).w);
+#else
     float u = solve_segment(d, t0, t1, NODE_PR(n).w);
+#endif
     w_solved++;
     w_iters += uint(iters_used);
     if (u == -2.0) {
@@ -378,7 +390,11 @@ void main()
         uvec2 rg = ranges[n];
         list_off = rg.x;
         list_cnt = rg.y;
+#if RC_ANISO
+        float u = solve_segment(d, a, t1, NODE_G1(n).w);
+#else
         float u = solve_segment(d, a, t1, nodes[n].pr.w);
+#endif
         solved++;
         iters += uint(iters_used);
         if (u >= 0.0)
@@ -434,7 +450,11 @@ void main()
         uvec2 rg = ranges[n];
         list_off = rg.x;
         list_cnt = rg.y;
+#if RC_ANISO
+        float u = solve_segment(d, t0, t1, NODE_G1(n).w);
+#else
         float u = solve_segment(d, t0, t1, nodes[n].pr.w);
+#endif
         solved++;
         iters += uint(iters_used);
 #if RC_PROVES

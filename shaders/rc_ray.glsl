@@ -3,6 +3,26 @@
 // segments bit for bit. Expects field.glsl before it.
 layout(std430, binding = 0) readonly buffer rc_nodes_buf { rc_node_gpu nodes[]; };
 
+// RC_ANISO 1: every node has a kernel matrix (field.glsl's g0, g1), 2 vec4s per node in
+// rc_aniso_buf (binding 9; the compute pass reads the same words through u_aniso_tex, as it
+// does the nodes: rc_solve.glsl, RC_NODE_TEX). The node's pr.w is then the radius of the
+// sphere around its support and sa.z that around its iso-ellipsoid (raycast's CPU side
+// bins, lists and draws those spheres).
+#ifndef RC_ANISO
+#define RC_ANISO 0
+#endif
+#if RC_ANISO
+#if RC_NODE_TEX
+layout(binding = 4) uniform samplerBuffer u_aniso_tex;
+#define NODE_G0(j) texelFetch(u_aniso_tex, int(2u * (j)))
+#define NODE_G1(j) texelFetch(u_aniso_tex, int(2u * (j) + 1u))
+#else
+layout(std430, binding = 9) readonly buffer rc_aniso_buf { vec4 aniso[]; };
+#define NODE_G0(j) aniso[2u * (j)]
+#define NODE_G1(j) aniso[2u * (j) + 1u]
+#endif
+#endif
+
 uniform vec3 u_eye;
 uniform vec3 u_d0, u_dx, u_dy; // unnormalised ray direction D0 + px Dx + py Dy, D . forward = 1
 uniform float u_height;
@@ -36,8 +56,33 @@ bool ball_segment_of(vec4 pr, float rho, vec3 d, out float t0, out float t1)
     return t1 > t0;
 }
 
-// The same for node n's ball (radius sa.z), read from rc_nodes_buf.
+#if RC_ANISO
+// The segment of the ray through the iso-ellipsoid {|G (x - p)|^2 <= rho^2} of the node at
+// pr.xyz with matrix (g0, g1) (rho^2 in g1.z), clipped to t >= 0 as ball_segment_of.
+bool ellipsoid_segment_of(vec4 pr, vec4 g0, vec4 g1, vec3 d, out float t0, out float t1)
+{
+    float c, umin, a;
+    fs_aniso_ray(g0, g1, pr.xyz - u_eye, d, c, umin, a);
+    float disc = (g1.z - umin) / a;
+    t0 = 0.0;
+    t1 = 0.0;
+    if (!(disc > 0.0))
+        return false;
+    float hw = sqrt(disc);
+    t0 = max(c - hw, 0.0);
+    t1 = c + hw;
+    return t1 > t0;
+}
+#endif
+
+// The same for node n's ball (radius sa.z; with RC_ANISO its iso-ellipsoid), read from
+// rc_nodes_buf.
 bool ball_segment(uint n, vec3 d, out float t0, out float t1)
 {
+#if RC_ANISO
+    return ellipsoid_segment_of(nodes[n].pr, NODE_G0(n), NODE_G1(n), d, t0, t1);
+#else
     return ball_segment_of(nodes[n].pr, nodes[n].sa.z, d, t0, t1);
+#endif
 }
+

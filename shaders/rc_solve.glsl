@@ -15,6 +15,10 @@
 //   RC_NODE_TEX 1 (the compute pass): the gather and the shading read the nodes through
 //               u_node_tex; 0 (the box and brute-force fragments): from rc_nodes_buf
 //
+//   RC_ANISO    1: every node's kernel has a matrix G (rc_ray.glsl): only term_geometry,
+//               terms_gather and shade() read it; every bound below works on the terms'
+//               (c, alpha, 1/R^2) and holds unchanged with (c, 1 - umin, |G d|^2)
+//
 // The ray is o + t d (|d| = 1). Along it every term is a 1-D quartic: with c the t of the
 // closest approach to p and b its distance, K(t) = s (alpha - (t - c)^2 / R^2)^2, alpha =
 // 1 - b^2 / R^2, while |t - c| < R sqrt(alpha). Terms are taken relative to t_ref (the
@@ -69,11 +73,18 @@ float T;
 void term_geometry(uint j, out float c, out float alpha, out float ir2, out float s)
 {
     vec4 pr = nodes[j].pr;
+#if RC_ANISO
+    // the same quadratic from G: alpha = 1 - umin, ir2 = |G d|^2 (field.glsl, fs_aniso_ray)
+    float umin;
+    fs_aniso_ray(NODE_G0(j), NODE_G1(j), pr.xyz - ray_o, ray_d, c, umin, ir2);
+    alpha = 1.0 - umin;
+#else
     vec3 op = pr.xyz - ray_o;
     c = dot(op, ray_d);
     vec3 perp = op - c * ray_d;
     ir2 = 1.0 / (pr.w * pr.w);
     alpha = 1.0 - dot(perp, perp) * ir2;
+#endif
     s = nodes[j].sa.x;
 }
 
@@ -114,13 +125,27 @@ void terms_gather(float u0, float u1)
         float w = clamp(c, u0, u1) - c;
         if (!(r2 - b2 - w * w > -1e-5 * r2))
             continue;
+#if RC_ANISO
+        // pr.w bounds the support (a sphere around the ellipsoid): the test above rejects
+        // what cannot reach the stretch; the same test on the ellipsoid's own quadratic
+        // (u = umin + a (t - c)^2 < 1, the same margin in units of its support) decides
+        float umin, ia;
+        fs_aniso_ray(NODE_G0(j), NODE_G1(j), op, ray_d, c, umin, ia);
+        w = clamp(c, u0, u1) - c;
+        if (!(1.0 - umin - w * w * ia > -1e-5))
+            continue;
+#endif
         if (nterm == RC_MAXT) {
             overflow = true;
             break;
         }
-        float ir2 = 1.0 / r2;
         float s = NODE_SA(j).x;
+#if RC_ANISO
+        terms[nterm] = vec4(c, 1.0 - umin, ia, s);
+#else
+        float ir2 = 1.0 / r2;
         terms[nterm] = vec4(c, 1.0 - b2 * ir2, ir2, s);
+#endif
         nterm++;
     }
     if (overflow)
@@ -715,6 +740,16 @@ void shade(vec3 x, float t)
         uint j = indices[list_off + k];
         vec4 pr = NODE_PR(j);
         vec3 r = x - pr.xyz;
+#if RC_ANISO
+        vec4 g0 = NODE_G0(j), g1 = NODE_G1(j);
+        vec3 gv = fs_aniso_apply(g0, g1, r);
+        float q = 1.0 - dot(gv, gv);
+        if (q <= 0.0)
+            continue;
+        vec2 sa = NODE_SA(j).xy; // strength, attribute
+        float K = fs_kernel_q(q, sa.x);
+        vec3 gk = fs_kernel_grad_aniso(g0, g1, gv, q, sa.x);
+#else
         float ir2 = 1.0 / (pr.w * pr.w);
         float q = 1.0 - dot(r, r) * ir2;
         if (q <= 0.0)
@@ -722,6 +757,7 @@ void shade(vec3 x, float t)
         vec2 sa = NODE_SA(j).xy; // strength, attribute
         float K = fs_kernel_q(q, sa.x);
         vec3 gk = fs_kernel_grad(r, q, ir2, sa.x);
+#endif
         B += K;
         A += K * K;
         gK += gk;

@@ -89,6 +89,7 @@ blobcast_test(test_core_limits SOURCES test_core_limits.c LIBS blobcast_render_m
 blobcast_test(test_rc_basic SOURCES test_rc_basic.c LIBS blobcast_raycast TIMEOUT 60)
 blobcast_test(test_rc_lists SOURCES test_rc_lists.c LIBS blobcast_raycast TIMEOUT 60)
 blobcast_test(test_rc_cpuref SOURCES test_rc_cpuref.c LIBS blobcast_raycast TIMEOUT 120)
+blobcast_test(test_rc_aniso SOURCES test_rc_aniso.c LIBS blobcast_raycast TIMEOUT 300)
 blobcast_test(test_rc_picture SOURCES test_rc_picture.c LIBS blobcast_raycast TIMEOUT 120)
 blobcast_test(test_rc_tiles SOURCES test_rc_tiles.c LIBS blobcast_raycast TIMEOUT 120)
 blobcast_test(test_stability SOURCES test_stability.c LIBS blobcast_raycast TIMEOUT 120)

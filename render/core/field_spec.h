@@ -140,6 +140,45 @@ static inline int fs_sym_pd_shifted(const double m[6], double mu)
     return d2 > 0.0;
 }
 
+/* M = G G (symmetric, field_spec.h's layout) from the float matrix, in double. */
+static inline void fs_aniso_gram(const float g[6], double m[6])
+{
+    double a[6];
+    for (int k = 0; k < 6; k++)
+        a[k] = g[k];
+    m[0] = a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
+    m[1] = a[0] * a[1] + a[1] * a[3] + a[2] * a[4];
+    m[2] = a[0] * a[2] + a[1] * a[4] + a[2] * a[5];
+    m[3] = a[1] * a[1] + a[3] * a[3] + a[4] * a[4];
+    m[4] = a[1] * a[2] + a[3] * a[4] + a[4] * a[5];
+    m[5] = a[2] * a[2] + a[4] * a[4] + a[5] * a[5];
+}
+
+/* The smallest and largest eigenvalue of the symmetric m, in closed form (the trigonometric
+ * solution of the characteristic cubic: accurate to about sqrt(DBL_EPSILON) |m| where two
+ * eigenvalues nearly coincide, far better elsewhere); *scale gets |q| + 2p, a bound of the
+ * spectrum's magnitude. */
+static inline void fs_sym_eig_range(const double m[6], double *lmin, double *lmax, double *scale)
+{
+    double q = (m[0] + m[3] + m[5]) / 3.0;
+    double p1 = m[1] * m[1] + m[2] * m[2] + m[4] * m[4];
+    double p2 =
+        (m[0] - q) * (m[0] - q) + (m[3] - q) * (m[3] - q) + (m[5] - q) * (m[5] - q) + 2.0 * p1;
+    double p = sqrt(p2 / 6.0);
+    *lmin = *lmax = q;
+    if (p > 0.0) {
+        double b0 = (m[0] - q) / p, b1 = m[1] / p, b2 = m[2] / p, b3 = (m[3] - q) / p,
+               b4 = m[4] / p, b5 = (m[5] - q) / p;
+        double r =
+            0.5 * (b0 * (b3 * b5 - b4 * b4) - b1 * (b1 * b5 - b4 * b2) + b2 * (b1 * b4 - b3 * b2));
+        r = r < -1.0 ? -1.0 : (r > 1.0 ? 1.0 : r);
+        double phi = acos(r) / 3.0;
+        *lmax = q + 2.0 * p * cos(phi);
+        *lmin = q + 2.0 * p * cos(phi + 2.0 * M_PI / 3.0);
+    }
+    *scale = fabs(q) + 2.0 * p;
+}
+
 /* Radius of the smallest centred sphere holding the support {|G v| < 1}: 1 / sigma_min(G) =
  * 1 / sqrt(lambda_min(M)), M = G^T G = G G. lambda_min is estimated in closed form (the
  * trigonometric solution of the characteristic cubic) and then certified from below: the
@@ -151,28 +190,10 @@ static inline int fs_sym_pd_shifted(const double m[6], double mu)
  * matrices before they reach a renderer). */
 static inline double fs_aniso_reach(const float g[6])
 {
-    double a[6];
-    for (int k = 0; k < 6; k++)
-        a[k] = g[k];
-    /* M = G G (symmetric) */
-    double m[6] = {
-        a[0] * a[0] + a[1] * a[1] + a[2] * a[2], a[0] * a[1] + a[1] * a[3] + a[2] * a[4],
-        a[0] * a[2] + a[1] * a[4] + a[2] * a[5], a[1] * a[1] + a[3] * a[3] + a[4] * a[4],
-        a[1] * a[2] + a[3] * a[4] + a[4] * a[5], a[2] * a[2] + a[4] * a[4] + a[5] * a[5]};
-    double q = (m[0] + m[3] + m[5]) / 3.0;
-    double p1 = m[1] * m[1] + m[2] * m[2] + m[4] * m[4];
-    double p2 =
-        (m[0] - q) * (m[0] - q) + (m[3] - q) * (m[3] - q) + (m[5] - q) * (m[5] - q) + 2.0 * p1;
-    double p = sqrt(p2 / 6.0), lmin = q;
-    if (p > 0.0) {
-        double b0 = (m[0] - q) / p, b1 = m[1] / p, b2 = m[2] / p, b3 = (m[3] - q) / p,
-               b4 = m[4] / p, b5 = (m[5] - q) / p;
-        double r =
-            0.5 * (b0 * (b3 * b5 - b4 * b4) - b1 * (b1 * b5 - b4 * b2) + b2 * (b1 * b4 - b3 * b2));
-        r = r < -1.0 ? -1.0 : (r > 1.0 ? 1.0 : r);
-        lmin = q + 2.0 * p * cos(acos(r) / 3.0 + 2.0 * M_PI / 3.0);
-    }
-    double delta = sqrt(DBL_EPSILON) * (fabs(q) + 2.0 * p);
+    double m[6], lmin, lmax, scale;
+    fs_aniso_gram(g, m);
+    fs_sym_eig_range(m, &lmin, &lmax, &scale);
+    double delta = sqrt(DBL_EPSILON) * scale;
     for (int it = 0; it < 64 && lmin - delta > 0.0; it++, delta *= 2.0)
         if (fs_sym_pd_shifted(m, lmin - delta))
             return 1.0 / sqrt(lmin - delta);

@@ -83,6 +83,8 @@ rc_opts rc_opts_default(void)
 
 rc_program *rc_get_program(rc_renderer *r, int key, char *err, size_t errlen)
 {
+    if (r->aniso)
+        key |= RC_KEY_ANISO;
     int slot = -1;
     for (int i = 0; i < RC_MAX_PROGRAMS; i++) {
         if (r->progs[i].key == key) {
@@ -105,13 +107,14 @@ rc_program *rc_get_program(rc_renderer *r, int key, char *err, size_t errlen)
     int brute = key & 1, classic = key >> 1 & 1, solver = key >> 2 & 1, ambient = key >> 3 & 3,
         iters = key >> 5 & 127, pass = key >> 12 & 3, reverse = (key & RC_KEY_REVERSE) != 0;
     int tiles = key & RC_KEY_TILES16 ? 16 : (key & RC_KEY_TILES8 ? 8 : 0);
-    char defs[288];
+    char defs[320];
+    /* RC_ANISO only where set: the isotropic variants keep their source text exactly */
     snprintf(defs, sizeof defs,
              "#define RC_BRUTE %d\n#define RC_CLASSIC %d\n#define RC_SOLVER %d\n"
              "#define RC_AMBIENT %d\n#define RC_ITERS %d\n#define RC_MAXT %d\n"
-             "#define RC_REVERSE %d\n#define RC_TILES %d\n#define RC_NODE_TEX %d\n",
+             "#define RC_REVERSE %d\n#define RC_TILES %d\n#define RC_NODE_TEX %d\n%s",
              brute, classic, solver, ambient, iters, RC_MAXT, reverse, tiles,
-             pass == RC_PASS_PIXELS);
+             pass == RC_PASS_PIXELS, key & RC_KEY_ANISO ? "#define RC_ANISO 1\n" : "");
     const char *vs = brute                        ? "rc_full.vert"
                      : pass == RC_PASS_CAND_QUADS ? "rc_quad.vert"
                                                   : "rc_box.vert";
@@ -212,6 +215,11 @@ void rc_renderer_destroy(rc_renderer *r)
     glDeleteTextures(1, &r->tex_ambient);
     glDeleteTextures(1, &r->tex_nodes);
     glDeleteTextures(1, &r->tex_tile);
+    if (r->tex_aniso)
+        glDeleteTextures(1, &r->tex_aniso);
+    if (r->buf_aniso)
+        glDeleteBuffers(1, &r->buf_aniso);
+    free(r->gpu_aniso);
     if (r->map_index) {
         glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->buf_indices);
         glUnmapBuffer(GL_SHADER_STORAGE_BUFFER);
@@ -369,9 +377,16 @@ int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const
                  cam->height);
         return -EIO;
     }
+    if (scene->has_aniso && (o.sum == RC_SUM_KNN || o.sum == RC_SUM_AMBIENT)) {
+        snprintf(r->err, sizeof r->err,
+                 "raycast: the ambient grid (knn, ambient sums) has isotropic kernels only");
+        return -ENOTSUP;
+    }
     rc_prepare_scene(r, scene, &o);
     rc_view v;
     rc_view_setup(scene, cam, &v);
+    if (r->aniso)
+        v.rmin = r->aniso_rmin; /* rc_prepare_scene's, for the brute-force pass */
     int brute = o.sum == RC_SUM_BRUTE;
     int cull = o.cull_interior && o.sum == RC_SUM_EXACT;
     /* the list paths need the early-out's logic (rc_pixel.comp applies it per pixel) */

@@ -205,6 +205,16 @@ struct rc_renderer {
     size_t map_cap;     /* entries */
     rc_node *gpu_nodes; /* the nodes as uploaded (ball radius in pad0), kept between frames */
     uint32_t gpu_nodes_cap;
+    /* Anisotropic kernels (the scene's has_aniso): gpu_nodes then hold each support's and
+     * iso-ellipsoid's bounding spheres in r and pad0 (so the lists, boxes and tiles work on
+     * spheres that hold the ellipsoids), and buf_aniso (tex_aniso over it) 8 floats per node:
+     * G, rho^2 and the solver's length scale (shaders/field.glsl, g0 and g1). */
+    int aniso;
+    unsigned buf_aniso, tex_aniso;
+    size_t aniso_cap; /* bytes allocated in buf_aniso */
+    float *gpu_aniso; /* 8 per node, gpu_aniso_cap nodes */
+    uint32_t gpu_aniso_cap;
+    float aniso_rmin; /* the brute-force pass's scale: the largest bounding radius */
     float *ball;
     uint8_t *inside;
     uint32_t inside_count;
@@ -215,9 +225,9 @@ struct rc_renderer {
     uint32_t *tmp;
     uint32_t *keys2; /* the radix sort's second key array */
     uint32_t boxes_cap;
-    uint32_t nquad;  /* per-pixel lists: boxes[0, nquad) draw as screen quads (rc_partition_quads) */
-    int early_out;   /* 1 by default; rc_set_early_out */
-    int pass_timing; /* rc_set_pass_timing: glFinish after every pass */
+    uint32_t nquad; /* per-pixel lists: boxes[0, nquad) draw as screen quads (rc_partition_quads) */
+    int early_out;  /* 1 by default; rc_set_early_out */
+    int pass_timing;          /* rc_set_pass_timing: glFinish after every pass */
     double mark_ms, mark_cpu; /* the last rc_part_mark: wall and process CPU ms */
     double part_ms[RC_PART_COUNT], part_cpu[RC_PART_COUNT]; /* this frame's, so far */
     double ms_lists, ms_cull; /* this frame's preparation: lists, culling (0: not rebuilt) */
@@ -245,6 +255,9 @@ static inline int rc_variant_key(int brute, int classic, int solver, int ambient
 #define RC_KEY_REVERSE (1 << 14) /* the exit cast: last crossing out of the fluid */
 #define RC_KEY_TILES8 (1 << 15)
 #define RC_KEY_TILES16 (1 << 16)
+/* Anisotropic kernels (RC_ANISO): set by rc_get_program itself while the renderer's scene
+ * has them (rc_renderer.aniso), so every pass of such a frame gets its variant. */
+#define RC_KEY_ANISO (1 << 17)
 
 /* The frame's view: the ray D(px, py) = D0 + px Dx + py Dy with D . forward = 1 (pinhole:
  * linear), the depth scale (farthest bounds corner from the eye, never below a small floor)
@@ -254,7 +267,8 @@ struct rc_view {
     float tscale;
     float vp[16];
     int eye_outside; /* field(eye) < T with a margin, in double */
-    float rmin;      /* smallest support radius (the brute-force pass's step scale) */
+    float rmin;      /* smallest support radius (the brute-force pass's step scale; the
+                        largest bounding sphere's with anisotropic kernels) */
 };
 
 /* raycast.c */

@@ -179,6 +179,12 @@ void rc_bind_frame(rc_renderer *r, const rc_program *g, const rc_scene *s, const
     glActiveTexture(GL_TEXTURE2);
     glBindTexture(GL_TEXTURE_BUFFER, r->tex_nodes);
     glTexBuffer(GL_TEXTURE_BUFFER, GL_RGBA32F, r->buf_nodes);
+    if (r->aniso) { /* the kernels' matrices (rc_ray.glsl, RC_ANISO) */
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 9, r->buf_aniso);
+        glActiveTexture(GL_TEXTURE4);
+        glBindTexture(GL_TEXTURE_BUFFER, r->tex_aniso);
+        glTexBuffer(GL_TEXTURE_BUFFER, GL_RGBA32F, r->buf_aniso);
+    }
     glActiveTexture(GL_TEXTURE0);
 }
 

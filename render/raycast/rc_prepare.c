@@ -9,6 +9,7 @@
 #include "raycast.h"
 
 #include "field.h"
+#include "field_spec.h"
 #include "gl.h"
 #include "rc_internal.h"
 #include "xalloc.h"
@@ -47,6 +48,25 @@ static uint64_t scene_hash(const rc_scene *s)
     uint64_t h = c[0];
     for (int k = 1; k < 4; k++)
         h = (h ^ c[k]) * 1099511628211ull;
+    if (s->has_aniso && s->aniso) { /* the kernels' matrices are part of the scene */
+        const unsigned char *g = (const unsigned char *)s->aniso;
+        size_t gn = (size_t)s->count * 6 * sizeof *s->aniso;
+        uint64_t e[4] = {h, h ^ 1, h ^ 2, h ^ 3};
+        for (size_t i = 0; i + 16 <= gn; i += 16) {
+            uint32_t v[4];
+            memcpy(v, g + i, 16);
+            for (int k = 0; k < 4; k++)
+                e[k] = (e[k] ^ v[k]) * 1099511628211ull;
+        }
+        for (size_t i = gn / 16 * 16; i + 4 <= gn; i += 4) {
+            uint32_t v;
+            memcpy(&v, g + i, 4);
+            e[0] = (e[0] ^ v) * 1099511628211ull;
+        }
+        h = e[0];
+        for (int k = 1; k < 4; k++)
+            h = (h ^ e[k]) * 1099511628211ull;
+    }
     uint32_t tb;
     memcpy(&tb, &s->threshold, 4);
     h = (h ^ tb) * 1099511628211ull;
@@ -232,6 +252,66 @@ static void upload_lists(rc_renderer *r, rc_lists *l)
     rc_upload_slot(r, 2, l->index, l->index_count * sizeof(uint32_t));
 }
 
+/* Rounds a positive float up (bounds stay bounds after the conversion from double). */
+static float float_up(double v)
+{
+    float f = (float)v;
+    return (double)f < v ? nextafterf(f, INFINITY) : f;
+}
+
+/* The node buffer of a scene with kernel matrices: r the sphere around the support
+ * (fs_aniso_reach, never too small), pad0 the one around the iso-ellipsoid (the support's
+ * scaled by rho = sqrt(1 - sqrt(T/s)), or the support's for the classic field), both
+ * rounded up, so that the lists, the boxes, quads and tiles (all built on spheres) hold
+ * the ellipsoids; and buf_aniso: G, rho^2 and the solver's length scale per node
+ * (shaders/field.glsl, g0 and g1). That scale is the support's radius for a sphere, so here
+ * the bounding sphere's: the largest semi-axis. Not the shortest: the solver looks 1e-5 R
+ * before a segment's entry for a crossing at the entry (rc_solve.glsl, solve_bisect), and
+ * an entry computed in float along a needle's long axis is only that good relative to the
+ * long axis (measured: with the shortest semi-axis, a lone needle lost 23 of 64 pixels). */
+static void prepare_aniso(rc_renderer *r, const rc_scene *s)
+{
+    uint32_t n = s->count;
+    if (!r->gpu_aniso || r->gpu_aniso_cap < r->gpu_nodes_cap) {
+        r->gpu_aniso = xrealloc_array(r->gpu_aniso, r->gpu_nodes_cap, 8 * sizeof *r->gpu_aniso);
+        r->gpu_aniso_cap = r->gpu_nodes_cap;
+    }
+    double rmax = 0.0;
+    for (uint32_t i = 0; i < n; i++) {
+        const float *gm = s->aniso + 6 * (size_t)i;
+        const rc_node *nd = &s->nodes[i];
+        double reach = fs_aniso_reach(gm);
+        double rho = s->field == RC_FIELD_CLASSIC ? 1.0 : fs_iso_radius(1.0, nd->s, s->threshold);
+        r->ball[i] = rho > 0.0 ? float_up(reach * rho) : 0.0f;
+        rc_node *g = &r->gpu_nodes[i];
+        *g = *nd;
+        g->r = float_up(reach);
+        g->pad0 = r->ball[i];
+        g->pad1 = 0.0f;
+        float *a = r->gpu_aniso + 8 * (size_t)i;
+        memcpy(a, gm, 6 * sizeof *a);
+        a[6] = (float)(rho * rho);
+        a[7] = g->r;
+        rmax = g->r > rmax ? g->r : rmax;
+    }
+    /* The brute-force pass's one scale for segments that span the scene: the largest
+     * bounding radius (the smallest left its 400-piece search short of the end on the
+     * poster cluster with kernels up to kappa 16: 6 pixels missed, 1 with this). */
+    r->aniso_rmin = (float)(n ? rmax : 1.0);
+    if (!r->buf_aniso)
+        glGenBuffers(1, &r->buf_aniso);
+    if (!r->tex_aniso)
+        glGenTextures(1, &r->tex_aniso);
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->buf_aniso);
+    size_t bytes = (size_t)(n ? n : 1) * 8 * sizeof *r->gpu_aniso;
+    if (bytes > r->aniso_cap) {
+        size_t cap = bytes + bytes / 4;
+        glBufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)cap, NULL, GL_DYNAMIC_DRAW);
+        r->aniso_cap = cap;
+    }
+    glBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, (GLsizeiptr)bytes, r->gpu_aniso);
+}
+
 /* Rebuilds what depends on the scene only: node buffer, ball radii, exact lists, interior
  * flags; the identity list (brute force), the knn lists and the ambient grid only when the
  * options ask for them. Nothing here allocates once the buffers have reached the scene's
@@ -252,12 +332,17 @@ void rc_prepare_scene(rc_renderer *r, const rc_scene *s, const rc_opts *o)
             r->inside = xrealloc_array(r->inside, r->gpu_nodes_cap, 1);
             r->gpu_nodes = xrealloc_array(r->gpu_nodes, r->gpu_nodes_cap, sizeof *r->gpu_nodes);
         }
-        rc_ball_radii(s, r->ball);
         rc_node *g = r->gpu_nodes;
-        for (uint32_t i = 0; i < n; i++) {
-            g[i] = s->nodes[i];
-            g[i].pad0 = r->ball[i];
-            g[i].pad1 = 0.0f;
+        r->aniso = s->has_aniso && s->aniso;
+        if (r->aniso) {
+            prepare_aniso(r, s);
+        } else {
+            rc_ball_radii(s, r->ball);
+            for (uint32_t i = 0; i < n; i++) {
+                g[i] = s->nodes[i];
+                g[i].pad0 = r->ball[i];
+                g[i].pad1 = 0.0f;
+            }
         }
         rc_upload_slot(r, 0, g, (size_t)n * sizeof *g);
         rc_prep_mark(r, RC_PREP_NODES, &mw, &mc);
@@ -286,6 +371,12 @@ void rc_prepare_scene(rc_renderer *r, const rc_scene *s, const rc_opts *o)
     }
     rc_prep_mark(r, RC_PREP_OTHER, &mw, &mc);
     double t1 = mw;
+    if (o->cull_interior && o->sum == RC_SUM_EXACT && !r->have_inside && r->aniso) {
+        /* rc_cull.c's bounds are the sphere's: nothing is proven inside (costs speed only) */
+        memset(r->inside, 0, n ? n : 1);
+        r->inside_count = 0;
+        r->have_inside = 1;
+    }
     if (o->cull_interior && o->sum == RC_SUM_EXACT && !r->have_inside) {
         /* only when asked for, once per scene: the test (rc_cull.c) costs ~0.2 ms of CPU
          * per node on the dam-break frames, where it proves 47-82 % of the balls */
