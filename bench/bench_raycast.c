@@ -19,6 +19,7 @@
  * LP_NUM_THREADS set.
  */
 #include "../tests/rc_test_util.h"
+#include "bench_aniso.h"
 #include "bench_stats.h"
 #include "cli.h"
 #include "gl.h"
@@ -69,7 +70,7 @@ static const mode modes[] = {
 
 typedef struct bench_args {
     const char *out;
-    int frames, quick, no_builtin, poster, nfiles, breakdown;
+    int frames, quick, no_builtin, poster, nfiles, breakdown, aniso;
     long brute_max, noearly_max, approx_max;
     const char *files[8];
     const char *only; /* --modes: comma-separated mode names */
@@ -105,7 +106,7 @@ static int mode_listed(const char *list, const char *name)
 static void usage(FILE *f)
 {
     fprintf(f, "usage: blobcast-bench-raycast [--out FILE] [--frames N] [--quick] "
-               "[--brute-max NODES] [--noearly-max NODES] [--approx-max NODES]\n"
+               "[--brute-max NODES] [--noearly-max NODES] [--approx-max NODES] [--aniso]\n"
                "       [--scene-file FILE]... [--file-sizes WxH,WxH] [--no-builtin | --poster] "
                "[--modes LIST] [--breakdown]\n"
                "Wall-clock ms per frame until the pixels are complete, split into CPU\n"
@@ -128,6 +129,9 @@ static void usage(FILE *f)
                "               prep_hash_ms .. prep_other_ms, prep_hash_cpu .. prep_other_cpu;\n"
                "               bin_ms, the screen tiles' binning (inside prep_boxes_ms), and\n"
                "               tile_entries\n"
+               "  --aniso      each mode again on the same nodes with kernel matrices from a\n"
+               "               plain Yu & Turk estimate (bench/bench_aniso.h), same camera;\n"
+               "               rows named SCENE+aniso (no knn, ambient or culling modes)\n"
                "  --brute-max  skip the brute-force pass above this many nodes (default 1000)\n"
                "  --noearly-max, --approx-max  the same for the early-out-off run and for\n"
                "               knn/ambient (default 20000 each)\n");
@@ -156,6 +160,8 @@ static int parse_args(int argc, char **argv, bench_args *a)
             a->poster = 1;
         } else if (!strcmp(o, "--breakdown")) {
             a->breakdown = 1;
+        } else if (!strcmp(o, "--aniso")) {
+            a->aniso = 1;
         } else if (!v) {
             bad = 1;
         } else if (!strcmp(o, "--out")) {
@@ -413,18 +419,33 @@ int main(int argc, char **argv)
         }
         rc_camera c;
         rct_camera(&c, s, w, h);
-        for (size_t mi = 0; mi < sizeof modes / sizeof modes[0]; mi++) {
-            if (!mode_runs(&a, &modes[mi], s->count))
+        /* with --aniso each mode runs on the isotropic frame, then on the same nodes with
+         * kernel matrices (bench_aniso.h), same camera, one after the other */
+        char aname[160];
+        for (size_t mi = 0; mi < sizeof modes / sizeof modes[0] && status == CLI_EXIT_OK; mi++) {
+            if (!mode_runs(&a, &modes[mi], s->count) ||
+                (a.aniso && (modes[mi].sum == RC_SUM_KNN || modes[mi].sum == RC_SUM_AMBIENT ||
+                             modes[mi].cull)))
                 continue;
-            bench_row row;
-            fprintf(stderr, "blobcast-bench-raycast: %s %dx%d %s\n", name, w, h, modes[mi].name);
-            if (bench_mode(r, s, &c, &modes[mi], a.frames, &row) != 0) {
-                fprintf(stderr, "blobcast-bench-raycast: render failed (%s %s): %s\n", name,
-                        modes[mi].name, rc_renderer_error(r));
-                status = CLI_EXIT_RUNTIME;
-                break;
+            for (int an = 0; an <= a.aniso; an++) {
+                bench_row row;
+                if (an)
+                    bench_aniso_attach(s);
+                else if (s->has_aniso) {
+                    s->has_aniso = 0;
+                    rc_scene_update_bounds(s);
+                }
+                snprintf(aname, sizeof aname, "%s%s", name, an ? "+aniso" : "");
+                fprintf(stderr, "blobcast-bench-raycast: %s %dx%d %s\n", aname, w, h,
+                        modes[mi].name);
+                if (bench_mode(r, s, &c, &modes[mi], a.frames, &row) != 0) {
+                    fprintf(stderr, "blobcast-bench-raycast: render failed (%s %s): %s\n", aname,
+                            modes[mi].name, rc_renderer_error(r));
+                    status = CLI_EXIT_RUNTIME;
+                    break;
+                }
+                write_row(f, aname, s, &c, &modes[mi], &row, a.breakdown);
             }
-            write_row(f, name, s, &c, &modes[mi], &row, a.breakdown);
         }
     }
     rc_set_early_out(r, 1);

@@ -168,7 +168,11 @@ layout(binding = 3) uniform usamplerBuffer u_tile_tex;
 bool tile_ball_segment(uint n, vec3 d, out float t0, out float t1)
 {
 #if RC_ANISO
-    return ellipsoid_segment_of(NODE_PR(n), NODE_G0(n), NODE_G1(n), d, t0, t1);
+    // the sphere around the iso-ellipsoid first: most entries' rays miss it, for one fetch
+    vec4 pr = NODE_PR(n);
+    if (!ball_segment_of(pr, NODE_SA(n).z, d, t0, t1))
+        return false;
+    return ellipsoid_segment_of(pr, NODE_G0(n), NODE_G1(n), d, t0, t1);
 #else
     return ball_segment_of(NODE_PR(n), NODE_SA(n).z, d, t0, t1);
 #endif

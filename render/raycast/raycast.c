@@ -220,6 +220,8 @@ void rc_renderer_destroy(rc_renderer *r)
     if (r->buf_aniso)
         glDeleteBuffers(1, &r->buf_aniso);
     free(r->gpu_aniso);
+    free(r->tile_dual);
+    free(r->aniso_frob);
     if (r->map_index) {
         glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->buf_indices);
         glUnmapBuffer(GL_SHADER_STORAGE_BUFFER);
@@ -404,6 +406,7 @@ int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const
         if (tiles) {
             double tb = rc_now_ms();
             int exit_keys = o.shading == RC_SHADE_WATER;
+            r->tiles.dual = r->aniso ? r->tile_dual : NULL;
             rc_tiles_build_into(&r->tiles, scene->nodes, r->ball, r->boxes, nbox, cam->eye, &v,
                                 cam->width, cam->height, tiles, exit_keys, rc_tile_entry_room, r);
             rc_upload_tiles(r, exit_keys);

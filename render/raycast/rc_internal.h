@@ -104,6 +104,11 @@ typedef struct rc_tiles {
     uint32_t *rect, *fill;
     float *kin, *kout;
     size_t off_cap, entry_cap, exit_cap, list_cap, rect_cap, fill_cap, kin_cap, kout_cap;
+    /* Anisotropic kernels: NULL (spheres of radius ball[i]), or per node the iso-ellipsoid's
+     * dual matrix rho^2 (G G)^-1 (6 doubles, xx xy xz yy yz zz), set by the caller before a
+     * build: each rectangle is then the projected ellipsoid's bounding box (its tangent
+     * planes through the eye), padded by a pixel; the keys stay the sphere's (ball). */
+    const double *dual;
 } rc_tiles;
 /* Bins the m drawn balls order[0, m) (nodes' centres, radii ball[]) seen from eye with view
  * v into tiles of size x size pixels of a width x height image (docs/raycast.md "Screen
@@ -214,7 +219,9 @@ struct rc_renderer {
     size_t aniso_cap; /* bytes allocated in buf_aniso */
     float *gpu_aniso; /* 8 per node, gpu_aniso_cap nodes */
     uint32_t gpu_aniso_cap;
-    float aniso_rmin; /* the brute-force pass's scale: the largest bounding radius */
+    float aniso_rmin;   /* the brute-force pass's scale: the largest bounding radius */
+    double *tile_dual;  /* 6 per node: rc_tiles.dual (rho^2 (G G)^-1) */
+    double *aniso_frob; /* 1 / |G|_F per node (rc_prepare.c, narrow_lists_aniso) */
     float *ball;
     uint8_t *inside;
     uint32_t inside_count;

@@ -103,6 +103,42 @@ static int axis_range(const double V[3], double rho, double c, const bin_axis *x
     return 0;
 }
 
+/* axis_range for the ellipsoid {(x - p)^T P^-1 (x - p) <= 1} at V from the eye (P its dual
+ * matrix, 6 doubles). A plane through the eye with normal n = e - X f (e the axis, f the view
+ * direction) holds the screen line x / z = X; it touches the ellipsoid where
+ * n . V = +-sqrt(n^T P n), a quadratic in X whose two roots are the range's ends (the dual
+ * quadric's tangents: for P = rho^2 I they are axis_range's). Returns -1 when the ellipsoid
+ * reaches the eye plane (c <= 1.001 sqrt(f^T P f)) or the ends are not finite. */
+static int axis_range_dual(const double V[3], const double *P, double c, const double f[3],
+                           const bin_axis *x, int *lo, int *hi)
+{
+    const double *e = x->u;
+    double Pe[3] = {P[0] * e[0] + P[1] * e[1] + P[2] * e[2],
+                    P[1] * e[0] + P[3] * e[1] + P[4] * e[2],
+                    P[2] * e[0] + P[4] * e[1] + P[5] * e[2]};
+    double Pf[3] = {P[0] * f[0] + P[1] * f[1] + P[2] * f[2],
+                    P[1] * f[0] + P[3] * f[1] + P[4] * f[2],
+                    P[2] * f[0] + P[4] * f[1] + P[5] * f[2]};
+    double pee = e[0] * Pe[0] + e[1] * Pe[1] + e[2] * Pe[2];
+    double pef = f[0] * Pe[0] + f[1] * Pe[1] + f[2] * Pe[2];
+    double pff = f[0] * Pf[0] + f[1] * Pf[1] + f[2] * Pf[2];
+    double a = V[0] * e[0] + V[1] * e[1] + V[2] * e[2];
+    double A = c * c - pff, B = a * c - pef, C = a * a - pee;
+    if (!(pff >= 0.0) || !(c > 1.001 * sqrt(pff)) || !(A > 0.0) || !(x->el > 0.0))
+        return -1;
+    double disc = B * B - A * C;
+    double L = sqrt(disc > 0.0 ? disc : 0.0), inv = 1.0 / (A * x->el);
+    double x0 = (B - L) * inv - x->off - 1.0;
+    double x1 = (B + L) * inv - x->off + 1.0;
+    if (!isfinite(x0) || !isfinite(x1))
+        return -1;
+    double i0 = ceil(x0 - 0.5), i1 = floor(x1 - 0.5);
+    int n = x->n;
+    *lo = i0 < 0.0 ? 0 : (i0 > n ? n : (int)i0);
+    *hi = i1 > n - 1.0 ? n - 1 : (i1 < -1.0 ? -1 : (int)i1);
+    return 0;
+}
+
 /* One thread's share of the binning: the drawn balls order[k0, k1). */
 typedef struct bin_job {
     rc_tiles *t;
@@ -144,8 +180,11 @@ static void *bin_count(void *arg)
         if (!(c + 1.001 * rho > 0.0) && isfinite(c)) {
             x0 = y0 = 0; /* wholly behind the eye plane: seen by no pixel */
             x1 = y1 = -1;
-        } else if (axis_range(V, rho, c, &j->ax, &x0, &x1) < 0 ||
-                   axis_range(V, rho, c, &j->ay, &y0, &y1) < 0) {
+        } else if (t->dual
+                       ? axis_range_dual(V, t->dual + 6 * (size_t)i, c, f, &j->ax, &x0, &x1) < 0 ||
+                             axis_range_dual(V, t->dual + 6 * (size_t)i, c, f, &j->ay, &y0, &y1) < 0
+                       : axis_range(V, rho, c, &j->ax, &x0, &x1) < 0 ||
+                             axis_range(V, rho, c, &j->ay, &y0, &y1) < 0) {
             x0 = y0 = 0; /* reaches the eye plane: the whole view */
             x1 = j->width - 1;
             y1 = j->height - 1;
