@@ -221,7 +221,6 @@ void rc_renderer_destroy(rc_renderer *r)
         glDeleteBuffers(1, &r->buf_aniso);
     free(r->gpu_aniso);
     free(r->tile_dual);
-    free(r->aniso_frob);
     if (r->map_index) {
         glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->buf_indices);
         glUnmapBuffer(GL_SHADER_STORAGE_BUFFER);

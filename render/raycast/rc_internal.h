@@ -221,7 +221,6 @@ struct rc_renderer {
     uint32_t gpu_aniso_cap;
     float aniso_rmin;   /* the brute-force pass's scale: the largest bounding radius */
     double *tile_dual;  /* 6 per node: rc_tiles.dual (rho^2 (G G)^-1) */
-    double *aniso_frob; /* 1 / |G|_F per node (rc_prepare.c, narrow_lists_aniso) */
     float *ball;
     uint8_t *inside;
     uint32_t inside_count;

@@ -293,7 +293,6 @@ static void prepare_aniso(rc_renderer *r, const rc_scene *s)
     if (!r->gpu_aniso || r->gpu_aniso_cap < r->gpu_nodes_cap) {
         r->gpu_aniso = xrealloc_array(r->gpu_aniso, r->gpu_nodes_cap, 8 * sizeof *r->gpu_aniso);
         r->tile_dual = xrealloc_array(r->tile_dual, r->gpu_nodes_cap, 6 * sizeof *r->tile_dual);
-        r->aniso_frob = xrealloc_array(r->aniso_frob, r->gpu_nodes_cap, sizeof *r->aniso_frob);
         r->gpu_aniso_cap = r->gpu_nodes_cap;
     }
     double rmax = 0.0;
@@ -313,10 +312,6 @@ static void prepare_aniso(rc_renderer *r, const rc_scene *s)
         a[6] = (float)(rho * rho);
         a[7] = g->r;
         dual_matrix(gm, rho * rho, r->tile_dual + 6 * (size_t)i);
-        double fro = 0.0;
-        for (int k = 0; k < 6; k++)
-            fro += (k == 0 || k == 3 || k == 5 ? 1.0 : 2.0) * (double)gm[k] * gm[k];
-        r->aniso_frob[i] = 1.0 / sqrt(fro); /* 1 / |G|_F: the lists' bound divides by it */
         rmax = g->r > rmax ? g->r : rmax;
     }
     /* The brute-force pass's one scale for segments that span the scene: the largest
@@ -335,43 +330,6 @@ static void prepare_aniso(rc_renderer *r, const rc_scene *s)
         r->aniso_cap = cap;
     }
     glBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, (GLsizeiptr)bytes, r->gpu_aniso);
-}
-
-/* Narrows the exact lists of a scene with kernel matrices. rc_lists built them on spheres
- * (r: the sphere around each support), so a list holds every j whose sphere reaches ball i;
- * here j stays only when its ellipsoid can: the distance from p_i to the support E_j is at
- * least |p_i - p_j| - reach_j (the sphere test that built the list) and at least
- * (|G_j (p_i - p_j)| - 1) / |G_j|_F (moving by delta changes |G_j (x - p_j)| by at most
- * sigma_max(G_j) delta <= |G_j|_F delta), so j is dropped when the second bound is at least
- * ball_i as well (with the lists' own slack of 1e-5). For a pancake seen along its short
- * axis the second bound is its distance; along a long axis the first is. Node i stays first
- * in its own list. */
-static void narrow_lists_aniso(rc_renderer *r, const rc_scene *s)
-{
-    rc_lists *l = &r->exact;
-    uint32_t n = s->count, maxc = 0;
-    size_t entries = 0;
-    for (uint32_t i = 0; i < n; i++) {
-        uint32_t off = l->range[2 * i], cnt = l->range[2 * i + 1], keep = 0;
-        const rc_node *a = &s->nodes[i];
-        double b = (double)r->ball[i] * (1.0 + 1e-5);
-        for (uint32_t m = 0; m < cnt; m++) {
-            uint32_t j = l->index[off + m];
-            const float *g = s->aniso + 6 * (size_t)j;
-            const rc_node *q = &s->nodes[j];
-            double d[3] = {(double)a->x - q->x, (double)a->y - q->y, (double)a->z - q->z};
-            double gd[3];
-            double u = fs_aniso_u(g, d, gd);
-            if (j != i && (sqrt(u) - 1.0) * r->aniso_frob[j] >= b)
-                continue; /* E_j lies farther than ball_i from p_i */
-            l->index[off + keep++] = j;
-        }
-        l->range[2 * i + 1] = keep;
-        entries += keep;
-        maxc = keep > maxc ? keep : maxc;
-    }
-    l->entries = entries;
-    l->max_count = maxc;
 }
 
 /* Rebuilds what depends on the scene only: node buffer, ball radii, exact lists, interior
@@ -410,8 +368,6 @@ void rc_prepare_scene(rc_renderer *r, const rc_scene *s, const rc_opts *o)
         rc_prep_mark(r, RC_PREP_NODES, &mw, &mc);
         if (o->sum != RC_SUM_EXACT || build_lists_mapped(r, g, n) < 0)
             rc_lists_build(&r->exact, g, r->ball, n);
-        if (r->aniso)
-            narrow_lists_aniso(r, s);
         for (int k = 0; k < 3; k++) {
             r->prep_ms[RC_PREP_GRID + k] += r->exact.ms[k];
             r->prep_cpu[RC_PREP_GRID + k] += r->exact.cpu[k];
