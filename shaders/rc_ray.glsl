@@ -58,19 +58,33 @@ bool ball_segment_of(vec4 pr, float rho, vec3 d, out float t0, out float t1)
 
 #if RC_ANISO
 // The segment of the ray through the iso-ellipsoid {|G (x - p)|^2 <= rho^2} of the node at
-// pr.xyz with matrix (g0, g1) (rho^2 in g1.z), clipped to t >= 0 as ball_segment_of.
-bool ellipsoid_segment_of(vec4 pr, vec4 g0, vec4 g1, vec3 d, out float t0, out float t1)
+// pr.xyz with matrix (g0, g1) (rho^2 in g1.z), inside the sphere of radius ball around it,
+// clipped to t >= 0 as ball_segment_of; false when the ray misses. The ends are widened by
+// what float rounding can move them: u_min = |G (p - eye) - c G d|^2 cancels |G (p - eye)|
+// down to sqrt(u_min), so it carries an error of about 2 sqrt(u_min) |G (p - eye)| eps per
+// rounding (4 counted, eps = 2^-23), and near the rim the half-width sqrt((rho^2 - u_min) /
+// a) turns that into far more than the 1e-5 R that solve_bisect looks before an entry
+// (measured: a grazing ray along a needle entered 1e-4 late and lost its pixel). A longer
+// segment is still exact (its solve finds the entry as a crossing); the sphere around the
+// ellipsoid caps it, so the tiles' keys (the sphere's) stay bounds.
+bool ellipsoid_segment_of(vec4 pr, float ball, vec4 g0, vec4 g1, vec3 d, out float t0,
+                          out float t1)
 {
-    float c, umin, a;
-    fs_aniso_ray(g0, g1, pr.xyz - u_eye, d, c, umin, a);
-    float disc = (g1.z - umin) / a;
+    float s0, s1;
     t0 = 0.0;
     t1 = 0.0;
+    if (!ball_segment_of(pr, ball, d, s0, s1))
+        return false;
+    vec3 op = pr.xyz - u_eye;
+    float c, umin, a;
+    fs_aniso_ray(g0, g1, op, d, c, umin, a);
+    float du = 8.0 * 1.1920929e-7 * sqrt(umin) * length(fs_aniso_apply(g0, g1, op));
+    float disc = (g1.z - umin + du) / a;
     if (!(disc > 0.0))
         return false;
     float hw = sqrt(disc);
-    t0 = max(c - hw, 0.0);
-    t1 = c + hw;
+    t0 = max(max(c - hw, s0), 0.0);
+    t1 = min(c + hw, s1);
     return t1 > t0;
 }
 #endif
@@ -80,7 +94,7 @@ bool ellipsoid_segment_of(vec4 pr, vec4 g0, vec4 g1, vec3 d, out float t0, out f
 bool ball_segment(uint n, vec3 d, out float t0, out float t1)
 {
 #if RC_ANISO
-    return ellipsoid_segment_of(nodes[n].pr, NODE_G0(n), NODE_G1(n), d, t0, t1);
+    return ellipsoid_segment_of(nodes[n].pr, nodes[n].sa.z, NODE_G0(n), NODE_G1(n), d, t0, t1);
 #else
     return ball_segment_of(nodes[n].pr, nodes[n].sa.z, d, t0, t1);
 #endif
