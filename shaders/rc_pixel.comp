@@ -168,13 +168,7 @@ layout(binding = 3) uniform usamplerBuffer u_tile_tex;
 bool tile_ball_segment(uint n, vec3 d, out float t0, out float t1)
 {
 #if RC_ANISO
-    // the sphere around the iso-ellipsoid first: most entries' rays miss it, before the
-    // matrix is fetched
-    vec4 pr = NODE_PR(n);
-    float ball = NODE_SA(n).z;
-    if (!ball_segment_of(pr, ball, d, t0, t1))
-        return false;
-    return ellipsoid_segment_of(pr, ball, NODE_G0(n), NODE_G1(n), d, t0, t1);
+    return ellipsoid_segment_of(NODE_PR(n), NODE_SA(n).z, n, d, t0, t1);
 #else
     return ball_segment_of(NODE_PR(n), NODE_SA(n).z, d, t0, t1);
 #endif

@@ -57,8 +57,8 @@ bool ball_segment_of(vec4 pr, float rho, vec3 d, out float t0, out float t1)
 }
 
 #if RC_ANISO
-// The segment of the ray through the iso-ellipsoid {|G (x - p)|^2 <= rho^2} of the node at
-// pr.xyz with matrix (g0, g1) (rho^2 in g1.z), inside the sphere of radius ball around it,
+// The segment of the ray through the iso-ellipsoid {|G (x - p)|^2 <= rho^2} of node n at
+// pr.xyz (matrix NODE_G0, NODE_G1; rho^2 in g1.z), inside the sphere of radius ball around it,
 // clipped to t >= 0 as ball_segment_of; false when the ray misses. The ends are widened by
 // what float rounding can move them: u_min = |G (p - eye) - c G d|^2 cancels |G (p - eye)|
 // down to sqrt(u_min), so it carries an error of about 2 sqrt(u_min) |G (p - eye)| eps per
@@ -67,14 +67,14 @@ bool ball_segment_of(vec4 pr, float rho, vec3 d, out float t0, out float t1)
 // (measured: a grazing ray along a needle entered 1e-4 late and lost its pixel). A longer
 // segment is still exact (its solve finds the entry as a crossing); the sphere around the
 // ellipsoid caps it, so the tiles' keys (the sphere's) stay bounds.
-bool ellipsoid_segment_of(vec4 pr, float ball, vec4 g0, vec4 g1, vec3 d, out float t0,
-                          out float t1)
+bool ellipsoid_segment_of(vec4 pr, float ball, uint n, vec3 d, out float t0, out float t1)
 {
     float s0, s1;
     t0 = 0.0;
     t1 = 0.0;
     if (!ball_segment_of(pr, ball, d, s0, s1))
-        return false;
+        return false; // most rays miss the sphere: node n's matrix is read only after it
+    vec4 g0 = NODE_G0(n), g1 = NODE_G1(n);
     vec3 op = pr.xyz - u_eye;
     float c, umin, a;
     fs_aniso_ray(g0, g1, op, d, c, umin, a);
@@ -94,7 +94,7 @@ bool ellipsoid_segment_of(vec4 pr, float ball, vec4 g0, vec4 g1, vec3 d, out flo
 bool ball_segment(uint n, vec3 d, out float t0, out float t1)
 {
 #if RC_ANISO
-    return ellipsoid_segment_of(nodes[n].pr, nodes[n].sa.z, NODE_G0(n), NODE_G1(n), d, t0, t1);
+    return ellipsoid_segment_of(nodes[n].pr, nodes[n].sa.z, n, d, t0, t1);
 #else
     return ball_segment_of(nodes[n].pr, nodes[n].sa.z, d, t0, t1);
 #endif

@@ -741,6 +741,8 @@ void shade(vec3 x, float t)
         vec4 pr = NODE_PR(j);
         vec3 r = x - pr.xyz;
 #if RC_ANISO
+        if (!(dot(r, r) < pr.w * pr.w))
+            continue; // outside the sphere around the support: no matrix to read
         vec4 g0 = NODE_G0(j), g1 = NODE_G1(j);
         vec3 gv = fs_aniso_apply(g0, g1, r);
         float q = 1.0 - dot(gv, gv);

@@ -64,6 +64,10 @@ static rc_metrics compare(rc_renderer *r, const rc_scene *s, const rc_camera *c,
           (unsigned long long)m.mismatch_unamb);
     CHECK(m.depth_rms <= ANISO_DEPTH_RMS, "%s (%s): depth RMS expected <= %g R, got %.3g R", name,
           path_name(path), ANISO_DEPTH_RMS, m.depth_rms);
+    /* a wrong gradient turns normals by degrees; these are far above float rounding */
+    CHECK(m.normal_mean_deg <= 0.01 && m.normal_max_deg <= 1.0,
+          "%s (%s): normal error expected mean <= 0.01, max <= 1 deg, got %.3g, %.3g", name,
+          path_name(path), m.normal_mean_deg, m.normal_max_deg);
     if (strict) {
         CHECK(m.mismatch_unamb == 0, "%s (%s): expected no unambiguous pixel off, got %llu", name,
               path_name(path), (unsigned long long)m.mismatch_unamb);
