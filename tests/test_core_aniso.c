@@ -371,6 +371,20 @@ static void check_mcubes(void)
     }
     CHECK(m->nverts > 100, "needle mesh has vertices: %u", m->nverts);
     CHECK(worst < 1e-5, "mesh vertices on the iso-ellipsoid: worst |sqrt(u) - rho| %g", worst);
+    /* a scene of blending kernels (what --mesh-out meshes, view_mesh.c): every vertex on
+     * {S^ = T} of the field the CPU reference draws (rc_field_eval_scene) */
+    random_aniso_scene(s, 60, 0.6, 16.0);
+    s->threshold = 0.3f;
+    CHECK(rc_mcubes_extract(s, &op, m, NULL) == 0, "mcubes of 60 kernels");
+    double fworst = 0.0;
+    for (uint32_t v = 0; v < m->nverts; v++) {
+        double x[3] = {m->pos[3 * v], m->pos[3 * v + 1], m->pos[3 * v + 2]};
+        fworst = fmax(fworst, fabs(rc_field_eval_scene(s, x, NULL) - s->threshold));
+    }
+    CHECK(m->nverts > 1000, "60-kernel mesh has vertices: %u", m->nverts);
+    /* the vertex is bisected to 2^-30 of a cell, then rounded to float (|x| <= 2, slope
+     * <= ~40 / R): |f| well below 1e-4 */
+    CHECK(fworst < 1e-4, "mesh vertices on {S^ = T}: worst |S^ - T| %g", fworst);
     rc_mesh_destroy(m);
     rc_scene_destroy(s);
 }
