@@ -18,6 +18,8 @@
 #ifndef BLOBCAST_RING_H
 #define BLOBCAST_RING_H
 
+#include "bc_error.h"
+
 #include <errno.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -40,11 +42,13 @@
     X(RING_E_OWNER, -3001, "ring segment is owned by another user")                                \
     X(RING_E_MODE, -3002, "ring segment may be written by other users (mode too wide)")            \
     X(RING_E_SHRUNK, -3003, "ring segment was truncated (shrunk) by another process")              \
-    X(RING_E_FRAME_LOST, -3004, "ring segment was truncated during this frame; it was dropped")
+    X(RING_E_FRAME_LOST, -3004, "ring segment was truncated during this frame; it was dropped")   \
+    X(RING_E_NOTSEG, -3005, "the ring name is held by something that is not a ring segment "        \
+                            "(a directory or a link)")                                             \
+    X(RING_E_CLAIM, -3006, "another user's file /dev/shm/.blobcast-claim.NAME blocks replacing "   \
+                           "this ring")
 
-#define RING_ERROR_ENUM(name, value, msg) name = value,
-enum ring_error { RING_ERRORS(RING_ERROR_ENUM) };
-#undef RING_ERROR_ENUM
+enum ring_error { RING_ERRORS(BC_ERROR_ENUM) };
 
 /* The widest mode a producer may give a segment and a reader accepts by default: owner and
  * group read and write, others at most read. Anyone who may write a segment can forge its
@@ -85,8 +89,11 @@ int ring_writer_publish(ring_writer *w, const void *data, size_t len, uint64_t *
 int ring_writer_begin(ring_writer *w, void **payload, size_t *cap);
 int ring_writer_commit(ring_writer *w, size_t len, uint64_t *seq);
 size_t ring_writer_max_payload(const ring_writer *w);
-/* How many times the segment was found truncated and replaced (see above). */
+/* How many times the segment was found truncated, or its header page damaged (by anyone
+ * with write access), and replaced (see above); and why the last time: RING_E_SHRUNK or
+ * RING_E_CORRUPT (0 before the first). Checked at every begin, publish and heartbeat. */
 uint64_t ring_writer_recoveries(const ring_writer *w);
+int ring_writer_recovery_cause(const ring_writer *w);
 /* The epoch of the writer's current segment. */
 uint64_t ring_writer_epoch(const ring_writer *w);
 /* Owner and mode of whatever file holds the ring name now: 0, or -ENOENT / -EINVAL. For
@@ -196,6 +203,12 @@ int ring_reader_owner(const ring_reader *r, uid_t *uid, mode_t *mode);
  * by SIGSTOP, or hung): its lock is held but nothing comes. */
 uint64_t ring_reader_heartbeat_age(const ring_reader *r);
 #define RING_STALL_NS 2000000000ull
+/* 1 when the held producer is LIVE but stalled: its heartbeat is older than RING_STALL_NS
+ * and its process is stopped (SIGSTOP) or spent no CPU time over the last 250 ms or more
+ * (hung). A producer that is merely slow (a long step, still computing) is not stalled. The
+ * process is looked at through /proc (same pid namespace, started before the segment);
+ * where it cannot be seen, the heartbeat alone decides. Call it from the reading loop. */
+int ring_reader_stalled(ring_reader *r);
 void ring_reader_destroy(ring_reader *r);
 
 /* A snapshot of a ring for `blobcast-ring info` and `ls`. */
@@ -208,6 +221,7 @@ typedef struct ring_info {
     uint64_t producer_start_ns; /* CLOCK_REALTIME at creation */
     uint64_t frames_published;  /* head + 1, or 0 */
     uint64_t heartbeat_age_ns;  /* since the producer's last heartbeat */
+    int stalled;                /* LIVE, old heartbeat, process stopped or idle (see reader) */
     uint32_t slots;
     size_t max_payload;
     size_t last_frame_size;
