@@ -98,17 +98,17 @@ static void bench_aniso_attach(rc_scene *s)
         rc_grid_visit_box(grid, a.p, a.p, bench_aniso_visit, &a);
         float *gi = g + 6 * (size_t)i;
         double R = n->r;
-        if (a.n < 25 || !(a.w > 0.0) || getenv("BENCH_ANISO_SPHERES")) {
+        if (a.n < 25 || !(a.w > 0.0)) {
             float d = (float)(1.0 / R);
             const float sph[6] = {d, 0, 0, d, 0, d};
             memcpy(gi, sph, sizeof sph);
             continue;
         }
         double m[3] = {a.m[0] / a.w, a.m[1] / a.w, a.m[2] / a.w};
-        double c[3][3] = {{a.c[0] / a.w - m[0] * m[0], a.c[1] / a.w - m[0] * m[1],
-                           a.c[2] / a.w - m[0] * m[2]},
-                          {0, a.c[3] / a.w - m[1] * m[1], a.c[4] / a.w - m[1] * m[2]},
-                          {0, 0, a.c[5] / a.w - m[2] * m[2]}};
+        double c[3][3] = {
+            {a.c[0] / a.w - m[0] * m[0], a.c[1] / a.w - m[0] * m[1], a.c[2] / a.w - m[0] * m[2]},
+            {0, a.c[3] / a.w - m[1] * m[1], a.c[4] / a.w - m[1] * m[2]},
+            {0, 0, a.c[5] / a.w - m[2] * m[2]}};
         c[1][0] = c[0][1], c[2][0] = c[0][2], c[2][1] = c[1][2];
         double e[3], v[3][3];
         bench_aniso_jacobi(c, e, v);
