@@ -92,7 +92,8 @@ blobcast_test(test_rc_basic SOURCES test_rc_basic.c LIBS blobcast_raycast TIMEOU
 blobcast_test(test_rc_lists SOURCES test_rc_lists.c LIBS blobcast_raycast TIMEOUT 60)
 blobcast_test(test_rc_cpuref SOURCES test_rc_cpuref.c LIBS blobcast_raycast TIMEOUT 120)
 blobcast_test(test_rc_picture SOURCES test_rc_picture.c LIBS blobcast_raycast TIMEOUT 120)
-blobcast_test(test_rc_tiles SOURCES test_rc_tiles.c LIBS blobcast_raycast TIMEOUT 120)
+# 22 s on a quiet machine; 94-124 s when eight builds share the 2 cores: the limit is for hangs.
+blobcast_test(test_rc_tiles SOURCES test_rc_tiles.c LIBS blobcast_raycast TIMEOUT 300)
 blobcast_test(test_rc_stability SOURCES test_rc_stability.c LIBS blobcast_raycast TIMEOUT 120)
 # The safe solver on a thin crossing in front of a deep one, on both paths.
 blobcast_test(test_rc_solver SOURCES test_rc_solver.c LIBS blobcast_raycast TIMEOUT 60)
