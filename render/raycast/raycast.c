@@ -173,6 +173,11 @@ void rc_set_poll(rc_renderer *r, int (*fn)(void *ctx), void *ctx, double chunk_m
     r->chunk_ms = chunk_ms > 1.0 ? chunk_ms : 1.0;
 }
 
+void rc_set_stop(rc_renderer *r, const volatile sig_atomic_t *flag)
+{
+    r->stop = flag;
+}
+
 void rc_set_look(rc_renderer *r, const rc_look *l)
 {
     r->look = *l;
@@ -279,7 +284,7 @@ static void frame_boxes(rc_renderer *r, rc_frame *f)
 }
 
 /* The frame's CPU part: targets, the scene's preparation, the view and the drawn balls.
- * 0, or -EIO with the reason in r->err. */
+ * 0, -ECANCELED (rc_set_stop), or -EIO with the reason in r->err. */
 static int frame_prepare(rc_renderer *r, rc_frame *f)
 {
     const rc_camera *cam = f->cam;
@@ -287,7 +292,10 @@ static int frame_prepare(rc_renderer *r, rc_frame *f)
     f->c0 = bc_clock_ms(CLOCK_PROCESS_CPUTIME_ID);
     memset(r->prep_ms, 0, sizeof r->prep_ms);
     memset(r->prep_cpu, 0, sizeof r->prep_cpu);
-    if (rc_ensure_targets(r, cam->width, cam->height) < 0) {
+    int trc = rc_ensure_targets(r, cam->width, cam->height);
+    if (trc == -ECANCELED)
+        return trc;
+    if (trc < 0) {
         snprintf(r->err, sizeof r->err, "raycast: render target %dx%d incomplete", cam->width,
                  cam->height);
         return -EIO;
@@ -297,7 +305,8 @@ static int frame_prepare(rc_renderer *r, rc_frame *f)
                  "raycast: the ambient grid (knn, ambient sums) has isotropic kernels only");
         return -ENOTSUP;
     }
-    rc_prepare_scene(r, f->scene, &f->o);
+    if (rc_prepare_scene(r, f->scene, &f->o) == -ECANCELED)
+        return -ECANCELED; /* rc_set_stop's flag, during the lists */
     rc_view_setup(f->scene, cam, &f->v);
     if (r->aniso)
         f->v.rmin = r->aniso_rmin; /* rc_prepare_scene's, for the brute-force pass */
@@ -436,9 +445,9 @@ int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const
                  scene->count, r->max_texels);
         return -E2BIG;
     }
-    rc = frame_prepare(r, &f);
-    if (rc < 0)
-        return rc; /* -EIO, or -ENOTSUP (anisotropic kernels on the ambient grid) */
+    int prc = frame_prepare(r, &f);
+    if (prc < 0) /* -ECANCELED, -ENOTSUP (anisotropic kernels on the ambient grid), else -EIO */
+        return prc == -ECANCELED || prc == -ENOTSUP ? prc : -EIO;
     rc_program *prog[3];
     if (frame_programs(r, scene, &f.o, f.lists, f.tiles, prog) < 0)
         return -EIO;

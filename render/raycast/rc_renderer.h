@@ -15,6 +15,7 @@
 #include "rc_tiles.h"
 #include "rc_view.h"
 
+#include <signal.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -94,6 +95,7 @@ struct rc_renderer {
     rc_look look;
     int (*poll)(void *ctx);
     void *poll_ctx;
+    const volatile sig_atomic_t *stop; /* rc_set_stop: ends the CPU preparation early */
     double chunk_ms;
 };
 
@@ -109,7 +111,7 @@ void rc_part_mark(rc_renderer *r, rc_part p);
  * softpipe: buffers in the same memory; a discrete GPU uploads instead). */
 int rc_can_map_buffers(void);
 /* Hashes and uploads the nodes and builds the exact term lists when the scene changed. */
-void rc_prepare_scene(rc_renderer *r, const rc_scene *s, const rc_opts *o);
+int rc_prepare_scene(rc_renderer *r, const rc_scene *s, const rc_opts *o);
 /* The drawn nodes front to back from eye into r->boxes (culled ones left out); their count. */
 uint32_t rc_order_boxes(rc_renderer *r, const rc_scene *s, const double eye[3], int cull);
 /* Moves the first m boxes wholly in front of the eye plane to the front (drawn as quads);
@@ -129,7 +131,8 @@ void rc_set_list_mapping(rc_renderer *r, int on);
 
 /* rc_targets.c: the frame's textures and FBOs (cast, exit cast), resized on demand. */
 void rc_free_targets(rc_renderer *r);
-/* Returns 0, or -1 when a framebuffer is incomplete (the targets are freed then). */
+/* Returns 0, -ECANCELED when rc_set_stop's flag came between two textures, or -1 when a
+ * framebuffer is incomplete (the targets are freed then, as on a stop). */
 int rc_ensure_targets(rc_renderer *r, int w, int h);
 /* Reads texture tex (w x h, px_bytes per pixel) into dst, top row first. */
 void rc_read_tex(unsigned tex, unsigned fmt, unsigned type, int w, int h, size_t px_bytes,
