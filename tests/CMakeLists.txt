@@ -81,6 +81,7 @@ add_test(NAME check_core_no_gl COMMAND ${CMAKE_COMMAND}
 blobcast_test(test_core_camera SOURCES test_core_camera.c LIBS blobcast_render_core TIMEOUT 30)
 blobcast_test(test_core_field SOURCES test_core_field.c LIBS blobcast_render_core TIMEOUT 60)
 blobcast_test(test_core_cpuref SOURCES test_core_cpuref.c LIBS blobcast_render_core TIMEOUT 60)
+blobcast_test(test_core_aniso SOURCES test_core_aniso.c LIBS blobcast_render_mesh TIMEOUT 120)
 blobcast_test(test_core_image SOURCES test_core_image.c LIBS blobcast_render_core TIMEOUT 30)
 blobcast_test(test_core_scene SOURCES test_core_scene.c LIBS blobcast_render_core TIMEOUT 30)
 blobcast_test(test_mesh_mcubes SOURCES test_mesh_mcubes.c LIBS blobcast_render_mesh TIMEOUT 60)
@@ -91,8 +92,10 @@ blobcast_test(test_mesh_limits SOURCES test_mesh_limits.c LIBS blobcast_render_m
 blobcast_test(test_rc_basic SOURCES test_rc_basic.c LIBS blobcast_raycast TIMEOUT 60)
 blobcast_test(test_rc_lists SOURCES test_rc_lists.c LIBS blobcast_raycast TIMEOUT 60)
 blobcast_test(test_rc_cpuref SOURCES test_rc_cpuref.c LIBS blobcast_raycast TIMEOUT 120)
+blobcast_test(test_rc_aniso SOURCES test_rc_aniso.c LIBS blobcast_raycast TIMEOUT 300)
 blobcast_test(test_rc_picture SOURCES test_rc_picture.c LIBS blobcast_raycast TIMEOUT 120)
-blobcast_test(test_rc_tiles SOURCES test_rc_tiles.c LIBS blobcast_raycast TIMEOUT 120)
+# 22 s on a quiet machine; 94-124 s when eight builds share the 2 cores: the limit is for hangs.
+blobcast_test(test_rc_tiles SOURCES test_rc_tiles.c LIBS blobcast_raycast TIMEOUT 300)
 blobcast_test(test_rc_stability SOURCES test_rc_stability.c LIBS blobcast_raycast TIMEOUT 120)
 # The safe solver on a thin crossing in front of a deep one, on both paths.
 blobcast_test(test_rc_solver SOURCES test_rc_solver.c LIBS blobcast_raycast TIMEOUT 60)

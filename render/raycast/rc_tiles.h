@@ -26,6 +26,11 @@ typedef struct rc_tiles {
     uint32_t *rect, *fill;
     float *kin, *kout;
     size_t off_cap, entry_cap, exit_cap, list_cap, rect_cap, fill_cap, kin_cap, kout_cap;
+    /* Anisotropic kernels: NULL (spheres of radius ball[i]), or per node the iso-ellipsoid's
+     * dual matrix rho^2 (G G)^-1 (6 doubles, xx xy xz yy yz zz), set by the caller before a
+     * build: each rectangle is then the projected ellipsoid's bounding box (its tangent
+     * planes through the eye), padded by a pixel; the keys stay the sphere's (ball). */
+    const double *dual;
 } rc_tiles;
 /* Bins the m drawn balls order[0, m) (nodes' centres, radii ball[]) seen from eye with view
  * v into tiles of size x size pixels of a width x height image (docs/raycast.md "Screen
