@@ -1,4 +1,4 @@
-# common/: what the simulator, the viewers and the ring tool share, in four layers. Each layer
+# common/: what the simulator, the viewers and the ring tool share, in layers. Each layer
 # is one static library and links only the layers below it (tests/check_common_layers.cmake
 # checks the includes):
 #
@@ -6,6 +6,7 @@
 #   wire/   the bytes every process speaks: the frame (frame.h) and the scene geometry (geom.h)
 #   ring/   the shared-memory ring: protocol, segments, SIGBUS guard, layout, atomics
 #   files/  files on disk: dumps (recordings) and node files of other programs
+#   aniso/  the anisotropic kernels of a particle set (Yu & Turk), for the simulator and viewers
 #
 # ringtool/ is the program blobcast-ring (main.c dispatches, one file per subcommand).
 # blobcast_common is every layer at once, for the programs that use them all.
@@ -50,9 +51,23 @@ add_library(blobcast_files STATIC
 target_include_directories(blobcast_files PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/files)
 target_link_libraries(blobcast_files PUBLIC blobcast_wire ZLIB::ZLIB)
 
+add_library(blobcast_aniso STATIC
+  aniso/aniso.c    # covariance, eigen-decomposition, clamped axes (aniso.h)
+)
+target_include_directories(blobcast_aniso PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/aniso)
+target_link_libraries(blobcast_aniso PUBLIC blobcast_wire)
+# The neighbour sums' inner loop is a reduction: OpenMP's simd pragma lets the compiler
+# vectorise it without fast-math (no OpenMP runtime is linked); sqrtf of a non-negative
+# argument never sets errno.
+include(CheckCCompilerFlag)
+check_c_compiler_flag(-fopenmp-simd BLOBCAST_HAVE_OPENMP_SIMD)
+if(BLOBCAST_HAVE_OPENMP_SIMD)
+  target_compile_options(blobcast_aniso PRIVATE -fopenmp-simd -fno-math-errno)
+endif()
+
 add_library(blobcast_common INTERFACE)
 target_link_libraries(blobcast_common INTERFACE blobcast_base blobcast_wire blobcast_ring
-  blobcast_files)
+  blobcast_files blobcast_aniso)
 
 add_executable(blobcast-ring
   ringtool/main.c

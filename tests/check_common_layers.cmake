@@ -1,5 +1,6 @@
-# check_common_layers.cmake: common/ is four layers, and no file includes a header of a layer
-# it may not use. base/ uses nothing; wire/ and ring/ use base/; files/ uses base/ and wire/.
+# check_common_layers.cmake: common/ is five layers, and no file includes a header of a layer
+# it may not use. base/ uses nothing; wire/ and ring/ use base/; files/ and aniso/ use base/
+# and wire/.
 # (ringtool/, the program, may use every layer.) An include of a header that lives in a layer
 # not listed for the including file's layer is an offence.
 # Usage: cmake -DCOMMON=<source>/common -P check_common_layers.cmake
@@ -8,7 +9,8 @@ set(allowed_base "base")
 set(allowed_wire "base;wire")
 set(allowed_ring "base;ring")
 set(allowed_files "base;wire;files")
-set(layers base wire ring files)
+set(allowed_aniso "base;wire;aniso")
+set(layers base wire ring files aniso)
 # Which layer holds each header name.
 set(nheaders 0)
 foreach(layer ${layers})
@@ -18,7 +20,7 @@ foreach(layer ${layers})
     math(EXPR nheaders "${nheaders} + 1")
   endforeach()
 endforeach()
-check_inputs(${nheaders} 10 "found ${nheaders} headers under ${COMMON}/{base,wire,ring,files}: wrong path?")
+check_inputs(${nheaders} 10 "found ${nheaders} headers under ${COMMON}/{base,wire,ring,files,aniso}: wrong path?")
 set(nfiles 0)
 foreach(layer ${layers})
   file(GLOB srcs ${COMMON}/${layer}/*.c ${COMMON}/${layer}/*.h ${COMMON}/${layer}/*.cpp)

@@ -38,6 +38,9 @@ const char *frame_strerror(int err)
         return "frame has trailing bytes beyond its counts";
     case FRAME_E_ARRAY:
         return "bad per-node array (name, unit, component count, or too many)";
+    case FRAME_E_ANISO:
+        return "bad anisotropic kernel matrix (\"aniso\": not positive definite, or "
+               "condition number beyond 16)";
     default:
         return "unknown frame error";
     }
@@ -318,6 +321,73 @@ static int node_check(const frame_node *n)
     return 0;
 }
 
+/* The eigenvalues of a symmetric 3x3 (double; the trigonometric closed form), ascending. */
+static void sym3_eigenvalues(const double a[6], double e[3])
+{
+    double xx = a[0], xy = a[1], xz = a[2], yy = a[3], yz = a[4], zz = a[5];
+    double p1 = xy * xy + xz * xz + yz * yz;
+    double q = (xx + yy + zz) / 3.0;
+    double p2 = (xx - q) * (xx - q) + (yy - q) * (yy - q) + (zz - q) * (zz - q) + 2.0 * p1;
+    double p = sqrt(p2 / 6.0);
+    if (!(p > 1e-300)) {
+        e[0] = e[1] = e[2] = q;
+        return;
+    }
+    double b[6] = {(xx - q) / p, xy / p, xz / p, (yy - q) / p, yz / p, (zz - q) / p};
+    double det = b[0] * (b[3] * b[5] - b[4] * b[4]) - b[1] * (b[1] * b[5] - b[4] * b[2]) +
+                 b[2] * (b[1] * b[4] - b[3] * b[2]);
+    double r = det / 2.0;
+    r = r < -1.0 ? -1.0 : r > 1.0 ? 1.0 : r;
+    double phi = acos(r) / 3.0;
+    e[2] = q + 2.0 * p * cos(phi);
+    e[0] = q + 2.0 * p * cos(phi + 2.0943951023931954923);
+    e[1] = 3.0 * q - e[0] - e[2];
+}
+
+int frame_aniso_check(const float g[6], char *why, size_t whylen)
+{
+    double a[6], e[3];
+    for (int k = 0; k < 6; k++) {
+        if (!isfinite(g[k])) {
+            if (why)
+                snprintf(why, whylen, "component %d is not finite", k);
+            return FRAME_E_ANISO;
+        }
+        a[k] = g[k];
+    }
+    sym3_eigenvalues(a, e);
+    /* Rounding in the closed form is ~1e-16 of the largest: a matrix whose smallest
+     * eigenvalue is within 1e-9 of it is not told apart from singular. */
+    double big = fabs(e[0]) > fabs(e[2]) ? fabs(e[0]) : fabs(e[2]);
+    if (!(e[0] > 1e-9 * big)) {
+        if (why)
+            snprintf(why, whylen, "not positive definite (eigenvalues %.3g, %.3g, %.3g 1/m)", e[0],
+                     e[1], e[2]);
+        return FRAME_E_ANISO;
+    }
+    if (!(e[2] <= (double)FRAME_ANISO_MAX_COND * e[0] * (1.0 + 1e-6))) {
+        if (why)
+            snprintf(why, whylen, "condition number %.3g > %g", e[2] / e[0],
+                     (double)FRAME_ANISO_MAX_COND);
+        return FRAME_E_ANISO;
+    }
+    return 0;
+}
+
+/* The "aniso" array's checks (values known finite): 0, FRAME_E_ARRAY for a wrong component
+ * count, or FRAME_E_ANISO with the first bad node in *bad. */
+static int aniso_values_check(uint32_t components, const float *v, uint32_t n, uint32_t *bad)
+{
+    if (components != 6)
+        return FRAME_E_ARRAY;
+    for (uint32_t i = 0; i < n; i++)
+        if (frame_aniso_check(v + 6 * (size_t)i, NULL, 0)) {
+            *bad = i;
+            return FRAME_E_ANISO;
+        }
+    return 0;
+}
+
 int frame_validate(const frame *f, uint32_t *bad_node)
 {
     if (bad_node)
@@ -357,6 +427,14 @@ int frame_validate(const frame *f, uint32_t *bad_node)
                     *bad_node = (uint32_t)(i / a->components);
                 return FRAME_E_NONFINITE;
             }
+    }
+    const frame_array *g = frame_array_find(f, FRAME_ARRAY_ANISO);
+    if (g) {
+        uint32_t bad = UINT32_MAX;
+        int rc = aniso_values_check(g->components, g->data, f->hdr.node_count, &bad);
+        if (rc && bad_node)
+            *bad_node = bad;
+        return rc;
     }
     return FRAME_OK;
 }
@@ -559,6 +637,17 @@ static int wire_body(frame *dst, const unsigned char *b, size_t len, const frame
                 memcpy(&v, b + value_off[k] + 4 * i, 4);
                 if (!isfinite(v))
                     return FRAME_E_NONFINITE;
+            }
+        for (uint32_t k = 0; k < h->array_count; k++)
+            if (!strcmp(desc[k].name, FRAME_ARRAY_ANISO)) {
+                if (desc[k].components != 6)
+                    return FRAME_E_ARRAY;
+                for (uint32_t i = 0; i < n; i++) {
+                    float g[6];
+                    memcpy(g, b + value_off[k] + 24 * (size_t)i, sizeof g);
+                    if (frame_aniso_check(g, NULL, 0))
+                        return FRAME_E_ANISO;
+                }
             }
         return 0;
     }

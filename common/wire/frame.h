@@ -47,8 +47,9 @@
  *
  * Validation rejects a wrong magic or version, counts beyond capacity or beyond the bytes
  * present, NaN/Inf anywhere (arrays included), radii <= 0, thresholds <= 0 or >= strength,
- * bounds with min > max, array names outside [A-Za-z0-9_.:-] or repeated, and component
- * counts out of range.
+ * bounds with min > max, array names outside [A-Za-z0-9_.:-] or repeated, component
+ * counts out of range, and "aniso" matrices that are not symmetric positive definite with
+ * condition number <= FRAME_ANISO_MAX_COND (or an "aniso" array of other than 6 components).
  */
 #ifndef BLOBCAST_FRAME_H
 #define BLOBCAST_FRAME_H
@@ -81,6 +82,13 @@ enum frame_flags {
  * node i's kernel argument is |G_i (x - c_i)|, its support {|G_i (x - c_i)| < 1}; an
  * isotropic node of radius R has G = I / R. */
 #define FRAME_ARRAY_ANISO "aniso"
+/* The largest condition number (longest / shortest axis) of an "aniso" matrix: a frame whose
+ * "aniso" array has other than 6 components, or a matrix that is not positive definite or
+ * has kappa(G) beyond this, fails validation with FRAME_E_ANISO and the node. 16 is four
+ * times the kernels' default axis ratio (common/aniso/aniso.h's k_r = 4): room for other
+ * producers' estimates, and small enough that no kernel is a needle the ray caster's bounds
+ * would have to treat as a special case. */
+#define FRAME_ANISO_MAX_COND 16.0f
 
 /* Version 1's attribute kinds, kept for reading version 1 frames and files that name one
  * (an export's "attr_kind K" comment). */
@@ -152,6 +160,7 @@ enum frame_error {
     FRAME_E_PARAM = -1007,     /* threshold, strength, bounds or flags out of range */
     FRAME_E_LONG = -1008,      /* more bytes than the counts say */
     FRAME_E_ARRAY = -1009,     /* an array's name, unit or component count is not allowed */
+    FRAME_E_ANISO = -1010,     /* an "aniso" matrix not positive definite, or kappa > bound */
 };
 
 const char *frame_strerror(int err);
@@ -191,6 +200,12 @@ int frame_quantity(const frame *f, const char *name, float *out, char *unit);
  * has velocity, then each array (vectors by magnitude; the kernel matrix "aniso" left out).
  * Writes at most max names; returns how many there are. */
 int frame_quantity_list(const frame *f, char (*names)[FRAME_NAME_MAX], int max);
+
+/* Checks one "aniso" matrix (6 floats: xx xy xz yy yz zz): returns 0 when it is finite,
+ * positive definite and kappa(G) <= FRAME_ANISO_MAX_COND, else FRAME_E_ANISO with what is
+ * wrong in why (whylen bytes, when why is not NULL), e.g. "not positive definite (eigenvalues
+ * -0.5, 50, 50 1/m)" or "condition number 40 > 16". */
+int frame_aniso_check(const float g[6], char *why, size_t whylen);
 
 /* Fills bounds_min/max with the nodes' extent grown by each node's radius. */
 void frame_compute_bounds(frame *f);
