@@ -4,10 +4,12 @@
 #include "frame_fill.h"
 
 #include "bc_assert.h"
+#include "xalloc.h"
 
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 void sph_frame_params(float spacing, float *radius, float *threshold)
@@ -23,6 +25,7 @@ static const struct {
     {FRAME_ARRAY_VELOCITY, SPH_FIELD_VELOCITY},
     {FRAME_ARRAY_DENSITY, SPH_FIELD_DENSITY},
     {FRAME_ARRAY_PRESSURE, SPH_FIELD_PRESSURE},
+    {FRAME_ARRAY_ANISO, SPH_FIELD_ANISO},
 };
 
 int sph_fields_parse(const char *list, uint32_t *fields, char *bad, size_t badlen)
@@ -56,6 +59,47 @@ int sph_fields_parse(const char *list, uint32_t *fields, char *bad, size_t badle
 
 int sph_frame_fill(frame *f, const sph_world *w, uint64_t seq, uint32_t fields,
                    uint32_t *bad_node)
+{
+    return sph_frame_fill_aniso(f, w, seq, fields, NULL, NULL, bad_node);
+}
+
+/* The fluid's kernels into the frame's "aniso" array (and, with centre smoothing, its node
+ * centres). The simulator's lists (radius h + skin, boundary particles included) are neither
+ * long enough for the anisotropy radius nor fluid-only, so aniso_compute bins the fluid in
+ * its own grid: one pass over n positions at publish time, not per step. */
+static void fill_aniso(frame *f, const sph_world *w, float radius, const aniso_params *ap,
+                       aniso_stats *stats)
+{
+    aniso_params p;
+    if (ap)
+        p = *ap;
+    else {
+        aniso_params_default(&p);
+        p.threads = sph_pool_threads(w->pool);
+    }
+    float *g;
+    BC_ASSERT(frame_array_add(f, FRAME_ARRAY_ANISO, "1/m", 6, &g) == 0);
+    float *c = p.lambda > 0.0f ? xmalloc_array(w->n, 3 * sizeof *c) : NULL;
+    aniso_stats st;
+    /* parameters checked by the caller (aniso_params_check); positions finite (the step's
+     * checks, and frame_validate below catches what got past them) */
+    if (aniso_compute(&p, w->x, 3, w->n, radius, NULL, NULL, 0.0f, g, c, &st) != 0) {
+        aniso_params_default(&p);
+        BC_ASSERT(aniso_compute(&p, w->x, 3, w->n, radius, NULL, NULL, 0.0f, g, c, &st) == 0);
+    }
+    if (c)
+        for (uint32_t i = 0; i < w->n; i++) {
+            f->nodes[i].x = c[3 * (size_t)i];
+            f->nodes[i].y = c[3 * (size_t)i + 1];
+            f->nodes[i].z = c[3 * (size_t)i + 2];
+        }
+    free(c);
+    if (stats)
+        *stats = st;
+}
+
+int sph_frame_fill_aniso(frame *f, const sph_world *w, uint64_t seq, uint32_t fields,
+                         const aniso_params *ap, aniso_stats *stats, uint32_t *bad_node)
 {
     frame_reserve(f, w->n);
     float radius, threshold;
@@ -97,5 +141,9 @@ int sph_frame_fill(frame *f, const sph_world *w, uint64_t seq, uint32_t fields,
         memcpy(rho, w->rho, (size_t)w->n * sizeof *rho);
     if (p)
         memcpy(p, w->p, (size_t)w->n * sizeof *p);
+    if (fields & SPH_FIELD_ANISO)
+        fill_aniso(f, w, radius, ap, stats);
+    else
+        frame_array_remove(f, FRAME_ARRAY_ANISO);
     return frame_validate(f, bad_node);
 }

@@ -15,13 +15,17 @@
  *             the interior keeps a margin of 0.067 against compression noise, and a lone
  *             droplet shows with rho = 2 s sqrt(1 - sqrt(0.4)) = 1.21 s.
  * bounds = the tank; arrays = the fields asked for (sph_fields_parse): velocity (3, m/s),
- * density (kg/m^3) and pressure (Pa), all three by default.
+ * density (kg/m^3), pressure (Pa) and aniso (6, 1/m: the anisotropic kernels of
+ * common/aniso/aniso.h, computed here from the fluid's positions at publish time), all four
+ * by default. With aniso the node centres are the kernels' (smoothed by the parameters'
+ * lambda; the default 0 keeps the particle centres).
  */
 #ifndef BLOBCAST_SIM_FRAME_FILL_H
 #define BLOBCAST_SIM_FRAME_FILL_H
 
 #include "sph.h"
 
+#include <aniso.h>
 #include <frame.h>
 #include <stddef.h>
 
@@ -33,14 +37,16 @@ enum sph_field {
     SPH_FIELD_VELOCITY = 1u << 0,
     SPH_FIELD_DENSITY = 1u << 1,
     SPH_FIELD_PRESSURE = 1u << 2,
-    SPH_FIELDS_DEFAULT = SPH_FIELD_VELOCITY | SPH_FIELD_DENSITY | SPH_FIELD_PRESSURE,
+    SPH_FIELD_ANISO = 1u << 3,
+    SPH_FIELDS_DEFAULT =
+        SPH_FIELD_VELOCITY | SPH_FIELD_DENSITY | SPH_FIELD_PRESSURE | SPH_FIELD_ANISO,
 };
 /* The most arrays and floats per node a simulator frame carries (the ring's slots are sized
  * for them): the fields above and room for the kernel's matrix (6). */
 #define SPH_FRAME_MAX_ARRAYS 6
 #define SPH_FRAME_MAX_FLOATS 16
 
-/* Parses a comma-separated list of field names ("velocity,density,pressure"; "none" for
+/* Parses a comma-separated list of field names ("velocity,density,pressure,aniso"; "none" for
  * none, "all" for all) into *fields. Returns 0, or -EINVAL with the offending name in bad
  * (badlen bytes). */
 int sph_fields_parse(const char *list, uint32_t *fields, char *bad, size_t badlen);
@@ -53,5 +59,9 @@ void sph_frame_params(float spacing, float *radius, float *threshold);
  * a frame that fails is never to be published. */
 int sph_frame_fill(frame *f, const sph_world *w, uint64_t seq, uint32_t fields,
                    uint32_t *bad_node);
+/* The same with the anisotropy's parameters (NULL: aniso_params_default with the world's
+ * thread count) and what the computation did (stats, when not NULL and fields has aniso). */
+int sph_frame_fill_aniso(frame *f, const sph_world *w, uint64_t seq, uint32_t fields,
+                         const aniso_params *ap, aniso_stats *stats, uint32_t *bad_node);
 
 #endif

@@ -38,7 +38,9 @@ static void usage(FILE *out)
         "  --publish-every K     publish every K-th step instead\n"
         "  --realtime            pace the simulation to the wall clock\n"
         "  --fields LIST        per-node arrays frames carry, comma-separated from velocity,\n"
-        "                       density, pressure; 'none' or 'all' (default all three)\n"
+        "                       density, pressure, aniso; 'none' or 'all' (default all four)\n"
+        "  --aniso K=V,...      the anisotropic kernels' parameters (radius scale power ratio\n"
+        "                       volume neighbours sparse lambda; docs/simulator.md)\n"
         "  --seed S              seed of the initial jitter (default 1)\n"
         "  --neighbors flann|grid  neighbour search (default flann)\n"
         "  --stats FILE          write a CSV line of statistics per published frame\n"
@@ -62,6 +64,7 @@ typedef struct options {
     double until, publish_hz, dt_max;
     int realtime, quiet, have_eos, have_model;
     uint32_t fields; /* SPH_FIELD_* bits */
+    const char *aniso; /* aniso_params_parse spec, or NULL */
     sph_eos eos;
     sph_model model;
     sph_nb_kind neighbors;
@@ -135,9 +138,19 @@ static int parse_args(int argc, char **argv, options *o)
             char bad[64];
             if (sph_fields_parse(v, &o->fields, bad, sizeof bad)) {
                 fprintf(stderr, "blobcast-sim: --fields: unknown field '%s' (known: velocity, "
-                                "density, pressure, none, all)\n", bad);
+                                "density, pressure, aniso, none, all)\n", bad);
                 return 1;
             }
+        } else if (!strcmp(a, "--aniso")) {
+            NEED_VALUE();
+            aniso_params ap;
+            aniso_params_default(&ap);
+            char bad[96];
+            if (aniso_params_parse(&ap, v, bad, sizeof bad)) {
+                fprintf(stderr, "blobcast-sim: --aniso: bad parameter '%s'\n", bad);
+                return 1;
+            }
+            o->aniso = v;
         } else if (!strcmp(a, "--realtime")) {
             o->realtime = 1;
         } else if (!strcmp(a, "--quiet")) {
@@ -244,6 +257,12 @@ static int open_outputs(const options *o, const dump_meta *meta, const sph_world
             return CLI_EXIT_RUNTIME;
         }
         sph_publisher_set_fields(*pub, o->fields);
+        aniso_params ap;
+        aniso_params_default(&ap);
+        ap.threads = (int)o->threads;
+        if (o->aniso) /* checked when parsed */
+            aniso_params_parse(&ap, o->aniso, (char[8]){0}, 8);
+        sph_publisher_set_aniso(*pub, &ap);
     }
     if (o->stats) {
         *stats = fopen(o->stats, "w");

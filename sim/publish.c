@@ -27,6 +27,9 @@ struct sph_publisher {
     uint64_t seq;
     uint64_t rejected;
     uint32_t fields;
+    int have_aniso;
+    aniso_params aniso;
+    aniso_stats aniso_stats;
     int scene_done;
 };
 
@@ -70,6 +73,17 @@ void sph_publisher_set_fields(sph_publisher *p, uint32_t fields)
     p->fields = fields;
 }
 
+void sph_publisher_set_aniso(sph_publisher *p, const aniso_params *ap)
+{
+    p->aniso = *ap;
+    p->have_aniso = 1;
+}
+
+aniso_stats sph_publisher_aniso_stats(const sph_publisher *p)
+{
+    return p->aniso_stats;
+}
+
 int sph_publisher_publish_scene(sph_publisher *p, const sph_world *w)
 {
     geom_scene g;
@@ -101,7 +115,8 @@ int sph_publisher_publish(sph_publisher *p, const sph_world *w, uint32_t *bad_no
         if (src)
             return src;
     }
-    int rc = sph_frame_fill(p->f, w, p->seq, p->fields, bad_node);
+    int rc = sph_frame_fill_aniso(p->f, w, p->seq, p->fields, p->have_aniso ? &p->aniso : NULL,
+                                  &p->aniso_stats, bad_node);
     if (rc) {
         p->rejected++;
         return rc;

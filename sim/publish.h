@@ -13,6 +13,7 @@
 
 #include "sph.h"
 
+#include <aniso.h>
 #include <dump.h>
 #include <ring.h>
 
@@ -24,6 +25,10 @@ int sph_publisher_create(sph_publisher **out, const char *ring_name, const char 
 /* The per-node arrays the frames carry (SPH_FIELD_* bits of frame_fill.h; all three by
  * default); call before the first publish. */
 void sph_publisher_set_fields(sph_publisher *p, uint32_t fields);
+/* The anisotropic kernels' parameters (copied; aniso_params_default with the world's thread
+ * count until set), and what the last frame's computation did. */
+void sph_publisher_set_aniso(sph_publisher *p, const aniso_params *ap);
+aniso_stats sph_publisher_aniso_stats(const sph_publisher *p);
 /* Publishes the world's static scene (tank, obstacles) to the ring and the dump: done by
  * the first sph_publisher_publish by itself; exposed for tests. Returns 0 or an error. */
 int sph_publisher_publish_scene(sph_publisher *p, const sph_world *w);
