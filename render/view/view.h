@@ -13,6 +13,7 @@
 #ifndef BLOBCAST_VIEW_H
 #define BLOBCAST_VIEW_H
 
+#include "aniso.h"
 #include "camera.h"
 #include "frame.h"
 #include "geom.h"
@@ -25,6 +26,10 @@
 #include <stdio.h>
 
 enum view_input { VIEW_IN_NONE = 0, VIEW_IN_RING, VIEW_IN_REPLAY, VIEW_IN_NODES };
+
+/* --surface: the nodes' kernels as the frame carries them (computed when it carries none),
+ * or every node the sphere of its radius. */
+enum view_surface { VIEW_SURFACE_ANISO = 0, VIEW_SURFACE_ISO = 1 };
 
 enum view_write { VIEW_WRITE_DEPTH = 1, VIEW_WRITE_NORMAL = 2, VIEW_WRITE_MASK = 4 };
 
@@ -39,6 +44,8 @@ typedef struct view_config {
     double max_mem_gib;      /* --max-memory: refuse frames estimated above it */
     int field_set;           /* --field given (overrides a node file's header) */
     rc_field field;
+    int surface;             /* view_surface */
+    aniso_params aniso;      /* --aniso: for frames that carry no kernels */
     rc_opts rc;
     int cull_auto; /* no --cull/--no-cull: view_run decides once it knows window or not */
     /* camera: *_set say which were given */
@@ -93,6 +100,12 @@ typedef struct view_frame_info {
     uint64_t epoch;  /* the producer run (ring epoch; 1 for dumps and node files) */
     double ms_fetch; /* wall ms to copy the frame out, validate it and make it a scene (a
                       * ring: from the moment the reader returned it, the wait excluded) */
+    /* the anisotropic kernels: computed here (the frame carried none), and of the nodes
+     * how many got the isotropic kernel for too few neighbours (sparse) or a neighbourhood
+     * the method cannot handle (degenerate); 0 when the frame carried them */
+    int aniso_computed;
+    uint32_t aniso_sparse, aniso_degenerate;
+    double ms_aniso;
 } view_frame_info;
 
 /* Opens the input named by cfg. Returns 0 or -1 after printing one line. */
@@ -109,6 +122,10 @@ const geom_scene *view_source_geom(const view_source *s, uint64_t *gen);
  * producer", "producer stopped or dead since HH:MM:SS", "closed at HH:MM:SS, waiting for
  * producer", "reattached" (for 5 s after a new producer run); "replay" or "node file". */
 const char *view_source_state(view_source *s, char *buf, size_t cap);
+/* Switches the surface (view_surface) of the source's frames, the current one (in scene)
+ * included: kernels are computed for it when it carries none. */
+void view_source_set_surface(view_source *s, rc_scene *scene, int surface);
+int view_source_surface(const view_source *s);
 /* Window replays are paced by the frames' simulation times (else as fast as asked). */
 void view_source_set_paced(view_source *s, int paced);
 /* Replay control: step by delta frames (wraps with --loop), pause. */

@@ -42,6 +42,10 @@ void view_usage(FILE *f, const char *argv0)
             "  --max-memory GIB     refuse frames estimated to need more (default 4)\n"
             "ray caster:\n"
             "  --field bounded|classic      field (default bounded)\n"
+            "  --surface aniso|iso          kernels: anisotropic (the frame's, computed for\n"
+            "                               frames and files without) or spheres (default aniso)\n"
+            "  --aniso K=V,...              parameters of computed kernels (radius scale power\n"
+            "                               ratio volume neighbours sparse lambda threads)\n"
             "  --solver newton|safe         root finder (default safe)\n"
             "  --iters N                    iterations 1..64 (default 8)\n"
             "  --sum exact|knn|ambient|brute  terms summed (default exact)\n"
@@ -97,7 +101,7 @@ void view_usage(FILE *f, const char *argv0)
           "  --help               this text\n"
           "\n"
           "window keys: drag left = orbit, right/middle = pan, scroll = zoom; F field,\n"
-          "S solver, M sum mode, C culling, N shading, G scene on/off, L legend, R reset camera,\n"
+          "A surface aniso/iso, S solver, M sum mode, C culling, N shading, G scene on/off, L legend, R reset camera,\n"
           "space pause,\n"
           "left/right step (replay), Q or Esc quit.\n",
           f);
@@ -154,6 +158,8 @@ enum {
     O_THRESHOLD,
     O_RADIUS,
     O_FIELD,
+    O_SURFACE,
+    O_ANISO,
     O_SOLVER,
     O_ITERS,
     O_SUM,
@@ -210,6 +216,8 @@ static void view_config_defaults(view_config *cfg)
     cfg->rc.shading = RC_SHADE_WATER;
     cfg->mc_res = 128;
     cfg->up[1] = 1.0;
+    cfg->surface = VIEW_SURFACE_ANISO;
+    aniso_params_default(&cfg->aniso);
 }
 
 /* What no single option can check: one input, and the options that apply to only some. */
@@ -252,6 +260,8 @@ int view_args_parse(view_config *cfg, int argc, char **argv)
         {"threshold", required_argument, 0, O_THRESHOLD},
         {"radius", required_argument, 0, O_RADIUS},
         {"field", required_argument, 0, O_FIELD},
+        {"surface", required_argument, 0, O_SURFACE},
+        {"aniso", required_argument, 0, O_ANISO},
         {"solver", required_argument, 0, O_SOLVER},
         {"iters", required_argument, 0, O_ITERS},
         {"sum", required_argument, 0, O_SUM},
@@ -350,6 +360,20 @@ int view_args_parse(view_config *cfg, int argc, char **argv)
             cfg->field = (rc_field)i;
             cfg->field_set = 1;
             break;
+        case O_SURFACE:
+            if (!strcmp(a, "aniso"))
+                cfg->surface = VIEW_SURFACE_ANISO;
+            else if (!strcmp(a, "iso"))
+                cfg->surface = VIEW_SURFACE_ISO;
+            else
+                return fail(argv0, "--surface: expected aniso or iso, got '%s'", a);
+            break;
+        case O_ANISO: {
+            char bad[96];
+            if (aniso_params_parse(&cfg->aniso, a, bad, sizeof bad))
+                return fail(argv0, "--aniso: bad parameter '%s'", bad);
+            break;
+        }
         case O_SOLVER:
             if ((i = pick(a, solvers, 2)) < 0)
                 return fail(argv0, "--solver: expected newton or safe, got '%s'", a);

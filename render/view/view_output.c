@@ -118,7 +118,8 @@ int view_output_open(view_output **out, const view_config *cfg)
         fprintf(o->stats,
                 "frame,seq,nodes,ms_wall,ms_prep,ms_gl,fragments,boxes_drawn,boxes_culled,"
                 "mean_iters,ms_fetch,ms_out,ms_wait,ms_period,cpu_ms,ms_setup,ms_cast,ms_walk,"
-                "ms_exit,ms_compose,cpu_setup,cpu_cast,cpu_walk,cpu_exit,cpu_compose\n");
+                "ms_exit,ms_compose,cpu_setup,cpu_cast,cpu_walk,cpu_exit,cpu_compose,aniso_computed,"
+                "aniso_sparse,aniso_degenerate,ms_aniso\n");
         fflush(o->stats);
     }
     *out = o;
@@ -160,7 +161,10 @@ int view_output_stats(view_output *o, long k, const view_frame_info *info, uint3
         fprintf(o->stats, ",%.4f", st->part_ms[i]);
     for (int i = 0; i < RC_PART_COUNT; i++)
         fprintf(o->stats, ",%.4f", st->part_cpu_ms[i]);
-    fputc('\n', o->stats);
+    /* the kernels the viewer computed (frames without "aniso"): the nodes given the isotropic
+     * kernel for too few neighbours, or for a neighbourhood the method cannot handle */
+    fprintf(o->stats, ",%d,%u,%u,%.4f\n", info->aniso_computed, info->aniso_sparse,
+            info->aniso_degenerate, info->ms_aniso);
     if (fflush(o->stats) != 0)
         o->failed = 1; /* said once, by view_output_close */
     return 0;

@@ -38,6 +38,7 @@ void view_install_signals(void)
 /* GLFW key codes (glctx_input.keys), without including GLFW here. */
 enum {
     KEY_SPACE = 32,
+    KEY_A = 'A',
     KEY_C = 'C',
     KEY_F = 'F',
     KEY_G = 'G',
@@ -229,6 +230,14 @@ static void handle_input(view_state *s, const glctx_input *in)
             s->scene->field = s->field;
             s->dirty = 1;
             break;
+        case KEY_A:
+            view_source_set_surface(s->src,
+                                    s->scene,
+                                    view_source_surface(s->src) == VIEW_SURFACE_ANISO
+                                        ? VIEW_SURFACE_ISO
+                                        : VIEW_SURFACE_ANISO);
+            s->dirty = 1;
+            break;
         case KEY_S:
             s->opts.solver = s->opts.solver == RC_SOLVER_SAFE ? RC_SOLVER_NEWTON : RC_SOLVER_SAFE;
             s->dirty = 1;
@@ -295,10 +304,12 @@ static void update_title(view_state *s, double now)
         snprintf(
             t, sizeof t,
             "blobcast-view | frame %llu t=%.3f s | %s | %s | %.1f FPS %.1f ms | %u nodes | "
-            "%llu behind | %s %s %s%s%s",
+            "%llu behind | %s %s %s %s%s%s",
             (unsigned long long)(s->cfg->input == VIEW_IN_REPLAY ? s->info.index : s->info.seq),
             s->info.time, shading_name(s->opts.shading), st, s->fps, s->last_ms, s->scene->count,
-            (unsigned long long)s->info.behind, field_name(s->field), solver_name(s->opts.solver),
+            (unsigned long long)s->info.behind,
+            view_source_surface(s->src) == VIEW_SURFACE_ANISO ? "aniso" : "iso",
+            field_name(s->field), solver_name(s->opts.solver),
             sum_name(s->opts.sum), s->opts.cull_interior ? "" : " nocull",
             view_source_paused(s->src) ? " | paused" : "");
     }

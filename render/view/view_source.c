@@ -37,6 +37,11 @@ struct view_source {
     view_ratelimit bad_rl, err_rl;
     int stalled; /* a stall of the ring's producer was reported */
     uint64_t bad;
+    /* the surface: --surface, toggled by the window's key; aniso_valid says scene->aniso
+     * holds the current nodes' kernels (the frame's, or computed) */
+    int surface, aniso_valid;
+    aniso_stats ast;
+    int ast_fresh; /* ast is the current frame's computation */
     /* ring */
     ring_reader *rr;
     unsigned char *buf;
@@ -221,6 +226,7 @@ int view_source_open(view_source **out, const view_config *cfg)
     view_source *s = xcalloc(1, sizeof *s);
     s->kind = cfg->input;
     s->cfg = cfg;
+    s->surface = cfg->surface;
     s->f = frame_create(1024);
     int rc;
     switch (cfg->input) {
@@ -303,6 +309,75 @@ static void ring_stall_note(view_source *s)
     }
 }
 
+/* The kernels of the scene's current nodes, computed when the frame carried none: the
+ * nodes' mean radius is R (a simulator frame's nodes all have the frame's R). */
+static void compute_aniso(view_source *s, rc_scene *scene)
+{
+    uint32_t n = scene->count;
+    double rsum = 0.0;
+    for (uint32_t i = 0; i < n; i++)
+        rsum += scene->nodes[i].r;
+    float R = n ? (float)(rsum / n) : 1.0f;
+    scene->aniso = xrealloc_array(scene->aniso, scene->capacity ? scene->capacity : 1,
+                                  6 * sizeof *scene->aniso);
+    aniso_params p = s->cfg->aniso;
+    float *c = p.lambda > 0.0f ? xmalloc_array(n ? n : 1, 3 * sizeof *c) : NULL;
+    /* rc_node is (x, y, z, r, s, attr, pad, pad): positions every 8 floats; parameters checked
+     * by view_args, radii > 0 by rc_node_valid */
+    int rc = aniso_compute(&p, &scene->nodes[0].x, sizeof(rc_node) / sizeof(float), n, R, NULL,
+                           NULL, 0.0f, scene->aniso, c, &s->ast);
+    if (rc == 0 && c)
+        for (uint32_t i = 0; i < n; i++) {
+            scene->nodes[i].x = c[3 * (size_t)i];
+            scene->nodes[i].y = c[3 * (size_t)i + 1];
+            scene->nodes[i].z = c[3 * (size_t)i + 2];
+        }
+    free(c);
+    s->aniso_valid = rc == 0;
+    s->ast_fresh = rc == 0;
+}
+
+/* The surface asked for, on a scene whose nodes are new when fresh. */
+static void apply_surface(view_source *s, rc_scene *scene, int fresh)
+{
+    if (fresh) {
+        s->aniso_valid = scene->has_aniso;
+        s->ast_fresh = 0;
+    }
+    if (s->surface == VIEW_SURFACE_ANISO && !s->aniso_valid)
+        compute_aniso(s, scene);
+    scene->has_aniso = s->surface == VIEW_SURFACE_ANISO && s->aniso_valid;
+}
+
+void view_source_set_surface(view_source *s, rc_scene *scene, int surface)
+{
+    s->surface = surface;
+    if (scene && scene->count)
+        apply_surface(s, scene, 0);
+}
+
+int view_source_surface(const view_source *s)
+{
+    return s->surface;
+}
+
+/* A frame whose kernel matrices are bad is refused outright (one line, exit 1): a producer
+ * that writes them is broken, and nothing of a half-valid frame is drawn. */
+static void aniso_refusal(const view_source *s, const char *where, uint64_t seq)
+{
+    uint32_t bad = UINT32_MAX;
+    char why[128] = "";
+    const frame_array *g = frame_array_find(s->f, FRAME_ARRAY_ANISO);
+    if (frame_validate(s->f, &bad) == FRAME_E_ANISO && g && bad < s->f->hdr.node_count)
+        frame_aniso_check(g->data + 6 * (size_t)bad, why, sizeof why);
+    if (bad < s->f->hdr.node_count)
+        fprintf(stderr, "blobcast-view: %s: frame %llu: node %u: bad \"aniso\" matrix: %s\n", where,
+                (unsigned long long)seq, bad, why);
+    else
+        fprintf(stderr, "blobcast-view: %s: frame %llu: %s\n", where, (unsigned long long)seq,
+                frame_strerror(FRAME_E_ANISO));
+}
+
 /* The decoded frame s->f into scene, unless it is beyond --max-memory or a node fails
  * the scene's own checks (rc_node_valid); then the frame is rejected and counted. */
 static int take_frame(view_source *s, rc_scene *scene, uint64_t seq)
@@ -317,6 +392,7 @@ static int take_frame(view_source *s, rc_scene *scene, uint64_t seq)
         reject(s, FRAME_E_PARAM, s->desc, seq);
         return -1;
     }
+    apply_surface(s, scene, 1);
     return 0;
 }
 
@@ -348,6 +424,10 @@ static int next_ring(view_source *s, rc_scene *scene, view_frame_info *info, int
         return VIEW_NEXT_NONE;
     }
     rc = frame_decode(s->f, s->buf, len);
+    if (rc == FRAME_E_ANISO) {
+        aniso_refusal(s, s->desc, seq);
+        return -1;
+    }
     if (rc) {
         reject(s, rc, s->desc, seq);
         return VIEW_NEXT_NONE;
@@ -421,6 +501,11 @@ static int next_replay(view_source *s, rc_scene *scene, view_frame_info *info)
             s->shown = k;
             return VIEW_NEXT_FRAME;
         }
+        if (rc == DUMP_E_FRAME && frame_validate(s->f, NULL) == FRAME_E_ANISO) {
+            /* decode copies the whole frame before it validates: s->f is the bad frame */
+            aniso_refusal(s, s->desc, k);
+            return -1;
+        }
         if (rc == DUMP_E_FRAME)
             reject(s, FRAME_E_PARAM, s->desc, k);
         else
@@ -460,6 +545,7 @@ int view_source_next(view_source *s, rc_scene *scene, view_frame_info *info, int
         scene->threshold = s->nodes->threshold;
         scene->field = s->nodes->field;
         rc_scene_update_bounds(scene);
+        apply_surface(s, scene, 1);
         info->time = s->node_time;
         info->has_time = s->node_has_time;
         info->seq = 0;
@@ -469,8 +555,13 @@ int view_source_next(view_source *s, rc_scene *scene, view_frame_info *info, int
         break;
     }
     info->bad = s->bad;
-    if (rc == VIEW_NEXT_FRAME)
+    if (rc == VIEW_NEXT_FRAME) {
         info->ms_fetch = 1e3 * (view_now() - s->t_got);
+        info->aniso_computed = s->ast_fresh;
+        info->aniso_sparse = s->ast_fresh ? s->ast.sparse : 0;
+        info->aniso_degenerate = s->ast_fresh ? s->ast.degenerate : 0;
+        info->ms_aniso = s->ast_fresh ? 1e3 * s->ast.seconds : 0.0;
+    }
     if (rc == VIEW_NEXT_FRAME && s->kind != VIEW_IN_NODES) {
         info->step = s->f->hdr.step;
     } else if (rc == VIEW_NEXT_FRAME) {
