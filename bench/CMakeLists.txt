@@ -33,3 +33,8 @@ target_link_libraries(blobcast-bench PRIVATE blobcast_raycast blobcast_render_me
 # blobcast-bench-lists: the cost of a frame's exact term lists (rc_lists_build), wall and CPU.
 add_executable(blobcast-bench-lists bench_lists.c)
 target_link_libraries(blobcast-bench-lists PRIVATE blobcast_raycast)
+
+# blobcast-bench-aniso: the anisotropic kernels on a still tank (normals, volume) and their
+# cost on a large frame (docs/simulator.md, "Anisotropic kernels").
+add_executable(blobcast-bench-aniso bench_aniso.c)
+target_link_libraries(blobcast-bench-aniso PRIVATE blobcast_common m)

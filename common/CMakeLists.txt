@@ -56,15 +56,6 @@ add_library(blobcast_aniso STATIC
 )
 target_include_directories(blobcast_aniso PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/aniso)
 target_link_libraries(blobcast_aniso PUBLIC blobcast_wire)
-# The neighbour sums' inner loop is a reduction: OpenMP's simd pragma lets the compiler
-# vectorise it without fast-math (no OpenMP runtime is linked); sqrtf of a non-negative
-# argument never sets errno.
-include(CheckCCompilerFlag)
-check_c_compiler_flag(-fopenmp-simd BLOBCAST_HAVE_OPENMP_SIMD)
-if(BLOBCAST_HAVE_OPENMP_SIMD)
-  target_compile_options(blobcast_aniso PRIVATE -fopenmp-simd -fno-math-errno)
-endif()
-
 add_library(blobcast_common INTERFACE)
 target_link_libraries(blobcast_common INTERFACE blobcast_base blobcast_wire blobcast_ring
   blobcast_files blobcast_aniso)

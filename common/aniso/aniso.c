@@ -23,6 +23,14 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* The neighbour sums use SSE2 where there is SSE2 (every x86-64), plain C elsewhere. */
+#if defined(__SSE2__)
+#define ANISO_SSE 1
+#include <emmintrin.h>
+#else
+#define ANISO_SSE 0
+#endif
+
 void aniso_params_default(aniso_params *p)
 {
     *p = (aniso_params){
@@ -126,7 +134,7 @@ static int jacobi3(double a[3][3], double e[3], double v[3][3])
     for (int sweep = 0; sweep < 32; sweep++) {
         double off = fabs(a[0][1]) + fabs(a[0][2]) + fabs(a[1][2]);
         double diag = fabs(a[0][0]) + fabs(a[1][1]) + fabs(a[2][2]);
-        if (off <= 1e-15 * diag || off == 0.0) {
+        if (off <= 1e-12 * diag || off == 0.0) { /* far below float's 6e-8 */
             for (int i = 0; i < 3; i++)
                 e[i] = a[i][i];
             return 0;
@@ -228,6 +236,8 @@ static int node_kernel(const aniso_params *p, float R, const nb_sums *s, float g
 
 /* ---- the grid ---- */
 
+enum { LANES = 4 }; /* the neighbour sums' block: one SSE register per partial sum */
+
 typedef struct grid {
     float cell, lo[3];
     int dim[3], reach;
@@ -240,7 +250,7 @@ typedef struct grid {
 static void grid_build(grid *gr, const float *pos, size_t stride, uint32_t n, float r)
 {
     float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-    for (uint32_t i = 0; i < n; i++)
+    for (uint32_t i = 0; i < n; i++) /* NaN compares false: left out */
         for (int a = 0; a < 3; a++) {
             float x = pos[i * stride + a];
             lo[a] = x < lo[a] ? x : lo[a];
@@ -257,6 +267,9 @@ static void grid_build(grid *gr, const float *pos, size_t stride, uint32_t n, fl
             break;
         cell *= 1.25 * cbrt(cells / (4.0 * n + 64.0));
     }
+    for (int a = 0; a < 3; a++)
+        if (!(lo[a] <= hi[a]))
+            lo[a] = hi[a] = 0.0f; /* every position NaN */
     gr->cell = (float)cell;
     gr->reach = (int)ceil((double)r / cell);
     for (int a = 0; a < 3; a++) {
@@ -270,9 +283,9 @@ static void grid_build(grid *gr, const float *pos, size_t stride, uint32_t n, fl
     uint32_t *cell_of = xmalloc_array(n, sizeof *cell_of);
     for (uint32_t i = 0; i < n; i++) {
         int c[3];
-        for (int a = 0; a < 3; a++) {
-            c[a] = (int)(((double)pos[i * stride + a] - lo[a]) / cell);
-            c[a] = c[a] < 0 ? 0 : c[a] >= gr->dim[a] ? gr->dim[a] - 1 : c[a];
+        for (int a = 0; a < 3; a++) { /* a NaN (which the caller's checks then refuse) bins at 0 */
+            double u = ((double)pos[i * stride + a] - lo[a]) / cell;
+            c[a] = u >= 0.0 ? (u < gr->dim[a] ? (int)u : gr->dim[a] - 1) : 0;
         }
         cell_of[i] = (uint32_t)(((size_t)c[2] * gr->dim[1] + c[1]) * gr->dim[0] + c[0]);
         gr->cell_start[cell_of[i] + 1]++;
@@ -281,9 +294,9 @@ static void grid_build(grid *gr, const float *pos, size_t stride, uint32_t n, fl
         gr->cell_start[c + 1] += gr->cell_start[c];
     uint32_t *fill = xmalloc_array(nc, sizeof *fill);
     memcpy(fill, gr->cell_start, nc * sizeof *fill);
-    gr->sx = xmalloc_array(n, sizeof(float));
-    gr->sy = xmalloc_array(n, sizeof(float));
-    gr->sz = xmalloc_array(n, sizeof(float));
+    gr->sx = xcalloc((size_t)n + LANES, sizeof(float));
+    gr->sy = xcalloc((size_t)n + LANES, sizeof(float));
+    gr->sz = xcalloc((size_t)n + LANES, sizeof(float));
     for (uint32_t i = 0; i < n; i++) { /* stable: a cell keeps its nodes in index order */
         uint32_t k = fill[cell_of[i]]++;
         gr->order[k] = i;
@@ -340,9 +353,22 @@ static void run_grid(job *jb)
         int cx = (int)(c % (uint32_t)dx0), cy = (int)(c / (uint32_t)dx0 % (uint32_t)dy0),
             cz = (int)(c / ((uint32_t)dx0 * (uint32_t)dy0));
         float xi = gr->sx[k], yi = gr->sy[k], zi = gr->sz[k];
-        float w = 0, s0 = 0, s1 = 0, s2 = 0, q0 = 0, q1 = 0, q2 = 0, q3 = 0, q4 = 0, q5 = 0;
-        float cnt = 0;
+        /* LANES partial sums per quantity, one SSE register each: a run's last block is
+         * masked by index (the sorted arrays are padded by LANES), so each lane's sum is in
+         * a fixed order and the result does not depend on how the work is split */
+        float t[11];
         int x0 = cx - reach < 0 ? 0 : cx - reach, x1 = cx + reach >= dx0 ? dx0 - 1 : cx + reach;
+        const float *sx = gr->sx, *sy = gr->sy, *sz = gr->sz;
+#if ANISO_SSE
+        __m128 acc[11];
+        for (int q = 0; q < 11; q++)
+            acc[q] = _mm_setzero_ps();
+        const __m128 vx = _mm_set1_ps(xi), vy = _mm_set1_ps(yi), vz = _mm_set1_ps(zi);
+        const __m128 vr2 = _mm_set1_ps(r2), vinv = _mm_set1_ps(inv_r3), one = _mm_set1_ps(1.0f);
+        const __m128i lane = _mm_set_epi32(3, 2, 1, 0);
+#else
+        float acc[11] = {0};
+#endif
         for (int z = cz - reach; z <= cz + reach; z++) {
             if (z < 0 || z >= dz0)
                 continue;
@@ -351,21 +377,58 @@ static void run_grid(job *jb)
                     continue;
                 size_t row = ((size_t)z * dy0 + y) * dx0;
                 uint32_t lo = gr->cell_start[row + x0], hi = gr->cell_start[row + x1 + 1];
-                const float *sx = gr->sx, *sy = gr->sy, *sz = gr->sz;
-#pragma omp simd reduction(+ : w, s0, s1, s2, q0, q1, q2, q3, q4, q5, cnt)
+#if ANISO_SSE
+                const __m128i vhi = _mm_set1_epi32((int)hi);
+                for (uint32_t j = lo; j < hi; j += LANES) {
+                    __m128 ex = _mm_sub_ps(_mm_loadu_ps(sx + j), vx);
+                    __m128 ey = _mm_sub_ps(_mm_loadu_ps(sy + j), vy);
+                    __m128 ez = _mm_sub_ps(_mm_loadu_ps(sz + j), vz);
+                    __m128 d2 = _mm_add_ps(_mm_add_ps(_mm_mul_ps(ex, ex), _mm_mul_ps(ey, ey)),
+                                           _mm_mul_ps(ez, ez));
+                    __m128i idx = _mm_add_epi32(_mm_set1_epi32((int)j), lane);
+                    __m128 ok = _mm_and_ps(_mm_castsi128_ps(_mm_cmplt_epi32(idx, vhi)),
+                                           _mm_cmplt_ps(d2, vr2));
+                    __m128 wj = _mm_sub_ps(one, _mm_mul_ps(_mm_mul_ps(d2, _mm_sqrt_ps(d2)), vinv));
+                    wj = _mm_and_ps(ok, wj);
+                    __m128 wx = _mm_mul_ps(wj, ex), wy = _mm_mul_ps(wj, ey), wz = _mm_mul_ps(wj, ez);
+                    acc[0] = _mm_add_ps(acc[0], wj);
+                    acc[1] = _mm_add_ps(acc[1], _mm_and_ps(ok, one));
+                    acc[2] = _mm_add_ps(acc[2], wx);
+                    acc[3] = _mm_add_ps(acc[3], wy);
+                    acc[4] = _mm_add_ps(acc[4], wz);
+                    acc[5] = _mm_add_ps(acc[5], _mm_mul_ps(wx, ex));
+                    acc[6] = _mm_add_ps(acc[6], _mm_mul_ps(wx, ey));
+                    acc[7] = _mm_add_ps(acc[7], _mm_mul_ps(wx, ez));
+                    acc[8] = _mm_add_ps(acc[8], _mm_mul_ps(wy, ey));
+                    acc[9] = _mm_add_ps(acc[9], _mm_mul_ps(wy, ez));
+                    acc[10] = _mm_add_ps(acc[10], _mm_mul_ps(wz, ez));
+                }
+#else
                 for (uint32_t j = lo; j < hi; j++) {
                     float ex = sx[j] - xi, ey = sy[j] - yi, ez = sz[j] - zi;
                     float d2 = ex * ex + ey * ey + ez * ez;
-                    float in = d2 < r2 ? 1.0f : 0.0f;
-                    float wj = in * (1.0f - d2 * sqrtf(d2) * inv_r3);
-                    w += wj;
-                    cnt += in;
-                    s0 += wj * ex, s1 += wj * ey, s2 += wj * ez;
-                    q0 += wj * ex * ex, q1 += wj * ex * ey, q2 += wj * ex * ez;
-                    q3 += wj * ey * ey, q4 += wj * ey * ez, q5 += wj * ez * ez;
+                    if (!(d2 < r2))
+                        continue;
+                    float wj = 1.0f - d2 * sqrtf(d2) * inv_r3;
+                    acc[0] += wj, acc[1] += 1.0f;
+                    acc[2] += wj * ex, acc[3] += wj * ey, acc[4] += wj * ez;
+                    acc[5] += wj * ex * ex, acc[6] += wj * ex * ey, acc[7] += wj * ex * ez;
+                    acc[8] += wj * ey * ey, acc[9] += wj * ey * ez, acc[10] += wj * ez * ez;
                 }
+#endif
             }
         }
+#if ANISO_SSE
+        for (int q = 0; q < 11; q++) {
+            float l4[4];
+            _mm_storeu_ps(l4, acc[q]);
+            t[q] = (l4[0] + l4[1]) + (l4[2] + l4[3]);
+        }
+#else
+        memcpy(t, acc, sizeof t);
+#endif
+        float w = t[0], cnt = t[1], s0 = t[2], s1 = t[3], s2 = t[4], q0 = t[5], q1 = t[6],
+              q2 = t[7], q3 = t[8], q4 = t[9], q5 = t[10];
         nb_sums s = {w, {s0, s1, s2}, {q0, q1, q2, q3, q4, q5}, cnt};
         finish_node(jb, gr->order[k], &s);
     }

@@ -1,0 +1,330 @@
+/* bench_aniso.c: blobcast-bench-aniso, the anisotropic kernels measured on a still tank and
+ * timed on a large frame (docs/simulator.md, "Anisotropic kernels").
+ *
+ *   blobcast-bench-aniso flat DUMP FRAME [iso | aniso K=V,...]...
+ *     For each surface: the bounded field S^ = sum K^2 / sum K (T and R from the frame)
+ *     evaluated in double along vertical rays, the topmost crossing found by marching and
+ *     bisection, its normal from the analytic gradient. Prints one CSV line per surface:
+ *     the normal's angle off vertical (RMS, p95, max) over the central 60 % of the tank's
+ *     horizontal extent, and the volume below the top surface inside the tank (a height
+ *     field: the tank at rest is full below its surface) against the water's n s^3.
+ *     "aniso" recomputes the kernels from the frame's positions with the given parameters
+ *     (aniso_params_parse over the defaults), so a sweep needs no new simulation.
+ *   blobcast-bench-aniso time N [K=V,...]
+ *     aniso_compute on N points of a jittered lattice (a tank's worth of water, spacing 1,
+ *     R = 2), best and median of 9 runs, wall clock.
+ *
+ * The field code here is independent of the renderers' (render/core/field.c): it is the
+ * check on them as well as the sweep's instrument.
+ */
+#include "aniso.h"
+#include "dump.h"
+#include "frame.h"
+#include "xalloc.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+typedef struct node {
+    double c[3], g[6], reach;
+} node;
+
+typedef struct grid {
+    const node *nodes;
+    uint32_t n;
+    double lo[3], cell;
+    int dim[3];
+    uint32_t *start, *idx;
+} grid;
+
+static void mat_mul(const double g[6], const double v[3], double out[3])
+{
+    out[0] = g[0] * v[0] + g[1] * v[1] + g[2] * v[2];
+    out[1] = g[1] * v[0] + g[3] * v[1] + g[4] * v[2];
+    out[2] = g[2] * v[0] + g[4] * v[1] + g[5] * v[2];
+}
+
+/* 1 / the smallest eigenvalue of G: the longest axis, the node's reach. Power iteration on
+ * G^-1 would do; the Gershgorin-free bound from the frame check is simpler: lambda_min >=
+ * det / (product of the two largest), so use the trig closed form. */
+static double reach_of(const double a[6])
+{
+    double p1 = a[1] * a[1] + a[2] * a[2] + a[4] * a[4], q = (a[0] + a[3] + a[5]) / 3.0;
+    double p2 = (a[0] - q) * (a[0] - q) + (a[3] - q) * (a[3] - q) + (a[5] - q) * (a[5] - q) +
+                2.0 * p1;
+    double p = sqrt(p2 / 6.0);
+    if (p < 1e-300)
+        return 1.0 / q;
+    double b[6] = {(a[0] - q) / p, a[1] / p, a[2] / p, (a[3] - q) / p, a[4] / p, (a[5] - q) / p};
+    double det = b[0] * (b[3] * b[5] - b[4] * b[4]) - b[1] * (b[1] * b[5] - b[4] * b[2]) +
+                 b[2] * (b[1] * b[4] - b[3] * b[2]);
+    double r = fmax(-1.0, fmin(1.0, det / 2.0));
+    double lmin = q + 2.0 * p * cos(acos(r) / 3.0 + 2.0943951023931954923);
+    return 1.0 / lmin;
+}
+
+static grid *grid_build(const node *nodes, uint32_t n)
+{
+    grid *g = xcalloc(1, sizeof *g);
+    g->nodes = nodes;
+    g->n = n;
+    double hi[3] = {-1e300, -1e300, -1e300};
+    g->lo[0] = g->lo[1] = g->lo[2] = 1e300;
+    g->cell = 0;
+    for (uint32_t i = 0; i < n; i++) {
+        for (int a = 0; a < 3; a++) {
+            g->lo[a] = fmin(g->lo[a], nodes[i].c[a]);
+            hi[a] = fmax(hi[a], nodes[i].c[a]);
+        }
+        g->cell = fmax(g->cell, nodes[i].reach);
+    }
+    size_t nc = 1;
+    for (int a = 0; a < 3; a++) {
+        g->dim[a] = (int)((hi[a] - g->lo[a]) / g->cell) + 1;
+        nc *= (size_t)g->dim[a];
+    }
+    g->start = xcalloc(nc + 1, sizeof *g->start);
+    g->idx = xmalloc_array(n, sizeof *g->idx);
+    uint32_t *cellof = xmalloc_array(n, sizeof *cellof);
+    for (uint32_t i = 0; i < n; i++) {
+        int c[3];
+        for (int a = 0; a < 3; a++) {
+            c[a] = (int)((nodes[i].c[a] - g->lo[a]) / g->cell);
+            c[a] = c[a] < 0 ? 0 : c[a] >= g->dim[a] ? g->dim[a] - 1 : c[a];
+        }
+        cellof[i] = (uint32_t)((c[2] * g->dim[1] + c[1]) * g->dim[0] + c[0]);
+        g->start[cellof[i] + 1]++;
+    }
+    for (size_t c = 0; c < nc; c++)
+        g->start[c + 1] += g->start[c];
+    uint32_t *fill = xmalloc_array(nc, sizeof *fill);
+    memcpy(fill, g->start, nc * sizeof *fill);
+    for (uint32_t i = 0; i < n; i++)
+        g->idx[fill[cellof[i]]++] = i;
+    free(fill), free(cellof);
+    return g;
+}
+
+/* S^ at x, and its gradient. */
+static double field(const grid *g, const double x[3], double grad[3])
+{
+    double B = 0, A = 0, gB[3] = {0}, gA[3] = {0};
+    int c[3];
+    for (int a = 0; a < 3; a++)
+        c[a] = (int)floor((x[a] - g->lo[a]) / g->cell);
+    for (int dz = -1; dz <= 1; dz++)
+        for (int dy = -1; dy <= 1; dy++)
+            for (int dx = -1; dx <= 1; dx++) {
+                int cx = c[0] + dx, cy = c[1] + dy, cz = c[2] + dz;
+                if (cx < 0 || cy < 0 || cz < 0 || cx >= g->dim[0] || cy >= g->dim[1] ||
+                    cz >= g->dim[2])
+                    continue;
+                size_t cell = ((size_t)cz * g->dim[1] + cy) * g->dim[0] + cx;
+                for (uint32_t k = g->start[cell]; k < g->start[cell + 1]; k++) {
+                    const node *nd = &g->nodes[g->idx[k]];
+                    double d[3] = {x[0] - nd->c[0], x[1] - nd->c[1], x[2] - nd->c[2]}, u[3];
+                    mat_mul(nd->g, d, u);
+                    double q = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
+                    if (q >= 1.0)
+                        continue;
+                    double K = (1 - q) * (1 - q), gq[3];
+                    mat_mul(nd->g, u, gq); /* grad q = 2 G u */
+                    B += K;
+                    A += K * K;
+                    for (int a = 0; a < 3; a++) {
+                        double gK = -4.0 * (1 - q) * gq[a];
+                        gB[a] += gK;
+                        gA[a] += 2.0 * K * gK;
+                    }
+                }
+            }
+    if (B <= 0) {
+        if (grad)
+            grad[0] = grad[1] = grad[2] = 0;
+        return 0;
+    }
+    if (grad)
+        for (int a = 0; a < 3; a++)
+            grad[a] = (gA[a] * B - A * gB[a]) / (B * B);
+    return A / B;
+}
+
+/* The topmost crossing of S^ = T on the vertical line (x, z) below ytop, or NAN. */
+static double top_crossing(const grid *g, double x, double z, double ytop, double ybot, double step,
+                           double T)
+{
+    double p[3] = {x, ytop, z};
+    double prev = ytop;
+    for (double y = ytop; y > ybot; y -= step) {
+        p[1] = y;
+        if (field(g, p, NULL) > T) {
+            double hi = prev, lo = y; /* outside at hi, inside at lo */
+            for (int it = 0; it < 50; it++) {
+                p[1] = 0.5 * (hi + lo);
+                if (field(g, p, NULL) > T)
+                    lo = p[1];
+                else
+                    hi = p[1];
+            }
+            return 0.5 * (hi + lo);
+        }
+        prev = y;
+    }
+    return NAN;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static int flat(const char *path, uint64_t k, int nsurf, char **surf)
+{
+    dump_reader *dr;
+    if (dump_reader_open(&dr, path)) {
+        fprintf(stderr, "bench-aniso: cannot open %s\n", path);
+        return 1;
+    }
+    frame *f = frame_create(1024);
+    if (dump_reader_frame(dr, k, f)) {
+        fprintf(stderr, "bench-aniso: %s: frame %llu unreadable\n", path, (unsigned long long)k);
+        return 1;
+    }
+    uint32_t n = f->hdr.node_count;
+    double R = f->hdr.radius, T = f->hdr.threshold;
+    const float *lo = f->hdr.bounds_min, *hi = f->hdr.bounds_max;
+    double s = R / 2.0; /* the simulator's R = 2 s */
+    double water = n * s * s * s;
+    printf("surface,params,rms_deg,p95_deg,max_deg,rays,volume_m3,water_m3,volume_ratio,sparse,"
+           "degenerate,aniso_ms\n");
+    float *pos = xmalloc_array(n, 3 * sizeof(float)), *G = xmalloc_array(n, 6 * sizeof(float));
+    float *cen = xmalloc_array(n, 3 * sizeof(float));
+    node *nodes = xmalloc_array(n, sizeof *nodes);
+    for (uint32_t i = 0; i < n; i++) {
+        pos[3 * i] = f->nodes[i].x, pos[3 * i + 1] = f->nodes[i].y, pos[3 * i + 2] = f->nodes[i].z;
+    }
+    for (int si = 0; si < nsurf; si++) {
+        const char *spec = surf[si];
+        aniso_stats st = {0};
+        int iso = !strcmp(spec, "iso");
+        if (iso) {
+            for (uint32_t i = 0; i < n; i++) {
+                aniso_isotropic(G + 6 * i, (float)R);
+                memcpy(cen + 3 * i, pos + 3 * i, 3 * sizeof(float));
+            }
+        } else {
+            aniso_params p;
+            aniso_params_default(&p);
+            char bad[128];
+            const char *kv = strncmp(spec, "aniso", 5) ? spec : spec + 5;
+            while (*kv == ' ' || *kv == ':')
+                kv++;
+            if (aniso_params_parse(&p, kv, bad, sizeof bad)) {
+                fprintf(stderr, "bench-aniso: bad parameter '%s'\n", bad);
+                return 1;
+            }
+            aniso_compute(&p, pos, 3, n, (float)R, NULL, NULL, 0, G, cen, &st);
+        }
+        for (uint32_t i = 0; i < n; i++) {
+            for (int a = 0; a < 3; a++)
+                nodes[i].c[a] = cen[3 * i + a];
+            for (int a = 0; a < 6; a++)
+                nodes[i].g[a] = G[6 * i + a];
+            nodes[i].reach = reach_of(nodes[i].g);
+        }
+        grid *gr = grid_build(nodes, n);
+        double ytop = hi[1] + 0.0, ybot = lo[1], step = 0.02 * s;
+        /* normals: central 60 % of x and z */
+        int nx = 120, nz = 60;
+        double *ang = xmalloc_array((size_t)nx * nz, sizeof *ang);
+        int m = 0;
+        double sum2 = 0;
+        for (int j = 0; j < nz; j++)
+            for (int i = 0; i < nx; i++) {
+                double x = lo[0] + (hi[0] - lo[0]) * (0.2 + 0.6 * (i + 0.5) / nx);
+                double z = lo[2] + (hi[2] - lo[2]) * (0.2 + 0.6 * (j + 0.5) / nz);
+                double y = top_crossing(gr, x, z, ytop, ybot, step, T);
+                if (isnan(y))
+                    continue;
+                double p[3] = {x, y, z}, gd[3];
+                field(gr, p, gd);
+                double gl = sqrt(gd[0] * gd[0] + gd[1] * gd[1] + gd[2] * gd[2]);
+                double a = acos(fmin(1.0, fabs(gd[1]) / gl)) * 180.0 / M_PI;
+                ang[m++] = a;
+                sum2 += a * a;
+            }
+        qsort(ang, (size_t)m, sizeof *ang, cmp_double);
+        double rms = m ? sqrt(sum2 / m) : NAN, p95 = m ? ang[(int)(0.95 * (m - 1))] : NAN,
+               amax = m ? ang[m - 1] : NAN;
+        /* volume: height field over the tank's floor, 1 mm-ish columns */
+        int vx = (int)ceil((hi[0] - lo[0]) / (0.1 * s)), vz = (int)ceil((hi[2] - lo[2]) / (0.1 * s));
+        double dxv = (hi[0] - lo[0]) / vx, dzv = (hi[2] - lo[2]) / vz, vol = 0;
+        for (int j = 0; j < vz; j++)
+            for (int i = 0; i < vx; i++) {
+                double y = top_crossing(gr, lo[0] + (i + 0.5) * dxv, lo[2] + (j + 0.5) * dzv, ytop,
+                                        ybot, 0.1 * s, T);
+                if (!isnan(y))
+                    vol += (fmin(y, hi[1]) - lo[1]) * dxv * dzv;
+            }
+        printf("%s,\"%s\",%.3f,%.3f,%.3f,%d,%.6g,%.6g,%.4f,%u,%u,%.2f\n", iso ? "iso" : "aniso",
+               spec, rms, p95, amax, m, vol, water, vol / water, st.sparse, st.degenerate,
+               1e3 * st.seconds);
+        fflush(stdout);
+        free(ang);
+        free(gr->start), free(gr->idx), free(gr);
+    }
+    free(pos), free(G), free(cen), free(nodes);
+    frame_destroy(f);
+    dump_reader_destroy(dr);
+    return 0;
+}
+
+static int time_it(uint32_t n, const char *spec)
+{
+    aniso_params p;
+    aniso_params_default(&p);
+    char bad[128];
+    if (spec && aniso_params_parse(&p, spec, bad, sizeof bad)) {
+        fprintf(stderr, "bench-aniso: bad parameter '%s'\n", bad);
+        return 1;
+    }
+    /* a block of water 2:1:1 at spacing 1 with a free top, like a dam break's column */
+    int side = (int)ceil(cbrt(n / 2.0));
+    float *pos = xmalloc_array(n, 3 * sizeof(float)), *G = xmalloc_array(n, 6 * sizeof(float));
+    uint64_t st = 88172645463325252ull;
+    for (uint32_t i = 0; i < n; i++) {
+        uint32_t x = i % (2 * side), y = i / (2 * side) % side, z = i / (2 * side * side);
+        float j[3];
+        for (int a = 0; a < 3; a++) {
+            st ^= st << 13, st ^= st >> 7, st ^= st << 17;
+            j[a] = 0.1f * ((float)(st >> 40) / 16777216.0f - 0.5f);
+        }
+        pos[3 * i] = x + j[0], pos[3 * i + 1] = y + j[1], pos[3 * i + 2] = z + j[2];
+    }
+    double t[9];
+    aniso_stats s;
+    for (int r = 0; r < 9; r++) {
+        aniso_compute(&p, pos, 3, n, 2.0f, NULL, NULL, 0, G, NULL, &s);
+        t[r] = 1e3 * s.seconds;
+    }
+    qsort(t, 9, sizeof t[0], cmp_double);
+    printf("n,threads,radius,best_ms,median_ms,mean_neighbours,sparse,degenerate\n");
+    printf("%u,%d,%.2f,%.2f,%.2f,%.1f,%u,%u\n", n, p.threads, p.radius, t[0], t[4],
+           s.mean_neighbours, s.sparse, s.degenerate);
+    free(pos), free(G);
+    return 0;
+}
+
+int main(int argc, char **argv)
+{
+    if (argc >= 4 && !strcmp(argv[1], "flat"))
+        return flat(argv[2], strtoull(argv[3], NULL, 10), argc - 4, argv + 4);
+    if (argc >= 3 && !strcmp(argv[1], "time"))
+        return time_it((uint32_t)strtoul(argv[2], NULL, 10), argc > 3 ? argv[3] : NULL);
+    fprintf(stderr, "usage: blobcast-bench-aniso flat DUMP FRAME [iso|aniso:K=V,...]...\n"
+                    "       blobcast-bench-aniso time N [K=V,...]\n");
+    return 2;
+}
