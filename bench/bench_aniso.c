@@ -198,14 +198,22 @@ static int flat(const char *path, uint64_t k, int nsurf, char **surf)
     const float *lo = f->hdr.bounds_min, *hi = f->hdr.bounds_max;
     double s = R / 2.0; /* the simulator's R = 2 s */
     double water = n * s * s * s;
+    printf("# %s frame %llu: t = %.3f s, %u nodes, R = %g m, T = %g\n", path, (unsigned long long)k,
+           f->hdr.time, n, R, T);
     printf("surface,params,rms_deg,p95_deg,max_deg,rays,volume_m3,water_m3,volume_ratio,sparse,"
            "degenerate,aniso_ms\n");
     float *pos = xmalloc_array(n, 3 * sizeof(float)), *G = xmalloc_array(n, 6 * sizeof(float));
     float *cen = xmalloc_array(n, 3 * sizeof(float));
     node *nodes = xmalloc_array(n, sizeof *nodes);
+    float plo[3] = {1e30f, 1e30f, 1e30f}, phi[3] = {-1e30f, -1e30f, -1e30f};
     for (uint32_t i = 0; i < n; i++) {
         pos[3 * i] = f->nodes[i].x, pos[3 * i + 1] = f->nodes[i].y, pos[3 * i + 2] = f->nodes[i].z;
+        for (int a = 0; a < 3; a++)
+            plo[a] = fminf(plo[a], pos[3 * i + a]), phi[a] = fmaxf(phi[a], pos[3 * i + a]);
     }
+    printf("# particles from (%.4f %.4f %.4f) to (%.4f %.4f %.4f), tank (%.3f %.3f %.3f) to "
+           "(%.3f %.3f %.3f)\n",
+           plo[0], plo[1], plo[2], phi[0], phi[1], phi[2], lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]);
     for (int si = 0; si < nsurf; si++) {
         const char *spec = surf[si];
         aniso_stats st = {0};
@@ -259,16 +267,19 @@ static int flat(const char *path, uint64_t k, int nsurf, char **surf)
         qsort(ang, (size_t)m, sizeof *ang, cmp_double);
         double rms = m ? sqrt(sum2 / m) : NAN, p95 = m ? ang[(int)(0.95 * (m - 1))] : NAN,
                amax = m ? ang[m - 1] : NAN;
-        /* volume: height field over the tank's floor, 1 mm-ish columns */
-        int vx = (int)ceil((hi[0] - lo[0]) / (0.1 * s)), vz = (int)ceil((hi[2] - lo[2]) / (0.1 * s));
-        double dxv = (hi[0] - lo[0]) / vx, dzv = (hi[2] - lo[2]) / vz, vol = 0;
-        for (int j = 0; j < vz; j++)
-            for (int i = 0; i < vx; i++) {
-                double y = top_crossing(gr, lo[0] + (i + 0.5) * dxv, lo[2] + (j + 0.5) * dzv, ytop,
-                                        ybot, 0.1 * s, T);
-                if (!isnan(y))
-                    vol += (fmin(y, hi[1]) - lo[1]) * dxv * dzv;
-            }
+        /* volume: voxels of S^ > T inside the tank (the mesh's clamp to the domain), at a
+         * fifth of the spacing, below the top of the particles plus 2R */
+        double vs = 0.2 * s, vol = 0;
+        int vx = (int)ceil((hi[0] - lo[0]) / vs), vz = (int)ceil((hi[2] - lo[2]) / vs);
+        int vy = (int)ceil((fmin(hi[1], phi[1] + 2 * R) - lo[1]) / vs);
+        for (int kz = 0; kz < vz; kz++)
+            for (int ky = 0; ky < vy; ky++)
+                for (int kx = 0; kx < vx; kx++) {
+                    double p[3] = {lo[0] + (kx + 0.5) * vs, lo[1] + (ky + 0.5) * vs,
+                                   lo[2] + (kz + 0.5) * vs};
+                    if (p[0] <= hi[0] && p[2] <= hi[2] && field(gr, p, NULL) > T)
+                        vol += vs * vs * vs;
+                }
         printf("%s,\"%s\",%.3f,%.3f,%.3f,%d,%.6g,%.6g,%.4f,%u,%u,%.2f\n", iso ? "iso" : "aniso",
                spec, rms, p95, amax, m, vol, water, vol / water, st.sparse, st.degenerate,
                1e3 * st.seconds);

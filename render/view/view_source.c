@@ -346,7 +346,17 @@ static void apply_surface(view_source *s, rc_scene *scene, int fresh)
     }
     if (s->surface == VIEW_SURFACE_ANISO && !s->aniso_valid)
         compute_aniso(s, scene);
-    scene->has_aniso = s->surface == VIEW_SURFACE_ANISO && s->aniso_valid;
+    int has = s->surface == VIEW_SURFACE_ANISO && s->aniso_valid;
+    if (has != scene->has_aniso || (has && s->ast_fresh)) {
+        /* the bounds follow the kernels' reach; the domain (a frame's tank) stays */
+        float dlo[3], dhi[3];
+        memcpy(dlo, scene->domain_min, sizeof dlo);
+        memcpy(dhi, scene->domain_max, sizeof dhi);
+        scene->has_aniso = has;
+        rc_scene_update_bounds(scene);
+        memcpy(scene->domain_min, dlo, sizeof dlo);
+        memcpy(scene->domain_max, dhi, sizeof dhi);
+    }
 }
 
 void view_source_set_surface(view_source *s, rc_scene *scene, int surface)
