@@ -38,3 +38,7 @@ target_link_libraries(blobcast-bench-lists PRIVATE blobcast_raycast)
 # cost on a large frame (docs/simulator.md, "Anisotropic kernels").
 add_executable(blobcast-bench-aniso bench_aniso.c)
 target_link_libraries(blobcast-bench-aniso PRIVATE blobcast_common m)
+# blobcast-bench-aniso-shot: a dump's frame drawn by the CPU reference with isotropic or
+# anisotropic kernels, and the mask's connected regions (the thin-sheet measurement).
+add_executable(blobcast-bench-aniso-shot bench_aniso_shot.c)
+target_link_libraries(blobcast-bench-aniso-shot PRIVATE blobcast_render_core)

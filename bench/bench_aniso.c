@@ -244,7 +244,11 @@ static int flat(const char *path, uint64_t k, int nsurf, char **surf)
             nodes[i].reach = reach_of(nodes[i].g);
         }
         grid *gr = grid_build(nodes, n);
-        double ytop = hi[1] + 0.0, ybot = lo[1], step = 0.02 * s;
+        /* above every kernel's reach: the top particle plus the longest axis */
+        double reach = 0;
+        for (uint32_t i = 0; i < n; i++)
+            reach = fmax(reach, nodes[i].reach);
+        double ytop = fmin(hi[1], phi[1] + 1.01 * reach), ybot = lo[1], step = 0.05 * s;
         /* normals: central 60 % of x and z */
         int nx = 120, nz = 60;
         double *ang = xmalloc_array((size_t)nx * nz, sizeof *ang);
@@ -268,10 +272,10 @@ static int flat(const char *path, uint64_t k, int nsurf, char **surf)
         double rms = m ? sqrt(sum2 / m) : NAN, p95 = m ? ang[(int)(0.95 * (m - 1))] : NAN,
                amax = m ? ang[m - 1] : NAN;
         /* volume: voxels of S^ > T inside the tank (the mesh's clamp to the domain), at a
-         * fifth of the spacing, below the top of the particles plus 2R */
-        double vs = 0.2 * s, vol = 0;
+         * quarter of the spacing, below ytop */
+        double vs = 0.25 * s, vol = 0;
         int vx = (int)ceil((hi[0] - lo[0]) / vs), vz = (int)ceil((hi[2] - lo[2]) / vs);
-        int vy = (int)ceil((fmin(hi[1], phi[1] + 2 * R) - lo[1]) / vs);
+        int vy = (int)ceil((ytop - lo[1]) / vs);
         for (int kz = 0; kz < vz; kz++)
             for (int ky = 0; ky < vy; ky++)
                 for (int kx = 0; kx < vx; kx++) {

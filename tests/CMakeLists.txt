@@ -47,6 +47,7 @@ blobcast_test(test_sim_front SOURCES test_sim_front.c LIBS blobcast_sim TIMEOUT 
 blobcast_test(test_sim_viscosity SOURCES test_sim_viscosity.c LIBS blobcast_sim TIMEOUT 60)
 blobcast_test(test_sim_surface_tension SOURCES test_sim_surface_tension.c LIBS blobcast_sim
   TIMEOUT 120)
+blobcast_test(test_sim_aniso SOURCES test_sim_aniso.c LIBS blobcast_sim TIMEOUT 60)
 blobcast_test(test_sim_determinism SOURCES test_sim_determinism.c LIBS blobcast_sim TIMEOUT 120)
 blobcast_test(test_sim_conservation SOURCES test_sim_conservation.c LIBS blobcast_sim
   TIMEOUT 120)
@@ -107,6 +108,9 @@ blobcast_test(test_view_cli SOURCES test_view_cli.c
 blobcast_test(test_view_ring SOURCES test_view_ring.c LIBS blobcast_gl blobcast_render_core blobcast_common
   TIMEOUT 120)
 blobcast_test(test_view_stop SOURCES test_view_stop.c LIBS blobcast_common TIMEOUT 120)
+# --surface, computed kernels and refused matrices, through --mesh-out (no GL).
+blobcast_test(test_view_aniso SOURCES test_view_aniso.c LIBS blobcast_common TIMEOUT 120)
+add_dependencies(test_view_aniso blobcast-view)
 add_dependencies(test_view_stop blobcast-view)
 add_dependencies(test_view_cli blobcast-view)
 add_dependencies(test_view_ring blobcast-view)

@@ -1,0 +1,193 @@
+/* bench_aniso_shot.c: blobcast-bench-aniso-shot, one frame of a dump drawn by the exact CPU
+ * reference (render/core/cpuref.h) with isotropic or anisotropic kernels, for the thin-sheet
+ * measurement and the gallery (docs/gallery.md) while the GL ray caster cannot draw the
+ * anisotropic kernels yet.
+ *
+ *   blobcast-bench-aniso-shot DUMP FRAME SURFACE OUT_PREFIX EYE AT FOV WxH [X0,Y0,X1,Y1]
+ *     SURFACE: iso, frame (the frame's "aniso"), or aniso[:K=V,...] (computed here).
+ *     Writes OUT_PREFIX-normal.png (normal shading) and OUT_PREFIX-mask.png, and prints the
+ *     hit pixels and the 4-connected regions of the mask inside the pixel rectangle
+ *     [X0, X1) x [Y0, Y1) (default: the whole image) with at least 20 pixels, largest first:
+ *     a sheet drawn as one region, or broken into beads.
+ */
+#include "aniso.h"
+#include "camera.h"
+#include "cpuref.h"
+#include "dump.h"
+#include "image.h"
+#include "nodeset.h"
+#include "xalloc.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static int cmp_desc(const void *a, const void *b)
+{
+    long x = *(const long *)a, y = *(const long *)b;
+    return (x < y) - (x > y);
+}
+
+static int cmp_dbl(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 9) {
+        fprintf(stderr, "usage: blobcast-bench-aniso-shot DUMP FRAME iso|frame|aniso[:K=V,...] "
+                        "OUT_PREFIX EYE AT FOV WxH [X0,Y0,X1,Y1]\n");
+        return 2;
+    }
+    dump_reader *dr;
+    frame *f = frame_create(1024);
+    if (dump_reader_open(&dr, argv[1]) || dump_reader_frame(dr, strtoull(argv[2], 0, 10), f)) {
+        fprintf(stderr, "bench-aniso-shot: cannot read frame %s of %s\n", argv[2], argv[1]);
+        return 1;
+    }
+    rc_scene *sc = rc_scene_create();
+    if (rc_scene_from_frame(sc, f)) {
+        fprintf(stderr, "bench-aniso-shot: frame refused by the scene\n");
+        return 1;
+    }
+    const char *surf = argv[3];
+    aniso_stats st = {0};
+    if (!strcmp(surf, "iso")) {
+        sc->has_aniso = 0;
+    } else if (!strncmp(surf, "aniso", 5)) {
+        aniso_params p;
+        aniso_params_default(&p);
+        char bad[128];
+        const char *kv = surf[5] == ':' ? surf + 6 : surf + 5;
+        if (aniso_params_parse(&p, kv, bad, sizeof bad)) {
+            fprintf(stderr, "bench-aniso-shot: bad parameter '%s'\n", bad);
+            return 1;
+        }
+        sc->aniso = xrealloc_array(sc->aniso, sc->capacity, 6 * sizeof(float));
+        float *c = xmalloc_array(sc->count, 3 * sizeof(float));
+        aniso_compute(&p, &sc->nodes[0].x, sizeof(rc_node) / sizeof(float), sc->count,
+                      f->hdr.radius, NULL, NULL, 0, sc->aniso, c, &st);
+        for (uint32_t i = 0; i < sc->count; i++) {
+            sc->nodes[i].x = c[3 * i], sc->nodes[i].y = c[3 * i + 1], sc->nodes[i].z = c[3 * i + 2];
+        }
+        free(c);
+        sc->has_aniso = 1;
+    } else if (strcmp(surf, "frame") || !sc->has_aniso) {
+        fprintf(stderr, "bench-aniso-shot: surface '%s' unknown, or the frame has no aniso\n", surf);
+        return 1;
+    }
+    float dlo[3], dhi[3];
+    memcpy(dlo, sc->domain_min, sizeof dlo), memcpy(dhi, sc->domain_max, sizeof dhi);
+    rc_scene_update_bounds(sc);
+    memcpy(sc->domain_min, dlo, sizeof dlo), memcpy(sc->domain_max, dhi, sizeof dhi);
+    rc_camera cam = {.up = {0, 1, 0}};
+    int w = 0, h = 0;
+    if (rc_parse_vec3(argv[5], cam.eye) || rc_parse_vec3(argv[6], cam.at) ||
+        sscanf(argv[8], "%dx%d", &w, &h) != 2) {
+        fprintf(stderr, "bench-aniso-shot: bad camera\n");
+        return 2;
+    }
+    {
+        double dx = cam.at[0] - cam.eye[0], dy = cam.at[1] - cam.eye[1], dz = cam.at[2] - cam.eye[2];
+        if (dx * dx + dz * dz < 1e-6 * dy * dy) { /* straight down or up: up is -z */
+            cam.up[1] = 0.0;
+            cam.up[2] = -1.0;
+        }
+    }
+    cam.fov_deg = atof(argv[7]);
+    cam.width = w, cam.height = h;
+    cam.znear = 1e-3, cam.zfar = 100;
+    int x0 = 0, y0 = 0, x1 = w, y1 = h;
+    if (argc > 9 && sscanf(argv[9], "%d,%d,%d,%d", &x0, &y0, &x1, &y1) != 4) {
+        fprintf(stderr, "bench-aniso-shot: bad rectangle\n");
+        return 2;
+    }
+    rc_cpuref_opts o = rc_cpuref_opts_default();
+    o.samples_per_r = 16; /* pictures, not the exactness tests: features finer than R/16 */
+    rc_cpuref_image *img = rc_cpuref_image_create();
+    if (rc_cpuref_render(sc, &cam, &o, img)) {
+        fprintf(stderr, "bench-aniso-shot: render failed\n");
+        return 1;
+    }
+    size_t np = (size_t)w * h;
+    float *nf = xmalloc_array(np, 3 * sizeof(float));
+    uint8_t *rgba = xmalloc_array(np, 4);
+    rc_cpuref_normal_float(img, nf);
+    rc_img_normal_to_rgba(nf, img->mask, w, h, rgba);
+    char path[1024];
+    snprintf(path, sizeof path, "%s-normal.png", argv[4]);
+    int bad = rc_img_write_png_rgba(path, rgba, w, h);
+    snprintf(path, sizeof path, "%s-mask.png", argv[4]);
+    bad |= rc_img_write_png_gray(path, img->mask, w, h);
+    /* 4-connected regions of the mask in the rectangle */
+    int *lab = xcalloc(np, sizeof *lab), *stack = xmalloc_array(np, sizeof *stack);
+    long sizes[4096];
+    int nreg = 0;
+    long hits = 0;
+    for (int y = y0; y < y1; y++)
+        for (int x = x0; x < x1; x++) {
+            size_t p = (size_t)y * w + x;
+            hits += img->mask[p] != 0;
+            if (!img->mask[p] || lab[p])
+                continue;
+            long size = 0;
+            int top = 0;
+            stack[top++] = (int)p;
+            lab[p] = nreg + 1;
+            while (top) {
+                int q = stack[--top], qx = q % w, qy = q / w;
+                size++;
+                const int nb[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+                for (int k = 0; k < 4; k++) {
+                    int ax = qx + nb[k][0], ay = qy + nb[k][1];
+                    if (ax < x0 || ax >= x1 || ay < y0 || ay >= y1)
+                        continue;
+                    size_t r = (size_t)ay * w + ax;
+                    if (img->mask[r] && !lab[r]) {
+                        lab[r] = nreg + 1;
+                        stack[top++] = (int)r;
+                    }
+                }
+            }
+            if (nreg < 4096)
+                sizes[nreg] = size;
+            nreg++;
+        }
+    /* the normals' angle off +y over the rectangle's hits (a still surface seen from above) */
+    double *ang = xmalloc_array(np, sizeof *ang), sum2 = 0;
+    long na = 0;
+    for (int y = y0; y < y1; y++)
+        for (int x = x0; x < x1; x++) {
+            size_t p = (size_t)y * w + x;
+            if (!img->mask[p] || img->ambiguous[p])
+                continue;
+            double ny = img->normal[3 * p + 1];
+            double a = acos(ny > 1 ? 1 : ny < -1 ? -1 : ny) * 57.29577951308232;
+            ang[na++] = a;
+            sum2 += a * a;
+        }
+    qsort(ang, (size_t)na, sizeof *ang, cmp_dbl);
+    if (na)
+        printf("normal off +y over %ld pixels: RMS %.2f deg, p95 %.2f deg, max %.2f deg\n", na,
+               sqrt(sum2 / na), ang[(long)(0.95 * (na - 1))], ang[na - 1]);
+    free(ang);
+    int nr = nreg < 4096 ? nreg : 4096;
+    qsort(sizes, (size_t)nr, sizeof sizes[0], cmp_desc);
+    int big = 0;
+    for (int i = 0; i < nr; i++)
+        big += sizes[i] >= 20;
+    printf("surface=%s hits=%ld regions>=20px=%d (all %d) largest:", surf, hits, big, nreg);
+    for (int i = 0; i < nr && i < 6; i++)
+        printf(" %ld", sizes[i]);
+    printf(" | sparse %u degenerate %u aniso %.1f ms\n", st.sparse, st.degenerate,
+           1e3 * st.seconds);
+    free(lab), free(stack), free(nf), free(rgba);
+    rc_cpuref_image_destroy(img);
+    rc_scene_destroy(sc);
+    frame_destroy(f);
+    dump_reader_destroy(dr);
+    return bad ? 1 : 0;
+}
