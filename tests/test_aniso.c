@@ -224,7 +224,7 @@ static void test_frame_checks(void)
     g[6 * 2 + 5] = 17.0f / R;
     CHECK(frame_validate(f, &bad) == FRAME_E_ANISO && bad == 2,
           "kappa 17: expected FRAME_E_ANISO at node 2, got %d at %u", frame_validate(f, &bad), bad);
-    char why[96];
+    char why[96] = "";
     CHECK(frame_aniso_check(g + 12, why, sizeof why) == FRAME_E_ANISO && strstr(why, "condition"),
           "why: '%s'", why);
     aniso_isotropic(g + 12, R);
