@@ -9,7 +9,9 @@
  *     horizontal extent, and the volume below the top surface inside the tank (a height
  *     field: the tank at rest is full below its surface) against the water's n s^3.
  *     "aniso" recomputes the kernels from the frame's positions with the given parameters
- *     (aniso_params_parse over the defaults), so a sweep needs no new simulation.
+ *     (aniso_params_parse over the defaults), so a sweep needs no new simulation;
+ *     "walls" the same with the simulator's wall particles as neighbours (as blobcast-sim
+ *     computes them), rebuilt from the frame's tank.
  *   blobcast-bench-aniso time N [K=V,...]
  *     aniso_compute on N points of a jittered lattice (a tank's worth of water, spacing 1,
  *     R = 2), best and median of 9 runs, wall clock.
@@ -227,14 +229,42 @@ static int flat(const char *path, uint64_t k, int nsurf, char **surf)
             aniso_params p;
             aniso_params_default(&p);
             char bad[128];
-            const char *kv = strncmp(spec, "aniso", 5) ? spec : spec + 5;
+            int walls = !strncmp(spec, "walls", 5);
+            const char *kv = spec + (walls || !strncmp(spec, "aniso", 5) ? 5 : 0);
             while (*kv == ' ' || *kv == ':')
                 kv++;
             if (aniso_params_parse(&p, kv, bad, sizeof bad)) {
                 fprintf(stderr, "bench-aniso: bad parameter '%s'\n", bad);
                 return 1;
             }
-            aniso_compute(&p, pos, 3, n, (float)R, NULL, NULL, 0, G, cen, &st);
+            /* walls: the simulator's wall particles as neighbours (sim/boundary.c's lattice:
+             * round(L / s) cells per axis, 3 layers beyond every face, lid included) */
+            uint32_t m = 0;
+            float *all = pos;
+            if (walls) {
+                int nc[3];
+                double sa[3];
+                for (int a = 0; a < 3; a++) {
+                    nc[a] = (int)lround((hi[a] - lo[a]) / s);
+                    sa[a] = (hi[a] - lo[a]) / nc[a];
+                }
+                size_t cap = (size_t)(nc[0] + 6) * (nc[1] + 6) * (nc[2] + 6);
+                all = xmalloc_array(n + cap, 3 * sizeof(float));
+                memcpy(all, pos, (size_t)n * 3 * sizeof(float));
+                for (int k = -3; k < nc[2] + 3; k++)
+                    for (int j = -3; j < nc[1] + 3; j++)
+                        for (int i = -3; i < nc[0] + 3; i++) {
+                            if (i >= 0 && i < nc[0] && j >= 0 && j < nc[1] && k >= 0 && k < nc[2])
+                                continue;
+                            float *q = all + 3 * ((size_t)n + m++);
+                            q[0] = (float)(lo[0] + (i + 0.5) * sa[0]);
+                            q[1] = (float)(lo[1] + (j + 0.5) * sa[1]);
+                            q[2] = (float)(lo[2] + (k + 0.5) * sa[2]);
+                        }
+            }
+            aniso_compute(&p, all, 3, n, n + m, (float)R, NULL, NULL, 0, G, cen, &st);
+            if (all != pos)
+                free(all);
         }
         for (uint32_t i = 0; i < n; i++) {
             for (int a = 0; a < 3; a++)
@@ -284,7 +314,22 @@ static int flat(const char *path, uint64_t k, int nsurf, char **surf)
                     if (p[0] <= hi[0] && p[2] <= hi[2] && field(gr, p, NULL) > T)
                         vol += vs * vs * vs;
                 }
-        printf("%s,\"%s\",%.3f,%.3f,%.3f,%d,%.6g,%.6g,%.4f,%u,%u,%.2f\n", iso ? "iso" : "aniso",
+        const char *slice = getenv("ANISO_SLICE"); /* debugging: a PGM of S^ > T at mid z */
+        if (slice) {
+            FILE *pg = fopen(slice, "wb");
+            if (pg) {
+                fprintf(pg, "P5 %d %d 255\n", vx, vy);
+                for (int ky = vy - 1; ky >= 0; ky--)
+                    for (int kx = 0; kx < vx; kx++) {
+                        double p[3] = {lo[0] + (kx + 0.5) * vs, lo[1] + (ky + 0.5) * vs,
+                                       0.5 * (lo[2] + hi[2])};
+                        fputc(field(gr, p, NULL) > T ? 255 : 0, pg);
+                    }
+                fclose(pg);
+            }
+        }
+        printf("%s,\"%s\",%.3f,%.3f,%.3f,%d,%.6g,%.6g,%.4f,%u,%u,%.2f\n",
+               iso ? "iso" : !strncmp(spec, "walls", 5) ? "aniso+walls" : "aniso",
                spec, rms, p95, amax, m, vol, water, vol / water, st.sparse, st.degenerate,
                1e3 * st.seconds);
         fflush(stdout);
@@ -322,7 +367,7 @@ static int time_it(uint32_t n, const char *spec)
     double t[9];
     aniso_stats s;
     for (int r = 0; r < 9; r++) {
-        aniso_compute(&p, pos, 3, n, 2.0f, NULL, NULL, 0, G, NULL, &s);
+        aniso_compute(&p, pos, 3, n, n, 2.0f, NULL, NULL, 0, G, NULL, &s);
         t[r] = 1e3 * s.seconds;
     }
     qsort(t, 9, sizeof t[0], cmp_double);

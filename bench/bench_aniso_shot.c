@@ -69,7 +69,7 @@ int main(int argc, char **argv)
         sc->aniso = xrealloc_array(sc->aniso, sc->capacity, 6 * sizeof(float));
         float *c = xmalloc_array(sc->count, 3 * sizeof(float));
         aniso_compute(&p, &sc->nodes[0].x, sizeof(rc_node) / sizeof(float), sc->count,
-                      f->hdr.radius, NULL, NULL, 0, sc->aniso, c, &st);
+                      sc->count, f->hdr.radius, NULL, NULL, 0, sc->aniso, c, &st);
         for (uint32_t i = 0; i < sc->count; i++) {
             sc->nodes[i].x = c[3 * i], sc->nodes[i].y = c[3 * i + 1], sc->nodes[i].z = c[3 * i + 2];
         }

@@ -64,9 +64,11 @@ int sph_frame_fill(frame *f, const sph_world *w, uint64_t seq, uint32_t fields,
 }
 
 /* The fluid's kernels into the frame's "aniso" array (and, with centre smoothing, its node
- * centres). The simulator's lists (radius h + skin, boundary particles included) are neither
- * long enough for the anisotropy radius nor fluid-only, so aniso_compute bins the fluid in
- * its own grid: one pass over n positions at publish time, not per step. */
+ * centres). The wall and obstacle particles count as neighbours: water against a wall has a
+ * full neighbourhood and keeps a round kernel there, so the surface meets the wall instead of
+ * pulling away from it as at a free surface (measured: docs/simulator.md). The simulator's
+ * lists (radius h + skin) are shorter than the anisotropy radius, so aniso_compute bins the
+ * particles in its own grid: one pass at publish time, not per step. */
 static void fill_aniso(frame *f, const sph_world *w, float radius, const aniso_params *ap,
                        aniso_stats *stats)
 {
@@ -83,9 +85,9 @@ static void fill_aniso(frame *f, const sph_world *w, float radius, const aniso_p
     aniso_stats st;
     /* parameters checked by the caller (aniso_params_check); positions finite (the step's
      * checks, and frame_validate below catches what got past them) */
-    if (aniso_compute(&p, w->x, 3, w->n, radius, NULL, NULL, 0.0f, g, c, &st) != 0) {
+    if (aniso_compute(&p, w->x, 3, w->n, w->n + w->nb, radius, NULL, NULL, 0.0f, g, c, &st) != 0) {
         aniso_params_default(&p);
-        BC_ASSERT(aniso_compute(&p, w->x, 3, w->n, radius, NULL, NULL, 0.0f, g, c, &st) == 0);
+        BC_ASSERT(aniso_compute(&p, w->x, 3, w->n, w->n + w->nb, radius, NULL, NULL, 0.0f, g, c, &st) == 0);
     }
     if (c)
         for (uint32_t i = 0; i < w->n; i++) {

@@ -59,7 +59,7 @@ static void test_lattice(void)
     aniso_params_default(&p);
     p.lambda = 0.5f;
     aniso_stats st;
-    CHECK(aniso_compute(&p, pos, 3, n, R, NULL, NULL, 0, G, c, &st) == 0, "compute failed");
+    CHECK(aniso_compute(&p, pos, 3, n, n, R, NULL, NULL, 0, G, c, &st) == 0, "compute failed");
     uint32_t bad = 0;
     CHECK(all_valid(G, n, &bad), "node %u: matrix fails frame_aniso_check", bad);
     CHECK(st.degenerate == 0, "expected no degenerate node in a jittered lattice, got %u",
@@ -87,7 +87,7 @@ static void test_lattice(void)
 
     /* two threads, and the caller's lists (brute force, a larger radius), give the same */
     p.threads = 1;
-    CHECK(aniso_compute(&p, pos, 3, n, R, NULL, NULL, 0, G2, NULL, NULL) == 0, "1 thread");
+    CHECK(aniso_compute(&p, pos, 3, n, n, R, NULL, NULL, 0, G2, NULL, NULL) == 0, "1 thread");
     CHECK(!memcmp(G, G2, sizeof G), "1 thread and 2 threads differ");
     uint32_t *start = malloc((n + 1) * sizeof *start), *idx = malloc((size_t)n * n * sizeof *idx);
     float lr = 1.1f * p.radius * R;
@@ -103,7 +103,7 @@ static void test_lattice(void)
         start[i + 1] = m;
     }
     aniso_stats st2;
-    CHECK(aniso_compute(&p, pos, 3, n, R, start, idx, lr, G2, NULL, &st2) == 0, "lists");
+    CHECK(aniso_compute(&p, pos, 3, n, n, R, start, idx, lr, G2, NULL, &st2) == 0, "lists");
     double worst = 0;
     for (size_t k = 0; k < 6 * (size_t)n; k++)
         worst = fmax(worst, fabs(G[k] - G2[k]) * R);
@@ -112,7 +112,7 @@ static void test_lattice(void)
           "grid and lists: sparse %u/%u degenerate %u/%u", st.sparse, st2.sparse, st.degenerate,
           st2.degenerate);
     /* lists shorter than r are not used: the grid's answer */
-    CHECK(aniso_compute(&p, pos, 3, n, R, start, idx, 0.5f * R, G2, NULL, NULL) == 0, "short");
+    CHECK(aniso_compute(&p, pos, 3, n, n, R, start, idx, 0.5f * R, G2, NULL, NULL) == 0, "short");
     CHECK(!memcmp(G, G2, sizeof G), "lists shorter than r: expected the grid's matrices");
     free(start), free(idx);
 }
@@ -128,7 +128,7 @@ static void test_degenerate(void)
     /* 40 coincident points */
     for (int i = 0; i < 40; i++)
         pos[3 * i] = pos[3 * i + 1] = pos[3 * i + 2] = 0.5f;
-    CHECK(aniso_compute(&p, pos, 3, 40, R, NULL, NULL, 0, G, NULL, &st) == 0, "coincident");
+    CHECK(aniso_compute(&p, pos, 3, 40, 40, R, NULL, NULL, 0, G, NULL, &st) == 0, "coincident");
     CHECK(st.degenerate == 40, "coincident: expected 40 degenerate, got %u", st.degenerate);
     CHECK(fabs(G[0] - 1.0 / R) < 1e-3 / R && G[1] == 0.0f, "coincident: expected I/R, got %g %g",
           (double)G[0], (double)G[1]);
@@ -138,7 +138,7 @@ static void test_degenerate(void)
         pos[3 * i + 1] = 0.2f + 0.25f * S * i * 0.8f;
         pos[3 * i + 2] = 0.3f;
     }
-    CHECK(aniso_compute(&p, pos, 3, 60, R, NULL, NULL, 0, G, NULL, &st) == 0, "collinear");
+    CHECK(aniso_compute(&p, pos, 3, 60, 60, R, NULL, NULL, 0, G, NULL, &st) == 0, "collinear");
     CHECK(st.sparse + st.degenerate == 60, "collinear: expected all 60 isotropic, got %u + %u",
           st.sparse, st.degenerate);
     CHECK(all_valid(G, 60, &bad), "collinear: node %u invalid", bad);
@@ -151,7 +151,7 @@ static void test_degenerate(void)
             pos[3 * n + 1] = 0.6f * v;
             pos[3 * n + 2] = 0.8f * v;
         }
-    CHECK(aniso_compute(&p, pos, 3, n, R, NULL, NULL, 0, G, NULL, &st) == 0, "coplanar");
+    CHECK(aniso_compute(&p, pos, 3, n, n, R, NULL, NULL, 0, G, NULL, &st) == 0, "coplanar");
     CHECK(st.sparse + st.degenerate == n && st.degenerate > 0,
           "coplanar: expected all %u isotropic (some degenerate), got %u + %u", n, st.sparse,
           st.degenerate);
@@ -163,7 +163,7 @@ static void test_degenerate(void)
             pos[3 * i + 1] = 0.1f * S * i * i;
             pos[3 * i + 2] = 0.0f;
         }
-        CHECK(aniso_compute(&p, pos, 3, (uint32_t)k, R, NULL, NULL, 0, G, NULL, &st) == 0, "few");
+        CHECK(aniso_compute(&p, pos, 3, (uint32_t)k, (uint32_t)k, R, NULL, NULL, 0, G, NULL, &st) == 0, "few");
         CHECK(st.sparse == (uint32_t)k, "%d points: expected all sparse, got %u", k, st.sparse);
         CHECK(fabs(G[0] - 1.0 / (p.sparse * R)) < 1e-3 / R, "%d points: G_xx %g, expected %g", k,
               (double)G[0], 1.0 / (p.sparse * R));
@@ -175,11 +175,37 @@ static void test_degenerate(void)
         for (int a = 0; a < 3; a++)
             pos[3 * i + a] = 1.5f * S * (float)check_urand(&seed) * (a == 1 ? 0.2f : 2.0f);
     pos[3 * 399] = 1e4f, pos[3 * 399 + 1] = -1e4f, pos[3 * 399 + 2] = 3e3f;
-    CHECK(aniso_compute(&p, pos, 3, 400, R, NULL, NULL, 0, G, NULL, &st) == 0, "stray");
+    CHECK(aniso_compute(&p, pos, 3, 400, 400, R, NULL, NULL, 0, G, NULL, &st) == 0, "stray");
     CHECK(all_valid(G, 400, &bad), "cluster: node %u invalid", bad);
     CHECK(st.sparse >= 1, "stray node: expected sparse, got %u sparse", st.sparse);
-    aniso_compute(&p, pos, 3, 0, R, NULL, NULL, 0, G, NULL, &st);
+    aniso_compute(&p, pos, 3, 0, 0, R, NULL, NULL, 0, G, NULL, &st);
     CHECK(st.nodes == 0, "no nodes: %u", st.nodes);
+}
+
+/* Neighbour-only points (a simulator's walls): the fluid's top layer under a "wall" of
+ * such points has a full neighbourhood, so its kernel is round, not flattened. */
+static void test_neighbour_only(void)
+{
+    enum { NX = 12, NY = 5, NZ = 12 };
+    static float pos[3 * NX * 2 * NY * NZ], G[6 * NX * NY * NZ];
+    uint64_t seed = 11;
+    uint32_t n = lattice(pos, NX, NY, NZ, 0.1f, &seed);
+    uint32_t m = lattice(pos + 3 * n, NX, NY, NZ, 0.1f, &seed);
+    for (uint32_t i = n; i < n + m; i++)
+        pos[3 * i + 1] += NY * S; /* the second block above the first */
+    aniso_params p;
+    aniso_params_default(&p);
+    uint32_t top = (uint32_t)((NZ / 2 * NY + NY - 1) * NX + NX / 2);
+    CHECK(aniso_compute(&p, pos, 3, n, n, R, NULL, NULL, 0, G, NULL, NULL) == 0, "alone");
+    const float *g = G + 6 * top;
+    double flat = quad(g, 0, 1, 0) / quad(g, 1, 0, 0);
+    CHECK(flat > 4.0, "free top: expected |G e_y|^2 / |G e_x|^2 > 4, got %.3g", flat);
+    CHECK(aniso_compute(&p, pos, 3, n, n + m, R, NULL, NULL, 0, G, NULL, NULL) == 0, "walled");
+    double round = quad(g, 0, 1, 0) / quad(g, 1, 0, 0);
+    CHECK(round < 1.5 && round > 1 / 1.5, "top under a wall: expected a round kernel (ratio "
+          "near 1), got %.3g", round);
+    CHECK(aniso_compute(&p, pos, 3, n, n - 1, R, NULL, NULL, 0, G, NULL, NULL) == -EINVAL,
+          "n_all < n accepted");
 }
 
 static void test_params(void)
@@ -200,7 +226,7 @@ static void test_params(void)
     float pos[3] = {0};
     float G[6];
     p.threads = 0;
-    CHECK(aniso_compute(&p, pos, 3, 1, R, NULL, NULL, 0, G, NULL, NULL) == -EINVAL, "threads 0");
+    CHECK(aniso_compute(&p, pos, 3, 1, 1, R, NULL, NULL, 0, G, NULL, NULL) == -EINVAL, "threads 0");
 }
 
 /* The frame refuses bad matrices, names the node, and says what is wrong. */
@@ -266,6 +292,7 @@ int main(void)
 {
     test_lattice();
     test_degenerate();
+    test_neighbour_only();
     test_params();
     test_frame_checks();
     return test_finish("test_aniso");

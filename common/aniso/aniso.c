@@ -35,10 +35,10 @@ void aniso_params_default(aniso_params *p)
 {
     *p = (aniso_params){
         .radius = 1.5f,
-        .scale = 1.6f,
+        .scale = 1.0f,
         .power = 2.0f,
-        .ratio = 4.0f,
-        .volume = 0,
+        .ratio = 8.0f,
+        .volume = 1,
         .min_neighbours = 25,
         .sparse = 0.5f,
         .lambda = 0.0f,
@@ -349,6 +349,8 @@ static void run_grid(job *jb)
     const float r2 = jb->r * jb->r, inv_r3 = 1.0f / (jb->r * jb->r * jb->r);
     const int reach = gr->reach, dx0 = gr->dim[0], dy0 = gr->dim[1], dz0 = gr->dim[2];
     for (uint32_t k = jb->first; k < jb->last; k++) {
+        if (gr->order[k] >= jb->n)
+            continue; /* a neighbour-only point */
         uint32_t c = gr->node_cell[k];
         int cx = (int)(c % (uint32_t)dx0), cy = (int)(c / (uint32_t)dx0 % (uint32_t)dy0),
             cz = (int)(c / ((uint32_t)dx0 * (uint32_t)dy0));
@@ -468,21 +470,23 @@ static void *job_main(void *arg)
     return NULL;
 }
 
-int aniso_compute(const aniso_params *p, const float *pos, size_t stride, uint32_t n, float R,
-                  const uint32_t *start, const uint32_t *idx, float list_radius, float *G,
-                  float *centres, aniso_stats *stats)
+int aniso_compute(const aniso_params *p, const float *pos, size_t stride, uint32_t n,
+                  uint32_t n_all, float R, const uint32_t *start, const uint32_t *idx,
+                  float list_radius, float *G, float *centres, aniso_stats *stats)
 {
-    if (aniso_params_check(p) || !(R > 0.0f) || !isfinite(R) || n > (1u << 31) || stride < 3)
+    if (aniso_params_check(p) || !(R > 0.0f) || !isfinite(R) || n_all > (1u << 31) ||
+        n_all < n || stride < 3)
         return -EINVAL;
     double t0 = bc_clock_s(CLOCK_MONOTONIC);
     float r = p->radius * R;
     int use_lists = start && idx && list_radius >= r;
     grid gr = {0};
     if (!use_lists && n)
-        grid_build(&gr, pos, stride, n, r);
+        grid_build(&gr, pos, stride, n_all, r);
     int nt = p->threads;
-    if ((uint32_t)nt > n / 256 + 1)
-        nt = (int)(n / 256 + 1); /* small sets: a thread's start costs more than its share */
+    uint32_t span = use_lists ? n : n ? n_all : 0; /* what the threads split */
+    if ((uint32_t)nt > span / 256 + 1)
+        nt = (int)(span / 256 + 1); /* small sets: a thread's start costs more than its share */
     job jobs[64];
     pthread_t tid[64];
     for (int t = 0; t < nt; t++) {
@@ -497,8 +501,8 @@ int aniso_compute(const aniso_params *p, const float *pos, size_t stride, uint32
                         .gr = &gr,
                         .G = G,
                         .centres = centres,
-                        .first = (uint32_t)((uint64_t)n * t / nt),
-                        .last = (uint32_t)((uint64_t)n * (t + 1) / nt)};
+                        .first = (uint32_t)((uint64_t)span * t / nt),
+                        .last = (uint32_t)((uint64_t)span * (t + 1) / nt)};
     }
     int started = 0;
     for (int t = 1; t < nt; t++) {

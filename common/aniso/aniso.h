@@ -75,12 +75,15 @@ int aniso_params_parse(aniso_params *p, const char *spec, char *bad, size_t badl
 
 /* The anisotropic kernels of n nodes at pos (node i at pos[i * stride + 0..2], all finite),
  * support radius R: writes G (6 floats per node: xx xy xz yy yz zz, 1/m) and, when centres
- * is not NULL, the smoothed centres (3 floats per node; may not alias pos). start/idx: the
- * caller's neighbour lists of radius list_radius (NULL when it has none; used only when
- * list_radius >= r). Returns 0, or -EINVAL (bad parameters, R <= 0, n > 2^31). */
-int aniso_compute(const aniso_params *p, const float *pos, size_t stride, uint32_t n, float R,
-                  const uint32_t *start, const uint32_t *idx, float list_radius, float *G,
-                  float *centres, aniso_stats *stats);
+ * is not NULL, the smoothed centres (3 floats per node; may not alias pos). The points
+ * n .. n_all - 1 of pos are neighbours only (no kernel of their own: a simulator's wall
+ * particles, so that water against a wall is not taken for a free surface); n_all >= n.
+ * start/idx: the caller's neighbour lists of radius list_radius for the first n points
+ * (indices < n_all; NULL when it has none; used only when list_radius >= r). Returns 0, or
+ * -EINVAL (bad parameters, R <= 0, n_all < n, n_all > 2^31). */
+int aniso_compute(const aniso_params *p, const float *pos, size_t stride, uint32_t n,
+                  uint32_t n_all, float R, const uint32_t *start, const uint32_t *idx,
+                  float list_radius, float *G, float *centres, aniso_stats *stats);
 
 /* G = I / r. */
 static inline void aniso_isotropic(float g[6], float r)

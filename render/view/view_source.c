@@ -324,7 +324,7 @@ static void compute_aniso(view_source *s, rc_scene *scene)
     float *c = p.lambda > 0.0f ? xmalloc_array(n ? n : 1, 3 * sizeof *c) : NULL;
     /* rc_node is (x, y, z, r, s, attr, pad, pad): positions every 8 floats; parameters checked
      * by view_args, radii > 0 by rc_node_valid */
-    int rc = aniso_compute(&p, &scene->nodes[0].x, sizeof(rc_node) / sizeof(float), n, R, NULL,
+    int rc = aniso_compute(&p, &scene->nodes[0].x, sizeof(rc_node) / sizeof(float), n, n, R, NULL,
                            NULL, 0.0f, scene->aniso, c, &s->ast);
     if (rc == 0 && c)
         for (uint32_t i = 0; i < n; i++) {
