@@ -12,13 +12,18 @@
  *   corrupt  an empty file, a foreign file and a corrupt head counter at a ring name: cat
  *            costs < 10 % of a core over 3 s (CPU time from wait4) and names the problem
  *            at most about once a second
- *   stall    a SIGSTOPped producer: info and cat say "stalled"
+ *   stall    a SIGSTOPped producer: info and cat say "stalled"; a producer that computes for
+ *            3.5 s without a heartbeat (slow, not stopped) is not called stalled
  *   dump     record makes 0600 dumps (--mode widens); a dump never closed says "not closed
  *            cleanly; N frames recovered"
  *   eye      the viewer does not blame --eye/--at when neither was given
  *
  * Usage: test_ring_hostile BLOBCAST-RING BLOBCAST-VIEW all|PART. Another uid needs root
- * (CI runs as root): owner and denied are skipped when not root (alone: exit 77).
+ * (CI runs as root): owner and denied are left out when not root, and then the test exits
+ * 77 (skipped) unless something else failed. The programs nobody runs are copies in a
+ * directory of ours under /tmp (mode 0755), because the build tree may sit in a directory
+ * nobody cannot enter (root's home, a mktemp -d); a child that could not drop to nobody
+ * exits 126, one that could not exec 127, and the checks say so.
  */
 #include "check.h"
 
@@ -45,6 +50,7 @@
 
 static const char *tool, *viewer;
 static char tmpdir[64];
+static char tool_nb[128], viewer_nb[128]; /* the copies nobody runs */
 
 static void sleep_s(double s)
 {
@@ -65,8 +71,30 @@ static pid_t spawn(char *const argv[], int uid, const char *out, const char *err
     dup2(e, 2);
     if (uid >= 0 && (setgroups(0, NULL) || setgid((gid_t)uid) || setuid((uid_t)uid)))
         _exit(126);
-    execv(argv[0], argv);
+    const char *prog = argv[0];
+    if (uid >= 0 && prog == tool)
+        prog = tool_nb;
+    else if (uid >= 0 && prog == viewer)
+        prog = viewer_nb;
+    execv(prog, argv);
     _exit(127);
+}
+
+/* Copies the program at from to to (mode 0755): 0 or -1. */
+static int copy_prog(const char *from, const char *to)
+{
+    char cmd[512];
+    snprintf(cmd, sizeof cmd, "cp '%s' '%s' && chmod 0755 '%s'", from, to, to);
+    return system(cmd) == 0 ? 0 : -1;
+}
+
+/* A child started as nobody ran the program, or the check says why not. */
+static int ran_as_nobody(int st, const char *what)
+{
+    int bad = st != -1 && WIFEXITED(st) && (WEXITSTATUS(st) == 126 || WEXITSTATUS(st) == 127);
+    CHECK(!bad, "could not exec %s as nobody (exit %d: %s)", what, WEXITSTATUS(st),
+          WEXITSTATUS(st) == 126 ? "could not drop to uid 65534" : "exec failed");
+    return !bad;
 }
 
 /* Waits up to secs for pid; returns its wait status, or -1 (then it was killed). */
@@ -317,7 +345,11 @@ static void test_owner(void)
     path_in(vout, sizeof vout, "owner-view");
     char *synth[] = {(char *)tool, "synth", name, "--rate", "50", NULL};
     pid_t ps = spawn(synth, NOBODY, NULL, NULL);
-    CHECK(wait_ring(name) == 0, "synth as nobody did not create ring %s", name);
+    if (wait_ring(name) != 0) {
+        int st = alive(ps) ? -1 : wait_for(ps, 1, NULL);
+        if (ran_as_nobody(st, tool_nb))
+            CHECK(0, "synth as nobody did not create ring %s", name);
+    }
 
     char *cat[] = {(char *)tool, "cat", name, "--frames", "1", "--timeout", "5", NULL};
     int st = wait_for(spawn(cat, -1, out, err), 10, NULL);
@@ -380,13 +412,15 @@ static void test_denied(void)
     char *cat[] = {(char *)tool, "cat", name, "--frames", "1", "--timeout", "20", NULL};
     int st = wait_for(spawn(cat, NOBODY, out, err), 5, NULL);
     const char *e = slurp(err);
-    CHECK(exited(st, 1) && strstr(e, "Permission denied"),
+    if (ran_as_nobody(st, tool_nb))
+        CHECK(exited(st, 1) && strstr(e, "Permission denied"),
           "cat as nobody on a 0600 ring: exit 1 with Permission denied within 5 s; stderr: %s", e);
 
     char *rec[] = {(char *)tool, "record", name, "-o", dump, NULL};
     st = wait_for(spawn(rec, NOBODY, NULL, err), 5, NULL);
     e = slurp(err);
-    CHECK(exited(st, 1) && strstr(e, "Permission denied"),
+    if (ran_as_nobody(st, tool_nb))
+        CHECK(exited(st, 1) && strstr(e, "Permission denied"),
           "record as nobody: exit 1 with Permission denied within 5 s (not waiting forever); "
           "stderr: %s",
           e);
@@ -395,7 +429,8 @@ static void test_denied(void)
                     "--size",       "64x48",  "--out", vout,        "--timeout", "20",       NULL};
     st = wait_for(spawn(view, NOBODY, NULL, err), 10, NULL);
     e = slurp(err);
-    CHECK(exited(st, 1) && strstr(e, "Permission denied"),
+    if (ran_as_nobody(st, viewer_nb))
+        CHECK(exited(st, 1) && strstr(e, "Permission denied"),
           "viewer as nobody: exit 1 with Permission denied within 10 s; stderr: %s", e);
     stop(ps, NULL);
 }
@@ -494,6 +529,55 @@ static void test_stall(void)
     CHECK(count_lines(cat_out, "# producer stalled") == 1, "cat said the producer stalled: %s",
           slurp(cat_out));
     CHECK(count_lines(cat_out, "# producer resumed") == 1, "cat said the producer resumed");
+
+    /* Slow, not stopped: a producer busy on one long step, beating only when it is done. */
+    ring_name(name, sizeof name, "slow");
+    int pfd[2];
+    CHECK(pipe(pfd) == 0, "pipe");
+    pid_t slow = fork();
+    if (slow == 0) {
+        ring_writer *w = NULL;
+        frame *f = one_node_frame();
+        unsigned char wbuf[4096];
+        long wl = frame_encode(f, wbuf, sizeof wbuf);
+        if (ring_writer_create(&w, name, NULL) || wl < 0 ||
+            ring_writer_publish(w, wbuf, (size_t)wl, NULL))
+            _exit(3);
+        if (write(pfd[1], "y", 1) != 1)
+            _exit(4);
+        struct timespec t0, t;
+        clock_gettime(CLOCK_MONOTONIC, &t0);
+        volatile double x = 1.0;
+        do { /* the long step: CPU time spent, no heartbeat */
+            for (int i = 0; i < 100000; i++)
+                x = x * 1.0000001 + 1e-9;
+            clock_gettime(CLOCK_MONOTONIC, &t);
+        } while ((t.tv_sec - t0.tv_sec) + 1e-9 * (double)(t.tv_nsec - t0.tv_nsec) < 3.5);
+        ring_writer_publish(w, wbuf, (size_t)wl, NULL);
+        for (;;)
+            pause();
+    }
+    char y = 0;
+    CHECK(read(pfd[0], &y, 1) == 1 && y == 'y', "the slow producer made its ring");
+    close(pfd[0]);
+    close(pfd[1]);
+    cat[2] = name;
+    pc = spawn(cat, -1, cat_out, NULL);
+    sleep_s(2.8); /* the heartbeat is older than 2 s now */
+    info[2] = name;
+    st = wait_for(spawn(info, -1, out, err), 10, NULL);
+    o = slurp(out);
+    CHECK(exited(st, 0) && strstr(o, "alive") && !strstr(o, "stalled"),
+          "info on a producer computing without a heartbeat: alive, not stalled: %s", o);
+    sleep_s(1.5);
+    stop(pc, NULL);
+    kill(slow, SIGKILL);
+    waitpid(slow, NULL, 0);
+    char shm[128];
+    shm_path(shm, sizeof shm, name);
+    unlink(shm);
+    CHECK(count_lines(cat_out, "seq ") == 2 && count_lines(cat_out, "stalled") == 0,
+          "cat: both frames of the slow producer and no stall: %s", slurp(cat_out));
 }
 
 /* ------------------------------------------------------------------ dump */
@@ -515,12 +599,48 @@ static void test_dump(void)
     int st1 = wait_for(spawn(rec1, -1, NULL, err), 10, NULL);
     int st2 = wait_for(spawn(rec2, -1, NULL, err), 10, NULL);
     umask(old);
-    stop(ps, NULL);
     struct stat s1, s2;
     CHECK(exited(st1, 0) && stat(d1, &s1) == 0 && (s1.st_mode & 0777) == 0600,
           "record makes 0600 dumps: got %04o", (unsigned)(s1.st_mode & 0777));
     CHECK(exited(st2, 0) && stat(d2, &s2) == 0 && (s2.st_mode & 0777) == 0644,
           "record --mode 0644: got %04o", (unsigned)(s2.st_mode & 0777));
+
+    /* -o where it must not write: a full device says why; a symbolic link is not followed;
+     * another user's file (mode 0666) is neither written nor truncated. */
+    char lnk[128], target[128], foreign[128];
+    path_in(lnk, sizeof lnk, "link.bcd");
+    path_in(target, sizeof target, "link-target.bcd");
+    path_in(foreign, sizeof foreign, "foreign.bcd");
+    char *full[] = {(char *)tool, "record", name, "-o", "/dev/full", NULL};
+    int st;
+    const char *e;
+    if (access("/dev/full", W_OK) == 0) { /* some containers make it root's alone */
+        st = wait_for(spawn(full, -1, NULL, err), 10, NULL);
+        e = slurp(err);
+        CHECK(exited(st, 1) && strstr(e, "No space left on device"),
+              "record -o /dev/full names ENOSPC: %s", e);
+    }
+    CHECK(symlink(target, lnk) == 0, "symlink");
+    char *via[] = {(char *)tool, "record", name, "-o", lnk, "--frames", "1", NULL};
+    st = wait_for(spawn(via, -1, NULL, err), 10, NULL);
+    e = slurp(err);
+    CHECK(exited(st, 1) && strstr(e, "symbolic link") && access(target, F_OK) != 0,
+          "record -o SYMLINK refuses and creates nothing: %s", e);
+    if (geteuid() == 0) {
+        int fd = open(foreign, O_WRONLY | O_CREAT | O_TRUNC, 0666);
+        CHECK(fd >= 0 && write(fd, "theirs", 6) == 6 && fchown(fd, NOBODY, NOBODY) == 0 &&
+                  fchmod(fd, 0666) == 0,
+              "nobody's file");
+        close(fd);
+        char *into[] = {(char *)tool, "record", name, "-o", foreign, "--frames", "1", NULL};
+        st = wait_for(spawn(into, -1, NULL, err), 10, NULL);
+        e = slurp(err);
+        struct stat sf;
+        CHECK(exited(st, 1) && strstr(e, "another user's file") && stat(foreign, &sf) == 0 &&
+                  sf.st_size == 6,
+              "record -o another user's 0666 file refuses and leaves it alone: %s", e);
+    }
+    stop(ps, NULL);
 
     /* A dump whose writer never closed it, cut exactly after its third record. */
     dump_meta meta;
@@ -616,11 +736,23 @@ int main(int argc, char **argv)
     }
     if (chown(tmpdir, NOBODY, NOBODY) == 0) /* so that nobody may write its files there */
         chmod(tmpdir, 0777);
+    /* nobody's copies of the programs, where nobody can reach them (see the top) */
+    char bindir[96];
+    snprintf(bindir, sizeof bindir, "%s/bin", tmpdir);
+    snprintf(tool_nb, sizeof tool_nb, "%s/blobcast-ring", bindir);
+    snprintf(viewer_nb, sizeof viewer_nb, "%s/blobcast-view", bindir);
+    if (geteuid() == 0 && (mkdir(bindir, 0755) || chmod(bindir, 0755) ||
+                           copy_prog(tool, tool_nb) || copy_prog(viewer, viewer_nb))) {
+        fprintf(stderr, "test_ring_hostile: cannot copy the programs into %s\n", bindir);
+        return 1;
+    }
+    int left_out = 0;
     for (size_t i = 0; i < nparts; i++) {
         if (!all && strcmp(part, parts[i].name))
             continue;
         if (parts[i].needs_root && geteuid() != 0) {
-            printf("part %s: skipped: another uid needs root\n", parts[i].name);
+            printf("part %s: not run: another uid needs root\n", parts[i].name);
+            left_out++;
             continue;
         }
         int before = check_failures;
@@ -632,5 +764,8 @@ int main(int argc, char **argv)
     snprintf(cmd, sizeof cmd, "rm -rf %s", tmpdir);
     if (system(cmd) != 0)
         fprintf(stderr, "test_ring_hostile: could not remove %s\n", tmpdir);
-    return test_finish("test_ring_hostile");
+    int rc = test_finish("test_ring_hostile");
+    if (rc == 0 && left_out)
+        test_skip("parts owner and denied need root (a second uid); the others passed");
+    return rc;
 }
