@@ -52,8 +52,8 @@ cp "$D/rest-tank"/frame_*.png "$IMG/rest-tank.png"
 
 # 3b. Spheres against anisotropic kernels, the same frames side by side, drawn by the CPU
 # reference (render/core/cpuref.c, normal shading) until the GL ray caster draws the
-# kernels: the rest tank (frame 4, t = 2 s, the view above), the dam break's run-up on the
-# far wall seen from inside the tank (t = 0.6 s), the drop's splash (frame 10). "frame" is
+# kernels: the rest tank (frame 2, t = 1 s: the view above, and from straight above), the dam break's run-up on the
+# far wall seen from inside the tank (t = 0.6 s), the drop's splash (frame 20). "frame" is
 # the kernels the simulator published; the prints give the mask's connected regions.
 [ -f "$D/dambreak-runup.bcd" ] || "$BIN/blobcast-sim" --scene dambreak --no-ring \
     --record "$D/dambreak-runup.bcd" --until 0.62 --particles 4000 --quiet
@@ -66,10 +66,10 @@ pair() { # pair NAME DUMP FRAME EYE AT FOV [RECT]
     cp "$D/$name-iso-normal.png" "$IMG/$name-iso.png"
     cp "$D/$name-frame-normal.png" "$IMG/$name-aniso.png"
 }
-pair aniso-rest-tank rest-tank 4 0.42,0.38,0.52 0.1,0.13,0.05 45
-pair aniso-rest-tank-top rest-tank 4 0.1,0.6,0.05 0.1,0.19,0.05 30 140,130,340,230
+pair aniso-rest-tank rest-tank 2 0.42,0.38,0.52 0.1,0.13,0.05 45
+pair aniso-rest-tank-top rest-tank 2 0.1,0.6,0.05 0.1,0.19,0.05 30 140,130,340,230
 pair aniso-runup dambreak-runup 36 0.55,0.3,0.125 1.0,0.3,0.125 60 0,0,480,220
-pair aniso-splash drop 10 0.25,0.35,0.85 0.25,0.12,0.15 40
+pair aniso-splash drop 20 0.25,0.35,0.85 0.25,0.12,0.15 40
 
 # 4. The window (GLFW under Xvfb), grabbed from the X screen with ffmpeg after it has drawn.
 window() { # window NAME DUMP [viewer options...]
