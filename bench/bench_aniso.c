@@ -54,8 +54,8 @@ static void mat_mul(const double g[6], const double v[3], double out[3])
 static double reach_of(const double a[6])
 {
     double p1 = a[1] * a[1] + a[2] * a[2] + a[4] * a[4], q = (a[0] + a[3] + a[5]) / 3.0;
-    double p2 = (a[0] - q) * (a[0] - q) + (a[3] - q) * (a[3] - q) + (a[5] - q) * (a[5] - q) +
-                2.0 * p1;
+    double p2 =
+        (a[0] - q) * (a[0] - q) + (a[3] - q) * (a[3] - q) + (a[5] - q) * (a[5] - q) + 2.0 * p1;
     double p = sqrt(p2 / 6.0);
     if (p < 1e-300)
         return 1.0 / q;
@@ -215,7 +215,8 @@ static int flat(const char *path, uint64_t k, int nsurf, char **surf)
     }
     printf("# particles from (%.4f %.4f %.4f) to (%.4f %.4f %.4f), tank (%.3f %.3f %.3f) to "
            "(%.3f %.3f %.3f)\n",
-           plo[0], plo[1], plo[2], phi[0], phi[1], phi[2], lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]);
+           plo[0], plo[1], plo[2], phi[0], phi[1], phi[2], lo[0], lo[1], lo[2], hi[0], hi[1],
+           hi[2]);
     for (int si = 0; si < nsurf; si++) {
         const char *spec = surf[si];
         aniso_stats st = {0};
@@ -329,7 +330,9 @@ static int flat(const char *path, uint64_t k, int nsurf, char **surf)
             }
         }
         printf("%s,\"%s\",%.3f,%.3f,%.3f,%d,%.6g,%.6g,%.4f,%u,%u,%.2f\n",
-               iso ? "iso" : !strncmp(spec, "walls", 5) ? "aniso+walls" : "aniso",
+               iso                          ? "iso"
+               : !strncmp(spec, "walls", 5) ? "aniso+walls"
+                                            : "aniso",
                spec, rms, p95, amax, m, vol, water, vol / water, st.sparse, st.degenerate,
                1e3 * st.seconds);
         fflush(stdout);

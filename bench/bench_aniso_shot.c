@@ -68,15 +68,16 @@ int main(int argc, char **argv)
         }
         sc->aniso = xrealloc_array(sc->aniso, sc->capacity, 6 * sizeof(float));
         float *c = xmalloc_array(sc->count, 3 * sizeof(float));
-        aniso_compute(&p, &sc->nodes[0].x, sizeof(rc_node) / sizeof(float), sc->count,
-                      sc->count, f->hdr.radius, NULL, NULL, 0, sc->aniso, c, &st);
+        aniso_compute(&p, &sc->nodes[0].x, sizeof(rc_node) / sizeof(float), sc->count, sc->count,
+                      f->hdr.radius, NULL, NULL, 0, sc->aniso, c, &st);
         for (uint32_t i = 0; i < sc->count; i++) {
             sc->nodes[i].x = c[3 * i], sc->nodes[i].y = c[3 * i + 1], sc->nodes[i].z = c[3 * i + 2];
         }
         free(c);
         sc->has_aniso = 1;
     } else if (strcmp(surf, "frame") || !sc->has_aniso) {
-        fprintf(stderr, "bench-aniso-shot: surface '%s' unknown, or the frame has no aniso\n", surf);
+        fprintf(stderr, "bench-aniso-shot: surface '%s' unknown, or the frame has no aniso\n",
+                surf);
         return 1;
     }
     float dlo[3], dhi[3];
@@ -91,7 +92,8 @@ int main(int argc, char **argv)
         return 2;
     }
     {
-        double dx = cam.at[0] - cam.eye[0], dy = cam.at[1] - cam.eye[1], dz = cam.at[2] - cam.eye[2];
+        double dx = cam.at[0] - cam.eye[0], dy = cam.at[1] - cam.eye[1],
+               dz = cam.at[2] - cam.eye[2];
         if (dx * dx + dz * dz < 1e-6 * dy * dy) { /* straight down or up: up is -z */
             cam.up[1] = 0.0;
             cam.up[2] = -1.0;

@@ -57,8 +57,7 @@ int sph_fields_parse(const char *list, uint32_t *fields, char *bad, size_t badle
     return 0;
 }
 
-int sph_frame_fill(frame *f, const sph_world *w, uint64_t seq, uint32_t fields,
-                   uint32_t *bad_node)
+int sph_frame_fill(frame *f, const sph_world *w, uint64_t seq, uint32_t fields, uint32_t *bad_node)
 {
     return sph_frame_fill_aniso(f, w, seq, fields, NULL, NULL, bad_node);
 }
@@ -87,7 +86,8 @@ static void fill_aniso(frame *f, const sph_world *w, float radius, const aniso_p
      * checks, and frame_validate below catches what got past them) */
     if (aniso_compute(&p, w->x, 3, w->n, w->n + w->nb, radius, NULL, NULL, 0.0f, g, c, &st) != 0) {
         aniso_params_default(&p);
-        BC_ASSERT(aniso_compute(&p, w->x, 3, w->n, w->n + w->nb, radius, NULL, NULL, 0.0f, g, c, &st) == 0);
+        BC_ASSERT(aniso_compute(&p, w->x, 3, w->n, w->n + w->nb, radius, NULL, NULL, 0.0f, g, c,
+                                &st) == 0);
     }
     if (c)
         for (uint32_t i = 0; i < w->n; i++) {

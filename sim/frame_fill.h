@@ -57,8 +57,7 @@ void sph_frame_params(float spacing, float *radius, float *threshold);
  * (SPH_FIELD_* bits) and validates it. Returns 0 or
  * the FRAME_E_* code of frame_validate (then *bad_node, if not NULL, is the first bad node):
  * a frame that fails is never to be published. */
-int sph_frame_fill(frame *f, const sph_world *w, uint64_t seq, uint32_t fields,
-                   uint32_t *bad_node);
+int sph_frame_fill(frame *f, const sph_world *w, uint64_t seq, uint32_t fields, uint32_t *bad_node);
 /* The same with the anisotropy's parameters (NULL: aniso_params_default with the world's
  * thread count) and what the computation did (stats, when not NULL and fields has aniso). */
 int sph_frame_fill_aniso(frame *f, const sph_world *w, uint64_t seq, uint32_t fields,

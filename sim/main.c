@@ -63,7 +63,7 @@ typedef struct options {
     uint64_t steps, particles, seed, publish_every, threads;
     double until, publish_hz, dt_max;
     int realtime, quiet, have_eos, have_model;
-    uint32_t fields; /* SPH_FIELD_* bits */
+    uint32_t fields;   /* SPH_FIELD_* bits */
     const char *aniso; /* aniso_params_parse spec, or NULL */
     sph_eos eos;
     sph_model model;
@@ -137,8 +137,10 @@ static int parse_args(int argc, char **argv, options *o)
             NEED_VALUE();
             char bad[64];
             if (sph_fields_parse(v, &o->fields, bad, sizeof bad)) {
-                fprintf(stderr, "blobcast-sim: --fields: unknown field '%s' (known: velocity, "
-                                "density, pressure, aniso, none, all)\n", bad);
+                fprintf(stderr,
+                        "blobcast-sim: --fields: unknown field '%s' (known: velocity, "
+                        "density, pressure, aniso, none, all)\n",
+                        bad);
                 return 1;
             }
         } else if (!strcmp(a, "--aniso")) {

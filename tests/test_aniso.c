@@ -78,10 +78,11 @@ static void test_lattice(void)
     uint32_t top = (uint32_t)((NZ / 2 * NY + NY - 1) * NX + NX / 2);
     g = G + 6 * top;
     double qx = quad(g, 1, 0, 0), qy = quad(g, 0, 1, 0), qz = quad(g, 0, 0, 1);
-    CHECK(qy > 4.0 * qx && qy > 4.0 * qz, "top face: expected |G e_y|^2 >> x, z; got %.4g %.4g %.4g",
-          qy, qx, qz);
-    CHECK(c[3 * top + 1] < pos[3 * top + 1] - 0.05f * S, "top centre: expected below %.5f, got %.5f",
-          (double)pos[3 * top + 1], (double)c[3 * top + 1]);
+    CHECK(qy > 4.0 * qx && qy > 4.0 * qz,
+          "top face: expected |G e_y|^2 >> x, z; got %.4g %.4g %.4g", qy, qx, qz);
+    CHECK(c[3 * top + 1] < pos[3 * top + 1] - 0.05f * S,
+          "top centre: expected below %.5f, got %.5f", (double)pos[3 * top + 1],
+          (double)c[3 * top + 1]);
     CHECK(fabs(c[3 * mid + 1] - pos[3 * mid + 1]) < 0.1f * S, "interior centre moved %.5f",
           (double)(c[3 * mid + 1] - pos[3 * mid + 1]));
 
@@ -163,7 +164,9 @@ static void test_degenerate(void)
             pos[3 * i + 1] = 0.1f * S * i * i;
             pos[3 * i + 2] = 0.0f;
         }
-        CHECK(aniso_compute(&p, pos, 3, (uint32_t)k, (uint32_t)k, R, NULL, NULL, 0, G, NULL, &st) == 0, "few");
+        CHECK(aniso_compute(&p, pos, 3, (uint32_t)k, (uint32_t)k, R, NULL, NULL, 0, G, NULL, &st) ==
+                  0,
+              "few");
         CHECK(st.sparse == (uint32_t)k, "%d points: expected all sparse, got %u", k, st.sparse);
         CHECK(fabs(G[0] - 1.0 / (p.sparse * R)) < 1e-3 / R, "%d points: G_xx %g, expected %g", k,
               (double)G[0], 1.0 / (p.sparse * R));
@@ -202,8 +205,10 @@ static void test_neighbour_only(void)
     CHECK(flat > 4.0, "free top: expected |G e_y|^2 / |G e_x|^2 > 4, got %.3g", flat);
     CHECK(aniso_compute(&p, pos, 3, n, n + m, R, NULL, NULL, 0, G, NULL, NULL) == 0, "walled");
     double round = quad(g, 0, 1, 0) / quad(g, 1, 0, 0);
-    CHECK(round < 1.5 && round > 1 / 1.5, "top under a wall: expected a round kernel (ratio "
-          "near 1), got %.3g", round);
+    CHECK(round < 1.5 && round > 1 / 1.5,
+          "top under a wall: expected a round kernel (ratio "
+          "near 1), got %.3g",
+          round);
     CHECK(aniso_compute(&p, pos, 3, n, n - 1, R, NULL, NULL, 0, G, NULL, NULL) == -EINVAL,
           "n_all < n accepted");
 }
@@ -220,7 +225,8 @@ static void test_params(void)
           (double)p.radius, (double)p.lambda, (double)p.ratio);
     CHECK(aniso_params_parse(&p, "ratio=40", bad, sizeof bad) == -EINVAL,
           "ratio beyond the frame's bound accepted");
-    CHECK(aniso_params_parse(&p, "colour=2", bad, sizeof bad) == -EINVAL && !strcmp(bad, "colour=2"),
+    CHECK(aniso_params_parse(&p, "colour=2", bad, sizeof bad) == -EINVAL &&
+              !strcmp(bad, "colour=2"),
           "unknown key: got '%s'", bad);
     CHECK(p.ratio == 8.0f, "a failed parse changed the params");
     float pos[3] = {0};

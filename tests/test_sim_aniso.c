@@ -52,7 +52,8 @@ int main(void)
         p.threads = 2;
         float *G = malloc((size_t)w->n * 6 * sizeof *G);
         float R = f->hdr.radius;
-        CHECK(aniso_compute(&p, w->x, 3, w->n, w->n + w->nb, R, NULL, NULL, 0, G, NULL, NULL) == 0, "compute");
+        CHECK(aniso_compute(&p, w->x, 3, w->n, w->n + w->nb, R, NULL, NULL, 0, G, NULL, NULL) == 0,
+              "compute");
         CHECK(!memcmp(G, g->data, (size_t)w->n * 6 * sizeof *G),
               "the frame's matrices differ from aniso_compute's");
         free(G);

@@ -100,8 +100,8 @@ int main(void)
     st = vt_run(a2, 60, &out, tmp);
     CHECK(st == 0, "computed kernels: expected exit 0, got %d: %s", st, out);
     free(out);
-    char *a3[] = {view, "--ring", name, "--surface", "iso", "--mesh-out", mesh_iso, "--timeout",
-                  "20", NULL};
+    char *a3[] = {view,         "--ring", name,        "--surface", "iso",
+                  "--mesh-out", mesh_iso, "--timeout", "20",        NULL};
     st = vt_run(a3, 60, &out, tmp);
     CHECK(st == 0, "iso: expected exit 0, got %d: %s", st, out);
     free(out);

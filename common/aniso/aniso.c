@@ -178,8 +178,7 @@ static double axis_factor(double ratio_sigma, const aniso_params *p)
 }
 
 /* Node i's G (6 floats) and centre shift m (3 floats, the offset of the weighted mean). */
-static int node_kernel(const aniso_params *p, float R, const nb_sums *s, float g[6],
-                       float m_out[3])
+static int node_kernel(const aniso_params *p, float R, const nb_sums *s, float g[6], float m_out[3])
 {
     m_out[0] = m_out[1] = m_out[2] = 0.0f;
     if (s->count - 1.0f < (float)p->min_neighbours) {
@@ -207,7 +206,8 @@ static int node_kernel(const aniso_params *p, float R, const nb_sums *s, float g
     double e1 = e[o[0]], e3 = e[o[2]];
     /* Rank < 3 to precision (coincident, collinear or coplanar points), a solve that did not
      * converge, or a sum that overflowed: the isotropic kernel. */
-    if (rc || !isfinite(e1) || !isfinite(e3) || !(e1 > 1e-12 * (double)R * R) || !(e3 > 1e-5 * e1)) {
+    if (rc || !isfinite(e1) || !isfinite(e3) || !(e1 > 1e-12 * (double)R * R) ||
+        !(e3 > 1e-5 * e1)) {
         aniso_isotropic(g, R);
         return NODE_DEGENERATE;
     }
@@ -392,7 +392,8 @@ static void run_grid(job *jb)
                                            _mm_cmplt_ps(d2, vr2));
                     __m128 wj = _mm_sub_ps(one, _mm_mul_ps(_mm_mul_ps(d2, _mm_sqrt_ps(d2)), vinv));
                     wj = _mm_and_ps(ok, wj);
-                    __m128 wx = _mm_mul_ps(wj, ex), wy = _mm_mul_ps(wj, ey), wz = _mm_mul_ps(wj, ez);
+                    __m128 wx = _mm_mul_ps(wj, ex), wy = _mm_mul_ps(wj, ey),
+                           wz = _mm_mul_ps(wj, ez);
                     acc[0] = _mm_add_ps(acc[0], wj);
                     acc[1] = _mm_add_ps(acc[1], _mm_and_ps(ok, one));
                     acc[2] = _mm_add_ps(acc[2], wx);
@@ -474,8 +475,8 @@ int aniso_compute(const aniso_params *p, const float *pos, size_t stride, uint32
                   uint32_t n_all, float R, const uint32_t *start, const uint32_t *idx,
                   float list_radius, float *G, float *centres, aniso_stats *stats)
 {
-    if (aniso_params_check(p) || !(R > 0.0f) || !isfinite(R) || n_all > (1u << 31) ||
-        n_all < n || stride < 3)
+    if (aniso_params_check(p) || !(R > 0.0f) || !isfinite(R) || n_all > (1u << 31) || n_all < n ||
+        stride < 3)
         return -EINVAL;
     double t0 = bc_clock_s(CLOCK_MONOTONIC);
     float r = p->radius * R;

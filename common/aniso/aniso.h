@@ -45,15 +45,15 @@
 #define ANISO_RATIO_MAX FRAME_ANISO_MAX_COND
 
 typedef struct aniso_params {
-    float radius;    /* anisotropy radius r in units of R */
-    float scale;     /* longest axis in units of R */
-    float power;     /* axes ∝ (σ_k / σ1)^power */
-    float ratio;     /* k_r: longest / shortest axis, 1..ANISO_RATIO_MAX */
-    int volume;      /* 1: rescale the axes to the volume of a ball of radius scale·R */
+    float radius;       /* anisotropy radius r in units of R */
+    float scale;        /* longest axis in units of R */
+    float power;        /* axes ∝ (σ_k / σ1)^power */
+    float ratio;        /* k_r: longest / shortest axis, 1..ANISO_RATIO_MAX */
+    int volume;         /* 1: rescale the axes to the volume of a ball of radius scale·R */
     int min_neighbours; /* N_ε: fewer neighbours give the sparse isotropic kernel */
-    float sparse;    /* k_n: a sparse node's radius in units of R */
-    float lambda;    /* centre smoothing, 0..1 */
-    int threads;     /* 1..64 */
+    float sparse;       /* k_n: a sparse node's radius in units of R */
+    float lambda;       /* centre smoothing, 0..1 */
+    int threads;        /* 1..64 */
 } aniso_params;
 
 /* What a computation did, for --stats. */

@@ -86,10 +86,10 @@ enum frame_flags {
 #define FRAME_ARRAY_ANISO "aniso"
 /* The largest condition number (longest / shortest axis) of an "aniso" matrix: a frame whose
  * "aniso" array has other than 6 components, or a matrix that is not positive definite or
- * has kappa(G) beyond this, fails validation with FRAME_E_ANISO and the node. 16 is four
- * times the kernels' default axis ratio (common/aniso/aniso.h's k_r = 4): room for other
- * producers' estimates, and small enough that no kernel is a needle the ray caster's bounds
- * would have to treat as a special case. */
+ * has kappa(G) beyond this, fails validation with FRAME_E_ANISO and the node. 16 is twice
+ * the kernels' default axis ratio (common/aniso/aniso.h's k_r = 8) and four times Yu & Turk's
+ * k_r = 4: room for other producers' estimates, and small enough that no kernel is a needle
+ * the ray caster's bounds would have to treat as a special case. */
 #define FRAME_ANISO_MAX_COND 16.0f
 
 /* Version 1's attribute kinds, kept for reading version 1 frames and files that name one
@@ -162,9 +162,9 @@ typedef struct frame {
     X(FRAME_E_RADIUS, -1006, "node radius not positive")                                           \
     X(FRAME_E_PARAM, -1007, "frame parameter out of range (threshold, strength, bounds or flags)") \
     X(FRAME_E_LONG, -1008, "frame has trailing bytes beyond its counts")                           \
-    X(FRAME_E_ARRAY, -1009, "bad per-node array (name, unit, component count, or too many)") \
-    X(FRAME_E_ANISO, -1010,                                                                    \
-      "bad anisotropic kernel matrix (\"aniso\": not positive definite, or condition number "  \
+    X(FRAME_E_ARRAY, -1009, "bad per-node array (name, unit, component count, or too many)")       \
+    X(FRAME_E_ANISO, -1010,                                                                        \
+      "bad anisotropic kernel matrix (\"aniso\": not positive definite, or condition number "      \
       "beyond 16)")
 
 enum frame_error { FRAME_ERRORS(BC_ERROR_ENUM) };

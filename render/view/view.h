@@ -44,8 +44,8 @@ typedef struct view_config {
     double max_mem_gib;      /* --max-memory: refuse frames estimated above it */
     int field_set;           /* --field given (overrides a node file's header) */
     rc_field field;
-    int surface;             /* view_surface */
-    aniso_params aniso;      /* --aniso: for frames that carry no kernels */
+    int surface;        /* view_surface */
+    aniso_params aniso; /* --aniso: for frames that carry no kernels */
     rc_opts rc;
     int cull_auto; /* no --cull/--no-cull: view_run decides once it knows window or not */
     /* camera: *_set say which were given */

@@ -104,7 +104,8 @@ void view_usage(FILE *f, const char *argv0)
           "  --help               this text\n"
           "\n"
           "window keys: drag left = orbit, right/middle = pan, scroll = zoom; F field,\n"
-          "A surface aniso/iso, S solver, M sum mode, C culling, N shading, G scene on/off, L legend, R reset camera,\n"
+          "A surface aniso/iso, S solver, M sum mode, C culling, N shading, G scene on/off, L "
+          "legend, R reset camera,\n"
           "space pause,\n"
           "left/right step (replay), Q or Esc quit.\n",
           f);
@@ -400,8 +401,10 @@ static const view_opt view_opts[] = {
 #define VIEW_NOPTS (sizeof view_opts / sizeof view_opts[0])
 #define O_FIRST 256 /* getopt_long's value of view_opts[0]; the others follow */
 #define O_HELP (O_FIRST + (int)VIEW_NOPTS)
-_Static_assert(sizeof(rc_field) == sizeof(int) && sizeof(((view_config *)0)->surface) == sizeof(int) && sizeof(rc_solver) == sizeof(int) &&
-                   sizeof(rc_sum) == sizeof(int) && sizeof(rc_shading) == sizeof(int),
+_Static_assert(sizeof(rc_field) == sizeof(int) &&
+                   sizeof(((view_config *)0)->surface) == sizeof(int) &&
+                   sizeof(rc_solver) == sizeof(int) && sizeof(rc_sum) == sizeof(int) &&
+                   sizeof(rc_shading) == sizeof(int),
                "OPT_PICK writes an int");
 
 /* Reads option o's argument a into the parse. 0, or -1 after printing one line. */

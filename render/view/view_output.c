@@ -115,11 +115,12 @@ int view_output_open(view_output **out, const view_config *cfg)
             free(o);
             return -1;
         }
-        fprintf(o->stats,
-                "frame,seq,nodes,ms_wall,ms_prep,ms_gl,fragments,boxes_drawn,boxes_culled,"
-                "mean_iters,ms_fetch,ms_out,ms_wait,ms_period,cpu_ms,ms_setup,ms_cast,ms_walk,"
-                "ms_exit,ms_compose,cpu_setup,cpu_cast,cpu_walk,cpu_exit,cpu_compose,aniso_computed,"
-                "aniso_sparse,aniso_degenerate,ms_aniso\n");
+        fprintf(
+            o->stats,
+            "frame,seq,nodes,ms_wall,ms_prep,ms_gl,fragments,boxes_drawn,boxes_culled,"
+            "mean_iters,ms_fetch,ms_out,ms_wait,ms_period,cpu_ms,ms_setup,ms_cast,ms_walk,"
+            "ms_exit,ms_compose,cpu_setup,cpu_cast,cpu_walk,cpu_exit,cpu_compose,aniso_computed,"
+            "aniso_sparse,aniso_degenerate,ms_aniso\n");
         fflush(o->stats);
     }
     *out = o;

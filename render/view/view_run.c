@@ -231,8 +231,7 @@ static void handle_input(view_state *s, const glctx_input *in)
             s->dirty = 1;
             break;
         case KEY_A:
-            view_source_set_surface(s->src,
-                                    s->scene,
+            view_source_set_surface(s->src, s->scene,
                                     view_source_surface(s->src) == VIEW_SURFACE_ANISO
                                         ? VIEW_SURFACE_ISO
                                         : VIEW_SURFACE_ANISO);
@@ -309,9 +308,8 @@ static void update_title(view_state *s, double now)
             s->info.time, shading_name(s->opts.shading), st, s->fps, s->last_ms, s->scene->count,
             (unsigned long long)s->info.behind,
             view_source_surface(s->src) == VIEW_SURFACE_ANISO ? "aniso" : "iso",
-            field_name(s->field), solver_name(s->opts.solver),
-            sum_name(s->opts.sum), s->opts.cull_interior ? "" : " nocull",
-            view_source_paused(s->src) ? " | paused" : "");
+            field_name(s->field), solver_name(s->opts.solver), sum_name(s->opts.sum),
+            s->opts.cull_interior ? "" : " nocull", view_source_paused(s->src) ? " | paused" : "");
     }
     glctx_set_title(s->ctx, t);
 }

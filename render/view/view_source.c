@@ -61,7 +61,7 @@ struct view_source {
     uint64_t state_epoch; /* of the segment last_state was seen on */
     double state_since, reattached_at;
     time_t state_since_wall; /* the wall clock at that change, as a person reads it */
-    double t_got; /* view_now() when the ring reader returned (the end of the wait) */
+    double t_got;            /* view_now() when the ring reader returned (the end of the wait) */
     int ever_live;
     double node_time;
     int node_has_time;
