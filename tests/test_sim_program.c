@@ -166,9 +166,12 @@ int main(void)
                   "poster: expected about 100 nodes, got %u", fr->hdr.node_count);
             CHECK_NEAR(fr->hdr.threshold, 0.4, 1e-6);
             const frame_array *v = frame_array_find(fr, FRAME_ARRAY_VELOCITY);
+            const frame_array *g = frame_array_find(fr, FRAME_ARRAY_ANISO);
             CHECK(v && v->components == 3 && frame_array_find(fr, FRAME_ARRAY_DENSITY) &&
-                      frame_array_find(fr, FRAME_ARRAY_PRESSURE) && fr->array_count == 3,
-                  "expected velocity, density and pressure (the default --fields), got %u arrays",
+                      frame_array_find(fr, FRAME_ARRAY_PRESSURE) && g && g->components == 6 &&
+                      fr->array_count == 4,
+                  "expected velocity, density, pressure and aniso (the default --fields), got "
+                  "%u arrays",
                   fr->array_count);
             CHECK(fr->hdr.radius > 0.03f && fr->hdr.radius < 0.08f,
                   "R = 2 s for s ~ 0.027 m: got %g", (double)fr->hdr.radius);
