@@ -60,6 +60,17 @@ struct rc_renderer {
     size_t map_cap;     /* entries */
     rc_node *gpu_nodes; /* the nodes as uploaded (ball radius in pad0), kept between frames */
     uint32_t gpu_nodes_cap;
+    /* Anisotropic kernels (the scene's has_aniso): gpu_nodes then hold each support's and
+     * iso-ellipsoid's bounding spheres in r and pad0 (so the lists, boxes and tiles work on
+     * spheres that hold the ellipsoids), and buf_aniso (tex_aniso over it) 8 floats per node:
+     * G, rho^2 and the solver's length scale (shaders/field.glsl, g0 and g1). */
+    int aniso;
+    unsigned buf_aniso, tex_aniso;
+    size_t aniso_cap; /* bytes allocated in buf_aniso */
+    float *gpu_aniso; /* 8 per node, gpu_aniso_cap nodes */
+    uint32_t gpu_aniso_cap;
+    float aniso_rmin;  /* the brute-force pass's scale: the largest bounding radius */
+    double *tile_dual; /* 6 per node: rc_tiles.dual (rho^2 (G G)^-1) */
     float *ball;
     uint8_t *inside;
     uint32_t inside_count;
@@ -139,5 +150,12 @@ int rc_draw_tiles(rc_renderer *r, const rc_program *pix, uint32_t counts[8]);
 int rc_draw_exit(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const rc_opts *o,
                  const rc_view *v, uint32_t nbox, int lists);
 void rc_end_raster(int prev_fbo, const int prev_vp[4]);
+
+/* A program key for this frame: with the anisotropic variant (RC_KEY_ANISO) while the
+ * renderer's scene has kernel matrices (rc_prepare_scene sets r->aniso). */
+static inline int rc_frame_key(const rc_renderer *r, int key)
+{
+    return r->aniso ? key | RC_KEY_ANISO : key;
+}
 
 #endif

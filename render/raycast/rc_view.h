@@ -15,7 +15,8 @@ struct rc_view {
     float tscale;
     float vp[16];
     int eye_outside; /* field(eye) < T with a margin, in double */
-    float rmin;      /* smallest support radius (the brute-force pass's step scale) */
+    float rmin;      /* smallest support radius (the brute-force pass's step scale; the
+                        largest bounding sphere's with anisotropic kernels) */
 };
 
 void rc_view_setup(const rc_scene *scene, const rc_camera *cam, rc_view *v);
