@@ -40,7 +40,7 @@ void aniso_params_default(aniso_params *p)
         .ratio = 8.0f,
         .volume = 1,
         .min_neighbours = 25,
-        .sparse = 0.5f,
+        .sparse = 1.0f,
         .lambda = 0.0f,
         .threads = 2,
     };
