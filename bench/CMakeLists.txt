@@ -34,6 +34,10 @@ target_link_libraries(blobcast-bench PRIVATE blobcast_raycast blobcast_render_me
 add_executable(blobcast-bench-lists bench_lists.c)
 target_link_libraries(blobcast-bench-lists PRIVATE blobcast_raycast)
 
+# blobcast-bench-dump-flips: intact frames a dump with random bit flips still gives back.
+add_executable(blobcast-bench-dump-flips bench_dump_flips.c)
+target_link_libraries(blobcast-bench-dump-flips PRIVATE blobcast_common)
+
 # blobcast-bench-aniso: the anisotropic kernels on a still tank (normals, volume) and their
 # cost on a large frame (docs/simulator.md, "Anisotropic kernels").
 add_executable(blobcast-bench-aniso bench_aniso.c)

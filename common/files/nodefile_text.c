@@ -3,8 +3,9 @@
  * Strictness: a line is blank, a comment, a header, or a row with exactly the fields the
  * header (or the first row) established; anything else is an error that names FILE:LINE.
  * Each line is copied into a NUL-terminated buffer before any strtod, so the input need not
- * be terminated and may hold NULs. CSV columns are found by name (csv_column); without a
- * header row the older positional form x,y,z[,radius[,strength]] applies.
+ * be terminated; a NUL byte inside a line is an error (it would cut the line short). CSV columns
+ * are found by name (csv_column); without a header row the older positional form
+ * x,y,z[,radius[,strength]] applies.
  */
 #include "nodefile_internal.h"
 
@@ -27,7 +28,8 @@ typedef struct nf_lines {
 } nf_lines;
 
 /* The next line into L->buf without its end of line. 1 = a line, 0 = end of input,
- * -1 = a line longer than the buffer. */
+ * -1 = a line longer than the buffer, -2 = a line holding a NUL byte (which would cut it
+ * short unseen). */
 static int next_line(nf_lines *L)
 {
     if (L->p >= L->end)
@@ -38,6 +40,8 @@ static int next_line(nf_lines *L)
     size_t n = (size_t)(e - L->p);
     if (n >= L->cap)
         return -1;
+    if (memchr(L->p, '\0', n))
+        return -2;
     memcpy(L->buf, L->p, n);
     if (n && L->buf[n - 1] == '\r')
         n--;
@@ -49,9 +53,13 @@ static int next_line(nf_lines *L)
 /* next_line for the parsers' loops: 1 = a line, 0 = the end or an error (in *rc). */
 static int text_line(nf_lines *L, const nf_ctx *c, int *rc)
 {
+    if (nf_stopped(c, (uint64_t)L->lineno + 1, rc))
+        return 0;
     int r = next_line(L);
-    if (r < 0)
+    if (r == -1)
         *rc = nf_fail(c, L->lineno, "line longer than %zu bytes", L->cap - 1);
+    else if (r < 0)
+        *rc = nf_fail(c, L->lineno, "a NUL byte in the line");
     return r > 0;
 }
 
@@ -263,6 +271,7 @@ static int csv_row_named(nf_data *d, const nf_ctx *c, const csv_state *st, long 
                          int64_t *cur_frame)
 {
     char what[192];
+    int64_t row_frame = -1;
     if (n != st->ncols)
         return nf_fail(c, ln, "%d field%s, the header row has %d", n, n == 1 ? "" : "s", st->ncols);
     /* The frame column first: rows of other frames are counted and skipped unparsed. */
@@ -281,11 +290,16 @@ static int csv_row_named(nf_data *d, const nf_ctx *c, const csv_state *st, long 
             d->frames++;
             *cur_frame = k;
         }
+        if (c->all_frames) {
+            row_frame = k;
+            continue;
+        }
         if (d->frame < 0)
             d->frame = c->want_frame >= 0 ? c->want_frame : k;
         if (k != d->frame)
             return 1;
     }
+    double row_time = NAN;
     float p[3] = {0, 0, 0}, r = -1.0f, s = -1.0f, a = 0.0f;
     for (int i = 0; i < n; i++) {
         int col = st->col[i];
@@ -307,6 +321,7 @@ static int csv_row_named(nf_data *d, const nf_ctx *c, const csv_state *st, long 
                 d->time = v;
                 d->has_time = 1;
             }
+            row_time = v;
             continue;
         }
         static const int kinds[] = {0,         NF_COORD,    NF_COORD, NF_COORD,
@@ -325,6 +340,10 @@ static int csv_row_named(nf_data *d, const nf_ctx *c, const csv_state *st, long 
     }
     if (nf_push(d, c, p, r, s, a) != 0)
         return nf_fail(c, ln, "more than %u nodes", c->max_nodes);
+    if (d->row_frame) {
+        d->row_frame[d->count - 1] = row_frame;
+        d->row_time[d->count - 1] = row_time;
+    }
     return 0;
 }
 
@@ -429,6 +448,12 @@ int nf_parse_csv(nf_data *d, const nf_ctx *c, const char *buf, size_t len)
     free(L.buf);
     if (rc)
         return rc;
+    if (d->row_frame && d->frame_lo < 0) { /* no frame column: one frame */
+        free(d->row_frame);
+        free(d->row_time);
+        d->row_frame = NULL;
+        d->row_time = NULL;
+    }
     if (st.named && d->frame >= 0 && c->want_frame >= 0 && d->count == 0)
         return nf_fail(c, 0, "no frame %lld (the frame column holds %lld..%lld)",
                        (long long)c->want_frame, (long long)d->frame_lo, (long long)d->frame_hi);
