@@ -446,7 +446,7 @@ int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const
         return -E2BIG;
     }
     int prc = frame_prepare(r, &f);
-    if (prc < 0) /* -ECANCELED (the stop flag), -ENOTSUP (kernels on the ambient grid), -EIO */
+    if (prc < 0) /* -ECANCELED, -ENOTSUP (anisotropic kernels on the ambient grid), else -EIO */
         return prc == -ECANCELED || prc == -ENOTSUP ? prc : -EIO;
     rc_program *prog[3];
     if (frame_programs(r, scene, &f.o, f.lists, f.tiles, prog) < 0)
