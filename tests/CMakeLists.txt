@@ -23,6 +23,8 @@ endfunction()
 
 # Frames, dumps and the blobcast-ring tool.
 blobcast_test(test_frame SOURCES test_frame.c LIBS blobcast_common TIMEOUT 60)
+# The anisotropic kernels (common/aniso/) and the frame's checks of their matrices.
+blobcast_test(test_aniso SOURCES test_aniso.c LIBS blobcast_common TIMEOUT 60)
 blobcast_test(test_readall SOURCES test_readall.c LIBS blobcast_common TIMEOUT 30)
 blobcast_test(test_dump SOURCES test_dump.c LIBS blobcast_common TIMEOUT 120)
 blobcast_test(test_nodefile SOURCES test_nodefile.c LIBS blobcast_common TIMEOUT 60)
@@ -45,6 +47,7 @@ blobcast_test(test_sim_front SOURCES test_sim_front.c LIBS blobcast_sim TIMEOUT 
 blobcast_test(test_sim_viscosity SOURCES test_sim_viscosity.c LIBS blobcast_sim TIMEOUT 60)
 blobcast_test(test_sim_surface_tension SOURCES test_sim_surface_tension.c LIBS blobcast_sim
   TIMEOUT 120)
+blobcast_test(test_sim_aniso SOURCES test_sim_aniso.c LIBS blobcast_sim TIMEOUT 60)
 blobcast_test(test_sim_determinism SOURCES test_sim_determinism.c LIBS blobcast_sim TIMEOUT 120)
 blobcast_test(test_sim_conservation SOURCES test_sim_conservation.c LIBS blobcast_sim
   TIMEOUT 120)
@@ -112,6 +115,9 @@ blobcast_test(test_view_ring SOURCES test_view_ring.c LIBS blobcast_gl blobcast_
 # What the viewer's window allows itself (key M's sums), no GL.
 blobcast_test(test_view_live SOURCES test_view_live.c LIBS blobcast_view TIMEOUT 30)
 blobcast_test(test_view_stop SOURCES test_view_stop.c LIBS blobcast_common TIMEOUT 120)
+# --surface, computed kernels and refused matrices, through --mesh-out (no GL).
+blobcast_test(test_view_aniso SOURCES test_view_aniso.c LIBS blobcast_common TIMEOUT 120)
+add_dependencies(test_view_aniso blobcast-view)
 add_dependencies(test_view_stop blobcast-view)
 add_dependencies(test_view_cli blobcast-view)
 add_dependencies(test_view_ring blobcast-view)

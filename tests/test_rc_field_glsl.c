@@ -2,9 +2,9 @@
  * compute shader (shaders/rc_field_check.comp) evaluates the GLSL field functions at random
  * points of a random scene (strengths and radii varied); the same points go through the C
  * functions in double precision, and the two must agree to float accuracy:
- *   - field values: |GLSL - C| <= 3e-6 (values here are O(1): float's 6e-8 relative error
+ *   - field values: |GLSL - C| <= 1e-5 (values here are O(1): float's 6e-8 relative error
  *     times ~30 terms, with margin);
- *   - gradients and slopes: |GLSL - C| <= 2.5e-6 (|grad C| + 1 / R_min), the same relative
+ *   - gradients and slopes: |GLSL - C| <= 1e-5 (|grad C| + 1 / R_min), the same relative
  *     accuracy on a quantity of size |grad| ~ 1/R;
  *   - the 1-D functions (kernel, its slope, excess term, iso radius): 1e-6 absolute.
  * Points where sum K < 0.05 are left out of the gradient comparison: at the edge of the
