@@ -86,6 +86,11 @@ typedef struct knobs {
     float cfl_sound; /* 0 = the model's */
     float delta;     /* 0 = the model's */
     float viscosity; /* laminar mu (Pa s), 0 = the model's (none for WCSPH) */
+    float alpha;     /* artificial viscosity, 0 = the model's; < 0: |alpha| at the 2 k
+                        spacing, scaled by s_2k / s so nu = alpha (h/2) c / 10 stays fixed */
+    int integrator;  /* 0 = the model's, 1 = euler, 2 = kdk */
+    int wall_rules;  /* 0 = the model's, else 1 + the SPH_WALL_* bits */
+    int uniform_start; /* 1: the column starts at rho0, not hydrostatic */
 } knobs;
 
 static void apply_knobs(sph_world_def *def, void *ctx)
@@ -104,6 +109,17 @@ static void apply_knobs(sph_world_def *def, void *ctx)
         def->params.delta = k->delta;
     if (k->viscosity > 0.0f)
         def->params.viscosity = k->viscosity;
+    if (k->alpha > 0.0f)
+        def->params.alpha = k->alpha;
+    if (k->alpha < 0.0f) /* the 2 k dam break's spacing: cbrt(0.25 * 0.5 * 0.25 / 2000) */
+        def->params.alpha = -k->alpha * cbrtf(0.25f * 0.5f * 0.25f / 2000.0f) /
+                            def->params.spacing;
+    if (k->integrator)
+        def->params.integrator = k->integrator == 2 ? SPH_INTEGRATOR_KDK : SPH_INTEGRATOR_EULER;
+    if (k->wall_rules > 0)
+        def->params.wall_rules = k->wall_rules - 1;
+    if (k->uniform_start)
+        def->densities = NULL;
 }
 
 static sph_world *make_world(const char *scene_or_json, int is_json, sph_model model,
@@ -581,6 +597,70 @@ static void section_kernel(void)
     gnuplot(script);
 }
 
+/* --only study: one dam break per resolution with the knobs of the command line, printing
+ * the three fronts against Martin & Moyce raw and with the +0.175 shift, and the energy. */
+static knobs study_knobs;
+static uint32_t study_counts[8] = {2000, 8000};
+static int study_nres = 2;
+static const char *study_label = "study";
+
+static void study_one(FILE *csv, uint32_t particles)
+{
+    knobs k = study_knobs;
+    sph_world *w = make_world("dambreak", 0, SPH_MODEL_WCSPH, particles, SPH_NB_GRID, &k);
+    sph_dambreak_track tr;
+    sph_blowup bu;
+    double pe0 = sph_world_potential_energy(w), c0 = cpu_now(), t0 = wall_now();
+    double mga = (double)w->n * w->params.mass * 9.81 * 0.25;
+    if (sph_dambreak_run(w, 0.25f, 0.0f, 3.0, 0.05, &tr, &bu))
+        die_blowup(&bu);
+    double cpu = cpu_now() - c0, wall = wall_now() - t0;
+    double released = pe0 - sph_world_potential_energy(w);
+    double lost = tr.energy[0] - tr.energy[tr.count - 1];
+    static sph_dambreak_track alt;
+    double e[3][2], sh[3][2];
+    for (int f = 0; f < 3; f++) {
+        alt = tr;
+        if (f == 1)
+            memcpy(alt.Z, tr.Zedge, sizeof alt.Z);
+        if (f == 2)
+            memcpy(alt.Z, tr.Zlink, sizeof alt.Z);
+        double a;
+        sph_dambreak_compare(&alt, &expdata, "mm225", 3.0, &e[f][0], &a);
+        best_shift(&alt, "mm225", &sh[f][0], &sh[f][1]);
+        for (int q = 0; q < alt.count; q++)
+            alt.T[q] += 0.175;
+        sph_dambreak_compare(&alt, &expdata, "mm225", 3.0, &e[f][1], &a);
+    }
+    for (int q = 0; q < tr.count; q++)
+        fprintf(csv, "%s,%u,%.4f,%.4f,%.4f,%.4f,%.6f\n", study_label, w->n, tr.T[q], tr.Z[q],
+                tr.Zedge[q], tr.Zlink[q], tr.energy[q]);
+    fprintf(csv, "\n\n");
+    say("study %-12s %6u fluid, alpha %.4f, delta %.3f, %s, walls %d, cfl %.3f: vs M&M T<=3 "
+        "raw / +0.175: quantile %+5.1f / %+5.1f %%, bulk edge %+5.1f / %+5.1f %%, linked "
+        "(2 nb in 1.5 s) %+5.1f / %+5.1f %% (best delay %.3f, |e| %.1f %%); energy lost by T = 3 "
+        "%.2f %% of M g a (%.2f %% of the %.3f J released), rise %.2g; %llu steps, %.2f ms CPU/step, "
+        "%.0f s wall, load %s\n",
+        study_label, w->n, (double)w->params.alpha, (double)w->params.delta,
+        sph_integrator_name(w->params.integrator), w->params.wall_rules,
+        (double)w->params.cfl_sound, 100 * e[0][0], 100 * e[0][1], 100 * e[1][0], 100 * e[1][1],
+        100 * e[2][0], 100 * e[2][1], sh[2][0], 100 * sh[2][1], 100 * lost / mga,
+        100 * lost / released, released, tr.max_energy_rise, (unsigned long long)tr.steps,
+        1e3 * cpu / (double)tr.steps, wall, load_average());
+    sph_world_destroy(w);
+}
+
+static void section_study(void)
+{
+    char path[1024], name[256];
+    snprintf(name, sizeof name, "validate-study-%s.csv", study_label);
+    FILE *csv = result_open(name, path, sizeof path);
+    fprintf(csv, "# label,particles,T,Z_quantile,Z_edge,Z_linked,energy_J\n");
+    for (int r = 0; r < study_nres; r++)
+        study_one(csv, study_counts[r]);
+    fclose(csv);
+}
+
 static void usage(FILE *f)
 {
     fprintf(f, "usage: blobcast-bench-validate [--only SECTION] [--quick] [--out DIR] "
@@ -620,6 +700,24 @@ int main(int argc, char **argv)
                         argv[i]);
                 return CLI_EXIT_USAGE;
             }
+        } else if (i + 1 < argc && !strcmp(argv[i], "--alpha")) {
+            study_knobs.alpha = (float)atof(argv[++i]);
+        } else if (i + 1 < argc && !strcmp(argv[i], "--delta")) {
+            study_knobs.delta = (float)atof(argv[++i]);
+        } else if (i + 1 < argc && !strcmp(argv[i], "--cfl")) {
+            study_knobs.cfl_sound = (float)atof(argv[++i]);
+        } else if (i + 1 < argc && !strcmp(argv[i], "--integrator")) {
+            study_knobs.integrator = !strcmp(argv[++i], "kdk") ? 2 : 1;
+        } else if (i + 1 < argc && !strcmp(argv[i], "--wall-rules")) {
+            study_knobs.wall_rules = 1 + atoi(argv[++i]);
+        } else if (!strcmp(argv[i], "--uniform-start")) {
+            study_knobs.uniform_start = 1;
+        } else if (i + 1 < argc && !strcmp(argv[i], "--label")) {
+            study_label = argv[++i];
+        } else if (i + 1 < argc && !strcmp(argv[i], "--particles")) {
+            study_nres = 0;
+            for (char *tok = strtok(argv[++i], ","); tok && study_nres < 8; tok = strtok(NULL, ","))
+                study_counts[study_nres++] = (uint32_t)atoi(tok);
         } else if (i + 1 < argc && !strcmp(argv[i], "--data")) {
             data_path = argv[++i];
         } else {
@@ -630,9 +728,9 @@ int main(int argc, char **argv)
             return CLI_EXIT_USAGE;
         }
     }
-    const char *sections[] = {"dambreak", "rest", "speed", "identical", "kernel"};
+    const char *sections[] = {"dambreak", "rest", "speed", "identical", "kernel", "study"};
     int known = !only;
-    for (int k = 0; k < 5 && !known; k++)
+    for (int k = 0; k < 6 && !known; k++)
         known = !strcmp(only, sections[k]);
     if (!known) {
         fprintf(stderr, "blobcast-bench-validate: unknown section %s (see --help)\n", only);
@@ -662,6 +760,8 @@ int main(int argc, char **argv)
         section_dambreak(quick);
     if (!only || !strcmp(only, "kernel"))
         section_kernel();
+    if (only && !strcmp(only, "study"))
+        section_study();
     fclose(summary);
     return CLI_EXIT_OK;
 }

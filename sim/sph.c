@@ -52,6 +52,22 @@ int sph_model_parse(const char *s, sph_model *m)
     return 0;
 }
 
+const char *sph_integrator_name(sph_integrator m)
+{
+    return m == SPH_INTEGRATOR_KDK ? "kdk" : "euler";
+}
+
+int sph_integrator_parse(const char *s, sph_integrator *m)
+{
+    if (!strcmp(s, "euler"))
+        *m = SPH_INTEGRATOR_EULER;
+    else if (!strcmp(s, "kdk"))
+        *m = SPH_INTEGRATOR_KDK;
+    else
+        return -EINVAL;
+    return 0;
+}
+
 const char *sph_blowup_name(sph_blowup_kind k)
 {
     switch (k) {
@@ -115,6 +131,8 @@ void sph_params_default(sph_params *p, float spacing, sph_model model)
     p->surface_threshold = 0.25f / p->h;
     p->alpha = 0.02f;
     p->delta = 0.1f;
+    p->integrator = SPH_INTEGRATOR_EULER;
+    p->wall_rules = SPH_WALL_PAIR_CLAMP | SPH_WALL_ONE_SIDED | SPH_WALL_PB_CLAMP;
     if (model == SPH_MODEL_WCSPH) {
         p->h = 2.6f * spacing;
         p->clamp_negative = 0;
@@ -151,7 +169,9 @@ int sph_params_check(const sph_params *p)
         (p->model != SPH_MODEL_WCSPH && p->model != SPH_MODEL_MULLER) ||
         !(isfinite(p->alpha) && p->alpha >= 0.0f && p->alpha <= 10.0f) ||
         !(isfinite(p->delta) && p->delta >= 0.0f && p->delta <= 1.0f) ||
-        (p->pressure_form != SPH_PRESSURE_MONAGHAN && p->pressure_form != SPH_PRESSURE_MULLER))
+        (p->pressure_form != SPH_PRESSURE_MONAGHAN && p->pressure_form != SPH_PRESSURE_MULLER) ||
+        (p->integrator != SPH_INTEGRATOR_EULER && p->integrator != SPH_INTEGRATOR_KDK) ||
+        p->wall_rules < 0 || p->wall_rules > 7)
         return SPH_E_PARAM;
     for (int a = 0; a < 3; a++)
         if (!isfinite(p->gravity[a]))
@@ -331,6 +351,7 @@ void sph_world_destroy(sph_world *w)
 void sph_world_invalidate(sph_world *w)
 {
     w->need_rebuild = 1;
+    ((sph_world_priv *)w->scratch)->accel_valid = 0;
 }
 
 void sph_blowup_set(sph_blowup *bu, sph_blowup_kind kind, uint64_t step, uint32_t i, float value,

@@ -59,6 +59,23 @@ typedef enum sph_model {
 const char *sph_model_name(sph_model m);
 int sph_model_parse(const char *s, sph_model *m); /* "wcsph" | "muller"; 0 or -EINVAL */
 
+/* The time integration of the WCSPH model (sph_step.c). */
+typedef enum sph_integrator {
+    SPH_INTEGRATOR_EULER = 0, /* symplectic Euler: rho, then v, then x (first order) */
+    SPH_INTEGRATOR_KDK = 1,   /* kick-drift-kick leapfrog with the density at the midpoint
+                                 (second order, one force evaluation per step) */
+} sph_integrator;
+
+const char *sph_integrator_name(sph_integrator m);
+int sph_integrator_parse(const char *s, sph_integrator *m); /* "euler" | "kdk"; 0 or -EINVAL */
+
+/* The WCSPH model's wall rules beyond the textbook Adami treatment (wcsph.c), a bit mask. */
+enum {
+    SPH_WALL_PAIR_CLAMP = 1,  /* a fluid-wall pressure pair term never pulls (clamped at 0) */
+    SPH_WALL_ONE_SIDED = 2,   /* the wall's continuity term never takes rho below rho0 */
+    SPH_WALL_PB_CLAMP = 4,    /* a wall particle's extrapolated pressure is clamped at 0 */
+};
+
 typedef struct sph_box {
     float min[3], max[3];
 } sph_box;
@@ -102,6 +119,8 @@ typedef struct sph_params {
     /* WCSPH only */
     float alpha; /* Monaghan's artificial viscosity coefficient */
     float delta; /* delta-SPH density diffusion coefficient (Molteni & Colagrossi 2009) */
+    sph_integrator integrator;
+    int wall_rules; /* SPH_WALL_* bits */
 } sph_params;
 
 /* Defaults for spacing s and a model. Both: water (rho0 1000, Tait gamma 7), ideal EOS,

@@ -20,6 +20,7 @@ typedef struct sph_thread_out {
 typedef struct sph_step_ctx {
     sph_world *w;
     float dt;
+    int half_drift; /* phase_integrate: 1 = the KDK step's second drift x += v dt / 2 only */
     sph_thread_out out[SPH_MAX_THREADS];
 } sph_step_ctx;
 
@@ -29,6 +30,7 @@ typedef struct sph_world_priv {
     uint32_t *bstart, *bidx; /* boundary particle b's fluid neighbours: bidx[bstart[b]..) */
     size_t bcap;
     uint8_t *guarded; /* n: 1 once the guard has moved fluid particle i */
+    int accel_valid;  /* KDK: w->a holds the forces of the current state */
 } sph_world_priv;
 
 void sph_blowup_set(sph_blowup *bu, sph_blowup_kind kind, uint64_t step, uint32_t i, float value,

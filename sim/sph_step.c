@@ -65,7 +65,7 @@ static void phase_integrate(void *vctx, int t, int nthreads)
     const sph_params *pp = &w->params;
     const float dt = ctx->dt;
     const float damp = pp->damping > 0.0f ? 1.0f / (1.0f + pp->damping * dt) : 1.0f;
-    const int guard_only = pp->model == SPH_MODEL_WCSPH;
+    const int guard_only = pp->model == SPH_MODEL_WCSPH, half = ctx->half_drift;
     unsigned lo, hi;
     sph_pool_range(w->n, t, nthreads, &lo, &hi);
     float disp2 = 0.0f, vmax2 = 0.0f;
@@ -76,9 +76,14 @@ static void phase_integrate(void *vctx, int t, int nthreads)
     for (unsigned i = lo; i < hi; i++) {
         float *x = w->x + 3 * (size_t)i, *v = w->v + 3 * (size_t)i;
         const float *a = w->a + 3 * (size_t)i, *xb = w->x_build + 3 * (size_t)i;
-        for (int c = 0; c < 3; c++) {
-            v[c] = (v[c] + a[c] * dt) * damp;
-            x[c] += v[c] * dt;
+        if (half) {
+            for (int c = 0; c < 3; c++)
+                x[c] += v[c] * (0.5f * dt);
+        } else {
+            for (int c = 0; c < 3; c++) {
+                v[c] = (v[c] + a[c] * dt) * damp;
+                x[c] += v[c] * dt;
+            }
         }
         if (!guard_only) {
             sph_collide(&w->tank, w->obstacles, w->obstacle_count, pp->restitution, pp->friction, x,
@@ -106,8 +111,49 @@ static void phase_integrate(void *vctx, int t, int nthreads)
     o->disp2 = disp2;
     o->guard = guard;
     o->guard_new = guard_new;
-    if (guard_only)
-        o->vmax2 = vmax2; /* the Müller step took its own before the forces */
+    if (guard_only && !half)
+        o->vmax2 = vmax2; /* the Müller step took its own before the forces; KDK after its kick */
+}
+
+/* KDK, the first half: v += a dt / 2 (the forces of the step's start), x += v dt / 2. */
+static void phase_kick_drift(void *vctx, int t, int nthreads)
+{
+    step_ctx *ctx = vctx;
+    sph_world *w = ctx->w;
+    const float hdt = 0.5f * ctx->dt;
+    unsigned lo, hi;
+    sph_pool_range(w->n, t, nthreads, &lo, &hi);
+    for (size_t c = 3 * (size_t)lo; c < 3 * (size_t)hi; c++) {
+        w->v[c] += w->a[c] * hdt;
+        w->x[c] += w->v[c] * hdt;
+    }
+}
+
+/* KDK, the last kick: v += a dt / 2 with the forces of the step's end, the largest speed and
+ * the state check. */
+static void phase_kick(void *vctx, int t, int nthreads)
+{
+    step_ctx *ctx = vctx;
+    sph_world *w = ctx->w;
+    thread_out *o = &ctx->out[t];
+    const sph_params *pp = &w->params;
+    const float hdt = 0.5f * ctx->dt;
+    const float damp = pp->damping > 0.0f ? 1.0f / (1.0f + pp->damping * ctx->dt) : 1.0f;
+    unsigned lo, hi;
+    sph_pool_range(w->n, t, nthreads, &lo, &hi);
+    float vmax2 = 0.0f;
+    for (unsigned i = lo; i < hi; i++) {
+        float *v = w->v + 3 * (size_t)i;
+        const float *a = w->a + 3 * (size_t)i;
+        for (int c = 0; c < 3; c++)
+            v[c] = (v[c] + a[c] * hdt) * damp;
+        float v2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
+        if (v2 > vmax2)
+            vmax2 = v2;
+        if (o->bu.kind == SPH_BLOWUP_NONE)
+            sph_particle_check(w, i, &o->bu);
+    }
+    o->vmax2 = vmax2;
 }
 
 /* The blow-up with the lowest particle index over the threads, if any. */
@@ -174,6 +220,7 @@ int sph_world_update_density(sph_world *w)
         return rc;
     step_ctx *ctx = &((sph_world_priv *)w->scratch)->ctx;
     ctx->w = w;
+    ((sph_world_priv *)w->scratch)->accel_valid = 0;
     if (w->params.model == SPH_MODEL_WCSPH) {
         /* The density is state (continuity): only the walls follow the fluid. */
         for (uint32_t i = 0; i < w->n; i++) {
@@ -235,7 +282,11 @@ static int finish_step(sph_world *w, step_ctx *ctx, int nthreads, float dt, sph_
     w->guard_hits += w->guard_last;
     w->vmax2_last = vmax2;
     float half = 0.5f * w->params.skin;
-    if (!(disp2 < half * half))
+    /* KDK evaluates its forces at the step's end, one more step of motion past this state:
+     * keep a margin of two such steps. */
+    if (w->params.model == SPH_MODEL_WCSPH && w->params.integrator == SPH_INTEGRATOR_KDK)
+        half -= 2.0f * dt * sqrtf(vmax2);
+    if (!(half > 0.0f && disp2 < half * half))
         w->need_rebuild = 1;
     return collect_blowup(ctx, nthreads, bu);
 }
@@ -320,6 +371,78 @@ static int step_wcsph(sph_world *w, step_ctx *ctx, int nthreads, sph_blowup *bu)
     return finish_step(w, ctx, nthreads, dt, bu);
 }
 
+/* WCSPH's walls and forces at the current state, timed; the largest acceleration. */
+static int wcsph_forces(sph_world *w, step_ctx *ctx, int nthreads, sph_blowup *bu)
+{
+    double t2 = now_s(), c2 = cpu_s();
+    if (w->nb)
+        sph_pool_run(w->pool, sph_wcsph_walls, ctx);
+    sph_pool_run(w->pool, sph_wcsph_forces, ctx);
+    w->timing.forces += now_s() - t2;
+    w->timing.cpu_forces += cpu_s() - c2;
+    w->amax2_last = max_amax2(ctx, nthreads);
+    if (!isfinite(w->amax2_last)) {
+        float dummy;
+        return choose_dt(w, 0.0f, w->amax2_last, &dummy, bu);
+    }
+    return 0;
+}
+
+/* WCSPH, kick-drift-kick (SPH_INTEGRATOR_KDK): with a the forces of the step's start,
+ *   v += a dt/2,  x += v dt/2,  rho += dt drho(x, v)  (the density at the midpoint),
+ *   x += v dt/2,  a = forces(x, rho, v),  v += a dt/2.
+ * The pressure part is the Störmer-Verlet (leapfrog) of the pair (rho, v) and of (x, v), so
+ * it is second order and symplectic with one force evaluation per step, like symplectic
+ * Euler; only the velocity-dependent dissipative terms (artificial viscosity, the laminar
+ * term) see the half-step velocity. The first step (or one after sph_world_invalidate)
+ * evaluates the forces of the start first. */
+static int step_wcsph_kdk(sph_world *w, step_ctx *ctx, int nthreads, sph_blowup *bu)
+{
+    sph_world_priv *pv = w->scratch;
+    int rc;
+    if (!pv->accel_valid || !w->step) {
+        ctx->dt = 0.0f;
+        if ((rc = wcsph_forces(w, ctx, nthreads, bu)))
+            return rc;
+        w->vmax2_last = sph_world_max_speed(w) * sph_world_max_speed(w);
+        pv->accel_valid = 1;
+    }
+    float dt;
+    if ((rc = choose_dt(w, w->vmax2_last, w->amax2_last, &dt, bu)))
+        return rc;
+    ctx->dt = dt;
+    double t1 = now_s(), c1 = cpu_s();
+    sph_pool_run(w->pool, phase_kick_drift, ctx);
+    sph_pool_run(w->pool, sph_wcsph_continuity, ctx);
+    sph_pool_run(w->pool, sph_wcsph_density_update, ctx);
+    if ((rc = collect_blowup(ctx, nthreads, bu)))
+        return rc;
+    ctx->half_drift = 1;
+    sph_pool_run(w->pool, phase_integrate, ctx);
+    ctx->half_drift = 0;
+    w->timing.density += now_s() - t1;
+    w->timing.cpu_density += cpu_s() - c1;
+    if ((rc = collect_blowup(ctx, nthreads, bu)))
+        return rc;
+    thread_out keep[SPH_MAX_THREADS];
+    memcpy(keep, ctx->out, (size_t)nthreads * sizeof *keep);
+    if ((rc = wcsph_forces(w, ctx, nthreads, bu)))
+        return rc;
+    double t3 = now_s(), c3 = cpu_s();
+    sph_pool_run(w->pool, phase_kick, ctx);
+    for (int t = 0; t < nthreads; t++) { /* the drift's guard counts and displacement */
+        float vmax2 = ctx->out[t].vmax2;
+        sph_blowup b = ctx->out[t].bu;
+        ctx->out[t] = keep[t];
+        ctx->out[t].vmax2 = vmax2;
+        if (b.kind != SPH_BLOWUP_NONE && ctx->out[t].bu.kind == SPH_BLOWUP_NONE)
+            ctx->out[t].bu = b;
+    }
+    w->timing.integrate += now_s() - t3;
+    w->timing.cpu_integrate += cpu_s() - c3;
+    return finish_step(w, ctx, nthreads, dt, bu);
+}
+
 int sph_world_step(sph_world *w, sph_blowup *bu)
 {
     sph_blowup local;
@@ -339,7 +462,9 @@ int sph_world_step(sph_world *w, sph_blowup *bu)
     }
     w->timing.neighbors += now_s() - t0;
     w->timing.cpu_neighbors += cpu_s() - c0;
+    ctx->half_drift = 0;
     if (w->params.model == SPH_MODEL_WCSPH)
-        return step_wcsph(w, ctx, nthreads, bu);
+        return w->params.integrator == SPH_INTEGRATOR_KDK ? step_wcsph_kdk(w, ctx, nthreads, bu)
+                                                           : step_wcsph(w, ctx, nthreads, bu);
     return step_muller(w, ctx, nthreads, bu);
 }

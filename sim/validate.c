@@ -168,6 +168,67 @@ float sph_world_bulk_edge(const sph_world *w, int axis, float link)
     return edge;
 }
 
+float sph_world_front_linked(const sph_world *w, int axis, float link, int min_nb)
+{
+    const uint32_t n = w->n;
+    float lo[3], hi[3];
+    int dim[3];
+    size_t ncell = 1;
+    for (int a = 0; a < 3; a++) {
+        lo[a] = w->tank.min[a] - link, hi[a] = w->tank.max[a] + link;
+        dim[a] = (int)((hi[a] - lo[a]) / link) + 1;
+        ncell *= (size_t)dim[a];
+    }
+    uint32_t *cstart = xcalloc(ncell + 1, sizeof(uint32_t));
+    uint32_t *cell_of = xmalloc_array(n, sizeof(uint32_t));
+    uint32_t *cidx = xmalloc_array(n, sizeof(uint32_t));
+    for (uint32_t i = 0; i < n; i++) {
+        int c[3];
+        for (int a = 0; a < 3; a++) {
+            c[a] = (int)((w->x[3 * (size_t)i + a] - lo[a]) / link);
+            c[a] = c[a] < 0 ? 0 : c[a] >= dim[a] ? dim[a] - 1 : c[a];
+        }
+        cell_of[i] = (uint32_t)(((size_t)c[2] * dim[1] + c[1]) * dim[0] + c[0]);
+        cstart[cell_of[i] + 1]++;
+    }
+    for (size_t c = 0; c < ncell; c++)
+        cstart[c + 1] += cstart[c];
+    uint32_t *fill = xmalloc_array(ncell, sizeof(uint32_t));
+    memcpy(fill, cstart, ncell * sizeof(uint32_t));
+    for (uint32_t i = 0; i < n; i++)
+        cidx[fill[cell_of[i]]++] = i;
+    free(fill);
+    float front = -INFINITY;
+    for (uint32_t i = 0; i < n; i++) {
+        const float *xi = w->x + 3 * (size_t)i;
+        if (!(xi[axis] > front))
+            continue;
+        size_t cz = cell_of[i] / ((size_t)dim[0] * dim[1]), cy = cell_of[i] / dim[0] % dim[1],
+               cx = cell_of[i] % dim[0];
+        int count = 0;
+        for (int dz = -1; dz <= 1 && count < min_nb; dz++)
+            for (int dy = -1; dy <= 1 && count < min_nb; dy++)
+                for (int dx = -1; dx <= 1 && count < min_nb; dx++) {
+                    long x = (long)cx + dx, y = (long)cy + dy, z = (long)cz + dz;
+                    if (x < 0 || y < 0 || z < 0 || x >= dim[0] || y >= dim[1] || z >= dim[2])
+                        continue;
+                    size_t cell = ((size_t)z * dim[1] + y) * dim[0] + x;
+                    for (uint32_t q = cstart[cell]; q < cstart[cell + 1] && count < min_nb; q++) {
+                        const float *xj = w->x + 3 * (size_t)cidx[q];
+                        float d0 = xi[0] - xj[0], d1 = xi[1] - xj[1], d2 = xi[2] - xj[2];
+                        if (cidx[q] != i && d0 * d0 + d1 * d1 + d2 * d2 < link * link)
+                            count++;
+                    }
+                }
+        if (count >= min_nb)
+            front = xi[axis];
+    }
+    free(cstart);
+    free(cell_of);
+    free(cidx);
+    return front;
+}
+
 int sph_dambreak_run(sph_world *w, float a, float x0, double T_end, double dT,
                      sph_dambreak_track *tr, sph_blowup *bu)
 {
@@ -189,6 +250,8 @@ int sph_dambreak_run(sph_world *w, float a, float x0, double T_end, double dT,
         tr->T[k] = w->time * tscale;
         tr->Z[k] = (sph_world_quantile(w, 0, 0.995) + half - x0) / a;
         tr->Zedge[k] = (sph_world_bulk_edge(w, 0, 1.5f * w->params.spacing) + half - x0) / a;
+        tr->Zlink[k] =
+            (sph_world_front_linked(w, 0, 1.5f * w->params.spacing, 2) + half - x0) / a;
         tr->energy[k] = sph_world_energy(w);
         if (k) {
             double v = (tr->Z[k] - tr->Z[k - 1]) * a / ((tr->T[k] - tr->T[k - 1]) / tscale);

@@ -31,6 +31,11 @@ float sph_world_quantile(const sph_world *w, int axis, double q);
  * still joined to it does. Allocates scratch, O(n). */
 float sph_world_bulk_edge(const sph_world *w, int axis, float link);
 
+/* The front of the issue-22 check: the largest coordinate on axis over the fluid particles that
+ * have at least min_nb other fluid particles closer than link (a lone droplet, or a pair, does
+ * not count; a tongue one particle thick does). Allocates scratch, O(n). */
+float sph_world_front_linked(const sph_world *w, int axis, float link, int min_nb);
+
 /* A dam break of a column a wide (its face at x = x0 + a, the wall at x0) sampled every dT
  * in T = t sqrt(2 g / a) up to T_end: the front Z = (x_front - x0) / a with x_front the
  * 99.5 % quantile of x plus s/2 (the surface lies half a spacing beyond the last centres),
@@ -40,6 +45,7 @@ typedef struct sph_dambreak_track {
     double T[512], Z[512], energy[512];
     double Zedge[512];      /* the leading edge of the connected bulk (sph_world_bulk_edge, link
                                1.5 s) + s/2, the same scale as Z */
+    double Zlink[512];      /* sph_world_front_linked (link 1.5 s, 2 neighbours) + s/2 */
     double max_speed_ratio; /* the front's largest speed over Ritter's 2 sqrt(g 2a) */
     double max_energy_rise; /* largest rise of the energy above an earlier value / (m g 2a) */
     uint64_t steps;

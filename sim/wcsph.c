@@ -93,7 +93,9 @@ void sph_wcsph_walls(void *vctx, int t, int nthreads)
                 vb[a] = sw > 0.0 ? (float)(-sv[a] / sw) : 0.0f;
         }
         float pb = sw > 0.0 ? (float)((sp + sg) / sw) : 0.0f;
-        if (!(pb > 0.0f))
+        if (!(pb > 0.0f) && (pp->wall_rules & SPH_WALL_PB_CLAMP))
+            pb = 0.0f;
+        if (!isfinite(pb))
             pb = 0.0f;
         float rb = sph_eos_density(pp, pb);
         w->p[ib] = pb;
@@ -167,7 +169,7 @@ void sph_wcsph_continuity(void *vctx, int t, int nthreads)
         }
         /* A wall compresses a particle that comes at it but, like its pressure, never
          * stretches one below rho0 as it leaves: that would be the pull the forces refuse. */
-        if (dwall < 0.0f && rhoi < pp->rest_density)
+        if (dwall < 0.0f && rhoi < pp->rest_density && (pp->wall_rules & SPH_WALL_ONE_SIDED))
             dwall = 0.0f;
         w->drho[i] = drho + dwall;
     }
@@ -209,6 +211,7 @@ void sph_wcsph_forces(void *vctx, int t, int nthreads)
     const float hs = 0.5f * pp->h, eta2 = 0.01f * hs * hs;
     const float av = pp->alpha * pp->sound_speed * hs; /* Pi = -av (v.x / (r^2 + eta2)) / rho */
     const float mu2 = 2.0f * pp->viscosity;            /* Morris: mu_i + mu_j */
+    const int pair_clamp = pp->wall_rules & SPH_WALL_PAIR_CLAMP;
     const uint32_t *start = w->nlist.start, *idx = w->nlist.idx;
     unsigned lo, hi;
     sph_pool_range(n, t, nthreads, &lo, &hi);
@@ -222,7 +225,7 @@ void sph_wcsph_forces(void *vctx, int t, int nthreads)
             if (!pair_get(w, i, j, &pr))
                 continue;
             float pij = pi_rho2 + w->p_rho2[j];
-            if (j >= n && pij < 0.0f)
+            if (j >= n && pij < 0.0f && pair_clamp)
                 pij = 0.0f;   /* a wall pushes, never pulls: see the walls note above */
             if (pr.vr < 0.0f) /* 1 / mean density */
                 pij -= 2.0f * av * pr.vr / ((pr.r2 + eta2) * (rhoi + w->rho[j]));
