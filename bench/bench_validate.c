@@ -91,6 +91,7 @@ typedef struct knobs {
     int integrator;  /* 0 = the model's, 1 = euler, 2 = kdk */
     int wall_rules;  /* 0 = the model's, else 1 + the SPH_WALL_* bits */
     int uniform_start; /* 1: the column starts at rho0, not hydrostatic */
+    float shift;       /* particle shifting A, < 0 = off, 0 = the model's */
 } knobs;
 
 static void apply_knobs(sph_world_def *def, void *ctx)
@@ -120,6 +121,8 @@ static void apply_knobs(sph_world_def *def, void *ctx)
         def->params.wall_rules = k->wall_rules - 1;
     if (k->uniform_start)
         def->densities = NULL;
+    if (k->shift != 0.0f)
+        def->params.shift = k->shift > 0.0f ? k->shift : 0.0f;
 }
 
 static sph_world *make_world(const char *scene_or_json, int is_json, sph_model model,
@@ -337,7 +340,9 @@ static void section_dambreak(int quick)
 static const char *rest_json =
     "{\"name\": \"rest\", \"tank\": {\"min\": [0,0,0], \"max\": [0.2, 0.3, 0.1]},\n"
     " \"fluid\": [{\"box\": {\"min\": [0,0,0], \"max\": [0.2, 0.2, 0.1]}}]}\n";
+static knobs study_knobs; /* --alpha, --integrator ...: the study's and the rest run's */
 static double rest_seconds = 3.0;
+static int rest_no_muller; /* --no-muller: the WCSPH rest run only */
 
 /* The state at the end of a rest run against depth, in bins one spacing deep: for the fluid
  * away from the walls, the fluid within s of a wall or the floor, and the boundary particles
@@ -408,11 +413,11 @@ static void section_rest(void)
         exit(CLI_EXIT_RUNTIME);
     }
     fprintf(csv, "model,t,height_ratio,rho_err,rho_err_wall,p_err,p_err_wall,p_err_boundary,"
-                 "guard_hits,guard_particles,energy\n");
+                 "guard_hits,guard_particles,energy,max_speed\n");
     fprintf(prof, "model,kind,depth,count,rho_min,rho_mean,rho_max,p_min,p_mean,p_max\n");
-    for (int m = 0; m < 2; m++) {
+    for (int m = 0; m < 2 - rest_no_muller; m++) {
         sph_model model = m ? SPH_MODEL_MULLER : SPH_MODEL_WCSPH;
-        knobs k = {0};
+        knobs k = m ? (knobs){0} : study_knobs;
         sph_world *w = make_world(rest_json, 1, model, 8000, SPH_NB_GRID, &k);
         double e0 = sph_world_energy(w), emin = e0, rise = 0.0, cpu0 = cpu_now(),
                wall0 = wall_now();
@@ -430,10 +435,10 @@ static void section_rest(void)
                 rise = e - emin;
             if (e < emin)
                 emin = e;
-            fprintf(csv, "%s,%.3f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%llu,%u,%.6g\n",
+            fprintf(csv, "%s,%.3f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%llu,%u,%.6g,%.5f\n",
                     sph_model_name(model), w->time, st.height_ratio, st.rho_err, st.rho_err_wall,
                     st.p_err, st.p_err_wall, st.p_err_boundary, (unsigned long long)w->guard_hits,
-                    w->guard_particles, e);
+                    w->guard_particles, e, (double)sph_world_max_speed(w));
             fflush(csv);
             if (q % 5 == 0)
                 fprintf(stderr, "rest %s: t = %.1f of %.1f s, %llu steps, %.2f ms CPU/step\n",
@@ -442,17 +447,20 @@ static void section_rest(void)
         }
         rest_profile(prof, w, H);
         double scale = (double)w->n * w->params.mass * 9.81 * H;
-        say("rest %-6s %u fluid + %u boundary, t = %.2f s (%llu steps, %.2f ms CPU and %.2f ms "
+        say("rest %-6s %-5s %u fluid + %u boundary, t = %.2f s (%llu steps, %.2f ms CPU and %.2f ms "
             "wall per step, load average %s): height %.4f of start, max |rho/rho0 - 1| %.4f "
             "(walls %.4f, %u particles within s of a wall), max |p - rho0 g d| / (rho0 g H) "
             "%.4f (walls %.4f; %u boundary particles near the fluid %.4f), guard %llu hits on "
-            "%u particles (%.3f %% of the particles), energy rise %.2g of m g H\n",
-            sph_model_name(model), w->n, w->nb, w->time, (unsigned long long)w->step,
+            "%u particles (%.3f %% of the particles), energy rise %.2g of m g H, max speed "
+            "%.2g m/s\n",
+            sph_model_name(model), m ? "" : sph_integrator_name(w->params.integrator), w->n,
+            w->nb, w->time, (unsigned long long)w->step,
             1e3 * (cpu_now() - cpu0) / (double)w->step,
             1e3 * (wall_now() - wall0) / (double)w->step, load_average(), st.height_ratio,
             st.rho_err, st.rho_err_wall, st.wall_particles, st.p_err, st.p_err_wall,
             st.boundary_particles, st.p_err_boundary, (unsigned long long)w->guard_hits,
-            w->guard_particles, 100.0 * (double)w->guard_particles / w->n, rise / scale);
+            w->guard_particles, 100.0 * (double)w->guard_particles / w->n, rise / scale,
+            (double)sph_world_max_speed(w));
         sph_world_destroy(w);
         fprintf(csv, "\n\n");
     }
@@ -599,7 +607,6 @@ static void section_kernel(void)
 
 /* --only study: one dam break per resolution with the knobs of the command line, printing
  * the three fronts against Martin & Moyce raw and with the +0.175 shift, and the energy. */
-static knobs study_knobs;
 static uint32_t study_counts[8] = {2000, 8000};
 static int study_nres = 2;
 static const char *study_label = "study";
@@ -636,14 +643,14 @@ static void study_one(FILE *csv, uint32_t particles)
         fprintf(csv, "%s,%u,%.4f,%.4f,%.4f,%.4f,%.6f\n", study_label, w->n, tr.T[q], tr.Z[q],
                 tr.Zedge[q], tr.Zlink[q], tr.energy[q]);
     fprintf(csv, "\n\n");
-    say("study %-12s %6u fluid, alpha %.4f, delta %.3f, %s, walls %d, cfl %.3f: vs M&M T<=3 "
+    say("study %-12s %6u fluid, alpha %.4f, delta %.3f, %s, walls %d, shift %.1f, cfl %.3f: vs M&M T<=3 "
         "raw / +0.175: quantile %+5.1f / %+5.1f %%, bulk edge %+5.1f / %+5.1f %%, linked "
         "(2 nb in 1.5 s) %+5.1f / %+5.1f %% (best delay %.3f, |e| %.1f %%); energy lost by T = 3 "
         "%.2f %% of M g a (%.2f %% of the %.3f J released), rise %.2g; %llu steps, %.2f ms CPU/step, "
         "%.0f s wall, load %s\n",
         study_label, w->n, (double)w->params.alpha, (double)w->params.delta,
         sph_integrator_name(w->params.integrator), w->params.wall_rules,
-        (double)w->params.cfl_sound, 100 * e[0][0], 100 * e[0][1], 100 * e[1][0], 100 * e[1][1],
+        (double)w->params.shift, (double)w->params.cfl_sound, 100 * e[0][0], 100 * e[0][1], 100 * e[1][0], 100 * e[1][1],
         100 * e[2][0], 100 * e[2][1], sh[2][0], 100 * sh[2][1], 100 * lost / mga,
         100 * lost / released, released, tr.max_energy_rise, (unsigned long long)tr.steps,
         1e3 * cpu / (double)tr.steps, wall, load_average());
@@ -710,6 +717,12 @@ int main(int argc, char **argv)
             study_knobs.integrator = !strcmp(argv[++i], "kdk") ? 2 : 1;
         } else if (i + 1 < argc && !strcmp(argv[i], "--wall-rules")) {
             study_knobs.wall_rules = 1 + atoi(argv[++i]);
+        } else if (i + 1 < argc && !strcmp(argv[i], "--shift")) {
+            study_knobs.shift = (float)atof(argv[++i]);
+            if (study_knobs.shift == 0.0f)
+                study_knobs.shift = -1.0f;
+        } else if (!strcmp(argv[i], "--no-muller")) {
+            rest_no_muller = 1;
         } else if (!strcmp(argv[i], "--uniform-start")) {
             study_knobs.uniform_start = 1;
         } else if (i + 1 < argc && !strcmp(argv[i], "--label")) {

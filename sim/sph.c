@@ -171,7 +171,8 @@ int sph_params_check(const sph_params *p)
         !(isfinite(p->delta) && p->delta >= 0.0f && p->delta <= 1.0f) ||
         (p->pressure_form != SPH_PRESSURE_MONAGHAN && p->pressure_form != SPH_PRESSURE_MULLER) ||
         (p->integrator != SPH_INTEGRATOR_EULER && p->integrator != SPH_INTEGRATOR_KDK) ||
-        p->wall_rules < 0 || p->wall_rules > 7)
+        p->wall_rules < 0 || p->wall_rules > 7 ||
+        !(isfinite(p->shift) && p->shift >= 0.0f && p->shift <= 100.0f))
         return SPH_E_PARAM;
     for (int a = 0; a < 3; a++)
         if (!isfinite(p->gravity[a]))
@@ -253,6 +254,7 @@ static int wcsph_setup(sph_world *w, const sph_world_def *def)
         w->p_rho2[i] = w->p[i] * w->inv_rho[i] * w->inv_rho[i];
     }
     w->drho = xcalloc(w->n, sizeof(float));
+    w->shift_gc = xcalloc(4 * (size_t)w->n, sizeof(float));
     return 0;
 }
 
@@ -335,6 +337,7 @@ void sph_world_destroy(sph_world *w)
     free(w->rho);
     free(w->p);
     free(w->drho);
+    free(w->shift_gc);
     free(w->p_rho2);
     free(w->inv_rho);
     free(w->obstacles);

@@ -121,6 +121,8 @@ typedef struct sph_params {
     float delta; /* delta-SPH density diffusion coefficient (Molteni & Colagrossi 2009) */
     sph_integrator integrator;
     int wall_rules; /* SPH_WALL_* bits */
+    float shift;    /* particle shifting coefficient A (Skillen et al. 2013, as DualSPHysics):
+                       dx = -A h |v| dt grad C away from the free surface; 0 = off */
 } sph_params;
 
 /* Defaults for spacing s and a model. Both: water (rho0 1000, Tait gamma 7), ideal EOS,
@@ -208,6 +210,7 @@ typedef struct sph_world {
     float *a;                /* 3 n */
     float *rho, *p;          /* n + nb each */
     float *drho;             /* n: the density's rate (WCSPH) */
+    float *shift_gc;         /* 4 n: grad C and div r of the last continuity pass (shifting) */
     float *p_rho2, *inv_rho; /* n + nb: p / rho^2 and 1 / rho, kept with rho (WCSPH) */
     float mass_b;            /* a boundary particle's mass */
     uint64_t guard_hits;     /* WCSPH: times the position clamp had to act (a last resort) */

@@ -66,6 +66,9 @@ static void phase_integrate(void *vctx, int t, int nthreads)
     const float dt = ctx->dt;
     const float damp = pp->damping > 0.0f ? 1.0f / (1.0f + pp->damping * dt) : 1.0f;
     const int guard_only = pp->model == SPH_MODEL_WCSPH, half = ctx->half_drift;
+    const int shift_now = guard_only && pp->shift > 0.0f &&
+                          (half || pp->integrator == SPH_INTEGRATOR_EULER);
+    const float shift_k = shift_now ? pp->shift * pp->h * dt : 0.0f;
     unsigned lo, hi;
     sph_pool_range(w->n, t, nthreads, &lo, &hi);
     float disp2 = 0.0f, vmax2 = 0.0f;
@@ -83,6 +86,16 @@ static void phase_integrate(void *vctx, int t, int nthreads)
             for (int c = 0; c < 3; c++) {
                 v[c] = (v[c] + a[c] * dt) * damp;
                 x[c] += v[c] * dt;
+            }
+        }
+        if (shift_k > 0.0f) {
+            /* Particle shifting (Skillen et al. 2013, the form DualSPHysics uses): away from
+             * the free surface (div r >= 2.75 of the interior's 3), dx = -A h |v| dt grad C. */
+            const float *sg = w->shift_gc + 4 * (size_t)i;
+            if (sg[3] >= 2.75f) {
+                float f = -shift_k * sqrtf(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+                for (int c = 0; c < 3; c++)
+                    x[c] += f * sg[c];
             }
         }
         if (!guard_only) {

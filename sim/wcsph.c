@@ -146,17 +146,25 @@ void sph_wcsph_continuity(void *vctx, int t, int nthreads)
     const float m = pp->mass, mb = w->mass_b, c = pp->sound_speed;
     const float dc = pp->delta * 0.5f * pp->h * c * 2.0f; /* delta (h/2) c 2 */
     const float hyd = pp->rest_density / (c * c);
+    const int shifting = pp->shift > 0.0f;
     const uint32_t *start = w->nlist.start, *idx = w->nlist.idx;
     unsigned lo, hi;
     sph_pool_range(n, t, nthreads, &lo, &hi);
     for (unsigned i = lo; i < hi; i++) {
         const float rhoi = w->rho[i];
         float drho = 0.0f, dwall = 0.0f;
+        float gc[3] = {0.0f, 0.0f, 0.0f}, divr = 0.0f;
         for (uint32_t q = start[i]; q < start[i + 1]; q++) {
             uint32_t j = idx[q];
             wc_pair pr;
             if (!pair_get(w, i, j, &pr))
                 continue;
+            if (shifting) { /* grad C = sum V_j grad W_ij, div r = -sum V_j x_ij . grad W_ij */
+                float vg = (j >= n ? mb : m) * w->inv_rho[j] * pr.g;
+                for (int a = 0; a < 3; a++)
+                    gc[a] += vg * pr.d[a];
+                divr -= vg * pr.r2;
+            }
             if (j >= n) {
                 dwall += mb * pr.g * pr.vr;
                 continue;
@@ -172,6 +180,10 @@ void sph_wcsph_continuity(void *vctx, int t, int nthreads)
         if (dwall < 0.0f && rhoi < pp->rest_density && (pp->wall_rules & SPH_WALL_ONE_SIDED))
             dwall = 0.0f;
         w->drho[i] = drho + dwall;
+        if (shifting) {
+            float *sg = w->shift_gc + 4 * (size_t)i;
+            sg[0] = gc[0], sg[1] = gc[1], sg[2] = gc[2], sg[3] = divr;
+        }
     }
 }
 

@@ -44,6 +44,7 @@ blobcast_test(test_sim_coincident SOURCES test_sim_coincident.c LIBS blobcast_si
 blobcast_test(test_sim_front SOURCES test_sim_front.c LIBS blobcast_sim TIMEOUT 60)
 blobcast_test(test_sim_viscosity SOURCES test_sim_viscosity.c LIBS blobcast_sim TIMEOUT 60)
 blobcast_test(test_sim_coefficients SOURCES test_sim_coefficients.c LIBS blobcast_sim TIMEOUT 60)
+blobcast_test(test_sim_integrator SOURCES test_sim_integrator.c LIBS blobcast_sim TIMEOUT 60)
 blobcast_test(test_sim_surface_tension SOURCES test_sim_surface_tension.c LIBS blobcast_sim
   TIMEOUT 120)
 blobcast_test(test_sim_determinism SOURCES test_sim_determinism.c LIBS blobcast_sim TIMEOUT 120)
