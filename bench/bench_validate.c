@@ -12,6 +12,10 @@
  *             grid and FLANN, with the count of boundary particles.
  *   identical FLANN and grid runs of 200 steps hash the same.
  *   kernel    the support h/s (2.2, 2.6, 3.0) at 8 k: front error against CPU cost per step.
+ *   causes    issue 22's candidates for a front error that grows with resolution (viscosity,
+ *             wall rules, time step and integration, the start), one at a time at 2 k and 8 k,
+ *             with three fronts raw and shifted by +0.175 in T, and the energy lost by T = 3.
+ *   study     (only with --only) one dam break per --particles count with the knobs given.
  *
  * The dam-break sections measure two fronts (validate.h): the 99.5 % quantile of x and the
  * leading edge of the connected bulk, and print, as a diagnosis only, the constant delay of
@@ -502,36 +506,42 @@ static void section_rest(void)
     gnuplot(script);
 }
 
-/* CPU and wall time per step of the 10 k dam break from the same warm state. */
-static void speed_row(sph_model model, sph_nb_kind nb, int steps)
+/* CPU and wall time per step of the 10 k dam break from the same warm state; integ selects the
+ * WCSPH time integration (0 = the model's default). */
+static void speed_row(sph_model model, sph_nb_kind nb, int steps, int integ)
 {
-    knobs k = {0};
+    knobs k = {.integrator = integ};
     sph_world *w = make_world("dambreak", 0, model, 10000, nb, &k);
     sph_blowup bu;
     while (w->time < 0.05)
         if (sph_world_step(w, &bu))
             die_blowup(&bu);
-    double c0 = cpu_now(), t0 = wall_now();
+    double c0 = cpu_now(), t0 = wall_now(), sim0 = w->time;
     for (int q = 0; q < steps; q++)
         if (sph_world_step(w, &bu))
             die_blowup(&bu);
     double cpu = (cpu_now() - c0) / steps, wall = (wall_now() - t0) / steps;
-    say("speed %-6s %-5s %u fluid + %u boundary: %.2f ms CPU/step (2 threads: %.0f steps/s if "
-        "both cores were free), %.0f steps/s wall at load average %s; dt %.3g s, %.1f "
-        "list pairs per particle\n",
-        sph_model_name(model), sph_nb_name(nb), w->n, w->nb, 1e3 * cpu, 2.0 / cpu, 1.0 / wall,
-        load_average(), (double)w->last_dt, (double)w->nlist.start[w->n] / w->n);
+    say("speed %-6s %-5s %-5s %u fluid + %u boundary: %.2f ms CPU/step (2 threads: %.0f steps/s "
+        "if both cores were free), %.0f steps/s wall at load average %s; dt %.3g s (CFL sound "
+        "%.2f), %.1f list pairs per particle, %.3g simulated s per CPU s\n",
+        sph_model_name(model), model == SPH_MODEL_WCSPH ? sph_integrator_name(w->params.integrator)
+                                                        : "",
+        sph_nb_name(nb), w->n, w->nb, 1e3 * cpu, 2.0 / cpu, 1.0 / wall, load_average(),
+        (double)w->last_dt, (double)w->params.cfl_sound, (double)w->nlist.start[w->n] / w->n,
+        (w->time - sim0) / (cpu * steps));
     sph_world_destroy(w);
 }
 
 static void section_speed(void)
 {
     for (int rep = 0; rep < 2; rep++) {
-        speed_row(SPH_MODEL_WCSPH, SPH_NB_GRID, 200);
-        speed_row(SPH_MODEL_MULLER, SPH_NB_GRID, 200);
+        speed_row(SPH_MODEL_WCSPH, SPH_NB_GRID, 200, 1);
+        speed_row(SPH_MODEL_WCSPH, SPH_NB_GRID, 200, 2);
+        speed_row(SPH_MODEL_MULLER, SPH_NB_GRID, 200, 0);
     }
-    speed_row(SPH_MODEL_WCSPH, SPH_NB_FLANN, 200);
-    speed_row(SPH_MODEL_MULLER, SPH_NB_FLANN, 200);
+    speed_row(SPH_MODEL_WCSPH, SPH_NB_FLANN, 200, 1);
+    speed_row(SPH_MODEL_WCSPH, SPH_NB_FLANN, 200, 2);
+    speed_row(SPH_MODEL_MULLER, SPH_NB_FLANN, 200, 0);
 }
 
 static uint64_t hash_state(const sph_world *w)
@@ -611,9 +621,14 @@ static uint32_t study_counts[8] = {2000, 8000};
 static int study_nres = 2;
 static const char *study_label = "study";
 
-static void study_one(FILE *csv, uint32_t particles)
+typedef struct study_result {
+    uint32_t n;
+    double err[3][2]; /* quantile, bulk edge, linked front: raw, +0.175 */
+    double delay, delay_abs, lost_mga, lost_released, ms_per_step;
+} study_result;
+
+static study_result study_one(FILE *csv, uint32_t particles, knobs k)
 {
-    knobs k = study_knobs;
     sph_world *w = make_world("dambreak", 0, SPH_MODEL_WCSPH, particles, SPH_NB_GRID, &k);
     sph_dambreak_track tr;
     sph_blowup bu;
@@ -654,7 +669,15 @@ static void study_one(FILE *csv, uint32_t particles)
         100 * e[2][0], 100 * e[2][1], sh[2][0], 100 * sh[2][1], 100 * lost / mga,
         100 * lost / released, released, tr.max_energy_rise, (unsigned long long)tr.steps,
         1e3 * cpu / (double)tr.steps, wall, load_average());
+    study_result r = {.n = w->n,
+                      .delay = sh[2][0],
+                      .delay_abs = sh[2][1],
+                      .lost_mga = lost / mga,
+                      .lost_released = lost / released,
+                      .ms_per_step = 1e3 * cpu / (double)tr.steps};
+    memcpy(r.err, e, sizeof r.err);
     sph_world_destroy(w);
+    return r;
 }
 
 static void section_study(void)
@@ -664,7 +687,49 @@ static void section_study(void)
     FILE *csv = result_open(name, path, sizeof path);
     fprintf(csv, "# label,particles,T,Z_quantile,Z_edge,Z_linked,energy_J\n");
     for (int r = 0; r < study_nres; r++)
-        study_one(csv, study_counts[r]);
+        study_one(csv, study_counts[r], study_knobs);
+    fclose(csv);
+}
+
+/* --only causes: the candidates of issue 22 for a front error that grows with resolution,
+ * each changed alone at 2 k and 8 k (--particles replaces the counts). */
+static void section_causes(void)
+{
+    char path[1024], tpath[1024];
+    FILE *csv = result_open("validate-causes.csv", path, sizeof path);
+    FILE *tracks = result_open("validate-causes-tracks.csv", tpath, sizeof tpath);
+    fprintf(csv, "# blobcast-bench-validate --only causes: the dam break with one setting changed; "
+                 "errors vs Martin & Moyce (a = 2.25 in) for T <= 3, fractions; energy lost by "
+                 "T = 3 over M g a and over the potential energy released; CPU ms per step (2 "
+                 "threads, loaded machine)\n");
+    fprintf(csv, "variant,particles,err_quantile,err_quantile_shift,err_edge,err_edge_shift,"
+                 "err_linked,err_linked_shift,best_delay_linked,best_delay_abs_err,lost_mga,"
+                 "lost_released,cpu_ms_per_step\n");
+    fprintf(tracks, "# label,particles,T,Z_quantile,Z_edge,Z_linked,energy_J\n");
+    struct {
+        const char *label;
+        knobs k;
+    } v[] = {
+        {"default", {.smoothing = 0.0f}},
+        {"alpha/2", {.alpha = 0.01f}},
+        {"nu fixed (alpha 0.02 s_2k / s)", {.alpha = -0.02f}},
+        {"textbook Adami walls (no clamps)", {.wall_rules = 1 + 0}},
+        {"no artificial viscosity at walls", {.wall_rules = 1 + 15}},
+        {"dt/2 (CFL sound 0.075)", {.cfl_sound = 0.075f}},
+        {"kick-drift-kick", {.integrator = 2}},
+        {"uniform start (rho0)", {.uniform_start = 1}},
+    };
+    for (size_t q = 0; q < sizeof v / sizeof v[0]; q++)
+        for (int r = 0; r < study_nres; r++) {
+            study_label = v[q].label;
+            study_result x = study_one(tracks, study_counts[r], v[q].k);
+            fprintf(csv, "%s,%u,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.3f,%.4f,%.4f,%.4f,%.2f\n",
+                    v[q].label, x.n, x.err[0][0], x.err[0][1], x.err[1][0], x.err[1][1],
+                    x.err[2][0], x.err[2][1], x.delay, x.delay_abs, x.lost_mga, x.lost_released,
+                    x.ms_per_step);
+            fflush(csv);
+        }
+    fclose(tracks);
     fclose(csv);
 }
 
@@ -672,7 +737,7 @@ static void usage(FILE *f)
 {
     fprintf(f, "usage: blobcast-bench-validate [--only SECTION] [--quick] [--out DIR] "
                "[--data FILE]\n"
-               "  sections: dambreak rest speed identical kernel (default: all)\n"
+               "  sections: dambreak rest speed identical kernel causes (default: all), study\n"
                "  dambreak: WCSPH at 2k, 8k and 30k, the seed's model at 8k, then the 2k run "
                "with dt/2,\n"
                "            delta 0.05 and 0.2, and water's viscosity (the sensitivity CSV)\n"
@@ -682,6 +747,13 @@ static void usage(FILE *f)
                "  --out DIR where the CSV, PNG and summary go (default bench/results)\n"
                "  --data FILE  the experiments (default bench/dambreak_front_experiments.dat)\n"
                "  --rest-seconds S  how long the rest tank runs (default 3)\n"
+               "  causes:   issue 22's candidates for the dam-break front's growth with\n"
+               "            resolution, one at a time at 2k and 8k (validate-causes.csv)\n"
+               "  study:    one dam break per --particles N,N.. with --alpha A (< 0: nu fixed\n"
+               "            at the 2k value), --delta D, --cfl C, --integrator euler|kdk,\n"
+               "            --wall-rules BITS (sph.h SPH_WALL_*), --shift A, --uniform-start,\n"
+               "            --label NAME; --integrator and --shift also apply to rest;\n"
+               "            --no-muller: rest without the seed's model\n"
                "Run from the repository root. Takes about 15 to 30 minutes on 2 loaded cores.\n");
 }
 
@@ -741,9 +813,10 @@ int main(int argc, char **argv)
             return CLI_EXIT_USAGE;
         }
     }
-    const char *sections[] = {"dambreak", "rest", "speed", "identical", "kernel", "study"};
+    const char *sections[] = {"dambreak", "rest",  "speed", "identical",
+                              "kernel",   "study", "causes"};
     int known = !only;
-    for (int k = 0; k < 6 && !known; k++)
+    for (int k = 0; k < 7 && !known; k++)
         known = !strcmp(only, sections[k]);
     if (!known) {
         fprintf(stderr, "blobcast-bench-validate: unknown section %s (see --help)\n", only);
@@ -775,6 +848,8 @@ int main(int argc, char **argv)
         section_kernel();
     if (only && !strcmp(only, "study"))
         section_study();
+    if (!only || !strcmp(only, "causes"))
+        section_causes();
     fclose(summary);
     return CLI_EXIT_OK;
 }

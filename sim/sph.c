@@ -171,7 +171,7 @@ int sph_params_check(const sph_params *p)
         !(isfinite(p->delta) && p->delta >= 0.0f && p->delta <= 1.0f) ||
         (p->pressure_form != SPH_PRESSURE_MONAGHAN && p->pressure_form != SPH_PRESSURE_MULLER) ||
         (p->integrator != SPH_INTEGRATOR_EULER && p->integrator != SPH_INTEGRATOR_KDK) ||
-        p->wall_rules < 0 || p->wall_rules > 7 ||
+        p->wall_rules < 0 || p->wall_rules > 15 ||
         !(isfinite(p->shift) && p->shift >= 0.0f && p->shift <= 100.0f))
         return SPH_E_PARAM;
     for (int a = 0; a < 3; a++)

@@ -74,6 +74,7 @@ enum {
     SPH_WALL_PAIR_CLAMP = 1,  /* a fluid-wall pressure pair term never pulls (clamped at 0) */
     SPH_WALL_ONE_SIDED = 2,   /* the wall's continuity term never takes rho below rho0 */
     SPH_WALL_PB_CLAMP = 4,    /* a wall particle's extrapolated pressure is clamped at 0 */
+    SPH_WALL_NO_AV = 8,       /* no artificial viscosity against walls (free slip) */
 };
 
 typedef struct sph_box {

@@ -224,6 +224,7 @@ void sph_wcsph_forces(void *vctx, int t, int nthreads)
     const float av = pp->alpha * pp->sound_speed * hs; /* Pi = -av (v.x / (r^2 + eta2)) / rho */
     const float mu2 = 2.0f * pp->viscosity;            /* Morris: mu_i + mu_j */
     const int pair_clamp = pp->wall_rules & SPH_WALL_PAIR_CLAMP;
+    const int wall_av = !(pp->wall_rules & SPH_WALL_NO_AV);
     const uint32_t *start = w->nlist.start, *idx = w->nlist.idx;
     unsigned lo, hi;
     sph_pool_range(n, t, nthreads, &lo, &hi);
@@ -239,7 +240,7 @@ void sph_wcsph_forces(void *vctx, int t, int nthreads)
             float pij = pi_rho2 + w->p_rho2[j];
             if (j >= n && pij < 0.0f && pair_clamp)
                 pij = 0.0f;   /* a wall pushes, never pulls: see the walls note above */
-            if (pr.vr < 0.0f) /* 1 / mean density */
+            if (pr.vr < 0.0f && (j < n || wall_av)) /* 1 / mean density */
                 pij -= 2.0f * av * pr.vr / ((pr.r2 + eta2) * (rhoi + w->rho[j]));
             float mj = j >= n ? mb : m;
             float cf = -mj * pij * pr.g;
