@@ -45,6 +45,7 @@ static void usage(FILE *out)
         "  --eos ideal|tait      equation of state (default: the scene's)\n"
         "  --model wcsph|muller  SPH model (default: the scene's, wcsph in the built-in ones)\n"
         "  --dt-max DT           cap on the time step in seconds (the CFL bound still rules)\n"
+        "  --integrator euler|kdk  WCSPH time integration (default: the scene's, euler)\n"
         "  --quiet               no progress line\n"
         "  --help                this text\n");
 }
@@ -59,7 +60,8 @@ typedef struct options {
     const char *scene, *ring, *record, *stats;
     uint64_t steps, particles, seed, publish_every, threads;
     double until, publish_hz, dt_max;
-    int realtime, quiet, have_eos, have_model;
+    int realtime, quiet, have_eos, have_model, have_integrator;
+    sph_integrator integrator;
     int attr; /* FRAME_ATTR_* */
     sph_eos eos;
     sph_model model;
@@ -160,6 +162,11 @@ static int parse_args(int argc, char **argv, options *o)
             if (sph_model_parse(v, &o->model))
                 return bad_arg(a, v);
             o->have_model = 1;
+        } else if (!strcmp(a, "--integrator")) {
+            NEED_VALUE();
+            if (sph_integrator_parse(v, &o->integrator))
+                return bad_arg(a, v);
+            o->have_integrator = 1;
         } else if (!strcmp(a, "--dt-max")) {
             NEED_VALUE();
             if (parse_pos_double(v, &o->dt_max))
@@ -195,6 +202,8 @@ static int make_world(const options *o, sph_scene *scene, sph_world **w)
         scene->dt_max = (float)o->dt_max;
     if (o->have_model)
         scene->model = o->model;
+    if (o->have_integrator)
+        scene->integrator = (int)o->integrator;
     sph_scene_opts so = {.particles = (uint32_t)o->particles,
                          .seed = o->seed,
                          .threads = (int)o->threads,

@@ -10,7 +10,8 @@
  *     "physics": { "rest_density", "eos": "ideal"|"tait", "sound_speed" (0 = auto),
  *                  "sound_speed_factor", "viscosity" (< 0 = auto), "viscosity_alpha",
  *                  "surface_tension", "gravity": [..], "restitution", "friction",
- *                  "smoothing" (h / s), "skin" (delta / h), "dt_max" },
+ *                  "smoothing" (h / s), "skin" (delta / h), "dt_max",
+ *                  WCSPH: "alpha", "delta", "integrator": "euler"|"kdk", "shift" },
  *     "publish": {"hz": F} | {"every": K} }
  * Errors name the key by its path ("fluid[1].box.min") and the line of that key, which is
  * found in the raw text by scene_locate.c since cJSON keeps no positions; a syntax error
@@ -227,6 +228,8 @@ static int parse_physics(pctx *c, const cJSON *obj, sph_scene *sc)
                                        "smoothing",
                                        "skin",
                                        "dt_max",
+                                       "integrator",
+                                       "shift",
                                        NULL};
     int rc = check_keys(c, obj, keys);
     if (rc)
@@ -249,6 +252,17 @@ static int parse_physics(pctx *c, const cJSON *obj, sph_scene *sc)
         if (rc)
             return rc;
     }
+    const cJSON *integ = cJSON_GetObjectItemCaseSensitive(obj, "integrator");
+    if (integ) {
+        sph_integrator m = SPH_INTEGRATOR_EULER;
+        push(c, "integrator");
+        if (!cJSON_IsString(integ) || sph_integrator_parse(integ->valuestring, &m))
+            rc = fail(c, "expected \"euler\" or \"kdk\"");
+        pop(c);
+        if (rc)
+            return rc;
+        sc->integrator = (int)m;
+    }
     if ((rc = get_number(c, obj, "rest_density", 1, 1e5, 0, &sc->rest_density)) ||
         (rc = get_number(c, obj, "sound_speed", 0, 1e4, 0, &sc->sound_speed)) ||
         (rc = get_number(c, obj, "sound_speed_factor", 1, 1000, 0, &sc->sound_speed_factor)) ||
@@ -262,7 +276,8 @@ static int parse_physics(pctx *c, const cJSON *obj, sph_scene *sc)
         (rc = get_number(c, obj, "skin", 0, 1, 0, &sc->skin)) ||
         (rc = get_number(c, obj, "dt_max", 0, 1, 0, &sc->dt_max)) ||
         (rc = get_number(c, obj, "alpha", 0, 10, 0, &sc->alpha)) ||
-        (rc = get_number(c, obj, "delta", 0, 1, 0, &sc->delta)))
+        (rc = get_number(c, obj, "delta", 0, 1, 0, &sc->delta)) ||
+        (rc = get_number(c, obj, "shift", 0, 100, 0, &sc->shift)))
         return rc;
     return 0;
 }
@@ -425,6 +440,8 @@ static void scene_defaults(sph_scene *sc)
     sc->friction = NAN;
     sc->alpha = NAN;
     sc->delta = NAN;
+    sc->integrator = -1;
+    sc->shift = NAN;
     sc->smoothing = NAN;
     sc->skin = NAN;
     sc->publish_hz = 60.0f;

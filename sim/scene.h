@@ -54,6 +54,8 @@ typedef struct sph_scene {
     float gravity[3];
     float restitution, friction; /* Müller: the wall clamp's bounce */
     float alpha, delta;          /* WCSPH: artificial viscosity, density diffusion */
+    int integrator;              /* WCSPH: -1 = the model's, else a sph_integrator */
+    float shift;                 /* WCSPH: particle shifting A (NAN = the model's, off) */
     float smoothing;             /* h / s */
     float skin;                  /* skin / h */
     float dt_max;

@@ -224,6 +224,8 @@ static int apply_physics(const sph_scene *sc, sph_params *pp, char *err, size_t 
         {"friction", sc->friction, 1},
         {"alpha", sc->alpha, 0},
         {"delta", sc->delta, 0},
+        {"shift", sc->shift, 0},
+        {"integrator", sc->integrator >= 0 ? 0.0f : NAN, 0},
     };
     for (size_t k = 0; k < sizeof knobs / sizeof knobs[0]; k++)
         if (!isnan(knobs[k].v) && knobs[k].muller_only != muller) {
@@ -250,6 +252,10 @@ static int apply_physics(const sph_scene *sc, sph_params *pp, char *err, size_t 
         pp->alpha = sc->alpha;
     if (!isnan(sc->delta))
         pp->delta = sc->delta;
+    if (!isnan(sc->shift))
+        pp->shift = sc->shift;
+    if (sc->integrator >= 0)
+        pp->integrator = (sph_integrator)sc->integrator;
     pp->dt_max = sc->dt_max;
     return 0;
 }
