@@ -87,13 +87,13 @@ static double wall_now(void)
 typedef struct knobs {
     float smoothing; /* 0 = the model's */
     int skin_off;
-    float cfl_sound; /* 0 = the model's */
-    float delta;     /* 0 = the model's */
-    float viscosity; /* laminar mu (Pa s), 0 = the model's (none for WCSPH) */
-    float alpha;     /* artificial viscosity, 0 = the model's; < 0: |alpha| at the 2 k
-                        spacing, scaled by s_2k / s so nu = alpha (h/2) c / 10 stays fixed */
-    int integrator;  /* 0 = the model's, 1 = euler, 2 = kdk */
-    int wall_rules;  /* 0 = the model's, else 1 + the SPH_WALL_* bits */
+    float cfl_sound;   /* 0 = the model's */
+    float delta;       /* 0 = the model's */
+    float viscosity;   /* laminar mu (Pa s), 0 = the model's (none for WCSPH) */
+    float alpha;       /* artificial viscosity, 0 = the model's; < 0: |alpha| at the 2 k
+                          spacing, scaled by s_2k / s so nu = alpha (h/2) c / 10 stays fixed */
+    int integrator;    /* 0 = the model's, 1 = euler, 2 = kdk */
+    int wall_rules;    /* 0 = the model's, else 1 + the SPH_WALL_* bits */
     int uniform_start; /* 1: the column starts at rho0, not hydrostatic */
     float shift;       /* particle shifting A, < 0 = off, 0 = the model's */
 } knobs;
@@ -117,8 +117,7 @@ static void apply_knobs(sph_world_def *def, void *ctx)
     if (k->alpha > 0.0f)
         def->params.alpha = k->alpha;
     if (k->alpha < 0.0f) /* the 2 k dam break's spacing: cbrt(0.25 * 0.5 * 0.25 / 2000) */
-        def->params.alpha = -k->alpha * cbrtf(0.25f * 0.5f * 0.25f / 2000.0f) /
-                            def->params.spacing;
+        def->params.alpha = -k->alpha * cbrtf(0.25f * 0.5f * 0.25f / 2000.0f) / def->params.spacing;
     if (k->integrator)
         def->params.integrator = k->integrator == 2 ? SPH_INTEGRATOR_KDK : SPH_INTEGRATOR_EULER;
     if (k->wall_rules > 0)
@@ -451,15 +450,15 @@ static void section_rest(void)
         }
         rest_profile(prof, w, H);
         double scale = (double)w->n * w->params.mass * 9.81 * H;
-        say("rest %-6s %-5s %u fluid + %u boundary, t = %.2f s (%llu steps, %.2f ms CPU and %.2f ms "
+        say("rest %-6s %-5s %u fluid + %u boundary, t = %.2f s (%llu steps, %.2f ms CPU and %.2f "
+            "ms "
             "wall per step, load average %s): height %.4f of start, max |rho/rho0 - 1| %.4f "
             "(walls %.4f, %u particles within s of a wall), max |p - rho0 g d| / (rho0 g H) "
             "%.4f (walls %.4f; %u boundary particles near the fluid %.4f), guard %llu hits on "
             "%u particles (%.3f %% of the particles), energy rise %.2g of m g H, max speed "
             "%.2g m/s\n",
-            sph_model_name(model), m ? "" : sph_integrator_name(w->params.integrator), w->n,
-            w->nb, w->time, (unsigned long long)w->step,
-            1e3 * (cpu_now() - cpu0) / (double)w->step,
+            sph_model_name(model), m ? "" : sph_integrator_name(w->params.integrator), w->n, w->nb,
+            w->time, (unsigned long long)w->step, 1e3 * (cpu_now() - cpu0) / (double)w->step,
             1e3 * (wall_now() - wall0) / (double)w->step, load_average(), st.height_ratio,
             st.rho_err, st.rho_err_wall, st.wall_particles, st.p_err, st.p_err_wall,
             st.boundary_particles, st.p_err_boundary, (unsigned long long)w->guard_hits,
@@ -524,10 +523,10 @@ static void speed_row(sph_model model, sph_nb_kind nb, int steps, int integ)
     say("speed %-6s %-5s %-5s %u fluid + %u boundary: %.2f ms CPU/step (2 threads: %.0f steps/s "
         "if both cores were free), %.0f steps/s wall at load average %s; dt %.3g s (CFL sound "
         "%.2f), %.1f list pairs per particle, %.3g simulated s per CPU s\n",
-        sph_model_name(model), model == SPH_MODEL_WCSPH ? sph_integrator_name(w->params.integrator)
-                                                        : "",
-        sph_nb_name(nb), w->n, w->nb, 1e3 * cpu, 2.0 / cpu, 1.0 / wall, load_average(),
-        (double)w->last_dt, (double)w->params.cfl_sound, (double)w->nlist.start[w->n] / w->n,
+        sph_model_name(model),
+        model == SPH_MODEL_WCSPH ? sph_integrator_name(w->params.integrator) : "", sph_nb_name(nb),
+        w->n, w->nb, 1e3 * cpu, 2.0 / cpu, 1.0 / wall, load_average(), (double)w->last_dt,
+        (double)w->params.cfl_sound, (double)w->nlist.start[w->n] / w->n,
         (w->time - sim0) / (cpu * steps));
     sph_world_destroy(w);
 }
@@ -658,14 +657,16 @@ static study_result study_one(FILE *csv, uint32_t particles, knobs k)
         fprintf(csv, "%s,%u,%.4f,%.4f,%.4f,%.4f,%.6f\n", study_label, w->n, tr.T[q], tr.Z[q],
                 tr.Zedge[q], tr.Zlink[q], tr.energy[q]);
     fprintf(csv, "\n\n");
-    say("study %-12s %6u fluid, alpha %.4f, delta %.3f, %s, walls %d, shift %.1f, cfl %.3f: vs M&M T<=3 "
+    say("study %-12s %6u fluid, alpha %.4f, delta %.3f, %s, walls %d, shift %.1f, cfl %.3f: vs M&M "
+        "T<=3 "
         "raw / +0.175: quantile %+5.1f / %+5.1f %%, bulk edge %+5.1f / %+5.1f %%, linked "
         "(2 nb in 1.5 s) %+5.1f / %+5.1f %% (best delay %.3f, |e| %.1f %%); energy lost by T = 3 "
-        "%.2f %% of M g a (%.2f %% of the %.3f J released), rise %.2g; %llu steps, %.2f ms CPU/step, "
+        "%.2f %% of M g a (%.2f %% of the %.3f J released), rise %.2g; %llu steps, %.2f ms "
+        "CPU/step, "
         "%.0f s wall, load %s\n",
         study_label, w->n, (double)w->params.alpha, (double)w->params.delta,
-        sph_integrator_name(w->params.integrator), w->params.wall_rules,
-        (double)w->params.shift, (double)w->params.cfl_sound, 100 * e[0][0], 100 * e[0][1], 100 * e[1][0], 100 * e[1][1],
+        sph_integrator_name(w->params.integrator), w->params.wall_rules, (double)w->params.shift,
+        (double)w->params.cfl_sound, 100 * e[0][0], 100 * e[0][1], 100 * e[1][0], 100 * e[1][1],
         100 * e[2][0], 100 * e[2][1], sh[2][0], 100 * sh[2][1], 100 * lost / mga,
         100 * lost / released, released, tr.max_energy_rise, (unsigned long long)tr.steps,
         1e3 * cpu / (double)tr.steps, wall, load_average());

@@ -71,10 +71,10 @@ int sph_integrator_parse(const char *s, sph_integrator *m); /* "euler" | "kdk"; 
 
 /* The WCSPH model's wall rules beyond the textbook Adami treatment (wcsph.c), a bit mask. */
 enum {
-    SPH_WALL_PAIR_CLAMP = 1,  /* a fluid-wall pressure pair term never pulls (clamped at 0) */
-    SPH_WALL_ONE_SIDED = 2,   /* the wall's continuity term never takes rho below rho0 */
-    SPH_WALL_PB_CLAMP = 4,    /* a wall particle's extrapolated pressure is clamped at 0 */
-    SPH_WALL_NO_AV = 8,       /* no artificial viscosity against walls (free slip) */
+    SPH_WALL_PAIR_CLAMP = 1, /* a fluid-wall pressure pair term never pulls (clamped at 0) */
+    SPH_WALL_ONE_SIDED = 2,  /* the wall's continuity term never takes rho below rho0 */
+    SPH_WALL_PB_CLAMP = 4,   /* a wall particle's extrapolated pressure is clamped at 0 */
+    SPH_WALL_NO_AV = 8,      /* no artificial viscosity against walls (free slip) */
 };
 
 typedef struct sph_box {

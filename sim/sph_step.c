@@ -66,8 +66,8 @@ static void phase_integrate(void *vctx, int t, int nthreads)
     const float dt = ctx->dt;
     const float damp = pp->damping > 0.0f ? 1.0f / (1.0f + pp->damping * dt) : 1.0f;
     const int guard_only = pp->model == SPH_MODEL_WCSPH, half = ctx->half_drift;
-    const int shift_now = guard_only && pp->shift > 0.0f &&
-                          (half || pp->integrator == SPH_INTEGRATOR_EULER);
+    const int shift_now =
+        guard_only && pp->shift > 0.0f && (half || pp->integrator == SPH_INTEGRATOR_EULER);
     const float shift_k = shift_now ? pp->shift * pp->h * dt : 0.0f;
     unsigned lo, hi;
     sph_pool_range(w->n, t, nthreads, &lo, &hi);
@@ -478,6 +478,6 @@ int sph_world_step(sph_world *w, sph_blowup *bu)
     ctx->half_drift = 0;
     if (w->params.model == SPH_MODEL_WCSPH)
         return w->params.integrator == SPH_INTEGRATOR_KDK ? step_wcsph_kdk(w, ctx, nthreads, bu)
-                                                           : step_wcsph(w, ctx, nthreads, bu);
+                                                          : step_wcsph(w, ctx, nthreads, bu);
     return step_muller(w, ctx, nthreads, bu);
 }

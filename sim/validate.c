@@ -250,8 +250,7 @@ int sph_dambreak_run(sph_world *w, float a, float x0, double T_end, double dT,
         tr->T[k] = w->time * tscale;
         tr->Z[k] = (sph_world_quantile(w, 0, 0.995) + half - x0) / a;
         tr->Zedge[k] = (sph_world_bulk_edge(w, 0, 1.5f * w->params.spacing) + half - x0) / a;
-        tr->Zlink[k] =
-            (sph_world_front_linked(w, 0, 1.5f * w->params.spacing, 2) + half - x0) / a;
+        tr->Zlink[k] = (sph_world_front_linked(w, 0, 1.5f * w->params.spacing, 2) + half - x0) / a;
         tr->energy[k] = sph_world_energy(w);
         if (k) {
             double v = (tr->Z[k] - tr->Z[k - 1]) * a / ((tr->T[k] - tr->T[k - 1]) / tscale);

@@ -239,7 +239,7 @@ void sph_wcsph_forces(void *vctx, int t, int nthreads)
                 continue;
             float pij = pi_rho2 + w->p_rho2[j];
             if (j >= n && pij < 0.0f && pair_clamp)
-                pij = 0.0f;   /* a wall pushes, never pulls: see the walls note above */
+                pij = 0.0f; /* a wall pushes, never pulls: see the walls note above */
             if (pr.vr < 0.0f && (j < n || wall_av)) /* 1 / mean density */
                 pij -= 2.0f * av * pr.vr / ((pr.r2 + eta2) * (rhoi + w->rho[j]));
             float mj = j >= n ? mb : m;
