@@ -1,5 +1,5 @@
 /* bench_ring: publish and read cost of the shared-memory ring against memcpy of the same
- * bytes, for frames of 100, 10 k and 100 k nodes (frame_wire_size(n, 1) bytes), with 0, 1,
+ * bytes, for frames of 100, 10 k and 100 k nodes (frame_wire_size(n, 1, 1) bytes), with 0, 1,
  * 4 and 8 reader processes attached.
  *
  * Reader modes:
@@ -21,6 +21,7 @@
  * the run; the figures are medians over --reps runs. The CSV holds one row per (size, mode,
  * readers).
  */
+#include "bc_clock.h"
 #include "frame.h"
 #include "ring.h"
 #include "xalloc.h"
@@ -54,17 +55,13 @@ struct shared {
 
 static uint64_t now_ns(void)
 {
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (uint64_t)ts.tv_sec * 1000000000u + (uint64_t)ts.tv_nsec;
+    return bc_clock_ns(CLOCK_MONOTONIC);
 }
 
 /* CPU time of this thread: what the producer itself spent, whoever else ran meanwhile. */
 static uint64_t cpu_ns(void)
 {
-    struct timespec ts;
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-    return (uint64_t)ts.tv_sec * 1000000000u + (uint64_t)ts.tv_nsec;
+    return bc_clock_ns(CLOCK_THREAD_CPUTIME_ID);
 }
 
 static void sleep_ms(int ms)
@@ -386,7 +383,7 @@ int main(int argc, char **argv)
     const uint32_t nodes[] = {100, 10000, 100000};
     const int nreaders[] = {1, 4, 8};
     for (size_t si = 0; si < 3; si++) {
-        size_t n = frame_wire_size(nodes[si], 1);
+        size_t n = frame_wire_size(nodes[si], 1, 1);
         uint8_t *src = xmalloc(n), *dst[8];
         for (size_t i = 0; i < n; i++)
             src[i] = (uint8_t)(i * 2654435761u >> 24);

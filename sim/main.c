@@ -37,7 +37,8 @@ static void usage(FILE *out)
         "  --publish-hz F        publish F frames per simulated second (default: the scene's)\n"
         "  --publish-every K     publish every K-th step instead\n"
         "  --realtime            pace the simulation to the wall clock\n"
-        "  --attr speed|density|pressure  the per-node attribute frames carry (default speed)\n"
+        "  --fields LIST        per-node arrays frames carry, comma-separated from velocity,\n"
+        "                       density, pressure; 'none' or 'all' (default all three)\n"
         "  --seed S              seed of the initial jitter (default 1)\n"
         "  --neighbors flann|grid  neighbour search (default flann)\n"
         "  --stats FILE          write a CSV line of statistics per published frame\n"
@@ -62,7 +63,7 @@ typedef struct options {
     double until, publish_hz, dt_max;
     int realtime, quiet, have_eos, have_model, have_integrator;
     sph_integrator integrator;
-    int attr; /* FRAME_ATTR_* */
+    uint32_t fields; /* SPH_FIELD_* bits */
     sph_eos eos;
     sph_model model;
     sph_nb_kind neighbors;
@@ -80,7 +81,7 @@ static int parse_args(int argc, char **argv, options *o)
     o->scene = "dambreak";
     o->ring = "default";
     o->seed = 1;
-    o->attr = FRAME_ATTR_SPEED;
+    o->fields = SPH_FIELDS_DEFAULT;
     long cpus = sysconf(_SC_NPROCESSORS_ONLN);
     o->threads = cpus > 0 ? (uint64_t)cpus : 1;
     for (int i = 1; i < argc; i++) {
@@ -131,11 +132,14 @@ static int parse_args(int argc, char **argv, options *o)
             NEED_VALUE();
             if (cli_parse_u64(v, 1, UINT64_MAX, &o->publish_every))
                 return bad_arg(a, v);
-        } else if (!strcmp(a, "--attr")) {
+        } else if (!strcmp(a, "--fields")) {
             NEED_VALUE();
-            o->attr = frame_attr_parse(v);
-            if (o->attr <= FRAME_ATTR_NONE)
-                return bad_arg(a, v);
+            char bad[64];
+            if (sph_fields_parse(v, &o->fields, bad, sizeof bad)) {
+                fprintf(stderr, "blobcast-sim: --fields: unknown field '%s' (known: velocity, "
+                                "density, pressure, none, all)\n", bad);
+                return 1;
+            }
         } else if (!strcmp(a, "--realtime")) {
             o->realtime = 1;
         } else if (!strcmp(a, "--quiet")) {
@@ -236,19 +240,41 @@ static void fill_meta(dump_meta *meta, const sph_scene *scene, const sph_world *
              cfg->publish_hz, (unsigned long long)cfg->publish_every);
 }
 
+/* Why the ring could not be made, naming whoever holds the name (the owner of the file
+ * there and, when it is live, its producer's pid). */
+static void report_ring_failure(const char *name, int rc)
+{
+    uid_t uid;
+    mode_t mode;
+    char who[160] = "";
+    if (ring_name_owner(name, &uid, &mode) == 0) {
+        ring_info in;
+        ring_reader_opts any = {.allow_owner = 1};
+        int n = snprintf(who, sizeof who, " (/dev/shm/blobcast.%s is owned by uid %ld, mode %04o",
+                         name, (long)uid, (unsigned)mode);
+        if (rc == -EEXIST && ring_info_get_opts(name, &in, &any) == 0 && in.state == RING_LIVE)
+            n += snprintf(who + n, sizeof who - (size_t)n, ", producer pid %ld",
+                          (long)in.producer_pid);
+        snprintf(who + n, sizeof who - (size_t)n, ")");
+    }
+    fprintf(stderr, "blobcast-sim: cannot open ring %s: %s%s\n", name, ring_strerror(rc), who);
+}
+
 /* Opens the ring and/or the recording, and the --stats file. */
 static int open_outputs(const options *o, const dump_meta *meta, const sph_world *w,
                         sph_publisher **pub, FILE **stats)
 {
     if (o->ring || o->record) {
-        int rc = sph_publisher_create(pub, o->ring, o->record, meta, w->n);
-        if (rc) {
-            fprintf(stderr, "blobcast-sim: cannot open %s %s: %s\n",
-                    o->record && !o->ring ? "recording" : "ring",
-                    o->record && !o->ring ? o->record : o->ring, sph_publisher_strerror(rc));
+        const char *what = "ring";
+        int rc = sph_publisher_open(pub, o->ring, o->record, meta, w->n, &what);
+        if (rc && !strcmp(what, "ring"))
+            report_ring_failure(o->ring, rc);
+        else if (rc)
+            fprintf(stderr, "blobcast-sim: cannot open recording %s: %s\n", o->record,
+                    sph_publisher_strerror(rc));
+        if (rc)
             return CLI_EXIT_RUNTIME;
-        }
-        sph_publisher_set_attr(*pub, (uint32_t)o->attr);
+        sph_publisher_set_fields(*pub, o->fields);
     }
     if (o->stats) {
         *stats = fopen(o->stats, "w");
