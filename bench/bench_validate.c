@@ -345,7 +345,8 @@ static const char *rest_json =
     " \"fluid\": [{\"box\": {\"min\": [0,0,0], \"max\": [0.2, 0.2, 0.1]}}]}\n";
 static knobs study_knobs; /* --alpha, --integrator ...: the study's and the rest run's */
 static double rest_seconds = 3.0;
-static int rest_no_muller; /* --no-muller: the WCSPH rest run only */
+static int rest_no_muller;            /* --no-muller: the WCSPH rest run only */
+static uint32_t rest_particles = 8000; /* --rest-particles N */
 
 /* The state at the end of a rest run against depth, in bins one spacing deep: for the fluid
  * away from the walls, the fluid within s of a wall or the floor, and the boundary particles
@@ -421,7 +422,7 @@ static void section_rest(void)
     for (int m = 0; m < 2 - rest_no_muller; m++) {
         sph_model model = m ? SPH_MODEL_MULLER : SPH_MODEL_WCSPH;
         knobs k = m ? (knobs){0} : study_knobs;
-        sph_world *w = make_world(rest_json, 1, model, 8000, SPH_NB_GRID, &k);
+        sph_world *w = make_world(rest_json, 1, model, rest_particles, SPH_NB_GRID, &k);
         double e0 = sph_world_energy(w), emin = e0, rise = 0.0, cpu0 = cpu_now(),
                wall0 = wall_now();
         sph_rest_stats st;
@@ -476,7 +477,7 @@ static void section_rest(void)
              "set terminal pngcairo size 1500,520 font ',10'\n"
              "set output '%s/validate-rest.png'\n"
              "set datafile separator ','\nset grid\nset multiplot layout 1,3 title "
-             "'Tank at rest, 0.2 m deep, 8k particles, %.1f s'\n"
+             "'Tank at rest, 0.2 m deep, %u particles, %.1f s'\n"
              "set xlabel 't (s)'\nset ylabel 'column height / start'\nset key bottom left\n"
              "plot '%s' index 0 using 2:3 with lines lw 2 title 'WCSPH (default)', "
              "'' index 1 using 2:3 with lines lw 2 title 'Müller (seed)', "
@@ -501,7 +502,7 @@ static void section_rest(void)
              "title 'Müller fluid at a wall', "
              "(x > 0 ? 9.81 * x : 0) lc 'black' dt 2 title 'rho0 g max(d, 0)'\n"
              "unset multiplot\n",
-             out_dir, rest_seconds, path, ppath, ppath);
+             out_dir, rest_particles, rest_seconds, path, ppath, ppath);
     gnuplot(script);
 }
 
@@ -754,7 +755,7 @@ static void usage(FILE *f)
                "            at the 2k value), --delta D, --cfl C, --integrator euler|kdk,\n"
                "            --wall-rules BITS (sph.h SPH_WALL_*), --shift A, --uniform-start,\n"
                "            --label NAME; --integrator and --shift also apply to rest;\n"
-               "            --no-muller: rest without the seed's model\n"
+               "            --no-muller: rest without the seed's model; --rest-particles N\n"
                "Run from the repository root. Takes about 15 to 30 minutes on 2 loaded cores.\n");
 }
 
@@ -794,6 +795,8 @@ int main(int argc, char **argv)
             study_knobs.shift = (float)atof(argv[++i]);
             if (study_knobs.shift == 0.0f)
                 study_knobs.shift = -1.0f;
+        } else if (i + 1 < argc && !strcmp(argv[i], "--rest-particles")) {
+            rest_particles = (uint32_t)atoi(argv[++i]);
         } else if (!strcmp(argv[i], "--no-muller")) {
             rest_no_muller = 1;
         } else if (!strcmp(argv[i], "--uniform-start")) {
