@@ -1,7 +1,8 @@
 /* sph_step.c: the step's driver, one for both models: the state check, the neighbour lists
  * (Verlet lists of radius h + skin, rebuilt when some particle moved more than skin/2 since the
  * last build, so that no pair closer than h can be missing), the model's phases on the pool,
- * dt from the CFL bound (timestep.c) capped by dt_max, symplectic Euler with the walls
+ * dt from the CFL bound (timestep.c) capped by dt_max, symplectic Euler (or, for WCSPH, the
+ * kick-drift-kick leapfrog of params.integrator) with the walls
  * (collide.c), the blow-up checks and the per-phase timing. The phases are muller.c's and
  * wcsph.c's; the order in which each model runs them is step_muller and step_wcsph below.
  *

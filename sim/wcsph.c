@@ -37,7 +37,18 @@
  *                through the inverse EOS. A wall with no fluid near it is at rest (p = 0).
  *   time         the CFL step (timestep.c) from the state at the step's start; rho first
  *                (continuity with the current v), then walls and forces from the new p,
- *                then v and x (sph_step.c, step_wcsph: symplectic Euler for the sound waves).
+ *                then v and x (sph_step.c, step_wcsph: symplectic Euler for the sound waves);
+ *                or params.integrator KDK, a kick-drift-kick leapfrog with the continuity at
+ *                the midpoint (step_wcsph_kdk, second order, one force evaluation per step).
+ *   wall rules   the three departures from the textbook Adami walls (the pair clamp, the
+ *                one-sided wall continuity, p_b >= 0) are bits of params.wall_rules, all on by
+ *                default; SPH_WALL_NO_AV drops the artificial viscosity against walls, which
+ *                otherwise brakes fluid sliding along a wall (the wall particles ahead count as
+ *                approaching): docs/simulator.md, "Issue 22", measures each.
+ *   shifting     params.shift A > 0: the continuity pass also sums grad C = sum_j V_j grad W_ij
+ *                and div r = -sum_j V_j x_ij . grad W_ij over fluid and walls, and the drift
+ *                moves a particle with div r >= 2.75 by -A h |v| dt grad C (Skillen et al.
+ *                2013, as DualSPHysics); off by default.
  *   guard        a particle that still ends outside the tank or inside an obstacle is put
  *                back by the Müller model's clamp (collide.c, from sph_step.c's integration)
  *                without restitution or friction, and counted (sph_world.guard_hits): with the
