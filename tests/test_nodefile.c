@@ -13,6 +13,7 @@
 #include "nodefile.h"
 
 #include <errno.h>
+#include <signal.h>
 #include <stdint.h>
 #include <string.h>
 
@@ -83,6 +84,27 @@ static void test_csv(void)
     CHECK(parse_text(&d, "blank.txt", "1 2 3\n-1 0.25 4\n0 0 1e-3\n", -1, err) == 0,
           "blank-separated: %s", err);
     expect_three("blank-separated headerless", &d, 0, 0);
+
+    /* Every alias of a coordinate column, the columns in an order where a swapped alias
+     * (pos_y read as z, say) gives other nodes. */
+    static const char *scrambled[] = {
+        "pos_z,pos_x,pos_y\n3,1,2\n4,-1,0.25\n1e-3,0,0\n",
+        "Pos.y [m];Pos.z [m];Pos.x [m]\n2;3;1\n0.25;4;-1\n0;1e-3;0\n",
+        "\"Points:2\",\"Points:0\",\"Points:1\"\n3,1,2\n4,-1,0.25\n1e-3,0,0\n",
+        "Y,Z,X\n2,3,1\n0.25,4,-1\n0,1e-3,0\n",
+    };
+    for (size_t i = 0; i < sizeof scrambled / sizeof scrambled[0]; i++) {
+        CHECK(parse_text(&d, "alias.csv", scrambled[i], -1, err) == 0, "alias case %zu: %s", i,
+              err);
+        expect_three(scrambled[i], &d, 0, 0);
+    }
+
+    /* A NUL byte inside a line would cut it short unseen: an error naming the line. */
+    static const char nul[] = "x,y,z\n1,2,3\n4,5\0,6\n";
+    int nrc = parse(&d, "nul.csv", nul, sizeof nul - 1, -1, err);
+    CHECK(nrc == -EINVAL && strncmp(err, "nul.csv:3: a NUL byte", 21) == 0,
+          "NUL inside a CSV line: expected -EINVAL 'nul.csv:3: a NUL byte...', got %d '%s'", nrc,
+          err);
 
     /* errors name the line */
     static const struct {
@@ -203,6 +225,27 @@ static void test_ply(void)
                   strstr(err, "b.ply: vertex 1: x = 1e+39 is beyond float range"),
               "PLY x 1e39 (be %d): '%s'", be, err);
     }
+    /* An ASCII value that its declared type cannot hold is a broken file, not a value. */
+    static const struct {
+        const char *type, *value;
+    } unfit[] = {{"uchar", "300"}, {"uchar", "-1"}, {"char", "1.5"}, {"ushort", "65536"}};
+    for (size_t i = 0; i < sizeof unfit / sizeof unfit[0]; i++) {
+        char text[512], want[96];
+        snprintf(text, sizeof text,
+                 "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\n"
+                 "property float z\nproperty %s red\nend_header\n0 0 0 7\n1 1 1 %s\n",
+                 unfit[i].type, unfit[i].value);
+        snprintf(want, sizeof want, "u.ply:10: property 4: '%s' is not a %s", unfit[i].value,
+                 unfit[i].type);
+        int rc = parse_text(&d, "u.ply", text, -1, err);
+        CHECK(rc == -EINVAL && strcmp(err, want) == 0, "PLY %s %s: expected '%s', got %d '%s'",
+              unfit[i].type, unfit[i].value, want, rc, err);
+    }
+    static const char plynul[] = "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n"
+                                 "property float y\nproperty float z\nend_header\n1 2\0 3\n";
+    int prc = parse(&d, "n.ply", plynul, sizeof plynul - 1, -1, err);
+    CHECK(prc == -EINVAL && strcmp(err, "n.ply:8: a NUL byte in the line") == 0,
+          "NUL inside a PLY line: got %d '%s'", prc, err);
     CHECK(parse_text(&d, "c.ply",
                      "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n"
                      "property float y\nend_header\n1 2\n",
@@ -306,8 +349,44 @@ static void test_spacing_and_names(void)
     CHECK(nf_name_expand("%040d", 7, buf, 20) == -1, "too long");
 }
 
+/* A stop request (nf_opts.stop, a signal handler's flag) ends a long parse within 65536
+ * lines, -ECANCELED with "NAME: interrupted", leaving no nodes; the spacing estimate gives
+ * up too (-1). A 2 M-line file used to hold a SIGTERM for 1.3 s and more. */
+static void test_stop(void)
+{
+    enum { LINES = 200000 };
+    size_t len = 0;
+    char *text = malloc((size_t)LINES * 8 + 16);
+    len += (size_t)sprintf(text, "x,y,z\n");
+    for (int i = 0; i < LINES; i++)
+        len += (size_t)sprintf(text + len, "%d,0,0\n", i % 10);
+    static volatile sig_atomic_t stop = 1;
+    nf_data d;
+    nf_data_init(&d);
+    char err[256];
+    nf_opts o = nf_opts_default();
+    o.stop = &stop;
+    int rc = nf_parse(&d, "long.csv", text, len, &o, err, sizeof err);
+    CHECK(rc == -ECANCELED && d.count == 0 && strcmp(err, "long.csv: interrupted") == 0,
+          "a parse with the stop flag set: expected -ECANCELED, no nodes and 'long.csv: "
+          "interrupted', got %d, %u nodes, '%s'",
+          rc, d.count, err);
+    o.stop = NULL;
+    rc = nf_parse(&d, "long.csv", text, len, &o, err, sizeof err);
+    CHECK(rc == 0 && d.count == LINES, "the same parse without the flag: %d, %u nodes", rc,
+          d.count);
+    double sp = nf_median_spacing_stop(d.p, d.count, &stop);
+    CHECK(sp == -1.0, "the spacing with the stop flag set: expected -1, got %g", sp);
+    CHECK(nf_median_spacing(d.p, d.count) == 0.0,
+          "the spacing of piles of coincident nodes: expected 0, got %g",
+          nf_median_spacing(d.p, d.count));
+    nf_data_free(&d);
+    free(text);
+}
+
 int main(void)
 {
+    test_stop();
     test_csv();
     test_frames();
     test_ply();

@@ -11,6 +11,7 @@
 
 #include "frame.h"
 
+#include <signal.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -35,8 +36,10 @@ typedef struct rc_scene {
     uint32_t capacity;
     float threshold; /* T */
     rc_field field;
-    float attr_min, attr_max;           /* range of attr over the nodes, for colouring */
-    float bounds_min[3], bounds_max[3]; /* extent of the support balls */
+    float attr_min, attr_max; /* range of attr over the nodes, for colouring */
+    /* extent of the support balls (with has_aniso: of each kernel's bounding sphere, as
+     * rc_scene_update_bounds last found it) */
+    float bounds_min[3], bounds_max[3];
     /* The domain the nodes live in (a frame's header bounds: the simulator's tank), for
      * framing a camera that should not lose the fluid as it moves. Equal to the bounds for
      * scenes built node by node, or when a frame's header bounds are empty. */
@@ -79,7 +82,18 @@ int rc_scene_load_nodes(rc_scene *s, const char *path, float threshold, float ra
 
 /* Iso radius of a lone node: R sqrt(1 - sqrt(T/s)); 0 when T >= s. */
 double rc_iso_radius(double R, double s, double T);
-/* Radius of the ball a node's box must cover for this field: rho for bounded, R for classic. */
+/* Radius of the ball a node's box must cover for this field: rho for bounded, R for classic;
+ * with has_aniso (n one of s's nodes) the sphere around the node's iso-ellipsoid (bounded) or
+ * support (classic), from fs_aniso_reach. */
 double rc_node_ball_radius(const rc_scene *s, const rc_node *n);
+
+/* Entries the ray caster's exact term lists of s would hold (i itself and every j whose
+ * support reaches i's ball, summed over i; 4 bytes each in its index buffer), found before
+ * they are built (list_budget.c): an upper bound, or the count when the bound passes limit.
+ * Returns 0 when they fit limit, 1 when they do not (*entries > limit then, found once the
+ * count passed it, at a cost of about limit distance tests), -ECANCELED when *stop became
+ * non-zero meanwhile. Linear in n when the bound fits. */
+int rc_scene_list_entries(const rc_scene *s, uint64_t limit, const volatile sig_atomic_t *stop,
+                          uint64_t *entries);
 
 #endif

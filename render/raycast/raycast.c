@@ -122,6 +122,12 @@ void rc_renderer_destroy(rc_renderer *r)
     glDeleteTextures(1, &r->tex_ambient);
     glDeleteTextures(1, &r->tex_nodes);
     glDeleteTextures(1, &r->tex_tile);
+    if (r->tex_aniso)
+        glDeleteTextures(1, &r->tex_aniso);
+    if (r->buf_aniso)
+        glDeleteBuffers(1, &r->buf_aniso);
+    free(r->gpu_aniso);
+    free(r->tile_dual);
     if (r->map_index) {
         glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->buf_indices);
         glUnmapBuffer(GL_SHADER_STORAGE_BUFFER);
@@ -167,6 +173,11 @@ void rc_set_poll(rc_renderer *r, int (*fn)(void *ctx), void *ctx, double chunk_m
     r->chunk_ms = chunk_ms > 1.0 ? chunk_ms : 1.0;
 }
 
+void rc_set_stop(rc_renderer *r, const volatile sig_atomic_t *flag)
+{
+    r->stop = flag;
+}
+
 void rc_set_look(rc_renderer *r, const rc_look *l)
 {
     r->look = *l;
@@ -206,26 +217,30 @@ static int frame_programs(rc_renderer *r, const rc_scene *scene, const rc_opts *
                                  o->sum == RC_SUM_AMBIENT ? 1 : (o->sum == RC_SUM_KNN ? 2 : 0),
                                  o->iters, RC_PASS_PIXELS);
         prog[0] = prog[2] = NULL;
-        prog[1] = rc_program_get(&r->programs, key | (tiles == 16 ? RC_KEY_TILES16 : RC_KEY_TILES8),
-                                 r->err, sizeof r->err);
+        prog[1] = rc_program_get(
+            &r->programs, rc_frame_key(r, key | (tiles == 16 ? RC_KEY_TILES16 : RC_KEY_TILES8)),
+            r->err, sizeof r->err);
         return prog[1] ? 0 : -EIO;
     }
     int brute = o->sum == RC_SUM_BRUTE;
     int ambient = o->sum == RC_SUM_AMBIENT ? 1 : (o->sum == RC_SUM_KNN ? 2 : 0);
     int classic = scene->field == RC_FIELD_CLASSIC, safe = o->solver == RC_SOLVER_SAFE;
     int pass0 = lists ? RC_PASS_CAND : RC_PASS_BOXES;
-    prog[0] =
-        rc_program_get(&r->programs, rc_variant_key(brute, classic, safe, ambient, o->iters, pass0),
-                       r->err, sizeof r->err);
+    prog[0] = rc_program_get(
+        &r->programs,
+        rc_frame_key(r, rc_variant_key(brute, classic, safe, ambient, o->iters, pass0)), r->err,
+        sizeof r->err);
     prog[1] = prog[2] = NULL;
     if (prog[0] && lists)
         prog[1] = rc_program_get(
-            &r->programs, rc_variant_key(0, classic, safe, ambient, o->iters, RC_PASS_PIXELS),
+            &r->programs,
+            rc_frame_key(r, rc_variant_key(0, classic, safe, ambient, o->iters, RC_PASS_PIXELS)),
             r->err, sizeof r->err);
     if (prog[1])
-        prog[2] = rc_program_get(
-            &r->programs, rc_variant_key(0, classic, safe, ambient, o->iters, RC_PASS_CAND_QUADS),
-            r->err, sizeof r->err);
+        prog[2] = rc_program_get(&r->programs,
+                                 rc_frame_key(r, rc_variant_key(0, classic, safe, ambient, o->iters,
+                                                                RC_PASS_CAND_QUADS)),
+                                 r->err, sizeof r->err);
     return prog[0] && (!lists || (prog[1] && prog[2])) ? 0 : -EIO;
 }
 
@@ -256,6 +271,7 @@ static void frame_boxes(rc_renderer *r, rc_frame *f)
     if (f->tiles) {
         double tb = bc_clock_ms(CLOCK_MONOTONIC);
         int exit_keys = f->o.shading == RC_SHADE_WATER;
+        r->tiles.dual = r->aniso ? r->tile_dual : NULL;
         rc_tiles_build_into(&r->tiles, scene->nodes, r->ball, r->boxes, f->nbox, cam->eye, &f->v,
                             cam->width, cam->height, f->tiles, exit_keys, rc_tile_entry_room, r);
         rc_upload_tiles(r, exit_keys);
@@ -268,7 +284,7 @@ static void frame_boxes(rc_renderer *r, rc_frame *f)
 }
 
 /* The frame's CPU part: targets, the scene's preparation, the view and the drawn balls.
- * 0, or -EIO with the reason in r->err. */
+ * 0, -ECANCELED (rc_set_stop), or -EIO with the reason in r->err. */
 static int frame_prepare(rc_renderer *r, rc_frame *f)
 {
     const rc_camera *cam = f->cam;
@@ -276,13 +292,24 @@ static int frame_prepare(rc_renderer *r, rc_frame *f)
     f->c0 = bc_clock_ms(CLOCK_PROCESS_CPUTIME_ID);
     memset(r->prep_ms, 0, sizeof r->prep_ms);
     memset(r->prep_cpu, 0, sizeof r->prep_cpu);
-    if (rc_ensure_targets(r, cam->width, cam->height) < 0) {
+    int trc = rc_ensure_targets(r, cam->width, cam->height);
+    if (trc == -ECANCELED)
+        return trc;
+    if (trc < 0) {
         snprintf(r->err, sizeof r->err, "raycast: render target %dx%d incomplete", cam->width,
                  cam->height);
         return -EIO;
     }
-    rc_prepare_scene(r, f->scene, &f->o);
+    if (f->scene->has_aniso && (f->o.sum == RC_SUM_KNN || f->o.sum == RC_SUM_AMBIENT)) {
+        snprintf(r->err, sizeof r->err,
+                 "raycast: the ambient grid (knn, ambient sums) has isotropic kernels only");
+        return -ENOTSUP;
+    }
+    if (rc_prepare_scene(r, f->scene, &f->o) == -ECANCELED)
+        return -ECANCELED; /* rc_set_stop's flag, during the lists */
     rc_view_setup(f->scene, cam, &f->v);
+    if (r->aniso)
+        f->v.rmin = r->aniso_rmin; /* rc_prepare_scene's, for the brute-force pass */
     f->brute = f->o.sum == RC_SUM_BRUTE;
     f->cull = f->o.cull_interior && f->o.sum == RC_SUM_EXACT;
     /* the list paths need the early-out's logic (rc_pixel.comp applies it per pixel) */
@@ -418,8 +445,9 @@ int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const
                  scene->count, r->max_texels);
         return -E2BIG;
     }
-    if (frame_prepare(r, &f) < 0)
-        return -EIO;
+    int prc = frame_prepare(r, &f);
+    if (prc < 0) /* -ECANCELED, -ENOTSUP (anisotropic kernels on the ambient grid), else -EIO */
+        return prc == -ECANCELED || prc == -ENOTSUP ? prc : -EIO;
     rc_program *prog[3];
     if (frame_programs(r, scene, &f.o, f.lists, f.tiles, prog) < 0)
         return -EIO;

@@ -6,6 +6,7 @@
 
 #include "nodeset.h"
 
+#include <signal.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -37,6 +38,8 @@ typedef struct rc_lists {
     uint32_t *cell_of;
     rc_lists_scratch ws[2];
     double share0; /* thread 0's share of the last build's entries (where thread 1 starts) */
+    /* rc_set_stop's flag: a build that sees it non-zero stops (-ECANCELED, lists void) */
+    const volatile sig_atomic_t *stop;
     /* the last build's pieces: grid (bounds and counting sort), fill, merge; wall and
      * process CPU ms */
     double ms[3], cpu[3];
@@ -48,10 +51,11 @@ void rc_ball_radii(const rc_scene *s, float *ball);
  * (i itself included; a few j just beyond that reach may be included too, which only adds
  * terms that are 0 on the ball), found with a uniform grid on two threads. Non-finite
  * input never makes it loop or fail, only slow (rc_lists.c). */
-void rc_lists_build(rc_lists *l, const rc_node *nodes, const float *ball, uint32_t n);
+int rc_lists_build(rc_lists *l, const rc_node *nodes, const float *ball, uint32_t n);
 /* The same lists written straight into dst (cap entries; no copy: both threads write their
  * parts into it). Returns 0, or -ENOSPC when dst is too small (the lists are void then; grow
- * dst, e.g. to twice cap, and build again). index then points into dst. */
+ * dst, e.g. to twice cap, and build again), or -ECANCELED when l->stop became non-zero (void
+ * too). index then points into dst. */
 int rc_lists_build_into(rc_lists *l, const rc_node *nodes, const float *ball, uint32_t n,
                         uint32_t *dst, size_t cap);
 /* Entries a destination for the next build of n nodes should hold: the last build's with a

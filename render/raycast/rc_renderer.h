@@ -15,6 +15,7 @@
 #include "rc_tiles.h"
 #include "rc_view.h"
 
+#include <signal.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -60,6 +61,17 @@ struct rc_renderer {
     size_t map_cap;     /* entries */
     rc_node *gpu_nodes; /* the nodes as uploaded (ball radius in pad0), kept between frames */
     uint32_t gpu_nodes_cap;
+    /* Anisotropic kernels (the scene's has_aniso): gpu_nodes then hold each support's and
+     * iso-ellipsoid's bounding spheres in r and pad0 (so the lists, boxes and tiles work on
+     * spheres that hold the ellipsoids), and buf_aniso (tex_aniso over it) 8 floats per node:
+     * G, rho^2 and the solver's length scale (shaders/field.glsl, g0 and g1). */
+    int aniso;
+    unsigned buf_aniso, tex_aniso;
+    size_t aniso_cap; /* bytes allocated in buf_aniso */
+    float *gpu_aniso; /* 8 per node, gpu_aniso_cap nodes */
+    uint32_t gpu_aniso_cap;
+    float aniso_rmin;  /* the brute-force pass's scale: the largest bounding radius */
+    double *tile_dual; /* 6 per node: rc_tiles.dual (rho^2 (G G)^-1) */
     float *ball;
     uint8_t *inside;
     uint32_t inside_count;
@@ -83,6 +95,7 @@ struct rc_renderer {
     rc_look look;
     int (*poll)(void *ctx);
     void *poll_ctx;
+    const volatile sig_atomic_t *stop; /* rc_set_stop: ends the CPU preparation early */
     double chunk_ms;
 };
 
@@ -98,7 +111,7 @@ void rc_part_mark(rc_renderer *r, rc_part p);
  * softpipe: buffers in the same memory; a discrete GPU uploads instead). */
 int rc_can_map_buffers(void);
 /* Hashes and uploads the nodes and builds the exact term lists when the scene changed. */
-void rc_prepare_scene(rc_renderer *r, const rc_scene *s, const rc_opts *o);
+int rc_prepare_scene(rc_renderer *r, const rc_scene *s, const rc_opts *o);
 /* The drawn nodes front to back from eye into r->boxes (culled ones left out); their count. */
 uint32_t rc_order_boxes(rc_renderer *r, const rc_scene *s, const double eye[3], int cull);
 /* Moves the first m boxes wholly in front of the eye plane to the front (drawn as quads);
@@ -118,7 +131,8 @@ void rc_set_list_mapping(rc_renderer *r, int on);
 
 /* rc_targets.c: the frame's textures and FBOs (cast, exit cast), resized on demand. */
 void rc_free_targets(rc_renderer *r);
-/* Returns 0, or -1 when a framebuffer is incomplete (the targets are freed then). */
+/* Returns 0, -ECANCELED when rc_set_stop's flag came between two textures, or -1 when a
+ * framebuffer is incomplete (the targets are freed then, as on a stop). */
 int rc_ensure_targets(rc_renderer *r, int w, int h);
 /* Reads texture tex (w x h, px_bytes per pixel) into dst, top row first. */
 void rc_read_tex(unsigned tex, unsigned fmt, unsigned type, int w, int h, size_t px_bytes,
@@ -139,5 +153,12 @@ int rc_draw_tiles(rc_renderer *r, const rc_program *pix, uint32_t counts[8]);
 int rc_draw_exit(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const rc_opts *o,
                  const rc_view *v, uint32_t nbox, int lists);
 void rc_end_raster(int prev_fbo, const int prev_vp[4]);
+
+/* A program key for this frame: with the anisotropic variant (RC_KEY_ANISO) while the
+ * renderer's scene has kernel matrices (rc_prepare_scene sets r->aniso). */
+static inline int rc_frame_key(const rc_renderer *r, int key)
+{
+    return r->aniso ? key | RC_KEY_ANISO : key;
+}
 
 #endif

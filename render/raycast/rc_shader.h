@@ -62,6 +62,9 @@ static inline int rc_variant_key(int brute, int classic, int solver, int ambient
 #define RC_KEY_REVERSE (1 << 14) /* the exit cast: last crossing out of the fluid */
 #define RC_KEY_TILES8 (1 << 15)
 #define RC_KEY_TILES16 (1 << 16)
+/* Anisotropic kernels (RC_ANISO): set by rc_get_program itself while the renderer's scene
+ * has them (rc_renderer.aniso), so every pass of such a frame gets its variant. */
+#define RC_KEY_ANISO (1 << 17)
 
 typedef struct rc_program {
     int key;            /* packed variant, -1 unused */

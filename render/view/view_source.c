@@ -49,6 +49,7 @@ struct view_source {
     /* nodes */
     rc_scene *nodes;
     int nodes_given;
+    rc_scene *check; /* a frame's scene before it is taken (take_frame) */
     /* the producer's static scene (geom.h), and what the ring said of its producer */
     geom_scene geom;
     uint64_t geom_gen, epoch;
@@ -56,7 +57,7 @@ struct view_source {
     uint64_t state_epoch; /* of the segment last_state was seen on */
     double state_since, reattached_at;
     time_t state_since_wall; /* the wall clock at that change, as a person reads it */
-    double t_got; /* view_now() when the ring reader returned (the end of the wait) */
+    double t_got;            /* view_now() when the ring reader returned (the end of the wait) */
     int ever_live;
     double node_time;
     int node_has_time;
@@ -71,10 +72,60 @@ double view_memory_estimate(uint32_t n)
     return 100.0 * 1048576.0 + 3500.0 * (double)n;
 }
 
+/* Bytes per pixel of the render targets and images at --size: the ray caster's targets
+ * (rc_targets.c: RGBA8, R32F t, RGBA32F normal, two DEPTH32F, two R32UI, R32F exit and the
+ * pixel list, 48 B), the composed image (4 B), the output images (view_output.c: RGBA, mask,
+ * depth, normal, 21 B) and the read-back copy of the widest (16 B). */
+double view_pixel_estimate(int width, int height)
+{
+    return (48.0 + 4.0 + 21.0 + 16.0) * (double)width * (double)height;
+}
+
+int view_size_over_memory(const view_config *cfg, char *msg, size_t len)
+{
+    double need = view_memory_estimate(0) + view_pixel_estimate(cfg->width, cfg->height);
+    double cap = cfg->max_mem_gib * 1073741824.0;
+    if (need <= cap)
+        return 0;
+    snprintf(msg, len,
+             "--size %dx%d needs about %.1f GiB of render targets and images, more than "
+             "--max-memory %g GiB (raise it to render anyway)",
+             cfg->width, cfg->height, need / 1073741824.0, cfg->max_mem_gib);
+    return -1;
+}
+
+/* The exact term lists' bytes per entry: 4 in the index buffer, which grows by doubling
+ * with an eighth more (rc_prepare.c), so at most 2.25 x 4. */
+#define VIEW_LIST_ENTRY_BYTES 9.0
+
+/* The exact term lists of sc against --max-memory, beside the fixed part and the pixels:
+ * 0 when they fit, 1 when not (the message in msg), -1 when a stop came while counting.
+ * Dense or coincident nodes make them grow with the square of the density, which the node
+ * count's estimate cannot see (list_budget.c). */
+static int lists_over_memory(const view_config *cfg, const rc_scene *sc, char *msg, size_t len)
+{
+    double cap = cfg->max_mem_gib * 1073741824.0;
+    double room = (cap - view_memory_estimate(0) - view_pixel_estimate(cfg->width, cfg->height)) /
+                  VIEW_LIST_ENTRY_BYTES;
+    uint64_t limit = room > 0.0 ? (uint64_t)room : 0, entries = 0;
+    int rc = rc_scene_list_entries(sc, limit, &view_stop, &entries);
+    if (rc == -ECANCELED)
+        return -1;
+    if (rc == 0)
+        return 0;
+    snprintf(msg, len,
+             "%u nodes this dense: their term lists alone need more than the %.1f GiB "
+             "(%llu entries) that --max-memory %g GiB leaves (raise it to render anyway)",
+             sc->count, (double)limit * VIEW_LIST_ENTRY_BYTES / 1073741824.0,
+             (unsigned long long)limit, cfg->max_mem_gib);
+    return 1;
+}
+
 /* 0 when a frame of n nodes fits --max-memory, else -1 with the message in msg. */
 static int over_memory(const view_config *cfg, uint32_t n, char *msg, size_t len)
 {
-    double need = view_memory_estimate(n), cap = cfg->max_mem_gib * 1073741824.0;
+    double need = view_memory_estimate(n) + view_pixel_estimate(cfg->width, cfg->height),
+           cap = cfg->max_mem_gib * 1073741824.0;
     if (need <= cap)
         return 0;
     snprintf(msg, len,
@@ -168,6 +219,7 @@ static int open_nodes(view_source *s, const view_config *cfg)
     lo.threshold = cfg->threshold;
     lo.radius = cfg->radius;
     lo.frame = cfg->node_frame;
+    lo.stop = &view_stop;
     rc_load_info li;
     /* Parse, then check the memory the count implies before the spacing and the node
      * set are built (a 2 M-node file is refused in about a second, not after 8). */
@@ -175,7 +227,15 @@ static int open_nodes(view_source *s, const view_config *cfg)
     nf_data_init(&nd);
     nf_opts no = nf_opts_default();
     no.frame = lo.frame;
+    no.stop = &view_stop; /* a 2 M-line file takes seconds */
     int rc = nf_load(&nd, cfg->nodes, &no, err, sizeof err);
+    if (rc == 0 && view_stop)
+        rc = -ECANCELED;
+    if (rc == -ECANCELED) {
+        nf_data_free(&nd);
+        fprintf(stderr, "blobcast-view: interrupted while reading %s\n", cfg->nodes);
+        return -1;
+    }
     if (rc == 0 && nd.count > 0 && over_memory(cfg, nd.count, msg, sizeof msg) && !cfg->mesh_out) {
         snprintf(err, sizeof err, "%s: %s", cfg->nodes, msg);
         rc = -E2BIG;
@@ -183,6 +243,10 @@ static int open_nodes(view_source *s, const view_config *cfg)
     if (rc == 0)
         rc = rc_scene_from_nodefile(s->nodes, &nd, cfg->nodes, &lo, &li, err, sizeof err);
     nf_data_free(&nd);
+    if (rc == -ECANCELED) {
+        fprintf(stderr, "blobcast-view: interrupted while reading %s\n", cfg->nodes);
+        return -1;
+    }
     if (rc) {
         fprintf(stderr, "blobcast-view: %s\n", err);
         return -1;
@@ -190,6 +254,17 @@ static int open_nodes(view_source *s, const view_config *cfg)
     if (s->nodes->count == 0) {
         fprintf(stderr, "blobcast-view: %s: no nodes\n", cfg->nodes);
         return -1;
+    }
+    if (!cfg->mesh_out) {
+        rc_field header_field = s->nodes->field; /* the header's, unless --field */
+        if (cfg->field_set)
+            s->nodes->field = cfg->field;
+        int over = lists_over_memory(cfg, s->nodes, msg, sizeof msg);
+        s->nodes->field = header_field;
+        if (over > 0)
+            fprintf(stderr, "blobcast-view: %s: %s\n", cfg->nodes, msg);
+        if (over)
+            return -1;
     }
     s->node_time = li.time;
     s->node_has_time = li.has_time;
@@ -254,6 +329,7 @@ void view_source_destroy(view_source *s)
     ring_reader_destroy(s->rr);
     dump_reader_destroy(s->dr);
     rc_scene_destroy(s->nodes);
+    rc_scene_destroy(s->check);
     frame_destroy(s->f);
     free(s->buf);
     free(s);
@@ -316,10 +392,32 @@ static int take_frame(view_source *s, rc_scene *scene, uint64_t seq)
         view_warn(&s->bad_rl, "%s: frame %llu rejected: %s", s->desc, (unsigned long long)seq, msg);
         return -1;
     }
-    if (rc_scene_from_frame(scene, s->f) != 0) {
+    if (s->cfg->mesh_out) {
+        if (rc_scene_from_frame(scene, s->f) != 0) {
+            reject(s, FRAME_E_PARAM, s->desc, seq);
+            return -1;
+        }
+        return 0;
+    }
+    /* into a scene of our own first: a frame refused for its lists leaves the last good
+     * one in place */
+    if (!s->check)
+        s->check = rc_scene_create();
+    if (rc_scene_from_frame(s->check, s->f) != 0) {
         reject(s, FRAME_E_PARAM, s->desc, seq);
         return -1;
     }
+    s->check->field = scene->field; /* the caller's, kept */
+    int over = lists_over_memory(s->cfg, s->check, msg, sizeof msg);
+    if (over > 0) {
+        s->bad++;
+        view_warn(&s->bad_rl, "%s: frame %llu rejected: %s", s->desc, (unsigned long long)seq, msg);
+    }
+    if (over)
+        return -1;
+    rc_scene t = *scene;
+    *scene = *s->check;
+    *s->check = t;
     return 0;
 }
 
