@@ -12,6 +12,10 @@
  *             grid and FLANN, with the count of boundary particles.
  *   identical FLANN and grid runs of 200 steps hash the same.
  *   kernel    the support h/s (2.2, 2.6, 3.0) at 8 k: front error against CPU cost per step.
+ *   causes    issue 22's candidates for a front error that grows with resolution (viscosity,
+ *             wall rules, time step and integration, the start), one at a time at 2 k and 8 k,
+ *             with three fronts raw and shifted by +0.175 in T, and the energy lost by T = 3.
+ *   study     (only with --only) one dam break per --particles count with the knobs given.
  *
  * The dam-break sections measure two fronts (validate.h): the 99.5 % quantile of x and the
  * leading edge of the connected bulk, and print, as a diagnosis only, the constant delay of
@@ -83,9 +87,15 @@ static double wall_now(void)
 typedef struct knobs {
     float smoothing; /* 0 = the model's */
     int skin_off;
-    float cfl_sound; /* 0 = the model's */
-    float delta;     /* 0 = the model's */
-    float viscosity; /* laminar mu (Pa s), 0 = the model's (none for WCSPH) */
+    float cfl_sound;   /* 0 = the model's */
+    float delta;       /* 0 = the model's */
+    float viscosity;   /* laminar mu (Pa s), 0 = the model's (none for WCSPH) */
+    float alpha;       /* artificial viscosity, 0 = the model's; < 0: |alpha| at the 2 k
+                          spacing, scaled by s_2k / s so nu = alpha (h/2) c / 10 stays fixed */
+    int integrator;    /* 0 = the model's, 1 = euler, 2 = kdk */
+    int wall_rules;    /* 0 = the model's, else 1 + the SPH_WALL_* bits */
+    int uniform_start; /* 1: the column starts at rho0, not hydrostatic */
+    float shift;       /* particle shifting A, < 0 = off, 0 = the model's */
 } knobs;
 
 static void apply_knobs(sph_world_def *def, void *ctx)
@@ -104,6 +114,18 @@ static void apply_knobs(sph_world_def *def, void *ctx)
         def->params.delta = k->delta;
     if (k->viscosity > 0.0f)
         def->params.viscosity = k->viscosity;
+    if (k->alpha > 0.0f)
+        def->params.alpha = k->alpha;
+    if (k->alpha < 0.0f) /* the 2 k dam break's spacing: cbrt(0.25 * 0.5 * 0.25 / 2000) */
+        def->params.alpha = -k->alpha * cbrtf(0.25f * 0.5f * 0.25f / 2000.0f) / def->params.spacing;
+    if (k->integrator)
+        def->params.integrator = k->integrator == 2 ? SPH_INTEGRATOR_KDK : SPH_INTEGRATOR_EULER;
+    if (k->wall_rules > 0)
+        def->params.wall_rules = k->wall_rules - 1;
+    if (k->uniform_start)
+        def->densities = NULL;
+    if (k->shift != 0.0f)
+        def->params.shift = k->shift > 0.0f ? k->shift : 0.0f;
 }
 
 static sph_world *make_world(const char *scene_or_json, int is_json, sph_model model,
@@ -321,7 +343,10 @@ static void section_dambreak(int quick)
 static const char *rest_json =
     "{\"name\": \"rest\", \"tank\": {\"min\": [0,0,0], \"max\": [0.2, 0.3, 0.1]},\n"
     " \"fluid\": [{\"box\": {\"min\": [0,0,0], \"max\": [0.2, 0.2, 0.1]}}]}\n";
+static knobs study_knobs; /* --alpha, --integrator ...: the study's and the rest run's */
 static double rest_seconds = 3.0;
+static int rest_no_muller;            /* --no-muller: the WCSPH rest run only */
+static uint32_t rest_particles = 8000; /* --rest-particles N */
 
 /* The state at the end of a rest run against depth, in bins one spacing deep: for the fluid
  * away from the walls, the fluid within s of a wall or the floor, and the boundary particles
@@ -392,12 +417,12 @@ static void section_rest(void)
         exit(CLI_EXIT_RUNTIME);
     }
     fprintf(csv, "model,t,height_ratio,rho_err,rho_err_wall,p_err,p_err_wall,p_err_boundary,"
-                 "guard_hits,guard_particles,energy\n");
+                 "guard_hits,guard_particles,energy,max_speed\n");
     fprintf(prof, "model,kind,depth,count,rho_min,rho_mean,rho_max,p_min,p_mean,p_max\n");
-    for (int m = 0; m < 2; m++) {
+    for (int m = 0; m < 2 - rest_no_muller; m++) {
         sph_model model = m ? SPH_MODEL_MULLER : SPH_MODEL_WCSPH;
-        knobs k = {0};
-        sph_world *w = make_world(rest_json, 1, model, 8000, SPH_NB_GRID, &k);
+        knobs k = m ? (knobs){0} : study_knobs;
+        sph_world *w = make_world(rest_json, 1, model, rest_particles, SPH_NB_GRID, &k);
         double e0 = sph_world_energy(w), emin = e0, rise = 0.0, cpu0 = cpu_now(),
                wall0 = wall_now();
         sph_rest_stats st;
@@ -414,10 +439,10 @@ static void section_rest(void)
                 rise = e - emin;
             if (e < emin)
                 emin = e;
-            fprintf(csv, "%s,%.3f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%llu,%u,%.6g\n",
+            fprintf(csv, "%s,%.3f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%llu,%u,%.6g,%.5f\n",
                     sph_model_name(model), w->time, st.height_ratio, st.rho_err, st.rho_err_wall,
                     st.p_err, st.p_err_wall, st.p_err_boundary, (unsigned long long)w->guard_hits,
-                    w->guard_particles, e);
+                    w->guard_particles, e, (double)sph_world_max_speed(w));
             fflush(csv);
             if (q % 5 == 0)
                 fprintf(stderr, "rest %s: t = %.1f of %.1f s, %llu steps, %.2f ms CPU/step\n",
@@ -426,17 +451,20 @@ static void section_rest(void)
         }
         rest_profile(prof, w, H);
         double scale = (double)w->n * w->params.mass * 9.81 * H;
-        say("rest %-6s %u fluid + %u boundary, t = %.2f s (%llu steps, %.2f ms CPU and %.2f ms "
+        say("rest %-6s %-5s %u fluid + %u boundary, t = %.2f s (%llu steps, %.2f ms CPU and %.2f "
+            "ms "
             "wall per step, load average %s): height %.4f of start, max |rho/rho0 - 1| %.4f "
             "(walls %.4f, %u particles within s of a wall), max |p - rho0 g d| / (rho0 g H) "
             "%.4f (walls %.4f; %u boundary particles near the fluid %.4f), guard %llu hits on "
-            "%u particles (%.3f %% of the particles), energy rise %.2g of m g H\n",
-            sph_model_name(model), w->n, w->nb, w->time, (unsigned long long)w->step,
-            1e3 * (cpu_now() - cpu0) / (double)w->step,
+            "%u particles (%.3f %% of the particles), energy rise %.2g of m g H, max speed "
+            "%.2g m/s\n",
+            sph_model_name(model), m ? "" : sph_integrator_name(w->params.integrator), w->n, w->nb,
+            w->time, (unsigned long long)w->step, 1e3 * (cpu_now() - cpu0) / (double)w->step,
             1e3 * (wall_now() - wall0) / (double)w->step, load_average(), st.height_ratio,
             st.rho_err, st.rho_err_wall, st.wall_particles, st.p_err, st.p_err_wall,
             st.boundary_particles, st.p_err_boundary, (unsigned long long)w->guard_hits,
-            w->guard_particles, 100.0 * (double)w->guard_particles / w->n, rise / scale);
+            w->guard_particles, 100.0 * (double)w->guard_particles / w->n, rise / scale,
+            (double)sph_world_max_speed(w));
         sph_world_destroy(w);
         fprintf(csv, "\n\n");
     }
@@ -449,7 +477,7 @@ static void section_rest(void)
              "set terminal pngcairo size 1500,520 font ',10'\n"
              "set output '%s/validate-rest.png'\n"
              "set datafile separator ','\nset grid\nset multiplot layout 1,3 title "
-             "'Tank at rest, 0.2 m deep, 8k particles, %.1f s'\n"
+             "'Tank at rest, 0.2 m deep, %u particles, %.1f s'\n"
              "set xlabel 't (s)'\nset ylabel 'column height / start'\nset key bottom left\n"
              "plot '%s' index 0 using 2:3 with lines lw 2 title 'WCSPH (default)', "
              "'' index 1 using 2:3 with lines lw 2 title 'Müller (seed)', "
@@ -474,40 +502,46 @@ static void section_rest(void)
              "title 'Müller fluid at a wall', "
              "(x > 0 ? 9.81 * x : 0) lc 'black' dt 2 title 'rho0 g max(d, 0)'\n"
              "unset multiplot\n",
-             out_dir, rest_seconds, path, ppath, ppath);
+             out_dir, rest_particles, rest_seconds, path, ppath, ppath);
     gnuplot(script);
 }
 
-/* CPU and wall time per step of the 10 k dam break from the same warm state. */
-static void speed_row(sph_model model, sph_nb_kind nb, int steps)
+/* CPU and wall time per step of the 10 k dam break from the same warm state; integ selects the
+ * WCSPH time integration (0 = the model's default). */
+static void speed_row(sph_model model, sph_nb_kind nb, int steps, int integ)
 {
-    knobs k = {0};
+    knobs k = {.integrator = integ};
     sph_world *w = make_world("dambreak", 0, model, 10000, nb, &k);
     sph_blowup bu;
     while (w->time < 0.05)
         if (sph_world_step(w, &bu))
             die_blowup(&bu);
-    double c0 = cpu_now(), t0 = wall_now();
+    double c0 = cpu_now(), t0 = wall_now(), sim0 = w->time;
     for (int q = 0; q < steps; q++)
         if (sph_world_step(w, &bu))
             die_blowup(&bu);
     double cpu = (cpu_now() - c0) / steps, wall = (wall_now() - t0) / steps;
-    say("speed %-6s %-5s %u fluid + %u boundary: %.2f ms CPU/step (2 threads: %.0f steps/s if "
-        "both cores were free), %.0f steps/s wall at load average %s; dt %.3g s, %.1f "
-        "list pairs per particle\n",
-        sph_model_name(model), sph_nb_name(nb), w->n, w->nb, 1e3 * cpu, 2.0 / cpu, 1.0 / wall,
-        load_average(), (double)w->last_dt, (double)w->nlist.start[w->n] / w->n);
+    say("speed %-6s %-5s %-5s %u fluid + %u boundary: %.2f ms CPU/step (2 threads: %.0f steps/s "
+        "if both cores were free), %.0f steps/s wall at load average %s; dt %.3g s (CFL sound "
+        "%.2f), %.1f list pairs per particle, %.3g simulated s per CPU s\n",
+        sph_model_name(model),
+        model == SPH_MODEL_WCSPH ? sph_integrator_name(w->params.integrator) : "", sph_nb_name(nb),
+        w->n, w->nb, 1e3 * cpu, 2.0 / cpu, 1.0 / wall, load_average(), (double)w->last_dt,
+        (double)w->params.cfl_sound, (double)w->nlist.start[w->n] / w->n,
+        (w->time - sim0) / (cpu * steps));
     sph_world_destroy(w);
 }
 
 static void section_speed(void)
 {
     for (int rep = 0; rep < 2; rep++) {
-        speed_row(SPH_MODEL_WCSPH, SPH_NB_GRID, 200);
-        speed_row(SPH_MODEL_MULLER, SPH_NB_GRID, 200);
+        speed_row(SPH_MODEL_WCSPH, SPH_NB_GRID, 200, 1);
+        speed_row(SPH_MODEL_WCSPH, SPH_NB_GRID, 200, 2);
+        speed_row(SPH_MODEL_MULLER, SPH_NB_GRID, 200, 0);
     }
-    speed_row(SPH_MODEL_WCSPH, SPH_NB_FLANN, 200);
-    speed_row(SPH_MODEL_MULLER, SPH_NB_FLANN, 200);
+    speed_row(SPH_MODEL_WCSPH, SPH_NB_FLANN, 200, 1);
+    speed_row(SPH_MODEL_WCSPH, SPH_NB_FLANN, 200, 2);
+    speed_row(SPH_MODEL_MULLER, SPH_NB_FLANN, 200, 0);
 }
 
 static uint64_t hash_state(const sph_world *w)
@@ -581,11 +615,131 @@ static void section_kernel(void)
     gnuplot(script);
 }
 
+/* --only study: one dam break per resolution with the knobs of the command line, printing
+ * the three fronts against Martin & Moyce raw and with the +0.175 shift, and the energy. */
+static uint32_t study_counts[8] = {2000, 8000};
+static int study_nres = 2;
+static const char *study_label = "study";
+
+typedef struct study_result {
+    uint32_t n;
+    double err[3][2]; /* quantile, bulk edge, linked front: raw, +0.175 */
+    double delay, delay_abs, lost_mga, lost_released, ms_per_step;
+} study_result;
+
+static study_result study_one(FILE *csv, uint32_t particles, knobs k)
+{
+    sph_world *w = make_world("dambreak", 0, SPH_MODEL_WCSPH, particles, SPH_NB_GRID, &k);
+    sph_dambreak_track tr;
+    sph_blowup bu;
+    double pe0 = sph_world_potential_energy(w), c0 = cpu_now(), t0 = wall_now();
+    double mga = (double)w->n * w->params.mass * 9.81 * 0.25;
+    if (sph_dambreak_run(w, 0.25f, 0.0f, 3.0, 0.05, &tr, &bu))
+        die_blowup(&bu);
+    double cpu = cpu_now() - c0, wall = wall_now() - t0;
+    double released = pe0 - sph_world_potential_energy(w);
+    double lost = tr.energy[0] - tr.energy[tr.count - 1];
+    static sph_dambreak_track alt;
+    double e[3][2], sh[3][2];
+    for (int f = 0; f < 3; f++) {
+        alt = tr;
+        if (f == 1)
+            memcpy(alt.Z, tr.Zedge, sizeof alt.Z);
+        if (f == 2)
+            memcpy(alt.Z, tr.Zlink, sizeof alt.Z);
+        double a;
+        sph_dambreak_compare(&alt, &expdata, "mm225", 3.0, &e[f][0], &a);
+        best_shift(&alt, "mm225", &sh[f][0], &sh[f][1]);
+        for (int q = 0; q < alt.count; q++)
+            alt.T[q] += 0.175;
+        sph_dambreak_compare(&alt, &expdata, "mm225", 3.0, &e[f][1], &a);
+    }
+    for (int q = 0; q < tr.count; q++)
+        fprintf(csv, "%s,%u,%.4f,%.4f,%.4f,%.4f,%.6f\n", study_label, w->n, tr.T[q], tr.Z[q],
+                tr.Zedge[q], tr.Zlink[q], tr.energy[q]);
+    fprintf(csv, "\n\n");
+    say("study %-12s %6u fluid, alpha %.4f, delta %.3f, %s, walls %d, shift %.1f, cfl %.3f: vs M&M "
+        "T<=3 "
+        "raw / +0.175: quantile %+5.1f / %+5.1f %%, bulk edge %+5.1f / %+5.1f %%, linked "
+        "(2 nb in 1.5 s) %+5.1f / %+5.1f %% (best delay %.3f, |e| %.1f %%); energy lost by T = 3 "
+        "%.2f %% of M g a (%.2f %% of the %.3f J released), rise %.2g; %llu steps, %.2f ms "
+        "CPU/step, "
+        "%.0f s wall, load %s\n",
+        study_label, w->n, (double)w->params.alpha, (double)w->params.delta,
+        sph_integrator_name(w->params.integrator), w->params.wall_rules, (double)w->params.shift,
+        (double)w->params.cfl_sound, 100 * e[0][0], 100 * e[0][1], 100 * e[1][0], 100 * e[1][1],
+        100 * e[2][0], 100 * e[2][1], sh[2][0], 100 * sh[2][1], 100 * lost / mga,
+        100 * lost / released, released, tr.max_energy_rise, (unsigned long long)tr.steps,
+        1e3 * cpu / (double)tr.steps, wall, load_average());
+    study_result r = {.n = w->n,
+                      .delay = sh[2][0],
+                      .delay_abs = sh[2][1],
+                      .lost_mga = lost / mga,
+                      .lost_released = lost / released,
+                      .ms_per_step = 1e3 * cpu / (double)tr.steps};
+    memcpy(r.err, e, sizeof r.err);
+    sph_world_destroy(w);
+    return r;
+}
+
+static void section_study(void)
+{
+    char path[1024], name[256];
+    snprintf(name, sizeof name, "validate-study-%s.csv", study_label);
+    FILE *csv = result_open(name, path, sizeof path);
+    fprintf(csv, "# label,particles,T,Z_quantile,Z_edge,Z_linked,energy_J\n");
+    for (int r = 0; r < study_nres; r++)
+        study_one(csv, study_counts[r], study_knobs);
+    fclose(csv);
+}
+
+/* --only causes: the candidates of issue 22 for a front error that grows with resolution,
+ * each changed alone at 2 k and 8 k (--particles replaces the counts). */
+static void section_causes(void)
+{
+    char path[1024], tpath[1024];
+    FILE *csv = result_open("validate-causes.csv", path, sizeof path);
+    FILE *tracks = result_open("validate-causes-tracks.csv", tpath, sizeof tpath);
+    fprintf(csv, "# blobcast-bench-validate --only causes: the dam break with one setting changed; "
+                 "errors vs Martin & Moyce (a = 2.25 in) for T <= 3, fractions; energy lost by "
+                 "T = 3 over M g a and over the potential energy released; CPU ms per step (2 "
+                 "threads, loaded machine)\n");
+    fprintf(csv, "variant,particles,err_quantile,err_quantile_shift,err_edge,err_edge_shift,"
+                 "err_linked,err_linked_shift,best_delay_linked,best_delay_abs_err,lost_mga,"
+                 "lost_released,cpu_ms_per_step\n");
+    fprintf(tracks, "# label,particles,T,Z_quantile,Z_edge,Z_linked,energy_J\n");
+    struct {
+        const char *label;
+        knobs k;
+    } v[] = {
+        {"default", {.smoothing = 0.0f}},
+        {"alpha/2", {.alpha = 0.01f}},
+        {"nu fixed (alpha 0.02 s_2k / s)", {.alpha = -0.02f}},
+        {"textbook Adami walls (no clamps)", {.wall_rules = 1 + 0}},
+        {"no artificial viscosity at walls", {.wall_rules = 1 + 15}},
+        {"dt/2 (CFL sound 0.075)", {.cfl_sound = 0.075f}},
+        {"kick-drift-kick", {.integrator = 2}},
+        {"uniform start (rho0)", {.uniform_start = 1}},
+    };
+    for (size_t q = 0; q < sizeof v / sizeof v[0]; q++)
+        for (int r = 0; r < study_nres; r++) {
+            study_label = v[q].label;
+            study_result x = study_one(tracks, study_counts[r], v[q].k);
+            fprintf(csv, "%s,%u,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.3f,%.4f,%.4f,%.4f,%.2f\n",
+                    v[q].label, x.n, x.err[0][0], x.err[0][1], x.err[1][0], x.err[1][1],
+                    x.err[2][0], x.err[2][1], x.delay, x.delay_abs, x.lost_mga, x.lost_released,
+                    x.ms_per_step);
+            fflush(csv);
+        }
+    fclose(tracks);
+    fclose(csv);
+}
+
 static void usage(FILE *f)
 {
     fprintf(f, "usage: blobcast-bench-validate [--only SECTION] [--quick] [--out DIR] "
                "[--data FILE]\n"
-               "  sections: dambreak rest speed identical kernel (default: all)\n"
+               "  sections: dambreak rest speed identical kernel causes (default: all), study\n"
                "  dambreak: WCSPH at 2k, 8k and 30k, the seed's model at 8k, then the 2k run "
                "with dt/2,\n"
                "            delta 0.05 and 0.2, and water's viscosity (the sensitivity CSV)\n"
@@ -595,6 +749,13 @@ static void usage(FILE *f)
                "  --out DIR where the CSV, PNG and summary go (default bench/results)\n"
                "  --data FILE  the experiments (default bench/dambreak_front_experiments.dat)\n"
                "  --rest-seconds S  how long the rest tank runs (default 3)\n"
+               "  causes:   issue 22's candidates for the dam-break front's growth with\n"
+               "            resolution, one at a time at 2k and 8k (validate-causes.csv)\n"
+               "  study:    one dam break per --particles N,N.. with --alpha A (< 0: nu fixed\n"
+               "            at the 2k value), --delta D, --cfl C, --integrator euler|kdk,\n"
+               "            --wall-rules BITS (sph.h SPH_WALL_*), --shift A, --uniform-start,\n"
+               "            --label NAME; --integrator and --shift also apply to rest;\n"
+               "            --no-muller: rest without the seed's model; --rest-particles N\n"
                "Run from the repository root. Takes about 15 to 30 minutes on 2 loaded cores.\n");
 }
 
@@ -620,6 +781,32 @@ int main(int argc, char **argv)
                         argv[i]);
                 return CLI_EXIT_USAGE;
             }
+        } else if (i + 1 < argc && !strcmp(argv[i], "--alpha")) {
+            study_knobs.alpha = (float)atof(argv[++i]);
+        } else if (i + 1 < argc && !strcmp(argv[i], "--delta")) {
+            study_knobs.delta = (float)atof(argv[++i]);
+        } else if (i + 1 < argc && !strcmp(argv[i], "--cfl")) {
+            study_knobs.cfl_sound = (float)atof(argv[++i]);
+        } else if (i + 1 < argc && !strcmp(argv[i], "--integrator")) {
+            study_knobs.integrator = !strcmp(argv[++i], "kdk") ? 2 : 1;
+        } else if (i + 1 < argc && !strcmp(argv[i], "--wall-rules")) {
+            study_knobs.wall_rules = 1 + atoi(argv[++i]);
+        } else if (i + 1 < argc && !strcmp(argv[i], "--shift")) {
+            study_knobs.shift = (float)atof(argv[++i]);
+            if (study_knobs.shift == 0.0f)
+                study_knobs.shift = -1.0f;
+        } else if (i + 1 < argc && !strcmp(argv[i], "--rest-particles")) {
+            rest_particles = (uint32_t)atoi(argv[++i]);
+        } else if (!strcmp(argv[i], "--no-muller")) {
+            rest_no_muller = 1;
+        } else if (!strcmp(argv[i], "--uniform-start")) {
+            study_knobs.uniform_start = 1;
+        } else if (i + 1 < argc && !strcmp(argv[i], "--label")) {
+            study_label = argv[++i];
+        } else if (i + 1 < argc && !strcmp(argv[i], "--particles")) {
+            study_nres = 0;
+            for (char *tok = strtok(argv[++i], ","); tok && study_nres < 8; tok = strtok(NULL, ","))
+                study_counts[study_nres++] = (uint32_t)atoi(tok);
         } else if (i + 1 < argc && !strcmp(argv[i], "--data")) {
             data_path = argv[++i];
         } else {
@@ -630,9 +817,10 @@ int main(int argc, char **argv)
             return CLI_EXIT_USAGE;
         }
     }
-    const char *sections[] = {"dambreak", "rest", "speed", "identical", "kernel"};
+    const char *sections[] = {"dambreak", "rest",  "speed", "identical",
+                              "kernel",   "study", "causes"};
     int known = !only;
-    for (int k = 0; k < 5 && !known; k++)
+    for (int k = 0; k < 7 && !known; k++)
         known = !strcmp(only, sections[k]);
     if (!known) {
         fprintf(stderr, "blobcast-bench-validate: unknown section %s (see --help)\n", only);
@@ -662,6 +850,10 @@ int main(int argc, char **argv)
         section_dambreak(quick);
     if (!only || !strcmp(only, "kernel"))
         section_kernel();
+    if (only && !strcmp(only, "study"))
+        section_study();
+    if (!only || !strcmp(only, "causes"))
+        section_causes();
     fclose(summary);
     return CLI_EXIT_OK;
 }
