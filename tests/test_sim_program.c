@@ -8,7 +8,9 @@
  *    the documented R and T and the default arrays;
  *  - between frames the simulator beats: with --publish-every far beyond the steps taken,
  *    the ring's heartbeat word moves while head stays at the first frame (a slow run must
- *    not look stopped to readers). */
+ *    not look stopped to readers);
+ *  - a ring name held by a live producer is refused naming the file's owner and mode and
+ *    the producer's pid, not with a bare "File exists". */
 #include "check.h"
 
 #include <dump.h>
@@ -106,6 +108,12 @@ int main(void)
     char *badopt[] = {sim, "--bogus", NULL};
     rc = run(badopt, errfile, NULL);
     CHECK(rc == 2, "unknown option: expected exit 2, got %d", rc);
+    /* Too many particles: the limit is said (it used to be only "bad value") */
+    char *many[] = {sim, "--particles", "5e6", "--no-ring", "--steps", "1", NULL};
+    rc = run(many, errfile, NULL);
+    msg = slurp(errfile);
+    CHECK(rc == 2 && strstr(msg, "at most 4000000"),
+          "--particles 5e6: expected exit 2 and the limit, got %d: %s", rc, msg);
     char *noscene[] = {sim, "--scene", "nosuch", "--no-ring", "--steps", "1", NULL};
     rc = run(noscene, errfile, NULL);
     msg = slurp(errfile);
@@ -194,9 +202,24 @@ int main(void)
     }
     ring_reader_destroy(rr);
 
+    /* A name held by a live producer (this process). */
+    {
+        ring_writer *held = NULL;
+        CHECK(ring_writer_create(&held, ring_name, NULL) == 0, "hold the name");
+        char *taken[] = {sim, "--scene", "poster", "--ring", ring_name, "--steps", "1", NULL};
+        int trc = run(taken, errfile, NULL);
+        char *e = slurp(errfile), want[96];
+        snprintf(want, sizeof want, "is owned by uid %ld, mode 0600, producer pid %ld",
+                 (long)geteuid(), (long)getpid());
+        CHECK(trc == 1 && strstr(e, "a live producer already holds this ring name") &&
+                  strstr(e, want),
+              "a held ring name: expected exit 1 and '%s', got %d: %s", want, trc, e);
+        ring_writer_destroy(held);
+    }
+
     /* The heartbeat between frames. */
-    char *beat[] = {sim,         "--scene",    "poster",  "--ring", ring_name, "--publish-every",
-                    "100000000", "--steps",    "1000000000", "--quiet", NULL};
+    char *beat[] = {sim,         "--scene", "poster",     "--ring",  ring_name, "--publish-every",
+                    "100000000", "--steps", "1000000000", "--quiet", NULL};
     CHECK(run(beat, errfile, &pid) == 0, "spawn");
     char shm[128];
     snprintf(shm, sizeof shm, "/dev/shm/blobcast.%s", ring_name);
