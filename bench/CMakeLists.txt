@@ -37,3 +37,12 @@ target_link_libraries(blobcast-bench-lists PRIVATE blobcast_raycast)
 # blobcast-bench-dump-flips: intact frames a dump with random bit flips still gives back.
 add_executable(blobcast-bench-dump-flips bench_dump_flips.c)
 target_link_libraries(blobcast-bench-dump-flips PRIVATE blobcast_common)
+
+# blobcast-bench-aniso: the anisotropic kernels on a still tank (normals, volume) and their
+# cost on a large frame (docs/simulator.md, "Anisotropic kernels").
+add_executable(blobcast-bench-aniso bench_aniso.c)
+target_link_libraries(blobcast-bench-aniso PRIVATE blobcast_common m)
+# blobcast-bench-aniso-shot: a dump's frame drawn by the CPU reference with isotropic or
+# anisotropic kernels, and the mask's connected regions (the thin-sheet measurement).
+add_executable(blobcast-bench-aniso-shot bench_aniso_shot.c)
+target_link_libraries(blobcast-bench-aniso-shot PRIVATE blobcast_render_core)

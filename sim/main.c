@@ -40,7 +40,9 @@ static void usage(FILE *out)
         "  --publish-every K     publish every K-th step instead\n"
         "  --realtime            pace the simulation to the wall clock\n"
         "  --fields LIST        per-node arrays frames carry, comma-separated from velocity,\n"
-        "                       density, pressure; 'none' or 'all' (default all three)\n"
+        "                       density, pressure, aniso; 'none' or 'all' (default all four)\n"
+        "  --aniso K=V,...      the anisotropic kernels' parameters (radius scale power ratio\n"
+        "                       volume neighbours sparse lambda; docs/simulator.md)\n"
         "  --seed S              seed of the initial jitter (default 1)\n"
         "  --neighbors flann|grid  neighbour search (default flann)\n"
         "  --stats FILE          write a CSV line of statistics per published frame\n"
@@ -48,6 +50,7 @@ static void usage(FILE *out)
         "  --eos ideal|tait      equation of state (default: the scene's)\n"
         "  --model wcsph|muller  SPH model (default: the scene's, wcsph in the built-in ones)\n"
         "  --dt-max DT           cap on the time step in seconds (the CFL bound still rules)\n"
+        "  --integrator euler|kdk  WCSPH time integration (default: the scene's, euler)\n"
         "  --quiet               no progress line\n"
         "  --help                this text\n");
 }
@@ -62,8 +65,10 @@ typedef struct options {
     const char *scene, *ring, *record, *stats;
     uint64_t steps, particles, seed, publish_every, threads;
     double until, publish_hz, dt_max;
-    int realtime, quiet, have_eos, have_model;
-    uint32_t fields; /* SPH_FIELD_* bits */
+    int realtime, quiet, have_eos, have_model, have_integrator;
+    sph_integrator integrator;
+    uint32_t fields;   /* SPH_FIELD_* bits */
+    const char *aniso; /* aniso_params_parse spec, or NULL */
     sph_eos eos;
     sph_model model;
     sph_nb_kind neighbors;
@@ -152,10 +157,22 @@ static int parse_args(int argc, char **argv, options *o)
             NEED_VALUE();
             char bad[64];
             if (sph_fields_parse(v, &o->fields, bad, sizeof bad)) {
-                fprintf(stderr, "blobcast-sim: --fields: unknown field '%s' (known: velocity, "
-                                "density, pressure, none, all)\n", bad);
+                fprintf(stderr,
+                        "blobcast-sim: --fields: unknown field '%s' (known: velocity, "
+                        "density, pressure, aniso, none, all)\n",
+                        bad);
                 return 1;
             }
+        } else if (!strcmp(a, "--aniso")) {
+            NEED_VALUE();
+            aniso_params ap;
+            aniso_params_default(&ap);
+            char bad[96];
+            if (aniso_params_parse(&ap, v, bad, sizeof bad)) {
+                fprintf(stderr, "blobcast-sim: --aniso: bad parameter '%s'\n", bad);
+                return 1;
+            }
+            o->aniso = v;
         } else if (!strcmp(a, "--realtime")) {
             o->realtime = 1;
         } else if (!strcmp(a, "--quiet")) {
@@ -182,6 +199,11 @@ static int parse_args(int argc, char **argv, options *o)
             if (sph_model_parse(v, &o->model))
                 return bad_arg(a, v);
             o->have_model = 1;
+        } else if (!strcmp(a, "--integrator")) {
+            NEED_VALUE();
+            if (sph_integrator_parse(v, &o->integrator))
+                return bad_arg(a, v);
+            o->have_integrator = 1;
         } else if (!strcmp(a, "--dt-max")) {
             NEED_VALUE();
             if (parse_pos_double(v, &o->dt_max))
@@ -217,6 +239,8 @@ static int make_world(const options *o, sph_scene *scene, sph_world **w)
         scene->dt_max = (float)o->dt_max;
     if (o->have_model)
         scene->model = o->model;
+    if (o->have_integrator)
+        scene->integrator = (int)o->integrator;
     sph_scene_opts so = {.particles = (uint32_t)o->particles,
                          .seed = o->seed,
                          .threads = (int)o->threads,
@@ -284,6 +308,12 @@ static int open_outputs(const options *o, const dump_meta *meta, const sph_world
         if (rc)
             return CLI_EXIT_RUNTIME;
         sph_publisher_set_fields(*pub, o->fields);
+        aniso_params ap;
+        aniso_params_default(&ap);
+        ap.threads = (int)o->threads;
+        if (o->aniso) /* checked when parsed */
+            aniso_params_parse(&ap, o->aniso, (char[8]){0}, 8);
+        sph_publisher_set_aniso(*pub, &ap);
     }
     if (o->stats) {
         *stats = fopen(o->stats, "w");

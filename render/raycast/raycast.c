@@ -122,6 +122,12 @@ void rc_renderer_destroy(rc_renderer *r)
     glDeleteTextures(1, &r->tex_ambient);
     glDeleteTextures(1, &r->tex_nodes);
     glDeleteTextures(1, &r->tex_tile);
+    if (r->tex_aniso)
+        glDeleteTextures(1, &r->tex_aniso);
+    if (r->buf_aniso)
+        glDeleteBuffers(1, &r->buf_aniso);
+    free(r->gpu_aniso);
+    free(r->tile_dual);
     if (r->map_index) {
         glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->buf_indices);
         glUnmapBuffer(GL_SHADER_STORAGE_BUFFER);
@@ -211,26 +217,30 @@ static int frame_programs(rc_renderer *r, const rc_scene *scene, const rc_opts *
                                  o->sum == RC_SUM_AMBIENT ? 1 : (o->sum == RC_SUM_KNN ? 2 : 0),
                                  o->iters, RC_PASS_PIXELS);
         prog[0] = prog[2] = NULL;
-        prog[1] = rc_program_get(&r->programs, key | (tiles == 16 ? RC_KEY_TILES16 : RC_KEY_TILES8),
-                                 r->err, sizeof r->err);
+        prog[1] = rc_program_get(
+            &r->programs, rc_frame_key(r, key | (tiles == 16 ? RC_KEY_TILES16 : RC_KEY_TILES8)),
+            r->err, sizeof r->err);
         return prog[1] ? 0 : -EIO;
     }
     int brute = o->sum == RC_SUM_BRUTE;
     int ambient = o->sum == RC_SUM_AMBIENT ? 1 : (o->sum == RC_SUM_KNN ? 2 : 0);
     int classic = scene->field == RC_FIELD_CLASSIC, safe = o->solver == RC_SOLVER_SAFE;
     int pass0 = lists ? RC_PASS_CAND : RC_PASS_BOXES;
-    prog[0] =
-        rc_program_get(&r->programs, rc_variant_key(brute, classic, safe, ambient, o->iters, pass0),
-                       r->err, sizeof r->err);
+    prog[0] = rc_program_get(
+        &r->programs,
+        rc_frame_key(r, rc_variant_key(brute, classic, safe, ambient, o->iters, pass0)), r->err,
+        sizeof r->err);
     prog[1] = prog[2] = NULL;
     if (prog[0] && lists)
         prog[1] = rc_program_get(
-            &r->programs, rc_variant_key(0, classic, safe, ambient, o->iters, RC_PASS_PIXELS),
+            &r->programs,
+            rc_frame_key(r, rc_variant_key(0, classic, safe, ambient, o->iters, RC_PASS_PIXELS)),
             r->err, sizeof r->err);
     if (prog[1])
-        prog[2] = rc_program_get(
-            &r->programs, rc_variant_key(0, classic, safe, ambient, o->iters, RC_PASS_CAND_QUADS),
-            r->err, sizeof r->err);
+        prog[2] = rc_program_get(&r->programs,
+                                 rc_frame_key(r, rc_variant_key(0, classic, safe, ambient, o->iters,
+                                                                RC_PASS_CAND_QUADS)),
+                                 r->err, sizeof r->err);
     return prog[0] && (!lists || (prog[1] && prog[2])) ? 0 : -EIO;
 }
 
@@ -261,6 +271,7 @@ static void frame_boxes(rc_renderer *r, rc_frame *f)
     if (f->tiles) {
         double tb = bc_clock_ms(CLOCK_MONOTONIC);
         int exit_keys = f->o.shading == RC_SHADE_WATER;
+        r->tiles.dual = r->aniso ? r->tile_dual : NULL;
         rc_tiles_build_into(&r->tiles, scene->nodes, r->ball, r->boxes, f->nbox, cam->eye, &f->v,
                             cam->width, cam->height, f->tiles, exit_keys, rc_tile_entry_room, r);
         rc_upload_tiles(r, exit_keys);
@@ -289,9 +300,16 @@ static int frame_prepare(rc_renderer *r, rc_frame *f)
                  cam->height);
         return -EIO;
     }
+    if (f->scene->has_aniso && (f->o.sum == RC_SUM_KNN || f->o.sum == RC_SUM_AMBIENT)) {
+        snprintf(r->err, sizeof r->err,
+                 "raycast: the ambient grid (knn, ambient sums) has isotropic kernels only");
+        return -ENOTSUP;
+    }
     if (rc_prepare_scene(r, f->scene, &f->o) == -ECANCELED)
         return -ECANCELED; /* rc_set_stop's flag, during the lists */
     rc_view_setup(f->scene, cam, &f->v);
+    if (r->aniso)
+        f->v.rmin = r->aniso_rmin; /* rc_prepare_scene's, for the brute-force pass */
     f->brute = f->o.sum == RC_SUM_BRUTE;
     f->cull = f->o.cull_interior && f->o.sum == RC_SUM_EXACT;
     /* the list paths need the early-out's logic (rc_pixel.comp applies it per pixel) */
@@ -428,8 +446,8 @@ int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const
         return -E2BIG;
     }
     int prc = frame_prepare(r, &f);
-    if (prc < 0)
-        return prc == -ECANCELED ? prc : -EIO;
+    if (prc < 0) /* -ECANCELED, -ENOTSUP (anisotropic kernels on the ambient grid), else -EIO */
+        return prc == -ECANCELED || prc == -ENOTSUP ? prc : -EIO;
     rc_program *prog[3];
     if (frame_programs(r, scene, &f.o, f.lists, f.tiles, prog) < 0)
         return -EIO;

@@ -144,7 +144,7 @@ void rc_view_setup(const rc_scene *scene, const rc_camera *cam, rc_view *v)
     v->tscale = (float)tscale;
     /* The eye is outside when the exact field there is below T with a margin far above the
      * shader's float error; in doubt it counts as inside, which only costs speed. */
-    double fe = rc_field_eval(scene->nodes, scene->count, scene->field, cam->eye, NULL);
+    double fe = rc_field_eval_scene(scene, cam->eye, NULL);
     v->eye_outside = fe < scene->threshold * (1.0 - 1e-3);
     double rmin = INFINITY;
     for (uint32_t i = 0; i < scene->count; i++)
@@ -203,6 +203,12 @@ void rc_bind_frame(rc_renderer *r, const rc_program *g, const rc_scene *s, const
     glActiveTexture(GL_TEXTURE2);
     glBindTexture(GL_TEXTURE_BUFFER, r->tex_nodes);
     glTexBuffer(GL_TEXTURE_BUFFER, GL_RGBA32F, r->buf_nodes);
+    if (r->aniso) { /* the kernels' matrices (rc_ray.glsl, RC_ANISO) */
+        glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 9, r->buf_aniso);
+        glActiveTexture(GL_TEXTURE4);
+        glBindTexture(GL_TEXTURE_BUFFER, r->tex_aniso);
+        glTexBuffer(GL_TEXTURE_BUFFER, GL_RGBA32F, r->buf_aniso);
+    }
     glActiveTexture(GL_TEXTURE0);
 }
 
@@ -459,7 +465,8 @@ int rc_draw_exit(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, co
                              ambient, o->iters, walk ? RC_PASS_PIXELS : RC_PASS_BOXES);
     if (walk && r->tiles_built)
         key |= r->tiles.size == 16 ? RC_KEY_TILES16 : RC_KEY_TILES8;
-    rc_program *ge = rc_program_get(&r->programs, key | RC_KEY_REVERSE, r->err, sizeof r->err);
+    rc_program *ge =
+        rc_program_get(&r->programs, rc_frame_key(r, key | RC_KEY_REVERSE), r->err, sizeof r->err);
     if (walk)
         return walk_exit(r, scene, cam, o, v, ge);
     if (!ge)

@@ -43,6 +43,10 @@ void view_usage(FILE *f, const char *argv0)
             "  --max-memory GIB     refuse frames estimated to need more (default 4)\n"
             "ray caster:\n"
             "  --field bounded|classic      field (default bounded)\n"
+            "  --surface aniso|iso          kernels: anisotropic (the frame's, computed for\n"
+            "                               frames and files without) or spheres (default aniso)\n"
+            "  --aniso K=V,...              parameters of computed kernels (radius scale power\n"
+            "                               ratio volume neighbours sparse lambda threads)\n"
             "  --solver newton|safe         root finder (default safe)\n"
             "  --iters N                    iterations 1..64 (default 8)\n"
             "  --sum exact|knn|ambient|brute  terms summed (default exact)\n"
@@ -100,7 +104,8 @@ void view_usage(FILE *f, const char *argv0)
           "  --help               this text\n"
           "\n"
           "window keys: drag left = orbit, right/middle = pan, scroll = zoom; F field,\n"
-          "S solver, M sum mode, C culling, N shading, G scene on/off, L legend, R reset camera,\n"
+          "A surface aniso/iso, S solver, M sum mode, C culling, N shading, G scene on/off, L "
+          "legend, R reset camera,\n"
           "space pause,\n"
           "left/right step (replay), Q or Esc quit.\n",
           f);
@@ -158,6 +163,8 @@ static void view_config_defaults(view_config *cfg)
     cfg->rc.shading = RC_SHADE_WATER;
     cfg->mc_res = 128;
     cfg->up[1] = 1.0;
+    cfg->surface = VIEW_SURFACE_ANISO;
+    aniso_params_default(&cfg->aniso);
 }
 
 /* What no single option can check: one input, and the options that apply to only some. */
@@ -225,6 +232,16 @@ static const char *const fields[] = {"bounded", "classic", NULL};
 static const char *const solvers[] = {"newton", "safe", NULL};
 static const char *const sums[] = {"exact", "knn", "ambient", "brute", NULL};
 static const char *const shadings[] = {"glossy", "flat", "attr", "normal", "water", NULL};
+static const char *const surfaces[] = {"aniso", "iso", NULL}; /* view_surface */
+
+static int opt_aniso(view_args *st, const char *a)
+{
+    char bad[96];
+    if (aniso_params_parse(&st->cfg->aniso, a, bad, sizeof bad) == 0)
+        return 0;
+    fail("blobcast-view", "--aniso: bad parameter '%s'", bad);
+    return -2;
+}
 
 static int opt_ring(view_args *st, const char *a)
 {
@@ -343,6 +360,8 @@ static const view_opt view_opts[] = {
     {"threshold", OPT_REAL, F(threshold), 0, 1e-9, 1e9, "a number > 0", NULL, NULL},
     {"radius", OPT_REAL, F(radius), 0, 1e-9, 1e9, "a number > 0", NULL, NULL},
     {"field", OPT_PICK, F(field), SET(field_set), 0, 0, "bounded or classic", fields, NULL},
+    {"surface", OPT_PICK, F(surface), 0, 0, 0, "aniso or iso", surfaces, NULL},
+    {"aniso", OPT_FN, NONE, 0, 0, 0, NULL, NULL, opt_aniso},
     {"solver", OPT_PICK, F(rc.solver), 0, 0, 0, "newton or safe", solvers, NULL},
     {"iters", OPT_INT, F(rc.iters), 0, 1, 64, "1..64", NULL, NULL},
     {"sum", OPT_PICK, F(rc.sum), 0, 0, 0, "exact, knn, ambient or brute", sums, NULL},
@@ -382,8 +401,10 @@ static const view_opt view_opts[] = {
 #define VIEW_NOPTS (sizeof view_opts / sizeof view_opts[0])
 #define O_FIRST 256 /* getopt_long's value of view_opts[0]; the others follow */
 #define O_HELP (O_FIRST + (int)VIEW_NOPTS)
-_Static_assert(sizeof(rc_field) == sizeof(int) && sizeof(rc_solver) == sizeof(int) &&
-                   sizeof(rc_sum) == sizeof(int) && sizeof(rc_shading) == sizeof(int),
+_Static_assert(sizeof(rc_field) == sizeof(int) &&
+                   sizeof(((view_config *)0)->surface) == sizeof(int) &&
+                   sizeof(rc_solver) == sizeof(int) && sizeof(rc_sum) == sizeof(int) &&
+                   sizeof(rc_shading) == sizeof(int),
                "OPT_PICK writes an int");
 
 /* Reads option o's argument a into the parse. 0, or -1 after printing one line. */
