@@ -46,6 +46,7 @@ add_library(blobcast_files STATIC
   files/nodefile_ply.c
   files/nodefile_vtk.c
   files/nodefile_spacing.c
+  files/nodefile_arrays.c  # the arrays other programs name their own way
 )
 target_include_directories(blobcast_files PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/files)
 target_link_libraries(blobcast_files PUBLIC blobcast_wire ZLIB::ZLIB)

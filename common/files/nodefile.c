@@ -47,7 +47,8 @@ void nf_data_free(nf_data *d)
     free(d->p);
     free(d->r);
     free(d->s);
-    free(d->attr);
+    for (uint32_t i = 0; i < d->array_count; i++)
+        free(d->arrays[i].v);
     nf_data_init(d);
 }
 
@@ -94,7 +95,7 @@ int nf_check_value(int kind, const char *label, double v, float *out, char *what
     return 0;
 }
 
-int nf_push(nf_data *d, const nf_ctx *c, const float p[3], float r, float s, float attr)
+int nf_push(nf_data *d, const nf_ctx *c, const float p[3], float r, float s)
 {
     if (d->count >= c->max_nodes)
         return -E2BIG;
@@ -103,14 +104,20 @@ int nf_push(nf_data *d, const nf_ctx *c, const float p[3], float r, float s, flo
         d->p = xrealloc_array(d->p, cap, 3 * sizeof *d->p);
         d->r = xrealloc_array(d->r, cap, sizeof *d->r);
         d->s = xrealloc_array(d->s, cap, sizeof *d->s);
-        d->attr = xrealloc_array(d->attr, cap, sizeof *d->attr);
+        for (uint32_t a = 0; a < d->array_count; a++) {
+            nf_array *ar = &d->arrays[a];
+            ar->v = xrealloc_array(ar->v, cap, ar->components * sizeof *ar->v);
+        }
         d->cap = cap;
     }
     uint32_t i = d->count++;
     memcpy(d->p + 3 * (size_t)i, p, 3 * sizeof *p);
     d->r[i] = r;
     d->s[i] = s;
-    d->attr[i] = attr;
+    for (uint32_t a = 0; a < d->array_count; a++) {
+        nf_array *ar = &d->arrays[a];
+        memset(ar->v + (size_t)i * ar->components, 0, ar->components * sizeof *ar->v);
+    }
     return 0;
 }
 
@@ -167,7 +174,7 @@ void nf_scan_keywords(nf_data *d, const char *text, size_t len)
                     d->radius = v;
                 else if (strcmp(prev, "strength") == 0 && d->strength <= 0.0 && v > 0.0)
                     d->strength = v;
-                else if (strcmp(prev, "attr_kind") == 0 && v >= 0 && v <= FRAME_ATTR_DENSITY &&
+                else if (strcmp(prev, "attr_kind") == 0 && v >= 0 && v <= FRAME_ATTR_PRESSURE &&
                          v == floor(v))
                     d->attr_kind = (int)v;
                 else if (strcmp(prev, "time") == 0 && !d->has_time) {
@@ -287,6 +294,8 @@ int nf_parse(nf_data *d, const char *name, const void *buf, size_t len, const nf
     if (rc) {
         nf_data_free(d);
         d->format = fmt;
+    } else {
+        nf_arrays_finish(d);
     }
     return rc;
 }

@@ -2,13 +2,17 @@
  *
  * Formats (docs/formats.md has the columns and fields of each):
  *   CSV   a header row naming its columns in any order (x, y, z required; radius, strength,
- *         attr, frame, time optional; other columns ignored, an empty name is pandas' index),
+ *         frame, time optional; every other column is a per-node array, named as
+ *         nf_name_map says: vx,vy,vz is velocity, Points:0 is x; an empty name is pandas'
+ *         index),
  *         or the older headerless "x,y,z[,radius[,strength]]" with an optional
  *         "# threshold=T radius=R strength=S field=F" comment. ',' ';' or blanks separate.
- *   PLY   ASCII, binary little- or big-endian; the vertex element's x y z [radius strength
- *         attr] properties, any scalar types; blobcast's "comment threshold ..." lines.
+ *   PLY   ASCII, binary little- or big-endian; the vertex element's x y z [radius strength]
+ *         properties and any other scalar property as an array, any scalar types;
+ *         blobcast's "comment threshold ..." lines.
  *   VTK   legacy polydata or unstructured grid, ASCII or binary (big-endian), POINTS float or
- *         double, POINT_DATA arrays named radius / strength / attr (SCALARS or FIELD).
+ *         double, POINT_DATA arrays (SCALARS, VECTORS, NORMALS, TENSORS, FIELD): radius and
+ *         strength by name, every other one as an array (Vel is velocity, Rhop density).
  *   XYZ   "x y z" per line (further columns ignored), or the chemists' form: a count line,
  *         a comment line, then "name x y z" lines, frame after frame.
  * A file with several frames (a CSV frame column, a multi-frame XYZ) yields the frame that
@@ -46,12 +50,31 @@ typedef struct nf_opts {
 
 nf_opts nf_opts_default(void);
 
+#define NF_MAX_ARRAYS 16 /* frame.h's FRAME_MAX_ARRAYS */
+#define NF_MAX_FLOATS 24 /* frame.h's FRAME_MAX_ARRAY_FLOATS: per node, over all arrays */
+#define NF_NAME_MAX 24   /* frame.h's FRAME_NAME_MAX */
+#define NF_UNIT_MAX 16   /* frame.h's FRAME_UNIT_MAX */
+
+/* One per-node array of a file, under the name blobcast gives it (velocity, density,
+ * pressure, or the file's own name made a valid frame array name). */
+typedef struct nf_array {
+    char name[NF_NAME_MAX];
+    char unit[NF_UNIT_MAX];
+    char src[64];        /* what the file called it: "Vel", "vx,vy,vz", "Points:0" */
+    uint32_t components; /* 1..9 */
+    float *v;            /* components floats per node, node-major; cap nodes; owned */
+} nf_array;
+
 /* One frame of a file. p holds 3 floats per node; r and s hold -1 where the file gave no
- * value for that node (the caller applies its defaults); attr 0 where none. */
+ * value for that node (the caller applies its defaults). arrays[] hold the file's other
+ * per-node data; ignored names, in one line, what the file had and was not taken. */
 typedef struct nf_data {
     uint32_t count, cap;
-    float *p, *r, *s, *attr;
-    int has_radius, has_strength, has_attr; /* a column/property/array was present */
+    float *p, *r, *s;
+    int has_radius, has_strength; /* a column/property/array was present */
+    nf_array arrays[NF_MAX_ARRAYS];
+    uint32_t array_count;
+    char ignored[256]; /* "Name (why), ..." or empty */
     /* From the file's own header or comments; <= 0 (field -1) when not given. */
     double threshold, radius, strength;
     int field; /* 0 bounded, 1 classic, -1 not given */
@@ -59,7 +82,8 @@ typedef struct nf_data {
     int has_time;
     float domain[6]; /* "domain x0,y0,z0,x1,y1,z1" in a comment or title: the tank */
     int has_domain;
-    int attr_kind; /* "attr_kind K" in a comment or title (frame.h's FRAME_ATTR_*), else 0 */
+    int attr_kind; /* "attr_kind K" in a comment or title (an older export's "attr" array is
+                    * then named speed, density or pressure), else 0 */
     int64_t frame; /* the frame loaded (its frame value), -1 for single-frame files */
     int64_t frame_lo, frame_hi; /* range of frame values seen (multi-frame files) */
     uint64_t frames;            /* frames in the file (1 for single-frame formats) */
@@ -74,6 +98,40 @@ int nf_load(nf_data *d, const char *path, const nf_opts *o, char *err, size_t er
 /* The same from memory: buf[0..len) is the file's content, name is used in messages. */
 int nf_parse(nf_data *d, const char *name, const void *buf, size_t len, const nf_opts *o, char *err,
              size_t errlen);
+
+/* Replaces f's arrays with d's (f must have room for d->count nodes: frame_reserve). Returns
+ * 0 or frame.h's FRAME_E_ARRAY. */
+struct frame;
+int nf_arrays_to_frame(const nf_data *d, struct frame *f);
+/* One line for a person: "velocity (Vel), density (Rhop), Idp; ignored: Foo (cell data)",
+ * "none" when the file had no array. */
+void nf_arrays_describe(const nf_data *d, char *buf, size_t cap);
+
+/* The array named name (nf_array.name), or NULL. */
+const nf_array *nf_data_array(const nf_data *d, const char *name);
+
+/* What a column, property or array name of another program's file means. */
+enum nf_role {
+    NF_ROLE_IGNORE = 0, /* pandas' unnamed index column */
+    NF_ROLE_X,
+    NF_ROLE_Y,
+    NF_ROLE_Z,
+    NF_ROLE_RADIUS,
+    NF_ROLE_STRENGTH,
+    NF_ROLE_FRAME,
+    NF_ROLE_TIME,
+    NF_ROLE_ARRAY, /* a per-node array: *name, component *comp (-1: the whole array) */
+};
+/* Maps src, compared case-insensitively after dropping a unit in brackets ("Pos.x [m]"):
+ * x y z, Points:0..2, pos.x, position:0 are coordinates; radius, strength, frame, time;
+ * velocity (Vel, vel, velocities, v) and its components vx, vy, vz, Vel:0, velocity_x,
+ * vel.x; density (Rhop, Rho, rho, dens); pressure (Press, p); mass; any other name is an
+ * array of its own name (characters outside [A-Za-z0-9_.:-] become '_', cut to 23 bytes),
+ * NAME:k its component k. name has NF_NAME_MAX bytes; unit (NF_UNIT_MAX bytes) receives the
+ * known arrays' SI unit, else "". Returns an nf_role. */
+int nf_name_map(const char *src, char *name, int *comp, char *unit);
+/* Components a known array must have (velocity 3; density, pressure, mass 1), 0 for any. */
+uint32_t nf_name_components(const char *name);
 
 /* "x0,y0,z0,x1,y1,z1" (a domain box, min <= max on every axis, coordinates as nodefile.h
  * checks them) into b. 0 or -1. */

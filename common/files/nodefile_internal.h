@@ -20,14 +20,47 @@ typedef struct nf_ctx {
 /* "NAME:LINE: what" (line > 0) or "NAME: what"; returns -EINVAL. */
 int nf_fail(const nf_ctx *c, long line, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
 
-enum nf_value_kind { NF_COORD, NF_RADIUS, NF_STRENGTH, NF_ATTR };
+enum nf_value_kind { NF_COORD, NF_RADIUS, NF_STRENGTH, NF_ATTR /* an array value */ };
 
 /* Converts v to the float it is stored as and checks it for its kind (nodefile.h). Returns 0
  * with *out set, or -1 with a message naming the value in what. */
 int nf_check_value(int kind, const char *label, double v, float *out, char *what, size_t n);
 
-/* Appends a node (r, s: -1 for "not given"); -E2BIG past max_nodes. */
-int nf_push(nf_data *d, const nf_ctx *c, const float p[3], float r, float s, float attr);
+/* Appends a node (r, s: -1 for "not given"; its array values 0 until set); -E2BIG past
+ * max_nodes. */
+int nf_push(nf_data *d, const nf_ctx *c, const float p[3], float r, float s);
+
+/* ---- arrays (nodefile_arrays.c) ---- */
+
+/* Adds the array name (src: the file's name for it) with components floats per node, zeroed,
+ * room for d->cap nodes (at least d->count). Returns its index; -1 when it does not fit
+ * (noted in d->ignored); -EINVAL (message in c) when it is there already or a known array has
+ * the wrong number of components (velocity with 1). */
+int nf_array_add(nf_data *d, const nf_ctx *c, const char *name, const char *unit, const char *src,
+                 uint32_t components);
+/* "x", "y", "z", "radius", "strength", "frame", "time" for a role; "" for the others. */
+const char *nf_role_label(int role);
+/* Adds "src (why)" to d->ignored. */
+void nf_ignore(nf_data *d, const char *src, const char *why);
+/* Checks v as array src's value of node i (finite, float range) into *out; 0, or -EINVAL
+ * with "array 'src': node i: what". */
+int nf_array_value(const nf_ctx *c, long line, const char *src, uint32_t i, double v, float *out);
+/* After parsing: an older export's "attr" array takes the name its attr_kind gives. */
+void nf_arrays_finish(nf_data *d);
+
+/* Columns (a CSV header row, PLY vertex properties) bound to roles and arrays. */
+typedef struct nf_column {
+    int role;  /* nf_role */
+    int array; /* index in d->arrays (NF_ROLE_ARRAY), -1 when ignored */
+    int comp;  /* component within it */
+} nf_column;
+/* Binds the n column names to roles, creating an array for each named quantity (vx, vy, vz
+ * together become velocity). Checks: no role or component twice, x, y and z present,
+ * vectors complete, known arrays' component counts. allow_frame: frame and time columns
+ * are kept (CSV), else they are arrays of their own name. 0 or -EINVAL (message naming
+ * line ln). */
+int nf_bind_columns(nf_data *d, const nf_ctx *c, long ln, const char *const *names, int n,
+                    int allow_frame, nf_column *cols);
 
 /* Parses a whole number token (strtod on a NUL-terminated copy); 0 or -1. */
 int nf_parse_number(const char *tok, double *v);

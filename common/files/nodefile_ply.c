@@ -1,8 +1,9 @@
 /* nodefile_ply.c: PLY node files (nodefile.h), as blobcast-ring export writes them and as
  * point-cloud tools do: ASCII, binary_little_endian or binary_big_endian 1.0.
  *
- * The vertex element's x, y, z (required) and radius, strength, attr (optional) become
- * nodes; other properties are read past. Elements before the vertex element are skipped
+ * The vertex element's x, y, z (required) and radius, strength (optional) become nodes;
+ * every other scalar property is an array under the name nf_name_map gives it (vx, vy, vz
+ * together are velocity), list properties are read past. Elements before the vertex element are skipped
  * (in binary only when their size is fixed: a list there is an error, since its length is
  * known only by reading it); elements after it are ignored. Comments "threshold T radius R
  * strength S" and "... time t" (the exporter's) give the frame's parameters.
@@ -19,12 +20,12 @@
 #define PLY_MAX_ELEMS 16
 
 enum { PLY_ASCII, PLY_LE, PLY_BE };
-enum { PR_OTHER = 0, PR_X, PR_Y, PR_Z, PR_R, PR_S, PR_ATTR };
 
 typedef struct ply_prop {
     int type;      /* nf_scalar */
     int list_type; /* count type of a list property, NF_T_NONE otherwise */
-    int role;
+    char name[64];
+    nf_column col; /* the vertex element's: what the property becomes (nf_bind_columns) */
 } ply_prop;
 
 typedef struct ply_elem {
@@ -50,17 +51,6 @@ static int ply_type(const char *s)
     return NF_T_NONE;
 }
 
-static int ply_role(const char *s)
-{
-    return strcmp(s, "x") == 0          ? PR_X
-           : strcmp(s, "y") == 0        ? PR_Y
-           : strcmp(s, "z") == 0        ? PR_Z
-           : strcmp(s, "radius") == 0   ? PR_R
-           : strcmp(s, "strength") == 0 ? PR_S
-           : strcmp(s, "attr") == 0     ? PR_ATTR
-                                        : PR_OTHER;
-}
-
 /* Next header line (without its end of line) into line; 0 or -1 at the end of input. */
 static int header_line(const unsigned char **p, const unsigned char *end, char *line, size_t cap)
 {
@@ -84,28 +74,36 @@ static int ply_node(nf_data *d, const nf_ctx *c, const ply_elem *v, const double
                     long line)
 {
     char what[192];
-    float p[3] = {0, 0, 0}, r = -1.0f, s = -1.0f, a = 0.0f;
-    static const char *labels[] = {"", "x", "y", "z", "radius", "strength", "attr"};
-    static const int kinds[] = {0, NF_COORD, NF_COORD, NF_COORD, NF_RADIUS, NF_STRENGTH, NF_ATTR};
+    float p[3] = {0, 0, 0}, r = -1.0f, s = -1.0f, av[PLY_MAX_PROPS];
     for (int k = 0; k < v->nprops; k++) {
-        int role = v->props[k].role;
-        if (role == PR_OTHER)
+        int role = v->props[k].col.role;
+        if (role == NF_ROLE_IGNORE || v->props[k].list_type)
             continue;
         float f;
-        if (nf_check_value(kinds[role], labels[role], vals[k], &f, what, sizeof what) != 0)
+        if (role == NF_ROLE_ARRAY) {
+            int rc = nf_array_value(c, line, v->props[k].name, (uint32_t)i, vals[k], &av[k]);
+            if (rc)
+                return rc;
+            continue;
+        }
+        int kind = role == NF_ROLE_RADIUS ? NF_RADIUS : role == NF_ROLE_STRENGTH ? NF_STRENGTH : NF_COORD;
+        if (nf_check_value(kind, nf_role_label(role), vals[k], &f, what, sizeof what) != 0)
             return line > 0 ? nf_fail(c, line, "%s", what)
                             : nf_fail(c, 0, "vertex %llu: %s", (unsigned long long)i, what);
-        if (role <= PR_Z)
-            p[role - PR_X] = f;
-        else if (role == PR_R)
+        if (role <= NF_ROLE_Z)
+            p[role - NF_ROLE_X] = f;
+        else if (role == NF_ROLE_RADIUS)
             r = f;
-        else if (role == PR_S)
+        else if (role == NF_ROLE_STRENGTH)
             s = f;
-        else
-            a = f;
     }
-    if (nf_push(d, c, p, r, s, a) != 0)
+    if (nf_push(d, c, p, r, s) != 0)
         return nf_fail(c, 0, "more than %u nodes", c->max_nodes);
+    for (int k = 0; k < v->nprops; k++)
+        if (v->props[k].col.role == NF_ROLE_ARRAY && !v->props[k].list_type) {
+            nf_array *ar = &d->arrays[v->props[k].col.array];
+            ar->v[(size_t)(d->count - 1) * ar->components + (uint32_t)v->props[k].col.comp] = av[k];
+        }
     return 0;
 }
 
@@ -155,6 +153,7 @@ static int ply_property_line(const nf_ctx *c, ply_header *h, const char *a1, con
         char *a3 = strtok_r(NULL, " \t", save), *a4 = strtok_r(NULL, " \t", save);
         pr.list_type = ply_type(a2);
         pr.type = a3 ? ply_type(a3) : NF_T_NONE;
+        snprintf(pr.name, sizeof pr.name, "%s", a4 ? a4 : "");
         /* a float count cannot say how many items follow */
         if (!pr.list_type || !pr.type || !a4 || pr.list_type == NF_T_F32 ||
             pr.list_type == NF_T_F64)
@@ -163,7 +162,7 @@ static int ply_property_line(const nf_ctx *c, ply_header *h, const char *a1, con
         pr.type = ply_type(a1);
         if (!pr.type)
             return nf_fail(c, h->ln, "unknown property type '%s'", a1);
-        pr.role = ply_role(a2);
+        snprintf(pr.name, sizeof pr.name, "%s", a2);
     }
     e->props[e->nprops++] = pr;
     return 0;
@@ -212,7 +211,7 @@ static int ply_read_header(nf_data *d, const nf_ctx *c, const unsigned char **p,
 }
 
 /* Finds the vertex element (*vi) and checks its properties and size; sets d's has_* flags. */
-static int ply_vertex_element(nf_data *d, const nf_ctx *c, const ply_header *h, int *vi)
+static int ply_vertex_element(nf_data *d, const nf_ctx *c, ply_header *h, int *vi)
 {
     *vi = -1;
     for (int i = 0; i < h->nel && *vi < 0; i++)
@@ -220,22 +219,26 @@ static int ply_vertex_element(nf_data *d, const nf_ctx *c, const ply_header *h, 
             *vi = i;
     if (*vi < 0)
         return nf_fail(c, 0, "no vertex element");
-    const ply_elem *v = &h->el[*vi];
-    int seen[PR_ATTR + 1] = {0};
+    ply_elem *v = &h->el[*vi];
+    const char *names[PLY_MAX_PROPS];
     for (int k = 0; k < v->nprops; k++) {
-        if (v->props[k].list_type && v->props[k].role == PR_OTHER)
-            continue;
-        if (v->props[k].role && seen[v->props[k].role]++)
-            return nf_fail(c, 0, "a vertex property appears twice");
+        names[k] = v->props[k].list_type ? "" : v->props[k].name;
+        if (v->props[k].list_type)
+            nf_ignore(d, v->props[k].name, "a list");
     }
-    if (!seen[PR_X] || !seen[PR_Y] || !seen[PR_Z])
-        return nf_fail(c, 0, "the vertex element lacks x, y or z");
+    nf_column cols[PLY_MAX_PROPS];
+    int rc = nf_bind_columns(d, c, 0, names, v->nprops, 0, cols);
+    if (rc)
+        return rc;
+    for (int k = 0; k < v->nprops; k++)
+        v->props[k].col = cols[k];
     if (v->count > c->max_nodes)
         return nf_fail(c, 0, "%llu vertices: more than %u nodes", (unsigned long long)v->count,
                        c->max_nodes);
-    d->has_radius = seen[PR_R] > 0;
-    d->has_strength = seen[PR_S] > 0;
-    d->has_attr = seen[PR_ATTR] > 0;
+    for (int k = 0; k < v->nprops; k++) {
+        d->has_radius |= v->props[k].col.role == NF_ROLE_RADIUS;
+        d->has_strength |= v->props[k].col.role == NF_ROLE_STRENGTH;
+    }
     return 0;
 }
 

@@ -3,7 +3,7 @@
  * Strictness: a line is blank, a comment, a header, or a row with exactly the fields the
  * header (or the first row) established; anything else is an error that names FILE:LINE.
  * Each line is copied into a NUL-terminated buffer before any strtod, so the input need not
- * be terminated and may hold NULs. CSV columns are found by name (csv_column); without a
+ * be terminated and may hold NULs. CSV columns are found by name (nf_bind_columns); without a
  * header row the older positional form x,y,z[,radius[,strength]] applies.
  */
 #include "nodefile_internal.h"
@@ -113,36 +113,7 @@ static int split_fields(char *line, char sep, char **f, int max)
 
 /* ---- CSV ---- */
 
-enum csv_col { COL_IGNORE = 0, COL_X, COL_Y, COL_Z, COL_R, COL_S, COL_ATTR, COL_FRAME, COL_TIME };
-
 #define CSV_MAX_FIELDS 256
-
-/* Column names as the exporter, pandas, ParaView and DualSPHysics write them, compared
- * case-insensitively after dropping a unit in brackets ("Pos.x [m]"). */
-static int csv_column(const char *name)
-{
-    char n[64];
-    size_t k = 0;
-    for (const char *p = name; *p && *p != '[' && *p != '(' && k + 1 < sizeof n; p++)
-        n[k++] = (char)tolower((unsigned char)*p);
-    while (k && (n[k - 1] == ' ' || n[k - 1] == '\t'))
-        k--;
-    n[k] = '\0';
-    static const struct {
-        const char *name;
-        int col;
-    } names[] = {
-        {"x", COL_X},        {"y", COL_Y},         {"z", COL_Z},        {"points:0", COL_X},
-        {"points:1", COL_Y}, {"points:2", COL_Z},  {"pos.x", COL_X},    {"pos.y", COL_Y},
-        {"pos.z", COL_Z},    {"pos_x", COL_X},     {"pos_y", COL_Y},    {"pos_z", COL_Z},
-        {"radius", COL_R},   {"r", COL_R},         {"strength", COL_S}, {"s", COL_S},
-        {"attr", COL_ATTR},  {"frame", COL_FRAME}, {"time", COL_TIME},  {"t", COL_TIME},
-    };
-    for (size_t i = 0; i < sizeof names / sizeof names[0]; i++)
-        if (strcmp(n, names[i].name) == 0)
-            return names[i].col;
-    return COL_IGNORE;
-}
 
 /* "# threshold=T radius=R [strength=S] [field=bounded|classic]". 1 = a header (into d),
  * 0 = a plain comment, -1 = a bad header (what says why). */
@@ -205,10 +176,12 @@ static int csv_key_header(const char *line, nf_data *d, char *what, size_t whatl
 
 typedef struct csv_state {
     int ncols;
-    int col[CSV_MAX_FIELDS];
+    nf_column col[CSV_MAX_FIELDS];
+    char *names[CSV_MAX_FIELDS]; /* the header row's names, owned */
+    long header_line;
     int named; /* a header row named the columns */
+    int checked; /* the first data row has said which array columns hold numbers */
     char sep;
-    int have_x, have_y, have_z;
 } csv_state;
 
 static int all_numbers(char **f, int n)
@@ -252,9 +225,37 @@ static int csv_row_plain(nf_data *d, const nf_ctx *c, long ln, char **f, int n)
         d->has_radius = 1;
     if (n >= 5)
         d->has_strength = 1;
-    if (nf_push(d, c, v, v[3], v[4], 0.0f) != 0)
+    if (nf_push(d, c, v, v[3], v[4]) != 0)
         return nf_fail(c, ln, "more than %u nodes", c->max_nodes);
     return 0;
+}
+
+/* At the first data row: an array column whose value there is not a number (a "type"
+ * column of words) is left out, and the columns are bound again without it. */
+static int csv_check_columns(nf_data *d, const nf_ctx *c, csv_state *st, char **f, int n)
+{
+    st->checked = 1;
+    const char *names[CSV_MAX_FIELDS];
+    int dropped = 0;
+    for (int i = 0; i < st->ncols; i++) {
+        double v;
+        names[i] = st->names[i];
+        if (i < n && st->col[i].role == NF_ROLE_ARRAY && f[i][0] &&
+            nf_parse_number(f[i], &v) != 0) {
+            names[i] = "";
+            dropped = 1;
+        }
+    }
+    if (!dropped)
+        return 0;
+    for (uint32_t a = 0; a < d->array_count; a++)
+        free(d->arrays[a].v);
+    d->array_count = 0;
+    d->ignored[0] = '\0';
+    for (int i = 0; i < st->ncols; i++)
+        if (!names[i][0] && st->names[i][0])
+            nf_ignore(d, st->names[i], "not numbers");
+    return nf_bind_columns(d, c, st->header_line, names, st->ncols, 1, st->col);
 }
 
 /* One data row of a file with a header row. *skip is set when the row belongs to another
@@ -267,7 +268,7 @@ static int csv_row_named(nf_data *d, const nf_ctx *c, const csv_state *st, long 
         return nf_fail(c, ln, "%d field%s, the header row has %d", n, n == 1 ? "" : "s", st->ncols);
     /* The frame column first: rows of other frames are counted and skipped unparsed. */
     for (int i = 0; i < n; i++) {
-        if (st->col[i] != COL_FRAME)
+        if (st->col[i].role != NF_ROLE_FRAME)
             continue;
         double fv;
         if (nf_parse_number(f[i], &fv) != 0 || !(fv >= 0.0 && fv <= 9e15) || fv != floor(fv))
@@ -286,21 +287,23 @@ static int csv_row_named(nf_data *d, const nf_ctx *c, const csv_state *st, long 
         if (k != d->frame)
             return 1;
     }
-    float p[3] = {0, 0, 0}, r = -1.0f, s = -1.0f, a = 0.0f;
+    float p[3] = {0, 0, 0}, r = -1.0f, s = -1.0f;
+    float av[CSV_MAX_FIELDS];
     for (int i = 0; i < n; i++) {
-        int col = st->col[i];
-        if (col == COL_IGNORE || col == COL_FRAME)
+        int col = st->col[i].role;
+        av[i] = 0.0f;
+        if (col == NF_ROLE_IGNORE || col == NF_ROLE_FRAME)
             continue;
-        static const char *labels[] = {"", "x", "y", "z", "radius", "strength", "attr", "", "time"};
+        const char *label = col == NF_ROLE_ARRAY ? st->names[i] : nf_role_label(col);
         if (!f[i][0]) {
-            if (col == COL_X || col == COL_Y || col == COL_Z)
-                return nf_fail(c, ln, "%s is empty", labels[col]);
-            continue; /* an empty radius, strength, attr or time: not given */
+            if (col == NF_ROLE_X || col == NF_ROLE_Y || col == NF_ROLE_Z)
+                return nf_fail(c, ln, "%s is empty", label);
+            continue; /* an empty radius, strength, array value or time: not given */
         }
         double v;
         if (nf_parse_number(f[i], &v) != 0)
-            return nf_fail(c, ln, "%s '%.40s' is not a number", labels[col], f[i]);
-        if (col == COL_TIME) {
+            return nf_fail(c, ln, "%s '%.40s' is not a number", label, f[i]);
+        if (col == NF_ROLE_TIME) {
             if (!isfinite(v))
                 return nf_fail(c, ln, "time is not a finite number");
             if (!d->has_time) {
@@ -309,41 +312,42 @@ static int csv_row_named(nf_data *d, const nf_ctx *c, const csv_state *st, long 
             }
             continue;
         }
-        static const int kinds[] = {0,         NF_COORD,    NF_COORD, NF_COORD,
-                                    NF_RADIUS, NF_STRENGTH, NF_ATTR};
+        if (col == NF_ROLE_ARRAY) {
+            int rc = nf_array_value(c, ln, label, d->count, v, &av[i]);
+            if (rc)
+                return rc;
+            continue;
+        }
+        int kind = col == NF_ROLE_RADIUS ? NF_RADIUS : col == NF_ROLE_STRENGTH ? NF_STRENGTH : NF_COORD;
         float fv;
-        if (nf_check_value(kinds[col], labels[col], v, &fv, what, sizeof what) != 0)
+        if (nf_check_value(kind, label, v, &fv, what, sizeof what) != 0)
             return nf_fail(c, ln, "%s", what);
-        if (col <= COL_Z)
-            p[col - COL_X] = fv;
-        else if (col == COL_R)
+        if (col <= NF_ROLE_Z)
+            p[col - NF_ROLE_X] = fv;
+        else if (col == NF_ROLE_RADIUS)
             r = fv, d->has_radius = 1;
-        else if (col == COL_S)
-            s = fv, d->has_strength = 1;
         else
-            a = fv, d->has_attr = 1;
+            s = fv, d->has_strength = 1;
     }
-    if (nf_push(d, c, p, r, s, a) != 0)
+    if (nf_push(d, c, p, r, s) != 0)
         return nf_fail(c, ln, "more than %u nodes", c->max_nodes);
+    uint32_t node = d->count - 1;
+    for (int i = 0; i < n; i++)
+        if (st->col[i].role == NF_ROLE_ARRAY) {
+            nf_array *ar = &d->arrays[st->col[i].array];
+            ar->v[(size_t)node * ar->components + (uint32_t)st->col[i].comp] = av[i];
+        }
     return 0;
 }
 
-static int csv_header_row(const nf_ctx *c, csv_state *st, long ln, char **f, int n)
+static int csv_header_row(nf_data *d, const nf_ctx *c, csv_state *st, long ln, char **f, int n)
 {
     st->named = 1;
     st->ncols = n;
-    int seen[COL_TIME + 1] = {0};
-    for (int i = 0; i < n; i++) {
-        int col = csv_column(f[i]);
-        if (col != COL_IGNORE && seen[col]++)
-            return nf_fail(c, ln, "column '%s' appears twice in the header row", f[i]);
-        st->col[i] = col;
-    }
-    static const char *req[] = {"x", "y", "z"};
-    for (int k = 0; k < 3; k++)
-        if (!seen[COL_X + k])
-            return nf_fail(c, ln, "the header row names no '%s' column", req[k]);
-    return 0;
+    st->header_line = ln;
+    for (int i = 0; i < n; i++)
+        st->names[i] = xstrdup(f[i]);
+    return nf_bind_columns(d, c, ln, (const char *const *)st->names, n, 1, st->col);
 }
 
 int nf_parse_csv(nf_data *d, const nf_ctx *c, const char *buf, size_t len)
@@ -410,11 +414,13 @@ int nf_parse_csv(nf_data *d, const nf_ctx *c, const char *buf, size_t len)
                     rc = nf_fail(c, ln, "field 1 is not a finite number ('%.40s')", f[0]);
                     break;
                 }
-                if ((rc = csv_header_row(c, &st, ln, f, n)) != 0)
+                if ((rc = csv_header_row(d, c, &st, ln, f, n)) != 0)
                     break;
                 continue;
             }
         }
+        if (st.named && !st.checked && (rc = csv_check_columns(d, c, &st, f, n)) != 0)
+            break;
         if (st.named) {
             int k = csv_row_named(d, c, &st, ln, f, n, &cur_frame);
             if (k < 0) {
@@ -427,6 +433,8 @@ int nf_parse_csv(nf_data *d, const nf_ctx *c, const char *buf, size_t len)
     }
     free(f);
     free(L.buf);
+    for (int i = 0; i < st.ncols; i++)
+        free(st.names[i]);
     if (rc)
         return rc;
     if (st.named && d->frame >= 0 && c->want_frame >= 0 && d->count == 0)
@@ -470,7 +478,7 @@ static int xyz_point(nf_data *d, const nf_ctx *c, long ln, char **f, int n, int 
         if (nf_check_value(NF_COORD, labels[k], v, &p[k], what, sizeof what) != 0)
             return nf_fail(c, ln, "%s", what);
     }
-    if (nf_push(d, c, p, -1.0f, -1.0f, 0.0f) != 0)
+    if (nf_push(d, c, p, -1.0f, -1.0f) != 0)
         return nf_fail(c, ln, "more than %u nodes", c->max_nodes);
     return 0;
 }

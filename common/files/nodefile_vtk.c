@@ -4,15 +4,17 @@
  *
  * Layout: "# vtk DataFile Version V", a title line, ASCII or BINARY, "DATASET POLYDATA" or
  * "DATASET UNSTRUCTURED_GRID", then sections. POINTS n float|double are the node centres;
- * POINT_DATA arrays named radius, strength or attr (SCALARS with one component, or a FIELD
- * array with one component) give those per node; every other section (cells, cell data,
- * other arrays, VTK 5's OFFSETS/CONNECTIVITY, METADATA) is read past by its declared size.
+ * POINT_DATA arrays (SCALARS, VECTORS, NORMALS, TENSORS, FIELD arrays) named radius or
+ * strength give those per node, every other one is an array under the name nf_name_map
+ * gives it (Vel is velocity); every other section (cells, cell data, VTK 5's
+ * OFFSETS/CONNECTIVITY, METADATA) is read past by its declared size.
  * Binary data is big-endian and follows its keyword line's newline. A dataset-level FIELD
  * array named TIME gives the frame's time; a title "blobcast ... threshold T radius R
  * strength S" the frame's parameters.
  */
 #include "nodefile_internal.h"
 
+#include "frame.h"
 #include "xalloc.h"
 
 #include <ctype.h>
@@ -125,35 +127,51 @@ static int count_word(vtk_in *in, uint64_t *n, uint64_t max)
 
 #define VTK_MAX_COUNT 1e12
 
-/* What a POINT_DATA array named name becomes. */
-static int array_role(const char *name)
+/* One POINT_DATA array (src as the file names it, ncomp components of d->count nodes, v
+ * node-major) into d: radius and strength by name, every other name an array
+ * (nodefile_arrays.c). A known quantity with the wrong component count, or a value that is
+ * not a finite float, is an error naming the array. */
+static int point_array(nf_data *d, const nf_ctx *c, const char *src, uint64_t ncomp,
+                       const double *v)
 {
-    if (strcasecmp(name, "radius") == 0)
-        return NF_RADIUS;
-    if (strcasecmp(name, "strength") == 0)
-        return NF_STRENGTH;
-    if (strcasecmp(name, "attr") == 0)
-        return NF_ATTR;
-    return -1;
-}
-
-/* Stores one per-node array (n values) into d's radius, strength or attr. */
-static int take_array(nf_data *d, const nf_ctx *c, int role, const double *v, const char *name)
-{
-    char what[192];
-    float *dst = role == NF_RADIUS ? d->r : role == NF_STRENGTH ? d->s : d->attr;
-    for (uint32_t i = 0; i < d->count; i++) {
-        float f;
-        if (nf_check_value(role, name, v[i], &f, what, sizeof what) != 0)
-            return nf_fail(c, 0, "node %u: %s", i, what);
-        dst[i] = f;
+    char name[NF_NAME_MAX], unit[NF_UNIT_MAX], what[192];
+    int comp, role = nf_name_map(src, name, &comp, unit);
+    if (role == NF_ROLE_RADIUS || role == NF_ROLE_STRENGTH) {
+        if (ncomp != 1)
+            return nf_fail(c, 0, "array '%s': %s has 1 component, this one %llu", src,
+                           role == NF_ROLE_RADIUS ? "radius" : "strength",
+                           (unsigned long long)ncomp);
+        int kind = role == NF_ROLE_RADIUS ? NF_RADIUS : NF_STRENGTH;
+        float *dst = role == NF_ROLE_RADIUS ? d->r : d->s;
+        for (uint32_t i = 0; i < d->count; i++)
+            if (nf_check_value(kind, src, v[i], &dst[i], what, sizeof what) != 0)
+                return nf_fail(c, 0, "array '%s': node %u: %s", src, i, what);
+        if (role == NF_ROLE_RADIUS)
+            d->has_radius = 1;
+        else
+            d->has_strength = 1;
+        return 0;
     }
-    if (role == NF_RADIUS)
-        d->has_radius = 1;
-    else if (role == NF_STRENGTH)
-        d->has_strength = 1;
-    else
-        d->has_attr = 1;
+    if (role != NF_ROLE_ARRAY) {
+        nf_ignore(d, src, "a coordinate or frame name");
+        return 0;
+    }
+    if (comp >= 0) { /* "Vel:0" as an array of its own: kept under its own name */
+        char base[NF_NAME_MAX];
+        memcpy(base, name, sizeof base);
+        snprintf(name, sizeof name, "%.20s:%d", base, comp % 10);
+    }
+    int a = nf_array_add(d, c, name, unit, src, (uint32_t)ncomp);
+    if (a < -1)
+        return a;
+    if (a < 0)
+        return 0;
+    float *dst = d->arrays[a].v;
+    for (uint64_t i = 0; i < ncomp * d->count; i++) {
+        int rc = nf_array_value(c, 0, src, (uint32_t)(i / ncomp), v[i], &dst[i]);
+        if (rc)
+            return rc;
+    }
     return 0;
 }
 
@@ -174,11 +192,15 @@ static int field_block(vtk_in *in, nf_data *d, const nf_ctx *c, uint64_t point_n
         int type = vtk_type(tname);
         if (!type)
             return nf_fail(c, 0, "FIELD array '%s': unknown type '%s'", name, tname);
-        int role = point_n ? array_role(name) : -1;
         int is_time = !point_n && strcasecmp(name, "TIME") == 0 && ncomp == 1 && ntup >= 1;
+        if (point_n && ntup != point_n)
+            return nf_fail(c, 0, "array '%s': %llu values, POINTS has %llu", name,
+                           (unsigned long long)ntup, (unsigned long long)point_n);
         double *buf = NULL;
-        if (role >= 0 && ncomp == 1 && ntup == point_n)
-            buf = xmalloc_array(ntup, sizeof *buf);
+        if (point_n && ncomp <= FRAME_ARRAY_MAX_COMPONENTS)
+            buf = xmalloc_array(ntup ? ncomp * ntup : 1, sizeof *buf);
+        else if (point_n)
+            nf_ignore(d, name, "more than 9 components");
         else if (is_time)
             buf = xmalloc_array(ntup, sizeof *buf);
         if (ncomp * ntup > (uint64_t)VTK_MAX_COUNT || values(in, type, ncomp * ntup, buf) != 0) {
@@ -192,7 +214,7 @@ static int field_block(vtk_in *in, nf_data *d, const nf_ctx *c, uint64_t point_n
                 d->has_time = 1;
             }
         } else if (buf) {
-            rc = take_array(d, c, role, buf, name);
+            rc = point_array(d, c, name, ncomp, buf);
         }
         free(buf);
         if (rc)
@@ -293,7 +315,7 @@ static int points_section(vtk_in *in, nf_data *d, const nf_ctx *c, int *have_poi
                 return nf_fail(c, 0, "point %llu: %s", (unsigned long long)i, what);
             }
         /* cannot fail: n is at most the node limit and there is one POINTS section */
-        nf_push(d, c, p, -1.0f, -1.0f, 0.0f);
+        nf_push(d, c, p, -1.0f, -1.0f);
     }
     free(v);
     *have_points = 1;
@@ -328,13 +350,35 @@ static int scalars_array(vtk_in *in, nf_data *d, const nf_ctx *c, int points, ui
     int type = vtk_type(t);
     if (!type)
         return nf_fail(c, 0, "SCALARS %s: unknown type '%s'", name, t);
-    int role = points ? array_role(name) : -1;
-    double *v = role >= 0 && ncomp == 1 ? xmalloc_array(block_n ? block_n : 1, sizeof *v) : NULL;
+    double *v = points ? xmalloc_array(block_n ? ncomp * block_n : 1, sizeof *v) : NULL;
     if (ncomp * block_n > (uint64_t)VTK_MAX_COUNT || values(in, type, ncomp * block_n, v) != 0) {
         free(v);
         return nf_fail(c, 0, "SCALARS %s: the file ends inside its data", name);
     }
-    int rc = v ? take_array(d, c, role, v, name) : 0;
+    if (!points)
+        nf_ignore(d, name, "cell data");
+    int rc = v ? point_array(d, c, name, ncomp, v) : 0;
+    free(v);
+    return rc;
+}
+
+/* "VECTORS|NORMALS name type" (3 components) or "TENSORS name type" (9) + block_n tuples:
+ * an array when points (inside POINT_DATA). */
+static int vector_array(vtk_in *in, nf_data *d, const nf_ctx *c, const char *k, int points,
+                        uint64_t block_n)
+{
+    char name[256], t[64];
+    if (word(in, name, sizeof name) != 0 || word(in, t, sizeof t) != 0 || !vtk_type(t))
+        return nf_fail(c, 0, "bad %s line", k);
+    uint64_t ncomp = k[0] == 'T' ? 9 : 3;
+    double *v = points ? xmalloc_array(block_n ? ncomp * block_n : 1, sizeof *v) : NULL;
+    if (values(in, vtk_type(t), ncomp * block_n, v) != 0) {
+        free(v);
+        return nf_fail(c, 0, "%s %s: the file ends inside its data", k, name);
+    }
+    if (!points)
+        nf_ignore(d, name, "cell data");
+    int rc = v ? point_array(d, c, name, ncomp, v) : 0;
     free(v);
     return rc;
 }
@@ -345,13 +389,7 @@ static int skipped_array(vtk_in *in, const nf_ctx *c, const char *k, uint64_t bl
 {
     char name[256], t[64];
     uint64_t m;
-    if (strcmp(k, "VECTORS") == 0 || strcmp(k, "NORMALS") == 0 || strcmp(k, "TENSORS") == 0) {
-        if (word(in, name, sizeof name) != 0 || word(in, t, sizeof t) != 0 || !vtk_type(t))
-            return nf_fail(c, 0, "bad %s line", k);
-        m = (k[0] == 'T' ? 9 : 3) * block_n;
-        if (values(in, vtk_type(t), m, NULL) != 0)
-            return nf_fail(c, 0, "%s %s: the file ends inside its data", k, name);
-    } else if (strcmp(k, "TEXTURE_COORDINATES") == 0) {
+    if (strcmp(k, "TEXTURE_COORDINATES") == 0) {
         if (word(in, name, sizeof name) != 0 || count_word(in, &m, 3) != 0 ||
             word(in, t, sizeof t) != 0 || !vtk_type(t) ||
             values(in, vtk_type(t), m * block_n, NULL) != 0)
@@ -389,6 +427,9 @@ static int data_block(vtk_in *in, nf_data *d, const nf_ctx *c, const char *key, 
         int rc;
         if (strcmp(k, "SCALARS") == 0)
             rc = scalars_array(in, d, c, points, block_n);
+        else if (strcmp(k, "VECTORS") == 0 || strcmp(k, "NORMALS") == 0 ||
+                 strcmp(k, "TENSORS") == 0)
+            rc = vector_array(in, d, c, k, points, block_n);
         else if (strcmp(k, "FIELD") == 0)
             rc = field_block(in, d, c, points ? block_n : 0);
         else if ((rc = skipped_array(in, c, k, block_n)) > 0) {

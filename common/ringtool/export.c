@@ -1,17 +1,22 @@
 /* export.c: `blobcast-ring export FILE --csv|--ply|--vtk|--xyz`: a dump's frames as files
  * other tools read (and `blobcast-view --nodes`, `blobcast-ring import` read back).
  *
- * CSV: a header row "frame,time,x,y,z,radius,attr", then one row per node of every frame
- * (or of frame K): frame is the 0-based index in the dump (the K of --frame), time the
- * frame's sim time; attr is empty when the frame has no attribute. PLY: one frame's nodes as
- * vertices with float properties x y z radius attr (attr 0 when absent), ASCII or with
+ * Every per-node array of the frame goes out under its name (frame.h: velocity, density,
+ * pressure, what an import brought), so ParaView colours by pressure with no filter.
+ * CSV: a header row "frame,time,x,y,z,radius" then the arrays' columns (velocity as
+ * vx,vy,vz, another vector as NAME:0,NAME:1,... as ParaView writes it, a scalar by its
+ * name; the first frame's arrays), one row per node of every frame (or of frame K): frame is
+ * the 0-based index in the dump (the K of --frame), time the frame's sim time; a later
+ * frame without one of the arrays leaves its cells empty. PLY: one frame's nodes as
+ * vertices with float properties x y z radius and the same columns, ASCII or with
  * --binary little-endian, the frame's seq, time, T, R, s and domain in comments. VTK: legacy
  * POLYDATA (version 3.0, what ParaView, VisIt and VTK's own reader open), POINTS float, one
- * vertex cell per point, POINT_DATA radius (and attr), the time as a TIME field, T, R, s and
- * the domain in the title; ASCII or --binary (big-endian, as the format demands). XYZ: "x y z"
+ * vertex cell per point, POINT_DATA radius and every array (velocity as VECTORS, scalars
+ * as SCALARS, others as FIELD arrays), the time as a TIME field, T, R, s and the domain in
+ * the title; ASCII or --binary (big-endian, as the format demands). XYZ: "x y z"
  * lines. PLY, VTK and XYZ hold one frame per file: an OUT with a %d-style number (frame_%05d.vtk)
  * gets every frame, numbered by its index in the dump. Text numbers are printed in the
- * shortest form that reads back to the same float or double.
+ * shortest form that reads back to the same float or double. OUT's folder is created.
  *
  * A damaged record (bad CRC, a frame failing validation) is named and skipped, as the
  * viewer skips it; the rest is exported, and the exit status is 1 when anything was skipped.
@@ -32,16 +37,20 @@
 static const char export_help[] =
     "usage: blobcast-ring export FILE --csv|--ply|--vtk|--xyz [--binary] [--frame K] [-o OUT]\n"
     "Writes the frames of the dump FILE for other tools, to OUT or stdout.\n"
-    "  --csv     header row frame,time,x,y,z,radius,attr then one row per node; every frame\n"
-    "            unless --frame K (frame = 0-based index in the dump; attr empty if none)\n"
-    "  --ply     PLY of one frame: vertices x y z radius attr (ASCII, or --binary)\n"
+    "  --csv     header row frame,time,x,y,z,radius,vx,vy,vz,density,pressure... (every\n"
+    "            array of the frame) then one row per node; every frame unless --frame K\n"
+    "            (frame = 0-based index in the dump)\n"
+    "  --ply     PLY of one frame: vertices x y z radius vx vy vz density... (ASCII, or\n"
+    "            --binary)\n"
     "  --vtk     legacy VTK polydata of one frame, for ParaView: POINTS, vertex cells,\n"
-    "            POINT_DATA radius and attr, the time as a TIME field (ASCII, or --binary)\n"
+    "            POINT_DATA radius, velocity (VECTORS), density, pressure and every other\n"
+    "            array, the time as a TIME field (ASCII, or --binary)\n"
     "  --xyz     x y z per line of one frame\n"
     "  --binary  PLY binary little-endian, VTK binary big-endian\n"
     "  --frame K the frame to export (default: every frame for --csv, frame 0 otherwise)\n"
-    "  -o OUT    output file; for --ply, --vtk and --xyz an OUT with a %d-style number\n"
-    "            (frames/f_%05d.vtk) writes every frame (or frame K), named by its index\n"
+    "  -o OUT    output file (its folder is created); for --ply, --vtk and --xyz an OUT\n"
+    "            with a %d-style number (frames/f_%05d.vtk) writes every frame (or frame\n"
+    "            K), named by its index\n"
     "Damaged frames are named on stderr and skipped; the exit status is then 1, after\n"
     "everything intact was written. Progress on stderr every second.\n";
 
@@ -52,44 +61,65 @@ typedef struct export_out {
     int binary;
 } export_out;
 
-/* The one attribute column the formats below carry: the frame's first colourable quantity
- * (frame_quantity_list), with its version 1 kind when it has one. Returns NULL when the
- * frame has none; *vals is the caller's to free. */
-static const float *export_attr(const frame *f, float **vals, uint32_t *kind)
+/* The columns a frame's arrays become in CSV and PLY: one per component, named as the
+ * ecosystem names them (velocity as vx, vy, vz; another vector's components NAME:0,
+ * NAME:1, ... as ParaView writes them; a scalar by its name), which import reads back to
+ * the same arrays. */
+#define EX_MAX_COLS FRAME_MAX_ARRAY_FLOATS
+typedef struct export_cols {
+    int n;
+    char name[EX_MAX_COLS][FRAME_NAME_MAX + 4];
+    char array[EX_MAX_COLS][FRAME_NAME_MAX]; /* the array each column comes from */
+    uint32_t comp[EX_MAX_COLS];
+} export_cols;
+
+static void export_columns(const frame *f, export_cols *c)
 {
-    char names[1][FRAME_NAME_MAX];
-    *vals = NULL;
-    *kind = 0;
-    if (frame_quantity_list(f, names, 1) < 1)
-        return NULL;
-    *vals = xmalloc_array(f->hdr.node_count ? f->hdr.node_count : 1, sizeof **vals);
-    if (frame_quantity(f, names[0], *vals, NULL)) {
-        free(*vals);
-        *vals = NULL;
-        return NULL;
+    c->n = 0;
+    for (uint32_t a = 0; a < f->array_count; a++) {
+        const frame_array *ar = &f->arrays[a];
+        int vel = strcmp(ar->name, FRAME_ARRAY_VELOCITY) == 0 && ar->components == 3;
+        for (uint32_t k = 0; k < ar->components && c->n < EX_MAX_COLS; k++, c->n++) {
+            if (vel)
+                snprintf(c->name[c->n], sizeof c->name[0], "v%c", "xyz"[k]);
+            else if (ar->components == 1)
+                snprintf(c->name[c->n], sizeof c->name[0], "%s", ar->name);
+            else
+                snprintf(c->name[c->n], sizeof c->name[0], "%s:%u", ar->name, k);
+            snprintf(c->array[c->n], sizeof c->array[0], "%s", ar->name);
+            c->comp[c->n] = k;
+        }
     }
-    int k = frame_attr_parse(names[0]);
-    *kind = k > 0 ? (uint32_t)k : 0;
-    return *vals;
 }
 
-static int export_csv_frame(FILE *o, uint64_t k, const frame *f)
+/* Column j's value at node i of f, or NULL when f has no such array (a CSV's later frame). */
+static const float *col_value(const frame *f, const export_cols *c, int j, uint32_t i)
 {
-    char t[32], a[5][32];
+    const frame_array *a = frame_array_find(f, c->array[j]);
+    if (!a || c->comp[j] >= a->components)
+        return NULL;
+    return &a->data[(size_t)i * a->components + c->comp[j]];
+}
+
+static int export_csv_frame(FILE *o, uint64_t k, const frame *f, const export_cols *cols)
+{
+    char t[32], a[4][32], v[32];
     tool_fmt_double(t, sizeof t, f->hdr.time);
-    float *tmp;
-    uint32_t kind;
-    const float *attr = export_attr(f, &tmp, &kind);
     int rc = 0;
     for (uint32_t i = 0; i < f->hdr.node_count && !rc; i++) {
         const frame_node *n = &f->nodes[i];
-        if (fprintf(o, "%llu,%s,%s,%s,%s,%s,%s\n", (unsigned long long)k, t,
+        if (fprintf(o, "%llu,%s,%s,%s,%s,%s", (unsigned long long)k, t,
                     tool_fmt_float(a[0], 32, n->x), tool_fmt_float(a[1], 32, n->y),
-                    tool_fmt_float(a[2], 32, n->z), tool_fmt_float(a[3], 32, n->r),
-                    attr ? tool_fmt_float(a[4], 32, attr[i]) : "") < 0)
+                    tool_fmt_float(a[2], 32, n->z), tool_fmt_float(a[3], 32, n->r)) < 0)
+            rc = -EIO;
+        for (int j = 0; j < cols->n && !rc; j++) {
+            const float *x = col_value(f, cols, j, i);
+            if (fprintf(o, ",%s", x ? tool_fmt_float(v, sizeof v, *x) : "") < 0)
+                rc = -EIO;
+        }
+        if (!rc && fputc('\n', o) == EOF)
             rc = -EIO;
     }
-    free(tmp);
     return rc;
 }
 
@@ -123,35 +153,36 @@ static const char *fmt_domain(char *buf, size_t cap, const frame *f)
 
 static int export_ply(FILE *o, uint64_t k, const frame *f, int binary)
 {
-    char t[32], a[5][32], dom[200];
-    float *tmp;
-    uint32_t kind;
-    const float *attr = export_attr(f, &tmp, &kind);
+    char t[32], a[4][32], dom[200];
+    export_cols cols;
+    export_columns(f, &cols);
     fprintf(o,
             "ply\nformat %s 1.0\ncomment blobcast frame %llu seq %llu time %s\n"
-            "comment threshold %s radius %s strength %s attr_kind %u\ncomment domain %s\n"
+            "comment threshold %s radius %s strength %s\ncomment domain %s\n"
             "element vertex %u\nproperty float x\nproperty float y\nproperty float z\n"
-            "property float radius\nproperty float attr\nend_header\n",
+            "property float radius\n",
             binary ? "binary_little_endian" : "ascii", (unsigned long long)k,
             (unsigned long long)f->hdr.seq, tool_fmt_double(t, sizeof t, f->hdr.time),
             tool_fmt_float(a[0], 32, f->hdr.threshold), tool_fmt_float(a[1], 32, f->hdr.radius),
-            tool_fmt_float(a[2], 32, f->hdr.strength), kind,
-            fmt_domain(dom, sizeof dom, f), f->hdr.node_count);
+            tool_fmt_float(a[2], 32, f->hdr.strength), fmt_domain(dom, sizeof dom, f),
+            f->hdr.node_count);
+    for (int j = 0; j < cols.n; j++)
+        fprintf(o, "property float %s\n", cols.name[j]);
+    fputs("end_header\n", o);
     int rc = 0;
     for (uint32_t i = 0; i < f->hdr.node_count && !rc; i++) {
         const frame_node *n = &f->nodes[i];
-        float at = attr ? attr[i] : 0.0f;
-        if (binary) {
-            const float v[5] = {n->x, n->y, n->z, n->r, at};
-            for (int q = 0; q < 5 && !rc; q++)
-                rc = put_f32(o, v[q], 0);
-        } else if (fprintf(o, "%s %s %s %s %s\n", tool_fmt_float(a[0], 32, n->x),
-                           tool_fmt_float(a[1], 32, n->y), tool_fmt_float(a[2], 32, n->z),
-                           tool_fmt_float(a[3], 32, n->r), tool_fmt_float(a[4], 32, at)) < 0) {
-            rc = -EIO;
+        const float v[4] = {n->x, n->y, n->z, n->r};
+        for (int q = 0; q < 4 + cols.n && !rc; q++) {
+            float x = q < 4 ? v[q] : *col_value(f, &cols, q - 4, i);
+            if (binary)
+                rc = put_f32(o, x, 0);
+            else if (fprintf(o, "%s%s", q ? " " : "", tool_fmt_float(a[0], 32, x)) < 0)
+                rc = -EIO;
         }
+        if (!binary && !rc && fputc('\n', o) == EOF)
+            rc = -EIO;
     }
-    free(tmp);
     return rc ? rc : ferror(o) ? -EIO : 0;
 }
 
@@ -172,33 +203,54 @@ static int vtk_floats(FILE *o, const float *v, size_t n, size_t stride, int bina
     return 0;
 }
 
-static int export_vtk_body(FILE *o, uint64_t k, const frame *f, int binary, const float *attr,
-                           uint32_t kind);
-
-static int export_vtk(FILE *o, uint64_t k, const frame *f, int binary)
+/* POINT_DATA: radius, then every array: a scalar as SCALARS, a 3-vector as VECTORS
+ * (velocity), a 9-component one as TENSORS, any other (the kernel matrix's 6) as a FIELD
+ * array, each under its frame name. */
+static int vtk_point_data(FILE *o, const frame *f, int binary)
 {
-    float *tmp;
-    uint32_t kind;
-    const float *attr = export_attr(f, &tmp, &kind);
-    int rc = export_vtk_body(o, k, f, binary, attr, kind);
-    free(tmp);
-    return rc;
+    uint32_t n = f->hdr.node_count, other = 0;
+    fprintf(o, "POINT_DATA %u\nSCALARS radius float 1\nLOOKUP_TABLE default\n", n);
+    if (vtk_floats(o, &f->nodes[0].r, n, 4, binary))
+        return -EIO;
+    for (int pass = 0; pass < 2; pass++) {
+        if (pass == 1 && other)
+            fprintf(o, "FIELD FieldData %u\n", other);
+        for (uint32_t a = 0; a < f->array_count; a++) {
+            const frame_array *ar = &f->arrays[a];
+            uint32_t c = ar->components;
+            int plain = c == 1 || c == 3 || c == 9;
+            if (pass == 0 && !plain)
+                other++;
+            if (pass != !plain)
+                continue;
+            if (c == 1)
+                fprintf(o, "SCALARS %s float 1\nLOOKUP_TABLE default\n", ar->name);
+            else if (c == 3)
+                fprintf(o, "VECTORS %s float\n", ar->name);
+            else if (c == 9)
+                fprintf(o, "TENSORS %s float\n", ar->name);
+            else
+                fprintf(o, "%s %u %u float\n", ar->name, c, n);
+            if (vtk_floats(o, ar->data, (size_t)n * c, 1, binary))
+                return -EIO;
+        }
+    }
+    return 0;
 }
 
-static int export_vtk_body(FILE *o, uint64_t k, const frame *f, int binary, const float *attr,
-                           uint32_t kind)
+static int export_vtk(FILE *o, uint64_t k, const frame *f, int binary)
 {
     char t[32], a[4][32], dom[200];
     uint32_t n = f->hdr.node_count;
     fprintf(
         o,
         "# vtk DataFile Version 3.0\nblobcast frame %llu seq %llu time %s threshold %s "
-        "radius %s strength %s attr_kind %u domain %s\n%s\nDATASET POLYDATA\nFIELD FieldData 1\n"
+        "radius %s strength %s domain %s\n%s\nDATASET POLYDATA\nFIELD FieldData 1\n"
         "TIME 1 1 double\n",
         (unsigned long long)k, (unsigned long long)f->hdr.seq,
         tool_fmt_double(t, sizeof t, f->hdr.time), tool_fmt_float(a[0], 32, f->hdr.threshold),
         tool_fmt_float(a[1], 32, f->hdr.radius), tool_fmt_float(a[2], 32, f->hdr.strength),
-        kind, fmt_domain(dom, sizeof dom, f),
+        fmt_domain(dom, sizeof dom, f),
         binary ? "BINARY" : "ASCII");
     if (binary) {
         unsigned char b[8], r[8];
@@ -234,14 +286,8 @@ static int export_vtk_body(FILE *o, uint64_t k, const frame *f, int binary, cons
     }
     if (binary)
         fputc('\n', o);
-    fprintf(o, "POINT_DATA %u\nSCALARS radius float 1\nLOOKUP_TABLE default\n", n);
-    if (vtk_floats(o, &f->nodes[0].r, n, 4, binary))
+    if (vtk_point_data(o, f, binary))
         return -EIO;
-    if (attr) {
-        fprintf(o, "SCALARS attr float 1\nLOOKUP_TABLE default\n");
-        if (vtk_floats(o, attr, n, 1, binary))
-            return -EIO;
-    }
     return ferror(o) ? -EIO : 0;
 }
 
@@ -257,11 +303,28 @@ static int export_xyz(FILE *o, const frame *f)
     return 0;
 }
 
-static int export_one(FILE *o, int kind, uint64_t k, const frame *f, int binary)
+/* The CSV's header row: its array columns are the first frame's (csv->n < 0 until then). */
+static int export_csv_header(FILE *o, const frame *f, export_cols *csv)
+{
+    if (f)
+        export_columns(f, csv);
+    else
+        csv->n = 0;
+    if (fputs("frame,time,x,y,z,radius", o) < 0)
+        return -EIO;
+    for (int j = 0; j < csv->n; j++)
+        if (fprintf(o, ",%s", csv->name[j]) < 0)
+            return -EIO;
+    return fputc('\n', o) == EOF ? -EIO : 0;
+}
+
+static int export_one(FILE *o, int kind, uint64_t k, const frame *f, int binary, export_cols *csv)
 {
     switch (kind) {
     case EX_CSV:
-        return export_csv_frame(o, k, f);
+        if (csv->n < 0 && export_csv_header(o, f, csv))
+            return -EIO;
+        return export_csv_frame(o, k, f, csv);
     case EX_PLY:
         return export_ply(o, k, f, binary);
     case EX_VTK:
@@ -345,6 +408,7 @@ static int export_parse(int argc, char **argv, export_cli *x)
 static void export_frames(const export_cli *x, dump_reader *d, FILE *o, uint64_t lo, uint64_t hi,
                           int *rc_, int *status_, uint64_t *skipped_, uint64_t *written_)
 {
+    export_cols csv = {.n = -1};
     const char *out = x->out, *path = x->path;
     const int kind = x->kind, binary = x->binary, pattern = x->pattern;
     const uint64_t n = dump_reader_count(d);
@@ -365,25 +429,27 @@ static void export_frames(const export_cli *x, dump_reader *d, FILE *o, uint64_t
                 status = tool_fail("export", "-o '%s': the name is too long", out);
                 break;
             }
-            FILE *fo = fopen(name, "wb");
+            FILE *fo = tool_make_parent_dirs(name) == 0 ? fopen(name, "wb") : NULL;
             if (!fo) {
                 status = tool_fail("export", "cannot write '%s': %s", name, strerror(errno));
                 break;
             }
-            rc = export_one(fo, kind, k, f, binary);
+            rc = export_one(fo, kind, k, f, binary, &csv);
             if (fclose(fo) != 0 || rc) {
                 status = tool_fail("export", "write error on %s", name);
                 rc = 0;
                 break;
             }
         } else {
-            rc = export_one(o, kind, k, f, binary);
+            rc = export_one(o, kind, k, f, binary, &csv);
         }
         written++;
         if (tool_progress_due(&prog))
             tool_note("export", "frame %llu/%llu", (unsigned long long)k + 1,
                       (unsigned long long)n);
     }
+    if (kind == EX_CSV && csv.n < 0 && !rc && export_csv_header(o, NULL, &csv))
+        rc = -EIO; /* no frame: the header row alone */
     frame_destroy(f);
     *rc_ = rc;
     *status_ = status;
@@ -420,7 +486,7 @@ int tool_export(int argc, char **argv)
     }
     FILE *o = NULL;
     if (!pattern) {
-        o = out ? fopen(out, "wb") : stdout;
+        o = !out ? stdout : tool_make_parent_dirs(out) == 0 ? fopen(out, "wb") : NULL;
         if (!o) {
             int e = errno;
             dump_reader_destroy(d);
@@ -429,8 +495,6 @@ int tool_export(int argc, char **argv)
     }
     uint64_t lo = one || single ? which : 0, hi = one || single ? which + 1 : n;
     uint64_t skipped = 0, written = 0;
-    if (kind == EX_CSV && fputs("frame,time,x,y,z,radius,attr\n", o) < 0)
-        rc = -EIO;
     export_frames(&x, d, o, lo, hi, &rc, &status, &skipped, &written);
     if (o && ((o != stdout ? fclose(o) : fflush(o)) != 0 || rc))
         status = tool_fail("export", "write error on %s", out ? out : "stdout");

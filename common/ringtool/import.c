@@ -59,6 +59,7 @@ typedef struct import_state {
     frame *f;
     double radius; /* the default radius, fixed at the first frame */
     uint64_t frames, nodes;
+    char arrays[600]; /* the last file's arrays as told (nf_arrays_describe) */
 } import_state;
 
 /* One parsed frame into the dump. 0 or TOOL_EXIT_FAIL (printed). */
@@ -107,16 +108,14 @@ static int import_frame(import_state *st, const char *name, const nf_data *d)
     frame *f = st->f;
     frame_reserve(f, d->count);
     f->hdr.version = FRAME_VERSION;
-    float *attr = NULL;
-    if (d->has_attr) {
-        /* one attribute column: named after the kind the file states, else "attr" */
-        int kind = d->attr_kind;
-        int arc = frame_array_add(f, kind > 0 ? frame_attr_name((uint32_t)kind) : "attr",
-                                  kind > 0 ? frame_attr_unit((uint32_t)kind) : "", 1, &attr);
-        if (arc)
-            return tool_fail("import", "%s: %s", name, frame_strerror(arc));
-    } else {
-        frame_arrays_clear(f);
+    int arc = nf_arrays_to_frame(d, f);
+    if (arc)
+        return tool_fail("import", "%s: %s", name, frame_strerror(arc));
+    char took[600];
+    nf_arrays_describe(d, took, sizeof took);
+    if (strcmp(took, st->arrays) != 0) { /* the first file, and each that differs */
+        tool_note("import", "%s: arrays: %s", name, took);
+        snprintf(st->arrays, sizeof st->arrays, "%s", took);
     }
     f->hdr.seq = st->frames;
     f->hdr.step = st->frames;
@@ -128,8 +127,6 @@ static int import_frame(import_state *st, const char *name, const nf_data *d)
     for (uint32_t i = 0; i < d->count; i++) {
         const float *p = d->p + 3 * (size_t)i;
         f->nodes[i] = (frame_node){p[0], p[1], p[2], d->r[i] > 0.0f ? d->r[i] : f->hdr.radius};
-        if (attr)
-            attr[i] = d->attr[i];
     }
     const float *dom = o->has_domain ? o->domain : d->has_domain ? d->domain : NULL;
     if (dom) {

@@ -75,6 +75,8 @@ int tool_progress_due(tool_progress *p);
 
 /* Shortest of %.6g / %.9g (float) or %.15g / %.17g (double) that reads back exactly. */
 const char *tool_fmt_float(char *buf, size_t cap, float v);
+/* mkdir -p of the folder path's file is in (nothing for a bare name). 0 or -errno. */
+int tool_make_parent_dirs(const char *path);
 const char *tool_fmt_double(char *buf, size_t cap, double v);
 
 /* Follows a reader's producer across death and restart: tool_watch_update() compares the

@@ -3,6 +3,9 @@
 
 #include "cli.h"
 #include "ring.h"
+#include "xalloc.h"
+
+#include <sys/stat.h>
 
 #include <errno.h>
 #include <math.h>
@@ -169,4 +172,29 @@ const char *tool_fmt_double(char *buf, size_t cap, double v)
     if (strtod(buf, NULL) != v)
         snprintf(buf, cap, "%.17g", v);
     return buf;
+}
+
+int tool_make_parent_dirs(const char *path)
+{
+    char *p = xstrdup(path);
+    char *slash = strrchr(p, '/');
+    int rc = 0;
+    if (slash && slash != p) {
+        *slash = '\0';
+        for (char *s = p + 1;; s++) {
+            if (*s != '/' && *s != '\0')
+                continue;
+            char c = *s;
+            *s = '\0';
+            if (mkdir(p, 0777) != 0 && errno != EEXIST) {
+                rc = -errno;
+                break;
+            }
+            *s = c;
+            if (c == '\0')
+                break;
+        }
+    }
+    free(p);
+    return rc;
 }

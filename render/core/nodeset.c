@@ -111,35 +111,14 @@ int rc_scene_from_frame(rc_scene *s, const frame *f)
         if (!rc_node_valid(fn->x, fn->y, fn->z, fn->r, f->hdr.strength, 0.0f))
             return -EINVAL;
     }
-    /* attr: the quantity asked for, else the frame's first, else none */
-    char name[FRAME_NAME_MAX] = "", unit[FRAME_UNIT_MAX] = "";
-    if (s->colour_by[0] && frame_quantity(f, s->colour_by, NULL, NULL) == 0)
-        snprintf(name, sizeof name, "%s", s->colour_by);
-    else if (frame_quantity_list(f, &name, 1) < 1)
-        name[0] = 0;
     scene_reserve(s, n);
-    float *attr = NULL;
-    if (name[0]) {
-        attr = xmalloc_array(n ? n : 1, sizeof *attr);
-        if (frame_quantity(f, name, attr, unit)) {
-            free(attr);
-            attr = NULL;
-            name[0] = 0;
-        }
-    }
     for (uint32_t i = 0; i < n; i++) {
         const frame_node *fn = &f->nodes[i];
-        float a = attr && isfinite(attr[i]) ? attr[i] : 0.0f;
-        s->nodes[i] = (rc_node){.x = fn->x,
-                                .y = fn->y,
-                                .z = fn->z,
-                                .r = fn->r,
-                                .s = f->hdr.strength,
-                                .attr = a};
+        s->nodes[i] = (rc_node){.x = fn->x, .y = fn->y, .z = fn->z, .r = fn->r,
+                                .s = f->hdr.strength};
     }
-    free(attr);
-    snprintf(s->attr_name, sizeof s->attr_name, "%s", name);
-    snprintf(s->attr_unit, sizeof s->attr_unit, "%s", unit);
+    s->count = n;
+    rc_scene_colour(s, f); /* cannot fail: the counts agree */
     const frame_array *g = frame_array_find(f, FRAME_ARRAY_ANISO);
     s->has_aniso = g && g->components == 6;
     if (s->has_aniso) {
@@ -158,6 +137,45 @@ int rc_scene_from_frame(rc_scene *s, const frame *f)
             s->domain_min[k] = f->hdr.bounds_min[k];
             s->domain_max[k] = f->hdr.bounds_max[k];
         }
+    return 0;
+}
+
+int rc_scene_colour(rc_scene *s, const frame *f)
+{
+    uint32_t n = s->count;
+    if (f->hdr.node_count != n)
+        return -EINVAL;
+    /* attr: the quantity asked for, else the frame's first, else none */
+    char name[FRAME_NAME_MAX] = "", unit[FRAME_UNIT_MAX] = "";
+    s->quantity_count = frame_quantity_list(f, s->quantities, FRAME_MAX_ARRAYS + 1);
+    if (s->quantity_count > FRAME_MAX_ARRAYS + 1)
+        s->quantity_count = FRAME_MAX_ARRAYS + 1;
+    if (s->colour_by[0] && frame_quantity(f, s->colour_by, NULL, NULL) == 0)
+        snprintf(name, sizeof name, "%s", s->colour_by);
+    else if (s->quantity_count > 0)
+        snprintf(name, sizeof name, "%s", s->quantities[0]);
+    float *attr = NULL;
+    if (name[0]) {
+        attr = xmalloc_array(n ? n : 1, sizeof *attr);
+        if (frame_quantity(f, name, attr, unit)) {
+            free(attr);
+            attr = NULL;
+            name[0] = 0;
+        }
+    }
+    for (uint32_t i = 0; i < n; i++)
+        s->nodes[i].attr = attr && isfinite(attr[i]) ? attr[i] : 0.0f;
+    free(attr);
+    snprintf(s->attr_name, sizeof s->attr_name, "%s", name);
+    snprintf(s->attr_unit, sizeof s->attr_unit, "%s", unit);
+    s->attr_min = s->attr_max = 0.0f; /* the range only: bounds and domain stay */
+    for (uint32_t i = 0; i < n; i++) {
+        float a = s->nodes[i].attr;
+        if (i == 0 || a < s->attr_min)
+            s->attr_min = a;
+        if (i == 0 || a > s->attr_max)
+            s->attr_max = a;
+    }
     return 0;
 }
 

@@ -46,6 +46,10 @@ typedef struct rc_scene {
      * its unit; empty when the nodes carry no quantity. */
     char colour_by[FRAME_NAME_MAX];
     char attr_name[FRAME_NAME_MAX], attr_unit[FRAME_UNIT_MAX];
+    /* The quantities the nodes could be coloured by (frame_quantity_list of the last frame
+     * rc_scene_colour saw), for a key that cycles through them. */
+    char quantities[FRAME_MAX_ARRAYS + 1][FRAME_NAME_MAX];
+    int quantity_count;
     /* The anisotropic kernels: 6 floats per node (frame.h's FRAME_ARRAY_ANISO: symmetric G,
      * xx xy xz yy yz zz, support |G (x - c)| < 1), owned, capacity entries; has_aniso says
      * whether they hold the current nodes' (else every kernel is the sphere of radius r). */
@@ -63,6 +67,11 @@ int rc_node_valid(float x, float y, float z, float r, float strength, float attr
  * the kernels from its "aniso" array when it has one. Returns 0, or -EINVAL (scene
  * unchanged) when a node fails rc_node_valid or T <= 0. */
 int rc_scene_from_frame(rc_scene *s, const frame *f);
+/* Sets every node's attr from f's quantity colour_by names (else f's first; 0 when f has
+ * none), with attr_name, attr_unit, quantities and the attr range. f must hold the scene's
+ * nodes (f->hdr.node_count == s->count; only its arrays are read). Returns 0, or -EINVAL
+ * (scene unchanged) when the counts differ. */
+int rc_scene_colour(rc_scene *s, const frame *f);
 /* Appends one node (grows as needed) and keeps bounds and attr range up to date. Returns 0,
  * or -EINVAL (nothing added) when the node fails rc_node_valid. */
 int rc_scene_add(rc_scene *s, float x, float y, float z, float r, float strength, float attr);

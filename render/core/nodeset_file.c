@@ -69,7 +69,7 @@ int rc_scene_from_nodefile(rc_scene *s, const nf_data *d, const char *name, cons
         /* The caller's radius overrides the header's, never a node's own. */
         float r = d->r[i] > 0.0f ? d->r[i] : (float)R;
         float st = d->s[i] > 0.0f ? d->s[i] : (float)S;
-        if (rc_scene_add(s, p[0], p[1], p[2], r, st, d->attr[i]) != 0) {
+        if (rc_scene_add(s, p[0], p[1], p[2], r, st, 0.0f) != 0) {
             rc_scene_clear(s);
             snprintf(err, errlen,
                      "%s: node %u (%g, %g, %g, radius %g, strength %g) is out of range", name, i,
@@ -93,6 +93,11 @@ int rc_scene_from_nodefile(rc_scene *s, const nf_data *d, const char *name, cons
         }
     }
     rc_scene_update_bounds(s);
+    frame *qf = frame_create(d->count ? d->count : 1); /* the arrays, for rc_scene_colour */
+    qf->hdr.node_count = d->count;
+    if (nf_arrays_to_frame(d, qf) == 0)
+        rc_scene_colour(s, qf);
+    frame_destroy(qf);
     if (d->has_domain) { /* the file says where the tank is (blobcast-ring export does) */
         memcpy(s->domain_min, d->domain, sizeof s->domain_min);
         memcpy(s->domain_max, d->domain + 3, sizeof s->domain_max);
