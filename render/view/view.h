@@ -60,6 +60,7 @@ typedef struct view_config {
     int no_scene, legend, cmap; /* cmap: rc_cmap */
     int attr_range_set;
     float attr_lo, attr_hi;
+    const char *colour_by; /* --color-by NAME (a frame_quantity name), NULL: the frame's first */
     const char *mesh_out;
     int mc_res;
     int debug;
@@ -121,6 +122,9 @@ int view_source_is_live(const view_source *s);
 uint64_t view_source_count(const view_source *s);
 /* One line saying what the source is ("ring NAME", "replay FILE (N frames)"). */
 const char *view_source_describe(const view_source *s);
+/* Colours scene (the source's latest frame, as view_source_next gave it) again by the
+ * quantity scene->colour_by names (rc_scene_colour). 0, or -1 when the frame is gone. */
+int view_source_recolour(view_source *s, rc_scene *scene);
 
 /* ---- camera ---- */
 

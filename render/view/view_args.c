@@ -59,6 +59,10 @@ void view_usage(FILE *f, const char *argv0)
           "  --cmap viridis|diverging     colour map of --shading attr (default viridis)\n"
           "  --attr-range LO,HI   fixed colour range (default: running range over the frames)\n"
           "  --legend             draw the colour bar with quantity and unit (--shading attr)\n"
+          "  --color-by NAME      colour by this array: speed (|velocity|, the default when the\n"
+          "                       frame has velocity), density, pressure, any array a file\n"
+          "                       brought, NAME[k] for one component; implies --shading attr\n"
+          "                       unless --shading is given; the A key cycles in a window\n"
           "  --no-scene           do not draw floor, tank and obstacles around the fluid\n"
           "camera:\n"
           "  --eye X,Y,Z --at X,Y,Z --up X,Y,Z --fov DEG   (default: frame the fluid and "
@@ -97,7 +101,8 @@ void view_usage(FILE *f, const char *argv0)
           "  --help               this text\n"
           "\n"
           "window keys: drag left = orbit, right/middle = pan, scroll = zoom; F field,\n"
-          "S solver, M sum mode, C culling, N shading, G scene on/off, L legend, R reset camera,\n"
+          "S solver, M sum mode, C culling, N shading, G scene on/off, L legend, A colour-by\n"
+          "array, R reset camera,\n"
           "space pause,\n"
           "left/right step (replay), Q or Esc quit.\n",
           f);
@@ -165,6 +170,7 @@ enum {
     O_CMAP,
     O_ATTR_RANGE,
     O_LEGEND,
+    O_COLOR_BY,
     O_NO_SCENE,
     O_EYE,
     O_AT,
@@ -263,6 +269,8 @@ int view_args_parse(view_config *cfg, int argc, char **argv)
         {"cmap", required_argument, 0, O_CMAP},
         {"attr-range", required_argument, 0, O_ATTR_RANGE},
         {"legend", no_argument, 0, O_LEGEND},
+        {"color-by", required_argument, 0, O_COLOR_BY},
+        {"colour-by", required_argument, 0, O_COLOR_BY},
         {"no-scene", no_argument, 0, O_NO_SCENE},
         {"eye", required_argument, 0, O_EYE},
         {"at", required_argument, 0, O_AT},
@@ -299,6 +307,7 @@ int view_args_parse(view_config *cfg, int argc, char **argv)
 
     opterr = 0;
     optind = 1;
+    int shading_set = 0;
     int c, inputs = 0, cull_set = 0;
     long l;
     double d;
@@ -365,6 +374,7 @@ int view_args_parse(view_config *cfg, int argc, char **argv)
                 return fail(argv0,
                             "--shading: expected water, glossy, flat, attr or normal, got '%s'", a);
             cfg->rc.shading = (rc_shading)i;
+            shading_set = 1;
             break;
         case O_ITERS:
             if (cli_parse_long(a, 1, 64, &l))
@@ -411,6 +421,12 @@ int view_args_parse(view_config *cfg, int argc, char **argv)
             cfg->attr_range_set = 1;
             break;
         }
+        case O_COLOR_BY:
+            if (!a[0] || strlen(a) >= FRAME_NAME_MAX + 4)
+                return fail(argv0, "--color-by: expected an array name (speed, pressure...), got '%s'",
+                            a);
+            cfg->colour_by = a;
+            break;
         case O_LEGEND:
             cfg->legend = 1;
             break;
@@ -525,5 +541,7 @@ int view_args_parse(view_config *cfg, int argc, char **argv)
     }
     if (optind < argc)
         return fail(argv0, "unexpected argument '%s' (see --help)", argv[optind]);
+    if (cfg->colour_by && !shading_set)
+        cfg->rc.shading = RC_SHADE_ATTR;
     return view_args_check(cfg, argv0, inputs, cull_set);
 }

@@ -38,6 +38,7 @@ void view_install_signals(void)
 /* GLFW key codes (glctx_input.keys), without including GLFW here. */
 enum {
     KEY_SPACE = 32,
+    KEY_A = 'A',
     KEY_C = 'C',
     KEY_F = 'F',
     KEY_G = 'G',
@@ -123,6 +124,9 @@ typedef struct view_state {
     uint64_t run_epoch;
     char state[128];
 } view_state;
+
+static void next_quantity(view_state *s);
+static void track_range(view_state *s);
 
 /* The camera from the options and the first frame's bounds. 0 or -1 (printed). */
 static int setup_camera(view_state *s, int width, int height)
@@ -253,6 +257,9 @@ static void handle_input(view_state *s, const glctx_input *in)
             s->show_legend = !s->show_legend;
             s->dirty = 1;
             break;
+        case KEY_A:
+            next_quantity(s);
+            break;
         case KEY_R:
             if (s->have_camera) {
                 s->cam = s->home;
@@ -275,6 +282,27 @@ static void handle_input(view_state *s, const glctx_input *in)
     }
     if (in->should_close)
         view_stop = 1;
+}
+
+/* The A key: colour by the next of the frame's quantities (frame_quantity_list's order),
+ * the colour range starting afresh. */
+static void next_quantity(view_state *s)
+{
+    rc_scene *sc = s->scene;
+    if (sc->quantity_count < 1)
+        return;
+    int k = 0;
+    while (k < sc->quantity_count && strcmp(sc->quantities[k], sc->attr_name) != 0)
+        k++;
+    k = k < sc->quantity_count ? (k + 1) % sc->quantity_count : 0;
+    snprintf(sc->colour_by, sizeof sc->colour_by, "%s", sc->quantities[k]);
+    if (view_source_recolour(s->src, sc) == 0) {
+        s->run_set = 0;
+        track_range(s);
+        s->dirty = 1;
+        fprintf(stderr, "blobcast-view: colour by %s%s%s%s\n", sc->attr_name,
+                sc->attr_unit[0] ? " [" : "", sc->attr_unit, sc->attr_unit[0] ? "]" : "");
+    }
 }
 
 static void update_title(view_state *s, double now)
@@ -512,6 +540,15 @@ static int view_on_frame(view_state *s, const glctx_input *in, int window)
     const view_config *cfg = s->cfg;
     if (!s->have_scene && cfg->input == VIEW_IN_NODES && !cfg->field_set)
         s->field = s->scene->field;
+    if (!s->have_scene && cfg->colour_by && strcmp(s->scene->attr_name, cfg->colour_by) != 0) {
+        char have[FRAME_MAX_ARRAYS * (FRAME_NAME_MAX + 2) + 8] = "";
+        for (int i = 0; i < s->scene->quantity_count; i++)
+            snprintf(have + strlen(have), sizeof have - strlen(have), "%s%s", i ? ", " : "",
+                     s->scene->quantities[i]);
+        fprintf(stderr, "blobcast-view: --color-by %s: %s has no such array (it has: %s)\n",
+                cfg->colour_by, view_source_describe(s->src), have[0] ? have : "none");
+        return -1;
+    }
     track_range(s);
     s->have_scene = 1;
     if (!s->have_camera || (s->framed_empty && s->scene->count > 0)) {
@@ -638,6 +675,8 @@ int view_run(const view_config *cfg)
     if (view_source_open(&s->src, cfg))
         return CLI_EXIT_RUNTIME;
     s->scene = rc_scene_create();
+    if (cfg->colour_by)
+        snprintf(s->scene->colour_by, sizeof s->scene->colour_by, "%s", cfg->colour_by);
     if (view_open(s, &window))
         goto done;
     /* The proof costs seconds of CPU on a fluid frame (docs/benchmarks.md) and pays back

@@ -48,6 +48,7 @@ struct view_source {
     double due, last_time;
     /* nodes */
     rc_scene *nodes;
+    frame *node_arrays; /* the file's arrays (nodes unused), for view_source_recolour */
     int nodes_given;
     /* the producer's static scene (geom.h), and what the ring said of its producer */
     geom_scene geom;
@@ -178,8 +179,15 @@ static int open_nodes(view_source *s, const view_config *cfg)
         snprintf(err, sizeof err, "%s: %s", cfg->nodes, msg);
         rc = -E2BIG;
     }
+    if (cfg->colour_by)
+        snprintf(s->nodes->colour_by, sizeof s->nodes->colour_by, "%s", cfg->colour_by);
     if (rc == 0)
         rc = rc_scene_from_nodefile(s->nodes, &nd, cfg->nodes, &lo, &li, err, sizeof err);
+    if (rc == 0) {
+        s->node_arrays = frame_create(nd.count ? nd.count : 1);
+        s->node_arrays->hdr.node_count = nd.count;
+        nf_arrays_to_frame(&nd, s->node_arrays);
+    }
     nf_data_free(&nd);
     if (rc) {
         fprintf(stderr, "blobcast-view: %s\n", err);
@@ -252,6 +260,7 @@ void view_source_destroy(view_source *s)
     ring_reader_destroy(s->rr);
     dump_reader_destroy(s->dr);
     rc_scene_destroy(s->nodes);
+    frame_destroy(s->node_arrays);
     frame_destroy(s->f);
     free(s->buf);
     free(s);
@@ -460,6 +469,9 @@ int view_source_next(view_source *s, rc_scene *scene, view_frame_info *info, int
         scene->threshold = s->nodes->threshold;
         scene->field = s->nodes->field;
         rc_scene_update_bounds(scene);
+        memcpy(scene->domain_min, s->nodes->domain_min, sizeof scene->domain_min);
+        memcpy(scene->domain_max, s->nodes->domain_max, sizeof scene->domain_max);
+        rc_scene_colour(scene, s->node_arrays);
         info->time = s->node_time;
         info->has_time = s->node_has_time;
         info->seq = 0;
@@ -574,4 +586,10 @@ uint64_t view_source_count(const view_source *s)
 const char *view_source_describe(const view_source *s)
 {
     return s->desc;
+}
+
+int view_source_recolour(view_source *s, rc_scene *scene)
+{
+    const frame *f = s->kind == VIEW_IN_NODES ? s->node_arrays : s->f;
+    return f && rc_scene_colour(scene, f) == 0 ? 0 : -1;
 }
