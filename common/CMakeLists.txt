@@ -47,9 +47,33 @@ add_library(blobcast_files STATIC
   files/nodefile_vtk.c
   files/nodefile_spacing.c
   files/nodefile_arrays.c  # the arrays other programs name their own way
+  files/nodefile_hdf5.c    # H5Part-style HDF5 steps (SPH-EXA), with libhdf5
 )
 target_include_directories(blobcast_files PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/files)
 target_link_libraries(blobcast_files PUBLIC blobcast_wire ZLIB::ZLIB)
+# HDF5 in (optional): Debian's serial flavour (libhdf5-dev), through pkg-config hdf5-serial
+# (plain "hdf5" names the MPI flavour there), else CMake's FindHDF5.
+option(BLOBCAST_HDF5 "read H5Part-style HDF5 node files (libhdf5)" ON)
+if(BLOBCAST_HDF5)
+  find_package(PkgConfig QUIET)
+  if(PkgConfig_FOUND)
+    pkg_check_modules(BC_HDF5 QUIET IMPORTED_TARGET hdf5-serial)
+  endif()
+  if(BC_HDF5_FOUND)
+    target_link_libraries(blobcast_files PRIVATE PkgConfig::BC_HDF5)
+    target_compile_definitions(blobcast_files PRIVATE BLOBCAST_HAVE_HDF5)
+  else()
+    set(HDF5_PREFER_PARALLEL OFF)
+    find_package(HDF5 QUIET COMPONENTS C)
+    if(HDF5_FOUND AND NOT HDF5_IS_PARALLEL)
+      target_include_directories(blobcast_files PRIVATE ${HDF5_INCLUDE_DIRS})
+      target_link_libraries(blobcast_files PRIVATE ${HDF5_LIBRARIES})
+      target_compile_definitions(blobcast_files PRIVATE BLOBCAST_HAVE_HDF5)
+    else()
+      message(STATUS "HDF5 (serial) not found: node files in HDF5 are refused")
+    endif()
+  endif()
+endif()
 
 add_library(blobcast_common INTERFACE)
 target_link_libraries(blobcast_common INTERFACE blobcast_base blobcast_wire blobcast_ring

@@ -25,7 +25,7 @@
 
 const char *nf_format_name(nf_format f)
 {
-    static const char *const n[] = {"auto", "CSV", "PLY", "VTK", "XYZ"};
+    static const char *const n[] = {"auto", "CSV", "PLY", "VTK", "XYZ", "HDF5"};
     return (unsigned)f < sizeof n / sizeof n[0] ? n[f] : "?";
 }
 
@@ -255,6 +255,8 @@ static nf_format detect(const char *name, const unsigned char *buf, size_t len)
         return NF_FORMAT_PLY;
     if (len >= 5 && memcmp(buf, "# vtk", 5) == 0)
         return NF_FORMAT_VTK;
+    if (len >= 8 && memcmp(buf, "\x89HDF\r\n\x1a\n", 8) == 0)
+        return NF_FORMAT_HDF5;
     size_t n = strlen(name);
     if (n >= 4 && (strcmp(name + n - 4, ".xyz") == 0 || strcmp(name + n - 4, ".XYZ") == 0))
         return NF_FORMAT_XYZ;
@@ -286,6 +288,9 @@ int nf_parse(nf_data *d, const char *name, const void *buf, size_t len, const nf
         break;
     case NF_FORMAT_XYZ:
         rc = nf_parse_xyz(d, &c, buf, len);
+        break;
+    case NF_FORMAT_HDF5:
+        rc = nf_parse_hdf5(d, &c, buf, len);
         break;
     default:
         rc = nf_parse_csv(d, &c, buf, len);

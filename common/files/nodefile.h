@@ -13,6 +13,8 @@
  *   VTK   legacy polydata or unstructured grid, ASCII or binary (big-endian), POINTS float or
  *         double, POINT_DATA arrays (SCALARS, VECTORS, NORMALS, TENSORS, FIELD): radius and
  *         strength by name, every other one as an array (Vel is velocity, Rhop density).
+ *   HDF5  H5Part-style (SPH-EXA): Step#N groups of rank-1 datasets x, y, z and fields
+ *         (rank 2 [N][k] for a vector), a step a frame; when built with libhdf5.
  *   XYZ   "x y z" per line (further columns ignored), or the chemists' form: a count line,
  *         a comment line, then "name x y z" lines, frame after frame.
  * A file with several frames (a CSV frame column, a multi-frame XYZ) yields the frame that
@@ -38,6 +40,7 @@ typedef enum nf_format {
     NF_FORMAT_PLY,
     NF_FORMAT_VTK,
     NF_FORMAT_XYZ,
+    NF_FORMAT_HDF5, /* H5Part-style steps (nodefile_hdf5.c); by its signature */
 } nf_format;
 
 const char *nf_format_name(nf_format f);

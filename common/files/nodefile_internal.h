@@ -73,6 +73,7 @@ int nf_parse_csv(nf_data *d, const nf_ctx *c, const char *buf, size_t len);
 int nf_parse_xyz(nf_data *d, const nf_ctx *c, const char *buf, size_t len);
 int nf_parse_ply(nf_data *d, const nf_ctx *c, const unsigned char *buf, size_t len);
 int nf_parse_vtk(nf_data *d, const nf_ctx *c, const unsigned char *buf, size_t len);
+int nf_parse_hdf5(nf_data *d, const nf_ctx *c, const unsigned char *buf, size_t len);
 
 /* Byte order helpers for the binary formats. */
 double nf_read_scalar(const unsigned char *p, int type, int big_endian);
