@@ -26,8 +26,10 @@ static void check(const nf_data *d)
             abort();
         if (!(s == -1.0f || (s > 0.0f && s <= (float)NF_VALUE_MAX)))
             abort();
-        if (!isfinite(d->attr[i]))
-            abort();
+        for (uint32_t a = 0; a < d->array_count; a++)
+            for (uint32_t k = 0; k < d->arrays[a].components; k++)
+                if (!isfinite(d->arrays[a].v[(size_t)i * d->arrays[a].components + k]))
+                    abort();
     }
 }
 

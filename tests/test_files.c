@@ -105,15 +105,16 @@ static void expect_nodes(const char *what, const nf_data *d, int k, int flags)
         const frame_node *n = &f->nodes[i];
         bad += d->p[3 * i] != n->x || d->p[3 * i + 1] != n->y || d->p[3 * i + 2] != n->z;
         bad += (flags & CMP_R) && d->r[i] != n->r;
-        bad += (flags & CMP_ATTR) && d->attr[i] != speed_of(f)[i];
+        const nf_array *sp = nf_data_array(d, "speed");
+        bad += (flags & CMP_ATTR) && (!sp || sp->v[i] != speed_of(f)[i]);
     }
     CHECK(bad == 0, "%s (frame %d): %d values differ from the dump", what, k, bad);
     if (flags & CMP_META) {
         CHECK(d->has_time && d->time == f->hdr.time, "%s: time %g, want %g", what, d->time,
               f->hdr.time);
         CHECK((float)d->threshold == 0.4f && d->has_domain &&
-                  memcmp(d->domain, domain, sizeof domain) == 0 && d->attr_kind == FRAME_ATTR_SPEED,
-              "%s: T %g domain %d attr_kind %d", what, d->threshold, d->has_domain, d->attr_kind);
+                  memcmp(d->domain, domain, sizeof domain) == 0,
+              "%s: T %g domain %d", what, d->threshold, d->has_domain);
     }
 }
 

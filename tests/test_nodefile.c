@@ -45,12 +45,14 @@ static void expect_three(const char *what, const nf_data *d, int with_r, int wit
         for (int k = 0; k < 3; k++)
             bad += d->p[3 * i + k] != want_p[i][k];
         bad += with_r ? d->r[i] != want_r[i] : d->r[i] != -1.0f;
-        bad += with_a ? d->attr[i] != want_a[i] : 0;
     }
+    const nf_array *a = nf_data_array(d, "attr");
+    for (int i = 0; i < 3 && a; i++)
+        bad += a->v[i] != want_a[i];
     CHECK(bad == 0, "%s: %d values differ (node 1: %g %g %g r %g attr %g)", what, bad, d->p[3],
-          d->p[4], d->p[5], d->r[1], d->attr[1]);
-    CHECK(d->has_radius == with_r && d->has_attr == with_a, "%s: has_radius %d has_attr %d", what,
-          d->has_radius, d->has_attr);
+          d->p[4], d->p[5], d->r[1], a ? a->v[1] : -1);
+    CHECK(d->has_radius == with_r && (a != NULL) == with_a, "%s: has_radius %d attr array %d",
+          what, d->has_radius, a != NULL);
 }
 
 static void test_csv(void)
@@ -100,7 +102,7 @@ static void test_csv(void)
         {"0,0,0,1e39\n", "bad.csv:1: field 4: radius = 1e+39 is beyond float range"},
         {"0,0,0,1e-50\n", "bad.csv:1: field 4: radius must be > 0, got 1e-50 (0 as a float)"},
         {"x,y,z,radius\n0,0,0,1e-30\n", "bad.csv:2: radius = 1e-30 is smaller than 1e-18"},
-        {"x,y,z,attr\n0,0,0,inf\n", "bad.csv:2: attr is not a finite number"},
+        {"x,y,z,attr\n0,0,0,inf\n", "bad.csv:2: array 'attr': the value is not a finite number"},
         {"x,y,z,strength\n0,0,0,0\n", "bad.csv:2: strength must be > 0"},
         {"# radius=1e39\n0,0,0\n", "bad.csv:1: radius must be a positive number"},
         {"x,y,z,frame\n0,0,0,1.5\n", "bad.csv:2: frame '1.5' is not a whole number"},
@@ -306,6 +308,93 @@ static void test_spacing_and_names(void)
     CHECK(nf_name_expand("%040d", 7, buf, 20) == -1, "too long");
 }
 
+/* The arrays other programs write come in under the names frames carry. */
+static void test_arrays(void)
+{
+    nf_data d;
+    nf_data_init(&d);
+    char err[512];
+    /* DualSPHysics' PartVTK: Idp, Vel (VECTORS), Rhop, Press; a CELL_DATA array ignored */
+    const char *dsph = "# vtk DataFile Version 3.0\nPartFluid\nASCII\nDATASET POLYDATA\n"
+                       "POINTS 2 float\n0 0 0 1 0 0\nVERTICES 2 4\n1 0\n1 1\n"
+                       "POINT_DATA 2\nSCALARS Idp unsigned_int\nLOOKUP_TABLE default\n5 6\n"
+                       "VECTORS Vel float\n1 2 3 4 5 6\nSCALARS Rhop float\nLOOKUP_TABLE "
+                       "default\n1000 1001\nSCALARS Press float\nLOOKUP_TABLE default\n7 8\n"
+                       "CELL_DATA 2\nSCALARS Mk int\nLOOKUP_TABLE default\n1 1\n";
+    CHECK(parse_text(&d, "dsph.vtk", dsph, -1, err) == 0, "DualSPHysics VTK: %s", err);
+    const nf_array *v = nf_data_array(&d, "velocity"), *r = nf_data_array(&d, "density"),
+                   *p = nf_data_array(&d, "pressure"), *id = nf_data_array(&d, "Idp");
+    CHECK(v && v->components == 3 && v->v[4] == 5 && strcmp(v->unit, "m/s") == 0 &&
+              strcmp(v->src, "Vel") == 0,
+          "DualSPHysics VTK: Vel -> velocity (%s)", v ? v->src : "missing");
+    CHECK(r && r->v[1] == 1001 && p && p->v[0] == 7 && id && id->v[1] == 6,
+          "DualSPHysics VTK: Rhop -> density, Press -> pressure, Idp kept");
+    CHECK(strstr(d.ignored, "Mk (cell data)") != NULL, "DualSPHysics VTK: ignored '%s'",
+          d.ignored);
+    char line[600];
+    nf_arrays_describe(&d, line, sizeof line);
+    CHECK(strcmp(line, "Idp, velocity (Vel), density (Rhop), pressure (Press); ignored: Mk "
+                       "(cell data)") == 0,
+          "describe: got '%s'", line);
+    /* pandas vx,vy,vz in any order; ParaView's Points:0 and Vel:1; a column of words */
+    CHECK(parse_text(&d, "pd.csv", ",x,y,z,vz,vx,vy,density,kind\n0,1,2,3,30,10,20,999,fluid\n",
+                     -1, err) == 0,
+          "pandas CSV: %s", err);
+    v = nf_data_array(&d, "velocity");
+    CHECK(v && v->v[0] == 10 && v->v[1] == 20 && v->v[2] == 30 && nf_data_array(&d, "density") &&
+              strstr(d.ignored, "kind (not numbers)"),
+          "pandas CSV: vx,vy,vz -> velocity (%g %g %g), ignored '%s'", v ? v->v[0] : -1,
+          v ? v->v[1] : -1, v ? v->v[2] : -1, d.ignored);
+    CHECK(parse_text(&d, "pv.csv",
+                     "\"Points:0\",\"Points:1\",\"Points:2\",\"Vel:0\",\"Vel:1\",\"Vel:2\","
+                     "\"Press\",\"my temp\"\n1,2,3,4,5,6,7,8\n",
+                     -1, err) == 0,
+          "ParaView CSV: %s", err);
+    v = nf_data_array(&d, "velocity");
+    CHECK(d.count == 1 && d.p[2] == 3 && v && v->v[2] == 6 && nf_data_array(&d, "pressure") &&
+              nf_data_array(&d, "my_temp"),
+          "ParaView CSV: Points:k, Vel:k -> velocity, 'my temp' kept as my_temp");
+    CHECK(parse_text(&d, "v.ply",
+                     "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float "
+                     "y\nproperty float z\nproperty float vx\nproperty float vy\nproperty float "
+                     "vz\nproperty float pressure\nend_header\n0 0 0 1 2 3 4\n",
+                     -1, err) == 0,
+          "PLY vx vy vz: %s", err);
+    v = nf_data_array(&d, "velocity");
+    CHECK(v && v->v[1] == 2 && nf_data_array(&d, "pressure"), "PLY: vx vy vz -> velocity");
+
+    /* bad arrays: one line naming the file, the array and the problem */
+    static const struct {
+        const char *name, *text, *want;
+    } bad[] = {
+        {"len.vtk",
+         "# vtk DataFile Version 3.0\nt\nASCII\nDATASET POLYDATA\nPOINTS 2 float\n0 0 0 1 0 0\n"
+         "POINT_DATA 2\nFIELD FieldData 1\nRhop 1 3 float\n1 2 3\n",
+         "len.vtk: array 'Rhop': 3 values, POINTS has 2"},
+        {"nan.vtk",
+         "# vtk DataFile Version 3.0\nt\nASCII\nDATASET POLYDATA\nPOINTS 2 float\n0 0 0 1 0 0\n"
+         "POINT_DATA 2\nSCALARS Press float\nLOOKUP_TABLE default\n1 nan\n",
+         "nan.vtk: array 'Press': node 1: the value is not a finite number"},
+        {"rank.vtk",
+         "# vtk DataFile Version 3.0\nt\nASCII\nDATASET POLYDATA\nPOINTS 2 float\n0 0 0 1 0 0\n"
+         "POINT_DATA 2\nSCALARS Vel float\nLOOKUP_TABLE default\n1 2\n",
+         "rank.vtk: array 'Vel': velocity has 3 components, this one 1"},
+        {"rank2.vtk",
+         "# vtk DataFile Version 3.0\nt\nASCII\nDATASET POLYDATA\nPOINTS 1 float\n0 0 0\n"
+         "POINT_DATA 1\nVECTORS Rhop float\n1 2 3\n",
+         "rank2.vtk: array 'Rhop': density has 1 component, this one 3"},
+        {"vxy.csv", "x,y,z,vx,vy\n0,0,0,1,2\n",
+         "vxy.csv: array 'vx,vy': velocity has 3 components, this one 2"},
+        {"nan.csv", "x,y,z,Press\n0,0,0,nan\n", "nan.csv:2: array 'Press': the value is not"},
+    };
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        int rc = parse_text(&d, bad[i].name, bad[i].text, -1, err);
+        CHECK(rc == -EINVAL && strncmp(err, bad[i].want, strlen(bad[i].want)) == 0,
+              "bad array %zu: expected -EINVAL '%s...', got %d '%s'", i, bad[i].want, rc, err);
+    }
+    nf_data_free(&d);
+}
+
 int main(void)
 {
     test_csv();
@@ -313,5 +402,6 @@ int main(void)
     test_ply();
     test_vtk();
     test_spacing_and_names();
+    test_arrays();
     return test_finish("test_nodefile");
 }

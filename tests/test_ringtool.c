@@ -208,7 +208,7 @@ static void check_csv(const char *csv, const char *dump_path, uint64_t frames, u
           dump_reader_indexed(r));
     char *s = slurp(csv);
     char *save = NULL, *line = strtok_r(s, "\n", &save);
-    CHECK(line && strcmp(line, "frame,time,x,y,z,radius,attr") == 0, "CSV header: got '%s'",
+    CHECK(line && strcmp(line, "frame,time,x,y,z,radius,vx,vy,vz") == 0, "CSV header: got '%s'",
           line ? line : "(none)");
     frame *f = frame_create(nodes);
     uint64_t rows = 0, prev_seq = 0;
@@ -223,9 +223,11 @@ static void check_csv(const char *csv, const char *dump_path, uint64_t frames, u
         CHECK(k == 0 || f->hdr.seq > prev_seq, "frame %llu: seq %llu not after %llu",
               (unsigned long long)k, (unsigned long long)f->hdr.seq, (unsigned long long)prev_seq);
         prev_seq = f->hdr.seq;
-        float speed[4096];
-        CHECK(f->hdr.node_count <= 4096 && frame_quantity(f, "speed", speed, NULL) == 0,
-              "frame %llu: no speed to compare with", (unsigned long long)k);
+        const frame_array *vel = frame_array_find(f, FRAME_ARRAY_VELOCITY);
+        CHECK(vel && vel->components == 3, "frame %llu: no velocity to compare with",
+              (unsigned long long)k);
+        if (!vel)
+            break;
         for (uint32_t i = 0; i < f->hdr.node_count && i < 4096; i++) {
             line = strtok_r(NULL, "\n", &save);
             if (!line) {
@@ -235,12 +237,14 @@ static void check_csv(const char *csv, const char *dump_path, uint64_t frames, u
             rows++;
             unsigned long long fk;
             double t;
-            float v[5];
-            int n =
-                sscanf(line, "%llu,%lf,%f,%f,%f,%f,%f", &fk, &t, &v[0], &v[1], &v[2], &v[3], &v[4]);
+            float v[7];
+            int n = sscanf(line, "%llu,%lf,%f,%f,%f,%f,%f,%f,%f", &fk, &t, &v[0], &v[1], &v[2],
+                           &v[3], &v[4], &v[5], &v[6]);
             const frame_node *nd = &f->nodes[i];
-            if (n != 7 || fk != k || t != f->hdr.time || v[0] != nd->x || v[1] != nd->y ||
-                v[2] != nd->z || v[3] != nd->r || v[4] != speed[i]) {
+            const float *vi = vel->data + 3 * (size_t)i;
+            if (n != 9 || fk != k || t != f->hdr.time || v[0] != nd->x || v[1] != nd->y ||
+                v[2] != nd->z || v[3] != nd->r || v[4] != vi[0] || v[5] != vi[1] ||
+                v[6] != vi[2]) {
                 if (mismatches++ < 3)
                     CHECK(0, "CSV row for frame %llu node %u: got '%s'", (unsigned long long)k, i,
                           line);
