@@ -114,6 +114,15 @@ blobcast_test(test_files SOURCES test_files.c
 add_dependencies(test_files blobcast-view blobcast-ring)
 find_program(BC_DEBIAN_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
 set_property(TEST test_files APPEND PROPERTY ENVIRONMENT "BLOBCAST_VTK_PYTHON=${BC_DEBIAN_PYTHON}")
+# Other programs' arrays (DualSPHysics VTK, SPH-EXA's H5Part) with their own readers and
+# writers: python3-vtk9, python3-h5py.
+blobcast_test(test_ecosystem SOURCES test_ecosystem.c LIBS blobcast_common TIMEOUT 120)
+add_dependencies(test_ecosystem blobcast-ring)
+if(NOT BLOBCAST_HDF5_BUILT)
+  set(BLOBCAST_HDF5_BUILT 0)
+endif()
+set_property(TEST test_ecosystem APPEND PROPERTY ENVIRONMENT
+  "BLOBCAST_VTK_PYTHON=${BC_DEBIAN_PYTHON};BLOBCAST_HDF5_BUILT=${BLOBCAST_HDF5_BUILT}")
 # Hostile inputs and other users, through the programs (all parts; one part by name by hand).
 add_executable(test_ring_hostile test_ring_hostile.c)
 target_link_libraries(test_ring_hostile PRIVATE blobcast_common)

@@ -1,0 +1,38 @@
+#!/usr/bin/env python3
+"""h5part_write.py FILE MODE: writes an H5Part-style HDF5 file as SPH-EXA does (Step#N
+groups, one rank-1 dataset per quantity: x y z vx vy vz rho p h; a time attribute), with
+Debian's python3-h5py, for test_ecosystem. MODE good, or a damage in Step#0: short (rho one
+value short), nan (p[7] NaN), rank (rho of rank 3)."""
+import sys
+
+import h5py
+import numpy as np
+
+path, mode = sys.argv[1], sys.argv[2]
+n = 300
+with h5py.File(path, "w") as f:
+    for s in range(3):
+        g = f.create_group("Step#%d" % s)
+        g.attrs["time"] = 0.25 * s
+        i = np.arange(n)
+        z = (i // 60) * 0.01 + 0.001 * s
+        g["x"] = (i % 10) * 0.01
+        g["y"] = ((i // 10) % 6) * 0.01
+        g["z"] = z
+        g["vx"] = np.full(n, 0.5)
+        g["vy"] = 0.001 * i
+        g["vz"] = np.full(n, -1.0 * s)
+        g["rho"] = 1000.0 + i
+        g["p"] = 9810.0 * (0.05 - z)
+        g["h"] = np.full(n, 0.01)
+        if s == 0 and mode == "short":
+            del g["rho"]
+            g["rho"] = np.ones(n - 1)
+        if s == 0 and mode == "nan":
+            p = np.ones(n)
+            p[7] = np.nan
+            del g["p"]
+            g["p"] = p
+        if s == 0 and mode == "rank":
+            del g["rho"]
+            g["rho"] = np.ones((n, 2, 2))
