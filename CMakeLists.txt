@@ -11,6 +11,28 @@ endif()
 option(BLOBCAST_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(BLOBCAST_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 option(BLOBCAST_NATIVE "Tune for this CPU (-march=native); off for valgrind" ON)
+# OpenVDB out (blobcast-view --vdb-out): the project's one C++ file, render/vdb/vdb_write.cpp.
+# OpenVDB's own FindOpenVDB.cmake wants Boost CMake files Debian 12 does not ship
+# (boost_iostreams), so the headers and libraries are found by name. Without them the build
+# goes on and --vdb-out is refused in one line.
+option(BLOBCAST_OPENVDB "write OpenVDB level sets (--vdb-out; libopenvdb-dev, C++)" ON)
+set(BLOBCAST_VDB_BUILT 0)
+if(BLOBCAST_OPENVDB)
+  find_path(BC_OPENVDB_INCLUDE openvdb/openvdb.h)
+  find_library(BC_OPENVDB_LIB openvdb)
+  find_library(BC_TBB_LIB tbb)
+  find_library(BC_IMATH_LIB NAMES Imath-3_1 Imath)
+  include(CheckLanguage)
+  check_language(CXX)
+  if(BC_OPENVDB_INCLUDE AND BC_OPENVDB_LIB AND BC_TBB_LIB AND CMAKE_CXX_COMPILER)
+    enable_language(CXX)
+    set(CMAKE_CXX_STANDARD 17)
+    set(CMAKE_CXX_STANDARD_REQUIRED ON)
+    set(BLOBCAST_VDB_BUILT 1)
+  else()
+    message(STATUS "OpenVDB not found: --vdb-out is refused (install libopenvdb-dev)")
+  endif()
+endif()
 
 add_compile_definitions(_GNU_SOURCE)
 add_compile_options(-Wall -Wextra -pedantic -Wno-unused-parameter)

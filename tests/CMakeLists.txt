@@ -106,6 +106,10 @@ blobcast_test(test_view_ring SOURCES test_view_ring.c LIBS blobcast_gl blobcast_
 blobcast_test(test_view_stop SOURCES test_view_stop.c LIBS blobcast_common TIMEOUT 120)
 add_dependencies(test_view_stop blobcast-view)
 add_dependencies(test_view_cli blobcast-view)
+find_program(BC_DEBIAN_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
+# --vdb-out's files are read back with OpenVDB's own reader (python3-openvdb).
+set_property(TEST test_view_cli APPEND PROPERTY ENVIRONMENT
+  "BLOBCAST_VTK_PYTHON=${BC_DEBIAN_PYTHON};BLOBCAST_VDB_BUILT=${BLOBCAST_VDB_BUILT}")
 add_dependencies(test_view_ring blobcast-view)
 # Files of other programs through blobcast-ring export/import and blobcast-view; VTK files
 # are also opened by VTK's own reader, through Debian's python3 (python3-vtk9).

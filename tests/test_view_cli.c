@@ -40,6 +40,8 @@ static void test_help(void)
     CHECK(st == 0, "--help: expected exit 0, got %d", st);
     CHECK(strstr(out, "usage:") && strstr(out, "--ring") && strstr(out, "--backend"),
           "--help: expected a usage text, got:\n%s", out);
+    CHECK(strstr(out, "%%") == NULL && strstr(out, "FILE with %05d"),
+          "--help: printf escapes left in the text ('%%%%' instead of '%%'):\n%s", out);
     free(out);
 }
 
@@ -383,6 +385,56 @@ static void test_mesh(char *nodes)
           rho);
 }
 
+/* --vdb-out: a level set OpenVDB's own reader (python3-openvdb) opens, whose zero crossing
+ * along the axis lies within a voxel of the ray caster's surface there; a folder that is
+ * not there fails before anything is sampled. */
+static void test_vdb(void)
+{
+    char csv[300], vdb[300], bad[300], out[300], pfm[400], script[600], *log = NULL;
+    snprintf(csv, sizeof csv, "%s/three.csv", tmpdir);
+    FILE *f = fopen(csv, "w");
+    fprintf(f, "x,y,z,radius\n0,0,0,1\n0.5,0.2,0,1\n-0.3,0.1,0.2,0.8\n");
+    fclose(f);
+    snprintf(vdb, sizeof vdb, "%s/three.vdb", tmpdir);
+    snprintf(bad, sizeof bad, "%s/no/such/dir/f_%%05d.vdb", tmpdir);
+    char *b[] = {view, "--nodes", csv, "--vdb-out", bad, NULL};
+    int st = vt_run(b, 30, &log, tmpdir);
+    CHECK(st == 1 && vt_count_lines(log) == 1 && strstr(log, "cannot write into"),
+          "--vdb-out into a missing folder: expected exit 1 and one line, got %d:\n%s", st, log);
+    free(log);
+    char *a[] = {view, "--nodes", csv, "--vdb-out", vdb, "--vdb-voxel", "0.02", NULL};
+    st = vt_run(a, 60, &log, tmpdir);
+    const char *built = getenv("BLOBCAST_VDB_BUILT");
+    if (built && strcmp(built, "0") == 0) {
+        CHECK(st == 1 && strstr(log, "this build has no OpenVDB"), "--vdb-out refused: %d %s", st,
+              log);
+        free(log);
+        return;
+    }
+    CHECK(st == 0 && strstr(log, "level set of"), "--vdb-out: exit %d:\n%s", st, log);
+    free(log);
+    snprintf(out, sizeof out, "%s/vdbdepth", tmpdir);
+    char *r[] = {view,   "--nodes", csv,     "--eye",   "0,0,5", "--at",    "0,0,0",    "--size",
+                 "65x65", "--out",   out,     "--write", "depth", "--quiet", "--backend", "egl",
+                 NULL};
+    st = vt_run(r, 60, &log, tmpdir);
+    CHECK(st == 0, "depth render: exit %d:\n%s", st, log);
+    free(log);
+    snprintf(pfm, sizeof pfm, "%s/depth_00000.pfm", out);
+    const char *src = getenv("BLOBCAST_SRC"), *py = getenv("BLOBCAST_VTK_PYTHON");
+    snprintf(script, sizeof script, "%s/tests/vdb_check.py", src ? src : ".");
+    char *c[] = {(char *)(py && *py ? py : "/usr/bin/python3"), script, vdb, pfm, "5", NULL};
+    st = vt_run(c, 60, &log, tmpdir);
+    double dx = 0, zr = 0, zv = 1e9;
+    if (st == 0)
+        sscanf(log, "%lf %lf %lf", &dx, &zr, &zv);
+    CHECK(st == 0 && dx == 0.02 && fabs(zr - zv) < dx,
+          "OpenVDB's reader (python3-openvdb) on %s: exit %d, voxel %g, ray caster z %g, level "
+          "set's zero crossing %g: want within a voxel:\n%s",
+          vdb, st, dx, zr, zv, log);
+    free(log);
+}
+
 int main(void)
 {
     snprintf(tmpdir, sizeof tmpdir, "/tmp/test_view_cli.%d", (int)getpid());
@@ -399,6 +451,7 @@ int main(void)
     test_render_one_node(nodes);
     test_replay();
     test_mesh(nodes);
+    test_vdb();
     vt_rmdir(tmpdir);
     return test_finish("test_view_cli");
 }

@@ -13,6 +13,7 @@ add_library(blobcast_render_core STATIC
   metrics.c
   font.c       # the 5x7 label font
   colormap.c   # attribute colour maps and the legend image
+  levelset.c   # the field as a narrow-band level set (--vdb-out)
 )
 target_include_directories(blobcast_render_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(blobcast_render_core PUBLIC blobcast_common PkgConfig::RC_CORE_PNG m

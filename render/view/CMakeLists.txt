@@ -11,19 +11,20 @@ set(BC_VIEW_SOURCES
   view_run.c
   view_mesh.c
   view_video.c
+  view_vdb.c
 )
 
 add_library(blobcast_view STATIC ${BC_VIEW_SOURCES})
 target_include_directories(blobcast_view PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(blobcast_view PUBLIC blobcast_raycast blobcast_render_mesh blobcast_gl
-  blobcast_render_core blobcast_common)
+  blobcast_render_core blobcast_vdb blobcast_common)
 add_executable(blobcast-view view_main.c)
 target_link_libraries(blobcast-view PRIVATE blobcast_view)
 
 add_library(blobcast_view_osmesa STATIC ${BC_VIEW_SOURCES})
 target_include_directories(blobcast_view_osmesa PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(blobcast_view_osmesa PUBLIC blobcast_raycast_osmesa blobcast_render_mesh
-  blobcast_gl_osmesa blobcast_render_core blobcast_common)
+  blobcast_gl_osmesa blobcast_render_core blobcast_vdb blobcast_common)
 add_executable(blobcast-view-osmesa view_main.c)
 target_link_libraries(blobcast-view-osmesa PRIVATE blobcast_view_osmesa)
 add_dependencies(blobcast-view blobcast-view-osmesa)

@@ -62,6 +62,8 @@ typedef struct view_config {
     float attr_lo, attr_hi;
     const char *colour_by; /* --color-by NAME (a frame_quantity name), NULL: the frame's first */
     const char *mesh_out;
+    const char *vdb_out; /* --vdb-out FILE.vdb (%d-style: one per frame) */
+    double vdb_voxel;    /* --vdb-voxel; 0: from the nodes' radii */
     int mc_res;
     int debug;
     int quiet;
@@ -205,5 +207,7 @@ double view_memory_estimate(uint32_t n);
  * no GL), one file per frame when the name holds a %d-style number. Returns the exit
  * status (CLI_EXIT_OK or CLI_EXIT_RUNTIME). */
 int view_mesh_run(const view_config *cfg);
+/* --vdb-out: every frame's field as an OpenVDB level set (view_vdb.c), no GL. 0 or -1. */
+int view_vdb_run(const view_config *cfg);
 
 #endif

@@ -94,9 +94,13 @@ void view_usage(FILE *f, const char *argv0)
           "  --timeout S          ring: give up after S s without a new frame, the first one\n"
           "                       included (default 30 headless; a window waits unless given)\n"
           "  --mesh-out FILE      write each frame's surface (.ply or .obj) by marching cubes,\n"
-          "                       clipped to the frame's domain (the tank): FILE with %%05d\n"
+          "                       clipped to the frame's domain (the tank): FILE with %05d\n"
           "                       gets one file per frame, else the first frame only;\n"
           "                       --mc-res N (default 128); --frames N limits the count\n"
+          "  --vdb-out FILE.vdb   write each frame's field as an OpenVDB narrow-band level set\n"
+          "                       (Blender, Houdini), sampled from the exact field: FILE with\n"
+          "                       %05d gets one file per frame, else the first frame only;\n"
+          "                       --vdb-voxel S sets the voxel edge (default R/4)\n"
           "  --quiet              no progress line\n"
           "  --help               this text\n"
           "\n"
@@ -171,6 +175,8 @@ enum {
     O_ATTR_RANGE,
     O_LEGEND,
     O_COLOR_BY,
+    O_VDB,
+    O_VDB_VOXEL,
     O_NO_SCENE,
     O_EYE,
     O_AT,
@@ -237,6 +243,10 @@ static int view_args_check(view_config *cfg, const char *argv0, int inputs, int 
         return fail(argv0, "--fps needs --video FILE");
     if (cfg->video && cfg->mesh_out)
         return fail(argv0, "--video and --mesh-out do not go together");
+    if (cfg->vdb_out && (cfg->video || cfg->mesh_out))
+        return fail(argv0, "--vdb-out goes with neither --video nor --mesh-out");
+    if (cfg->vdb_voxel > 0 && !cfg->vdb_out)
+        return fail(argv0, "--vdb-voxel needs --vdb-out FILE");
     if (cfg->number_source < 0)
         cfg->number_source = cfg->input == VIEW_IN_REPLAY;
     if (cfg->up_set && !(fabs(cfg->up[0]) + fabs(cfg->up[1]) + fabs(cfg->up[2]) > 0))
@@ -270,6 +280,8 @@ int view_args_parse(view_config *cfg, int argc, char **argv)
         {"attr-range", required_argument, 0, O_ATTR_RANGE},
         {"legend", no_argument, 0, O_LEGEND},
         {"color-by", required_argument, 0, O_COLOR_BY},
+        {"vdb-out", required_argument, 0, O_VDB},
+        {"vdb-voxel", required_argument, 0, O_VDB_VOXEL},
         {"colour-by", required_argument, 0, O_COLOR_BY},
         {"no-scene", no_argument, 0, O_NO_SCENE},
         {"eye", required_argument, 0, O_EYE},
@@ -421,6 +433,21 @@ int view_args_parse(view_config *cfg, int argc, char **argv)
             cfg->attr_range_set = 1;
             break;
         }
+        case O_VDB: {
+            size_t n = strlen(a);
+            if (n < 5 || strcmp(a + n - 4, ".vdb") != 0)
+                return fail(argv0, "--vdb-out: expected a FILE.vdb, got '%s'", a);
+            if (nf_name_pattern(a) < 0)
+                return fail(argv0, "--vdb-out: '%s': at most one %%d-style number, no other %%",
+                            a);
+            cfg->vdb_out = a;
+            break;
+        }
+        case O_VDB_VOXEL:
+            if (cli_parse_double(a, 1e-9, 1e9, &d))
+                return fail(argv0, "--vdb-voxel: expected a length > 0, got '%s'", a);
+            cfg->vdb_voxel = d;
+            break;
         case O_COLOR_BY:
             if (!a[0] || strlen(a) >= FRAME_NAME_MAX + 4)
                 return fail(argv0, "--color-by: expected an array name (speed, pressure...), got '%s'",

@@ -1,0 +1,131 @@
+/* view_vdb.c: --vdb-out, each frame's field as an OpenVDB narrow-band level set (for
+ * Blender's and Houdini's volume import), sampled from the exact field (levelset.h), not
+ * from a mesh.
+ *
+ * Frames are numbered as --mesh-out numbers them (a dump's index, a ring's sequence, 0 for
+ * a node file); a plain name gets the first frame only. The voxel edge is --vdb-voxel, else
+ * a quarter of the median support radius (grown to keep the box under 64 M voxels); the band
+ * is 3 voxels each side, OpenVDB's default half-width. The path is checked before the
+ * source is opened: a folder that is not there or not writable fails before any sampling.
+ */
+#include "view.h"
+
+#include "cli.h"
+#include "levelset.h"
+#include "nodefile.h"
+#include "vdb_write.h"
+
+#include <errno.h>
+#include <libgen.h>
+#include <string.h>
+#include <unistd.h>
+
+#define VDB_BAND 3.0
+#define VDB_MAX_VOXELS 64e6
+
+/* The folder the files go into exists and takes files. 0 or -1 (printed). */
+static int vdb_check_path(const char *pattern)
+{
+    char buf[4096];
+    snprintf(buf, sizeof buf, "%s", pattern);
+    const char *dir = dirname(buf);
+    if (access(dir, W_OK) != 0) {
+        fprintf(stderr, "blobcast-view: --vdb-out '%s': cannot write into %s: %s\n", pattern,
+                dir, strerror(errno));
+        return -1;
+    }
+    if (!bc_vdb_available()) {
+        char err[256];
+        bc_vdb_write_levelset(pattern, "surface", 1, 1, 0, NULL, NULL, err, sizeof err);
+        fprintf(stderr, "blobcast-view: --vdb-out: %s\n", err);
+        return -1;
+    }
+    return 0;
+}
+
+static int vdb_frame(const view_config *cfg, const rc_scene *scene, const char *path)
+{
+    double voxel = cfg->vdb_voxel > 0 ? cfg->vdb_voxel
+                                      : rc_levelset_default_voxel(scene, VDB_MAX_VOXELS);
+    rc_levelset ls = {0};
+    double t1 = view_now();
+    int rc = rc_levelset_sample(scene, voxel, VDB_BAND, &ls);
+    if (rc) {
+        fprintf(stderr, "blobcast-view: --vdb-out: %s: cannot sample the field: %s\n", path,
+                rc == -E2BIG ? "more than 2^31 voxels (raise --vdb-voxel)" : strerror(-rc));
+        return -1;
+    }
+    char err[512];
+    rc = bc_vdb_write_levelset(path, "surface", ls.voxel, ls.band, ls.count, ls.ijk, ls.phi, err,
+                               sizeof err);
+    double t2 = view_now();
+    if (rc)
+        fprintf(stderr, "blobcast-view: cannot write %s: %s\n", path, err);
+    else if (!cfg->quiet)
+        fprintf(stderr,
+                "blobcast-view: %s: level set of %zu voxels (edge %g, band %g voxels; %u nodes, "
+                "%.0f ms)\n",
+                path, ls.count, ls.voxel, ls.band, scene->count, 1e3 * (t2 - t1));
+    rc_levelset_free(&ls);
+    return rc ? -1 : 0;
+}
+
+int view_vdb_run(const view_config *cfg)
+{
+    if (vdb_check_path(cfg->vdb_out))
+        return CLI_EXIT_RUNTIME;
+    view_source *src = NULL;
+    if (view_source_open(&src, cfg))
+        return CLI_EXIT_RUNTIME;
+    rc_scene *scene = rc_scene_create();
+    scene->field = cfg->field;
+    int many = nf_name_pattern(cfg->vdb_out) == 1;
+    long limit = many ? cfg->frames : 1;
+    if (limit < 0 && view_source_count(src) == 0 && !view_source_is_live(src))
+        limit = 0;
+    int status = CLI_EXIT_RUNTIME;
+    long written = 0;
+    double t0 = view_now();
+    char path[4096];
+    while (!view_stop && (limit <= 0 || written < limit)) {
+        view_frame_info info;
+        memset(&info, 0, sizeof info);
+        int got = view_source_next(src, scene, &info, 50);
+        if (got < 0)
+            goto done;
+        if (got == VIEW_NEXT_END)
+            break;
+        if (got == VIEW_NEXT_NONE) {
+            if (view_now() - t0 > cfg->timeout_s) {
+                fprintf(stderr, "blobcast-view: --vdb-out: timed out: no frame in %.1f s\n",
+                        cfg->timeout_s);
+                goto done;
+            }
+            continue;
+        }
+        t0 = view_now();
+        if (cfg->field_set || cfg->input != VIEW_IN_NODES)
+            scene->field = cfg->field;
+        uint64_t num = cfg->input == VIEW_IN_REPLAY ? info.index
+                       : cfg->input == VIEW_IN_RING ? info.seq
+                                                    : 0;
+        if (!many)
+            snprintf(path, sizeof path, "%s", cfg->vdb_out);
+        else if (nf_name_expand(cfg->vdb_out, num, path, sizeof path) != 0) {
+            fprintf(stderr, "blobcast-view: --vdb-out: the name is too long\n");
+            goto done;
+        }
+        if (vdb_frame(cfg, scene, path) != 0)
+            goto done;
+        written++;
+    }
+    if (written == 0) {
+        fprintf(stderr, "blobcast-view: --vdb-out: the source has no frame\n");
+        goto done;
+    }
+    status = CLI_EXIT_OK;
+done:
+    rc_scene_destroy(scene);
+    view_source_destroy(src);
+    return status;
+}
