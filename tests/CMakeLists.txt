@@ -105,7 +105,7 @@ blobcast_test(test_view_ring SOURCES test_view_ring.c LIBS blobcast_gl blobcast_
   TIMEOUT 120)
 blobcast_test(test_view_stop SOURCES test_view_stop.c LIBS blobcast_common TIMEOUT 120)
 add_dependencies(test_view_stop blobcast-view)
-add_dependencies(test_view_cli blobcast-view)
+add_dependencies(test_view_cli blobcast-view blobcast-ring)
 find_program(BC_DEBIAN_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
 # --vdb-out's files are read back with OpenVDB's own reader (python3-openvdb).
 set_property(TEST test_view_cli APPEND PROPERTY ENVIRONMENT

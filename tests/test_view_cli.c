@@ -435,6 +435,59 @@ static void test_vdb(void)
     free(log);
 }
 
+/* The default camera frames the tank a frame carries (its domain), not only the fluid: the
+ * same 27 nodes cover far fewer pixels when their dump says the tank is 8 times wider, and
+ * every hit stays inside the picture; without a tank the fluid fills the view. */
+static double mask_cover(const char *dir)
+{
+    char path[400];
+    snprintf(path, sizeof path, "%s/mask_00000.png", dir);
+    uint8_t *m = NULL;
+    int w = 0, h = 0;
+    if (rc_img_read_png_gray(path, &m, &w, &h) != 0)
+        return -1;
+    long hit = 0;
+    for (long i = 0; i < (long)w * h; i++)
+        hit += m[i] == 255;
+    free(m);
+    return (double)hit / ((double)w * h);
+}
+
+static void test_camera_tank(void)
+{
+    char csv[300], ring[512], dump[2][300], out[2][300], *log = NULL;
+    vt_bin("blobcast-ring", ring, sizeof ring);
+    snprintf(csv, sizeof csv, "%s/block.csv", tmpdir);
+    FILE *f = fopen(csv, "w");
+    fprintf(f, "x,y,z,radius\n");
+    for (int i = 0; i < 27; i++)
+        fprintf(f, "%g,%g,%g,0.3\n", 0.2 * (i % 3), 0.2 * (i / 3 % 3), 0.2 * (i / 9));
+    fclose(f);
+    double cover[2];
+    for (int t = 0; t < 2; t++) {
+        snprintf(dump[t], sizeof dump[t], "%s/block%d.bcd", tmpdir, t);
+        snprintf(out[t], sizeof out[t], "%s/block%d", tmpdir, t);
+        char *imp[] = {ring, "import", csv, "-o", dump[t], "--domain", "-2,-0.3,-2,2.4,2,2.4",
+                       NULL};
+        if (!t)
+            imp[5] = NULL; /* no tank: the fluid's own bounds */
+        int st = vt_run(imp, 30, &log, tmpdir);
+        CHECK(st == 0, "import %s: exit %d: %s", dump[t], st, log);
+        free(log);
+        char *v[] = {view,      "--replay", dump[t], "--size",    "96x72", "--out",
+                     out[t],    "--write",  "mask",  "--quiet",   "--backend", "egl",
+                     "--frames", "1",       NULL};
+        st = vt_run(v, 60, &log, tmpdir);
+        CHECK(st == 0, "render %s: exit %d: %s", dump[t], st, log);
+        free(log);
+        cover[t] = mask_cover(out[t]);
+    }
+    CHECK(cover[0] > 0.05 && cover[1] > 0.0 && cover[1] < 0.5 * cover[0],
+          "default camera: the fluid covers %.3f of the picture alone, %.3f in its tank: want the "
+          "tank framed (less than half)",
+          cover[0], cover[1]);
+}
+
 int main(void)
 {
     snprintf(tmpdir, sizeof tmpdir, "/tmp/test_view_cli.%d", (int)getpid());
@@ -452,6 +505,7 @@ int main(void)
     test_replay();
     test_mesh(nodes);
     test_vdb();
+    test_camera_tank();
     vt_rmdir(tmpdir);
     return test_finish("test_view_cli");
 }

@@ -137,11 +137,13 @@ static int setup_camera(view_state *s, int width, int height)
     c.width = width;
     c.height = height;
     c.fov_deg = cfg->fov_set ? cfg->fov : 40.0;
-    /* Frame what there is to see: the fluid and the obstacles, not the empty tank. */
+    /* Frame the tank (the frame's domain: where the fluid can go), the fluid and the
+     * obstacles, so that a surge stays in the picture; a scene without a tank has its
+     * domain equal to the fluid's bounds. */
     float lo[3], hi[3];
     for (int k = 0; k < 3; k++) {
-        lo[k] = s->scene->bounds_min[k];
-        hi[k] = s->scene->bounds_max[k];
+        lo[k] = fminf(s->scene->bounds_min[k], s->scene->domain_min[k]);
+        hi[k] = fmaxf(s->scene->bounds_max[k], s->scene->domain_max[k]);
     }
     const geom_scene *g = view_source_geom(s->src, NULL);
     for (uint32_t i = 0; i < g->count; i++)

@@ -452,6 +452,13 @@ int view_source_next(view_source *s, rc_scene *scene, view_frame_info *info, int
     s->t_got = t0;
     switch (s->kind) {
     case VIEW_IN_RING:
+        if (s->paused) {
+            /* Space on a live ring: the window keeps its frame; the producer goes on, and
+             * the reader takes up at the newest frame once Space is pressed again */
+            struct timespec ts = {0, (long)(timeout_ms < 20 ? timeout_ms : 20) * 1000000L};
+            nanosleep(&ts, NULL);
+            return VIEW_NEXT_NONE;
+        }
         rc = next_ring(s, scene, info, timeout_ms);
         break;
     case VIEW_IN_REPLAY:
