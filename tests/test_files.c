@@ -9,7 +9,8 @@
  * naming file and line; a bare file gets its radius from the spacing; a radius far above
  * the spacing warns; --max-memory refuses; --frame picks a frame; --out numbers by the dump
  * index; the dump exported to VTK, imported and replayed gives the same images as the
- * original; --video writes every frame at the simulation rate; --mesh-out writes a mesh per
+ * original; --video spaces frames by simulation time x 5 at 30 fps (--fps N: 1/N s each), and
+ * a path it cannot write fails in one line before rendering; --mesh-out writes a mesh per
  * frame inside the tank. The GL part skips (77) only when no GL context can be made.
  */
 #include "check.h"
@@ -495,34 +496,61 @@ static void test_view_video_mesh(const char *dump)
 {
     char mp4[300], *log = NULL;
     path_in(mp4, sizeof mp4, "out.mp4");
-    char *a[] = {view,     "--replay", (char *)dump, "--backend", "egl",
-                 "--size", "63x47",    "--video",    mp4,         NULL};
-    int st = run(a, &log);
-    CHECK(st == 0 && strstr(log, "at 10 fps") && strstr(log, "5 frames"),
-          "--video: exit %d, expected 10 fps and 5 frames:\n%s", st, log);
-    free(log);
-    char *p[] = {"/usr/bin/ffprobe",
-                 "-v",
-                 "error",
-                 "-count_frames",
-                 "-select_streams",
-                 "v:0",
-                 "-show_entries",
-                 "stream=nb_read_frames,r_frame_rate,width,height",
-                 "-of",
-                 "csv=p=0",
-                 mp4,
-                 NULL};
-    st = run(p, &log);
-    CHECK(st == 0 && strstr(log, "64,48,10/1,5"),
-          "ffprobe %s: expected 64,48,10/1,5 (even sides, 10 fps, 5 frames), got %d:\n%s", mp4, st,
-          log);
-    free(log);
+    /* default: simulated time slowed 5 times (10 frames a simulated second in at 2 a
+     * second), written at 30 fps: ffmpeg repeats each frame 15 times; --fps 10: as before */
+    for (int legacy = 0; legacy < 2; legacy++) {
+        char *a[] = {view,  "--replay", (char *)dump, "--backend", "egl", "--size", "63x47",
+                     "--video", mp4, legacy ? "--fps" : NULL, "10", NULL};
+        int st = run(a, &log);
+        CHECK(st == 0 &&
+                  strstr(log, legacy ? "10 frames a second in, 10 out" : "2 frames a second in, 30 out") &&
+                  strstr(log, "5 frames"),
+              "--video%s: exit %d:\n%s", legacy ? " --fps 10" : "", st, log);
+        free(log);
+        char *p[] = {"/usr/bin/ffprobe",
+                     "-v",
+                     "error",
+                     "-count_frames",
+                     "-select_streams",
+                     "v:0",
+                     "-show_entries",
+                     "stream=width,height,r_frame_rate,nb_read_frames",
+                     "-of",
+                     "csv=p=0",
+                     mp4,
+                     NULL};
+        st = run(p, &log);
+        int w = 0, h = 0, num = 0, den = 0, n = 0;
+        if (st == 0)
+            sscanf(log, "%d,%d,%d/%d,%d", &w, &h, &num, &den, &n);
+        /* the 5 frames span 0.4 simulated s, so 2 s at 5x, the last frame 0.5 s more */
+        CHECK(w == 64 && h == 48 && den == 1 && num == (legacy ? 10 : 30) &&
+                  (legacy ? n == 5 : (n >= 60 && n <= 76)),
+              "ffprobe %s: expected 64x48 (even sides), %s, got %d:\n%s", mp4,
+              legacy ? "10 fps, 5 frames" : "30 fps, 60..76 frames (2.5 s)", st, log);
+        free(log);
+    }
+    /* a path that cannot be written, or no video name: one line before anything renders */
+    char bad[300];
+    path_in(bad, sizeof bad, "no/such/dir/v.mp4");
+    const char *bads[] = {bad, mp4 /* replaced below */};
+    char txt[300];
+    path_in(txt, sizeof txt, "video.txt");
+    bads[1] = txt;
+    for (int i = 0; i < 2; i++) {
+        char *a[] = {view, "--replay", (char *)dump, "--backend", "egl", "--video", (char *)bads[i],
+                     NULL};
+        int st = run(a, &log);
+        CHECK(st == 1 && vt_count_lines(log) == 1 && strstr(log, "--video"),
+              "--video %s: expected exit 1 and one line before rendering, got %d:\n%s", bads[i],
+              st, log);
+        free(log);
+    }
 
     char pat[300], one[300];
     snprintf(pat, sizeof pat, "%s/mesh_%%03d.ply", tmpdir);
     char *m[] = {view, "--replay", (char *)dump, "--mesh-out", pat, "--mc-res", "48", NULL};
-    st = run(m, &log);
+    int st = run(m, &log);
     CHECK(st == 0 && strstr(log, "5 meshes written"), "--mesh-out: exit %d:\n%s", st, log);
     CHECK(strstr(log, "on the domain walls") && !strstr(log, "(0 on the domain walls)"),
           "--mesh-out: the support balls reach below the floor, so vertices must be clipped:\n%s",

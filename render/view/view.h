@@ -51,7 +51,9 @@ typedef struct view_config {
     const char *out_dir;
     int number_source; /* --number source: files named by the source's frame number */
     const char *video; /* --video FILE: frames piped to ffmpeg */
-    double fps;        /* --fps for --video; 0 = the source's simulation frame rate */
+    double fps;        /* --fps for --video: each frame 1/fps s; 0 = by simulation time */
+    double time_scale; /* --time-scale: video seconds per simulated second (default 5) */
+    double video_fps;  /* --video-fps: the file's frame rate (default 30) */
     int write;         /* view_write bits */
     const char *stats_path;
     double timeout_s;
@@ -176,8 +178,13 @@ int view_output_close(view_output *o);
 
 typedef struct view_video view_video;
 
-/* Checks that ffmpeg is on PATH; starts it with the second frame (view_video.c). 0 or -1. */
-int view_video_open(view_video **out, const char *path, double fps, int quiet);
+/* Checks path (a folder that takes files, a container ffmpeg writes) and that ffmpeg is
+ * there, before anything renders. fps > 0: each frame lasts 1/fps s (--fps); else frames
+ * are spaced by their simulation time times time_scale (--time-scale), sim_rate the
+ * source's frames per simulated second when known (0: measured from the first two).
+ * video_fps is the file's frame rate (--video-fps; ffmpeg repeats frames to fill it). */
+int view_video_open(view_video **out, const char *path, double fps, double sim_rate,
+                    double time_scale, double video_fps, int quiet);
 /* One RGBA frame, top row first; time is its simulation time. 0 or -1 (printed). */
 int view_video_frame(view_video *v, const uint8_t *rgba, int w, int h, double time, int has_time);
 /* Flushes, waits for ffmpeg and checks its status. NULL is a no-op. 0 or -1 (printed). */

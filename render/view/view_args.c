@@ -78,8 +78,10 @@ void view_usage(FILE *f, const char *argv0)
           "  --out DIR            write DIR/frame_00000.png ... (DIR is created)\n"
           "  --number count|source  file numbers: frames rendered in this run, or the source's\n"
           "                       frame (dump index, ring seq); default source for --replay\n"
-          "  --video FILE         pipe the frames to ffmpeg (FILE.mp4, .mkv, .webm ...) at the\n"
-          "                       source's simulation frame rate, or --fps N\n"
+          "  --video FILE         pipe the frames to ffmpeg (FILE.mp4, .mkv, .webm ...), spaced\n"
+          "                       by simulation time x --time-scale S (default 5: a simulated\n"
+          "                       second lasts 5 s), written at --video-fps F (default 30);\n"
+          "                       or --fps N: every frame 1/N s. FILE is checked first\n"
           "  --write LIST         also depth,normal,mask: depth_K.pfm (t, 0 = no hit),\n"
           "                       normal_K.pfm (3 channels), mask_K.png (255 = hit)\n"
           "  --stats FILE         per-frame CSV: frame,seq,nodes,ms_wall,ms_prep,ms_gl,fragments,\n"
@@ -200,6 +202,8 @@ enum {
     O_NUMBER,
     O_VIDEO,
     O_FPS,
+    O_VIDEO_FPS,
+    O_TIME_SCALE,
     O_HELP
 };
 
@@ -239,8 +243,10 @@ static int view_args_check(view_config *cfg, const char *argv0, int inputs, int 
         return fail(argv0, "--write needs --out DIR");
     if (cfg->node_frame >= 0 && cfg->input != VIEW_IN_NODES)
         return fail(argv0, "--frame applies to --nodes (for a dump use --from)");
-    if (cfg->fps > 0 && !cfg->video)
-        return fail(argv0, "--fps needs --video FILE");
+    if ((cfg->fps > 0 || cfg->video_fps > 0 || cfg->time_scale > 0) && !cfg->video)
+        return fail(argv0, "--fps, --video-fps and --time-scale need --video FILE");
+    if (cfg->fps > 0 && cfg->time_scale > 0)
+        return fail(argv0, "--fps (each frame 1/N s) and --time-scale do not go together");
     if (cfg->video && cfg->mesh_out)
         return fail(argv0, "--video and --mesh-out do not go together");
     if (cfg->vdb_out && (cfg->video || cfg->mesh_out))
@@ -306,6 +312,8 @@ int view_args_parse(view_config *cfg, int argc, char **argv)
         {"number", required_argument, 0, O_NUMBER},
         {"video", required_argument, 0, O_VIDEO},
         {"fps", required_argument, 0, O_FPS},
+        {"video-fps", required_argument, 0, O_VIDEO_FPS},
+        {"time-scale", required_argument, 0, O_TIME_SCALE},
         {"help", no_argument, 0, O_HELP},
         {0, 0, 0, 0},
     };
@@ -540,6 +548,18 @@ int view_args_parse(view_config *cfg, int argc, char **argv)
             if (!*a)
                 return fail(argv0, "--video: expected a file name");
             cfg->video = a;
+            break;
+        case O_VIDEO_FPS:
+            if (cli_parse_double(a, 1.0, 240.0, &d))
+                return fail(argv0, "--video-fps: expected frames per second in 1..240, got '%s'", a);
+            cfg->video_fps = d;
+            break;
+        case O_TIME_SCALE:
+            if (cli_parse_double(a, 1e-3, 1e6, &d))
+                return fail(argv0, "--time-scale: expected a factor > 0 (5: a simulated second "
+                                   "lasts 5 s), got '%s'",
+                            a);
+            cfg->time_scale = d;
             break;
         case O_FPS:
             if (cli_parse_double(a, 0.01, 1000.0, &d))

@@ -93,8 +93,8 @@ int view_output_open(view_output **out, const view_config *cfg)
     o->write = cfg->write;
     o->number_source = cfg->number_source;
     o->input = cfg->input;
-    if (cfg->video && view_video_open(&o->video, cfg->video,
-                                      cfg->fps > 0 ? cfg->fps : replay_rate(cfg), cfg->quiet)) {
+    if (cfg->video && view_video_open(&o->video, cfg->video, cfg->fps, replay_rate(cfg),
+                                      cfg->time_scale, cfg->video_fps, cfg->quiet)) {
         free(o);
         return -1;
     }

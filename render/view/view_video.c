@@ -1,10 +1,14 @@
 /* view_video.c: --video FILE, the rendered frames piped to ffmpeg as raw RGBA.
  *
- * The frame rate is the source's simulation rate, so a dump recorded at 25 frames per
- * simulated second plays at 25 fps, in simulated time: a replay's comes from its index
- * (view_output.c, frames over the time they span); for a ring it is 1 / (time of frame 2 -
- * time of frame 1), so the first frame is held until the second arrives. --fps overrides; a
- * source with one frame or without times gets 30. ffmpeg runs as a child with the pipe as its stdin, found
+ * Frames are spaced by their simulation time slowed down --time-scale times (default 5: a
+ * dam break's first second, the part worth watching, lasts 5 s; in simulated time it was
+ * over before the eye found it). The source's simulation rate (a replay's from its index,
+ * view_output.c: frames over the time they span; for a ring 1 / (time of frame 2 - time of
+ * frame 1), so the first frame is held until the second arrives) divided by the scale is
+ * ffmpeg's input rate, and --video-fps (default 30) the file's, ffmpeg repeating frames to
+ * fill it. --fps N instead gives every frame 1/N s; a source with one frame or without times
+ * gets 30 frames a second. The path is checked when the video opens, before any frame
+ * renders: its folder must take files and its extension name a container. ffmpeg runs as a child with the pipe as its stdin, found
  * through PATH before anything renders; it picks the codec from the file's extension and
  * gets yuv420p with even sides (what players accept). A write to a dead ffmpeg is an error
  * (SIGPIPE is ignored by cli_catch_stop), and its exit status is checked at close.
@@ -14,15 +18,19 @@
 #include "xalloc.h"
 
 #include <errno.h>
+#include <fcntl.h>
 #include <signal.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 struct view_video {
     const char *path;
-    double fps; /* --fps, or 0 */
+    double fps;                   /* --fps, or 0 */
+    double sim_rate, time_scale;  /* the source's frames per simulated second (0: measure) */
+    double video_fps;
     int quiet;
     pid_t pid;
     int fd;
@@ -52,8 +60,39 @@ static int on_path(const char *prog)
     return 0;
 }
 
-int view_video_open(view_video **out, const char *path, double fps, int quiet)
+/* The file can be written and ffmpeg knows its container: before anything renders. */
+static int check_path(const char *path)
 {
+    static const char *const ext[] = {".mp4", ".mkv", ".webm", ".mov", ".avi",
+                                      ".m4v", ".ogv", ".gif",  ".mpg", ".ts"};
+    const char *dot = strrchr(path, '.'), *slash = strrchr(path, '/');
+    int known = 0;
+    for (size_t i = 0; dot && (!slash || dot > slash) && i < sizeof ext / sizeof ext[0]; i++)
+        known |= strcasecmp(dot, ext[i]) == 0;
+    if (!known) {
+        fprintf(stderr,
+                "blobcast-view: --video %s: expected a video file name (.mp4, .mkv, .webm, "
+                ".mov, .avi, .gif ...)\n",
+                path);
+        return -1;
+    }
+    int existed = access(path, F_OK) == 0;
+    int fd = open(path, O_WRONLY | O_CREAT, 0666);
+    if (fd < 0) {
+        fprintf(stderr, "blobcast-view: --video %s: cannot write it: %s\n", path, strerror(errno));
+        return -1;
+    }
+    close(fd);
+    if (!existed)
+        unlink(path); /* ffmpeg makes it; no empty file is left if the run fails */
+    return 0;
+}
+
+int view_video_open(view_video **out, const char *path, double fps, double sim_rate,
+                    double time_scale, double video_fps, int quiet)
+{
+    if (check_path(path))
+        return -1;
     if (!on_path("ffmpeg")) {
         fprintf(stderr,
                 "blobcast-view: --video %s: ffmpeg is not on PATH (Debian: apt-get "
@@ -64,6 +103,9 @@ int view_video_open(view_video **out, const char *path, double fps, int quiet)
     view_video *v = xcalloc(1, sizeof *v);
     v->path = path;
     v->fps = fps;
+    v->sim_rate = sim_rate;
+    v->time_scale = time_scale > 0 ? time_scale : 5.0;
+    v->video_fps = video_fps > 0 ? video_fps : 30.0;
     v->quiet = quiet;
     v->pid = -1;
     v->fd = -1;
@@ -78,17 +120,18 @@ static int start(view_video *v, double fps)
         fprintf(stderr, "blobcast-view: --video: pipe: %s\n", strerror(errno));
         return -1;
     }
-    char size[32], rate[32];
+    char size[32], rate[32], out_rate[32];
     snprintf(size, sizeof size, "%dx%d", v->w, v->h);
     snprintf(rate, sizeof rate, "%.6g", fps);
+    snprintf(out_rate, sizeof out_rate, "%.6g", v->fps > 0 ? fps : v->video_fps);
     char *argv[] = {"ffmpeg",     "-hide_banner", "-loglevel",
                     "error",      "-nostdin",     "-y",
                     "-f",         "rawvideo",     "-pixel_format",
                     "rgba",       "-video_size",  size,
                     "-framerate", rate,           "-i",
                     "pipe:0",     "-vf",          "pad=ceil(iw/2)*2:ceil(ih/2)*2",
-                    "-pix_fmt",   "yuv420p",      (char *)v->path,
-                    NULL};
+                    "-pix_fmt",   "yuv420p",      "-r",
+                    out_rate,     (char *)v->path, NULL};
     pid_t pid = fork();
     if (pid < 0) {
         fprintf(stderr, "blobcast-view: --video: fork: %s\n", strerror(errno));
@@ -108,7 +151,8 @@ static int start(view_video *v, double fps)
     v->pid = pid;
     v->fd = p[1];
     if (!v->quiet)
-        fprintf(stderr, "blobcast-view: --video %s: %dx%d at %s fps\n", v->path, v->w, v->h, rate);
+        fprintf(stderr, "blobcast-view: --video %s: %dx%d, %s frames a second in, %s out\n",
+                v->path, v->w, v->h, rate, out_rate);
     return 0;
 }
 
@@ -131,6 +175,11 @@ static int put(view_video *v, const uint8_t *rgba)
     return 0;
 }
 
+static double clamp_rate(double fps)
+{
+    return fps < 0.01 ? 0.01 : fps > 1000.0 ? 1000.0 : fps;
+}
+
 static double rate_from(double t0, double t1)
 {
     double dt = t1 - t0;
@@ -147,8 +196,9 @@ int view_video_frame(view_video *v, const uint8_t *rgba, int w, int h, double ti
     if (v->frames == 0 && !v->held) {
         v->w = w;
         v->h = h;
-        if (v->fps > 0.0)
-            return start(v, v->fps) == 0 ? put(v, rgba) : (v->failed = 1, -1);
+        double known = v->fps > 0.0 ? v->fps : v->sim_rate > 0 ? v->sim_rate / v->time_scale : 0;
+        if (known > 0.0)
+            return start(v, clamp_rate(known)) == 0 ? put(v, rgba) : (v->failed = 1, -1);
         v->held = xmalloc_array((size_t)w * (size_t)h, 4);
         memcpy(v->held, rgba, (size_t)w * (size_t)h * 4);
         v->held_time = time;
@@ -162,7 +212,9 @@ int view_video_frame(view_video *v, const uint8_t *rgba, int w, int h, double ti
         return -1;
     }
     if (v->held) {
-        double fps = has_time && v->held_has_time ? rate_from(v->held_time, time) : 30.0;
+        double fps = has_time && v->held_has_time
+                         ? clamp_rate(rate_from(v->held_time, time) / v->time_scale)
+                         : 30.0;
         int rc = start(v, fps) == 0 && put(v, v->held) == 0 ? 0 : -1;
         free(v->held);
         v->held = NULL;
