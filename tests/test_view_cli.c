@@ -488,6 +488,33 @@ static void test_camera_tank(void)
           cover[0], cover[1]);
 }
 
+/* A ring that does not exist: one line naming it and the rings there are, no line a second
+ * while waiting, exit 1 at --timeout; the progress line of a run with a known length has an
+ * ETA. */
+static void test_missing_ring_and_eta(const char *nodes)
+{
+    char name[64], *log = NULL;
+    snprintf(name, sizeof name, "no-such-ring-%d", (int)getpid());
+    char *a[] = {view, "--ring", name, "--timeout", "2.5", "--backend", "egl", "--size", "32x32",
+                 NULL};
+    int st = vt_run(a, 30, &log, tmpdir);
+    CHECK(st == 1 && strstr(log, "does not exist (rings here:") && strstr(log, name) &&
+              vt_count_lines(log) <= 3 && strstr(log, "timed out"),
+          "missing ring: expected exit 1, one line naming it and the rings there are, no line a "
+          "second; got %d, %d lines:\n%s",
+          st, vt_count_lines(log), log);
+    free(log);
+    char out[300];
+    snprintf(out, sizeof out, "%s/eta", tmpdir);
+    char *b[] = {view, "--nodes", (char *)nodes, "--frames", "3", "--out", out, "--backend", "egl",
+                 "--size", "32x32", NULL};
+    st = vt_run(b, 60, &log, tmpdir);
+    CHECK(st == 0 && strstr(log, "frame 1/3 ETA "), "progress line: expected 'frame 1/3 ETA ...', "
+                                                   "got %d:\n%s",
+          st, log);
+    free(log);
+}
+
 int main(void)
 {
     snprintf(tmpdir, sizeof tmpdir, "/tmp/test_view_cli.%d", (int)getpid());
@@ -506,6 +533,7 @@ int main(void)
     test_mesh(nodes);
     test_vdb();
     test_camera_tank();
+    test_missing_ring_and_eta(nodes);
     vt_rmdir(tmpdir);
     return test_finish("test_view_cli");
 }

@@ -126,6 +126,8 @@ int view_source_is_live(const view_source *s);
 uint64_t view_source_count(const view_source *s);
 /* One line saying what the source is ("ring NAME", "replay FILE (N frames)"). */
 const char *view_source_describe(const view_source *s);
+/* 1 while a ring that did not exist at open (said so in one line) has had no producer. */
+int view_source_absent_told(const view_source *s);
 /* Colours scene (the source's latest frame, as view_source_next gave it) again by the
  * quantity scene->colour_by names (rc_scene_colour). 0, or -1 when the frame is gone. */
 int view_source_recolour(view_source *s, rc_scene *scene);

@@ -112,6 +112,7 @@ typedef struct view_state {
     /* headless: where the last frame's period went, and when the previous frame ended */
     view_timing tm;
     double frame_end_t, frame_end_cpu;
+    double frame_end_t0; /* when the loop began: the ETA's origin */
     int fps_frames;
     double fps;
     double title_t;
@@ -438,7 +439,7 @@ static int render(view_state *s, rc_stats *st, int fresh)
  * which is mostly waiting for the producer. */
 static void progress(view_state *s, long k, long target, int final)
 {
-    static double last = -1.0, rate_t0 = -1.0;
+    static double last = -1.0, rate_t0 = -1.0, start = -1.0;
     static long last_k = -1, rate_k0 = 0;
     static double fps;
     if (s->cfg->quiet || (final && k == last_k && !isatty(2)))
@@ -449,6 +450,8 @@ static void progress(view_state *s, long k, long target, int final)
         rate_t0 = now;
         rate_k0 = k;
     }
+    if (start < 0)
+        start = s->frame_end_t0; /* the run's first frame began here */
     if (!final && last >= 0 && now - last < (tty ? 0.1 : 1.0))
         return;
     if (now - rate_t0 >= 0.5 && k > rate_k0) {
@@ -460,9 +463,19 @@ static void progress(view_state *s, long k, long target, int final)
         fps = 1e3 / s->last_ms; /* until a rate over 0.5 s is known */
     last = now;
     last_k = k;
-    char tgt[32] = "", stbuf[128];
-    if (target > 0)
+    char tgt[64] = "", stbuf[128];
+    if (target > 0 && k > 0 && k < target) {
+        /* the rest at the run's mean rate so far: steadier than the last second's */
+        double eta = (double)(target - k) * (now - start) / (double)k;
+        if (eta >= 3600)
+            snprintf(tgt, sizeof tgt, "/%ld ETA %dh%02dm", target, (int)(eta / 3600),
+                     (int)(eta / 60) % 60);
+        else
+            snprintf(tgt, sizeof tgt, "/%ld ETA %dm%02ds", target, (int)(eta / 60),
+                     (int)eta % 60);
+    } else if (target > 0) {
         snprintf(tgt, sizeof tgt, "/%ld", target);
+    }
     const view_timing *tm = &s->tm;
     fprintf(stderr,
             "%sframe %ld%s seq %llu t=%.3f s nodes %u | %.3g FPS wall clock, %s each frame | "
@@ -478,7 +491,7 @@ static void progress(view_state *s, long k, long target, int final)
 static void progress_wait(view_state *s, double now)
 {
     static double last;
-    if (s->cfg->quiet || now - last < 1.0)
+    if (s->cfg->quiet || now - last < 1.0 || view_source_absent_told(s->src))
         return;
     last = now;
     char st[128];
@@ -693,7 +706,7 @@ int view_run(const view_config *cfg)
     int ended = 0, turn = TURN_ON;
     double last_frame_t = view_now();
     s->fps_t0 = last_frame_t;
-    s->frame_end_t = last_frame_t;
+    s->frame_end_t = s->frame_end_t0 = last_frame_t;
     s->frame_end_cpu = cpu_now();
     while (!view_stop && turn == TURN_ON) {
         glctx_input in;

@@ -57,6 +57,7 @@ struct view_source {
     double state_since, reattached_at;
     double t_got; /* view_now() when the ring reader returned (the end of the wait) */
     int ever_live;
+    int absent_told; /* open_ring said the ring does not exist */
     double node_time;
     int node_has_time;
 };
@@ -109,6 +110,25 @@ void view_warn(view_ratelimit *rl, const char *fmt, ...)
 
 /* The three inputs: each fills s from cfg, or prints why it cannot and returns -1 (the caller
  * destroys s). */
+typedef struct ring_names_ctx {
+    char buf[512];
+    int n;
+} ring_names_ctx;
+
+static int ring_name_add(const char *name, void *ctx)
+{
+    ring_names_ctx *c = ctx;
+    size_t len = strlen(c->buf);
+    if (len + strlen(name) + 8 >= sizeof c->buf) {
+        if (len + 5 < sizeof c->buf)
+            snprintf(c->buf + len, sizeof c->buf - len, ", ...");
+        return 1;
+    }
+    snprintf(c->buf + len, sizeof c->buf - len, "%s%s", c->n ? ", " : "", name);
+    c->n++;
+    return 0;
+}
+
 static int open_ring(view_source *s, const view_config *cfg)
 {
     int rc = ring_reader_open_opts(&s->rr, cfg->ring,
@@ -120,7 +140,23 @@ static int open_ring(view_source *s, const view_config *cfg)
     s->cap = 1u << 20;
     s->buf = xmalloc(s->cap);
     snprintf(s->desc, sizeof s->desc, "ring %s", cfg->ring);
+    if (ring_reader_state(s->rr) == RING_ABSENT) {
+        /* a misspelled name waits for nothing: say so once, with the names there are */
+        ring_names_ctx nc = {.buf = {0}, .n = 0};
+        ring_list(ring_name_add, &nc);
+        fprintf(stderr,
+                "blobcast-view: ring %s does not exist (rings here: %s); waiting for its "
+                "producer%s\n",
+                cfg->ring, nc.n ? nc.buf : "none",
+                cfg->timeout_set ? "" : " (--timeout S to give up)");
+        s->absent_told = 1;
+    }
     return 0;
+}
+
+int view_source_absent_told(const view_source *s)
+{
+    return s->absent_told && !s->ever_live;
 }
 
 static int open_replay(view_source *s, const view_config *cfg)
