@@ -54,7 +54,9 @@ struct view_source {
     geom_scene geom;
     uint64_t geom_gen, epoch;
     ring_state last_state;
+    uint64_t state_epoch; /* of the segment last_state was seen on */
     double state_since, reattached_at;
+    time_t state_since_wall; /* the wall clock at that change, as a person reads it */
     double t_got; /* view_now() when the ring reader returned (the end of the wait) */
     int ever_live;
     int absent_told; /* open_ring said the ring does not exist */
@@ -337,11 +339,12 @@ static void ring_refusal(const view_source *s, int rc)
 static void ring_stall_note(view_source *s)
 {
     uint64_t age = ring_reader_state(s->rr) == RING_LIVE ? ring_reader_heartbeat_age(s->rr) : 0;
-    if (age > RING_STALL_NS && !s->stalled) {
+    int stalled = ring_reader_stalled(s->rr); /* slow is not stalled: see ring.h */
+    if (stalled && !s->stalled) {
         fprintf(stderr, "blobcast-view: ring %s: producer stalled %llu s (no heartbeat)\n",
                 s->cfg->ring, (unsigned long long)(age / 1000000000u));
         s->stalled = 1;
-    } else if (age <= RING_STALL_NS && s->stalled) {
+    } else if (!stalled && s->stalled) {
         if (ring_reader_state(s->rr) == RING_LIVE)
             fprintf(stderr, "blobcast-view: ring %s: producer resumed\n", s->cfg->ring);
         s->stalled = 0;
@@ -550,9 +553,14 @@ const char *view_source_state(view_source *s, char *buf, size_t cap)
     }
     ring_state st = ring_reader_state(s->rr);
     double now = view_now();
-    if (st != s->last_state || s->state_since == 0.0) {
+    /* A new epoch is a new producer run even when the state word stays "dead": a producer
+     * killed again after a restart the viewer never saw live died at another time. */
+    uint64_t ep = ring_reader_epoch(s->rr);
+    if (st != s->last_state || ep != s->state_epoch || s->state_since == 0.0) {
         s->last_state = st;
+        s->state_epoch = ep;
         s->state_since = now;
+        s->state_since_wall = time(NULL);
     }
     if (st == RING_LIVE)
         s->ever_live = 1;
@@ -561,8 +569,8 @@ const char *view_source_state(view_source *s, char *buf, size_t cap)
     } else if (st == RING_LIVE) {
         snprintf(buf, cap, "live");
     } else if (st == RING_DEAD || st == RING_CLOSED) {
-        /* wall-clock time of the change, as a person reads it */
-        time_t t = time(NULL) - (time_t)(now - s->state_since);
+        /* wall-clock time of the change, taken once (so the line does not wobble) */
+        time_t t = s->state_since_wall;
         struct tm tmv;
         localtime_r(&t, &tmv);
         char hms[16];
