@@ -16,8 +16,6 @@ for s in dambreak poster double-dambreak drop; do
     [ -f "$D/$s.bcd" ] || "$BIN/blobcast-sim" --scene "$s" --no-ring --record "$D/$s.bcd" \
         --until 0.4 --particles 4000 --quiet
 done
-[ -f "$D/dambreak-pressure.bcd" ] || "$BIN/blobcast-sim" --scene dambreak --no-ring \
-    --record "$D/dambreak-pressure.bcd" --until 0.4 --particles 4000 --fields pressure --quiet
 
 # 2. Headless (EGL) stills of frame 10 (t = 0.33 s), 480x360.
 shot() { # shot NAME DUMP [viewer options...]
@@ -35,10 +33,21 @@ shot dambreak-glossy dambreak --shading glossy
 shot dambreak-flat dambreak --shading flat
 shot dambreak-normal dambreak --shading normal
 shot dambreak-speed-legend dambreak --shading attr --legend
-shot dambreak-pressure-diverging dambreak-pressure --shading attr --cmap diverging \
-    --attr-range -6000,6000 --legend
+# the frames carry velocity, density and pressure: colour by pressure over its own range
+shot dambreak-pressure-diverging dambreak --color-by pressure --cmap diverging --legend
 shot poster-speed-fixed-range poster --shading attr --attr-range 0,2 --legend
 shot poster-no-scene poster --no-scene
+
+# 2b. A DualSPHysics-style series: the dam break exported to VTK and rewritten the way
+#     PartVTK writes PartFluid_%04d.vtk (Idp, Vel, Rhop, Press; no radius, no blobcast
+#     title: docs/dualsphysics-like.py), imported back (the names mapped, R, T and the tank
+#     given as a DualSPHysics user would), coloured by its pressure.
+rm -rf "$D/dsph" && mkdir -p "$D/dsph"
+"$BIN/blobcast-ring" export "$D/dambreak.bcd" --vtk -o "$D/dsph/bc/f_%04d.vtk"
+python3 docs/dualsphysics-like.py "$D/dsph/bc/f_%04d.vtk" "$D/dsph/PartFluid_%04d.vtk"
+"$BIN/blobcast-ring" import "$D/dsph/PartFluid_%04d.vtk" -o "$D/dualsphysics.bcd" \
+    --radius 0.039 --threshold 0.4 --domain 0,0,0,1,0.6,0.25
+shot dualsphysics-pressure dualsphysics --color-by pressure --legend
 
 # 3. The rest tank (docs/gallery-rest-tank.json, the validation's tank) after 2 s, 4000
 #    particles, a frame every 0.5 s: the water keeps its height (about 10 000 steps, the
@@ -62,5 +71,6 @@ window() { # window NAME DUMP [viewer options...]
         kill $v; wait $v || true' \
         "$BIN/blobcast-view" "$D/$dump.bcd" "$IMG/$name.png" "$@"
 }
+window window-dambreak-tank dambreak
 window window-double-dambreak-water double-dambreak
 window window-poster-speed-legend poster --shading attr --legend
