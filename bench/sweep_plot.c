@@ -153,6 +153,9 @@ int sw_plot(const char *dir, const sw_scene *scenes, int nscenes, sw_result *con
             fprintf(f, "set ylabel '%s'\n",
                     panel ? "mismatch, % of pixels (0 drawn at 1e-4)"
                           : "depth RMS, units of R (0 drawn at 1e-7)");
+            /* the axis reaches below the floor a zero is drawn at: autoscale alone started
+             * it at the smallest nonzero error (1e-6), which left the zeros off the panel */
+            fprintf(f, "set yrange [%g:*]\n", 0.5 * (panel ? SW_FLOOR_COV : SW_FLOOR_DEPTH));
             const char *sep = "plot ";
             for (int fi = 0; fi < 2; fi++) {
                 const char *fn = fi ? "classic" : "bounded";
