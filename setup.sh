@@ -10,8 +10,13 @@
 #   ./setup.sh              install what is missing, build, run the main job
 #   ./setup.sh --no-run     install and build only (what CI does)
 #   ./setup.sh --no-install build (and run) without touching packages
-#   ./setup.sh --frames N   headless: how many PNG frames to write (default 600: about
-#                           2 minutes on 2 cores, the surge up the far wall)
+#   ./setup.sh --frames N   headless: how many PNG frames to write (default 600, the surge
+#                           up the far wall: about 2 minutes on 2 idle cores; the time is
+#                           600 x the viewer's frame time, which grows with the load on
+#                           the cores (llvmpipe renders on the CPU, beside the simulator),
+#                           the --shading preset (water about 2x) and the picture size:
+#                           6 minutes on a loaded fresh machine; the progress line's ETA
+#                           says how long is left)
 #   ./setup.sh --shading P  the viewer's preset: glossy (default), water (translucent,
 #                           about twice the cost per frame), flat, attr, normal
 set -euo pipefail
