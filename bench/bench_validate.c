@@ -299,7 +299,8 @@ static void section_dambreak(int quick)
              "set xlabel 'T = t sqrt(2g/a)'\nset ylabel 'Z = x / a'\n"
              /* below the plot: inside, it covered the Ritter line (top left) or the
               * seed's curve and the experiments (bottom right) */
-             "set key below maxcols 2 font ',10' spacing 1.1\nset bmargin 9\nset grid\nset xrange [0:3.2]\nset yrange [1:4.4]\n"
+             "set key below maxcols 2 font ',10' spacing 1.1\nset bmargin 9\nset grid\nset xrange "
+             "[0:3.2]\nset yrange [1:4.4]\n"
              "set datafile separator ','\n"
              "plot '%s' index 0 using 5:6 with lines lw 2 title 'WCSPH 2k', "
              "'' index 1 using 5:6 with lines lw 2 title 'WCSPH 8k', "

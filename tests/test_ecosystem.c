@@ -99,8 +99,7 @@ static void test_dualsphysics(void)
     int st = run(imp, &log);
     CHECK(st == 0 && strstr(log, "PartFluid_0000.vtk: arrays: Idp, velocity (Vel), density "
                                  "(Rhop), pressure (Press)\n"),
-          "import of the DualSPHysics series: exit %d, one line naming the arrays:\n%s", st,
-          log);
+          "import of the DualSPHysics series: exit %d, one line naming the arrays:\n%s", st, log);
     free(log);
 
     /* the dump holds them under their names, with units */
@@ -108,7 +107,8 @@ static void test_dualsphysics(void)
     CHECK(dump_reader_open(&r, dump) == 0 && dump_reader_count(r) == 3, "open %s", dump);
     frame *f = frame_create(NODES);
     if (r && dump_reader_frame(r, 2, f) == 0) {
-        const frame_array *v = frame_array_find(f, "velocity"), *p = frame_array_find(f, "pressure");
+        const frame_array *v = frame_array_find(f, "velocity"),
+                          *p = frame_array_find(f, "pressure");
         float pp[3], vv[3], rho, press;
         dsph_node(2, 7, pp, vv, &rho, &press);
         CHECK(v && v->components == 3 && strcmp(v->unit, "m/s") == 0 && v->data[21] == vv[0] &&
@@ -138,8 +138,7 @@ static void test_dualsphysics(void)
         double v0 = 0, v1 = 0, v2 = 0, d = 0, p = 0;
         if (st == 0)
             sscanf(log, "%255s %lf %lf %lf %lf %lf", names, &v0, &v1, &v2, &d, &p);
-        CHECK(st == 0 &&
-                  strcmp(names, "radius:1,Idp:1,velocity:3,density:1,pressure:1") == 0 &&
+        CHECK(st == 0 && strcmp(names, "radius:1,Idp:1,velocity:3,density:1,pressure:1") == 0 &&
                   (float)v0 == vv[0] && (float)v1 == vv[1] && (float)v2 == vv[2] &&
                   (float)d == rho && (float)p == press,
               "VTK's reader on %s: exit %d, got '%s'", file, st, log);

@@ -51,8 +51,8 @@ static void expect_three(const char *what, const nf_data *d, int with_r, int wit
         bad += a->v[i] != want_a[i];
     CHECK(bad == 0, "%s: %d values differ (node 1: %g %g %g r %g attr %g)", what, bad, d->p[3],
           d->p[4], d->p[5], d->r[1], a ? a->v[1] : -1);
-    CHECK(d->has_radius == with_r && (a != NULL) == with_a, "%s: has_radius %d attr array %d",
-          what, d->has_radius, a != NULL);
+    CHECK(d->has_radius == with_r && (a != NULL) == with_a, "%s: has_radius %d attr array %d", what,
+          d->has_radius, a != NULL);
 }
 
 static void test_csv(void)
@@ -329,16 +329,15 @@ static void test_arrays(void)
           "DualSPHysics VTK: Vel -> velocity (%s)", v ? v->src : "missing");
     CHECK(r && r->v[1] == 1001 && p && p->v[0] == 7 && id && id->v[1] == 6,
           "DualSPHysics VTK: Rhop -> density, Press -> pressure, Idp kept");
-    CHECK(strstr(d.ignored, "Mk (cell data)") != NULL, "DualSPHysics VTK: ignored '%s'",
-          d.ignored);
+    CHECK(strstr(d.ignored, "Mk (cell data)") != NULL, "DualSPHysics VTK: ignored '%s'", d.ignored);
     char line[600];
     nf_arrays_describe(&d, line, sizeof line);
     CHECK(strcmp(line, "Idp, velocity (Vel), density (Rhop), pressure (Press); ignored: Mk "
                        "(cell data)") == 0,
           "describe: got '%s'", line);
     /* pandas vx,vy,vz in any order; ParaView's Points:0 and Vel:1; a column of words */
-    CHECK(parse_text(&d, "pd.csv", ",x,y,z,vz,vx,vy,density,kind\n0,1,2,3,30,10,20,999,fluid\n",
-                     -1, err) == 0,
+    CHECK(parse_text(&d, "pd.csv", ",x,y,z,vz,vx,vy,density,kind\n0,1,2,3,30,10,20,999,fluid\n", -1,
+                     err) == 0,
           "pandas CSV: %s", err);
     v = nf_data_array(&d, "velocity");
     CHECK(v && v->v[0] == 10 && v->v[1] == 20 && v->v[2] == 30 && nf_data_array(&d, "density") &&

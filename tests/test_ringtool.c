@@ -243,8 +243,7 @@ static void check_csv(const char *csv, const char *dump_path, uint64_t frames, u
             const frame_node *nd = &f->nodes[i];
             const float *vi = vel->data + 3 * (size_t)i;
             if (n != 9 || fk != k || t != f->hdr.time || v[0] != nd->x || v[1] != nd->y ||
-                v[2] != nd->z || v[3] != nd->r || v[4] != vi[0] || v[5] != vi[1] ||
-                v[6] != vi[2]) {
+                v[2] != nd->z || v[3] != nd->r || v[4] != vi[0] || v[5] != vi[1] || v[6] != vi[2]) {
                 if (mismatches++ < 3)
                     CHECK(0, "CSV row for frame %llu node %u: got '%s'", (unsigned long long)k, i,
                           line);

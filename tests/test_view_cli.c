@@ -414,9 +414,9 @@ static void test_vdb(void)
     CHECK(st == 0 && strstr(log, "level set of"), "--vdb-out: exit %d:\n%s", st, log);
     free(log);
     snprintf(out, sizeof out, "%s/vdbdepth", tmpdir);
-    char *r[] = {view,   "--nodes", csv,     "--eye",   "0,0,5", "--at",    "0,0,0",    "--size",
-                 "65x65", "--out",   out,     "--write", "depth", "--quiet", "--backend", "egl",
-                 NULL};
+    char *r[] = {view,    "--nodes", csv,         "--eye", "0,0,5", "--at",
+                 "0,0,0", "--size",  "65x65",     "--out", out,     "--write",
+                 "depth", "--quiet", "--backend", "egl",   NULL};
     st = vt_run(r, 60, &log, tmpdir);
     CHECK(st == 0, "depth render: exit %d:\n%s", st, log);
     free(log);
@@ -474,9 +474,9 @@ static void test_camera_tank(void)
         int st = vt_run(imp, 30, &log, tmpdir);
         CHECK(st == 0, "import %s: exit %d: %s", dump[t], st, log);
         free(log);
-        char *v[] = {view,      "--replay", dump[t], "--size",    "96x72", "--out",
-                     out[t],    "--write",  "mask",  "--quiet",   "--backend", "egl",
-                     "--frames", "1",       NULL};
+        char *v[] = {view,        "--replay", dump[t],    "--size", "96x72",
+                     "--out",     out[t],     "--write",  "mask",   "--quiet",
+                     "--backend", "egl",      "--frames", "1",      NULL};
         st = vt_run(v, 60, &log, tmpdir);
         CHECK(st == 0, "render %s: exit %d: %s", dump[t], st, log);
         free(log);
@@ -495,8 +495,8 @@ static void test_missing_ring_and_eta(const char *nodes)
 {
     char name[64], *log = NULL;
     snprintf(name, sizeof name, "no-such-ring-%d", (int)getpid());
-    char *a[] = {view, "--ring", name, "--timeout", "2.5", "--backend", "egl", "--size", "32x32",
-                 NULL};
+    char *a[] = {view,        "--ring", name,     "--timeout", "2.5",
+                 "--backend", "egl",    "--size", "32x32",     NULL};
     int st = vt_run(a, 30, &log, tmpdir);
     CHECK(st == 1 && strstr(log, "does not exist (rings here:") && strstr(log, name) &&
               vt_count_lines(log) <= 3 && strstr(log, "timed out"),
@@ -506,11 +506,12 @@ static void test_missing_ring_and_eta(const char *nodes)
     free(log);
     char out[300];
     snprintf(out, sizeof out, "%s/eta", tmpdir);
-    char *b[] = {view, "--nodes", (char *)nodes, "--frames", "3", "--out", out, "--backend", "egl",
-                 "--size", "32x32", NULL};
+    char *b[] = {view, "--nodes",   (char *)nodes, "--frames", "3",     "--out",
+                 out,  "--backend", "egl",         "--size",   "32x32", NULL};
     st = vt_run(b, 60, &log, tmpdir);
-    CHECK(st == 0 && strstr(log, "frame 1/3 ETA "), "progress line: expected 'frame 1/3 ETA ...', "
-                                                   "got %d:\n%s",
+    CHECK(st == 0 && strstr(log, "frame 1/3 ETA "),
+          "progress line: expected 'frame 1/3 ETA ...', "
+          "got %d:\n%s",
           st, log);
     free(log);
 }

@@ -139,7 +139,8 @@ int nf_name_map(const char *src, char *name, int *comp, char *unit)
     size_t n = 0;
     for (const char *p = src; *p && *p != '[' && *p != '(' && n + 1 < NF_NAME_MAX; p++) {
         unsigned char ch = (unsigned char)*p;
-        name[n++] = (char)(isalnum(ch) || ch == '_' || ch == '.' || ch == ':' || ch == '-' ? ch : '_');
+        name[n++] =
+            (char)(isalnum(ch) || ch == '_' || ch == '.' || ch == ':' || ch == '-' ? ch : '_');
     }
     while (n && name[n - 1] == '_')
         n--;
@@ -197,8 +198,8 @@ void nf_arrays_describe(const nf_data *d, char *buf, size_t cap)
     for (uint32_t i = 0; i < d->array_count && n + 1 < cap; i++) {
         const nf_array *a = &d->arrays[i];
         int same = strcmp(a->name, a->src) == 0;
-        int k = snprintf(buf + n, cap - n, "%s%s%s%s%s", i ? ", " : "", a->name,
-                         same ? "" : " (", same ? "" : a->src, same ? "" : ")");
+        int k = snprintf(buf + n, cap - n, "%s%s%s%s%s", i ? ", " : "", a->name, same ? "" : " (",
+                         same ? "" : a->src, same ? "" : ")");
         n = k < 0 ? n : n + (size_t)k < cap ? n + (size_t)k : cap - 1;
     }
     if (!d->array_count)
@@ -289,8 +290,9 @@ int nf_bind_columns(nf_data *d, const nf_ctx *c, long ln, const char *const *nam
         slot[i] = -1;
         if (role != NF_ROLE_ARRAY) {
             if (role != NF_ROLE_IGNORE && seen[role]++)
-                rc = nf_fail(c, ln, allow_frame ? "column '%s' appears twice in the header row"
-                                                 : "property '%s' appears twice",
+                rc = nf_fail(c, ln,
+                             allow_frame ? "column '%s' appears twice in the header row"
+                                         : "property '%s' appears twice",
                              names[i]);
             continue;
         }
@@ -312,8 +314,9 @@ int nf_bind_columns(nf_data *d, const nf_ctx *c, long ln, const char *const *nam
         }
         int bit = comp < 0 ? 0 : comp;
         if (amask[k] & (1 << bit) || (comp < 0 && amask[k]) || (comp >= 0 && acomp[k] < 0))
-            rc = nf_fail(c, ln, allow_frame ? "column '%s' appears twice in the header row"
-                                             : "property '%s' appears twice",
+            rc = nf_fail(c, ln,
+                         allow_frame ? "column '%s' appears twice in the header row"
+                                     : "property '%s' appears twice",
                          names[i]);
         amask[k] |= 1 << bit;
         acomp[k] = comp < 0 ? -1 : (comp + 1 > acomp[k] ? comp + 1 : acomp[k]);
@@ -325,8 +328,9 @@ int nf_bind_columns(nf_data *d, const nf_ctx *c, long ln, const char *const *nam
     static const char *req[] = {"x", "y", "z"};
     for (int k = 0; k < 3 && !rc; k++)
         if (!seen[NF_ROLE_X + k])
-            rc = nf_fail(c, ln, allow_frame ? "the header row names no '%s' column"
-                                            : "the vertex element lacks x, y or z (no '%s')",
+            rc = nf_fail(c, ln,
+                         allow_frame ? "the header row names no '%s' column"
+                                     : "the vertex element lacks x, y or z (no '%s')",
                          req[k]);
     int index[NF_MAX_ARRAYS * 4];
     for (int k = 0; k < na && !rc; k++) {
@@ -335,8 +339,7 @@ int nf_bind_columns(nf_data *d, const nf_ctx *c, long ln, const char *const *nam
         if (want > 1 && acomp[k] < 0)
             comps = 1; /* a one-column "vel": the rank check below names it */
         if (acomp[k] > 0 && amask[k] != (1 << acomp[k]) - 1) {
-            rc = nf_fail(c, ln, "'%s': %s lacks a component (it has %u)", asrc[k],
-                         an[k], comps);
+            rc = nf_fail(c, ln, "'%s': %s lacks a component (it has %u)", asrc[k], an[k], comps);
             break;
         }
         index[k] = nf_array_add(d, c, an[k], au[k], asrc[k], comps);

@@ -193,7 +193,8 @@ static int read_step(nf_data *d, const nf_ctx *c, hid_t g, const char *step)
         for (int i = 0; i < nm->n && !rc; i++) {
             char an[NF_NAME_MAX];
             int comp, role = ok[i] ? nf_name_map(nm->name[i], an, &comp, NULL) : 0;
-            if (role >= NF_ROLE_X && role <= NF_ROLE_Z && read_doubles(g, nm->name[i], xyz[role - 1]))
+            if (role >= NF_ROLE_X && role <= NF_ROLE_Z &&
+                read_doubles(g, nm->name[i], xyz[role - 1]))
                 rc = nf_fail(c, 0, "%s/%s: cannot read the data", step, nm->name[i]);
         }
         char what[192];
@@ -218,8 +219,8 @@ static int read_step(nf_data *d, const nf_ctx *c, hid_t g, const char *step)
     if (!rc)
         rc = nf_bind_columns(d, c, 0, cols, nm->n, 0, col);
     for (int i = 0; i < nm->n && !rc; i++) {
-        if (!ok[i] || (rank[i] == 1 && col[i].role != NF_ROLE_ARRAY && col[i].role != NF_ROLE_RADIUS &&
-                       col[i].role != NF_ROLE_STRENGTH))
+        if (!ok[i] || (rank[i] == 1 && col[i].role != NF_ROLE_ARRAY &&
+                       col[i].role != NF_ROLE_RADIUS && col[i].role != NF_ROLE_STRENGTH))
             continue;
         if (read_doubles(g, nm->name[i], v)) {
             rc = nf_fail(c, 0, "%s/%s: cannot read the data", step, nm->name[i]);
@@ -321,8 +322,9 @@ int nf_parse_hdf5(nf_data *d, const nf_ctx *c, const unsigned char *buf, size_t 
     (void)d;
     (void)buf;
     (void)len;
-    return nf_fail(c, 0, "an HDF5 file, and this build has no HDF5 (install libhdf5-dev and "
-                         "configure again)");
+    return nf_fail(c, 0,
+                   "an HDF5 file, and this build has no HDF5 (install libhdf5-dev and "
+                   "configure again)");
 }
 
 #endif

@@ -3,8 +3,8 @@
  *
  * The vertex element's x, y, z (required) and radius, strength (optional) become nodes;
  * every other scalar property is an array under the name nf_name_map gives it (vx, vy, vz
- * together are velocity), list properties are read past. Elements before the vertex element are skipped
- * (in binary only when their size is fixed: a list there is an error, since its length is
+ * together are velocity), list properties are read past. Elements before the vertex element are
+ * skipped (in binary only when their size is fixed: a list there is an error, since its length is
  * known only by reading it); elements after it are ignored. Comments "threshold T radius R
  * strength S" and "... time t" (the exporter's) give the frame's parameters.
  */
@@ -86,7 +86,9 @@ static int ply_node(nf_data *d, const nf_ctx *c, const ply_elem *v, const double
                 return rc;
             continue;
         }
-        int kind = role == NF_ROLE_RADIUS ? NF_RADIUS : role == NF_ROLE_STRENGTH ? NF_STRENGTH : NF_COORD;
+        int kind = role == NF_ROLE_RADIUS     ? NF_RADIUS
+                   : role == NF_ROLE_STRENGTH ? NF_STRENGTH
+                                              : NF_COORD;
         if (nf_check_value(kind, nf_role_label(role), vals[k], &f, what, sizeof what) != 0)
             return line > 0 ? nf_fail(c, line, "%s", what)
                             : nf_fail(c, 0, "vertex %llu: %s", (unsigned long long)i, what);

@@ -179,7 +179,7 @@ typedef struct csv_state {
     nf_column col[CSV_MAX_FIELDS];
     char *names[CSV_MAX_FIELDS]; /* the header row's names, owned */
     long header_line;
-    int named; /* a header row named the columns */
+    int named;   /* a header row named the columns */
     int checked; /* the first data row has said which array columns hold numbers */
     char sep;
 } csv_state;
@@ -318,7 +318,9 @@ static int csv_row_named(nf_data *d, const nf_ctx *c, const csv_state *st, long 
                 return rc;
             continue;
         }
-        int kind = col == NF_ROLE_RADIUS ? NF_RADIUS : col == NF_ROLE_STRENGTH ? NF_STRENGTH : NF_COORD;
+        int kind = col == NF_ROLE_RADIUS     ? NF_RADIUS
+                   : col == NF_ROLE_STRENGTH ? NF_STRENGTH
+                                             : NF_COORD;
         float fv;
         if (nf_check_value(kind, label, v, &fv, what, sizeof what) != 0)
             return nf_fail(c, ln, "%s", what);

@@ -15,7 +15,8 @@ int bc_vdb_write_levelset(const char *path, const char *name, double voxel, doub
                           size_t errlen)
 {
     (void)path, (void)name, (void)voxel, (void)band, (void)count, (void)ijk, (void)phi;
-    snprintf(err, errlen, "this build has no OpenVDB (install libopenvdb-dev and configure "
-                          "again)");
+    snprintf(err, errlen,
+             "this build has no OpenVDB (install libopenvdb-dev and configure "
+             "again)");
     return -ENOSYS;
 }

@@ -15,9 +15,9 @@ extern "C" int bc_vdb_available(void)
     return 1;
 }
 
-extern "C" int bc_vdb_write_levelset(const char *path, const char *name, double voxel,
-                                     double band, size_t count, const int32_t *ijk,
-                                     const float *phi, char *err, size_t errlen)
+extern "C" int bc_vdb_write_levelset(const char *path, const char *name, double voxel, double band,
+                                     size_t count, const int32_t *ijk, const float *phi, char *err,
+                                     size_t errlen)
 {
     try {
         openvdb::initialize();

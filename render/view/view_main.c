@@ -62,8 +62,6 @@ int main(int argc, char **argv)
 #endif
     view_install_signals();
     /* Every failure past the command line is a run-time error: 1, whatever the piece said. */
-    int st = cfg.vdb_out    ? view_vdb_run(&cfg)
-             : cfg.mesh_out ? view_mesh_run(&cfg)
-                            : view_run(&cfg);
+    int st = cfg.vdb_out ? view_vdb_run(&cfg) : cfg.mesh_out ? view_mesh_run(&cfg) : view_run(&cfg);
     return st == 0 ? CLI_EXIT_OK : CLI_EXIT_RUNTIME;
 }

@@ -471,8 +471,7 @@ static void progress(view_state *s, long k, long target, int final)
             snprintf(tgt, sizeof tgt, "/%ld ETA %dh%02dm", target, (int)(eta / 3600),
                      (int)(eta / 60) % 60);
         else
-            snprintf(tgt, sizeof tgt, "/%ld ETA %dm%02ds", target, (int)(eta / 60),
-                     (int)eta % 60);
+            snprintf(tgt, sizeof tgt, "/%ld ETA %dm%02ds", target, (int)(eta / 60), (int)eta % 60);
     } else if (target > 0) {
         snprintf(tgt, sizeof tgt, "/%ld", target);
     }

@@ -30,8 +30,8 @@ static int vdb_check_path(const char *pattern)
     snprintf(buf, sizeof buf, "%s", pattern);
     const char *dir = dirname(buf);
     if (access(dir, W_OK) != 0) {
-        fprintf(stderr, "blobcast-view: --vdb-out '%s': cannot write into %s: %s\n", pattern,
-                dir, strerror(errno));
+        fprintf(stderr, "blobcast-view: --vdb-out '%s': cannot write into %s: %s\n", pattern, dir,
+                strerror(errno));
         return -1;
     }
     if (!bc_vdb_available()) {
@@ -45,8 +45,8 @@ static int vdb_check_path(const char *pattern)
 
 static int vdb_frame(const view_config *cfg, const rc_scene *scene, const char *path)
 {
-    double voxel = cfg->vdb_voxel > 0 ? cfg->vdb_voxel
-                                      : rc_levelset_default_voxel(scene, VDB_MAX_VOXELS);
+    double voxel =
+        cfg->vdb_voxel > 0 ? cfg->vdb_voxel : rc_levelset_default_voxel(scene, VDB_MAX_VOXELS);
     rc_levelset ls = {0};
     double t1 = view_now();
     int rc = rc_levelset_sample(scene, voxel, VDB_BAND, &ls);
