@@ -32,11 +32,13 @@
 
 static const char import_help[] =
     "usage: blobcast-ring import PATTERN -o DUMP [options]\n"
-    "Turns a numbered sequence of node files (CSV, PLY, legacy VTK, XYZ: docs/formats.md)\n"
-    "into a dump for blobcast-view --replay and blobcast-ring replay.\n"
+    "Turns a numbered sequence of node files (CSV, PLY, legacy VTK, XYZ, H5Part HDF5:\n"
+    "docs/formats.md) into a dump for blobcast-view --replay and blobcast-ring replay, with\n"
+    "their per-node arrays under the names frames carry (Vel is velocity, Rhop density,\n"
+    "Press pressure; others keep their own); one line says which were taken and ignored.\n"
     "  PATTERN          part_%04d.vtk (from --first up to the first missing number), a\n"
     "                   quoted glob 'out/*.ply' (natural order), or one file (a CSV with a\n"
-    "                   frame column gives one frame per frame value)\n"
+    "                   frame column, or an HDF5 file's Step#N groups, give one frame each)\n"
     "  -o, --output DUMP  the dump to write (replaced)\n"
     "  --first N        first number of a %d pattern (default: 0, or 1 when 0 is missing)\n"
     "  --radius R       support radius of nodes without one (default: the file's, else 2x\n"
