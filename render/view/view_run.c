@@ -539,6 +539,7 @@ static int view_open(view_state *s, int *window)
         return -1;
     /* long frames in chunks of ~40 ms: a stop or a key never waits for a whole frame */
     rc_set_poll(s->r, poll_during_render, s, 40.0);
+    rc_set_stop(s->r, &view_stop); /* the lists of dense nodes, between groups */
     rc_set_pass_timing(s->r, cfg->breakdown);
     view_source_set_paced(s->src, *window);
     if (!cfg->quiet)
@@ -687,6 +688,11 @@ int view_run(const view_config *cfg)
     rc_look_default(&s->look);
     int status = CLI_EXIT_RUNTIME, window = 0;
 
+    char msg[256];
+    if (view_size_over_memory(cfg, msg, sizeof msg)) {
+        fprintf(stderr, "blobcast-view: %s\n", msg);
+        return CLI_EXIT_RUNTIME;
+    }
     if (view_source_open(&s->src, cfg))
         return CLI_EXIT_RUNTIME;
     s->scene = rc_scene_create();
