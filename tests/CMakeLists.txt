@@ -183,7 +183,9 @@ if(BLOBCAST_FUZZ)
   add_executable(fuzz_nodes ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_nodes.c ${fuzz_common}
     ${CMAKE_SOURCE_DIR}/common/files/nodefile.c ${CMAKE_SOURCE_DIR}/common/base/readall.c
     ${CMAKE_SOURCE_DIR}/common/files/nodefile_text.c
-    ${CMAKE_SOURCE_DIR}/common/files/nodefile_ply.c ${CMAKE_SOURCE_DIR}/common/files/nodefile_vtk.c)
+    ${CMAKE_SOURCE_DIR}/common/files/nodefile_ply.c ${CMAKE_SOURCE_DIR}/common/files/nodefile_vtk.c
+    ${CMAKE_SOURCE_DIR}/common/files/nodefile_arrays.c
+    ${CMAKE_SOURCE_DIR}/common/files/nodefile_hdf5.c)
   target_include_directories(fuzz_nodes PRIVATE ${fuzz_includes})
   target_compile_options(fuzz_nodes PRIVATE -fsanitize=fuzzer,address,undefined -g -O1)
   target_link_options(fuzz_nodes PRIVATE -fsanitize=fuzzer,address,undefined)
@@ -193,7 +195,9 @@ if(BLOBCAST_FUZZ)
   add_executable(fuzz_import ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_import.c ${fuzz_common}
     ${CMAKE_SOURCE_DIR}/common/files/nodefile.c ${CMAKE_SOURCE_DIR}/common/base/readall.c
     ${CMAKE_SOURCE_DIR}/common/files/nodefile_text.c
-    ${CMAKE_SOURCE_DIR}/common/files/nodefile_ply.c ${CMAKE_SOURCE_DIR}/common/files/nodefile_vtk.c)
+    ${CMAKE_SOURCE_DIR}/common/files/nodefile_ply.c ${CMAKE_SOURCE_DIR}/common/files/nodefile_vtk.c
+    ${CMAKE_SOURCE_DIR}/common/files/nodefile_arrays.c
+    ${CMAKE_SOURCE_DIR}/common/files/nodefile_hdf5.c)
   target_include_directories(fuzz_import PRIVATE ${fuzz_includes})
   target_compile_options(fuzz_import PRIVATE -fsanitize=fuzzer,address,undefined -g -O1)
   target_link_options(fuzz_import PRIVATE -fsanitize=fuzzer,address,undefined)

@@ -39,8 +39,12 @@ static int fi_frame(void *ctx, const nf_data *d)
                 abort();
         if (!(d->r[i] == -1.0f || d->r[i] >= (float)NF_RADIUS_MIN))
             abort();
-        if (!(d->s[i] == -1.0f || d->s[i] > 0.0f) || !isfinite(d->attr[i]))
+        if (!(d->s[i] == -1.0f || d->s[i] > 0.0f))
             abort();
+        for (uint32_t a = 0; a < d->array_count; a++)
+            for (uint32_t k = 0; k < d->arrays[a].components; k++)
+                if (!isfinite(d->arrays[a].v[(size_t)i * d->arrays[a].components + k]))
+                    abort();
     }
     if (c->frames < 3 && d->frame >= 0) { /* the same frame, parsed alone */
         nf_opts o = nf_opts_default();
