@@ -23,6 +23,8 @@ endfunction()
 
 # Frames, dumps and the blobcast-ring tool.
 blobcast_test(test_frame SOURCES test_frame.c LIBS blobcast_common TIMEOUT 60)
+# The anisotropic kernels (common/aniso/) and the frame's checks of their matrices.
+blobcast_test(test_aniso SOURCES test_aniso.c LIBS blobcast_common TIMEOUT 60)
 blobcast_test(test_readall SOURCES test_readall.c LIBS blobcast_common TIMEOUT 30)
 blobcast_test(test_dump SOURCES test_dump.c LIBS blobcast_common TIMEOUT 120)
 blobcast_test(test_nodefile SOURCES test_nodefile.c LIBS blobcast_common TIMEOUT 60)
@@ -45,6 +47,7 @@ blobcast_test(test_sim_front SOURCES test_sim_front.c LIBS blobcast_sim TIMEOUT 
 blobcast_test(test_sim_viscosity SOURCES test_sim_viscosity.c LIBS blobcast_sim TIMEOUT 60)
 blobcast_test(test_sim_surface_tension SOURCES test_sim_surface_tension.c LIBS blobcast_sim
   TIMEOUT 120)
+blobcast_test(test_sim_aniso SOURCES test_sim_aniso.c LIBS blobcast_sim TIMEOUT 60)
 blobcast_test(test_sim_determinism SOURCES test_sim_determinism.c LIBS blobcast_sim TIMEOUT 120)
 blobcast_test(test_sim_conservation SOURCES test_sim_conservation.c LIBS blobcast_sim
   TIMEOUT 120)
@@ -81,6 +84,7 @@ add_test(NAME check_core_no_gl COMMAND ${CMAKE_COMMAND}
 blobcast_test(test_core_camera SOURCES test_core_camera.c LIBS blobcast_render_core TIMEOUT 30)
 blobcast_test(test_core_field SOURCES test_core_field.c LIBS blobcast_render_core TIMEOUT 60)
 blobcast_test(test_core_cpuref SOURCES test_core_cpuref.c LIBS blobcast_render_core TIMEOUT 60)
+blobcast_test(test_core_aniso SOURCES test_core_aniso.c LIBS blobcast_render_mesh TIMEOUT 120)
 blobcast_test(test_core_image SOURCES test_core_image.c LIBS blobcast_render_core TIMEOUT 30)
 blobcast_test(test_core_scene SOURCES test_core_scene.c LIBS blobcast_render_core TIMEOUT 30)
 blobcast_test(test_mesh_mcubes SOURCES test_mesh_mcubes.c LIBS blobcast_render_mesh TIMEOUT 60)
@@ -91,6 +95,7 @@ blobcast_test(test_mesh_limits SOURCES test_mesh_limits.c LIBS blobcast_render_m
 blobcast_test(test_rc_basic SOURCES test_rc_basic.c LIBS blobcast_raycast TIMEOUT 60)
 blobcast_test(test_rc_lists SOURCES test_rc_lists.c LIBS blobcast_raycast TIMEOUT 60)
 blobcast_test(test_rc_cpuref SOURCES test_rc_cpuref.c LIBS blobcast_raycast TIMEOUT 120)
+blobcast_test(test_rc_aniso SOURCES test_rc_aniso.c LIBS blobcast_raycast TIMEOUT 300)
 blobcast_test(test_rc_picture SOURCES test_rc_picture.c LIBS blobcast_raycast TIMEOUT 120)
 # 22 s on a quiet machine; 94-124 s when eight builds share the 2 cores: the limit is for hangs.
 blobcast_test(test_rc_tiles SOURCES test_rc_tiles.c LIBS blobcast_raycast TIMEOUT 300)
@@ -108,6 +113,9 @@ blobcast_test(test_view_cli SOURCES test_view_cli.c
 blobcast_test(test_view_ring SOURCES test_view_ring.c LIBS blobcast_gl blobcast_render_core blobcast_common
   TIMEOUT 120)
 blobcast_test(test_view_stop SOURCES test_view_stop.c LIBS blobcast_common TIMEOUT 120)
+# --surface, computed kernels and refused matrices, through --mesh-out (no GL).
+blobcast_test(test_view_aniso SOURCES test_view_aniso.c LIBS blobcast_common TIMEOUT 120)
+add_dependencies(test_view_aniso blobcast-view)
 add_dependencies(test_view_stop blobcast-view)
 add_dependencies(test_view_cli blobcast-view blobcast-ring)
 find_program(BC_DEBIAN_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
