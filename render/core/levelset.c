@@ -56,7 +56,8 @@ int rc_levelset_sample(const rc_scene *s, double voxel, double band, rc_levelset
     }
     if (cells > 2147483647.0)
         return -E2BIG;
-    rc_grid *g = rc_grid_create(s->nodes, s->count, 0.0);
+    /* the kernels the viewer draws: each node's ellipsoid when the scene has them */
+    rc_grid *g = rc_grid_create_scene(s, 0.0);
     size_t cap = 4096;
     ls->ijk = xmalloc_array(cap, 3 * sizeof *ls->ijk);
     ls->phi = xmalloc_array(cap, sizeof *ls->phi);

@@ -6,6 +6,7 @@
  * level-set convention). It is exact where the surface is (phi = 0 there), so the zero
  * crossing between two voxels is the field's own surface to within the interpolation's
  * second-order error. Only voxels with |phi| < band * voxel are kept: the narrow band.
+ * The kernels are the scene's (each node's ellipsoid when it has_aniso), as drawn.
  */
 #ifndef BLOBCAST_LEVELSET_H
 #define BLOBCAST_LEVELSET_H
