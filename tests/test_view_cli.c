@@ -591,6 +591,36 @@ static void test_dense(void)
     free(out);
 }
 
+/* --color-by on a replay whose frames carry pressure: coloured by it (exit 0); a name the
+ * frames lack is one line naming those they have, exit 1. */
+static void test_color_by(void)
+{
+    char csv[300], dump[300], ring[512], out[300], *log = NULL;
+    vt_bin("blobcast-ring", ring, sizeof ring);
+    snprintf(csv, sizeof csv, "%s/press.csv", tmpdir);
+    snprintf(dump, sizeof dump, "%s/press.bcd", tmpdir);
+    snprintf(out, sizeof out, "%s/press", tmpdir);
+    FILE *f = fopen(csv, "w");
+    fprintf(f, "x,y,z,radius,Press\n0,0,0,0.3,1\n0.2,0,0,0.3,2\n0,0.2,0,0.3,3\n");
+    fclose(f);
+    char *imp[] = {ring, "import", csv, "-o", dump, NULL};
+    int st = vt_run(imp, 30, &log, tmpdir);
+    CHECK(st == 0 && strstr(log, "pressure (Press)"), "import: %d %s", st, log);
+    free(log);
+    char *ok[] = {view,    "--replay",  dump,  "--color-by", "pressure", "--legend", "--size",
+                  "48x32", "--backend", "egl", "--out",      out,        "--quiet",  NULL};
+    st = vt_run(ok, 60, &log, tmpdir);
+    CHECK(st == 0, "--color-by pressure on a replay with pressure: expected exit 0, got %d:\n%s",
+          st, log);
+    free(log);
+    char *bad[] = {view,    "--replay",  dump,  "--color-by", "presure", "--size",
+                   "48x32", "--backend", "egl", "--out",      out,       NULL};
+    st = vt_run(bad, 60, &log, tmpdir);
+    CHECK(st == 1 && strstr(log, "--color-by presure") && strstr(log, "(it has: pressure)"),
+          "--color-by presure: expected exit 1 naming the arrays there are, got %d:\n%s", st, log);
+    free(log);
+}
+
 int main(void)
 {
     snprintf(tmpdir, sizeof tmpdir, "/tmp/test_view_cli.%d", (int)getpid());
@@ -611,6 +641,7 @@ int main(void)
     test_vdb();
     test_camera_tank();
     test_missing_ring_and_eta(nodes);
+    test_color_by();
     vt_rmdir(tmpdir);
     return test_finish("test_view_cli");
 }

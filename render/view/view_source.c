@@ -534,6 +534,8 @@ static int take_frame(view_source *s, rc_scene *scene, uint64_t seq)
      * one in place */
     if (!s->check)
         s->check = rc_scene_create();
+    /* the quantity to colour by (--color-by, the V key) goes with the scene */
+    memcpy(s->check->colour_by, scene->colour_by, sizeof s->check->colour_by);
     if (rc_scene_from_frame(s->check, s->f) != 0) {
         reject(s, FRAME_E_PARAM, s->desc, seq);
         return -1;
