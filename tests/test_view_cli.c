@@ -601,7 +601,9 @@ static void test_color_by(void)
     snprintf(dump, sizeof dump, "%s/press.bcd", tmpdir);
     snprintf(out, sizeof out, "%s/press", tmpdir);
     FILE *f = fopen(csv, "w");
-    fprintf(f, "x,y,z,radius,Press\n0,0,0,0.3,1\n0.2,0,0,0.3,2\n0,0.2,0,0.3,3\n");
+    /* pressure second: a colour lost on the way shows as the first, density */
+    fprintf(f,
+            "x,y,z,radius,Rhop,Press\n0,0,0,0.3,1000,1\n0.2,0,0,0.3,1001,2\n0,0.2,0,0.3,1002,3\n");
     fclose(f);
     char *imp[] = {ring, "import", csv, "-o", dump, NULL};
     int st = vt_run(imp, 30, &log, tmpdir);
@@ -616,7 +618,8 @@ static void test_color_by(void)
     char *bad[] = {view,    "--replay",  dump,  "--color-by", "presure", "--size",
                    "48x32", "--backend", "egl", "--out",      out,       NULL};
     st = vt_run(bad, 60, &log, tmpdir);
-    CHECK(st == 1 && strstr(log, "--color-by presure") && strstr(log, "(it has: pressure)"),
+    CHECK(st == 1 && strstr(log, "--color-by presure") &&
+              strstr(log, "(it has: density, pressure)"),
           "--color-by presure: expected exit 1 naming the arrays there are, got %d:\n%s", st, log);
     free(log);
 }
