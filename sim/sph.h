@@ -61,6 +61,24 @@ typedef enum sph_model {
 const char *sph_model_name(sph_model m);
 int sph_model_parse(const char *s, sph_model *m); /* "wcsph" | "muller"; 0 or -EINVAL */
 
+/* The time integration of the WCSPH model (sph_step.c). */
+typedef enum sph_integrator {
+    SPH_INTEGRATOR_EULER = 0, /* symplectic Euler: rho, then v, then x (first order) */
+    SPH_INTEGRATOR_KDK = 1,   /* kick-drift-kick leapfrog with the density at the midpoint
+                                 (second order, one force evaluation per step) */
+} sph_integrator;
+
+const char *sph_integrator_name(sph_integrator m);
+int sph_integrator_parse(const char *s, sph_integrator *m); /* "euler" | "kdk"; 0 or -EINVAL */
+
+/* The WCSPH model's wall rules beyond the textbook Adami treatment (wcsph.c), a bit mask. */
+enum {
+    SPH_WALL_PAIR_CLAMP = 1, /* a fluid-wall pressure pair term never pulls (clamped at 0) */
+    SPH_WALL_ONE_SIDED = 2,  /* the wall's continuity term never takes rho below rho0 */
+    SPH_WALL_PB_CLAMP = 4,   /* a wall particle's extrapolated pressure is clamped at 0 */
+    SPH_WALL_NO_AV = 8,      /* no artificial viscosity against walls (free slip) */
+};
+
 typedef struct sph_box {
     float min[3], max[3];
 } sph_box;
@@ -104,6 +122,10 @@ typedef struct sph_params {
     /* WCSPH only */
     float alpha; /* Monaghan's artificial viscosity coefficient */
     float delta; /* delta-SPH density diffusion coefficient (Molteni & Colagrossi 2009) */
+    sph_integrator integrator;
+    int wall_rules; /* SPH_WALL_* bits */
+    float shift;    /* particle shifting coefficient A (Skillen et al. 2013, as DualSPHysics):
+                       dx = -A h |v| dt grad C away from the free surface; 0 = off */
 } sph_params;
 
 /* Defaults for spacing s and a model. Both: water (rho0 1000, Tait gamma 7), ideal EOS,
@@ -196,6 +218,7 @@ typedef struct sph_world {
     float *a;                /* 3 n */
     float *rho, *p;          /* n + nb each */
     float *drho;             /* n: the density's rate (WCSPH) */
+    float *shift_gc;         /* 4 n: grad C and div r of the last continuity pass (shifting) */
     float *p_rho2, *inv_rho; /* n + nb: p / rho^2 and 1 / rho, kept with rho (WCSPH) */
     float mass_b;            /* a boundary particle's mass */
     uint64_t guard_hits;     /* WCSPH: times the position clamp had to act (a last resort) */

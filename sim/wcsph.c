@@ -37,7 +37,18 @@
  *                through the inverse EOS. A wall with no fluid near it is at rest (p = 0).
  *   time         the CFL step (timestep.c) from the state at the step's start; rho first
  *                (continuity with the current v), then walls and forces from the new p,
- *                then v and x (sph_step.c, step_wcsph: symplectic Euler for the sound waves).
+ *                then v and x (sph_step.c, step_wcsph: symplectic Euler for the sound waves);
+ *                or params.integrator KDK, a kick-drift-kick leapfrog with the continuity at
+ *                the midpoint (step_wcsph_kdk, second order, one force evaluation per step).
+ *   wall rules   the three departures from the textbook Adami walls (the pair clamp, the
+ *                one-sided wall continuity, p_b >= 0) are bits of params.wall_rules, all on by
+ *                default; SPH_WALL_NO_AV drops the artificial viscosity against walls, which
+ *                otherwise brakes fluid sliding along a wall (the wall particles ahead count as
+ *                approaching): docs/simulator.md, "Issue 22", measures each.
+ *   shifting     params.shift A > 0: the continuity pass also sums grad C = sum_j V_j grad W_ij
+ *                and div r = -sum_j V_j x_ij . grad W_ij over fluid and walls, and the drift
+ *                moves a particle with div r >= 2.75 by -A h |v| dt grad C (Skillen et al.
+ *                2013, as DualSPHysics); off by default.
  *   guard        a particle that still ends outside the tank or inside an obstacle is put
  *                back by the Müller model's clamp (collide.c, from sph_step.c's integration)
  *                without restitution or friction, and counted (sph_world.guard_hits): with the
@@ -93,7 +104,9 @@ void sph_wcsph_walls(void *vctx, int t, int nthreads)
                 vb[a] = sw > 0.0 ? (float)(-sv[a] / sw) : 0.0f;
         }
         float pb = sw > 0.0 ? (float)((sp + sg) / sw) : 0.0f;
-        if (!(pb > 0.0f))
+        if (!(pb > 0.0f) && (pp->wall_rules & SPH_WALL_PB_CLAMP))
+            pb = 0.0f;
+        if (!isfinite(pb))
             pb = 0.0f;
         float rb = sph_eos_density(pp, pb);
         w->p[ib] = pb;
@@ -144,17 +157,25 @@ void sph_wcsph_continuity(void *vctx, int t, int nthreads)
     const float m = pp->mass, mb = w->mass_b, c = pp->sound_speed;
     const float dc = pp->delta * 0.5f * pp->h * c * 2.0f; /* delta (h/2) c 2 */
     const float hyd = pp->rest_density / (c * c);
+    const int shifting = pp->shift > 0.0f;
     const uint32_t *start = w->nlist.start, *idx = w->nlist.idx;
     unsigned lo, hi;
     sph_pool_range(n, t, nthreads, &lo, &hi);
     for (unsigned i = lo; i < hi; i++) {
         const float rhoi = w->rho[i];
         float drho = 0.0f, dwall = 0.0f;
+        float gc[3] = {0.0f, 0.0f, 0.0f}, divr = 0.0f;
         for (uint32_t q = start[i]; q < start[i + 1]; q++) {
             uint32_t j = idx[q];
             wc_pair pr;
             if (!pair_get(w, i, j, &pr))
                 continue;
+            if (shifting) { /* grad C = sum V_j grad W_ij, div r = -sum V_j x_ij . grad W_ij */
+                float vg = (j >= n ? mb : m) * w->inv_rho[j] * pr.g;
+                for (int a = 0; a < 3; a++)
+                    gc[a] += vg * pr.d[a];
+                divr -= vg * pr.r2;
+            }
             if (j >= n) {
                 dwall += mb * pr.g * pr.vr;
                 continue;
@@ -167,9 +188,13 @@ void sph_wcsph_continuity(void *vctx, int t, int nthreads)
         }
         /* A wall compresses a particle that comes at it but, like its pressure, never
          * stretches one below rho0 as it leaves: that would be the pull the forces refuse. */
-        if (dwall < 0.0f && rhoi < pp->rest_density)
+        if (dwall < 0.0f && rhoi < pp->rest_density && (pp->wall_rules & SPH_WALL_ONE_SIDED))
             dwall = 0.0f;
         w->drho[i] = drho + dwall;
+        if (shifting) {
+            float *sg = w->shift_gc + 4 * (size_t)i;
+            sg[0] = gc[0], sg[1] = gc[1], sg[2] = gc[2], sg[3] = divr;
+        }
     }
 }
 
@@ -209,6 +234,8 @@ void sph_wcsph_forces(void *vctx, int t, int nthreads)
     const float hs = 0.5f * pp->h, eta2 = 0.01f * hs * hs;
     const float av = pp->alpha * pp->sound_speed * hs; /* Pi = -av (v.x / (r^2 + eta2)) / rho */
     const float mu2 = 2.0f * pp->viscosity;            /* Morris: mu_i + mu_j */
+    const int pair_clamp = pp->wall_rules & SPH_WALL_PAIR_CLAMP;
+    const int wall_av = !(pp->wall_rules & SPH_WALL_NO_AV);
     const uint32_t *start = w->nlist.start, *idx = w->nlist.idx;
     unsigned lo, hi;
     sph_pool_range(n, t, nthreads, &lo, &hi);
@@ -222,9 +249,9 @@ void sph_wcsph_forces(void *vctx, int t, int nthreads)
             if (!pair_get(w, i, j, &pr))
                 continue;
             float pij = pi_rho2 + w->p_rho2[j];
-            if (j >= n && pij < 0.0f)
-                pij = 0.0f;   /* a wall pushes, never pulls: see the walls note above */
-            if (pr.vr < 0.0f) /* 1 / mean density */
+            if (j >= n && pij < 0.0f && pair_clamp)
+                pij = 0.0f; /* a wall pushes, never pulls: see the walls note above */
+            if (pr.vr < 0.0f && (j < n || wall_av)) /* 1 / mean density */
                 pij -= 2.0f * av * pr.vr / ((pr.r2 + eta2) * (rhoi + w->rho[j]));
             float mj = j >= n ? mb : m;
             float cf = -mj * pij * pr.g;
