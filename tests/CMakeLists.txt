@@ -121,7 +121,11 @@ blobcast_test(test_view_stop SOURCES test_view_stop.c LIBS blobcast_common TIMEO
 blobcast_test(test_view_aniso SOURCES test_view_aniso.c LIBS blobcast_common TIMEOUT 120)
 add_dependencies(test_view_aniso blobcast-view)
 add_dependencies(test_view_stop blobcast-view)
-add_dependencies(test_view_cli blobcast-view)
+add_dependencies(test_view_cli blobcast-view blobcast-ring)
+find_program(BC_DEBIAN_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
+# --vdb-out's files are read back with OpenVDB's own reader (python3-openvdb).
+set_property(TEST test_view_cli APPEND PROPERTY ENVIRONMENT
+  "BLOBCAST_VTK_PYTHON=${BC_DEBIAN_PYTHON};BLOBCAST_VDB_BUILT=${BLOBCAST_VDB_BUILT}")
 add_dependencies(test_view_ring blobcast-view)
 # Files of other programs through blobcast-ring export/import and blobcast-view; VTK files
 # are also opened by VTK's own reader, through Debian's python3 (python3-vtk9).
@@ -130,6 +134,15 @@ blobcast_test(test_files SOURCES test_files.c
 add_dependencies(test_files blobcast-view blobcast-ring)
 find_program(BC_DEBIAN_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
 set_property(TEST test_files APPEND PROPERTY ENVIRONMENT "BLOBCAST_VTK_PYTHON=${BC_DEBIAN_PYTHON}")
+# Other programs' arrays (DualSPHysics VTK, SPH-EXA's H5Part) with their own readers and
+# writers: python3-vtk9, python3-h5py.
+blobcast_test(test_ecosystem SOURCES test_ecosystem.c LIBS blobcast_common TIMEOUT 120)
+add_dependencies(test_ecosystem blobcast-ring)
+if(NOT BLOBCAST_HDF5_BUILT)
+  set(BLOBCAST_HDF5_BUILT 0)
+endif()
+set_property(TEST test_ecosystem APPEND PROPERTY ENVIRONMENT
+  "BLOBCAST_VTK_PYTHON=${BC_DEBIAN_PYTHON};BLOBCAST_HDF5_BUILT=${BLOBCAST_HDF5_BUILT}")
 # Hostile inputs and other users, through the programs (all parts; one part by name by hand).
 add_executable(test_ring_hostile test_ring_hostile.c)
 target_link_libraries(test_ring_hostile PRIVATE blobcast_common)
@@ -182,7 +195,9 @@ if(BLOBCAST_FUZZ)
   add_executable(fuzz_nodes ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_nodes.c ${fuzz_common}
     ${CMAKE_SOURCE_DIR}/common/files/nodefile.c ${CMAKE_SOURCE_DIR}/common/base/readall.c
     ${CMAKE_SOURCE_DIR}/common/files/nodefile_text.c
-    ${CMAKE_SOURCE_DIR}/common/files/nodefile_ply.c ${CMAKE_SOURCE_DIR}/common/files/nodefile_vtk.c)
+    ${CMAKE_SOURCE_DIR}/common/files/nodefile_ply.c ${CMAKE_SOURCE_DIR}/common/files/nodefile_vtk.c
+    ${CMAKE_SOURCE_DIR}/common/files/nodefile_arrays.c
+    ${CMAKE_SOURCE_DIR}/common/files/nodefile_hdf5.c)
   target_include_directories(fuzz_nodes PRIVATE ${fuzz_includes})
   target_compile_options(fuzz_nodes PRIVATE -fsanitize=fuzzer,address,undefined -g -O1)
   target_link_options(fuzz_nodes PRIVATE -fsanitize=fuzzer,address,undefined)
@@ -192,7 +207,9 @@ if(BLOBCAST_FUZZ)
   add_executable(fuzz_import ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_import.c ${fuzz_common}
     ${CMAKE_SOURCE_DIR}/common/files/nodefile.c ${CMAKE_SOURCE_DIR}/common/base/readall.c
     ${CMAKE_SOURCE_DIR}/common/files/nodefile_text.c
-    ${CMAKE_SOURCE_DIR}/common/files/nodefile_ply.c ${CMAKE_SOURCE_DIR}/common/files/nodefile_vtk.c)
+    ${CMAKE_SOURCE_DIR}/common/files/nodefile_ply.c ${CMAKE_SOURCE_DIR}/common/files/nodefile_vtk.c
+    ${CMAKE_SOURCE_DIR}/common/files/nodefile_arrays.c
+    ${CMAKE_SOURCE_DIR}/common/files/nodefile_hdf5.c)
   target_include_directories(fuzz_import PRIVATE ${fuzz_includes})
   target_compile_options(fuzz_import PRIVATE -fsanitize=fuzzer,address,undefined -g -O1)
   target_link_options(fuzz_import PRIVATE -fsanitize=fuzzer,address,undefined)

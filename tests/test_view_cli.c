@@ -42,6 +42,8 @@ static void test_help(void)
     CHECK(st == 0, "--help: expected exit 0, got %d", st);
     CHECK(strstr(out, "usage:") && strstr(out, "--ring") && strstr(out, "--backend"),
           "--help: expected a usage text, got:\n%s", out);
+    CHECK(strstr(out, "%%") == NULL && strstr(out, "FILE with %05d"),
+          "--help: printf escapes left in the text ('%%%%' instead of '%%'):\n%s", out);
     free(out);
 }
 
@@ -389,6 +391,137 @@ static void test_mesh(char *nodes)
           rho);
 }
 
+/* --vdb-out: a level set OpenVDB's own reader (python3-openvdb) opens, whose zero crossing
+ * along the axis lies within a voxel of the ray caster's surface there; a folder that is
+ * not there fails before anything is sampled. */
+static void test_vdb(void)
+{
+    char csv[300], vdb[300], bad[300], out[300], pfm[400], script[600], *log = NULL;
+    snprintf(csv, sizeof csv, "%s/three.csv", tmpdir);
+    FILE *f = fopen(csv, "w");
+    fprintf(f, "x,y,z,radius\n0,0,0,1\n0.5,0.2,0,1\n-0.3,0.1,0.2,0.8\n");
+    fclose(f);
+    snprintf(vdb, sizeof vdb, "%s/three.vdb", tmpdir);
+    snprintf(bad, sizeof bad, "%s/no/such/dir/f_%%05d.vdb", tmpdir);
+    char *b[] = {view, "--nodes", csv, "--vdb-out", bad, NULL};
+    int st = vt_run(b, 30, &log, tmpdir);
+    CHECK(st == 1 && vt_count_lines(log) == 1 && strstr(log, "cannot write into"),
+          "--vdb-out into a missing folder: expected exit 1 and one line, got %d:\n%s", st, log);
+    free(log);
+    char *a[] = {view, "--nodes", csv, "--vdb-out", vdb, "--vdb-voxel", "0.02", NULL};
+    st = vt_run(a, 60, &log, tmpdir);
+    const char *built = getenv("BLOBCAST_VDB_BUILT");
+    if (built && strcmp(built, "0") == 0) {
+        CHECK(st == 1 && strstr(log, "this build has no OpenVDB"), "--vdb-out refused: %d %s", st,
+              log);
+        free(log);
+        return;
+    }
+    CHECK(st == 0 && strstr(log, "level set of"), "--vdb-out: exit %d:\n%s", st, log);
+    free(log);
+    snprintf(out, sizeof out, "%s/vdbdepth", tmpdir);
+    char *r[] = {view,    "--nodes", csv,         "--eye", "0,0,5", "--at",
+                 "0,0,0", "--size",  "65x65",     "--out", out,     "--write",
+                 "depth", "--quiet", "--backend", "egl",   NULL};
+    st = vt_run(r, 60, &log, tmpdir);
+    CHECK(st == 0, "depth render: exit %d:\n%s", st, log);
+    free(log);
+    snprintf(pfm, sizeof pfm, "%s/depth_00000.pfm", out);
+    const char *src = getenv("BLOBCAST_SRC"), *py = getenv("BLOBCAST_VTK_PYTHON");
+    snprintf(script, sizeof script, "%s/tests/vdb_check.py", src ? src : ".");
+    char *c[] = {(char *)(py && *py ? py : "/usr/bin/python3"), script, vdb, pfm, "5", NULL};
+    st = vt_run(c, 60, &log, tmpdir);
+    double dx = 0, zr = 0, zv = 1e9;
+    if (st == 0)
+        sscanf(log, "%lf %lf %lf", &dx, &zr, &zv);
+    CHECK(st == 0 && dx == 0.02 && fabs(zr - zv) < dx,
+          "OpenVDB's reader (python3-openvdb) on %s: exit %d, voxel %g, ray caster z %g, level "
+          "set's zero crossing %g: want within a voxel:\n%s",
+          vdb, st, dx, zr, zv, log);
+    free(log);
+}
+
+/* The default camera frames the tank a frame carries (its domain), not only the fluid: the
+ * same 27 nodes cover far fewer pixels when their dump says the tank is 8 times wider, and
+ * every hit stays inside the picture; without a tank the fluid fills the view. */
+static double mask_cover(const char *dir)
+{
+    char path[400];
+    snprintf(path, sizeof path, "%s/mask_00000.png", dir);
+    uint8_t *m = NULL;
+    int w = 0, h = 0;
+    if (rc_img_read_png_gray(path, &m, &w, &h) != 0)
+        return -1;
+    long hit = 0;
+    for (long i = 0; i < (long)w * h; i++)
+        hit += m[i] == 255;
+    free(m);
+    return (double)hit / ((double)w * h);
+}
+
+static void test_camera_tank(void)
+{
+    char csv[300], ring[512], dump[2][300], out[2][300], *log = NULL;
+    vt_bin("blobcast-ring", ring, sizeof ring);
+    snprintf(csv, sizeof csv, "%s/block.csv", tmpdir);
+    FILE *f = fopen(csv, "w");
+    fprintf(f, "x,y,z,radius\n");
+    for (int i = 0; i < 27; i++)
+        fprintf(f, "%g,%g,%g,0.3\n", 0.2 * (i % 3), 0.2 * (i / 3 % 3), 0.2 * (i / 9));
+    fclose(f);
+    double cover[2];
+    for (int t = 0; t < 2; t++) {
+        snprintf(dump[t], sizeof dump[t], "%s/block%d.bcd", tmpdir, t);
+        snprintf(out[t], sizeof out[t], "%s/block%d", tmpdir, t);
+        char *imp[] = {ring, "import", csv, "-o", dump[t], "--domain", "-2,-0.3,-2,2.4,2,2.4",
+                       NULL};
+        if (!t)
+            imp[5] = NULL; /* no tank: the fluid's own bounds */
+        int st = vt_run(imp, 30, &log, tmpdir);
+        CHECK(st == 0, "import %s: exit %d: %s", dump[t], st, log);
+        free(log);
+        char *v[] = {view,        "--replay", dump[t],    "--size", "96x72",
+                     "--out",     out[t],     "--write",  "mask",   "--quiet",
+                     "--backend", "egl",      "--frames", "1",      NULL};
+        st = vt_run(v, 60, &log, tmpdir);
+        CHECK(st == 0, "render %s: exit %d: %s", dump[t], st, log);
+        free(log);
+        cover[t] = mask_cover(out[t]);
+    }
+    CHECK(cover[0] > 0.05 && cover[1] > 0.0 && cover[1] < 0.5 * cover[0],
+          "default camera: the fluid covers %.3f of the picture alone, %.3f in its tank: want the "
+          "tank framed (less than half)",
+          cover[0], cover[1]);
+}
+
+/* A ring that does not exist: one line naming it and the rings there are, no line a second
+ * while waiting, exit 1 at --timeout; the progress line of a run with a known length has an
+ * ETA. */
+static void test_missing_ring_and_eta(const char *nodes)
+{
+    char name[64], *log = NULL;
+    snprintf(name, sizeof name, "no-such-ring-%d", (int)getpid());
+    char *a[] = {view,        "--ring", name,     "--timeout", "2.5",
+                 "--backend", "egl",    "--size", "32x32",     NULL};
+    int st = vt_run(a, 30, &log, tmpdir);
+    CHECK(st == 1 && strstr(log, "does not exist (rings here:") && strstr(log, name) &&
+              vt_count_lines(log) <= 3 && strstr(log, "timed out"),
+          "missing ring: expected exit 1, one line naming it and the rings there are, no line a "
+          "second; got %d, %d lines:\n%s",
+          st, vt_count_lines(log), log);
+    free(log);
+    char out[300];
+    snprintf(out, sizeof out, "%s/eta", tmpdir);
+    char *b[] = {view, "--nodes",   (char *)nodes, "--frames", "3",     "--out",
+                 out,  "--backend", "egl",         "--size",   "32x32", NULL};
+    st = vt_run(b, 60, &log, tmpdir);
+    CHECK(st == 0 && strstr(log, "frame 1/3 ETA "),
+          "progress line: expected 'frame 1/3 ETA ...', "
+          "got %d:\n%s",
+          st, log);
+    free(log);
+}
+
 /* Dense nodes: their term lists grow with the square of the density, which the node
  * count cannot see. 5000 coincident nodes (25 M list entries) fit --max-memory 0.2 GiB by
  * their count but not by their lists: refused in one line, exit 1, before any GL (they
@@ -458,6 +591,39 @@ static void test_dense(void)
     free(out);
 }
 
+/* --color-by on a replay whose frames carry pressure: coloured by it (exit 0); a name the
+ * frames lack is one line naming those they have, exit 1. */
+static void test_color_by(void)
+{
+    char csv[300], dump[300], ring[512], out[300], *log = NULL;
+    vt_bin("blobcast-ring", ring, sizeof ring);
+    snprintf(csv, sizeof csv, "%s/press.csv", tmpdir);
+    snprintf(dump, sizeof dump, "%s/press.bcd", tmpdir);
+    snprintf(out, sizeof out, "%s/press", tmpdir);
+    FILE *f = fopen(csv, "w");
+    /* pressure second: a colour lost on the way shows as the first, density */
+    fprintf(f,
+            "x,y,z,radius,Rhop,Press\n0,0,0,0.3,1000,1\n0.2,0,0,0.3,1001,2\n0,0.2,0,0.3,1002,3\n");
+    fclose(f);
+    char *imp[] = {ring, "import", csv, "-o", dump, NULL};
+    int st = vt_run(imp, 30, &log, tmpdir);
+    CHECK(st == 0 && strstr(log, "pressure (Press)"), "import: %d %s", st, log);
+    free(log);
+    char *ok[] = {view,    "--replay",  dump,  "--color-by", "pressure", "--legend", "--size",
+                  "48x32", "--backend", "egl", "--out",      out,        "--quiet",  NULL};
+    st = vt_run(ok, 60, &log, tmpdir);
+    CHECK(st == 0, "--color-by pressure on a replay with pressure: expected exit 0, got %d:\n%s",
+          st, log);
+    free(log);
+    char *bad[] = {view,    "--replay",  dump,  "--color-by", "presure", "--size",
+                   "48x32", "--backend", "egl", "--out",      out,       NULL};
+    st = vt_run(bad, 60, &log, tmpdir);
+    CHECK(st == 1 && strstr(log, "--color-by presure") &&
+              strstr(log, "(it has: density, pressure)"),
+          "--color-by presure: expected exit 1 naming the arrays there are, got %d:\n%s", st, log);
+    free(log);
+}
+
 int main(void)
 {
     snprintf(tmpdir, sizeof tmpdir, "/tmp/test_view_cli.%d", (int)getpid());
@@ -475,6 +641,10 @@ int main(void)
     test_replay();
     test_dense();
     test_mesh(nodes);
+    test_vdb();
+    test_camera_tank();
+    test_missing_ring_and_eta(nodes);
+    test_color_by();
     vt_rmdir(tmpdir);
     return test_finish("test_view_cli");
 }

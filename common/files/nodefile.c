@@ -25,7 +25,7 @@
 
 const char *nf_format_name(nf_format f)
 {
-    static const char *const n[] = {"auto", "CSV", "PLY", "VTK", "XYZ"};
+    static const char *const n[] = {"auto", "CSV", "PLY", "VTK", "XYZ", "HDF5"};
     return (unsigned)f < sizeof n / sizeof n[0] ? n[f] : "?";
 }
 
@@ -47,7 +47,8 @@ void nf_data_free(nf_data *d)
     free(d->p);
     free(d->r);
     free(d->s);
-    free(d->attr);
+    for (uint32_t i = 0; i < d->array_count; i++)
+        free(d->arrays[i].v);
     free(d->row_frame);
     free(d->row_time);
     nf_data_init(d);
@@ -105,7 +106,7 @@ int nf_check_value(int kind, const char *label, double v, float *out, char *what
     return 0;
 }
 
-int nf_push(nf_data *d, const nf_ctx *c, const float p[3], float r, float s, float attr)
+int nf_push(nf_data *d, const nf_ctx *c, const float p[3], float r, float s)
 {
     if (d->count >= c->max_nodes)
         return -E2BIG;
@@ -114,7 +115,10 @@ int nf_push(nf_data *d, const nf_ctx *c, const float p[3], float r, float s, flo
         d->p = xrealloc_array(d->p, cap, 3 * sizeof *d->p);
         d->r = xrealloc_array(d->r, cap, sizeof *d->r);
         d->s = xrealloc_array(d->s, cap, sizeof *d->s);
-        d->attr = xrealloc_array(d->attr, cap, sizeof *d->attr);
+        for (uint32_t a = 0; a < d->array_count; a++) {
+            nf_array *ar = &d->arrays[a];
+            ar->v = xrealloc_array(ar->v, cap, ar->components * sizeof *ar->v);
+        }
         if (c->all_frames) {
             d->row_frame = xrealloc_array(d->row_frame, cap, sizeof *d->row_frame);
             d->row_time = xrealloc_array(d->row_time, cap, sizeof *d->row_time);
@@ -125,7 +129,10 @@ int nf_push(nf_data *d, const nf_ctx *c, const float p[3], float r, float s, flo
     memcpy(d->p + 3 * (size_t)i, p, 3 * sizeof *p);
     d->r[i] = r;
     d->s[i] = s;
-    d->attr[i] = attr;
+    for (uint32_t a = 0; a < d->array_count; a++) {
+        nf_array *ar = &d->arrays[a];
+        memset(ar->v + (size_t)i * ar->components, 0, ar->components * sizeof *ar->v);
+    }
     return 0;
 }
 
@@ -182,7 +189,7 @@ void nf_scan_keywords(nf_data *d, const char *text, size_t len)
                     d->radius = v;
                 else if (strcmp(prev, "strength") == 0 && d->strength <= 0.0 && v > 0.0)
                     d->strength = v;
-                else if (strcmp(prev, "attr_kind") == 0 && v >= 0 && v <= FRAME_ATTR_DENSITY &&
+                else if (strcmp(prev, "attr_kind") == 0 && v >= 0 && v <= FRAME_ATTR_PRESSURE &&
                          v == floor(v))
                     d->attr_kind = (int)v;
                 else if (strcmp(prev, "time") == 0 && !d->has_time) {
@@ -291,7 +298,9 @@ int nf_each_frame(const nf_data *d, const char *name, uint32_t max_nodes,
     one.row_time = NULL;
     one.cap = 0;
     one.p = NULL;
-    one.r = one.s = one.attr = NULL;
+    one.r = one.s = NULL;
+    for (uint32_t q = 0; q < one.array_count; q++)
+        one.arrays[q].v = NULL; /* the same arrays, each frame's rows in its own buffers */
     int rc = 0;
     for (uint32_t a = 0, b; a < d->count && !rc; a = b) {
         for (b = a; b < d->count && key[b].frame == key[a].frame; b++)
@@ -307,7 +316,9 @@ int nf_each_frame(const nf_data *d, const char *name, uint32_t max_nodes,
             one.p = xrealloc_array(one.p, n, 3 * sizeof *one.p);
             one.r = xrealloc_array(one.r, n, sizeof *one.r);
             one.s = xrealloc_array(one.s, n, sizeof *one.s);
-            one.attr = xrealloc_array(one.attr, n, sizeof *one.attr);
+            for (uint32_t q = 0; q < one.array_count; q++)
+                one.arrays[q].v =
+                    xrealloc_array(one.arrays[q].v, n, one.arrays[q].components * sizeof(float));
             one.cap = n;
         }
         one.count = n;
@@ -319,7 +330,11 @@ int nf_each_frame(const nf_data *d, const char *name, uint32_t max_nodes,
             memcpy(one.p + 3 * (size_t)k, d->p + 3 * (size_t)i, 3 * sizeof *d->p);
             one.r[k] = d->r[i];
             one.s[k] = d->s[i];
-            one.attr[k] = d->attr[i];
+            for (uint32_t q = 0; q < one.array_count; q++) {
+                uint32_t nc = one.arrays[q].components;
+                memcpy(one.arrays[q].v + (size_t)k * nc, d->arrays[q].v + (size_t)i * nc,
+                       nc * sizeof(float));
+            }
             one.has_radius |= d->r[i] > 0.0f;
             one.has_strength |= d->s[i] > 0.0f;
             if (!one.has_time && !isnan(d->row_time[i])) {
@@ -332,7 +347,8 @@ int nf_each_frame(const nf_data *d, const char *name, uint32_t max_nodes,
     free(one.p);
     free(one.r);
     free(one.s);
-    free(one.attr);
+    for (uint32_t q = 0; q < one.array_count; q++)
+        free(one.arrays[q].v);
     free(key);
     return rc;
 }
@@ -345,6 +361,8 @@ static nf_format detect(const char *name, const unsigned char *buf, size_t len)
         return NF_FORMAT_PLY;
     if (len >= 5 && memcmp(buf, "# vtk", 5) == 0)
         return NF_FORMAT_VTK;
+    if (len >= 8 && memcmp(buf, "\x89HDF\r\n\x1a\n", 8) == 0)
+        return NF_FORMAT_HDF5;
     size_t n = strlen(name);
     if (n >= 4 && (strcmp(name + n - 4, ".xyz") == 0 || strcmp(name + n - 4, ".XYZ") == 0))
         return NF_FORMAT_XYZ;
@@ -385,6 +403,9 @@ int nf_parse(nf_data *d, const char *name, const void *buf, size_t len, const nf
     case NF_FORMAT_XYZ:
         rc = nf_parse_xyz(d, &c, buf, len);
         break;
+    case NF_FORMAT_HDF5:
+        rc = nf_parse_hdf5(d, &c, buf, len);
+        break;
     default:
         rc = nf_parse_csv(d, &c, buf, len);
         break;
@@ -392,6 +413,8 @@ int nf_parse(nf_data *d, const char *name, const void *buf, size_t len, const nf
     if (rc) {
         nf_data_free(d);
         d->format = fmt;
+    } else {
+        nf_arrays_finish(d);
     }
     return rc;
 }

@@ -32,11 +32,13 @@
 
 static const char import_help[] =
     "usage: blobcast-ring import PATTERN -o DUMP [options]\n"
-    "Turns a numbered sequence of node files (CSV, PLY, legacy VTK, XYZ: docs/formats.md)\n"
-    "into a dump for blobcast-view --replay and blobcast-ring replay.\n"
+    "Turns a numbered sequence of node files (CSV, PLY, legacy VTK, XYZ, H5Part HDF5:\n"
+    "docs/formats.md) into a dump for blobcast-view --replay and blobcast-ring replay, with\n"
+    "their per-node arrays under the names frames carry (Vel is velocity, Rhop density,\n"
+    "Press pressure; others keep their own); one line says which were taken and ignored.\n"
     "  PATTERN          part_%04d.vtk (from --first up to the first missing number), a\n"
     "                   quoted glob 'out/*.ply' (natural order), or one file (a CSV with a\n"
-    "                   frame column gives one frame per frame value)\n"
+    "                   frame column, or an HDF5 file's Step#N groups, give one frame each)\n"
     "  -o, --output DUMP  the dump to write (replaced)\n"
     "  --first N        first number of a %d pattern (default: 0, or 1 when 0 is missing)\n"
     "  --radius R       support radius of nodes without one (default: the file's, else 2x\n"
@@ -59,6 +61,7 @@ typedef struct import_state {
     frame *f;
     double radius; /* the default radius, fixed at the first frame */
     uint64_t frames, nodes;
+    char arrays[600]; /* the last file's arrays as told (nf_arrays_describe) */
 } import_state;
 
 /* One parsed frame into the dump. 0 or TOOL_EXIT_FAIL (printed). */
@@ -107,16 +110,14 @@ static int import_frame(import_state *st, const char *name, const nf_data *d)
     frame *f = st->f;
     frame_reserve(f, d->count);
     f->hdr.version = FRAME_VERSION;
-    float *attr = NULL;
-    if (d->has_attr) {
-        /* one attribute column: named after the kind the file states, else "attr" */
-        int kind = d->attr_kind;
-        int arc = frame_array_add(f, kind > 0 ? frame_attr_name((uint32_t)kind) : "attr",
-                                  kind > 0 ? frame_attr_unit((uint32_t)kind) : "", 1, &attr);
-        if (arc)
-            return tool_fail("import", "%s: %s", name, frame_strerror(arc));
-    } else {
-        frame_arrays_clear(f);
+    int arc = nf_arrays_to_frame(d, f);
+    if (arc)
+        return tool_fail("import", "%s: %s", name, frame_strerror(arc));
+    char took[600];
+    nf_arrays_describe(d, took, sizeof took);
+    if (strcmp(took, st->arrays) != 0) { /* the first file, and each that differs */
+        tool_note("import", "%s: arrays: %s", name, took);
+        snprintf(st->arrays, sizeof st->arrays, "%s", took);
     }
     f->hdr.seq = st->frames;
     f->hdr.step = st->frames;
@@ -128,8 +129,6 @@ static int import_frame(import_state *st, const char *name, const nf_data *d)
     for (uint32_t i = 0; i < d->count; i++) {
         const float *p = d->p + 3 * (size_t)i;
         f->nodes[i] = (frame_node){p[0], p[1], p[2], d->r[i] > 0.0f ? d->r[i] : f->hdr.radius};
-        if (attr)
-            attr[i] = d->attr[i];
     }
     const float *dom = o->has_domain ? o->domain : d->has_domain ? d->domain : NULL;
     if (dom) {
@@ -178,7 +177,7 @@ static int import_one(void *ctx, const nf_data *d)
 
 /* Every frame of one file: one, or each frame value of a CSV's frame column (one parse of
  * the file, its rows grouped by frame value: linear, whatever the gaps), or each block of a
- * chemists' XYZ. */
+ * chemists' XYZ, or each Step#N of an HDF5 file. */
 static int import_file(import_state *st, const char *path, tool_progress *prog)
 {
     nf_data d;
@@ -199,11 +198,14 @@ static int import_file(import_state *st, const char *path, tool_progress *prog)
         rc = 0; /* interrupted: tool_import says so */
     if (rc < 0)
         rc = tool_fail("import", "%s", err);
-    /* A multi-frame XYZ: the other blocks, each a parse of the file. */
+    /* A multi-frame XYZ or an HDF5 file's Step#N groups: the other blocks or steps, each a
+     * parse of the file (a step number missing between two is a gap, not an error). */
     no.all_frames = 0;
     for (int64_t k = lo + 1; !rc && xyz_blocks && k <= hi && !tool_stop; k++) {
         no.frame = k;
         if (nf_load(&d, path, &no, err, sizeof err) != 0) {
+            if (d.format == NF_FORMAT_HDF5 && strstr(err, "no frame"))
+                continue;
             rc = tool_fail("import", "%s", err);
             break;
         }

@@ -59,7 +59,9 @@ typedef struct view_config {
     const char *out_dir;
     int number_source; /* --number source: files named by the source's frame number */
     const char *video; /* --video FILE: frames piped to ffmpeg */
-    double fps;        /* --fps for --video; 0 = the source's simulation frame rate */
+    double fps;        /* --fps for --video: each frame 1/fps s; 0 = by simulation time */
+    double time_scale; /* --time-scale: video seconds per simulated second (default 5) */
+    double video_fps;  /* --video-fps: the file's frame rate (default 30) */
     int write;         /* view_write bits */
     const char *stats_path;
     double timeout_s;
@@ -68,7 +70,11 @@ typedef struct view_config {
     int no_scene, legend, cmap; /* cmap: rc_cmap */
     int attr_range_set;
     float attr_lo, attr_hi;
+    const char *colour_by; /* --color-by NAME (a frame_quantity name), NULL: the frame's first */
+    int shading_set;       /* --shading given (else --color-by implies attr) */
     const char *mesh_out;
+    const char *vdb_out; /* --vdb-out FILE.vdb (%d-style: one per frame) */
+    double vdb_voxel;    /* --vdb-voxel; 0: from the nodes' radii */
     int mc_res;
     int debug;
     int quiet;
@@ -139,6 +145,11 @@ int view_source_is_live(const view_source *s);
 uint64_t view_source_count(const view_source *s);
 /* One line saying what the source is ("ring NAME", "replay FILE (N frames)"). */
 const char *view_source_describe(const view_source *s);
+/* 1 while a ring that did not exist at open (said so in one line) has had no producer. */
+int view_source_absent_told(const view_source *s);
+/* Colours scene (the source's latest frame, as view_source_next gave it) again by the
+ * quantity scene->colour_by names (rc_scene_colour). 0, or -1 when the frame is gone. */
+int view_source_recolour(view_source *s, rc_scene *scene);
 
 /* ---- camera ---- */
 
@@ -188,8 +199,13 @@ int view_output_close(view_output *o);
 
 typedef struct view_video view_video;
 
-/* Checks that ffmpeg is on PATH; starts it with the second frame (view_video.c). 0 or -1. */
-int view_video_open(view_video **out, const char *path, double fps, int quiet);
+/* Checks path (a folder that takes files, a container ffmpeg writes) and that ffmpeg is
+ * there, before anything renders. fps > 0: each frame lasts 1/fps s (--fps); else frames
+ * are spaced by their simulation time times time_scale (--time-scale), sim_rate the
+ * source's frames per simulated second when known (0: measured from the first two).
+ * video_fps is the file's frame rate (--video-fps; ffmpeg repeats frames to fill it). */
+int view_video_open(view_video **out, const char *path, double fps, double sim_rate,
+                    double time_scale, double video_fps, int quiet);
 /* One RGBA frame, top row first; time is its simulation time. 0 or -1 (printed). */
 int view_video_frame(view_video *v, const uint8_t *rgba, int w, int h, double time, int has_time);
 /* Flushes, waits for ffmpeg and checks its status. NULL is a no-op. 0 or -1 (printed). */
@@ -230,5 +246,7 @@ int view_size_over_memory(const view_config *cfg, char *msg, size_t len);
  * no GL), one file per frame when the name holds a %d-style number. Returns the exit
  * status (CLI_EXIT_OK or CLI_EXIT_RUNTIME). */
 int view_mesh_run(const view_config *cfg);
+/* --vdb-out: every frame's field as an OpenVDB level set (view_vdb.c), no GL. 0 or -1. */
+int view_vdb_run(const view_config *cfg);
 
 #endif

@@ -35,7 +35,8 @@ void view_usage(FILE *f, const char *argv0)
             "  --loop               replay: start again after the last frame\n"
             "  --from K             replay: start at frame index K (default 0)\n"
             "  --nodes FILE         a node file: CSV (a header row naming x,y,z[,radius,...], or\n"
-            "                       x,y,z[,R[,s]]), PLY, legacy VTK or XYZ (docs/formats.md)\n"
+            "                       x,y,z[,R[,s]]), PLY, legacy VTK, XYZ or H5Part HDF5\n"
+            "                       (docs/formats.md); its arrays come along (--color-by)\n"
             "  --frame K            node file with a frame column: load frame K (default first)\n"
             "  --threshold T        node file: iso threshold (default: file header, else 0.5)\n"
             "  --radius R           node file: support radius (default: the file's, else 2x the\n"
@@ -64,23 +65,30 @@ void view_usage(FILE *f, const char *argv0)
           "  --cmap viridis|diverging     colour map of --shading attr (default viridis)\n"
           "  --attr-range LO,HI   fixed colour range (default: running range over the frames)\n"
           "  --legend             draw the colour bar with quantity and unit (--shading attr)\n"
+          "  --color-by NAME      colour by this array: speed (|velocity|, the default when the\n"
+          "                       frame has velocity), density, pressure, any array a file\n"
+          "                       brought, NAME[k] for one component; implies --shading attr\n"
+          "                       unless --shading is given; the V key cycles in a window\n"
           "  --no-scene           do not draw floor, tank and obstacles around the fluid\n"
           "camera:\n"
-          "  --eye X,Y,Z --at X,Y,Z --up X,Y,Z --fov DEG   (default: frame the fluid and "
-          "obstacles)\n"
+          "  --eye X,Y,Z --at X,Y,Z --up X,Y,Z --fov DEG   (default: frame the tank the frames\n"
+          "                       carry with the fluid and obstacles; the fluid without one)\n"
           "  --size WxH           image or window size (default 640x480)\n"
           "context:\n"
           "  --backend auto|glfw|egl|osmesa   (default auto: a window when DISPLAY or\n"
           "                       WAYLAND_DISPLAY is set and GLFW works, else egl)\n"
-          "  --debug              GL debug context, messages on stderr\n"
-          "headless:\n"
+          "  --debug              GL debug context, messages on stderr\n",
+          f);
+    fputs("headless:\n"
           "  --frames N           frames to render (0 = until interrupted; default: 1 for\n"
           "                       --nodes, all for --replay, 0 for --ring)\n"
           "  --out DIR            write DIR/frame_00000.png ... (DIR is created)\n"
           "  --number count|source  file numbers: frames rendered in this run, or the source's\n"
           "                       frame (dump index, ring seq); default source for --replay\n"
-          "  --video FILE         pipe the frames to ffmpeg (FILE.mp4, .mkv, .webm ...) at the\n"
-          "                       source's simulation frame rate, or --fps N\n"
+          "  --video FILE         pipe the frames to ffmpeg (FILE.mp4, .mkv, .webm ...), spaced\n"
+          "                       by simulation time x --time-scale S (default 5: a simulated\n"
+          "                       second lasts 5 s), written at --video-fps F (default 30);\n"
+          "                       or --fps N: every frame 1/N s. FILE is checked first\n"
           "  --write LIST         also depth,normal,mask: depth_K.pfm (t, 0 = no hit),\n"
           "                       normal_K.pfm (3 channels), mask_K.png (255 = hit)\n"
           "  --stats FILE         per-frame CSV: frame,seq,nodes,ms_wall,ms_prep,ms_gl,fragments,\n"
@@ -97,15 +105,19 @@ void view_usage(FILE *f, const char *argv0)
           "                       the first with --frames 0 (every frame there once given); a\n"
           "                       window gives up only before its first frame, and only if given\n"
           "  --mesh-out FILE      write each frame's surface (.ply or .obj) by marching cubes,\n"
-          "                       clipped to the frame's domain (the tank): FILE with %%05d\n"
+          "                       clipped to the frame's domain (the tank): FILE with %05d\n"
           "                       gets one file per frame, else the first frame only;\n"
           "                       --mc-res N (default 128); --frames N limits the count\n"
+          "  --vdb-out FILE.vdb   write each frame's field as an OpenVDB narrow-band level set\n"
+          "                       (Blender, Houdini), sampled from the exact field: FILE with\n"
+          "                       %05d gets one file per frame, else the first frame only;\n"
+          "                       --vdb-voxel S sets the voxel edge (default R/4)\n"
           "  --quiet              no progress line\n"
           "  --help               this text\n"
           "\n"
           "window keys: drag left = orbit, right/middle = pan, scroll = zoom; F field,\n"
           "A surface aniso/iso, S solver, M sum mode, C culling, N shading, G scene on/off, L "
-          "legend, R reset camera,\n"
+          "legend, V colour-by array, R reset camera,\n"
           "space pause,\n"
           "left/right step (replay), Q or Esc quit.\n",
           f);
@@ -182,10 +194,18 @@ static int view_args_check(view_config *cfg, const char *argv0, int inputs, int 
         return fail(argv0, "--write needs --out DIR");
     if (cfg->node_frame >= 0 && cfg->input != VIEW_IN_NODES)
         return fail(argv0, "--frame applies to --nodes (for a dump use --from)");
-    if (cfg->fps > 0 && !cfg->video)
-        return fail(argv0, "--fps needs --video FILE");
+    if ((cfg->fps > 0 || cfg->video_fps > 0 || cfg->time_scale > 0) && !cfg->video)
+        return fail(argv0, "--fps, --video-fps and --time-scale need --video FILE");
+    if (cfg->fps > 0 && cfg->time_scale > 0)
+        return fail(argv0, "--fps (each frame 1/N s) and --time-scale do not go together");
     if (cfg->video && cfg->mesh_out)
         return fail(argv0, "--video and --mesh-out do not go together");
+    if (cfg->vdb_out && (cfg->video || cfg->mesh_out))
+        return fail(argv0, "--vdb-out goes with neither --video nor --mesh-out");
+    if (cfg->vdb_voxel > 0 && !cfg->vdb_out)
+        return fail(argv0, "--vdb-voxel needs --vdb-out FILE");
+    if (cfg->colour_by && !cfg->shading_set)
+        cfg->rc.shading = RC_SHADE_ATTR;
     if (cfg->number_source < 0)
         cfg->number_source = cfg->input == VIEW_IN_REPLAY;
     if (cfg->up_set && !(fabs(cfg->up[0]) + fabs(cfg->up[1]) + fabs(cfg->up[2]) > 0))
@@ -327,6 +347,27 @@ static int opt_mesh_out(view_args *st, const char *a)
     return 0;
 }
 
+static int opt_vdb_out(view_args *st, const char *a)
+{
+    size_t n = strlen(a);
+    if (n < 5 || strcmp(a + n - 4, ".vdb") != 0)
+        return -1;
+    if (nf_name_pattern(a) < 0) {
+        fail("blobcast-view", "--vdb-out: '%s': at most one %%d-style number, no other %%", a);
+        return -2;
+    }
+    st->cfg->vdb_out = a;
+    return 0;
+}
+
+static int opt_colour_by(view_args *st, const char *a)
+{
+    if (!a[0] || strlen(a) >= FRAME_NAME_MAX + 4)
+        return -1;
+    st->cfg->colour_by = a;
+    return 0;
+}
+
 static int opt_number(view_args *st, const char *a)
 {
     if (strcmp(a, "count") && strcmp(a, "source"))
@@ -369,8 +410,8 @@ static const view_opt view_opts[] = {
     {"ambient", OPT_INT, F(rc.ambient_res), 0, 8, 512, "8..512", NULL, NULL},
     {"cull", OPT_SWITCH, NONE, 0, 0, 0, NULL, NULL, opt_cull},
     {"no-cull", OPT_SWITCH, NONE, 0, 0, 0, NULL, NULL, opt_no_cull},
-    {"shading", OPT_PICK, F(rc.shading), 0, 0, 0, "water, glossy, flat, attr or normal", shadings,
-     NULL},
+    {"shading", OPT_PICK, F(rc.shading), SET(shading_set), 0, 0,
+     "water, glossy, flat, attr or normal", shadings, NULL},
     {"cmap", OPT_FN, NONE, 0, 0, 0, "viridis or diverging", NULL, opt_cmap},
     {"attr-range", OPT_FN, NONE, 0, 0, 0, "LO,HI with LO < HI", NULL, opt_attr_range},
     {"legend", OPT_FLAG, F(legend), 0, 0, 0, NULL, NULL, NULL},
@@ -397,6 +438,13 @@ static const view_opt view_opts[] = {
     {"number", OPT_FN, NONE, 0, 0, 0, "count or source", NULL, opt_number},
     {"video", OPT_FN, NONE, 0, 0, 0, NULL, NULL, opt_video},
     {"fps", OPT_REAL, F(fps), 0, 0.01, 1000.0, "frames per second in 0.01..1000", NULL, NULL},
+    {"video-fps", OPT_REAL, F(video_fps), 0, 1.0, 240.0, "frames per second in 1..240", NULL, NULL},
+    {"time-scale", OPT_REAL, F(time_scale), 0, 1e-3, 1e6,
+     "a factor > 0 (5: a simulated second lasts 5 s)", NULL, NULL},
+    {"color-by", OPT_FN, NONE, 0, 0, 0, "an array name (speed, pressure...)", NULL, opt_colour_by},
+    {"colour-by", OPT_FN, NONE, 0, 0, 0, "an array name (speed, pressure...)", NULL, opt_colour_by},
+    {"vdb-out", OPT_FN, NONE, 0, 0, 0, "a FILE.vdb", NULL, opt_vdb_out},
+    {"vdb-voxel", OPT_REAL, F(vdb_voxel), 0, 1e-9, 1e9, "a length > 0", NULL, NULL},
 };
 #define VIEW_NOPTS (sizeof view_opts / sizeof view_opts[0])
 #define O_FIRST 256 /* getopt_long's value of view_opts[0]; the others follow */

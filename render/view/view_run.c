@@ -50,6 +50,7 @@ enum {
     KEY_Q = 'Q',
     KEY_R = 'R',
     KEY_S = 'S',
+    KEY_V = 'V',
     KEY_ESCAPE = 256,
     KEY_RIGHT = 262,
     KEY_LEFT = 263,
@@ -112,6 +113,7 @@ typedef struct view_state {
     /* headless: where the last frame's period went, and when the previous frame ended */
     view_timing tm;
     double frame_end_t, frame_end_cpu;
+    double frame_end_t0; /* when the loop began: the ETA's origin */
     int fps_frames;
     double fps;
     double title_t;
@@ -125,6 +127,9 @@ typedef struct view_state {
     char state[128];
 } view_state;
 
+static void next_quantity(view_state *s);
+static void track_range(view_state *s);
+
 /* The camera from the options and the first frame's bounds. 0 or -1 (printed). */
 static int setup_camera(view_state *s, int width, int height)
 {
@@ -134,11 +139,13 @@ static int setup_camera(view_state *s, int width, int height)
     c.width = width;
     c.height = height;
     c.fov_deg = cfg->fov_set ? cfg->fov : 40.0;
-    /* Frame what there is to see: the fluid and the obstacles, not the empty tank. */
+    /* Frame the tank (the frame's domain: where the fluid can go), the fluid and the
+     * obstacles, so that a surge stays in the picture; a scene without a tank has its
+     * domain equal to the fluid's bounds. */
     float lo[3], hi[3];
     for (int k = 0; k < 3; k++) {
-        lo[k] = s->scene->bounds_min[k];
-        hi[k] = s->scene->bounds_max[k];
+        lo[k] = fminf(s->scene->bounds_min[k], s->scene->domain_min[k]);
+        hi[k] = fmaxf(s->scene->bounds_max[k], s->scene->domain_max[k]);
     }
     const geom_scene *g = view_source_geom(s->src, NULL);
     for (uint32_t i = 0; i < g->count; i++)
@@ -267,6 +274,9 @@ static void handle_input(view_state *s, const glctx_input *in)
             s->show_legend = !s->show_legend;
             s->dirty = 1;
             break;
+        case KEY_V:
+            next_quantity(s);
+            break;
         case KEY_R:
             if (s->have_camera) {
                 s->cam = s->home;
@@ -289,6 +299,27 @@ static void handle_input(view_state *s, const glctx_input *in)
     }
     if (in->should_close)
         view_stop = 1;
+}
+
+/* The V key: colour by the next of the frame's quantities (frame_quantity_list's order),
+ * the colour range starting afresh. */
+static void next_quantity(view_state *s)
+{
+    rc_scene *sc = s->scene;
+    if (sc->quantity_count < 1)
+        return;
+    int k = 0;
+    while (k < sc->quantity_count && strcmp(sc->quantities[k], sc->attr_name) != 0)
+        k++;
+    k = k < sc->quantity_count ? (k + 1) % sc->quantity_count : 0;
+    snprintf(sc->colour_by, sizeof sc->colour_by, "%s", sc->quantities[k]);
+    if (view_source_recolour(s->src, sc) == 0) {
+        s->run_set = 0;
+        track_range(s);
+        s->dirty = 1;
+        fprintf(stderr, "blobcast-view: colour by %s%s%s%s\n", sc->attr_name,
+                sc->attr_unit[0] ? " [" : "", sc->attr_unit, sc->attr_unit[0] ? "]" : "");
+    }
 }
 
 static void update_title(view_state *s, double now)
@@ -423,7 +454,7 @@ static int render(view_state *s, rc_stats *st, int fresh)
  * which is mostly waiting for the producer. */
 static void progress(view_state *s, long k, long target, int final)
 {
-    static double last = -1.0, rate_t0 = -1.0;
+    static double last = -1.0, rate_t0 = -1.0, start = -1.0;
     static long last_k = -1, rate_k0 = 0;
     static double fps;
     if (s->cfg->quiet || (final && k == last_k && !isatty(2)))
@@ -434,6 +465,8 @@ static void progress(view_state *s, long k, long target, int final)
         rate_t0 = now;
         rate_k0 = k;
     }
+    if (start < 0)
+        start = s->frame_end_t0; /* the run's first frame began here */
     if (!final && last >= 0 && now - last < (tty ? 0.1 : 1.0))
         return;
     if (now - rate_t0 >= 0.5 && k > rate_k0) {
@@ -445,9 +478,18 @@ static void progress(view_state *s, long k, long target, int final)
         fps = 1e3 / s->last_ms; /* until a rate over 0.5 s is known */
     last = now;
     last_k = k;
-    char tgt[32] = "", stbuf[128];
-    if (target > 0)
+    char tgt[64] = "", stbuf[128];
+    if (target > 0 && k > 0 && k < target) {
+        /* the rest at the run's mean rate so far: steadier than the last second's */
+        double eta = (double)(target - k) * (now - start) / (double)k;
+        if (eta >= 3600)
+            snprintf(tgt, sizeof tgt, "/%ld ETA %dh%02dm", target, (int)(eta / 3600),
+                     (int)(eta / 60) % 60);
+        else
+            snprintf(tgt, sizeof tgt, "/%ld ETA %dm%02ds", target, (int)(eta / 60), (int)eta % 60);
+    } else if (target > 0) {
         snprintf(tgt, sizeof tgt, "/%ld", target);
+    }
     const view_timing *tm = &s->tm;
     fprintf(stderr,
             "%sframe %ld%s seq %llu t=%.3f s nodes %u | %.3g FPS wall clock, %s each frame | "
@@ -463,7 +505,7 @@ static void progress(view_state *s, long k, long target, int final)
 static void progress_wait(view_state *s, double now)
 {
     static double last;
-    if (s->cfg->quiet || now - last < 1.0)
+    if (s->cfg->quiet || now - last < 1.0 || view_source_absent_told(s->src))
         return;
     last = now;
     char st[128];
@@ -530,6 +572,15 @@ static int view_on_frame(view_state *s, const glctx_input *in, int window)
     const view_config *cfg = s->cfg;
     if (!s->have_scene && cfg->input == VIEW_IN_NODES && !cfg->field_set)
         s->field = s->scene->field;
+    if (!s->have_scene && cfg->colour_by && strcmp(s->scene->attr_name, cfg->colour_by) != 0) {
+        char have[FRAME_MAX_ARRAYS * (FRAME_NAME_MAX + 2) + 8] = "";
+        for (int i = 0; i < s->scene->quantity_count; i++)
+            snprintf(have + strlen(have), sizeof have - strlen(have), "%s%s", i ? ", " : "",
+                     s->scene->quantities[i]);
+        fprintf(stderr, "blobcast-view: --color-by %s: %s has no such array (it has: %s)\n",
+                cfg->colour_by, view_source_describe(s->src), have[0] ? have : "none");
+        return -1;
+    }
     track_range(s);
     s->have_scene = 1;
     if (!s->have_camera || (s->framed_empty && s->scene->count > 0)) {
@@ -662,6 +713,8 @@ int view_run(const view_config *cfg)
     if (view_source_open(&s->src, cfg))
         return CLI_EXIT_RUNTIME;
     s->scene = rc_scene_create();
+    if (cfg->colour_by)
+        snprintf(s->scene->colour_by, sizeof s->scene->colour_by, "%s", cfg->colour_by);
     if (view_open(s, &window))
         goto done;
     /* The proof costs seconds of CPU on a fluid frame (docs/benchmarks.md) and pays back
@@ -676,7 +729,7 @@ int view_run(const view_config *cfg)
     int ended = 0, turn = TURN_ON;
     double last_frame_t = view_now();
     s->fps_t0 = last_frame_t;
-    s->frame_end_t = last_frame_t;
+    s->frame_end_t = s->frame_end_t0 = last_frame_t;
     s->frame_end_cpu = cpu_now();
     while (!view_stop && turn == TURN_ON) {
         glctx_input in;

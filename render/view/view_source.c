@@ -53,6 +53,7 @@ struct view_source {
     double due, last_time;
     /* nodes */
     rc_scene *nodes;
+    frame *node_arrays; /* the file's arrays (nodes unused), for view_source_recolour */
     int nodes_given;
     rc_scene *check; /* a frame's scene before it is taken (take_frame) */
     /* the producer's static scene (geom.h), and what the ring said of its producer */
@@ -64,6 +65,7 @@ struct view_source {
     time_t state_since_wall; /* the wall clock at that change, as a person reads it */
     double t_got;            /* view_now() when the ring reader returned (the end of the wait) */
     int ever_live;
+    int absent_told; /* open_ring said the ring does not exist */
     double node_time;
     int node_has_time;
 };
@@ -166,6 +168,25 @@ void view_warn(view_ratelimit *rl, const char *fmt, ...)
 
 /* The three inputs: each fills s from cfg, or prints why it cannot and returns -1 (the caller
  * destroys s). */
+typedef struct ring_names_ctx {
+    char buf[512];
+    int n;
+} ring_names_ctx;
+
+static int ring_name_add(const char *name, void *ctx)
+{
+    ring_names_ctx *c = ctx;
+    size_t len = strlen(c->buf);
+    if (len + strlen(name) + 8 >= sizeof c->buf) {
+        if (len + 5 < sizeof c->buf)
+            snprintf(c->buf + len, sizeof c->buf - len, ", ...");
+        return 1;
+    }
+    snprintf(c->buf + len, sizeof c->buf - len, "%s%s", c->n ? ", " : "", name);
+    c->n++;
+    return 0;
+}
+
 static int open_ring(view_source *s, const view_config *cfg)
 {
     int rc = ring_reader_open_opts(&s->rr, cfg->ring,
@@ -177,7 +198,23 @@ static int open_ring(view_source *s, const view_config *cfg)
     s->cap = 1u << 20;
     s->buf = xmalloc(s->cap);
     snprintf(s->desc, sizeof s->desc, "ring %s", cfg->ring);
+    if (ring_reader_state(s->rr) == RING_ABSENT) {
+        /* a misspelled name waits for nothing: say so once, with the names there are */
+        ring_names_ctx nc = {.buf = {0}, .n = 0};
+        ring_list(ring_name_add, &nc);
+        fprintf(stderr,
+                "blobcast-view: ring %s does not exist (rings here: %s); waiting for its "
+                "producer%s\n",
+                cfg->ring, nc.n ? nc.buf : "none",
+                cfg->timeout_set ? "" : " (--timeout S to give up)");
+        s->absent_told = 1;
+    }
     return 0;
+}
+
+int view_source_absent_told(const view_source *s)
+{
+    return s->absent_told && !s->ever_live;
 }
 
 static int open_replay(view_source *s, const view_config *cfg)
@@ -245,8 +282,15 @@ static int open_nodes(view_source *s, const view_config *cfg)
         snprintf(err, sizeof err, "%s: %s", cfg->nodes, msg);
         rc = -E2BIG;
     }
+    if (cfg->colour_by)
+        snprintf(s->nodes->colour_by, sizeof s->nodes->colour_by, "%s", cfg->colour_by);
     if (rc == 0)
         rc = rc_scene_from_nodefile(s->nodes, &nd, cfg->nodes, &lo, &li, err, sizeof err);
+    if (rc == 0) {
+        s->node_arrays = frame_create(nd.count ? nd.count : 1);
+        s->node_arrays->hdr.node_count = nd.count;
+        nf_arrays_to_frame(&nd, s->node_arrays);
+    }
     nf_data_free(&nd);
     if (rc == -ECANCELED) {
         fprintf(stderr, "blobcast-view: interrupted while reading %s\n", cfg->nodes);
@@ -335,6 +379,7 @@ void view_source_destroy(view_source *s)
     ring_reader_destroy(s->rr);
     dump_reader_destroy(s->dr);
     rc_scene_destroy(s->nodes);
+    frame_destroy(s->node_arrays);
     rc_scene_destroy(s->check);
     frame_destroy(s->f);
     free(s->buf);
@@ -489,6 +534,8 @@ static int take_frame(view_source *s, rc_scene *scene, uint64_t seq)
      * one in place */
     if (!s->check)
         s->check = rc_scene_create();
+    /* the quantity to colour by (--color-by, the V key) goes with the scene */
+    memcpy(s->check->colour_by, scene->colour_by, sizeof s->check->colour_by);
     if (rc_scene_from_frame(s->check, s->f) != 0) {
         reject(s, FRAME_E_PARAM, s->desc, seq);
         return -1;
@@ -640,6 +687,13 @@ int view_source_next(view_source *s, rc_scene *scene, view_frame_info *info, int
     s->t_got = t0;
     switch (s->kind) {
     case VIEW_IN_RING:
+        if (s->paused) {
+            /* Space on a live ring: the window keeps its frame; the producer goes on, and
+             * the reader takes up at the newest frame once Space is pressed again */
+            struct timespec ts = {0, (long)(timeout_ms < 20 ? timeout_ms : 20) * 1000000L};
+            nanosleep(&ts, NULL);
+            return VIEW_NEXT_NONE;
+        }
         rc = next_ring(s, scene, info, timeout_ms);
         break;
     case VIEW_IN_REPLAY:
@@ -658,6 +712,9 @@ int view_source_next(view_source *s, rc_scene *scene, view_frame_info *info, int
         scene->field = s->nodes->field;
         rc_scene_update_bounds(scene);
         apply_surface(s, scene, 1);
+        memcpy(scene->domain_min, s->nodes->domain_min, sizeof scene->domain_min);
+        memcpy(scene->domain_max, s->nodes->domain_max, sizeof scene->domain_max);
+        rc_scene_colour(scene, s->node_arrays);
         info->time = s->node_time;
         info->has_time = s->node_has_time;
         info->seq = 0;
@@ -782,4 +839,10 @@ uint64_t view_source_count(const view_source *s)
 const char *view_source_describe(const view_source *s)
 {
     return s->desc;
+}
+
+int view_source_recolour(view_source *s, rc_scene *scene)
+{
+    const frame *f = s->kind == VIEW_IN_NODES ? s->node_arrays : s->f;
+    return f && rc_scene_colour(scene, f) == 0 ? 0 : -1;
 }
