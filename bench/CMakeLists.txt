@@ -45,4 +45,4 @@ target_link_libraries(blobcast-bench-aniso PRIVATE blobcast_common m)
 # blobcast-bench-aniso-shot: a dump's frame drawn by the CPU reference with isotropic or
 # anisotropic kernels, and the mask's connected regions (the thin-sheet measurement).
 add_executable(blobcast-bench-aniso-shot bench_aniso_shot.c)
-target_link_libraries(blobcast-bench-aniso-shot PRIVATE blobcast_render_core)
+target_link_libraries(blobcast-bench-aniso-shot PRIVATE blobcast_view_image blobcast_render_core)

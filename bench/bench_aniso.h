@@ -19,7 +19,7 @@
 #include <string.h>
 
 typedef struct bench_aniso_acc {
-    const rc_scene *s;
+    const core_nodeset *s;
     double p[3], r;
     double w, m[3], c[6];
     int n;
@@ -28,7 +28,7 @@ typedef struct bench_aniso_acc {
 static int bench_aniso_visit(uint32_t j, void *ctx)
 {
     bench_aniso_acc *a = ctx;
-    const rc_node *q = &a->s->nodes[j];
+    const core_node *q = &a->s->nodes[j];
     double d[3] = {q->x - a->p[0], q->y - a->p[1], q->z - a->p[2]};
     double l = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) / a->r;
     if (!(l < 1.0))
@@ -83,19 +83,19 @@ static void bench_aniso_jacobi(double a[3][3], double e[3], double v[3][3])
 }
 
 /* Gives s (nodes loaded, no matrices) the estimate's matrices and recomputes its bounds. */
-static void bench_aniso_attach(rc_scene *s)
+static void bench_aniso_attach(core_nodeset *s)
 {
     float *g = xmalloc_array(s->count ? s->count : 1, 6 * sizeof *g);
-    rc_node *tmp = xmalloc_array(s->count ? s->count : 1, sizeof *tmp);
+    core_node *tmp = xmalloc_array(s->count ? s->count : 1, sizeof *tmp);
     for (uint32_t i = 0; i < s->count; i++) {
         tmp[i] = s->nodes[i];
         tmp[i].r *= 2.0f; /* the grid's reach: the anisotropy radius 2R */
     }
-    rc_grid *grid = rc_grid_create(tmp, s->count, 0.0);
+    core_grid *grid = core_grid_create(tmp, s->count, 0.0);
     for (uint32_t i = 0; i < s->count; i++) {
-        const rc_node *n = &s->nodes[i];
+        const core_node *n = &s->nodes[i];
         bench_aniso_acc a = {.s = s, .p = {n->x, n->y, n->z}, .r = 2.0 * n->r};
-        rc_grid_visit_box(grid, a.p, a.p, bench_aniso_visit, &a);
+        core_grid_visit_box(grid, a.p, a.p, bench_aniso_visit, &a);
         float *gi = g + 6 * (size_t)i;
         double R = n->r;
         if (a.n < 25 || !(a.w > 0.0)) {
@@ -128,12 +128,12 @@ static void bench_aniso_attach(rc_scene *s)
         gi[0] = (float)gm[0][0], gi[1] = (float)gm[0][1], gi[2] = (float)gm[0][2];
         gi[3] = (float)gm[1][1], gi[4] = (float)gm[1][2], gi[5] = (float)gm[2][2];
     }
-    rc_grid_destroy(grid);
+    core_grid_destroy(grid);
     free(tmp);
     s->aniso = xrealloc_array(s->aniso, s->capacity ? s->capacity : 1, 6 * sizeof *s->aniso);
     memcpy(s->aniso, g, (size_t)s->count * 6 * sizeof *g);
     s->has_aniso = 1;
-    rc_scene_update_bounds(s);
+    core_nodeset_update_bounds(s);
     free(g);
 }
 

@@ -14,7 +14,7 @@
 #include "camera.h"
 #include "cpuref.h"
 #include "dump.h"
-#include "image.h"
+#include "view_image.h"
 #include "nodeset.h"
 #include "xalloc.h"
 
@@ -48,8 +48,8 @@ int main(int argc, char **argv)
         fprintf(stderr, "bench-aniso-shot: cannot read frame %s of %s\n", argv[2], argv[1]);
         return 1;
     }
-    rc_scene *sc = rc_scene_create();
-    if (rc_scene_from_frame(sc, f)) {
+    core_nodeset *sc = core_nodeset_create();
+    if (core_nodeset_from_frame(sc, f)) {
         fprintf(stderr, "bench-aniso-shot: frame refused by the scene\n");
         return 1;
     }
@@ -68,7 +68,7 @@ int main(int argc, char **argv)
         }
         sc->aniso = xrealloc_array(sc->aniso, sc->capacity, 6 * sizeof(float));
         float *c = xmalloc_array(sc->count, 3 * sizeof(float));
-        aniso_compute(&p, &sc->nodes[0].x, sizeof(rc_node) / sizeof(float), sc->count, sc->count,
+        aniso_compute(&p, &sc->nodes[0].x, sizeof(core_node) / sizeof(float), sc->count, sc->count,
                       f->hdr.radius, NULL, NULL, 0, sc->aniso, c, &st);
         for (uint32_t i = 0; i < sc->count; i++) {
             sc->nodes[i].x = c[3 * i], sc->nodes[i].y = c[3 * i + 1], sc->nodes[i].z = c[3 * i + 2];
@@ -82,11 +82,11 @@ int main(int argc, char **argv)
     }
     float dlo[3], dhi[3];
     memcpy(dlo, sc->domain_min, sizeof dlo), memcpy(dhi, sc->domain_max, sizeof dhi);
-    rc_scene_update_bounds(sc);
+    core_nodeset_update_bounds(sc);
     memcpy(sc->domain_min, dlo, sizeof dlo), memcpy(sc->domain_max, dhi, sizeof dhi);
-    rc_camera cam = {.up = {0, 1, 0}};
+    core_camera cam = {.up = {0, 1, 0}};
     int w = 0, h = 0;
-    if (rc_parse_vec3(argv[5], cam.eye) || rc_parse_vec3(argv[6], cam.at) ||
+    if (core_parse_vec3(argv[5], cam.eye) || core_parse_vec3(argv[6], cam.at) ||
         sscanf(argv[8], "%dx%d", &w, &h) != 2) {
         fprintf(stderr, "bench-aniso-shot: bad camera\n");
         return 2;
@@ -107,23 +107,23 @@ int main(int argc, char **argv)
         fprintf(stderr, "bench-aniso-shot: bad rectangle\n");
         return 2;
     }
-    rc_cpuref_opts o = rc_cpuref_opts_default();
+    core_cpuref_opts o = core_cpuref_opts_default();
     o.samples_per_r = 16; /* pictures, not the exactness tests: features finer than R/16 */
-    rc_cpuref_image *img = rc_cpuref_image_create();
-    if (rc_cpuref_render(sc, &cam, &o, img)) {
+    core_cpuref_image *img = core_cpuref_image_create();
+    if (core_cpuref_render(sc, &cam, &o, img)) {
         fprintf(stderr, "bench-aniso-shot: render failed\n");
         return 1;
     }
     size_t np = (size_t)w * h;
     float *nf = xmalloc_array(np, 3 * sizeof(float));
     uint8_t *rgba = xmalloc_array(np, 4);
-    rc_cpuref_normal_float(img, nf);
-    rc_img_normal_to_rgba(nf, img->mask, w, h, rgba);
+    core_cpuref_normal_float(img, nf);
+    view_img_normal_to_rgba(nf, img->mask, w, h, rgba);
     char path[1024];
     snprintf(path, sizeof path, "%s-normal.png", argv[4]);
-    int bad = rc_img_write_png_rgba(path, rgba, w, h);
+    int bad = view_img_write_png_rgba(path, rgba, w, h);
     snprintf(path, sizeof path, "%s-mask.png", argv[4]);
-    bad |= rc_img_write_png_gray(path, img->mask, w, h);
+    bad |= view_img_write_png_gray(path, img->mask, w, h);
     /* 4-connected regions of the mask in the rectangle */
     int *lab = xcalloc(np, sizeof *lab), *stack = xmalloc_array(np, sizeof *stack);
     long sizes[4096];
@@ -187,8 +187,8 @@ int main(int argc, char **argv)
     printf(" | sparse %u degenerate %u aniso %.1f ms\n", st.sparse, st.degenerate,
            1e3 * st.seconds);
     free(lab), free(stack), free(nf), free(rgba);
-    rc_cpuref_image_destroy(img);
-    rc_scene_destroy(sc);
+    core_cpuref_image_destroy(img);
+    core_nodeset_destroy(sc);
     frame_destroy(f);
     dump_reader_destroy(dr);
     return bad ? 1 : 0;

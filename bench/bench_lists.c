@@ -59,9 +59,9 @@ int main(int argc, char **argv)
            "culled,cull_wall_ms,cull_cpu_ms\n");
     double *w = xmalloc_array((size_t)frames * 2, sizeof *w), *c = w + frames;
     for (int fi = first; fi < argc; fi++) {
-        rc_scene *s = rc_scene_create();
+        core_nodeset *s = core_nodeset_create();
         char err[512];
-        if (rc_scene_load_nodes(s, argv[fi], -1.0f, -1.0f, err, sizeof err) != 0) {
+        if (core_nodeset_load_nodes(s, argv[fi], -1.0f, -1.0f, err, sizeof err) != 0) {
             fprintf(stderr, "blobcast-bench-lists: %s\n", err);
             return CLI_EXIT_RUNTIME;
         }
@@ -97,7 +97,7 @@ int main(int argc, char **argv)
         fflush(stdout);
         rc_lists_free(&l);
         free(ball);
-        rc_scene_destroy(s);
+        core_nodeset_destroy(s);
     }
     free(w);
     return CLI_EXIT_OK;

@@ -202,7 +202,7 @@ static int parse_args(int argc, char **argv, bench_args *a)
 }
 
 /* Moves every node by +-1e-4 R along x (a few float ulps): a new scene for the renderer. */
-static void perturb(rc_scene *s, int k)
+static void perturb(core_nodeset *s, int k)
 {
     for (uint32_t i = 0; i < s->count; i++)
         s->nodes[i].x += (k % 2 ? -1e-4f : 1e-4f) * s->nodes[i].r;
@@ -217,8 +217,8 @@ static double cpu_ms(void)
 
 /* Times one mode on s: a warm-up frame, `frames` new scenes, `frames` same-scene frames.
  * Returns 0 or the rc_render error. */
-static int bench_mode(rc_renderer *r, rc_scene *s, const rc_camera *c, const mode *m, int frames,
-                      bench_row *row)
+static int bench_mode(rc_renderer *r, core_nodeset *s, const core_camera *c, const mode *m,
+                      int frames, bench_row *row)
 {
     rc_opts o = rc_opts_default();
     o.sum = m->sum;
@@ -312,7 +312,7 @@ static void write_header(FILE *f, glctx *ctx, int frames, int breakdown)
                       : "");
 }
 
-static void write_row(FILE *f, const char *name, const rc_scene *s, const rc_camera *c,
+static void write_row(FILE *f, const char *name, const core_nodeset *s, const core_camera *c,
                       const mode *m, const bench_row *b, int breakdown)
 {
     const rc_stats *st = &b->st;
@@ -339,7 +339,7 @@ static void write_row(FILE *f, const char *name, const rc_scene *s, const rc_cam
 
 /* Loads case ci (a built-in scene or a node file at one of two sizes) into s; fills the
  * name and the image size. Returns 0 or -1 (printed). */
-static int load_case(const bench_args *a, int ci, int nbuiltin, rc_scene *s, const char **name,
+static int load_case(const bench_args *a, int ci, int nbuiltin, core_nodeset *s, const char **name,
                      int *w, int *h)
 {
     static const struct {
@@ -362,7 +362,7 @@ static int load_case(const bench_args *a, int ci, int nbuiltin, rc_scene *s, con
     }
     int fi = (ci - nbuiltin) / 2, big = (ci - nbuiltin) % 2;
     char err[256];
-    if (rc_scene_load_nodes(s, a->files[fi], -1.0f, -1.0f, err, sizeof err) != 0) {
+    if (core_nodeset_load_nodes(s, a->files[fi], -1.0f, -1.0f, err, sizeof err) != 0) {
         fprintf(stderr, "blobcast-bench-raycast: %s\n", err);
         return -1;
     }
@@ -408,7 +408,7 @@ int main(int argc, char **argv)
     rc_set_pass_timing(r, a.breakdown);
     int nbuiltin = a.no_builtin ? 0 : (a.poster ? 1 : (a.quick ? 2 : 5));
     int ncases = nbuiltin + 2 * a.nfiles, status = CLI_EXIT_OK;
-    rc_scene *s = rc_scene_create();
+    core_nodeset *s = core_nodeset_create();
     for (int ci = 0; ci < ncases && status == CLI_EXIT_OK; ci++) {
         const char *name;
         int w, h;
@@ -416,7 +416,7 @@ int main(int argc, char **argv)
             status = CLI_EXIT_RUNTIME;
             break;
         }
-        rc_camera c;
+        core_camera c;
         rct_camera(&c, s, w, h);
         /* with --aniso each mode runs on the isotropic frame, then on the same nodes with
          * kernel matrices (bench_aniso.h), same camera, one after the other */
@@ -432,7 +432,7 @@ int main(int argc, char **argv)
                     bench_aniso_attach(s);
                 else if (s->has_aniso) {
                     s->has_aniso = 0;
-                    rc_scene_update_bounds(s);
+                    core_nodeset_update_bounds(s);
                 }
                 snprintf(aname, sizeof aname, "%s%s", name, an ? "+aniso" : "");
                 fprintf(stderr, "blobcast-bench-raycast: %s %dx%d %s\n", aname, w, h,
@@ -448,7 +448,7 @@ int main(int argc, char **argv)
         }
     }
     rc_set_early_out(r, 1);
-    rc_scene_destroy(s);
+    core_nodeset_destroy(s);
     rc_renderer_destroy(r);
     glctx_destroy(ctx);
     if (a.out && fclose(f) != 0)

@@ -10,7 +10,7 @@
 # legend at two sizes and the water preset at 640x480. The dumps come from blobcast-sim in
 # DIR (default build/bin), written to a temporary folder. Exit 0 when every image is the
 # same, 1 when one differs or is missing (named on stderr). Viewers built before the
-# viewer's frames used libpng's fast mode (rc_img_write_png_rgba_fast) write other bytes for
+# viewer's frames used libpng's fast mode (view_img_write_png_rgba_fast) write other bytes for
 # the same pixels: compare two builds from the same side of that change.
 set -eu
 case "${1:-}" in -h | --help) sed -n '2,/^[^#]/p' "$0" | grep '^#' | sed 's/^# \{0,1\}//'; exit 0 ;; esac

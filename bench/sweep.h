@@ -28,7 +28,7 @@ typedef enum sw_method {
 /* One configuration: what to render, independent of the scene. */
 typedef struct sw_config {
     char name[48]; /* unique within a field, e.g. "safe-exact-i8", "newton4-knn16-a64" */
-    rc_field field;
+    core_field field;
     sw_method method;
     rc_opts opts;   /* SW_RAYCAST */
     int mc_n;       /* SW_MCUBES: cells along the longest axis */
@@ -54,7 +54,7 @@ typedef struct sw_result {
     double ms_extract; /* marching cubes: median extraction ms */
     double ms_raster;  /* marching cubes: median rasterisation ms */
     int frames;        /* timed frames (same-scene + new-scene) */
-    rc_metrics m;
+    core_metrics m;
     rc_stats st;
     uint32_t mc_tris;
     int pareto_depth, pareto_cov; /* on the front of (ms_new, error) among ray caster rows */
@@ -62,11 +62,11 @@ typedef struct sw_result {
 } sw_result;
 
 /* A scene of the sweep: a file under bench/scenes, a name, and the image size used. */
-typedef struct sw_scene {
+typedef struct sw_case {
     char name[64];
     char path[512];
     int width, height;
-} sw_scene;
+} sw_case;
 
 typedef struct sw_timing {
     int repeat;         /* timed frames per measurement (median) */
@@ -78,16 +78,17 @@ typedef struct sw_timing {
  * holds (NULL: unknown). */
 typedef struct sw_gl {
     rc_renderer *r;
-    const rc_scene *cached;
+    const core_nodeset *cached;
 } sw_gl;
 
 /* Measures one ray caster configuration. s0 and s1 hold the same nodes at different
  * addresses: alternating them makes every frame a new scene for the renderer's cache. */
-void sw_measure_raycast(sw_gl *g, const rc_scene *s0, const rc_scene *s1, const rc_camera *cam,
-                        const rc_cpuref_image *ref, const sw_timing *tm, sw_result *res);
+void sw_measure_raycast(sw_gl *g, const core_nodeset *s0, const core_nodeset *s1,
+                        const core_camera *cam, const core_cpuref_image *ref, const sw_timing *tm,
+                        sw_result *res);
 /* Measures one marching-cubes configuration (CPU only). */
-void sw_measure_mcubes(const rc_scene *scene, const rc_camera *cam, const rc_cpuref_image *ref,
-                       const sw_timing *tm, sw_result *res);
+void sw_measure_mcubes(const core_nodeset *scene, const core_camera *cam,
+                       const core_cpuref_image *ref, const sw_timing *tm, sw_result *res);
 
 /* Marks pareto_depth / pareto_cov (ms_new) and same_depth / same_cov (ms_frame) over the ok
  * ray caster rows of one scene, per field. */
@@ -95,17 +96,17 @@ void sw_pareto_mark(sw_result *rows, int n);
 
 /* CSV: one header line, one row per result. meta lines start with '#'. */
 void sw_csv_header(FILE *f);
-void sw_csv_row(FILE *f, const sw_scene *sc, uint32_t nodes, const sw_result *r);
+void sw_csv_row(FILE *f, const sw_case *sc, uint32_t nodes, const sw_result *r);
 
 /* Writes the gnuplot data files and script under dir (prefix "sweep") and runs gnuplot into
  * dir/sweep-chart.png. rows[s] holds nrows[s] results of scene s. Returns 0, or a negative code
  * with a message in err (gnuplot missing is -ENOENT). */
-int sw_plot(const char *dir, const sw_scene *scenes, int nscenes, sw_result *const *rows,
+int sw_plot(const char *dir, const sw_case *scenes, int nscenes, sw_result *const *rows,
             const int *nrows, const char *title, char *err, size_t errlen);
 
 /* The claims, against the goals: exact-mode error of the default, the default on the front,
  * ray casting against marching cubes at equal error. Printed to f. */
-void sw_summary(FILE *f, const sw_scene *scenes, int nscenes, sw_result *const *rows,
+void sw_summary(FILE *f, const sw_case *scenes, int nscenes, sw_result *const *rows,
                 const int *nrows);
 
 #endif

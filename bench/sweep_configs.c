@@ -28,7 +28,7 @@ typedef struct sw_list {
     int n, cap;
 } sw_list;
 
-static sw_config *push(sw_list *l, rc_field field, sw_method method)
+static sw_config *push(sw_list *l, core_field field, sw_method method)
 {
     if (l->n == l->cap) {
         l->cap = l->cap ? 2 * l->cap : 64;
@@ -46,7 +46,7 @@ static sw_config *push(sw_list *l, rc_field field, sw_method method)
 /* Names: "<solver><iters>-<sum>[-a<res>][-cull]". Interior culling (exact sums only) costs
  * seconds of CPU per new fluid frame, so it is off by default and its configurations run only
  * on the smaller scenes (not core). */
-static void rc_cfg(sw_list *l, rc_field field, rc_solver solver, int iters, rc_sum sum, int k,
+static void rc_cfg(sw_list *l, core_field field, rc_solver solver, int iters, rc_sum sum, int k,
                    int amb, int cull)
 {
     sw_config *c = push(l, field, SW_RAYCAST);
@@ -75,7 +75,7 @@ static void rc_cfg(sw_list *l, rc_field field, rc_solver solver, int iters, rc_s
              iters, sum_s, cull ? "-cull" : "");
     rc_opts d = rc_opts_default();
     c->is_default = solver == d.solver && iters == d.iters && sum == d.sum &&
-                    cull == d.cull_interior && field == RC_FIELD_BOUNDED;
+                    cull == d.cull_interior && field == CORE_FIELD_BOUNDED;
     int it_core = solver == RC_SOLVER_SAFE ? iters == d.iters : (iters == 4 || iters == 8);
     int sum_core = sum == RC_SUM_EXACT || sum == RC_SUM_BRUTE ||
                    (sum == RC_SUM_KNN && k == 16 && amb == 64) ||
@@ -83,7 +83,7 @@ static void rc_cfg(sw_list *l, rc_field field, rc_solver solver, int iters, rc_s
     c->core = it_core && sum_core && !cull;
 }
 
-static void mc_cfg(sw_list *l, rc_field field, int n)
+static void mc_cfg(sw_list *l, core_field field, int n)
 {
     sw_config *c = push(l, field, SW_MCUBES);
     c->mc_n = n;
@@ -102,7 +102,7 @@ int sw_configs_build(sw_config **out, int mc_max, int amb_max)
     static const int mcs_b[] = {32, 48, 64, 96, 128, 192, 256, 384, 512};
     static const int mcs_c[] = {32, 64, 128, 256, 512};
     for (int f = 0; f < 2; f++) {
-        rc_field field = f ? RC_FIELD_CLASSIC : RC_FIELD_BOUNDED;
+        core_field field = f ? CORE_FIELD_CLASSIC : CORE_FIELD_BOUNDED;
         for (size_t i = 0; i < sizeof safe_iters / sizeof *safe_iters; i++)
             rc_cfg(&l, field, RC_SOLVER_SAFE, safe_iters[i], RC_SUM_EXACT, d.knn_k, d.ambient_res,
                    0);
@@ -111,7 +111,7 @@ int sw_configs_build(sw_config **out, int mc_max, int amb_max)
                    d.ambient_res, 0);
         rc_cfg(&l, field, RC_SOLVER_SAFE, d.iters, RC_SUM_EXACT, d.knn_k, d.ambient_res, 1);
         rc_cfg(&l, field, RC_SOLVER_NEWTON, 8, RC_SUM_EXACT, d.knn_k, d.ambient_res, 1);
-        if (field == RC_FIELD_BOUNDED) {
+        if (field == CORE_FIELD_BOUNDED) {
             for (int s = 0; s < 2; s++) {
                 rc_solver sv = s ? RC_SOLVER_NEWTON : RC_SOLVER_SAFE;
                 for (size_t i = 0; i < sizeof ks / sizeof *ks; i++)

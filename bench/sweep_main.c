@@ -93,18 +93,18 @@ static void default_scene_dir(char *dir, size_t len)
 }
 
 /* Splits "a,b@WxH,c" into scenes; a name without '/' or ".csv" is looked up in scene_dir. */
-static int parse_scenes(const char *list, const char *scene_dir, sw_scene **out, int *n)
+static int parse_scenes(const char *list, const char *scene_dir, sw_case **out, int *n)
 {
     char *copy = xstrdup(list);
     int cap = 8, cnt = 0;
-    sw_scene *v = xcalloc((size_t)cap, sizeof *v);
+    sw_case *v = xcalloc((size_t)cap, sizeof *v);
     for (char *save = NULL, *tok = strtok_r(copy, ",", &save); tok;
          tok = strtok_r(NULL, ",", &save)) {
         if (cnt == cap) {
             cap *= 2;
             v = xrealloc_array(v, (size_t)cap, sizeof *v);
         }
-        sw_scene *sc = &v[cnt];
+        sw_case *sc = &v[cnt];
         memset(sc, 0, sizeof *sc);
         sc->width = 256;
         sc->height = 256;
@@ -152,16 +152,16 @@ static int parse_scenes(const char *list, const char *scene_dir, sw_scene **out,
     return 0;
 }
 
-static void scene_copy(rc_scene *dst, const rc_scene *src, rc_field field)
+static void scene_copy(core_nodeset *dst, const core_nodeset *src, core_field field)
 {
-    rc_scene_clear(dst);
+    core_nodeset_clear(dst);
     for (uint32_t i = 0; i < src->count; i++) {
-        const rc_node *a = &src->nodes[i];
-        rc_scene_add(dst, a->x, a->y, a->z, a->r, a->s, a->attr);
+        const core_node *a = &src->nodes[i];
+        core_nodeset_add(dst, a->x, a->y, a->z, a->r, a->s, a->attr);
     }
     dst->threshold = src->threshold;
     dst->field = field;
-    rc_scene_update_bounds(dst);
+    core_nodeset_update_bounds(dst);
 }
 
 /* ---- progress bar on stderr ---- */
@@ -307,12 +307,12 @@ static int parse_args(int argc, char **argv, sw_args *a)
 
 /* Loads every scene before any work (a bad file fails before minutes of work). Returns the
  * scenes, or NULL after printing why. */
-static rc_scene **load_scenes(const sw_scene *scenes, int nsc, const char *scene_dir)
+static core_nodeset **load_scenes(const sw_case *scenes, int nsc, const char *scene_dir)
 {
-    rc_scene **sc = xcalloc((size_t)nsc, sizeof *sc);
+    core_nodeset **sc = xcalloc((size_t)nsc, sizeof *sc);
     for (int s = 0; s < nsc; s++) {
         char err[512];
-        sc[s] = rc_scene_create();
+        sc[s] = core_nodeset_create();
         struct stat st;
         if (stat(scenes[s].path, &st) != 0) {
             fprintf(stderr,
@@ -321,7 +321,7 @@ static rc_scene **load_scenes(const sw_scene *scenes, int nsc, const char *scene
                     scenes[s].name, scenes[s].path, scene_dir);
             return NULL;
         }
-        if (rc_scene_load_nodes(sc[s], scenes[s].path, -1.0f, -1.0f, err, sizeof err) != 0) {
+        if (core_nodeset_load_nodes(sc[s], scenes[s].path, -1.0f, -1.0f, err, sizeof err) != 0) {
             fprintf(stderr, "blobcast-bench: %s\n", err);
             return NULL;
         }
@@ -341,12 +341,12 @@ typedef struct sw_run {
     sw_timing tm;
     sw_progress pg;
     sw_gl gl;
-    rc_scene *scene, *twin; /* the same nodes at two addresses (sw_measure_raycast) */
+    core_nodeset *scene, *twin; /* the same nodes at two addresses (sw_measure_raycast) */
     int failed;
 } sw_run;
 
 /* Marks the rows of one field skipped with a reason. */
-static void skip_field(sw_run *run, sw_result *rows, rc_field field, const char *why)
+static void skip_field(sw_run *run, sw_result *rows, core_field field, const char *why)
 {
     for (int i = 0; i < run->ncfg; i++) {
         if (run->cfgs[i].field != field)
@@ -361,12 +361,12 @@ static void skip_field(sw_run *run, sw_result *rows, rc_field field, const char 
 
 /* One scene with one field: the CPU reference, then every configuration of that field into
  * rows. Returns 0, or -1 when the reference fails (printed). */
-static int run_field(sw_run *run, const sw_scene *scn, const rc_scene *src, rc_field field,
+static int run_field(sw_run *run, const sw_case *scn, const core_nodeset *src, core_field field,
                      sw_result *rows)
 {
     const sw_args *a = run->args;
-    const char *fname = field == RC_FIELD_CLASSIC ? "classic" : "bounded";
-    if (field == RC_FIELD_CLASSIC && src->count > (uint32_t)a->classic_max) {
+    const char *fname = field == CORE_FIELD_CLASSIC ? "classic" : "bounded";
+    if (field == CORE_FIELD_CLASSIC && src->count > (uint32_t)a->classic_max) {
         char why[96];
         snprintf(why, sizeof why, "classic field skipped above %d nodes (--classic-max)",
                  a->classic_max);
@@ -376,24 +376,24 @@ static int run_field(sw_run *run, const sw_scene *scn, const rc_scene *src, rc_f
     scene_copy(run->scene, src, field);
     scene_copy(run->twin, src, field);
     run->gl.cached = NULL;
-    rc_camera cam;
+    core_camera cam;
     memset(&cam, 0, sizeof cam);
     cam.width = scn->width;
     cam.height = scn->height;
     cam.fov_deg = 40;
     cam.up[1] = 1;
     /* one camera per scene for both fields: framed on the bounded field's bounds */
-    rc_camera_frame_bounds(&cam, src->bounds_min, src->bounds_max);
+    core_camera_frame_bounds(&cam, src->bounds_min, src->bounds_max);
     char what[128];
     snprintf(what, sizeof what, "%s %s reference", scn->name, fname);
     progress(&run->pg, what);
-    rc_cpuref_image *ref = rc_cpuref_image_create();
-    rc_cpuref_opts ro = rc_cpuref_opts_default();
-    int rc = rc_cpuref_render(run->scene, &cam, &ro, ref);
+    core_cpuref_image *ref = core_cpuref_image_create();
+    core_cpuref_opts ro = core_cpuref_opts_default();
+    int rc = core_cpuref_render(run->scene, &cam, &ro, ref);
     run->pg.done++;
     if (rc != 0) {
         fprintf(stderr, "\nblobcast-bench: %s: reference failed (%d)\n", scn->name, rc);
-        rc_cpuref_image_destroy(ref);
+        core_cpuref_image_destroy(ref);
         return -1;
     }
     for (int i = 0; i < run->ncfg; i++) {
@@ -418,7 +418,7 @@ static int run_field(sw_run *run, const sw_scene *scn, const rc_scene *src, rc_f
         run->failed += r->status < 0;
         run->pg.done++;
     }
-    rc_cpuref_image_destroy(ref);
+    core_cpuref_image_destroy(ref);
     return 0;
 }
 
@@ -438,7 +438,7 @@ static FILE *open_csv(const sw_args *a, const char *date, const char *machine, c
             "mc-max %d%s; ms_frame: the same scene again, ms_new: a new scene every frame "
             "(the headline); wall clock until glFinish, ms_gl = ms_new - ms_prep; ms_timer_query: "
             "the GL timer query, not frame "
-            "time on llvmpipe; marching cubes rasterised on the CPU (rc_mesh_raster, 1 thread)\n",
+            "time on llvmpipe; marching cubes rasterised on the CPU (mesh_raster, 1 thread)\n",
             a->repeat, a->budget, a->full_max, a->brute_max, a->classic_max, a->amb_max, a->mc_max,
             a->quick ? ", quick" : "");
     sw_csv_header(csv);
@@ -447,7 +447,7 @@ static FILE *open_csv(const sw_args *a, const char *date, const char *machine, c
 }
 
 /* DIR/sweep-summary.txt, the summary on stdout and the chart. Returns 0 or 1 (printed). */
-static int write_reports(const sw_args *a, const sw_scene *scenes, int nsc, sw_result *const *rows,
+static int write_reports(const sw_args *a, const sw_case *scenes, int nsc, sw_result *const *rows,
                          const int *nrows, const char *date, const char *machine)
 {
     char path[700], err[512];
@@ -488,7 +488,7 @@ int main(int argc, char **argv)
         default_scene_dir(scene_dir, sizeof scene_dir);
     sw_config *cfgs = NULL;
     int ncfg = sw_configs_build(&cfgs, a.mc_max, a.amb_max);
-    sw_scene *scenes = NULL;
+    sw_case *scenes = NULL;
     int nsc = 0;
     if (parse_scenes(a.scenes_arg, scene_dir, &scenes, &nsc) != 0)
         return 2;
@@ -501,7 +501,7 @@ int main(int argc, char **argv)
         for (int s = 0; s < nsc; s++)
             for (int i = 0; i < ncfg; i++)
                 printf("%s,%s,%s\n", scenes[s].name,
-                       cfgs[i].field == RC_FIELD_CLASSIC ? "classic" : "bounded", cfgs[i].name);
+                       cfgs[i].field == CORE_FIELD_CLASSIC ? "classic" : "bounded", cfgs[i].name);
         free(cfgs);
         free(scenes);
         return 0;
@@ -510,7 +510,7 @@ int main(int argc, char **argv)
         fprintf(stderr, "blobcast-bench: cannot create %s: %s\n", a.out_dir, strerror(errno));
         return 1;
     }
-    rc_scene **sc = load_scenes(scenes, nsc, scene_dir);
+    core_nodeset **sc = load_scenes(scenes, nsc, scene_dir);
     if (!sc)
         return 1;
 
@@ -539,15 +539,15 @@ int main(int argc, char **argv)
                            .tty = isatty(2),
                            .last_pct = -1,
                            .t0 = bc_clock_s(CLOCK_MONOTONIC)};
-    run.scene = rc_scene_create();
-    run.twin = rc_scene_create();
+    run.scene = core_nodeset_create();
+    run.twin = core_nodeset_create();
     sw_result **rows = xcalloc((size_t)nsc, sizeof *rows);
     int *nrows = xcalloc((size_t)nsc, sizeof *nrows);
     for (int s = 0; s < nsc; s++) {
         rows[s] = xcalloc((size_t)ncfg, sizeof **rows);
         nrows[s] = ncfg;
         for (int fi = 0; fi < 2; fi++)
-            if (run_field(&run, &scenes[s], sc[s], fi ? RC_FIELD_CLASSIC : RC_FIELD_BOUNDED,
+            if (run_field(&run, &scenes[s], sc[s], fi ? CORE_FIELD_CLASSIC : CORE_FIELD_BOUNDED,
                           rows[s]) != 0)
                 return 1;
         sw_pareto_mark(rows[s], nrows[s]);
@@ -569,13 +569,13 @@ int main(int argc, char **argv)
     }
     for (int s = 0; s < nsc; s++) {
         free(rows[s]);
-        rc_scene_destroy(sc[s]);
+        core_nodeset_destroy(sc[s]);
     }
     free(rows);
     free(nrows);
     free(sc);
-    rc_scene_destroy(run.scene);
-    rc_scene_destroy(run.twin);
+    core_nodeset_destroy(run.scene);
+    core_nodeset_destroy(run.twin);
     free(scenes);
     free(cfgs);
     rc_renderer_destroy(run.gl.r);

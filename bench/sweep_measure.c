@@ -13,8 +13,8 @@
  * measured on the last frame's read-back (the image is the same in both series: the cache never
  * changes a pixel).
  *
- * Marching cubes. Every frame is a new scene: extraction (rc_mcubes_extract) then the CPU
- * rasteriser (rc_mesh_raster, single thread) with the same camera; ms_frame = ms_new = the
+ * Marching cubes. Every frame is a new scene: extraction (mesh_mcubes_extract) then the CPU
+ * rasteriser (mesh_raster, single thread) with the same camera; ms_frame = ms_new = the
  * median of the sums, the two parts' medians reported beside it.
  */
 #include "sweep.h"
@@ -36,7 +36,7 @@ typedef struct sw_bufs {
     float *depth, *normal;
 } sw_bufs;
 
-static void bufs_alloc(sw_bufs *b, const rc_camera *cam)
+static void bufs_alloc(sw_bufs *b, const core_camera *cam)
 {
     size_t np = (size_t)cam->width * (size_t)cam->height;
     b->mask = xmalloc_array(np, 1);
@@ -58,8 +58,8 @@ static void fail(sw_result *res, int status, const char *why)
 }
 
 /* One timed frame of the ray caster; returns wall ms, or NAN on failure. */
-static double rc_frame(rc_renderer *r, const rc_scene *s, const rc_camera *cam, const rc_opts *o,
-                       rc_stats *st)
+static double rc_frame(rc_renderer *r, const core_nodeset *s, const core_camera *cam,
+                       const rc_opts *o, rc_stats *st)
 {
     double t0 = bench_clock_ms(CLOCK_MONOTONIC);
     if (rc_render(r, s, cam, o, st) != 0)
@@ -68,12 +68,13 @@ static double rc_frame(rc_renderer *r, const rc_scene *s, const rc_camera *cam, 
     return bench_clock_ms(CLOCK_MONOTONIC) - t0;
 }
 
-void sw_measure_raycast(sw_gl *g, const rc_scene *s0, const rc_scene *s1, const rc_camera *cam,
-                        const rc_cpuref_image *ref, const sw_timing *tm, sw_result *res)
+void sw_measure_raycast(sw_gl *g, const core_nodeset *s0, const core_nodeset *s1,
+                        const core_camera *cam, const core_cpuref_image *ref, const sw_timing *tm,
+                        sw_result *res)
 {
     rc_renderer *r = g->r;
     /* start on the copy the cache holds, so the warm-up rebuilds nothing it need not */
-    const rc_scene *scene = g->cached == s1 ? s1 : s0, *twin = scene == s0 ? s1 : s0;
+    const core_nodeset *scene = g->cached == s1 ? s1 : s0, *twin = scene == s0 ? s1 : s0;
     const rc_opts *o = &res->cfg->opts;
     if (o->sum == RC_SUM_BRUTE && scene->count > tm->brute_max) {
         char why[96];
@@ -125,8 +126,8 @@ void sw_measure_raycast(sw_gl *g, const rc_scene *s0, const rc_scene *s1, const 
     bufs_alloc(&b, cam);
     if (rc_read(r, NULL, b.depth, b.normal, b.mask) != 0)
         fail(res, -1, "rc_read failed");
-    else if (rc_metrics_compare(ref, b.mask, b.depth, b.normal, ref->r_min, &res->m) != 0)
-        fail(res, -1, "rc_metrics_compare failed");
+    else if (core_metrics_compare(ref, b.mask, b.depth, b.normal, ref->r_min, &res->m) != 0)
+        fail(res, -1, "core_metrics_compare failed");
     bufs_free(&b);
 out:
     free(wall);
@@ -134,25 +135,25 @@ out:
     free(prep);
 }
 
-void sw_measure_mcubes(const rc_scene *scene, const rc_camera *cam, const rc_cpuref_image *ref,
-                       const sw_timing *tm, sw_result *res)
+void sw_measure_mcubes(const core_nodeset *scene, const core_camera *cam,
+                       const core_cpuref_image *ref, const sw_timing *tm, sw_result *res)
 {
     int n = tm->repeat;
     double *tot = xmalloc_array((size_t)n, sizeof *tot);
     double *ext = xmalloc_array((size_t)n, sizeof *ext);
     double *ras = xmalloc_array((size_t)n, sizeof *ras);
-    rc_mesh *mesh = rc_mesh_create();
-    rc_mcubes_opts mo = rc_mcubes_opts_default();
+    mesh_tris *mesh = mesh_tris_create();
+    mesh_mcubes_opts mo = mesh_mcubes_opts_default();
     mo.n = res->cfg->mc_n;
     sw_bufs b;
     bufs_alloc(&b, cam);
     int k = 0;
     for (double used = 0.0; k < n && (k == 0 || used < tm->budget_ms); k++) {
         double t0 = bench_clock_ms(CLOCK_MONOTONIC);
-        int rc = rc_mcubes_extract(scene, &mo, mesh, NULL);
+        int rc = mesh_mcubes_extract(scene, &mo, mesh, NULL);
         double t1 = bench_clock_ms(CLOCK_MONOTONIC);
         if (rc == 0)
-            rc = rc_mesh_raster(mesh, cam, b.mask, b.depth, b.normal);
+            rc = mesh_raster(mesh, cam, b.mask, b.depth, b.normal);
         double t2 = bench_clock_ms(CLOCK_MONOTONIC);
         if (rc != 0) {
             fail(res, -1, rc == -E2BIG ? "mesh too large" : "marching cubes failed");
@@ -168,11 +169,11 @@ void sw_measure_mcubes(const rc_scene *scene, const rc_camera *cam, const rc_cpu
     res->ms_extract = bench_median(ext, k);
     res->ms_raster = bench_median(ras, k);
     res->mc_tris = mesh->ntris;
-    if (rc_metrics_compare(ref, b.mask, b.depth, b.normal, ref->r_min, &res->m) != 0)
-        fail(res, -1, "rc_metrics_compare failed");
+    if (core_metrics_compare(ref, b.mask, b.depth, b.normal, ref->r_min, &res->m) != 0)
+        fail(res, -1, "core_metrics_compare failed");
 out:
     bufs_free(&b);
-    rc_mesh_destroy(mesh);
+    mesh_tris_destroy(mesh);
     free(tot);
     free(ext);
     free(ras);

@@ -38,7 +38,7 @@ static int cmp_ms(const void *a, const void *b)
 }
 
 /* Writes one series file; returns the number of points. */
-static int write_series(const char *path, sw_result *rows, int n, rc_field field, sw_series ser)
+static int write_series(const char *path, sw_result *rows, int n, core_field field, sw_series ser)
 {
     FILE *f = fopen(path, "w");
     if (!f)
@@ -97,7 +97,7 @@ static int run_gnuplot(const char *script)
     return WIFEXITED(st) && WEXITSTATUS(st) == 0 ? 0 : -EIO;
 }
 
-int sw_plot(const char *dir, const sw_scene *scenes, int nscenes, sw_result *const *rows,
+int sw_plot(const char *dir, const sw_case *scenes, int nscenes, sw_result *const *rows,
             const int *nrows, const char *title, char *err, size_t errlen)
 {
     char sub[600], path[800], gp[700];
@@ -114,7 +114,7 @@ int sw_plot(const char *dir, const sw_scene *scenes, int nscenes, sw_result *con
                 snprintf(path, sizeof path, "%s/%s-%s-%s.dat", sub, scenes[s].name,
                          fi ? "classic" : "bounded", series_name[k]);
                 int m = write_series(path, rows[s], nrows[s],
-                                     fi ? RC_FIELD_CLASSIC : RC_FIELD_BOUNDED, (sw_series)k);
+                                     fi ? CORE_FIELD_CLASSIC : CORE_FIELD_BOUNDED, (sw_series)k);
                 if (m < 0) {
                     snprintf(err, errlen, "cannot write %s: %s", path, strerror(-m));
                     return m;

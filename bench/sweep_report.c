@@ -82,12 +82,12 @@ void sw_csv_header(FILE *f)
             "same_cov\n");
 }
 
-void sw_csv_row(FILE *f, const sw_scene *sc, uint32_t nodes, const sw_result *r)
+void sw_csv_row(FILE *f, const sw_case *sc, uint32_t nodes, const sw_result *r)
 {
     const sw_config *c = r->cfg;
     int rc = c->method == SW_RAYCAST;
     fprintf(f, "%s,%u,%d,%d,%s,%s,%s,", sc->name, nodes, sc->width, sc->height,
-            c->field == RC_FIELD_CLASSIC ? "classic" : "bounded",
+            c->field == CORE_FIELD_CLASSIC ? "classic" : "bounded",
             rc ? (c->opts.sum == RC_SUM_BRUTE ? "brute" : "raycast") : "mcubes", c->name);
     if (rc)
         fprintf(f, "%s,%d,%s,%d,%d,%d,,", solver_name(c->opts.solver), c->opts.iters,
@@ -100,7 +100,7 @@ void sw_csv_row(FILE *f, const sw_scene *sc, uint32_t nodes, const sw_result *r)
         fprintf(f, "%s\n", ",,,,,,,,,,,,,,,,,,,,,,,,,,");
         return;
     }
-    const rc_metrics *m = &r->m;
+    const core_metrics *m = &r->m;
     /* ms_gl: the new frame's wall time after its CPU preparation (ms_new - ms_prep) */
     fprintf(f, "%d,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,", r->frames, r->ms_frame, r->ms_new,
             r->ms_gpu, r->ms_prep, rc ? r->ms_new - r->ms_prep : 0.0, r->ms_extract, r->ms_raster);
@@ -117,7 +117,7 @@ void sw_csv_row(FILE *f, const sw_scene *sc, uint32_t nodes, const sw_result *r)
     fprintf(f, "%d,%d,%d,%d\n", r->pareto_depth, r->pareto_cov, r->same_depth, r->same_cov);
 }
 
-static const sw_result *find_default(const sw_result *rows, int n, rc_field field)
+static const sw_result *find_default(const sw_result *rows, int n, core_field field)
 {
     rc_opts d = rc_opts_default();
     for (int i = 0; i < n; i++) {
@@ -135,7 +135,7 @@ static const char *verdict(int ok)
     return ok ? "met" : "NOT met";
 }
 
-void sw_summary(FILE *f, const sw_scene *scenes, int nscenes, sw_result *const *rows,
+void sw_summary(FILE *f, const sw_case *scenes, int nscenes, sw_result *const *rows,
                 const int *nrows)
 {
     rc_opts d = rc_opts_default();
@@ -145,7 +145,7 @@ void sw_summary(FILE *f, const sw_scene *scenes, int nscenes, sw_result *const *
             solver_name(d.solver), d.iters, sum_name(d.sum), d.cull_interior ? "on" : "off");
     for (int s = 0; s < nscenes; s++) {
         for (int fi = 0; fi < 2; fi++) {
-            rc_field field = fi ? RC_FIELD_CLASSIC : RC_FIELD_BOUNDED;
+            core_field field = fi ? CORE_FIELD_CLASSIC : CORE_FIELD_BOUNDED;
             const char *fname = fi ? "classic" : "bounded";
             const sw_result *def = find_default(rows[s], nrows[s], field);
             if (!def)
@@ -155,7 +155,7 @@ void sw_summary(FILE *f, const sw_scene *scenes, int nscenes, sw_result *const *
                 fprintf(f, "  default (%s): %s\n", def->cfg->name, def->reason);
                 continue;
             }
-            const rc_metrics *m = &def->m;
+            const core_metrics *m = &def->m;
             fprintf(f,
                     "  default %s: %.2f ms/frame (%.2f same scene); coverage mismatch %.4f %% "
                     "(goal <= 0.01 %%: %s; %.4f %% unambiguous), depth rms %.2e R (goal <= "

@@ -11,7 +11,7 @@
 // The shaders work on q because along a ray q = alpha - w^2 / R^2 with alpha = 1 - b^2 / R^2
 // (b the ray's distance from p) is a cheap quadratic in t; u = 1 - q.
 
-// One node as the GPU sees it: render/core/nodeset.h's rc_node (32 bytes, asserted there).
+// One node as the GPU sees it: render/core/nodeset.h's core_node (32 bytes, asserted there).
 struct rc_node_gpu {
     vec4 pr; // centre, support radius R
     vec4 sa; // strength s, attribute, ball radius (written by the ray caster), 0

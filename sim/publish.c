@@ -95,8 +95,8 @@ aniso_stats sph_publisher_aniso_stats(const sph_publisher *p)
 
 int sph_publisher_publish_scene(sph_publisher *p, const sph_world *w)
 {
-    geom_scene g;
-    geom_scene_init(&g);
+    geom_stage g;
+    geom_stage_init(&g);
     geom_set_tank(&g, w->tank.min, w->tank.max);
     for (uint32_t i = 0; i < w->obstacle_count && i < GEOM_MAX_SHAPES; i++) {
         const geom_shape *o = &w->obstacles[i];

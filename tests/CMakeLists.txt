@@ -87,8 +87,8 @@ blobcast_test(test_core_camera SOURCES test_core_camera.c LIBS blobcast_render_c
 blobcast_test(test_core_field SOURCES test_core_field.c LIBS blobcast_render_core TIMEOUT 60)
 blobcast_test(test_core_cpuref SOURCES test_core_cpuref.c LIBS blobcast_render_core TIMEOUT 60)
 blobcast_test(test_core_aniso SOURCES test_core_aniso.c LIBS blobcast_render_mesh TIMEOUT 120)
-blobcast_test(test_core_image SOURCES test_core_image.c LIBS blobcast_render_core TIMEOUT 30)
-blobcast_test(test_core_scene SOURCES test_core_scene.c LIBS blobcast_render_core TIMEOUT 30)
+blobcast_test(test_core_image SOURCES test_core_image.c LIBS blobcast_view_image blobcast_render_core TIMEOUT 30)
+blobcast_test(test_core_nodeset SOURCES test_core_nodeset.c LIBS blobcast_render_core TIMEOUT 30)
 blobcast_test(test_mesh_mcubes SOURCES test_mesh_mcubes.c LIBS blobcast_render_mesh TIMEOUT 60)
 blobcast_test(test_mesh_limits SOURCES test_mesh_limits.c LIBS blobcast_render_mesh TIMEOUT 60)
 
@@ -111,8 +111,8 @@ blobcast_test(test_rc_field_glsl SOURCES test_rc_field_glsl.c LIBS blobcast_rayc
 blobcast_test(test_glctx SOURCES test_glctx.c LIBS blobcast_gl TIMEOUT 60)
 blobcast_test(test_glctx_osmesa SOURCES test_glctx.c LIBS blobcast_gl_osmesa TIMEOUT 60)
 blobcast_test(test_view_cli SOURCES test_view_cli.c
-  LIBS blobcast_gl blobcast_render_core blobcast_common TIMEOUT 120)
-blobcast_test(test_view_ring SOURCES test_view_ring.c LIBS blobcast_gl blobcast_render_core blobcast_common
+  LIBS blobcast_view_image blobcast_view_image blobcast_gl blobcast_render_core blobcast_common TIMEOUT 120)
+blobcast_test(test_view_ring SOURCES test_view_ring.c LIBS blobcast_view_image blobcast_gl blobcast_render_core blobcast_common
   TIMEOUT 120)
 # What the viewer's window allows itself (key M's sums), no GL.
 blobcast_test(test_view_live SOURCES test_view_live.c LIBS blobcast_view TIMEOUT 30)
@@ -130,7 +130,7 @@ add_dependencies(test_view_ring blobcast-view)
 # Files of other programs through blobcast-ring export/import and blobcast-view; VTK files
 # are also opened by VTK's own reader, through Debian's python3 (python3-vtk9).
 blobcast_test(test_files SOURCES test_files.c
-  LIBS blobcast_gl blobcast_render_core blobcast_common TIMEOUT 180)
+  LIBS blobcast_view_image blobcast_view_image blobcast_gl blobcast_render_core blobcast_common TIMEOUT 180)
 add_dependencies(test_files blobcast-view blobcast-ring)
 find_program(BC_DEBIAN_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
 set_property(TEST test_files APPEND PROPERTY ENVIRONMENT "BLOBCAST_VTK_PYTHON=${BC_DEBIAN_PYTHON}")

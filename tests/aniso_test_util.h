@@ -46,13 +46,13 @@ static inline void aniso_matrix(const double q[9], const double a[3], float g[6]
 }
 
 /* Gives s (its nodes already added) the matrices g (6 per node) and recomputes its bounds. */
-static inline void aniso_scene_attach(rc_scene *s, const float *g)
+static inline void aniso_scene_attach(core_nodeset *s, const float *g)
 {
     s->aniso = xrealloc_array(s->aniso, s->capacity ? s->capacity : 1, 6 * sizeof *s->aniso);
     for (size_t k = 0; k < 6 * (size_t)s->count; k++)
         s->aniso[k] = g[k];
     s->has_aniso = 1;
-    rc_scene_update_bounds(s);
+    core_nodeset_update_bounds(s);
 }
 
 /* Node i's matrix: a needle or pancake of condition number kappa (axes R sqrt-scaled so the

@@ -1,5 +1,5 @@
 /* fuzz_prepare: libFuzzer target for a frame's CPU preparation in the viewer: the scene's
- * nodes, the term lists' count before they are built (rc_scene_list_entries, which decides
+ * nodes, the term lists' count before they are built (core_nodeset_list_entries, which decides
  * whether a frame fits --max-memory) and the exact lists themselves (rc_lists_build).
  *
  * The input is read as nodes, 5 bytes each, on a coarse grid so that dense and coincident
@@ -24,18 +24,18 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
     if (size < 1)
         return 0;
-    rc_scene *s = rc_scene_create();
-    s->field = (data[0] & 1) ? RC_FIELD_CLASSIC : RC_FIELD_BOUNDED;
+    core_nodeset *s = core_nodeset_create();
+    s->field = (data[0] & 1) ? CORE_FIELD_CLASSIC : CORE_FIELD_BOUNDED;
     s->threshold = 0.05f + 0.1f * (float)((data[0] >> 1) & 7);
     for (size_t o = 1; o + 5 <= size && s->count < FP_MAX_NODES; o += 5) {
         const uint8_t *b = data + o;
-        rc_scene_add(s, (float)(b[0] - 128) / 8.0f, (float)(b[1] - 128) / 8.0f,
-                     (float)(b[2] - 128) / 8.0f, exp2f((float)(b[3] - 128) / 8.0f),
-                     1.0f + (float)b[4] / 64.0f, 0.0f);
+        core_nodeset_add(s, (float)(b[0] - 128) / 8.0f, (float)(b[1] - 128) / 8.0f,
+                         (float)(b[2] - 128) / 8.0f, exp2f((float)(b[3] - 128) / 8.0f),
+                         1.0f + (float)b[4] / 64.0f, 0.0f);
     }
     uint32_t n = s->count;
     uint64_t entries = 0;
-    if (rc_scene_list_entries(s, UINT64_MAX, NULL, &entries) != 0)
+    if (core_nodeset_list_entries(s, UINT64_MAX, NULL, &entries) != 0)
         abort();
     float *ball = malloc((n ? n : 1) * sizeof *ball);
     rc_ball_radii(s, ball);
@@ -46,14 +46,14 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (l.entries > entries) /* the count let through lists larger than it said */
         abort();
     uint64_t again = 0;
-    if (l.entries > 0 && rc_scene_list_entries(s, l.entries - 1, NULL, &again) != 1)
+    if (l.entries > 0 && core_nodeset_list_entries(s, l.entries - 1, NULL, &again) != 1)
         abort();
     for (uint32_t i = 0; i < n; i++) {
         uint32_t off = l.range[2 * i], cnt = l.range[2 * i + 1];
         if (cnt == 0 || (size_t)off + cnt > l.index_count || l.index[off] != i)
             abort();
         for (uint32_t j = 0; j < n; j++) {
-            const rc_node *a = &s->nodes[i], *c = &s->nodes[j];
+            const core_node *a = &s->nodes[i], *c = &s->nodes[j];
             double dx = (double)c->x - a->x, dy = (double)c->y - a->y, dz = (double)c->z - a->z;
             double reach = (double)ball[i] + c->r;
             if (j == i || dx * dx + dy * dy + dz * dz >= 0.999 * reach * reach)
@@ -67,6 +67,6 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     }
     rc_lists_free(&l);
     free(ball);
-    rc_scene_destroy(s);
+    core_nodeset_destroy(s);
     return 0;
 }

@@ -29,55 +29,55 @@ static inline double rct_rand(void) /* xorshift64, uniform in [0, 1) */
 
 /* The poster's cluster (docs/design.md section 6): n nodes uniform in the unit ball, R 0.45, T 0.3.
  */
-static inline void rct_poster(rc_scene *s, uint32_t n, uint64_t seed)
+static inline void rct_poster(core_nodeset *s, uint32_t n, uint64_t seed)
 {
     rct_state = seed ? seed : 1;
-    rc_scene_clear(s);
+    core_nodeset_clear(s);
     s->threshold = 0.3f;
-    s->field = RC_FIELD_BOUNDED;
+    s->field = CORE_FIELD_BOUNDED;
     while (s->count < n) {
         double x = rct_rand() * 2 - 1, y = rct_rand() * 2 - 1, z = rct_rand() * 2 - 1;
         if (x * x + y * y + z * z <= 1.0)
-            rc_scene_add(s, (float)x, (float)y, (float)z, 0.45f, 1.0f, (float)(x + y));
+            core_nodeset_add(s, (float)x, (float)y, (float)z, 0.45f, 1.0f, (float)(x + y));
     }
 }
 
 /* A fluid-like block: nx*ny*nz nodes on a lattice of spacing h, jittered by 0.2 h, support
  * radius 2 h (about 30 neighbours), T 0.3: what an SPH frame of a resting block looks like. */
-static inline void rct_block(rc_scene *s, int nx, int ny, int nz, double h, uint64_t seed)
+static inline void rct_block(core_nodeset *s, int nx, int ny, int nz, double h, uint64_t seed)
 {
     rct_state = seed ? seed : 1;
-    rc_scene_clear(s);
+    core_nodeset_clear(s);
     s->threshold = 0.3f;
-    s->field = RC_FIELD_BOUNDED;
+    s->field = CORE_FIELD_BOUNDED;
     for (int k = 0; k < nz; k++)
         for (int j = 0; j < ny; j++)
             for (int i = 0; i < nx; i++) {
                 double x = (i - 0.5 * (nx - 1)) * h + (rct_rand() - 0.5) * 0.4 * h;
                 double y = (j - 0.5 * (ny - 1)) * h + (rct_rand() - 0.5) * 0.4 * h;
                 double z = (k - 0.5 * (nz - 1)) * h + (rct_rand() - 0.5) * 0.4 * h;
-                rc_scene_add(s, (float)x, (float)y, (float)z, (float)(2 * h), 1.0f,
-                             (float)rct_rand());
+                core_nodeset_add(s, (float)x, (float)y, (float)z, (float)(2 * h), 1.0f,
+                                 (float)rct_rand());
             }
 }
 
-static inline void rct_camera(rc_camera *c, const rc_scene *s, int w, int h)
+static inline void rct_camera(core_camera *c, const core_nodeset *s, int w, int h)
 {
     memset(c, 0, sizeof *c);
     c->width = w;
     c->height = h;
     c->fov_deg = 40;
     c->up[1] = 1;
-    rc_camera_frame_bounds(c, s->bounds_min, s->bounds_max);
+    core_camera_frame_bounds(c, s->bounds_min, s->bounds_max);
 }
 
 /* The ray through pixel (i, j)'s centre against the sphere around node n: tc = t of the
  * closest approach to its centre, b2 = squared distance there (roots tc -+ sqrt(rho^2 - b2)). */
-static inline void rct_ray_sphere(const rc_camera *c, int i, int j, const rc_node *n, double *tc,
-                                  double *b2)
+static inline void rct_ray_sphere(const core_camera *c, int i, int j, const core_node *n,
+                                  double *tc, double *b2)
 {
     double o3[3], d[3];
-    rc_camera_ray(c, i + 0.5, j + 0.5, o3, d);
+    core_camera_ray(c, i + 0.5, j + 0.5, o3, d);
     double op[3] = {n->x - o3[0], n->y - o3[1], n->z - o3[2]};
     *tc = op[0] * d[0] + op[1] * d[1] + op[2] * d[2];
     *b2 = op[0] * op[0] + op[1] * op[1] + op[2] * op[2] - *tc * *tc;
@@ -110,7 +110,7 @@ static inline rc_renderer *rct_setup(glctx **ctx, int w, int h)
 #endif
 
 /* Renders with the GL ray caster and reads all buffers (xmalloc'd into the out pointers). */
-static inline int rct_render_read(rc_renderer *r, const rc_scene *s, const rc_camera *c,
+static inline int rct_render_read(rc_renderer *r, const core_nodeset *s, const core_camera *c,
                                   const rc_opts *o, rc_stats *st, float **depth, float **normal,
                                   uint8_t **mask)
 {

@@ -112,12 +112,12 @@ static void check_values(void)
     int sph_bad = 0;
     for (int q = 0; q < 2000; q++) {
         float R = 0.5f;
-        rc_node n = {.x = 0.1f, .y = -0.2f, .z = 0.3f, .r = R, .s = 1.5f};
+        core_node n = {.x = 0.1f, .y = -0.2f, .z = 0.3f, .r = R, .s = 1.5f};
         float g[6] = {2.0f, 0, 0, 2.0f, 0, 2.0f};
         double x[3] = {0.1 + 1.2 * R * (2 * urand() - 1), -0.2 + 1.2 * R * (2 * urand() - 1),
                        0.3 + 1.2 * R * (2 * urand() - 1)};
         double ga[3], gi[3];
-        double ka = rc_kernel_grad_g(&n, g, x, ga), ki = rc_kernel_grad(&n, x, gi);
+        double ka = core_kernel_grad_g(&n, g, x, ga), ki = core_kernel_grad(&n, x, gi);
         int bad = fabs(ka - ki) > 1e-14;
         for (int k = 0; k < 3; k++)
             bad |= fabs(ga[k] - gi[k]) > 1e-13;
@@ -132,18 +132,18 @@ static void check_values(void)
         float g[6];
         aniso_random_rotation(&rng, Q);
         aniso_matrix(Q, a, g);
-        rc_node n = {.x = (float)urand(),
-                     .y = (float)urand(),
-                     .z = (float)urand(),
-                     .r = 0.3f,
-                     .s = (float)(0.5 + urand())};
+        core_node n = {.x = (float)urand(),
+                       .y = (float)urand(),
+                       .z = (float)urand(),
+                       .r = 0.3f,
+                       .s = (float)(0.5 + urand())};
         double mm[3][3];
         gram(g, mm);
         for (int p = 0; p < 25; p++) {
             double v[3] = {(2 * urand() - 1) * 0.6, (2 * urand() - 1) * 0.6,
                            (2 * urand() - 1) * 0.6};
             double x[3] = {n.x + v[0], n.y + v[1], n.z + v[2]}, gr[3];
-            double k = rc_kernel_grad_g(&n, g, x, gr);
+            double k = core_kernel_grad_g(&n, g, x, gr);
             double u = quad_form(mm, v, v);
             double kt = u < 1.0 ? n.s * (1 - u) * (1 - u) : 0.0;
             val_bad += fabs(k - kt) > 1e-12 * n.s;
@@ -155,7 +155,8 @@ static void check_values(void)
                 xp[c] += h;
                 xm[c] -= h;
                 double fd =
-                    (rc_kernel_grad_g(&n, g, xp, dum) - rc_kernel_grad_g(&n, g, xm, dum)) / (2 * h);
+                    (core_kernel_grad_g(&n, g, xp, dum) - core_kernel_grad_g(&n, g, xm, dum)) /
+                    (2 * h);
                 double scale = 4.0 * n.s * 400.0; /* |grad K| <= 4 s sigma_max (<= 20 here) */
                 double e = fabs(fd - gr[c]) / scale;
                 worst_g = fmax(worst_g, e);
@@ -168,14 +169,15 @@ static void check_values(void)
           grad_bad, 3 * pts, worst_g);
 }
 
-static void random_aniso_scene(rc_scene *s, int n, double spread, double kappa)
+static void random_aniso_scene(core_nodeset *s, int n, double spread, double kappa)
 {
-    rc_scene_clear(s);
+    core_nodeset_clear(s);
     float *g = malloc((size_t)n * 6 * sizeof *g);
     for (int i = 0; i < n; i++) {
         double R = 0.2 + 0.3 * urand();
-        rc_scene_add(s, (float)(spread * (2 * urand() - 1)), (float)(spread * (2 * urand() - 1)),
-                     (float)(spread * (2 * urand() - 1)), (float)R, 1.0f, 0.0f);
+        core_nodeset_add(s, (float)(spread * (2 * urand() - 1)),
+                         (float)(spread * (2 * urand() - 1)), (float)(spread * (2 * urand() - 1)),
+                         (float)R, 1.0f, 0.0f);
         aniso_random_matrix(&rng, R, 1.0 + (kappa - 1.0) * urand(), i % 3, g + 6 * i);
     }
     aniso_scene_attach(s, g);
@@ -184,16 +186,16 @@ static void random_aniso_scene(rc_scene *s, int n, double spread, double kappa)
 
 static void check_sums(void)
 {
-    rc_scene *s = rc_scene_create();
+    core_nodeset *s = core_nodeset_create();
     random_aniso_scene(s, 120, 1.0, 16.0);
     s->threshold = 0.3f;
-    rc_grid *grid = rc_grid_create_scene(s, 0.0);
+    core_grid *grid = core_grid_create_scene(s, 0.0);
     int grid_bad = 0, viol = 0, inside = 0;
     double worst = 0.0;
     for (int q = 0; q < 20000; q++) {
         double x[3] = {2.0 * (2 * urand() - 1), 2.0 * (2 * urand() - 1), 2.0 * (2 * urand() - 1)};
         double g1[3], g2[3];
-        double f1 = rc_field_eval_scene(s, x, g1), f2 = rc_grid_eval(grid, s->field, x, g2);
+        double f1 = core_field_eval_scene(s, x, g1), f2 = core_grid_eval(grid, s->field, x, g2);
         double e = fabs(f1 - f2);
         for (int k = 0; k < 3; k++)
             e = fmax(e, 1e-2 * fabs(g1[k] - g2[k]));
@@ -204,12 +206,12 @@ static void check_sums(void)
             inside++;
             int in_ell = 0, in_ball = 0;
             for (uint32_t i = 0; i < s->count; i++) {
-                const rc_node *n = &s->nodes[i];
+                const core_node *n = &s->nodes[i];
                 double v[3] = {x[0] - n->x, x[1] - n->y, x[2] - n->z}, gv[3];
                 double rho = fs_iso_radius(1.0, n->s, s->threshold);
-                in_ell |= fs_aniso_u(rc_scene_matrix(s, i), v, gv) <= rho * rho;
+                in_ell |= fs_aniso_u(core_nodeset_matrix(s, i), v, gv) <= rho * rho;
                 in_ball |=
-                    sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) <= rc_node_ball_radius(s, n);
+                    sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) <= core_node_ball_radius(s, n);
             }
             viol += !(in_ell && in_ball);
         }
@@ -221,14 +223,14 @@ static void check_sums(void)
     /* scene bounds hold every reach sphere */
     int bnd_bad = 0;
     for (uint32_t i = 0; i < s->count; i++) {
-        const rc_node *n = &s->nodes[i];
-        double r = rc_node_reach(n, rc_scene_matrix(s, i)), p[3] = {n->x, n->y, n->z};
+        const core_node *n = &s->nodes[i];
+        double r = core_node_reach(n, core_nodeset_matrix(s, i)), p[3] = {n->x, n->y, n->z};
         for (int k = 0; k < 3; k++)
             bnd_bad += p[k] - r < s->bounds_min[k] || p[k] + r > s->bounds_max[k];
     }
     CHECK(bnd_bad == 0, "scene bounds hold the reach spheres: %d off", bnd_bad);
-    rc_grid_destroy(grid);
-    rc_scene_destroy(s);
+    core_grid_destroy(grid);
+    core_nodeset_destroy(s);
 }
 
 /* First t >= 0 with u(t) = uT for the quadric (x - c)^T M (x - c), -1 when none. */
@@ -246,13 +248,13 @@ static double ray_quadric(double m[3][3], const double o[3], const double d[3], 
     return ta >= 0.0 ? ta : (tb >= 0.0 && C > 0.0 ? tb : -1.0);
 }
 
-static void check_cpuref_lone(rc_field kind, int shape)
+static void check_cpuref_lone(core_field kind, int shape)
 {
-    rc_scene *s = rc_scene_create();
+    core_nodeset *s = core_nodeset_create();
     s->field = kind;
     s->threshold = 0.4f;
     double R = 0.5;
-    rc_scene_add(s, 0.25f, -0.125f, 0.5f, (float)R, 1.0f, 0);
+    core_nodeset_add(s, 0.25f, -0.125f, 0.5f, (float)R, 1.0f, 0);
     float g[6];
     aniso_random_matrix(&rng, R, 16.0, shape, g);
     aniso_scene_attach(s, g);
@@ -260,20 +262,20 @@ static void check_cpuref_lone(rc_field kind, int shape)
     gram(g, mm);
     double rho = fs_iso_radius(1.0, 1.0, s->threshold); /* a lone node: S = S^ = K */
     double reach = fs_aniso_reach(g);
-    rc_camera cam = {.eye = {c[0] + 0.7 * reach, c[1] + 0.5 * reach, c[2] + 2.5 * reach},
-                     .at = {c[0], c[1], c[2]},
-                     .up = {0, 1, 0},
-                     .fov_deg = 50,
-                     .width = 192,
-                     .height = 160};
-    rc_cpuref_image *img = rc_cpuref_image_create();
-    CHECK(rc_cpuref_render(s, &cam, NULL, img) == 0, "render");
+    core_camera cam = {.eye = {c[0] + 0.7 * reach, c[1] + 0.5 * reach, c[2] + 2.5 * reach},
+                       .at = {c[0], c[1], c[2]},
+                       .up = {0, 1, 0},
+                       .fov_deg = 50,
+                       .width = 192,
+                       .height = 160};
+    core_cpuref_image *img = core_cpuref_image_create();
+    CHECK(core_cpuref_render(s, &cam, NULL, img) == 0, "render");
     int mism = 0, depth_bad = 0, norm_bad = 0, hits = 0;
     double worst = 0.0;
     for (int j = 0; j < cam.height; j++)
         for (int i = 0; i < cam.width; i++) {
             double o[3], d[3];
-            rc_camera_ray(&cam, i + 0.5, j + 0.5, o, d);
+            core_camera_ray(&cam, i + 0.5, j + 0.5, o, d);
             double t = ray_quadric(mm, o, d, c, rho * rho);
             size_t p = (size_t)j * cam.width + i;
             int h = img->mask[p] != 0;
@@ -312,17 +314,17 @@ static void check_cpuref_lone(rc_field kind, int shape)
           shape, kind, depth_bad, worst);
     CHECK(norm_bad == 0, "normal = G G (x - c) direction (shape %d, field %d): %d off", shape, kind,
           norm_bad);
-    rc_cpuref_image_destroy(img);
-    rc_scene_destroy(s);
+    core_cpuref_image_destroy(img);
+    core_nodeset_destroy(s);
 }
 
 /* The eye inside a pancake: inside, and the hit of a second pancake in front is its entry. */
 static void check_eye_inside(void)
 {
-    rc_scene *s = rc_scene_create();
+    core_nodeset *s = core_nodeset_create();
     s->threshold = 0.4f;
-    rc_scene_add(s, 0, 0, 0, 0.5f, 1.0f, 0);
-    rc_scene_add(s, 0, 0, -3.0f, 0.5f, 1.0f, 0);
+    core_nodeset_add(s, 0, 0, 0, 0.5f, 1.0f, 0);
+    core_nodeset_add(s, 0, 0, -3.0f, 0.5f, 1.0f, 0);
     double Q[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, a[3] = {1.0, 1.0, 1.0 / 16.0};
     float g[12];
     aniso_matrix(Q, a, g);
@@ -338,30 +340,30 @@ static void check_eye_inside(void)
         double l = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
         for (int k = 0; k < 3; k++)
             d[k] /= l;
-        rc_cpuref_hit hit;
-        rc_cpuref_ray(s, NULL, o, d, &hit);
+        core_cpuref_hit hit;
+        core_cpuref_ray(s, NULL, o, d, &hit);
         double t = ray_quadric(mm, o, d, c, rho * rho);
         bad +=
             !hit.eye_inside || (t >= 0.0) != (hit.hit != 0) || (t >= 0.0 && fabs(hit.t - t) > 1e-7);
     }
     CHECK(bad == 0, "eye inside a pancake: inside, then the far pancake's entry: %d of 200 off",
           bad);
-    rc_scene_destroy(s);
+    core_nodeset_destroy(s);
 }
 
 /* Marching cubes of a lone needle: every vertex on the iso-ellipsoid. */
 static void check_mcubes(void)
 {
-    rc_scene *s = rc_scene_create();
+    core_nodeset *s = core_nodeset_create();
     s->threshold = 0.4f;
-    rc_scene_add(s, 0.1f, 0.2f, -0.1f, 0.5f, 1.0f, 0);
+    core_nodeset_add(s, 0.1f, 0.2f, -0.1f, 0.5f, 1.0f, 0);
     float g[6];
     aniso_random_matrix(&rng, 0.5, 16.0, 0, g);
     aniso_scene_attach(s, g);
-    rc_mesh *m = rc_mesh_create();
-    rc_mcubes_opts op = rc_mcubes_opts_default();
+    mesh_tris *m = mesh_tris_create();
+    mesh_mcubes_opts op = mesh_mcubes_opts_default();
     op.refine_steps = 30;
-    CHECK(rc_mcubes_extract(s, &op, m, NULL) == 0, "mcubes");
+    CHECK(mesh_mcubes_extract(s, &op, m, NULL) == 0, "mcubes");
     double mm[3][3], c[3] = {0.1, 0.2, -0.1};
     gram(g, mm);
     double rho = fs_iso_radius(1.0, 1.0, s->threshold), worst = 0.0;
@@ -372,21 +374,21 @@ static void check_mcubes(void)
     CHECK(m->nverts > 100, "needle mesh has vertices: %u", m->nverts);
     CHECK(worst < 1e-5, "mesh vertices on the iso-ellipsoid: worst |sqrt(u) - rho| %g", worst);
     /* a scene of blending kernels (what --mesh-out meshes, view_mesh.c): every vertex on
-     * {S^ = T} of the field the CPU reference draws (rc_field_eval_scene) */
+     * {S^ = T} of the field the CPU reference draws (core_field_eval_scene) */
     random_aniso_scene(s, 60, 0.6, 16.0);
     s->threshold = 0.3f;
-    CHECK(rc_mcubes_extract(s, &op, m, NULL) == 0, "mcubes of 60 kernels");
+    CHECK(mesh_mcubes_extract(s, &op, m, NULL) == 0, "mcubes of 60 kernels");
     double fworst = 0.0;
     for (uint32_t v = 0; v < m->nverts; v++) {
         double x[3] = {m->pos[3 * v], m->pos[3 * v + 1], m->pos[3 * v + 2]};
-        fworst = fmax(fworst, fabs(rc_field_eval_scene(s, x, NULL) - s->threshold));
+        fworst = fmax(fworst, fabs(core_field_eval_scene(s, x, NULL) - s->threshold));
     }
     CHECK(m->nverts > 1000, "60-kernel mesh has vertices: %u", m->nverts);
     /* the vertex is bisected to 2^-30 of a cell, then rounded to float (|x| <= 2, slope
      * <= ~40 / R): |f| well below 1e-4 */
     CHECK(fworst < 1e-4, "mesh vertices on {S^ = T}: worst |S^ - T| %g", fworst);
-    rc_mesh_destroy(m);
-    rc_scene_destroy(s);
+    mesh_tris_destroy(m);
+    core_nodeset_destroy(s);
 }
 
 int main(int argc, char **argv)
@@ -399,8 +401,8 @@ int main(int argc, char **argv)
     check_values();
     check_sums();
     for (int shape = 0; shape < 3; shape++) {
-        check_cpuref_lone(RC_FIELD_BOUNDED, shape);
-        check_cpuref_lone(RC_FIELD_CLASSIC, shape);
+        check_cpuref_lone(CORE_FIELD_BOUNDED, shape);
+        check_cpuref_lone(CORE_FIELD_CLASSIC, shape);
     }
     check_eye_inside();
     check_mcubes();

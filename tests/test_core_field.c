@@ -18,19 +18,20 @@ static double urand(void) /* [0, 1) */
     return check_urand(&rng);
 }
 
-static void random_scene(rc_scene *s, int n, double spread, int vary)
+static void random_scene(core_nodeset *s, int n, double spread, int vary)
 {
-    rc_scene_clear(s);
+    core_nodeset_clear(s);
     for (int i = 0; i < n; i++) {
         double R = vary ? 0.2 + 0.6 * urand() : 0.45;
         double st = vary ? 0.5 + 1.5 * urand() : 1.0;
-        rc_scene_add(s, (float)(spread * (2 * urand() - 1)), (float)(spread * (2 * urand() - 1)),
-                     (float)(spread * (2 * urand() - 1)), (float)R, (float)st, 0.0f);
+        core_nodeset_add(s, (float)(spread * (2 * urand() - 1)),
+                         (float)(spread * (2 * urand() - 1)), (float)(spread * (2 * urand() - 1)),
+                         (float)R, (float)st, 0.0f);
     }
 }
 
 /* field_spec.h's helpers that culling relies on, against independent computations. */
-static void check_spec_helpers(rc_scene *s)
+static void check_spec_helpers(core_nodeset *s)
 {
     /* Hess K at a point, by central differences of the analytic gradient: v^T H v for unit v
      * must lie in fs_kernel_hessian_range(u, u), and the range must be attained (radial and
@@ -39,11 +40,11 @@ static void check_spec_helpers(rc_scene *s)
     double worst = 0.0;
     for (int q = 0; q < 2000; q++) {
         double R = 0.1 + 2.0 * urand(), st = 0.3 + 2.0 * urand();
-        rc_node n = {.x = (float)urand(),
-                     .y = (float)urand(),
-                     .z = (float)urand(),
-                     .r = (float)R,
-                     .s = (float)st};
+        core_node n = {.x = (float)urand(),
+                       .y = (float)urand(),
+                       .z = (float)urand(),
+                       .r = (float)R,
+                       .s = (float)st};
         R = n.r;
         st = n.s;
         double dir[3] = {2 * urand() - 1, 2 * urand() - 1, 2 * urand() - 1};
@@ -57,8 +58,8 @@ static void check_spec_helpers(rc_scene *s)
             double xp[3] = {x[0], x[1], x[2]}, xm[3] = {x[0], x[1], x[2]}, gp[3], gm[3];
             xp[j] += h;
             xm[j] -= h;
-            rc_kernel_grad(&n, xp, gp);
-            rc_kernel_grad(&n, xm, gm);
+            core_kernel_grad(&n, xp, gp);
+            core_kernel_grad(&n, xm, gm);
             for (int i = 0; i < 3; i++)
                 H[i][j] = (gp[i] - gm[i]) / (2 * h);
         }
@@ -100,20 +101,20 @@ static void check_spec_helpers(rc_scene *s)
         random_scene(s, n, 0.3 + 0.5 * urand(), 1);
         double T = 0.05 + 0.5 * urand();
         for (int q = 0; q < 400; q++) {
-            const rc_node *c = &s->nodes[(int)(urand() * n)];
+            const core_node *c = &s->nodes[(int)(urand() * n)];
             double p[3] = {c->x + c->r * (2 * urand() - 1), c->y + c->r * (2 * urand() - 1),
                            c->z + c->r * (2 * urand() - 1)};
             double gb = 0.0, gc = -T, b = 0.0;
             for (uint32_t i = 0; i < s->count; i++) {
-                const rc_node *m = &s->nodes[i];
+                const core_node *m = &s->nodes[i];
                 double dx = p[0] - m->x, dy = p[1] - m->y, dz = p[2] - m->z;
                 double k = fs_kernel((dx * dx + dy * dy + dz * dz) / ((double)m->r * m->r), m->s);
                 gb += fs_excess_term(0, k, T);
                 gc += fs_excess_term(1, k, T);
                 b += k;
             }
-            double vb = rc_field_eval(s->nodes, s->count, RC_FIELD_BOUNDED, p, NULL) - T;
-            double vc = rc_field_eval(s->nodes, s->count, RC_FIELD_CLASSIC, p, NULL) - T;
+            double vb = core_field_eval(s->nodes, s->count, CORE_FIELD_BOUNDED, p, NULL) - T;
+            double vc = core_field_eval(s->nodes, s->count, CORE_FIELD_CLASSIC, p, NULL) - T;
             classic_bad += fabs(gc - vc) > 1e-12 * (1 + fabs(vc));
             if (b > 0 && fabs(vb) > 1e-9) {
                 signs++;
@@ -141,25 +142,25 @@ int main(int argc, char **argv)
         return 0;
     }
     /* kernel */
-    CHECK_NEAR(rc_kernel(0.0, 2.0, 1.5), 1.5, 0.0);
-    CHECK_NEAR(rc_kernel(1.0, 2.0, 1.0), 0.5625, 1e-15); /* (1 - 1/4)^2 */
-    CHECK_NEAR(rc_kernel(4.0, 2.0, 1.0), 0.0, 0.0);
-    CHECK_NEAR(rc_kernel(5.0, 2.0, 1.0), 0.0, 0.0);
-    CHECK_NEAR(rc_iso_radius(1.0, 1.0, 0.25), sqrt(0.5), 1e-15);
-    CHECK_NEAR(rc_iso_radius(1.0, 1.0, 1.0), 0.0, 0.0);
+    CHECK_NEAR(core_kernel(0.0, 2.0, 1.5), 1.5, 0.0);
+    CHECK_NEAR(core_kernel(1.0, 2.0, 1.0), 0.5625, 1e-15); /* (1 - 1/4)^2 */
+    CHECK_NEAR(core_kernel(4.0, 2.0, 1.0), 0.0, 0.0);
+    CHECK_NEAR(core_kernel(5.0, 2.0, 1.0), 0.0, 0.0);
+    CHECK_NEAR(core_iso_radius(1.0, 1.0, 0.25), sqrt(0.5), 1e-15);
+    CHECK_NEAR(core_iso_radius(1.0, 1.0, 1.0), 0.0, 0.0);
 
     /* two nodes on the x axis at -a and +a, R = 1, s = 1: closed forms on the axis and on the
      * perpendicular bisector */
-    rc_scene *s = rc_scene_create();
+    core_nodeset *s = core_nodeset_create();
     double a = 0.25; /* exact in float, as the nodes store it */
-    rc_scene_add(s, (float)-a, 0, 0, 1.0f, 1.0f, 0);
-    rc_scene_add(s, (float)a, 0, 0, 1.0f, 1.0f, 0);
+    core_nodeset_add(s, (float)-a, 0, 0, 1.0f, 1.0f, 0);
+    core_nodeset_add(s, (float)a, 0, 0, 1.0f, 1.0f, 0);
     for (double x = -1.4; x <= 1.4; x += 0.01) {
         double k1 = fabs(x + a) < 1 ? pow(1 - (x + a) * (x + a), 2) : 0;
         double k2 = fabs(x - a) < 1 ? pow(1 - (x - a) * (x - a), 2) : 0;
         double p[3] = {x, 0, 0};
-        double cl = rc_field_eval(s->nodes, 2, RC_FIELD_CLASSIC, p, NULL);
-        double bo = rc_field_eval(s->nodes, 2, RC_FIELD_BOUNDED, p, NULL);
+        double cl = core_field_eval(s->nodes, 2, CORE_FIELD_CLASSIC, p, NULL);
+        double bo = core_field_eval(s->nodes, 2, CORE_FIELD_BOUNDED, p, NULL);
         CHECK_NEAR(cl, k1 + k2, 1e-14);
         CHECK_NEAR(bo, k1 + k2 > 0 ? (k1 * k1 + k2 * k2) / (k1 + k2) : 0.0, 1e-14);
     }
@@ -167,8 +168,8 @@ int main(int argc, char **argv)
         /* on the bisector K1 = K2 = k: bounded S^ = k (a lone node's value), classic 2k */
         double k = pow(1 - (a * a + y * y), 2);
         double p[3] = {0, y, 0};
-        CHECK_NEAR(rc_field_eval(s->nodes, 2, RC_FIELD_BOUNDED, p, NULL), k, 1e-14);
-        CHECK_NEAR(rc_field_eval(s->nodes, 2, RC_FIELD_CLASSIC, p, NULL), 2 * k, 1e-14);
+        CHECK_NEAR(core_field_eval(s->nodes, 2, CORE_FIELD_BOUNDED, p, NULL), k, 1e-14);
+        CHECK_NEAR(core_field_eval(s->nodes, 2, CORE_FIELD_CLASSIC, p, NULL), 2 * k, 1e-14);
     }
 
     /* gradients against central differences; the cell list against the full sum */
@@ -176,14 +177,14 @@ int main(int argc, char **argv)
     double worst_grad = 0, worst_grid = 0;
     for (int sc = 0; sc < 40; sc++) {
         random_scene(s, 30, 1.0, 1);
-        rc_grid *g = rc_grid_create(s->nodes, s->count, 0.0);
+        core_grid *g = core_grid_create(s->nodes, s->count, 0.0);
         for (int q = 0; q < 500; q++) {
             double p[3] = {1.6 * (2 * urand() - 1), 1.6 * (2 * urand() - 1),
                            1.6 * (2 * urand() - 1)};
             for (int kind = 0; kind < 2; kind++) {
                 double gr[3], gg[3];
-                double v = rc_field_eval(s->nodes, s->count, (rc_field)kind, p, gr);
-                double vg = rc_grid_eval(g, (rc_field)kind, p, gg);
+                double v = core_field_eval(s->nodes, s->count, (core_field)kind, p, gr);
+                double vg = core_grid_eval(g, (core_field)kind, p, gg);
                 double e = fabs(v - vg);
                 for (int k = 0; k < 3; k++)
                     e = fmax(e, fabs(gr[k] - gg[k]));
@@ -196,8 +197,8 @@ int main(int argc, char **argv)
                     double pp[3] = {p[0], p[1], p[2]}, pm[3] = {p[0], p[1], p[2]};
                     pp[k] += hstep;
                     pm[k] -= hstep;
-                    double fd = (rc_field_eval(s->nodes, s->count, (rc_field)kind, pp, NULL) -
-                                 rc_field_eval(s->nodes, s->count, (rc_field)kind, pm, NULL)) /
+                    double fd = (core_field_eval(s->nodes, s->count, (core_field)kind, pp, NULL) -
+                                 core_field_eval(s->nodes, s->count, (core_field)kind, pm, NULL)) /
                                 (2 * hstep);
                     /* central difference error ~ h^2 f''' + eps/h: 1e-7 relative is ample
                      * (kernels are C1 at the support edge, so allow that region more) */
@@ -208,7 +209,7 @@ int main(int argc, char **argv)
                 }
             }
         }
-        rc_grid_destroy(g);
+        core_grid_destroy(g);
     }
     CHECK(grid_bad == 0, "cell list equals the full sum: %d of %d points off, worst %g", grid_bad,
           40 * 500 * 2, worst_grid);
@@ -216,16 +217,16 @@ int main(int argc, char **argv)
           checked, worst_grad);
     /* a grid with one node and a point far outside: zero */
     {
-        rc_scene_clear(s);
-        rc_scene_add(s, 0, 0, 0, 1, 1, 0);
-        rc_grid *g = rc_grid_create(s->nodes, s->count, 0.0);
+        core_nodeset_clear(s);
+        core_nodeset_add(s, 0, 0, 0, 1, 1, 0);
+        core_grid *g = core_grid_create(s->nodes, s->count, 0.0);
         double far[3] = {5, 0, 0}, gg[3];
-        CHECK_NEAR(rc_grid_eval(g, RC_FIELD_CLASSIC, far, gg), 0.0, 0.0);
+        CHECK_NEAR(core_grid_eval(g, CORE_FIELD_CLASSIC, far, gg), 0.0, 0.0);
         double nanp[3] = {NAN, 0, 0};
-        CHECK(rc_grid_eval(g, RC_FIELD_BOUNDED, nanp, NULL) == 0.0 ||
-                  isnan(rc_grid_eval(g, RC_FIELD_BOUNDED, nanp, NULL)),
+        CHECK(core_grid_eval(g, CORE_FIELD_BOUNDED, nanp, NULL) == 0.0 ||
+                  isnan(core_grid_eval(g, CORE_FIELD_BOUNDED, nanp, NULL)),
               "NaN point does not crash");
-        rc_grid_destroy(g);
+        core_grid_destroy(g);
     }
 
     /* containment: every point with S^ >= T lies inside some iso-ball. Points are drawn near
@@ -236,18 +237,18 @@ int main(int argc, char **argv)
         random_scene(s, n, 0.2 + 0.8 * urand(), 1);
         s->threshold = (float)(0.05 + 0.9 * urand() * 0.5);
         for (int q = 0; q < 3000; q++) {
-            const rc_node *c = &s->nodes[(int)(urand() * n)];
+            const core_node *c = &s->nodes[(int)(urand() * n)];
             double p[3] = {c->x + c->r * (2 * urand() - 1), c->y + c->r * (2 * urand() - 1),
                            c->z + c->r * (2 * urand() - 1)};
             tried++;
-            double v = rc_field_eval(s->nodes, s->count, RC_FIELD_BOUNDED, p, NULL);
+            double v = core_field_eval(s->nodes, s->count, CORE_FIELD_BOUNDED, p, NULL);
             if (v < s->threshold)
                 continue;
             inside_pts++;
             int in = 0;
             for (uint32_t i = 0; i < s->count && !in; i++) {
-                const rc_node *m = &s->nodes[i];
-                double rho = rc_iso_radius(m->r, m->s, s->threshold);
+                const core_node *m = &s->nodes[i];
+                double rho = core_iso_radius(m->r, m->s, s->threshold);
                 double dx = p[0] - m->x, dy = p[1] - m->y, dz = p[2] - m->z;
                 in = dx * dx + dy * dy + dz * dz <= rho * rho;
             }
@@ -264,6 +265,6 @@ int main(int argc, char **argv)
     CHECK(inside_pts > 100000, "enough points with S^ >= T tested: %ld", inside_pts);
     CHECK(violations == 0, "containment holds: %ld violations", violations);
     check_spec_helpers(s);
-    rc_scene_destroy(s);
+    core_nodeset_destroy(s);
     return test_finish("test_core_field");
 }

@@ -3,7 +3,7 @@
  * known mismatch counts, depth errors, normal angles and NaNs. */
 #include "check.h"
 #include "cpuref.h"
-#include "image.h"
+#include "view_image.h"
 #include "metrics.h"
 #include "xalloc.h"
 
@@ -33,23 +33,23 @@ static void images(void)
             rgba[4 * i + k] = (uint8_t)(i * (k + 3));
     }
     path_of(p, sizeof p, "g.png");
-    CHECK(rc_img_write_png_gray(p, gray, w, h) == 0, "write gray png");
+    CHECK(view_img_write_png_gray(p, gray, w, h) == 0, "write gray png");
     uint8_t *back = NULL;
     int bw = 0, bh = 0;
-    CHECK(rc_img_read_png_gray(p, &back, &bw, &bh) == 0, "read gray png");
+    CHECK(view_img_read_png_gray(p, &back, &bw, &bh) == 0, "read gray png");
     CHECK(bw == w && bh == h, "gray size %dx%d, expected %dx%d", bw, bh, w, h);
     CHECK(back && memcmp(back, gray, (size_t)w * h) == 0, "gray png pixels round trip");
     free(back);
     /* both rgba writers; the fast one (the viewer's frames) writes other bytes, the same pixels */
-    int (*const writers[2])(const char *, const uint8_t *, int, int) = {rc_img_write_png_rgba,
-                                                                        rc_img_write_png_rgba_fast};
+    int (*const writers[2])(const char *, const uint8_t *, int,
+                            int) = {view_img_write_png_rgba, view_img_write_png_rgba_fast};
     for (int k = 0; k < 2; k++) {
         const char *name = k ? "fast" : "default";
         path_of(p, sizeof p, k ? "f.png" : "c.png");
         CHECK(writers[k](p, rgba, w, h) == 0, "%s: write rgba png", name);
         back = NULL;
-        CHECK(rc_img_read_png_rgba(p, &back, &bw, &bh) == 0 && bw == w && bh == h, "%s: read rgba",
-              name);
+        CHECK(view_img_read_png_rgba(p, &back, &bw, &bh) == 0 && bw == w && bh == h,
+              "%s: read rgba", name);
         CHECK(back && memcmp(back, rgba, (size_t)w * h * 4) == 0, "%s: rgba png pixels round trip",
               name);
         free(back);
@@ -58,22 +58,22 @@ static void images(void)
     /* an rgba file read as gray: a pure grey pixel stays its value */
     for (int i = 0; i < w * h; i++)
         rgba[4 * i] = rgba[4 * i + 1] = rgba[4 * i + 2] = gray[i], rgba[4 * i + 3] = 255;
-    CHECK(rc_img_write_png_rgba(p, rgba, w, h) == 0, "write grey rgba");
+    CHECK(view_img_write_png_rgba(p, rgba, w, h) == 0, "write grey rgba");
     back = NULL;
-    CHECK(rc_img_read_png_gray(p, &back, &bw, &bh) == 0, "read rgba as gray");
+    CHECK(view_img_read_png_gray(p, &back, &bw, &bh) == 0, "read rgba as gray");
     int off = 0;
     for (int i = 0; back && i < w * h; i++)
         off += abs(back[i] - gray[i]) > 1;
     CHECK(back && off == 0, "rgba grey read as gray: %d pixels off", off);
     free(back);
-    CHECK(rc_img_write_png_gray(p, gray, 0, h) == -EINVAL, "zero width rejected");
-    CHECK(rc_img_write_png_gray("/nonexistent-dir/x.png", gray, w, h) < 0, "bad path");
+    CHECK(view_img_write_png_gray(p, gray, 0, h) == -EINVAL, "zero width rejected");
+    CHECK(view_img_write_png_gray("/nonexistent-dir/x.png", gray, w, h) < 0, "bad path");
     back = NULL;
     path_of(p, sizeof p, "notpng.png");
     FILE *fp = fopen(p, "wb");
     fputs("definitely not a png file\n", fp);
     fclose(fp);
-    CHECK(rc_img_read_png_gray(p, &back, &bw, &bh) < 0 && back == NULL, "garbage png rejected");
+    CHECK(view_img_read_png_gray(p, &back, &bw, &bh) < 0 && back == NULL, "garbage png rejected");
 
     /* PFM, 1 and 3 channels */
     float *f1 = xmalloc_array((size_t)w * h, sizeof *f1);
@@ -86,10 +86,10 @@ static void images(void)
     f1[5] = NAN;
     f1[6] = INFINITY;
     path_of(p, sizeof p, "d.pfm");
-    CHECK(rc_img_write_pfm(p, f1, w, h, 1) == 0, "write Pf");
+    CHECK(view_img_write_pfm(p, f1, w, h, 1) == 0, "write Pf");
     float *fb = NULL;
     int ch = 0;
-    CHECK(rc_img_read_pfm(p, &fb, &bw, &bh, &ch) == 0 && bw == w && bh == h && ch == 1,
+    CHECK(view_img_read_pfm(p, &fb, &bw, &bh, &ch) == 0 && bw == w && bh == h && ch == 1,
           "read Pf %dx%d ch %d", bw, bh, ch);
     CHECK(fb && memcmp(fb, f1, sizeof(float) * w * h) == 0, "Pf bits round trip (NaN, Inf)");
     free(fb);
@@ -108,12 +108,12 @@ static void images(void)
     CHECK(first == f1[(size_t)(h - 1) * w], "first float on disk is the bottom-left pixel: %g",
           first);
     path_of(p, sizeof p, "n.pfm");
-    CHECK(rc_img_write_pfm(p, f3, w, h, 3) == 0, "write PF");
+    CHECK(view_img_write_pfm(p, f3, w, h, 3) == 0, "write PF");
     fb = NULL;
-    CHECK(rc_img_read_pfm(p, &fb, &bw, &bh, &ch) == 0 && ch == 3, "read PF");
+    CHECK(view_img_read_pfm(p, &fb, &bw, &bh, &ch) == 0 && ch == 3, "read PF");
     CHECK(fb && memcmp(fb, f3, sizeof(float) * w * h * 3) == 0, "PF round trip");
     free(fb);
-    CHECK(rc_img_write_pfm(p, f3, w, h, 2) == -EINVAL, "2 channels rejected");
+    CHECK(view_img_write_pfm(p, f3, w, h, 2) == -EINVAL, "2 channels rejected");
     /* a big-endian file (positive scale) reads the same */
     path_of(p, sizeof p, "be.pfm");
     fp = fopen(p, "wb");
@@ -126,7 +126,7 @@ static void images(void)
     }
     fclose(fp);
     fb = NULL;
-    CHECK(rc_img_read_pfm(p, &fb, &bw, &bh, &ch) == 0 && fb && fb[0] == 1.5f && fb[1] == -2.25f,
+    CHECK(view_img_read_pfm(p, &fb, &bw, &bh, &ch) == 0 && fb && fb[0] == 1.5f && fb[1] == -2.25f,
           "big-endian Pf read");
     free(fb);
     /* truncated data, bad magic */
@@ -136,15 +136,15 @@ static void images(void)
     fwrite(f3, 4, 10, fp);
     fclose(fp);
     fb = NULL;
-    CHECK(rc_img_read_pfm(p, &fb, &bw, &bh, &ch) == -EINVAL && !fb, "truncated PFM rejected");
+    CHECK(view_img_read_pfm(p, &fb, &bw, &bh, &ch) == -EINVAL && !fb, "truncated PFM rejected");
     fp = fopen(p, "wb");
     fprintf(fp, "P6\n4 4\n255\n");
     fclose(fp);
-    CHECK(rc_img_read_pfm(p, &fb, &bw, &bh, &ch) == -EINVAL, "PPM is not PFM");
+    CHECK(view_img_read_pfm(p, &fb, &bw, &bh, &ch) == -EINVAL, "PPM is not PFM");
     fp = fopen(p, "wb");
     fprintf(fp, "Pf\n-4 4\n-1.0\n");
     fclose(fp);
-    CHECK(rc_img_read_pfm(p, &fb, &bw, &bh, &ch) == -EINVAL, "negative width rejected");
+    CHECK(view_img_read_pfm(p, &fb, &bw, &bh, &ch) == -EINVAL, "negative width rejected");
     free(f1);
     free(f3);
     free(gray);
@@ -164,7 +164,7 @@ static void metrics(void)
     /* A 10x10 reference: the left 6 columns hit at t = 2 with normal +z; pixel (0,9) is
      * ambiguous and hit. */
     const int w = 10, h = 10;
-    rc_cpuref_image ref = {.width = w, .height = h};
+    core_cpuref_image ref = {.width = w, .height = h};
     ref.mask = xcalloc(w * h, 1);
     ref.ambiguous = xcalloc(w * h, 1);
     ref.depth = xcalloc(w * h, sizeof(double));
@@ -185,8 +185,8 @@ static void metrics(void)
         normal[3 * p] = normal[3 * p + 1] = 0.0f;
         normal[3 * p + 2] = mask[p] ? 2.0f : 0.0f; /* not unit: metrics normalise */
     }
-    rc_metrics m;
-    CHECK(rc_metrics_compare(&ref, mask, depth, normal, 0.5, &m) == 0, "compare identical");
+    core_metrics m;
+    CHECK(core_metrics_compare(&ref, mask, depth, normal, 0.5, &m) == 0, "compare identical");
     CHECK(m.mismatch == 0 && m.depth_max == 0.0 && m.normal_max_deg < 1e-9 && m.nan_pixels == 0,
           "identical: mismatch %llu depth %g normal %g nan %llu", (unsigned long long)m.mismatch,
           m.depth_max, m.normal_max_deg, (unsigned long long)m.nan_pixels);
@@ -210,7 +210,7 @@ static void metrics(void)
     /* one NaN depth, one NaN normal */
     depth[4 * w + 1] = NAN;
     normal[3 * (4 * w + 2) + 1] = NAN;
-    CHECK(rc_metrics_compare(&ref, mask, depth, normal, 0.5, &m) == 0, "compare");
+    CHECK(core_metrics_compare(&ref, mask, depth, normal, 0.5, &m) == 0, "compare");
     CHECK(m.mismatch == 5 && m.missed == 3 && m.extra == 2, "mismatch %llu missed %llu extra %llu",
           (unsigned long long)m.mismatch, (unsigned long long)m.missed,
           (unsigned long long)m.extra);
@@ -227,12 +227,12 @@ static void metrics(void)
     CHECK_NEAR(m.normal_mean_deg, 40.0 / 55.0, 1e-5);
     CHECK(isfinite(m.depth_rms) && isfinite(m.normal_mean_deg), "NaN never reaches the stats");
     char line[256];
-    rc_metrics_format(&m, line, sizeof line);
+    core_metrics_format(&m, line, sizeof line);
     printf("metrics: %s\n", line);
     CHECK(strstr(line, "nan 2") != NULL, "formatted line names the NaN count: %s", line);
 
     /* without a mask: hit where depth > 0 or NaN */
-    CHECK(rc_metrics_compare(&ref, NULL, depth, NULL, 0.5, &m) == 0, "compare, no mask");
+    CHECK(core_metrics_compare(&ref, NULL, depth, NULL, 0.5, &m) == 0, "compare, no mask");
     /* the 3 masked-off pixels still hold depth 2: hits without a mask; plus the 2 extras */
     CHECK(m.cand_hits == 60 + 2, "no-mask hits %llu", (unsigned long long)m.cand_hits);
     CHECK(m.nan_pixels == 1, "no-mask nan %llu (depth only)", (unsigned long long)m.nan_pixels);
@@ -240,10 +240,10 @@ static void metrics(void)
      * in the coverage mismatch) */
     depth[7] = INFINITY;
     normal[3 * 8] = NAN;
-    CHECK(rc_metrics_compare(&ref, mask, depth, normal, 0.5, &m) == 0, "compare, bad extras");
+    CHECK(core_metrics_compare(&ref, mask, depth, normal, 0.5, &m) == 0, "compare, bad extras");
     CHECK(m.nan_pixels == 4 && m.extra == 2, "bad extras: nan %llu (want 4) extra %llu (want 2)",
           (unsigned long long)m.nan_pixels, (unsigned long long)m.extra);
-    CHECK(rc_metrics_compare(&ref, mask, depth, normal, 0.0, &m) == -EINVAL, "R = 0 rejected");
+    CHECK(core_metrics_compare(&ref, mask, depth, normal, 0.0, &m) == -EINVAL, "R = 0 rejected");
     free(ref.mask);
     free(ref.ambiguous);
     free(ref.depth);

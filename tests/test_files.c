@@ -18,7 +18,7 @@
 #include "dump.h"
 #include "frame.h"
 #include "glctx.h"
-#include "image.h"
+#include "view_image.h"
 #include "nodefile.h"
 #include "view_test_util.h"
 
@@ -325,8 +325,8 @@ static int same_png(const char *a, const char *b)
 {
     uint8_t *pa = NULL, *pb = NULL;
     int wa, ha, wb, hb;
-    int ok = rc_img_read_png_rgba(a, &pa, &wa, &ha) == 0 &&
-             rc_img_read_png_rgba(b, &pb, &wb, &hb) == 0 && wa == wb && ha == hb &&
+    int ok = view_img_read_png_rgba(a, &pa, &wa, &ha) == 0 &&
+             view_img_read_png_rgba(b, &pb, &wb, &hb) == 0 && wa == wb && ha == hb &&
              memcmp(pa, pb, (size_t)wa * ha * 4) == 0;
     free(pa);
     free(pb);

@@ -18,9 +18,9 @@
 #include <unistd.h>
 #include <zlib.h>
 
-static void sample(geom_scene *g)
+static void sample(geom_stage *g)
 {
-    geom_scene_init(g);
+    geom_stage_init(g);
     const float tlo[3] = {0, 0, 0}, thi[3] = {1, 0.5f, 0.25f};
     geom_set_tank(g, tlo, thi);
     const float blo[3] = {0.45f, 0, 0}, bhi[3] = {0.55f, 0.08f, 0.25f};
@@ -29,7 +29,7 @@ static void sample(geom_scene *g)
     geom_add_sphere(g, c, 0.05f);
 }
 
-static int same(const geom_scene *a, const geom_scene *b)
+static int same(const geom_stage *a, const geom_stage *b)
 {
     if (a->flags != b->flags || a->count != b->count ||
         memcmp(a->tank_min, b->tank_min, sizeof a->tank_min) ||
@@ -45,7 +45,7 @@ static int same(const geom_scene *a, const geom_scene *b)
 
 static void test_codec(void)
 {
-    geom_scene g, d;
+    geom_stage g, d;
     sample(&g);
     unsigned char buf[GEOM_WIRE_MAX];
     long n = geom_encode(&g, buf, sizeof buf);
@@ -93,8 +93,8 @@ static void test_codec(void)
     memcpy(w + 8, &u, 4);
     CHECK(geom_decode(&d, w, (size_t)n) == GEOM_E_COUNT, "count beyond max accepted");
     /* a full scene fits the ring's area */
-    geom_scene full;
-    geom_scene_init(&full);
+    geom_stage full;
+    geom_stage_init(&full);
     const float c[3] = {0, 0, 0};
     int rc = 0;
     for (int i = 0; i < GEOM_MAX_SHAPES; i++)
@@ -118,7 +118,7 @@ static void test_ring(void)
         return;
     }
     unsigned char buf[GEOM_WIRE_MAX], got[RING_SCENE_BYTES];
-    geom_scene g, d;
+    geom_stage g, d;
     sample(&g);
     long n = geom_encode(&g, buf, sizeof buf);
     ring_reader_poll(rd);
@@ -203,7 +203,7 @@ static void test_dump(void)
     CHECK(dump_writer_open(&w, path, &meta) == 0, "dump open");
     if (!w)
         return;
-    geom_scene g, d;
+    geom_stage g, d;
     sample(&g);
     unsigned char buf[GEOM_WIRE_MAX];
     long n = geom_encode(&g, buf, sizeof buf);
@@ -305,7 +305,7 @@ static void test_publisher(void)
         size_t len = 0;
         ring_reader_poll(rd);
         rc = ring_reader_scene(rd, got, sizeof got, &len);
-        geom_scene d;
+        geom_stage d;
         CHECK(rc == 0 && geom_decode(&d, got, len) == 0, "ring scene from the publisher");
         CHECK(d.flags == GEOM_FLAG_TANK && d.count == w->obstacle_count && d.count == 1 &&
                   d.shapes[0].kind == GEOM_SPHERE && d.shapes[0].b[0] == w->obstacles[0].b[0] &&
@@ -329,7 +329,7 @@ static void test_publisher(void)
             const void *sw;
             size_t sl;
             dump_reader_scene(r, &sw, &sl);
-            geom_scene e;
+            geom_stage e;
             CHECK(sl == len && geom_decode(&e, sw, sl) == 0 && !memcmp(sw, got, sl),
                   "dump scene differs from the ring's");
             dump_reader_destroy(r);

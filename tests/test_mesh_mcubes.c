@@ -50,16 +50,16 @@ static double sphere_bound(double R, double s, double rho, double h)
 
 static void lone_sphere(int n, int refine)
 {
-    rc_scene *s = rc_scene_create();
+    core_nodeset *s = core_nodeset_create();
     s->threshold = 0.3f;
     const double R = 0.45;
-    rc_scene_add(s, 0.1f, -0.2f, 0.3f, (float)R, 1, 0);
-    double rho = rc_iso_radius((float)R, 1, 0.3f);
-    rc_mesh *m = rc_mesh_create();
-    rc_mcubes_opts op = {.n = n, .refine_steps = refine};
-    rc_mcubes_stats st;
+    core_nodeset_add(s, 0.1f, -0.2f, 0.3f, (float)R, 1, 0);
+    double rho = core_iso_radius((float)R, 1, 0.3f);
+    mesh_tris *m = mesh_tris_create();
+    mesh_mcubes_opts op = {.n = n, .refine_steps = refine};
+    mesh_mcubes_stats st;
     double t0 = now_ms();
-    CHECK(rc_mcubes_extract(s, &op, m, &st) == 0, "extract");
+    CHECK(mesh_mcubes_extract(s, &op, m, &st) == 0, "extract");
     double ms = now_ms() - t0;
     /* refined: the root lies in a bracket of length h / 2^refine on the edge, and so does the
      * vertex; float positions add ~1e-7 */
@@ -87,7 +87,7 @@ static void lone_sphere(int n, int refine)
     CHECK(off == 0, "n=%d refine=%d: %d vertices farther than %g from the sphere (worst %g)", n,
           refine, off, bound, worst);
     CHECK(worst_n < 1e-3, "vertex normals radial: worst %g deg", worst_n);
-    uint64_t open = rc_mesh_open_edges(m);
+    uint64_t open = mesh_tris_open_edges(m);
     CHECK(open == 0, "n=%d: closed mesh, %llu edges not shared by exactly 2 triangles", n,
           (unsigned long long)open);
     /* orientation: outward, so the signed volume is positive and about 4/3 pi rho^3 */
@@ -102,24 +102,24 @@ static void lone_sphere(int n, int refine)
     }
     double vs = 4.0 / 3.0 * M_PI * rho * rho * rho;
     CHECK(fabs(vol - vs) < 0.05 * vs, "enclosed volume %g, sphere %g", vol, vs);
-    rc_mesh_destroy(m);
-    rc_scene_destroy(s);
+    mesh_tris_destroy(m);
+    core_nodeset_destroy(s);
 }
 
 static void files(void)
 {
-    rc_scene *s = rc_scene_create();
+    core_nodeset *s = core_nodeset_create();
     s->threshold = 0.3f;
-    rc_scene_add(s, 0, 0, 0, 1, 1, 0);
-    rc_mesh *m = rc_mesh_create();
-    rc_mcubes_opts op = {.n = 16};
-    CHECK(rc_mcubes_extract(s, &op, m, NULL) == 0, "extract 16");
+    core_nodeset_add(s, 0, 0, 0, 1, 1, 0);
+    mesh_tris *m = mesh_tris_create();
+    mesh_mcubes_opts op = {.n = 16};
+    CHECK(mesh_mcubes_extract(s, &op, m, NULL) == 0, "extract 16");
     char dir[] = "/tmp/test_mesh_mcubes.XXXXXX";
     if (!mkdtemp(dir))
         return;
     char p[256];
     snprintf(p, sizeof p, "%s/m.ply", dir);
-    CHECK(rc_mcubes_write_ply(m, p) == 0, "write ply");
+    CHECK(mesh_mcubes_write_ply(m, p) == 0, "write ply");
     FILE *fp = fopen(p, "rb");
     char line[128];
     unsigned nv = 0, nf = 0;
@@ -139,7 +139,7 @@ static void files(void)
     CHECK(size == hdr_end + 24L * nv + 13L * nf, "ply size %ld", size);
     unlink(p);
     snprintf(p, sizeof p, "%s/m.obj", dir);
-    CHECK(rc_mcubes_write_obj(m, p) == 0, "write obj");
+    CHECK(mesh_mcubes_write_obj(m, p) == 0, "write obj");
     fp = fopen(p, "r");
     unsigned v = 0, vn = 0, f = 0, maxi = 0;
     while (fp && fgets(line, sizeof line, fp)) {
@@ -159,51 +159,51 @@ static void files(void)
           "obj counts v %u vn %u f %u max index %u", v, vn, f, maxi);
     unlink(p);
     rmdir(dir);
-    CHECK(rc_mcubes_write_ply(m, "/nonexistent/x.ply") < 0, "bad path fails");
+    CHECK(mesh_mcubes_write_ply(m, "/nonexistent/x.ply") < 0, "bad path fails");
     op.n = 2;
-    CHECK(rc_mcubes_extract(s, &op, m, NULL) == -EINVAL, "n = 2 rejected");
-    rc_mesh_destroy(m);
-    rc_scene_destroy(s);
+    CHECK(mesh_mcubes_extract(s, &op, m, NULL) == -EINVAL, "n = 2 rejected");
+    mesh_tris_destroy(m);
+    core_nodeset_destroy(s);
 }
 
 /* The rasterised MC mesh against the reference, on the 100-node benchmark scene. */
 static void convergence(void)
 {
-    rc_scene *s = rc_scene_create();
+    core_nodeset *s = core_nodeset_create();
     char err[256], path[1024];
     const char *src = getenv("BLOBCAST_SRC");
     snprintf(path, sizeof path, "%s/bench/scenes/poster100.csv", src ? src : ".");
-    if (rc_scene_load_nodes(s, path, -1, -1, err, sizeof err) != 0) {
+    if (core_nodeset_load_nodes(s, path, -1, -1, err, sizeof err) != 0) {
         CHECK(0, "load %s: %s", path, err);
-        rc_scene_destroy(s);
+        core_nodeset_destroy(s);
         return;
     }
-    rc_camera cam = {.width = 192, .height = 192, .fov_deg = 40};
-    rc_camera_frame_bounds(&cam, s->bounds_min, s->bounds_max);
-    rc_cpuref_image *ref = rc_cpuref_image_create();
-    CHECK(rc_cpuref_render(s, &cam, NULL, ref) == 0, "reference");
+    core_camera cam = {.width = 192, .height = 192, .fov_deg = 40};
+    core_camera_frame_bounds(&cam, s->bounds_min, s->bounds_max);
+    core_cpuref_image *ref = core_cpuref_image_create();
+    CHECK(core_cpuref_render(s, &cam, NULL, ref) == 0, "reference");
     size_t np = (size_t)cam.width * cam.height;
     uint8_t *mask = xmalloc(np);
     float *depth = xmalloc_array(np, sizeof *depth), *nrm = xmalloc_array(np, 3 * sizeof *nrm);
     double prev_rms = INFINITY, prev_mis = INFINITY;
     int sizes[3] = {32, 64, 128};
     for (int q = 0; q < 3; q++) {
-        rc_mesh *m = rc_mesh_create();
-        rc_mcubes_opts op = {.n = sizes[q]};
+        mesh_tris *m = mesh_tris_create();
+        mesh_mcubes_opts op = {.n = sizes[q]};
         double t0 = now_ms();
-        CHECK(rc_mcubes_extract(s, &op, m, NULL) == 0, "extract");
+        CHECK(mesh_mcubes_extract(s, &op, m, NULL) == 0, "extract");
         double t1 = now_ms();
-        CHECK(rc_mesh_raster(m, &cam, mask, depth, nrm) == 0, "raster");
+        CHECK(mesh_raster(m, &cam, mask, depth, nrm) == 0, "raster");
         double t2 = now_ms();
-        rc_metrics mt;
-        rc_metrics_compare(ref, mask, depth, nrm, 0.45, &mt);
+        core_metrics mt;
+        core_metrics_compare(ref, mask, depth, nrm, 0.45, &mt);
         char line[256];
-        rc_metrics_format(&mt, line, sizeof line);
+        core_metrics_format(&mt, line, sizeof line);
         printf("poster100 MC n=%d: %u tris, %llu open edges, extract %.1f ms, raster %.1f ms: "
                "%s\n",
-               sizes[q], m->ntris, (unsigned long long)rc_mesh_open_edges(m), t1 - t0, t2 - t1,
+               sizes[q], m->ntris, (unsigned long long)mesh_tris_open_edges(m), t1 - t0, t2 - t1,
                line);
-        uint64_t open = rc_mesh_open_edges(m);
+        uint64_t open = mesh_tris_open_edges(m);
         CHECK(open == 0,
               "poster100 n=%d: expected a closed mesh (every edge shared by exactly 2 "
               "triangles), got %llu open edges",
@@ -216,31 +216,31 @@ static void convergence(void)
               sizes[q], mt.mismatch_pct, prev_mis);
         prev_rms = mt.depth_rms;
         prev_mis = mt.mismatch_pct;
-        rc_mesh_destroy(m);
+        mesh_tris_destroy(m);
     }
     /* refinement on the true field (information: its effect on the image error) */
     for (int refine = 0; refine <= 6; refine += 3) {
-        rc_mesh *m = rc_mesh_create();
-        rc_mcubes_opts op = {.n = 64, .refine_steps = refine};
+        mesh_tris *m = mesh_tris_create();
+        mesh_mcubes_opts op = {.n = 64, .refine_steps = refine};
         double t0 = now_ms();
-        CHECK(rc_mcubes_extract(s, &op, m, NULL) == 0, "extract refine=%d", refine);
+        CHECK(mesh_mcubes_extract(s, &op, m, NULL) == 0, "extract refine=%d", refine);
         double t1 = now_ms();
-        uint64_t open = rc_mesh_open_edges(m);
+        uint64_t open = mesh_tris_open_edges(m);
         CHECK(open == 0, "poster100 n=64 refine=%d: expected a closed mesh, got %llu open edges",
               refine, (unsigned long long)open);
-        rc_mesh_raster(m, &cam, mask, depth, nrm);
-        rc_metrics mt;
-        rc_metrics_compare(ref, mask, depth, nrm, 0.45, &mt);
+        mesh_raster(m, &cam, mask, depth, nrm);
+        core_metrics mt;
+        core_metrics_compare(ref, mask, depth, nrm, 0.45, &mt);
         char line[256];
-        rc_metrics_format(&mt, line, sizeof line);
+        core_metrics_format(&mt, line, sizeof line);
         printf("poster100 MC n=64 refine=%d: extract %.1f ms: %s\n", refine, t1 - t0, line);
-        rc_mesh_destroy(m);
+        mesh_tris_destroy(m);
     }
     free(mask);
     free(depth);
     free(nrm);
-    rc_cpuref_image_destroy(ref);
-    rc_scene_destroy(s);
+    core_cpuref_image_destroy(ref);
+    core_nodeset_destroy(s);
 }
 
 int main(int argc, char **argv)

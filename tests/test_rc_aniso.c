@@ -35,8 +35,8 @@ static const char *path_name(int p)
 }
 
 /* GL (path p, sum) against the reference image; returns the metrics. */
-static rc_metrics compare(rc_renderer *r, const rc_scene *s, const rc_camera *c,
-                          const rc_cpuref_image *ref, int path, rc_sum sum, const char *name)
+static core_metrics compare(rc_renderer *r, const core_nodeset *s, const core_camera *c,
+                            const core_cpuref_image *ref, int path, rc_sum sum, const char *name)
 {
     rc_opts o = rc_opts_default();
     o.sum = sum;
@@ -44,12 +44,12 @@ static rc_metrics compare(rc_renderer *r, const rc_scene *s, const rc_camera *c,
     float *depth, *normal;
     uint8_t *mask;
     rc_stats st;
-    rc_metrics m;
+    core_metrics m;
     memset(&m, 0, sizeof m);
     int rc = rct_render_read(r, s, c, &o, &st, &depth, &normal, &mask);
     CHECK(rc == 0, "%s: render expected 0, got %d (%s)", name, rc, rc_renderer_error(r));
     if (rc == 0)
-        rc = rc_metrics_compare(ref, mask, depth, normal, ref->r_min, &m);
+        rc = core_metrics_compare(ref, mask, depth, normal, ref->r_min, &m);
     CHECK(rc == 0, "%s: metrics expected 0, got %d", name, rc);
     printf("%-30s %-6s%s: coverage %.4f %% (%llu px, %.4f %% unambiguous), depth rms %.2e max "
            "%.2e R, normal mean %.2e max %.3f deg\n",
@@ -81,11 +81,11 @@ static rc_metrics compare(rc_renderer *r, const rc_scene *s, const rc_camera *c,
     return m;
 }
 
-static void run_scene(rc_renderer *r, const rc_scene *s, const rc_camera *c, const char *name,
+static void run_scene(rc_renderer *r, const core_nodeset *s, const core_camera *c, const char *name,
                       int brute)
 {
-    rc_cpuref_image *ref = rc_cpuref_image_create();
-    int rc = rc_cpuref_render(s, c, NULL, ref);
+    core_cpuref_image *ref = core_cpuref_image_create();
+    int rc = core_cpuref_render(s, c, NULL, ref);
     CHECK(rc == 0, "%s: cpuref expected 0, got %d", name, rc);
     printf("%s: %u nodes, %dx%d, reference hits %lu, ambiguous %lu\n", name, s->count, c->width,
            c->height, (unsigned long)ref->hits, (unsigned long)ref->ambiguous_count);
@@ -95,11 +95,11 @@ static void run_scene(rc_renderer *r, const rc_scene *s, const rc_camera *c, con
     compare(r, s, c, ref, RC_PATH_BOXES, RC_SUM_EXACT, name);
     if (brute)
         compare(r, s, c, ref, RC_PATH_BOXES, RC_SUM_BRUTE, name);
-    rc_cpuref_image_destroy(ref);
+    core_cpuref_image_destroy(ref);
 }
 
 /* Every node gets a random kernel of condition number up to kappa (shape by index). */
-static void give_kernels(rc_scene *s, double kappa)
+static void give_kernels(core_nodeset *s, double kappa)
 {
     float *g = xmalloc_array(s->count ? s->count : 1, 6 * sizeof *g);
     for (uint32_t i = 0; i < s->count; i++)
@@ -111,7 +111,8 @@ static void give_kernels(rc_scene *s, double kappa)
 
 /* The water preset's exit cast against the reference's ray cast backwards from beyond the
  * scene: its first hit is the forward ray's last exit. */
-static void check_exit(rc_renderer *r, const rc_scene *s, const rc_camera *c, const char *name)
+static void check_exit(rc_renderer *r, const core_nodeset *s, const core_camera *c,
+                       const char *name)
 {
     rc_opts o = rc_opts_default();
     o.shading = RC_SHADE_WATER;
@@ -137,13 +138,13 @@ static void check_exit(rc_renderer *r, const rc_scene *s, const rc_camera *c, co
     for (int j = 0; j < c->height; j++)
         for (int i = 0; i < c->width; i++) {
             double o3[3], d[3], ob[3], db[3];
-            rc_camera_ray(c, i + 0.5, j + 0.5, o3, d);
+            core_camera_ray(c, i + 0.5, j + 0.5, o3, d);
             for (int a = 0; a < 3; a++) {
                 ob[a] = o3[a] + far * d[a];
                 db[a] = -d[a];
             }
-            rc_cpuref_hit h;
-            rc_cpuref_ray(s, NULL, ob, db, &h);
+            core_cpuref_hit h;
+            core_cpuref_ray(s, NULL, ob, db, &h);
             size_t px = (size_t)j * c->width + i;
             if (h.ambiguous)
                 continue;
@@ -171,14 +172,14 @@ static void check_exit(rc_renderer *r, const rc_scene *s, const rc_camera *c, co
 /* A lone rotated ellipsoid: GL depth against the ray-quadric intersection in double. */
 static void check_lone(rc_renderer *r, int shape)
 {
-    rc_scene *s = rc_scene_create();
+    core_nodeset *s = core_nodeset_create();
     s->threshold = 0.4f;
     const double R = 0.5;
-    rc_scene_add(s, 0.1f, 0.2f, -0.05f, (float)R, 1.0f, 0);
+    core_nodeset_add(s, 0.1f, 0.2f, -0.05f, (float)R, 1.0f, 0);
     float g[6];
     aniso_random_matrix(&rng, R, 16.0, shape, g);
     aniso_scene_attach(s, g);
-    rc_camera c;
+    core_camera c;
     rct_camera(&c, s, 160, 120);
     rc_opts o = rc_opts_default();
     float *depth, *normal;
@@ -194,7 +195,7 @@ static void check_lone(rc_renderer *r, int shape)
     for (int j = 0; j < c.height; j++)
         for (int i = 0; i < c.width; i++) {
             double o3[3], d[3];
-            rc_camera_ray(&c, i + 0.5, j + 0.5, o3, d);
+            core_camera_ray(&c, i + 0.5, j + 0.5, o3, d);
             double v[3] = {o3[0] - cc[0], o3[1] - cc[1], o3[2] - cc[2]}, Md[3], Mv[3];
             for (int a = 0; a < 3; a++) {
                 Md[a] = M[a][0] * d[0] + M[a][1] * d[1] + M[a][2] * d[2];
@@ -233,11 +234,11 @@ static void check_lone(rc_renderer *r, int shape)
     free(depth), free(normal), free(mask);
     check_exit(r, s, &c,
                shape == 0 ? "lone needle" : (shape == 1 ? "lone pancake" : "lone 3-axis"));
-    rc_scene_destroy(s);
+    core_nodeset_destroy(s);
 }
 
 /* A camera at eye looking at at, n x n pixels, fov degrees. */
-static void look(rc_camera *c, const double eye[3], const double at[3], double fov, int n)
+static void look(core_camera *c, const double eye[3], const double at[3], double fov, int n)
 {
     memset(c, 0, sizeof *c);
     memcpy(c->eye, eye, sizeof c->eye);
@@ -248,7 +249,7 @@ static void look(rc_camera *c, const double eye[3], const double at[3], double f
 }
 
 /* Node i gets the kernel with semi-axes a along the columns of the rotation q. */
-static void set_kernel(rc_scene *s, uint32_t i, const double q[9], const double a[3])
+static void set_kernel(core_nodeset *s, uint32_t i, const double q[9], const double a[3])
 {
     float g[6];
     aniso_matrix(q, a, g);
@@ -263,7 +264,7 @@ static void set_kernel(rc_scene *s, uint32_t i, const double q[9], const double 
         free(all);
     }
     memcpy(s->aniso + 6 * (size_t)i, g, sizeof g);
-    rc_scene_update_bounds(s);
+    core_nodeset_update_bounds(s);
 }
 
 /* The stability cases of anisotropic kernels (kappa(G) = 16, the frames' bound): grazing rays
@@ -273,11 +274,11 @@ static void stability(rc_renderer *r)
 {
     const double I[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
     double q[9];
-    rc_camera c;
-    rc_scene *s = rc_scene_create();
+    core_camera c;
+    core_nodeset *s = core_nodeset_create();
     strict = 1;
     for (int f = 0; f < 2; f++) {
-        rc_field fd = f ? RC_FIELD_CLASSIC : RC_FIELD_BOUNDED;
+        core_field fd = f ? CORE_FIELD_CLASSIC : CORE_FIELD_BOUNDED;
         const float T = f ? 0.5f : 0.3f;
         const char *fs = f ? " (classic)" : "";
         char name[96];
@@ -285,17 +286,17 @@ static void stability(rc_renderer *r)
 
         /* a rotated needle (axes 2.52, 0.63, 0.63: volume of R = 1) with a sphere beside it,
          * the camera zoomed onto the needle's upper silhouette */
-        rc_scene_clear(s);
+        core_nodeset_clear(s);
         s->field = fd;
         s->threshold = T;
-        rc_scene_add(s, 0, 0, 0, 1, 1, 0);
-        rc_scene_add(s, 1.2f, 0.3f, 0, 1, 1, 0);
+        core_nodeset_add(s, 0, 0, 0, 1, 1, 0);
+        core_nodeset_add(s, 1.2f, 0.3f, 0, 1, 1, 0);
         aniso_random_rotation(&rng, q);
         set_kernel(s, 0, q, (double[3]){2.52, 0.63, 0.63});
         {
-            rc_cpuref_hit h;
+            core_cpuref_hit h;
             double o[3] = {0, 3, 0}, d[3] = {0, -1, 0};
-            rc_cpuref_ray(s, NULL, o, d, &h);
+            core_cpuref_ray(s, NULL, o, d, &h);
             double top = 3 - h.t;
             look(&c, (double[3]){0, top, 4}, (double[3]){0, top, 0}, 1.0, 96);
         }
@@ -303,10 +304,10 @@ static void stability(rc_renderer *r)
         run_scene(r, s, &c, name, 1);
 
         /* a pancake (axes 1.59, 1.59, 0.1: kappa 16) seen edge-on, tilted a little */
-        rc_scene_clear(s);
+        core_nodeset_clear(s);
         s->field = fd;
         s->threshold = T;
-        rc_scene_add(s, 0, 0, 0, 1, 1, 0);
+        core_nodeset_add(s, 0, 0, 0, 1, 1, 0);
         {
             double t = 0.02, ct = cos(t), st = sin(t); /* about x: the flat face near the view */
             double rx[9] = {1, 0, 0, 0, ct, -st, 0, st, ct};
@@ -319,11 +320,11 @@ static void stability(rc_renderer *r)
         /* two parallel pancakes stacked along their short axis, their gap where the neck
          * between them is about to open: the field at the midpoint reaches T at gap d0
          * (found by bisection on the reference's field), placed 0.5 % closer */
-        rc_scene_clear(s);
+        core_nodeset_clear(s);
         s->field = fd;
         s->threshold = T;
-        rc_scene_add(s, 0, 0, 0, 1, 1, 0);
-        rc_scene_add(s, 0, 0.2f, 0, 1, 1, 0);
+        core_nodeset_add(s, 0, 0, 0, 1, 1, 0);
+        core_nodeset_add(s, 0, 0.2f, 0, 1, 1, 0);
         set_kernel(s, 0, I, (double[3]){1.59, 0.1, 1.59});
         set_kernel(s, 1, I, (double[3]){1.59, 0.1, 1.59});
         {
@@ -332,13 +333,13 @@ static void stability(rc_renderer *r)
                 double mid = 0.5 * (lo + hi);
                 s->nodes[1].y = (float)mid;
                 double x[3] = {0, 0.5 * (double)s->nodes[1].y, 0};
-                if (rc_field_eval_scene(s, x, NULL) >= T)
+                if (core_field_eval_scene(s, x, NULL) >= T)
                     lo = mid;
                 else
                     hi = mid;
             }
             s->nodes[1].y = (float)(0.995 * lo);
-            rc_scene_update_bounds(s);
+            core_nodeset_update_bounds(s);
         }
         look(&c, (double[3]){0, 0.5 * s->nodes[1].y, 4}, (double[3]){0, 0.5 * s->nodes[1].y, 0},
              8.0, 96);
@@ -347,13 +348,13 @@ static void stability(rc_renderer *r)
 
         /* the eye inside a flattened kernel: a pancake around the eye, a cluster of rotated
          * kernels in front seen through it */
-        rc_scene_clear(s);
+        core_nodeset_clear(s);
         s->field = fd;
         s->threshold = T;
-        rc_scene_add(s, 0, 0, 2.0f, 1, 1, 0);
+        core_nodeset_add(s, 0, 0, 2.0f, 1, 1, 0);
         for (int k = 0; k < 6; k++)
-            rc_scene_add(s, (float)(0.5 * (k % 3) - 0.5), (float)(0.4 * (k / 3) - 0.2), -1.0f, 0.6f,
-                         1, 0);
+            core_nodeset_add(s, (float)(0.5 * (k % 3) - 0.5), (float)(0.4 * (k / 3) - 0.2), -1.0f,
+                             0.6f, 1, 0);
         set_kernel(s, 0, I, (double[3]){1.59, 1.59, 0.1});
         for (int k = 1; k < 7; k++) {
             aniso_random_rotation(&rng, q);
@@ -361,7 +362,7 @@ static void stability(rc_renderer *r)
         }
         {
             double eye[3] = {0.1, 0.05, 2.0 + 0.02}, x[3] = {eye[0], eye[1], eye[2]};
-            CHECK(rc_field_eval_scene(s, x, NULL) >= T,
+            CHECK(core_field_eval_scene(s, x, NULL) >= T,
                   "eye inside a pancake%s: the eye should be inside (rho %.3f)", fs, rho);
             look(&c, eye, (double[3]){0, 0, -1.0}, 50.0, 96);
         }
@@ -369,7 +370,7 @@ static void stability(rc_renderer *r)
         run_scene(r, s, &c, name, 1);
     }
     strict = 0;
-    rc_scene_destroy(s);
+    core_nodeset_destroy(s);
 }
 
 int main(void)
@@ -382,16 +383,16 @@ int main(void)
         check_lone(r, shape);
     stability(r);
 
-    rc_scene *s = rc_scene_create();
-    rc_camera c;
+    core_nodeset *s = core_nodeset_create();
+    core_camera c;
     s->threshold = 0.3f;
-    rc_scene_add(s, -0.35f, 0.0f, 0.0f, 1.0f, 1.0f, 0.0f);
-    rc_scene_add(s, 0.35f, 0.05f, 0.0f, 1.0f, 1.0f, 1.0f);
-    rc_scene_add(s, 0.0f, 0.55f, 0.1f, 0.8f, 1.0f, 0.5f);
+    core_nodeset_add(s, -0.35f, 0.0f, 0.0f, 1.0f, 1.0f, 0.0f);
+    core_nodeset_add(s, 0.35f, 0.05f, 0.0f, 1.0f, 1.0f, 1.0f);
+    core_nodeset_add(s, 0.0f, 0.55f, 0.1f, 0.8f, 1.0f, 0.5f);
     give_kernels(s, 16.0);
     rct_camera(&c, s, 128, 128);
     run_scene(r, s, &c, "three kernels", 1);
-    s->field = RC_FIELD_CLASSIC;
+    s->field = CORE_FIELD_CLASSIC;
     s->threshold = 0.5f;
     run_scene(r, s, &c, "three kernels classic", 1);
 
@@ -411,14 +412,14 @@ int main(void)
     const char *src = getenv("BLOBCAST_SRC");
     char err[256], path[1024];
     snprintf(path, sizeof path, "%s/bench/scenes/dambreak1k.csv", src ? src : ".");
-    if (rc_scene_load_nodes(s, path, -1.0f, -1.0f, err, sizeof err) == 0) {
+    if (core_nodeset_load_nodes(s, path, -1.0f, -1.0f, err, sizeof err) == 0) {
         give_kernels(s, 4.0);
         rct_camera(&c, s, 160, 120);
         run_scene(r, s, &c, "dambreak 1k aniso", 0);
     } else {
         CHECK(0, "dambreak 1k: %s", err);
     }
-    rc_scene_destroy(s);
+    core_nodeset_destroy(s);
     rc_renderer_destroy(r);
     glctx_destroy(ctx);
     return test_finish("test_rc_aniso");

@@ -20,14 +20,14 @@
 #define H 128
 #define NORMAL_MAX_DEG 0.04 /* achieved <= 0.0122 deg */
 
-static void check_sphere(rc_renderer *r, rc_field field, rc_solver solver, double R)
+static void check_sphere(rc_renderer *r, core_field field, rc_solver solver, double R)
 {
-    rc_scene *s = rc_scene_create();
+    core_nodeset *s = core_nodeset_create();
     s->threshold = 0.3f;
     s->field = field;
-    rc_scene_add(s, 0.1f * (float)R, -0.05f * (float)R, 0.0f, (float)R, 1.0f, 0.0f);
-    double rho = rc_iso_radius(R, 1.0, 0.3);
-    rc_camera c;
+    core_nodeset_add(s, 0.1f * (float)R, -0.05f * (float)R, 0.0f, (float)R, 1.0f, 0.0f);
+    double rho = core_iso_radius(R, 1.0, 0.3);
+    core_camera c;
     rct_camera(&c, s, W, H);
     rc_opts o = rc_opts_default();
     o.solver = solver;
@@ -41,7 +41,7 @@ static void check_sphere(rc_renderer *r, rc_field field, rc_solver solver, doubl
     for (int j = 0; j < H; j++)
         for (int i = 0; i < W; i++) {
             double o3[3], d[3];
-            rc_camera_ray(&c, i + 0.5, j + 0.5, o3, d);
+            core_camera_ray(&c, i + 0.5, j + 0.5, o3, d);
             double p[3] = {s->nodes[0].x, s->nodes[0].y, s->nodes[0].z}, op[3];
             for (int k = 0; k < 3; k++)
                 op[k] = p[k] - o3[k];
@@ -90,7 +90,7 @@ static void check_sphere(rc_renderer *r, rc_field field, rc_solver solver, doubl
     free(depth);
     free(normal);
     free(mask);
-    rc_scene_destroy(s);
+    core_nodeset_destroy(s);
 }
 
 static long count_nan(const float *v, size_t n)
@@ -101,8 +101,8 @@ static long count_nan(const float *v, size_t n)
     return k;
 }
 
-static void check_sane(rc_renderer *r, const rc_scene *s, const rc_camera *c, const char *what,
-                       long *hits)
+static void check_sane(rc_renderer *r, const core_nodeset *s, const core_camera *c,
+                       const char *what, long *hits)
 {
     rc_sum sums[2] = {RC_SUM_EXACT, RC_SUM_BRUTE};
     rc_solver solvers[2] = {RC_SOLVER_SAFE, RC_SOLVER_NEWTON};
@@ -130,8 +130,8 @@ static void check_sane(rc_renderer *r, const rc_scene *s, const rc_camera *c, co
 
 static void check_bad_input(rc_renderer *r)
 {
-    rc_scene *s = rc_scene_create();
-    rc_camera c;
+    core_nodeset *s = core_nodeset_create();
+    core_camera c;
     memset(&c, 0, sizeof c);
     c.width = 64;
     c.height = 48;
@@ -144,18 +144,18 @@ static void check_bad_input(rc_renderer *r)
     check_sane(r, s, &c, "zero nodes", &hits);
     CHECK(hits == 0, "zero nodes: expected no hit, got %ld", hits);
 
-    rc_scene_add(s, 0, 0, 0, 1.0f, 1.0f, 0);
+    core_nodeset_add(s, 0, 0, 0, 1.0f, 1.0f, 0);
     check_sane(r, s, &c, "one node", &hits);
     CHECK(hits > 0, "one node: expected hits");
     for (int i = 0; i < 5; i++)
-        rc_scene_add(s, 0, 0, 0, 1.0f, 1.0f, 0);
+        core_nodeset_add(s, 0, 0, 0, 1.0f, 1.0f, 0);
     check_sane(r, s, &c, "coincident nodes", &hits);
     CHECK(hits > 0, "coincident nodes: expected hits");
 
-    rc_scene_clear(s);
+    core_nodeset_clear(s);
     const float radii[] = {1e-4f, 1e-3f, 1e-2f, 0.1f, 1.0f, 10.0f, 100.0f, 1000.0f};
     for (int i = 0; i < 8; i++)
-        rc_scene_add(s, (float)(i - 4), 0.0f, 0.0f, radii[i], 1.0f, 0);
+        core_nodeset_add(s, (float)(i - 4), 0.0f, 0.0f, radii[i], 1.0f, 0);
     rct_camera(&c, s, 64, 48);
     check_sane(r, s, &c, "radii 1e-4..1e3", &hits);
     CHECK(hits > 0, "radii 1e-4..1e3: expected hits");
@@ -178,16 +178,16 @@ static void check_bad_input(rc_renderer *r)
     CHECK(rc_render(r, s, &c, &o, NULL) == -EINVAL, "iters 0 should be -EINVAL");
     c.width = 0;
     CHECK(rc_render(r, s, &c, NULL, NULL) == -EINVAL, "width 0 should be -EINVAL");
-    rc_scene_destroy(s);
+    core_nodeset_destroy(s);
 }
 
 /* rc_present copies the colour into the bound draw framebuffer: the context's offscreen
  * target must then read back exactly what rc_read returns. */
 static void check_present(rc_renderer *r, glctx *ctx)
 {
-    rc_scene *s = rc_scene_create();
+    core_nodeset *s = core_nodeset_create();
     rct_poster(s, 30, 3);
-    rc_camera c;
+    core_camera c;
     rct_camera(&c, s, W, H);
     int rc = rc_render(r, s, &c, NULL, NULL);
     CHECK(rc == 0, "present: render expected 0, got %d", rc);
@@ -208,7 +208,7 @@ static void check_present(rc_renderer *r, glctx *ctx)
           diff);
     free(a);
     free(b);
-    rc_scene_destroy(s);
+    core_nodeset_destroy(s);
 }
 
 /* A scene changed behind the same pointer (the front node moved along y, then its radius grown)
@@ -217,9 +217,9 @@ static void check_present(rc_renderer *r, glctx *ctx)
  * give the image a fresh scene pointer gives. */
 static void check_changed_scene(rc_renderer *r)
 {
-    rc_scene *s = rc_scene_create(), *fresh = rc_scene_create();
+    core_nodeset *s = core_nodeset_create(), *fresh = core_nodeset_create();
     rct_poster(s, 40, 9);
-    rc_camera c;
+    core_camera c;
     rct_camera(&c, s, W, H);
     size_t np = (size_t)W * H;
     float *before = xmalloc_array(np, sizeof *before), *got = xmalloc_array(np, sizeof *got),
@@ -242,12 +242,12 @@ static void check_changed_scene(rc_renderer *r)
         int rc = rc_render(r, s, &c, NULL, NULL);
         CHECK(rc == 0, "changed scene %d: render expected 0, got %d", step, rc);
         rc_read(r, NULL, got, NULL, NULL);
-        rc_scene_clear(fresh);
+        core_nodeset_clear(fresh);
         fresh->threshold = s->threshold;
         fresh->field = s->field;
         for (uint32_t i = 0; i < s->count; i++) {
-            const rc_node *a = &s->nodes[i];
-            rc_scene_add(fresh, a->x, a->y, a->z, a->r, a->s, a->attr);
+            const core_node *a = &s->nodes[i];
+            core_nodeset_add(fresh, a->x, a->y, a->z, a->r, a->s, a->attr);
         }
         rc = rc_render(r, fresh, &c, NULL, NULL);
         CHECK(rc == 0, "changed scene %d: fresh render expected 0, got %d", step, rc);
@@ -269,8 +269,8 @@ static void check_changed_scene(rc_renderer *r)
     free(before);
     free(got);
     free(want);
-    rc_scene_destroy(fresh);
-    rc_scene_destroy(s);
+    core_nodeset_destroy(fresh);
+    core_nodeset_destroy(s);
 }
 
 /* The lists built into the mapped index buffer (llvmpipe's default) and built apart, then
@@ -278,9 +278,9 @@ static void check_changed_scene(rc_renderer *r)
  * for the two list threads (their parts with a gap between them in the mapped buffer). */
 static void check_list_mapping(rc_renderer *r)
 {
-    rc_scene *s = rc_scene_create();
+    core_nodeset *s = core_nodeset_create();
     rct_block(s, 18, 16, 16, 0.05, 21); /* 4608 nodes: two list threads */
-    rc_camera c;
+    core_camera c;
     rct_camera(&c, s, W, H);
     size_t np = (size_t)W * H;
     float *a = xmalloc_array(np, sizeof *a), *b = xmalloc_array(np, sizeof *b);
@@ -306,7 +306,7 @@ static void check_list_mapping(rc_renderer *r)
     free(b);
     free(na);
     free(nb);
-    rc_scene_destroy(s);
+    core_nodeset_destroy(s);
 }
 
 int main(void)
@@ -315,11 +315,11 @@ int main(void)
     rc_renderer *r = rct_setup(&ctx, W, H);
     if (!r)
         return test_finish("test_rc_basic");
-    check_sphere(r, RC_FIELD_BOUNDED, RC_SOLVER_SAFE, 1.0);
-    check_sphere(r, RC_FIELD_BOUNDED, RC_SOLVER_NEWTON, 1.0);
-    check_sphere(r, RC_FIELD_CLASSIC, RC_SOLVER_SAFE, 1.0);
-    check_sphere(r, RC_FIELD_BOUNDED, RC_SOLVER_SAFE, 1e-3);
-    check_sphere(r, RC_FIELD_BOUNDED, RC_SOLVER_SAFE, 500.0);
+    check_sphere(r, CORE_FIELD_BOUNDED, RC_SOLVER_SAFE, 1.0);
+    check_sphere(r, CORE_FIELD_BOUNDED, RC_SOLVER_NEWTON, 1.0);
+    check_sphere(r, CORE_FIELD_CLASSIC, RC_SOLVER_SAFE, 1.0);
+    check_sphere(r, CORE_FIELD_BOUNDED, RC_SOLVER_SAFE, 1e-3);
+    check_sphere(r, CORE_FIELD_BOUNDED, RC_SOLVER_SAFE, 500.0);
     check_present(r, ctx);
     check_changed_scene(r);
     check_list_mapping(r);

@@ -36,8 +36,8 @@
 #define EXACT_NORMAL_MEAN 5e-4
 #define EXACT_NORMAL_MAX 0.01
 
-static void compare(rc_renderer *r, const rc_scene *s, const rc_camera *c,
-                    const rc_cpuref_image *ref, rc_sum sum, rc_solver solver, const char *name,
+static void compare(rc_renderer *r, const core_nodeset *s, const core_camera *c,
+                    const core_cpuref_image *ref, rc_sum sum, rc_solver solver, const char *name,
                     int assert_exact, int boxes)
 {
     rc_opts o = rc_opts_default();
@@ -49,10 +49,10 @@ static void compare(rc_renderer *r, const rc_scene *s, const rc_camera *c,
     rc_stats st;
     int rc = rct_render_read(r, s, c, &o, &st, &depth, &normal, &mask);
     CHECK(rc == 0, "%s: render expected 0, got %d", name, rc);
-    rc_metrics m;
+    core_metrics m;
     memset(&m, 0, sizeof m);
     if (rc == 0)
-        rc = rc_metrics_compare(ref, mask, depth, normal, ref->r_min, &m);
+        rc = core_metrics_compare(ref, mask, depth, normal, ref->r_min, &m);
     CHECK(rc == 0, "%s: metrics expected 0, got %d", name, rc);
     printf("%-28s sum=%d solver=%d%s: coverage %.4f %% (%llu px, %.4f %% unambiguous), depth rms "
            "%.2e max %.2e R, normal mean %.2e max %.3f deg, %lu frags, %.1f iters\n",
@@ -81,10 +81,10 @@ static void compare(rc_renderer *r, const rc_scene *s, const rc_camera *c,
     free(mask);
 }
 
-static void run_scene(rc_renderer *r, rc_scene *s, rc_camera *c, const char *name, int brute)
+static void run_scene(rc_renderer *r, core_nodeset *s, core_camera *c, const char *name, int brute)
 {
-    rc_cpuref_image *ref = rc_cpuref_image_create();
-    int rc = rc_cpuref_render(s, c, NULL, ref);
+    core_cpuref_image *ref = core_cpuref_image_create();
+    int rc = core_cpuref_render(s, c, NULL, ref);
     CHECK(rc == 0, "%s: cpuref expected 0, got %d", name, rc);
     printf("%s: %u nodes, %dx%d, reference hits %lu, ambiguous %lu\n", name, s->count, c->width,
            c->height, (unsigned long)ref->hits, (unsigned long)ref->ambiguous_count);
@@ -99,11 +99,11 @@ static void run_scene(rc_renderer *r, rc_scene *s, rc_camera *c, const char *nam
         compare(r, s, c, ref, RC_SUM_KNN, RC_SOLVER_SAFE, name, 0, 0);
         compare(r, s, c, ref, RC_SUM_AMBIENT, RC_SOLVER_NEWTON, name, 0, 0);
     }
-    rc_cpuref_image_destroy(ref);
+    core_cpuref_image_destroy(ref);
 }
 
-static void check_culling(rc_renderer *r, const rc_scene *s, const rc_camera *c, const char *name,
-                          int expect_culled)
+static void check_culling(rc_renderer *r, const core_nodeset *s, const core_camera *c,
+                          const char *name, int expect_culled)
 {
     float *d[2], *n[2];
     uint8_t *m[2];
@@ -151,7 +151,8 @@ static void check_culling(rc_renderer *r, const rc_scene *s, const rc_camera *c,
  * frame has the unculled one's pixels. A new scene while the proof runs
  * must neither wait nor cull with the old scene's result. Polled with short sleeps up to
  * ~60 s (a bound on a hang, not a timing: the proof takes ~0.2 ms of CPU per node). */
-static void check_culling_async(rc_renderer *r, rc_scene *s, const rc_camera *c, const char *name)
+static void check_culling_async(rc_renderer *r, core_nodeset *s, const core_camera *c,
+                                const char *name)
 {
     rc_opts o = rc_opts_default();
     rc_stats st0, st;
@@ -210,7 +211,7 @@ static void check_culling_async(rc_renderer *r, rc_scene *s, const rc_camera *c,
  * (a wrongly culled deep ball is hidden behind others): in every ball it marks inside, the
  * exact field exceeds T at 48 points (centre, 14 on the sphere, the rest random inside).
  * Returns the number culled. */
-static uint32_t check_culled_inside(const rc_scene *s, const char *name)
+static uint32_t check_culled_inside(const core_nodeset *s, const char *name)
 {
     uint32_t n = s->count;
     float *ball = xmalloc_array(n, sizeof *ball);
@@ -246,7 +247,7 @@ static uint32_t check_culled_inside(const rc_scene *s, const char *name)
             const double p[3] = {s->nodes[i].x + ball[i] * d[0] / len,
                                  s->nodes[i].y + ball[i] * d[1] / len,
                                  s->nodes[i].z + ball[i] * d[2] / len};
-            double v = rc_field_eval(s->nodes, n, s->field, p, NULL);
+            double v = core_field_eval(s->nodes, n, s->field, p, NULL);
             worst = fmin(worst, v - s->threshold);
             bad += !(v > s->threshold);
             tested++;
@@ -328,18 +329,18 @@ int main(void)
     rc_renderer *r = rct_setup(&ctx, 64, 64);
     if (!r)
         return test_finish("test_rc_cpuref");
-    rc_scene *s = rc_scene_create();
-    rc_camera c;
+    core_nodeset *s = core_nodeset_create();
+    core_camera c;
 
     s->threshold = 0.3f;
-    rc_scene_add(s, -0.35f, 0.0f, 0.0f, 1.0f, 1.0f, 0.0f);
-    rc_scene_add(s, 0.35f, 0.05f, 0.0f, 1.0f, 1.0f, 1.0f);
+    core_nodeset_add(s, -0.35f, 0.0f, 0.0f, 1.0f, 1.0f, 0.0f);
+    core_nodeset_add(s, 0.35f, 0.05f, 0.0f, 1.0f, 1.0f, 1.0f);
     rct_camera(&c, s, 128, 128);
     run_scene(r, s, &c, "two nodes", 1);
-    rc_scene_add(s, 0.0f, 0.55f, 0.1f, 0.8f, 1.0f, 0.5f);
+    core_nodeset_add(s, 0.0f, 0.55f, 0.1f, 0.8f, 1.0f, 0.5f);
     rct_camera(&c, s, 128, 128);
     run_scene(r, s, &c, "three nodes", 1);
-    s->field = RC_FIELD_CLASSIC;
+    s->field = CORE_FIELD_CLASSIC;
     s->threshold = 0.5f;
     run_scene(r, s, &c, "three nodes classic", 1);
 
@@ -355,7 +356,7 @@ int main(void)
     check_culled_inside(s, "fluid block");
 
     /* The same block with the classic field (support balls, sum K - T): its own bound. */
-    s->field = RC_FIELD_CLASSIC;
+    s->field = CORE_FIELD_CLASSIC;
     s->threshold = 2.0f;
     check_culling(r, s, &c, "fluid block classic", 1);
     check_culled_inside(s, "fluid block classic");
@@ -364,9 +365,9 @@ int main(void)
      * T = 0.4, where the bounded field deep inside is ~0.47 (a thin margin; the shared-cell
      * proof of rc_cull.c). Culling must prove a real share and change no pixel, and every
      * culled ball must be inside at its sample points. */
-    rc_scene_clear(s);
+    core_nodeset_clear(s);
     s->threshold = 0.4f;
-    s->field = RC_FIELD_BOUNDED;
+    s->field = CORE_FIELD_BOUNDED;
     rct_state = 31;
     for (int k = 0; k < 10; k++)
         for (int j = 0; j < 8; j++)
@@ -375,8 +376,8 @@ int main(void)
                 double x = (i - 6.5) * h + (rct_rand() - 0.5) * 0.4 * h;
                 double y = (j - 3.5) * h + (rct_rand() - 0.5) * 0.4 * h;
                 double z = (k - 4.5) * h + (rct_rand() - 0.5) * 0.4 * h;
-                rc_scene_add(s, (float)x, (float)y, (float)z, (float)(2.8 * h), 1.0f,
-                             (float)rct_rand());
+                core_nodeset_add(s, (float)x, (float)y, (float)z, (float)(2.8 * h), 1.0f,
+                                 (float)rct_rand());
             }
     rct_camera(&c, s, 160, 120);
     check_culling(r, s, &c, "dam-break-like lattice", 1);
@@ -392,7 +393,7 @@ int main(void)
     char err[256];
     char path[1024];
     snprintf(path, sizeof path, "%s/bench/scenes/dambreak1k.csv", src ? src : ".");
-    if (rc_scene_load_nodes(s, path, -1.0f, -1.0f, err, sizeof err) == 0) {
+    if (core_nodeset_load_nodes(s, path, -1.0f, -1.0f, err, sizeof err) == 0) {
         rct_camera(&c, s, 160, 120);
         run_scene(r, s, &c, "dambreak 1k", 0);
         check_culling(r, s, &c, "dambreak 1k", 0);
@@ -401,19 +402,19 @@ int main(void)
     }
 
     /* Small nodes deep inside a large one: their balls are provably interior. */
-    rc_scene_clear(s);
+    core_nodeset_clear(s);
     s->threshold = 0.3f;
-    rc_scene_add(s, 0.0f, 0.0f, 0.0f, 1.0f, 1.0f, 0.0f);
+    core_nodeset_add(s, 0.0f, 0.0f, 0.0f, 1.0f, 1.0f, 0.0f);
     rct_state = 5;
     for (int i = 0; i < 40; i++)
-        rc_scene_add(s, (float)(rct_rand() - 0.5) * 0.9f, (float)(rct_rand() - 0.5) * 0.9f,
-                     (float)(rct_rand() - 0.5) * 0.9f, 0.25f, 1.0f, 1.0f);
+        core_nodeset_add(s, (float)(rct_rand() - 0.5) * 0.9f, (float)(rct_rand() - 0.5) * 0.9f,
+                         (float)(rct_rand() - 0.5) * 0.9f, 0.25f, 1.0f, 1.0f);
     rct_camera(&c, s, 128, 128);
     run_scene(r, s, &c, "big node with 40 inner", 0);
     check_culling(r, s, &c, "big node with 40 inner", 1);
     check_culled_inside(s, "big node with 40 inner");
 
-    rc_scene_destroy(s);
+    core_nodeset_destroy(s);
     rc_renderer_destroy(r);
     glctx_destroy(ctx);
     return test_finish("test_rc_cpuref");

@@ -45,14 +45,14 @@ static void run(int aniso)
     CHECK(prog != 0, "rc_field_check.comp (aniso %d) should build: %s", aniso, err);
     if (!prog)
         return;
-    rc_scene *s = rc_scene_create();
+    core_nodeset *s = core_nodeset_create();
     const float T = 0.35f;
     double rmin = 1e9;
     for (int i = 0; i < NNODES; i++) {
         double R = 0.25 + 0.4 * urand(), st = 0.5 + urand();
         rmin = fmin(rmin, R);
-        rc_scene_add(s, (float)(2 * urand() - 1), (float)(2 * urand() - 1),
-                     (float)(2 * urand() - 1), (float)R, (float)st, 0.0f);
+        core_nodeset_add(s, (float)(2 * urand() - 1), (float)(2 * urand() - 1),
+                         (float)(2 * urand() - 1), (float)R, (float)st, 0.0f);
     }
     float *pts = xmalloc_array(NPTS, 4 * sizeof *pts);
     for (int i = 0; i < NPTS; i++) {
@@ -65,7 +65,7 @@ static void run(int aniso)
     GLuint buf[3];
     glGenBuffers(3, buf);
     glBindBuffer(GL_SHADER_STORAGE_BUFFER, buf[0]);
-    glBufferData(GL_SHADER_STORAGE_BUFFER, NNODES * sizeof(rc_node), s->nodes, GL_STATIC_DRAW);
+    glBufferData(GL_SHADER_STORAGE_BUFFER, NNODES * sizeof(core_node), s->nodes, GL_STATIC_DRAW);
     glBindBuffer(GL_SHADER_STORAGE_BUFFER, buf[1]);
     glBufferData(GL_SHADER_STORAGE_BUFFER, NPTS * 4 * sizeof(float), pts, GL_STATIC_DRAW);
     glBindBuffer(GL_SHADER_STORAGE_BUFFER, buf[2]);
@@ -115,16 +115,16 @@ static void run(int aniso)
         double x[3] = {pts[4 * i], pts[4 * i + 1], pts[4 * i + 2]};
         for (int classic = 0; classic < 2; classic++) {
             double g[3];
-            rc_field kind = classic ? RC_FIELD_CLASSIC : RC_FIELD_BOUNDED;
+            core_field kind = classic ? CORE_FIELD_CLASSIC : CORE_FIELD_BOUNDED;
             s->field = kind;
-            double v = rc_field_eval_scene(s, x, g);
+            double v = core_field_eval_scene(s, x, g);
             double dv = fabs(v - o[4 * classic]);
             ev = fmax(ev, dv);
             bad_v += dv > 3e-6; /* achieved 7.2e-7 */
-            rc_field_acc acc;
-            rc_field_acc_init(&acc);
+            core_field_acc acc;
+            core_field_acc_init(&acc);
             for (uint32_t k = 0; k < s->count; k++)
-                rc_field_acc_add_g(&acc, &s->nodes[k], rc_scene_matrix(s, k), x, 1);
+                core_field_acc_add_g(&acc, &s->nodes[k], core_nodeset_matrix(s, k), x, 1);
             if (acc.b < 0.05)
                 continue;
             double gl = sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
@@ -138,7 +138,7 @@ static void run(int aniso)
             compared++;
         }
         double u = pts[4 * i + 3];
-        const rc_node *n = &s->nodes[i % NNODES];
+        const core_node *n = &s->nodes[i % NNODES];
         double k1 = fs_kernel(u, n->s);
         double d1 = fmax(fmax(fabs(k1 - o[12]), fabs(fs_kernel_slope(u, n->s) - o[13])),
                          fmax(fabs(fs_excess_term(0, k1, T) - o[14]),
@@ -146,7 +146,7 @@ static void run(int aniso)
         e1 = fmax(e1, d1);
         bad_1 += d1 > 1e-6;
         if (aniso) { /* the quadratic along x + t dir against field_spec.h's */
-            const float *gm = rc_scene_matrix(s, (uint32_t)(i % NNODES));
+            const float *gm = core_nodeset_matrix(s, (uint32_t)(i % NNODES));
             double v[3] = {x[0] - n->x, x[1] - n->y, x[2] - n->z}, dd[3] = {dir[0], dir[1], dir[2]};
             double gd[3], gv[3];
             double A = fs_aniso_u(gm, dd, gd);
@@ -182,7 +182,7 @@ static void run(int aniso)
     free(gpu);
     free(out);
     free(pts);
-    rc_scene_destroy(s);
+    core_nodeset_destroy(s);
 }
 
 int main(int argc, char **argv)

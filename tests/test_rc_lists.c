@@ -17,13 +17,14 @@
 #include <errno.h>
 #include <signal.h>
 
-static int finite_node(const rc_node *a, float ball)
+static int finite_node(const core_node *a, float ball)
 {
     return isfinite(a->x) && isfinite(a->y) && isfinite(a->z) && isfinite(a->r) && isfinite(ball);
 }
 
 /* Checks l against the brute-force lists of s; returns the number of bad lists. */
-static long check_lists(const rc_scene *s, const float *ball, const rc_lists *l, const char *name)
+static long check_lists(const core_nodeset *s, const float *ball, const rc_lists *l,
+                        const char *name)
 {
     uint32_t n = s->count;
     uint8_t *seen = xcalloc(n ? n : 1, 1);
@@ -37,7 +38,7 @@ static long check_lists(const rc_scene *s, const float *ball, const rc_lists *l,
             bad++;
             continue;
         }
-        const rc_node *a = &s->nodes[i];
+        const core_node *a = &s->nodes[i];
         int fin = finite_node(a, ball[i]);
         long b0 = missing + extra + dup;
         for (uint32_t m = 0; m < cnt; m++) {
@@ -47,7 +48,7 @@ static long check_lists(const rc_scene *s, const float *ball, const rc_lists *l,
                 continue;
             }
             dup += seen[j]++ != 0;
-            const rc_node *b = &s->nodes[j];
+            const core_node *b = &s->nodes[j];
             double ex = (double)b->x - a->x, ey = (double)b->y - a->y, ez = (double)b->z - a->z;
             double reach = ((double)ball[i] + b->r) * (1.0 + 1e-4);
             if (fin && j != i && finite_node(b, ball[j]) &&
@@ -57,7 +58,7 @@ static long check_lists(const rc_scene *s, const float *ball, const rc_lists *l,
         if (fin) {
             missing += !seen[i];
             for (uint32_t j = 0; j < n; j++) {
-                const rc_node *b = &s->nodes[j];
+                const core_node *b = &s->nodes[j];
                 if (j == i || !finite_node(b, ball[j]))
                     continue;
                 double ex = (double)b->x - a->x, ey = (double)b->y - a->y, ez = (double)b->z - a->z,
@@ -84,7 +85,7 @@ static long check_lists(const rc_scene *s, const float *ball, const rc_lists *l,
     return bad;
 }
 
-static void run(rc_scene *s, const char *name)
+static void run(core_nodeset *s, const char *name)
 {
     uint32_t n = s->count;
     float *ball = xmalloc_array(n ? n : 1, sizeof *ball);
@@ -95,7 +96,7 @@ static void run(rc_scene *s, const char *name)
     rc_lists_build(&l, s->nodes, ball, n);
     check_lists(s, ball, &l, name);
     /* the same lists from a reused workspace (built over another scene first) */
-    rc_scene *other = rc_scene_create();
+    core_nodeset *other = core_nodeset_create();
     rct_poster(other, 50, 3);
     float ob[50];
     rc_ball_radii(other, ob);
@@ -111,7 +112,7 @@ static void run(rc_scene *s, const char *name)
                        (size_t)c * sizeof *l.index);
     }
     CHECK(same, "%s: a rebuild into a reused workspace should give the same lists", name);
-    rc_scene_destroy(other);
+    core_nodeset_destroy(other);
     rc_lists_free(&again);
     rc_lists_free(&l);
     free(ball);
@@ -119,14 +120,14 @@ static void run(rc_scene *s, const char *name)
 
 /* The lists of dense nodes take seconds: a stop request (rc_lists.stop, the viewer's signal
  * flag through rc_set_stop) ends a build between groups with -ECANCELED. The count before
- * the build (rc_scene_list_entries) stops the same way, and says 1 when the lists pass its
+ * the build (core_nodeset_list_entries) stops the same way, and says 1 when the lists pass its
  * limit: n coincident nodes make n^2 entries. */
 static void check_stop(void)
 {
-    rc_scene *s = rc_scene_create();
+    core_nodeset *s = core_nodeset_create();
     s->threshold = 0.3f;
     for (int i = 0; i < 3000; i++)
-        rc_scene_add(s, 0.0f, 0.0f, 0.0f, 1.0f, 1.0f, 0.0f);
+        core_nodeset_add(s, 0.0f, 0.0f, 0.0f, 1.0f, 1.0f, 0.0f);
     float *ball = xmalloc_array(s->count, sizeof *ball);
     rc_ball_radii(s, ball);
     static volatile sig_atomic_t stop = 1;
@@ -141,23 +142,23 @@ static void check_stop(void)
           "3000 coincident nodes: expected %llu entries, got %d, %zu", 3000ull * 3000ull, rc,
           l.entries);
     uint64_t e = 0;
-    rc = rc_scene_list_entries(s, UINT64_MAX, NULL, &e);
+    rc = core_nodeset_list_entries(s, UINT64_MAX, NULL, &e);
     CHECK(rc == 0 && e >= l.entries, "the count: expected 0 and >= %zu entries, got %d, %llu",
           l.entries, rc, (unsigned long long)e);
-    rc = rc_scene_list_entries(s, 1000000, NULL, &e);
+    rc = core_nodeset_list_entries(s, 1000000, NULL, &e);
     CHECK(rc == 1 && e > 1000000, "the count against 1e6: expected 1, got %d (%llu)", rc,
           (unsigned long long)e);
-    rc = rc_scene_list_entries(s, 1000000, &stop, &e);
+    rc = core_nodeset_list_entries(s, 1000000, &stop, &e);
     CHECK(rc == -ECANCELED, "the count with the stop flag set: expected -ECANCELED, got %d", rc);
     rc_lists_free(&l);
     free(ball);
-    rc_scene_destroy(s);
+    core_nodeset_destroy(s);
 }
 
 int main(void)
 {
     check_stop();
-    rc_scene *s = rc_scene_create();
+    core_nodeset *s = core_nodeset_create();
 
     rct_poster(s, 100, 12345);
     run(s, "poster100");
@@ -166,17 +167,17 @@ int main(void)
     run(s, "block4608");
 
     rct_state = 5;
-    rc_scene_clear(s);
+    core_nodeset_clear(s);
     s->threshold = 0.3f;
     for (int i = 0; i < 3000; i++) { /* mixed radii, clustered towards the origin */
         double u = rct_rand();
         double x = (rct_rand() - 0.5) * u * 4, y = (rct_rand() - 0.5) * u * 4,
                z = (rct_rand() - 0.5) * u * 4;
-        rc_scene_add(s, (float)x, (float)y, (float)z, (float)pow(10.0, -2.0 * rct_rand()), 1.0f,
-                     0.0f);
+        core_nodeset_add(s, (float)x, (float)y, (float)z, (float)pow(10.0, -2.0 * rct_rand()), 1.0f,
+                         0.0f);
     }
     for (int i = 0; i < 20; i++) /* coincident nodes */
-        rc_scene_add(s, 0.25f, 0.25f, 0.25f, 0.3f, 1.0f, 0.0f);
+        core_nodeset_add(s, 0.25f, 0.25f, 0.25f, 0.3f, 1.0f, 0.0f);
     run(s, "mixed3020");
 
     /* degenerate frames: they must finish, with exact lists for the finite nodes. Two far
@@ -196,16 +197,16 @@ int main(void)
     };
     for (size_t k = 0; k < sizeof deg / sizeof deg[0]; k++) {
         rct_block(s, 12, 10, 10, 0.05, 11);
-        rc_scene_add(s, deg[k].a[0], deg[k].a[1], deg[k].a[2], deg[k].a[3], 1.0f, 0.0f);
+        core_nodeset_add(s, deg[k].a[0], deg[k].a[1], deg[k].a[2], deg[k].a[3], 1.0f, 0.0f);
         if (deg[k].two)
-            rc_scene_add(s, deg[k].b[0], deg[k].b[1], deg[k].b[2], deg[k].b[3], 1.0f, 0.0f);
+            core_nodeset_add(s, deg[k].b[0], deg[k].b[1], deg[k].b[2], deg[k].b[3], 1.0f, 0.0f);
         if (deg[k].first) { /* the special node becomes node 0 */
-            rc_node t = s->nodes[0];
+            core_node t = s->nodes[0];
             s->nodes[0] = s->nodes[s->count - 1];
             s->nodes[s->count - 1] = t;
         }
         run(s, deg[k].name);
     }
-    rc_scene_destroy(s);
+    core_nodeset_destroy(s);
     return test_finish("test_rc_lists");
 }

@@ -59,9 +59,9 @@ static const char *path_name(rc_sum sum, int lists)
 
 static void check_chunks(rc_renderer *r, rc_sum sum, int lists)
 {
-    rc_scene *s = rc_scene_create();
+    core_nodeset *s = core_nodeset_create();
     rct_block(s, 10, 8, 8, 0.1, 7);
-    rc_camera c;
+    core_camera c;
     rct_camera(&c, s, W, H);
     rc_opts o = rc_opts_default();
     o.sum = sum;
@@ -100,17 +100,17 @@ static void check_chunks(rc_renderer *r, rc_sum sum, int lists)
     free(pk.mask);
     rc_set_poll(r, NULL, NULL, 0);
     free(d0), free(n0), free(m0), free(d1), free(n1), free(m1);
-    rc_scene_destroy(s);
+    core_nodeset_destroy(s);
 }
 
 static void check_exit(rc_renderer *r)
 {
     const double R = 1.0;
-    rc_scene *s = rc_scene_create();
+    core_nodeset *s = core_nodeset_create();
     s->threshold = 0.3f;
-    rc_scene_add(s, 0.1f, -0.05f, 0.0f, (float)R, 1.0f, 0.0f);
-    double rho = rc_iso_radius(R, 1.0, 0.3);
-    rc_camera c;
+    core_nodeset_add(s, 0.1f, -0.05f, 0.0f, (float)R, 1.0f, 0.0f);
+    double rho = core_iso_radius(R, 1.0, 0.3);
+    core_camera c;
     rct_camera(&c, s, W, H);
     rc_opts o = rc_opts_default();
     o.shading = RC_SHADE_WATER;
@@ -141,13 +141,13 @@ static void check_exit(rc_renderer *r)
     CHECK(bad == 0, "exit t off by more than 1e-4 R at %ld of %ld pixels (max %.3g R)", bad, hits,
           emax);
     free(ex), free(depth), free(normal), free(mask);
-    rc_scene_destroy(s);
+    core_nodeset_destroy(s);
 }
 
 /* Colour of the centre pixel with an obstacle sphere at z (the camera looks along -z or +z:
  * rct_camera frames the bounds; we place the obstacle on the eye-to-centre line). */
-static void centre_rgba(rc_renderer *r, const rc_scene *s, const rc_camera *c, const rc_look *l,
-                        rc_shading sh, uint8_t out[4], uint8_t *full)
+static void centre_rgba(rc_renderer *r, const core_nodeset *s, const core_camera *c,
+                        const rc_look *l, rc_shading sh, uint8_t out[4], uint8_t *full)
 {
     rc_set_look(r, l);
     rc_opts o = rc_opts_default();
@@ -165,10 +165,10 @@ static void centre_rgba(rc_renderer *r, const rc_scene *s, const rc_camera *c, c
 
 static void check_scene(rc_renderer *r)
 {
-    rc_scene *s = rc_scene_create();
+    core_nodeset *s = core_nodeset_create();
     s->threshold = 0.3f;
-    rc_scene_add(s, 0.0f, 0.0f, 0.0f, 1.0f, 1.0f, 0.0f);
-    rc_camera c;
+    core_nodeset_add(s, 0.0f, 0.0f, 0.0f, 1.0f, 1.0f, 0.0f);
+    core_camera c;
     rct_camera(&c, s, W, H);
     double dir[3] = {c.eye[0] - c.at[0], c.eye[1] - c.at[1], c.eye[2] - c.at[2]};
     double dl = sqrt(dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]);
@@ -185,7 +185,7 @@ static void check_scene(rc_renderer *r)
     }
     geom_add_sphere(&l.geom, fc, 0.1f);
     centre_rgba(r, s, &c, &l, RC_SHADE_GLOSSY, front, NULL);
-    geom_scene_init(&l.geom);
+    geom_stage_init(&l.geom);
     geom_add_sphere(&l.geom, bc, 0.3f);
     centre_rgba(r, s, &c, &l, RC_SHADE_GLOSSY, behind, NULL);
     /* the fluid's glossy blue has b > r; the obstacles are terracotta, r > b */
@@ -198,7 +198,7 @@ static void check_scene(rc_renderer *r)
 
     /* legend: only its corner changes; background alpha follows the scene switch */
     uint8_t *a = xmalloc_array(W * H, 4), *b = xmalloc_array(W * H, 4), px[4];
-    geom_scene_init(&l.geom);
+    geom_stage_init(&l.geom);
     snprintf(l.caption, sizeof l.caption, "speed [m/s]");
     l.attr_lo = 0.0f;
     l.attr_hi = 1.0f;
@@ -253,7 +253,7 @@ static void check_scene(rc_renderer *r)
     free(a), free(b);
     rc_look_default(&l);
     rc_set_look(r, &l);
-    rc_scene_destroy(s);
+    core_nodeset_destroy(s);
 }
 
 /* The attribute reaches the compositing pass through the normal target's fourth channel,
@@ -262,12 +262,12 @@ static void check_scene(rc_renderer *r)
  * green far above blue at the high end) with RC_SHADE_ATTR. */
 static void check_attr(rc_renderer *r, int lists)
 {
-    rc_scene *s = rc_scene_create();
+    core_nodeset *s = core_nodeset_create();
     rct_block(s, 10, 8, 8, 0.1, 7);
     for (uint32_t i = 0; i < s->count; i++)
         s->nodes[i].attr = s->nodes[i].x;
-    rc_scene_update_bounds(s);
-    rc_camera c;
+    core_nodeset_update_bounds(s);
+    core_camera c;
     rct_camera(&c, s, W, H);
     rc_look l;
     rc_look_default(&l);
@@ -291,7 +291,7 @@ static void check_attr(rc_renderer *r, int lists)
           "%s: attribute colours: %ld pixels at the low end, %ld at the high end",
           lists ? "pixel lists" : "boxes", low, high);
     free(rgba), free(mask);
-    rc_scene_destroy(s);
+    core_nodeset_destroy(s);
 }
 
 int main(void)

@@ -25,13 +25,13 @@
 #define H 64
 #define EXACT_DEPTH_MAX 4e-6 /* achieved <= 9.3e-7 R over these views */
 
-static void bump_scene(rc_scene *s, rc_camera *c, double ax, double fov)
+static void bump_scene(core_nodeset *s, core_camera *c, double ax, double fov)
 {
-    rc_scene_clear(s);
-    s->field = RC_FIELD_CLASSIC;
+    core_nodeset_clear(s);
+    s->field = CORE_FIELD_CLASSIC;
     s->threshold = 0.5f;
-    rc_scene_add(s, 0.0f, 0.0f, 0.0f, 1.0f, 1.0f, 0.0f);
-    rc_scene_add(s, 0.0f, 0.0f, 0.8f, 0.15f, 1.0f, 1.0f);
+    core_nodeset_add(s, 0.0f, 0.0f, 0.0f, 1.0f, 1.0f, 0.0f);
+    core_nodeset_add(s, 0.0f, 0.0f, 0.8f, 0.15f, 1.0f, 1.0f);
     memset(c, 0, sizeof *c);
     c->width = W;
     c->height = H;
@@ -48,23 +48,23 @@ static void bump_scene(rc_scene *s, rc_camera *c, double ax, double fov)
 /* How many reference hits lie on the bump (in front of A's surface), how many of those on
  * chords shorter than 0.02 (the ray leaves the bump again within 0.02 of entering it,
  * sampled in double), and how many on A's surface. */
-static void count_kinds(const rc_scene *s, const rc_camera *c, const rc_cpuref_image *ref,
+static void count_kinds(const core_nodeset *s, const core_camera *c, const core_cpuref_image *ref,
                         long *bump, long *thin, long *body)
 {
     *bump = *thin = *body = 0;
-    rc_cpuref_opts ro = rc_cpuref_opts_default();
+    core_cpuref_opts ro = core_cpuref_opts_default();
     for (int j = 0; j < H; j++)
         for (int i = 0; i < W; i++) {
             size_t p = (size_t)j * W + i;
             if (!ref->mask[p])
                 continue;
             double o[3], d[3];
-            rc_camera_ray(c, i + 0.5, j + 0.5, o, d);
+            core_camera_ray(c, i + 0.5, j + 0.5, o, d);
             double dl = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
             for (int k = 0; k < 3; k++)
                 d[k] /= dl;
-            rc_cpuref_hit h;
-            rc_cpuref_ray(s, &ro, o, d, &h);
+            core_cpuref_hit h;
+            core_cpuref_ray(s, &ro, o, d, &h);
             double z = o[2] + h.t * d[2];
             if (z < 0.6) {
                 (*body)++;
@@ -75,7 +75,7 @@ static void count_kinds(const rc_scene *s, const rc_camera *c, const rc_cpuref_i
             for (double u = 1e-4; u < 0.05; u += 1e-4) {
                 double x[3] = {o[0] + (h.t + u) * d[0], o[1] + (h.t + u) * d[1],
                                o[2] + (h.t + u) * d[2]};
-                if (rc_field_eval(s->nodes, s->count, s->field, x, NULL) < s->threshold) {
+                if (core_field_eval(s->nodes, s->count, s->field, x, NULL) < s->threshold) {
                     len = u;
                     break;
                 }
@@ -89,11 +89,11 @@ static void count_kinds(const rc_scene *s, const rc_camera *c, const rc_cpuref_i
  * on chords < 0.02 that the view must hold. */
 static void check_bump(rc_renderer *r, double ax, double fov, long min_thin)
 {
-    rc_scene *s = rc_scene_create();
-    rc_camera c;
+    core_nodeset *s = core_nodeset_create();
+    core_camera c;
     bump_scene(s, &c, ax, fov);
-    rc_cpuref_image *ref = rc_cpuref_image_create();
-    int rc = rc_cpuref_render(s, &c, NULL, ref);
+    core_cpuref_image *ref = core_cpuref_image_create();
+    int rc = core_cpuref_render(s, &c, NULL, ref);
     CHECK(rc == 0, "bump %.3f: cpuref expected 0, got %d", ax, rc);
     long bump, thin, body;
     count_kinds(s, &c, ref, &bump, &thin, &body);
@@ -114,10 +114,10 @@ static void check_bump(rc_renderer *r, double ax, double fov, long min_thin)
         rc_stats st;
         rc = rct_render_read(r, s, &c, &o, &st, &depth, &normal, &mask);
         CHECK(rc == 0, "bump %.3f lists %d: render expected 0, got %d", ax, lists, rc);
-        rc_metrics m;
+        core_metrics m;
         memset(&m, 0, sizeof m);
         if (rc == 0)
-            rc = rc_metrics_compare(ref, mask, depth, normal, 1.0, &m);
+            rc = core_metrics_compare(ref, mask, depth, normal, 1.0, &m);
         CHECK(rc == 0, "bump %.3f lists %d: metrics expected 0, got %d", ax, lists, rc);
         printf("bump view x %.4f lists %d: max depth error %.3g R over %llu pixels\n", ax, lists,
                m.depth_max_unamb, (unsigned long long)m.both);
@@ -135,8 +135,8 @@ static void check_bump(rc_renderer *r, double ax, double fov, long min_thin)
         free(normal);
         free(mask);
     }
-    rc_cpuref_image_destroy(ref);
-    rc_scene_destroy(s);
+    core_cpuref_image_destroy(ref);
+    core_nodeset_destroy(s);
 }
 
 /* Grazing rays: one node, the view centred on its limb, so that the rays' largest field
@@ -145,21 +145,21 @@ static void check_bump(rc_renderer *r, double ax, double fov, long min_thin)
  * optimistic (10 % low, say) proves "no crossing" on exactly such rays, the ones whose peak
  * lies within 10 % of T, a band of columns inside the limb here, and the coverage against
  * the reference then differs there. Both fields, the lists path and the box path. */
-static void check_graze(rc_renderer *r, rc_field field)
+static void check_graze(rc_renderer *r, core_field field)
 {
-    rc_scene *s = rc_scene_create();
+    core_nodeset *s = core_nodeset_create();
     s->field = field;
     s->threshold = 0.5f;
-    rc_scene_add(s, 0.0f, 0.0f, 0.0f, 1.0f, 1.0f, 0.0f);
+    core_nodeset_add(s, 0.0f, 0.0f, 0.0f, 1.0f, 1.0f, 0.0f);
     double lo = 0.0, hi = 1.0; /* the limb on the x axis: field = T */
     for (int it = 0; it < 60; it++) {
         double x[3] = {0.5 * (lo + hi), 0.0, 0.0};
-        if (rc_field_eval(s->nodes, s->count, s->field, x, NULL) >= s->threshold)
+        if (core_field_eval(s->nodes, s->count, s->field, x, NULL) >= s->threshold)
             lo = x[0];
         else
             hi = x[0];
     }
-    rc_camera c;
+    core_camera c;
     memset(&c, 0, sizeof c);
     c.width = W;
     c.height = H;
@@ -169,8 +169,8 @@ static void check_graze(rc_renderer *r, rc_field field)
     c.fov_deg = 1.5;
     c.znear = 0.1;
     c.zfar = 10.0;
-    rc_cpuref_image *ref = rc_cpuref_image_create();
-    CHECK(rc_cpuref_render(s, &c, NULL, ref) == 0, "graze: cpuref failed");
+    core_cpuref_image *ref = core_cpuref_image_create();
+    CHECK(core_cpuref_render(s, &c, NULL, ref) == 0, "graze: cpuref failed");
     long hits = 0;
     for (size_t p = 0; p < (size_t)W * H; p++)
         hits += ref->mask[p] != 0;
@@ -186,10 +186,10 @@ static void check_graze(rc_renderer *r, rc_field field)
         rc_stats st;
         int rc = rct_render_read(r, s, &c, &o, &st, &depth, &normal, &mask);
         CHECK(rc == 0, "graze field %d lists %d: render expected 0, got %d", field, lists, rc);
-        rc_metrics m;
+        core_metrics m;
         memset(&m, 0, sizeof m);
         if (rc == 0)
-            rc = rc_metrics_compare(ref, mask, depth, normal, 1.0, &m);
+            rc = core_metrics_compare(ref, mask, depth, normal, 1.0, &m);
         printf("graze field %d lists %d: %ld reference hits, %llu ambiguous, %llu missed, %llu "
                "extra\n",
                field, lists, hits, (unsigned long long)m.ambiguous, (unsigned long long)m.missed,
@@ -206,21 +206,21 @@ static void check_graze(rc_renderer *r, rc_field field)
         free(normal);
         free(mask);
     }
-    rc_cpuref_image_destroy(ref);
-    rc_scene_destroy(s);
+    core_cpuref_image_destroy(ref);
+    core_nodeset_destroy(s);
 }
 
 /* Rays straight into one node with a tiny threshold: the crossing lies just inside the
  * support, where the Taylor bound of the safe solver's first step (g'' at most its value at
  * the support's edge) is nearly exact: a bound of g'' a few per cent low lets the step
  * jump past the crossing, and the hit comes out deeper than the reference. */
-static void check_entry(rc_renderer *r, rc_field field, float T)
+static void check_entry(rc_renderer *r, core_field field, float T)
 {
-    rc_scene *s = rc_scene_create();
+    core_nodeset *s = core_nodeset_create();
     s->field = field;
     s->threshold = T;
-    rc_scene_add(s, 0.0f, 0.0f, 0.0f, 1.0f, 1.0f, 0.0f);
-    rc_camera c;
+    core_nodeset_add(s, 0.0f, 0.0f, 0.0f, 1.0f, 1.0f, 0.0f);
+    core_camera c;
     memset(&c, 0, sizeof c);
     c.width = W;
     c.height = H;
@@ -229,8 +229,8 @@ static void check_entry(rc_renderer *r, rc_field field, float T)
     c.fov_deg = 10.0;
     c.znear = 0.1;
     c.zfar = 10.0;
-    rc_cpuref_image *ref = rc_cpuref_image_create();
-    CHECK(rc_cpuref_render(s, &c, NULL, ref) == 0, "entry: cpuref failed");
+    core_cpuref_image *ref = core_cpuref_image_create();
+    CHECK(core_cpuref_render(s, &c, NULL, ref) == 0, "entry: cpuref failed");
     for (int lists = 0; lists <= 1; lists++) {
         rc_opts o = rc_opts_default();
         o.solver = RC_SOLVER_SAFE;
@@ -240,10 +240,10 @@ static void check_entry(rc_renderer *r, rc_field field, float T)
         uint8_t *mask;
         rc_stats st;
         int rc = rct_render_read(r, s, &c, &o, &st, &depth, &normal, &mask);
-        rc_metrics m;
+        core_metrics m;
         memset(&m, 0, sizeof m);
         if (rc == 0)
-            rc = rc_metrics_compare(ref, mask, depth, normal, 1.0, &m);
+            rc = core_metrics_compare(ref, mask, depth, normal, 1.0, &m);
         printf("entry field %d T %g lists %d: %llu compared, max depth error %.3g R\n", field,
                (double)T, lists, (unsigned long long)m.both, m.depth_max_unamb);
         CHECK(rc == 0 && m.mismatch_unamb == 0 && m.both > W * H / 2 &&
@@ -256,8 +256,8 @@ static void check_entry(rc_renderer *r, rc_field field, float T)
         free(normal);
         free(mask);
     }
-    rc_cpuref_image_destroy(ref);
-    rc_scene_destroy(s);
+    core_cpuref_image_destroy(ref);
+    core_nodeset_destroy(s);
 }
 
 int main(void)
@@ -268,10 +268,10 @@ int main(void)
         return test_finish("test_rc_solver");
     check_bump(r, 0.0, 5.0, 0);     /* the whole bump and the body around it */
     check_bump(r, 0.0938, 0.5, 40); /* zoomed onto the limb (x = 0.0938): the thin chords */
-    check_graze(r, RC_FIELD_CLASSIC);
-    check_graze(r, RC_FIELD_BOUNDED);
-    check_entry(r, RC_FIELD_CLASSIC, 0.001f);
-    check_entry(r, RC_FIELD_BOUNDED, 0.001f);
+    check_graze(r, CORE_FIELD_CLASSIC);
+    check_graze(r, CORE_FIELD_BOUNDED);
+    check_entry(r, CORE_FIELD_CLASSIC, 0.001f);
+    check_entry(r, CORE_FIELD_BOUNDED, 0.001f);
     rc_renderer_destroy(r);
     glctx_destroy(ctx);
     return test_finish("test_rc_solver");

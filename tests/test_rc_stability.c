@@ -18,7 +18,7 @@
  *
  * Asserted, for every case:
  *  - the safe solver and the brute-force pass miss no pixel and add none beyond the
- *    pixels the reference marks ambiguous (rc_metrics.mismatch_unamb == 0);
+ *    pixels the reference marks ambiguous (core_metrics.mismatch_unamb == 0);
  *  - no solver produces a NaN/Inf depth or normal on a hit pixel (nan_pixels == 0);
  *  - no solver reports a hit outside its segment: every hit point o + t d has t > 0 and lies
  *    in the union of the candidate balls (iso-balls rho_i for the bounded field, support balls
@@ -98,12 +98,12 @@ static const st_bound bounds[] = {
 
 typedef struct st_case {
     const char *name;
-    rc_scene *s;
-    rc_camera c;
+    core_nodeset *s;
+    core_camera c;
 } st_case;
 
 /* A camera at eye looking at at, with a vertical fov, n x n pixels; clip planes from scale. */
-static void look(rc_camera *c, double ex, double ey, double ez, double ax, double ay, double az,
+static void look(core_camera *c, double ex, double ey, double ez, double ax, double ay, double az,
                  double fov, int n, double scale)
 {
     memset(c, 0, sizeof *c);
@@ -118,22 +118,22 @@ static void look(rc_camera *c, double ex, double ey, double ez, double ax, doubl
     c->zfar = 1e3 * scale;
 }
 
-static rc_scene *scene(rc_field field, float T)
+static core_nodeset *scene(core_field field, float T)
 {
-    rc_scene *s = rc_scene_create();
+    core_nodeset *s = core_nodeset_create();
     s->threshold = T;
     s->field = field;
     return s;
 }
 
-static void add(rc_scene *s, double x, double y, double z, double R, double str)
+static void add(core_nodeset *s, double x, double y, double z, double R, double str)
 {
-    rc_scene_add(s, (float)x, (float)y, (float)z, (float)R, (float)str, 0.0f);
+    core_nodeset_add(s, (float)x, (float)y, (float)z, (float)R, (float)str, 0.0f);
 }
 
 /* Hit pixels whose hit point cannot be a root: t <= 0, not finite, or outside every
  * candidate ball by more than the float tolerance (see the header). */
-static long outside_segments(const rc_scene *s, const rc_camera *c, const uint8_t *mask,
+static long outside_segments(const core_nodeset *s, const core_camera *c, const uint8_t *mask,
                              const float *depth, double *worst)
 {
     double rmin = INFINITY;
@@ -152,13 +152,13 @@ static long outside_segments(const rc_scene *s, const rc_camera *c, const uint8_
                 continue;
             }
             double o[3], d[3];
-            rc_camera_ray(c, i + 0.5, j + 0.5, o, d);
+            core_camera_ray(c, i + 0.5, j + 0.5, o, d);
             double x[3] = {o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2]};
             double out = INFINITY;
             for (uint32_t k = 0; k < s->count; k++) {
-                const rc_node *n = &s->nodes[k];
+                const core_node *n = &s->nodes[k];
                 double dx = x[0] - n->x, dy = x[1] - n->y, dz = x[2] - n->z;
-                double dist = sqrt(dx * dx + dy * dy + dz * dz) - rc_node_ball_radius(s, n);
+                double dist = sqrt(dx * dx + dy * dy + dz * dz) - core_node_ball_radius(s, n);
                 out = fmin(out, dist);
             }
             double tol = 1e-4 * rmin + 4e-6 * t;
@@ -185,7 +185,7 @@ static const st_bound *find_bound(const char *case_name, const char *method)
 }
 
 /* What a failing case needs for a bug report: the first few unambiguous mismatches. */
-static void print_mismatches(const st_case *k, const rc_cpuref_image *ref, const uint8_t *mask,
+static void print_mismatches(const st_case *k, const core_cpuref_image *ref, const uint8_t *mask,
                              const float *depth, const char *solver)
 {
     int shown = 0;
@@ -195,10 +195,10 @@ static void print_mismatches(const st_case *k, const rc_cpuref_image *ref, const
             if (ref->ambiguous[p] || (ref->mask[p] != 0) == (mask[p] != 0))
                 continue;
             double o[3], d[3];
-            rc_camera_ray(&k->c, i + 0.5, j + 0.5, o, d);
-            rc_cpuref_hit h;
-            rc_cpuref_opts ro = rc_cpuref_opts_default();
-            rc_cpuref_ray(k->s, &ro, o, d, &h);
+            core_camera_ray(&k->c, i + 0.5, j + 0.5, o, d);
+            core_cpuref_hit h;
+            core_cpuref_opts ro = core_cpuref_opts_default();
+            core_cpuref_ray(k->s, &ro, o, d, &h);
             fprintf(stderr,
                     "  %s %s: pixel (%d,%d) ray o (%.6g,%.6g,%.6g) d (%.6g,%.6g,%.6g): reference "
                     "hit %d t %.9g slope %.3g eye_inside %d; GL hit %d t %.9g\n",
@@ -211,8 +211,8 @@ static void print_mismatches(const st_case *k, const rc_cpuref_image *ref, const
 static void run_case(rc_renderer *r, st_case *k, st_row *row)
 {
     memset(row, 0, sizeof *row);
-    rc_cpuref_image *ref = rc_cpuref_image_create();
-    int rc = rc_cpuref_render(k->s, &k->c, NULL, ref);
+    core_cpuref_image *ref = core_cpuref_image_create();
+    int rc = core_cpuref_render(k->s, &k->c, NULL, ref);
     CHECK(rc == 0, "%s: cpuref expected 0, got %d", k->name, rc);
     row->ref_hits = ref->hits;
     row->amb = ref->ambiguous_count;
@@ -227,10 +227,10 @@ static void run_case(rc_renderer *r, st_case *k, st_row *row)
         rc_stats st;
         rc = rct_render_read(r, k->s, &k->c, &o, &st, &depth, &normal, &mask);
         CHECK(rc == 0, "%s %s: render expected 0, got %d", k->name, me->label, rc);
-        rc_metrics m;
+        core_metrics m;
         memset(&m, 0, sizeof m);
         if (rc == 0)
-            rc = rc_metrics_compare(ref, mask, depth, normal, ref->r_min, &m);
+            rc = core_metrics_compare(ref, mask, depth, normal, ref->r_min, &m);
         CHECK(rc == 0, "%s %s: metrics expected 0, got %d", k->name, me->label, rc);
         long miss_u = 0, extra_u = 0, both_u = 0;
         for (size_t p = 0; p < m.pixels; p++) {
@@ -296,7 +296,7 @@ static void run_case(rc_renderer *r, st_case *k, st_row *row)
         free(normal);
         free(mask);
     }
-    rc_cpuref_image_destroy(ref);
+    core_cpuref_image_destroy(ref);
 }
 
 /* ---- the cases ---- */
@@ -304,12 +304,12 @@ static void run_case(rc_renderer *r, st_case *k, st_row *row)
 static int build_cases(st_case *cs)
 {
     int n = 0;
-    const double T = 0.3, rho = rc_iso_radius(1.0, 1.0, T);
+    const double T = 0.3, rho = core_iso_radius(1.0, 1.0, T);
     for (int f = 0; f < 2; f++) {
-        rc_field fd = f ? RC_FIELD_CLASSIC : RC_FIELD_BOUNDED;
+        core_field fd = f ? CORE_FIELD_CLASSIC : CORE_FIELD_BOUNDED;
         const char *fs = f ? " (classic)" : "";
         /* the radius of the lone node's surface in this field */
-        double r0 = f ? rc_iso_radius(1.0, 1.0, T) : rho;
+        double r0 = f ? core_iso_radius(1.0, 1.0, T) : rho;
         char *name;
 
         /* grazing: two blending nodes, camera zoomed onto the upper silhouette */
@@ -318,10 +318,10 @@ static int build_cases(st_case *cs)
         add(k->s, -0.4, 0, 0, 1, 1);
         add(k->s, 0.4, 0, 0, 1, 1);
         {
-            rc_cpuref_hit h;
-            rc_cpuref_opts ro = rc_cpuref_opts_default();
+            core_cpuref_hit h;
+            core_cpuref_opts ro = core_cpuref_opts_default();
             double o[3] = {0, 3, 0}, d[3] = {0, -1, 0};
-            rc_cpuref_ray(k->s, &ro, o, d, &h); /* the top of the blend at x = 0 */
+            core_cpuref_ray(k->s, &ro, o, d, &h); /* the top of the blend at x = 0 */
             double top = 3 - h.t;
             look(&k->c, 0, top, 4, 0, top, 0, 1.0, 96, 1.0);
         }
@@ -340,7 +340,7 @@ static int build_cases(st_case *cs)
 
         /* thin necks: the midpoint field reaches T at distance d0 (bounded: K(d0/2) = T,
          * classic: 2 K(d0/2) = T); nodes 0.1 % and 1 % closer than that */
-        double half = f ? rc_iso_radius(1.0, 1.0, T / 2) : rho;
+        double half = f ? core_iso_radius(1.0, 1.0, T / 2) : rho;
         for (int e = 0; e < 2; e++) {
             double eps = e ? 1e-2 : 1e-3;
             double h2 = half * (1 - eps);
@@ -357,7 +357,7 @@ static int build_cases(st_case *cs)
         /* saddle: three nodes on a triangle of circumradius c; at the centroid all three K
          * are equal, so the hole through it opens at c = the lone iso radius (bounded) or
          * where 3 K(c) = T (classic); just closed and just open */
-        double cr = f ? rc_iso_radius(1.0, 1.0, T / 3) : rho;
+        double cr = f ? core_iso_radius(1.0, 1.0, T / 3) : rho;
         for (int e = 0; e < 2; e++) {
             double c = cr * (e ? 1.001 : 0.999);
             k = &cs[n++];
@@ -380,12 +380,12 @@ static int build_cases(st_case *cs)
                 add(k->s, x, y, z, 0.6, 1);
         }
         {
-            const rc_node *a = &k->s->nodes[0];
+            const core_node *a = &k->s->nodes[0];
             look(&k->c, a->x, a->y, a->z, 0, 0, 0, 70.0, 96, 1.0);
             if (hypot(a->x, hypot(a->y, a->z)) < 1e-3)
                 k->c.at[0] = 1;
             double eye[3] = {a->x, a->y, a->z};
-            double fe = rc_field_eval(k->s->nodes, k->s->count, fd, eye, NULL);
+            double fe = core_field_eval(k->s->nodes, k->s->count, fd, eye, NULL);
             CHECK(fe >= T, "camera inside%s: the eye should be inside (field %.3f >= T %.3f)", fs,
                   fe, T);
         }
@@ -481,12 +481,12 @@ static int build_cases(st_case *cs)
      * ambient grid's approximation shows: the poster's 100-node cluster and a 150-node
      * jittered lattice block (rc_test_util.h), bounded field. */
     st_case *k = &cs[n++];
-    k->s = rc_scene_create();
+    k->s = core_nodeset_create();
     rct_poster(k->s, 100, 12345);
     rct_camera(&k->c, k->s, 96, 96);
     k->name = strdup("poster cluster 100");
     k = &cs[n++];
-    k->s = rc_scene_create();
+    k->s = core_nodeset_create();
     rct_block(k->s, 6, 5, 5, 0.05, 99);
     rct_camera(&k->c, k->s, 96, 96);
     k->name = strdup("lattice block 150");
@@ -623,7 +623,7 @@ int main(void)
     if (out && *out)
         write_outputs(out, cases, rows, n);
     for (int i = 0; i < n; i++) {
-        rc_scene_destroy(cases[i].s);
+        core_nodeset_destroy(cases[i].s);
         free((char *)cases[i].name);
     }
     rc_renderer_destroy(r);

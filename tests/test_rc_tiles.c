@@ -51,8 +51,8 @@ static const char *path_name(int path, int tile)
 }
 
 /* Renders s from c with one path; depth (or the exit t with water) into *t. */
-static int render_path(rc_renderer *r, const rc_scene *s, const rc_camera *c, int path, int tile,
-                       int water, float **t, uint8_t **mask)
+static int render_path(rc_renderer *r, const core_nodeset *s, const core_camera *c, int path,
+                       int tile, int water, float **t, uint8_t **mask)
 {
     rc_opts o = rc_opts_default();
     o.pixel_lists = path;
@@ -96,10 +96,10 @@ static void compare(const char *view, int water, const char *a, const char *b, c
 
 /* min_hits[water]: the hits each comparison must see (a view that shows nothing would
  * compare nothing). */
-static void check_view(rc_renderer *r, const rc_scene *s, const view_case *v, double R,
+static void check_view(rc_renderer *r, const core_nodeset *s, const view_case *v, double R,
                        const long min_hits[2])
 {
-    rc_camera c;
+    core_camera c;
     rct_camera(&c, s, v->w, v->h);
     for (int k = 0; k < 3; k++) {
         c.eye[k] += v->shift[k];
@@ -143,16 +143,16 @@ static void check_view(rc_renderer *r, const rc_scene *s, const view_case *v, do
  * pixel and t. From these eyes no ray re-enters the fluid (the reference hits nothing), so what is
  * checked is that no path invents a crossing: a false re-entry after the ray leaves the balls
  * around the eye. Returns the unambiguous pixels compared. */
-static long check_inside_eye(rc_renderer *r, const rc_scene *s, int w, int h, int nth, int node,
+static long check_inside_eye(rc_renderer *r, const core_nodeset *s, int w, int h, int nth, int node,
                              double dist, double R)
 {
-    rc_camera c;
+    core_camera c;
     rct_camera(&c, s, w, h);
     /* the nth nearest node to the default eye (nth = 0: the nearest) */
     uint32_t best[4] = {0, 0, 0, 0};
     double bd[4] = {INFINITY, INFINITY, INFINITY, INFINITY};
     for (uint32_t i = 0; i < s->count; i++) {
-        const rc_node *n = &s->nodes[i];
+        const core_node *n = &s->nodes[i];
         double dx = c.eye[0] - n->x, dy = c.eye[1] - n->y, dz = c.eye[2] - n->z;
         double d2 = dx * dx + dy * dy + dz * dz;
         for (int k = 0; k <= nth; k++)
@@ -166,7 +166,7 @@ static long check_inside_eye(rc_renderer *r, const rc_scene *s, int w, int h, in
     }
     if (node >= 0)
         best[nth] = (uint32_t)node; /* a given node instead */
-    const rc_node *n = &s->nodes[best[nth]];
+    const core_node *n = &s->nodes[best[nth]];
     double to[3] = {c.eye[0] - n->x, c.eye[1] - n->y, c.eye[2] - n->z};
     double len = sqrt(to[0] * to[0] + to[1] * to[1] + to[2] * to[2]);
     c.eye[0] = n->x + dist * to[0] / len;
@@ -174,11 +174,11 @@ static long check_inside_eye(rc_renderer *r, const rc_scene *s, int w, int h, in
     c.eye[2] = n->z + dist * to[2] / len;
     char name[96];
     snprintf(name, sizeof name, "eye %g from node %u, %dx%d", dist, best[nth], w, h);
-    double fe = rc_field_eval(s->nodes, s->count, s->field, c.eye, NULL);
+    double fe = core_field_eval(s->nodes, s->count, s->field, c.eye, NULL);
     CHECK(fe >= s->threshold, "%s: expected the eye inside the fluid (field %g >= T %g)", name, fe,
           s->threshold);
-    rc_cpuref_image *ref = rc_cpuref_image_create();
-    int rc = rc_cpuref_render(s, &c, NULL, ref);
+    core_cpuref_image *ref = core_cpuref_image_create();
+    int rc = core_cpuref_render(s, &c, NULL, ref);
     CHECK(rc == 0, "%s: cpuref expected 0, got %d", name, rc);
     /* The linked lists are not among them: from the first of these eyes they report a
      * crossing the reference does not have (docs/raycast.md, "A wrong pixel with the eye
@@ -220,7 +220,7 @@ static long check_inside_eye(rc_renderer *r, const rc_scene *s, int w, int h, in
     long compared = (long)w * h - (long)ref->ambiguous_count;
     printf("%s: field at the eye %.4f, reference hits %lu, ambiguous %lu\n", name, fe,
            (unsigned long)ref->hits, (unsigned long)ref->ambiguous_count);
-    rc_cpuref_image_destroy(ref);
+    core_cpuref_image_destroy(ref);
     return rc == 0 ? compared : 0;
 }
 
@@ -233,7 +233,7 @@ static int by_dist(const void *a, const void *b)
 }
 
 /* The binning's invariants (see the file's comment) for s seen by c, tiles of size. */
-static void check_binning(const rc_scene *s, const rc_camera *c, int size)
+static void check_binning(const core_nodeset *s, const core_camera *c, int size)
 {
     uint32_t n = s->count;
     float *ball = xmalloc_array(n, sizeof *ball);
@@ -244,7 +244,7 @@ static void check_binning(const rc_scene *s, const rc_camera *c, int size)
     uint32_t *pos = xmalloc_array(n, sizeof *pos);
     bin_dist = xmalloc_array(n, sizeof *bin_dist);
     for (uint32_t i = 0; i < n; i++) {
-        const rc_node *a = &s->nodes[i];
+        const core_node *a = &s->nodes[i];
         double ex = a->x - c->eye[0], ey = a->y - c->eye[1], ez = a->z - c->eye[2];
         bin_dist[i] = sqrt(ex * ex + ey * ey + ez * ez) - ball[i];
         order[i] = i;
@@ -329,7 +329,7 @@ static uint32_t *test_room(void *ctx, size_t entries)
 
 /* The entries written into a room are those rc_tiles_build writes into its own memory, and
  * a room that declines (NULL) leaves them there. */
-static void check_room(const rc_scene *s, const rc_camera *c, int size)
+static void check_room(const core_nodeset *s, const core_camera *c, int size)
 {
     uint32_t n = s->count;
     float *ball = xmalloc_array(n, sizeof *ball);
@@ -371,7 +371,7 @@ int main(void)
     glctx *ctx = NULL;
     rc_renderer *r = rct_setup(&ctx, 96, 96);
     if (r) {
-        rc_scene *s = rc_scene_create();
+        core_nodeset *s = core_nodeset_create();
         rct_block(s, 10, 8, 8, 0.1, 7); /* R = 0.2, the block spans about 1.0 x 0.8 x 0.8 */
         const double R = 0.2;
         const view_case views[] = {
@@ -396,16 +396,16 @@ int main(void)
         for (double z = 0.3; z < 0.8 && !(fe < 0.95 * s->threshold); z += 0.002) {
             double e3[3] = {0.0, 0.0, z};
             memcpy(close.eye_to, e3, sizeof e3);
-            fe = rc_field_eval(s->nodes, s->count, s->field, e3, NULL);
+            fe = core_field_eval(s->nodes, s->count, s->field, e3, NULL);
         }
         memcpy(close.at_to, close.eye_to, sizeof close.at_to);
         close.at_to[0] += 1.0;
         close.at_to[2] -= 0.3; /* a little downwards */
-        double rho = rc_iso_radius(R, 1.0, s->threshold);
+        double rho = core_iso_radius(R, 1.0, s->threshold);
         double fw[3] = {1.0 / sqrt(1.09), 0.0, -0.3 / sqrt(1.09)};
         int plane = 0; /* balls reaching the eye plane */
         for (uint32_t i = 0; i < s->count; i++) {
-            const rc_node *n = &s->nodes[i];
+            const core_node *n = &s->nodes[i];
             double cz = (n->x - close.eye_to[0]) * fw[0] + (n->y - close.eye_to[1]) * fw[1] +
                         (n->z - close.eye_to[2]) * fw[2];
             plane += fabs(cz) < rho;
@@ -432,12 +432,12 @@ int main(void)
         }
         /* the binning on two threads: 40 960 balls, above RC_TILES_PAR_MIN */
         rct_block(s, 40, 32, 32, 0.025, 11);
-        rc_camera cb;
+        core_camera cb;
         rct_camera(&cb, s, 90, 70);
         check_binning(s, &cb, 8);
         check_binning(s, &cb, 16);
         check_room(s, &cb, 8);
-        rc_scene_destroy(s);
+        core_nodeset_destroy(s);
         rc_renderer_destroy(r);
     }
     glctx_destroy(ctx);

@@ -11,7 +11,7 @@
 #include "check.h"
 #include "dump.h"
 #include "glctx.h"
-#include "image.h"
+#include "view_image.h"
 #include "view_test_util.h"
 
 #include <math.h>
@@ -163,7 +163,7 @@ static void test_render_one_node(const char *nodes)
     uint8_t *mask = NULL;
     int w = 0, h = 0;
     snprintf(path, sizeof path, "%s/mask_00000.png", out_dir);
-    int rc = rc_img_read_png_gray(path, &mask, &w, &h);
+    int rc = view_img_read_png_gray(path, &mask, &w, &h);
     CHECK(rc == 0 && w == 128 && h == 128, "%s: expected a 128x128 PNG, got rc %d %dx%d", path, rc,
           w, h);
     if (rc == 0 && w == 128 && h == 128) {
@@ -177,7 +177,7 @@ static void test_render_one_node(const char *nodes)
     float *depth = NULL;
     int ch = 0;
     snprintf(path, sizeof path, "%s/depth_00000.pfm", out_dir);
-    rc = rc_img_read_pfm(path, &depth, &w, &h, &ch);
+    rc = view_img_read_pfm(path, &depth, &w, &h, &ch);
     CHECK(rc == 0 && w == 128 && h == 128 && ch == 1,
           "%s: expected a 128x128 1-channel PFM, got rc %d %dx%dx%d", path, rc, w, h, ch);
     if (rc == 0 && w == 128 && h == 128 && ch == 1) {
@@ -203,9 +203,9 @@ static void test_render_one_node(const char *nodes)
         uint8_t *m1 = NULL, *m2 = NULL;
         int w1 = 0, h1 = 0, w2 = 0, h2 = 0;
         snprintf(path, sizeof path, "%s/mask_00000.png", out_dir);
-        int r1 = rc_img_read_png_gray(path, &m1, &w1, &h1);
+        int r1 = view_img_read_png_gray(path, &m1, &w1, &h1);
         snprintf(path, sizeof path, "%s/mask_00000.png", osm);
-        int r2 = rc_img_read_png_gray(path, &m2, &w2, &h2);
+        int r2 = view_img_read_png_gray(path, &m2, &w2, &h2);
         CHECK(r1 == 0 && r2 == 0 && w1 == w2 && h1 == h2 && memcmp(m1, m2, (size_t)w1 * h1) == 0,
               "osmesa mask: expected the EGL mask (rc %d %d, %dx%d vs %dx%d)", r1, r2, w1, h1, w2,
               h2);
@@ -450,7 +450,7 @@ static double mask_cover(const char *dir)
     snprintf(path, sizeof path, "%s/mask_00000.png", dir);
     uint8_t *m = NULL;
     int w = 0, h = 0;
-    if (rc_img_read_png_gray(path, &m, &w, &h) != 0)
+    if (view_img_read_png_gray(path, &m, &w, &h) != 0)
         return -1;
     long hit = 0;
     for (long i = 0; i < (long)w * h; i++)

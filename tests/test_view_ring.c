@@ -17,7 +17,7 @@
 #include "frame.h"
 #include "cpuref.h"
 #include "glctx.h"
-#include "image.h"
+#include "view_image.h"
 #include "metrics.h"
 #include "nodeset.h"
 #include "ring.h"
@@ -154,36 +154,37 @@ static void check_drawn(const char *out3, int k, uint64_t seq)
 {
     frame *f = frame_create(16);
     fill_frame(f, seq, 0);
-    rc_scene *s = rc_scene_create(); /* built here, not by the viewer's rc_scene_from_frame */
+    core_nodeset *s =
+        core_nodeset_create(); /* built here, not by the viewer's core_nodeset_from_frame */
     for (uint32_t i = 0; i < f->hdr.node_count; i++)
-        rc_scene_add(s, f->nodes[i].x, f->nodes[i].y, f->nodes[i].z, f->nodes[i].r, 1.0f, 0.0f);
+        core_nodeset_add(s, f->nodes[i].x, f->nodes[i].y, f->nodes[i].z, f->nodes[i].r, 1.0f, 0.0f);
     s->threshold = f->hdr.threshold;
-    s->field = RC_FIELD_BOUNDED;
-    rc_camera c = {.eye = {0.1, 0.2, 2.5},
-                   .at = {0, 0, 0},
-                   .up = {0, 1, 0},
-                   .fov_deg = 40,
-                   .width = VIEW3_SIZE,
-                   .height = VIEW3_SIZE};
-    rc_cpuref_image *ref = rc_cpuref_image_create();
-    int rc = rc_cpuref_render(s, &c, NULL, ref);
+    s->field = CORE_FIELD_BOUNDED;
+    core_camera c = {.eye = {0.1, 0.2, 2.5},
+                     .at = {0, 0, 0},
+                     .up = {0, 1, 0},
+                     .fov_deg = 40,
+                     .width = VIEW3_SIZE,
+                     .height = VIEW3_SIZE};
+    core_cpuref_image *ref = core_cpuref_image_create();
+    int rc = core_cpuref_render(s, &c, NULL, ref);
     CHECK(rc == 0, "frame %d: cpuref expected 0, got %d", k, rc);
     char p[400];
     uint8_t *mask = NULL;
     float *depth = NULL;
     int w = 0, h = 0, ch = 0;
     snprintf(p, sizeof p, "%s/mask_%05d.png", out3, k);
-    int r1 = rc_img_read_png_gray(p, &mask, &w, &h);
+    int r1 = view_img_read_png_gray(p, &mask, &w, &h);
     CHECK(r1 == 0 && w == VIEW3_SIZE && h == VIEW3_SIZE,
           "%s: expected a %dx%d mask, got rc %d %dx%d", p, VIEW3_SIZE, VIEW3_SIZE, r1, w, h);
     snprintf(p, sizeof p, "%s/depth_%05d.pfm", out3, k);
-    int r2 = rc_img_read_pfm(p, &depth, &w, &h, &ch);
+    int r2 = view_img_read_pfm(p, &depth, &w, &h, &ch);
     CHECK(r2 == 0 && w == VIEW3_SIZE && h == VIEW3_SIZE && ch == 1,
           "%s: expected a %dx%d depth PFM, got rc %d %dx%dx%d", p, VIEW3_SIZE, VIEW3_SIZE, r2, w, h,
           ch);
     if (rc == 0 && r1 == 0 && r2 == 0 && w == VIEW3_SIZE && h == VIEW3_SIZE && ch == 1) {
-        rc_metrics m;
-        rc = rc_metrics_compare(ref, mask, depth, NULL, ref->r_min, &m);
+        core_metrics m;
+        rc = core_metrics_compare(ref, mask, depth, NULL, ref->r_min, &m);
         printf("viewer 3 frame %d (seq %llu) against cpuref: ref hits %llu, drawn %llu, "
                "mismatch %llu (unambiguous %llu), depth max %.3g R\n",
                k, (unsigned long long)seq, (unsigned long long)m.ref_hits,
@@ -205,8 +206,8 @@ static void check_drawn(const char *out3, int k, uint64_t seq)
     }
     free(mask);
     free(depth);
-    rc_cpuref_image_destroy(ref);
-    rc_scene_destroy(s);
+    core_cpuref_image_destroy(ref);
+    core_nodeset_destroy(s);
     frame_destroy(f);
 }
 

@@ -90,17 +90,17 @@ int main(int argc, char **argv)
     rc = rc_renderer_create(&r, err, sizeof err);
     CHECK(rc == 0, "rc_renderer_create: %d (%s)", rc, err);
     if (rc == 0) {
-        rc_scene *s = rc_scene_create();
-        rc_scene_add(s, 0, 0, 0, 1.0f, 1.0f, 0.0f);
+        core_nodeset *s = core_nodeset_create();
+        core_nodeset_add(s, 0, 0, 0, 1.0f, 1.0f, 0.0f);
         s->threshold = 0.5f;
-        rc_camera cam = {.eye = {0, 0, 4},
-                         .at = {0, 0, 0},
-                         .up = {0, 1, 0},
-                         .fov_deg = 40,
-                         .width = W,
-                         .height = H,
-                         .znear = 1,
-                         .zfar = 10};
+        core_camera cam = {.eye = {0, 0, 4},
+                           .at = {0, 0, 0},
+                           .up = {0, 1, 0},
+                           .fov_deg = 40,
+                           .width = W,
+                           .height = H,
+                           .znear = 1,
+                           .zfar = 10};
         rc_opts ro = rc_opts_default();
         rc_stats st;
         rc = rc_render(r, s, &cam, &ro, &st);
@@ -126,7 +126,7 @@ int main(int argc, char **argv)
         free(want);
         free(got);
         rc_renderer_destroy(r);
-        rc_scene_destroy(s);
+        core_nodeset_destroy(s);
     }
     pin_loaded_libraries(); /* before GLFW tears the driver down (see above) */
     glctx_destroy(c);

@@ -17,7 +17,7 @@
 #   drop10k-splash       10k drop into a pool at t = 0.25 s: the crown after the impact
 # A scene's header line keeps the frame's threshold, radius and strength (scene.h's format).
 # dambreak1k.csv and poster100.csv are not made here: tests read them (test_rc_cpuref,
-# test_core_scene) and pin their images, so they stay as committed.
+# test_core_nodeset) and pin their images, so they stay as committed.
 set -euo pipefail
 bin=build/bin
 only=

@@ -249,8 +249,8 @@ static int dump_writer_ensure_scene(dump_writer *w)
 {
     if (w->scene_set)
         return 0;
-    geom_scene g;
-    geom_scene_init(&g);
+    geom_stage g;
+    geom_stage_init(&g);
     unsigned char buf[GEOM_HEADER_SIZE];
     long len = geom_encode(&g, buf, sizeof buf);
     int rc = len < 0 ? (int)len : dump_write_record(w, DUMP_REC_SCENE, buf, (size_t)len);
@@ -267,7 +267,7 @@ int dump_writer_set_scene(dump_writer *w, const void *wire, size_t len)
         return w->err;
     if (w->scene_set || w->count)
         return -EBUSY;
-    geom_scene g;
+    geom_stage g;
     int rc = geom_decode(&g, wire, len);
     if (rc)
         return rc;

@@ -380,7 +380,7 @@ static int dump_reader_init(dump_reader *r)
     int scene_rc = 0;
     int rc = first < r->size ? dump_read_head(r, first, &type, &len) : DUMP_E_TRUNC;
     if (minor >= 1 || (!rc && type == DUMP_REC_SCENE)) {
-        geom_scene g;
+        geom_stage g;
         scene_rc = dump_read_record(r, first, &type, &len, &p);
         if (!scene_rc && (type != DUMP_REC_SCENE || geom_decode(&g, p, (size_t)len) != 0))
             scene_rc = DUMP_E_CORRUPT;

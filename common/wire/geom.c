@@ -24,12 +24,12 @@ const char *geom_strerror(int err)
     }
 }
 
-void geom_scene_init(geom_scene *g)
+void geom_stage_init(geom_stage *g)
 {
     memset(g, 0, sizeof *g);
 }
 
-static int geom_push(geom_scene *g, geom_kind kind, const float a[3], const float b[3])
+static int geom_push(geom_stage *g, geom_kind kind, const float a[3], const float b[3])
 {
     if (g->count >= GEOM_MAX_SHAPES)
         return -ENOSPC;
@@ -40,18 +40,18 @@ static int geom_push(geom_scene *g, geom_kind kind, const float a[3], const floa
     return 0;
 }
 
-int geom_add_box(geom_scene *g, const float min[3], const float max[3])
+int geom_add_box(geom_stage *g, const float min[3], const float max[3])
 {
     return geom_push(g, GEOM_BOX, min, max);
 }
 
-int geom_add_sphere(geom_scene *g, const float centre[3], float radius)
+int geom_add_sphere(geom_stage *g, const float centre[3], float radius)
 {
     const float b[3] = {radius, 0.0f, 0.0f};
     return geom_push(g, GEOM_SPHERE, centre, b);
 }
 
-void geom_set_tank(geom_scene *g, const float min[3], const float max[3])
+void geom_set_tank(geom_stage *g, const float min[3], const float max[3])
 {
     g->flags |= GEOM_FLAG_TANK;
     memcpy(g->tank_min, min, sizeof g->tank_min);
@@ -66,7 +66,7 @@ static int box_ok(const float lo[3], const float hi[3])
     return 1;
 }
 
-int geom_validate(const geom_scene *g)
+int geom_validate(const geom_stage *g)
 {
     if (g->flags & ~(uint32_t)GEOM_FLAG_TANK)
         return GEOM_E_KIND;
@@ -97,7 +97,7 @@ size_t geom_wire_size(uint32_t count)
     return GEOM_HEADER_SIZE + (size_t)count * GEOM_SHAPE_SIZE;
 }
 
-long geom_encode(const geom_scene *g, void *buf, size_t cap)
+long geom_encode(const geom_stage *g, void *buf, size_t cap)
 {
     int rc = geom_validate(g);
     if (rc)
@@ -125,7 +125,7 @@ long geom_encode(const geom_scene *g, void *buf, size_t cap)
     return (long)need;
 }
 
-int geom_decode(geom_scene *dst, const void *buf, size_t len)
+int geom_decode(geom_stage *dst, const void *buf, size_t len)
 {
     if (len < GEOM_HEADER_SIZE)
         return GEOM_E_SHORT;
@@ -150,8 +150,8 @@ int geom_decode(geom_scene *dst, const void *buf, size_t len)
         return GEOM_E_SHORT;
     if (reserved != 0)
         return GEOM_E_VALUE;
-    geom_scene g;
-    geom_scene_init(&g);
+    geom_stage g;
+    geom_stage_init(&g);
     g.flags = flags;
     g.count = count;
     memcpy(g.tank_min, b + 16, 12);

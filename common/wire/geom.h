@@ -48,12 +48,12 @@ typedef struct geom_shape {
     float b[3]; /* box: max; sphere: radius in b[0], b[1] = b[2] = 0 */
 } geom_shape;
 
-typedef struct geom_scene {
+typedef struct geom_stage {
     uint32_t flags;
     float tank_min[3], tank_max[3];
     uint32_t count;
     geom_shape shapes[GEOM_MAX_SHAPES];
-} geom_scene;
+} geom_stage;
 
 /* The scene record's error table X(name, value, message), in its range (bc_error.h):
  * GEOM_E_SHORT fewer or more bytes than the count needs; GEOM_E_COUNT more than
@@ -73,20 +73,20 @@ enum geom_error { GEOM_ERRORS(BC_ERROR_ENUM) };
 const char *geom_strerror(int err);
 
 /* An empty scene: no tank, no shapes. */
-void geom_scene_init(geom_scene *g);
+void geom_stage_init(geom_stage *g);
 /* Appends a box or a sphere; -ENOSPC when full. */
-int geom_add_box(geom_scene *g, const float min[3], const float max[3]);
-int geom_add_sphere(geom_scene *g, const float centre[3], float radius);
-void geom_set_tank(geom_scene *g, const float min[3], const float max[3]);
+int geom_add_box(geom_stage *g, const float min[3], const float max[3]);
+int geom_add_sphere(geom_stage *g, const float centre[3], float radius);
+void geom_set_tank(geom_stage *g, const float min[3], const float max[3]);
 
 /* Checks every field. 0 or a GEOM_E_* code. */
-int geom_validate(const geom_scene *g);
+int geom_validate(const geom_stage *g);
 size_t geom_wire_size(uint32_t count);
 /* Writes the wire form into buf (cap bytes): the length, or GEOM_E_SHORT. Validates first
  * (a GEOM_E_* code for a bad scene). */
-long geom_encode(const geom_scene *g, void *buf, size_t cap);
+long geom_encode(const geom_stage *g, void *buf, size_t cap);
 /* Parses len bytes (read once each, so buf may be someone else's memory) and validates the
  * result. 0 or a GEOM_E_* code; dst is untouched on failure. */
-int geom_decode(geom_scene *dst, const void *buf, size_t len);
+int geom_decode(geom_stage *dst, const void *buf, size_t len);
 
 #endif

@@ -1,6 +1,6 @@
 # render/core: blobcast_render_core, the non-GL core of the renderers: the node set and
 # camera, double-precision field evaluation with a cell list, the exact CPU reference ray
-# caster, PNG/PFM image I/O and accuracy metrics. Nothing here may include GL.
+# caster and accuracy metrics. Nothing here may include GL.
 pkg_check_modules(RC_CORE_PNG REQUIRED IMPORTED_TARGET libpng)
 
 add_library(blobcast_render_core STATIC
@@ -10,10 +10,7 @@ add_library(blobcast_render_core STATIC
   camera.c
   field.c
   cpuref.c
-  image.c
   metrics.c
-  font.c       # the 5x7 label font
-  colormap.c   # attribute colour maps and the legend image
   levelset.c   # the field as a narrow-band level set (--vdb-out)
 )
 target_include_directories(blobcast_render_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -47,17 +47,17 @@ static int v_normalize(double v[3])
     return 0;
 }
 
-static double cam_aspect(const rc_camera *c)
+static double cam_aspect(const core_camera *c)
 {
     return (c->width > 0 && c->height > 0) ? (double)c->width / (double)c->height : 1.0;
 }
 
-static double cam_fov(const rc_camera *c)
+static double cam_fov(const core_camera *c)
 {
     return (c->fov_deg > 0.0 && c->fov_deg < 180.0) ? c->fov_deg : 40.0;
 }
 
-void rc_camera_basis(const rc_camera *c, double f[3], double r[3], double u[3])
+void core_camera_basis(const core_camera *c, double f[3], double r[3], double u[3])
 {
     v_sub(c->at, c->eye, f);
     if (v_normalize(f) != 0) {
@@ -84,10 +84,10 @@ void rc_camera_basis(const rc_camera *c, double f[3], double r[3], double u[3])
     v_normalize(u);
 }
 
-void rc_camera_ray(const rc_camera *c, double px, double py, double o[3], double d[3])
+void core_camera_ray(const core_camera *c, double px, double py, double o[3], double d[3])
 {
     double f[3], r[3], u[3];
-    rc_camera_basis(c, f, r, u);
+    core_camera_basis(c, f, r, u);
     double w = c->width > 0 ? c->width : 1, h = c->height > 0 ? c->height : 1;
     double ty = tan(cam_fov(c) * M_PI / 360.0);
     double tx = ty * cam_aspect(c);
@@ -100,10 +100,10 @@ void rc_camera_ray(const rc_camera *c, double px, double py, double o[3], double
     v_normalize(d);
 }
 
-void rc_camera_matrices(const rc_camera *c, float view[16], float proj[16])
+void core_camera_matrices(const core_camera *c, float view[16], float proj[16])
 {
     double f[3], r[3], u[3];
-    rc_camera_basis(c, f, r, u);
+    core_camera_basis(c, f, r, u);
     /* view: rows r, u, -f; column-major m[col*4 + row] */
     for (int i = 0; i < 16; i++)
         view[i] = proj[i] = 0.0f;
@@ -127,7 +127,7 @@ void rc_camera_matrices(const rc_camera *c, float view[16], float proj[16])
     proj[14] = (float)(-2.0 * fa * n / (fa - n));
 }
 
-void rc_camera_frame_bounds(rc_camera *c, const float lo[3], const float hi[3])
+void core_camera_frame_bounds(core_camera *c, const float lo[3], const float hi[3])
 {
     double centre[3], rad = 0.0;
     int empty = 0;
@@ -162,7 +162,7 @@ void rc_camera_frame_bounds(rc_camera *c, const float lo[3], const float hi[3])
     c->zfar = dist + 1.05 * rad;
 }
 
-int rc_parse_vec3(const char *s, double v[3])
+int core_parse_vec3(const char *s, double v[3])
 {
     if (!s)
         return -EINVAL;

@@ -11,24 +11,24 @@
 #ifndef BLOBCAST_CAMERA_H
 #define BLOBCAST_CAMERA_H
 
-typedef struct rc_camera {
+typedef struct core_camera {
     double eye[3], at[3], up[3];
     double fov_deg; /* vertical */
     int width, height;
     double znear, zfar; /* clip distances for GL (along the view axis) */
-} rc_camera;
+} core_camera;
 
 /* Orthonormal basis: forward f (eye to at), right r, true up u. */
-void rc_camera_basis(const rc_camera *c, double f[3], double r[3], double u[3]);
+void core_camera_basis(const core_camera *c, double f[3], double r[3], double u[3]);
 /* The ray through image point (px, py) in pixels (centre of pixel (i,j) is (i+.5, j+.5)). */
-void rc_camera_ray(const rc_camera *c, double px, double py, double o[3], double d[3]);
+void core_camera_ray(const core_camera *c, double px, double py, double o[3], double d[3]);
 /* Column-major 4x4 view and projection matrices (OpenGL conventions) for this camera. */
-void rc_camera_matrices(const rc_camera *c, float view[16], float proj[16]);
+void core_camera_matrices(const core_camera *c, float view[16], float proj[16]);
 /* Default framing: looks at the centre of [lo, hi] from a direction slightly above and to
  * the side, far enough that the bounding sphere fits the vertical and horizontal fov. Keeps
  * width, height and fov_deg (fov 40 if 0); sets znear/zfar to enclose the bounds. */
-void rc_camera_frame_bounds(rc_camera *c, const float lo[3], const float hi[3]);
+void core_camera_frame_bounds(core_camera *c, const float lo[3], const float hi[3]);
 /* Parses "X,Y,Z" into v; returns 0 or -EINVAL. */
-int rc_parse_vec3(const char *s, double v[3]);
+int core_parse_vec3(const char *s, double v[3]);
 
 #endif

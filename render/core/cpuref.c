@@ -57,13 +57,13 @@
 
 #define TILE 8
 
-rc_cpuref_opts rc_cpuref_opts_default(void)
+core_cpuref_opts core_cpuref_opts_default(void)
 {
-    return (rc_cpuref_opts){
+    return (core_cpuref_opts){
         .threads = 2, .samples_per_r = 64.0, .bisect_tol = 1e-9, .amb_eps = 1e-6, .amb_len = 1e-3};
 }
 
-static int opts_ok(const rc_cpuref_opts *o)
+static int opts_ok(const core_cpuref_opts *o)
 {
     return o->threads >= 1 && o->threads <= 64 && o->samples_per_r >= 1.0 &&
            o->samples_per_r <= 1e6 && o->bisect_tol > 0.0 && o->bisect_tol < 1.0 &&
@@ -122,7 +122,7 @@ typedef struct ray_ctx {
     const ray_term *terms;
     const uint32_t *act;
     uint32_t nact;
-    rc_field kind;
+    core_field kind;
     double T;
 } ray_ctx;
 
@@ -146,7 +146,7 @@ static double ray_sum(const ray_ctx *rc, const uint32_t *idx, uint32_t n, double
             }
         }
     }
-    int classic = rc->kind == RC_FIELD_CLASSIC;
+    int classic = rc->kind == CORE_FIELD_CLASSIC;
     if (df)
         *df = fs_slope(classic, A, B, dA, dB);
     return fs_value(classic, A, B) - rc->T;
@@ -324,8 +324,8 @@ static void ray_near_misses(ray_march *m)
 /* Depth, slope, normal and the ambiguity flags of a found hit. Terms active anywhere up to
  * thit are still in the active list (removal ran after each sample at tp <= thit, dropping
  * only terms that ended before tp), so the 3D sums there are the full sums. */
-static void ray_hit(const rc_scene *s, const double o[3], const double d[3], ray_march *m,
-                    double rmin, double amb_len, rc_cpuref_hit *hit)
+static void ray_hit(const core_nodeset *s, const double o[3], const double d[3], ray_march *m,
+                    double rmin, double amb_len, core_cpuref_hit *hit)
 {
     double df;
     ray_eval(&m->rc, m->thit, &df);
@@ -333,14 +333,14 @@ static void ray_hit(const rc_scene *s, const double o[3], const double d[3], ray
     hit->t = m->thit;
     hit->slope = df;
     double x[3] = {o[0] + m->thit * d[0], o[1] + m->thit * d[1], o[2] + m->thit * d[2]};
-    rc_field_acc acc;
-    rc_field_acc_init(&acc);
+    core_field_acc acc;
+    core_field_acc_init(&acc);
     for (uint32_t j = 0; j < m->rc.nact; j++) {
         uint32_t i = m->rc.terms[m->sc->act[j]].node;
-        rc_field_acc_add_g(&acc, &s->nodes[i], rc_scene_matrix(s, i), x, 1);
+        core_field_acc_add_g(&acc, &s->nodes[i], core_nodeset_matrix(s, i), x, 1);
     }
     double grad[3];
-    rc_field_acc_gradient(&acc, s->field, grad);
+    core_field_acc_gradient(&acc, s->field, grad);
     double gl = sqrt(grad[0] * grad[0] + grad[1] * grad[1] + grad[2] * grad[2]);
     int zero_grad = !(gl > 0.0);
     for (int i = 0; i < 3; i++)
@@ -350,8 +350,9 @@ static void ray_hit(const rc_scene *s, const double o[3], const double d[3], ray
 }
 
 /* The ray core: terms already built from the candidate nodes. */
-static void ray_solve(const rc_scene *s, const double o[3], const double d[3], ray_scratch *sc,
-                      uint32_t nterms, uint32_t nseg, const rc_cpuref_opts *op, rc_cpuref_hit *hit)
+static void ray_solve(const core_nodeset *s, const double o[3], const double d[3], ray_scratch *sc,
+                      uint32_t nterms, uint32_t nseg, const core_cpuref_opts *op,
+                      core_cpuref_hit *hit)
 {
     memset(hit, 0, sizeof *hit);
     hit->terms = nterms;
@@ -401,11 +402,11 @@ static void ray_solve(const rc_scene *s, const double o[3], const double d[3], r
 /* Adds node i's term (and candidate segment) to the scratch when its support meets the ray
  * at t > 0. */
 /* ray_add_node for a node with kernel matrix g: the same term, in G's metric. */
-static void ray_add_aniso(const rc_scene *s, const double o[3], const double d[3], uint32_t i,
+static void ray_add_aniso(const core_nodeset *s, const double o[3], const double d[3], uint32_t i,
                           const float *g, double amb_len, ray_scratch *sc, uint32_t *nterms,
                           uint32_t *nseg)
 {
-    const rc_node *n = &s->nodes[i];
+    const core_node *n = &s->nodes[i];
     double v[3] = {o[0] - n->x, o[1] - n->y, o[2] - n->z}, gd[3], gv[3];
     double a = fs_aniso_u(g, d, gd);
     fs_aniso_apply(g, v, gv);
@@ -423,7 +424,7 @@ static void ray_add_aniso(const rc_scene *s, const double o[3], const double d[3
     *e = (ray_term){
         .tc = tc, .m2 = umin / a, .ir2 = a, .s = n->s, .lo = tc - w, .hi = tc + w, .node = i};
     /* the iso-ellipsoid {u <= rho^2}, rho in G's units (1 for the classic field) */
-    double rho = s->field == RC_FIELD_CLASSIC ? 1.0 : fs_iso_radius(1.0, n->s, s->threshold);
+    double rho = s->field == CORE_FIELD_CLASSIC ? 1.0 : fs_iso_radius(1.0, n->s, s->threshold);
     if (umin < rho * rho) {
         double wr = sqrt((rho * rho - umin) / a);
         if (tc + wr > 0.0) {
@@ -431,20 +432,20 @@ static void ray_add_aniso(const rc_scene *s, const double o[3], const double d[3
             sc->seg[2 * *nseg + 1] = tc + wr;
             (*nseg)++;
         }
-    } else if (s->field == RC_FIELD_BOUNDED && sqrt(umin) < rho + amb_len && tc > 0.0) {
+    } else if (s->field == CORE_FIELD_BOUNDED && sqrt(umin) < rho + amb_len && tc > 0.0) {
         sc->nm[sc->nnm++] = tc;
     }
 }
 
-static void ray_add_node(const rc_scene *s, const double o[3], const double d[3], uint32_t i,
+static void ray_add_node(const core_nodeset *s, const double o[3], const double d[3], uint32_t i,
                          double amb_len, ray_scratch *sc, uint32_t *nterms, uint32_t *nseg)
 {
-    const float *g = rc_scene_matrix(s, i);
+    const float *g = core_nodeset_matrix(s, i);
     if (g) {
         ray_add_aniso(s, o, d, i, g, amb_len, sc, nterms, nseg);
         return;
     }
-    const rc_node *n = &s->nodes[i];
+    const core_node *n = &s->nodes[i];
     double R = n->r;
     if (!(R > 0.0))
         return;
@@ -462,7 +463,7 @@ static void ray_add_node(const rc_scene *s, const double o[3], const double d[3]
     ray_term *e = &sc->terms[(*nterms)++];
     *e = (ray_term){
         .tc = tc, .m2 = m2, .ir2 = 1.0 / R2, .s = n->s, .lo = tc - w, .hi = tc + w, .node = i};
-    double rho = rc_node_ball_radius(s, n);
+    double rho = core_node_ball_radius(s, n);
     if (m2 < rho * rho) {
         double wr = sqrt(rho * rho - m2);
         if (tc + wr > 0.0) {
@@ -470,15 +471,15 @@ static void ray_add_node(const rc_scene *s, const double o[3], const double d[3]
             sc->seg[2 * *nseg + 1] = tc + wr;
             (*nseg)++;
         }
-    } else if (s->field == RC_FIELD_BOUNDED && sqrt(m2) < rho + amb_len * R && tc > 0.0) {
+    } else if (s->field == CORE_FIELD_BOUNDED && sqrt(m2) < rho + amb_len * R && tc > 0.0) {
         sc->nm[sc->nnm++] = tc;
     }
 }
 
-int rc_cpuref_ray(const rc_scene *s, const rc_cpuref_opts *opts, const double o[3],
-                  const double d[3], rc_cpuref_hit *hit)
+int core_cpuref_ray(const core_nodeset *s, const core_cpuref_opts *opts, const double o[3],
+                    const double d[3], core_cpuref_hit *hit)
 {
-    rc_cpuref_opts op = opts ? *opts : rc_cpuref_opts_default();
+    core_cpuref_opts op = opts ? *opts : core_cpuref_opts_default();
     memset(hit, 0, sizeof *hit);
     double l = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
     if (!opts_ok(&op) || !(l > 0.0) || !isfinite(l) || !isfinite(o[0] + o[1] + o[2]))
@@ -497,12 +498,12 @@ int rc_cpuref_ray(const rc_scene *s, const rc_cpuref_opts *opts, const double o[
 
 /* ---- images ---- */
 
-rc_cpuref_image *rc_cpuref_image_create(void)
+core_cpuref_image *core_cpuref_image_create(void)
 {
-    return xcalloc(1, sizeof(rc_cpuref_image));
+    return xcalloc(1, sizeof(core_cpuref_image));
 }
 
-void rc_cpuref_image_destroy(rc_cpuref_image *img)
+void core_cpuref_image_destroy(core_cpuref_image *img)
 {
     if (!img)
         return;
@@ -522,8 +523,8 @@ typedef struct tile_bins {
 
 /* Conservative pixel rectangle of a ball; returns 0 when it is wholly behind the eye, 1 with
  * a rectangle, 2 when it straddles the eye plane (every tile). */
-static int ball_rect(const rc_camera *c, const double f[3], const double r[3], const double u[3],
-                     const rc_node *n, double R, int rect[4])
+static int ball_rect(const core_camera *c, const double f[3], const double r[3], const double u[3],
+                     const core_node *n, double R, int rect[4])
 {
     double p[3] = {n->x - c->eye[0], n->y - c->eye[1], n->z - c->eye[2]};
     double x = p[0] * r[0] + p[1] * r[1] + p[2] * r[2];
@@ -558,10 +559,10 @@ static int ball_rect(const rc_camera *c, const double f[3], const double r[3], c
     return 1;
 }
 
-static void bins_build(const rc_scene *s, const rc_camera *c, tile_bins *tb)
+static void bins_build(const core_nodeset *s, const core_camera *c, tile_bins *tb)
 {
     double f[3], r[3], u[3];
-    rc_camera_basis(c, f, r, u);
+    core_camera_basis(c, f, r, u);
     tb->tw = (c->width + TILE - 1) / TILE;
     tb->th = (c->height + TILE - 1) / TILE;
     size_t nt = (size_t)tb->tw * tb->th;
@@ -580,8 +581,8 @@ static void bins_build(const rc_scene *s, const rc_camera *c, tile_bins *tb)
         for (uint32_t i = 0; i < s->count; i++) {
             int *rc = rects + 4 * (size_t)i;
             if (pass == 0) {
-                const rc_node *n = &s->nodes[i];
-                int k = ball_rect(c, f, r, u, n, rc_node_reach(n, rc_scene_matrix(s, i)), rc);
+                const core_node *n = &s->nodes[i];
+                int k = ball_rect(c, f, r, u, n, core_node_reach(n, core_nodeset_matrix(s, i)), rc);
                 if (k == 0) {
                     rc[0] = 1;
                     rc[2] = 0; /* empty */
@@ -614,11 +615,11 @@ static void bins_build(const rc_scene *s, const rc_camera *c, tile_bins *tb)
 }
 
 typedef struct render_job {
-    const rc_scene *s;
-    const rc_camera *c;
-    const rc_cpuref_opts *op;
+    const core_nodeset *s;
+    const core_camera *c;
+    const core_cpuref_opts *op;
     const tile_bins *tb;
-    rc_cpuref_image *img;
+    core_cpuref_image *img;
     int thread, nthreads;
     uint64_t samples, hits, amb;
 } render_job;
@@ -626,22 +627,22 @@ typedef struct render_job {
 static void *render_rows(void *arg)
 {
     render_job *job = arg;
-    const rc_camera *c = job->c;
+    const core_camera *c = job->c;
     ray_scratch sc = {0};
     scratch_reserve(&sc, job->tb->max_count + 1);
     for (int j = job->thread; j < c->height; j += job->nthreads) {
         for (int i = 0; i < c->width; i++) {
             double o[3], d[3];
-            rc_camera_ray(c, i + 0.5, j + 0.5, o, d);
+            core_camera_ray(c, i + 0.5, j + 0.5, o, d);
             size_t k = (size_t)(j / TILE) * job->tb->tw + (size_t)(i / TILE);
             uint32_t nt = 0, ns = 0;
             sc.nnm = 0;
             for (uint32_t q = job->tb->start[k]; q < job->tb->start[k + 1]; q++)
                 ray_add_node(job->s, o, d, job->tb->items[q], job->op->amb_len, &sc, &nt, &ns);
-            rc_cpuref_hit hit;
+            core_cpuref_hit hit;
             ray_solve(job->s, o, d, &sc, nt, ns, job->op, &hit);
             size_t p = (size_t)j * c->width + i;
-            rc_cpuref_image *img = job->img;
+            core_cpuref_image *img = job->img;
             img->mask[p] = hit.hit ? 255 : 0;
             img->ambiguous[p] = (uint8_t)(hit.ambiguous != 0);
             img->depth[p] = hit.hit ? hit.t : 0.0;
@@ -656,10 +657,10 @@ static void *render_rows(void *arg)
     return NULL;
 }
 
-int rc_cpuref_render(const rc_scene *s, const rc_camera *c, const rc_cpuref_opts *opts,
-                     rc_cpuref_image *img)
+int core_cpuref_render(const core_nodeset *s, const core_camera *c, const core_cpuref_opts *opts,
+                       core_cpuref_image *img)
 {
-    rc_cpuref_opts op = opts ? *opts : rc_cpuref_opts_default();
+    core_cpuref_opts op = opts ? *opts : core_cpuref_opts_default();
     if (!opts_ok(&op) || c->width <= 0 || c->height <= 0 || c->width > 16384 || c->height > 16384 ||
         !(c->fov_deg > 0.0 && c->fov_deg < 180.0))
         return -EINVAL;
@@ -711,14 +712,14 @@ int rc_cpuref_render(const rc_scene *s, const rc_camera *c, const rc_cpuref_opts
     return 0;
 }
 
-void rc_cpuref_depth_float(const rc_cpuref_image *img, float *depth)
+void core_cpuref_depth_float(const core_cpuref_image *img, float *depth)
 {
     size_t n = (size_t)img->width * img->height;
     for (size_t i = 0; i < n; i++)
         depth[i] = (float)img->depth[i];
 }
 
-void rc_cpuref_normal_float(const rc_cpuref_image *img, float *normal)
+void core_cpuref_normal_float(const core_cpuref_image *img, float *normal)
 {
     size_t n = (size_t)img->width * img->height * 3;
     for (size_t i = 0; i < n; i++)

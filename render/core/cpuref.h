@@ -35,7 +35,7 @@
  *    exit whose f dips below 0 by less than amb_eps;
  *  - a zero gradient at the hit (no normal).
  *
- * Thread safety: rc_cpuref_render uses opts.threads threads internally; separate calls on
+ * Thread safety: core_cpuref_render uses opts.threads threads internally; separate calls on
  * separate images may run concurrently (the scene is only read).
  */
 #ifndef BLOBCAST_CPUREF_H
@@ -46,18 +46,18 @@
 
 #include <stdint.h>
 
-typedef struct rc_cpuref_opts {
+typedef struct core_cpuref_opts {
     int threads;          /* 1..64, default 2 (rows interleaved) */
     double samples_per_r; /* samples per R_min along the ray, default 64 */
     double bisect_tol;    /* root bracket width in units of R_min, default 1e-9 */
     double amb_eps;       /* field tolerance of the ambiguity flag, default 1e-6 */
     double amb_len;       /* length (units of R_min) of the tangent test, default 1e-3 */
-} rc_cpuref_opts;
+} core_cpuref_opts;
 
-rc_cpuref_opts rc_cpuref_opts_default(void);
+core_cpuref_opts core_cpuref_opts_default(void);
 
 /* One ray's result. */
-typedef struct rc_cpuref_hit {
+typedef struct core_cpuref_hit {
     int hit;          /* 1 when the ray hits */
     int ambiguous;    /* see above */
     int eye_inside;   /* f(0) >= 0 */
@@ -66,15 +66,15 @@ typedef struct rc_cpuref_hit {
     double slope;     /* df/dt at the hit */
     uint32_t terms;   /* nodes whose support meets the ray */
     uint32_t samples; /* field evaluations spent on this ray */
-} rc_cpuref_hit;
+} core_cpuref_hit;
 
 /* Casts one ray (d need not be unit: it is normalised; t is along the unit ray) against every
  * node of the scene. Returns 0 or -EINVAL (bad opts, non-finite ray). */
-int rc_cpuref_ray(const rc_scene *s, const rc_cpuref_opts *opts, const double o[3],
-                  const double d[3], rc_cpuref_hit *hit);
+int core_cpuref_ray(const core_nodeset *s, const core_cpuref_opts *opts, const double o[3],
+                    const double d[3], core_cpuref_hit *hit);
 
 /* A reference image, top row first. */
-typedef struct rc_cpuref_image {
+typedef struct core_cpuref_image {
     int width, height;
     uint8_t *mask;      /* 255 hit, 0 not */
     uint8_t *ambiguous; /* 1 ambiguous, 0 not */
@@ -83,17 +83,17 @@ typedef struct rc_cpuref_image {
     double r_min;       /* smallest node R of the scene (the unit of the tolerances) */
     uint64_t samples;   /* field evaluations in total */
     uint64_t hits, ambiguous_count;
-} rc_cpuref_image;
+} core_cpuref_image;
 
-rc_cpuref_image *rc_cpuref_image_create(void);
-void rc_cpuref_image_destroy(rc_cpuref_image *img); /* NULL is a no-op */
+core_cpuref_image *core_cpuref_image_create(void);
+void core_cpuref_image_destroy(core_cpuref_image *img); /* NULL is a no-op */
 /* Renders scene with camera c (rays through pixel centres, camera.h) into img, resized to
  * the camera's size. Returns 0, or -EINVAL for a bad camera size or bad opts (opts may be
  * NULL for the defaults). */
-int rc_cpuref_render(const rc_scene *s, const rc_camera *c, const rc_cpuref_opts *opts,
-                     rc_cpuref_image *img);
+int core_cpuref_render(const core_nodeset *s, const core_camera *c, const core_cpuref_opts *opts,
+                       core_cpuref_image *img);
 /* Float copies for image files and metrics (depth: w*h floats, normal: 3*w*h). */
-void rc_cpuref_depth_float(const rc_cpuref_image *img, float *depth);
-void rc_cpuref_normal_float(const rc_cpuref_image *img, float *normal);
+void core_cpuref_depth_float(const core_cpuref_image *img, float *depth);
+void core_cpuref_normal_float(const core_cpuref_image *img, float *normal);
 
 #endif

@@ -14,14 +14,14 @@
 #include <math.h>
 #include <stdlib.h>
 
-double rc_kernel(double r2, double R, double s)
+double core_kernel(double r2, double R, double s)
 {
     return fs_kernel(r2 / (R * R), s);
 }
 
 /* Node n's term at x: K, and grad K into grad when grad is not NULL. Returns 0 (grad
  * untouched) outside the support. */
-static double node_term(const rc_node *n, const double x[3], double grad[3], int *inside)
+static double node_term(const core_node *n, const double x[3], double grad[3], int *inside)
 {
     double dx = x[0] - n->x, dy = x[1] - n->y, dz = x[2] - n->z;
     double ir2 = 1.0 / ((double)n->r * n->r);
@@ -39,7 +39,7 @@ static double node_term(const rc_node *n, const double x[3], double grad[3], int
 }
 
 /* As node_term, for the kernel matrix g: u = |G (x - p)|^2, grad u = 2 G G (x - p). */
-static double node_term_g(const rc_node *n, const float *g, const double x[3], double grad[3],
+static double node_term_g(const core_node *n, const float *g, const double x[3], double grad[3],
                           int *inside)
 {
     const double v[3] = {x[0] - n->x, x[1] - n->y, x[2] - n->z};
@@ -58,12 +58,12 @@ static double node_term_g(const rc_node *n, const float *g, const double x[3], d
     return fs_kernel(u, n->s);
 }
 
-double rc_kernel_grad(const rc_node *n, const double x[3], double grad[3])
+double core_kernel_grad(const core_node *n, const double x[3], double grad[3])
 {
-    return rc_kernel_grad_g(n, NULL, x, grad);
+    return core_kernel_grad_g(n, NULL, x, grad);
 }
 
-double rc_kernel_grad_g(const rc_node *n, const float *g, const double x[3], double grad[3])
+double core_kernel_grad_g(const core_node *n, const float *g, const double x[3], double grad[3])
 {
     int inside;
     double k = g ? node_term_g(n, g, x, grad, &inside) : node_term(n, x, grad, &inside);
@@ -72,28 +72,28 @@ double rc_kernel_grad_g(const rc_node *n, const float *g, const double x[3], dou
     return k;
 }
 
-const float *rc_scene_matrix(const rc_scene *s, uint32_t i)
+const float *core_nodeset_matrix(const core_nodeset *s, uint32_t i)
 {
     return s->has_aniso && s->aniso ? s->aniso + 6 * (size_t)i : NULL;
 }
 
-double rc_node_reach(const rc_node *n, const float *g)
+double core_node_reach(const core_node *n, const float *g)
 {
     return g ? fs_aniso_reach(g) : n->r;
 }
 
-void rc_field_acc_init(rc_field_acc *acc)
+void core_field_acc_init(core_field_acc *acc)
 {
-    *acc = (rc_field_acc){0};
+    *acc = (core_field_acc){0};
 }
 
-int rc_field_acc_add(rc_field_acc *acc, const rc_node *n, const double x[3], int with_grad)
+int core_field_acc_add(core_field_acc *acc, const core_node *n, const double x[3], int with_grad)
 {
-    return rc_field_acc_add_g(acc, n, NULL, x, with_grad);
+    return core_field_acc_add_g(acc, n, NULL, x, with_grad);
 }
 
-int rc_field_acc_add_g(rc_field_acc *acc, const rc_node *n, const float *gm, const double x[3],
-                       int with_grad)
+int core_field_acc_add_g(core_field_acc *acc, const core_node *n, const float *gm,
+                         const double x[3], int with_grad)
 {
     int inside;
     double g[3];
@@ -111,45 +111,46 @@ int rc_field_acc_add_g(rc_field_acc *acc, const rc_node *n, const float *gm, con
     return 1;
 }
 
-double rc_field_acc_value(const rc_field_acc *acc, rc_field kind)
+double core_field_acc_value(const core_field_acc *acc, core_field kind)
 {
-    return fs_value(kind == RC_FIELD_CLASSIC, acc->a, acc->b);
+    return fs_value(kind == CORE_FIELD_CLASSIC, acc->a, acc->b);
 }
 
-void rc_field_acc_gradient(const rc_field_acc *acc, rc_field kind, double grad[3])
+void core_field_acc_gradient(const core_field_acc *acc, core_field kind, double grad[3])
 {
     for (int i = 0; i < 3; i++)
-        grad[i] = fs_slope(kind == RC_FIELD_CLASSIC, acc->a, acc->b, 2.0 * acc->ga[i], acc->gb[i]);
+        grad[i] =
+            fs_slope(kind == CORE_FIELD_CLASSIC, acc->a, acc->b, 2.0 * acc->ga[i], acc->gb[i]);
 }
 
-double rc_field_eval(const rc_node *nodes, uint32_t n, rc_field kind, const double x[3],
-                     double grad[3])
+double core_field_eval(const core_node *nodes, uint32_t n, core_field kind, const double x[3],
+                       double grad[3])
 {
-    rc_field_acc acc;
-    rc_field_acc_init(&acc);
+    core_field_acc acc;
+    core_field_acc_init(&acc);
     for (uint32_t i = 0; i < n; i++)
-        rc_field_acc_add(&acc, &nodes[i], x, grad != NULL);
+        core_field_acc_add(&acc, &nodes[i], x, grad != NULL);
     if (grad)
-        rc_field_acc_gradient(&acc, kind, grad);
-    return rc_field_acc_value(&acc, kind);
+        core_field_acc_gradient(&acc, kind, grad);
+    return core_field_acc_value(&acc, kind);
 }
 
-double rc_field_eval_scene(const rc_scene *s, const double x[3], double grad[3])
+double core_field_eval_scene(const core_nodeset *s, const double x[3], double grad[3])
 {
-    rc_field_acc acc;
-    rc_field_acc_init(&acc);
+    core_field_acc acc;
+    core_field_acc_init(&acc);
     for (uint32_t i = 0; i < s->count; i++)
-        rc_field_acc_add_g(&acc, &s->nodes[i], rc_scene_matrix(s, i), x, grad != NULL);
+        core_field_acc_add_g(&acc, &s->nodes[i], core_nodeset_matrix(s, i), x, grad != NULL);
     if (grad)
-        rc_field_acc_gradient(&acc, s->field, grad);
-    return rc_field_acc_value(&acc, s->field);
+        core_field_acc_gradient(&acc, s->field, grad);
+    return core_field_acc_value(&acc, s->field);
 }
 
 /* ---- the cell list ---- */
 
 #define GRID_MAX_CELLS (8u << 20)
 
-static int grid_coord(const rc_grid *g, double v, int axis)
+static int grid_coord(const core_grid *g, double v, int axis)
 {
     double c = floor((v - g->lo[axis]) / g->cell);
     if (!(c >= 0.0)) /* also NaN */
@@ -159,19 +160,20 @@ static int grid_coord(const rc_grid *g, double v, int axis)
     return (int)c;
 }
 
-rc_grid *rc_grid_create(const rc_node *nodes, uint32_t n, double cell)
+core_grid *core_grid_create(const core_node *nodes, uint32_t n, double cell)
 {
-    return rc_grid_create_aniso(nodes, NULL, n, cell);
+    return core_grid_create_aniso(nodes, NULL, n, cell);
 }
 
-rc_grid *rc_grid_create_scene(const rc_scene *s, double cell)
+core_grid *core_grid_create_scene(const core_nodeset *s, double cell)
 {
-    return rc_grid_create_aniso(s->nodes, rc_scene_matrix(s, 0), s->count, cell);
+    return core_grid_create_aniso(s->nodes, core_nodeset_matrix(s, 0), s->count, cell);
 }
 
-rc_grid *rc_grid_create_aniso(const rc_node *nodes, const float *aniso, uint32_t n, double cell)
+core_grid *core_grid_create_aniso(const core_node *nodes, const float *aniso, uint32_t n,
+                                  double cell)
 {
-    rc_grid *g = xcalloc(1, sizeof *g);
+    core_grid *g = xcalloc(1, sizeof *g);
     g->nodes = nodes;
     g->aniso = aniso;
     g->count = n;
@@ -234,7 +236,7 @@ rc_grid *rc_grid_create_aniso(const rc_node *nodes, const float *aniso, uint32_t
     return g;
 }
 
-void rc_grid_destroy(rc_grid *g)
+void core_grid_destroy(core_grid *g)
 {
     if (!g)
         return;
@@ -245,7 +247,7 @@ void rc_grid_destroy(rc_grid *g)
 
 /* The cells [c0, c1] holding every node whose support can reach the box [lo, hi]. Returns 0
  * when none can: an empty grid, or the box outside the grid by more than rmax on an axis. */
-static int grid_cells(const rc_grid *g, const double lo[3], const double hi[3], int c0[3],
+static int grid_cells(const core_grid *g, const double lo[3], const double hi[3], int c0[3],
                       int c1[3])
 {
     if (g->count == 0)
@@ -260,8 +262,8 @@ static int grid_cells(const rc_grid *g, const double lo[3], const double hi[3], 
     return 1;
 }
 
-int rc_grid_visit_box(const rc_grid *g, const double lo[3], const double hi[3],
-                      int (*fn)(uint32_t i, void *ctx), void *ctx)
+int core_grid_visit_box(const core_grid *g, const double lo[3], const double hi[3],
+                        int (*fn)(uint32_t i, void *ctx), void *ctx)
 {
     int c0[3], c1[3];
     if (!grid_cells(g, lo, hi, c0, c1))
@@ -278,7 +280,7 @@ int rc_grid_visit_box(const rc_grid *g, const double lo[3], const double hi[3],
     return 0;
 }
 
-int rc_grid_accumulate(const rc_grid *g, const double x[3], int with_grad, rc_field_acc *acc)
+int core_grid_accumulate(const core_grid *g, const double x[3], int with_grad, core_field_acc *acc)
 {
     int c0[3], c1[3];
     if (!grid_cells(g, x, x, c0, c1))
@@ -291,18 +293,18 @@ int rc_grid_accumulate(const rc_grid *g, const double x[3], int with_grad, rc_fi
             for (uint32_t j = g->start[row + c0[0]]; j < end; j++) {
                 uint32_t i = g->index[j];
                 const float *gm = g->aniso ? g->aniso + 6 * (size_t)i : NULL;
-                terms += rc_field_acc_add_g(acc, &g->nodes[i], gm, x, with_grad);
+                terms += core_field_acc_add_g(acc, &g->nodes[i], gm, x, with_grad);
             }
         }
     return terms;
 }
 
-double rc_grid_eval(const rc_grid *g, rc_field kind, const double x[3], double grad[3])
+double core_grid_eval(const core_grid *g, core_field kind, const double x[3], double grad[3])
 {
-    rc_field_acc acc;
-    rc_field_acc_init(&acc);
-    rc_grid_accumulate(g, x, grad != NULL, &acc);
+    core_field_acc acc;
+    core_field_acc_init(&acc);
+    core_grid_accumulate(g, x, grad != NULL, &acc);
     if (grad)
-        rc_field_acc_gradient(&acc, kind, grad);
-    return rc_field_acc_value(&acc, kind);
+        core_field_acc_gradient(&acc, kind, grad);
+    return core_field_acc_value(&acc, kind);
 }

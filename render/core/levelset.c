@@ -1,5 +1,5 @@
 /* levelset.c: the narrow-band level set of levelset.h, through the cell list of field.h
- * (rc_grid_eval: the exact sum, the same terms the CPU reference and the marching cubes
+ * (core_grid_eval: the exact sum, the same terms the CPU reference and the marching cubes
  * use). One field evaluation per voxel of the box around the support balls. */
 #include "levelset.h"
 
@@ -17,7 +17,7 @@ static int cmp_float(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
-double rc_levelset_default_voxel(const rc_scene *s, double max_voxels)
+double core_levelset_default_voxel(const core_nodeset *s, double max_voxels)
 {
     if (!s->count)
         return 0.0;
@@ -35,16 +35,16 @@ double rc_levelset_default_voxel(const rc_scene *s, double max_voxels)
     return v;
 }
 
-void rc_levelset_free(rc_levelset *ls)
+void core_levelset_free(core_levelset *ls)
 {
     free(ls->ijk);
     free(ls->phi);
     memset(ls, 0, sizeof *ls);
 }
 
-int rc_levelset_sample(const rc_scene *s, double voxel, double band, rc_levelset *ls)
+int core_levelset_sample(const core_nodeset *s, double voxel, double band, core_levelset *ls)
 {
-    rc_levelset_free(ls);
+    core_levelset_free(ls);
     if (!s->count || !(voxel > 0.0) || !(band > 0.0))
         return -EINVAL;
     int64_t lo[3], hi[3];
@@ -57,7 +57,7 @@ int rc_levelset_sample(const rc_scene *s, double voxel, double band, rc_levelset
     if (cells > 2147483647.0)
         return -E2BIG;
     /* the kernels the viewer draws: each node's ellipsoid when the scene has them */
-    rc_grid *g = rc_grid_create_scene(s, 0.0);
+    core_grid *g = core_grid_create_scene(s, 0.0);
     size_t cap = 4096;
     ls->ijk = xmalloc_array(cap, 3 * sizeof *ls->ijk);
     ls->phi = xmalloc_array(cap, sizeof *ls->phi);
@@ -68,7 +68,7 @@ int rc_levelset_sample(const rc_scene *s, double voxel, double band, rc_levelset
         for (int64_t j = lo[1]; j <= hi[1]; j++)
             for (int64_t i = lo[0]; i <= hi[0]; i++) {
                 double x[3] = {(double)i * voxel, (double)j * voxel, (double)k * voxel}, gr[3];
-                double f = rc_grid_eval(g, s->field, x, gr);
+                double f = core_grid_eval(g, s->field, x, gr);
                 if (f == 0.0)
                     continue; /* outside every support: far outside */
                 double gn = sqrt(gr[0] * gr[0] + gr[1] * gr[1] + gr[2] * gr[2]);
@@ -88,6 +88,6 @@ int rc_levelset_sample(const rc_scene *s, double voxel, double band, rc_levelset
                 c[2] = (int32_t)k;
                 ls->phi[ls->count++] = (float)phi;
             }
-    rc_grid_destroy(g);
+    core_grid_destroy(g);
     return 0;
 }

@@ -16,20 +16,20 @@
 #include <stddef.h>
 #include <stdint.h>
 
-typedef struct rc_levelset {
+typedef struct core_levelset {
     double voxel; /* edge length in scene units */
     double band;  /* half-width of the band, in voxels */
     size_t count;
     int32_t *ijk; /* 3 per voxel, owned */
     float *phi;   /* one per voxel, owned, in scene units */
-} rc_levelset;
+} core_levelset;
 
 /* The voxel edge a scene gets by default: a quarter of the median support radius, grown
  * so that the box around the nodes holds at most max_voxels voxels. */
-double rc_levelset_default_voxel(const rc_scene *s, double max_voxels);
+double core_levelset_default_voxel(const core_nodeset *s, double max_voxels);
 /* Samples s into ls (replacing its contents). Returns 0, or -EINVAL for an empty scene or a
  * voxel <= 0, -E2BIG when the box would hold more than 2^31 voxels. */
-int rc_levelset_sample(const rc_scene *s, double voxel, double band, rc_levelset *ls);
-void rc_levelset_free(rc_levelset *ls); /* leaves ls empty; a zeroed ls is empty */
+int core_levelset_sample(const core_nodeset *s, double voxel, double band, core_levelset *ls);
+void core_levelset_free(core_levelset *ls); /* leaves ls empty; a zeroed ls is empty */
 
 #endif

@@ -31,8 +31,8 @@ static int lb_cell(double q, int dim)
     return q >= dim ? dim - 1 : (int)q;
 }
 
-int rc_scene_list_entries(const rc_scene *s, uint64_t limit, const volatile sig_atomic_t *stop,
-                          uint64_t *entries)
+int core_nodeset_list_entries(const core_nodeset *s, uint64_t limit,
+                              const volatile sig_atomic_t *stop, uint64_t *entries)
 {
     uint32_t n = s->count;
     *entries = 0;
@@ -44,8 +44,8 @@ int rc_scene_list_entries(const rc_scene *s, uint64_t limit, const volatile sig_
         lo[k] = hi[k] = (&s->nodes[0].x)[k];
     double bmax = 0.0, rmax = 0.0;
     for (uint32_t i = 0; i < n; i++) {
-        const rc_node *p = &s->nodes[i];
-        ball[i] = (float)rc_node_ball_radius(s, p);
+        const core_node *p = &s->nodes[i];
+        ball[i] = (float)core_node_ball_radius(s, p);
         bmax = ball[i] > bmax ? ball[i] : bmax;
         rmax = p->r > rmax ? p->r : rmax;
         for (int k = 0; k < 3; k++) {
@@ -118,7 +118,7 @@ int rc_scene_list_entries(const rc_scene *s, uint64_t limit, const volatile sig_
             int x = (int)(c % dim[0]), y = (int)(c / dim[0] % dim[1]),
                 z = (int)(c / dim[0] / dim[1]);
             for (uint32_t a = start[c]; a < start[c + 1] && !rc; a++) {
-                const rc_node *pi = &s->nodes[sorted[a]];
+                const core_node *pi = &s->nodes[sorted[a]];
                 double bi = ball[sorted[a]];
                 for (int dz = -1; dz <= 1 && !rc; dz++)
                     for (int dy = -1; dy <= 1 && !rc; dy++)
@@ -129,7 +129,7 @@ int rc_scene_list_entries(const rc_scene *s, uint64_t limit, const volatile sig_
                                 continue;
                             size_t d = ((size_t)Z * dim[1] + Y) * dim[0] + X;
                             for (uint32_t b = start[d]; b < start[d + 1]; b++) {
-                                const rc_node *pj = &s->nodes[sorted[b]];
+                                const core_node *pj = &s->nodes[sorted[b]];
                                 double ex = (double)pj->x - pi->x, ey = (double)pj->y - pi->y,
                                        ez = (double)pj->z - pi->z;
                                 double reach = (bi + pj->r) * (1.0 + 1e-4);

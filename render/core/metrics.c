@@ -39,8 +39,8 @@ static double angle_deg(const double *ref, const float *cand)
     return atan2(cr, dot) * 180.0 / M_PI;
 }
 
-int rc_metrics_compare(const rc_cpuref_image *ref, const uint8_t *mask, const float *depth,
-                       const float *normal, double R, rc_metrics *m)
+int core_metrics_compare(const core_cpuref_image *ref, const uint8_t *mask, const float *depth,
+                         const float *normal, double R, core_metrics *m)
 {
     memset(m, 0, sizeof *m);
     if (!ref || !depth || !ref->mask || !(R > 0.0) || ref->width <= 0 || ref->height <= 0)
@@ -101,7 +101,7 @@ int rc_metrics_compare(const rc_cpuref_image *ref, const uint8_t *mask, const fl
     return 0;
 }
 
-int rc_metrics_format(const rc_metrics *m, char *buf, size_t len)
+int core_metrics_format(const core_metrics *m, char *buf, size_t len)
 {
     return snprintf(buf, len,
                     "mismatch %.4f%% (%llu px; unamb %.4f%%) depth rms %.3g max %.3g R normal "

@@ -1,7 +1,7 @@
 /* metrics.h: how far a candidate image (GL ray caster, marching cubes, ...) is from the CPU
  * reference (render/core/cpuref.h; docs/design.md section 5), on the same scene and camera.
  * The one implementation of these numbers: tests, benchmarks and the docs' tables all come
- * from rc_metrics_compare.
+ * from core_metrics_compare.
  *
  * Definitions (a pixel is "hit" in the candidate where its mask is nonzero):
  *  - Coverage mismatch: pixels hit in exactly one image (missed: reference only; extra:
@@ -29,7 +29,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
-typedef struct rc_metrics {
+typedef struct core_metrics {
     uint64_t pixels; /* width * height */
     uint64_t ref_hits, cand_hits;
     uint64_t ambiguous;                      /* reference pixels flagged ambiguous */
@@ -45,16 +45,16 @@ typedef struct rc_metrics {
     double normal_mean_deg, normal_max_deg;
     double normal_mean_unamb_deg, normal_max_unamb_deg;
     uint64_t nan_pixels; /* candidate hits with a NaN/Inf depth or normal */
-} rc_metrics;
+} core_metrics;
 
 /* Compares a candidate of ref's size with ref. mask: nonzero = hit (NULL: hit where depth is
  * > 0 or NaN); depth: t per pixel (required); normal: 3 floats per pixel (NULL: no normal
  * statistics, normals = 0). R > 0 is the unit of depth errors. Returns 0 or -EINVAL. */
-int rc_metrics_compare(const rc_cpuref_image *ref, const uint8_t *mask, const float *depth,
-                       const float *normal, double R, rc_metrics *m);
+int core_metrics_compare(const core_cpuref_image *ref, const uint8_t *mask, const float *depth,
+                         const float *normal, double R, core_metrics *m);
 
 /* Formats m on one line ("mismatch 0.12% (unamb 0.01%) depth rms .. max .. R normal mean ..
  * max .. deg nan N") into buf; returns what snprintf returns. */
-int rc_metrics_format(const rc_metrics *m, char *buf, size_t len);
+int core_metrics_format(const core_metrics *m, char *buf, size_t len);
 
 #endif

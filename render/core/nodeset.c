@@ -2,7 +2,7 @@
  *
  * Invariants kept by every mutator: count <= capacity, bounds_min/max enclose every node's
  * support ball B(p_i, R_i) (all zero for an empty scene) and attr_min/max bracket every
- * attribute. Every node that enters passes rc_node_valid (finite floats, coordinates and
+ * attribute. Every node that enters passes core_node_valid (finite floats, coordinates and
  * radii within NF_VALUE_MAX, radius >= NF_RADIUS_MIN, strength > 0), so nothing downstream
  * meets inf - inf or a zero radius. Node files are read in nodeset_file.c.
  */
@@ -19,15 +19,15 @@
 #include <stdlib.h>
 #include <string.h>
 
-rc_scene *rc_scene_create(void)
+core_nodeset *core_nodeset_create(void)
 {
-    rc_scene *s = xcalloc(1, sizeof *s);
+    core_nodeset *s = xcalloc(1, sizeof *s);
     s->threshold = 0.5f;
-    s->field = RC_FIELD_BOUNDED;
+    s->field = CORE_FIELD_BOUNDED;
     return s;
 }
 
-void rc_scene_destroy(rc_scene *s)
+void core_nodeset_destroy(core_nodeset *s)
 {
     if (!s)
         return;
@@ -36,13 +36,13 @@ void rc_scene_destroy(rc_scene *s)
     free(s);
 }
 
-void rc_scene_clear(rc_scene *s)
+void core_nodeset_clear(core_nodeset *s)
 {
     s->count = 0;
-    rc_scene_update_bounds(s);
+    core_nodeset_update_bounds(s);
 }
 
-static void scene_reserve(rc_scene *s, uint32_t n)
+static void scene_reserve(core_nodeset *s, uint32_t n)
 {
     if (n <= s->capacity)
         return;
@@ -52,7 +52,7 @@ static void scene_reserve(rc_scene *s, uint32_t n)
 }
 
 /* Grows the bounds by node n's support, the sphere of radius reach. */
-static void scene_grow_bounds(rc_scene *s, const rc_node *n, float reach, int first)
+static void scene_grow_bounds(core_nodeset *s, const core_node *n, float reach, int first)
 {
     const float p[3] = {n->x, n->y, n->z};
     for (int k = 0; k < 3; k++) {
@@ -68,7 +68,7 @@ static void scene_grow_bounds(rc_scene *s, const rc_node *n, float reach, int fi
         s->attr_max = n->attr;
 }
 
-void rc_scene_update_bounds(rc_scene *s)
+void core_nodeset_update_bounds(core_nodeset *s)
 {
     for (int k = 0; k < 3; k++)
         s->bounds_min[k] = s->bounds_max[k] = 0.0f;
@@ -84,7 +84,7 @@ void rc_scene_update_bounds(rc_scene *s)
     memcpy(s->domain_max, s->bounds_max, sizeof s->domain_max);
 }
 
-int rc_node_valid(float x, float y, float z, float r, float strength, float attr)
+int core_node_valid(float x, float y, float z, float r, float strength, float attr)
 {
     const double lim = NF_VALUE_MAX;
     return isfinite(x) && isfinite(y) && isfinite(z) && isfinite(attr) && fabs((double)x) <= lim &&
@@ -92,14 +92,15 @@ int rc_node_valid(float x, float y, float z, float r, float strength, float attr
            strength > 0.0f && strength <= lim;
 }
 
-int rc_scene_add(rc_scene *s, float x, float y, float z, float r, float strength, float attr)
+int core_nodeset_add(core_nodeset *s, float x, float y, float z, float r, float strength,
+                     float attr)
 {
-    if (!rc_node_valid(x, y, z, r, strength, attr))
+    if (!core_node_valid(x, y, z, r, strength, attr))
         return -EINVAL;
     scene_reserve(s, s->count + 1);
     s->has_aniso = 0; /* a node added by hand has no kernel matrix: the set is isotropic */
-    rc_node *n = &s->nodes[s->count];
-    *n = (rc_node){.x = x, .y = y, .z = z, .r = r, .s = strength, .attr = attr};
+    core_node *n = &s->nodes[s->count];
+    *n = (core_node){.x = x, .y = y, .z = z, .r = r, .s = strength, .attr = attr};
     scene_grow_bounds(s, n, n->r, s->count == 0);
     s->count++;
     memcpy(s->domain_min, s->bounds_min, sizeof s->domain_min);
@@ -107,24 +108,24 @@ int rc_scene_add(rc_scene *s, float x, float y, float z, float r, float strength
     return 0;
 }
 
-int rc_scene_from_frame(rc_scene *s, const frame *f)
+int core_nodeset_from_frame(core_nodeset *s, const frame *f)
 {
     uint32_t n = f->hdr.node_count;
     if (!(f->hdr.threshold > 0.0f) || !isfinite(f->hdr.threshold))
         return -EINVAL;
     for (uint32_t i = 0; i < n; i++) {
         const frame_node *fn = &f->nodes[i];
-        if (!rc_node_valid(fn->x, fn->y, fn->z, fn->r, f->hdr.strength, 0.0f))
+        if (!core_node_valid(fn->x, fn->y, fn->z, fn->r, f->hdr.strength, 0.0f))
             return -EINVAL;
     }
     scene_reserve(s, n);
     for (uint32_t i = 0; i < n; i++) {
         const frame_node *fn = &f->nodes[i];
-        s->nodes[i] = (rc_node){.x = fn->x, .y = fn->y, .z = fn->z, .r = fn->r,
-                                .s = f->hdr.strength};
+        s->nodes[i] =
+            (core_node){.x = fn->x, .y = fn->y, .z = fn->z, .r = fn->r, .s = f->hdr.strength};
     }
     s->count = n;
-    rc_scene_colour(s, f); /* cannot fail: the counts agree */
+    core_nodeset_colour(s, f); /* cannot fail: the counts agree */
     const frame_array *g = frame_array_find(f, FRAME_ARRAY_ANISO);
     s->has_aniso = g && g->components == 6;
     if (s->has_aniso) {
@@ -133,7 +134,7 @@ int rc_scene_from_frame(rc_scene *s, const frame *f)
     }
     s->count = n;
     s->threshold = f->hdr.threshold;
-    rc_scene_update_bounds(s);
+    core_nodeset_update_bounds(s);
     int has_domain = 0;
     for (int k = 0; k < 3; k++)
         if (f->hdr.bounds_max[k] > f->hdr.bounds_min[k])
@@ -146,7 +147,7 @@ int rc_scene_from_frame(rc_scene *s, const frame *f)
     return 0;
 }
 
-int rc_scene_colour(rc_scene *s, const frame *f)
+int core_nodeset_colour(core_nodeset *s, const frame *f)
 {
     uint32_t n = s->count;
     if (f->hdr.node_count != n)
@@ -185,17 +186,17 @@ int rc_scene_colour(rc_scene *s, const frame *f)
     return 0;
 }
 
-double rc_iso_radius(double R, double s, double T)
+double core_iso_radius(double R, double s, double T)
 {
     return fs_iso_radius(R, s, T);
 }
 
-double rc_node_ball_radius(const rc_scene *s, const rc_node *n)
+double core_node_ball_radius(const core_nodeset *s, const core_node *n)
 {
     double R = n->r;
     if (s->has_aniso && s->aniso && n >= s->nodes && n < s->nodes + s->count)
         R = fs_aniso_reach(s->aniso + 6 * (size_t)(n - s->nodes));
-    if (s->field == RC_FIELD_CLASSIC)
+    if (s->field == CORE_FIELD_CLASSIC)
         return R;
-    return rc_iso_radius(R, n->s, s->threshold);
+    return core_iso_radius(R, n->s, s->threshold);
 }

@@ -15,42 +15,42 @@
 #include <stddef.h>
 #include <stdint.h>
 
-typedef enum rc_field {
-    RC_FIELD_BOUNDED = 0, /* S^ = sum K^2 / sum K */
-    RC_FIELD_CLASSIC = 1, /* S = sum K */
-} rc_field;
+typedef enum core_field {
+    CORE_FIELD_BOUNDED = 0, /* S^ = sum K^2 / sum K */
+    CORE_FIELD_CLASSIC = 1, /* S = sum K */
+} core_field;
 
 /* One node as the GPU sees it: two vec4s, (x, y, z, R) and (s, attr, 0, 0). 32 bytes: the
  * GLSL twin is rc_node_gpu in shaders/field.glsl (pr, sa); the ray caster writes the ball
  * radius into pad0 (sa.z) of its uploaded copy. */
-typedef struct rc_node {
+typedef struct core_node {
     float x, y, z, r;
     float s, attr, pad0, pad1;
-} rc_node;
-_Static_assert(sizeof(rc_node) == 32 && offsetof(rc_node, s) == 16,
-               "rc_node must match rc_node_gpu in shaders/field.glsl (two vec4s, std430)");
+} core_node;
+_Static_assert(sizeof(core_node) == 32 && offsetof(core_node, s) == 16,
+               "core_node must match rc_node_gpu in shaders/field.glsl (two vec4s, std430)");
 
-typedef struct rc_scene {
-    rc_node *nodes; /* owned */
+typedef struct core_nodeset {
+    core_node *nodes; /* owned */
     uint32_t count;
     uint32_t capacity;
     float threshold; /* T */
-    rc_field field;
+    core_field field;
     float attr_min, attr_max; /* range of attr over the nodes, for colouring */
     /* extent of the support balls (with has_aniso: of each kernel's bounding sphere, as
-     * rc_scene_update_bounds last found it) */
+     * core_nodeset_update_bounds last found it) */
     float bounds_min[3], bounds_max[3];
     /* The domain the nodes live in (a frame's header bounds: the simulator's tank), for
      * framing a camera that should not lose the fluid as it moves. Equal to the bounds for
      * scenes built node by node, or when a frame's header bounds are empty. */
     float domain_min[3], domain_max[3];
     /* What attr holds: the quantity colour_by asked for (a frame_quantity name; empty: the
-     * frame's first, frame_quantity_list), as the last rc_scene_from_frame found it, with
+     * frame's first, frame_quantity_list), as the last core_nodeset_from_frame found it, with
      * its unit; empty when the nodes carry no quantity. */
     char colour_by[FRAME_NAME_MAX];
     char attr_name[FRAME_NAME_MAX], attr_unit[FRAME_UNIT_MAX];
     /* The quantities the nodes could be coloured by (frame_quantity_list of the last frame
-     * rc_scene_colour saw), for a key that cycles through them. */
+     * core_nodeset_colour saw), for a key that cycles through them. */
     char quantities[FRAME_MAX_ARRAYS + 1][FRAME_NAME_MAX];
     int quantity_count;
     /* The anisotropic kernels: 6 floats per node (frame.h's FRAME_ARRAY_ANISO: symmetric G,
@@ -58,43 +58,44 @@ typedef struct rc_scene {
      * whether they hold the current nodes' (else every kernel is the sphere of radius r). */
     float *aniso;
     int has_aniso;
-} rc_scene;
+} core_nodeset;
 
-rc_scene *rc_scene_create(void);
-void rc_scene_destroy(rc_scene *s); /* NULL is a no-op */
+core_nodeset *core_nodeset_create(void);
+void core_nodeset_destroy(core_nodeset *s); /* NULL is a no-op */
 /* 1 when a node may enter a scene: finite, |x|, |y|, |z|, R, s <= NF_VALUE_MAX (nodefile.h),
  * R >= NF_RADIUS_MIN, s > 0. */
-int rc_node_valid(float x, float y, float z, float r, float strength, float attr);
+int core_node_valid(float x, float y, float z, float r, float strength, float attr);
 /* Replaces the contents with a validated frame's nodes (strength from the frame header),
  * attr from the quantity colour_by names (or the frame's first; 0 when it has none) and
  * the kernels from its "aniso" array when it has one. Returns 0, or -EINVAL (scene
- * unchanged) when a node fails rc_node_valid or T <= 0. */
-int rc_scene_from_frame(rc_scene *s, const frame *f);
+ * unchanged) when a node fails core_node_valid or T <= 0. */
+int core_nodeset_from_frame(core_nodeset *s, const frame *f);
 /* Sets every node's attr from f's quantity colour_by names (else f's first; 0 when f has
  * none), with attr_name, attr_unit, quantities and the attr range. f must hold the scene's
  * nodes (f->hdr.node_count == s->count; only its arrays are read). Returns 0, or -EINVAL
  * (scene unchanged) when the counts differ. */
-int rc_scene_colour(rc_scene *s, const frame *f);
+int core_nodeset_colour(core_nodeset *s, const frame *f);
 /* Appends one node (grows as needed) and keeps bounds and attr range up to date. Returns 0,
- * or -EINVAL (nothing added) when the node fails rc_node_valid. */
-int rc_scene_add(rc_scene *s, float x, float y, float z, float r, float strength, float attr);
-void rc_scene_clear(rc_scene *s);
+ * or -EINVAL (nothing added) when the node fails core_node_valid. */
+int core_nodeset_add(core_nodeset *s, float x, float y, float z, float r, float strength,
+                     float attr);
+void core_nodeset_clear(core_nodeset *s);
 /* Recomputes bounds and attribute range from the nodes. */
-void rc_scene_update_bounds(rc_scene *s);
+void core_nodeset_update_bounds(core_nodeset *s);
 
 /* Loads a node file (any format of common/files/nodefile.h; nodeset_file.h has the options): a
  * missing radius takes the caller's, else the file header's, else 2x the median spacing;
  * strength 1 unless the header says otherwise. threshold/radius < 0 mean "not given by the
  * caller". Returns 0, or -EINVAL with a message "FILE:LINE: what" in err. */
-int rc_scene_load_nodes(rc_scene *s, const char *path, float threshold, float radius, char *err,
-                        size_t errlen);
+int core_nodeset_load_nodes(core_nodeset *s, const char *path, float threshold, float radius,
+                            char *err, size_t errlen);
 
 /* Iso radius of a lone node: R sqrt(1 - sqrt(T/s)); 0 when T >= s. */
-double rc_iso_radius(double R, double s, double T);
+double core_iso_radius(double R, double s, double T);
 /* Radius of the ball a node's box must cover for this field: rho for bounded, R for classic;
  * with has_aniso (n one of s's nodes) the sphere around the node's iso-ellipsoid (bounded) or
  * support (classic), from fs_aniso_reach. */
-double rc_node_ball_radius(const rc_scene *s, const rc_node *n);
+double core_node_ball_radius(const core_nodeset *s, const core_node *n);
 
 /* Entries the ray caster's exact term lists of s would hold (i itself and every j whose
  * support reaches i's ball, summed over i; 4 bytes each in its index buffer), found before
@@ -102,7 +103,7 @@ double rc_node_ball_radius(const rc_scene *s, const rc_node *n);
  * Returns 0 when they fit limit, 1 when they do not (*entries > limit then, found once the
  * count passed it, at a cost of about limit distance tests), -ECANCELED when *stop became
  * non-zero meanwhile. Linear in n when the bound fits. */
-int rc_scene_list_entries(const rc_scene *s, uint64_t limit, const volatile sig_atomic_t *stop,
-                          uint64_t *entries);
+int core_nodeset_list_entries(const core_nodeset *s, uint64_t limit,
+                              const volatile sig_atomic_t *stop, uint64_t *entries);
 
 #endif

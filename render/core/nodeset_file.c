@@ -11,9 +11,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-rc_load_opts rc_load_opts_default(void)
+core_load_opts core_load_opts_default(void)
 {
-    return (rc_load_opts){
+    return (core_load_opts){
         .threshold = -1.0f, .radius = -1.0f, .frame = -1, .format = NF_FORMAT_AUTO};
 }
 
@@ -23,18 +23,19 @@ static int cmp_float(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
-int rc_scene_from_nodefile(rc_scene *s, const nf_data *d, const char *name, const rc_load_opts *o,
-                           rc_load_info *info, char *err, size_t errlen)
+int core_nodeset_from_nodefile(core_nodeset *s, const nf_data *d, const char *name,
+                               const core_load_opts *o, core_load_info *info, char *err,
+                               size_t errlen)
 {
-    rc_load_opts op = o ? *o : rc_load_opts_default();
-    rc_load_info li = {.format = d->format,
-                       .frame = d->frame,
-                       .frame_lo = d->frame_lo,
-                       .frame_hi = d->frame_hi,
-                       .frames = d->frames,
-                       .time = d->time,
-                       .has_time = d->has_time};
-    rc_scene_clear(s);
+    core_load_opts op = o ? *o : core_load_opts_default();
+    core_load_info li = {.format = d->format,
+                         .frame = d->frame,
+                         .frame_lo = d->frame_lo,
+                         .frame_hi = d->frame_hi,
+                         .frames = d->frames,
+                         .time = d->time,
+                         .has_time = d->has_time};
+    core_nodeset_clear(s);
     li.spacing = nf_median_spacing_stop(d->p, d->count, op.stop);
     if (li.spacing < 0.0) {
         snprintf(err, errlen, "%s: interrupted", name);
@@ -46,19 +47,19 @@ int rc_scene_from_nodefile(rc_scene *s, const nf_data *d, const char *name, cons
     double R;
     if (op.radius > 0.0f) {
         R = op.radius;
-        li.radius_source = RC_RADIUS_CALLER;
+        li.radius_source = CORE_RADIUS_CALLER;
     } else if (all_have_r && d->count > 0) {
         R = d->r[0];
-        li.radius_source = RC_RADIUS_NODES;
+        li.radius_source = CORE_RADIUS_NODES;
     } else if (d->radius > 0.0) {
         R = d->radius;
-        li.radius_source = RC_RADIUS_HEADER;
+        li.radius_source = CORE_RADIUS_HEADER;
     } else if (li.spacing > 0.0) {
-        R = RC_RADIUS_FROM_SPACING * li.spacing;
-        li.radius_source = RC_RADIUS_SPACING;
+        R = CORE_RADIUS_FROM_SPACING * li.spacing;
+        li.radius_source = CORE_RADIUS_SPACING;
     } else {
         R = 1.0;
-        li.radius_source = RC_RADIUS_BUILTIN;
+        li.radius_source = CORE_RADIUS_BUILTIN;
     }
     li.radius = R;
     double S = d->strength > 0.0 ? d->strength : 1.0;
@@ -67,14 +68,14 @@ int rc_scene_from_nodefile(rc_scene *s, const nf_data *d, const char *name, cons
     else if (d->threshold > 0.0)
         s->threshold = (float)d->threshold;
     if (d->field >= 0)
-        s->field = (rc_field)d->field;
+        s->field = (core_field)d->field;
     for (uint32_t i = 0; i < d->count; i++) {
         const float *p = d->p + 3 * (size_t)i;
         /* The caller's radius overrides the header's, never a node's own. */
         float r = d->r[i] > 0.0f ? d->r[i] : (float)R;
         float st = d->s[i] > 0.0f ? d->s[i] : (float)S;
-        if (rc_scene_add(s, p[0], p[1], p[2], r, st, 0.0f) != 0) {
-            rc_scene_clear(s);
+        if (core_nodeset_add(s, p[0], p[1], p[2], r, st, 0.0f) != 0) {
+            core_nodeset_clear(s);
             snprintf(err, errlen,
                      "%s: node %u (%g, %g, %g, radius %g, strength %g) is out of range", name, i,
                      (double)p[0], (double)p[1], (double)p[2], (double)r, (double)st);
@@ -82,7 +83,7 @@ int rc_scene_from_nodefile(rc_scene *s, const nf_data *d, const char *name, cons
         }
     }
     if (!(s->threshold > 0.0f) || !isfinite(s->threshold)) {
-        rc_scene_clear(s);
+        core_nodeset_clear(s);
         snprintf(err, errlen, "%s: threshold must be > 0, got %g", name, (double)s->threshold);
         return -EINVAL;
     }
@@ -96,11 +97,11 @@ int rc_scene_from_nodefile(rc_scene *s, const nf_data *d, const char *name, cons
             free(rs);
         }
     }
-    rc_scene_update_bounds(s);
-    frame *qf = frame_create(d->count ? d->count : 1); /* the arrays, for rc_scene_colour */
+    core_nodeset_update_bounds(s);
+    frame *qf = frame_create(d->count ? d->count : 1); /* the arrays, for core_nodeset_colour */
     qf->hdr.node_count = d->count;
     if (nf_arrays_to_frame(d, qf) == 0)
-        rc_scene_colour(s, qf);
+        core_nodeset_colour(s, qf);
     frame_destroy(qf);
     if (d->has_domain) { /* the file says where the tank is (blobcast-ring export does) */
         memcpy(s->domain_min, d->domain, sizeof s->domain_min);
@@ -111,8 +112,8 @@ int rc_scene_from_nodefile(rc_scene *s, const nf_data *d, const char *name, cons
     return 0;
 }
 
-int rc_scene_load_file(rc_scene *s, const char *path, const rc_load_opts *o, rc_load_info *info,
-                       char *err, size_t errlen)
+int core_nodeset_load_file(core_nodeset *s, const char *path, const core_load_opts *o,
+                           core_load_info *info, char *err, size_t errlen)
 {
     nf_data d;
     nf_data_init(&d);
@@ -123,19 +124,19 @@ int rc_scene_load_file(rc_scene *s, const char *path, const rc_load_opts *o, rc_
     }
     int rc = nf_load(&d, path, &no, err, errlen);
     if (rc) {
-        rc_scene_clear(s);
+        core_nodeset_clear(s);
         return rc;
     }
-    rc = rc_scene_from_nodefile(s, &d, path, o, info, err, errlen);
+    rc = core_nodeset_from_nodefile(s, &d, path, o, info, err, errlen);
     nf_data_free(&d);
     return rc;
 }
 
-int rc_scene_load_nodes(rc_scene *s, const char *path, float threshold, float radius, char *err,
-                        size_t errlen)
+int core_nodeset_load_nodes(core_nodeset *s, const char *path, float threshold, float radius,
+                            char *err, size_t errlen)
 {
-    rc_load_opts o = rc_load_opts_default();
+    core_load_opts o = core_load_opts_default();
     o.threshold = threshold;
     o.radius = radius;
-    return rc_scene_load_file(s, path, &o, NULL, err, errlen);
+    return core_nodeset_load_file(s, path, &o, NULL, err, errlen);
 }

@@ -163,22 +163,22 @@ static void mc_build_table(void)
 
 /* ---- extraction ---- */
 
-rc_mcubes_opts rc_mcubes_opts_default(void)
+mesh_mcubes_opts mesh_mcubes_opts_default(void)
 {
-    return (rc_mcubes_opts){.n = 64, .refine_steps = 0};
+    return (mesh_mcubes_opts){.n = 64, .refine_steps = 0};
 }
 
 typedef struct mc_ctx {
-    const rc_scene *s;
-    const rc_grid *grid;
-    rc_mesh *m;
+    const core_nodeset *s;
+    const core_grid *grid;
+    mesh_tris *m;
     double lo[3], h, T;
     int nx, ny, nz; /* cells */
     int refine;
     int overflow;
 } mc_ctx;
 
-static void mesh_push_vertex(rc_mesh *m, const double p[3], const double n[3])
+static void mesh_push_vertex(mesh_tris *m, const double p[3], const double n[3])
 {
     if (m->nverts == m->vcap) {
         m->vcap = m->vcap ? (m->vcap > UINT32_MAX / 2 ? UINT32_MAX : m->vcap * 2) : 4096;
@@ -192,7 +192,7 @@ static void mesh_push_vertex(rc_mesh *m, const double p[3], const double n[3])
     m->nverts++;
 }
 
-static void mesh_push_tri(rc_mesh *m, uint32_t a, uint32_t b, uint32_t c)
+static void mesh_push_tri(mesh_tris *m, uint32_t a, uint32_t b, uint32_t c)
 {
     if (m->ntris == m->tcap) {
         m->tcap = m->tcap ? (m->tcap > UINT32_MAX / 2 ? UINT32_MAX : m->tcap * 2) : 8192;
@@ -215,7 +215,7 @@ static uint32_t mc_vertex(mc_ctx *c, const double pa[3], const double pb[3], dou
     double a[3] = {pa[0], pa[1], pa[2]}, b[3] = {pb[0], pb[1], pb[2]};
     for (int it = 0; it < c->refine; it++) {
         double mid[3] = {0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), 0.5 * (a[2] + b[2])};
-        double fm = rc_grid_eval(c->grid, c->s->field, mid, NULL) - c->T;
+        double fm = core_grid_eval(c->grid, c->s->field, mid, NULL) - c->T;
         if ((fm >= 0.0) == (fa >= 0.0)) {
             memcpy(a, mid, sizeof a);
             fa = fm;
@@ -232,7 +232,7 @@ static uint32_t mc_vertex(mc_ctx *c, const double pa[3], const double pb[3], dou
     double p[3], g[3], n[3];
     for (int k = 0; k < 3; k++)
         p[k] = a[k] + t * (b[k] - a[k]);
-    rc_grid_eval(c->grid, c->s->field, p, g);
+    core_grid_eval(c->grid, c->s->field, p, g);
     double gl = sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
     if (gl > 0.0) {
         for (int k = 0; k < 3; k++)
@@ -254,7 +254,7 @@ static uint32_t mc_vertex(mc_ctx *c, const double pa[3], const double pb[3], dou
 typedef struct mc_node_span {
     uint32_t node;
     int k0, k1;   /* first and last layer the support reaches */
-    double reach; /* radius of the sphere holding the support (rc_node_reach) */
+    double reach; /* radius of the sphere holding the support (core_node_reach) */
 } mc_node_span;
 
 static int span_cmp(const void *a, const void *b)
@@ -274,8 +274,8 @@ static uint64_t mc_layer(const mc_ctx *c, int k, const mc_node_span *act, uint32
     const double z = c->lo[2] + k * c->h;
     uint64_t evals = 0;
     for (uint32_t q = 0; q < nact; q++) {
-        const rc_node *n = &c->s->nodes[act[q].node];
-        const float *g = rc_scene_matrix(c->s, act[q].node);
+        const core_node *n = &c->s->nodes[act[q].node];
+        const float *g = core_nodeset_matrix(c->s, act[q].node);
         double R2 = g ? act[q].reach * act[q].reach : (double)n->r * n->r, dz = z - n->z;
         double rz2 = R2 - dz * dz;
         if (!(rz2 > 0.0))
@@ -314,7 +314,7 @@ static uint64_t mc_layer(const mc_ctx *c, int k, const mc_node_span *act, uint32
         }
     }
     for (size_t p = 0; p < np; p++) {
-        val[p] = fs_value(c->s->field == RC_FIELD_CLASSIC, A[p], B[p]) - c->T;
+        val[p] = fs_value(c->s->field == CORE_FIELD_CLASSIC, A[p], B[p]) - c->T;
     }
     return evals;
 }
@@ -357,7 +357,7 @@ static void mc_layer_edges(mc_ctx *c, int k, const double *v, uint32_t *ex, uint
 
 static void mc_emit(mc_ctx *c, const uint32_t v[3])
 {
-    const rc_mesh *m = c->m;
+    const mesh_tris *m = c->m;
     const float *p0 = m->pos + 3 * (size_t)v[0], *p1 = m->pos + 3 * (size_t)v[1],
                 *p2 = m->pos + 3 * (size_t)v[2];
     double e1[3], e2[3], ng[3], s = 0.0;
@@ -378,7 +378,7 @@ static void mc_emit(mc_ctx *c, const uint32_t v[3])
 }
 
 /* The grid: cell h = the longest extent of the bounds / n, one padding cell each side. */
-static int mc_grid_setup(mc_ctx *c, const rc_scene *s, int n)
+static int mc_grid_setup(mc_ctx *c, const core_nodeset *s, int n)
 {
     double ext = 0.0;
     for (int k = 0; k < 3; k++) {
@@ -408,8 +408,8 @@ static uint32_t mc_spans(const mc_ctx *c, mc_node_span *spans)
 {
     uint32_t nspan = 0;
     for (uint32_t i = 0; i < c->s->count; i++) {
-        const rc_node *n = &c->s->nodes[i];
-        double reach = rc_node_reach(n, rc_scene_matrix(c->s, i));
+        const core_node *n = &c->s->nodes[i];
+        double reach = core_node_reach(n, core_nodeset_matrix(c->s, i));
         int k0 = (int)ceil((n->z - reach - c->lo[2]) / c->h),
             k1 = (int)floor((n->z + reach - c->lo[2]) / c->h);
         k0 = k0 < 0 ? 0 : k0;
@@ -509,14 +509,14 @@ static void mc_slab(mc_ctx *c, int k, mc_layers *L)
         }
 }
 
-int rc_mcubes_extract(const rc_scene *s, const rc_mcubes_opts *opts, rc_mesh *out,
-                      rc_mcubes_stats *stats)
+int mesh_mcubes_extract(const core_nodeset *s, const mesh_mcubes_opts *opts, mesh_tris *out,
+                        mesh_mcubes_stats *stats)
 {
-    rc_mcubes_opts op = opts ? *opts : rc_mcubes_opts_default();
+    mesh_mcubes_opts op = opts ? *opts : mesh_mcubes_opts_default();
     if (op.n < 4 || op.n > 1024 || op.refine_steps < 0 || op.refine_steps > 40)
         return -EINVAL;
     pthread_once(&mc_once, mc_build_table);
-    rc_mesh_clear(out);
+    mesh_tris_clear(out);
     if (stats)
         memset(stats, 0, sizeof *stats);
     if (s->count == 0)
@@ -524,7 +524,7 @@ int rc_mcubes_extract(const rc_scene *s, const rc_mcubes_opts *opts, rc_mesh *ou
     mc_ctx c = {.s = s, .m = out, .T = s->threshold, .refine = op.refine_steps};
     if (mc_grid_setup(&c, s, op.n) != 0)
         return -EINVAL;
-    rc_grid *grid = rc_grid_create_scene(s, 0.0);
+    core_grid *grid = core_grid_create_scene(s, 0.0);
     c.grid = grid;
     mc_node_span *spans = xmalloc_array(s->count, sizeof *spans);
     uint32_t nspan = mc_spans(&c, spans);
@@ -551,7 +551,7 @@ int rc_mcubes_extract(const rc_scene *s, const rc_mcubes_opts *opts, rc_mesh *ou
     mc_layers_free(&L);
     free(act);
     free(spans);
-    rc_grid_destroy(grid);
+    core_grid_destroy(grid);
     if (stats) {
         stats->dims[0] = c.nx;
         stats->dims[1] = c.ny;
@@ -560,7 +560,7 @@ int rc_mcubes_extract(const rc_scene *s, const rc_mcubes_opts *opts, rc_mesh *ou
         stats->kernel_evals = evals;
     }
     if (c.overflow) {
-        rc_mesh_clear(out);
+        mesh_tris_clear(out);
         return -E2BIG;
     }
     return 0;

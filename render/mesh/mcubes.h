@@ -25,56 +25,56 @@
 
 #include <stdint.h>
 
-typedef struct rc_mesh {
+typedef struct mesh_tris {
     float *pos;    /* 3 per vertex */
     float *nrm;    /* 3 per vertex, unit, outwards */
     uint32_t *tri; /* 3 vertex indices per triangle, counter-clockwise seen from outside */
     uint32_t nverts, ntris;
     uint32_t vcap, tcap;
-} rc_mesh;
+} mesh_tris;
 
-rc_mesh *rc_mesh_create(void);
-void rc_mesh_destroy(rc_mesh *m); /* NULL is a no-op */
-void rc_mesh_clear(rc_mesh *m);
+mesh_tris *mesh_tris_create(void);
+void mesh_tris_destroy(mesh_tris *m); /* NULL is a no-op */
+void mesh_tris_clear(mesh_tris *m);
 
-typedef struct rc_mcubes_opts {
+typedef struct mesh_mcubes_opts {
     int n;            /* cells along the longest axis of the bounds: 4..1024 (32..512 typical) */
     int refine_steps; /* bisection steps on the true field per vertex: 0..40 (0 = linear) */
-} rc_mcubes_opts;
+} mesh_mcubes_opts;
 
-rc_mcubes_opts rc_mcubes_opts_default(void); /* n 64, refine_steps 0 */
+mesh_mcubes_opts mesh_mcubes_opts_default(void); /* n 64, refine_steps 0 */
 
-typedef struct rc_mcubes_stats {
+typedef struct mesh_mcubes_stats {
     int dims[3];           /* grid cells per axis (padding included) */
     double h;              /* cell edge */
     uint64_t kernel_evals; /* kernel terms splatted into the layers */
-} rc_mcubes_stats;
+} mesh_mcubes_stats;
 
 /* Extracts the mesh of scene s into out (cleared first). stats may be NULL. Returns 0, or
  * -EINVAL for bad options, -E2BIG when the mesh would exceed 2^32 - 1 vertices. */
-int rc_mcubes_extract(const rc_scene *s, const rc_mcubes_opts *opts, rc_mesh *out,
-                      rc_mcubes_stats *stats);
+int mesh_mcubes_extract(const core_nodeset *s, const mesh_mcubes_opts *opts, mesh_tris *out,
+                        mesh_mcubes_stats *stats);
 
 /* Binary little-endian PLY (vertex x y z nx ny nz float, face list uchar/uint) and Wavefront
  * OBJ (v, vn, f i//i). Return 0 or a negative errno. */
-int rc_mcubes_write_ply(const rc_mesh *m, const char *path);
-int rc_mcubes_write_obj(const rc_mesh *m, const char *path);
+int mesh_mcubes_write_ply(const mesh_tris *m, const char *path);
+int mesh_mcubes_write_obj(const mesh_tris *m, const char *path);
 
 /* Ray casts the mesh through every pixel centre of camera c (camera.h) with a z-buffer:
  * mask 255/0, depth t along the unit view ray (0 = no hit), normal interpolated from the
  * vertex normals and normalised (0 where no hit), each of c's size, top row first; any of
  * mask/normal may be NULL. Triangles are binned by their screen-space bounds; a triangle
  * reaching behind the eye plane is tested against every pixel. Returns 0 or -EINVAL. */
-int rc_mesh_raster(const rc_mesh *m, const rc_camera *c, uint8_t *mask, float *depth,
-                   float *normal);
+int mesh_raster(const mesh_tris *m, const core_camera *c, uint8_t *mask, float *depth,
+                float *normal);
 
 /* Clips the mesh to the box [lo, hi] (a simulator's tank) by moving every vertex outside it
  * onto the box, its normal then the wall's outward normal. The surface's part beyond a wall
  * (a fluid's support balls reach past the floor) becomes a flat cap on the wall: the
  * topology is unchanged, so a closed mesh stays closed. Returns the vertices moved. */
-uint32_t rc_mesh_clamp_box(rc_mesh *m, const float lo[3], const float hi[3]);
+uint32_t mesh_tris_clamp_box(mesh_tris *m, const float lo[3], const float hi[3]);
 
 /* Counts edges used by other than exactly two triangles (0 for a closed manifold mesh). */
-uint64_t rc_mesh_open_edges(const rc_mesh *m);
+uint64_t mesh_tris_open_edges(const mesh_tris *m);
 
 #endif

@@ -13,12 +13,12 @@
 #include <stdlib.h>
 #include <string.h>
 
-rc_mesh *rc_mesh_create(void)
+mesh_tris *mesh_tris_create(void)
 {
-    return xcalloc(1, sizeof(rc_mesh));
+    return xcalloc(1, sizeof(mesh_tris));
 }
 
-void rc_mesh_destroy(rc_mesh *m)
+void mesh_tris_destroy(mesh_tris *m)
 {
     if (!m)
         return;
@@ -28,7 +28,7 @@ void rc_mesh_destroy(rc_mesh *m)
     free(m);
 }
 
-void rc_mesh_clear(rc_mesh *m)
+void mesh_tris_clear(mesh_tris *m)
 {
     m->nverts = 0;
     m->ntris = 0;
@@ -49,7 +49,7 @@ static void lef(uint8_t *p, float f)
     le32(p, u);
 }
 
-int rc_mcubes_write_ply(const rc_mesh *m, const char *path)
+int mesh_mcubes_write_ply(const mesh_tris *m, const char *path)
 {
     FILE *fp = fopen(path, "wb");
     if (!fp)
@@ -83,7 +83,7 @@ int rc_mcubes_write_ply(const rc_mesh *m, const char *path)
     return rc;
 }
 
-int rc_mcubes_write_obj(const rc_mesh *m, const char *path)
+int mesh_mcubes_write_obj(const mesh_tris *m, const char *path)
 {
     FILE *fp = fopen(path, "w");
     if (!fp)
@@ -105,7 +105,7 @@ int rc_mcubes_write_obj(const rc_mesh *m, const char *path)
     return bad ? -EIO : 0;
 }
 
-uint32_t rc_mesh_clamp_box(rc_mesh *m, const float lo[3], const float hi[3])
+uint32_t mesh_tris_clamp_box(mesh_tris *m, const float lo[3], const float hi[3])
 {
     uint32_t moved = 0;
     for (uint32_t v = 0; v < m->nverts; v++) {
@@ -136,7 +136,7 @@ static int u64_cmp(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
-uint64_t rc_mesh_open_edges(const rc_mesh *m)
+uint64_t mesh_tris_open_edges(const mesh_tris *m)
 {
     size_t ne = 3 * (size_t)m->ntris;
     if (ne == 0)

@@ -16,7 +16,8 @@
 #include <math.h>
 #include <stdlib.h>
 
-int rc_mesh_raster(const rc_mesh *m, const rc_camera *c, uint8_t *mask, float *depth, float *normal)
+int mesh_raster(const mesh_tris *m, const core_camera *c, uint8_t *mask, float *depth,
+                float *normal)
 {
     if (!depth || c->width <= 0 || c->height <= 0 || c->width > 16384 || c->height > 16384)
         return -EINVAL;
@@ -30,12 +31,12 @@ int rc_mesh_raster(const rc_mesh *m, const rc_camera *c, uint8_t *mask, float *d
     for (int j = 0; j < h; j++)
         for (int i = 0; i < w; i++) {
             size_t p = (size_t)j * w + i;
-            rc_camera_ray(c, i + 0.5, j + 0.5, o, dirs + 3 * p);
+            core_camera_ray(c, i + 0.5, j + 0.5, o, dirs + 3 * p);
             zb[p] = INFINITY;
             tri_of[p] = UINT32_MAX;
         }
     double f[3], r[3], u[3];
-    rc_camera_basis(c, f, r, u);
+    core_camera_basis(c, f, r, u);
     const double ty = tan(c->fov_deg * M_PI / 360.0), tx = ty * w / h;
     for (uint32_t t = 0; t < m->ntris; t++) {
         const uint32_t *tv = m->tri + 3 * (size_t)t;

@@ -199,8 +199,8 @@ static int valid_opts(const rc_opts *o)
            (o->tile_size == 0 || o->tile_size == 8 || o->tile_size == 16);
 }
 
-static int check_render_args(const rc_renderer *r, const rc_scene *scene, const rc_camera *cam,
-                             const rc_opts *o)
+static int check_render_args(const rc_renderer *r, const core_nodeset *scene,
+                             const core_camera *cam, const rc_opts *o)
 {
     if (!r || !scene || !cam || !valid_opts(o) || cam->width <= 0 || cam->height <= 0 ||
         cam->width > 16384 || cam->height > 16384 || !(scene->threshold > 0.0f) ||
@@ -215,11 +215,11 @@ static int check_render_args(const rc_renderer *r, const rc_scene *scene, const 
 /* The programs of the frame's passes: prog[0] the box or brute pass; with linked lists
  * prog[0] the candidate pass on boxes, prog[1] the compute pass and prog[2] the candidate
  * pass on screen quads; with screen tiles (tiles: the tile size) prog[1] alone. */
-static int frame_programs(rc_renderer *r, const rc_scene *scene, const rc_opts *o, int lists,
+static int frame_programs(rc_renderer *r, const core_nodeset *scene, const rc_opts *o, int lists,
                           int tiles, rc_program *prog[3])
 {
     if (tiles) {
-        int key = rc_variant_key(0, scene->field == RC_FIELD_CLASSIC, o->solver == RC_SOLVER_SAFE,
+        int key = rc_variant_key(0, scene->field == CORE_FIELD_CLASSIC, o->solver == RC_SOLVER_SAFE,
                                  o->sum == RC_SUM_AMBIENT ? 1 : (o->sum == RC_SUM_KNN ? 2 : 0),
                                  o->iters, RC_PASS_PIXELS);
         prog[0] = prog[2] = NULL;
@@ -230,7 +230,7 @@ static int frame_programs(rc_renderer *r, const rc_scene *scene, const rc_opts *
     }
     int brute = o->sum == RC_SUM_BRUTE;
     int ambient = o->sum == RC_SUM_AMBIENT ? 1 : (o->sum == RC_SUM_KNN ? 2 : 0);
-    int classic = scene->field == RC_FIELD_CLASSIC, safe = o->solver == RC_SOLVER_SAFE;
+    int classic = scene->field == CORE_FIELD_CLASSIC, safe = o->solver == RC_SOLVER_SAFE;
     int pass0 = lists ? RC_PASS_CAND : RC_PASS_BOXES;
     prog[0] = rc_program_get(
         &r->programs,
@@ -252,8 +252,8 @@ static int frame_programs(rc_renderer *r, const rc_scene *scene, const rc_opts *
 
 /* One frame's plan and clocks, shared by rc_render's steps. */
 typedef struct rc_frame {
-    const rc_scene *scene;
-    const rc_camera *cam;
+    const core_nodeset *scene;
+    const core_camera *cam;
     rc_opts o;
     rc_view v;
     int brute, cull;
@@ -268,8 +268,8 @@ typedef struct rc_frame {
 /* The drawn balls front to back, then their screen tiles (uploaded) or their boxes. */
 static void frame_boxes(rc_renderer *r, rc_frame *f)
 {
-    const rc_scene *scene = f->scene;
-    const rc_camera *cam = f->cam;
+    const core_nodeset *scene = f->scene;
+    const core_camera *cam = f->cam;
     double mw = bc_clock_ms(CLOCK_MONOTONIC), mc = bc_clock_ms(CLOCK_PROCESS_CPUTIME_ID);
     f->nbox = rc_order_boxes(r, scene, cam->eye, f->cull);
     r->nquad = f->lists ? rc_partition_quads(r, scene, cam, f->nbox) : 0;
@@ -293,7 +293,7 @@ static void frame_boxes(rc_renderer *r, rc_frame *f)
  * 0, -ECANCELED (rc_set_stop), or -EIO with the reason in r->err. */
 static int frame_prepare(rc_renderer *r, rc_frame *f)
 {
-    const rc_camera *cam = f->cam;
+    const core_camera *cam = f->cam;
     f->t0 = bc_clock_ms(CLOCK_MONOTONIC);
     f->c0 = bc_clock_ms(CLOCK_PROCESS_CPUTIME_ID);
     memset(r->prep_ms, 0, sizeof r->prep_ms);
@@ -311,11 +311,11 @@ static int frame_prepare(rc_renderer *r, rc_frame *f)
                  "raycast: the ambient grid (knn, ambient sums) has isotropic kernels only");
         return -ENOTSUP;
     }
-    if (rc_prepare_scene(r, f->scene, &f->o) == -ECANCELED)
+    if (rc_prepare_nodeset(r, f->scene, &f->o) == -ECANCELED)
         return -ECANCELED; /* rc_set_stop's flag, during the lists */
     rc_view_setup(f->scene, cam, &f->v);
     if (r->aniso)
-        f->v.rmin = r->aniso_rmin; /* rc_prepare_scene's, for the brute-force pass */
+        f->v.rmin = r->aniso_rmin; /* rc_prepare_nodeset's, for the brute-force pass */
     f->brute = f->o.sum == RC_SUM_BRUTE;
     f->cull = f->o.cull_interior && f->o.sum == RC_SUM_EXACT;
     /* the list paths need the early-out's logic (rc_pixel.comp applies it per pixel) */
@@ -341,8 +341,8 @@ static int frame_prepare(rc_renderer *r, rc_frame *f)
 /* The cast of the frame's path with its programs; 0 or -ECANCELED. */
 static int frame_cast(rc_renderer *r, const rc_frame *f, rc_program *prog[3], uint32_t cnt[8])
 {
-    const rc_scene *scene = f->scene;
-    const rc_camera *cam = f->cam;
+    const core_nodeset *scene = f->scene;
+    const core_camera *cam = f->cam;
     int cancelled = 0;
     rc_begin_raster(r, cam, f->brute);
     if (f->tiles) {
@@ -397,7 +397,7 @@ static void frame_stats(rc_renderer *r, const rc_frame *f, uint32_t cnt[8], rc_s
 /* The picture from the cast's targets into r->fbo; 0 or the compositing's error. */
 static int frame_compose(rc_renderer *r, const rc_frame *f)
 {
-    const rc_camera *cam = f->cam;
+    const core_camera *cam = f->cam;
     rc_compose_frame cf = {
         .fbo = r->fbo,
         .tex_t = r->tex_t,
@@ -438,8 +438,8 @@ static void frame_stats_end(rc_renderer *r, const rc_frame *f, rc_stats *stats)
     }
 }
 
-int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const rc_opts *opts,
-              rc_stats *stats)
+int rc_render(rc_renderer *r, const core_nodeset *scene, const core_camera *cam,
+              const rc_opts *opts, rc_stats *stats)
 {
     rc_frame f = {.scene = scene, .cam = cam, .o = opts ? *opts : rc_opts_default()};
     int rc = check_render_args(r, scene, cam, &f.o);

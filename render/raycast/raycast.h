@@ -9,7 +9,7 @@
 #define BLOBCAST_RAYCAST_H
 
 #include "camera.h"
-#include "colormap.h"
+#include "rc_colormap.h"
 #include "geom.h"
 #include "nodeset.h"
 
@@ -139,8 +139,8 @@ void rc_renderer_destroy(rc_renderer *r); /* NULL is a no-op; the context must b
  * complete (glFinish) and fills stats; with NULL it only queues the GL work. Returns 0,
  * -EINVAL (bad options, camera or scene) or -EIO (a GL error, or a shader variant that
  * failed to compile; rc_renderer_error then says which, with the compile log). */
-int rc_render(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const rc_opts *opts,
-              rc_stats *stats);
+int rc_render(rc_renderer *r, const core_nodeset *scene, const core_camera *cam,
+              const rc_opts *opts, rc_stats *stats);
 /* Read back the last render, top row first. Any pointer may be NULL. rgba: 4 bytes per
  * pixel; depth: t per pixel (0 = no hit); normal: 3 floats per pixel; mask: 255 hit, 0 not. */
 int rc_read(rc_renderer *r, uint8_t *rgba, float *depth, float *normal, uint8_t *mask);
@@ -157,7 +157,7 @@ void rc_present(rc_renderer *r, int fb_width, int fb_height);
  * colour map and the legend. Applied by every rc_render after it is set. */
 typedef struct rc_look {
     int scene;              /* draw floor (with grid), tank walls and edges, obstacles */
-    geom_scene geom;        /* the producer's geometry (empty: a floor under the fluid only) */
+    geom_stage geom;        /* the producer's geometry (empty: a floor under the fluid only) */
     rc_cmap cmap;           /* for RC_SHADE_ATTR */
     float attr_lo, attr_hi; /* colour range; lo >= hi: the scene's own attr_min..attr_max */
     int legend;             /* draw the colour bar with its caption (RC_SHADE_ATTR only) */

@@ -12,8 +12,8 @@
 #include <math.h>
 #include <string.h>
 
-float *rc_ambient_build(const rc_node *nodes, uint32_t n, const float bmin[3], const float bmax[3],
-                        int res_max, int res[3], float lo[3], float hi[3])
+float *rc_ambient_build(const core_node *nodes, uint32_t n, const float bmin[3],
+                        const float bmax[3], int res_max, int res[3], float lo[3], float hi[3])
 {
     double ext = 0.0;
     for (int k = 0; k < 3; k++)
@@ -32,7 +32,7 @@ float *rc_ambient_build(const rc_node *nodes, uint32_t n, const float bmin[3], c
     size_t nv = (size_t)res[0] * res[1] * res[2];
     float *g = xcalloc(nv * 2, sizeof *g);
     for (uint32_t i = 0; i < n; i++) {
-        const rc_node *a = &nodes[i];
+        const core_node *a = &nodes[i];
         const double p[3] = {a->x, a->y, a->z};
         int i0[3], i1[3];
         for (int k = 0; k < 3; k++) {

@@ -8,7 +8,7 @@
  * voxel (sum K, sum K^2), x fastest. res_max bounds the longest axis. Returns the voxel
  * array (xmalloc'd) and fills res, lo, hi (the grid's box, a little larger than the
  * scene's bounds so that trilinear lookups at the edges see zero). */
-float *rc_ambient_build(const rc_node *nodes, uint32_t n, const float bmin[3], const float bmax[3],
-                        int res_max, int res[3], float lo[3], float hi[3]);
+float *rc_ambient_build(const core_node *nodes, uint32_t n, const float bmin[3],
+                        const float bmax[3], int res_max, int res[3], float lo[3], float hi[3]);
 
 #endif

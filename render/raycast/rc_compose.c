@@ -28,7 +28,7 @@
 #include "rc_compose.h"
 #include "rc_shader.h"
 
-#include "colormap.h"
+#include "rc_colormap.h"
 #include "xalloc.h"
 
 #include <errno.h>
@@ -61,7 +61,7 @@ struct rc_compose {
 void rc_look_default(rc_look *l)
 {
     memset(l, 0, sizeof *l);
-    geom_scene_init(&l->geom);
+    geom_stage_init(&l->geom);
     l->cmap = RC_CMAP_VIRIDIS;
 }
 
@@ -158,8 +158,8 @@ static float grid_step(float extent)
 int rc_compose_draw(rc_compose *c, const rc_compose_frame *f, char *err, size_t errlen)
 {
     const rc_look *l = f->look;
-    const rc_scene *s = f->scene;
-    const geom_scene *g = &l->geom;
+    const core_nodeset *s = f->scene;
+    const geom_stage *g = &l->geom;
     int tank = (g->flags & GEOM_FLAG_TANK) != 0;
     int legend = l->legend && f->shading == RC_SHADE_ATTR;
     if ((unsigned)f->shading >= RC_SHADE_COUNT) {

@@ -17,7 +17,7 @@ typedef struct rc_compose_frame {
     int width, height;
     int shading;                       /* rc_shading */
     float eye[3], d0[3], dx[3], dy[3]; /* the cast's ray */
-    const rc_scene *scene;
+    const core_nodeset *scene;
     const struct rc_look *look;
 } rc_compose_frame;
 int rc_compose_create(rc_compose **out, char *err, size_t errlen);

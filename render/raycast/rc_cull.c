@@ -460,7 +460,7 @@ static void *cull_thread(void *arg)
 /* The node grid (side max R, at most ~2n + 8 cells: the side grows until it fits) and the
  * cell grid over the balls' bounds. Returns 0, or -1 when the cell grid would be too large
  * (the scene then culls nothing). */
-static int cull_grids(cull_scene *x, const rc_node *nodes)
+static int cull_grids(cull_scene *x, const core_node *nodes)
 {
     uint32_t n = x->n;
     double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
@@ -529,8 +529,8 @@ static int cull_grids(cull_scene *x, const rc_node *nodes)
     return 0;
 }
 
-uint32_t rc_cull_interior(const rc_node *nodes, const float *ball, const rc_lists *exact,
-                          float threshold, rc_field field, uint8_t *inside)
+uint32_t rc_cull_interior(const core_node *nodes, const float *ball, const rc_lists *exact,
+                          float threshold, core_field field, uint8_t *inside)
 {
     uint32_t n = exact->nodes;
     memset(inside, 0, n);
@@ -541,7 +541,7 @@ uint32_t rc_cull_interior(const rc_node *nodes, const float *ball, const rc_list
     x.ball = ball;
     x.exact = exact;
     x.T = threshold;
-    x.classic = field == RC_FIELD_CLASSIC;
+    x.classic = field == CORE_FIELD_CLASSIC;
     x.n = n;
     x.inside = inside;
     double *terms = xmalloc_array((size_t)n * 8, sizeof *terms);

@@ -27,11 +27,11 @@ struct rc_cull_job {
     atomic_int done;   /* set by the thread once inside/count hold the result (release) */
     uint64_t hash;
     uint32_t n;
-    rc_node *nodes;
+    core_node *nodes;
     float *ball;
     rc_lists lists; /* only range, index, nodes and max_count are set (rc_cull_interior's needs) */
     float threshold;
-    rc_field field;
+    core_field field;
     uint8_t *inside;
     uint32_t count;
 };
@@ -63,8 +63,8 @@ static void *job_main(void *arg)
     return NULL;
 }
 
-rc_cull_job *rc_cull_job_start(const rc_node *nodes, const float *ball, const rc_lists *exact,
-                               float threshold, rc_field field, uint64_t hash)
+rc_cull_job *rc_cull_job_start(const core_node *nodes, const float *ball, const rc_lists *exact,
+                               float threshold, core_field field, uint64_t hash)
 {
     uint32_t n = exact->nodes;
     rc_cull_job *j = xcalloc(1, sizeof *j);

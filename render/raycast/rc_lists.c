@@ -55,7 +55,7 @@
 /* At most this many grid cells per axis. */
 #define RC_LISTS_DIM_MAX 1024
 
-void rc_ball_radii(const rc_scene *s, float *ball)
+void rc_ball_radii(const core_nodeset *s, float *ball)
 {
     /* the radius depends on the node's R and strength only (and the scene's T and field):
      * a run of nodes with the same bits (one R and one strength per frame, the simulator's
@@ -67,7 +67,7 @@ void rc_ball_radii(const rc_scene *s, float *ball)
         memcpy(&key[0], &s->nodes[i].r, 4);
         memcpy(&key[1], &s->nodes[i].s, 4);
         if (i == 0 || key[0] != last[0] || key[1] != last[1]) {
-            b = (float)rc_node_ball_radius(s, &s->nodes[i]);
+            b = (float)core_node_ball_radius(s, &s->nodes[i]);
             last[0] = key[0];
             last[1] = key[1];
         }
@@ -371,7 +371,7 @@ full:
 }
 
 /* Counting sort of the nodes into the grid's cells: cell_start, sorted, pos. */
-static void lists_sort(rc_lists *l, const rc_node *nodes, uint32_t n, const lists_grid *g)
+static void lists_sort(rc_lists *l, const core_node *nodes, uint32_t n, const lists_grid *g)
 {
     size_t ncell = (size_t)g->dim[0] * g->dim[1] * g->dim[2];
     grow((void **)&l->cell_start, &l->cell_cap, ncell + 1, sizeof *l->cell_start);
@@ -402,7 +402,7 @@ static void lists_sort(rc_lists *l, const rc_node *nodes, uint32_t n, const list
     l->cell_start[0] = 0;
 }
 
-int rc_lists_build_into(rc_lists *l, const rc_node *nodes, const float *ball, uint32_t n,
+int rc_lists_build_into(rc_lists *l, const core_node *nodes, const float *ball, uint32_t n,
                         uint32_t *dst, size_t cap)
 {
     double w0 = bc_clock_ms(CLOCK_MONOTONIC), c0 = bc_clock_ms(CLOCK_PROCESS_CPUTIME_ID);
@@ -492,7 +492,7 @@ size_t rc_lists_room(const rc_lists *l, uint32_t n)
     return need > guess ? need : guess;
 }
 
-int rc_lists_build(rc_lists *l, const rc_node *nodes, const float *ball, uint32_t n)
+int rc_lists_build(rc_lists *l, const core_node *nodes, const float *ball, uint32_t n)
 {
     grow((void **)&l->own, &l->own_cap, rc_lists_room(l, n), sizeof *l->own);
     int rc;
@@ -512,7 +512,7 @@ static int knn_cmp(const void *a, const void *b)
     return x->d2 < y->d2 ? -1 : (x->d2 > y->d2 ? 1 : (x->j < y->j ? -1 : x->j > y->j));
 }
 
-void rc_lists_knn(rc_lists *dst, const rc_lists *exact, const rc_node *nodes, int k)
+void rc_lists_knn(rc_lists *dst, const rc_lists *exact, const core_node *nodes, int k)
 {
     uint32_t n = exact->nodes;
     lists_reset(dst, n);

@@ -46,23 +46,23 @@ typedef struct rc_lists {
 } rc_lists;
 
 /* Ball radius of every node for the scene's field (rho_i bounded, R_i classic) into ball. */
-void rc_ball_radii(const rc_scene *s, float *ball);
+void rc_ball_radii(const core_nodeset *s, float *ball);
 /* Exact lists: every node j whose support reaches ball i, |p_j - p_i| < ball_i + R_j
  * (i itself included; a few j just beyond that reach may be included too, which only adds
  * terms that are 0 on the ball), found with a uniform grid on two threads. Non-finite
  * input never makes it loop or fail, only slow (rc_lists.c). */
-int rc_lists_build(rc_lists *l, const rc_node *nodes, const float *ball, uint32_t n);
+int rc_lists_build(rc_lists *l, const core_node *nodes, const float *ball, uint32_t n);
 /* The same lists written straight into dst (cap entries; no copy: both threads write their
  * parts into it). Returns 0, or -ENOSPC when dst is too small (the lists are void then; grow
  * dst, e.g. to twice cap, and build again), or -ECANCELED when l->stop became non-zero (void
  * too). index then points into dst. */
-int rc_lists_build_into(rc_lists *l, const rc_node *nodes, const float *ball, uint32_t n,
+int rc_lists_build_into(rc_lists *l, const core_node *nodes, const float *ball, uint32_t n,
                         uint32_t *dst, size_t cap);
 /* Entries a destination for the next build of n nodes should hold: the last build's with a
  * quarter more (64 per node before any build). */
 size_t rc_lists_room(const rc_lists *l, uint32_t n);
 /* The k nearest (by centre distance) of each exact list, nearest first. */
-void rc_lists_knn(rc_lists *dst, const rc_lists *exact, const rc_node *nodes, int k);
+void rc_lists_knn(rc_lists *dst, const rc_lists *exact, const core_node *nodes, int k);
 /* Moves the entries into the lists' own storage (a copy) if they lie in a caller's buffer:
  * before that buffer is overwritten or freed. */
 void rc_lists_own(rc_lists *l);

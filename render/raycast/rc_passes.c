@@ -117,13 +117,13 @@ static int draw_cast(rc_renderer *r, const rc_program *g, int brute, uint32_t nb
     return rc;
 }
 
-void rc_view_setup(const rc_scene *scene, const rc_camera *cam, rc_view *v)
+void rc_view_setup(const core_nodeset *scene, const core_camera *cam, rc_view *v)
 {
     double f[3], ru[3], uu[3], o0[3], a[3], b[3], c[3];
-    rc_camera_basis(cam, f, ru, uu);
-    rc_camera_ray(cam, 0, 0, o0, a);
-    rc_camera_ray(cam, 1, 0, o0, b);
-    rc_camera_ray(cam, 0, 1, o0, c);
+    core_camera_basis(cam, f, ru, uu);
+    core_camera_ray(cam, 0, 0, o0, a);
+    core_camera_ray(cam, 1, 0, o0, b);
+    core_camera_ray(cam, 0, 1, o0, c);
     double fa = a[0] * f[0] + a[1] * f[1] + a[2] * f[2];
     double fb = b[0] * f[0] + b[1] * f[1] + b[2] * f[2];
     double fc = c[0] * f[0] + c[1] * f[1] + c[2] * f[2];
@@ -144,14 +144,14 @@ void rc_view_setup(const rc_scene *scene, const rc_camera *cam, rc_view *v)
     v->tscale = (float)tscale;
     /* The eye is outside when the exact field there is below T with a margin far above the
      * shader's float error; in doubt it counts as inside, which only costs speed. */
-    double fe = rc_field_eval_scene(scene, cam->eye, NULL);
+    double fe = core_field_eval_scene(scene, cam->eye, NULL);
     v->eye_outside = fe < scene->threshold * (1.0 - 1e-3);
     double rmin = INFINITY;
     for (uint32_t i = 0; i < scene->count; i++)
         rmin = fmin(rmin, scene->nodes[i].r);
     v->rmin = (float)(scene->count ? rmin : 1.0);
     float view[16], proj[16];
-    rc_camera_matrices(cam, view, proj);
+    core_camera_matrices(cam, view, proj);
     for (int i = 0; i < 4; i++)
         for (int j = 0; j < 4; j++) {
             double sum = 0.0;
@@ -162,8 +162,8 @@ void rc_view_setup(const rc_scene *scene, const rc_camera *cam, rc_view *v)
 }
 
 /* Uniforms and bindings every pass of the frame reads (unused ones are -1 and ignored). */
-void rc_bind_frame(rc_renderer *r, const rc_program *g, const rc_scene *s, const rc_camera *cam,
-                   const rc_opts *o, const rc_view *v)
+void rc_bind_frame(rc_renderer *r, const rc_program *g, const core_nodeset *s,
+                   const core_camera *cam, const rc_opts *o, const rc_view *v)
 {
     glUseProgram(g->prog);
     glUniformMatrix4fv(g->u_viewproj, 1, GL_FALSE, v->vp);
@@ -228,7 +228,7 @@ void rc_read_counters(rc_renderer *r, uint32_t cnt[8])
 
 /* Clears the targets and sets the raster state of the box passes (back faces of the boxes,
  * depth clamp); the brute-force triangle needs no culling. */
-void rc_begin_raster(rc_renderer *r, const rc_camera *cam, int brute)
+void rc_begin_raster(rc_renderer *r, const core_camera *cam, int brute)
 {
     glBindFramebuffer(GL_FRAMEBUFFER, r->fbo);
     glViewport(0, 0, cam->width, cam->height);
@@ -430,8 +430,8 @@ int rc_draw_tiles(rc_renderer *r, const rc_program *pix, uint32_t counts[8])
  * per listed pixel (linked lists) or per pixel of a non-empty tile walks its candidates by
  * decreasing exit t1 (rc_pixel.comp with RC_REVERSE) and writes the farthest exit into
  * tex_exit. */
-static int walk_exit(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const rc_opts *o,
-                     const rc_view *v, rc_program *gp)
+static int walk_exit(rc_renderer *r, const core_nodeset *scene, const core_camera *cam,
+                     const rc_opts *o, const rc_view *v, rc_program *gp)
 {
     if (!gp)
         return -EIO;
@@ -455,13 +455,13 @@ static int walk_exit(rc_renderer *r, const rc_scene *scene, const rc_camera *cam
  * is that ball's last exit). On the screen tiles or the linked lists their walk by
  * decreasing exit (walk_exit); on the box path box fragments, the depth test keeping the farthest
  * (the nearest-first early-out does not apply). Returns 0, -ECANCELED or -EIO. */
-int rc_draw_exit(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const rc_opts *o,
-                 const rc_view *v, uint32_t nbox, int lists)
+int rc_draw_exit(rc_renderer *r, const core_nodeset *scene, const core_camera *cam,
+                 const rc_opts *o, const rc_view *v, uint32_t nbox, int lists)
 {
     int brute = o->sum == RC_SUM_BRUTE;
     int ambient = o->sum == RC_SUM_AMBIENT ? 1 : (o->sum == RC_SUM_KNN ? 2 : 0);
     int walk = lists != RC_PATH_BOXES && !brute;
-    int key = rc_variant_key(brute, scene->field == RC_FIELD_CLASSIC, o->solver == RC_SOLVER_SAFE,
+    int key = rc_variant_key(brute, scene->field == CORE_FIELD_CLASSIC, o->solver == RC_SOLVER_SAFE,
                              ambient, o->iters, walk ? RC_PASS_PIXELS : RC_PASS_BOXES);
     if (walk && r->tiles_built)
         key |= r->tiles.size == 16 ? RC_KEY_TILES16 : RC_KEY_TILES8;

@@ -37,12 +37,12 @@ void rc_prep_mark(rc_renderer *r, rc_prep p, double *w, double *c)
 /* FNV-1a over the node bytes: detects a changed scene behind the same pointer. Four
  * independent chains over interleaved words (one multiply chain is latency-bound: ~1 ms at
  * 100k nodes), folded into one at the end. */
-static uint64_t scene_hash(const rc_scene *s)
+static uint64_t scene_hash(const core_nodeset *s)
 {
     uint64_t c[4] = {1469598103934665603ull, 1469598103934665603ull ^ 1, 1469598103934665603ull ^ 2,
                      1469598103934665603ull ^ 3};
     const unsigned char *p = (const unsigned char *)s->nodes;
-    size_t n = (size_t)s->count * sizeof *s->nodes; /* a multiple of 16 (rc_node: 8 floats) */
+    size_t n = (size_t)s->count * sizeof *s->nodes; /* a multiple of 16 (core_node: 8 floats) */
     for (size_t i = 0; i + 16 <= n; i += 16) {
         uint32_t v[4];
         memcpy(v, p + i, 16);
@@ -224,7 +224,7 @@ void rc_set_list_mapping(rc_renderer *r, int on)
  * (~50 MiB at 100k nodes). The GL work queued before (the previous frame's passes read
  * this buffer) is waited for first: what glBufferSubData would have done too. Returns 0,
  * or -1 when there is no mapping (then build into the lists' own storage and upload). */
-static int build_lists_mapped(rc_renderer *r, const rc_node *g, uint32_t n)
+static int build_lists_mapped(rc_renderer *r, const core_node *g, uint32_t n)
 {
     if (!r->can_map)
         return -1;
@@ -297,7 +297,7 @@ static void dual_matrix(const float *g, double rho2, double out[6])
  * before a segment's entry for a crossing at the entry (rc_solve.glsl, solve_bisect), and
  * an entry computed in float along a needle's long axis is only that good relative to the
  * long axis (measured: with the shortest semi-axis, a lone needle lost 23 of 64 pixels). */
-static void prepare_aniso(rc_renderer *r, const rc_scene *s)
+static void prepare_aniso(rc_renderer *r, const core_nodeset *s)
 {
     uint32_t n = s->count;
     if (!r->gpu_aniso || r->gpu_aniso_cap < r->gpu_nodes_cap) {
@@ -308,11 +308,11 @@ static void prepare_aniso(rc_renderer *r, const rc_scene *s)
     double rmax = 0.0;
     for (uint32_t i = 0; i < n; i++) {
         const float *gm = s->aniso + 6 * (size_t)i;
-        const rc_node *nd = &s->nodes[i];
+        const core_node *nd = &s->nodes[i];
         double reach = fs_aniso_reach(gm);
-        double rho = s->field == RC_FIELD_CLASSIC ? 1.0 : fs_iso_radius(1.0, nd->s, s->threshold);
+        double rho = s->field == CORE_FIELD_CLASSIC ? 1.0 : fs_iso_radius(1.0, nd->s, s->threshold);
         r->ball[i] = rho > 0.0 ? float_up(reach * rho) : 0.0f;
-        rc_node *g = &r->gpu_nodes[i];
+        core_node *g = &r->gpu_nodes[i];
         *g = *nd;
         g->r = float_up(reach);
         g->pad0 = r->ball[i];
@@ -346,7 +346,7 @@ static void prepare_aniso(rc_renderer *r, const rc_scene *s)
  * flags; the identity list (brute force), the knn lists and the ambient grid only when the
  * options ask for them. Nothing here allocates once the buffers have reached the scene's
  * size. */
-int rc_prepare_scene(rc_renderer *r, const rc_scene *s, const rc_opts *o)
+int rc_prepare_nodeset(rc_renderer *r, const core_nodeset *s, const rc_opts *o)
 {
     r->ms_lists = r->ms_cull = 0.0;
     double mw = bc_clock_ms(CLOCK_MONOTONIC), mc = bc_clock_ms(CLOCK_PROCESS_CPUTIME_ID);
@@ -363,7 +363,7 @@ int rc_prepare_scene(rc_renderer *r, const rc_scene *s, const rc_opts *o)
             r->gpu_nodes = xrealloc_array(r->gpu_nodes, r->gpu_nodes_cap, sizeof *r->gpu_nodes);
         }
         BC_ASSERT(r->gpu_nodes_cap >= n); /* ball, inside and gpu_nodes hold every node */
-        rc_node *g = r->gpu_nodes;
+        core_node *g = r->gpu_nodes;
         r->aniso = s->has_aniso && s->aniso;
         if (r->aniso) {
             prepare_aniso(r, s);
@@ -488,14 +488,15 @@ int rc_prepare_scene(rc_renderer *r, const rc_scene *s, const rc_opts *o)
  * eye plane (with a 1 % margin, so that the float test in rc_quad.vert agrees) to the front
  * of boxes[0, m), keeping the order within either part; they draw as screen quads, the
  * others as boxes. Returns how many moved. */
-uint32_t rc_partition_quads(rc_renderer *r, const rc_scene *s, const rc_camera *cam, uint32_t m)
+uint32_t rc_partition_quads(rc_renderer *r, const core_nodeset *s, const core_camera *cam,
+                            uint32_t m)
 {
     double f[3], ru[3], uu[3];
-    rc_camera_basis(cam, f, ru, uu);
+    core_camera_basis(cam, f, ru, uu);
     uint32_t nq = 0, nb = 0, *rest = r->tmp;
     for (uint32_t k = 0; k < m; k++) {
         uint32_t i = r->boxes[k];
-        const rc_node *a = &s->nodes[i];
+        const core_node *a = &s->nodes[i];
         double c =
             (a->x - cam->eye[0]) * f[0] + (a->y - cam->eye[1]) * f[1] + (a->z - cam->eye[2]) * f[2];
         if (c > 1.01 * r->ball[i])
@@ -510,7 +511,7 @@ uint32_t rc_partition_quads(rc_renderer *r, const rc_scene *s, const rc_camera *
 /* Front-to-back order of the drawn boxes: key = distance from the eye to the ball's
  * nearest point, quantised to 16 bits, two-pass LSD radix sort (stable, O(n)). The order
  * only decides speed, never the image. Returns the number of boxes. */
-uint32_t rc_order_boxes(rc_renderer *r, const rc_scene *s, const double eye[3], int cull)
+uint32_t rc_order_boxes(rc_renderer *r, const core_nodeset *s, const double eye[3], int cull)
 {
     uint32_t n = s->count;
     if (r->boxes_cap < n) {
@@ -525,7 +526,7 @@ uint32_t rc_order_boxes(rc_renderer *r, const rc_scene *s, const double eye[3], 
     uint32_t m = 0;
     float dmin = INFINITY, dmax = -INFINITY;
     for (uint32_t i = 0; i < n; i++) {
-        const rc_node *a = &s->nodes[i];
+        const core_node *a = &s->nodes[i];
         double ex = a->x - eye[0], ey = a->y - eye[1], ez = a->z - eye[2];
         double d = sqrt(ex * ex + ey * ey + ez * ez) - r->ball[i];
         if (!(r->ball[i] > 0.0f))

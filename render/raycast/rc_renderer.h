@@ -44,7 +44,7 @@ struct rc_renderer {
     unsigned q_time;
     int width, height;
     /* scene cache */
-    const rc_scene *scene_ptr;
+    const core_nodeset *scene_ptr;
     uint64_t scene_hash;
     uint32_t scene_count;
     int lists_kind; /* 0 exact, 1 knn (with knn_k) */
@@ -60,7 +60,7 @@ struct rc_renderer {
     int can_map;
     uint32_t *map_index;
     size_t map_cap;     /* entries */
-    rc_node *gpu_nodes; /* the nodes as uploaded (ball radius in pad0), kept between frames */
+    core_node *gpu_nodes; /* the nodes as uploaded (ball radius in pad0), kept between frames */
     uint32_t gpu_nodes_cap;
     /* Anisotropic kernels (the scene's has_aniso): gpu_nodes then hold each support's and
      * iso-ellipsoid's bounding spheres in r and pad0 (so the lists, boxes and tiles work on
@@ -115,12 +115,13 @@ void rc_part_mark(rc_renderer *r, rc_part p);
  * softpipe: buffers in the same memory; a discrete GPU uploads instead). */
 int rc_can_map_buffers(void);
 /* Hashes and uploads the nodes and builds the exact term lists when the scene changed. */
-int rc_prepare_scene(rc_renderer *r, const rc_scene *s, const rc_opts *o);
+int rc_prepare_nodeset(rc_renderer *r, const core_nodeset *s, const rc_opts *o);
 /* The drawn nodes front to back from eye into r->boxes (culled ones left out); their count. */
-uint32_t rc_order_boxes(rc_renderer *r, const rc_scene *s, const double eye[3], int cull);
+uint32_t rc_order_boxes(rc_renderer *r, const core_nodeset *s, const double eye[3], int cull);
 /* Moves the first m boxes wholly in front of the eye plane to the front (drawn as quads);
  * their count. */
-uint32_t rc_partition_quads(rc_renderer *r, const rc_scene *s, const rc_camera *cam, uint32_t m);
+uint32_t rc_partition_quads(rc_renderer *r, const core_nodeset *s, const core_camera *cam,
+                            uint32_t m);
 /* Adds the time since (*w, *c) to prep piece p and moves the mark to now. */
 void rc_prep_mark(rc_renderer *r, rc_prep p, double *w, double *c);
 /* Uploads data into storage buffer slot, growing it when needed. */
@@ -143,10 +144,10 @@ void rc_read_tex(unsigned tex, unsigned fmt, unsigned type, int w, int h, size_t
                  void *dst);
 
 /* rc_passes.c */
-void rc_bind_frame(rc_renderer *r, const rc_program *g, const rc_scene *s, const rc_camera *cam,
-                   const rc_opts *o, const rc_view *v);
+void rc_bind_frame(rc_renderer *r, const rc_program *g, const core_nodeset *s,
+                   const core_camera *cam, const rc_opts *o, const rc_view *v);
 void rc_read_counters(rc_renderer *r, uint32_t cnt[8]);
-void rc_begin_raster(rc_renderer *r, const rc_camera *cam, int brute);
+void rc_begin_raster(rc_renderer *r, const core_camera *cam, int brute);
 int rc_draw_boxes(rc_renderer *r, const rc_program *g, int brute, uint32_t nbox, int height);
 int rc_draw_pixel_lists(rc_renderer *r, const rc_program *cand_quads, const rc_program *cand,
                         const rc_program *pix, uint32_t nbox, uint32_t counts[8]);
@@ -154,12 +155,12 @@ int rc_draw_pixel_lists(rc_renderer *r, const rc_program *cand_quads, const rc_p
 void rc_upload_tiles(rc_renderer *r, int exit_keys);
 int rc_draw_tiles(rc_renderer *r, const rc_program *pix, uint32_t counts[8]);
 /* lists: an rc_path; the exit cast walks the same structure as the frame's cast. */
-int rc_draw_exit(rc_renderer *r, const rc_scene *scene, const rc_camera *cam, const rc_opts *o,
-                 const rc_view *v, uint32_t nbox, int lists);
+int rc_draw_exit(rc_renderer *r, const core_nodeset *scene, const core_camera *cam,
+                 const rc_opts *o, const rc_view *v, uint32_t nbox, int lists);
 void rc_end_raster(int prev_fbo, const int prev_vp[4]);
 
 /* A program key for this frame: with the anisotropic variant (RC_KEY_ANISO) while the
- * renderer's scene has kernel matrices (rc_prepare_scene sets r->aniso). */
+ * renderer's scene has kernel matrices (rc_prepare_nodeset sets r->aniso). */
 static inline int rc_frame_key(const rc_renderer *r, int key)
 {
     return r->aniso ? key | RC_KEY_ANISO : key;

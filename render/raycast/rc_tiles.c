@@ -142,7 +142,7 @@ static int axis_range_dual(const double V[3], const double *P, double c, const d
 /* One thread's share of the binning: the drawn balls order[k0, k1). */
 typedef struct bin_job {
     rc_tiles *t;
-    const rc_node *nodes;
+    const core_node *nodes;
     const float *ball;
     const uint32_t *order;
     const double *eye, *f;
@@ -242,7 +242,7 @@ static void run_two(void *(*fn)(void *), bin_job jobs[2], int two)
         fn(&jobs[1]);
 }
 
-void rc_tiles_build(rc_tiles *t, const rc_node *nodes, const float *ball, const uint32_t *order,
+void rc_tiles_build(rc_tiles *t, const core_node *nodes, const float *ball, const uint32_t *order,
                     uint32_t m, const double eye[3], const rc_view *v, int width, int height,
                     int size, int exit_keys)
 {
@@ -250,7 +250,7 @@ void rc_tiles_build(rc_tiles *t, const rc_node *nodes, const float *ball, const 
                         NULL);
 }
 
-void rc_tiles_build_into(rc_tiles *t, const rc_node *nodes, const float *ball,
+void rc_tiles_build_into(rc_tiles *t, const core_node *nodes, const float *ball,
                          const uint32_t *order, uint32_t m, const double eye[3], const rc_view *v,
                          int width, int height, int size, int exit_keys,
                          uint32_t *(*room)(void *ctx, size_t entries), void *ctx)

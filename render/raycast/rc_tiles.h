@@ -35,13 +35,13 @@ typedef struct rc_tiles {
 /* Bins the m drawn balls order[0, m) (nodes' centres, radii ball[]) seen from eye with view
  * v into tiles of size x size pixels of a width x height image (docs/raycast.md "Screen
  * tiles"): every pixel whose ray meets a ball lies in a tile listing it. */
-void rc_tiles_build(rc_tiles *t, const rc_node *nodes, const float *ball, const uint32_t *order,
+void rc_tiles_build(rc_tiles *t, const core_node *nodes, const float *ball, const uint32_t *order,
                     uint32_t m, const double eye[3], const rc_view *v, int width, int height,
                     int size, int exit_keys);
 /* rc_tiles_build, writing the entries (2 total uint32 each) to room(ctx, total) instead of
  * t->entry when room returns non-NULL (a persistently mapped GL buffer); t->dst says where
  * they went. */
-void rc_tiles_build_into(rc_tiles *t, const rc_node *nodes, const float *ball,
+void rc_tiles_build_into(rc_tiles *t, const core_node *nodes, const float *ball,
                          const uint32_t *order, uint32_t m, const double eye[3], const rc_view *v,
                          int width, int height, int size, int exit_keys,
                          uint32_t *(*room)(void *ctx, size_t entries), void *ctx);

@@ -19,6 +19,6 @@ struct rc_view {
                         largest bounding sphere's with anisotropic kernels) */
 };
 
-void rc_view_setup(const rc_scene *scene, const rc_camera *cam, rc_view *v);
+void rc_view_setup(const core_nodeset *scene, const core_camera *cam, rc_view *v);
 
 #endif

@@ -3,6 +3,11 @@
 # blobcast_view_osmesa against libOSMesa's own entry points; view_main.c alone makes the
 # programs blobcast-view and blobcast-view-osmesa (`blobcast-view --backend osmesa` execs
 # the second).
+# PNG/PFM files (libpng through blobcast_render_core), no GL: also for the tests.
+add_library(blobcast_view_image STATIC view_image.c)
+target_include_directories(blobcast_view_image PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(blobcast_view_image PUBLIC blobcast_render_core)
+
 set(BC_VIEW_SOURCES
   view_args.c
   view_source.c
@@ -17,14 +22,14 @@ set(BC_VIEW_SOURCES
 
 add_library(blobcast_view STATIC ${BC_VIEW_SOURCES})
 target_include_directories(blobcast_view PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(blobcast_view PUBLIC blobcast_raycast blobcast_render_mesh blobcast_gl
+target_link_libraries(blobcast_view PUBLIC blobcast_view_image blobcast_raycast blobcast_render_mesh blobcast_gl
   blobcast_render_core blobcast_vdb blobcast_common)
 add_executable(blobcast-view view_main.c)
 target_link_libraries(blobcast-view PRIVATE blobcast_view)
 
 add_library(blobcast_view_osmesa STATIC ${BC_VIEW_SOURCES})
 target_include_directories(blobcast_view_osmesa PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(blobcast_view_osmesa PUBLIC blobcast_raycast_osmesa blobcast_render_mesh
+target_link_libraries(blobcast_view_osmesa PUBLIC blobcast_view_image blobcast_raycast_osmesa blobcast_render_mesh
   blobcast_gl_osmesa blobcast_render_core blobcast_vdb blobcast_common)
 add_executable(blobcast-view-osmesa view_main.c)
 target_link_libraries(blobcast-view-osmesa PRIVATE blobcast_view_osmesa)

@@ -44,7 +44,7 @@ typedef struct view_config {
     int64_t node_frame;      /* --frame K of a multi-frame node file; -1 = its first */
     double max_mem_gib;      /* --max-memory: refuse frames estimated above it */
     int field_set;           /* --field given (overrides a node file's header) */
-    rc_field field;
+    core_field field;
     int surface;        /* view_surface */
     aniso_params aniso; /* --aniso: for frames that carry no kernels */
     rc_opts rc;
@@ -122,16 +122,16 @@ void view_source_destroy(view_source *s);
  * to timeout_ms for a ring. Frames failing validation are skipped with a rate-limited
  * message. scene->field is left as the caller set it, except that a node file's header may
  * set it. Returns view_next, or -1 on a fatal error (printed). */
-int view_source_next(view_source *s, rc_scene *scene, view_frame_info *info, int timeout_ms);
+int view_source_next(view_source *s, core_nodeset *scene, view_frame_info *info, int timeout_ms);
 /* The producer's static scene (empty when it sent none); *gen changes when it does. */
-const geom_scene *view_source_geom(const view_source *s, uint64_t *gen);
+const geom_stage *view_source_geom(const view_source *s, uint64_t *gen);
 /* The producer's state in words, for the title and the progress line: "live", "waiting for
  * producer", "producer stopped or dead since HH:MM:SS", "closed at HH:MM:SS, waiting for
  * producer", "reattached" (for 5 s after a new producer run); "replay" or "node file". */
 const char *view_source_state(view_source *s, char *buf, size_t cap);
 /* Switches the surface (view_surface) of the source's frames, the current one (in scene)
  * included: kernels are computed for it when it carries none. */
-void view_source_set_surface(view_source *s, rc_scene *scene, int surface);
+void view_source_set_surface(view_source *s, core_nodeset *scene, int surface);
 int view_source_surface(const view_source *s);
 /* Window replays are paced by the frames' simulation times (else as fast as asked). */
 void view_source_set_paced(view_source *s, int paced);
@@ -148,8 +148,8 @@ const char *view_source_describe(const view_source *s);
 /* 1 while a ring that did not exist at open (said so in one line) has had no producer. */
 int view_source_absent_told(const view_source *s);
 /* Colours scene (the source's latest frame, as view_source_next gave it) again by the
- * quantity scene->colour_by names (rc_scene_colour). 0, or -1 when the frame is gone. */
-int view_source_recolour(view_source *s, rc_scene *scene);
+ * quantity scene->colour_by names (core_nodeset_colour). 0, or -1 when the frame is gone. */
+int view_source_recolour(view_source *s, core_nodeset *scene);
 
 /* ---- camera ---- */
 
@@ -159,13 +159,13 @@ typedef struct view_orbit {
     double dist, yaw, pitch;    /* radians */
 } view_orbit;
 
-void view_orbit_from_camera(view_orbit *o, const rc_camera *c);
-void view_orbit_to_camera(const view_orbit *o, rc_camera *c);
+void view_orbit_from_camera(view_orbit *o, const core_camera *c);
+void view_orbit_to_camera(const view_orbit *o, core_camera *c);
 void view_orbit_rotate(view_orbit *o, double dx_px, double dy_px);
-void view_orbit_pan(view_orbit *o, double dx_px, double dy_px, const rc_camera *c);
+void view_orbit_pan(view_orbit *o, double dx_px, double dy_px, const core_camera *c);
 void view_orbit_zoom(view_orbit *o, double steps);
 /* Sets znear/zfar of c to enclose the box [lo, hi] seen from c's eye. */
-void view_camera_clip(rc_camera *c, const float lo[3], const float hi[3]);
+void view_camera_clip(core_camera *c, const float lo[3], const float hi[3]);
 
 /* ---- headless output ---- */
 

@@ -161,7 +161,7 @@ static void view_config_defaults(view_config *cfg)
 {
     memset(cfg, 0, sizeof *cfg);
     cfg->rc = rc_opts_default();
-    cfg->field = RC_FIELD_BOUNDED;
+    cfg->field = CORE_FIELD_BOUNDED;
     cfg->threshold = -1.0f;
     cfg->radius = -1.0f;
     cfg->node_frame = -1;
@@ -449,7 +449,7 @@ static const view_opt view_opts[] = {
 #define VIEW_NOPTS (sizeof view_opts / sizeof view_opts[0])
 #define O_FIRST 256 /* getopt_long's value of view_opts[0]; the others follow */
 #define O_HELP (O_FIRST + (int)VIEW_NOPTS)
-_Static_assert(sizeof(rc_field) == sizeof(int) &&
+_Static_assert(sizeof(core_field) == sizeof(int) &&
                    sizeof(((view_config *)0)->surface) == sizeof(int) &&
                    sizeof(rc_solver) == sizeof(int) && sizeof(rc_sum) == sizeof(int) &&
                    sizeof(rc_shading) == sizeof(int),
@@ -500,7 +500,7 @@ static int view_opt_apply(view_args *st, const view_opt *o, const char *a)
         break;
     }
     case OPT_VEC3:
-        rc = rc_parse_vec3(a, (double *)(void *)field);
+        rc = core_parse_vec3(a, (double *)(void *)field);
         break;
     case OPT_FN:
     case OPT_SWITCH:

@@ -6,7 +6,7 @@
  * header) and the frame's threshold; PLY or OBJ by the file's extension. The mesh is clipped
  * to the frame's domain (a simulator's tank, the frame header's bounds): the support balls
  * of particles at the floor and walls reach past them by up to R, and so did the surface;
- * rc_mesh_clamp_box flattens that part onto the wall, which keeps the mesh closed.
+ * mesh_tris_clamp_box flattens that part onto the wall, which keeps the mesh closed.
  *
  * A name with a %d-style number (mesh_%05d.ply) gets one file per frame, numbered by the
  * source's frame (a dump's index, a ring's sequence number, 0 for a node file), until the
@@ -22,24 +22,24 @@
 #include <string.h>
 
 /* One frame's mesh into path. 0 or -1 (printed). */
-static int mesh_frame(const view_config *cfg, const rc_scene *scene, const char *path)
+static int mesh_frame(const view_config *cfg, const core_nodeset *scene, const char *path)
 {
-    rc_mcubes_opts mo = rc_mcubes_opts_default();
+    mesh_mcubes_opts mo = mesh_mcubes_opts_default();
     mo.n = cfg->mc_res;
-    rc_mesh *m = rc_mesh_create();
-    rc_mcubes_stats ms;
+    mesh_tris *m = mesh_tris_create();
+    mesh_mcubes_stats ms;
     double t1 = view_now();
-    int rc = rc_mcubes_extract(scene, &mo, m, &ms);
+    int rc = mesh_mcubes_extract(scene, &mo, m, &ms);
     double t2 = view_now();
     if (rc) {
         fprintf(stderr, "blobcast-view: --mesh-out: marching cubes failed: %s\n", strerror(-rc));
-        rc_mesh_destroy(m);
+        mesh_tris_destroy(m);
         return -1;
     }
-    uint32_t clipped = rc_mesh_clamp_box(m, scene->domain_min, scene->domain_max);
+    uint32_t clipped = mesh_tris_clamp_box(m, scene->domain_min, scene->domain_max);
     size_t n = strlen(path);
-    rc = n > 4 && strcmp(path + n - 4, ".obj") == 0 ? rc_mcubes_write_obj(m, path)
-                                                    : rc_mcubes_write_ply(m, path);
+    rc = n > 4 && strcmp(path + n - 4, ".obj") == 0 ? mesh_mcubes_write_obj(m, path)
+                                                    : mesh_mcubes_write_ply(m, path);
     if (rc) {
         fprintf(stderr, "blobcast-view: cannot write %s: %s\n", path, strerror(-rc));
     } else if (!cfg->quiet) {
@@ -47,10 +47,10 @@ static int mesh_frame(const view_config *cfg, const rc_scene *scene, const char 
                 "blobcast-view: %s: %u vertices (%u on the domain walls), %u triangles (%u "
                 "nodes, %s field, grid %dx%dx%d, %.1f ms)\n",
                 path, m->nverts, clipped, m->ntris, scene->count,
-                scene->field == RC_FIELD_CLASSIC ? "classic" : "bounded", ms.dims[0], ms.dims[1],
+                scene->field == CORE_FIELD_CLASSIC ? "classic" : "bounded", ms.dims[0], ms.dims[1],
                 ms.dims[2], 1e3 * (t2 - t1));
     }
-    rc_mesh_destroy(m);
+    mesh_tris_destroy(m);
     return rc ? -1 : 0;
 }
 
@@ -59,7 +59,7 @@ int view_mesh_run(const view_config *cfg)
     view_source *src = NULL;
     if (view_source_open(&src, cfg))
         return CLI_EXIT_RUNTIME;
-    rc_scene *scene = rc_scene_create();
+    core_nodeset *scene = core_nodeset_create();
     scene->field = cfg->field;
     int many = nf_name_pattern(cfg->mesh_out) == 1;
     long limit = many ? cfg->frames : 1; /* -1: until the source ends; 0: until interrupted */
@@ -110,7 +110,7 @@ int view_mesh_run(const view_config *cfg)
         fprintf(stderr, "blobcast-view: --mesh-out: %ld mesh%s written%s\n", written,
                 written == 1 ? "" : "es", view_stop ? " (interrupted)" : "");
 done:
-    rc_scene_destroy(scene);
+    core_nodeset_destroy(scene);
     view_source_destroy(src);
     return status;
 }

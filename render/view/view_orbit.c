@@ -33,7 +33,7 @@ static double normalize3(double v[3])
     return n;
 }
 
-void view_orbit_from_camera(view_orbit *o, const rc_camera *c)
+void view_orbit_from_camera(view_orbit *o, const core_camera *c)
 {
     double d[3];
     for (int k = 0; k < 3; k++) {
@@ -67,7 +67,7 @@ void view_orbit_from_camera(view_orbit *o, const rc_camera *c)
         o->pitch = -PITCH_MAX;
 }
 
-void view_orbit_to_camera(const view_orbit *o, rc_camera *c)
+void view_orbit_to_camera(const view_orbit *o, core_camera *c)
 {
     double cp = cos(o->pitch), sp = sin(o->pitch), cy = cos(o->yaw), sy = sin(o->yaw);
     for (int k = 0; k < 3; k++) {
@@ -90,10 +90,10 @@ void view_orbit_rotate(view_orbit *o, double dx_px, double dy_px)
     o->yaw = fmod(o->yaw, 2 * M_PI);
 }
 
-void view_orbit_pan(view_orbit *o, double dx_px, double dy_px, const rc_camera *c)
+void view_orbit_pan(view_orbit *o, double dx_px, double dy_px, const core_camera *c)
 {
     double f[3], r[3], u[3];
-    rc_camera_basis(c, f, r, u);
+    core_camera_basis(c, f, r, u);
     int h = c->height > 0 ? c->height : 1;
     double fov = c->fov_deg > 0 ? c->fov_deg : 40;
     double px = 2.0 * o->dist * tan(fov * M_PI / 360.0) / h; /* world size of a pixel */
@@ -110,7 +110,7 @@ void view_orbit_zoom(view_orbit *o, double steps)
         o->dist = 1e9;
 }
 
-void view_camera_clip(rc_camera *c, const float lo[3], const float hi[3])
+void view_camera_clip(core_camera *c, const float lo[3], const float hi[3])
 {
     double centre[3], rad = 0, dc = 0;
     for (int k = 0; k < 3; k++) {

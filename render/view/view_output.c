@@ -17,7 +17,7 @@
 #include "view.h"
 
 #include "dump.h"
-#include "image.h"
+#include "view_image.h"
 #include "xalloc.h"
 
 #include <errno.h>
@@ -202,18 +202,18 @@ int view_output_frame(view_output *o, rc_renderer *r, int width, int height, lon
     int bad = 0;
     snprintf(path, n, "%s/frame_%05ld.png", o->dir, k);
     /* libpng's fast mode: the same pixels, ~23 -> 6 ms CPU for a 640x480 frame, +1 % bytes */
-    bad |= check_write(path, rc_img_write_png_rgba_fast(path, o->rgba, width, height));
+    bad |= check_write(path, view_img_write_png_rgba_fast(path, o->rgba, width, height));
     if (w & VIEW_WRITE_DEPTH) {
         snprintf(path, n, "%s/depth_%05ld.pfm", o->dir, k);
-        bad |= check_write(path, rc_img_write_pfm(path, o->depth, width, height, 1));
+        bad |= check_write(path, view_img_write_pfm(path, o->depth, width, height, 1));
     }
     if (w & VIEW_WRITE_NORMAL) {
         snprintf(path, n, "%s/normal_%05ld.pfm", o->dir, k);
-        bad |= check_write(path, rc_img_write_pfm(path, o->normal, width, height, 3));
+        bad |= check_write(path, view_img_write_pfm(path, o->normal, width, height, 3));
     }
     if (w & VIEW_WRITE_MASK) {
         snprintf(path, n, "%s/mask_%05ld.png", o->dir, k);
-        bad |= check_write(path, rc_img_write_png_gray(path, o->mask, width, height));
+        bad |= check_write(path, view_img_write_png_gray(path, o->mask, width, height));
     }
     free(path);
     if (bad)

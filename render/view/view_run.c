@@ -13,7 +13,7 @@
  * only set a flag; the loop finishes the frame in hand, closes its files and destroys the
  * GL objects before returning.
  *
- * The camera: default framing of the first frame's bounds (rc_camera_frame_bounds), any
+ * The camera: default framing of the first frame's bounds (core_camera_frame_bounds), any
  * of --eye/--at/--up/--fov overriding its parts; the clip planes follow the scene's bounds.
  */
 #include "bc_clock.h"
@@ -56,9 +56,9 @@ enum {
     KEY_LEFT = 263,
 };
 
-static const char *field_name(rc_field f)
+static const char *field_name(core_field f)
 {
-    return f == RC_FIELD_CLASSIC ? "classic" : "bounded";
+    return f == CORE_FIELD_CLASSIC ? "classic" : "bounded";
 }
 
 static const char *solver_name(rc_solver s)
@@ -96,10 +96,10 @@ typedef struct view_state {
     rc_renderer *r;
     view_source *src;
     view_output *out;
-    rc_scene *scene;
+    core_nodeset *scene;
     rc_opts opts;
-    rc_field field;
-    rc_camera cam, home;
+    core_field field;
+    core_camera cam, home;
     view_orbit orbit;
     int have_scene, have_camera, dirty;
     int framed_empty; /* the camera was framed on an empty frame: frame the next full one */
@@ -134,7 +134,7 @@ static void track_range(view_state *s);
 static int setup_camera(view_state *s, int width, int height)
 {
     const view_config *cfg = s->cfg;
-    rc_camera c;
+    core_camera c;
     memset(&c, 0, sizeof c);
     c.width = width;
     c.height = height;
@@ -147,7 +147,7 @@ static int setup_camera(view_state *s, int width, int height)
         lo[k] = fminf(s->scene->bounds_min[k], s->scene->domain_min[k]);
         hi[k] = fmaxf(s->scene->bounds_max[k], s->scene->domain_max[k]);
     }
-    const geom_scene *g = view_source_geom(s->src, NULL);
+    const geom_stage *g = view_source_geom(s->src, NULL);
     for (uint32_t i = 0; i < g->count; i++)
         for (int k = 0; k < 3; k++) {
             const geom_shape *sh = &g->shapes[i];
@@ -156,7 +156,7 @@ static int setup_camera(view_state *s, int width, int height)
             lo[k] = fminf(lo[k], a);
             hi[k] = fmaxf(hi[k], b);
         }
-    rc_camera_frame_bounds(&c, lo, hi);
+    core_camera_frame_bounds(&c, lo, hi);
     double offset[3];
     for (int k = 0; k < 3; k++)
         offset[k] = c.eye[k] - c.at[k];
@@ -233,7 +233,7 @@ static void handle_input(view_state *s, const glctx_input *in)
             view_stop = 1;
             break;
         case KEY_F:
-            s->field = s->field == RC_FIELD_BOUNDED ? RC_FIELD_CLASSIC : RC_FIELD_BOUNDED;
+            s->field = s->field == CORE_FIELD_BOUNDED ? CORE_FIELD_CLASSIC : CORE_FIELD_BOUNDED;
             s->scene->field = s->field;
             s->dirty = 1;
             break;
@@ -305,7 +305,7 @@ static void handle_input(view_state *s, const glctx_input *in)
  * the colour range starting afresh. */
 static void next_quantity(view_state *s)
 {
-    rc_scene *sc = s->scene;
+    core_nodeset *sc = s->scene;
     if (sc->quantity_count < 1)
         return;
     int k = 0;
@@ -712,7 +712,7 @@ int view_run(const view_config *cfg)
     }
     if (view_source_open(&s->src, cfg))
         return CLI_EXIT_RUNTIME;
-    s->scene = rc_scene_create();
+    s->scene = core_nodeset_create();
     if (cfg->colour_by)
         snprintf(s->scene->colour_by, sizeof s->scene->colour_by, "%s", cfg->colour_by);
     if (view_open(s, &window))
@@ -773,7 +773,7 @@ done:
         rc_renderer_destroy(s->r);
     }
     glctx_destroy(s->ctx);
-    rc_scene_destroy(s->scene);
+    core_nodeset_destroy(s->scene);
     view_source_destroy(s->src);
     return status;
 }

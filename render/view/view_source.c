@@ -52,12 +52,12 @@ struct view_source {
     int paused, step_pending, paced, ended;
     double due, last_time;
     /* nodes */
-    rc_scene *nodes;
+    core_nodeset *nodes;
     frame *node_arrays; /* the file's arrays (nodes unused), for view_source_recolour */
     int nodes_given;
-    rc_scene *check; /* a frame's scene before it is taken (take_frame) */
+    core_nodeset *check; /* a frame's scene before it is taken (take_frame) */
     /* the producer's static scene (geom.h), and what the ring said of its producer */
-    geom_scene geom;
+    geom_stage geom;
     uint64_t geom_gen, epoch;
     ring_state last_state;
     uint64_t state_epoch; /* of the segment last_state was seen on */
@@ -109,13 +109,13 @@ int view_size_over_memory(const view_config *cfg, char *msg, size_t len)
  * 0 when they fit, 1 when not (the message in msg), -1 when a stop came while counting.
  * Dense or coincident nodes make them grow with the square of the density, which the node
  * count's estimate cannot see (list_budget.c). */
-static int lists_over_memory(const view_config *cfg, const rc_scene *sc, char *msg, size_t len)
+static int lists_over_memory(const view_config *cfg, const core_nodeset *sc, char *msg, size_t len)
 {
     double cap = cfg->max_mem_gib * 1073741824.0;
     double room = (cap - view_memory_estimate(0) - view_pixel_estimate(cfg->width, cfg->height)) /
                   VIEW_LIST_ENTRY_BYTES;
     uint64_t limit = room > 0.0 ? (uint64_t)room : 0, entries = 0;
-    int rc = rc_scene_list_entries(sc, limit, &view_stop, &entries);
+    int rc = core_nodeset_list_entries(sc, limit, &view_stop, &entries);
     if (rc == -ECANCELED)
         return -1;
     if (rc == 0)
@@ -230,7 +230,7 @@ static int open_replay(view_source *s, const view_config *cfg)
     size_t gl;
     dump_reader_scene(s->dr, &gw, &gl);
     if (gl > 0 && geom_decode(&s->geom, gw, gl) != 0) /* validated at open: cannot fail */
-        geom_scene_init(&s->geom);
+        geom_stage_init(&s->geom);
     s->geom_gen = 1;
     if (dump_reader_error(s->dr)[0])
         fprintf(stderr, "blobcast-view: %s: warning: %s (playing the %llu frames before it)\n",
@@ -256,13 +256,13 @@ static int open_replay(view_source *s, const view_config *cfg)
 static int open_nodes(view_source *s, const view_config *cfg)
 {
     char err[512], msg[256];
-    s->nodes = rc_scene_create();
-    rc_load_opts lo = rc_load_opts_default();
+    s->nodes = core_nodeset_create();
+    core_load_opts lo = core_load_opts_default();
     lo.threshold = cfg->threshold;
     lo.radius = cfg->radius;
     lo.frame = cfg->node_frame;
     lo.stop = &view_stop;
-    rc_load_info li;
+    core_load_info li;
     /* Parse, then check the memory the count implies before the spacing and the node
      * set are built (a 2 M-node file is refused in about a second, not after 8). */
     nf_data nd;
@@ -285,7 +285,7 @@ static int open_nodes(view_source *s, const view_config *cfg)
     if (cfg->colour_by)
         snprintf(s->nodes->colour_by, sizeof s->nodes->colour_by, "%s", cfg->colour_by);
     if (rc == 0)
-        rc = rc_scene_from_nodefile(s->nodes, &nd, cfg->nodes, &lo, &li, err, sizeof err);
+        rc = core_nodeset_from_nodefile(s->nodes, &nd, cfg->nodes, &lo, &li, err, sizeof err);
     if (rc == 0) {
         s->node_arrays = frame_create(nd.count ? nd.count : 1);
         s->node_arrays->hdr.node_count = nd.count;
@@ -305,7 +305,7 @@ static int open_nodes(view_source *s, const view_config *cfg)
         return -1;
     }
     if (!cfg->mesh_out) {
-        rc_field header_field = s->nodes->field; /* the header's, unless --field */
+        core_field header_field = s->nodes->field; /* the header's, unless --field */
         if (cfg->field_set)
             s->nodes->field = cfg->field;
         int over = lists_over_memory(cfg, s->nodes, msg, sizeof msg);
@@ -321,17 +321,17 @@ static int open_nodes(view_source *s, const view_config *cfg)
     if (li.frame >= 0)
         snprintf(fr, sizeof fr, ", frame %lld of %lld..%lld", (long long)li.frame,
                  (long long)li.frame_lo, (long long)li.frame_hi);
-    if (li.radius_source == RC_RADIUS_SPACING)
+    if (li.radius_source == CORE_RADIUS_SPACING)
         fprintf(stderr,
                 "blobcast-view: %s: no radius in the file: using R = %g (%g x the median "
                 "nearest-neighbour spacing %g); --radius R to choose\n",
-                cfg->nodes, li.radius, RC_RADIUS_FROM_SPACING, li.spacing);
-    else if (li.radius_source == RC_RADIUS_BUILTIN)
+                cfg->nodes, li.radius, CORE_RADIUS_FROM_SPACING, li.spacing);
+    else if (li.radius_source == CORE_RADIUS_BUILTIN)
         fprintf(stderr,
                 "blobcast-view: %s: no radius in the file and no spacing to "
                 "estimate one from: using R = 1\n",
                 cfg->nodes);
-    if (li.spacing > 0.0 && li.radius_median > RC_RADIUS_WARN_SPACINGS * li.spacing)
+    if (li.spacing > 0.0 && li.radius_median > CORE_RADIUS_WARN_SPACINGS * li.spacing)
         fprintf(stderr,
                 "blobcast-view: %s: warning: radius %g is %.0f x the median spacing %g: "
                 "each node's support holds thousands of others and a frame may take "
@@ -378,9 +378,9 @@ void view_source_destroy(view_source *s)
         return;
     ring_reader_destroy(s->rr);
     dump_reader_destroy(s->dr);
-    rc_scene_destroy(s->nodes);
+    core_nodeset_destroy(s->nodes);
     frame_destroy(s->node_arrays);
-    rc_scene_destroy(s->check);
+    core_nodeset_destroy(s->check);
     frame_destroy(s->f);
     free(s->buf);
     free(s);
@@ -435,7 +435,7 @@ static void ring_stall_note(view_source *s)
 
 /* The kernels of the scene's current nodes, computed when the frame carried none: the
  * nodes' mean radius is R (a simulator frame's nodes all have the frame's R). */
-static void compute_aniso(view_source *s, rc_scene *scene)
+static void compute_aniso(view_source *s, core_nodeset *scene)
 {
     uint32_t n = scene->count;
     double rsum = 0.0;
@@ -446,9 +446,9 @@ static void compute_aniso(view_source *s, rc_scene *scene)
                                   6 * sizeof *scene->aniso);
     aniso_params p = s->cfg->aniso;
     float *c = p.lambda > 0.0f ? xmalloc_array(n ? n : 1, 3 * sizeof *c) : NULL;
-    /* rc_node is (x, y, z, r, s, attr, pad, pad): positions every 8 floats; parameters checked
-     * by view_args, radii > 0 by rc_node_valid */
-    int rc = aniso_compute(&p, &scene->nodes[0].x, sizeof(rc_node) / sizeof(float), n, n, R, NULL,
+    /* core_node is (x, y, z, r, s, attr, pad, pad): positions every 8 floats; parameters checked
+     * by view_args, radii > 0 by core_node_valid */
+    int rc = aniso_compute(&p, &scene->nodes[0].x, sizeof(core_node) / sizeof(float), n, n, R, NULL,
                            NULL, 0.0f, scene->aniso, c, &s->ast);
     if (rc == 0 && c)
         for (uint32_t i = 0; i < n; i++) {
@@ -462,7 +462,7 @@ static void compute_aniso(view_source *s, rc_scene *scene)
 }
 
 /* The surface asked for, on a scene whose nodes are new when fresh. */
-static void apply_surface(view_source *s, rc_scene *scene, int fresh)
+static void apply_surface(view_source *s, core_nodeset *scene, int fresh)
 {
     if (fresh) {
         s->aniso_valid = scene->has_aniso;
@@ -477,13 +477,13 @@ static void apply_surface(view_source *s, rc_scene *scene, int fresh)
         memcpy(dlo, scene->domain_min, sizeof dlo);
         memcpy(dhi, scene->domain_max, sizeof dhi);
         scene->has_aniso = has;
-        rc_scene_update_bounds(scene);
+        core_nodeset_update_bounds(scene);
         memcpy(scene->domain_min, dlo, sizeof dlo);
         memcpy(scene->domain_max, dhi, sizeof dhi);
     }
 }
 
-void view_source_set_surface(view_source *s, rc_scene *scene, int surface)
+void view_source_set_surface(view_source *s, core_nodeset *scene, int surface)
 {
     s->surface = surface;
     if (scene && scene->count)
@@ -513,8 +513,8 @@ static void aniso_refusal(const view_source *s, const char *where, uint64_t seq)
 }
 
 /* The decoded frame s->f into scene, unless it is beyond --max-memory or a node fails
- * the scene's own checks (rc_node_valid); then the frame is rejected and counted. */
-static int take_frame(view_source *s, rc_scene *scene, uint64_t seq)
+ * the scene's own checks (core_node_valid); then the frame is rejected and counted. */
+static int take_frame(view_source *s, core_nodeset *scene, uint64_t seq)
 {
     char msg[256];
     if (over_memory(s->cfg, s->f->hdr.node_count, msg, sizeof msg)) {
@@ -523,7 +523,7 @@ static int take_frame(view_source *s, rc_scene *scene, uint64_t seq)
         return -1;
     }
     if (s->cfg->mesh_out) {
-        if (rc_scene_from_frame(scene, s->f) != 0) {
+        if (core_nodeset_from_frame(scene, s->f) != 0) {
             reject(s, FRAME_E_PARAM, s->desc, seq);
             return -1;
         }
@@ -533,10 +533,10 @@ static int take_frame(view_source *s, rc_scene *scene, uint64_t seq)
     /* into a scene of our own first: a frame refused for its lists leaves the last good
      * one in place */
     if (!s->check)
-        s->check = rc_scene_create();
+        s->check = core_nodeset_create();
     /* the quantity to colour by (--color-by, the V key) goes with the scene */
     memcpy(s->check->colour_by, scene->colour_by, sizeof s->check->colour_by);
-    if (rc_scene_from_frame(s->check, s->f) != 0) {
+    if (core_nodeset_from_frame(s->check, s->f) != 0) {
         reject(s, FRAME_E_PARAM, s->desc, seq);
         return -1;
     }
@@ -549,13 +549,13 @@ static int take_frame(view_source *s, rc_scene *scene, uint64_t seq)
     }
     if (over)
         return -1;
-    rc_scene t = *scene;
+    core_nodeset t = *scene;
     *scene = *s->check;
     *s->check = t;
     return 0;
 }
 
-static int next_ring(view_source *s, rc_scene *scene, view_frame_info *info, int timeout_ms)
+static int next_ring(view_source *s, core_nodeset *scene, view_frame_info *info, int timeout_ms)
 {
     size_t len = 0;
     uint64_t seq = 0, skipped = 0;
@@ -598,13 +598,13 @@ static int next_ring(view_source *s, rc_scene *scene, view_frame_info *info, int
         /* a new producer run: its scene, copied out and validated (absent: none) */
         unsigned char gb[RING_SCENE_BYTES];
         size_t glen = 0;
-        geom_scene g;
-        geom_scene_init(&g);
+        geom_stage g;
+        geom_stage_init(&g);
         int grc = ring_reader_scene(s->rr, gb, sizeof gb, &glen);
         if (grc == 0 && glen > 0 && (grc = geom_decode(&g, gb, glen)) != 0) {
             view_warn(&s->err_rl, "ring %s: scene geometry ignored: %s", s->cfg->ring,
                       geom_strerror(grc));
-            geom_scene_init(&g);
+            geom_stage_init(&g);
         }
         s->geom = g;
         s->geom_gen++;
@@ -621,7 +621,7 @@ static int next_ring(view_source *s, rc_scene *scene, view_frame_info *info, int
     return VIEW_NEXT_FRAME;
 }
 
-static int next_replay(view_source *s, rc_scene *scene, view_frame_info *info)
+static int next_replay(view_source *s, core_nodeset *scene, view_frame_info *info)
 {
     if (s->ended && !s->step_pending)
         return VIEW_NEXT_END;
@@ -677,7 +677,7 @@ static int next_replay(view_source *s, rc_scene *scene, view_frame_info *info)
     return -1;
 }
 
-int view_source_next(view_source *s, rc_scene *scene, view_frame_info *info, int timeout_ms)
+int view_source_next(view_source *s, core_nodeset *scene, view_frame_info *info, int timeout_ms)
 {
     view_frame_info dummy;
     if (!info)
@@ -703,18 +703,18 @@ int view_source_next(view_source *s, rc_scene *scene, view_frame_info *info, int
         if (s->nodes_given)
             return VIEW_NEXT_END;
         s->nodes_given = 1;
-        rc_scene_clear(scene);
+        core_nodeset_clear(scene);
         for (uint32_t i = 0; i < s->nodes->count; i++) {
-            const rc_node *n = &s->nodes->nodes[i];
-            rc_scene_add(scene, n->x, n->y, n->z, n->r, n->s, n->attr);
+            const core_node *n = &s->nodes->nodes[i];
+            core_nodeset_add(scene, n->x, n->y, n->z, n->r, n->s, n->attr);
         }
         scene->threshold = s->nodes->threshold;
         scene->field = s->nodes->field;
-        rc_scene_update_bounds(scene);
+        core_nodeset_update_bounds(scene);
         apply_surface(s, scene, 1);
         memcpy(scene->domain_min, s->nodes->domain_min, sizeof scene->domain_min);
         memcpy(scene->domain_max, s->nodes->domain_max, sizeof scene->domain_max);
-        rc_scene_colour(scene, s->node_arrays);
+        core_nodeset_colour(scene, s->node_arrays);
         info->time = s->node_time;
         info->has_time = s->node_has_time;
         info->seq = 0;
@@ -740,7 +740,7 @@ int view_source_next(view_source *s, rc_scene *scene, view_frame_info *info, int
     return rc;
 }
 
-const geom_scene *view_source_geom(const view_source *s, uint64_t *gen)
+const geom_stage *view_source_geom(const view_source *s, uint64_t *gen)
 {
     if (gen)
         *gen = s->geom_gen;
@@ -841,8 +841,8 @@ const char *view_source_describe(const view_source *s)
     return s->desc;
 }
 
-int view_source_recolour(view_source *s, rc_scene *scene)
+int view_source_recolour(view_source *s, core_nodeset *scene)
 {
     const frame *f = s->kind == VIEW_IN_NODES ? s->node_arrays : s->f;
-    return f && rc_scene_colour(scene, f) == 0 ? 0 : -1;
+    return f && core_nodeset_colour(scene, f) == 0 ? 0 : -1;
 }

@@ -43,13 +43,13 @@ static int vdb_check_path(const char *pattern)
     return 0;
 }
 
-static int vdb_frame(const view_config *cfg, const rc_scene *scene, const char *path)
+static int vdb_frame(const view_config *cfg, const core_nodeset *scene, const char *path)
 {
     double voxel =
-        cfg->vdb_voxel > 0 ? cfg->vdb_voxel : rc_levelset_default_voxel(scene, VDB_MAX_VOXELS);
-    rc_levelset ls = {0};
+        cfg->vdb_voxel > 0 ? cfg->vdb_voxel : core_levelset_default_voxel(scene, VDB_MAX_VOXELS);
+    core_levelset ls = {0};
     double t1 = view_now();
-    int rc = rc_levelset_sample(scene, voxel, VDB_BAND, &ls);
+    int rc = core_levelset_sample(scene, voxel, VDB_BAND, &ls);
     if (rc) {
         fprintf(stderr, "blobcast-view: --vdb-out: %s: cannot sample the field: %s\n", path,
                 rc == -E2BIG ? "more than 2^31 voxels (raise --vdb-voxel)" : strerror(-rc));
@@ -66,7 +66,7 @@ static int vdb_frame(const view_config *cfg, const rc_scene *scene, const char *
                 "blobcast-view: %s: level set of %zu voxels (edge %g, band %g voxels; %u nodes, "
                 "%.0f ms)\n",
                 path, ls.count, ls.voxel, ls.band, scene->count, 1e3 * (t2 - t1));
-    rc_levelset_free(&ls);
+    core_levelset_free(&ls);
     return rc ? -1 : 0;
 }
 
@@ -77,7 +77,7 @@ int view_vdb_run(const view_config *cfg)
     view_source *src = NULL;
     if (view_source_open(&src, cfg))
         return CLI_EXIT_RUNTIME;
-    rc_scene *scene = rc_scene_create();
+    core_nodeset *scene = core_nodeset_create();
     scene->field = cfg->field;
     int many = nf_name_pattern(cfg->vdb_out) == 1;
     long limit = many ? cfg->frames : 1;
@@ -125,7 +125,7 @@ int view_vdb_run(const view_config *cfg)
     }
     status = CLI_EXIT_OK;
 done:
-    rc_scene_destroy(scene);
+    core_nodeset_destroy(scene);
     view_source_destroy(src);
     return status;
 }

@@ -4,7 +4,7 @@
  * endian), then W*H*channels float32 rows bottom to top. The reader checks every header
  * field and that the data is all there before it allocates; it accepts either byte order.
  */
-#include "image.h"
+#include "view_image.h"
 
 #include "xalloc.h"
 
@@ -47,17 +47,17 @@ static int png_write(const char *path, const uint8_t *px, int w, int h, png_uint
     return cl == 0 ? 0 : -EIO;
 }
 
-int rc_img_write_png_rgba(const char *path, const uint8_t *rgba, int width, int height)
+int view_img_write_png_rgba(const char *path, const uint8_t *rgba, int width, int height)
 {
     return png_write(path, rgba, width, height, PNG_FORMAT_RGBA, 0);
 }
 
-int rc_img_write_png_rgba_fast(const char *path, const uint8_t *rgba, int width, int height)
+int view_img_write_png_rgba_fast(const char *path, const uint8_t *rgba, int width, int height)
 {
     return png_write(path, rgba, width, height, PNG_FORMAT_RGBA, PNG_IMAGE_FLAG_FAST);
 }
 
-int rc_img_write_png_gray(const char *path, const uint8_t *gray, int width, int height)
+int view_img_write_png_gray(const char *path, const uint8_t *gray, int width, int height)
 {
     return png_write(path, gray, width, height, PNG_FORMAT_GRAY, 0);
 }
@@ -95,12 +95,12 @@ static int png_read(const char *path, uint8_t **out, int *w, int *h, png_uint_32
     return rc;
 }
 
-int rc_img_read_png_gray(const char *path, uint8_t **gray, int *width, int *height)
+int view_img_read_png_gray(const char *path, uint8_t **gray, int *width, int *height)
 {
     return png_read(path, gray, width, height, PNG_FORMAT_GRAY);
 }
 
-int rc_img_read_png_rgba(const char *path, uint8_t **rgba, int *width, int *height)
+int view_img_read_png_rgba(const char *path, uint8_t **rgba, int *width, int *height)
 {
     return png_read(path, rgba, width, height, PNG_FORMAT_RGBA);
 }
@@ -125,7 +125,7 @@ static float get_f32(const uint8_t *p, int little)
     return v;
 }
 
-int rc_img_write_pfm(const char *path, const float *data, int width, int height, int channels)
+int view_img_write_pfm(const char *path, const float *data, int width, int height, int channels)
 {
     if (!path || !data || !img_dims_ok(width, height) || (channels != 1 && channels != 3))
         return -EINVAL;
@@ -169,7 +169,7 @@ static int pfm_token(FILE *fp, char *buf, size_t cap)
     return n ? 0 : -1;
 }
 
-int rc_img_read_pfm(const char *path, float **data, int *width, int *height, int *channels)
+int view_img_read_pfm(const char *path, float **data, int *width, int *height, int *channels)
 {
     if (!path || !data || !width || !height || !channels)
         return -EINVAL;
@@ -233,7 +233,7 @@ out:
     return rc;
 }
 
-void rc_img_depth_to_gray(const float *depth, int width, int height, uint8_t *gray)
+void view_img_depth_to_gray(const float *depth, int width, int height, uint8_t *gray)
 {
     size_t n = (size_t)width * (size_t)height;
     float lo = INFINITY, hi = -INFINITY;
@@ -253,8 +253,8 @@ void rc_img_depth_to_gray(const float *depth, int width, int height, uint8_t *gr
     }
 }
 
-void rc_img_normal_to_rgba(const float *normal, const uint8_t *mask, int width, int height,
-                           uint8_t *rgba)
+void view_img_normal_to_rgba(const float *normal, const uint8_t *mask, int width, int height,
+                             uint8_t *rgba)
 {
     size_t n = (size_t)width * (size_t)height;
     for (size_t i = 0; i < n; i++) {

@@ -1,4 +1,4 @@
-/* test_core_scene: the scene (nodeset.h): adding nodes keeps bounds and the attribute range;
+/* test_core_nodeset: the scene (nodeset.h): adding nodes keeps bounds and the attribute range;
  * from a frame; the node-file loader (good file, header line, defaults for missing fields,
  * caller overrides, bad lines reported as FILE:LINE, a failed load leaves the scene empty);
  * the committed benchmark scene bench/scenes/poster100.csv loads as documented. */
@@ -25,11 +25,11 @@ static const char *write_file(const char *name, const char *text)
     return p;
 }
 
-static void bad(rc_scene *s, const char *name, const char *text, int line, const char *what)
+static void bad(core_nodeset *s, const char *name, const char *text, int line, const char *what)
 {
     char err[256] = "";
     const char *p = write_file(name, text);
-    int rc = rc_scene_load_nodes(s, p, -1, -1, err, sizeof err);
+    int rc = core_nodeset_load_nodes(s, p, -1, -1, err, sizeof err);
     char want[512];
     snprintf(want, sizeof want, "%s:%d: ", p, line);
     CHECK(rc == -EINVAL, "%s: expected -EINVAL, got %d", name, rc);
@@ -43,31 +43,31 @@ static void bad(rc_scene *s, const char *name, const char *text, int line, const
 int main(int argc, char **argv)
 {
     if (argc > 1 && strcmp(argv[1], "--help") == 0) {
-        printf("usage: test_core_scene\n");
+        printf("usage: test_core_nodeset\n");
         return 0;
     }
-    snprintf(dir, sizeof dir, "/tmp/test_core_scene.XXXXXX");
+    snprintf(dir, sizeof dir, "/tmp/test_core_nodeset.XXXXXX");
     if (!mkdtemp(dir))
         return 1;
-    rc_scene *s = rc_scene_create();
-    CHECK(s->count == 0 && s->field == RC_FIELD_BOUNDED, "fresh scene");
+    core_nodeset *s = core_nodeset_create();
+    CHECK(s->count == 0 && s->field == CORE_FIELD_BOUNDED, "fresh scene");
 
-    rc_scene_add(s, 1, 2, 3, 0.5f, 1, 7);
-    rc_scene_add(s, -1, 0, 3, 0.25f, 1, -2);
+    core_nodeset_add(s, 1, 2, 3, 0.5f, 1, 7);
+    core_nodeset_add(s, -1, 0, 3, 0.25f, 1, -2);
     CHECK(s->bounds_min[0] == -1.25f && s->bounds_max[0] == 1.5f, "x bounds %g %g",
           s->bounds_min[0], s->bounds_max[0]);
     CHECK(s->bounds_min[2] == 2.5f && s->bounds_max[2] == 3.5f, "z bounds");
     CHECK(s->attr_min == -2 && s->attr_max == 7, "attr range %g %g", s->attr_min, s->attr_max);
     for (int i = 0; i < 1000; i++)
-        rc_scene_add(s, (float)i, 0, 0, 1, 1, 0);
+        core_nodeset_add(s, (float)i, 0, 0, 1, 1, 0);
     CHECK(s->count == 1002 && s->capacity >= 1002, "grows: %u", s->count);
     CHECK(s->bounds_max[0] == 1000.0f, "bounds follow: %g", s->bounds_max[0]);
-    CHECK_NEAR(rc_iso_radius(0.45, 1, 0.3), 0.45 * sqrt(1 - sqrt(0.3)), 1e-15);
+    CHECK_NEAR(core_iso_radius(0.45, 1, 0.3), 0.45 * sqrt(1 - sqrt(0.3)), 1e-15);
     s->threshold = 0.3f;
-    CHECK_NEAR(rc_node_ball_radius(s, &s->nodes[0]), rc_iso_radius(0.5, 1, 0.3f), 1e-7);
-    s->field = RC_FIELD_CLASSIC;
-    CHECK_NEAR(rc_node_ball_radius(s, &s->nodes[0]), 0.5, 0);
-    s->field = RC_FIELD_BOUNDED;
+    CHECK_NEAR(core_node_ball_radius(s, &s->nodes[0]), core_iso_radius(0.5, 1, 0.3f), 1e-7);
+    s->field = CORE_FIELD_CLASSIC;
+    CHECK_NEAR(core_node_ball_radius(s, &s->nodes[0]), 0.5, 0);
+    s->field = CORE_FIELD_BOUNDED;
 
     /* from a frame */
     frame *f = frame_create(4);
@@ -80,7 +80,7 @@ int main(int argc, char **argv)
     f->nodes[1] = (frame_node){2, 0, 0, 0.5f};
     sp[0] = 3;
     sp[1] = 5;
-    rc_scene_from_frame(s, f);
+    core_nodeset_from_frame(s, f);
     CHECK(s->count == 2 && s->threshold == 0.25f && s->nodes[1].s == 2.0f &&
               s->nodes[1].attr == 5 && s->nodes[1].r == 0.5f,
           "from frame");
@@ -96,9 +96,9 @@ int main(int argc, char **argv)
                                            "  1.5, -2 ,3e-1 # trailing comment\n"
                                            "1,2,3,0.75\r\n"
                                            "4,5,6,0.1,0.5\n");
-    CHECK(rc_scene_load_nodes(s, p, -1, -1, err, sizeof err) == 0, "good file: %s", err);
+    CHECK(core_nodeset_load_nodes(s, p, -1, -1, err, sizeof err) == 0, "good file: %s", err);
     CHECK(s->count == 4, "4 nodes, got %u", s->count);
-    CHECK(s->threshold == 0.2f && s->field == RC_FIELD_CLASSIC, "header T %g field %d",
+    CHECK(s->threshold == 0.2f && s->field == CORE_FIELD_CLASSIC, "header T %g field %d",
           s->threshold, s->field);
     CHECK(s->nodes[1].x == 1.5f && s->nodes[1].y == -2.0f && s->nodes[1].z == 0.3f, "values");
     CHECK(s->nodes[0].r == 0.5f && s->nodes[0].s == 2.0f, "defaults from the header: r %g s %g",
@@ -107,7 +107,7 @@ int main(int argc, char **argv)
     CHECK(s->nodes[3].r == 0.1f && s->nodes[3].s == 0.5f, "radius and strength from the line");
     CHECK(s->bounds_max[2] == 6.1f, "bounds after load %g", s->bounds_max[2]);
     /* the caller overrides the header */
-    CHECK(rc_scene_load_nodes(s, p, 0.4f, 2.0f, err, sizeof err) == 0, "override");
+    CHECK(core_nodeset_load_nodes(s, p, 0.4f, 2.0f, err, sizeof err) == 0, "override");
     CHECK(s->threshold == 0.4f && s->nodes[0].r == 2.0f && s->nodes[2].r == 0.75f,
           "caller T %g R %g, line radius kept %g", s->threshold, s->nodes[0].r, s->nodes[2].r);
     unlink(p);
@@ -115,7 +115,7 @@ int main(int argc, char **argv)
      * apart), strength 1, threshold unchanged */
     s->threshold = 0.35f;
     p = write_file("plain.csv", "1,1,1\n2,2,2\n");
-    CHECK(rc_scene_load_nodes(s, p, -1, -1, err, sizeof err) == 0, "plain file");
+    CHECK(core_nodeset_load_nodes(s, p, -1, -1, err, sizeof err) == 0, "plain file");
     CHECK(s->count == 2 && s->nodes[0].r == (float)(2.0 * sqrt(3.0)) && s->nodes[0].s == 1.0f &&
               s->threshold == 0.35f,
           "defaults r %g (want %g) s %g T %g", s->nodes[0].r, 2.0 * sqrt(3.0), s->nodes[0].s,
@@ -133,7 +133,7 @@ int main(int argc, char **argv)
     bad(s, "b9.csv", "0,0,0\n1 2 3\n", 2, "unexpected");
     bad(s, "b10.csv", "0,0,nan\n", 1, "not a finite");
     bad(s, "b11.csv", "# field=weird\n", 1, "bounded or classic");
-    CHECK(rc_scene_load_nodes(s, "/nonexistent/x.csv", -1, -1, err, sizeof err) == -ENOENT,
+    CHECK(core_nodeset_load_nodes(s, "/nonexistent/x.csv", -1, -1, err, sizeof err) == -ENOENT,
           "missing file: -ENOENT");
     CHECK(strstr(err, "/nonexistent/x.csv") != NULL, "message names the file: %s", err);
 
@@ -141,22 +141,22 @@ int main(int argc, char **argv)
     const char *src = getenv("BLOBCAST_SRC");
     char pp[1024];
     snprintf(pp, sizeof pp, "%s/bench/scenes/poster100.csv", src ? src : ".");
-    int rc = rc_scene_load_nodes(s, pp, -1, -1, err, sizeof err);
+    int rc = core_nodeset_load_nodes(s, pp, -1, -1, err, sizeof err);
     CHECK(rc == 0, "poster100.csv loads: %s", err);
     CHECK(s->count == 100, "poster100 has 100 nodes: %u", s->count);
-    CHECK(s->threshold == 0.3f && s->field == RC_FIELD_BOUNDED, "poster100 T %g", s->threshold);
+    CHECK(s->threshold == 0.3f && s->field == CORE_FIELD_BOUNDED, "poster100 T %g", s->threshold);
     int outside = 0, wrong_r = 0;
     for (uint32_t i = 0; i < s->count; i++) {
-        const rc_node *n = &s->nodes[i];
+        const core_node *n = &s->nodes[i];
         outside += n->x * n->x + n->y * n->y + n->z * n->z > 1.0f + 1e-5f;
         wrong_r += n->r != 0.45f || n->s != 1.0f;
     }
     CHECK(outside == 0 && wrong_r == 0, "poster100: %d outside the unit ball, %d wrong R/s",
           outside, wrong_r);
-    rc_scene_clear(s);
+    core_nodeset_clear(s);
     CHECK(s->count == 0 && s->bounds_max[0] == 0.0f, "clear");
-    rc_scene_destroy(s);
-    rc_scene_destroy(NULL);
+    core_nodeset_destroy(s);
+    core_nodeset_destroy(NULL);
     rmdir(dir);
-    return test_finish("test_core_scene");
+    return test_finish("test_core_nodeset");
 }

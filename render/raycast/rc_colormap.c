@@ -2,9 +2,9 @@
  *
  * Maps are piecewise linear between a few control colours in sRGB; nine points are enough
  * for viridis to stay within a couple of 8-bit steps of the full table. */
-#include "colormap.h"
+#include "rc_colormap.h"
 
-#include "font.h"
+#include "rc_font.h"
 #include "xalloc.h"
 
 #include <math.h>

@@ -1,7 +1,7 @@
 /* font.c: the 5x7 label font (font.h). Each glyph is written as seven rows of '#' and '.',
  * left to right, so that the table can be read and corrected by eye; it is turned into bit
  * rows on first use. Designed for this project. */
-#include "font.h"
+#include "rc_font.h"
 
 #include <string.h>
 
