@@ -242,11 +242,21 @@ double view_pixel_estimate(int width, int height);
 /* 0 when --size fits --max-memory, else -1 with a one-line message in msg. */
 int view_size_over_memory(const view_config *cfg, char *msg, size_t len);
 
+/* Writes one file per frame of the source (or one file, when pattern holds no %d-style
+ * number): write gets each frame's node set and the path, its number from pattern. opt
+ * names the option in messages. Returns how many were written (>= 1), or -1 after a
+ * one-line message (the source failed, no frame came, a write failed). For --mesh-out and
+ * --vdb-out. */
+typedef int (*view_frame_writer)(const view_config *cfg, const core_nodeset *scene,
+                                 const char *path);
+long view_write_frames(const view_config *cfg, const char *pattern, const char *opt,
+                       view_frame_writer write);
 /* --mesh-out: writes the surface of each of the source's frames as a mesh (marching cubes,
  * no GL), one file per frame when the name holds a %d-style number. Returns the exit
  * status (CLI_EXIT_OK or CLI_EXIT_RUNTIME). */
 int view_mesh_run(const view_config *cfg);
-/* --vdb-out: every frame's field as an OpenVDB level set (view_vdb.c), no GL. 0 or -1. */
+/* --vdb-out: every frame's field as an OpenVDB level set (view_vdb.c), no GL. Returns the
+ * exit status. */
 int view_vdb_run(const view_config *cfg);
 
 #endif

@@ -54,19 +54,19 @@ static int mesh_frame(const view_config *cfg, const core_nodeset *scene, const c
     return rc ? -1 : 0;
 }
 
-int view_mesh_run(const view_config *cfg)
+long view_write_frames(const view_config *cfg, const char *pattern, const char *opt,
+                       view_frame_writer write)
 {
     view_source *src = NULL;
     if (view_source_open(&src, cfg))
-        return CLI_EXIT_RUNTIME;
+        return -1;
     core_nodeset *scene = core_nodeset_create();
     scene->field = cfg->field;
-    int many = nf_name_pattern(cfg->mesh_out) == 1;
+    int many = nf_name_pattern(pattern) == 1;
     long limit = many ? cfg->frames : 1; /* -1: until the source ends; 0: until interrupted */
     if (limit < 0 && view_source_count(src) == 0 && !view_source_is_live(src))
         limit = 0;
-    int status = CLI_EXIT_RUNTIME;
-    long written = 0;
+    long written = 0, result = -1;
     double t0 = view_now();
     char path[4096];
     while (!view_stop && (limit <= 0 || written < limit)) {
@@ -79,7 +79,7 @@ int view_mesh_run(const view_config *cfg)
             break;
         if (got == VIEW_NEXT_NONE) {
             if (view_now() - t0 > cfg->timeout_s) {
-                fprintf(stderr, "blobcast-view: --mesh-out: timed out: no frame in %.1f s\n",
+                fprintf(stderr, "blobcast-view: %s: timed out: no frame in %.1f s\n", opt,
                         cfg->timeout_s);
                 goto done;
             }
@@ -92,25 +92,33 @@ int view_mesh_run(const view_config *cfg)
                        : cfg->input == VIEW_IN_RING ? info.seq
                                                     : 0;
         if (!many)
-            snprintf(path, sizeof path, "%s", cfg->mesh_out);
-        else if (nf_name_expand(cfg->mesh_out, num, path, sizeof path) != 0) {
-            fprintf(stderr, "blobcast-view: --mesh-out: the name is too long\n");
+            snprintf(path, sizeof path, "%s", pattern);
+        else if (nf_name_expand(pattern, num, path, sizeof path) != 0) {
+            fprintf(stderr, "blobcast-view: %s: the name is too long\n", opt);
             goto done;
         }
-        if (mesh_frame(cfg, scene, path) != 0)
+        if (write(cfg, scene, path) != 0)
             goto done;
         written++;
     }
     if (written == 0) {
-        fprintf(stderr, "blobcast-view: --mesh-out: the source has no frame\n");
+        fprintf(stderr, "blobcast-view: %s: the source has no frame\n", opt);
         goto done;
     }
-    status = CLI_EXIT_OK;
-    if (many && !cfg->quiet)
-        fprintf(stderr, "blobcast-view: --mesh-out: %ld mesh%s written%s\n", written,
-                written == 1 ? "" : "es", view_stop ? " (interrupted)" : "");
+    result = written;
 done:
     core_nodeset_destroy(scene);
     view_source_destroy(src);
-    return status;
+    return result;
+}
+
+int view_mesh_run(const view_config *cfg)
+{
+    long written = view_write_frames(cfg, cfg->mesh_out, "--mesh-out", mesh_frame);
+    if (written < 0)
+        return CLI_EXIT_RUNTIME;
+    if (nf_name_pattern(cfg->mesh_out) == 1 && !cfg->quiet)
+        fprintf(stderr, "blobcast-view: --mesh-out: %ld mesh%s written%s\n", written,
+                written == 1 ? "" : "es", view_stop ? " (interrupted)" : "");
+    return CLI_EXIT_OK;
 }

@@ -74,58 +74,6 @@ int view_vdb_run(const view_config *cfg)
 {
     if (vdb_check_path(cfg->vdb_out))
         return CLI_EXIT_RUNTIME;
-    view_source *src = NULL;
-    if (view_source_open(&src, cfg))
-        return CLI_EXIT_RUNTIME;
-    core_nodeset *scene = core_nodeset_create();
-    scene->field = cfg->field;
-    int many = nf_name_pattern(cfg->vdb_out) == 1;
-    long limit = many ? cfg->frames : 1;
-    if (limit < 0 && view_source_count(src) == 0 && !view_source_is_live(src))
-        limit = 0;
-    int status = CLI_EXIT_RUNTIME;
-    long written = 0;
-    double t0 = view_now();
-    char path[4096];
-    while (!view_stop && (limit <= 0 || written < limit)) {
-        view_frame_info info;
-        memset(&info, 0, sizeof info);
-        int got = view_source_next(src, scene, &info, 50);
-        if (got < 0)
-            goto done;
-        if (got == VIEW_NEXT_END)
-            break;
-        if (got == VIEW_NEXT_NONE) {
-            if (view_now() - t0 > cfg->timeout_s) {
-                fprintf(stderr, "blobcast-view: --vdb-out: timed out: no frame in %.1f s\n",
-                        cfg->timeout_s);
-                goto done;
-            }
-            continue;
-        }
-        t0 = view_now();
-        if (cfg->field_set || cfg->input != VIEW_IN_NODES)
-            scene->field = cfg->field;
-        uint64_t num = cfg->input == VIEW_IN_REPLAY ? info.index
-                       : cfg->input == VIEW_IN_RING ? info.seq
-                                                    : 0;
-        if (!many)
-            snprintf(path, sizeof path, "%s", cfg->vdb_out);
-        else if (nf_name_expand(cfg->vdb_out, num, path, sizeof path) != 0) {
-            fprintf(stderr, "blobcast-view: --vdb-out: the name is too long\n");
-            goto done;
-        }
-        if (vdb_frame(cfg, scene, path) != 0)
-            goto done;
-        written++;
-    }
-    if (written == 0) {
-        fprintf(stderr, "blobcast-view: --vdb-out: the source has no frame\n");
-        goto done;
-    }
-    status = CLI_EXIT_OK;
-done:
-    core_nodeset_destroy(scene);
-    view_source_destroy(src);
-    return status;
+    return view_write_frames(cfg, cfg->vdb_out, "--vdb-out", vdb_frame) < 0 ? CLI_EXIT_RUNTIME
+                                                                          : CLI_EXIT_OK;
 }
