@@ -290,6 +290,12 @@ static void test_counts(void)
     memset(w + RHO_DESC, 'a', FRAME_NAME_MAX);
     expect_decode(w, len, FRAME_E_ARRAY, "array name without its NUL");
     memcpy(w, buf, len);
+    w[RHO_DESC + 12] = 'x';
+    expect_decode(w, len, FRAME_E_ARRAY, "a byte after the name's NUL");
+    memcpy(w, buf, len);
+    w[RHO_DESC + FRAME_NAME_MAX + 10] = 'x';
+    expect_decode(w, len, FRAME_E_ARRAY, "a byte after the unit's NUL");
+    memcpy(w, buf, len);
     memcpy(w + RHO_DESC, "velocity", 9);
     expect_decode(w, len, FRAME_E_ARRAY, "two arrays named velocity");
     memcpy(w, buf, len);

@@ -541,6 +541,19 @@ int frame_decode_header(frame_header *h, const void *buf, size_t len)
     return frame_header_check(h);
 }
 
+/* 1 when the n bytes at p hold a string and NUL padding: a NUL, and only NULs after the
+ * first (so that a decoded frame re-encodes to the same bytes). */
+static int zero_padded(const unsigned char *p, size_t n)
+{
+    size_t len = strnlen((const char *)p, n);
+    if (len == n)
+        return 0;
+    for (size_t i = len; i < n; i++)
+        if (p[i])
+            return 0;
+    return 1;
+}
+
 /* Reads the descriptors in place and checks them against the header: names, units and
  * component counts allowed, no name twice, components adding up to array_floats and the
  * lengths to len. d receives the arrays' names, units and counts, data left NULL. */
@@ -561,7 +574,8 @@ static int wire_arrays(const unsigned char *b, size_t len, const frame_header *h
         memcpy(&c, p + FRAME_NAME_MAX + FRAME_UNIT_MAX, 2);
         memcpy(&fl, p + FRAME_NAME_MAX + FRAME_UNIT_MAX + 2, 2);
         memcpy(&res, p + FRAME_NAME_MAX + FRAME_UNIT_MAX + 4, 4);
-        if (d[k].name[FRAME_NAME_MAX - 1] || d[k].unit[FRAME_UNIT_MAX - 1] ||
+        if (!zero_padded((const unsigned char *)d[k].name, FRAME_NAME_MAX) ||
+            !zero_padded((const unsigned char *)d[k].unit, FRAME_UNIT_MAX) ||
             !frame_array_name_ok(d[k].name) || !unit_ok(d[k].unit) || c < 1 ||
             c > FRAME_ARRAY_MAX_COMPONENTS || fl != 0 || res != 0)
             return FRAME_E_ARRAY;
