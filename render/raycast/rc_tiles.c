@@ -327,11 +327,10 @@ void rc_tiles_build_into(rc_tiles *t, const core_node *nodes, const float *ball,
                             .cnt = t->fill + q * ntile};
     run_two(bin_count, jobs, two);
 
-    /* the suffix minimum of the entry keys, the prefix maximum of the exit keys */
+    /* the suffix minimum of the entry keys (the exit keys' prefix maximum is taken per tile,
+     * after the fill) */
     for (uint32_t k = m; k-- > 1;)
         t->kin[k - 1] = t->kin[k - 1] < t->kin[k] ? t->kin[k - 1] : t->kin[k];
-    for (uint32_t k = 1; k < m; k++)
-        t->kout[k] = t->kout[k] > t->kout[k - 1] ? t->kout[k] : t->kout[k - 1];
 
     /* offsets (exclusive prefix sum), the non-empty tiles, and each share's cursors: the
      * first share's entries of a tile before the second's, so the tile keeps the order */
@@ -359,6 +358,17 @@ void rc_tiles_build_into(rc_tiles *t, const core_node *nodes, const float *ball,
     if (exit_keys)
         grow((void **)&t->exit_key, &t->exit_cap, total + 1, sizeof *t->exit_key);
     run_two(bin_fill, jobs, two);
+    /* Each tile's exit keys, its own balls' in the list's order, become their prefix maximum
+     * over that list: the walk from the list's end needs a bound of the exit of an entry and
+     * of every earlier entry of the same list, not of every ball earlier in the sort. Over
+     * the whole sort (the bound before) the largest exit key anywhere on the screen in front
+     * of a ball raised its bound; with kernels, whose reach differs from node to node, that
+     * kept the exit walk scanning balls that end before the exit found. */
+    if (exit_keys)
+        for (size_t j = 0; j < ntile; j++)
+            for (uint32_t p = t->off[j] + 1; p < t->off[j + 1]; p++)
+                t->exit_key[p] =
+                    t->exit_key[p] > t->exit_key[p - 1] ? t->exit_key[p] : t->exit_key[p - 1];
 }
 
 void rc_tiles_free(rc_tiles *t)
