@@ -258,11 +258,25 @@ static void check_binning(const core_nodeset *s, const core_camera *c, int size)
     rc_tiles t = {0};
     rc_tiles_build(&t, s->nodes, ball, order, n, c->eye, &v, c->width, c->height, size, 1);
     long order_bad = 0, key_bad = 0, list_bad = 0, missing = 0, bound_bad = 0, pairs = 0;
+    long exit_loose = 0, exit_short = 0;
     uint32_t ne = 0;
     for (int j = 0; j < t.nx * t.ny; j++) {
         uint32_t a = t.off[j], b = t.off[j + 1];
         if (a < b)
             list_bad += ne >= t.nonempty || t.list[ne++] != (uint32_t)j;
+        /* the exit key: the largest over this tile's list up to the entry of each ball's own
+         * |p - eye| + rho (rc_tiles.c's, with its slack), not more (a maximum over the whole
+         * sort would be more wherever a ball of another tile has a larger one), not less */
+        double run = 0.0;
+        for (uint32_t e = a; e < b; e++) {
+            const core_node *nd = &s->nodes[t.entry[2 * e]];
+            double ex = nd->x - c->eye[0], ey = nd->y - c->eye[1], ez = nd->z - c->eye[2];
+            double dist = sqrt(ex * ex + ey * ey + ez * ez), rho = ball[t.entry[2 * e]];
+            double own = dist + rho + 1e-5 * (dist + rho);
+            run = e == a || own > run ? own : run;
+            exit_loose += t.exit_key[e] > run * (1.0 + 1e-6);
+            exit_short += t.exit_key[e] < run * (1.0 - 1e-6);
+        }
         for (uint32_t e = a + 1; e < b; e++) {
             float k0, k1;
             memcpy(&k0, &t.entry[2 * (e - 1) + 1], 4);
@@ -299,6 +313,10 @@ static void check_binning(const core_nodeset *s, const core_camera *c, int size)
           "non-empty tiles listed, got %ld out of order, %ld keys decreasing, %ld list errors "
           "(%u entries, %u tiles)",
           size, order_bad, key_bad, list_bad, t.entries, t.nonempty);
+    CHECK(exit_loose == 0 && exit_short == 0,
+          "tiles %d: expected each exit key the prefix maximum of its own tile's list, got %ld "
+          "above it and %ld below (%u entries)",
+          size, exit_loose, exit_short, t.entries);
     CHECK(pairs > 1000 && missing == 0 && bound_bad == 0,
           "tiles %d: expected every met (pixel, ball) listed with key <= t0 and exit key >= t1 "
           "over %ld pairs, got %ld missing and %ld bounds wrong",
@@ -438,6 +456,11 @@ int main(void)
         check_binning(s, &cb, 8);
         check_binning(s, &cb, 16);
         check_room(s, &cb, 8);
+        /* again with radii that differ from node to node (every third node's R x 1.6), where
+         * the sort's order is not the exit keys' order: the exit keys per tile */
+        for (uint32_t i = 0; i < s->count; i += 3)
+            s->nodes[i].r *= 1.6f;
+        check_binning(s, &cb, 8);
         core_nodeset_destroy(s);
         rc_renderer_destroy(r);
     }
