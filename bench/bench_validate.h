@@ -67,6 +67,18 @@ void section_kernel(void);
 void section_study(void);
 void section_causes(void);
 void section_rest(void);
+
+/* bench_validate_fastest.c: the rest tank's speed percentiles and fastest particles, one
+ * sample (a row of each CSV; header once per file). */
+typedef struct rest_speed_pct {
+    float p50, p90, p99, p999, max;
+    uint32_t above; /* particles faster than 5 mm/s */
+} rest_speed_pct;
+void rest_fastest_header(FILE *speeds, FILE *fastest);
+void rest_fastest_sample(FILE *speeds, FILE *fastest, const sph_world *w, rest_speed_pct *out);
+/* Every fluid particle's t, index, x, v, rho, p and a, one CSV block (validate-rest-state.csv:
+ * at 1 s, 2 s and the end). */
+void rest_dump_state(FILE *f, const sph_world *w);
 void section_speed(void);
 void section_identical(void);
 

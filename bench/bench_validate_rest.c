@@ -211,6 +211,11 @@ void section_rest(void)
         perror(csv ? ppath : path);
         exit(CLI_EXIT_RUNTIME);
     }
+    char spath[1024], fpath[1024];
+    FILE *speeds = result_open("validate-rest-speeds.csv", spath, sizeof spath),
+         *fastest = result_open("validate-rest-fastest.csv", fpath, sizeof fpath),
+         *state = result_open("validate-rest-state.csv", fpath, sizeof fpath);
+    rest_fastest_header(speeds, fastest);
     fprintf(csv, "model,t,height_ratio,rho_err,rho_err_wall,p_err,p_err_wall,p_err_boundary,"
                  "guard_hits,guard_particles,energy,max_speed,rms_speed,p_layer_worst,"
                  "p_layer_worst_d,p_layer_q1,p_layer_q2,p_layer_q3,p_layer_floor,p_particle_rel\n");
@@ -231,6 +236,8 @@ void section_rest(void)
                lay_at_d[4] = {0, 0, 0, 0}, part_after1 = 0.0, vmax_after2 = 0.0,
                fit0[5] = {0.0, 0.0, 0.0, 0.0, 0.0};
         int lay_slabs = 0;
+        rest_speed_pct pc2 = {0}, pc;
+        float p99_after2 = 0.0f;
         sph_rest_stats st;
         /* after 1 s: the largest pressure error, the least-squares slope of the height, and
          * the largest speed at 2 s */
@@ -252,6 +259,14 @@ void section_rest(void)
             double rms = sqrt(2.0 * sph_world_kinetic_energy(w) / ((double)w->n * w->params.mass));
             rest_layer_stats ls;
             rest_layers(w, &ref, H, &ls);
+            rest_fastest_sample(speeds, fastest, w, &pc);
+            if (fabs(w->time - 2.0) < 1e-3)
+                pc2 = pc;
+            if (!m && (fabs(w->time - 1.0) < 1e-3 || fabs(w->time - 2.0) < 1e-3 ||
+                       (q == nq && w->time > 2.0 + 1e-3)))
+                rest_dump_state(state, w);
+            if (w->time >= 2.0 - 1e-6)
+                p99_after2 = fmaxf(p99_after2, pc.p99);
             fprintf(csv,
                     "%s,%.3f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%llu,%u,%.6g,%.5f,%.5f,%.5f,%.4f,%.5f,"
                     "%.5f,%.5f,%.5f,%.5f\n",
@@ -304,6 +319,11 @@ void section_rest(void)
             (double)w->params.h, lay_slabs, lay_after1, lay_d, lay_t, lay_at[0], lay_at[1],
             lay_at[2], lay_at[3], lay_at_d[0], lay_at_d[1], lay_at_d[2], lay_at_d[3], part_after1,
             vmax_after2, 100.0 * slope0);
+        say("rest %-6s speed percentiles at 2 s over the %u fluid particles: 50 %% %.3g, 90 %% "
+            "%.3g, 99 %% %.3g, 99.9 %% %.3g m/s, max %.3g m/s, %u particles above 5 mm/s; the "
+            "largest 99th percentile from 2 s on %.3g m/s\n",
+            sph_model_name(model), w->n, (double)pc2.p50, (double)pc2.p90, (double)pc2.p99,
+            (double)pc2.p999, (double)pc2.max, pc2.above, (double)p99_after2);
         float fx[3] = {0, 0, 0}, vmax = -1.0f;
         for (uint32_t i = 0; i < w->n; i++) {
             const float *v = w->v + 3 * (size_t)i;
@@ -337,7 +357,12 @@ void section_rest(void)
             (double)sph_world_max_speed(w));
         sph_world_destroy(w);
         fprintf(csv, "\n\n");
+        fprintf(speeds, "\n\n");
+        fprintf(fastest, "\n\n");
     }
+    fclose(speeds);
+    fclose(state);
+    fclose(fastest);
     fclose(csv);
     fclose(prof);
     /* Height against time; density and pressure against depth at the end (index 0-2: WCSPH
