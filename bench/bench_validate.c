@@ -159,11 +159,12 @@ sph_world *make_world(const char *scene_or_json, int is_json, sph_model model, u
     }
     if (sc.pack > 0)
         say("packed %u particles: %d pseudo-steps (jitter %.2f s), kernel sum's spread (RMS) "
-            "%.4f -> %.4f, largest |a| / g of the run's balance %.4f -> %.4f (at %.1f s deep, %.1f s from a wall), last speed %.2g, "
+            "%.4f -> %.4f, largest |a| / g of the run's balance %.4f -> %.4f (at %.1f s deep, %.1f "
+            "s from a wall), last speed %.2g, "
             "largest move %.2f s, %llu list builds, %.2f s CPU, %.2f s wall (load average %s)\n",
             w->n, pst.iterations, (double)sc.pack_jitter, pst.c_sd0, pst.c_sd, pst.acc0, pst.acc,
-            pst.acc_depth, pst.acc_wall, pst.speed, pst.disp_max, (unsigned long long)pst.rebuilds, pst.cpu_s, pst.wall_s,
-            load_average());
+            pst.acc_depth, pst.acc_wall, pst.speed, pst.disp_max, (unsigned long long)pst.rebuilds,
+            pst.cpu_s, pst.wall_s, load_average());
     return w;
 }
 
@@ -202,6 +203,7 @@ knobs study_knobs; /* --alpha, --integrator ...: the study's and the rest run's 
 double rest_seconds = 3.0;
 double rest_relax_seconds, rest_relax_rate;
 int rest_no_muller;             /* --no-muller: the WCSPH rest run only */
+int rest_state;                 /* --rest-state: validate-rest-state.csv */
 uint32_t rest_particles = 8000; /* --rest-particles N */
 uint32_t study_counts[8] = {2000, 8000};
 int study_nres = 2;
@@ -235,6 +237,8 @@ static void usage(FILE *f)
                "            --wall-layers L, --settle RATE,UNTIL (velocity damping while\n"
                "            t < UNTIL), --label NAME; these knobs also apply to rest and speed;\n"
                "            --no-muller: rest without the seed's model; --rest-particles N;\n"
+               "            --rest-state: every fluid particle's state at 1 s, 2 s and the\n"
+               "            end in validate-rest-state.csv (1 MB a block at 8k);\n"
                "            --relax S,RATE: the rest tank first settles S s with damping RATE,\n"
                "            then its velocities are zeroed and its clock restarts;\n"
                "            --pack STEPS[,JITTER]: the still blocks start from a packed\n"
@@ -333,6 +337,8 @@ int main(int argc, char **argv)
             rest_particles = (uint32_t)atoi(argv[++i]);
         } else if (!strcmp(argv[i], "--no-muller")) {
             rest_no_muller = 1;
+        } else if (!strcmp(argv[i], "--rest-state")) {
+            rest_state = 1;
         } else if (!strcmp(argv[i], "--uniform-start")) {
             study_knobs.uniform_start = 1;
         } else if (i + 1 < argc && !strcmp(argv[i], "--label")) {

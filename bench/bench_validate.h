@@ -42,6 +42,7 @@ extern knobs study_knobs; /* --alpha, --integrator ...: the study's and the rest
 extern double rest_seconds;
 extern double rest_relax_seconds, rest_relax_rate; /* --relax S,RATE; 0 = none */
 extern int rest_no_muller;
+extern int rest_state; /* --rest-state */
 extern uint32_t rest_particles;
 extern uint32_t study_counts[8];
 extern int study_nres;
@@ -76,8 +77,8 @@ typedef struct rest_speed_pct {
 } rest_speed_pct;
 void rest_fastest_header(FILE *speeds, FILE *fastest);
 void rest_fastest_sample(FILE *speeds, FILE *fastest, const sph_world *w, rest_speed_pct *out);
-/* Every fluid particle's t, index, x, v, rho, p and a, one CSV block (validate-rest-state.csv:
- * at 1 s, 2 s and the end). */
+/* Every fluid particle's t, index, x, v, rho, p and a, one CSV block (validate-rest-state.csv
+ * with --rest-state: at 1 s, 2 s and the end). */
 void rest_dump_state(FILE *f, const sph_world *w);
 void section_speed(void);
 void section_identical(void);

@@ -10,6 +10,7 @@
  * flat free surface: the surface's kernel truncation), its density error, its
  * acceleration in g and its velocity's direction (the vertical component over the speed). */
 #include "bench_validate.h"
+#include "xalloc.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -39,11 +40,13 @@ void rest_fastest_header(FILE *speeds, FILE *fastest)
 void rest_fastest_sample(FILE *speeds, FILE *fastest, const sph_world *w, rest_speed_pct *out)
 {
     const uint32_t n = w->n;
-    float *sp = malloc((size_t)n * sizeof *sp);
+    if (out)
+        *out = (rest_speed_pct){0};
+    if (!n)
+        return;
+    float *sp = xmalloc_array(n, sizeof *sp);
     uint32_t top[REST_FASTEST];
     int ntop = 0;
-    if (!sp)
-        exit(CLI_EXIT_RUNTIME);
     float ytop = -INFINITY;
     for (uint32_t i = 0; i < n; i++) {
         const float *v = w->v + 3 * (size_t)i;
@@ -118,12 +121,10 @@ void rest_dump_state(FILE *f, const sph_world *w)
 {
     fprintf(f, "t,index,x,y,z,vx,vy,vz,rho,p,ax,ay,az\n");
     for (uint32_t i = 0; i < w->n; i++) {
-        const float *x = w->x + 3 * (size_t)i, *v = w->v + 3 * (size_t)i,
-                    *a = w->a + 3 * (size_t)i;
+        const float *x = w->x + 3 * (size_t)i, *v = w->v + 3 * (size_t)i, *a = w->a + 3 * (size_t)i;
         fprintf(f, "%.3f,%u,%.7g,%.7g,%.7g,%.6g,%.6g,%.6g,%.7g,%.6g,%.5g,%.5g,%.5g\n", w->time, i,
-                (double)x[0], (double)x[1], (double)x[2], (double)v[0], (double)v[1],
-                (double)v[2], (double)w->rho[i], (double)w->p[i], (double)a[0], (double)a[1],
-                (double)a[2]);
+                (double)x[0], (double)x[1], (double)x[2], (double)v[0], (double)v[1], (double)v[2],
+                (double)w->rho[i], (double)w->p[i], (double)a[0], (double)a[1], (double)a[2]);
     }
     fprintf(f, "\n\n");
     fflush(f);

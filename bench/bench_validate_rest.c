@@ -180,8 +180,9 @@ static void rest_layers(const sph_world *w, const rest_ref *r, double H, rest_la
 static void rest_relax(sph_world *w)
 {
     if (w->params.gravity_ramp > rest_relax_seconds) {
-        fprintf(stderr, "blobcast-bench-validate: --relax %.3g s is shorter than the gravity "
-                        "ramp (%.3g s)\n",
+        fprintf(stderr,
+                "blobcast-bench-validate: --relax %.3g s is shorter than the gravity "
+                "ramp (%.3g s)\n",
                 rest_relax_seconds, (double)w->params.gravity_ramp);
         exit(CLI_EXIT_USAGE);
     }
@@ -214,7 +215,7 @@ void section_rest(void)
     char spath[1024], fpath[1024];
     FILE *speeds = result_open("validate-rest-speeds.csv", spath, sizeof spath),
          *fastest = result_open("validate-rest-fastest.csv", fpath, sizeof fpath),
-         *state = result_open("validate-rest-state.csv", fpath, sizeof fpath);
+         *state = rest_state ? result_open("validate-rest-state.csv", fpath, sizeof fpath) : NULL;
     rest_fastest_header(speeds, fastest);
     fprintf(csv, "model,t,height_ratio,rho_err,rho_err_wall,p_err,p_err_wall,p_err_boundary,"
                  "guard_hits,guard_particles,energy,max_speed,rms_speed,p_layer_worst,"
@@ -237,6 +238,7 @@ void section_rest(void)
                fit0[5] = {0.0, 0.0, 0.0, 0.0, 0.0};
         int lay_slabs = 0;
         rest_speed_pct pc2 = {0}, pc;
+        int have2 = 0; /* the run reached 2 s */
         float p99_after2 = 0.0f;
         sph_rest_stats st;
         /* after 1 s: the largest pressure error, the least-squares slope of the height, and
@@ -261,9 +263,10 @@ void section_rest(void)
             rest_layers(w, &ref, H, &ls);
             rest_fastest_sample(speeds, fastest, w, &pc);
             if (fabs(w->time - 2.0) < 1e-3)
-                pc2 = pc;
-            if (!m && (fabs(w->time - 1.0) < 1e-3 || fabs(w->time - 2.0) < 1e-3 ||
-                       (q == nq && w->time > 2.0 + 1e-3)))
+                pc2 = pc, have2 = 1;
+            if (state && !m &&
+                (fabs(w->time - 1.0) < 1e-3 || fabs(w->time - 2.0) < 1e-3 ||
+                 (q == nq && fabs(w->time - 1.0) >= 1e-3 && fabs(w->time - 2.0) >= 1e-3)))
                 rest_dump_state(state, w);
             if (w->time >= 2.0 - 1e-6)
                 p99_after2 = fmaxf(p99_after2, pc.p99);
@@ -319,11 +322,12 @@ void section_rest(void)
             (double)w->params.h, lay_slabs, lay_after1, lay_d, lay_t, lay_at[0], lay_at[1],
             lay_at[2], lay_at[3], lay_at_d[0], lay_at_d[1], lay_at_d[2], lay_at_d[3], part_after1,
             vmax_after2, 100.0 * slope0);
-        say("rest %-6s speed percentiles at 2 s over the %u fluid particles: 50 %% %.3g, 90 %% "
-            "%.3g, 99 %% %.3g, 99.9 %% %.3g m/s, max %.3g m/s, %u particles above 5 mm/s; the "
-            "largest 99th percentile from 2 s on %.3g m/s\n",
-            sph_model_name(model), w->n, (double)pc2.p50, (double)pc2.p90, (double)pc2.p99,
-            (double)pc2.p999, (double)pc2.max, pc2.above, (double)p99_after2);
+        if (have2)
+            say("rest %-6s speed percentiles at 2 s over the %u fluid particles: 50 %% %.3g, 90 %% "
+                "%.3g, 99 %% %.3g, 99.9 %% %.3g m/s, max %.3g m/s, %u particles above 5 mm/s; the "
+                "largest 99th percentile from 2 s on %.3g m/s\n",
+                sph_model_name(model), w->n, (double)pc2.p50, (double)pc2.p90, (double)pc2.p99,
+                (double)pc2.p999, (double)pc2.max, pc2.above, (double)p99_after2);
         float fx[3] = {0, 0, 0}, vmax = -1.0f;
         for (uint32_t i = 0; i < w->n; i++) {
             const float *v = w->v + 3 * (size_t)i;
@@ -361,7 +365,8 @@ void section_rest(void)
         fprintf(fastest, "\n\n");
     }
     fclose(speeds);
-    fclose(state);
+    if (state)
+        fclose(state);
     fclose(fastest);
     fclose(csv);
     fclose(prof);
