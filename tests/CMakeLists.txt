@@ -125,6 +125,9 @@ blobcast_test(test_view_ring SOURCES test_view_ring.c LIBS blobcast_view_image b
 # What the viewer's window allows itself (key M's sums), no GL.
 blobcast_test(test_view_live SOURCES test_view_live.c LIBS blobcast_view TIMEOUT 30)
 blobcast_test(test_view_stop SOURCES test_view_stop.c LIBS blobcast_common TIMEOUT 120)
+# SIGKILL mid-write leaves every image at its own name whole (written under a temporary name).
+blobcast_test(test_view_kill SOURCES test_view_kill.c LIBS blobcast_view_image blobcast_common TIMEOUT 180)
+add_dependencies(test_view_kill blobcast-view)
 # --surface, computed kernels and refused matrices, through --mesh-out (no GL).
 blobcast_test(test_view_aniso SOURCES test_view_aniso.c LIBS blobcast_common TIMEOUT 120)
 add_dependencies(test_view_aniso blobcast-view)

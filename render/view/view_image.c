@@ -1,5 +1,8 @@
 /* image.c: PNG (libpng's simplified API) and PFM (by hand) for image.h.
  *
+ * Every file is written under a temporary name and renamed onto its own when complete
+ * (out_open / out_close below): a file at the asked-for path is always whole.
+ *
  * PFM: "PF\n" or "Pf\n", "W H\n", a scale whose sign gives the byte order (negative: little
  * endian), then W*H*channels float32 rows bottom to top. The reader checks every header
  * field and that the data is all there before it allocates; it accepts either byte order.
@@ -14,12 +17,66 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #define IMG_MAX_SIDE 65536
 
 static int img_dims_ok(int w, int h)
 {
     return w > 0 && h > 0 && w <= IMG_MAX_SIDE && h <= IMG_MAX_SIDE;
+}
+
+/* A file is written whole or not at all. The bytes go to a temporary name beside the path
+ * (PATH.PID.tmp, the same directory so the same file system) and are renamed onto the path
+ * once complete and closed: rename replaces the name in one step, so a reader, or a process
+ * killed mid-write (SIGKILL, a crash), finds at the path either nothing, the old file or the
+ * new one whole, never a truncated file. A kill leaves at most the temporary behind. A path
+ * that exists and is not a regular file (a FIFO, /dev/stdout) is written in place. What this
+ * does not cover is the machine losing power before the kernel has written the page cache
+ * out (no fsync: it would cost every frame a disk flush). */
+typedef struct img_out {
+    FILE *fp;
+    char *tmp; /* NULL: written in place */
+    const char *path;
+} img_out;
+
+static int out_open(img_out *o, const char *path)
+{
+    struct stat sb;
+    o->path = path;
+    o->tmp = NULL;
+    if (stat(path, &sb) == 0 && !S_ISREG(sb.st_mode)) {
+        o->fp = fopen(path, "wb");
+    } else {
+        size_t n = strlen(path) + 32;
+        o->tmp = xmalloc(n);
+        snprintf(o->tmp, n, "%s.%ld.tmp", path, (long)getpid());
+        o->fp = fopen(o->tmp, "wb");
+    }
+    if (o->fp)
+        return 0;
+    int rc = errno ? -errno : -EIO;
+    free(o->tmp);
+    o->tmp = NULL;
+    return rc;
+}
+
+/* Closes the file; rc 0 (everything written) renames it onto the path, else it is removed.
+ * Returns rc, or the close's or the rename's failure. */
+static int out_close(img_out *o, int rc)
+{
+    if (fclose(o->fp) != 0 && !rc)
+        rc = -EIO;
+    if (o->tmp) {
+        if (!rc && rename(o->tmp, o->path) != 0)
+            rc = errno ? -errno : -EIO;
+        if (rc)
+            unlink(o->tmp);
+        free(o->tmp);
+        o->tmp = NULL;
+    }
+    return rc;
 }
 
 /* flags: 0, or PNG_IMAGE_FLAG_FAST (libpng's faster filter and compression choice: the same
@@ -36,15 +93,13 @@ static int png_write(const char *path, const uint8_t *px, int w, int h, png_uint
     img.height = (png_uint_32)h;
     img.format = format;
     img.flags = flags;
-    FILE *fp = fopen(path, "wb");
-    if (!fp)
-        return errno ? -errno : -EIO;
-    int ok = png_image_write_to_stdio(&img, fp, 0, px, 0, NULL);
+    img_out o;
+    int rc = out_open(&o, path);
+    if (rc)
+        return rc;
+    int ok = png_image_write_to_stdio(&img, o.fp, 0, px, 0, NULL);
     png_image_free(&img);
-    int cl = fclose(fp);
-    if (!ok)
-        return -EIO;
-    return cl == 0 ? 0 : -EIO;
+    return out_close(&o, ok ? 0 : -EIO);
 }
 
 int view_img_write_png_rgba(const char *path, const uint8_t *rgba, int width, int height)
@@ -129,10 +184,11 @@ int view_img_write_pfm(const char *path, const float *data, int width, int heigh
 {
     if (!path || !data || !img_dims_ok(width, height) || (channels != 1 && channels != 3))
         return -EINVAL;
-    FILE *fp = fopen(path, "wb");
-    if (!fp)
-        return errno ? -errno : -EIO;
-    int rc = 0;
+    img_out o;
+    int rc = out_open(&o, path);
+    if (rc)
+        return rc;
+    FILE *fp = o.fp;
     if (fprintf(fp, "%s\n%d %d\n-1.0\n", channels == 3 ? "PF" : "Pf", width, height) < 0)
         rc = -EIO;
     size_t rowlen = (size_t)width * (size_t)channels;
@@ -145,9 +201,7 @@ int view_img_write_pfm(const char *path, const float *data, int width, int heigh
             rc = -EIO;
     }
     free(row);
-    if (fclose(fp) != 0 && !rc)
-        rc = -EIO;
-    return rc;
+    return out_close(&o, rc);
 }
 
 /* Reads one whitespace-delimited header token (no comments in PFM). */

@@ -4,6 +4,8 @@
  * format demands, little-endian float32 (the scale written is -1). Functions return 0 or a
  * negative errno-style code (-EINVAL for a malformed file or bad arguments, -EIO for a libpng
  * failure, -errno from the OS). Returned buffers are malloc'd and owned by the caller (free).
+ * A written file appears at its path only when complete (it is written as PATH.PID.tmp and
+ * renamed), so a process that dies mid-write leaves at most that temporary, never a torn file.
  */
 #ifndef BLOBCAST_IMAGE_H
 #define BLOBCAST_IMAGE_H
