@@ -17,11 +17,11 @@
 #                           up the far wall: about 2 minutes on 2 idle cores; the time is
 #                           600 x the viewer's frame time, which grows with the load on
 #                           the cores (llvmpipe renders on the CPU, beside the simulator),
-#                           the --shading preset (water 1.6-2x) and the picture size:
+#                           the --shading preset (water 1.3-1.6x) and the picture size:
 #                           6 minutes on a loaded fresh machine; the progress line's ETA
 #                           says how long is left)
 #   ./setup.sh --shading P  the viewer's preset: water (the window's default: translucent),
-#                           glossy (the headless default: water costs 1.6-2x as much
+#                           glossy (the headless default: water costs 1.3-1.6x as much
 #                           per frame, and headless frames are cast at the full size),
 #                           flat, attr, normal
 set -euo pipefail
