@@ -28,7 +28,7 @@ static long check_lists(const core_nodeset *s, const float *ball, const rc_lists
 {
     uint32_t n = s->count;
     uint8_t *seen = xcalloc(n ? n : 1, 1);
-    long bad = 0, missing = 0, extra = 0, dup = 0, total = 0;
+    long bad = 0, missing = 0, extra = 0, dup = 0, order = 0, total = 0;
     uint32_t maxc = 0;
     CHECK(l->nodes == n, "%s: lists for %u nodes expected, got %u", name, n, l->nodes);
     for (uint32_t i = 0; i < n; i++) {
@@ -40,7 +40,7 @@ static long check_lists(const core_nodeset *s, const float *ball, const rc_lists
         }
         const core_node *a = &s->nodes[i];
         int fin = finite_node(a, ball[i]);
-        long b0 = missing + extra + dup;
+        long b0 = missing + extra + dup + order;
         for (uint32_t m = 0; m < cnt; m++) {
             uint32_t j = l->index[off + m];
             if (j >= n) {
@@ -67,19 +67,28 @@ static long check_lists(const core_nodeset *s, const float *ball, const rc_lists
                     missing++;
             }
         }
+        /* after i, the grid's order (by cell, then index): what the two layers' merge of
+         * rc_lists.c keeps, so the lists are the same as with one window */
+        for (uint32_t m = 2; m < cnt; m++) {
+            uint32_t u = l->index[off + m - 1], v = l->index[off + m];
+            if (u < n && v < n &&
+                !(l->cell_of[u] < l->cell_of[v] || (l->cell_of[u] == l->cell_of[v] && u < v)))
+                order++;
+        }
         for (uint32_t m = 0; m < cnt; m++)
             if (l->index[off + m] < n)
                 seen[l->index[off + m]] = 0;
-        bad += missing + extra + dup != b0;
+        bad += missing + extra + dup + order != b0;
         total += cnt;
     }
     printf("%s: %u nodes, %ld entries (%.1f per node, max %u), missing %ld, beyond reach %ld, "
-           "duplicates %ld\n",
-           name, n, total, n ? (double)total / n : 0.0, maxc, missing, extra, dup);
+           "duplicates %ld, out of order %ld\n",
+           name, n, total, n ? (double)total / n : 0.0, maxc, missing, extra, dup, order);
     CHECK(missing == 0, "%s: every node whose support reaches the ball, got %ld missing", name,
           missing);
     CHECK(extra == 0, "%s: no entry beyond the reach (1e-4 slack), got %ld", name, extra);
     CHECK(dup == 0, "%s: no node twice in a list, got %ld", name, dup);
+    CHECK(order == 0, "%s: lists in the grid's order, got %ld pairs out of it", name, order);
     CHECK(maxc == l->max_count, "%s: max_count expected %u, got %u", name, maxc, l->max_count);
     free(seen);
     return bad;
@@ -165,6 +174,29 @@ int main(void)
 
     rct_block(s, 18, 16, 16, 0.05, 7); /* 4608 nodes: the two-thread path */
     run(s, "block4608");
+
+    /* a few supports much larger than the rest (the simulator's sparse nodes, whose kernels
+     * are scaled up): inside the block and far from it. They go to their own grid (big_n),
+     * and the lists must still be exact and in the grid's order. */
+    rct_block(s, 18, 16, 16, 0.05, 13);
+    for (uint32_t i = 0; i < s->count; i++) /* the common supports: 0.1 to 0.11 */
+        s->nodes[i].r *= 1.0f + 0.1f * (float)(i % 7) / 6.0f;
+    for (uint32_t i = 5; i < s->count; i += 400)
+        s->nodes[i].r = 0.25f;
+    for (int i = 0; i < 4; i++)
+        core_nodeset_add(s, 0.7f + 0.1f * i, 0.5f, 0.45f - 0.3f * i, 0.3f, 1.0f, 0.0f);
+    run(s, "big supports");
+    {
+        float *ball = xmalloc_array(s->count, sizeof *ball);
+        rc_ball_radii(s, ball);
+        rc_lists l;
+        memset(&l, 0, sizeof l);
+        rc_lists_build(&l, s->nodes, ball, s->count);
+        CHECK(l.big_n == 16, "big supports: 16 nodes in the big ones' grid expected, got %u",
+              l.big_n);
+        rc_lists_free(&l);
+        free(ball);
+    }
 
     rct_state = 5;
     core_nodeset_clear(s);

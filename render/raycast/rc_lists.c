@@ -4,35 +4,49 @@
  * reaches that ball: |p_j - p_i| < b_i + R_j. A counting sort puts the nodes into a uniform
  * grid; since the cells of one grid row are consecutive in the sorted order, every row of a
  * scan is one contiguous run of nodes (positions copied in that order, so the run is read
- * sequentially). The cell side is (max b + max R) / 2. The nodes are taken in groups of up
- * to RC_LISTS_GROUP of one cell: the rows within the group's largest reach of the group's
- * bounding box are found once (each row cut to the part the slices over it reach), and each
- * block of 16 candidates is loaded once and tested against every node of the group. That is
- * ~2x cheaper than a scan per node (the row geometry and the loads were half of it), though
- * a group's window is a little wider than one node's. The distance test is in float with a
- * relative slack of 1e-5, so it may keep a j a hair beyond the reach, whose term is 0 on the
- * ball: the list is a superset of the exact one, never a subset. docs/design.md 6: a grid
- * is ~5x cheaper than FLANN's exact kd-tree for these radius queries in 3-D, so no FLANN
- * here; the k-nearest lists are a truncation of the exact ones, which for k below the list
- * length are the k nearest whose supports touch the ball, the only ones that matter.
+ * sequentially). The cell side is (max b + max R) / 2. The nodes are taken in groups of up to
+ * RC_LISTS_GROUP of one cell: the rows within the group's largest reach of the group's bounding
+ * box are found once (each row cut to the part the slices over it reach), and each block of 16
+ * candidates is loaded once and tested against every node of the group. That is ~2x cheaper
+ * than a scan per node (the row geometry and the loads were half of it), though a group's
+ * window is a little wider than one node's. The distance test is in float with a relative slack
+ * of 1e-5, so it may keep a j a hair beyond the reach, whose term is 0 on the ball: the list is
+ * a superset of the exact one, never a subset. docs/design.md 6: a grid is ~5x cheaper than
+ * FLANN's exact kd-tree for these radius queries in 3-D, so no FLANN here; the k-nearest lists
+ * are a truncation of the exact ones, which for k below the list length are the k nearest whose
+ * supports touch the ball, the only ones that matter.
+ *
+ * The reach follows the supports. A frame's few largest R (at most about n / 256, from a
+ * histogram of R: rc_lists_big.h; the simulator's sparse nodes have kernels scaled up to ~2.5x
+ * the common R) go to a second grid of their own, and the grid's scan reaches only ball + the
+ * others' largest R (rsmall; the big ones masked out by their R), the second grid's ball + max
+ * R. Every j of the exact list is found once: by the first scan if R_j <= rsmall, else by the
+ * second. The second's hits are sorted into the first's order (the grid's: by cell, then index;
+ * the counting sort is stable) and merged, so each list is, entry for entry, the one a single
+ * window of ball + max R gives (the grid is the same). On those frames it cuts the candidates
+ * ~19 %; the hits and the ellipsoids' tests, half of the fill there, stay
+ * (docs/raycast-aniso.md).
  *
  * Bounded work for any input. The grid has at most ~2n + 8 cells: the side grows (a bounded
  * number of times) until it fits, and a side that cannot make it fit (non-finite extents or
  * radii, e.g. one node at 1e38 or inf) gives a single cell, so such a frame degrades to more
- * candidates, never to a loop without end. Cell coordinates are clamped (NaN to 0), which
- * keeps every pair of true neighbours within the scanned cells (clamping is monotone). A
- * node with a non-finite coordinate forms a group of its own.
+ * candidates, never to a loop without end; so does the big ones' grid (at most 2 n_big + 8
+ * cells). Cell coordinates are clamped (NaN to 0), which keeps every pair of true neighbours
+ * within the scanned cells (clamping is monotone). A node with a non-finite coordinate forms a
+ * group of its own.
  *
- * Threads and memory: the nodes in cell order are split in two halves, and both threads
- * write their lists straight into one destination (rc_lists_build_into: the renderer passes
- * its persistently mapped index buffer, so the lists are written where the shader reads
- * them, with no copy and no upload), thread 0 from its start, thread 1 from a split placed
- * by thread 0's share of the previous build. The gap between the two parts is never
- * referenced. A part that runs out of room voids the build (-ENOSPC) and the caller grows
- * the destination. All workspaces are kept from build to build (no per-frame allocation).
+ * Threads and memory: the nodes in cell order are split in two halves (both threads read both
+ * grids; neither writes them), and both threads write their lists straight into one destination
+ * (rc_lists_build_into: the renderer passes its persistently mapped index buffer, so the lists
+ * are written where the shader reads them, with no copy and no upload), thread 0 from its
+ * start, thread 1 from a split placed by thread 0's share of the previous build. The gap
+ * between the two parts is never referenced. A part that runs out of room voids the build
+ * (-ENOSPC) and the caller grows the destination. All workspaces are kept from build to build
+ * (no per-frame allocation).
  */
 #include "rc_lists.h"
 #include "rc_lists_aniso.h"
+#include "rc_lists_big.h"
 
 #include "bc_assert.h"
 #include "bc_clock.h"
@@ -170,39 +184,56 @@ typedef struct lists_group {
      * whether its list gets the ellipsoids' test */
     float h[RC_LISTS_GROUP][6], r[RC_LISTS_GROUP];
     int an[RC_LISTS_GROUP];
+    uint32_t i[RC_LISTS_GROUP]; /* node indices */
 } lists_group;
 
-/* The candidates sorted[s0 .. s1) of every run against every node t of the group: node t's
- * hits are appended to o + t * stride (cnt[t] so far; stride leaves RC_LISTS_ROOM past the
- * candidates), itself left out. The test is d^2 < ((b_t + R_j) (1 + 1e-5))^2 in float: the
- * slack keeps every j of the exact list despite rounding. AVX-512 loads 16 candidates once
- * and tests them against each node of the group (compressed in a register, then all 16
- * lanes stored: a compress straight to memory is microcoded and slow on AMD Zen 4); the
- * scalar loop is the same test. */
+/* One layer of candidates in cell order: the grid's nodes with a support up to rc_lists's
+ * rsmall (all nodes, the big ones masked out by their R), or the few beyond it (rc_lists.c's
+ * header). own: the group's nodes lie in this layer at m .. m + k (the self test by
+ * position); else node t is left out by its index. */
+typedef struct lists_layer {
+    const float *pos; /* cap x, then y, z and R */
+    const float *g;   /* NULL, or G^-1: 6 arrays of cap */
+    const uint32_t *sorted;
+    size_t cap;
+    int own;
+} lists_layer;
+
+/* The candidates sorted[s0 .. s1) of every run of layer ly against every node t of the
+ * group: node t's hits are appended to o + t * stride (cnt[t] so far; stride leaves
+ * RC_LISTS_ROOM past the candidates), itself left out, and so is every candidate with
+ * R > rmask (NaN R fails the test anyway). The test is d^2 < ((b_t + R_j) (1 + 1e-5))^2 in
+ * float: the slack keeps every j of the exact list despite rounding. AVX-512 loads 16
+ * candidates once and tests them against each node of the group (compressed in a register,
+ * then all 16 lanes stored: a compress straight to memory is microcoded and slow on AMD
+ * Zen 4); the scalar loop is the same test. */
 static inline __attribute__((always_inline)) void
-group_scan_impl(const rc_lists *l, const lists_group *gr, const uint32_t *runs, size_t nruns,
-                uint32_t *o, size_t stride, uint32_t *cnt, int uniform, float rr_uniform)
+group_scan_impl(const lists_layer *ly, const lists_group *gr, const uint32_t *runs, size_t nruns,
+                uint32_t *o, size_t stride, uint32_t *cnt, int uniform, float rr_uniform,
+                float rmask)
 {
-    const float *px = l->pos, *py = px + l->node_cap, *pz = py + l->node_cap,
-                *pr = pz + l->node_cap;
-    /* with kernel matrices, G^-1 in the same order: 6 arrays of node_cap */
-    const float *ga = l->aniso ? l->gsort : NULL;
+    const float *px = ly->pos, *py = px + ly->cap, *pz = py + ly->cap, *pr = pz + ly->cap;
+    /* with kernel matrices, G^-1 in the same order: 6 arrays of cap */
+    const float *ga = ly->g;
     const uint32_t k = gr->k;
     for (size_t r = 0; r < nruns; r++) {
         uint32_t q = runs[2 * r], s1 = runs[2 * r + 1];
 #if defined(__AVX512F__)
         const __m512 slack = _mm512_set1_ps(1.00001f),
-                     rr2_uniform = _mm512_set1_ps(rr_uniform * rr_uniform);
+                     rr2_uniform = _mm512_set1_ps(rr_uniform * rr_uniform),
+                     rm = _mm512_set1_ps(rmask);
         for (; q < s1; q += 16) {
             __mmask16 live = s1 - q >= 16 ? (__mmask16)0xFFFF : (__mmask16)((1u << (s1 - q)) - 1u);
             const __m512 x = _mm512_maskz_loadu_ps(live, px + q),
                          y = _mm512_maskz_loadu_ps(live, py + q),
                          z = _mm512_maskz_loadu_ps(live, pz + q),
                          rj = _mm512_maskz_loadu_ps(live, pr + q);
-            const __m512i idx = _mm512_maskz_loadu_epi32(live, l->sorted + q);
+            const __m512i idx = _mm512_maskz_loadu_epi32(live, ly->sorted + q);
+            if (!uniform) /* one R for all: no big ones */
+                live = _mm512_mask_cmp_ps_mask(live, rj, rm, _CMP_LE_OQ);
             __m512 hj[6], qj[6];
             for (int c = 0; ga && c < 6; c++)
-                hj[c] = _mm512_maskz_loadu_ps(live, ga + (size_t)c * l->node_cap + q);
+                hj[c] = _mm512_maskz_loadu_ps(live, ga + (size_t)c * ly->cap + q);
             if (ga)
                 aniso_square16(hj, qj); /* G_j^-2: the same for every node of the group */
             for (uint32_t t = 0; t < k; t++) {
@@ -218,8 +249,14 @@ group_scan_impl(const rc_lists *l, const lists_group *gr, const uint32_t *runs, 
                     __m512 rr = _mm512_mul_ps(_mm512_add_ps(_mm512_set1_ps(gr->b[t]), rj), slack);
                     rr2 = _mm512_mul_ps(rr, rr);
                 }
-                uint32_t self = gr->m + t - q; /* wraps when the node lies before q */
-                __mmask16 keep = live & (__mmask16) ~(self < 16 ? 1u << self : 0u);
+                __mmask16 keep;
+                if (ly->own) {
+                    uint32_t self = gr->m + t - q; /* wraps when the node lies before q */
+                    keep = live & (__mmask16) ~(self < 16 ? 1u << self : 0u);
+                } else {
+                    keep =
+                        _mm512_mask_cmpneq_epi32_mask(live, idx, _mm512_set1_epi32((int)gr->i[t]));
+                }
                 __mmask16 hit = _mm512_mask_cmp_ps_mask(keep, d2, rr2, _CMP_LT_OQ);
                 if (ga && gr->an[t] && hit)
                     hit = aniso_keep16(gr->a[t], gr->h[t], gr->r[t], hit, x, y, z, qj);
@@ -230,16 +267,18 @@ group_scan_impl(const rc_lists *l, const lists_group *gr, const uint32_t *runs, 
         }
 #endif
         for (; q < s1; q++) {
+            int small = uniform || pr[q] <= rmask;
             for (uint32_t t = 0; t < k; t++) {
                 float ex = px[q] - gr->a[t][0], ey = py[q] - gr->a[t][1], ez = pz[q] - gr->a[t][2];
                 float rr = (gr->b[t] + pr[q]) * 1.00001f;
-                o[t * stride + cnt[t]] = l->sorted[q];
+                o[t * stride + cnt[t]] = ly->sorted[q];
                 /* branch-free compaction; the node itself is written first by the caller */
-                int hit = (ex * ex + ey * ey + ez * ez < rr * rr) & (q != gr->m + t);
+                int self = ly->own ? q == gr->m + t : ly->sorted[q] == gr->i[t];
+                int hit = (ex * ex + ey * ey + ez * ez < rr * rr) & !self & small;
                 if (hit && ga && gr->an[t]) {
                     float hj[6];
                     for (int c = 0; c < 6; c++)
-                        hj[c] = ga[(size_t)c * l->node_cap + q];
+                        hj[c] = ga[(size_t)c * ly->cap + q];
                     hit = aniso_may_meet(hj, gr->h[t], gr->r[t], ex, ey, ez);
                 }
                 cnt[t] += hit;
@@ -248,27 +287,29 @@ group_scan_impl(const rc_lists *l, const lists_group *gr, const uint32_t *runs, 
     }
     (void)uniform;
     (void)rr_uniform;
+    (void)rmask;
 }
 
 /* group_scan_impl compiled twice: every node with the same ball radius and R (rr_uniform =
- * (b + R) 1.00001 > 0, what the test computes for every pair then: no R to load) and the
- * general case. */
-static void group_scan(const rc_lists *l, const lists_group *gr, const uint32_t *runs, size_t nruns,
-                       uint32_t *o, size_t stride, uint32_t *cnt, float rr_uniform)
+ * (b + R) 1.00001 > 0, what the test computes for every pair then: no R to load, no big
+ * ones) and the general case. */
+static void group_scan(const lists_layer *ly, const lists_group *gr, const uint32_t *runs,
+                       size_t nruns, uint32_t *o, size_t stride, uint32_t *cnt, float rr_uniform,
+                       float rmask)
 {
     if (rr_uniform > 0.0f)
-        group_scan_impl(l, gr, runs, nruns, o, stride, cnt, 1, rr_uniform);
+        group_scan_impl(ly, gr, runs, nruns, o, stride, cnt, 1, rr_uniform, INFINITY);
     else
-        group_scan_impl(l, gr, runs, nruns, o, stride, cnt, 0, 0.0f);
+        group_scan_impl(ly, gr, runs, nruns, o, stride, cnt, 0, 0.0f, rmask);
 }
 
 typedef struct lists_job {
     const rc_lists *l;
     const float *ball;
-    const lists_grid *g;
-    float rmax;
-    uint32_t first, last; /* positions in the sorted order */
-    uint32_t *out;        /* the destination; this job writes out[begin .. limit) */
+    const lists_grid *g, *gb; /* the grid, and the big ones' grid (gb: with l->big_n > 0) */
+    float rsmall, rmax;       /* the common nodes' largest R, and every node's */
+    uint32_t first, last;     /* positions in the sorted order */
+    uint32_t *out;            /* the destination; this job writes out[begin .. limit) */
     size_t begin, limit;
     size_t end;  /* out: where its entries end (begin when it ran out of room) */
     int full;    /* out: 1 when out[begin .. limit) was too small (the lists are void then) */
@@ -284,6 +325,53 @@ static int pos_finite(const rc_lists *l, uint32_t m)
            isfinite(l->pos[2 * l->node_cap + m]);
 }
 
+/* The runs of grid g (cells cell_start) within reach of the box [blo, bhi] into ws->runs:
+ * the rows of cells in the reach, each cut to the part that the slices over it reach.
+ * Returns their number; *total gets their candidates. */
+static size_t window_runs(const lists_grid *g, const uint32_t *cell_start, const double blo[3],
+                          const double bhi[3], double reach, rc_lists_scratch *ws, size_t *total)
+{
+    int c0[3], c1[3];
+    for (int k = 0; k < 3; k++) {
+        c0[k] = cell_coord((blo[k] - reach - g->lo[k]) / g->side, g->dim[k]);
+        c1[k] = cell_coord((bhi[k] + reach - g->lo[k]) / g->side, g->dim[k]);
+    }
+    const double r2 = reach * reach;
+    size_t nruns = 0;
+    *total = 0;
+    for (int z = c0[2]; z <= c1[2]; z++) {
+        double dz = slab_gap(g, 2, z, blo[2], bhi[2]), rz = r2 - dz * dz;
+        if (!(rz >= 0.0))
+            continue;
+        for (int y = c0[1]; y <= c1[1]; y++) {
+            double dy = slab_gap(g, 1, y, blo[1], bhi[1]), rem = rz - dy * dy;
+            if (!(rem >= 0.0))
+                continue; /* the row's cells all lie beyond the reach */
+            /* only the cells of the row that the slices over it reach */
+            double w = sqrt(rem);
+            int x0 = cell_coord((blo[0] - w - g->lo[0]) / g->side, g->dim[0]);
+            int x1 = cell_coord((bhi[0] + w - g->lo[0]) / g->side, g->dim[0]);
+            size_t row = ((size_t)z * g->dim[1] + y) * g->dim[0];
+            uint32_t s0 = cell_start[row + x0], s1 = cell_start[row + x1 + 1];
+            if (s1 <= s0)
+                continue;
+            grow((void **)&ws->runs, &ws->runs_cap, 2 * nruns + 2, sizeof *ws->runs);
+            ws->runs[2 * nruns] = s0;
+            ws->runs[2 * nruns + 1] = s1;
+            nruns++;
+            *total += s1 - s0;
+        }
+    }
+    return nruns;
+}
+
+/* Node a before node b in the grid's sorted order (the counting sort is stable: by cell,
+ * then by index). */
+static inline int sorted_before(const uint32_t *cell_of, uint32_t a, uint32_t b)
+{
+    return cell_of[a] < cell_of[b] || (cell_of[a] == cell_of[b] && a < b);
+}
+
 /* The lists of the nodes sorted[first .. last), written from out[begin] on; ranges hold
  * offsets into out. Stops with full = 1 when a list would pass limit.
  *
@@ -292,17 +380,21 @@ static int pos_finite(const rc_lists *l, uint32_t m)
  * them is loaded once for the whole group. The scan window of a group is a little wider
  * than a single node's (the box, not the point), so a node tests somewhat more candidates,
  * but the row geometry and the loads are shared. A node with a non-finite coordinate goes
- * alone (its box is the point, as in a per-node scan). */
+ * alone (its box is the point, as in a per-node scan). The reach is ball + rsmall over the
+ * grid (the big ones masked out), then ball + rmax over the big ones' grid; the big ones'
+ * hits are sorted into the others' order (the grid's), so a list is the same as with one
+ * window of ball + rmax. */
 static void *lists_fill(void *arg)
 {
     lists_job *j = arg;
     const rc_lists *l = j->l;
-    const lists_grid *g = j->g;
     const float *pos = l->pos;
     uint32_t *range = l->range, *out = j->out;
     size_t cnt = j->begin, limit = j->limit;
     uint32_t maxc = 0;
     rc_lists_scratch *ws = j->ws;
+    const lists_layer main_ly = {l->pos, l->aniso ? l->gsort : NULL, l->sorted, l->node_cap, 1},
+                      big_ly = {l->bpos, l->aniso ? l->bg : NULL, l->bsorted, l->big_cap, 0};
     j->full = 0;
     j->stopped = 0;
     for (uint32_t m = j->first; m < j->last;) {
@@ -319,9 +411,10 @@ static void *lists_fill(void *arg)
                    l->cell_of[l->sorted[m + gr.k]] == cell && pos_finite(l, m + gr.k))
                 gr.k++;
         }
-        double blo[3], bhi[3], reach = 0.0;
+        double blo[3], bhi[3], reach = 0.0, reach_big = 0.0;
         for (uint32_t t = 0; t < gr.k; t++) {
             uint32_t i = l->sorted[m + t];
+            gr.i[t] = i;
             for (int k = 0; k < 3; k++) {
                 double v = pos[(size_t)k * l->node_cap + m + t];
                 gr.a[t][k] = (float)v;
@@ -339,52 +432,52 @@ static void *lists_fill(void *arg)
                 gr.r[t] = l->region[i];
                 gr.an[t] = ok;
             }
-            /* every j that may reach ball i lies within ball_i + max R (a hair more: the
-             * float test has a slack); NaN radii are skipped here (their test fails) */
-            double ri = ((double)j->ball[i] + j->rmax) * (1.0 + 1e-4);
+            /* every common j that may reach ball i lies within ball_i + rsmall, every big
+             * one within ball_i + rmax (a hair more: the float test has a slack); NaN radii
+             * are skipped here (their test fails) */
+            double ri = ((double)j->ball[i] + j->rsmall) * (1.0 + 1e-4),
+                   rb = ((double)j->ball[i] + j->rmax) * (1.0 + 1e-4);
             reach = ri > reach ? ri : reach;
+            reach_big = rb > reach_big ? rb : reach_big;
         }
-        int c0[3], c1[3];
-        for (int k = 0; k < 3; k++) {
-            c0[k] = cell_coord((blo[k] - reach - g->lo[k]) / g->side, g->dim[k]);
-            c1[k] = cell_coord((bhi[k] + reach - g->lo[k]) / g->side, g->dim[k]);
-        }
-        const double r2 = reach * reach;
-        size_t nruns = 0, total = 0;
-        for (int z = c0[2]; z <= c1[2]; z++) {
-            double dz = slab_gap(g, 2, z, blo[2], bhi[2]), rz = r2 - dz * dz;
-            if (!(rz >= 0.0))
-                continue;
-            for (int y = c0[1]; y <= c1[1]; y++) {
-                double dy = slab_gap(g, 1, y, blo[1], bhi[1]), rem = rz - dy * dy;
-                if (!(rem >= 0.0))
-                    continue; /* the row's cells all lie beyond the reach */
-                /* only the cells of the row that the slices over it reach */
-                double w = sqrt(rem);
-                int x0 = cell_coord((blo[0] - w - g->lo[0]) / g->side, g->dim[0]);
-                int x1 = cell_coord((bhi[0] + w - g->lo[0]) / g->side, g->dim[0]);
-                size_t row = ((size_t)z * g->dim[1] + y) * g->dim[0];
-                uint32_t s0 = l->cell_start[row + x0], s1 = l->cell_start[row + x1 + 1];
-                if (s1 <= s0)
-                    continue;
-                grow((void **)&ws->runs, &ws->runs_cap, 2 * nruns + 2, sizeof *ws->runs);
-                ws->runs[2 * nruns] = s0;
-                ws->runs[2 * nruns + 1] = s1;
-                nruns++;
-                total += s1 - s0;
-            }
-        }
+        size_t total, nruns = window_runs(j->g, l->cell_start, blo, bhi, reach, ws, &total);
         size_t stride = total + RC_LISTS_ROOM;
         grow((void **)&ws->lists, &ws->lists_cap, gr.k * stride, sizeof *ws->lists);
-        uint32_t hits[RC_LISTS_GROUP] = {0};
-        group_scan(l, &gr, ws->runs, nruns, ws->lists, stride, hits, j->rr_uniform);
+        uint32_t hits[RC_LISTS_GROUP] = {0}, bhits[RC_LISTS_GROUP] = {0};
+        group_scan(&main_ly, &gr, ws->runs, nruns, ws->lists, stride, hits, j->rr_uniform,
+                   j->rsmall);
+        size_t bstride = 0;
+        if (l->big_n) {
+            size_t btotal,
+                bruns = window_runs(j->gb, l->bcell_start, blo, bhi, reach_big, ws, &btotal);
+            bstride = btotal + RC_LISTS_ROOM;
+            grow((void **)&ws->big, &ws->big_cap, gr.k * bstride, sizeof *ws->big);
+            group_scan(&big_ly, &gr, ws->runs, bruns, ws->big, bstride, bhits, 0.0f, INFINITY);
+        }
         for (uint32_t t = 0; t < gr.k; t++) {
-            uint32_t i = l->sorted[m + t], c = hits[t] + 1;
+            uint32_t i = gr.i[t], c = hits[t] + bhits[t] + 1;
             if (cnt + c > limit)
                 goto full;
             /* i first: always in its own list */
             out[cnt] = i;
-            memcpy(out + cnt + 1, ws->lists + t * stride, hits[t] * sizeof *out);
+            const uint32_t *a = ws->lists + t * stride;
+            if (!bhits[t]) {
+                memcpy(out + cnt + 1, a, hits[t] * sizeof *out);
+            } else {
+                /* the few big ones in the grid's order (insertion), then merged */
+                uint32_t *b = ws->big + t * bstride, nb = bhits[t];
+                for (uint32_t u = 1; u < nb; u++) {
+                    uint32_t v = b[u], w = u;
+                    for (; w > 0 && sorted_before(l->cell_of, v, b[w - 1]); w--)
+                        b[w] = b[w - 1];
+                    b[w] = v;
+                }
+                uint32_t *o = out + cnt + 1, ua = 0, ub = 0;
+                while (ua < hits[t] || ub < nb)
+                    *o++ = ub == nb || (ua < hits[t] && sorted_before(l->cell_of, a[ua], b[ub]))
+                               ? a[ua++]
+                               : b[ub++];
+            }
             range[2 * i] = (uint32_t)cnt;
             range[2 * i + 1] = c;
             cnt += c;
@@ -435,6 +528,72 @@ static void lists_sort(rc_lists *l, const core_node *nodes, uint32_t n, const li
     l->cell_start[0] = 0;
 }
 
+/* The nodes with R > rsmall, counting-sorted into their own grid gb (bounded like the
+ * grid: at most 2 big_n + 8 cells): bpos, bg, bsorted, bcell_start. */
+static void lists_sort_big(rc_lists *l, const core_node *nodes, uint32_t n, float rsmall,
+                           float bmax, float rmax, lists_grid *gb)
+{
+    uint32_t nb = 0;
+    double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+    for (uint32_t i = 0; i < n; i++) {
+        if (!(nodes[i].r > rsmall))
+            continue;
+        for (int k = 0; k < 3; k++) {
+            double v = (&nodes[i].x)[k];
+            lo[k] = nb == 0 || v < lo[k] ? v : lo[k];
+            hi[k] = nb == 0 || v > hi[k] ? v : hi[k];
+        }
+        nb++;
+    }
+    l->big_n = nb;
+    if (!nb)
+        return;
+    if (l->big_cap < nb) {
+        l->big_cap = nb;
+        l->bsorted = xrealloc_array(l->bsorted, nb, sizeof *l->bsorted);
+        l->bpos = xrealloc_array(l->bpos, (size_t)nb * 4, sizeof *l->bpos);
+        l->bg = xrealloc_array(l->bg, (size_t)nb * 6, sizeof *l->bg);
+    }
+    grid_choose(gb, lo, hi, (double)bmax + rmax, nb);
+    size_t ncell = (size_t)gb->dim[0] * gb->dim[1] * gb->dim[2], st = l->big_cap;
+    grow((void **)&l->bcell_start, &l->bcell_cap, ncell + 1, sizeof *l->bcell_start);
+    memset(l->bcell_start, 0, (ncell + 1) * sizeof *l->bcell_start);
+    /* the big ones are few: their cells are computed twice rather than kept */
+#define RC_BIG_CELL(i, c)                                                                          \
+    do {                                                                                           \
+        c = 0;                                                                                     \
+        for (int k_ = 2; k_ >= 0; k_--)                                                            \
+            c = c * gb->dim[k_] +                                                                  \
+                cell_coord(((double)(&nodes[i].x)[k_] - gb->lo[k_]) / gb->side, gb->dim[k_]);      \
+    } while (0)
+    for (uint32_t i = 0; i < n; i++) {
+        size_t c;
+        if (!(nodes[i].r > rsmall))
+            continue;
+        RC_BIG_CELL(i, c);
+        l->bcell_start[c + 1]++;
+    }
+    for (size_t c = 0; c < ncell; c++)
+        l->bcell_start[c + 1] += l->bcell_start[c];
+    for (uint32_t i = 0; i < n; i++) {
+        size_t c;
+        if (!(nodes[i].r > rsmall))
+            continue;
+        RC_BIG_CELL(i, c);
+        uint32_t m = l->bcell_start[c]++;
+        l->bsorted[m] = i;
+        l->bpos[m] = nodes[i].x;
+        l->bpos[st + m] = nodes[i].y;
+        l->bpos[2 * st + m] = nodes[i].z;
+        l->bpos[3 * st + m] = nodes[i].r;
+        for (int k = 0; l->aniso && k < 6; k++)
+            l->bg[(size_t)k * st + m] = l->aniso_inv[6 * (size_t)i + k];
+    }
+#undef RC_BIG_CELL
+    memmove(l->bcell_start + 1, l->bcell_start, ncell * sizeof *l->bcell_start);
+    l->bcell_start[0] = 0;
+}
+
 int rc_lists_build_into(rc_lists *l, const core_node *nodes, const float *ball, uint32_t n,
                         uint32_t *dst, size_t cap)
 {
@@ -476,6 +635,13 @@ int rc_lists_build_into(rc_lists *l, const core_node *nodes, const float *ball, 
     if (l->aniso && !l->gsort)
         l->gsort = xmalloc_array((size_t)l->node_cap * 6, sizeof *l->gsort);
     lists_sort(l, nodes, n, &g);
+    lists_grid gb;
+    float rsmall = rr_uniform > 0.0f ? rmax : lists_rsmall(nodes, n, rmax);
+    l->big_n = 0;
+    if (rsmall < rmax)
+        lists_sort_big(l, nodes, n, rsmall, bmax, rmax, &gb);
+    if (!l->big_n)
+        rsmall = rmax;
     double w1 = bc_clock_ms(CLOCK_MONOTONIC), c1 = bc_clock_ms(CLOCK_PROCESS_CPUTIME_ID);
 
     /* Thread 0 writes dst[0 .. split), thread 1 dst[split .. cap): split by the share of
@@ -485,8 +651,9 @@ int rc_lists_build_into(rc_lists *l, const core_node *nodes, const float *ball, 
     double share = l->share0 > 0.05 && l->share0 < 0.95 ? l->share0 : 0.5;
     size_t split = half < n ? (size_t)(share * (double)cap) : cap;
     lists_job jobs[2] = {
-        {l, ball, &g, rmax, 0, half, dst, 0, split, 0, 0, 0, 0, &l->ws[0], rr_uniform},
-        {l, ball, &g, rmax, half, n, dst, split, cap, split, 0, 0, 0, &l->ws[1], rr_uniform},
+        {l, ball, &g, &gb, rsmall, rmax, 0, half, dst, 0, split, 0, 0, 0, 0, &l->ws[0], rr_uniform},
+        {l, ball, &g, &gb, rsmall, rmax, half, n, dst, split, cap, split, 0, 0, 0, &l->ws[1],
+         rr_uniform},
     };
     pthread_t th;
     int two = half < n && pthread_create(&th, NULL, lists_fill, &jobs[1]) == 0;
@@ -606,9 +773,14 @@ void rc_lists_free(rc_lists *l)
     free(l->pos);
     free(l->gsort);
     free(l->cell_of);
+    free(l->bpos);
+    free(l->bg);
+    free(l->bsorted);
+    free(l->bcell_start);
     for (int t = 0; t < 2; t++) {
         free(l->ws[t].runs);
         free(l->ws[t].lists);
+        free(l->ws[t].big);
     }
     memset(l, 0, sizeof *l);
 }

@@ -14,7 +14,8 @@
 typedef struct rc_lists_scratch {
     uint32_t *runs;  /* the scanned runs of a group of nodes: (start, end) pairs */
     uint32_t *lists; /* the group's lists before they are copied out */
-    size_t runs_cap, lists_cap;
+    uint32_t *big;   /* the group's hits among the big supports (rc_lists.c) */
+    size_t runs_cap, lists_cap, big_cap;
 } rc_lists_scratch;
 
 /* Per-node term lists: node i's terms are index[range[2i] .. range[2i] + range[2i+1]).
@@ -37,6 +38,12 @@ typedef struct rc_lists {
     float *pos;           /* in cell order: node_cap x, then y, z and R */
     float *gsort;         /* with aniso, in cell order: node_cap each of G^-1's 6 entries */
     uint32_t *cell_of;
+    /* the few nodes with a support beyond the common ones' (rc_lists.c), in their own
+     * grid's order: big_cap x, y, z, R; G^-1 (6 x big_cap); node indices; cell starts */
+    float *bpos, *bg;
+    uint32_t *bsorted, *bcell_start;
+    uint32_t big_n, big_cap;
+    size_t bcell_cap;
     rc_lists_scratch ws[2];
     double share0; /* thread 0's share of the last build's entries (where thread 1 starts) */
     /* rc_set_stop's flag: a build that sees it non-zero stops (-ECANCELED, lists void) */
