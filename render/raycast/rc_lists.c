@@ -23,9 +23,10 @@
  * R. Every j of the exact list is found once: by the first scan if R_j <= rsmall, else by the
  * second. The second's hits are sorted into the first's order (the grid's: by cell, then index;
  * the counting sort is stable) and merged, so each list is, entry for entry, the one a single
- * window of ball + max R gives (the grid is the same). On those frames it cuts the candidates
- * ~19 %; the hits and the ellipsoids' tests, half of the fill there, stay
- * (docs/raycast-aniso.md).
+ * window of ball + max R gives (the grid is the same). On the simulator's 10k dam-break frames
+ * it cuts the candidates ~19 % but the fill only 1-4 % (the hits and the ellipsoids' tests,
+ * half of the fill there, stay); on bench/million.sh's 1M frames (R <= 0.0124 for all but
+ * ~820 nodes, max R 0.024) the fill is 43 % faster (docs/raycast-aniso.md).
  *
  * Bounded work for any input. The grid has at most ~2n + 8 cells: the side grows (a bounded
  * number of times) until it fits, and a side that cannot make it fit (non-finite extents or
