@@ -57,6 +57,8 @@ void main()
     float u = solve_segment(d, t0, t1, R);
     atomicAdd(counters[0], 1u);
     atomicAdd(counters[1], uint(iters_used));
+    if (loop_cap_reached())
+        atomicAdd(counters[9], 1u);
 #if !RC_BRUTE
     if (u == -2.0 && u_early_out != 0)
         imageAtomicMin(u_resolved, ivec2(gl_FragCoord.xy), floatBitsToUint(t0));

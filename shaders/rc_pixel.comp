@@ -387,6 +387,8 @@ void main()
         atomicAdd(counters[0], solved);
         atomicAdd(counters[1], iters);
     }
+    if (loop_cap_reached())
+        atomicAdd(counters[9], 1u);
     if (ncov > 0u) {
         atomicAdd(counters[4], nref);
         atomicAdd(counters[5], ncov);
@@ -408,6 +410,8 @@ void main()
         atomicAdd(counters[0], solved);
         atomicAdd(counters[1], iters);
     }
+    if (loop_cap_reached())
+        atomicAdd(counters[9], 1u);
     if (best > 0.0)
         imageStore(u_out_t, px, vec4(best));
 }
@@ -581,6 +585,8 @@ void main()
         atomicAdd(counters[2], met);
         atomicAdd(counters[3], 1u);
     }
+    if (loop_cap_reached())
+        atomicAdd(counters[9], 1u);
     if (w_hit_t < 0.0)
         return;
     uvec2 rg = ranges[w_hit_node];
@@ -675,6 +681,8 @@ void main()
     }
     atomicAdd(counters[0], solved);
     atomicAdd(counters[1], iters);
+    if (loop_cap_reached())
+        atomicAdd(counters[9], 1u);
     if (best > 0.0)
         imageStore(u_out_t, px, vec4(best));
 }
@@ -749,6 +757,8 @@ void main()
     }
     atomicAdd(counters[0], solved);
     atomicAdd(counters[1], iters);
+    if (loop_cap_reached())
+        atomicAdd(counters[9], 1u);
     if (hit_t < 0.0)
         return;
     uvec2 rg = ranges[hit_node];

@@ -66,6 +66,7 @@ uniform int u_eye_outside;     // field(eye) < T, decided on the CPU in double
 vec4 terms[RC_MAXT];
 int nterm;
 bool overflow;
+int n_over; // terms_gather: the kept terms that did not fit (counted once overflowed)
 // The node of each compacted term, in two banks of RC_MAXT: terms_gather writes the bank at
 // term_bank; terms_keep() freezes that bank for shade() (kept_base, kept_n) and points the
 // next gathers at the other, so a walk that solves more segments after its hit keeps the
@@ -121,6 +122,7 @@ void terms_gather(float u0, float u1)
 {
     nterm = 0;
     overflow = false;
+    n_over = 0;
     for (uint k = 0u; k < list_cnt; k++) {
         uint j = indices[list_off + k];
         vec4 pr = NODE_PR(j);
@@ -142,8 +144,9 @@ void terms_gather(float u0, float u1)
             continue;
 #endif
         if (nterm == RC_MAXT) {
-            overflow = true;
-            break;
+            overflow = true; // counted on, for solve_split's next piece length
+            n_over++;
+            continue;
         }
         float s = NODE_SA(j).x;
 #if !RC_REVERSE
@@ -482,6 +485,7 @@ float search_pieces(float len, float R, float a, float w, bool leaving, bool at_
         }
         w *= 0.5;
     }
+    atomicAdd(counters[8], 1u);
     return -3.0; // budget exhausted (counted as a miss; the segment is not proven root-free)
 }
 
@@ -501,30 +505,30 @@ float search_pieces(float len, float R, float a, float w, bool leaving, bool at_
 // further, so an exit and re-entry inside one leaf is resolved as the halving's samples see
 // the exit; a piece of width w_min that is neither proven nor shows a sign change is a
 // tangency thinner than w_min: stepped over.
-float solve_bisect(float len, float R, bool clipped)
+float solve_bisect(float u0, float len, float R, bool clipped, bool inner)
 {
     float dg;
     // The state at the start: a ball's entry point is often on the surface itself (a lone
     // node's iso-ball is its surface), so look just before it too: outside there and inside
     // at the entry is a crossing at the entry. Points within 1e-5 R outside the ball see the
     // same list up to terms of order 1e-10.
-    float g0 = g_at(0.0, dg);
-    if (g0 >= 0.0 && !clipped && g_at(-1e-5 * R, dg) < 0.0)
-        return 0.0;
+    float g0 = g_at(u0, dg);
+    if (g0 >= 0.0 && !clipped && !inner && g_at(u0 - 1e-5 * R, dg) < 0.0)
+        return u0;
     // With the eye outside the surface, a segment that starts inside has a crossing before
     // its start, in another ball: nothing here can win. Its start is an upper bound of the
     // pixel's hit, which the early-out may keep (main).
-    if (g0 >= 0.0 && u_eye_outside != 0)
+    if (g0 >= 0.0 && u_eye_outside != 0 && !inner)
         return -2.0;
     bool leaving = g0 >= 0.0;
     float w_leaf = 0.02 * R;
-    float a = 0.0, w = len, u_p = -1.0;
+    float a = u0, w = len - u0, u_p = -1.0;
     bool at_guess = false; // [a, a + w] is the leaf the predictor points into
     if (!leaving) {
         // Predictor (trusted for nothing but speed): two Newton steps from the entry. If
         // [0, u_p - w_leaf / 2] is proven root-free the search starts just before u_p,
         // skipping the halvings from the whole segment down to a leaf.
-        u_p = 0.0;
+        u_p = u0;
         for (int i = 0; i < 2; i++) {
             float df;
             float f = f_at(u_p, df);
@@ -532,14 +536,14 @@ float solve_bisect(float len, float R, bool clipped)
             u_p = df > 0.0 ? u_p - f / df : len;
         }
         float m = u_p - 0.5 * w_leaf;
-        if (m > 0.0 && m < len) {
+        if (m > u0 && m < len) {
             iters_used++;
-            if (g_upper(0.0, m) < 0.0) {
+            if (g_upper(u0, m) < 0.0) {
                 a = m;
                 w = w_leaf;
                 at_guess = true;
             } else {
-                w = 0.5 * m; // the bound is loose near the root: start below it
+                w = 0.5 * (m - u0); // the bound is loose near the root: start below it
             }
         }
     }
@@ -667,13 +671,13 @@ void taylor_point(float p, float gp, float dp, float mlo, float mhi, bool mono, 
 // proves nor shows a sign change is a tangency thinner than w_min: stepped over, as in
 // solve_bisect. Segments that start inside, and the brute-force pass (whose segments cross
 // gaps with no term), go to solve_bisect.
-float solve_safe(float len, float R, bool clipped)
+float solve_safe(float u0, float len, float R, bool clipped, bool inner)
 {
 #if RC_BRUTE
-    return solve_bisect(len, R, clipped);
+    return solve_bisect(u0, len, R, clipped, inner);
 #else
     float tol = 1e-6 * R, w_min = 2e-5 * R;
-    float a = 0.0, b = len, p = 0.0, x = len, hi = len;
+    float a = u0, b = len, p = u0, x = len, hi = len;
     bool bracket = false;
     for (int step = 0; step < 100; step++) {
         iters_used++;
@@ -681,7 +685,7 @@ float solve_safe(float len, float R, bool clipped)
         float gp, dp, gx, dx, mlo, mhi;
         taylor_pass(p, x, lo, hi, gp, dp, gx, dx, mlo, mhi);
         if (step == 0 && !(gp < 0.0))
-            return solve_bisect(len, R, clipped); // starts inside or on the surface
+            return solve_bisect(u0, len, R, clipped, inner); // starts inside or on the surface
         // g' > 0 on [lo, hi]: from each point, g'' >= mlo ahead and <= mhi behind
         float dmin_p = min(dp + min(mlo, 0.0) * (hi - p), dp - max(mhi, 0.0) * (p - lo));
         float dmin_x = min(dx + min(mlo, 0.0) * (hi - x), dx - max(mhi, 0.0) * (x - lo));
@@ -727,6 +731,7 @@ float solve_safe(float len, float R, bool clipped)
         }
         hi = min(b, x + (x - a)); // the window: g'' bounds are tighter on less
     }
+    atomicAdd(counters[8], 1u);
     return -3.0; // budget exhausted (counted as a miss; the segment is not proven root-free)
 #endif
 }
@@ -779,6 +784,65 @@ float solve_stepped(float len, float R, bool clipped)
 }
 #endif
 
+// Whether this invocation reached the driver's cap on loop iterations. Mesa's llvmpipe
+// (gallivm, 22.3 here) counts the back edges of every loop of an invocation group (8 lanes)
+// against one budget of 65535 and, once it is spent, runs every later loop once, without a
+// word: a search cut that way reads as "no crossing" or "budget ran out", and a sum as
+// fewer terms. A loop of two iterations that the compiler cannot count, run after the
+// work, runs once exactly then. Drivers without such a cap always see two.
+bool loop_cap_reached()
+{
+    int n = 0;
+    for (int k = 0; k < 2 + min(u_shading, 0); k++)
+        n++;
+    return n < 2;
+}
+
+#if RC_SOLVER == 1 && RC_AMBIENT == 0
+// The segment [0, len] kept more terms than the arrays hold (terms_gather overflowed): it is
+// solved as consecutive pieces [a, b], each gathered on its own, each short enough that its
+// kept terms fit, each searched by solve_safe from a; the first piece with a result decides
+// (docs/raycast-aniso.md, "More terms than the arrays hold"). Exact: a piece's gather keeps
+// every term that is nonzero anywhere on it, so each piece's search is the search of the
+// whole segment restricted to the piece; the pieces share ray_o, so g at a boundary is the
+// same float on both sides (the same nonzero terms in the list's order), and a piece that
+// found nothing ended with g(b) < 0 (outside, no crossing in [a, b]) or g >= 0 (inside since
+// the segment's start); the next piece starting at b reads which from g(b) itself (inner:
+// no entry look-back, no -2). A piece whose gather overflows is shortened by the share of
+// its terms that fit; one as short as a leaf (0.02 R) that still overflows (more than
+// RC_MAXT supports meet there) is searched on the whole list (term_get's overflow path:
+// the same function, slower). Returns as solve_safe; -3 when RC_SPLIT_STEPS ran out.
+#define RC_SPLIT_STEPS 64
+float solve_split(float len, float R, bool clipped)
+{
+    float a = 0.0, w = len;
+    uint gathers = 0u;
+    float u = -3.0;
+    bool done = false;
+    for (int i = 0; i < RC_SPLIT_STEPS; i++) {
+        if (overflow && w > 0.02 * R) {
+            // shorten by the share of this piece's terms that fit (at least halve)
+            w *= clamp(0.8 * float(RC_MAXT) / float(RC_MAXT + n_over), 0.0625, 0.5);
+        } else {
+            float b = min(a + w, len);
+            u = nterm == 0 ? -1.0 : solve_safe(a, b, R, clipped, a > 0.0);
+            done = u != -1.0 || !(b < len);
+            if (done)
+                break;
+            a = b;
+            if (nterm < RC_MAXT / 2)
+                w *= 2.0; // sparse here: a longer next piece
+        }
+        terms_gather(a, min(a + w, len));
+        gathers++;
+    }
+    atomicAdd(counters[7], gathers);
+    if (!done)
+        atomicAdd(counters[8], 1u);
+    return done ? u : -3.0;
+}
+#endif
+
 // Solves the segment [t0, t1] of the ray u_eye + t d against the list (list_off, list_cnt)
 // with the configured solver: u >= 0 the hit at t0 + u, -1 none, -2 (safe solver, eye
 // outside) the segment starts inside, so t0 bounds the pixel's hit from above, -3 (safe
@@ -811,7 +875,11 @@ float solve_segment(vec3 d, float t0, float t1, float R)
 #if RC_AMBIENT != 0 && RC_SOLVER == 1
     return solve_stepped(len, R, clipped);
 #elif RC_SOLVER == 1
-    return nterm == 0 ? -1.0 : solve_safe(len, R, clipped);
+    if (overflow) {
+        atomicAdd(counters[6], 1u);
+        return solve_split(len, R, clipped);
+    }
+    return nterm == 0 ? -1.0 : solve_safe(0.0, len, R, clipped, false);
 #else
     return solve_newton(len, R);
 #endif

@@ -358,7 +358,7 @@ static int frame_prepare(rc_renderer *r, rc_frame *f)
 }
 
 /* The cast of the frame's path with its programs; 0 or -ECANCELED. */
-static int frame_cast(rc_renderer *r, const rc_frame *f, rc_program *prog[3], uint32_t cnt[8])
+static int frame_cast(rc_renderer *r, const rc_frame *f, rc_program *prog[3], uint32_t cnt[RC_NCOUNTERS])
 {
     const core_nodeset *scene = f->scene;
     const core_camera *cam = f->cam;
@@ -385,7 +385,7 @@ static int frame_cast(rc_renderer *r, const rc_frame *f, rc_program *prog[3], ui
 }
 
 /* The cast's statistics, once its pixels are complete. */
-static void frame_stats(rc_renderer *r, const rc_frame *f, uint32_t cnt[8], rc_stats *stats)
+static void frame_stats(rc_renderer *r, const rc_frame *f, uint32_t cnt[RC_NCOUNTERS], rc_stats *stats)
 {
     /* the frame's time is wall clock until its pixels are complete (the timer query
      * below is not that on llvmpipe) */
@@ -412,6 +412,10 @@ static void frame_stats(rc_renderer *r, const rc_frame *f, uint32_t cnt[8], rc_s
     stats->mean_iters = cnt[0] ? (double)cnt[1] / cnt[0] : 0.0;
     stats->candidates = cnt[2];
     stats->pixels_listed = cnt[3];
+    stats->split_segments = cnt[6];
+    stats->split_gathers = cnt[7];
+    stats->unproven = cnt[8];
+    stats->loop_capped = cnt[9];
 }
 
 /* The picture from the cast's targets into r->fbo; 0 or the compositing's error. */
@@ -448,11 +452,15 @@ static void frame_stats_end(rc_renderer *r, const rc_frame *f, rc_stats *stats)
     stats->ms_wall = t_end - f->t0;
     stats->ms_gl = t_end - f->t1;
     if (f->o.shading == RC_SHADE_WATER) {
-        uint32_t cnt[8];
+        uint32_t cnt[RC_NCOUNTERS];
         rc_read_counters(r, cnt); /* the exit cast adds to the walk's counts */
         stats->exit_solved = cnt[0] - stats->fragments;
         stats->exit_refined = cnt[4];
         stats->exit_covered = cnt[5];
+        stats->split_segments = cnt[6]; /* both casts' */
+        stats->split_gathers = cnt[7];
+        stats->unproven = cnt[8];
+        stats->loop_capped = cnt[9];
     }
     if (r->pass_timing) {
         /* what no mark saw (program look-up before rc_part_start) counts as set-up */
@@ -490,7 +498,7 @@ int rc_render(rc_renderer *r, const core_nodeset *scene, const core_camera *cam,
     glGetIntegerv(GL_VIEWPORT, prev_vp);
     r->npix = 0;
     rc_part_start(r);
-    uint32_t cnt[8] = {0};
+    uint32_t cnt[RC_NCOUNTERS] = {0};
     int cancelled = frame_cast(r, &f, prog, cnt);
     rc_end_raster(prev_fbo, prev_vp);
     if (stats)

@@ -126,6 +126,13 @@ typedef struct rc_stats {
     uint64_t pixels_listed; /* pixels whose ray meets at least one ball (both list paths) */
     uint64_t tile_entries;  /* tiles: (tile, ball) entries binned */
     uint64_t list_entries;  /* entries of the scene's exact term lists (all nodes) */
+    /* Segments whose kept terms overflowed the shader's arrays (RC_MAXT) and were solved in
+     * pieces, and those pieces' gathers (docs/raycast-aniso.md, "More terms than the arrays
+     * hold"); solves left unproven (a search budget ran out: the pixel may miss a hit); and
+     * shader invocations that reached the driver's cap on loop iterations (llvmpipe: every
+     * loop after it runs once, so such a pixel may be wrong). Exact frames have the last two
+     * at 0. */
+    uint64_t split_segments, split_gathers, unproven, loop_capped;
     /* The water look's exit cast: segments it solved; on the tiles' coarse exit also the
      * covered pixels it filled and those of them it walked exactly besides the samples
      * (rc_opts.exit_exact; 0 otherwise) */

@@ -215,16 +215,16 @@ void rc_bind_frame(rc_renderer *r, const rc_program *g, const core_nodeset *s,
 
 static void clear_counters(rc_renderer *r)
 {
-    const uint32_t zeros[8] = {0};
+    const uint32_t zeros[RC_NCOUNTERS] = {0};
     glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->buf_counters);
     glBufferData(GL_SHADER_STORAGE_BUFFER, sizeof zeros, zeros, GL_DYNAMIC_READ);
 }
 
-void rc_read_counters(rc_renderer *r, uint32_t cnt[8])
+void rc_read_counters(rc_renderer *r, uint32_t cnt[RC_NCOUNTERS])
 {
     glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
     glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->buf_counters);
-    glGetBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, 8 * sizeof(uint32_t), cnt);
+    glGetBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, RC_NCOUNTERS * sizeof(uint32_t), cnt);
 }
 
 /* Clears the targets and sets the raster state of the box passes (back faces of the boxes,
@@ -307,7 +307,7 @@ static int draw_candidates(rc_renderer *r, const rc_program *quads, const rc_pro
  * then ranges of listed pixels; every pixel is solved on its own, so the image is the
  * same). Returns 0 or -ECANCELED. */
 int rc_draw_pixel_lists(rc_renderer *r, const rc_program *cand_quads, const rc_program *cand,
-                        const rc_program *pix, uint32_t nbox, uint32_t counts[8])
+                        const rc_program *pix, uint32_t nbox, uint32_t counts[RC_NCOUNTERS])
 {
     glDisable(GL_DEPTH_TEST);
     glDepthMask(GL_FALSE);
@@ -412,7 +412,7 @@ static int walk_tiles(rc_renderer *r, const rc_program *pix)
 
 /* The default path: the tiles binned and uploaded by rc_render, walked by one compute
  * workgroup per non-empty tile, one invocation per pixel. Returns 0 or -ECANCELED. */
-int rc_draw_tiles(rc_renderer *r, const rc_program *pix, uint32_t counts[8])
+int rc_draw_tiles(rc_renderer *r, const rc_program *pix, uint32_t counts[RC_NCOUNTERS])
 {
     (void)counts;
     if ((int64_t)r->tiles.entries > (int64_t)r->max_texels) {

@@ -154,17 +154,24 @@ int rc_ensure_targets(rc_renderer *r, int w, int h);
 void rc_read_tex(unsigned tex, unsigned fmt, unsigned type, int w, int h, size_t px_bytes,
                  void *dst);
 
+/* The shaders' counters (rc_count_buf): [0] segments solved, [1] solver steps, [2] [3] the
+ * list paths' entries and pixels, [4] [5] the coarse exit's refined and covered pixels, [6]
+ * segments whose kept terms overflowed the arrays (solved in pieces, rc_solve.glsl's
+ * solve_split), [7] the pieces' gathers, [8] solves left unproven (a budget ran out), [9]
+ * shader invocations that reached the driver's loop cap (rc_solve.glsl, loop_cap_reached). */
+#define RC_NCOUNTERS 12
+
 /* rc_passes.c */
 void rc_bind_frame(rc_renderer *r, const rc_program *g, const core_nodeset *s,
                    const core_camera *cam, const rc_opts *o, const rc_view *v);
-void rc_read_counters(rc_renderer *r, uint32_t cnt[8]);
+void rc_read_counters(rc_renderer *r, uint32_t cnt[RC_NCOUNTERS]);
 void rc_begin_raster(rc_renderer *r, const core_camera *cam, int brute, int tiles);
 int rc_draw_boxes(rc_renderer *r, const rc_program *g, int brute, uint32_t nbox, int height);
 int rc_draw_pixel_lists(rc_renderer *r, const rc_program *cand_quads, const rc_program *cand,
-                        const rc_program *pix, uint32_t nbox, uint32_t counts[8]);
+                        const rc_program *pix, uint32_t nbox, uint32_t counts[RC_NCOUNTERS]);
 /* Screen tiles: uploads r->tiles (with its exit keys when exit_keys), then the walk. */
 void rc_upload_tiles(rc_renderer *r, int exit_keys);
-int rc_draw_tiles(rc_renderer *r, const rc_program *pix, uint32_t counts[8]);
+int rc_draw_tiles(rc_renderer *r, const rc_program *pix, uint32_t counts[RC_NCOUNTERS]);
 /* lists: an rc_path; the exit cast walks the same structure as the frame's cast. */
 int rc_draw_exit(rc_renderer *r, const core_nodeset *scene, const core_camera *cam,
                  const rc_opts *o, const rc_view *v, uint32_t nbox, int lists);
