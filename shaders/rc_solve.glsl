@@ -336,6 +336,9 @@ float g_upper(float ua, float ub)
 }
 
 int iters_used;
+// Set by a search that returns -1: whether it ended inside (g >= 0 at the segment's end: it
+// started inside and never left). solve_split's next piece reads it.
+bool end_inside;
 
 // Safeguarded Newton on g in a bracket [a, b] with g(a) < 0 <= g(b).
 float refine(float a, float b, float tol, float guess)
@@ -443,8 +446,10 @@ float search_pieces(float len, float R, float a, float w, bool leaving, bool at_
 #endif
     for (int step = 0; step < budget; step++) {
         iters_used++;
-        if (a >= len)
+        if (a >= len) {
+            end_inside = leaving;
             return -1.0;
+        }
         w = min(w, len - a);
         float b = a + w;
         // The predicted leaf most likely holds the root: its bound would not prove it, so go
@@ -505,20 +510,25 @@ float search_pieces(float len, float R, float a, float w, bool leaving, bool at_
 // further, so an exit and re-entry inside one leaf is resolved as the halving's samples see
 // the exit; a piece of width w_min that is neither proven nor shows a sign change is a
 // tangency thinner than w_min: stepped over.
-float solve_bisect(float u0, float len, float R, bool clipped, bool inner)
+float solve_bisect(float u0, float len, float R, bool clipped, int inner)
 {
     float dg;
+    end_inside = false;
     // The state at the start: a ball's entry point is often on the surface itself (a lone
     // node's iso-ball is its surface), so look just before it too: outside there and inside
     // at the entry is a crossing at the entry. Points within 1e-5 R outside the ball see the
     // same list up to terms of order 1e-10.
     float g0 = g_at(u0, dg);
-    if (g0 >= 0.0 && !clipped && !inner && g_at(u0 - 1e-5 * R, dg) < 0.0)
+    // A piece of solve_split whose predecessor ended outside: g >= 0 at its start is the
+    // crossing (the same float g on both sides of the boundary).
+    if (g0 >= 0.0 && inner == 1)
+        return u0;
+    if (g0 >= 0.0 && !clipped && inner == 0 && g_at(u0 - 1e-5 * R, dg) < 0.0)
         return u0;
     // With the eye outside the surface, a segment that starts inside has a crossing before
     // its start, in another ball: nothing here can win. Its start is an upper bound of the
     // pixel's hit, which the early-out may keep (main).
-    if (g0 >= 0.0 && u_eye_outside != 0 && !inner)
+    if (g0 >= 0.0 && u_eye_outside != 0 && inner == 0)
         return -2.0;
     bool leaving = g0 >= 0.0;
     float w_leaf = 0.02 * R;
@@ -671,8 +681,9 @@ void taylor_point(float p, float gp, float dp, float mlo, float mhi, bool mono, 
 // proves nor shows a sign change is a tangency thinner than w_min: stepped over, as in
 // solve_bisect. Segments that start inside, and the brute-force pass (whose segments cross
 // gaps with no term), go to solve_bisect.
-float solve_safe(float u0, float len, float R, bool clipped, bool inner)
+float solve_safe(float u0, float len, float R, bool clipped, int inner)
 {
+    end_inside = false;
 #if RC_BRUTE
     return solve_bisect(u0, len, R, clipped, inner);
 #else
@@ -818,14 +829,17 @@ float solve_split(float len, float R, bool clipped)
     float a = 0.0, w = len;
     uint gathers = 0u;
     float u = -3.0;
-    bool done = false;
+    bool done = false, inside = false; // inside: the last piece ended inside
     for (int i = 0; i < RC_SPLIT_STEPS; i++) {
         if (overflow && w > 0.02 * R) {
             // shorten by the share of this piece's terms that fit (at least halve)
             w *= clamp(0.8 * float(RC_MAXT) / float(RC_MAXT + n_over), 0.0625, 0.5);
         } else {
             float b = min(a + w, len);
-            u = nterm == 0 ? -1.0 : solve_safe(a, b, R, clipped, a > 0.0);
+            u = -1.0;
+            if (nterm > 0)
+                u = solve_safe(a, b, R, clipped, a > 0.0 ? (inside ? 2 : 1) : 0);
+            inside = nterm > 0 && u == -1.0 && end_inside;
             done = u != -1.0 || !(b < len);
             if (done)
                 break;
@@ -879,7 +893,7 @@ float solve_segment(vec3 d, float t0, float t1, float R)
         atomicAdd(counters[6], 1u);
         return solve_split(len, R, clipped);
     }
-    return nterm == 0 ? -1.0 : solve_safe(0.0, len, R, clipped, false);
+    return nterm == 0 ? -1.0 : solve_safe(0.0, len, R, clipped, 0);
 #else
     return solve_newton(len, R);
 #endif
