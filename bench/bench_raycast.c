@@ -136,7 +136,8 @@ static void usage(FILE *f)
                "               CPU preparation by piece (rc_prep), wall then CPU ms:\n"
                "               prep_hash_ms .. prep_other_ms, prep_hash_cpu .. prep_other_cpu;\n"
                "               bin_ms, the screen tiles' binning (inside prep_boxes_ms),\n"
-               "               tile_entries, and list_entries (the exact term lists')\n"
+               "               tile_entries, list_entries (the exact term lists'),\n"
+               "               split_segments, unproven, loop_capped (rc_stats)\n"
                "  --aniso      each mode again on the same nodes with kernel matrices from a\n"
                "               plain Yu & Turk estimate (bench/bench_aniso.h), same camera;\n"
                "               rows named SCENE+aniso (no knn, ambient or culling modes)\n"
@@ -321,7 +322,7 @@ static void write_header(FILE *f, glctx *ctx, int frames, int breakdown)
                         "prep_upload_ms,prep_cull_ms,prep_sort_ms,prep_boxes_ms,prep_other_ms,"
                         "prep_hash_cpu,prep_nodes_cpu,prep_grid_cpu,prep_fill_cpu,prep_merge_cpu,"
                         "prep_upload_cpu,prep_cull_cpu,prep_sort_cpu,prep_boxes_cpu,prep_other_cpu,"
-                        "bin_ms,tile_entries,list_entries"
+                        "bin_ms,tile_entries,list_entries,split_segments,unproven,loop_capped"
                       : "");
 }
 
@@ -346,8 +347,9 @@ static void write_row(FILE *f, const char *name, const core_nodeset *s, const co
             fprintf(f, ",%.2f", b->prep_part[p]);
         for (int p = 0; p < RC_PREP_COUNT; p++)
             fprintf(f, ",%.2f", b->prep_cpu[p]);
-        fprintf(f, ",%.2f,%lu,%lu", b->bin, (unsigned long)st->tile_entries,
-                (unsigned long)st->list_entries);
+        fprintf(f, ",%.2f,%lu,%lu,%lu,%lu,%lu", b->bin, (unsigned long)st->tile_entries,
+                (unsigned long)st->list_entries, (unsigned long)st->split_segments,
+                (unsigned long)st->unproven, (unsigned long)st->loop_capped);
     }
     fputc('\n', f);
     fflush(f);
