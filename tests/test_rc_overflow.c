@@ -1,5 +1,5 @@
 /* test_rc_overflow: segments that keep more terms than the shader's arrays hold (RC_MAXT,
- * render/raycast/rc_shader.h) are solved in pieces (rc_solve.glsl's solve_split) and stay
+ * render/raycast/rc_shader.h) are solved in pieces (rc_segment.glsl's solve_split) and stay
  * exact: GL against the CPU reference in double, the issue's limits (depth RMS <= 1e-5 R,
  * unambiguous coverage mismatch <= 0.01 %), on the brute-force pass and on the three paths.
  * Scenes, 160x120 or smaller so that CI runs them in seconds:

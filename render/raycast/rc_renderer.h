@@ -156,9 +156,9 @@ void rc_read_tex(unsigned tex, unsigned fmt, unsigned type, int w, int h, size_t
 
 /* The shaders' counters (rc_count_buf): [0] segments solved, [1] solver steps, [2] [3] the
  * list paths' entries and pixels, [4] [5] the coarse exit's refined and covered pixels, [6]
- * segments whose kept terms overflowed the arrays (solved in pieces, rc_solve.glsl's
+ * segments whose kept terms overflowed the arrays (solved in pieces, rc_segment.glsl's
  * solve_split), [7] the pieces' gathers, [8] solves left unproven (a budget ran out), [9]
- * shader invocations that reached the driver's loop cap (rc_solve.glsl, loop_cap_reached). */
+ * shader invocations that reached the driver's loop cap (rc_segment.glsl, loop_cap_reached). */
 #define RC_NCOUNTERS 12
 
 /* rc_passes.c */
