@@ -197,6 +197,45 @@ vec2 ambient_at(float u)
 }
 #endif
 
+// The loops over the kept terms of sums, g_upper, g_lower and g_leaf: CALL(k) for k in
+// [0, nterm), in order. The brute-force pass writes four calls to an iteration (the same
+// terms in the same order, so the same floats): llvmpipe caps the loop iterations of an
+// invocation group (rc_segment.glsl, loop_cap_reached), and that pass's searches at the
+// shortest semi-axis's scale run thousands of passes over the terms.
+#if RC_BRUTE
+#define TERMS_EACH(CALL)                                                                   \
+    for (int k4 = 0; k4 < nterm; k4 += 4) {                                                \
+        CALL(k4);                                                                          \
+        if (k4 + 1 < nterm)                                                                \
+            CALL(k4 + 1);                                                                  \
+        if (k4 + 2 < nterm)                                                                \
+            CALL(k4 + 2);                                                                  \
+        if (k4 + 3 < nterm)                                                                \
+            CALL(k4 + 3);                                                                  \
+    }
+#else
+#define TERMS_EACH(CALL)                                                                   \
+    for (int k = 0; k < nterm; k++)                                                        \
+        CALL(k);
+#endif
+
+// One term of sums's loop (TERMS_EACH).
+void sums_term(int k, float u, inout float B, inout float A, inout float dB, inout float dA)
+{
+    float c, alpha, ir2, s;
+    term_get(k, c, alpha, ir2, s);
+    float w = u - c;
+    float q = alpha - w * w * ir2;
+    if (q > 0.0) {
+        float K = fs_kernel_q(q, s);
+        float dK = fs_kernel_dt(q, w, ir2, s);
+        B += K;
+        A += K * K;
+        dB += dK;
+        dA += 2.0 * K * dK;
+    }
+}
+
 // Sums along the ray at u: B = sum K, A = sum K^2, and their u-derivatives.
 void sums(float u, out float B, out float A, out float dB, out float dA)
 {
@@ -205,20 +244,9 @@ void sums(float u, out float B, out float A, out float dB, out float dA)
     dB = 0.0;
     dA = 0.0;
 #if RC_AMBIENT != 1
-    for (int k = 0; k < nterm; k++) {
-        float c, alpha, ir2, s;
-        term_get(k, c, alpha, ir2, s);
-        float w = u - c;
-        float q = alpha - w * w * ir2;
-        if (q > 0.0) {
-            float K = fs_kernel_q(q, s);
-            float dK = fs_kernel_dt(q, w, ir2, s);
-            B += K;
-            A += K * K;
-            dB += dK;
-            dA += 2.0 * K * dK;
-        }
-    }
+    #define SUMS_TERM(k) sums_term(k, u, B, A, dB, dA)
+    TERMS_EACH(SUMS_TERM)
+    #undef SUMS_TERM
 #endif
 #if RC_AMBIENT == 1
     // Ambient only: the grid's totals, differentiated along the ray by a central difference
@@ -312,6 +340,19 @@ void term_k_range(int k, float ua, float ub, out float kmin, out float kmax)
     kmin = fs_kernel_q(qmin, s);
 }
 
+// One term of g_upper's loop (TERMS_EACH).
+void upper_term(int k, float ua, float ub, inout float sum, inout bool any)
+{
+    float kmin, kmax;
+    term_k_range(k, ua, ub, kmin, kmax);
+#if RC_CLASSIC
+    sum += kmax;
+#else
+    sum += max(fs_excess_term(false, kmax, T), fs_excess_term(false, kmin, T));
+    any = any || kmax > 0.0;
+#endif
+}
+
 // An upper bound of g over [ua, ub]: per term, K ranges over [Kmin, Kmax] (q is a concave
 // parabola in u: largest at the clamped vertex, smallest at the farther end), and
 // h(K) = K^2 - T K is convex, so its maximum over that range is at an end.
@@ -319,16 +360,9 @@ float g_upper(float ua, float ub)
 {
     float sum = 0.0;
     bool any = false;
-    for (int k = 0; k < nterm; k++) {
-        float kmin, kmax;
-        term_k_range(k, ua, ub, kmin, kmax);
-#if RC_CLASSIC
-        sum += kmax;
-#else
-        sum += max(fs_excess_term(false, kmax, T), fs_excess_term(false, kmin, T));
-        any = any || kmax > 0.0;
-#endif
-    }
+    #define UPPER_TERM(k) upper_term(k, ua, ub, sum, any)
+    TERMS_EACH(UPPER_TERM)
+    #undef UPPER_TERM
 #if RC_CLASSIC
     return sum - T;
 #else
@@ -366,25 +400,58 @@ float refine(float a, float b, float tol, float guess)
     return 0.5 * (a + b);
 }
 
+// One term of g_lower's loop (TERMS_EACH).
+void lower_term(int k, float ua, float ub, inout float sum)
+{
+    float kmin, kmax;
+    term_k_range(k, ua, ub, kmin, kmax);
+#if RC_CLASSIC
+    sum += kmin;
+#else
+    float kk = clamp(0.5 * T, kmin, kmax);
+    sum += fs_excess_term(false, kk, T);
+#endif
+}
+
 // A lower bound of g over [ua, ub]: h is convex, its minimum over [Kmin, Kmax] is at the
 // clamped K = T/2.
 float g_lower(float ua, float ub)
 {
     float sum = 0.0;
-    for (int k = 0; k < nterm; k++) {
-        float kmin, kmax;
-        term_k_range(k, ua, ub, kmin, kmax);
-#if RC_CLASSIC
-        sum += kmin;
-#else
-        float kk = clamp(0.5 * T, kmin, kmax);
-        sum += fs_excess_term(false, kk, T);
-#endif
-    }
+    #define LOWER_TERM(k) lower_term(k, ua, ub, sum)
+    TERMS_EACH(LOWER_TERM)
+    #undef LOWER_TERM
 #if RC_CLASSIC
     return sum - T;
 #else
     return sum;
+#endif
+}
+
+// One term of g_leaf's loop (TERMS_EACH).
+void leaf_term(int k, float ua, float ub, inout float B, inout float A, inout vec2 d)
+{
+    float c, alpha, ir2, s;
+    term_get(k, c, alpha, ir2, s);
+    float wa = ua - c, wb = ub - c;
+    float wn = clamp(c, ua, ub) - c;
+    float wf = max(abs(wa), abs(wb));
+    float qmax = max(alpha - wn * wn * ir2, 0.0);
+    float qmin = max(alpha - wf * wf * ir2, 0.0);
+    float qb = max(alpha - wb * wb * ir2, 0.0);
+    float K = fs_kernel_q(qb, s);
+    B += K;
+    A += K * K;
+    // q w over [qmin, qmax] x [wa, wb], q >= 0; K' = f q w with f < 0
+    float f = -4.0 * s * ir2;
+    float dmin = f * (wb > 0.0 ? qmax * wb : qmin * wb);
+    float dmax = f * (wa < 0.0 ? qmax * wa : qmin * wa);
+#if RC_CLASSIC
+    d += vec2(dmin, dmax);
+#else
+    float h0 = 2.0 * s * qmin * qmin - T, h1 = 2.0 * s * qmax * qmax - T;
+    vec4 pr = vec4(h0 * dmin, h0 * dmax, h1 * dmin, h1 * dmax);
+    d += vec2(min(min(pr.x, pr.y), min(pr.z, pr.w)), max(max(pr.x, pr.y), max(pr.z, pr.w)));
 #endif
 }
 
@@ -397,30 +464,9 @@ float g_leaf(float ua, float ub, out float gc, out vec2 d)
 {
     float B = 0.0, A = 0.0;
     d = vec2(0.0);
-    for (int k = 0; k < nterm; k++) {
-        float c, alpha, ir2, s;
-        term_get(k, c, alpha, ir2, s);
-        float wa = ua - c, wb = ub - c;
-        float wn = clamp(c, ua, ub) - c;
-        float wf = max(abs(wa), abs(wb));
-        float qmax = max(alpha - wn * wn * ir2, 0.0);
-        float qmin = max(alpha - wf * wf * ir2, 0.0);
-        float qb = max(alpha - wb * wb * ir2, 0.0);
-        float K = fs_kernel_q(qb, s);
-        B += K;
-        A += K * K;
-        // q w over [qmin, qmax] x [wa, wb], q >= 0; K' = f q w with f < 0
-        float f = -4.0 * s * ir2;
-        float dmin = f * (wb > 0.0 ? qmax * wb : qmin * wb);
-        float dmax = f * (wa < 0.0 ? qmax * wa : qmin * wa);
-#if RC_CLASSIC
-        d += vec2(dmin, dmax);
-#else
-        float h0 = 2.0 * s * qmin * qmin - T, h1 = 2.0 * s * qmax * qmax - T;
-        vec4 pr = vec4(h0 * dmin, h0 * dmax, h1 * dmin, h1 * dmax);
-        d += vec2(min(min(pr.x, pr.y), min(pr.z, pr.w)), max(max(pr.x, pr.y), max(pr.z, pr.w)));
-#endif
-    }
+    #define LEAF_TERM(k) leaf_term(k, ua, ub, B, A, d)
+    TERMS_EACH(LEAF_TERM)
+    #undef LEAF_TERM
 #if RC_CLASSIC
     gc = B - T;
     return gc;

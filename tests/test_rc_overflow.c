@@ -8,15 +8,15 @@
  *     pixels (0.37-0.46 %);
  *   - a dense block (1200 nodes, support radius 6 lattice spacings, random kernels up to
  *     kappa 16): segments of the default path (tiles) and the other two overflow;
- *   - the 960-node block with random kernels, kappa <= 16, brute force: measured (see
- *     below why it is not held).
+ *   - the 960-node block with random kernels, kappa <= 16, on the brute-force pass: 187
+ *     segments overflow; before, 245-273 px off; with the pieces alone still 40 px, where
+ *     llvmpipe's cap of 65535 loop iterations per invocation group cut the searches
+ *     (docs/raycast-aniso.md, "More terms than the arrays hold"), until the brute pass's
+ *     term loops went four terms to an iteration.
  * Every pass must report no unproven solve and no invocation at the driver's loop cap
- * (rc_stats.unproven, .loop_capped) where it is held to the limits, and the scenes must
- * overflow (rc_stats.split_segments > 0) on the passes named, or the test proves nothing.
- * The 960 block's brute-force pass reaches llvmpipe's cap of 65535 loop iterations per
- * invocation group (docs/raycast-aniso.md, "More terms than the arrays hold"): there it is
- * measured, and held to the limits only where no invocation reached the cap (a driver
- * without one). */
+ * (rc_stats.unproven, .loop_capped), and the scenes must overflow (rc_stats.split_segments
+ * > 0) on the passes named, or the test proves nothing. CAP_EXCUSES (unused now) holds a
+ * pass to the limits only where no invocation reached the cap. */
 #include "aniso_test_util.h"
 #include "check.h"
 #include "metrics.h"
@@ -154,7 +154,7 @@ int main(void)
     rct_block(s, 12, 8, 10, 0.05, 99);
     give_kernels(s, 16.0);
     rct_camera(&c, s, 160, 120);
-    run(r, s, &c, "fluid block 960 aniso", HOLD, CAP_EXCUSES | MUST_SPLIT);
+    run(r, s, &c, "fluid block 960 aniso", HOLD, HOLD | MUST_SPLIT);
 
     core_nodeset_destroy(s);
     rc_renderer_destroy(r);
