@@ -15,8 +15,7 @@
  *     term loops went four terms to an iteration.
  * Every pass must report no unproven solve and no invocation at the driver's loop cap
  * (rc_stats.unproven, .loop_capped), and the scenes must overflow (rc_stats.split_segments
- * > 0) on the passes named, or the test proves nothing. CAP_EXCUSES (unused now) holds a
- * pass to the limits only where no invocation reached the cap. */
+ * > 0) on the passes named, or the test proves nothing. */
 #include "aniso_test_util.h"
 #include "check.h"
 #include "metrics.h"
@@ -48,10 +47,9 @@ static void give_kernels(core_nodeset *s, double kappa)
     free(g);
 }
 
-enum { HOLD = 1, MUST_SPLIT = 2, CAP_EXCUSES = 4 };
+enum { HOLD = 1, MUST_SPLIT = 2 };
 
-/* GL (path, sum) against ref; flags: HOLD the limits, MUST_SPLIT (some segment overflowed),
- * CAP_EXCUSES (the limits only where no invocation reached the driver's loop cap). */
+/* GL (path, sum) against ref; flags: HOLD the limits, MUST_SPLIT (some segment overflowed). */
 static void compare(rc_renderer *r, const core_nodeset *s, const core_camera *c,
                     const core_cpuref_image *ref, int path, rc_sum sum, const char *name,
                     int flags)
@@ -81,12 +79,7 @@ static void compare(rc_renderer *r, const core_nodeset *s, const core_camera *c,
         CHECK(st.split_segments > 0,
               "%s (%s): the scene should overflow the term arrays on this pass, no segment did",
               name, pn);
-    int hold = (flags & HOLD) || ((flags & CAP_EXCUSES) && st.loop_capped == 0);
-    if (!hold && (flags & CAP_EXCUSES))
-        printf("%-22s %-6s: not held to the limits: %llu invocations reached the driver's "
-               "loop cap\n",
-               name, pn, (unsigned long long)st.loop_capped);
-    if (hold) {
+    if (flags & HOLD) {
         CHECK(st.unproven == 0 && st.loop_capped == 0,
               "%s (%s): expected every solve proven, got %llu unproven, %llu at the loop cap",
               name, pn, (unsigned long long)st.unproven, (unsigned long long)st.loop_capped);
