@@ -255,3 +255,8 @@ endif()
 
 # The scene geometry record through the ring, dumps and the simulator's publisher.
 blobcast_test(test_geom SOURCES test_geom.c LIBS blobcast_sim blobcast_common TIMEOUT 60)
+# The thin-sheet scan's rectangle from the particle positions (bench/sheet_rect.py) against
+# what the exact CPU reference draws (blobcast-bench-aniso-shot), through Debian's numpy.
+add_test(NAME test_sheet_rect COMMAND sh ${CMAKE_SOURCE_DIR}/tests/test_sheet_rect.sh
+  ${CMAKE_BINARY_DIR}/bin ${CMAKE_SOURCE_DIR} ${BC_DEBIAN_PYTHON})
+set_tests_properties(test_sheet_rect PROPERTIES TIMEOUT 60)
