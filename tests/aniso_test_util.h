@@ -12,6 +12,7 @@
 
 #include <math.h>
 #include <stdint.h>
+#include <stdlib.h>
 
 /* A uniformly random rotation (unit quaternion from three uniforms, Shoemake), row-major. */
 static inline void aniso_random_rotation(uint64_t *rng, double q[9])
@@ -78,6 +79,18 @@ static inline void aniso_random_matrix(uint64_t *rng, double R, double kappa, in
         a[2] = L / kappa;
     }
     aniso_matrix(q, a, g);
+}
+
+/* Every node of s gets a random kernel (aniso_random_matrix, shape by index) of condition
+ * number uniform in [1, kappa], from *rng. */
+static inline void aniso_give_kernels(uint64_t *rng, core_nodeset *s, double kappa)
+{
+    float *g = xmalloc_array(s->count ? s->count : 1, 6 * sizeof *g);
+    for (uint32_t i = 0; i < s->count; i++)
+        aniso_random_matrix(rng, s->nodes[i].r, 1.0 + (kappa - 1.0) * check_urand(rng), i % 3,
+                            g + 6 * i);
+    aniso_scene_attach(s, g);
+    free(g);
 }
 
 #endif

@@ -203,12 +203,7 @@ static void check_sphere_lists(rc_renderer *r, const core_nodeset *s, const core
 /* Every node gets a random kernel of condition number up to kappa (shape by index). */
 static void give_kernels(core_nodeset *s, double kappa)
 {
-    float *g = xmalloc_array(s->count ? s->count : 1, 6 * sizeof *g);
-    for (uint32_t i = 0; i < s->count; i++)
-        aniso_random_matrix(&rng, s->nodes[i].r, 1.0 + (kappa - 1.0) * check_urand(&rng), i % 3,
-                            g + 6 * i);
-    aniso_scene_attach(s, g);
-    free(g);
+    aniso_give_kernels(&rng, s, kappa);
 }
 
 /* The water preset's exit cast against the reference's ray cast backwards from beyond the
