@@ -45,6 +45,7 @@ float o_t;
 vec4 o_normal;
 
 #include "rc_solve.glsl"
+#include "rc_segment.glsl"
 #include "rc_shade.glsl"
 
 #if RC_TILES
@@ -387,6 +388,8 @@ void main()
         atomicAdd(counters[0], solved);
         atomicAdd(counters[1], iters);
     }
+    if (loop_cap_reached())
+        atomicAdd(counters[9], 1u);
     if (ncov > 0u) {
         atomicAdd(counters[4], nref);
         atomicAdd(counters[5], ncov);
@@ -408,6 +411,8 @@ void main()
         atomicAdd(counters[0], solved);
         atomicAdd(counters[1], iters);
     }
+    if (loop_cap_reached())
+        atomicAdd(counters[9], 1u);
     if (best > 0.0)
         imageStore(u_out_t, px, vec4(best));
 }
@@ -581,6 +586,8 @@ void main()
         atomicAdd(counters[2], met);
         atomicAdd(counters[3], 1u);
     }
+    if (loop_cap_reached())
+        atomicAdd(counters[9], 1u);
     if (w_hit_t < 0.0)
         return;
     uvec2 rg = ranges[w_hit_node];
@@ -675,6 +682,8 @@ void main()
     }
     atomicAdd(counters[0], solved);
     atomicAdd(counters[1], iters);
+    if (loop_cap_reached())
+        atomicAdd(counters[9], 1u);
     if (best > 0.0)
         imageStore(u_out_t, px, vec4(best));
 }
@@ -749,6 +758,8 @@ void main()
     }
     atomicAdd(counters[0], solved);
     atomicAdd(counters[1], iters);
+    if (loop_cap_reached())
+        atomicAdd(counters[9], 1u);
     if (hit_t < 0.0)
         return;
     uvec2 rg = ranges[hit_node];

@@ -1,6 +1,7 @@
 // rc_solve.glsl: the ray-segment solvers of the ray caster, shared by the box-fragment pass
 // (rc_cast.frag) and the per-pixel list pass (rc_pixel.comp); the hit's shading is
-// rc_shade.glsl, included after it. See render/raycast/raycast.c for the essay. Expects
+// rc_shade.glsl, included after it, and one segment's solve over these solvers is
+// rc_segment.glsl, right after it. See render/raycast/raycast.c for the essay. Expects
 // field.glsl before it.
 //
 // Compile-time switches, prepended by raycast.c after the #version line:
@@ -66,6 +67,7 @@ uniform int u_eye_outside;     // field(eye) < T, decided on the CPU in double
 vec4 terms[RC_MAXT];
 int nterm;
 bool overflow;
+int n_over; // terms_gather: the kept terms that did not fit (counted once overflowed)
 // The node of each compacted term, in two banks of RC_MAXT: terms_gather writes the bank at
 // term_bank; terms_keep() freezes that bank for shade() (kept_base, kept_n) and points the
 // next gathers at the other, so a walk that solves more segments after its hit keeps the
@@ -121,6 +123,7 @@ void terms_gather(float u0, float u1)
 {
     nterm = 0;
     overflow = false;
+    n_over = 0;
     for (uint k = 0u; k < list_cnt; k++) {
         uint j = indices[list_off + k];
         vec4 pr = NODE_PR(j);
@@ -142,8 +145,9 @@ void terms_gather(float u0, float u1)
             continue;
 #endif
         if (nterm == RC_MAXT) {
-            overflow = true;
-            break;
+            overflow = true; // counted on, for solve_split's next piece length
+            n_over++;
+            continue;
         }
         float s = NODE_SA(j).x;
 #if !RC_REVERSE
@@ -193,6 +197,45 @@ vec2 ambient_at(float u)
 }
 #endif
 
+// The loops over the kept terms of sums, g_upper, g_lower and g_leaf: CALL(k) for k in
+// [0, nterm), in order. The brute-force pass writes four calls to an iteration (the same
+// terms in the same order, so the same floats): llvmpipe caps the loop iterations of an
+// invocation group (rc_segment.glsl, loop_cap_reached), and that pass's searches at the
+// shortest semi-axis's scale run thousands of passes over the terms.
+#if RC_BRUTE
+#define TERMS_EACH(CALL)                                                                   \
+    for (int k4 = 0; k4 < nterm; k4 += 4) {                                                \
+        CALL(k4);                                                                          \
+        if (k4 + 1 < nterm)                                                                \
+            CALL(k4 + 1);                                                                  \
+        if (k4 + 2 < nterm)                                                                \
+            CALL(k4 + 2);                                                                  \
+        if (k4 + 3 < nterm)                                                                \
+            CALL(k4 + 3);                                                                  \
+    }
+#else
+#define TERMS_EACH(CALL)                                                                   \
+    for (int k = 0; k < nterm; k++)                                                        \
+        CALL(k);
+#endif
+
+// One term of sums's loop (TERMS_EACH).
+void sums_term(int k, float u, inout float B, inout float A, inout float dB, inout float dA)
+{
+    float c, alpha, ir2, s;
+    term_get(k, c, alpha, ir2, s);
+    float w = u - c;
+    float q = alpha - w * w * ir2;
+    if (q > 0.0) {
+        float K = fs_kernel_q(q, s);
+        float dK = fs_kernel_dt(q, w, ir2, s);
+        B += K;
+        A += K * K;
+        dB += dK;
+        dA += 2.0 * K * dK;
+    }
+}
+
 // Sums along the ray at u: B = sum K, A = sum K^2, and their u-derivatives.
 void sums(float u, out float B, out float A, out float dB, out float dA)
 {
@@ -201,20 +244,9 @@ void sums(float u, out float B, out float A, out float dB, out float dA)
     dB = 0.0;
     dA = 0.0;
 #if RC_AMBIENT != 1
-    for (int k = 0; k < nterm; k++) {
-        float c, alpha, ir2, s;
-        term_get(k, c, alpha, ir2, s);
-        float w = u - c;
-        float q = alpha - w * w * ir2;
-        if (q > 0.0) {
-            float K = fs_kernel_q(q, s);
-            float dK = fs_kernel_dt(q, w, ir2, s);
-            B += K;
-            A += K * K;
-            dB += dK;
-            dA += 2.0 * K * dK;
-        }
-    }
+    #define SUMS_TERM(k) sums_term(k, u, B, A, dB, dA)
+    TERMS_EACH(SUMS_TERM)
+    #undef SUMS_TERM
 #endif
 #if RC_AMBIENT == 1
     // Ambient only: the grid's totals, differentiated along the ray by a central difference
@@ -308,6 +340,19 @@ void term_k_range(int k, float ua, float ub, out float kmin, out float kmax)
     kmin = fs_kernel_q(qmin, s);
 }
 
+// One term of g_upper's loop (TERMS_EACH).
+void upper_term(int k, float ua, float ub, inout float sum, inout bool any)
+{
+    float kmin, kmax;
+    term_k_range(k, ua, ub, kmin, kmax);
+#if RC_CLASSIC
+    sum += kmax;
+#else
+    sum += max(fs_excess_term(false, kmax, T), fs_excess_term(false, kmin, T));
+    any = any || kmax > 0.0;
+#endif
+}
+
 // An upper bound of g over [ua, ub]: per term, K ranges over [Kmin, Kmax] (q is a concave
 // parabola in u: largest at the clamped vertex, smallest at the farther end), and
 // h(K) = K^2 - T K is convex, so its maximum over that range is at an end.
@@ -315,16 +360,9 @@ float g_upper(float ua, float ub)
 {
     float sum = 0.0;
     bool any = false;
-    for (int k = 0; k < nterm; k++) {
-        float kmin, kmax;
-        term_k_range(k, ua, ub, kmin, kmax);
-#if RC_CLASSIC
-        sum += kmax;
-#else
-        sum += max(fs_excess_term(false, kmax, T), fs_excess_term(false, kmin, T));
-        any = any || kmax > 0.0;
-#endif
-    }
+    #define UPPER_TERM(k) upper_term(k, ua, ub, sum, any)
+    TERMS_EACH(UPPER_TERM)
+    #undef UPPER_TERM
 #if RC_CLASSIC
     return sum - T;
 #else
@@ -333,6 +371,9 @@ float g_upper(float ua, float ub)
 }
 
 int iters_used;
+// Set by a search that returns -1: whether it ended inside (g >= 0 at the segment's end: it
+// started inside and never left). solve_split's next piece reads it.
+bool end_inside;
 
 // Safeguarded Newton on g in a bracket [a, b] with g(a) < 0 <= g(b).
 float refine(float a, float b, float tol, float guess)
@@ -359,25 +400,58 @@ float refine(float a, float b, float tol, float guess)
     return 0.5 * (a + b);
 }
 
+// One term of g_lower's loop (TERMS_EACH).
+void lower_term(int k, float ua, float ub, inout float sum)
+{
+    float kmin, kmax;
+    term_k_range(k, ua, ub, kmin, kmax);
+#if RC_CLASSIC
+    sum += kmin;
+#else
+    float kk = clamp(0.5 * T, kmin, kmax);
+    sum += fs_excess_term(false, kk, T);
+#endif
+}
+
 // A lower bound of g over [ua, ub]: h is convex, its minimum over [Kmin, Kmax] is at the
 // clamped K = T/2.
 float g_lower(float ua, float ub)
 {
     float sum = 0.0;
-    for (int k = 0; k < nterm; k++) {
-        float kmin, kmax;
-        term_k_range(k, ua, ub, kmin, kmax);
-#if RC_CLASSIC
-        sum += kmin;
-#else
-        float kk = clamp(0.5 * T, kmin, kmax);
-        sum += fs_excess_term(false, kk, T);
-#endif
-    }
+    #define LOWER_TERM(k) lower_term(k, ua, ub, sum)
+    TERMS_EACH(LOWER_TERM)
+    #undef LOWER_TERM
 #if RC_CLASSIC
     return sum - T;
 #else
     return sum;
+#endif
+}
+
+// One term of g_leaf's loop (TERMS_EACH).
+void leaf_term(int k, float ua, float ub, inout float B, inout float A, inout vec2 d)
+{
+    float c, alpha, ir2, s;
+    term_get(k, c, alpha, ir2, s);
+    float wa = ua - c, wb = ub - c;
+    float wn = clamp(c, ua, ub) - c;
+    float wf = max(abs(wa), abs(wb));
+    float qmax = max(alpha - wn * wn * ir2, 0.0);
+    float qmin = max(alpha - wf * wf * ir2, 0.0);
+    float qb = max(alpha - wb * wb * ir2, 0.0);
+    float K = fs_kernel_q(qb, s);
+    B += K;
+    A += K * K;
+    // q w over [qmin, qmax] x [wa, wb], q >= 0; K' = f q w with f < 0
+    float f = -4.0 * s * ir2;
+    float dmin = f * (wb > 0.0 ? qmax * wb : qmin * wb);
+    float dmax = f * (wa < 0.0 ? qmax * wa : qmin * wa);
+#if RC_CLASSIC
+    d += vec2(dmin, dmax);
+#else
+    float h0 = 2.0 * s * qmin * qmin - T, h1 = 2.0 * s * qmax * qmax - T;
+    vec4 pr = vec4(h0 * dmin, h0 * dmax, h1 * dmin, h1 * dmax);
+    d += vec2(min(min(pr.x, pr.y), min(pr.z, pr.w)), max(max(pr.x, pr.y), max(pr.z, pr.w)));
 #endif
 }
 
@@ -390,30 +464,9 @@ float g_leaf(float ua, float ub, out float gc, out vec2 d)
 {
     float B = 0.0, A = 0.0;
     d = vec2(0.0);
-    for (int k = 0; k < nterm; k++) {
-        float c, alpha, ir2, s;
-        term_get(k, c, alpha, ir2, s);
-        float wa = ua - c, wb = ub - c;
-        float wn = clamp(c, ua, ub) - c;
-        float wf = max(abs(wa), abs(wb));
-        float qmax = max(alpha - wn * wn * ir2, 0.0);
-        float qmin = max(alpha - wf * wf * ir2, 0.0);
-        float qb = max(alpha - wb * wb * ir2, 0.0);
-        float K = fs_kernel_q(qb, s);
-        B += K;
-        A += K * K;
-        // q w over [qmin, qmax] x [wa, wb], q >= 0; K' = f q w with f < 0
-        float f = -4.0 * s * ir2;
-        float dmin = f * (wb > 0.0 ? qmax * wb : qmin * wb);
-        float dmax = f * (wa < 0.0 ? qmax * wa : qmin * wa);
-#if RC_CLASSIC
-        d += vec2(dmin, dmax);
-#else
-        float h0 = 2.0 * s * qmin * qmin - T, h1 = 2.0 * s * qmax * qmax - T;
-        vec4 pr = vec4(h0 * dmin, h0 * dmax, h1 * dmin, h1 * dmax);
-        d += vec2(min(min(pr.x, pr.y), min(pr.z, pr.w)), max(max(pr.x, pr.y), max(pr.z, pr.w)));
-#endif
-    }
+    #define LEAF_TERM(k) leaf_term(k, ua, ub, B, A, d)
+    TERMS_EACH(LEAF_TERM)
+    #undef LEAF_TERM
 #if RC_CLASSIC
     gc = B - T;
     return gc;
@@ -440,8 +493,10 @@ float search_pieces(float len, float R, float a, float w, bool leaving, bool at_
 #endif
     for (int step = 0; step < budget; step++) {
         iters_used++;
-        if (a >= len)
+        if (a >= len) {
+            end_inside = leaving;
             return -1.0;
+        }
         w = min(w, len - a);
         float b = a + w;
         // The predicted leaf most likely holds the root: its bound would not prove it, so go
@@ -482,6 +537,7 @@ float search_pieces(float len, float R, float a, float w, bool leaving, bool at_
         }
         w *= 0.5;
     }
+    atomicAdd(counters[8], 1u);
     return -3.0; // budget exhausted (counted as a miss; the segment is not proven root-free)
 }
 
@@ -501,30 +557,35 @@ float search_pieces(float len, float R, float a, float w, bool leaving, bool at_
 // further, so an exit and re-entry inside one leaf is resolved as the halving's samples see
 // the exit; a piece of width w_min that is neither proven nor shows a sign change is a
 // tangency thinner than w_min: stepped over.
-float solve_bisect(float len, float R, bool clipped)
+float solve_bisect(float u0, float len, float R, bool clipped, int inner)
 {
     float dg;
+    end_inside = false;
     // The state at the start: a ball's entry point is often on the surface itself (a lone
     // node's iso-ball is its surface), so look just before it too: outside there and inside
     // at the entry is a crossing at the entry. Points within 1e-5 R outside the ball see the
     // same list up to terms of order 1e-10.
-    float g0 = g_at(0.0, dg);
-    if (g0 >= 0.0 && !clipped && g_at(-1e-5 * R, dg) < 0.0)
-        return 0.0;
+    float g0 = g_at(u0, dg);
+    // A piece of solve_split whose predecessor ended outside: g >= 0 at its start is the
+    // crossing (the same float g on both sides of the boundary).
+    if (g0 >= 0.0 && inner == 1)
+        return u0;
+    if (g0 >= 0.0 && !clipped && inner == 0 && g_at(u0 - 1e-5 * R, dg) < 0.0)
+        return u0;
     // With the eye outside the surface, a segment that starts inside has a crossing before
     // its start, in another ball: nothing here can win. Its start is an upper bound of the
     // pixel's hit, which the early-out may keep (main).
-    if (g0 >= 0.0 && u_eye_outside != 0)
+    if (g0 >= 0.0 && u_eye_outside != 0 && inner == 0)
         return -2.0;
     bool leaving = g0 >= 0.0;
     float w_leaf = 0.02 * R;
-    float a = 0.0, w = len, u_p = -1.0;
+    float a = u0, w = len - u0, u_p = -1.0;
     bool at_guess = false; // [a, a + w] is the leaf the predictor points into
     if (!leaving) {
         // Predictor (trusted for nothing but speed): two Newton steps from the entry. If
         // [0, u_p - w_leaf / 2] is proven root-free the search starts just before u_p,
         // skipping the halvings from the whole segment down to a leaf.
-        u_p = 0.0;
+        u_p = u0;
         for (int i = 0; i < 2; i++) {
             float df;
             float f = f_at(u_p, df);
@@ -532,14 +593,14 @@ float solve_bisect(float len, float R, bool clipped)
             u_p = df > 0.0 ? u_p - f / df : len;
         }
         float m = u_p - 0.5 * w_leaf;
-        if (m > 0.0 && m < len) {
+        if (m > u0 && m < len) {
             iters_used++;
-            if (g_upper(0.0, m) < 0.0) {
+            if (g_upper(u0, m) < 0.0) {
                 a = m;
                 w = w_leaf;
                 at_guess = true;
             } else {
-                w = 0.5 * m; // the bound is loose near the root: start below it
+                w = 0.5 * (m - u0); // the bound is loose near the root: start below it
             }
         }
     }
@@ -667,13 +728,14 @@ void taylor_point(float p, float gp, float dp, float mlo, float mhi, bool mono, 
 // proves nor shows a sign change is a tangency thinner than w_min: stepped over, as in
 // solve_bisect. Segments that start inside, and the brute-force pass (whose segments cross
 // gaps with no term), go to solve_bisect.
-float solve_safe(float len, float R, bool clipped)
+float solve_safe(float u0, float len, float R, bool clipped, int inner)
 {
+    end_inside = false;
 #if RC_BRUTE
-    return solve_bisect(len, R, clipped);
+    return solve_bisect(u0, len, R, clipped, inner);
 #else
     float tol = 1e-6 * R, w_min = 2e-5 * R;
-    float a = 0.0, b = len, p = 0.0, x = len, hi = len;
+    float a = u0, b = len, p = u0, x = len, hi = len;
     bool bracket = false;
     for (int step = 0; step < 100; step++) {
         iters_used++;
@@ -681,7 +743,7 @@ float solve_safe(float len, float R, bool clipped)
         float gp, dp, gx, dx, mlo, mhi;
         taylor_pass(p, x, lo, hi, gp, dp, gx, dx, mlo, mhi);
         if (step == 0 && !(gp < 0.0))
-            return solve_bisect(len, R, clipped); // starts inside or on the surface
+            return solve_bisect(u0, len, R, clipped, inner); // starts inside or on the surface
         // g' > 0 on [lo, hi]: from each point, g'' >= mlo ahead and <= mhi behind
         float dmin_p = min(dp + min(mlo, 0.0) * (hi - p), dp - max(mhi, 0.0) * (p - lo));
         float dmin_x = min(dx + min(mlo, 0.0) * (hi - x), dx - max(mhi, 0.0) * (x - lo));
@@ -727,92 +789,7 @@ float solve_safe(float len, float R, bool clipped)
         }
         hi = min(b, x + (x - a)); // the window: g'' bounds are tighter on less
     }
+    atomicAdd(counters[8], 1u);
     return -3.0; // budget exhausted (counted as a miss; the segment is not proven root-free)
-#endif
-}
-
-// The poster's solver: Newton on f from the segment entry, accepted when it converged
-// inside the segment.
-float solve_newton(float len, float R)
-{
-    float u = 0.0;
-    for (int i = 0; i < RC_ITERS; i++) {
-        iters_used++;
-        float df;
-        float f = f_at(u, df);
-        if (df == 0.0)
-            break;
-        float step = f / df;
-        u -= step;
-        if (abs(step) < 1e-6 * R)
-            break;
-    }
-    float df;
-    float f = f_at(u, df);
-    if (!(u >= -1e-4 * R && u <= len + 1e-4 * R) || abs(f) > 1e-3 * T)
-        return -1.0;
-    return max(u, 0.0);
-}
-
-#if RC_AMBIENT != 0
-// The grid has no interval bound: step the segment in 32 pieces for a sign change, then
-// refine (not bracket-safe below the step: measured, not proven).
-float solve_stepped(float len, float R, bool clipped)
-{
-    float dg;
-    float g0 = g_at(0.0, dg);
-    if (g0 >= 0.0 && !clipped && g_at(-1e-5 * R, dg) < 0.0)
-        return 0.0; // a crossing at the entry (see solve_bisect)
-    bool leaving = g0 >= 0.0;
-    float a = 0.0, h = len / 32.0;
-    for (int i = 0; i < 32; i++) {
-        iters_used++;
-        float b = a + h;
-        float gb = g_at(b, dg);
-        if (leaving && gb < 0.0)
-            leaving = false;
-        else if (!leaving && gb >= 0.0)
-            return refine(a, b, 1e-6 * R, -1.0);
-        a = b;
-    }
-    return -1.0;
-}
-#endif
-
-// Solves the segment [t0, t1] of the ray u_eye + t d against the list (list_off, list_cnt)
-// with the configured solver: u >= 0 the hit at t0 + u, -1 none, -2 (safe solver, eye
-// outside) the segment starts inside, so t0 bounds the pixel's hit from above, -3 (safe
-// solver) the search's budget ran out. With the safe solver on exact terms, u >= 0 and -1
-// also prove [t0, t0 + u) and [t0, t1] free of crossings (rc_pixel.comp uses that).
-//
-// With RC_REVERSE the segment is walked backwards, u measured from t1 towards t0: its far
-// end is outside whatever lies beyond it (the fluid is bounded), so the search for an
-// upward crossing from there finds the last point where the forward ray leaves the fluid
-// (the hit is at t1 - u); such a segment never starts at the eye.
-float solve_segment(vec3 d, float t0, float t1, float R)
-{
-#if RC_REVERSE
-    ray_d = -d;
-    ray_o = u_eye + t1 * d;
-    bool clipped = false;
-#else
-    ray_d = d;
-    ray_o = u_eye + t0 * d;
-    bool clipped = t0 <= 0.0;
-#endif
-    float len = t1 - t0;
-    iters_used = 0;
-#if RC_AMBIENT == 1
-    nterm = 0;
-    overflow = false;
-#else
-    terms_gather(0.0, len);
-#endif
-#if RC_AMBIENT != 0 && RC_SOLVER == 1
-    return solve_stepped(len, R, clipped);
-#elif RC_SOLVER == 1
-    return nterm == 0 ? -1.0 : solve_safe(len, R, clipped);
-#else
-    return solve_newton(len, R);
 #endif
 }
