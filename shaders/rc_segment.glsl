@@ -92,7 +92,9 @@ float solve_split(float len, float R, bool clipped)
             // shorten by the share of this piece's terms that fit (at least halve)
             w *= clamp(0.8 * float(RC_MAXT) / float(RC_MAXT + n_over), 0.0625, 0.5);
         } else {
-            float b = min(a + w, len);
+            // a leaf that still overflows: the rest of the segment in one solve on the
+            // whole list (the same function; one search instead of one per leaf)
+            float b = overflow ? len : min(a + w, len);
             u = -1.0;
             if (nterm > 0)
                 u = solve_safe(a, b, R, clipped, a > 0.0 ? (inside ? 2 : 1) : 0);
