@@ -78,8 +78,10 @@ bool loop_cap_reached()
 // the segment's start); the next piece starting at b reads which from g(b) itself (inner:
 // no entry look-back, no -2). A piece whose gather overflows is shortened by the share of
 // its terms that fit; one as short as a leaf (0.02 R) that still overflows (more than
-// RC_MAXT supports meet there) is searched on the whole list (term_get's overflow path:
-// the same function, slower). Returns as solve_safe; -3 when RC_SPLIT_STEPS ran out.
+// RC_MAXT supports meet there) ends the pieces: the rest of the segment, from a to len, is
+// searched at once on the whole list (term_get's overflow path: the same function, slower;
+// one search where a leaf at a time cost a gather and a search per leaf and ran through
+// llvmpipe's loop cap). Returns as solve_safe; -3 when RC_SPLIT_STEPS ran out.
 #define RC_SPLIT_STEPS 64
 float solve_split(float len, float R, bool clipped)
 {
