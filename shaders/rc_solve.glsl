@@ -111,35 +111,6 @@ void term_get(int k, out float c, out float alpha, out float ir2, out float s)
     }
 }
 
-// A loop over terms with four to an iteration: CALL(k) for k in [0, N), in order (the same
-// terms in the same order, so the same floats). llvmpipe caps the loop iterations of an
-// invocation group, all loops together (rc_segment.glsl, loop_cap_reached); terms_gather's
-// walk over the list and taylor_pass (one per step of solve_safe) are the default path's
-// longest loops, and on dense inputs they spent it (docs/raycast-aniso.md, "The default
-// path and the cap"). An inner loop of four is not unrolled by the driver and costs more
-// iterations, not fewer; a tail loop after whole fours cost more CPU than these tests.
-#define RC_EACH4(N, CALL)                                                                   \
-    for (int k4 = 0; k4 < (N); k4 += 4) {                                                   \
-        CALL(k4);                                                                           \
-        if (k4 + 1 < (N))                                                                   \
-            CALL(k4 + 1);                                                                   \
-        if (k4 + 2 < (N))                                                                   \
-            CALL(k4 + 2);                                                                   \
-        if (k4 + 3 < (N))                                                                   \
-            CALL(k4 + 3);                                                                   \
-    }
-// The kept terms of sums, g_upper, g_lower and g_leaf: four to an iteration on the
-// brute-force pass, whose searches at the shortest semi-axis's scale run thousands of
-// passes over up to RC_MAXT terms; one on the others, where four cost CPU on ordinary
-// frames (docs/raycast-aniso.md).
-#if RC_BRUTE
-#define TERMS_EACH(CALL) RC_EACH4(nterm, CALL)
-#else
-#define TERMS_EACH(CALL)                                                                    \
-    for (int k = 0; k < nterm; k++)                                                         \
-        CALL(k);
-#endif
-
 // Compacts the node's list to the terms whose support the stretch [u0, u1] of the ray
 // crosses. Support j meets it where R^2 - b^2 - w^2 > 0 (b the ray's distance from p_j, w
 // the distance from the closest approach c to [u0, u1]): squared distances, so a rejected
@@ -147,56 +118,49 @@ void term_get(int k, out float c, out float alpha, out float ir2, out float s)
 // margin of 1e-5 R^2, far above the rounding of either side, so every term that a pass can
 // see positive (q = alpha - (u - c)^2 / R^2 > 0 at some u of the stretch) is kept; a term
 // kept without one adds exactly 0 to every sum and bound (they test q > 0). The kept terms'
-// values are term_geometry's, bit for bit. gather_entry is entry k of the walk (RC_EACH4):
-// kept, or counted on past a full array.
-void gather_entry(int k, float u0, float u1)
-{
-    uint j = indices[list_off + uint(k)];
-    vec4 pr = NODE_PR(j);
-    vec3 op = pr.xyz - ray_o;
-    float c = dot(op, ray_d);
-    vec3 perp = op - c * ray_d;
-    float r2 = pr.w * pr.w, b2 = dot(perp, perp);
-    float w = clamp(c, u0, u1) - c;
-    if (!(r2 - b2 - w * w > -1e-5 * r2))
-        return;
-#if RC_ANISO
-    // pr.w bounds the support (a sphere around the ellipsoid): the test above rejects
-    // what cannot reach the stretch; the same test on the ellipsoid's own quadratic
-    // (u = umin + a (t - c)^2 < 1, the same margin in units of its support) decides
-    float umin, ia;
-    fs_aniso_ray(NODE_G0(j), NODE_G1(j), op, ray_d, c, umin, ia);
-    w = clamp(c, u0, u1) - c;
-    if (!(1.0 - umin - w * w * ia > -1e-5))
-        return;
-#endif
-    if (nterm == RC_MAXT) {
-        overflow = true; // counted on, for solve_split's next piece length
-        n_over++;
-        return;
-    }
-    float s = NODE_SA(j).x;
-#if !RC_REVERSE
-    term_node[term_bank + nterm] = j; // for shade(); the exit cast shades nothing
-#endif
-#if RC_ANISO
-    terms[nterm] = vec4(c, 1.0 - umin, ia, s);
-#else
-    float ir2 = 1.0 / r2;
-    terms[nterm] = vec4(c, 1.0 - b2 * ir2, ir2, s);
-#endif
-    nterm++;
-}
-
+// values are term_geometry's, bit for bit.
 void terms_gather(float u0, float u1)
 {
     nterm = 0;
     overflow = false;
     n_over = 0;
-    int n = int(list_cnt);
-    #define GATHER_ENTRY(k) gather_entry(k, u0, u1)
-    RC_EACH4(n, GATHER_ENTRY)
-    #undef GATHER_ENTRY
+    for (uint k = 0u; k < list_cnt; k++) {
+        uint j = indices[list_off + k];
+        vec4 pr = NODE_PR(j);
+        vec3 op = pr.xyz - ray_o;
+        float c = dot(op, ray_d);
+        vec3 perp = op - c * ray_d;
+        float r2 = pr.w * pr.w, b2 = dot(perp, perp);
+        float w = clamp(c, u0, u1) - c;
+        if (!(r2 - b2 - w * w > -1e-5 * r2))
+            continue;
+#if RC_ANISO
+        // pr.w bounds the support (a sphere around the ellipsoid): the test above rejects
+        // what cannot reach the stretch; the same test on the ellipsoid's own quadratic
+        // (u = umin + a (t - c)^2 < 1, the same margin in units of its support) decides
+        float umin, ia;
+        fs_aniso_ray(NODE_G0(j), NODE_G1(j), op, ray_d, c, umin, ia);
+        w = clamp(c, u0, u1) - c;
+        if (!(1.0 - umin - w * w * ia > -1e-5))
+            continue;
+#endif
+        if (nterm == RC_MAXT) {
+            overflow = true; // counted on, for solve_split's next piece length
+            n_over++;
+            continue;
+        }
+        float s = NODE_SA(j).x;
+#if !RC_REVERSE
+        term_node[term_bank + nterm] = j; // for shade(); the exit cast shades nothing
+#endif
+#if RC_ANISO
+        terms[nterm] = vec4(c, 1.0 - umin, ia, s);
+#else
+        float ir2 = 1.0 / r2;
+        terms[nterm] = vec4(c, 1.0 - b2 * ir2, ir2, s);
+#endif
+        nterm++;
+    }
     if (overflow)
         nterm = int(list_cnt);
 }
@@ -231,6 +195,28 @@ vec2 ambient_at(float u)
     vec3 x = ray_o + u * ray_d;
     return texture(u_ambient, (x - u_amb_lo) * u_amb_inv).rg; // (sum K, sum K^2)
 }
+#endif
+
+// The loops over the kept terms of sums, g_upper, g_lower and g_leaf: CALL(k) for k in
+// [0, nterm), in order. The brute-force pass writes four calls to an iteration (the same
+// terms in the same order, so the same floats): llvmpipe caps the loop iterations of an
+// invocation group (rc_segment.glsl, loop_cap_reached), and that pass's searches at the
+// shortest semi-axis's scale run thousands of passes over the terms.
+#if RC_BRUTE
+#define TERMS_EACH(CALL)                                                                   \
+    for (int k4 = 0; k4 < nterm; k4 += 4) {                                                \
+        CALL(k4);                                                                          \
+        if (k4 + 1 < nterm)                                                                \
+            CALL(k4 + 1);                                                                  \
+        if (k4 + 2 < nterm)                                                                \
+            CALL(k4 + 2);                                                                  \
+        if (k4 + 3 < nterm)                                                                \
+            CALL(k4 + 3);                                                                  \
+    }
+#else
+#define TERMS_EACH(CALL)                                                                   \
+    for (int k = 0; k < nterm; k++)                                                        \
+        CALL(k);
 #endif
 
 // One term of sums's loop (TERMS_EACH).
@@ -637,36 +623,6 @@ float term_g2_bounded(float q, float alpha, float ir2, float ss, float ts)
     return ir2 * (ss * q * q * (48.0 * alpha - 56.0 * q) - ts * (8.0 * alpha - 12.0 * q));
 }
 
-// One term k of taylor_pass's loop (TERMS_EACH).
-void taylor_term(int k, float p, float x, float lo, float hi, inout vec4 sp, inout vec4 sx,
-                 inout float mlo, inout float mhi)
-{
-    float c, alpha, ir2, s;
-    term_get(k, c, alpha, ir2, s);
-    float wp = p - c, wx = x - c;
-    term_sums_add(alpha - wp * wp * ir2, wp, ir2, s, sp);
-    term_sums_add(alpha - wx * wx * ir2, wx, ir2, s, sx);
-    float wn = clamp(c, lo, hi) - c;
-    float wf = max(abs(lo - c), abs(hi - c));
-    float q1 = alpha - wn * wn * ir2, qmin = alpha - wf * wf * ir2;
-    if (q1 > 0.0) {
-        float q0 = max(qmin, 0.0);
-#if RC_CLASSIC
-        float lo_t = s * ir2 * (8.0 * alpha - 12.0 * q1);
-        float hi_t = s * ir2 * (8.0 * alpha - 12.0 * q0);
-#else
-        float ss = s * s, ts = T * s;
-        float qs = (96.0 * alpha + sqrt(9216.0 * alpha * alpha + 8064.0 * T / s)) / 336.0;
-        float lo_t = min(term_g2_bounded(q0, alpha, ir2, ss, ts),
-                         term_g2_bounded(q1, alpha, ir2, ss, ts));
-        float hi_t = term_g2_bounded(clamp(qs, q0, q1), alpha, ir2, ss, ts);
-#endif
-        bool out_part = !(qmin > 0.0);
-        mlo += out_part ? min(lo_t, 0.0) : lo_t;
-        mhi += out_part ? max(hi_t, 0.0) : hi_t;
-    }
-}
-
 // One pass over the terms for solve_safe: g and g' at two points p and x, and bounds
 // [mlo, mhi] of g'' over [lo, hi] (which holds both). Per term along the ray, with
 // q = alpha - (u - c)^2 / R^2 in [qmin, qmax] over [lo, hi]:
@@ -686,9 +642,32 @@ void taylor_pass(float p, float x, float lo, float hi, out float gp, out float d
     vec4 sp = vec4(0.0), sx = vec4(0.0); // (B, A, dB, dA) at p and at x
     mlo = 0.0;
     mhi = 0.0;
-    #define TAYLOR_TERM(k) taylor_term(k, p, x, lo, hi, sp, sx, mlo, mhi)
-    RC_EACH4(nterm, TAYLOR_TERM)
-    #undef TAYLOR_TERM
+    for (int k = 0; k < nterm; k++) {
+        float c, alpha, ir2, s;
+        term_get(k, c, alpha, ir2, s);
+        float wp = p - c, wx = x - c;
+        term_sums_add(alpha - wp * wp * ir2, wp, ir2, s, sp);
+        term_sums_add(alpha - wx * wx * ir2, wx, ir2, s, sx);
+        float wn = clamp(c, lo, hi) - c;
+        float wf = max(abs(lo - c), abs(hi - c));
+        float q1 = alpha - wn * wn * ir2, qmin = alpha - wf * wf * ir2;
+        if (q1 > 0.0) {
+            float q0 = max(qmin, 0.0);
+#if RC_CLASSIC
+            float lo_t = s * ir2 * (8.0 * alpha - 12.0 * q1);
+            float hi_t = s * ir2 * (8.0 * alpha - 12.0 * q0);
+#else
+            float ss = s * s, ts = T * s;
+            float qs = (96.0 * alpha + sqrt(9216.0 * alpha * alpha + 8064.0 * T / s)) / 336.0;
+            float lo_t = min(term_g2_bounded(q0, alpha, ir2, ss, ts),
+                             term_g2_bounded(q1, alpha, ir2, ss, ts));
+            float hi_t = term_g2_bounded(clamp(qs, q0, q1), alpha, ir2, ss, ts);
+#endif
+            bool out_part = !(qmin > 0.0);
+            mlo += out_part ? min(lo_t, 0.0) : lo_t;
+            mhi += out_part ? max(hi_t, 0.0) : hi_t;
+        }
+    }
 #if RC_CLASSIC
     gp = sp.x - T;
     dp = sp.z;
