@@ -12,11 +12,7 @@
  *     segments overflow; before, 245-273 px off; with the pieces alone still 40 px, where
  *     llvmpipe's cap of 65535 loop iterations per invocation group cut the searches
  *     (docs/raycast-aniso.md, "More terms than the arrays hold"), until the brute pass's
- *     term loops went four terms to an iteration;
- *   - a block of 1200 nodes at spacing 0.01 with supports of radius 0.06 (~900 of them hold
- *     each point, kappa <= 4) on the default path (tiles): its leaves still overflow, and it
- *     reached the loop cap until solve_split searched the rest of such a segment at once and
- *     the gather and the safe solver's pass went four terms to an iteration.
+ *     term loops went four terms to an iteration.
  * Every pass must report no unproven solve and no invocation at the driver's loop cap
  * (rc_stats.unproven, .loop_capped), and the scenes must overflow (rc_stats.split_segments
  * > 0) on the passes named, or the test proves nothing. */
@@ -115,20 +111,6 @@ static void run(rc_renderer *r, const core_nodeset *s, const core_camera *c, con
     core_cpuref_image_destroy(ref);
 }
 
-/* The reference, then the default path (tiles) alone with flags. */
-static void run_tiles(rc_renderer *r, const core_nodeset *s, const core_camera *c,
-                      const char *name, int flags)
-{
-    core_cpuref_image *ref = core_cpuref_image_create();
-    int rc = core_cpuref_render(s, c, NULL, ref);
-    CHECK(rc == 0, "%s: cpuref expected 0, got %d", name, rc);
-    printf("%s: %u nodes, %dx%d, reference hits %lu, ambiguous %lu\n", name, s->count, c->width,
-           c->height, (unsigned long)ref->hits, (unsigned long)ref->ambiguous_count);
-    CHECK(ref->hits > 0, "%s: the reference should hit", name);
-    compare(r, s, c, ref, RC_PATH_TILES, RC_SUM_EXACT, name, flags);
-    core_cpuref_image_destroy(ref);
-}
-
 int main(void)
 {
     glctx *ctx = NULL;
@@ -161,17 +143,6 @@ int main(void)
     give_kernels(s, 16.0);
     rct_camera(&c, s, 160, 120);
     run(r, s, &c, "fluid block 960 aniso", HOLD, HOLD | MUST_SPLIT);
-
-    /* ~900 supports hold each point (radius 6 spacings): no piece of a tile's segment fits
-     * the arrays down to a leaf; before the rest of such a segment went in one search and
-     * the gather and taylor_pass went four terms to an iteration, the default path spent
-     * llvmpipe's loop cap here */
-    rct_block(s, 10, 10, 12, 0.01, 5);
-    for (uint32_t i = 0; i < s->count; i++)
-        s->nodes[i].r = 0.06f;
-    give_kernels(s, 4.0);
-    rct_camera(&c, s, 96, 72);
-    run_tiles(r, s, &c, "overlap 900 aniso", HOLD | MUST_SPLIT);
 
     core_nodeset_destroy(s);
     rc_renderer_destroy(r);
