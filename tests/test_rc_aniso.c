@@ -34,7 +34,7 @@ static const char *path_name(int p)
     return p == RC_PATH_TILES ? "tiles" : (p == RC_PATH_LINKED ? "linked" : "boxes");
 }
 
-static int knn_k = 16; /* rc_opts.knn_k of the next compare (RC_SUM_KNN) */
+static int knn_k = 16;        /* rc_opts.knn_k of the next compare (RC_SUM_KNN) */
 static int assert_limits = 1; /* 0: the approximations are measured, not held to the limits */
 
 /* GL (path p, sum) against the reference image; returns the metrics. */
@@ -58,13 +58,12 @@ static core_metrics compare(rc_renderer *r, const core_nodeset *s, const core_ca
     printf("%-30s %-6s%s: coverage %.4f %% (%llu px, %.4f %% unambiguous), depth rms %.2e max "
            "%.2e R, normal mean %.2e max %.3f deg\n",
            name, path_name(path),
-           sum == RC_SUM_BRUTE    ? " brute"
-           : sum == RC_SUM_KNN    ? " knn"
+           sum == RC_SUM_BRUTE     ? " brute"
+           : sum == RC_SUM_KNN     ? " knn"
            : sum == RC_SUM_AMBIENT ? " ambient"
-                                  : "",
-           m.mismatch_pct,
-           (unsigned long long)m.mismatch, m.mismatch_unamb_pct, m.depth_rms, m.depth_max,
-           m.normal_mean_deg, m.normal_max_deg);
+                                   : "",
+           m.mismatch_pct, (unsigned long long)m.mismatch, m.mismatch_unamb_pct, m.depth_rms,
+           m.depth_max, m.normal_mean_deg, m.normal_max_deg);
     CHECK(m.nan_pixels == 0, "%s: expected no NaN/Inf pixels, got %llu", name,
           (unsigned long long)m.nan_pixels);
     if (!assert_limits) {

@@ -46,8 +46,7 @@ enum { HOLD = 1, MUST_SPLIT = 2 };
 
 /* GL (path, sum) against ref; flags: HOLD the limits, MUST_SPLIT (some segment overflowed). */
 static void compare(rc_renderer *r, const core_nodeset *s, const core_camera *c,
-                    const core_cpuref_image *ref, int path, rc_sum sum, const char *name,
-                    int flags)
+                    const core_cpuref_image *ref, int path, rc_sum sum, const char *name, int flags)
 {
     rc_opts o = rc_opts_default();
     o.sum = sum;
@@ -76,14 +75,13 @@ static void compare(rc_renderer *r, const core_nodeset *s, const core_camera *c,
               name, pn);
     if (flags & HOLD) {
         CHECK(st.unproven == 0 && st.loop_capped == 0,
-              "%s (%s): expected every solve proven, got %llu unproven, %llu at the loop cap",
-              name, pn, (unsigned long long)st.unproven, (unsigned long long)st.loop_capped);
+              "%s (%s): expected every solve proven, got %llu unproven, %llu at the loop cap", name,
+              pn, (unsigned long long)st.unproven, (unsigned long long)st.loop_capped);
         CHECK(m.mismatch_unamb_pct <= COVERAGE_PCT,
               "%s (%s): unambiguous coverage mismatch expected <= %g %%, got %.4f %% (%llu px)",
-              name, pn, COVERAGE_PCT, m.mismatch_unamb_pct,
-              (unsigned long long)m.mismatch_unamb);
-        CHECK(m.depth_rms <= DEPTH_RMS, "%s (%s): depth RMS expected <= %g R, got %.3g R", name,
-              pn, DEPTH_RMS, m.depth_rms);
+              name, pn, COVERAGE_PCT, m.mismatch_unamb_pct, (unsigned long long)m.mismatch_unamb);
+        CHECK(m.depth_rms <= DEPTH_RMS, "%s (%s): depth RMS expected <= %g R, got %.3g R", name, pn,
+              DEPTH_RMS, m.depth_rms);
     }
     CHECK(m.nan_pixels == 0, "%s (%s): expected no NaN/Inf pixels, got %llu", name, pn,
           (unsigned long long)m.nan_pixels);

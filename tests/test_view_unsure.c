@@ -13,8 +13,7 @@
 
 /* The last two --stats columns (unproven, loop_capped) summed over the frames; -1 if the
  * file has no such rows. */
-static int stats_counts(const char *path, unsigned long long *unproven,
-                        unsigned long long *capped)
+static int stats_counts(const char *path, unsigned long long *unproven, unsigned long long *capped)
 {
     char *s = vt_slurp(path);
     if (!s)
@@ -53,8 +52,9 @@ static void run_case(const char *view, const char *tmp, const char *nodes, const
     unlink(stats);
     char *argv[24];
     int n = 0;
-    char *fixed[] = {(char *)view, "--nodes", (char *)nodes, "--backend", "egl", "--size",
-                     "160x120", "--frames", "2", "--out", outdir, "--stats", stats, "--quiet"};
+    char *fixed[] = {(char *)view, "--nodes", (char *)nodes, "--backend", "egl",
+                     "--size",     "160x120", "--frames",    "2",         "--out",
+                     outdir,       "--stats", stats,         "--quiet"};
     for (size_t i = 0; i < sizeof fixed / sizeof *fixed; i++)
         argv[n++] = fixed[i];
     if (eye) { /* else the viewer frames the nodes itself */

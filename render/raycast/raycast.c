@@ -358,7 +358,8 @@ static int frame_prepare(rc_renderer *r, rc_frame *f)
 }
 
 /* The cast of the frame's path with its programs; 0 or -ECANCELED. */
-static int frame_cast(rc_renderer *r, const rc_frame *f, rc_program *prog[3], uint32_t cnt[RC_NCOUNTERS])
+static int frame_cast(rc_renderer *r, const rc_frame *f, rc_program *prog[3],
+                      uint32_t cnt[RC_NCOUNTERS])
 {
     const core_nodeset *scene = f->scene;
     const core_camera *cam = f->cam;
@@ -385,7 +386,8 @@ static int frame_cast(rc_renderer *r, const rc_frame *f, rc_program *prog[3], ui
 }
 
 /* The cast's statistics, once its pixels are complete. */
-static void frame_stats(rc_renderer *r, const rc_frame *f, uint32_t cnt[RC_NCOUNTERS], rc_stats *stats)
+static void frame_stats(rc_renderer *r, const rc_frame *f, uint32_t cnt[RC_NCOUNTERS],
+                        rc_stats *stats)
 {
     /* the frame's time is wall clock until its pixels are complete (the timer query
      * below is not that on llvmpipe) */

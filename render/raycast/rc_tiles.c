@@ -197,8 +197,8 @@ static void *bin_count(void *arg)
         if (t->dual && t->aniso) {
             /* the ellipsoid's reach h towards the eye: t0 >= dist - h; t1 = |x - eye| with
              * (x - eye) . V / dist <= dist + h and x within rho of the centre */
-            double h = rc_tiles_reach(t->dual + 6 * (size_t)i, t->aniso + 8 * (size_t)i, V,
-                                      dist, rho);
+            double h =
+                rc_tiles_reach(t->dual + 6 * (size_t)i, t->aniso + 8 * (size_t)i, V, dist, rho);
             double ko = sqrt((dist + h) * (dist + h) + rho * rho) + slack;
             kin = dist - h - slack;
             kout = ko < kout ? ko : kout;

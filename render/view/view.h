@@ -195,6 +195,14 @@ int view_output_stats(view_output *o, long k, const view_frame_info *info, uint3
                       const rc_stats *st, const view_timing *tm);
 /* Closes the stats file; returns -1 if anything failed to write (printed). */
 int view_output_close(view_output *o);
+/* A cast that could not prove every pixel exact is said, never shown silently: a safe solve
+ * whose budget ran out (rc_stats.unproven) or a shader group at the GL driver's loop cap
+ * (rc_stats.loop_capped: llvmpipe runs every loop once after 65535 iterations, all loops of
+ * an 8-lane group together; docs/raycast-aniso.md). view_warn_unsure counts such frames in
+ * *frames and prints one line on the first; view_warn_unsure_end prints the count at the
+ * end of a run when there was more than one. */
+void view_warn_unsure(long *frames, const rc_stats *st);
+void view_warn_unsure_end(long frames);
 /* The watchdog's finisher (view_guard_set_finish): finishes the video (ffmpeg writes its
  * file) and closes the stats, without freeing o. 0, or -1 when something failed (printed). */
 int view_output_finish(void *o);

@@ -250,3 +250,21 @@ int view_output_close(view_output *o)
     free(o);
     return failed ? -1 : 0;
 }
+
+void view_warn_unsure(long *frames, const rc_stats *st)
+{
+    if (!st->unproven && !st->loop_capped)
+        return;
+    if ((*frames)++ == 0)
+        fprintf(stderr,
+                "blobcast-view: warning: this frame is not proven exact: %llu solves ran out of "
+                "budget, %llu shader groups hit the GL driver's loop limit; some pixels may "
+                "be wrong (more overlapping supports than this GL driver walks)\n",
+                (unsigned long long)st->unproven, (unsigned long long)st->loop_capped);
+}
+
+void view_warn_unsure_end(long frames)
+{
+    if (frames > 1)
+        fprintf(stderr, "blobcast-view: warning: %ld frames were not proven exact\n", frames);
+}

@@ -113,7 +113,7 @@ typedef struct view_state {
     int fps_frames;
     double fps;
     double title_t;
-    long unsure_frames; /* frames whose cast could not prove every pixel (warn_unsure) */
+    long unsure_frames; /* frames not proven exact (view_warn_unsure) */
     /* picture: the look handed to the ray caster, the running attribute range (grows only,
      * restarts with a new producer run, so colours stay put from frame to frame) */
     rc_look look;
@@ -416,23 +416,6 @@ static int poll_during_render(void *ctx)
     return 0;
 }
 
-/* A cast that could not prove every pixel exact is said, never shown silently: a safe solve
- * whose budget ran out (rc_stats.unproven) or a shader group at the GL driver's loop cap
- * (rc_stats.loop_capped: llvmpipe runs every loop once after 65535 iterations, all loops of
- * an 8-lane group together; docs/raycast-aniso.md). One line on the first such frame; the
- * count of such frames when the run ends (view_run). */
-static void warn_unsure(view_state *s, const rc_stats *st)
-{
-    if (!st->unproven && !st->loop_capped)
-        return;
-    if (s->unsure_frames++ == 0)
-        fprintf(stderr,
-                "blobcast-view: warning: this frame is not proven exact: %llu solves ran out of "
-                "budget, %llu shader groups hit the GL driver's loop limit; some pixels may "
-                "be wrong (more overlapping supports than this GL driver walks)\n",
-                (unsigned long long)st->unproven, (unsigned long long)st->loop_capped);
-}
-
 /* fresh: the scene is new since the last render (a streamed frame), for the progress line.
  * 0 rendered, 1 abandoned (stop or input; nothing to show), -1 failed (printed). */
 static int render(view_state *s, rc_stats *st, int fresh)
@@ -458,7 +441,7 @@ static int render(view_state *s, rc_stats *st, int fresh)
     /* rc_render with stats returns once the pixels are complete: wall clock, never the
      * GL timer query (it is not the frame's time on llvmpipe) */
     s->last_ms = st->ms_wall > 0 ? st->ms_wall : 1e3 * (view_now() - t0);
-    warn_unsure(s, st);
+    view_warn_unsure(&s->unsure_frames, st);
     s->last_prep_ms = st->ms_cpu;
     s->last_gl_ms = st->ms_gl;
     s->dirty = 0;
@@ -799,9 +782,7 @@ int view_run(const view_config *cfg)
     status = CLI_EXIT_OK;
     if (view_stop && !window && !cfg->quiet)
         fprintf(stderr, "blobcast-view: interrupted after %ld frames\n", k);
-    if (s->unsure_frames > 1)
-        fprintf(stderr, "blobcast-view: warning: %ld frames were not proven exact\n",
-                s->unsure_frames);
+    view_warn_unsure_end(s->unsure_frames);
 done:
     view_guard_enter();
     view_guard_set_finish(NULL, NULL);
