@@ -119,47 +119,97 @@ void term_get(int k, out float c, out float alpha, out float ir2, out float s)
 // see positive (q = alpha - (u - c)^2 / R^2 > 0 at some u of the stretch) is kept; a term
 // kept without one adds exactly 0 to every sum and bound (they test q > 0). The kept terms'
 // values are term_geometry's, bit for bit.
+//
+// In two phases per block of RC_GATHER_BLOCK entries. llvmpipe runs both sides of every
+// branch on all 8 lanes (an if only masks), so a rejected entry used to pay for the kept
+// one's strength fetch and its stores into the compacted arrays (private arrays indexed per
+// lane: a loop over the lanes for each of the five words). The first phase only tests: one
+// bit per entry in four registers (the loop counter is the same on every lane, so the word
+// is picked by selects, not an index). The second goes through the set bits in increasing
+// order and writes those terms, computed by the same expressions from the same words, so
+// the compacted arrays hold the same floats in the same order as one pass over the list.
+#define RC_GATHER_BLOCK 128u
+bool gather_test(uint j, float u0, float u1)
+{
+    vec4 pr = NODE_PR(j);
+    vec3 op = pr.xyz - ray_o;
+    float c = dot(op, ray_d);
+    vec3 perp = op - c * ray_d;
+    float r2 = pr.w * pr.w, b2 = dot(perp, perp);
+    float w = clamp(c, u0, u1) - c;
+    bool keep = r2 - b2 - w * w > -1e-5 * r2;
+#if RC_ANISO
+    // pr.w bounds the support (a sphere around the ellipsoid): the test above rejects
+    // what cannot reach the stretch; the same test on the ellipsoid's own quadratic
+    // (u = umin + a (t - c)^2 < 1, the same margin in units of its support) decides
+    float umin, ia;
+    fs_aniso_ray(NODE_G0(j), NODE_G1(j), op, ray_d, c, umin, ia);
+    w = clamp(c, u0, u1) - c;
+    keep = keep && 1.0 - umin - w * w * ia > -1e-5;
+#endif
+    return keep;
+}
+
+// Writes kept entry j as compacted term nterm (gather_test said keep).
+void gather_put(uint j)
+{
+    vec4 pr = NODE_PR(j);
+    vec3 op = pr.xyz - ray_o;
+    float c = dot(op, ray_d);
+    float s = NODE_SA(j).x;
+#if !RC_REVERSE
+    term_node[term_bank + nterm] = j; // for shade(); the exit cast shades nothing
+#endif
+#if RC_ANISO
+    float umin, ia;
+    fs_aniso_ray(NODE_G0(j), NODE_G1(j), op, ray_d, c, umin, ia);
+    terms[nterm] = vec4(c, 1.0 - umin, ia, s);
+#else
+    vec3 perp = op - c * ray_d;
+    float r2 = pr.w * pr.w, b2 = dot(perp, perp);
+    float ir2 = 1.0 / r2;
+    terms[nterm] = vec4(c, 1.0 - b2 * ir2, ir2, s);
+#endif
+    nterm++;
+}
+
 void terms_gather(float u0, float u1)
 {
     nterm = 0;
     overflow = false;
     n_over = 0;
-    for (uint k = 0u; k < list_cnt; k++) {
-        uint j = indices[list_off + k];
-        vec4 pr = NODE_PR(j);
-        vec3 op = pr.xyz - ray_o;
-        float c = dot(op, ray_d);
-        vec3 perp = op - c * ray_d;
-        float r2 = pr.w * pr.w, b2 = dot(perp, perp);
-        float w = clamp(c, u0, u1) - c;
-        if (!(r2 - b2 - w * w > -1e-5 * r2))
-            continue;
-#if RC_ANISO
-        // pr.w bounds the support (a sphere around the ellipsoid): the test above rejects
-        // what cannot reach the stretch; the same test on the ellipsoid's own quadratic
-        // (u = umin + a (t - c)^2 < 1, the same margin in units of its support) decides
-        float umin, ia;
-        fs_aniso_ray(NODE_G0(j), NODE_G1(j), op, ray_d, c, umin, ia);
-        w = clamp(c, u0, u1) - c;
-        if (!(1.0 - umin - w * w * ia > -1e-5))
-            continue;
-#endif
-        if (nterm == RC_MAXT) {
-            overflow = true; // counted on, for solve_split's next piece length
-            n_over++;
+    for (uint k0 = 0u; k0 < list_cnt; k0 += RC_GATHER_BLOCK) {
+        uint kn = min(list_cnt - k0, RC_GATHER_BLOCK);
+        uvec4 m = uvec4(0u);
+        for (uint k = 0u; k < kn; k++) {
+            if (gather_test(indices[list_off + k0 + k], u0, u1)) {
+                uint bit = 1u << (k & 31u), wd = k >> 5u;
+                m.x |= wd == 0u ? bit : 0u;
+                m.y |= wd == 1u ? bit : 0u;
+                m.z |= wd == 2u ? bit : 0u;
+                m.w |= wd == 3u ? bit : 0u;
+            }
+        }
+        int kept = bitCount(m.x) + bitCount(m.y) + bitCount(m.z) + bitCount(m.w);
+        if (overflow || nterm + kept > RC_MAXT) {
+            // counted on, for solve_split's next piece length; the arrays are not read
+            // once overflowed (term_get goes to the list), so nothing more is written
+            n_over += overflow ? kept : nterm + kept - RC_MAXT;
+            overflow = true;
             continue;
         }
-        float s = NODE_SA(j).x;
-#if !RC_REVERSE
-        term_node[term_bank + nterm] = j; // for shade(); the exit cast shades nothing
-#endif
-#if RC_ANISO
-        terms[nterm] = vec4(c, 1.0 - umin, ia, s);
-#else
-        float ir2 = 1.0 / r2;
-        terms[nterm] = vec4(c, 1.0 - b2 * ir2, ir2, s);
-#endif
-        nterm++;
+        while (any(notEqual(m, uvec4(0u)))) {
+            // the lowest set bit: entry k0 + k
+            bool x = m.x != 0u, y = !x && m.y != 0u, z = !x && !y && m.z != 0u;
+            uint v = x ? m.x : (y ? m.y : (z ? m.z : m.w));
+            uint k = uint(findLSB(v)) + (x ? 0u : (y ? 32u : (z ? 64u : 96u)));
+            v &= v - 1u;
+            m.x = x ? v : m.x;
+            m.y = y ? v : m.y;
+            m.z = z ? v : m.z;
+            m.w = !x && !y && !z ? v : m.w;
+            gather_put(indices[list_off + k0 + k]);
+        }
     }
     if (overflow)
         nterm = int(list_cnt);
