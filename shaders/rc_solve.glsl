@@ -173,22 +173,42 @@ void gather_put(uint j)
     nterm++;
 }
 
+// The lowest set bit of m (not all zero): its place, and m without it.
+uint gather_pop(inout uvec4 m)
+{
+    bool x = m.x != 0u, y = !x && m.y != 0u, z = !x && !y && m.z != 0u;
+    uint v = x ? m.x : (y ? m.y : (z ? m.z : m.w));
+    uint k = uint(findLSB(v)) + (x ? 0u : (y ? 32u : (z ? 64u : 96u)));
+    v &= v - 1u;
+    m.x = x ? v : m.x;
+    m.y = y ? v : m.y;
+    m.z = z ? v : m.z;
+    m.w = !x && !y && !z ? v : m.w;
+    return k;
+}
+
 void terms_gather(float u0, float u1)
 {
     nterm = 0;
     overflow = false;
     n_over = 0;
     for (uint k0 = 0u; k0 < list_cnt; k0 += RC_GATHER_BLOCK) {
-        uint kn = min(list_cnt - k0, RC_GATHER_BLOCK);
+        uint kn = min(list_cnt - k0, RC_GATHER_BLOCK), last = list_off + list_cnt - 1u;
         uvec4 m = uvec4(0u);
-        for (uint k = 0u; k < kn; k++) {
-            if (gather_test(indices[list_off + k0 + k], u0, u1)) {
-                uint bit = 1u << (k & 31u), wd = k >> 5u;
-                m.x |= wd == 0u ? bit : 0u;
-                m.y |= wd == 1u ? bit : 0u;
-                m.z |= wd == 2u ? bit : 0u;
-                m.w |= wd == 3u ? bit : 0u;
-            }
+        // four entries to an iteration (a quarter of the loop's back edges against
+        // llvmpipe's cap, docs/raycast-aniso.md); past the block's end the last entry is
+        // read again and not kept
+        for (uint k = 0u; k < kn; k += 4u) {
+            uint e = list_off + k0 + k, b = 0u;
+            b |= gather_test(indices[e], u0, u1) ? 1u : 0u;
+            b |= k + 1u < kn && gather_test(indices[min(e + 1u, last)], u0, u1) ? 2u : 0u;
+            b |= k + 2u < kn && gather_test(indices[min(e + 2u, last)], u0, u1) ? 4u : 0u;
+            b |= k + 3u < kn && gather_test(indices[min(e + 3u, last)], u0, u1) ? 8u : 0u;
+            uint bits = b << (k & 31u), wd = k >> 5u;
+            m.x |= wd == 0u ? bits : 0u;
+            m.y |= wd == 1u ? bits : 0u;
+            m.z |= wd == 2u ? bits : 0u;
+            m.w |= wd == 3u ? bits : 0u;
         }
         int kept = bitCount(m.x) + bitCount(m.y) + bitCount(m.z) + bitCount(m.w);
         if (overflow || nterm + kept > RC_MAXT) {
@@ -198,17 +218,11 @@ void terms_gather(float u0, float u1)
             overflow = true;
             continue;
         }
-        while (any(notEqual(m, uvec4(0u)))) {
-            // the lowest set bit: entry k0 + k
-            bool x = m.x != 0u, y = !x && m.y != 0u, z = !x && !y && m.z != 0u;
-            uint v = x ? m.x : (y ? m.y : (z ? m.z : m.w));
-            uint k = uint(findLSB(v)) + (x ? 0u : (y ? 32u : (z ? 64u : 96u)));
-            v &= v - 1u;
-            m.x = x ? v : m.x;
-            m.y = y ? v : m.y;
-            m.z = z ? v : m.z;
-            m.w = !x && !y && !z ? v : m.w;
-            gather_put(indices[list_off + k0 + k]);
+        // two kept entries to an iteration, in increasing order
+        for (int i = 0; i < kept; i += 2) {
+            gather_put(indices[list_off + k0 + gather_pop(m)]);
+            if (i + 1 < kept)
+                gather_put(indices[list_off + k0 + gather_pop(m)]);
         }
     }
     if (overflow)
