@@ -195,15 +195,14 @@ void terms_gather(float u0, float u1)
     for (uint k0 = 0u; k0 < list_cnt; k0 += RC_GATHER_BLOCK) {
         uint kn = min(list_cnt - k0, RC_GATHER_BLOCK), last = list_off + list_cnt - 1u;
         uvec4 m = uvec4(0u);
-        // four entries to an iteration (a quarter of the loop's back edges against
-        // llvmpipe's cap, docs/raycast-aniso.md); past the block's end the last entry is
-        // read again and not kept
-        for (uint k = 0u; k < kn; k += 4u) {
+        // two entries to an iteration, and two kept ones below: no more loop back edges
+        // than one pass over the list (+1 a block), against llvmpipe's cap
+        // (docs/raycast-aniso.md); past the block's end the last entry is read again and
+        // not kept
+        for (uint k = 0u; k < kn; k += 2u) {
             uint e = list_off + k0 + k, b = 0u;
             b |= gather_test(indices[e], u0, u1) ? 1u : 0u;
             b |= k + 1u < kn && gather_test(indices[min(e + 1u, last)], u0, u1) ? 2u : 0u;
-            b |= k + 2u < kn && gather_test(indices[min(e + 2u, last)], u0, u1) ? 4u : 0u;
-            b |= k + 3u < kn && gather_test(indices[min(e + 3u, last)], u0, u1) ? 8u : 0u;
             uint bits = b << (k & 31u), wd = k >> 5u;
             m.x |= wd == 0u ? bits : 0u;
             m.y |= wd == 1u ? bits : 0u;
