@@ -24,8 +24,9 @@
 /* Which program is built from which shader files for which path and look: the one place
  * that says it (docs/raycast.md and docs/design.md point here). Every program's stages
  * include shaders/field.glsl (the field, shared with render/core/field_spec.h); the cast's
- * stages also rc_ray.glsl (a ray's segment of a ball), rc_solve.glsl (the solvers) and
- * rc_shade.glsl (the hit's shading). The defines come after the #version line: the cast's
+ * stages also rc_ray.glsl (a ray's segment of a ball), rc_solve.glsl (the solvers),
+ * rc_gather.glsl (a segment's terms), rc_segment.glsl (a segment's solve) and rc_shade.glsl
+ * (the hit's shading). The defines come after the #version line: the cast's
  * from rc_program_get's variant key, the picture's from rc_compose.c's look. */
 static const rc_program_files rc_programs[RC_PROGRAM_KINDS] = {
     [RC_PROGRAM_BOX_CAST] = {"rc_box.vert", "rc_cast.frag", NULL,
