@@ -76,6 +76,7 @@ static const mode modes[] = {
 typedef struct bench_args {
     const char *out;
     int frames, quick, no_builtin, poster, nfiles, breakdown, aniso;
+    int split_always; /* --split-always: rc_set_split_always */
     long brute_max, noearly_max, approx_max;
     const char *files[8];
     const char *only; /* --modes: comma-separated mode names */
@@ -114,7 +115,7 @@ static void usage(FILE *f)
                "[--brute-max NODES] [--noearly-max NODES] [--approx-max NODES] [--aniso]\n"
                "       [--aniso-spheres]\n"
                "       [--scene-file FILE]... [--file-sizes WxH,WxH] [--no-builtin | --poster] "
-               "[--modes LIST] [--breakdown]\n"
+               "[--modes LIST] [--breakdown] [--split-always]\n"
                "Wall-clock ms per frame until the pixels are complete, split into CPU\n"
                "preparation and GL; new_* columns: a new scene every frame (the headline),\n"
                "same_ms: the same scene again. CSV on stdout or --out. exit_solved,\n"
@@ -137,7 +138,12 @@ static void usage(FILE *f)
                "               prep_hash_ms .. prep_other_ms, prep_hash_cpu .. prep_other_cpu;\n"
                "               bin_ms, the screen tiles' binning (inside prep_boxes_ms),\n"
                "               tile_entries, list_entries (the exact term lists'),\n"
-               "               split_segments, unproven, loop_capped (rc_stats)\n"
+               "               split_segments, unproven, loop_capped, list_max (the longest\n"
+               "               term list), no_split (the solver variant: 1 or 2 without\n"
+               "               the split segments' code, arrays of 128 or 256 terms, when\n"
+               "               list_max fits; 0 with that code)\n"
+               "  --split-always  the solver with the split segments' code on every frame\n"
+               "               (rc_set_split_always; the same images: for A/B measurements)\n"
                "  --aniso      each mode again on the same nodes with kernel matrices from a\n"
                "               plain Yu & Turk estimate (bench/bench_aniso.h), same camera;\n"
                "               rows named SCENE+aniso (no knn, ambient or culling modes)\n"
@@ -172,6 +178,8 @@ static int parse_args(int argc, char **argv, bench_args *a)
             a->poster = 1;
         } else if (!strcmp(o, "--breakdown")) {
             a->breakdown = 1;
+        } else if (!strcmp(o, "--split-always")) {
+            a->split_always = 1;
         } else if (!strcmp(o, "--aniso")) {
             a->aniso = a->aniso > 1 ? a->aniso : 1;
         } else if (!strcmp(o, "--aniso-spheres")) {
@@ -322,7 +330,8 @@ static void write_header(FILE *f, glctx *ctx, int frames, int breakdown)
                         "prep_upload_ms,prep_cull_ms,prep_sort_ms,prep_boxes_ms,prep_other_ms,"
                         "prep_hash_cpu,prep_nodes_cpu,prep_grid_cpu,prep_fill_cpu,prep_merge_cpu,"
                         "prep_upload_cpu,prep_cull_cpu,prep_sort_cpu,prep_boxes_cpu,prep_other_cpu,"
-                        "bin_ms,tile_entries,list_entries,split_segments,unproven,loop_capped"
+                        "bin_ms,tile_entries,list_entries,split_segments,unproven,loop_capped,"
+                        "list_max,no_split"
                       : "");
 }
 
@@ -347,9 +356,10 @@ static void write_row(FILE *f, const char *name, const core_nodeset *s, const co
             fprintf(f, ",%.2f", b->prep_part[p]);
         for (int p = 0; p < RC_PREP_COUNT; p++)
             fprintf(f, ",%.2f", b->prep_cpu[p]);
-        fprintf(f, ",%.2f,%lu,%lu,%lu,%lu,%lu", b->bin, (unsigned long)st->tile_entries,
+        fprintf(f, ",%.2f,%lu,%lu,%lu,%lu,%lu,%u,%d", b->bin, (unsigned long)st->tile_entries,
                 (unsigned long)st->list_entries, (unsigned long)st->split_segments,
-                (unsigned long)st->unproven, (unsigned long)st->loop_capped);
+                (unsigned long)st->unproven, (unsigned long)st->loop_capped, st->list_max,
+                st->no_split);
     }
     fputc('\n', f);
     fflush(f);
@@ -424,6 +434,7 @@ int main(int argc, char **argv)
     }
     write_header(f, ctx, a.frames, a.breakdown);
     rc_set_pass_timing(r, a.breakdown);
+    rc_set_split_always(r, a.split_always);
     int nbuiltin = a.no_builtin ? 0 : (a.poster ? 1 : (a.quick ? 2 : 5));
     int ncases = nbuiltin + 2 * a.nfiles, status = CLI_EXIT_OK;
     core_nodeset *s = core_nodeset_create();

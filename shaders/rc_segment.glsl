@@ -66,7 +66,7 @@ bool loop_cap_reached()
     return n < 2;
 }
 
-#if RC_SOLVER == 1 && RC_AMBIENT == 0
+#if RC_SOLVER == 1 && RC_AMBIENT == 0 && RC_SPLIT
 // The segment [0, len] kept more terms than the arrays hold (terms_gather overflowed): it is
 // solved as consecutive pieces [a, b], each gathered on its own, each short enough that its
 // kept terms fit, each searched by solve_safe from a; the first piece with a result decides
@@ -151,8 +151,15 @@ float solve_segment(vec3 d, float t0, float t1, float R)
     return solve_stepped(len, R, clipped);
 #elif RC_SOLVER == 1
     if (overflow) {
+#if RC_SPLIT
         atomicAdd(counters[6], 1u);
         return solve_split(len, R, clipped);
+#else
+        // cannot happen: the host picks RC_SPLIT 0 only when no list is longer than RC_MAXT;
+        // counted as unproven, so that the viewer's warning would show it
+        atomicAdd(counters[8], 1u);
+        return -3.0;
+#endif
     }
     return nterm == 0 ? -1.0 : solve_safe(0.0, len, R, clipped, 0);
 #else

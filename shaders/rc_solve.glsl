@@ -16,6 +16,10 @@
 //   RC_NODE_TEX 1 (the compute pass): the gather and the shading read the nodes through
 //               u_node_tex; 0 (the box and brute-force fragments): from rc_nodes_buf
 //
+//   RC_SPLIT    1 (the default): a segment whose kept terms overflow the arrays is solved
+//               in pieces (rc_segment.glsl, solve_split); 0: no list the frame reads is
+//               longer than RC_MAXT (the host checks, RC_KEY_NO_SPLIT), so none can overflow
+//               and the pieces' code, and the term reads' overflow path, are left out
 //   RC_ANISO    1: every node's kernel has a matrix G (rc_ray.glsl): only term_geometry,
 //               terms_gather and shade() read it; every bound below works on the terms'
 //               (c, alpha, 1/R^2) and holds unchanged with (c, 1 - umin, |G d|^2)
@@ -26,6 +30,9 @@
 // segment start) so that c stays small and float keeps its precision.
 #ifndef RC_REVERSE
 #define RC_REVERSE 0
+#endif
+#ifndef RC_SPLIT
+#define RC_SPLIT 1
 #endif
 layout(std430, binding = 1) readonly buffer rc_range_buf { uvec2 ranges[]; };
 layout(std430, binding = 2) readonly buffer rc_index_buf { uint indices[]; };
@@ -100,6 +107,13 @@ void term_geometry(uint j, out float c, out float alpha, out float ir2, out floa
 // the list; alpha <= 0 means the ray misses that support.
 void term_get(int k, out float c, out float alpha, out float ir2, out float s)
 {
+#if !RC_SPLIT
+    vec4 t = terms[k]; // no overflow (RC_SPLIT 0): always the compacted arrays
+    c = t.x;
+    alpha = t.y;
+    ir2 = t.z;
+    s = t.w;
+#else
     if (!overflow) {
         vec4 t = terms[k];
         c = t.x;
@@ -109,6 +123,7 @@ void term_get(int k, out float c, out float alpha, out float ir2, out float s)
     } else {
         term_geometry(indices[list_off + uint(k)], c, alpha, ir2, s);
     }
+#endif
 }
 
 // Compacts the node's list to the terms whose support the stretch [u0, u1] of the ray
@@ -146,6 +161,9 @@ void terms_gather(float u0, float u1)
 #endif
         if (nterm == RC_MAXT) {
             overflow = true; // counted on, for solve_split's next piece length
+#if !RC_SPLIT
+            break; // cannot happen with RC_SPLIT 0 (solve_segment counts it unproven)
+#endif
             n_over++;
             continue;
         }
@@ -161,8 +179,10 @@ void terms_gather(float u0, float u1)
 #endif
         nterm++;
     }
+#if RC_SPLIT
     if (overflow)
         nterm = int(list_cnt);
+#endif
 }
 
 // shade() sums over the whole list (the state before any terms_keep).

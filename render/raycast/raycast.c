@@ -176,6 +176,11 @@ void rc_set_aniso_sphere_lists(rc_renderer *r, int on)
     r->lists_spheres = on != 0;
 }
 
+void rc_set_split_always(rc_renderer *r, int on)
+{
+    r->split_always = on != 0;
+}
+
 void rc_set_cull_async(rc_renderer *r, int on)
 {
     r->cull_async = on != 0;
@@ -270,6 +275,7 @@ typedef struct rc_frame {
     int lists; /* the linked lists */
     int tiles; /* the screen tiles' size, 0 off that path */
     uint32_t nbox;
+    uint32_t list_max; /* the longest list the frame's solves read */
     double ms_bin;
     double t0, c0, t1, c1; /* wall and CPU ms at the start and at the end of the CPU part */
 } rc_frame;
@@ -334,6 +340,19 @@ static int frame_prepare(rc_renderer *r, rc_frame *f)
         return -ECANCELED; /* rc_set_stop's flag, during the lists */
     rc_view_setup(f->scene, cam, &f->v);
     f->brute = f->o.sum == RC_SUM_BRUTE;
+    /* A segment's kept terms are a subset of its node's list (terms_gather), so with no
+     * list longer than the arrays no segment can overflow them: the variant without
+     * solve_split (rc_solve.glsl, RC_SPLIT 0) is exact then, with arrays of RC_MAXT terms
+     * or, for lists up to RC_MAXT_LONG, of that many (docs/raycast.md, "A frame's fixed
+     * costs") */
+    f->list_max = f->brute                     ? f->scene->count
+                  : f->o.sum == RC_SUM_KNN     ? r->knn.max_count
+                  : f->o.sum == RC_SUM_AMBIENT ? 0
+                                               : r->exact.max_count;
+    r->no_split = r->split_always               ? 0
+                  : f->list_max <= RC_MAXT      ? 1
+                  : f->list_max <= RC_MAXT_LONG ? 2
+                                                : 0;
     if (r->aniso && f->brute)
         f->v.rmin = rc_aniso_min_axis(r, f->scene);
     f->cull = f->o.cull_interior && f->o.sum == RC_SUM_EXACT;
@@ -418,6 +437,8 @@ static void frame_stats(rc_renderer *r, const rc_frame *f, uint32_t cnt[RC_NCOUN
     stats->split_gathers = cnt[7];
     stats->unproven = cnt[8];
     stats->loop_capped = cnt[9];
+    stats->list_max = f->list_max;
+    stats->no_split = r->no_split;
 }
 
 /* The picture from the cast's targets into r->fbo; 0 or the compositing's error. */

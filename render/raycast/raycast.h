@@ -133,6 +133,13 @@ typedef struct rc_stats {
      * loop after it runs once, so such a pixel may be wrong). Exact frames have the last two
      * at 0. */
     uint64_t split_segments, split_gathers, unproven, loop_capped;
+    /* The longest term list the frame's solves read (the exact lists', the knn lists', or
+     * every node for brute force), and the solver variant the frame ran: 0 with the split
+     * segments' code, 1 without it (no list longer than the shader's arrays, 128 terms), 2
+     * without it and with arrays of 256 (no list longer than that); never 1 or 2 under
+     * rc_set_split_always */
+    uint32_t list_max;
+    int no_split;
     /* The water look's exit cast: segments it solved; on the tiles' coarse exit also the
      * covered pixels it filled and those of them it walked exactly besides the samples
      * (rc_opts.exit_exact; 0 otherwise) */
@@ -214,6 +221,12 @@ void rc_set_pass_timing(rc_renderer *r, int on);
  * "Anisotropic kernels"). Off by default; the image is the same either way, bit for bit.
  * A change rebuilds the scene's lists on the next frame. */
 void rc_set_aniso_sphere_lists(rc_renderer *r, int on);
+
+/* For checks and measurements: with on, every frame runs the solver variant that can split
+ * a segment whose kept terms overflow the shader's arrays, also where no list is long
+ * enough to overflow (there the variant without that code is the default: docs/raycast.md,
+ * "A frame's fixed costs"). Off by default; the image is the same either way, bit for bit. */
+void rc_set_split_always(rc_renderer *r, int on);
 
 /* With on, interior culling (rc_opts.cull_interior) runs its proof on a thread of its own
  * (seconds of CPU on a fluid frame) instead of inside rc_render: frames draw every box until

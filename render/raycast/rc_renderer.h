@@ -96,6 +96,10 @@ struct rc_renderer {
     uint32_t boxes_cap;
     uint32_t nquad; /* per-pixel lists: boxes[0, nquad) draw as screen quads (rc_partition_quads) */
     int early_out;  /* 1 by default; rc_set_early_out */
+    /* The frame's solver variant (frame_prepare, rc_frame_key): 1 no list is longer than
+     * RC_MAXT, 2 none longer than RC_MAXT_LONG (RC_KEY_NO_SPLIT, with RC_KEY_MAXT_LONG for 2),
+     * 0 the variant with solve_split (always with rc_set_split_always: split_always) */
+    int no_split, split_always;
     int pass_timing;          /* rc_set_pass_timing: glFinish after every pass */
     double mark_ms, mark_cpu; /* the last rc_part_mark: wall and process CPU ms */
     double part_ms[RC_PART_COUNT], part_cpu[RC_PART_COUNT]; /* this frame's, so far */
@@ -178,10 +182,12 @@ int rc_draw_exit(rc_renderer *r, const core_nodeset *scene, const core_camera *c
 void rc_end_raster(int prev_fbo, const int prev_vp[4]);
 
 /* A program key for this frame: with the anisotropic variant (RC_KEY_ANISO) while the
- * renderer's scene has kernel matrices (rc_prepare_nodeset sets r->aniso). */
+ * renderer's scene has kernel matrices (rc_prepare_nodeset sets r->aniso), and without the
+ * split segments' code (RC_KEY_NO_SPLIT) while no list the frame reads can overflow. */
 static inline int rc_frame_key(const rc_renderer *r, int key)
 {
-    return r->aniso ? key | RC_KEY_ANISO : key;
+    return (r->aniso ? key | RC_KEY_ANISO : key) | (r->no_split ? RC_KEY_NO_SPLIT : 0) |
+           (r->no_split > 1 ? RC_KEY_MAXT_LONG : 0);
 }
 
 #endif

@@ -68,6 +68,14 @@ static inline int rc_variant_key(int brute, int classic, int solver, int ambient
 /* The tiles' exit cast sampled on a quarter of the pixels and refined where the samples
  * disagree (rc_pixel.comp with RC_EXIT_COARSE; rc_opts.exit_exact = 0). */
 #define RC_KEY_EXIT_COARSE (1 << 18)
+/* No term list of the frame is longer than RC_MAXT, so no segment's kept terms can overflow
+ * the arrays: the solver without the split segments' code (rc_segment.glsl, RC_SPLIT 0),
+ * exact for that frame. Set by rc_frame_key from the lists the frame reads. */
+#define RC_KEY_NO_SPLIT (1 << 19)
+/* With RC_KEY_NO_SPLIT: arrays of RC_MAXT_LONG terms, for frames whose longest list is
+ * longer than RC_MAXT but at most that (the simulator's dense frames) */
+#define RC_KEY_MAXT_LONG (1 << 20)
+#define RC_MAXT_LONG 256
 
 typedef struct rc_program {
     int key;            /* packed variant, -1 unused */
