@@ -6,6 +6,8 @@
  *   - the poster's cluster (100 nodes, lists up to ~50): every path, the water look (its
  *     exit cast too), Newton, with and without kernel matrices: variant 1 (128 terms);
  *   - the dam-break 1k frame (lists up to ~150): variant 2 (256 terms), tiles and water;
+ *   - clumps of 120 and 200 nodes whose supports all cover each other: every segment keeps
+ *     its whole list, so the arrays fill to 120 of 128 and 200 of 256 (variants 1 and 2);
  *   - a dense block (supports of 6 spacings, lists of ~600): never a short variant (its
  *     segments overflow 128 terms, test_rc_overflow), and the split variant's image.
  * Each pair is compared on colour, t, normal and (water) the exit target, every byte. */
@@ -96,6 +98,19 @@ static void pair(rc_renderer *r, const core_nodeset *s, const core_camera *c, co
     shot_free(&b);
 }
 
+/* n nodes in a ball of radius 0.1, supports of radius 1: every list holds every node. */
+static void clump(core_nodeset *s, uint32_t n)
+{
+    rct_poster(s, n, 777);
+    for (uint32_t i = 0; i < n; i++) {
+        s->nodes[i].x *= 0.1f;
+        s->nodes[i].y *= 0.1f;
+        s->nodes[i].z *= 0.1f;
+        s->nodes[i].r = 1.0f;
+    }
+    core_nodeset_update_bounds(s);
+}
+
 static rc_opts opts(int path, rc_shading shading, rc_solver solver)
 {
     rc_opts o = rc_opts_default();
@@ -153,6 +168,14 @@ int main(void)
     } else {
         CHECK(0, "dambreak 1k: %s", err);
     }
+
+    /* clumps whose every support covers every ball: each segment keeps its whole list, so
+     * the arrays are filled to the list's length (120 of 128; 200 of 256) */
+    clump(s, 120);
+    rct_camera(&c, s, 64, 64);
+    run(r, s, &c, "clump 120", 1, 0);
+    clump(s, 200);
+    run(r, s, &c, "clump 200", 2, 0);
 
     /* test_rc_overflow's dense block: lists of hundreds, segments that overflow 128 terms */
     rct_block(s, 12, 10, 10, 0.05, 7);
