@@ -343,8 +343,8 @@ static int frame_prepare(rc_renderer *r, rc_frame *f)
     /* A segment's kept terms are a subset of its node's list (terms_gather), so with no
      * list longer than the arrays no segment can overflow them: the variant without
      * solve_split (rc_solve.glsl, RC_SPLIT 0) is exact then, with arrays of RC_MAXT terms
-     * or, for lists up to RC_MAXT_LONG, of that many (docs/raycast.md, "A frame's fixed
-     * costs") */
+     * or, for lists up to RC_MAXT_LONG, of that many (docs/raycast.md, "The solver
+     * without the split segments' code") */
     f->list_max = f->brute                     ? f->scene->count
                   : f->o.sum == RC_SUM_KNN     ? r->knn.max_count
                   : f->o.sum == RC_SUM_AMBIENT ? 0

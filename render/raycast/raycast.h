@@ -225,7 +225,8 @@ void rc_set_aniso_sphere_lists(rc_renderer *r, int on);
 /* For checks and measurements: with on, every frame runs the solver variant that can split
  * a segment whose kept terms overflow the shader's arrays, also where no list is long
  * enough to overflow (there the variant without that code is the default: docs/raycast.md,
- * "A frame's fixed costs"). Off by default; the image is the same either way, bit for bit. */
+ * "The solver without the split segments' code"). Off by default; the image is the same
+ * either way, bit for bit. */
 void rc_set_split_always(rc_renderer *r, int on);
 
 /* With on, interior culling (rc_opts.cull_interior) runs its proof on a thread of its own
