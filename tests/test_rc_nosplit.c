@@ -4,7 +4,8 @@
  * bit, as the variant with it (rc_set_split_always), and is picked only where it is exact.
  * Scenes, small so that CI runs them in seconds:
  *   - the poster's cluster (100 nodes, lists up to ~50): every path, the water look (its
- *     exit cast too), Newton, with and without kernel matrices: variant 1 (128 terms);
+ *     exit cast too), Newton, brute force (one list of all 100 nodes), with and without
+ *     kernel matrices: variant 1 (128 terms);
  *   - the dam-break 1k frame (lists up to ~150): variant 2 (256 terms), tiles and water;
  *   - clumps of 120 and 200 nodes whose supports all cover each other: every segment keeps
  *     its whole list, so the arrays fill to 120 of 128 and 200 of 256 (variants 1 and 2);
@@ -141,6 +142,11 @@ static void run(rc_renderer *r, const core_nodeset *s, const core_camera *c, con
     pair(r, s, c, &o, n, want);
     o = opts(RC_PATH_TILES, RC_SHADE_GLOSSY, RC_SOLVER_NEWTON);
     snprintf(n, sizeof n, "%s tiles newton", name);
+    pair(r, s, c, &o, n, want);
+    /* brute force reads every node as one list: 100 here, so the short variant too */
+    o = opts(RC_PATH_BOXES, RC_SHADE_GLOSSY, RC_SOLVER_SAFE);
+    o.sum = RC_SUM_BRUTE;
+    snprintf(n, sizeof n, "%s brute", name);
     pair(r, s, c, &o, n, want);
 }
 
