@@ -6,24 +6,28 @@
 # written as PNG into out/. The simulator publishes a frame every 5 steps, so the viewer
 # always finds a new frame when it is ready for one, and runs on one thread with the grid
 # neighbour search, so that it never waits for a partner thread that the viewer's llvmpipe
-# threads hold. The viewer shows the whole tank: in a window at its default look (water), each new frame cast
-# small enough to take about 100 ms (--frame-budget) and sharpened once the frames stop;
-# headless glossy, at the full --size (docs/viewer.md: the main job, live).
+# threads hold. The viewer shows the whole tank at its default look (water), each new frame
+# cast small enough to take about 100 ms (--frame-budget), in a window and headless alike:
+# headless, each PNG is written at the size cast (an exact picture of that size, a quarter
+# to the whole of 640x480), and the last one at the full size (docs/viewer.md: the main
+# job, live).
 #
 #   ./setup.sh              install what is missing, build, run the main job
 #   ./setup.sh --no-run     install and build only (what CI does)
 #   ./setup.sh --no-install build (and run) without touching packages
-#   ./setup.sh --frames N   headless: how many PNG frames to write (default 600, the surge
-#                           up the far wall: about 2 minutes on 2 idle cores; the time is
-#                           600 x the viewer's frame time, which grows with the load on
-#                           the cores (llvmpipe renders on the CPU, beside the simulator),
-#                           the --shading preset (water 1.3-1.6x) and the picture size:
-#                           6 minutes on a loaded fresh machine; the progress line's ETA
-#                           says how long is left)
-#   ./setup.sh --shading P  the viewer's preset: water (the window's default: translucent),
-#                           glossy (the headless default: water costs 1.3-1.6x as much
-#                           per frame, and headless frames are cast at the full size),
-#                           flat, attr, normal
+#   ./setup.sh --frames N   headless: how many PNG frames to write (default 600); the
+#                           budget aims at 10 a second, so about a minute where the cores
+#                           allow it, longer with other load on them (llvmpipe renders on
+#                           the CPU beside the simulator); the progress line's ETA says
+#                           how long is left
+#   ./setup.sh --frame-budget MS
+#                           the viewer's budget per new frame (default 100); 0: every
+#                           frame cast and written at the full 640x480 (headless, glossy
+#                           made 6.5 a second on 2 quiet cores in the fourth round; water
+#                           costs 1.3-1.6x that). For full-size frames of a whole run,
+#                           record it and replay the recording (docs/viewer.md)
+#   ./setup.sh --shading P  the viewer's preset: water (the default: translucent, 1.3-1.6x
+#                           glossy's cost per frame), glossy, flat, attr, normal
 set -euo pipefail
 
 here=$(cd "$(dirname "$0")" && pwd)
@@ -33,18 +37,21 @@ run=1
 install=1
 frames=600
 shading=
+budget=
 while [ $# -gt 0 ]; do
     case "$1" in
     --no-run) run=0 ;;
     --no-install) install=0 ;;
     --frames) frames=${2:?--frames needs a number}; shift ;;
     --shading) shading=${2:?--shading needs a preset}; shift ;;
+    --frame-budget) budget=${2:?--frame-budget needs a number of ms}; shift ;;
     -h | --help) sed -n '2,/^[^#]/p' "$0" | grep '^#' | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "setup.sh: unknown option '$1' (try --help)" >&2; exit 2 ;;
     esac
     shift
 done
 case "$frames" in '' | *[!0-9]*) echo "setup.sh: --frames wants a whole number, got '$frames'" >&2; exit 2 ;; esac
+case "$budget" in '' | [0-9]* ) ;; *) echo "setup.sh: --frame-budget wants ms (a number), got '$budget'" >&2; exit 2 ;; esac
 case "$shading" in '' | glossy | water | flat | attr | normal) ;;
 *) echo "setup.sh: --shading: unknown preset '$shading' (glossy, water, flat, attr, normal)" >&2; exit 2 ;;
 esac
@@ -113,8 +120,9 @@ say "starting the simulator: dam break into ring 'default' (a frame every 5 step
 sim=$!
 # the whole tank in view: the water runs from the column at x = 0 to the far wall at x = 1
 view=(--ring default --at 0.5,0.2,0.125 --eye 1.15,0.8,1.55)
-[ -n "$shading" ] || [ "$window" = 1 ] || shading=glossy
 [ -z "$shading" ] || view+=(--shading "$shading")
+# headless too: a window keeps the budget by default, a headless viewer only when given one
+view+=(--frame-budget "${budget:-100}")
 trap 'kill -INT $sim 2>/dev/null || true; wait $sim 2>/dev/null || true' EXIT
 
 if [ "$window" = 1 ]; then

@@ -4,6 +4,7 @@
 #
 #   bench/goals.sh [--out DIR] [--frames N] [--big-frames N] [--live-seconds N] [--bin DIR]
 #                  [--no-live] [--no-100k] [--report-only] [--sweep SUMMARY] [--note TEXT]
+#                  [--live-only]
 #
 # 1. blobcast-bench-raycast on the poster's cluster (512x512) and on the simulator's frames
 #    in bench/scenes/ (made by bench/scenes/make_scenes.sh: the 10k dam break as a column, a
@@ -19,7 +20,8 @@
 #    where xvfb-run is installed, in a window, --live-seconds seconds each (default 60): the
 #    simulated time reached, the time shown, and the viewer's pictures per second
 #    (DIR/live-pace-headless.md, DIR/live-pace-window.md). --no-live leaves this out;
-#    --no-100k leaves out every 100k-particle measure (a loaded machine, a smoke run).
+#    --no-100k leaves out every 100k-particle measure (a loaded machine, a smoke run);
+#    --live-only runs this part alone and prints its two rows (DIR/goals.md untouched).
 #    The parts run one after the other, so that each has the machine to itself.
 # 4. DIR/goals.md: the table, with this command and the machine (--report-only: only this,
 #    from the CSVs already there).
@@ -35,6 +37,7 @@ live_seconds=60
 live=1
 no100k=0
 report_only=0
+live_only=0
 sweep=
 note=
 bin=build/bin
@@ -48,6 +51,7 @@ while [ $# -gt 0 ]; do
     --note) note=$2; shift 2 ;;
     --live-seconds) live_seconds=$2; shift 2 ;;
     --no-live) live=0; shift ;;
+    --live-only) live_only=1; shift ;;
     --no-100k) no100k=1; shift ;;
     --bin) bin=$2; shift 2 ;;
     --help)
@@ -96,6 +100,19 @@ replay_ms() { # DUMP SIZE FROM SHORT LONG [VIEWER OPTIONS...]
     echo "$a $b $c $short $long" | awk '{ printf "%.1f", 1000 * (($3 - $2) - ($2 - $1)) / ($5 - $4) }'
 }
 
+live_part() {
+    bench/live_pace.sh --bin "$bin" --only setup --seconds "$live_seconds" --out "$out" >/dev/null
+    if command -v xvfb-run >/dev/null && command -v xwininfo >/dev/null; then
+        bench/live_pace.sh --bin "$bin" --only setup --seconds "$live_seconds" --out "$out" \
+            --window >/dev/null
+    fi
+}
+if [ "$live_only" = 1 ]; then
+    live_part
+    grep -h '^| setup |' "$out/live-pace-headless.md" "$out/live-pace-window.md" 2>/dev/null
+    exit 0
+fi
+
 if [ "$report_only" = 0 ]; then
     echo "goals.sh: ray caster frames, the viewer on replays, then the main job, one after the other (minutes)" >&2
     # shellcheck disable=SC2046
@@ -134,13 +151,7 @@ if [ "$report_only" = 0 ]; then
                 echo "replay100k,100000,1280x720,$o,5,$(replay_ms "$tmp/db100k.dump" 1280x720 1 2 7 $opt)"
         done
     } >"$out/goals-replay.csv"
-    if [ "$live" = 1 ]; then
-        bench/live_pace.sh --bin "$bin" --only setup --seconds "$live_seconds" --out "$out" >/dev/null
-        if command -v xvfb-run >/dev/null && command -v xwininfo >/dev/null; then
-            bench/live_pace.sh --bin "$bin" --only setup --seconds "$live_seconds" --out "$out" \
-                --window >/dev/null
-        fi
-    fi
+    [ "$live" = 0 ] || live_part
 fi
 
 machine="$(grep -m1 'model name' /proc/cpuinfo | sed 's/.*: //'), $(nproc) CPUs online, \
@@ -178,7 +189,8 @@ function pace(file, label,   line, f, n) {
         # | setup | mode | wall s | sim t | steps/s | shown t | t=1 at | FPS | pictures | sim CPU | CPU ms/step | load |
         at = f[8]; gsub(/^ +| +$/, "", at); if (at !~ /not/) at = at " s"
         ld = f[13]; gsub(/^ +| +$/, "", ld); sh = f[11]; gsub(/^ +| +$/, "", sh)
-        printf "| live | main job %s (setup.sh), %s s of wall time | viewer >= 10 FPS; t = 1 s shown in <= 50 s | %s FPS; shown t = %s s at the end (simulator at %s s, %s steps/s, %s of a core); t = 1 s shown: %s | load %s |\n", label, f[4] + 0, f[9] + 0, f[7] + 0, f[5] + 0, f[6] + 0, sh, at, ld
+        ca = f[14]; gsub(/^ +| +$/, "", ca); if (ca == "") ca = "not recorded"
+        printf "| live | main job %s (setup.sh), %s s of wall time | viewer >= 10 FPS; t = 1 s shown in <= 50 s | %s FPS (cast %s of the side); shown t = %s s at the end (simulator at %s s, %s steps/s, %s of a core); t = 1 s shown: %s | load %s |\n", label, f[4] + 0, f[9] + 0, ca, f[7] + 0, f[5] + 0, f[6] + 0, sh, at, ld
     }
 }
 END {

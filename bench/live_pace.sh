@@ -19,6 +19,9 @@
 #   pictures  headless: the viewer's frames; window: the producer's frame number shown last
 #   sim CPU   the simulator's CPU time over the run, as a share of one core (on a loaded
 #             machine the share it got; CPU ms/step, its work per step, is load-independent)
+#   cast      the median share of the picture's side the viewer cast (its frame budget;
+#             the title's "cast N %", headless the progress line's; 100 % without a budget)
+# Headless, the viewer writes its PNGs into a temporary folder, as setup.sh does into out/.
 # The ring's name holds this shell's pid. --list prints the variants.
 set -euo pipefail
 
@@ -47,7 +50,9 @@ case "$seconds$rounds" in '' | *[!0-9]*) echo "live_pace.sh: --seconds and --rou
 tank="--at 0.5,0.2,0.125 --eye 1.15,0.8,1.55"
 # name|what|simulator options|viewer options|viewer's environment
 variants="old|setup.sh before: sim flann, 2 threads; viewer glossy|--publish-every 5|--shading glossy $tank|LP_NUM_THREADS=2
-setup|setup.sh now: sim grid neighbours, 1 thread; viewer glossy|--publish-every 5 --neighbors grid --threads 1|--shading glossy $tank|LP_NUM_THREADS=2
+setup|setup.sh now: sim grid neighbours, 1 thread; viewer at the default look (water) with a frame budget of 100 ms, headless too (files at the size cast)|--publish-every 5 --neighbors grid --threads 1|--frame-budget 100 $tank|LP_NUM_THREADS=2
+glossy|setup.sh of the fourth round: as setup, the viewer glossy, headless at the full size|--publish-every 5 --neighbors grid --threads 1|--shading glossy $tank|LP_NUM_THREADS=2
+gbudget|as glossy, with a frame budget of 100 ms headless too|--publish-every 5 --neighbors grid --threads 1|--shading glossy --frame-budget 100 $tank|LP_NUM_THREADS=2
 lp1|as setup, the viewer on 1 llvmpipe thread (one core each)|--publish-every 5 --neighbors grid --threads 1|--shading glossy $tank|LP_NUM_THREADS=1
 grid2|sim grid neighbours, 2 threads; viewer glossy|--publish-every 5 --neighbors grid|--shading glossy $tank|LP_NUM_THREADS=2
 water|as setup, the viewer's default look (water), always full size|--publish-every 5 --neighbors grid --threads 1|--frame-budget 0 $tank|LP_NUM_THREADS=2
@@ -80,7 +85,7 @@ trap cleanup EXIT
 mode=headless
 [ "$window" = 0 ] || mode=window
 report="$out/live-pace-$mode.md"
-header="| variant | mode | wall s | sim t | steps/s | shown t | t=1 at | FPS | pictures | sim CPU | CPU ms/step | load |"
+header="| variant | mode | wall s | sim t | steps/s | shown t | t=1 at | FPS | pictures | sim CPU | CPU ms/step | load | cast |"
 {
     echo "# The main job's pace ($(date -u '+%Y-%m-%d %H:%M UTC'))"
     echo
@@ -88,7 +93,7 @@ header="| variant | mode | wall s | sim t | steps/s | shown t | t=1 at | FPS | p
     echo "Machine: $(grep -m1 'model name' /proc/cpuinfo | sed 's/.*: //'), $(nproc) CPUs online, load average $(cut -d' ' -f1-3 /proc/loadavg) at the start."
     echo
     echo "$header"
-    echo "|---|---|---|---|---|---|---|---|---|---|---|---|"
+    echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|"
 } >"$report"
 echo "$header"
 
@@ -106,8 +111,9 @@ for round in $(seq 1 "$rounds"); do
         sim=$!
         if [ "$window" = 0 ]; then
             # shellcheck disable=SC2086
+            # the PNGs as setup.sh writes them
             env $venv "$bin/blobcast-view" --ring "$ring" --backend egl --size 640x480 --frames 0 \
-                $vargs 2> >(stamp >"$log-view.txt") &
+                --out "$log-out" $vargs 2> >(stamp >"$log-view.txt") &
             view=$!
         else
             # shellcheck disable=SC2086
@@ -161,6 +167,8 @@ for round in $(seq 1 "$rounds"); do
                 last_w = w; last_k = k; shown = t
                 # the viewer'"'"'s own rate: headless "N FPS wall clock", the title "N FPS M ms"
                 if (match($0, /[0-9.]+ FPS/)) rates[++nr] = substr($0, RSTART, RLENGTH - 4) + 0
+                # the share of the side cast (a frame budget; headless without one: 100)
+                casts[++nc] = match($0, /cast [0-9]+ %/) ? substr($0, RSTART + 5, RLENGTH - 7) + 0 : 100
                 if (t >= 1.0 && at1 == "") at1 = sprintf("%.0f", w)
             }
             END {
@@ -176,7 +184,10 @@ for round in $(seq 1 "$rounds"); do
                 per = 0
                 if (ss > 0) per = 1000 * cpu / ss
                 share = 100 * cpu / secs
-                printf "| %s | %s | %d | %.3f | %.1f | %.3f | %s | %.2f | %d | %.0f %% | %.1f | %s |", name, mode, secs, st, rate, shown, a1, fps, last_k, share, per, load
+                # the median of the cast readings
+                for (i = 2; i <= nc; i++) { v = casts[i]; for (j = i - 1; j >= 1 && casts[j] > v; j--) casts[j + 1] = casts[j]; casts[j + 1] = v }
+                cm = nc ? casts[int((nc + 1) / 2)] : 0
+                printf "| %s | %s | %d | %.3f | %.1f | %.3f | %s | %.2f | %d | %.0f %% | %.1f | %s | %.0f %% |", name, mode, secs, st, rate, shown, a1, fps, last_k, share, per, load, cm
             }' "$log-sim.csv" "$log-view.txt")
         echo "$row"
         echo "$row" >>"$report"

@@ -135,6 +135,10 @@ add_dependencies(test_view_aniso blobcast-view)
 # the viewer warns when a frame is not proven exact (the loop cap, an unproven solve)
 blobcast_test(test_view_unsure SOURCES test_view_unsure.c LIBS blobcast_common TIMEOUT 120)
 add_dependencies(test_view_unsure blobcast-view)
+# headless --frame-budget on a live ring: files at the size cast, each exact at its size
+blobcast_test(test_view_budget SOURCES test_view_budget.c LIBS blobcast_view_image blobcast_gl blobcast_render_core blobcast_common
+  TIMEOUT 180)
+add_dependencies(test_view_budget blobcast-view)
 add_dependencies(test_view_stop blobcast-view)
 add_dependencies(test_view_cli blobcast-view blobcast-ring)
 find_program(BC_DEBIAN_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)

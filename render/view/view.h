@@ -67,6 +67,7 @@ typedef struct view_config {
     double timeout_s;
     int timeout_set;        /* --timeout given (a window then gives up waiting too) */
     double frame_budget_ms; /* --frame-budget: a window's ms per new frame (0: full size) */
+    int frame_budget_set;   /* --frame-budget given: a headless --ring run keeps it too */
     /* picture */
     int no_scene, legend, cmap; /* cmap: rc_cmap */
     int attr_range_set;
@@ -258,6 +259,11 @@ int view_run(const view_config *cfg);
 #define VIEW_APPROX_MAX_NODES 2000u
 uint32_t view_sum_limit(rc_sum s);
 rc_sum view_sum_next(rc_sum cur, uint32_t nodes, char *note, size_t cap);
+/* view_live.c: the names the window's title shows */
+const char *view_field_name(core_field f);
+const char *view_solver_name(rc_solver s);
+const char *view_sum_name(rc_sum s);
+const char *view_shading_name(rc_shading s);
 
 /* view_live.c: a window's frame budget. The picture is ray cast at scale x the window's
  * size (rc_present stretches it) so that a new frame takes about budget_ms: the next scale
@@ -267,10 +273,11 @@ rc_sum view_sum_next(rc_sum cur, uint32_t nodes, char *note, size_t cap);
 #define VIEW_SCALE_MIN 0.25
 double view_budget_scale(double scale, double last_ms, double budget_ms);
 int view_scaled_side(int n, double scale);
-/* The scale of the first frame (a window with a budget: 1/2; else 1), and whether to cast
- * the picture once more at full size: the last was smaller and the frames stopped (paused,
- * the source ended, or idle_s since the last new frame reached 1 s). */
-double view_budget_first(int window, double budget_ms);
+/* The scale of the first frame (budgeted, a window or a headless --ring run given
+ * --frame-budget, with a budget: 1/2; else 1), and whether to cast the picture once more at
+ * full size: the last was smaller and the frames stopped (paused, the source ended, or
+ * idle_s since the last new frame reached 1 s). */
+double view_budget_first(int budgeted, double budget_ms);
 int view_budget_sharpen(double drawn_scale, int paused, int ended, double idle_s);
 
 /* Rate-limited warnings: at most one line per second per limiter, counting the rest. */

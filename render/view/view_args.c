@@ -108,7 +108,11 @@ void view_usage(FILE *f, const char *argv0)
           "                       little slower) for the parts in --stats\n"
           "  --frame-budget MS    window: cast new frames below the window's size (down to a\n"
           "                       quarter) to keep each near MS (default 100, 10 FPS), and\n"
-          "                       at full size once the frames stop; 0: always full size\n"
+          "                       at full size once the frames stop; 0: always full size.\n"
+          "                       Headless only on a --ring and only when given: each file\n"
+          "                       at the size cast (exact at that size, e.g. 320x240), the\n"
+          "                       run's last frame and a frame after the producer stops\n"
+          "                       for 1 s at --size; replays and node files always --size\n"
           "  --timeout S          ring: give up (exit 1) after S s without a new frame. Headless\n"
           "                       the default is 30 s, for every frame with --frames N and for\n"
           "                       the first with --frames 0 (every frame there once given); a\n"
@@ -210,6 +214,10 @@ static int view_args_check(view_config *cfg, const char *argv0, int inputs, int 
         return fail(argv0, "--fps (each frame 1/N s) and --time-scale do not go together");
     if (cfg->video && cfg->mesh_out)
         return fail(argv0, "--video and --mesh-out do not go together");
+    if (cfg->video && cfg->frame_budget_set && cfg->frame_budget_ms > 0 &&
+        cfg->input == VIEW_IN_RING)
+        return fail(argv0, "--frame-budget casts a live ring's frames at changing sizes; a "
+                           "--video keeps one size (--frame-budget 0, or leave it out)");
     if (cfg->vdb_out && (cfg->video || cfg->mesh_out))
         return fail(argv0, "--vdb-out goes with neither --video nor --mesh-out");
     if (cfg->vdb_voxel > 0 && !cfg->vdb_out)
@@ -440,7 +448,8 @@ static const view_opt view_opts[] = {
     {"write", OPT_FN, NONE, 0, 0, 0, "a list of depth,normal,mask", NULL, opt_write},
     {"stats", OPT_STR, F(stats_path), 0, 0, 0, NULL, NULL, NULL},
     {"timeout", OPT_REAL, F(timeout_s), SET(timeout_set), 0.001, 1e7, "seconds > 0", NULL, NULL},
-    {"frame-budget", OPT_REAL, F(frame_budget_ms), 0, 0.0, 1e6, "ms in 0..1e6", NULL, NULL},
+    {"frame-budget", OPT_REAL, F(frame_budget_ms), SET(frame_budget_set), 0.0, 1e6, "ms in 0..1e6",
+     NULL, NULL},
     {"mesh-out", OPT_FN, NONE, 0, 0, 0, "a FILE.ply or FILE.obj", NULL, opt_mesh_out},
     {"mc-res", OPT_INT, F(mc_res), 0, 4, 1024, "4..1024", NULL, NULL},
     {"quiet", OPT_FLAG, F(quiet), 0, 0, 0, NULL, NULL, NULL},

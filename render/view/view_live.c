@@ -56,6 +56,27 @@ rc_sum view_sum_next(rc_sum cur, uint32_t nodes, char *note, size_t cap)
     return cur; /* not reached: exact has no limit and takes any kernel */
 }
 
+const char *view_field_name(core_field f)
+{
+    return f == CORE_FIELD_CLASSIC ? "classic" : "bounded";
+}
+
+const char *view_solver_name(rc_solver s)
+{
+    return s == RC_SOLVER_NEWTON ? "newton" : "safe";
+}
+
+const char *view_sum_name(rc_sum s)
+{
+    return (unsigned)s < 4 ? sum_names[s] : "?";
+}
+
+const char *view_shading_name(rc_shading s)
+{
+    static const char *const n[RC_SHADE_COUNT] = {"glossy", "flat", "attr", "normal", "water"};
+    return (unsigned)s < RC_SHADE_COUNT ? n[s] : "?";
+}
+
 /* The frame budget (view.h). A window on a live ring gets a new frame every few hundred
  * ms of the ray caster's time at full size on two shared cores (docs/viewer.md), so it
  * casts fewer pixels and stretches them: the picture stays live and the window answers.
@@ -82,10 +103,10 @@ int view_scaled_side(int n, double scale)
     return m < 8 ? (n < 8 ? n : 8) : m > n ? n : m;
 }
 
-double view_budget_first(int window, double budget_ms)
+double view_budget_first(int budgeted, double budget_ms)
 {
     /* no frame time is known yet: half the side, and the first picture comes sooner */
-    return window && budget_ms > 0.0 ? 0.5 : 1.0;
+    return budgeted && budget_ms > 0.0 ? 0.5 : 1.0;
 }
 
 int view_budget_sharpen(double drawn_scale, int paused, int ended, double idle_s)

@@ -52,28 +52,6 @@ enum {
     KEY_LEFT = 263,
 };
 
-static const char *field_name(core_field f)
-{
-    return f == CORE_FIELD_CLASSIC ? "classic" : "bounded";
-}
-
-static const char *solver_name(rc_solver s)
-{
-    return s == RC_SOLVER_NEWTON ? "newton" : "safe";
-}
-
-static const char *sum_name(rc_sum s)
-{
-    static const char *const n[] = {"exact", "knn", "ambient", "brute"};
-    return (unsigned)s < 4 ? n[s] : "?";
-}
-
-static const char *shading_name(rc_shading s)
-{
-    static const char *const n[RC_SHADE_COUNT] = {"glossy", "flat", "attr", "normal", "water"};
-    return (unsigned)s < RC_SHADE_COUNT ? n[s] : "?";
-}
-
 /* The process's CPU time, every thread (llvmpipe's included), in seconds. */
 static double cpu_now(void)
 {
@@ -123,6 +101,7 @@ typedef struct view_state {
     uint64_t run_epoch;
     char state[128];
     double scale, render_scale, drawn_scale, fresh_t; /* the frame budget (view_live.c) */
+    int budgeted; /* headless: a --ring run given a --frame-budget > 0 */
 } view_state;
 
 static void next_quantity(view_state *s);
@@ -340,10 +319,10 @@ static void update_title(view_state *s, double now)
             "blobcast-view | frame %llu t=%.3f s | %s | %s | %.1f FPS %.1f ms | %u nodes | "
             "cast %.0f %% | %llu behind | %s %s %s %s%s%s",
             (unsigned long long)(s->cfg->input == VIEW_IN_REPLAY ? s->info.index : s->info.seq),
-            s->info.time, shading_name(s->opts.shading), st, s->fps, s->last_ms, s->scene->count,
-            100.0 * s->drawn_scale, (unsigned long long)s->info.behind,
+            s->info.time, view_shading_name(s->opts.shading), st, s->fps, s->last_ms,
+            s->scene->count, 100.0 * s->drawn_scale, (unsigned long long)s->info.behind,
             view_source_surface(s->src) == VIEW_SURFACE_ANISO ? "aniso" : "iso",
-            field_name(s->field), solver_name(s->opts.solver), sum_name(s->opts.sum),
+            view_field_name(s->field), view_solver_name(s->opts.solver), view_sum_name(s->opts.sum),
             s->opts.cull_interior ? "" : " nocull", view_source_paused(s->src) ? " | paused" : "");
     }
     glctx_set_title(s->ctx, t);
@@ -480,7 +459,9 @@ static void progress(view_state *s, long k, long target, int final)
         fps = 1e3 / s->last_ms; /* until a rate over 0.5 s is known */
     last = now;
     last_k = k;
-    char tgt[64] = "", stbuf[128];
+    char tgt[64] = "", stbuf[128], cast[32] = "";
+    if (s->budgeted)
+        snprintf(cast, sizeof cast, " cast %.0f %%", 100.0 * s->drawn_scale);
     if (target > 0 && k > 0 && k < target) {
         /* the rest at the run's mean rate so far: steadier than the last second's */
         double eta = (double)(target - k) * (now - start) / (double)k;
@@ -494,14 +475,15 @@ static void progress(view_state *s, long k, long target, int final)
     }
     const view_timing *tm = &s->tm;
     fprintf(stderr,
-            "%sframe %ld%s seq %llu t=%.3f s nodes %u | %.3g FPS wall clock, %s each frame | "
+            "%sframe %ld%s seq %llu t=%.3f s nodes %u%s | %.3g FPS wall clock, %s each frame | "
             "frame %.0f ms = render %.1f (prep %.1f + GL %.1f) + write %.1f + fetch %.1f + "
             "wait %.1f | behind %llu rejected %llu | %s%s",
             tty ? "\r" : "", k, tgt, (unsigned long long)s->info.seq, s->info.time,
-            s->have_scene ? s->scene->count : 0u, fps, s->last_new ? "new scene" : "same scene",
-            tm->period, s->last_ms, s->last_prep_ms, s->last_gl_ms, tm->out, tm->fetch, tm->wait,
-            (unsigned long long)s->info.behind, (unsigned long long)s->info.bad,
-            view_source_state(s->src, stbuf, sizeof stbuf), tty && !final ? "   " : "\n");
+            s->have_scene ? s->scene->count : 0u, cast, fps,
+            s->last_new ? "new scene" : "same scene", tm->period, s->last_ms, s->last_prep_ms,
+            s->last_gl_ms, tm->out, tm->fetch, tm->wait, (unsigned long long)s->info.behind,
+            (unsigned long long)s->info.bad, view_source_state(s->src, stbuf, sizeof stbuf),
+            tty && !final ? "   " : "\n");
 }
 /* Headless, before the first frame: say what we wait for, once a second. */
 static void progress_wait(view_state *s, double now)
@@ -652,17 +634,32 @@ static int headless_turn(view_state *s, int fresh, int ended, long *k, long targ
     const view_config *cfg = s->cfg;
     int again =
         ended && cfg->input == VIEW_IN_NODES && s->have_scene && (target == 0 || *k < target);
-    if (s->have_scene && (fresh || again)) {
+    /* A budgeted live run casts each new frame at s->scale of --size and writes it at that
+     * size; the run's last frame is cast at --size, and so is the newest frame once the
+     * producer has been quiet for a second: its file is written again, whole (the sharpened
+     * frame is no new frame: no count, no stats row) */
+    int sharpen = s->budgeted && s->have_scene && !fresh && *k > 0 &&
+                  view_budget_sharpen(s->drawn_scale, 0, 0, idle);
+    if (s->have_scene && (fresh || again || sharpen)) {
         rc_stats rs;
+        s->render_scale =
+            !s->budgeted || sharpen || (target > 0 && *k == target - 1) ? 1.0 : s->scale;
         double t_render = view_now();
         int rr = render(s, &rs, fresh);
         if (rr < 0)
             return TURN_FAIL;
         if (rr > 0)
             return TURN_ON; /* abandoned: the loop sees view_stop */
+        s->drawn_scale = s->render_scale;
+        if (s->budgeted && s->render_scale == s->scale)
+            s->scale = view_budget_scale(s->scale, s->last_ms, cfg->frame_budget_ms);
         double t_out = view_now();
-        if (view_output_frame(s->out, s->r, s->cam.width, s->cam.height, *k, &s->info))
+        if (view_output_frame(s->out, s->r, view_scaled_side(s->cam.width, s->drawn_scale),
+                              view_scaled_side(s->cam.height, s->drawn_scale),
+                              sharpen ? *k - 1 : *k, &s->info))
             return TURN_FAIL;
+        if (sharpen)
+            return TURN_ON;
         double t_end = view_now(), cpu_end = cpu_now();
         view_timing *tm = &s->tm;
         tm->fetch = fresh ? s->info.ms_fetch : 0.0;
@@ -730,7 +727,8 @@ int view_run(const view_config *cfg)
     view_guard_quiet(cfg->quiet);
     if (view_open(s, &window))
         goto done;
-    s->scale = view_budget_first(window, cfg->frame_budget_ms);
+    s->budgeted = !window && cfg->frame_budget_set && cfg->input == VIEW_IN_RING;
+    s->scale = view_budget_first(window || s->budgeted, cfg->frame_budget_ms);
     view_guard_enter();
     view_guard_set_finish(view_output_finish, s->out); /* if a stop's watchdog ends the run */
     view_guard_leave();
