@@ -52,6 +52,7 @@ tank="--at 0.5,0.2,0.125 --eye 1.15,0.8,1.55"
 variants="old|setup.sh before: sim flann, 2 threads; viewer glossy|--publish-every 5|--shading glossy $tank|LP_NUM_THREADS=2
 setup|setup.sh now: sim grid neighbours, 1 thread; viewer at the default look (water) with a frame budget of 100 ms, headless too (files at the size cast)|--publish-every 5 --neighbors grid --threads 1|--frame-budget 100 $tank|LP_NUM_THREADS=2
 glossy|setup.sh of the fourth round: as setup, the viewer glossy, headless at the full size|--publish-every 5 --neighbors grid --threads 1|--shading glossy $tank|LP_NUM_THREADS=2
+gfull|as glossy, every frame at full size in a window too (--frame-budget 0)|--publish-every 5 --neighbors grid --threads 1|--shading glossy --frame-budget 0 $tank|LP_NUM_THREADS=2
 gbudget|as glossy, with a frame budget of 100 ms headless too|--publish-every 5 --neighbors grid --threads 1|--shading glossy --frame-budget 100 $tank|LP_NUM_THREADS=2
 lp1|as setup, the viewer on 1 llvmpipe thread (one core each)|--publish-every 5 --neighbors grid --threads 1|--shading glossy $tank|LP_NUM_THREADS=1
 grid2|sim grid neighbours, 2 threads; viewer glossy|--publish-every 5 --neighbors grid|--shading glossy $tank|LP_NUM_THREADS=2
