@@ -634,10 +634,9 @@ static int headless_turn(view_state *s, int fresh, int ended, long *k, long targ
     const view_config *cfg = s->cfg;
     int again =
         ended && cfg->input == VIEW_IN_NODES && s->have_scene && (target == 0 || *k < target);
-    /* A budgeted live run casts each new frame at s->scale of --size and writes it at that
-     * size; the run's last frame is cast at --size, and so is the newest frame once the
-     * producer has been quiet for a second: its file is written again, whole (the sharpened
-     * frame is no new frame: no count, no stats row) */
+    /* Budgeted: each new frame cast and written at s->scale of --size; the run's last frame
+     * at --size, and the newest once the producer is quiet for a second (its file written
+     * again, whole; no new frame: no count, no stats row) */
     int sharpen = s->budgeted && s->have_scene && !fresh && *k > 0 &&
                   view_budget_sharpen(s->drawn_scale, 0, 0, idle);
     if (s->have_scene && (fresh || again || sharpen)) {
@@ -727,7 +726,8 @@ int view_run(const view_config *cfg)
     view_guard_quiet(cfg->quiet);
     if (view_open(s, &window))
         goto done;
-    s->budgeted = !window && cfg->frame_budget_set && cfg->input == VIEW_IN_RING;
+    s->budgeted =
+        !window && cfg->frame_budget_set && cfg->frame_budget_ms > 0 && cfg->input == VIEW_IN_RING;
     s->scale = view_budget_first(window || s->budgeted, cfg->frame_budget_ms);
     view_guard_enter();
     view_guard_set_finish(view_output_finish, s->out); /* if a stop's watchdog ends the run */
