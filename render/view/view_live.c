@@ -80,6 +80,8 @@ const char *view_shading_name(rc_shading s)
 /* The frame budget (view.h). A window on a live ring gets a new frame every few hundred
  * ms of the ray caster's time at full size on two shared cores (docs/viewer.md), so it
  * casts fewer pixels and stretches them: the picture stays live and the window answers.
+ * A headless --ring run given --frame-budget casts the same way and writes each file at
+ * the size cast (view_run.c), never stretched: a small file is an exact small picture.
  * Once the frames stop (paused, the producer gone, a static file) view_run casts one
  * frame at full size. The steps of 1/16 keep the render targets from being remade for
  * every small change of the frame time. */
