@@ -49,15 +49,16 @@ void gather_put(uint j)
     vec4 pr = NODE_PR(j);
     vec3 op = pr.xyz - ray_o;
     float c = dot(op, ray_d);
-    float s = NODE_SA(j).x;
 #if !RC_REVERSE
     term_node[term_bank + nterm] = j; // for shade(); the exit cast shades nothing
 #endif
 #if RC_ANISO
     float umin, ia;
-    fs_aniso_ray(NODE_G0(j), NODE_G1(j), op, ray_d, c, umin, ia);
-    terms[nterm] = vec4(c, 1.0 - umin, ia, s);
+    vec4 g1 = NODE_G1(j); // its w: the strength (field.glsl), the same float as sa.x
+    fs_aniso_ray(NODE_G0(j), g1, op, ray_d, c, umin, ia);
+    terms[nterm] = vec4(c, 1.0 - umin, ia, g1.w);
 #else
+    float s = NODE_SA(j).x;
     vec3 perp = op - c * ray_d;
     float r2 = pr.w * pr.w, b2 = dot(perp, perp);
     float ir2 = 1.0 / r2;
@@ -108,6 +109,9 @@ void terms_gather(float u0, float u1)
             // once overflowed (term_get goes to the list), so nothing more is written
             n_over += overflow ? kept : nterm + kept - RC_MAXT;
             overflow = true;
+#if !RC_SPLIT
+            break; // cannot happen with RC_SPLIT 0 (solve_segment counts it unproven)
+#endif
             continue;
         }
         // two kept entries to an iteration, in increasing order
@@ -117,6 +121,8 @@ void terms_gather(float u0, float u1)
                 gather_put(indices[list_off + k0 + gather_pop(m)]);
         }
     }
+#if RC_SPLIT
     if (overflow)
         nterm = int(list_cnt);
+#endif
 }

@@ -106,6 +106,8 @@ blobcast_test(test_rc_lists SOURCES test_rc_lists.c LIBS blobcast_raycast TIMEOU
 blobcast_test(test_rc_cpuref SOURCES test_rc_cpuref.c LIBS blobcast_raycast TIMEOUT 120)
 blobcast_test(test_rc_aniso SOURCES test_rc_aniso.c LIBS blobcast_raycast TIMEOUT 300)
 blobcast_test(test_rc_overflow SOURCES test_rc_overflow.c LIBS blobcast_raycast TIMEOUT 300)
+# The solver variant without the split segments' code: the same pixels, picked only where exact.
+blobcast_test(test_rc_nosplit SOURCES test_rc_nosplit.c LIBS blobcast_raycast TIMEOUT 300)
 blobcast_test(test_rc_picture SOURCES test_rc_picture.c LIBS blobcast_raycast TIMEOUT 120)
 blobcast_test(test_rc_water SOURCES test_rc_water.c LIBS blobcast_raycast TIMEOUT 180)
 # 22 s on a quiet machine; 94-124 s when eight builds share the 2 cores: the limit is for hangs.
@@ -135,6 +137,10 @@ add_dependencies(test_view_aniso blobcast-view)
 # the viewer warns when a frame is not proven exact (the loop cap, an unproven solve)
 blobcast_test(test_view_unsure SOURCES test_view_unsure.c LIBS blobcast_common TIMEOUT 120)
 add_dependencies(test_view_unsure blobcast-view)
+# headless --frame-budget on a live ring: files at the size cast, each exact at its size
+blobcast_test(test_view_budget SOURCES test_view_budget.c LIBS blobcast_view_image blobcast_gl blobcast_render_core blobcast_common
+  TIMEOUT 180)
+add_dependencies(test_view_budget blobcast-view)
 add_dependencies(test_view_stop blobcast-view)
 add_dependencies(test_view_cli blobcast-view blobcast-ring)
 find_program(BC_DEBIAN_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
