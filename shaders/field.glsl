@@ -98,8 +98,10 @@ float fs_iso_radius(float R, float s, float T)
 // ---- anisotropic kernels (field_spec.h's fs_aniso_*) ----
 // A node with matrix G (symmetric, units 1/m) has u = |G (x - p)|^2 in place of r^2 / R^2;
 // the sphere is G = I/R. The ray caster stores G as two vec4s, g0 = (xx, xy, xz, yy) and
-// g1 = (yz, zz, rho^2, R_solve) (rho^2: the iso-ellipsoid's u, R_solve: the solver's length
-// scale, the radius of the sphere around the support, as R is the sphere's).
+// g1 = (yz, zz, rho^2, s) (rho^2: the iso-ellipsoid's u, s: the node's strength, the same
+// float as sa.x, so that the gather reads one texel fewer per kept term; the solver's length
+// scale is the node's pr.w, the radius of the sphere around the support, as R is the
+// sphere's).
 
 // G v.
 vec3 fs_aniso_apply(vec4 g0, vec4 g1, vec3 v)

@@ -36,11 +36,7 @@ void main()
     uint n = v_node;
     if (!ball_segment(n, d, t0, t1))
         discard;
-#if RC_ANISO
-    R = NODE_G1(n).w;
-#else
-    R = nodes[n].pr.w;
-#endif
+    R = nodes[n].pr.w; // with RC_ANISO the sphere around the support (rc_ray.glsl)
     // Software early-out: a hit of this fragment lies at or behind t0; if a nearer hit is
     // already resolved at this pixel, this fragment cannot win.
     uint best = 0xFFFFFFFFu;

@@ -220,11 +220,7 @@ float exit_walk(uint tile, vec3 d, float t_hit, inout uint solved, inout uint it
         uvec2 rg = ranges[n];
         list_off = rg.x;
         list_cnt = rg.y;
-#if RC_ANISO
-        float u = solve_segment(d, a, t1, NODE_G1(n).w);
-#else
         float u = solve_segment(d, a, t1, NODE_PR(n).w);
-#endif
         solved++;
         iters += uint(iters_used);
         if (u >= 0.0) {
@@ -463,11 +459,7 @@ void take(vec3 d, uint n, float t0, float t1)
     uvec2 rg = ranges[n];
     list_off = rg.x;
     list_cnt = rg.y;
-#if RC_ANISO
-    float u = solve_segment(d, t0, t1, NODE_G1(n).w);
-#else
     float u = solve_segment(d, t0, t1, NODE_PR(n).w);
-#endif
     w_solved++;
     w_iters += uint(iters_used);
     if (u == -2.0) {
@@ -670,11 +662,7 @@ void main()
         uvec2 rg = ranges[n];
         list_off = rg.x;
         list_cnt = rg.y;
-#if RC_ANISO
-        float u = solve_segment(d, a, t1, NODE_G1(n).w);
-#else
         float u = solve_segment(d, a, t1, NODE_PR(n).w);
-#endif
         solved++;
         iters += uint(iters_used);
         if (u >= 0.0)
@@ -733,11 +721,7 @@ void main()
         uvec2 rg = ranges[n];
         list_off = rg.x;
         list_cnt = rg.y;
-#if RC_ANISO
-        float u = solve_segment(d, t0, t1, NODE_G1(n).w);
-#else
         float u = solve_segment(d, t0, t1, nodes[n].pr.w);
-#endif
         solved++;
         iters += uint(iters_used);
 #if RC_PROVES

@@ -82,18 +82,21 @@ void term_geometry(uint j, out float c, out float alpha, out float ir2, out floa
 {
     vec4 pr = nodes[j].pr;
 #if RC_ANISO
-    // the same quadratic from G: alpha = 1 - umin, ir2 = |G d|^2 (field.glsl, fs_aniso_ray)
+    // the same quadratic from G: alpha = 1 - umin, ir2 = |G d|^2 (field.glsl, fs_aniso_ray);
+    // the strength is g1.w, the same float as sa.x (terms_gather reads it there)
     float umin;
-    fs_aniso_ray(NODE_G0(j), NODE_G1(j), pr.xyz - ray_o, ray_d, c, umin, ir2);
+    vec4 g1 = NODE_G1(j);
+    fs_aniso_ray(NODE_G0(j), g1, pr.xyz - ray_o, ray_d, c, umin, ir2);
     alpha = 1.0 - umin;
+    s = g1.w;
 #else
     vec3 op = pr.xyz - ray_o;
     c = dot(op, ray_d);
     vec3 perp = op - c * ray_d;
     ir2 = 1.0 / (pr.w * pr.w);
     alpha = 1.0 - dot(perp, perp) * ir2;
-#endif
     s = nodes[j].sa.x;
+#endif
 }
 
 // Term k of the ray, from the compacted arrays or (when they overflowed) straight from
@@ -139,7 +142,8 @@ void terms_gather(float u0, float u1)
         // what cannot reach the stretch; the same test on the ellipsoid's own quadratic
         // (u = umin + a (t - c)^2 < 1, the same margin in units of its support) decides
         float umin, ia;
-        fs_aniso_ray(NODE_G0(j), NODE_G1(j), op, ray_d, c, umin, ia);
+        vec4 g1 = NODE_G1(j);
+        fs_aniso_ray(NODE_G0(j), g1, op, ray_d, c, umin, ia);
         w = clamp(c, u0, u1) - c;
         if (!(1.0 - umin - w * w * ia > -1e-5))
             continue;
@@ -149,7 +153,11 @@ void terms_gather(float u0, float u1)
             n_over++;
             continue;
         }
+#if RC_ANISO
+        float s = g1.w; // the strength, in the texel just read (rc_ray.glsl): no node texel
+#else
         float s = NODE_SA(j).x;
+#endif
 #if !RC_REVERSE
         term_node[term_bank + nterm] = j; // for shade(); the exit cast shades nothing
 #endif

@@ -307,9 +307,10 @@ static void dual_matrix(const float *g, double rho2, double out[6])
  * (fs_aniso_reach, never too small), pad0 the one around the iso-ellipsoid (the support's
  * scaled by rho = sqrt(1 - sqrt(T/s)), or the support's for the classic field), both
  * rounded up, so that the lists, the boxes, quads and tiles (all built on spheres) hold
- * the ellipsoids; and buf_aniso: G, rho^2 and the solver's length scale per node
- * (shaders/field.glsl, g0 and g1). That scale is the support's radius for a sphere, so here
- * the bounding sphere's: the largest semi-axis. Not the shortest: the solver looks 1e-5 R
+ * the ellipsoids; and buf_aniso: G, rho^2 and the strength s per node (shaders/field.glsl,
+ * g0 and g1; s again, so that the gather's kept terms need no node texel). The solver's
+ * length scale is r (the shaders' pr.w): the support's radius for a sphere, so here the
+ * bounding sphere's, the largest semi-axis. Not the shortest: the solver looks 1e-5 R
  * before a segment's entry for a crossing at the entry (rc_solve.glsl, solve_bisect), and
  * an entry computed in float along a needle's long axis is only that good relative to the
  * long axis (measured: with the shortest semi-axis, a lone needle lost 23 of 64 pixels). */
@@ -339,7 +340,7 @@ static void prepare_aniso(rc_renderer *r, const core_nodeset *s)
         float *a = r->gpu_aniso + 8 * (size_t)i;
         memcpy(a, gm, 6 * sizeof *a);
         a[6] = (float)(rho * rho);
-        a[7] = g->r;
+        a[7] = nd->s;
         dual_matrix(gm, rho * rho, r->tile_dual + 6 * (size_t)i);
         sym_inverse(gm, r->lists_inv + 6 * (size_t)i);
         /* the region of the lists' test, rounded up; a node with no iso-ellipsoid has no

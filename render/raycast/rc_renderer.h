@@ -65,7 +65,7 @@ struct rc_renderer {
     /* Anisotropic kernels (the scene's has_aniso): gpu_nodes then hold each support's and
      * iso-ellipsoid's bounding spheres in r and pad0 (so the lists, boxes and tiles work on
      * spheres that hold the ellipsoids), and buf_aniso (tex_aniso over it) 8 floats per node:
-     * G, rho^2 and the solver's length scale (shaders/field.glsl, g0 and g1). */
+     * G, rho^2 and the strength s (shaders/field.glsl, g0 and g1). */
     int aniso;
     unsigned buf_aniso, tex_aniso;
     size_t aniso_cap; /* bytes allocated in buf_aniso */

@@ -30,7 +30,7 @@ typedef struct rc_tiles {
      * dual matrix rho^2 (G G)^-1 (6 doubles, xx xy xz yy yz zz), set by the caller before a
      * build: each rectangle is then the projected ellipsoid's bounding box (its tangent
      * planes through the eye), padded by a pixel; and with aniso (8 floats per node: G, rho^2,
-     * R_solve, rc_prepare.c) the keys are the ellipsoid's where tighter (rc_tiles_reach). */
+     * s, rc_prepare.c) the keys are the ellipsoid's where tighter (rc_tiles_reach). */
     const double *dual;
     const float *aniso;
 } rc_tiles;
