@@ -495,6 +495,13 @@ int main(void)
     run_scene(r, s, &c, "three kernels classic", 1);
     ambient_sums(r, s, &c, "three kernels classic");
     s->field = CORE_FIELD_BOUNDED;
+    /* strengths other than 1: the gather reads a kernel's s from its matrix texel (g1.w,
+     * rc_prepare.c), shade() from the node's; every other scene here has s = 1 throughout */
+    s->threshold = 0.3f;
+    s->nodes[0].s = 0.6f;
+    s->nodes[1].s = 1.7f;
+    s->nodes[2].s = 1.2f;
+    run_scene(r, s, &c, "three kernels, strengths 0.6 1.7 1.2", 1);
 
     rct_poster(s, 100, 12345);
     give_kernels(s, 16.0);
