@@ -83,7 +83,7 @@ void term_geometry(uint j, out float c, out float alpha, out float ir2, out floa
     vec4 pr = nodes[j].pr;
 #if RC_ANISO
     // the same quadratic from G: alpha = 1 - umin, ir2 = |G d|^2 (field.glsl, fs_aniso_ray);
-    // the strength is g1.w, the same float as sa.x (terms_gather reads it there)
+    // the strength is g1.w, the same float as sa.x, where terms_gather reads it too
     float umin;
     vec4 g1 = NODE_G1(j);
     fs_aniso_ray(NODE_G0(j), g1, pr.xyz - ray_o, ray_d, c, umin, ir2);
@@ -154,7 +154,7 @@ void terms_gather(float u0, float u1)
             continue;
         }
 #if RC_ANISO
-        float s = g1.w; // the strength, in the texel just read (rc_ray.glsl): no node texel
+        float s = g1.w; // the strength, in the texel just read (field.glsl): no node texel
 #else
         float s = NODE_SA(j).x;
 #endif
