@@ -34,6 +34,9 @@
 /* the 10k run-up at 640x480, against the exact exit */
 #define WATER_BAD_PCT_10K 5.0 /* % of covered pixels beyond tau(L) */
 #define EXACT_EXIT_MAX 1e-4   /* R */
+/* the composited picture in the tank, against the exact exit's */
+#define WATER_PICTURE_PCT 5.0     /* 1k at 200x150: % of covered pixels off by > 1/255 */
+#define WATER_PICTURE_PCT_10K 2.0 /* 10k at 640x480 */
 
 /* tau(L): the exit error that moves e^(-sigma L) by one step of 1/255 in some channel, as
  * rc_pixel.comp computes it (with u_exit_quanta = 1). */
@@ -204,6 +207,62 @@ static void check_floor(rc_renderer *r, const core_nodeset *s, const char *name)
     free(ex), free(depth), free(normal), free(mask);
 }
 
+/* The colour itself, in the tank the viewer draws (its floor and far wall behind the fluid):
+ * the composited picture with the coarse exit against the one with the exact exit. The
+ * coarse exit's tolerance counts what lies behind the fluid (rc_pixel.comp behind_contrast),
+ * so this, not the thickness, is what it promises: at most WATER_PICTURE_PCT % of the
+ * covered pixels off by more than one step of 1/255 in some channel (WATER_PICTURE_PCT_10K at
+ * 10k). */
+static void check_picture(rc_renderer *r, const core_nodeset *s, int w, int h, double pct,
+                          const char *name)
+{
+    core_camera c;
+    rct_camera(&c, s, w, h);
+    size_t np = (size_t)w * h;
+    rc_look look;
+    rc_look_default(&look);
+    look.scene = 1;
+    geom_set_tank(&look.geom, s->bounds_min, s->bounds_max);
+    rc_set_look(r, &look);
+    uint8_t *rgba[2], *mask = xmalloc_array(np, 1);
+    for (int exact = 0; exact <= 1; exact++) {
+        rc_opts o = rc_opts_default();
+        o.shading = RC_SHADE_WATER;
+        o.exit_exact = exact;
+        rgba[exact] = xmalloc_array(np, 4);
+        rc_stats st;
+        int rc = rc_render(r, s, &c, &o, &st);
+        CHECK(rc == 0 && rc_read(r, rgba[exact], NULL, NULL, mask) == 0,
+              "%s: water render in the tank (%s)", name, rc_renderer_error(r));
+    }
+    long n = 0, off1 = 0, off2 = 0;
+    int dmax = 0;
+    for (size_t px = 0; px < np; px++) {
+        if (!mask[px])
+            continue;
+        n++;
+        int d = 0;
+        for (int k = 0; k < 3; k++)
+            d = abs(rgba[0][4 * px + k] - rgba[1][4 * px + k]) > d
+                    ? abs(rgba[0][4 * px + k] - rgba[1][4 * px + k])
+                    : d;
+        off1 += d > 1;
+        off2 += d > 2;
+        dmax = d > dmax ? d : dmax;
+    }
+    printf("%s, in the tank: the composited picture, coarse exit against exact: %ld covered "
+           "pixels, off by > 1 of 255 at %ld (%.3f %%), by > 2 at %ld, max %d\n",
+           name, n, off1, n ? 100.0 * off1 / n : 0.0, off2, dmax);
+    CHECK(n > 1000, "%s: %ld covered pixels in the tank", name, n);
+    CHECK(off1 * 100.0 <= pct * n,
+          "%s, coarse exit: the picture off by more than 1/255 at %ld of %ld pixels (%.3f %%, "
+          "allowed %g %%)",
+          name, off1, n, n ? 100.0 * off1 / n : 0.0, pct);
+    rc_look_default(&look);
+    rc_set_look(r, &look);
+    free(rgba[0]), free(rgba[1]), free(mask);
+}
+
 /* The viewer's default surface: its own kernels and smoothed centres, as view_source.c
  * computes them for a file without. 0 or aniso_compute's error. */
 static int viewer_kernels(core_nodeset *s)
@@ -307,6 +366,7 @@ int main(void)
         if (viewer_kernels(s) == 0) {
             check_scene(r, s, "dambreak 1k aniso");
             check_floor(r, s, "dambreak 1k aniso");
+            check_picture(r, s, W, H, WATER_PICTURE_PCT, "dambreak 1k aniso");
         }
     }
     core_nodeset_destroy(s);
@@ -316,6 +376,7 @@ int main(void)
         CHECK(0, "dambreak 10k run-up: %s", err);
     } else if (viewer_kernels(s) == 0) {
         check_big(r, s, 640, 480, "dambreak 10k run-up aniso 640x480");
+        check_picture(r, s, 640, 480, WATER_PICTURE_PCT_10K, "dambreak 10k run-up aniso 640x480");
     }
     core_nodeset_destroy(s);
     rc_renderer_destroy(r);

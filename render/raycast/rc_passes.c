@@ -460,6 +460,11 @@ static int walk_exit(rc_renderer *r, const core_nodeset *scene, const core_camer
         rc_water_sigma(scene, sigma);
         glUniform3f(gp->u_exit_sigma, sigma[0], sigma[1], sigma[2]);
         glUniform1f(gp->u_exit_quanta, RC_EXIT_QUANTA);
+        /* what lies behind the fluid bounds how far the thickness moves the colour: the
+         * floor or the sky alone, unless the compositing draws obstacles (rc_compose.frag) */
+        float fy, frect[4];
+        glUniform1i(gp->u_behind_floor, rc_floor_plane(&r->look, scene, &fy, frect));
+        glUniform1i(gp->u_exit_behind, !(r->look.scene && r->look.geom.count > 0));
     }
     if (r->tiles_built) {
         /* the first walk's hits: the tiles' exit walks start there, and end at the floor

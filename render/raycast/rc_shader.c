@@ -317,6 +317,8 @@ rc_program *rc_program_get(rc_program_cache *c, int key, char *err, size_t errle
     LOC(u_width);
     LOC(u_exit_sigma);
     LOC(u_exit_quanta);
+    LOC(u_exit_behind);
+    LOC(u_behind_floor);
     LOC(u_floor);
     LOC(u_floor_y);
     LOC(u_floor_rect);
