@@ -160,7 +160,9 @@ vec3 fluid(vec3 p, vec3 d, vec3 n, float a, float thick, vec3 behind)
         return vec3(0.8) * (0.25 + 0.75 * ndl);
     if (SHADING == 4) {
         // Water: Beer-Lambert absorption over the path inside, Schlick's Fresnel (F0 = 0.02,
-        // water against air) weighting a mirror image of the sky and the floor.
+        // water against air) weighting a mirror image of the sky and the floor. The body, F0,
+        // the floor's, the sky's and the far wall's colours bound the coarse exit's tolerance
+        // (rc_exit_tau.glsl): change them there too (test_rc_water's check_picture would tell).
         vec3 trans = exp(-u_absorb * thick);
         vec3 body = vec3(0.02, 0.10, 0.16) * (0.4 + 0.6 * ndl);
         vec3 through = behind * trans + body * (1.0 - trans);

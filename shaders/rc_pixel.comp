@@ -257,52 +257,11 @@ float exit_walk(uint tile, vec3 d, float t_hit, inout uint solved, inout uint it
 // pixel (its hit t from the first walk, > 0) takes the mean of the one, two or four samples
 // next to it inside the tile when every one of them lies beyond its hit and they agree within
 // the tolerance tau; otherwise it is refined, walked exactly itself. tau is the exit error
-// that moves the absorbed colour by u_exit_quanta steps of 1/255 at the samples' thickness L:
-// min over the channels of q e^(sigma L) / sigma (|d colour / d L| <= sigma e^(-sigma L)),
-// sigma the look's absorption (u_exit_sigma, the same as the compositing pass's).
-uniform vec3 u_exit_sigma;
-uniform float u_exit_quanta;
-// What the thickness can move (docs/water.md, "The colour's contrast"): the compositing's
-// colour is (1 - F) (behind e^(-sigma L) + body (1 - e^(-sigma L))) + F refl + spec, so per
-// channel |d colour / d L| = (1 - F) |behind - body| sigma e^(-sigma L), with F >= 0.02 and
-// body = b (0.4 .. 1). u_exit_behind = 1 where nothing but the floor or the sky lies behind
-// the fluid (no obstacles: rc_passes.c), both seen through the tank's far wall or not; then
-// behind lies in the box below and |behind - body| is bounded by its far corner. Otherwise
-// the bound is 1 (colours lie in [0, 1]). u_behind_floor: the compositing draws the floor
-// (u_floor may be off for the walk, whose floor below every support ends nothing).
-uniform int u_exit_behind;
-uniform int u_behind_floor;
-
-vec3 behind_contrast(vec3 d)
-{
-    if (u_exit_behind == 0)
-        return vec3(1.0);
-    vec3 lo, hi;
-    bool fl = false;
-    if (u_behind_floor != 0 && d.y < 0.0 && u_eye.y > u_floor_y) {
-        vec3 p = u_eye + (u_floor_y - u_eye.y) / d.y * d;
-        fl = p.x >= u_floor_rect.x && p.x <= u_floor_rect.z && p.z >= u_floor_rect.y &&
-             p.z <= u_floor_rect.w;
-    }
-    if (fl) { // floor_colour: the lit floor, towards its grid lines by up to 0.8
-        vec3 lit = vec3(0.58, 0.57, 0.54) * (0.55 + 0.45 * 0.7918);
-        vec3 line = mix(lit, vec3(0.30, 0.30, 0.32), 0.8);
-        lo = min(lit, line);
-        hi = max(lit, line);
-    } else { // sky: between the horizon and the zenith, or the horizon and below
-        vec3 hor = vec3(0.82, 0.86, 0.90), far = d.y >= 0.0 ? vec3(0.32, 0.52, 0.82)
-                                                             : vec3(0.36, 0.36, 0.38);
-        lo = min(hor, far);
-        hi = max(hor, far);
-    }
-    // the far wall (SCENE 2): tinted by 0.10, then towards its edge lines by up to 0.6
-    lo = min(lo, mix(lo, vec3(0.85, 0.92, 1.0), 0.10));
-    hi = max(hi, mix(hi, vec3(0.85, 0.92, 1.0), 0.10));
-    lo = min(lo, mix(lo, vec3(0.20, 0.22, 0.26), 0.6));
-    hi = max(hi, mix(hi, vec3(0.20, 0.22, 0.26), 0.6));
-    const vec3 b = vec3(0.02, 0.10, 0.16);
-    return 0.98 * max(hi - 0.4 * b, b - lo);
-}
+// that moves the composited colour by u_exit_quanta steps of 1/255 at the samples' thickness
+// L: min over the channels of q e^(sigma L) / (sigma k), sigma the look's absorption
+// (u_exit_sigma, the same as the compositing pass's), k the bound of (1 - F)|behind - body|
+// from what lies behind the pixel's ray (rc_exit_tau.glsl).
+#include "rc_exit_tau.glsl"
 shared float s_exit[RC_TILES / 2][RC_TILES / 2];
 shared float s_hit[RC_TILES / 2][RC_TILES / 2]; // the samples' hit t (0: none)
 
@@ -402,10 +361,7 @@ void main()
               hd = s_hit[i1.y][i1.x];
         float hm = mix(mix(ha, hb, w.x), mix(hc, hd, w.x), w.y);
         bool hits = min(min(ha, hb), min(hc, hd)) > 0.0;
-        vec3 sl = u_exit_sigma * max(m - th, 0.0);
-        vec3 kq = behind_contrast(pixel_ray(vec2(q) + 0.5));
-        vec3 tau3 = exp(min(sl, vec3(80.0))) / max(u_exit_sigma * kq, vec3(1e-30));
-        float tau = u_exit_quanta / 255.0 * min(min(tau3.x, tau3.y), tau3.z);
+        float tau = exit_tau(max(m - th, 0.0), pixel_ray(vec2(q) + 0.5));
         if (lo > th && est <= tau && hits && abs(hm - th) <= tau) {
             imageStore(u_out_t, q, vec4(m));
         } else {
