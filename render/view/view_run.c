@@ -414,7 +414,9 @@ static int render(view_state *s, rc_stats *st, int fresh)
     if (rc == -ECANCELED)
         return 1;
     if (rc) {
-        fprintf(stderr, "blobcast-view: rendering failed (%d)\n", rc);
+        const char *why = rc_renderer_error(s->r);
+        fprintf(stderr, "blobcast-view: rendering failed: %s\n",
+                why[0] ? why : strerror(rc < 0 ? -rc : rc));
         return -1;
     }
     /* rc_render with stats returns once the pixels are complete: wall clock, never the
