@@ -234,6 +234,7 @@ static void usage(FILE *f)
                "  study:    one dam break per --particles N,N.. with --alpha A (< 0: nu fixed\n"
                "            at the 2k value), --delta D, --cfl C, --integrator euler|kdk,\n"
                "            --wall-rules BITS (sph.h SPH_WALL_*), --shift A, --uniform-start,\n"
+               "            --viscosity MU (laminar, Pa s: 1e-3 is water's; walls no-slip),\n"
                "            --wall-layers L, --settle RATE,UNTIL (velocity damping while\n"
                "            t < UNTIL), --label NAME; these knobs also apply to rest and speed;\n"
                "            --no-muller: rest without the seed's model; --rest-particles N;\n"
@@ -366,6 +367,15 @@ int main(int argc, char **argv)
                 return CLI_EXIT_USAGE;
             }
             spheric_probe_offset = (float)v;
+        } else if (i + 1 < argc && !strcmp(argv[i], "--viscosity")) {
+            double v;
+            if (cli_parse_double(argv[++i], 1e-9, 1e3, &v)) {
+                fprintf(stderr, "blobcast-bench-validate: --viscosity needs a laminar mu in "
+                                "[1e-9, 1e3] Pa s, not %s\n",
+                        argv[i]);
+                return CLI_EXIT_USAGE;
+            }
+            study_knobs.viscosity = (float)v;
         } else if (i + 1 < argc && !strcmp(argv[i], "--sound-factor")) {
             double v;
             if (cli_parse_double(argv[++i], 0.25, 4.0, &v)) {
