@@ -370,8 +370,9 @@ int main(int argc, char **argv)
         } else if (i + 1 < argc && !strcmp(argv[i], "--viscosity")) {
             double v;
             if (cli_parse_double(argv[++i], 1e-9, 1e3, &v)) {
-                fprintf(stderr, "blobcast-bench-validate: --viscosity needs a laminar mu in "
-                                "[1e-9, 1e3] Pa s, not %s\n",
+                fprintf(stderr,
+                        "blobcast-bench-validate: --viscosity needs a laminar mu in "
+                        "[1e-9, 1e3] Pa s, not %s\n",
                         argv[i]);
                 return CLI_EXIT_USAGE;
             }

@@ -244,7 +244,8 @@ static study_result study_one(FILE *csv, uint32_t particles, knobs k)
         fprintf(csv, "%s,%u,%.4f,%.4f,%.4f,%.4f,%.6f\n", study_label, w->n, tr.T[q], tr.Z[q],
                 tr.Zedge[q], tr.Zlink[q], tr.energy[q]);
     fprintf(csv, "\n\n");
-    say("study %-12s %6u fluid, alpha %.4f, delta %.3f, %s, walls %d, mu %g, shift %.1f, cfl %.3f: vs M&M "
+    say("study %-12s %6u fluid, alpha %.4f, delta %.3f, %s, walls %d, mu %g, shift %.1f, cfl %.3f: "
+        "vs M&M "
         "T<=3 "
         "raw / +0.175: quantile %+5.1f / %+5.1f %%, bulk edge %+5.1f / %+5.1f %%, linked "
         "(2 nb in 1.5 s) %+5.1f / %+5.1f %% (best delay %.3f, |e| %.1f %%); energy lost by T = 3 "
@@ -252,11 +253,12 @@ static study_result study_one(FILE *csv, uint32_t particles, knobs k)
         "CPU/step, "
         "%.0f s wall, load %s\n",
         study_label, w->n, (double)w->params.alpha, (double)w->params.delta,
-        sph_integrator_name(w->params.integrator), w->params.wall_rules, (double)w->params.viscosity,
-        (double)w->params.shift, (double)w->params.cfl_sound, 100 * e[0][0], 100 * e[0][1], 100 * e[1][0], 100 * e[1][1],
-        100 * e[2][0], 100 * e[2][1], sh[2][0], 100 * sh[2][1], 100 * lost / mga,
-        100 * lost / released, released, tr.max_energy_rise, (unsigned long long)tr.steps,
-        1e3 * cpu / (double)tr.steps, wall, load_average());
+        sph_integrator_name(w->params.integrator), w->params.wall_rules,
+        (double)w->params.viscosity, (double)w->params.shift, (double)w->params.cfl_sound,
+        100 * e[0][0], 100 * e[0][1], 100 * e[1][0], 100 * e[1][1], 100 * e[2][0], 100 * e[2][1],
+        sh[2][0], 100 * sh[2][1], 100 * lost / mga, 100 * lost / released, released,
+        tr.max_energy_rise, (unsigned long long)tr.steps, 1e3 * cpu / (double)tr.steps, wall,
+        load_average());
     study_result r = {.n = w->n,
                       .delay = sh[2][0],
                       .delay_abs = sh[2][1],

@@ -137,7 +137,7 @@ int main(void)
           "floor row a_x %.4f with the default walls, expected < %.3f: no wall friction from "
           "the artificial viscosity",
           av.floor_row, -0.1 * av.nu_av_scale);
-    CHECK(fabs(fs.floor_row) < 0.1, "floor row a_x %.4f with SPH_WALL_NO_AV, expected ~0 (free slip)",
-          fs.floor_row);
+    CHECK(fabs(fs.floor_row) < 0.1,
+          "floor row a_x %.4f with SPH_WALL_NO_AV, expected ~0 (free slip)", fs.floor_row);
     return test_finish("test_sim_viscosity");
 }
