@@ -220,11 +220,7 @@ float exit_walk(uint tile, vec3 d, float t_hit, inout uint solved, inout uint it
         uvec2 rg = ranges[n];
         list_off = rg.x;
         list_cnt = rg.y;
-#if RC_ANISO
-        float u = solve_segment(d, a, t1, NODE_G1(n).w);
-#else
         float u = solve_segment(d, a, t1, NODE_PR(n).w);
-#endif
         solved++;
         iters += uint(iters_used);
         if (u >= 0.0) {
@@ -257,11 +253,11 @@ float exit_walk(uint tile, vec3 d, float t_hit, inout uint solved, inout uint it
 // pixel (its hit t from the first walk, > 0) takes the mean of the one, two or four samples
 // next to it inside the tile when every one of them lies beyond its hit and they agree within
 // the tolerance tau; otherwise it is refined, walked exactly itself. tau is the exit error
-// that moves the absorbed colour by u_exit_quanta steps of 1/255 at the samples' thickness L:
-// min over the channels of q e^(sigma L) / sigma (|d colour / d L| <= sigma e^(-sigma L)),
-// sigma the look's absorption (u_exit_sigma, the same as the compositing pass's).
-uniform vec3 u_exit_sigma;
-uniform float u_exit_quanta;
+// that moves the composited colour by u_exit_quanta steps of 1/255 at the samples' thickness
+// L: min over the channels of q e^(sigma L) / (sigma k), sigma the look's absorption
+// (u_exit_sigma, the same as the compositing pass's), k the bound of (1 - F)|behind - body|
+// from what lies behind the pixel's ray (rc_exit_tau.glsl).
+#include "rc_exit_tau.glsl"
 shared float s_exit[RC_TILES / 2][RC_TILES / 2];
 shared float s_hit[RC_TILES / 2][RC_TILES / 2]; // the samples' hit t (0: none)
 
@@ -361,9 +357,7 @@ void main()
               hd = s_hit[i1.y][i1.x];
         float hm = mix(mix(ha, hb, w.x), mix(hc, hd, w.x), w.y);
         bool hits = min(min(ha, hb), min(hc, hd)) > 0.0;
-        vec3 sl = u_exit_sigma * max(m - th, 0.0);
-        vec3 tau3 = exp(min(sl, vec3(80.0))) / max(u_exit_sigma, vec3(1e-30));
-        float tau = u_exit_quanta / 255.0 * min(min(tau3.x, tau3.y), tau3.z);
+        float tau = exit_tau(max(m - th, 0.0), pixel_ray(vec2(q) + 0.5));
         if (lo > th && est <= tau && hits && abs(hm - th) <= tau) {
             imageStore(u_out_t, q, vec4(m));
         } else {
@@ -463,11 +457,7 @@ void take(vec3 d, uint n, float t0, float t1)
     uvec2 rg = ranges[n];
     list_off = rg.x;
     list_cnt = rg.y;
-#if RC_ANISO
-    float u = solve_segment(d, t0, t1, NODE_G1(n).w);
-#else
     float u = solve_segment(d, t0, t1, NODE_PR(n).w);
-#endif
     w_solved++;
     w_iters += uint(iters_used);
     if (u == -2.0) {
@@ -670,11 +660,7 @@ void main()
         uvec2 rg = ranges[n];
         list_off = rg.x;
         list_cnt = rg.y;
-#if RC_ANISO
-        float u = solve_segment(d, a, t1, NODE_G1(n).w);
-#else
         float u = solve_segment(d, a, t1, NODE_PR(n).w);
-#endif
         solved++;
         iters += uint(iters_used);
         if (u >= 0.0)
@@ -733,11 +719,7 @@ void main()
         uvec2 rg = ranges[n];
         list_off = rg.x;
         list_cnt = rg.y;
-#if RC_ANISO
-        float u = solve_segment(d, t0, t1, NODE_G1(n).w);
-#else
         float u = solve_segment(d, t0, t1, nodes[n].pr.w);
-#endif
         solved++;
         iters += uint(iters_used);
 #if RC_PROVES

@@ -68,6 +68,14 @@ static inline int rc_variant_key(int brute, int classic, int solver, int ambient
 /* The tiles' exit cast sampled on a quarter of the pixels and refined where the samples
  * disagree (rc_pixel.comp with RC_EXIT_COARSE; rc_opts.exit_exact = 0). */
 #define RC_KEY_EXIT_COARSE (1 << 18)
+/* No term list of the frame is longer than RC_MAXT, so no segment's kept terms can overflow
+ * the arrays: the solver without the split segments' code (rc_segment.glsl, RC_SPLIT 0),
+ * exact for that frame. Set by rc_frame_key from the lists the frame reads. */
+#define RC_KEY_NO_SPLIT (1 << 19)
+/* With RC_KEY_NO_SPLIT: arrays of RC_MAXT_LONG terms, for frames whose longest list is
+ * longer than RC_MAXT but at most that (the simulator's dense frames) */
+#define RC_KEY_MAXT_LONG (1 << 20)
+#define RC_MAXT_LONG 256
 
 typedef struct rc_program {
     int key;            /* packed variant, -1 unused */
@@ -77,7 +85,8 @@ typedef struct rc_program {
     int u_viewproj, u_eye, u_d0, u_dx, u_dy, u_height, u_threshold, u_inv_tscale, u_shading,
         u_attr_range, u_brute_range, u_bmin, u_bmax, u_rmin, u_amb_lo, u_amb_inv, u_amb_res,
         u_early_out, u_eye_outside, u_cand_cap, u_pix_count, u_pix_base, u_box_base, u_width,
-        u_exit_sigma, u_exit_quanta, u_floor, u_floor_y, u_floor_rect;
+        u_exit_sigma, u_exit_quanta, u_exit_behind, u_behind_floor, u_floor, u_floor_y,
+        u_floor_rect;
 } rc_program;
 
 typedef struct rc_program_cache {
