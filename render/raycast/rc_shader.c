@@ -67,7 +67,7 @@ unsigned rc_program_build(rc_program_kind k, const char *defines, char *err, siz
     return rc_shader_program(f->vert, f->frag, f->comp, defines, err, errlen);
 }
 
-#define RC_MAX_SOURCES 8
+#define RC_MAX_SOURCES 10
 
 typedef struct rc_src {
     char *text;
@@ -320,6 +320,8 @@ rc_program *rc_program_get(rc_program_cache *c, int key, char *err, size_t errle
     LOC(u_width);
     LOC(u_exit_sigma);
     LOC(u_exit_quanta);
+    LOC(u_exit_behind);
+    LOC(u_behind_floor);
     LOC(u_floor);
     LOC(u_floor_y);
     LOC(u_floor_rect);
