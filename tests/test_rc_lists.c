@@ -8,6 +8,11 @@
  * degenerate frames (nodes at +-1e38 and +-inf, a NaN node first, radii of 1e38 and inf) that must
  * finish (ctest's timeout catches a loop without end) with exact lists for the finite nodes. A
  * second build into the same lists (workspace reused) must give the same lists.
+ *
+ * With kernel matrices (check_aniso) each list must be its spheres' list less exactly the
+ * pairs the ellipsoids' contact test (rc_lists_aniso.h) proves apart, in the same order: the
+ * fill skips that test where a sphere inside each ellipsoid already overlaps, which must
+ * never keep a pair the test drops nor drop one it keeps.
  */
 #include "check.h"
 #include "rc_test_util.h"
@@ -164,8 +169,134 @@ static void check_stop(void)
     core_nodeset_destroy(s);
 }
 
+/* The contact function F at the test's l, in double (rc_lists_aniso.h): > 1 proves node i's
+ * region (G_i^-1 = hi, radius r) and j's support (G_j^-1 = hj) apart, d = c_j - c_i. */
+static double contact_f(const float *hj, const float *hi, double r, const double d[3])
+{
+    double p[6], q[6], c[6];
+    const float *h2[2] = {hi, hj};
+    for (int w = 0; w < 2; w++) {
+        const float *h = h2[w];
+        double *o = w ? q : p, k = w ? 1.0 : r * r;
+        o[0] = k * ((double)h[0] * h[0] + (double)h[1] * h[1] + (double)h[2] * h[2]);
+        o[1] = k * ((double)h[0] * h[1] + (double)h[1] * h[3] + (double)h[2] * h[4]);
+        o[2] = k * ((double)h[0] * h[2] + (double)h[1] * h[4] + (double)h[2] * h[5]);
+        o[3] = k * ((double)h[1] * h[1] + (double)h[3] * h[3] + (double)h[4] * h[4]);
+        o[4] = k * ((double)h[1] * h[2] + (double)h[3] * h[4] + (double)h[4] * h[5]);
+        o[5] = k * ((double)h[2] * h[2] + (double)h[4] * h[4] + (double)h[5] * h[5]);
+    }
+#define FORM(m)                                                                                    \
+    (m[0] * d[0] * d[0] + m[3] * d[1] * d[1] + m[5] * d[2] * d[2] +                                \
+     2.0 * (m[1] * d[0] * d[1] + m[2] * d[0] * d[2] + m[4] * d[1] * d[2]))
+    double pw = sqrt(FORM(p)), qw = sqrt(FORM(q)), l = pw / (pw + qw);
+    for (int k = 0; k < 6; k++)
+        c[k] = (1.0 - l) * p[k] + l * q[k];
+    double adj[6] = {c[3] * c[5] - c[4] * c[4], c[2] * c[4] - c[1] * c[5],
+                     c[1] * c[4] - c[2] * c[3], c[0] * c[5] - c[2] * c[2],
+                     c[1] * c[2] - c[0] * c[4], c[0] * c[3] - c[1] * c[1]};
+    double det = c[0] * adj[0] + c[1] * adj[1] + c[2] * adj[2];
+    return l * (1.0 - l) * FORM(adj) / det;
+#undef FORM
+}
+
+/* A fluid-like block whose kernels are ellipsoids in random orientations: most nearly round
+ * (semi-axes within 2 % of each other, the simulator's bulk), every 12th flat (a third as
+ * thick) and every 29th a needle. The lists with the ellipsoids' test against the spheres'
+ * lists filtered by F (in double; pairs within 1e-3 of the test's 1.002 may go either way,
+ * the float test's rounding). */
+static void check_aniso(void)
+{
+    core_nodeset *s = core_nodeset_create();
+    rct_block(s, 20, 16, 16, 0.05, 21); /* 5120 nodes: the two-thread path */
+    uint32_t n = s->count;
+    float *g = xmalloc_array((size_t)n * 6, sizeof *g), *inv = xmalloc_array((size_t)n * 6, 4);
+    float *ball = xmalloc_array(n, sizeof *ball), *region = xmalloc_array(n, sizeof *region);
+    const double rho = 0.6;
+    for (uint32_t i = 0; i < n; i++) {
+        double a[3];
+        for (int k = 0; k < 3; k++)
+            a[k] = 0.1 * (1.0 - 0.02 * rct_rand());
+        if (i % 12 == 0)
+            a[2] *= 0.33;
+        else if (i % 29 == 0)
+            a[0] *= 0.25, a[1] *= 0.3;
+        /* a random rotation from a unit quaternion */
+        double w = rct_rand() - 0.5, x = rct_rand() - 0.5, y = rct_rand() - 0.5,
+               z = rct_rand() - 0.5, m = sqrt(w * w + x * x + y * y + z * z);
+        w /= m, x /= m, y /= m, z /= m;
+        double R[3][3] = {{1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)},
+                          {2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)},
+                          {2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)}};
+        static const int ij[6][2] = {{0, 0}, {0, 1}, {0, 2}, {1, 1}, {1, 2}, {2, 2}};
+        for (int e = 0; e < 6; e++) {
+            double hv = 0.0, gv = 0.0;
+            for (int k = 0; k < 3; k++) {
+                hv += R[ij[e][0]][k] * a[k] * R[ij[e][1]][k];
+                gv += R[ij[e][0]][k] / a[k] * R[ij[e][1]][k];
+            }
+            inv[6 * (size_t)i + e] = (float)hv;
+            g[6 * (size_t)i + e] = (float)gv;
+        }
+        double amax = fmax(a[0], fmax(a[1], a[2]));
+        s->nodes[i].r = (float)(amax * 1.001); /* rounded well up: a bound of the support */
+        ball[i] = (float)(rho * amax * 1.001);
+        region[i] = (float)sqrt(rho * rho + RC_LISTS_ANISO_DU);
+    }
+    rc_lists sp, an;
+    memset(&sp, 0, sizeof sp);
+    memset(&an, 0, sizeof an);
+    rc_lists_build(&sp, s->nodes, ball, n);
+    an.aniso = g;
+    an.region = region;
+    an.aniso_inv = inv;
+    rc_lists_build(&an, s->nodes, ball, n);
+    long kept_apart = 0, dropped_meet = 0, order = 0, dropped = 0, borderline = 0;
+    for (uint32_t i = 0; i < n; i++) {
+        const uint32_t *a = sp.index + sp.range[2 * i], *b = an.index + an.range[2 * i];
+        uint32_t na = sp.range[2 * i + 1], nb = an.range[2 * i + 1], ub = 0;
+        for (uint32_t ua = 0; ua < na; ua++) { /* b must be a in order, less the dropped */
+            uint32_t j = a[ua];
+            int in = ub < nb && b[ub] == j;
+            ub += in;
+            if (j == i) {
+                dropped_meet += !in;
+                continue;
+            }
+            double d[3] = {(double)s->nodes[j].x - s->nodes[i].x,
+                           (double)s->nodes[j].y - s->nodes[i].y,
+                           (double)s->nodes[j].z - s->nodes[i].z};
+            double f = contact_f(inv + 6 * (size_t)j, inv + 6 * (size_t)i, region[i], d);
+            dropped += !in;
+            if (fabs(f - 1.002) < 1e-3) {
+                borderline++;
+                continue;
+            }
+            kept_apart += in && f > 1.002;
+            dropped_meet += !in && !(f > 1.002);
+        }
+        order += ub != nb; /* an entry not in a's order, or not in a at all */
+    }
+    printf("aniso block: %u nodes, %zu entries on the spheres, %zu with the ellipsoids' test "
+           "(%ld dropped, %ld near the test's bound); kept though apart %ld, dropped though "
+           "they may meet %ld, out of the spheres' order %ld\n",
+           n, sp.entries, an.entries, dropped, borderline, kept_apart, dropped_meet, order);
+    CHECK(dropped > 0, "aniso block: the flat kernels' lists should be shorter, none dropped");
+    CHECK(kept_apart == 0, "aniso block: %ld pairs kept that the contact test proves apart",
+          kept_apart);
+    CHECK(dropped_meet == 0, "aniso block: %ld pairs dropped that may meet", dropped_meet);
+    CHECK(order == 0, "aniso block: %ld lists not the spheres' lists in their order", order);
+    rc_lists_free(&sp);
+    rc_lists_free(&an);
+    free(g);
+    free(inv);
+    free(ball);
+    free(region);
+    core_nodeset_destroy(s);
+}
+
 int main(void)
 {
+    check_aniso();
     check_stop();
     core_nodeset *s = core_nodeset_create();
 

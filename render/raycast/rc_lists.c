@@ -4,7 +4,8 @@
  * reaches that ball: |p_j - p_i| < b_i + R_j. A counting sort puts the nodes into a uniform
  * grid; since the cells of one grid row are consecutive in the sorted order, every row of a
  * scan is one contiguous run of nodes (positions copied in that order, so the run is read
- * sequentially). The cell side is (max b + max R) / 2. The nodes are taken in groups of up to
+ * sequentially). The cell side is (b + R) / 2 of the common nodes (below: their largest ball
+ * and R; the frame's largest when all are common). The nodes are taken in groups of up to
  * RC_LISTS_GROUP of one cell: the rows within the group's largest reach of the group's bounding
  * box are found once (each row cut to the part the slices over it reach), and each block of 16
  * candidates is loaded once and tested against every node of the group. That is ~2x cheaper
@@ -16,17 +17,18 @@
  * are a truncation of the exact ones, which for k below the list length are the k nearest whose
  * supports touch the ball, the only ones that matter.
  *
- * The reach follows the supports. A frame's few largest R (at most about n / 256, from a
- * histogram of R: rc_lists_big.h; the simulator's sparse nodes have kernels scaled up to ~2.5x
- * the common R) go to a second grid of their own, and the grid's scan reaches only ball + the
- * others' largest R (rsmall; the big ones masked out by their R), the second grid's ball + max
- * R. Every j of the exact list is found once: by the first scan if R_j <= rsmall, else by the
- * second. The second's hits are sorted into the first's order (the grid's: by cell, then index;
- * the counting sort is stable) and merged, so each list is, entry for entry, the one a single
- * window of ball + max R gives (the grid is the same). On the simulator's 10k dam-break frames
- * it cuts the candidates ~19 % but the fill only 1-4 % (the hits and the ellipsoids' tests,
- * half of the fill there, stay); on bench/million.sh's 1M frames (R <= 0.0124 for all but
- * ~820 nodes, max R 0.024) the fill is 43 % faster (docs/raycast-aniso.md).
+ * The reach follows the supports. The nodes with the largest R (at most n / 8, chosen by a
+ * count of the candidates the scans test: rc_lists_big.h) go to a second grid, and the grid's
+ * scan reaches only ball + the others' largest R (rsmall; the big ones masked out by their R),
+ * the second grid's ball + max R. Every j is found once, by the first scan if R_j <= rsmall,
+ * else by the second, whose hits are sorted into the grid's order (by cell, then index; the
+ * counting sort is stable) and merged: each list is the one a single window of ball + max R
+ * over the same grid gives. The grid's cells follow the common reach, so the lists' order (not
+ * their entries) depends on the split (docs/raycast-aniso.md, "The 1M fill").
+ *
+ * The ellipsoids' test is skipped where it would keep j: where the sphere inside node i's
+ * region (r_i times a lower bound of G_i^-1's least eigenvalue, sym_inner) and the one inside
+ * j's support overlap. A block runs it only for a hit beyond that, or-ed with those within.
  *
  * Bounded work for any input. The grid has at most ~2n + 8 cells: the side grows (a bounded
  * number of times) until it fits, and a side that cannot make it fit (non-finite extents or
@@ -184,6 +186,7 @@ typedef struct lists_group {
     /* with kernel matrices: G^-1 and the region's radius (rc_lists.h) of each node, and
      * whether its list gets the ellipsoids' test */
     float h[RC_LISTS_GROUP][6], r[RC_LISTS_GROUP];
+    float in[RC_LISTS_GROUP]; /* r sym_inner(h): a sphere inside the region, or <= 0 */
     int an[RC_LISTS_GROUP];
     uint32_t i[RC_LISTS_GROUP]; /* node indices */
 } lists_group;
@@ -232,11 +235,14 @@ group_scan_impl(const lists_layer *ly, const lists_group *gr, const uint32_t *ru
             const __m512i idx = _mm512_maskz_loadu_epi32(live, ly->sorted + q);
             if (!uniform) /* one R for all: no big ones */
                 live = _mm512_mask_cmp_ps_mask(live, rj, rm, _CMP_LE_OQ);
-            __m512 hj[6], qj[6];
+            __m512 hj[6], qj[6], inj = _mm512_setzero_ps();
             for (int c = 0; ga && c < 6; c++)
                 hj[c] = _mm512_maskz_loadu_ps(live, ga + (size_t)c * ly->cap + q);
-            if (ga)
+            if (ga) {
                 aniso_square16(hj, qj); /* G_j^-2: the same for every node of the group */
+                /* a sphere inside each support (radius NaN or < 0 where there is none) */
+                inj = _mm512_max_ps(aniso_inner16(hj), _mm512_setzero_ps());
+            }
             for (uint32_t t = 0; t < k; t++) {
                 __m512 ex = _mm512_sub_ps(x, _mm512_set1_ps(gr->a[t][0]));
                 __m512 ey = _mm512_sub_ps(y, _mm512_set1_ps(gr->a[t][1]));
@@ -259,8 +265,15 @@ group_scan_impl(const lists_layer *ly, const lists_group *gr, const uint32_t *ru
                         _mm512_mask_cmpneq_epi32_mask(live, idx, _mm512_set1_epi32((int)gr->i[t]));
                 }
                 __mmask16 hit = _mm512_mask_cmp_ps_mask(keep, d2, rr2, _CMP_LT_OQ);
-                if (ga && gr->an[t] && hit)
-                    hit = aniso_keep16(gr->a[t], gr->h[t], gr->r[t], hit, x, y, z, qj);
+                if (ga && gr->an[t] && hit) {
+                    /* the inner spheres meet (0.9999: rounding): the test would keep j */
+                    __m512 ss = _mm512_add_ps(_mm512_set1_ps(gr->in[t]), inj);
+                    __mmask16 meet = _mm512_mask_cmp_ps_mask(
+                        hit, d2, _mm512_mul_ps(_mm512_mul_ps(ss, ss), _mm512_set1_ps(0.9999f)),
+                        _CMP_LT_OQ);
+                    if (hit & ~meet)
+                        hit = meet | aniso_keep16(gr->a[t], gr->h[t], gr->r[t], hit, x, y, z, qj);
+                }
                 uint32_t *dst = o + t * stride + cnt[t];
                 _mm512_storeu_si512((void *)dst, _mm512_maskz_compress_epi32(hit, idx));
                 cnt[t] += (uint32_t)__builtin_popcount((unsigned)hit);
@@ -432,6 +445,8 @@ static void *lists_fill(void *arg)
                 }
                 gr.r[t] = l->region[i];
                 gr.an[t] = ok;
+                float in = gr.r[t] * sym_inner(gr.h[t]);
+                gr.in[t] = ok && in > 0.0f ? in : 0.0f; /* NaN, < 0: no sphere inside */
             }
             /* every common j that may reach ball i lies within ball_i + rsmall, every big
              * one within ball_i + rmax (a hair more: the float test has a slack); NaN radii
@@ -623,8 +638,12 @@ int rc_lists_build_into(rc_lists *l, const core_node *nodes, const float *ball, 
     }
     float rr = (ball[0] + nodes[0].r) * 1.00001f;
     float rr_uniform = uniform && isfinite(rr * rr) && rr > 0.0f ? rr : 0.0f;
+    /* the supports above rsmall go to a grid of their own (rc_lists_big.h); the common
+     * grid's cells follow the common nodes' reach */
+    float bsmall = bmax;
+    float rsmall = rr_uniform > 0.0f ? rmax : lists_rsmall(nodes, ball, n, rmax, &bsmall);
     lists_grid g;
-    grid_choose(&g, lo, hi, (double)bmax + rmax, n);
+    grid_choose(&g, lo, hi, (double)bsmall + rsmall, n);
     if (l->node_cap < n) {
         l->node_cap = n;
         l->sorted = xrealloc_array(l->sorted, n, sizeof *l->sorted);
@@ -637,7 +656,6 @@ int rc_lists_build_into(rc_lists *l, const core_node *nodes, const float *ball, 
         l->gsort = xmalloc_array((size_t)l->node_cap * 6, sizeof *l->gsort);
     lists_sort(l, nodes, n, &g);
     lists_grid gb;
-    float rsmall = rr_uniform > 0.0f ? rmax : lists_rsmall(nodes, n, rmax);
     l->big_n = 0;
     if (rsmall < rmax)
         lists_sort_big(l, nodes, n, rsmall, bmax, rmax, &gb);

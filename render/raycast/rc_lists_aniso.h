@@ -63,6 +63,18 @@ static inline int aniso_may_meet(const float *hj, const float *hi, float r, floa
     return !(f > 1.002f);
 }
 
+/* A lower bound of the smallest eigenvalue of a symmetric H (6 entries), h the mean of its
+ * diagonal: h - sqrt(2/3) |H - h I|_F (a traceless symmetric 3x3 matrix has no eigenvalue
+ * beyond sqrt(2/3) of its Frobenius norm). For H = G^-1 it is the radius of a sphere inside
+ * the support {|G (x - c)| < 1}; close to the semi-axes for the nearly round kernels of a
+ * fluid's bulk, below 0 (no sphere) for flat ones. */
+static inline float sym_inner(const float *h)
+{
+    float m = (h[0] + h[3] + h[5]) * (1.0f / 3.0f), a = h[0] - m, b = h[3] - m, c = h[5] - m;
+    float f2 = a * a + b * b + c * c + 2.0f * (h[1] * h[1] + h[2] * h[2] + h[4] * h[4]);
+    return m - sqrtf(f2 * (2.0f / 3.0f));
+}
+
 #if defined(__AVX512F__)
 /* Q = G_j^-2 of 16 candidates from their inverses hj (sym_square on 16 lanes): once per
  * block of candidates, for every node of the group (aniso_keep16). */
@@ -77,6 +89,19 @@ static inline void aniso_square16(const __m512 hj[6], __m512 q[6])
     q[4] = RC_SQ(1, 2, 3, 4, 4, 5);
     q[5] = RC_SQ(2, 2, 4, 4, 5, 5);
 #undef RC_SQ
+}
+
+/* sym_inner on 16 lanes (G_j^-1 of a block of candidates). */
+static inline __m512 aniso_inner16(const __m512 hj[6])
+{
+    const __m512 third = _mm512_set1_ps(1.0f / 3.0f), two = _mm512_set1_ps(2.0f);
+    __m512 m = _mm512_mul_ps(_mm512_add_ps(_mm512_add_ps(hj[0], hj[3]), hj[5]), third);
+    __m512 a = _mm512_sub_ps(hj[0], m), b = _mm512_sub_ps(hj[3], m), c = _mm512_sub_ps(hj[5], m);
+    __m512 off =
+        _mm512_fmadd_ps(hj[1], hj[1], _mm512_fmadd_ps(hj[2], hj[2], _mm512_mul_ps(hj[4], hj[4])));
+    __m512 f2 = _mm512_fmadd_ps(two, off,
+                                _mm512_fmadd_ps(a, a, _mm512_fmadd_ps(b, b, _mm512_mul_ps(c, c))));
+    return _mm512_sub_ps(m, _mm512_sqrt_ps(_mm512_mul_ps(f2, _mm512_set1_ps(2.0f / 3.0f))));
 }
 
 /* The lanes of hit (those of one block of 16 candidates, centres x, y, z and squared

@@ -3,8 +3,9 @@
  *
  * A frame's R are not all alike: on the simulator's 10k dam-break frames with their kernels
  * most nodes have R near 0.03, a tail reaches 0.074 (sparse nodes, whose kernels are scaled
- * up). The fill's window is ball + the largest R of the nodes it scans, so the few largest
- * go to a grid of their own and the rest are scanned with their own largest R. */
+ * up; on the 1M frames of bench/million.sh 96 % have R ~0.0063 and the flat kernels of the
+ * surface 0.0078-0.024). The fill's window is ball + the largest R of the nodes it scans, so
+ * the largest go to a grid of their own and the rest are scanned with their own largest R. */
 #ifndef BLOBCAST_RC_LISTS_BIG_H
 #define BLOBCAST_RC_LISTS_BIG_H
 
@@ -13,34 +14,65 @@
 #include <math.h>
 #include <stdint.h>
 
-/* The big supports (lists_rsmall): at most about 1 / RC_LISTS_BIG_SHARE of the nodes, by a
- * histogram of RC_LISTS_BINS bins, and only where the common nodes' largest R is at most
- * RC_LISTS_BIG_GAIN of the frame's. */
-#define RC_LISTS_BIG_SHARE 256
+/* The split (lists_rsmall) is chosen among RC_LISTS_BINS bins of R in [0, rmax], where it
+ * takes fewer candidates by the count below, and only where that is at most
+ * RC_LISTS_BIG_GAIN of one grid's; at most n / RC_LISTS_BIG_SHARE nodes go to the big ones'
+ * grid (their hits are sorted into each list one by one). */
+#define RC_LISTS_BIG_SHARE 8
 #define RC_LISTS_BINS 64
-#define RC_LISTS_BIG_GAIN 0.85f
+#define RC_LISTS_BIG_GAIN 0.85
 
-/* The common nodes' largest support: rmax, or below it when a few nodes (at most about
- * n / RC_LISTS_BIG_SHARE, by a histogram of R in RC_LISTS_BINS bins of [0, rmax]) have a
- * support much larger than the rest; those (R > the returned radius) go to their own grid.
- * NaN and non-positive R count as common (a NaN R fails every test anyway). */
-static inline float lists_rsmall(const core_node *nodes, uint32_t n, float rmax)
+/* The common nodes' largest support: rmax, or below it when the nodes with a larger support
+ * (R > the returned radius) are better scanned in a grid of their own. The scan tests about
+ * (nodes scanned) x (ball + reach)^3 candidates in a grid (the density times the window's
+ * volume, summed over the nodes that scan it), so a split at radius r costs about
+ *   (n - big) (bs + r)^3 + big (b + rmax)^3,
+ * bs the largest ball of the nodes at most r, b every node's; the split taken is the least
+ * of these, by a histogram of R. *bsmall gets bs (the common grid's cell side follows it).
+ * NaN and non-positive R and ball count as common (a NaN R fails every test anyway). */
+static inline float lists_rsmall(const core_node *nodes, const float *ball, uint32_t n, float rmax,
+                                 float *bsmall)
 {
-    if (n < RC_LISTS_BIG_SHARE || !(rmax > 0.0f) || !isfinite(rmax))
-        return rmax;
     uint32_t hist[RC_LISTS_BINS] = {0};
+    float bbin[RC_LISTS_BINS] = {0}, bmax = 0.0f;
     for (uint32_t i = 0; i < n; i++) {
-        float r = nodes[i].r;
-        if (r > 0.0f) { /* NaN too is in no list (its test fails): left out */
-            int b = (int)(r / rmax * RC_LISTS_BINS);
-            hist[b < RC_LISTS_BINS ? b : RC_LISTS_BINS - 1]++;
+        float r = nodes[i].r, b = ball[i];
+        int k = 0;
+        if (r > 0.0f && rmax > 0.0f && isfinite(rmax)) {
+            int q = (int)(r / rmax * RC_LISTS_BINS);
+            k = q < RC_LISTS_BINS ? q : RC_LISTS_BINS - 1;
+        }
+        hist[k]++;
+        if (b > bbin[k]) /* NaN never */
+            bbin[k] = b;
+    }
+    for (int k = 0; k < RC_LISTS_BINS; k++)
+        bmax = bbin[k] > bmax ? bbin[k] : bmax;
+    *bsmall = bmax;
+    if (n < 2 * RC_LISTS_BIG_SHARE || !(rmax > 0.0f) || !isfinite(rmax) || !isfinite(bmax))
+        return rmax;
+    double one = (double)n * pow((double)bmax + rmax, 3.0), best = one;
+    float rs = rmax, bs = bmax;
+    uint32_t below = 0;
+    float bk = 0.0f;
+    for (int k = 1; k < RC_LISTS_BINS; k++) { /* the split at rmax k / BINS */
+        below += hist[k - 1];
+        bk = bbin[k - 1] > bk ? bbin[k - 1] : bk;
+        uint32_t big = n - below;
+        if (big > n / RC_LISTS_BIG_SHARE)
+            continue;
+        double r = (double)rmax * k / RC_LISTS_BINS;
+        double c = (double)below * pow(bk + r, 3.0) + (double)big * pow((double)bmax + rmax, 3.0);
+        if (c < best) {
+            best = c;
+            rs = (float)r;
+            bs = bk;
         }
     }
-    uint32_t above = 0, k = RC_LISTS_BINS;
-    while (k > 0 && above + hist[k - 1] <= n / RC_LISTS_BIG_SHARE)
-        above += hist[--k];
-    float rs = rmax * (float)k / RC_LISTS_BINS;
-    return rs <= RC_LISTS_BIG_GAIN * rmax ? rs : rmax;
+    if (!(best <= RC_LISTS_BIG_GAIN * one))
+        return rmax;
+    *bsmall = bs;
+    return rs;
 }
 
 #endif
