@@ -187,6 +187,11 @@ static void *bin_count(void *arg)
             uint32_t ia = j->order[k + RC_TILES_AHEAD];
             __builtin_prefetch(&j->nodes[ia]);
             __builtin_prefetch(&j->ball[ia]);
+            if (t->dual && t->aniso) { /* 48 and 32 bytes: up to two lines and one */
+                __builtin_prefetch(t->dual + 6 * (size_t)ia);
+                __builtin_prefetch(t->dual + 6 * (size_t)ia + 5);
+                __builtin_prefetch(t->aniso + 8 * (size_t)ia);
+            }
         }
         const double *eye = j->eye, *f = j->f;
         double V[3] = {j->nodes[i].x - eye[0], j->nodes[i].y - eye[1], j->nodes[i].z - eye[2]};
