@@ -50,6 +50,7 @@
 #include "rc_lists.h"
 #include "rc_lists_aniso.h"
 #include "rc_lists_big.h"
+#include "rc_lists_grid.h"
 
 #include "bc_assert.h"
 #include "bc_clock.h"
@@ -70,9 +71,6 @@
 #define RC_LISTS_ROOM 16
 /* Nodes of one cell whose lists are built together (lists_fill). */
 #define RC_LISTS_GROUP 8
-/* At most this many grid cells per axis. */
-#define RC_LISTS_DIM_MAX 1024
-
 void rc_ball_radii(const core_nodeset *s, float *ball)
 {
     /* the radius depends on the node's R and strength only (and the scene's T and field):
@@ -93,18 +91,6 @@ void rc_ball_radii(const core_nodeset *s, float *ball)
     }
 }
 
-/* Grows *p (elements of size sz, capacity *cap) to hold at least need; keeps the contents. */
-static void grow(void **p, size_t *cap, size_t need, size_t sz)
-{
-    if (need <= *cap)
-        return;
-    size_t c = *cap ? *cap : 1024;
-    while (c < need)
-        c *= 2;
-    *p = xrealloc_array(*p, c, sz);
-    *cap = c;
-}
-
 /* Appends v to the lists' own storage (index must be own: knn lists, brute-force entry). */
 static void lists_push(rc_lists *l, uint32_t v)
 {
@@ -123,59 +109,6 @@ static void lists_reset(rc_lists *l, uint32_t n)
     l->entries = 0;
     l->nodes = n;
     l->max_count = 0;
-}
-
-/* The grid: cell side, origin and cells per axis. */
-typedef struct lists_grid {
-    double lo[3], side;
-    int dim[3];
-} lists_grid;
-
-/* Cell coordinate of q (in cells from the origin), clamped to [0, dim - 1]; NaN gives 0. */
-static inline int cell_coord(double q, int dim)
-{
-    if (!(q >= 0.0))
-        return 0;
-    return q >= dim ? dim - 1 : (int)q;
-}
-
-/* Chooses the grid for n nodes within [lo, hi] and a reach h: side h / 2, grown until the
- * cells number at most 2n + 8 (bounded: 48 growths, then one cell). */
-static void grid_choose(lists_grid *g, const double lo[3], const double hi[3], double h, uint32_t n)
-{
-    double side = 0.5 * h, limit = 2.0 * n + 8.0;
-    for (int k = 0; k < 3; k++)
-        g->lo[k] = isfinite(lo[k]) ? lo[k] : 0.0;
-    for (int it = 0;; it++) {
-        double cells = 1.0;
-        for (int k = 0; k < 3; k++) {
-            double q = side > 0.0 ? (hi[k] - g->lo[k]) / side : 0.0;
-            /* !(q < max) also catches NaN and inf extents */
-            g->dim[k] = !(q < RC_LISTS_DIM_MAX - 1) ? RC_LISTS_DIM_MAX : (q > 0.0 ? (int)q + 1 : 1);
-            cells *= g->dim[k];
-        }
-        if (cells <= limit)
-            break;
-        if (it == 48 || !(side > 0.0) || !isfinite(side)) {
-            g->dim[0] = g->dim[1] = g->dim[2] = 1;
-            break;
-        }
-        side *= it < 8 ? 1.26 : 2.0;
-    }
-    g->side = side > 0.0 && isfinite(side) ? side : 1.0;
-}
-
-/* Distance from the interval [vlo, vhi] to the slab of cell c along axis k, 0 where they
- * meet; the first and last cells reach to infinity (they hold the clamped nodes beyond the
- * grid). NaN gives 0. */
-static inline double slab_gap(const lists_grid *g, int k, int c, double vlo, double vhi)
-{
-    double a = g->lo[k] + c * g->side, b = a + g->side;
-    if (c > 0 && vhi < a)
-        return a - vhi;
-    if (c < g->dim[k] - 1 && vlo > b)
-        return vlo - b;
-    return 0.0;
 }
 
 /* One group of up to RC_LISTS_GROUP nodes of one cell, sorted positions m .. m + k: their
@@ -320,8 +253,8 @@ static void group_scan(const lists_layer *ly, const lists_group *gr, const uint3
 typedef struct lists_job {
     const rc_lists *l;
     const float *ball;
-    const lists_grid *g, *gb; /* the grid, and the big ones' grid (gb: with l->big_n > 0) */
-    float rsmall, rmax;       /* the common nodes' largest R, and every node's */
+    const lists_grid *g, *gb; /* the grid, and the big ones' two (gb[k]: l->big[k].n > 0) */
+    float rsmall, rb[2];      /* the common nodes' largest R, and each big layer's */
     uint32_t first, last;     /* positions in the sorted order */
     uint32_t *out;            /* the destination; this job writes out[begin .. limit) */
     size_t begin, limit;
@@ -337,46 +270,6 @@ static int pos_finite(const rc_lists *l, uint32_t m)
 {
     return isfinite(l->pos[m]) && isfinite(l->pos[l->node_cap + m]) &&
            isfinite(l->pos[2 * l->node_cap + m]);
-}
-
-/* The runs of grid g (cells cell_start) within reach of the box [blo, bhi] into ws->runs:
- * the rows of cells in the reach, each cut to the part that the slices over it reach.
- * Returns their number; *total gets their candidates. */
-static size_t window_runs(const lists_grid *g, const uint32_t *cell_start, const double blo[3],
-                          const double bhi[3], double reach, rc_lists_scratch *ws, size_t *total)
-{
-    int c0[3], c1[3];
-    for (int k = 0; k < 3; k++) {
-        c0[k] = cell_coord((blo[k] - reach - g->lo[k]) / g->side, g->dim[k]);
-        c1[k] = cell_coord((bhi[k] + reach - g->lo[k]) / g->side, g->dim[k]);
-    }
-    const double r2 = reach * reach;
-    size_t nruns = 0;
-    *total = 0;
-    for (int z = c0[2]; z <= c1[2]; z++) {
-        double dz = slab_gap(g, 2, z, blo[2], bhi[2]), rz = r2 - dz * dz;
-        if (!(rz >= 0.0))
-            continue;
-        for (int y = c0[1]; y <= c1[1]; y++) {
-            double dy = slab_gap(g, 1, y, blo[1], bhi[1]), rem = rz - dy * dy;
-            if (!(rem >= 0.0))
-                continue; /* the row's cells all lie beyond the reach */
-            /* only the cells of the row that the slices over it reach */
-            double w = sqrt(rem);
-            int x0 = cell_coord((blo[0] - w - g->lo[0]) / g->side, g->dim[0]);
-            int x1 = cell_coord((bhi[0] + w - g->lo[0]) / g->side, g->dim[0]);
-            size_t row = ((size_t)z * g->dim[1] + y) * g->dim[0];
-            uint32_t s0 = cell_start[row + x0], s1 = cell_start[row + x1 + 1];
-            if (s1 <= s0)
-                continue;
-            grow((void **)&ws->runs, &ws->runs_cap, 2 * nruns + 2, sizeof *ws->runs);
-            ws->runs[2 * nruns] = s0;
-            ws->runs[2 * nruns + 1] = s1;
-            nruns++;
-            *total += s1 - s0;
-        }
-    }
-    return nruns;
 }
 
 /* Node a before node b in the grid's sorted order (the counting sort is stable: by cell,
@@ -408,7 +301,10 @@ static void *lists_fill(void *arg)
     uint32_t maxc = 0;
     rc_lists_scratch *ws = j->ws;
     const lists_layer main_ly = {l->pos, l->aniso ? l->gsort : NULL, l->sorted, l->node_cap, 1},
-                      big_ly = {l->bpos, l->aniso ? l->bg : NULL, l->bsorted, l->big_cap, 0};
+                      big_ly[2] = {{l->big[0].pos, l->aniso ? l->big[0].g : NULL, l->big[0].sorted,
+                                    l->big[0].cap, 0},
+                                   {l->big[1].pos, l->aniso ? l->big[1].g : NULL, l->big[1].sorted,
+                                    l->big[1].cap, 0}};
     j->full = 0;
     j->stopped = 0;
     for (uint32_t m = j->first; m < j->last;) {
@@ -425,7 +321,7 @@ static void *lists_fill(void *arg)
                    l->cell_of[l->sorted[m + gr.k]] == cell && pos_finite(l, m + gr.k))
                 gr.k++;
         }
-        double blo[3], bhi[3], reach = 0.0, reach_big = 0.0;
+        double blo[3], bhi[3], reach = 0.0, reach_big[2] = {0.0, 0.0};
         for (uint32_t t = 0; t < gr.k; t++) {
             uint32_t i = l->sorted[m + t];
             gr.i[t] = i;
@@ -451,24 +347,31 @@ static void *lists_fill(void *arg)
             /* every common j that may reach ball i lies within ball_i + rsmall, every big
              * one within ball_i + rmax (a hair more: the float test has a slack); NaN radii
              * are skipped here (their test fails) */
-            double ri = ((double)j->ball[i] + j->rsmall) * (1.0 + 1e-4),
-                   rb = ((double)j->ball[i] + j->rmax) * (1.0 + 1e-4);
+            double ri = ((double)j->ball[i] + j->rsmall) * (1.0 + 1e-4);
             reach = ri > reach ? ri : reach;
-            reach_big = rb > reach_big ? rb : reach_big;
+            for (int b = 0; b < 2; b++) {
+                double rb = ((double)j->ball[i] + j->rb[b]) * (1.0 + 1e-4);
+                reach_big[b] = rb > reach_big[b] ? rb : reach_big[b];
+            }
         }
-        size_t total, nruns = window_runs(j->g, l->cell_start, blo, bhi, reach, ws, &total);
+        size_t total, nruns = window_runs(j->g, l->cell_start, blo, bhi, reach, ws, 0, &total);
         size_t stride = total + RC_LISTS_ROOM;
         grow((void **)&ws->lists, &ws->lists_cap, gr.k * stride, sizeof *ws->lists);
         uint32_t hits[RC_LISTS_GROUP] = {0}, bhits[RC_LISTS_GROUP] = {0};
         group_scan(&main_ly, &gr, ws->runs, nruns, ws->lists, stride, hits, j->rr_uniform,
                    j->rsmall);
         size_t bstride = 0;
-        if (l->big_n) {
-            size_t btotal,
-                bruns = window_runs(j->gb, l->bcell_start, blo, bhi, reach_big, ws, &btotal);
-            bstride = btotal + RC_LISTS_ROOM;
+        if (l->big_n) { /* both layers' runs, then their hits into one list per node */
+            size_t bt[2] = {0, 0}, br[2] = {0, 0};
+            for (int b = 0; b < 2; b++)
+                if (l->big[b].n)
+                    br[b] = window_runs(j->gb + b, l->big[b].cell_start, blo, bhi, reach_big[b], ws,
+                                        br[0], &bt[b]);
+            bstride = bt[0] + bt[1] + RC_LISTS_ROOM;
             grow((void **)&ws->big, &ws->big_cap, gr.k * bstride, sizeof *ws->big);
-            group_scan(&big_ly, &gr, ws->runs, bruns, ws->big, bstride, bhits, 0.0f, INFINITY);
+            for (int b = 0; b < 2; b++)
+                group_scan(&big_ly[b], &gr, ws->runs + 2 * (b ? br[0] : 0), br[b], ws->big, bstride,
+                           bhits, 0.0f, INFINITY);
         }
         for (uint32_t t = 0; t < gr.k; t++) {
             uint32_t i = gr.i[t], c = hits[t] + bhits[t] + 1;
@@ -508,106 +411,6 @@ full:
     j->full = 1;
     j->end = j->begin;
     return NULL;
-}
-
-/* Counting sort of the nodes into the grid's cells: cell_start, sorted, pos. */
-static void lists_sort(rc_lists *l, const core_node *nodes, uint32_t n, const lists_grid *g)
-{
-    size_t ncell = (size_t)g->dim[0] * g->dim[1] * g->dim[2];
-    grow((void **)&l->cell_start, &l->cell_cap, ncell + 1, sizeof *l->cell_start);
-    memset(l->cell_start, 0, (ncell + 1) * sizeof *l->cell_start);
-    for (uint32_t i = 0; i < n; i++) {
-        size_t c = 0;
-        for (int k = 2; k >= 0; k--)
-            c = c * g->dim[k] +
-                cell_coord(((double)(&nodes[i].x)[k] - g->lo[k]) / g->side, g->dim[k]);
-        l->cell_of[i] = (uint32_t)c;
-        l->cell_start[c + 1]++;
-    }
-    for (size_t c = 0; c < ncell; c++)
-        l->cell_start[c + 1] += l->cell_start[c];
-    /* cell_start[c] is the start of cell c; placing advances it to the start of c + 1, so
-     * after the loop the array is shifted one left */
-    for (uint32_t i = 0; i < n; i++) {
-        uint32_t m = l->cell_start[l->cell_of[i]]++;
-        l->sorted[m] = i;
-        float *p = l->pos + m;
-        size_t st = l->node_cap;
-        p[0] = nodes[i].x;
-        p[st] = nodes[i].y;
-        p[2 * st] = nodes[i].z;
-        p[3 * st] = nodes[i].r;
-        for (int c = 0; l->aniso && c < 6; c++)
-            l->gsort[(size_t)c * st + m] = l->aniso_inv[6 * (size_t)i + c];
-    }
-    memmove(l->cell_start + 1, l->cell_start, ncell * sizeof *l->cell_start);
-    l->cell_start[0] = 0;
-}
-
-/* The nodes with R > rsmall, counting-sorted into their own grid gb (bounded like the
- * grid: at most 2 big_n + 8 cells): bpos, bg, bsorted, bcell_start. */
-static void lists_sort_big(rc_lists *l, const core_node *nodes, uint32_t n, float rsmall,
-                           float bmax, float rmax, lists_grid *gb)
-{
-    uint32_t nb = 0;
-    double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
-    for (uint32_t i = 0; i < n; i++) {
-        if (!(nodes[i].r > rsmall))
-            continue;
-        for (int k = 0; k < 3; k++) {
-            double v = (&nodes[i].x)[k];
-            lo[k] = nb == 0 || v < lo[k] ? v : lo[k];
-            hi[k] = nb == 0 || v > hi[k] ? v : hi[k];
-        }
-        nb++;
-    }
-    l->big_n = nb;
-    if (!nb)
-        return;
-    if (l->big_cap < nb) {
-        l->big_cap = nb;
-        l->bsorted = xrealloc_array(l->bsorted, nb, sizeof *l->bsorted);
-        l->bpos = xrealloc_array(l->bpos, (size_t)nb * 4, sizeof *l->bpos);
-        l->bg = xrealloc_array(l->bg, (size_t)nb * 6, sizeof *l->bg);
-    }
-    grid_choose(gb, lo, hi, (double)bmax + rmax, nb);
-    size_t ncell = (size_t)gb->dim[0] * gb->dim[1] * gb->dim[2], st = l->big_cap;
-    grow((void **)&l->bcell_start, &l->bcell_cap, ncell + 1, sizeof *l->bcell_start);
-    memset(l->bcell_start, 0, (ncell + 1) * sizeof *l->bcell_start);
-    /* the big ones are few: their cells are computed twice rather than kept */
-#define RC_BIG_CELL(i, c)                                                                          \
-    do {                                                                                           \
-        c = 0;                                                                                     \
-        for (int k_ = 2; k_ >= 0; k_--)                                                            \
-            c = c * gb->dim[k_] +                                                                  \
-                cell_coord(((double)(&nodes[i].x)[k_] - gb->lo[k_]) / gb->side, gb->dim[k_]);      \
-    } while (0)
-    for (uint32_t i = 0; i < n; i++) {
-        size_t c;
-        if (!(nodes[i].r > rsmall))
-            continue;
-        RC_BIG_CELL(i, c);
-        l->bcell_start[c + 1]++;
-    }
-    for (size_t c = 0; c < ncell; c++)
-        l->bcell_start[c + 1] += l->bcell_start[c];
-    for (uint32_t i = 0; i < n; i++) {
-        size_t c;
-        if (!(nodes[i].r > rsmall))
-            continue;
-        RC_BIG_CELL(i, c);
-        uint32_t m = l->bcell_start[c]++;
-        l->bsorted[m] = i;
-        l->bpos[m] = nodes[i].x;
-        l->bpos[st + m] = nodes[i].y;
-        l->bpos[2 * st + m] = nodes[i].z;
-        l->bpos[3 * st + m] = nodes[i].r;
-        for (int k = 0; l->aniso && k < 6; k++)
-            l->bg[(size_t)k * st + m] = l->aniso_inv[6 * (size_t)i + k];
-    }
-#undef RC_BIG_CELL
-    memmove(l->bcell_start + 1, l->bcell_start, ncell * sizeof *l->bcell_start);
-    l->bcell_start[0] = 0;
 }
 
 int rc_lists_build_into(rc_lists *l, const core_node *nodes, const float *ball, uint32_t n,
@@ -655,10 +458,17 @@ int rc_lists_build_into(rc_lists *l, const core_node *nodes, const float *ball, 
     if (l->aniso && !l->gsort)
         l->gsort = xmalloc_array((size_t)l->node_cap * 6, sizeof *l->gsort);
     lists_sort(l, nodes, n, &g);
-    lists_grid gb;
-    l->big_n = 0;
-    if (rsmall < rmax)
-        lists_sort_big(l, nodes, n, rsmall, bmax, rmax, &gb);
+    /* two layers of big ones: R in (rsmall, rmid] and above */
+    lists_grid gb[2];
+    l->big_n = l->big[0].n = l->big[1].n = 0;
+    float rmid = rmax;
+    if (rsmall < rmax) {
+        rmid = lists_rmid(nodes, n, rsmall, rmax, bsmall);
+        lists_sort_big(l, nodes, n, rsmall, rmid, bmax, rmid, 0, &gb[0]);
+        if (rmid < rmax)
+            lists_sort_big(l, nodes, n, rmid, INFINITY, bmax, rmax, 1, &gb[1]);
+        l->big_n = l->big[0].n + l->big[1].n;
+    }
     if (!l->big_n)
         rsmall = rmax;
     double w1 = bc_clock_ms(CLOCK_MONOTONIC), c1 = bc_clock_ms(CLOCK_PROCESS_CPUTIME_ID);
@@ -670,8 +480,39 @@ int rc_lists_build_into(rc_lists *l, const core_node *nodes, const float *ball, 
     double share = l->share0 > 0.05 && l->share0 < 0.95 ? l->share0 : 0.5;
     size_t split = half < n ? (size_t)(share * (double)cap) : cap;
     lists_job jobs[2] = {
-        {l, ball, &g, &gb, rsmall, rmax, 0, half, dst, 0, split, 0, 0, 0, 0, &l->ws[0], rr_uniform},
-        {l, ball, &g, &gb, rsmall, rmax, half, n, dst, split, cap, split, 0, 0, 0, &l->ws[1],
+        {l,
+         ball,
+         &g,
+         gb,
+         rsmall,
+         {rmid, rmax},
+         0,
+         half,
+         dst,
+         0,
+         split,
+         0,
+         0,
+         0,
+         0,
+         &l->ws[0],
+         rr_uniform},
+        {l,
+         ball,
+         &g,
+         gb,
+         rsmall,
+         {rmid, rmax},
+         half,
+         n,
+         dst,
+         split,
+         cap,
+         split,
+         0,
+         0,
+         0,
+         &l->ws[1],
          rr_uniform},
     };
     pthread_t th;
@@ -792,10 +633,12 @@ void rc_lists_free(rc_lists *l)
     free(l->pos);
     free(l->gsort);
     free(l->cell_of);
-    free(l->bpos);
-    free(l->bg);
-    free(l->bsorted);
-    free(l->bcell_start);
+    for (int b = 0; b < 2; b++) {
+        free(l->big[b].pos);
+        free(l->big[b].g);
+        free(l->big[b].sorted);
+        free(l->big[b].cell_start);
+    }
     for (int t = 0; t < 2; t++) {
         free(l->ws[t].runs);
         free(l->ws[t].lists);

@@ -18,6 +18,15 @@ typedef struct rc_lists_scratch {
     size_t runs_cap, lists_cap, big_cap;
 } rc_lists_scratch;
 
+/* One layer of the nodes with the largest supports (rc_lists.c): cap x, y, z, R; G^-1 (6 x
+ * cap); node indices; cell starts. */
+typedef struct rc_lists_big {
+    float *pos, *g;
+    uint32_t *sorted, *cell_start;
+    uint32_t n, cap;
+    size_t cell_cap;
+} rc_lists_big;
+
 /* Per-node term lists: node i's terms are index[range[2i] .. range[2i] + range[2i+1]).
  * index is the lists' own storage (own) or, after rc_lists_build_into, the caller's buffer
  * (a mapped GL buffer: the lists are written where the shader reads them). The entries lie
@@ -38,12 +47,10 @@ typedef struct rc_lists {
     float *pos;           /* in cell order: node_cap x, then y, z and R */
     float *gsort;         /* with aniso, in cell order: node_cap each of G^-1's 6 entries */
     uint32_t *cell_of;
-    /* the few nodes with a support beyond the common ones' (rc_lists.c), in their own
-     * grid's order: big_cap x, y, z, R; G^-1 (6 x big_cap); node indices; cell starts */
-    float *bpos, *bg;
-    uint32_t *bsorted, *bcell_start;
-    uint32_t big_n, big_cap;
-    size_t bcell_cap;
+    /* the nodes with a support beyond the common ones' (rc_lists.c), in two layers by R,
+     * each in its own grid's order */
+    rc_lists_big big[2];
+    uint32_t big_n; /* in both */
     rc_lists_scratch ws[2];
     double share0; /* thread 0's share of the last build's entries (where thread 1 starts) */
     /* rc_set_stop's flag: a build that sees it non-zero stops (-ECANCELED, lists void) */

@@ -75,4 +75,41 @@ static inline float lists_rsmall(const core_node *nodes, const float *ball, uint
     return rs;
 }
 
+/* The big ones' own split: the largest R of their first layer, (rsmall, rmid], the rest
+ * in a second (rmax: one layer). Every node scans both, with ball + each layer's largest R;
+ * by the same count, with bs the common ball, a split at r costs mid (bs + r)^3 + top (bs +
+ * rmax)^3 against big (bs + rmax)^3; the least, where at most RC_LISTS_BIG_GAIN of one. */
+static inline float lists_rmid(const core_node *nodes, uint32_t n, float rsmall, float rmax,
+                               float bs)
+{
+    uint32_t hist[RC_LISTS_BINS] = {0}, big = 0;
+    double w = (double)rmax - rsmall;
+    if (!(w > 0.0) || !isfinite(w))
+        return rmax;
+    for (uint32_t i = 0; i < n; i++) {
+        float r = nodes[i].r;
+        if (!(r > rsmall))
+            continue;
+        int q = (int)(((double)r - rsmall) / w * RC_LISTS_BINS);
+        hist[q < RC_LISTS_BINS ? (q < 0 ? 0 : q) : RC_LISTS_BINS - 1]++;
+        big++;
+    }
+    double one = (double)big * pow((double)bs + rmax, 3.0), best = one;
+    float rm = rmax;
+    uint32_t below = 0;
+    for (int k = 1; k < RC_LISTS_BINS; k++) {
+        below += hist[k - 1];
+        if (!below || below == big)
+            continue;
+        double r = rsmall + w * k / RC_LISTS_BINS;
+        double c =
+            (double)below * pow(bs + r, 3.0) + (double)(big - below) * pow((double)bs + rmax, 3.0);
+        if (c < best) {
+            best = c;
+            rm = (float)r;
+        }
+    }
+    return best <= RC_LISTS_BIG_GAIN * one && rm > rsmall ? rm : rmax;
+}
+
 #endif

@@ -1,0 +1,226 @@
+/* rc_lists_grid.h: the lists' grids (rc_lists.c): choosing a grid, the counting sorts of the
+ * nodes into it and of the big ones into theirs, and the runs of cells a group's window scans;
+ * static for that file alone. Not an API: included by rc_lists.c only, after rc_lists.h. */
+#ifndef BLOBCAST_RC_LISTS_GRID_H
+#define BLOBCAST_RC_LISTS_GRID_H
+
+#include "rc_lists.h"
+#include "xalloc.h"
+
+#include <math.h>
+#include <stdint.h>
+#include <string.h>
+
+/* At most this many grid cells per axis. */
+#define RC_LISTS_DIM_MAX 1024
+
+/* Grows *p (elements of size sz, capacity *cap) to hold at least need; keeps the contents. */
+static void grow(void **p, size_t *cap, size_t need, size_t sz)
+{
+    if (need <= *cap)
+        return;
+    size_t c = *cap ? *cap : 1024;
+    while (c < need)
+        c *= 2;
+    *p = xrealloc_array(*p, c, sz);
+    *cap = c;
+}
+
+/* The grid: cell side, origin and cells per axis. */
+typedef struct lists_grid {
+    double lo[3], side;
+    int dim[3];
+} lists_grid;
+
+/* Cell coordinate of q (in cells from the origin), clamped to [0, dim - 1]; NaN gives 0. */
+static inline int cell_coord(double q, int dim)
+{
+    if (!(q >= 0.0))
+        return 0;
+    return q >= dim ? dim - 1 : (int)q;
+}
+
+/* Chooses the grid for n nodes within [lo, hi] and a reach h: side h / 2, grown until the
+ * cells number at most 2n + 8 (bounded: 48 growths, then one cell). */
+static void grid_choose(lists_grid *g, const double lo[3], const double hi[3], double h, uint32_t n)
+{
+    double side = 0.5 * h, limit = 2.0 * n + 8.0;
+    for (int k = 0; k < 3; k++)
+        g->lo[k] = isfinite(lo[k]) ? lo[k] : 0.0;
+    for (int it = 0;; it++) {
+        double cells = 1.0;
+        for (int k = 0; k < 3; k++) {
+            double q = side > 0.0 ? (hi[k] - g->lo[k]) / side : 0.0;
+            /* !(q < max) also catches NaN and inf extents */
+            g->dim[k] = !(q < RC_LISTS_DIM_MAX - 1) ? RC_LISTS_DIM_MAX : (q > 0.0 ? (int)q + 1 : 1);
+            cells *= g->dim[k];
+        }
+        if (cells <= limit)
+            break;
+        if (it == 48 || !(side > 0.0) || !isfinite(side)) {
+            g->dim[0] = g->dim[1] = g->dim[2] = 1;
+            break;
+        }
+        side *= it < 8 ? 1.26 : 2.0;
+    }
+    g->side = side > 0.0 && isfinite(side) ? side : 1.0;
+}
+
+/* Distance from the interval [vlo, vhi] to the slab of cell c along axis k, 0 where they
+ * meet; the first and last cells reach to infinity (they hold the clamped nodes beyond the
+ * grid). NaN gives 0. */
+static inline double slab_gap(const lists_grid *g, int k, int c, double vlo, double vhi)
+{
+    double a = g->lo[k] + c * g->side, b = a + g->side;
+    if (c > 0 && vhi < a)
+        return a - vhi;
+    if (c < g->dim[k] - 1 && vlo > b)
+        return vlo - b;
+    return 0.0;
+}
+
+/* The runs of grid g (cells cell_start) within reach of the box [blo, bhi] into ws->runs:
+ * the rows of cells in the reach, each cut to the part that the slices over it reach.
+ * from run `first` on. Returns their number; *total gets their candidates. */
+static size_t window_runs(const lists_grid *g, const uint32_t *cell_start, const double blo[3],
+                          const double bhi[3], double reach, rc_lists_scratch *ws, size_t first,
+                          size_t *total)
+{
+    int c0[3], c1[3];
+    for (int k = 0; k < 3; k++) {
+        c0[k] = cell_coord((blo[k] - reach - g->lo[k]) / g->side, g->dim[k]);
+        c1[k] = cell_coord((bhi[k] + reach - g->lo[k]) / g->side, g->dim[k]);
+    }
+    const double r2 = reach * reach;
+    size_t nruns = 0;
+    *total = 0;
+    for (int z = c0[2]; z <= c1[2]; z++) {
+        double dz = slab_gap(g, 2, z, blo[2], bhi[2]), rz = r2 - dz * dz;
+        if (!(rz >= 0.0))
+            continue;
+        for (int y = c0[1]; y <= c1[1]; y++) {
+            double dy = slab_gap(g, 1, y, blo[1], bhi[1]), rem = rz - dy * dy;
+            if (!(rem >= 0.0))
+                continue; /* the row's cells all lie beyond the reach */
+            /* only the cells of the row that the slices over it reach */
+            double w = sqrt(rem);
+            int x0 = cell_coord((blo[0] - w - g->lo[0]) / g->side, g->dim[0]);
+            int x1 = cell_coord((bhi[0] + w - g->lo[0]) / g->side, g->dim[0]);
+            size_t row = ((size_t)z * g->dim[1] + y) * g->dim[0];
+            uint32_t s0 = cell_start[row + x0], s1 = cell_start[row + x1 + 1];
+            if (s1 <= s0)
+                continue;
+            grow((void **)&ws->runs, &ws->runs_cap, 2 * (first + nruns) + 2, sizeof *ws->runs);
+            ws->runs[2 * (first + nruns)] = s0;
+            ws->runs[2 * (first + nruns) + 1] = s1;
+            nruns++;
+            *total += s1 - s0;
+        }
+    }
+    return nruns;
+}
+
+/* Counting sort of the nodes into the grid's cells: cell_start, sorted, pos. */
+static void lists_sort(rc_lists *l, const core_node *nodes, uint32_t n, const lists_grid *g)
+{
+    size_t ncell = (size_t)g->dim[0] * g->dim[1] * g->dim[2];
+    grow((void **)&l->cell_start, &l->cell_cap, ncell + 1, sizeof *l->cell_start);
+    memset(l->cell_start, 0, (ncell + 1) * sizeof *l->cell_start);
+    for (uint32_t i = 0; i < n; i++) {
+        size_t c = 0;
+        for (int k = 2; k >= 0; k--)
+            c = c * g->dim[k] +
+                cell_coord(((double)(&nodes[i].x)[k] - g->lo[k]) / g->side, g->dim[k]);
+        l->cell_of[i] = (uint32_t)c;
+        l->cell_start[c + 1]++;
+    }
+    for (size_t c = 0; c < ncell; c++)
+        l->cell_start[c + 1] += l->cell_start[c];
+    /* cell_start[c] is the start of cell c; placing advances it to the start of c + 1, so
+     * after the loop the array is shifted one left */
+    for (uint32_t i = 0; i < n; i++) {
+        uint32_t m = l->cell_start[l->cell_of[i]]++;
+        l->sorted[m] = i;
+        float *p = l->pos + m;
+        size_t st = l->node_cap;
+        p[0] = nodes[i].x;
+        p[st] = nodes[i].y;
+        p[2 * st] = nodes[i].z;
+        p[3 * st] = nodes[i].r;
+        for (int c = 0; l->aniso && c < 6; c++)
+            l->gsort[(size_t)c * st + m] = l->aniso_inv[6 * (size_t)i + c];
+    }
+    memmove(l->cell_start + 1, l->cell_start, ncell * sizeof *l->cell_start);
+    l->cell_start[0] = 0;
+}
+
+/* The nodes with rlo < R <= rhi, counting-sorted into layer b's own grid gb (bounded like
+ * the grid: at most 2 n_b + 8 cells, side (bmax + its largest R) / 2): big[b]. */
+static void lists_sort_big(rc_lists *l, const core_node *nodes, uint32_t n, float rlo, float rhi,
+                           float bmax, float rtop, int b, lists_grid *gb)
+{
+    rc_lists_big *L = &l->big[b];
+    uint32_t nb = 0;
+    double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+#define RC_BIG_IN(i) (nodes[i].r > rlo && !(nodes[i].r > rhi))
+    for (uint32_t i = 0; i < n; i++) {
+        if (!RC_BIG_IN(i))
+            continue;
+        for (int k = 0; k < 3; k++) {
+            double v = (&nodes[i].x)[k];
+            lo[k] = nb == 0 || v < lo[k] ? v : lo[k];
+            hi[k] = nb == 0 || v > hi[k] ? v : hi[k];
+        }
+        nb++;
+    }
+    L->n = nb;
+    if (!nb)
+        return;
+    if (L->cap < nb) {
+        L->cap = nb;
+        L->sorted = xrealloc_array(L->sorted, nb, sizeof *L->sorted);
+        L->pos = xrealloc_array(L->pos, (size_t)nb * 4, sizeof *L->pos);
+        L->g = xrealloc_array(L->g, (size_t)nb * 6, sizeof *L->g);
+    }
+    grid_choose(gb, lo, hi, (double)bmax + rtop, nb);
+    size_t ncell = (size_t)gb->dim[0] * gb->dim[1] * gb->dim[2], st = L->cap;
+    grow((void **)&L->cell_start, &L->cell_cap, ncell + 1, sizeof *L->cell_start);
+    memset(L->cell_start, 0, (ncell + 1) * sizeof *L->cell_start);
+    /* the big ones are few: their cells are computed twice rather than kept */
+#define RC_BIG_CELL(i, c)                                                                          \
+    do {                                                                                           \
+        c = 0;                                                                                     \
+        for (int k_ = 2; k_ >= 0; k_--)                                                            \
+            c = c * gb->dim[k_] +                                                                  \
+                cell_coord(((double)(&nodes[i].x)[k_] - gb->lo[k_]) / gb->side, gb->dim[k_]);      \
+    } while (0)
+    for (uint32_t i = 0; i < n; i++) {
+        size_t c;
+        if (!RC_BIG_IN(i))
+            continue;
+        RC_BIG_CELL(i, c);
+        L->cell_start[c + 1]++;
+    }
+    for (size_t c = 0; c < ncell; c++)
+        L->cell_start[c + 1] += L->cell_start[c];
+    for (uint32_t i = 0; i < n; i++) {
+        size_t c;
+        if (!RC_BIG_IN(i))
+            continue;
+        RC_BIG_CELL(i, c);
+        uint32_t m = L->cell_start[c]++;
+        L->sorted[m] = i;
+        L->pos[m] = nodes[i].x;
+        L->pos[st + m] = nodes[i].y;
+        L->pos[2 * st + m] = nodes[i].z;
+        L->pos[3 * st + m] = nodes[i].r;
+        for (int k = 0; l->aniso && k < 6; k++)
+            L->g[(size_t)k * st + m] = l->aniso_inv[6 * (size_t)i + k];
+    }
+#undef RC_BIG_CELL
+#undef RC_BIG_IN
+    memmove(L->cell_start + 1, L->cell_start, ncell * sizeof *L->cell_start);
+    L->cell_start[0] = 0;
+}
+
+#endif
