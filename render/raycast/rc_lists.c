@@ -18,13 +18,13 @@
  * supports touch the ball, the only ones that matter.
  *
  * The reach follows the supports. The nodes with the largest R (at most n / 8, chosen by a
- * count of the candidates the scans test: rc_lists_big.h) go to a second grid, and the grid's
- * scan reaches only ball + the others' largest R (rsmall; the big ones masked out by their R),
- * the second grid's ball + max R. Every j is found once, by the first scan if R_j <= rsmall,
- * else by the second, whose hits are sorted into the grid's order (by cell, then index; the
- * counting sort is stable) and merged: each list is the one a single window of ball + max R
- * over the same grid gives. The grid's cells follow the common reach, so the lists' order (not
- * their entries) depends on the split (docs/raycast-aniso.md, "The 1M fill").
+ * count of the candidates the scans test: rc_lists_big.h) go to two more grids (R up to rmid,
+ * and beyond), and the grid's scan reaches only ball + the others' largest R (rsmall; the big
+ * ones masked out by their R), each big layer's ball + its largest R. Every j is found once,
+ * by the scan of its layer; the big layers' hits are sorted into the grid's order (by cell,
+ * then index; the counting sort is stable) and merged: each list is the one a single window
+ * of ball + max R over the same grid gives. The grid's cells follow the common reach, so the lists'
+ * order (not their entries) depends on the split (docs/raycast-aniso.md, "The 1M fill").
  *
  * The ellipsoids' test is skipped where it would keep j: where the sphere inside node i's
  * region (r_i times a lower bound of G_i^-1's least eigenvalue, sym_inner) and the one inside
