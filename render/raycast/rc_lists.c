@@ -194,8 +194,9 @@ group_scan_impl(const lists_layer *ly, const lists_group *gr, const uint32_t *ru
                     uint32_t self = gr->m + t - q; /* wraps when the node lies before q */
                     keep = live & (__mmask16) ~(self < 16 ? 1u << self : 0u);
                 } else {
-                    keep =
-                        _mm512_mask_cmpneq_epi32_mask(live, idx, _mm512_set1_epi32((int)gr->i[t]));
+                    /* a big layer holds places in the grid's order (rc_lists_big) */
+                    keep = _mm512_mask_cmpneq_epi32_mask(live, idx,
+                                                         _mm512_set1_epi32((int)(gr->m + t)));
                 }
                 __mmask16 hit = _mm512_mask_cmp_ps_mask(keep, d2, rr2, _CMP_LT_OQ);
                 if (ga && gr->an[t] && hit) {
@@ -220,7 +221,7 @@ group_scan_impl(const lists_layer *ly, const lists_group *gr, const uint32_t *ru
                 float rr = (gr->b[t] + pr[q]) * 1.00001f;
                 o[t * stride + cnt[t]] = ly->sorted[q];
                 /* branch-free compaction; the node itself is written first by the caller */
-                int self = ly->own ? q == gr->m + t : ly->sorted[q] == gr->i[t];
+                int self = ly->own ? q == gr->m + t : ly->sorted[q] == gr->m + t;
                 int hit = (ex * ex + ey * ey + ez * ez < rr * rr) & !self & small;
                 if (hit && ga && gr->an[t]) {
                     float hj[6];
@@ -270,13 +271,6 @@ static int pos_finite(const rc_lists *l, uint32_t m)
 {
     return isfinite(l->pos[m]) && isfinite(l->pos[l->node_cap + m]) &&
            isfinite(l->pos[2 * l->node_cap + m]);
-}
-
-/* Node a before node b in the grid's sorted order (the counting sort is stable: by cell,
- * then by index). */
-static inline int sorted_before(const uint32_t *cell_of, uint32_t a, uint32_t b)
-{
-    return cell_of[a] < cell_of[b] || (cell_of[a] == cell_of[b] && a < b);
 }
 
 /* The lists of the nodes sorted[first .. last), written from out[begin] on; ranges hold
@@ -383,19 +377,20 @@ static void *lists_fill(void *arg)
             if (!bhits[t]) {
                 memcpy(out + cnt + 1, a, hits[t] * sizeof *out);
             } else {
-                /* the few big ones in the grid's order (insertion), then merged */
+                /* the big ones' places in the grid's order (by cell, then index: the
+                 * counting sort is stable), sorted (insertion), then merged */
                 uint32_t *b = ws->big + t * bstride, nb = bhits[t];
                 for (uint32_t u = 1; u < nb; u++) {
                     uint32_t v = b[u], w = u;
-                    for (; w > 0 && sorted_before(l->cell_of, v, b[w - 1]); w--)
+                    for (; w > 0 && v < b[w - 1]; w--)
                         b[w] = b[w - 1];
                     b[w] = v;
                 }
                 uint32_t *o = out + cnt + 1, ua = 0, ub = 0;
                 while (ua < hits[t] || ub < nb)
-                    *o++ = ub == nb || (ua < hits[t] && sorted_before(l->cell_of, a[ua], b[ub]))
+                    *o++ = ub == nb || (ua < hits[t] && l->pos_of[a[ua]] < b[ub])
                                ? a[ua++]
-                               : b[ub++];
+                               : l->sorted[b[ub++]];
             }
             range[2 * i] = (uint32_t)cnt;
             range[2 * i + 1] = c;
@@ -451,6 +446,7 @@ int rc_lists_build_into(rc_lists *l, const core_node *nodes, const float *ball, 
         l->node_cap = n;
         l->sorted = xrealloc_array(l->sorted, n, sizeof *l->sorted);
         l->cell_of = xrealloc_array(l->cell_of, n, sizeof *l->cell_of);
+        l->pos_of = xrealloc_array(l->pos_of, n, sizeof *l->pos_of);
         l->pos = xrealloc_array(l->pos, (size_t)n * 4, sizeof *l->pos);
         free(l->gsort);
         l->gsort = NULL;
@@ -633,6 +629,7 @@ void rc_lists_free(rc_lists *l)
     free(l->pos);
     free(l->gsort);
     free(l->cell_of);
+    free(l->pos_of);
     for (int b = 0; b < 2; b++) {
         free(l->big[b].pos);
         free(l->big[b].g);

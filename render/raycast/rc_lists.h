@@ -19,7 +19,7 @@ typedef struct rc_lists_scratch {
 } rc_lists_scratch;
 
 /* One layer of the nodes with the largest supports (rc_lists.c): cap x, y, z, R; G^-1 (6 x
- * cap); node indices; cell starts. */
+ * cap); their places in the common grid's order (pos_of, not node indices); cell starts. */
 typedef struct rc_lists_big {
     float *pos, *g;
     uint32_t *sorted, *cell_start;
@@ -47,6 +47,7 @@ typedef struct rc_lists {
     float *pos;           /* in cell order: node_cap x, then y, z and R */
     float *gsort;         /* with aniso, in cell order: node_cap each of G^-1's 6 entries */
     uint32_t *cell_of;
+    uint32_t *pos_of; /* each node's place in that order (the big layers hold these) */
     /* the nodes with a support beyond the common ones' (rc_lists.c), in two layers by R,
      * each in its own grid's order */
     rc_lists_big big[2];

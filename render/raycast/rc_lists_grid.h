@@ -141,6 +141,7 @@ static void lists_sort(rc_lists *l, const core_node *nodes, uint32_t n, const li
     for (uint32_t i = 0; i < n; i++) {
         uint32_t m = l->cell_start[l->cell_of[i]]++;
         l->sorted[m] = i;
+        l->pos_of[i] = m;
         float *p = l->pos + m;
         size_t st = l->node_cap;
         p[0] = nodes[i].x;
@@ -209,7 +210,7 @@ static void lists_sort_big(rc_lists *l, const core_node *nodes, uint32_t n, floa
             continue;
         RC_BIG_CELL(i, c);
         uint32_t m = L->cell_start[c]++;
-        L->sorted[m] = i;
+        L->sorted[m] = l->pos_of[i]; /* its place in the grid's order: the merge's key */
         L->pos[m] = nodes[i].x;
         L->pos[st + m] = nodes[i].y;
         L->pos[2 * st + m] = nodes[i].z;
