@@ -4,7 +4,8 @@
  * reaches that ball: |p_j - p_i| < b_i + R_j. A counting sort puts the nodes into a uniform
  * grid; since the cells of one grid row are consecutive in the sorted order, every row of a
  * scan is one contiguous run of nodes (positions copied in that order, so the run is read
- * sequentially). The cell side is (max b + max R) / 2. The nodes are taken in groups of up to
+ * sequentially). The cell side is (b + R) / 2 of the common nodes (below: their largest ball
+ * and R; the frame's largest when all are common). The nodes are taken in groups of up to
  * RC_LISTS_GROUP of one cell: the rows within the group's largest reach of the group's bounding
  * box are found once (each row cut to the part the slices over it reach), and each block of 16
  * candidates is loaded once and tested against every node of the group. That is ~2x cheaper
@@ -16,17 +17,18 @@
  * are a truncation of the exact ones, which for k below the list length are the k nearest whose
  * supports touch the ball, the only ones that matter.
  *
- * The reach follows the supports. A frame's few largest R (at most about n / 256, from a
- * histogram of R: rc_lists_big.h; the simulator's sparse nodes have kernels scaled up to ~2.5x
- * the common R) go to a second grid of their own, and the grid's scan reaches only ball + the
- * others' largest R (rsmall; the big ones masked out by their R), the second grid's ball + max
- * R. Every j of the exact list is found once: by the first scan if R_j <= rsmall, else by the
- * second. The second's hits are sorted into the first's order (the grid's: by cell, then index;
- * the counting sort is stable) and merged, so each list is, entry for entry, the one a single
- * window of ball + max R gives (the grid is the same). On the simulator's 10k dam-break frames
- * it cuts the candidates ~19 % but the fill only 1-4 % (the hits and the ellipsoids' tests,
- * half of the fill there, stay); on bench/million.sh's 1M frames (R <= 0.0124 for all but
- * ~820 nodes, max R 0.024) the fill is 43 % faster (docs/raycast-aniso.md).
+ * The reach follows the supports. The nodes with the largest R (at most n / 8, chosen by a
+ * count of the candidates the scans test: rc_lists_big.h) go to two more grids (R up to rmid,
+ * and beyond), and the grid's scan reaches only ball + the others' largest R (rsmall; the big
+ * ones masked out by their R), each big layer's ball + its largest R. Every j is found once,
+ * by the scan of its layer; the big layers' hits are sorted into the grid's order (by cell,
+ * then index; the counting sort is stable) and merged: each list is the one a single window
+ * of ball + max R over the same grid gives. The grid's cells follow the common reach, so the lists'
+ * order (not their entries) depends on the split (docs/raycast-aniso.md, "The 1M fill").
+ *
+ * The ellipsoids' test is skipped where it would keep j: where the sphere inside node i's
+ * region (r_i times a lower bound of G_i^-1's least eigenvalue, sym_inner) and the one inside
+ * j's support overlap. A block runs it only for a hit beyond that, or-ed with those within.
  *
  * Bounded work for any input. The grid has at most ~2n + 8 cells: the side grows (a bounded
  * number of times) until it fits, and a side that cannot make it fit (non-finite extents or
@@ -48,6 +50,7 @@
 #include "rc_lists.h"
 #include "rc_lists_aniso.h"
 #include "rc_lists_big.h"
+#include "rc_lists_grid.h"
 
 #include "bc_assert.h"
 #include "bc_clock.h"
@@ -68,9 +71,6 @@
 #define RC_LISTS_ROOM 16
 /* Nodes of one cell whose lists are built together (lists_fill). */
 #define RC_LISTS_GROUP 8
-/* At most this many grid cells per axis. */
-#define RC_LISTS_DIM_MAX 1024
-
 void rc_ball_radii(const core_nodeset *s, float *ball)
 {
     /* the radius depends on the node's R and strength only (and the scene's T and field):
@@ -89,18 +89,6 @@ void rc_ball_radii(const core_nodeset *s, float *ball)
         }
         ball[i] = b;
     }
-}
-
-/* Grows *p (elements of size sz, capacity *cap) to hold at least need; keeps the contents. */
-static void grow(void **p, size_t *cap, size_t need, size_t sz)
-{
-    if (need <= *cap)
-        return;
-    size_t c = *cap ? *cap : 1024;
-    while (c < need)
-        c *= 2;
-    *p = xrealloc_array(*p, c, sz);
-    *cap = c;
 }
 
 /* Appends v to the lists' own storage (index must be own: knn lists, brute-force entry). */
@@ -123,59 +111,6 @@ static void lists_reset(rc_lists *l, uint32_t n)
     l->max_count = 0;
 }
 
-/* The grid: cell side, origin and cells per axis. */
-typedef struct lists_grid {
-    double lo[3], side;
-    int dim[3];
-} lists_grid;
-
-/* Cell coordinate of q (in cells from the origin), clamped to [0, dim - 1]; NaN gives 0. */
-static inline int cell_coord(double q, int dim)
-{
-    if (!(q >= 0.0))
-        return 0;
-    return q >= dim ? dim - 1 : (int)q;
-}
-
-/* Chooses the grid for n nodes within [lo, hi] and a reach h: side h / 2, grown until the
- * cells number at most 2n + 8 (bounded: 48 growths, then one cell). */
-static void grid_choose(lists_grid *g, const double lo[3], const double hi[3], double h, uint32_t n)
-{
-    double side = 0.5 * h, limit = 2.0 * n + 8.0;
-    for (int k = 0; k < 3; k++)
-        g->lo[k] = isfinite(lo[k]) ? lo[k] : 0.0;
-    for (int it = 0;; it++) {
-        double cells = 1.0;
-        for (int k = 0; k < 3; k++) {
-            double q = side > 0.0 ? (hi[k] - g->lo[k]) / side : 0.0;
-            /* !(q < max) also catches NaN and inf extents */
-            g->dim[k] = !(q < RC_LISTS_DIM_MAX - 1) ? RC_LISTS_DIM_MAX : (q > 0.0 ? (int)q + 1 : 1);
-            cells *= g->dim[k];
-        }
-        if (cells <= limit)
-            break;
-        if (it == 48 || !(side > 0.0) || !isfinite(side)) {
-            g->dim[0] = g->dim[1] = g->dim[2] = 1;
-            break;
-        }
-        side *= it < 8 ? 1.26 : 2.0;
-    }
-    g->side = side > 0.0 && isfinite(side) ? side : 1.0;
-}
-
-/* Distance from the interval [vlo, vhi] to the slab of cell c along axis k, 0 where they
- * meet; the first and last cells reach to infinity (they hold the clamped nodes beyond the
- * grid). NaN gives 0. */
-static inline double slab_gap(const lists_grid *g, int k, int c, double vlo, double vhi)
-{
-    double a = g->lo[k] + c * g->side, b = a + g->side;
-    if (c > 0 && vhi < a)
-        return a - vhi;
-    if (c < g->dim[k] - 1 && vlo > b)
-        return vlo - b;
-    return 0.0;
-}
-
 /* One group of up to RC_LISTS_GROUP nodes of one cell, sorted positions m .. m + k: their
  * centres and ball radii. */
 typedef struct lists_group {
@@ -184,6 +119,7 @@ typedef struct lists_group {
     /* with kernel matrices: G^-1 and the region's radius (rc_lists.h) of each node, and
      * whether its list gets the ellipsoids' test */
     float h[RC_LISTS_GROUP][6], r[RC_LISTS_GROUP];
+    float in[RC_LISTS_GROUP]; /* r sym_inner(h): a sphere inside the region, or <= 0 */
     int an[RC_LISTS_GROUP];
     uint32_t i[RC_LISTS_GROUP]; /* node indices */
 } lists_group;
@@ -232,11 +168,14 @@ group_scan_impl(const lists_layer *ly, const lists_group *gr, const uint32_t *ru
             const __m512i idx = _mm512_maskz_loadu_epi32(live, ly->sorted + q);
             if (!uniform) /* one R for all: no big ones */
                 live = _mm512_mask_cmp_ps_mask(live, rj, rm, _CMP_LE_OQ);
-            __m512 hj[6], qj[6];
+            __m512 hj[6], qj[6], inj = _mm512_setzero_ps();
             for (int c = 0; ga && c < 6; c++)
                 hj[c] = _mm512_maskz_loadu_ps(live, ga + (size_t)c * ly->cap + q);
-            if (ga)
+            if (ga) {
                 aniso_square16(hj, qj); /* G_j^-2: the same for every node of the group */
+                /* a sphere inside each support (radius NaN or < 0 where there is none) */
+                inj = _mm512_max_ps(aniso_inner16(hj), _mm512_setzero_ps());
+            }
             for (uint32_t t = 0; t < k; t++) {
                 __m512 ex = _mm512_sub_ps(x, _mm512_set1_ps(gr->a[t][0]));
                 __m512 ey = _mm512_sub_ps(y, _mm512_set1_ps(gr->a[t][1]));
@@ -255,12 +194,20 @@ group_scan_impl(const lists_layer *ly, const lists_group *gr, const uint32_t *ru
                     uint32_t self = gr->m + t - q; /* wraps when the node lies before q */
                     keep = live & (__mmask16) ~(self < 16 ? 1u << self : 0u);
                 } else {
-                    keep =
-                        _mm512_mask_cmpneq_epi32_mask(live, idx, _mm512_set1_epi32((int)gr->i[t]));
+                    /* a big layer holds places in the grid's order (rc_lists_big) */
+                    keep = _mm512_mask_cmpneq_epi32_mask(live, idx,
+                                                         _mm512_set1_epi32((int)(gr->m + t)));
                 }
                 __mmask16 hit = _mm512_mask_cmp_ps_mask(keep, d2, rr2, _CMP_LT_OQ);
-                if (ga && gr->an[t] && hit)
-                    hit = aniso_keep16(gr->a[t], gr->h[t], gr->r[t], hit, x, y, z, qj);
+                if (ga && gr->an[t] && hit) {
+                    /* the inner spheres meet (0.9999: rounding): the test would keep j */
+                    __m512 ss = _mm512_add_ps(_mm512_set1_ps(gr->in[t]), inj);
+                    __mmask16 meet = _mm512_mask_cmp_ps_mask(
+                        hit, d2, _mm512_mul_ps(_mm512_mul_ps(ss, ss), _mm512_set1_ps(0.9999f)),
+                        _CMP_LT_OQ);
+                    if (hit & ~meet)
+                        hit = meet | aniso_keep16(gr->a[t], gr->h[t], gr->r[t], hit, x, y, z, qj);
+                }
                 uint32_t *dst = o + t * stride + cnt[t];
                 _mm512_storeu_si512((void *)dst, _mm512_maskz_compress_epi32(hit, idx));
                 cnt[t] += (uint32_t)__builtin_popcount((unsigned)hit);
@@ -274,7 +221,7 @@ group_scan_impl(const lists_layer *ly, const lists_group *gr, const uint32_t *ru
                 float rr = (gr->b[t] + pr[q]) * 1.00001f;
                 o[t * stride + cnt[t]] = ly->sorted[q];
                 /* branch-free compaction; the node itself is written first by the caller */
-                int self = ly->own ? q == gr->m + t : ly->sorted[q] == gr->i[t];
+                int self = ly->own ? q == gr->m + t : ly->sorted[q] == gr->m + t;
                 int hit = (ex * ex + ey * ey + ez * ez < rr * rr) & !self & small;
                 if (hit && ga && gr->an[t]) {
                     float hj[6];
@@ -307,8 +254,8 @@ static void group_scan(const lists_layer *ly, const lists_group *gr, const uint3
 typedef struct lists_job {
     const rc_lists *l;
     const float *ball;
-    const lists_grid *g, *gb; /* the grid, and the big ones' grid (gb: with l->big_n > 0) */
-    float rsmall, rmax;       /* the common nodes' largest R, and every node's */
+    const lists_grid *g, *gb; /* the grid, and the big ones' two (gb[k]: l->big[k].n > 0) */
+    float rsmall, rb[2];      /* the common nodes' largest R, and each big layer's */
     uint32_t first, last;     /* positions in the sorted order */
     uint32_t *out;            /* the destination; this job writes out[begin .. limit) */
     size_t begin, limit;
@@ -324,53 +271,6 @@ static int pos_finite(const rc_lists *l, uint32_t m)
 {
     return isfinite(l->pos[m]) && isfinite(l->pos[l->node_cap + m]) &&
            isfinite(l->pos[2 * l->node_cap + m]);
-}
-
-/* The runs of grid g (cells cell_start) within reach of the box [blo, bhi] into ws->runs:
- * the rows of cells in the reach, each cut to the part that the slices over it reach.
- * Returns their number; *total gets their candidates. */
-static size_t window_runs(const lists_grid *g, const uint32_t *cell_start, const double blo[3],
-                          const double bhi[3], double reach, rc_lists_scratch *ws, size_t *total)
-{
-    int c0[3], c1[3];
-    for (int k = 0; k < 3; k++) {
-        c0[k] = cell_coord((blo[k] - reach - g->lo[k]) / g->side, g->dim[k]);
-        c1[k] = cell_coord((bhi[k] + reach - g->lo[k]) / g->side, g->dim[k]);
-    }
-    const double r2 = reach * reach;
-    size_t nruns = 0;
-    *total = 0;
-    for (int z = c0[2]; z <= c1[2]; z++) {
-        double dz = slab_gap(g, 2, z, blo[2], bhi[2]), rz = r2 - dz * dz;
-        if (!(rz >= 0.0))
-            continue;
-        for (int y = c0[1]; y <= c1[1]; y++) {
-            double dy = slab_gap(g, 1, y, blo[1], bhi[1]), rem = rz - dy * dy;
-            if (!(rem >= 0.0))
-                continue; /* the row's cells all lie beyond the reach */
-            /* only the cells of the row that the slices over it reach */
-            double w = sqrt(rem);
-            int x0 = cell_coord((blo[0] - w - g->lo[0]) / g->side, g->dim[0]);
-            int x1 = cell_coord((bhi[0] + w - g->lo[0]) / g->side, g->dim[0]);
-            size_t row = ((size_t)z * g->dim[1] + y) * g->dim[0];
-            uint32_t s0 = cell_start[row + x0], s1 = cell_start[row + x1 + 1];
-            if (s1 <= s0)
-                continue;
-            grow((void **)&ws->runs, &ws->runs_cap, 2 * nruns + 2, sizeof *ws->runs);
-            ws->runs[2 * nruns] = s0;
-            ws->runs[2 * nruns + 1] = s1;
-            nruns++;
-            *total += s1 - s0;
-        }
-    }
-    return nruns;
-}
-
-/* Node a before node b in the grid's sorted order (the counting sort is stable: by cell,
- * then by index). */
-static inline int sorted_before(const uint32_t *cell_of, uint32_t a, uint32_t b)
-{
-    return cell_of[a] < cell_of[b] || (cell_of[a] == cell_of[b] && a < b);
 }
 
 /* The lists of the nodes sorted[first .. last), written from out[begin] on; ranges hold
@@ -395,7 +295,10 @@ static void *lists_fill(void *arg)
     uint32_t maxc = 0;
     rc_lists_scratch *ws = j->ws;
     const lists_layer main_ly = {l->pos, l->aniso ? l->gsort : NULL, l->sorted, l->node_cap, 1},
-                      big_ly = {l->bpos, l->aniso ? l->bg : NULL, l->bsorted, l->big_cap, 0};
+                      big_ly[2] = {{l->big[0].pos, l->aniso ? l->big[0].g : NULL, l->big[0].sorted,
+                                    l->big[0].cap, 0},
+                                   {l->big[1].pos, l->aniso ? l->big[1].g : NULL, l->big[1].sorted,
+                                    l->big[1].cap, 0}};
     j->full = 0;
     j->stopped = 0;
     for (uint32_t m = j->first; m < j->last;) {
@@ -412,7 +315,7 @@ static void *lists_fill(void *arg)
                    l->cell_of[l->sorted[m + gr.k]] == cell && pos_finite(l, m + gr.k))
                 gr.k++;
         }
-        double blo[3], bhi[3], reach = 0.0, reach_big = 0.0;
+        double blo[3], bhi[3], reach = 0.0, reach_big[2] = {0.0, 0.0};
         for (uint32_t t = 0; t < gr.k; t++) {
             uint32_t i = l->sorted[m + t];
             gr.i[t] = i;
@@ -432,28 +335,37 @@ static void *lists_fill(void *arg)
                 }
                 gr.r[t] = l->region[i];
                 gr.an[t] = ok;
+                float in = gr.r[t] * sym_inner(gr.h[t]);
+                gr.in[t] = ok && in > 0.0f ? in : 0.0f; /* NaN, < 0: no sphere inside */
             }
             /* every common j that may reach ball i lies within ball_i + rsmall, every big
              * one within ball_i + rmax (a hair more: the float test has a slack); NaN radii
              * are skipped here (their test fails) */
-            double ri = ((double)j->ball[i] + j->rsmall) * (1.0 + 1e-4),
-                   rb = ((double)j->ball[i] + j->rmax) * (1.0 + 1e-4);
+            double ri = ((double)j->ball[i] + j->rsmall) * (1.0 + 1e-4);
             reach = ri > reach ? ri : reach;
-            reach_big = rb > reach_big ? rb : reach_big;
+            for (int b = 0; b < 2; b++) {
+                double rb = ((double)j->ball[i] + j->rb[b]) * (1.0 + 1e-4);
+                reach_big[b] = rb > reach_big[b] ? rb : reach_big[b];
+            }
         }
-        size_t total, nruns = window_runs(j->g, l->cell_start, blo, bhi, reach, ws, &total);
+        size_t total, nruns = window_runs(j->g, l->cell_start, blo, bhi, reach, ws, 0, &total);
         size_t stride = total + RC_LISTS_ROOM;
         grow((void **)&ws->lists, &ws->lists_cap, gr.k * stride, sizeof *ws->lists);
         uint32_t hits[RC_LISTS_GROUP] = {0}, bhits[RC_LISTS_GROUP] = {0};
         group_scan(&main_ly, &gr, ws->runs, nruns, ws->lists, stride, hits, j->rr_uniform,
                    j->rsmall);
         size_t bstride = 0;
-        if (l->big_n) {
-            size_t btotal,
-                bruns = window_runs(j->gb, l->bcell_start, blo, bhi, reach_big, ws, &btotal);
-            bstride = btotal + RC_LISTS_ROOM;
+        if (l->big_n) { /* both layers' runs, then their hits into one list per node */
+            size_t bt[2] = {0, 0}, br[2] = {0, 0};
+            for (int b = 0; b < 2; b++)
+                if (l->big[b].n)
+                    br[b] = window_runs(j->gb + b, l->big[b].cell_start, blo, bhi, reach_big[b], ws,
+                                        br[0], &bt[b]);
+            bstride = bt[0] + bt[1] + RC_LISTS_ROOM;
             grow((void **)&ws->big, &ws->big_cap, gr.k * bstride, sizeof *ws->big);
-            group_scan(&big_ly, &gr, ws->runs, bruns, ws->big, bstride, bhits, 0.0f, INFINITY);
+            for (int b = 0; b < 2; b++)
+                group_scan(&big_ly[b], &gr, ws->runs + 2 * (b ? br[0] : 0), br[b], ws->big, bstride,
+                           bhits, 0.0f, INFINITY);
         }
         for (uint32_t t = 0; t < gr.k; t++) {
             uint32_t i = gr.i[t], c = hits[t] + bhits[t] + 1;
@@ -465,19 +377,20 @@ static void *lists_fill(void *arg)
             if (!bhits[t]) {
                 memcpy(out + cnt + 1, a, hits[t] * sizeof *out);
             } else {
-                /* the few big ones in the grid's order (insertion), then merged */
+                /* the big ones' places in the grid's order (by cell, then index: the
+                 * counting sort is stable), sorted (insertion), then merged */
                 uint32_t *b = ws->big + t * bstride, nb = bhits[t];
                 for (uint32_t u = 1; u < nb; u++) {
                     uint32_t v = b[u], w = u;
-                    for (; w > 0 && sorted_before(l->cell_of, v, b[w - 1]); w--)
+                    for (; w > 0 && v < b[w - 1]; w--)
                         b[w] = b[w - 1];
                     b[w] = v;
                 }
                 uint32_t *o = out + cnt + 1, ua = 0, ub = 0;
                 while (ua < hits[t] || ub < nb)
-                    *o++ = ub == nb || (ua < hits[t] && sorted_before(l->cell_of, a[ua], b[ub]))
+                    *o++ = ub == nb || (ua < hits[t] && l->pos_of[a[ua]] < b[ub])
                                ? a[ua++]
-                               : b[ub++];
+                               : l->sorted[b[ub++]];
             }
             range[2 * i] = (uint32_t)cnt;
             range[2 * i + 1] = c;
@@ -493,106 +406,6 @@ full:
     j->full = 1;
     j->end = j->begin;
     return NULL;
-}
-
-/* Counting sort of the nodes into the grid's cells: cell_start, sorted, pos. */
-static void lists_sort(rc_lists *l, const core_node *nodes, uint32_t n, const lists_grid *g)
-{
-    size_t ncell = (size_t)g->dim[0] * g->dim[1] * g->dim[2];
-    grow((void **)&l->cell_start, &l->cell_cap, ncell + 1, sizeof *l->cell_start);
-    memset(l->cell_start, 0, (ncell + 1) * sizeof *l->cell_start);
-    for (uint32_t i = 0; i < n; i++) {
-        size_t c = 0;
-        for (int k = 2; k >= 0; k--)
-            c = c * g->dim[k] +
-                cell_coord(((double)(&nodes[i].x)[k] - g->lo[k]) / g->side, g->dim[k]);
-        l->cell_of[i] = (uint32_t)c;
-        l->cell_start[c + 1]++;
-    }
-    for (size_t c = 0; c < ncell; c++)
-        l->cell_start[c + 1] += l->cell_start[c];
-    /* cell_start[c] is the start of cell c; placing advances it to the start of c + 1, so
-     * after the loop the array is shifted one left */
-    for (uint32_t i = 0; i < n; i++) {
-        uint32_t m = l->cell_start[l->cell_of[i]]++;
-        l->sorted[m] = i;
-        float *p = l->pos + m;
-        size_t st = l->node_cap;
-        p[0] = nodes[i].x;
-        p[st] = nodes[i].y;
-        p[2 * st] = nodes[i].z;
-        p[3 * st] = nodes[i].r;
-        for (int c = 0; l->aniso && c < 6; c++)
-            l->gsort[(size_t)c * st + m] = l->aniso_inv[6 * (size_t)i + c];
-    }
-    memmove(l->cell_start + 1, l->cell_start, ncell * sizeof *l->cell_start);
-    l->cell_start[0] = 0;
-}
-
-/* The nodes with R > rsmall, counting-sorted into their own grid gb (bounded like the
- * grid: at most 2 big_n + 8 cells): bpos, bg, bsorted, bcell_start. */
-static void lists_sort_big(rc_lists *l, const core_node *nodes, uint32_t n, float rsmall,
-                           float bmax, float rmax, lists_grid *gb)
-{
-    uint32_t nb = 0;
-    double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
-    for (uint32_t i = 0; i < n; i++) {
-        if (!(nodes[i].r > rsmall))
-            continue;
-        for (int k = 0; k < 3; k++) {
-            double v = (&nodes[i].x)[k];
-            lo[k] = nb == 0 || v < lo[k] ? v : lo[k];
-            hi[k] = nb == 0 || v > hi[k] ? v : hi[k];
-        }
-        nb++;
-    }
-    l->big_n = nb;
-    if (!nb)
-        return;
-    if (l->big_cap < nb) {
-        l->big_cap = nb;
-        l->bsorted = xrealloc_array(l->bsorted, nb, sizeof *l->bsorted);
-        l->bpos = xrealloc_array(l->bpos, (size_t)nb * 4, sizeof *l->bpos);
-        l->bg = xrealloc_array(l->bg, (size_t)nb * 6, sizeof *l->bg);
-    }
-    grid_choose(gb, lo, hi, (double)bmax + rmax, nb);
-    size_t ncell = (size_t)gb->dim[0] * gb->dim[1] * gb->dim[2], st = l->big_cap;
-    grow((void **)&l->bcell_start, &l->bcell_cap, ncell + 1, sizeof *l->bcell_start);
-    memset(l->bcell_start, 0, (ncell + 1) * sizeof *l->bcell_start);
-    /* the big ones are few: their cells are computed twice rather than kept */
-#define RC_BIG_CELL(i, c)                                                                          \
-    do {                                                                                           \
-        c = 0;                                                                                     \
-        for (int k_ = 2; k_ >= 0; k_--)                                                            \
-            c = c * gb->dim[k_] +                                                                  \
-                cell_coord(((double)(&nodes[i].x)[k_] - gb->lo[k_]) / gb->side, gb->dim[k_]);      \
-    } while (0)
-    for (uint32_t i = 0; i < n; i++) {
-        size_t c;
-        if (!(nodes[i].r > rsmall))
-            continue;
-        RC_BIG_CELL(i, c);
-        l->bcell_start[c + 1]++;
-    }
-    for (size_t c = 0; c < ncell; c++)
-        l->bcell_start[c + 1] += l->bcell_start[c];
-    for (uint32_t i = 0; i < n; i++) {
-        size_t c;
-        if (!(nodes[i].r > rsmall))
-            continue;
-        RC_BIG_CELL(i, c);
-        uint32_t m = l->bcell_start[c]++;
-        l->bsorted[m] = i;
-        l->bpos[m] = nodes[i].x;
-        l->bpos[st + m] = nodes[i].y;
-        l->bpos[2 * st + m] = nodes[i].z;
-        l->bpos[3 * st + m] = nodes[i].r;
-        for (int k = 0; l->aniso && k < 6; k++)
-            l->bg[(size_t)k * st + m] = l->aniso_inv[6 * (size_t)i + k];
-    }
-#undef RC_BIG_CELL
-    memmove(l->bcell_start + 1, l->bcell_start, ncell * sizeof *l->bcell_start);
-    l->bcell_start[0] = 0;
 }
 
 int rc_lists_build_into(rc_lists *l, const core_node *nodes, const float *ball, uint32_t n,
@@ -623,12 +436,17 @@ int rc_lists_build_into(rc_lists *l, const core_node *nodes, const float *ball, 
     }
     float rr = (ball[0] + nodes[0].r) * 1.00001f;
     float rr_uniform = uniform && isfinite(rr * rr) && rr > 0.0f ? rr : 0.0f;
+    /* the supports above rsmall go to a grid of their own (rc_lists_big.h); the common
+     * grid's cells follow the common nodes' reach */
+    float bsmall = bmax;
+    float rsmall = rr_uniform > 0.0f ? rmax : lists_rsmall(nodes, ball, n, rmax, &bsmall);
     lists_grid g;
-    grid_choose(&g, lo, hi, (double)bmax + rmax, n);
+    grid_choose(&g, lo, hi, (double)bsmall + rsmall, n);
     if (l->node_cap < n) {
         l->node_cap = n;
         l->sorted = xrealloc_array(l->sorted, n, sizeof *l->sorted);
         l->cell_of = xrealloc_array(l->cell_of, n, sizeof *l->cell_of);
+        l->pos_of = xrealloc_array(l->pos_of, n, sizeof *l->pos_of);
         l->pos = xrealloc_array(l->pos, (size_t)n * 4, sizeof *l->pos);
         free(l->gsort);
         l->gsort = NULL;
@@ -636,11 +454,17 @@ int rc_lists_build_into(rc_lists *l, const core_node *nodes, const float *ball, 
     if (l->aniso && !l->gsort)
         l->gsort = xmalloc_array((size_t)l->node_cap * 6, sizeof *l->gsort);
     lists_sort(l, nodes, n, &g);
-    lists_grid gb;
-    float rsmall = rr_uniform > 0.0f ? rmax : lists_rsmall(nodes, n, rmax);
-    l->big_n = 0;
-    if (rsmall < rmax)
-        lists_sort_big(l, nodes, n, rsmall, bmax, rmax, &gb);
+    /* two layers of big ones: R in (rsmall, rmid] and above */
+    lists_grid gb[2];
+    l->big_n = l->big[0].n = l->big[1].n = 0;
+    float rmid = rmax;
+    if (rsmall < rmax) {
+        rmid = lists_rmid(nodes, n, rsmall, rmax, bsmall);
+        lists_sort_big(l, nodes, n, rsmall, rmid, bmax, rmid, 0, &gb[0]);
+        if (rmid < rmax)
+            lists_sort_big(l, nodes, n, rmid, INFINITY, bmax, rmax, 1, &gb[1]);
+        l->big_n = l->big[0].n + l->big[1].n;
+    }
     if (!l->big_n)
         rsmall = rmax;
     double w1 = bc_clock_ms(CLOCK_MONOTONIC), c1 = bc_clock_ms(CLOCK_PROCESS_CPUTIME_ID);
@@ -652,8 +476,39 @@ int rc_lists_build_into(rc_lists *l, const core_node *nodes, const float *ball, 
     double share = l->share0 > 0.05 && l->share0 < 0.95 ? l->share0 : 0.5;
     size_t split = half < n ? (size_t)(share * (double)cap) : cap;
     lists_job jobs[2] = {
-        {l, ball, &g, &gb, rsmall, rmax, 0, half, dst, 0, split, 0, 0, 0, 0, &l->ws[0], rr_uniform},
-        {l, ball, &g, &gb, rsmall, rmax, half, n, dst, split, cap, split, 0, 0, 0, &l->ws[1],
+        {l,
+         ball,
+         &g,
+         gb,
+         rsmall,
+         {rmid, rmax},
+         0,
+         half,
+         dst,
+         0,
+         split,
+         0,
+         0,
+         0,
+         0,
+         &l->ws[0],
+         rr_uniform},
+        {l,
+         ball,
+         &g,
+         gb,
+         rsmall,
+         {rmid, rmax},
+         half,
+         n,
+         dst,
+         split,
+         cap,
+         split,
+         0,
+         0,
+         0,
+         &l->ws[1],
          rr_uniform},
     };
     pthread_t th;
@@ -774,10 +629,13 @@ void rc_lists_free(rc_lists *l)
     free(l->pos);
     free(l->gsort);
     free(l->cell_of);
-    free(l->bpos);
-    free(l->bg);
-    free(l->bsorted);
-    free(l->bcell_start);
+    free(l->pos_of);
+    for (int b = 0; b < 2; b++) {
+        free(l->big[b].pos);
+        free(l->big[b].g);
+        free(l->big[b].sorted);
+        free(l->big[b].cell_start);
+    }
     for (int t = 0; t < 2; t++) {
         free(l->ws[t].runs);
         free(l->ws[t].lists);
