@@ -1,7 +1,8 @@
 // rc_solve.glsl: the ray-segment solvers of the ray caster, shared by the box-fragment pass
 // (rc_cast.frag) and the per-pixel list pass (rc_pixel.comp); the hit's shading is
-// rc_shade.glsl, included after it, and one segment's solve over these solvers is
-// rc_segment.glsl, right after it. See render/raycast/raycast.c for the essay. Expects
+// rc_shade.glsl, included after it; a segment's gather into the arrays below is
+// rc_gather.glsl, right after it, and one segment's solve over these solvers
+// rc_segment.glsl, after that. See render/raycast/raycast.c for the essay. Expects
 // field.glsl before it.
 //
 // Compile-time switches, prepended by raycast.c after the #version line:
@@ -126,70 +127,6 @@ void term_get(int k, out float c, out float alpha, out float ir2, out float s)
     } else {
         term_geometry(indices[list_off + uint(k)], c, alpha, ir2, s);
     }
-#endif
-}
-
-// Compacts the node's list to the terms whose support the stretch [u0, u1] of the ray
-// crosses. Support j meets it where R^2 - b^2 - w^2 > 0 (b the ray's distance from p_j, w
-// the distance from the closest approach c to [u0, u1]): squared distances, so a rejected
-// entry costs no division and no root, and its strength is never read. The test keeps a
-// margin of 1e-5 R^2, far above the rounding of either side, so every term that a pass can
-// see positive (q = alpha - (u - c)^2 / R^2 > 0 at some u of the stretch) is kept; a term
-// kept without one adds exactly 0 to every sum and bound (they test q > 0). The kept terms'
-// values are term_geometry's, bit for bit.
-void terms_gather(float u0, float u1)
-{
-    nterm = 0;
-    overflow = false;
-    n_over = 0;
-    for (uint k = 0u; k < list_cnt; k++) {
-        uint j = indices[list_off + k];
-        vec4 pr = NODE_PR(j);
-        vec3 op = pr.xyz - ray_o;
-        float c = dot(op, ray_d);
-        vec3 perp = op - c * ray_d;
-        float r2 = pr.w * pr.w, b2 = dot(perp, perp);
-        float w = clamp(c, u0, u1) - c;
-        if (!(r2 - b2 - w * w > -1e-5 * r2))
-            continue;
-#if RC_ANISO
-        // pr.w bounds the support (a sphere around the ellipsoid): the test above rejects
-        // what cannot reach the stretch; the same test on the ellipsoid's own quadratic
-        // (u = umin + a (t - c)^2 < 1, the same margin in units of its support) decides
-        float umin, ia;
-        vec4 g1 = NODE_G1(j);
-        fs_aniso_ray(NODE_G0(j), g1, op, ray_d, c, umin, ia);
-        w = clamp(c, u0, u1) - c;
-        if (!(1.0 - umin - w * w * ia > -1e-5))
-            continue;
-#endif
-        if (nterm == RC_MAXT) {
-            overflow = true; // counted on, for solve_split's next piece length
-#if !RC_SPLIT
-            break; // cannot happen with RC_SPLIT 0 (solve_segment counts it unproven)
-#endif
-            n_over++;
-            continue;
-        }
-#if RC_ANISO
-        float s = g1.w; // the strength, in the texel just read (field.glsl): no node texel
-#else
-        float s = NODE_SA(j).x;
-#endif
-#if !RC_REVERSE
-        term_node[term_bank + nterm] = j; // for shade(); the exit cast shades nothing
-#endif
-#if RC_ANISO
-        terms[nterm] = vec4(c, 1.0 - umin, ia, s);
-#else
-        float ir2 = 1.0 / r2;
-        terms[nterm] = vec4(c, 1.0 - b2 * ir2, ir2, s);
-#endif
-        nterm++;
-    }
-#if RC_SPLIT
-    if (overflow)
-        nterm = int(list_cnt);
 #endif
 }
 
