@@ -1,6 +1,7 @@
 /* test_core_aniso: the anisotropic kernel K(|G (x - c)|) on the CPU (field_spec.h, field.c,
  * cpuref.c, mcubes.c) against independent arithmetic: fs_aniso_reach never below the true
  * 1/sigma_min and within a hair of it (needles, pancakes, equal and nearly equal axes), the
+ * reach a scene keeps for its renderers (core_nodeset_reach: the same, safe after changes), the
  * sphere G = I/R equal to the isotropic kernel, values against the eigenframe, gradients
  * against central differences, the cell list equal to the full sum, containment of
  * {S^ >= T} in the iso-ellipsoids' bounding spheres, the CPU reference's depth and normal
@@ -104,6 +105,46 @@ static void check_reach(void)
     CHECK(outside == 0, "support points inside the reach sphere: %d outside", outside);
     float bad[6] = {1, 0, 0, 1, 0, 0}; /* singular */
     CHECK(isinf(fs_aniso_reach(bad)), "singular G: reach inf, got %g", fs_aniso_reach(bad));
+}
+
+/* The reach a scene keeps from core_nodeset_update_bounds: core_nodeset_reach hands on the same
+ * double as fs_aniso_reach while the matrices are the ones it saw, and one never below the
+ * current matrix's once they were changed in place (scaled, or swapped between nodes) without
+ * a new update; a node added by hand drops the kept values. */
+static void check_kept_reach(void)
+{
+    enum { N = 600 };
+    core_nodeset *s = core_nodeset_create();
+    float *g = malloc(6 * sizeof *g * N);
+    for (int i = 0; i < N; i++) {
+        core_nodeset_add(s, (float)urand(), (float)urand(), (float)urand(), 0.1f, 1.0f, 0.0f);
+        aniso_random_matrix(&rng, 0.02 + urand(), 1.0 + 15.0 * urand(), i % 3, g + 6 * i);
+    }
+    aniso_scene_attach(s, g);
+    CHECK(s->reach_count == N, "update_bounds keeps %u reaches, want %d", s->reach_count, N);
+    int differ = 0;
+    for (uint32_t i = 0; i < N; i++)
+        differ += core_nodeset_reach(s, i) != fs_aniso_reach(s->aniso + 6 * (size_t)i);
+    CHECK(differ == 0, "kept reach equals fs_aniso_reach: %d of %d differ", differ, N);
+    /* in place, no update: a third grown (reach halves: the kept one still holds), a third
+     * shrunk (reach doubles: the kept one is too small), a third swapped with a neighbour */
+    for (int i = 0; i < N; i++) {
+        float *m = s->aniso + 6 * (size_t)i;
+        for (int k = 0; k < 6; k++)
+            m[k] = i % 3 == 0 ? 2.0f * m[k] : i % 3 == 1 ? 0.5f * m[k] : g[6 * ((i + 1) % N) + k];
+    }
+    int low = 0, fresh = 0;
+    for (uint32_t i = 0; i < N; i++) {
+        double now = fs_aniso_reach(s->aniso + 6 * (size_t)i), r = core_nodeset_reach(s, i);
+        low += !(r >= now);
+        fresh += i % 3 == 1 && r != now;
+    }
+    CHECK(low == 0, "changed matrices: %d of %d reaches below the current one's", low, N);
+    CHECK(fresh == 0, "shrunk matrices: %d of %d not recomputed", fresh, N / 3);
+    core_nodeset_add(s, 0.0f, 0.0f, 0.0f, 0.1f, 1.0f, 0.0f);
+    CHECK(s->reach_count == 0 && !s->has_aniso, "a node added by hand: %u kept", s->reach_count);
+    free(g);
+    core_nodeset_destroy(s);
 }
 
 static void check_values(void)
@@ -398,6 +439,7 @@ int main(int argc, char **argv)
         return 0;
     }
     check_reach();
+    check_kept_reach();
     check_values();
     check_sums();
     for (int shape = 0; shape < 3; shape++) {

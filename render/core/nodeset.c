@@ -4,7 +4,9 @@
  * support ball B(p_i, R_i) (all zero for an empty scene) and attr_min/max bracket every
  * attribute. Every node that enters passes core_node_valid (finite floats, coordinates and
  * radii within NF_VALUE_MAX, radius >= NF_RADIUS_MIN, strength > 0), so nothing downstream
- * meets inf - inf or a zero radius. Node files are read in nodeset_file.c.
+ * meets inf - inf or a zero radius. With kernels, core_nodeset_update_bounds keeps each one's
+ * reach (reach[0..reach_count)), and core_nodeset_reach checks it against the current matrix
+ * before it hands it on. Node files are read in nodeset_file.c.
  */
 #include "nodeset.h"
 
@@ -33,6 +35,7 @@ void core_nodeset_destroy(core_nodeset *s)
         return;
     free(s->nodes);
     free(s->aniso);
+    free(s->reach);
     free(s);
 }
 
@@ -73,15 +76,42 @@ void core_nodeset_update_bounds(core_nodeset *s)
     for (int k = 0; k < 3; k++)
         s->bounds_min[k] = s->bounds_max[k] = 0.0f;
     s->attr_min = s->attr_max = 0.0f;
+    int aniso = s->has_aniso && s->aniso;
+    s->reach_count = 0;
+    if (aniso && s->reach_cap < s->count) {
+        uint32_t cap = s->capacity > s->count ? s->capacity : s->count;
+        s->reach = xrealloc_array(s->reach, cap, sizeof *s->reach);
+        s->reach_cap = cap;
+    }
     for (uint32_t i = 0; i < s->count; i++) {
-        /* an anisotropic support lies in the sphere of fs_aniso_reach, rounded up to float */
+        /* an anisotropic support lies in the sphere of fs_aniso_reach, rounded up to float;
+         * the reach is kept for the renderers (core_nodeset_reach) */
         float reach = s->nodes[i].r;
-        if (s->has_aniso && s->aniso)
-            reach = nextafterf((float)fs_aniso_reach(s->aniso + 6 * (size_t)i), INFINITY);
+        if (aniso) {
+            double q = fs_aniso_reach(s->aniso + 6 * (size_t)i);
+            s->reach[i] = q;
+            reach = nextafterf((float)q, INFINITY);
+        }
         scene_grow_bounds(s, &s->nodes[i], reach, i == 0);
     }
+    s->reach_count = aniso ? s->count : 0;
     memcpy(s->domain_min, s->bounds_min, sizeof s->domain_min);
     memcpy(s->domain_max, s->bounds_max, sizeof s->domain_max);
+}
+
+double core_nodeset_reach(const core_nodeset *s, uint32_t i)
+{
+    const float *g = s->aniso + 6 * (size_t)i;
+    if (i < s->reach_count) {
+        /* the kept reach q still bounds the support when lambda_min(G G) > 1 / q^2, the test
+         * fs_aniso_reach certifies its own value with (a matrix changed without a new
+         * core_nodeset_update_bounds fails it unless q still holds) */
+        double q = s->reach[i], m[6];
+        fs_aniso_gram(g, m);
+        if (q > 0.0 && fs_sym_pd_shifted(m, 1.0 / (q * q)))
+            return q;
+    }
+    return fs_aniso_reach(g);
 }
 
 int core_node_valid(float x, float y, float z, float r, float strength, float attr)
@@ -99,6 +129,7 @@ int core_nodeset_add(core_nodeset *s, float x, float y, float z, float r, float 
         return -EINVAL;
     scene_reserve(s, s->count + 1);
     s->has_aniso = 0; /* a node added by hand has no kernel matrix: the set is isotropic */
+    s->reach_count = 0;
     core_node *n = &s->nodes[s->count];
     *n = (core_node){.x = x, .y = y, .z = z, .r = r, .s = strength, .attr = attr};
     scene_grow_bounds(s, n, n->r, s->count == 0);
@@ -205,7 +236,7 @@ double core_node_ball_radius(const core_nodeset *s, const core_node *n)
 {
     double R = n->r;
     if (s->has_aniso && s->aniso && n >= s->nodes && n < s->nodes + s->count)
-        R = fs_aniso_reach(s->aniso + 6 * (size_t)(n - s->nodes));
+        R = core_nodeset_reach(s, (uint32_t)(n - s->nodes));
     if (s->field == CORE_FIELD_CLASSIC)
         return R;
     return core_iso_radius(R, n->s, s->threshold);

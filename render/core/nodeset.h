@@ -58,6 +58,12 @@ typedef struct core_nodeset {
      * whether they hold the current nodes' (else every kernel is the sphere of radius r). */
     float *aniso;
     int has_aniso;
+    /* Each kernel's reach (fs_aniso_reach of its matrix: the radius of the centred sphere
+     * holding its support), as core_nodeset_update_bounds last found it for the bounds: owned,
+     * reach_cap entries, the first reach_count filled (0 without kernels). Read through
+     * core_nodeset_reach, so that a frame's nodes are reached once, not by every stage. */
+    double *reach;
+    uint32_t reach_count, reach_cap;
 } core_nodeset;
 
 core_nodeset *core_nodeset_create(void);
@@ -84,8 +90,13 @@ void core_nodeset_clear(core_nodeset *s);
  * by the caller: frame_aniso_check), or makes the set isotropic when g is NULL; bounds and
  * domain follow the kernels' reach. */
 void core_nodeset_set_aniso(core_nodeset *s, const float *g);
-/* Recomputes bounds and attribute range from the nodes. */
+/* Recomputes bounds and attribute range from the nodes (and, with kernels, each one's reach). */
 void core_nodeset_update_bounds(core_nodeset *s);
+/* Node i's reach (s has kernels, i < count): the value core_nodeset_update_bounds kept when it
+ * still holds for the node's current matrix (G G - I / reach^2 factorises as positive
+ * definite: a few products, no eigenvalue), else fs_aniso_reach afresh. Never smaller than
+ * 1 / sigma_min(G), whatever was written to s->aniso since. */
+double core_nodeset_reach(const core_nodeset *s, uint32_t i);
 
 /* Loads a node file (any format of common/files/nodefile.h; nodeset_file.h has the options): a
  * missing radius takes the caller's, else the file header's, else 2x the median spacing;

@@ -304,7 +304,7 @@ static void dual_matrix(const float *g, double rho2, double out[6])
 }
 
 /* The node buffer of a scene with kernel matrices: r the sphere around the support
- * (fs_aniso_reach, never too small), pad0 the one around the iso-ellipsoid (the support's
+ * (fs_aniso_reach, never too small: core_nodeset_reach, the bounds' own), pad0 the one around the iso-ellipsoid (the support's
  * scaled by rho = sqrt(1 - sqrt(T/s)), or the support's for the classic field), both
  * rounded up, so that the lists, the boxes, quads and tiles (all built on spheres) hold
  * the ellipsoids; and buf_aniso: G, rho^2 and the strength s per node (shaders/field.glsl,
@@ -329,7 +329,7 @@ static void prepare_aniso(rc_renderer *r, const core_nodeset *s)
     for (uint32_t i = 0; i < n; i++) {
         const float *gm = s->aniso + 6 * (size_t)i;
         const core_node *nd = &s->nodes[i];
-        double reach = fs_aniso_reach(gm);
+        double reach = core_nodeset_reach(s, i); /* the fetch's, when it still holds */
         double rho = s->field == CORE_FIELD_CLASSIC ? 1.0 : fs_iso_radius(1.0, nd->s, s->threshold);
         r->ball[i] = rho > 0.0 ? float_up(reach * rho) : 0.0f;
         core_node *g = &r->gpu_nodes[i];
