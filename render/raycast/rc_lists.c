@@ -24,7 +24,7 @@
  * by the scan of its layer; the big layers' hits are sorted into the grid's order (by cell,
  * then index; the counting sort is stable) and merged: each list is the one a single window
  * of ball + max R over the same grid gives. The grid's cells follow the common reach, so the lists'
- * order (not their entries) depends on the split (docs/raycast-aniso.md, "The 1M fill").
+ * order (not their entries) depends on the split (docs/raycast-aniso-fill.md, "The 1M fill").
  *
  * The ellipsoids' test is skipped where it would keep j: where the sphere inside node i's
  * region (r_i times a lower bound of G_i^-1's least eigenvalue, sym_inner) and the one inside
