@@ -304,12 +304,12 @@ static void dual_matrix(const float *g, double rho2, double out[6])
 }
 
 /* The node buffer of a scene with kernel matrices: r the sphere around the support
- * (fs_aniso_reach, never too small: core_nodeset_reach, the bounds' own), pad0 the one around the iso-ellipsoid (the support's
- * scaled by rho = sqrt(1 - sqrt(T/s)), or the support's for the classic field), both
- * rounded up, so that the lists, the boxes, quads and tiles (all built on spheres) hold
- * the ellipsoids; and buf_aniso: G, rho^2 and the strength s per node (shaders/field.glsl,
- * g0 and g1; s again, so that the gather's kept terms need no node texel). The solver's
- * length scale is r (the shaders' pr.w): the support's radius for a sphere, so here the
+ * (fs_aniso_reach, never too small: core_nodeset_reach, the bounds' own), pad0 the one around the
+ * iso-ellipsoid (the support's scaled by rho = sqrt(1 - sqrt(T/s)), or the support's for the
+ * classic field), both rounded up, so that the lists, the boxes, quads and tiles (all built on
+ * spheres) hold the ellipsoids; and buf_aniso: G, rho^2 and the strength s per node
+ * (shaders/field.glsl, g0 and g1; s again, so that the gather's kept terms need no node texel). The
+ * solver's length scale is r (the shaders' pr.w): the support's radius for a sphere, so here the
  * bounding sphere's, the largest semi-axis. Not the shortest: the solver looks 1e-5 R
  * before a segment's entry for a crossing at the entry (rc_solve.glsl, solve_bisect), and
  * an entry computed in float along a needle's long axis is only that good relative to the
@@ -592,8 +592,7 @@ uint32_t rc_order_boxes(rc_renderer *r, const core_nodeset *s, const double eye[
         double dd = sqrt(ex * ex + ey * ey + ez * ez), V[3] = {ex, ey, ez};
         /* kernels: the ellipsoid's reach, as the tiles' entry keys (rc_tiles_reach) */
         double d = dd - (r->aniso ? rc_tiles_reach(r->tile_dual + 6 * (size_t)i,
-                                                    r->gpu_aniso + 8 * (size_t)i, V, dd,
-                                                    r->ball[i])
+                                                   r->gpu_aniso + 8 * (size_t)i, V, dd, r->ball[i])
                                   : r->ball[i]);
         if (!(r->ball[i] > 0.0f))
             continue; /* an empty ball (T >= s) has no surface */
