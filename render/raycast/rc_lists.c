@@ -475,42 +475,25 @@ int rc_lists_build_into(rc_lists *l, const core_node *nodes, const float *ball, 
     uint32_t half = n >= RC_LISTS_PAR_MIN ? n / 2 : n;
     double share = l->share0 > 0.05 && l->share0 < 0.95 ? l->share0 : 0.5;
     size_t split = half < n ? (size_t)(share * (double)cap) : cap;
-    lists_job jobs[2] = {
-        {l,
-         ball,
-         &g,
-         gb,
-         rsmall,
-         {rmid, rmax},
-         0,
-         half,
-         dst,
-         0,
-         split,
-         0,
-         0,
-         0,
-         0,
-         &l->ws[0],
-         rr_uniform},
-        {l,
-         ball,
-         &g,
-         gb,
-         rsmall,
-         {rmid, rmax},
-         half,
-         n,
-         dst,
-         split,
-         cap,
-         split,
-         0,
-         0,
-         0,
-         &l->ws[1],
-         rr_uniform},
-    };
+    lists_job jobs[2] = {{.l = l,
+                          .ball = ball,
+                          .g = &g,
+                          .gb = gb,
+                          .rsmall = rsmall,
+                          .rb = {rmid, rmax},
+                          .first = 0,
+                          .last = half,
+                          .out = dst,
+                          .begin = 0,
+                          .limit = split,
+                          .ws = &l->ws[0],
+                          .rr_uniform = rr_uniform}};
+    jobs[1] = jobs[0]; /* the second half: its own range, destination part and workspace */
+    jobs[1].first = half;
+    jobs[1].last = n;
+    jobs[1].begin = jobs[1].end = split;
+    jobs[1].limit = cap;
+    jobs[1].ws = &l->ws[1];
     pthread_t th;
     int two = half < n && pthread_create(&th, NULL, lists_fill, &jobs[1]) == 0;
     lists_fill(&jobs[0]);
