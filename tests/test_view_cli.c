@@ -132,19 +132,14 @@ static void check_stats_timing(const char *csv)
 
 static void test_render_one_node(const char *nodes)
 {
-    glctx *c = NULL;
-    char err[256];
-    glctx_opts o = {.backend = GLCTX_EGL, .width = 16, .height = 16};
-    if (glctx_create(&c, &o, err, sizeof err) != 0) {
-        char why[400];
-        snprintf(why, sizeof why, "no GL context can be made here (%s)", err);
+    char why[400];
+    if (vt_gl_probe(why, sizeof why) != 0) {
         printf("test_view_cli: %d checks, %d failed before the GL part\n", check_count,
                check_failures);
         if (check_failures)
             exit(1);
         test_gl_unavailable(why);
     }
-    glctx_destroy(c);
 
     char out_dir[300], stats[300];
     snprintf(out_dir, sizeof out_dir, "%s/out/sub", tmpdir);

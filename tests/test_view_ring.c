@@ -248,15 +248,10 @@ static int produce(ring_writer *w, frame *f, uint64_t *seq, double secs, int wit
 
 int main(void)
 {
-    glctx *c = NULL;
-    char err[256];
-    glctx_opts o = {.backend = GLCTX_EGL, .width = 16, .height = 16};
-    if (glctx_create(&c, &o, err, sizeof err) != 0) {
-        char why[400];
-        snprintf(why, sizeof why, "no GL context can be made here (%s)", err);
+    char why[400];
+    if (vt_gl_probe(why, sizeof why) != 0) {
         test_gl_unavailable(why);
     }
-    glctx_destroy(c);
     setenv("LP_NUM_THREADS", "1", 1);
 
     snprintf(tmpdir, sizeof tmpdir, "/tmp/test_view_ring.%d", (int)getpid());

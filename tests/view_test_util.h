@@ -117,4 +117,21 @@ static inline void vt_rmdir(const char *dir)
         fprintf(stderr, "warning: could not remove %s\n", dir);
 }
 
+#if defined(BLOBCAST_GLCTX_H)
+/* Whether a headless GL context can be made here (the viewer under test makes its own):
+ * 0 if so, else -1 with why[] saying what failed, for test_gl_unavailable (check.h). */
+static inline int vt_gl_probe(char *why, size_t n)
+{
+    glctx *c = NULL;
+    char err[256];
+    glctx_opts o = {.backend = GLCTX_EGL, .width = 16, .height = 16};
+    if (glctx_create(&c, &o, err, sizeof err) != 0) {
+        snprintf(why, n, "no GL context can be made here (%s)", err);
+        return -1;
+    }
+    glctx_destroy(c);
+    return 0;
+}
+#endif
+
 #endif
