@@ -29,29 +29,12 @@
 static char tmpdir[256], view[512], name[64];
 static uint8_t wire[1 << 16];
 
-/* Frame seq: six nodes on a slowly turning ring. */
-static void fill_frame(frame *f, uint64_t seq)
-{
-    f->hdr.seq = seq;
-    f->hdr.step = seq;
-    f->hdr.time = seq / 25.0;
-    f->hdr.node_count = 6;
-    f->hdr.threshold = 0.3f;
-    f->hdr.radius = 0.5f;
-    for (uint32_t i = 0; i < 6; i++) {
-        double a = 2 * M_PI * i / 6 + 0.05 * (double)seq;
-        f->nodes[i] = (frame_node){(float)(0.35 * cos(a)), (float)(0.35 * sin(a)),
-                                   (float)(0.1 * sin(3 * a)), 0.5f};
-    }
-    frame_compute_bounds(f);
-}
-
 /* Publishes for secs seconds from *seq on; the number of failed publishes. */
 static int produce(ring_writer *w, frame *f, uint64_t *seq, double secs)
 {
     int failed = 0;
     for (int i = 0; i < (int)(secs * 25); i++) {
-        fill_frame(f, *seq);
+        vt_ring_frame(f, *seq);
         long len = frame_encode(f, wire, sizeof wire);
         uint64_t got = 0;
         if (len <= 0 || ring_writer_publish(w, wire, (size_t)len, &got) != 0 || got != *seq)
@@ -83,21 +66,8 @@ static int drawn_seqs(const char *tag, uint64_t *seq, int cap)
  * pixel, the depth within 1e-4 R. */
 static void check_file(const char *out, int k, uint64_t seq, int side)
 {
-    frame *f = frame_create(16);
-    fill_frame(f, seq);
-    core_nodeset *s = core_nodeset_create();
-    for (uint32_t i = 0; i < f->hdr.node_count; i++)
-        core_nodeset_add(s, f->nodes[i].x, f->nodes[i].y, f->nodes[i].z, f->nodes[i].r, 1.0f, 0.0f);
-    s->threshold = f->hdr.threshold;
-    s->field = CORE_FIELD_BOUNDED;
-    core_camera c = {.eye = {0.1, 0.2, 2.5},
-                     .at = {0, 0, 0},
-                     .up = {0, 1, 0},
-                     .fov_deg = 40,
-                     .width = side,
-                     .height = side};
     core_cpuref_image *ref = core_cpuref_image_create();
-    int rc = core_cpuref_render(s, &c, NULL, ref);
+    int rc = vt_ring_cpuref(seq, side, ref);
     CHECK(rc == 0, "%s frame %d: cpuref expected 0, got %d", out, k, rc);
     char p[400];
     uint8_t *mask = NULL, *rgba = NULL;
@@ -138,8 +108,6 @@ static void check_file(const char *out, int k, uint64_t seq, int side)
     free(mask);
     free(depth);
     core_cpuref_image_destroy(ref);
-    core_nodeset_destroy(s);
-    frame_destroy(f);
 }
 
 /* A headless viewer `tag` on the ring writing into tmpdir/tag, with the test's camera; extra

@@ -32,18 +32,7 @@ static uint8_t wire[1 << 16];
 /* Fills f with frame seq: six nodes on a slowly turning ring (bad: a negative radius). */
 static void fill_frame(frame *f, uint64_t seq, int bad)
 {
-    f->hdr.seq = seq;
-    f->hdr.step = seq;
-    f->hdr.time = seq / 25.0;
-    f->hdr.node_count = 6;
-    f->hdr.threshold = 0.3f;
-    f->hdr.radius = 0.5f;
-    for (uint32_t i = 0; i < 6; i++) {
-        double a = 2 * M_PI * i / 6 + 0.05 * (double)seq;
-        f->nodes[i] = (frame_node){(float)(0.35 * cos(a)), (float)(0.35 * sin(a)),
-                                   (float)(0.1 * sin(3 * a)), 0.5f};
-    }
-    frame_compute_bounds(f);
+    vt_ring_frame(f, seq);
     if (bad)
         f->nodes[2].r = -0.5f;
 }
@@ -152,22 +141,8 @@ static int stats_has_bad_seq(int i, int max_lines)
 #define VIEW3_SIZE 48
 static void check_drawn(const char *out3, int k, uint64_t seq)
 {
-    frame *f = frame_create(16);
-    fill_frame(f, seq, 0);
-    core_nodeset *s =
-        core_nodeset_create(); /* built here, not by the viewer's core_nodeset_from_frame */
-    for (uint32_t i = 0; i < f->hdr.node_count; i++)
-        core_nodeset_add(s, f->nodes[i].x, f->nodes[i].y, f->nodes[i].z, f->nodes[i].r, 1.0f, 0.0f);
-    s->threshold = f->hdr.threshold;
-    s->field = CORE_FIELD_BOUNDED;
-    core_camera c = {.eye = {0.1, 0.2, 2.5},
-                     .at = {0, 0, 0},
-                     .up = {0, 1, 0},
-                     .fov_deg = 40,
-                     .width = VIEW3_SIZE,
-                     .height = VIEW3_SIZE};
     core_cpuref_image *ref = core_cpuref_image_create();
-    int rc = core_cpuref_render(s, &c, NULL, ref);
+    int rc = vt_ring_cpuref(seq, VIEW3_SIZE, ref);
     CHECK(rc == 0, "frame %d: cpuref expected 0, got %d", k, rc);
     char p[400];
     uint8_t *mask = NULL;
@@ -207,8 +182,6 @@ static void check_drawn(const char *out3, int k, uint64_t seq)
     free(mask);
     free(depth);
     core_cpuref_image_destroy(ref);
-    core_nodeset_destroy(s);
-    frame_destroy(f);
 }
 
 static pid_t start_viewer(int i, const char *extra1, const char *extra2, const char *extra3,

@@ -8,6 +8,7 @@
 
 #include <errno.h>
 #include <fcntl.h>
+#include <math.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -131,6 +132,52 @@ static inline int vt_gl_probe(char *why, size_t n)
     }
     glctx_destroy(c);
     return 0;
+}
+#endif
+
+#if defined(BLOBCAST_FRAME_H)
+/* Frame seq of the ring tests' producers: six nodes on a slowly turning ring (25 per
+ * simulated second), bounds computed. */
+static inline void vt_ring_frame(frame *f, uint64_t seq)
+{
+    f->hdr.seq = seq;
+    f->hdr.step = seq;
+    f->hdr.time = seq / 25.0;
+    f->hdr.node_count = 6;
+    f->hdr.threshold = 0.3f;
+    f->hdr.radius = 0.5f;
+    for (uint32_t i = 0; i < 6; i++) {
+        double a = 2 * M_PI * i / 6 + 0.05 * (double)seq;
+        f->nodes[i] = (frame_node){(float)(0.35 * cos(a)), (float)(0.35 * sin(a)),
+                                   (float)(0.1 * sin(3 * a)), 0.5f};
+    }
+    frame_compute_bounds(f);
+}
+#endif
+
+#if defined(BLOBCAST_FRAME_H) && defined(BLOBCAST_NODESET_H) && defined(BLOBCAST_CPUREF_H)
+/* The CPU reference of vt_ring_frame(seq) into ref, side x side, from the ring tests' camera
+ * (the one their viewers are given); the node set is built here, not by the viewer's
+ * core_nodeset_from_frame. Returns core_cpuref_render's code. */
+static inline int vt_ring_cpuref(uint64_t seq, int side, core_cpuref_image *ref)
+{
+    frame *f = frame_create(16);
+    vt_ring_frame(f, seq);
+    core_nodeset *s = core_nodeset_create();
+    for (uint32_t i = 0; i < f->hdr.node_count; i++)
+        core_nodeset_add(s, f->nodes[i].x, f->nodes[i].y, f->nodes[i].z, f->nodes[i].r, 1.0f, 0.0f);
+    s->threshold = f->hdr.threshold;
+    s->field = CORE_FIELD_BOUNDED;
+    core_camera c = {.eye = {0.1, 0.2, 2.5},
+                     .at = {0, 0, 0},
+                     .up = {0, 1, 0},
+                     .fov_deg = 40,
+                     .width = side,
+                     .height = side};
+    int rc = core_cpuref_render(s, &c, NULL, ref);
+    core_nodeset_destroy(s);
+    frame_destroy(f);
+    return rc;
 }
 #endif
 
