@@ -39,14 +39,14 @@ uniform ivec4 u_legend_rect;   // x, y (top-left, pixels), w, h
 
 layout(location = 0) out vec4 o_colour;
 
-const vec3 LIGHT = vec3(0.3464, 0.7918, 0.4949); // normalize(0.35, 0.8, 0.5)
+#include "rc_palette.glsl"
+const vec3 LIGHT = PAL_LIGHT;
 const float INF = 1e30;
 
 vec3 sky(vec3 d)
 {
     float h = d.y;
-    vec3 horizon = vec3(0.82, 0.86, 0.90), zenith = vec3(0.32, 0.52, 0.82);
-    vec3 below = vec3(0.36, 0.36, 0.38);
+    vec3 horizon = PAL_SKY_HORIZON, zenith = PAL_SKY_ZENITH, below = PAL_SKY_BELOW;
     return h >= 0.0 ? mix(horizon, zenith, pow(h, 0.6)) : mix(horizon, below, pow(-h, 0.5));
 }
 
@@ -78,9 +78,8 @@ vec3 floor_colour(vec3 p, float t)
     vec2 fw = max(fwidth(g), vec2(1e-6));
     vec2 l = abs(fract(g - 0.5) - 0.5) / fw;
     float line = 1.0 - min(min(l.x, l.y), 1.0);
-    vec3 base = vec3(0.58, 0.57, 0.54);
     float lit = 0.55 + 0.45 * LIGHT.y;
-    return mix(base * lit, vec3(0.30, 0.30, 0.32), 0.8 * line);
+    return mix(PAL_FLOOR * lit, PAL_FLOOR_LINE, PAL_FLOOR_LINE_MIX * line);
 }
 
 // The nearest opaque solid: floor or obstacle. Returns its t (INF: none) and colour.
@@ -142,7 +141,7 @@ vec3 environment(vec3 p, vec3 r)
         vec3 q = p + t * r;
         if (q.x >= u_floor_rect.x && q.x <= u_floor_rect.z && q.z >= u_floor_rect.y &&
             q.z <= u_floor_rect.w)
-            return vec3(0.58, 0.57, 0.54) * 0.8;
+            return PAL_FLOOR * 0.8;
     }
     return sky(r);
 }
@@ -161,10 +160,10 @@ vec3 fluid(vec3 p, vec3 d, vec3 n, float a, float thick, vec3 behind)
     if (SHADING == 4) {
         // Water: Beer-Lambert absorption over the path inside, Schlick's Fresnel (F0 = 0.02,
         // water against air) weighting a mirror image of the sky and the floor. The body, F0,
-        // the floor's, the sky's and the far wall's colours bound the coarse exit's tolerance
-        // (rc_exit_tau.glsl): change them there too (test_rc_water's check_picture would tell).
+        // the floor's, the sky's and the far wall's colours (rc_palette.glsl) bound the coarse
+        // exit's tolerance (rc_exit_tau.glsl), which reads them from the same file.
         vec3 trans = exp(-u_absorb * thick);
-        vec3 body = vec3(0.02, 0.10, 0.16) * (0.4 + 0.6 * ndl);
+        vec3 body = PAL_WATER_BODY * (0.4 + 0.6 * ndl);
         vec3 through = behind * trans + body * (1.0 - trans);
         float cosv = max(dot(n, v), 0.0);
         float F = 0.02 + 0.98 * pow(1.0 - cosv, 5.0);
@@ -210,8 +209,8 @@ void main()
         if (th.y >= max(th.x, 0.0) && th.y < t_op) { // far wall, in front of what is behind it
             vec3 p = o + th.y * d;
             float e = edge(p, u_tmin, u_tmax, af, 1.5 * px * th.y);
-            col = mix(col, vec3(0.85, 0.92, 1.0), 0.10);
-            col = mix(col, vec3(0.20, 0.22, 0.26), 0.6 * e);
+            col = mix(col, PAL_GLASS, PAL_FAR_GLASS_MIX);
+            col = mix(col, PAL_FAR_EDGE, PAL_FAR_EDGE_MIX * e);
         }
     }
     if (t_fl > 0.0 && t_fl < t_op) {
@@ -229,7 +228,7 @@ void main()
     if (SCENE == 2 && th.x > 0.0 && th.y >= th.x && th.x < t_op) {
         vec3 p = o + th.x * d; // near wall, seen from outside: faint glass with its edges
         float e = edge(p, u_tmin, u_tmax, an, 1.5 * px * th.x);
-        col = mix(col, vec3(0.85, 0.92, 1.0), 0.06);
+        col = mix(col, PAL_GLASS, 0.06);
         col = mix(col, vec3(0.15, 0.17, 0.20), 0.75 * e);
     }
     if (LEGEND != 0) {

@@ -1,6 +1,7 @@
 // rc_exit_tau.glsl: the coarse exit's tolerance (rc_pixel.comp, RC_EXIT_COARSE; docs/water.md,
 // "The colour's contrast"): the exit error at thickness L that moves the composited colour
 // by at most u_exit_quanta steps of 1/255.
+// rc_pixel.comp includes rc_palette.glsl before this file (the colours bounded here).
 uniform vec3 u_exit_sigma;
 uniform float u_exit_quanta;
 // What the thickness can move (docs/water.md, "The colour's contrast"): the compositing's
@@ -26,22 +27,21 @@ vec3 behind_contrast(vec3 d)
              p.z <= u_floor_rect.w;
     }
     if (fl) { // floor_colour: the lit floor, towards its grid lines by up to 0.8
-        vec3 lit = vec3(0.58, 0.57, 0.54) * (0.55 + 0.45 * 0.7918);
-        vec3 line = mix(lit, vec3(0.30, 0.30, 0.32), 0.8);
+        vec3 lit = PAL_FLOOR * (0.55 + 0.45 * PAL_LIGHT.y);
+        vec3 line = mix(lit, PAL_FLOOR_LINE, PAL_FLOOR_LINE_MIX);
         lo = min(lit, line);
         hi = max(lit, line);
     } else { // sky: between the horizon and the zenith, or the horizon and below
-        vec3 hor = vec3(0.82, 0.86, 0.90), far = d.y >= 0.0 ? vec3(0.32, 0.52, 0.82)
-                                                             : vec3(0.36, 0.36, 0.38);
+        vec3 hor = PAL_SKY_HORIZON, far = d.y >= 0.0 ? PAL_SKY_ZENITH : PAL_SKY_BELOW;
         lo = min(hor, far);
         hi = max(hor, far);
     }
     // the far wall (SCENE 2): tinted by 0.10, then towards its edge lines by up to 0.6
-    lo = min(lo, mix(lo, vec3(0.85, 0.92, 1.0), 0.10));
-    hi = max(hi, mix(hi, vec3(0.85, 0.92, 1.0), 0.10));
-    lo = min(lo, mix(lo, vec3(0.20, 0.22, 0.26), 0.6));
-    hi = max(hi, mix(hi, vec3(0.20, 0.22, 0.26), 0.6));
-    const vec3 b = vec3(0.02, 0.10, 0.16);
+    lo = min(lo, mix(lo, PAL_GLASS, PAL_FAR_GLASS_MIX));
+    hi = max(hi, mix(hi, PAL_GLASS, PAL_FAR_GLASS_MIX));
+    lo = min(lo, mix(lo, PAL_FAR_EDGE, PAL_FAR_EDGE_MIX));
+    hi = max(hi, mix(hi, PAL_FAR_EDGE, PAL_FAR_EDGE_MIX));
+    const vec3 b = PAL_WATER_BODY;
     return 0.98 * max(hi - 0.4 * b, b - lo);
 }
 

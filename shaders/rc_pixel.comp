@@ -258,6 +258,7 @@ float exit_walk(uint tile, vec3 d, float t_hit, inout uint solved, inout uint it
 // L: min over the channels of q e^(sigma L) / (sigma k), sigma the look's absorption
 // (u_exit_sigma, the same as the compositing pass's), k the bound of (1 - F)|behind - body|
 // from what lies behind the pixel's ray (rc_exit_tau.glsl).
+#include "rc_palette.glsl"
 #include "rc_exit_tau.glsl"
 shared float s_exit[RC_TILES / 2][RC_TILES / 2];
 shared float s_hit[RC_TILES / 2][RC_TILES / 2]; // the samples' hit t (0: none)
