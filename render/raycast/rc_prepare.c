@@ -20,6 +20,7 @@
 
 #include <errno.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -303,30 +304,21 @@ static void dual_matrix(const float *g, double rho2, double out[6])
     out[5] = rho2 * (m[2] * m[2] + m[4] * m[4] + m[5] * m[5]);
 }
 
-/* The node buffer of a scene with kernel matrices: r the sphere around the support
- * (fs_aniso_reach, never too small: core_nodeset_reach, the bounds' own), pad0 the one around the
- * iso-ellipsoid (the support's scaled by rho = sqrt(1 - sqrt(T/s)), or the support's for the
- * classic field), both rounded up, so that the lists, the boxes, quads and tiles (all built on
- * spheres) hold the ellipsoids; and buf_aniso: G, rho^2 and the strength s per node
- * (shaders/field.glsl, g0 and g1; s again, so that the gather's kept terms need no node texel). The
- * solver's length scale is r (the shaders' pr.w): the support's radius for a sphere, so here the
- * bounding sphere's, the largest semi-axis. Not the shortest: the solver looks 1e-5 R
- * before a segment's entry for a crossing at the entry (rc_solve.glsl, solve_bisect), and
- * an entry computed in float along a needle's long axis is only that good relative to the
- * long axis (measured: with the shortest semi-axis, a lone needle lost 23 of 64 pixels). */
-static void prepare_aniso(rc_renderer *r, const core_nodeset *s)
+/* One thread's share of prepare_aniso: nodes [first, last), and the largest |G|_F^2 there. */
+typedef struct aniso_job {
+    rc_renderer *r;
+    const core_nodeset *s;
+    uint32_t first, last;
+    double f2max;
+} aniso_job;
+
+static void *aniso_nodes(void *arg)
 {
-    uint32_t n = s->count;
-    if (!r->gpu_aniso || r->gpu_aniso_cap < r->gpu_nodes_cap) {
-        r->gpu_aniso = xrealloc_array(r->gpu_aniso, r->gpu_nodes_cap, 8 * sizeof *r->gpu_aniso);
-        r->tile_dual = xrealloc_array(r->tile_dual, r->gpu_nodes_cap, 6 * sizeof *r->tile_dual);
-        r->lists_region =
-            xrealloc_array(r->lists_region, r->gpu_nodes_cap, sizeof *r->lists_region);
-        r->lists_inv = xrealloc_array(r->lists_inv, r->gpu_nodes_cap, 6 * sizeof *r->lists_inv);
-        r->gpu_aniso_cap = r->gpu_nodes_cap;
-    }
-    double gfro = 0.0;
-    for (uint32_t i = 0; i < n; i++) {
+    aniso_job *j = arg;
+    rc_renderer *r = j->r;
+    const core_nodeset *s = j->s;
+    double f2max = 0.0;
+    for (uint32_t i = j->first; i < j->last; i++) {
         const float *gm = s->aniso + 6 * (size_t)i;
         const core_node *nd = &s->nodes[i];
         double reach = core_nodeset_reach(s, i); /* the fetch's, when it still holds */
@@ -348,8 +340,52 @@ static void prepare_aniso(rc_renderer *r, const core_nodeset *s)
         r->lists_region[i] = rho > 0.0 ? float_up(sqrt(rho * rho + RC_LISTS_ANISO_DU)) : -1.0f;
         double f2 = (double)gm[0] * gm[0] + (double)gm[3] * gm[3] + (double)gm[5] * gm[5] +
                     2.0 * ((double)gm[1] * gm[1] + (double)gm[2] * gm[2] + (double)gm[4] * gm[4]);
-        gfro = f2 > gfro * gfro ? sqrt(f2) : gfro;
+        f2max = f2 > f2max ? f2 : f2max; /* NaN never */
     }
+    j->f2max = f2max;
+    return NULL;
+}
+
+/* Below this many nodes prepare_aniso runs on one thread. */
+#define RC_PREP_PAR_MIN 4096
+
+/* The node buffer of a scene with kernel matrices: r the sphere around the support
+ * (fs_aniso_reach, never too small: core_nodeset_reach, the bounds' own), pad0 the one around the
+ * iso-ellipsoid (the support's scaled by rho = sqrt(1 - sqrt(T/s)), or the support's for the
+ * classic field), both rounded up, so that the lists, the boxes, quads and tiles (all built on
+ * spheres) hold the ellipsoids; and buf_aniso: G, rho^2 and the strength s per node
+ * (shaders/field.glsl, g0 and g1; s again, so that the gather's kept terms need no node texel). The
+ * solver's length scale is r (the shaders' pr.w): the support's radius for a sphere, so here the
+ * bounding sphere's, the largest semi-axis. Not the shortest: the solver looks 1e-5 R
+ * before a segment's entry for a crossing at the entry (rc_solve.glsl, solve_bisect), and
+ * an entry computed in float along a needle's long axis is only that good relative to the
+ * long axis (measured: with the shortest semi-axis, a lone needle lost 23 of 64 pixels).
+ * Every node is its own: the two halves go on two threads (the nodes piece was one thread
+ * for ~50 ms of a 1 M frame). */
+static void prepare_aniso(rc_renderer *r, const core_nodeset *s)
+{
+    uint32_t n = s->count;
+    if (!r->gpu_aniso || r->gpu_aniso_cap < r->gpu_nodes_cap) {
+        r->gpu_aniso = xrealloc_array(r->gpu_aniso, r->gpu_nodes_cap, 8 * sizeof *r->gpu_aniso);
+        r->tile_dual = xrealloc_array(r->tile_dual, r->gpu_nodes_cap, 6 * sizeof *r->tile_dual);
+        r->lists_region =
+            xrealloc_array(r->lists_region, r->gpu_nodes_cap, sizeof *r->lists_region);
+        r->lists_inv = xrealloc_array(r->lists_inv, r->gpu_nodes_cap, 6 * sizeof *r->lists_inv);
+        r->gpu_aniso_cap = r->gpu_nodes_cap;
+    }
+    uint32_t half = n >= RC_PREP_PAR_MIN ? n / 2 : n;
+    aniso_job jobs[2] = {{.r = r, .s = s, .first = 0, .last = half},
+                         {.r = r, .s = s, .first = half, .last = n}};
+    pthread_t th;
+    int two = half < n && pthread_create(&th, NULL, aniso_nodes, &jobs[1]) == 0;
+    aniso_nodes(&jobs[0]);
+    if (two)
+        pthread_join(th, NULL);
+    else if (half < n)
+        aniso_nodes(&jobs[1]);
+    /* the largest |G|_F: the square root of the largest square (the same for any split) */
+    double f2 = jobs[0].f2max > jobs[1].f2max ? jobs[0].f2max : jobs[1].f2max;
+    double gfro = sqrt(f2);
     r->aniso_gfro = isfinite(gfro) ? gfro : INFINITY;
     r->aniso_rmin = 0.0f; /* rc_aniso_min_axis's, computed when a brute-force frame asks */
     if (!r->buf_aniso)
@@ -569,6 +605,39 @@ uint32_t rc_partition_quads(rc_renderer *r, const core_nodeset *s, const core_ca
     return nq;
 }
 
+/* One thread's share of rc_order_boxes' distances: nodes [first, last) into out[i], the
+ * distance from the eye to the ball's nearest point (>= 0), or -1 for a node not drawn. */
+typedef struct order_job {
+    rc_renderer *r;
+    const core_nodeset *s;
+    const double *eye;
+    float *out;
+    int cull;
+    uint32_t first, last;
+} order_job;
+
+static void *order_dist(void *arg)
+{
+    order_job *j = arg;
+    rc_renderer *r = j->r;
+    const double *eye = j->eye;
+    for (uint32_t i = j->first; i < j->last; i++) {
+        const core_node *a = &j->s->nodes[i];
+        if (!(r->ball[i] > 0.0f) || (j->cull && r->inside[i])) {
+            j->out[i] = -1.0f; /* an empty ball (T >= s) has no surface */
+            continue;
+        }
+        double ex = a->x - eye[0], ey = a->y - eye[1], ez = a->z - eye[2];
+        double dd = sqrt(ex * ex + ey * ey + ez * ez), V[3] = {ex, ey, ez};
+        /* kernels: the ellipsoid's reach, as the tiles' entry keys (rc_tiles_reach) */
+        double d = dd - (r->aniso ? rc_tiles_reach(r->tile_dual + 6 * (size_t)i,
+                                                   r->gpu_aniso + 8 * (size_t)i, V, dd, r->ball[i])
+                                  : r->ball[i]);
+        j->out[i] = (float)(d > 0 ? d : 0);
+    }
+    return NULL;
+}
+
 /* Front-to-back order of the drawn boxes: key = distance from the eye to the ball's
  * nearest point, quantised to 16 bits, two-pass LSD radix sort (stable, O(n)). The order
  * only decides speed, never the image. Returns the number of boxes. */
@@ -583,22 +652,26 @@ uint32_t rc_order_boxes(rc_renderer *r, const core_nodeset *s, const double eye[
         r->keys2 = xrealloc_array(r->keys2, n, sizeof *r->keys2);
     }
     BC_ASSERT(r->boxes_cap >= n); /* boxes, keys, tmp and keys2 hold every node */
-    float *dist = (float *)r->tmp;
+    /* each node's distance (-1: not drawn) into keys2, on two threads (the ellipsoids' reach is
+     * most of this piece), then the drawn ones in node order */
+    float *dist = (float *)r->tmp, *all = (float *)r->keys2;
+    uint32_t half = n >= RC_PREP_PAR_MIN ? n / 2 : n;
+    order_job jobs[2] = {
+        {.r = r, .s = s, .eye = eye, .out = all, .cull = cull, .first = 0, .last = half},
+        {.r = r, .s = s, .eye = eye, .out = all, .cull = cull, .first = half, .last = n}};
+    pthread_t th;
+    int two = half < n && pthread_create(&th, NULL, order_dist, &jobs[1]) == 0;
+    order_dist(&jobs[0]);
+    if (two)
+        pthread_join(th, NULL);
+    else if (half < n)
+        order_dist(&jobs[1]);
     uint32_t m = 0;
     float dmin = INFINITY, dmax = -INFINITY;
     for (uint32_t i = 0; i < n; i++) {
-        const core_node *a = &s->nodes[i];
-        double ex = a->x - eye[0], ey = a->y - eye[1], ez = a->z - eye[2];
-        double dd = sqrt(ex * ex + ey * ey + ez * ez), V[3] = {ex, ey, ez};
-        /* kernels: the ellipsoid's reach, as the tiles' entry keys (rc_tiles_reach) */
-        double d = dd - (r->aniso ? rc_tiles_reach(r->tile_dual + 6 * (size_t)i,
-                                                   r->gpu_aniso + 8 * (size_t)i, V, dd, r->ball[i])
-                                  : r->ball[i]);
-        if (!(r->ball[i] > 0.0f))
-            continue; /* an empty ball (T >= s) has no surface */
-        if (cull && r->inside[i])
+        float df = all[i];
+        if (!(df >= 0.0f))
             continue;
-        float df = (float)(d > 0 ? d : 0);
         dist[m] = df;
         r->boxes[m++] = i;
         dmin = df < dmin ? df : dmin;

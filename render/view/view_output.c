@@ -92,8 +92,9 @@ int view_output_open(view_output **out, const view_config *cfg)
             "mean_iters,ms_fetch,ms_out,ms_wait,ms_period,cpu_ms,ms_setup,ms_cast,ms_walk,"
             "ms_exit,ms_compose,cpu_setup,cpu_cast,cpu_walk,cpu_exit,cpu_compose,aniso_computed,"
             "aniso_sparse,aniso_degenerate,ms_aniso,prep_hash,prep_nodes,prep_grid,prep_fill,"
-            "prep_merge,prep_upload,prep_cull,prep_sort,prep_boxes,prep_other,split_segments,"
-            "split_gathers,unproven,loop_capped\n");
+            "prep_merge,prep_upload,prep_cull,prep_sort,prep_boxes,prep_other,pcpu_hash,pcpu_nodes,"
+            "pcpu_grid,pcpu_fill,pcpu_merge,pcpu_upload,pcpu_cull,pcpu_sort,pcpu_boxes,pcpu_other,"
+            "split_segments,split_gathers,unproven,loop_capped\n");
         fflush(o->stats);
     }
     *out = o;
@@ -143,6 +144,9 @@ int view_output_stats(view_output *o, long k, const view_frame_info *info, uint3
     /* the CPU preparation by piece (rc_prep), wall ms */
     for (int i = 0; i < RC_PREP_COUNT; i++)
         fprintf(o->stats, ",%.4f", st->prep_ms[i]);
+    /* the same pieces' process CPU ms (every thread: a piece on two threads counts both) */
+    for (int i = 0; i < RC_PREP_COUNT; i++)
+        fprintf(o->stats, ",%.4f", st->prep_cpu_ms[i]);
     /* segments solved in pieces (more kept terms than the shader's arrays hold), their
      * gathers; solves left unproven and invocations at the driver's loop cap (0 when exact) */
     fprintf(o->stats, ",%llu,%llu,%llu,%llu", (unsigned long long)st->split_segments,
