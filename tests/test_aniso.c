@@ -11,6 +11,8 @@
 #include "frame.h"
 
 #include <errno.h>
+#include <math.h>
+#include <stdio.h>
 #include <string.h>
 
 static const float R = 0.02f, S = 0.01f; /* support radius 2 spacings, as the simulator's */
@@ -294,6 +296,110 @@ static void test_frame_checks(void)
     frame_destroy(f);
 }
 
+/* The eigenvalues of a symmetric 3x3 in double by cyclic Jacobi rotations (independent of
+ * frame.c's closed form and of its shortcut), unordered. */
+static void jacobi3(const double in[6], double e[3])
+{
+    double a[3][3] = {{in[0], in[1], in[2]}, {in[1], in[3], in[4]}, {in[2], in[4], in[5]}};
+    for (int sweep = 0; sweep < 50; sweep++) {
+        double off = a[0][1] * a[0][1] + a[0][2] * a[0][2] + a[1][2] * a[1][2];
+        if (off < 1e-40 * (a[0][0] * a[0][0] + a[1][1] * a[1][1] + a[2][2] * a[2][2]))
+            break;
+        for (int p = 0; p < 2; p++)
+            for (int q = p + 1; q < 3; q++) {
+                if (a[p][q] == 0.0)
+                    continue;
+                double th = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
+                double t = (th >= 0 ? 1.0 : -1.0) / (fabs(th) + sqrt(th * th + 1.0));
+                double c = 1.0 / sqrt(t * t + 1.0), sn = t * c;
+                for (int k = 0; k < 3; k++) { /* columns p, q */
+                    double kp = a[k][p], kq = a[k][q];
+                    a[k][p] = c * kp - sn * kq;
+                    a[k][q] = sn * kp + c * kq;
+                }
+                for (int k = 0; k < 3; k++) { /* rows p, q */
+                    double pk = a[p][k], qk = a[q][k];
+                    a[p][k] = c * pk - sn * qk;
+                    a[q][k] = sn * pk + c * qk;
+                }
+            }
+    }
+    for (int k = 0; k < 3; k++)
+        e[k] = a[k][k];
+}
+
+/* frame_aniso_check's verdict against the eigenvalues (Jacobi, above) on random symmetric
+ * matrices: rotated, with semi-axes (a, a, b), (a, b, b) and three random ones, conditions
+ * 1 to 24 and a few indefinite or nearly singular. The check takes a shortcut for the
+ * matrices it can prove fine without eigenvalues (frame.c's sym3_surely_fine): it must give
+ * the verdict of kappa <= FRAME_ANISO_MAX_COND and positive definite for every matrix
+ * further than 1e-5 from either limit, and the same message as before for a refusal. */
+static void test_frame_check_verdicts(void)
+{
+    uint64_t seed = 20261224;
+    int wrong = 0, near = 0, fine = 0, bad = 0;
+    for (int it = 0; it < 200000; it++) {
+        double ev[3], kappa = 1.0 + 23.0 * check_urand(&seed),
+                      a0 = 0.5 + 100.0 * check_urand(&seed);
+        int shape = it % 4;
+        ev[0] = a0;
+        ev[1] = shape == 0   ? a0
+                : shape == 1 ? a0 / kappa
+                             : a0 / (1.0 + (kappa - 1.0) * check_urand(&seed));
+        ev[2] = a0 / kappa;
+        if (it % 97 == 0)
+            ev[2] = -ev[2] * check_urand(&seed); /* indefinite */
+        if (it % 89 == 0)
+            ev[2] = a0 * 1e-10 * check_urand(&seed); /* nearly singular */
+        /* a random rotation from a random unit quaternion */
+        double q[4], qn = 0.0;
+        for (int k = 0; k < 4; k++) {
+            q[k] = check_urand(&seed) - 0.5;
+            qn += q[k] * q[k];
+        }
+        qn = sqrt(qn);
+        double w = q[0] / qn, x = q[1] / qn, y = q[2] / qn, z = q[3] / qn;
+        double rm[3][3] = {{1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)},
+                           {2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)},
+                           {2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)}};
+        const int ij[6][2] = {{0, 0}, {0, 1}, {0, 2}, {1, 1}, {1, 2}, {2, 2}};
+        float g[6];
+        double gd[6], e[3];
+        for (int c = 0; c < 6; c++) {
+            double v = 0.0;
+            for (int k = 0; k < 3; k++)
+                v += rm[ij[c][0]][k] * ev[k] * rm[ij[c][1]][k];
+            g[c] = (float)v;
+            gd[c] = g[c]; /* the float matrix is the one checked */
+        }
+        jacobi3(gd, e);
+        double lo = fmin(e[0], fmin(e[1], e[2])), hi = fmax(e[0], fmax(e[1], e[2]));
+        double big = fmax(fabs(lo), fabs(hi));
+        /* within 1e-5 of a limit either verdict may come from rounding */
+        if (fabs(lo) < 1e-5 * big || fabs(hi - FRAME_ANISO_MAX_COND * lo) < 1e-5 * hi) {
+            near++;
+            continue;
+        }
+        int want = lo > 1e-9 * big && hi <= FRAME_ANISO_MAX_COND * lo;
+        char why[128] = "";
+        int got = frame_aniso_check(g, why, sizeof why) == 0;
+        want ? fine++ : bad++;
+        if (got != want && wrong++ < 5)
+            CHECK(0,
+                  "matrix %d (eigenvalues %.6g %.6g %.6g, kappa %.6g): check says %s, expected %s",
+                  it, e[0], e[1], e[2], hi / lo, got ? "fine" : why, want ? "fine" : "a refusal");
+        if (!got && !want)
+            CHECK(strstr(why, lo > 1e-9 * big ? "condition number" : "not positive definite") !=
+                      NULL,
+                  "matrix %d: message '%s'", it, why);
+    }
+    CHECK(wrong == 0, "%d of %d matrices got the wrong verdict", wrong, fine + bad);
+    CHECK(fine > 50000 && bad > 50000, "too few of a kind: %d fine, %d refused (%d near a limit)",
+          fine, bad, near);
+    printf("frame check verdicts: %d fine, %d refused, %d near a limit left out, %d wrong\n", fine,
+           bad, near, wrong);
+}
+
 int main(void)
 {
     test_lattice();
@@ -301,5 +407,6 @@ int main(void)
     test_neighbour_only();
     test_params();
     test_frame_checks();
+    test_frame_check_verdicts();
     return test_finish("test_aniso");
 }

@@ -324,6 +324,23 @@ static void sym3_eigenvalues(const double a[6], double e[3])
     e[1] = 3.0 * q - e[0] - e[2];
 }
 
+/* 1 when the eigenvalues of a symmetric 3x3 surely pass frame_aniso_check, found without
+ * them: every eigenvalue lies within sqrt(2/3) |A - m I|_F of m, the mean of the diagonal (a
+ * traceless symmetric 3x3 has none beyond that), so lo = m - w > 0 with hi = m + w <= 0.999
+ * kappa_max lo proves it positive definite with kappa <= 0.999 kappa_max. The closed form's
+ * rounding (~1e-16 of the largest) cannot turn that into a refusal, so a matrix accepted here
+ * is one sym3_eigenvalues accepts too; any other goes to it (the same verdict and message).
+ * Exact for a kernel with two equal semi-axes in its smaller end; the round and mildly
+ * stretched kernels of a fluid pass here, with no acos or cos (those were most of the
+ * check: ~70 ms of a 1 M frame's fetch). */
+static int sym3_surely_fine(const double a[6])
+{
+    double m = (a[0] + a[3] + a[5]) / 3.0, d0 = a[0] - m, d1 = a[3] - m, d2 = a[5] - m;
+    double f2 = d0 * d0 + d1 * d1 + d2 * d2 + 2.0 * (a[1] * a[1] + a[2] * a[2] + a[4] * a[4]);
+    double w = sqrt(f2 * (2.0 / 3.0)), lo = m - w, hi = m + w;
+    return lo > 0.0 && hi <= 0.999 * (double)FRAME_ANISO_MAX_COND * lo;
+}
+
 int frame_aniso_check(const float g[6], char *why, size_t whylen)
 {
     double a[6], e[3];
@@ -335,6 +352,8 @@ int frame_aniso_check(const float g[6], char *why, size_t whylen)
         }
         a[k] = g[k];
     }
+    if (sym3_surely_fine(a))
+        return 0;
     sym3_eigenvalues(a, e);
     /* Rounding in the closed form is ~1e-16 of the largest: a matrix whose smallest
      * eigenvalue is within 1e-9 of it is not told apart from singular. */
