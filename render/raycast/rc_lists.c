@@ -251,6 +251,32 @@ static void group_scan(const lists_layer *ly, const lists_group *gr, const uint3
         group_scan_impl(ly, gr, runs, nruns, o, stride, cnt, 0, 0.0f, rmask);
 }
 
+/* A list from the workspace into the destination: with AVX-512, the whole 64-byte lines
+ * by streaming stores (the destination, ~570 MB for a 1 M frame, is not read again by this
+ * CPU, and a plain store reads each line first), the ends by masked stores. lists_fill ends
+ * with a store fence. */
+static inline void copy_out(uint32_t *dst, const uint32_t *src, uint32_t n)
+{
+#if defined(__AVX512F__)
+    uint32_t head = (uint32_t)((64 - ((uintptr_t)dst & 63)) & 63) / 4;
+    if (head > n)
+        head = n;
+    if (head) {
+        __mmask16 m = (__mmask16)((1u << head) - 1u);
+        _mm512_mask_storeu_epi32(dst, m, _mm512_maskz_loadu_epi32(m, src));
+        dst += head, src += head, n -= head;
+    }
+    for (; n >= 16; n -= 16, dst += 16, src += 16)
+        _mm512_stream_si512((void *)dst, _mm512_loadu_si512((const void *)src));
+    if (n) {
+        __mmask16 m = (__mmask16)((1u << n) - 1u);
+        _mm512_mask_storeu_epi32(dst, m, _mm512_maskz_loadu_epi32(m, src));
+    }
+#else
+    memcpy(dst, src, n * sizeof *dst);
+#endif
+}
+
 typedef struct lists_job {
     const rc_lists *l;
     const float *ball;
@@ -375,7 +401,7 @@ static void *lists_fill(void *arg)
             out[cnt] = i;
             const uint32_t *a = ws->lists + t * stride;
             if (!bhits[t]) {
-                memcpy(out + cnt + 1, a, hits[t] * sizeof *out);
+                copy_out(out + cnt + 1, a, hits[t]);
             } else {
                 /* the big ones' places in the grid's order (by cell, then index: the
                  * counting sort is stable), sorted (insertion), then merged */
@@ -401,6 +427,9 @@ static void *lists_fill(void *arg)
     }
     j->end = cnt;
     j->max_count = maxc;
+#if defined(__AVX512F__)
+    _mm_sfence(); /* copy_out's streaming stores, before the lists are read */
+#endif
     return NULL;
 full:
     j->full = 1;
