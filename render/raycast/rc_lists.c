@@ -168,14 +168,13 @@ group_scan_impl(const lists_layer *ly, const lists_group *gr, const uint32_t *ru
             const __m512i idx = _mm512_maskz_loadu_epi32(live, ly->sorted + q);
             if (!uniform) /* one R for all: no big ones */
                 live = _mm512_mask_cmp_ps_mask(live, rj, rm, _CMP_LE_OQ);
-            __m512 hj[6], qj[6], inj = _mm512_setzero_ps();
+            /* G_j^-2 and the sphere inside each support (0 where there is none), computed once
+             * per frame (layer_square): a node is a candidate of ~100 groups */
+            __m512 qj[6], inj = _mm512_setzero_ps();
             for (int c = 0; ga && c < 6; c++)
-                hj[c] = _mm512_maskz_loadu_ps(live, ga + (size_t)c * ly->cap + q);
-            if (ga) {
-                aniso_square16(hj, qj); /* G_j^-2: the same for every node of the group */
-                /* a sphere inside each support (radius NaN or < 0 where there is none) */
-                inj = _mm512_max_ps(aniso_inner16(hj), _mm512_setzero_ps());
-            }
+                qj[c] = _mm512_maskz_loadu_ps(live, ga + (size_t)(6 + c) * ly->cap + q);
+            if (ga)
+                inj = _mm512_maskz_loadu_ps(live, ga + (size_t)12 * ly->cap + q);
             for (uint32_t t = 0; t < k; t++) {
                 __m512 ex = _mm512_sub_ps(x, _mm512_set1_ps(gr->a[t][0]));
                 __m512 ey = _mm512_sub_ps(y, _mm512_set1_ps(gr->a[t][1]));
@@ -481,7 +480,7 @@ int rc_lists_build_into(rc_lists *l, const core_node *nodes, const float *ball, 
         l->gsort = NULL;
     }
     if (l->aniso && !l->gsort)
-        l->gsort = xmalloc_array((size_t)l->node_cap * 6, sizeof *l->gsort);
+        l->gsort = xmalloc_array((size_t)l->node_cap * RC_LISTS_GFLOATS, sizeof *l->gsort);
     lists_sort(l, nodes, n, &g);
     /* two layers of big ones: R in (rsmall, rmid] and above */
     lists_grid gb[2];

@@ -18,8 +18,12 @@ typedef struct rc_lists_scratch {
     size_t runs_cap, lists_cap, big_cap;
 } rc_lists_scratch;
 
-/* One layer of the nodes with the largest supports (rc_lists.c): cap x, y, z, R; G^-1 (6 x
- * cap); their places in the common grid's order (pos_of, not node indices); cell starts. */
+/* Floats per node of a layer's kernel arrays: G^-1 (6), G^-2 (6), the inner sphere (1). */
+#define RC_LISTS_GFLOATS 13
+
+/* One layer of the nodes with the largest supports (rc_lists.c): cap x, y, z, R; G^-1, G^-2
+ * and the inner sphere (RC_LISTS_GFLOATS x cap); their places in the common grid's order (pos_of,
+ * not node indices); cell starts. */
 typedef struct rc_lists_big {
     float *pos, *g;
     uint32_t *sorted, *cell_start;
@@ -45,7 +49,8 @@ typedef struct rc_lists {
     uint32_t *cell_start; /* counting sort of the nodes into grid cells */
     uint32_t *sorted;     /* node indices in cell order */
     float *pos;           /* in cell order: node_cap x, then y, z and R */
-    float *gsort;         /* with aniso, in cell order: node_cap each of G^-1's 6 entries */
+    float *gsort;         /* with aniso, in cell order, node_cap each: G^-1's 6 entries, G^-2's 6
+                           * and the radius of a sphere inside the support (RC_LISTS_GFLOATS) */
     uint32_t *cell_of;
     uint32_t *pos_of; /* each node's place in that order (the big layers hold these) */
     /* the nodes with a support beyond the common ones' (rc_lists.c), in two layers by R,

@@ -5,9 +5,13 @@
 #define BLOBCAST_RC_LISTS_GRID_H
 
 #include "rc_lists.h"
+#include "rc_lists_aniso.h"
 #include "xalloc.h"
 
 #include <math.h>
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
 #include <stdint.h>
 #include <string.h>
 
@@ -120,6 +124,29 @@ static size_t window_runs(const lists_grid *g, const uint32_t *cell_start, const
     return nruns;
 }
 
+/* G^-2 and the radius of a sphere inside the support (>= 0; 0 where there is none) of each of
+ * a layer's n nodes, from their G^-1 (g: 6 arrays of cap), into g's arrays 6 .. 12: what the
+ * scan used to compute for every block it loaded (a node is a candidate of ~100 groups), with
+ * the same 16-lane operations on the same values, so the same bits. */
+static void layer_square(float *g, size_t cap, uint32_t n)
+{
+#if defined(__AVX512F__)
+    for (uint32_t q = 0; q < n; q += 16) {
+        __mmask16 live = n - q >= 16 ? (__mmask16)0xFFFF : (__mmask16)((1u << (n - q)) - 1u);
+        __m512 hj[6], qj[6];
+        for (int c = 0; c < 6; c++)
+            hj[c] = _mm512_maskz_loadu_ps(live, g + (size_t)c * cap + q);
+        aniso_square16(hj, qj);
+        __m512 in = _mm512_max_ps(aniso_inner16(hj), _mm512_setzero_ps());
+        for (int c = 0; c < 6; c++)
+            _mm512_mask_storeu_ps(g + (size_t)(6 + c) * cap + q, live, qj[c]);
+        _mm512_mask_storeu_ps(g + (size_t)12 * cap + q, live, in);
+    }
+#else
+    (void)g, (void)cap, (void)n; /* the scalar scan reads G^-1 alone */
+#endif
+}
+
 /* Counting sort of the nodes into the grid's cells: cell_start, sorted, pos. */
 static void lists_sort(rc_lists *l, const core_node *nodes, uint32_t n, const lists_grid *g)
 {
@@ -153,6 +180,8 @@ static void lists_sort(rc_lists *l, const core_node *nodes, uint32_t n, const li
     }
     memmove(l->cell_start + 1, l->cell_start, ncell * sizeof *l->cell_start);
     l->cell_start[0] = 0;
+    if (l->aniso)
+        layer_square(l->gsort, l->node_cap, n);
 }
 
 /* The nodes with rlo < R <= rhi, counting-sorted into layer b's own grid gb (bounded like
@@ -181,7 +210,7 @@ static void lists_sort_big(rc_lists *l, const core_node *nodes, uint32_t n, floa
         L->cap = nb;
         L->sorted = xrealloc_array(L->sorted, nb, sizeof *L->sorted);
         L->pos = xrealloc_array(L->pos, (size_t)nb * 4, sizeof *L->pos);
-        L->g = xrealloc_array(L->g, (size_t)nb * 6, sizeof *L->g);
+        L->g = xrealloc_array(L->g, (size_t)nb * RC_LISTS_GFLOATS, sizeof *L->g);
     }
     grid_choose(gb, lo, hi, (double)bmax + rtop, nb);
     size_t ncell = (size_t)gb->dim[0] * gb->dim[1] * gb->dim[2], st = L->cap;
@@ -222,6 +251,8 @@ static void lists_sort_big(rc_lists *l, const core_node *nodes, uint32_t n, floa
 #undef RC_BIG_IN
     memmove(L->cell_start + 1, L->cell_start, ncell * sizeof *L->cell_start);
     L->cell_start[0] = 0;
+    if (l->aniso)
+        layer_square(L->g, st, nb);
 }
 
 #endif
