@@ -57,6 +57,10 @@ static void usage(FILE *out)
         "  --pack N              WCSPH: start from a packed arrangement, N pseudo-steps of\n"
         "                        particle packing (0: the lattice; default: the scene's\n"
         "                        \"pack\", 0 in the built-in scenes)\n"
+        "  --wall-rules LIST     WCSPH wall rules beyond Adami's walls, comma-separated from\n"
+        "                        pair-clamp, one-sided, pb-clamp (the default's three) and\n"
+        "                        free-slip (no artificial viscosity against walls); 'default'\n"
+        "                        adds the three, 'textbook' is none (docs/simulator.md)\n"
         "  --gravity-ramp T      gravity rises smoothly from 0 over the first T s, the\n"
         "                        still water starting at rho0 (0: off, the hydrostatic\n"
         "                        start; default: the scene's physics.gravity_ramp, 0)\n"
@@ -75,6 +79,7 @@ typedef struct options {
     uint64_t steps, particles, seed, publish_every, threads;
     double until, publish_hz, dt_max, cfl, gravity_ramp;
     int realtime, quiet, have_eos, have_model, have_integrator, have_pack, have_ramp;
+    int have_wall_rules, wall_rules; /* --wall-rules: SPH_WALL_* bits */
     uint64_t pack;
     sph_integrator integrator;
     uint32_t fields;   /* SPH_FIELD_* bits */
@@ -228,6 +233,17 @@ static int parse_args(int argc, char **argv, options *o)
             if (cli_parse_double(v, 0.0, 100.0, &o->gravity_ramp))
                 return bad_arg(a, v);
             o->have_ramp = 1;
+        } else if (!strcmp(a, "--wall-rules")) {
+            NEED_VALUE();
+            char bad[64];
+            if (sph_wall_rules_parse(v, &o->wall_rules, bad, sizeof bad)) {
+                fprintf(stderr,
+                        "blobcast-sim: --wall-rules: unknown rule '%s' (known: pair-clamp, "
+                        "one-sided, pb-clamp, free-slip, default, textbook)\n",
+                        bad);
+                return 1;
+            }
+            o->have_wall_rules = 1;
         } else if (!strcmp(a, "--dt-max")) {
             NEED_VALUE();
             if (parse_pos_double(v, &o->dt_max))
@@ -249,10 +265,14 @@ static int parse_args(int argc, char **argv, options *o)
     return 0;
 }
 
-/* --cfl: the sound CFL number of the world's parameters. */
-static void set_cfl(sph_world_def *def, void *ctx)
+/* --cfl and --wall-rules: the world's parameters over the scene's. */
+static void set_params(sph_world_def *def, void *ctx)
 {
-    def->params.cfl_sound = (float)*(const double *)ctx;
+    const options *o = ctx;
+    if (o->cfl > 0.0)
+        def->params.cfl_sound = (float)o->cfl;
+    if (o->have_wall_rules)
+        def->params.wall_rules = o->wall_rules;
 }
 
 /* Loads the scene, applies the command line's overrides and builds the world. */
@@ -279,8 +299,8 @@ static int make_world(const options *o, sph_scene *scene, sph_world **w)
                          .seed = o->seed,
                          .threads = (int)o->threads,
                          .neighbors = o->neighbors,
-                         .tweak = o->cfl > 0.0 ? set_cfl : NULL,
-                         .tweak_ctx = (void *)&o->cfl};
+                         .tweak = set_params,
+                         .tweak_ctx = (void *)o};
     if (sph_scene_world(scene, &so, w, err, sizeof err)) {
         fprintf(stderr, "blobcast-sim: %s\n", err);
         return CLI_EXIT_RUNTIME;
@@ -428,12 +448,14 @@ int main(int argc, char **argv)
     }
 
     cli_catch_stop(&stop_requested);
+    char walls[64];
     if (!o.quiet)
         fprintf(stderr,
                 "blobcast-sim: scene %s, %s model, %u particles (+ %u wall), spacing %.4g m, "
-                "h %.4g m, c %.3g m/s, %s EOS, %s neighbours, %d threads\n",
+                "h %.4g m, c %.3g m/s, %s EOS, walls %s, %s neighbours, %d threads\n",
                 scene.name, sph_model_name(w->params.model), w->n, w->nb, (double)w->params.spacing,
                 (double)w->params.h, (double)w->params.sound_speed, sph_eos_name(w->params.eos),
+                sph_wall_rules_format(w->params.wall_rules, walls, sizeof walls),
                 sph_nb_name(o.neighbors), (int)o.threads);
 
     sim_run_result res;

@@ -17,6 +17,7 @@
 
 #include <errno.h>
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -66,6 +67,52 @@ int sph_integrator_parse(const char *s, sph_integrator *m)
     else
         return -EINVAL;
     return 0;
+}
+
+/* The SPH_WALL_* bits' names, bit k at index k. */
+static const char *const wall_rule_names[] = {"pair-clamp", "one-sided", "pb-clamp", "free-slip"};
+#define WALL_RULE_COUNT ((int)(sizeof wall_rule_names / sizeof *wall_rule_names))
+
+int sph_wall_rules_parse(const char *list, int *rules, char *bad, size_t badlen)
+{
+    sph_params def;
+    sph_params_default(&def, 0.02f, SPH_MODEL_WCSPH); /* the rules do not depend on s */
+    int bits = 0;
+    const char *s = list;
+    for (;;) {
+        size_t len = strcspn(s, ",");
+        int k = -1, found = 0;
+        if (len == 7 && !strncmp(s, "default", len))
+            bits |= def.wall_rules, found = 1;
+        else if (len == 8 && !strncmp(s, "textbook", len))
+            found = 1;
+        for (k = 0; k < WALL_RULE_COUNT && !found; k++)
+            if (strlen(wall_rule_names[k]) == len && !strncmp(s, wall_rule_names[k], len))
+                bits |= 1 << k, found = 1;
+        if (!found) {
+            if (badlen)
+                snprintf(bad, badlen, "%.*s", (int)len, s);
+            return -EINVAL;
+        }
+        if (!s[len])
+            break;
+        s += len + 1;
+    }
+    *rules = bits;
+    return 0;
+}
+
+const char *sph_wall_rules_format(int rules, char *out, size_t len)
+{
+    size_t n = 0;
+    if (len)
+        out[0] = 0;
+    for (int k = 0; k < WALL_RULE_COUNT; k++)
+        if (rules & (1 << k) && n < len)
+            n += (size_t)snprintf(out + n, len - n, "%s%s", n ? "," : "", wall_rule_names[k]);
+    if (!n && len)
+        snprintf(out, len, "textbook");
+    return out;
 }
 
 const char *sph_blowup_name(sph_blowup_kind k)

@@ -79,6 +79,15 @@ enum {
     SPH_WALL_NO_AV = 8,      /* no artificial viscosity against walls (free slip) */
 };
 
+/* Wall rules from a comma-separated list of pair-clamp, one-sided, pb-clamp, free-slip (the
+ * bits above, in that order), "default" (sph_params_default's) and "textbook" (none: Adami's
+ * walls as published), OR-ed together; 0, or -EINVAL with the first unknown or empty item
+ * copied into bad (badlen bytes, may be 0). */
+int sph_wall_rules_parse(const char *list, int *rules, char *bad, size_t badlen);
+
+/* The rules as that list would name them ("textbook" for none) into out; returns out. */
+const char *sph_wall_rules_format(int rules, char *out, size_t len);
+
 typedef struct sph_box {
     float min[3], max[3];
 } sph_box;

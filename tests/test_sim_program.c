@@ -114,6 +114,33 @@ int main(void)
     msg = slurp(errfile);
     CHECK(rc == 2 && strstr(msg, "at most 4000000"),
           "--particles 5e6: expected exit 2 and the limit, got %d: %s", rc, msg);
+    /* --wall-rules: a bad name is a usage error naming it; good lists reach the world (the
+     * start line prints the world's own rules) */
+    char *badwall[] = {sim, "--wall-rules", "default,bogus", "--no-ring", "--steps", "1", NULL};
+    rc = run(badwall, errfile, NULL);
+    msg = slurp(errfile);
+    CHECK(rc == 2 && strstr(msg, "unknown rule 'bogus'"),
+          "--wall-rules default,bogus: expected exit 2 naming 'bogus', got %d: %s", rc, msg);
+    const char *walls[][2] = {
+        {"textbook", "walls textbook,"},
+        {"default,free-slip", "walls pair-clamp,one-sided,pb-clamp,free-slip,"},
+        {"free-slip,one-sided", "walls one-sided,free-slip,"}};
+    for (int k = 0; k < 3; k++) {
+        char *wr[] = {sim,       "--scene", "poster",       "--no-ring",
+                      "--steps", "1",       "--wall-rules", (char *)walls[k][0],
+                      NULL};
+        rc = run(wr, errfile, NULL);
+        msg = slurp(errfile);
+        CHECK(rc == 0 && strstr(msg, walls[k][1]),
+              "--wall-rules %s: expected exit 0 and \"%s\" in the start line, got %d: %s",
+              walls[k][0], walls[k][1], rc, msg);
+    }
+    char *nowall[] = {sim, "--scene", "poster", "--no-ring", "--steps", "1", NULL};
+    rc = run(nowall, errfile, NULL);
+    msg = slurp(errfile);
+    CHECK(rc == 0 && strstr(msg, "walls pair-clamp,one-sided,pb-clamp,"),
+          "no --wall-rules: expected the default's three rules in the start line, got %d: %s", rc,
+          msg);
     char *noscene[] = {sim, "--scene", "nosuch", "--no-ring", "--steps", "1", NULL};
     rc = run(noscene, errfile, NULL);
     msg = slurp(errfile);
