@@ -234,6 +234,7 @@ static void usage(FILE *f)
                "  study:    one dam break per --particles N,N.. with --alpha A (< 0: nu fixed\n"
                "            at the 2k value), --delta D, --cfl C, --integrator euler|kdk,\n"
                "            --wall-rules BITS (sph.h SPH_WALL_*), --shift A, --uniform-start,\n"
+               "            --smoothing H (the kernel's support h = H s, default 2.6),\n"
                "            --viscosity MU (laminar, Pa s: 1e-3 is water's; walls no-slip),\n"
                "            --wall-layers L, --settle RATE,UNTIL (velocity damping while\n"
                "            t < UNTIL), --label NAME; these knobs also apply to rest and speed;\n"
@@ -281,6 +282,15 @@ int main(int argc, char **argv)
             }
         } else if (i + 1 < argc && !strcmp(argv[i], "--alpha")) {
             study_knobs.alpha = (float)atof(argv[++i]);
+        } else if (i + 1 < argc && !strcmp(argv[i], "--smoothing")) {
+            double v;
+            if (cli_parse_double(argv[++i], 1.5, 5.0, &v)) {
+                fprintf(stderr,
+                        "blobcast-bench-validate: --smoothing needs h/s in [1.5, 5], not %s\n",
+                        argv[i]);
+                return CLI_EXIT_USAGE;
+            }
+            study_knobs.smoothing = (float)v;
         } else if (i + 1 < argc && !strcmp(argv[i], "--delta")) {
             study_knobs.delta = (float)atof(argv[++i]);
         } else if (i + 1 < argc && !strcmp(argv[i], "--cfl")) {
