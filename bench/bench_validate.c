@@ -213,6 +213,7 @@ static double spheric_seconds = 6.0; /* --spheric-seconds */
 static int spheric_reuse;            /* --reuse */
 static float spheric_probe_offset;   /* --probe-offset (spacings; 0 = the gauge's 1/2) */
 static float spheric_sound_factor;   /* --sound-factor (0 = the scene's c) */
+static uint64_t spheric_seed = 1;    /* --spheric-seed: the start's jitter */
 static const char *spheric_data = "bench/spheric_test2_experiment.dat";
 
 static void usage(FILE *f)
@@ -254,7 +255,8 @@ static void usage(FILE *f)
                "            (default bench/spheric_test2_experiment.dat); the study's knobs\n"
                "            apply; --probe-offset F puts the pressure sensors' point F\n"
                "            spacings off the face (default 0.5); --sound-factor F runs\n"
-               "            with F times the scene's sound speed\n"
+               "            with F times the scene's sound speed; --spheric-seed S seeds the\n"
+               "            start's 1 %% jitter (default 1)\n"
                "Run from the repository root. Takes about 15 to 30 minutes on 2 loaded cores.\n");
 }
 
@@ -395,6 +397,13 @@ int main(int argc, char **argv)
                 return CLI_EXIT_USAGE;
             }
             spheric_sound_factor = (float)v;
+        } else if (i + 1 < argc && !strcmp(argv[i], "--spheric-seed")) {
+            if (cli_parse_u64(argv[++i], 0, UINT64_MAX, &spheric_seed)) {
+                fprintf(stderr, "blobcast-bench-validate: --spheric-seed needs a whole number, "
+                                "not %s\n",
+                        argv[i]);
+                return CLI_EXIT_USAGE;
+            }
         } else if (i + 1 < argc && !strcmp(argv[i], "--spheric-data")) {
             spheric_data = argv[++i];
         } else if (i + 1 < argc && !strcmp(argv[i], "--data")) {
@@ -457,7 +466,8 @@ int main(int argc, char **argv)
                             .tweak = apply_knobs,
                             .tweak_ctx = &study_knobs,
                             .probe_offset = spheric_probe_offset,
-                            .sound_factor = spheric_sound_factor};
+                            .sound_factor = spheric_sound_factor,
+                            .seed = spheric_seed};
         if (spheric2_section(&so))
             rc = CLI_EXIT_RUNTIME;
     }

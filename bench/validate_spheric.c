@@ -214,7 +214,7 @@ static int run_one(const spheric2_opts *o, uint32_t count, const char *csv_path,
     const double t_end = o->t_end;
     const float off = o->probe_offset > 0.0f ? o->probe_offset : 0.5f;
     sph_scene_opts so = {.particles = count,
-                         .seed = 1,
+                         .seed = o->seed ? o->seed : 1,
                          .threads = 2,
                          .neighbors = SPH_NB_GRID,
                          .tweak = spheric_tweak,

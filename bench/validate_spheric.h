@@ -23,6 +23,7 @@ typedef struct spheric2_opts {
     void *tweak_ctx;
     float probe_offset; /* the pressure sensors' point this many spacings off the face; 0 = 1/2 */
     float sound_factor; /* c times this (the start's densities rescaled to match); 0 = 1 */
+    uint64_t seed;      /* the start's jitter (sph_scene_opts.seed); 0 = 1 */
 } spheric2_opts;
 
 /* Runs (or reads) each resolution, compares, writes the chart. 0, or 1 (message printed). */
