@@ -14,7 +14,10 @@ gives h ("h 0.1042 m"):
   decel          the largest fall of U1 per second over any 4 ms window from 5 ms before the
                  arrival to 5 ms after the first max;
   L              first max / (rho0 decel), rho0 = 1000: the length of water whose stopping at
-                 that deceleration the first max would balance (dp/dx = -rho a).
+                 that deceleration the first max would balance (dp/dx = -rho a);
+and the front's shape 0.17 m before the box: the times H2 (the 11th column in both kinds of
+file) first reaches 0.02, 0.04, 0.06 and 0.08 m (linear between samples), and the time from
+0.02 to 0.08 m.
 Standard library only. docs/validation-spheric2-impact.md uses it."""
 import os
 import sys
@@ -44,6 +47,26 @@ def integral(t, p, t0, t1):
         pb = p[i - 1] + (p[i] - p[i - 1]) * (bb - a) / (b - a)
         s += 0.5 * (pa + pb) * (bb - aa)
     return s
+
+
+def h2_front(path):
+    t, h = [], []
+    with open(path) as f:
+        for line in f:
+            if not line.strip() or line[0] in "#t":
+                continue
+            a = line.replace(",", " ").split()
+            t.append(float(a[0]))
+            h.append(float(a[10]))
+    out = []
+    for lev in (0.02, 0.04, 0.06, 0.08):
+        x = float("nan")
+        for i in range(1, len(t)):
+            if h[i - 1] < lev <= h[i] and t[i] > t[i - 1]:
+                x = t[i - 1] + (lev - h[i - 1]) * (t[i] - t[i - 1]) / (h[i] - h[i - 1])
+                break
+        out.append(x)
+    return out
 
 
 def stop(path):
@@ -78,6 +101,9 @@ def stop(path):
         line += (f"; h {h:.4f} m, U1 max {umax:.2f} m/s, U1 at the first max {u[im]:.2f} m/s, "
                  f"rise / (h/U1) {(t[im] - t[ia]) / (h / umax):.2f}, decel {decel:.0f} m/s2, "
                  f"L {p[im] / (1000.0 * decel) if decel > 0 else float('nan'):.3f} m")
+    c = h2_front(path)
+    line += ("; H2 at 0.02/0.04/0.06/0.08 m " + " / ".join(f"{x:.4f}" for x in c)
+             + f" s, 0.02 -> 0.08 m in {1e3 * (c[3] - c[0]):.1f} ms")
     return line
 
 
