@@ -399,8 +399,9 @@ int main(int argc, char **argv)
             spheric_sound_factor = (float)v;
         } else if (i + 1 < argc && !strcmp(argv[i], "--spheric-seed")) {
             if (cli_parse_u64(argv[++i], 0, UINT64_MAX, &spheric_seed)) {
-                fprintf(stderr, "blobcast-bench-validate: --spheric-seed needs a whole number, "
-                                "not %s\n",
+                fprintf(stderr,
+                        "blobcast-bench-validate: --spheric-seed needs a whole number, "
+                        "not %s\n",
                         argv[i]);
                 return CLI_EXIT_USAGE;
             }
