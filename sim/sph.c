@@ -81,12 +81,12 @@ int sph_wall_rules_parse(const char *list, int *rules, char *bad, size_t badlen)
     const char *s = list;
     for (;;) {
         size_t len = strcspn(s, ",");
-        int k = -1, found = 0;
+        int found = 0;
         if (len == 7 && !strncmp(s, "default", len))
             bits |= def.wall_rules, found = 1;
         else if (len == 8 && !strncmp(s, "textbook", len))
             found = 1;
-        for (k = 0; k < WALL_RULE_COUNT && !found; k++)
+        for (int k = 0; k < WALL_RULE_COUNT && !found; k++)
             if (strlen(wall_rule_names[k]) == len && !strncmp(s, wall_rule_names[k], len))
                 bits |= 1 << k, found = 1;
         if (!found) {
