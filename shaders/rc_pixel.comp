@@ -162,12 +162,25 @@ float floor_t(vec3 d)
     return uintBitsToFloat(0x7F800000u);
 }
 
+// The first ball. The list's order is by entry key, not by how far this ray's segment
+// reaches, and when the ball met first from the back does not reach farthest, its solve
+// leaves the farther one's segment unproven and the pixel solves a second ball: on the 10k
+// dam break 27 % of the coarse exit's samples did, and nearly every SIMD group of eight had
+// such a lane. So the first ball solved is the farthest-reaching (largest t1) of the first
+// RC_EXIT_AHEAD candidates from the back (entries whose segment reaches beyond the bound;
+// at most 4 RC_EXIT_AHEAD entries looked at). After its solve the walk starts from the end
+// as before: every entry is looked at again, and only what a solve proved is skipped. Exact
+// as before: the order of the solves changes, not what is proven. 8: docs/water.md, "The
+// first ball" (2 and 4 solve more, 16 no fewer and scans longer).
+#define RC_EXIT_AHEAD 8
+
 float exit_walk(uint tile, vec3 d, float t_hit, inout uint solved, inout uint iters)
 {
     uint e0 = tile_off[tile], e = tile_off[tile + 1u];
     float best = max(t_hit, 0.0); // the farthest exit so far, or the hit: the clip
     bool any = false;
     float plo = 1.0, phi = 0.0;
+    uint ahead = uint(RC_EXIT_AHEAD);
     float lim = floor_t(d);
     // one return at the end: lanes of the coarse exit that returned early here did not come
     // back for the stores after the call (llvmpipe, seen as wrong samples)
@@ -193,11 +206,34 @@ float exit_walk(uint tile, vec3 d, float t_hit, inout uint solved, inout uint it
         }
     }
 #endif
+#if RC_PROVES
+    bool first = !done; // the first ball to solve: see RC_EXIT_AHEAD
+    uint fa = e;
+#endif
     while (!done) {
         // scan to the next ball to solve; the solve stays out of this loop (see main_tiles)
         bool found = false;
         uint n = 0u;
         float t0 = 0.0, t1 = 0.0;
+#if RC_PROVES
+        for (uint s = 0u; first && s < 4u * uint(RC_EXIT_AHEAD) && fa > e0; s++) {
+            fa--;
+            if (!(tile_exit[fa] > best))
+                break;
+            uint na = texelFetch(u_tile_tex, int(fa)).x;
+            float a0, a1;
+            if (tile_ball_segment(na, d, a0, a1) && a1 > best) {
+                if (!found || a1 > t1) {
+                    n = na;
+                    t0 = a0;
+                    t1 = a1;
+                }
+                found = true;
+                first = --ahead > 0u;
+            }
+        }
+        first = false;
+#endif
         while (e > e0 && !found) {
             e--;
             float k = tile_exit[e];
