@@ -216,6 +216,7 @@ float exit_walk(uint tile, vec3 d, float t_hit, inout uint solved, inout uint it
         uint n = 0u;
         float t0 = 0.0, t1 = 0.0;
 #if RC_PROVES
+        bool picked = first;
         for (uint s = 0u; first && s < 4u * uint(RC_EXIT_AHEAD) && fa > e0; s++) {
             fa--;
             if (!(tile_exit[fa] > best))
@@ -232,6 +233,7 @@ float exit_walk(uint tile, vec3 d, float t_hit, inout uint solved, inout uint it
                 first = --ahead > 0u;
             }
         }
+        picked = picked && found; // the lookahead's pick: [fa, end) looked at
         first = false;
 #endif
         while (e > e0 && !found) {
@@ -261,6 +263,12 @@ float exit_walk(uint tile, vec3 d, float t_hit, inout uint solved, inout uint it
         solved++;
         iters += uint(iters_used);
         if (u >= 0.0) {
+#if RC_PROVES
+            // every other candidate the lookahead saw ends at or before t1 and now starts at
+            // or after the exit found: inside what this solve proved, so not looked at again
+            if (picked)
+                e = fa;
+#endif
             best = max(best, t1 - u);
             any = true;
             if (best >= lim)
