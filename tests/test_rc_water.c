@@ -11,7 +11,7 @@
  *   call unambiguous.
  * - With an opaque floor through the fluid (the look's tank raised to the nodes' mean
  *   height), the exact exit target holds min(t_exit, t_floor) within 1e-4 R (the exit cast
- *   ends at the floor the compositing draws, rc_pixel.comp exit_walk), and enough pixels
+ *   ends at the floor the compositing draws, rc_exit_walk.glsl), and enough pixels
  *   exit beyond the floor that this is tested.
  * On the dam-break 1k frame with the viewer's own anisotropic kernels (aniso_compute, the
  * default surface) and with spheres, 200x150 pixels. */

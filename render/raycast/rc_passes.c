@@ -468,7 +468,7 @@ static int walk_exit(rc_renderer *r, const core_nodeset *scene, const core_camer
     }
     if (r->tiles_built) {
         /* the first walk's hits: the tiles' exit walks start there, and end at the floor
-         * the compositing draws (rc_pixel.comp, exit_walk) */
+         * the compositing draws (rc_exit_walk.glsl) */
         glBindImageTexture(5, r->tex_t, 0, GL_FALSE, 0, GL_READ_ONLY, GL_R32F);
         float floor_y, rect[4];
         int has_floor = rc_floor_plane(&r->look, scene, &floor_y, rect);
