@@ -54,13 +54,16 @@ float floor_t(vec3 d)
 // The first ball. The list's order is by entry key, not by how far this ray's segment
 // reaches, and when the ball met first from the back does not reach farthest, its solve
 // leaves the farther one's segment unproven and the pixel solves a second ball: on the 10k
-// dam break 27 % of the coarse exit's samples did, and nearly every SIMD group of eight had
-// such a lane. So the first ball solved is the farthest-reaching (largest t1) of the first
+// dam break 30-32 % of the coarse exit's samples did, and nearly every SIMD group of eight
+// had such a lane. So the first ball solved is the farthest-reaching (largest t1) of the first
 // RC_EXIT_AHEAD candidates from the back (entries whose segment reaches beyond the bound;
-// at most 4 RC_EXIT_AHEAD entries looked at). After its solve the walk starts from the end
-// as before: every entry is looked at again, and only what a solve proved is skipped. Exact
-// as before: the order of the solves changes, not what is proven. 8: docs/water.md, "The
-// first ball" (2 and 4 solve more, 16 no fewer and scans longer).
+// at most 4 RC_EXIT_AHEAD entries looked at). When its solve finds an exit x, every other
+// candidate seen ends at or before its t1 and, clipped, starts at or after x, inside what
+// that solve proved (and the entries seen that were no candidates stay none: the bound only
+// grows), so the walk goes on below them; otherwise it starts from the end as
+// before. Only what a solve proved is skipped, so the exit is exact as before: the order of
+// the solves changes, not what is proven. 8: docs/water.md, "The first ball" (2 and 4 solve
+// more, 16 no fewer and scans longer).
 #define RC_EXIT_AHEAD 8
 
 float exit_walk(uint tile, vec3 d, float t_hit, inout uint solved, inout uint iters)
