@@ -10,7 +10,7 @@ target_link_libraries(blobcast-bench-sim PRIVATE blobcast_sim)
 # blobcast-bench-validate: the simulator against the dam-break experiments, the rest tank,
 # speed, FLANN/grid identity, the kernel support and SPHERIC Test 2 (docs/simulator.md).
 add_executable(blobcast-bench-validate bench_validate.c bench_validate_dambreak.c
-                                       bench_validate_rest.c bench_validate_fastest.c
+                                       bench_validate_rest.c bench_validate_fastest.c bench_validate_pgrad.c
                                        validate_spheric.c)
 target_link_libraries(blobcast-bench-validate PRIVATE blobcast_sim blobcast_common)
 

@@ -123,6 +123,8 @@ void apply_knobs(sph_world_def *def, void *ctx)
         def->params.wall_layers = k->wall_layers;
     if (k->shift != 0.0f)
         def->params.shift = k->shift > 0.0f ? k->shift : 0.0f;
+    if (k->pgrad > 0)
+        def->params.pgrad = k->pgrad - 1;
 }
 
 sph_world *make_world(const char *scene_or_json, int is_json, sph_model model, uint32_t particles,
@@ -205,6 +207,9 @@ double rest_relax_seconds, rest_relax_rate;
 int rest_no_muller;             /* --no-muller: the WCSPH rest run only */
 int rest_state;                 /* --rest-state: validate-rest-state.csv */
 uint32_t rest_particles = 8000; /* --rest-particles N */
+double rest_depth = 0.2;        /* --rest-depth D */
+double rest_gravity = 9.81;     /* --rest-gravity G */
+long rest_track = -1;           /* --rest-track I */
 uint32_t study_counts[8] = {2000, 8000};
 int study_nres = 2;
 const char *study_label = "study";
@@ -246,7 +251,14 @@ static void usage(FILE *f)
                "            arrangement (STEPS pseudo-steps from the lattice jittered by\n"
                "            JITTER s, default 0.1; the scene key \"pack\");\n"
                "            --gravity-ramp T: gravity rises smoothly from 0 over T s and the\n"
-               "            still water starts at rho0 (the scene key physics.gravity_ramp)\n"
+               "            still water starts at rho0 (the scene key physics.gravity_ramp);\n"
+               "            --pgrad sym|diff|kgc|diff+kgc: the pressure gradient's form (sph.h\n"
+               "            SPH_PGRAD_*; sym is the default);\n"
+               "            --rest-depth D: the rest tank's water depth (m, default 0.2; give\n"
+               "            --rest-particles N D / 0.2 for the same spacing); --rest-gravity G\n"
+               "            (m/s^2, default 9.81); both keep the default tank's sound speed;\n"
+               "            --rest-track I: the pressure term's split for fluid particle I\n"
+               "            after every step (validate-rest-track.csv)\n"
                "  spheric2: SPHERIC Test 2 per --particles N,N.. (default 5000,15000,40000) for\n"
                "            --spheric-seconds S (default 6); --reuse reads a count's\n"
                "            DIR/spheric2-N.csv instead of running it; --spheric-data FILE\n"
@@ -287,6 +299,46 @@ int main(int argc, char **argv)
             study_knobs.cfl_sound = (float)atof(argv[++i]);
         } else if (i + 1 < argc && !strcmp(argv[i], "--integrator")) {
             study_knobs.integrator = !strcmp(argv[++i], "kdk") ? 2 : 1;
+        } else if (i + 1 < argc && !strcmp(argv[i], "--pgrad")) {
+            const char *f = argv[++i];
+            int bits = !strcmp(f, "sym")        ? 0
+                       : !strcmp(f, "diff")     ? SPH_PGRAD_DIFF
+                       : !strcmp(f, "kgc")      ? SPH_PGRAD_KGC
+                       : !strcmp(f, "diff+kgc") ? SPH_PGRAD_DIFF | SPH_PGRAD_KGC
+                                                : -1;
+            if (bits < 0) {
+                fprintf(stderr,
+                        "blobcast-bench-validate: --pgrad needs sym, diff, kgc or "
+                        "diff+kgc, not %s\n",
+                        f);
+                return CLI_EXIT_USAGE;
+            }
+            study_knobs.pgrad = 1 + bits;
+        } else if (i + 1 < argc && !strcmp(argv[i], "--rest-track")) {
+            double ti;
+            if (cli_parse_double(argv[++i], 0, 1e8, &ti) || ti != floor(ti)) {
+                fprintf(stderr,
+                        "blobcast-bench-validate: --rest-track needs a particle index, not %s\n",
+                        argv[i]);
+                return CLI_EXIT_USAGE;
+            }
+            rest_track = (long)ti;
+        } else if (i + 1 < argc && !strcmp(argv[i], "--rest-gravity")) {
+            if (cli_parse_double(argv[++i], 0.1, 100.0, &rest_gravity)) {
+                fprintf(stderr,
+                        "blobcast-bench-validate: --rest-gravity needs g in m/s^2 from 0.1 to "
+                        "100, not %s\n",
+                        argv[i]);
+                return CLI_EXIT_USAGE;
+            }
+        } else if (i + 1 < argc && !strcmp(argv[i], "--rest-depth")) {
+            if (cli_parse_double(argv[++i], 0.02, 0.25, &rest_depth)) {
+                fprintf(stderr,
+                        "blobcast-bench-validate: --rest-depth needs a depth in m from 0.02 to "
+                        "0.25, not %s\n",
+                        argv[i]);
+                return CLI_EXIT_USAGE;
+            }
         } else if (i + 1 < argc && !strcmp(argv[i], "--wall-rules")) {
             study_knobs.wall_rules = 1 + atoi(argv[++i]);
         } else if (i + 1 < argc && !strcmp(argv[i], "--shift")) {

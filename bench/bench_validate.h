@@ -27,6 +27,7 @@ typedef struct knobs {
     int uniform_start;            /* 1: the column starts at rho0, not hydrostatic */
     float shift;                  /* particle shifting A, < 0 = off, 0 = the model's */
     int wall_layers;              /* boundary layers, 0 = the model's */
+    int pgrad;                    /* 0 = the model's, else 1 + the SPH_PGRAD_* bits */
     float damping, damping_until; /* a settling phase: rate (1/s) until t (s); 0 = none */
     int pack;                     /* packing pseudo-steps of the start (pack.h), 0 = none */
     float pack_jitter;            /* ... its random start displacement, a fraction of s */
@@ -44,6 +45,9 @@ extern double rest_relax_seconds, rest_relax_rate; /* --relax S,RATE; 0 = none *
 extern int rest_no_muller;
 extern int rest_state; /* --rest-state */
 extern uint32_t rest_particles;
+extern long rest_track;     /* --rest-track I: the particle followed, -1 = none */
+extern double rest_depth;   /* --rest-depth: the still tank's water depth (m), 0.2 by default */
+extern double rest_gravity; /* --rest-gravity: its g (m/s^2), 9.81 by default */
 extern uint32_t study_counts[8];
 extern int study_nres;
 extern const char *study_label;
@@ -80,6 +84,12 @@ void rest_fastest_sample(FILE *speeds, FILE *fastest, const sph_world *w, rest_s
 /* Every fluid particle's t, index, x, v, rho, p and a, one CSV block (validate-rest-state.csv
  * with --rest-state: at 1 s, 2 s and the end). */
 void rest_dump_state(FILE *f, const sph_world *w);
+/* The pressure term's zeroth-order error (bench_validate_pgrad.c): every 0.1 s over the
+ * fluid (validate-rest-gradsum.csv), and after every step for one particle (--rest-track). */
+void rest_gradsum_header(FILE *f);
+void rest_gradsum_sample(FILE *f, const sph_world *w);
+void rest_track_header(FILE *f);
+void rest_track_sample(FILE *f, const sph_world *w, uint32_t i);
 void section_speed(void);
 void section_identical(void);
 

@@ -7,9 +7,14 @@
 #include <stdlib.h>
 #include <string.h>
 
-static const char *rest_json =
+/* The still tank: 0.2 x 0.3 x 0.1 m, water rest_depth deep (0.2 m by default) under
+ * rest_gravity (9.81 m/s^2). Its sound speed is the scene's automatic one, 10 sqrt(2 g D),
+ * taken at the default depth and gravity whatever they are here (the factor 10 scaled by
+ * sqrt(9.81 * 0.2 / (g D))), so a shallower or lighter column differs only in its pressure. */
+static const char *rest_json_fmt =
     "{\"name\": \"rest\", \"tank\": {\"min\": [0,0,0], \"max\": [0.2, 0.3, 0.1]},\n"
-    " \"fluid\": [{\"box\": {\"min\": [0,0,0], \"max\": [0.2, 0.2, 0.1]}}]}\n";
+    " \"fluid\": [{\"box\": {\"min\": [0,0,0], \"max\": [0.2, %.6g, 0.1]}}],\n"
+    " \"physics\": {\"gravity\": [0, %.6g, 0], \"sound_speed_factor\": %.6g}}\n";
 
 /* The state at the end of a rest run against depth, in bins one spacing deep: for the fluid
  * away from the walls, the fluid within s of a wall or the floor, and the boundary particles
@@ -203,7 +208,10 @@ static void rest_relax(sph_world *w)
 
 void section_rest(void)
 {
-    const float H = 0.2f;
+    const float H = (float)rest_depth;
+    char rest_json[512];
+    snprintf(rest_json, sizeof rest_json, rest_json_fmt, rest_depth, -rest_gravity,
+             10.0 * sqrt(9.81 * 0.2 / (rest_gravity * rest_depth)));
     char path[1024], ppath[1024];
     snprintf(path, sizeof path, "%s/validate-rest.csv", out_dir);
     snprintf(ppath, sizeof ppath, "%s/validate-rest-profile.csv", out_dir);
@@ -217,6 +225,13 @@ void section_rest(void)
          *fastest = result_open("validate-rest-fastest.csv", fpath, sizeof fpath),
          *state = rest_state ? result_open("validate-rest-state.csv", fpath, sizeof fpath) : NULL;
     rest_fastest_header(speeds, fastest);
+    char gpath[1024];
+    FILE *gradsum = result_open("validate-rest-gradsum.csv", gpath, sizeof gpath),
+         *track =
+             rest_track >= 0 ? result_open("validate-rest-track.csv", gpath, sizeof gpath) : NULL;
+    rest_gradsum_header(gradsum);
+    if (track)
+        rest_track_header(track);
     fprintf(csv, "model,t,height_ratio,rho_err,rho_err_wall,p_err,p_err_wall,p_err_boundary,"
                  "guard_hits,guard_particles,energy,max_speed,rms_speed,p_layer_worst,"
                  "p_layer_worst_d,p_layer_q1,p_layer_q2,p_layer_q3,p_layer_floor,p_particle_rel\n");
@@ -231,6 +246,15 @@ void section_rest(void)
                wall0 = wall_now();
         static rest_ref ref;
         rest_ref_init(&ref, &w->params, H);
+        if (!m)
+            say("rest %-6s water %.3g m deep, g %.3g m/s^2, c %.4g m/s, spacing %.5g m, pressure "
+                "gradient %s\n",
+                sph_model_name(model), (double)H, rest_gravity, (double)w->params.sound_speed,
+                (double)w->params.spacing,
+                w->params.pgrad == 0                ? "symmetric"
+                : w->params.pgrad == SPH_PGRAD_DIFF ? "difference"
+                : w->params.pgrad == SPH_PGRAD_KGC  ? "symmetric + KGC"
+                                                    : "difference + KGC");
         /* after 1 s: the largest layer error (and where, when), at each of the four depths,
          * and the largest particle's; the largest speed from 2 s on; the height's slope from 0 */
         double lay_after1 = 0.0, lay_d = 0.0, lay_t = 0.0, lay_at[4] = {0, 0, 0, 0},
@@ -249,9 +273,12 @@ void section_rest(void)
         for (int q = 0; q <= nq; q++) {
             sph_blowup bu;
             double until = fmin(0.1 * q, rest_seconds);
-            while (w->time < until)
+            while (w->time < until) {
                 if (sph_world_step(w, &bu))
                     die_blowup(&bu);
+                if (track && !m)
+                    rest_track_sample(track, w, (uint32_t)rest_track);
+            }
             sph_rest_measure(w, H, &st);
             double e = sph_world_energy(w);
             if (e - emin > rise)
@@ -262,6 +289,8 @@ void section_rest(void)
             rest_layer_stats ls;
             rest_layers(w, &ref, H, &ls);
             rest_fastest_sample(speeds, fastest, w, &pc);
+            if (!m)
+                rest_gradsum_sample(gradsum, w);
             if (fabs(w->time - 2.0) < 1e-3)
                 pc2 = pc, have2 = 1;
             if (state && !m &&
@@ -368,6 +397,9 @@ void section_rest(void)
     if (state)
         fclose(state);
     fclose(fastest);
+    fclose(gradsum);
+    if (track)
+        fclose(track);
     fclose(csv);
     fclose(prof);
     /* Height against time; density and pressure against depth at the end (index 0-2: WCSPH

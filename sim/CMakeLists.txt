@@ -40,6 +40,7 @@ add_library(blobcast_sim STATIC
   sph_step.c   # the step's driver for both models (lists, dt, integration, blow-ups)
   muller.c     # the Müller model's density and forces
   wcsph.c      # the default model's physics
+  wcsph_pgrad.c # opt-in pressure gradients (params.pgrad)
   boundary.c
   collide.c
   timestep.c

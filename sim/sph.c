@@ -139,8 +139,8 @@ void sph_params_default(sph_params *p, float spacing, sph_model model)
         p->restitution = 0.0f;
         p->friction = 0.0f;
         p->skin = 0.15f * p->h;
-        /* kick-drift-kick at 0.3 h / (c + v): the step docs/simulator-issue22.md ("Time integration")
-         * measured on the dam break and the rest tank against Euler at 0.15 */
+        /* kick-drift-kick at 0.3 h / (c + v): the step docs/simulator-issue22.md ("Time
+         * integration") measured on the dam break and the rest tank against Euler at 0.15 */
         p->integrator = SPH_INTEGRATOR_KDK;
         p->cfl_sound = 0.3f;
         p->surface_threshold = 0.25f / p->h;
@@ -175,7 +175,8 @@ int sph_params_check(const sph_params *p)
         (p->pressure_form != SPH_PRESSURE_MONAGHAN && p->pressure_form != SPH_PRESSURE_MULLER) ||
         (p->integrator != SPH_INTEGRATOR_EULER && p->integrator != SPH_INTEGRATOR_KDK) ||
         p->wall_rules < 0 || p->wall_rules > 15 || p->wall_layers < 0 || p->wall_layers > 8 ||
-        !(isfinite(p->shift) && p->shift >= 0.0f && p->shift <= 100.0f))
+        !(isfinite(p->shift) && p->shift >= 0.0f && p->shift <= 100.0f) || p->pgrad < 0 ||
+        p->pgrad > (SPH_PGRAD_DIFF | SPH_PGRAD_KGC))
         return SPH_E_PARAM;
     for (int a = 0; a < 3; a++)
         if (!isfinite(p->gravity[a]))
@@ -352,6 +353,7 @@ void sph_world_destroy(sph_world *w)
     free(w->p);
     free(w->drho);
     free(w->shift_gc);
+    free(w->kgc);
     free(w->p_rho2);
     free(w->inv_rho);
     free(w->obstacles);

@@ -79,6 +79,13 @@ enum {
     SPH_WALL_NO_AV = 8,      /* no artificial viscosity against walls (free slip) */
 };
 
+/* The WCSPH model's opt-in pressure gradients (wcsph_pgrad.c), a bit mask; 0 = the
+ * symmetric form of wcsph.c. */
+enum {
+    SPH_PGRAD_DIFF = 1, /* -sum m_j (p_j - p_i) / (rho_i rho_j) grad W: zeroth-order consistent */
+    SPH_PGRAD_KGC = 2,  /* Bonet & Lok's (1999) corrected kernel gradient L_i grad W_ij */
+};
+
 typedef struct sph_box {
     float min[3], max[3];
 } sph_box;
@@ -131,6 +138,7 @@ typedef struct sph_params {
     float shift;     /* particle shifting coefficient A (Skillen et al. 2013, as DualSPHysics):
                         dx = -A h |v| dt grad C away from the free surface; 0 = off */
     int wall_layers; /* boundary particle layers; 0 = sph_wall_layers_needed (boundary.c) */
+    int pgrad;       /* SPH_PGRAD_* bits; 0 = the symmetric form (the default) */
 } sph_params;
 
 /* Defaults for spacing s and a model. Both: water (rho0 1000, Tait gamma 7), ideal EOS,
@@ -229,6 +237,7 @@ typedef struct sph_world {
     float *rho, *p;          /* n + nb each */
     float *drho;             /* n: the density's rate (WCSPH) */
     float *shift_gc;         /* 4 n: grad C and div r of the last continuity pass (shifting) */
+    float *kgc;              /* 6 n with SPH_PGRAD_KGC (else NULL): L_i, xx yy zz xy xz yz */
     float *p_rho2, *inv_rho; /* n + nb: p / rho^2 and 1 / rho, kept with rho (WCSPH) */
     float mass_b;            /* a boundary particle's mass */
     uint64_t guard_hits;     /* WCSPH: times the position clamp had to act (a last resort) */

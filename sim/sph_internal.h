@@ -31,7 +31,7 @@ typedef struct sph_world_priv {
     sph_step_ctx ctx;
     uint32_t *bstart, *bidx; /* boundary particle b's fluid neighbours: bidx[bstart[b]..) */
     size_t bcap;
-    uint32_t *nmid; /* n: the first entry of fluid i's list past i (the lists are sorted) */
+    uint32_t *nmid;   /* n: the first entry of fluid i's list past i (the lists are sorted) */
     uint8_t *guarded; /* n: 1 once the guard has moved fluid particle i */
     int accel_valid;  /* KDK: w->a holds the forces of the current state */
 } sph_world_priv;
@@ -51,5 +51,8 @@ void sph_wcsph_continuity(void *ctx, int t, int nthreads);
 void sph_wcsph_density_update(void *ctx, int t, int nthreads);
 void sph_wcsph_walls(void *ctx, int t, int nthreads);
 void sph_wcsph_forces(void *ctx, int t, int nthreads);
+/* params.pgrad != 0 (wcsph_pgrad.c): L_i into w->kgc (SPH_PGRAD_KGC), then the forces. */
+void sph_wcsph_kgc(void *ctx, int t, int nthreads);
+void sph_wcsph_forces_pgrad(void *ctx, int t, int nthreads);
 
 #endif

@@ -394,6 +394,22 @@ static int step_muller(sph_world *w, step_ctx *ctx, int nthreads, sph_blowup *bu
  * pressure force that uses it makes the acoustic part symplectic Euler; rho and v updated from
  * the same old state would be forward Euler, which grows every sound wave a little each step
  * (measured: a resting tank blew up within 300 steps). */
+/* WCSPH's forces after the walls: wcsph.c's symmetric pressure term, or params.pgrad's
+ * (wcsph_pgrad.c, with L first for SPH_PGRAD_KGC; w->kgc allocated on first use). */
+static void run_wcsph_forces(sph_world *w, step_ctx *ctx)
+{
+    if (!w->params.pgrad) {
+        sph_pool_run(w->pool, sph_wcsph_forces, ctx);
+        return;
+    }
+    if (w->params.pgrad & SPH_PGRAD_KGC) {
+        if (!w->kgc)
+            w->kgc = xcalloc(6 * (size_t)(w->n ? w->n : 1), sizeof(float));
+        sph_pool_run(w->pool, sph_wcsph_kgc, ctx);
+    }
+    sph_pool_run(w->pool, sph_wcsph_forces_pgrad, ctx);
+}
+
 static int step_wcsph(sph_world *w, step_ctx *ctx, int nthreads, sph_blowup *bu)
 {
     float dt;
@@ -417,7 +433,7 @@ static int step_wcsph(sph_world *w, step_ctx *ctx, int nthreads, sph_blowup *bu)
     double t2 = now_s(), c2 = cpu_s();
     w->timing.density += t2 - t1;
     w->timing.cpu_density += c2 - c1;
-    sph_pool_run(w->pool, sph_wcsph_forces, ctx);
+    run_wcsph_forces(w, ctx);
     double t3 = now_s(), c3 = cpu_s();
     w->timing.forces += t3 - t2;
     w->timing.cpu_forces += c3 - c2;
@@ -438,7 +454,7 @@ static int wcsph_forces(sph_world *w, step_ctx *ctx, int nthreads, sph_blowup *b
     double t2 = now_s(), c2 = cpu_s();
     if (w->nb)
         sph_pool_run(w->pool, sph_wcsph_walls, ctx);
-    sph_pool_run(w->pool, sph_wcsph_forces, ctx);
+    run_wcsph_forces(w, ctx);
     w->timing.forces += now_s() - t2;
     w->timing.cpu_forces += cpu_s() - c2;
     w->amax2_last = max_amax2(ctx, nthreads);

@@ -1,0 +1,180 @@
+/* test_sim_pgrad.c: the opt-in pressure gradients (params.pgrad, sim/wcsph_pgrad.c).
+ *
+ * A cube of fluid far from every wall, no gravity, no viscosity, its lattice jittered by up
+ * to 0.15 s on each axis so that E_i = sum_j V_j grad W_ij is not 0, at rest; one step of
+ * 1e-7 s, after which w->a holds the forces of that state (nothing moves measurably).
+ *  - A uniform pressure (rho = 1.01 rho0 everywhere): the difference form's force is 0 for
+ *    every particle (p_j - p_i = 0 pair by pair, with or without the correction), while the
+ *    symmetric form's zeroth-order error 2 (p / rho) E_i pushes the jittered particles by
+ *    m/s^2. A difference form that adds the pressures fails here.
+ *  - A linear pressure p0 + k . x: the difference form with Bonet & Lok's correction gives
+ *    -k / rho_i at every particle with full support (those at least h inside the cube) to
+ *    float rounding (the correction makes a linear field's gradient exact on any
+ *    arrangement); without the correction the jitter leaves an error of a few %, the check
+ *    that the correction is what makes it exact. L forced to the identity fails here.
+ *  - Momentum: the symmetric form with the correction uses (L_i + L_j) / 2, so a pair's
+ *    forces are opposite and sum m v is kept to rounding (test_sim_conservation's bound,
+ *    1e-6 of sum m |v| over 200 steps from random velocities); L_i alone breaks it. The
+ *    difference form's drift is printed, not checked: it does not conserve momentum, by
+ *    design, and without the symmetric form's pairwise repulsion this expanding cube can
+ *    blow up (it does, at step 13: the run's message is printed). */
+#include "check.h"
+#include "test_sim_util.h"
+
+static const char *cube_json =
+    "{\"tank\": {\"min\": [-0.2,-0.2,-0.2], \"max\": [0.3,0.3,0.3]},\n"
+    " \"fluid\": [{\"box\": {\"min\": [0,0,0], \"max\": [0.1, 0.1, 0.1]}}],\n"
+    " \"physics\": {\"gravity\": [0,0,0], \"sound_speed\": 10, \"alpha\": 0}}\n";
+
+enum { FIELD_UNIFORM, FIELD_LINEAR, FIELD_MOVING };
+static const double K[3] = {2000.0, -3000.0, 1000.0}, P0 = 1000.0; /* Pa/m, Pa */
+
+typedef struct setup {
+    int pgrad, field;
+} setup;
+
+static float *pos, *rho, *vel;
+
+static uint64_t xorshift(uint64_t *s)
+{
+    *s ^= *s << 13;
+    *s ^= *s >> 7;
+    *s ^= *s << 17;
+    return *s;
+}
+
+static double unit(uint64_t *s) /* in [-0.5, 0.5) */
+{
+    return (double)(xorshift(s) >> 11) / 9007199254740992.0 - 0.5;
+}
+
+static void tweak(sph_world_def *def, void *vctx)
+{
+    const setup *su = vctx;
+    const sph_params *pp = &def->params;
+    double c2 = (double)pp->sound_speed * pp->sound_speed;
+    uint64_t s = 987654321;
+    free(pos), free(rho), free(vel);
+    pos = malloc(3 * def->count * sizeof *pos);
+    rho = malloc(def->count * sizeof *rho);
+    vel = malloc(3 * def->count * sizeof *vel);
+    for (uint32_t i = 0; i < def->count; i++) {
+        double p = P0;
+        for (int a = 0; a < 3; a++) {
+            pos[3 * i + a] = def->positions[3 * i + a] + (float)(0.3 * unit(&s) * pp->spacing);
+            if (su->field == FIELD_LINEAR)
+                p += K[a] * pos[3 * i + a];
+            vel[3 * i + a] = su->field == FIELD_MOVING ? (float)unit(&s) : 0.0f;
+        }
+        rho[i] = (float)(pp->rest_density + p / c2); /* the ideal EOS */
+    }
+    def->positions = pos;
+    def->densities = rho;
+    def->velocities = vel;
+    def->params.pgrad = su->pgrad;
+    if (su->field != FIELD_MOVING)
+        def->params.dt_max = 1e-7f;
+}
+
+typedef struct forces {
+    double amax, interior_err; /* the largest |a|; the largest |a + k / rho| / |k / rho| at >= h */
+} forces;
+
+static forces forces_of(int pgrad, int field)
+{
+    setup su = {pgrad, field};
+    sph_world *w = sim_world_from_json(cube_json, 3375, 1, 2, SPH_NB_GRID, tweak, &su);
+    CHECK(w->params.pgrad == pgrad, "pgrad %d did not reach the world (%d)", pgrad,
+          w->params.pgrad);
+    CHECK(sim_run(w, 1) == 0, "one step (pgrad %d)", pgrad);
+    forces f = {0.0, 0.0};
+    const float h = w->params.h;
+    for (uint32_t i = 0; i < w->n; i++) {
+        const float *a = w->a + 3 * (size_t)i, *x = w->x + 3 * (size_t)i;
+        f.amax =
+            fmax(f.amax, sqrt((double)a[0] * a[0] + (double)a[1] * a[1] + (double)a[2] * a[2]));
+        int inner = 1;
+        for (int k = 0; k < 3; k++)
+            inner &= x[k] >= h && x[k] <= 0.1f - h;
+        if (!inner || field != FIELD_LINEAR)
+            continue;
+        double e2 = 0.0, k2 = 0.0;
+        for (int k = 0; k < 3; k++) {
+            double want = -K[k] / w->rho[i];
+            e2 += (a[k] - want) * (a[k] - want), k2 += want * want;
+        }
+        f.interior_err = fmax(f.interior_err, sqrt(e2 / k2));
+    }
+    sph_world_destroy(w);
+    return f;
+}
+
+/* The momentum's drift over 200 steps from random velocities, over sum m |v|. */
+static double momentum_drift(int pgrad)
+{
+    setup su = {pgrad, FIELD_MOVING};
+    sph_world *w = sim_world_from_json(cube_json, 1000, 1, 2, SPH_NB_GRID, tweak, &su);
+    double p0[3], p1[3], scale = 0.0, worst = 0.0;
+    sph_world_momentum(w, p0);
+    for (uint32_t i = 0; i < w->n; i++) {
+        const float *v = w->v + 3 * (size_t)i;
+        scale += w->params.mass * sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    }
+    int rc = sim_run(w, 200);
+    if (pgrad & SPH_PGRAD_DIFF) { /* no pairwise balance: reported, not required */
+        if (rc) {
+            printf("the difference form's moving cube blew up at step %llu\n",
+                   (unsigned long long)w->step);
+            sph_world_destroy(w);
+            return NAN;
+        }
+    } else {
+        CHECK(rc == 0, "moving cube (pgrad %d)", pgrad);
+    }
+    sph_world_momentum(w, p1);
+    for (int a = 0; a < 3; a++)
+        worst = fmax(worst, fabs(p1[a] - p0[a]) / scale);
+    sph_world_destroy(w);
+    return worst;
+}
+
+int main(void)
+{
+    forces sym = forces_of(0, FIELD_UNIFORM), diff = forces_of(SPH_PGRAD_DIFF, FIELD_UNIFORM),
+           dkgc = forces_of(SPH_PGRAD_DIFF | SPH_PGRAD_KGC, FIELD_UNIFORM);
+    printf("uniform pressure %.0f Pa, jittered: largest |a| symmetric %.4g, difference %.3g, "
+           "difference + KGC %.3g m/s^2\n",
+           P0, sym.amax, diff.amax, dkgc.amax);
+    CHECK(sym.amax > 0.1,
+          "the symmetric form's error on a jittered cube: expected > 0.1 m/s^2, "
+          "got %.4g (the set-up is not jittered?)",
+          sym.amax);
+    CHECK(diff.amax <= 1e-6 * sym.amax,
+          "difference form, uniform pressure: expected |a| <= %.3g, got %.4g", 1e-6 * sym.amax,
+          diff.amax);
+    CHECK(dkgc.amax <= 1e-6 * sym.amax,
+          "difference form + KGC, uniform pressure: expected |a| <= %.3g, got %.4g",
+          1e-6 * sym.amax, dkgc.amax);
+
+    forces lin_d = forces_of(SPH_PGRAD_DIFF, FIELD_LINEAR),
+           lin_dk = forces_of(SPH_PGRAD_DIFF | SPH_PGRAD_KGC, FIELD_LINEAR),
+           lin_sk = forces_of(SPH_PGRAD_KGC, FIELD_LINEAR);
+    printf("linear pressure, particles >= h inside: largest |a + k/rho| / |k/rho| difference "
+           "%.4g, difference + KGC %.3g, symmetric + KGC %.4g\n",
+           lin_d.interior_err, lin_dk.interior_err, lin_sk.interior_err);
+    CHECK(lin_dk.interior_err <= 1e-3,
+          "difference + KGC, linear pressure: expected relative error <= 1e-3, got %.4g",
+          lin_dk.interior_err);
+    CHECK(lin_d.interior_err >= 10.0 * 1e-3,
+          "difference form without KGC: expected the jitter's error >= 1e-2 (the test's "
+          "sensitivity to the correction), got %.4g",
+          lin_d.interior_err);
+
+    double m_sk = momentum_drift(SPH_PGRAD_KGC), m_d = momentum_drift(SPH_PGRAD_DIFF);
+    printf("momentum drift over 200 steps / sum m|v|: symmetric + KGC %.3g, difference %.3g "
+           "(not conserved by design)\n",
+           m_sk, m_d);
+    CHECK(m_sk <= 1e-6, "symmetric + KGC must conserve momentum: drift %.3g > 1e-6", m_sk);
+    free(pos), free(rho), free(vel);
+    return test_finish("test_sim_pgrad");
+}
