@@ -103,8 +103,10 @@ void rest_gradsum_header(FILE *f)
 void rest_gradsum_sample(FILE *f, const sph_world *w)
 {
     const uint32_t n = w->n;
-    if (!n)
+    if (!n || !w->step) { /* no lists before the first step: an empty row */
+        fprintf(f, "%.3f,0,,,,,0,,,,,,\n", w->time);
         return;
+    }
     const double h = w->params.h, g = gravity_norm(w);
     float ytop = -INFINITY;
     for (uint32_t i = 0; i < n; i++)
@@ -151,7 +153,7 @@ void rest_track_header(FILE *f)
 
 void rest_track_sample(FILE *f, const sph_world *w, uint32_t i)
 {
-    if (i >= w->n)
+    if (i >= w->n || !w->step)
         return;
     rest_split s;
     split_particle(w, i, &s);

@@ -85,6 +85,9 @@ enum {
     SPH_PGRAD_DIFF = 1, /* -sum m_j (p_j - p_i) / (rho_i rho_j) grad W: zeroth-order consistent */
     SPH_PGRAD_KGC = 2,  /* Bonet & Lok's (1999) corrected kernel gradient L_i grad W_ij */
 };
+/* sph_world.kgc's floats per fluid particle: L_i (xx yy zz xy xz yz), then 1 where i is in
+ * the bulk (div r >= 2.75, where the options act), else 0. */
+enum { SPH_PGRAD_STRIDE = 7 };
 
 typedef struct sph_box {
     float min[3], max[3];
@@ -237,7 +240,7 @@ typedef struct sph_world {
     float *rho, *p;          /* n + nb each */
     float *drho;             /* n: the density's rate (WCSPH) */
     float *shift_gc;         /* 4 n: grad C and div r of the last continuity pass (shifting) */
-    float *kgc;              /* 6 n with SPH_PGRAD_KGC (else NULL): L_i, xx yy zz xy xz yz */
+    float *kgc;              /* SPH_PGRAD_STRIDE n once params.pgrad is used (else NULL) */
     float *p_rho2, *inv_rho; /* n + nb: p / rho^2 and 1 / rho, kept with rho (WCSPH) */
     float mass_b;            /* a boundary particle's mass */
     uint64_t guard_hits;     /* WCSPH: times the position clamp had to act (a last resort) */

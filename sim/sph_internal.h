@@ -51,7 +51,8 @@ void sph_wcsph_continuity(void *ctx, int t, int nthreads);
 void sph_wcsph_density_update(void *ctx, int t, int nthreads);
 void sph_wcsph_walls(void *ctx, int t, int nthreads);
 void sph_wcsph_forces(void *ctx, int t, int nthreads);
-/* params.pgrad != 0 (wcsph_pgrad.c): L_i into w->kgc (SPH_PGRAD_KGC), then the forces. */
+/* params.pgrad != 0 (wcsph_pgrad.c): L_i (the identity without SPH_PGRAD_KGC) and the bulk
+ * flag into w->kgc, SPH_PGRAD_STRIDE floats a particle, then the forces. */
 void sph_wcsph_kgc(void *ctx, int t, int nthreads);
 void sph_wcsph_forces_pgrad(void *ctx, int t, int nthreads);
 

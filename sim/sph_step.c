@@ -388,28 +388,26 @@ static int step_muller(sph_world *w, step_ctx *ctx, int nthreads, sph_blowup *bu
     return finish_step(w, ctx, nthreads, dt, bu);
 }
 
-/* WCSPH: dt from the state at the start of the step (the speeds now, the accelerations of the
- * last step), the density first (continuity with the current velocities), then the walls
- * and the forces from the new pressure, then velocity and position. Updating rho before the
- * pressure force that uses it makes the acoustic part symplectic Euler; rho and v updated from
- * the same old state would be forward Euler, which grows every sound wave a little each step
- * (measured: a resting tank blew up within 300 steps). */
 /* WCSPH's forces after the walls: wcsph.c's symmetric pressure term, or params.pgrad's
- * (wcsph_pgrad.c, with L first for SPH_PGRAD_KGC; w->kgc allocated on first use). */
+ * (wcsph_pgrad.c: L and the bulk flags first; w->kgc allocated on first use). */
 static void run_wcsph_forces(sph_world *w, step_ctx *ctx)
 {
     if (!w->params.pgrad) {
         sph_pool_run(w->pool, sph_wcsph_forces, ctx);
         return;
     }
-    if (w->params.pgrad & SPH_PGRAD_KGC) {
-        if (!w->kgc)
-            w->kgc = xcalloc(6 * (size_t)(w->n ? w->n : 1), sizeof(float));
-        sph_pool_run(w->pool, sph_wcsph_kgc, ctx);
-    }
+    if (!w->kgc)
+        w->kgc = xcalloc(SPH_PGRAD_STRIDE * (size_t)(w->n ? w->n : 1), sizeof(float));
+    sph_pool_run(w->pool, sph_wcsph_kgc, ctx);
     sph_pool_run(w->pool, sph_wcsph_forces_pgrad, ctx);
 }
 
+/* WCSPH: dt from the state at the start of the step (the speeds now, the accelerations of the
+ * last step), the density first (continuity with the current velocities), then the walls
+ * and the forces from the new pressure, then velocity and position. Updating rho before the
+ * pressure force that uses it makes the acoustic part symplectic Euler; rho and v updated from
+ * the same old state would be forward Euler, which grows every sound wave a little each step
+ * (measured: a resting tank blew up within 300 steps). */
 static int step_wcsph(sph_world *w, step_ctx *ctx, int nthreads, sph_blowup *bu)
 {
     float dt;

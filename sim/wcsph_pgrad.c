@@ -5,36 +5,43 @@
  * (for equal densities) -(1/rho) sum_j V_j (p_j - p_i) grad W_ij - (2 p_i / rho) E_i with
  * E_i = sum_j V_j grad W_ij: a consistent gradient plus a zeroth-order error that vanishes
  * only on a perfect lattice, and whose force grows with the pressure p_i. In a still tank
- * the pressure grows with depth, so a disordered arrangement feels a force ~ 2 g d |E_i|
- * (docs/simulator-issue22-still6.md measures it). Two standard remedies act on exactly
- * that term:
- *   SPH_PGRAD_DIFF  the difference form a_i = -sum_j m_j (p_j - p_i) / (rho_i rho_j) grad W_ij:
- *                   zeroth-order consistent (a uniform pressure exerts no force whatever the
- *                   arrangement), but the pair's forces on i and j are equal, not opposite,
- *                   so linear momentum is not conserved (e.g. Colagrossi & Landrini 2003
- *                   discuss the family; the difference form with shifting is what the
- *                   delta+-SPH of Sun et al. 2017 uses inside the fluid).
- *   SPH_PGRAD_KGC   Bonet & Lok's (1999) kernel gradient correction: grad W_ij is replaced by
- *                   L_i grad W_ij with L_i = (sum_j V_j (x_j - x_i) (x) grad W_ij)^-1 (over
- *                   fluid and walls), so that a linear field's gradient is exact. With the
- *                   symmetric form the pair uses (L_i + L_j) / 2 (antisymmetric, so momentum
- *                   is conserved; a wall pair L_i); with DIFF each side uses its own L. Where
- *                   det(sum) < SPH_KGC_DET_MIN (a particle with few neighbours) L is the
- *                   identity.
- * Both act only on the pressure term; the artificial and laminar viscosities are
- * wcsph.c's, with the plain kernel gradient. DIFF ignores SPH_WALL_PAIR_CLAMP (a pull is
- * not the sign of a pair's term there); p_b >= 0 and the other wall rules are unchanged.
+ * the pressure grows with depth, so a disordered arrangement feels ~ 2 g d |E_i|
+ * (docs/simulator-issue22-still6.md measures it and the options below). Two standard
+ * remedies act on exactly that term:
+ *   SPH_PGRAD_DIFF  the difference form a_i = -sum_j m_j (p_j - p_i) / (rho_i rho_j) grad W_ij
+ *                   (the "relative pressure" form, e.g. Abel 2011, MNRAS 413): a uniform
+ *                   pressure exerts no force whatever the arrangement, but the pair's
+ *                   forces on i and j are equal, not opposite, so linear momentum is not
+ *                   conserved, and nothing resists two particles closing in (no pairwise
+ *                   repulsion from the pressure itself).
+ *   SPH_PGRAD_KGC   Bonet & Lok's (1999) kernel gradient correction: grad W_ij becomes
+ *                   L_i grad W_ij with L_i = (sum_j V_j (x_j - x_i) (x) grad W_ij)^-1 (fluid
+ *                   and walls), so that a linear field's gradient is exact. With the
+ *                   symmetric form a pair uses (L_i + L_j) / 2 (antisymmetric: momentum is
+ *                   conserved; a wall pair L_i); with DIFF each side its own L. Where
+ *                   det < SPH_KGC_DET_MIN, L is the identity.
+ * Both act in the bulk only: where div r = trace(sum_j V_j (x_j - x_i) (x) grad W_ij) >=
+ * 2.75, the free-surface test the shifting uses (sph_step.c). Elsewhere a particle keeps
+ * the identity and the symmetric form. Applied everywhere, both broke the still tank at the
+ * surface: the difference form's one-sided gradient there holds up about half of the top
+ * layer's weight (it fell at about g and blew up in 53 steps), and L's factor of about 2
+ * across a flat surface doubles the symmetric form's surface term (the column rose 1 %/s).
+ * Both act only on the pressure term; the artificial and laminar viscosities are wcsph.c's,
+ * with the plain kernel gradient. DIFF ignores SPH_WALL_PAIR_CLAMP (a pull is not the sign
+ * of a pair's term there); p_b >= 0 and the other wall rules are unchanged.
  *
  * Cost. Unlike wcsph.c's forces, each pair is evaluated from both sides (i's whole list),
- * about twice the work, plus one pass over the lists for L with KGC: these are study
- * options. Each sum runs in list order and a thread writes only its own particles, so runs
- * stay bit-identical for any thread count. */
+ * about twice the work, plus one pass over the lists for L and the bulk flag: these are
+ * study options. Each sum runs in list order and a thread writes only its own particles, so
+ * runs stay bit-identical for any thread count. */
 #include "sph_internal.h"
 
 #include <math.h>
 #include <string.h>
 
 #define SPH_KGC_DET_MIN 0.05f
+#define PG_BULK_DIVR 2.75f
+#define PG_STRIDE SPH_PGRAD_STRIDE
 
 /* d = x_i - x_j (a coincident pair's fixed separation as in wcsph.c), r^2; 0 past h. */
 static inline int pg_pair(const sph_world *w, uint32_t i, uint32_t j, float d[3], float *r2)
@@ -61,12 +68,17 @@ static inline void sym_mul(const float *L, const float x[3], float y[3])
     y[2] = L[4] * x[0] + L[5] * x[1] + L[2] * x[2];
 }
 
-/* Bonet & Lok's L_i for each of thread t's fluid particles (into w->kgc). */
+/* For each of thread t's fluid particles, into w->kgc (PG_STRIDE floats each): Bonet & Lok's
+ * L_i with SPH_PGRAD_KGC (else the identity), and whether i is in the bulk: div r = trace of
+ * sum_j V_j (x_j - x_i) (x) grad W_ij >= PG_BULK_DIVR, the free-surface test the shifting
+ * uses (sph_step.c; 3 inside a full lattice, about 1.5 at a flat free surface). A particle
+ * outside the bulk keeps the identity and the symmetric form. */
 void sph_wcsph_kgc(void *vctx, int t, int nthreads)
 {
     sph_step_ctx *ctx = vctx;
     sph_world *w = ctx->w;
     const uint32_t n = w->n, *start = w->nlist.start, *idx = w->nlist.idx;
+    const int kgc = (w->params.pgrad & SPH_PGRAD_KGC) != 0;
     unsigned lo, hi;
     sph_pool_range(n, t, nthreads, &lo, &hi);
     for (unsigned i = lo; i < hi; i++) {
@@ -82,18 +94,21 @@ void sph_wcsph_kgc(void *vctx, int t, int nthreads)
             m[0] += c * d[0] * d[0], m[1] += c * d[1] * d[1], m[2] += c * d[2] * d[2];
             m[3] += c * d[0] * d[1], m[4] += c * d[0] * d[2], m[5] += c * d[1] * d[2];
         }
+        float *L = w->kgc + PG_STRIDE * (size_t)i;
+        const int bulk = m[0] + m[1] + m[2] >= PG_BULK_DIVR;
+        L[6] = bulk ? 1.0f : 0.0f;
+        L[0] = L[1] = L[2] = 1.0f, L[3] = L[4] = L[5] = 0.0f;
+        if (!kgc || !bulk)
+            continue;
         /* the inverse by cofactors (the matrix is symmetric) */
         double c0 = m[1] * m[2] - m[5] * m[5], c1 = m[0] * m[2] - m[4] * m[4],
                c2 = m[0] * m[1] - m[3] * m[3], c3 = m[4] * m[5] - m[3] * m[2],
                c4 = m[3] * m[5] - m[4] * m[1], c5 = m[3] * m[4] - m[0] * m[5];
         double det = m[0] * c0 + m[3] * c3 + m[4] * c4;
-        float *L = w->kgc + 6 * (size_t)i;
         if (det > SPH_KGC_DET_MIN && isfinite(det)) {
             double id = 1.0 / det;
             L[0] = (float)(c0 * id), L[1] = (float)(c1 * id), L[2] = (float)(c2 * id);
             L[3] = (float)(c3 * id), L[4] = (float)(c4 * id), L[5] = (float)(c5 * id);
-        } else {
-            L[0] = L[1] = L[2] = 1.0f, L[3] = L[4] = L[5] = 0.0f;
         }
     }
 }
@@ -116,8 +131,9 @@ void sph_wcsph_forces_pgrad(void *vctx, int t, int nthreads)
     sph_pool_range(n, t, nthreads, &lo, &hi);
     float amax2 = 0.0f;
     for (unsigned i = lo; i < hi; i++) {
-        const float *vi = w->v + 3 * (size_t)i, *Li = kgc ? w->kgc + 6 * (size_t)i : NULL;
+        const float *vi = w->v + 3 * (size_t)i, *Li = w->kgc + PG_STRIDE * (size_t)i;
         const float rhoi = w->rho[i];
+        const int diff_i = diff && Li[6] > 0.5f; /* the difference form in the bulk only */
         double acc[3] = {0.0, 0.0, 0.0};
         for (uint32_t q = start[i]; q < start[i + 1]; q++) {
             uint32_t j = idx[q];
@@ -128,7 +144,7 @@ void sph_wcsph_forces_pgrad(void *vctx, int t, int nthreads)
             const float g = sph_wendland_grad_factor(&w->kern, sqrtf(r2)),
                         mj = wall ? w->mass_b : pp->mass;
             float pij;
-            if (diff) {
+            if (diff_i) {
                 pij = (w->p[j] - w->p[i]) * w->inv_rho[i] * w->inv_rho[j];
             } else {
                 pij = w->p_rho2[i] + w->p_rho2[j];
@@ -139,9 +155,9 @@ void sph_wcsph_forces_pgrad(void *vctx, int t, int nthreads)
             if (kgc) {
                 float li[3];
                 sym_mul(Li, d, li);
-                if (!diff && !wall) { /* (L_i + L_j) / 2, the pair's forces opposite */
+                if (!diff_i && !wall) { /* (L_i + L_j) / 2, the pair's forces opposite */
                     float lj[3];
-                    sym_mul(w->kgc + 6 * (size_t)j, d, lj);
+                    sym_mul(w->kgc + PG_STRIDE * (size_t)j, d, lj);
                     for (int a = 0; a < 3; a++)
                         gd[a] = 0.5f * (li[a] + lj[a]);
                 } else {

@@ -3,9 +3,11 @@
  * A cube of fluid far from every wall, no gravity, no viscosity, its lattice jittered by up
  * to 0.15 s on each axis so that E_i = sum_j V_j grad W_ij is not 0, at rest; one step of
  * 1e-7 s, after which w->a holds the forces of that state (nothing moves measurably).
+ * Both options act in the bulk only (div r >= 2.75, wcsph_pgrad.c); the checks are on the
+ * particles at least h inside the cube, which have full support and are all in the bulk.
  *  - A uniform pressure (rho = 1.01 rho0 everywhere): the difference form's force is 0 for
- *    every particle (p_j - p_i = 0 pair by pair, with or without the correction), while the
- *    symmetric form's zeroth-order error 2 (p / rho) E_i pushes the jittered particles by
+ *    every such particle (p_j - p_i = 0 pair by pair, with or without the correction), while
+ *    the symmetric form's zeroth-order error 2 (p / rho) E_i pushes the jittered particles by
  *    m/s^2. A difference form that adds the pressures fails here.
  *  - A linear pressure p0 + k . x: the difference form with Bonet & Lok's correction gives
  *    -k / rho_i at every particle with full support (those at least h inside the cube) to
@@ -16,8 +18,7 @@
  *    forces are opposite and sum m v is kept to rounding (test_sim_conservation's bound,
  *    1e-6 of sum m |v| over 200 steps from random velocities); L_i alone breaks it. The
  *    difference form's drift is printed, not checked: it does not conserve momentum, by
- *    design, and without the symmetric form's pairwise repulsion this expanding cube can
- *    blow up (it does, at step 13: the run's message is printed). */
+ *    design (a blow-up of its run is printed, not failed). */
 #include "check.h"
 #include "test_sim_util.h"
 
@@ -77,7 +78,8 @@ static void tweak(sph_world_def *def, void *vctx)
 }
 
 typedef struct forces {
-    double amax, interior_err; /* the largest |a|; the largest |a + k / rho| / |k / rho| at >= h */
+    double amax, interior_err; /* at >= h inside: the largest |a|, |a + k / rho| / |k / rho| */
+    unsigned inner, bulk;      /* particles >= h inside; those of them the run took as bulk */
 } forces;
 
 static forces forces_of(int pgrad, int field)
@@ -87,16 +89,20 @@ static forces forces_of(int pgrad, int field)
     CHECK(w->params.pgrad == pgrad, "pgrad %d did not reach the world (%d)", pgrad,
           w->params.pgrad);
     CHECK(sim_run(w, 1) == 0, "one step (pgrad %d)", pgrad);
-    forces f = {0.0, 0.0};
+    forces f = {0.0, 0.0, 0, 0};
     const float h = w->params.h;
     for (uint32_t i = 0; i < w->n; i++) {
         const float *a = w->a + 3 * (size_t)i, *x = w->x + 3 * (size_t)i;
-        f.amax =
-            fmax(f.amax, sqrt((double)a[0] * a[0] + (double)a[1] * a[1] + (double)a[2] * a[2]));
         int inner = 1;
         for (int k = 0; k < 3; k++)
             inner &= x[k] >= h && x[k] <= 0.1f - h;
-        if (!inner || field != FIELD_LINEAR)
+        if (!inner)
+            continue;
+        f.inner++;
+        f.bulk += w->kgc && w->kgc[SPH_PGRAD_STRIDE * (size_t)i + 6] > 0.5f;
+        f.amax =
+            fmax(f.amax, sqrt((double)a[0] * a[0] + (double)a[1] * a[1] + (double)a[2] * a[2]));
+        if (field != FIELD_LINEAR)
             continue;
         double e2 = 0.0, k2 = 0.0;
         for (int k = 0; k < 3; k++) {
@@ -142,7 +148,12 @@ int main(void)
 {
     forces sym = forces_of(0, FIELD_UNIFORM), diff = forces_of(SPH_PGRAD_DIFF, FIELD_UNIFORM),
            dkgc = forces_of(SPH_PGRAD_DIFF | SPH_PGRAD_KGC, FIELD_UNIFORM);
-    printf("uniform pressure %.0f Pa, jittered: largest |a| symmetric %.4g, difference %.3g, "
+    printf("particles >= h inside the cube: %u, of them in the bulk (div r >= 2.75) %u\n",
+           diff.inner, diff.bulk);
+    CHECK(diff.inner > 0 && diff.bulk == diff.inner,
+          "every particle >= h inside should be in the bulk: %u of %u", diff.bulk, diff.inner);
+    printf("uniform pressure %.0f Pa, jittered, particles >= h inside: largest |a| symmetric %.4g, "
+           "difference %.3g, "
            "difference + KGC %.3g m/s^2\n",
            P0, sym.amax, diff.amax, dkgc.amax);
     CHECK(sym.amax > 0.1,
