@@ -3,8 +3,9 @@
  * A cube of fluid far from every wall, no gravity, no viscosity, its lattice jittered by up
  * to 0.15 s on each axis so that E_i = sum_j V_j grad W_ij is not 0, at rest; one step of
  * 1e-7 s, after which w->a holds the forces of that state (nothing moves measurably).
- * Both options act in the bulk only (div r >= 2.75, wcsph_pgrad.c); the checks are on the
- * particles at least h inside the cube, which have full support and are all in the bulk.
+ * Both options act in the bulk only (div r >= 2.75, wcsph_pgrad.c): every particle at least
+ * h inside the cube (full support) must be in it, and none of the outer layer (within s of
+ * a face, a free surface); the force checks are on the former.
  *  - A uniform pressure (rho = 1.01 rho0 everywhere): the difference form's force is 0 for
  *    every such particle (p_j - p_i = 0 pair by pair, with or without the correction), while
  *    the symmetric form's zeroth-order error 2 (p / rho) E_i pushes the jittered particles by
@@ -78,8 +79,9 @@ static void tweak(sph_world_def *def, void *vctx)
 }
 
 typedef struct forces {
-    double amax, interior_err; /* at >= h inside: the largest |a|, |a + k / rho| / |k / rho| */
-    unsigned inner, bulk;      /* particles >= h inside; those of them the run took as bulk */
+    double amax, interior_err;  /* at >= h inside: the largest |a|, |a + k / rho| / |k / rho| */
+    unsigned inner, bulk;       /* particles >= h inside; those of them the run took as bulk */
+    unsigned outer, outer_bulk; /* ... in the outer layer (within s of a face); ... as bulk */
 } forces;
 
 static forces forces_of(int pgrad, int field)
@@ -89,13 +91,19 @@ static forces forces_of(int pgrad, int field)
     CHECK(w->params.pgrad == pgrad, "pgrad %d did not reach the world (%d)", pgrad,
           w->params.pgrad);
     CHECK(sim_run(w, 1) == 0, "one step (pgrad %d)", pgrad);
-    forces f = {0.0, 0.0, 0, 0};
+    forces f = {0.0, 0.0, 0, 0, 0, 0};
     const float h = w->params.h;
     for (uint32_t i = 0; i < w->n; i++) {
         const float *a = w->a + 3 * (size_t)i, *x = w->x + 3 * (size_t)i;
-        int inner = 1;
-        for (int k = 0; k < 3; k++)
+        int inner = 1, outer = 0;
+        for (int k = 0; k < 3; k++) {
             inner &= x[k] >= h && x[k] <= 0.1f - h;
+            outer |= x[k] < w->params.spacing || x[k] > 0.1f - w->params.spacing;
+        }
+        if (outer) { /* the cube's outer layer, a free surface */
+            f.outer++;
+            f.outer_bulk += w->kgc && w->kgc[SPH_PGRAD_STRIDE * (size_t)i + 6] > 0.5f;
+        }
         if (!inner)
             continue;
         f.inner++;
@@ -152,6 +160,11 @@ int main(void)
            diff.inner, diff.bulk);
     CHECK(diff.inner > 0 && diff.bulk == diff.inner,
           "every particle >= h inside should be in the bulk: %u of %u", diff.bulk, diff.inner);
+    printf("the outer layer (within s of a face): %u particles, of them in the bulk %u\n",
+           diff.outer, diff.outer_bulk);
+    CHECK(diff.outer > 0 && diff.outer_bulk == 0,
+          "the outer layer is a free surface, outside the bulk: %u of %u taken as bulk",
+          diff.outer_bulk, diff.outer);
     printf("uniform pressure %.0f Pa, jittered, particles >= h inside: largest |a| symmetric %.4g, "
            "difference %.3g, "
            "difference + KGC %.3g m/s^2\n",
