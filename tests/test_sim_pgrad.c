@@ -19,7 +19,9 @@
  *    forces are opposite and sum m v is kept to rounding (test_sim_conservation's bound,
  *    1e-6 of sum m |v| over 200 steps from random velocities); L_i alone breaks it. The
  *    difference form's drift is printed, not checked: it does not conserve momentum, by
- *    design (a blow-up of its run is printed, not failed). */
+ *    design (a blow-up of its run is printed, not failed).
+ *  - Determinism: each option's moving cube ends 20 steps in the same state, bit for bit,
+ *    with 1 and with 3 threads (the file's sums run in list order). */
 #include "check.h"
 #include "test_sim_util.h"
 
@@ -123,6 +125,17 @@ static forces forces_of(int pgrad, int field)
     return f;
 }
 
+/* The state's hash after 20 steps of the moving cube with `threads` threads. */
+static uint64_t moving_hash(int pgrad, int threads)
+{
+    setup su = {pgrad, FIELD_MOVING};
+    sph_world *w = sim_world_from_json(cube_json, 1000, 1, threads, SPH_NB_GRID, tweak, &su);
+    CHECK(sim_run(w, 20) == 0, "moving cube, %d threads (pgrad %d)", threads, pgrad);
+    uint64_t hsh = sim_state_hash(w);
+    sph_world_destroy(w);
+    return hsh;
+}
+
 /* The momentum's drift over 200 steps from random velocities, over sum m |v|. */
 static double momentum_drift(int pgrad)
 {
@@ -199,6 +212,16 @@ int main(void)
            "(not conserved by design)\n",
            m_sk, m_d);
     CHECK(m_sk <= 1e-6, "symmetric + KGC must conserve momentum: drift %.3g > 1e-6", m_sk);
+    int same = 1;
+    for (int pg = 1; pg <= 3; pg++) {
+        uint64_t h1 = moving_hash(pg, 1), h3 = moving_hash(pg, 3);
+        same &= h1 == h3;
+        CHECK(h1 == h3, "pgrad %d: 1 and 3 threads differ (%016llx, %016llx)", pg,
+              (unsigned long long)h1, (unsigned long long)h3);
+    }
+    if (same)
+        printf("pgrad 1-3: the moving cube's state after 20 steps is the same with 1 and 3 "
+               "threads\n");
     free(pos), free(rho), free(vel);
     return test_finish("test_sim_pgrad");
 }
