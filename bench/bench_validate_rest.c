@@ -240,6 +240,13 @@ void section_rest(void)
         sph_model model = m ? SPH_MODEL_MULLER : SPH_MODEL_WCSPH;
         knobs k = m ? (knobs){0} : study_knobs;
         sph_world *w = make_world(rest_json, 1, model, rest_particles, SPH_NB_GRID, &k);
+        if (track && !m && (uint64_t)rest_track >= w->n) {
+            fprintf(stderr,
+                    "blobcast-bench-validate: --rest-track %ld: the tank has %u fluid "
+                    "particles\n",
+                    rest_track, w->n);
+            exit(CLI_EXIT_USAGE);
+        }
         if (!m && rest_relax_seconds > 0.0)
             rest_relax(w);
         double e0 = sph_world_energy(w), emin = e0, rise = 0.0, cpu0 = cpu_now(),
