@@ -12,8 +12,13 @@
 // fragment shader on blocks of pixels under a mask and, measured, pays for the code behind
 // a uniform branch it does not take; with one program for every look each pixel paid for
 // all of them. The arithmetic that runs is the same, in the same order, so the pixels are.
-#ifndef SHADING
-#error "SHADING, SCENE and LEGEND come from rc_compose.c"
+//
+// FLUID 0 is the program of the screen's tiles that list no ball (rc_compose.c draws the
+// screen as runs of tiles): no ray there meets the fluid, so the cast left t = 0 and this
+// program leaves out the fluid's fetches and shading; the sky, the solids, the tank and the
+// legend are the same code as FLUID 1's, so those pixels are the same.
+#if !defined(SHADING) || !defined(FLUID)
+#error "SHADING, SCENE, LEGEND and FLUID come from rc_compose.c"
 #endif
 layout(binding = 0) uniform sampler2D u_t;
 layout(binding = 1) uniform sampler2D u_nrm;
@@ -189,8 +194,10 @@ void main()
     float dlen = length(D);
     vec3 d = D / dlen;
     vec3 o = u_eye;
+#if FLUID
     float t_fl = texelFetch(u_t, ip, 0).r;
     vec4 na = texelFetch(u_nrm, ip, 0);
+#endif
 
     vec3 col = sky(d);
     float alpha = SCENE != 0 ? 1.0 : 0.0;
@@ -213,6 +220,7 @@ void main()
             col = mix(col, PAL_FAR_EDGE, PAL_FAR_EDGE_MIX * e);
         }
     }
+#if FLUID
     if (t_fl > 0.0 && t_fl < t_op) {
         vec3 p = o + t_fl * d;
         float thick = 0.0;
@@ -225,6 +233,7 @@ void main()
         alpha = 1.0;
         t_op = t_fl;
     }
+#endif
     if (SCENE == 2 && th.x > 0.0 && th.y >= th.x && th.x < t_op) {
         vec3 p = o + th.x * d; // near wall, seen from outside: faint glass with its edges
         float e = edge(p, u_tmin, u_tmax, an, 1.5 * px * th.x);

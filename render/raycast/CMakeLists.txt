@@ -3,7 +3,8 @@
 # twin blobcast_raycast_osmesa, the same sources against blobcast_gl_osmesa.
 set(RC_SHADER_DIR ${PROJECT_SOURCE_DIR}/shaders)
 set(RC_SHADER_FILES field.glsl rc_ray.glsl rc_solve.glsl rc_gather.glsl rc_segment.glsl rc_shade.glsl rc_exit_tau.glsl rc_palette.glsl rc_box.vert rc_quad.vert
-  rc_full.vert rc_cast.frag rc_cand.frag rc_pixel.comp rc_field_check.comp rc_compose.frag)
+  rc_full.vert rc_rect.vert rc_cast.frag rc_cand.frag rc_pixel.comp rc_field_check.comp
+  rc_compose.frag)
 set(RC_SHADER_DEPS "")
 foreach(f ${RC_SHADER_FILES})
   list(APPEND RC_SHADER_DEPS ${RC_SHADER_DIR}/${f})

@@ -181,6 +181,11 @@ void rc_set_split_always(rc_renderer *r, int on)
     r->split_always = on != 0;
 }
 
+void rc_set_compose_whole(rc_renderer *r, int on)
+{
+    r->compose_whole = on != 0;
+}
+
 void rc_set_cull_async(rc_renderer *r, int on)
 {
     r->cull_async = on != 0;
@@ -456,6 +461,13 @@ static int frame_compose(rc_renderer *r, const rc_frame *f)
         .scene = f->scene,
         .look = &r->look,
     };
+    if (r->tiles_built && !r->compose_whole) { /* rc_set_compose_whole */
+        cf.tile_size = r->tiles.size;
+        cf.tiles_x = r->tiles.nx;
+        cf.tiles_y = r->tiles.ny;
+        cf.tile_list = r->tiles.list;
+        cf.tile_count = r->tiles.nonempty;
+    }
     for (int k = 0; k < 3; k++) {
         cf.eye[k] = (float)cam->eye[k];
         cf.d0[k] = f->v.d0[k];

@@ -229,6 +229,13 @@ void rc_set_aniso_sphere_lists(rc_renderer *r, int on);
  * either way, bit for bit. */
 void rc_set_split_always(rc_renderer *r, int on);
 
+/* For checks and measurements: with on, the compositing pass draws every pixel with its
+ * look's whole program, also on the screen tiles, where by default the tiles that list no
+ * ball are drawn by a program without the fluid's shading (docs/raycast.md, "The compositing
+ * pass: one program per look"). Off by default; the image is the same either way, bit for
+ * bit. */
+void rc_set_compose_whole(rc_renderer *r, int on);
+
 /* With on, interior culling (rc_opts.cull_interior) runs its proof on a thread of its own
  * (seconds of CPU on a fluid frame) instead of inside rc_render: frames draw every box until
  * the proof is done, then cull. Pixels are the same either way; only the first culled frame

@@ -20,6 +20,18 @@
  * why): a pixel runs only the code of its look. The glossy program without a scene, the library's
  * default, is compiled at creation so that a broken shader fails there.
  *
+ * Nothing shaded that cannot be seen. On the screen tiles (the default path) a ray can meet
+ * the fluid only in a tile that lists a ball (rc_tiles.h: every pixel whose ray meets a
+ * ball lies in a tile listing it); the cast never writes the other tiles' pixels, whose t
+ * stays the clear's 0. So the screen is drawn as runs of tiles along each tile row: the runs
+ * of listed tiles with the look's program, the rest with its twin without the fluid's
+ * fetches and shading (FLUID 0, one per scene kind and legend, whatever the preset). On
+ * llvmpipe a fragment shader pays for the code behind a branch no pixel of its block takes,
+ * so this, not the shader's `if`, is what spares the water look's exponentials, Fresnel
+ * term and reflected sky at the pixels that show only sky, floor or tank. Both programs run
+ * the same code for what they share, so every pixel is the same (rc_set_compose_whole draws
+ * the old way, and tests/test_rc_compose.c compares the two bit for bit).
+ *
  * References: C. Schlick 1994, "An inexpensive BRDF model for physically-based
  * rendering" (the Fresnel approximation); the Beer-Lambert law for absorption.
  */
@@ -40,7 +52,7 @@
 /* One specialised program and its uniforms. */
 typedef struct rc_compose_prog {
     GLuint prog; /* 0: not compiled yet */
-    GLint u_eye, u_d0, u_dx, u_dy, u_height, u_pix, u_attr_range, u_tmin, u_tmax, u_nshape, u_sa,
+    GLint u_ndc_scale, u_eye, u_d0, u_dx, u_dy, u_height, u_pix, u_attr_range, u_tmin, u_tmax, u_nshape, u_sa,
         u_sb, u_floor, u_floor_y, u_floor_rect, u_grid, u_absorb, u_legend_rect;
 } rc_compose_prog;
 
@@ -49,7 +61,16 @@ enum { COMPOSE_SCENES = 3 };
 
 struct rc_compose {
     rc_compose_prog progs[RC_SHADE_COUNT][COMPOSE_SCENES][2]; /* [shading][scene][legend] */
+    rc_compose_prog bare[COMPOSE_SCENES][2]; /* FLUID 0: [scene][legend], any preset */
     GLuint fbo_vao, tex_cmap, tex_legend;
+    /* the frame's rectangles (6 vertices of 2 floats each): the listed tiles' runs, then
+     * the rest; kept and grown */
+    GLuint vbo;
+    size_t vbo_cap;        /* bytes of vbo's storage */
+    float *rects;          /* 12 floats per rectangle */
+    size_t rects_cap;      /* rectangles */
+    uint8_t *listed;       /* per tile: 1 when it lists a ball */
+    size_t listed_cap;
     int cmap_loaded; /* which map is in tex_cmap, -1 none */
     /* the legend image in tex_legend and what it shows */
     int legend_w, legend_h, legend_scale;
@@ -66,20 +87,22 @@ void rc_look_default(rc_look *l)
 }
 
 /* The program of one look, compiled on first use. NULL with the compile log in err. */
-static rc_compose_prog *compose_prog(rc_compose *c, int shading, int scene, int legend, char *err,
-                                     size_t errlen)
+static rc_compose_prog *compose_prog(rc_compose *c, int shading, int scene, int legend, int fluid,
+                                     char *err, size_t errlen)
 {
-    rc_compose_prog *cp = &c->progs[shading][scene][legend];
+    rc_compose_prog *cp = fluid ? &c->progs[shading][scene][legend] : &c->bare[scene][legend];
     if (cp->prog)
         return cp;
-    char defs[96];
-    snprintf(defs, sizeof defs, "#define SHADING %d\n#define SCENE %d\n#define LEGEND %d\n",
-             shading, scene, legend);
+    char defs[128];
+    snprintf(defs, sizeof defs,
+             "#define SHADING %d\n#define SCENE %d\n#define LEGEND %d\n#define FLUID %d\n",
+             fluid ? shading : 0, scene, legend, fluid);
     GLuint p = rc_program_build(RC_PROGRAM_COMPOSE, defs, err, errlen);
     if (!p)
         return NULL;
     cp->prog = p;
 #define LOC(n) cp->n = glGetUniformLocation(p, #n)
+    LOC(u_ndc_scale);
     LOC(u_eye);
     LOC(u_d0);
     LOC(u_dx);
@@ -106,12 +129,19 @@ int rc_compose_create(rc_compose **out, char *err, size_t errlen)
 {
     *out = NULL;
     rc_compose *c = xcalloc(1, sizeof *c);
-    if (!compose_prog(c, RC_SHADE_GLOSSY, 0, 0, err, errlen)) {
+    if (!compose_prog(c, RC_SHADE_GLOSSY, 0, 0, 1, err, errlen)) {
         free(c);
         return -EIO;
     }
     c->cmap_loaded = -1;
     glGenVertexArrays(1, &c->fbo_vao);
+    glGenBuffers(1, &c->vbo);
+    glBindVertexArray(c->fbo_vao);
+    glBindBuffer(GL_ARRAY_BUFFER, c->vbo);
+    glEnableVertexAttribArray(0);
+    glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, 2 * sizeof(float), NULL);
+    glBindVertexArray(0);
+    glBindBuffer(GL_ARRAY_BUFFER, 0);
     GLuint t[2];
     glGenTextures(2, t);
     c->tex_cmap = t[0];
@@ -129,7 +159,14 @@ void rc_compose_destroy(rc_compose *c)
             for (int k = 0; k < 2; k++)
                 if (c->progs[i][j][k].prog)
                     glDeleteProgram(c->progs[i][j][k].prog);
+    for (int j = 0; j < COMPOSE_SCENES; j++)
+        for (int k = 0; k < 2; k++)
+            if (c->bare[j][k].prog)
+                glDeleteProgram(c->bare[j][k].prog);
     glDeleteVertexArrays(1, &c->fbo_vao);
+    glDeleteBuffers(1, &c->vbo);
+    free(c->rects);
+    free(c->listed);
     GLuint t[2] = {c->tex_cmap, c->tex_legend};
     glDeleteTextures(2, t);
     free(c);
@@ -184,6 +221,116 @@ int rc_floor_plane(const rc_look *l, const core_nodeset *s, float *y, float rect
     return l->scene && (s->count > 0 || tank);
 }
 
+/* What every program of the frame reads, for program cp (bound). */
+static void compose_uniforms(const rc_compose *c, const rc_compose_prog *cp,
+                             const rc_compose_frame *f, float lo, float hi, int scale)
+{
+    const rc_look *l = f->look;
+    const core_nodeset *s = f->scene;
+    const geom_stage *g = &l->geom;
+    int tank = (g->flags & GEOM_FLAG_TANK) != 0;
+    glUniform2f(cp->u_ndc_scale, 2.0f / (float)f->width, 2.0f / (float)f->height);
+    glUniform3fv(cp->u_eye, 1, f->eye);
+    glUniform3fv(cp->u_d0, 1, f->d0);
+    glUniform3fv(cp->u_dx, 1, f->dx);
+    glUniform3fv(cp->u_dy, 1, f->dy);
+    glUniform1f(cp->u_height, (float)f->height);
+    glUniform1f(cp->u_pix, sqrtf(f->dx[0] * f->dx[0] + f->dx[1] * f->dx[1] + f->dx[2] * f->dx[2]));
+    glUniform2f(cp->u_attr_range, lo, hi);
+    glUniform3fv(cp->u_tmin, 1, g->tank_min);
+    glUniform3fv(cp->u_tmax, 1, g->tank_max);
+    float sa[GEOM_MAX_SHAPES * 4], sb[GEOM_MAX_SHAPES * 4];
+    for (uint32_t i = 0; i < g->count; i++) {
+        memcpy(sa + 4 * i, g->shapes[i].a, 12);
+        sa[4 * i + 3] = g->shapes[i].kind == GEOM_SPHERE ? 1.0f : 0.0f;
+        memcpy(sb + 4 * i, g->shapes[i].b, 12);
+        sb[4 * i + 3] = 0.0f;
+    }
+    glUniform1i(cp->u_nshape, (GLint)g->count);
+    if (g->count) {
+        glUniform4fv(cp->u_sa, (GLsizei)g->count, sa);
+        glUniform4fv(cp->u_sb, (GLsizei)g->count, sb);
+    }
+    float floor_y, rect[4];
+    glUniform1i(cp->u_floor, rc_floor_plane(l, s, &floor_y, rect));
+    glUniform1f(cp->u_floor_y, floor_y);
+    glUniform4fv(cp->u_floor_rect, 1, rect);
+    const float *flo = tank ? g->tank_min : s->bounds_min,
+                *fhi = tank ? g->tank_max : s->bounds_max;
+    glUniform1f(cp->u_grid, grid_step(fmaxf(fhi[0] - flo[0], fhi[2] - flo[2])));
+    float sigma[3];
+    rc_water_sigma(s, sigma);
+    glUniform3f(cp->u_absorb, sigma[0], sigma[1], sigma[2]);
+    int margin = 8 * scale;
+    glUniform4i(cp->u_legend_rect, margin, f->height - margin - c->legend_h, c->legend_w,
+                c->legend_h);
+}
+
+/* Appends the rectangle of window pixels [x0, x1) x [y0, y1) (y up) as two triangles. */
+static void rect_put(float *v, int x0, int y0, int x1, int y1)
+{
+    const float q[12] = {(float)x0, (float)y0, (float)x1, (float)y0, (float)x1, (float)y1,
+                         (float)x0, (float)y0, (float)x1, (float)y1, (float)x0, (float)y1};
+    memcpy(v, q, sizeof q);
+}
+
+/* The frame's rectangles into c->rects: with tiles, the runs of listed tiles along each tile
+ * row (*nlisted of them), then the runs of the others (*nbare); else one rectangle over the
+ * viewport, listed. Together they cover every pixel of the viewport exactly once. */
+static void compose_rects(rc_compose *c, const rc_compose_frame *f, size_t *nlisted, size_t *nbare)
+{
+    int W = f->width, H = f->height;
+    if (!f->tile_size) {
+        if (c->rects_cap < 1) {
+            c->rects = xrealloc_array(c->rects, 1, 12 * sizeof *c->rects);
+            c->rects_cap = 1;
+        }
+        rect_put(c->rects, 0, 0, W, H);
+        *nlisted = 1;
+        *nbare = 0;
+        return;
+    }
+    int S = f->tile_size, nx = f->tiles_x, ny = f->tiles_y;
+    size_t ntile = (size_t)nx * (size_t)ny;
+    if (c->listed_cap < ntile) {
+        c->listed = xrealloc_array(c->listed, ntile, 1);
+        c->listed_cap = ntile;
+    }
+    memset(c->listed, 0, ntile);
+    for (uint32_t k = 0; k < f->tile_count; k++)
+        if (f->tile_list[k] < ntile)
+            c->listed[f->tile_list[k]] = 1;
+    /* at most one run per tile; count first so that the listed runs can go in front */
+    size_t runs[2] = {0, 0};
+    for (int ty = 0; ty < ny; ty++)
+        for (int tx = 0; tx < nx; tx++) {
+            const uint8_t *row = c->listed + (size_t)ty * nx;
+            if (tx == 0 || row[tx] != row[tx - 1])
+                runs[row[tx]]++;
+        }
+    size_t total = runs[0] + runs[1];
+    if (c->rects_cap < total) {
+        c->rects = xrealloc_array(c->rects, total, 12 * sizeof *c->rects);
+        c->rects_cap = total;
+    }
+    size_t at[2] = {runs[1], 0}; /* where the next bare / listed run goes */
+    for (int ty = 0; ty < ny; ty++) {
+        const uint8_t *row = c->listed + (size_t)ty * nx;
+        /* tile rows count from the top, window rows from the bottom */
+        int y1 = H - ty * S, y0 = H - (ty + 1) * S < 0 ? 0 : H - (ty + 1) * S;
+        for (int tx = 0; tx < nx;) {
+            int end = tx + 1;
+            while (end < nx && row[end] == row[tx])
+                end++;
+            int x1 = end * S > W ? W : end * S;
+            rect_put(c->rects + 12 * at[row[tx]]++, tx * S, y0, x1, y1);
+            tx = end;
+        }
+    }
+    *nlisted = runs[1];
+    *nbare = runs[0];
+}
+
 int rc_compose_draw(rc_compose *c, const rc_compose_frame *f, char *err, size_t errlen)
 {
     const rc_look *l = f->look;
@@ -195,9 +342,13 @@ int rc_compose_draw(rc_compose *c, const rc_compose_frame *f, char *err, size_t 
         snprintf(err, errlen, "raycast: compositing: shading %d out of range", f->shading);
         return -EINVAL;
     }
-    rc_compose_prog *cp =
-        compose_prog(c, f->shading, l->scene ? (tank ? 2 : 1) : 0, legend, err, errlen);
-    if (!cp)
+    int scene_kind = l->scene ? (tank ? 2 : 1) : 0;
+    size_t nlisted, nbare;
+    compose_rects(c, f, &nlisted, &nbare);
+    rc_compose_prog *cp[2] = {
+        nbare ? compose_prog(c, f->shading, scene_kind, legend, 0, err, errlen) : NULL,
+        nlisted ? compose_prog(c, f->shading, scene_kind, legend, 1, err, errlen) : NULL};
+    if ((nbare && !cp[0]) || (nlisted && !cp[1]))
         return -EIO;
     float lo = l->attr_lo, hi = l->attr_hi;
     if (!(lo < hi)) {
@@ -234,49 +385,30 @@ int rc_compose_draw(rc_compose *c, const rc_compose_frame *f, char *err, size_t 
     glDisable(GL_DEPTH_TEST);
     glDisable(GL_CULL_FACE);
     glDisable(GL_BLEND);
-    glUseProgram(cp->prog);
-    glUniform3fv(cp->u_eye, 1, f->eye);
-    glUniform3fv(cp->u_d0, 1, f->d0);
-    glUniform3fv(cp->u_dx, 1, f->dx);
-    glUniform3fv(cp->u_dy, 1, f->dy);
-    glUniform1f(cp->u_height, (float)f->height);
-    glUniform1f(cp->u_pix, sqrtf(f->dx[0] * f->dx[0] + f->dx[1] * f->dx[1] + f->dx[2] * f->dx[2]));
-    glUniform2f(cp->u_attr_range, lo, hi);
-    glUniform3fv(cp->u_tmin, 1, g->tank_min);
-    glUniform3fv(cp->u_tmax, 1, g->tank_max);
-    float sa[GEOM_MAX_SHAPES * 4], sb[GEOM_MAX_SHAPES * 4];
-    for (uint32_t i = 0; i < g->count; i++) {
-        memcpy(sa + 4 * i, g->shapes[i].a, 12);
-        sa[4 * i + 3] = g->shapes[i].kind == GEOM_SPHERE ? 1.0f : 0.0f;
-        memcpy(sb + 4 * i, g->shapes[i].b, 12);
-        sb[4 * i + 3] = 0.0f;
-    }
-    glUniform1i(cp->u_nshape, (GLint)g->count);
-    if (g->count) {
-        glUniform4fv(cp->u_sa, (GLsizei)g->count, sa);
-        glUniform4fv(cp->u_sb, (GLsizei)g->count, sb);
-    }
-    float floor_y, rect[4];
-    glUniform1i(cp->u_floor, rc_floor_plane(l, s, &floor_y, rect));
-    glUniform1f(cp->u_floor_y, floor_y);
-    glUniform4fv(cp->u_floor_rect, 1, rect);
-    const float *flo = tank ? g->tank_min : s->bounds_min,
-                *fhi = tank ? g->tank_max : s->bounds_max;
-    glUniform1f(cp->u_grid, grid_step(fmaxf(fhi[0] - flo[0], fhi[2] - flo[2])));
-    float sigma[3];
-    rc_water_sigma(s, sigma);
-    glUniform3f(cp->u_absorb, sigma[0], sigma[1], sigma[2]);
-    int margin = 8 * scale;
-    glUniform4i(cp->u_legend_rect, margin, f->height - margin - c->legend_h, c->legend_w,
-                c->legend_h);
     GLuint tex[5] = {f->tex_t, f->tex_normal, f->tex_exit, c->tex_cmap, c->tex_legend};
     for (int i = 0; i < 5; i++) {
         glActiveTexture(GL_TEXTURE0 + (GLenum)i);
         glBindTexture(GL_TEXTURE_2D, tex[i]);
     }
     glActiveTexture(GL_TEXTURE0);
+    size_t bytes = (nlisted + nbare) * 12 * sizeof(float);
+    glBindBuffer(GL_ARRAY_BUFFER, c->vbo);
+    if (bytes > c->vbo_cap) {
+        c->vbo_cap = bytes + bytes / 4;
+        glBufferData(GL_ARRAY_BUFFER, (GLsizeiptr)c->vbo_cap, NULL, GL_STREAM_DRAW);
+    }
+    glBufferSubData(GL_ARRAY_BUFFER, 0, (GLsizeiptr)bytes, c->rects);
+    glBindBuffer(GL_ARRAY_BUFFER, 0);
     glBindVertexArray(c->fbo_vao);
-    glDrawArrays(GL_TRIANGLES, 0, 3);
+    /* the listed tiles' runs first (rectangles [0, nlisted)), then the others */
+    const size_t first[2] = {nlisted, 0}, count[2] = {nbare, nlisted};
+    for (int k = 1; k >= 0; k--) {
+        if (!count[k])
+            continue;
+        glUseProgram(cp[k]->prog);
+        compose_uniforms(c, cp[k], f, lo, hi, scale);
+        glDrawArrays(GL_TRIANGLES, (GLint)(6 * first[k]), (GLsizei)(6 * count[k]));
+    }
     glBindVertexArray(0);
     glUseProgram(0);
     const GLenum all[3] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};

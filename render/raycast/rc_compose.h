@@ -6,6 +6,7 @@
 #include "nodeset.h"
 
 #include <stddef.h>
+#include <stdint.h>
 
 /* The compositing pass (rc_compose.c): GL objects behind an opaque pointer so this header
  * stays free of GL types (names are GLuint values). */
@@ -19,6 +20,12 @@ typedef struct rc_compose_frame {
     float eye[3], d0[3], dx[3], dy[3]; /* the cast's ray */
     const core_nodeset *scene;
     const struct rc_look *look;
+    /* The screen tiles the cast walked (rc_tiles.h: tile ty * tiles_x + tx, rows from the
+     * top), or tile_size 0 for the other paths. Only the pixels of the tiles in
+     * tile_list[0, tile_count) can show the fluid: the rest is drawn without its shading. */
+    int tile_size, tiles_x, tiles_y;
+    const uint32_t *tile_list;
+    uint32_t tile_count;
 } rc_compose_frame;
 int rc_compose_create(rc_compose **out, char *err, size_t errlen);
 void rc_compose_destroy(rc_compose *c); /* NULL is a no-op */

@@ -47,7 +47,7 @@ static const rc_program_files rc_programs[RC_PROGRAM_KINDS] = {
                          "RC_PATH_TILES (the default): one workgroup per non-empty tile walks "
                          "its list; RC_PATH_LINKED, pass 2: one invocation per listed pixel "
                          "walks its candidates; RC_REVERSE: the exit cast of either"},
-    [RC_PROGRAM_COMPOSE] = {"rc_full.vert", "rc_compose.frag", NULL, "SHADING SCENE LEGEND",
+    [RC_PROGRAM_COMPOSE] = {"rc_rect.vert", "rc_compose.frag", NULL, "SHADING SCENE LEGEND FLUID",
                             "every path: the picture from the cast's targets, one program "
                             "per look (shading preset, floor/tank/obstacles, legend)"},
     [RC_PROGRAM_FIELD_CHECK] = {NULL, NULL, "rc_field_check.comp", "",
