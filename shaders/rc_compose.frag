@@ -16,9 +16,11 @@
 // FLUID 0 is the program of the screen's tiles that list no ball (rc_compose.c draws the
 // screen as runs of tiles): no ray there meets the fluid, so the cast left t = 0 and this
 // program leaves out the fluid's fetches and shading; the sky, the solids, the tank and the
-// legend are the same code as FLUID 1's, so those pixels are the same.
-#if !defined(SHADING) || !defined(FLUID)
-#error "SHADING, SCENE, LEGEND and FLUID come from rc_compose.c"
+// legend are the same code as FLUID 1's, so those pixels are the same. SHAPES 0 leaves out
+// the obstacles' loop where the scene has none: a loop's body runs once under an empty mask
+// even when no pixel enters it (about a quarter of the bare program's time, measured).
+#if !defined(SHADING) || !defined(FLUID) || !defined(SHAPES)
+#error "SHADING, SCENE, LEGEND, FLUID and SHAPES come from rc_compose.c"
 #endif
 layout(binding = 0) uniform sampler2D u_t;
 layout(binding = 1) uniform sampler2D u_nrm;
@@ -101,6 +103,7 @@ float solids(vec3 o, vec3 d, out vec3 col)
             col = floor_colour(p, t);
         }
     }
+#if SHAPES
     for (int i = 0; i < u_nshape; i++) {
         vec3 n;
         float t;
@@ -130,6 +133,7 @@ float solids(vec3 o, vec3 d, out vec3 col)
             col = vec3(0.80, 0.46, 0.30) * (0.30 + 0.70 * ndl);
         }
     }
+#endif
     return best;
 }
 

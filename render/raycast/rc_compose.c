@@ -60,8 +60,9 @@ typedef struct rc_compose_prog {
 enum { COMPOSE_SCENES = 3 };
 
 struct rc_compose {
-    rc_compose_prog progs[RC_SHADE_COUNT][COMPOSE_SCENES][2]; /* [shading][scene][legend] */
-    rc_compose_prog bare[COMPOSE_SCENES][2]; /* FLUID 0: [scene][legend], any preset */
+    /* [shading][scene][legend][shapes]: SHAPES 0 where the scene has no obstacle */
+    rc_compose_prog progs[RC_SHADE_COUNT][COMPOSE_SCENES][2][2];
+    rc_compose_prog bare[COMPOSE_SCENES][2][2]; /* FLUID 0: [scene][legend][shapes], any preset */
     GLuint fbo_vao, tex_cmap, tex_legend;
     /* the frame's rectangles (6 vertices of 2 floats each): the listed tiles' runs, then
      * the rest; kept and grown */
@@ -87,16 +88,18 @@ void rc_look_default(rc_look *l)
 }
 
 /* The program of one look, compiled on first use. NULL with the compile log in err. */
-static rc_compose_prog *compose_prog(rc_compose *c, int shading, int scene, int legend, int fluid,
-                                     char *err, size_t errlen)
+static rc_compose_prog *compose_prog(rc_compose *c, int shading, int scene, int legend, int shapes,
+                                     int fluid, char *err, size_t errlen)
 {
-    rc_compose_prog *cp = fluid ? &c->progs[shading][scene][legend] : &c->bare[scene][legend];
+    rc_compose_prog *cp =
+        fluid ? &c->progs[shading][scene][legend][shapes] : &c->bare[scene][legend][shapes];
     if (cp->prog)
         return cp;
-    char defs[128];
+    char defs[160];
     snprintf(defs, sizeof defs,
-             "#define SHADING %d\n#define SCENE %d\n#define LEGEND %d\n#define FLUID %d\n",
-             fluid ? shading : 0, scene, legend, fluid);
+             "#define SHADING %d\n#define SCENE %d\n#define LEGEND %d\n#define SHAPES %d\n"
+             "#define FLUID %d\n",
+             fluid ? shading : 0, scene, legend, shapes, fluid);
     GLuint p = rc_program_build(RC_PROGRAM_COMPOSE, defs, err, errlen);
     if (!p)
         return NULL;
@@ -129,7 +132,7 @@ int rc_compose_create(rc_compose **out, char *err, size_t errlen)
 {
     *out = NULL;
     rc_compose *c = xcalloc(1, sizeof *c);
-    if (!compose_prog(c, RC_SHADE_GLOSSY, 0, 0, 1, err, errlen)) {
+    if (!compose_prog(c, RC_SHADE_GLOSSY, 0, 0, 0, 1, err, errlen)) {
         free(c);
         return -EIO;
     }
@@ -154,15 +157,13 @@ void rc_compose_destroy(rc_compose *c)
 {
     if (!c)
         return;
-    for (int i = 0; i < RC_SHADE_COUNT; i++)
-        for (int j = 0; j < COMPOSE_SCENES; j++)
-            for (int k = 0; k < 2; k++)
-                if (c->progs[i][j][k].prog)
-                    glDeleteProgram(c->progs[i][j][k].prog);
-    for (int j = 0; j < COMPOSE_SCENES; j++)
-        for (int k = 0; k < 2; k++)
-            if (c->bare[j][k].prog)
-                glDeleteProgram(c->bare[j][k].prog);
+    rc_compose_prog *all = &c->progs[0][0][0][0], *bare = &c->bare[0][0][0];
+    for (size_t i = 0; i < sizeof c->progs / sizeof *all; i++)
+        if (all[i].prog)
+            glDeleteProgram(all[i].prog);
+    for (size_t i = 0; i < sizeof c->bare / sizeof *bare; i++)
+        if (bare[i].prog)
+            glDeleteProgram(bare[i].prog);
     glDeleteVertexArrays(1, &c->fbo_vao);
     glDeleteBuffers(1, &c->vbo);
     free(c->rects);
@@ -342,12 +343,12 @@ int rc_compose_draw(rc_compose *c, const rc_compose_frame *f, char *err, size_t 
         snprintf(err, errlen, "raycast: compositing: shading %d out of range", f->shading);
         return -EINVAL;
     }
-    int scene_kind = l->scene ? (tank ? 2 : 1) : 0;
+    int scene_kind = l->scene ? (tank ? 2 : 1) : 0, shapes = l->scene && g->count > 0;
     size_t nlisted, nbare;
     compose_rects(c, f, &nlisted, &nbare);
     rc_compose_prog *cp[2] = {
-        nbare ? compose_prog(c, f->shading, scene_kind, legend, 0, err, errlen) : NULL,
-        nlisted ? compose_prog(c, f->shading, scene_kind, legend, 1, err, errlen) : NULL};
+        nbare ? compose_prog(c, f->shading, scene_kind, legend, shapes, 0, err, errlen) : NULL,
+        nlisted ? compose_prog(c, f->shading, scene_kind, legend, shapes, 1, err, errlen) : NULL};
     if ((nbare && !cp[0]) || (nlisted && !cp[1]))
         return -EIO;
     float lo = l->attr_lo, hi = l->attr_hi;
