@@ -275,20 +275,72 @@ static void rect_put(float *v, int x0, int y0, int x1, int y1)
     memcpy(v, q, sizeof q);
 }
 
-/* The frame's rectangles into c->rects: with tiles, the runs of listed tiles along each tile
- * row (*nlisted of them), then the runs of the others (*nbare); else one rectangle over the
- * viewport, listed. Together they cover every pixel of the viewport exactly once. */
-static void compose_rects(rc_compose *c, const rc_compose_frame *f, size_t *nlisted, size_t *nbare)
+/* Where the tank can be seen: the pixel rectangle (x0, y0, x1, y1; x right, y down from the
+ * top, in the cast's ray's pixel units, rc_compose.frag's `pix`) that holds every pixel
+ * whose ray meets the box [lo, hi], grown by 2 pixels. The ray of pixel p is
+ * D0 + p.x Dx + p.y Dy, so a point eye + t D has (t p.x, t p.y, t) = M^-1 (point - eye)
+ * with M = (Dx Dy D0), and with every corner in front of the eye (t > 0) the perspective
+ * map takes the box into the hull of its corners' pixels. 0 when a corner is not in front
+ * (the eye in or beside the box): then the tank may be anywhere on the screen. */
+static int tank_pixels(const rc_compose_frame *f, const float lo[3], const float hi[3],
+                       double r[4])
+{
+    const float *a = f->dx, *b = f->dy, *c = f->d0;
+    double m[3][3] = {{a[0], b[0], c[0]}, {a[1], b[1], c[1]}, {a[2], b[2], c[2]}};
+    double det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
+                 m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
+                 m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+    if (!(fabs(det) > 0.0))
+        return 0;
+    double inv[3][3];
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++) {
+            /* the cofactor of m[j][i] over det */
+            int r0 = (j + 1) % 3, r1 = (j + 2) % 3, c0 = (i + 1) % 3, c1 = (i + 2) % 3;
+            inv[i][j] = (m[r0][c0] * m[r1][c1] - m[r0][c1] * m[r1][c0]) / det;
+        }
+    r[0] = r[1] = INFINITY;
+    r[2] = r[3] = -INFINITY;
+    for (int k = 0; k < 8; k++) {
+        double e[3], q[3];
+        for (int i = 0; i < 3; i++)
+            e[i] = (double)((k >> i) & 1 ? hi[i] : lo[i]) - f->eye[i];
+        for (int i = 0; i < 3; i++)
+            q[i] = inv[i][0] * e[0] + inv[i][1] * e[1] + inv[i][2] * e[2];
+        /* in front with a margin, so that the division below cannot blow up */
+        double len = sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
+        double dl = sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+        if (!(q[2] * dl > 1e-3 * len))
+            return 0;
+        double px = q[0] / q[2], py = q[1] / q[2];
+        r[0] = fmin(r[0], px);
+        r[1] = fmin(r[1], py);
+        r[2] = fmax(r[2], px);
+        r[3] = fmax(r[3], py);
+    }
+    r[0] -= 2.0;
+    r[1] -= 2.0;
+    r[2] += 2.0;
+    r[3] += 2.0;
+    return isfinite(r[0]) && isfinite(r[1]) && isfinite(r[2]) && isfinite(r[3]);
+}
+
+/* The frame's rectangles into c->rects, in three groups: the runs along each tile row of the
+ * tiles that list no ball and show no tank (n[0] of them), of those that list none but may
+ * show the tank (n[1]), then of the listed tiles (n[2]). Without tiles: one rectangle over
+ * the viewport, listed. Together they cover every pixel of the viewport exactly once. */
+static void compose_rects(rc_compose *c, const rc_compose_frame *f, const double *tank,
+                          size_t n[3])
 {
     int W = f->width, H = f->height;
+    n[0] = n[1] = n[2] = 0;
     if (!f->tile_size) {
         if (c->rects_cap < 1) {
             c->rects = xrealloc_array(c->rects, 1, 12 * sizeof *c->rects);
             c->rects_cap = 1;
         }
         rect_put(c->rects, 0, 0, W, H);
-        *nlisted = 1;
-        *nbare = 0;
+        n[2] = 1;
         return;
     }
     int S = f->tile_size, nx = f->tiles_x, ny = f->tiles_y;
@@ -297,24 +349,29 @@ static void compose_rects(rc_compose *c, const rc_compose_frame *f, size_t *nlis
         c->listed = xrealloc_array(c->listed, ntile, 1);
         c->listed_cap = ntile;
     }
-    memset(c->listed, 0, ntile);
-    for (uint32_t k = 0; k < f->tile_count; k++)
-        if (f->tile_list[k] < ntile)
-            c->listed[f->tile_list[k]] = 1;
-    /* at most one run per tile; count first so that the listed runs can go in front */
-    size_t runs[2] = {0, 0};
+    /* each tile's group: 2 listed, else 1 where the tank may show, else 0 */
     for (int ty = 0; ty < ny; ty++)
         for (int tx = 0; tx < nx; tx++) {
-            const uint8_t *row = c->listed + (size_t)ty * nx;
-            if (tx == 0 || row[tx] != row[tx - 1])
-                runs[row[tx]]++;
+            int in = !tank || (tx * S <= tank[2] && (tx + 1) * S >= tank[0] &&
+                               ty * S <= tank[3] && (ty + 1) * S >= tank[1]);
+            c->listed[(size_t)ty * nx + tx] = (uint8_t)in;
         }
-    size_t total = runs[0] + runs[1];
+    for (uint32_t k = 0; k < f->tile_count; k++)
+        if (f->tile_list[k] < ntile)
+            c->listed[f->tile_list[k]] = 2;
+    /* at most one run per tile; counted first, so that each group's runs lie together */
+    for (int ty = 0; ty < ny; ty++) {
+        const uint8_t *row = c->listed + (size_t)ty * nx;
+        for (int tx = 0; tx < nx; tx++)
+            if (tx == 0 || row[tx] != row[tx - 1])
+                n[row[tx]]++;
+    }
+    size_t total = n[0] + n[1] + n[2];
     if (c->rects_cap < total) {
         c->rects = xrealloc_array(c->rects, total, 12 * sizeof *c->rects);
         c->rects_cap = total;
     }
-    size_t at[2] = {runs[1], 0}; /* where the next bare / listed run goes */
+    size_t at[3] = {0, n[0], n[0] + n[1]}; /* where each group's next run goes */
     for (int ty = 0; ty < ny; ty++) {
         const uint8_t *row = c->listed + (size_t)ty * nx;
         /* tile rows count from the top, window rows from the bottom */
@@ -328,8 +385,6 @@ static void compose_rects(rc_compose *c, const rc_compose_frame *f, size_t *nlis
             tx = end;
         }
     }
-    *nlisted = runs[1];
-    *nbare = runs[0];
 }
 
 int rc_compose_draw(rc_compose *c, const rc_compose_frame *f, char *err, size_t errlen)
@@ -344,13 +399,20 @@ int rc_compose_draw(rc_compose *c, const rc_compose_frame *f, char *err, size_t 
         return -EINVAL;
     }
     int scene_kind = l->scene ? (tank ? 2 : 1) : 0, shapes = l->scene && g->count > 0;
-    size_t nlisted, nbare;
-    compose_rects(c, f, &nlisted, &nbare);
-    rc_compose_prog *cp[2] = {
-        nbare ? compose_prog(c, f->shading, scene_kind, legend, shapes, 0, err, errlen) : NULL,
-        nlisted ? compose_prog(c, f->shading, scene_kind, legend, shapes, 1, err, errlen) : NULL};
-    if ((nbare && !cp[0]) || (nlisted && !cp[1]))
-        return -EIO;
+    /* with the tank drawn, the tiles where it cannot show take the program without it */
+    double tank_px[4];
+    int tank_bound = scene_kind == 2 && tank_pixels(f, g->tank_min, g->tank_max, tank_px);
+    size_t n[3];
+    compose_rects(c, f, scene_kind == 2 ? (tank_bound ? tank_px : NULL) : NULL, n);
+    /* the programs of the three groups: bare without the tank, bare, the look's own */
+    const int kinds[3] = {scene_kind == 2 ? 1 : scene_kind, scene_kind, scene_kind};
+    rc_compose_prog *cp[3];
+    for (int k = 0; k < 3; k++) {
+        cp[k] = n[k] ? compose_prog(c, f->shading, kinds[k], legend, shapes, k == 2, err, errlen)
+                     : NULL;
+        if (n[k] && !cp[k])
+            return -EIO;
+    }
     float lo = l->attr_lo, hi = l->attr_hi;
     if (!(lo < hi)) {
         lo = s->attr_min;
@@ -392,7 +454,7 @@ int rc_compose_draw(rc_compose *c, const rc_compose_frame *f, char *err, size_t 
         glBindTexture(GL_TEXTURE_2D, tex[i]);
     }
     glActiveTexture(GL_TEXTURE0);
-    size_t bytes = (nlisted + nbare) * 12 * sizeof(float);
+    size_t bytes = (n[0] + n[1] + n[2]) * 12 * sizeof(float);
     glBindBuffer(GL_ARRAY_BUFFER, c->vbo);
     if (bytes > c->vbo_cap) {
         c->vbo_cap = bytes + bytes / 4;
@@ -401,14 +463,12 @@ int rc_compose_draw(rc_compose *c, const rc_compose_frame *f, char *err, size_t 
     glBufferSubData(GL_ARRAY_BUFFER, 0, (GLsizeiptr)bytes, c->rects);
     glBindBuffer(GL_ARRAY_BUFFER, 0);
     glBindVertexArray(c->fbo_vao);
-    /* the listed tiles' runs first (rectangles [0, nlisted)), then the others */
-    const size_t first[2] = {nlisted, 0}, count[2] = {nbare, nlisted};
-    for (int k = 1; k >= 0; k--) {
-        if (!count[k])
+    for (int k = 0, first = 0; k < 3; first += (int)n[k++]) {
+        if (!n[k])
             continue;
         glUseProgram(cp[k]->prog);
         compose_uniforms(c, cp[k], f, lo, hi, scale);
-        glDrawArrays(GL_TRIANGLES, (GLint)(6 * first[k]), (GLsizei)(6 * count[k]));
+        glDrawArrays(GL_TRIANGLES, 6 * first, (GLsizei)(6 * n[k]));
     }
     glBindVertexArray(0);
     glUseProgram(0);
