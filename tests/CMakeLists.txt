@@ -109,6 +109,7 @@ blobcast_test(test_rc_overflow SOURCES test_rc_overflow.c LIBS blobcast_raycast 
 # The solver variant without the split segments' code: the same pixels, picked only where exact.
 blobcast_test(test_rc_nosplit SOURCES test_rc_nosplit.c LIBS blobcast_raycast TIMEOUT 300)
 blobcast_test(test_rc_picture SOURCES test_rc_picture.c LIBS blobcast_raycast TIMEOUT 120)
+blobcast_test(test_rc_compose SOURCES test_rc_compose.c LIBS blobcast_raycast TIMEOUT 180)
 blobcast_test(test_rc_water SOURCES test_rc_water.c LIBS blobcast_raycast TIMEOUT 180)
 # 22 s on a quiet machine; 94-124 s when eight builds share the 2 cores: the limit is for hangs.
 blobcast_test(test_rc_tiles SOURCES test_rc_tiles.c LIBS blobcast_raycast TIMEOUT 300)
