@@ -54,7 +54,9 @@ vec3 sky(vec3 d)
 {
     float h = d.y;
     vec3 horizon = PAL_SKY_HORIZON, zenith = PAL_SKY_ZENITH, below = PAL_SKY_BELOW;
-    return h >= 0.0 ? mix(horizon, zenith, pow(h, 0.6)) : mix(horizon, below, pow(-h, 0.5));
+    // one pow for both halves (llvmpipe computes both arms of a select)
+    bool up = h >= 0.0;
+    return mix(horizon, up ? zenith : below, pow(up ? h : -h, up ? 0.6 : 0.5));
 }
 
 // Ray-box slab test: [tn, tf] and the axis of the entry face; tf < tn: miss.
