@@ -326,6 +326,47 @@ static int frames_intact(dump_reader *r, const char *ctx)
 /* One flip anywhere: detected, never a frame with other bytes, and it costs at most the one
  * frame whose record it hit. A flip in the header or scene record costs no frame; only the
  * magic and version bytes (0..7) may make open fail. */
+/* A frame whose record is sound (its CRC recomputed) but whose body is not: a negative
+ * radius. dump_reader_frame validates the body once, in the decoded copy (dump_read.c's
+ * frame_record), and dump_reader_frame_raw on the wire: both must refuse it, and the frame
+ * after it must still read. */
+static void test_bad_body(const unsigned char *buf, size_t size)
+{
+    unsigned char *w = malloc(size);
+    memcpy(w, buf, size);
+    uint64_t len = frame_end[0] - first_frame - 13;
+    unsigned char *payload = w + first_frame + 9;
+    float neg = -1.0f;
+    memcpy(payload + FRAME_HEADER_SIZE + 12, &neg, 4); /* node 0's r */
+    unsigned char head[9];
+    head[0] = w[first_frame];
+    memcpy(head + 1, &len, 8);
+    uLong c = crc32(crc32(0L, Z_NULL, 0), head, 9);
+    c = crc32(c, payload, (uInt)len);
+    uint32_t crc = (uint32_t)c;
+    memcpy(payload + len, &crc, 4);
+    dump_reader *r = NULL;
+    int rc = dump_reader_open_mem(&r, w, size);
+    CHECK(rc == 0 && dump_reader_count(r) == NF,
+          "a sound record with a bad body: open rc %d, %llu frames (expected 0, %d)", rc,
+          r ? (unsigned long long)dump_reader_count(r) : 0ull, NF);
+    if (r) {
+        frame *f = frame_create(4);
+        rc = dump_reader_frame(r, 0, f);
+        CHECK(rc == DUMP_E_FRAME, "frame 0 with a negative radius: expected DUMP_E_FRAME, got %d",
+              rc);
+        const void *raw;
+        size_t n;
+        rc = dump_reader_frame_raw(r, 0, &raw, &n);
+        CHECK(rc == DUMP_E_FRAME,
+              "frame 0 with a negative radius, raw: expected DUMP_E_FRAME, got %d", rc);
+        CHECK(frame_matches(r, 1, "after a bad body") == 0, "frame 1 after a bad frame 0 refused");
+        frame_destroy(f);
+        dump_reader_destroy(r);
+    }
+    free(w);
+}
+
 static void test_flips(const unsigned char *buf, size_t size)
 {
     static const unsigned char masks[3] = {0x01, 0x80, 0xff};
@@ -569,6 +610,7 @@ int main(void)
         test_truncation(buf, size, 0);
         test_truncation(buf, size, 1);
         test_flips(buf, size);
+        test_bad_body(buf, size);
         test_index_use(buf, size);
         test_index_chain(buf, size);
     }

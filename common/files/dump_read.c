@@ -483,7 +483,11 @@ int dump_reader_indexed(const dump_reader *r)
     return r->indexed;
 }
 
-int dump_reader_frame_raw(dump_reader *r, uint64_t k, const void **wire, size_t *len)
+/* Frame k's record, CRC checked, its header read and compared with the index; with body, the
+ * whole frame validated on the wire as well (dump_reader_frame_raw). dump_reader_frame leaves
+ * the body to frame_decode, which validates the decoded copy: checking the wire too was the
+ * same work twice (every node, every float, every kernel matrix's eigenvalues). */
+static int frame_record(dump_reader *r, uint64_t k, const void **wire, size_t *len, int body)
 {
     if (k >= r->count) {
         dump_msg(r->err, "frame %llu out of range (dump holds %llu)", (unsigned long long)k,
@@ -506,7 +510,7 @@ int dump_reader_frame_raw(dump_reader *r, uint64_t k, const void **wire, size_t 
         return rc;
     }
     frame_header h;
-    rc = frame_wire_check(p, (size_t)n, &h);
+    rc = body ? frame_wire_check(p, (size_t)n, &h) : frame_decode_header(&h, p, (size_t)n);
     if (!rc && (h.seq != e->seq || memcmp(&h.time, &e->time, sizeof h.time) != 0))
         rc = DUMP_E_CORRUPT;
     if (rc) {
@@ -522,11 +526,16 @@ int dump_reader_frame_raw(dump_reader *r, uint64_t k, const void **wire, size_t 
     return 0;
 }
 
+int dump_reader_frame_raw(dump_reader *r, uint64_t k, const void **wire, size_t *len)
+{
+    return frame_record(r, k, wire, len, 1);
+}
+
 int dump_reader_frame(dump_reader *r, uint64_t k, frame *dst)
 {
     const void *wire;
     size_t len;
-    int rc = dump_reader_frame_raw(r, k, &wire, &len);
+    int rc = frame_record(r, k, &wire, &len, 0);
     if (rc)
         return rc;
     rc = frame_decode(dst, wire, len);
