@@ -18,8 +18,8 @@
 
 /* The picture of one look, drawn split and whole; returns how many pixels differ and puts
  * the covered pixels' count in *covered. */
-static long compare_look(rc_renderer *r, const core_nodeset *s, const core_camera *c,
-                         rc_shading sh, int tile, long *covered)
+static long compare_look(rc_renderer *r, const core_nodeset *s, const core_camera *c, rc_shading sh,
+                         int tile, long *covered)
 {
     rc_opts o = rc_opts_default();
     o.shading = sh;
@@ -75,8 +75,8 @@ static void check_camera(rc_renderer *r, const core_nodeset *s, const core_camer
                 long covered;
                 long diff = compare_look(r, s, c, (rc_shading)sh, tile, &covered);
                 CHECK(covered > 500 && covered < W * H / 2,
-                      "%s: the fluid covers %ld of %d pixels (want some, not most)", where,
-                      covered, W * H);
+                      "%s: the fluid covers %ld of %d pixels (want some, not most)", where, covered,
+                      W * H);
                 CHECK(diff == 0,
                       "%s, scene kind %d, %s, tiles of %d: %ld pixels differ between the split "
                       "compositing and the whole program's",
@@ -100,8 +100,7 @@ int main(void)
         core_nodeset_update_bounds(s);
         /* a dam break's tank: the fluid at one end, the tank reaching well beyond it */
         const float lo[3] = {s->bounds_min[0], s->bounds_min[1], s->bounds_min[2]};
-        const float hi[3] = {s->bounds_max[0] + 1.2f, s->bounds_max[1] + 0.3f,
-                             s->bounds_max[2]};
+        const float hi[3] = {s->bounds_max[0] + 1.2f, s->bounds_max[1] + 0.3f, s->bounds_max[2]};
         /* outside: the tank framed with sky around it, so the screen has tiles that list
          * balls, tiles that show only the tank and tiles that show neither */
         const float big_lo[3] = {lo[0] - 0.3f, lo[1] - 0.3f, lo[2] - 0.3f},

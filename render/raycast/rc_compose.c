@@ -15,9 +15,9 @@
  * and overlays the legend image. The exactness tests read t, normal and mask, which this
  * pass does not touch; it writes only the colour.
  *
- * The look (preset, scene with or without the tank, legend) picks one of 18 programs (the legend
- * only with attr), each compiled on first use with the look as constants (rc_compose.frag says
- * why): a pixel runs only the code of its look. The glossy program without a scene, the library's
+ * The look (preset, scene with or without the tank, legend, obstacles or none) picks its
+ * programs, each compiled on first use with the look as constants (rc_compose.frag says why):
+ * a pixel runs only the code of its look. The glossy program without a scene, the library's
  * default, is compiled at creation so that a broken shader fails there.
  *
  * Nothing shaded that cannot be seen. On the screen tiles (the default path) a ray can meet
@@ -52,8 +52,8 @@
 /* One specialised program and its uniforms. */
 typedef struct rc_compose_prog {
     GLuint prog; /* 0: not compiled yet */
-    GLint u_ndc_scale, u_eye, u_d0, u_dx, u_dy, u_height, u_pix, u_attr_range, u_tmin, u_tmax, u_nshape, u_sa,
-        u_sb, u_floor, u_floor_y, u_floor_rect, u_grid, u_absorb, u_legend_rect;
+    GLint u_ndc_scale, u_eye, u_d0, u_dx, u_dy, u_height, u_pix, u_attr_range, u_tmin, u_tmax,
+        u_nshape, u_sa, u_sb, u_floor, u_floor_y, u_floor_rect, u_grid, u_absorb, u_legend_rect;
 } rc_compose_prog;
 
 /* scene kinds of the programs: none, floor and obstacles, and the tank as well */
@@ -67,10 +67,10 @@ struct rc_compose {
     /* the frame's rectangles (6 vertices of 2 floats each): the listed tiles' runs, then
      * the rest; kept and grown */
     GLuint vbo;
-    size_t vbo_cap;        /* bytes of vbo's storage */
-    float *rects;          /* 12 floats per rectangle */
-    size_t rects_cap;      /* rectangles */
-    uint8_t *listed;       /* per tile: 1 when it lists a ball */
+    size_t vbo_cap;   /* bytes of vbo's storage */
+    float *rects;     /* 12 floats per rectangle */
+    size_t rects_cap; /* rectangles */
+    uint8_t *listed;  /* per tile: 1 when it lists a ball */
     size_t listed_cap;
     int cmap_loaded; /* which map is in tex_cmap, -1 none */
     /* the legend image in tex_legend and what it shows */
@@ -282,8 +282,7 @@ static void rect_put(float *v, int x0, int y0, int x1, int y1)
  * with M = (Dx Dy D0), and with every corner in front of the eye (t > 0) the perspective
  * map takes the box into the hull of its corners' pixels. 0 when a corner is not in front
  * (the eye in or beside the box): then the tank may be anywhere on the screen. */
-static int tank_pixels(const rc_compose_frame *f, const float lo[3], const float hi[3],
-                       double r[4])
+static int tank_pixels(const rc_compose_frame *f, const float lo[3], const float hi[3], double r[4])
 {
     const float *a = f->dx, *b = f->dy, *c = f->d0;
     double m[3][3] = {{a[0], b[0], c[0]}, {a[1], b[1], c[1]}, {a[2], b[2], c[2]}};
@@ -329,8 +328,7 @@ static int tank_pixels(const rc_compose_frame *f, const float lo[3], const float
  * tiles that list no ball and show no tank (n[0] of them), of those that list none but may
  * show the tank (n[1]), then of the listed tiles (n[2]). Without tiles: one rectangle over
  * the viewport, listed. Together they cover every pixel of the viewport exactly once. */
-static void compose_rects(rc_compose *c, const rc_compose_frame *f, const double *tank,
-                          size_t n[3])
+static void compose_rects(rc_compose *c, const rc_compose_frame *f, const double *tank, size_t n[3])
 {
     int W = f->width, H = f->height;
     n[0] = n[1] = n[2] = 0;
@@ -352,8 +350,8 @@ static void compose_rects(rc_compose *c, const rc_compose_frame *f, const double
     /* each tile's group: 2 listed, else 1 where the tank may show, else 0 */
     for (int ty = 0; ty < ny; ty++)
         for (int tx = 0; tx < nx; tx++) {
-            int in = !tank || (tx * S <= tank[2] && (tx + 1) * S >= tank[0] &&
-                               ty * S <= tank[3] && (ty + 1) * S >= tank[1]);
+            int in = !tank || (tx * S <= tank[2] && (tx + 1) * S >= tank[0] && ty * S <= tank[3] &&
+                               (ty + 1) * S >= tank[1]);
             c->listed[(size_t)ty * nx + tx] = (uint8_t)in;
         }
     for (uint32_t k = 0; k < f->tile_count; k++)
