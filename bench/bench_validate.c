@@ -213,6 +213,7 @@ static double spheric_seconds = 6.0; /* --spheric-seconds */
 static int spheric_reuse;            /* --reuse */
 static float spheric_probe_offset;   /* --probe-offset (spacings; 0 = the gauge's 1/2) */
 static float spheric_sound_factor;   /* --sound-factor (0 = the scene's c) */
+static uint64_t spheric_seed = 1;    /* --spheric-seed: the start's jitter */
 static const char *spheric_data = "bench/spheric_test2_experiment.dat";
 
 static void usage(FILE *f)
@@ -234,6 +235,7 @@ static void usage(FILE *f)
                "  study:    one dam break per --particles N,N.. with --alpha A (< 0: nu fixed\n"
                "            at the 2k value), --delta D, --cfl C, --integrator euler|kdk,\n"
                "            --wall-rules BITS (sph.h SPH_WALL_*), --shift A, --uniform-start,\n"
+               "            --smoothing H (the kernel's support h = H s, default 2.6),\n"
                "            --viscosity MU (laminar, Pa s: 1e-3 is water's; walls no-slip),\n"
                "            --wall-layers L, --settle RATE,UNTIL (velocity damping while\n"
                "            t < UNTIL), --label NAME; these knobs also apply to rest and speed;\n"
@@ -253,7 +255,8 @@ static void usage(FILE *f)
                "            (default bench/spheric_test2_experiment.dat); the study's knobs\n"
                "            apply; --probe-offset F puts the pressure sensors' point F\n"
                "            spacings off the face (default 0.5); --sound-factor F runs\n"
-               "            with F times the scene's sound speed\n"
+               "            with F times the scene's sound speed; --spheric-seed S seeds the\n"
+               "            start's 1 %% jitter (default 1)\n"
                "Run from the repository root. Takes about 15 to 30 minutes on 2 loaded cores.\n");
 }
 
@@ -281,6 +284,15 @@ int main(int argc, char **argv)
             }
         } else if (i + 1 < argc && !strcmp(argv[i], "--alpha")) {
             study_knobs.alpha = (float)atof(argv[++i]);
+        } else if (i + 1 < argc && !strcmp(argv[i], "--smoothing")) {
+            double v;
+            if (cli_parse_double(argv[++i], 1.5, 5.0, &v)) {
+                fprintf(stderr,
+                        "blobcast-bench-validate: --smoothing needs h/s in [1.5, 5], not %s\n",
+                        argv[i]);
+                return CLI_EXIT_USAGE;
+            }
+            study_knobs.smoothing = (float)v;
         } else if (i + 1 < argc && !strcmp(argv[i], "--delta")) {
             study_knobs.delta = (float)atof(argv[++i]);
         } else if (i + 1 < argc && !strcmp(argv[i], "--cfl")) {
@@ -385,6 +397,14 @@ int main(int argc, char **argv)
                 return CLI_EXIT_USAGE;
             }
             spheric_sound_factor = (float)v;
+        } else if (i + 1 < argc && !strcmp(argv[i], "--spheric-seed")) {
+            if (cli_parse_u64(argv[++i], 0, UINT64_MAX, &spheric_seed)) {
+                fprintf(stderr,
+                        "blobcast-bench-validate: --spheric-seed needs a whole number, "
+                        "not %s\n",
+                        argv[i]);
+                return CLI_EXIT_USAGE;
+            }
         } else if (i + 1 < argc && !strcmp(argv[i], "--spheric-data")) {
             spheric_data = argv[++i];
         } else if (i + 1 < argc && !strcmp(argv[i], "--data")) {
@@ -447,7 +467,8 @@ int main(int argc, char **argv)
                             .tweak = apply_knobs,
                             .tweak_ctx = &study_knobs,
                             .probe_offset = spheric_probe_offset,
-                            .sound_factor = spheric_sound_factor};
+                            .sound_factor = spheric_sound_factor,
+                            .seed = spheric_seed};
         if (spheric2_section(&so))
             rc = CLI_EXIT_RUNTIME;
     }
