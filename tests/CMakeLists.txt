@@ -42,6 +42,7 @@ blobcast_test(test_sim_kernels SOURCES test_sim_kernels.c LIBS blobcast_sim TIME
 blobcast_test(test_sim_neighbors SOURCES test_sim_neighbors.c LIBS blobcast_sim TIMEOUT 60)
 blobcast_test(test_sim_scene SOURCES test_sim_scene.c LIBS blobcast_sim TIMEOUT 60)
 blobcast_test(test_sim_hydrostatic SOURCES test_sim_hydrostatic.c LIBS blobcast_sim TIMEOUT 120)
+blobcast_test(test_sim_pgrad SOURCES test_sim_pgrad.c LIBS blobcast_sim TIMEOUT 120)
 blobcast_test(test_sim_dambreak SOURCES test_sim_dambreak.c LIBS blobcast_sim TIMEOUT 120)
 blobcast_test(test_sim_coincident SOURCES test_sim_coincident.c LIBS blobcast_sim TIMEOUT 120)
 blobcast_test(test_sim_front SOURCES test_sim_front.c LIBS blobcast_sim TIMEOUT 60)
@@ -109,6 +110,7 @@ blobcast_test(test_rc_overflow SOURCES test_rc_overflow.c LIBS blobcast_raycast 
 # The solver variant without the split segments' code: the same pixels, picked only where exact.
 blobcast_test(test_rc_nosplit SOURCES test_rc_nosplit.c LIBS blobcast_raycast TIMEOUT 300)
 blobcast_test(test_rc_picture SOURCES test_rc_picture.c LIBS blobcast_raycast TIMEOUT 120)
+blobcast_test(test_rc_compose SOURCES test_rc_compose.c LIBS blobcast_raycast TIMEOUT 180)
 blobcast_test(test_rc_water SOURCES test_rc_water.c LIBS blobcast_raycast TIMEOUT 180)
 # 22 s on a quiet machine; 94-124 s when eight builds share the 2 cores: the limit is for hangs.
 blobcast_test(test_rc_tiles SOURCES test_rc_tiles.c LIBS blobcast_raycast TIMEOUT 300)
