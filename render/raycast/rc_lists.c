@@ -431,6 +431,9 @@ static void *lists_fill(void *arg)
 #endif
     return NULL;
 full:
+#if defined(__AVX512F__)
+    _mm_sfence(); /* the streaming stores so far, before the caller reuses the destination */
+#endif
     j->full = 1;
     j->end = j->begin;
     return NULL;
