@@ -168,14 +168,13 @@ group_scan_impl(const lists_layer *ly, const lists_group *gr, const uint32_t *ru
             const __m512i idx = _mm512_maskz_loadu_epi32(live, ly->sorted + q);
             if (!uniform) /* one R for all: no big ones */
                 live = _mm512_mask_cmp_ps_mask(live, rj, rm, _CMP_LE_OQ);
-            __m512 hj[6], qj[6], inj = _mm512_setzero_ps();
+            /* G_j^-2 and the sphere inside each support (0 where there is none), computed once
+             * per frame (layer_square): a node is a candidate of ~100 groups */
+            __m512 qj[6], inj = _mm512_setzero_ps();
             for (int c = 0; ga && c < 6; c++)
-                hj[c] = _mm512_maskz_loadu_ps(live, ga + (size_t)c * ly->cap + q);
-            if (ga) {
-                aniso_square16(hj, qj); /* G_j^-2: the same for every node of the group */
-                /* a sphere inside each support (radius NaN or < 0 where there is none) */
-                inj = _mm512_max_ps(aniso_inner16(hj), _mm512_setzero_ps());
-            }
+                qj[c] = _mm512_maskz_loadu_ps(live, ga + (size_t)(6 + c) * ly->cap + q);
+            if (ga)
+                inj = _mm512_maskz_loadu_ps(live, ga + (size_t)12 * ly->cap + q);
             for (uint32_t t = 0; t < k; t++) {
                 __m512 ex = _mm512_sub_ps(x, _mm512_set1_ps(gr->a[t][0]));
                 __m512 ey = _mm512_sub_ps(y, _mm512_set1_ps(gr->a[t][1]));
@@ -249,6 +248,32 @@ static void group_scan(const lists_layer *ly, const lists_group *gr, const uint3
         group_scan_impl(ly, gr, runs, nruns, o, stride, cnt, 1, rr_uniform, INFINITY);
     else
         group_scan_impl(ly, gr, runs, nruns, o, stride, cnt, 0, 0.0f, rmask);
+}
+
+/* A list from the workspace into the destination: with AVX-512, the whole 64-byte lines
+ * by streaming stores (the destination, ~570 MB for a 1 M frame, is not read again by this
+ * CPU, and a plain store reads each line first), the ends by masked stores. lists_fill ends
+ * with a store fence. */
+static inline void copy_out(uint32_t *dst, const uint32_t *src, uint32_t n)
+{
+#if defined(__AVX512F__)
+    uint32_t head = (uint32_t)((64 - ((uintptr_t)dst & 63)) & 63) / 4;
+    if (head > n)
+        head = n;
+    if (head) {
+        __mmask16 m = (__mmask16)((1u << head) - 1u);
+        _mm512_mask_storeu_epi32(dst, m, _mm512_maskz_loadu_epi32(m, src));
+        dst += head, src += head, n -= head;
+    }
+    for (; n >= 16; n -= 16, dst += 16, src += 16)
+        _mm512_stream_si512((void *)dst, _mm512_loadu_si512((const void *)src));
+    if (n) {
+        __mmask16 m = (__mmask16)((1u << n) - 1u);
+        _mm512_mask_storeu_epi32(dst, m, _mm512_maskz_loadu_epi32(m, src));
+    }
+#else
+    memcpy(dst, src, n * sizeof *dst);
+#endif
 }
 
 typedef struct lists_job {
@@ -375,7 +400,7 @@ static void *lists_fill(void *arg)
             out[cnt] = i;
             const uint32_t *a = ws->lists + t * stride;
             if (!bhits[t]) {
-                memcpy(out + cnt + 1, a, hits[t] * sizeof *out);
+                copy_out(out + cnt + 1, a, hits[t]);
             } else {
                 /* the big ones' places in the grid's order (by cell, then index: the
                  * counting sort is stable), sorted (insertion), then merged */
@@ -401,8 +426,14 @@ static void *lists_fill(void *arg)
     }
     j->end = cnt;
     j->max_count = maxc;
+#if defined(__AVX512F__)
+    _mm_sfence(); /* copy_out's streaming stores, before the lists are read */
+#endif
     return NULL;
 full:
+#if defined(__AVX512F__)
+    _mm_sfence(); /* the streaming stores so far, before the caller reuses the destination */
+#endif
     j->full = 1;
     j->end = j->begin;
     return NULL;
@@ -452,7 +483,7 @@ int rc_lists_build_into(rc_lists *l, const core_node *nodes, const float *ball, 
         l->gsort = NULL;
     }
     if (l->aniso && !l->gsort)
-        l->gsort = xmalloc_array((size_t)l->node_cap * 6, sizeof *l->gsort);
+        l->gsort = xmalloc_array((size_t)l->node_cap * RC_LISTS_GFLOATS, sizeof *l->gsort);
     lists_sort(l, nodes, n, &g);
     /* two layers of big ones: R in (rsmall, rmid] and above */
     lists_grid gb[2];
