@@ -74,6 +74,32 @@ const uint END = 0xFFFFFFFFu;
 #define RC_PROVES (RC_SOLVER == 1 && RC_AMBIENT == 0)
 
 #if RC_TILES
+// The entries' node words carry, where this is ~0x00FFFFFF (rc_tiles.h, rc_tiles.masks),
+// the cells of the tile their ball's footprint reaches in the top 8 bits; 0: the node alone.
+uniform uint u_tile_mask_bits;
+
+// This invocation's pixel in its tile: column and row (from the top). Lanes: llvmpipe runs
+// eight consecutive invocations as one SIMD group, and a group costs as much as its slowest
+// lane. A 4 x 2 block of pixels is more alike (nearer rays meet the same balls) than a row of
+// 8, so each group of eight takes one such block: measured, the walk's CPU on the poster fell
+// by 6 % (bench/results/poster-overhead.txt, where 2 x 4 measured the same). Each pixel is
+// walked on its own, so the image is the same.
+uvec2 tile_lane()
+{
+    uint li = gl_LocalInvocationIndex, g = li / 8u, l = li % 8u;
+    return uvec2((g % uint(RC_TILES / 4)) * 4u + l % 4u, (g / uint(RC_TILES / 4)) * 2u + l / 4u);
+}
+
+// The bit of this invocation's cell in an entry's node word: the tile's 2 x 4 cells of
+// RC_TILES / 2 x RC_TILES / 4 pixels, bit 24 + 2 row + column (rc_tiles.c, "Cells"), so each
+// SIMD group's block lies in one cell; 0 when the entries carry no masks.
+uint tile_cell_bit()
+{
+    uvec2 l = tile_lane();
+    uint cell = (l.y / uint(RC_TILES / 4)) * 2u + l.x / uint(RC_TILES / 2);
+    return (1u << (24u + cell)) & u_tile_mask_bits;
+}
+
 // This pixel of this workgroup's tile: its window position, or false outside the image
 // (tiles at the right and bottom edges). Tiles count rows from the top (rc_tiles.c).
 bool tile_pixel(out uint tile, out ivec2 px)
@@ -81,14 +107,8 @@ bool tile_pixel(out uint tile, out ivec2 px)
     tile = tile_list[u_pix_base + gl_WorkGroupID.x];
     uint w = uint(u_width), h = uint(u_height);
     uint nx = (w + uint(RC_TILES) - 1u) / uint(RC_TILES);
-    // Lanes: llvmpipe runs eight consecutive invocations as one SIMD group, and a group
-    // costs as much as its slowest lane. A 4 x 2 block of pixels is more alike (nearer rays
-    // meet the same balls) than a row of 8, so each group of eight takes one such block:
-    // measured, the walk's CPU on the poster fell by 6 % (bench/results/poster-overhead.txt,
-    // where 2 x 4 measured the same). Each pixel is walked on its own, so the image is the
-    // same.
-    uint li = gl_LocalInvocationIndex, g = li / 8u, l = li % 8u;
-    uint lx = (g % uint(RC_TILES / 4)) * 4u + l % 4u, ly = (g / uint(RC_TILES / 4)) * 2u + l / 4u;
+    uvec2 l = tile_lane();
+    uint lx = l.x, ly = l.y;
     uint col = (tile % nx) * uint(RC_TILES) + lx;
     uint row = (tile / nx) * uint(RC_TILES) + ly;
     px = ivec2(int(col), int(h) - 1 - int(row));
@@ -181,7 +201,7 @@ float exit_walk(uint tile, vec3 d, float t_hit, inout uint solved, inout uint it
             f--;
             if (!(tile_exit[f] > lim))
                 break; // this ball and every earlier one end before the floor
-            n = texelFetch(u_tile_tex, int(f)).x;
+            n = texelFetch(u_tile_tex, int(f)).x & ~u_tile_mask_bits;
             float t0, t1;
             held = tile_ball_segment(n, d, t0, t1) && t0 < lim && t1 > lim;
         }
@@ -209,7 +229,7 @@ float exit_walk(uint tile, vec3 d, float t_hit, inout uint solved, inout uint it
                 e = e0;
                 break;
             }
-            n = texelFetch(u_tile_tex, int(e)).x;
+            n = texelFetch(u_tile_tex, int(e)).x & ~u_tile_mask_bits;
             found = tile_ball_segment(n, d, t0, t1) && t1 > best;
 #if RC_PROVES
             found = found && !(plo <= max(t0, best) && t1 <= phi);
@@ -537,6 +557,7 @@ void main()
     q_t1 = vec4(0.0);
     q_n = uvec4(0u);
     uint met = 0u;
+    const uint cell = tile_cell_bit(), node_bits = ~u_tile_mask_bits;
     // Two loops: the outer takes one ball per turn (the solver is inlined where it is
     // called, and a loop that holds it costs ~20x per turn on llvmpipe, measured), the
     // inner one only scans entries until a waiting ball is due (no later ball can enter
@@ -546,6 +567,20 @@ void main()
         bool over = false;
         for (; e < e1; e++) {
             uvec2 en = texelFetch(u_tile_tex, int(e)).xy;
+            // Entries whose footprint misses this pixel's cell: passed in a loop of their
+            // own. (llvmpipe runs an if's body under a lane mask whether or not a lane takes
+            // it; a loop ends when no lane is left.) The ray meets none of them, so the
+            // walk is the same as if they were tested: they would only `continue` below,
+            // and the key tests that stop the walk hold again at the next entry, whose key
+            // is at least theirs.
+            while ((en.x & cell) != cell) {
+                if (++e >= e1)
+                    break;
+                en = texelFetch(u_tile_tex, int(e)).xy;
+            }
+            if (e >= e1)
+                break;
+            en.x &= node_bits;
             float key = uintBitsToFloat(en.y);
             if (q_min() <= key)
                 break; // the nearest waiting ball is due

@@ -18,7 +18,8 @@
  * threads: every tile's list in the given order with non-decreasing entry keys and
  * non-decreasing exit keys, the non-empty tile list exact, and for pixels on a grid every
  * ball the pixel's ray meets (ray against sphere in double) listed in the pixel's tile with
- * an entry key <= its t0 and an exit key >= its t1.
+ * an entry key <= its t0, an exit key >= its t1 and the pixel's cell in its footprint mask
+ * (and some masks without every cell, so that they cut something).
  * Tolerance: 2e-4 R on depth (a different ball's segment can end on the same crossing with
  * another float rounding; docs/raycast.md measured 1.2e-4 R between lists and boxes), no
  * mask difference at all. */
@@ -258,7 +259,9 @@ static void check_binning(const core_nodeset *s, const core_camera *c, int size)
     rc_tiles t = {0};
     rc_tiles_build(&t, s->nodes, ball, order, n, c->eye, &v, c->width, c->height, size, 1);
     long order_bad = 0, key_bad = 0, list_bad = 0, missing = 0, bound_bad = 0, pairs = 0;
-    long exit_loose = 0, exit_short = 0;
+    long exit_loose = 0, exit_short = 0, cell_bad = 0, partial = 0;
+    for (uint32_t e = 0; e < t.entries; e++)
+        partial += rc_tiles_cells(&t, t.entry[2 * e]) != 0xFFu;
     uint32_t ne = 0;
     for (int j = 0; j < t.nx * t.ny; j++) {
         uint32_t a = t.off[j], b = t.off[j + 1];
@@ -269,9 +272,10 @@ static void check_binning(const core_nodeset *s, const core_camera *c, int size)
          * sort would be more wherever a ball of another tile has a larger one), not less */
         double run = 0.0;
         for (uint32_t e = a; e < b; e++) {
-            const core_node *nd = &s->nodes[t.entry[2 * e]];
+            const core_node *nd = &s->nodes[rc_tiles_node(&t, t.entry[2 * e])];
             double ex = nd->x - c->eye[0], ey = nd->y - c->eye[1], ez = nd->z - c->eye[2];
-            double dist = sqrt(ex * ex + ey * ey + ez * ez), rho = ball[t.entry[2 * e]];
+            double dist = sqrt(ex * ex + ey * ey + ez * ez),
+                   rho = ball[rc_tiles_node(&t, t.entry[2 * e])];
             double own = dist + rho + 1e-5 * (dist + rho);
             run = e == a || own > run ? own : run;
             exit_loose += t.exit_key[e] > run * (1.0 + 1e-6);
@@ -281,7 +285,8 @@ static void check_binning(const core_nodeset *s, const core_camera *c, int size)
             float k0, k1;
             memcpy(&k0, &t.entry[2 * (e - 1) + 1], 4);
             memcpy(&k1, &t.entry[2 * e + 1], 4);
-            order_bad += pos[t.entry[2 * e]] <= pos[t.entry[2 * (e - 1)]];
+            order_bad += pos[rc_tiles_node(&t, t.entry[2 * e])] <=
+                         pos[rc_tiles_node(&t, t.entry[2 * (e - 1)])];
             key_bad += k1 < k0 || t.exit_key[e] < t.exit_key[e - 1];
         }
     }
@@ -297,7 +302,7 @@ static void check_binning(const core_nodeset *s, const core_camera *c, int size)
                 double t0 = fmax(tc - sqrt(rho * rho - b2), 0.0), t1 = tc + sqrt(rho * rho - b2);
                 pairs++;
                 uint32_t e = t.off[j];
-                while (e < t.off[j + 1] && t.entry[2 * e] != i)
+                while (e < t.off[j + 1] && rc_tiles_node(&t, t.entry[2 * e]) != i)
                     e++;
                 if (e == t.off[j + 1]) {
                     missing++;
@@ -306,6 +311,9 @@ static void check_binning(const core_nodeset *s, const core_camera *c, int size)
                 float key;
                 memcpy(&key, &t.entry[2 * e + 1], 4);
                 bound_bad += key > t0 || t.exit_key[e] < t1;
+                /* the pixel's cell (rc_tiles.h) in the entry's footprint mask */
+                int cell = (py % size) / (size / 4) * 2 + (px % size) / (size / 2);
+                cell_bad += !(rc_tiles_cells(&t, t.entry[2 * e]) >> cell & 1u);
             }
         }
     CHECK(order_bad == 0 && key_bad == 0 && list_bad == 0,
@@ -321,6 +329,13 @@ static void check_binning(const core_nodeset *s, const core_camera *c, int size)
           "tiles %d: expected every met (pixel, ball) listed with key <= t0 and exit key >= t1 "
           "over %ld pairs, got %ld missing and %ld bounds wrong",
           size, pairs, missing, bound_bad);
+    /* the masks: every met pixel's cell set, and some entries with cells left out (a mask
+     * of all cells would pass the first and cut nothing) */
+    CHECK(t.masks && cell_bad == 0 && partial > 0,
+          "tiles %d: expected cell masks on with every met (pixel, ball)'s cell set and some "
+          "entries without every cell, got masks %d, %ld of %ld pairs' cells unset, %ld of %u "
+          "entries partial",
+          size, t.masks, cell_bad, pairs, partial, t.entries);
     rc_tiles_free(&t);
     free(ball);
     free(order);

@@ -403,6 +403,8 @@ static int walk_tiles(rc_renderer *r, const rc_program *pix)
     glBindTexture(GL_TEXTURE_BUFFER, r->tex_tile);
     glTexBuffer(GL_TEXTURE_BUFFER, GL_RG32UI, r->buf_tile[0]);
     glActiveTexture(GL_TEXTURE0);
+    /* where the entries' node words carry cell masks (rc_tiles.h) */
+    glUniform1ui(pix->u_tile_mask_bits, r->tiles.masks ? ~RC_TILES_NODE_BITS : 0u);
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
     rc_piece_ctx pc = {.g = pix};
     int rc = run_pieces(r, r->tiles.nonempty, 16, 4, piece_tiles, &pc);

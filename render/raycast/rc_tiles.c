@@ -30,6 +30,17 @@
  * other ball that reaches in front of the eye covers the whole view, and one wholly behind
  * it none. Every pixel whose ray meets the ball therefore lies in a tile that lists it.
  *
+ * Cells. A rectangle is loose: a round ball leaves the corners of its outer tiles empty, an
+ * elongated kernel seen at a slant most of them. So each entry also carries a mask of the
+ * tile's 2 x 4 cells of size/2 x size/4 pixels (bit 2 row + column, in the node word's top
+ * 8 bits) that the footprint reaches: the cells holding a pixel whose centre lies within a
+ * pixel, in x and in y, of the ball's silhouette (the conic of the rays that meet the sphere
+ * or the ellipsoid, in double), the same padding as the rectangle's. A tile whose mask is
+ * empty gets no entry. The walk skips an entry whose mask lacks its pixel's cell, before the
+ * ball test (docs/raycast.md, "Footprint masks"); the cells are the walk's SIMD groups of
+ * 4 x 2 pixels (8 x 8 tiles) or hold whole groups (16 x 16), so a group skips together.
+ * Node indices then have 24 bits; a frame with a larger one gets no masks (rc_tiles.masks).
+ *
  * Cost: a count pass, a prefix sum and a fill over the drawn balls' tile rectangles, the two
  * passes split over two threads by halves of the sort's order (each half counts into its
  * own array; the first half's entries of a tile go before the second's); the buffers are
@@ -139,6 +150,112 @@ static int axis_range_dual(const double V[3], const double *P, double c, const d
     return 0;
 }
 
+/* A ball's silhouette on the screen: q(x, y) = a x^2 + 2 b x y + c y^2 + 2 d x + 2 e y + f in
+ * the pixel coordinates of D = d0 + x dx + y dy (rc_ray.glsl's pixel_ray before it
+ * normalises; rows from the top, centres at + 0.5), q <= 0 where the ray meets the ball;
+ * with the ends of its extent and the heights of its leftmost and rightmost points. */
+typedef struct bin_conic {
+    double a, b, c, d, e, f;
+    double ylo, yhi, yl, yr;
+} bin_conic;
+
+/* The ray along D meets {(x - V)^T M (x - V) <= 1} (V from the eye) iff
+ * (D^T M V)^2 >= (V^T M V - 1) D^T M D; q is the difference with the sign that makes the
+ * inside negative, as a quadratic in (x, y). base holds dx, dy, d0 (the view's floats, 3
+ * each);
+ * M is symmetric (xx xy xz yy yz zz). Returns 0, or -1 when the eye is not outside or the
+ * silhouette is not a finite ellipse (then the caller keeps the whole rectangle). */
+static int conic_of(const double V[3], const double M[6], const double base[9], bin_conic *q)
+{
+    double w[3] = {M[0] * V[0] + M[1] * V[1] + M[2] * V[2], M[1] * V[0] + M[3] * V[1] + M[4] * V[2],
+                   M[2] * V[0] + M[4] * V[1] + M[5] * V[2]};
+    double s = w[0] * V[0] + w[1] * V[1] + w[2] * V[2] - 1.0;
+    if (!(s > 0.0))
+        return -1;
+    double Mb[3][3], h[3], K[3][3];
+    for (int i = 0; i < 3; i++) {
+        const double *u = base + 3 * i;
+        Mb[i][0] = M[0] * u[0] + M[1] * u[1] + M[2] * u[2];
+        Mb[i][1] = M[1] * u[0] + M[3] * u[1] + M[4] * u[2];
+        Mb[i][2] = M[2] * u[0] + M[4] * u[1] + M[5] * u[2];
+        h[i] = w[0] * u[0] + w[1] * u[1] + w[2] * u[2];
+    }
+    for (int i = 0; i < 3; i++)
+        for (int j = i; j < 3; j++)
+            K[i][j] = s * (base[3 * i] * Mb[j][0] + base[3 * i + 1] * Mb[j][1] +
+                           base[3 * i + 2] * Mb[j][2]) -
+                      h[i] * h[j];
+    q->a = K[0][0], q->b = K[0][1], q->c = K[1][1];
+    q->d = K[0][2], q->e = K[1][2], q->f = K[2][2];
+    double al = q->a * q->c - q->b * q->b;
+    if (!(q->a > 0.0) || !(q->c > 0.0) || !(al > 0.0))
+        return -1;
+    /* the extent in y: the roots of the discriminant of q in x, and in x likewise; the
+     * leftmost and rightmost points lie on dq/dy = 0, i.e. y = -(b x + e) / c */
+    double by = q->b * q->d - q->a * q->e, bx = q->b * q->e - q->c * q->d;
+    double ry = by * by + al * (q->d * q->d - q->a * q->f);
+    double rx = bx * bx + al * (q->e * q->e - q->c * q->f);
+    if (!(ry >= 0.0) || !(rx >= 0.0))
+        return -1;
+    double hy = sqrt(ry) / al, hx = sqrt(rx) / al, yc = by / al, xc = bx / al;
+    q->ylo = yc - hy;
+    q->yhi = yc + hy;
+    q->yl = -(q->b * (xc - hx) + q->e) / q->c;
+    q->yr = -(q->b * (xc + hx) + q->e) / q->c;
+    return isfinite(q->ylo) && isfinite(q->yhi) && isfinite(q->yl) && isfinite(q->yr) ? 0 : -1;
+}
+
+static double clampd(double v, double lo, double hi)
+{
+    return v < lo ? lo : (v > hi ? hi : v);
+}
+
+/* The columns [*lo, *hi] (pixel indices, maybe empty: lo > hi) of the pixels whose centre
+ * lies within a pixel, in x and in y, of a point of q's ellipse, among the rows r0..r1:
+ * the ellipse's x extent over the padded band y in [r0 - 0.5, r1 + 1.5], widened by a
+ * pixel. The band's ellipse is convex, its left edge a convex function of y (least at the
+ * leftmost point's height, or at the band's end nearest it), its right edge concave. */
+static void conic_cols(const bin_conic *q, int r0, int r1, int *lo, int *hi)
+{
+    /* a hair of margin beyond the pixel, for the double rounding of the ends */
+    double ya = fmax(r0 - 0.5, q->ylo - 1e-6), yb = fmin(r1 + 1.5, q->yhi + 1e-6);
+    *lo = 0;
+    *hi = -1;
+    if (!(ya <= yb))
+        return;
+    double al = q->a * q->c - q->b * q->b, by = q->b * q->d - q->a * q->e;
+    double c0 = q->d * q->d - q->a * q->f;
+    double y = clampd(q->yl, ya, yb), dl = -al * y * y + 2.0 * by * y + c0;
+    double xl = (-(q->b * y + q->d) - sqrt(dl > 0.0 ? dl : 0.0)) / q->a;
+    y = clampd(q->yr, ya, yb);
+    double dr = -al * y * y + 2.0 * by * y + c0;
+    double xr = (-(q->b * y + q->d) + sqrt(dr > 0.0 ? dr : 0.0)) / q->a;
+    double i0 = ceil(xl - 1.5 - 1e-6), i1 = floor(xr + 0.5 + 1e-6);
+    if (!(i0 <= i1) || i1 < 0.0 || i0 > 2147483647.0)
+        return;
+    *lo = i0 < 0.0 ? 0 : (int)i0;
+    *hi = i1 > 2147483647.0 ? 2147483647 : (int)i1;
+}
+
+/* The inverse of a symmetric 3 x 3 matrix (xx xy xz yy yz zz), by its adjugate; -1 when it
+ * is singular or not finite. */
+static int sym3_inverse(const double P[6], double M[6])
+{
+    double c00 = P[3] * P[5] - P[4] * P[4], c01 = P[2] * P[4] - P[1] * P[5],
+           c02 = P[1] * P[4] - P[2] * P[3];
+    double det = P[0] * c00 + P[1] * c01 + P[2] * c02;
+    if (!(det != 0.0) || !isfinite(det))
+        return -1;
+    double inv = 1.0 / det;
+    M[0] = c00 * inv;
+    M[1] = c01 * inv;
+    M[2] = c02 * inv;
+    M[3] = (P[0] * P[5] - P[2] * P[2]) * inv;
+    M[4] = (P[1] * P[2] - P[0] * P[4]) * inv;
+    M[5] = (P[0] * P[3] - P[1] * P[1]) * inv;
+    return 0;
+}
+
 /* One thread's share of the binning: the drawn balls order[k0, k1). */
 typedef struct bin_job {
     rc_tiles *t;
@@ -147,7 +264,10 @@ typedef struct bin_job {
     const uint32_t *order;
     const double *eye, *f;
     bin_axis ax, ay;
+    double base[9]; /* dx, dy, d0: a pixel's D = d0 + x dx + y dy */
     int width, height, exit_keys;
+    int q;    /* which share: its cell masks are t->cellm[q] */
+    int wide; /* a node index of the share does not fit 24 bits */
     uint32_t k0, k1;
     uint32_t *cnt; /* ntile counts, then this share's fill cursors */
 } bin_job;
@@ -211,7 +331,7 @@ static void *bin_count(void *arg)
         t->kin[k] = (float)(kin > 0.0 ? kin : 0.0);
         t->kout[k] = (float)kout;
         uint32_t *rc = t->rect + 4 * (size_t)k;
-        int x0, x1, y0, y1;
+        int x0, x1, y0, y1, whole = 0;
         double c = V[0] * f[0] + V[1] * f[1] + V[2] * f[2];
         if (!(c + 1.001 * rho > 0.0) && isfinite(c)) {
             x0 = y0 = 0; /* wholly behind the eye plane: seen by no pixel */
@@ -224,6 +344,7 @@ static void *bin_count(void *arg)
             x0 = y0 = 0; /* reaches the eye plane: the whole view */
             x1 = j->width - 1;
             y1 = j->height - 1;
+            whole = 1;
         }
         if (x1 < x0 || y1 < y0) { /* rect x1 < x0: in no tile */
             rc[0] = 1;
@@ -234,9 +355,46 @@ static void *bin_count(void *arg)
         rc[1] = (uint32_t)(y0 / size);
         rc[2] = (uint32_t)(x1 / size);
         rc[3] = (uint32_t)(y1 / size);
-        for (uint32_t ty = rc[1]; ty <= rc[3]; ty++)
-            for (uint32_t tx = rc[0]; tx <= rc[2]; tx++)
-                j->cnt[ty * (uint32_t)t->nx + tx]++;
+        j->wide |= i > RC_TILES_NODE_BITS;
+        /* the silhouette (the sphere's, or the ellipsoid's from its dual matrix) */
+        bin_conic q;
+        double M[6] = {1.0 / (rho * rho), 0.0, 0.0, 1.0 / (rho * rho), 0.0, 1.0 / (rho * rho)};
+        int have = !whole && (!t->dual || sym3_inverse(t->dual + 6 * (size_t)i, M) == 0) &&
+                   conic_of(V, M, j->base, &q) == 0;
+        /* each tile's cell mask, in the fill's order, into this share's array */
+        size_t len = t->cellm_len[j->q];
+        size_t need = (size_t)(rc[2] - rc[0] + 1) * (rc[3] - rc[1] + 1);
+        grow((void **)&t->cellm[j->q], &t->cellm_cap[j->q], len + need, 1);
+        uint8_t *mk = t->cellm[j->q] + len;
+        t->cellm_len[j->q] = len + need;
+        const int cw = size / 2, ch = size / 4;
+        for (uint32_t ty = rc[1]; ty <= rc[3]; ty++) {
+            int cl[4], cr[4]; /* per row of cells, the columns the footprint reaches */
+            for (int cy = 0; cy < 4; cy++) {
+                int r0 = (int)ty * size + cy * ch, r1 = r0 + ch - 1;
+                r0 = r0 < y0 ? y0 : r0;
+                r1 = r1 > y1 ? y1 : r1;
+                cl[cy] = x0;
+                cr[cy] = r0 <= r1 ? x1 : x0 - 1;
+                if (have && r0 <= r1) {
+                    int lo, hi;
+                    conic_cols(&q, r0, r1, &lo, &hi);
+                    cl[cy] = lo > x0 ? lo : x0;
+                    cr[cy] = hi < x1 ? hi : x1;
+                }
+            }
+            for (uint32_t tx = rc[0]; tx <= rc[2]; tx++) {
+                unsigned m = 0;
+                for (int cy = 0; cy < 4; cy++)
+                    for (int cx = 0; cx < 2; cx++) {
+                        int c0 = (int)tx * size + cx * cw, c1 = c0 + cw - 1;
+                        m |= (unsigned)(cl[cy] <= cr[cy] && cl[cy] <= c1 && cr[cy] >= c0)
+                             << (2 * cy + cx);
+                    }
+                *mk++ = (uint8_t)m;
+                j->cnt[ty * (uint32_t)t->nx + tx] += m != 0;
+            }
+        }
     }
     return NULL;
 }
@@ -247,6 +405,8 @@ static void *bin_fill(void *arg)
     bin_job *j = arg;
     rc_tiles *t = j->t;
     uint32_t *dst = t->dst;
+    const uint8_t *mk = t->cellm[j->q];
+    const int shift = t->masks ? RC_TILES_MASK_SHIFT : 32;
     for (uint32_t k = j->k0; k < j->k1; k++) {
         const uint32_t *rc = t->rect + 4 * (size_t)k;
         if (rc[2] < rc[0])
@@ -255,8 +415,11 @@ static void *bin_fill(void *arg)
         memcpy(&kbits, &t->kin[k], 4);
         for (uint32_t ty = rc[1]; ty <= rc[3]; ty++)
             for (uint32_t tx = rc[0]; tx <= rc[2]; tx++) {
+                uint32_t m = *mk++;
+                if (!m)
+                    continue; /* the footprint misses every cell of the tile */
                 uint32_t p = j->cnt[ty * (uint32_t)t->nx + tx]++;
-                dst[2 * (size_t)p] = j->order[k];
+                dst[2 * (size_t)p] = j->order[k] | (shift < 32 ? m << shift : 0u);
                 dst[2 * (size_t)p + 1] = kbits;
                 if (j->exit_keys)
                     t->exit_key[p] = t->kout[k];
@@ -324,13 +487,18 @@ void rc_tiles_build_into(rc_tiles *t, const core_node *nodes, const float *ball,
                             .f = f,
                             .ax = axis_of(v->dx, v->d0, width),
                             .ay = axis_of(v->dy, v->d0, height),
+                            .base = {v->dx[0], v->dx[1], v->dx[2], v->dy[0], v->dy[1], v->dy[2],
+                                     v->d0[0], v->d0[1], v->d0[2]},
+                            .q = q,
                             .width = width,
                             .height = height,
                             .exit_keys = exit_keys,
                             .k0 = q ? half : 0,
                             .k1 = q ? m : half,
                             .cnt = t->fill + q * ntile};
+    t->cellm_len[0] = t->cellm_len[1] = 0;
     run_two(bin_count, jobs, two);
+    t->masks = !jobs[0].wide && !jobs[1].wide;
 
     /* the suffix minimum of the entry keys (the exit keys' prefix maximum is taken per tile,
      * after the fill) */
@@ -386,5 +554,7 @@ void rc_tiles_free(rc_tiles *t)
     free(t->kin);
     free(t->kout);
     free(t->fill);
+    free(t->cellm[0]);
+    free(t->cellm[1]);
     memset(t, 0, sizeof *t);
 }

@@ -9,14 +9,21 @@
 #include <stddef.h>
 #include <stdint.h>
 
+/* An entry's node word: with rc_tiles.masks the node in the low 24 bits and the cells of the
+ * tile the ball's footprint reaches in the top 8 (bit 2 row + column of the tile's 2 x 4
+ * cells of size/2 x size/4 pixels, rows from the top); without, the node alone. */
+#define RC_TILES_MASK_SHIFT 24
+#define RC_TILES_NODE_BITS 0x00FFFFFFu
+
 /* Screen-tile candidate lists (rc_tiles.c): tile j = ty * nx + tx (rows from the top) lists
- * entry[2 off[j] .. 2 off[j + 1]): pairs (node, float bits of a lower bound of the entry t of
- * that and every later entry of the list), in the box sort's order; exit_key[] (only when
+ * entry[2 off[j] .. 2 off[j + 1]): pairs (node word, float bits of a lower bound of the entry
+ * t of that and every later entry of the list), in the box sort's order; exit_key[] (only when
  * built with exit_keys) holds per entry an upper bound of the exit t of that and every
  * earlier entry. list[0, nonempty) are the tiles with an entry. Buffers are kept and grown. */
 typedef struct rc_tiles {
     int size, nx, ny; /* tile edge in pixels; tiles across, down */
     uint32_t nonempty, entries;
+    int masks;       /* the node words carry cell masks (every drawn node index < 2^24) */
     uint32_t *off;   /* nx * ny + 1 */
     uint32_t *entry; /* 2 per entry */
     uint32_t *dst;   /* where the last build wrote its entries: entry, or the caller's room */
@@ -26,6 +33,8 @@ typedef struct rc_tiles {
     uint32_t *rect, *fill;
     float *kin, *kout;
     size_t off_cap, entry_cap, exit_cap, list_cap, rect_cap, fill_cap, kin_cap, kout_cap;
+    uint8_t *cellm[2]; /* per share of the binning, each rectangle's tiles' cell masks */
+    size_t cellm_len[2], cellm_cap[2];
     /* Anisotropic kernels: NULL (spheres of radius ball[i]), or per node the iso-ellipsoid's
      * dual matrix rho^2 (G G)^-1 (6 doubles, xx xy xz yy yz zz), set by the caller before a
      * build: each rectangle is then the projected ellipsoid's bounding box (its tangent
@@ -54,5 +63,15 @@ void rc_tiles_build_into(rc_tiles *t, const core_node *nodes, const float *ball,
                          int width, int height, int size, int exit_keys,
                          uint32_t *(*room)(void *ctx, size_t entries), void *ctx);
 void rc_tiles_free(rc_tiles *t);
+
+/* The node of an entry's node word w, and its cell mask (all 8 cells without masks). */
+static inline uint32_t rc_tiles_node(const rc_tiles *t, uint32_t w)
+{
+    return t->masks ? w & RC_TILES_NODE_BITS : w;
+}
+static inline uint32_t rc_tiles_cells(const rc_tiles *t, uint32_t w)
+{
+    return t->masks ? w >> RC_TILES_MASK_SHIFT : 0xFFu;
+}
 
 #endif
