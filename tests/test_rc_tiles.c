@@ -23,6 +23,7 @@
  * Tolerance: 2e-4 R on depth (a different ball's segment can end on the same crossing with
  * another float rounding; docs/raycast.md measured 1.2e-4 R between lists and boxes), no
  * mask difference at all. */
+#include "aniso_test_util.h"
 #include "check.h"
 #include "field.h"
 #include "gl.h"
@@ -343,6 +344,126 @@ static void check_binning(const core_nodeset *s, const core_camera *c, int size)
     free(bin_dist);
 }
 
+/* Whether the ray o + t d meets node i's sphere (radius ball) or, with g (its float G),
+ * its iso-ellipsoid {|G (x - p)| <= 1}, at some t > 0 (in double). */
+static int ray_meets(const double o[3], const double d[3], const core_node *nd, double ball,
+                     const float *g)
+{
+    double w[3] = {o[0] - nd->x, o[1] - nd->y, o[2] - nd->z};
+    double gw[3] = {w[0], w[1], w[2]}, gd[3] = {d[0], d[1], d[2]}, r2 = ball * ball;
+    if (g) {
+        for (int k = 0; k < 3; k++) {
+            const int row[3][3] = {{0, 1, 2}, {1, 3, 4}, {2, 4, 5}};
+            gw[k] = g[row[k][0]] * w[0] + g[row[k][1]] * w[1] + g[row[k][2]] * w[2];
+            gd[k] = g[row[k][0]] * d[0] + g[row[k][1]] * d[1] + g[row[k][2]] * d[2];
+        }
+        r2 = 1.0;
+    }
+    double A = gd[0] * gd[0] + gd[1] * gd[1] + gd[2] * gd[2];
+    double B = gw[0] * gd[0] + gw[1] * gd[1] + gw[2] * gd[2];
+    double C = gw[0] * gw[0] + gw[1] * gw[1] + gw[2] * gw[2] - r2;
+    double disc = B * B - A * C;
+    return disc > 0.0 && (-B + sqrt(disc)) / A > 0.0;
+}
+
+/* The cell masks (rc_tiles.c, "Cells") of s's spheres or, with kernels, of random needles,
+ * pancakes and three-axis kernels of condition up to 6 (rc_tiles.dual and .aniso set as
+ * raycast.c sets them; each iso-ellipsoid {|G (x - p)| <= 1}, rho = 1, in a ball of radius
+ * sqrt(trace (G G)^-1)). Their promise: a pixel whose centre lies within a pixel, in x and
+ * in y, of a ray that meets the ball has the ball in its tile with its cell set. Checked at
+ * every pixel with the rays through the centre and through the eight points 0.999 px away
+ * (corners and edges of that square; in double): a mask cut to the footprint itself, without
+ * the pad, fails here. And some masks must leave cells out, or they cut nothing. */
+static void check_cells(const core_nodeset *s0, const core_camera *c, int size, int kernels)
+{
+    core_nodeset *s = core_nodeset_create();
+    for (uint32_t i = 0; i < s0->count; i++) {
+        const core_node *a = &s0->nodes[i];
+        core_nodeset_add(s, a->x, a->y, a->z, a->r, a->s, a->attr);
+    }
+    s->threshold = s0->threshold;
+    s->field = s0->field;
+    uint32_t n = s->count;
+    float *ball = xmalloc_array(n, sizeof *ball), *an = xmalloc_array(n, 8 * sizeof *an);
+    double *dual = xmalloc_array(n, 6 * sizeof *dual);
+    uint32_t *order = xmalloc_array(n, sizeof *order);
+    rc_ball_radii(s, ball);
+    if (kernels) {
+        uint64_t rng = 0x9d2c5680u;
+        aniso_give_kernels(&rng, s, 6.0);
+    }
+    for (uint32_t i = 0; kernels && i < n; i++) {
+        const float *g = s->aniso + 6 * (size_t)i;
+        double G[3][3] = {{g[0], g[1], g[2]}, {g[1], g[3], g[4]}, {g[2], g[4], g[5]}}, M[3][3];
+        for (int a = 0; a < 3; a++)
+            for (int b = 0; b < 3; b++)
+                M[a][b] = G[a][0] * G[0][b] + G[a][1] * G[1][b] + G[a][2] * G[2][b];
+        double c00 = M[1][1] * M[2][2] - M[1][2] * M[1][2],
+               c01 = M[0][2] * M[1][2] - M[0][1] * M[2][2],
+               c02 = M[0][1] * M[1][2] - M[0][2] * M[1][1];
+        double det = M[0][0] * c00 + M[0][1] * c01 + M[0][2] * c02;
+        double *P = dual + 6 * (size_t)i; /* (G G)^-1, the dual matrix with rho = 1 */
+        P[0] = c00 / det;
+        P[1] = c01 / det;
+        P[2] = c02 / det;
+        P[3] = (M[0][0] * M[2][2] - M[0][2] * M[0][2]) / det;
+        P[4] = (M[0][1] * M[0][2] - M[0][0] * M[1][2]) / det;
+        P[5] = (M[0][0] * M[1][1] - M[0][1] * M[0][1]) / det;
+        ball[i] = (float)(sqrt(P[0] + P[3] + P[5]) * (1.0 + 1e-6));
+        memcpy(an + 8 * (size_t)i, g, 6 * sizeof *g);
+        an[8 * (size_t)i + 6] = 1.0f;
+        an[8 * (size_t)i + 7] = 1.0f;
+    }
+    for (uint32_t i = 0; i < n; i++)
+        order[i] = i; /* the keys are not checked here, only the footprints */
+    rc_view v;
+    rc_view_setup(s, c, &v);
+    rc_tiles t = {0};
+    t.dual = kernels ? dual : NULL;
+    t.aniso = kernels ? an : NULL;
+    rc_tiles_build(&t, s->nodes, ball, order, n, c->eye, &v, c->width, c->height, size, 0);
+    long pairs = 0, missing = 0, cell_bad = 0, partial = 0;
+    for (uint32_t e = 0; e < t.entries; e++)
+        partial += rc_tiles_cells(&t, t.entry[2 * e]) != 0xFFu;
+    for (int py = 0; py < c->height; py++)
+        for (int px = 0; px < c->width; px++) {
+            double o[9][3], d[9][3];
+            for (int k = 0; k < 9; k++)
+                core_camera_ray(c, px + 0.5 + 0.999 * (k % 3 - 1), py + 0.5 + 0.999 * (k / 3 - 1),
+                                o[k], d[k]);
+            int j = (py / size) * t.nx + px / size;
+            int cell = (py % size) / (size / 4) * 2 + (px % size) / (size / 2);
+            for (uint32_t i = 0; i < n; i++) {
+                const float *g = kernels ? s->aniso + 6 * (size_t)i : NULL;
+                int met = 0;
+                for (int k = 0; k < 9 && !met; k++)
+                    met = ray_meets(o[k], d[k], &s->nodes[i], ball[i], g);
+                if (!met)
+                    continue;
+                pairs++;
+                uint32_t e = t.off[j];
+                while (e < t.off[j + 1] && rc_tiles_node(&t, t.entry[2 * e]) != i)
+                    e++;
+                if (e == t.off[j + 1])
+                    missing++;
+                else
+                    cell_bad += !(rc_tiles_cells(&t, t.entry[2 * e]) >> cell & 1u);
+            }
+        }
+    CHECK(t.masks && pairs > 1000 && missing == 0 && cell_bad == 0 && partial > 0,
+          "tiles %d, %s: expected every ball a pixel's padded square meets listed with the "
+          "pixel's cell set, and some entries without every cell, got masks %d, %ld of %ld "
+          "pairs missing, %ld cells unset, %ld of %u entries partial",
+          size, kernels ? "kernels" : "spheres", t.masks, missing, pairs, cell_bad, partial,
+          t.entries);
+    rc_tiles_free(&t);
+    core_nodeset_destroy(s);
+    free(ball);
+    free(an);
+    free(dual);
+    free(order);
+}
+
 /* rc_tiles_build_into's room: a buffer of the caller's (the renderer's mapped one) or none. */
 typedef struct room_ctx {
     uint32_t *buf;
@@ -463,6 +584,13 @@ int main(void)
             long cmp = check_inside_eye(r, s, 64, 48, eyes[k].nth, eyes[k].node, eyes[k].dist, R);
             CHECK(cmp >= 64 * 48 / 2,
                   "eye inside %zu: expected at least half the pixels unambiguous, got %ld", k, cmp);
+        }
+        /* the cell masks where the balls span several tiles, from the framed view */
+        core_camera cc;
+        rct_camera(&cc, s, 96, 96);
+        for (int kernels = 0; kernels < 2; kernels++) {
+            check_cells(s, &cc, 8, kernels);
+            check_cells(s, &cc, 16, kernels);
         }
         /* the binning on two threads: 40 960 balls, above RC_TILES_PAR_MIN */
         rct_block(s, 40, 32, 32, 0.025, 11);

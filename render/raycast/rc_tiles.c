@@ -256,6 +256,22 @@ static int sym3_inverse(const double P[6], double M[6])
     return 0;
 }
 
+/* G G / rho^2 from a node's 8 floats (G, rho^2, s: rc_prepare.c), the matrix of its
+ * iso-ellipsoid {(x - p)^T M (x - p) <= 1}; -1 without one (rho^2 not positive). */
+static int ellipsoid_matrix(const float g[8], double M[6])
+{
+    double a = g[0], b = g[1], c = g[2], d = g[3], e = g[4], f = g[5], r2 = g[6];
+    if (!(r2 > 0.0))
+        return -1;
+    M[0] = (a * a + b * b + c * c) / r2;
+    M[1] = (a * b + b * d + c * e) / r2;
+    M[2] = (a * c + b * e + c * f) / r2;
+    M[3] = (b * b + d * d + e * e) / r2;
+    M[4] = (b * c + d * e + e * f) / r2;
+    M[5] = (c * c + e * e + f * f) / r2;
+    return 0;
+}
+
 /* One thread's share of the binning: the drawn balls order[k0, k1). */
 typedef struct bin_job {
     rc_tiles *t;
@@ -356,11 +372,15 @@ static void *bin_count(void *arg)
         rc[2] = (uint32_t)(x1 / size);
         rc[3] = (uint32_t)(y1 / size);
         j->wide |= i > RC_TILES_NODE_BITS;
-        /* the silhouette (the sphere's, or the ellipsoid's from its dual matrix) */
+        /* the silhouette: the sphere's, or the ellipsoid's {|G (x - p)|^2 <= rho^2} from the
+         * shader's float G (else from the inverse of its dual matrix) */
         bin_conic q;
         double M[6] = {1.0 / (rho * rho), 0.0, 0.0, 1.0 / (rho * rho), 0.0, 1.0 / (rho * rho)};
-        int have = !whole && (!t->dual || sym3_inverse(t->dual + 6 * (size_t)i, M) == 0) &&
-                   conic_of(V, M, j->base, &q) == 0;
+        int have = !whole;
+        if (have && t->dual)
+            have = (t->aniso ? ellipsoid_matrix(t->aniso + 8 * (size_t)i, M)
+                             : sym3_inverse(t->dual + 6 * (size_t)i, M)) == 0;
+        have = have && conic_of(V, M, j->base, &q) == 0;
         /* each tile's cell mask, in the fill's order, into this share's array */
         size_t len = t->cellm_len[j->q];
         size_t need = (size_t)(rc[2] - rc[0] + 1) * (rc[3] - rc[1] + 1);
