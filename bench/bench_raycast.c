@@ -77,6 +77,7 @@ typedef struct bench_args {
     const char *out;
     int frames, quick, no_builtin, poster, nfiles, breakdown, aniso;
     int split_always; /* --split-always: rc_set_split_always */
+    int tile_masks;   /* --tile-masks: rc_set_tile_masks */
     long brute_max, noearly_max, approx_max;
     const char *files[8];
     const char *only; /* --modes: comma-separated mode names */
@@ -115,7 +116,7 @@ static void usage(FILE *f)
                "[--brute-max NODES] [--noearly-max NODES] [--approx-max NODES] [--aniso]\n"
                "       [--aniso-spheres]\n"
                "       [--scene-file FILE]... [--file-sizes WxH,WxH] [--no-builtin | --poster] "
-               "[--modes LIST] [--breakdown] [--split-always]\n"
+               "[--modes LIST] [--breakdown] [--split-always] [--tile-masks]\n"
                "Wall-clock ms per frame until the pixels are complete, split into CPU\n"
                "preparation and GL; new_* columns: a new scene every frame (the headline),\n"
                "same_ms: the same scene again. CSV on stdout or --out. exit_solved,\n"
@@ -144,6 +145,8 @@ static void usage(FILE *f)
                "               list_max fits; 0 with that code)\n"
                "  --split-always  the solver with the split segments' code on every frame\n"
                "               (rc_set_split_always; the same images: for A/B measurements)\n"
+               "  --tile-masks the screen tiles' entries with cell masks (rc_set_tile_masks;\n"
+               "               the same images: for A/B measurements)\n"
                "  --aniso      each mode again on the same nodes with kernel matrices from a\n"
                "               plain Yu & Turk estimate (bench/bench_aniso.h), same camera;\n"
                "               rows named SCENE+aniso (no knn, ambient or culling modes)\n"
@@ -180,6 +183,8 @@ static int parse_args(int argc, char **argv, bench_args *a)
             a->breakdown = 1;
         } else if (!strcmp(o, "--split-always")) {
             a->split_always = 1;
+        } else if (!strcmp(o, "--tile-masks")) {
+            a->tile_masks = 1;
         } else if (!strcmp(o, "--aniso")) {
             a->aniso = a->aniso > 1 ? a->aniso : 1;
         } else if (!strcmp(o, "--aniso-spheres")) {
@@ -435,6 +440,7 @@ int main(int argc, char **argv)
     write_header(f, ctx, a.frames, a.breakdown);
     rc_set_pass_timing(r, a.breakdown);
     rc_set_split_always(r, a.split_always);
+    rc_set_tile_masks(r, a.tile_masks);
     int nbuiltin = a.no_builtin ? 0 : (a.poster ? 1 : (a.quick ? 2 : 5));
     int ncases = nbuiltin + 2 * a.nfiles, status = CLI_EXIT_OK;
     core_nodeset *s = core_nodeset_create();

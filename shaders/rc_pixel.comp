@@ -568,12 +568,12 @@ void main()
         for (; e < e1; e++) {
             uvec2 en = texelFetch(u_tile_tex, int(e)).xy;
             // Entries whose footprint misses this pixel's cell: passed in a loop of their
-            // own. (llvmpipe runs an if's body under a lane mask whether or not a lane takes
-            // it; a loop ends when no lane is left.) The ray meets none of them, so the
-            // walk is the same as if they were tested: they would only `continue` below,
-            // and the key tests that stop the walk hold again at the next entry, whose key
-            // is at least theirs.
-            while ((en.x & cell) != cell) {
+            // own (llvmpipe runs an if's body under a lane mask whether or not a lane takes
+            // it; a loop ends when no lane is left), up to the first whose key reaches the
+            // bound or the nearest waiting ball's t0. The ray meets none of them, so each
+            // would only `continue` below: the walk is the same as if they were tested.
+            float lim = min(q_min(), w_bound);
+            while ((en.x & cell) != cell && uintBitsToFloat(en.y) < lim) {
                 if (++e >= e1)
                     break;
                 en = texelFetch(u_tile_tex, int(e)).xy;

@@ -133,6 +133,22 @@ static void check_view(rc_renderer *r, const core_nodeset *s, const view_case *v
                     &hits);
             CHECK(hits >= min_hits[water], "%s%s: expected at least %ld hit pixels, got %ld",
                   v->name, water ? " (exit t)" : "", min_hits[water], hits);
+            /* with the cell masks (rc_set_tile_masks): the same image, bit for bit */
+            float *tm;
+            uint8_t *mm;
+            rc_set_tile_masks(r, 1);
+            int rm = render_path(r, s, &c, RC_PATH_TILES, tile, water, &tm, &mm);
+            rc_set_tile_masks(r, 0);
+            long tdiff = 0, mdiff = 0;
+            for (size_t i = 0; rm == 0 && rt == 0 && i < np; i++) {
+                tdiff += memcmp(&tm[i], &tx[i], sizeof *tm) != 0;
+                mdiff += mm[i] != mx[i];
+            }
+            CHECK(rm == 0 && tdiff == 0 && mdiff == 0,
+                  "%s%s: tiles %d with cell masks: expected the image without them bit for bit, "
+                  "got rc %d, %ld t and %ld mask pixels different",
+                  v->name, water ? " (exit t)" : "", tile, rm, tdiff, mdiff);
+            free(tm), free(mm);
             free(tx), free(mx);
         }
         free(tl), free(ml), free(tb), free(mb);
@@ -186,11 +202,16 @@ static long check_inside_eye(rc_renderer *r, const core_nodeset *s, int w, int h
     /* The linked lists are not among them: from the first of these eyes they report a
      * crossing the reference does not have (docs/raycast.md, "A wrong pixel with the eye
      * inside the fluid", open). */
-    static const int paths[3][2] = {{RC_PATH_TILES, 8}, {RC_PATH_TILES, 16}, {RC_PATH_BOXES, 0}};
-    for (int p = 0; p < 3 && rc == 0; p++) {
+    static const int paths[4][3] = {{RC_PATH_TILES, 8, 0},
+                                    {RC_PATH_TILES, 16, 0},
+                                    {RC_PATH_TILES, 8, 1},
+                                    {RC_PATH_BOXES, 0, 0}};
+    for (int p = 0; p < 4 && rc == 0; p++) {
         float *t;
         uint8_t *m;
+        rc_set_tile_masks(r, paths[p][2]); /* the third: with cell masks */
         int rp = render_path(r, s, &c, paths[p][0], paths[p][1], 0, &t, &m);
+        rc_set_tile_masks(r, 0);
         CHECK(rp == 0, "%s: %s render: %d", name, path_name(paths[p][0], paths[p][1]), rp);
         long mask_diff = 0, depth_bad = 0, hits = 0;
         double emax = 0.0;
@@ -235,8 +256,9 @@ static int by_dist(const void *a, const void *b)
     return da < db ? -1 : da > db;
 }
 
-/* The binning's invariants (see the file's comment) for s seen by c, tiles of size. */
-static void check_binning(const core_nodeset *s, const core_camera *c, int size)
+/* The binning's invariants (see the file's comment) for s seen by c, tiles of size, with cell
+ * masks or without. */
+static void check_binning(const core_nodeset *s, const core_camera *c, int size, int cells)
 {
     uint32_t n = s->count;
     float *ball = xmalloc_array(n, sizeof *ball);
@@ -257,7 +279,7 @@ static void check_binning(const core_nodeset *s, const core_camera *c, int size)
         pos[order[k]] = k;
     rc_view v;
     rc_view_setup(s, c, &v);
-    rc_tiles t = {0};
+    rc_tiles t = {.cells = cells};
     rc_tiles_build(&t, s->nodes, ball, order, n, c->eye, &v, c->width, c->height, size, 1);
     long order_bad = 0, key_bad = 0, list_bad = 0, missing = 0, bound_bad = 0, pairs = 0;
     long exit_loose = 0, exit_short = 0, cell_bad = 0, partial = 0;
@@ -332,11 +354,11 @@ static void check_binning(const core_nodeset *s, const core_camera *c, int size)
           size, pairs, missing, bound_bad);
     /* the masks: every met pixel's cell set, and some entries with cells left out (a mask
      * of all cells would pass the first and cut nothing) */
-    CHECK(t.masks && cell_bad == 0 && partial > 0,
-          "tiles %d: expected cell masks on with every met (pixel, ball)'s cell set and some "
+    CHECK(t.masks == cells && cell_bad == 0 && (partial > 0) == cells,
+          "tiles %d: expected cell masks %d with every met (pixel, ball)'s cell set and %s "
           "entries without every cell, got masks %d, %ld of %ld pairs' cells unset, %ld of %u "
           "entries partial",
-          size, t.masks, cell_bad, pairs, partial, t.entries);
+          size, cells, cells ? "some" : "no", t.masks, cell_bad, pairs, partial, t.entries);
     rc_tiles_free(&t);
     free(ball);
     free(order);
@@ -418,7 +440,7 @@ static void check_cells(const core_nodeset *s0, const core_camera *c, int size, 
         order[i] = i; /* the keys are not checked here, only the footprints */
     rc_view v;
     rc_view_setup(s, c, &v);
-    rc_tiles t = {0};
+    rc_tiles t = {.cells = 1};
     t.dual = kernels ? dual : NULL;
     t.aniso = kernels ? an : NULL;
     rc_tiles_build(&t, s->nodes, ball, order, n, c->eye, &v, c->width, c->height, size, 0);
@@ -494,7 +516,7 @@ static void check_room(const core_nodeset *s, const core_camera *c, int size)
         order[i] = n - 1 - i;
     rc_view v;
     rc_view_setup(s, c, &v);
-    rc_tiles own = {0}, into = {0};
+    rc_tiles own = {.cells = 1}, into = {.cells = 1};
     rc_tiles_build(&own, s->nodes, ball, order, n, c->eye, &v, c->width, c->height, size, 1);
     room_ctx rc = {.buf = xmalloc_array(1, sizeof(uint32_t))};
     rc_tiles_build_into(&into, s->nodes, ball, order, n, c->eye, &v, c->width, c->height, size, 1,
@@ -596,14 +618,15 @@ int main(void)
         rct_block(s, 40, 32, 32, 0.025, 11);
         core_camera cb;
         rct_camera(&cb, s, 90, 70);
-        check_binning(s, &cb, 8);
-        check_binning(s, &cb, 16);
+        check_binning(s, &cb, 8, 0);
+        check_binning(s, &cb, 8, 1);
+        check_binning(s, &cb, 16, 1);
         check_room(s, &cb, 8);
         /* again with radii that differ from node to node (every third node's R x 1.6), where
          * the sort's order is not the exit keys' order: the exit keys per tile */
         for (uint32_t i = 0; i < s->count; i += 3)
             s->nodes[i].r *= 1.6f;
-        check_binning(s, &cb, 8);
+        check_binning(s, &cb, 8, 1);
         core_nodeset_destroy(s);
         rc_renderer_destroy(r);
     }

@@ -181,6 +181,11 @@ void rc_set_split_always(rc_renderer *r, int on)
     r->split_always = on != 0;
 }
 
+void rc_set_tile_masks(rc_renderer *r, int on)
+{
+    r->tile_masks = on != 0;
+}
+
 void rc_set_cull_async(rc_renderer *r, int on)
 {
     r->cull_async = on != 0;
@@ -294,6 +299,7 @@ static void frame_boxes(rc_renderer *r, rc_frame *f)
         int exit_keys = f->o.shading == RC_SHADE_WATER;
         r->tiles.dual = r->aniso ? r->tile_dual : NULL;
         r->tiles.aniso = r->aniso ? r->gpu_aniso : NULL;
+        r->tiles.cells = r->tile_masks;
         rc_tiles_build_into(&r->tiles, scene->nodes, r->ball, r->boxes, f->nbox, cam->eye, &f->v,
                             cam->width, cam->height, f->tiles, exit_keys, rc_tile_entry_room, r);
         rc_upload_tiles(r, exit_keys);

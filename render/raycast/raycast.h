@@ -229,6 +229,13 @@ void rc_set_aniso_sphere_lists(rc_renderer *r, int on);
  * either way, bit for bit. */
 void rc_set_split_always(rc_renderer *r, int on);
 
+/* With on, the screen tiles' entries carry the cells of their tile that the ball's footprint
+ * reaches, and each pixel's walk passes the entries that miss its cell without the ball test
+ * (rc_tiles.c, "Cells"; docs/raycast.md, "Footprint masks"). Off by default: on llvmpipe it
+ * halves the entries tested but saves no measurable time, and the binning costs more. The
+ * image is the same either way, bit for bit. */
+void rc_set_tile_masks(rc_renderer *r, int on);
+
 /* With on, interior culling (rc_opts.cull_interior) runs its proof on a thread of its own
  * (seconds of CPU on a fluid frame) instead of inside rc_render: frames draw every box until
  * the proof is done, then cull. Pixels are the same either way; only the first culled frame

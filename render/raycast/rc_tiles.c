@@ -156,7 +156,9 @@ static int axis_range_dual(const double V[3], const double *P, double c, const d
  * with the ends of its extent and the heights of its leftmost and rightmost points. */
 typedef struct bin_conic {
     double a, b, c, d, e, f;
-    double ylo, yhi, yl, yr;
+    double ylo, yhi, yl, yr; /* the extent in y; the heights of the leftmost, rightmost points */
+    double xlo, xhi;         /* the extent in x */
+    double ia, al, by, c0;   /* 1 / a, and the discriminant in x: -al y^2 + 2 by y + c0 */
 } bin_conic;
 
 /* The ray along D meets {(x - V)^T M (x - V) <= 1} (V from the eye) iff
@@ -200,9 +202,18 @@ static int conic_of(const double V[3], const double M[6], const double base[9], 
     double hy = sqrt(ry) / al, hx = sqrt(rx) / al, yc = by / al, xc = bx / al;
     q->ylo = yc - hy;
     q->yhi = yc + hy;
-    q->yl = -(q->b * (xc - hx) + q->e) / q->c;
-    q->yr = -(q->b * (xc + hx) + q->e) / q->c;
-    return isfinite(q->ylo) && isfinite(q->yhi) && isfinite(q->yl) && isfinite(q->yr) ? 0 : -1;
+    q->xlo = xc - hx;
+    q->xhi = xc + hx;
+    q->yl = -(q->b * q->xlo + q->e) / q->c;
+    q->yr = -(q->b * q->xhi + q->e) / q->c;
+    q->ia = 1.0 / q->a;
+    q->al = al;
+    q->by = by;
+    q->c0 = q->d * q->d - q->a * q->f;
+    return isfinite(q->ylo) && isfinite(q->yhi) && isfinite(q->xlo) && isfinite(q->xhi) &&
+                   isfinite(q->yl) && isfinite(q->yr) && isfinite(q->ia)
+               ? 0
+               : -1;
 }
 
 static double clampd(double v, double lo, double hi)
@@ -223,13 +234,23 @@ static void conic_cols(const bin_conic *q, int r0, int r1, int *lo, int *hi)
     *hi = -1;
     if (!(ya <= yb))
         return;
-    double al = q->a * q->c - q->b * q->b, by = q->b * q->d - q->a * q->e;
-    double c0 = q->d * q->d - q->a * q->f;
-    double y = clampd(q->yl, ya, yb), dl = -al * y * y + 2.0 * by * y + c0;
-    double xl = (-(q->b * y + q->d) - sqrt(dl > 0.0 ? dl : 0.0)) / q->a;
-    y = clampd(q->yr, ya, yb);
-    double dr = -al * y * y + 2.0 * by * y + c0;
-    double xr = (-(q->b * y + q->d) + sqrt(dr > 0.0 ? dr : 0.0)) / q->a;
+    /* the ends where the band holds the leftmost or rightmost point need no root; where
+     * both heights clamp to the same end of the band one root serves both */
+    double yL = clampd(q->yl, ya, yb), yR = clampd(q->yr, ya, yb), xl = q->xlo, xr = q->xhi;
+    double sl = 0.0, sr = 0.0;
+    if (yL != q->yl || yR != q->yr) {
+        double dl = -q->al * yL * yL + 2.0 * q->by * yL + q->c0;
+        sl = sqrt(dl > 0.0 ? dl : 0.0);
+        sr = sl;
+        if (yR != yL) {
+            double dr = -q->al * yR * yR + 2.0 * q->by * yR + q->c0;
+            sr = sqrt(dr > 0.0 ? dr : 0.0);
+        }
+    }
+    if (yL != q->yl)
+        xl = (-(q->b * yL + q->d) - sl) * q->ia;
+    if (yR != q->yr)
+        xr = (-(q->b * yR + q->d) + sr) * q->ia;
     double i0 = ceil(xl - 1.5 - 1e-6), i1 = floor(xr + 0.5 + 1e-6);
     if (!(i0 <= i1) || i1 < 0.0 || i0 > 2147483647.0)
         return;
@@ -371,10 +392,16 @@ static void *bin_count(void *arg)
         rc[1] = (uint32_t)(y0 / size);
         rc[2] = (uint32_t)(x1 / size);
         rc[3] = (uint32_t)(y1 / size);
+        if (!t->cells) {
+            for (uint32_t ty = rc[1]; ty <= rc[3]; ty++)
+                for (uint32_t tx = rc[0]; tx <= rc[2]; tx++)
+                    j->cnt[ty * (uint32_t)t->nx + tx]++;
+            continue;
+        }
         j->wide |= i > RC_TILES_NODE_BITS;
         /* the silhouette: the sphere's, or the ellipsoid's {|G (x - p)|^2 <= rho^2} from the
          * shader's float G (else from the inverse of its dual matrix) */
-        bin_conic q;
+        bin_conic q = {0};
         double M[6] = {1.0 / (rho * rho), 0.0, 0.0, 1.0 / (rho * rho), 0.0, 1.0 / (rho * rho)};
         int have = !whole;
         if (have && t->dual)
@@ -425,7 +452,7 @@ static void *bin_fill(void *arg)
     bin_job *j = arg;
     rc_tiles *t = j->t;
     uint32_t *dst = t->dst;
-    const uint8_t *mk = t->cellm[j->q];
+    const uint8_t *mk = t->cells ? t->cellm[j->q] : NULL; /* NULL: every tile, no masks */
     const int shift = t->masks ? RC_TILES_MASK_SHIFT : 32;
     for (uint32_t k = j->k0; k < j->k1; k++) {
         const uint32_t *rc = t->rect + 4 * (size_t)k;
@@ -435,7 +462,7 @@ static void *bin_fill(void *arg)
         memcpy(&kbits, &t->kin[k], 4);
         for (uint32_t ty = rc[1]; ty <= rc[3]; ty++)
             for (uint32_t tx = rc[0]; tx <= rc[2]; tx++) {
-                uint32_t m = *mk++;
+                uint32_t m = mk ? *mk++ : 0xFFu;
                 if (!m)
                     continue; /* the footprint misses every cell of the tile */
                 uint32_t p = j->cnt[ty * (uint32_t)t->nx + tx]++;
@@ -518,7 +545,7 @@ void rc_tiles_build_into(rc_tiles *t, const core_node *nodes, const float *ball,
                             .cnt = t->fill + q * ntile};
     t->cellm_len[0] = t->cellm_len[1] = 0;
     run_two(bin_count, jobs, two);
-    t->masks = !jobs[0].wide && !jobs[1].wide;
+    t->masks = t->cells && !jobs[0].wide && !jobs[1].wide;
 
     /* the suffix minimum of the entry keys (the exit keys' prefix maximum is taken per tile,
      * after the fill) */

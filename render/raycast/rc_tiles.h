@@ -42,6 +42,9 @@ typedef struct rc_tiles {
      * s, rc_prepare.c) the keys are the ellipsoid's where tighter (rc_tiles_reach). */
     const double *dual;
     const float *aniso;
+    /* Set by the caller before a build: 1 to give the entries cell masks (rc_tiles.c,
+     * "Cells"; a tile whose mask is empty then gets no entry); masks says whether it did. */
+    int cells;
 } rc_tiles;
 /* How far node i's iso-ellipsoid (its dual matrix, 6 doubles; aniso its 8 floats), as the
  * shader's ellipsoid_segment_of widens it, reaches towards the eye at V = centre - eye
