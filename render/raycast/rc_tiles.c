@@ -31,7 +31,9 @@
  * it none. Every pixel whose ray meets the ball therefore lies in a tile that lists it.
  *
  * Cells. A rectangle is loose: a round ball leaves the corners of its outer tiles empty, an
- * elongated kernel seen at a slant most of them. So each entry also carries a mask of the
+ * elongated kernel seen at a slant most of them. So with cells set (rc_set_tile_masks; off by
+ * default, since on llvmpipe it halved the entries tested but saved no measurable time, and
+ * the binning costs about three times as much) each entry also carries a mask of the
  * tile's 2 x 4 cells of size/2 x size/4 pixels (bit 2 row + column, in the node word's top
  * 8 bits) that the footprint reaches: the cells holding a pixel whose centre lies within a
  * pixel, in x and in y, of the ball's silhouette (the conic of the rays that meet the sphere

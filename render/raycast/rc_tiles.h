@@ -23,8 +23,8 @@
 typedef struct rc_tiles {
     int size, nx, ny; /* tile edge in pixels; tiles across, down */
     uint32_t nonempty, entries;
-    int masks;       /* the node words carry cell masks (every drawn node index < 2^24) */
-    uint32_t *off;   /* nx * ny + 1 */
+    int masks;     /* the node words carry cell masks (cells set, every drawn node index < 2^24) */
+    uint32_t *off; /* nx * ny + 1 */
     uint32_t *entry; /* 2 per entry */
     uint32_t *dst;   /* where the last build wrote its entries: entry, or the caller's room */
     float *exit_key; /* 1 per entry */
