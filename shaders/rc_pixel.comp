@@ -74,9 +74,19 @@ const uint END = 0xFFFFFFFFu;
 #define RC_PROVES (RC_SOLVER == 1 && RC_AMBIENT == 0)
 
 #if RC_TILES
-// The entries' node words carry, where this is ~0x00FFFFFF (rc_tiles.h, rc_tiles.masks),
-// the cells of the tile their ball's footprint reaches in the top 8 bits; 0: the node alone.
+#ifndef RC_TILE_MASKS
+#define RC_TILE_MASKS 0
+#endif
+#if RC_TILE_MASKS
+// RC_TILE_MASKS (rc_set_tile_masks): the entries' node words carry, where this is
+// ~0x00FFFFFF (rc_tiles.h, rc_tiles.masks), the cells of the tile their ball's footprint
+// reaches in the top 8 bits; 0: the node alone. Without it the walks are the same code as
+// before the masks (docs/raycast.md, "Footprint masks").
 uniform uint u_tile_mask_bits;
+#define TILE_NODE(w) ((w) & ~u_tile_mask_bits)
+#else
+#define TILE_NODE(w) (w)
+#endif
 
 // This invocation's pixel in its tile: column and row (from the top). Lanes: llvmpipe runs
 // eight consecutive invocations as one SIMD group, and a group costs as much as its slowest
@@ -90,6 +100,7 @@ uvec2 tile_lane()
     return uvec2((g % uint(RC_TILES / 4)) * 4u + l % 4u, (g / uint(RC_TILES / 4)) * 2u + l / 4u);
 }
 
+#if RC_TILE_MASKS
 // The bit of this invocation's cell in an entry's node word: the tile's 2 x 4 cells of
 // RC_TILES / 2 x RC_TILES / 4 pixels, bit 24 + 2 row + column (rc_tiles.c, "Cells"), so each
 // SIMD group's block lies in one cell; 0 when the entries carry no masks.
@@ -99,6 +110,7 @@ uint tile_cell_bit()
     uint cell = (l.y / uint(RC_TILES / 4)) * 2u + l.x / uint(RC_TILES / 2);
     return (1u << (24u + cell)) & u_tile_mask_bits;
 }
+#endif
 
 // This pixel of this workgroup's tile: its window position, or false outside the image
 // (tiles at the right and bottom edges). Tiles count rows from the top (rc_tiles.c).
@@ -201,7 +213,7 @@ float exit_walk(uint tile, vec3 d, float t_hit, inout uint solved, inout uint it
             f--;
             if (!(tile_exit[f] > lim))
                 break; // this ball and every earlier one end before the floor
-            n = texelFetch(u_tile_tex, int(f)).x & ~u_tile_mask_bits;
+            n = TILE_NODE(texelFetch(u_tile_tex, int(f)).x);
             float t0, t1;
             held = tile_ball_segment(n, d, t0, t1) && t0 < lim && t1 > lim;
         }
@@ -229,7 +241,7 @@ float exit_walk(uint tile, vec3 d, float t_hit, inout uint solved, inout uint it
                 e = e0;
                 break;
             }
-            n = texelFetch(u_tile_tex, int(e)).x & ~u_tile_mask_bits;
+            n = TILE_NODE(texelFetch(u_tile_tex, int(e)).x);
             found = tile_ball_segment(n, d, t0, t1) && t1 > best;
 #if RC_PROVES
             found = found && !(plo <= max(t0, best) && t1 <= phi);
@@ -557,7 +569,9 @@ void main()
     q_t1 = vec4(0.0);
     q_n = uvec4(0u);
     uint met = 0u;
+#if RC_TILE_MASKS
     const uint cell = tile_cell_bit(), node_bits = ~u_tile_mask_bits;
+#endif
     // Two loops: the outer takes one ball per turn (the solver is inlined where it is
     // called, and a loop that holds it costs ~20x per turn on llvmpipe, measured), the
     // inner one only scans entries until a waiting ball is due (no later ball can enter
@@ -567,6 +581,7 @@ void main()
         bool over = false;
         for (; e < e1; e++) {
             uvec2 en = texelFetch(u_tile_tex, int(e)).xy;
+#if RC_TILE_MASKS
             // Entries whose footprint misses this pixel's cell: passed in a loop of their
             // own (llvmpipe runs an if's body under a lane mask whether or not a lane takes
             // it; a loop ends when no lane is left), up to the first whose key reaches the
@@ -581,6 +596,7 @@ void main()
             if (e >= e1)
                 break;
             en.x &= node_bits;
+#endif
             float key = uintBitsToFloat(en.y);
             if (q_min() <= key)
                 break; // the nearest waiting ball is due

@@ -183,12 +183,15 @@ int rc_draw_exit(rc_renderer *r, const core_nodeset *scene, const core_camera *c
 void rc_end_raster(int prev_fbo, const int prev_vp[4]);
 
 /* A program key for this frame: with the anisotropic variant (RC_KEY_ANISO) while the
- * renderer's scene has kernel matrices (rc_prepare_nodeset sets r->aniso), and without the
- * split segments' code (RC_KEY_NO_SPLIT) while no list the frame reads can overflow. */
+ * renderer's scene has kernel matrices (rc_prepare_nodeset sets r->aniso), without the
+ * split segments' code (RC_KEY_NO_SPLIT) while no list the frame reads can overflow, and a
+ * tiles' walk with the cell masks (RC_KEY_TILE_MASKS) while rc_set_tile_masks is on. */
 static inline int rc_frame_key(const rc_renderer *r, int key)
 {
+    int tiles = (key & (RC_KEY_TILES8 | RC_KEY_TILES16)) != 0;
     return (r->aniso ? key | RC_KEY_ANISO : key) | (r->no_split ? RC_KEY_NO_SPLIT : 0) |
-           (r->no_split > 1 ? RC_KEY_MAXT_LONG : 0);
+           (r->no_split > 1 ? RC_KEY_MAXT_LONG : 0) |
+           (tiles && r->tile_masks ? RC_KEY_TILE_MASKS : 0);
 }
 
 #endif

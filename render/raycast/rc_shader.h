@@ -75,6 +75,9 @@ static inline int rc_variant_key(int brute, int classic, int solver, int ambient
 /* With RC_KEY_NO_SPLIT: arrays of RC_MAXT_LONG terms, for frames whose longest list is
  * longer than RC_MAXT but at most that (the simulator's dense frames) */
 #define RC_KEY_MAXT_LONG (1 << 20)
+/* The tiles' walks read cell masks in the entries (rc_set_tile_masks; rc_pixel.comp,
+ * RC_TILE_MASKS): without it the walks are the same code as before the masks */
+#define RC_KEY_TILE_MASKS (1 << 21)
 #define RC_MAXT_LONG 256
 
 typedef struct rc_program {
