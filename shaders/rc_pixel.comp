@@ -74,41 +74,34 @@ const uint END = 0xFFFFFFFFu;
 #define RC_PROVES (RC_SOLVER == 1 && RC_AMBIENT == 0)
 
 #if RC_TILES
-#ifndef RC_TILE_MASKS
-#define RC_TILE_MASKS 0
-#endif
-#if RC_TILE_MASKS
-// RC_TILE_MASKS (rc_set_tile_masks): the entries' node words carry, where this is
-// ~0x00FFFFFF (rc_tiles.h, rc_tiles.masks), the cells of the tile their ball's footprint
-// reaches in the top 8 bits; 0: the node alone. Without it the walks are the same code as
-// before the masks (docs/raycast.md, "Footprint masks").
+#ifdef RC_TILE_MASKS
+// rc_set_tile_masks (docs/raycast.md, "Footprint masks"): where this is ~0x00FFFFFF
+// (rc_tiles.masks), the entries' node words carry their ball's cell mask in the top 8 bits
 uniform uint u_tile_mask_bits;
 #define TILE_NODE(w) ((w) & ~u_tile_mask_bits)
 #else
 #define TILE_NODE(w) (w)
 #endif
 
-// This invocation's pixel in its tile: column and row (from the top). Lanes: llvmpipe runs
-// eight consecutive invocations as one SIMD group, and a group costs as much as its slowest
-// lane. A 4 x 2 block of pixels is more alike (nearer rays meet the same balls) than a row of
-// 8, so each group of eight takes one such block: measured, the walk's CPU on the poster fell
-// by 6 % (bench/results/poster-overhead.txt, where 2 x 4 measured the same). Each pixel is
-// walked on its own, so the image is the same.
+// This invocation's pixel in its tile (column, row from the top). llvmpipe runs eight
+// consecutive invocations as one SIMD group, which costs as much as its slowest lane; a 4 x 2
+// block of pixels is more alike (nearer rays meet the same balls) than a row of 8: the walk's
+// CPU on the poster fell by 6 % (bench/results/poster-overhead.txt; 2 x 4 measured the same).
 uvec2 tile_lane()
 {
     uint li = gl_LocalInvocationIndex, g = li / 8u, l = li % 8u;
     return uvec2((g % uint(RC_TILES / 4)) * 4u + l % 4u, (g / uint(RC_TILES / 4)) * 2u + l / 4u);
 }
 
-#if RC_TILE_MASKS
-// The bit of this invocation's cell in an entry's node word: the tile's 2 x 4 cells of
-// RC_TILES / 2 x RC_TILES / 4 pixels, bit 24 + 2 row + column (rc_tiles.c, "Cells"), so each
-// SIMD group's block lies in one cell; 0 when the entries carry no masks.
+#ifdef RC_TILE_MASKS
+// This invocation's bit in a node word: cell 2 row + column of the tile's 2 x 4 cells of
+// RC_TILES / 2 x RC_TILES / 4 pixels (rc_tiles.c, "Cells"; each SIMD group's block lies in
+// one), or 0 when the entries carry no masks.
 uint tile_cell_bit()
 {
     uvec2 l = tile_lane();
-    uint cell = (l.y / uint(RC_TILES / 4)) * 2u + l.x / uint(RC_TILES / 2);
-    return (1u << (24u + cell)) & u_tile_mask_bits;
+    return (1u << (24u + (l.y / uint(RC_TILES / 4)) * 2u + l.x / uint(RC_TILES / 2))) &
+           u_tile_mask_bits;
 }
 #endif
 
@@ -120,9 +113,7 @@ bool tile_pixel(out uint tile, out ivec2 px)
     uint w = uint(u_width), h = uint(u_height);
     uint nx = (w + uint(RC_TILES) - 1u) / uint(RC_TILES);
     uvec2 l = tile_lane();
-    uint lx = l.x, ly = l.y;
-    uint col = (tile % nx) * uint(RC_TILES) + lx;
-    uint row = (tile / nx) * uint(RC_TILES) + ly;
+    uint col = (tile % nx) * uint(RC_TILES) + l.x, row = (tile / nx) * uint(RC_TILES) + l.y;
     px = ivec2(int(col), int(h) - 1 - int(row));
     return col < w && row < h;
 }
@@ -569,7 +560,7 @@ void main()
     q_t1 = vec4(0.0);
     q_n = uvec4(0u);
     uint met = 0u;
-#if RC_TILE_MASKS
+#ifdef RC_TILE_MASKS
     const uint cell = tile_cell_bit(), node_bits = ~u_tile_mask_bits;
 #endif
     // Two loops: the outer takes one ball per turn (the solver is inlined where it is
@@ -581,12 +572,11 @@ void main()
         bool over = false;
         for (; e < e1; e++) {
             uvec2 en = texelFetch(u_tile_tex, int(e)).xy;
-#if RC_TILE_MASKS
-            // Entries whose footprint misses this pixel's cell: passed in a loop of their
-            // own (llvmpipe runs an if's body under a lane mask whether or not a lane takes
-            // it; a loop ends when no lane is left), up to the first whose key reaches the
-            // bound or the nearest waiting ball's t0. The ray meets none of them, so each
-            // would only `continue` below: the walk is the same as if they were tested.
+#ifdef RC_TILE_MASKS
+            // Entries whose footprint misses this pixel's cell, up to the first whose key
+            // reaches the bound or the nearest waiting ball's t0, in a loop of their own (an
+            // if's body runs under a lane mask on llvmpipe; a loop ends when no lane is
+            // left). Their balls would only `continue` below: the same walk.
             float lim = min(q_min(), w_bound);
             while ((en.x & cell) != cell && uintBitsToFloat(en.y) < lim) {
                 if (++e >= e1)
