@@ -12,8 +12,15 @@
 // fragment shader on blocks of pixels under a mask and, measured, pays for the code behind
 // a uniform branch it does not take; with one program for every look each pixel paid for
 // all of them. The arithmetic that runs is the same, in the same order, so the pixels are.
-#ifndef SHADING
-#error "SHADING, SCENE and LEGEND come from rc_compose.c"
+//
+// FLUID 0 is the program of the screen's tiles that list no ball (rc_compose.c draws the
+// screen as runs of tiles): no ray there meets the fluid, so the cast left t = 0 and this
+// program leaves out the fluid's fetches and shading; the sky, the solids, the tank and the
+// legend are the same code as FLUID 1's, so those pixels are the same. SHAPES 0 leaves out
+// the obstacles' loop where the scene has none: a loop's body runs once under an empty mask
+// even when no pixel enters it (about a quarter of the bare program's time, measured).
+#if !defined(SHADING) || !defined(FLUID) || !defined(SHAPES)
+#error "SHADING, SCENE, LEGEND, FLUID and SHAPES come from rc_compose.c"
 #endif
 layout(binding = 0) uniform sampler2D u_t;
 layout(binding = 1) uniform sampler2D u_nrm;
@@ -47,7 +54,9 @@ vec3 sky(vec3 d)
 {
     float h = d.y;
     vec3 horizon = PAL_SKY_HORIZON, zenith = PAL_SKY_ZENITH, below = PAL_SKY_BELOW;
-    return h >= 0.0 ? mix(horizon, zenith, pow(h, 0.6)) : mix(horizon, below, pow(-h, 0.5));
+    // one pow for both halves (llvmpipe computes both arms of a select)
+    bool up = h >= 0.0;
+    return mix(horizon, up ? zenith : below, pow(up ? h : -h, up ? 0.6 : 0.5));
 }
 
 // Ray-box slab test: [tn, tf] and the axis of the entry face; tf < tn: miss.
@@ -96,6 +105,7 @@ float solids(vec3 o, vec3 d, out vec3 col)
             col = floor_colour(p, t);
         }
     }
+#if SHAPES
     for (int i = 0; i < u_nshape; i++) {
         vec3 n;
         float t;
@@ -125,6 +135,7 @@ float solids(vec3 o, vec3 d, out vec3 col)
             col = vec3(0.80, 0.46, 0.30) * (0.30 + 0.70 * ndl);
         }
     }
+#endif
     return best;
 }
 
@@ -189,8 +200,10 @@ void main()
     float dlen = length(D);
     vec3 d = D / dlen;
     vec3 o = u_eye;
+#if FLUID
     float t_fl = texelFetch(u_t, ip, 0).r;
     vec4 na = texelFetch(u_nrm, ip, 0);
+#endif
 
     vec3 col = sky(d);
     float alpha = SCENE != 0 ? 1.0 : 0.0;
@@ -213,6 +226,7 @@ void main()
             col = mix(col, PAL_FAR_EDGE, PAL_FAR_EDGE_MIX * e);
         }
     }
+#if FLUID
     if (t_fl > 0.0 && t_fl < t_op) {
         vec3 p = o + t_fl * d;
         float thick = 0.0;
@@ -225,6 +239,7 @@ void main()
         alpha = 1.0;
         t_op = t_fl;
     }
+#endif
     if (SCENE == 2 && th.x > 0.0 && th.y >= th.x && th.x < t_op) {
         vec3 p = o + th.x * d; // near wall, seen from outside: faint glass with its edges
         float e = edge(p, u_tmin, u_tmax, an, 1.5 * px * th.x);
