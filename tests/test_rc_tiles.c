@@ -133,21 +133,27 @@ static void check_view(rc_renderer *r, const core_nodeset *s, const view_case *v
                     &hits);
             CHECK(hits >= min_hits[water], "%s%s: expected at least %ld hit pixels, got %ld",
                   v->name, water ? " (exit t)" : "", min_hits[water], hits);
-            /* with the cell masks (rc_set_tile_masks): the same image, bit for bit */
+            /* with the cell masks (rc_set_tile_masks): the first walk's image bit for bit.
+             * The exit walk reads the same lists less the tiles a ball's footprint misses,
+             * and its look-ahead counts entries (rc_exit_walk.glsl), so it may solve in
+             * another order: its t within the paths' tolerance, its hits the same. */
             float *tm;
             uint8_t *mm;
             rc_set_tile_masks(r, 1);
             int rm = render_path(r, s, &c, RC_PATH_TILES, tile, water, &tm, &mm);
             rc_set_tile_masks(r, 0);
-            long tdiff = 0, mdiff = 0;
+            long tdiff = 0, tbad = 0, mdiff = 0;
             for (size_t i = 0; rm == 0 && rt == 0 && i < np; i++) {
                 tdiff += memcmp(&tm[i], &tx[i], sizeof *tm) != 0;
+                tbad += water ? !(fabs((double)tm[i] - tx[i]) <= DEPTH_TOL * R)
+                              : memcmp(&tm[i], &tx[i], sizeof *tm) != 0;
                 mdiff += mm[i] != mx[i];
             }
-            CHECK(rm == 0 && tdiff == 0 && mdiff == 0,
-                  "%s%s: tiles %d with cell masks: expected the image without them bit for bit, "
-                  "got rc %d, %ld t and %ld mask pixels different",
-                  v->name, water ? " (exit t)" : "", tile, rm, tdiff, mdiff);
+            CHECK(rm == 0 && tbad == 0 && mdiff == 0,
+                  "%s%s: tiles %d with cell masks: expected the image without them (%s), got rc "
+                  "%d, %ld t beyond, %ld t and %ld mask pixels different",
+                  v->name, water ? " (exit t)" : "", tile,
+                  water ? "t within the tolerance" : "bit for bit", rm, tbad, tdiff, mdiff);
             free(tm), free(mm);
             free(tx), free(mx);
         }
