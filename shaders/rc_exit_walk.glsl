@@ -86,7 +86,7 @@ float exit_walk(uint tile, vec3 d, float t_hit, inout uint solved, inout uint it
             f--;
             if (!(tile_exit[f] > lim))
                 break; // this ball and every earlier one end before the floor
-            n = texelFetch(u_tile_tex, int(f)).x;
+            n = TILE_NODE(texelFetch(u_tile_tex, int(f)).x);
             float t0, t1;
             held = tile_ball_segment(n, d, t0, t1) && t0 < lim && t1 > lim;
         }
@@ -113,7 +113,7 @@ float exit_walk(uint tile, vec3 d, float t_hit, inout uint solved, inout uint it
             fa--;
             if (!(tile_exit[fa] > best))
                 break;
-            uint na = texelFetch(u_tile_tex, int(fa)).x;
+            uint na = TILE_NODE(texelFetch(u_tile_tex, int(fa)).x);
             float a0, a1;
             if (tile_ball_segment(na, d, a0, a1) && a1 > best) {
                 if (!found || a1 > t1) {
@@ -139,7 +139,7 @@ float exit_walk(uint tile, vec3 d, float t_hit, inout uint solved, inout uint it
                 e = e0;
                 break;
             }
-            n = texelFetch(u_tile_tex, int(e)).x;
+            n = TILE_NODE(texelFetch(u_tile_tex, int(e)).x);
             found = tile_ball_segment(n, d, t0, t1) && t1 > best;
 #if RC_PROVES
             found = found && !(plo <= max(t0, best) && t1 <= phi);

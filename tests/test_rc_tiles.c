@@ -18,10 +18,12 @@
  * threads: every tile's list in the given order with non-decreasing entry keys and
  * non-decreasing exit keys, the non-empty tile list exact, and for pixels on a grid every
  * ball the pixel's ray meets (ray against sphere in double) listed in the pixel's tile with
- * an entry key <= its t0 and an exit key >= its t1.
+ * an entry key <= its t0, an exit key >= its t1 and the pixel's cell in its footprint mask
+ * (and some masks without every cell, so that they cut something).
  * Tolerance: 2e-4 R on depth (a different ball's segment can end on the same crossing with
  * another float rounding; docs/raycast.md measured 1.2e-4 R between lists and boxes), no
  * mask difference at all. */
+#include "aniso_test_util.h"
 #include "check.h"
 #include "field.h"
 #include "gl.h"
@@ -131,6 +133,28 @@ static void check_view(rc_renderer *r, const core_nodeset *s, const view_case *v
                     &hits);
             CHECK(hits >= min_hits[water], "%s%s: expected at least %ld hit pixels, got %ld",
                   v->name, water ? " (exit t)" : "", min_hits[water], hits);
+            /* with the cell masks (rc_set_tile_masks): the first walk's image bit for bit.
+             * The exit walk reads the same lists less the tiles a ball's footprint misses,
+             * and its look-ahead counts entries (rc_exit_walk.glsl), so it may solve in
+             * another order: its t within the paths' tolerance, its hits the same. */
+            float *tm;
+            uint8_t *mm;
+            rc_set_tile_masks(r, 1);
+            int rm = render_path(r, s, &c, RC_PATH_TILES, tile, water, &tm, &mm);
+            rc_set_tile_masks(r, 0);
+            long tdiff = 0, tbad = 0, mdiff = 0;
+            for (size_t i = 0; rm == 0 && rt == 0 && i < np; i++) {
+                tdiff += memcmp(&tm[i], &tx[i], sizeof *tm) != 0;
+                tbad += water ? !(fabs((double)tm[i] - tx[i]) <= DEPTH_TOL * R)
+                              : memcmp(&tm[i], &tx[i], sizeof *tm) != 0;
+                mdiff += mm[i] != mx[i];
+            }
+            CHECK(rm == 0 && tbad == 0 && mdiff == 0,
+                  "%s%s: tiles %d with cell masks: expected the image without them (%s), got rc "
+                  "%d, %ld t beyond, %ld t and %ld mask pixels different",
+                  v->name, water ? " (exit t)" : "", tile,
+                  water ? "t within the tolerance" : "bit for bit", rm, tbad, tdiff, mdiff);
+            free(tm), free(mm);
             free(tx), free(mx);
         }
         free(tl), free(ml), free(tb), free(mb);
@@ -184,11 +208,16 @@ static long check_inside_eye(rc_renderer *r, const core_nodeset *s, int w, int h
     /* The linked lists are not among them: from the first of these eyes they report a
      * crossing the reference does not have (docs/raycast.md, "A wrong pixel with the eye
      * inside the fluid", open). */
-    static const int paths[3][2] = {{RC_PATH_TILES, 8}, {RC_PATH_TILES, 16}, {RC_PATH_BOXES, 0}};
-    for (int p = 0; p < 3 && rc == 0; p++) {
+    static const int paths[4][3] = {{RC_PATH_TILES, 8, 0},
+                                    {RC_PATH_TILES, 16, 0},
+                                    {RC_PATH_TILES, 8, 1},
+                                    {RC_PATH_BOXES, 0, 0}};
+    for (int p = 0; p < 4 && rc == 0; p++) {
         float *t;
         uint8_t *m;
+        rc_set_tile_masks(r, paths[p][2]); /* the third: with cell masks */
         int rp = render_path(r, s, &c, paths[p][0], paths[p][1], 0, &t, &m);
+        rc_set_tile_masks(r, 0);
         CHECK(rp == 0, "%s: %s render: %d", name, path_name(paths[p][0], paths[p][1]), rp);
         long mask_diff = 0, depth_bad = 0, hits = 0;
         double emax = 0.0;
@@ -233,8 +262,9 @@ static int by_dist(const void *a, const void *b)
     return da < db ? -1 : da > db;
 }
 
-/* The binning's invariants (see the file's comment) for s seen by c, tiles of size. */
-static void check_binning(const core_nodeset *s, const core_camera *c, int size)
+/* The binning's invariants (see the file's comment) for s seen by c, tiles of size, with cell
+ * masks or without. */
+static void check_binning(const core_nodeset *s, const core_camera *c, int size, int cells)
 {
     uint32_t n = s->count;
     float *ball = xmalloc_array(n, sizeof *ball);
@@ -255,10 +285,12 @@ static void check_binning(const core_nodeset *s, const core_camera *c, int size)
         pos[order[k]] = k;
     rc_view v;
     rc_view_setup(s, c, &v);
-    rc_tiles t = {0};
+    rc_tiles t = {.cells = cells};
     rc_tiles_build(&t, s->nodes, ball, order, n, c->eye, &v, c->width, c->height, size, 1);
     long order_bad = 0, key_bad = 0, list_bad = 0, missing = 0, bound_bad = 0, pairs = 0;
-    long exit_loose = 0, exit_short = 0;
+    long exit_loose = 0, exit_short = 0, cell_bad = 0, partial = 0;
+    for (uint32_t e = 0; e < t.entries; e++)
+        partial += rc_tiles_cells(&t, t.entry[2 * e]) != 0xFFu;
     uint32_t ne = 0;
     for (int j = 0; j < t.nx * t.ny; j++) {
         uint32_t a = t.off[j], b = t.off[j + 1];
@@ -269,9 +301,10 @@ static void check_binning(const core_nodeset *s, const core_camera *c, int size)
          * sort would be more wherever a ball of another tile has a larger one), not less */
         double run = 0.0;
         for (uint32_t e = a; e < b; e++) {
-            const core_node *nd = &s->nodes[t.entry[2 * e]];
+            const core_node *nd = &s->nodes[rc_tiles_node(&t, t.entry[2 * e])];
             double ex = nd->x - c->eye[0], ey = nd->y - c->eye[1], ez = nd->z - c->eye[2];
-            double dist = sqrt(ex * ex + ey * ey + ez * ez), rho = ball[t.entry[2 * e]];
+            double dist = sqrt(ex * ex + ey * ey + ez * ez),
+                   rho = ball[rc_tiles_node(&t, t.entry[2 * e])];
             double own = dist + rho + 1e-5 * (dist + rho);
             run = e == a || own > run ? own : run;
             exit_loose += t.exit_key[e] > run * (1.0 + 1e-6);
@@ -281,7 +314,8 @@ static void check_binning(const core_nodeset *s, const core_camera *c, int size)
             float k0, k1;
             memcpy(&k0, &t.entry[2 * (e - 1) + 1], 4);
             memcpy(&k1, &t.entry[2 * e + 1], 4);
-            order_bad += pos[t.entry[2 * e]] <= pos[t.entry[2 * (e - 1)]];
+            order_bad += pos[rc_tiles_node(&t, t.entry[2 * e])] <=
+                         pos[rc_tiles_node(&t, t.entry[2 * (e - 1)])];
             key_bad += k1 < k0 || t.exit_key[e] < t.exit_key[e - 1];
         }
     }
@@ -297,7 +331,7 @@ static void check_binning(const core_nodeset *s, const core_camera *c, int size)
                 double t0 = fmax(tc - sqrt(rho * rho - b2), 0.0), t1 = tc + sqrt(rho * rho - b2);
                 pairs++;
                 uint32_t e = t.off[j];
-                while (e < t.off[j + 1] && t.entry[2 * e] != i)
+                while (e < t.off[j + 1] && rc_tiles_node(&t, t.entry[2 * e]) != i)
                     e++;
                 if (e == t.off[j + 1]) {
                     missing++;
@@ -306,6 +340,9 @@ static void check_binning(const core_nodeset *s, const core_camera *c, int size)
                 float key;
                 memcpy(&key, &t.entry[2 * e + 1], 4);
                 bound_bad += key > t0 || t.exit_key[e] < t1;
+                /* the pixel's cell (rc_tiles.h) in the entry's footprint mask */
+                int cell = (py % size) / (size / 4) * 2 + (px % size) / (size / 2);
+                cell_bad += !(rc_tiles_cells(&t, t.entry[2 * e]) >> cell & 1u);
             }
         }
     CHECK(order_bad == 0 && key_bad == 0 && list_bad == 0,
@@ -321,11 +358,138 @@ static void check_binning(const core_nodeset *s, const core_camera *c, int size)
           "tiles %d: expected every met (pixel, ball) listed with key <= t0 and exit key >= t1 "
           "over %ld pairs, got %ld missing and %ld bounds wrong",
           size, pairs, missing, bound_bad);
+    /* the masks: every met pixel's cell set, and some entries with cells left out (a mask
+     * of all cells would pass the first and cut nothing) */
+    CHECK(t.masks == cells && cell_bad == 0 && (partial > 0) == cells,
+          "tiles %d: expected cell masks %d with every met (pixel, ball)'s cell set and %s "
+          "entries without every cell, got masks %d, %ld of %ld pairs' cells unset, %ld of %u "
+          "entries partial",
+          size, cells, cells ? "some" : "no", t.masks, cell_bad, pairs, partial, t.entries);
     rc_tiles_free(&t);
     free(ball);
     free(order);
     free(pos);
     free(bin_dist);
+}
+
+/* Whether the ray o + t d meets node i's sphere (radius ball) or, with g (its float G),
+ * its iso-ellipsoid {|G (x - p)| <= 1}, at some t > 0 (in double). */
+static int ray_meets(const double o[3], const double d[3], const core_node *nd, double ball,
+                     const float *g)
+{
+    double w[3] = {o[0] - nd->x, o[1] - nd->y, o[2] - nd->z};
+    double gw[3] = {w[0], w[1], w[2]}, gd[3] = {d[0], d[1], d[2]}, r2 = ball * ball;
+    if (g) {
+        for (int k = 0; k < 3; k++) {
+            const int row[3][3] = {{0, 1, 2}, {1, 3, 4}, {2, 4, 5}};
+            gw[k] = g[row[k][0]] * w[0] + g[row[k][1]] * w[1] + g[row[k][2]] * w[2];
+            gd[k] = g[row[k][0]] * d[0] + g[row[k][1]] * d[1] + g[row[k][2]] * d[2];
+        }
+        r2 = 1.0;
+    }
+    double A = gd[0] * gd[0] + gd[1] * gd[1] + gd[2] * gd[2];
+    double B = gw[0] * gd[0] + gw[1] * gd[1] + gw[2] * gd[2];
+    double C = gw[0] * gw[0] + gw[1] * gw[1] + gw[2] * gw[2] - r2;
+    double disc = B * B - A * C;
+    return disc > 0.0 && (-B + sqrt(disc)) / A > 0.0;
+}
+
+/* The cell masks (rc_tiles.c, "Cells") of s's spheres or, with kernels, of random needles,
+ * pancakes and three-axis kernels of condition up to 6 (rc_tiles.dual and .aniso set as
+ * raycast.c sets them; each iso-ellipsoid {|G (x - p)| <= 1}, rho = 1, in a ball of radius
+ * sqrt(trace (G G)^-1)). Their promise: a pixel whose centre lies within a pixel, in x and
+ * in y, of a ray that meets the ball has the ball in its tile with its cell set. Checked at
+ * every pixel with the rays through the centre and through the eight points 0.999 px away
+ * (corners and edges of that square; in double): a mask cut to the footprint itself, without
+ * the pad, fails here. And some masks must leave cells out, or they cut nothing. */
+static void check_cells(const core_nodeset *s0, const core_camera *c, int size, int kernels)
+{
+    core_nodeset *s = core_nodeset_create();
+    for (uint32_t i = 0; i < s0->count; i++) {
+        const core_node *a = &s0->nodes[i];
+        core_nodeset_add(s, a->x, a->y, a->z, a->r, a->s, a->attr);
+    }
+    s->threshold = s0->threshold;
+    s->field = s0->field;
+    uint32_t n = s->count;
+    float *ball = xmalloc_array(n, sizeof *ball), *an = xmalloc_array(n, 8 * sizeof *an);
+    double *dual = xmalloc_array(n, 6 * sizeof *dual);
+    uint32_t *order = xmalloc_array(n, sizeof *order);
+    rc_ball_radii(s, ball);
+    if (kernels) {
+        uint64_t rng = 0x9d2c5680u;
+        aniso_give_kernels(&rng, s, 6.0);
+    }
+    for (uint32_t i = 0; kernels && i < n; i++) {
+        const float *g = s->aniso + 6 * (size_t)i;
+        double G[3][3] = {{g[0], g[1], g[2]}, {g[1], g[3], g[4]}, {g[2], g[4], g[5]}}, M[3][3];
+        for (int a = 0; a < 3; a++)
+            for (int b = 0; b < 3; b++)
+                M[a][b] = G[a][0] * G[0][b] + G[a][1] * G[1][b] + G[a][2] * G[2][b];
+        double c00 = M[1][1] * M[2][2] - M[1][2] * M[1][2],
+               c01 = M[0][2] * M[1][2] - M[0][1] * M[2][2],
+               c02 = M[0][1] * M[1][2] - M[0][2] * M[1][1];
+        double det = M[0][0] * c00 + M[0][1] * c01 + M[0][2] * c02;
+        double *P = dual + 6 * (size_t)i; /* (G G)^-1, the dual matrix with rho = 1 */
+        P[0] = c00 / det;
+        P[1] = c01 / det;
+        P[2] = c02 / det;
+        P[3] = (M[0][0] * M[2][2] - M[0][2] * M[0][2]) / det;
+        P[4] = (M[0][1] * M[0][2] - M[0][0] * M[1][2]) / det;
+        P[5] = (M[0][0] * M[1][1] - M[0][1] * M[0][1]) / det;
+        ball[i] = (float)(sqrt(P[0] + P[3] + P[5]) * (1.0 + 1e-6));
+        memcpy(an + 8 * (size_t)i, g, 6 * sizeof *g);
+        an[8 * (size_t)i + 6] = 1.0f;
+        an[8 * (size_t)i + 7] = 1.0f;
+    }
+    for (uint32_t i = 0; i < n; i++)
+        order[i] = i; /* the keys are not checked here, only the footprints */
+    rc_view v;
+    rc_view_setup(s, c, &v);
+    rc_tiles t = {.cells = 1};
+    t.dual = kernels ? dual : NULL;
+    t.aniso = kernels ? an : NULL;
+    rc_tiles_build(&t, s->nodes, ball, order, n, c->eye, &v, c->width, c->height, size, 0);
+    long pairs = 0, missing = 0, cell_bad = 0, partial = 0;
+    for (uint32_t e = 0; e < t.entries; e++)
+        partial += rc_tiles_cells(&t, t.entry[2 * e]) != 0xFFu;
+    for (int py = 0; py < c->height; py++)
+        for (int px = 0; px < c->width; px++) {
+            double o[9][3], d[9][3];
+            for (int k = 0; k < 9; k++)
+                core_camera_ray(c, px + 0.5 + 0.999 * (k % 3 - 1), py + 0.5 + 0.999 * (k / 3 - 1),
+                                o[k], d[k]);
+            int j = (py / size) * t.nx + px / size;
+            int cell = (py % size) / (size / 4) * 2 + (px % size) / (size / 2);
+            for (uint32_t i = 0; i < n; i++) {
+                const float *g = kernels ? s->aniso + 6 * (size_t)i : NULL;
+                int met = 0;
+                for (int k = 0; k < 9 && !met; k++)
+                    met = ray_meets(o[k], d[k], &s->nodes[i], ball[i], g);
+                if (!met)
+                    continue;
+                pairs++;
+                uint32_t e = t.off[j];
+                while (e < t.off[j + 1] && rc_tiles_node(&t, t.entry[2 * e]) != i)
+                    e++;
+                if (e == t.off[j + 1])
+                    missing++;
+                else
+                    cell_bad += !(rc_tiles_cells(&t, t.entry[2 * e]) >> cell & 1u);
+            }
+        }
+    CHECK(t.masks && pairs > 1000 && missing == 0 && cell_bad == 0 && partial > 0,
+          "tiles %d, %s: expected every ball a pixel's padded square meets listed with the "
+          "pixel's cell set, and some entries without every cell, got masks %d, %ld of %ld "
+          "pairs missing, %ld cells unset, %ld of %u entries partial",
+          size, kernels ? "kernels" : "spheres", t.masks, missing, pairs, cell_bad, partial,
+          t.entries);
+    rc_tiles_free(&t);
+    core_nodeset_destroy(s);
+    free(ball);
+    free(an);
+    free(dual);
+    free(order);
 }
 
 /* rc_tiles_build_into's room: a buffer of the caller's (the renderer's mapped one) or none. */
@@ -358,7 +522,7 @@ static void check_room(const core_nodeset *s, const core_camera *c, int size)
         order[i] = n - 1 - i;
     rc_view v;
     rc_view_setup(s, c, &v);
-    rc_tiles own = {0}, into = {0};
+    rc_tiles own = {.cells = 1}, into = {.cells = 1};
     rc_tiles_build(&own, s->nodes, ball, order, n, c->eye, &v, c->width, c->height, size, 1);
     room_ctx rc = {.buf = xmalloc_array(1, sizeof(uint32_t))};
     rc_tiles_build_into(&into, s->nodes, ball, order, n, c->eye, &v, c->width, c->height, size, 1,
@@ -449,18 +613,26 @@ int main(void)
             CHECK(cmp >= 64 * 48 / 2,
                   "eye inside %zu: expected at least half the pixels unambiguous, got %ld", k, cmp);
         }
+        /* the cell masks where the balls span several tiles, from the framed view */
+        core_camera cc;
+        rct_camera(&cc, s, 96, 96);
+        for (int kernels = 0; kernels < 2; kernels++) {
+            check_cells(s, &cc, 8, kernels);
+            check_cells(s, &cc, 16, kernels);
+        }
         /* the binning on two threads: 40 960 balls, above RC_TILES_PAR_MIN */
         rct_block(s, 40, 32, 32, 0.025, 11);
         core_camera cb;
         rct_camera(&cb, s, 90, 70);
-        check_binning(s, &cb, 8);
-        check_binning(s, &cb, 16);
+        check_binning(s, &cb, 8, 0);
+        check_binning(s, &cb, 8, 1);
+        check_binning(s, &cb, 16, 1);
         check_room(s, &cb, 8);
         /* again with radii that differ from node to node (every third node's R x 1.6), where
          * the sort's order is not the exit keys' order: the exit keys per tile */
         for (uint32_t i = 0; i < s->count; i += 3)
             s->nodes[i].r *= 1.6f;
-        check_binning(s, &cb, 8);
+        check_binning(s, &cb, 8, 1);
         core_nodeset_destroy(s);
         rc_renderer_destroy(r);
     }

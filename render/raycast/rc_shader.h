@@ -75,6 +75,9 @@ static inline int rc_variant_key(int brute, int classic, int solver, int ambient
 /* With RC_KEY_NO_SPLIT: arrays of RC_MAXT_LONG terms, for frames whose longest list is
  * longer than RC_MAXT but at most that (the simulator's dense frames) */
 #define RC_KEY_MAXT_LONG (1 << 20)
+/* The tiles' walks read cell masks in the entries (rc_set_tile_masks; rc_pixel.comp,
+ * RC_TILE_MASKS): without it the walks are the same code as before the masks */
+#define RC_KEY_TILE_MASKS (1 << 21)
 #define RC_MAXT_LONG 256
 
 typedef struct rc_program {
@@ -86,7 +89,7 @@ typedef struct rc_program {
         u_attr_range, u_brute_range, u_bmin, u_bmax, u_rmin, u_amb_lo, u_amb_inv, u_amb_res,
         u_early_out, u_eye_outside, u_cand_cap, u_pix_count, u_pix_base, u_box_base, u_width,
         u_exit_sigma, u_exit_quanta, u_exit_behind, u_behind_floor, u_floor, u_floor_y,
-        u_floor_rect;
+        u_floor_rect, u_tile_mask_bits;
 } rc_program;
 
 typedef struct rc_program_cache {
