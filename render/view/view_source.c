@@ -15,6 +15,7 @@
  * by the frames' simulation times (clamped to 0..100 ms per frame), may pause and step.
  */
 #include "view.h"
+#include "view_prefetch.h"
 
 #include "bc_clock.h"
 #include "dump.h"
@@ -47,6 +48,8 @@ struct view_source {
     size_t cap;
     /* replay */
     dump_reader *dr;
+    view_prefetch *pf; /* reads the next frame while this one is drawn (view_prefetch.c) */
+    view_fetch fx;     /* the frame last taken from it */
     uint64_t count, next, shown;
     int paused, step_pending, paced, ended;
     double due, last_time;
@@ -150,6 +153,7 @@ static int open_replay(view_source *s, const view_config *cfg)
         return -1;
     }
     s->next = cfg->from;
+    s->pf = view_prefetch_create(s->dr, cfg);
     snprintf(s->desc, sizeof s->desc, "replay %s (%llu frames)", cfg->replay,
              (unsigned long long)s->count);
     return 0;
@@ -280,6 +284,7 @@ void view_source_destroy(view_source *s)
     if (!s)
         return;
     ring_reader_destroy(s->rr);
+    view_prefetch_destroy(s->pf); /* joins its thread: before the reader it reads */
     dump_reader_destroy(s->dr);
     core_nodeset_destroy(s->nodes);
     frame_destroy(s->node_arrays);
@@ -416,8 +421,9 @@ static void aniso_refusal(const view_source *s, const char *where, uint64_t seq)
 }
 
 /* The decoded frame s->f into scene, unless it is beyond --max-memory or a node fails
- * the scene's own checks (core_node_valid); then the frame is rejected and counted. */
-static int take_frame(view_source *s, core_nodeset *scene, uint64_t seq)
+ * the scene's own checks (core_node_valid); then the frame is rejected and counted. fx
+ * (NULL: none) is what the prefetcher already did for s->f into s->check. */
+static int take_frame(view_source *s, core_nodeset *scene, uint64_t seq, const view_fetch *fx)
 {
     char msg[256];
     if (view_frame_over_memory(s->cfg, s->f->hdr.node_count, msg, sizeof msg)) {
@@ -439,13 +445,21 @@ static int take_frame(view_source *s, core_nodeset *scene, uint64_t seq)
         s->check = core_nodeset_create();
     /* the quantity to colour by (--color-by, the V key) goes with the scene */
     memcpy(s->check->colour_by, scene->colour_by, sizeof s->check->colour_by);
-    if (core_nodeset_from_frame(s->check, s->f) != 0) {
+    int nrc = fx && fx->nodes_rc != VIEW_FETCH_NOT_DONE ? fx->nodes_rc
+                                                        : core_nodeset_from_frame(s->check, s->f);
+    if (nrc != 0) {
         reject(s, FRAME_E_PARAM, s->desc, seq);
         return -1;
     }
     s->check->field = scene->field; /* the caller's, kept */
     apply_surface(s, s->check, 1);  /* the lists are counted for the kernels drawn */
-    int over = view_lists_over_memory(s->cfg, s->check, msg, sizeof msg);
+    int over;
+    if (fx && fx->nodes_rc == 0 && fx->lists != VIEW_FETCH_NOT_DONE) {
+        over = fx->lists; /* counted on the same node set, surface and field */
+        snprintf(msg, sizeof msg, "%s", fx->lists_msg);
+    } else {
+        over = view_lists_over_memory(s->cfg, s->check, msg, sizeof msg);
+    }
     if (over > 0) {
         s->bad++;
         view_warn(&s->bad_rl, "%s: frame %llu rejected: %s", s->desc, (unsigned long long)seq, msg);
@@ -494,7 +508,7 @@ static int next_ring(view_source *s, core_nodeset *scene, view_frame_info *info,
         reject(s, rc, s->desc, seq);
         return VIEW_NEXT_NONE;
     }
-    if (take_frame(s, scene, seq) != 0)
+    if (take_frame(s, scene, seq, NULL) != 0)
         return VIEW_NEXT_NONE;
     uint64_t epoch = ring_reader_epoch(s->rr);
     if (epoch != s->epoch) {
@@ -534,9 +548,18 @@ static int next_replay(view_source *s, core_nodeset *scene, view_frame_info *inf
     if (s->paced && !s->step_pending && now < s->due)
         return VIEW_NEXT_NONE;
     s->step_pending = 0;
+    view_fetch_key key = {.field = scene->field, .surface = s->surface};
+    memcpy(key.colour_by, scene->colour_by, sizeof key.colour_by);
+    if (!s->check)
+        s->check = core_nodeset_create();
     for (uint64_t tries = 0; tries < s->count; tries++) {
         uint64_t k = s->next;
-        int rc = dump_reader_frame(s->dr, k, s->f);
+        s->fx.f = s->f;
+        s->fx.check = s->check;
+        view_prefetch_take(s->pf, k, &key, &s->fx); /* dump_reader_frame, and what follows */
+        s->f = s->fx.f;
+        s->check = s->fx.check;
+        int rc = s->fx.rc;
         if (s->next + 1 < s->count)
             s->next++;
         else if (s->cfg->loop)
@@ -549,7 +572,7 @@ static int next_replay(view_source *s, core_nodeset *scene, view_frame_info *inf
                 dt = dt > 0.1 ? 0.1 : 1.0 / 30.0;
             s->last_time = t;
             s->due = now + dt;
-            if (take_frame(s, scene, k) != 0) {
+            if (take_frame(s, scene, k, &s->fx) != 0) {
                 if (s->ended)
                     return VIEW_NEXT_END;
                 continue;
@@ -561,6 +584,8 @@ static int next_replay(view_source *s, core_nodeset *scene, view_frame_info *inf
             info->index = k;
             info->epoch = 1;
             s->shown = k;
+            if (!s->ended) /* one frame ahead, read while this one is drawn */
+                view_prefetch_request(s->pf, s->next, &key);
             return VIEW_NEXT_FRAME;
         }
         if (rc == DUMP_E_FRAME && frame_validate(s->f, NULL) == FRAME_E_ANISO) {
@@ -572,7 +597,7 @@ static int next_replay(view_source *s, core_nodeset *scene, view_frame_info *inf
             reject(s, FRAME_E_PARAM, s->desc, k);
         else
             view_warn(&s->err_rl, "%s: frame %llu: %s", s->cfg->replay, (unsigned long long)k,
-                      dump_reader_error(s->dr));
+                      s->fx.err);
         if (s->ended)
             return VIEW_NEXT_END;
     }
