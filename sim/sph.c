@@ -186,8 +186,8 @@ void sph_params_default(sph_params *p, float spacing, sph_model model)
         p->restitution = 0.0f;
         p->friction = 0.0f;
         p->skin = 0.15f * p->h;
-        /* kick-drift-kick at 0.3 h / (c + v): the step docs/simulator-issue22.md ("Time integration")
-         * measured on the dam break and the rest tank against Euler at 0.15 */
+        /* kick-drift-kick at 0.3 h / (c + v): the step docs/simulator-issue22.md ("Time
+         * integration") measured on the dam break and the rest tank against Euler at 0.15 */
         p->integrator = SPH_INTEGRATOR_KDK;
         p->cfl_sound = 0.3f;
         p->surface_threshold = 0.25f / p->h;

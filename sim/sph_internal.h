@@ -31,7 +31,7 @@ typedef struct sph_world_priv {
     sph_step_ctx ctx;
     uint32_t *bstart, *bidx; /* boundary particle b's fluid neighbours: bidx[bstart[b]..) */
     size_t bcap;
-    uint32_t *nmid; /* n: the first entry of fluid i's list past i (the lists are sorted) */
+    uint32_t *nmid;   /* n: the first entry of fluid i's list past i (the lists are sorted) */
     uint8_t *guarded; /* n: 1 once the guard has moved fluid particle i */
     int accel_valid;  /* KDK: w->a holds the forces of the current state */
 } sph_world_priv;
