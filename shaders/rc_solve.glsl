@@ -667,16 +667,27 @@ float taylor_reach(float g0, float g1, float m)
 // on the window, mono, further: g stays >= 0 back to where the lower Taylor bound reaches
 // 0). A point with g < 0 moves a past it (as far as the upper Taylor bound stays < 0) when
 // [a, p] is proven too: p is a, or the bound backwards from p reaches a, or mono.
-void taylor_point(float p, float gp, float dp, float mlo, float mhi, bool mono, float hi,
-                  inout float a, inout float b, inout bool bracket)
+void taylor_point(float p, float gp, float dp, float mlo, float mhi, bool mono, float lo,
+                  float hi, inout float a, inout float b, inout bool bracket)
 {
     if (gp >= 0.0) {
         if (p >= a) {
             b = min(b, mono ? max(p - taylor_reach(-gp, dp, -mlo), a) : p);
             bracket = true;
+            // with g' > 0, g < 0 before where the upper bound backwards reaches 0
+            float h = taylor_reach(-gp, dp, -mhi);
+            if (mono && p - h >= lo)
+                a = max(a, min(p - h, b));
         }
-    } else if (p <= a || mono || a > p - taylor_reach(gp, -dp, mhi)) {
-        a = max(a, min(p + taylor_reach(gp, dp, mhi), min(hi, b)));
+    } else {
+        if (p <= a || mono || a > p - taylor_reach(gp, -dp, mhi))
+            a = max(a, min(p + taylor_reach(gp, dp, mhi), min(hi, b)));
+        // g >= 0 where the lower bound forwards reaches 0: a crossing at or before it
+        float h = taylor_reach(gp, dp, mlo);
+        if (p + h <= hi && p + h >= a) {
+            b = min(b, p + h);
+            bracket = true;
+        }
     }
 }
 
@@ -714,8 +725,8 @@ float solve_safe(float u0, float len, float R, bool clipped, int inner)
         float dmin_x = min(dx + min(mlo, 0.0) * (hi - x), dx - max(mhi, 0.0) * (x - lo));
         float dmin = max(dmin_p, dmin_x);
         bool mono = dmin > 0.0;
-        taylor_point(p, gp, dp, mlo, mhi, mono, hi, a, b, bracket);
-        taylor_point(x, gx, dx, mlo, mhi, mono, hi, a, b, bracket);
+        taylor_point(p, gp, dp, mlo, mhi, mono, lo, hi, a, b, bracket);
+        taylor_point(x, gx, dx, mlo, mhi, mono, lo, hi, a, b, bracket);
         if (!bracket) {
             float w;
             if (a >= b) {
@@ -746,7 +757,7 @@ float solve_safe(float u0, float len, float R, bool clipped, int inner)
             float est = pn - sn, del = max(0.3 * tol, err);
             est = est > a && est < b ? est : 0.5 * (a + b);
             p = max(est - del, a);
-            x = min(est + del, b);
+            x = est;
         } else {
             float xn = p - gp / dp; // Newton from the first point (a or left of it)
             p = a;
