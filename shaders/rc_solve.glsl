@@ -37,6 +37,8 @@
 #endif
 layout(std430, binding = 1) readonly buffer rc_range_buf { uvec2 ranges[]; };
 layout(std430, binding = 2) readonly buffer rc_index_buf { uint indices[]; };
+// the same words four to an element, for the gather's aligned loads (rc_gather.glsl)
+layout(std430, binding = 2) readonly buffer rc_index4_buf { uvec4 indices4[]; };
 layout(std430, binding = 4) buffer rc_count_buf { uint counters[]; };
 layout(r32ui, binding = 0) uniform coherent uimage2D u_resolved;
 layout(binding = 1) uniform sampler3D u_ambient;
@@ -72,62 +74,79 @@ uniform int u_eye_outside;     // field(eye) < T, decided on the CPU in double
 
 // Compacted terms of this ray: (c, alpha, 1/R^2, s), one vec4 so that one dynamic index
 // fetches a term.
-vec4 terms[RC_MAXT];
+vec4 terms[RC_MAXT + 1]; // + 1: the gather's spare slot (rc_gather.glsl, gather_put)
 int nterm;
 bool overflow;
 int n_over; // terms_gather: the kept terms that did not fit (counted once overflowed)
-// The node of each compacted term, in two banks of RC_MAXT: terms_gather writes the bank at
+// The node of each compacted term, in two banks of RC_MAXT + 1: terms_gather writes the bank at
 // term_bank; terms_keep() freezes that bank for shade() (kept_base, kept_n) and points the
 // next gathers at the other, so a walk that solves more segments after its hit keeps the
 // hit's nodes without copying them. kept_n < 0: shade() sums over the whole list.
-uint term_node[2 * RC_MAXT];
+uint term_node[2 * RC_MAXT + 2];
 int term_bank, kept_base, kept_n;
 uint list_off, list_cnt;
 vec3 ray_o, ray_d; // ray_o is the point at t_ref
 float T;
 
-void term_geometry(uint j, out float c, out float alpha, out float ir2, out float s)
+// A term as the passes read it: its quadratic in the units of its own strength. With
+// rs = sqrt(s), Q = rs q = rs alpha - rs ir2 (u - c)^2 and K = s q^2 = Q^2, so the term
+// (c, rs alpha, rs ir2) with strength 1 is the same kernel, and no pass reads s (term_get
+// gives 1). The peak of the bounded field's g'' share (taylor_pass), q* = (96 alpha +
+// sqrt(9216 alpha^2 + 8064 T / s)) / 336, is rs q* in these units: (96 a + sqrt(9216 a^2 +
+// 8064 T)) / 336 with a = rs alpha, computed here once per kept term instead of once per
+// term and pass (docs/raycast.md, "Each term's quadratic, once"). terms_gather and
+// term_geometry both come here, so a term from the arrays and one from the list are the
+// same floats.
+vec4 term_pack(float c, float alpha, float ir2, float s)
+{
+    float rs = sqrt(s);
+    float a = rs * alpha;
+#if RC_CLASSIC
+    float qs = 0.0;
+#else
+    float qs = (96.0 * a + sqrt(9216.0 * a * a + 8064.0 * T)) / 336.0;
+#endif
+    return vec4(c, a, rs * ir2, qs);
+}
+
+vec4 term_geometry(uint j)
 {
     vec4 pr = nodes[j].pr;
 #if RC_ANISO
     // the same quadratic from G: alpha = 1 - umin, ir2 = |G d|^2 (field.glsl, fs_aniso_ray);
     // the strength is g1.w, the same float as sa.x, where terms_gather reads it too
-    float umin;
+    float c, umin, ia;
     vec4 g1 = NODE_G1(j);
-    fs_aniso_ray(NODE_G0(j), g1, pr.xyz - ray_o, ray_d, c, umin, ir2);
-    alpha = 1.0 - umin;
-    s = g1.w;
+    fs_aniso_ray(NODE_G0(j), g1, pr.xyz - ray_o, ray_d, c, umin, ia);
+    return term_pack(c, 1.0 - umin, ia, g1.w);
 #else
     vec3 op = pr.xyz - ray_o;
-    c = dot(op, ray_d);
+    float c = dot(op, ray_d);
     vec3 perp = op - c * ray_d;
-    ir2 = 1.0 / (pr.w * pr.w);
-    alpha = 1.0 - dot(perp, perp) * ir2;
-    s = nodes[j].sa.x;
+    float ir2 = 1.0 / (pr.w * pr.w);
+    return term_pack(c, 1.0 - dot(perp, perp) * ir2, ir2, nodes[j].sa.x);
 #endif
 }
 
-// Term k of the ray, from the compacted arrays or (when they overflowed) straight from
-// the list; alpha <= 0 means the ray misses that support.
-void term_get(int k, out float c, out float alpha, out float ir2, out float s)
+// Term k of the ray in term_pack's units (s = 1), from the compacted arrays or (when they
+// overflowed) straight from the list; alpha <= 0 means the ray misses that support; qs is
+// the peak of the bounded g'' share.
+void term_get(int k, out float c, out float alpha, out float ir2, out float s, out float qs)
 {
 #if !RC_SPLIT
     vec4 t = terms[k]; // no overflow (RC_SPLIT 0): always the compacted arrays
+#else
+    vec4 t;
+    if (!overflow)
+        t = terms[k];
+    else
+        t = term_geometry(indices[list_off + uint(k)]);
+#endif
     c = t.x;
     alpha = t.y;
     ir2 = t.z;
-    s = t.w;
-#else
-    if (!overflow) {
-        vec4 t = terms[k];
-        c = t.x;
-        alpha = t.y;
-        ir2 = t.z;
-        s = t.w;
-    } else {
-        term_geometry(indices[list_off + uint(k)], c, alpha, ir2, s);
-    }
-#endif
+    s = 1.0;
+    qs = t.w;
 }
 
 // shade() sums over the whole list (the state before any terms_keep).
@@ -150,7 +169,7 @@ void terms_keep()
 #else
     kept_base = term_bank;
     kept_n = overflow ? -1 : nterm;
-    term_bank = RC_MAXT - term_bank;
+    term_bank = RC_MAXT + 1 - term_bank;
 #endif
 }
 
@@ -187,8 +206,8 @@ vec2 ambient_at(float u)
 // One term of sums's loop (TERMS_EACH).
 void sums_term(int k, float u, inout float B, inout float A, inout float dB, inout float dA)
 {
-    float c, alpha, ir2, s;
-    term_get(k, c, alpha, ir2, s);
+    float c, alpha, ir2, s, qs;
+    term_get(k, c, alpha, ir2, s, qs);
     float w = u - c;
     float q = alpha - w * w * ir2;
     if (q > 0.0) {
@@ -295,8 +314,8 @@ float f_at(float u, out float df)
 // largest at the clamped vertex, smallest at the farther end (g_upper, g_lower).
 void term_k_range(int k, float ua, float ub, out float kmin, out float kmax)
 {
-    float c, alpha, ir2, s;
-    term_get(k, c, alpha, ir2, s);
+    float c, alpha, ir2, s, qs;
+    term_get(k, c, alpha, ir2, s, qs);
     float wn = clamp(c, ua, ub) - c;
     float wf = max(abs(ua - c), abs(ub - c));
     float qmax = max(alpha - wn * wn * ir2, 0.0);
@@ -396,8 +415,8 @@ float g_lower(float ua, float ub)
 // One term of g_leaf's loop (TERMS_EACH).
 void leaf_term(int k, float ua, float ub, inout float B, inout float A, inout vec2 d)
 {
-    float c, alpha, ir2, s;
-    term_get(k, c, alpha, ir2, s);
+    float c, alpha, ir2, s, qs;
+    term_get(k, c, alpha, ir2, s, qs);
     float wa = ua - c, wb = ub - c;
     float wn = clamp(c, ua, ub) - c;
     float wf = max(abs(wa), abs(wb));
@@ -608,8 +627,8 @@ void taylor_pass(float p, float x, float lo, float hi, out float gp, out float d
     mlo = 0.0;
     mhi = 0.0;
     for (int k = 0; k < nterm; k++) {
-        float c, alpha, ir2, s;
-        term_get(k, c, alpha, ir2, s);
+        float c, alpha, ir2, s, qs;
+        term_get(k, c, alpha, ir2, s, qs);
         float wp = p - c, wx = x - c;
         term_sums_add(alpha - wp * wp * ir2, wp, ir2, s, sp);
         term_sums_add(alpha - wx * wx * ir2, wx, ir2, s, sx);
@@ -623,7 +642,6 @@ void taylor_pass(float p, float x, float lo, float hi, out float gp, out float d
             float hi_t = s * ir2 * (8.0 * alpha - 12.0 * q0);
 #else
             float ss = s * s, ts = T * s;
-            float qs = (96.0 * alpha + sqrt(9216.0 * alpha * alpha + 8064.0 * T / s)) / 336.0;
             float lo_t = min(term_g2_bounded(q0, alpha, ir2, ss, ts),
                              term_g2_bounded(q1, alpha, ir2, ss, ts));
             float hi_t = term_g2_bounded(clamp(qs, q0, q1), alpha, ir2, ss, ts);
