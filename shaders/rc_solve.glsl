@@ -72,8 +72,8 @@ uniform vec3 u_amb_res;           // voxels per axis
 uniform int u_early_out;
 uniform int u_eye_outside;     // field(eye) < T, decided on the CPU in double
 
-// Compacted terms of this ray: (c, alpha, 1/R^2, s), one vec4 so that one dynamic index
-// fetches a term.
+// Compacted terms of this ray in term_pack's units: (c, sqrt(s) alpha, sqrt(s) / R^2, the
+// peak q*), one vec4 so that one dynamic index fetches a term.
 vec4 terms[RC_MAXT + 1]; // + 1: the gather's spare slot (rc_gather.glsl, gather_put)
 int nterm;
 bool overflow;
