@@ -79,6 +79,25 @@ enum {
     SPH_WALL_NO_AV = 8,      /* no artificial viscosity against walls (free slip) */
 };
 
+/* Wall rules from a comma-separated list of pair-clamp, one-sided, pb-clamp, free-slip (the
+ * bits above, in that order), "default" (sph_params_default's) and "textbook" (none: Adami's
+ * walls as published), OR-ed together; 0, or -EINVAL with the first unknown or empty item
+ * copied into bad (badlen bytes, may be 0). */
+int sph_wall_rules_parse(const char *list, int *rules, char *bad, size_t badlen);
+
+/* The rules as that list would name them ("textbook" for none) into out; returns out. */
+const char *sph_wall_rules_format(int rules, char *out, size_t len);
+
+/* The WCSPH model's opt-in pressure gradients (wcsph_pgrad.c), a bit mask; 0 = the
+ * symmetric form of wcsph.c. */
+enum {
+    SPH_PGRAD_DIFF = 1, /* -sum m_j (p_j - p_i) / (rho_i rho_j) grad W: zeroth-order consistent */
+    SPH_PGRAD_KGC = 2,  /* Bonet & Lok's (1999) corrected kernel gradient L_i grad W_ij */
+};
+/* sph_world.kgc's floats per fluid particle: L_i (xx yy zz xy xz yz), then 1 where i is in
+ * the bulk (div r >= 2.75, where the options act), else 0. */
+enum { SPH_PGRAD_STRIDE = 7 };
+
 typedef struct sph_box {
     float min[3], max[3];
 } sph_box;
@@ -131,6 +150,7 @@ typedef struct sph_params {
     float shift;     /* particle shifting coefficient A (Skillen et al. 2013, as DualSPHysics):
                         dx = -A h |v| dt grad C away from the free surface; 0 = off */
     int wall_layers; /* boundary particle layers; 0 = sph_wall_layers_needed (boundary.c) */
+    int pgrad;       /* SPH_PGRAD_* bits; 0 = the symmetric form (the default) */
 } sph_params;
 
 /* Defaults for spacing s and a model. Both: water (rho0 1000, Tait gamma 7), ideal EOS,
@@ -229,6 +249,7 @@ typedef struct sph_world {
     float *rho, *p;          /* n + nb each */
     float *drho;             /* n: the density's rate (WCSPH) */
     float *shift_gc;         /* 4 n: grad C and div r of the last continuity pass (shifting) */
+    float *kgc;              /* SPH_PGRAD_STRIDE n once params.pgrad is used (else NULL) */
     float *p_rho2, *inv_rho; /* n + nb: p / rho^2 and 1 / rho, kept with rho (WCSPH) */
     float mass_b;            /* a boundary particle's mass */
     uint64_t guard_hits;     /* WCSPH: times the position clamp had to act (a last resort) */
