@@ -129,6 +129,8 @@ blobcast_test(test_view_ring SOURCES test_view_ring.c LIBS blobcast_view_image b
   TIMEOUT 120)
 # What the viewer's window allows itself (key M's sums), no GL.
 blobcast_test(test_view_live SOURCES test_view_live.c LIBS blobcast_view TIMEOUT 30)
+# A replay's next frame read on the prefetcher's thread: the frame asked for, whole, or refused.
+blobcast_test(test_view_prefetch SOURCES test_view_prefetch.c LIBS blobcast_view TIMEOUT 60)
 blobcast_test(test_view_stop SOURCES test_view_stop.c LIBS blobcast_common TIMEOUT 120)
 # SIGKILL mid-write leaves every image at its own name whole (written under a temporary name).
 blobcast_test(test_view_kill SOURCES test_view_kill.c LIBS blobcast_view_image blobcast_common TIMEOUT 180)

@@ -1,0 +1,176 @@
+/* test_view_prefetch.c: a replay's next frame read on the prefetcher's thread
+ * (render/view/view_prefetch.c) is the frame asked for, whole, and a bad one is refused.
+ *
+ * A dump of 8 frames, frame k with seq 100 + k and k + 2 nodes whose first lies at x = k,
+ * frame 5's payload made invalid in the file (its CRC recomputed, so only frame_decode can
+ * catch it). Taken in order with the next frame requested in between (as view_source does),
+ * every frame must be frame k, its node set built from it (the count and the first node),
+ * and frame 5 refused with DUMP_E_FRAME and the reader's message. A take of another frame
+ * than the one requested, a changed key (the node set built again on the caller) and a
+ * buffer the caller still holds (never written by the worker) are checked too, and a
+ * destroy with a job in flight (ASan: nothing leaks). No GL.
+ */
+#include "check.h"
+#include "dump.h"
+#include "view.h"
+#include "view_prefetch.h"
+
+#include <string.h>
+#include <unistd.h>
+#include <zlib.h>
+
+enum { NF = 8, BAD = 5 };
+
+static const float BAD_MARKER = 4321.5f;
+
+static void write_dump(const char *path)
+{
+    dump_meta meta;
+    memset(&meta, 0, sizeof meta);
+    meta.frame_version = FRAME_VERSION;
+    dump_writer *w = NULL;
+    CHECK(dump_writer_open(&w, path, &meta) == 0, "dump_writer_open %s", path);
+    if (!w)
+        exit(1);
+    frame *f = frame_create(16);
+    for (int k = 0; k < NF; k++) {
+        uint32_t n = (uint32_t)k + 2;
+        f->hdr.seq = 100 + (uint64_t)k;
+        f->hdr.time = 0.02 * k;
+        f->hdr.node_count = n;
+        f->hdr.threshold = 0.5f;
+        f->hdr.radius = 1.0f;
+        f->hdr.strength = 1.0f;
+        for (uint32_t i = 0; i < n; i++)
+            f->nodes[i] = (frame_node){(float)k + 0.25f * (float)i, 0, 0, 1};
+        if (k == BAD)
+            f->nodes[1].y = BAD_MARKER;
+        frame_compute_bounds(f);
+        CHECK(dump_writer_append_frame(w, f) == 0, "append frame %d", k);
+    }
+    frame_destroy(f);
+    CHECK(dump_writer_close(w) == 0, "dump_writer_close");
+    /* the marker becomes a NaN, the record's CRC recomputed */
+    FILE *fp = fopen(path, "rb");
+    fseek(fp, 0, SEEK_END);
+    size_t len = (size_t)ftell(fp), at = 0, fr = 0;
+    rewind(fp);
+    unsigned char *b = malloc(len);
+    CHECK(fread(b, 1, len, fp) == len, "reading %s back", path);
+    fclose(fp);
+    for (size_t i = 0; i + 4 <= len; i++)
+        if (memcmp(b + i, &BAD_MARKER, 4) == 0)
+            at = i;
+    for (size_t i = at; at && i > 9; i--)
+        if (memcmp(b + i, "BCFR", 4) == 0) {
+            fr = i;
+            break;
+        }
+    CHECK(at && fr, "the marker frame is not in the dump (at %zu, frame %zu)", at, fr);
+    if (at && fr) {
+        uint64_t plen;
+        float nan_f = NAN;
+        memcpy(&plen, b + fr - 8, 8);
+        memcpy(b + at, &nan_f, 4);
+        uint32_t crc =
+            (uint32_t)crc32(crc32(0L, Z_NULL, 0), (const Bytef *)b + fr - 9, (uInt)(9 + plen));
+        memcpy(b + fr + plen, &crc, 4);
+        fp = fopen(path, "wb");
+        fwrite(b, 1, len, fp);
+        fclose(fp);
+    }
+    free(b);
+}
+
+/* out must be frame k, decoded, with its node set built (unless the key changed: built). */
+static void expect_frame(const view_fetch *out, uint64_t k, int built, const char *what)
+{
+    if (k == BAD) {
+        CHECK(out->rc == DUMP_E_FRAME && out->nodes_rc == VIEW_FETCH_NOT_DONE && out->err[0],
+              "%s: frame %d: expected it refused (rc %d, nodes not built, a message), got rc %d, "
+              "nodes %d, '%s'",
+              what, BAD, DUMP_E_FRAME, out->rc, out->nodes_rc, out->err);
+        return;
+    }
+    CHECK(out->rc == 0 && out->f->hdr.seq == 100 + k && out->f->hdr.node_count == k + 2,
+          "%s: expected frame %llu (seq %llu, %llu nodes), got rc %d, seq %llu, %u nodes", what,
+          (unsigned long long)k, (unsigned long long)(100 + k), (unsigned long long)(k + 2),
+          out->rc, (unsigned long long)out->f->hdr.seq, out->f->hdr.node_count);
+    if (built)
+        CHECK(out->nodes_rc == 0 && out->check->count == k + 2 &&
+                  out->check->nodes[0].x == (float)k && out->lists == 0,
+              "%s: frame %llu: expected its node set (%llu nodes, the first at x = %llu, lists "
+              "fit), got rc %d, %u nodes, x = %g, lists %d",
+              what, (unsigned long long)k, (unsigned long long)(k + 2), (unsigned long long)k,
+              out->nodes_rc, out->check->count, out->check->count ? out->check->nodes[0].x : -1.0,
+              out->lists);
+    else
+        CHECK(out->nodes_rc == VIEW_FETCH_NOT_DONE,
+              "%s: frame %llu: the key changed, expected the node set left to the caller, got "
+              "%d",
+              what, (unsigned long long)k, out->nodes_rc);
+}
+
+int main(void)
+{
+    char dir[] = "/tmp/bc_prefetch_XXXXXX", path[300];
+    if (!mkdtemp(dir))
+        return 1;
+    snprintf(path, sizeof path, "%s/eight.bcd", dir);
+    write_dump(path);
+
+    view_config cfg;
+    char *argv[] = {"blobcast-view", "--replay", path, NULL};
+    CHECK(view_args_parse(&cfg, 3, argv) == 0, "view_args_parse");
+    dump_reader *dr = NULL;
+    CHECK(dump_reader_open(&dr, path) == 0 && dump_reader_count(dr) == NF,
+          "dump_reader_open: expected %d frames", NF);
+    if (!dr)
+        return test_finish("test_view_prefetch");
+    view_prefetch *p = view_prefetch_create(dr, &cfg);
+    view_fetch_key key = {.field = cfg.field, .surface = VIEW_SURFACE_ISO};
+    view_fetch out = {.f = frame_create(1), .check = core_nodeset_create()};
+
+    /* in order, the next requested while this one is "drawn", twice round (a loop) */
+    view_prefetch_take(p, 0, &key, &out);
+    expect_frame(&out, 0, 1, "first, read on the caller");
+    for (uint64_t i = 1; i < 2 * NF; i++) {
+        uint64_t k = i % NF;
+        view_prefetch_request(p, k, &key);
+        if (i % 3 == 0)
+            usleep(2000); /* sometimes the worker is done, sometimes not */
+        view_prefetch_take(p, k, &key, &out);
+        expect_frame(&out, k, 1, "in order");
+    }
+    /* a take of another frame than the one requested (a step, a seek) */
+    view_prefetch_request(p, 3, &key);
+    view_prefetch_take(p, 6, &key, &out);
+    expect_frame(&out, 6, 1, "requested 3, took 6");
+    view_prefetch_request(p, BAD, &key);
+    view_prefetch_take(p, 2, &key, &out);
+    expect_frame(&out, 2, 1, "requested the bad frame, took 2");
+    /* the key changed between request and take: the frame kept, the node set not */
+    view_fetch_key other = key;
+    other.surface = VIEW_SURFACE_ANISO;
+    view_prefetch_request(p, 4, &key);
+    view_prefetch_take(p, 4, &other, &out);
+    expect_frame(&out, 4, 0, "key changed");
+    /* what the caller holds is its own while the worker reads the next */
+    view_prefetch_take(p, 1, &key, &out);
+    view_fetch out2 = {.f = frame_create(1), .check = core_nodeset_create()};
+    view_prefetch_request(p, 7, &key);
+    view_prefetch_take(p, 7, &key, &out2);
+    expect_frame(&out2, 7, 1, "the next, into other buffers");
+    expect_frame(&out, 1, 1, "the caller's frame after the next was read");
+    /* a job in flight at destroy: joined */
+    view_prefetch_request(p, 3, &key);
+    view_prefetch_destroy(p);
+    dump_reader_destroy(dr);
+    frame_destroy(out.f);
+    core_nodeset_destroy(out.check);
+    frame_destroy(out2.f);
+    core_nodeset_destroy(out2.check);
+    unlink(path);
+    rmdir(dir);
+    return test_finish("test_view_prefetch");
+}
