@@ -24,11 +24,17 @@
 
 #include "xalloc.h"
 
+#include <errno.h>
 #include <pthread.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
+#define VIEW_PREFETCH_NICE 10
 
 enum { PF_IDLE, PF_BUSY, PF_DONE };
 
@@ -70,6 +76,13 @@ static void fetch_run(dump_reader *dr, const view_config *cfg, uint64_t k, view_
 static void *worker(void *arg)
 {
     view_prefetch *p = arg;
+    /* below the frame's own threads (the main thread, llvmpipe's): on two busy cores the
+     * read ahead takes the time they leave, and never lengthens the frame being drawn
+     * (Linux: a nice value per thread; where it fails the worker runs as the others) */
+    errno = 0;
+    int nice_now = getpriority(PRIO_PROCESS, 0);
+    if (errno == 0)
+        setpriority(PRIO_PROCESS, (id_t)syscall(SYS_gettid), nice_now + VIEW_PREFETCH_NICE);
     pthread_mutex_lock(&p->mu);
     for (;;) {
         while (!p->quit && p->state != PF_BUSY)
