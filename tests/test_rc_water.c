@@ -322,12 +322,15 @@ static void check_big(rc_renderer *r, const core_nodeset *s, int w, int h, const
                    (unsigned long long)st.exit_covered);
         free(normal), free(mask);
     }
-    long n = 0, bad = 0, colour_bad = 0;
+    long n = 0, bad = 0, colour_bad = 0, unset = 0;
     double emax = 0.0, cmax = 0.0, R = s->nodes[0].r;
     for (size_t px = 0; px < np; px++) {
         if (!(depth[1][px] > 0.0f) || !(ex[1][px] > depth[1][px]))
             continue;
         n++;
+        /* every pixel of a tile is a sample, an interpolation of samples beyond its hit or
+         * walked: none may be left without an exit where the exact walk finds one */
+        unset += !(ex[0][px] > depth[0][px]);
         double L = (double)ex[0][px] - depth[0][px], Le = (double)ex[1][px] - depth[1][px];
         double e = fabs(L - Le), cs = colour_steps(sigma, L, Le);
         emax = fmax(emax, e);
@@ -340,6 +343,8 @@ static void check_big(rc_renderer *r, const core_nodeset *s, int w, int h, const
            name, n, emax / R, bad, n ? 100.0 * bad / n : 0.0, colour_bad,
            n ? 100.0 * colour_bad / n : 0.0, cmax);
     CHECK(n > 1000, "%s: %ld covered pixels", name, n);
+    CHECK(unset == 0, "%s: coarse exit not beyond the hit at %ld of %ld pixels where the exact "
+          "exit is (expected none)", name, unset, n);
     CHECK(bad * 100.0 <= WATER_BAD_PCT_10K * n,
           "%s: coarse thickness beyond tau(L) of the exact at %ld of %ld pixels (%.3f %%, allowed "
           "%g %%)",
