@@ -170,47 +170,6 @@ bool tile_px(uint tile, uint col, uint row, out ivec2 px)
     return x < w && y < h;
 }
 
-// Where the samples lie along a tile's row (column): RC_TILES / 2 of them, two pixels apart
-// from either edge of the tile, so that the first and the last pixel are samples and every
-// other pixel lies between two samples of its own tile (on 8 x 8 tiles 0, 2, 5 and 7; the
-// gap in the middle is three pixels). Samples at the odd pixels instead left the tile's first
-// row and column to an extrapolation, three times the error of the interpolation between
-// samples, and refined there about as many pixels as in the rest of the tile.
-uint sample_pos(uint i)
-{
-    const uint NS = uint(RC_TILES / 2);
-    return i < NS / 2u ? 2u * i : uint(RC_TILES) - 1u - 2u * (NS - 1u - i);
-}
-// The pixel between samples that sample i fills (next to it, towards the tile's middle).
-uint between_pos(uint i)
-{
-    return i < uint(RC_TILES / 4) ? sample_pos(i) + 1u : sample_pos(i) - 1u;
-}
-// The lower of the two samples around between_pos(i).
-uint between_lo(uint i)
-{
-    return i < uint(RC_TILES / 4) ? i : i - 1u;
-}
-// The weight of sample i0 + 1 at pixel x between samples i0 and i0 + 1.
-float between_w(uint i0, uint x)
-{
-    return float(x - sample_pos(i0)) / float(sample_pos(i0 + 1u) - sample_pos(i0));
-}
-// (x - x0)(x1 - x) for pixel x between samples i0 and i0 + 1: the linear interpolation's
-// error is |s''| / 2 times that, and |s''| / 2 = |f[a, b, c]| (divided2) in a quadratic model.
-float between_span(uint i0, uint x)
-{
-    return float(x - sample_pos(i0)) * float(sample_pos(i0 + 1u) - x);
-}
-// The second divided difference f[a, b, c] of samples ia, ia + 1, ia + 2 of a row (column)
-// with values fa, fb, fc.
-float divided2(float fa, float fb, float fc, uint ia)
-{
-    float xa = float(sample_pos(ia)), xb = float(sample_pos(ia + 1u)),
-          xc = float(sample_pos(ia + 2u));
-    return ((fc - fb) / (xc - xb) - (fb - fa) / (xb - xa)) / (xc - xa);
-}
-
 void main()
 {
     uint tile = tile_list[u_pix_base + gl_WorkGroupID.x];
@@ -224,7 +183,7 @@ void main()
         s_nref = 0u;
     // the sample: the block's pixel at the odd column and row
     ivec2 px;
-    bool in_image = tile_px(tile, sample_pos(me.x), sample_pos(me.y), px);
+    bool in_image = tile_px(tile, 2u * me.x + 1u, 2u * me.y + 1u, px);
     float hit = in_image ? imageLoad(u_hit_t, px).r : 0.0;
     // no hit, no walk: the compositing reads no exit there, and a pixel beside it whose
     // interpolation would use this sample is refined (hits below); a sample used only in
@@ -237,10 +196,7 @@ void main()
     uint nref = 0u, ncov = 0u;
     for (uint k = 0u; k < 4u; k++) {
         ivec2 q;
-        // bit 0 of k: this sample's column, else the column between samples it owns;
-        // bit 1 the same for the row (k == 3 is the sample itself)
-        uint col = (k & 1u) != 0u ? sample_pos(me.x) : between_pos(me.x);
-        uint row = (k >> 1) != 0u ? sample_pos(me.y) : between_pos(me.y);
+        uint col = 2u * me.x + (k & 1u), row = 2u * me.y + (k >> 1);
         if (!tile_px(tile, col, row, q))
             continue;
         float th = imageLoad(u_hit_t, q).r;
@@ -252,57 +208,43 @@ void main()
                 imageStore(u_out_t, q, vec4(ex));
             continue;
         }
-        // the samples around pixel k, per axis (i0, i1 = i0 + 1, w): value
-        // (1 - w) s[i0] + w s[i1]; every pixel lies between two samples of its tile
+        // the samples around pixel k, per axis (i0, i1, w): value (1 - w) s[i0] + w s[i1].
+        // An odd column is its sample's (w = 0); an even one lies halfway between the
+        // samples either side, or at the tile's first column 1.5 s[0] - 0.5 s[1] (linear,
+        // from inside the tile: the next tile's samples are not here).
         uvec2 i0 = me, i1 = me;
         vec2 w = vec2(0.0);
-        float est = 0.0;
-        const uint NS = uint(RC_TILES / 2);
         if ((k & 1u) == 0u) {
-            i0.x = between_lo(me.x);
-            i1.x = i0.x + 1u;
-            w.x = between_w(i0.x, col);
+            i0.x = me.x == 0u ? 0u : me.x - 1u;
+            i1.x = me.x == 0u ? 1u : me.x;
+            w.x = me.x == 0u ? -0.5 : 0.5;
         }
         if ((k >> 1) == 0u) {
-            i0.y = between_lo(me.y);
-            i1.y = i0.y + 1u;
-            w.y = between_w(i0.y, row);
-        }
-        if ((k & 1u) == 0u) {
-            // the interpolation's error, second order: |f[a,b,c]| (x - x0)(x1 - x), f the
-            // divided difference of three samples through the two used (both such triples
-            // where there are two), in both rows used
-            float d = 0.0;
-            if (i0.x > 0u)
-                d = max(abs(divided2(s_exit[i0.y][i0.x - 1u], s_exit[i0.y][i0.x],
-                                     s_exit[i0.y][i1.x], i0.x - 1u)),
-                        abs(divided2(s_exit[i1.y][i0.x - 1u], s_exit[i1.y][i0.x],
-                                     s_exit[i1.y][i1.x], i0.x - 1u)));
-            if (i1.x + 1u < NS)
-                d = max(d, max(abs(divided2(s_exit[i0.y][i0.x], s_exit[i0.y][i1.x],
-                                            s_exit[i0.y][i1.x + 1u], i0.x)),
-                               abs(divided2(s_exit[i1.y][i0.x], s_exit[i1.y][i1.x],
-                                            s_exit[i1.y][i1.x + 1u], i0.x))));
-            est += d * between_span(i0.x, col);
-        }
-        if ((k >> 1) == 0u) {
-            float d = 0.0;
-            if (i0.y > 0u)
-                d = max(abs(divided2(s_exit[i0.y - 1u][i0.x], s_exit[i0.y][i0.x],
-                                     s_exit[i1.y][i0.x], i0.y - 1u)),
-                        abs(divided2(s_exit[i0.y - 1u][i1.x], s_exit[i0.y][i1.x],
-                                     s_exit[i1.y][i1.x], i0.y - 1u)));
-            if (i1.y + 1u < NS)
-                d = max(d, max(abs(divided2(s_exit[i0.y][i0.x], s_exit[i1.y][i0.x],
-                                            s_exit[i1.y + 1u][i0.x], i0.y)),
-                               abs(divided2(s_exit[i0.y][i1.x], s_exit[i1.y][i1.x],
-                                            s_exit[i1.y + 1u][i1.x], i0.y))));
-            est += d * between_span(i0.y, row);
+            i0.y = me.y == 0u ? 0u : me.y - 1u;
+            i1.y = me.y == 0u ? 1u : me.y;
+            w.y = me.y == 0u ? -0.5 : 0.5;
         }
         float a = s_exit[i0.y][i0.x], b = s_exit[i0.y][i1.x], c = s_exit[i1.y][i0.x],
               dd = s_exit[i1.y][i1.x];
         float lo = min(min(a, b), min(c, dd));
         float m = mix(mix(a, b, w.x), mix(c, dd, w.x), w.y);
+        // the interpolation's error, second order: |s'' h^2| / 8 between two samples
+        // (3/8 extrapolated at the tile's edge), s'' from the second differences of three
+        // samples in a row (column) through the two used, in both rows (columns) used
+        float est = 0.0;
+        const uint NS = uint(RC_TILES / 2);
+        if (i0.x != i1.x) {
+            uint xa = i1.x + 1u < NS ? i0.x : i0.x - 1u;
+            float d0 = s_exit[i0.y][xa] - 2.0 * s_exit[i0.y][xa + 1u] + s_exit[i0.y][xa + 2u];
+            float d1 = s_exit[i1.y][xa] - 2.0 * s_exit[i1.y][xa + 1u] + s_exit[i1.y][xa + 2u];
+            est += (w.x < 0.0 ? 0.375 : 0.125) * max(abs(d0), abs(d1));
+        }
+        if (i0.y != i1.y) {
+            uint ya = i1.y + 1u < NS ? i0.y : i0.y - 1u;
+            float d0 = s_exit[ya][i0.x] - 2.0 * s_exit[ya + 1u][i0.x] + s_exit[ya + 2u][i0.x];
+            float d1 = s_exit[ya][i1.x] - 2.0 * s_exit[ya + 1u][i1.x] + s_exit[ya + 2u][i1.x];
+            est += (w.y < 0.0 ? 0.375 : 0.125) * max(abs(d0), abs(d1));
+        }
         // the same interpolation of the samples' hits must give this pixel's own (exact)
         // hit: where the entry surface is not smooth across the block, neither need the
         // exit be
