@@ -9,6 +9,7 @@
 #include "aniso.h"
 #include "check.h"
 #include "frame.h"
+#include "jacobi_test_util.h"
 
 #include <errno.h>
 #include <math.h>
@@ -296,38 +297,6 @@ static void test_frame_checks(void)
     frame_destroy(f);
 }
 
-/* The eigenvalues of a symmetric 3x3 in double by cyclic Jacobi rotations (independent of
- * frame.c's closed form and of its shortcut), unordered. */
-static void jacobi3(const double in[6], double e[3])
-{
-    double a[3][3] = {{in[0], in[1], in[2]}, {in[1], in[3], in[4]}, {in[2], in[4], in[5]}};
-    for (int sweep = 0; sweep < 50; sweep++) {
-        double off = a[0][1] * a[0][1] + a[0][2] * a[0][2] + a[1][2] * a[1][2];
-        if (off < 1e-40 * (a[0][0] * a[0][0] + a[1][1] * a[1][1] + a[2][2] * a[2][2]))
-            break;
-        for (int p = 0; p < 2; p++)
-            for (int q = p + 1; q < 3; q++) {
-                if (a[p][q] == 0.0)
-                    continue;
-                double th = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
-                double t = (th >= 0 ? 1.0 : -1.0) / (fabs(th) + sqrt(th * th + 1.0));
-                double c = 1.0 / sqrt(t * t + 1.0), sn = t * c;
-                for (int k = 0; k < 3; k++) { /* columns p, q */
-                    double kp = a[k][p], kq = a[k][q];
-                    a[k][p] = c * kp - sn * kq;
-                    a[k][q] = sn * kp + c * kq;
-                }
-                for (int k = 0; k < 3; k++) { /* rows p, q */
-                    double pk = a[p][k], qk = a[q][k];
-                    a[p][k] = c * pk - sn * qk;
-                    a[q][k] = sn * pk + c * qk;
-                }
-            }
-    }
-    for (int k = 0; k < 3; k++)
-        e[k] = a[k][k];
-}
-
 /* frame_aniso_check's verdict against the eigenvalues (Jacobi, above) on random symmetric
  * matrices: rotated, with semi-axes (a, a, b), (a, b, b) and three random ones, conditions
  * 1 to 24 and a few indefinite or nearly singular. The check takes a shortcut for the
@@ -372,7 +341,8 @@ static void test_frame_check_verdicts(void)
             g[c] = (float)v;
             gd[c] = g[c]; /* the float matrix is the one checked */
         }
-        jacobi3(gd, e);
+        double a3[3][3] = {{gd[0], gd[1], gd[2]}, {gd[1], gd[3], gd[4]}, {gd[2], gd[4], gd[5]}};
+        jacobi3(a3, e, NULL);
         double lo = fmin(e[0], fmin(e[1], e[2])), hi = fmax(e[0], fmax(e[1], e[2]));
         double big = fmax(fabs(lo), fabs(hi));
         /* within 1e-5 of a limit either verdict may come from rounding */

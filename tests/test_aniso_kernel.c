@@ -15,50 +15,11 @@
 #include "aniso.h"
 #include "aniso_test_util.h"
 #include "check.h"
+#include "jacobi_test_util.h"
 
 #include <string.h>
 
 static const float R = 0.02f, S = 0.01f; /* support radius 2 spacings, as the simulator's */
-
-/* Cyclic Jacobi on a symmetric 3x3 a (overwritten): eigenvalues e, eigenvectors the columns
- * of v. */
-static void jacobi3(double a[3][3], double e[3], double v[3][3])
-{
-    for (int i = 0; i < 3; i++)
-        for (int j = 0; j < 3; j++)
-            v[i][j] = i == j;
-    for (int sweep = 0; sweep < 64; sweep++) {
-        double off = fabs(a[0][1]) + fabs(a[0][2]) + fabs(a[1][2]);
-        double diag = fabs(a[0][0]) + fabs(a[1][1]) + fabs(a[2][2]);
-        if (off <= 1e-15 * diag || off == 0.0)
-            break;
-        for (int p = 0; p < 2; p++)
-            for (int q = p + 1; q < 3; q++) {
-                if (a[p][q] == 0.0)
-                    continue;
-                double th = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
-                double t = (th >= 0 ? 1.0 : -1.0) / (fabs(th) + sqrt(th * th + 1.0));
-                double c = 1.0 / sqrt(t * t + 1.0), s = t * c;
-                for (int k = 0; k < 3; k++) {
-                    double akp = a[k][p], akq = a[k][q];
-                    a[k][p] = c * akp - s * akq;
-                    a[k][q] = s * akp + c * akq;
-                }
-                for (int k = 0; k < 3; k++) {
-                    double apk = a[p][k], aqk = a[q][k];
-                    a[p][k] = c * apk - s * aqk;
-                    a[q][k] = s * apk + c * aqk;
-                }
-                for (int k = 0; k < 3; k++) {
-                    double vkp = v[k][p], vkq = v[k][q];
-                    v[k][p] = c * vkp - s * vkq;
-                    v[k][q] = s * vkp + c * vkq;
-                }
-            }
-    }
-    for (int i = 0; i < 3; i++)
-        e[i] = a[i][i];
-}
 
 /* The reference kernel of covariance c (xx xy xz yy yz zz); returns 1 for degenerate. */
 static int ref_kernel(const aniso_params *p, double Rd, const double c[6], double g[6])
