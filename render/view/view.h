@@ -3,6 +3,7 @@
  *
  *   view_args.c    command line -> view_config
  *   view_source.c  frames from a ring, a dump or a node file, copied and validated
+ *   view_prefetch.c  a replay's next frame read ahead on a thread of its own
  *   view_orbit.c   the interactive camera (orbit, pan, zoom) and clip planes
  *   view_output.c  headless files: PNG, PFM, mask, stats CSV
  *   view_run.c     the render loop, window and headless

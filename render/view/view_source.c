@@ -13,6 +13,8 @@
  * Replay: frames by index from a dump reader (index footer or forward scan); a damaged
  * dump plays the frames before the damage, with a warning. In a window the replay is paced
  * by the frames' simulation times (clamped to 0..100 ms per frame), may pause and step.
+ * The next frame is read, decoded and made a node set on view_prefetch.c's thread while
+ * this one is drawn; what is printed and refused is decided here, as without it.
  */
 #include "view.h"
 #include "view_prefetch.h"
