@@ -10,13 +10,13 @@
  */
 #include "check.h"
 #include "dump.h"
+#include "dump_test_util.h"
 #include "glctx.h"
 #include "view_image.h"
 #include "view_test_util.h"
 
 #include <math.h>
 #include <stdint.h>
-#include <zlib.h>
 
 static char tmpdir[256];
 static char view[512];
@@ -279,40 +279,7 @@ static void test_replay(void)
     CHECK(dump_writer_close(w) == 0, "dump_writer_close failed");
     /* The writer validates frames, so the bad one is made in the file: the marker becomes a
      * NaN and the record's CRC is recomputed, so only frame validation can catch it. */
-    char *bytes = NULL;
-    size_t len = 0;
-    {
-        FILE *fp = fopen(dump, "rb");
-        fseek(fp, 0, SEEK_END);
-        len = (size_t)ftell(fp);
-        rewind(fp);
-        bytes = malloc(len);
-        CHECK(fread(bytes, 1, len, fp) == len, "reading %s back", dump);
-        fclose(fp);
-    }
-    float marker = 1234.5f, nan_f = NAN;
-    size_t at = 0, fr = 0;
-    for (size_t i = 0; i + 4 <= len; i++)
-        if (memcmp(bytes + i, &marker, 4) == 0)
-            at = i;
-    for (size_t i = at; at && i > 9; i--)
-        if (memcmp(bytes + i, "BCFR", 4) == 0) {
-            fr = i;
-            break;
-        }
-    CHECK(at && fr, "the marker frame is not in the dump (at %zu, frame %zu)", at, fr);
-    if (at && fr) {
-        uint64_t plen;
-        memcpy(&plen, bytes + fr - 8, 8);
-        memcpy(bytes + at, &nan_f, 4);
-        uint32_t crc =
-            (uint32_t)crc32(crc32(0L, Z_NULL, 0), (const Bytef *)bytes + fr - 9, (uInt)(9 + plen));
-        memcpy(bytes + fr + plen, &crc, 4);
-        FILE *fp = fopen(dump, "wb");
-        fwrite(bytes, 1, len, fp);
-        fclose(fp);
-    }
-    free(bytes);
+    CHECK(dt_dump_poison(dump, 1234.5f) == 0, "the marker frame is not in the dump %s", dump);
 
     struct {
         const char *args[6];

@@ -12,12 +12,12 @@
  */
 #include "check.h"
 #include "dump.h"
+#include "dump_test_util.h"
 #include "view.h"
 #include "view_prefetch.h"
 
 #include <string.h>
 #include <unistd.h>
-#include <zlib.h>
 
 enum { NF = 8, BAD = 5 };
 
@@ -51,35 +51,7 @@ static void write_dump(const char *path)
     frame_destroy(f);
     CHECK(dump_writer_close(w) == 0, "dump_writer_close");
     /* the marker becomes a NaN, the record's CRC recomputed */
-    FILE *fp = fopen(path, "rb");
-    fseek(fp, 0, SEEK_END);
-    size_t len = (size_t)ftell(fp), at = 0, fr = 0;
-    rewind(fp);
-    unsigned char *b = malloc(len);
-    CHECK(fread(b, 1, len, fp) == len, "reading %s back", path);
-    fclose(fp);
-    for (size_t i = 0; i + 4 <= len; i++)
-        if (memcmp(b + i, &BAD_MARKER, 4) == 0)
-            at = i;
-    for (size_t i = at; at && i > 9; i--)
-        if (memcmp(b + i, "BCFR", 4) == 0) {
-            fr = i;
-            break;
-        }
-    CHECK(at && fr, "the marker frame is not in the dump (at %zu, frame %zu)", at, fr);
-    if (at && fr) {
-        uint64_t plen;
-        float nan_f = NAN;
-        memcpy(&plen, b + fr - 8, 8);
-        memcpy(b + at, &nan_f, 4);
-        uint32_t crc =
-            (uint32_t)crc32(crc32(0L, Z_NULL, 0), (const Bytef *)b + fr - 9, (uInt)(9 + plen));
-        memcpy(b + fr + plen, &crc, 4);
-        fp = fopen(path, "wb");
-        fwrite(b, 1, len, fp);
-        fclose(fp);
-    }
-    free(b);
+    CHECK(dt_dump_poison(path, BAD_MARKER) == 0, "the marker frame is not in the dump %s", path);
 }
 
 /* out must be frame k, decoded, with its node set built (unless the key changed: built). */
