@@ -111,6 +111,10 @@ void apply_knobs(sph_world_def *def, void *ctx)
         def->params.alpha = k->alpha;
     if (k->alpha < 0.0f) /* the 2 k dam break's spacing: cbrt(0.25 * 0.5 * 0.25 / 2000) */
         def->params.alpha = -k->alpha * cbrtf(0.25f * 0.5f * 0.25f / 2000.0f) / def->params.spacing;
+    if (k->dissipation > 0)
+        def->params.dissipation = (sph_dissipation)(k->dissipation - 1);
+    if (k->riemann_eta > 0.0f)
+        def->params.riemann_eta = k->riemann_eta;
     if (k->integrator)
         def->params.integrator = k->integrator == 2 ? SPH_INTEGRATOR_KDK : SPH_INTEGRATOR_EULER;
     if (k->wall_rules > 0)
@@ -256,6 +260,9 @@ static void usage(FILE *f)
                "            --wall-rules BITS (sph.h SPH_WALL_*), --shift A, --uniform-start,\n"
                "            --smoothing H (the kernel's support h = H s, default 2.6),\n"
                "            --viscosity MU (laminar, Pa s: 1e-3 is water's; walls no-slip),\n"
+               "            --dissipation artificial|riemann (the momentum's: alpha's artificial\n"
+               "            viscosity, the default, or Zhang, Hu & Adams's 2017 limited Riemann\n"
+               "            solver's), --riemann-eta E (its limiter, default 3),\n"
                "            --wall-layers L, --settle RATE,UNTIL (velocity damping while\n"
                "            t < UNTIL), --label NAME; these knobs also apply to rest and speed;\n"
                "            --no-muller: rest without the seed's model; --rest-particles N;\n"
@@ -324,6 +331,26 @@ int main(int argc, char **argv)
             }
         } else if (i + 1 < argc && !strcmp(argv[i], "--alpha")) {
             study_knobs.alpha = (float)atof(argv[++i]);
+        } else if (i + 1 < argc && !strcmp(argv[i], "--dissipation")) {
+            sph_dissipation m;
+            if (sph_dissipation_parse(argv[++i], &m)) {
+                fprintf(stderr,
+                        "blobcast-bench-validate: --dissipation needs artificial or riemann, "
+                        "not %s\n",
+                        argv[i]);
+                return CLI_EXIT_USAGE;
+            }
+            study_knobs.dissipation = 1 + (int)m;
+        } else if (i + 1 < argc && !strcmp(argv[i], "--riemann-eta")) {
+            double v;
+            if (cli_parse_double(argv[++i], 1e-3, 100.0, &v)) {
+                fprintf(stderr,
+                        "blobcast-bench-validate: --riemann-eta needs a number in (0, 100], "
+                        "not %s\n",
+                        argv[i]);
+                return CLI_EXIT_USAGE;
+            }
+            study_knobs.riemann_eta = (float)v;
         } else if (i + 1 < argc && !strcmp(argv[i], "--smoothing")) {
             double v;
             if (cli_parse_double(argv[++i], 1.5, 5.0, &v)) {

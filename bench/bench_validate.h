@@ -19,6 +19,8 @@ typedef struct knobs {
     int skin_off;
     float cfl_sound;              /* 0 = the model's */
     float delta;                  /* 0 = the model's */
+    int dissipation;              /* 0 = the model's, else 1 + a sph_dissipation */
+    float riemann_eta;            /* 0 = the model's */
     float viscosity;              /* laminar mu (Pa s), 0 = the model's (none for WCSPH) */
     float alpha;                  /* artificial viscosity, 0 = the model's; < 0: |alpha| at the 2 k
                                      spacing, scaled by s_2k / s so nu = alpha (h/2) c / 10 stays fixed */

@@ -280,7 +280,8 @@ static study_result study_one(FILE *csv, uint32_t particles, knobs k)
         fprintf(csv, "%s,%u,%.4f,%.4f,%.4f,%.4f,%.6f\n", study_label, w->n, tr.T[q], tr.Z[q],
                 tr.Zedge[q], tr.Zlink[q], tr.energy[q]);
     fprintf(csv, "\n\n");
-    say("study %-12s %6u fluid, alpha %.4f, delta %.3f, %s, walls %d, mu %g, shift %.1f, cfl %.3f: "
+    const int riemann = w->params.dissipation == SPH_DISSIPATION_RIEMANN;
+    say("study %-12s %6u fluid, %s %.4f, delta %.3f, %s, walls %d, mu %g, shift %.1f, cfl %.3f: "
         "vs M&M "
         "T<=3 "
         "raw / +0.175: quantile %+5.1f / %+5.1f %%, bulk edge %+5.1f / %+5.1f %%, linked "
@@ -288,7 +289,8 @@ static study_result study_one(FILE *csv, uint32_t particles, knobs k)
         "%.2f %% of M g a (%.2f %% of the %.3f J released), rise %.2g; %llu steps, %.2f ms "
         "CPU/step, "
         "%.0f s wall, load %s\n",
-        study_label, w->n, (double)w->params.alpha, (double)w->params.delta,
+        study_label, w->n, riemann ? "riemann eta" : "alpha",
+        (double)(riemann ? w->params.riemann_eta : w->params.alpha), (double)w->params.delta,
         sph_integrator_name(w->params.integrator), w->params.wall_rules,
         (double)w->params.viscosity, (double)w->params.shift, (double)w->params.cfl_sound,
         100 * e[0][0], 100 * e[0][1], 100 * e[1][0], 100 * e[1][1], 100 * e[2][0], 100 * e[2][1],

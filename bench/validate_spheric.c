@@ -235,13 +235,16 @@ static int run_one(const spheric2_opts *o, uint32_t count, const char *csv_path,
     }
     fprintf(csv,
             "# blobcast-bench-validate --only spheric2: scene spheric2, %u fluid + %u boundary "
-            "particles, spacing %.4f m, h %.4f m, c %.1f m/s, alpha %.3f, delta %.2f, %s, "
+            "particles, spacing %.4f m, h %.4f m, c %.1f m/s, %s %.3f, delta %.2f, %s, "
             "wall rules %u, laminar mu %g Pa s, pressure %.2f s off the face\n"
             "t,P1,P2,P3,P4,P5,P6,P7,P8,H1,H2,H3,H4,U1\n",
             w->n, w->nb, (double)w->params.spacing, (double)w->params.h,
-            (double)w->params.sound_speed, (double)w->params.alpha, (double)w->params.delta,
-            sph_integrator_name(w->params.integrator), (unsigned)w->params.wall_rules,
-            (double)w->params.viscosity, (double)off);
+            (double)w->params.sound_speed,
+            w->params.dissipation == SPH_DISSIPATION_RIEMANN ? "riemann eta" : "alpha",
+            (double)(w->params.dissipation == SPH_DISSIPATION_RIEMANN ? w->params.riemann_eta
+                                                                      : w->params.alpha),
+            (double)w->params.delta, sph_integrator_name(w->params.integrator),
+            (unsigned)w->params.wall_rules, (double)w->params.viscosity, (double)off);
     say("spheric2 %u: %u fluid + %u boundary particles, s = %.4f m, load %s\n", count, w->n, w->nb,
         (double)w->params.spacing, loadavg());
     double wall0 = bc_clock_s(CLOCK_MONOTONIC), cpu0 = bc_clock_s(CLOCK_PROCESS_CPUTIME_ID);

@@ -60,6 +60,11 @@ static void usage(FILE *out)
             "                        pair-clamp, one-sided, pb-clamp (the default's three) and\n"
             "                        free-slip (no artificial viscosity against walls); 'default'\n"
             "                        adds the three, 'textbook' is none (docs/simulator.md)\n"
+            "  --dissipation artificial|riemann  WCSPH momentum dissipation: Monaghan's\n"
+            "                        artificial viscosity (alpha; the default) or the limited\n"
+            "                        acoustic Riemann solver's of Zhang, Hu & Adams 2017 (a\n"
+            "                        study option, docs/simulator-issue22-riemann.md)\n"
+            "  --riemann-eta E       its limiter beta = min(E max(du, 0), c) (default 3)\n"
             "  --gravity-ramp T      gravity rises smoothly from 0 over the first T s, the\n"
             "                        still water starting at rho0 (0: off, the hydrostatic\n"
             "                        start; default: the scene's physics.gravity_ramp, 0)\n"
@@ -91,9 +96,12 @@ typedef struct options {
     double until, publish_hz, dt_max, cfl, gravity_ramp;
     int realtime, quiet, have_eos, have_model, have_integrator, have_pack, have_ramp;
     int have_wall_rules, wall_rules; /* --wall-rules: SPH_WALL_* bits */
-    int pgrad;                       /* --pgrad: SPH_PGRAD_* bits */
-    double transport;                /* --transport: p_b / (rho0 c^2), 0 = off */
-    double gate_speed, gate_delay;   /* --gate: 0 = none */
+    int have_dissipation;            /* --dissipation */
+    sph_dissipation dissipation;
+    double riemann_eta;            /* --riemann-eta, 0 = the default's */
+    int pgrad;                     /* --pgrad: SPH_PGRAD_* bits */
+    double transport;              /* --transport: p_b / (rho0 c^2), 0 = off */
+    double gate_speed, gate_delay; /* --gate: 0 = none */
     uint64_t pack;
     sph_integrator integrator;
     uint32_t fields;   /* SPH_FIELD_* bits */
@@ -247,6 +255,18 @@ static int parse_args(int argc, char **argv, options *o)
             if (cli_parse_double(v, 0.0, 100.0, &o->gravity_ramp))
                 return bad_arg(a, v);
             o->have_ramp = 1;
+        } else if (!strcmp(a, "--dissipation")) {
+            NEED_VALUE();
+            if (sph_dissipation_parse(v, &o->dissipation)) {
+                fprintf(stderr, "blobcast-sim: --dissipation needs artificial or riemann, not %s\n",
+                        v);
+                return 1;
+            }
+            o->have_dissipation = 1;
+        } else if (!strcmp(a, "--riemann-eta")) {
+            NEED_VALUE();
+            if (parse_pos_double(v, &o->riemann_eta) || o->riemann_eta > 100.0)
+                return bad_arg(a, v);
         } else if (!strcmp(a, "--wall-rules")) {
             NEED_VALUE();
             char bad[64];
@@ -304,7 +324,8 @@ static int parse_args(int argc, char **argv, options *o)
     return 0;
 }
 
-/* --cfl, --wall-rules, --pgrad, --transport and --gate: the world's parameters over the scene's. */
+/* --cfl, --wall-rules, --dissipation, --riemann-eta, --pgrad, --transport and --gate: the world's
+ * parameters over the scene's. */
 static void set_params(sph_world_def *def, void *ctx)
 {
     const options *o = ctx;
@@ -312,6 +333,10 @@ static void set_params(sph_world_def *def, void *ctx)
         def->params.cfl_sound = (float)o->cfl;
     if (o->have_wall_rules)
         def->params.wall_rules = o->wall_rules;
+    if (o->have_dissipation)
+        def->params.dissipation = o->dissipation;
+    if (o->riemann_eta > 0.0)
+        def->params.riemann_eta = (float)o->riemann_eta;
     def->params.pgrad = o->pgrad;
     def->params.transport = (float)o->transport;
     if (o->gate_speed > 0.0) {
@@ -512,6 +537,9 @@ int main(int argc, char **argv)
                 (double)w->params.h, (double)w->params.sound_speed, sph_eos_name(w->params.eos),
                 sph_wall_rules_format(w->params.wall_rules, walls, sizeof walls),
                 sph_nb_name(o.neighbors), (int)o.threads);
+    if (!o.quiet && w->params.dissipation == SPH_DISSIPATION_RIEMANN)
+        fprintf(stderr, "blobcast-sim: dissipation riemann, eta %.3g (no artificial viscosity)\n",
+                (double)w->params.riemann_eta);
     if (!o.quiet && w->gate_count)
         fprintf(stderr,
                 "blobcast-sim: gate of %u wall particles at x = %.4g m, closed until %.4g s, then "

@@ -69,6 +69,22 @@ int sph_integrator_parse(const char *s, sph_integrator *m)
     return 0;
 }
 
+const char *sph_dissipation_name(sph_dissipation m)
+{
+    return m == SPH_DISSIPATION_RIEMANN ? "riemann" : "artificial";
+}
+
+int sph_dissipation_parse(const char *s, sph_dissipation *m)
+{
+    if (!strcmp(s, "artificial"))
+        *m = SPH_DISSIPATION_ARTIFICIAL;
+    else if (!strcmp(s, "riemann"))
+        *m = SPH_DISSIPATION_RIEMANN;
+    else
+        return -EINVAL;
+    return 0;
+}
+
 /* The SPH_WALL_* bits' names, bit k at index k. */
 static const char *const wall_rule_names[] = {"pair-clamp", "one-sided", "pb-clamp", "free-slip"};
 #define WALL_RULE_COUNT ((int)(sizeof wall_rule_names / sizeof *wall_rule_names))
@@ -176,6 +192,8 @@ void sph_params_default(sph_params *p, float spacing, sph_model model)
     p->surface_threshold = 0.25f / p->h;
     p->alpha = 0.02f;
     p->delta = 0.1f;
+    p->dissipation = SPH_DISSIPATION_ARTIFICIAL;
+    p->riemann_eta = 3.0f;
     p->integrator = SPH_INTEGRATOR_EULER;
     p->wall_rules = SPH_WALL_PAIR_CLAMP | SPH_WALL_ONE_SIDED | SPH_WALL_PB_CLAMP;
     if (model == SPH_MODEL_WCSPH) {
@@ -219,6 +237,9 @@ int sph_params_check(const sph_params *p)
         (p->model != SPH_MODEL_WCSPH && p->model != SPH_MODEL_MULLER) ||
         !(isfinite(p->alpha) && p->alpha >= 0.0f && p->alpha <= 10.0f) ||
         !(isfinite(p->delta) && p->delta >= 0.0f && p->delta <= 1.0f) ||
+        (p->dissipation != SPH_DISSIPATION_ARTIFICIAL &&
+         p->dissipation != SPH_DISSIPATION_RIEMANN) ||
+        !(isfinite(p->riemann_eta) && p->riemann_eta >= 0.0f && p->riemann_eta <= 100.0f) ||
         (p->pressure_form != SPH_PRESSURE_MONAGHAN && p->pressure_form != SPH_PRESSURE_MULLER) ||
         (p->integrator != SPH_INTEGRATOR_EULER && p->integrator != SPH_INTEGRATOR_KDK) ||
         p->wall_rules < 0 || p->wall_rules > 15 || p->wall_layers < 0 || p->wall_layers > 8 ||

@@ -71,6 +71,17 @@ typedef enum sph_integrator {
 const char *sph_integrator_name(sph_integrator m);
 int sph_integrator_parse(const char *s, sph_integrator *m); /* "euler" | "kdk"; 0 or -EINVAL */
 
+/* The WCSPH model's dissipation in the momentum equation (wcsph.c). */
+typedef enum sph_dissipation {
+    SPH_DISSIPATION_ARTIFICIAL = 0, /* Monaghan's (1992) artificial viscosity, params.alpha */
+    SPH_DISSIPATION_RIEMANN = 1,    /* the limited acoustic Riemann solver's pressure jump of
+                                       Zhang, Hu & Adams (2017), params.riemann_eta */
+} sph_dissipation;
+
+const char *sph_dissipation_name(sph_dissipation m);
+/* "artificial" | "riemann"; 0 or -EINVAL */
+int sph_dissipation_parse(const char *s, sph_dissipation *m);
+
 /* The WCSPH model's wall rules beyond the textbook Adami treatment (wcsph.c), a bit mask. */
 enum {
     SPH_WALL_PAIR_CLAMP = 1, /* a fluid-wall pressure pair term never pulls (clamped at 0) */
@@ -153,6 +164,9 @@ typedef struct sph_params {
     /* WCSPH only */
     float alpha; /* Monaghan's artificial viscosity coefficient */
     float delta; /* delta-SPH density diffusion coefficient (Molteni & Colagrossi 2009) */
+    sph_dissipation dissipation; /* the momentum's dissipation; artificial (alpha) by default */
+    float riemann_eta; /* with SPH_DISSIPATION_RIEMANN: the limiter beta = min(eta max(du, 0), c)
+                          (3, Zhang et al. 2017) */
     sph_integrator integrator;
     int wall_rules;     /* SPH_WALL_* bits */
     float shift;        /* particle shifting coefficient A (Skillen et al. 2013, as DualSPHysics):
@@ -175,7 +189,8 @@ typedef struct sph_params {
 
 /* Defaults for spacing s and a model. Both: water (rho0 1000, Tait gamma 7), ideal EOS,
  * c = 20 m/s, g = (0, -9.81, 0), CFL force 0.25.
- *   WCSPH:  h = 2.6 s (Wendland support), alpha 0.02, delta 0.1, no viscosity mu, no
+ *   WCSPH:  h = 2.6 s (Wendland support), artificial viscosity alpha 0.02 (riemann_eta 3
+ *           for the opt-in Riemann dissipation), delta 0.1, no viscosity mu, no
  *           surface tension, negative pressure allowed, guard restitution and friction 0,
  *           skin 0.15 h, kick-drift-kick integration at CFL sound 0.3, wall layers
  *           sph_wall_layers_needed (2).

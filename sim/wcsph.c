@@ -30,6 +30,13 @@
  *                face. Water's mu = 1e-3 Pa s changes the dam break's front by < 0.1 % at these
  *                resolutions (docs/simulator.md): the artificial viscosity above is ~1000 x
  *                larger, so the default leaves it off.
+ *                Opt-in (params.dissipation SPH_DISSIPATION_RIEMANN): in place of Pi_ij, the
+ *                dissipative part of the pairwise linearised (acoustic) Riemann problem's
+ *                interface pressure with Zhang, Hu & Adams's (2017) limiter,
+ *                  + rho_ij beta du / (rho_i rho_j),  du = -v_ij . x_ij / r,
+ *                  beta = min(eta max(du, 0), c), eta = params.riemann_eta (3),
+ *                so it acts only on approaching pairs and grows as du^2 until eta du = c
+ *                (force_cf_riemann; docs/simulator-issue22-riemann.md).
  *   walls        boundary particles (boundary.c). Before the forces, each takes the pressure
  *                the fluid around it implies (Adami, Hu & Adams 2012, static walls):
  *                  p_b = (sum_f p_f W_bf + g . sum_f rho_f (x_b - x_f) W_bf) / sum_f W_bf,
@@ -324,8 +331,8 @@ void sph_wcsph_density_update(void *vctx, int t, int nthreads)
 /* The forces' terms of a pair on i's side (d = x_i - x_j, v = v_i - v_j); mj and the wall
  * rules as in sph_wcsph_forces. */
 typedef struct wc_force {
-    float m, mb, eta2, av, mu2;
-    int pair_clamp, wall_av;
+    float m, mb, eta2, av, mu2, eta, c;
+    int pair_clamp, wall_av, riemann;
 } wc_force;
 
 /* The pair's factor cf: its pressure and viscosity term is cf d on i's side and cf (-d) on
@@ -343,6 +350,38 @@ static inline float force_cf(const wc_force *fc, const sph_world *w, uint32_t i,
     pij = (vr < 0.0f) & ((wall == 0) | fc->wall_av) ? pij - visc : pij;
     float mj = wall ? fc->mb : fc->m;
     return -mj * pij * g;
+}
+
+/* force_cf with SPH_DISSIPATION_RIEMANN in place of the artificial viscosity (Zhang, Hu &
+ * Adams 2017): the pair's pressure term gains the limited dissipative part of the acoustic
+ * Riemann solver's interface pressure, P* - P~ = rho~ beta du / 2, du = U_L - U_R = -vr / r
+ * the pair's approach speed along its line (> 0 approaching), beta = min(eta max(du, 0), c),
+ * rho~ the pair's mean density; in the momentum's 2 P* / (rho_i rho_j) that is
+ * rho~ beta du / (rho_i rho_j). A wall (velocity 0) as in force_cf, SPH_WALL_NO_AV dropping
+ * it there too. */
+static inline float force_cf_riemann(const wc_force *fc, const sph_world *w, uint32_t i, uint32_t j,
+                                     float r2, float g, float vr)
+{
+    const float rhoi = w->rho[i], rhoj = w->rho[j];
+    int wall = j >= w->n;
+    float pij = w->p_rho2[i] + w->p_rho2[j];
+    pij = wall & (pij < 0.0f) & fc->pair_clamp ? 0.0f : pij; /* a wall pushes, never pulls */
+    float du = -vr / sqrtf(r2);
+    float beta = fc->eta * du;
+    beta = beta > fc->c ? fc->c : beta;
+    beta = du > 0.0f ? beta : 0.0f;
+    float diss = 0.5f * (rhoi + rhoj) * beta * du / (rhoi * rhoj);
+    pij = (wall == 0) | fc->wall_av ? pij + diss : pij;
+    float mj = wall ? fc->mb : fc->m;
+    return -mj * pij * g;
+}
+
+/* The pair's factor with params.dissipation's term. */
+static inline float force_cf_any(const wc_force *fc, const sph_world *w, uint32_t i, uint32_t j,
+                                 float r2, float g, float vr)
+{
+    return fc->riemann ? force_cf_riemann(fc, w, i, j, r2, g, vr)
+                       : force_cf(fc, w, i, j, r2, g, vr);
 }
 
 /* With the laminar viscosity on (Morris et al. 1997; a wall at its no-slip velocity), the
@@ -385,7 +424,10 @@ void sph_wcsph_forces(void *vctx, int t, int nthreads)
                          .av = pp->alpha * pp->sound_speed * hs,
                          .mu2 = 2.0f * pp->viscosity, /* Morris: mu_i + mu_j */
                          .pair_clamp = (pp->wall_rules & SPH_WALL_PAIR_CLAMP) != 0,
-                         .wall_av = !(pp->wall_rules & SPH_WALL_NO_AV)};
+                         .wall_av = !(pp->wall_rules & SPH_WALL_NO_AV),
+                         .eta = pp->riemann_eta,
+                         .c = pp->sound_speed,
+                         .riemann = pp->dissipation == SPH_DISSIPATION_RIEMANN};
     const float g[3] = {ctx->g[0], ctx->g[1], ctx->g[2]}; /* the gravity of this time */
     const uint32_t *start = w->nlist.start, *idx = w->nlist.idx, *mid = pv->nmid;
     unsigned lo, hi;
@@ -396,7 +438,7 @@ void sph_wcsph_forces(void *vctx, int t, int nthreads)
             wc_pair pr;
             if (!pair_get(w, i, idx[q], &pr))
                 continue;
-            float cf = force_cf(&fc, w, i, idx[q], pr.r2, pr.g, pr.vr);
+            float cf = force_cf_any(&fc, w, i, idx[q], pr.r2, pr.g, pr.vr);
             float lf = fc.mu2 > 0.0f ? force_lf(&fc, w, i, idx[q], pr.r2, pr.g) : 0.0f;
             force_add(&fc, w, i, idx[q], pr.d, cf, lf, w->a + 3 * (size_t)i);
         }
@@ -412,8 +454,12 @@ void sph_wcsph_forces(void *vctx, int t, int nthreads)
             chunk_pairs(w, i, &ck, m);
             /* Each pair's factors, vectorised */
             float cf[WC_CHUNK], lf[WC_CHUNK];
-            for (unsigned e = 0; e < m; e++)
-                cf[e] = force_cf(&fc, w, i, ck.j[e], ck.r2[e], ck.g[e], ck.vr[e]);
+            if (fc.riemann) /* two loops, so that each vectorises */
+                for (unsigned e = 0; e < m; e++)
+                    cf[e] = force_cf_riemann(&fc, w, i, ck.j[e], ck.r2[e], ck.g[e], ck.vr[e]);
+            else
+                for (unsigned e = 0; e < m; e++)
+                    cf[e] = force_cf(&fc, w, i, ck.j[e], ck.r2[e], ck.g[e], ck.vr[e]);
             if (fc.mu2 > 0.0f)
                 for (unsigned e = 0; e < m; e++)
                     lf[e] = force_lf(&fc, w, i, ck.j[e], ck.r2[e], ck.g[e]);

@@ -129,7 +129,8 @@ void sph_wcsph_forces_pgrad(void *vctx, int t, int nthreads)
     const uint32_t n = w->n, *start = w->nlist.start, *idx = w->nlist.idx;
     const int diff = (pp->pgrad & SPH_PGRAD_DIFF) != 0, kgc = (pp->pgrad & SPH_PGRAD_KGC) != 0;
     const int pair_clamp = (pp->wall_rules & SPH_WALL_PAIR_CLAMP) != 0,
-              wall_av = !(pp->wall_rules & SPH_WALL_NO_AV);
+              wall_av = !(pp->wall_rules & SPH_WALL_NO_AV),
+              riemann = pp->dissipation == SPH_DISSIPATION_RIEMANN;
     const float hs = 0.5f * pp->h, eta2 = 0.01f * hs * hs, av = pp->alpha * pp->sound_speed * hs,
                 mu2 = 2.0f * pp->viscosity;
     unsigned lo, hi;
@@ -192,8 +193,13 @@ void sph_wcsph_forces_pgrad(void *vctx, int t, int nthreads)
                 vij[a] = wall ? vi[a] : vi[a] - w->v[3 * (size_t)j + a];
             float vr = vij[0] * d[0] + vij[1] * d[1] + vij[2] * d[2];
             float cv = 0.0f;
-            if (vr < 0.0f && (!wall || wall_av))
+            if (vr < 0.0f && (!wall || wall_av) && riemann) { /* wcsph.c force_cf_riemann */
+                float du = -vr / sqrtf(r2), beta = pp->riemann_eta * du, rhoj = w->rho[j];
+                beta = beta > pp->sound_speed ? pp->sound_speed : beta;
+                cv = -mj * g * 0.5f * (rhoi + rhoj) * beta * du / (rhoi * rhoj);
+            } else if (vr < 0.0f && (!wall || wall_av)) {
                 cv = mj * g * 2.0f * av * vr / ((r2 + eta2) * (rhoi + w->rho[j]));
+            }
             for (int a = 0; a < 3; a++)
                 acc[a] += cp * gp[a] + cv * d[a];
             if (mu2 > 0.0f) {
