@@ -12,6 +12,7 @@
  *                  "surface_tension", "gravity": [..], "restitution", "friction",
  *                  "smoothing" (h / s), "skin" (delta / h), "dt_max",
  *                  WCSPH: "alpha", "delta", "integrator": "euler"|"kdk", "shift",
+ *                  "dissipation": "artificial"|"riemann", "riemann_eta",
  *                  "gravity_ramp" (s; 0 = off: the still blocks start hydrostatic) },
  *     "publish": {"hz": F} | {"every": K},
  *     "pack": N (WCSPH: N pseudo-steps of particle packing before the run, pack.h; 0 = off) }
@@ -233,6 +234,8 @@ static int parse_physics(pctx *c, const cJSON *obj, sph_scene *sc)
                                        "integrator",
                                        "shift",
                                        "gravity_ramp",
+                                       "dissipation",
+                                       "riemann_eta",
                                        NULL};
     int rc = check_keys(c, obj, keys);
     if (rc)
@@ -266,6 +269,17 @@ static int parse_physics(pctx *c, const cJSON *obj, sph_scene *sc)
             return rc;
         sc->integrator = (int)m;
     }
+    const cJSON *diss = cJSON_GetObjectItemCaseSensitive(obj, "dissipation");
+    if (diss) {
+        sph_dissipation m = SPH_DISSIPATION_ARTIFICIAL;
+        push(c, "dissipation");
+        if (!cJSON_IsString(diss) || sph_dissipation_parse(diss->valuestring, &m))
+            rc = fail(c, "expected \"artificial\" or \"riemann\"");
+        pop(c);
+        if (rc)
+            return rc;
+        sc->dissipation = (int)m;
+    }
     if ((rc = get_number(c, obj, "rest_density", 1, 1e5, 0, &sc->rest_density)) ||
         (rc = get_number(c, obj, "sound_speed", 0, 1e4, 0, &sc->sound_speed)) ||
         (rc = get_number(c, obj, "sound_speed_factor", 1, 1000, 0, &sc->sound_speed_factor)) ||
@@ -281,7 +295,8 @@ static int parse_physics(pctx *c, const cJSON *obj, sph_scene *sc)
         (rc = get_number(c, obj, "alpha", 0, 10, 0, &sc->alpha)) ||
         (rc = get_number(c, obj, "delta", 0, 1, 0, &sc->delta)) ||
         (rc = get_number(c, obj, "shift", 0, 100, 0, &sc->shift)) ||
-        (rc = get_number(c, obj, "gravity_ramp", 0, 100, 0, &sc->gravity_ramp)))
+        (rc = get_number(c, obj, "gravity_ramp", 0, 100, 0, &sc->gravity_ramp)) ||
+        (rc = get_number(c, obj, "riemann_eta", 0, 100, 0, &sc->riemann_eta)))
         return rc;
     return 0;
 }
@@ -454,6 +469,8 @@ static void scene_defaults(sph_scene *sc)
     sc->alpha = NAN;
     sc->delta = NAN;
     sc->integrator = -1;
+    sc->dissipation = -1;
+    sc->riemann_eta = NAN;
     sc->shift = NAN;
     sc->pack = 0;
     sc->pack_jitter = SPH_PACK_JITTER;

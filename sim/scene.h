@@ -57,6 +57,8 @@ typedef struct sph_scene {
     float restitution, friction; /* Müller: the wall clamp's bounce */
     float alpha, delta;          /* WCSPH: artificial viscosity, density diffusion */
     int integrator;              /* WCSPH: -1 = the model's, else a sph_integrator */
+    int dissipation;             /* WCSPH: -1 = the model's, else a sph_dissipation */
+    float riemann_eta;           /* WCSPH: the Riemann dissipation's limiter (NAN = the model's) */
     float shift;                 /* WCSPH: particle shifting A (NAN = the model's, off) */
     int pack;                    /* WCSPH: packing pseudo-steps before the run (pack.h); 0 = off */
     float pack_jitter;           /* ... the random start displacement, a fraction of s */

@@ -359,6 +359,8 @@ static int apply_physics(const sph_scene *sc, sph_params *pp, char *err, size_t 
         {"delta", sc->delta, 0},
         {"shift", sc->shift, 0},
         {"integrator", sc->integrator >= 0 ? 0.0f : NAN, 0},
+        {"dissipation", sc->dissipation >= 0 ? 0.0f : NAN, 0},
+        {"riemann_eta", sc->riemann_eta, 0},
     };
     for (size_t k = 0; k < sizeof knobs / sizeof knobs[0]; k++)
         if (!isnan(knobs[k].v) && knobs[k].muller_only != muller) {
@@ -389,6 +391,10 @@ static int apply_physics(const sph_scene *sc, sph_params *pp, char *err, size_t 
         pp->shift = sc->shift;
     if (sc->integrator >= 0)
         pp->integrator = (sph_integrator)sc->integrator;
+    if (sc->dissipation >= 0)
+        pp->dissipation = (sph_dissipation)sc->dissipation;
+    if (!isnan(sc->riemann_eta))
+        pp->riemann_eta = sc->riemann_eta;
     pp->dt_max = sc->dt_max;
     pp->gravity_ramp = sc->gravity_ramp;
     return 0;

@@ -17,7 +17,8 @@
  * the Riemann dissipation on (bit for bit: the artificial viscosity is replaced, not added).
  * Then one particle moving at a wall face: the dissipation against the wall particles (their
  * velocity 0, their mass and their Adami density) summed here the same way, and 0 with the
- * free-slip wall rule. */
+ * free-slip wall rule. And the scene keys (physics.dissipation, physics.riemann_eta) reach the
+ * world's parameters, an unknown value or the Müller model refused. */
 #include "check.h"
 #include "kernels.h"
 #include "test_sim_util.h"
@@ -151,8 +152,45 @@ static void wall_case(const char *name, int wall_rules, int expect_zero)
     sph_world_destroy(w);
 }
 
+/* The scene keys physics.dissipation and physics.riemann_eta. */
+static void scene_keys(void)
+{
+    static const char *json =
+        "{\"tank\": {\"min\": [0,0,0], \"max\": [0.1,0.1,0.1]},\n"
+        " \"fluid\": [{\"box\": {\"min\": [0,0,0], \"max\": [0.05,0.05,0.05]}}],\n"
+        " \"physics\": {\"dissipation\": \"riemann\", \"riemann_eta\": 2}}\n";
+    sph_world *w = sim_world_from_json(json, 64, 1, 1, SPH_NB_GRID, NULL, NULL);
+    CHECK(w->params.dissipation == SPH_DISSIPATION_RIEMANN && w->params.riemann_eta == 2.0f,
+          "scene keys: dissipation %d, eta %g", (int)w->params.dissipation,
+          (double)w->params.riemann_eta);
+    sph_world_destroy(w);
+    static const char *bad[] = {
+        "{\"tank\": {\"min\": [0,0,0], \"max\": [0.1,0.1,0.1]}, \"fluid\": [{\"box\": {\"min\": "
+        "[0,0,0], \"max\": [0.05,0.05,0.05]}}],"
+        " \"physics\": {\"dissipation\": \"roe\"}}",
+        "{\"tank\": {\"min\": [0,0,0], \"max\": [0.1,0.1,0.1]}, \"fluid\": [{\"box\": {\"min\": "
+        "[0,0,0], \"max\": [0.05,0.05,0.05]}}],"
+        " \"physics\": {\"model\": \"muller\", \"dissipation\": \"riemann\"}}",
+    };
+    for (int k = 0; k < 2; k++) {
+        sph_scene sc;
+        char err[512] = "";
+        int rc = sph_scene_parse(&sc, bad[k], strlen(bad[k]), "bad", err, sizeof err);
+        sph_world *bw = NULL;
+        if (!rc) {
+            sph_scene_opts o = {.particles = 64, .seed = 1, .threads = 1, .neighbors = SPH_NB_GRID};
+            rc = sph_scene_world(&sc, &o, &bw, err, sizeof err);
+        }
+        printf("bad scene %d: %s\n", k, err);
+        CHECK(rc != 0 && bw == NULL, "bad scene %d accepted", k);
+        if (bw)
+            sph_world_destroy(bw);
+    }
+}
+
 int main(void)
 {
+    scene_keys();
     sph_params def;
     sph_params_default(&def, 0.01f, SPH_MODEL_WCSPH);
     CHECK(def.dissipation == SPH_DISSIPATION_ARTIFICIAL, "the default stays artificial");
