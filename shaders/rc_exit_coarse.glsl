@@ -329,6 +329,7 @@ void main()
     if (solved > 0u) {
         atomicAdd(counters[0], solved);
         atomicAdd(counters[1], iters);
+        atomicAdd(counters[10], iters); // the samples' share (--stats exit_steps0)
     }
     if (loop_cap_reached())
         atomicAdd(counters[9], 1u);

@@ -129,6 +129,25 @@ static void check_scene(rc_renderer *r, const core_nodeset *s, const char *name)
                (unsigned long long)st.exit_covered);
         CHECK(n * 100 >= covered_ref * 95, "%s: %ld of %ld reference pixels have an exit", name, n,
               covered_ref);
+        /* the exit's solver steps (--stats exit_steps, exit_steps0): every solve takes at least
+         * one; on the coarse exit the samples' (stage 0) are a part of them, the refined
+         * pixels' the rest; the exact exit has no samples */
+        printf("%s, %s exit: %llu solver steps, %llu of them the samples'\n", name,
+               exact ? "exact" : "coarse", (unsigned long long)st.exit_steps,
+               (unsigned long long)st.exit_steps0);
+        CHECK(st.exit_solved > 0 && st.exit_steps >= st.exit_solved,
+              "%s: %llu exit solver steps for %llu segments (expected at least one each)", name,
+              (unsigned long long)st.exit_steps, (unsigned long long)st.exit_solved);
+        if (exact)
+            CHECK(st.exit_steps0 == 0,
+                  "%s, exact exit: %llu steps counted as samples' (no samples)", name,
+                  (unsigned long long)st.exit_steps0);
+        else
+            CHECK(st.exit_steps0 > 0 && (st.exit_refined == 0 || st.exit_steps0 < st.exit_steps),
+                  "%s, coarse exit: %llu of %llu steps the samples', %llu pixels refined (expected "
+                  "some steps in both stages)",
+                  name, (unsigned long long)st.exit_steps0, (unsigned long long)st.exit_steps,
+                  (unsigned long long)st.exit_refined);
         if (exact) {
             CHECK(exact_bad == 0, "%s, exact exit: off by more than %g R at %ld of %ld pixels",
                   name, EXACT_EXIT_MAX, exact_bad, n);

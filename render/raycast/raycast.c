@@ -468,6 +468,7 @@ static void frame_stats(rc_renderer *r, const rc_frame *f, uint32_t cnt[RC_NCOUN
     rc_read_counters(r, cnt);
     stats->fragments = cnt[0];
     stats->mean_iters = cnt[0] ? (double)cnt[1] / cnt[0] : 0.0;
+    stats->walk_steps = cnt[1];
     stats->candidates = cnt[2];
     stats->pixels_listed = cnt[3];
     stats->split_segments = cnt[6];
@@ -525,6 +526,8 @@ static void frame_stats_end(rc_renderer *r, const rc_frame *f, rc_stats *stats)
         rc_read_counters(r, cnt); /* the exit cast adds to the walk's counts */
         stats->exit_solved = cnt[0] - stats->fragments;
         stats->exit_refined = cnt[4];
+        stats->exit_steps = cnt[1] - stats->walk_steps;
+        stats->exit_steps0 = cnt[10];
         stats->exit_covered = cnt[5];
         stats->split_segments = cnt[6]; /* both casts' */
         stats->split_gathers = cnt[7];

@@ -144,6 +144,11 @@ typedef struct rc_stats {
      * covered pixels it filled and those of them it walked exactly besides the samples
      * (rc_opts.exit_exact; 0 otherwise) */
     uint64_t exit_solved, exit_covered, exit_refined;
+    /* The exit cast's solver steps (iterations of the searches, as mean_iters counts them for
+     * the first walk), all and those of the coarse exit's stage 0 (the samples; 0 otherwise):
+     * a count of the searches' work that does not depend on the machine's load */
+    uint64_t exit_steps, exit_steps0;
+    uint64_t walk_steps; /* the first walk's solver steps (for exit_steps) */
     /* Screen tiles the compositing left as the last frame drew them: with the camera and the
      * scene around the fluid unchanged, those that list no ball now and listed none then
      * (docs/raycast-compose.md, "The background kept") */

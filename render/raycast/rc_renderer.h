@@ -214,7 +214,8 @@ void rc_read_tex(unsigned tex, unsigned fmt, unsigned type, int w, int h, size_t
  * list paths' entries and pixels, [4] [5] the coarse exit's refined and covered pixels, [6]
  * segments whose kept terms overflowed the arrays (solved in pieces, rc_segment.glsl's
  * solve_split), [7] the pieces' gathers, [8] solves left unproven (a budget ran out), [9]
- * shader invocations that reached the driver's loop cap (rc_segment.glsl, loop_cap_reached). */
+ * shader invocations that reached the driver's loop cap (rc_segment.glsl, loop_cap_reached),
+ * [10] the coarse exit's stage-0 solver steps (the samples' share of [1]). */
 #define RC_NCOUNTERS 12
 
 /* rc_passes.c */
