@@ -6,6 +6,7 @@
 // storage and redoes the pass, so no candidate is ever lost. No colour, no depth: this
 // shader is small so that the ~40 fragments per covered pixel cost little.
 #include "field.glsl"
+#include "rc_slab.glsl"
 #include "rc_ray.glsl"
 
 layout(early_fragment_tests) in;

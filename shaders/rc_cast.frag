@@ -3,6 +3,7 @@
 // per-pixel lists (rc_pixel.comp). See render/raycast/raycast.c for the essay and
 // rc_solve.glsl for the switches.
 #include "field.glsl"
+#include "rc_slab.glsl"
 #include "rc_ray.glsl"
 
 flat in uint v_node;
@@ -23,9 +24,8 @@ void main()
     float t0, t1, R;
 #if RC_BRUTE
     // The segment through the scene's bounds (slab test).
-    vec3 inv = 1.0 / d;
-    vec3 ta0 = (u_bmin - u_eye) * inv, ta1 = (u_bmax - u_eye) * inv;
-    vec3 tmn = min(ta0, ta1), tmx = max(ta0, ta1);
+    vec3 tmn, tmx;
+    slab_ranges(u_eye, d, u_bmin, u_bmax, tmn, tmx);
     t0 = max(max(tmn.x, tmn.y), max(tmn.z, ray_lo));
     t1 = min(min(min(tmx.x, tmx.y), tmx.z), ray_hi);
     if (!(t1 > t0))

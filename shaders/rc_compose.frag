@@ -49,6 +49,7 @@ uniform ivec4 u_legend_rect;   // x, y (top-left, pixels), w, h
 layout(location = 0) out vec4 o_colour;
 
 #include "rc_palette.glsl"
+#include "rc_slab.glsl"
 const vec3 LIGHT = PAL_LIGHT;
 const float INF = 1e30;
 
@@ -64,9 +65,8 @@ vec3 sky(vec3 d)
 // Ray-box slab test: [tn, tf] and the axis of the entry face; tf < tn: miss.
 vec2 box_hit(vec3 o, vec3 d, vec3 lo, vec3 hi, out int axis_n, out int axis_f)
 {
-    vec3 inv = 1.0 / d;
-    vec3 a = (lo - o) * inv, b = (hi - o) * inv;
-    vec3 mn = min(a, b), mx = max(a, b);
+    vec3 mn, mx;
+    slab_ranges(o, d, lo, hi, mn, mx);
     float tn = max(max(mn.x, mn.y), mn.z), tf = min(min(mx.x, mx.y), mx.z);
     axis_n = mn.x >= mn.y && mn.x >= mn.z ? 0 : (mn.y >= mn.z ? 1 : 2);
     axis_f = mx.x <= mx.y && mx.x <= mx.z ? 0 : (mx.y <= mx.z ? 1 : 2);

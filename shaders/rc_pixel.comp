@@ -44,6 +44,7 @@ layout(local_size_x = 64) in;
 #endif
 
 #include "field.glsl"
+#include "rc_slab.glsl"
 #include "rc_ray.glsl"
 
 // shade()'s outputs: stored into the targets at the end

@@ -51,9 +51,8 @@ void clip_ray(vec3 d)
 #if !RC_REVERSE
     if (u_clip == 0)
         return;
-    vec3 inv = 1.0 / d;
-    vec3 ta = (u_clip_min - u_eye) * inv, tb = (u_clip_max - u_eye) * inv;
-    vec3 tn = min(ta, tb), tf = max(ta, tb);
+    vec3 tn, tf;
+    slab_ranges(u_eye, d, u_clip_min, u_clip_max, tn, tf);
     int k = tn.x >= tn.y ? (tn.x >= tn.z ? 0 : 2) : (tn.y >= tn.z ? 1 : 2);
     ray_lo = max(tn[k], 0.0);
     ray_hi = min(min(tf.x, tf.y), tf.z);

@@ -127,7 +127,9 @@ static void view(core_camera *c, double ex, double ey, double ez, double ax, dou
     c->zfar = 10;
 }
 
-static void check_view(rc_renderer *r, core_nodeset *s, const core_camera *c, const char *name)
+/* expect_hits: the view must see the water (0: must see nothing). */
+static void check_view(rc_renderer *r, core_nodeset *s, const core_camera *c, const char *name,
+                       int expect_hits)
 {
     double R = 2 * S;
     core_cpuref_image *ref = core_cpuref_image_create();
@@ -141,7 +143,9 @@ static void check_view(rc_renderer *r, core_nodeset *s, const core_camera *c, co
         }
     printf("%s: reference %llu hits, farthest outside the tank %.3g R\n", name,
            (unsigned long long)ref->hits, ref_out / R);
-    CHECK(ref->hits > 0, "%s: the reference sees the water", name);
+    CHECK(expect_hits ? ref->hits > 0 : ref->hits == 0,
+          "%s: the reference should see %s (%llu hits)", name,
+          expect_hits ? "the water" : "nothing", (unsigned long long)ref->hits);
     CHECK(ref_out <= 1e-9 * R, "%s: reference hits outside the tank by up to %.3g R (%.3f mm)",
           name, ref_out / R, 1e3 * ref_out);
     static const struct {
@@ -162,12 +166,18 @@ static void check_view(rc_renderer *r, core_nodeset *s, const core_camera *c, co
         int rc = rct_render_read(r, s, c, &o, &st, &depth, &normal, &mask);
         CHECK(rc == 0, "%s, %s: render (%s)", name, modes[m].name, rc_renderer_error(r));
         double gl_out = 0.0;
+        size_t gl_hits = 0, bad = 0;
         for (int j = 0; j < c->height; j++)
             for (int i = 0; i < c->width; i++) {
                 size_t p = (size_t)j * c->width + i;
+                bad += !isfinite(depth[p]) || !isfinite(normal[3 * p]);
                 if (mask[p])
-                    gl_out = fmax(gl_out, outside(c, i, j, depth[p]));
+                    gl_out = fmax(gl_out, outside(c, i, j, depth[p])), gl_hits++;
             }
+        CHECK(bad == 0, "%s, %s: %zu pixels with a depth or normal not finite", name, modes[m].name,
+              bad);
+        CHECK(expect_hits || gl_hits == 0, "%s, %s: %zu hits where the reference sees nothing",
+              name, modes[m].name, gl_hits);
         core_metrics mt;
         core_metrics_compare(ref, mask, depth, normal, R, &mt);
         char line[256];
@@ -216,7 +226,37 @@ int main(void)
             const double *q = views[v];
             view(&c, q[0], q[1], q[2], q[3], q[4], q[5], (int)q[6]);
             snprintf(name, sizeof name, "%s, %s", kind, vn[v]);
-            check_view(r, s, &c, name);
+            check_view(r, s, &c, name, 1);
+        }
+        /* The slab test's degenerate rays (docs/raycast-walls.md, "Degenerate rays"): one
+         * pixel, whose ray is the camera's forward axis exactly in the reference and in the
+         * shader (w = h = 1: the corner rays are mirror images, so D0 + Dx/2 + Dy/2 loses
+         * nothing), from an eye on a face's plane along that plane (a direction component
+         * exactly 0 with the origin on the slab's boundary), on an edge of the box, and from
+         * outside looking away. The coordinates are floats, as the box's faces are (0.06f, not
+         * 0.06). */
+        static const struct {
+            double v[7];
+            int hits;
+            const char *name;
+        } edge_views[] = {
+            {{-0.15f, 0.03f, 0.0f, 0.03f, 0.03f, 0.0f, 0}, 1, "eye on the z- plane, along it"},
+            {{-0.15f, 0.03f, 0.06f, 0.03f, 0.03f, 0.06f, 0}, 1, "eye on the z+ plane, along it"},
+            {{-0.15f, 0.0f, 0.03f, 0.03f, 0.0f, 0.03f, 0}, 1, "eye on the floor's plane, along it"},
+            {{-0.15f, 0.0f, 0.0f, 0.03f, 0.0f, 0.0f, 0}, 1, "eye on an edge line, along it"},
+            {{0.03f, 0.09f, 0.0f, 0.03f, 0.0f, 0.0f, 1}, 1, "eye on the z- face, down it"},
+            {{0.0f, 0.09f, 0.03f, 0.0f, 0.0f, 0.03f, 1}, 1, "eye on the x- face, down it"},
+            {{0.0f, 0.09f, 0.0f, 0.0f, 0.0f, 0.0f, 1}, 1, "eye on the tank's edge, down it"},
+            {{-0.15f, 0.03f, 0.03f, -0.3f, 0.03f, 0.03f, 0}, 0, "eye outside, looking away"},
+            {{-0.15f, 0.03f, 0.0f, -0.3f, 0.03f, 0.0f, 0}, 0, "eye outside on the z- plane, away"},
+            {{0.0f, 0.03f, 0.03f, -0.2f, 0.03f, 0.03f, 0}, 0, "eye on the x- face, looking out"},
+        };
+        for (size_t v = 0; v < sizeof edge_views / sizeof edge_views[0]; v++) {
+            const double *q = edge_views[v].v;
+            view(&c, q[0], q[1], q[2], q[3], q[4], q[5], (int)q[6]);
+            c.width = c.height = 1;
+            snprintf(name, sizeof name, "%s, %s", kind, edge_views[v].name);
+            check_view(r, s, &c, name, edge_views[v].hits);
         }
     }
     core_nodeset_destroy(s);

@@ -111,7 +111,9 @@ void core_nodeset_set_clip(core_nodeset *s, const float lo[3], const float hi[3]
 int core_nodeset_clip_outside(const core_nodeset *s, const double x[3]);
 /* The stretch [*lo, *hi] of the unit ray o + t d, t >= 0, inside s's clip box (slab test, in
  * double), and in face the outward normal of the face it enters through; [0, inf] and a zero
- * face without a clip. Returns 0 when the ray misses the box. */
+ * face without a clip. Returns 0 when the ray misses the box. A ray parallel to a face
+ * (d[k] == 0) is in that slab for every t when lo <= o[k] <= hi (the closed slab) and for
+ * none otherwise: the shaders' rule too (shaders/rc_slab.glsl). */
 int core_nodeset_clip_range(const core_nodeset *s, const double o[3], const double d[3], double *lo,
                             double *hi, double face[3]);
 /* Recomputes bounds and attribute range from the nodes (and, with kernels, each one's reach). */
