@@ -9,6 +9,9 @@
  *     hit pixels and the 4-connected regions of the mask inside the pixel rectangle
  *     [X0, X1) x [Y0, Y1) (default: the whole image) with at least 20 pixels, largest first:
  *     a sheet drawn as one region, or broken into beads.
+ *   --clip tank|none (anywhere on the line): as blobcast-view's, the surface drawn inside
+ *     the frame's tank (its domain, when of positive size on every axis; the default) or the
+ *     whole field (what this program drew before it had the option).
  */
 #include "aniso.h"
 #include "camera.h"
@@ -35,11 +38,43 @@ static int cmp_dbl(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
+static const char usage[] = "usage: blobcast-bench-aniso-shot DUMP FRAME iso|frame|aniso[:K=V,...] "
+                            "OUT_PREFIX EYE AT FOV WxH [X0,Y0,X1,Y1] [--clip tank|none]\n";
+
+/* Takes --clip tank|none out of argv (anywhere), leaving the positional arguments; *clip is
+ * 1 for tank (the default), 0 for none. Returns -1 on a bad value or a missing one. */
+static int take_clip(int *argc, char **argv, int *clip)
+{
+    *clip = 1;
+    int n = 1;
+    for (int i = 1; i < *argc; i++) {
+        if (strcmp(argv[i], "--clip")) {
+            argv[n++] = argv[i];
+            continue;
+        }
+        const char *v = i + 1 < *argc ? argv[++i] : "";
+        if (strcmp(v, "tank") && strcmp(v, "none")) {
+            fprintf(stderr, "bench-aniso-shot: --clip takes tank or none, not '%s'\n", v);
+            return -1;
+        }
+        *clip = !strcmp(v, "tank");
+    }
+    *argc = n;
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
+    for (int i = 1; i < argc; i++)
+        if (!strcmp(argv[i], "--help")) {
+            fputs(usage, stdout);
+            return 0;
+        }
+    int clip;
+    if (take_clip(&argc, argv, &clip))
+        return 2;
     if (argc < 9) {
-        fprintf(stderr, "usage: blobcast-bench-aniso-shot DUMP FRAME iso|frame|aniso[:K=V,...] "
-                        "OUT_PREFIX EYE AT FOV WxH [X0,Y0,X1,Y1]\n");
+        fputs(usage, stderr);
         return 2;
     }
     dump_reader *dr;
@@ -84,6 +119,10 @@ int main(int argc, char **argv)
     memcpy(dlo, sc->domain_min, sizeof dlo), memcpy(dhi, sc->domain_max, sizeof dhi);
     core_nodeset_update_bounds(sc);
     memcpy(sc->domain_min, dlo, sizeof dlo), memcpy(sc->domain_max, dhi, sizeof dhi);
+    const frame_header *fh = &f->hdr; /* the viewer's rule (view_source.c, apply_clip) */
+    for (int k = 0; k < 3; k++)
+        clip = clip && fh->bounds_max[k] > fh->bounds_min[k];
+    core_nodeset_set_clip(sc, clip ? fh->bounds_min : NULL, fh->bounds_max);
     core_camera cam = {.up = {0, 1, 0}};
     int w = 0, h = 0;
     if (core_parse_vec3(argv[5], cam.eye) || core_parse_vec3(argv[6], cam.at) ||
@@ -181,7 +220,8 @@ int main(int argc, char **argv)
     int big = 0;
     for (int i = 0; i < nr; i++)
         big += sizes[i] >= 20;
-    printf("surface=%s hits=%ld regions>=20px=%d (all %d) largest:", surf, hits, big, nreg);
+    printf("surface=%s clip=%s hits=%ld regions>=20px=%d (all %d) largest:", surf,
+           clip ? "tank" : "none", hits, big, nreg);
     for (int i = 0; i < nr && i < 6; i++)
         printf(" %ld", sizes[i]);
     printf(" | sparse %u degenerate %u aniso %.1f ms\n", st.sparse, st.degenerate,
