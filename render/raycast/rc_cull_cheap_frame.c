@@ -112,12 +112,14 @@ void rc_cheap_cull_run(rc_renderer *r, const core_nodeset *s, const rc_opts *o)
                 r->inside[i] = 0;
                 r->inside_count--;
             }
+    /* the count culled is the final one, after the wall guard; the guard's share is said */
     if (getenv("BLOBCAST_CULL_CHEAP_LOG"))
-        fprintf(
-            stderr,
-            "cull_cheap: %u nodes, side %.4g, %llu cells, %llu proven, %u culled, %.1f ms CPU\n", n,
-            info.side, (unsigned long long)info.cells, (unsigned long long)info.proven, info.culled,
-            bc_clock_ms(CLOCK_PROCESS_CPUTIME_ID) - c0);
+        fprintf(stderr,
+                "cull_cheap: %u nodes, side %.4g, %llu cells, %llu proven, %u culled (%u kept "
+                "for the walls), %.1f ms CPU\n",
+                n, info.side, (unsigned long long)info.cells, (unsigned long long)info.proven,
+                r->inside_count, info.culled - r->inside_count,
+                bc_clock_ms(CLOCK_PROCESS_CPUTIME_ID) - c0);
     r->cheap_culled = 1;
     r->exact.skip = r->inside;
     /* a stream's frames are alike: one that culls under 1/16 of its nodes rests the cull for
