@@ -28,7 +28,8 @@ target_include_directories(blobcast_wire PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/wire
 target_link_libraries(blobcast_wire PUBLIC blobcast_base)
 
 add_library(blobcast_ring STATIC
-  ring/ring.c       # the ring protocol (ring.h)
+  ring/ring.c       # the ring protocol (ring.h): the producer
+  ring/ring_reader.c # its readers
   ring/ring_shm.c   # its POSIX shared-memory segments
   ring/ring_guard.c # SIGBUS from a shrunk segment becomes a flag
 )

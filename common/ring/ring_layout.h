@@ -1,6 +1,6 @@
 /* ring_layout.h: the bytes of a ring segment, and the segment helpers ring.c builds on.
  *
- * Private to the ring (ring.c, ring_shm.c) and to its tests, which scribble on these
+ * Private to the ring (ring.c, ring_reader.c, ring_shm.c) and to its tests, which scribble on these
  * offsets. Applications use ring.h only.
  *
  *   offset            size           what
@@ -27,7 +27,10 @@
 #include <stdalign.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <sys/syscall.h>
 #include <sys/types.h>
+#include <time.h>
+#include <unistd.h>
 
 #define RING_MAGIC 0x474e4952424f4c42ull /* "BLOBRING" read as a little-endian u64 */
 #define RING_BYTE_ORDER 0x01020304u
@@ -172,6 +175,13 @@ static inline const struct ring_shm_slot *ring_seg_slot(const ring_segment *s, u
 }
 
 uint64_t ring_now_mono_ns(void);
+
+/* The futex call on a segment's word (ring.c's "Waiting"): the producer's FUTEX_WAKE after a
+ * frame (ring.c), a sleeping reader's FUTEX_WAIT (ring_reader.c). */
+static inline long ring_futex(ring_au32 *word, int op, uint32_t val, const struct timespec *ts)
+{
+    return syscall(SYS_futex, (uint32_t *)word, op, val, ts, NULL, 0);
+}
 
 /* What /proc says of the producer process pid of a segment made at start_ns (CLOCK_REALTIME):
  * its CPU time so far (user + system, in clock ticks) and its state letter ('R', 'S', 'T'
