@@ -11,6 +11,7 @@ target_link_libraries(blobcast_view_image PUBLIC blobcast_render_core)
 set(BC_VIEW_SOURCES
   view_args.c
   view_source.c
+  view_source_open.c
   view_prefetch.c
   view_limits.c
   view_camera.c
