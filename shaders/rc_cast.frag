@@ -12,6 +12,7 @@ layout(location = 1) out float o_t;
 layout(location = 2) out vec4 o_normal;
 
 #include "rc_solve.glsl"
+#include "rc_solve_safe.glsl"
 #include "rc_gather.glsl"
 #include "rc_segment.glsl"
 #include "rc_shade.glsl"

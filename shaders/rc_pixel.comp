@@ -53,6 +53,7 @@ float o_t;
 vec4 o_normal;
 
 #include "rc_solve.glsl"
+#include "rc_solve_safe.glsl"
 #include "rc_gather.glsl"
 #include "rc_segment.glsl"
 #include "rc_shade.glsl"

@@ -2,7 +2,7 @@
 # with the GLSL of shaders/ embedded at build time into a generated C file; and its OSMesa
 # twin blobcast_raycast_osmesa, the same sources against blobcast_gl_osmesa.
 set(RC_SHADER_DIR ${PROJECT_SOURCE_DIR}/shaders)
-set(RC_SHADER_FILES field.glsl rc_slab.glsl rc_ray.glsl rc_solve.glsl rc_gather.glsl rc_segment.glsl rc_shade.glsl rc_exit_tau.glsl rc_exit_walk.glsl rc_exit_coarse.glsl rc_palette.glsl rc_box.vert rc_quad.vert
+set(RC_SHADER_FILES field.glsl rc_slab.glsl rc_ray.glsl rc_solve.glsl rc_solve_safe.glsl rc_gather.glsl rc_segment.glsl rc_shade.glsl rc_exit_tau.glsl rc_exit_walk.glsl rc_exit_coarse.glsl rc_palette.glsl rc_box.vert rc_quad.vert
   rc_full.vert rc_rect.vert rc_cast.frag rc_cand.frag rc_pixel.comp rc_field_check.comp
   rc_compose.frag)
 set(RC_SHADER_DEPS "")
