@@ -4,7 +4,8 @@
 # scattered nodes "on the far wall" (x >= 0.9, y >= 0.15) and others outside that box; the
 # rectangle computed from the whole frame must hold every pixel that the wall's nodes alone
 # draw, and be tight: moved in by 3 pixels on any side it loses some of them. Both the
-# gallery's view onto the wall and the side view along it. Exit 0 pass, 1 fail.
+# gallery's view onto the wall and the side view along it; and that blobcast-bench-aniso-shot
+# clips to the domain by default. Exit 0 pass, 1 fail.
 set -eu
 BIN=$1 SRC=$2 PY=$3
 t=$(mktemp -d "${TMPDIR:-/tmp}/test-sheet-rect.XXXXXX")
@@ -30,7 +31,10 @@ done
 "$BIN/blobcast-ring" export "$t/all.bcd" --csv --frame 0 -o "$t/frame.csv" 2>/dev/null
 check() { # check NAME EYE AT FOV
     rect=$("$PY" "$SRC/bench/sheet_rect.py" "$t/frame.csv" "$2" "$3" "$4" 480x360 | cut -d' ' -f1)
-    "$BIN/blobcast-bench-aniso-shot" "$t/wall.bcd" 0 iso "$t/s" "$2" "$3" "$4" 480x360 >/dev/null
+    # unclipped: the rectangle bounds the nodes' spheres, and the far wall's nodes reach
+    # through the domain's wall (clipped, the mask lies inside it, and it is not tight)
+    "$BIN/blobcast-bench-aniso-shot" "$t/wall.bcd" 0 iso "$t/s" "$2" "$3" "$4" 480x360 \
+        --clip none >/dev/null
     hits() { "$PY" "$SRC/bench/sheet_regions.py" "$t/s-mask.png" "$1" | awk '{ print $4 }'; }
     all=$(hits 0,0,480,360)
     inside=$(hits "$rect")
@@ -52,5 +56,17 @@ check() { # check NAME EYE AT FOV
 }
 check wall 0.35,0.3,0.125 1.0,0.3,0.125 50
 check side 0.9,0.35,1.2 0.9,0.35,0.125 30
+# The tool's default clip (--clip tank, as blobcast-view): the far wall's nodes reach through
+# the domain's x = 1 and z = 0 faces, so clipped they draw fewer pixels (the last check's
+# s-mask.png is this view unclipped).
+"$BIN/blobcast-bench-aniso-shot" "$t/wall.bcd" 0 iso "$t/c" 0.9,0.35,1.2 0.9,0.35,0.125 30 \
+    480x360 >/dev/null
+none=$("$PY" "$SRC/bench/sheet_regions.py" "$t/s-mask.png" 0,0,480,360 | awk '{ print $4 }')
+tank=$("$PY" "$SRC/bench/sheet_regions.py" "$t/c-mask.png" 0,0,480,360 | awk '{ print $4 }')
+echo "side, clipped to the domain: $tank pixels, unclipped $none"
+if [ "$tank" -ge "$none" ] || [ "$tank" -lt 100 ]; then
+    echo "FAIL clip: the default clip should draw fewer pixels than --clip none (some)"
+    fail=1
+fi
 [ $fail = 0 ] && echo "sheet_rect.py: rectangles hold and are tight"
 exit $fail
