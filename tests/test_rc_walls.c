@@ -233,8 +233,9 @@ int main(void)
          * shader (w = h = 1: the corner rays are mirror images, so D0 + Dx/2 + Dy/2 loses
          * nothing), from an eye on a face's plane along that plane (a direction component
          * exactly 0 with the origin on the slab's boundary), on an edge of the box, and from
-         * outside looking away. The coordinates are floats, as the box's faces are (0.06f, not
-         * 0.06). */
+         * outside looking away; and from inside the water at the glass, which sees nothing in
+         * the reference (the eye is inside the surface) and must see nothing in GL either.
+         * The coordinates are floats, as the box's faces are (0.06f, not 0.06). */
         static const struct {
             double v[7];
             int hits;
@@ -247,6 +248,9 @@ int main(void)
             {{0.03f, 0.09f, 0.0f, 0.03f, 0.0f, 0.0f, 1}, 1, "eye on the z- face, down it"},
             {{0.0f, 0.09f, 0.03f, 0.0f, 0.0f, 0.03f, 1}, 1, "eye on the x- face, down it"},
             {{0.0f, 0.09f, 0.0f, 0.0f, 0.0f, 0.0f, 1}, 1, "eye on the tank's edge, down it"},
+            {{0.0f, 0.03f, 0.03f, 0.06f, 0.03f, 0.03f, 0}, 0, "in the water on the x- face, in"},
+            {{0.0f, 0.03f, 0.0f, 0.0f, 0.03f, 0.06f, 0}, 0, "in the water on an edge, along it"},
+            {{0.03f, 0.0f, 0.0f, 0.03f, 0.0f, 0.06f, 0}, 0, "in the water on the floor's edge"},
             {{-0.15f, 0.03f, 0.03f, -0.3f, 0.03f, 0.03f, 0}, 0, "eye outside, looking away"},
             {{-0.15f, 0.03f, 0.0f, -0.3f, 0.03f, 0.0f, 0}, 0, "eye outside on the z- plane, away"},
             {{0.0f, 0.03f, 0.03f, -0.2f, 0.03f, 0.03f, 0}, 0, "eye on the x- face, looking out"},
