@@ -44,6 +44,7 @@ layout(local_size_x = 64) in;
 #endif
 
 #include "field.glsl"
+#include "rc_slab.glsl"
 #include "rc_ray.glsl"
 
 // shade()'s outputs: stored into the targets at the end
@@ -52,6 +53,7 @@ float o_t;
 vec4 o_normal;
 
 #include "rc_solve.glsl"
+#include "rc_solve_safe.glsl"
 #include "rc_gather.glsl"
 #include "rc_segment.glsl"
 #include "rc_shade.glsl"
