@@ -490,6 +490,10 @@ int main(int argc, char **argv)
         }
         return time_it(dump, k, n, walls, spec, runs);
     }
-    fputs(usage, stderr);
+    if (argc >= 2 && argv[1][0] == '-')
+        fprintf(stderr, "blobcast-bench-aniso: unknown option '%s' (see --help)\n", argv[1]);
+    else
+        fprintf(stderr, "blobcast-bench-aniso: want 'flat DUMP FRAME ...' or 'time ...' (see "
+                        "--help)\n");
     return 2;
 }

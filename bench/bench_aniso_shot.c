@@ -35,11 +35,29 @@ static int cmp_dbl(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
+static const char usage[] =
+    "usage: blobcast-bench-aniso-shot DUMP FRAME iso|frame|aniso[:K=V,...] OUT_PREFIX EYE AT FOV\n"
+    "       WxH [X0,Y0,X1,Y1]\n"
+    "Draws frame FRAME of the dump DUMP with the exact CPU reference, with spheres (iso), the\n"
+    "frame's kernels (frame) or kernels computed here (aniso), into OUT_PREFIX-normal.png and\n"
+    "OUT_PREFIX-mask.png, and prints the mask's regions of 20 pixels or more inside the pixel\n"
+    "rectangle X0,Y0,X1,Y1 (default the whole image), largest first.\n";
+
 int main(int argc, char **argv)
 {
-    if (argc < 9) {
-        fprintf(stderr, "usage: blobcast-bench-aniso-shot DUMP FRAME iso|frame|aniso[:K=V,...] "
-                        "OUT_PREFIX EYE AT FOV WxH [X0,Y0,X1,Y1]\n");
+    if (argc == 2 && (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h"))) {
+        fputs(usage, stdout);
+        return 0;
+    }
+    if (argc < 9 || argc > 10) {
+        if (argc > 1 && argv[1][0] == '-')
+            fprintf(stderr, "blobcast-bench-aniso-shot: unknown option '%s' (see --help)\n",
+                    argv[1]);
+        else
+            fprintf(stderr,
+                    "blobcast-bench-aniso-shot: want 8 or 9 arguments, got %d (see "
+                    "--help)\n",
+                    argc - 1);
         return 2;
     }
     dump_reader *dr;

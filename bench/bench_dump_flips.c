@@ -10,6 +10,7 @@
  */
 #include "dump.h"
 
+#include <errno.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -27,13 +28,40 @@ static uint64_t next(void)
     return rng;
 }
 
+/* A count in [lo, hi] from s, read in full; -1 when it is not one. */
+static int parse_count(const char *s, int lo, int hi)
+{
+    char *end;
+    errno = 0;
+    long v = strtol(s, &end, 10);
+    return errno || end == s || *end || v < lo || v > hi ? -1 : (int)v;
+}
+
 int main(int argc, char **argv)
 {
-    int trials = argc > 1 ? atoi(argv[1]) : 60;
+    if (argc == 2 && (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h"))) {
+        printf("usage: blobcast-bench-dump-flips [TRIALS [F...]]\n"
+               "Writes a dump of %d frames, flips F random bits of it per trial (seeded) and\n"
+               "counts the intact frames the reader still gives back, one CSV line per F\n"
+               "(default %d trials at 20 and 50 flips).\n",
+               NF, 60);
+        return 0;
+    }
+    for (int i = 1; i < argc; i++)
+        if (parse_count(argv[i], 1, i == 1 ? 1000000 : 100000) < 0) {
+            fprintf(stderr,
+                    argv[i][0] == '-' ? "blobcast-bench-dump-flips: unknown option '%s' (see "
+                                        "--help)\n"
+                                      : "blobcast-bench-dump-flips: '%s' is not a count (see "
+                                        "--help)\n",
+                    argv[i]);
+            return 2;
+        }
+    int trials = argc > 1 ? parse_count(argv[1], 1, 1000000) : 60;
     static const int def_flips[] = {20, 50};
     char path[] = "/tmp/bench_dump_flips.XXXXXX";
     int fd = mkstemp(path);
-    if (fd < 0 || trials < 1) {
+    if (fd < 0) {
         fprintf(stderr, "blobcast-bench-dump-flips: cannot make a temporary file\n");
         return 1;
     }
@@ -97,7 +125,7 @@ int main(int argc, char **argv)
     printf("flips,trials,intact_mean,kept_mean,kept_percent,open_failed\n");
     int nf = argc > 2 ? argc - 2 : 2;
     for (int c = 0; c < nf; c++) {
-        int flips = argc > 2 ? atoi(argv[2 + c]) : def_flips[c];
+        int flips = argc > 2 ? parse_count(argv[2 + c], 1, 100000) : def_flips[c];
         double intact_sum = 0, kept_sum = 0;
         int failed = 0;
         for (int t = 0; t < trials; t++) {

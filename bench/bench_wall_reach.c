@@ -60,8 +60,20 @@ static double reach_at(const core_grid *g, core_field kind, double T, const doub
 
 int main(int argc, char **argv)
 {
-    if (argc < 4 || (strcmp(argv[3], "iso") && strcmp(argv[3], "frame"))) {
-        fprintf(stderr, "usage: blobcast-bench-wall-reach DUMP FRAME iso|frame [STEP_IN_R]\n");
+    if (argc == 2 && (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h"))) {
+        printf("usage: blobcast-bench-wall-reach DUMP FRAME iso|frame [STEP_IN_R]\n"
+               "How far the surface of frame FRAME of the dump DUMP reaches beyond each wall\n"
+               "of its tank, with spheres (iso) or the frame's kernels (frame), sampled on a\n"
+               "grid of STEP_IN_R x R over each face (default 0.125).\n");
+        return 0;
+    }
+    if (argc < 4 || argc > 5 || (strcmp(argv[3], "iso") && strcmp(argv[3], "frame"))) {
+        if (argc > 1 && argv[1][0] == '-')
+            fprintf(stderr, "blobcast-bench-wall-reach: unknown option '%s' (see --help)\n",
+                    argv[1]);
+        else
+            fprintf(stderr, "blobcast-bench-wall-reach: want DUMP FRAME iso|frame [STEP_IN_R] "
+                            "(see --help)\n");
         return 2;
     }
     double step_r = argc > 4 ? atof(argv[4]) : 0.125;

@@ -84,6 +84,10 @@ if(NOT BLOBCAST_SANITIZE)
     -DTMP=${CMAKE_CURRENT_BINARY_DIR}/check_no_abs_path.rodata
     -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_abs_path.cmake)
 endif()
+# Every program answers --help (stdout, exit 0) and an unknown option in one line with exit 2
+# (README: "The programs"): every blobcast-* of build/bin, so a new program is checked too.
+add_test(NAME check_programs_cli COMMAND ${CMAKE_COMMAND} -DBIN=$<TARGET_FILE_DIR:blobcast-sim>
+  -P ${CMAKE_CURRENT_SOURCE_DIR}/check_programs_cli.cmake)
 # common/'s layers include nothing above themselves (base < wire, ring < files).
 # Every atomic access and fence of the ring has its documented order (x86 would not notice).
 add_test(NAME check_ring_atomics COMMAND ${CMAKE_COMMAND} -DRING=${PROJECT_SOURCE_DIR}/common/ring
