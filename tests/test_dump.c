@@ -243,6 +243,11 @@ static void test_writer_rejects(const char *path)
           "writer on a missing directory: expected -ENOENT");
     CHECK(dump_reader_open(&r, "/nonexistent-dir/x.bcd") == -ENOENT && r == NULL,
           "reader on a missing file: expected -ENOENT");
+    /* A folder given for a dump (--replay out/) is named as one: it used to read as "not a
+     * blobcast dump (bad magic)". */
+    rc = dump_reader_open(&r, dir);
+    CHECK(rc == -EISDIR && r == NULL, "reader on a directory: expected -EISDIR, got %d (%s)", rc,
+          dump_strerror(rc));
 }
 
 /* Opens the first len bytes of buf, from memory or through a file. */

@@ -472,8 +472,25 @@ static void test_stop(void)
     free(text);
 }
 
+/* A blobcast dump given where a node file goes (--nodes run.dump, import run.dump) says what
+ * it is and what takes it; it used to be "run.dump:1: a NUL byte in the line". */
+static void test_dump_given(void)
+{
+    static const unsigned char dump[] = {'B', 'C', 'D', 'U', 'M', 'P', 1, 1, 1, 0x90, 4, 0, 0};
+    nf_data d;
+    nf_data_init(&d);
+    char err[512];
+    int rc = parse(&d, "run.dump", dump, sizeof dump, -1, err);
+    CHECK(rc == -EINVAL && strstr(err, "run.dump: a blobcast dump") && strstr(err, "--replay"),
+          "a dump read as a node file: expected -EINVAL and 'run.dump: a blobcast dump ... "
+          "--replay', got %d '%s'",
+          rc, err);
+    nf_data_free(&d);
+}
+
 int main(void)
 {
+    test_dump_given();
     test_stop();
     test_csv();
     test_frames();

@@ -439,8 +439,9 @@ int dump_reader_open(dump_reader **out, const char *path)
     if (fd < 0)
         return -errno;
     struct stat st;
-    if (fstat(fd, &st) != 0) {
-        int e = -errno;
+    /* a folder opens for reading too; its read would fail later as "bad magic" */
+    int e = fstat(fd, &st) != 0 ? -errno : S_ISDIR(st.st_mode) ? -EISDIR : 0;
+    if (e) {
         close(fd);
         return e;
     }

@@ -432,6 +432,10 @@ int nf_parse(nf_data *d, const char *name, const void *buf, size_t len, const nf
     if (err && errlen)
         err[0] = '\0';
     nf_format fmt = op.format != NF_FORMAT_AUTO ? op.format : detect(name, buf, len);
+    if (len >= 6 && memcmp(buf, "BCDUMP", 6) == 0) /* dump_magic; CSV would trip on its NULs */
+        return nf_fail(&c, 0,
+                       "a blobcast dump, not a node file (blobcast-view --replay plays it, "
+                       "blobcast-ring export converts it)");
     /* Every frame at once (a CSV's frame column, an XYZ's blocks): the limit applies per frame, in
      * nf_each_frame. */
     if (op.all_frames && (fmt == NF_FORMAT_CSV || fmt == NF_FORMAT_XYZ)) {
