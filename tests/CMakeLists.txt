@@ -206,6 +206,10 @@ set_tests_properties(test_ring_hostile PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 30
 find_program(BC_XVFB_RUN xvfb-run REQUIRED)
 blobcast_test(test_view_window SOURCES test_view_window.c
   LIBS blobcast_raycast blobcast_gl blobcast_render_core TIMEOUT 90)
+# The viewer's window keys, pressed through XTEST on the program under Xvfb (V shows colours).
+blobcast_test(test_view_keys SOURCES test_view_keys.c LIBS blobcast_common ${CMAKE_DL_LIBS}
+  TIMEOUT 300)
+add_dependencies(test_view_keys blobcast-view)
 
 # libFuzzer targets (clang only), built when BLOBCAST_FUZZ=ON:
 #   CC=clang cmake -S . -B build-fuzz -DBLOBCAST_FUZZ=ON -DBLOBCAST_NATIVE=OFF

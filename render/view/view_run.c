@@ -220,7 +220,9 @@ static void handle_input(view_state *s, const glctx_input *in)
 }
 
 /* The V key: colour by the next of the frame's quantities (frame_quantity_list's order),
- * the colour range starting afresh. */
+ * the colour range starting afresh. Only the attr preset shows the colours, so from any other
+ * (water by default) the key switches to it, as --color-by does, and the first press shows
+ * the quantity already chosen rather than skipping it unseen. */
 static void next_quantity(view_state *s)
 {
     core_nodeset *sc = s->scene;
@@ -229,14 +231,19 @@ static void next_quantity(view_state *s)
     int k = 0;
     while (k < sc->quantity_count && strcmp(sc->quantities[k], sc->attr_name) != 0)
         k++;
-    k = k < sc->quantity_count ? (k + 1) % sc->quantity_count : 0;
+    int switch_shading = s->opts.shading != RC_SHADE_ATTR;
+    if (!(switch_shading && k < sc->quantity_count))
+        k = k < sc->quantity_count ? (k + 1) % sc->quantity_count : 0;
     snprintf(sc->colour_by, sizeof sc->colour_by, "%s", sc->quantities[k]);
     if (view_source_recolour(s->src, sc) == 0) {
         s->run_set = 0;
         track_range(s);
         s->dirty = 1;
-        fprintf(stderr, "blobcast-view: colour by %s%s%s%s\n", sc->attr_name,
-                sc->attr_unit[0] ? " [" : "", sc->attr_unit, sc->attr_unit[0] ? "]" : "");
+        if (switch_shading)
+            s->opts.shading = RC_SHADE_ATTR;
+        fprintf(stderr, "blobcast-view: colour by %s%s%s%s%s\n", sc->attr_name,
+                sc->attr_unit[0] ? " [" : "", sc->attr_unit, sc->attr_unit[0] ? "]" : "",
+                switch_shading ? " (shading attr; N for the other presets)" : "");
     }
 }
 
