@@ -31,6 +31,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #define MAX_DEPTH 8
 
@@ -514,6 +515,12 @@ int sph_scene_load(sph_scene *sc, const char *name_or_path, char *err, size_t er
                  "%s: not a built-in scene (built-in: %s), and cannot open it as a file: %s",
                  name_or_path, names, strerror(e));
         return -(e ? e : ENOENT);
+    }
+    struct stat st;
+    if (fstat(fileno(f), &st) == 0 && S_ISDIR(st.st_mode)) { /* it opens, its read fails */
+        fclose(f);
+        snprintf(err, errlen, "%s: a directory, not a scene file", name_or_path);
+        return -EISDIR;
     }
     char *buf;
     size_t len;

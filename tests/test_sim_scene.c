@@ -4,6 +4,7 @@
 #include "scene.h"
 
 #include <stdlib.h>
+#include <errno.h>
 #include <string.h>
 
 static void expect_error(const char *what, const char *json, const char *key, int line)
@@ -104,5 +105,15 @@ int main(void)
                  "{\n  \"tank\": {\"min\": [0,0,0], \"max\": [1,1,1]},\n"
                  "  \"fluid\": [{\"box\": {\"min\": [0,0,0] \"max\": [0.5,0.5,0.5]}}]\n}\n",
                  "", 3);
+    /* A folder given as --scene says so; it used to be "DIR: read error". */
+    {
+        sph_scene ds;
+        char err[512] = "";
+        int rc = sph_scene_load(&ds, "/tmp", err, sizeof err);
+        CHECK(rc == -EISDIR && strstr(err, "/tmp: a directory, not a scene file"),
+              "--scene /tmp: expected -EISDIR and '/tmp: a directory, not a scene file', got %d "
+              "'%s'",
+              rc, err);
+    }
     return test_finish("test_sim_scene");
 }
