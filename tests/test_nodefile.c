@@ -257,6 +257,51 @@ static void test_ply(void)
     nf_data_free(&d);
 }
 
+/* A string array among the point data (vtkStringArray, as VTK's writers write labels) is read
+ * past and listed as ignored, and the arrays after it still read: ASCII, one string a line
+ * (an empty one an empty line); binary, each string's length in 1, 2, 4 or 8 bytes whose top
+ * two bits say which. The whole file used to be refused: "unknown type 'string'". */
+static void test_vtk_strings(nf_data *d, char *err)
+{
+    const char *ascii = "# vtk DataFile Version 3.0\nx\nASCII\nDATASET POLYDATA\n"
+                        "POINTS 3 float\n1 2 3 -1 0.25 4\n0 0 1e-3\nPOINT_DATA 3\n"
+                        "FIELD FieldData 3\nlabel 1 3 string\nw%200\n\n7\n"
+                        "radius 1 3 float\n0.5 0.75 1\nattr 1 3 double\n7 8 9\n";
+    int rc = parse_text(d, "s.vtk", ascii, -1, err);
+    CHECK(rc == 0, "ASCII VTK with a string array: %s", err);
+    if (rc == 0) {
+        expect_three("ASCII VTK with a string array", d, 1, 1);
+        CHECK(strstr(d->ignored, "label"), "ASCII VTK: 'label' not listed as ignored: '%s'",
+              d->ignored);
+    }
+    unsigned char b[1024];
+    size_t o = (size_t)snprintf((char *)b, sizeof b,
+                                "# vtk DataFile Version 3.0\nx\nBINARY\nDATASET POLYDATA\n"
+                                "POINTS 3 float\n");
+    for (int i = 0; i < 3; i++)
+        for (int k = 0; k < 3; k++)
+            o = put(b, o, &want_p[i][k], 4, 1);
+    o += (size_t)snprintf((char *)b + o, sizeof b - o,
+                          "\nPOINT_DATA 3\nFIELD FieldData 2\nlabel 1 3 string\n");
+    static const unsigned char strs[] = {0xc2, 'w', '0', 0x80, 3, 'a', 'b', '\n', 0xc0};
+    size_t at = o;
+    memcpy(b + o, strs, sizeof strs);
+    o += sizeof strs;
+    o += (size_t)snprintf((char *)b + o, sizeof b - o, "\nradius 1 3 float\n");
+    for (int i = 0; i < 3; i++)
+        o = put(b, o, &want_r[i], 4, 1);
+    b[o++] = '\n';
+    rc = parse(d, "s.vtk", b, o, -1, err);
+    CHECK(rc == 0, "binary VTK with a string array: %s", err);
+    if (rc == 0) {
+        expect_three("binary VTK with a string array", d, 1, 0);
+        CHECK(strstr(d->ignored, "label"), "binary VTK: 'label' not listed as ignored: '%s'",
+              d->ignored);
+    }
+    CHECK(parse(d, "s.vtk", b, at + 5, -1, err) == -EINVAL && strstr(err, "'label'"),
+          "binary VTK cut inside its string array: expected an error naming it, got '%s'", err);
+}
+
 static void test_vtk(void)
 {
     nf_data d;
@@ -321,6 +366,7 @@ static void test_vtk(void)
                        "LOOKUP_TABLE default\n1e-50\n";
     CHECK(parse_text(&d, "t.vtk", tiny, -1, err) == -EINVAL && strstr(err, "radius must be > 0"),
           "VTK radius 1e-50: '%s'", err);
+    test_vtk_strings(&d, err);
     nf_data_free(&d);
 }
 

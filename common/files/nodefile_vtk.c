@@ -70,6 +70,17 @@ static void skip_metadata(vtk_in *in)
     }
 }
 
+/* VTK 9 may follow an array with a METADATA block. */
+static void skip_array_metadata(vtk_in *in)
+{
+    char w[16];
+    vtk_in save = *in;
+    if (word(in, w, sizeof w) == 0 && strcmp(w, "METADATA") == 0)
+        skip_metadata(in);
+    else
+        *in = save;
+}
+
 static int vtk_type(const char *s)
 {
     static const struct {
@@ -172,6 +183,36 @@ int nf_vtk_point_array(nf_data *d, const nf_ctx *c, const char *src, uint64_t nc
     return 0;
 }
 
+/* Reads past n strings of a string array (VTK's vtkStringArray: "name ncomp ntuples string").
+ * ASCII: the rest of the header line, then one string a line (VTK percent-encodes blanks, so
+ * an empty string is an empty line). Binary: each string is its length, big-endian, in 1, 2,
+ * 4 or 8 bytes (the top two bits of the first: 11, 10, 01, 00) with those bits masked off,
+ * then its bytes. 0, or -1 when the input ends first. */
+static int skip_strings(vtk_in *in, uint64_t n)
+{
+    to_next_line(in);
+    for (uint64_t i = 0; i < n; i++) {
+        if (in->p >= in->end)
+            return -1;
+        if (!in->binary) {
+            to_next_line(in);
+            continue;
+        }
+        static const size_t width[4] = {8, 4, 2, 1};
+        size_t w = width[*in->p >> 6];
+        if ((size_t)(in->end - in->p) < w)
+            return -1;
+        uint64_t len = *in->p & 0x3f;
+        for (size_t k = 1; k < w; k++)
+            len = len << 8 | in->p[k];
+        in->p += w;
+        if (len > (uint64_t)(in->end - in->p))
+            return -1;
+        in->p += len;
+    }
+    return 0;
+}
+
 /* A FIELD block: narrays of "name ncomp ntuples type" + data. point_n > 0 inside POINT_DATA. */
 static int field_block(vtk_in *in, nf_data *d, const nf_ctx *c, uint64_t point_n)
 {
@@ -187,6 +228,15 @@ static int field_block(vtk_in *in, nf_data *d, const nf_ctx *c, uint64_t point_n
             word(in, tname, sizeof tname) != 0)
             return nf_fail(c, 0, "bad FIELD array header");
         int type = vtk_type(tname);
+        int strings = strcasecmp(tname, "string") == 0 || strcasecmp(tname, "utf8_string") == 0;
+        if (strings) {
+            if (ncomp * ntup > (uint64_t)VTK_MAX_COUNT || skip_strings(in, ncomp * ntup) != 0)
+                return nf_fail(c, 0, "FIELD array '%s': the file ends inside its data", name);
+            if (point_n)
+                nf_ignore(d, name, "not numbers");
+            skip_array_metadata(in);
+            continue;
+        }
         if (!type)
             return nf_fail(c, 0, "FIELD array '%s': unknown type '%s'", name, tname);
         int is_time = !point_n && strcasecmp(name, "TIME") == 0 && ncomp == 1 && ntup >= 1;
@@ -216,13 +266,7 @@ static int field_block(vtk_in *in, nf_data *d, const nf_ctx *c, uint64_t point_n
         free(buf);
         if (rc)
             return rc;
-        /* VTK 9 may follow an array with a METADATA block */
-        vtk_in save = *in;
-        if (word(in, w, sizeof w) == 0 && strcmp(w, "METADATA") == 0) {
-            skip_metadata(in);
-        } else {
-            *in = save;
-        }
+        skip_array_metadata(in);
     }
     return 0;
 }
