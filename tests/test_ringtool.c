@@ -309,6 +309,17 @@ static void test_pipeline(void)
               strstr(s, "element vertex 27\n") && strstr(s, "property float radius\n") && body &&
               count_lines(body) == 28,
           "export --ply: expected a PLY of 27 vertices, got %d '%.200s'", rc, s);
+    /* -o - is stdout, as for most tools; it used to write a file named "-" in the working
+     * directory */
+    unlink("-");
+    rc = run(out, err, 10, "export", dump, "--ply", "--frame", "3", "-o", "-", NULL);
+    char *s2 = slurp(out);
+    CHECK(rc == 0 && strcmp(s, s2) == 0 && access("-", F_OK) != 0,
+          "export --ply -o -: expected the PLY on stdout and no file '-', got %d, %zu bytes "
+          "(want %zu), a file '-' %s",
+          rc, strlen(s2), strlen(s), access("-", F_OK) == 0 ? "made" : "not made");
+    unlink("-");
+    free(s2);
     free(s);
     rc = run(out, err, 10, "export", dump, "--csv", "--frame", "20", NULL);
     CHECK(rc == 1, "export --frame beyond the dump: expected exit 1, got %d", rc);

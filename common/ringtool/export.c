@@ -50,9 +50,9 @@ static const char export_help[] =
     "  --xyz     x y z per line of one frame\n"
     "  --binary  PLY binary little-endian, VTK binary big-endian\n"
     "  --frame K the frame to export (default: every frame for --csv, frame 0 otherwise)\n"
-    "  -o OUT    output file (its folder is created); for --ply, --vtk and --xyz an OUT\n"
-    "            with a %d-style number (frames/f_%05d.vtk) writes every frame (or frame\n"
-    "            K), named by its index\n"
+    "  -o OUT    output file (its folder is created; - is stdout); for --ply, --vtk and\n"
+    "            --xyz an OUT with a %d-style number (frames/f_%05d.vtk) writes every\n"
+    "            frame (or frame K), named by its index\n"
     "Damaged frames are named on stderr and skipped; the exit status is then 1, after\n"
     "everything intact was written. Progress on stderr every second.\n";
 
@@ -273,16 +273,14 @@ static int export_vtk(FILE *o, uint64_t k, const frame *f, int binary)
 {
     char t[32], a[4][32], dom[200];
     uint32_t n = f->hdr.node_count;
-    fprintf(
-        o,
-        "# vtk DataFile Version 3.0\nblobcast frame %llu seq %llu time %s threshold %s "
-        "radius %s strength %s domain %s\n%s\nDATASET POLYDATA\nFIELD FieldData 1\n"
-        "TIME 1 1 double\n",
-        (unsigned long long)k, (unsigned long long)f->hdr.seq,
-        tool_fmt_double(t, sizeof t, f->hdr.time), tool_fmt_float(a[0], 32, f->hdr.threshold),
-        tool_fmt_float(a[1], 32, f->hdr.radius), tool_fmt_float(a[2], 32, f->hdr.strength),
-        fmt_domain(dom, sizeof dom, f),
-        binary ? "BINARY" : "ASCII");
+    fprintf(o,
+            "# vtk DataFile Version 3.0\nblobcast frame %llu seq %llu time %s threshold %s "
+            "radius %s strength %s domain %s\n%s\nDATASET POLYDATA\nFIELD FieldData 1\n"
+            "TIME 1 1 double\n",
+            (unsigned long long)k, (unsigned long long)f->hdr.seq,
+            tool_fmt_double(t, sizeof t, f->hdr.time), tool_fmt_float(a[0], 32, f->hdr.threshold),
+            tool_fmt_float(a[1], 32, f->hdr.radius), tool_fmt_float(a[2], 32, f->hdr.strength),
+            fmt_domain(dom, sizeof dom, f), binary ? "BINARY" : "ASCII");
     if (binary) {
         unsigned char b[8], r[8];
         memcpy(b, &f->hdr.time, 8);
@@ -366,7 +364,7 @@ static int export_one(FILE *o, int kind, uint64_t k, const frame *f, int binary,
 }
 
 typedef struct {
-    int kind, one, binary, pattern;
+    int kind, one, binary, pattern, to_stdout;
     uint64_t which;
     const char *out;
     const char *path;
@@ -405,6 +403,7 @@ static int export_parse(int argc, char **argv, export_cli *x)
             break;
         case 'o':
             x->out = optarg;
+            x->to_stdout = strcmp(optarg, "-") == 0; /* -o -: stdout, as for most tools */
             break;
         case 'k':
             if (tool_parse_u64(optarg, 0, UINT64_MAX, &x->which))
@@ -517,7 +516,9 @@ int tool_export(int argc, char **argv)
     }
     FILE *o = NULL;
     if (!pattern) {
-        o = !out ? stdout : tool_make_parent_dirs(out) == 0 ? fopen(out, "wb") : NULL;
+        o = !out || x.to_stdout               ? stdout
+            : tool_make_parent_dirs(out) == 0 ? fopen(out, "wb")
+                                              : NULL;
         if (!o) {
             int e = errno;
             dump_reader_destroy(d);
@@ -528,7 +529,7 @@ int tool_export(int argc, char **argv)
     uint64_t skipped = 0, written = 0;
     export_frames(&x, d, o, lo, hi, &rc, &status, &skipped, &written);
     if (o && ((o != stdout ? fclose(o) : fflush(o)) != 0 || rc))
-        status = tool_fail("export", "write error on %s", out ? out : "stdout");
+        status = tool_fail("export", "write error on %s", out && !x.to_stdout ? out : "stdout");
     if (skipped) {
         tool_note("export", "%s: %llu damaged frame%s skipped, %llu written", path,
                   (unsigned long long)skipped, skipped == 1 ? "" : "s",
