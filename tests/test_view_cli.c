@@ -554,8 +554,9 @@ static void test_dense(void)
     free(out);
 }
 
-/* --color-by on a replay whose frames carry pressure: coloured by it (exit 0); a name the
- * frames lack is one line naming those they have, exit 1. */
+/* --color-by on a replay whose frames carry pressure: coloured by it (exit 0), and by the
+ * file's own column names (Press; vx, a component of velocity), which were refused as "no
+ * such array"; a name the frames lack is one line naming those they have, exit 1. */
 static void test_color_by(void)
 {
     char csv[300], dump[300], ring[512], out[300], *log = NULL;
@@ -566,7 +567,8 @@ static void test_color_by(void)
     FILE *f = fopen(csv, "w");
     /* pressure second: a colour lost on the way shows as the first, density */
     fprintf(f,
-            "x,y,z,radius,Rhop,Press\n0,0,0,0.3,1000,1\n0.2,0,0,0.3,1001,2\n0,0.2,0,0.3,1002,3\n");
+            "x,y,z,radius,Rhop,Press,vx,vy,vz\n0,0,0,0.3,1000,1,0,0,0\n0.2,0,0,0.3,1001,2,1,0,0\n"
+            "0,0.2,0,0.3,1002,3,0,2,0\n");
     fclose(f);
     char *imp[] = {ring, "import", csv, "-o", dump, NULL};
     int st = vt_run(imp, 30, &log, tmpdir);
@@ -578,11 +580,19 @@ static void test_color_by(void)
     CHECK(st == 0, "--color-by pressure on a replay with pressure: expected exit 0, got %d:\n%s",
           st, log);
     free(log);
+    const char *own[] = {"Press", "vx", "Vel[1]"};
+    for (int i = 0; i < 3; i++) {
+        ok[4] = (char *)own[i];
+        st = vt_run(ok, 60, &log, tmpdir);
+        CHECK(st == 0, "--color-by %s (the CSV's own column): expected exit 0, got %d:\n%s", own[i],
+              st, log);
+        free(log);
+    }
     char *bad[] = {view,    "--replay",  dump,  "--color-by", "presure", "--size",
                    "48x32", "--backend", "egl", "--out",      out,       NULL};
     st = vt_run(bad, 60, &log, tmpdir);
     CHECK(st == 1 && strstr(log, "--color-by presure") &&
-              strstr(log, "(it has: density, pressure)"),
+              strstr(log, "(it has: speed, density, pressure)"),
           "--color-by presure: expected exit 1 naming the arrays there are, got %d:\n%s", st, log);
     free(log);
 }

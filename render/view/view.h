@@ -80,7 +80,8 @@ typedef struct view_config {
     int attr_range_set;
     float attr_lo, attr_hi;
     const char *colour_by; /* --color-by NAME (a frame_quantity name), NULL: the frame's first */
-    int shading_set;       /* --shading given (else --color-by implies attr) */
+    char colour_by_name[FRAME_NAME_MAX + 8]; /* NAME as frames carry it (Press: pressure) */
+    int shading_set;                         /* --shading given (else --color-by implies attr) */
     const char *mesh_out;
     const char *vdb_out; /* --vdb-out FILE.vdb (%d-style: one per frame) */
     double vdb_voxel;    /* --vdb-voxel; 0: from the nodes' radii */

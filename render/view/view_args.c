@@ -74,7 +74,8 @@ void view_usage(FILE *f, const char *argv0)
           "  --legend             draw the colour bar with quantity and unit (--shading attr)\n"
           "  --color-by NAME      colour by this array: speed (|velocity|, the default when the\n"
           "                       frame has velocity), density, pressure, any array a file\n"
-          "                       brought, NAME[k] for one component; implies --shading attr\n"
+          "                       brought (its own names too: Press, vx), NAME[k] for one\n"
+          "                       component; implies --shading attr\n"
           "                       unless --shading is given; the V key cycles in a window\n"
           "  --no-scene           do not draw floor, tank and obstacles around the fluid\n"
           "camera:\n"
@@ -385,11 +386,31 @@ static int opt_vdb_out(view_args *st, const char *a)
     return 0;
 }
 
+/* --color-by takes a file's own names too, mapped as node files' arrays are (nf_name_map:
+ * Press is pressure, Vel velocity, vx velocity[0]), so the column a person sees in pandas or
+ * ParaView works; speed and other names stay as given, NAME[k] picks a component. */
 static int opt_colour_by(view_args *st, const char *a)
 {
-    if (!a[0] || strlen(a) >= FRAME_NAME_MAX + 4)
+    size_t n = strlen(a);
+    if (!a[0] || n >= FRAME_NAME_MAX + 4)
         return -1;
-    st->cfg->colour_by = a;
+    view_config *cfg = st->cfg;
+    cfg->colour_by = a;
+    const char *bracket = strchr(a, '[');
+    char base[FRAME_NAME_MAX + 8], name[NF_NAME_MAX];
+    size_t bn = bracket ? (size_t)(bracket - a) : n;
+    memcpy(base, a, bn);
+    base[bn] = '\0';
+    int comp;
+    if (bn == 0 || nf_name_map(base, name, &comp, NULL) != NF_ROLE_ARRAY || (comp >= 0 && bracket))
+        return 0;
+    if (comp >= 0)
+        snprintf(cfg->colour_by_name, sizeof cfg->colour_by_name, "%s[%c]", name,
+                 (char)('0' + comp % 10)); /* nf_name_map: 0..8 */
+    else
+        snprintf(cfg->colour_by_name, sizeof cfg->colour_by_name, "%s%s", name,
+                 bracket ? bracket : "");
+    cfg->colour_by = cfg->colour_by_name;
     return 0;
 }
 
