@@ -123,10 +123,17 @@ static int parse_args(int argc, char **argv, options *o)
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         const char *v = i + 1 < argc ? argv[i + 1] : NULL;
+/* A value that is itself an option ("--record --quiet") is a forgotten value, never a file
+ * or number this program takes: it used to become a dump named "--quiet". */
 #define NEED_VALUE()                                                                               \
     do {                                                                                           \
         if (!v)                                                                                    \
             return bad_arg(a, NULL);                                                               \
+        if (v[0] == '-' && v[1] == '-' && v[2]) {                                                  \
+            fprintf(stderr, "blobcast-sim: %s needs a value, got the option %s (see --help)\n", a, \
+                    v);                                                                            \
+            return 1;                                                                              \
+        }                                                                                          \
         i++;                                                                                       \
     } while (0)
         if (!strcmp(a, "--help") || !strcmp(a, "-h")) {

@@ -178,6 +178,8 @@ static void test_help_and_usage(void)
         {{"cat", "x", "--frames", "abc", NULL}, 2},
         {{"info", NULL}, 2},
         {{"ls", "extra", NULL}, 2},
+        /* a forgotten value: not "--frame" taken as the file (it wrote a file '--frame') */
+        {{"export", "/nonexistent/f.bcd", "--xyz", "-o", "--frame"}, 2},
         {{"export", "/nonexistent/f.bcd", "--csv", NULL}, 1},
         {{"replay", "/nonexistent/f.bcd", "--ring", "x", NULL}, 1},
     };

@@ -117,6 +117,24 @@ int main(void)
     char *badopt[] = {sim, "--bogus", NULL};
     rc = run(badopt, errfile, NULL);
     CHECK(rc == 2, "unknown option: expected exit 2, got %d", rc);
+    /* An option's missing value is said, not filled by the next option: --record --quiet
+     * used to run the simulation into a dump named "--quiet". */
+    char quiet_dump[300];
+    snprintf(quiet_dump, sizeof quiet_dump, "%s/--quiet", dir);
+    char *noval[] = {sim, "--scene",  "poster",  "--no-ring", "--steps",
+                     "2", "--record", "--quiet", NULL};
+    char cwd[4096];
+    if (getcwd(cwd, sizeof cwd) && chdir(dir) == 0) {
+        rc = run(noval, errfile, NULL);
+        msg = slurp(errfile);
+        CHECK(rc == 2 && strstr(msg, "--record needs a value") && lines(msg) == 1 &&
+                  access(quiet_dump, F_OK) != 0,
+              "--record --quiet: expected exit 2, one line '--record needs a value' and no file "
+              "'--quiet'; got %d, %s: %s",
+              rc, access(quiet_dump, F_OK) == 0 ? "the file made" : "no file", msg);
+        unlink(quiet_dump);
+        CHECK(chdir(cwd) == 0, "chdir back to %s", cwd);
+    }
     /* Too many particles: the limit is said (it used to be only "bad value") */
     char *many[] = {sim, "--particles", "5e6", "--no-ring", "--steps", "1", NULL};
     rc = run(many, errfile, NULL);

@@ -70,12 +70,14 @@ static void test_bad_options(char *nodes)
         {view, "--nodes", nodes, "--loop", NULL},
         {view, "--nodes", nodes, "--mesh-out", "x.stl", NULL},
         {view, "--nodes", nodes, "stray", NULL},
+        /* a forgotten value is said, not taken from the next option (it wrote into "--quiet/") */
+        {view, "--nodes", nodes, "--backend", "egl", "--out", "--quiet", NULL},
         {view, "--nodes", missing, "--backend", "egl", NULL},
         {view, "--replay", missing, "--backend", "egl", NULL},
         /* refused up front against --max-memory (it used to run 28.7 s and 9.5 GB) */
         {view, "--nodes", nodes, "--backend", "egl", "--size", "16384x16384", NULL},
     };
-    enum { FIRST_RUNTIME = 18 }; /* cases from here on fail at run time: exit 1 */
+    enum { FIRST_RUNTIME = 19 }; /* cases from here on fail at run time: exit 1 */
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         char what[256] = "";
         for (int j = 1; cases[i][j]; j++) {

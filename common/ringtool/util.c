@@ -69,6 +69,18 @@ int tool_getopt(const char *cmd, int argc, char **argv, const char *optstring,
         tool_usage_error(cmd, "option %s needs a value", argv[optind - 1]);
         return '?';
     }
+    /* getopt_long takes the word after an option that wants a value as that value: "-o
+     * --frame" would write a file named "--frame". One of the command's own options as a word
+     * of its own there is a forgotten value (attached, "-o--frame" is meant). */
+    if (optarg && optind >= 2 && optarg == argv[optind - 1] && strncmp(optarg, "--", 2) == 0) {
+        size_t n = strcspn(optarg + 2, "=");
+        for (const struct option *o = longopts; o && o->name; o++)
+            if (strlen(o->name) == n && strncmp(optarg + 2, o->name, n) == 0) {
+                tool_usage_error(cmd, "option %s needs a value, got the option %s",
+                                 argv[optind - 2], optarg);
+                return '?';
+            }
+    }
     return c;
 }
 

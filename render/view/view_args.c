@@ -565,6 +565,22 @@ static int view_opt_apply(view_args *st, const view_opt *o, const char *a)
     return rc ? -1 : 0;
 }
 
+/* Whether a is one of this program's options ("--quiet", "--size=64x48"): getopt_long takes
+ * the word after an option that wants a value as that value, so "--out --quiet" wrote into a
+ * folder named "--quiet". */
+static int is_option(const char *a)
+{
+    if (strncmp(a, "--", 2) != 0)
+        return 0;
+    size_t n = strcspn(a + 2, "=");
+    if (n == 4 && strncmp(a + 2, "help", 4) == 0)
+        return 1;
+    for (size_t k = 0; k < VIEW_NOPTS; k++)
+        if (strlen(view_opts[k].name) == n && strncmp(a + 2, view_opts[k].name, n) == 0)
+            return 1;
+    return 0;
+}
+
 int view_args_parse(view_config *cfg, int argc, char **argv)
 {
     struct option longopts[VIEW_NOPTS + 2];
@@ -584,6 +600,9 @@ int view_args_parse(view_config *cfg, int argc, char **argv)
     int c;
     while ((c = getopt_long(argc, argv, ":", longopts, NULL)) != -1) {
         if (c >= O_FIRST && c < O_HELP) {
+            if (optarg && is_option(optarg))
+                return fail(argv0, "--%s needs a value, got the option %s (see --help)",
+                            view_opts[c - O_FIRST].name, optarg);
             if (view_opt_apply(&st, &view_opts[c - O_FIRST], optarg) < 0)
                 return -1;
         } else if (c == O_HELP) {
