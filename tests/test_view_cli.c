@@ -559,6 +559,32 @@ static void test_dense(void)
 /* --color-by on a replay whose frames carry pressure: coloured by it (exit 0), and by the
  * file's own column names (Press; vx, a component of velocity), which were refused as "no
  * such array"; a name the frames lack is one line naming those they have, exit 1. */
+/* --stats - is the CSV on stdout (the progress line is on stderr); it used to be a file named
+ * "-" in the working directory. */
+static void test_stats_stdout(const char *nodes)
+{
+    unlink("-");
+    char *argv[] = {view,
+                    (char *)"--nodes",
+                    (char *)nodes,
+                    (char *)"--backend",
+                    "egl",
+                    (char *)"--size",
+                    (char *)"32x24",
+                    (char *)"--stats",
+                    (char *)"-",
+                    NULL};
+    char *log = NULL;
+    int st = vt_run(argv, 60, &log, tmpdir);
+    CHECK(st == 0 && strstr(log, "frame,seq,nodes,") && strstr(log, "\n0,0,1,") &&
+              access("-", F_OK) != 0,
+          "--stats -: expected exit 0, the CSV in the output and no file '-', got %d, a file '-' "
+          "%s:\n%s",
+          st, access("-", F_OK) == 0 ? "made" : "not made", log);
+    unlink("-");
+    free(log);
+}
+
 static void test_color_by(void)
 {
     char csv[300], dump[300], ring[512], out[300], *log = NULL;
@@ -620,6 +646,7 @@ int main(void)
     test_camera_tank();
     test_missing_ring_and_eta(nodes);
     test_color_by();
+    test_stats_stdout(nodes);
     vt_rmdir(tmpdir);
     return test_finish("test_view_cli");
 }

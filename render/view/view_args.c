@@ -109,7 +109,7 @@ void view_usage(FILE *f, const char *argv0)
           "                       exit_segments,exit_covered,exit_refined (the water\n"
           "                       look's exit cast), last split_segments,split_gathers,\n"
           "                       unproven,loop_capped\n"
-          "                       (docs/viewer.md)\n"
+          "                       (docs/viewer.md); FILE - is stdout\n"
           "  --breakdown          time every GL pass on its own (a glFinish after each: a\n"
           "                       little slower) for the parts in --stats\n"
           "  --frame-budget MS    window: cast new frames below the window's size (down to a\n"

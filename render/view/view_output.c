@@ -24,6 +24,7 @@
 #include <errno.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 struct view_output {
     const char *dir;
@@ -79,7 +80,12 @@ int view_output_open(view_output **out, const view_config *cfg)
         }
     }
     if (cfg->stats_path) {
-        o->stats = fopen(cfg->stats_path, "w");
+        /* "-" is stdout (a copy of it, so that closing the CSV closes only the copy) */
+        int to_stdout = strcmp(cfg->stats_path, "-") == 0;
+        int fd = to_stdout ? dup(STDOUT_FILENO) : -1;
+        o->stats = !to_stdout ? fopen(cfg->stats_path, "w") : fd >= 0 ? fdopen(fd, "w") : NULL;
+        if (to_stdout && fd >= 0 && !o->stats)
+            close(fd);
         if (!o->stats) {
             fprintf(stderr, "blobcast-view: --stats %s: %s\n", cfg->stats_path, strerror(errno));
             view_video_close(o->video);
