@@ -38,20 +38,28 @@ install=1
 frames=600
 shading=
 budget=
+# an option's value, or one line and exit 2 (bash's own ${2:?} says "line 47: 2: ..." and 1)
+value() { # WHAT OPTION [VALUE ...]
+    [ $# -ge 3 ] && [ -n "$3" ] || { echo "setup.sh: $2 needs $1 (try --help)" >&2; exit 2; }
+}
 while [ $# -gt 0 ]; do
     case "$1" in
     --no-run) run=0 ;;
     --no-install) install=0 ;;
-    --frames) frames=${2:?--frames needs a number}; shift ;;
-    --shading) shading=${2:?--shading needs a preset}; shift ;;
-    --frame-budget) budget=${2:?--frame-budget needs a number of ms}; shift ;;
+    --frames) value "a number" "$@"; frames=$2; shift ;;
+    --shading) value "a preset" "$@"; shading=$2; shift ;;
+    --frame-budget) value "a number of ms" "$@"; budget=$2; shift ;;
     -h | --help) sed -n '2,/^[^#]/p' "$0" | grep '^#' | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "setup.sh: unknown option '$1' (try --help)" >&2; exit 2 ;;
     esac
     shift
 done
 case "$frames" in '' | *[!0-9]*) echo "setup.sh: --frames wants a whole number, got '$frames'" >&2; exit 2 ;; esac
-case "$budget" in '' | [0-9]* ) ;; *) echo "setup.sh: --frame-budget wants ms (a number), got '$budget'" >&2; exit 2 ;; esac
+# the whole value checked before anything is built: "5x" used to pass here and the viewer
+# refused it only after the build and the simulator's start
+if [ -n "$budget" ] && ! [[ "$budget" =~ ^[0-9]+(\.[0-9]+)?$ ]]; then
+    echo "setup.sh: --frame-budget wants ms (a number), got '$budget'" >&2; exit 2
+fi
 case "$shading" in '' | glossy | water | flat | attr | normal) ;;
 *) echo "setup.sh: --shading: unknown preset '$shading' (glossy, water, flat, attr, normal)" >&2; exit 2 ;;
 esac

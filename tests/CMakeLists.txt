@@ -88,6 +88,9 @@ endif()
 # (README: "The programs"): every blobcast-* of build/bin, so a new program is checked too.
 add_test(NAME check_programs_cli COMMAND ${CMAKE_COMMAND} -DBIN=$<TARGET_FILE_DIR:blobcast-sim>
   -P ${CMAKE_CURRENT_SOURCE_DIR}/check_programs_cli.cmake)
+# ./setup.sh refuses a bad command line before installing or building anything.
+add_test(NAME check_setup_args COMMAND ${CMAKE_COMMAND} -DSETUP=${PROJECT_SOURCE_DIR}/setup.sh
+  -DTMP=${CMAKE_CURRENT_BINARY_DIR}/check_setup_args.d -P ${CMAKE_CURRENT_SOURCE_DIR}/check_setup_args.cmake)
 # common/'s layers include nothing above themselves (base < wire, ring < files).
 # Every atomic access and fence of the ring has its documented order (x86 would not notice).
 add_test(NAME check_ring_atomics COMMAND ${CMAKE_COMMAND} -DRING=${PROJECT_SOURCE_DIR}/common/ring
