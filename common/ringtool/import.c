@@ -464,9 +464,9 @@ int tool_import(int argc, char **argv)
         status = tool_fail("import", "writing '%s': %s", out, dump_strerror(rc));
     frame_destroy(st.f);
     if (status == TOOL_EXIT_OK)
-        tool_note("import", "%s: %llu frames, %llu nodes from %zu file%s (R = %g)", out,
-                  (unsigned long long)st.frames, (unsigned long long)st.nodes, nfiles,
-                  nfiles == 1 ? "" : "s", st.radius);
+        tool_note("import", "%s: %llu frame%s, %llu nodes from %zu file%s (R = %g)", out,
+                  (unsigned long long)st.frames, st.frames == 1 ? "" : "s",
+                  (unsigned long long)st.nodes, nfiles, nfiles == 1 ? "" : "s", st.radius);
 done:
     for (size_t i = 0; i < nfiles; i++)
         free(files[i]);

@@ -16,7 +16,9 @@ static const struct {
     {"record", tool_record, "NAME -o FILE: record a ring into a dump"},
     {"replay", tool_replay, "FILE --ring NAME: publish a dump as a producer"},
     {"export", tool_export, "FILE --csv|--ply|--vtk|--xyz: a dump's frames for other tools"},
-    {"import", tool_import, "PATTERN -o DUMP: node files (CSV, PLY, VTK, XYZ) into a dump"},
+    {"import", tool_import,
+     "PATTERN -o DUMP: node files (CSV, PLY, VTK, VTK XML, XYZ, HDF5) into "
+     "a dump"},
     {"cat", tool_cat, "NAME: one line per frame received"},
 };
 
