@@ -118,18 +118,7 @@ static char *wait_log(const char *log, const char *want, double timeout_s)
 
 int main(int argc, char **argv)
 {
-    const char *d = getenv("DISPLAY");
-    if ((!d || !*d) && !(argc > 1 && strcmp(argv[1], "--under-xvfb") == 0)) {
-        char self[4096];
-        ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
-        if (n > 0) {
-            self[n] = '\0';
-            char *xargv[] = {"xvfb-run", "-a",           "-s", "-screen 0 640x480x24",
-                             self,       "--under-xvfb", NULL};
-            execvp("xvfb-run", xargv);
-        }
-        test_gl_unavailable("no DISPLAY and xvfb-run cannot be run");
-    }
+    vt_rerun_under_xvfb(argc, argv, "640x480x24");
     alarm(240); /* never hang ctest; the window's first frame takes seconds under load */
     x11 x = {0};
     char why[256];

@@ -49,18 +49,7 @@ static void pin_loaded_libraries(void)
 
 int main(int argc, char **argv)
 {
-    const char *d = getenv("DISPLAY");
-    if ((!d || !*d) && !(argc > 1 && strcmp(argv[1], "--under-xvfb") == 0)) {
-        char self[4096];
-        ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
-        if (n > 0) {
-            self[n] = '\0';
-            char *xargv[] = {"xvfb-run", "-a",           "-s", "-screen 0 320x240x24",
-                             self,       "--under-xvfb", NULL};
-            execvp("xvfb-run", xargv);
-        }
-        test_gl_unavailable("no DISPLAY and xvfb-run cannot be run");
-    }
+    vt_rerun_under_xvfb(argc, argv, "320x240x24");
     alarm(60); /* never hang ctest */
     glctx *c = NULL;
     char err[256];

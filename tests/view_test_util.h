@@ -118,6 +118,26 @@ static inline void vt_rmdir(const char *dir)
         fprintf(stderr, "warning: could not remove %s\n", dir);
 }
 
+#if defined(BLOBCAST_TESTS_CHECK_H)
+/* A window test without DISPLAY runs itself again under `xvfb-run -a` with an X screen of
+ * screen ("640x480x24"); returns only where there is a display (or the rerun itself). */
+static inline void vt_rerun_under_xvfb(int argc, char **argv, const char *screen)
+{
+    const char *d = getenv("DISPLAY");
+    if ((d && *d) || (argc > 1 && strcmp(argv[1], "--under-xvfb") == 0))
+        return;
+    char self[4096], server[64];
+    ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
+    if (n > 0) {
+        self[n] = '\0';
+        snprintf(server, sizeof server, "-screen 0 %s", screen);
+        char *xargv[] = {"xvfb-run", "-a", "-s", server, self, "--under-xvfb", NULL};
+        execvp("xvfb-run", xargv);
+    }
+    test_gl_unavailable("no DISPLAY and xvfb-run cannot be run");
+}
+#endif
+
 #if defined(BLOBCAST_GLCTX_H)
 /* Whether a headless GL context can be made here (the viewer under test makes its own):
  * 0 if so, else -1 with why[] saying what failed, for test_gl_unavailable (check.h). */
