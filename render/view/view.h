@@ -81,6 +81,7 @@ typedef struct view_config {
     float attr_lo, attr_hi;
     const char *colour_by; /* --color-by NAME (a frame_quantity name), NULL: the frame's first */
     char colour_by_name[FRAME_NAME_MAX + 8]; /* NAME as frames carry it (Press: pressure) */
+    const char *colour_by_given;             /* NAME as given (for messages) */
     int shading_set;                         /* --shading given (else --color-by implies attr) */
     const char *mesh_out;
     const char *vdb_out; /* --vdb-out FILE.vdb (%d-style: one per frame) */

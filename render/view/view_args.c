@@ -395,7 +395,7 @@ static int opt_colour_by(view_args *st, const char *a)
     if (!a[0] || n >= FRAME_NAME_MAX + 4)
         return -1;
     view_config *cfg = st->cfg;
-    cfg->colour_by = a;
+    cfg->colour_by = cfg->colour_by_given = a;
     const char *bracket = strchr(a, '[');
     char base[FRAME_NAME_MAX + 8], name[NF_NAME_MAX];
     size_t bn = bracket ? (size_t)(bracket - a) : n;

@@ -511,8 +511,10 @@ static int view_on_frame(view_state *s, const glctx_input *in, int window)
         for (int i = 0; i < s->scene->quantity_count; i++)
             snprintf(have + strlen(have), sizeof have - strlen(have), "%s%s", i ? ", " : "",
                      s->scene->quantities[i]);
-        fprintf(stderr, "blobcast-view: --color-by %s: %s has no such array (it has: %s)\n",
-                cfg->colour_by, view_source_describe(s->src), have[0] ? have : "none");
+        int mapped = strcmp(cfg->colour_by, cfg->colour_by_given) != 0; /* vx: velocity[0] */
+        fprintf(stderr, "blobcast-view: --color-by %s%s%s%s: %s has no such array (it has: %s)\n",
+                cfg->colour_by_given, mapped ? " (" : "", mapped ? cfg->colour_by : "",
+                mapped ? ")" : "", view_source_describe(s->src), have[0] ? have : "none");
         return -1;
     }
     track_range(s);
