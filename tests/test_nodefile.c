@@ -531,6 +531,13 @@ static void test_dump_given(void)
           "a dump read as a node file: expected -EINVAL and 'run.dump: a blobcast dump ... "
           "--replay', got %d '%s'",
           rc, err);
+    /* NumPy's own format (np.save) is said as such, with what to write instead */
+    static const unsigned char npy[] = {0x93, 'N', 'U', 'M', 'P', 'Y', 1, 0, 0x76, 0};
+    rc = parse(&d, "p.npy", npy, sizeof npy, -1, err);
+    CHECK(rc == -EINVAL && strstr(err, "p.npy: a NumPy .npy file") && strstr(err, "savetxt"),
+          "an .npy read as a node file: expected -EINVAL and 'p.npy: a NumPy .npy file ... "
+          "savetxt', got %d '%s'",
+          rc, err);
     nf_data_free(&d);
 }
 

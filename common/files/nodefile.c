@@ -436,6 +436,11 @@ int nf_parse(nf_data *d, const char *name, const void *buf, size_t len, const nf
         return nf_fail(&c, 0,
                        "a blobcast dump, not a node file (blobcast-view --replay plays it, "
                        "blobcast-ring export converts it)");
+    if (len >= 6 && memcmp(buf, "\x93NUMPY", 6) == 0) /* np.save's format, binary */
+        return nf_fail(&c, 0,
+                       "a NumPy .npy file, not read: write a CSV with a header "
+                       "(numpy.savetxt(f, a, delimiter=',', header='x,y,z', "
+                       "comments=''))");
     /* Every frame at once (a CSV's frame column, an XYZ's blocks): the limit applies per frame, in
      * nf_each_frame. */
     if (op.all_frames && (fmt == NF_FORMAT_CSV || fmt == NF_FORMAT_XYZ)) {
