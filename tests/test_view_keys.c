@@ -30,6 +30,7 @@ typedef struct x11 {
     xid (*string_to_keysym)(const char *);
     unsigned char (*keysym_to_keycode)(void *, xid);
     int (*fake_key)(void *, unsigned, int, unsigned long);
+    int (*fake_motion)(void *, int, int, int, unsigned long);
 } x11;
 
 static int x11_load(x11 *x, char *why, size_t n)
@@ -50,8 +51,9 @@ static int x11_load(x11 *x, char *why, size_t n)
     *(void **)&x->string_to_keysym = dlsym(xl, "XStringToKeysym");
     *(void **)&x->keysym_to_keycode = dlsym(xl, "XKeysymToKeycode");
     *(void **)&x->fake_key = dlsym(xt, "XTestFakeKeyEvent");
+    *(void **)&x->fake_motion = dlsym(xt, "XTestFakeMotionEvent");
     x->dpy = x->open ? x->open(NULL) : NULL;
-    if (!x->dpy || !x->fake_key || !x->query_tree || !x->fetch_name) {
+    if (!x->dpy || !x->fake_key || !x->fake_motion || !x->query_tree || !x->fetch_name) {
         snprintf(why, n, "no X display or X functions missing");
         return -1;
     }
@@ -95,8 +97,11 @@ static int wait_title(x11 *x, const char *want, double timeout_s, char *t, size_
     return 0;
 }
 
+/* Presses key; the pointer first over the window (at the screen's corner, where an X server
+ * without a window manager maps it), in case the focus follows the pointer. */
 static void press(x11 *x, const char *key)
 {
+    x->fake_motion(x->dpy, -1, 20, 20, 0);
     unsigned kc = x->keysym_to_keycode(x->dpy, x->string_to_keysym(key));
     x->fake_key(x->dpy, kc, 1, 0);
     x->fake_key(x->dpy, kc, 0, 0);
