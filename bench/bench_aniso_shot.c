@@ -38,8 +38,14 @@ static int cmp_dbl(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
-static const char usage[] = "usage: blobcast-bench-aniso-shot DUMP FRAME iso|frame|aniso[:K=V,...] "
-                            "OUT_PREFIX EYE AT FOV WxH [X0,Y0,X1,Y1] [--clip tank|none]\n";
+static const char usage[] =
+    "usage: blobcast-bench-aniso-shot DUMP FRAME iso|frame|aniso[:K=V,...] OUT_PREFIX EYE AT FOV\n"
+    "       WxH [X0,Y0,X1,Y1] [--clip tank|none]\n"
+    "Draws frame FRAME of the dump DUMP with the exact CPU reference, with spheres (iso), the\n"
+    "frame's kernels (frame) or kernels computed here (aniso), into OUT_PREFIX-normal.png and\n"
+    "OUT_PREFIX-mask.png, and prints the mask's regions of 20 pixels or more inside the pixel\n"
+    "rectangle X0,Y0,X1,Y1 (default the whole image), largest first. --clip tank (the default,\n"
+    "the viewer's rule) cuts the surface at the tank's inner box; --clip none does not.\n";
 
 /* Takes --clip tank|none out of argv (anywhere), leaving the positional arguments; *clip is
  * 1 for tank (the default), 0 for none. Returns -1 on a bad value or a missing one. */
@@ -66,15 +72,22 @@ static int take_clip(int *argc, char **argv, int *clip)
 int main(int argc, char **argv)
 {
     for (int i = 1; i < argc; i++)
-        if (!strcmp(argv[i], "--help")) {
+        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
             fputs(usage, stdout);
             return 0;
         }
     int clip;
     if (take_clip(&argc, argv, &clip))
         return 2;
-    if (argc < 9) {
-        fputs(usage, stderr);
+    if (argc < 9 || argc > 10) {
+        if (argc > 1 && argv[1][0] == '-')
+            fprintf(stderr, "blobcast-bench-aniso-shot: unknown option '%s' (see --help)\n",
+                    argv[1]);
+        else
+            fprintf(stderr,
+                    "blobcast-bench-aniso-shot: want 8 or 9 arguments, got %d (see "
+                    "--help)\n",
+                    argc - 1);
         return 2;
     }
     dump_reader *dr;

@@ -85,6 +85,13 @@ if(NOT BLOBCAST_SANITIZE)
     -DTMP=${CMAKE_CURRENT_BINARY_DIR}/check_no_abs_path.rodata
     -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_abs_path.cmake)
 endif()
+# Every program answers --help (stdout, exit 0) and an unknown option in one line with exit 2
+# (README: "The programs"): every blobcast-* of build/bin, so a new program is checked too.
+add_test(NAME check_programs_cli COMMAND ${CMAKE_COMMAND} -DBIN=$<TARGET_FILE_DIR:blobcast-sim>
+  -P ${CMAKE_CURRENT_SOURCE_DIR}/check_programs_cli.cmake)
+# ./setup.sh refuses a bad command line before installing or building anything.
+add_test(NAME check_setup_args COMMAND ${CMAKE_COMMAND} -DSETUP=${PROJECT_SOURCE_DIR}/setup.sh
+  -DTMP=${CMAKE_CURRENT_BINARY_DIR}/check_setup_args.d -P ${CMAKE_CURRENT_SOURCE_DIR}/check_setup_args.cmake)
 # common/'s layers include nothing above themselves (base < wire, ring < files).
 # Every atomic access and fence of the ring has its documented order (x86 would not notice).
 add_test(NAME check_ring_atomics COMMAND ${CMAKE_COMMAND} -DRING=${PROJECT_SOURCE_DIR}/common/ring
@@ -203,6 +210,10 @@ set_tests_properties(test_ring_hostile PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 30
 find_program(BC_XVFB_RUN xvfb-run REQUIRED)
 blobcast_test(test_view_window SOURCES test_view_window.c
   LIBS blobcast_raycast blobcast_gl blobcast_render_core TIMEOUT 90)
+# The viewer's window keys, pressed through XTEST on the program under Xvfb (V shows colours).
+blobcast_test(test_view_keys SOURCES test_view_keys.c LIBS blobcast_common ${CMAKE_DL_LIBS}
+  TIMEOUT 300)
+add_dependencies(test_view_keys blobcast-view)
 
 # libFuzzer targets (clang only), built when BLOBCAST_FUZZ=ON:
 #   CC=clang cmake -S . -B build-fuzz -DBLOBCAST_FUZZ=ON -DBLOBCAST_NATIVE=OFF

@@ -74,7 +74,8 @@ void view_usage(FILE *f, const char *argv0)
           "  --legend             draw the colour bar with quantity and unit (--shading attr)\n"
           "  --color-by NAME      colour by this array: speed (|velocity|, the default when the\n"
           "                       frame has velocity), density, pressure, any array a file\n"
-          "                       brought, NAME[k] for one component; implies --shading attr\n"
+          "                       brought (its own names too: Press, vx), NAME[k] for one\n"
+          "                       component; implies --shading attr\n"
           "                       unless --shading is given; the V key cycles in a window\n"
           "  --no-scene           do not draw floor, tank and obstacles around the fluid\n"
           "camera:\n"
@@ -109,7 +110,7 @@ void view_usage(FILE *f, const char *argv0)
           "                       exit_steps0 (the water look's exit cast; steps: its\n"
           "                       solver's, all and its samples'), last split_segments,\n"
           "                       split_gathers,unproven,loop_capped\n"
-          "                       (docs/viewer.md)\n"
+          "                       (docs/viewer.md); FILE - is stdout\n"
           "  --breakdown          time every GL pass on its own (a glFinish after each: a\n"
           "                       little slower) for the parts in --stats\n"
           "  --frame-budget MS    window: cast new frames below the window's size (down to a\n"
@@ -386,11 +387,31 @@ static int opt_vdb_out(view_args *st, const char *a)
     return 0;
 }
 
+/* --color-by takes a file's own names too, mapped as node files' arrays are (nf_name_map:
+ * Press is pressure, Vel velocity, vx velocity[0]), so the column a person sees in pandas or
+ * ParaView works; speed and other names stay as given, NAME[k] picks a component. */
 static int opt_colour_by(view_args *st, const char *a)
 {
-    if (!a[0] || strlen(a) >= FRAME_NAME_MAX + 4)
+    size_t n = strlen(a);
+    if (!a[0] || n >= FRAME_NAME_MAX + 4)
         return -1;
-    st->cfg->colour_by = a;
+    view_config *cfg = st->cfg;
+    cfg->colour_by = cfg->colour_by_given = a;
+    const char *bracket = strchr(a, '[');
+    char base[FRAME_NAME_MAX + 8], name[NF_NAME_MAX];
+    size_t bn = bracket ? (size_t)(bracket - a) : n;
+    memcpy(base, a, bn);
+    base[bn] = '\0';
+    int comp;
+    if (bn == 0 || nf_name_map(base, name, &comp, NULL) != NF_ROLE_ARRAY || (comp >= 0 && bracket))
+        return 0;
+    if (comp >= 0)
+        snprintf(cfg->colour_by_name, sizeof cfg->colour_by_name, "%s[%c]", name,
+                 (char)('0' + comp % 10)); /* nf_name_map: 0..8 */
+    else
+        snprintf(cfg->colour_by_name, sizeof cfg->colour_by_name, "%s%s", name,
+                 bracket ? bracket : "");
+    cfg->colour_by = cfg->colour_by_name;
     return 0;
 }
 
@@ -545,6 +566,22 @@ static int view_opt_apply(view_args *st, const view_opt *o, const char *a)
     return rc ? -1 : 0;
 }
 
+/* Whether a is one of this program's options ("--quiet", "--size=64x48"): getopt_long takes
+ * the word after an option that wants a value as that value, so "--out --quiet" wrote into a
+ * folder named "--quiet". */
+static int is_option(const char *a)
+{
+    if (strncmp(a, "--", 2) != 0)
+        return 0;
+    size_t n = strcspn(a + 2, "=");
+    if (n == 4 && strncmp(a + 2, "help", 4) == 0)
+        return 1;
+    for (size_t k = 0; k < VIEW_NOPTS; k++)
+        if (strlen(view_opts[k].name) == n && strncmp(a + 2, view_opts[k].name, n) == 0)
+            return 1;
+    return 0;
+}
+
 int view_args_parse(view_config *cfg, int argc, char **argv)
 {
     struct option longopts[VIEW_NOPTS + 2];
@@ -564,6 +601,9 @@ int view_args_parse(view_config *cfg, int argc, char **argv)
     int c;
     while ((c = getopt_long(argc, argv, ":", longopts, NULL)) != -1) {
         if (c >= O_FIRST && c < O_HELP) {
+            if (optarg && is_option(optarg))
+                return fail(argv0, "--%s needs a value, got the option %s (see --help)",
+                            view_opts[c - O_FIRST].name, optarg);
             if (view_opt_apply(&st, &view_opts[c - O_FIRST], optarg) < 0)
                 return -1;
         } else if (c == O_HELP) {
