@@ -9,8 +9,10 @@
  * the nodes moved by a few float ulps (x += 1e-4 R, then back), so the renderer rebuilds
  * everything it would for a streamed frame; "same" renders the same scene again (only the
  * sort and the GL work). The GL timer query is printed as timer_query_ms only to show that it
- * is not the frame's time on llvmpipe. us_per_solved is GL ms over the fragments that ran
- * the solver (it includes rasterisation and rejected fragments: an upper bound).
+ * is not the frame's time on llvmpipe; it runs on the same-scene frames alone
+ * (rc_set_timer_query), so that the headline does not pay for it. us_per_solved is GL ms
+ * over the fragments that ran the solver (it includes rasterisation and rejected fragments:
+ * an upper bound).
  * --breakdown splits the GL part by pass on the wall clock (rc_set_pass_timing: glFinish
  * after every pass) into five more columns: setup, candidate pass or box cast, compute walk,
  * exit cast, compositing; each a median over the new-scene frames.
@@ -84,6 +86,9 @@ typedef struct bench_args {
     int sizes[2][2];  /* image sizes of the node files */
 } bench_args;
 
+/* --shift: how far perturb moves the nodes, in R */
+static float bench_shift = 1e-4f;
+
 /* Medians of one mode on one scene. */
 typedef struct bench_row {
     double new_ms, new_prep, new_gl, lists, cull, same_ms, timer;
@@ -116,7 +121,7 @@ static void usage(FILE *f)
                "[--brute-max NODES] [--noearly-max NODES] [--approx-max NODES] [--aniso]\n"
                "       [--aniso-spheres]\n"
                "       [--scene-file FILE]... [--file-sizes WxH,WxH] [--no-builtin | --poster] "
-               "[--modes LIST] [--breakdown] [--split-always] [--tile-masks]\n"
+               "[--modes LIST] [--breakdown] [--split-always] [--tile-masks] [--shift F]\n"
                "Wall-clock ms per frame until the pixels are complete, split into CPU\n"
                "preparation and GL; new_* columns: a new scene every frame (the headline),\n"
                "same_ms: the same scene again. CSV on stdout or --out. exit_solved,\n"
@@ -147,6 +152,9 @@ static void usage(FILE *f)
                "               (rc_set_split_always; the same images: for A/B measurements)\n"
                "  --tile-masks the screen tiles' entries with cell masks (rc_set_tile_masks;\n"
                "               the same images: for A/B measurements)\n"
+               "  --shift F    each new frame moves every node by F R along x, alternately\n"
+               "               forth and back (default 1e-4, a few float ulps; a larger F\n"
+               "               leaves screen tiles without fluid that had some: stale tiles)\n"
                "  --aniso      each mode again on the same nodes with kernel matrices from a\n"
                "               plain Yu & Turk estimate (bench/bench_aniso.h), same camera;\n"
                "               rows named SCENE+aniso (no knn, ambient or culling modes)\n"
@@ -193,6 +201,10 @@ static int parse_args(int argc, char **argv, bench_args *a)
             bad = 1;
         } else if (!strcmp(o, "--out")) {
             a->out = argv[++i];
+        } else if (!strcmp(o, "--shift")) {
+            double f = 0.0;
+            bad = cli_parse_double(argv[++i], 0.0, 1000.0, &f);
+            bench_shift = (float)f;
         } else if (!strcmp(o, "--frames")) {
             bad = cli_parse_long(argv[++i], 1, 1000, &n);
             a->frames = (int)n;
@@ -227,11 +239,12 @@ static int parse_args(int argc, char **argv, bench_args *a)
     return 0;
 }
 
-/* Moves every node by +-1e-4 R along x (a few float ulps): a new scene for the renderer. */
+/* Moves every node by +-1e-4 R along x (a few float ulps; --shift F: F R): a new scene for
+ * the renderer. */
 static void perturb(core_nodeset *s, int k)
 {
     for (uint32_t i = 0; i < s->count; i++)
-        s->nodes[i].x += (k % 2 ? -1e-4f : 1e-4f) * s->nodes[i].r;
+        s->nodes[i].x += (k % 2 ? -bench_shift : bench_shift) * s->nodes[i].r;
 }
 
 /* CPU time of the whole process (the GL driver's threads included), ms: on a loaded machine
@@ -307,11 +320,13 @@ static int bench_mode(rc_renderer *r, core_nodeset *s, const core_camera *c, con
     row->cpu = bench_median(cpu, frames);
     row->bin = bench_median(bin, frames);
     row->st = st;
+    rc_set_timer_query(r, 1); /* timer_query_ms: the same-scene frames only */
     for (int k = 0; k < frames && !rc; k++) {
         rc = rc_render(r, s, c, &o, &st);
         wall[k] = st.ms_wall;
         timer[k] = st.ms_gpu;
     }
+    rc_set_timer_query(r, 0);
     row->same_ms = bench_median(wall, frames);
     row->timer = bench_median(timer, frames);
     free(v);

@@ -95,6 +95,7 @@ void sw_measure_raycast(sw_gl *g, const core_nodeset *s0, const core_nodeset *s1
         goto out;
     }
     int k = 0;
+    rc_set_timer_query(r, 1); /* ms_timer_query, from these frames only */
     for (double used = 0.0; k < n && (k == 0 || used < tm->budget_ms); k++) {
         wall[k] = rc_frame(r, scene, cam, o, &st);
         if (!isfinite(wall[k])) {
@@ -104,6 +105,7 @@ void sw_measure_raycast(sw_gl *g, const core_nodeset *s0, const core_nodeset *s1
         gpu[k] = st.ms_gpu;
         used += wall[k];
     }
+    rc_set_timer_query(r, 0);
     res->frames = k;
     res->ms_frame = bench_median(wall, k);
     res->ms_gpu = bench_median(gpu, k);

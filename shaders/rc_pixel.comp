@@ -378,13 +378,18 @@ void main()
     }
     if (loop_cap_reached())
         atomicAdd(counters[9], 1u);
-    if (w_hit_t < 0.0)
-        return;
-    uvec2 rg = ranges[w_hit_node];
-    list_off = rg.x;
-    list_cnt = rg.y;
-    ray_d = d;
-    shade(u_eye + w_hit_t * d, w_hit_t);
+    // Every pixel of the tile is stored, a miss as zeros (what a clear leaves): t and the
+    // normal are not cleared before a tile frame (render/raycast/rc_tile_clear.c). One store
+    // of each for hits and misses (on llvmpipe each store in the code costs its lane loop).
+    o_t = 0.0;
+    o_normal = vec4(0.0);
+    if (w_hit_t >= 0.0) {
+        uvec2 rg = ranges[w_hit_node];
+        list_off = rg.x;
+        list_cnt = rg.y;
+        ray_d = d;
+        shade(u_eye + w_hit_t * d, w_hit_t);
+    }
     // no colour: the compositing pass writes every pixel's from t and the normal, so
     // shade()'s colour is left to the compiler to drop (one image store and the lighting
     // less per pixel)

@@ -115,6 +115,8 @@ blobcast_test(test_rc_overflow SOURCES test_rc_overflow.c LIBS blobcast_raycast 
 blobcast_test(test_rc_nosplit SOURCES test_rc_nosplit.c LIBS blobcast_raycast TIMEOUT 300)
 blobcast_test(test_rc_picture SOURCES test_rc_picture.c LIBS blobcast_raycast TIMEOUT 120)
 blobcast_test(test_rc_compose SOURCES test_rc_compose.c LIBS blobcast_raycast TIMEOUT 180)
+# Tile frames without a full-screen clear of t and the normal: the same bytes as with one.
+blobcast_test(test_rc_tile_clear SOURCES test_rc_tile_clear.c LIBS blobcast_raycast TIMEOUT 300)
 blobcast_test(test_rc_water SOURCES test_rc_water.c LIBS blobcast_raycast TIMEOUT 180)
 # The surface drawn stays inside the tank's walls (the clip box), spheres and kernels.
 blobcast_test(test_rc_walls SOURCES test_rc_walls.c LIBS blobcast_raycast blobcast_aniso TIMEOUT 180)

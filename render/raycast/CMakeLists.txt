@@ -3,7 +3,7 @@
 # twin blobcast_raycast_osmesa, the same sources against blobcast_gl_osmesa.
 set(RC_SHADER_DIR ${PROJECT_SOURCE_DIR}/shaders)
 set(RC_SHADER_FILES field.glsl rc_ray.glsl rc_solve.glsl rc_gather.glsl rc_segment.glsl rc_shade.glsl rc_exit_tau.glsl rc_exit_walk.glsl rc_exit_coarse.glsl rc_palette.glsl rc_box.vert rc_quad.vert
-  rc_full.vert rc_rect.vert rc_cast.frag rc_cand.frag rc_pixel.comp rc_field_check.comp
+  rc_full.vert rc_rect.vert rc_cast.frag rc_cand.frag rc_pixel.comp rc_field_check.comp rc_tile_zero.comp
   rc_compose.frag)
 set(RC_SHADER_DEPS "")
 foreach(f ${RC_SHADER_FILES})
@@ -20,7 +20,7 @@ add_custom_command(OUTPUT ${RC_SHADER_C}
   VERBATIM)
 add_custom_target(blobcast_rc_shaders DEPENDS ${RC_SHADER_C})
 
-set(RC_SOURCES raycast.c rc_prepare.c rc_nodes.c rc_targets.c rc_passes.c rc_tiles.c rc_shader.c rc_compose.c rc_lists.c rc_cull.c rc_cull_job.c rc_cull_cheap.c rc_cull_cheap_frame.c rc_ambient.c rc_colormap.c rc_font.c ${RC_SHADER_C})
+set(RC_SOURCES raycast.c rc_prepare.c rc_nodes.c rc_targets.c rc_passes.c rc_tiles.c rc_tile_clear.c rc_shader.c rc_compose.c rc_lists.c rc_cull.c rc_cull_job.c rc_cull_cheap.c rc_cull_cheap_frame.c rc_ambient.c rc_colormap.c rc_font.c ${RC_SHADER_C})
 
 add_library(blobcast_raycast STATIC ${RC_SOURCES})
 target_include_directories(blobcast_raycast PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -157,6 +157,7 @@ void rc_renderer_destroy(rc_renderer *r)
         glDeleteTextures(1, &r->tex_exit_samples);
     }
     rc_tiles_free(&r->tiles);
+    rc_tile_clear_free(r);
     glDeleteQueries(1, &r->q_time);
     glDeleteFramebuffers(1, &r->fbo);
     glDeleteFramebuffers(1, &r->fbo_exit);
@@ -184,6 +185,11 @@ void rc_set_early_out(rc_renderer *r, int on)
 void rc_set_pass_timing(rc_renderer *r, int on)
 {
     r->pass_timing = on != 0;
+}
+
+void rc_set_timer_query(rc_renderer *r, int on)
+{
+    r->timer_query = on != 0;
 }
 
 void rc_set_aniso_sphere_lists(rc_renderer *r, int on)
@@ -420,11 +426,19 @@ static int frame_cast(rc_renderer *r, const rc_frame *f, rc_program *prog[3],
     int cancelled = 0;
     if (!f->tiles)
         r->colour_gen++; /* these paths clear and write the colour target */
-    rc_begin_raster(r, cam, f->brute, f->tiles);
+    int clear_tn = 1;    /* t and the normal: cleared unless the tiles' record allows */
+    if (f->tiles && r->tiles_built && f->nbox)
+        clear_tn = rc_tile_clear_plan(r);
+    else
+        rc_tile_clear_forget(r);
+    r->tc_cleared = clear_tn;
+    rc_begin_raster(r, cam, f->brute, f->tiles, clear_tn);
     if (f->tiles) {
         rc_bind_frame(r, prog[1], scene, cam, &f->o, &f->v);
         if (f->nbox)
             cancelled = rc_draw_tiles(r, prog[1], cnt);
+        if (cancelled)
+            rc_tile_clear_forget(r); /* tiles left unwalked */
     } else if (f->lists) {
         rc_bind_frame(r, prog[1], scene, cam, &f->o, &f->v);
         rc_bind_frame(r, prog[2], scene, cam, &f->o, &f->v);
@@ -453,7 +467,8 @@ static void frame_stats(rc_renderer *r, const rc_frame *f, uint32_t cnt[RC_NCOUN
     stats->ms_wall = t_end - f->t0;
     stats->ms_gl = t_end - f->t1;
     GLuint64 ns = 0;
-    glGetQueryObjectui64v(r->q_time, GL_QUERY_RESULT, &ns);
+    if (r->timer_query)
+        glGetQueryObjectui64v(r->q_time, GL_QUERY_RESULT, &ns);
     stats->ms_gpu = ns * 1e-6;
     stats->ms_cpu = f->t1 - f->t0;
     stats->ms_lists = r->ms_lists;
@@ -520,6 +535,8 @@ static void frame_stats_end(rc_renderer *r, const rc_frame *f, rc_stats *stats)
     stats->ms_wall = t_end - f->t0;
     stats->ms_gl = t_end - f->t1;
     stats->tiles_kept = rc_compose_kept(r->compose);
+    stats->tn_cleared = r->tc_cleared;
+    stats->tiles_zeroed = r->tc_nstale;
     if (f->o.shading == RC_SHADE_WATER) {
         uint32_t cnt[RC_NCOUNTERS];
         rc_read_counters(r, cnt); /* the exit cast adds to the walk's counts */

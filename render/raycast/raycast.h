@@ -113,8 +113,9 @@ typedef struct rc_stats {
     double prep_ms[RC_PREP_COUNT], prep_cpu_ms[RC_PREP_COUNT];
     double ms_bin; /* the screen tiles' binning (RC_PATH_TILES), wall ms, inside
                       prep_ms[RC_PREP_BOXES] */
-    /* The GL timer query (GL_TIME_ELAPSED), 0 if unavailable. Not the frame's time on
-     * llvmpipe (it measures a fraction of the work there): never report it as frame time. */
+    /* The GL timer query (GL_TIME_ELAPSED) around the cast, only with rc_set_timer_query on
+     * (else 0), 0 if unavailable. Not the frame's time on llvmpipe (it measures a fraction
+     * of the work there): never report it as frame time. */
     double ms_gpu;
     uint64_t boxes_drawn;
     uint64_t boxes_culled;
@@ -148,6 +149,12 @@ typedef struct rc_stats {
      * scene around the fluid unchanged, those that list no ball now and listed none then
      * (docs/raycast-compose.md, "The background kept") */
     uint32_t tiles_kept;
+    /* Screen tiles' frames: whether t and the normal were cleared over the whole target
+     * (1), or only the stale tiles, those the fluid has left since the last tile frame,
+     * written with zeros (0; tiles_zeroed of them; render/raycast/rc_tile_clear.c). Other
+     * paths clear (1, 0). */
+    int tn_cleared;
+    uint32_t tiles_zeroed;
     /* Only with rc_set_pass_timing on (else 0): ms_gl split by part (rc_part), wall ms and
      * the process's CPU ms (every thread, the driver's included: the work, where wall time
      * on a loaded machine also holds the waits for a core). The parts add up to ms_gl. */
@@ -219,6 +226,13 @@ void rc_set_early_out(rc_renderer *r, int on);
  * can split ms_gl by pass on the wall clock. Off by default (the waits cost a little and
  * stop the CPU from queueing the next pass early); the image is the same either way. */
 void rc_set_pass_timing(rc_renderer *r, int on);
+
+/* For measurements: with on, the cast runs inside a GL timer query (rc_stats.ms_gpu). Off
+ * by default: on llvmpipe a query is a command binned into every screen bin of the
+ * rasteriser, so each one costs a round trip of its threads (the poster's frame waited
+ * for one before its walk could start and for another after it; docs/raycast-poster.md,
+ * "The ninth round"); the image is the same either way. */
+void rc_set_timer_query(rc_renderer *r, int on);
 
 /* For checks and measurements: with on, the term lists of a scene with kernel matrices
  * are built on the bounding spheres alone, without the ellipsoids' test (docs/raycast.md,

@@ -40,6 +40,19 @@ void rc_part_mark(rc_renderer *r, rc_part p)
     r->mark_cpu = cpu;
 }
 
+/* The cast's timer query, with rc_set_timer_query on only (raycast.h says why). */
+static void query_begin(const rc_renderer *r)
+{
+    if (r->timer_query)
+        glBeginQuery(GL_TIME_ELAPSED, r->q_time);
+}
+
+static void query_end(const rc_renderer *r)
+{
+    if (r->timer_query)
+        glEndQuery(GL_TIME_ELAPSED);
+}
+
 /* Long frames in pieces (rc_set_poll): run_pieces calls piece(ctx, base, n) over
  * [0, total) in order, in one piece without a poll function; with one, in pieces of about
  * chunk_ms each (first `first` items, never fewer than `least`), each finished (glFinish)
@@ -244,19 +257,22 @@ void rc_read_counters(rc_renderer *r, uint32_t cnt[RC_NCOUNTERS])
 
 /* Clears the targets and sets the raster state of the box passes (back faces of the boxes,
  * depth clamp); the brute-force triangle needs no culling. The tiles' walk (tiles != 0)
- * writes t and the normal only where it hits, so those two are cleared; the colour is the
- * compositing pass's, which writes every pixel, and the depth buffer and the resolved-t
- * image belong to the box-fragment cast alone, so those three are left as they are (each a
- * full-screen memset on llvmpipe, bench/results/poster-overhead.txt). */
-void rc_begin_raster(rc_renderer *r, const core_camera *cam, int brute, int tiles)
+ * writes t and the normal at every pixel of its tiles, so those two are cleared only where
+ * rc_tile_clear_plan asks (clear_tn); the colour is the compositing pass's, which writes
+ * every pixel, and the depth buffer and the resolved-t image belong to the box-fragment
+ * cast alone, so those three are left as they are (each a full-screen memset on llvmpipe,
+ * bench/results/poster-overhead.txt). */
+void rc_begin_raster(rc_renderer *r, const core_camera *cam, int brute, int tiles, int clear_tn)
 {
     glBindFramebuffer(GL_FRAMEBUFFER, r->fbo);
     glViewport(0, 0, cam->width, cam->height);
     const float zero4[4] = {0, 0, 0, 0}, one = 1.0f;
     if (!tiles)
         glClearBufferfv(GL_COLOR, 0, zero4);
-    glClearBufferfv(GL_COLOR, 1, zero4);
-    glClearBufferfv(GL_COLOR, 2, zero4);
+    if (clear_tn || !tiles) {
+        glClearBufferfv(GL_COLOR, 1, zero4);
+        glClearBufferfv(GL_COLOR, 2, zero4);
+    }
     if (!tiles) {
         glClearBufferfv(GL_DEPTH, 0, &one);
         const uint32_t far_bits = 0xFFFFFFFFu;
@@ -283,9 +299,9 @@ int rc_draw_boxes(rc_renderer *r, const rc_program *g, int brute, uint32_t nbox,
     glEnable(GL_DEPTH_TEST);
     glDepthFunc(GL_LESS);
     glDepthMask(GL_TRUE);
-    glBeginQuery(GL_TIME_ELAPSED, r->q_time);
+    query_begin(r);
     int rc = draw_cast(r, g, brute, nbox, height);
-    glEndQuery(GL_TIME_ELAPSED);
+    query_end(r);
     return rc;
 }
 
@@ -327,7 +343,7 @@ int rc_draw_pixel_lists(rc_renderer *r, const rc_program *cand_quads, const rc_p
     glDisable(GL_DEPTH_TEST);
     glDepthMask(GL_FALSE);
     glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE); /* the pass writes only its lists */
-    glBeginQuery(GL_TIME_ELAPSED, r->q_time);
+    query_begin(r);
     rc_part_mark(r, RC_PART_SETUP);
     int rc = 0;
     for (;;) {
@@ -362,7 +378,7 @@ int rc_draw_pixel_lists(rc_renderer *r, const rc_program *cand_quads, const rc_p
         glMemoryBarrier(GL_ALL_BARRIER_BITS);
         rc_part_mark(r, RC_PART_WALK);
     }
-    glEndQuery(GL_TIME_ELAPSED);
+    query_end(r);
     return rc;
 }
 
@@ -440,7 +456,7 @@ int rc_draw_tiles(rc_renderer *r, const rc_program *pix, uint32_t counts[RC_NCOU
         return -E2BIG;
     }
     glDisable(GL_DEPTH_TEST);
-    glBeginQuery(GL_TIME_ELAPSED, r->q_time);
+    query_begin(r);
     glUseProgram(pix->prog);
     glBindImageTexture(2, r->tex_colour, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA8);
     glBindImageTexture(3, r->tex_t, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_R32F);
@@ -449,8 +465,12 @@ int rc_draw_tiles(rc_renderer *r, const rc_program *pix, uint32_t counts[RC_NCOU
     /* the first walk's pieces start small (a slow tile set must not hold a window) and
      * learn the tiles' cost; the coarse exit's stage 0 starts where they ended */
     int rc = walk_tiles(r, pix, 16, &r->tile_chunk);
+    if (!rc) { /* the tiles the fluid has left: zeros (rc_tile_clear.c) */
+        rc_tile_clear_draw(r);
+        glMemoryBarrier(GL_ALL_BARRIER_BITS);
+    }
     rc_part_mark(r, RC_PART_WALK);
-    glEndQuery(GL_TIME_ELAPSED);
+    query_end(r);
     return rc;
 }
 

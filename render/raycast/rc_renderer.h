@@ -124,6 +124,7 @@ struct rc_renderer {
      * and every frame of a path that writes the colour itself (not the tiles) */
     unsigned colour_gen;
     int pass_timing;          /* rc_set_pass_timing: glFinish after every pass */
+    int timer_query;          /* rc_set_timer_query: the cast inside q_time */
     double mark_ms, mark_cpu; /* the last rc_part_mark: wall and process CPU ms */
     double part_ms[RC_PART_COUNT], part_cpu[RC_PART_COUNT]; /* this frame's, so far */
     double ms_lists, ms_cull; /* this frame's preparation: lists, culling (0: not rebuilt) */
@@ -147,6 +148,19 @@ struct rc_renderer {
      * exit's stage 0 starts its pieces */
     uint32_t tile_chunk;
     float exit_quanta; /* rc_set_exit_quanta: the coarse exit's tolerance (default 1) */
+    /* rc_tile_clear.c: the tiles the last tile frame's walk wrote (tc_dirty, one byte per
+     * tile of the grid tc_nx x tc_ny of tc_size pixels; tc_size 0: no record, clear), this
+     * frame's stale tiles (tc_stale, tc_nstale; buf_tc_stale) */
+    uint8_t *tc_dirty;
+    uint32_t *tc_stale;
+    size_t tc_cap; /* tiles tc_dirty and tc_stale hold */
+    int tc_nx, tc_ny, tc_size;
+    uint32_t tc_nstale;
+    int tc_cleared; /* this frame cleared t and the normal (rc_stats.tn_cleared) */
+    unsigned buf_tc_stale;
+    size_t tc_stale_cap;   /* bytes allocated in buf_tc_stale */
+    unsigned prog_tc_zero; /* rc_tile_zero.comp, built on first use */
+    int u_tc_tile, u_tc_size, tc_zero_failed;
 };
 
 /* rc_passes.c: the pass timers */
@@ -221,13 +235,25 @@ void rc_read_tex(unsigned tex, unsigned fmt, unsigned type, int w, int h, size_t
 void rc_bind_frame(rc_renderer *r, const rc_program *g, const core_nodeset *s,
                    const core_camera *cam, const rc_opts *o, const rc_view *v);
 void rc_read_counters(rc_renderer *r, uint32_t cnt[RC_NCOUNTERS]);
-void rc_begin_raster(rc_renderer *r, const core_camera *cam, int brute, int tiles);
+/* clear_tn: clear t and the normal (always 1 off the tiles' path; rc_tile_clear_plan) */
+void rc_begin_raster(rc_renderer *r, const core_camera *cam, int brute, int tiles, int clear_tn);
 int rc_draw_boxes(rc_renderer *r, const rc_program *g, int brute, uint32_t nbox, int height);
 int rc_draw_pixel_lists(rc_renderer *r, const rc_program *cand_quads, const rc_program *cand,
                         const rc_program *pix, uint32_t nbox, uint32_t counts[RC_NCOUNTERS]);
 /* Screen tiles: uploads r->tiles (with its exit keys when exit_keys), then the walk. */
 void rc_upload_tiles(rc_renderer *r, int exit_keys);
 int rc_draw_tiles(rc_renderer *r, const rc_program *pix, uint32_t counts[RC_NCOUNTERS]);
+
+/* rc_tile_clear.c: a tile frame's t and normal without a full-screen clear. _plan, after
+ * the tiles are built and before rc_begin_raster: records this frame's non-empty tiles and
+ * returns 1 when t and the normal must be cleared, 0 when the walk and the stale tiles'
+ * zeros (_draw, after the walk; it leaves its own program current) leave the same bytes. _forget:
+ * the targets may hold anything outside the record (new targets, another path's frame, a cancelled
+ * or missing walk); the next tile frame clears. _free: at the renderer's end. */
+int rc_tile_clear_plan(rc_renderer *r);
+void rc_tile_clear_draw(rc_renderer *r);
+void rc_tile_clear_forget(rc_renderer *r);
+void rc_tile_clear_free(rc_renderer *r);
 /* lists: an rc_path; the exit cast walks the same structure as the frame's cast. */
 int rc_draw_exit(rc_renderer *r, const core_nodeset *scene, const core_camera *cam,
                  const rc_opts *o, const rc_view *v, uint32_t nbox, int lists);

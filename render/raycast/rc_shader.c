@@ -53,6 +53,9 @@ static const rc_program_files rc_programs[RC_PROGRAM_KINDS] = {
     [RC_PROGRAM_FIELD_CHECK] = {NULL, NULL, "rc_field_check.comp", "",
                                 "no path: tests/test_rc_field_glsl.c evaluates the GLSL field "
                                 "against render/core/field.h"},
+    [RC_PROGRAM_TILE_ZERO] = {NULL, NULL, "rc_tile_zero.comp", "",
+                              "RC_PATH_TILES: zeros in t and the normal over the tiles the "
+                              "fluid has left since the last tile frame (rc_tile_clear.c)"},
 };
 
 const rc_program_files *rc_program_files_of(rc_program_kind k)

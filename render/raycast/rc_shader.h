@@ -29,6 +29,7 @@ typedef enum rc_program_kind {
     RC_PROGRAM_WALK,        /* the tiles' walk and the linked lists' walk, and their exit casts */
     RC_PROGRAM_COMPOSE,     /* the picture of every path, one program per look */
     RC_PROGRAM_FIELD_CHECK, /* tests/test_rc_field_glsl.c: the GLSL field against the C */
+    RC_PROGRAM_TILE_ZERO,   /* the tiles' path: zeros where the fluid has left (rc_tile_clear.c) */
     RC_PROGRAM_KINDS
 } rc_program_kind;
 

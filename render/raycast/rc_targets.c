@@ -20,6 +20,7 @@ void rc_free_targets(rc_renderer *r)
     r->colour_gen = r->colour_gen + 1 ? r->colour_gen + 1 : 1; /* the kept background is gone */
     r->tex_exit = r->tex_depth_exit = 0;
     r->width = r->height = 0;
+    rc_tile_clear_forget(r); /* new targets hold nothing known */
 }
 
 static GLuint make_tex(GLenum ifmt, int w, int h)
