@@ -86,8 +86,9 @@ typedef struct bench_args {
     int sizes[2][2];  /* image sizes of the node files */
 } bench_args;
 
-/* --shift: how far perturb moves the nodes, in R */
+/* --shift: how far perturb moves the nodes, in R; --timer-query: every frame in the query */
 static float bench_shift = 1e-4f;
+static int bench_query_all;
 
 /* Medians of one mode on one scene. */
 typedef struct bench_row {
@@ -117,53 +118,58 @@ static int mode_listed(const char *list, const char *name)
 
 static void usage(FILE *f)
 {
-    fprintf(f, "usage: blobcast-bench-raycast [--out FILE] [--frames N] [--quick] "
-               "[--brute-max NODES] [--noearly-max NODES] [--approx-max NODES] [--aniso]\n"
-               "       [--aniso-spheres]\n"
-               "       [--scene-file FILE]... [--file-sizes WxH,WxH] [--no-builtin | --poster] "
-               "[--modes LIST] [--breakdown] [--split-always] [--tile-masks] [--shift F]\n"
-               "Wall-clock ms per frame until the pixels are complete, split into CPU\n"
-               "preparation and GL; new_* columns: a new scene every frame (the headline),\n"
-               "same_ms: the same scene again. CSV on stdout or --out. exit_solved,\n"
-               "exit_covered, exit_refined: the water look's exit cast (segments solved;\n"
-               "coarse exit: covered pixels, those walked exactly besides the samples).\n"
-               "  --frames N   timed frames per series, median (default 5)\n"
-               "  --scene-file a node file (nodeset.h format), run at each --file-sizes size\n"
-               "  --file-sizes two image sizes for the node files (default 640x480,1280x720)\n"
-               "  --no-builtin only the --scene-file scenes\n"
-               "  --poster     of the built-in scenes only the poster's (512x512)\n"
-               "  --modes LIST only these modes (comma-separated names, e.g. "
-               "exact-safe,exact-safe-cull)\n"
-               "  --quick      poster and 10k at 640x480 only\n"
-               "  --breakdown  wait after every pass and add its wall ms per frame (columns\n"
-               "               setup_ms, cand_ms, walk_ms, exit_ms, compose_ms; cand_ms is the\n"
-               "               box cast on the box path), and cpu_ms, the process's CPU time per\n"
-               "               new-scene frame (the work: less sensitive to load than wall ms),\n"
-               "               and the parts' CPU ms (setup_cpu .. compose_cpu); then the\n"
-               "               CPU preparation by piece (rc_prep), wall then CPU ms:\n"
-               "               prep_hash_ms .. prep_other_ms, prep_hash_cpu .. prep_other_cpu;\n"
-               "               bin_ms, the screen tiles' binning (inside prep_boxes_ms),\n"
-               "               tile_entries, list_entries (the exact term lists'),\n"
-               "               split_segments, unproven, loop_capped, list_max (the longest\n"
-               "               term list), no_split (the solver variant: 1 or 2 without\n"
-               "               the split segments' code, arrays of 128 or 256 terms, when\n"
-               "               list_max fits; 0 with that code)\n"
-               "  --split-always  the solver with the split segments' code on every frame\n"
-               "               (rc_set_split_always; the same images: for A/B measurements)\n"
-               "  --tile-masks the screen tiles' entries with cell masks (rc_set_tile_masks;\n"
-               "               the same images: for A/B measurements)\n"
-               "  --shift F    each new frame moves every node by F R along x, alternately\n"
-               "               forth and back (default 1e-4, a few float ulps; a larger F\n"
-               "               leaves screen tiles without fluid that had some: stale tiles)\n"
-               "  --aniso      each mode again on the same nodes with kernel matrices from a\n"
-               "               plain Yu & Turk estimate (bench/bench_aniso.h), same camera;\n"
-               "               rows named SCENE+aniso (no knn, ambient or culling modes)\n"
-               "  --aniso-spheres  --aniso, and a third row SCENE+aniso-spheres: the same\n"
-               "               kernels with the term lists on the bounding spheres alone\n"
-               "               (rc_set_aniso_sphere_lists), the lists before the ellipsoids' test\n"
-               "  --brute-max  skip the brute-force pass above this many nodes (default 1000)\n"
-               "  --noearly-max, --approx-max  the same for the early-out-off run and for\n"
-               "               knn/ambient (default 20000 each)\n");
+    fprintf(
+        f,
+        "usage: blobcast-bench-raycast [--out FILE] [--frames N] [--quick] "
+        "[--brute-max NODES] [--noearly-max NODES] [--approx-max NODES] [--aniso]\n"
+        "       [--aniso-spheres]\n"
+        "       [--scene-file FILE]... [--file-sizes WxH,WxH] [--no-builtin | --poster] "
+        "[--modes LIST] [--breakdown] [--split-always] [--tile-masks] [--timer-query] [--shift F]\n"
+        "Wall-clock ms per frame until the pixels are complete, split into CPU\n"
+        "preparation and GL; new_* columns: a new scene every frame (the headline),\n"
+        "same_ms: the same scene again. CSV on stdout or --out. exit_solved,\n"
+        "exit_covered, exit_refined: the water look's exit cast (segments solved;\n"
+        "coarse exit: covered pixels, those walked exactly besides the samples).\n"
+        "  --frames N   timed frames per series, median (default 5)\n"
+        "  --scene-file a node file (nodeset.h format), run at each --file-sizes size\n"
+        "  --file-sizes two image sizes for the node files (default 640x480,1280x720)\n"
+        "  --no-builtin only the --scene-file scenes\n"
+        "  --poster     of the built-in scenes only the poster's (512x512)\n"
+        "  --modes LIST only these modes (comma-separated names, e.g. "
+        "exact-safe,exact-safe-cull)\n"
+        "  --quick      poster and 10k at 640x480 only\n"
+        "  --breakdown  wait after every pass and add its wall ms per frame (columns\n"
+        "               setup_ms, cand_ms, walk_ms, exit_ms, compose_ms; cand_ms is the\n"
+        "               box cast on the box path), and cpu_ms, the process's CPU time per\n"
+        "               new-scene frame (the work: less sensitive to load than wall ms),\n"
+        "               and the parts' CPU ms (setup_cpu .. compose_cpu); then the\n"
+        "               CPU preparation by piece (rc_prep), wall then CPU ms:\n"
+        "               prep_hash_ms .. prep_other_ms, prep_hash_cpu .. prep_other_cpu;\n"
+        "               bin_ms, the screen tiles' binning (inside prep_boxes_ms),\n"
+        "               tile_entries, list_entries (the exact term lists'),\n"
+        "               split_segments, unproven, loop_capped, list_max (the longest\n"
+        "               term list), no_split (the solver variant: 1 or 2 without\n"
+        "               the split segments' code, arrays of 128 or 256 terms, when\n"
+        "               list_max fits; 0 with that code)\n"
+        "  --split-always  the solver with the split segments' code on every frame\n"
+        "               (rc_set_split_always; the same images: for A/B measurements)\n"
+        "  --tile-masks the screen tiles' entries with cell masks (rc_set_tile_masks;\n"
+        "               the same images: for A/B measurements)\n"
+        "  --timer-query  the new-scene frames inside the GL timer query as well\n"
+        "               (rc_set_timer_query; as every frame was before the ninth\n"
+        "               round; the same images: for A/B measurements)\n"
+        "  --shift F    each new frame moves every node by F R along x, alternately\n"
+        "               forth and back (default 1e-4, a few float ulps; a larger F\n"
+        "               leaves screen tiles without fluid that had some: stale tiles)\n"
+        "  --aniso      each mode again on the same nodes with kernel matrices from a\n"
+        "               plain Yu & Turk estimate (bench/bench_aniso.h), same camera;\n"
+        "               rows named SCENE+aniso (no knn, ambient or culling modes)\n"
+        "  --aniso-spheres  --aniso, and a third row SCENE+aniso-spheres: the same\n"
+        "               kernels with the term lists on the bounding spheres alone\n"
+        "               (rc_set_aniso_sphere_lists), the lists before the ellipsoids' test\n"
+        "  --brute-max  skip the brute-force pass above this many nodes (default 1000)\n"
+        "  --noearly-max, --approx-max  the same for the early-out-off run and for\n"
+        "               knn/ambient (default 20000 each)\n");
 }
 
 /* Flat option switch. Returns 0, 1 after --help, 2 on a bad command line (printed). */
@@ -193,6 +199,8 @@ static int parse_args(int argc, char **argv, bench_args *a)
             a->split_always = 1;
         } else if (!strcmp(o, "--tile-masks")) {
             a->tile_masks = 1;
+        } else if (!strcmp(o, "--timer-query")) {
+            bench_query_all = 1;
         } else if (!strcmp(o, "--aniso")) {
             a->aniso = a->aniso > 1 ? a->aniso : 1;
         } else if (!strcmp(o, "--aniso-spheres")) {
@@ -326,7 +334,7 @@ static int bench_mode(rc_renderer *r, core_nodeset *s, const core_camera *c, con
         wall[k] = st.ms_wall;
         timer[k] = st.ms_gpu;
     }
-    rc_set_timer_query(r, 0);
+    rc_set_timer_query(r, bench_query_all);
     row->same_ms = bench_median(wall, frames);
     row->timer = bench_median(timer, frames);
     free(v);
@@ -454,6 +462,7 @@ int main(int argc, char **argv)
     }
     write_header(f, ctx, a.frames, a.breakdown);
     rc_set_pass_timing(r, a.breakdown);
+    rc_set_timer_query(r, bench_query_all);
     rc_set_split_always(r, a.split_always);
     rc_set_tile_masks(r, a.tile_masks);
     int nbuiltin = a.no_builtin ? 0 : (a.poster ? 1 : (a.quick ? 2 : 5));
