@@ -402,25 +402,11 @@ static int ray_meets(const double o[3], const double d[3], const core_node *nd, 
  * every pixel with the rays through the centre and through the eight points 0.999 px away
  * (corners and edges of that square; in double): a mask cut to the footprint itself, without
  * the pad, fails here. And some masks must leave cells out, or they cut nothing. */
-static void check_cells(const core_nodeset *s0, const core_camera *c, int size, int kernels)
+/* Per node of s (with kernels) the binning's dual matrix (G G)^-1 (rho = 1), its ball (the
+ * ellipsoid's bounding sphere) and its 8 floats (G, rho^2 = 1, s = 1). */
+static void kernel_duals(const core_nodeset *s, float *ball, float *an, double *dual)
 {
-    core_nodeset *s = core_nodeset_create();
-    for (uint32_t i = 0; i < s0->count; i++) {
-        const core_node *a = &s0->nodes[i];
-        core_nodeset_add(s, a->x, a->y, a->z, a->r, a->s, a->attr);
-    }
-    s->threshold = s0->threshold;
-    s->field = s0->field;
-    uint32_t n = s->count;
-    float *ball = xmalloc_array(n, sizeof *ball), *an = xmalloc_array(n, 8 * sizeof *an);
-    double *dual = xmalloc_array(n, 6 * sizeof *dual);
-    uint32_t *order = xmalloc_array(n, sizeof *order);
-    rc_ball_radii(s, ball);
-    if (kernels) {
-        uint64_t rng = 0x9d2c5680u;
-        aniso_give_kernels(&rng, s, 6.0);
-    }
-    for (uint32_t i = 0; kernels && i < n; i++) {
+    for (uint32_t i = 0; i < s->count; i++) {
         const float *g = s->aniso + 6 * (size_t)i;
         double G[3][3] = {{g[0], g[1], g[2]}, {g[1], g[3], g[4]}, {g[2], g[4], g[5]}}, M[3][3];
         for (int a = 0; a < 3; a++)
@@ -442,6 +428,28 @@ static void check_cells(const core_nodeset *s0, const core_camera *c, int size, 
         an[8 * (size_t)i + 6] = 1.0f;
         an[8 * (size_t)i + 7] = 1.0f;
     }
+}
+
+static void check_cells(const core_nodeset *s0, const core_camera *c, int size, int kernels)
+{
+    core_nodeset *s = core_nodeset_create();
+    for (uint32_t i = 0; i < s0->count; i++) {
+        const core_node *a = &s0->nodes[i];
+        core_nodeset_add(s, a->x, a->y, a->z, a->r, a->s, a->attr);
+    }
+    s->threshold = s0->threshold;
+    s->field = s0->field;
+    uint32_t n = s->count;
+    float *ball = xmalloc_array(n, sizeof *ball), *an = xmalloc_array(n, 8 * sizeof *an);
+    double *dual = xmalloc_array(n, 6 * sizeof *dual);
+    uint32_t *order = xmalloc_array(n, sizeof *order);
+    rc_ball_radii(s, ball);
+    if (kernels) {
+        uint64_t rng = 0x9d2c5680u;
+        aniso_give_kernels(&rng, s, 6.0);
+    }
+    if (kernels)
+        kernel_duals(s, ball, an, dual);
     for (uint32_t i = 0; i < n; i++)
         order[i] = i; /* the keys are not checked here, only the footprints */
     rc_view v;
@@ -490,6 +498,123 @@ static void check_cells(const core_nodeset *s0, const core_camera *c, int size, 
     free(an);
     free(dual);
     free(order);
+}
+
+/* Whether two builds hold the same lists: offsets, entries (node words and keys), exit keys
+ * and non-empty tiles, bit for bit; the first difference into why. */
+static int same_tiles(const rc_tiles *a, const rc_tiles *b, char *why, size_t len)
+{
+    size_t ntile = (size_t)a->nx * a->ny;
+    if (a->nx != b->nx || a->ny != b->ny || a->entries != b->entries ||
+        a->nonempty != b->nonempty || a->masks != b->masks) {
+        snprintf(why, len, "%u and %u entries, %u and %u tiles non-empty", a->entries, b->entries,
+                 a->nonempty, b->nonempty);
+        return 0;
+    }
+    for (size_t j = 0; j <= ntile; j++)
+        if (a->off[j] != b->off[j]) {
+            snprintf(why, len, "tile %zu starts at %u and %u", j, a->off[j], b->off[j]);
+            return 0;
+        }
+    for (uint32_t e = 0; e < a->entries; e++)
+        if (a->dst[2 * e] != b->dst[2 * e] || a->dst[2 * e + 1] != b->dst[2 * e + 1] ||
+            memcmp(&a->exit_key[e], &b->exit_key[e], sizeof(float)) != 0) {
+            snprintf(why, len, "entry %u: node word %u and %u, key bits %08x and %08x", e,
+                     a->dst[2 * e], b->dst[2 * e], a->dst[2 * e + 1], b->dst[2 * e + 1]);
+            return 0;
+        }
+    if (memcmp(a->list, b->list, a->nonempty * sizeof *a->list) != 0) {
+        snprintf(why, len, "the non-empty tiles differ");
+        return 0;
+    }
+    return 1;
+}
+
+/* The sort's records (rc_tiles_ball_of per node, rc_set_tile_records) give the binning the
+ * same lists as its own computation, for s (with random kernels, or spheres) seen by c, in a
+ * shuffled order, and their distance is the box sort's (|p - eye| less the reach); records
+ * made for another eye are not used. */
+static void check_records(const core_nodeset *s0, const core_camera *c, int size, int kernels)
+{
+    core_nodeset *s = core_nodeset_create();
+    for (uint32_t i = 0; i < s0->count; i++) {
+        const core_node *a = &s0->nodes[i];
+        core_nodeset_add(s, a->x, a->y, a->z, a->r, a->s, a->attr);
+    }
+    s->threshold = s0->threshold;
+    s->field = s0->field;
+    uint32_t n = s->count;
+    float *ball = xmalloc_array(n, sizeof *ball), *an = xmalloc_array(n, 8 * sizeof *an);
+    double *dual = xmalloc_array(n, 6 * sizeof *dual);
+    uint32_t *order = xmalloc_array(n, sizeof *order);
+    rc_tiles_ball *pre = xmalloc_array(n, sizeof *pre);
+    rc_ball_radii(s, ball);
+    if (kernels) {
+        uint64_t rng = 0x51ed2701u;
+        aniso_give_kernels(&rng, s, 6.0);
+        kernel_duals(s, ball, an, dual);
+    }
+    uint64_t rng = 0x2545f491u;
+    for (uint32_t i = 0; i < n; i++)
+        order[i] = i;
+    for (uint32_t i = n; i-- > 1;) { /* a shuffle, so that order[k] != k */
+        rng = rng * 6364136223846793005ull + 1442695040888963407ull;
+        uint32_t k = (uint32_t)((rng >> 33) % (i + 1)), t = order[i];
+        order[i] = order[k];
+        order[k] = t;
+    }
+    rc_view v;
+    rc_view_setup(s, c, &v);
+    rc_tiles_geom g, other;
+    rc_tiles_geom_of(&g, c->eye, &v, c->width, c->height, size);
+    long dist_bad = 0, none = 0, whole = 0;
+    for (uint32_t i = 0; i < n; i++) {
+        const core_node *a = &s->nodes[i];
+        double d = rc_tiles_ball_of(&g, a, ball[i], kernels ? dual + 6 * (size_t)i : NULL,
+                                    kernels ? an + 8 * (size_t)i : NULL, &pre[i]);
+        double ex = a->x - c->eye[0], ey = a->y - c->eye[1], ez = a->z - c->eye[2];
+        double dd = sqrt(ex * ex + ey * ey + ez * ez), V[3] = {ex, ey, ez};
+        double want =
+            dd - (kernels ? rc_tiles_reach(dual + 6 * (size_t)i, an + 8 * (size_t)i, V, dd, ball[i])
+                          : ball[i]);
+        dist_bad += memcmp(&d, &want, sizeof d) != 0;
+        none += pre[i].rect[2] < pre[i].rect[0];
+        whole += pre[i].rect[0] == 0 && pre[i].rect[1] == 0 && pre[i].rect[2] == g.nx - 1 &&
+                 pre[i].rect[3] == g.ny - 1;
+    }
+    rc_tiles own = {0}, rec = {0};
+    own.dual = rec.dual = kernels ? dual : NULL;
+    own.aniso = rec.aniso = kernels ? an : NULL;
+    rec.pre = pre;
+    rec.pre_geom = &g;
+    rc_tiles_build(&own, s->nodes, ball, order, n, c->eye, &v, c->width, c->height, size, 1);
+    rc_tiles_build(&rec, s->nodes, ball, order, n, c->eye, &v, c->width, c->height, size, 1);
+    char why[160] = "";
+    CHECK(own.entries > 0 && dist_bad == 0 && same_tiles(&own, &rec, why, sizeof why),
+          "tiles %d, %s, %u balls (%ld in no tile, %ld on the whole view): expected the records' "
+          "lists to be the binning's own and their distances the sort's, got %ld distances "
+          "differing; %s",
+          size, kernels ? "kernels" : "spheres", n, none, whole, dist_bad,
+          why[0] ? why : "the lists are the same");
+    /* records made for an eye a little off: the build must not take them */
+    rc_tiles_geom_of(&other, (double[3]){c->eye[0] + 1e-3, c->eye[1], c->eye[2]}, &v, c->width,
+                     c->height, size);
+    for (uint32_t i = 0; i < n; i++)
+        rc_tiles_ball_of(&other, &s->nodes[i], ball[i], kernels ? dual + 6 * (size_t)i : NULL,
+                         kernels ? an + 8 * (size_t)i : NULL, &pre[i]);
+    rec.pre_geom = &other;
+    rc_tiles_build(&rec, s->nodes, ball, order, n, c->eye, &v, c->width, c->height, size, 1);
+    CHECK(same_tiles(&own, &rec, why, sizeof why),
+          "tiles %d, %s: records of another eye must be ignored, got %s", size,
+          kernels ? "kernels" : "spheres", why);
+    rc_tiles_free(&own);
+    rc_tiles_free(&rec);
+    core_nodeset_destroy(s);
+    free(ball);
+    free(an);
+    free(dual);
+    free(order);
+    free(pre);
 }
 
 /* rc_tiles_build_into's room: a buffer of the caller's (the renderer's mapped one) or none. */
@@ -619,6 +744,7 @@ int main(void)
         for (int kernels = 0; kernels < 2; kernels++) {
             check_cells(s, &cc, 8, kernels);
             check_cells(s, &cc, 16, kernels);
+            check_records(s, &cc, 8, kernels);
         }
         /* the binning on two threads: 40 960 balls, above RC_TILES_PAR_MIN */
         rct_block(s, 40, 32, 32, 0.025, 11);
@@ -628,6 +754,16 @@ int main(void)
         check_binning(s, &cb, 8, 1);
         check_binning(s, &cb, 16, 1);
         check_room(s, &cb, 8);
+        /* the sort's records, on two threads and on one, framed and from inside the block
+         * (balls behind the eye plane, in no tile, and reaching it, on the whole view) */
+        core_camera ci = cb;
+        for (int k = 0; k < 3; k++)
+            ci.eye[k] = 0.5 * (s->bounds_min[k] + s->bounds_max[k]) + 0.01 * (k + 1);
+        for (int kernels = 0; kernels < 2; kernels++) {
+            check_records(s, &cb, 8, kernels);
+            check_records(s, &cb, 16, kernels);
+            check_records(s, &ci, 8, kernels);
+        }
         /* again with radii that differ from node to node (every third node's R x 1.6), where
          * the sort's order is not the exit keys' order: the exit keys per tile */
         for (uint32_t i = 0; i < s->count; i += 3)

@@ -83,6 +83,7 @@ int rc_renderer_create(rc_renderer **out, char *err, size_t errlen)
     r->exit_quanta = 1.0f; /* rc_set_exit_quanta */
     r->colour_gen = 1;
     r->can_map = rc_can_map_buffers();
+    r->tile_records = 1;
     /* Compile the default variant now so that a broken driver fails here. */
     if (!rc_program_get(&r->programs, rc_variant_key(0, 0, 1, 0, 8, RC_PASS_BOXES), err, errlen)) {
         free(r);
@@ -173,6 +174,7 @@ void rc_renderer_destroy(rc_renderer *r)
     free(r->keys);
     free(r->tmp);
     free(r->keys2);
+    free(r->tile_pre);
     free(r);
 }
 
@@ -201,6 +203,11 @@ void rc_set_split_always(rc_renderer *r, int on)
 void rc_set_tile_masks(rc_renderer *r, int on)
 {
     r->tile_masks = on != 0;
+}
+
+void rc_set_tile_records(rc_renderer *r, int on)
+{
+    r->tile_records = on != 0;
 }
 
 void rc_set_compose_whole(rc_renderer *r, int on)
@@ -318,7 +325,14 @@ static void frame_boxes(rc_renderer *r, rc_frame *f)
     const core_nodeset *scene = f->scene;
     const core_camera *cam = f->cam;
     double mw = bc_clock_ms(CLOCK_MONOTONIC), mc = bc_clock_ms(CLOCK_PROCESS_CPUTIME_ID);
-    f->nbox = rc_order_boxes(r, scene, cam->eye, f->cull);
+    /* the tiles' records with the sort's distances (not with cells: those need more) */
+    rc_tiles_geom tg;
+    int pre = 0;
+    if (f->tiles && !r->tile_masks && r->tile_records) {
+        rc_tiles_geom_of(&tg, cam->eye, &f->v, cam->width, cam->height, f->tiles);
+        pre = rc_tiles_geom_fits(&tg);
+    }
+    f->nbox = rc_order_boxes(r, scene, cam->eye, f->cull, pre ? &tg : NULL);
     r->nquad = f->lists ? rc_partition_quads(r, scene, cam, f->nbox) : 0;
     rc_prep_mark(r, RC_PREP_SORT, &mw, &mc);
     if (f->tiles) {
@@ -327,8 +341,12 @@ static void frame_boxes(rc_renderer *r, rc_frame *f)
         r->tiles.dual = r->aniso ? r->tile_dual : NULL;
         r->tiles.aniso = r->aniso ? r->aniso_gl : NULL;
         r->tiles.cells = r->tile_masks;
+        r->tiles.pre = pre ? r->tile_pre : NULL;
+        r->tiles.pre_geom = pre ? &r->tile_geom : NULL;
         rc_tiles_build_into(&r->tiles, scene->nodes, r->ball, r->boxes, f->nbox, cam->eye, &f->v,
                             cam->width, cam->height, f->tiles, exit_keys, rc_tile_entry_room, r);
+        r->tiles.pre = NULL; /* this frame's only */
+        r->tiles.pre_geom = NULL;
         rc_upload_tiles(r, exit_keys);
         r->tiles_built = 1 + exit_keys;
         f->ms_bin = bc_clock_ms(CLOCK_MONOTONIC) - tb;

@@ -239,6 +239,11 @@ void rc_set_split_always(rc_renderer *r, int on);
  * halves the entries tested but saves no measurable time, and the binning costs more. The
  * image is the same either way, bit for bit. */
 void rc_set_tile_masks(rc_renderer *r, int on);
+/* With on (the default), the box sort computes each drawn ball's tile keys and rectangle with
+ * its distance, sharing the reach and reading the nodes in their own order, and the tile
+ * binning copies them; off, the binning computes them itself in the sort's order (the way
+ * before; a test switch). The same numbers either way, so the same image bit for bit. */
+void rc_set_tile_records(rc_renderer *r, int on);
 
 /* For checks and measurements: with on, the compositing pass draws every pixel with its
  * look's whole program, also on the screen tiles, where by default the tiles that list no

@@ -543,6 +543,7 @@ typedef struct order_job {
     const core_nodeset *s;
     const double *eye;
     float *out;
+    const rc_tiles_geom *tg; /* with it, each drawn node's tile record into r->tile_pre */
     int cull;
     uint32_t first, last;
 } order_job;
@@ -573,6 +574,14 @@ static void *order_dist(void *arg)
             j->out[i] = -1.0f; /* an empty ball (T >= s) has no surface */
             continue;
         }
+        if (j->tg) { /* the same distance and reach, with the binning's record */
+            size_t o = r->aniso ? (size_t)i : 0;
+            double d =
+                rc_tiles_ball_of(j->tg, a, r->ball[i], r->aniso ? r->tile_dual + 6 * o : NULL,
+                                 r->aniso ? r->aniso_gl + 8 * o : NULL, &r->tile_pre[i]);
+            j->out[i] = (float)(d > 0 ? d : 0);
+            continue;
+        }
         double ex = a->x - eye[0], ey = a->y - eye[1], ez = a->z - eye[2];
         double dd = sqrt(ex * ex + ey * ey + ez * ez), V[3] = {ex, ey, ez};
         /* kernels: the ellipsoid's reach, as the tiles' entry keys (rc_tiles_reach) */
@@ -587,7 +596,8 @@ static void *order_dist(void *arg)
 /* Front-to-back order of the drawn boxes: key = distance from the eye to the ball's
  * nearest point, quantised to 16 bits, two-pass LSD radix sort (stable, O(n)). The order
  * only decides speed, never the image. Returns the number of boxes. */
-uint32_t rc_order_boxes(rc_renderer *r, const core_nodeset *s, const double eye[3], int cull)
+uint32_t rc_order_boxes(rc_renderer *r, const core_nodeset *s, const double eye[3], int cull,
+                        const rc_tiles_geom *tg)
 {
     uint32_t n = s->count;
     if (r->boxes_cap < n) {
@@ -596,15 +606,18 @@ uint32_t rc_order_boxes(rc_renderer *r, const core_nodeset *s, const double eye[
         r->keys = xrealloc_array(r->keys, n, sizeof *r->keys);
         r->tmp = xrealloc_array(r->tmp, n, sizeof *r->tmp);
         r->keys2 = xrealloc_array(r->keys2, n, sizeof *r->keys2);
+        r->tile_pre = xrealloc_array(r->tile_pre, n, sizeof *r->tile_pre);
     }
+    if (tg)
+        r->tile_geom = *tg;
     BC_ASSERT(r->boxes_cap >= n); /* boxes, keys, tmp and keys2 hold every node */
     /* each node's distance (-1: not drawn) into keys2, on two threads (the ellipsoids' reach is
      * most of this piece), then the drawn ones in node order */
     float *dist = (float *)r->tmp, *all = (float *)r->keys2;
     uint32_t half = n >= RC_PREP_PAR_MIN ? n / 2 : n;
     order_job jobs[2] = {
-        {.r = r, .s = s, .eye = eye, .out = all, .cull = cull, .first = 0, .last = half},
-        {.r = r, .s = s, .eye = eye, .out = all, .cull = cull, .first = half, .last = n}};
+        {.r = r, .s = s, .eye = eye, .out = all, .tg = tg, .cull = cull, .first = 0, .last = half},
+        {.r = r, .s = s, .eye = eye, .out = all, .tg = tg, .cull = cull, .first = half, .last = n}};
     pthread_t th;
     int two = half < n && pthread_create(&th, NULL, order_dist, &jobs[1]) == 0;
     order_dist(&jobs[0]);

@@ -112,6 +112,10 @@ struct rc_renderer {
     uint32_t *tmp;
     uint32_t *keys2; /* the radix sort's second key array */
     uint32_t boxes_cap;
+    /* per node, the tile binning's keys and rectangle (rc_tiles_ball_of), made by
+     * rc_order_boxes with the distances when given a tile geometry (tile_geom); boxes_cap */
+    rc_tiles_ball *tile_pre;
+    rc_tiles_geom tile_geom;
     uint32_t nquad; /* per-pixel lists: boxes[0, nquad) draw as screen quads (rc_partition_quads) */
     int early_out;  /* 1 by default; rc_set_early_out */
     /* The frame's solver variant (frame_prepare, rc_frame_key): 1 no list is longer than
@@ -119,6 +123,7 @@ struct rc_renderer {
      * 0 the variant with solve_split (always with rc_set_split_always: split_always) */
     int no_split, split_always;
     int tile_masks;    /* rc_set_tile_masks: the tiles' entries carry cell masks */
+    int tile_records;  /* rc_set_tile_records: the sort makes the binning's records */
     int compose_whole; /* rc_set_compose_whole: every pixel with the look's whole program */
     /* rc_compose_frame.colour_gen: moves on with every new colour target (rc_free_targets)
      * and every frame of a path that writes the colour itself (not the tiles) */
@@ -183,8 +188,12 @@ void rc_prepare_aniso(rc_renderer *r, const core_nodeset *s);
 /* The shortest semi-axis over the prepared anisotropic scene s (the brute-force pass's
  * scale), computed once per prepared scene. */
 float rc_aniso_min_axis(rc_renderer *r, const core_nodeset *s);
-/* The drawn nodes front to back from eye into r->boxes (culled ones left out); their count. */
-uint32_t rc_order_boxes(rc_renderer *r, const core_nodeset *s, const double eye[3], int cull);
+/* The drawn nodes front to back from eye into r->boxes (culled ones left out); their count.
+ * With a tile geometry tg (its eye that eye), each drawn node's record for the tile binning
+ * too, into r->tile_pre (r->tile_geom = *tg): computed with the distance, which shares its
+ * reach, so the binning need not compute either again. */
+uint32_t rc_order_boxes(rc_renderer *r, const core_nodeset *s, const double eye[3], int cull,
+                        const rc_tiles_geom *tg);
 /* Moves the first m boxes wholly in front of the eye plane to the front (drawn as quads);
  * their count. */
 uint32_t rc_partition_quads(rc_renderer *r, const core_nodeset *s, const core_camera *cam,

@@ -75,16 +75,9 @@ static void grow(void **p, size_t *cap, size_t n, size_t sz)
     *cap = c;
 }
 
-/* One screen axis of the view (dx or dy, n pixels): unit direction, pixels per unit of
- * x / z, and the offset of pixel 0 (rc_quad.vert's el, e / el and off). */
-typedef struct bin_axis {
-    double u[3], el, off;
-    int n;
-} bin_axis;
-
-static bin_axis axis_of(const float e[3], const float d0[3], int n)
+static rc_tiles_axis axis_of(const float e[3], const float d0[3], int n)
 {
-    bin_axis x;
+    rc_tiles_axis x;
     x.el = sqrt((double)e[0] * e[0] + (double)e[1] * e[1] + (double)e[2] * e[2]);
     for (int k = 0; k < 3; k++)
         x.u[k] = e[k] / x.el;
@@ -93,11 +86,40 @@ static bin_axis axis_of(const float e[3], const float d0[3], int n)
     return x;
 }
 
+void rc_tiles_geom_of(rc_tiles_geom *g, const double eye[3], const rc_view *v, int width,
+                      int height, int size)
+{
+    memset(g, 0, sizeof *g); /* the padding too: geometries are compared bytewise */
+    /* the view direction as rc_quad.vert derives it: normalise(Dx x Dy), towards D0 */
+    double f[3] = {(double)v->dx[1] * v->dy[2] - (double)v->dx[2] * v->dy[1],
+                   (double)v->dx[2] * v->dy[0] - (double)v->dx[0] * v->dy[2],
+                   (double)v->dx[0] * v->dy[1] - (double)v->dx[1] * v->dy[0]};
+    double fl = sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
+    double sgn = f[0] * v->d0[0] + f[1] * v->d0[1] + f[2] * v->d0[2] < 0.0 ? -1.0 : 1.0;
+    for (int k = 0; k < 3; k++) {
+        g->f[k] = f[k] * (sgn / fl);
+        g->eye[k] = eye[k];
+    }
+    g->ax = axis_of(v->dx, v->d0, width);
+    g->ay = axis_of(v->dy, v->d0, height);
+    g->width = width;
+    g->height = height;
+    g->size = size;
+    g->nx = (width + size - 1) / size;
+    g->ny = (height + size - 1) / size;
+}
+
+int rc_tiles_geom_fits(const rc_tiles_geom *g)
+{
+    return g->nx <= 65535 && g->ny <= 65535;
+}
+
 /* The pixel range [lo, hi] (inclusive, may be empty: lo > hi) along axis x of the ball at V
  * from the eye, radius rho, depth c = V . f (f the unit view direction), as rc_quad.vert
  * computes it, padded by a pixel. Returns 0, or -1 when the tangents do not exist (the ball
  * reaches the eye plane) or are not finite. */
-static int axis_range(const double V[3], double rho, double c, const bin_axis *x, int *lo, int *hi)
+static int axis_range(const double V[3], double rho, double c, const rc_tiles_axis *x, int *lo,
+                      int *hi)
 {
     double a = V[0] * x->u[0] + V[1] * x->u[1] + V[2] * x->u[2];
     double den = c * c - rho * rho;
@@ -123,7 +145,7 @@ static int axis_range(const double V[3], double rho, double c, const bin_axis *x
  * quadric's tangents: for P = rho^2 I they are axis_range's). Returns -1 when the ellipsoid
  * reaches the eye plane (c <= 1.001 sqrt(f^T P f)) or the ends are not finite. */
 static int axis_range_dual(const double V[3], const double *P, double c, const double f[3],
-                           const bin_axis *x, int *lo, int *hi)
+                           const rc_tiles_axis *x, int *lo, int *hi)
 {
     const double *e = x->u;
     double Pe[3] = {P[0] * e[0] + P[1] * e[1] + P[2] * e[2],
@@ -301,10 +323,10 @@ typedef struct bin_job {
     const core_node *nodes;
     const float *ball;
     const uint32_t *order;
-    const double *eye, *f;
-    bin_axis ax, ay;
-    double base[9]; /* dx, dy, d0: a pixel's D = d0 + x dx + y dy */
-    int width, height, exit_keys;
+    const rc_tiles_geom *g;
+    const rc_tiles_ball *pre; /* per node, its record (rc_tiles_ball_of), or NULL */
+    double base[9];           /* dx, dy, d0: a pixel's D = d0 + x dx + y dy */
+    int exit_keys;
     int q;    /* which share: its cell masks are t->cellm[q] */
     int wide; /* a node index of the share does not fit 24 bits */
     uint32_t k0, k1;
@@ -333,6 +355,89 @@ double rc_tiles_reach(const double dual[6], const float aniso[8], const double V
     return h < ball ? h : ball; /* NaN (a singular G) gives the sphere's */
 }
 
+/* A ball's keys and its pixel rectangle px = x0 x1 y0 y1 (inclusive; empty when x1 < x0 or
+ * y1 < y0), *whole when it reaches the eye plane (the rectangle is then the whole view); V
+ * gets the centre less the eye, *c its depth. Returns the distance less the reach. */
+static inline double ball_keys(const rc_tiles_geom *g, const core_node *a, double rho,
+                               const double *dual, const float *aniso, double V[3], double *c,
+                               float *kin_out, float *kout_out, int px[4], int *whole)
+{
+    const double *eye = g->eye, *f = g->f;
+    V[0] = a->x - eye[0];
+    V[1] = a->y - eye[1];
+    V[2] = a->z - eye[2];
+    double dist = sqrt(V[0] * V[0] + V[1] * V[1] + V[2] * V[2]);
+    double slack = 1e-5 * (dist + rho);
+    double kin = dist - rho - slack, kout = dist + rho + slack, reach = rho;
+    if (dual && aniso) {
+        /* the ellipsoid's reach h towards the eye: t0 >= dist - h; t1 = |x - eye| with
+         * (x - eye) . V / dist <= dist + h and x within rho of the centre */
+        double h = rc_tiles_reach(dual, aniso, V, dist, rho);
+        double ko = sqrt((dist + h) * (dist + h) + rho * rho) + slack;
+        kin = dist - h - slack;
+        kout = ko < kout ? ko : kout;
+        reach = h;
+    }
+    *kin_out = (float)(kin > 0.0 ? kin : 0.0);
+    *kout_out = (float)kout;
+    *c = V[0] * f[0] + V[1] * f[1] + V[2] * f[2];
+    *whole = 0;
+    if (!(*c + 1.001 * rho > 0.0) && isfinite(*c)) {
+        px[0] = px[2] = 0; /* wholly behind the eye plane: seen by no pixel */
+        px[1] = px[3] = -1;
+    } else if (dual ? axis_range_dual(V, dual, *c, f, &g->ax, &px[0], &px[1]) < 0 ||
+                          axis_range_dual(V, dual, *c, f, &g->ay, &px[2], &px[3]) < 0
+                    : axis_range(V, rho, *c, &g->ax, &px[0], &px[1]) < 0 ||
+                          axis_range(V, rho, *c, &g->ay, &px[2], &px[3]) < 0) {
+        px[0] = px[2] = 0; /* reaches the eye plane: the whole view */
+        px[1] = g->width - 1;
+        px[3] = g->height - 1;
+        *whole = 1;
+    }
+    return dist - reach;
+}
+
+double rc_tiles_ball_of(const rc_tiles_geom *g, const core_node *a, double ball, const double *dual,
+                        const float *aniso, rc_tiles_ball *out)
+{
+    double V[3], c;
+    int px[4], whole;
+    double d = ball_keys(g, a, ball, dual, aniso, V, &c, &out->kin, &out->kout, px, &whole);
+    if (px[1] < px[0] || px[3] < px[2]) {
+        out->rect[0] = 1; /* in no tile */
+        out->rect[1] = out->rect[2] = out->rect[3] = 0;
+    } else {
+        out->rect[0] = (uint16_t)(px[0] / g->size);
+        out->rect[1] = (uint16_t)(px[2] / g->size);
+        out->rect[2] = (uint16_t)(px[1] / g->size);
+        out->rect[3] = (uint16_t)(px[3] / g->size);
+    }
+    return d;
+}
+
+/* bin_count from the caller's records (t->pre, no cells): the share's keys and rectangles
+ * copied in the sort's order and counted. */
+static void bin_count_pre(bin_job *j)
+{
+    rc_tiles *t = j->t;
+    const uint32_t nx = (uint32_t)t->nx;
+    for (uint32_t k = j->k0; k < j->k1; k++) {
+        if (k + RC_TILES_AHEAD < j->k1)
+            __builtin_prefetch(&j->pre[j->order[k + RC_TILES_AHEAD]]);
+        const rc_tiles_ball *b = &j->pre[j->order[k]];
+        uint32_t *rc = t->rect + 4 * (size_t)k;
+        t->kin[k] = b->kin;
+        t->kout[k] = b->kout;
+        for (int e = 0; e < 4; e++)
+            rc[e] = b->rect[e];
+        if (rc[2] < rc[0])
+            continue;
+        for (uint32_t ty = rc[1]; ty <= rc[3]; ty++)
+            for (uint32_t tx = rc[0]; tx <= rc[2]; tx++)
+                j->cnt[ty * nx + tx]++;
+    }
+}
+
 /* Keys and tile rectangles of the share's balls, counted into job->cnt (zeroed here). */
 static void *bin_count(void *arg)
 {
@@ -340,6 +445,10 @@ static void *bin_count(void *arg)
     rc_tiles *t = j->t;
     const int size = t->size;
     memset(j->cnt, 0, (size_t)t->nx * t->ny * sizeof *j->cnt);
+    if (j->pre) {
+        bin_count_pre(j);
+        return NULL;
+    }
     for (uint32_t k = j->k0; k < j->k1; k++) {
         uint32_t i = j->order[k];
         if (k + RC_TILES_AHEAD < j->k1) {
@@ -352,39 +461,13 @@ static void *bin_count(void *arg)
                 __builtin_prefetch(t->aniso + 8 * (size_t)ia);
             }
         }
-        const double *eye = j->eye, *f = j->f;
-        double V[3] = {j->nodes[i].x - eye[0], j->nodes[i].y - eye[1], j->nodes[i].z - eye[2]};
-        double rho = j->ball[i];
-        double dist = sqrt(V[0] * V[0] + V[1] * V[1] + V[2] * V[2]);
-        double slack = 1e-5 * (dist + rho);
-        double kin = dist - rho - slack, kout = dist + rho + slack;
-        if (t->dual && t->aniso) {
-            /* the ellipsoid's reach h towards the eye: t0 >= dist - h; t1 = |x - eye| with
-             * (x - eye) . V / dist <= dist + h and x within rho of the centre */
-            double h =
-                rc_tiles_reach(t->dual + 6 * (size_t)i, t->aniso + 8 * (size_t)i, V, dist, rho);
-            double ko = sqrt((dist + h) * (dist + h) + rho * rho) + slack;
-            kin = dist - h - slack;
-            kout = ko < kout ? ko : kout;
-        }
-        t->kin[k] = (float)(kin > 0.0 ? kin : 0.0);
-        t->kout[k] = (float)kout;
+        double V[3], c, rho = j->ball[i];
+        int px[4], whole;
+        ball_keys(j->g, &j->nodes[i], rho, t->dual ? t->dual + 6 * (size_t)i : NULL,
+                  t->aniso ? t->aniso + 8 * (size_t)i : NULL, V, &c, &t->kin[k], &t->kout[k], px,
+                  &whole);
+        int x0 = px[0], x1 = px[1], y0 = px[2], y1 = px[3];
         uint32_t *rc = t->rect + 4 * (size_t)k;
-        int x0, x1, y0, y1, whole = 0;
-        double c = V[0] * f[0] + V[1] * f[1] + V[2] * f[2];
-        if (!(c + 1.001 * rho > 0.0) && isfinite(c)) {
-            x0 = y0 = 0; /* wholly behind the eye plane: seen by no pixel */
-            x1 = y1 = -1;
-        } else if (t->dual
-                       ? axis_range_dual(V, t->dual + 6 * (size_t)i, c, f, &j->ax, &x0, &x1) < 0 ||
-                             axis_range_dual(V, t->dual + 6 * (size_t)i, c, f, &j->ay, &y0, &y1) < 0
-                       : axis_range(V, rho, c, &j->ax, &x0, &x1) < 0 ||
-                             axis_range(V, rho, c, &j->ay, &y0, &y1) < 0) {
-            x0 = y0 = 0; /* reaches the eye plane: the whole view */
-            x1 = j->width - 1;
-            y1 = j->height - 1;
-            whole = 1;
-        }
         if (x1 < x0 || y1 < y0) { /* rect x1 < x0: in no tile */
             rc[0] = 1;
             rc[2] = 0;
@@ -514,14 +597,13 @@ void rc_tiles_build_into(rc_tiles *t, const core_node *nodes, const float *ball,
     grow((void **)&t->kin, &t->kin_cap, (size_t)m + 1, sizeof *t->kin);
     grow((void **)&t->kout, &t->kout_cap, (size_t)m + 1, sizeof *t->kout);
 
-    /* the view direction as rc_quad.vert derives it: normalise(Dx x Dy), towards D0 */
-    double f[3] = {(double)v->dx[1] * v->dy[2] - (double)v->dx[2] * v->dy[1],
-                   (double)v->dx[2] * v->dy[0] - (double)v->dx[0] * v->dy[2],
-                   (double)v->dx[0] * v->dy[1] - (double)v->dx[1] * v->dy[0]};
-    double fl = sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
-    double sgn = f[0] * v->d0[0] + f[1] * v->d0[1] + f[2] * v->d0[2] < 0.0 ? -1.0 : 1.0;
-    for (int k = 0; k < 3; k++)
-        f[k] *= sgn / fl;
+    rc_tiles_geom g;
+    rc_tiles_geom_of(&g, eye, v, width, height, size);
+    /* the caller's records where they were made for this very view (never with cells) */
+    const rc_tiles_ball *pre = t->pre && t->pre_geom && !t->cells && rc_tiles_geom_fits(&g) &&
+                                       memcmp(t->pre_geom, &g, sizeof g) == 0
+                                   ? t->pre
+                                   : NULL;
 
     /* two shares of the sort's order when it pays */
     int two = m >= RC_TILES_PAR_MIN;
@@ -532,15 +614,11 @@ void rc_tiles_build_into(rc_tiles *t, const core_node *nodes, const float *ball,
                             .nodes = nodes,
                             .ball = ball,
                             .order = order,
-                            .eye = eye,
-                            .f = f,
-                            .ax = axis_of(v->dx, v->d0, width),
-                            .ay = axis_of(v->dy, v->d0, height),
+                            .g = &g,
+                            .pre = pre,
                             .base = {v->dx[0], v->dx[1], v->dx[2], v->dy[0], v->dy[1], v->dy[2],
                                      v->d0[0], v->d0[1], v->d0[2]},
                             .q = q,
-                            .width = width,
-                            .height = height,
                             .exit_keys = exit_keys,
                             .k0 = q ? half : 0,
                             .k1 = q ? m : half,

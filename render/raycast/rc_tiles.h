@@ -45,7 +45,45 @@ typedef struct rc_tiles {
     /* Set by the caller before a build: 1 to give the entries cell masks (rc_tiles.c,
      * "Cells"; a tile whose mask is empty then gets no entry); masks says whether it did. */
     int cells;
+    /* Set by the caller before a build, or NULL: per node (indexed by node, not by order) its
+     * keys and tile rectangle, made by rc_tiles_ball_of with geometry pre_geom; used by a
+     * build without cells whose own geometry is the same, else ignored. */
+    const struct rc_tiles_ball *pre;
+    const struct rc_tiles_geom *pre_geom;
 } rc_tiles;
+
+/* One screen axis of the view (dx or dy, n pixels): unit direction, pixels per unit of
+ * x / z, and the offset of pixel 0 (rc_quad.vert's el, e / el and off). */
+typedef struct rc_tiles_axis {
+    double u[3], el, off;
+    int n;
+} rc_tiles_axis;
+
+/* What a ball's keys and tile rectangle depend on besides the ball: the eye, the unit view
+ * direction f as rc_quad.vert derives it, the two axes and the tiles. rc_tiles_geom_of fills
+ * every byte (so two can be compared with memcmp). */
+typedef struct rc_tiles_geom {
+    double eye[3], f[3];
+    rc_tiles_axis ax, ay;
+    int width, height, size, nx, ny;
+} rc_tiles_geom;
+void rc_tiles_geom_of(rc_tiles_geom *g, const double eye[3], const rc_view *v, int width,
+                      int height, int size);
+/* Whether tile rectangles of geometry g fit rc_tiles_ball's 16-bit tile indices. */
+int rc_tiles_geom_fits(const rc_tiles_geom *g);
+
+/* A drawn ball's share of the binning that depends on it alone: its entry and exit keys and
+ * its tile rectangle (tiles x0 y0 x1 y1, inclusive; x1 < x0: in no tile). */
+typedef struct rc_tiles_ball {
+    float kin, kout;
+    uint16_t rect[4];
+} rc_tiles_ball;
+/* Node a's (radius ball; dual and aniso its 6 doubles and 8 floats, or NULL for a sphere)
+ * record under geometry g, as the binning computes it. Returns |a - eye| less its reach
+ * towards the eye (rc_tiles_reach with both dual and aniso, else ball): rc_order_boxes'
+ * distance before its clamp at 0. */
+double rc_tiles_ball_of(const rc_tiles_geom *g, const core_node *a, double ball, const double *dual,
+                        const float *aniso, rc_tiles_ball *out);
 /* How far node i's iso-ellipsoid (its dual matrix, 6 doubles; aniso its 8 floats), as the
  * shader's ellipsoid_segment_of widens it, reaches towards the eye at V = centre - eye
  * (|V| = dist), at most ball: every point x of a segment the shader finds has
