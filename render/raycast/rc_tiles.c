@@ -143,20 +143,17 @@ static int axis_range(const double V[3], double rho, double c, const rc_tiles_ax
  * direction) holds the screen line x / z = X; it touches the ellipsoid where
  * n . V = +-sqrt(n^T P n), a quadratic in X whose two roots are the range's ends (the dual
  * quadric's tangents: for P = rho^2 I they are axis_range's). Returns -1 when the ellipsoid
- * reaches the eye plane (c <= 1.001 sqrt(f^T P f)) or the ends are not finite. */
+ * reaches the eye plane (c <= 1.001 sqrt(f^T P f)) or the ends are not finite. pff is
+ * f^T P f, the same for both axes (dual_pff), computed once. */
 static int axis_range_dual(const double V[3], const double *P, double c, const double f[3],
-                           const rc_tiles_axis *x, int *lo, int *hi)
+                           double pff, const rc_tiles_axis *x, int *lo, int *hi)
 {
     const double *e = x->u;
     double Pe[3] = {P[0] * e[0] + P[1] * e[1] + P[2] * e[2],
                     P[1] * e[0] + P[3] * e[1] + P[4] * e[2],
                     P[2] * e[0] + P[4] * e[1] + P[5] * e[2]};
-    double Pf[3] = {P[0] * f[0] + P[1] * f[1] + P[2] * f[2],
-                    P[1] * f[0] + P[3] * f[1] + P[4] * f[2],
-                    P[2] * f[0] + P[4] * f[1] + P[5] * f[2]};
     double pee = e[0] * Pe[0] + e[1] * Pe[1] + e[2] * Pe[2];
     double pef = f[0] * Pe[0] + f[1] * Pe[1] + f[2] * Pe[2];
-    double pff = f[0] * Pf[0] + f[1] * Pf[1] + f[2] * Pf[2];
     double a = V[0] * e[0] + V[1] * e[1] + V[2] * e[2];
     double A = c * c - pff, B = a * c - pef, C = a * a - pee;
     if (!(pff >= 0.0) || !(c > 1.001 * sqrt(pff)) || !(A > 0.0) || !(x->el > 0.0))
@@ -172,6 +169,15 @@ static int axis_range_dual(const double V[3], const double *P, double c, const d
     *lo = i0 < 0.0 ? 0 : (i0 > n ? n : (int)i0);
     *hi = i1 > n - 1.0 ? n - 1 : (i1 < -1.0 ? -1 : (int)i1);
     return 0;
+}
+
+/* f^T P f for axis_range_dual: the ellipsoid's squared half-depth along the view. */
+static double dual_pff(const double *P, const double f[3])
+{
+    double Pf[3] = {P[0] * f[0] + P[1] * f[1] + P[2] * f[2],
+                    P[1] * f[0] + P[3] * f[1] + P[4] * f[2],
+                    P[2] * f[0] + P[4] * f[1] + P[5] * f[2]};
+    return f[0] * Pf[0] + f[1] * Pf[1] + f[2] * Pf[2];
 }
 
 /* A ball's silhouette on the screen: q(x, y) = a x^2 + 2 b x y + c y^2 + 2 d x + 2 e y + f in
@@ -382,11 +388,12 @@ static inline double ball_keys(const rc_tiles_geom *g, const core_node *a, doubl
     *kout_out = (float)kout;
     *c = V[0] * f[0] + V[1] * f[1] + V[2] * f[2];
     *whole = 0;
+    double pff = dual ? dual_pff(dual, f) : 0.0;
     if (!(*c + 1.001 * rho > 0.0) && isfinite(*c)) {
         px[0] = px[2] = 0; /* wholly behind the eye plane: seen by no pixel */
         px[1] = px[3] = -1;
-    } else if (dual ? axis_range_dual(V, dual, *c, f, &g->ax, &px[0], &px[1]) < 0 ||
-                          axis_range_dual(V, dual, *c, f, &g->ay, &px[2], &px[3]) < 0
+    } else if (dual ? axis_range_dual(V, dual, *c, f, pff, &g->ax, &px[0], &px[1]) < 0 ||
+                          axis_range_dual(V, dual, *c, f, pff, &g->ay, &px[2], &px[3]) < 0
                     : axis_range(V, rho, *c, &g->ax, &px[0], &px[1]) < 0 ||
                           axis_range(V, rho, *c, &g->ay, &px[2], &px[3]) < 0) {
         px[0] = px[2] = 0; /* reaches the eye plane: the whole view */
