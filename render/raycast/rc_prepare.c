@@ -546,6 +546,7 @@ typedef struct order_job {
     const rc_tiles_geom *tg; /* with it, each drawn node's tile record into r->tile_pre */
     int cull;
     uint32_t first, last;
+    float dmin, dmax; /* over the share's drawn nodes */
 } order_job;
 
 /* Whether node a's ball (radius b) reaches the scene's clip box's boundary: a culled ball
@@ -562,9 +563,8 @@ int rc_ball_meets_clip(const core_nodeset *s, const core_node *a, float b)
     return 0;
 }
 
-static void *order_dist(void *arg)
+static void order_dist_share(order_job *j)
 {
-    order_job *j = arg;
     rc_renderer *r = j->r;
     const double *eye = j->eye;
     for (uint32_t i = j->first; i < j->last; i++) {
@@ -590,6 +590,23 @@ static void *order_dist(void *arg)
                                   : r->ball[i]);
         j->out[i] = (float)(d > 0 ? d : 0);
     }
+}
+
+/* order_dist_share, then the least and largest distance of the share's drawn nodes. */
+static void *order_dist(void *arg)
+{
+    order_job *j = arg;
+    order_dist_share(j);
+    float dmin = INFINITY, dmax = -INFINITY;
+    for (uint32_t i = j->first; i < j->last; i++) {
+        float df = j->out[i];
+        if (!(df >= 0.0f))
+            continue;
+        dmin = df < dmin ? df : dmin;
+        dmax = df > dmax ? df : dmax;
+    }
+    j->dmin = dmin;
+    j->dmax = dmax;
     return NULL;
 }
 
@@ -612,12 +629,29 @@ uint32_t rc_order_boxes(rc_renderer *r, const core_nodeset *s, const double eye[
         r->tile_geom = *tg;
     BC_ASSERT(r->boxes_cap >= n); /* boxes, keys, tmp and keys2 hold every node */
     /* each node's distance (-1: not drawn) into keys2, on two threads (the ellipsoids' reach is
-     * most of this piece), then the drawn ones in node order */
-    float *dist = (float *)r->tmp, *all = (float *)r->keys2;
+     * most of this piece), with their least and largest */
+    float *all = (float *)r->keys2;
     uint32_t half = n >= RC_PREP_PAR_MIN ? n / 2 : n;
-    order_job jobs[2] = {
-        {.r = r, .s = s, .eye = eye, .out = all, .tg = tg, .cull = cull, .first = 0, .last = half},
-        {.r = r, .s = s, .eye = eye, .out = all, .tg = tg, .cull = cull, .first = half, .last = n}};
+    order_job jobs[2] = {{.r = r,
+                          .s = s,
+                          .eye = eye,
+                          .out = all,
+                          .tg = tg,
+                          .cull = cull,
+                          .first = 0,
+                          .last = half,
+                          .dmin = INFINITY,
+                          .dmax = -INFINITY},
+                         {.r = r,
+                          .s = s,
+                          .eye = eye,
+                          .out = all,
+                          .tg = tg,
+                          .cull = cull,
+                          .first = half,
+                          .last = n,
+                          .dmin = INFINITY,
+                          .dmax = -INFINITY}};
     pthread_t th;
     int two = half < n && pthread_create(&th, NULL, order_dist, &jobs[1]) == 0;
     order_dist(&jobs[0]);
@@ -625,43 +659,40 @@ uint32_t rc_order_boxes(rc_renderer *r, const core_nodeset *s, const double eye[
         pthread_join(th, NULL);
     else if (half < n)
         order_dist(&jobs[1]);
+    float dmin = jobs[0].dmin < jobs[1].dmin ? jobs[0].dmin : jobs[1].dmin;
+    float dmax = jobs[0].dmax > jobs[1].dmax ? jobs[0].dmax : jobs[1].dmax;
+    float scale = dmax > dmin ? 65535.0f / (dmax - dmin) : 0.0f;
+    /* The drawn nodes' keys per node (UINT32_MAX: not drawn) with both passes' counts in one
+     * sweep, then two stable 8-bit passes: the first over the nodes in their order (so no
+     * list of the drawn ones is made first), the second from its output. The order is that
+     * of a stable sort of the drawn nodes, in node order, by key (the quantised distance). */
+    uint32_t *key = r->keys, cnt[2][257] = {{0}};
     uint32_t m = 0;
-    float dmin = INFINITY, dmax = -INFINITY;
     for (uint32_t i = 0; i < n; i++) {
         float df = all[i];
-        if (!(df >= 0.0f))
+        if (!(df >= 0.0f)) {
+            key[i] = UINT32_MAX;
             continue;
-        dist[m] = df;
-        r->boxes[m++] = i;
-        dmin = df < dmin ? df : dmin;
-        dmax = df > dmax ? df : dmax;
-    }
-    float scale = dmax > dmin ? 65535.0f / (dmax - dmin) : 0.0f;
-    for (uint32_t k = 0; k < m; k++)
-        r->keys[k] = (uint32_t)((dist[k] - dmin) * scale);
-    /* two 8-bit passes (the key has 16 bits); tmp is free again after the keys */
-    uint32_t *src = r->boxes, *dst = r->tmp;
-    uint32_t *ksrc = r->keys;
-    uint32_t *kdst = r->keys2;
-    for (int pass = 0; pass < 2; pass++) {
-        uint32_t cnt[257] = {0};
-        int sh = pass * 8;
-        for (uint32_t k = 0; k < m; k++)
-            cnt[((ksrc[k] >> sh) & 255) + 1]++;
-        for (int b = 0; b < 256; b++)
-            cnt[b + 1] += cnt[b];
-        for (uint32_t k = 0; k < m; k++) {
-            uint32_t pos = cnt[(ksrc[k] >> sh) & 255]++;
-            dst[pos] = src[k];
-            kdst[pos] = ksrc[k];
         }
-        uint32_t *t = src;
-        src = dst;
-        dst = t;
-        t = ksrc;
-        ksrc = kdst;
-        kdst = t;
+        uint32_t k = (uint32_t)((df - dmin) * scale);
+        key[i] = k;
+        cnt[0][(k & 255) + 1]++;
+        cnt[1][((k >> 8) & 255) + 1]++;
+        m++;
     }
-    /* after two passes the result is back in r->boxes and r->keys */
+    for (int p = 0; p < 2; p++)
+        for (int b = 0; b < 256; b++)
+            cnt[p][b + 1] += cnt[p][b];
+    uint32_t *mid = r->tmp, *kmid = r->keys2; /* all (keys2) is no longer read */
+    for (uint32_t i = 0; i < n; i++) {
+        uint32_t k = key[i];
+        if (k == UINT32_MAX)
+            continue;
+        uint32_t pos = cnt[0][k & 255]++;
+        mid[pos] = i;
+        kmid[pos] = k;
+    }
+    for (uint32_t q = 0; q < m; q++)
+        r->boxes[cnt[1][(kmid[q] >> 8) & 255]++] = mid[q];
     return m;
 }
