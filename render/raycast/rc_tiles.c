@@ -636,8 +636,11 @@ void rc_tiles_build_into(rc_tiles *t, const core_node *nodes, const float *ball,
 
     /* the suffix minimum of the entry keys (the exit keys' prefix maximum is taken per tile,
      * after the fill) */
+    /* (the running value kept in a register: read back from memory, each step waited for
+     * the store before it) */
+    float *kin = t->kin, run = m ? kin[m - 1] : 0.0f;
     for (uint32_t k = m; k-- > 1;)
-        t->kin[k - 1] = t->kin[k - 1] < t->kin[k] ? t->kin[k - 1] : t->kin[k];
+        kin[k - 1] = run = kin[k - 1] < run ? kin[k - 1] : run;
 
     /* offsets (exclusive prefix sum), the non-empty tiles, and each share's cursors: the
      * first share's entries of a tile before the second's, so the tile keeps the order */
@@ -671,11 +674,17 @@ void rc_tiles_build_into(rc_tiles *t, const core_node *nodes, const float *ball,
      * the whole sort (the bound before) the largest exit key anywhere on the screen in front
      * of a ball raised its bound; with kernels, whose reach differs from node to node, that
      * kept the exit walk scanning balls that end before the exit found. */
-    if (exit_keys)
-        for (size_t j = 0; j < ntile; j++)
-            for (uint32_t p = t->off[j] + 1; p < t->off[j + 1]; p++)
-                t->exit_key[p] =
-                    t->exit_key[p] > t->exit_key[p - 1] ? t->exit_key[p] : t->exit_key[p - 1];
+    if (exit_keys) {
+        float *ek = t->exit_key;
+        for (size_t j = 0; j < ntile; j++) {
+            uint32_t p = t->off[j], end = t->off[j + 1];
+            if (p == end)
+                continue;
+            float hi = ek[p];
+            for (p++; p < end; p++)
+                ek[p] = hi = ek[p] > hi ? ek[p] : hi;
+        }
+    }
 }
 
 void rc_tiles_free(rc_tiles *t)
