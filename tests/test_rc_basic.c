@@ -331,6 +331,43 @@ static void check_list_mapping(rc_renderer *r)
     core_nodeset_destroy(s);
 }
 
+/* The scene hash (rc_scene_hash) changes when any one 32-bit word of the nodes or of the
+ * kernels' matrices changes (one bit flipped, in turn, over all of them: the 64-byte blocks
+ * and the last words after them), or the threshold or the field, and is the same again once
+ * the word is back. 37 nodes: 1 184 bytes of nodes and 888 of matrices, neither a multiple of
+ * 64. */
+static void check_scene_hash(void)
+{
+    core_nodeset *s = core_nodeset_create();
+    rct_poster(s, 37, 5);
+    uint64_t rng = 0x3c6ef372u;
+    aniso_give_kernels(&rng, s, 4.0);
+    uint64_t h0 = rc_scene_hash(s);
+    long same = 0, back = 0, words = 0;
+    unsigned char *part[2] = {(unsigned char *)s->nodes, (unsigned char *)s->aniso};
+    size_t len[2] = {(size_t)s->count * sizeof *s->nodes, (size_t)s->count * 6 * sizeof *s->aniso};
+    for (int q = 0; q < 2; q++)
+        for (size_t i = 0; i + 4 <= len[q]; i += 4, words++) {
+            part[q][i + (words % 4)] ^= (unsigned char)(1u << (words % 8));
+            same += rc_scene_hash(s) == h0;
+            part[q][i + (words % 4)] ^= (unsigned char)(1u << (words % 8));
+            back += rc_scene_hash(s) != h0;
+        }
+    CHECK(words == 37 * 14 && same == 0 && back == 0,
+          "scene hash: expected every one of the %d words to change it when flipped and restore "
+          "it when back, got %ld words, %ld unchanged, %ld not restored",
+          37 * 14, words, same, back);
+    s->threshold *= 1.0001f;
+    int thr = rc_scene_hash(s) != h0;
+    s->threshold /= 1.0001f;
+    s->field = s->field == CORE_FIELD_BOUNDED ? CORE_FIELD_CLASSIC : CORE_FIELD_BOUNDED;
+    CHECK(thr && rc_scene_hash(s) != h0,
+          "scene hash: the threshold (%d) and the field should "
+          "change it",
+          thr);
+    core_nodeset_destroy(s);
+}
+
 int main(void)
 {
     glctx *ctx = NULL;
@@ -344,6 +381,7 @@ int main(void)
     check_sphere(r, CORE_FIELD_BOUNDED, RC_SOLVER_SAFE, 500.0);
     check_present(r, ctx);
     check_changed_scene(r);
+    check_scene_hash();
     check_list_mapping(r);
     check_bad_input(r);
     rc_renderer_destroy(r);

@@ -36,47 +36,63 @@ void rc_prep_mark(rc_renderer *r, rc_prep p, double *w, double *c)
     *c = c1;
 }
 
-/* FNV-1a over the node bytes: detects a changed scene behind the same pointer. Four
- * independent chains over interleaved words (one multiply chain is latency-bound: ~1 ms at
- * 100k nodes), folded into one at the end. */
-static uint64_t scene_hash(const core_nodeset *s)
+#define RC_FNV_PRIME 1099511628211ull
+
+/* FNV-1a steps over n bytes at p (n a multiple of 4) into the 8 chains c: 64-byte blocks as
+ * 8 words of 8 bytes, one per chain, then the last words into chain 0. Each step is a
+ * bijection of its chain's state for a given word and of the word for a given state, so a
+ * changed word always changes its chain's value. */
+static void fnv_chains(uint64_t c[8], const unsigned char *p, size_t n)
 {
-    uint64_t c[4] = {1469598103934665603ull, 1469598103934665603ull ^ 1, 1469598103934665603ull ^ 2,
-                     1469598103934665603ull ^ 3};
-    const unsigned char *p = (const unsigned char *)s->nodes;
-    size_t n = (size_t)s->count * sizeof *s->nodes; /* a multiple of 16 (core_node: 8 floats) */
-    for (size_t i = 0; i + 16 <= n; i += 16) {
-        uint32_t v[4];
-        memcpy(v, p + i, 16);
-        for (int k = 0; k < 4; k++)
-            c[k] = (c[k] ^ v[k]) * 1099511628211ull;
+    size_t i = 0;
+    for (; i + 64 <= n; i += 64) {
+        uint64_t v[8];
+        memcpy(v, p + i, 64);
+        for (int k = 0; k < 8; k++)
+            c[k] = (c[k] ^ v[k]) * RC_FNV_PRIME;
     }
-    uint64_t h = c[0];
-    for (int k = 1; k < 4; k++)
-        h = (h ^ c[k]) * 1099511628211ull;
+    for (; i + 8 <= n; i += 8) {
+        uint64_t v;
+        memcpy(&v, p + i, 8);
+        c[0] = (c[0] ^ v) * RC_FNV_PRIME;
+    }
+    for (; i + 4 <= n; i += 4) {
+        uint32_t v;
+        memcpy(&v, p + i, 4);
+        c[0] = (c[0] ^ v) * RC_FNV_PRIME;
+    }
+}
+
+/* The chains folded into one value, starting from h. */
+static uint64_t fnv_fold(uint64_t h, const uint64_t c[8])
+{
+    for (int k = 0; k < 8; k++)
+        h = (h ^ c[k]) * RC_FNV_PRIME;
+    return h;
+}
+
+/* FNV-1a over the node bytes: detects a changed scene behind the same pointer. Eight
+ * independent chains over interleaved 8-byte words (one multiply chain is latency-bound:
+ * ~1 ms at 100k nodes; four over 4-byte words took 4.5-4.8 ms CPU at 1M nodes with
+ * kernels), folded into one at the end; then the kernels' matrices, the threshold and the
+ * field. */
+uint64_t rc_scene_hash(const core_nodeset *s)
+{
+    uint64_t c[8];
+    for (int k = 0; k < 8; k++)
+        c[k] = 1469598103934665603ull ^ (uint64_t)k;
+    fnv_chains(c, (const unsigned char *)s->nodes, (size_t)s->count * sizeof *s->nodes);
+    uint64_t h = fnv_fold(1469598103934665603ull, c);
     if (s->has_aniso && s->aniso) { /* the kernels' matrices are part of the scene */
-        const unsigned char *g = (const unsigned char *)s->aniso;
-        size_t gn = (size_t)s->count * 6 * sizeof *s->aniso;
-        uint64_t e[4] = {h, h ^ 1, h ^ 2, h ^ 3};
-        for (size_t i = 0; i + 16 <= gn; i += 16) {
-            uint32_t v[4];
-            memcpy(v, g + i, 16);
-            for (int k = 0; k < 4; k++)
-                e[k] = (e[k] ^ v[k]) * 1099511628211ull;
-        }
-        for (size_t i = gn / 16 * 16; i + 4 <= gn; i += 4) {
-            uint32_t v;
-            memcpy(&v, g + i, 4);
-            e[0] = (e[0] ^ v) * 1099511628211ull;
-        }
-        h = e[0];
-        for (int k = 1; k < 4; k++)
-            h = (h ^ e[k]) * 1099511628211ull;
+        for (int k = 0; k < 8; k++)
+            c[k] = h ^ (uint64_t)k;
+        fnv_chains(c, (const unsigned char *)s->aniso, (size_t)s->count * 6 * sizeof *s->aniso);
+        h = fnv_fold(h, c);
     }
     uint32_t tb;
     memcpy(&tb, &s->threshold, 4);
-    h = (h ^ tb) * 1099511628211ull;
-    return (h ^ (uint64_t)s->field) * 1099511628211ull;
+    h = (h ^ tb) * RC_FNV_PRIME;
+    return (h ^ (uint64_t)s->field) * RC_FNV_PRIME;
 }
 
 /* Uploads bytes into one of the four node/list/box buffers (slot: 0 nodes, 1 ranges,
@@ -356,7 +372,7 @@ int rc_prepare_nodeset(rc_renderer *r, const core_nodeset *s, const rc_opts *o)
 {
     r->ms_lists = r->ms_cull = 0.0;
     double mw = bc_clock_ms(CLOCK_MONOTONIC), mc = bc_clock_ms(CLOCK_PROCESS_CPUTIME_ID);
-    uint64_t h = scene_hash(s);
+    uint64_t h = rc_scene_hash(s);
     rc_prep_mark(r, RC_PREP_HASH, &mw, &mc);
     int same = r->scene_ptr == s && r->scene_hash == h && r->scene_count == s->count;
     /* lists built with the ellipsoids' test hold only while the eye is near enough; those

@@ -188,6 +188,9 @@ void rc_prepare_aniso(rc_renderer *r, const core_nodeset *s);
 /* The shortest semi-axis over the prepared anisotropic scene s (the brute-force pass's
  * scale), computed once per prepared scene. */
 float rc_aniso_min_axis(rc_renderer *r, const core_nodeset *s);
+/* A hash of s's nodes, kernels, threshold and field (rc_prepare.c): a scene whose hash, pointer
+ * and count are those of the prepared one is taken as the same. */
+uint64_t rc_scene_hash(const core_nodeset *s);
 /* The drawn nodes front to back from eye into r->boxes (culled ones left out); their count.
  * With a tile geometry tg (its eye that eye), each drawn node's record for the tile binning
  * too, into r->tile_pre (r->tile_geom = *tg): computed with the distance, which shares its
