@@ -9,7 +9,8 @@
  * on one thread (640 nodes) and on two (40 960), spheres and kernels, framed and with the eye
  * inside the block (many distances clamp to 0: long runs of equal keys), some nodes not
  * drawn. With a tile geometry it must give the same order, and each drawn node's record must
- * be rc_tiles_ball_of's for it, bit for bit. */
+ * be rc_tiles_ball_of's for it, bit for bit. And the renderer's picture (depth, normal, mask)
+ * must be the same bits with the records (rc_set_tile_records) and without. */
 #include "aniso_test_util.h"
 #include "check.h"
 #include "rc_renderer.h"
@@ -128,8 +129,34 @@ static void run(rc_renderer *r, core_nodeset *s, int w, int h, const char *name)
         if (inside)
             for (int k = 0; k < 3; k++)
                 c.eye[k] = 0.5 * (s->bounds_min[k] + s->bounds_max[k]) + 0.01 * (k + 1);
-        CHECK(rc_render(r, s, &c, NULL, NULL) == 0, "%s: render failed", name);
         snprintf(what, sizeof what, "%s, %s", name, inside ? "eye inside" : "framed");
+        /* the picture with the binning's records and without (rc_set_tile_records) */
+        size_t np = (size_t)w * h;
+        float *d[2], *nm[2];
+        uint8_t *mk[2];
+        for (int k = 0; k < 2; k++) {
+            rc_set_tile_records(r, k == 0);
+            CHECK(rct_render_read(r, s, &c, NULL, NULL, &d[k], &nm[k], &mk[k]) == 0,
+                  "%s: render failed", what);
+        }
+        rc_set_tile_records(r, 1);
+        long hits = 0, diff = 0;
+        for (size_t i = 0; i < np; i++) {
+            hits += mk[0][i] != 0;
+            diff += memcmp(&d[0][i], &d[1][i], sizeof d[0][i]) != 0 ||
+                    memcmp(&nm[0][3 * i], &nm[1][3 * i], 3 * sizeof(float)) != 0 ||
+                    mk[0][i] != mk[1][i];
+        }
+        CHECK((inside || hits > 0) && diff == 0,
+              "%s: expected the same picture with the tile records and without, bit for bit, "
+              "got %ld of %zu pixels differing (%ld hits)",
+              what, diff, np, hits);
+        for (int k = 0; k < 2; k++) {
+            free(d[k]);
+            free(nm[k]);
+            free(mk[k]);
+        }
+        CHECK(rc_render(r, s, &c, NULL, NULL) == 0, "%s: render failed", what);
         check_order(r, s, &c, what);
     }
 }
