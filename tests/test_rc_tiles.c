@@ -430,7 +430,8 @@ static void kernel_duals(const core_nodeset *s, float *ball, float *an, double *
     }
 }
 
-static void check_cells(const core_nodeset *s0, const core_camera *c, int size, int kernels)
+/* A copy of s0's nodes, threshold and field, without its kernels (to be given others). */
+static core_nodeset *copy_scene(const core_nodeset *s0)
 {
     core_nodeset *s = core_nodeset_create();
     for (uint32_t i = 0; i < s0->count; i++) {
@@ -439,6 +440,12 @@ static void check_cells(const core_nodeset *s0, const core_camera *c, int size, 
     }
     s->threshold = s0->threshold;
     s->field = s0->field;
+    return s;
+}
+
+static void check_cells(const core_nodeset *s0, const core_camera *c, int size, int kernels)
+{
+    core_nodeset *s = copy_scene(s0);
     uint32_t n = s->count;
     float *ball = xmalloc_array(n, sizeof *ball), *an = xmalloc_array(n, 8 * sizeof *an);
     double *dual = xmalloc_array(n, 6 * sizeof *dual);
@@ -536,13 +543,7 @@ static int same_tiles(const rc_tiles *a, const rc_tiles *b, char *why, size_t le
  * made for another eye are not used. */
 static void check_records(const core_nodeset *s0, const core_camera *c, int size, int kernels)
 {
-    core_nodeset *s = core_nodeset_create();
-    for (uint32_t i = 0; i < s0->count; i++) {
-        const core_node *a = &s0->nodes[i];
-        core_nodeset_add(s, a->x, a->y, a->z, a->r, a->s, a->attr);
-    }
-    s->threshold = s0->threshold;
-    s->field = s0->field;
+    core_nodeset *s = copy_scene(s0);
     uint32_t n = s->count;
     float *ball = xmalloc_array(n, sizeof *ball), *an = xmalloc_array(n, 8 * sizeof *an);
     double *dual = xmalloc_array(n, 6 * sizeof *dual);

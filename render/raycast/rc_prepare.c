@@ -648,26 +648,18 @@ uint32_t rc_order_boxes(rc_renderer *r, const core_nodeset *s, const double eye[
      * most of this piece), with their least and largest */
     float *all = (float *)r->keys2;
     uint32_t half = n >= RC_PREP_PAR_MIN ? n / 2 : n;
-    order_job jobs[2] = {{.r = r,
-                          .s = s,
-                          .eye = eye,
-                          .out = all,
-                          .tg = tg,
-                          .cull = cull,
-                          .first = 0,
-                          .last = half,
-                          .dmin = INFINITY,
-                          .dmax = -INFINITY},
-                         {.r = r,
-                          .s = s,
-                          .eye = eye,
-                          .out = all,
-                          .tg = tg,
-                          .cull = cull,
-                          .first = half,
-                          .last = n,
-                          .dmin = INFINITY,
-                          .dmax = -INFINITY}};
+    order_job jobs[2];
+    for (int q = 0; q < 2; q++)
+        jobs[q] = (order_job){.r = r,
+                              .s = s,
+                              .eye = eye,
+                              .out = all,
+                              .tg = tg,
+                              .cull = cull,
+                              .first = q ? half : 0,
+                              .last = q ? n : half,
+                              .dmin = INFINITY,
+                              .dmax = -INFINITY};
     pthread_t th;
     int two = half < n && pthread_create(&th, NULL, order_dist, &jobs[1]) == 0;
     order_dist(&jobs[0]);

@@ -46,7 +46,10 @@
  * Cost: a count pass, a prefix sum and a fill over the drawn balls' tile rectangles, the two
  * passes split over two threads by halves of the sort's order (each half counts into its
  * own array; the first half's entries of a tile go before the second's); the buffers are
- * kept and grown, never freed between frames. */
+ * kept and grown, never freed between frames. Without cells, a caller may hand each ball's
+ * keys and rectangle in (rc_tiles.pre, made by rc_tiles_ball_of: the box sort makes them with
+ * its distances, in node order, and shares the reach); the count pass then only copies them,
+ * and the numbers are the same. */
 #include "bc_assert.h"
 #include "rc_tiles.h"
 #include "xalloc.h"
