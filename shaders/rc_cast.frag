@@ -48,7 +48,7 @@ void main()
         if (best != 0xFFFFFFFFu)
             t1 = min(t1, uintBitsToFloat(best));
     }
-    uvec2 rg = ranges[n];
+    uvec2 rg = RC_RANGE(n);
     list_off = rg.x;
     list_cnt = rg.y;
 #endif

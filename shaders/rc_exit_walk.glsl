@@ -150,7 +150,7 @@ float exit_walk(uint tile, vec3 d, float t_hit, float t_guess, inout uint solved
             held = tile_ball_segment(n, d, t0, t1) && t0 < lim && t1 > lim;
         }
         if (held) {
-            uvec2 rg = ranges[n];
+            uvec2 rg = RC_RANGE(n);
             list_off = rg.x;
             list_cnt = rg.y;
             done = inside_at(u_eye + lim * d);
@@ -176,7 +176,7 @@ float exit_walk(uint tile, vec3 d, float t_hit, float t_guess, inout uint solved
     if (found) {
         do {
             float a = max(t0, best);
-            uvec2 rg = ranges[n];
+            uvec2 rg = RC_RANGE(n);
             list_off = rg.x;
             list_cnt = rg.y;
             solve_guess = t_guess > 0.0 ? t1 - t_guess : -1.0; // reversed: u from t1

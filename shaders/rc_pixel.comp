@@ -215,7 +215,7 @@ void take(vec3 d, uint n, float t0, float t1)
     if (w_plo <= t0 && t1 <= w_phi)
         return; // [t0, t1] lies in the interval proven free of crossings
 #endif
-    uvec2 rg = ranges[n];
+    uvec2 rg = RC_RANGE(n);
     list_off = rg.x;
     list_cnt = rg.y;
     float u = solve_segment(d, t0, t1, NODE_PR(n).w);
@@ -380,7 +380,7 @@ void main()
         atomicAdd(counters[9], 1u);
     if (w_hit_t < 0.0)
         return;
-    uvec2 rg = ranges[w_hit_node];
+    uvec2 rg = RC_RANGE(w_hit_node);
     list_off = rg.x;
     list_cnt = rg.y;
     ray_d = d;
@@ -457,7 +457,7 @@ void main()
         if (!(t1 > best))
             break; // this and every later candidate end at or before the farthest exit
         float a = max(t0, best);
-        uvec2 rg = ranges[n];
+        uvec2 rg = RC_RANGE(n);
         list_off = rg.x;
         list_cnt = rg.y;
         float u = solve_segment(d, a, t1, NODE_PR(n).w);
@@ -516,7 +516,7 @@ void main()
         if (reach >= t1)
             continue; // [t0, t1] lies inside the stretch already proven free of crossings
 #endif
-        uvec2 rg = ranges[n];
+        uvec2 rg = RC_RANGE(n);
         list_off = rg.x;
         list_cnt = rg.y;
         float u = solve_segment(d, t0, t1, nodes[n].pr.w);
@@ -544,7 +544,7 @@ void main()
         atomicAdd(counters[9], 1u);
     if (hit_t < 0.0)
         return;
-    uvec2 rg = ranges[hit_node];
+    uvec2 rg = RC_RANGE(hit_node);
     list_off = rg.x;
     list_cnt = rg.y;
     ray_d = d;

@@ -40,6 +40,24 @@ layout(std430, binding = 2) readonly buffer rc_index_buf { uint indices[]; };
 // the same words four to an element, for the gather's aligned loads (rc_gather.glsl)
 layout(std430, binding = 2) readonly buffer rc_index4_buf { uvec4 indices4[]; };
 layout(std430, binding = 4) buffer rc_count_buf { uint counters[]; };
+#ifndef RC_TOUCH
+#define RC_TOUCH 0
+#endif
+#if RC_TOUCH
+// Lists on demand (rc_demand.c): each range read sets its node's bit; a node without a list
+// reads (0, 0), an empty list, and the CPU casts again once it has built that list.
+layout(std430, binding = 12) buffer rc_touch_buf { uint touched[]; };
+uvec2 node_range(uint n)
+{
+    uint bit = 1u << (n & 31u);
+    if ((touched[n >> 5] & bit) == 0u)
+        atomicOr(touched[n >> 5], bit);
+    return ranges[n];
+}
+#define RC_RANGE(n) node_range(n)
+#else
+#define RC_RANGE(n) ranges[n]
+#endif
 layout(r32ui, binding = 0) uniform coherent uimage2D u_resolved;
 layout(binding = 1) uniform sampler3D u_ambient;
 #ifndef RC_NODE_TEX

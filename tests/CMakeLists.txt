@@ -120,6 +120,7 @@ blobcast_test(test_rc_water SOURCES test_rc_water.c LIBS blobcast_raycast TIMEOU
 blobcast_test(test_rc_walls SOURCES test_rc_walls.c LIBS blobcast_raycast blobcast_aniso TIMEOUT 180)
 # 22 s on a quiet machine; 94-124 s when eight builds share the 2 cores: the limit is for hangs.
 blobcast_test(test_rc_tiles SOURCES test_rc_tiles.c LIBS blobcast_raycast TIMEOUT 300)
+blobcast_test(test_rc_demand SOURCES test_rc_demand.c LIBS blobcast_raycast TIMEOUT 300)
 blobcast_test(test_rc_stability SOURCES test_rc_stability.c LIBS blobcast_raycast TIMEOUT 120)
 # The safe solver on a thin crossing in front of a deep one, on both paths.
 blobcast_test(test_rc_solver SOURCES test_rc_solver.c LIBS blobcast_raycast TIMEOUT 60)

@@ -152,6 +152,11 @@ void rc_renderer_destroy(rc_renderer *r)
             glDeleteBuffers(1, &r->buf_tile[k]);
     if (r->buf_exit_queue)
         glDeleteBuffers(1, &r->buf_exit_queue);
+    if (r->buf_touch)
+        glDeleteBuffers(1, &r->buf_touch);
+    free(r->touch_prev);
+    free(r->want);
+    free(r->want_add);
     if (r->buf_exit_samples) {
         glDeleteBuffers(1, &r->buf_exit_samples);
         glDeleteTextures(1, &r->tex_exit_samples);
@@ -338,6 +343,21 @@ static void frame_boxes(rc_renderer *r, rc_frame *f)
     rc_prep_mark(r, RC_PREP_BOXES, &mw, &mc);
 }
 
+/* The longest list the frame's solves may read, and the solver variant it allows. With
+ * lists on demand that is the longest built list: a solve never reads one not built (its
+ * cast runs again once it is, with this set again). */
+static void frame_list_max(rc_renderer *r, rc_frame *f)
+{
+    f->list_max = f->brute                     ? f->scene->count
+                  : f->o.sum == RC_SUM_KNN     ? r->knn.max_count
+                  : f->o.sum == RC_SUM_AMBIENT ? 0
+                                               : r->exact.max_count;
+    r->no_split = r->split_always               ? 0
+                  : f->list_max <= RC_MAXT      ? 1
+                  : f->list_max <= RC_MAXT_LONG ? 2
+                                                : 0;
+}
+
 /* The frame's CPU part: targets, the scene's preparation, the view and the drawn balls.
  * 0, -ECANCELED (rc_set_stop), or -EIO with the reason in r->err. */
 static int frame_prepare(rc_renderer *r, rc_frame *f)
@@ -380,14 +400,7 @@ static int frame_prepare(rc_renderer *r, rc_frame *f)
      * solve_split (rc_solve.glsl, RC_SPLIT 0) is exact then, with arrays of RC_MAXT terms
      * or, for lists up to RC_MAXT_LONG, of that many (docs/raycast.md, "The solver
      * without the split segments' code") */
-    f->list_max = f->brute                     ? f->scene->count
-                  : f->o.sum == RC_SUM_KNN     ? r->knn.max_count
-                  : f->o.sum == RC_SUM_AMBIENT ? 0
-                                               : r->exact.max_count;
-    r->no_split = r->split_always               ? 0
-                  : f->list_max <= RC_MAXT      ? 1
-                  : f->list_max <= RC_MAXT_LONG ? 2
-                                                : 0;
+    frame_list_max(r, f);
     if (r->aniso && f->brute)
         f->v.rmin = rc_aniso_min_axis(r, f->scene);
     f->cull = (f->o.cull_interior || r->cheap_culled) && f->o.sum == RC_SUM_EXACT;
@@ -520,6 +533,9 @@ static void frame_stats_end(rc_renderer *r, const rc_frame *f, rc_stats *stats)
     stats->ms_wall = t_end - f->t0;
     stats->ms_gl = t_end - f->t1;
     stats->tiles_kept = rc_compose_kept(r->compose);
+    stats->demand_rounds = r->demand_rounds;
+    stats->demand_added = r->demand_added;
+    stats->list_entries = r->exact.entries;
     if (f->o.shading == RC_SHADE_WATER) {
         uint32_t cnt[RC_NCOUNTERS];
         rc_read_counters(r, cnt); /* the exit cast adds to the walk's counts */
@@ -565,22 +581,36 @@ int rc_render(rc_renderer *r, const core_nodeset *scene, const core_camera *cam,
     GLint prev_fbo = 0, prev_vp[4];
     glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &prev_fbo);
     glGetIntegerv(GL_VIEWPORT, prev_vp);
-    r->npix = 0;
     rc_part_start(r);
-    uint32_t cnt[RC_NCOUNTERS] = {0};
-    int cancelled = frame_cast(r, &f, prog, cnt);
-    rc_end_raster(prev_fbo, prev_vp);
-    if (stats)
-        frame_stats(r, &f, cnt, stats);
-    if (cancelled)
-        return cancelled;
-    rc_part_mark(r, RC_PART_SETUP);
-    if (f.o.shading == RC_SHADE_WATER) {
-        cancelled = rc_draw_exit(r, scene, cam, &f.o, &f.v, f.nbox, f.path);
+    r->demand_rounds = r->demand_added = 0;
+    for (int round = 0;; round++) {
+        /* lists on demand (rc_demand.c): again while a pass read a range without its list */
+        if (r->demand)
+            rc_demand_begin(r, scene->count);
+        r->npix = 0;
+        uint32_t cnt[RC_NCOUNTERS] = {0};
+        int cancelled = frame_cast(r, &f, prog, cnt);
         rc_end_raster(prev_fbo, prev_vp);
+        if (stats)
+            frame_stats(r, &f, cnt, stats);
         if (cancelled)
             return cancelled;
-        rc_part_mark(r, RC_PART_EXIT);
+        rc_part_mark(r, RC_PART_SETUP);
+        if (f.o.shading == RC_SHADE_WATER) {
+            cancelled = rc_draw_exit(r, scene, cam, &f.o, &f.v, f.nbox, f.path);
+            rc_end_raster(prev_fbo, prev_vp);
+            if (cancelled)
+                return cancelled;
+            rc_part_mark(r, RC_PART_EXIT);
+        }
+        int more = r->demand ? rc_demand_check(r, scene->count, round) : 0;
+        if (more < 0)
+            return more; /* -ECANCELED */
+        if (!more)
+            break;
+        frame_list_max(r, &f);
+        if (frame_programs(r, scene, &f.o, f.lists, f.tiles, prog) < 0)
+            return -EIO;
     }
     int crc = frame_compose(r, &f);
     glBindFramebuffer(GL_FRAMEBUFFER, (GLuint)prev_fbo);

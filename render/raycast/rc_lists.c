@@ -295,7 +295,20 @@ typedef struct lists_job {
     uint32_t max_count;
     rc_lists_scratch *ws; /* this thread's workspace (runs, the group's lists) */
     float rr_uniform;     /* > 0: every node has this (ball + R) 1.00001 (group_scan) */
+    const uint8_t *want;  /* NULL, or the nodes to build lists for (rc_lists.want, add) */
 } lists_job;
+
+/* What rc_lists_add needs of the last build: its grids and reaches. */
+struct rc_lists_plan {
+    lists_grid g, gb[2];
+    float rsmall, rb[2], rr_uniform;
+};
+
+/* Whether node i gets no list in this job (lists on demand: rc_lists.want). */
+static inline int list_unwanted(const lists_job *j, uint32_t i)
+{
+    return j->want && !j->want[i];
+}
 
 static int pos_finite(const rc_lists *l, uint32_t m)
 {
@@ -355,6 +368,10 @@ static void *lists_fill(void *arg)
             m++;
             continue;
         }
+        if (list_unwanted(j, l->sorted[m])) { /* no list now: its range stays (0, 0) */
+            m++;
+            continue;
+        }
         lists_group gr;
         gr.k = 1;
         gr.p[0] = m;
@@ -365,7 +382,7 @@ static void *lists_fill(void *arg)
             uint32_t cell = l->cell_of[l->sorted[m]];
             while (gr.k < RC_LISTS_GROUP && next < j->last && l->cell_of[l->sorted[next]] == cell &&
                    pos_finite(l, next)) {
-                if (!(l->skip && l->skip[l->sorted[next]]))
+                if (!(l->skip && l->skip[l->sorted[next]]) && !list_unwanted(j, l->sorted[next]))
                     gr.p[gr.k++] = next;
                 next++;
             }
@@ -473,6 +490,12 @@ full:
     return NULL;
 }
 
+/* Whether a build writes node i a list of its own (not skipped, and wanted). */
+static int list_built(const rc_lists *l, uint32_t i)
+{
+    return !(l->skip && l->skip[i]) && !(l->want && !l->want[i]);
+}
+
 int rc_lists_build_into(rc_lists *l, const core_node *nodes, const float *ball, uint32_t n,
                         uint32_t *dst, size_t cap)
 {
@@ -539,14 +562,16 @@ int rc_lists_build_into(rc_lists *l, const core_node *nodes, const float *ball, 
      * the entries thread 0 wrote last time, so that both parts have the same slack (on a
      * first build, or after a part ran out of room, half and half). */
     uint32_t half = n >= RC_LISTS_PAR_MIN ? n / 2 : n;
-    if (l->skip && half < n) { /* half of the lists to build each, not half of the nodes */
+    if ((l->skip || l->want) && half < n) { /* half of the lists to build each */
         uint32_t built = 0, acc = 0;
         for (uint32_t m = 0; m < n; m++)
-            built += !l->skip[l->sorted[m]];
+            built += list_built(l, l->sorted[m]);
         for (half = 0; half < n && acc < built / 2; half++)
-            acc += !l->skip[l->sorted[half]];
+            acc += list_built(l, l->sorted[half]);
         half = half ? half : 1;
     }
+    if (l->want) /* the lists not built read (0, 0) */
+        memset(l->range, 0, (size_t)n * 2 * sizeof *l->range);
     double share = l->share0 > 0.05 && l->share0 < 0.95 ? l->share0 : 0.5;
     size_t split = half < n ? (size_t)(share * (double)cap) : cap;
     lists_job jobs[2] = {{.l = l,
@@ -561,7 +586,16 @@ int rc_lists_build_into(rc_lists *l, const core_node *nodes, const float *ball, 
                           .begin = 0,
                           .limit = split,
                           .ws = &l->ws[0],
-                          .rr_uniform = rr_uniform}};
+                          .rr_uniform = rr_uniform,
+                          .want = l->want}};
+    if (!l->plan)
+        l->plan = xmalloc_array(1, sizeof *l->plan);
+    *l->plan = (struct rc_lists_plan){
+        .g = g, .rsmall = rsmall, .rb = {rmid, rmax}, .rr_uniform = rr_uniform};
+    if (l->big[0].n)
+        l->plan->gb[0] = gb[0];
+    if (l->big[1].n)
+        l->plan->gb[1] = gb[1];
     jobs[1] = jobs[0]; /* the second half: its own range, destination part and workspace */
     jobs[1].first = half;
     jobs[1].last = n;
@@ -600,6 +634,45 @@ int rc_lists_build_into(rc_lists *l, const core_node *nodes, const float *ball, 
     if (jobs[0].stopped || jobs[1].stopped)
         return -ECANCELED;
     return full ? -ENOSPC : 0;
+}
+
+int rc_lists_add(rc_lists *l, const uint8_t *add, const float *ball, uint32_t *dst, size_t cap)
+{
+    BC_ASSERT(l->plan && l->index == dst); /* after a build into dst */
+    uint32_t n = l->nodes;
+    lists_job j = {.l = l,
+                   .ball = ball,
+                   .g = &l->plan->g,
+                   .gb = l->plan->gb,
+                   .rsmall = l->plan->rsmall,
+                   .rb = {l->plan->rb[0], l->plan->rb[1]},
+                   .first = 0,
+                   .last = n,
+                   .out = dst,
+                   .begin = l->index_count,
+                   .limit = cap,
+                   .ws = &l->ws[0],
+                   .rr_uniform = l->plan->rr_uniform,
+                   .want = add};
+    /* only the nodes without a list (range (0, 0)); the skipped ones have theirs, and
+     * lists_fill would write them again */
+    uint8_t *tmp = xmalloc_array(n ? n : 1, 1);
+    for (uint32_t i = 0; i < n; i++)
+        tmp[i] = add[i] && !(l->skip && l->skip[i]) && l->range[2 * i + 1] == 0;
+    j.want = tmp;
+    const uint8_t *skip = l->skip;
+    l->skip = NULL;
+    lists_fill(&j);
+    l->skip = skip;
+    free(tmp);
+    if (j.stopped)
+        return -ECANCELED;
+    if (j.full)
+        return -ENOSPC; /* some ranges point past index_count: the caller builds again */
+    l->entries += j.end - j.begin;
+    l->index_count = j.end;
+    l->max_count = j.max_count > l->max_count ? j.max_count : l->max_count;
+    return 0;
 }
 
 size_t rc_lists_room(const rc_lists *l, uint32_t n)
@@ -679,6 +752,7 @@ uint32_t rc_lists_append_all(rc_lists *l, uint32_t n)
 
 void rc_lists_free(rc_lists *l)
 {
+    free(l->plan);
     free(l->range);
     free(l->own);
     free(l->cell_start);

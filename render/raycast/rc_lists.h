@@ -79,6 +79,11 @@ typedef struct rc_lists {
      * skip[i] != 0 gives node i the list {i} alone, and it stays a term of the others' lists
      * (the cheap interior cull, rc_cull_cheap.h: such a node draws no box). */
     const uint8_t *skip;
+    /* Lists on demand (set by the caller before a build; NULL: every list): a node with
+     * want[i] == 0 gets no list, its range (0, 0), which no built list has (each holds i);
+     * rc_lists_add builds such lists later. */
+    const uint8_t *want;
+    struct rc_lists_plan *plan; /* the last build's grids, for rc_lists_add (rc_lists.c) */
     /* the last build's pieces: grid (bounds and counting sort), fill, merge; wall and
      * process CPU ms */
     double ms[3], cpu[3];
@@ -106,6 +111,11 @@ int rc_lists_build(rc_lists *l, const core_node *nodes, const float *ball, uint3
  * too). index then points into dst. */
 int rc_lists_build_into(rc_lists *l, const core_node *nodes, const float *ball, uint32_t n,
                         uint32_t *dst, size_t cap);
+/* After a build with l->want: the lists of the nodes with add[i] != 0 that have none yet,
+ * appended at index[index_count ..) of dst (the build's destination, cap entries), on one
+ * thread. Returns 0, or -ENOSPC when dst is too small, or -ECANCELED on l->stop (the lists
+ * are void then: build them again). */
+int rc_lists_add(rc_lists *l, const uint8_t *add, const float *ball, uint32_t *dst, size_t cap);
 /* Entries a destination for the next build of n nodes should hold: the last build's with a
  * quarter more (64 per node before any build). */
 size_t rc_lists_room(const rc_lists *l, uint32_t n);

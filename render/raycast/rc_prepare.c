@@ -348,6 +348,43 @@ static void upload_lists(rc_renderer *r, rc_lists *l)
     rc_upload_slot(r, 2, l->index, l->index_count * sizeof(uint32_t));
 }
 
+int rc_prepare_lists_again(rc_renderer *r, const uint8_t *want)
+{
+    uint32_t n = r->exact.nodes;
+    r->exact.want = want;
+    int lrc = build_lists_mapped(r, r->nodes_gl, n);
+    if (lrc == -1)
+        lrc = rc_lists_build(&r->exact, r->nodes_gl, r->ball, n);
+    r->exact.want = NULL;
+    if (lrc == -ECANCELED) { /* void lists: this scene is not prepared */
+        r->exact.index = NULL;
+        r->scene_ptr = NULL;
+        return -ECANCELED;
+    }
+    upload_lists(r, &r->exact);
+    return 0;
+}
+
+int rc_prepare_lists_add(rc_renderer *r, const uint8_t *add)
+{
+    rc_lists *l = &r->exact;
+    int mapped = r->map_index && l->index == r->map_index;
+    if (!mapped && l->index != l->own)
+        return rc_prepare_lists_again(r, NULL);
+    if (mapped)
+        glFinish(); /* the passes that read the buffer */
+    int rc = rc_lists_add(l, add, r->ball, l->index, mapped ? r->map_cap : l->own_cap);
+    if (rc == -ENOSPC)
+        return rc_prepare_lists_again(r, NULL);
+    if (rc == -ECANCELED) {
+        l->index = NULL;
+        r->scene_ptr = NULL;
+        return rc;
+    }
+    upload_lists(r, l);
+    return 0;
+}
+
 /* Rebuilds what depends on the scene only: node buffer, ball radii, exact lists, interior
  * flags; the identity list (brute force), the knn lists and the ambient grid only when the
  * options ask for them. Nothing here allocates once the buffers have reached the scene's
@@ -364,9 +401,13 @@ int rc_prepare_nodeset(rc_renderer *r, const core_nodeset *s, const rc_opts *o)
     int near = RC_LISTS_ANISO_REACH(r->aniso_gfro, r->eye_reach) <= RC_LISTS_ANISO_DU;
     if (same && r->aniso && (r->lists_tight ? !near : r->lists_far && near))
         same = 0;
+    if (same && r->demand && !rc_demand_applies(r, o))
+        same = 0; /* lists on demand, which this frame's passes or options do not allow */
     if (same && r->cheap_culled && !rc_cheap_cull_wanted(r, s, o))
         same = 0; /* the lists are the cheap cull's, which no longer applies (full lists
                    * without it always do) */
+    if (same && !r->demand && rc_demand_applies(r, o))
+        r->demand = 1; /* every list is built: only the marks, for the next scene's guess */
     uint32_t n = s->count;
     if (!same) {
         double t0 = mw;
@@ -405,9 +446,13 @@ int rc_prepare_nodeset(rc_renderer *r, const core_nodeset *s, const rc_opts *o)
         r->exact.aniso = r->lists_tight ? s->aniso : NULL;
         r->exact.region = r->lists_tight ? r->lists_region : NULL;
         r->exact.aniso_inv = r->lists_tight ? r->lists_inv : NULL;
+        r->demand = rc_demand_applies(r, o);
+        r->exact.want = r->demand ? rc_demand_guess(r, n) : NULL; /* NULL: every list */
+        rc_prep_mark(r, RC_PREP_FILL, &mw, &mc); /* the guess: the fill's piece */
         int lrc = o->sum == RC_SUM_EXACT ? build_lists_mapped(r, g, n) : -1;
         if (lrc == -1)
             lrc = rc_lists_build(&r->exact, g, r->ball, n);
+        r->exact.want = NULL;
         if (lrc == -ECANCELED) { /* void lists: this scene is not prepared */
             r->exact.index = NULL;
             r->scene_ptr = NULL;

@@ -118,7 +118,19 @@ struct rc_renderer {
      * RC_MAXT, 2 none longer than RC_MAXT_LONG (RC_KEY_NO_SPLIT, with RC_KEY_MAXT_LONG for 2),
      * 0 the variant with solve_split (always with rc_set_split_always: split_always) */
     int no_split, split_always;
-    int tile_masks;    /* rc_set_tile_masks: the tiles' entries carry cell masks */
+    int tile_masks; /* rc_set_tile_masks: the tiles' entries carry cell masks */
+    /* Lists on demand (rc_demand.c, rc_opts.lists_on_demand): this scene's lists are
+     * built for a guessed set (demand: the passes mark each node whose range they read in
+     * buf_touch, RC_KEY_TOUCH); the last frame's marks (touch_prev, a bit per node of
+     * touch_nodes nodes; touch_have: valid) and the guess's flags (want) */
+    int demand;
+    unsigned buf_touch;
+    uint32_t *touch_prev, touch_nodes;
+    size_t touch_cap;
+    int touch_have;
+    uint8_t *want, *want_add;
+    size_t want_cap;
+    uint32_t demand_rounds, demand_added; /* this frame's: casts again, lists added */
     int compose_whole; /* rc_set_compose_whole: every pixel with the look's whole program */
     /* rc_compose_frame.colour_gen: moves on with every new colour target (rc_free_targets)
      * and every frame of a path that writes the colour itself (not the tiles) */
@@ -201,6 +213,27 @@ uint32_t *rc_tile_entry_room(void *ctx, size_t entries);
  * a discrete GPU). For tests that compare the two; the next frame rebuilds. */
 void rc_set_list_mapping(rc_renderer *r, int on);
 
+/* Builds the exact lists again (want: only those, NULL: all; rc_lists.want) and uploads
+ * them: 0, -ECANCELED. */
+int rc_prepare_lists_again(rc_renderer *r, const uint8_t *want);
+/* Appends the lists of the nodes with add[i] that have none, then uploads: 0, -ECANCELED
+ * (every list built again when they do not fit). */
+int rc_prepare_lists_add(rc_renderer *r, const uint8_t *add);
+
+/* rc_demand.c: lists on demand. Whether this frame may build them so (the tiles' path with
+ * the exact sum and no interior cull: every other consumer needs every list). */
+int rc_demand_applies(const rc_renderer *r, const rc_opts *o);
+/* The guess for a new scene of n nodes (rc_lists.want): the last frame's read lists and
+ * every node in them, or NULL (all lists) without a last frame of n nodes. Before the new
+ * build: it reads the old lists. */
+const uint8_t *rc_demand_guess(rc_renderer *r, uint32_t n);
+/* Before the frame's passes: clears the marks and binds them (binding 12). */
+void rc_demand_begin(rc_renderer *r, uint32_t n);
+/* After the passes: 0 when every range they read had its list (the marks are kept for the
+ * next frame's guess); 1 when lists were added, and the passes must run again; -ECANCELED.
+ * round counts from 0: from round 3 on every list is built. */
+int rc_demand_check(rc_renderer *r, uint32_t n, int round);
+
 /* rc_targets.c: the frame's textures and FBOs (cast, exit cast), resized on demand. */
 void rc_free_targets(rc_renderer *r);
 /* Returns 0, -ECANCELED when rc_set_stop's flag came between two textures, or -1 when a
@@ -242,7 +275,7 @@ static inline int rc_frame_key(const rc_renderer *r, int key)
     int tiles = (key & (RC_KEY_TILES8 | RC_KEY_TILES16)) != 0;
     return (r->aniso ? key | RC_KEY_ANISO : key) | (r->no_split ? RC_KEY_NO_SPLIT : 0) |
            (r->no_split > 1 ? RC_KEY_MAXT_LONG : 0) |
-           (tiles && r->tile_masks ? RC_KEY_TILE_MASKS : 0);
+           (tiles && r->tile_masks ? RC_KEY_TILE_MASKS : 0) | (r->demand ? RC_KEY_TOUCH : 0);
 }
 
 #endif

@@ -81,6 +81,8 @@ static inline int rc_variant_key(int brute, int classic, int solver, int ambient
 /* With RC_KEY_EXIT_COARSE: the coarse exit's stage 1 (rc_pixel.comp, RC_EXIT_STAGE1: its
  * queue, in workgroups of 64 invocations) */
 #define RC_KEY_EXIT_STAGE1 (1 << 22)
+/* Lists on demand (rc_demand.c): every range read sets its node's bit in rc_touch_buf */
+#define RC_KEY_TOUCH (1 << 23)
 #define RC_MAXT_LONG 256
 
 typedef struct rc_program {

@@ -57,6 +57,9 @@ void view_usage(FILE *f, const char *argv0)
             "  --sum exact|knn|ambient|brute  terms summed (default exact)\n"
             "  --k N                        neighbours for knn, 1..64 (default 16)\n"
             "  --ambient RES                ambient grid per axis, 8..512 (default 64)\n"
+            "  --lists all|demand           exact sum: build every ball's term list (default),\n"
+            "                               or only those the last frame read, adding any a\n"
+            "                               pass finds missing and casting again (same image)\n"
             "  --cull | --no-cull           skip boxes proven inside the surface (default: on for\n"
             "                               --nodes in a window or with --frames N > 1; off for\n"
             "                               one frame, --ring and --replay: the proof costs\n"
@@ -278,6 +281,7 @@ static const char *const shadings[] = {"glossy", "flat", "attr", "normal", "wate
 static const char *const surfaces[] = {"aniso", "iso", NULL}; /* view_surface */
 static const char *const clips[] = {"tank", "none", NULL};    /* view_clip */
 static const char *const exits[] = {"coarse", "exact", NULL}; /* rc_opts.exit_exact */
+static const char *const lists[] = {"all", "demand", NULL};   /* rc_opts.lists_on_demand */
 
 static int opt_aniso(view_args *st, const char *a)
 {
@@ -434,6 +438,7 @@ static const view_opt view_opts[] = {
     {"sum", OPT_PICK, F(rc.sum), 0, 0, 0, "exact, knn, ambient or brute", sums, NULL},
     {"k", OPT_INT, F(rc.knn_k), 0, 1, 64, "1..64", NULL, NULL},
     {"ambient", OPT_INT, F(rc.ambient_res), 0, 8, 512, "8..512", NULL, NULL},
+    {"lists", OPT_PICK, F(rc.lists_on_demand), 0, 0, 0, "all or demand", lists, NULL},
     {"cull", OPT_SWITCH, NONE, 0, 0, 0, NULL, NULL, opt_cull},
     {"no-cull", OPT_SWITCH, NONE, 0, 0, 0, NULL, NULL, opt_no_cull},
     {"shading", OPT_PICK, F(rc.shading), SET(shading_set), 0, 0,

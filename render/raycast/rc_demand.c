@@ -1,0 +1,100 @@
+/* rc_demand.c: the exact lists on demand (rc_set_lists_on_demand; docs/raycast-aniso-fill.md,
+ * "The 1M preparation, ninth round").
+ *
+ * The tiles' walk stops at a pixel's first crossing and the exit walk looks only at the back,
+ * so a frame reads few of its balls' lists: 4 % of them on the 1M replay frame, 11 % on the
+ * 100k sheet. With lists on demand a new scene builds only the lists of a guess, and every
+ * other node's range is (0, 0), which no built list has (a list always holds its own node).
+ * Every range a pass reads sets its node's bit in a buffer (rc_solve.glsl, RC_TOUCH); after
+ * the passes the CPU reads the bits back. A bit whose node has no list means that some pixel
+ * was solved with an empty list: those lists are added and the whole cast runs again, until
+ * no read range lacks its list (from the fourth round on, every list is built). The picture
+ * is then the one every list gives: each solve read the same list, built by the same code.
+ *
+ * The guess: the nodes whose lists the last frame read, and every node in those lists (a
+ * replay's or a ring's frames keep their nodes' order; a guess only decides the cost, never
+ * the picture). Without a last frame of the same node count, every list. */
+#include "rc_renderer.h"
+
+#include "gl.h"
+#include "xalloc.h"
+
+#include <errno.h>
+#include <string.h>
+
+/* Rounds of added lists before every list is built (rc_demand_check). */
+#define RC_DEMAND_ROUNDS 3
+
+int rc_demand_applies(const rc_renderer *r, const rc_opts *o)
+{
+    return o->lists_on_demand && r->early_out && o->pixel_lists == RC_PATH_TILES &&
+           o->sum == RC_SUM_EXACT && !o->cull_interior;
+}
+
+static uint8_t *want_room(rc_renderer *r, uint32_t n)
+{
+    if (r->want_cap < n) {
+        r->want_cap = n;
+        r->want = xrealloc_array(r->want, n, 1);
+        r->want_add = xrealloc_array(r->want_add, n, 1);
+    }
+    return r->want;
+}
+
+const uint8_t *rc_demand_guess(rc_renderer *r, uint32_t n)
+{
+    const rc_lists *l = &r->exact;
+    if (!r->touch_have || r->touch_nodes != n || l->nodes != n || !l->index || n == 0)
+        return NULL;
+    uint8_t *w = want_room(r, n);
+    memset(w, 0, n);
+    for (uint32_t i = 0; i < n; i++) {
+        if (!(r->touch_prev[i >> 5] >> (i & 31) & 1u))
+            continue;
+        uint32_t off = l->range[2 * i], cnt = l->range[2 * i + 1];
+        w[i] = 1;
+        for (uint32_t k = 0; k < cnt; k++)
+            w[l->index[off + k]] = 1;
+    }
+    return w;
+}
+
+void rc_demand_begin(rc_renderer *r, uint32_t n)
+{
+    size_t words = ((size_t)n + 31) / 32 + 1;
+    if (!r->buf_touch)
+        glGenBuffers(1, &r->buf_touch);
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->buf_touch);
+    if (r->touch_cap < words) {
+        glBufferData(GL_SHADER_STORAGE_BUFFER, (GLsizeiptr)(words * 4), NULL, GL_DYNAMIC_READ);
+        r->touch_cap = words;
+        r->touch_prev = xrealloc_array(r->touch_prev, words, sizeof *r->touch_prev);
+    }
+    const uint32_t zero = 0;
+    glClearBufferSubData(GL_SHADER_STORAGE_BUFFER, GL_R32UI, 0, (GLsizeiptr)(words * 4),
+                         GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 12, r->buf_touch);
+}
+
+int rc_demand_check(rc_renderer *r, uint32_t n, int round)
+{
+    size_t words = ((size_t)n + 31) / 32 + 1;
+    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->buf_touch);
+    glGetBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, (GLsizeiptr)(words * 4), r->touch_prev);
+    r->touch_nodes = n;
+    r->touch_have = 1;
+    uint8_t *add = (want_room(r, n), r->want_add);
+    uint32_t missing = 0;
+    for (uint32_t i = 0; i < n; i++) {
+        add[i] = (r->touch_prev[i >> 5] >> (i & 31) & 1u) && r->exact.range[2 * i + 1] == 0;
+        missing += add[i];
+    }
+    if (!missing)
+        return 0;
+    r->demand_rounds++;
+    r->demand_added += missing;
+    int rc =
+        round >= RC_DEMAND_ROUNDS ? rc_prepare_lists_again(r, NULL) : rc_prepare_lists_add(r, add);
+    return rc < 0 ? rc : 1;
+}

@@ -1,0 +1,157 @@
+/* test_rc_demand.c: the exact lists on demand (rc_opts.lists_on_demand, rc_demand.c) give the
+ * picture of every list, bit for bit, also where the guess is wrong.
+ *
+ * A new scene builds only the lists of the nodes the last frame read (and of every node in
+ * their lists); a pass that reads a range without its list marks the node, and the frame adds
+ * those lists and casts again. Here the guess is made wrong on purpose: frame A is a block,
+ * frame B the same number of nodes in another place and in reversed order, so the nodes
+ * A read name other balls in B. B with lists on demand must equal B with every list (depth,
+ * normal, mask and the RGBA picture), and its fallback must have run (demand_rounds > 0).
+ * Then B again from a quarter turn (its partial lists kept, the new view reads other ones).
+ * With the water look (two walks) and glossy (one), the spheres' lists and kernels' (the
+ * ellipsoids' test).
+ */
+#include "aniso_test_util.h"
+#include "check.h"
+#include "gl.h"
+#include "rc_test_util.h"
+
+#define W 160
+#define H 120
+
+typedef struct picture {
+    float *depth, *normal;
+    uint8_t *mask, *rgba;
+} picture;
+
+static void picture_free(picture *p)
+{
+    free(p->depth), free(p->normal), free(p->mask), free(p->rgba);
+}
+
+static int render(rc_renderer *r, const core_nodeset *s, const core_camera *c, rc_shading sh,
+                  int demand, picture *p, rc_stats *st)
+{
+    rc_opts o = rc_opts_default();
+    o.shading = sh;
+    o.cull_interior = 0;
+    o.lists_on_demand = demand;
+    int rc = rct_render_read(r, s, c, &o, st, &p->depth, &p->normal, &p->mask);
+    p->rgba = xmalloc_array((size_t)W * H, 4);
+    if (rc == 0)
+        rc = rc_read(r, p->rgba, NULL, NULL, NULL);
+    CHECK(rc == 0, "render (demand %d): %d (%s)", demand, rc, rc_renderer_error(r));
+    return rc;
+}
+
+/* Pixels where the two pictures differ in any of the four outputs; covered pixels of a. */
+static long differ(const picture *a, const picture *b, long *covered)
+{
+    long d = 0;
+    *covered = 0;
+    for (size_t i = 0; i < (size_t)W * H; i++) {
+        d += memcmp(a->depth + i, b->depth + i, sizeof *a->depth) != 0 ||
+             memcmp(a->normal + 3 * i, b->normal + 3 * i, 3 * sizeof *a->normal) != 0 ||
+             a->mask[i] != b->mask[i] || memcmp(a->rgba + 4 * i, b->rgba + 4 * i, 4) != 0;
+        *covered += a->mask[i] != 0;
+    }
+    return d;
+}
+
+/* One demand frame against every list's picture of the same scene and camera. */
+static void check_frame(rc_renderer *r, const core_nodeset *s, const core_camera *c, rc_shading sh,
+                        const picture *pd, const rc_stats *sd, int wrong, const char *what)
+{
+    picture pall;
+    rc_stats st;
+    render(r, s, c, sh, 0, &pall, &st);
+    long covered, d = differ(pd, &pall, &covered);
+    printf("%s: %ld covered pixels, %ld differ; demand: %u rounds, %u lists added, %llu of %llu "
+           "entries\n",
+           what, covered, d, sd->demand_rounds, sd->demand_added,
+           (unsigned long long)sd->list_entries, (unsigned long long)st.list_entries);
+    CHECK(covered > W * H / 10, "%s: the fluid covers only %ld pixels", what, covered);
+    CHECK(d == 0, "%s: %ld of %d pixels differ from every list's picture", what, d, W * H);
+    CHECK(!wrong || (sd->demand_rounds > 0 && sd->demand_added > 0),
+          "%s: the guess was right (%u rounds, %u added): no fallback ran", what, sd->demand_rounds,
+          sd->demand_added);
+    CHECK(sd->list_entries < st.list_entries, "%s: on demand built every entry (%llu)", what,
+          (unsigned long long)sd->list_entries);
+    picture_free(&pall);
+}
+
+/* Frame a, then b (a wrong guess: other nodes), then b from camera cc (its lists kept, other
+ * balls seen), all with lists on demand; b's two frames against every list's. The fallback
+ * must run on b's first (wrong: 1); on the second it runs where b's lists lack some that
+ * view reads, which depends on the look (the water look's two walks read most of them). */
+static void check_sequence(rc_renderer *r, const core_nodeset *a, const core_nodeset *b,
+                           const core_camera *ca, const core_camera *cb, const core_camera *cc,
+                           rc_shading sh, const char *what)
+{
+    picture pa, p1, p2;
+    rc_stats st, s1, s2;
+    render(r, a, ca, sh, 1, &pa, &st); /* every list (no last frame), the marks kept */
+    render(r, b, cb, sh, 1, &p1, &s1);
+    render(r, b, cc, sh, 1, &p2, &s2);
+    char w[160];
+    snprintf(w, sizeof w, "%s, another scene", what);
+    check_frame(r, b, cb, sh, &p1, &s1, 1, w);
+    snprintf(w, sizeof w, "%s, another camera", what);
+    check_frame(r, b, cc, sh, &p2, &s2, 0, w);
+    picture_free(&pa), picture_free(&p1), picture_free(&p2);
+}
+
+/* b: a's nodes moved by (dx, 0, 0), node k of b being node (k + n / 3) mod n of a (a
+ * rotation, not a reversal: a reversed lattice is a's mirror image, whose front and back are
+ * a's back and front, which the water look's two walks both read) */
+static void rotated(core_nodeset *b, const core_nodeset *a, float dx)
+{
+    core_nodeset_clear(b);
+    b->threshold = a->threshold;
+    b->field = a->field;
+    uint32_t n = a->count, sh = n / 3;
+    for (uint32_t k = 0; k < n; k++) {
+        const core_node *q = &a->nodes[(k + sh) % n];
+        core_nodeset_add(b, q->x + dx, q->y, q->z, q->r, q->s, q->attr);
+    }
+    if (a->has_aniso) {
+        float *g = xmalloc_array(n, 6 * sizeof *g);
+        for (uint32_t k = 0; k < n; k++)
+            memcpy(g + 6 * k, a->aniso + 6 * ((k + sh) % n), 6 * sizeof *g);
+        aniso_scene_attach(b, g);
+        free(g);
+    }
+}
+
+int main(void)
+{
+    glctx *ctx = NULL;
+    rc_renderer *r = rct_setup(&ctx, W, H);
+    if (!r)
+        return test_finish("test_rc_demand");
+    core_nodeset *a = core_nodeset_create(), *b = core_nodeset_create();
+    for (int kern = 0; kern < 2; kern++) {
+        rct_block(a, 24, 16, 20, 0.05, 7);
+        if (kern) {
+            uint64_t rng = 12345;
+            aniso_give_kernels(&rng, a, 3.0);
+        }
+        rotated(b, a, 0.37f);
+        core_camera ca, cb, cc;
+        rct_camera(&ca, a, W, H);
+        rct_camera(&cb, b, W, H);
+        cc = cb; /* the same scene from a quarter turn about the vertical */
+        double ex = cb.eye[0] - cb.at[0], ez = cb.eye[2] - cb.at[2];
+        cc.eye[0] = cb.at[0] - ez;
+        cc.eye[2] = cb.at[2] + ex;
+        for (int sh = 0; sh < 2; sh++)
+            check_sequence(r, a, b, &ca, &cb, &cc, sh ? RC_SHADE_GLOSSY : RC_SHADE_WATER,
+                           sh ? (kern ? "kernels, glossy" : "spheres, glossy")
+                              : (kern ? "kernels, water" : "spheres, water"));
+    }
+    core_nodeset_destroy(a);
+    core_nodeset_destroy(b);
+    rc_renderer_destroy(r);
+    glctx_destroy(ctx);
+    return test_finish("test_rc_demand");
+}
