@@ -3,7 +3,7 @@
 # 1280x720, preparation <= 200 ms), simulated and imported, as users run it.
 #
 #   bench/million.sh [--dir DIR] [--frames N] [--bin DIR] [--out FILE] [--particles N]
-#                    [--read-ahead on|off] [--replay-only]
+#                    [--read-ahead on|off] [--replay-only] [--lists all|demand]
 #
 # 1. The frames (made once, kept in DIR, default ${TMPDIR:-/tmp}/blobcast-million-$USER;
 #    ~200 MB, never in git): blobcast-sim on the dam break with --particles N (default 1e6;
@@ -27,6 +27,9 @@
 # measurement switch: each frame is then read on the main thread, in its fetch column), to
 # time the preparation without the next frame's read beside it on the same cores.
 # --replay-only: part 2 alone (the replay and its preparation by piece), for A/B runs.
+# --lists demand|all: passed to the viewer (the exact lists on demand, the default since the
+# ninth round, or every list), for A/B runs; without it the viewer's default (a binary
+# older than the option refuses it).
 # One markdown report to --out (default bench/results/million-llvmpipe-2core-loaded.md),
 # with the load average before and after each part.
 set -euo pipefail
@@ -37,6 +40,7 @@ out=bench/results/million-llvmpipe-2core-loaded.md
 particles=1000000
 read_ahead=on
 replay_only=0
+lists=
 while [ $# -gt 0 ]; do
     case "$1" in
     --dir) dir=${2:?--dir needs a folder}; shift 2 ;;
@@ -46,11 +50,13 @@ while [ $# -gt 0 ]; do
     --particles) particles=${2:?--particles needs a number}; shift 2 ;;
     --read-ahead) read_ahead=${2:?--read-ahead needs on or off}; shift 2 ;;
     --replay-only) replay_only=1; shift ;;
+    --lists) lists=${2:?--lists needs all or demand}; shift 2 ;;
     -h | --help) sed -n '2,/^[^#]/p' "$0" | grep '^#' | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "million.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
     esac
 done
 case "$read_ahead" in on) ;; off) export BLOBCAST_VIEW_READ_AHEAD=0 ;; *) echo "million.sh: --read-ahead wants on or off" >&2; exit 2 ;; esac
+case "$lists" in '') lists_arg=() ;; all | demand) lists_arg=(--lists "$lists") ;; *) echo "million.sh: --lists wants all or demand" >&2; exit 2 ;; esac
 case "$frames" in '' | *[!0-9]* | 0 | 1 | 2) echo "million.sh: --frames wants a whole number >= 3" >&2; exit 2 ;; esac
 for p in blobcast-sim blobcast-view blobcast-ring; do
     [ -x "$bin/$p" ] || { echo "million.sh: $bin/$p is not built (cmake --build build)" >&2; exit 1; }
@@ -74,11 +80,11 @@ if [ "$replay_only" = 0 ] && [ ! -s "$csv" ]; then
     mv "$csv.part" "$csv"
     rm -f "$dir/million.xyz"
 fi
-view=("$bin/blobcast-view" --backend egl --size 1280x720 --quiet)
+view=("$bin/blobcast-view" --backend egl --size 1280x720 --quiet "${lists_arg[@]}")
 {
     echo "# A million nodes in the viewer ($(date -u '+%Y-%m-%d %H:%M UTC'))"
     echo
-    echo "Command: \`bench/million.sh --frames $frames --read-ahead $read_ahead$([ "$replay_only" = 1 ] && echo ' --replay-only')\` (binaries: $bin). Machine: $(grep -m1 'model name' /proc/cpuinfo | sed 's/.*: //'), $(nproc) CPUs online."
+    echo "Command: \`bench/million.sh --frames $frames --read-ahead $read_ahead$([ "$replay_only" = 1 ] && echo ' --replay-only')${lists:+ --lists $lists}\` (binaries: $bin). Machine: $(grep -m1 'model name' /proc/cpuinfo | sed 's/.*: //'), $(nproc) CPUs online."
     echo "Frames: $dump (blobcast-sim --scene dambreak --particles $particles, 4 steps, a frame every step); $csv (frame 0, x,y,z)."
     echo
 } >"$out"

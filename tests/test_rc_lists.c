@@ -99,6 +99,51 @@ static long check_lists(const core_nodeset *s, const float *ball, const rc_lists
     return bad;
 }
 
+/* Lists on demand (rc_lists.want, rc_lists_add): a build of every third node's list gives
+ * those nodes the full build's lists (entry for entry) and the others (0, 0); adding the rest
+ * then gives every list. */
+static void check_wanted(const core_nodeset *s, const float *ball, const rc_lists *full,
+                         const char *name)
+{
+    uint32_t n = s->count;
+    uint8_t *want = xmalloc_array(n ? n : 1, 1), *add = xmalloc_array(n ? n : 1, 1);
+    for (uint32_t i = 0; i < n; i++) {
+        want[i] = i % 3 == 0;
+        add[i] = 1;
+    }
+    rc_lists p;
+    memset(&p, 0, sizeof p);
+    p.want = want;
+    /* one destination with room for every list: rc_lists_add appends where the build wrote */
+    size_t cap = 2 * rc_lists_room(full, n);
+    uint32_t *dst = xmalloc_array(cap, sizeof *dst);
+    int rc = rc_lists_build_into(&p, s->nodes, ball, n, dst, cap);
+    p.want = NULL;
+    long wrong = 0;
+    for (uint32_t i = 0; i < n; i++) {
+        uint32_t c = full->range[2 * i + 1];
+        wrong += want[i] ? p.range[2 * i + 1] != c ||
+                               memcmp(p.index + p.range[2 * i], full->index + full->range[2 * i],
+                                      (size_t)c * sizeof *p.index) != 0
+                         : p.range[2 * i] != 0 || p.range[2 * i + 1] != 0;
+    }
+    CHECK(rc == 0 && wrong == 0, "%s: every third list: rc %d, %ld of %u lists wrong", name, rc,
+          wrong, n);
+    rc = rc_lists_add(&p, add, ball, dst, cap);
+    wrong = 0;
+    for (uint32_t i = 0; i < n; i++) {
+        uint32_t c = full->range[2 * i + 1];
+        wrong += p.range[2 * i + 1] != c ||
+                 memcmp(p.index + p.range[2 * i], full->index + full->range[2 * i],
+                        (size_t)c * sizeof *p.index) != 0;
+    }
+    CHECK(rc == 0 && wrong == 0 && p.entries == full->entries,
+          "%s: the rest added: rc %d, %ld of %u lists wrong, %zu entries against %zu", name, rc,
+          wrong, n, p.entries, full->entries);
+    rc_lists_free(&p);
+    free(dst), free(want), free(add);
+}
+
 static void run(core_nodeset *s, const char *name)
 {
     uint32_t n = s->count;
@@ -126,6 +171,7 @@ static void run(core_nodeset *s, const char *name)
                        (size_t)c * sizeof *l.index);
     }
     CHECK(same, "%s: a rebuild into a reused workspace should give the same lists", name);
+    check_wanted(s, ball, &l, name);
     core_nodeset_destroy(other);
     rc_lists_free(&again);
     rc_lists_free(&l);

@@ -69,6 +69,7 @@ rc_opts rc_opts_default(void)
     o.shading = RC_SHADE_GLOSSY;
     o.pixel_lists = RC_PATH_TILES;
     o.tile_size = 0; /* 8 */
+    o.lists_on_demand = 1;
     return o;
 }
 
@@ -535,6 +536,7 @@ static void frame_stats_end(rc_renderer *r, const rc_frame *f, rc_stats *stats)
     stats->tiles_kept = rc_compose_kept(r->compose);
     stats->demand_rounds = r->demand_rounds;
     stats->demand_added = r->demand_added;
+    stats->lists_read = r->demand ? r->demand_read : 0;
     stats->list_entries = r->exact.entries;
     if (f->o.shading == RC_SHADE_WATER) {
         uint32_t cnt[RC_NCOUNTERS];
@@ -582,7 +584,7 @@ int rc_render(rc_renderer *r, const core_nodeset *scene, const core_camera *cam,
     glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &prev_fbo);
     glGetIntegerv(GL_VIEWPORT, prev_vp);
     rc_part_start(r);
-    r->demand_rounds = r->demand_added = 0;
+    r->demand_rounds = r->demand_added = r->demand_read = 0;
     for (int round = 0;; round++) {
         /* lists on demand (rc_demand.c): again while a pass read a range without its list */
         if (r->demand)

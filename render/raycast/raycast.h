@@ -59,10 +59,10 @@ typedef struct rc_opts {
      * samples elsewhere (docs/raycast.md, "The water look's thickness"); 1 exact at every
      * pixel. The linked lists and the boxes are exact either way. */
     int exit_exact;
-    /* The exact lists on demand (docs/raycast-aniso-fill.md, "ninth round"): 1 a new scene
-     * builds only the lists a guess from the last frame names, and a frame whose passes read a
-     * range without its list adds those lists and casts again; 0 (default) every list. Same
-     * image. Applies to the tiles' path with the exact sum and no interior cull. */
+    /* The exact lists on demand (docs/raycast-aniso-fill.md, "ninth round"): 1 (default) a
+     * new scene builds only the lists a guess from the last frame names, and a frame whose
+     * passes read a range without its list adds those lists and casts again; 0 every list.
+     * Same image. Applies to the tiles' path with the exact sum and no interior cull. */
     int lists_on_demand;
 } rc_opts;
 
@@ -154,8 +154,9 @@ typedef struct rc_stats {
      * (docs/raycast-compose.md, "The background kept") */
     uint32_t tiles_kept;
     /* Lists on demand (rc_opts.lists_on_demand): the casts run again because a pass read a
-     * range without its list, and the lists added for them */
-    uint32_t demand_rounds, demand_added;
+     * range without its list, the lists added for them, and the nodes whose range the last
+     * cast read (0 without lists on demand) */
+    uint32_t demand_rounds, demand_added, lists_read;
     /* Only with rc_set_pass_timing on (else 0): ms_gl split by part (rc_part), wall ms and
      * the process's CPU ms (every thread, the driver's included: the work, where wall time
      * on a loaded machine also holds the waits for a core). The parts add up to ms_gl. */

@@ -11,15 +11,17 @@
  * no read range lacks its list (from the fourth round on, every list is built). The picture
  * is then the one every list gives: each solve read the same list, built by the same code.
  *
- * The guess: the nodes whose lists the last frame read, and every node in those lists (a
- * replay's or a ring's frames keep their nodes' order; a guess only decides the cost, never
- * the picture). Without a last frame of the same node count, every list. */
+ * The guess: the nodes whose lists the last frame read, and every node of those lists (a
+ * replay's or a ring's frames keep their nodes' order; a guess
+ * only decides the cost, never the picture). Without a last frame of the same node count,
+ * every list. */
 #include "rc_renderer.h"
 
 #include "gl.h"
 #include "xalloc.h"
 
 #include <errno.h>
+#include <stdlib.h>
 #include <string.h>
 
 /* Rounds of added lists before every list is built (rc_demand_check). */
@@ -41,6 +43,16 @@ static uint8_t *want_room(rc_renderer *r, uint32_t n)
     return r->want;
 }
 
+/* How far the guess reaches past the marked nodes (rc_demand_guess): BLOBCAST_DEMAND_DILATE,
+ * a measurement switch: 0 the marked nodes alone, 1 also the nodes of their lists within
+ * their ball, 2 (default) every node of their lists. On the 1M replay 0 cast every frame
+ * again and 1 one frame in eight, 2 none (docs/raycast-aniso-fill.md, "ninth round"). */
+static int dilation(void)
+{
+    const char *v = getenv("BLOBCAST_DEMAND_DILATE");
+    return v && (v[0] == '0' || v[0] == '1') && !v[1] ? v[0] - '0' : 2;
+}
+
 const uint8_t *rc_demand_guess(rc_renderer *r, uint32_t n)
 {
     const rc_lists *l = &r->exact;
@@ -48,13 +60,26 @@ const uint8_t *rc_demand_guess(rc_renderer *r, uint32_t n)
         return NULL;
     uint8_t *w = want_room(r, n);
     memset(w, 0, n);
+    int dil = dilation();
+    const core_node *g = r->nodes_gl; /* this scene's nodes; the lists are the last one's */
     for (uint32_t i = 0; i < n; i++) {
         if (!(r->touch_prev[i >> 5] >> (i & 31) & 1u))
             continue;
-        uint32_t off = l->range[2 * i], cnt = l->range[2 * i + 1];
         w[i] = 1;
-        for (uint32_t k = 0; k < cnt; k++)
-            w[l->index[off + k]] = 1;
+        const uint32_t *e = l->index + l->range[2 * i];
+        uint32_t cnt = l->range[2 * i + 1];
+        if (dil == 2) {
+            for (uint32_t k = 0; k < cnt; k++)
+                w[e[k]] = 1;
+        } else if (dil == 1) {
+            float b2 = r->ball[i] * r->ball[i];
+            for (uint32_t k = 0; k < cnt; k++) {
+                uint32_t j = e[k];
+                float dx = g[j].x - g[i].x, dy = g[j].y - g[i].y, dz = g[j].z - g[i].z;
+                if (dx * dx + dy * dy + dz * dz < b2)
+                    w[j] = 1;
+            }
+        }
     }
     return w;
 }
@@ -85,11 +110,14 @@ int rc_demand_check(rc_renderer *r, uint32_t n, int round)
     r->touch_nodes = n;
     r->touch_have = 1;
     uint8_t *add = (want_room(r, n), r->want_add);
-    uint32_t missing = 0;
+    uint32_t missing = 0, read = 0;
     for (uint32_t i = 0; i < n; i++) {
-        add[i] = (r->touch_prev[i >> 5] >> (i & 31) & 1u) && r->exact.range[2 * i + 1] == 0;
+        int t = r->touch_prev[i >> 5] >> (i & 31) & 1u;
+        add[i] = t && r->exact.range[2 * i + 1] == 0;
         missing += add[i];
+        read += t;
     }
+    r->demand_read = read;
     if (!missing)
         return 0;
     r->demand_rounds++;

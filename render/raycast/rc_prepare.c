@@ -352,6 +352,7 @@ int rc_prepare_lists_again(rc_renderer *r, const uint8_t *want)
 {
     uint32_t n = r->exact.nodes;
     r->exact.want = want;
+    r->lists_partial = want != NULL;
     int lrc = build_lists_mapped(r, r->nodes_gl, n);
     if (lrc == -1)
         lrc = rc_lists_build(&r->exact, r->nodes_gl, r->ball, n);
@@ -401,13 +402,14 @@ int rc_prepare_nodeset(rc_renderer *r, const core_nodeset *s, const rc_opts *o)
     int near = RC_LISTS_ANISO_REACH(r->aniso_gfro, r->eye_reach) <= RC_LISTS_ANISO_DU;
     if (same && r->aniso && (r->lists_tight ? !near : r->lists_far && near))
         same = 0;
-    if (same && r->demand && !rc_demand_applies(r, o))
+    int demand = rc_demand_applies(r, o);
+    if (same && r->lists_partial && !demand)
         same = 0; /* lists on demand, which this frame's passes or options do not allow */
     if (same && r->cheap_culled && !rc_cheap_cull_wanted(r, s, o))
         same = 0; /* the lists are the cheap cull's, which no longer applies (full lists
                    * without it always do) */
-    if (same && !r->demand && rc_demand_applies(r, o))
-        r->demand = 1; /* every list is built: only the marks, for the next scene's guess */
+    if (same)
+        r->demand = demand; /* with every list built, the marks alone (the next guess) */
     uint32_t n = s->count;
     if (!same) {
         double t0 = mw;
@@ -446,9 +448,10 @@ int rc_prepare_nodeset(rc_renderer *r, const core_nodeset *s, const rc_opts *o)
         r->exact.aniso = r->lists_tight ? s->aniso : NULL;
         r->exact.region = r->lists_tight ? r->lists_region : NULL;
         r->exact.aniso_inv = r->lists_tight ? r->lists_inv : NULL;
-        r->demand = rc_demand_applies(r, o);
-        r->exact.want = r->demand ? rc_demand_guess(r, n) : NULL; /* NULL: every list */
-        rc_prep_mark(r, RC_PREP_FILL, &mw, &mc); /* the guess: the fill's piece */
+        r->demand = demand;
+        r->exact.want = demand ? rc_demand_guess(r, n) : NULL; /* NULL: every list */
+        r->lists_partial = r->exact.want != NULL;
+        rc_prep_mark(r, RC_PREP_FILL, &mw, &mc);                  /* the guess: the fill's piece */
         int lrc = o->sum == RC_SUM_EXACT ? build_lists_mapped(r, g, n) : -1;
         if (lrc == -1)
             lrc = rc_lists_build(&r->exact, g, r->ball, n);

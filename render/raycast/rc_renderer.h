@@ -123,7 +123,7 @@ struct rc_renderer {
      * built for a guessed set (demand: the passes mark each node whose range they read in
      * buf_touch, RC_KEY_TOUCH); the last frame's marks (touch_prev, a bit per node of
      * touch_nodes nodes; touch_have: valid) and the guess's flags (want) */
-    int demand;
+    int demand, lists_partial; /* lists_partial: some node of this scene has no list */
     unsigned buf_touch;
     uint32_t *touch_prev, touch_nodes;
     size_t touch_cap;
@@ -131,6 +131,7 @@ struct rc_renderer {
     uint8_t *want, *want_add;
     size_t want_cap;
     uint32_t demand_rounds, demand_added; /* this frame's: casts again, lists added */
+    uint32_t demand_read;                 /* the last cast's nodes whose range was read */
     int compose_whole; /* rc_set_compose_whole: every pixel with the look's whole program */
     /* rc_compose_frame.colour_gen: moves on with every new colour target (rc_free_targets)
      * and every frame of a path that writes the colour itself (not the tiles) */
@@ -224,8 +225,8 @@ int rc_prepare_lists_add(rc_renderer *r, const uint8_t *add);
  * the exact sum and no interior cull: every other consumer needs every list). */
 int rc_demand_applies(const rc_renderer *r, const rc_opts *o);
 /* The guess for a new scene of n nodes (rc_lists.want): the last frame's read lists and
- * every node in them, or NULL (all lists) without a last frame of n nodes. Before the new
- * build: it reads the old lists. */
+ * every node in them, or NULL (all lists) without a last frame of n nodes.
+ * Before the new build: it reads the old lists. */
 const uint8_t *rc_demand_guess(rc_renderer *r, uint32_t n);
 /* Before the frame's passes: clears the marks and binds them (binding 12). */
 void rc_demand_begin(rc_renderer *r, uint32_t n);

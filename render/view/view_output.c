@@ -95,6 +95,7 @@ int view_output_open(view_output **out, const view_config *cfg)
             "prep_merge,prep_upload,prep_cull,prep_sort,prep_boxes,prep_other,pcpu_hash,pcpu_nodes,"
             "pcpu_grid,pcpu_fill,pcpu_merge,pcpu_upload,pcpu_cull,pcpu_sort,pcpu_boxes,pcpu_other,"
             "exit_segments,exit_covered,exit_refined,list_entries,demand_rounds,demand_added,"
+            "lists_read,"
             "split_segments,split_gathers,unproven,loop_capped\n");
         fflush(o->stats);
     }
@@ -153,9 +154,9 @@ int view_output_stats(view_output *o, long k, const view_frame_info *info, uint3
     fprintf(o->stats, ",%llu,%llu,%llu", (unsigned long long)st->exit_solved,
             (unsigned long long)st->exit_covered, (unsigned long long)st->exit_refined);
     /* the exact lists' entries (those built), and lists on demand: the casts again, the
-     * lists added */
-    fprintf(o->stats, ",%llu,%u,%u", (unsigned long long)st->list_entries, st->demand_rounds,
-            st->demand_added);
+     * lists added, the nodes whose list the last cast read */
+    fprintf(o->stats, ",%llu,%u,%u,%u", (unsigned long long)st->list_entries, st->demand_rounds,
+            st->demand_added, st->lists_read);
     /* segments solved in pieces (more kept terms than the shader's arrays hold), their
      * gathers; solves left unproven and invocations at the driver's loop cap (0 when exact) */
     fprintf(o->stats, ",%llu,%llu,%llu,%llu", (unsigned long long)st->split_segments,
