@@ -154,6 +154,7 @@ static void check_sphere_lists(rc_renderer *r, const core_nodeset *s, const core
         for (int k = 0; k < 2; k++) {
             rc_opts o = rc_opts_default();
             o.pixel_lists = path;
+            o.lists_on_demand = 0; /* every list: their entries are compared */
             rc_set_aniso_sphere_lists(r, k);
             int rc = rct_render_read(r, s, c, &o, &st[k], &d[k], &n[k], &m[k]);
             CHECK(rc == 0, "%s (%s): render expected 0, got %d", name, path_name(path), rc);
@@ -187,6 +188,7 @@ static void check_sphere_lists(rc_renderer *r, const core_nodeset *s, const core
             far.eye[k] = c->at[k] + 1e5 * (c->eye[k] - c->at[k]);
         rc_opts o = rc_opts_default();
         o.pixel_lists = path;
+        o.lists_on_demand = 0;
         rc_stats fs;
         int rc = rct_render_read(r, s, &far, &o, &fs, &d[0], &n[0], &m[0]);
         CHECK(rc == 0 && fs.list_entries == st[1].list_entries,

@@ -130,7 +130,8 @@ typedef struct rc_stats {
                              * the (pixel, ball) pairs the walk tested and found met */
     uint64_t pixels_listed; /* pixels whose ray meets at least one ball (both list paths) */
     uint64_t tile_entries;  /* tiles: (tile, ball) entries binned */
-    uint64_t list_entries;  /* entries of the scene's exact term lists (all nodes) */
+    uint64_t list_entries;  /* entries of the scene's exact term lists (all nodes; with
+                             * rc_opts.lists_on_demand, of those built) */
     /* Segments whose kept terms overflowed the shader's arrays (RC_MAXT) and were solved in
      * pieces, and those pieces' gathers (docs/raycast-aniso.md, "More terms than the arrays
      * hold"); solves left unproven (a search budget ran out: the pixel may miss a hit); and
