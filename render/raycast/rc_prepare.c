@@ -451,7 +451,7 @@ int rc_prepare_nodeset(rc_renderer *r, const core_nodeset *s, const rc_opts *o)
         r->demand = demand;
         r->exact.want = demand ? rc_demand_guess(r, n) : NULL; /* NULL: every list */
         r->lists_partial = r->exact.want != NULL;
-        rc_prep_mark(r, RC_PREP_FILL, &mw, &mc);                  /* the guess: the fill's piece */
+        rc_prep_mark(r, RC_PREP_FILL, &mw, &mc); /* the guess: the fill's piece */
         int lrc = o->sum == RC_SUM_EXACT ? build_lists_mapped(r, g, n) : -1;
         if (lrc == -1)
             lrc = rc_lists_build(&r->exact, g, r->ball, n);
