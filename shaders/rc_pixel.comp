@@ -44,6 +44,7 @@ layout(local_size_x = 64) in;
 #endif
 
 #include "field.glsl"
+#include "rc_slab.glsl"
 #include "rc_ray.glsl"
 
 // shade()'s outputs: stored into the targets at the end
@@ -52,6 +53,7 @@ float o_t;
 vec4 o_normal;
 
 #include "rc_solve.glsl"
+#include "rc_solve_safe.glsl"
 #include "rc_gather.glsl"
 #include "rc_segment.glsl"
 #include "rc_shade.glsl"
@@ -378,13 +380,18 @@ void main()
     }
     if (loop_cap_reached())
         atomicAdd(counters[9], 1u);
-    if (w_hit_t < 0.0)
-        return;
-    uvec2 rg = RC_RANGE(w_hit_node);
-    list_off = rg.x;
-    list_cnt = rg.y;
-    ray_d = d;
-    shade(u_eye + w_hit_t * d, w_hit_t);
+    // Every pixel of the tile is stored, a miss as zeros (what a clear leaves): t and the
+    // normal are not cleared before a tile frame (render/raycast/rc_tile_clear.c). One store
+    // of each for hits and misses (on llvmpipe each store in the code costs its lane loop).
+    o_t = 0.0;
+    o_normal = vec4(0.0);
+    if (w_hit_t >= 0.0) {
+        uvec2 rg = RC_RANGE(w_hit_node);
+        list_off = rg.x;
+        list_cnt = rg.y;
+        ray_d = d;
+        shade(u_eye + w_hit_t * d, w_hit_t);
+    }
     // no colour: the compositing pass writes every pixel's from t and the normal, so
     // shade()'s colour is left to the compiler to drop (one image store and the lighting
     // less per pixel)

@@ -50,6 +50,7 @@ blobcast_test(test_sim_coincident SOURCES test_sim_coincident.c LIBS blobcast_si
 blobcast_test(test_sim_front SOURCES test_sim_front.c LIBS blobcast_sim TIMEOUT 60)
 blobcast_test(test_sim_viscosity SOURCES test_sim_viscosity.c LIBS blobcast_sim TIMEOUT 60)
 blobcast_test(test_sim_coefficients SOURCES test_sim_coefficients.c LIBS blobcast_sim TIMEOUT 60)
+blobcast_test(test_sim_riemann SOURCES test_sim_riemann.c LIBS blobcast_sim TIMEOUT 60)
 blobcast_test(test_sim_integrator SOURCES test_sim_integrator.c LIBS blobcast_sim TIMEOUT 60)
 blobcast_test(test_sim_walls SOURCES test_sim_walls.c LIBS blobcast_sim TIMEOUT 60)
 blobcast_test(test_sim_gate SOURCES test_sim_gate.c LIBS blobcast_sim TIMEOUT 120)
@@ -84,6 +85,13 @@ if(NOT BLOBCAST_SANITIZE)
     -DTMP=${CMAKE_CURRENT_BINARY_DIR}/check_no_abs_path.rodata
     -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_abs_path.cmake)
 endif()
+# Every program answers --help (stdout, exit 0) and an unknown option in one line with exit 2
+# (README: "The programs"): every blobcast-* of build/bin, so a new program is checked too.
+add_test(NAME check_programs_cli COMMAND ${CMAKE_COMMAND} -DBIN=$<TARGET_FILE_DIR:blobcast-sim>
+  -P ${CMAKE_CURRENT_SOURCE_DIR}/check_programs_cli.cmake)
+# ./setup.sh refuses a bad command line before installing or building anything.
+add_test(NAME check_setup_args COMMAND ${CMAKE_COMMAND} -DSETUP=${PROJECT_SOURCE_DIR}/setup.sh
+  -DTMP=${CMAKE_CURRENT_BINARY_DIR}/check_setup_args.d -P ${CMAKE_CURRENT_SOURCE_DIR}/check_setup_args.cmake)
 # common/'s layers include nothing above themselves (base < wire, ring < files).
 # Every atomic access and fence of the ring has its documented order (x86 would not notice).
 add_test(NAME check_ring_atomics COMMAND ${CMAKE_COMMAND} -DRING=${PROJECT_SOURCE_DIR}/common/ring
@@ -115,11 +123,15 @@ blobcast_test(test_rc_overflow SOURCES test_rc_overflow.c LIBS blobcast_raycast 
 blobcast_test(test_rc_nosplit SOURCES test_rc_nosplit.c LIBS blobcast_raycast TIMEOUT 300)
 blobcast_test(test_rc_picture SOURCES test_rc_picture.c LIBS blobcast_raycast TIMEOUT 120)
 blobcast_test(test_rc_compose SOURCES test_rc_compose.c LIBS blobcast_raycast TIMEOUT 180)
+# Tile frames without a full-screen clear of t and the normal: the same bytes as with one.
+blobcast_test(test_rc_tile_clear SOURCES test_rc_tile_clear.c LIBS blobcast_raycast TIMEOUT 300)
 blobcast_test(test_rc_water SOURCES test_rc_water.c LIBS blobcast_raycast TIMEOUT 180)
 # The surface drawn stays inside the tank's walls (the clip box), spheres and kernels.
 blobcast_test(test_rc_walls SOURCES test_rc_walls.c LIBS blobcast_raycast blobcast_aniso TIMEOUT 180)
 # 22 s on a quiet machine; 94-124 s when eight builds share the 2 cores: the limit is for hangs.
 blobcast_test(test_rc_tiles SOURCES test_rc_tiles.c LIBS blobcast_raycast TIMEOUT 300)
+# The box sort's order against the computation it replaced, and its tile records.
+blobcast_test(test_rc_order SOURCES test_rc_order.c LIBS blobcast_raycast TIMEOUT 120)
 blobcast_test(test_rc_demand SOURCES test_rc_demand.c LIBS blobcast_raycast TIMEOUT 300)
 blobcast_test(test_rc_stability SOURCES test_rc_stability.c LIBS blobcast_raycast TIMEOUT 120)
 # The safe solver on a thin crossing in front of a deep one, on both paths.
@@ -203,6 +215,10 @@ set_tests_properties(test_ring_hostile PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 30
 find_program(BC_XVFB_RUN xvfb-run REQUIRED)
 blobcast_test(test_view_window SOURCES test_view_window.c
   LIBS blobcast_raycast blobcast_gl blobcast_render_core TIMEOUT 90)
+# The viewer's window keys, pressed through XTEST on the program under Xvfb (V shows colours).
+blobcast_test(test_view_keys SOURCES test_view_keys.c LIBS blobcast_common ${CMAKE_DL_LIBS}
+  TIMEOUT 300)
+add_dependencies(test_view_keys blobcast-view)
 
 # libFuzzer targets (clang only), built when BLOBCAST_FUZZ=ON:
 #   CC=clang cmake -S . -B build-fuzz -DBLOBCAST_FUZZ=ON -DBLOBCAST_NATIVE=OFF

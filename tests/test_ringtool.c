@@ -178,6 +178,8 @@ static void test_help_and_usage(void)
         {{"cat", "x", "--frames", "abc", NULL}, 2},
         {{"info", NULL}, 2},
         {{"ls", "extra", NULL}, 2},
+        /* a forgotten value: not "--frame" taken as the file (it wrote a file '--frame') */
+        {{"export", "/nonexistent/f.bcd", "--xyz", "-o", "--frame"}, 2},
         {{"export", "/nonexistent/f.bcd", "--csv", NULL}, 1},
         {{"replay", "/nonexistent/f.bcd", "--ring", "x", NULL}, 1},
     };
@@ -309,6 +311,17 @@ static void test_pipeline(void)
               strstr(s, "element vertex 27\n") && strstr(s, "property float radius\n") && body &&
               count_lines(body) == 28,
           "export --ply: expected a PLY of 27 vertices, got %d '%.200s'", rc, s);
+    /* -o - is stdout, as for most tools; it used to write a file named "-" in the working
+     * directory */
+    unlink("-");
+    rc = run(out, err, 10, "export", dump, "--ply", "--frame", "3", "-o", "-", NULL);
+    char *s2 = slurp(out);
+    CHECK(rc == 0 && strcmp(s, s2) == 0 && access("-", F_OK) != 0,
+          "export --ply -o -: expected the PLY on stdout and no file '-', got %d, %zu bytes "
+          "(want %zu), a file '-' %s",
+          rc, strlen(s2), strlen(s), access("-", F_OK) == 0 ? "made" : "not made");
+    unlink("-");
+    free(s2);
     free(s);
     rc = run(out, err, 10, "export", dump, "--csv", "--frame", "20", NULL);
     CHECK(rc == 1, "export --frame beyond the dump: expected exit 1, got %d", rc);

@@ -70,12 +70,14 @@ static void test_bad_options(char *nodes)
         {view, "--nodes", nodes, "--loop", NULL},
         {view, "--nodes", nodes, "--mesh-out", "x.stl", NULL},
         {view, "--nodes", nodes, "stray", NULL},
+        /* a forgotten value is said, not taken from the next option (it wrote into "--quiet/") */
+        {view, "--nodes", nodes, "--backend", "egl", "--out", "--quiet", NULL},
         {view, "--nodes", missing, "--backend", "egl", NULL},
         {view, "--replay", missing, "--backend", "egl", NULL},
         /* refused up front against --max-memory (it used to run 28.7 s and 9.5 GB) */
         {view, "--nodes", nodes, "--backend", "egl", "--size", "16384x16384", NULL},
     };
-    enum { FIRST_RUNTIME = 18 }; /* cases from here on fail at run time: exit 1 */
+    enum { FIRST_RUNTIME = 19 }; /* cases from here on fail at run time: exit 1 */
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         char what[256] = "";
         for (int j = 1; cases[i][j]; j++) {
@@ -554,8 +556,35 @@ static void test_dense(void)
     free(out);
 }
 
-/* --color-by on a replay whose frames carry pressure: coloured by it (exit 0); a name the
- * frames lack is one line naming those they have, exit 1. */
+/* --color-by on a replay whose frames carry pressure: coloured by it (exit 0), and by the
+ * file's own column names (Press; vx, a component of velocity), which were refused as "no
+ * such array"; a name the frames lack is one line naming those they have, exit 1. */
+/* --stats - is the CSV on stdout (the progress line is on stderr); it used to be a file named
+ * "-" in the working directory. */
+static void test_stats_stdout(const char *nodes)
+{
+    unlink("-");
+    char *argv[] = {view,
+                    (char *)"--nodes",
+                    (char *)nodes,
+                    (char *)"--backend",
+                    "egl",
+                    (char *)"--size",
+                    (char *)"32x24",
+                    (char *)"--stats",
+                    (char *)"-",
+                    NULL};
+    char *log = NULL;
+    int st = vt_run(argv, 60, &log, tmpdir);
+    CHECK(st == 0 && strstr(log, "frame,seq,nodes,") && strstr(log, "\n0,0,1,") &&
+              access("-", F_OK) != 0,
+          "--stats -: expected exit 0, the CSV in the output and no file '-', got %d, a file '-' "
+          "%s:\n%s",
+          st, access("-", F_OK) == 0 ? "made" : "not made", log);
+    unlink("-");
+    free(log);
+}
+
 static void test_color_by(void)
 {
     char csv[300], dump[300], ring[512], out[300], *log = NULL;
@@ -566,7 +595,8 @@ static void test_color_by(void)
     FILE *f = fopen(csv, "w");
     /* pressure second: a colour lost on the way shows as the first, density */
     fprintf(f,
-            "x,y,z,radius,Rhop,Press\n0,0,0,0.3,1000,1\n0.2,0,0,0.3,1001,2\n0,0.2,0,0.3,1002,3\n");
+            "x,y,z,radius,Rhop,Press,vx,vy,vz\n0,0,0,0.3,1000,1,0,0,0\n0.2,0,0,0.3,1001,2,1,0,0\n"
+            "0,0.2,0,0.3,1002,3,0,2,0\n");
     fclose(f);
     char *imp[] = {ring, "import", csv, "-o", dump, NULL};
     int st = vt_run(imp, 30, &log, tmpdir);
@@ -578,11 +608,19 @@ static void test_color_by(void)
     CHECK(st == 0, "--color-by pressure on a replay with pressure: expected exit 0, got %d:\n%s",
           st, log);
     free(log);
+    const char *own[] = {"Press", "vx", "Vel[1]"};
+    for (int i = 0; i < 3; i++) {
+        ok[4] = (char *)own[i];
+        st = vt_run(ok, 60, &log, tmpdir);
+        CHECK(st == 0, "--color-by %s (the CSV's own column): expected exit 0, got %d:\n%s", own[i],
+              st, log);
+        free(log);
+    }
     char *bad[] = {view,    "--replay",  dump,  "--color-by", "presure", "--size",
                    "48x32", "--backend", "egl", "--out",      out,       NULL};
     st = vt_run(bad, 60, &log, tmpdir);
     CHECK(st == 1 && strstr(log, "--color-by presure") &&
-              strstr(log, "(it has: density, pressure)"),
+              strstr(log, "(it has: speed, density, pressure)"),
           "--color-by presure: expected exit 1 naming the arrays there are, got %d:\n%s", st, log);
     free(log);
 }
@@ -608,6 +646,7 @@ int main(void)
     test_camera_tank();
     test_missing_ring_and_eta(nodes);
     test_color_by();
+    test_stats_stdout(nodes);
     vt_rmdir(tmpdir);
     return test_finish("test_view_cli");
 }

@@ -84,6 +84,7 @@ int rc_renderer_create(rc_renderer **out, char *err, size_t errlen)
     r->exit_quanta = 1.0f; /* rc_set_exit_quanta */
     r->colour_gen = 1;
     r->can_map = rc_can_map_buffers();
+    r->tile_records = 1;
     /* Compile the default variant now so that a broken driver fails here. */
     if (!rc_program_get(&r->programs, rc_variant_key(0, 0, 1, 0, 8, RC_PASS_BOXES), err, errlen)) {
         free(r);
@@ -163,6 +164,7 @@ void rc_renderer_destroy(rc_renderer *r)
         glDeleteTextures(1, &r->tex_exit_samples);
     }
     rc_tiles_free(&r->tiles);
+    rc_tile_clear_free(r);
     glDeleteQueries(1, &r->q_time);
     glDeleteFramebuffers(1, &r->fbo);
     glDeleteFramebuffers(1, &r->fbo_exit);
@@ -179,6 +181,7 @@ void rc_renderer_destroy(rc_renderer *r)
     free(r->keys);
     free(r->tmp);
     free(r->keys2);
+    free(r->tile_pre);
     free(r);
 }
 
@@ -190,6 +193,11 @@ void rc_set_early_out(rc_renderer *r, int on)
 void rc_set_pass_timing(rc_renderer *r, int on)
 {
     r->pass_timing = on != 0;
+}
+
+void rc_set_timer_query(rc_renderer *r, int on)
+{
+    r->timer_query = on != 0;
 }
 
 void rc_set_aniso_sphere_lists(rc_renderer *r, int on)
@@ -207,6 +215,11 @@ void rc_set_split_always(rc_renderer *r, int on)
 void rc_set_tile_masks(rc_renderer *r, int on)
 {
     r->tile_masks = on != 0;
+}
+
+void rc_set_tile_records(rc_renderer *r, int on)
+{
+    r->tile_records = on != 0;
 }
 
 void rc_set_compose_whole(rc_renderer *r, int on)
@@ -324,7 +337,14 @@ static void frame_boxes(rc_renderer *r, rc_frame *f)
     const core_nodeset *scene = f->scene;
     const core_camera *cam = f->cam;
     double mw = bc_clock_ms(CLOCK_MONOTONIC), mc = bc_clock_ms(CLOCK_PROCESS_CPUTIME_ID);
-    f->nbox = rc_order_boxes(r, scene, cam->eye, f->cull);
+    /* the tiles' records with the sort's distances (not with cells: those need more) */
+    rc_tiles_geom tg;
+    int pre = 0;
+    if (f->tiles && !r->tile_masks && r->tile_records) {
+        rc_tiles_geom_of(&tg, cam->eye, &f->v, cam->width, cam->height, f->tiles);
+        pre = rc_tiles_geom_fits(&tg);
+    }
+    f->nbox = rc_order_boxes(r, scene, cam->eye, f->cull, pre ? &tg : NULL);
     r->nquad = f->lists ? rc_partition_quads(r, scene, cam, f->nbox) : 0;
     rc_prep_mark(r, RC_PREP_SORT, &mw, &mc);
     if (f->tiles) {
@@ -333,8 +353,12 @@ static void frame_boxes(rc_renderer *r, rc_frame *f)
         r->tiles.dual = r->aniso ? r->tile_dual : NULL;
         r->tiles.aniso = r->aniso ? r->aniso_gl : NULL;
         r->tiles.cells = r->tile_masks;
+        r->tiles.pre = pre ? r->tile_pre : NULL;
+        r->tiles.pre_geom = pre ? &r->tile_geom : NULL;
         rc_tiles_build_into(&r->tiles, scene->nodes, r->ball, r->boxes, f->nbox, cam->eye, &f->v,
                             cam->width, cam->height, f->tiles, exit_keys, rc_tile_entry_room, r);
+        r->tiles.pre = NULL; /* this frame's only */
+        r->tiles.pre_geom = NULL;
         rc_upload_tiles(r, exit_keys);
         r->tiles_built = 1 + exit_keys;
         f->ms_bin = bc_clock_ms(CLOCK_MONOTONIC) - tb;
@@ -434,11 +458,19 @@ static int frame_cast(rc_renderer *r, const rc_frame *f, rc_program *prog[3],
     int cancelled = 0;
     if (!f->tiles)
         r->colour_gen++; /* these paths clear and write the colour target */
-    rc_begin_raster(r, cam, f->brute, f->tiles);
+    int clear_tn = 1;    /* t and the normal: cleared unless the tiles' record allows */
+    if (f->tiles && r->tiles_built && f->nbox)
+        clear_tn = rc_tile_clear_plan(r);
+    else
+        rc_tile_clear_forget(r);
+    r->tc_cleared = clear_tn;
+    rc_begin_raster(r, cam, f->brute, f->tiles, clear_tn);
     if (f->tiles) {
         rc_bind_frame(r, prog[1], scene, cam, &f->o, &f->v);
         if (f->nbox)
             cancelled = rc_draw_tiles(r, prog[1], cnt);
+        if (cancelled)
+            rc_tile_clear_forget(r); /* tiles left unwalked */
     } else if (f->lists) {
         rc_bind_frame(r, prog[1], scene, cam, &f->o, &f->v);
         rc_bind_frame(r, prog[2], scene, cam, &f->o, &f->v);
@@ -467,7 +499,8 @@ static void frame_stats(rc_renderer *r, const rc_frame *f, uint32_t cnt[RC_NCOUN
     stats->ms_wall = t_end - f->t0;
     stats->ms_gl = t_end - f->t1;
     GLuint64 ns = 0;
-    glGetQueryObjectui64v(r->q_time, GL_QUERY_RESULT, &ns);
+    if (r->timer_query)
+        glGetQueryObjectui64v(r->q_time, GL_QUERY_RESULT, &ns);
     stats->ms_gpu = ns * 1e-6;
     stats->ms_cpu = f->t1 - f->t0;
     stats->ms_lists = r->ms_lists;
@@ -482,6 +515,7 @@ static void frame_stats(rc_renderer *r, const rc_frame *f, uint32_t cnt[RC_NCOUN
     rc_read_counters(r, cnt);
     stats->fragments = cnt[0];
     stats->mean_iters = cnt[0] ? (double)cnt[1] / cnt[0] : 0.0;
+    stats->walk_steps = cnt[1];
     stats->candidates = cnt[2];
     stats->pixels_listed = cnt[3];
     stats->split_segments = cnt[6];
@@ -534,6 +568,8 @@ static void frame_stats_end(rc_renderer *r, const rc_frame *f, rc_stats *stats)
     stats->ms_wall = t_end - f->t0;
     stats->ms_gl = t_end - f->t1;
     stats->tiles_kept = rc_compose_kept(r->compose);
+    stats->tn_cleared = r->tc_cleared;
+    stats->tiles_zeroed = r->tc_nstale;
     stats->demand_rounds = r->demand_rounds;
     stats->demand_added = r->demand_added;
     stats->lists_read = r->demand ? r->demand_read : 0;
@@ -543,6 +579,8 @@ static void frame_stats_end(rc_renderer *r, const rc_frame *f, rc_stats *stats)
         rc_read_counters(r, cnt); /* the exit cast adds to the walk's counts */
         stats->exit_solved = cnt[0] - stats->fragments;
         stats->exit_refined = cnt[4];
+        stats->exit_steps = cnt[1] - stats->walk_steps;
+        stats->exit_steps0 = cnt[10];
         stats->exit_covered = cnt[5];
         stats->split_segments = cnt[6]; /* both casts' */
         stats->split_gathers = cnt[7];

@@ -118,8 +118,9 @@ typedef struct rc_stats {
     double prep_ms[RC_PREP_COUNT], prep_cpu_ms[RC_PREP_COUNT];
     double ms_bin; /* the screen tiles' binning (RC_PATH_TILES), wall ms, inside
                       prep_ms[RC_PREP_BOXES] */
-    /* The GL timer query (GL_TIME_ELAPSED), 0 if unavailable. Not the frame's time on
-     * llvmpipe (it measures a fraction of the work there): never report it as frame time. */
+    /* The GL timer query (GL_TIME_ELAPSED) around the cast, only with rc_set_timer_query on
+     * (else 0), 0 if unavailable. Not the frame's time on llvmpipe (it measures a fraction
+     * of the work there): never report it as frame time. */
     double ms_gpu;
     uint64_t boxes_drawn;
     uint64_t boxes_culled;
@@ -150,10 +151,21 @@ typedef struct rc_stats {
      * covered pixels it filled and those of them it walked exactly besides the samples
      * (rc_opts.exit_exact; 0 otherwise) */
     uint64_t exit_solved, exit_covered, exit_refined;
+    /* The exit cast's solver steps (iterations of the searches, as mean_iters counts them for
+     * the first walk), all and those of the coarse exit's stage 0 (the samples; 0 otherwise):
+     * a count of the searches' work that does not depend on the machine's load */
+    uint64_t exit_steps, exit_steps0;
+    uint64_t walk_steps; /* the first walk's solver steps (for exit_steps) */
     /* Screen tiles the compositing left as the last frame drew them: with the camera and the
      * scene around the fluid unchanged, those that list no ball now and listed none then
      * (docs/raycast-compose.md, "The background kept") */
     uint32_t tiles_kept;
+    /* Screen tiles' frames: whether t and the normal were cleared over the whole target
+     * (1), or only the stale tiles, those the fluid has left since the last tile frame,
+     * written with zeros (0; tiles_zeroed of them; render/raycast/rc_tile_clear.c). Other
+     * paths clear (1, 0). */
+    int tn_cleared;
+    uint32_t tiles_zeroed;
     /* Lists on demand (rc_opts.lists_on_demand): the casts run again because a pass read a
      * range without its list, the lists added for them, and the nodes whose range the last
      * cast read (0 without lists on demand) */
@@ -230,6 +242,13 @@ void rc_set_early_out(rc_renderer *r, int on);
  * stop the CPU from queueing the next pass early); the image is the same either way. */
 void rc_set_pass_timing(rc_renderer *r, int on);
 
+/* For measurements: with on, the cast runs inside a GL timer query (rc_stats.ms_gpu). Off
+ * by default: on llvmpipe a query is a command binned into every screen bin of the
+ * rasteriser, so each one costs a round trip of its threads (the poster's frame waited
+ * for one before its walk could start and for another after it; docs/raycast-poster.md,
+ * "The ninth round"); the image is the same either way. */
+void rc_set_timer_query(rc_renderer *r, int on);
+
 /* For checks and measurements: with on, the term lists of a scene with kernel matrices
  * are built on the bounding spheres alone, without the ellipsoids' test (docs/raycast.md,
  * "Anisotropic kernels"). Off by default; the image is the same either way, bit for bit.
@@ -249,6 +268,11 @@ void rc_set_split_always(rc_renderer *r, int on);
  * halves the entries tested but saves no measurable time, and the binning costs more. The
  * image is the same either way, bit for bit. */
 void rc_set_tile_masks(rc_renderer *r, int on);
+/* With on (the default), the box sort computes each drawn ball's tile keys and rectangle with
+ * its distance, sharing the reach and reading the nodes in their own order, and the tile
+ * binning copies them; off, the binning computes them itself in the sort's order (the way
+ * before; a test switch). The same numbers either way, so the same image bit for bit. */
+void rc_set_tile_records(rc_renderer *r, int on);
 
 /* For checks and measurements: with on, the compositing pass draws every pixel with its
  * look's whole program, also on the screen tiles, where by default the tiles that list no

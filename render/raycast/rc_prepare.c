@@ -36,47 +36,63 @@ void rc_prep_mark(rc_renderer *r, rc_prep p, double *w, double *c)
     *c = c1;
 }
 
-/* FNV-1a over the node bytes: detects a changed scene behind the same pointer. Four
- * independent chains over interleaved words (one multiply chain is latency-bound: ~1 ms at
- * 100k nodes), folded into one at the end. */
-static uint64_t scene_hash(const core_nodeset *s)
+#define RC_FNV_PRIME 1099511628211ull
+
+/* FNV-1a steps over n bytes at p (n a multiple of 4) into the 8 chains c: 64-byte blocks as
+ * 8 words of 8 bytes, one per chain, then the last words into chain 0. Each step is a
+ * bijection of its chain's state for a given word and of the word for a given state, so a
+ * changed word always changes its chain's value. */
+static void fnv_chains(uint64_t c[8], const unsigned char *p, size_t n)
 {
-    uint64_t c[4] = {1469598103934665603ull, 1469598103934665603ull ^ 1, 1469598103934665603ull ^ 2,
-                     1469598103934665603ull ^ 3};
-    const unsigned char *p = (const unsigned char *)s->nodes;
-    size_t n = (size_t)s->count * sizeof *s->nodes; /* a multiple of 16 (core_node: 8 floats) */
-    for (size_t i = 0; i + 16 <= n; i += 16) {
-        uint32_t v[4];
-        memcpy(v, p + i, 16);
-        for (int k = 0; k < 4; k++)
-            c[k] = (c[k] ^ v[k]) * 1099511628211ull;
+    size_t i = 0;
+    for (; i + 64 <= n; i += 64) {
+        uint64_t v[8];
+        memcpy(v, p + i, 64);
+        for (int k = 0; k < 8; k++)
+            c[k] = (c[k] ^ v[k]) * RC_FNV_PRIME;
     }
-    uint64_t h = c[0];
-    for (int k = 1; k < 4; k++)
-        h = (h ^ c[k]) * 1099511628211ull;
+    for (; i + 8 <= n; i += 8) {
+        uint64_t v;
+        memcpy(&v, p + i, 8);
+        c[0] = (c[0] ^ v) * RC_FNV_PRIME;
+    }
+    for (; i + 4 <= n; i += 4) {
+        uint32_t v;
+        memcpy(&v, p + i, 4);
+        c[0] = (c[0] ^ v) * RC_FNV_PRIME;
+    }
+}
+
+/* The chains folded into one value, starting from h. */
+static uint64_t fnv_fold(uint64_t h, const uint64_t c[8])
+{
+    for (int k = 0; k < 8; k++)
+        h = (h ^ c[k]) * RC_FNV_PRIME;
+    return h;
+}
+
+/* FNV-1a over the node bytes: detects a changed scene behind the same pointer. Eight
+ * independent chains over interleaved 8-byte words (one multiply chain is latency-bound:
+ * ~1 ms at 100k nodes; four over 4-byte words took 4.5-4.8 ms CPU at 1M nodes with
+ * kernels), folded into one at the end; then the kernels' matrices, the threshold and the
+ * field. */
+uint64_t rc_scene_hash(const core_nodeset *s)
+{
+    uint64_t c[8];
+    for (int k = 0; k < 8; k++)
+        c[k] = 1469598103934665603ull ^ (uint64_t)k;
+    fnv_chains(c, (const unsigned char *)s->nodes, (size_t)s->count * sizeof *s->nodes);
+    uint64_t h = fnv_fold(1469598103934665603ull, c);
     if (s->has_aniso && s->aniso) { /* the kernels' matrices are part of the scene */
-        const unsigned char *g = (const unsigned char *)s->aniso;
-        size_t gn = (size_t)s->count * 6 * sizeof *s->aniso;
-        uint64_t e[4] = {h, h ^ 1, h ^ 2, h ^ 3};
-        for (size_t i = 0; i + 16 <= gn; i += 16) {
-            uint32_t v[4];
-            memcpy(v, g + i, 16);
-            for (int k = 0; k < 4; k++)
-                e[k] = (e[k] ^ v[k]) * 1099511628211ull;
-        }
-        for (size_t i = gn / 16 * 16; i + 4 <= gn; i += 4) {
-            uint32_t v;
-            memcpy(&v, g + i, 4);
-            e[0] = (e[0] ^ v) * 1099511628211ull;
-        }
-        h = e[0];
-        for (int k = 1; k < 4; k++)
-            h = (h ^ e[k]) * 1099511628211ull;
+        for (int k = 0; k < 8; k++)
+            c[k] = h ^ (uint64_t)k;
+        fnv_chains(c, (const unsigned char *)s->aniso, (size_t)s->count * 6 * sizeof *s->aniso);
+        h = fnv_fold(h, c);
     }
     uint32_t tb;
     memcpy(&tb, &s->threshold, 4);
-    h = (h ^ tb) * 1099511628211ull;
-    return (h ^ (uint64_t)s->field) * 1099511628211ull;
+    h = (h ^ tb) * RC_FNV_PRIME;
+    return (h ^ (uint64_t)s->field) * RC_FNV_PRIME;
 }
 
 /* Uploads bytes into one of the four node/list/box buffers (slot: 0 nodes, 1 ranges,
@@ -394,7 +410,7 @@ int rc_prepare_nodeset(rc_renderer *r, const core_nodeset *s, const rc_opts *o)
 {
     r->ms_lists = r->ms_cull = 0.0;
     double mw = bc_clock_ms(CLOCK_MONOTONIC), mc = bc_clock_ms(CLOCK_PROCESS_CPUTIME_ID);
-    uint64_t h = scene_hash(s);
+    uint64_t h = rc_scene_hash(s);
     rc_prep_mark(r, RC_PREP_HASH, &mw, &mc);
     int same = r->scene_ptr == s && r->scene_hash == h && r->scene_count == s->count;
     /* lists built with the ellipsoids' test hold only while the eye is near enough; those
@@ -591,8 +607,10 @@ typedef struct order_job {
     const core_nodeset *s;
     const double *eye;
     float *out;
+    const rc_tiles_geom *tg; /* with it, each drawn node's tile record into r->tile_pre */
     int cull;
     uint32_t first, last;
+    float dmin, dmax; /* over the share's drawn nodes */
 } order_job;
 
 /* Whether node a's ball (radius b) reaches the scene's clip box's boundary: a culled ball
@@ -609,9 +627,8 @@ int rc_ball_meets_clip(const core_nodeset *s, const core_node *a, float b)
     return 0;
 }
 
-static void *order_dist(void *arg)
+static void order_dist_share(order_job *j)
 {
-    order_job *j = arg;
     rc_renderer *r = j->r;
     const double *eye = j->eye;
     for (uint32_t i = j->first; i < j->last; i++) {
@@ -619,6 +636,14 @@ static void *order_dist(void *arg)
         if (!(r->ball[i] > 0.0f) ||
             (j->cull && r->inside[i] && !rc_ball_meets_clip(j->s, a, r->ball[i]))) {
             j->out[i] = -1.0f; /* an empty ball (T >= s) has no surface */
+            continue;
+        }
+        if (j->tg) { /* the same distance and reach, with the binning's record */
+            size_t o = r->aniso ? (size_t)i : 0;
+            double d =
+                rc_tiles_ball_of(j->tg, a, r->ball[i], r->aniso ? r->tile_dual + 6 * o : NULL,
+                                 r->aniso ? r->aniso_gl + 8 * o : NULL, &r->tile_pre[i]);
+            j->out[i] = (float)(d > 0 ? d : 0);
             continue;
         }
         double ex = a->x - eye[0], ey = a->y - eye[1], ez = a->z - eye[2];
@@ -629,13 +654,31 @@ static void *order_dist(void *arg)
                                   : r->ball[i]);
         j->out[i] = (float)(d > 0 ? d : 0);
     }
+}
+
+/* order_dist_share, then the least and largest distance of the share's drawn nodes. */
+static void *order_dist(void *arg)
+{
+    order_job *j = arg;
+    order_dist_share(j);
+    float dmin = INFINITY, dmax = -INFINITY;
+    for (uint32_t i = j->first; i < j->last; i++) {
+        float df = j->out[i];
+        if (!(df >= 0.0f))
+            continue;
+        dmin = df < dmin ? df : dmin;
+        dmax = df > dmax ? df : dmax;
+    }
+    j->dmin = dmin;
+    j->dmax = dmax;
     return NULL;
 }
 
 /* Front-to-back order of the drawn boxes: key = distance from the eye to the ball's
  * nearest point, quantised to 16 bits, two-pass LSD radix sort (stable, O(n)). The order
  * only decides speed, never the image. Returns the number of boxes. */
-uint32_t rc_order_boxes(rc_renderer *r, const core_nodeset *s, const double eye[3], int cull)
+uint32_t rc_order_boxes(rc_renderer *r, const core_nodeset *s, const double eye[3], int cull,
+                        const rc_tiles_geom *tg)
 {
     uint32_t n = s->count;
     if (r->boxes_cap < n) {
@@ -644,15 +687,27 @@ uint32_t rc_order_boxes(rc_renderer *r, const core_nodeset *s, const double eye[
         r->keys = xrealloc_array(r->keys, n, sizeof *r->keys);
         r->tmp = xrealloc_array(r->tmp, n, sizeof *r->tmp);
         r->keys2 = xrealloc_array(r->keys2, n, sizeof *r->keys2);
+        r->tile_pre = xrealloc_array(r->tile_pre, n, sizeof *r->tile_pre);
     }
+    if (tg)
+        r->tile_geom = *tg;
     BC_ASSERT(r->boxes_cap >= n); /* boxes, keys, tmp and keys2 hold every node */
     /* each node's distance (-1: not drawn) into keys2, on two threads (the ellipsoids' reach is
-     * most of this piece), then the drawn ones in node order */
-    float *dist = (float *)r->tmp, *all = (float *)r->keys2;
+     * most of this piece), with their least and largest */
+    float *all = (float *)r->keys2;
     uint32_t half = n >= RC_PREP_PAR_MIN ? n / 2 : n;
-    order_job jobs[2] = {
-        {.r = r, .s = s, .eye = eye, .out = all, .cull = cull, .first = 0, .last = half},
-        {.r = r, .s = s, .eye = eye, .out = all, .cull = cull, .first = half, .last = n}};
+    order_job jobs[2];
+    for (int q = 0; q < 2; q++)
+        jobs[q] = (order_job){.r = r,
+                              .s = s,
+                              .eye = eye,
+                              .out = all,
+                              .tg = tg,
+                              .cull = cull,
+                              .first = q ? half : 0,
+                              .last = q ? n : half,
+                              .dmin = INFINITY,
+                              .dmax = -INFINITY};
     pthread_t th;
     int two = half < n && pthread_create(&th, NULL, order_dist, &jobs[1]) == 0;
     order_dist(&jobs[0]);
@@ -660,43 +715,40 @@ uint32_t rc_order_boxes(rc_renderer *r, const core_nodeset *s, const double eye[
         pthread_join(th, NULL);
     else if (half < n)
         order_dist(&jobs[1]);
+    float dmin = jobs[0].dmin < jobs[1].dmin ? jobs[0].dmin : jobs[1].dmin;
+    float dmax = jobs[0].dmax > jobs[1].dmax ? jobs[0].dmax : jobs[1].dmax;
+    float scale = dmax > dmin ? 65535.0f / (dmax - dmin) : 0.0f;
+    /* The drawn nodes' keys per node (UINT32_MAX: not drawn) with both passes' counts in one
+     * sweep, then two stable 8-bit passes: the first over the nodes in their order (so no
+     * list of the drawn ones is made first), the second from its output. The order is that
+     * of a stable sort of the drawn nodes, in node order, by key (the quantised distance). */
+    uint32_t *key = r->keys, cnt[2][257] = {{0}};
     uint32_t m = 0;
-    float dmin = INFINITY, dmax = -INFINITY;
     for (uint32_t i = 0; i < n; i++) {
         float df = all[i];
-        if (!(df >= 0.0f))
+        if (!(df >= 0.0f)) {
+            key[i] = UINT32_MAX;
             continue;
-        dist[m] = df;
-        r->boxes[m++] = i;
-        dmin = df < dmin ? df : dmin;
-        dmax = df > dmax ? df : dmax;
-    }
-    float scale = dmax > dmin ? 65535.0f / (dmax - dmin) : 0.0f;
-    for (uint32_t k = 0; k < m; k++)
-        r->keys[k] = (uint32_t)((dist[k] - dmin) * scale);
-    /* two 8-bit passes (the key has 16 bits); tmp is free again after the keys */
-    uint32_t *src = r->boxes, *dst = r->tmp;
-    uint32_t *ksrc = r->keys;
-    uint32_t *kdst = r->keys2;
-    for (int pass = 0; pass < 2; pass++) {
-        uint32_t cnt[257] = {0};
-        int sh = pass * 8;
-        for (uint32_t k = 0; k < m; k++)
-            cnt[((ksrc[k] >> sh) & 255) + 1]++;
-        for (int b = 0; b < 256; b++)
-            cnt[b + 1] += cnt[b];
-        for (uint32_t k = 0; k < m; k++) {
-            uint32_t pos = cnt[(ksrc[k] >> sh) & 255]++;
-            dst[pos] = src[k];
-            kdst[pos] = ksrc[k];
         }
-        uint32_t *t = src;
-        src = dst;
-        dst = t;
-        t = ksrc;
-        ksrc = kdst;
-        kdst = t;
+        uint32_t k = (uint32_t)((df - dmin) * scale);
+        key[i] = k;
+        cnt[0][(k & 255) + 1]++;
+        cnt[1][((k >> 8) & 255) + 1]++;
+        m++;
     }
-    /* after two passes the result is back in r->boxes and r->keys */
+    for (int p = 0; p < 2; p++)
+        for (int b = 0; b < 256; b++)
+            cnt[p][b + 1] += cnt[p][b];
+    uint32_t *mid = r->tmp, *kmid = r->keys2; /* all (keys2) is no longer read */
+    for (uint32_t i = 0; i < n; i++) {
+        uint32_t k = key[i];
+        if (k == UINT32_MAX)
+            continue;
+        uint32_t pos = cnt[0][k & 255]++;
+        mid[pos] = i;
+        kmid[pos] = k;
+    }
+    for (uint32_t q = 0; q < m; q++)
+        r->boxes[cnt[1][(kmid[q] >> 8) & 255]++] = mid[q];
     return m;
 }

@@ -112,13 +112,18 @@ struct rc_renderer {
     uint32_t *tmp;
     uint32_t *keys2; /* the radix sort's second key array */
     uint32_t boxes_cap;
+    /* per node, the tile binning's keys and rectangle (rc_tiles_ball_of), made by
+     * rc_order_boxes with the distances when given a tile geometry (tile_geom); boxes_cap */
+    rc_tiles_ball *tile_pre;
+    rc_tiles_geom tile_geom;
     uint32_t nquad; /* per-pixel lists: boxes[0, nquad) draw as screen quads (rc_partition_quads) */
     int early_out;  /* 1 by default; rc_set_early_out */
     /* The frame's solver variant (frame_prepare, rc_frame_key): 1 no list is longer than
      * RC_MAXT, 2 none longer than RC_MAXT_LONG (RC_KEY_NO_SPLIT, with RC_KEY_MAXT_LONG for 2),
      * 0 the variant with solve_split (always with rc_set_split_always: split_always) */
     int no_split, split_always;
-    int tile_masks; /* rc_set_tile_masks: the tiles' entries carry cell masks */
+    int tile_masks;    /* rc_set_tile_masks: the tiles' entries carry cell masks */
+    int tile_records;  /* rc_set_tile_records: the sort makes the binning's records */
     /* Lists on demand (rc_demand.c, rc_opts.lists_on_demand): this scene's lists are
      * built for a guessed set (demand: the passes mark each node whose range they read in
      * buf_touch, RC_KEY_TOUCH); the last frame's marks (touch_prev, a bit per node of
@@ -137,6 +142,7 @@ struct rc_renderer {
      * and every frame of a path that writes the colour itself (not the tiles) */
     unsigned colour_gen;
     int pass_timing;          /* rc_set_pass_timing: glFinish after every pass */
+    int timer_query;          /* rc_set_timer_query: the cast inside q_time */
     double mark_ms, mark_cpu; /* the last rc_part_mark: wall and process CPU ms */
     double part_ms[RC_PART_COUNT], part_cpu[RC_PART_COUNT]; /* this frame's, so far */
     double ms_lists, ms_cull; /* this frame's preparation: lists, culling (0: not rebuilt) */
@@ -160,6 +166,19 @@ struct rc_renderer {
      * exit's stage 0 starts its pieces */
     uint32_t tile_chunk;
     float exit_quanta; /* rc_set_exit_quanta: the coarse exit's tolerance (default 1) */
+    /* rc_tile_clear.c: the tiles the last tile frame's walk wrote (tc_dirty, one byte per
+     * tile of the grid tc_nx x tc_ny of tc_size pixels; tc_size 0: no record, clear), this
+     * frame's stale tiles (tc_stale, tc_nstale; buf_tc_stale) */
+    uint8_t *tc_dirty;
+    uint32_t *tc_stale;
+    size_t tc_cap; /* tiles tc_dirty and tc_stale hold */
+    int tc_nx, tc_ny, tc_size;
+    uint32_t tc_nstale;
+    int tc_cleared; /* this frame cleared t and the normal (rc_stats.tn_cleared) */
+    unsigned buf_tc_stale;
+    size_t tc_stale_cap;   /* bytes allocated in buf_tc_stale */
+    unsigned prog_tc_zero; /* rc_tile_zero.comp, built on first use */
+    int u_tc_tile, u_tc_size, tc_zero_failed;
 };
 
 /* rc_passes.c: the pass timers */
@@ -196,8 +215,15 @@ void rc_prepare_aniso(rc_renderer *r, const core_nodeset *s);
 /* The shortest semi-axis over the prepared anisotropic scene s (the brute-force pass's
  * scale), computed once per prepared scene. */
 float rc_aniso_min_axis(rc_renderer *r, const core_nodeset *s);
-/* The drawn nodes front to back from eye into r->boxes (culled ones left out); their count. */
-uint32_t rc_order_boxes(rc_renderer *r, const core_nodeset *s, const double eye[3], int cull);
+/* A hash of s's nodes, kernels, threshold and field (rc_prepare.c): a scene whose hash, pointer
+ * and count are those of the prepared one is taken as the same. */
+uint64_t rc_scene_hash(const core_nodeset *s);
+/* The drawn nodes front to back from eye into r->boxes (culled ones left out); their count.
+ * With a tile geometry tg (its eye that eye), each drawn node's record for the tile binning
+ * too, into r->tile_pre (r->tile_geom = *tg): computed with the distance, which shares its
+ * reach, so the binning need not compute either again. */
+uint32_t rc_order_boxes(rc_renderer *r, const core_nodeset *s, const double eye[3], int cull,
+                        const rc_tiles_geom *tg);
 /* Moves the first m boxes wholly in front of the eye plane to the front (drawn as quads);
  * their count. */
 uint32_t rc_partition_quads(rc_renderer *r, const core_nodeset *s, const core_camera *cam,
@@ -248,20 +274,33 @@ void rc_read_tex(unsigned tex, unsigned fmt, unsigned type, int w, int h, size_t
  * list paths' entries and pixels, [4] [5] the coarse exit's refined and covered pixels, [6]
  * segments whose kept terms overflowed the arrays (solved in pieces, rc_segment.glsl's
  * solve_split), [7] the pieces' gathers, [8] solves left unproven (a budget ran out), [9]
- * shader invocations that reached the driver's loop cap (rc_segment.glsl, loop_cap_reached). */
+ * shader invocations that reached the driver's loop cap (rc_segment.glsl, loop_cap_reached),
+ * [10] the coarse exit's stage-0 solver steps (the samples' share of [1]). */
 #define RC_NCOUNTERS 12
 
 /* rc_passes.c */
 void rc_bind_frame(rc_renderer *r, const rc_program *g, const core_nodeset *s,
                    const core_camera *cam, const rc_opts *o, const rc_view *v);
 void rc_read_counters(rc_renderer *r, uint32_t cnt[RC_NCOUNTERS]);
-void rc_begin_raster(rc_renderer *r, const core_camera *cam, int brute, int tiles);
+/* clear_tn: clear t and the normal (always 1 off the tiles' path; rc_tile_clear_plan) */
+void rc_begin_raster(rc_renderer *r, const core_camera *cam, int brute, int tiles, int clear_tn);
 int rc_draw_boxes(rc_renderer *r, const rc_program *g, int brute, uint32_t nbox, int height);
 int rc_draw_pixel_lists(rc_renderer *r, const rc_program *cand_quads, const rc_program *cand,
                         const rc_program *pix, uint32_t nbox, uint32_t counts[RC_NCOUNTERS]);
 /* Screen tiles: uploads r->tiles (with its exit keys when exit_keys), then the walk. */
 void rc_upload_tiles(rc_renderer *r, int exit_keys);
 int rc_draw_tiles(rc_renderer *r, const rc_program *pix, uint32_t counts[RC_NCOUNTERS]);
+
+/* rc_tile_clear.c: a tile frame's t and normal without a full-screen clear. _plan, after
+ * the tiles are built and before rc_begin_raster: records this frame's non-empty tiles and
+ * returns 1 when t and the normal must be cleared, 0 when the walk and the stale tiles'
+ * zeros (_draw, after the walk; it leaves its own program current) leave the same bytes. _forget:
+ * the targets may hold anything outside the record (new targets, another path's frame, a cancelled
+ * or missing walk); the next tile frame clears. _free: at the renderer's end. */
+int rc_tile_clear_plan(rc_renderer *r);
+void rc_tile_clear_draw(rc_renderer *r);
+void rc_tile_clear_forget(rc_renderer *r);
+void rc_tile_clear_free(rc_renderer *r);
 /* lists: an rc_path; the exit cast walks the same structure as the frame's cast. */
 int rc_draw_exit(rc_renderer *r, const core_nodeset *scene, const core_camera *cam,
                  const rc_opts *o, const rc_view *v, uint32_t nbox, int lists);

@@ -24,6 +24,7 @@
 #include <errno.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 struct view_output {
     const char *dir;
@@ -79,7 +80,12 @@ int view_output_open(view_output **out, const view_config *cfg)
         }
     }
     if (cfg->stats_path) {
-        o->stats = fopen(cfg->stats_path, "w");
+        /* "-" is stdout (a copy of it, so that closing the CSV closes only the copy) */
+        int to_stdout = strcmp(cfg->stats_path, "-") == 0;
+        int fd = to_stdout ? dup(STDOUT_FILENO) : -1;
+        o->stats = !to_stdout ? fopen(cfg->stats_path, "w") : fd >= 0 ? fdopen(fd, "w") : NULL;
+        if (to_stdout && fd >= 0 && !o->stats)
+            close(fd);
         if (!o->stats) {
             fprintf(stderr, "blobcast-view: --stats %s: %s\n", cfg->stats_path, strerror(errno));
             view_video_close(o->video);
@@ -94,9 +100,9 @@ int view_output_open(view_output **out, const view_config *cfg)
             "aniso_sparse,aniso_degenerate,ms_aniso,prep_hash,prep_nodes,prep_grid,prep_fill,"
             "prep_merge,prep_upload,prep_cull,prep_sort,prep_boxes,prep_other,pcpu_hash,pcpu_nodes,"
             "pcpu_grid,pcpu_fill,pcpu_merge,pcpu_upload,pcpu_cull,pcpu_sort,pcpu_boxes,pcpu_other,"
-            "exit_segments,exit_covered,exit_refined,list_entries,demand_rounds,demand_added,"
-            "lists_read,"
-            "split_segments,split_gathers,unproven,loop_capped\n");
+            "exit_segments,exit_covered,exit_refined,exit_steps,exit_steps0,list_entries,"
+            "demand_rounds,demand_added,lists_read,split_segments,split_gathers,unproven,"
+            "loop_capped\n");
         fflush(o->stats);
     }
     *out = o;
@@ -153,6 +159,9 @@ int view_output_stats(view_output *o, long k, const view_frame_info *info, uint3
      * of the walked tiles and those of them walked besides the samples (0 without water) */
     fprintf(o->stats, ",%llu,%llu,%llu", (unsigned long long)st->exit_solved,
             (unsigned long long)st->exit_covered, (unsigned long long)st->exit_refined);
+    /* the exit cast's solver steps, all and the coarse exit's samples' (stage 0) */
+    fprintf(o->stats, ",%llu,%llu", (unsigned long long)st->exit_steps,
+            (unsigned long long)st->exit_steps0);
     /* the exact lists' entries (those built), and lists on demand: the casts again, the
      * lists added, the nodes whose list the last cast read */
     fprintf(o->stats, ",%llu,%u,%u,%u", (unsigned long long)st->list_entries, st->demand_rounds,
