@@ -46,7 +46,7 @@ layout(std430, binding = 4) buffer rc_count_buf { uint counters[]; };
 #if RC_TOUCH
 // Lists on demand (rc_demand.c): each range read sets its node's bit; a node without a list
 // reads (0, 0), an empty list, and the CPU casts again once it has built that list.
-layout(std430, binding = 12) buffer rc_touch_buf { uint touched[]; };
+layout(std430, binding = 13) buffer rc_touch_buf { uint touched[]; };
 uvec2 node_range(uint n)
 {
     uint bit = 1u << (n & 31u);

@@ -98,7 +98,7 @@ void rc_demand_begin(rc_renderer *r, uint32_t n)
     const uint32_t zero = 0;
     glClearBufferSubData(GL_SHADER_STORAGE_BUFFER, GL_R32UI, 0, (GLsizeiptr)(words * 4),
                          GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 12, r->buf_touch);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 13, r->buf_touch);
 }
 
 int rc_demand_check(rc_renderer *r, uint32_t n, int round)

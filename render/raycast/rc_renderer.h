@@ -254,7 +254,7 @@ int rc_demand_applies(const rc_renderer *r, const rc_opts *o);
  * every node in them, or NULL (all lists) without a last frame of n nodes.
  * Before the new build: it reads the old lists. */
 const uint8_t *rc_demand_guess(rc_renderer *r, uint32_t n);
-/* Before the frame's passes: clears the marks and binds them (binding 12). */
+/* Before the frame's passes: clears the marks and binds them (binding 13). */
 void rc_demand_begin(rc_renderer *r, uint32_t n);
 /* After the passes: 0 when every range they read had its list (the marks are kept for the
  * next frame's guess); 1 when lists were added, and the passes must run again; -ECANCELED.
