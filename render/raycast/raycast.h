@@ -59,6 +59,11 @@ typedef struct rc_opts {
      * samples elsewhere (docs/raycast.md, "The water look's thickness"); 1 exact at every
      * pixel. The linked lists and the boxes are exact either way. */
     int exit_exact;
+    /* The exact lists on demand (docs/raycast-aniso-fill.md, "ninth round"): 1 (default) a
+     * new scene builds only the lists a guess from the last frame names, and a frame whose
+     * passes read a range without its list adds those lists and casts again; 0 every list.
+     * Same image. Applies to the tiles' path with the exact sum and no interior cull. */
+    int lists_on_demand;
 } rc_opts;
 
 /* rc_opts.pixel_lists (docs/raycast.md "Two paths to the same image", "Screen tiles"). */
@@ -126,7 +131,8 @@ typedef struct rc_stats {
                              * the (pixel, ball) pairs the walk tested and found met */
     uint64_t pixels_listed; /* pixels whose ray meets at least one ball (both list paths) */
     uint64_t tile_entries;  /* tiles: (tile, ball) entries binned */
-    uint64_t list_entries;  /* entries of the scene's exact term lists (all nodes) */
+    uint64_t list_entries;  /* entries of the scene's exact term lists (all nodes; with
+                             * rc_opts.lists_on_demand, of those built) */
     /* Segments whose kept terms overflowed the shader's arrays (RC_MAXT) and were solved in
      * pieces, and those pieces' gathers (docs/raycast-aniso.md, "More terms than the arrays
      * hold"); solves left unproven (a search budget ran out: the pixel may miss a hit); and
@@ -160,6 +166,10 @@ typedef struct rc_stats {
      * paths clear (1, 0). */
     int tn_cleared;
     uint32_t tiles_zeroed;
+    /* Lists on demand (rc_opts.lists_on_demand): the casts run again because a pass read a
+     * range without its list, the lists added for them, and the nodes whose range the last
+     * cast read (0 without lists on demand) */
+    uint32_t demand_rounds, demand_added, lists_read;
     /* Only with rc_set_pass_timing on (else 0): ms_gl split by part (rc_part), wall ms and
      * the process's CPU ms (every thread, the driver's included: the work, where wall time
      * on a loaded machine also holds the waits for a core). The parts add up to ms_gl. */

@@ -100,8 +100,9 @@ int view_output_open(view_output **out, const view_config *cfg)
             "aniso_sparse,aniso_degenerate,ms_aniso,prep_hash,prep_nodes,prep_grid,prep_fill,"
             "prep_merge,prep_upload,prep_cull,prep_sort,prep_boxes,prep_other,pcpu_hash,pcpu_nodes,"
             "pcpu_grid,pcpu_fill,pcpu_merge,pcpu_upload,pcpu_cull,pcpu_sort,pcpu_boxes,pcpu_other,"
-            "exit_segments,exit_covered,exit_refined,exit_steps,exit_steps0,split_segments,"
-            "split_gathers,unproven,loop_capped\n");
+            "exit_segments,exit_covered,exit_refined,exit_steps,exit_steps0,list_entries,"
+            "demand_rounds,demand_added,lists_read,split_segments,split_gathers,unproven,"
+            "loop_capped\n");
         fflush(o->stats);
     }
     *out = o;
@@ -161,6 +162,10 @@ int view_output_stats(view_output *o, long k, const view_frame_info *info, uint3
     /* the exit cast's solver steps, all and the coarse exit's samples' (stage 0) */
     fprintf(o->stats, ",%llu,%llu", (unsigned long long)st->exit_steps,
             (unsigned long long)st->exit_steps0);
+    /* the exact lists' entries (those built), and lists on demand: the casts again, the
+     * lists added, the nodes whose list the last cast read */
+    fprintf(o->stats, ",%llu,%u,%u,%u", (unsigned long long)st->list_entries, st->demand_rounds,
+            st->demand_added, st->lists_read);
     /* segments solved in pieces (more kept terms than the shader's arrays hold), their
      * gathers; solves left unproven and invocations at the driver's loop cap (0 when exact) */
     fprintf(o->stats, ",%llu,%llu,%llu,%llu", (unsigned long long)st->split_segments,
