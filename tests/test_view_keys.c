@@ -150,6 +150,15 @@ int main(int argc, char **argv)
                      "--size",
                      "160x120",
                      NULL};
+    /* Under CI's ASan stage GLFW and GLX dlclose the driver libraries when the viewer
+     * exits, and what they still held is reported from an "unknown module" that
+     * .ci/lsan.supp cannot name (test_view_window pins them in its own process; this one
+     * runs the program). The keys are what is tested here, so the viewer's leak check is
+     * off for this child only; its code's leaks are checked by the headless viewer tests. */
+    const char *lo = getenv("LSAN_OPTIONS");
+    char lsan[1024];
+    snprintf(lsan, sizeof lsan, "%s%sdetect_leaks=0", lo ? lo : "", lo && *lo ? ":" : "");
+    setenv("LSAN_OPTIONS", lsan, 1);
     pid_t pid = vt_spawn(vargv, log);
     char t[512];
     int up = wait_title(&x, "| water |", 150, t, sizeof t);
