@@ -30,7 +30,7 @@ static void usage(FILE *out)
             "                        spheric2) or a\n"
             "                        JSON scene file (default dambreak)\n"
             "  --ring NAME           publish frames into the shared-memory ring NAME (default\n"
-            "                        \"default\")\n"
+            "                        \"default\": this user's own, default-UID in /dev/shm)\n"
             "  --no-ring             do not publish into a ring\n"
             "  --record FILE         also record the frames into a dump FILE\n"
             "  --steps N             stop after N steps\n"
@@ -109,6 +109,7 @@ typedef struct options {
     sph_eos eos;
     sph_model model;
     sph_nb_kind neighbors;
+    char ring_own[RING_NAME_MAX + 1]; /* "default" made this user's (ring_name_resolve) */
 } options;
 
 #define SIM_PARTICLES_MAX 4000000 /* below FRAME_MAX_NODES */
@@ -328,6 +329,7 @@ static int parse_args(int argc, char **argv, options *o)
         fprintf(stderr, "blobcast-sim: give --publish-hz or --publish-every, not both\n");
         return 1;
     }
+    o->ring = ring_name_resolve(o->ring, o->ring_own, sizeof o->ring_own);
     return 0;
 }
 

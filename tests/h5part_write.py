@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """h5part_write.py FILE MODE: writes an H5Part-style HDF5 file as SPH-EXA does (Step#N
-groups, one rank-1 dataset per quantity: x y z vx vy vz rho p h; a time attribute), with
+groups, one rank-1 dataset per quantity: x y z vx vy vz rho p h m; a time attribute), with
 Debian's python3-h5py, for test_ecosystem. MODE good, or a damage in Step#0: short (rho one
 value short), nan (p[7] NaN), rank (rho of rank 3); or gap: the steps are Step#0, Step#7 and
 Step#1000000000 (times 0, 0.25, 0.5), for an import that must not walk the numbers between;
@@ -29,6 +29,7 @@ with h5py.File(path, "w") as f:
         g["rho"] = 1000.0 + i
         g["p"] = 9810.0 * (0.05 - z)
         g["h"] = np.full(n, 0.01)
+        g["m"] = 1e-3 * (1.0 + (i % 4))
         if s == 0 and mode == "short":
             del g["rho"]
             g["rho"] = np.ones(n - 1)

@@ -182,20 +182,25 @@ static void test_hdf5(void)
         free(log);
         return;
     }
-    CHECK(st == 0 && strstr(log, "arrays: h, pressure (p), density (rho), velocity (vx,vy,vz)") &&
-              strstr(log, "3 frames, 900 nodes"),
-          "import of the H5Part file: exit %d:\n%s", st, log);
+    CHECK(
+        st == 0 &&
+            strstr(log, "arrays: h, mass (m), pressure (p), density (rho), velocity (vx,vy,vz)") &&
+            strstr(log, "3 frames, 900 nodes"),
+        "import of the H5Part file: exit %d:\n%s", st, log);
     free(log);
     dump_reader *r = NULL;
     frame *f = frame_create(300);
     if (dump_reader_open(&r, dump) == 0 && dump_reader_count(r) == 3 &&
         dump_reader_frame(r, 2, f) == 0) {
         const frame_array *v = frame_array_find(f, "velocity"), *d = frame_array_find(f, "density");
+        const frame_array *m = frame_array_find(f, "mass"); /* SPH-EXA's m */
         CHECK(f->hdr.time == 0.5 && f->hdr.node_count == 300 && v && v->components == 3 &&
                   v->data[3 * 9 + 0] == 0.5f && v->data[3 * 9 + 1] == 0.009f &&
-                  v->data[3 * 9 + 2] == -2.0f && d && d->data[9] == 1009.0f,
-              "Step#2: time %g (want 0.5), node 9's velocity and density as h5py wrote them",
-              f->hdr.time);
+                  v->data[3 * 9 + 2] == -2.0f && d && d->data[9] == 1009.0f && m &&
+                  m->components == 1 && m->data[9] == 2e-3f && strcmp(m->unit, "kg") == 0,
+              "Step#2: time %g (want 0.5), node 9's velocity, density and mass (%g, want 0.002 "
+              "kg) as h5py wrote them",
+              f->hdr.time, m ? (double)m->data[9] : -1.0);
     } else {
         CHECK(0, "%s: 3 frames expected", dump);
     }

@@ -433,6 +433,23 @@ static void test_arrays(void)
               strstr(d.ignored, "kind (not numbers)"),
           "pandas CSV: vx,vy,vz -> velocity (%g %g %g), ignored '%s'", v ? v->v[0] : -1,
           v ? v->v[1] : -1, v ? v->v[2] : -1, d.ignored);
+    /* pandas' NaN is an empty field: read as 0, and counted so that it can be told */
+    char note[300] = "";
+    CHECK(parse_text(&d, "nan.csv", ",x,y,z,p,m\n0,1,2,3,5,1\n1,1,2,4,,1\n2,1,2,5,,\n3,1,2,6,7,1\n",
+                     -1, err) == 0,
+          "pandas CSV with NaN: %s", err);
+    const nf_array *pa = nf_data_array(&d, "pressure");
+    CHECK(d.count == 4 && pa && pa->v[1] == 0 && pa->v[3] == 7 && d.empty_values == 3 &&
+              d.empty_line == 3 && nf_empty_note(&d, note, sizeof note) == 1 &&
+              strcmp(note, "3 empty array values read as 0 (pandas writes NaN as empty), the "
+                           "first in p at line 3") == 0,
+          "pandas CSV with NaN: pressure[1] %g (want 0), %llu empty (want 3), first at line %ld "
+          "(want 3), note '%s'",
+          pa ? pa->v[1] : -1, (unsigned long long)d.empty_values, d.empty_line, note);
+    CHECK(parse_text(&d, "full.csv", "x,y,z,p\n0,0,0,1\n", -1, err) == 0 && d.empty_values == 0 &&
+              nf_empty_note(&d, note, sizeof note) == 0 && note[0] == 0,
+          "a CSV without empty values: expected no note, got %llu '%s'",
+          (unsigned long long)d.empty_values, note);
     CHECK(parse_text(&d, "pv.csv",
                      "\"Points:0\",\"Points:1\",\"Points:2\",\"Vel:0\",\"Vel:1\",\"Vel:2\","
                      "\"Press\",\"my temp\"\n1,2,3,4,5,6,7,8\n",

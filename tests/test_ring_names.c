@@ -283,6 +283,26 @@ static void test_stale_private_segments(void)
     unlink(new_path);
 }
 
+/* "default" is each user's own name: two users' programs started without --ring meet in
+ * /dev/shm no more (the second was refused: a live producer, or another user's segment). */
+static void test_default_per_user(void)
+{
+    char buf[RING_NAME_MAX + 1], want[40];
+    snprintf(want, sizeof want, "default-%lu", (unsigned long)getuid());
+    const char *got = ring_name_resolve("default", buf, sizeof buf);
+    CHECK(got == buf && strcmp(got, want) == 0 && ring_name_valid(got),
+          "resolve(default): expected \"%s\", got \"%s\"", want, got);
+    const char *same[] = {"demo", "Default", "default-7", "default.x", "defaul"};
+    for (size_t i = 0; i < sizeof same / sizeof *same; i++) {
+        got = ring_name_resolve(same[i], buf, sizeof buf);
+        CHECK(got == same[i], "resolve(%s): expected the name itself, got \"%s\"", same[i], got);
+    }
+    CHECK(ring_name_resolve(NULL, buf, sizeof buf) == NULL, "resolve(NULL): expected NULL");
+    char tiny[4];
+    got = ring_name_resolve("default", tiny, sizeof tiny);
+    CHECK(strcmp(got, "default") == 0, "resolve into 4 bytes: expected the name, got \"%s\"", got);
+}
+
 int main(int argc, char **argv)
 {
     if (argc > 1 && !strcmp(argv[1], "--help")) {
@@ -290,6 +310,7 @@ int main(int argc, char **argv)
         return 0;
     }
     test_valid();
+    test_default_per_user();
     test_modes();
     test_exclusive_and_info();
     test_reader_first();

@@ -196,6 +196,24 @@ static void test_help_and_usage(void)
     }
 }
 
+/* The name "default" is this user's ring, default-UID, whether or not one is running: info
+ * either has it or says it has no ring of that name. Nothing is created here, so a user's
+ * own default ring (the quick start's) is left alone. */
+static void test_default_name(void)
+{
+    char out[300], err[300], want[64];
+    path_in(out, sizeof out, "default.out");
+    path_in(err, sizeof err, "default.err");
+    int rc = run(out, err, 10, "info", "default", NULL);
+    char *o = slurp(out), *e = slurp(err);
+    snprintf(want, sizeof want, rc == 0 ? "default-%lu" : "no ring named 'default-%lu'",
+             (unsigned long)getuid());
+    CHECK((rc == 0 && strstr(o, want)) || (rc == 1 && strstr(e, want)),
+          "info default: expected this user's ring '%s', got %d '%s' '%s'", want, rc, o, e);
+    free(o);
+    free(e);
+}
+
 /* Checks the CSV export against the dump read in-process, number for number. */
 static void check_csv(const char *csv, const char *dump_path, uint64_t frames, uint32_t nodes)
 {
@@ -401,6 +419,7 @@ int main(void)
     snprintf(ring_b, sizeof ring_b, "test-ringtool-%d-b", (int)getpid());
     snprintf(ring_c, sizeof ring_c, "test-ringtool-%d-c", (int)getpid());
     test_help_and_usage();
+    test_default_name();
     test_pipeline();
     test_restart();
     char cmd[400];

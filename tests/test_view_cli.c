@@ -620,8 +620,52 @@ static void test_color_by(void)
                    "48x32", "--backend", "egl", "--out",      out,       NULL};
     st = vt_run(bad, 60, &log, tmpdir);
     CHECK(st == 1 && strstr(log, "--color-by presure") &&
-              strstr(log, "(it has: speed, density, pressure)"),
+              strstr(log, "(it has: speed (|velocity|, or velocity[0..2]), density, pressure)"),
           "--color-by presure: expected exit 1 naming the arrays there are, got %d:\n%s", st, log);
+    free(log);
+    /* a component past the vector's end, and one of a scalar: say what there is */
+    const char *past[][2] = {
+        {"velocity[3]", "--color-by velocity[3]: velocity has 3 components, velocity[0] to "
+                        "velocity[2]\n"},
+        {"Vel[5]", "--color-by Vel[5] (velocity[5]): velocity has 3 components"},
+        {"density[1]", "--color-by density[1]: density has one component: --color-by density\n"}};
+    for (int i = 0; i < 3; i++) {
+        bad[4] = (char *)past[i][0];
+        st = vt_run(bad, 60, &log, tmpdir);
+        CHECK(st == 1 && strstr(log, past[i][1]),
+              "--color-by %s: expected exit 1 and '%s', got %d:\n%s", past[i][0], past[i][1], st,
+              log);
+        free(log);
+    }
+}
+
+/* A pandas CSV's NaN (an empty field) is read as 0 and told, with a count, by the import
+ * and the viewer; it used to become 0 without a word. */
+static void test_empty_values(void)
+{
+    char csv[300], dump[300], mesh[300], ring[512], *log = NULL;
+    vt_bin("blobcast-ring", ring, sizeof ring);
+    snprintf(csv, sizeof csv, "%s/nan.csv", tmpdir);
+    snprintf(dump, sizeof dump, "%s/nan.bcd", tmpdir);
+    snprintf(mesh, sizeof mesh, "%s/nan.ply", tmpdir);
+    FILE *f = fopen(csv, "w");
+    fprintf(f, ",x,y,z,radius,p\n0,0,0,0,0.3,1\n1,0.2,0,0,0.3,\n2,0,0.2,0,0.3,2\n");
+    fclose(f);
+    const char *want = "nan.csv: warning: 1 empty array value read as 0 (pandas writes NaN as "
+                       "empty), the first in p at line 3\n";
+    char *imp[] = {ring, "import", csv, "-o", dump, NULL};
+    int st = vt_run(imp, 30, &log, tmpdir);
+    CHECK(st == 0 && strstr(log, want),
+          "import of a CSV with an empty value: expected exit 0 and "
+          "'%s', got %d:\n%s",
+          want, st, log);
+    free(log);
+    char *mo[] = {view, "--nodes", csv, "--mesh-out", mesh, "--quiet", NULL};
+    st = vt_run(mo, 60, &log, tmpdir);
+    CHECK(st == 0 && strstr(log, want),
+          "view --nodes of a CSV with an empty value: expected exit 0 "
+          "and '%s', got %d:\n%s",
+          want, st, log);
     free(log);
 }
 
@@ -638,6 +682,7 @@ int main(void)
 
     test_help();
     test_bad_options(nodes);
+    test_empty_values();
     test_render_one_node(nodes);
     test_replay();
     test_dense();

@@ -89,6 +89,11 @@ typedef struct nf_data {
     nf_array arrays[NF_MAX_ARRAYS];
     uint32_t array_count;
     char ignored[256]; /* "Name (why), ..." or empty */
+    /* Text files: array fields left empty (pandas writes NaN so), each read as 0; the
+     * first one's line and column name. nf_empty_note puts them in words. */
+    uint64_t empty_values;
+    long empty_line;
+    char empty_name[NF_NAME_MAX];
     /* From the file's own header or comments; <= 0 (field -1) when not given. */
     double threshold, radius, strength;
     int field; /* 0 bounded, 1 classic, -1 not given */
@@ -126,6 +131,11 @@ int nf_arrays_to_frame(const nf_data *d, struct frame *f);
 /* One line for a person: "velocity (Vel), density (Rhop), Idp; ignored: Foo (cell data)",
  * "none" when the file had no array. */
 void nf_arrays_describe(const nf_data *d, char *buf, size_t cap);
+
+/* One line for a person when d->empty_values > 0 (then returns 1, else 0 and buf ""):
+ * "3 empty array values read as 0 (pandas writes NaN as empty), the first in pressure at
+ * line 7". */
+int nf_empty_note(const nf_data *d, char *buf, size_t cap);
 
 /* The array named name (nf_array.name), or NULL. */
 const nf_array *nf_data_array(const nf_data *d, const char *name);

@@ -86,6 +86,8 @@ static const struct {
     {"press", NF_ROLE_ARRAY, FRAME_ARRAY_PRESSURE, -1},
     {"p", NF_ROLE_ARRAY, FRAME_ARRAY_PRESSURE, -1},
     {"mass", NF_ROLE_ARRAY, "mass", -1},
+    {"masses", NF_ROLE_ARRAY, "mass", -1},
+    {"m", NF_ROLE_ARRAY, "mass", -1}, /* SPH-EXA */
     {"aniso", NF_ROLE_ARRAY, FRAME_ARRAY_ANISO, -1},
 };
 
@@ -209,6 +211,20 @@ void nf_arrays_describe(const nf_data *d, char *buf, size_t cap)
         n = (size_t)snprintf(buf, cap, "none");
     if (d->ignored[0] && n + 1 < cap)
         snprintf(buf + n, cap - n, "; ignored: %s", d->ignored);
+}
+
+int nf_empty_note(const nf_data *d, char *buf, size_t cap)
+{
+    if (cap)
+        buf[0] = '\0';
+    if (!d->empty_values)
+        return 0;
+    snprintf(buf, cap,
+             "%llu empty array value%s read as 0 (pandas writes NaN as empty), the first in %s "
+             "at line %ld",
+             (unsigned long long)d->empty_values, d->empty_values == 1 ? "" : "s", d->empty_name,
+             d->empty_line);
+    return 1;
 }
 
 void nf_ignore(nf_data *d, const char *src, const char *why)

@@ -312,6 +312,10 @@ static int csv_row_named(nf_data *d, const nf_ctx *c, const csv_state *st, long 
         if (!f[i][0]) {
             if (col == NF_ROLE_X || col == NF_ROLE_Y || col == NF_ROLE_Z)
                 return nf_fail(c, ln, "%s is empty", label);
+            if (col == NF_ROLE_ARRAY && !d->empty_values++) { /* a 0 that was no value: told */
+                d->empty_line = ln;
+                snprintf(d->empty_name, sizeof d->empty_name, "%.*s", NF_NAME_MAX - 1, label);
+            }
             continue; /* an empty radius, strength, array value or time: not given */
         }
         double v;

@@ -62,6 +62,15 @@ typedef struct ring_reader ring_reader;
 
 /* 1 when name matches [A-Za-z0-9._-]{1,64}, else 0. */
 int ring_name_valid(const char *name);
+
+/* The name "default" is each user's own ring: the programs take it as "default-UID" (the
+ * caller's real uid), so two users' simulators and viewers started without a name do not
+ * meet in one shared /dev/shm name, where the second would be refused (a live producer
+ * holds it, or the segment is another user's). A user who wants another's default ring
+ * names it in full ("default-1000", with --allow-owner). Returns buf holding that name
+ * for "default" (cap at least RING_NAME_MAX + 1), else name itself. */
+#define RING_NAME_DEFAULT "default"
+const char *ring_name_resolve(const char *name, char *buf, size_t cap);
 const char *ring_strerror(int err);
 
 typedef struct ring_writer_opts {

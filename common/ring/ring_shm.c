@@ -114,6 +114,14 @@ int ring_name_valid(const char *name)
     return n >= 1;
 }
 
+const char *ring_name_resolve(const char *name, char *buf, size_t cap)
+{
+    if (!name || strcmp(name, RING_NAME_DEFAULT))
+        return name;
+    int n = snprintf(buf, cap, RING_NAME_DEFAULT "-%lu", (unsigned long)getuid());
+    return n > 0 && (size_t)n < cap ? buf : name;
+}
+
 /* The shm_open name "/blobcast.NAME". */
 static int shm_name(char *buf, size_t cap, const char *name)
 {

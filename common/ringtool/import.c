@@ -169,6 +169,7 @@ typedef struct import_each {
     import_state *st;
     const char *path;
     tool_progress *prog;
+    int empty_told; /* the file's empty values (one count for all its frames) were told */
 } import_each;
 
 static int import_one(void *ctx, const nf_data *d)
@@ -176,6 +177,11 @@ static int import_one(void *ctx, const nf_data *d)
     import_each *e = ctx;
     if (tool_stop)
         return 1;
+    char note[300];
+    if (!e->empty_told && nf_empty_note(d, note, sizeof note)) {
+        tool_note("import", "%s: warning: %s", e->path, note);
+        e->empty_told = 1;
+    }
     int rc = import_frame(e->st, e->path, d);
     if (!rc && d->frame >= 0 && tool_progress_due(e->prog))
         tool_note("import", "%s: frame %lld of %lld..%lld", e->path, (long long)d->frame,
@@ -189,7 +195,7 @@ static int import_one(void *ctx, const nf_data *d)
 static int import_file(import_state *st, const char *path, tool_progress *prog)
 {
     char err[512];
-    import_each e = {st, path, prog};
+    import_each e = {st, path, prog, 0};
     nf_opts no = nf_opts_default();
     int rc = nf_load_each(path, &no, import_one, &e, err, sizeof err);
     if (rc > 0 && tool_stop)

@@ -27,8 +27,9 @@ static const struct {
 static void tool_usage(FILE *to)
 {
     fprintf(to, "usage: blobcast-ring COMMAND [ARGS...]   (blobcast-ring COMMAND --help for more)\n"
-                "\nRings are POSIX shared-memory segments /blobcast.NAME; dumps are recordings of\n"
-                "frames (docs/ring.md, docs/formats.md). Commands:\n");
+                "\nRings are POSIX shared-memory segments /blobcast.NAME (the NAME default is\n"
+                "each user's own: default-UID); dumps are recordings of frames (docs/ring.md,\n"
+                "docs/formats.md). Commands:\n");
     for (size_t i = 0; i < TOOL_NCMDS; i++)
         fprintf(to, "  %-7s %s\n", tool_cmds[i].name, tool_cmds[i].summary);
     fprintf(to, "\nExit status: 0 success, 1 failure, 2 bad arguments.\n");

@@ -115,7 +115,7 @@ static int record_parse(int argc, char **argv, record_opts *o)
     if (!o->out)
         return tool_usage_error("record", "missing -o FILE");
     o->name = argv[optind];
-    if (tool_opt_ring_name("record", o->name))
+    if (tool_opt_ring_name("record", &o->name))
         return TOOL_EXIT_USAGE;
     return -1;
 }

@@ -84,7 +84,7 @@ static int replay_parse(int argc, char **argv, replay_opts *o)
         return tool_usage_error("replay", "expected one dump FILE");
     if (!o->name)
         return tool_usage_error("replay", "missing --ring NAME");
-    if (tool_opt_ring_name("replay", o->name))
+    if (tool_opt_ring_name("replay", &o->name))
         return TOOL_EXIT_USAGE;
     o->path = argv[optind];
     return -1;

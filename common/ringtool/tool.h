@@ -49,7 +49,8 @@ int tool_opt_slots(const char *cmd, const char *arg, uint64_t *out);  /* --slots
  * rings and dumps are private by default, and may be shared with the group or read by all,
  * never written by others. */
 int tool_opt_mode(const char *cmd, const char *arg, unsigned *out);
-int tool_opt_ring_name(const char *cmd, const char *name); /* [A-Za-z0-9._-]{1,64} */
+/* Checks a ring NAME ([A-Za-z0-9._-]{1,64}) and makes "default" this user's (ring_name_resolve). */
+int tool_opt_ring_name(const char *cmd, const char **name);
 /* After the options (optind), exactly one argument, a valid ring NAME: returns it, or prints
  * the usage error and returns NULL (the caller returns TOOL_EXIT_USAGE). */
 const char *tool_arg_ring_name(const char *cmd, int argc, char **argv);

@@ -113,10 +113,12 @@ int tool_opt_mode(const char *cmd, const char *arg, unsigned *out)
     return 0;
 }
 
-int tool_opt_ring_name(const char *cmd, const char *name)
+int tool_opt_ring_name(const char *cmd, const char **name)
 {
-    if (!ring_name_valid(name))
-        return tool_usage_error(cmd, "bad ring name '%s' (want [A-Za-z0-9._-]{1,64})", name);
+    static char own[RING_NAME_MAX + 1]; /* one ring name per command */
+    if (!ring_name_valid(*name))
+        return tool_usage_error(cmd, "bad ring name '%s' (want [A-Za-z0-9._-]{1,64})", *name);
+    *name = ring_name_resolve(*name, own, sizeof own);
     return 0;
 }
 
@@ -126,7 +128,8 @@ const char *tool_arg_ring_name(const char *cmd, int argc, char **argv)
         tool_usage_error(cmd, "expected one ring NAME");
         return NULL;
     }
-    return tool_opt_ring_name(cmd, argv[optind]) ? NULL : argv[optind];
+    const char *name = argv[optind];
+    return tool_opt_ring_name(cmd, &name) ? NULL : name;
 }
 
 int tool_parse_u64(const char *s, uint64_t lo, uint64_t hi, uint64_t *out)

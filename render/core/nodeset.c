@@ -259,6 +259,12 @@ int core_nodeset_colour(core_nodeset *s, const frame *f)
     s->quantity_count = frame_quantity_list(f, s->quantities, FRAME_MAX_ARRAYS + 1);
     if (s->quantity_count > FRAME_MAX_ARRAYS + 1)
         s->quantity_count = FRAME_MAX_ARRAYS + 1;
+    for (int q = 0; q < s->quantity_count; q++) {
+        const frame_array *a = frame_array_find(f, s->quantities[q]);
+        if (!a && !strcmp(s->quantities[q], "speed"))
+            a = frame_array_find(f, FRAME_ARRAY_VELOCITY);
+        s->quantity_components[q] = a ? (uint8_t)a->components : 1;
+    }
     if (s->colour_by[0] && frame_quantity(f, s->colour_by, NULL, NULL) == 0)
         snprintf(name, sizeof name, "%s", s->colour_by);
     else if (s->quantity_count > 0)
@@ -301,4 +307,33 @@ double core_node_ball_radius(const core_nodeset *s, const core_node *n)
     if (s->field == CORE_FIELD_CLASSIC)
         return R;
     return core_iso_radius(R, n->s, s->threshold);
+}
+
+int core_nodeset_quantity_components(const core_nodeset *s, const char *name)
+{
+    for (int q = 0; q < s->quantity_count; q++)
+        if (!strcmp(s->quantities[q], name))
+            return s->quantity_components[q];
+    for (int q = 0; q < s->quantity_count && !strcmp(name, FRAME_ARRAY_VELOCITY); q++)
+        if (!strcmp(s->quantities[q], "speed") && s->quantity_components[q] > 1)
+            return s->quantity_components[q]; /* velocity listed as its speed */
+    return 0;
+}
+
+void core_nodeset_quantities_describe(const core_nodeset *s, char *buf, size_t cap)
+{
+    size_t n = 0;
+    buf[0] = '\0';
+    for (int q = 0; q < s->quantity_count && n + 1 < cap; q++) {
+        const char *name = s->quantities[q];
+        int c = s->quantity_components[q];
+        /* a vector is coloured by its length; its components by NAME[k] */
+        const char *arr = strcmp(name, "speed") || c < 2 ? name : FRAME_ARRAY_VELOCITY;
+        int k = c > 1 ? snprintf(buf + n, cap - n, "%s%s (|%s|, or %s[0..%d])", q ? ", " : "", name,
+                                 arr, arr, c - 1)
+                      : snprintf(buf + n, cap - n, "%s%s", q ? ", " : "", name);
+        n = k < 0 ? n : n + (size_t)k < cap ? n + (size_t)k : cap - 1;
+    }
+    if (!s->quantity_count)
+        snprintf(buf, cap, "none");
 }

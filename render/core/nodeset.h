@@ -59,6 +59,9 @@ typedef struct core_nodeset {
      * core_nodeset_colour saw), for a key that cycles through them. */
     char quantities[FRAME_MAX_ARRAYS + 1][FRAME_NAME_MAX];
     int quantity_count;
+    /* The components of each quantity's array ("speed": velocity's), so that a message can
+     * say which NAME[k] there are. */
+    uint8_t quantity_components[FRAME_MAX_ARRAYS + 1];
     /* The anisotropic kernels: 6 floats per node (frame.h's FRAME_ARRAY_ANISO: symmetric G,
      * xx xy xz yy yz zz, support |G (x - c)| < 1), owned, capacity entries; has_aniso says
      * whether they hold the current nodes' (else every kernel is the sphere of radius r). */
@@ -93,6 +96,12 @@ int core_nodeset_from_frame(core_nodeset *s, const frame *f);
  * nodes (f->hdr.node_count == s->count; only its arrays are read). Returns 0, or -EINVAL
  * (scene unchanged) when the counts differ. */
 int core_nodeset_colour(core_nodeset *s, const frame *f);
+/* For a person: the quantities as "speed (|velocity|, or velocity[0..2]), density, ..."
+ * ("none" without any). */
+void core_nodeset_quantities_describe(const core_nodeset *s, char *buf, size_t cap);
+/* The components of the array a quantity name stands for ("speed" and "velocity": the
+ * velocity's), or 0 when the nodes have no such quantity. */
+int core_nodeset_quantity_components(const core_nodeset *s, const char *name);
 /* Appends one node (grows as needed) and keeps bounds and attr range up to date. Returns 0,
  * or -EINVAL (nothing added) when the node fails core_node_valid. */
 int core_nodeset_add(core_nodeset *s, float x, float y, float z, float r, float strength,

@@ -28,7 +28,8 @@ void view_usage(FILE *f, const char *argv0)
             "available, else headless (EGL); headless runs write files with --out.\n"
             "\n"
             "input:\n"
-            "  --ring NAME          live frames from the shared-memory ring NAME\n"
+            "  --ring NAME          live frames from the shared-memory ring NAME (\"default\" is\n"
+            "                       this user's own: blobcast-sim's default, default-UID)\n"
             "  --allow-owner        ring: accept a ring owned by another user (not root) or one\n"
             "                       others may write (refused by default: forged frames)\n"
             "  --replay FILE        frames from a dump (--loop, --from K)\n"
@@ -301,7 +302,8 @@ static int opt_ring(view_args *st, const char *a)
         fail("blobcast-view", "--ring: bad name '%s' (want [A-Za-z0-9._-]{1,64})", a);
         return -2;
     }
-    st->cfg->ring = a;
+    static char own[RING_NAME_MAX + 1]; /* "default" made this user's: one --ring per run */
+    st->cfg->ring = ring_name_resolve(a, own, sizeof own);
     st->cfg->input = VIEW_IN_RING;
     st->inputs++;
     return 0;

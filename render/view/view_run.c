@@ -499,6 +499,39 @@ static int view_open(view_state *s, int *window)
     return 0;
 }
 
+/* --color-by names no quantity of the first frame: one line saying what there is, or, for
+ * NAME[k] past a vector's end, how many components it has. */
+static void report_no_quantity(const view_state *s)
+{
+    const view_config *cfg = s->cfg;
+    char given[FRAME_NAME_MAX + 40], base[FRAME_NAME_MAX];
+    int mapped = strcmp(cfg->colour_by, cfg->colour_by_given) != 0; /* vx: velocity[0] */
+    snprintf(given, sizeof given, "%s%s%s%s", cfg->colour_by_given, mapped ? " (" : "",
+             mapped ? cfg->colour_by : "", mapped ? ")" : "");
+    const char *br = strchr(cfg->colour_by, '[');
+    size_t bl = br ? (size_t)(br - cfg->colour_by) : 0;
+    int c = 0;
+    if (br && bl < sizeof base) {
+        memcpy(base, cfg->colour_by, bl);
+        base[bl] = '\0';
+        c = core_nodeset_quantity_components(s->scene, base);
+    }
+    if (c > 1) {
+        fprintf(stderr, "blobcast-view: --color-by %s: %s has %d components, %s[0] to %s[%d]\n",
+                given, base, c, base, base, c - 1);
+        return;
+    }
+    if (c == 1) {
+        fprintf(stderr, "blobcast-view: --color-by %s: %s has one component: --color-by %s\n",
+                given, base, base);
+        return;
+    }
+    char have[FRAME_MAX_ARRAYS * (2 * FRAME_NAME_MAX + 24) + 8];
+    core_nodeset_quantities_describe(s->scene, have, sizeof have);
+    fprintf(stderr, "blobcast-view: --color-by %s: %s has no such array (it has: %s)\n", given,
+            view_source_describe(s->src), have);
+}
+
 /* A new frame is in s->scene: a node file's header may choose the field; the camera is
  * framed on the first frame (again once a frame that was empty has nodes). 0 or -1. */
 static int view_on_frame(view_state *s, const glctx_input *in, int window)
@@ -507,14 +540,7 @@ static int view_on_frame(view_state *s, const glctx_input *in, int window)
     if (!s->have_scene && cfg->input == VIEW_IN_NODES && !cfg->field_set)
         s->field = s->scene->field;
     if (!s->have_scene && cfg->colour_by && strcmp(s->scene->attr_name, cfg->colour_by) != 0) {
-        char have[FRAME_MAX_ARRAYS * (FRAME_NAME_MAX + 2) + 8] = "";
-        for (int i = 0; i < s->scene->quantity_count; i++)
-            snprintf(have + strlen(have), sizeof have - strlen(have), "%s%s", i ? ", " : "",
-                     s->scene->quantities[i]);
-        int mapped = strcmp(cfg->colour_by, cfg->colour_by_given) != 0; /* vx: velocity[0] */
-        fprintf(stderr, "blobcast-view: --color-by %s%s%s%s: %s has no such array (it has: %s)\n",
-                cfg->colour_by_given, mapped ? " (" : "", mapped ? cfg->colour_by : "",
-                mapped ? ")" : "", view_source_describe(s->src), have[0] ? have : "none");
+        report_no_quantity(s);
         return -1;
     }
     track_range(s);

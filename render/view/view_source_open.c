@@ -139,6 +139,9 @@ static int open_nodes(view_source *s, const view_config *cfg)
         snprintf(s->nodes->colour_by, sizeof s->nodes->colour_by, "%s", cfg->colour_by);
     if (rc == 0)
         rc = core_nodeset_from_nodefile(s->nodes, &nd, cfg->nodes, &lo, &li, err, sizeof err);
+    char note[300];
+    if (rc == 0 && nf_empty_note(&nd, note, sizeof note))
+        fprintf(stderr, "blobcast-view: %s: warning: %s\n", cfg->nodes, note);
     if (rc == 0) {
         s->node_arrays = frame_create(nd.count ? nd.count : 1);
         s->node_arrays->hdr.node_count = nd.count;
