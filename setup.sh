@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
 # setup.sh: the README's first command. Installs the Debian packages blobcast needs (from
 # .ci/debian-packages.txt, the one list CI uses too), builds into build/, then runs the main
-# job: the simulator on the default scene (dam break) publishing into the ring "default",
-# and a viewer on that ring: a window when there is a display, otherwise headless frames
-# written as PNG into out/. The simulator publishes a frame every 5 steps, so the viewer
-# always finds a new frame when it is ready for one, and runs on one thread with the grid
-# neighbour search, so that it never waits for a partner thread that the viewer's llvmpipe
-# threads hold. The viewer shows the whole tank at its default look (water), each new frame
+# job: the simulator on the default scene (dam break) publishing into the ring "default"
+# (each user's own, /dev/shm/blobcast.default-UID), and a viewer on that ring: a window
+# when there is a display, otherwise headless frames written as PNG into out/. The
+# simulator publishes a frame every 5 steps, so the viewer always finds a new frame when
+# it is ready for one, and runs on one thread with the grid neighbour search, so that it
+# never waits for a partner thread that the viewer's llvmpipe threads hold. The viewer
+# shows the whole tank at its default look (water), each new frame
 # cast small enough to take about 100 ms (--frame-budget), in a window and headless alike:
 # headless, each PNG is written at the size cast (an exact picture of that size, a quarter
 # to the whole of 640x480), and the last one at the full size (docs/viewer.md: the main

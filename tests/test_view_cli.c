@@ -70,6 +70,8 @@ static void test_bad_options(char *nodes)
         {view, "--nodes", nodes, "--loop", NULL},
         {view, "--nodes", nodes, "--mesh-out", "x.stl", NULL},
         {view, "--nodes", nodes, "stray", NULL},
+        /* no camera can be made: a command-line error (exit 1 after the file was read) */
+        {view, "--nodes", nodes, "--eye", "1,1,1", "--at", "1,1,1", NULL},
         /* a forgotten value is said, not taken from the next option (it wrote into "--quiet/") */
         {view, "--nodes", nodes, "--backend", "egl", "--out", "--quiet", NULL},
         {view, "--nodes", missing, "--backend", "egl", NULL},
@@ -77,7 +79,7 @@ static void test_bad_options(char *nodes)
         /* refused up front against --max-memory (it used to run 28.7 s and 9.5 GB) */
         {view, "--nodes", nodes, "--backend", "egl", "--size", "16384x16384", NULL},
     };
-    enum { FIRST_RUNTIME = 19 }; /* cases from here on fail at run time: exit 1 */
+    enum { FIRST_RUNTIME = 20 }; /* cases from here on fail at run time: exit 1 */
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         char what[256] = "";
         for (int j = 1; cases[i][j]; j++) {

@@ -240,6 +240,10 @@ static int view_args_check(view_config *cfg, const char *argv0, int inputs, int 
         cfg->number_source = cfg->input == VIEW_IN_REPLAY;
     if (cfg->up_set && !(fabs(cfg->up[0]) + fabs(cfg->up[1]) + fabs(cfg->up[2]) > 0))
         return fail(argv0, "--up: the zero vector has no direction");
+    /* both given: a command line that cannot make a camera, told before any file is read */
+    if (cfg->eye_set && cfg->at_set && cfg->eye[0] == cfg->at[0] && cfg->eye[1] == cfg->at[1] &&
+        cfg->eye[2] == cfg->at[2])
+        return fail(argv0, "--eye and --at are the same point");
     /* Interior culling is proven once per scene and cached; view_run turns it on for a
      * node file drawn again and again (a window, --frames N > 1). */
     cfg->cull_auto = !cull_set;

@@ -193,8 +193,8 @@ static int open_nodes(view_source *s, const view_config *cfg)
                 "each node's support holds thousands of others and a frame may take "
                 "minutes (--radius to change it)\n",
                 cfg->nodes, li.radius_median, li.radius_median / li.spacing, li.spacing);
-    snprintf(s->desc, sizeof s->desc, "nodes %s (%s, %u nodes%s)", cfg->nodes,
-             nf_format_name(li.format), s->nodes->count, fr);
+    snprintf(s->desc, sizeof s->desc, "nodes %s (%s, %u node%s%s)", cfg->nodes,
+             nf_format_name(li.format), s->nodes->count, s->nodes->count == 1 ? "" : "s", fr);
     return 0;
 }
 
