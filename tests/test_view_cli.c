@@ -356,6 +356,17 @@ static void test_mesh(char *nodes)
     CHECK(nv > 100, "--mesh-out: expected > 100 vertices, got %d", nv);
     CHECK(worst < 0.5 * 2.0 / 32, "--mesh-out: vertices off the sphere by up to %g (rho %g)", worst,
           rho);
+    /* docs/formats.md's 'mesh/run_%04d.ply': the folder is made (it was "cannot write
+     * mesh/run_0000.ply: No such file or directory", exit 1) */
+    char pat[300], first[340];
+    snprintf(pat, sizeof pat, "%s/mesh/sub/run_%%04d.ply", tmpdir);
+    snprintf(first, sizeof first, "%s/mesh/sub/run_0000.ply", tmpdir);
+    char *mk[] = {view, "--nodes", nodes, "--mesh-out", pat, "--mc-res", "16", "--quiet", NULL};
+    st = vt_run(mk, 60, &log, tmpdir);
+    CHECK(st == 0 && access(first, R_OK) == 0,
+          "--mesh-out into a folder not there: expected exit 0 and %s, got %d:\n%s", first, st,
+          log);
+    free(log);
 }
 
 /* --vdb-out: a level set OpenVDB's own reader (python3-openvdb) opens, whose zero crossing
@@ -369,11 +380,12 @@ static void test_vdb(void)
     fprintf(f, "x,y,z,radius\n0,0,0,1\n0.5,0.2,0,1\n-0.3,0.1,0.2,0.8\n");
     fclose(f);
     snprintf(vdb, sizeof vdb, "%s/three.vdb", tmpdir);
-    snprintf(bad, sizeof bad, "%s/no/such/dir/f_%%05d.vdb", tmpdir);
+    /* a folder that cannot be made (a file is in the way): one line before any sampling */
+    snprintf(bad, sizeof bad, "%s/three.csv/f_%%05d.vdb", tmpdir);
     char *b[] = {view, "--nodes", csv, "--vdb-out", bad, NULL};
     int st = vt_run(b, 30, &log, tmpdir);
-    CHECK(st == 1 && vt_count_lines(log) == 1 && strstr(log, "cannot write into"),
-          "--vdb-out into a missing folder: expected exit 1 and one line, got %d:\n%s", st, log);
+    CHECK(st == 1 && vt_count_lines(log) == 1 && strstr(log, "cannot make the folder"),
+          "--vdb-out under a file: expected exit 1 and one line, got %d:\n%s", st, log);
     free(log);
     char *a[] = {view, "--nodes", csv, "--vdb-out", vdb, "--vdb-voxel", "0.02", NULL};
     st = vt_run(a, 60, &log, tmpdir);
@@ -385,6 +397,15 @@ static void test_vdb(void)
         return;
     }
     CHECK(st == 0 && strstr(log, "level set of"), "--vdb-out: exit %d:\n%s", st, log);
+    free(log);
+    /* a folder that is not there is made, as blobcast-ring export and --out make theirs */
+    char made[300], file[340];
+    snprintf(made, sizeof made, "%s/vdb/new/f_%%05d.vdb", tmpdir);
+    snprintf(file, sizeof file, "%s/vdb/new/f_00000.vdb", tmpdir);
+    char *m[] = {view, "--nodes", csv, "--vdb-out", made, "--vdb-voxel", "0.05", "--quiet", NULL};
+    st = vt_run(m, 60, &log, tmpdir);
+    CHECK(st == 0 && access(file, R_OK) == 0,
+          "--vdb-out into a folder not there: expected exit 0 and %s, got %d:\n%s", file, st, log);
     free(log);
     snprintf(out, sizeof out, "%s/vdbdepth", tmpdir);
     char *r[] = {view,    "--nodes", csv,         "--eye", "0,0,5", "--at",

@@ -324,6 +324,9 @@ typedef int (*view_frame_writer)(const view_config *cfg, const core_nodeset *sce
                                  const char *path);
 long view_write_frames(const view_config *cfg, const char *pattern, const char *opt,
                        view_frame_writer write);
+/* Makes the folder a file pattern names ("mesh/run_%04d.ply": mesh/), as blobcast-ring
+ * export and --out do. 0, or -1 after one line naming opt. */
+int view_make_parent(const char *opt, const char *pattern);
 /* --mesh-out: writes the surface of each of the source's frames as a mesh (marching cubes,
  * no GL), one file per frame when the name holds a %d-style number. Returns the exit
  * status (CLI_EXIT_OK or CLI_EXIT_RUNTIME). */

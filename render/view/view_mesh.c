@@ -56,11 +56,26 @@ static int mesh_frame(const view_config *cfg, const core_nodeset *scene, const c
     return rc ? -1 : 0;
 }
 
+int view_make_parent(const char *opt, const char *pattern)
+{
+    char dir[4096];
+    snprintf(dir, sizeof dir, "%s", pattern);
+    char *slash = strrchr(dir, '/');
+    if (!slash || slash == dir)
+        return 0;
+    *slash = '\0';
+    int rc = cli_make_dirs(dir);
+    if (rc)
+        fprintf(stderr, "blobcast-view: %s: cannot make the folder %s: %s\n", opt, dir,
+                strerror(-rc));
+    return rc ? -1 : 0;
+}
+
 long view_write_frames(const view_config *cfg, const char *pattern, const char *opt,
                        view_frame_writer write)
 {
     view_source *src = NULL;
-    if (view_source_open(&src, cfg))
+    if (view_make_parent(opt, pattern) || view_source_open(&src, cfg))
         return -1;
     core_nodeset *scene = core_nodeset_create();
     scene->field = cfg->field;

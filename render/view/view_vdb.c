@@ -74,7 +74,7 @@ static int vdb_frame(const view_config *cfg, const core_nodeset *scene, const ch
 
 int view_vdb_run(const view_config *cfg)
 {
-    if (vdb_check_path(cfg->vdb_out))
+    if (view_make_parent("--vdb-out", cfg->vdb_out) || vdb_check_path(cfg->vdb_out))
         return CLI_EXIT_RUNTIME;
     return view_write_frames(cfg, cfg->vdb_out, "--vdb-out", vdb_frame) < 0 ? CLI_EXIT_RUNTIME
                                                                             : CLI_EXIT_OK;
