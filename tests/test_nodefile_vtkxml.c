@@ -342,7 +342,9 @@ static void test_damage(void)
     fprintf(f, "<VTKFile type=\"PolyData\" byte_order=\"LittleEndian\" compressor=\"vtkLZMAData"
                "Compressor\"><PolyData/></VTKFile>\n");
     fclose(f);
-    expect_refused(p, "LZMA", "compressor 'vtkLZMADataCompressor' is not read");
+    expect_refused(p, "LZMA",
+                   "compressor 'vtkLZMADataCompressor' is not read (only vtkZLibDataCompressor): "
+                   "save the file again with zlib or no compression");
 }
 
 /* ---- a .pvd series through import ---- */

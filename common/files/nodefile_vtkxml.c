@@ -146,7 +146,11 @@ static void vtkfile_start(xa_file *f, const char **at)
         XA_FAIL(f, "header_type '%s': expected UInt32 or UInt64", ht);
     f->zlib = cmp && *cmp;
     if (f->zlib && strcmp(cmp, "vtkZLibDataCompressor") != 0)
-        XA_FAIL(f, "compressor '%s' is not read (only vtkZLibDataCompressor)", cmp);
+        XA_FAIL(f,
+                "compressor '%s' is not read (only vtkZLibDataCompressor): save the file again "
+                "with zlib or no compression (ParaView's Compressor Type; a VTK script's "
+                "writer.SetCompressorTypeToZLib())",
+                cmp);
 }
 
 static void dataarray_start(xa_file *f, const char **at)
