@@ -322,6 +322,15 @@ static int parse_fluid(pctx *c, const cJSON *fluid, sph_scene *sc)
         push_index(c, k);
         rc = parse_shape(c, it, fkeys, &sphere, &b->box, b->center, &b->radius);
         b->kind = sphere ? SPH_BLOCK_SPHERE : SPH_BLOCK_BOX;
+        /* A box is its part inside the tank: the spacing comes from the blocks' volume,
+         * and a box drawn past a wall (0..1 m deep in a 0.3 m tank) used to thin the
+         * particles out (1300 where 4000 were asked), or leave none in the tank at all. */
+        for (int a = 0; a < 3 && !rc && !sphere; a++) {
+            b->box.min[a] = fmaxf(b->box.min[a], sc->tank.min[a]);
+            b->box.max[a] = fminf(b->box.max[a], sc->tank.max[a]);
+            if (!(b->box.max[a] > b->box.min[a]))
+                rc = fail(c, "the box lies outside the tank (axis %d)", a);
+        }
         if (!rc)
             rc = get_vec3(c, it, "velocity", 0, b->velocity);
         pop(c);

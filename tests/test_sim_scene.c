@@ -24,6 +24,50 @@ static void expect_error(const char *what, const char *json, const char *key, in
     printf("%s -> %s\n", what, err);
 }
 
+/* A fluid box drawn past a wall is the same scene as the box cut at the wall: the same
+ * particles, bit for bit. It used to get a spacing from the whole box's volume: 1300
+ * particles where 4000 were asked, and none at all for a box far larger than the tank. */
+static uint32_t build_count(const char *json, float **x)
+{
+    sph_scene sc;
+    char err[512] = "";
+    int rc = sph_scene_parse(&sc, json, strlen(json), "box.json", err, sizeof err);
+    sph_world_def def = {0};
+    def.threads = 1;
+    float *v = NULL, *rho = NULL;
+    *x = NULL;
+    if (!rc)
+        rc = sph_scene_build(&sc, 4000, 1, &def, x, &v, &rho, err, sizeof err);
+    CHECK(rc == 0, "%s: expected to build, got %d: %s", json, rc, err);
+    free(v);
+    free(rho);
+    return rc ? 0 : def.count;
+}
+
+static void test_box_past_the_tank(void)
+{
+    static const char *const fit = "{\"tank\": {\"min\": [0,0,0], \"max\": [1,0.6,0.3]}, "
+                                   "\"fluid\": [{\"box\": {\"min\": [0,0,0], \"max\": "
+                                   "[0.4,0.3,0.3]}}]}";
+    static const char *const past[] = {
+        "{\"tank\": {\"min\": [0,0,0], \"max\": [1,0.6,0.3]}, \"fluid\": [{\"box\": "
+        "{\"min\": [0,0,0], \"max\": [0.4,0.3,1.0]}}]}",
+        "{\"tank\": {\"min\": [0,0,0], \"max\": [1,0.6,0.3]}, \"fluid\": [{\"box\": "
+        "{\"min\": [-5,-1,-2], \"max\": [0.4,0.3,5]}}]}"};
+    float *xf = NULL;
+    uint32_t nf = build_count(fit, &xf);
+    CHECK(nf > 3000 && nf < 5000, "the box in the tank: asked 4000, got %u", nf);
+    for (int i = 0; i < 2; i++) {
+        float *xp = NULL;
+        uint32_t np = build_count(past[i], &xp);
+        CHECK(np == nf && xp && xf && memcmp(xp, xf, (size_t)nf * 3 * sizeof *xf) == 0,
+              "box %d past the walls: expected the %u particles of the box cut at them, got %u%s",
+              i, nf, np, np == nf ? " at other places" : "");
+        free(xp);
+    }
+    free(xf);
+}
+
 int main(void)
 {
     const char *names[] = {"dambreak", "drop", "double-dambreak", "poster", "spheric2"};
@@ -105,6 +149,12 @@ int main(void)
                  "{\n  \"tank\": {\"min\": [0,0,0], \"max\": [1,1,1]},\n"
                  "  \"fluid\": [{\"box\": {\"min\": [0,0,0] \"max\": [0.5,0.5,0.5]}}]\n}\n",
                  "", 3);
+    expect_error("a box wholly outside the tank",
+                 "{\n\"tank\": {\"min\": [0,0,0], \"max\": [1,1,1]},\n\"fluid\": [\n"
+                 "{\"box\": {\"min\": [0,0,0], \"max\": [0.5,0.5,0.5]}},\n"
+                 "{\"box\": {\"min\": [2,0,0], \"max\": [3,0.5,0.5]}}]}\n",
+                 "fluid[1]", 5);
+    test_box_past_the_tank();
     /* A folder given as --scene says so; it used to be "DIR: read error". */
     {
         sph_scene ds;
