@@ -467,6 +467,21 @@ static void test_arrays(void)
           "PLY vx vy vz: %s", err);
     v = nf_data_array(&d, "velocity");
     CHECK(v && v->v[1] == 2 && nf_data_array(&d, "pressure"), "PLY: vx vy vz -> velocity");
+    /* CloudCompare's scalar fields: scalar_Density is density; an unknown one keeps its name,
+     * and scalar_vx is no component of a velocity it does not have */
+    CHECK(parse_text(&d, "cc.ply",
+                     "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float "
+                     "y\nproperty float z\nproperty float scalar_Density\nproperty float "
+                     "scalar_Intensity\nproperty float scalar_vx\nend_header\n0 0 0 999 7 5\n",
+                     -1, err) == 0,
+          "CloudCompare PLY: %s", err);
+    const nf_array *cd = nf_data_array(&d, "density");
+    CHECK(cd && cd->v[0] == 999 && strcmp(cd->unit, "kg/m^3") == 0 &&
+              nf_data_array(&d, "scalar_Intensity") && nf_data_array(&d, "scalar_vx") &&
+              !nf_data_array(&d, "velocity") && d.array_count == 3,
+          "CloudCompare PLY: scalar_Density -> density, scalar_Intensity and scalar_vx kept "
+          "(%u arrays)",
+          d.array_count);
 
     /* bad arrays: one line naming the file, the array and the problem */
     static const struct {

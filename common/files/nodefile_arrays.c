@@ -140,6 +140,18 @@ int nf_name_map(const char *src, char *name, int *comp, char *unit)
         }
         return known[i].role;
     }
+    /* CloudCompare writes its scalar fields to PLY as "scalar_NAME": a known NAME is that
+     * quantity (scalar_Density is density); any other keeps the whole name. */
+    if (!strncmp(low, "scalar_", 7) && low[7]) {
+        int r = nf_name_map(src + 7, name, comp, unit);
+        if (r == NF_ROLE_ARRAY && strcmp(name, FRAME_ARRAY_VELOCITY) != 0 &&
+            nf_name_components(name) == 1)
+            return r;
+        name[0] = '\0';
+        *comp = -1;
+        if (unit)
+            unit[0] = '\0';
+    }
     /* Another program's own name, kept: as a valid array name, NAME:k its component k. */
     size_t n = 0;
     for (const char *p = src; *p && *p != '[' && *p != '(' && n + 1 < NF_NAME_MAX; p++) {
