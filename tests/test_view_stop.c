@@ -13,7 +13,7 @@
  * The producer's state is said: a headless viewer on a ring with no producer and
  * --timeout 2 (no --frames) gives up within a few seconds with exit status 1, having
  * said "waiting for producer"; one whose producer publishes a frame and dies says
- * "producer stopped or dead since".
+ * "producer stopped or dead since", and a --quiet one says so in a line of its own.
  */
 #include "bc_clock.h"
 #include "check.h"
@@ -150,6 +150,11 @@ static void check_states(const char *tmp)
     snprintf(log, sizeof log, "%s/log_dead.txt", tmp);
     char *argv2[] = {bin, "--ring", name, "--frames", "0", "--backend", "egl", NULL};
     pid_t v = vt_spawn(argv2, log);
+    /* and a --quiet one (no progress line): the death is a line of its own; it said nothing */
+    char qlog[600];
+    snprintf(qlog, sizeof qlog, "%s/log_dead_quiet.txt", tmp);
+    char *argv3[] = {bin, "--ring", name, "--frames", "0", "--backend", "egl", "--quiet", NULL};
+    pid_t vq = vt_spawn(argv3, qlog);
     pid_t p = fork();
     if (p == 0) {
         ring_writer *w = NULL;
@@ -175,8 +180,21 @@ static void check_states(const char *tmp)
     l = vt_slurp(log);
     CHECK(said, "the producer died: no 'producer stopped or dead since'; log: %s", l ? l : "");
     free(l);
+    const char *qwant = "producer stopped or dead; waiting for a new producer\n";
+    said = 0;
+    for (double t = now_s(); now_s() - t < 10.0 && !said; vt_sleep(0.1)) {
+        l = vt_slurp(qlog);
+        said = l && strstr(l, qwant) != NULL;
+        free(l);
+    }
+    l = vt_slurp(qlog);
+    CHECK(said, "the producer died: the --quiet viewer did not say '%s'; log: %s", qwant,
+          l ? l : "");
+    free(l);
     kill(v, SIGTERM);
+    kill(vq, SIGTERM);
     vt_wait(v, 10.0);
+    vt_wait(vq, 10.0);
     int ps;
     waitpid(p, &ps, 0);
     char path[128];

@@ -65,9 +65,20 @@ static void ring_refusal(const view_source *s, int rc)
         fprintf(stderr, "blobcast-view: cannot read ring '%s': %s\n", name, ring_strerror(rc));
 }
 
-/* A producer that holds the ring but stopped beating (SIGSTOP, a hang): say so once. */
+/* A producer that holds the ring but stopped beating (SIGSTOP, a hang): say so once. A
+ * producer that died or closed the ring after frames came: say so once too, as a line of
+ * its own; it was only in the progress line, so that a --quiet viewer (the quick start's)
+ * said nothing until its timeout, or ever (--frames 0, a window), when the simulator died. */
 static void ring_stall_note(view_source *s)
 {
+    ring_state now = ring_reader_state(s->rr);
+    if ((now == RING_DEAD || now == RING_CLOSED) && s->epoch != 0 && !s->gone) {
+        fprintf(stderr, "blobcast-view: ring %s: %s; waiting for a new producer\n", s->cfg->ring,
+                now == RING_CLOSED ? "closed by its producer" : "producer stopped or dead");
+        s->gone = 1;
+    } else if (now == RING_LIVE) {
+        s->gone = 0;
+    }
     uint64_t age = ring_reader_state(s->rr) == RING_LIVE ? ring_reader_heartbeat_age(s->rr) : 0;
     int stalled = ring_reader_stalled(s->rr); /* slow is not stalled: see ring.h */
     if (stalled && !s->stalled) {

@@ -20,6 +20,7 @@ struct view_source {
     frame *f;
     view_ratelimit bad_rl, err_rl;
     int stalled; /* a stall of the ring's producer was reported */
+    int gone;    /* its death or close was reported (until it is live again) */
     uint64_t bad;
     /* the surface: --surface, toggled by the window's key; aniso_valid says scene->aniso
      * holds the current nodes' kernels (the frame's, or computed) */
