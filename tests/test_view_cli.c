@@ -608,21 +608,30 @@ static void test_stats_stdout(const char *nodes)
     free(log);
 }
 
-static void test_color_by(void)
+/* Writes text as tmpdir/NAME.csv (its path in csv) and imports it into tmpdir/NAME.bcd (in
+ * dump): the import's exit status, its output in *log. */
+static int import_csv(const char *name, const char *text, char csv[300], char dump[300], char **log)
 {
-    char csv[300], dump[300], ring[512], out[300], *log = NULL;
+    char ring[512];
     vt_bin("blobcast-ring", ring, sizeof ring);
-    snprintf(csv, sizeof csv, "%s/press.csv", tmpdir);
-    snprintf(dump, sizeof dump, "%s/press.bcd", tmpdir);
-    snprintf(out, sizeof out, "%s/press", tmpdir);
+    snprintf(csv, 300, "%s/%s.csv", tmpdir, name);
+    snprintf(dump, 300, "%s/%s.bcd", tmpdir, name);
     FILE *f = fopen(csv, "w");
-    /* pressure second: a colour lost on the way shows as the first, density */
-    fprintf(f,
-            "x,y,z,radius,Rhop,Press,vx,vy,vz\n0,0,0,0.3,1000,1,0,0,0\n0.2,0,0,0.3,1001,2,1,0,0\n"
-            "0,0.2,0,0.3,1002,3,0,2,0\n");
+    fputs(text, f);
     fclose(f);
     char *imp[] = {ring, "import", csv, "-o", dump, NULL};
-    int st = vt_run(imp, 30, &log, tmpdir);
+    return vt_run(imp, 30, log, tmpdir);
+}
+
+static void test_color_by(void)
+{
+    char csv[300], dump[300], out[300], *log = NULL;
+    snprintf(out, sizeof out, "%s/press", tmpdir);
+    /* pressure second: a colour lost on the way shows as the first, density */
+    int st = import_csv("press",
+                        "x,y,z,radius,Rhop,Press,vx,vy,vz\n0,0,0,0.3,1000,1,0,0,0\n0.2,0,0,0.3,"
+                        "1001,2,1,0,0\n0,0.2,0,0.3,1002,3,0,2,0\n",
+                        csv, dump, &log);
     CHECK(st == 0 && strstr(log, "pressure (Press)"), "import: %d %s", st, log);
     free(log);
     char *ok[] = {view,    "--replay",  dump,  "--color-by", "pressure", "--legend", "--size",
@@ -666,22 +675,15 @@ static void test_color_by(void)
  * and the viewer; it used to become 0 without a word. */
 static void test_empty_values(void)
 {
-    char csv[300], dump[300], mesh[300], ring[512], *log = NULL;
-    vt_bin("blobcast-ring", ring, sizeof ring);
-    snprintf(csv, sizeof csv, "%s/nan.csv", tmpdir);
-    snprintf(dump, sizeof dump, "%s/nan.bcd", tmpdir);
+    char csv[300], dump[300], mesh[300], *log = NULL;
     snprintf(mesh, sizeof mesh, "%s/nan.ply", tmpdir);
-    FILE *f = fopen(csv, "w");
-    fprintf(f, ",x,y,z,radius,p\n0,0,0,0,0.3,1\n1,0.2,0,0,0.3,\n2,0,0.2,0,0.3,2\n");
-    fclose(f);
     const char *want = "nan.csv: warning: 1 empty array value read as 0 (pandas writes NaN as "
                        "empty), the first in p at line 3\n";
-    char *imp[] = {ring, "import", csv, "-o", dump, NULL};
-    int st = vt_run(imp, 30, &log, tmpdir);
+    int st = import_csv("nan", ",x,y,z,radius,p\n0,0,0,0,0.3,1\n1,0.2,0,0,0.3,\n2,0,0.2,0,0.3,2\n",
+                        csv, dump, &log);
     CHECK(st == 0 && strstr(log, want),
-          "import of a CSV with an empty value: expected exit 0 and "
-          "'%s', got %d:\n%s",
-          want, st, log);
+          "import of a CSV with an empty value: expected exit 0 and '%s', got %d:\n%s", want, st,
+          log);
     free(log);
     char *mo[] = {view, "--nodes", csv, "--mesh-out", mesh, "--quiet", NULL};
     st = vt_run(mo, 60, &log, tmpdir);
