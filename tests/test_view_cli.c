@@ -323,6 +323,22 @@ static void test_replay(void)
 
 /* --mesh-out of the one-node file: an OBJ whose vertices lie on the iso-sphere, radius rho
  * about the node, within half a grid cell. */
+/* opt (--mesh-out, --vdb-out) into tmpdir/DIR/f_%05d.EXT, DIR not there: it is made, as
+ * blobcast-ring export and --out make theirs, and the first file written (it was "cannot
+ * write ...: No such file or directory", exit 1). */
+static void expect_folder_made(const char *opt, char *nodes, const char *dir, const char *ext,
+                               char *knob, char *val)
+{
+    char pat[300], first[340], *log = NULL;
+    snprintf(pat, sizeof pat, "%s/%s/f_%%05d.%s", tmpdir, dir, ext);
+    snprintf(first, sizeof first, "%s/%s/f_00000.%s", tmpdir, dir, ext);
+    char *argv[] = {view, "--nodes", nodes, (char *)opt, pat, knob, val, "--quiet", NULL};
+    int st = vt_run(argv, 60, &log, tmpdir);
+    CHECK(st == 0 && access(first, R_OK) == 0,
+          "%s into a folder not there: expected exit 0 and %s, got %d:\n%s", opt, first, st, log);
+    free(log);
+}
+
 static void test_mesh(char *nodes)
 {
     char obj[300];
@@ -356,17 +372,8 @@ static void test_mesh(char *nodes)
     CHECK(nv > 100, "--mesh-out: expected > 100 vertices, got %d", nv);
     CHECK(worst < 0.5 * 2.0 / 32, "--mesh-out: vertices off the sphere by up to %g (rho %g)", worst,
           rho);
-    /* docs/formats.md's 'mesh/run_%04d.ply': the folder is made (it was "cannot write
-     * mesh/run_0000.ply: No such file or directory", exit 1) */
-    char pat[300], first[340];
-    snprintf(pat, sizeof pat, "%s/mesh/sub/run_%%04d.ply", tmpdir);
-    snprintf(first, sizeof first, "%s/mesh/sub/run_0000.ply", tmpdir);
-    char *mk[] = {view, "--nodes", nodes, "--mesh-out", pat, "--mc-res", "16", "--quiet", NULL};
-    st = vt_run(mk, 60, &log, tmpdir);
-    CHECK(st == 0 && access(first, R_OK) == 0,
-          "--mesh-out into a folder not there: expected exit 0 and %s, got %d:\n%s", first, st,
-          log);
-    free(log);
+    /* docs/formats.md's 'mesh/run_%04d.ply' */
+    expect_folder_made("--mesh-out", nodes, "mesh/sub", "ply", "--mc-res", "16");
 }
 
 /* --vdb-out: a level set OpenVDB's own reader (python3-openvdb) opens, whose zero crossing
@@ -398,15 +405,7 @@ static void test_vdb(void)
     }
     CHECK(st == 0 && strstr(log, "level set of"), "--vdb-out: exit %d:\n%s", st, log);
     free(log);
-    /* a folder that is not there is made, as blobcast-ring export and --out make theirs */
-    char made[300], file[340];
-    snprintf(made, sizeof made, "%s/vdb/new/f_%%05d.vdb", tmpdir);
-    snprintf(file, sizeof file, "%s/vdb/new/f_00000.vdb", tmpdir);
-    char *m[] = {view, "--nodes", csv, "--vdb-out", made, "--vdb-voxel", "0.05", "--quiet", NULL};
-    st = vt_run(m, 60, &log, tmpdir);
-    CHECK(st == 0 && access(file, R_OK) == 0,
-          "--vdb-out into a folder not there: expected exit 0 and %s, got %d:\n%s", file, st, log);
-    free(log);
+    expect_folder_made("--vdb-out", csv, "vdb/new", "vdb", "--vdb-voxel", "0.05");
     snprintf(out, sizeof out, "%s/vdbdepth", tmpdir);
     char *r[] = {view,    "--nodes", csv,         "--eye", "0,0,5", "--at",
                  "0,0,0", "--size",  "65x65",     "--out", out,     "--write",
