@@ -28,7 +28,8 @@ void view_usage(FILE *f, const char *argv0)
             "available, else headless (EGL); headless runs write files with --out.\n"
             "\n"
             "input:\n"
-            "  --ring NAME          live frames from the shared-memory ring NAME\n"
+            "  --ring NAME          live frames from the shared-memory ring NAME (\"default\" is\n"
+            "                       this user's own: blobcast-sim's default, default-UID)\n"
             "  --allow-owner        ring: accept a ring owned by another user (not root) or one\n"
             "                       others may write (refused by default: forged frames)\n"
             "  --replay FILE        frames from a dump (--loop, --from K)\n"
@@ -239,6 +240,10 @@ static int view_args_check(view_config *cfg, const char *argv0, int inputs, int 
         cfg->number_source = cfg->input == VIEW_IN_REPLAY;
     if (cfg->up_set && !(fabs(cfg->up[0]) + fabs(cfg->up[1]) + fabs(cfg->up[2]) > 0))
         return fail(argv0, "--up: the zero vector has no direction");
+    /* both given: a command line that cannot make a camera, told before any file is read */
+    if (cfg->eye_set && cfg->at_set && cfg->eye[0] == cfg->at[0] && cfg->eye[1] == cfg->at[1] &&
+        cfg->eye[2] == cfg->at[2])
+        return fail(argv0, "--eye and --at are the same point");
     /* Interior culling is proven once per scene and cached; view_run turns it on for a
      * node file drawn again and again (a window, --frames N > 1). */
     cfg->cull_auto = !cull_set;
@@ -301,7 +306,8 @@ static int opt_ring(view_args *st, const char *a)
         fail("blobcast-view", "--ring: bad name '%s' (want [A-Za-z0-9._-]{1,64})", a);
         return -2;
     }
-    st->cfg->ring = a;
+    static char own[RING_NAME_MAX + 1]; /* "default" made this user's: one --ring per run */
+    st->cfg->ring = ring_name_resolve(a, own, sizeof own);
     st->cfg->input = VIEW_IN_RING;
     st->inputs++;
     return 0;
