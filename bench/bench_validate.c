@@ -137,6 +137,8 @@ void apply_knobs(sph_world_def *def, void *ctx)
         def->params.pgrad_set = k->pgrad_set;
     if (k->transport_fade)
         def->params.transport_fade = 1;
+    if (k->wall_nu > 0.0f)
+        def->params.wall_nu = k->wall_nu;
     if (k->gate_speed > 0.0f) { /* closed until the study releases it (study_one) */
         def->gate.speed = isinf(k->gate_speed) ? 1.0f : k->gate_speed;
         def->gate.delay = k->gate_delay > 0.0f ? 1e5f : 0.0f;
@@ -260,6 +262,9 @@ static void usage(FILE *f)
                "            --wall-rules BITS (sph.h SPH_WALL_*), --shift A, --uniform-start,\n"
                "            --smoothing H (the kernel's support h = H s, default 2.6),\n"
                "            --viscosity MU (laminar, Pa s: 1e-3 is water's; walls no-slip),\n"
+               "            --wall-model NU: the tank faces' unresolved laminar layer's stress\n"
+               "            at kinematic viscosity NU (m^2/s, 1e-6 is water's; sph.h\n"
+               "            params.wall_nu; meant with --wall-rules 15),\n"
                "            --dissipation artificial|riemann (the momentum's: alpha's artificial\n"
                "            viscosity, the default, or Zhang, Hu & Adams's 2017 limited Riemann\n"
                "            solver's), --riemann-eta E (its limiter, default 3),\n"
@@ -558,6 +563,16 @@ int main(int argc, char **argv)
                 return CLI_EXIT_USAGE;
             }
             study_knobs.viscosity = (float)v;
+        } else if (i + 1 < argc && !strcmp(argv[i], "--wall-model")) {
+            double v;
+            if (cli_parse_double(argv[++i], 1e-9, 1e-2, &v)) {
+                fprintf(stderr,
+                        "blobcast-bench-validate: --wall-model needs a kinematic viscosity in "
+                        "[1e-9, 1e-2] m^2/s, not %s\n",
+                        argv[i]);
+                return CLI_EXIT_USAGE;
+            }
+            study_knobs.wall_nu = (float)v;
         } else if (i + 1 < argc && !strcmp(argv[i], "--sound-factor")) {
             double v;
             if (cli_parse_double(argv[++i], 0.25, 4.0, &v)) {

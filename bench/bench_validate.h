@@ -31,6 +31,7 @@ typedef struct knobs {
     int wall_layers;              /* boundary layers, 0 = the model's */
     int pgrad;                    /* 0 = the model's, else 1 + the SPH_PGRAD_* bits */
     float transport;              /* the transport velocity's p_b / (rho0 c^2), 0 = off */
+    float wall_nu;                /* the wall model's nu (m^2/s, params.wall_nu), 0 = off */
     int transport_set;            /* params.transport_set + 1; 0 = the default */
     int pgrad_set;                /* params.pgrad_set; 0 = the default */
     int transport_fade;           /* params.transport_fade */

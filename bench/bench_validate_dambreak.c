@@ -281,7 +281,10 @@ static study_result study_one(FILE *csv, uint32_t particles, knobs k)
                 tr.Zedge[q], tr.Zlink[q], tr.energy[q]);
     fprintf(csv, "\n\n");
     const int riemann = w->params.dissipation == SPH_DISSIPATION_RIEMANN;
-    say("study %-12s %6u fluid, %s %.4f, delta %.3f, %s, walls %d, mu %g, shift %.1f, cfl %.3f: "
+    char wall_model[48] = "";
+    if (w->params.wall_nu > 0.0f)
+        snprintf(wall_model, sizeof wall_model, ", wall model nu %g", (double)w->params.wall_nu);
+    say("study %-12s %6u fluid, %s %.4f, delta %.3f, %s, walls %d%s, mu %g, shift %.1f, cfl %.3f: "
         "vs M&M "
         "T<=3 "
         "raw / +0.175: quantile %+5.1f / %+5.1f %%, bulk edge %+5.1f / %+5.1f %%, linked "
@@ -291,7 +294,7 @@ static study_result study_one(FILE *csv, uint32_t particles, knobs k)
         "%.0f s wall, load %s\n",
         study_label, w->n, riemann ? "riemann eta" : "alpha",
         (double)(riemann ? w->params.riemann_eta : w->params.alpha), (double)w->params.delta,
-        sph_integrator_name(w->params.integrator), w->params.wall_rules,
+        sph_integrator_name(w->params.integrator), w->params.wall_rules, wall_model,
         (double)w->params.viscosity, (double)w->params.shift, (double)w->params.cfl_sound,
         100 * e[0][0], 100 * e[0][1], 100 * e[1][0], 100 * e[1][1], 100 * e[2][0], 100 * e[2][1],
         sh[2][0], 100 * sh[2][1], 100 * lost / mga, 100 * lost / released, released,

@@ -245,8 +245,10 @@ static int run_one(const spheric2_opts *o, uint32_t count, const char *csv_path,
                                                                       : w->params.alpha),
             (double)w->params.delta, sph_integrator_name(w->params.integrator),
             (unsigned)w->params.wall_rules, (double)w->params.viscosity, (double)off);
-    say("spheric2 %u: %u fluid + %u boundary particles, s = %.4f m, load %s\n", count, w->n, w->nb,
-        (double)w->params.spacing, loadavg());
+    say("spheric2 %u: %u fluid + %u boundary particles, s = %.4f m, wall rules %u, wall model nu "
+        "%g, load %s\n",
+        count, w->n, w->nb, (double)w->params.spacing, (unsigned)w->params.wall_rules,
+        (double)w->params.wall_nu, loadavg());
     double wall0 = bc_clock_s(CLOCK_MONOTONIC), cpu0 = bc_clock_s(CLOCK_PROCESS_CPUTIME_ID);
     double next = 0.0, next_report = 0.5;
     int rc = 0;

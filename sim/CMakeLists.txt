@@ -42,6 +42,7 @@ add_library(blobcast_sim STATIC
   wcsph.c      # the default model's physics
   wcsph_pgrad.c # opt-in pressure gradients (params.pgrad)
   wcsph_transport.c # opt-in transport velocity (params.transport)
+  wall_model.c # opt-in laminar wall-layer stress (params.wall_nu)
   boundary.c
   gate.c       # the opt-in moving gate of the dam break (sph_gate)
   collide.c

@@ -249,7 +249,8 @@ int sph_params_check(const sph_params *p)
         ((p->pgrad & SPH_PGRAD_BLEND) && !(p->transport > 0.0f)) || p->transport_set < 0 ||
         p->transport_set > 2 || p->pgrad_set < 0 || p->pgrad_set > 3 || p->transport_fade < 0 ||
         p->transport_fade > 1 ||
-        !(isfinite(p->transport) && p->transport >= 0.0f && p->transport <= 10.0f))
+        !(isfinite(p->transport) && p->transport >= 0.0f && p->transport <= 10.0f) ||
+        !(isfinite(p->wall_nu) && p->wall_nu >= 0.0f && p->wall_nu <= 1.0f))
         return SPH_E_PARAM;
     for (int a = 0; a < 3; a++)
         if (!isfinite(p->gravity[a]))
@@ -455,6 +456,7 @@ void sph_world_destroy(sph_world *w)
     free(w->kgc);
     free(w->tv);
     free(w->tv_inner);
+    free(w->wall_age);
     free(w->p_rho2);
     free(w->inv_rho);
     free(w->obstacles);

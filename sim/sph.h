@@ -185,6 +185,11 @@ typedef struct sph_params {
     int transport_fade; /* 1: each pushed particle's push times the kernel average of the
                            push's flags over its fluid support (i included), so the push
                            fades towards the set's edge; 0 = a step (the default) */
+    float wall_nu;      /* WCSPH: the wall model's kinematic viscosity nu (m^2/s; 1e-6 is
+                           water's): each fluid particle within one spacing of a tank face feels
+                           the unresolved laminar wall layer's stress rho u_t sqrt(nu / (pi t'))
+                           (Stokes' first problem, t' the time it has touched the face;
+                           wall_model.c); 0 = off (the default) */
 } sph_params;
 
 /* Defaults for spacing s and a model. Both: water (rho0 1000, Tait gamma 7), ideal EOS,
@@ -308,6 +313,8 @@ typedef struct sph_world {
     float *kgc;              /* SPH_PGRAD_STRIDE n once params.pgrad is used (else NULL) */
     float *tv;               /* SPH_TV_STRIDE n once params.transport is used (else NULL) */
     uint8_t *tv_inner;       /* n: 1 where the transport push acts (else NULL) */
+    float *wall_age;         /* n once params.wall_nu is used: how long (s) each fluid particle
+                                has been within a spacing of a tank face (else NULL) */
     float *p_rho2, *inv_rho; /* n + nb: p / rho^2 and 1 / rho, kept with rho (WCSPH) */
     float mass_b;            /* a boundary particle's mass */
     uint64_t guard_hits;     /* WCSPH: times the position clamp had to act (a last resort) */

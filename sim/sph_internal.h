@@ -72,6 +72,10 @@ void sph_wcsph_transport_widen_store(void *ctx, int t, int nthreads);
 /* params.transport_fade, after those: w->tv's push scaled in place by the fade's weight. */
 void sph_wcsph_transport_fade(void *ctx, int t, int nthreads);
 
+/* params.wall_nu > 0 (wall_model.c), after the forces: the laminar wall layer's stress on the
+ * fluid next to the tank's faces added to w->a, and w->wall_age advanced by ctx->dt. */
+void sph_wcsph_wall_model(void *ctx, int t, int nthreads);
+
 /* The free-surface test the study options share (wcsph_pgrad.c, wcsph_transport.c): a
  * particle is in the bulk when div r = sum_j V_j (x_j - x_i) . grad W_ij is at least this. */
 #define SPH_BULK_DIVR 2.75f

@@ -429,12 +429,17 @@ static void run_wcsph_forces(sph_world *w, step_ctx *ctx)
     }
     if (!w->params.pgrad) {
         sph_pool_run(w->pool, sph_wcsph_forces, ctx);
-        return;
+    } else {
+        if (!w->kgc)
+            w->kgc = xcalloc(SPH_PGRAD_STRIDE * (size_t)(w->n ? w->n : 1), sizeof(float));
+        sph_pool_run(w->pool, sph_wcsph_kgc, ctx);
+        sph_pool_run(w->pool, sph_wcsph_forces_pgrad, ctx);
     }
-    if (!w->kgc)
-        w->kgc = xcalloc(SPH_PGRAD_STRIDE * (size_t)(w->n ? w->n : 1), sizeof(float));
-    sph_pool_run(w->pool, sph_wcsph_kgc, ctx);
-    sph_pool_run(w->pool, sph_wcsph_forces_pgrad, ctx);
+    if (w->params.wall_nu > 0.0f && w->params.model == SPH_MODEL_WCSPH) {
+        if (!w->wall_age)
+            w->wall_age = xcalloc(w->n ? w->n : 1, sizeof *w->wall_age);
+        sph_pool_run(w->pool, sph_wcsph_wall_model, ctx);
+    }
 }
 
 /* WCSPH: dt from the state at the start of the step (the speeds now, the accelerations of the
