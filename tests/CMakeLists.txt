@@ -49,6 +49,7 @@ blobcast_test(test_sim_dambreak SOURCES test_sim_dambreak.c LIBS blobcast_sim TI
 blobcast_test(test_sim_coincident SOURCES test_sim_coincident.c LIBS blobcast_sim TIMEOUT 120)
 blobcast_test(test_sim_front SOURCES test_sim_front.c LIBS blobcast_sim TIMEOUT 60)
 blobcast_test(test_sim_viscosity SOURCES test_sim_viscosity.c LIBS blobcast_sim TIMEOUT 60)
+blobcast_test(test_sim_wall_model SOURCES test_sim_wall_model.c LIBS blobcast_sim TIMEOUT 60)
 blobcast_test(test_sim_coefficients SOURCES test_sim_coefficients.c LIBS blobcast_sim TIMEOUT 60)
 blobcast_test(test_sim_riemann SOURCES test_sim_riemann.c LIBS blobcast_sim TIMEOUT 60)
 blobcast_test(test_sim_integrator SOURCES test_sim_integrator.c LIBS blobcast_sim TIMEOUT 60)
