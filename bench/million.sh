@@ -3,7 +3,7 @@
 # 1280x720, preparation <= 200 ms), simulated and imported, as users run it.
 #
 #   bench/million.sh [--dir DIR] [--frames N] [--bin DIR] [--out FILE] [--particles N]
-#                    [--read-ahead on|off] [--replay-only] [--lists all|demand]
+#                    [--read-ahead on|off|early] [--replay-only] [--lists all|demand]
 #
 # 1. The frames (made once, kept in DIR, default ${TMPDIR:-/tmp}/blobcast-million-$USER;
 #    ~200 MB, never in git): blobcast-sim on the dam break with --particles N (default 1e6;
@@ -26,6 +26,9 @@
 # --read-ahead off: the replay without its read-ahead thread (BLOBCAST_VIEW_READ_AHEAD=0, a
 # measurement switch: each frame is then read on the main thread, in its fetch column), to
 # time the preparation without the next frame's read beside it on the same cores.
+# --read-ahead early: the read-ahead started as soon as a frame is taken, beside its
+# preparation (BLOBCAST_VIEW_READ_AHEAD=early, as before the tenth round; since then it
+# starts once the frame is prepared), for A/B runs.
 # --replay-only: part 2 alone (the replay and its preparation by piece), for A/B runs.
 # --lists demand|all: passed to the viewer (the exact lists on demand, the default since the
 # ninth round, or every list), for A/B runs; without it the viewer's default (a binary
@@ -48,14 +51,14 @@ while [ $# -gt 0 ]; do
     --bin) bin=${2:?--bin needs a folder}; shift 2 ;;
     --out) out=${2:?--out needs a file}; shift 2 ;;
     --particles) particles=${2:?--particles needs a number}; shift 2 ;;
-    --read-ahead) read_ahead=${2:?--read-ahead needs on or off}; shift 2 ;;
+    --read-ahead) read_ahead=${2:?--read-ahead needs on, off or early}; shift 2 ;;
     --replay-only) replay_only=1; shift ;;
     --lists) lists=${2:?--lists needs all or demand}; shift 2 ;;
     -h | --help) sed -n '2,/^[^#]/p' "$0" | grep '^#' | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "million.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
     esac
 done
-case "$read_ahead" in on) ;; off) export BLOBCAST_VIEW_READ_AHEAD=0 ;; *) echo "million.sh: --read-ahead wants on or off" >&2; exit 2 ;; esac
+case "$read_ahead" in on) ;; off) export BLOBCAST_VIEW_READ_AHEAD=0 ;; early) export BLOBCAST_VIEW_READ_AHEAD=early ;; *) echo "million.sh: --read-ahead wants on, off or early" >&2; exit 2 ;; esac
 case "$lists" in '') lists_arg=() ;; all | demand) lists_arg=(--lists "$lists") ;; *) echo "million.sh: --lists wants all or demand" >&2; exit 2 ;; esac
 case "$frames" in '' | *[!0-9]* | 0 | 1 | 2) echo "million.sh: --frames wants a whole number >= 3" >&2; exit 2 ;; esac
 for p in blobcast-sim blobcast-view blobcast-ring; do

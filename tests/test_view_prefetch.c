@@ -10,6 +10,12 @@
  * buffer the caller still holds (never written by the worker) are checked too, and a
  * destroy with a job in flight (ASan: nothing leaks). No GL.
  *
+ * A request waits for view_prefetch_start (the viewer's frame prepared): no thread before
+ * it, one after; a frame taken without a start is read on the caller and its request is
+ * dropped (a later start finds none); a second request replaces the first. With
+ * BLOBCAST_VIEW_READ_AHEAD=early a request starts the worker at once, as before the tenth
+ * round.
+ *
  * With BLOBCAST_VIEW_READ_AHEAD=0 (the bench's measurement switch) a prefetcher starts no
  * thread (the process's threads, /proc/self/task, stay as many) and every frame is still
  * the one asked for, read on the caller. The first prefetcher's thread must show in the
@@ -131,35 +137,80 @@ int main(void)
         uint64_t k = i % NF;
         view_prefetch_request(p, k, &key);
         if (i == 1 && base > 0)
+            CHECK(thread_count() == base,
+                  "a request waits for view_prefetch_start: expected %d threads, got %d", base,
+                  thread_count());
+        /* every fourth frame is taken without a start (a frame not drawn): read on the
+         * caller, and its request must not start later */
+        if (i % 4 != 0) {
+            int started = view_prefetch_start(p);
+            CHECK(started == 1, "frame %llu: view_prefetch_start returned %d",
+                  (unsigned long long)k, started);
+            CHECK(view_prefetch_start(p) == 0, "frame %llu: a second start found a request",
+                  (unsigned long long)k);
+        }
+        if (i == 1 && base > 0)
             CHECK(thread_count() == base + 1,
                   "the read-ahead's thread: expected %d threads, got %d", base + 1, thread_count());
         if (i % 3 == 0)
             usleep(2000); /* sometimes the worker is done, sometimes not */
         view_prefetch_take(p, k, &key, &out);
         expect_frame(&out, k, 1, "in order");
+        CHECK(view_prefetch_start(p) == 0, "frame %llu: a request left after its take",
+              (unsigned long long)k);
     }
+    /* a request replaced before its start: the later one is read */
+    view_prefetch_request(p, 2, &key);
+    view_prefetch_request(p, 3, &key);
+    view_prefetch_start(p);
+    view_prefetch_take(p, 3, &key, &out);
+    expect_frame(&out, 3, 1, "requested 2 then 3, took 3");
     /* a take of another frame than the one requested (a step, a seek) */
     view_prefetch_request(p, 3, &key);
+    view_prefetch_start(p);
     view_prefetch_take(p, 6, &key, &out);
     expect_frame(&out, 6, 1, "requested 3, took 6");
     view_prefetch_request(p, BAD, &key);
+    view_prefetch_start(p);
     view_prefetch_take(p, 2, &key, &out);
     expect_frame(&out, 2, 1, "requested the bad frame, took 2");
     /* the key changed between request and take: the frame kept, the node set not */
     view_fetch_key other = key;
     other.surface = VIEW_SURFACE_ANISO;
     view_prefetch_request(p, 4, &key);
+    view_prefetch_start(p);
     view_prefetch_take(p, 4, &other, &out);
     expect_frame(&out, 4, 0, "key changed");
     /* what the caller holds is its own while the worker reads the next */
     view_prefetch_take(p, 1, &key, &out);
     view_fetch out2 = {.f = frame_create(1), .check = core_nodeset_create()};
     view_prefetch_request(p, 7, &key);
+    view_prefetch_start(p);
     view_prefetch_take(p, 7, &key, &out2);
     expect_frame(&out2, 7, 1, "the next, into other buffers");
     expect_frame(&out, 1, 1, "the caller's frame after the next was read");
-    /* a job in flight at destroy: joined */
+    /* a job in flight at destroy: joined; and one never started */
     view_prefetch_request(p, 3, &key);
+    view_prefetch_start(p);
+    view_prefetch_destroy(p);
+    p = view_prefetch_create(dr, &cfg);
+    view_prefetch_request(p, 5, &key);
+    view_prefetch_destroy(p);
+    /* the measurement switch 'early': a request starts the worker at once */
+    setenv("BLOBCAST_VIEW_READ_AHEAD", "early", 1);
+    p = view_prefetch_create(dr, &cfg);
+    int before = thread_count();
+    for (uint64_t k = 0; k < NF; k++) {
+        view_prefetch_request(p, k, &key);
+        if (k == 0 && before > 0)
+            CHECK(thread_count() == before + 1,
+                  "BLOBCAST_VIEW_READ_AHEAD=early: expected %d threads, got %d", before + 1,
+                  thread_count());
+        CHECK(view_prefetch_start(p) == 0, "early: frame %llu: start found a request",
+              (unsigned long long)k);
+        view_prefetch_take(p, k, &key, &out);
+        expect_frame(&out, k, 1, "read-ahead early");
+    }
     view_prefetch_destroy(p);
     /* the measurement switch: no thread, the same frames */
     setenv("BLOBCAST_VIEW_READ_AHEAD", "0", 1);

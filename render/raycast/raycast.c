@@ -249,6 +249,12 @@ void rc_set_stop(rc_renderer *r, const volatile sig_atomic_t *flag)
     r->stop = flag;
 }
 
+void rc_set_prepared(rc_renderer *r, void (*fn)(void *ctx), void *ctx)
+{
+    r->prepared = fn;
+    r->prepared_ctx = ctx;
+}
+
 void rc_set_look(rc_renderer *r, const rc_look *l)
 {
     r->look = *l;
@@ -614,6 +620,8 @@ int rc_render(rc_renderer *r, const core_nodeset *scene, const core_camera *cam,
     int prc = frame_prepare(r, &f);
     if (prc < 0) /* -ECANCELED, else -EIO */
         return prc == -ECANCELED ? prc : -EIO;
+    if (r->prepared)
+        r->prepared(r->prepared_ctx);
     rc_program *prog[3];
     if (frame_programs(r, scene, &f.o, f.lists, f.tiles, prog) < 0)
         return -EIO;

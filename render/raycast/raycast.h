@@ -233,6 +233,12 @@ void rc_set_poll(rc_renderer *r, int (*fn)(void *ctx), void *ctx, double chunk_m
  * scene left unprepared. NULL (the default): never. */
 void rc_set_stop(rc_renderer *r, const volatile sig_atomic_t *flag);
 
+/* A function rc_render calls once a frame, when the frame's CPU preparation has ended and
+ * before its GL passes run (also when the scene was already prepared), on the calling
+ * thread. The viewer starts reading its next frame there, so that the read does not share
+ * the cores with the preparation. fn NULL (the default): none. */
+void rc_set_prepared(rc_renderer *r, void (*fn)(void *ctx), void *ctx);
+
 /* Turns the software early-out (sorted boxes + r32ui nearest-resolved image) on or off (on
  * by default); for measurements, the image is the same either way. */
 void rc_set_early_out(rc_renderer *r, int on);

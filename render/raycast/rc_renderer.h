@@ -161,6 +161,8 @@ struct rc_renderer {
     int (*poll)(void *ctx);
     void *poll_ctx;
     const volatile sig_atomic_t *stop; /* rc_set_stop: ends the CPU preparation early */
+    void (*prepared)(void *ctx); /* rc_set_prepared: after the preparation, before GL */
+    void *prepared_ctx;
     double chunk_ms;
     /* the first walk's pieces: the size they grew to (run_pieces_next), where the coarse
      * exit's stage 0 starts its pieces */

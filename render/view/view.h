@@ -134,6 +134,10 @@ void view_source_destroy(view_source *s);
  * message. scene->field is left as the caller set it, except that a node file's header may
  * set it. Returns view_next, or -1 on a fatal error (printed). */
 int view_source_next(view_source *s, core_nodeset *scene, view_frame_info *info, int timeout_ms);
+/* A replay's next frame starts to be read on its worker (view_prefetch_start): call it
+ * once the frame view_source_next gave has been prepared (rc_set_prepared), or at once
+ * where nothing prepares it. A no-op for the other sources and when nothing waits. */
+void view_source_read_ahead(view_source *s);
 /* The producer's static scene (empty when it sent none); *gen changes when it does. */
 const geom_stage *view_source_geom(const view_source *s, uint64_t *gen);
 /* The producer's state in words, for the title and the progress line: "live", "waiting for

@@ -75,6 +75,7 @@ long view_write_frames(const view_config *cfg, const char *pattern, const char *
         view_frame_info info;
         memset(&info, 0, sizeof info);
         int got = view_source_next(src, scene, &info, 50);
+        view_source_read_ahead(src); /* nothing of the viewer's prepares a mesh's frame */
         if (got < 0)
             goto done;
         if (got == VIEW_NEXT_END)

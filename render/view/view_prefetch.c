@@ -1,10 +1,14 @@
 /* view_prefetch.c: a replay's next frame, read and made a scene on a thread of its own.
  *
- * The idea: while the main thread prepares and draws frame N (GL work, on which llvmpipe's
- * threads do not keep both cores busy), one worker reads frame N+1 from the dump, checks
- * its CRC, decodes and validates it (dump_reader_frame -> frame_decode) and builds the node
- * set the renderer takes (core_nodeset_from_frame, with the kernels' reach in the bounds)
- * and counts its term lists against --max-memory. The main thread then only swaps buffers.
+ * The idea: while the main thread draws frame N (GL work, on which llvmpipe's threads do
+ * not keep both cores busy), one worker reads frame N+1 from the dump, checks its CRC,
+ * decodes and validates it (dump_reader_frame -> frame_decode) and builds the node set the
+ * renderer takes (core_nodeset_from_frame, with the kernels' reach in the bounds) and
+ * counts its term lists against --max-memory. The main thread then only swaps buffers.
+ * The worker starts once frame N's CPU preparation is done (view_prefetch_start, called
+ * from the renderer's rc_set_prepared hook): beside the preparation, even at nice 10, it
+ * slowed every piece of it, the one-thread ones too (docs/raycast-aniso-fill.md, "Tenth
+ * round").
  *
  * Invariants:
  *  - one frame ahead, never more: one job slot; a request waits for the worker to be idle;
@@ -46,7 +50,12 @@ struct view_prefetch {
     pthread_cond_t cv;
     int started, quit, state;
     int off;    /* BLOBCAST_VIEW_READ_AHEAD=0: no worker, every frame read when asked for */
+    int early;  /* BLOBCAST_VIEW_READ_AHEAD=early: a request starts the job at once */
     uint64_t k; /* the job's frame index */
+    /* a request not yet started (view_prefetch_start); main thread only */
+    int pending;
+    uint64_t pending_k;
+    view_fetch_key pending_key;
     view_fetch job;
 };
 
@@ -110,6 +119,7 @@ view_prefetch *view_prefetch_create(dump_reader *dr, const view_config *cfg)
      * without the next frame's read beside it; the frames and messages are the same */
     const char *ra = getenv("BLOBCAST_VIEW_READ_AHEAD");
     p->off = ra && strcmp(ra, "0") == 0;
+    p->early = ra && strcmp(ra, "early") == 0;
     p->job.f = frame_create(1024);
     p->job.check = core_nodeset_create();
     pthread_mutex_init(&p->mu, NULL);
@@ -141,6 +151,7 @@ static void swap_out(view_fetch *job, view_fetch *out)
 
 void view_prefetch_take(view_prefetch *p, uint64_t k, const view_fetch_key *key, view_fetch *out)
 {
+    p->pending = 0; /* never started: read below, on the caller */
     wait_idle(p);
     int have = p->state == PF_DONE && p->k == k;
     p->state = PF_IDLE;
@@ -158,10 +169,9 @@ void view_prefetch_take(view_prefetch *p, uint64_t k, const view_fetch_key *key,
     fetch_run(p->dr, p->cfg, k, out);
 }
 
-void view_prefetch_request(view_prefetch *p, uint64_t k, const view_fetch_key *key)
+/* Starts frame k for key on the worker (after any job in flight). */
+static void job_start(view_prefetch *p, uint64_t k, const view_fetch_key *key)
 {
-    if (p->off)
-        return; /* take reads the frame on the caller's thread */
     wait_idle(p);
     if (!p->started) {
         /* the worker takes no signal: they go to the main thread, as without it */
@@ -181,6 +191,28 @@ void view_prefetch_request(view_prefetch *p, uint64_t k, const view_fetch_key *k
     p->state = PF_BUSY;
     pthread_cond_broadcast(&p->cv); /* pairs with the worker's wait */
     pthread_mutex_unlock(&p->mu);
+}
+
+void view_prefetch_request(view_prefetch *p, uint64_t k, const view_fetch_key *key)
+{
+    if (p->off)
+        return; /* take reads the frame on the caller's thread */
+    if (p->early) {
+        job_start(p, k, key);
+        return;
+    }
+    p->pending = 1;
+    p->pending_k = k;
+    p->pending_key = *key;
+}
+
+int view_prefetch_start(view_prefetch *p)
+{
+    if (!p || !p->pending)
+        return 0;
+    p->pending = 0;
+    job_start(p, p->pending_k, &p->pending_key);
+    return 1;
 }
 
 void view_prefetch_destroy(view_prefetch *p)

@@ -42,9 +42,16 @@ view_prefetch *view_prefetch_create(dump_reader *dr, const view_config *cfg);
  * finish), else read now on the caller's thread (a prefetch of another frame is waited for
  * and dropped). Main thread only. */
 void view_prefetch_take(view_prefetch *p, uint64_t k, const view_fetch_key *key, view_fetch *out);
-/* Starts reading frame k for key on the worker (after any job in flight); without a thread
- * (pthread_create failed) nothing happens and take reads it. Main thread only. */
+/* Names frame k for key as the next to read. The worker starts on it at view_prefetch_start
+ * (the viewer calls that once the frame being drawn has finished its CPU preparation, so
+ * that the read does not share the cores with it), or here at once with
+ * BLOBCAST_VIEW_READ_AHEAD=early (a measurement switch: the ninth round's timing). A later
+ * request replaces one not started. Without a thread (pthread_create failed) nothing
+ * happens and take reads it. Main thread only. */
 void view_prefetch_request(view_prefetch *p, uint64_t k, const view_fetch_key *key);
+/* Starts the request not yet started on the worker (after any job in flight). Returns 1
+ * when it started one, 0 when none was waiting (NULL: 0). Main thread only. */
+int view_prefetch_start(view_prefetch *p);
 /* Joins the worker after the job in flight, frees its buffers. NULL is a no-op. */
 void view_prefetch_destroy(view_prefetch *p);
 

@@ -343,6 +343,12 @@ static int poll_during_render(void *ctx)
     return 0;
 }
 
+/* rc_set_prepared's hook: the frame's CPU preparation is done. */
+static void read_ahead_now(void *src)
+{
+    view_source_read_ahead(src);
+}
+
 /* fresh: the scene is new since the last render (a streamed frame), for the progress line.
  * 0 rendered, 1 abandoned (stop or input; nothing to show), -1 failed (printed). */
 static int render(view_state *s, rc_stats *st, int fresh)
@@ -359,6 +365,7 @@ static int render(view_state *s, rc_stats *st, int fresh)
     cam.height = view_scaled_side(s->cam.height, s->render_scale);
     double t0 = view_now();
     int rc = rc_render(s->r, s->scene, &cam, &s->opts, st);
+    view_source_read_ahead(s->src); /* where the frame failed before its hook */
     if (rc == -ECANCELED)
         return 1;
     if (rc) {
@@ -488,7 +495,8 @@ static int view_open(view_state *s, int *window)
         return -1;
     /* long frames in chunks of ~40 ms: a stop or a key never waits for a whole frame */
     rc_set_poll(s->r, poll_during_render, s, 40.0);
-    rc_set_stop(s->r, &view_stop); /* the lists of dense nodes, between groups */
+    rc_set_stop(s->r, &view_stop);                 /* the lists of dense nodes, between groups */
+    rc_set_prepared(s->r, read_ahead_now, s->src); /* the next frame read during GL */
     rc_set_pass_timing(s->r, cfg->breakdown);
     /* a window never waits for the culling proof: it runs beside the frames (rc_cull_job.c) */
     rc_set_cull_async(s->r, *window);

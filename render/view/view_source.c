@@ -344,7 +344,7 @@ static int next_replay(view_source *s, core_nodeset *scene, view_frame_info *inf
             info->index = k;
             info->epoch = 1;
             s->shown = k;
-            if (!s->ended) /* one frame ahead, read while this one is drawn */
+            if (!s->ended) /* one frame ahead, read once this one is prepared */
                 view_prefetch_request(s->pf, s->next, &key);
             return VIEW_NEXT_FRAME;
         }
@@ -508,6 +508,12 @@ void view_source_set_paused(view_source *s, int paused)
 int view_source_paused(const view_source *s)
 {
     return s->paused;
+}
+
+void view_source_read_ahead(view_source *s)
+{
+    if (s && s->pf)
+        view_prefetch_start(s->pf);
 }
 
 int view_source_is_live(const view_source *s)
