@@ -9,11 +9,14 @@
  * normal, mask and the RGBA picture), and its fallback must have run (demand_rounds > 0).
  * Then B again from a quarter turn (its partial lists kept, the new view reads other ones).
  * With the water look (two walks) and glossy (one), the spheres' lists and kernels' (the
- * ellipsoids' test).
+ * ellipsoids' test). B's first build must make exactly the lists of the guess made on the
+ * test's thread (rc_demand_guess): the renderer's guess runs on a thread of its own beside
+ * the grid (rc_demand_guess_start), and the build must wait for it.
  */
 #include "aniso_test_util.h"
 #include "check.h"
 #include "gl.h"
+#include "rc_renderer.h"
 #include "rc_test_util.h"
 
 #define W 160
@@ -91,7 +94,23 @@ static void check_sequence(rc_renderer *r, const core_nodeset *a, const core_nod
     picture pa, p1, p2;
     rc_stats st, s1, s2;
     render(r, a, ca, sh, 1, &pa, &st); /* every list (no last frame), the marks kept */
+    /* the guess for b made here, on this thread (rc_demand_guess): b's first frame must build
+     * these lists before its fallback adds any, so the guess's own thread
+     * (rc_demand_guess_start) gave the same flags, complete when the build read them */
+    uint32_t n = b->count, guessed = 0;
+    const uint8_t *g = rc_demand_guess(r, n);
+    for (uint32_t i = 0; g && i < n; i++)
+        guessed += g[i] != 0;
     render(r, b, cb, sh, 1, &p1, &s1);
+    uint32_t built = 0;
+    for (uint32_t i = 0; i < n; i++)
+        built += r->exact.range[2 * i + 1] != 0;
+    printf("%s: the guess for b: %u of %u lists; b built %u, %u of them added\n", what, guessed, n,
+           built, s1.demand_added);
+    CHECK(g && guessed < n, "%s: no partial guess for b (%u of %u)", what, guessed, n);
+    CHECK(s1.demand_rounds >= 3 || built - s1.demand_added == guessed,
+          "%s: b's first build made %u lists, the guess names %u", what, built - s1.demand_added,
+          guessed);
     render(r, b, cc, sh, 1, &p2, &s2);
     char w[160];
     snprintf(w, sizeof w, "%s, another scene", what);

@@ -156,6 +156,8 @@ void rc_renderer_destroy(rc_renderer *r)
         glDeleteBuffers(1, &r->buf_exit_queue);
     if (r->buf_touch)
         glDeleteBuffers(1, &r->buf_touch);
+    rc_demand_guess_wait(r); /* none runs between frames; joined before its flags go */
+    free(r->guess_job);
     free(r->touch_prev);
     free(r->want);
     free(r->want_add);

@@ -14,13 +14,17 @@
  * The guess: the nodes whose lists the last frame read, and every node of those lists (a
  * replay's or a ring's frames keep their nodes' order; a guess
  * only decides the cost, never the picture). Without a last frame of the same node count,
- * every list. */
+ * every list. The default guess runs on a thread of its own beside the grid's one-thread
+ * counting sort (rc_demand_guess_start); the build waits for it before it reads the flags
+ * or overwrites the old lists the guess reads. */
 #include "rc_renderer.h"
 
+#include "bc_assert.h"
 #include "gl.h"
 #include "xalloc.h"
 
 #include <errno.h>
+#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -53,14 +57,43 @@ static int dilation(void)
     return v && (v[0] == '0' || v[0] == '1') && !v[1] ? v[0] - '0' : 2;
 }
 
+/* The default guess (reach 2) into w: the marked nodes of touch (a bit per node) and every
+ * node of their lists (index, range: the last build's). Reads only these four. */
+static void guess_lists(const uint32_t *touch, const uint32_t *index, const uint32_t *range,
+                        uint8_t *w, uint32_t n)
+{
+    memset(w, 0, n);
+    for (uint32_t i = 0; i < n; i++) {
+        if (!(touch[i >> 5] >> (i & 31) & 1u))
+            continue;
+        w[i] = 1;
+        const uint32_t *e = index + range[2 * i];
+        uint32_t cnt = range[2 * i + 1];
+        for (uint32_t k = 0; k < cnt; k++)
+            w[e[k]] = 1;
+    }
+}
+
+/* Whether a guess can be made for a new scene of n nodes: a last frame of n nodes, its
+ * marks and its lists. */
+static int guess_possible(const rc_renderer *r, uint32_t n)
+{
+    const rc_lists *l = &r->exact;
+    return r->touch_have && r->touch_nodes == n && l->nodes == n && l->index && n != 0;
+}
+
 const uint8_t *rc_demand_guess(rc_renderer *r, uint32_t n)
 {
     const rc_lists *l = &r->exact;
-    if (!r->touch_have || r->touch_nodes != n || l->nodes != n || !l->index || n == 0)
+    if (!guess_possible(r, n))
         return NULL;
     uint8_t *w = want_room(r, n);
-    memset(w, 0, n);
     int dil = dilation();
+    if (dil == 2) {
+        guess_lists(r->touch_prev, l->index, l->range, w, n);
+        return w;
+    }
+    memset(w, 0, n);
     const core_node *g = r->nodes_gl; /* this scene's nodes; the lists are the last one's */
     for (uint32_t i = 0; i < n; i++) {
         if (!(r->touch_prev[i >> 5] >> (i & 31) & 1u))
@@ -68,10 +101,7 @@ const uint8_t *rc_demand_guess(rc_renderer *r, uint32_t n)
         w[i] = 1;
         const uint32_t *e = l->index + l->range[2 * i];
         uint32_t cnt = l->range[2 * i + 1];
-        if (dil == 2) {
-            for (uint32_t k = 0; k < cnt; k++)
-                w[e[k]] = 1;
-        } else if (dil == 1) {
+        if (dil == 1) {
             float b2 = r->ball[i] * r->ball[i];
             for (uint32_t k = 0; k < cnt; k++) {
                 uint32_t j = e[k];
@@ -82,6 +112,57 @@ const uint8_t *rc_demand_guess(rc_renderer *r, uint32_t n)
         }
     }
     return w;
+}
+
+/* rc_demand_guess_start's job: the old lists' pointers taken when it started (the build
+ * points l->index elsewhere before it waits). */
+struct rc_guess_job {
+    const uint32_t *touch, *index, *range;
+    uint8_t *w;
+    uint32_t n;
+};
+
+static void *guess_thread(void *arg)
+{
+    struct rc_guess_job *j = arg;
+    guess_lists(j->touch, j->index, j->range, j->w, j->n);
+    return NULL;
+}
+
+static void guess_ready(void *ctx)
+{
+    rc_demand_guess_wait(ctx);
+}
+
+const uint8_t *rc_demand_guess_start(rc_renderer *r, uint32_t n)
+{
+    BC_ASSERT(!r->guess_on); /* one guess at a time: each build waits for its own */
+    if (dilation() != 2 || !guess_possible(r, n))
+        return rc_demand_guess(r, n);
+    if (!r->guess_job)
+        r->guess_job = xmalloc_array(1, sizeof *r->guess_job);
+    *r->guess_job = (struct rc_guess_job){.touch = r->touch_prev,
+                                          .index = r->exact.index,
+                                          .range = r->exact.range,
+                                          .w = want_room(r, n),
+                                          .n = n};
+    r->guess_on = pthread_create(&r->guess_th, NULL, guess_thread, r->guess_job) == 0;
+    if (!r->guess_on) /* no thread: here */
+        guess_thread(r->guess_job);
+    else {
+        r->exact.want_ready = guess_ready;
+        r->exact.want_ctx = r;
+    }
+    return r->want;
+}
+
+void rc_demand_guess_wait(rc_renderer *r)
+{
+    if (r->guess_on)
+        pthread_join(r->guess_th, NULL);
+    r->guess_on = 0;
+    r->exact.want_ready = NULL;
+    r->exact.want_ctx = NULL;
 }
 
 void rc_demand_begin(rc_renderer *r, uint32_t n)

@@ -561,6 +561,8 @@ int rc_lists_build_into(rc_lists *l, const core_node *nodes, const float *ball, 
     /* Thread 0 writes dst[0 .. split), thread 1 dst[split .. cap): split by the share of
      * the entries thread 0 wrote last time, so that both parts have the same slack (on a
      * first build, or after a part ran out of room, half and half). */
+    if (l->want_ready) /* from here on want is read, the old lists overwritten */
+        l->want_ready(l->want_ctx);
     uint32_t half = n >= RC_LISTS_PAR_MIN ? n / 2 : n;
     if ((l->skip || l->want) && half < n) { /* half of the lists to build each */
         uint32_t built = 0, acc = 0;
@@ -688,6 +690,8 @@ size_t rc_lists_room(const rc_lists *l, uint32_t n)
 
 int rc_lists_build(rc_lists *l, const core_node *nodes, const float *ball, uint32_t n)
 {
+    if (l->want_ready) /* the old lists (in own) may move below */
+        l->want_ready(l->want_ctx);
     grow((void **)&l->own, &l->own_cap, rc_lists_room(l, n), sizeof *l->own);
     int rc;
     while ((rc = rc_lists_build_into(l, nodes, ball, n, l->own, l->own_cap)) == -ENOSPC)

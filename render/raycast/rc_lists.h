@@ -83,6 +83,12 @@ typedef struct rc_lists {
      * want[i] == 0 gets no list, its range (0, 0), which no built list has (each holds i);
      * rc_lists_add builds such lists later. */
     const uint8_t *want;
+    /* With want: called before the build first reads want, which another thread may still
+     * be writing until it returns (rc_demand_guess_start: the guess beside the grid's
+     * counting sort), and before the old lists are overwritten or moved: they stay valid
+     * until then. It may set itself NULL. NULL: want is ready. */
+    void (*want_ready)(void *ctx);
+    void *want_ctx;
     struct rc_lists_plan *plan; /* the last build's grids, for rc_lists_add (rc_lists.c) */
     /* the last build's pieces: grid (bounds and counting sort), fill, merge; wall and
      * process CPU ms */

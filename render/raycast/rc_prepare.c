@@ -186,6 +186,7 @@ static int index_map_ensure(rc_renderer *r, size_t entries)
 {
     if (r->map_index && r->map_cap >= entries)
         return 0;
+    rc_demand_guess_wait(r);            /* it may read the old lists in the buffer replaced here */
     size_t cap = entries + entries / 4; /* rc_lists_room's headroom: no remake on frame 2 */
     if (!buffer_map(&r->buf_indices, &r->map_index, cap * sizeof(uint32_t))) {
         index_buffer_renew(r);
@@ -465,12 +466,14 @@ int rc_prepare_nodeset(rc_renderer *r, const core_nodeset *s, const rc_opts *o)
         r->exact.region = r->lists_tight ? r->lists_region : NULL;
         r->exact.aniso_inv = r->lists_tight ? r->lists_inv : NULL;
         r->demand = demand;
-        r->exact.want = demand ? rc_demand_guess(r, n) : NULL; /* NULL: every list */
+        /* NULL: every list; else on a thread beside the grid (the build waits for it) */
+        r->exact.want = demand ? rc_demand_guess_start(r, n) : NULL;
         r->lists_partial = r->exact.want != NULL;
         rc_prep_mark(r, RC_PREP_FILL, &mw, &mc); /* the guess: the fill's piece */
         int lrc = o->sum == RC_SUM_EXACT ? build_lists_mapped(r, g, n) : -1;
         if (lrc == -1)
             lrc = rc_lists_build(&r->exact, g, r->ball, n);
+        rc_demand_guess_wait(r); /* where the build ended before it waited */
         r->exact.want = NULL;
         if (lrc == -ECANCELED) { /* void lists: this scene is not prepared */
             r->exact.index = NULL;

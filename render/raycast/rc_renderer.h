@@ -16,6 +16,7 @@
 #include "rc_tiles.h"
 #include "rc_view.h"
 
+#include <pthread.h>
 #include <signal.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -122,8 +123,8 @@ struct rc_renderer {
      * RC_MAXT, 2 none longer than RC_MAXT_LONG (RC_KEY_NO_SPLIT, with RC_KEY_MAXT_LONG for 2),
      * 0 the variant with solve_split (always with rc_set_split_always: split_always) */
     int no_split, split_always;
-    int tile_masks;    /* rc_set_tile_masks: the tiles' entries carry cell masks */
-    int tile_records;  /* rc_set_tile_records: the sort makes the binning's records */
+    int tile_masks;   /* rc_set_tile_masks: the tiles' entries carry cell masks */
+    int tile_records; /* rc_set_tile_records: the sort makes the binning's records */
     /* Lists on demand (rc_demand.c, rc_opts.lists_on_demand): this scene's lists are
      * built for a guessed set (demand: the passes mark each node whose range they read in
      * buf_touch, RC_KEY_TOUCH); the last frame's marks (touch_prev, a bit per node of
@@ -135,6 +136,10 @@ struct rc_renderer {
     int touch_have;
     uint8_t *want, *want_add;
     size_t want_cap;
+    /* rc_demand_guess_start's thread, while it runs (guess_on); the job is rc_demand.c's */
+    pthread_t guess_th;
+    int guess_on;
+    struct rc_guess_job *guess_job;
     uint32_t demand_rounds, demand_added; /* this frame's: casts again, lists added */
     uint32_t demand_read;                 /* the last cast's nodes whose range was read */
     int compose_whole; /* rc_set_compose_whole: every pixel with the look's whole program */
@@ -161,7 +166,7 @@ struct rc_renderer {
     int (*poll)(void *ctx);
     void *poll_ctx;
     const volatile sig_atomic_t *stop; /* rc_set_stop: ends the CPU preparation early */
-    void (*prepared)(void *ctx); /* rc_set_prepared: after the preparation, before GL */
+    void (*prepared)(void *ctx);       /* rc_set_prepared: after the preparation, before GL */
     void *prepared_ctx;
     double chunk_ms;
     /* the first walk's pieces: the size they grew to (run_pieces_next), where the coarse
@@ -256,6 +261,14 @@ int rc_demand_applies(const rc_renderer *r, const rc_opts *o);
  * every node in them, or NULL (all lists) without a last frame of n nodes.
  * Before the new build: it reads the old lists. */
 const uint8_t *rc_demand_guess(rc_renderer *r, uint32_t n);
+/* rc_demand_guess on a thread of its own (the default reach; the others here), so that it
+ * runs beside the grid's one-thread counting sort: the flags are complete only after
+ * rc_demand_guess_wait, which the build calls (rc_lists.want_ready) before it reads them or
+ * overwrites the old lists, and before the index buffer is replaced. NULL as
+ * rc_demand_guess. */
+const uint8_t *rc_demand_guess_start(rc_renderer *r, uint32_t n);
+/* Joins the guess's thread; a no-op when none runs. */
+void rc_demand_guess_wait(rc_renderer *r);
 /* Before the frame's passes: clears the marks and binds them (binding 13). */
 void rc_demand_begin(rc_renderer *r, uint32_t n);
 /* After the passes: 0 when every range they read had its list (the marks are kept for the
