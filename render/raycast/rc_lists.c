@@ -566,8 +566,8 @@ int rc_lists_build_into(rc_lists *l, const core_node *nodes, const float *ball, 
     uint32_t half = n >= RC_LISTS_PAR_MIN ? n / 2 : n;
     if ((l->skip || l->want) && half < n) { /* half of the lists to build each */
         uint32_t built = 0, acc = 0;
-        for (uint32_t m = 0; m < n; m++)
-            built += list_built(l, l->sorted[m]);
+        for (uint32_t i = 0; i < n; i++) /* in node order: a sum, read in sequence */
+            built += list_built(l, i);
         for (half = 0; half < n && acc < built / 2; half++)
             acc += list_built(l, l->sorted[half]);
         half = half ? half : 1;
