@@ -22,6 +22,12 @@ add_custom_target(blobcast_rc_shaders DEPENDS ${RC_SHADER_C})
 
 set(RC_SOURCES raycast.c rc_prepare.c rc_nodes.c rc_targets.c rc_passes.c rc_tiles.c rc_tile_clear.c rc_shader.c rc_compose.c rc_lists.c rc_demand.c rc_cull.c rc_cull_job.c rc_cull_cheap.c rc_cull_cheap_frame.c rc_ambient.c rc_colormap.c rc_font.c ${RC_SHADER_C})
 
+# The tile binning at -O3 in every optimised build: the default build type (RelWithDebInfo)
+# is -O2, at which GCC 12 vectorises only the cheapest loops, and the binning of the 1M
+# frame took ~3x the CPU it takes at -O3 with the same pictures
+# (docs/raycast-aniso-fill.md, "Tenth round").
+set_source_files_properties(rc_tiles.c PROPERTIES COMPILE_OPTIONS "$<$<NOT:$<CONFIG:Debug>>:-O3>")
+
 add_library(blobcast_raycast STATIC ${RC_SOURCES})
 target_include_directories(blobcast_raycast PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(blobcast_raycast PUBLIC blobcast_render_core blobcast_gl m)
