@@ -368,6 +368,46 @@ static void check_scene_hash(void)
     core_nodeset_destroy(s);
 }
 
+/* rc_set_prepared's hook: how often it ran, and whether the scene was prepared then. */
+typedef struct prepared_log {
+    rc_renderer *r;
+    const core_nodeset *s;
+    int calls, prepared;
+} prepared_log;
+
+static void prepared_hook(void *ctx)
+{
+    prepared_log *p = ctx;
+    p->calls++;
+    p->prepared += p->r->scene_ptr == p->s && p->r->scene_count == p->s->count;
+}
+
+/* The hook runs once a frame, after the preparation (the scene is the renderer's prepared
+ * one by then), for a new scene and the same one again; none once unset. */
+static void check_prepared_hook(rc_renderer *r)
+{
+    core_nodeset *a = core_nodeset_create(), *b = core_nodeset_create();
+    rct_poster(a, 41, 3); /* not 40: the last test's scene, freed, may share its address */
+    rct_poster(b, 60, 4);
+    core_camera c;
+    rct_camera(&c, a, W, H);
+    prepared_log log = {.r = r, .s = a};
+    rc_set_prepared(r, prepared_hook, &log);
+    int rc = rc_render(r, a, &c, NULL, NULL);
+    rc |= rc_render(r, a, &c, NULL, NULL); /* the same scene: not prepared again */
+    log.s = b;
+    rc |= rc_render(r, b, &c, NULL, NULL);
+    rc_set_prepared(r, NULL, NULL);
+    rc |= rc_render(r, a, &c, NULL, NULL);
+    CHECK(rc == 0, "prepared hook: a render failed");
+    CHECK(log.calls == 3 && log.prepared == 3,
+          "prepared hook: expected 3 calls, each with its scene prepared; got %d calls, %d "
+          "prepared",
+          log.calls, log.prepared);
+    core_nodeset_destroy(a);
+    core_nodeset_destroy(b);
+}
+
 int main(void)
 {
     glctx *ctx = NULL;
@@ -381,6 +421,7 @@ int main(void)
     check_sphere(r, CORE_FIELD_BOUNDED, RC_SOLVER_SAFE, 500.0);
     check_present(r, ctx);
     check_changed_scene(r);
+    check_prepared_hook(r);
     check_scene_hash();
     check_list_mapping(r);
     check_bad_input(r);
