@@ -1,6 +1,6 @@
 #!/bin/bash
 # alternating A/B of the read-ahead start: main (4fcc463, /tmp/base10-bin) vs this branch (08d0595)
-cd /work/wt/prep11
+cd "$(dirname "$0")/../../.." # the repository root
 for round in 1 2; do
   for cfg in "main:/tmp/base10-bin:on" "defer:/tmp/prep11-binA:on" "early:/tmp/prep11-binA:early"; do
     IFS=: read name bin ra <<<"$cfg"

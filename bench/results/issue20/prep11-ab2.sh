@@ -1,6 +1,6 @@
 #!/bin/bash
 # alternating, same binary (this branch at 08d0595, Release): read-ahead deferred (default) / early (as main) / off
-cd /work/wt/prep11
+cd "$(dirname "$0")/../../.." # the repository root
 for round in 1 2 3 4 5 6; do
   for ra in on early off; do
     echo "=== round $round --read-ahead $ra $(date -u +%H:%M:%S) load $(cut -d' ' -f1-3 /proc/loadavg)"

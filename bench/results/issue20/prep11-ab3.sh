@@ -1,6 +1,6 @@
 #!/bin/bash
 # alternating: B = b48c4fd (read-ahead after the prep, guess thread, split count) with --read-ahead on / early / off; A = 08d0595 (read-ahead after the prep, guess inline) on
-cd /work/wt/prep11
+cd "$(dirname "$0")/../../.." # the repository root
 for round in 1 2 3 4; do
   for cfg in "B-on:/tmp/prep11-binB:on" "B-early:/tmp/prep11-binB:early" "A-on:/tmp/prep11-binA:on" "B-off:/tmp/prep11-binB:off"; do
     IFS=: read name bin ra <<<"$cfg"

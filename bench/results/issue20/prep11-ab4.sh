@@ -1,6 +1,6 @@
 #!/bin/bash
 # alternating: R = this branch (b48c4fd) built RelWithDebInfo (the project's default, -O2 -g); R3 = the same with rc_tiles.c at -O3 (render/raycast/CMakeLists.txt)
-cd /work/wt/prep11
+cd "$(dirname "$0")/../../.." # the repository root
 for round in 1 2 3; do
   for cfg in "R:/tmp/prep11-binR" "R3:/tmp/prep11-binR3"; do
     IFS=: read name bin <<<"$cfg"
