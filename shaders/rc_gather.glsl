@@ -120,7 +120,7 @@ void terms_gather(float u0, float u1)
         // the list, against llvmpipe's cap (docs/raycast-aniso.md)
         for (uint q = 0u; q < nw; q++) {
             uint p0 = 4u * q;
-            uint bits = gather_test4(indices4[(al >> 2) + q], p0, lead, np, u0, u1) << (p0 & 31u);
+            uint bits = gather_test4(LIST4_AT((al >> 2) + q), p0, lead, np, u0, u1) << (p0 & 31u);
             uint wd = p0 >> 5u;
             m.x |= wd == 0u ? bits : 0u;
             m.y |= wd == 1u ? bits : 0u;
@@ -128,7 +128,7 @@ void terms_gather(float u0, float u1)
             m.w |= wd == 3u ? bits : 0u;
         }
         for (uint p = max(4u * nw, lead); p < np; p++) {
-            uint bits = gather_test(indices[al + p], u0, u1) ? 1u << (p & 31u) : 0u;
+            uint bits = gather_test(LIST_AT(al + p), u0, u1) ? 1u << (p & 31u) : 0u;
             uint wd = p >> 5u;
             m.x |= wd == 0u ? bits : 0u;
             m.y |= wd == 1u ? bits : 0u;
@@ -138,9 +138,9 @@ void terms_gather(float u0, float u1)
         // the candidates in increasing order, two to an iteration
         int cand = bitCount(m.x) + bitCount(m.y) + bitCount(m.z) + bitCount(m.w);
         for (int i = 0; i < cand; i += 2) {
-            gather_put(indices[al + gather_pop(m)], u0, u1);
+            gather_put(LIST_AT(al + gather_pop(m)), u0, u1);
             if (i + 1 < cand)
-                gather_put(indices[al + gather_pop(m)], u0, u1);
+                gather_put(LIST_AT(al + gather_pop(m)), u0, u1);
         }
     }
     // more kept terms than the arrays hold: counted (n_over, for solve_split's next piece

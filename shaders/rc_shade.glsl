@@ -44,7 +44,7 @@ bool inside_at(vec3 x)
     float A = 0.0, B = 0.0, wattr = 0.0;
     vec3 gK = vec3(0.0), gKK = vec3(0.0); // not read: the compiler drops them
     for (uint k = 0u; k < list_cnt; k++)
-        shade_term(indices[list_off + k], x, B, A, gK, gKK, wattr);
+        shade_term(LIST_AT(list_off + k), x, B, A, gK, gKK, wattr);
 #if RC_CLASSIC
     return B - T >= 0.0;
 #else
@@ -65,7 +65,7 @@ void shade(vec3 x, float t)
             shade_term(term_node[kept_base + k], x, B, A, gK, gKK, wattr);
     } else {
         for (uint k = 0u; k < list_cnt; k++)
-            shade_term(indices[list_off + k], x, B, A, gK, gKK, wattr);
+            shade_term(LIST_AT(list_off + k), x, B, A, gK, gKK, wattr);
     }
 #if RC_AMBIENT == 1
     // Ambient only: the grid's own gradient (central differences, half a voxel each side).

@@ -77,6 +77,20 @@ layout(binding = 2) uniform samplerBuffer u_node_tex;
 #define NODE_PR(j) nodes[j].pr
 #define NODE_SA(j) nodes[j].sa
 #endif
+// rc_index_buf again, as R32UI and RGBA32UI buffer textures (rc_passes.c, rc_bind_frame): the
+// compute pass's list reads (the gather, shade(), inside_at), one gather each where an SSBO
+// load with per-lane addresses loops over the lanes, per component. The same words, so the
+// same terms in the same order (docs/raycast-poster.md, "Tenth round"). The host refuses a
+// frame whose lists hold more entries than a buffer texture (raycast.c, frame_cast).
+#if RC_NODE_TEX
+layout(binding = 7) uniform usamplerBuffer u_index_tex;
+layout(binding = 8) uniform usamplerBuffer u_index4_tex;
+#define LIST_AT(i) texelFetch(u_index_tex, int(i)).x
+#define LIST4_AT(q) texelFetch(u_index4_tex, int(q))
+#else
+#define LIST_AT(i) indices[i]
+#define LIST4_AT(q) indices4[q]
+#endif
 
 uniform float u_threshold;
 uniform float u_inv_tscale;    // gl_FragDepth = t / tscale (linear depth)
@@ -501,11 +515,17 @@ float search_pieces(float len, float R, float a, float w, bool leaving, bool at_
 #else
     int budget = 400;
 #endif
+    // As solve_safe's loop: only breaks, refine() after the loop, not once per step under
+    // an empty lane mask (docs/raycast-poster.md, "Tenth round").
+    float res = -3.0, rb = 0.0; // rb: the bracket's end
+    bool done = false, bracket = false;
     for (int step = 0; step < budget; step++) {
         iters_used++;
         if (a >= len) {
             end_inside = leaving;
-            return -1.0;
+            done = true; // res -1: none
+            res = -1.0;
+            break;
         }
         w = min(w, len - a);
         float b = a + w;
@@ -527,8 +547,11 @@ float search_pieces(float len, float R, float a, float w, bool leaving, bool at_
                 a = b;
                 continue;
             }
-            if (!leaving && gb >= 0.0)
-                return refine(a, b, tol, u_p);
+            if (!leaving && gb >= 0.0) {
+                bracket = true; // the crossing in [a, b]
+                rb = b;
+                break;
+            }
             // No sign change at the end: the piece is one-signed if the line from g(b) with
             // the steepest slope g' allows stays on the side of g(b): g(x) <= g(b) + max(-g'min,
             // 0) (b - x) outside, g(x) >= g(b) - max(g'max, 0) (b - x) while leaving. Near a
@@ -547,8 +570,12 @@ float search_pieces(float len, float R, float a, float w, bool leaving, bool at_
         }
         w *= 0.5;
     }
-    atomicAdd(counters[8], 1u);
-    return -3.0; // budget exhausted (counted as a miss; the segment is not proven root-free)
+    if (bracket)
+        return refine(a, rb, tol, u_p);
+    if (!done)
+        atomicAdd(counters[8], 1u); // budget exhausted (res -3, counted as a miss; the
+                                    // segment is not proven root-free)
+    return res;
 }
 
 // The hit of this segment: its first crossing of g from < 0 to >= 0 (render/core/cpuref.h's

@@ -156,13 +156,21 @@ float solve_safe(float u0, float len, float R, bool clipped, int inner)
     }
 #endif
     bool bracket = false;
+    // The loop only breaks; the results and solve_bisect come after it. llvmpipe runs the
+    // body of an if under a lane mask whether or not any lane takes it, so a call in the
+    // loop (solve_bisect's code, its own loops) ran once more on every step, and each
+    // return in the loop became a mask too (docs/raycast-poster.md, "Tenth round").
+    float res = -3.0;
+    bool done = false, bisect = false;
     for (int step = 0; step < 100; step++) {
         iters_used++;
         float lo = a;
         float gp, dp, gx, dx, mlo, mhi;
         taylor_pass(p, x, lo, hi, gp, dp, gx, dx, mlo, mhi);
-        if (step == 0 && !(gp < 0.0))
-            return solve_bisect(u0, len, R, clipped, inner); // starts inside or on the surface
+        if (step == 0 && !(gp < 0.0)) {
+            bisect = true; // starts inside or on the surface
+            break;
+        }
         // g' > 0 on [lo, hi]: from each point, g'' >= mlo ahead and <= mhi behind
         float dmin_p = min(dp + min(mlo, 0.0) * (hi - p), dp - max(mhi, 0.0) * (p - lo));
         float dmin_x = min(dx + min(mlo, 0.0) * (hi - x), dx - max(mhi, 0.0) * (x - lo));
@@ -185,16 +193,22 @@ float solve_safe(float u0, float len, float R, bool clipped, int inner)
                     a = b;
                 }
             }
-            if (a >= len)
-                return -1.0;
+            if (a >= len) {
+                done = true; // res -1: no crossing
+                res = -1.0;
+                break;
+            }
             b = min(a + w, len);
             p = a;
             x = b;
             hi = b;
             continue;
         }
-        if (b - a <= tol)
-            return 0.5 * (a + b);
+        if (b - a <= tol) {
+            done = true;
+            res = 0.5 * (a + b);
+            break;
+        }
         // the next points
         bool use_x = abs(gx * dp) < abs(gp * dx); // the point nearer its root (|g / g'|)
         float gn = use_x ? gx : gp, dn = use_x ? dx : dp, pn = use_x ? x : p;
@@ -212,7 +226,11 @@ float solve_safe(float u0, float len, float R, bool clipped, int inner)
         }
         hi = min(b, x + (x - a)); // the window: g'' bounds are tighter on less
     }
-    atomicAdd(counters[8], 1u);
-    return -3.0; // budget exhausted (counted as a miss; the segment is not proven root-free)
+    if (bisect)
+        return solve_bisect(u0, len, R, clipped, inner);
+    if (!done)
+        atomicAdd(counters[8], 1u); // budget exhausted (res -3, counted as a miss; the
+                                    // segment is not proven root-free)
+    return res;
 #endif
 }

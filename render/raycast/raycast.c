@@ -102,6 +102,8 @@ int rc_renderer_create(rc_renderer **out, char *err, size_t errlen)
     r->buf_cand_t = bufs[6];
     r->buf_pix = bufs[7];
     glGenTextures(1, &r->tex_nodes);
+    glGenTextures(1, &r->tex_index);
+    glGenTextures(1, &r->tex_index4);
     glGenTextures(1, &r->tex_tile);
     glGetIntegerv(GL_MAX_TEXTURE_BUFFER_SIZE, &r->max_texels);
     glGenQueries(1, &r->q_time);
@@ -125,6 +127,8 @@ void rc_renderer_destroy(rc_renderer *r)
     rc_free_targets(r);
     glDeleteTextures(1, &r->tex_ambient);
     glDeleteTextures(1, &r->tex_nodes);
+    glDeleteTextures(1, &r->tex_index);
+    glDeleteTextures(1, &r->tex_index4);
     glDeleteTextures(1, &r->tex_tile);
     if (r->tex_aniso)
         glDeleteTextures(1, &r->tex_aniso);
@@ -449,13 +453,35 @@ static int frame_prepare(rc_renderer *r, rc_frame *f)
     return 0;
 }
 
-/* The cast of the frame's path with its programs; 0 or -ECANCELED. */
+/* Whether the compute pass's list reads through tex_index (rc_solve.glsl, LIST_AT) reach
+ * every word of buf_indices: a buffer texture holds at most max_texels texels, and a fetch
+ * past them reads 0. 0, or -E2BIG with the message in r->err. */
+static int index_texels_fit(rc_renderer *r)
+{
+    GLint64 bytes = 0;
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->buf_indices);
+    glGetBufferParameteri64v(GL_SHADER_STORAGE_BUFFER, GL_BUFFER_SIZE, &bytes);
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, 0);
+    if (bytes / 4 <= (GLint64)r->max_texels)
+        return 0;
+    snprintf(r->err, sizeof r->err,
+             "raycast: %lld list entries exceed the GL texture buffer (%d texels)",
+             (long long)(bytes / 4), r->max_texels);
+    return -E2BIG;
+}
+
+/* The cast of the frame's path with its programs; 0, -ECANCELED or -E2BIG. */
 static int frame_cast(rc_renderer *r, const rc_frame *f, rc_program *prog[3],
                       uint32_t cnt[RC_NCOUNTERS])
 {
     const core_nodeset *scene = f->scene;
     const core_camera *cam = f->cam;
     int cancelled = 0;
+    if (f->tiles || f->lists) { /* the compute passes (RC_NODE_TEX) */
+        int rc = index_texels_fit(r);
+        if (rc)
+            return rc;
+    }
     if (!f->tiles)
         r->colour_gen++; /* these paths clear and write the colour target */
     int clear_tn = 1;    /* t and the normal: cleared unless the tiles' record allows */

@@ -232,6 +232,14 @@ void rc_bind_frame(rc_renderer *r, const rc_program *g, const core_nodeset *s,
     glActiveTexture(GL_TEXTURE2);
     glBindTexture(GL_TEXTURE_BUFFER, r->tex_nodes);
     glTexBuffer(GL_TEXTURE_BUFFER, GL_RGBA32F, r->buf_nodes);
+    /* and of the lists, one word and four to a texel (rc_solve.glsl, LIST_AT): attached
+     * every pass as well, since a frame may renew or remap buf_indices (rc_prepare.c) */
+    glActiveTexture(GL_TEXTURE7);
+    glBindTexture(GL_TEXTURE_BUFFER, r->tex_index);
+    glTexBuffer(GL_TEXTURE_BUFFER, GL_R32UI, r->buf_indices);
+    glActiveTexture(GL_TEXTURE8);
+    glBindTexture(GL_TEXTURE_BUFFER, r->tex_index4);
+    glTexBuffer(GL_TEXTURE_BUFFER, GL_RGBA32UI, r->buf_indices);
     if (r->aniso) { /* the kernels' matrices (rc_ray.glsl, RC_ANISO) */
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 9, r->buf_aniso);
         glActiveTexture(GL_TEXTURE4);

@@ -25,10 +25,12 @@ struct rc_renderer {
     unsigned vao, fbo, tex_colour, tex_t, tex_normal, tex_depth, tex_resolved, tex_ambient;
     unsigned tex_head; /* per-pixel lists: the newest candidate of each pixel */
     unsigned buf_nodes, buf_ranges, buf_indices, buf_boxes, buf_counters;
-    unsigned tex_nodes; /* buffer texture over buf_nodes: the compute pass's node reads
-                           (rc_solve.glsl) */
-    int max_texels;     /* GL_MAX_TEXTURE_BUFFER_SIZE: tex_nodes holds 2 texels per node,
-                           tex_tile one per tile entry */
+    unsigned tex_nodes;             /* buffer texture over buf_nodes: the compute pass's node reads
+                                       (rc_solve.glsl) */
+    unsigned tex_index, tex_index4; /* buffer textures over buf_indices (R32UI, RGBA32UI):
+                                       the compute pass's list reads (rc_solve.glsl) */
+    int max_texels; /* GL_MAX_TEXTURE_BUFFER_SIZE: tex_nodes holds 2 texels per node,
+                       tex_tile one per tile entry, tex_index one per list entry */
     unsigned buf_cand, buf_cand_t, buf_pix; /* per-pixel lists: (node, next), t0, pixels */
     uint32_t cand_cap;                      /* candidates buf_cand holds */
     /* screen tiles (rc_tiles.c): entries, offsets, non-empty tiles, exit keys */
@@ -122,8 +124,8 @@ struct rc_renderer {
      * RC_MAXT, 2 none longer than RC_MAXT_LONG (RC_KEY_NO_SPLIT, with RC_KEY_MAXT_LONG for 2),
      * 0 the variant with solve_split (always with rc_set_split_always: split_always) */
     int no_split, split_always;
-    int tile_masks;    /* rc_set_tile_masks: the tiles' entries carry cell masks */
-    int tile_records;  /* rc_set_tile_records: the sort makes the binning's records */
+    int tile_masks;   /* rc_set_tile_masks: the tiles' entries carry cell masks */
+    int tile_records; /* rc_set_tile_records: the sort makes the binning's records */
     /* Lists on demand (rc_demand.c, rc_opts.lists_on_demand): this scene's lists are
      * built for a guessed set (demand: the passes mark each node whose range they read in
      * buf_touch, RC_KEY_TOUCH); the last frame's marks (touch_prev, a bit per node of
