@@ -85,7 +85,7 @@ bool exit_scan(vec3 d, uint e0, inout uint e, float best, float plo, float phi, 
     picked = first;
     for (uint s = 0u; first && s < 4u * uint(RC_EXIT_AHEAD) && fa > e0; s++) {
         fa--;
-        if (!(tile_exit[fa] > best))
+        if (!(TILE_EXIT(fa) > best))
             break;
         uint na = TILE_NODE(texelFetch(u_tile_tex, int(fa)).x);
         float a0, a1;
@@ -104,7 +104,7 @@ bool exit_scan(vec3 d, uint e0, inout uint e, float best, float plo, float phi, 
 #endif
     while (e > e0 && !found) {
         e--;
-        float k = tile_exit[e];
+        float k = TILE_EXIT(e);
         bool over = !(k > best);
 #if RC_PROVES
         over = over || (plo <= best && phi >= k);
@@ -143,7 +143,7 @@ float exit_walk(uint tile, vec3 d, float t_hit, float t_guess, inout uint solved
         uint f = e, n = 0u;
         while (f > e0 && !held) {
             f--;
-            if (!(tile_exit[f] > lim))
+            if (!(TILE_EXIT(f) > lim))
                 break; // this ball and every earlier one end before the floor
             n = TILE_NODE(texelFetch(u_tile_tex, int(f)).x);
             float t0, t1;

@@ -63,6 +63,10 @@ layout(std430, binding = 5) readonly buffer rc_tile_entry_buf { uvec2 tile_entry
 layout(std430, binding = 6) readonly buffer rc_tile_off_buf { uint tile_off[]; };
 layout(std430, binding = 7) readonly buffer rc_tile_list_buf { uint tile_list[]; };
 layout(std430, binding = 8) readonly buffer rc_tile_exit_buf { float tile_exit[]; };
+// the same floats as an R32F buffer texture (rc_passes.c, walk_tiles): the exit walk's scans
+// read one per entry with per-lane addresses, one gather each (see u_tile_tex below)
+layout(binding = 10) uniform samplerBuffer u_tile_exit_tex;
+#define TILE_EXIT(e) texelFetch(u_tile_exit_tex, int(e)).x
 uniform float u_width;
 #else
 layout(std430, binding = 5) readonly buffer rc_cand_buf { uvec2 cand[]; };

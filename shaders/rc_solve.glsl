@@ -40,6 +40,17 @@ layout(std430, binding = 2) readonly buffer rc_index_buf { uint indices[]; };
 // the same words four to an element, for the gather's aligned loads (rc_gather.glsl)
 layout(std430, binding = 2) readonly buffer rc_index4_buf { uvec4 indices4[]; };
 layout(std430, binding = 4) buffer rc_count_buf { uint counters[]; };
+#ifndef RC_NODE_TEX
+#define RC_NODE_TEX 0
+#endif
+// rc_range_buf as an RG32UI buffer texture in the compute pass (u_range_tex, rc_bind_frame):
+// one gather for a node's range where the SSBO load loops over the lanes (as LIST_AT below)
+#if RC_NODE_TEX
+layout(binding = 9) uniform usamplerBuffer u_range_tex;
+#define RANGE_AT(n) texelFetch(u_range_tex, int(n)).xy
+#else
+#define RANGE_AT(n) ranges[n]
+#endif
 #ifndef RC_TOUCH
 #define RC_TOUCH 0
 #endif
@@ -52,17 +63,14 @@ uvec2 node_range(uint n)
     uint bit = 1u << (n & 31u);
     if ((touched[n >> 5] & bit) == 0u)
         atomicOr(touched[n >> 5], bit);
-    return ranges[n];
+    return RANGE_AT(n);
 }
 #define RC_RANGE(n) node_range(n)
 #else
-#define RC_RANGE(n) ranges[n]
+#define RC_RANGE(n) RANGE_AT(n)
 #endif
 layout(r32ui, binding = 0) uniform coherent uimage2D u_resolved;
 layout(binding = 1) uniform sampler3D u_ambient;
-#ifndef RC_NODE_TEX
-#define RC_NODE_TEX 0
-#endif
 // rc_nodes_buf again, as a buffer texture of RGBA32F texels (node j: pr at 2j, sa at 2j + 1),
 // bound by rc_passes.c: the node reads of the gather and of shade() in the compute pass. On
 // llvmpipe an SSBO load runs a loop over the SIMD lanes with a branch per lane and per

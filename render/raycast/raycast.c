@@ -104,6 +104,8 @@ int rc_renderer_create(rc_renderer **out, char *err, size_t errlen)
     glGenTextures(1, &r->tex_nodes);
     glGenTextures(1, &r->tex_index);
     glGenTextures(1, &r->tex_index4);
+    glGenTextures(1, &r->tex_ranges);
+    glGenTextures(1, &r->tex_tile_exit);
     glGenTextures(1, &r->tex_tile);
     glGetIntegerv(GL_MAX_TEXTURE_BUFFER_SIZE, &r->max_texels);
     glGenQueries(1, &r->q_time);
@@ -129,6 +131,8 @@ void rc_renderer_destroy(rc_renderer *r)
     glDeleteTextures(1, &r->tex_nodes);
     glDeleteTextures(1, &r->tex_index);
     glDeleteTextures(1, &r->tex_index4);
+    glDeleteTextures(1, &r->tex_ranges);
+    glDeleteTextures(1, &r->tex_tile_exit);
     glDeleteTextures(1, &r->tex_tile);
     if (r->tex_aniso)
         glDeleteTextures(1, &r->tex_aniso);

@@ -240,6 +240,9 @@ void rc_bind_frame(rc_renderer *r, const rc_program *g, const core_nodeset *s,
     glActiveTexture(GL_TEXTURE8);
     glBindTexture(GL_TEXTURE_BUFFER, r->tex_index4);
     glTexBuffer(GL_TEXTURE_BUFFER, GL_RGBA32UI, r->buf_indices);
+    glActiveTexture(GL_TEXTURE9); /* the ranges (RANGE_AT) */
+    glBindTexture(GL_TEXTURE_BUFFER, r->tex_ranges);
+    glTexBuffer(GL_TEXTURE_BUFFER, GL_RG32UI, r->buf_ranges);
     if (r->aniso) { /* the kernels' matrices (rc_ray.glsl, RC_ANISO) */
         glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 9, r->buf_aniso);
         glActiveTexture(GL_TEXTURE4);
@@ -442,6 +445,10 @@ static int walk_tiles(rc_renderer *r, const rc_program *pix, uint32_t first, uin
     glActiveTexture(GL_TEXTURE3);
     glBindTexture(GL_TEXTURE_BUFFER, r->tex_tile);
     glTexBuffer(GL_TEXTURE_BUFFER, GL_RG32UI, r->buf_tile[0]);
+    /* and the exit walk the exit keys (rc_pixel.comp, u_tile_exit_tex) */
+    glActiveTexture(GL_TEXTURE10);
+    glBindTexture(GL_TEXTURE_BUFFER, r->tex_tile_exit);
+    glTexBuffer(GL_TEXTURE_BUFFER, GL_R32F, r->buf_tile[3]);
     glActiveTexture(GL_TEXTURE0);
     /* where the entries' node words carry cell masks (rc_tiles.h) */
     glUniform1ui(pix->u_tile_mask_bits, r->tiles.masks ? ~RC_TILES_NODE_BITS : 0u);

@@ -29,6 +29,8 @@ struct rc_renderer {
                                        (rc_solve.glsl) */
     unsigned tex_index, tex_index4; /* buffer textures over buf_indices (R32UI, RGBA32UI):
                                        the compute pass's list reads (rc_solve.glsl) */
+    unsigned tex_ranges;            /* RG32UI over buf_ranges: the compute pass's range reads */
+    unsigned tex_tile_exit;         /* R32F over buf_tile[3]: the exit walk's exit keys */
     int max_texels; /* GL_MAX_TEXTURE_BUFFER_SIZE: tex_nodes holds 2 texels per node,
                        tex_tile one per tile entry, tex_index one per list entry */
     unsigned buf_cand, buf_cand_t, buf_pix; /* per-pixel lists: (node, next), t0, pixels */

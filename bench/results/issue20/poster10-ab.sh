@@ -40,5 +40,14 @@ for key in sorted(rows):
     rs = rows[key]
     med = {k: st.median(r[k] for r in rs) for k in rs[0]}
     print("%-28s %-4s n=%d: " % (key[0], key[1], len(rs)) + " ".join("%s %.2f" % (k, v) for k, v in med.items()))
+print("this / main, paired by round (median [min, max]):")
+for row in sorted({k[0] for k in rows}):
+    a, b = rows.get((row, 'main'), []), rows.get((row, 'this'), [])
+    out = []
+    for k in ('new_ms', 'cpu_ms', 'walk_cpu', 'exit_cpu'):
+        rs = [y[k] / x[k] for x, y in zip(a, b) if x[k] > 0]
+        if rs:
+            out.append("%s %.3f [%.2f, %.2f]" % (k, st.median(rs), min(rs), max(rs)))
+    print("%-28s " % row + "  ".join(out))
 PY
 rm -rf "$tmp"
