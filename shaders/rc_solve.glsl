@@ -40,6 +40,17 @@ layout(std430, binding = 2) readonly buffer rc_index_buf { uint indices[]; };
 // the same words four to an element, for the gather's aligned loads (rc_gather.glsl)
 layout(std430, binding = 2) readonly buffer rc_index4_buf { uvec4 indices4[]; };
 layout(std430, binding = 4) buffer rc_count_buf { uint counters[]; };
+#ifndef RC_NODE_TEX
+#define RC_NODE_TEX 0
+#endif
+// rc_range_buf as an RG32UI buffer texture in the compute pass (u_range_tex, rc_bind_frame):
+// one gather for a node's range where the SSBO load loops over the lanes (as LIST_AT below)
+#if RC_NODE_TEX
+layout(binding = 9) uniform usamplerBuffer u_range_tex;
+#define RANGE_AT(n) texelFetch(u_range_tex, int(n)).xy
+#else
+#define RANGE_AT(n) ranges[n]
+#endif
 #ifndef RC_TOUCH
 #define RC_TOUCH 0
 #endif
@@ -52,17 +63,14 @@ uvec2 node_range(uint n)
     uint bit = 1u << (n & 31u);
     if ((touched[n >> 5] & bit) == 0u)
         atomicOr(touched[n >> 5], bit);
-    return ranges[n];
+    return RANGE_AT(n);
 }
 #define RC_RANGE(n) node_range(n)
 #else
-#define RC_RANGE(n) ranges[n]
+#define RC_RANGE(n) RANGE_AT(n)
 #endif
 layout(r32ui, binding = 0) uniform coherent uimage2D u_resolved;
 layout(binding = 1) uniform sampler3D u_ambient;
-#ifndef RC_NODE_TEX
-#define RC_NODE_TEX 0
-#endif
 // rc_nodes_buf again, as a buffer texture of RGBA32F texels (node j: pr at 2j, sa at 2j + 1),
 // bound by rc_passes.c: the node reads of the gather and of shade() in the compute pass. On
 // llvmpipe an SSBO load runs a loop over the SIMD lanes with a branch per lane and per
@@ -76,6 +84,20 @@ layout(binding = 2) uniform samplerBuffer u_node_tex;
 #else
 #define NODE_PR(j) nodes[j].pr
 #define NODE_SA(j) nodes[j].sa
+#endif
+// rc_index_buf again, as R32UI and RGBA32UI buffer textures (rc_passes.c, rc_bind_frame): the
+// compute pass's list reads (the gather, shade(), inside_at), one gather each where an SSBO
+// load with per-lane addresses loops over the lanes, per component. The same words, so the
+// same terms in the same order (docs/raycast-poster.md, "Tenth round"). The host refuses a
+// frame whose lists hold more entries than a buffer texture (raycast.c, frame_cast).
+#if RC_NODE_TEX
+layout(binding = 7) uniform usamplerBuffer u_index_tex;
+layout(binding = 8) uniform usamplerBuffer u_index4_tex;
+#define LIST_AT(i) texelFetch(u_index_tex, int(i)).x
+#define LIST4_AT(q) texelFetch(u_index4_tex, int(q))
+#else
+#define LIST_AT(i) indices[i]
+#define LIST4_AT(q) indices4[q]
 #endif
 
 uniform float u_threshold;
@@ -501,11 +523,17 @@ float search_pieces(float len, float R, float a, float w, bool leaving, bool at_
 #else
     int budget = 400;
 #endif
+    // As solve_safe's loop: only breaks, refine() after the loop, not once per step under
+    // an empty lane mask (docs/raycast-poster.md, "Tenth round").
+    float res = -3.0, rb = 0.0; // rb: the bracket's end
+    bool done = false, bracket = false;
     for (int step = 0; step < budget; step++) {
         iters_used++;
         if (a >= len) {
             end_inside = leaving;
-            return -1.0;
+            done = true; // res -1: none
+            res = -1.0;
+            break;
         }
         w = min(w, len - a);
         float b = a + w;
@@ -527,8 +555,11 @@ float search_pieces(float len, float R, float a, float w, bool leaving, bool at_
                 a = b;
                 continue;
             }
-            if (!leaving && gb >= 0.0)
-                return refine(a, b, tol, u_p);
+            if (!leaving && gb >= 0.0) {
+                bracket = true; // the crossing in [a, b]
+                rb = b;
+                break;
+            }
             // No sign change at the end: the piece is one-signed if the line from g(b) with
             // the steepest slope g' allows stays on the side of g(b): g(x) <= g(b) + max(-g'min,
             // 0) (b - x) outside, g(x) >= g(b) - max(g'max, 0) (b - x) while leaving. Near a
@@ -547,8 +578,12 @@ float search_pieces(float len, float R, float a, float w, bool leaving, bool at_
         }
         w *= 0.5;
     }
-    atomicAdd(counters[8], 1u);
-    return -3.0; // budget exhausted (counted as a miss; the segment is not proven root-free)
+    if (bracket)
+        return refine(a, rb, tol, u_p);
+    if (!done)
+        atomicAdd(counters[8], 1u); // budget exhausted (res -3, counted as a miss; the
+                                    // segment is not proven root-free)
+    return res;
 }
 
 // The hit of this segment: its first crossing of g from < 0 to >= 0 (render/core/cpuref.h's

@@ -26,10 +26,14 @@ struct rc_renderer {
     unsigned vao, fbo, tex_colour, tex_t, tex_normal, tex_depth, tex_resolved, tex_ambient;
     unsigned tex_head; /* per-pixel lists: the newest candidate of each pixel */
     unsigned buf_nodes, buf_ranges, buf_indices, buf_boxes, buf_counters;
-    unsigned tex_nodes; /* buffer texture over buf_nodes: the compute pass's node reads
-                           (rc_solve.glsl) */
-    int max_texels;     /* GL_MAX_TEXTURE_BUFFER_SIZE: tex_nodes holds 2 texels per node,
-                           tex_tile one per tile entry */
+    unsigned tex_nodes;             /* buffer texture over buf_nodes: the compute pass's node reads
+                                       (rc_solve.glsl) */
+    unsigned tex_index, tex_index4; /* buffer textures over buf_indices (R32UI, RGBA32UI):
+                                       the compute pass's list reads (rc_solve.glsl) */
+    unsigned tex_ranges;            /* RG32UI over buf_ranges: the compute pass's range reads */
+    unsigned tex_tile_exit;         /* R32F over buf_tile[3]: the exit walk's exit keys */
+    int max_texels; /* GL_MAX_TEXTURE_BUFFER_SIZE: tex_nodes holds 2 texels per node,
+                       tex_tile one per tile entry, tex_index one per list entry */
     unsigned buf_cand, buf_cand_t, buf_pix; /* per-pixel lists: (node, next), t0, pixels */
     uint32_t cand_cap;                      /* candidates buf_cand holds */
     /* screen tiles (rc_tiles.c): entries, offsets, non-empty tiles, exit keys */
