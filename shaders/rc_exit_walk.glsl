@@ -65,6 +65,16 @@ float floor_t(vec3 d)
 // the solves changes, not what is proven. 8: docs/water.md, "The first ball" (2 and 4 solve
 // more, 16 no fewer and scans longer).
 #define RC_EXIT_AHEAD 8
+// The lookahead stops once the exit key of the next entry is not beyond the pick's t1
+// (tenth round): the key bounds the t1 of that entry and of every earlier one on this ray, so
+// none of them could replace the pick (only a larger t1 does), and once the pick's solve finds
+// an exit x, each of them, clipped, lies inside [x, t1], which that solve proved; the walk
+// then ends at once (its own scan meets a key within the proven stretch). The solves are the
+// same as with the full window, so the exit is the same to the bit; only fewer entries are
+// looked at. 0 looks at the whole window as before (for measuring).
+#ifndef RC_EXIT_STOP
+#define RC_EXIT_STOP 1
+#endif
 
 // The scan of exit_walk: down the tile's list from e to the next ball to solve (its node n
 // and segment [t0, t1]); false when there is none. With RC_PROVES the first call looks
@@ -85,7 +95,10 @@ bool exit_scan(vec3 d, uint e0, inout uint e, float best, float plo, float phi, 
     picked = first;
     for (uint s = 0u; first && s < 4u * uint(RC_EXIT_AHEAD) && fa > e0; s++) {
         fa--;
-        if (!(tile_exit[fa] > best))
+        // the key bounds the t1 of entry fa and of every earlier one: none can reach beyond
+        // the pick's t1 (RC_EXIT_STOP), so looking on would not change the pick
+        float k = tile_exit[fa];
+        if (!(k > best) || (RC_EXIT_STOP != 0 && found && !(k > t1)))
             break;
         uint na = TILE_NODE(texelFetch(u_tile_tex, int(fa)).x);
         float a0, a1;
