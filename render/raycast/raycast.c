@@ -637,6 +637,8 @@ int rc_render(rc_renderer *r, const core_nodeset *scene, const core_camera *cam,
             return cancelled;
         rc_part_mark(r, RC_PART_SETUP);
         if (f.o.shading == RC_SHADE_WATER) {
+            if (r->demand)
+                rc_demand_exit(r);
             cancelled = rc_draw_exit(r, scene, cam, &f.o, &f.v, f.nbox, f.path);
             rc_end_raster(prev_fbo, prev_vp);
             if (cancelled)

@@ -14,7 +14,16 @@
  * The guess: the nodes whose lists the last frame read, and every node of those lists (a
  * replay's or a ring's frames keep their nodes' order; a guess
  * only decides the cost, never the picture). Without a last frame of the same node count,
- * every list. */
+ * every list.
+ *
+ * The exit cast's marks (the water look) are kept apart, in a second half of the buffer
+ * (rc_demand_exit), and a node that only the exit cast read is dilated less: by the nodes of
+ * its list within its ball, not every node of its list. The exit walk reads the lists of the
+ * balls at the fluid's back and of those holding the floor point, about as many again as the
+ * first walk's on the 10k dam break; dilated whole they made the water look build 1.7 times
+ * the entries of the glossy look's lists (docs/water.md, "Tenth round"). Once a guess misses a
+ * list (the frame cast again), the exit's marks are dilated as the first walk's from then on
+ * (exit_wide), so the narrower guess costs at most one cast again per renderer. */
 #include "rc_renderer.h"
 
 #include "gl.h"
@@ -53,6 +62,11 @@ static int dilation(void)
     return v && (v[0] == '0' || v[0] == '1') && !v[1] ? v[0] - '0' : 2;
 }
 
+static int touch_bit(const uint32_t *marks, uint32_t i)
+{
+    return marks[i >> 5] >> (i & 31) & 1u;
+}
+
 const uint8_t *rc_demand_guess(rc_renderer *r, uint32_t n)
 {
     const rc_lists *l = &r->exact;
@@ -60,11 +74,15 @@ const uint8_t *rc_demand_guess(rc_renderer *r, uint32_t n)
         return NULL;
     uint8_t *w = want_room(r, n);
     memset(w, 0, n);
-    int dil = dilation();
+    int dil_walk = dilation();
+    int dil_exit = r->exit_wide || dil_walk < 1 ? dil_walk : 1;
+    const uint32_t *exit_marks = r->touch_prev + r->touch_half;
     const core_node *g = r->nodes_gl; /* this scene's nodes; the lists are the last one's */
     for (uint32_t i = 0; i < n; i++) {
-        if (!(r->touch_prev[i >> 5] >> (i & 31) & 1u))
+        int walk = touch_bit(r->touch_prev, i);
+        if (!walk && !touch_bit(exit_marks, i))
             continue;
+        int dil = walk ? dil_walk : dil_exit;
         w[i] = 1;
         const uint32_t *e = l->index + l->range[2 * i];
         uint32_t cnt = l->range[2 * i + 1];
@@ -84,9 +102,19 @@ const uint8_t *rc_demand_guess(rc_renderer *r, uint32_t n)
     return w;
 }
 
+/* The words of one half of the marks for n nodes: a bit a node and a word spare, rounded up
+ * so that the exit's half starts at an offset the SSBO binding allows. */
+static size_t touch_half_words(uint32_t n)
+{
+    GLint align = 0;
+    glGetIntegerv(GL_SHADER_STORAGE_BUFFER_OFFSET_ALIGNMENT, &align);
+    size_t a = align > 4 ? (size_t)align / 4 : 1, words = ((size_t)n + 31) / 32 + 1;
+    return (words + a - 1) / a * a;
+}
+
 void rc_demand_begin(rc_renderer *r, uint32_t n)
 {
-    size_t words = ((size_t)n + 31) / 32 + 1;
+    size_t half = touch_half_words(n), words = 2 * half;
     if (!r->buf_touch)
         glGenBuffers(1, &r->buf_touch);
     glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->buf_touch);
@@ -95,24 +123,32 @@ void rc_demand_begin(rc_renderer *r, uint32_t n)
         r->touch_cap = words;
         r->touch_prev = xrealloc_array(r->touch_prev, words, sizeof *r->touch_prev);
     }
+    r->touch_half = half;
     const uint32_t zero = 0;
     glClearBufferSubData(GL_SHADER_STORAGE_BUFFER, GL_R32UI, 0, (GLsizeiptr)(words * 4),
                          GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 13, r->buf_touch);
+    glBindBufferRange(GL_SHADER_STORAGE_BUFFER, 13, r->buf_touch, 0, (GLsizeiptr)(half * 4));
+}
+
+void rc_demand_exit(rc_renderer *r)
+{
+    glBindBufferRange(GL_SHADER_STORAGE_BUFFER, 13, r->buf_touch, (GLintptr)(r->touch_half * 4),
+                      (GLsizeiptr)(r->touch_half * 4));
 }
 
 int rc_demand_check(rc_renderer *r, uint32_t n, int round)
 {
-    size_t words = ((size_t)n + 31) / 32 + 1;
+    size_t half = r->touch_half;
     glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
     glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->buf_touch);
-    glGetBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, (GLsizeiptr)(words * 4), r->touch_prev);
+    glGetBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, (GLsizeiptr)(2 * half * 4), r->touch_prev);
     r->touch_nodes = n;
     r->touch_have = 1;
+    const uint32_t *exit_marks = r->touch_prev + half;
     uint8_t *add = (want_room(r, n), r->want_add);
     uint32_t missing = 0, read = 0;
     for (uint32_t i = 0; i < n; i++) {
-        int t = r->touch_prev[i >> 5] >> (i & 31) & 1u;
+        int t = touch_bit(r->touch_prev, i) | touch_bit(exit_marks, i);
         add[i] = t && r->exact.range[2 * i + 1] == 0;
         missing += add[i];
         read += t;
@@ -120,6 +156,7 @@ int rc_demand_check(rc_renderer *r, uint32_t n, int round)
     r->demand_read = read;
     if (!missing)
         return 0;
+    r->exit_wide = 1; /* a guess missed: the exit's marks are dilated whole from now on */
     r->demand_rounds++;
     r->demand_added += missing;
     int rc =

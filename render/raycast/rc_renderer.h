@@ -122,17 +122,19 @@ struct rc_renderer {
      * RC_MAXT, 2 none longer than RC_MAXT_LONG (RC_KEY_NO_SPLIT, with RC_KEY_MAXT_LONG for 2),
      * 0 the variant with solve_split (always with rc_set_split_always: split_always) */
     int no_split, split_always;
-    int tile_masks;    /* rc_set_tile_masks: the tiles' entries carry cell masks */
-    int tile_records;  /* rc_set_tile_records: the sort makes the binning's records */
+    int tile_masks;   /* rc_set_tile_masks: the tiles' entries carry cell masks */
+    int tile_records; /* rc_set_tile_records: the sort makes the binning's records */
     /* Lists on demand (rc_demand.c, rc_opts.lists_on_demand): this scene's lists are
      * built for a guessed set (demand: the passes mark each node whose range they read in
      * buf_touch, RC_KEY_TOUCH); the last frame's marks (touch_prev, a bit per node of
-     * touch_nodes nodes; touch_have: valid) and the guess's flags (want) */
+     * touch_nodes nodes; touch_have: valid) and the guess's flags (want). The exit cast
+     * marks in a second half of buf_touch, touch_half words on (rc_demand_exit); exit_wide:
+     * its marks are dilated as the first walk's since a guess missed a list */
     int demand, lists_partial; /* lists_partial: some node of this scene has no list */
     unsigned buf_touch;
     uint32_t *touch_prev, touch_nodes;
-    size_t touch_cap;
-    int touch_have;
+    size_t touch_cap, touch_half;
+    int touch_have, exit_wide;
     uint8_t *want, *want_add;
     size_t want_cap;
     uint32_t demand_rounds, demand_added; /* this frame's: casts again, lists added */
@@ -256,6 +258,8 @@ int rc_demand_applies(const rc_renderer *r, const rc_opts *o);
 const uint8_t *rc_demand_guess(rc_renderer *r, uint32_t n);
 /* Before the frame's passes: clears the marks and binds them (binding 13). */
 void rc_demand_begin(rc_renderer *r, uint32_t n);
+/* Before the exit cast: binds the exit's half of the marks (binding 13). */
+void rc_demand_exit(rc_renderer *r);
 /* After the passes: 0 when every range they read had its list (the marks are kept for the
  * next frame's guess); 1 when lists were added, and the passes must run again; -ECANCELED.
  * round counts from 0: from round 3 on every list is built. */
