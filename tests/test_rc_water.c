@@ -8,7 +8,8 @@
  *   thickness L, and the absorbed colour e^(-sigma L) off by more than one step of 1/255 at
  *   at most WATER_COLOUR_PCT % of them.
  * - The exact exit (rc_opts.exit_exact) within 1e-4 R of the reference at every pixel both
- *   call unambiguous.
+ *   call unambiguous; also on two nodes whose list order puts a candidate that does not
+ *   reach farthest first (check_order: the exit walk's lookahead and its stop).
  * - The coarse exit's walked pixels (rc_set_exit_quanta below 0: every covered pixel that is
  *   no sample walked, its searches started at the samples' guess) within 1e-4 R of the
  *   exact exit at every covered pixel of the 10k run-up.
@@ -457,12 +458,69 @@ static void check_walked(rc_renderer *r, const core_nodeset *s, int w, int h, co
         free(ex[k]), free(depth[k]);
 }
 
+/* The exit walk's lookahead (rc_exit_walk.glsl, RC_EXIT_AHEAD and its stop RC_EXIT_STOP):
+ * the first candidate from the list's end need not reach farthest. A small node A in front of
+ * a large one B, inside B's support (so A's entry key is the larger: A comes last in the
+ * list) and with a gap of no fluid between A's back and B's fluid: A's reversed solve finds
+ * A's back, but the ray's last exit is B's, and B's segment reaches beyond A's. A lookahead
+ * that stopped before looking at B (B's exit key is beyond A's t1) would take A's back as the
+ * exit. The exact exit must match the reference within 1e-4 R (A's R) on every pixel. */
+static void check_order(rc_renderer *r)
+{
+    core_nodeset *s = core_nodeset_create();
+    s->threshold = 0.8f; /* an isolated node's fluid: 0.325 R (fs_iso_radius) */
+    s->field = CORE_FIELD_CLASSIC;
+    core_nodeset_add(s, 0.0f, 0.0f, 0.0f, 1.0f, 1.0f, 0.5f);  /* B: fluid |z| < 0.325 */
+    core_nodeset_add(s, 0.0f, 0.0f, 0.7f, 0.25f, 1.0f, 0.5f); /* A: support z 0.45..0.95 */
+    core_camera c;
+    rct_camera(&c, s, W, H);
+    c.eye[0] = c.eye[1] = 0.0, c.eye[2] = 5.0;
+    c.at[0] = c.at[1] = c.at[2] = 0.0;
+    c.up[0] = c.up[2] = 0.0, c.up[1] = 1.0;
+    c.fov_deg = 12.0, c.znear = 0.5, c.zfar = 20.0;
+    rc_opts o = rc_opts_default();
+    o.shading = RC_SHADE_WATER;
+    o.exit_exact = 1;
+    float *depth, *normal, *ex = xmalloc_array((size_t)W * H, sizeof *ex);
+    uint8_t *mask;
+    rc_stats st;
+    int rc = rct_render_read(r, s, &c, &o, &st, &depth, &normal, &mask);
+    CHECK(rc == 0 && rc_read_exit(r, ex) == 0, "order: water render and exit read (%s)",
+          rc_renderer_error(r));
+    long n = 0, bad = 0, through_a = 0;
+    double emax = 0.0, R = 0.25;
+    for (int j = 0; rc == 0 && j < H; j++)
+        for (int i = 0; i < W; i++) {
+            size_t px = (size_t)j * W + i;
+            double o3[3], d[3], tx;
+            core_camera_ray(&c, i + 0.5, j + 0.5, o3, d);
+            core_cpuref_hit hit, out;
+            if (!mask[px] || core_cpuref_exit(s, NULL, o3, d, &hit, &out, &tx) != 0 || !hit.hit ||
+                !out.hit || hit.ambiguous || out.ambiguous)
+                continue;
+            n++;
+            through_a += hit.t < 5.0 - 0.45; /* entered in front of B's support's A part */
+            double e = fabs((double)ex[px] - tx);
+            emax = fmax(emax, e);
+            bad += e > EXACT_EXIT_MAX * R;
+        }
+    printf("order (a small node in front of a large one): %ld pixels, %ld entering at A; exact "
+           "exit off by more than %g R at %ld (max %.3g R)\n",
+           n, through_a, EXACT_EXIT_MAX, bad, emax / R);
+    CHECK(through_a > 100, "order: only %ld pixels enter the fluid at A", through_a);
+    CHECK(bad == 0, "order: exact exit off by more than %g R at %ld of %ld pixels (max %.3g R)",
+          EXACT_EXIT_MAX, bad, n, emax / R);
+    free(ex), free(depth), free(normal), free(mask);
+    core_nodeset_destroy(s);
+}
+
 int main(void)
 {
     glctx *ctx = NULL;
     rc_renderer *r = rct_setup(&ctx, W, H);
     if (!r)
         return test_finish("test_rc_water");
+    check_order(r);
     core_nodeset *s = core_nodeset_create();
     const char *src = getenv("BLOBCAST_SRC");
     char err[256], path[1024];
