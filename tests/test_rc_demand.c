@@ -98,9 +98,17 @@ static void check_sequence(rc_renderer *r, const core_nodeset *a, const core_nod
      * these lists before its fallback adds any, so the guess's own thread
      * (rc_demand_guess_start) gave the same flags, complete when the build read them */
     uint32_t n = b->count, guessed = 0;
+    /* a node that only the water look's exit cast read is dilated by the nodes of its list
+     * within its ball, in b's positions, which this guess, made before b is prepared, does
+     * not have: the count is compared where no such node is (glossy, or once a miss made
+     * the exit's marks reach as far as the first walk's: exit_wide) */
+    int comparable = sh != RC_SHADE_WATER || r->exit_wide;
     const uint8_t *g = rc_demand_guess(r, n);
     for (uint32_t i = 0; g && i < n; i++)
         guessed += g[i] != 0;
+    if (g) /* the build's guess goes into the same flags: a build that read them before its
+              guess was complete would find none set, not this guess */
+        memset(r->want, 0, n);
     render(r, b, cb, sh, 1, &p1, &s1);
     uint32_t built = 0;
     for (uint32_t i = 0; i < n; i++)
@@ -108,7 +116,7 @@ static void check_sequence(rc_renderer *r, const core_nodeset *a, const core_nod
     printf("%s: the guess for b: %u of %u lists; b built %u, %u of them added\n", what, guessed, n,
            built, s1.demand_added);
     CHECK(g && guessed < n, "%s: no partial guess for b (%u of %u)", what, guessed, n);
-    CHECK(s1.demand_rounds >= 3 || built - s1.demand_added == guessed,
+    CHECK(!comparable || s1.demand_rounds >= 3 || built - s1.demand_added == guessed,
           "%s: b's first build made %u lists, the guess names %u", what, built - s1.demand_added,
           guessed);
     render(r, b, cc, sh, 1, &p2, &s2);

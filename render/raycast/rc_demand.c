@@ -16,7 +16,16 @@
  * only decides the cost, never the picture). Without a last frame of the same node count,
  * every list. The default guess runs on a thread of its own beside the grid's one-thread
  * counting sort (rc_demand_guess_start); the build waits for it before it reads the flags
- * or overwrites the old lists the guess reads. */
+ * or overwrites the old lists the guess reads.
+ *
+ * The exit cast's marks (the water look) are kept apart, in a second half of the buffer
+ * (rc_demand_exit), and a node that only the exit cast read is dilated less: by the nodes of
+ * its list within its ball, not every node of its list. The exit walk reads the lists of the
+ * balls at the fluid's back and of those holding the floor point, about as many again as the
+ * first walk's on the 10k dam break; dilated whole they made the water look build 1.7 times
+ * the entries of the glossy look's lists (docs/water.md, "Tenth round"). Once a guess misses a
+ * list (the frame cast again), the exit's marks are dilated as the first walk's from then on
+ * (exit_wide), so the narrower guess costs at most one cast again per renderer. */
 #include "rc_renderer.h"
 
 #include "bc_assert.h"
@@ -57,20 +66,49 @@ static int dilation(void)
     return v && (v[0] == '0' || v[0] == '1') && !v[1] ? v[0] - '0' : 2;
 }
 
-/* The default guess (reach 2) into w: the marked nodes of touch (a bit per node) and every
- * node of their lists (index, range: the last build's). Reads only these four. */
-static void guess_lists(const uint32_t *touch, const uint32_t *index, const uint32_t *range,
-                        uint8_t *w, uint32_t n)
+static int touch_bit(const uint32_t *marks, uint32_t i)
 {
-    memset(w, 0, n);
-    for (uint32_t i = 0; i < n; i++) {
-        if (!(touch[i >> 5] >> (i & 31) & 1u))
+    return marks[i >> 5] >> (i & 31) & 1u;
+}
+
+/* A guess's inputs: the last frame's marks (walk: the first walk's half, exit: the exit
+ * cast's) and lists (index, range), this scene's nodes and balls (g, ball: dilation 1 only),
+ * how far each half's marks reach (dilation's 0, 1, 2), the flags w of n nodes. */
+struct rc_guess_job {
+    const uint32_t *walk, *exit, *index, *range;
+    const core_node *g;
+    const float *ball;
+    int dil_walk, dil_exit;
+    uint8_t *w;
+    uint32_t n;
+};
+
+/* The guess into j->w: the marked nodes, and as far as their half's dilation reaches. */
+static void guess_lists(const struct rc_guess_job *j)
+{
+    uint8_t *w = j->w;
+    memset(w, 0, j->n);
+    for (uint32_t i = 0; i < j->n; i++) {
+        int walk = touch_bit(j->walk, i);
+        if (!walk && !touch_bit(j->exit, i))
             continue;
+        int dil = walk ? j->dil_walk : j->dil_exit;
         w[i] = 1;
-        const uint32_t *e = index + range[2 * i];
-        uint32_t cnt = range[2 * i + 1];
-        for (uint32_t k = 0; k < cnt; k++)
-            w[e[k]] = 1;
+        const uint32_t *e = j->index + j->range[2 * i];
+        uint32_t cnt = j->range[2 * i + 1];
+        if (dil == 2) {
+            for (uint32_t k = 0; k < cnt; k++)
+                w[e[k]] = 1;
+        } else if (dil == 1) {
+            const core_node *g = j->g;
+            float b2 = j->ball[i] * j->ball[i];
+            for (uint32_t k = 0; k < cnt; k++) {
+                uint32_t m = e[k];
+                float dx = g[m].x - g[i].x, dy = g[m].y - g[i].y, dz = g[m].z - g[i].z;
+                if (dx * dx + dy * dy + dz * dz < b2)
+                    w[m] = 1;
+            }
+        }
     }
 }
 
@@ -82,50 +120,35 @@ static int guess_possible(const rc_renderer *r, uint32_t n)
     return r->touch_have && r->touch_nodes == n && l->nodes == n && l->index && n != 0;
 }
 
-const uint8_t *rc_demand_guess(rc_renderer *r, uint32_t n)
+/* The job of a guess for n nodes from r's last frame (the old lists' pointers taken now: the
+ * build points l->index elsewhere before it waits). */
+static struct rc_guess_job guess_job(rc_renderer *r, uint32_t n)
 {
-    const rc_lists *l = &r->exact;
-    if (!guess_possible(r, n))
-        return NULL;
-    uint8_t *w = want_room(r, n);
-    int dil = dilation();
-    if (dil == 2) {
-        guess_lists(r->touch_prev, l->index, l->range, w, n);
-        return w;
-    }
-    memset(w, 0, n);
-    const core_node *g = r->nodes_gl; /* this scene's nodes; the lists are the last one's */
-    for (uint32_t i = 0; i < n; i++) {
-        if (!(r->touch_prev[i >> 5] >> (i & 31) & 1u))
-            continue;
-        w[i] = 1;
-        const uint32_t *e = l->index + l->range[2 * i];
-        uint32_t cnt = l->range[2 * i + 1];
-        if (dil == 1) {
-            float b2 = r->ball[i] * r->ball[i];
-            for (uint32_t k = 0; k < cnt; k++) {
-                uint32_t j = e[k];
-                float dx = g[j].x - g[i].x, dy = g[j].y - g[i].y, dz = g[j].z - g[i].z;
-                if (dx * dx + dy * dy + dz * dz < b2)
-                    w[j] = 1;
-            }
-        }
-    }
-    return w;
+    int dil_walk = dilation();
+    return (struct rc_guess_job){.walk = r->touch_prev,
+                                 .exit = r->touch_prev + r->touch_half,
+                                 .index = r->exact.index,
+                                 .range = r->exact.range,
+                                 .g = r->nodes_gl, /* this scene's; the lists the last one's */
+                                 .ball = r->ball,
+                                 .dil_walk = dil_walk,
+                                 .dil_exit = r->exit_wide || dil_walk < 1 ? dil_walk : 1,
+                                 .w = want_room(r, n),
+                                 .n = n};
 }
 
-/* rc_demand_guess_start's job: the old lists' pointers taken when it started (the build
- * points l->index elsewhere before it waits). */
-struct rc_guess_job {
-    const uint32_t *touch, *index, *range;
-    uint8_t *w;
-    uint32_t n;
-};
+const uint8_t *rc_demand_guess(rc_renderer *r, uint32_t n)
+{
+    if (!guess_possible(r, n))
+        return NULL;
+    struct rc_guess_job j = guess_job(r, n);
+    guess_lists(&j);
+    return r->want;
+}
 
 static void *guess_thread(void *arg)
 {
-    struct rc_guess_job *j = arg;
-    guess_lists(j->touch, j->index, j->range, j->w, j->n);
+    guess_lists(arg);
     return NULL;
 }
 
@@ -141,11 +164,7 @@ const uint8_t *rc_demand_guess_start(rc_renderer *r, uint32_t n)
         return rc_demand_guess(r, n);
     if (!r->guess_job)
         r->guess_job = xmalloc_array(1, sizeof *r->guess_job);
-    *r->guess_job = (struct rc_guess_job){.touch = r->touch_prev,
-                                          .index = r->exact.index,
-                                          .range = r->exact.range,
-                                          .w = want_room(r, n),
-                                          .n = n};
+    *r->guess_job = guess_job(r, n);
     r->guess_on = pthread_create(&r->guess_th, NULL, guess_thread, r->guess_job) == 0;
     if (!r->guess_on) /* no thread: here */
         guess_thread(r->guess_job);
@@ -165,9 +184,19 @@ void rc_demand_guess_wait(rc_renderer *r)
     r->exact.want_ctx = NULL;
 }
 
+/* The words of one half of the marks for n nodes: a bit a node and a word spare, rounded up
+ * so that the exit's half starts at an offset the SSBO binding allows. */
+static size_t touch_half_words(uint32_t n)
+{
+    GLint align = 0;
+    glGetIntegerv(GL_SHADER_STORAGE_BUFFER_OFFSET_ALIGNMENT, &align);
+    size_t a = align > 4 ? (size_t)align / 4 : 1, words = ((size_t)n + 31) / 32 + 1;
+    return (words + a - 1) / a * a;
+}
+
 void rc_demand_begin(rc_renderer *r, uint32_t n)
 {
-    size_t words = ((size_t)n + 31) / 32 + 1;
+    size_t half = touch_half_words(n), words = 2 * half;
     if (!r->buf_touch)
         glGenBuffers(1, &r->buf_touch);
     glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->buf_touch);
@@ -176,24 +205,32 @@ void rc_demand_begin(rc_renderer *r, uint32_t n)
         r->touch_cap = words;
         r->touch_prev = xrealloc_array(r->touch_prev, words, sizeof *r->touch_prev);
     }
+    r->touch_half = half;
     const uint32_t zero = 0;
     glClearBufferSubData(GL_SHADER_STORAGE_BUFFER, GL_R32UI, 0, (GLsizeiptr)(words * 4),
                          GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 13, r->buf_touch);
+    glBindBufferRange(GL_SHADER_STORAGE_BUFFER, 13, r->buf_touch, 0, (GLsizeiptr)(half * 4));
+}
+
+void rc_demand_exit(rc_renderer *r)
+{
+    glBindBufferRange(GL_SHADER_STORAGE_BUFFER, 13, r->buf_touch, (GLintptr)(r->touch_half * 4),
+                      (GLsizeiptr)(r->touch_half * 4));
 }
 
 int rc_demand_check(rc_renderer *r, uint32_t n, int round)
 {
-    size_t words = ((size_t)n + 31) / 32 + 1;
+    size_t half = r->touch_half;
     glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
     glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->buf_touch);
-    glGetBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, (GLsizeiptr)(words * 4), r->touch_prev);
+    glGetBufferSubData(GL_SHADER_STORAGE_BUFFER, 0, (GLsizeiptr)(2 * half * 4), r->touch_prev);
     r->touch_nodes = n;
     r->touch_have = 1;
+    const uint32_t *exit_marks = r->touch_prev + half;
     uint8_t *add = (want_room(r, n), r->want_add);
     uint32_t missing = 0, read = 0;
     for (uint32_t i = 0; i < n; i++) {
-        int t = r->touch_prev[i >> 5] >> (i & 31) & 1u;
+        int t = touch_bit(r->touch_prev, i) | touch_bit(exit_marks, i);
         add[i] = t && r->exact.range[2 * i + 1] == 0;
         missing += add[i];
         read += t;
@@ -201,6 +238,7 @@ int rc_demand_check(rc_renderer *r, uint32_t n, int round)
     r->demand_read = read;
     if (!missing)
         return 0;
+    r->exit_wide = 1; /* a guess missed: the exit's marks are dilated whole from now on */
     r->demand_rounds++;
     r->demand_added += missing;
     int rc =

@@ -132,12 +132,14 @@ struct rc_renderer {
     /* Lists on demand (rc_demand.c, rc_opts.lists_on_demand): this scene's lists are
      * built for a guessed set (demand: the passes mark each node whose range they read in
      * buf_touch, RC_KEY_TOUCH); the last frame's marks (touch_prev, a bit per node of
-     * touch_nodes nodes; touch_have: valid) and the guess's flags (want) */
+     * touch_nodes nodes; touch_have: valid) and the guess's flags (want). The exit cast
+     * marks in a second half of buf_touch, touch_half words on (rc_demand_exit); exit_wide:
+     * its marks are dilated as the first walk's since a guess missed a list */
     int demand, lists_partial; /* lists_partial: some node of this scene has no list */
     unsigned buf_touch;
     uint32_t *touch_prev, touch_nodes;
-    size_t touch_cap;
-    int touch_have;
+    size_t touch_cap, touch_half;
+    int touch_have, exit_wide;
     uint8_t *want, *want_add;
     size_t want_cap;
     /* rc_demand_guess_start's thread, while it runs (guess_on); the job is rc_demand.c's */
@@ -275,6 +277,8 @@ const uint8_t *rc_demand_guess_start(rc_renderer *r, uint32_t n);
 void rc_demand_guess_wait(rc_renderer *r);
 /* Before the frame's passes: clears the marks and binds them (binding 13). */
 void rc_demand_begin(rc_renderer *r, uint32_t n);
+/* Before the exit cast: binds the exit's half of the marks (binding 13). */
+void rc_demand_exit(rc_renderer *r);
 /* After the passes: 0 when every range they read had its list (the marks are kept for the
  * next frame's guess); 1 when lists were added, and the passes must run again; -ECANCELED.
  * round counts from 0: from round 3 on every list is built. */
