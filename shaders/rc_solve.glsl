@@ -88,9 +88,13 @@ layout(binding = 2) uniform samplerBuffer u_node_tex;
 // rc_index_buf again, as R32UI and RGBA32UI buffer textures (rc_passes.c, rc_bind_frame): the
 // compute pass's list reads (the gather, shade(), inside_at), one gather each where an SSBO
 // load with per-lane addresses loops over the lanes, per component. The same words, so the
-// same terms in the same order (docs/raycast-poster.md, "Tenth round"). The host refuses a
-// frame whose lists hold more entries than a buffer texture (raycast.c, frame_cast).
-#if RC_NODE_TEX
+// same terms in the same order (docs/raycast-poster.md, "Tenth round"). Lists of more words
+// than a buffer texture holds (the 1 M frame's every list) are read from the SSBO instead
+// (RC_LIST_SSBO: raycast.c, frame_programs).
+#ifndef RC_LIST_SSBO
+#define RC_LIST_SSBO 0
+#endif
+#if RC_NODE_TEX && !RC_LIST_SSBO
 layout(binding = 7) uniform usamplerBuffer u_index_tex;
 layout(binding = 8) uniform usamplerBuffer u_index4_tex;
 #define LIST_AT(i) texelFetch(u_index_tex, int(i)).x

@@ -12,6 +12,9 @@
  * ellipsoids' test). B's first build must make exactly the lists of the guess made on the
  * test's thread (rc_demand_guess): the renderer's guess runs on a thread of its own beside
  * the grid (rc_demand_guess_start), and the build must wait for it.
+ *
+ * Also: lists of more words than a buffer texture holds are read from the SSBO
+ * (RC_KEY_LIST_SSBO); that variant, forced here on small lists, must give the same picture.
  */
 #include "aniso_test_util.h"
 #include "check.h"
@@ -128,6 +131,26 @@ static void check_sequence(rc_renderer *r, const core_nodeset *a, const core_nod
     picture_free(&pa), picture_free(&p1), picture_free(&p2);
 }
 
+/* The compute pass's lists read from the SSBO (list_ssbo_force: the variant of lists too long
+ * for a buffer texture) against the buffer textures' reads, every list, the water look. */
+static void check_list_ssbo(rc_renderer *r, const core_nodeset *s, const core_camera *c,
+                            const char *what)
+{
+    picture pt, ps;
+    rc_stats st;
+    render(r, s, c, RC_SHADE_WATER, 0, &pt, &st);
+    CHECK(!r->list_ssbo, "%s: small lists read from the SSBO", what);
+    r->list_ssbo_force = 1;
+    render(r, s, c, RC_SHADE_WATER, 0, &ps, &st);
+    CHECK(r->list_ssbo, "%s: the SSBO's variant not chosen", what);
+    r->list_ssbo_force = 0;
+    long covered, d = differ(&pt, &ps, &covered);
+    printf("%s, lists from the SSBO: %ld covered pixels, %ld differ\n", what, covered, d);
+    CHECK(covered > W * H / 10 && d == 0, "%s: the SSBO's lists: %ld of %ld covered pixels differ",
+          what, d, covered);
+    picture_free(&pt), picture_free(&ps);
+}
+
 /* b: a's nodes moved by (dx, 0, 0), node k of b being node (k + n / 3) mod n of a (a
  * rotation, not a reversal: a reversed lattice is a's mirror image, whose front and back are
  * a's back and front, which the water look's two walks both read) */
@@ -171,6 +194,7 @@ int main(void)
         double ex = cb.eye[0] - cb.at[0], ez = cb.eye[2] - cb.at[2];
         cc.eye[0] = cb.at[0] - ez;
         cc.eye[2] = cb.at[2] + ex;
+        check_list_ssbo(r, b, &cb, kern ? "kernels" : "spheres");
         for (int sh = 0; sh < 2; sh++)
             check_sequence(r, a, b, &ca, &cb, &cc, sh ? RC_SHADE_GLOSSY : RC_SHADE_WATER,
                            sh ? (kern ? "kernels, glossy" : "spheres, glossy")

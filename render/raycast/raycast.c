@@ -293,12 +293,25 @@ static int check_render_args(const rc_renderer *r, const core_nodeset *scene,
     return 0;
 }
 
+/* Whether the compute pass's list reads through tex_index (rc_solve.glsl, LIST_AT) reach
+ * every word of buf_indices: a buffer texture holds at most max_texels texels, and a fetch
+ * past them reads 0 (then the lists are read from the SSBO: RC_KEY_LIST_SSBO). */
+static int index_texels_fit(rc_renderer *r)
+{
+    GLint64 bytes = 0;
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->buf_indices);
+    glGetBufferParameteri64v(GL_SHADER_STORAGE_BUFFER, GL_BUFFER_SIZE, &bytes);
+    glBindBuffer(GL_SHADER_STORAGE_BUFFER, 0);
+    return bytes / 4 <= (GLint64)r->max_texels;
+}
+
 /* The programs of the frame's passes: prog[0] the box or brute pass; with linked lists
  * prog[0] the candidate pass on boxes, prog[1] the compute pass and prog[2] the candidate
  * pass on screen quads; with screen tiles (tiles: the tile size) prog[1] alone. */
 static int frame_programs(rc_renderer *r, const core_nodeset *scene, const rc_opts *o, int lists,
                           int tiles, rc_program *prog[3])
 {
+    r->list_ssbo = r->list_ssbo_force || !index_texels_fit(r);
     if (tiles) {
         int key = rc_variant_key(0, scene->field == CORE_FIELD_CLASSIC, o->solver == RC_SOLVER_SAFE,
                                  o->sum == RC_SUM_AMBIENT ? 1 : (o->sum == RC_SUM_KNN ? 2 : 0),
@@ -465,35 +478,13 @@ static int frame_prepare(rc_renderer *r, rc_frame *f)
     return 0;
 }
 
-/* Whether the compute pass's list reads through tex_index (rc_solve.glsl, LIST_AT) reach
- * every word of buf_indices: a buffer texture holds at most max_texels texels, and a fetch
- * past them reads 0. 0, or -E2BIG with the message in r->err. */
-static int index_texels_fit(rc_renderer *r)
-{
-    GLint64 bytes = 0;
-    glBindBuffer(GL_SHADER_STORAGE_BUFFER, r->buf_indices);
-    glGetBufferParameteri64v(GL_SHADER_STORAGE_BUFFER, GL_BUFFER_SIZE, &bytes);
-    glBindBuffer(GL_SHADER_STORAGE_BUFFER, 0);
-    if (bytes / 4 <= (GLint64)r->max_texels)
-        return 0;
-    snprintf(r->err, sizeof r->err,
-             "raycast: %lld list entries exceed the GL texture buffer (%d texels)",
-             (long long)(bytes / 4), r->max_texels);
-    return -E2BIG;
-}
-
-/* The cast of the frame's path with its programs; 0, -ECANCELED or -E2BIG. */
+/* The cast of the frame's path with its programs; 0 or -ECANCELED. */
 static int frame_cast(rc_renderer *r, const rc_frame *f, rc_program *prog[3],
                       uint32_t cnt[RC_NCOUNTERS])
 {
     const core_nodeset *scene = f->scene;
     const core_camera *cam = f->cam;
     int cancelled = 0;
-    if (f->tiles || f->lists) { /* the compute passes (RC_NODE_TEX) */
-        int rc = index_texels_fit(r);
-        if (rc)
-            return rc;
-    }
     if (!f->tiles)
         r->colour_gen++; /* these paths clear and write the colour target */
     int clear_tn = 1;    /* t and the normal: cleared unless the tiles' record allows */

@@ -127,8 +127,11 @@ struct rc_renderer {
      * RC_MAXT, 2 none longer than RC_MAXT_LONG (RC_KEY_NO_SPLIT, with RC_KEY_MAXT_LONG for 2),
      * 0 the variant with solve_split (always with rc_set_split_always: split_always) */
     int no_split, split_always;
-    int tile_masks;   /* rc_set_tile_masks: the tiles' entries carry cell masks */
-    int tile_records; /* rc_set_tile_records: the sort makes the binning's records */
+    int tile_masks;      /* rc_set_tile_masks: the tiles' entries carry cell masks */
+    int list_ssbo;       /* frame_programs: buf_indices holds more words than a buffer texture's
+                            texels, so the compute pass reads the lists from the SSBO */
+    int list_ssbo_force; /* tests: the SSBO's reads whatever the lists' size */
+    int tile_records;    /* rc_set_tile_records: the sort makes the binning's records */
     /* Lists on demand (rc_demand.c, rc_opts.lists_on_demand): this scene's lists are
      * built for a guessed set (demand: the passes mark each node whose range they read in
      * buf_touch, RC_KEY_TOUCH); the last frame's marks (touch_prev, a bit per node of
@@ -332,13 +335,15 @@ void rc_end_raster(int prev_fbo, const int prev_vp[4]);
 /* A program key for this frame: with the anisotropic variant (RC_KEY_ANISO) while the
  * renderer's scene has kernel matrices (rc_prepare_nodeset sets r->aniso), without the
  * split segments' code (RC_KEY_NO_SPLIT) while no list the frame reads can overflow, and a
- * tiles' walk with the cell masks (RC_KEY_TILE_MASKS) while rc_set_tile_masks is on. */
+ * tiles' walk with the cell masks (RC_KEY_TILE_MASKS) while rc_set_tile_masks is on, and
+ * the lists read from the SSBO (RC_KEY_LIST_SSBO) while they outgrow a buffer texture. */
 static inline int rc_frame_key(const rc_renderer *r, int key)
 {
     int tiles = (key & (RC_KEY_TILES8 | RC_KEY_TILES16)) != 0;
     return (r->aniso ? key | RC_KEY_ANISO : key) | (r->no_split ? RC_KEY_NO_SPLIT : 0) |
            (r->no_split > 1 ? RC_KEY_MAXT_LONG : 0) |
-           (tiles && r->tile_masks ? RC_KEY_TILE_MASKS : 0) | (r->demand ? RC_KEY_TOUCH : 0);
+           (tiles && r->tile_masks ? RC_KEY_TILE_MASKS : 0) | (r->demand ? RC_KEY_TOUCH : 0) |
+           (r->list_ssbo ? RC_KEY_LIST_SSBO : 0);
 }
 
 #endif

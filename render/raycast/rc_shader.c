@@ -276,12 +276,12 @@ rc_program *rc_program_get(rc_program_cache *c, int key, char *err, size_t errle
     int brute = key & 1, classic = key >> 1 & 1, solver = key >> 2 & 1, ambient = key >> 3 & 3,
         iters = key >> 5 & 127, pass = key >> 12 & 3, reverse = (key & RC_KEY_REVERSE) != 0;
     int tiles = key & RC_KEY_TILES16 ? 16 : (key & RC_KEY_TILES8 ? 8 : 0);
-    char defs[400];
+    char defs[512];
     /* RC_ANISO only where set: the isotropic variants keep their source text exactly */
     snprintf(defs, sizeof defs,
              "#define RC_BRUTE %d\n#define RC_CLASSIC %d\n#define RC_SOLVER %d\n"
              "#define RC_AMBIENT %d\n#define RC_ITERS %d\n#define RC_MAXT %d\n"
-             "#define RC_REVERSE %d\n#define RC_TILES %d\n#define RC_NODE_TEX %d\n%s%s%s%s%s%s",
+             "#define RC_REVERSE %d\n#define RC_TILES %d\n#define RC_NODE_TEX %d\n%s%s%s%s%s%s%s",
              brute, classic, solver, ambient, iters,
              key & RC_KEY_MAXT_LONG ? RC_MAXT_LONG : RC_MAXT, reverse, tiles,
              pass == RC_PASS_PIXELS, key & RC_KEY_ANISO ? "#define RC_ANISO 1\n" : "",
@@ -289,7 +289,8 @@ rc_program *rc_program_get(rc_program_cache *c, int key, char *err, size_t errle
              key & RC_KEY_NO_SPLIT ? "#define RC_SPLIT 0\n" : "",
              key & RC_KEY_TILE_MASKS ? "#define RC_TILE_MASKS 1\n" : "",
              key & RC_KEY_EXIT_STAGE1 ? "#define RC_EXIT_STAGE1 1\n" : "",
-             key & RC_KEY_TOUCH ? "#define RC_TOUCH 1\n" : "");
+             key & RC_KEY_TOUCH ? "#define RC_TOUCH 1\n" : "",
+             key & RC_KEY_LIST_SSBO ? "#define RC_LIST_SSBO 1\n" : "");
     GLuint p = rc_program_build(variant_kind(brute, pass), defs, err, errlen);
     if (!p)
         return NULL;

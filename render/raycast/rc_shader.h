@@ -84,6 +84,9 @@ static inline int rc_variant_key(int brute, int classic, int solver, int ambient
 #define RC_KEY_EXIT_STAGE1 (1 << 22)
 /* Lists on demand (rc_demand.c): every range read sets its node's bit in rc_touch_buf */
 #define RC_KEY_TOUCH (1 << 23)
+/* The compute pass reads the lists from the SSBO, not through the buffer textures
+ * (rc_solve.glsl, RC_LIST_SSBO): for lists of more words than a buffer texture holds */
+#define RC_KEY_LIST_SSBO (1 << 24)
 #define RC_MAXT_LONG 256
 
 typedef struct rc_program {
