@@ -52,6 +52,7 @@ add_library(blobcast_sim STATIC
   scene_locate.c
   frame_fill.c
   publish.c      # frames and the scene record to the ring and/or a dump
+  wall_clock.c   # the --publish-wall-hz schedule
   validate.c
   probes.c       # water-height gauges and wall pressure sensors
   ${scene_c_path}

@@ -38,11 +38,16 @@ static void usage(FILE *out)
             "  --particles N         about N particles (default: the scene's)\n"
             "  --publish-hz F        publish F frames per simulated second (default: the scene's)\n"
             "  --publish-every K     publish every K-th step instead\n"
+            "  --publish-wall-hz F   publish F frames per wall-clock second instead (with\n"
+            "                        --publish-every K, K steps or more apart): a live\n"
+            "                        viewer's frame rate then does not follow the speed\n"
             "  --realtime            pace the simulation to the wall clock\n"
             "  --fields LIST        per-node arrays frames carry, comma-separated from velocity,\n"
             "                       density, pressure, aniso; 'none' or 'all' (default all four)\n"
             "  --aniso K=V,...      the anisotropic kernels' parameters (radius scale power ratio\n"
-            "                       volume neighbours sparse lambda; docs/simulator.md)\n"
+            "                       volume neighbours sparse lambda; docs/simulator.md)\n");
+    /* two strings: one would pass the 4095 characters C99 compilers must take */
+    fprintf(out,
             "  --seed S              seed of the initial jitter (default 1)\n"
             "  --neighbors flann|grid  neighbour search (default flann)\n"
             "  --stats FILE          write a CSV line of statistics per published frame\n"
@@ -93,7 +98,7 @@ static int parse_pos_double(const char *s, double *out)
 typedef struct options {
     const char *scene, *ring, *record, *stats;
     uint64_t steps, particles, seed, publish_every, threads;
-    double until, publish_hz, dt_max, cfl, gravity_ramp;
+    double until, publish_hz, publish_wall_hz, dt_max, cfl, gravity_ramp;
     int realtime, quiet, have_eos, have_model, have_integrator, have_pack, have_ramp;
     int have_wall_rules, wall_rules; /* --wall-rules: SPH_WALL_* bits */
     int have_dissipation;            /* --dissipation */
@@ -192,6 +197,10 @@ static int parse_args(int argc, char **argv, options *o)
         } else if (!strcmp(a, "--publish-hz")) {
             NEED_VALUE();
             if (parse_pos_double(v, &o->publish_hz))
+                return bad_arg(a, v);
+        } else if (!strcmp(a, "--publish-wall-hz")) {
+            NEED_VALUE();
+            if (parse_pos_double(v, &o->publish_wall_hz))
                 return bad_arg(a, v);
         } else if (!strcmp(a, "--publish-every")) {
             NEED_VALUE();
@@ -328,6 +337,10 @@ static int parse_args(int argc, char **argv, options *o)
         fprintf(stderr, "blobcast-sim: give --publish-hz or --publish-every, not both\n");
         return 1;
     }
+    if (o->publish_hz > 0.0 && o->publish_wall_hz > 0.0) {
+        fprintf(stderr, "blobcast-sim: give --publish-hz or --publish-wall-hz, not both\n");
+        return 1;
+    }
     return 0;
 }
 
@@ -408,12 +421,12 @@ static void fill_meta(dump_meta *meta, const sph_scene *scene, const sph_world *
     snprintf(meta->params, sizeof meta->params,
              "particles=%u\nspacing=%g\nh=%g\nrest_density=%g\neos=%s\nsound_speed=%g\n"
              "viscosity=%g\nsurface_tension=%g\nneighbors=%s\nthreads=%d\nseed=%llu\n"
-             "publish_hz=%g\npublish_every=%llu\n",
+             "publish_hz=%g\npublish_every=%llu\npublish_wall_hz=%g\n",
              w->n, (double)w->params.spacing, (double)w->params.h, (double)w->params.rest_density,
              sph_eos_name(w->params.eos), (double)w->params.sound_speed,
              (double)w->params.viscosity, (double)w->params.surface_tension,
              sph_nb_name(o->neighbors), (int)o->threads, (unsigned long long)o->seed,
-             cfg->publish_hz, (unsigned long long)cfg->publish_every);
+             cfg->publish_hz, (unsigned long long)cfg->publish_every, cfg->publish_wall_hz);
 }
 
 /* Why the ring could not be made, naming whoever holds the name (the owner of the file
@@ -517,7 +530,8 @@ int main(int argc, char **argv)
     cfg.until = o.until;
     cfg.publish_hz = o.publish_hz > 0.0 ? o.publish_hz : 0.0;
     cfg.publish_every = o.publish_every;
-    if (cfg.publish_hz == 0.0 && cfg.publish_every == 0) {
+    cfg.publish_wall_hz = o.publish_wall_hz;
+    if (cfg.publish_hz == 0.0 && cfg.publish_every == 0 && cfg.publish_wall_hz == 0.0) {
         cfg.publish_hz = scene.publish_hz;
         cfg.publish_every = scene.publish_every;
     }

@@ -2,6 +2,7 @@
 #include "run.h"
 
 #include "bc_clock.h"
+#include "wall_clock.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -49,12 +50,15 @@ typedef struct run_state {
     double wall0, last_progress, sps, next_pub;
     uint64_t steps_at_progress;
     int warned_dt, warned_slow, tty;
+    sim_wall_clock wall; /* cfg->publish_wall_hz > 0 */
 } run_state;
 
 /* Whether a frame is due now (the first state always is); advances the publish clock. */
 static int publish_due(const sph_world *w, const sim_run_config *cfg, run_state *s, int first)
 {
     uint64_t every = cfg->publish_every;
+    if (cfg->publish_wall_hz > 0.0)
+        return sim_wall_clock_due(&s->wall, w->step, bc_clock_s(CLOCK_MONOTONIC)) || first;
     int due = first || (every ? w->step % every == 0 : w->time + 1e-12 >= s->next_pub);
     if (due && !every) {
         s->next_pub += 1.0 / cfg->publish_hz;
@@ -153,6 +157,8 @@ int sim_run(sph_world *w, sph_publisher *pub, const sim_run_config *cfg, sim_run
     if (cfg->stats)
         stats_header(cfg->stats);
     s.wall0 = s.last_progress = bc_clock_s(CLOCK_MONOTONIC);
+    if (cfg->publish_wall_hz > 0.0)
+        sim_wall_clock_init(&s.wall, cfg->publish_wall_hz, cfg->publish_every);
     int rc = 0;
     for (int first = 1;; first = 0) {
         if (publish_due(w, cfg, &s, first) && (rc = publish_frame(w, pub, cfg, &s, res)))

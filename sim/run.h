@@ -18,6 +18,8 @@ typedef struct sim_run_config {
     double until;                /* stop at this simulated time (s); 0: no time limit */
     double publish_hz;           /* frames per simulated second, used when publish_every is 0 */
     uint64_t publish_every;      /* publish every K-th step; 0: by publish_hz */
+    double publish_wall_hz;      /* > 0: F frames per wall second, publish_every (if any) the
+                                    least steps between them; publish_hz unused (wall_clock.h) */
     int realtime;                /* pace the simulated clock to the wall clock */
     int quiet;                   /* no progress line, no closing line */
     FILE *stats;                 /* a CSV header, then a row per published frame; NULL: none */

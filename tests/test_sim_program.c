@@ -3,6 +3,10 @@
  *  - --help exits 0; a bad scene file exits 1 with one line naming the key and its line;
  *  - --dt-max far above the CFL bound runs, warns once and says it clamps;
  *  - --publish-every K records the first state and every K-th step after it;
+ *  - --publish-wall-hz F with --publish-every K: at a rate no step can keep up with, the
+ *    frames are byte for byte those of --publish-every K alone; at a rate slower than the
+ *    whole run, the first state alone; with --publish-hz, or not a positive number, refused
+ *    in one line (exit 2, as every usage error);
  *  - a run with a ring and a recording, ended by SIGTERM, exits 0 with the dump indexed
  *    (dump_writer_close ran); a ring reader attached meanwhile receives a valid frame with
  *    the documented R and T and the default arrays;
@@ -73,6 +77,77 @@ static int lines(const char *msg)
     for (const char *p = msg; *p; p++)
         n += *p == '\n' || !p[1];
     return n;
+}
+
+/* Records `args` (ending in NULL, after the common head) into path; returns the exit status. */
+static int record(const char *path, const char *errfile, char *const *tail)
+{
+    char *args[32] = {sim,          "--scene", "poster", "--no-ring", "--record",
+                      (char *)path, "--steps", "22",     "--quiet"};
+    int n = 9;
+    for (int i = 0; tail[i] && n < 31; i++)
+        args[n++] = tail[i];
+    args[n] = NULL;
+    return run(args, errfile, NULL);
+}
+
+/* The wall-clock schedule as the program runs it (the clock itself: test_sim_wall_clock). */
+static void check_wall_schedule(const char *dir, const char *errfile)
+{
+    char a[300], b[300];
+    snprintf(a, sizeof a, "%s/every.dump", dir);
+    snprintf(b, sizeof b, "%s/wall.dump", dir);
+    int rc = record(a, errfile, (char *[]){"--publish-every", "4", NULL});
+    CHECK(rc == 0, "--publish-every 4: exit %d: %s", rc, slurp(errfile));
+    /* a period of 1 us: every step ends later than that, so K alone decides */
+    rc = record(b, errfile, (char *[]){"--publish-wall-hz", "1e6", "--publish-every", "4", NULL});
+    CHECK(rc == 0, "--publish-wall-hz 1e6 --publish-every 4: exit %d: %s", rc, slurp(errfile));
+    dump_reader *ra = NULL, *rb = NULL;
+    if (dump_reader_open(&ra, a) == 0 && dump_reader_open(&rb, b) == 0) {
+        uint64_t na = dump_reader_count(ra), nb = dump_reader_count(rb), same = 0;
+        CHECK(na == 6 && nb == na, "steps 0, 4, ..., 20: expected 6 frames each, got %llu and %llu",
+              (unsigned long long)na, (unsigned long long)nb);
+        for (uint64_t k = 0; k < na && k < nb; k++) {
+            const void *wa, *wb;
+            size_t la = 0, lb = 0;
+            if (dump_reader_frame_raw(ra, k, &wa, &la) || !la)
+                continue;
+            void *ca = malloc(la);
+            memcpy(ca, wa, la);
+            if (!dump_reader_frame_raw(rb, k, &wb, &lb) && lb == la && !memcmp(ca, wb, la))
+                same++;
+            free(ca);
+        }
+        CHECK(same == na, "expected every frame byte for byte the same, %llu of %llu were",
+              (unsigned long long)same, (unsigned long long)na);
+    } else
+        CHECK(0, "the two schedule dumps open");
+    dump_reader_destroy(ra);
+    dump_reader_destroy(rb);
+    /* one frame in 1000 s: the first state alone */
+    rc = record(b, errfile, (char *[]){"--publish-wall-hz", "0.001", NULL});
+    rb = NULL;
+    CHECK(rc == 0 && dump_reader_open(&rb, b) == 0 && dump_reader_count(rb) == 1,
+          "--publish-wall-hz 0.001 over 22 steps: expected the first state alone, exit %d, %llu "
+          "frames",
+          rc, rb ? (unsigned long long)dump_reader_count(rb) : 0ull);
+    dump_reader_destroy(rb);
+    unlink(a);
+    unlink(b);
+    const char *bad[][4] = {{"--publish-wall-hz", "0", NULL, NULL},
+                            {"--publish-wall-hz", "fast", NULL, NULL},
+                            {"--publish-wall-hz", "10", "--publish-hz", "30"}};
+    for (int i = 0; i < 3; i++) {
+        char *args[] = {
+            sim, "--scene",         "poster",          "--no-ring",       "--steps",
+            "1", (char *)bad[i][0], (char *)bad[i][1], (char *)bad[i][2], (char *)bad[i][3],
+            NULL};
+        rc = run(args, errfile, NULL);
+        char *msg = slurp(errfile);
+        CHECK(rc == 2 && lines(msg) == 1 && strstr(msg, "--publish-"),
+              "%s %s %s: expected one line and exit 2 (a usage error), got %d: %s", bad[i][0],
+              bad[i][1], bad[i][2] ? bad[i][2] : "", rc, msg);
+    }
 }
 
 int main(void)
@@ -234,6 +309,8 @@ int main(void)
         }
         unlink(dumpf);
     }
+
+    check_wall_schedule(dir, errfile);
 
     char ring_name[64];
     snprintf(ring_name, sizeof ring_name, "test-sim-%d", (int)getpid());
