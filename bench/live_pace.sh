@@ -59,6 +59,9 @@ grid2|sim grid neighbours, 2 threads; viewer glossy|--publish-every 5 --neighbor
 water|as setup, the viewer's default look (water), always full size|--publish-every 5 --neighbors grid --threads 1|--frame-budget 0 $tank|LP_NUM_THREADS=2
 budget|as water, a window's frame budget of 100 ms (the default)|--publish-every 5 --neighbors grid --threads 1|$tank|LP_NUM_THREADS=2
 budget1|as budget, the viewer on 1 llvmpipe thread|--publish-every 5 --neighbors grid --threads 1|$tank|LP_NUM_THREADS=1
+wall|as setup, the sim publishing 12 frames per wall second, 3 steps apart or more (tenth round)|--publish-wall-hz 12 --publish-every 3 --neighbors grid --threads 1|--frame-budget 100 $tank|LP_NUM_THREADS=2
+thread|as setup, the frames filled and sent on the simulator's second thread (tenth round)|--publish-every 5 --publish-thread --neighbors grid --threads 1|--frame-budget 100 $tank|LP_NUM_THREADS=2
+wthread|as wall, on the second thread (tenth round)|--publish-wall-hz 12 --publish-every 3 --publish-thread --neighbors grid --threads 1|--frame-budget 100 $tank|LP_NUM_THREADS=2
 "
 if [ "$list" = 1 ]; then
     printf '%s' "$variants" | while IFS='|' read -r name what sargs vargs venv; do

@@ -41,6 +41,8 @@ static void usage(FILE *out)
             "  --publish-wall-hz F   publish F frames per wall-clock second instead (with\n"
             "                        --publish-every K, K steps or more apart): a live\n"
             "                        viewer's frame rate then does not follow the speed\n"
+            "  --publish-thread      fill and send frames on a second thread: the steps do not\n"
+            "                        wait for a frame's kernels (the same frames)\n"
             "  --realtime            pace the simulation to the wall clock\n"
             "  --fields LIST        per-node arrays frames carry, comma-separated from velocity,\n"
             "                       density, pressure, aniso; 'none' or 'all' (default all four)\n"
@@ -99,7 +101,8 @@ typedef struct options {
     const char *scene, *ring, *record, *stats;
     uint64_t steps, particles, seed, publish_every, threads;
     double until, publish_hz, publish_wall_hz, dt_max, cfl, gravity_ramp;
-    int realtime, quiet, have_eos, have_model, have_integrator, have_pack, have_ramp;
+    int realtime, publish_thread, quiet, have_eos, have_model, have_integrator, have_pack,
+        have_ramp;
     int have_wall_rules, wall_rules; /* --wall-rules: SPH_WALL_* bits */
     int have_dissipation;            /* --dissipation */
     sph_dissipation dissipation;
@@ -228,6 +231,8 @@ static int parse_args(int argc, char **argv, options *o)
             o->aniso = v;
         } else if (!strcmp(a, "--realtime")) {
             o->realtime = 1;
+        } else if (!strcmp(a, "--publish-thread")) {
+            o->publish_thread = 1;
         } else if (!strcmp(a, "--quiet")) {
             o->quiet = 1;
         } else if (!strcmp(a, "--seed")) {
@@ -470,6 +475,13 @@ static int open_outputs(const options *o, const dump_meta *meta, const sph_world
         if (o->aniso) /* checked when parsed */
             aniso_params_parse(&ap, o->aniso, (char[8]){0}, 8);
         sph_publisher_set_aniso(*pub, &ap);
+        if (o->publish_thread && (rc = sph_publisher_set_thread(*pub))) {
+            fprintf(stderr, "blobcast-sim: cannot start the publishing thread: %s\n",
+                    strerror(-rc));
+            sph_publisher_close(*pub);
+            *pub = NULL;
+            return CLI_EXIT_RUNTIME;
+        }
     }
     if (o->stats) {
         *stats = fopen(o->stats, "w");

@@ -6,7 +6,8 @@
  * a frame that fails validation is counted as rejected and published nowhere.
  *
  * Errors: 0, -errno (a dump write that failed, e.g. -ENOSPC), or a negative code from
- * frame, ring or dump (sph_publisher_strerror names each). Threads: one caller.
+ * frame, ring or dump (sph_publisher_strerror names each). Threads: one caller (which may
+ * hand the work to the publisher's own thread, sph_publisher_set_thread).
  */
 #ifndef BLOBCAST_SIM_PUBLISH_H
 #define BLOBCAST_SIM_PUBLISH_H
@@ -43,6 +44,17 @@ void sph_publisher_heartbeat(sph_publisher *p);
  * "recording"), for the message. */
 int sph_publisher_open(sph_publisher **out, const char *ring_name, const char *record_path,
                        const dump_meta *meta, uint32_t max_nodes, const char **what);
+/* From now on, frames are filled and sent on a second thread (publish.c's opening comment):
+ * sph_publisher_publish copies the state and returns, and reports the previous frame's
+ * outcome (an error there: this frame is not published). Returns 0 or -errno (the thread
+ * could not start; the publisher stays as it was). */
+int sph_publisher_set_thread(sph_publisher *p);
+/* Waits for the frame in flight, if any, and returns its outcome (0 without the thread);
+ * *bad_node as sph_publisher_publish's. Call before reading the counts below. */
+int sph_publisher_flush(sph_publisher *p, uint32_t *bad_node);
+/* The step of the frame whose error the last publish or flush returned (with the thread, an
+ * earlier frame's). */
+uint64_t sph_publisher_failed_step(const sph_publisher *p);
 uint64_t sph_publisher_published(const sph_publisher *p);
 uint64_t sph_publisher_rejected(const sph_publisher *p);
 /* Closes the dump (writing its index) and destroys the ring. Returns the dump's close status.

@@ -170,9 +170,11 @@ int sim_run(sph_world *w, sph_publisher *pub, const sim_run_config *cfg, sim_run
         sph_publisher_heartbeat(pub); /* readers: working, even when no frame is due */
         progress(w, cfg, &s);
     }
+    if (!rc && pub && (rc = sph_publisher_flush(pub, &res->bad_node)))
+        res->failure = SIM_RUN_FAIL_PUBLISH; /* the frame a publishing thread had in flight */
     if (rc) {
         res->code = rc;
-        res->step = w->step;
+        res->step = res->failure == SIM_RUN_FAIL_PUBLISH ? sph_publisher_failed_step(pub) : w->step;
     }
     res->interrupted = cfg->stop && *cfg->stop;
     res->wall_s = bc_clock_s(CLOCK_MONOTONIC) - s.wall0;

@@ -68,6 +68,7 @@ blobcast_test(test_sim_conservation SOURCES test_sim_conservation.c LIBS blobcas
 blobcast_test(test_sim_stability SOURCES test_sim_stability.c LIBS blobcast_sim blobcast_common
   TIMEOUT 120)
 blobcast_test(test_sim_wall_clock SOURCES test_sim_wall_clock.c LIBS blobcast_sim TIMEOUT 30)
+blobcast_test(test_sim_publish_thread SOURCES test_sim_publish_thread.c LIBS blobcast_sim blobcast_common TIMEOUT 60)
 blobcast_test(test_sim_program SOURCES test_sim_program.c LIBS blobcast_common TIMEOUT 60)
 add_dependencies(test_sim_program blobcast-sim)
 

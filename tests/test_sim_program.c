@@ -4,7 +4,8 @@
  *  - --dt-max far above the CFL bound runs, warns once and says it clamps;
  *  - --publish-every K records the first state and every K-th step after it;
  *  - --publish-wall-hz F with --publish-every K: at a rate no step can keep up with, the
- *    frames are byte for byte those of --publish-every K alone; at a rate slower than the
+ *    frames (sent by --publish-thread) are byte for byte those of --publish-every K alone
+ *    (sent by the stepping thread); at a rate slower than the
  *    whole run, the first state alone; with --publish-hz, or not a positive number, refused
  *    in one line (exit 2, as every usage error);
  *  - a run with a ring and a recording, ended by SIGTERM, exits 0 with the dump indexed
@@ -99,8 +100,11 @@ static void check_wall_schedule(const char *dir, const char *errfile)
     snprintf(b, sizeof b, "%s/wall.dump", dir);
     int rc = record(a, errfile, (char *[]){"--publish-every", "4", NULL});
     CHECK(rc == 0, "--publish-every 4: exit %d: %s", rc, slurp(errfile));
-    /* a period of 1 us: every step ends later than that, so K alone decides */
-    rc = record(b, errfile, (char *[]){"--publish-wall-hz", "1e6", "--publish-every", "4", NULL});
+    /* a period of 1 us: every step ends later than that, so K alone decides; the frames
+     * filled and sent on the publishing thread */
+    rc = record(
+        b, errfile,
+        (char *[]){"--publish-wall-hz", "1e6", "--publish-every", "4", "--publish-thread", NULL});
     CHECK(rc == 0, "--publish-wall-hz 1e6 --publish-every 4: exit %d: %s", rc, slurp(errfile));
     dump_reader *ra = NULL, *rb = NULL;
     if (dump_reader_open(&ra, a) == 0 && dump_reader_open(&rb, b) == 0) {
