@@ -3,10 +3,11 @@
 # .ci/debian-packages.txt, the one list CI uses too), builds into build/, then runs the main
 # job: the simulator on the default scene (dam break) publishing into the ring "default",
 # and a viewer on that ring: a window when there is a display, otherwise headless frames
-# written as PNG into out/. The simulator publishes a frame every 5 steps, so the viewer
-# always finds a new frame when it is ready for one, and runs on one thread with the grid
-# neighbour search, so that it never waits for a partner thread that the viewer's llvmpipe
-# threads hold. The viewer shows the whole tank at its default look (water), each new frame
+# written as PNG into out/. The simulator publishes 12 frames per wall-clock second (3 steps
+# apart or more), so the viewer finds a new frame when it is ready for one however fast the
+# simulator runs, and fills and sends them on a second thread, so that its steps do not wait
+# for a frame's kernels; it steps on one thread with the grid neighbour search, so that it
+# never waits for a partner thread that the viewer's llvmpipe threads hold. The viewer shows the whole tank at its default look (water), each new frame
 # cast small enough to take about 100 ms (--frame-budget), in a window and headless alike:
 # headless, each PNG is written at the size cast (an exact picture of that size, a quarter
 # to the whole of 640x480), and the last one at the full size (docs/viewer.md: the main
@@ -119,12 +120,15 @@ window=0
 # where each frame's time went); the simulator's own line would interleave with it
 quiet=()
 [ "$window" = 1 ] || quiet=(--quiet)
-say "starting the simulator: dam break into ring 'default' (a frame every 5 steps)"
+say "starting the simulator: dam break into ring 'default' (12 frames a second)"
 # One thread and the grid neighbour search: the viewer's llvmpipe threads want the cores too,
 # and a simulator thread team hands out three jobs a step, each waiting for a thread the
 # viewer holds; the grid is ~1.8x flann's speed on the dam break (docs/viewer.md: live).
-"$bin/blobcast-sim" --scene dambreak --ring default --publish-every 5 --neighbors grid --threads 1 \
-    "${quiet[@]}" &
+# Frames by the wall clock, on their own thread: the viewer's frame rate no longer follows
+# the simulator's steps, and a frame's kernels are off the stepping thread (docs/viewer-live.md,
+# "Tenth round").
+"$bin/blobcast-sim" --scene dambreak --ring default --publish-wall-hz 12 --publish-every 3 \
+    --publish-thread --neighbors grid --threads 1 "${quiet[@]}" &
 sim=$!
 # the whole tank in view: the water runs from the column at x = 0 to the far wall at x = 1
 view=(--ring default --at 0.5,0.2,0.125 --eye 1.15,0.8,1.55)
