@@ -170,8 +170,15 @@ int sim_run(sph_world *w, sph_publisher *pub, const sim_run_config *cfg, sim_run
         sph_publisher_heartbeat(pub); /* readers: working, even when no frame is due */
         progress(w, cfg, &s);
     }
-    if (!rc && pub && (rc = sph_publisher_flush(pub, &res->bad_node)))
-        res->failure = SIM_RUN_FAIL_PUBLISH; /* the frame a publishing thread had in flight */
+    /* the frame a publishing thread has in flight: out before the counts are read, and its
+     * error reported unless an earlier one ended the run */
+    uint32_t bad = 0;
+    int frc = pub ? sph_publisher_flush(pub, &bad) : 0;
+    if (!rc && frc) {
+        rc = frc;
+        res->failure = SIM_RUN_FAIL_PUBLISH;
+        res->bad_node = bad;
+    }
     if (rc) {
         res->code = rc;
         res->step = res->failure == SIM_RUN_FAIL_PUBLISH ? sph_publisher_failed_step(pub) : w->step;

@@ -121,10 +121,7 @@ int main(void)
               k, (unsigned long long)step, rc, bad,
               (unsigned long long)sph_publisher_failed_step(pub));
         CHECK(sph_publisher_flush(pub, &bad) == 0, "the error is reported once");
-        CHECK(sph_publisher_published(pub) == 1 && sph_publisher_rejected(pub) == 1,
-              "expected 1 published and 1 rejected, got %llu and %llu",
-              (unsigned long long)sph_publisher_published(pub),
-              (unsigned long long)sph_publisher_rejected(pub));
+        CHECK(sim_publisher_counts(pub, 1, 1), "the good frame published, the bad one rejected");
         CHECK(sph_publisher_close(pub) == 0, "closing the dump");
         dump_reader *r = NULL;
         CHECK(dump_reader_open(&r, a) == 0 && dump_reader_count(r) == 1,

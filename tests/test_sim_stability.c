@@ -102,10 +102,7 @@ int main(void)
         rc = sph_publisher_publish(pub, w, &bad);
         CHECK(rc == FRAME_E_NONFINITE, "NaN position: expected FRAME_E_NONFINITE, got %d", rc);
         CHECK(bad == k, "expected the bad node %u, got %u", k, bad);
-        CHECK(sph_publisher_published(pub) == 1 && sph_publisher_rejected(pub) == 1,
-              "expected 1 published and 1 rejected, got %llu and %llu",
-              (unsigned long long)sph_publisher_published(pub),
-              (unsigned long long)sph_publisher_rejected(pub));
+        CHECK(sim_publisher_counts(pub, 1, 1), "the good frame published, the bad one rejected");
         CHECK(sph_publisher_close(pub) == 0, "closing the dump");
         dump_reader *r = NULL;
         rc = dump_reader_open(&r, path);

@@ -2,6 +2,7 @@
 #ifndef BLOBCAST_TESTS_SIM_UTIL_H
 #define BLOBCAST_TESTS_SIM_UTIL_H
 
+#include "publish.h"
 #include "scene.h"
 #include "sph.h"
 
@@ -71,6 +72,19 @@ static inline int sim_run(sph_world *w, int n)
             return rc;
         }
     }
+    return 0;
+}
+
+/* Whether p has published and rejected these many frames; says what it got when not. */
+static inline int sim_publisher_counts(const sph_publisher *p, uint64_t published,
+                                       uint64_t rejected)
+{
+    uint64_t got_p = sph_publisher_published(p), got_r = sph_publisher_rejected(p);
+    if (got_p == published && got_r == rejected)
+        return 1;
+    fprintf(stderr, "expected %llu published and %llu rejected, got %llu and %llu\n",
+            (unsigned long long)published, (unsigned long long)rejected, (unsigned long long)got_p,
+            (unsigned long long)got_r);
     return 0;
 }
 
