@@ -70,6 +70,8 @@ static void test_bad_options(char *nodes)
         {view, "--nodes", nodes, "--loop", NULL},
         {view, "--nodes", nodes, "--mesh-out", "x.stl", NULL},
         {view, "--nodes", nodes, "stray", NULL},
+        /* no camera can be made: a command-line error (exit 1 after the file was read) */
+        {view, "--nodes", nodes, "--eye", "1,1,1", "--at", "1,1,1", NULL},
         /* a forgotten value is said, not taken from the next option (it wrote into "--quiet/") */
         {view, "--nodes", nodes, "--backend", "egl", "--out", "--quiet", NULL},
         {view, "--nodes", missing, "--backend", "egl", NULL},
@@ -77,7 +79,7 @@ static void test_bad_options(char *nodes)
         /* refused up front against --max-memory (it used to run 28.7 s and 9.5 GB) */
         {view, "--nodes", nodes, "--backend", "egl", "--size", "16384x16384", NULL},
     };
-    enum { FIRST_RUNTIME = 19 }; /* cases from here on fail at run time: exit 1 */
+    enum { FIRST_RUNTIME = 20 }; /* cases from here on fail at run time: exit 1 */
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         char what[256] = "";
         for (int j = 1; cases[i][j]; j++) {
@@ -321,6 +323,22 @@ static void test_replay(void)
 
 /* --mesh-out of the one-node file: an OBJ whose vertices lie on the iso-sphere, radius rho
  * about the node, within half a grid cell. */
+/* opt (--mesh-out, --vdb-out) into tmpdir/DIR/f_%05d.EXT, DIR not there: it is made, as
+ * blobcast-ring export and --out make theirs, and the first file written (it was "cannot
+ * write ...: No such file or directory", exit 1). */
+static void expect_folder_made(const char *opt, char *nodes, const char *dir, const char *ext,
+                               char *knob, char *val)
+{
+    char pat[300], first[340], *log = NULL;
+    snprintf(pat, sizeof pat, "%s/%s/f_%%05d.%s", tmpdir, dir, ext);
+    snprintf(first, sizeof first, "%s/%s/f_00000.%s", tmpdir, dir, ext);
+    char *argv[] = {view, "--nodes", nodes, (char *)opt, pat, knob, val, "--quiet", NULL};
+    int st = vt_run(argv, 60, &log, tmpdir);
+    CHECK(st == 0 && access(first, R_OK) == 0,
+          "%s into a folder not there: expected exit 0 and %s, got %d:\n%s", opt, first, st, log);
+    free(log);
+}
+
 static void test_mesh(char *nodes)
 {
     char obj[300];
@@ -354,6 +372,8 @@ static void test_mesh(char *nodes)
     CHECK(nv > 100, "--mesh-out: expected > 100 vertices, got %d", nv);
     CHECK(worst < 0.5 * 2.0 / 32, "--mesh-out: vertices off the sphere by up to %g (rho %g)", worst,
           rho);
+    /* docs/formats.md's 'mesh/run_%04d.ply' */
+    expect_folder_made("--mesh-out", nodes, "mesh/sub", "ply", "--mc-res", "16");
 }
 
 /* --vdb-out: a level set OpenVDB's own reader (python3-openvdb) opens, whose zero crossing
@@ -367,11 +387,12 @@ static void test_vdb(void)
     fprintf(f, "x,y,z,radius\n0,0,0,1\n0.5,0.2,0,1\n-0.3,0.1,0.2,0.8\n");
     fclose(f);
     snprintf(vdb, sizeof vdb, "%s/three.vdb", tmpdir);
-    snprintf(bad, sizeof bad, "%s/no/such/dir/f_%%05d.vdb", tmpdir);
+    /* a folder that cannot be made (a file is in the way): one line before any sampling */
+    snprintf(bad, sizeof bad, "%s/three.csv/f_%%05d.vdb", tmpdir);
     char *b[] = {view, "--nodes", csv, "--vdb-out", bad, NULL};
     int st = vt_run(b, 30, &log, tmpdir);
-    CHECK(st == 1 && vt_count_lines(log) == 1 && strstr(log, "cannot write into"),
-          "--vdb-out into a missing folder: expected exit 1 and one line, got %d:\n%s", st, log);
+    CHECK(st == 1 && vt_count_lines(log) == 1 && strstr(log, "cannot make the folder"),
+          "--vdb-out under a file: expected exit 1 and one line, got %d:\n%s", st, log);
     free(log);
     char *a[] = {view, "--nodes", csv, "--vdb-out", vdb, "--vdb-voxel", "0.02", NULL};
     st = vt_run(a, 60, &log, tmpdir);
@@ -384,6 +405,7 @@ static void test_vdb(void)
     }
     CHECK(st == 0 && strstr(log, "level set of"), "--vdb-out: exit %d:\n%s", st, log);
     free(log);
+    expect_folder_made("--vdb-out", csv, "vdb/new", "vdb", "--vdb-voxel", "0.05");
     snprintf(out, sizeof out, "%s/vdbdepth", tmpdir);
     char *r[] = {view,    "--nodes", csv,         "--eye", "0,0,5", "--at",
                  "0,0,0", "--size",  "65x65",     "--out", out,     "--write",
@@ -585,21 +607,30 @@ static void test_stats_stdout(const char *nodes)
     free(log);
 }
 
-static void test_color_by(void)
+/* Writes text as tmpdir/NAME.csv (its path in csv) and imports it into tmpdir/NAME.bcd (in
+ * dump): the import's exit status, its output in *log. */
+static int import_csv(const char *name, const char *text, char csv[300], char dump[300], char **log)
 {
-    char csv[300], dump[300], ring[512], out[300], *log = NULL;
+    char ring[512];
     vt_bin("blobcast-ring", ring, sizeof ring);
-    snprintf(csv, sizeof csv, "%s/press.csv", tmpdir);
-    snprintf(dump, sizeof dump, "%s/press.bcd", tmpdir);
-    snprintf(out, sizeof out, "%s/press", tmpdir);
+    snprintf(csv, 300, "%s/%s.csv", tmpdir, name);
+    snprintf(dump, 300, "%s/%s.bcd", tmpdir, name);
     FILE *f = fopen(csv, "w");
-    /* pressure second: a colour lost on the way shows as the first, density */
-    fprintf(f,
-            "x,y,z,radius,Rhop,Press,vx,vy,vz\n0,0,0,0.3,1000,1,0,0,0\n0.2,0,0,0.3,1001,2,1,0,0\n"
-            "0,0.2,0,0.3,1002,3,0,2,0\n");
+    fputs(text, f);
     fclose(f);
     char *imp[] = {ring, "import", csv, "-o", dump, NULL};
-    int st = vt_run(imp, 30, &log, tmpdir);
+    return vt_run(imp, 30, log, tmpdir);
+}
+
+static void test_color_by(void)
+{
+    char csv[300], dump[300], out[300], *log = NULL;
+    snprintf(out, sizeof out, "%s/press", tmpdir);
+    /* pressure second: a colour lost on the way shows as the first, density */
+    int st = import_csv("press",
+                        "x,y,z,radius,Rhop,Press,vx,vy,vz\n0,0,0,0.3,1000,1,0,0,0\n0.2,0,0,0.3,"
+                        "1001,2,1,0,0\n0,0.2,0,0.3,1002,3,0,2,0\n",
+                        csv, dump, &log);
     CHECK(st == 0 && strstr(log, "pressure (Press)"), "import: %d %s", st, log);
     free(log);
     char *ok[] = {view,    "--replay",  dump,  "--color-by", "pressure", "--legend", "--size",
@@ -620,8 +651,45 @@ static void test_color_by(void)
                    "48x32", "--backend", "egl", "--out",      out,       NULL};
     st = vt_run(bad, 60, &log, tmpdir);
     CHECK(st == 1 && strstr(log, "--color-by presure") &&
-              strstr(log, "(it has: speed, density, pressure)"),
+              strstr(log, "(it has: speed (|velocity|, or velocity[0..2]), density, pressure)"),
           "--color-by presure: expected exit 1 naming the arrays there are, got %d:\n%s", st, log);
+    free(log);
+    /* a component past the vector's end, and one of a scalar: say what there is */
+    const char *past[][2] = {
+        {"velocity[3]", "--color-by velocity[3]: velocity has 3 components, velocity[0] to "
+                        "velocity[2]\n"},
+        {"Vel[5]", "--color-by Vel[5] (velocity[5]): velocity has 3 components"},
+        {"density[1]", "--color-by density[1]: density has one component: --color-by density\n"}};
+    for (int i = 0; i < 3; i++) {
+        bad[4] = (char *)past[i][0];
+        st = vt_run(bad, 60, &log, tmpdir);
+        CHECK(st == 1 && strstr(log, past[i][1]),
+              "--color-by %s: expected exit 1 and '%s', got %d:\n%s", past[i][0], past[i][1], st,
+              log);
+        free(log);
+    }
+}
+
+/* A pandas CSV's NaN (an empty field) is read as 0 and told, with a count, by the import
+ * and the viewer; it used to become 0 without a word. */
+static void test_empty_values(void)
+{
+    char csv[300], dump[300], mesh[300], *log = NULL;
+    snprintf(mesh, sizeof mesh, "%s/nan.ply", tmpdir);
+    const char *want = "nan.csv: warning: 1 empty array value read as 0 (pandas writes NaN as "
+                       "empty), the first in p at line 3\n";
+    int st = import_csv("nan", ",x,y,z,radius,p\n0,0,0,0,0.3,1\n1,0.2,0,0,0.3,\n2,0,0.2,0,0.3,2\n",
+                        csv, dump, &log);
+    CHECK(st == 0 && strstr(log, want),
+          "import of a CSV with an empty value: expected exit 0 and '%s', got %d:\n%s", want, st,
+          log);
+    free(log);
+    char *mo[] = {view, "--nodes", csv, "--mesh-out", mesh, "--quiet", NULL};
+    st = vt_run(mo, 60, &log, tmpdir);
+    CHECK(st == 0 && strstr(log, want),
+          "view --nodes of a CSV with an empty value: expected exit 0 "
+          "and '%s', got %d:\n%s",
+          want, st, log);
     free(log);
 }
 
@@ -638,6 +706,7 @@ int main(void)
 
     test_help();
     test_bad_options(nodes);
+    test_empty_values();
     test_render_one_node(nodes);
     test_replay();
     test_dense();

@@ -16,6 +16,7 @@
 #include "rc_tiles.h"
 #include "rc_view.h"
 
+#include <pthread.h>
 #include <signal.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -25,10 +26,14 @@ struct rc_renderer {
     unsigned vao, fbo, tex_colour, tex_t, tex_normal, tex_depth, tex_resolved, tex_ambient;
     unsigned tex_head; /* per-pixel lists: the newest candidate of each pixel */
     unsigned buf_nodes, buf_ranges, buf_indices, buf_boxes, buf_counters;
-    unsigned tex_nodes; /* buffer texture over buf_nodes: the compute pass's node reads
-                           (rc_solve.glsl) */
-    int max_texels;     /* GL_MAX_TEXTURE_BUFFER_SIZE: tex_nodes holds 2 texels per node,
-                           tex_tile one per tile entry */
+    unsigned tex_nodes;             /* buffer texture over buf_nodes: the compute pass's node reads
+                                       (rc_solve.glsl) */
+    unsigned tex_index, tex_index4; /* buffer textures over buf_indices (R32UI, RGBA32UI):
+                                       the compute pass's list reads (rc_solve.glsl) */
+    unsigned tex_ranges;            /* RG32UI over buf_ranges: the compute pass's range reads */
+    unsigned tex_tile_exit;         /* R32F over buf_tile[3]: the exit walk's exit keys */
+    int max_texels; /* GL_MAX_TEXTURE_BUFFER_SIZE: tex_nodes holds 2 texels per node,
+                       tex_tile one per tile entry, tex_index one per list entry */
     unsigned buf_cand, buf_cand_t, buf_pix; /* per-pixel lists: (node, next), t0, pixels */
     uint32_t cand_cap;                      /* candidates buf_cand holds */
     /* screen tiles (rc_tiles.c): entries, offsets, non-empty tiles, exit keys */
@@ -122,19 +127,25 @@ struct rc_renderer {
      * RC_MAXT, 2 none longer than RC_MAXT_LONG (RC_KEY_NO_SPLIT, with RC_KEY_MAXT_LONG for 2),
      * 0 the variant with solve_split (always with rc_set_split_always: split_always) */
     int no_split, split_always;
-    int tile_masks;    /* rc_set_tile_masks: the tiles' entries carry cell masks */
-    int tile_records;  /* rc_set_tile_records: the sort makes the binning's records */
+    int tile_masks;   /* rc_set_tile_masks: the tiles' entries carry cell masks */
+    int tile_records; /* rc_set_tile_records: the sort makes the binning's records */
     /* Lists on demand (rc_demand.c, rc_opts.lists_on_demand): this scene's lists are
      * built for a guessed set (demand: the passes mark each node whose range they read in
      * buf_touch, RC_KEY_TOUCH); the last frame's marks (touch_prev, a bit per node of
-     * touch_nodes nodes; touch_have: valid) and the guess's flags (want) */
+     * touch_nodes nodes; touch_have: valid) and the guess's flags (want). The exit cast
+     * marks in a second half of buf_touch, touch_half words on (rc_demand_exit); exit_wide:
+     * its marks are dilated as the first walk's since a guess missed a list */
     int demand, lists_partial; /* lists_partial: some node of this scene has no list */
     unsigned buf_touch;
     uint32_t *touch_prev, touch_nodes;
-    size_t touch_cap;
-    int touch_have;
+    size_t touch_cap, touch_half;
+    int touch_have, exit_wide;
     uint8_t *want, *want_add;
     size_t want_cap;
+    /* rc_demand_guess_start's thread, while it runs (guess_on); the job is rc_demand.c's */
+    pthread_t guess_th;
+    int guess_on;
+    struct rc_guess_job *guess_job;
     uint32_t demand_rounds, demand_added; /* this frame's: casts again, lists added */
     uint32_t demand_read;                 /* the last cast's nodes whose range was read */
     int compose_whole; /* rc_set_compose_whole: every pixel with the look's whole program */
@@ -161,6 +172,8 @@ struct rc_renderer {
     int (*poll)(void *ctx);
     void *poll_ctx;
     const volatile sig_atomic_t *stop; /* rc_set_stop: ends the CPU preparation early */
+    void (*prepared)(void *ctx);       /* rc_set_prepared: after the preparation, before GL */
+    void *prepared_ctx;
     double chunk_ms;
     /* the first walk's pieces: the size they grew to (run_pieces_next), where the coarse
      * exit's stage 0 starts its pieces */
@@ -254,8 +267,18 @@ int rc_demand_applies(const rc_renderer *r, const rc_opts *o);
  * every node in them, or NULL (all lists) without a last frame of n nodes.
  * Before the new build: it reads the old lists. */
 const uint8_t *rc_demand_guess(rc_renderer *r, uint32_t n);
+/* rc_demand_guess on a thread of its own (the default reach; the others here), so that it
+ * runs beside the grid's one-thread counting sort: the flags are complete only after
+ * rc_demand_guess_wait, which the build calls (rc_lists.want_ready) before it reads them or
+ * overwrites the old lists, and before the index buffer is replaced. NULL as
+ * rc_demand_guess. */
+const uint8_t *rc_demand_guess_start(rc_renderer *r, uint32_t n);
+/* Joins the guess's thread; a no-op when none runs. */
+void rc_demand_guess_wait(rc_renderer *r);
 /* Before the frame's passes: clears the marks and binds them (binding 13). */
 void rc_demand_begin(rc_renderer *r, uint32_t n);
+/* Before the exit cast: binds the exit's half of the marks (binding 13). */
+void rc_demand_exit(rc_renderer *r);
 /* After the passes: 0 when every range they read had its list (the marks are kept for the
  * next frame's guess); 1 when lists were added, and the passes must run again; -ECANCELED.
  * round counts from 0: from round 3 on every list is built. */

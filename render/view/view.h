@@ -134,6 +134,10 @@ void view_source_destroy(view_source *s);
  * message. scene->field is left as the caller set it, except that a node file's header may
  * set it. Returns view_next, or -1 on a fatal error (printed). */
 int view_source_next(view_source *s, core_nodeset *scene, view_frame_info *info, int timeout_ms);
+/* A replay's next frame starts to be read on its worker (view_prefetch_start): call it
+ * once the frame view_source_next gave has been prepared (rc_set_prepared), or at once
+ * where nothing prepares it. A no-op for the other sources and when nothing waits. */
+void view_source_read_ahead(view_source *s);
 /* The producer's static scene (empty when it sent none); *gen changes when it does. */
 const geom_stage *view_source_geom(const view_source *s, uint64_t *gen);
 /* The producer's state in words, for the title and the progress line: "live", "waiting for
@@ -324,6 +328,9 @@ typedef int (*view_frame_writer)(const view_config *cfg, const core_nodeset *sce
                                  const char *path);
 long view_write_frames(const view_config *cfg, const char *pattern, const char *opt,
                        view_frame_writer write);
+/* Makes the folder a file pattern names ("mesh/run_%04d.ply": mesh/), as blobcast-ring
+ * export and --out do. 0, or -1 after one line naming opt. */
+int view_make_parent(const char *opt, const char *pattern);
 /* --mesh-out: writes the surface of each of the source's frames as a mesh (marching cubes,
  * no GL), one file per frame when the name holds a %d-style number. Returns the exit
  * status (CLI_EXIT_OK or CLI_EXIT_RUNTIME). */

@@ -343,6 +343,12 @@ static int poll_during_render(void *ctx)
     return 0;
 }
 
+/* rc_set_prepared's hook: the frame's CPU preparation is done. */
+static void read_ahead_now(void *src)
+{
+    view_source_read_ahead(src);
+}
+
 /* fresh: the scene is new since the last render (a streamed frame), for the progress line.
  * 0 rendered, 1 abandoned (stop or input; nothing to show), -1 failed (printed). */
 static int render(view_state *s, rc_stats *st, int fresh)
@@ -359,6 +365,7 @@ static int render(view_state *s, rc_stats *st, int fresh)
     cam.height = view_scaled_side(s->cam.height, s->render_scale);
     double t0 = view_now();
     int rc = rc_render(s->r, s->scene, &cam, &s->opts, st);
+    view_source_read_ahead(s->src); /* where the frame failed before its hook */
     if (rc == -ECANCELED)
         return 1;
     if (rc) {
@@ -488,7 +495,8 @@ static int view_open(view_state *s, int *window)
         return -1;
     /* long frames in chunks of ~40 ms: a stop or a key never waits for a whole frame */
     rc_set_poll(s->r, poll_during_render, s, 40.0);
-    rc_set_stop(s->r, &view_stop); /* the lists of dense nodes, between groups */
+    rc_set_stop(s->r, &view_stop);                 /* the lists of dense nodes, between groups */
+    rc_set_prepared(s->r, read_ahead_now, s->src); /* the next frame read during GL */
     rc_set_pass_timing(s->r, cfg->breakdown);
     /* a window never waits for the culling proof: it runs beside the frames (rc_cull_job.c) */
     rc_set_cull_async(s->r, *window);
@@ -499,6 +507,39 @@ static int view_open(view_state *s, int *window)
     return 0;
 }
 
+/* --color-by names no quantity of the first frame: one line saying what there is, or, for
+ * NAME[k] past a vector's end, how many components it has. */
+static void report_no_quantity(const view_state *s)
+{
+    const view_config *cfg = s->cfg;
+    char given[FRAME_NAME_MAX + 40], base[FRAME_NAME_MAX];
+    int mapped = strcmp(cfg->colour_by, cfg->colour_by_given) != 0; /* vx: velocity[0] */
+    snprintf(given, sizeof given, "%s%s%s%s", cfg->colour_by_given, mapped ? " (" : "",
+             mapped ? cfg->colour_by : "", mapped ? ")" : "");
+    const char *br = strchr(cfg->colour_by, '[');
+    size_t bl = br ? (size_t)(br - cfg->colour_by) : 0;
+    int c = 0;
+    if (br && bl < sizeof base) {
+        memcpy(base, cfg->colour_by, bl);
+        base[bl] = '\0';
+        c = core_nodeset_quantity_components(s->scene, base);
+    }
+    if (c > 1) {
+        fprintf(stderr, "blobcast-view: --color-by %s: %s has %d components, %s[0] to %s[%d]\n",
+                given, base, c, base, base, c - 1);
+        return;
+    }
+    if (c == 1) {
+        fprintf(stderr, "blobcast-view: --color-by %s: %s has one component: --color-by %s\n",
+                given, base, base);
+        return;
+    }
+    char have[FRAME_MAX_ARRAYS * (2 * FRAME_NAME_MAX + 24) + 8];
+    core_nodeset_quantities_describe(s->scene, have, sizeof have);
+    fprintf(stderr, "blobcast-view: --color-by %s: %s has no such array (it has: %s)\n", given,
+            view_source_describe(s->src), have);
+}
+
 /* A new frame is in s->scene: a node file's header may choose the field; the camera is
  * framed on the first frame (again once a frame that was empty has nodes). 0 or -1. */
 static int view_on_frame(view_state *s, const glctx_input *in, int window)
@@ -507,14 +548,7 @@ static int view_on_frame(view_state *s, const glctx_input *in, int window)
     if (!s->have_scene && cfg->input == VIEW_IN_NODES && !cfg->field_set)
         s->field = s->scene->field;
     if (!s->have_scene && cfg->colour_by && strcmp(s->scene->attr_name, cfg->colour_by) != 0) {
-        char have[FRAME_MAX_ARRAYS * (FRAME_NAME_MAX + 2) + 8] = "";
-        for (int i = 0; i < s->scene->quantity_count; i++)
-            snprintf(have + strlen(have), sizeof have - strlen(have), "%s%s", i ? ", " : "",
-                     s->scene->quantities[i]);
-        int mapped = strcmp(cfg->colour_by, cfg->colour_by_given) != 0; /* vx: velocity[0] */
-        fprintf(stderr, "blobcast-view: --color-by %s%s%s%s: %s has no such array (it has: %s)\n",
-                cfg->colour_by_given, mapped ? " (" : "", mapped ? cfg->colour_by : "",
-                mapped ? ")" : "", view_source_describe(s->src), have[0] ? have : "none");
+        report_no_quantity(s);
         return -1;
     }
     track_range(s);
