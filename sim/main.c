@@ -38,11 +38,18 @@ static void usage(FILE *out)
             "  --particles N         about N particles (default: the scene's)\n"
             "  --publish-hz F        publish F frames per simulated second (default: the scene's)\n"
             "  --publish-every K     publish every K-th step instead\n"
+            "  --publish-wall-hz F   publish F frames per wall-clock second instead (with\n"
+            "                        --publish-every K, K steps or more apart): a live\n"
+            "                        viewer's frame rate then does not follow the speed\n"
+            "  --publish-thread      fill and send frames on a second thread: the steps do not\n"
+            "                        wait for a frame's kernels (the same frames)\n"
             "  --realtime            pace the simulation to the wall clock\n"
             "  --fields LIST        per-node arrays frames carry, comma-separated from velocity,\n"
             "                       density, pressure, aniso; 'none' or 'all' (default all four)\n"
             "  --aniso K=V,...      the anisotropic kernels' parameters (radius scale power ratio\n"
-            "                       volume neighbours sparse lambda; docs/simulator.md)\n"
+            "                       volume neighbours sparse lambda; docs/simulator.md)\n");
+    /* two strings: one would pass the 4095 characters C99 compilers must take */
+    fprintf(out,
             "  --seed S              seed of the initial jitter (default 1)\n"
             "  --neighbors flann|grid  neighbour search (default flann)\n"
             "  --stats FILE          write a CSV line of statistics per published frame\n"
@@ -93,8 +100,9 @@ static int parse_pos_double(const char *s, double *out)
 typedef struct options {
     const char *scene, *ring, *record, *stats;
     uint64_t steps, particles, seed, publish_every, threads;
-    double until, publish_hz, dt_max, cfl, gravity_ramp;
-    int realtime, quiet, have_eos, have_model, have_integrator, have_pack, have_ramp;
+    double until, publish_hz, publish_wall_hz, dt_max, cfl, gravity_ramp;
+    int realtime, publish_thread, quiet, have_eos, have_model, have_integrator, have_pack,
+        have_ramp;
     int have_wall_rules, wall_rules; /* --wall-rules: SPH_WALL_* bits */
     int have_dissipation;            /* --dissipation */
     sph_dissipation dissipation;
@@ -194,6 +202,10 @@ static int parse_args(int argc, char **argv, options *o)
             NEED_VALUE();
             if (parse_pos_double(v, &o->publish_hz))
                 return bad_arg(a, v);
+        } else if (!strcmp(a, "--publish-wall-hz")) {
+            NEED_VALUE();
+            if (parse_pos_double(v, &o->publish_wall_hz))
+                return bad_arg(a, v);
         } else if (!strcmp(a, "--publish-every")) {
             NEED_VALUE();
             if (cli_parse_u64(v, 1, UINT64_MAX, &o->publish_every))
@@ -220,6 +232,8 @@ static int parse_args(int argc, char **argv, options *o)
             o->aniso = v;
         } else if (!strcmp(a, "--realtime")) {
             o->realtime = 1;
+        } else if (!strcmp(a, "--publish-thread")) {
+            o->publish_thread = 1;
         } else if (!strcmp(a, "--quiet")) {
             o->quiet = 1;
         } else if (!strcmp(a, "--seed")) {
@@ -329,6 +343,10 @@ static int parse_args(int argc, char **argv, options *o)
         fprintf(stderr, "blobcast-sim: give --publish-hz or --publish-every, not both\n");
         return 1;
     }
+    if (o->publish_hz > 0.0 && o->publish_wall_hz > 0.0) {
+        fprintf(stderr, "blobcast-sim: give --publish-hz or --publish-wall-hz, not both\n");
+        return 1;
+    }
     o->ring = ring_name_resolve(o->ring, o->ring_own, sizeof o->ring_own);
     return 0;
 }
@@ -410,12 +428,12 @@ static void fill_meta(dump_meta *meta, const sph_scene *scene, const sph_world *
     snprintf(meta->params, sizeof meta->params,
              "particles=%u\nspacing=%g\nh=%g\nrest_density=%g\neos=%s\nsound_speed=%g\n"
              "viscosity=%g\nsurface_tension=%g\nneighbors=%s\nthreads=%d\nseed=%llu\n"
-             "publish_hz=%g\npublish_every=%llu\n",
+             "publish_hz=%g\npublish_every=%llu\npublish_wall_hz=%g\n",
              w->n, (double)w->params.spacing, (double)w->params.h, (double)w->params.rest_density,
              sph_eos_name(w->params.eos), (double)w->params.sound_speed,
              (double)w->params.viscosity, (double)w->params.surface_tension,
              sph_nb_name(o->neighbors), (int)o->threads, (unsigned long long)o->seed,
-             cfg->publish_hz, (unsigned long long)cfg->publish_every);
+             cfg->publish_hz, (unsigned long long)cfg->publish_every, cfg->publish_wall_hz);
 }
 
 /* Why the ring could not be made, naming whoever holds the name (the owner of the file
@@ -459,6 +477,13 @@ static int open_outputs(const options *o, const dump_meta *meta, const sph_world
         if (o->aniso) /* checked when parsed */
             aniso_params_parse(&ap, o->aniso, (char[8]){0}, 8);
         sph_publisher_set_aniso(*pub, &ap);
+        if (o->publish_thread && (rc = sph_publisher_set_thread(*pub))) {
+            fprintf(stderr, "blobcast-sim: cannot start the publishing thread: %s\n",
+                    strerror(-rc));
+            sph_publisher_close(*pub);
+            *pub = NULL;
+            return CLI_EXIT_RUNTIME;
+        }
     }
     if (o->stats) {
         *stats = fopen(o->stats, "w");
@@ -519,7 +544,8 @@ int main(int argc, char **argv)
     cfg.until = o.until;
     cfg.publish_hz = o.publish_hz > 0.0 ? o.publish_hz : 0.0;
     cfg.publish_every = o.publish_every;
-    if (cfg.publish_hz == 0.0 && cfg.publish_every == 0) {
+    cfg.publish_wall_hz = o.publish_wall_hz;
+    if (cfg.publish_hz == 0.0 && cfg.publish_every == 0 && cfg.publish_wall_hz == 0.0) {
         cfg.publish_hz = scene.publish_hz;
         cfg.publish_every = scene.publish_every;
     }
