@@ -160,8 +160,8 @@ static void guess_ready(void *ctx)
 const uint8_t *rc_demand_guess_start(rc_renderer *r, uint32_t n)
 {
     BC_ASSERT(!r->guess_on); /* one guess at a time: each build waits for its own */
-    if (dilation() != 2 || !guess_possible(r, n))
-        return rc_demand_guess(r, n);
+    if (!guess_possible(r, n))
+        return NULL;
     if (!r->guess_job)
         r->guess_job = xmalloc_array(1, sizeof *r->guess_job);
     *r->guess_job = guess_job(r, n);

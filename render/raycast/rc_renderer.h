@@ -270,7 +270,7 @@ int rc_demand_applies(const rc_renderer *r, const rc_opts *o);
  * every node in them, or NULL (all lists) without a last frame of n nodes.
  * Before the new build: it reads the old lists. */
 const uint8_t *rc_demand_guess(rc_renderer *r, uint32_t n);
-/* rc_demand_guess on a thread of its own (the default reach; the others here), so that it
+/* rc_demand_guess on a thread of its own (every reach BLOBCAST_DEMAND_DILATE gives), so that it
  * runs beside the grid's one-thread counting sort: the flags are complete only after
  * rc_demand_guess_wait, which the build calls (rc_lists.want_ready) before it reads them or
  * overwrites the old lists, and before the index buffer is replaced. NULL as
